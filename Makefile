@@ -1,0 +1,40 @@
+# The two commands of the README: `make run` (install, plan the paper's four-threat scenario) and
+# `make test` (install with the test extras, then every lint and test, Rust and Python).
+# Everything goes into a local virtual environment, .venv, created on first use.
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: run test install lint rust-test py-test bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+install: $(BIN)/python
+	$(BIN)/python -m pip install --quiet '.[test]'
+
+run: $(BIN)/python
+	$(BIN)/python -m pip install --quiet .
+	$(BIN)/antroute plan paper-four-threats --json route.json --plot route.png
+
+lint: install
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets --locked -- -D warnings
+	$(BIN)/ruff check python tests
+	$(BIN)/ruff format --check python tests
+
+rust-test:
+	cargo test -p antroute-core --locked
+
+py-test: install
+	cd tests && ../$(BIN)/pytest -q -p no:cacheprovider --doctest-modules --pyargs antroute . 
+
+test: lint rust-test py-test
+
+bench:
+	cargo bench -p antroute-core --bench colony
+
+clean:
+	rm -rf $(VENV) target route.json route.png

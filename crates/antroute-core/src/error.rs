@@ -1,0 +1,118 @@
+//! The one error type of the engine. Every variant names where the problem is (file, key path and,
+//! where known, line) and what is allowed, so that a user can fix the input without reading code.
+
+use std::fmt;
+
+/// Where in the input a problem was found: the file (or preset) and the key path, e.g. `radar[2].radius`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Location {
+    /// File path or preset name; empty when the input did not come from a file.
+    pub source: String,
+    /// Dotted key path inside the document, e.g. `uav.turn_limit_deg`; empty for the whole document.
+    pub field: String,
+    /// 1-based line number, when the parser could tell.
+    pub line: Option<usize>,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts: Vec<String> = Vec::new();
+        if !self.source.is_empty() {
+            match self.line {
+                Some(line) => parts.push(format!("{}:{}", self.source, line)),
+                None => parts.push(self.source.clone()),
+            }
+        } else if let Some(line) = self.line {
+            parts.push(format!("line {line}"));
+        }
+        if !self.field.is_empty() {
+            parts.push(self.field.clone());
+        }
+        write!(f, "{}", parts.join(": "))
+    }
+}
+
+/// Every way the engine can refuse a request.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum Error {
+    /// The scenario (file, preset or value) is malformed or describes an impossible problem.
+    #[error("{location}: {message}")]
+    Scenario { location: Location, message: String },
+    /// A planner parameter is unknown or out of its range.
+    #[error("parameter `{field}`: {message}")]
+    Parameter { field: String, message: String },
+    /// A request exceeds a documented size limit; refused before any large allocation.
+    #[error("{location}: {message}")]
+    Limit { location: Location, message: String },
+    /// The engine broke one of its own guarantees (for example a route that fails the checker).
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl Error {
+    pub(crate) fn scenario(
+        source: &str,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::Scenario {
+            location: Location {
+                source: source.to_string(),
+                field: field.into(),
+                line: None,
+            },
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn parameter(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Parameter {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn limit(
+        source: &str,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::Limit {
+            location: Location {
+                source: source.to_string(),
+                field: field.into(),
+                line: None,
+            },
+            message: message.into(),
+        }
+    }
+}
+
+/// Rewrites serde's "unknown field `x`, expected one of `a`, `b`" as a message that suggests the
+/// nearest known key; other messages pass through unchanged.
+pub(crate) fn suggest_known_key(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return message.to_string();
+    };
+    let Some(end) = rest.find('`') else {
+        return message.to_string();
+    };
+    let unknown = &rest[..end];
+    let known: Vec<&str> = rest[end..].split('`').skip(2).step_by(2).collect();
+    let nearest = known
+        .iter()
+        .map(|k| (strsim::damerau_levenshtein(unknown, k), *k))
+        .min()
+        .filter(|(d, k)| *d <= 2.max(k.len() / 3));
+    let allowed = known.join(", ");
+    match nearest {
+        Some((_, k)) => {
+            format!("unknown key `{unknown}`; did you mean `{k}`? (allowed: {allowed})")
+        }
+        None if known.is_empty() => format!("unknown key `{unknown}`: no keys are allowed here"),
+        None => format!("unknown key `{unknown}` (allowed: {allowed})"),
+    }
+}
+
+/// Result type of the engine.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,169 @@
+//! The iteration loop, kept apart from the solvers (argmin's solver / executor / observer split):
+//! a solver only does one iteration at a time; the executor decides when to stop and who watches
+//! (progress bars, convergence recorders, a live viewer).
+
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// What one iteration of an iterative planner produced.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IterationStats {
+    /// 1-based iteration number.
+    pub iteration: usize,
+    /// Moves made by all ants of this iteration.
+    pub steps: u64,
+    /// Ants that reached the target in this iteration.
+    pub arrived: usize,
+    /// Shortest route of this iteration, cells.
+    pub best_length_cells: Option<f64>,
+    /// Mean route length of the ants that arrived, cells.
+    pub mean_length_cells: Option<f64>,
+    /// Shortest route found so far, cells.
+    pub best_so_far_cells: Option<f64>,
+}
+
+/// An observer's answer: go on, or stop the run after this iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Control {
+    Continue,
+    Stop,
+}
+
+/// Watches the iteration loop.
+pub trait Observer {
+    fn observe_iter(&mut self, stats: &IterationStats) -> Control;
+}
+
+/// An observer that watches nothing.
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn observe_iter(&mut self, _: &IterationStats) -> Control {
+        Control::Continue
+    }
+}
+
+/// When an observer is called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObserverMode {
+    /// After every iteration.
+    Always,
+    /// After every n-th iteration (and the last).
+    Every(usize),
+    /// When the best-so-far length improves.
+    NewBest,
+}
+
+/// An iterative planner: the executor calls `next_iter` until it says stop.
+pub trait IterativeSolver {
+    fn next_iter(&mut self) -> IterationStats;
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    MaxIterations,
+    TimeLimit,
+    Interrupted,
+}
+
+/// Runs a solver for at most `max_iters` iterations and an optional wall-clock limit.
+pub struct Executor {
+    pub max_iters: usize,
+    pub time_limit: Option<Duration>,
+    pub mode: ObserverMode,
+}
+
+impl Executor {
+    pub fn new(max_iters: usize) -> Self {
+        Executor {
+            max_iters,
+            time_limit: None,
+            mode: ObserverMode::Always,
+        }
+    }
+
+    /// Runs the loop; returns why it ended. Per-iteration figures are the solver's to keep.
+    pub fn run(
+        &self,
+        solver: &mut dyn IterativeSolver,
+        observer: &mut dyn Observer,
+    ) -> Termination {
+        let started = Instant::now();
+        let mut best = f64::INFINITY;
+        for i in 0..self.max_iters {
+            let stats = solver.next_iter();
+            let last = i + 1 == self.max_iters;
+            let improved = stats.best_so_far_cells.is_some_and(|b| b < best);
+            if improved {
+                best = stats.best_so_far_cells.unwrap_or(best);
+            }
+            let call = match self.mode {
+                ObserverMode::Always => true,
+                ObserverMode::Every(n) => last || (i + 1) % n.max(1) == 0,
+                ObserverMode::NewBest => improved,
+            };
+            if call && observer.observe_iter(&stats) == Control::Stop && !last {
+                return Termination::Interrupted;
+            }
+            if !last && self.time_limit.is_some_and(|t| started.elapsed() >= t) {
+                return Termination::TimeLimit;
+            }
+        }
+        Termination::MaxIterations
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Counter(usize);
+    impl IterativeSolver for Counter {
+        fn next_iter(&mut self) -> IterationStats {
+            self.0 += 1;
+            IterationStats {
+                iteration: self.0,
+                steps: 1,
+                arrived: 1,
+                best_length_cells: Some(10.0),
+                mean_length_cells: Some(10.0),
+                best_so_far_cells: Some(100.0 / self.0.min(3) as f64),
+            }
+        }
+    }
+
+    struct StopAt(usize, Vec<usize>);
+    impl Observer for StopAt {
+        fn observe_iter(&mut self, s: &IterationStats) -> Control {
+            self.1.push(s.iteration);
+            if s.iteration == self.0 {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
+        }
+    }
+
+    #[test]
+    fn observer_modes_and_stop() {
+        let mut obs = StopAt(4, vec![]);
+        let t = Executor::new(10).run(&mut Counter(0), &mut obs);
+        assert_eq!((t, obs.1), (Termination::Interrupted, vec![1, 2, 3, 4]));
+
+        let mut ex = Executor::new(10);
+        ex.mode = ObserverMode::Every(4);
+        let mut obs = StopAt(0, vec![]);
+        assert_eq!(
+            ex.run(&mut Counter(0), &mut obs),
+            Termination::MaxIterations
+        );
+        assert_eq!(obs.1, vec![4, 8, 10]);
+
+        ex.mode = ObserverMode::NewBest;
+        let mut obs = StopAt(0, vec![]);
+        ex.run(&mut Counter(0), &mut obs);
+        assert_eq!(obs.1, vec![1, 2, 3]);
+    }
+}

@@ -1,0 +1,227 @@
+//! The planner interface and the result every planner returns. A planner produces a route; this
+//! module measures it with the independent checker (`path::evaluate`) and assembles the result, so
+//! all planners report the same fields computed the same way.
+
+pub mod aco;
+
+use crate::error::{Error, Result};
+use crate::executor::{IterationStats, Observer, Termination};
+use crate::geom::Point;
+use crate::path::{self, RouteMetrics};
+use crate::world::World;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Names of the planners `plan` accepts.
+pub const PLANNERS: &[&str] = &["aco"];
+
+/// Whether a route was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Found,
+    NoPath,
+}
+
+/// Where the ant colony's route came from (paper section 1, contribution 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PathSource {
+    /// Following the highest pheromone from the start.
+    Pheromone,
+    /// The shortest route an ant walked (the pheromone trail looped or dead-ended).
+    BestAnt,
+}
+
+/// Figures only the ant colony has (the paper's Table 8 and Figure 3).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ColonyReport {
+    pub path_source: Option<PathSource>,
+    pub steps_total: u64,
+    pub steps_first_iteration: u64,
+    pub iterations: usize,
+    pub ants: usize,
+    pub termination: Termination,
+    pub per_iteration: Vec<IterationStats>,
+}
+
+/// What a planner hands back before it is measured.
+pub struct Outcome {
+    /// The route in cell units, start to target, or None for no route.
+    pub route: Option<Vec<Point>>,
+    /// True if the planner guarantees that a returned route breaks no constraint; a route that then
+    /// fails the checker is an internal error.
+    pub claims_feasible: bool,
+    /// The resolved parameters, defaults filled in.
+    pub parameters: serde_json::Value,
+    pub colony: Option<ColonyReport>,
+    /// Final pheromone per cell, row-major from the lower-left cell.
+    pub pheromone: Option<Vec<f64>>,
+}
+
+/// A planned route with its metrics: the JSON result of `antroute plan`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanResult {
+    pub scenario: String,
+    pub planner: String,
+    pub status: Status,
+    pub feasible: bool,
+    pub length_km: Option<f64>,
+    pub length_cells: Option<f64>,
+    /// Waypoints in cell units, start to target.
+    pub waypoints: Vec<[f64; 2]>,
+    /// The same waypoints in km from cell coordinate (0, 0).
+    pub waypoints_km: Vec<[f64; 2]>,
+    pub headings_deg: Vec<f64>,
+    pub max_turn_deg: Option<f64>,
+    pub turn_violations: usize,
+    pub threat_violations: usize,
+    pub no_fly_violations: usize,
+    pub bounds_violations: usize,
+    pub min_clearance_km: Option<f64>,
+    pub exposure: Option<f64>,
+    pub path_source: Option<PathSource>,
+    pub steps_total: Option<u64>,
+    pub steps_first_iteration: Option<u64>,
+    pub iterations: Option<usize>,
+    pub ants: Option<usize>,
+    pub termination: Option<Termination>,
+    pub seed: u64,
+    pub parameters: serde_json::Value,
+    /// Planning time inside the engine, ms.
+    pub elapsed_ms: f64,
+    pub r_min_km: f64,
+    pub cell_km: f64,
+    pub turn_limit_deg: f64,
+    pub warnings: Vec<String>,
+    pub per_iteration: Vec<IterationStats>,
+    /// Pheromone per cell (row-major, row 0 at the bottom); not part of the JSON.
+    #[serde(skip)]
+    pub pheromone: Option<Vec<f64>>,
+    #[serde(skip)]
+    pub metrics: Option<RouteMetrics>,
+}
+
+impl PlanResult {
+    /// The result as one JSON object.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a plan result always serialises")
+    }
+}
+
+/// The named planner's parameters with defaults filled in, after validation.
+pub fn resolve_parameters(
+    planner: &str,
+    parameters: &serde_json::Value,
+) -> Result<serde_json::Value> {
+    match planner {
+        "aco" => Ok(serde_json::to_value(aco::AcoParams::from_json(parameters)?)
+            .expect("parameters serialise")),
+        other => Err(unknown_planner(other)),
+    }
+}
+
+fn unknown_planner(name: &str) -> Error {
+    Error::parameter(
+        "planner",
+        format!(
+            "unknown planner `{name}`; choose one of {}",
+            PLANNERS.join(", ")
+        ),
+    )
+}
+
+/// Plans a route on `world` with the named planner. `parameters` is a JSON object of the planner's
+/// parameters (unknown keys are refused; missing ones take their defaults).
+pub fn plan(
+    world: &World,
+    planner: &str,
+    parameters: &serde_json::Value,
+    seed: u64,
+    observer: &mut dyn Observer,
+) -> Result<PlanResult> {
+    let started = Instant::now();
+    let outcome = match planner {
+        "aco" => aco::plan(
+            world,
+            aco::AcoParams::from_json(parameters)?,
+            seed,
+            observer,
+        )?,
+        other => return Err(unknown_planner(other)),
+    };
+    let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
+    assemble(world, planner, seed, outcome, elapsed_ms)
+}
+
+fn assemble(
+    world: &World,
+    planner: &str,
+    seed: u64,
+    outcome: Outcome,
+    elapsed_ms: f64,
+) -> Result<PlanResult> {
+    let s = &world.scenario;
+    let metrics = outcome
+        .route
+        .as_ref()
+        .map(|r| path::evaluate(s, &world.threats, r));
+    if let Some(m) = &metrics
+        && outcome.claims_feasible
+        && !m.feasible()
+    {
+        return Err(Error::Internal(format!(
+            "planner `{planner}` returned a route that fails the checker: {m:?}"
+        )));
+    }
+    let waypoints: Vec<[f64; 2]> = outcome
+        .route
+        .as_deref()
+        .unwrap_or_default()
+        .iter()
+        .map(|p| [p.x, p.y])
+        .collect();
+    let km = s.map.cell_km;
+    let colony = outcome.colony;
+    Ok(PlanResult {
+        scenario: s.name.clone(),
+        planner: planner.to_string(),
+        status: if metrics.is_some() {
+            Status::Found
+        } else {
+            Status::NoPath
+        },
+        feasible: metrics.as_ref().is_some_and(RouteMetrics::feasible),
+        length_km: metrics.as_ref().map(|m| m.length_km),
+        length_cells: metrics.as_ref().map(|m| m.length_cells),
+        waypoints_km: waypoints.iter().map(|w| [w[0] * km, w[1] * km]).collect(),
+        waypoints,
+        headings_deg: metrics
+            .as_ref()
+            .map(|m| m.headings_deg.clone())
+            .unwrap_or_default(),
+        max_turn_deg: metrics.as_ref().map(|m| m.max_turn_deg),
+        turn_violations: metrics.as_ref().map_or(0, |m| m.turn_violations),
+        threat_violations: metrics.as_ref().map_or(0, |m| m.threat_violations),
+        no_fly_violations: metrics.as_ref().map_or(0, |m| m.no_fly_violations),
+        bounds_violations: metrics.as_ref().map_or(0, |m| m.bounds_violations),
+        min_clearance_km: metrics.as_ref().and_then(|m| m.min_clearance_km),
+        exposure: metrics.as_ref().map(|m| m.exposure),
+        path_source: colony.as_ref().and_then(|c| c.path_source),
+        steps_total: colony.as_ref().map(|c| c.steps_total),
+        steps_first_iteration: colony.as_ref().map(|c| c.steps_first_iteration),
+        iterations: colony.as_ref().map(|c| c.iterations),
+        ants: colony.as_ref().map(|c| c.ants),
+        termination: colony.as_ref().map(|c| c.termination),
+        seed,
+        parameters: outcome.parameters,
+        elapsed_ms,
+        r_min_km: s.uav.r_min_km(),
+        cell_km: km,
+        turn_limit_deg: s.uav.turn_limit_deg,
+        warnings: s.warnings(),
+        per_iteration: colony.map(|c| c.per_iteration).unwrap_or_default(),
+        pheromone: outcome.pheromone,
+        metrics,
+    })
+}

@@ -1,0 +1,103 @@
+//! The built-in scenarios: the paper's experiments with exactly its start, target, threat centres
+//! and radii (Tables 2 to 6 and the threat-free case of section 4.1).
+
+use crate::error::{Error, Result};
+use crate::scenario::Scenario;
+use std::path::Path;
+
+/// (name, TOML text) of every preset.
+pub const PRESETS: &[(&str, &str)] = &[
+    (
+        "paper-threat-free",
+        include_str!("../presets/paper-threat-free.toml"),
+    ),
+    (
+        "paper-two-transverse",
+        include_str!("../presets/paper-two-transverse.toml"),
+    ),
+    (
+        "paper-two-longitudinal",
+        include_str!("../presets/paper-two-longitudinal.toml"),
+    ),
+    (
+        "paper-two-adjusted",
+        include_str!("../presets/paper-two-adjusted.toml"),
+    ),
+    (
+        "paper-three-threats",
+        include_str!("../presets/paper-three-threats.toml"),
+    ),
+    (
+        "paper-four-threats",
+        include_str!("../presets/paper-four-threats.toml"),
+    ),
+];
+
+/// Names of the presets, in the paper's order.
+pub fn names() -> Vec<&'static str> {
+    PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
+/// The TOML text of a preset.
+pub fn toml_text(name: &str) -> Option<&'static str> {
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// A preset by name.
+pub fn preset(name: &str) -> Result<Scenario> {
+    let text = toml_text(name).ok_or_else(|| {
+        Error::scenario(
+            name,
+            "",
+            format!(
+                "no such scenario file or preset; the presets are: {}",
+                names().join(", ")
+            ),
+        )
+    })?;
+    Scenario::from_toml_str(text, name)
+}
+
+/// A scenario from a file path or, when no such file exists, a preset name.
+pub fn load(path_or_preset: &str) -> Result<Scenario> {
+    let path = Path::new(path_or_preset);
+    if path.exists() {
+        Scenario::from_file(path)
+    } else {
+        preset(path_or_preset)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_is_valid_and_keeps_the_paper_values() {
+        for name in names() {
+            let s = preset(name).unwrap();
+            assert_eq!(s.name, name);
+            assert_eq!(s.map.cells, [32, 32]);
+            assert_eq!(s.map.cell_km, 3.0);
+        }
+        let s = preset("paper-four-threats").unwrap();
+        assert_eq!((s.start, s.target), ([-11, -14], [11, 15]));
+        let centres: Vec<[f64; 2]> = s.radars.iter().map(|r| r.center).collect();
+        assert_eq!(
+            centres,
+            vec![[-4.0, 0.0], [7.0, 6.0], [-3.0, -10.0], [-12.0, -8.0]]
+        );
+        assert!(s.radars.iter().all(|r| r.radius == 3.0));
+    }
+
+    #[test]
+    fn unknown_name_lists_the_presets() {
+        let e = load("no-such").unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "no-such: no such scenario file or preset; the presets are: paper-threat-free"
+            ),
+            "{e}"
+        );
+    }
+}

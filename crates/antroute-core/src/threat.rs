@@ -1,0 +1,136 @@
+//! The radar threat field: detection probability P = C / d^4 (eq. 1) with C fixed so that P equals
+//! `detection_at_radius` (the paper: 10 %) on each radar's radius, accumulated over all radars.
+
+use crate::geom::{self, Point};
+use crate::scenario::{Combine, Scenario};
+
+/// One radar with its eq. (1) constant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Radar {
+    pub center: Point,
+    pub radius: f64,
+    /// C in P = C / d^4, in cells^4.
+    pub c: f64,
+}
+
+impl Radar {
+    /// Detection probability at `p`, eq. (1), capped at 1 (it grows without bound at the centre).
+    pub fn detection_at(&self, p: Point) -> f64 {
+        let d2 = p.dist2(self.center);
+        if d2 * d2 <= self.c {
+            1.0
+        } else {
+            self.c / (d2 * d2)
+        }
+    }
+}
+
+/// All radars of a scenario and how their probabilities combine.
+#[derive(Debug, Clone)]
+pub struct ThreatField {
+    pub radars: Vec<Radar>,
+    pub combine: Combine,
+}
+
+impl ThreatField {
+    pub fn new(scenario: &Scenario) -> Self {
+        let p_r = scenario.threat.detection_at_radius;
+        let radars = scenario
+            .radars
+            .iter()
+            .map(|r| Radar {
+                center: Point::new(r.center[0], r.center[1]),
+                radius: r.radius,
+                c: p_r * r.radius.powi(4),
+            })
+            .collect();
+        ThreatField {
+            radars,
+            combine: scenario.threat.combine,
+        }
+    }
+
+    /// Threat degree at `p` in [0, 1]: the sum of the radars' detection probabilities capped at 1
+    /// (`sum`, the paper's accumulation) or their probabilistic union (`union`).
+    pub fn threat_at(&self, p: Point) -> f64 {
+        match self.combine {
+            Combine::Sum => self
+                .radars
+                .iter()
+                .map(|r| r.detection_at(p))
+                .sum::<f64>()
+                .min(1.0),
+            Combine::Union => {
+                1.0 - self
+                    .radars
+                    .iter()
+                    .map(|r| 1.0 - r.detection_at(p))
+                    .product::<f64>()
+            }
+        }
+    }
+
+    /// Index of the first radar whose area the segment `a`-`b` enters (touching the edge is allowed).
+    pub fn segment_enters(&self, a: Point, b: Point) -> Option<usize> {
+        self.radars
+            .iter()
+            .position(|r| geom::segment_enters_circle(a, b, r.center, r.radius))
+    }
+
+    /// Smallest distance from the segment to any radar area's edge, in cells (negative inside);
+    /// `None` without radars.
+    pub fn clearance(&self, a: Point, b: Point) -> Option<f64> {
+        self.radars
+            .iter()
+            .map(|r| geom::segment_point_dist2(a, b, r.center).sqrt() - r.radius)
+            .reduce(f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field(combine: Combine) -> ThreatField {
+        let r = |x, y| Radar {
+            center: Point::new(x, y),
+            radius: 3.0,
+            c: 0.1 * 81.0,
+        };
+        ThreatField {
+            radars: vec![r(0.0, 0.0), r(6.0, 0.0)],
+            combine,
+        }
+    }
+
+    #[test]
+    fn ten_percent_on_the_radius_and_fourth_power_decay() {
+        let f = field(Combine::Sum);
+        let r = f.radars[0];
+        assert!((r.detection_at(Point::new(0.0, 3.0)) - 0.1).abs() < 1e-15);
+        assert!((r.detection_at(Point::new(0.0, 6.0)) - 0.1 / 16.0).abs() < 1e-15);
+        assert_eq!(r.detection_at(Point::new(0.0, 0.0)), 1.0);
+    }
+
+    #[test]
+    fn accumulation_is_capped_and_union_is_smaller() {
+        let sum = field(Combine::Sum);
+        let union = field(Combine::Union);
+        let mid = Point::new(3.0, 0.0);
+        assert!((sum.threat_at(mid) - 0.2).abs() < 1e-12);
+        assert!((union.threat_at(mid) - 0.19).abs() < 1e-12);
+        assert_eq!(sum.threat_at(Point::new(0.0, 0.5)), 1.0);
+    }
+
+    #[test]
+    fn clearance_and_entry() {
+        let f = field(Combine::Sum);
+        let (a, b) = (Point::new(-5.0, 4.0), Point::new(10.0, 4.0));
+        assert!((f.clearance(a, b).unwrap() - 1.0).abs() < 1e-12);
+        assert_eq!(f.segment_enters(a, b), None);
+        assert_eq!(
+            f.segment_enters(Point::new(3.0, 5.0), Point::new(5.0, 1.0)),
+            Some(1)
+        );
+    }
+}

@@ -1,0 +1,175 @@
+//! What a user relies on from the ant colony: feasible routes on every preset, the straight line
+//! without threats, identical results for the same seed, and a quick `no_path` when none exists.
+
+use antroute_core::executor::NoObserver;
+use antroute_core::planner::{self, PathSource, Status};
+use antroute_core::{Scenario, World, presets};
+use serde_json::json;
+
+fn plan(world: &World, params: serde_json::Value, seed: u64) -> planner::PlanResult {
+    planner::plan(world, "aco", &params, seed, &mut NoObserver).unwrap()
+}
+
+#[test]
+fn every_preset_gives_a_feasible_route_for_five_seeds_at_the_paper_budget() {
+    for name in presets::names() {
+        let world = World::new(presets::preset(name).unwrap());
+        for seed in 1..=5 {
+            let r = plan(&world, json!({"ants": 50, "iterations": 200}), seed);
+            eprintln!(
+                "{name} seed {seed}: {:?} {:.3} cells, source {:?}, steps {} (first {}), {:.2} ms",
+                r.status,
+                r.length_cells.unwrap_or(f64::NAN),
+                r.path_source,
+                r.steps_total.unwrap(),
+                r.steps_first_iteration.unwrap(),
+                r.elapsed_ms
+            );
+            assert_eq!(r.status, Status::Found, "{name} seed {seed}");
+            assert!(r.feasible, "{name} seed {seed}");
+            assert_eq!((r.turn_violations, r.threat_violations), (0, 0));
+            assert!(r.max_turn_deg.unwrap() <= 30.0);
+            assert_eq!(
+                r.waypoints.first(),
+                Some(&[
+                    world.scenario.start[0] as f64,
+                    world.scenario.start[1] as f64
+                ])
+            );
+            assert_eq!(
+                r.waypoints.last(),
+                Some(&[
+                    world.scenario.target[0] as f64,
+                    world.scenario.target[1] as f64
+                ])
+            );
+        }
+    }
+}
+
+#[test]
+fn threat_free_route_is_the_straight_line() {
+    let world = World::new(presets::preset("paper-threat-free").unwrap());
+    for seed in 1..=5 {
+        // section 4.1's parameters
+        let r = plan(
+            &world,
+            json!({"ants": 50, "iterations": 200, "alpha": 4, "beta": 1, "rho": 0.3}),
+            seed,
+        );
+        // (-8, -8) to (10, 10): the straight line is 18 diagonal moves
+        let straight = 18.0 * 2f64.sqrt();
+        assert!(r.feasible);
+        assert!(
+            r.length_cells.unwrap() <= straight * 1.12,
+            "seed {seed}: {:?}",
+            r.length_cells
+        );
+    }
+}
+
+#[test]
+fn same_seed_same_route_and_counts() {
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    let a = plan(&world, json!({"ants": 30, "iterations": 60}), 11);
+    let b = plan(&world, json!({"ants": 30, "iterations": 60}), 11);
+    assert_eq!(a.waypoints, b.waypoints);
+    assert_eq!(a.per_iteration, b.per_iteration);
+    assert_eq!(a.pheromone, b.pheromone);
+    let c = plan(&world, json!({"ants": 30, "iterations": 60}), 12);
+    assert_ne!(
+        a.per_iteration, c.per_iteration,
+        "another seed walks other ants"
+    );
+}
+
+#[test]
+fn step_counts_add_up() {
+    let world = World::new(presets::preset("paper-two-adjusted").unwrap());
+    let r = plan(&world, json!({"ants": 10, "iterations": 20}), 3);
+    let per: Vec<_> = r.per_iteration.iter().collect();
+    assert_eq!(per.len(), 20);
+    assert_eq!(
+        r.steps_total.unwrap(),
+        per.iter().map(|s| s.steps).sum::<u64>()
+    );
+    assert_eq!(r.steps_first_iteration.unwrap(), per[0].steps);
+    assert!(per.iter().all(|s| s.arrived <= 10));
+}
+
+#[test]
+fn enclosed_target_gives_no_path_at_once() {
+    let mut text = String::from(
+        "start = [0, 0]\ntarget = [20, 20]\n[map]\ncells = [32, 32]\ncell_km = 3.0\norigin = [-5, -5]\n",
+    );
+    for k in 0..16 {
+        let a = f64::from(k) * std::f64::consts::TAU / 16.0;
+        text += &format!(
+            "[[radar]]\ncenter = [{}, {}]\nradius = 1.5\n",
+            20.0 + 4.0 * a.cos(),
+            20.0 + 4.0 * a.sin()
+        );
+    }
+    let world = World::new(Scenario::from_toml_str(&text, "enclosed.toml").unwrap());
+    let r = plan(&world, json!({}), 1);
+    assert_eq!(r.status, Status::NoPath);
+    assert!(!r.feasible);
+    assert_eq!(r.iterations, Some(0));
+    assert!(r.waypoints.is_empty());
+}
+
+#[test]
+fn paper_literal_radar_weighting_reports_what_it_breaks() {
+    // With the radar weighed instead of forbidden and a huge alpha, routes may cut through radar
+    // areas (the paper's "Break constraints"); the result must then say so, not claim feasibility.
+    let world = World::new(presets::preset("paper-two-longitudinal").unwrap());
+    for seed in 1..=3 {
+        let r = plan(
+            &world,
+            json!({"radar": "weigh", "alpha": 4, "gamma": 0.5, "iterations": 50}),
+            seed,
+        );
+        assert_eq!(r.status, Status::Found);
+        assert_eq!(
+            r.feasible,
+            r.threat_violations == 0 && r.turn_violations == 0
+        );
+    }
+}
+
+#[test]
+fn route_follows_the_pheromone_when_it_can() {
+    let world = World::new(presets::preset("paper-two-transverse").unwrap());
+    let r = plan(&world, json!({}), 5);
+    assert_eq!(r.path_source, Some(PathSource::Pheromone));
+}
+
+#[test]
+fn bad_parameters_name_the_field() {
+    let world = World::new(presets::preset("paper-two-transverse").unwrap());
+    let err = |p| {
+        planner::plan(&world, "aco", &p, 1, &mut NoObserver)
+            .unwrap_err()
+            .to_string()
+    };
+    assert_eq!(
+        err(json!({"rho": 1.5})),
+        "parameter `rho`: must be in (0, 1], got 1.5"
+    );
+    assert_eq!(
+        err(json!({"ants": 0})),
+        "parameter `ants`: must be at least 1, got 0"
+    );
+    assert_eq!(
+        err(json!({"alpha": -1})),
+        "parameter `alpha`: must be in [0, 20], got -1"
+    );
+    assert_eq!(
+        err(json!({"alhpa": 2})),
+        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, max_steps, time_limit_s)"
+    );
+    assert!(
+        err(json!({"heuristic": "best"}))
+            .starts_with("parameter `heuristic`: unknown variant `best`")
+    );
+}

@@ -1,0 +1,23 @@
+//! PyO3 bindings of antroute-core. Its modules mirror the core's; nothing else lives here.
+
+mod errors;
+mod planner;
+mod scenario;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_function(wrap_pyfunction!(scenario::presets_list, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::preset_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(planner::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(planner::resolve_parameters, m)?)?;
+    m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
+    m.add("ParameterError", py.get_type::<errors::ParameterError>())?;
+    m.add("LimitError", py.get_type::<errors::LimitError>())?;
+    m.add("InternalError", py.get_type::<errors::InternalError>())?;
+    m.add("PLANNERS", antroute_core::planner::PLANNERS.to_vec())?;
+    Ok(())
+}

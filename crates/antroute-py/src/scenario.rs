@@ -1,0 +1,110 @@
+//! Bindings of `antroute_core::scenario` and `antroute_core::presets`.
+
+use crate::errors::to_py;
+use antroute_core::{Scenario, World, presets};
+use pyo3::prelude::*;
+use std::sync::{Arc, OnceLock};
+
+/// A validated scenario; the world model (threat field, lattice) is derived on first use.
+#[pyclass(module = "antroute._core", name = "Scenario", frozen)]
+pub struct PyScenario {
+    pub inner: Scenario,
+    world: OnceLock<Arc<World>>,
+}
+
+impl PyScenario {
+    fn new(inner: Scenario) -> Self {
+        PyScenario {
+            inner,
+            world: OnceLock::new(),
+        }
+    }
+
+    pub fn world(&self) -> Arc<World> {
+        self.world
+            .get_or_init(|| Arc::new(World::new(self.inner.clone())))
+            .clone()
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Loads a scenario from a TOML file path or, if no such file exists, a preset name.
+    #[staticmethod]
+    fn load(py: Python<'_>, path_or_preset: &str) -> PyResult<Self> {
+        let arg = path_or_preset.to_string();
+        py.detach(move || presets::load(&arg))
+            .map(PyScenario::new)
+            .map_err(to_py)
+    }
+
+    /// Parses a scenario from TOML text; `source` names it in error messages.
+    #[staticmethod]
+    #[pyo3(signature = (text, source = "<string>"))]
+    fn from_toml(text: &str, source: &str) -> PyResult<Self> {
+        Scenario::from_toml_str(text, source)
+            .map(PyScenario::new)
+            .map_err(to_py)
+    }
+
+    /// The scenario as TOML text.
+    fn to_toml(&self) -> String {
+        self.inner.to_toml()
+    }
+
+    /// The scenario as a JSON object (the TOML keys, defaults filled in).
+    fn to_json(&self) -> String {
+        serde_json::to_string(&self.inner).expect("a scenario serialises")
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    #[getter]
+    fn r_min_km(&self) -> f64 {
+        self.inner.uav.r_min_km()
+    }
+
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings()
+    }
+
+    fn __eq__(&self, other: &PyScenario) -> bool {
+        self.inner == other.inner
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, cells={:?}, radars={}, no_fly={})",
+            self.inner.name,
+            self.inner.map.cells,
+            self.inner.radars.len(),
+            self.inner.no_fly.len()
+        )
+    }
+}
+
+/// (name, description) of every built-in preset.
+#[pyfunction]
+pub fn presets_list() -> Vec<(String, String)> {
+    presets::names()
+        .into_iter()
+        .map(|n| {
+            let desc = presets::preset(n)
+                .map(|s| s.description)
+                .unwrap_or_default();
+            (n.to_string(), desc)
+        })
+        .collect()
+}
+
+/// The TOML text of a preset.
+#[pyfunction]
+pub fn preset_toml(name: &str) -> PyResult<String> {
+    presets::toml_text(name)
+        .map(str::to_string)
+        .ok_or_else(|| to_py(presets::preset(name).unwrap_err()))
+}

@@ -1,0 +1,27 @@
+"""antroute: threat-avoiding UAV route planning on a turn-limited lattice.
+
+The engine is Rust (``antroute._core``); this package holds the Python API, the CLI and the plots.
+
+>>> import antroute
+>>> result = antroute.plan("paper-four-threats", seed=7, ants=20, iterations=40)
+>>> result.feasible
+True
+"""
+
+from antroute._core import InternalError, LimitError, ParameterError, Scenario, ScenarioError
+from antroute.api import PlanResult, list_presets, load_scenario, plan, preset_toml
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "InternalError",
+    "LimitError",
+    "ParameterError",
+    "PlanResult",
+    "Scenario",
+    "ScenarioError",
+    "list_presets",
+    "load_scenario",
+    "plan",
+    "preset_toml",
+]

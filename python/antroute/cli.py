@@ -1,0 +1,205 @@
+"""The ``antroute`` command: a thin layer over the Python API.
+
+Exit codes: 0 a feasible route was found; 1 the planner ran but found no feasible route; 2 bad
+input (scenario, parameters or output path); 3 an internal error of the engine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+
+# CLI option -> planner parameter; options left out take the core's defaults.
+PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
+    ("--ants", "ants", int, "ants per iteration (default 50)"),
+    ("--iterations", "iterations", int, "iterations (default 200)"),
+    ("--alpha", "alpha", float, "pheromone sensitivity factor (default 2)"),
+    ("--beta", "beta", float, "visibility sensitivity factor (default 0.5)"),
+    ("--gamma", "gamma", float, "threat factor (default 5)"),
+    ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1] (default 0.2)"),
+    ("--q", "q", float, "pheromone per unit of route length, eq. 7 (default 1)"),
+    ("--max-steps", "max_steps", int, "moves an ant may make (default 4 x (columns + rows))"),
+    ("--time-limit", "time_limit_s", float, "stop after this many seconds"),
+]
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="antroute",
+        description="Threat-avoiding UAV route planning on a turn-limited lattice.",
+    )
+    sub = p.add_subparsers(dest="command", required=True)
+
+    sc = sub.add_parser("scenarios", help="list the built-in scenarios")
+    sc.add_argument("--show", metavar="NAME", help="print a preset's TOML")
+
+    pl = sub.add_parser("plan", help="plan a route")
+    pl.add_argument("scenario", help="a scenario TOML file or a preset name")
+    pl.add_argument("--planner", default="aco", help="planner (default aco)")
+    pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    for flag, _, kind, text in PARAMETER_OPTIONS:
+        pl.add_argument(flag, type=kind, help=text)
+    pl.add_argument(
+        "--heuristic", choices=["original", "improved"], help="visibility (default improved)"
+    )
+    pl.add_argument(
+        "--radar",
+        choices=["forbid", "weigh"],
+        help="forbid moves into radar areas (default) or only weigh them by the threat factor",
+    )
+    pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
+    pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
+    pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    pl.add_argument("--debug", action="store_true", help="show the full error chain")
+    return p
+
+
+def _parameters(args: argparse.Namespace) -> dict[str, Any]:
+    params = {
+        name: getattr(args, flag[2:].replace("-", "_"))
+        for flag, name, _, _ in PARAMETER_OPTIONS
+        if getattr(args, flag[2:].replace("-", "_")) is not None
+    }
+    for name in ("heuristic", "radar"):
+        if getattr(args, name) is not None:
+            params[name] = getattr(args, name)
+    return params
+
+
+def _progress_bar(total_hint: int):
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    progress = Progress(
+        TextColumn("planning"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total} iterations"),
+        TextColumn("best {task.fields[best]}"),
+        TimeRemainingColumn(),
+        transient=True,
+    )
+    task = progress.add_task("plan", total=total_hint, best="-")
+
+    def update(iteration: int, total: int, best: float | None) -> None:
+        shown = "-" if best is None else f"{best:.2f} cells"
+        progress.update(task, completed=iteration, total=total, best=shown)
+
+    return progress, update
+
+
+def _summary(result: Any) -> str:
+    lines = [f"{result.scenario}: planner {result.planner}, seed {result.seed}"]
+    lines.append(
+        f"  R_min = {result.r_min_km:.2f} km (eq. 3), turn limit {result.turn_limit_deg:g} deg"
+    )
+    if result.status == "found":
+        verdict = "feasible" if result.feasible else "NOT feasible"
+        lines.append(
+            f"  route {verdict}: {result.length_km:.2f} km ({result.length_cells:.3f} cells), "
+            f"{len(result.waypoints) - 1} moves, max turn {result.max_turn_deg:.1f} deg"
+        )
+        clearance = result.min_clearance_km
+        lines.append(
+            f"  violations: {result.threat_violations} radar, {result.turn_violations} turn, "
+            f"{result.no_fly_violations} no-fly; min clearance "
+            + ("n/a" if clearance is None else f"{clearance:.2f} km")
+            + f"; exposure {result.exposure:.3f} threat-km"
+        )
+    else:
+        lines.append("  no feasible route")
+    if result.steps_total is not None:
+        lines.append(
+            f"  {result.ants} ants x {result.iterations} iterations: {result.steps_total:,} steps "
+            f"(first iteration {result.steps_first_iteration:,}), route from {result.path_source}"
+        )
+    lines.append(f"  engine time {result.elapsed_ms:.2f} ms")
+    lines.extend(f"  warning: {w}" for w in result.warnings)
+    return "\n".join(lines)
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from antroute import api
+
+    if args.show:
+        sys.stdout.write(api.preset_toml(args.show))
+        return EXIT_FEASIBLE
+    presets = api.list_presets()
+    width = max(len(name) for name, _ in presets)
+    for name, description in presets:
+        print(f"{name:<{width}}  {description}")
+    return EXIT_FEASIBLE
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from antroute import api
+
+    scenario = api.load_scenario(args.scenario)
+    params = _parameters(args)
+    to_stdout = args.json == "-"
+    show_bar = not args.quiet and sys.stderr.isatty()
+    if show_bar:
+        total = api.resolve_parameters(args.planner, **params).get("iterations", 0)
+        bar, update = _progress_bar(total)
+        with bar:
+            result = api.plan(scenario, args.planner, seed=args.seed, progress=update, **params)
+    else:
+        result = api.plan(scenario, args.planner, seed=args.seed, **params)
+    if args.json:
+        text = result.to_json()
+        if to_stdout:
+            sys.stdout.write(text + "\n")
+        else:
+            _write(args.json, text + "\n")
+    if args.plot:
+        from antroute.plot import plot_result
+
+        try:
+            plot_result(result, args.plot)
+        except OSError as e:
+            raise _OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
+    if not args.quiet:
+        # with the JSON on stdout, the summary goes to stderr
+        print(_summary(result), file=sys.stderr if to_stdout else sys.stdout)
+    return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
+
+
+class _OutputError(Exception):
+    pass
+
+
+def _write(path: str, text: str) -> None:
+    try:
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+    except OSError as e:
+        raise _OutputError(f"{path}: cannot write the result: {e.strerror or e}") from e
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit code."""
+    args = _parser().parse_args(argv)
+    from antroute._core import InternalError
+
+    try:
+        if args.command == "scenarios":
+            return _cmd_scenarios(args)
+        return _cmd_plan(args)
+    except (ValueError, _OutputError) as e:
+        if getattr(args, "debug", False):
+            raise
+        print(f"antroute: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except InternalError as e:
+        if getattr(args, "debug", False):
+            raise
+        print(f"antroute: {e}", file=sys.stderr)
+        return EXIT_INTERNAL
+    except KeyboardInterrupt:
+        print("antroute: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
