@@ -12,17 +12,17 @@ from typing import Any
 
 EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
-# CLI option -> planner parameter; options left out take the core's defaults.
+# CLI option -> planner parameter; options left out take the core's defaults, which the help shows.
 PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
-    ("--ants", "ants", int, "ants per iteration (default 50)"),
-    ("--iterations", "iterations", int, "iterations (default 200)"),
-    ("--alpha", "alpha", float, "pheromone sensitivity factor (default 2)"),
-    ("--beta", "beta", float, "visibility sensitivity factor (default 0.5)"),
-    ("--gamma", "gamma", float, "threat factor (default 5)"),
-    ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1] (default 0.2)"),
-    ("--q", "q", float, "pheromone per unit of route length, eq. 7 (default 1)"),
-    ("--max-steps", "max_steps", int, "moves an ant may make (default 4 x (columns + rows))"),
-    ("--time-limit", "time_limit_s", float, "stop after this many seconds"),
+    ("--ants", "ants", int, "ants per iteration"),
+    ("--iterations", "iterations", int, "iterations"),
+    ("--alpha", "alpha", float, "pheromone sensitivity factor"),
+    ("--beta", "beta", float, "visibility sensitivity factor"),
+    ("--gamma", "gamma", float, "threat factor"),
+    ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1]"),
+    ("--q", "q", float, "pheromone per unit of route length, eq. 7"),
+    ("--max-steps", "max_steps", int, "moves an ant may make (none: 4 x (columns + rows))"),
+    ("--time-limit", "time_limit_s", float, "stop after this many seconds (none: no limit)"),
 ]
 
 
@@ -40,15 +40,21 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("scenario", help="a scenario TOML file or a preset name")
     pl.add_argument("--planner", default="aco", help="planner (default aco)")
     pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    for flag, _, kind, text in PARAMETER_OPTIONS:
-        pl.add_argument(flag, type=kind, help=text)
+    from antroute.api import resolve_parameters
+
+    defaults = resolve_parameters("aco")
+    for flag, name, kind, text in PARAMETER_OPTIONS:
+        pl.add_argument(flag, type=kind, help=f"{text} (default {defaults[name]})")
     pl.add_argument(
-        "--heuristic", choices=["original", "improved"], help="visibility (default improved)"
+        "--heuristic",
+        choices=["original", "improved"],
+        help=f"visibility heuristic (default {defaults['heuristic']})",
     )
     pl.add_argument(
         "--radar",
         choices=["forbid", "weigh"],
-        help="forbid moves into radar areas (default) or only weigh them by the threat factor",
+        help="forbid moves into radar areas, or only weigh them by the threat factor "
+        f"(default {defaults['radar']})",
     )
     pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
