@@ -36,7 +36,8 @@ def test_plan_returns_a_feasible_route_with_every_field():
     assert r.steps_total == sum(it["steps"] for it in r.per_iteration)
     assert r.steps_first_iteration == r.per_iteration[0]["steps"]
     assert (r.iterations, r.ants, r.seed) == (80, 30, 3)
-    assert r.parameters["alpha"] == 2.0 and r.parameters["ants"] == 30
+    assert r.parameters["variant"] == "mmas" and r.parameters["ants"] == 30
+    assert r.colony_length_cells >= r.refined_length_cells == r.length_cells
     assert r.r_min_km == pytest.approx(6.798, abs=1e-3)
     assert isinstance(r.pheromone, np.ndarray) and r.pheromone.shape == (32, 32)
     assert r.pheromone.min() > 0

@@ -21,8 +21,8 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
     ("--gamma", "gamma", float, "threat factor"),
     ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1]"),
     ("--q", "q", float, "pheromone per unit of route length, eq. 7"),
-    ("--max-steps", "max_steps", int, "moves an ant may make (none: 4 x (columns + rows))"),
-    ("--time-limit", "time_limit_s", float, "stop after this many seconds (none: no limit)"),
+    ("--max-steps", "max_steps", int, "moves an ant may make (default 4 x (columns + rows))"),
+    ("--time-limit", "time_limit_s", float, "stop after this many seconds (default no limit)"),
 ]
 
 
@@ -43,8 +43,32 @@ def _parser() -> argparse.ArgumentParser:
     from antroute.api import resolve_parameters
 
     defaults = resolve_parameters("aco")
+    paper = resolve_parameters("aco", variant="paper")
+
+    def shown(name: str) -> str:
+        if defaults[name] == paper[name]:
+            return f"default {defaults[name]}"
+        return f"default {defaults[name]}, with --variant paper {paper[name]}"
+
     for flag, name, kind, text in PARAMETER_OPTIONS:
-        pl.add_argument(flag, type=kind, help=f"{text} (default {defaults[name]})")
+        suffix = "" if defaults[name] is None else f" ({shown(name)})"
+        pl.add_argument(flag, type=kind, help=text + suffix)
+    pl.add_argument(
+        "--variant",
+        choices=["paper", "mmas"],
+        help="the paper's algorithm as published, or MAX-MIN with local improvement "
+        f"(default {defaults['variant']})",
+    )
+    pl.add_argument(
+        "--pheromone",
+        choices=["cell", "move"],
+        help=f"pheromone on cells (the paper) or on moves ({shown('pheromone')})",
+    )
+    pl.add_argument(
+        "--refine",
+        action=argparse.BooleanOptionalAction,
+        help=f"improve the colony's route by an exact search around it ({shown('refine')})",
+    )
     pl.add_argument(
         "--heuristic",
         choices=["original", "improved"],
@@ -69,7 +93,7 @@ def _parameters(args: argparse.Namespace) -> dict[str, Any]:
         for flag, name, _, _ in PARAMETER_OPTIONS
         if getattr(args, flag[2:].replace("-", "_")) is not None
     }
-    for name in ("heuristic", "radar"):
+    for name in ("variant", "pheromone", "refine", "heuristic", "radar"):
         if getattr(args, name) is not None:
             params[name] = getattr(args, name)
     return params

@@ -51,21 +51,34 @@ fn every_preset_gives_a_feasible_route_for_five_seeds_at_the_paper_budget() {
 fn threat_free_route_is_the_straight_line() {
     let world = World::new(presets::preset("paper-threat-free").unwrap());
     for seed in 1..=5 {
-        // section 4.1's parameters
-        let r = plan(
-            &world,
-            json!({"ants": 50, "iterations": 200, "alpha": 4, "beta": 1, "rho": 0.3}),
-            seed,
-        );
-        // (-8, -8) to (10, 10): the straight line is 18 diagonal moves
-        let straight = 18.0 * 2f64.sqrt();
-        assert!(r.feasible);
+        let r = plan(&world, json!({"ants": 50, "iterations": 200}), seed);
+        // (-8, -8) to (10, 10): 18 diagonal moves, all at 45 degrees
         assert!(
-            r.length_cells.unwrap() <= straight * 1.12,
+            r.headings_deg.iter().all(|&h| (h - 45.0).abs() < 1e-9),
             "seed {seed}: {:?}",
-            r.length_cells
+            r.headings_deg
         );
+        assert!((r.length_cells.unwrap() - 18.0 * 2f64.sqrt()).abs() < 1e-9);
+        assert_eq!(r.waypoints.len(), 19);
     }
+}
+
+#[test]
+fn paper_variant_is_kept_as_published() {
+    // The paper's algorithm (every arriving ant deposits, no bounds, no local search) stagnates
+    // early on this lattice: its routes are feasible but longer than the optimum.
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    let optimum = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
+    let r = plan(
+        &world,
+        json!({"variant": "paper", "ants": 50, "iterations": 200}),
+        1,
+    );
+    assert!(r.feasible);
+    assert_eq!(r.parameters["alpha"], 2.0);
+    assert_eq!(r.parameters["refine"], false);
+    assert!(r.length_cells.unwrap() > optimum.length_cells.unwrap());
+    assert_eq!(r.refined_length_cells, None);
 }
 
 #[test]
@@ -126,7 +139,7 @@ fn paper_literal_radar_weighting_reports_what_it_breaks() {
     for seed in 1..=3 {
         let r = plan(
             &world,
-            json!({"radar": "weigh", "alpha": 4, "gamma": 0.5, "iterations": 50}),
+            json!({"variant": "paper", "radar": "weigh", "alpha": 4, "gamma": 0.5, "iterations": 50}),
             seed,
         );
         assert_eq!(r.status, Status::Found);
@@ -166,7 +179,7 @@ fn bad_parameters_name_the_field() {
     );
     assert_eq!(
         err(json!({"alhpa": 2})),
-        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, max_steps, time_limit_s)"
+        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: variant, ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, pheromone, refine, restart_after, p_best, best_so_far_every, max_steps, time_limit_s)"
     );
     assert!(
         err(json!({"heuristic": "best"}))

@@ -7,9 +7,9 @@
 //! pheromone, falling back to the best ant's path where that trail loops or dead-ends.
 
 use crate::error::{Error, Result};
-use crate::executor::{Executor, IterationStats, IterativeSolver, Observer};
+use crate::executor::{Executor, IterationStats, IterativeSolver, Observer, Termination};
 use crate::geom::Point;
-use crate::planner::{ColonyReport, Outcome, PathSource};
+use crate::planner::{ColonyReport, Outcome, PathSource, lattice};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -50,11 +50,35 @@ pub enum RadarMode {
     Weigh,
 }
 
-/// Parameters of the ant colony; every field has a default (the paper's best row of Table 7 and
-/// its budget of Table 8).
+/// Which algorithm the colony runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Variant {
+    /// The paper exactly: every ant that arrives deposits Q / L (ant-cycle), no pheromone bounds,
+    /// no local improvement.
+    Paper,
+    /// MAX-MIN Ant System (Stuetzle and Hoos, 2000): only the iteration-best or best-so-far ant
+    /// deposits, pheromone is kept in [tau_min, tau_max], it is reset on stagnation, and the final
+    /// route is improved by an exact search in a corridor around it.
+    Mmas,
+}
+
+/// What pheromone is attached to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PheromoneOn {
+    /// One value per cell, as in the paper.
+    Cell,
+    /// One value per move (cell, direction): the colony learns headings, not only places.
+    Move,
+}
+
+/// Parameters of the ant colony. Every field has a default that depends on `variant`: for
+/// `paper`, the paper's best row of Table 7 and its budget of Table 8.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct AcoParams {
+    pub variant: Variant,
     pub ants: usize,
     pub iterations: usize,
     /// Pheromone sensitivity factor.
@@ -67,19 +91,30 @@ pub struct AcoParams {
     pub rho: f64,
     /// Pheromone an ant deposits per unit of route length (eq. 7: Q / L, L in cells).
     pub q: f64,
-    /// Initial pheromone of every cell.
+    /// Initial pheromone (for `mmas`, until the first route sets it to tau_max).
     pub tau0: f64,
     pub heuristic: Heuristic,
     pub radar: RadarMode,
+    pub pheromone: PheromoneOn,
+    /// `mmas`: improve the final route by an exact search in a corridor around it.
+    pub refine: bool,
+    /// `mmas`: reset the pheromone to tau_max after this many iterations without improvement.
+    pub restart_after: usize,
+    /// `mmas`: probability of rebuilding the best route once converged, which sets tau_min.
+    pub p_best: f64,
+    /// `mmas`: the best-so-far ant deposits every this many iterations, the iteration-best otherwise.
+    pub best_so_far_every: usize,
     /// Moves an ant may make before it gives up; default 4 x (columns + rows).
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
     pub time_limit_s: Option<f64>,
 }
 
-impl Default for AcoParams {
-    fn default() -> Self {
-        AcoParams {
+impl AcoParams {
+    /// The defaults of a variant.
+    pub fn defaults(variant: Variant) -> Self {
+        let paper = AcoParams {
+            variant,
             ants: 50,
             iterations: 200,
             alpha: 2.0,
@@ -90,22 +125,57 @@ impl Default for AcoParams {
             tau0: 1.0,
             heuristic: Heuristic::Improved,
             radar: RadarMode::Forbid,
+            pheromone: PheromoneOn::Cell,
+            refine: false,
+            restart_after: 0,
+            p_best: 0.05,
+            best_so_far_every: 5,
             max_steps: None,
             time_limit_s: None,
+        };
+        match variant {
+            Variant::Paper => paper,
+            Variant::Mmas => AcoParams {
+                alpha: 1.0,
+                beta: 2.0,
+                gamma: 5.0,
+                rho: 0.1,
+                pheromone: PheromoneOn::Move,
+                refine: true,
+                restart_after: 40,
+                ..paper
+            },
         }
     }
 }
 
+impl Default for AcoParams {
+    fn default() -> Self {
+        AcoParams::defaults(Variant::Mmas)
+    }
+}
+
 impl AcoParams {
-    /// Reads parameters from a JSON object, refusing unknown keys and values out of range.
+    /// Reads parameters from a JSON object over the defaults of its `variant` (default `mmas`),
+    /// refusing unknown keys and values out of range.
     pub fn from_json(value: &serde_json::Value) -> Result<Self> {
-        let params: AcoParams = serde_path_to_error::deserialize(value.clone()).map_err(|e| {
-            let field = e.path().to_string();
-            Error::parameter(
-                field,
-                crate::error::suggest_known_key(&e.inner().to_string()),
-            )
-        })?;
+        let bad = |field: String, e: &dyn std::fmt::Display| {
+            Error::parameter(field, crate::error::suggest_known_key(&e.to_string()))
+        };
+        let Some(given) = value.as_object() else {
+            return Err(Error::parameter("", "parameters must be a JSON object"));
+        };
+        let variant = match given.get("variant") {
+            None => Variant::Mmas,
+            Some(v) => Variant::deserialize(v).map_err(|e| bad("variant".into(), &e))?,
+        };
+        let mut merged = serde_json::to_value(AcoParams::defaults(variant)).expect("serialises");
+        let map = merged.as_object_mut().expect("an object");
+        for (k, v) in given {
+            map.insert(k.clone(), v.clone());
+        }
+        let params: AcoParams = serde_path_to_error::deserialize(merged)
+            .map_err(|e| bad(e.path().to_string(), e.inner()))?;
         params.validate()?;
         Ok(params)
     }
@@ -162,6 +232,18 @@ impl AcoParams {
                 ));
             }
         }
+        if !(self.p_best.is_finite() && self.p_best > 0.0 && self.p_best < 1.0) {
+            return Err(Error::parameter(
+                "p_best",
+                format!("must be in (0, 1), got {}", self.p_best),
+            ));
+        }
+        if self.best_so_far_every < 1 {
+            return Err(Error::parameter(
+                "best_so_far_every",
+                format!("must be at least 1, got {}", self.best_so_far_every),
+            ));
+        }
         if let Some(t) = self.time_limit_s
             && !(t.is_finite() && t > 0.0)
         {
@@ -192,6 +274,7 @@ struct Walker {
     visited: Vec<u32>,
     stamp: u32,
     path: Vec<u32>,
+    dirs: Vec<u8>,
 }
 
 impl Walker {
@@ -200,6 +283,7 @@ impl Walker {
             visited: vec![0; cells],
             stamp: 0,
             path: Vec::new(),
+            dirs: Vec::new(),
         }
     }
 
@@ -220,6 +304,14 @@ struct Walk {
     length: f64,
 }
 
+/// A route an ant walked: its cells and the direction of each move.
+#[derive(Clone)]
+struct Tour {
+    cells: Vec<u32>,
+    dirs: Vec<u8>,
+    length: f64,
+}
+
 /// The colony's state between iterations.
 pub struct Colony<'w> {
     world: &'w World,
@@ -231,20 +323,23 @@ pub struct Colony<'w> {
     dirs: usize,
     /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
     weights: Vec<f32>,
+    /// Pheromone per cell or per move (`PheromoneOn`).
     tau: Vec<f64>,
     /// tau^alpha, kept in step with tau.
     tau_alpha: Vec<f64>,
     decay_alpha: f64,
+    /// MAX-MIN bounds once a route is known (`mmas` only).
+    bounds: Option<(f64, f64)>,
     delta: Vec<f64>,
     touched: Vec<u32>,
     walker: Walker,
-    /// Cells of the ants that arrived in the current iteration, with their lengths.
-    arrived_paths: Vec<u32>,
-    arrived_spans: Vec<(usize, usize, f64)>,
+    /// Routes of the ants that arrived in the current iteration.
+    arrived: Vec<Tour>,
     iteration: usize,
-    best_path: Option<Vec<u32>>,
-    best_length: f64,
+    best: Option<Tour>,
+    improved_at: usize,
     steps_total: u64,
+    restarts: usize,
     per_iteration: Vec<IterationStats>,
 }
 
@@ -300,6 +395,10 @@ impl<'w> Colony<'w> {
                 *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
             }
         }
+        let slots = match params.pheromone {
+            PheromoneOn::Cell => cells,
+            PheromoneOn::Move => cells * dirs,
+        };
         let tau_alpha0 = pow_alpha(params.tau0, params.alpha);
         Colony {
             world,
@@ -310,29 +409,44 @@ impl<'w> Colony<'w> {
             max_steps,
             dirs,
             weights,
-            tau: vec![params.tau0; cells],
-            tau_alpha: vec![tau_alpha0; cells],
-            delta: vec![0.0; cells],
+            tau: vec![params.tau0; slots],
+            tau_alpha: vec![tau_alpha0; slots],
+            bounds: None,
+            delta: vec![0.0; slots],
             touched: Vec::new(),
             walker: Walker::new(cells),
-            arrived_paths: Vec::new(),
-            arrived_spans: Vec::new(),
+            arrived: Vec::new(),
             iteration: 0,
-            best_path: None,
-            best_length: f64::INFINITY,
+            best: None,
+            improved_at: 0,
             steps_total: 0,
+            restarts: 0,
             per_iteration: Vec::new(),
             params,
         }
     }
 
-    /// One ant's walk; its cells are left in `walker.path`.
+    /// Index of the pheromone a move from `cell` along `k` to `next` reads and reinforces.
+    #[inline]
+    fn slot(&self, cell: usize, k: u8, next: usize) -> usize {
+        match self.params.pheromone {
+            PheromoneOn::Cell => next,
+            PheromoneOn::Move => cell * self.dirs + k as usize,
+        }
+    }
+
+    /// One ant's walk; its cells and moves are left in the walker.
     fn walk(&self, walker: &mut Walker, rng: &mut Pcg64Mcg) -> Walk {
         let lattice = &self.world.lattice;
         let stamp = walker.next_stamp();
-        let visited = &mut walker.visited;
-        let path = &mut walker.path;
+        let Walker {
+            visited,
+            path,
+            dirs,
+            ..
+        } = walker;
         path.clear();
+        dirs.clear();
         path.push(self.start as u32);
         visited[self.start] = stamp;
         let (mut cell, mut prev) = (self.start, None);
@@ -352,7 +466,7 @@ impl<'w> Colony<'w> {
                 if visited[next] == stamp {
                     continue;
                 }
-                total += f64::from(w) * self.tau_alpha[next];
+                total += f64::from(w) * self.tau_alpha[self.slot(cell, k, next)];
                 cumulative[n] = total;
                 choice[n] = k;
                 n += 1;
@@ -376,6 +490,7 @@ impl<'w> Colony<'w> {
             length += lattice.dir_len[k as usize];
             visited[cell] = stamp;
             path.push(cell as u32);
+            dirs.push(k);
             if cell == self.target {
                 return Walk {
                     arrived: true,
@@ -391,35 +506,92 @@ impl<'w> Colony<'w> {
         }
     }
 
-    /// Ant-cycle update, eqs. (6) and (7): tau = (1 - rho) tau + sum of Q / L_k over the ants that
-    /// arrived. tau^alpha of a cell without deposit is scaled by (1 - rho)^alpha instead of being
-    /// recomputed (equal up to rounding, and deterministic).
+    fn deposit(&mut self, tour: &Tour, amount: f64) {
+        for (i, &k) in tour.dirs.iter().enumerate() {
+            let (cell, next) = (tour.cells[i] as usize, tour.cells[i + 1] as usize);
+            let s = self.slot(cell, k, next);
+            if self.delta[s] == 0.0 {
+                self.touched.push(s as u32);
+            }
+            self.delta[s] += amount;
+        }
+        if self.params.pheromone == PheromoneOn::Cell {
+            // the start cell is passed too; it is never a successor, so this only shows in the map
+            let s = tour.cells[0] as usize;
+            if self.delta[s] == 0.0 {
+                self.touched.push(s as u32);
+            }
+            self.delta[s] += amount;
+        }
+    }
+
+    /// Pheromone update. `paper`: the ant-cycle rule, eqs. (6) and (7), tau = (1 - rho) tau +
+    /// sum of Q / L_k over the ants that arrived. `mmas`: the same evaporation, a deposit by one
+    /// ant only, and tau kept in [tau_min, tau_max]. tau^alpha of a slot without deposit is scaled
+    /// by (1 - rho)^alpha instead of being recomputed (equal up to rounding, and deterministic).
     fn update_pheromone(&mut self) {
-        for &(from, to, length) in &self.arrived_spans {
-            let deposit = self.params.q / length;
-            for &c in &self.arrived_paths[from..to] {
-                let c = c as usize;
-                if self.delta[c] == 0.0 {
-                    self.touched.push(c as u32);
+        let arrived = std::mem::take(&mut self.arrived);
+        match self.params.variant {
+            Variant::Paper => {
+                for tour in &arrived {
+                    self.deposit(tour, self.params.q / tour.length);
                 }
-                self.delta[c] += deposit;
+            }
+            Variant::Mmas => {
+                let use_best = (self.iteration + 1).is_multiple_of(self.params.best_so_far_every);
+                let iteration_best = arrived.iter().min_by(|a, b| a.length.total_cmp(&b.length));
+                let chosen = if use_best {
+                    self.best.clone()
+                } else {
+                    iteration_best.cloned().or_else(|| self.best.clone())
+                };
+                if let Some(tour) = chosen {
+                    self.deposit(&tour, self.params.q / tour.length);
+                }
             }
         }
+        self.arrived = arrived;
+        let (lo, hi) = self.bounds.unwrap_or((TAU_FLOOR, f64::INFINITY));
+        let lo_alpha = pow_alpha(lo, self.params.alpha);
         let keep = 1.0 - self.params.rho;
         for t in &mut self.tau {
-            *t = (*t * keep).max(TAU_FLOOR);
+            *t = (*t * keep).max(lo);
         }
         let decay = self.decay_alpha;
         for t in &mut self.tau_alpha {
-            *t = (*t * decay).max(TAU_ALPHA_FLOOR);
+            *t = (*t * decay).max(lo_alpha);
         }
         for &c in &self.touched {
             let c = c as usize;
-            self.tau[c] += self.delta[c];
+            self.tau[c] = (self.tau[c] + self.delta[c]).min(hi);
             self.tau_alpha[c] = pow_alpha(self.tau[c], self.params.alpha);
             self.delta[c] = 0.0;
         }
         self.touched.clear();
+    }
+
+    /// MAX-MIN bounds from the best length: tau_max = Q / (rho L_best), and tau_min from the
+    /// probability p_best of rebuilding the best route once converged (Stuetzle and Hoos, 2000):
+    /// tau_min = tau_max (1 - p_dec) / ((avg - 1) p_dec), p_dec = p_best^(1 / n), with n the moves
+    /// of the best route and avg the mean number of moves an ant may choose from.
+    fn mmas_bounds(&self, best: &Tour) -> (f64, f64) {
+        let hi = self.params.q / (self.params.rho * best.length);
+        let n = best.dirs.len().max(1) as f64;
+        let lattice = &self.world.lattice;
+        let avg =
+            lattice.turns.iter().map(Vec::len).sum::<usize>() as f64 / lattice.turns.len() as f64;
+        let p_dec = self.params.p_best.powf(1.0 / n);
+        let lo = if avg > 1.0 {
+            hi * (1.0 - p_dec) / ((avg - 1.0) * p_dec)
+        } else {
+            hi
+        };
+        (lo.min(hi), hi)
+    }
+
+    fn reset_pheromone(&mut self, value: f64) {
+        self.tau.fill(value);
+        self.tau_alpha.fill(pow_alpha(value, self.params.alpha));
     }
 
     /// Follows the highest pheromone from the start under the motion constraints; None where the
@@ -432,7 +604,7 @@ impl<'w> Colony<'w> {
         let mut path = vec![cell as u32];
         for _ in 0..self.max_steps {
             let base = cell * self.dirs;
-            let mut best: Option<(u8, usize)> = None;
+            let mut best: Option<(u8, usize, f64)> = None;
             for &k in lattice.next_dirs(prev) {
                 if self.weights[base + k as usize] == 0.0 {
                     continue;
@@ -441,11 +613,12 @@ impl<'w> Colony<'w> {
                 if visited[next] {
                     continue;
                 }
-                if best.is_none_or(|(_, b)| self.tau[next] > self.tau[b]) {
-                    best = Some((k, next));
+                let t = self.tau[self.slot(cell, k, next)];
+                if best.is_none_or(|(_, _, b)| t > b) {
+                    best = Some((k, next, t));
                 }
             }
-            let (k, next) = best?;
+            let (k, next, _) = best?;
             visited[next] = true;
             path.push(next as u32);
             (cell, prev) = (next, Some(k));
@@ -456,30 +629,86 @@ impl<'w> Colony<'w> {
         None
     }
 
-    fn finish(self, termination: crate::executor::Termination) -> Outcome {
-        let (route, source) = match (self.pheromone_route(), &self.best_path) {
+    /// Pheromone per cell for the map: the cell's value, or the sum over its outgoing moves.
+    fn pheromone_map(&self) -> Vec<f64> {
+        match self.params.pheromone {
+            PheromoneOn::Cell => self.tau.clone(),
+            PheromoneOn::Move => self.tau.chunks(self.dirs).map(|c| c.iter().sum()).collect(),
+        }
+    }
+
+    fn finish(self, termination: Termination) -> Outcome {
+        let lattice = &self.world.lattice;
+        let length_of = |cells: &[u32]| -> f64 {
+            cells
+                .windows(2)
+                .map(|w| {
+                    lattice
+                        .point(w[0] as usize)
+                        .dist(lattice.point(w[1] as usize))
+                })
+                .sum()
+        };
+        let (colony_route, source) = match (self.pheromone_route(), &self.best) {
             (Some(p), _) => (Some(p), Some(PathSource::Pheromone)),
-            (None, Some(best)) => (Some(best.clone()), Some(PathSource::BestAnt)),
+            (None, Some(best)) => (Some(best.cells.clone()), Some(PathSource::BestAnt)),
             (None, None) => (None, None),
         };
-        let lattice = &self.world.lattice;
-        let route: Option<Vec<Point>> =
-            route.map(|cells| cells.iter().map(|&c| lattice.point(c as usize)).collect());
+        let colony_length = colony_route.as_deref().map(length_of);
+        let mut route: Option<Vec<usize>> =
+            colony_route.map(|r| r.iter().map(|&c| c as usize).collect());
+        if self.params.refine
+            && let Some(r) = route.as_mut()
+        {
+            refine(self.world, r);
+        }
+        let refined_length = route
+            .as_ref()
+            .map(|r| r.iter().map(|&c| c as u32).collect::<Vec<_>>())
+            .map(|r| length_of(&r));
+        let points: Option<Vec<Point>> =
+            route.map(|cells| cells.iter().map(|&c| lattice.point(c)).collect());
         let steps_first_iteration = self.per_iteration.first().map_or(0, |s| s.steps);
         Outcome {
-            route,
+            route: points,
             claims_feasible: self.params.radar == RadarMode::Forbid,
             parameters: serde_json::to_value(&self.params).expect("parameters serialise"),
             colony: Some(ColonyReport {
                 path_source: source,
+                colony_length_cells: colony_length,
+                refined_length_cells: refined_length.filter(|_| self.params.refine),
+                restarts: self.restarts,
                 steps_total: self.steps_total,
                 steps_first_iteration,
                 iterations: self.iteration,
                 ants: self.params.ants,
                 termination,
-                per_iteration: self.per_iteration,
+                per_iteration: self.per_iteration.clone(),
             }),
-            pheromone: Some(self.tau),
+            pheromone: Some(self.pheromone_map()),
+        }
+    }
+}
+
+/// Local improvement: the shortest constrained lattice route inside a corridor of 2 cells
+/// around the route, repeated while it shortens. The route itself lies in its corridor, so the
+/// result is never longer.
+fn refine(world: &World, route: &mut Vec<usize>) {
+    const CORRIDOR_CELLS: f64 = 2.0;
+    const MAX_ROUNDS: usize = 20;
+    let lattice = &world.lattice;
+    let mut length: f64 = route
+        .windows(2)
+        .map(|w| lattice.point(w[0]).dist(lattice.point(w[1])))
+        .sum();
+    for _ in 0..MAX_ROUNDS {
+        let corridor = lattice::corridor(world, route, CORRIDOR_CELLS);
+        match lattice::shortest_route(world, Some(&corridor)) {
+            Some((better, l)) if l < length - 1e-9 => {
+                *route = better;
+                length = l;
+            }
+            _ => break,
         }
     }
 }
@@ -487,39 +716,59 @@ impl<'w> Colony<'w> {
 impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
         let mut walker = std::mem::replace(&mut self.walker, Walker::new(0));
-        self.arrived_paths.clear();
-        self.arrived_spans.clear();
-        let (mut steps, mut sum_len) = (0u64, 0.0);
-        let mut iter_best = f64::INFINITY;
+        let mut arrived = std::mem::take(&mut self.arrived);
+        arrived.clear();
+        let mut steps = 0u64;
         for ant in 0..self.params.ants {
             let mut rng = ant_rng(self.seed, self.iteration, ant);
             let walk = self.walk(&mut walker, &mut rng);
             steps += walk.steps;
             if walk.arrived {
-                let from = self.arrived_paths.len();
-                self.arrived_paths.extend_from_slice(&walker.path);
-                self.arrived_spans
-                    .push((from, self.arrived_paths.len(), walk.length));
-                sum_len += walk.length;
-                iter_best = iter_best.min(walk.length);
-                if walk.length < self.best_length {
-                    self.best_length = walk.length;
-                    self.best_path = Some(walker.path.clone());
-                }
+                arrived.push(Tour {
+                    cells: walker.path.clone(),
+                    dirs: walker.dirs.clone(),
+                    length: walk.length,
+                });
             }
         }
         self.walker = walker;
+        let iter_best = arrived.iter().min_by(|a, b| a.length.total_cmp(&b.length));
+        if let Some(b) = iter_best
+            && self.best.as_ref().is_none_or(|best| b.length < best.length)
+        {
+            let first = self.best.is_none();
+            self.best = Some(b.clone());
+            self.improved_at = self.iteration;
+            if self.params.variant == Variant::Mmas {
+                let bounds = self.mmas_bounds(b);
+                self.bounds = Some(bounds);
+                if first {
+                    self.reset_pheromone(bounds.1);
+                }
+            }
+        }
+        let (n_arrived, sum_len) = (arrived.len(), arrived.iter().map(|t| t.length).sum::<f64>());
+        let iter_best_len = iter_best.map(|t| t.length);
+        self.arrived = arrived;
         self.update_pheromone();
+        if self.params.variant == Variant::Mmas
+            && self.params.restart_after > 0
+            && self.iteration - self.improved_at >= self.params.restart_after
+            && let Some((_, hi)) = self.bounds
+        {
+            self.reset_pheromone(hi);
+            self.improved_at = self.iteration;
+            self.restarts += 1;
+        }
         self.iteration += 1;
         self.steps_total += steps;
-        let arrived = self.arrived_spans.len();
         let stats = IterationStats {
             iteration: self.iteration,
             steps,
-            arrived,
-            best_length_cells: (arrived > 0).then_some(iter_best),
-            mean_length_cells: (arrived > 0).then(|| sum_len / arrived as f64),
-            best_so_far_cells: self.best_path.as_ref().map(|_| self.best_length),
+            arrived: n_arrived,
+            best_length_cells: iter_best_len,
+            mean_length_cells: (n_arrived > 0).then(|| sum_len / n_arrived as f64),
+            best_so_far_cells: self.best.as_ref().map(|b| b.length),
         };
         self.per_iteration.push(stats.clone());
         stats
@@ -539,7 +788,7 @@ pub fn plan(
     let mut colony = Colony::new(world, params, seed);
     // An unreachable target is proven so up front instead of letting ants wander to their limit.
     if !world.lattice.reachable(colony.start, colony.target, avoid) {
-        return Ok(colony.finish(crate::executor::Termination::MaxIterations));
+        return Ok(colony.finish(Termination::MaxIterations));
     }
     let termination = executor.run(&mut colony, observer);
     Ok(colony.finish(termination))

@@ -3,6 +3,8 @@
 //! all planners report the same fields computed the same way.
 
 pub mod aco;
+pub mod lattice;
+pub mod search;
 
 use crate::error::{Error, Result};
 use crate::executor::{IterationStats, Observer, Termination};
@@ -13,7 +15,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// Names of the planners `plan` accepts.
-pub const PLANNERS: &[&str] = &["aco"];
+pub const PLANNERS: &[&str] = &["aco", "optimal"];
 
 /// Whether a route was found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -37,6 +39,12 @@ pub enum PathSource {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ColonyReport {
     pub path_source: Option<PathSource>,
+    /// Length of the colony's own route (before any local improvement), cells.
+    pub colony_length_cells: Option<f64>,
+    /// Length after the local improvement, cells, when it ran.
+    pub refined_length_cells: Option<f64>,
+    /// Pheromone resets on stagnation (`mmas`).
+    pub restarts: usize,
     pub steps_total: u64,
     pub steps_first_iteration: u64,
     pub iterations: usize,
@@ -81,6 +89,9 @@ pub struct PlanResult {
     pub min_clearance_km: Option<f64>,
     pub exposure: Option<f64>,
     pub path_source: Option<PathSource>,
+    pub colony_length_cells: Option<f64>,
+    pub refined_length_cells: Option<f64>,
+    pub restarts: Option<usize>,
     pub steps_total: Option<u64>,
     pub steps_first_iteration: Option<u64>,
     pub iterations: Option<usize>,
@@ -117,7 +128,22 @@ pub fn resolve_parameters(
     match planner {
         "aco" => Ok(serde_json::to_value(aco::AcoParams::from_json(parameters)?)
             .expect("parameters serialise")),
+        "optimal" => no_parameters(parameters),
         other => Err(unknown_planner(other)),
+    }
+}
+
+/// Planners without parameters accept only an empty object.
+fn no_parameters(parameters: &serde_json::Value) -> Result<serde_json::Value> {
+    match parameters.as_object() {
+        Some(map) if !map.is_empty() => {
+            let key = map.keys().next().cloned().unwrap_or_default();
+            Err(Error::parameter(
+                key.clone(),
+                format!("unknown key `{key}`: this planner takes no parameters"),
+            ))
+        }
+        _ => Ok(serde_json::json!({})),
     }
 }
 
@@ -148,6 +174,10 @@ pub fn plan(
             seed,
             observer,
         )?,
+        "optimal" => {
+            no_parameters(parameters)?;
+            lattice::plan_optimal(world)
+        }
         other => return Err(unknown_planner(other)),
     };
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -208,6 +238,9 @@ fn assemble(
         min_clearance_km: metrics.as_ref().and_then(|m| m.min_clearance_km),
         exposure: metrics.as_ref().map(|m| m.exposure),
         path_source: colony.as_ref().and_then(|c| c.path_source),
+        colony_length_cells: colony.as_ref().and_then(|c| c.colony_length_cells),
+        refined_length_cells: colony.as_ref().and_then(|c| c.refined_length_cells),
+        restarts: colony.as_ref().map(|c| c.restarts),
         steps_total: colony.as_ref().map(|c| c.steps_total),
         steps_first_iteration: colony.as_ref().map(|c| c.steps_first_iteration),
         iterations: colony.as_ref().map(|c| c.iterations),

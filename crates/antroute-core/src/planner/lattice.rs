@@ -1,0 +1,95 @@
+//! Exact search on the lattice motion model: the state is (cell, heading), a move obeys the same
+//! turn limit and swept-segment radar and no-fly checks as the ant colony. `optimal` is the
+//! certificate: no lattice route that obeys the constraints is shorter than what it returns, and
+//! `no_path` from it proves that none exists.
+
+use crate::geom::Point;
+use crate::planner::Outcome;
+use crate::planner::search::astar;
+use crate::world::World;
+
+/// The shortest constrained lattice route from the start to the target, as cell indices, with its
+/// length in cells. `corridor`, when given, restricts the cells the route may use.
+pub fn shortest_route(world: &World, corridor: Option<&[bool]>) -> Option<(Vec<usize>, f64)> {
+    let lattice = &world.lattice;
+    let d = lattice.dirs.len();
+    let virtual_start = lattice.cell_count() * d;
+    let (start, target) = (world.start_index(), world.target_index());
+    let target_pt = lattice.point(target);
+    let (states, _) = astar(
+        virtual_start + 1,
+        virtual_start,
+        |s, out| {
+            let (cell, prev) = if s == virtual_start {
+                (start, None)
+            } else {
+                (s / d, Some((s % d) as u8))
+            };
+            let mask = lattice.allowed(cell, true);
+            for &k in lattice.next_dirs(prev) {
+                if mask & (1 << k) != 0 {
+                    let next = lattice.step(cell, k);
+                    if corridor.is_none_or(|c| c[next]) {
+                        out.push((next * d + k as usize, lattice.dir_len[k as usize]));
+                    }
+                }
+            }
+        },
+        // admissible: a move is never shorter than the straight line it covers
+        |s| {
+            if s == virtual_start {
+                lattice.point(start).dist(target_pt)
+            } else {
+                lattice.point(s / d).dist(target_pt)
+            }
+        },
+        |s| s != virtual_start && s / d == target,
+    )?;
+    let cells: Vec<usize> = std::iter::once(start)
+        .chain(states[1..].iter().map(|s| s / d))
+        .collect();
+    let length = states[1..].iter().map(|s| lattice.dir_len[s % d]).sum();
+    Some((cells, length))
+}
+
+/// The `optimal` planner: A* over all (cell, heading) states.
+pub fn plan_optimal(world: &World) -> Outcome {
+    let route = shortest_route(world, None).map(|(cells, _)| {
+        cells
+            .iter()
+            .map(|&c| world.lattice.point(c))
+            .collect::<Vec<Point>>()
+    });
+    Outcome {
+        route,
+        claims_feasible: true,
+        parameters: serde_json::json!({}),
+        colony: None,
+        pheromone: None,
+    }
+}
+
+/// Cells within `radius` cells of any cell of `route`: the corridor a local improvement searches.
+pub fn corridor(world: &World, route: &[usize], radius: f64) -> Vec<bool> {
+    let lattice = &world.lattice;
+    let mut mask = vec![false; lattice.cell_count()];
+    let r = radius.ceil() as i64;
+    let r2 = radius * radius;
+    for &c in route {
+        let (cx, cy) = ((c % lattice.cols) as i64, (c / lattice.cols) as i64);
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (x, y) = (cx + dx, cy + dy);
+                if x >= 0
+                    && y >= 0
+                    && (x as usize) < lattice.cols
+                    && (y as usize) < lattice.rows
+                    && ((dx * dx + dy * dy) as f64) <= r2
+                {
+                    mask[y as usize * lattice.cols + x as usize] = true;
+                }
+            }
+        }
+    }
+    mask
+}

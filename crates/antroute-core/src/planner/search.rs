@@ -1,0 +1,156 @@
+//! Best-first search over numbered states, as a free function over closures (after the
+//! `pathfinding` crate's style), so that the same search runs on a toy graph in a test and on the
+//! (cell, heading) lattice of a 1024 x 1024 map. States are `0..n`, so costs and parents live in
+//! flat arrays instead of hash maps.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+#[derive(PartialEq)]
+struct Entry {
+    f: f64,
+    g: f64,
+    state: usize,
+}
+
+impl Eq for Entry {}
+
+impl Ord for Entry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // smallest f first; among equal f the deeper state (larger g), then the smaller index
+        other
+            .f
+            .total_cmp(&self.f)
+            .then(self.g.total_cmp(&other.g))
+            .then(other.state.cmp(&self.state))
+    }
+}
+
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// A* from `start` over states `0..n`: `successors(s, out)` pushes `(next, cost)` pairs with
+/// non-negative costs, `heuristic` must never overestimate the remaining cost (0 gives Dijkstra),
+/// `success` marks goal states. Returns the states of a cheapest path, start first, and its cost,
+/// or `None` if no goal can be reached. Ties are broken by state index, so the answer is
+/// deterministic. (Hart, Nilsson and Raphael, 1968.)
+///
+/// ```
+/// use antroute_core::planner::search::astar;
+/// // 0 -> 1 -> 3 costs 2, 0 -> 2 -> 3 costs 5
+/// let edges = [vec![(1, 1.0), (2, 1.0)], vec![(3, 1.0)], vec![(3, 4.0)], vec![]];
+/// let (path, cost) = astar(4, 0, |s, out| out.extend_from_slice(&edges[s]), |_| 0.0, |s| s == 3).unwrap();
+/// assert_eq!((path, cost), (vec![0, 1, 3], 2.0));
+/// ```
+pub fn astar(
+    n: usize,
+    start: usize,
+    mut successors: impl FnMut(usize, &mut Vec<(usize, f64)>),
+    heuristic: impl Fn(usize) -> f64,
+    success: impl Fn(usize) -> bool,
+) -> Option<(Vec<usize>, f64)> {
+    const NONE: u32 = u32::MAX;
+    assert!(n < NONE as usize, "state space too large for u32 parents");
+    let mut g = vec![f64::INFINITY; n];
+    let mut parent = vec![NONE; n];
+    let mut closed = vec![false; n];
+    let mut heap = BinaryHeap::new();
+    let mut out = Vec::with_capacity(16);
+    g[start] = 0.0;
+    heap.push(Entry {
+        f: heuristic(start),
+        g: 0.0,
+        state: start,
+    });
+    while let Some(Entry { g: gs, state, .. }) = heap.pop() {
+        if closed[state] {
+            continue;
+        }
+        closed[state] = true;
+        if success(state) {
+            let mut path = vec![state];
+            let mut s = state;
+            while parent[s] != NONE {
+                s = parent[s] as usize;
+                path.push(s);
+            }
+            path.reverse();
+            return Some((path, gs));
+        }
+        out.clear();
+        successors(state, &mut out);
+        for &(next, cost) in &out {
+            let candidate = gs + cost;
+            if !closed[next] && candidate < g[next] {
+                g[next] = candidate;
+                parent[next] = state as u32;
+                heap.push(Entry {
+                    f: candidate + heuristic(next),
+                    g: candidate,
+                    state: next,
+                });
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_shortest_path_with_a_wall() {
+        // 5 x 5 4-connected grid, wall at x = 2 for y < 4: the path goes round through (2, 4)
+        let w = 5;
+        let blocked = |x: usize, y: usize| x == 2 && y < 4;
+        let (path, cost) = astar(
+            w * w,
+            0,
+            |s, out| {
+                let (x, y) = (s % w, s / w);
+                let mut push = |nx: usize, ny: usize| {
+                    if !blocked(nx, ny) {
+                        out.push((ny * w + nx, 1.0))
+                    }
+                };
+                if x + 1 < w {
+                    push(x + 1, y)
+                }
+                if x > 0 {
+                    push(x - 1, y)
+                }
+                if y + 1 < w {
+                    push(x, y + 1)
+                }
+                if y > 0 {
+                    push(x, y - 1)
+                }
+            },
+            |s| ((4 - s % w) + (s / w)) as f64,
+            |s| s == 4,
+        )
+        .unwrap();
+        assert_eq!(cost, 12.0);
+        assert!(path.contains(&(4 * w + 2)));
+    }
+
+    #[test]
+    fn unreachable_goal_is_none() {
+        assert!(
+            astar(
+                3,
+                0,
+                |s, out| if s == 0 {
+                    out.push((1, 1.0))
+                },
+                |_| 0.0,
+                |s| s == 2
+            )
+            .is_none()
+        );
+    }
+}
