@@ -324,23 +324,102 @@ pub struct Colony<'w> {
     /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
     weights: Vec<f32>,
     /// Pheromone per cell or per move (`PheromoneOn`).
-    tau: Vec<f64>,
-    /// tau^alpha, kept in step with tau.
-    tau_alpha: Vec<f64>,
+    trail: Trail,
     decay_alpha: f64,
     /// MAX-MIN bounds once a route is known (`mmas` only).
     bounds: Option<(f64, f64)>,
     delta: Vec<f64>,
     touched: Vec<u32>,
     walker: Walker,
-    /// Routes of the ants that arrived in the current iteration.
+    /// Routes of the ants that arrived in the current iteration: the first `n_arrived` of the
+    /// pool, whose buffers are reused from iteration to iteration.
     arrived: Vec<Tour>,
+    n_arrived: usize,
     iteration: usize,
     best: Option<Tour>,
     improved_at: usize,
     steps_total: u64,
     restarts: usize,
     per_iteration: Vec<IterationStats>,
+}
+
+/// Pheromone values with lazy evaporation: the true value of slot i is max(stored[i] * scale, lo),
+/// so evaporating every slot is one multiplication of `scale`; tau^alpha is kept the same way.
+/// Clamping at the lower bound on reading gives the same values as clamping every slot after
+/// every evaporation, because the bound never decreases during a run.
+struct Trail {
+    stored: Vec<f64>,
+    stored_alpha: Vec<f64>,
+    scale: f64,
+    scale_alpha: f64,
+    lo: f64,
+    lo_alpha: f64,
+    hi: f64,
+    alpha: f64,
+}
+
+impl Trail {
+    fn new(slots: usize, tau0: f64, alpha: f64) -> Self {
+        Trail {
+            stored: vec![tau0; slots],
+            stored_alpha: vec![pow_alpha(tau0, alpha); slots],
+            scale: 1.0,
+            scale_alpha: 1.0,
+            lo: TAU_FLOOR,
+            lo_alpha: TAU_ALPHA_FLOOR,
+            hi: f64::INFINITY,
+            alpha,
+        }
+    }
+
+    /// tau^alpha of a slot.
+    #[inline]
+    fn weight(&self, i: usize) -> f64 {
+        (self.stored_alpha[i] * self.scale_alpha).max(self.lo_alpha)
+    }
+
+    /// tau of a slot.
+    #[inline]
+    fn value(&self, i: usize) -> f64 {
+        (self.stored[i] * self.scale).max(self.lo)
+    }
+
+    fn evaporate(&mut self, keep: f64, keep_alpha: f64) {
+        self.scale *= keep;
+        self.scale_alpha *= keep_alpha;
+        if self.scale < 1e-100 || self.scale_alpha < 1e-100 {
+            for i in 0..self.stored.len() {
+                let (v, w) = (self.value(i), self.weight(i));
+                self.stored[i] = v;
+                self.stored_alpha[i] = w;
+            }
+            self.scale = 1.0;
+            self.scale_alpha = 1.0;
+        }
+    }
+
+    fn add(&mut self, i: usize, delta: f64) {
+        let v = (self.value(i) + delta).min(self.hi);
+        self.stored[i] = v / self.scale;
+        self.stored_alpha[i] = pow_alpha(v, self.alpha) / self.scale_alpha;
+    }
+
+    fn set_bounds(&mut self, lo: f64, hi: f64) {
+        self.lo = lo.max(TAU_FLOOR);
+        self.lo_alpha = pow_alpha(self.lo, self.alpha);
+        self.hi = hi;
+    }
+
+    fn fill(&mut self, value: f64) {
+        self.stored.fill(value);
+        self.stored_alpha.fill(pow_alpha(value, self.alpha));
+        self.scale = 1.0;
+        self.scale_alpha = 1.0;
+    }
+
+    fn values(&self) -> Vec<f64> {
+        (0..self.stored.len()).map(|i| self.value(i)).collect()
+    }
 }
 
 fn pow_alpha(x: f64, alpha: f64) -> f64 {
@@ -399,7 +478,6 @@ impl<'w> Colony<'w> {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
         };
-        let tau_alpha0 = pow_alpha(params.tau0, params.alpha);
         Colony {
             world,
             decay_alpha: (1.0 - params.rho).powf(params.alpha),
@@ -409,13 +487,13 @@ impl<'w> Colony<'w> {
             max_steps,
             dirs,
             weights,
-            tau: vec![params.tau0; slots],
-            tau_alpha: vec![tau_alpha0; slots],
+            trail: Trail::new(slots, params.tau0, params.alpha),
             bounds: None,
             delta: vec![0.0; slots],
             touched: Vec::new(),
             walker: Walker::new(cells),
             arrived: Vec::new(),
+            n_arrived: 0,
             iteration: 0,
             best: None,
             improved_at: 0,
@@ -466,7 +544,7 @@ impl<'w> Colony<'w> {
                 if visited[next] == stamp {
                     continue;
                 }
-                total += f64::from(w) * self.tau_alpha[self.slot(cell, k, next)];
+                total += f64::from(w) * self.trail.weight(self.slot(cell, k, next));
                 cumulative[n] = total;
                 choice[n] = k;
                 n += 1;
@@ -531,19 +609,21 @@ impl<'w> Colony<'w> {
     /// by (1 - rho)^alpha instead of being recomputed (equal up to rounding, and deterministic).
     fn update_pheromone(&mut self) {
         let arrived = std::mem::take(&mut self.arrived);
+        let this_iteration = &arrived[..self.n_arrived];
         match self.params.variant {
             Variant::Paper => {
-                for tour in &arrived {
+                for tour in this_iteration {
                     self.deposit(tour, self.params.q / tour.length);
                 }
             }
             Variant::Mmas => {
                 let use_best = (self.iteration + 1).is_multiple_of(self.params.best_so_far_every);
-                let iteration_best = arrived.iter().min_by(|a, b| a.length.total_cmp(&b.length));
-                let chosen = if use_best {
-                    self.best.clone()
-                } else {
-                    iteration_best.cloned().or_else(|| self.best.clone())
+                let iteration_best = this_iteration
+                    .iter()
+                    .min_by(|a, b| a.length.total_cmp(&b.length));
+                let chosen = match (use_best, iteration_best) {
+                    (false, Some(t)) => Some(t.clone()),
+                    _ => self.best.clone(),
                 };
                 if let Some(tour) = chosen {
                     self.deposit(&tour, self.params.q / tour.length);
@@ -551,20 +631,10 @@ impl<'w> Colony<'w> {
             }
         }
         self.arrived = arrived;
-        let (lo, hi) = self.bounds.unwrap_or((TAU_FLOOR, f64::INFINITY));
-        let lo_alpha = pow_alpha(lo, self.params.alpha);
-        let keep = 1.0 - self.params.rho;
-        for t in &mut self.tau {
-            *t = (*t * keep).max(lo);
-        }
-        let decay = self.decay_alpha;
-        for t in &mut self.tau_alpha {
-            *t = (*t * decay).max(lo_alpha);
-        }
+        self.trail.evaporate(1.0 - self.params.rho, self.decay_alpha);
         for &c in &self.touched {
             let c = c as usize;
-            self.tau[c] = (self.tau[c] + self.delta[c]).min(hi);
-            self.tau_alpha[c] = pow_alpha(self.tau[c], self.params.alpha);
+            self.trail.add(c, self.delta[c]);
             self.delta[c] = 0.0;
         }
         self.touched.clear();
@@ -589,10 +659,6 @@ impl<'w> Colony<'w> {
         (lo.min(hi), hi)
     }
 
-    fn reset_pheromone(&mut self, value: f64) {
-        self.tau.fill(value);
-        self.tau_alpha.fill(pow_alpha(value, self.params.alpha));
-    }
 
     /// Follows the highest pheromone from the start under the motion constraints; None where the
     /// trail dead-ends or runs past the step limit (it cannot revisit a cell, so a loop ends so).
@@ -613,7 +679,7 @@ impl<'w> Colony<'w> {
                 if visited[next] {
                     continue;
                 }
-                let t = self.tau[self.slot(cell, k, next)];
+                let t = self.trail.value(self.slot(cell, k, next));
                 if best.is_none_or(|(_, _, b)| t > b) {
                     best = Some((k, next, t));
                 }
@@ -632,8 +698,13 @@ impl<'w> Colony<'w> {
     /// Pheromone per cell for the map: the cell's value, or the sum over its outgoing moves.
     fn pheromone_map(&self) -> Vec<f64> {
         match self.params.pheromone {
-            PheromoneOn::Cell => self.tau.clone(),
-            PheromoneOn::Move => self.tau.chunks(self.dirs).map(|c| c.iter().sum()).collect(),
+            PheromoneOn::Cell => self.trail.values(),
+            PheromoneOn::Move => self
+                .trail
+                .values()
+                .chunks(self.dirs)
+                .map(|c| c.iter().sum())
+                .collect(),
         }
     }
 
@@ -716,47 +787,58 @@ fn refine(world: &World, route: &mut Vec<usize>) {
 impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
         let mut walker = std::mem::replace(&mut self.walker, Walker::new(0));
-        let mut arrived = std::mem::take(&mut self.arrived);
-        arrived.clear();
         let mut steps = 0u64;
+        self.n_arrived = 0;
         for ant in 0..self.params.ants {
             let mut rng = ant_rng(self.seed, self.iteration, ant);
             let walk = self.walk(&mut walker, &mut rng);
             steps += walk.steps;
             if walk.arrived {
-                arrived.push(Tour {
-                    cells: walker.path.clone(),
-                    dirs: walker.dirs.clone(),
-                    length: walk.length,
-                });
+                if self.n_arrived == self.arrived.len() {
+                    self.arrived.push(Tour {
+                        cells: Vec::new(),
+                        dirs: Vec::new(),
+                        length: 0.0,
+                    });
+                }
+                let tour = &mut self.arrived[self.n_arrived];
+                tour.cells.clone_from(&walker.path);
+                tour.dirs.clone_from(&walker.dirs);
+                tour.length = walk.length;
+                self.n_arrived += 1;
             }
         }
         self.walker = walker;
-        let iter_best = arrived.iter().min_by(|a, b| a.length.total_cmp(&b.length));
+        let this_iteration = &self.arrived[..self.n_arrived];
+        let iter_best = this_iteration
+            .iter()
+            .min_by(|a, b| a.length.total_cmp(&b.length));
+        let iter_best_len = iter_best.map(|t| t.length);
+        let sum_len: f64 = this_iteration.iter().map(|t| t.length).sum();
+        let n_arrived = self.n_arrived;
         if let Some(b) = iter_best
             && self.best.as_ref().is_none_or(|best| b.length < best.length)
         {
             let first = self.best.is_none();
-            self.best = Some(b.clone());
+            let b = b.clone();
             self.improved_at = self.iteration;
             if self.params.variant == Variant::Mmas {
-                let bounds = self.mmas_bounds(b);
-                self.bounds = Some(bounds);
+                let (lo, hi) = self.mmas_bounds(&b);
+                self.bounds = Some((lo, hi));
+                self.trail.set_bounds(lo, hi);
                 if first {
-                    self.reset_pheromone(bounds.1);
+                    self.trail.fill(hi);
                 }
             }
+            self.best = Some(b);
         }
-        let (n_arrived, sum_len) = (arrived.len(), arrived.iter().map(|t| t.length).sum::<f64>());
-        let iter_best_len = iter_best.map(|t| t.length);
-        self.arrived = arrived;
         self.update_pheromone();
         if self.params.variant == Variant::Mmas
             && self.params.restart_after > 0
             && self.iteration - self.improved_at >= self.params.restart_after
             && let Some((_, hi)) = self.bounds
         {
-            self.reset_pheromone(hi);
+            self.trail.fill(hi);
             self.improved_at = self.iteration;
             self.restarts += 1;
         }
