@@ -256,6 +256,48 @@ impl Lattice {
         }
     }
 
+    /// Which (cell, heading) states can still reach `target` by allowed moves obeying the turn
+    /// limit: index `cell * headings + k` is the state after a move along direction k into `cell`.
+    /// A backward breadth-first search from the target; moves into other states lead only to dead
+    /// ends (a radar wall or map edge the UAV can no longer turn away from).
+    pub fn live_states(&self, target: usize, avoid_radar: bool) -> Vec<bool> {
+        let d = self.dirs.len();
+        let mut reverse_turns: Vec<Vec<u8>> = vec![Vec::new(); d];
+        for (k1, next) in self.turns.iter().enumerate() {
+            for &k2 in next {
+                reverse_turns[k2 as usize].push(k1 as u8);
+            }
+        }
+        let mut live = vec![false; self.cell_count() * d];
+        let mut queue: VecDeque<usize> = (0..d).map(|k| target * d + k).collect();
+        for &s in &queue {
+            live[s] = true;
+        }
+        while let Some(s) = queue.pop_front() {
+            let (cell, k2) = (s / d, s % d);
+            let (dx, dy) = self.dirs[k2];
+            let (px, py) = (
+                (cell % self.cols) as i64 - i64::from(dx),
+                (cell / self.cols) as i64 - i64::from(dy),
+            );
+            if px < 0 || py < 0 || px as usize >= self.cols || py as usize >= self.rows {
+                continue;
+            }
+            let prev = py as usize * self.cols + px as usize;
+            if self.allowed(prev, avoid_radar) & (1 << k2) == 0 {
+                continue;
+            }
+            for &k1 in &reverse_turns[k2] {
+                let ps = prev * d + k1 as usize;
+                if !live[ps] {
+                    live[ps] = true;
+                    queue.push_back(ps);
+                }
+            }
+        }
+        live
+    }
+
     /// True if some sequence of allowed moves obeying the turn limit leads from `start` to `target`
     /// (breadth-first over the (cell, heading) states; cells may repeat, so this is a necessary
     /// condition for a route and a proof of `no_path` when false).
@@ -384,5 +426,28 @@ mod tests {
         let l = lattice(&s);
         assert!(!l.reachable(l.index(s.start), l.index(s.target), true));
         assert!(l.reachable(l.index(s.start), l.index(s.target), false));
+        let live = l.live_states(l.index(s.target), true);
+        let start = l.index(s.start);
+        assert!(l.start_dirs.iter().all(|&k| {
+            let next = l.step(start, k);
+            l.allowed(start, true) & (1 << k) == 0 || !live[next * 16 + k as usize]
+        }));
+    }
+
+    #[test]
+    fn states_facing_a_wall_too_closely_are_dead() {
+        // heading east one cell from the east edge, with at most one 22-27 deg turn per move,
+        // the UAV cannot turn back to a target behind it; heading west it can
+        let s = scenario("");
+        let l = lattice(&s);
+        let live = l.live_states(l.index([0, 5]), true);
+        let near_edge = l.index([8, 5]);
+        assert!(
+            !live[near_edge * 16],
+            "east-bound at x = 8 hits the edge at x = 9"
+        );
+        assert!(live[near_edge * 16 + 8], "west-bound is fine");
+        // the forward check agrees: from a live state the target is reachable
+        assert!(l.reachable(l.index([8, 5]), l.index([0, 5]), true));
     }
 }

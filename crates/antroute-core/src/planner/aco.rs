@@ -104,6 +104,11 @@ pub struct AcoParams {
     pub p_best: f64,
     /// `mmas`: the best-so-far ant deposits every this many iterations, the iteration-best otherwise.
     pub best_so_far_every: usize,
+    /// Never move into a (cell, heading) state from which the target cannot be reached (a radar
+    /// wall or map edge the UAV can no longer turn away from). Off by default: ants that would
+    /// have died then wander on, which made walks 4.6 times longer and the colony's own routes
+    /// worse on `paper-four-threats` (worst of 30 seeds 54.8 cells against 37.7 without).
+    pub prune_dead_ends: bool,
     /// Moves an ant may make before it gives up; default 4 x (columns + rows).
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
@@ -130,6 +135,7 @@ impl AcoParams {
             restart_after: 0,
             p_best: 0.05,
             best_so_far_every: 5,
+            prune_dead_ends: false,
             max_steps: None,
             time_limit_s: None,
         };
@@ -446,6 +452,9 @@ impl<'w> Colony<'w> {
         let p_r = world.scenario.threat.detection_at_radius;
         let avoid = params.radar == RadarMode::Forbid;
         let mut weights = vec![0f32; cells * dirs];
+        let live = params
+            .prune_dead_ends
+            .then(|| lattice.live_states(world.target_index(), avoid));
         // lambda and the distance to the target depend on the cell a move lands on: compute once per cell.
         let landing: Vec<(f64, f64)> = (0..cells)
             .map(|i| {
@@ -464,6 +473,9 @@ impl<'w> Colony<'w> {
                     continue;
                 }
                 let next = lattice.step(cell, k as u8);
+                if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
+                    continue;
+                }
                 let (ln_lambda, d_jt) = landing[next];
                 let eta = match params.heuristic {
                     Heuristic::Improved => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
@@ -631,7 +643,8 @@ impl<'w> Colony<'w> {
             }
         }
         self.arrived = arrived;
-        self.trail.evaporate(1.0 - self.params.rho, self.decay_alpha);
+        self.trail
+            .evaporate(1.0 - self.params.rho, self.decay_alpha);
         for &c in &self.touched {
             let c = c as usize;
             self.trail.add(c, self.delta[c]);
@@ -658,7 +671,6 @@ impl<'w> Colony<'w> {
         };
         (lo.min(hi), hi)
     }
-
 
     /// Follows the highest pheromone from the start under the motion constraints; None where the
     /// trail dead-ends or runs past the step limit (it cannot revisit a cell, so a loop ends so).
