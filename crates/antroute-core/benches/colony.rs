@@ -1,38 +1,63 @@
-//! The paper's budget (50 ants x 200 iterations on `paper-four-threats`) and one colony iteration.
-//! Each benchmark also checks its answer: a fast infeasible route fails the run.
+//! The paper's budget (50 ants x 200 iterations on `paper-four-threats`) for each colony variant,
+//! the exact lattice optimum, and the world model. Each benchmark also checks its answer: an
+//! infeasible route, or one shorter than the proven optimum, fails the run.
 
 use antroute_core::executor::NoObserver;
 use antroute_core::{World, planner, presets};
 use criterion::{Criterion, criterion_group, criterion_main};
-use serde_json::json;
+use serde_json::{Value, json};
 use std::hint::black_box;
 
-fn paper_budget(c: &mut Criterion) {
+/// The 16-heading lattice optimum of `paper-four-threats`, cells.
+const FOUR_THREATS_OPTIMUM: f64 = 36.865_679_278;
+
+fn checked_plan(world: &World, planner: &str, params: &Value, seed: u64) -> planner::PlanResult {
+    let r = planner::plan(world, planner, params, seed, &mut NoObserver).unwrap();
+    assert!(r.feasible, "the benchmarked route must be feasible");
+    assert!(
+        r.length_cells.unwrap() >= FOUR_THREATS_OPTIMUM - 1e-6,
+        "shorter than the optimum"
+    );
+    r
+}
+
+fn colony(c: &mut Criterion) {
     let world = World::new(presets::preset("paper-four-threats").unwrap());
-    let params = json!({"ants": 50, "iterations": 200});
-    let probe = planner::plan(&world, "aco", &params, 1, &mut NoObserver).unwrap();
-    assert!(probe.feasible, "the benchmarked plan must be feasible");
-    let steps = probe.steps_total.unwrap();
-    let started = std::time::Instant::now();
-    let runs = 200;
-    for seed in 0..runs {
-        let r = planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
-        assert!(r.feasible);
-        black_box(r);
+    let configs = [
+        ("default (mmas, refined)", json!({})),
+        ("mmas, colony only", json!({"refine": false})),
+        ("paper variant", json!({"variant": "paper"})),
+    ];
+    for (label, params) in &configs {
+        // steps per second over 100 seeds, outside criterion's loop (it plans one seed)
+        let started = std::time::Instant::now();
+        let steps: u64 = (0..100)
+            .map(|seed| {
+                checked_plan(&world, "aco", params, seed)
+                    .steps_total
+                    .unwrap()
+            })
+            .sum();
+        let seconds = started.elapsed().as_secs_f64();
+        eprintln!(
+            "paper budget, {label}: {:.3} ms per plan, {:.0} steps per plan, {:.1} M ant steps/s",
+            seconds * 10.0,
+            steps as f64 / 100.0,
+            steps as f64 / seconds / 1e6
+        );
+        c.bench_function(&format!("aco paper budget, {label}"), |b| {
+            b.iter(|| checked_plan(&world, "aco", black_box(params), 1))
+        });
     }
-    let per_plan = started.elapsed().as_secs_f64() / runs as f64;
-    eprintln!(
-        "paper budget: {:.3} ms per plan, {} steps (seed 1), {:.1} M ant steps/s",
-        per_plan * 1e3,
-        steps,
-        steps as f64 / per_plan / 1e6
-    );
-    c.bench_function(
-        "aco paper budget (50 ants x 200 iterations, paper-four-threats)",
-        |b| {
-            b.iter(|| planner::plan(&world, "aco", black_box(&params), 1, &mut NoObserver).unwrap())
-        },
-    );
+}
+
+fn optimal(c: &mut Criterion) {
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    let r = checked_plan(&world, "optimal", &json!({}), 0);
+    assert!((r.length_cells.unwrap() - FOUR_THREATS_OPTIMUM).abs() < 1e-6);
+    c.bench_function("optimal, paper-four-threats (32 x 32, 16 headings)", |b| {
+        b.iter(|| checked_plan(&world, "optimal", &json!({}), 0))
+    });
 }
 
 fn world_model(c: &mut Criterion) {
@@ -42,5 +67,5 @@ fn world_model(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, paper_budget, world_model);
+criterion_group!(benches, colony, optimal, world_model);
 criterion_main!(benches);

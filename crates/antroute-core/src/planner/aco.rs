@@ -381,7 +381,9 @@ impl Trail {
     /// tau^alpha of a slot.
     #[inline]
     fn weight(&self, i: usize) -> f64 {
-        (self.stored_alpha[i] * self.scale_alpha).max(self.lo_alpha)
+        // not f64::max: its NaN handling costs a third of the hot loop, and no value here is NaN
+        let w = self.stored_alpha[i] * self.scale_alpha;
+        if w > self.lo_alpha { w } else { self.lo_alpha }
     }
 
     /// tau of a slot.
