@@ -9,17 +9,27 @@ True
 """
 
 from antroute._core import InternalError, LimitError, ParameterError, Scenario, ScenarioError
-from antroute.api import PlanResult, list_presets, load_scenario, plan, preset_toml
+from antroute.api import (
+    PLANNERS,
+    PlanResult,
+    generate_scenario,
+    list_presets,
+    load_scenario,
+    plan,
+    preset_toml,
+)
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "PLANNERS",
     "InternalError",
     "LimitError",
     "ParameterError",
     "PlanResult",
     "Scenario",
     "ScenarioError",
+    "generate_scenario",
     "list_presets",
     "load_scenario",
     "plan",

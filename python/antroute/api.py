@@ -16,6 +16,9 @@ from antroute._core import Scenario
 
 ProgressCallback = Callable[[int, int, "float | None"], Any]
 
+#: The planners :func:`plan` accepts.
+PLANNERS: list[str] = list(_core.PLANNERS)
+
 
 def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario:
     """Load a scenario from a TOML file or a built-in preset.
@@ -120,6 +123,7 @@ def plan(
     *,
     seed: int | None = None,
     progress: ProgressCallback | None = None,
+    certify: bool = False,
     **parameters: Any,
 ) -> PlanResult:
     """Plan a threat-avoiding route.
@@ -129,12 +133,16 @@ def plan(
     scenario : str, path or Scenario
         A scenario, a path to a scenario TOML file, or a preset name.
     planner : str, default "aco"
-        The planner: ``"aco"``, the paper's improved ant colony.
+        One of :data:`PLANNERS`: ``"aco"`` (the ant colony), ``"optimal"`` (the exact lattice
+        optimum), ``"astar"``, ``"theta-star"``, ``"hybrid-astar"``, ``"rrt"``, ``"rrt-star"``.
     seed : int or None
         Seed of the random streams; ``None`` draws one (recorded in ``result.seed``). The same
         scenario, parameters and seed give the identical route.
     progress : callable, optional
         Called as ``progress(iteration, total, best_length_cells)`` about every 50 ms.
+    certify : bool, default False
+        Also solve ``optimal`` and add ``optimal_length_km`` and ``optimality_gap``
+        (length / optimum - 1) to the result.
     **parameters
         Planner parameters, e.g. ``ants=50, iterations=200, alpha=2, beta=0.5, gamma=5, rho=0.2,
         heuristic="improved"``. Unknown names raise ``ParameterError``.
@@ -167,11 +175,27 @@ def plan(
             f"parameter `seed`: must be an integer in [0, 2^64), got {given!r}"
         )
     text, pheromone, shape = _core.plan(
-        scenario, planner, json.dumps(parameters, default=_jsonable), seed, progress
+        scenario, planner, json.dumps(parameters, default=_jsonable), seed, progress, certify
     )
     data = json.loads(text)
     tau = None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
     return PlanResult(data, tau, scenario)
+
+
+def generate_scenario(size: int = 32, threats: tuple[int, int] = (4, 8), seed: int = 0) -> Scenario:
+    """Generate a random scenario with a feasible route.
+
+    Radars are scattered over a ``size`` x ``size`` map of 3 km cells; start and target lie in
+    opposite corners, outside every radar area, with a feasible lattice route between them.
+
+    Examples
+    --------
+    >>> s = generate_scenario(32, (4, 8), seed=3)
+    >>> plan(s, "optimal").feasible
+    True
+    """
+    lo, hi = threats
+    return _core.generate(size, lo, hi, seed)
 
 
 def resolve_parameters(planner: str = "aco", **parameters: Any) -> dict[str, Any]:

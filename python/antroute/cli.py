@@ -7,6 +7,7 @@ input (scenario, parameters or output path); 3 an internal error of the engine.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from typing import Any
 
@@ -80,10 +81,38 @@ def _parser() -> argparse.ArgumentParser:
         help="forbid moves into radar areas, or only weigh them by the threat factor "
         f"(default {defaults['radar']})",
     )
+    pl.add_argument(
+        "--certify",
+        action="store_true",
+        help="also solve the exact lattice optimum and report the gap to it",
+    )
     pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
     pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
     pl.add_argument("--debug", action="store_true", help="show the full error chain")
+
+    from antroute.api import PLANNERS
+
+    cp = sub.add_parser("compare", help="run several planners on one scenario")
+    cp.add_argument("scenario", help="a scenario TOML file or a preset name")
+    cp.add_argument(
+        "--planners",
+        default=",".join(PLANNERS),
+        help=f"comma-separated planners (default all: {','.join(PLANNERS)})",
+    )
+    cp.add_argument("--seeds", type=int, default=10, help="seeds per stochastic planner (10)")
+    cp.add_argument("--json", metavar="PATH", help="write the comparison as JSON ('-' for stdout)")
+    cp.add_argument("--plot", metavar="PATH", help="draw every planner's route to a PNG file")
+    cp.add_argument("--debug", action="store_true", help="show the full error chain")
+
+    gp = sub.add_parser("generate", help="write a random scenario with a feasible route")
+    gp.add_argument("--size", type=int, default=32, help="cells per side (default 32)")
+    gp.add_argument(
+        "--threats", default="4..8", help="number of radars, N or MIN..MAX (default 4..8)"
+    )
+    gp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    gp.add_argument("--out", metavar="PATH", help="write the TOML here (default stdout)")
+    gp.add_argument("--debug", action="store_true", help="show the full error chain")
     return p
 
 
@@ -144,6 +173,13 @@ def _summary(result: Any) -> str:
             f"  {result.ants} ants x {result.iterations} iterations: {result.steps_total:,} steps "
             f"(first iteration {result.steps_first_iteration:,}), route from {result.path_source}"
         )
+    optimum = getattr(result, "optimal_length_km", None)
+    if optimum is not None:
+        gap = result.optimality_gap
+        lines.append(
+            f"  lattice optimum {optimum:.2f} km"
+            + ("" if gap is None else f"; gap {100 * gap:+.2f} %")
+        )
     lines.append(f"  engine time {result.elapsed_ms:.2f} ms")
     lines.extend(f"  warning: {w}" for w in result.warnings)
     return "\n".join(lines)
@@ -173,9 +209,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         total = api.resolve_parameters(args.planner, **params).get("iterations", 0)
         bar, update = _progress_bar(total)
         with bar:
-            result = api.plan(scenario, args.planner, seed=args.seed, progress=update, **params)
+            result = api.plan(
+                scenario,
+                args.planner,
+                seed=args.seed,
+                progress=update,
+                certify=args.certify,
+                **params,
+            )
     else:
-        result = api.plan(scenario, args.planner, seed=args.seed, **params)
+        result = api.plan(scenario, args.planner, seed=args.seed, certify=args.certify, **params)
     if args.json:
         text = result.to_json()
         if to_stdout:
@@ -193,6 +236,51 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         # with the JSON on stdout, the summary goes to stderr
         print(_summary(result), file=sys.stderr if to_stdout else sys.stdout)
     return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from antroute import compare as cmp
+
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    if args.seeds < 1:
+        raise _OutputError(f"--seeds: must be at least 1, got {args.seeds}")
+    result = cmp.compare(args.scenario, planners, seeds=args.seeds)
+    if args.json:
+        text = json.dumps(result.to_dict(), indent=2) + "\n"
+        if args.json == "-":
+            sys.stdout.write(text)
+        else:
+            _write(args.json, text)
+    if args.plot:
+        try:
+            cmp.plot_comparison(result, args.plot)
+        except OSError as e:
+            raise _OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
+    from rich.console import Console
+
+    Console(file=sys.stderr if args.json == "-" else sys.stdout, width=220).print(
+        cmp.format_table(result)
+    )
+    return EXIT_FEASIBLE
+
+
+def _parse_threats(text: str) -> tuple[int, int]:
+    try:
+        lo, _, hi = text.partition("..")
+        return (int(lo), int(hi or lo))
+    except ValueError:
+        raise _OutputError(f"--threats: expected N or MIN..MAX, got {text!r}") from None
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    from antroute import api
+
+    scenario = api.generate_scenario(args.size, _parse_threats(args.threats), args.seed)
+    if args.out:
+        _write(args.out, scenario.to_toml())
+    else:
+        sys.stdout.write(scenario.to_toml())
+    return EXIT_FEASIBLE
 
 
 class _OutputError(Exception):
@@ -213,9 +301,13 @@ def main(argv: list[str] | None = None) -> int:
     from antroute._core import InternalError
 
     try:
-        if args.command == "scenarios":
-            return _cmd_scenarios(args)
-        return _cmd_plan(args)
+        commands = {
+            "scenarios": _cmd_scenarios,
+            "plan": _cmd_plan,
+            "compare": _cmd_compare,
+            "generate": _cmd_generate,
+        }
+        return commands[args.command](args)
     except (ValueError, _OutputError) as e:
         if getattr(args, "debug", False):
             raise

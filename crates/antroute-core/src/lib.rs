@@ -16,6 +16,7 @@
 
 pub mod error;
 pub mod executor;
+pub mod generate;
 pub mod geom;
 pub mod motion;
 pub mod path;

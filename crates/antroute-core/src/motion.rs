@@ -88,14 +88,35 @@ pub struct Lattice {
 }
 
 impl Lattice {
+    /// The scenario's lattice: its headings, turn limit and start heading rule.
     pub fn new(scenario: &Scenario, threats: &ThreatField) -> Self {
+        Lattice::build(
+            scenario,
+            threats,
+            directions(scenario.uav.headings),
+            scenario.uav.turn_limit_deg,
+            start_directions(&scenario.uav),
+        )
+    }
+
+    /// The plain 8-connected grid with no turn limit, for the heading-free grid baselines.
+    pub fn grid8(scenario: &Scenario, threats: &ThreatField) -> Self {
+        Lattice::build(scenario, threats, &DIRS_8, 180.0, (0..8).collect())
+    }
+
+    fn build(
+        scenario: &Scenario,
+        threats: &ThreatField,
+        dirs: &'static [(i32, i32)],
+        turn_limit_deg: f64,
+        start_dirs: Vec<u8>,
+    ) -> Self {
         let [cols, rows] = [
             scenario.map.cells[0] as usize,
             scenario.map.cells[1] as usize,
         ];
-        let dirs = directions(scenario.uav.headings);
         let dir_heading_deg: Vec<f64> = dirs.iter().map(|&d| dir_heading(d)).collect();
-        let limit = scenario.uav.turn_limit_deg + ANGLE_EPS_DEG;
+        let limit = turn_limit_deg + ANGLE_EPS_DEG;
         let turns = dir_heading_deg
             .iter()
             .map(|&h| {
@@ -119,7 +140,7 @@ impl Lattice {
                 .map(|&(dx, dy)| dy as isize * cols as isize + dx as isize)
                 .collect(),
             turns,
-            start_dirs: start_directions(&scenario.uav),
+            start_dirs,
             free: vec![0; cols * rows],
             radar_free: vec![0; cols * rows],
         };

@@ -67,7 +67,7 @@ type PlanReturn<'py> = (String, Option<Bound<'py, PyBytes>>, (usize, usize));
 
 /// Plans a route. Returns (result JSON, pheromone as float64 bytes or None, (rows, columns)).
 #[pyfunction]
-#[pyo3(signature = (scenario, planner, parameters_json, seed, progress = None))]
+#[pyo3(signature = (scenario, planner, parameters_json, seed, progress = None, certify = false))]
 pub fn plan<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
@@ -75,6 +75,7 @@ pub fn plan<'py>(
     parameters_json: &str,
     seed: u64,
     progress: Option<Py<PyAny>>,
+    certify: bool,
 ) -> PyResult<PlanReturn<'py>> {
     let params = parse_parameters(parameters_json)?;
     let resolved = planner::resolve_parameters(planner, &params).map_err(to_py)?;
@@ -89,7 +90,12 @@ pub fn plan<'py>(
     };
     let outcome = py.detach(|| {
         catch_unwind(AssertUnwindSafe(|| {
-            planner::plan(&world, &planner, &params, seed, &mut observer)
+            planner::plan(&world, &planner, &params, seed, &mut observer).map(|mut r| {
+                if certify {
+                    planner::certify(&world, &mut r);
+                }
+                r
+            })
         }))
     });
     if let Some(err) = observer.error {

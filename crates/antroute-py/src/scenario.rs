@@ -87,6 +87,20 @@ impl PyScenario {
     }
 }
 
+/// A random scenario with a feasible route (`antroute generate`).
+#[pyfunction]
+pub fn generate(
+    py: Python<'_>,
+    size: u32,
+    min_threats: usize,
+    max_threats: usize,
+    seed: u64,
+) -> PyResult<PyScenario> {
+    py.detach(|| antroute_core::generate::generate(size, (min_threats, max_threats), seed))
+        .map(PyScenario::new)
+        .map_err(to_py)
+}
+
 /// (name, description) of every built-in preset.
 #[pyfunction]
 pub fn presets_list() -> Vec<(String, String)> {

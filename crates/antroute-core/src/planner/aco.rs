@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::executor::{Executor, IterationStats, IterativeSolver, Observer, Termination};
 use crate::geom::Point;
-use crate::planner::{ColonyReport, Outcome, PathSource, lattice};
+use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource, lattice};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -165,23 +165,13 @@ impl AcoParams {
     /// Reads parameters from a JSON object over the defaults of its `variant` (default `mmas`),
     /// refusing unknown keys and values out of range.
     pub fn from_json(value: &serde_json::Value) -> Result<Self> {
-        let bad = |field: String, e: &dyn std::fmt::Display| {
-            Error::parameter(field, crate::error::suggest_known_key(&e.to_string()))
-        };
-        let Some(given) = value.as_object() else {
-            return Err(Error::parameter("", "parameters must be a JSON object"));
-        };
-        let variant = match given.get("variant") {
+        let variant = match value.get("variant") {
             None => Variant::Mmas,
-            Some(v) => Variant::deserialize(v).map_err(|e| bad("variant".into(), &e))?,
+            Some(v) => Variant::deserialize(v).map_err(|e| {
+                Error::parameter("variant", crate::error::suggest_known_key(&e.to_string()))
+            })?,
         };
-        let mut merged = serde_json::to_value(AcoParams::defaults(variant)).expect("serialises");
-        let map = merged.as_object_mut().expect("an object");
-        for (k, v) in given {
-            map.insert(k.clone(), v.clone());
-        }
-        let params: AcoParams = serde_path_to_error::deserialize(merged)
-            .map_err(|e| bad(e.path().to_string(), e.inner()))?;
+        let params = super::parse_over(&AcoParams::defaults(variant), value)?;
         params.validate()?;
         Ok(params)
     }
@@ -756,7 +746,10 @@ impl<'w> Colony<'w> {
         let steps_first_iteration = self.per_iteration.first().map_or(0, |s| s.steps);
         Outcome {
             route: points,
-            claims_feasible: self.params.radar == RadarMode::Forbid,
+            guarantee: match self.params.radar {
+                RadarMode::Forbid => Guarantee::Feasible,
+                RadarMode::Weigh => Guarantee::Nothing,
+            },
             parameters: serde_json::to_value(&self.params).expect("parameters serialise"),
             colony: Some(ColonyReport {
                 path_source: source,

@@ -4,8 +4,8 @@
 //! `no_path` from it proves that none exists.
 
 use crate::geom::Point;
-use crate::planner::Outcome;
 use crate::planner::search::astar;
+use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
 
 /// The shortest constrained lattice route from the start to the target, as cell indices, with its
@@ -62,7 +62,7 @@ pub fn plan_optimal(world: &World) -> Outcome {
     });
     Outcome {
         route,
-        claims_feasible: true,
+        guarantee: Guarantee::Feasible,
         parameters: serde_json::json!({}),
         colony: None,
         pheromone: None,

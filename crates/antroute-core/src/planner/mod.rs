@@ -3,7 +3,10 @@
 //! all planners report the same fields computed the same way.
 
 pub mod aco;
+pub mod grid;
+pub mod hybrid;
 pub mod lattice;
+pub mod rrt;
 pub mod search;
 
 use crate::error::{Error, Result};
@@ -15,7 +18,27 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// Names of the planners `plan` accepts.
-pub const PLANNERS: &[&str] = &["aco", "optimal"];
+pub const PLANNERS: &[&str] = &[
+    "aco",
+    "optimal",
+    "astar",
+    "theta-star",
+    "hybrid-astar",
+    "rrt",
+    "rrt-star",
+];
+
+/// What a planner promises about the routes it returns; the checker verifies the promise, and a
+/// route that breaks it is an internal error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Guarantee {
+    /// Every constraint, turns included.
+    Feasible,
+    /// Radar areas, no-fly zones and the map, but not the turn limit (heading-free planners).
+    ClearOfThreats,
+    /// Nothing (the paper's literal radar weighting).
+    Nothing,
+}
 
 /// Whether a route was found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -57,9 +80,8 @@ pub struct ColonyReport {
 pub struct Outcome {
     /// The route in cell units, start to target, or None for no route.
     pub route: Option<Vec<Point>>,
-    /// True if the planner guarantees that a returned route breaks no constraint; a route that then
-    /// fails the checker is an internal error.
-    pub claims_feasible: bool,
+    /// What the planner promises about its route.
+    pub guarantee: Guarantee,
     /// The resolved parameters, defaults filled in.
     pub parameters: serde_json::Value,
     pub colony: Option<ColonyReport>,
@@ -106,6 +128,12 @@ pub struct PlanResult {
     pub turn_limit_deg: f64,
     pub warnings: Vec<String>,
     pub per_iteration: Vec<IterationStats>,
+    /// With `certify`: the proven lattice optimum, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_length_km: Option<f64>,
+    /// With `certify`: length / optimum - 1 (negative for continuous planners that leave the lattice).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimality_gap: Option<f64>,
     /// Pheromone per cell (row-major, row 0 at the bottom); not part of the JSON.
     #[serde(skip)]
     pub pheromone: Option<Vec<f64>>,
@@ -120,6 +148,28 @@ impl PlanResult {
     }
 }
 
+/// Reads a planner's parameters from a JSON object laid over `defaults`: keys not given keep
+/// their default, unknown keys are refused with the nearest known key as a suggestion.
+pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
+    defaults: &T,
+    value: &serde_json::Value,
+) -> Result<T> {
+    let Some(given) = value.as_object() else {
+        return Err(Error::parameter("", "parameters must be a JSON object"));
+    };
+    let mut merged = serde_json::to_value(defaults).expect("parameters serialise");
+    let map = merged.as_object_mut().expect("parameters are an object");
+    for (k, v) in given {
+        map.insert(k.clone(), v.clone());
+    }
+    serde_path_to_error::deserialize(merged).map_err(|e| {
+        Error::parameter(
+            e.path().to_string(),
+            crate::error::suggest_known_key(&e.inner().to_string()),
+        )
+    })
+}
+
 /// The named planner's parameters with defaults filled in, after validation.
 pub fn resolve_parameters(
     planner: &str,
@@ -128,7 +178,13 @@ pub fn resolve_parameters(
     match planner {
         "aco" => Ok(serde_json::to_value(aco::AcoParams::from_json(parameters)?)
             .expect("parameters serialise")),
-        "optimal" => no_parameters(parameters),
+        "optimal" | "astar" | "theta-star" => no_parameters(parameters),
+        "hybrid-astar" => Ok(
+            serde_json::to_value(hybrid::HybridParams::from_json(parameters)?)
+                .expect("parameters serialise"),
+        ),
+        "rrt" | "rrt-star" => Ok(serde_json::to_value(rrt::RrtParams::from_json(parameters)?)
+            .expect("parameters serialise")),
         other => Err(unknown_planner(other)),
     }
 }
@@ -178,10 +234,31 @@ pub fn plan(
             no_parameters(parameters)?;
             lattice::plan_optimal(world)
         }
+        "astar" => {
+            no_parameters(parameters)?;
+            grid::plan_astar(world)
+        }
+        "theta-star" => {
+            no_parameters(parameters)?;
+            grid::plan_theta_star(world)
+        }
+        "hybrid-astar" => hybrid::plan(world, hybrid::HybridParams::from_json(parameters)?),
+        "rrt" => rrt::plan(world, rrt::RrtParams::from_json(parameters)?, seed, false),
+        "rrt-star" => rrt::plan(world, rrt::RrtParams::from_json(parameters)?, seed, true),
         other => return Err(unknown_planner(other)),
     };
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
     assemble(world, planner, seed, outcome, elapsed_ms)
+}
+
+/// Adds the proven lattice optimum and the gap to it (`--certify`). With no lattice route the
+/// optimum stays empty: `no_path` from `optimal` proves there is none.
+pub fn certify(world: &World, result: &mut PlanResult) {
+    if let Some((_, cells)) = lattice::shortest_route(world, None) {
+        let km = cells * world.scenario.map.cell_km;
+        result.optimal_length_km = Some(km);
+        result.optimality_gap = result.length_km.map(|l| l / km - 1.0);
+    }
 }
 
 fn assemble(
@@ -196,12 +273,22 @@ fn assemble(
         .route
         .as_ref()
         .map(|r| path::evaluate(s, &world.threats, r));
+    let kept = |m: &RouteMetrics| match outcome.guarantee {
+        Guarantee::Feasible => m.feasible(),
+        Guarantee::ClearOfThreats => {
+            m.endpoints_ok
+                && m.threat_violations == 0
+                && m.no_fly_violations == 0
+                && m.bounds_violations == 0
+        }
+        Guarantee::Nothing => true,
+    };
     if let Some(m) = &metrics
-        && outcome.claims_feasible
-        && !m.feasible()
+        && !kept(m)
     {
         return Err(Error::Internal(format!(
-            "planner `{planner}` returned a route that fails the checker: {m:?}"
+            "planner `{planner}` returned a route that breaks its guarantee ({:?}): {m:?}",
+            outcome.guarantee
         )));
     }
     let waypoints: Vec<[f64; 2]> = outcome
@@ -254,6 +341,8 @@ fn assemble(
         turn_limit_deg: s.uav.turn_limit_deg,
         warnings: s.warnings(),
         per_iteration: colony.map(|c| c.per_iteration).unwrap_or_default(),
+        optimal_length_km: None,
+        optimality_gap: None,
         pheromone: outcome.pheromone,
         metrics,
     })

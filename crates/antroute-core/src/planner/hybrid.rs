@@ -1,0 +1,229 @@
+//! Hybrid A* in continuous space (Dolgov et al., 2008; as in Nav2's Smac planner): the state is a
+//! continuous pose (x, y, heading), binned for the closed set; each expansion flies a circular arc
+//! or a straight line of fixed length, with curvature at most 1 / R_min. The route is the polyline
+//! of the arcs' chords, so each vertex turns by at most the arc's deflection, and every chord is
+//! checked exactly against the radar circles and no-fly zones.
+
+use crate::error::{Error, Result};
+use crate::geom::{self, Point};
+use crate::planner::{Guarantee, Outcome};
+use crate::world::World;
+use serde::{Deserialize, Serialize};
+use std::collections::{BinaryHeap, HashMap};
+
+/// Parameters of Hybrid A*.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HybridParams {
+    /// Arc length of one expansion, cells.
+    pub step_cells: f64,
+    /// Heading bins of the closed set.
+    pub heading_bins: u32,
+    /// Position bin of the closed set, cells.
+    pub position_bin_cells: f64,
+    /// Steering choices on each side of straight (curvature k/n of the maximum, k = 1..=n).
+    pub steer_levels: u32,
+    /// Expansions before giving up with `no_path`.
+    pub max_expansions: usize,
+}
+
+impl Default for HybridParams {
+    fn default() -> Self {
+        HybridParams {
+            step_cells: 1.0,
+            heading_bins: 72,
+            position_bin_cells: 0.5,
+            steer_levels: 2,
+            max_expansions: 2_000_000,
+        }
+    }
+}
+
+impl HybridParams {
+    pub fn from_json(value: &serde_json::Value) -> Result<Self> {
+        let p: HybridParams = super::parse_over(&HybridParams::default(), value)?;
+        if !(p.step_cells.is_finite() && p.step_cells >= 0.1 && p.step_cells <= 10.0) {
+            return Err(Error::parameter(
+                "step_cells",
+                format!("must be in [0.1, 10], got {}", p.step_cells),
+            ));
+        }
+        if !(8..=720).contains(&p.heading_bins) {
+            return Err(Error::parameter(
+                "heading_bins",
+                format!("must be in [8, 720], got {}", p.heading_bins),
+            ));
+        }
+        if !(p.position_bin_cells.is_finite()
+            && p.position_bin_cells >= 0.05
+            && p.position_bin_cells <= 5.0)
+        {
+            return Err(Error::parameter(
+                "position_bin_cells",
+                format!("must be in [0.05, 5], got {}", p.position_bin_cells),
+            ));
+        }
+        if !(1..=8).contains(&p.steer_levels) {
+            return Err(Error::parameter(
+                "steer_levels",
+                format!("must be in [1, 8], got {}", p.steer_levels),
+            ));
+        }
+        if p.max_expansions < 1 || p.max_expansions > 100_000_000 {
+            return Err(Error::parameter(
+                "max_expansions",
+                format!("must be in [1, 100000000], got {}", p.max_expansions),
+            ));
+        }
+        Ok(p)
+    }
+}
+
+struct Node {
+    pose: Point,
+    heading: f64,
+    /// Heading of the chord that led here (radians); None at the start.
+    chord: Option<f64>,
+    g: f64,
+    parent: u32,
+}
+
+#[derive(PartialEq)]
+struct Open(f64, u32);
+impl Eq for Open {}
+impl Ord for Open {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+    }
+}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+fn turn_rad(a: f64, b: f64) -> f64 {
+    geom::turn_deg(a.to_degrees(), b.to_degrees()).to_radians()
+}
+
+/// Runs Hybrid A* on `world`.
+pub fn plan(world: &World, params: HybridParams) -> Outcome {
+    let s = &world.scenario;
+    let step = params.step_cells;
+    let limit = s.uav.turn_limit_deg.to_radians();
+    let r_min_cells = s.uav.r_min_km() / s.map.cell_km;
+    // The largest curvature the UAV flies, further capped so that no chord vertex turns more than
+    // the per-step limit: a vertex between two arcs of curvature k turns by k * step.
+    let kappa_max = (1.0 / r_min_cells).min(limit / step);
+    let levels = params.steer_levels as i32;
+    let curvatures: Vec<f64> = (-levels..=levels)
+        .map(|k| kappa_max * f64::from(k) / f64::from(levels))
+        .collect();
+    let (start, target) = (s.start_point(), s.target_point());
+    let bins = f64::from(params.heading_bins);
+    let key = |p: Point, h: f64| -> (i64, i64, i64) {
+        let hb = ((h.rem_euclid(std::f64::consts::TAU)) / std::f64::consts::TAU * bins).round()
+            as i64
+            % params.heading_bins as i64;
+        (
+            (p.x / params.position_bin_cells).round() as i64,
+            (p.y / params.position_bin_cells).round() as i64,
+            hb,
+        )
+    };
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut best_g: HashMap<(i64, i64, i64), f64> = HashMap::new();
+    let mut open = BinaryHeap::new();
+    // start headings: every heading bin the start rule allows
+    for b in 0..params.heading_bins {
+        let h = f64::from(b) / bins * std::f64::consts::TAU;
+        if s.uav.start_heading_allowed(h.to_degrees()) {
+            nodes.push(Node {
+                pose: start,
+                heading: h,
+                chord: None,
+                g: 0.0,
+                parent: u32::MAX,
+            });
+            open.push(Open(start.dist(target), (nodes.len() - 1) as u32));
+        }
+    }
+    let goal_radius = 1.5 * step;
+    let mut expansions = 0;
+    while let Some(Open(_, id)) = open.pop() {
+        expansions += 1;
+        if expansions > params.max_expansions {
+            break;
+        }
+        let (pose, heading, chord, g) = {
+            let n = &nodes[id as usize];
+            (n.pose, n.heading, n.chord, n.g)
+        };
+        // the final chord straight to the target, when close and within the turn limit
+        let to_target = geom::heading_deg(target.x - pose.x, target.y - pose.y).to_radians();
+        let d_target = pose.dist(target);
+        if d_target <= goal_radius
+            && d_target > 1e-9
+            && chord.is_none_or(|c| turn_rad(c, to_target) <= limit + 1e-9)
+            && (chord.is_some() || s.uav.start_heading_allowed(to_target.to_degrees()))
+            && world.segment_clear(pose, target)
+        {
+            let mut route = vec![target, pose];
+            let mut p = nodes[id as usize].parent;
+            while p != u32::MAX {
+                route.push(nodes[p as usize].pose);
+                p = nodes[p as usize].parent;
+            }
+            route.reverse();
+            return outcome(Some(route), &params);
+        }
+        for &kappa in &curvatures {
+            // the first move is straight, so its heading is the start heading itself
+            if chord.is_none() && kappa != 0.0 {
+                continue;
+            }
+            let sweep = kappa * step;
+            let new_heading = heading + sweep;
+            let end = if kappa == 0.0 {
+                Point::new(pose.x + step * heading.cos(), pose.y + step * heading.sin())
+            } else {
+                Point::new(
+                    pose.x + (new_heading.sin() - heading.sin()) / kappa,
+                    pose.y - (new_heading.cos() - heading.cos()) / kappa,
+                )
+            };
+            let chord_heading = heading + sweep / 2.0;
+            if chord.is_some_and(|c| turn_rad(c, chord_heading) > limit + 1e-9) {
+                continue;
+            }
+            if !world.segment_clear(pose, end) {
+                continue;
+            }
+            let g_new = g + pose.dist(end);
+            let k = key(end, new_heading);
+            if best_g.get(&k).is_some_and(|&b| b <= g_new) {
+                continue;
+            }
+            best_g.insert(k, g_new);
+            nodes.push(Node {
+                pose: end,
+                heading: new_heading,
+                chord: Some(chord_heading),
+                g: g_new,
+                parent: id,
+            });
+            open.push(Open(g_new + end.dist(target), (nodes.len() - 1) as u32));
+        }
+    }
+    outcome(None, &params)
+}
+
+fn outcome(route: Option<Vec<Point>>, params: &HybridParams) -> Outcome {
+    Outcome {
+        route,
+        guarantee: Guarantee::Feasible,
+        parameters: serde_json::to_value(params).expect("parameters serialise"),
+        colony: None,
+        pheromone: None,
+    }
+}

@@ -1,0 +1,178 @@
+//! Sampling planners in continuous space: RRT (LaValle, 1998) and RRT* (Karaman and Frazzoli,
+//! 2011), with goal bias, a step size and an iteration limit, seeded. Every tree edge is checked
+//! exactly against the radar circles and no-fly zones, so no sampled route grazes a radar area.
+//! They ignore the turn limit; their results report the turns they break.
+
+use crate::error::{Error, Result};
+use crate::geom::Point;
+use crate::planner::{Guarantee, Outcome};
+use crate::world::World;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of RRT and RRT*.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RrtParams {
+    /// Samples drawn before giving up (RRT) or stopping (RRT*).
+    pub iterations: usize,
+    /// Longest new edge, cells.
+    pub step_cells: f64,
+    /// Probability that a sample is the target.
+    pub goal_bias: f64,
+    /// RRT*: largest rewiring radius, cells (it also shrinks as sqrt(ln n / n)).
+    pub rewire_radius_cells: f64,
+}
+
+impl Default for RrtParams {
+    fn default() -> Self {
+        RrtParams {
+            iterations: 5000,
+            step_cells: 1.5,
+            goal_bias: 0.1,
+            rewire_radius_cells: 4.0,
+        }
+    }
+}
+
+impl RrtParams {
+    pub fn from_json(value: &serde_json::Value) -> Result<Self> {
+        let p: RrtParams = super::parse_over(&RrtParams::default(), value)?;
+        if p.iterations < 1 || p.iterations > 10_000_000 {
+            return Err(Error::parameter(
+                "iterations",
+                format!("must be in [1, 10000000], got {}", p.iterations),
+            ));
+        }
+        if !(p.step_cells.is_finite() && p.step_cells > 0.0 && p.step_cells <= 1e6) {
+            return Err(Error::parameter(
+                "step_cells",
+                format!("must be a positive number of cells, got {}", p.step_cells),
+            ));
+        }
+        if !(p.goal_bias.is_finite() && (0.0..=1.0).contains(&p.goal_bias)) {
+            return Err(Error::parameter(
+                "goal_bias",
+                format!("must be in [0, 1], got {}", p.goal_bias),
+            ));
+        }
+        if !(p.rewire_radius_cells.is_finite() && p.rewire_radius_cells > 0.0) {
+            return Err(Error::parameter(
+                "rewire_radius_cells",
+                format!(
+                    "must be a positive number of cells, got {}",
+                    p.rewire_radius_cells
+                ),
+            ));
+        }
+        Ok(p)
+    }
+}
+
+/// Runs RRT (`star = false`) or RRT* (`star = true`).
+pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome {
+    let s = &world.scenario;
+    let (start, target) = (s.start_point(), s.target_point());
+    let o = s.map.origin();
+    let (x0, y0) = (o[0] as f64, o[1] as f64);
+    let (w, h) = (f64::from(s.map.cells[0] - 1), f64::from(s.map.cells[1] - 1));
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let mut points = vec![start];
+    let mut parent = vec![usize::MAX];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut cost = vec![0.0];
+    let mut goal: Option<usize> = None;
+    // gamma of RRT*: large enough for asymptotic optimality in 2D (Karaman and Frazzoli)
+    let gamma = 2.0 * (1.5 * w * h / std::f64::consts::PI).sqrt();
+    for _ in 0..params.iterations {
+        let sample = if rng.random::<f64>() < params.goal_bias {
+            target
+        } else {
+            Point::new(x0 + rng.random::<f64>() * w, y0 + rng.random::<f64>() * h)
+        };
+        let nearest = (0..points.len())
+            .min_by(|&a, &b| points[a].dist2(sample).total_cmp(&points[b].dist2(sample)))
+            .expect("the tree has its root");
+        let from = points[nearest];
+        let d = from.dist(sample);
+        if d < 1e-9 {
+            continue;
+        }
+        let new = if d <= params.step_cells {
+            sample
+        } else {
+            let t = params.step_cells / d;
+            Point::new(
+                from.x + t * (sample.x - from.x),
+                from.y + t * (sample.y - from.y),
+            )
+        };
+        if !world.segment_clear(from, new) {
+            continue;
+        }
+        let (mut best_parent, mut best_cost) = (nearest, cost[nearest] + from.dist(new));
+        let near: Vec<usize> = if star {
+            let n = points.len() as f64 + 1.0;
+            let r = params.rewire_radius_cells.min(gamma * (n.ln() / n).sqrt());
+            (0..points.len())
+                .filter(|&i| points[i].dist(new) <= r)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        for &i in &near {
+            let c = cost[i] + points[i].dist(new);
+            if c < best_cost && world.segment_clear(points[i], new) {
+                (best_parent, best_cost) = (i, c);
+            }
+        }
+        let id = points.len();
+        points.push(new);
+        parent.push(best_parent);
+        cost.push(best_cost);
+        children.push(Vec::new());
+        children[best_parent].push(id);
+        for &i in &near {
+            let c = best_cost + new.dist(points[i]);
+            if c < cost[i] && world.segment_clear(new, points[i]) {
+                let old = parent[i];
+                children[old].retain(|&k| k != i);
+                parent[i] = id;
+                children[id].push(i);
+                let delta = cost[i] - c;
+                // the subtree of i gets cheaper by the same amount
+                let mut stack = vec![i];
+                while let Some(j) = stack.pop() {
+                    cost[j] -= delta;
+                    stack.extend_from_slice(&children[j]);
+                }
+            }
+        }
+        if new == target {
+            if goal.is_none_or(|g| cost[id] < cost[g]) {
+                goal = Some(id);
+            }
+            if !star {
+                break;
+            }
+        }
+    }
+    let route = goal.map(|g| {
+        let mut route = vec![points[g]];
+        let mut c = g;
+        while parent[c] != usize::MAX {
+            c = parent[c];
+            route.push(points[c]);
+        }
+        route.reverse();
+        route
+    });
+    Outcome {
+        route,
+        guarantee: Guarantee::ClearOfThreats,
+        parameters: serde_json::to_value(&params).expect("parameters serialise"),
+        colony: None,
+        pheromone: None,
+    }
+}

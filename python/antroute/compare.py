@@ -1,0 +1,169 @@
+"""Compare planners on one scenario (``antroute compare``): every planner runs on the same world
+model, stochastic ones over several seeds, and each is measured by the same checker and set
+against the proven lattice optimum."""
+
+from __future__ import annotations
+
+import os
+import statistics
+from dataclasses import dataclass, field
+from typing import Any
+
+from antroute.api import PlanResult, load_scenario, plan
+from antroute.plot import draw_map
+
+#: Planners whose result depends on the seed.
+STOCHASTIC = {"aco", "rrt", "rrt-star"}
+
+
+@dataclass
+class PlannerSummary:
+    """The runs of one planner and their statistics."""
+
+    planner: str
+    runs: list[PlanResult] = field(default_factory=list)
+
+    def _values(self, key: str) -> list[float]:
+        return [getattr(r, key) for r in self.runs if getattr(r, key) is not None]
+
+    def stats(self, key: str) -> dict[str, float] | None:
+        """Median, min and max of a result field over the runs that have it."""
+        v = self._values(key)
+        if not v:
+            return None
+        return {"median": statistics.median(v), "min": min(v), "max": max(v)}
+
+    def to_dict(self) -> dict[str, Any]:
+        keys = [
+            "length_km", "optimality_gap", "max_turn_deg", "turn_violations",
+            "threat_violations", "min_clearance_km", "exposure", "elapsed_ms",
+        ]  # fmt: skip
+        return {
+            "planner": self.planner,
+            "runs": len(self.runs),
+            "found": sum(r.status == "found" for r in self.runs),
+            "feasible": sum(bool(r.feasible) for r in self.runs),
+            **{k: self.stats(k) for k in keys},
+            "seeds": [r.seed for r in self.runs],
+        }
+
+    def representative(self) -> PlanResult | None:
+        """The run of median length among those that found a route."""
+        found = sorted((r for r in self.runs if r.status == "found"), key=lambda r: r.length_km)
+        return found[(len(found) - 1) // 2] if found else None
+
+
+@dataclass
+class Comparison:
+    scenario: Any
+    optimal_length_km: float | None
+    summaries: list[PlannerSummary]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "scenario": self.scenario.name,
+            "optimal_length_km": self.optimal_length_km,
+            "planners": [s.to_dict() for s in self.summaries],
+            "runs": [r.to_dict() for s in self.summaries for r in s.runs],
+        }
+
+
+def compare(
+    scenario: Any,
+    planners: list[str],
+    seeds: int = 10,
+    parameters: dict[str, dict[str, Any]] | None = None,
+) -> Comparison:
+    """Run each planner on ``scenario`` (stochastic ones with seeds 0 .. seeds-1).
+
+    Examples
+    --------
+    >>> c = compare("paper-two-adjusted", ["optimal", "astar"], seeds=1)
+    >>> [s.runs[0].feasible for s in c.summaries]
+    [True, False]
+    """
+    scenario = load_scenario(scenario)
+    parameters = parameters or {}
+    summaries = []
+    optimum = None
+    for name in planners:
+        summary = PlannerSummary(name)
+        for seed in range(seeds if name in STOCHASTIC else 1):
+            r = plan(scenario, name, seed=seed, certify=True, **parameters.get(name, {}))
+            optimum = r.optimal_length_km
+            summary.runs.append(r)
+        summaries.append(summary)
+    return Comparison(scenario, optimum, summaries)
+
+
+def format_table(comparison: Comparison) -> Any:
+    """A rich table: median and range of each figure per planner."""
+    from rich.table import Table
+
+    def cell(stats: dict[str, float] | None, fmt: str, scale: float = 1.0) -> str:
+        if stats is None:
+            return "-"
+        med, lo, hi = (stats[k] * scale for k in ("median", "min", "max"))
+        if lo == hi:
+            return format(med, fmt)
+        return f"{format(med, fmt)} [{format(lo, fmt)}, {format(hi, fmt)}]"
+
+    opt = comparison.optimal_length_km
+    title = f"{comparison.scenario.name}: lattice optimum " + (
+        "none (no feasible lattice route)" if opt is None else f"{opt:.2f} km"
+    )
+    table = Table(title=title)
+    for col in [
+        "planner", "runs", "feasible", "length km", "gap %", "max turn deg", "turn viol.",
+        "threat viol.", "clearance km", "exposure", "time ms",
+    ]:  # fmt: skip
+        table.add_column(col, justify="left" if col == "planner" else "right", no_wrap=True)
+    for s in comparison.summaries:
+        d = s.to_dict()
+        table.add_row(
+            s.planner,
+            str(d["runs"]),
+            str(d["feasible"]),
+            cell(d["length_km"], ".2f"),
+            cell(d["optimality_gap"], ".2f", 100.0),
+            cell(d["max_turn_deg"], ".1f"),
+            cell(d["turn_violations"], ".0f"),
+            cell(d["threat_violations"], ".0f"),
+            cell(d["min_clearance_km"], ".2f"),
+            cell(d["exposure"], ".2f"),
+            cell(d["elapsed_ms"], ".1f"),
+        )
+    return table
+
+
+def plot_comparison(comparison: Comparison, path: str | os.PathLike[str] | None = None) -> Any:
+    """Draw every planner's median-length route over the threat map, as the paper's Figures 14
+    and 15 do; save to ``path`` if given. Returns the figure."""
+    import json
+
+    import matplotlib
+
+    if path is not None:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenario = json.loads(comparison.scenario.to_json())
+    fig, ax = plt.subplots(figsize=(8, 7))
+    draw_map(ax, scenario)
+    colours = plt.get_cmap("tab10")
+    for i, s in enumerate(comparison.summaries):
+        r = s.representative()
+        if r is None:
+            continue
+        xs = [w[0] for w in r.waypoints_km]
+        ys = [w[1] for w in r.waypoints_km]
+        style = "-" if r.feasible else "--"
+        label = f"{s.planner}: {r.length_km:.1f} km" + ("" if r.feasible else " (breaks a limit)")
+        ax.plot(xs, ys, style, color=colours(i % 10), linewidth=1.8, label=label, zorder=4)
+    ax.set_title(f"{comparison.scenario.name}: planners compared (median-length run each)")
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return fig
