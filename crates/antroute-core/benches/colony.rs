@@ -60,6 +60,36 @@ fn optimal(c: &mut Criterion) {
     });
 }
 
+/// `optimal` and 8-connected `astar` on generated maps of 32 and 1024 cells a side. The route must
+/// be feasible (optimal) or clear of every threat (astar), and astar's grid route can never be
+/// shorter than the 8-connected optimum it is, nor the lattice optimum longer than a route we know.
+fn searches(c: &mut Criterion) {
+    let mut group = c.benchmark_group("search");
+    group.sample_size(10);
+    for (size, threats) in [(32u32, (4usize, 8usize)), (1024, (400, 400))] {
+        let scenario = antroute_core::generate::generate(size, threats, 1).unwrap();
+        let world = World::new(scenario);
+        let opt = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
+        assert!(opt.feasible);
+        let grid = planner::plan(&world, "astar", &json!({}), 0, &mut NoObserver).unwrap();
+        assert_eq!((grid.threat_violations, grid.no_fly_violations), (0, 0));
+        eprintln!(
+            "{size} x {size}, {} radars: optimal {:.2} cells in {:.1} ms, astar {:.2} cells in {:.1} ms",
+            world.scenario.radars.len(),
+            opt.length_cells.unwrap(),
+            opt.elapsed_ms,
+            grid.length_cells.unwrap(),
+            grid.elapsed_ms
+        );
+        for name in ["optimal", "astar"] {
+            group.bench_function(format!("{name}, {size} x {size}"), |b| {
+                b.iter(|| planner::plan(&world, name, &json!({}), 0, &mut NoObserver).unwrap())
+            });
+        }
+    }
+    group.finish();
+}
+
 fn world_model(c: &mut Criterion) {
     let scenario = presets::preset("paper-four-threats").unwrap();
     c.bench_function("world model (threat field + lattice), 32 x 32", |b| {
@@ -67,5 +97,5 @@ fn world_model(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, colony, optimal, world_model);
+criterion_group!(benches, colony, optimal, searches, world_model);
 criterion_main!(benches);

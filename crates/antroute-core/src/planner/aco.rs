@@ -37,6 +37,14 @@ pub enum Heuristic {
     Original,
     /// eta = 1 / (d_ij + d_jT), eq. (8).
     Improved,
+    /// eq. (8) with d_jT the obstacle-aware distance to the target along allowed lattice moves
+    /// (ignoring the turn limit) instead of the straight line: ants see which way round a radar
+    /// is shorter. Cells that cannot reach the target get visibility 0.
+    Geodesic,
+    /// The progress a move makes along that obstacle-aware distance, per unit of its length:
+    /// eta = (1 + (g_i - g_j) / d_ij) / 2, 1 for a move straight down the distance field, 1/2
+    /// for one across it, 0 for one straight back.
+    Progress,
 }
 
 /// How ants treat radar areas.
@@ -106,8 +114,9 @@ pub struct AcoParams {
     pub best_so_far_every: usize,
     /// Never move into a (cell, heading) state from which the target cannot be reached (a radar
     /// wall or map edge the UAV can no longer turn away from). Off by default: ants that would
-    /// have died then wander on, which made walks 4.6 times longer and the colony's own routes
-    /// worse on `paper-four-threats` (worst of 30 seeds 54.8 cells against 37.7 without).
+    /// have died then wander on; with the `progress` visibility it made plans 1.6 times slower
+    /// and the colony's own routes worse (worst gap over 36 scenarios x 20 seeds 87 % against
+    /// 7.4 % without), for no gain after the local improvement.
     pub prune_dead_ends: bool,
     /// Moves an ant may make before it gives up; default 4 x (columns + rows).
     pub max_steps: Option<usize>,
@@ -143,7 +152,8 @@ impl AcoParams {
             Variant::Paper => paper,
             Variant::Mmas => AcoParams {
                 alpha: 1.0,
-                beta: 2.0,
+                beta: 5.0,
+                heuristic: Heuristic::Progress,
                 gamma: 5.0,
                 rho: 0.1,
                 pheromone: PheromoneOn::Move,
@@ -334,6 +344,10 @@ pub struct Colony<'w> {
     iteration: usize,
     best: Option<Tour>,
     improved_at: usize,
+    /// The shortest route of the current restart epoch, and those of the epochs before: the
+    /// candidates of the final local improvement, which may lie round different radars.
+    epoch_best: Option<Tour>,
+    archive: Vec<Tour>,
     steps_total: u64,
     restarts: usize,
     per_iteration: Vec<IterationStats>,
@@ -442,6 +456,8 @@ impl<'w> Colony<'w> {
             .map(|i| lattice.point(i).dist(target_pt))
             .fold(0.0, f64::max);
         let p_r = world.scenario.threat.detection_at_radius;
+        let geodesic = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress)
+            .then(|| lattice::distances_to(world, world.target_index()));
         let avoid = params.radar == RadarMode::Forbid;
         let mut weights = vec![0f32; cells * dirs];
         let live = params
@@ -469,9 +485,14 @@ impl<'w> Colony<'w> {
                     continue;
                 }
                 let (ln_lambda, d_jt) = landing[next];
-                let eta = match params.heuristic {
-                    Heuristic::Improved => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
-                    Heuristic::Original => 1.0 - d_jt / d_max,
+                let eta = match (&geodesic, params.heuristic) {
+                    (Some(g), _) if g[next].is_infinite() => continue,
+                    (Some(g), Heuristic::Progress) => {
+                        (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
+                    }
+                    (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
+                    (None, Heuristic::Original) => 1.0 - d_jt / d_max,
+                    (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
                 };
                 // eqs. (4), (5) in log space: eta^beta * lambda^gamma
                 let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
@@ -501,6 +522,8 @@ impl<'w> Colony<'w> {
             iteration: 0,
             best: None,
             improved_at: 0,
+            epoch_best: None,
+            archive: Vec::new(),
             steps_total: 0,
             restarts: 0,
             per_iteration: Vec::new(),
@@ -730,12 +753,23 @@ impl<'w> Colony<'w> {
             (None, None) => (None, None),
         };
         let colony_length = colony_route.as_deref().map(length_of);
-        let mut route: Option<Vec<usize>> =
-            colony_route.map(|r| r.iter().map(|&c| c as usize).collect());
+        let to_cells = |r: &[u32]| -> Vec<usize> { r.iter().map(|&c| c as usize).collect() };
+        let mut route: Option<Vec<usize>> = colony_route.as_deref().map(to_cells);
         if self.params.refine
             && let Some(r) = route.as_mut()
         {
+            // improve the colony's route and the best route of every restart epoch; keep the
+            // shortest result (the colony's own on a tie)
             refine(self.world, r);
+            let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
+            for tour in self.archive.iter().chain(&self.epoch_best) {
+                let mut candidate = to_cells(&tour.cells);
+                refine(self.world, &mut candidate);
+                let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
+                if l < best_len - 1e-9 {
+                    (*r, best_len) = (candidate, l);
+                }
+            }
         }
         let refined_length = route
             .as_ref()
@@ -824,6 +858,11 @@ impl IterativeSolver for Colony<'_> {
         let sum_len: f64 = this_iteration.iter().map(|t| t.length).sum();
         let n_arrived = self.n_arrived;
         if let Some(b) = iter_best
+            && self.epoch_best.as_ref().is_none_or(|e| b.length < e.length)
+        {
+            self.epoch_best = Some(b.clone());
+        }
+        if let Some(b) = iter_best
             && self.best.as_ref().is_none_or(|best| b.length < best.length)
         {
             let first = self.best.is_none();
@@ -848,6 +887,7 @@ impl IterativeSolver for Colony<'_> {
             self.trail.fill(hi);
             self.improved_at = self.iteration;
             self.restarts += 1;
+            self.archive.extend(self.epoch_best.take());
         }
         self.iteration += 1;
         self.steps_total += steps;

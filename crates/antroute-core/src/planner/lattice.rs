@@ -69,6 +69,49 @@ pub fn plan_optimal(world: &World) -> Outcome {
     }
 }
 
+/// Distance in cells from every cell to `target` along allowed lattice moves, ignoring the turn
+/// limit (Dijkstra backwards from the target): the obstacle-aware distance-to-go of the
+/// `geodesic` visibility. Infinite where the target cannot be reached.
+pub fn distances_to(world: &World, target: usize) -> Vec<f64> {
+    use std::cmp::Reverse;
+    let lattice = &world.lattice;
+    let mut dist = vec![f64::INFINITY; lattice.cell_count()];
+    let mut heap = std::collections::BinaryHeap::new();
+    dist[target] = 0.0;
+    heap.push((Reverse(OrdF64(0.0)), target));
+    while let Some((Reverse(OrdF64(d)), cell)) = heap.pop() {
+        if d > dist[cell] {
+            continue;
+        }
+        let (x, y) = ((cell % lattice.cols) as i64, (cell / lattice.cols) as i64);
+        for (k, &(dx, dy)) in lattice.dirs.iter().enumerate() {
+            let (px, py) = (x - i64::from(dx), y - i64::from(dy));
+            if px < 0 || py < 0 || px as usize >= lattice.cols || py as usize >= lattice.rows {
+                continue;
+            }
+            let prev = py as usize * lattice.cols + px as usize;
+            if lattice.allowed(prev, true) & (1 << k) == 0 {
+                continue;
+            }
+            let nd = d + lattice.dir_len[k];
+            if nd < dist[prev] {
+                dist[prev] = nd;
+                heap.push((Reverse(OrdF64(nd)), prev));
+            }
+        }
+    }
+    dist
+}
+
+#[derive(PartialEq, PartialOrd)]
+struct OrdF64(f64);
+impl Eq for OrdF64 {}
+impl Ord for OrdF64 {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
 /// Cells within `radius` cells of any cell of `route`: the corridor a local improvement searches.
 pub fn corridor(world: &World, route: &[usize], radius: f64) -> Vec<bool> {
     let lattice = &world.lattice;
