@@ -4,7 +4,7 @@
 //! report the turn violations they make.
 
 use crate::geom::Point;
-use crate::planner::search::astar;
+use crate::planner::search::{MinScored as Open, astar};
 use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
 use std::collections::BinaryHeap;
@@ -46,20 +46,6 @@ pub fn plan_astar(world: &World) -> Outcome {
         |cell| cell == target,
     );
     outcome(world, found.map(|(cells, _)| cells))
-}
-
-#[derive(PartialEq)]
-struct Open(f64, usize);
-impl Eq for Open {}
-impl Ord for Open {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
 }
 
 /// Theta*: A* on the 8-connected grid whose nodes may take their grandparent as parent when the

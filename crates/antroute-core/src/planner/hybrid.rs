@@ -6,6 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::geom::{self, Point};
+use crate::planner::search::MinScored as Open;
 use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
@@ -88,20 +89,6 @@ struct Node {
     parent: u32,
 }
 
-#[derive(PartialEq)]
-struct Open(f64, u32);
-impl Eq for Open {}
-impl Ord for Open {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
-    }
-}
-impl PartialOrd for Open {
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
-    }
-}
-
 fn turn_rad(a: f64, b: f64) -> f64 {
     geom::turn_deg(a.to_degrees(), b.to_degrees()).to_radians()
 }
@@ -145,7 +132,7 @@ pub fn plan(world: &World, params: HybridParams) -> Outcome {
                 g: 0.0,
                 parent: u32::MAX,
             });
-            open.push(Open(start.dist(target), (nodes.len() - 1) as u32));
+            open.push(Open(start.dist(target), nodes.len() - 1));
         }
     }
     let goal_radius = 1.5 * step;
@@ -156,7 +143,7 @@ pub fn plan(world: &World, params: HybridParams) -> Outcome {
             break;
         }
         let (pose, heading, chord, g) = {
-            let n = &nodes[id as usize];
+            let n = &nodes[id];
             (n.pose, n.heading, n.chord, n.g)
         };
         // the final chord straight to the target, when close and within the turn limit
@@ -169,7 +156,7 @@ pub fn plan(world: &World, params: HybridParams) -> Outcome {
             && world.segment_clear(pose, target)
         {
             let mut route = vec![target, pose];
-            let mut p = nodes[id as usize].parent;
+            let mut p = nodes[id].parent;
             while p != u32::MAX {
                 route.push(nodes[p as usize].pose);
                 p = nodes[p as usize].parent;
@@ -210,9 +197,9 @@ pub fn plan(world: &World, params: HybridParams) -> Outcome {
                 heading: new_heading,
                 chord: Some(chord_heading),
                 g: g_new,
-                parent: id,
+                parent: id as u32,
             });
-            open.push(Open(g_new + end.dist(target), (nodes.len() - 1) as u32));
+            open.push(Open(g_new + end.dist(target), nodes.len() - 1));
         }
     }
     outcome(None, &params)

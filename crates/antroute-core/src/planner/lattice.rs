@@ -4,7 +4,7 @@
 //! `no_path` from it proves that none exists.
 
 use crate::geom::Point;
-use crate::planner::search::astar;
+use crate::planner::search::{MinScored, astar};
 use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
 
@@ -73,13 +73,12 @@ pub fn plan_optimal(world: &World) -> Outcome {
 /// limit (Dijkstra backwards from the target): the obstacle-aware distance-to-go of the
 /// `geodesic` visibility. Infinite where the target cannot be reached.
 pub fn distances_to(world: &World, target: usize) -> Vec<f64> {
-    use std::cmp::Reverse;
     let lattice = &world.lattice;
     let mut dist = vec![f64::INFINITY; lattice.cell_count()];
     let mut heap = std::collections::BinaryHeap::new();
     dist[target] = 0.0;
-    heap.push((Reverse(OrdF64(0.0)), target));
-    while let Some((Reverse(OrdF64(d)), cell)) = heap.pop() {
+    heap.push(MinScored(0.0, target));
+    while let Some(MinScored(d, cell)) = heap.pop() {
         if d > dist[cell] {
             continue;
         }
@@ -96,20 +95,11 @@ pub fn distances_to(world: &World, target: usize) -> Vec<f64> {
             let nd = d + lattice.dir_len[k];
             if nd < dist[prev] {
                 dist[prev] = nd;
-                heap.push((Reverse(OrdF64(nd)), prev));
+                heap.push(MinScored(nd, prev));
             }
         }
     }
     dist
-}
-
-#[derive(PartialEq, PartialOrd)]
-struct OrdF64(f64);
-impl Eq for OrdF64 {}
-impl Ord for OrdF64 {
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&o.0)
-    }
 }
 
 /// Cells within `radius` cells of any cell of `route`: the corridor a local improvement searches.

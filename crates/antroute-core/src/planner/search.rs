@@ -32,6 +32,25 @@ impl PartialOrd for Entry {
     }
 }
 
+/// A heap entry that pops the smallest score first, ties to the smallest index: the open list of
+/// every best-first search here (`BinaryHeap` is a max-heap).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinScored(pub f64, pub usize);
+
+impl Eq for MinScored {}
+
+impl Ord for MinScored {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+    }
+}
+
+impl PartialOrd for MinScored {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
 /// A* from `start` over states `0..n`: `successors(s, out)` pushes `(next, cost)` pairs with
 /// non-negative costs, `heuristic` must never overestimate the remaining cost (0 gives Dijkstra),
 /// `success` marks goal states. Returns the states of a cheapest path, start first, and its cost,
