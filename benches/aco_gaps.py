@@ -45,8 +45,8 @@ def main() -> None:
         for s in range(args.generated)
     ]
     lines = [
-        f"| scenario | variant | feasible | median gap % | worst gap % | colony median % "
-        f"| colony worst % | ms |",
+        "| scenario | variant | feasible | median gap % | worst gap % | colony median % "
+        "| colony worst % | ms |",
         "|---|---|---|---|---|---|---|---|",
     ]
     pooled: dict[str, dict[str, list]] = {}
@@ -74,9 +74,9 @@ def main() -> None:
     if args.out:
         header = (
             "# Ant colony gap to the lattice optimum\n\n"
-            f"50 ants x 200 iterations, seeds 0..{args.seeds - 1} per scenario; gap = route length / "
-            "optimum - 1, where the optimum is `optimal` (A* over cell x heading). \"colony\" is the "
-            "colony's own route before the local improvement. Regenerate with "
+            f"50 ants x 200 iterations, seeds 0..{args.seeds - 1} per scenario; gap = route "
+            "length / optimum - 1, where the optimum is `optimal` (A* over cell x heading). "
+            '"colony" is the colony\'s own route before the local improvement. Regenerate with '
             "`.venv/bin/python benches/aco_gaps.py --out docs/aco-gaps.md`.\n\n"
         )
         with open(args.out, "w") as f:
