@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from antroute.api import PlanResult, load_scenario, plan
-from antroute.plot import draw_map
+from antroute.plot import draw_map, finish_figure, new_figure
 
 #: Planners whose result depends on the seed.
 STOCHASTIC = {"aco", "rrt", "rrt-star"}
@@ -141,16 +141,12 @@ def plot_comparison(comparison: Comparison, path: str | os.PathLike[str] | None 
     and 15 do; save to ``path`` if given. Returns the figure."""
     import json
 
-    import matplotlib
-
-    if path is not None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib import colormaps
 
     scenario = json.loads(comparison.scenario.to_json())
-    fig, ax = plt.subplots(figsize=(8, 7))
+    fig, ax = new_figure(path, (8, 7))
     draw_map(ax, scenario)
-    colours = plt.get_cmap("tab10")
+    colours = colormaps["tab10"]
     for i, s in enumerate(comparison.summaries):
         r = s.representative()
         if r is None:
@@ -161,9 +157,4 @@ def plot_comparison(comparison: Comparison, path: str | os.PathLike[str] | None 
         label = f"{s.planner}: {r.length_km:.1f} km" + ("" if r.feasible else " (breaks a limit)")
         ax.plot(xs, ys, style, color=colours(i % 10), linewidth=1.8, label=label, zorder=4)
     ax.set_title(f"{comparison.scenario.name}: planners compared (median-length run each)")
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-    return fig
+    return finish_figure(fig, ax, path)

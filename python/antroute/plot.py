@@ -63,19 +63,36 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
     ax.set_ylabel("north (km)")
 
 
-def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) -> Any:
-    """Draw a planned route over its threat map; save it to ``path`` if given.
-
-    Returns the matplotlib figure.
-    """
+def new_figure(path: Any, size: tuple[float, float]) -> tuple[Any, Any]:
+    """A figure and axes; with a file to write, on the non-interactive Agg backend."""
     import matplotlib
 
     if path is not None:
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt.subplots(figsize=size)
+
+
+def finish_figure(fig: Any, ax: Any, path: Any) -> Any:
+    """Legend and layout; save to ``path`` (and close) when given. Returns the figure."""
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+    fig.tight_layout()
+    if path is not None:
+        import matplotlib.pyplot as plt
+
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return fig
+
+
+def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) -> Any:
+    """Draw a planned route over its threat map; save it to ``path`` if given.
+
+    Returns the matplotlib figure.
+    """
     scenario = _scenario_dict(result)
-    fig, ax = plt.subplots(figsize=(7.5, 6.5))
+    fig, ax = new_figure(path, (7.5, 6.5))
     draw_map(ax, scenario, result.pheromone)
     if result.waypoints:
         xs = [w[0] for w in result.waypoints_km]
@@ -88,9 +105,4 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
     else:
         detail = "no feasible route"
     ax.set_title(f"{result.scenario} ({result.planner}): {detail}", fontsize=10)
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-    return fig
+    return finish_figure(fig, ax, path)
