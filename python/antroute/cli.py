@@ -105,6 +105,31 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("--plot", metavar="PATH", help="draw every planner's route to a PNG file")
     cp.add_argument("--debug", action="store_true", help="show the full error chain")
 
+    sw = sub.add_parser("sweep", help="run a parameter grid x seeds into a SQLite database")
+    sw.add_argument("scenarios", nargs="+", help="scenario TOML files or preset names")
+    sw.add_argument(
+        "--grid",
+        nargs="+",
+        default=[],
+        metavar="NAME=V1,V2",
+        help="parameter values to combine, e.g. alpha=1,2,4 beta=0.25,0.5,1",
+    )
+    sw.add_argument("--set", nargs="+", default=[], metavar="NAME=V", help="fixed parameters")
+    sw.add_argument("--planner", default="aco", help="planner (default aco)")
+    sw.add_argument("--seeds", type=int, default=20, help="seeds per combination (default 20)")
+    sw.add_argument("--out", default="sweep.sqlite", help="SQLite database (default sweep.sqlite)")
+    sw.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a Dask distributed scheduler")
+    sw.add_argument("--workers", type=int, help="local processes (default: every core)")
+    sw.add_argument("--debug", action="store_true", help="show the full error chain")
+
+    rp = sub.add_parser("reproduce", help="rerun the paper's experiments into a report")
+    rp.add_argument("--out", default="reproduction", help="output folder (default reproduction)")
+    rp.add_argument("--seeds", type=int, help="seeds per experiment (default 20, --quick 3)")
+    rp.add_argument("--quick", action="store_true", help="few seeds and small budgets, for CI")
+    rp.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a Dask distributed scheduler")
+    rp.add_argument("--workers", type=int, help="local processes (default: every core)")
+    rp.add_argument("--debug", action="store_true", help="show the full error chain")
+
     gp = sub.add_parser("generate", help="write a random scenario with a feasible route")
     gp.add_argument("--size", type=int, default=32, help="cells per side (default 32)")
     gp.add_argument(
@@ -264,6 +289,57 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return EXIT_FEASIBLE
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from antroute import api, sweep
+    from antroute.stats import fmt
+
+    if args.seeds < 1:
+        raise _OutputError(f"--seeds: must be at least 1, got {args.seeds}")
+    grid = sweep.parse_grid(args.grid)
+    fixed = {k: v[0] for k, v in sweep.parse_grid(args.set).items()}
+    scenarios = [api.load_scenario(s) for s in args.scenarios]
+    # validate every combination before any run starts
+    for values in sweep.grid_specs(scenarios[:1], grid, 1, args.planner, fixed):
+        api.resolve_parameters(args.planner, **values.parameters)
+    specs = sweep.grid_specs(scenarios, grid, args.seeds, args.planner, fixed)
+    counts = sweep.run_all(specs, args.out, scheduler=args.scheduler, workers=args.workers)
+    keys = {s.key for s in specs}
+    rows = [r for r in sweep.load_rows(args.out) if r["key"] in keys]
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"{args.out}: {counts['ran']} runs done, {counts['skipped']} already there")
+    for col in ["scenario", "parameters", "runs", "feasible", "length km", "gap %", "steps"]:
+        table.add_column(col, no_wrap=True)
+    for line in sweep.summary_rows(rows):
+        params = " ".join(f"{k}={v}" for k, v in sorted(line["parameters"].items()))
+        table.add_row(
+            line["scenario"],
+            params or "defaults",
+            str(line["runs"]),
+            str(line["feasible"]),
+            fmt(line["length_km"]),
+            fmt(line["gap"], 2, 100.0),
+            fmt(line["steps"], 0),
+        )
+    Console(width=220).print(table)
+    return EXIT_FEASIBLE
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from antroute import reproduce
+
+    path = reproduce.reproduce(
+        args.out,
+        seeds=args.seeds,
+        quick=args.quick,
+        scheduler=args.scheduler,
+        workers=args.workers,
+    )
+    print(f"report written to {path}")
+    return EXIT_FEASIBLE
+
+
 def _parse_threats(text: str) -> tuple[int, int]:
     try:
         lo, _, hi = text.partition("..")
@@ -305,6 +381,8 @@ def main(argv: list[str] | None = None) -> int:
             "scenarios": _cmd_scenarios,
             "plan": _cmd_plan,
             "compare": _cmd_compare,
+            "sweep": _cmd_sweep,
+            "reproduce": _cmd_reproduce,
             "generate": _cmd_generate,
         }
         return commands[args.command](args)

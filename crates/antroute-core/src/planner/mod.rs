@@ -128,6 +128,8 @@ pub struct PlanResult {
     pub turn_limit_deg: f64,
     pub warnings: Vec<String>,
     pub per_iteration: Vec<IterationStats>,
+    /// Largest final pheromone value (the "pheromone strength" of the paper's Table 1).
+    pub pheromone_max: Option<f64>,
     /// With `certify`: the proven lattice optimum, km.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimal_length_km: Option<f64>,
@@ -341,6 +343,10 @@ fn assemble(
         turn_limit_deg: s.uav.turn_limit_deg,
         warnings: s.warnings(),
         per_iteration: colony.map(|c| c.per_iteration).unwrap_or_default(),
+        pheromone_max: outcome
+            .pheromone
+            .as_ref()
+            .map(|p| p.iter().copied().fold(0.0, f64::max)),
         optimal_length_km: None,
         optimality_gap: None,
         pheromone: outcome.pheromone,

@@ -1,0 +1,286 @@
+"""Parameter sweeps: the cartesian product of parameter values x seeds x scenarios, one row per
+run in a SQLite database, on a local process pool or a Dask distributed cluster. Runs already in
+the database are skipped, so an interrupted sweep resumes where it stopped; rows are committed as
+they finish, so an interruption loses at most the runs in flight. `antroute reproduce` uses the
+same machinery."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import os
+import sqlite3
+import sys
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+#: Result fields stored as columns (the whole result is kept as JSON too).
+METRICS = [
+    ("status", "TEXT"),
+    ("feasible", "INTEGER"),
+    ("length_km", "REAL"),
+    ("length_cells", "REAL"),
+    ("colony_length_cells", "REAL"),
+    ("optimal_length_km", "REAL"),
+    ("optimality_gap", "REAL"),
+    ("max_turn_deg", "REAL"),
+    ("turn_violations", "INTEGER"),
+    ("threat_violations", "INTEGER"),
+    ("min_clearance_km", "REAL"),
+    ("exposure", "REAL"),
+    ("path_source", "TEXT"),
+    ("steps_total", "INTEGER"),
+    ("steps_first_iteration", "INTEGER"),
+    ("iterations", "INTEGER"),
+    ("ants", "INTEGER"),
+    ("elapsed_ms", "REAL"),
+]
+
+SCHEMA = (
+    "CREATE TABLE IF NOT EXISTS runs (key TEXT PRIMARY KEY, experiment TEXT, scenario TEXT, "
+    "planner TEXT, parameters TEXT, seed INTEGER, version TEXT, "
+    + ", ".join(f"{name} {kind}" for name, kind in METRICS)
+    + ", result TEXT)"
+)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run: a scenario (as TOML text, so that it travels to any worker), a planner, its
+    parameters and a seed. ``experiment`` groups runs in the database."""
+
+    scenario_toml: str
+    scenario_name: str
+    planner: str = "aco"
+    parameters: dict[str, Any] = field(default_factory=dict)
+    seed: int = 0
+    experiment: str = "sweep"
+    certify: bool = True
+    keep_iterations: bool = False
+
+    @property
+    def key(self) -> str:
+        blob = json.dumps(
+            [
+                self.experiment,
+                self.scenario_toml,
+                self.planner,
+                self.parameters,
+                self.seed,
+                self.certify,
+                self.keep_iterations,
+            ],
+            sort_keys=True,
+        )
+        return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+def run_spec(spec: RunSpec) -> dict[str, Any]:
+    """Run one spec and return its database row. A top-level function, so that process pools and
+    Dask workers can run it with only antroute installed."""
+    import antroute
+
+    scenario = antroute.Scenario.from_toml(spec.scenario_toml, spec.scenario_name)
+    r = antroute.plan(
+        scenario, spec.planner, seed=spec.seed, certify=spec.certify, **spec.parameters
+    )
+    data = r.to_dict()
+    if not spec.keep_iterations:
+        data.pop("per_iteration", None)
+    row = {
+        "key": spec.key,
+        "experiment": spec.experiment,
+        "scenario": scenario.name,
+        "planner": spec.planner,
+        "parameters": json.dumps(spec.parameters, sort_keys=True),
+        "seed": spec.seed,
+        "version": antroute.__version__,
+        "result": json.dumps(data),
+    }
+    for name, _ in METRICS:
+        value = data.get(name)
+        row[name] = int(value) if isinstance(value, bool) else value
+    return row
+
+
+def open_db(path: str | os.PathLike[str]) -> sqlite3.Connection:
+    db = sqlite3.connect(os.fspath(path))
+    db.execute(SCHEMA)
+    db.commit()
+    return db
+
+
+def _insert(db: sqlite3.Connection, row: dict[str, Any]) -> None:
+    cols = list(row)
+    db.execute(
+        f"INSERT OR REPLACE INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})",
+        [row[c] for c in cols],
+    )
+    db.commit()
+
+
+def grid_specs(
+    scenarios: Sequence[Any],
+    grid: dict[str, list[Any]],
+    seeds: int,
+    planner: str = "aco",
+    base: dict[str, Any] | None = None,
+    experiment: str = "sweep",
+) -> list[RunSpec]:
+    """The cartesian product of ``grid`` values x seeds 0..seeds-1 x scenarios."""
+    names = sorted(grid)
+    specs = []
+    for scenario in scenarios:
+        toml = scenario.to_toml()
+        for values in itertools.product(*(grid[n] for n in names)):
+            params = {**(base or {}), **dict(zip(names, values, strict=True))}
+            specs.extend(
+                RunSpec(toml, scenario.name, planner, params, seed, experiment)
+                for seed in range(seeds)
+            )
+    return specs
+
+
+def _progress(total: int) -> tuple[Any, Callable[[], None]]:
+    if not sys.stderr.isatty():
+        return None, lambda: None
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(
+        TextColumn("runs"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total}"),
+        TextColumn("{task.fields[rate]}"),
+        TimeRemainingColumn(),
+        transient=True,
+    )
+    task = bar.add_task("runs", total=total, rate="")
+
+    def advance() -> None:
+        bar.advance(task)
+        speed = bar.tasks[0].speed
+        bar.update(task, rate="" if speed is None else f"{speed:.1f} runs/s")
+
+    return bar, advance
+
+
+def run_all(
+    specs: Iterable[RunSpec],
+    db_path: str | os.PathLike[str],
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+) -> dict[str, int]:
+    """Run every spec not yet in the database at ``db_path``; returns ``{"ran", "skipped"}``.
+
+    Runs go to a local process pool of ``workers`` processes (default: every core; 1 runs them
+    in this process) or, with ``scheduler="tcp://host:port"``, to a Dask distributed cluster.
+    The engine itself is single-threaded per plan, so the pool does not oversubscribe the cores.
+    """
+    db = open_db(db_path)
+    done = {k for (k,) in db.execute("SELECT key FROM runs")}
+    specs = list(specs)
+    pending = [s for s in specs if s.key not in done]
+    bar, advance = _progress(len(pending))
+    try:
+        if bar is not None:
+            bar.start()
+        for row in _execute(pending, scheduler, workers):
+            _insert(db, row)
+            advance()
+    finally:
+        if bar is not None:
+            bar.stop()
+        db.close()
+    return {"ran": len(pending), "skipped": len(specs) - len(pending)}
+
+
+def _execute(pending: list[RunSpec], scheduler: str | None, workers: int | None):
+    if not pending:
+        return
+    if scheduler is not None:
+        from dask.distributed import Client, as_completed
+
+        with Client(scheduler) as client:
+            futures = client.map(run_spec, pending, pure=False)
+            for future in as_completed(futures):
+                yield future.result()
+        return
+    workers = workers or os.cpu_count() or 1
+    if workers == 1 or len(pending) == 1:
+        for spec in pending:
+            yield run_spec(spec)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        futures = [pool.submit(run_spec, s) for s in pending]
+        for future in as_completed(futures):
+            yield future.result()
+
+
+def load_rows(db_path: str | os.PathLike[str], experiment: str | None = None) -> list[dict]:
+    """The rows of a database as dicts (``result`` parsed), optionally of one experiment."""
+    db = open_db(db_path)
+    db.row_factory = sqlite3.Row
+    query = "SELECT * FROM runs" + (" WHERE experiment = ?" if experiment else "")
+    rows = [dict(r) for r in db.execute(query, (experiment,) if experiment else ())]
+    db.close()
+    for r in rows:
+        r["result"] = json.loads(r["result"])
+        r["parameters"] = json.loads(r["parameters"])
+    rows.sort(key=lambda r: (r["scenario"], r["planner"], json.dumps(r["parameters"]), r["seed"]))
+    return rows
+
+
+def summary_rows(rows: list[dict]) -> list[dict[str, Any]]:
+    """One line per (scenario, planner, parameters): runs, feasible, length and steps statistics."""
+    from antroute.stats import summarize
+
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["scenario"], r["planner"], json.dumps(r["parameters"])), []).append(r)
+    out = []
+    for (scenario, planner, params), rs in groups.items():
+        out.append(
+            {
+                "scenario": scenario,
+                "planner": planner,
+                "parameters": json.loads(params),
+                "runs": len(rs),
+                "feasible": sum(bool(r["feasible"]) for r in rs),
+                "length_km": summarize(r["length_km"] for r in rs if r["length_km"] is not None),
+                "gap": summarize(
+                    r["optimality_gap"] for r in rs if r["optimality_gap"] is not None
+                ),
+                "steps": summarize(r["steps_total"] for r in rs if r["steps_total"] is not None),
+            }
+        )
+    return out
+
+
+def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
+    """``["alpha=1,2,4", "heuristic=original,improved"]`` -> ``{"alpha": [1, 2, 4], ...}``.
+
+    Examples
+    --------
+    >>> parse_grid(["alpha=1,2.5", "refine=true,false", "heuristic=improved"])
+    {'alpha': [1, 2.5], 'refine': [True, False], 'heuristic': ['improved']}
+    """
+    grid: dict[str, list[Any]] = {}
+    for item in items:
+        name, eq, values = item.partition("=")
+        if not eq or not name or not values:
+            raise ValueError(f"--grid: expected NAME=V1,V2,..., got {item!r}")
+        parsed = []
+        for v in values.split(","):
+            try:
+                parsed.append(json.loads(v))
+            except json.JSONDecodeError:
+                parsed.append(v)
+        grid[name.strip()] = parsed
+    return grid
