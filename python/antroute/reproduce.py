@@ -410,7 +410,13 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     report.add(
         f"**Verdict:** the improved visibility needs {100 * less_total:.0f} % fewer steps in "
         f"total and {100 * less_first:.0f} % fewer in the first iteration (paper: 56 % and 62 %). "
-        + ("Agrees in direction." if less_total > 0 else "Disagrees in direction.")
+        + (
+            "Agrees in direction."
+            if less_total > 0.02
+            else "Disagrees in direction."
+            if less_total < -0.02
+            else "Disagrees: no measurable difference."
+        )
         + " On a lattice whose ants die in dead ends, the original visibility (0 at the farthest "
         "cell) mainly changes how far ants wander before they die.",
         "",
