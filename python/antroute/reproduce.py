@@ -195,6 +195,19 @@ class _Report:
         self.add(f"![{name}]({name})", "")
 
 
+def _bars(ax: Any, labels: list[str], groups: list[list[float]], ylabel: str) -> None:
+    """Mean with its 95 % confidence interval per group, and every run as a dot: the spread."""
+    for i, values in enumerate(groups):
+        st = summarize(values)
+        if not st.get("n"):
+            continue
+        err = 0 if st["n"] < 2 else st["ci_high"] - st["mean"]
+        ax.bar(i, st["mean"], yerr=err, capsize=4, color="tab:blue", alpha=0.6)
+        ax.plot([i] * len(values), values, ".", color="black", markersize=3)
+    ax.set_xticks(range(len(labels)), labels, rotation=45, ha="right", fontsize=8)
+    ax.set_ylabel(ylabel)
+
+
 def _routes_figure(ax: Any, scenario: Any, groups: dict[str, list[dict]], title: str) -> None:
     from antroute.plot import draw_map
 
@@ -320,6 +333,10 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
                       paper, ours])  # fmt: skip
     report.table(["group", "ants", "iterations", "max pheromone", "length km", "gap %",
                   "paper", "antroute"], table)  # fmt: skip
+    report.figure("fig-table1.png", lambda ax: _bars(
+        ax, [f"{a} ants x {i}" for a, i in paper_t1],
+        [[100 * (r["optimality_gap"] or 0) for r in groups[k]] for k in paper_t1],
+        "gap to the lattice optimum, % (mean, 95 % CI, runs)"))  # fmt: skip
     report.add(f"**Verdict:** {agree} of 9 verdicts agree. Pheromone strength does grow with the "
                "number of ants, as the paper says (every arriving ant deposits). Where routes are "
                "'bad' here, the paper's algorithm has stagnated on a near-straight detour; the "
@@ -387,6 +404,10 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
                       f"{breaks}/{n}", fmt(_gap_stats(g), 1, 100.0), paper, ours])  # fmt: skip
     report.table(["group", "alpha", "beta", "gamma", "rho", "paper steps", "antroute steps",
                   "breaks radar", "gap %", "paper", "antroute"], table)  # fmt: skip
+    report.figure("fig-table7.png", lambda ax: _bars(
+        ax, [f"a={a} b={b} g={g_} r={rho}" for a, b, g_, rho, _, _ in TABLE7],
+        [[r["steps_total"] for r in groups[(a, b, g_, rho)]] for a, b, g_, rho, _, _ in TABLE7],
+        "total ant steps (mean, 95 % CI, runs)"), size=(8, 5.5))  # fmt: skip
     report.add(f"**Verdict:** {agree} of 12 verdicts agree. The step counts are of a different "
                "kind (NetLogo ticks against lattice moves) and are not comparable in size; their "
                "trend with alpha can be compared: larger alpha, fewer steps.", "")  # fmt: skip
@@ -507,7 +528,11 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     report.add("**Paper:** with few constraints several routes are almost equally good and the "
                "result may not converge; more iterations stabilise it.", "")  # fmt: skip
     table = []
-    for its, g in sorted(_group(rs, lambda r: r["parameters"]["iterations"]).items()):
+    stability = sorted(_group(rs, lambda r: r["parameters"]["iterations"]).items())
+    report.figure("fig-stability.png", lambda ax: _bars(
+        ax, [f"{its} iterations" for its, _ in stability],
+        [[r["length_km"] for r in g] for _, g in stability], "route length, km"))  # fmt: skip
+    for its, g in stability:
         distinct = len({json.dumps(r["result"]["waypoints"]) for r in g})
         table.append([its, fmt(summarize(r["length_km"] for r in g)), f"{distinct}/{len(g)}",
                       f"{sum(_is_straight(r) for r in g)}/{len(g)}"])  # fmt: skip
