@@ -88,30 +88,58 @@ impl Error {
     }
 }
 
-/// Rewrites serde's "unknown field `x`, expected one of `a`, `b`" as a message that suggests the
-/// nearest known key; other messages pass through unchanged.
-pub(crate) fn suggest_known_key(message: &str) -> String {
-    let Some(rest) = message.strip_prefix("unknown field `") else {
-        return message.to_string();
+/// Rewrites serde's messages in the user's terms: an unknown key gets the nearest known key as a
+/// suggestion, and type errors say what is allowed. Other messages pass through unchanged.
+pub(crate) fn humanize(message: &str) -> String {
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        return unknown_key(rest).unwrap_or_else(|| message.to_string());
+    }
+    if message.starts_with("missing field `") {
+        return "this required key is missing".to_string();
+    }
+    let got = |m: &str| {
+        m.split_once(": ")
+            .map(|(_, v)| v.split(", expected").next().unwrap_or(v).to_string())
+            .unwrap_or_default()
     };
-    let Some(end) = rest.find('`') else {
-        return message.to_string();
-    };
+    for (suffix, allowed) in [
+        ("expected i64", "a whole number"),
+        ("expected u32", "a whole number of at least 0"),
+        ("expected usize", "a whole number of at least 0"),
+        ("expected u64", "a whole number of at least 0"),
+        ("expected f64", "a number"),
+        ("expected a boolean", "true or false"),
+        ("expected a string", "a string"),
+    ] {
+        if message.ends_with(suffix) {
+            return format!("must be {allowed}, got {}", got(message));
+        }
+    }
+    if let Some(rest) = message.strip_prefix("invalid length ")
+        && let Some((n, want)) = rest.split_once(", expected ")
+    {
+        return format!("must be {want}, got {n} values");
+    }
+    message.to_string()
+}
+
+fn unknown_key(rest: &str) -> Option<String> {
+    let end = rest.find('`')?;
     let unknown = &rest[..end];
     let known: Vec<&str> = rest[end..].split('`').skip(2).step_by(2).collect();
     let nearest = known
         .iter()
-        .map(|k| (strsim::damerau_levenshtein(unknown, k), *k))
-        .min()
-        .filter(|(d, k)| *d <= 2.max(k.len() / 3));
+        .map(|k| (strsim::normalized_damerau_levenshtein(unknown, k), *k))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .filter(|(similarity, _)| *similarity >= 0.5);
     let allowed = known.join(", ");
-    match nearest {
+    Some(match nearest {
         Some((_, k)) => {
             format!("unknown key `{unknown}`; did you mean `{k}`? (allowed: {allowed})")
         }
         None if known.is_empty() => format!("unknown key `{unknown}`: no keys are allowed here"),
         None => format!("unknown key `{unknown}` (allowed: {allowed})"),
-    }
+    })
 }
 
 /// Result type of the engine.

@@ -218,6 +218,43 @@ fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
+/// The line of a key path such as `radar[2].radius` in TOML text: of the value itself, or of the
+/// deepest table on the way when the key is absent (a default that was refused).
+pub(crate) fn field_line(text: &str, field: &str) -> Option<usize> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(text).ok()?;
+    let mut table: &DeTable = doc.get_ref();
+    let mut span = None;
+    let parts: Vec<&str> = field.split('.').filter(|p| !p.is_empty()).collect();
+    for (i, part) in parts.iter().enumerate() {
+        let (name, index) = match part.find('[') {
+            Some(b) => (
+                &part[..b],
+                part[b + 1..part.len() - 1].parse::<usize>().ok(),
+            ),
+            None => (*part, None),
+        };
+        let Some((_, mut value)) = table.iter().find(|(k, _)| k.get_ref().as_ref() == name) else {
+            break;
+        };
+        span = Some(value.span());
+        if let Some(ix) = index {
+            match value.get_ref() {
+                DeValue::Array(items) if ix < items.len() => {
+                    value = &items[ix];
+                    span = Some(value.span());
+                }
+                _ => break,
+            }
+        }
+        match value.get_ref() {
+            DeValue::Table(t) if i + 1 < parts.len() => table = t,
+            _ => break,
+        }
+    }
+    span.map(|s| line_of(text, s.start))
+}
+
 fn cell_point(c: [i64; 2]) -> Point {
     Point::new(c[0] as f64, c[1] as f64)
 }
@@ -225,13 +262,33 @@ fn cell_point(c: [i64; 2]) -> Point {
 impl Scenario {
     /// Parses and validates a scenario from TOML text; `source` names the file in error messages.
     pub fn from_toml_str(text: &str, source: &str) -> Result<Scenario> {
-        let located = |field: String, err: toml::de::Error| Error::Scenario {
-            location: Location {
-                source: source.to_string(),
-                field,
-                line: err.span().map(|s| line_of(text, s.start)),
-            },
-            message: crate::error::suggest_known_key(err.message().trim()),
+        let located = |mut field: String, err: toml::de::Error| {
+            let raw = err.message().trim();
+            let mut message = crate::error::humanize(raw);
+            if let Some(name) = raw
+                .strip_prefix("missing field `")
+                .map(|r| r.trim_end_matches('`'))
+            {
+                field = if field.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{field}.{name}")
+                };
+            }
+            if raw == "duplicate key"
+                && let Some(span) = err.span()
+                && let Some(key) = text.get(span.clone())
+            {
+                message = format!("the key `{}` is given twice", key.trim());
+            }
+            Error::Scenario {
+                location: Location {
+                    source: source.to_string(),
+                    field,
+                    line: err.span().map(|s| line_of(text, s.start)),
+                },
+                message,
+            }
         };
         let de = toml::Deserializer::parse(text).map_err(|e| located(String::new(), e))?;
         let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
@@ -239,7 +296,23 @@ impl Scenario {
             let field = if path == "." { String::new() } else { path };
             located(field, e.into_inner())
         })?;
-        scenario.validate(source)?;
+        scenario.validate(source).map_err(|e| match e {
+            Error::Scenario {
+                mut location,
+                message,
+            } => {
+                location.line = field_line(text, &location.field);
+                Error::Scenario { location, message }
+            }
+            Error::Limit {
+                mut location,
+                message,
+            } => {
+                location.line = field_line(text, &location.field);
+                Error::Limit { location, message }
+            }
+            other => other,
+        })?;
         Ok(scenario)
     }
 
@@ -569,28 +642,27 @@ radius = 3
     fn errors_name_file_field_and_rule() {
         assert_eq!(
             message(&BASE.replace("radius = 3", "radius = -1")),
-            "s.toml: radar[0].radius: must be a positive finite number of cells, got -1"
+            "s.toml:10: radar[0].radius: must be a positive finite number of cells, got -1"
         );
         assert_eq!(
             message(&BASE.replace("cell_km = 3.0", "cell_km = nan")),
-            "s.toml: map.cell_km: must be a positive finite number of km, got NaN"
+            "s.toml:7: map.cell_km: must be a positive finite number of km, got NaN"
         );
         assert_eq!(
             message(&BASE.replace("target = [11, 15]", "target = [11, 16]")),
-            "s.toml: target: [11, 16] is outside the map, whose cells run from [-16, -16] to [15, 15]"
+            "s.toml:4: target: [11, 16] is outside the map, whose cells run from [-16, -16] to [15, 15]"
         );
         assert_eq!(
             message(&BASE.replace("target = [11, 15]", "target = [-4, 1]")),
-            "s.toml: target: [-4, 1] is inside the radar area of radar[0]"
+            "s.toml:4: target: [-4, 1] is inside the radar area of radar[0]"
         );
         assert_eq!(
             message(&BASE.replace("cell_km", "cell_kms")),
             "s.toml:7: map.cell_kms: unknown key `cell_kms`; did you mean `cell_km`? (allowed: cells, cell_km, origin)"
         );
-        let wrong_type = message(&BASE.replace("radius = 3", "radius = \"big\""));
-        assert!(
-            wrong_type.starts_with("s.toml:10: radar[0].radius: invalid type"),
-            "{wrong_type}"
+        assert_eq!(
+            message(&BASE.replace("radius = 3", "radius = \"big\"")),
+            "s.toml:10: radar[0].radius: must be a number, got string \"big\""
         );
         assert!(message("start = [").starts_with("s.toml:1: "));
     }

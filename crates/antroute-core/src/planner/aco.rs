@@ -20,6 +20,8 @@ use std::time::Duration;
 pub const MAX_ANTS: usize = 100_000;
 /// Most iterations accepted.
 pub const MAX_ITERATIONS: usize = 1_000_000;
+/// Most ant walks (ants x iterations) in one run.
+pub const MAX_WALKS: usize = 1_000_000_000;
 /// Largest alpha, beta or gamma accepted: keeps every weight inside f64's range (see `weights`).
 pub const MAX_EXPONENT: f64 = 20.0;
 /// Pheromone never evaporates below this, so it never becomes subnormal.
@@ -177,9 +179,8 @@ impl AcoParams {
     pub fn from_json(value: &serde_json::Value) -> Result<Self> {
         let variant = match value.get("variant") {
             None => Variant::Mmas,
-            Some(v) => Variant::deserialize(v).map_err(|e| {
-                Error::parameter("variant", crate::error::suggest_known_key(&e.to_string()))
-            })?,
+            Some(v) => Variant::deserialize(v)
+                .map_err(|e| Error::parameter("variant", crate::error::humanize(&e.to_string())))?,
         };
         let params = super::parse_over(&AcoParams::defaults(variant), value)?;
         params.validate()?;
@@ -209,6 +210,7 @@ impl AcoParams {
         };
         limit("ants", self.ants, MAX_ANTS)?;
         limit("iterations", self.iterations, MAX_ITERATIONS)?;
+        limit("ants x iterations", self.ants * self.iterations, MAX_WALKS)?;
         if let Some(m) = self.max_steps {
             limit("max_steps", m, u32::MAX as usize)?;
         }

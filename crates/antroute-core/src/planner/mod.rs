@@ -167,9 +167,57 @@ pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
     serde_path_to_error::deserialize(merged).map_err(|e| {
         Error::parameter(
             e.path().to_string(),
-            crate::error::suggest_known_key(&e.inner().to_string()),
+            crate::error::humanize(&e.inner().to_string()),
         )
     })
+}
+
+/// Most working memory one plan may take, estimated before anything large is allocated.
+pub const MAX_PLAN_BYTES: u64 = 4 << 30;
+
+/// Estimated peak working memory of a plan, bytes: per-state arrays of the lattice searches, per-move
+/// weights and pheromone of the colony.
+fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -> u64 {
+    let cells = world.lattice.cell_count() as u64;
+    let states = cells * world.lattice.dirs.len() as u64;
+    match (planner, aco) {
+        // weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha, delta
+        (_, Some(p)) => {
+            let slots = match p.pheromone {
+                aco::PheromoneOn::Cell => cells,
+                aco::PheromoneOn::Move => states,
+            };
+            states * 5 + cells * 40 + slots * 24
+        }
+        // cost (f64), parent (u32), closed (bool) per state, and the open list
+        ("optimal", _) => states * 13 + states * 8,
+        ("astar" | "theta-star", _) => cells * 8 * (13 + 8),
+        _ => cells * 16,
+    }
+}
+
+fn check_memory(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -> Result<()> {
+    let need = estimated_bytes(world, planner, aco);
+    if need > MAX_PLAN_BYTES {
+        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+        return Err(Error::limit(
+            &world.scenario.name,
+            "map.cells",
+            format!(
+                "planner `{planner}` would need about {:.1} GiB on this {} x {} map (limit {:.0} GiB); use a coarser grid{}",
+                gib(need),
+                world.lattice.cols,
+                world.lattice.rows,
+                gib(MAX_PLAN_BYTES),
+                if aco.is_some() {
+                    " or pheromone = \"cell\""
+                } else {
+                    ""
+                }
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The named planner's parameters with defaults filled in, after validation.
@@ -226,22 +274,24 @@ pub fn plan(
 ) -> Result<PlanResult> {
     let started = Instant::now();
     let outcome = match planner {
-        "aco" => aco::plan(
-            world,
-            aco::AcoParams::from_json(parameters)?,
-            seed,
-            observer,
-        )?,
+        "aco" => {
+            let params = aco::AcoParams::from_json(parameters)?;
+            check_memory(world, planner, Some(&params))?;
+            aco::plan(world, params, seed, observer)?
+        }
         "optimal" => {
             no_parameters(parameters)?;
+            check_memory(world, planner, None)?;
             lattice::plan_optimal(world)
         }
         "astar" => {
             no_parameters(parameters)?;
+            check_memory(world, planner, None)?;
             grid::plan_astar(world)
         }
         "theta-star" => {
             no_parameters(parameters)?;
+            check_memory(world, planner, None)?;
             grid::plan_theta_star(world)
         }
         "hybrid-astar" => hybrid::plan(world, hybrid::HybridParams::from_json(parameters)?),
