@@ -50,6 +50,15 @@ def test_bad_grid_parameter_is_refused_before_any_run(tmp_path):
     assert not (tmp_path / "s.db").exists() or not sweep.load_rows(tmp_path / "s.db")
 
 
+def test_a_huge_sweep_is_refused_at_once(tmp_path):
+    out = run(
+        "sweep", "paper-two-adjusted", "--grid", "q=" + ",".join(map(str, range(1, 1001))),
+        "tau0=" + ",".join(map(str, range(1, 101))), "--seeds", 20, "--out", tmp_path / "h.db",
+    )  # fmt: skip
+    assert out.returncode == 2
+    assert "sweep: 2,000,000 runs requested; at most 1,000,000 are supported" in out.stderr
+
+
 def test_an_interrupted_sweep_finishes_only_the_rest(tmp_path, monkeypatch):
     from antroute import api
 

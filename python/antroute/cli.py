@@ -298,10 +298,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     grid = sweep.parse_grid(args.grid)
     fixed = {k: v[0] for k, v in sweep.parse_grid(args.set).items()}
     scenarios = [api.load_scenario(s) for s in args.scenarios]
-    # validate every combination before any run starts
-    for values in sweep.grid_specs(scenarios[:1], grid, 1, args.planner, fixed):
-        api.resolve_parameters(args.planner, **values.parameters)
     specs = sweep.grid_specs(scenarios, grid, args.seeds, args.planner, fixed)
+    # validate every combination before any run starts
+    for params in {json.dumps(s.parameters, sort_keys=True) for s in specs}:
+        api.resolve_parameters(args.planner, **json.loads(params))
     counts = sweep.run_all(specs, args.out, scheduler=args.scheduler, workers=args.workers)
     keys = {s.key for s in specs}
     rows = [r for r in sweep.load_rows(args.out) if r["key"] in keys]

@@ -16,6 +16,9 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+#: Most runs one sweep may ask for.
+MAX_RUNS = 1_000_000
+
 #: Result fields stored as columns (the whole result is kept as JSON too).
 METRICS = [
     ("status", "TEXT"),
@@ -130,7 +133,14 @@ def grid_specs(
     experiment: str = "sweep",
 ) -> list[RunSpec]:
     """The cartesian product of ``grid`` values x seeds 0..seeds-1 x scenarios."""
+    from math import prod
+
+    from antroute import LimitError
+
     names = sorted(grid)
+    total = prod(len(grid[n]) for n in names) * seeds * len(scenarios)
+    if total > MAX_RUNS:
+        raise LimitError(f"sweep: {total:,} runs requested; at most {MAX_RUNS:,} are supported")
     specs = []
     for scenario in scenarios:
         toml = scenario.to_toml()
