@@ -179,10 +179,33 @@ fn bad_parameters_name_the_field() {
     );
     assert_eq!(
         err(json!({"alhpa": 2})),
-        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: variant, ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, pheromone, refine, restart_after, p_best, best_so_far_every, prune_dead_ends, max_steps, time_limit_s)"
+        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: variant, ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, pheromone, refine, restart_after, p_best, best_so_far_every, prune_dead_ends, max_steps, time_limit_s, threads)"
     );
     assert!(
         err(json!({"heuristic": "best"}))
             .starts_with("parameter `heuristic`: unknown variant `best`")
     );
+}
+
+#[test]
+fn identical_results_for_any_number_of_threads() {
+    let world = World::new(antroute_core::generate::generate(128, (20, 20), 4).unwrap());
+    let run = |threads: usize| {
+        plan(
+            &world,
+            json!({"ants": 16, "iterations": 12, "threads": threads}),
+            8,
+        )
+    };
+    let one = run(1);
+    assert_eq!(one.status, Status::Found);
+    for threads in [2, 3, 0] {
+        let other = run(threads);
+        assert_eq!(one.waypoints, other.waypoints, "threads = {threads}");
+        assert_eq!(
+            one.per_iteration, other.per_iteration,
+            "threads = {threads}"
+        );
+        assert_eq!(one.pheromone, other.pheromone, "threads = {threads}");
+    }
 }

@@ -13,6 +13,7 @@ use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource, lattice};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Duration;
 
@@ -20,6 +21,10 @@ use std::time::Duration;
 pub const MAX_ANTS: usize = 100_000;
 /// Most iterations accepted.
 pub const MAX_ITERATIONS: usize = 1_000_000;
+/// Smallest map on which `threads = 0` walks ants in parallel.
+pub const PARALLEL_MIN_CELLS: usize = 128 * 128;
+/// Most threads accepted.
+pub const MAX_THREADS: usize = 1024;
 /// Most ant walks (ants x iterations) in one run.
 pub const MAX_WALKS: usize = 1_000_000_000;
 /// Largest alpha, beta or gamma accepted: keeps every weight inside f64's range (see `weights`).
@@ -124,6 +129,10 @@ pub struct AcoParams {
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
     pub time_limit_s: Option<f64>,
+    /// Threads that walk the ants of an iteration: 0 = every core on maps of at least
+    /// `PARALLEL_MIN_CELLS` cells, one thread below (where a thread hand-off costs more than it
+    /// saves). Results are identical for any number of threads.
+    pub threads: usize,
 }
 
 impl AcoParams {
@@ -149,6 +158,7 @@ impl AcoParams {
             prune_dead_ends: false,
             max_steps: None,
             time_limit_s: None,
+            threads: 0,
         };
         match variant {
             Variant::Paper => paper,
@@ -240,6 +250,15 @@ impl AcoParams {
                 ));
             }
         }
+        if self.threads > MAX_THREADS {
+            return Err(Error::parameter(
+                "threads",
+                format!(
+                    "must be at most {MAX_THREADS} (0 = every core), got {}",
+                    self.threads
+                ),
+            ));
+        }
         if !(self.p_best.is_finite() && self.p_best > 0.0 && self.p_best < 1.0) {
             return Err(Error::parameter(
                 "p_best",
@@ -277,7 +296,11 @@ fn ant_rng(seed: u64, iteration: usize, ant: usize) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(key)
 }
 
-/// Per-walker scratch: visit stamps avoid clearing a cell-sized array for every ant.
+/// Per-walker scratch: visit stamps avoid clearing a cell-sized array for every ant. Aligned to
+/// its own cache lines: walkers of different threads sit side by side in one vector, and every
+/// move updates the path's length here (without the alignment two threads share a line and
+/// parallel walking ran 25 % slower than one thread).
+#[repr(align(128))]
 struct Walker {
     visited: Vec<u32>,
     stamp: u32,
@@ -353,6 +376,10 @@ pub struct Colony<'w> {
     steps_total: u64,
     restarts: usize,
     per_iteration: Vec<IterationStats>,
+    /// The pool that walks ants in parallel, with one scratch per thread; None walks them on
+    /// this thread.
+    pool: Option<rayon::ThreadPool>,
+    walkers: Vec<Walker>,
 }
 
 /// Pheromone values with lazy evaporation: the true value of slot i is max(stored[i] * scale, lo),
@@ -467,6 +494,7 @@ impl<'w> Colony<'w> {
             .then(|| lattice.live_states(world.target_index(), avoid));
         // lambda and the distance to the target depend on the cell a move lands on: compute once per cell.
         let landing: Vec<(f64, f64)> = (0..cells)
+            .into_par_iter()
             .map(|i| {
                 let p = lattice.point(i);
                 // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
@@ -476,36 +504,58 @@ impl<'w> Colony<'w> {
             })
             .collect();
         let log_pow = |exp: f64, v: f64| if exp == 0.0 { 0.0 } else { exp * v.ln() };
-        for (cell, chunk) in weights.chunks_mut(dirs).enumerate() {
-            let mask = lattice.allowed(cell, avoid);
-            for (k, w) in chunk.iter_mut().enumerate() {
-                if mask & (1 << k) == 0 {
-                    continue;
-                }
-                let next = lattice.step(cell, k as u8);
-                if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
-                    continue;
-                }
-                let (ln_lambda, d_jt) = landing[next];
-                let eta = match (&geodesic, params.heuristic) {
-                    (Some(g), _) if g[next].is_infinite() => continue,
-                    (Some(g), Heuristic::Progress) => {
-                        (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
+        weights
+            .par_chunks_mut(dirs)
+            .enumerate()
+            .for_each(|(cell, chunk)| {
+                let mask = lattice.allowed(cell, avoid);
+                for (k, w) in chunk.iter_mut().enumerate() {
+                    if mask & (1 << k) == 0 {
+                        continue;
                     }
-                    (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
-                    (None, Heuristic::Original) => 1.0 - d_jt / d_max,
-                    (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
-                };
-                // eqs. (4), (5) in log space: eta^beta * lambda^gamma
-                let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
-                *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
-            }
-        }
+                    let next = lattice.step(cell, k as u8);
+                    if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
+                        continue;
+                    }
+                    let (ln_lambda, d_jt) = landing[next];
+                    let eta = match (&geodesic, params.heuristic) {
+                        (Some(g), _) if g[next].is_infinite() => continue,
+                        (Some(g), Heuristic::Progress) => {
+                            (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
+                        }
+                        (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
+                        (None, Heuristic::Original) => 1.0 - d_jt / d_max,
+                        (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
+                    };
+                    // eqs. (4), (5) in log space: eta^beta * lambda^gamma
+                    let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
+                    *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
+                }
+            });
         let slots = match params.pheromone {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
         };
+        let threads = match params.threads {
+            0 if cells >= PARALLEL_MIN_CELLS => rayon::current_num_threads(),
+            0 => 1,
+            n => n,
+        };
+        let pool = (threads > 1)
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .ok()
+            })
+            .flatten();
+        let walkers = match pool {
+            Some(_) => (0..threads).map(|_| Walker::new(cells)).collect(),
+            None => Vec::new(),
+        };
         Colony {
+            pool,
+            walkers,
             world,
             decay_alpha: (1.0 - params.rho).powf(params.alpha),
             seed,
@@ -829,29 +879,67 @@ fn refine(world: &World, route: &mut Vec<usize>) {
 
 impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
-        let mut walker = std::mem::replace(&mut self.walker, Walker::new(0));
         let mut steps = 0u64;
         self.n_arrived = 0;
-        for ant in 0..self.params.ants {
-            let mut rng = ant_rng(self.seed, self.iteration, ant);
-            let walk = self.walk(&mut walker, &mut rng);
-            steps += walk.steps;
-            if walk.arrived {
-                if self.n_arrived == self.arrived.len() {
-                    self.arrived.push(Tour {
-                        cells: Vec::new(),
-                        dirs: Vec::new(),
-                        length: 0.0,
-                    });
+        if let Some(pool) = &self.pool {
+            // each thread walks a contiguous block of ants with its own scratch; every ant has its
+            // own random stream and the blocks are gathered in ant order: the same result as below
+            let mut walkers = std::mem::take(&mut self.walkers);
+            let this = &*self;
+            let block = this.params.ants.div_ceil(walkers.len());
+            let blocks: Vec<Vec<(u64, Option<Tour>)>> = pool.install(|| {
+                walkers
+                    .par_iter_mut()
+                    .enumerate()
+                    .map(|(b, walker)| {
+                        (b * block..((b + 1) * block).min(this.params.ants))
+                            .map(|ant| {
+                                let mut rng = ant_rng(this.seed, this.iteration, ant);
+                                let walk = this.walk(walker, &mut rng);
+                                let tour = walk.arrived.then(|| Tour {
+                                    cells: walker.path.clone(),
+                                    dirs: walker.dirs.clone(),
+                                    length: walk.length,
+                                });
+                                (walk.steps, tour)
+                            })
+                            .collect()
+                    })
+                    .collect()
+            });
+            self.walkers = walkers;
+            let walks = blocks.into_iter().flatten();
+            self.arrived.clear();
+            for (s, tour) in walks {
+                steps += s;
+                if let Some(t) = tour {
+                    self.arrived.push(t);
                 }
-                let tour = &mut self.arrived[self.n_arrived];
-                tour.cells.clone_from(&walker.path);
-                tour.dirs.clone_from(&walker.dirs);
-                tour.length = walk.length;
-                self.n_arrived += 1;
             }
+            self.n_arrived = self.arrived.len();
+        } else {
+            let mut walker = std::mem::replace(&mut self.walker, Walker::new(0));
+            for ant in 0..self.params.ants {
+                let mut rng = ant_rng(self.seed, self.iteration, ant);
+                let walk = self.walk(&mut walker, &mut rng);
+                steps += walk.steps;
+                if walk.arrived {
+                    if self.n_arrived == self.arrived.len() {
+                        self.arrived.push(Tour {
+                            cells: Vec::new(),
+                            dirs: Vec::new(),
+                            length: 0.0,
+                        });
+                    }
+                    let tour = &mut self.arrived[self.n_arrived];
+                    tour.cells.clone_from(&walker.path);
+                    tour.dirs.clone_from(&walker.dirs);
+                    tour.length = walk.length;
+                    self.n_arrived += 1;
+                }
+            }
+            self.walker = walker;
         }
-        self.walker = walker;
         let this_iteration = &self.arrived[..self.n_arrived];
         let iter_best = this_iteration
             .iter()

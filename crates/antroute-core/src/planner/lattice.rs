@@ -9,12 +9,36 @@ use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
 
 /// The shortest constrained lattice route from the start to the target, as cell indices, with its
-/// length in cells. `corridor`, when given, restricts the cells the route may use.
-pub fn shortest_route(world: &World, corridor: Option<&[bool]>) -> Option<(Vec<usize>, f64)> {
+/// length in cells. `corridor`, when given, lists the cells the route may use (the start and
+/// target among them); the search then runs over those cells' states only.
+pub fn shortest_route(world: &World, corridor: Option<&[usize]>) -> Option<(Vec<usize>, f64)> {
     let lattice = &world.lattice;
     let d = lattice.dirs.len();
-    let virtual_start = lattice.cell_count() * d;
     let (start, target) = (world.start_index(), world.target_index());
+    // Searched cells are numbered 0..n: all cells, or the corridor's, so that the search's arrays
+    // are as small as the corridor.
+    const OUTSIDE: u32 = u32::MAX;
+    let (local_of, cells_of): (Option<Vec<u32>>, Option<&[usize]>) = match corridor {
+        Some(list) => {
+            let mut local = vec![OUTSIDE; lattice.cell_count()];
+            for (i, &c) in list.iter().enumerate() {
+                local[c] = i as u32;
+            }
+            (Some(local), Some(list))
+        }
+        None => (None, None),
+    };
+    let local = |cell: usize| -> Option<usize> {
+        match &local_of {
+            Some(l) => (l[cell] != OUTSIDE).then_some(l[cell] as usize),
+            None => Some(cell),
+        }
+    };
+    let global = |i: usize| -> usize { cells_of.map_or(i, |c| c[i]) };
+    let n_cells = cells_of.map_or(lattice.cell_count(), <[usize]>::len);
+    local(start)?;
+    local(target)?;
+    let virtual_start = n_cells * d;
     let target_pt = lattice.point(target);
     let (states, _) = astar(
         virtual_start + 1,
@@ -23,30 +47,30 @@ pub fn shortest_route(world: &World, corridor: Option<&[bool]>) -> Option<(Vec<u
             let (cell, prev) = if s == virtual_start {
                 (start, None)
             } else {
-                (s / d, Some((s % d) as u8))
+                (global(s / d), Some((s % d) as u8))
             };
             let mask = lattice.allowed(cell, true);
             for &k in lattice.next_dirs(prev) {
-                if mask & (1 << k) != 0 {
-                    let next = lattice.step(cell, k);
-                    if corridor.is_none_or(|c| c[next]) {
-                        out.push((next * d + k as usize, lattice.dir_len[k as usize]));
-                    }
+                if mask & (1 << k) != 0
+                    && let Some(next) = local(lattice.step(cell, k))
+                {
+                    out.push((next * d + k as usize, lattice.dir_len[k as usize]));
                 }
             }
         },
         // admissible: a move is never shorter than the straight line it covers
         |s| {
-            if s == virtual_start {
-                lattice.point(start).dist(target_pt)
+            let cell = if s == virtual_start {
+                start
             } else {
-                lattice.point(s / d).dist(target_pt)
-            }
+                global(s / d)
+            };
+            lattice.point(cell).dist(target_pt)
         },
-        |s| s != virtual_start && s / d == target,
+        |s| s != virtual_start && global(s / d) == target,
     )?;
     let cells: Vec<usize> = std::iter::once(start)
-        .chain(states[1..].iter().map(|s| s / d))
+        .chain(states[1..].iter().map(|s| global(s / d)))
         .collect();
     let length = states[1..].iter().map(|s| lattice.dir_len[s % d]).sum();
     Some((cells, length))
@@ -102,12 +126,13 @@ pub fn distances_to(world: &World, target: usize) -> Vec<f64> {
     dist
 }
 
-/// Cells within `radius` cells of any cell of `route`: the corridor a local improvement searches.
-pub fn corridor(world: &World, route: &[usize], radius: f64) -> Vec<bool> {
+/// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local
+/// improvement searches.
+pub fn corridor(world: &World, route: &[usize], radius: f64) -> Vec<usize> {
     let lattice = &world.lattice;
-    let mut mask = vec![false; lattice.cell_count()];
     let r = radius.ceil() as i64;
     let r2 = radius * radius;
+    let mut cells = Vec::with_capacity(route.len() * (2 * r as usize + 1).pow(2));
     for &c in route {
         let (cx, cy) = ((c % lattice.cols) as i64, (c / lattice.cols) as i64);
         for dy in -r..=r {
@@ -119,10 +144,12 @@ pub fn corridor(world: &World, route: &[usize], radius: f64) -> Vec<bool> {
                     && (y as usize) < lattice.rows
                     && ((dx * dx + dy * dy) as f64) <= r2
                 {
-                    mask[y as usize * lattice.cols + x as usize] = true;
+                    cells.push(y as usize * lattice.cols + x as usize);
                 }
             }
         }
     }
-    mask
+    cells.sort_unstable();
+    cells.dedup();
+    cells
 }
