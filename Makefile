@@ -34,7 +34,7 @@ py-test: install
 test: lint rust-test py-test
 
 bench:
-	cargo bench -p antroute-core --bench colony
+	cargo bench -p antroute-core
 
 clean:
 	rm -rf $(VENV) target route.json route.png

@@ -130,6 +130,11 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--workers", type=int, help="local processes (default: every core)")
     rp.add_argument("--debug", action="store_true", help="show the full error chain")
 
+    bp = sub.add_parser("bench", help="measure planners, map sizes and growth of cost")
+    bp.add_argument("--quick", action="store_true", help="small maps and few repeats")
+    bp.add_argument("--out", metavar="PATH", help="also write the tables as Markdown here")
+    bp.add_argument("--debug", action="store_true", help="show the full error chain")
+
     gp = sub.add_parser("generate", help="write a random scenario with a feasible route")
     gp.add_argument("--size", type=int, default=32, help="cells per side (default 32)")
     gp.add_argument(
@@ -340,6 +345,25 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_FEASIBLE
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from antroute import bench
+
+    result = bench.run(quick=args.quick)
+    text = bench.format_markdown(result)
+    print(text)
+    if args.out:
+        header = (
+            "# Benchmarks\n\nMeasured with `antroute bench"
+            + (" --quick" if args.quick else "")
+            + f"` on: {bench.machine()}. Rerun with `antroute bench --out docs/benchmarks.md`; "
+            "the criterion benchmarks (`make bench`) time the engine's hot paths and check their "
+            "answers. Each row runs in a fresh process (peak RSS includes Python and numpy, about "
+            "32 MiB); times are the engine's own (`elapsed_ms`), the fastest of the repeats.\n\n"
+        )
+        _write(args.out, header + text)
+    return EXIT_FEASIBLE
+
+
 def _parse_threats(text: str) -> tuple[int, int]:
     try:
         lo, _, hi = text.partition("..")
@@ -383,6 +407,7 @@ def main(argv: list[str] | None = None) -> int:
             "compare": _cmd_compare,
             "sweep": _cmd_sweep,
             "reproduce": _cmd_reproduce,
+            "bench": _cmd_bench,
             "generate": _cmd_generate,
         }
         return commands[args.command](args)
