@@ -83,7 +83,10 @@ def test_infeasible_route_exits_1():
         (("target = [11, 15]", "target = [7, 7]"), "target: [7, 7] is inside the radar area"),
         (("headings = 16", "headings = 12"), "uav.headings: must be 8 or 16, got 12"),
         (("[map]", "[mapp]"), "unknown key `mapp`; did you mean `map`?"),
-        (("speed_kmh = 3600", 'speed_kmh = "fast"'), "uav.speed_kmh: invalid type"),
+        (
+            ("speed_kmh = 3600", 'speed_kmh = "fast"'),
+            'uav.speed_kmh: must be a number, got string "fast"',
+        ),
     ],
 )
 def test_bad_scenario_exits_2_with_one_line(tmp_path, edit, message):

@@ -147,3 +147,14 @@ def test_ctrl_c_stops_a_long_plan_cleanly():
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130
     assert err.strip() == "antroute: interrupted"
+
+
+def test_json_is_identical_for_any_number_of_threads():
+    s = antroute.generate_scenario(128, (20, 20), seed=2)
+    texts = []
+    for threads in (1, 2, 0):
+        data = antroute.plan(s, seed=4, ants=20, iterations=15, threads=threads).to_dict()
+        data.pop("elapsed_ms")
+        data["parameters"].pop("threads")
+        texts.append(json.dumps(data))
+    assert texts[0] == texts[1] == texts[2]
