@@ -79,9 +79,8 @@ def test_scenario_errors_name_file_and_field(tmp_path):
     )
     with pytest.raises(antroute.ScenarioError) as e:
         antroute.load_scenario(bad)
-    assert (
-        str(e.value) == f"{bad}:24: radar[0].radius: must be a positive finite number of cells, got 0"
-    )
+    rule = "must be a positive finite number of cells, got 0"
+    assert str(e.value) == f"{bad}:24: radar[0].radius: {rule}"
     assert isinstance(e.value, ValueError)
     with pytest.raises(antroute.ScenarioError, match="no such scenario file or preset"):
         antroute.load_scenario("paper-five-threats")
