@@ -178,6 +178,11 @@ def plan(
         scenario, planner, json.dumps(parameters, default=_jsonable), seed, progress, certify
     )
     data = json.loads(text)
+    if data["scenario_definition"]["map"].get("geo_origin") is not None:
+        from antroute.geo import GeoFrame
+
+        frame = GeoFrame(data["scenario_definition"])
+        data["waypoints_latlon"] = [list(frame.to_latlon(x, y)) for x, y in data["waypoints"]]
     tau = None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
     return PlanResult(data, tau, scenario)
 

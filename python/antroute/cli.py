@@ -88,6 +88,16 @@ def _parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
+    pl.add_argument(
+        "--export",
+        action="append",
+        default=[],
+        metavar="FORMAT:PATH",
+        help="also export the route (qgc-plan, wpl, kml, geojson, csv); repeatable",
+    )
+    pl.add_argument(
+        "--every-point", action="store_true", help="export every lattice point, not only turns"
+    )
     pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
     pl.add_argument("--debug", action="store_true", help="show the full error chain")
 
@@ -129,6 +139,15 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a Dask distributed scheduler")
     rp.add_argument("--workers", type=int, help="local processes (default: every core)")
     rp.add_argument("--debug", action="store_true", help="show the full error chain")
+
+    ep = sub.add_parser("export", help="export a planned route for ground-control software")
+    ep.add_argument("result", help="a result file written by `antroute plan --json`")
+    ep.add_argument("--format", required=True, choices=["qgc-plan", "wpl", "kml", "geojson", "csv"])
+    ep.add_argument("--out", required=True, metavar="PATH", help="the file to write")
+    ep.add_argument(
+        "--every-point", action="store_true", help="every lattice point, not only turns"
+    )
+    ep.add_argument("--debug", action="store_true", help="show the full error chain")
 
     bp = sub.add_parser("bench", help="measure planners, map sizes and growth of cost")
     bp.add_argument("--quick", action="store_true", help="small maps and few repeats")
@@ -255,6 +274,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             sys.stdout.write(text + "\n")
         else:
             _write(args.json, text + "\n")
+    for item in args.export:
+        fmt, sep, path = item.partition(":")
+        if not sep or not path:
+            raise _OutputError(f"--export: expected FORMAT:PATH, got {item!r}")
+        _export(result, fmt, path, args.every_point)
     if args.plot:
         from antroute.plot import plot_result
 
@@ -345,6 +369,29 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_FEASIBLE
 
 
+def _export(result: Any, fmt: str, path: str, every_point: bool) -> None:
+    from antroute import export
+
+    try:
+        export.export(result, fmt, path, every_point)
+    except OSError as e:
+        raise _OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    try:
+        with open(args.result, encoding="utf-8") as f:
+            result = json.load(f)
+    except OSError as e:
+        raise _OutputError(f"{args.result}: cannot read the result: {e.strerror or e}") from e
+    except json.JSONDecodeError as e:
+        raise _OutputError(f"{args.result}:{e.lineno}: not a result JSON file: {e.msg}") from e
+    if not isinstance(result, dict) or "scenario_definition" not in result:
+        raise _OutputError(f"{args.result}: not a result of `antroute plan --json`")
+    _export(result, args.format, args.out, args.every_point)
+    return EXIT_FEASIBLE
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from antroute import bench
 
@@ -408,6 +455,7 @@ def main(argv: list[str] | None = None) -> int:
             "sweep": _cmd_sweep,
             "reproduce": _cmd_reproduce,
             "bench": _cmd_bench,
+            "export": _cmd_export,
             "generate": _cmd_generate,
         }
         return commands[args.command](args)

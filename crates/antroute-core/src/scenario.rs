@@ -55,6 +55,42 @@ pub struct MapSpec {
     pub cell_km: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<[i64; 2]>,
+    /// WGS-84 [latitude, longitude] of cell coordinate (0, 0); cells map to WGS-84 through a local
+    /// east-north (azimuthal equidistant) projection centred there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geo_origin: Option<[f64; 2]>,
+    /// Cruise altitude of exported missions, metres.
+    #[serde(
+        default = "default_cruise_alt",
+        skip_serializing_if = "is_default_cruise_alt"
+    )]
+    pub cruise_alt_m: f64,
+    /// What the cruise altitude is measured from.
+    #[serde(default, skip_serializing_if = "AltitudeReference::is_default")]
+    pub alt_reference: AltitudeReference,
+}
+
+fn default_cruise_alt() -> f64 {
+    100.0
+}
+
+fn is_default_cruise_alt(v: &f64) -> bool {
+    *v == default_cruise_alt()
+}
+
+/// The reference of the cruise altitude: above the home position, or above mean sea level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AltitudeReference {
+    #[default]
+    Relative,
+    Amsl,
+}
+
+impl AltitudeReference {
+    fn is_default(&self) -> bool {
+        *self == AltitudeReference::Relative
+    }
 }
 
 impl MapSpec {
@@ -393,6 +429,47 @@ impl Scenario {
             ));
         }
         finite_pos("map.cell_km", m.cell_km, "number of km")?;
+        if let Some([lat, lon]) = m.geo_origin {
+            if !(lat.is_finite() && (-90.0..=90.0).contains(&lat)) {
+                return err(
+                    "map.geo_origin",
+                    format!("the latitude must be in [-90, 90] degrees, got {lat}"),
+                );
+            }
+            if !(lon.is_finite() && (-180.0..=180.0).contains(&lon)) {
+                return err(
+                    "map.geo_origin",
+                    format!("the longitude must be in [-180, 180] degrees, got {lon}"),
+                );
+            }
+            // a local east-north projection is only faithful well away from the poles
+            let o = m.origin();
+            let reach_km = (0..2)
+                .map(|k| {
+                    let lo = o[k] as f64;
+                    let hi = (o[k] + i64::from(m.cells[k]) - 1) as f64;
+                    lo.abs().max(hi.abs()) * m.cell_km
+                })
+                .fold(0.0, f64::max);
+            const KM_PER_DEGREE_LATITUDE: f64 = 111.32;
+            let farthest = lat.abs() + reach_km / KM_PER_DEGREE_LATITUDE;
+            if farthest > 85.0 || reach_km > 2000.0 {
+                return err(
+                    "map.geo_origin",
+                    format!(
+                        "the map reaches {reach_km:.0} km from its origin at latitude {lat}, up to \
+                         latitude {farthest:.1}: keep it within 2000 km of the origin and below \
+                         latitude 85"
+                    ),
+                );
+            }
+        }
+        if !(m.cruise_alt_m.is_finite() && (-500.0..=100_000.0).contains(&m.cruise_alt_m)) {
+            return err(
+                "map.cruise_alt_m",
+                format!("must be in [-500, 100000] metres, got {}", m.cruise_alt_m),
+            );
+        }
 
         let u = &self.uav;
         finite_pos("uav.speed_kmh", u.speed_kmh, "speed in km/h")?;
@@ -658,7 +735,7 @@ radius = 3
         );
         assert_eq!(
             message(&BASE.replace("cell_km", "cell_kms")),
-            "s.toml:7: map.cell_kms: unknown key `cell_kms`; did you mean `cell_km`? (allowed: cells, cell_km, origin)"
+            "s.toml:7: map.cell_kms: unknown key `cell_kms`; did you mean `cell_km`? (allowed: cells, cell_km, origin, geo_origin, cruise_alt_m, alt_reference)"
         );
         assert_eq!(
             message(&BASE.replace("radius = 3", "radius = \"big\"")),

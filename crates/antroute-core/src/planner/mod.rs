@@ -93,6 +93,8 @@ pub struct Outcome {
 #[derive(Debug, Clone, Serialize)]
 pub struct PlanResult {
     pub scenario: String,
+    /// The whole scenario, so that a result file can be exported or replotted on its own.
+    pub scenario_definition: crate::Scenario,
     pub planner: String,
     pub status: Status,
     pub feasible: bool,
@@ -354,6 +356,7 @@ fn assemble(
     let colony = outcome.colony;
     Ok(PlanResult {
         scenario: s.name.clone(),
+        scenario_definition: s.clone(),
         planner: planner.to_string(),
         status: if metrics.is_some() {
             Status::Found
