@@ -161,3 +161,61 @@ def test_absurd_geographic_extent_is_refused(origin, message):
     with pytest.raises(antroute.ScenarioError, match=r"map\.geo_origin: ") as e:
         antroute.Scenario.from_toml(text, "g.toml")
     assert message in str(e.value)
+
+
+def geojson_scenario():
+    def point(lat, lon, **props):
+        geometry = {"type": "Point", "coordinates": [lon, lat]}
+        return {"type": "Feature", "geometry": geometry, "properties": props}
+
+    return {
+        "type": "FeatureCollection",
+        "antroute": {"name": "alps", "uav": {"speed_kmh": 900, "max_load_factor": 4}},
+        "features": [
+            point(46.50, 7.50, role="start"),
+            point(46.95, 8.40, role="target"),
+            point(46.70, 7.95, radius_km=12),
+            point(46.85, 7.70, radius_km=8),
+            {"type": "Feature", "properties": {},
+             "geometry": {"type": "Polygon", "coordinates": [[[8.10, 46.55], [8.25, 46.55],
+                                                              [8.25, 46.65], [8.10, 46.55]]]}},
+        ],
+    }  # fmt: skip
+
+
+def test_geojson_scenario_plan_export_round_trip(tmp_path):
+    import geojson
+
+    path = tmp_path / "alps.geojson"
+    path.write_text(json.dumps(geojson_scenario()))
+    s = antroute.load_scenario(path)
+    d = json.loads(s.to_json())
+    assert d["name"] == "alps" and d["map"]["geo_origin"] == [46.5, 7.5]
+    assert d["start"] == [0, 0] and len(d["radar"]) == 2 and len(d["no_fly"]) == 1
+    assert d["radar"][0]["radius"] == pytest.approx(4.0)  # 12 km of 3 km cells
+    r = antroute.plan(s, seed=2)
+    assert r.feasible and r.waypoints_latlon[0] == pytest.approx([46.5, 7.5], abs=1e-9)
+    out = tmp_path / "r.geojson"
+    export.export(r, "geojson", out, every_point=True)
+    fc = geojson.loads(out.read_text())
+    wps = [f for f in fc["features"] if f["properties"]["kind"] == "waypoint"]
+    for f, (lat, lon) in zip(wps, r.waypoints_latlon, strict=True):
+        assert f["geometry"]["coordinates"] == pytest.approx([lon, lat], abs=1e-6)
+
+
+def test_toml_keys_in_degrees_are_projected(tmp_path):
+    text = antroute.preset_toml("paper-four-threats").replace(
+        "origin = [-16, -16]", "origin = [-16, -16]\n" + GEO
+    )
+    text = text.replace(
+        "center = [-4, 0]\nradius = 3", "center_latlon = [47.0, 8.0]\nradius_km = 9"
+    )
+    path = tmp_path / "deg.toml"
+    path.write_text(text)
+    d = json.loads(antroute.load_scenario(path).to_json())
+    assert d["radar"][0]["center"] == pytest.approx([0, 0], abs=1e-9)
+    assert d["radar"][0]["radius"] == 3.0
+    bad = tmp_path / "nogeo.toml"
+    bad.write_text(text.replace(GEO, ""))
+    with pytest.raises(antroute.ScenarioError, match=r"map\.geo_origin: needed to place keys"):
+        antroute.load_scenario(bad)

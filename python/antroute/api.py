@@ -26,8 +26,9 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
     Parameters
     ----------
     path_or_preset : str, path or Scenario
-        A path to a scenario TOML file, or the name of a preset (see :func:`list_presets`).
-        A ``Scenario`` is returned unchanged.
+        A path to a scenario TOML file (cells, or degrees with ``*_latlon`` keys and
+        ``radius_km``), a GeoJSON file (``.geojson``), or the name of a preset (see
+        :func:`list_presets`). A ``Scenario`` is returned unchanged.
 
     Returns
     -------
@@ -47,7 +48,34 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
     """
     if isinstance(path_or_preset, Scenario):
         return path_or_preset
-    return Scenario.load(os.fspath(path_or_preset))
+    path = os.fspath(path_or_preset)
+    if path.endswith((".geojson", ".json")) and os.path.exists(path):
+        from antroute.geo import scenario_from_geojson
+
+        return scenario_from_geojson(_read(path), path)
+    if os.path.exists(path):
+        text = _read(path)
+        from antroute.geo import GEO_KEYS
+
+        if any(f"{key}" in text for key in GEO_KEYS):
+            import tomllib
+
+            from antroute.geo import project_scenario
+
+            try:
+                data = tomllib.loads(text)
+            except tomllib.TOMLDecodeError:
+                return Scenario.load(path)  # the core reports the syntax error with its line
+            return Scenario.from_json(json.dumps(project_scenario(data, path)), path)
+    return Scenario.load(path)
+
+
+def _read(path: str) -> str:
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except (OSError, UnicodeDecodeError) as e:
+        raise _core.ScenarioError(f"{path}: cannot read the file: {e}") from None
 
 
 def list_presets() -> list[tuple[str, str]]:

@@ -352,6 +352,23 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// Parses and validates a scenario from a JSON object with the TOML keys (as `to_json` and the
+    /// geographic loaders write it); `source` names it in error messages.
+    pub fn from_json_str(text: &str, source: &str) -> Result<Scenario> {
+        let mut de = serde_json::Deserializer::from_str(text);
+        let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { path };
+            Error::scenario(
+                source,
+                field,
+                crate::error::humanize(&e.inner().to_string()),
+            )
+        })?;
+        scenario.validate(source)?;
+        Ok(scenario)
+    }
+
     /// Reads, parses and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Scenario> {
         let source = path.display().to_string();

@@ -47,6 +47,15 @@ impl PyScenario {
             .map_err(to_py)
     }
 
+    /// Parses a scenario from a JSON object with the TOML keys; `source` names it in errors.
+    #[staticmethod]
+    #[pyo3(signature = (text, source = "<string>"))]
+    fn from_json(text: &str, source: &str) -> PyResult<Self> {
+        Scenario::from_json_str(text, source)
+            .map(PyScenario::new)
+            .map_err(to_py)
+    }
+
     /// The scenario as TOML text.
     fn to_toml(&self) -> String {
         self.inner.to_toml()
