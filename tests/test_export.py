@@ -219,3 +219,26 @@ def test_toml_keys_in_degrees_are_projected(tmp_path):
     bad.write_text(text.replace(GEO, ""))
     with pytest.raises(antroute.ScenarioError, match=r"map\.geo_origin: needed to place keys"):
         antroute.load_scenario(bad)
+
+
+def test_trajectory_in_the_json_and_the_plot(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-m", "antroute.cli", "plan", "paper-four-threats", "--trajectory",
+         "--json", tmp_path / "t.json", "--plot", tmp_path / "t.png"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    data = json.loads((tmp_path / "t.json").read_text())
+    t = data["trajectory"]
+    assert t["source"] == "tangent" and t["clear"]
+    assert data["trajectory_length_km"] == pytest.approx(data["bound_length_km"], rel=0.005)
+    assert data["bound_length_km"] == pytest.approx(36.46 * 3, abs=0.05)
+    assert t["points"][0] == [-11, -14] and t["points"][-1] == [11, 15]
+    gaps = [((b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2) ** 0.5
+            for a, b in zip(t["points"], t["points"][1:], strict=False)]  # fmt: skip
+    assert max(gaps) <= 0.1 + 1e-9
+    for arc in t["arcs"]:
+        assert set(arc) == {"center", "radius", "start_angle_deg", "end_angle_deg"}
+        assert arc["radius"] >= data["r_min_km"] / 3 - 1e-9
+    assert "flyable trajectory (tangent): 109.39 km; continuous bound 109.39 km" in out.stdout
+    assert (tmp_path / "t.png").stat().st_size > 20_000

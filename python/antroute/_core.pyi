@@ -37,4 +37,5 @@ def plan(
     seed: int,
     progress: Callable[[int, int, float | None], Any] | None = None,
     certify: bool = False,
+    trajectory: bool = False,
 ) -> tuple[str, bytes | None, tuple[int, int]]: ...

@@ -152,6 +152,7 @@ def plan(
     seed: int | None = None,
     progress: ProgressCallback | None = None,
     certify: bool = False,
+    trajectory: bool = False,
     **parameters: Any,
 ) -> PlanResult:
     """Plan a threat-avoiding route.
@@ -171,6 +172,9 @@ def plan(
     certify : bool, default False
         Also solve ``optimal`` and add ``optimal_length_km`` and ``optimality_gap``
         (length / optimum - 1) to the result.
+    trajectory : bool, default False
+        Also add the flyable ``trajectory`` (straight segments and arcs of at least R_min),
+        ``trajectory_length_km`` and the continuous lower bound ``bound_length_km``.
     **parameters
         Planner parameters, e.g. ``ants=50, iterations=200, alpha=2, beta=0.5, gamma=5, rho=0.2,
         heuristic="improved"``. Unknown names raise ``ParameterError``.
@@ -203,7 +207,13 @@ def plan(
             f"parameter `seed`: must be an integer in [0, 2^64), got {given!r}"
         )
     text, pheromone, shape = _core.plan(
-        scenario, planner, json.dumps(parameters, default=_jsonable), seed, progress, certify
+        scenario,
+        planner,
+        json.dumps(parameters, default=_jsonable),
+        seed,
+        progress,
+        certify,
+        trajectory,
     )
     data = json.loads(text)
     if data["scenario_definition"]["map"].get("geo_origin") is not None:

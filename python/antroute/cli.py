@@ -86,6 +86,11 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also solve the exact lattice optimum and report the gap to it",
     )
+    pl.add_argument(
+        "--trajectory",
+        action="store_true",
+        help="add the flyable trajectory (arcs of at least R_min) and the continuous bound",
+    )
     pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
     pl.add_argument(
@@ -229,6 +234,14 @@ def _summary(result: Any) -> str:
             f"  lattice optimum {optimum:.2f} km"
             + ("" if gap is None else f"; gap {100 * gap:+.2f} %")
         )
+    t = getattr(result, "trajectory", None)
+    if t is not None:
+        bound = result.bound_length_km
+        lines.append(
+            f"  flyable trajectory ({t['source']}): {t['length_km']:.2f} km"
+            + ("" if bound is None else f"; continuous bound {bound:.2f} km")
+            + ("" if t["clear"] else "; WARNING: it enters a radar area or zone")
+        )
     lines.append(f"  engine time {result.elapsed_ms:.2f} ms")
     lines.extend(f"  warning: {w}" for w in result.warnings)
     return "\n".join(lines)
@@ -264,10 +277,18 @@ def _cmd_plan(args: argparse.Namespace) -> int:
                 seed=args.seed,
                 progress=update,
                 certify=args.certify,
+                trajectory=args.trajectory,
                 **params,
             )
     else:
-        result = api.plan(scenario, args.planner, seed=args.seed, certify=args.certify, **params)
+        result = api.plan(
+            scenario,
+            args.planner,
+            seed=args.seed,
+            certify=args.certify,
+            trajectory=args.trajectory,
+            **params,
+        )
     if args.json:
         text = result.to_json()
         if to_stdout:

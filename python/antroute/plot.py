@@ -99,6 +99,13 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
         ys = [w[1] for w in result.waypoints_km]
         colour = "tab:blue" if result.feasible else "magenta"
         ax.plot(xs, ys, "-o", color=colour, linewidth=2, markersize=3, label="route", zorder=4)
+    trajectory = getattr(result, "trajectory", None)
+    if trajectory is not None:
+        km = result.cell_km
+        xs = [p[0] * km for p in trajectory["points"]]
+        ys = [p[1] * km for p in trajectory["points"]]
+        label = f"flyable trajectory ({trajectory['length_km']:.1f} km)"
+        ax.plot(xs, ys, "-", color="tab:green", linewidth=1.6, label=label, zorder=5)
     if result.status == "found":
         verdict = "feasible" if result.feasible else "INFEASIBLE"
         detail = f"{result.length_km:.1f} km, max turn {result.max_turn_deg:.1f} deg, {verdict}"

@@ -67,7 +67,9 @@ type PlanReturn<'py> = (String, Option<Bound<'py, PyBytes>>, (usize, usize));
 
 /// Plans a route. Returns (result JSON, pheromone as float64 bytes or None, (rows, columns)).
 #[pyfunction]
-#[pyo3(signature = (scenario, planner, parameters_json, seed, progress = None, certify = false))]
+#[pyo3(signature = (scenario, planner, parameters_json, seed, progress = None, certify = false, trajectory = false))]
+// the arguments are the Python call's keywords, one to one
+#[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
@@ -76,6 +78,7 @@ pub fn plan<'py>(
     seed: u64,
     progress: Option<Py<PyAny>>,
     certify: bool,
+    trajectory: bool,
 ) -> PyResult<PlanReturn<'py>> {
     let params = parse_parameters(parameters_json)?;
     let resolved = planner::resolve_parameters(planner, &params).map_err(to_py)?;
@@ -93,6 +96,9 @@ pub fn plan<'py>(
             planner::plan(&world, &planner, &params, seed, &mut observer).map(|mut r| {
                 if certify {
                     planner::certify(&world, &mut r);
+                }
+                if trajectory {
+                    planner::add_trajectory(&world, &mut r);
                 }
                 r
             })

@@ -138,6 +138,15 @@ pub struct PlanResult {
     /// With `certify`: length / optimum - 1 (negative for continuous planners that leave the lattice).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimality_gap: Option<f64>,
+    /// With `trajectory`: the flyable trajectory of the route.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<crate::continuous::Trajectory>,
+    /// With `trajectory`: its length, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectory_length_km: Option<f64>,
+    /// With `trajectory`: the shortest path keeping out of the radar circles, no turn limit, km.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bound_length_km: Option<f64>,
     /// Pheromone per cell (row-major, row 0 at the bottom); not part of the JSON.
     #[serde(skip)]
     pub pheromone: Option<Vec<f64>>,
@@ -315,6 +324,22 @@ pub fn certify(world: &World, result: &mut PlanResult) {
     }
 }
 
+/// Adds the flyable trajectory of the route and the continuous lower bound (`--trajectory`).
+pub fn add_trajectory(world: &World, result: &mut PlanResult) {
+    let km = world.scenario.map.cell_km;
+    result.bound_length_km = crate::continuous::bound_length(world).map(|l| l * km);
+    if result.waypoints.len() >= 2 {
+        let route: Vec<Point> = result
+            .waypoints
+            .iter()
+            .map(|w| Point::new(w[0], w[1]))
+            .collect();
+        let t = crate::continuous::trajectory(world, &route);
+        result.trajectory_length_km = Some(t.length_km);
+        result.trajectory = Some(t);
+    }
+}
+
 fn assemble(
     world: &World,
     planner: &str,
@@ -402,6 +427,9 @@ fn assemble(
             .map(|p| p.iter().copied().fold(0.0, f64::max)),
         optimal_length_km: None,
         optimality_gap: None,
+        trajectory: None,
+        trajectory_length_km: None,
+        bound_length_km: None,
         pheromone: outcome.pheromone,
         metrics,
     })

@@ -1,0 +1,565 @@
+//! Continuous routes past the lattice: the exact shortest path that keeps out of a set of circles
+//! (a tangent graph: tangent segments between circles and arcs along them, searched with A*), and
+//! the flyable trajectory of a lattice route (that path over circles inflated to at least R_min,
+//! when it stays in the route's homotopy class, otherwise circular fillets at the route's
+//! vertices).
+
+use crate::geom::{self, Point};
+use crate::planner::search::astar;
+use crate::world::World;
+use serde::Serialize;
+use std::f64::consts::{PI, TAU};
+
+/// Tangent segments touch their own circle: this much slack keeps them from counting as entering.
+const TOUCH: f64 = 1e-7;
+/// Largest spacing of the sampled trajectory points, cells.
+pub const SAMPLE_CELLS: f64 = 0.1;
+
+/// A circle to keep out of, in cell units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Circle {
+    pub center: Point,
+    pub radius: f64,
+}
+
+/// One piece of a continuous path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Piece {
+    Line(Point, Point),
+    /// An arc of `radius` round `center` from angle `from` to `to` (radians), counter-clockwise
+    /// when `to > from`.
+    Arc {
+        center: Point,
+        radius: f64,
+        from: f64,
+        to: f64,
+    },
+}
+
+impl Piece {
+    pub fn length(&self) -> f64 {
+        match *self {
+            Piece::Line(a, b) => a.dist(b),
+            Piece::Arc {
+                radius, from, to, ..
+            } => radius * (to - from).abs(),
+        }
+    }
+
+    /// Points along the piece, at most `SAMPLE_CELLS` apart, its start included, its end not.
+    fn sample(&self, out: &mut Vec<Point>) {
+        let n = (self.length() / SAMPLE_CELLS).ceil().max(1.0) as usize;
+        for i in 0..n {
+            let t = i as f64 / n as f64;
+            out.push(self.at(t));
+        }
+    }
+
+    fn at(&self, t: f64) -> Point {
+        match *self {
+            Piece::Line(a, b) => Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)),
+            Piece::Arc {
+                center,
+                radius,
+                from,
+                to,
+            } => {
+                let a = from + t * (to - from);
+                Point::new(center.x + radius * a.cos(), center.y + radius * a.sin())
+            }
+        }
+    }
+
+    fn end(&self) -> Point {
+        self.at(1.0)
+    }
+}
+
+fn on_circle(c: &Circle, angle: f64) -> Point {
+    Point::new(
+        c.center.x + c.radius * angle.cos(),
+        c.center.y + c.radius * angle.sin(),
+    )
+}
+
+fn segment_clear(a: Point, b: Point, circles: &[Circle]) -> bool {
+    circles
+        .iter()
+        .all(|c| !geom::segment_enters_circle(a, b, c.center, c.radius - TOUCH))
+}
+
+fn arc_clear(c: usize, from: f64, to: f64, circles: &[Circle]) -> bool {
+    let piece = Piece::Arc {
+        center: circles[c].center,
+        radius: circles[c].radius,
+        from,
+        to,
+    };
+    let n = (piece.length() / SAMPLE_CELLS).ceil().max(2.0) as usize;
+    (0..=n).all(|i| {
+        let p = piece.at(i as f64 / n as f64);
+        circles
+            .iter()
+            .enumerate()
+            .all(|(k, o)| k == c || p.dist2(o.center) >= (o.radius - TOUCH).powi(2))
+    })
+}
+
+/// The shortest path from `start` to `target` that enters none of `circles` (touching allowed),
+/// with no limit on turns: tangent segments and arcs. None if the circles enclose an end.
+pub fn shortest_path(start: Point, target: Point, circles: &[Circle]) -> Option<(Vec<Piece>, f64)> {
+    // nodes: 0 start, 1 target, then tangent points (circle, angle)
+    let mut points: Vec<Point> = vec![start, target];
+    let mut owner: Vec<Option<(usize, f64)>> = vec![None, None];
+    let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(), Vec::new()];
+    let add_point = |points: &mut Vec<Point>,
+                     owner: &mut Vec<Option<(usize, f64)>>,
+                     edges: &mut Vec<Vec<(usize, f64)>>,
+                     c: usize,
+                     angle: f64| {
+        let angle = angle.rem_euclid(TAU);
+        points.push(on_circle(&circles[c], angle));
+        owner.push(Some((c, angle)));
+        edges.push(Vec::new());
+        points.len() - 1
+    };
+    let connect = |edges: &mut Vec<Vec<(usize, f64)>>, points: &[Point], i: usize, j: usize| {
+        if segment_clear(points[i], points[j], circles) {
+            let d = points[i].dist(points[j]);
+            edges[i].push((j, d));
+            edges[j].push((i, d));
+        }
+    };
+    connect(&mut edges, &points, 0, 1);
+    // tangents from the two end points
+    for end in [0usize, 1] {
+        for (c, circle) in circles.iter().enumerate() {
+            let d = points[end].dist(circle.center);
+            if d <= circle.radius {
+                return None;
+            }
+            let base = (points[end].y - circle.center.y).atan2(points[end].x - circle.center.x);
+            let alpha = (circle.radius / d).acos();
+            for s in [-1.0, 1.0] {
+                let p = add_point(&mut points, &mut owner, &mut edges, c, base + s * alpha);
+                connect(&mut edges, &points, end, p);
+            }
+        }
+    }
+    // common tangents between pairs of circles
+    for i in 0..circles.len() {
+        for j in i + 1..circles.len() {
+            let (a, b) = (circles[i], circles[j]);
+            let d = a.center.dist(b.center);
+            let phi = (b.center.y - a.center.y).atan2(b.center.x - a.center.x);
+            let mut pairs = Vec::new();
+            if d > (a.radius - b.radius).abs() {
+                let beta = ((a.radius - b.radius) / d).acos();
+                pairs.extend([(phi + beta, phi + beta), (phi - beta, phi - beta)]);
+            }
+            if d > a.radius + b.radius {
+                let beta = ((a.radius + b.radius) / d).acos();
+                pairs.extend([(phi + beta, phi + beta + PI), (phi - beta, phi - beta + PI)]);
+            }
+            for (ta, tb) in pairs {
+                let p = add_point(&mut points, &mut owner, &mut edges, i, ta);
+                let q = add_point(&mut points, &mut owner, &mut edges, j, tb);
+                connect(&mut edges, &points, p, q);
+            }
+        }
+    }
+    // arcs between neighbouring tangent points of each circle
+    for (c, circle) in circles.iter().enumerate() {
+        let mut on: Vec<(f64, usize)> = owner
+            .iter()
+            .enumerate()
+            .filter_map(|(n, o)| o.filter(|(k, _)| *k == c).map(|(_, a)| (a, n)))
+            .collect();
+        on.sort_by(|x, y| x.0.total_cmp(&y.0));
+        for k in 0..on.len() {
+            let (a0, n0) = on[k];
+            let (mut a1, n1) = on[(k + 1) % on.len()];
+            if k + 1 == on.len() {
+                a1 += TAU;
+            }
+            if n0 != n1 && arc_clear(c, a0, a1, circles) {
+                let len = circle.radius * (a1 - a0);
+                edges[n0].push((n1, len));
+                edges[n1].push((n0, len));
+            }
+        }
+    }
+    let (nodes, cost) = astar(
+        points.len(),
+        0,
+        |s, out| out.extend_from_slice(&edges[s]),
+        |s| points[s].dist(target),
+        |s| s == 1,
+    )?;
+    let mut pieces = Vec::new();
+    for w in nodes.windows(2) {
+        let (i, j) = (w[0], w[1]);
+        match (owner[i], owner[j]) {
+            (Some((ci, ai)), Some((cj, aj))) if ci == cj => {
+                // the arc the search took: the cheapest edge between the two points
+                let cost = edges[i]
+                    .iter()
+                    .filter(|(n, _)| *n == j)
+                    .map(|(_, c)| *c)
+                    .fold(f64::INFINITY, f64::min);
+                let ccw = (aj - ai).rem_euclid(TAU);
+                let r = circles[ci].radius;
+                let to = if (cost - r * ccw).abs() <= 1e-9 * (1.0 + cost) {
+                    ai + ccw
+                } else {
+                    ai - (TAU - ccw)
+                };
+                pieces.push(Piece::Arc {
+                    center: circles[ci].center,
+                    radius: r,
+                    from: ai,
+                    to,
+                });
+            }
+            _ => pieces.push(Piece::Line(points[i], points[j])),
+        }
+    }
+    Some((pieces, cost))
+}
+
+/// The order in which a path crosses upward rays from each circle's centre, reduced by cancelling
+/// a crossing and its immediate reversal: two paths between the same ends with equal signatures
+/// pass the circles on the same sides (the same homotopy class).
+pub fn signature(points: &[Point], circles: &[Circle]) -> Vec<i64> {
+    let mut sig: Vec<i64> = Vec::new();
+    for w in points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        for (k, c) in circles.iter().enumerate() {
+            let (x, y0) = (c.center.x, c.center.y);
+            if (a.x < x) != (b.x < x) {
+                let t = (x - a.x) / (b.x - a.x);
+                if a.y + t * (b.y - a.y) > y0 {
+                    let s = if b.x > a.x {
+                        k as i64 + 1
+                    } else {
+                        -(k as i64 + 1)
+                    };
+                    if sig.last() == Some(&-s) {
+                        sig.pop();
+                    } else {
+                        sig.push(s);
+                    }
+                }
+            }
+        }
+    }
+    sig
+}
+
+/// A fillet of a flyable trajectory: an arc of `radius` round `center`, degrees.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ArcSpec {
+    pub center: [f64; 2],
+    pub radius: f64,
+    pub start_angle_deg: f64,
+    pub end_angle_deg: f64,
+}
+
+/// A flyable trajectory: straight segments joined by arcs of at least R_min.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trajectory {
+    /// `tangent` (the shortest flyable path in the route's homotopy class) or `fillet`.
+    pub source: String,
+    /// Sampled points, cell units, at most 0.1 cell apart.
+    pub points: Vec<[f64; 2]>,
+    pub arcs: Vec<ArcSpec>,
+    pub length_km: f64,
+    /// Route vertices left as corners because a fillet there would enter a radar area or zone.
+    pub kept_vertices: Vec<usize>,
+    /// True if the sampled trajectory keeps out of every radar area and no-fly zone.
+    pub clear: bool,
+}
+
+/// True if the arc enters the circle (`center`, `radius`): exact, from the distance of the
+/// circle's centre to the arc.
+fn arc_enters_circle(piece: &Piece, center: Point, radius: f64) -> bool {
+    let Piece::Arc {
+        center: c,
+        radius: r,
+        from,
+        to,
+    } = *piece
+    else {
+        return false;
+    };
+    let (lo, hi) = if to >= from { (from, to) } else { (to, from) };
+    let d = c.dist(center);
+    let phi = (center.y - c.y).atan2(center.x - c.x);
+    let within = d > 0.0 && (phi - lo).rem_euclid(TAU) <= hi - lo;
+    let nearest = if within {
+        (d - r).abs()
+    } else {
+        piece.at(0.0).dist(center).min(piece.at(1.0).dist(center))
+    };
+    nearest < radius - TOUCH
+}
+
+/// True if a piece stays on the map, out of every radar area (exactly; touching allowed) and
+/// off every no-fly zone (arcs: checked on their chords 0.1 cell apart).
+fn piece_clear(world: &World, piece: &Piece) -> bool {
+    let map = &world.scenario.map;
+    let mut pts = Vec::new();
+    piece.sample(&mut pts);
+    pts.push(piece.end());
+    if !pts.iter().all(|p| map.contains_point(*p)) {
+        return false;
+    }
+    let radars_ok = world.threats.radars.iter().all(|r| match *piece {
+        Piece::Line(a, b) => !geom::segment_enters_circle(a, b, r.center, r.radius - TOUCH),
+        Piece::Arc { .. } => !arc_enters_circle(piece, r.center, r.radius),
+    });
+    radars_ok
+        && pts.windows(2).all(|w| {
+            !world
+                .zones
+                .iter()
+                .any(|z| geom::segment_touches_polygon(w[0], w[1], z))
+        })
+}
+
+fn to_trajectory(pieces: &[Piece], source: &str, kept: Vec<usize>, world: &World) -> Trajectory {
+    let mut pts = Vec::new();
+    for p in pieces {
+        p.sample(&mut pts);
+    }
+    if let Some(last) = pieces.last() {
+        pts.push(last.end());
+    }
+    let clear = pieces.iter().all(|p| piece_clear(world, p));
+    let arcs = pieces
+        .iter()
+        .filter_map(|p| match *p {
+            Piece::Arc {
+                center,
+                radius,
+                from,
+                to,
+            } => Some(ArcSpec {
+                center: [center.x, center.y],
+                radius,
+                start_angle_deg: from.to_degrees(),
+                end_angle_deg: to.to_degrees(),
+            }),
+            Piece::Line(..) => None,
+        })
+        .collect();
+    Trajectory {
+        source: source.to_string(),
+        points: pts.iter().map(|p| [p.x, p.y]).collect(),
+        arcs,
+        length_km: pieces.iter().map(Piece::length).sum::<f64>() * world.scenario.map.cell_km,
+        kept_vertices: kept,
+        clear,
+    }
+}
+
+/// The radar circles of a world, optionally inflated to at least `min_radius`.
+pub fn radar_circles(world: &World, min_radius: f64) -> Vec<Circle> {
+    world
+        .threats
+        .radars
+        .iter()
+        .map(|r| Circle {
+            center: r.center,
+            radius: r.radius.max(min_radius),
+        })
+        .collect()
+}
+
+/// The continuous lower bound: the shortest path keeping out of the radar circles, cells.
+pub fn bound_length(world: &World) -> Option<f64> {
+    let s = &world.scenario;
+    shortest_path(
+        s.start_point(),
+        s.target_point(),
+        &radar_circles(world, 0.0),
+    )
+    .map(|(_, l)| l)
+}
+
+/// Circular fillets of radius `r` at the route's heading changes; consecutive turns too close for
+/// separate fillets are merged into one at the crossing of the outer segments' lines.
+fn fillets(route: &[Point], r: f64, world: &World) -> (Vec<Piece>, Vec<usize>) {
+    // drop collinear vertices
+    let mut v: Vec<(Point, usize)> = vec![(route[0], 0)];
+    for i in 1..route.len() - 1 {
+        let (a, b, c) = (v.last().unwrap().0, route[i], route[i + 1]);
+        let cross = (b.x - a.x) * (c.y - b.y) - (b.y - a.y) * (c.x - b.x);
+        if cross.abs() > 1e-12 {
+            v.push((b, i));
+        }
+    }
+    v.push((route[route.len() - 1], route.len() - 1));
+    let heading = |a: Point, b: Point| (b.y - a.y).atan2(b.x - a.x);
+    let mut pieces = Vec::new();
+    let mut kept = Vec::new();
+    let mut cursor = v[0].0;
+    let mut i = 1;
+    while i < v.len() - 1 {
+        // grow a group of same-direction turns while their fillets would overlap
+        let mut j = i;
+        let fillet_at = |i: usize, j: usize| -> Option<(Point, f64, f64, f64, Point, Point)> {
+            let (p0, p1) = (v[i - 1].0, v[i].0);
+            let (q0, q1) = (v[j].0, v[j + 1].0);
+            let (h0, h1) = (heading(p0, p1), heading(q0, q1));
+            let turn = (h1 - h0 + PI).rem_euclid(TAU) - PI;
+            if turn.abs() < 1e-12 || turn.abs() >= PI - 1e-9 {
+                return None;
+            }
+            // the corner: crossing of the incoming and outgoing lines
+            let (d0, d1) = ((h0.cos(), h0.sin()), (h1.cos(), h1.sin()));
+            let den = d0.0 * d1.1 - d0.1 * d1.0;
+            let t = ((q0.x - p0.x) * d1.1 - (q0.y - p0.y) * d1.0) / den;
+            let corner = Point::new(p0.x + t * d0.0, p0.y + t * d0.1);
+            let tangent = r * (turn.abs() / 2.0).tan();
+            let entry = Point::new(corner.x - tangent * d0.0, corner.y - tangent * d0.1);
+            let exit = Point::new(corner.x + tangent * d1.0, corner.y + tangent * d1.1);
+            let side = turn.signum();
+            let center = Point::new(entry.x - side * r * d0.1, entry.y + side * r * d0.0);
+            let from = (entry.y - center.y).atan2(entry.x - center.x);
+            Some((center, from, from + turn, turn, entry, exit))
+        };
+        let fits = |i: usize, j: usize, entry: Point, exit: Point| {
+            // the entry lies on the incoming segment after the cursor, the exit on the outgoing one
+            let on = |a: Point, b: Point, p: Point| {
+                let (dx, dy) = (b.x - a.x, b.y - a.y);
+                let t = ((p.x - a.x) * dx + (p.y - a.y) * dy) / (dx * dx + dy * dy);
+                (-1e-9..=1.0 + 1e-9).contains(&t)
+            };
+            on(cursor, v[i].0, entry) && on(v[j].0, v[j + 1].0, exit)
+        };
+        let mut chosen = None;
+        loop {
+            if let Some(f) = fillet_at(i, j)
+                && fits(i, j, f.4, f.5)
+            {
+                chosen = Some(f);
+                break;
+            }
+            if j + 1 >= v.len() - 1 {
+                break;
+            }
+            j += 1;
+        }
+        match chosen {
+            Some((center, from, to, _, entry, exit)) => {
+                let arc = Piece::Arc {
+                    center,
+                    radius: r,
+                    from,
+                    to,
+                };
+                let safe =
+                    piece_clear(world, &Piece::Line(cursor, entry)) && piece_clear(world, &arc);
+                if safe {
+                    pieces.push(Piece::Line(cursor, entry));
+                    pieces.push(arc);
+                    cursor = exit;
+                    i = j + 1;
+                    continue;
+                }
+                kept.push(v[i].1);
+            }
+            None => kept.push(v[i].1),
+        }
+        pieces.push(Piece::Line(cursor, v[i].0));
+        cursor = v[i].0;
+        i += 1;
+    }
+    pieces.push(Piece::Line(cursor, v[v.len() - 1].0));
+    (pieces, kept)
+}
+
+/// The flyable trajectory of a lattice route (cell units, start to target).
+pub fn trajectory(world: &World, route: &[Point]) -> Trajectory {
+    let s = &world.scenario;
+    let r_min = s.uav.r_min_km() / s.map.cell_km;
+    let inflated = radar_circles(world, r_min);
+    if let Some((pieces, _)) = shortest_path(s.start_point(), s.target_point(), &inflated) {
+        let t = to_trajectory(&pieces, "tangent", Vec::new(), world);
+        let pts: Vec<Point> = t.points.iter().map(|p| Point::new(p[0], p[1])).collect();
+        let plain = radar_circles(world, 0.0);
+        let starts_right = match pieces.first() {
+            Some(Piece::Line(a, b)) => s
+                .uav
+                .start_heading_allowed(geom::heading_deg(b.x - a.x, b.y - a.y)),
+            _ => false,
+        };
+        if t.clear
+            && starts_right
+            && t.arcs.iter().all(|a| a.radius >= r_min - 1e-9)
+            && signature(&pts, &plain) == signature(route, &plain)
+        {
+            return t;
+        }
+    }
+    let (pieces, kept) = fillets(route, r_min, world);
+    to_trajectory(&pieces, "fillet", kept, world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn straight_when_nothing_is_in_the_way() {
+        let c = [Circle {
+            center: Point::new(5.0, 5.0),
+            radius: 1.0,
+        }];
+        let (pieces, len) = shortest_path(Point::new(0.0, 0.0), Point::new(10.0, 0.0), &c).unwrap();
+        assert_eq!(pieces.len(), 1);
+        assert!((len - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn round_one_circle_is_tangent_arc_tangent() {
+        // from (-2, 0) to (2, 0) round the unit circle at the origin: two tangents of sqrt(3) and
+        // an arc of 60 degrees
+        let c = [Circle {
+            center: Point::new(0.0, 0.0),
+            radius: 1.0,
+        }];
+        let (pieces, len) = shortest_path(Point::new(-2.0, 0.0), Point::new(2.0, 0.0), &c).unwrap();
+        let expected = 2.0 * 3f64.sqrt() + PI / 3.0;
+        assert!((len - expected).abs() < 1e-9, "{len} vs {expected}");
+        assert_eq!(pieces.len(), 3);
+        let sum: f64 = pieces.iter().map(Piece::length).sum();
+        assert!((sum - len).abs() < 1e-9);
+    }
+
+    #[test]
+    fn signatures_tell_the_sides_apart() {
+        let c = [Circle {
+            center: Point::new(0.0, 0.0),
+            radius: 1.0,
+        }];
+        let above = [
+            Point::new(-2.0, 0.0),
+            Point::new(0.0, 2.0),
+            Point::new(2.0, 0.0),
+        ];
+        let below = [
+            Point::new(-2.0, 0.0),
+            Point::new(0.0, -2.0),
+            Point::new(2.0, 0.0),
+        ];
+        assert_ne!(signature(&above, &c), signature(&below, &c));
+        let above2 = [
+            Point::new(-2.0, 0.0),
+            Point::new(-1.0, 3.0),
+            Point::new(2.0, 0.0),
+        ];
+        assert_eq!(signature(&above, &c), signature(&above2, &c));
+    }
+}

@@ -1,0 +1,79 @@
+//! Flyable trajectories: on every preset the trajectory of the default colony's route is the
+//! shortest circle-avoiding path (the continuous bound) and keeps out of every radar area; a route
+//! round the other side of a radar gets fillets of R_min instead, still clear.
+
+use antroute_core::continuous::{self, Piece};
+use antroute_core::executor::NoObserver;
+use antroute_core::geom::Point;
+use antroute_core::{World, planner, presets};
+use serde_json::json;
+
+#[test]
+fn presets_trajectory_meets_the_bound() {
+    for name in presets::names() {
+        let world = World::new(presets::preset(name).unwrap());
+        let mut r = planner::plan(&world, "aco", &json!({}), 1, &mut NoObserver).unwrap();
+        planner::add_trajectory(&world, &mut r);
+        let t = r.trajectory.as_ref().unwrap();
+        let bound = r.bound_length_km.unwrap();
+        assert!(t.clear, "{name}");
+        assert!(
+            t.length_km <= bound * 1.005,
+            "{name}: {} vs bound {bound}",
+            t.length_km
+        );
+        assert!(
+            t.length_km >= bound - 1e-6,
+            "{name}: a trajectory is never below the bound"
+        );
+        assert!(t.length_km <= r.length_km.unwrap() + 1e-9);
+        for w in t.points.windows(2) {
+            let d = ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt();
+            assert!(
+                d <= continuous::SAMPLE_CELLS + 1e-9,
+                "{name}: points {d} apart"
+            );
+        }
+        let r_min = world.scenario.uav.r_min_km() / world.scenario.map.cell_km;
+        assert!(t.arcs.iter().all(|a| a.radius >= r_min - 1e-9), "{name}");
+    }
+    // the figure later issues quote: 36.46 cells on paper-four-threats
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    let bound = continuous::bound_length(&world).unwrap();
+    assert!((bound - 36.46).abs() < 0.01, "{bound}");
+}
+
+#[test]
+fn a_route_in_another_homotopy_class_gets_fillets() {
+    // paper-two-adjusted's shortest path passes the radar at (-4, 0) on one side; a lattice route
+    // on the other side must keep its side: fillets at its corners, not the tangent path
+    let world = World::new(presets::preset("paper-two-adjusted").unwrap());
+    let route: Vec<Point> = [
+        (-8, -8),
+        (-9, -4),
+        (-9, 2),
+        (-7, 5),
+        (-3, 7),
+        (3, 9),
+        (10, 10),
+    ]
+    .iter()
+    .map(|&(x, y)| Point::new(x as f64, y as f64))
+    .collect();
+    let best = continuous::shortest_path(
+        world.scenario.start_point(),
+        world.scenario.target_point(),
+        &continuous::radar_circles(&world, 0.0),
+    )
+    .unwrap();
+    let t = continuous::trajectory(&world, &route);
+    assert_eq!(t.source, "fillet");
+    assert!(t.clear);
+    assert!(!t.arcs.is_empty());
+    assert!(t.length_km > best.1 * world.scenario.map.cell_km);
+    let r_min = world.scenario.uav.r_min_km() / world.scenario.map.cell_km;
+    assert!(t.arcs.iter().all(|a| (a.radius - r_min).abs() < 1e-9));
+    assert_eq!(t.points.first(), Some(&[-8.0, -8.0]));
+    assert_eq!(t.points.last(), Some(&[10.0, 10.0]));
+    assert!(matches!(best.0.first(), Some(Piece::Line(..))));
+}
