@@ -82,13 +82,27 @@ fn on_circle(c: &Circle, angle: f64) -> Point {
     )
 }
 
-fn segment_clear(a: Point, b: Point, circles: &[Circle]) -> bool {
-    circles
-        .iter()
-        .all(|c| !geom::segment_enters_circle(a, b, c.center, c.radius - TOUCH))
+/// What a continuous path must keep out of: circles (touching allowed), polygons (touching
+/// forbidden) and, as extra corner nodes, points just outside the polygons' convex vertices.
+#[derive(Debug, Clone, Default)]
+pub struct Obstacles {
+    pub circles: Vec<Circle>,
+    pub zones: Vec<Vec<Point>>,
+    pub corners: Vec<Point>,
 }
 
-fn arc_clear(c: usize, from: f64, to: f64, circles: &[Circle]) -> bool {
+fn segment_clear(a: Point, b: Point, ob: &Obstacles) -> bool {
+    ob.circles
+        .iter()
+        .all(|c| !geom::segment_enters_circle(a, b, c.center, c.radius - TOUCH))
+        && !ob
+            .zones
+            .iter()
+            .any(|z| geom::segment_touches_polygon(a, b, z))
+}
+
+fn arc_clear(c: usize, from: f64, to: f64, ob: &Obstacles) -> bool {
+    let circles = &ob.circles;
     let piece = Piece::Arc {
         center: circles[c].center,
         radius: circles[c].radius,
@@ -96,22 +110,90 @@ fn arc_clear(c: usize, from: f64, to: f64, circles: &[Circle]) -> bool {
         to,
     };
     let n = (piece.length() / SAMPLE_CELLS).ceil().max(2.0) as usize;
-    (0..=n).all(|i| {
-        let p = piece.at(i as f64 / n as f64);
+    let pts: Vec<Point> = (0..=n).map(|i| piece.at(i as f64 / n as f64)).collect();
+    pts.iter().all(|p| {
         circles
             .iter()
             .enumerate()
             .all(|(k, o)| k == c || p.dist2(o.center) >= (o.radius - TOUCH).powi(2))
+    }) && pts.windows(2).all(|w| {
+        !ob.zones
+            .iter()
+            .any(|z| geom::segment_touches_polygon(w[0], w[1], z))
     })
+}
+
+/// Points just outside the convex vertices of each zone (on the outward bisector, `offset` cells
+/// away), and for `inflate > 0` circles of that radius whose edge passes there, centred inside
+/// the corner: a path may round a corner point (no turn limit) or a corner circle (turns of
+/// radius `inflate`).
+fn zone_corners(zones: &[Vec<Point>], offset: f64, inflate: f64) -> (Vec<Point>, Vec<Circle>) {
+    let mut points = Vec::new();
+    let mut circles = Vec::new();
+    for z in zones {
+        let n = z.len();
+        let area2: f64 = (0..n)
+            .map(|i| z[i].x * z[(i + 1) % n].y - z[(i + 1) % n].x * z[i].y)
+            .sum();
+        for i in 0..n {
+            let (a, v, b) = (z[(i + n - 1) % n], z[i], z[(i + 1) % n]);
+            let cross = (v.x - a.x) * (b.y - v.y) - (v.y - a.y) * (b.x - v.x);
+            if cross * area2 <= 0.0 {
+                continue; // a reflex vertex: no shortest path bends there
+            }
+            let (u1, u2) = ((v.x - a.x, v.y - a.y), (v.x - b.x, v.y - b.y));
+            let (l1, l2) = (u1.0.hypot(u1.1), u2.0.hypot(u2.1));
+            let (bx, by) = (u1.0 / l1 + u2.0 / l2, u1.1 / l1 + u2.1 / l2);
+            let lb = bx.hypot(by);
+            if lb == 0.0 {
+                continue;
+            }
+            let (bx, by) = (bx / lb, by / lb);
+            points.push(Point::new(v.x + offset * bx, v.y + offset * by));
+            if inflate > 0.0 {
+                // inside the corner, its edge `offset` outside the vertex: going round this disk
+                // rounds the corner with turns of radius `inflate`
+                circles.push(Circle {
+                    center: Point::new(
+                        v.x + (offset - inflate) * bx,
+                        v.y + (offset - inflate) * by,
+                    ),
+                    radius: inflate,
+                });
+            }
+        }
+    }
+    (points, circles)
+}
+
+/// The obstacles of a world: its radar circles (inflated to at least `min_radius`) and zones;
+/// zone corners as points without a turn limit (`min_radius = 0`), as corner circles otherwise.
+pub fn obstacles(world: &World, min_radius: f64) -> Obstacles {
+    const CORNER_OFFSET: f64 = 1e-6;
+    let (corners, corner_circles) = zone_corners(&world.zones, CORNER_OFFSET, min_radius);
+    let mut circles = radar_circles(world, min_radius);
+    circles.extend(corner_circles);
+    Obstacles {
+        circles,
+        zones: world.zones.clone(),
+        corners: if min_radius > 0.0 {
+            Vec::new()
+        } else {
+            corners
+        },
+    }
 }
 
 /// The shortest path from `start` to `target` that enters none of `circles` (touching allowed),
 /// with no limit on turns: tangent segments and arcs. None if the circles enclose an end.
-pub fn shortest_path(start: Point, target: Point, circles: &[Circle]) -> Option<(Vec<Piece>, f64)> {
-    // nodes: 0 start, 1 target, then tangent points (circle, angle)
+pub fn shortest_path(start: Point, target: Point, ob: &Obstacles) -> Option<(Vec<Piece>, f64)> {
+    let circles = &ob.circles;
+    // nodes: 0 start, 1 target, the zone corners, then tangent points (circle, angle)
     let mut points: Vec<Point> = vec![start, target];
-    let mut owner: Vec<Option<(usize, f64)>> = vec![None, None];
-    let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(), Vec::new()];
+    points.extend_from_slice(&ob.corners);
+    let ends = points.len();
+    let mut owner: Vec<Option<(usize, f64)>> = vec![None; ends];
+    let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); ends];
     let add_point = |points: &mut Vec<Point>,
                      owner: &mut Vec<Option<(usize, f64)>>,
                      edges: &mut Vec<Vec<(usize, f64)>>,
@@ -124,19 +206,26 @@ pub fn shortest_path(start: Point, target: Point, circles: &[Circle]) -> Option<
         points.len() - 1
     };
     let connect = |edges: &mut Vec<Vec<(usize, f64)>>, points: &[Point], i: usize, j: usize| {
-        if segment_clear(points[i], points[j], circles) {
+        if segment_clear(points[i], points[j], ob) {
             let d = points[i].dist(points[j]);
             edges[i].push((j, d));
             edges[j].push((i, d));
         }
     };
-    connect(&mut edges, &points, 0, 1);
-    // tangents from the two end points
-    for end in [0usize, 1] {
+    for i in 0..ends {
+        for j in i + 1..ends {
+            connect(&mut edges, &points, i, j);
+        }
+    }
+    // tangents from the end points and corners
+    for end in 0..ends {
         for (c, circle) in circles.iter().enumerate() {
             let d = points[end].dist(circle.center);
             if d <= circle.radius {
-                return None;
+                if end < 2 {
+                    return None;
+                }
+                continue;
             }
             let base = (points[end].y - circle.center.y).atan2(points[end].x - circle.center.x);
             let alpha = (circle.radius / d).acos();
@@ -182,7 +271,7 @@ pub fn shortest_path(start: Point, target: Point, circles: &[Circle]) -> Option<
             if k + 1 == on.len() {
                 a1 += TAU;
             }
-            if n0 != n1 && arc_clear(c, a0, a1, circles) {
+            if n0 != n1 && arc_clear(c, a0, a1, ob) {
                 let len = circle.radius * (a1 - a0);
                 edges[n0].push((n1, len));
                 edges[n1].push((n0, len));
@@ -376,15 +465,11 @@ pub fn radar_circles(world: &World, min_radius: f64) -> Vec<Circle> {
         .collect()
 }
 
-/// The continuous lower bound: the shortest path keeping out of the radar circles, cells.
+/// The continuous lower bound: the shortest path keeping out of the radar circles and zones,
+/// with no turn limit, cells.
 pub fn bound_length(world: &World) -> Option<f64> {
     let s = &world.scenario;
-    shortest_path(
-        s.start_point(),
-        s.target_point(),
-        &radar_circles(world, 0.0),
-    )
-    .map(|(_, l)| l)
+    shortest_path(s.start_point(), s.target_point(), &obstacles(world, 0.0)).map(|(_, l)| l)
 }
 
 /// Circular fillets of radius `r` at the route's heading changes; consecutive turns too close for
@@ -484,11 +569,19 @@ fn fillets(route: &[Point], r: f64, world: &World) -> (Vec<Piece>, Vec<usize>) {
 pub fn trajectory(world: &World, route: &[Point]) -> Trajectory {
     let s = &world.scenario;
     let r_min = s.uav.r_min_km() / s.map.cell_km;
-    let inflated = radar_circles(world, r_min);
-    if let Some((pieces, _)) = shortest_path(s.start_point(), s.target_point(), &inflated) {
+    let flyable = obstacles(world, r_min);
+    if let Some((pieces, _)) = shortest_path(s.start_point(), s.target_point(), &flyable) {
         let t = to_trajectory(&pieces, "tangent", Vec::new(), world);
         let pts: Vec<Point> = t.points.iter().map(|p| Point::new(p[0], p[1])).collect();
-        let plain = radar_circles(world, 0.0);
+        // the sides of every radar and zone (a zone by a ray from its centroid)
+        let mut plain = radar_circles(world, 0.0);
+        plain.extend(world.zones.iter().map(|z| Circle {
+            center: Point::new(
+                z.iter().map(|p| p.x).sum::<f64>() / z.len() as f64,
+                z.iter().map(|p| p.y).sum::<f64>() / z.len() as f64,
+            ),
+            radius: 0.0,
+        }));
         let starts_right = match pieces.first() {
             Some(Piece::Line(a, b)) => s
                 .uav
@@ -517,7 +610,12 @@ mod tests {
             center: Point::new(5.0, 5.0),
             radius: 1.0,
         }];
-        let (pieces, len) = shortest_path(Point::new(0.0, 0.0), Point::new(10.0, 0.0), &c).unwrap();
+        let ob = Obstacles {
+            circles: c.to_vec(),
+            ..Obstacles::default()
+        };
+        let (pieces, len) =
+            shortest_path(Point::new(0.0, 0.0), Point::new(10.0, 0.0), &ob).unwrap();
         assert_eq!(pieces.len(), 1);
         assert!((len - 10.0).abs() < 1e-12);
     }
@@ -530,7 +628,12 @@ mod tests {
             center: Point::new(0.0, 0.0),
             radius: 1.0,
         }];
-        let (pieces, len) = shortest_path(Point::new(-2.0, 0.0), Point::new(2.0, 0.0), &c).unwrap();
+        let ob = Obstacles {
+            circles: c.to_vec(),
+            ..Obstacles::default()
+        };
+        let (pieces, len) =
+            shortest_path(Point::new(-2.0, 0.0), Point::new(2.0, 0.0), &ob).unwrap();
         let expected = 2.0 * 3f64.sqrt() + PI / 3.0;
         assert!((len - expected).abs() < 1e-9, "{len} vs {expected}");
         assert_eq!(pieces.len(), 3);

@@ -63,7 +63,7 @@ fn a_route_in_another_homotopy_class_gets_fillets() {
     let best = continuous::shortest_path(
         world.scenario.start_point(),
         world.scenario.target_point(),
-        &continuous::radar_circles(&world, 0.0),
+        &continuous::obstacles(&world, 0.0),
     )
     .unwrap();
     let t = continuous::trajectory(&world, &route);
@@ -76,4 +76,22 @@ fn a_route_in_another_homotopy_class_gets_fillets() {
     assert_eq!(t.points.first(), Some(&[-8.0, -8.0]));
     assert_eq!(t.points.last(), Some(&[10.0, 10.0]));
     assert!(matches!(best.0.first(), Some(Piece::Line(..))));
+}
+
+#[test]
+fn the_bound_rounds_no_fly_corners_and_the_trajectory_keeps_off_the_zone() {
+    let text = presets::toml_text("paper-threat-free").unwrap().to_string()
+        + "\n[[no_fly]]\npolygon = [[-2, -2], [2, -2], [2, 2], [-2, 2]]\n";
+    let world = World::new(antroute_core::Scenario::from_toml_str(&text, "zone.toml").unwrap());
+    // round the corner (2, -2) or (-2, 2): sqrt(136) + sqrt(208)
+    let expected = 136f64.sqrt() + 208f64.sqrt();
+    let bound = continuous::bound_length(&world).unwrap();
+    assert!((bound - expected).abs() < 1e-4, "{bound} vs {expected}");
+    let mut r = planner::plan(&world, "aco", &json!({}), 1, &mut NoObserver).unwrap();
+    assert!(r.feasible);
+    planner::add_trajectory(&world, &mut r);
+    let t = r.trajectory.unwrap();
+    assert!(t.clear, "{t:?}");
+    assert!(t.length_km >= bound * world.scenario.map.cell_km - 1e-6);
+    assert!(t.length_km <= r.length_km.unwrap() + 1e-9);
 }
