@@ -183,21 +183,13 @@ def _parameters(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _progress_bar(total_hint: int):
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from antroute.progress import progress_bar
 
-    progress = Progress(
-        TextColumn("planning"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total} iterations"),
-        TextColumn("best {task.fields[best]}"),
-        TimeRemainingColumn(),
-        transient=True,
-    )
-    task = progress.add_task("plan", total=total_hint, best="-")
+    progress, task = progress_bar("planning", total_hint, "iterations", "best -")
 
     def update(iteration: int, total: int, best: float | None) -> None:
-        shown = "-" if best is None else f"{best:.2f} cells"
-        progress.update(task, completed=iteration, total=total, best=shown)
+        shown = "best -" if best is None else f"best {best:.2f} cells"
+        progress.update(task, completed=iteration, total=total, extra=shown)
 
     return progress, update
 

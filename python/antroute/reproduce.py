@@ -144,6 +144,14 @@ def _experiments(seeds: int, quick: bool) -> dict[str, list[sweep.RunSpec]]:
     return ex
 
 
+def _per_iteration(per: list[list[float]]) -> tuple[range, list[float], list[float]]:
+    """Iteration numbers, mean and standard deviation over seeds of per-iteration figures."""
+    cols = list(zip(*per, strict=True))
+    mean = [statistics.fmean(c) for c in cols]
+    sd = [statistics.stdev(c) if len(c) > 1 else 0.0 for c in cols]
+    return range(1, len(mean) + 1), mean, sd
+
+
 def _group(rows: list[dict], key: Callable[[dict], Any]) -> dict[Any, list[dict]]:
     out: dict[Any, list[dict]] = {}
     for r in rows:
@@ -298,9 +306,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
 
     def draw_curves(ax: Any) -> None:
         for name, (per, _) in curves.items():
-            mean = [statistics.fmean(c) for c in zip(*per, strict=True)]
-            sd = [statistics.stdev(c) if len(c) > 1 else 0 for c in zip(*per, strict=True)]
-            xs = range(1, len(mean) + 1)
+            xs, mean, sd = _per_iteration(per)
             ax.errorbar(xs, mean, yerr=sd, marker="o", capsize=3, label=name)
         ax.set_xlabel("iteration")
         ax.set_ylabel("ant steps (mean ± sd over seeds)")
@@ -446,10 +452,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     def draw_steps(ax: Any) -> None:
         for h, g in groups.items():
             per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
-            cols = list(zip(*per, strict=True))
-            mean = [statistics.fmean(c) for c in cols]
-            sd = [statistics.stdev(c) if len(c) > 1 else 0 for c in cols]
-            xs = range(1, len(mean) + 1)
+            xs, mean, sd = _per_iteration(per)
             ax.plot(xs, mean, label=h)
             ax.fill_between(xs, [m - s for m, s in zip(mean, sd, strict=True)],
                             [m + s for m, s in zip(mean, sd, strict=True)], alpha=0.25)  # fmt: skip

@@ -156,22 +156,14 @@ def grid_specs(
 def _progress(total: int) -> tuple[Any, Callable[[], None]]:
     if not sys.stderr.isatty():
         return None, lambda: None
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from antroute.progress import progress_bar
 
-    bar = Progress(
-        TextColumn("runs"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total}"),
-        TextColumn("{task.fields[rate]}"),
-        TimeRemainingColumn(),
-        transient=True,
-    )
-    task = bar.add_task("runs", total=total, rate="")
+    bar, task = progress_bar("runs", total, "", "")
 
     def advance() -> None:
         bar.advance(task)
         speed = bar.tasks[0].speed
-        bar.update(task, rate="" if speed is None else f"{speed:.1f} runs/s")
+        bar.update(task, extra="" if speed is None else f"{speed:.1f} runs/s")
 
     return bar, advance
 
