@@ -328,6 +328,48 @@ impl Walker {
     }
 }
 
+/// The lattice's moves as fixed-size tables for the hot loop: the directions allowed after each
+/// direction (index 16: the first move), the index offset and length of each direction.
+struct Hops {
+    turns: [TurnSet; 17],
+    start: usize,
+    offsets: [isize; 16],
+    len: [f64; 16],
+}
+
+#[derive(Clone, Copy, Default)]
+struct TurnSet {
+    dirs: [u8; 16],
+    len: usize,
+}
+
+impl Hops {
+    fn new(lattice: &crate::motion::Lattice) -> Self {
+        let set = |ks: &[u8]| {
+            let mut t = TurnSet::default();
+            t.dirs[..ks.len()].copy_from_slice(ks);
+            t.len = ks.len();
+            t
+        };
+        let mut turns = [TurnSet::default(); 17];
+        for (d, ks) in lattice.turns.iter().enumerate() {
+            turns[d] = set(ks);
+        }
+        turns[16] = set(&lattice.start_dirs);
+        let mut offsets = [0isize; 16];
+        let mut len = [0f64; 16];
+        let d = lattice.dirs.len();
+        offsets[..d].copy_from_slice(&lattice.offsets);
+        len[..d].copy_from_slice(&lattice.dir_len);
+        Hops {
+            turns,
+            start: 16,
+            offsets,
+            len,
+        }
+    }
+}
+
 /// What one ant did.
 struct Walk {
     arrived: bool,
@@ -354,6 +396,7 @@ pub struct Colony<'w> {
     dirs: usize,
     /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
     weights: Vec<f32>,
+    hops: Hops,
     /// Pheromone per cell or per move (`PheromoneOn`).
     trail: Trail,
     decay_alpha: f64,
@@ -493,45 +536,51 @@ impl<'w> Colony<'w> {
             .prune_dead_ends
             .then(|| lattice.live_states(world.target_index(), avoid));
         // lambda and the distance to the target depend on the cell a move lands on: compute once per cell.
-        let landing: Vec<(f64, f64)> = (0..cells)
-            .into_par_iter()
-            .map(|i| {
-                let p = lattice.point(i);
-                // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
-                // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
-                let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
-                (lambda.ln(), p.dist(target_pt))
-            })
-            .collect();
+        // Small maps are set up on this thread: handing work to the pool costs more than it saves.
+        let parallel = cells >= PARALLEL_MIN_CELLS;
+        let landing_of = |i: usize| {
+            let p = lattice.point(i);
+            // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
+            // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
+            let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
+            (lambda.ln(), p.dist(target_pt))
+        };
+        let landing: Vec<(f64, f64)> = if parallel {
+            (0..cells).into_par_iter().map(landing_of).collect()
+        } else {
+            (0..cells).map(landing_of).collect()
+        };
         let log_pow = |exp: f64, v: f64| if exp == 0.0 { 0.0 } else { exp * v.ln() };
-        weights
-            .par_chunks_mut(dirs)
-            .enumerate()
-            .for_each(|(cell, chunk)| {
-                let mask = lattice.allowed(cell, avoid);
-                for (k, w) in chunk.iter_mut().enumerate() {
-                    if mask & (1 << k) == 0 {
-                        continue;
-                    }
-                    let next = lattice.step(cell, k as u8);
-                    if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
-                        continue;
-                    }
-                    let (ln_lambda, d_jt) = landing[next];
-                    let eta = match (&geodesic, params.heuristic) {
-                        (Some(g), _) if g[next].is_infinite() => continue,
-                        (Some(g), Heuristic::Progress) => {
-                            (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
-                        }
-                        (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
-                        (None, Heuristic::Original) => 1.0 - d_jt / d_max,
-                        (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
-                    };
-                    // eqs. (4), (5) in log space: eta^beta * lambda^gamma
-                    let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
-                    *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
+        let fill = |(cell, chunk): (usize, &mut [f32])| {
+            let mask = lattice.allowed(cell, avoid);
+            for (k, w) in chunk.iter_mut().enumerate() {
+                if mask & (1 << k) == 0 {
+                    continue;
                 }
-            });
+                let next = lattice.step(cell, k as u8);
+                if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
+                    continue;
+                }
+                let (ln_lambda, d_jt) = landing[next];
+                let eta = match (&geodesic, params.heuristic) {
+                    (Some(g), _) if g[next].is_infinite() => continue,
+                    (Some(g), Heuristic::Progress) => {
+                        (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
+                    }
+                    (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
+                    (None, Heuristic::Original) => 1.0 - d_jt / d_max,
+                    (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
+                };
+                // eqs. (4), (5) in log space: eta^beta * lambda^gamma
+                let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
+                *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
+            }
+        };
+        if parallel {
+            weights.par_chunks_mut(dirs).enumerate().for_each(fill);
+        } else {
+            weights.chunks_mut(dirs).enumerate().for_each(fill);
+        }
         let slots = match params.pheromone {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
@@ -554,6 +603,7 @@ impl<'w> Colony<'w> {
             None => Vec::new(),
         };
         Colony {
+            hops: Hops::new(lattice),
             pool,
             walkers,
             world,
@@ -594,7 +644,15 @@ impl<'w> Colony<'w> {
 
     /// One ant's walk; its cells and moves are left in the walker.
     fn walk(&self, walker: &mut Walker, rng: &mut Pcg64Mcg) -> Walk {
-        let lattice = &self.world.lattice;
+        match self.params.pheromone {
+            PheromoneOn::Cell => self.walk_with::<false>(walker, rng),
+            PheromoneOn::Move => self.walk_with::<true>(walker, rng),
+        }
+    }
+
+    /// The walk for one pheromone layout (`MOVE`: per move, else per cell), so that the hot loop
+    /// has no branch on it. Every table it reads is hoisted into a local first.
+    fn walk_with<const MOVE: bool>(&self, walker: &mut Walker, rng: &mut Pcg64Mcg) -> Walk {
         let stamp = walker.next_stamp();
         let Walker {
             visited,
@@ -602,11 +660,14 @@ impl<'w> Colony<'w> {
             dirs,
             ..
         } = walker;
+        let (weights, trail, hops) = (&self.weights[..], &self.trail, &self.hops);
+        let (stored_alpha, scale_alpha, lo_alpha) =
+            (&trail.stored_alpha[..], trail.scale_alpha, trail.lo_alpha);
         path.clear();
         dirs.clear();
         path.push(self.start as u32);
         visited[self.start] = stamp;
-        let (mut cell, mut prev) = (self.start, None);
+        let (mut cell, mut prev) = (self.start, hops.start);
         let mut length = 0.0;
         let mut cumulative = [0f64; 16];
         let mut choice = [0u8; 16];
@@ -614,16 +675,20 @@ impl<'w> Colony<'w> {
             let base = cell * self.dirs;
             let mut n = 0;
             let mut total = 0.0;
-            for &k in lattice.next_dirs(prev) {
-                let w = self.weights[base + k as usize];
+            let turns = &hops.turns[prev];
+            for &k in &turns.dirs[..turns.len] {
+                let w = weights[base + k as usize];
                 if w == 0.0 {
                     continue;
                 }
-                let next = lattice.step(cell, k);
+                let next = (cell as isize + hops.offsets[k as usize]) as usize;
                 if visited[next] == stamp {
                     continue;
                 }
-                total += f64::from(w) * self.trail.weight(self.slot(cell, k, next));
+                let slot = if MOVE { base + k as usize } else { next };
+                // tau^alpha with the floor, as `Trail::weight`
+                let a = stored_alpha[slot] * scale_alpha;
+                total += f64::from(w) * if a > lo_alpha { a } else { lo_alpha };
                 cumulative[n] = total;
                 choice[n] = k;
                 n += 1;
@@ -642,9 +707,9 @@ impl<'w> Colony<'w> {
                 .take_while(|&&c| c <= spin)
                 .count();
             let k = choice[pick];
-            cell = lattice.step(cell, k);
-            prev = Some(k);
-            length += lattice.dir_len[k as usize];
+            cell = (cell as isize + hops.offsets[k as usize]) as usize;
+            prev = k as usize;
+            length += hops.len[k as usize];
             visited[cell] = stamp;
             path.push(cell as u32);
             dirs.push(k);
