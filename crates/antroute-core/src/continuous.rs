@@ -116,11 +116,7 @@ fn arc_clear(c: usize, from: f64, to: f64, ob: &Obstacles) -> bool {
             .iter()
             .enumerate()
             .all(|(k, o)| k == c || p.dist2(o.center) >= (o.radius - TOUCH).powi(2))
-    }) && pts.windows(2).all(|w| {
-        !ob.zones
-            .iter()
-            .any(|z| geom::segment_touches_polygon(w[0], w[1], z))
-    })
+    }) && !ob.zones.iter().any(|z| arc_touches_polygon(&piece, z))
 }
 
 /// Points just outside the convex vertices of each zone (on the outward bisector, `offset` cells
@@ -393,8 +389,44 @@ fn arc_enters_circle(piece: &Piece, center: Point, radius: f64) -> bool {
     nearest < radius - TOUCH
 }
 
-/// True if a piece stays on the map, out of every radar area (exactly; touching allowed) and
-/// off every no-fly zone (arcs: checked on their chords 0.1 cell apart).
+/// True if the arc shares a point with the closed polygon: an edge meets the arc, or the arc lies
+/// inside (exact: line-circle intersections within the arc's span).
+fn arc_touches_polygon(piece: &Piece, polygon: &[Point]) -> bool {
+    let Piece::Arc {
+        center: c,
+        radius: r,
+        from,
+        to,
+    } = *piece
+    else {
+        return false;
+    };
+    let (lo, hi) = if to >= from { (from, to) } else { (to, from) };
+    let on_arc = |p: Point| ((p.y - c.y).atan2(p.x - c.x) - lo).rem_euclid(TAU) <= hi - lo + 1e-12;
+    if geom::point_in_polygon(piece.at(0.5), polygon) {
+        return true;
+    }
+    let n = polygon.len();
+    (0..n).any(|i| {
+        let (a, b) = (polygon[i], polygon[(i + 1) % n]);
+        let (dx, dy) = (b.x - a.x, b.y - a.y);
+        let (fx, fy) = (a.x - c.x, a.y - c.y);
+        let qa = dx * dx + dy * dy;
+        let qb = 2.0 * (fx * dx + fy * dy);
+        let qc = fx * fx + fy * fy - r * r;
+        let disc = qb * qb - 4.0 * qa * qc;
+        if qa == 0.0 || disc < 0.0 {
+            return false;
+        }
+        let root = disc.sqrt();
+        [(-qb - root) / (2.0 * qa), (-qb + root) / (2.0 * qa)]
+            .iter()
+            .any(|&t| (0.0..=1.0).contains(&t) && on_arc(Point::new(a.x + t * dx, a.y + t * dy)))
+    })
+}
+
+/// True if a piece stays on the map, out of every radar area and off every no-fly zone (exactly;
+/// touching a radar circle is allowed, touching a zone is not).
 fn piece_clear(world: &World, piece: &Piece) -> bool {
     let map = &world.scenario.map;
     let mut pts = Vec::new();
@@ -408,11 +440,9 @@ fn piece_clear(world: &World, piece: &Piece) -> bool {
         Piece::Arc { .. } => !arc_enters_circle(piece, r.center, r.radius),
     });
     radars_ok
-        && pts.windows(2).all(|w| {
-            !world
-                .zones
-                .iter()
-                .any(|z| geom::segment_touches_polygon(w[0], w[1], z))
+        && !world.zones.iter().any(|z| match *piece {
+            Piece::Line(a, b) => geom::segment_touches_polygon(a, b, z),
+            Piece::Arc { .. } => arc_touches_polygon(piece, z),
         })
 }
 

@@ -81,10 +81,10 @@ fn a_route_in_another_homotopy_class_gets_fillets() {
 #[test]
 fn the_bound_rounds_no_fly_corners_and_the_trajectory_keeps_off_the_zone() {
     let text = presets::toml_text("paper-threat-free").unwrap().to_string()
-        + "\n[[no_fly]]\npolygon = [[-2, -2], [2, -2], [2, 2], [-2, 2]]\n";
+        + "\n[[no_fly]]\npolygon = [[-1, -3], [3, -3], [3, 1], [-1, 1]]\n";
     let world = World::new(antroute_core::Scenario::from_toml_str(&text, "zone.toml").unwrap());
-    // round the corner (2, -2) or (-2, 2): sqrt(136) + sqrt(208)
-    let expected = 136f64.sqrt() + 208f64.sqrt();
+    // round the corner (-1, 1): sqrt(130) + sqrt(202) (the other way, by (3, -3), is longer)
+    let expected = 130f64.sqrt() + 202f64.sqrt();
     let bound = continuous::bound_length(&world).unwrap();
     assert!((bound - expected).abs() < 1e-4, "{bound} vs {expected}");
     let mut r = planner::plan(&world, "aco", &json!({}), 1, &mut NoObserver).unwrap();
@@ -92,6 +92,11 @@ fn the_bound_rounds_no_fly_corners_and_the_trajectory_keeps_off_the_zone() {
     planner::add_trajectory(&world, &mut r);
     let t = r.trajectory.unwrap();
     assert!(t.clear, "{t:?}");
+    assert_eq!(
+        t.source, "tangent",
+        "rounds the zone's corner with an arc of R_min"
+    );
     assert!(t.length_km >= bound * world.scenario.map.cell_km - 1e-6);
+    assert!(t.length_km <= bound * world.scenario.map.cell_km * 1.005);
     assert!(t.length_km <= r.length_km.unwrap() + 1e-9);
 }
