@@ -183,133 +183,217 @@ pub fn obstacles(world: &World, min_radius: f64) -> Obstacles {
 /// The shortest path from `start` to `target` that enters none of `circles` (touching allowed),
 /// with no limit on turns: tangent segments and arcs. None if the circles enclose an end.
 pub fn shortest_path(start: Point, target: Point, ob: &Obstacles) -> Option<(Vec<Piece>, f64)> {
-    let circles = &ob.circles;
-    // nodes: 0 start, 1 target, the zone corners, then tangent points (circle, angle)
-    let mut points: Vec<Point> = vec![start, target];
-    points.extend_from_slice(&ob.corners);
-    let ends = points.len();
-    let mut owner: Vec<Option<(usize, f64)>> = vec![None; ends];
-    let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); ends];
-    let add_point = |points: &mut Vec<Point>,
-                     owner: &mut Vec<Option<(usize, f64)>>,
-                     edges: &mut Vec<Vec<(usize, f64)>>,
-                     c: usize,
-                     angle: f64| {
-        let angle = angle.rem_euclid(TAU);
-        points.push(on_circle(&circles[c], angle));
-        owner.push(Some((c, angle)));
-        edges.push(Vec::new());
-        points.len() - 1
-    };
-    let connect = |edges: &mut Vec<Vec<(usize, f64)>>, points: &[Point], i: usize, j: usize| {
-        if segment_clear(points[i], points[j], ob) {
-            let d = points[i].dist(points[j]);
-            edges[i].push((j, d));
-            edges[j].push((i, d));
-        }
-    };
-    for i in 0..ends {
-        for j in i + 1..ends {
-            connect(&mut edges, &points, i, j);
-        }
-    }
-    // tangents from the end points and corners
-    for end in 0..ends {
-        for (c, circle) in circles.iter().enumerate() {
-            let d = points[end].dist(circle.center);
-            if d <= circle.radius {
-                if end < 2 {
-                    return None;
-                }
-                continue;
-            }
-            let base = (points[end].y - circle.center.y).atan2(points[end].x - circle.center.x);
-            let alpha = (circle.radius / d).acos();
-            for s in [-1.0, 1.0] {
-                let p = add_point(&mut points, &mut owner, &mut edges, c, base + s * alpha);
-                connect(&mut edges, &points, end, p);
-            }
-        }
-    }
-    // common tangents between pairs of circles
-    for i in 0..circles.len() {
-        for j in i + 1..circles.len() {
-            let (a, b) = (circles[i], circles[j]);
-            let d = a.center.dist(b.center);
-            let phi = (b.center.y - a.center.y).atan2(b.center.x - a.center.x);
-            let mut pairs = Vec::new();
-            if d > (a.radius - b.radius).abs() {
-                let beta = ((a.radius - b.radius) / d).acos();
-                pairs.extend([(phi + beta, phi + beta), (phi - beta, phi - beta)]);
-            }
-            if d > a.radius + b.radius {
-                let beta = ((a.radius + b.radius) / d).acos();
-                pairs.extend([(phi + beta, phi + beta + PI), (phi - beta, phi - beta + PI)]);
-            }
-            for (ta, tb) in pairs {
-                let p = add_point(&mut points, &mut owner, &mut edges, i, ta);
-                let q = add_point(&mut points, &mut owner, &mut edges, j, tb);
-                connect(&mut edges, &points, p, q);
-            }
-        }
-    }
-    // arcs between neighbouring tangent points of each circle
-    for (c, circle) in circles.iter().enumerate() {
-        let mut on: Vec<(f64, usize)> = owner
-            .iter()
-            .enumerate()
-            .filter_map(|(n, o)| o.filter(|(k, _)| *k == c).map(|(_, a)| (a, n)))
-            .collect();
-        on.sort_by(|x, y| x.0.total_cmp(&y.0));
-        for k in 0..on.len() {
-            let (a0, n0) = on[k];
-            let (mut a1, n1) = on[(k + 1) % on.len()];
-            if k + 1 == on.len() {
-                a1 += TAU;
-            }
-            if n0 != n1 && arc_clear(c, a0, a1, ob) {
-                let len = circle.radius * (a1 - a0);
-                edges[n0].push((n1, len));
-                edges[n1].push((n0, len));
-            }
-        }
-    }
+    let g = TangentGraph::new(start, target, ob)?;
     let (nodes, cost) = astar(
-        points.len(),
+        g.points.len(),
         0,
-        |s, out| out.extend_from_slice(&edges[s]),
-        |s| points[s].dist(target),
+        |s, out| out.extend(g.edges[s].iter().map(|&(n, c)| (n, c))),
+        |s| g.points[s].dist(target),
         |s| s == 1,
     )?;
-    let mut pieces = Vec::new();
-    for w in nodes.windows(2) {
-        let (i, j) = (w[0], w[1]);
-        match (owner[i], owner[j]) {
+    Some((g.pieces(&nodes), cost))
+}
+
+/// The shortest path as `shortest_path`, restricted to one homotopy class: the order in which it
+/// crosses the upward rays from `rays`' centres must reduce to `word` (see `signature`). A taut
+/// path never crosses a ray back, so the search follows the prefixes of `word`.
+pub fn shortest_path_in_class(
+    start: Point,
+    target: Point,
+    ob: &Obstacles,
+    rays: &[Circle],
+    word: &[i64],
+) -> Option<(Vec<Piece>, f64)> {
+    let g = TangentGraph::new(start, target, ob)?;
+    let len = word.len() + 1;
+    // the ray crossings of every edge, in the order the edge is flown
+    let crossings: Vec<Vec<Vec<i64>>> = (0..g.points.len())
+        .map(|i| {
+            g.edges[i]
+                .iter()
+                .map(|&(j, c)| {
+                    let mut pts = Vec::new();
+                    let piece = g.piece(i, j, c);
+                    piece.sample(&mut pts);
+                    pts.push(piece.end());
+                    raw_crossings(&pts, rays)
+                })
+                .collect()
+        })
+        .collect();
+    let (states, cost) = astar(
+        g.points.len() * len,
+        0,
+        |s, out| {
+            let (node, k0) = (s / len, s % len);
+            for (e, &(j, c)) in g.edges[node].iter().enumerate() {
+                let mut k = k0;
+                let ok = crossings[node][e].iter().all(|&x| {
+                    if k < word.len() && word[k] == x {
+                        k += 1;
+                        true
+                    } else {
+                        false
+                    }
+                });
+                if ok {
+                    out.push((j * len + k, c));
+                }
+            }
+        },
+        |s| g.points[s / len].dist(target),
+        |s| s / len == 1 && s % len == word.len(),
+    )?;
+    let nodes: Vec<usize> = states.iter().map(|s| s / len).collect();
+    Some((g.pieces(&nodes), cost))
+}
+
+/// The tangent graph of a set of obstacles between two end points.
+struct TangentGraph {
+    points: Vec<Point>,
+    /// For tangent points, the circle and the angle on it.
+    owner: Vec<Option<(usize, f64)>>,
+    edges: Vec<Vec<(usize, f64)>>,
+    circles: Vec<Circle>,
+}
+
+impl TangentGraph {
+    /// The piece flown along the edge from `i` to `j` of cost `cost`.
+    fn piece(&self, i: usize, j: usize, cost: f64) -> Piece {
+        match (self.owner[i], self.owner[j]) {
             (Some((ci, ai)), Some((cj, aj))) if ci == cj => {
-                // the arc the search took: the cheapest edge between the two points
-                let cost = edges[i]
-                    .iter()
-                    .filter(|(n, _)| *n == j)
-                    .map(|(_, c)| *c)
-                    .fold(f64::INFINITY, f64::min);
                 let ccw = (aj - ai).rem_euclid(TAU);
-                let r = circles[ci].radius;
+                let r = self.circles[ci].radius;
                 let to = if (cost - r * ccw).abs() <= 1e-9 * (1.0 + cost) {
                     ai + ccw
                 } else {
                     ai - (TAU - ccw)
                 };
-                pieces.push(Piece::Arc {
-                    center: circles[ci].center,
+                Piece::Arc {
+                    center: self.circles[ci].center,
                     radius: r,
                     from: ai,
                     to,
-                });
+                }
             }
-            _ => pieces.push(Piece::Line(points[i], points[j])),
+            _ => Piece::Line(self.points[i], self.points[j]),
         }
     }
-    Some((pieces, cost))
+
+    /// The pieces of a node path, each along the cheapest edge between its two nodes.
+    fn pieces(&self, nodes: &[usize]) -> Vec<Piece> {
+        nodes
+            .windows(2)
+            .map(|w| {
+                let cost = self.edges[w[0]]
+                    .iter()
+                    .filter(|(n, _)| *n == w[1])
+                    .map(|(_, c)| *c)
+                    .fold(f64::INFINITY, f64::min);
+                self.piece(w[0], w[1], cost)
+            })
+            .collect()
+    }
+
+    fn new(start: Point, target: Point, ob: &Obstacles) -> Option<TangentGraph> {
+        let circles = &ob.circles;
+        // nodes: 0 start, 1 target, the zone corners, then tangent points (circle, angle)
+        let mut points: Vec<Point> = vec![start, target];
+        points.extend_from_slice(&ob.corners);
+        let ends = points.len();
+        let mut owner: Vec<Option<(usize, f64)>> = vec![None; ends];
+        let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); ends];
+        let add_point = |points: &mut Vec<Point>,
+                         owner: &mut Vec<Option<(usize, f64)>>,
+                         edges: &mut Vec<Vec<(usize, f64)>>,
+                         c: usize,
+                         angle: f64| {
+            let angle = angle.rem_euclid(TAU);
+            points.push(on_circle(&circles[c], angle));
+            owner.push(Some((c, angle)));
+            edges.push(Vec::new());
+            points.len() - 1
+        };
+        let connect = |edges: &mut Vec<Vec<(usize, f64)>>, points: &[Point], i: usize, j: usize| {
+            if segment_clear(points[i], points[j], ob) {
+                let d = points[i].dist(points[j]);
+                edges[i].push((j, d));
+                edges[j].push((i, d));
+            }
+        };
+        for i in 0..ends {
+            for j in i + 1..ends {
+                connect(&mut edges, &points, i, j);
+            }
+        }
+        // tangents from the end points and corners
+        for end in 0..ends {
+            for (c, circle) in circles.iter().enumerate() {
+                let d = points[end].dist(circle.center);
+                if d <= circle.radius {
+                    if end < 2 {
+                        return None;
+                    }
+                    continue;
+                }
+                let base = (points[end].y - circle.center.y).atan2(points[end].x - circle.center.x);
+                let alpha = (circle.radius / d).acos();
+                for s in [-1.0, 1.0] {
+                    let p = add_point(&mut points, &mut owner, &mut edges, c, base + s * alpha);
+                    connect(&mut edges, &points, end, p);
+                }
+            }
+        }
+        // common tangents between pairs of circles
+        for i in 0..circles.len() {
+            for j in i + 1..circles.len() {
+                let (a, b) = (circles[i], circles[j]);
+                let d = a.center.dist(b.center);
+                let phi = (b.center.y - a.center.y).atan2(b.center.x - a.center.x);
+                let mut pairs = Vec::new();
+                if d > (a.radius - b.radius).abs() {
+                    let beta = ((a.radius - b.radius) / d).acos();
+                    pairs.extend([(phi + beta, phi + beta), (phi - beta, phi - beta)]);
+                }
+                if d > a.radius + b.radius {
+                    let beta = ((a.radius + b.radius) / d).acos();
+                    pairs.extend([(phi + beta, phi + beta + PI), (phi - beta, phi - beta + PI)]);
+                }
+                for (ta, tb) in pairs {
+                    let p = add_point(&mut points, &mut owner, &mut edges, i, ta);
+                    let q = add_point(&mut points, &mut owner, &mut edges, j, tb);
+                    connect(&mut edges, &points, p, q);
+                }
+            }
+        }
+        // arcs between neighbouring tangent points of each circle
+        for (c, circle) in circles.iter().enumerate() {
+            let mut on: Vec<(f64, usize)> = owner
+                .iter()
+                .enumerate()
+                .filter_map(|(n, o)| o.filter(|(k, _)| *k == c).map(|(_, a)| (a, n)))
+                .collect();
+            on.sort_by(|x, y| x.0.total_cmp(&y.0));
+            for k in 0..on.len() {
+                let (a0, n0) = on[k];
+                let (mut a1, n1) = on[(k + 1) % on.len()];
+                if k + 1 == on.len() {
+                    a1 += TAU;
+                }
+                if n0 != n1 && arc_clear(c, a0, a1, ob) {
+                    let len = circle.radius * (a1 - a0);
+                    edges[n0].push((n1, len));
+                    edges[n1].push((n0, len));
+                }
+            }
+        }
+        Some(TangentGraph {
+            points,
+            owner,
+            edges,
+            circles: circles.clone(),
+        })
+    }
 }
 
 /// The order in which a path crosses upward rays from each circle's centre, reduced by cancelling
@@ -317,28 +401,38 @@ pub fn shortest_path(start: Point, target: Point, ob: &Obstacles) -> Option<(Vec
 /// pass the circles on the same sides (the same homotopy class).
 pub fn signature(points: &[Point], circles: &[Circle]) -> Vec<i64> {
     let mut sig: Vec<i64> = Vec::new();
+    for s in raw_crossings(points, circles) {
+        if sig.last() == Some(&-s) {
+            sig.pop();
+        } else {
+            sig.push(s);
+        }
+    }
+    sig
+}
+
+/// Every crossing of an upward ray from a circle's centre, in order: +k (left to right) or -k
+/// for circle k - 1.
+fn raw_crossings(points: &[Point], circles: &[Circle]) -> Vec<i64> {
+    let mut out: Vec<i64> = Vec::new();
     for w in points.windows(2) {
         let (a, b) = (w[0], w[1]);
+        // the rays this segment crosses, in the order it crosses them
+        let mut here: Vec<(f64, i64)> = Vec::new();
         for (k, c) in circles.iter().enumerate() {
             let (x, y0) = (c.center.x, c.center.y);
             if (a.x < x) != (b.x < x) {
                 let t = (x - a.x) / (b.x - a.x);
                 if a.y + t * (b.y - a.y) > y0 {
-                    let s = if b.x > a.x {
-                        k as i64 + 1
-                    } else {
-                        -(k as i64 + 1)
-                    };
-                    if sig.last() == Some(&-s) {
-                        sig.pop();
-                    } else {
-                        sig.push(s);
-                    }
+                    let id = k as i64 + 1;
+                    here.push((t, if b.x > a.x { id } else { -id }));
                 }
             }
         }
+        here.sort_by(|p, q| p.0.total_cmp(&q.0));
+        out.extend(here.into_iter().map(|(_, s)| s));
     }
-    sig
+    out
 }
 
 /// A fillet of a flyable trajectory: an arc of `radius` round `center`, degrees.
@@ -599,30 +693,28 @@ fn fillets(route: &[Point], r: f64, world: &World) -> (Vec<Piece>, Vec<usize>) {
 pub fn trajectory(world: &World, route: &[Point]) -> Trajectory {
     let s = &world.scenario;
     let r_min = s.uav.r_min_km() / s.map.cell_km;
+    // the sides of every radar and zone (a zone by a ray from its centroid) the route passes
+    let mut rays = radar_circles(world, 0.0);
+    rays.extend(world.zones.iter().map(|z| Circle {
+        center: Point::new(
+            z.iter().map(|p| p.x).sum::<f64>() / z.len() as f64,
+            z.iter().map(|p| p.y).sum::<f64>() / z.len() as f64,
+        ),
+        radius: 0.0,
+    }));
+    let word = signature(route, &rays);
     let flyable = obstacles(world, r_min);
-    if let Some((pieces, _)) = shortest_path(s.start_point(), s.target_point(), &flyable) {
+    if let Some((pieces, _)) =
+        shortest_path_in_class(s.start_point(), s.target_point(), &flyable, &rays, &word)
+    {
         let t = to_trajectory(&pieces, "tangent", Vec::new(), world);
-        let pts: Vec<Point> = t.points.iter().map(|p| Point::new(p[0], p[1])).collect();
-        // the sides of every radar and zone (a zone by a ray from its centroid)
-        let mut plain = radar_circles(world, 0.0);
-        plain.extend(world.zones.iter().map(|z| Circle {
-            center: Point::new(
-                z.iter().map(|p| p.x).sum::<f64>() / z.len() as f64,
-                z.iter().map(|p| p.y).sum::<f64>() / z.len() as f64,
-            ),
-            radius: 0.0,
-        }));
         let starts_right = match pieces.first() {
             Some(Piece::Line(a, b)) => s
                 .uav
                 .start_heading_allowed(geom::heading_deg(b.x - a.x, b.y - a.y)),
             _ => false,
         };
-        if t.clear
-            && starts_right
-            && t.arcs.iter().all(|a| a.radius >= r_min - 1e-9)
-            && signature(&pts, &plain) == signature(route, &plain)
-        {
+        if t.clear && starts_right && t.arcs.iter().all(|a| a.radius >= r_min - 1e-9) {
             return t;
         }
     }

@@ -44,9 +44,9 @@ fn presets_trajectory_meets_the_bound() {
 }
 
 #[test]
-fn a_route_in_another_homotopy_class_gets_fillets() {
+fn a_route_in_another_homotopy_class_keeps_its_class() {
     // paper-two-adjusted's shortest path passes the radar at (-4, 0) on one side; a lattice route
-    // on the other side must keep its side: fillets at its corners, not the tangent path
+    // on the other side gets the shortest flyable path on its own side, longer than the optimum
     let world = World::new(presets::preset("paper-two-adjusted").unwrap());
     let route: Vec<Point> = [
         (-8, -8),
@@ -60,22 +60,75 @@ fn a_route_in_another_homotopy_class_gets_fillets() {
     .iter()
     .map(|&(x, y)| Point::new(x as f64, y as f64))
     .collect();
-    let best = continuous::shortest_path(
-        world.scenario.start_point(),
-        world.scenario.target_point(),
-        &continuous::obstacles(&world, 0.0),
-    )
-    .unwrap();
+    let rays = continuous::radar_circles(&world, 0.0);
+    let (s, t0) = (world.scenario.start_point(), world.scenario.target_point());
+    let best = continuous::shortest_path(s, t0, &continuous::obstacles(&world, 0.0)).unwrap();
+    let t = continuous::trajectory(&world, &route);
+    assert_eq!(t.source, "tangent");
+    assert!(t.clear);
+    assert!(t.length_km > best.1 * world.scenario.map.cell_km + 1.0);
+    assert!(
+        t.length_km < 94.575,
+        "shorter than the fillets of the same route (94.575 km)"
+    );
+    let pts: Vec<Point> = t.points.iter().map(|p| Point::new(p[0], p[1])).collect();
+    assert_eq!(
+        continuous::signature(&pts, &rays),
+        continuous::signature(&route, &rays)
+    );
+    assert_ne!(
+        continuous::signature(&route, &rays),
+        continuous::signature(&best_points(&best.0), &rays)
+    );
+    let r_min = world.scenario.uav.r_min_km() / world.scenario.map.cell_km;
+    assert!(t.arcs.iter().all(|a| a.radius >= r_min - 1e-9));
+    assert_eq!(t.points.first(), Some(&[-8.0, -8.0]));
+    assert_eq!(t.points.last(), Some(&[10.0, 10.0]));
+}
+
+fn best_points(pieces: &[Piece]) -> Vec<Point> {
+    let mut pts: Vec<Point> = pieces
+        .iter()
+        .map(|p| match *p {
+            Piece::Line(a, _) => a,
+            Piece::Arc {
+                center,
+                radius,
+                from,
+                ..
+            } => Point::new(
+                center.x + radius * from.cos(),
+                center.y + radius * from.sin(),
+            ),
+        })
+        .collect();
+    if let Some(Piece::Line(_, b)) = pieces.last() {
+        pts.push(*b);
+    }
+    pts
+}
+
+#[test]
+fn fillets_where_the_tangent_path_breaks_the_start_heading_rule() {
+    // the first move must head within [0, 10] deg; the straight line to the target heads 45 deg
+    let text = presets::toml_text("paper-threat-free").unwrap().replace(
+        "start_heading_range_deg = [0, 90]",
+        "start_heading_range_deg = [0, 10]",
+    );
+    let world = World::new(antroute_core::Scenario::from_toml_str(&text, "t.toml").unwrap());
+    let route: Vec<Point> = [(-8, -8), (-2, -8), (10, 10)]
+        .iter()
+        .map(|&(x, y)| Point::new(x as f64, y as f64))
+        .collect();
     let t = continuous::trajectory(&world, &route);
     assert_eq!(t.source, "fillet");
     assert!(t.clear);
-    assert!(!t.arcs.is_empty());
-    assert!(t.length_km > best.1 * world.scenario.map.cell_km);
-    let r_min = world.scenario.uav.r_min_km() / world.scenario.map.cell_km;
-    assert!(t.arcs.iter().all(|a| (a.radius - r_min).abs() < 1e-9));
-    assert_eq!(t.points.first(), Some(&[-8.0, -8.0]));
-    assert_eq!(t.points.last(), Some(&[10.0, 10.0]));
-    assert!(matches!(best.0.first(), Some(Piece::Line(..))));
+    assert_eq!(t.arcs.len(), 1);
+    let (a, b) = (t.points[0], t.points[1]);
+    assert!(
+        (b[1] - a[1]).abs() < 1e-12,
+        "leaves eastward, as the route does"
+    );
 }
 
 #[test]
@@ -99,4 +152,27 @@ fn the_bound_rounds_no_fly_corners_and_the_trajectory_keeps_off_the_zone() {
     assert!(t.length_km >= bound * world.scenario.map.cell_km - 1e-6);
     assert!(t.length_km <= bound * world.scenario.map.cell_km * 1.005);
     assert!(t.length_km <= r.length_km.unwrap() + 1e-9);
+}
+
+#[test]
+fn either_way_round_a_symmetric_zone_gets_its_shortest_flyable_path() {
+    let text = presets::toml_text("paper-threat-free").unwrap().to_string()
+        + "\n[[no_fly]]\npolygon = [[-2, -2], [2, -2], [2, 2], [-2, 2]]\n";
+    let world = World::new(antroute_core::Scenario::from_toml_str(&text, "zone.toml").unwrap());
+    let bound = continuous::bound_length(&world).unwrap() * world.scenario.map.cell_km;
+    for seed in 0..4 {
+        let mut r = planner::plan(&world, "aco", &json!({}), seed, &mut NoObserver).unwrap();
+        planner::add_trajectory(&world, &mut r);
+        let t = r.trajectory.unwrap();
+        assert!(
+            t.clear && t.source == "tangent",
+            "seed {seed}: {}",
+            t.source
+        );
+        assert!(
+            t.length_km <= bound * 1.005,
+            "seed {seed}: {} vs {bound}",
+            t.length_km
+        );
+    }
 }
