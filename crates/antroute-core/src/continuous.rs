@@ -726,16 +726,19 @@ pub fn trajectory(world: &World, route: &[Point]) -> Trajectory {
 mod tests {
     use super::*;
 
+    fn one_circle(x: f64, y: f64, radius: f64) -> Obstacles {
+        Obstacles {
+            circles: vec![Circle {
+                center: Point::new(x, y),
+                radius,
+            }],
+            ..Obstacles::default()
+        }
+    }
+
     #[test]
     fn straight_when_nothing_is_in_the_way() {
-        let c = [Circle {
-            center: Point::new(5.0, 5.0),
-            radius: 1.0,
-        }];
-        let ob = Obstacles {
-            circles: c.to_vec(),
-            ..Obstacles::default()
-        };
+        let ob = one_circle(5.0, 5.0, 1.0);
         let (pieces, len) =
             shortest_path(Point::new(0.0, 0.0), Point::new(10.0, 0.0), &ob).unwrap();
         assert_eq!(pieces.len(), 1);
@@ -746,14 +749,7 @@ mod tests {
     fn round_one_circle_is_tangent_arc_tangent() {
         // from (-2, 0) to (2, 0) round the unit circle at the origin: two tangents of sqrt(3) and
         // an arc of 60 degrees
-        let c = [Circle {
-            center: Point::new(0.0, 0.0),
-            radius: 1.0,
-        }];
-        let ob = Obstacles {
-            circles: c.to_vec(),
-            ..Obstacles::default()
-        };
+        let ob = one_circle(0.0, 0.0, 1.0);
         let (pieces, len) =
             shortest_path(Point::new(-2.0, 0.0), Point::new(2.0, 0.0), &ob).unwrap();
         let expected = 2.0 * 3f64.sqrt() + PI / 3.0;
