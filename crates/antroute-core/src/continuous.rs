@@ -70,6 +70,25 @@ impl Piece {
         }
     }
 
+    /// For an arc: its centre, radius, and whether the direction from the centre to a point lies
+    /// within the arc's angular span (with `slack` radians).
+    fn arc_span(&self) -> Option<(Point, f64, impl Fn(Point, f64) -> bool)> {
+        let Piece::Arc {
+            center,
+            radius,
+            from,
+            to,
+        } = *self
+        else {
+            return None;
+        };
+        let (lo, hi) = if to >= from { (from, to) } else { (to, from) };
+        let covers = move |p: Point, slack: f64| {
+            ((p.y - center.y).atan2(p.x - center.x) - lo).rem_euclid(TAU) <= hi - lo + slack
+        };
+        Some((center, radius, covers))
+    }
+
     fn end(&self) -> Point {
         self.at(1.0)
     }
@@ -462,20 +481,11 @@ pub struct Trajectory {
 /// True if the arc enters the circle (`center`, `radius`): exact, from the distance of the
 /// circle's centre to the arc.
 fn arc_enters_circle(piece: &Piece, center: Point, radius: f64) -> bool {
-    let Piece::Arc {
-        center: c,
-        radius: r,
-        from,
-        to,
-    } = *piece
-    else {
+    let Some((c, r, covers)) = piece.arc_span() else {
         return false;
     };
-    let (lo, hi) = if to >= from { (from, to) } else { (to, from) };
     let d = c.dist(center);
-    let phi = (center.y - c.y).atan2(center.x - c.x);
-    let within = d > 0.0 && (phi - lo).rem_euclid(TAU) <= hi - lo;
-    let nearest = if within {
+    let nearest = if d > 0.0 && covers(center, 0.0) {
         (d - r).abs()
     } else {
         piece.at(0.0).dist(center).min(piece.at(1.0).dist(center))
@@ -486,17 +496,10 @@ fn arc_enters_circle(piece: &Piece, center: Point, radius: f64) -> bool {
 /// True if the arc shares a point with the closed polygon: an edge meets the arc, or the arc lies
 /// inside (exact: line-circle intersections within the arc's span).
 fn arc_touches_polygon(piece: &Piece, polygon: &[Point]) -> bool {
-    let Piece::Arc {
-        center: c,
-        radius: r,
-        from,
-        to,
-    } = *piece
-    else {
+    let Some((c, r, covers)) = piece.arc_span() else {
         return false;
     };
-    let (lo, hi) = if to >= from { (from, to) } else { (to, from) };
-    let on_arc = |p: Point| ((p.y - c.y).atan2(p.x - c.x) - lo).rem_euclid(TAU) <= hi - lo + 1e-12;
+    let on_arc = |p: Point| covers(p, 1e-12);
     if geom::point_in_polygon(piece.at(0.5), polygon) {
         return true;
     }

@@ -400,8 +400,6 @@ pub struct Colony<'w> {
     /// Pheromone per cell or per move (`PheromoneOn`).
     trail: Trail,
     decay_alpha: f64,
-    /// MAX-MIN bounds once a route is known (`mmas` only).
-    bounds: Option<(f64, f64)>,
     delta: Vec<f64>,
     touched: Vec<u32>,
     walker: Walker,
@@ -486,6 +484,11 @@ impl Trail {
         let v = (self.value(i) + delta).min(self.hi);
         self.stored[i] = v / self.scale;
         self.stored_alpha[i] = pow_alpha(v, self.alpha) / self.scale_alpha;
+    }
+
+    /// tau_max, once MAX-MIN bounds are set.
+    fn upper_bound(&self) -> Option<f64> {
+        self.hi.is_finite().then_some(self.hi)
     }
 
     fn set_bounds(&mut self, lo: f64, hi: f64) {
@@ -615,7 +618,6 @@ impl<'w> Colony<'w> {
             dirs,
             weights,
             trail: Trail::new(slots, params.tau0, params.alpha),
-            bounds: None,
             delta: vec![0.0; slots],
             touched: Vec::new(),
             walker: Walker::new(cells),
@@ -661,8 +663,6 @@ impl<'w> Colony<'w> {
             ..
         } = walker;
         let (weights, trail, hops) = (&self.weights[..], &self.trail, &self.hops);
-        let (stored_alpha, scale_alpha, lo_alpha) =
-            (&trail.stored_alpha[..], trail.scale_alpha, trail.lo_alpha);
         path.clear();
         dirs.clear();
         path.push(self.start as u32);
@@ -686,9 +686,7 @@ impl<'w> Colony<'w> {
                     continue;
                 }
                 let slot = if MOVE { base + k as usize } else { next };
-                // tau^alpha with the floor, as `Trail::weight`
-                let a = stored_alpha[slot] * scale_alpha;
-                total += f64::from(w) * if a > lo_alpha { a } else { lo_alpha };
+                total += f64::from(w) * trail.weight(slot);
                 cumulative[n] = total;
                 choice[n] = k;
                 n += 1;
@@ -1025,7 +1023,6 @@ impl IterativeSolver for Colony<'_> {
             self.improved_at = self.iteration;
             if self.params.variant == Variant::Mmas {
                 let (lo, hi) = self.mmas_bounds(&b);
-                self.bounds = Some((lo, hi));
                 self.trail.set_bounds(lo, hi);
                 if first {
                     self.trail.fill(hi);
@@ -1037,7 +1034,7 @@ impl IterativeSolver for Colony<'_> {
         if self.params.variant == Variant::Mmas
             && self.params.restart_after > 0
             && self.iteration - self.improved_at >= self.params.restart_after
-            && let Some((_, hi)) = self.bounds
+            && let Some(hi) = self.trail.upper_bound()
         {
             self.trail.fill(hi);
             self.improved_at = self.iteration;
