@@ -62,11 +62,14 @@ proptest! {
         beta in 0.0f64..6.0,
         rho in 0.05f64..1.0,
         variant in prop_oneof![Just("mmas"), Just("paper")],
+        pheromone in prop_oneof![Just("cell"), Just("move")],
         seed in 0u64..1000,
     ) {
+        // the colony's walk reads its tables without bounds checks; these debug-build runs, with
+        // starts in the map's corners and radars on its edges, assert every such index in range
         let world = World::new(scenario);
         let params = json!({"variant": variant, "ants": ants, "iterations": iterations,
-                            "alpha": alpha, "beta": beta, "rho": rho});
+                            "alpha": alpha, "beta": beta, "rho": rho, "pheromone": pheromone});
         let aco = planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
         let opt = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
         if aco.status == Status::Found {

@@ -296,28 +296,98 @@ fn ant_rng(seed: u64, iteration: usize, ant: usize) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(key)
 }
 
-/// Per-walker scratch: visit stamps avoid clearing a cell-sized array for every ant. Aligned to
-/// its own cache lines: walkers of different threads sit side by side in one vector, and every
-/// move updates the path's length here (without the alignment two threads share a line and
-/// parallel walking ran 25 % slower than one thread).
+/// Ants one thread walks at once under MAX-MIN, interleaved step by step. Its wheel is
+/// branch-free (see `Colony::step`), so a step is one chain of dependent loads and arithmetic
+/// (cell, weights, sum, spin, pick, next cell) that leaves the core waiting; the steps of another
+/// ant are independent and fill that time. Measured on `paper-four-threats` (2.6 GHz Xeon): one
+/// lane 4.4 ms per plan, two 3.4 ms, four 3.7 ms (more lane state than registers).
+pub(crate) const LANES: usize = 2;
+
+/// `slice[i]` without the bounds check, for the hot loop.
+///
+/// # Safety
+/// `i < slice.len()`; debug builds assert it, and the property tests (`tests/properties.rs`) walk
+/// colonies of every variant and pheromone layout from the corners of random maps in debug builds.
+#[inline(always)]
+unsafe fn read<T: Copy>(slice: &[T], i: usize) -> T {
+    debug_assert!(i < slice.len(), "index {i} of {}", slice.len());
+    // SAFETY: the caller guarantees i < len
+    unsafe { *slice.get_unchecked(i) }
+}
+
+/// `slice[i] = value` without the bounds check, for the hot loop.
+///
+/// # Safety
+/// `i < slice.len()`; debug builds (every test) assert it.
+#[inline(always)]
+unsafe fn write<T>(slice: &mut [T], i: usize, value: T) {
+    debug_assert!(i < slice.len(), "index {i} of {}", slice.len());
+    // SAFETY: the caller guarantees i < len
+    unsafe { *slice.get_unchecked_mut(i) = value }
+}
+
+/// The walk of one ant in a lane. Written on every step, so aligned to cache lines of its own:
+/// the lanes of two threads' walkers sit side by side on the heap, and sharing a line between
+/// them made two threads hardly faster than one.
 #[repr(align(128))]
-struct Walker {
-    visited: Vec<u32>,
+struct Lane {
+    ant: usize,
+    rng: Pcg64Mcg,
+    cell: usize,
+    prev: usize,
+    length: f64,
+    steps: u64,
     stamp: u32,
+    /// The cells of the walk, `steps + 1` of them in use; sized for the longest walk.
     path: Vec<u32>,
+    /// The direction of each move, `steps` of them in use.
     dirs: Vec<u8>,
 }
 
+/// Scratch of one thread: its lanes, their visit stamps (one cell-sized region per lane, so no
+/// ant clears an array) and the routes of the ants that arrived. Aligned to its own cache lines:
+/// walkers of different threads sit side by side in one vector and are written on every walk
+/// (without the alignment two threads shared a line and parallel walking ran 25 % slower).
+#[repr(align(128))]
+struct Walker {
+    visited: Vec<u32>,
+    cells: usize,
+    stamp: u32,
+    lanes: Vec<Lane>,
+    /// Routes of the arrived ants of the last block, the first `n_tours`, in ant order.
+    tours: Vec<Tour>,
+    n_tours: usize,
+    /// Moves made by the ants of the last block.
+    steps: u64,
+}
+
 impl Walker {
-    fn new(cells: usize) -> Self {
+    /// A walker for walks of at most `max_moves` moves.
+    fn new(cells: usize, lanes: usize, max_moves: usize) -> Self {
         Walker {
-            visited: vec![0; cells],
+            visited: vec![0; cells * lanes],
+            cells,
             stamp: 0,
-            path: Vec::new(),
-            dirs: Vec::new(),
+            lanes: (0..lanes)
+                .map(|_| Lane {
+                    ant: 0,
+                    rng: Pcg64Mcg::seed_from_u64(0),
+                    cell: 0,
+                    prev: 0,
+                    length: 0.0,
+                    steps: 0,
+                    stamp: 0,
+                    path: vec![0; max_moves + 1],
+                    dirs: vec![0; max_moves],
+                })
+                .collect(),
+            tours: Vec::new(),
+            n_tours: 0,
+            steps: 0,
         }
     }
 
+    /// A stamp no lane's region holds yet.
     fn next_stamp(&mut self) -> u32 {
         if self.stamp == u32::MAX {
             self.visited.fill(0);
@@ -329,17 +399,18 @@ impl Walker {
 }
 
 /// The lattice's moves as fixed-size tables for the hot loop: the directions allowed after each
-/// direction (index 16: the first move), the index offset and length of each direction.
+/// direction (index 16: the first move) with their index offsets, and the length of each.
 struct Hops {
     turns: [TurnSet; 17],
     start: usize,
-    offsets: [isize; 16],
     len: [f64; 16],
 }
 
 #[derive(Clone, Copy, Default)]
 struct TurnSet {
     dirs: [u8; 16],
+    /// The index offset of each of `dirs`.
+    offsets: [isize; 16],
     len: usize,
 }
 
@@ -348,6 +419,9 @@ impl Hops {
         let set = |ks: &[u8]| {
             let mut t = TurnSet::default();
             t.dirs[..ks.len()].copy_from_slice(ks);
+            for (o, &k) in t.offsets.iter_mut().zip(ks) {
+                *o = lattice.offsets[k as usize];
+            }
             t.len = ks.len();
             t
         };
@@ -356,30 +430,20 @@ impl Hops {
             turns[d] = set(ks);
         }
         turns[16] = set(&lattice.start_dirs);
-        let mut offsets = [0isize; 16];
         let mut len = [0f64; 16];
-        let d = lattice.dirs.len();
-        offsets[..d].copy_from_slice(&lattice.offsets);
-        len[..d].copy_from_slice(&lattice.dir_len);
+        len[..lattice.dirs.len()].copy_from_slice(&lattice.dir_len);
         Hops {
             turns,
             start: 16,
-            offsets,
             len,
         }
     }
 }
 
-/// What one ant did.
-struct Walk {
-    arrived: bool,
-    steps: u64,
-    length: f64,
-}
-
 /// A route an ant walked: its cells and the direction of each move.
 #[derive(Clone)]
 struct Tour {
+    ant: usize,
     cells: Vec<u32>,
     dirs: Vec<u8>,
     length: f64,
@@ -402,7 +466,6 @@ pub struct Colony<'w> {
     decay_alpha: f64,
     delta: Vec<f64>,
     touched: Vec<u32>,
-    walker: Walker,
     /// Routes of the ants that arrived in the current iteration: the first `n_arrived` of the
     /// pool, whose buffers are reused from iteration to iteration.
     arrived: Vec<Tour>,
@@ -417,9 +480,9 @@ pub struct Colony<'w> {
     steps_total: u64,
     restarts: usize,
     per_iteration: Vec<IterationStats>,
-    /// The pool that walks ants in parallel, with one scratch per thread; None walks them on
-    /// this thread.
+    /// The pool that walks ants in parallel; None walks them on this thread.
     pool: Option<rayon::ThreadPool>,
+    /// One scratch per thread.
     walkers: Vec<Walker>,
 }
 
@@ -457,6 +520,17 @@ impl Trail {
     fn weight(&self, i: usize) -> f64 {
         // not f64::max: its NaN handling costs a third of the hot loop, and no value here is NaN
         let w = self.stored_alpha[i] * self.scale_alpha;
+        if w > self.lo_alpha { w } else { self.lo_alpha }
+    }
+
+    /// `weight` without the bounds check.
+    ///
+    /// # Safety
+    /// `i` < the number of slots; debug builds (every test) assert it.
+    #[inline(always)]
+    unsafe fn weight_unchecked(&self, i: usize) -> f64 {
+        // SAFETY: the caller guarantees i < len
+        let w = unsafe { read(&self.stored_alpha, i) } * self.scale_alpha;
         if w > self.lo_alpha { w } else { self.lo_alpha }
     }
 
@@ -601,10 +675,17 @@ impl<'w> Colony<'w> {
                     .ok()
             })
             .flatten();
-        let walkers = match pool {
-            Some(_) => (0..threads).map(|_| Walker::new(cells)).collect(),
-            None => Vec::new(),
-        };
+        let threads = if pool.is_some() { threads } else { 1 };
+        let lanes = match params.variant {
+            Variant::Paper => 1,
+            Variant::Mmas => LANES,
+        }
+        .min(params.ants.div_ceil(threads));
+        // a walk ends at the step limit and never revisits a cell
+        let max_moves = max_steps.min(cells - 1);
+        let walkers = (0..threads)
+            .map(|_| Walker::new(cells, lanes, max_moves))
+            .collect();
         Colony {
             hops: Hops::new(lattice),
             pool,
@@ -620,7 +701,6 @@ impl<'w> Colony<'w> {
             trail: Trail::new(slots, params.tau0, params.alpha),
             delta: vec![0.0; slots],
             touched: Vec::new(),
-            walker: Walker::new(cells),
             arrived: Vec::new(),
             n_arrived: 0,
             iteration: 0,
@@ -644,85 +724,205 @@ impl<'w> Colony<'w> {
         }
     }
 
-    /// One ant's walk; its cells and moves are left in the walker.
-    fn walk(&self, walker: &mut Walker, rng: &mut Pcg64Mcg) -> Walk {
-        match self.params.pheromone {
-            PheromoneOn::Cell => self.walk_with::<false>(walker, rng),
-            PheromoneOn::Move => self.walk_with::<true>(walker, rng),
+    /// Walks the ants of `ants` on one walker, leaving the moves made and the routes of the
+    /// ants that arrived (in ant order) in it.
+    fn walk_block(&self, walker: &mut Walker, ants: std::ops::Range<usize>) {
+        match (self.params.pheromone, self.params.variant) {
+            (PheromoneOn::Cell, Variant::Paper) => {
+                self.walk_block_with::<false, true>(walker, ants)
+            }
+            (PheromoneOn::Move, Variant::Paper) => self.walk_block_with::<true, true>(walker, ants),
+            (PheromoneOn::Cell, Variant::Mmas) => {
+                self.walk_block_with::<false, false>(walker, ants)
+            }
+            (PheromoneOn::Move, Variant::Mmas) => self.walk_block_with::<true, false>(walker, ants),
         }
     }
 
-    /// The walk for one pheromone layout (`MOVE`: per move, else per cell), so that the hot loop
-    /// has no branch on it. Every table it reads is hoisted into a local first.
-    fn walk_with<const MOVE: bool>(&self, walker: &mut Walker, rng: &mut Pcg64Mcg) -> Walk {
-        let stamp = walker.next_stamp();
-        let Walker {
-            visited,
-            path,
-            dirs,
-            ..
-        } = walker;
-        let (weights, trail, hops) = (&self.weights[..], &self.trail, &self.hops);
-        path.clear();
-        dirs.clear();
-        path.push(self.start as u32);
-        visited[self.start] = stamp;
-        let (mut cell, mut prev) = (self.start, hops.start);
-        let mut length = 0.0;
-        let mut cumulative = [0f64; 16];
-        let mut choice = [0u8; 16];
-        for step in 0..self.max_steps as u64 {
-            let base = cell * self.dirs;
-            let mut n = 0;
-            let mut total = 0.0;
-            let turns = &hops.turns[prev];
-            for &k in &turns.dirs[..turns.len] {
-                let w = weights[base + k as usize];
-                if w == 0.0 {
-                    continue;
-                }
-                let next = (cell as isize + hops.offsets[k as usize]) as usize;
-                if visited[next] == stamp {
-                    continue;
-                }
-                let slot = if MOVE { base + k as usize } else { next };
-                total += f64::from(w) * trail.weight(slot);
-                cumulative[n] = total;
-                choice[n] = k;
-                n += 1;
-            }
-            if n == 0 {
-                return Walk {
-                    arrived: false,
-                    steps: step,
-                    length,
-                };
-            }
-            // roulette wheel
-            let spin = rng.random::<f64>() * total;
-            let pick = cumulative[..n - 1]
-                .iter()
-                .take_while(|&&c| c <= spin)
-                .count();
-            let k = choice[pick];
-            cell = (cell as isize + hops.offsets[k as usize]) as usize;
-            prev = k as usize;
-            length += hops.len[k as usize];
-            visited[cell] = stamp;
-            path.push(cell as u32);
-            dirs.push(k);
-            if cell == self.target {
-                return Walk {
-                    arrived: true,
-                    steps: step + 1,
-                    length,
-                };
+    /// The walks for one pheromone layout (`MOVE`: per move, else per cell) and wheel
+    /// (`SPECULATE`, see `step`), so that the hot loop has no branch on them. The lanes take a
+    /// step each in turn; a lane whose ant stops takes the next ant of the block.
+    // the lane index addresses the lane, its visit region and its flag
+    #[allow(clippy::needless_range_loop)]
+    fn walk_block_with<const MOVE: bool, const SPECULATE: bool>(
+        &self,
+        walker: &mut Walker,
+        ants: std::ops::Range<usize>,
+    ) {
+        walker.steps = 0;
+        walker.n_tours = 0;
+        let mut next_ant = ants.start;
+        let mut active = 0;
+        let lanes = walker.lanes.len();
+        for l in 0..lanes {
+            if next_ant < ants.end {
+                let stamp = walker.next_stamp();
+                self.start_lane(walker, l, next_ant, stamp);
+                next_ant += 1;
+                active += 1;
             }
         }
-        Walk {
-            arrived: false,
-            steps: self.max_steps as u64,
-            length,
+        // the lanes that hold a walk
+        let mut live = [false; LANES];
+        // the wheel of the current step, shared by the lanes (each step writes what it reads)
+        let mut cumulative = [0f64; 16];
+        live[..active].fill(true);
+        while active > 0 {
+            for l in 0..lanes {
+                if !live[l] {
+                    continue;
+                }
+                let cells = walker.cells;
+                let region = &mut walker.visited[l * cells..(l + 1) * cells];
+                let Some(arrived) =
+                    self.step::<MOVE, SPECULATE>(&mut walker.lanes[l], region, &mut cumulative)
+                else {
+                    continue;
+                };
+                let lane = &walker.lanes[l];
+                walker.steps += lane.steps;
+                if arrived {
+                    if walker.n_tours == walker.tours.len() {
+                        walker.tours.push(Tour {
+                            ant: 0,
+                            cells: Vec::new(),
+                            dirs: Vec::new(),
+                            length: 0.0,
+                        });
+                    }
+                    let tour = &mut walker.tours[walker.n_tours];
+                    tour.ant = lane.ant;
+                    let moves = lane.steps as usize;
+                    tour.cells.clear();
+                    tour.cells.extend_from_slice(&lane.path[..=moves]);
+                    tour.dirs.clear();
+                    tour.dirs.extend_from_slice(&lane.dirs[..moves]);
+                    tour.length = lane.length;
+                    walker.n_tours += 1;
+                }
+                if next_ant < ants.end {
+                    let stamp = walker.next_stamp();
+                    self.start_lane(walker, l, next_ant, stamp);
+                    next_ant += 1;
+                } else {
+                    live[l] = false;
+                    active -= 1;
+                }
+            }
+        }
+        walker.tours[..walker.n_tours].sort_unstable_by_key(|t| t.ant);
+    }
+
+    /// Puts ant `ant` at the start in lane `l`.
+    fn start_lane(&self, walker: &mut Walker, l: usize, ant: usize, stamp: u32) {
+        let cells = walker.cells;
+        let lane = &mut walker.lanes[l];
+        lane.ant = ant;
+        lane.rng = ant_rng(self.seed, self.iteration, ant);
+        lane.cell = self.start;
+        lane.prev = self.hops.start;
+        lane.length = 0.0;
+        lane.steps = 0;
+        lane.stamp = stamp;
+        lane.path[0] = self.start as u32;
+        walker.visited[l * cells + self.start] = stamp;
+    }
+
+    /// One move of the ant in `lane`, whose visit stamps are `visited`: Some(arrived) when its
+    /// walk ends (it reached the target, dead-ended or used up its steps), None otherwise.
+    ///
+    /// `SPECULATE` picks the wheel's slot with an early-exit scan, whose branch the processor
+    /// predicts and runs ahead of; otherwise by counting, without a branch. The paper's colony
+    /// (no lower pheromone bound) soon makes one move per state far likelier than the others, so
+    /// the branch is mostly predicted and the scan wins (one lane: 3.9 ms per plan against
+    /// 4.2 ms with two branch-free lanes); MAX-MIN keeps tau_min, choices stay random, a
+    /// mispredicted branch costs more than the chain it saves, and two branch-free lanes win
+    /// (3.4 ms against 4.0 ms). Both give the same pick.
+    #[inline(always)]
+    // the slot index addresses the directions, their offsets and the wheel
+    #[allow(clippy::needless_range_loop)]
+    fn step<const MOVE: bool, const SPECULATE: bool>(
+        &self,
+        lane: &mut Lane,
+        visited: &mut [u32],
+        cumulative: &mut [f64; 16],
+    ) -> Option<bool> {
+        let (weights, trail, hops) = (&self.weights[..], &self.trail, &self.hops);
+        let (cell, stamp) = (lane.cell, lane.stamp);
+        let base = cell * self.dirs;
+        let turns = &hops.turns[lane.prev];
+        let mut total = 0.0;
+        // Branch-free: every direction the turn limit allows is a slot of the wheel, and one
+        // that leaves the allowed moves or re-enters a visited cell gets weight 0 (its cumulative
+        // repeats the one before). Adding 0 leaves the sum unchanged, so the wheel and its pick
+        // are exactly those over the open moves alone.
+        for i in 0..turns.len {
+            let k = turns.dirs[i] as usize;
+            // SAFETY: `cell` is a cell of the map (the walk starts on the start cell and moves only
+            // along allowed moves, see below), `k` a direction, so `base + k` indexes the
+            // `cells x dirs` weight table.
+            let w = unsafe { read(weights, base + k) };
+            // a forbidden move may point off the map: look at the current cell instead, which is
+            // visited and so contributes 0
+            let next = if w == 0.0 {
+                cell
+            } else {
+                (cell as isize + turns.offsets[i]) as usize
+            };
+            let slot = if MOVE { base + k } else { next };
+            // SAFETY: a move has a non-zero weight only if it is allowed, and an allowed move lands
+            // on the map (`Lattice::allowed`), so `next` is a cell: it indexes the cell-sized
+            // visit region and, as `slot` per cell, the trail; per move, `slot` = `base + k` indexes
+            // the move-sized trail as above.
+            let (x, seen) = unsafe {
+                (
+                    f64::from(w) * trail.weight_unchecked(slot),
+                    read(visited, next) == stamp,
+                )
+            };
+            total += if seen { 0.0 } else { x };
+            cumulative[i] = total;
+        }
+        // every open move weighs at least 1.2e-38 * 1e-200: the sum is 0 only without one
+        if total == 0.0 {
+            return Some(false);
+        }
+        // roulette wheel: the first slot whose cumulative exceeds the spin (spin < total)
+        let spin = lane.rng.random::<f64>() * total;
+        let pick = if SPECULATE {
+            cumulative[..turns.len - 1]
+                .iter()
+                .take_while(|&&c| c <= spin)
+                .count()
+        } else {
+            let mut pick = 0;
+            for &c in &cumulative[..turns.len - 1] {
+                pick += usize::from(c <= spin);
+            }
+            pick
+        };
+        let k = turns.dirs[pick];
+        let cell = (cell as isize + turns.offsets[pick]) as usize;
+        lane.cell = cell;
+        lane.prev = k as usize;
+        lane.length += hops.len[k as usize];
+        // SAFETY: slot `pick` has a positive weight (its cumulative exceeds the one before), so it
+        // is an open allowed move and `cell` is on the map (as above).
+        unsafe { write(visited, cell, stamp) };
+        // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
+        // most `max_moves` of them (`Colony::max_moves`): `path` holds `max_moves + 1` cells and
+        // `dirs` `max_moves` directions.
+        unsafe {
+            write(&mut lane.dirs, lane.steps as usize, k);
+            write(&mut lane.path, lane.steps as usize + 1, cell as u32);
+        }
+        lane.steps += 1;
+        if cell == self.target {
+            Some(true)
+        } else if lane.steps == self.max_steps as u64 {
+            Some(false)
+        } else {
+            None
         }
     }
 
@@ -942,67 +1142,37 @@ fn refine(world: &World, route: &mut Vec<usize>) {
 
 impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
+        let ants = self.params.ants;
+        let mut walkers = std::mem::take(&mut self.walkers);
+        match &self.pool {
+            // each thread walks a contiguous block of ants with its own scratch; every ant has its
+            // own random stream and the blocks are gathered in ant order: the same result for any
+            // number of threads
+            Some(pool) => {
+                let this = &*self;
+                let block = ants.div_ceil(walkers.len());
+                pool.install(|| {
+                    walkers.par_iter_mut().enumerate().for_each(|(b, walker)| {
+                        this.walk_block(walker, (b * block).min(ants)..((b + 1) * block).min(ants))
+                    })
+                });
+            }
+            None => self.walk_block(&mut walkers[0], 0..ants),
+        }
         let mut steps = 0u64;
         self.n_arrived = 0;
-        if let Some(pool) = &self.pool {
-            // each thread walks a contiguous block of ants with its own scratch; every ant has its
-            // own random stream and the blocks are gathered in ant order: the same result as below
-            let mut walkers = std::mem::take(&mut self.walkers);
-            let this = &*self;
-            let block = this.params.ants.div_ceil(walkers.len());
-            let blocks: Vec<Vec<(u64, Option<Tour>)>> = pool.install(|| {
-                walkers
-                    .par_iter_mut()
-                    .enumerate()
-                    .map(|(b, walker)| {
-                        (b * block..((b + 1) * block).min(this.params.ants))
-                            .map(|ant| {
-                                let mut rng = ant_rng(this.seed, this.iteration, ant);
-                                let walk = this.walk(walker, &mut rng);
-                                let tour = walk.arrived.then(|| Tour {
-                                    cells: walker.path.clone(),
-                                    dirs: walker.dirs.clone(),
-                                    length: walk.length,
-                                });
-                                (walk.steps, tour)
-                            })
-                            .collect()
-                    })
-                    .collect()
-            });
-            self.walkers = walkers;
-            let walks = blocks.into_iter().flatten();
-            self.arrived.clear();
-            for (s, tour) in walks {
-                steps += s;
-                if let Some(t) = tour {
-                    self.arrived.push(t);
+        for walker in &walkers {
+            steps += walker.steps;
+            for t in &walker.tours[..walker.n_tours] {
+                if self.n_arrived == self.arrived.len() {
+                    self.arrived.push(t.clone());
+                } else {
+                    self.arrived[self.n_arrived].clone_from(t);
                 }
+                self.n_arrived += 1;
             }
-            self.n_arrived = self.arrived.len();
-        } else {
-            let mut walker = std::mem::replace(&mut self.walker, Walker::new(0));
-            for ant in 0..self.params.ants {
-                let mut rng = ant_rng(self.seed, self.iteration, ant);
-                let walk = self.walk(&mut walker, &mut rng);
-                steps += walk.steps;
-                if walk.arrived {
-                    if self.n_arrived == self.arrived.len() {
-                        self.arrived.push(Tour {
-                            cells: Vec::new(),
-                            dirs: Vec::new(),
-                            length: 0.0,
-                        });
-                    }
-                    let tour = &mut self.arrived[self.n_arrived];
-                    tour.cells.clone_from(&walker.path);
-                    tour.dirs.clone_from(&walker.dirs);
-                    tour.length = walk.length;
-                    self.n_arrived += 1;
-                }
-            }
-            self.walker = walker;
         }
+        self.walkers = walkers;
         let this_iteration = &self.arrived[..self.n_arrived];
         let iter_best = this_iteration
             .iter()

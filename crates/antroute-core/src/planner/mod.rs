@@ -192,13 +192,18 @@ fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -
     let cells = world.lattice.cell_count() as u64;
     let states = cells * world.lattice.dirs.len() as u64;
     match (planner, aco) {
-        // weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha, delta
+        // weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha,
+        // delta; visit stamps (u32) of every lane of every thread
         (_, Some(p)) => {
             let slots = match p.pheromone {
                 aco::PheromoneOn::Cell => cells,
                 aco::PheromoneOn::Move => states,
             };
-            states * 5 + cells * 40 + slots * 24
+            let threads = match p.threads {
+                0 => rayon::current_num_threads(),
+                n => n,
+            } as u64;
+            states * 5 + cells * 40 + slots * 24 + cells * 4 * aco::LANES as u64 * threads
         }
         // cost (f64), parent (u32), closed (bool) per state, and the open list
         ("optimal", _) => states * 13 + states * 8,

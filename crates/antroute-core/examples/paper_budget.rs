@@ -1,0 +1,58 @@
+//! Times the paper's budget (50 ants x 200 iterations on `paper-four-threats`) for the colony's
+//! configurations, for profiling: `cargo run --release --example paper_budget [plans [config]]`.
+//! Prints time per plan, ant steps per plan and ant steps per second, and a digest of the routes
+//! so that an optimisation can be checked to leave every result unchanged.
+
+use antroute_core::executor::NoObserver;
+use antroute_core::{World, planner, presets};
+use serde_json::json;
+use std::time::Instant;
+
+fn main() {
+    let plans: u64 = std::env::args()
+        .nth(1)
+        .map(|a| a.parse().expect("plans: a whole number"))
+        .unwrap_or(200);
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    let configs = [
+        ("default (mmas, refined)", json!({})),
+        ("mmas, colony only", json!({"refine": false})),
+        ("paper variant", json!({"variant": "paper"})),
+    ];
+    // an optional second argument picks one configuration by its position
+    let only: Option<usize> = std::env::args()
+        .nth(2)
+        .map(|a| a.parse().expect("an index"));
+    for (i, (label, params)) in configs.iter().enumerate() {
+        if only.is_some_and(|o| o != i) {
+            continue;
+        }
+        // the fastest of five rounds: the machine's noise only ever adds time
+        let mut best = f64::INFINITY;
+        let (mut digest, mut steps) = (0u64, 0u64);
+        for _ in 0..5 {
+            digest = 0;
+            steps = 0;
+            let started = Instant::now();
+            for seed in 0..plans {
+                let r = planner::plan(&world, "aco", params, seed, &mut NoObserver).unwrap();
+                steps += r.steps_total.unwrap();
+                let text = format!(
+                    "{:?}{:?}{:?}{:?}{:?}",
+                    r.waypoints, r.length_cells, r.steps_total, r.per_iteration, r.pheromone_max
+                );
+                for b in text.bytes() {
+                    digest = (digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+                }
+            }
+            best = best.min(started.elapsed().as_secs_f64());
+        }
+        let s = best;
+        println!(
+            "{label:26} {:6.3} ms/plan {:8.0} steps/plan {:6.1} M steps/s digest {digest:016x}",
+            s * 1e3 / plans as f64,
+            steps as f64 / plans as f64,
+            steps as f64 / s / 1e6
+        );
+    }
+}
