@@ -129,9 +129,9 @@ pub struct AcoParams {
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
     pub time_limit_s: Option<f64>,
-    /// Threads that walk the ants of an iteration: 0 = every core on maps of at least
-    /// `PARALLEL_MIN_CELLS` cells, one thread below (where a thread hand-off costs more than it
-    /// saves). Results are identical for any number of threads.
+    /// Threads that set up the colony and walk the ants of an iteration: 0 = every core on maps
+    /// of at least `PARALLEL_MIN_CELLS` cells, one thread below (where a thread hand-off costs
+    /// more than it saves). Results are identical for any number of threads.
     pub threads: usize,
 }
 
@@ -302,6 +302,28 @@ fn ant_rng(seed: u64, iteration: usize, ant: usize) -> Pcg64Mcg {
 /// ant are independent and fill that time. Measured on `paper-four-threats` (2.6 GHz Xeon): one
 /// lane 4.4 ms per plan, two 3.4 ms, four 3.7 ms (more lane state than registers).
 pub(crate) const LANES: usize = 2;
+
+/// Hands out the ants of an iteration to the threads in chunks, so that a thread that finishes
+/// early takes more; which thread walks an ant never changes its walk (its stream is its own, and
+/// routes are gathered in ant order).
+struct Dispenser<'a> {
+    next: &'a std::sync::atomic::AtomicUsize,
+    ants: usize,
+    chunk: usize,
+    mine: std::ops::Range<usize>,
+}
+
+impl Dispenser<'_> {
+    fn take(&mut self) -> Option<usize> {
+        if self.mine.is_empty() {
+            let start = self
+                .next
+                .fetch_add(self.chunk, std::sync::atomic::Ordering::Relaxed);
+            self.mine = start.min(self.ants)..(start + self.chunk).min(self.ants);
+        }
+        self.mine.next()
+    }
+}
 
 /// `slice[i]` without the bounds check, for the hot loop.
 ///
@@ -480,8 +502,8 @@ pub struct Colony<'w> {
     steps_total: u64,
     restarts: usize,
     per_iteration: Vec<IterationStats>,
-    /// The pool that walks ants in parallel; None walks them on this thread.
-    pool: Option<rayon::ThreadPool>,
+    /// The helpers that walk ants beside this thread; None walks them all on this thread.
+    team: Option<std::sync::Arc<super::team::Team>>,
     /// One scratch per thread.
     walkers: Vec<Walker>,
 }
@@ -593,7 +615,9 @@ fn pow_alpha(x: f64, alpha: f64) -> f64 {
 }
 
 impl<'w> Colony<'w> {
-    pub fn new(world: &'w World, params: AcoParams, seed: u64) -> Self {
+    /// A colony whose set-up and walks use `threads` threads: the caller runs this inside the
+    /// pool it then hands over (`pool`), so that every parallel part uses that many.
+    fn new(world: &'w World, params: AcoParams, seed: u64, threads: usize) -> Self {
         let lattice = &world.lattice;
         let cells = lattice.cell_count();
         let dirs = lattice.dirs.len();
@@ -605,16 +629,14 @@ impl<'w> Colony<'w> {
             .map(|i| lattice.point(i).dist(target_pt))
             .fold(0.0, f64::max);
         let p_r = world.scenario.threat.detection_at_radius;
-        let geodesic = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress)
-            .then(|| lattice::distances_to(world, world.target_index()));
+
         let avoid = params.radar == RadarMode::Forbid;
         let mut weights = vec![0f32; cells * dirs];
         let live = params
             .prune_dead_ends
             .then(|| lattice.live_states(world.target_index(), avoid));
         // lambda and the distance to the target depend on the cell a move lands on: compute once per cell.
-        // Small maps are set up on this thread: handing work to the pool costs more than it saves.
-        let parallel = cells >= PARALLEL_MIN_CELLS;
+        let parallel = threads > 1;
         let landing_of = |i: usize| {
             let p = lattice.point(i);
             // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
@@ -622,10 +644,17 @@ impl<'w> Colony<'w> {
             let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
             (lambda.ln(), p.dist(target_pt))
         };
-        let landing: Vec<(f64, f64)> = if parallel {
-            (0..cells).into_par_iter().map(landing_of).collect()
+        // the obstacle-aware distance field (a serial search) is found beside the landings
+        let geodesic_of = || {
+            matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress)
+                .then(|| lattice::distances_to(world, world.target_index()))
+        };
+        let (geodesic, landing): (_, Vec<(f64, f64)>) = if parallel {
+            rayon::join(geodesic_of, || {
+                (0..cells).into_par_iter().map(landing_of).collect()
+            })
         } else {
-            (0..cells).map(landing_of).collect()
+            (geodesic_of(), (0..cells).map(landing_of).collect())
         };
         let log_pow = |exp: f64, v: f64| if exp == 0.0 { 0.0 } else { exp * v.ln() };
         let fill = |(cell, chunk): (usize, &mut [f32])| {
@@ -662,20 +691,6 @@ impl<'w> Colony<'w> {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
         };
-        let threads = match params.threads {
-            0 if cells >= PARALLEL_MIN_CELLS => rayon::current_num_threads(),
-            0 => 1,
-            n => n,
-        };
-        let pool = (threads > 1)
-            .then(|| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .ok()
-            })
-            .flatten();
-        let threads = if pool.is_some() { threads } else { 1 };
         let lanes = match params.variant {
             Variant::Paper => 1,
             Variant::Mmas => LANES,
@@ -688,7 +703,7 @@ impl<'w> Colony<'w> {
             .collect();
         Colony {
             hops: Hops::new(lattice),
-            pool,
+            team: None,
             walkers,
             world,
             decay_alpha: (1.0 - params.rho).powf(params.alpha),
@@ -726,7 +741,7 @@ impl<'w> Colony<'w> {
 
     /// Walks the ants of `ants` on one walker, leaving the moves made and the routes of the
     /// ants that arrived (in ant order) in it.
-    fn walk_block(&self, walker: &mut Walker, ants: std::ops::Range<usize>) {
+    fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
         match (self.params.pheromone, self.params.variant) {
             (PheromoneOn::Cell, Variant::Paper) => {
                 self.walk_block_with::<false, true>(walker, ants)
@@ -747,18 +762,16 @@ impl<'w> Colony<'w> {
     fn walk_block_with<const MOVE: bool, const SPECULATE: bool>(
         &self,
         walker: &mut Walker,
-        ants: std::ops::Range<usize>,
+        ants: &mut Dispenser,
     ) {
         walker.steps = 0;
         walker.n_tours = 0;
-        let mut next_ant = ants.start;
         let mut active = 0;
         let lanes = walker.lanes.len();
         for l in 0..lanes {
-            if next_ant < ants.end {
+            if let Some(ant) = ants.take() {
                 let stamp = walker.next_stamp();
-                self.start_lane(walker, l, next_ant, stamp);
-                next_ant += 1;
+                self.start_lane(walker, l, ant, stamp);
                 active += 1;
             }
         }
@@ -800,10 +813,9 @@ impl<'w> Colony<'w> {
                     tour.length = lane.length;
                     walker.n_tours += 1;
                 }
-                if next_ant < ants.end {
+                if let Some(ant) = ants.take() {
                     let stamp = walker.next_stamp();
-                    self.start_lane(walker, l, next_ant, stamp);
-                    next_ant += 1;
+                    self.start_lane(walker, l, ant, stamp);
                 } else {
                     live[l] = false;
                     active -= 1;
@@ -1144,20 +1156,32 @@ impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
         let ants = self.params.ants;
         let mut walkers = std::mem::take(&mut self.walkers);
-        match &self.pool {
-            // each thread walks a contiguous block of ants with its own scratch; every ant has its
-            // own random stream and the blocks are gathered in ant order: the same result for any
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        match self.team.clone() {
+            // the threads take ants in chunks, each walker with its own scratch; every ant has its
+            // own random stream and the routes are gathered in ant order: the same result for any
             // number of threads
-            Some(pool) => {
-                let this = &*self;
-                let block = ants.div_ceil(walkers.len());
-                pool.install(|| {
-                    walkers.par_iter_mut().enumerate().for_each(|(b, walker)| {
-                        this.walk_block(walker, (b * block).min(ants)..((b + 1) * block).min(ants))
-                    })
+            Some(team) => {
+                let chunk = (ants / (8 * walkers.len())).clamp(1, 16);
+                team.run(&*self, &mut walkers, |this, walker, _| {
+                    let mut dispenser = Dispenser {
+                        next: &next,
+                        ants,
+                        chunk,
+                        mine: 0..0,
+                    };
+                    this.walk_block(walker, &mut dispenser)
                 });
             }
-            None => self.walk_block(&mut walkers[0], 0..ants),
+            None => {
+                let mut dispenser = Dispenser {
+                    next: &next,
+                    ants,
+                    chunk: ants,
+                    mine: 0..0,
+                };
+                self.walk_block(&mut walkers[0], &mut dispenser)
+            }
         }
         let mut steps = 0u64;
         self.n_arrived = 0;
@@ -1173,6 +1197,7 @@ impl IterativeSolver for Colony<'_> {
             }
         }
         self.walkers = walkers;
+        self.arrived[..self.n_arrived].sort_unstable_by_key(|t| t.ant);
         let this_iteration = &self.arrived[..self.n_arrived];
         let iter_best = this_iteration
             .iter()
@@ -1236,11 +1261,55 @@ pub fn plan(
     let avoid = params.radar == RadarMode::Forbid;
     let mut executor = Executor::new(params.iterations);
     executor.time_limit = params.time_limit_s.map(Duration::from_secs_f64);
-    let mut colony = Colony::new(world, params, seed);
-    // An unreachable target is proven so up front instead of letting ants wander to their limit.
-    if !world.lattice.reachable(colony.start, colony.target, avoid) {
+    // An unreachable target is proven so up front instead of letting ants wander to their limit;
+    // on large maps the proof runs beside the colony's set-up.
+    let prove = || {
+        world
+            .lattice
+            .reachable(world.start_index(), world.target_index(), avoid)
+    };
+    let threads = match params.threads {
+        0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS => rayon::current_num_threads(),
+        0 => 1,
+        n => n,
+    };
+    let pool = (threads > 1)
+        .then(|| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .ok()
+        })
+        .flatten();
+    let (mut colony, reachable) = match &pool {
+        Some(p) => p.install(|| rayon::join(|| Colony::new(world, params, seed, threads), prove)),
+        None => (Colony::new(world, params, seed, 1), prove()),
+    };
+    if !reachable {
         return Ok(colony.finish(Termination::MaxIterations));
     }
-    let termination = executor.run(&mut colony, observer);
+    let termination = match colony.walkers.len() {
+        1 => executor.run(&mut colony, observer),
+        threads => {
+            let team = std::sync::Arc::new(super::team::Team::new(threads - 1));
+            colony.team = Some(team.clone());
+            /// Sends the helpers away however the run ends, so that the scope can join them.
+            struct Stop<'a>(&'a super::team::Team);
+            impl Drop for Stop<'_> {
+                fn drop(&mut self) {
+                    self.0.stop();
+                }
+            }
+            std::thread::scope(|scope| {
+                for h in 0..team.helpers() {
+                    let team = &team;
+                    scope.spawn(move || team.serve(h));
+                }
+                let _stop = Stop(&team);
+                executor.run(&mut colony, observer)
+            })
+        }
+    };
+    colony.team = None;
     Ok(colony.finish(termination))
 }

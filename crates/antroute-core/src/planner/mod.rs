@@ -8,6 +8,7 @@ pub mod hybrid;
 pub mod lattice;
 pub mod rrt;
 pub mod search;
+mod team;
 
 use crate::error::{Error, Result};
 use crate::executor::{IterationStats, Observer, Termination};
