@@ -58,7 +58,9 @@ def test_limits_refuse_before_allocating():
     t0 = time.perf_counter()
     with pytest.raises(
         antroute.LimitError,
-        match=r"^paper-four-threats: map.cells: planner `aco` would need about 7.9 GiB .*\(limit 4",
+        # about 8 GiB: the figure counts every thread's visit stamps, so it grows with the cores
+        match=r"^paper-four-threats: map.cells: planner `aco` would need about \d+\.\d GiB on this "
+        r"4096 x 4096 map \(limit 4 GiB\); use a coarser grid or pheromone = \"cell\"$",
     ):
         antroute.plan(s, seed=1)
     assert time.perf_counter() - t0 < 30
