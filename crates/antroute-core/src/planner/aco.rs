@@ -376,7 +376,8 @@ struct Walker {
     cells: usize,
     stamp: u32,
     lanes: Vec<Lane>,
-    /// Routes of the arrived ants of the last block, the first `n_tours`, in ant order.
+    /// Routes of the arrived ants of the last block, the first `n_tours` (the colony puts all
+    /// threads' routes in ant order).
     tours: Vec<Tour>,
     n_tours: usize,
     /// Moves made by the ants of the last block.
@@ -540,8 +541,14 @@ impl Trail {
     /// tau^alpha of a slot.
     #[inline]
     fn weight(&self, i: usize) -> f64 {
+        self.scaled_alpha(self.stored_alpha[i])
+    }
+
+    /// The true tau^alpha of a stored one.
+    #[inline(always)]
+    fn scaled_alpha(&self, stored: f64) -> f64 {
         // not f64::max: its NaN handling costs a third of the hot loop, and no value here is NaN
-        let w = self.stored_alpha[i] * self.scale_alpha;
+        let w = stored * self.scale_alpha;
         if w > self.lo_alpha { w } else { self.lo_alpha }
     }
 
@@ -552,8 +559,7 @@ impl Trail {
     #[inline(always)]
     unsafe fn weight_unchecked(&self, i: usize) -> f64 {
         // SAFETY: the caller guarantees i < len
-        let w = unsafe { read(&self.stored_alpha, i) } * self.scale_alpha;
-        if w > self.lo_alpha { w } else { self.lo_alpha }
+        self.scaled_alpha(unsafe { read(&self.stored_alpha, i) })
     }
 
     /// tau of a slot.
@@ -822,7 +828,6 @@ impl<'w> Colony<'w> {
                 }
             }
         }
-        walker.tours[..walker.n_tours].sort_unstable_by_key(|t| t.ant);
     }
 
     /// Puts ant `ant` at the start in lane `l`.
