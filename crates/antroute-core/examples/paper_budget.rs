@@ -1,7 +1,8 @@
 //! Times the paper's budget (50 ants x 200 iterations on `paper-four-threats`) for the colony's
-//! configurations, for profiling: `cargo run --release --example paper_budget [plans [config]]`.
-//! Prints time per plan, ant steps per plan and ant steps per second, and a digest of the routes
-//! so that an optimisation can be checked to leave every result unchanged.
+//! configurations, for profiling: `cargo run --release --example paper_budget [plans [config
+//! [threads]]]`. Prints time per plan (the plan call only), ant steps per plan and ant steps per
+//! second, and a digest of the routes so that an optimisation can be checked to leave every result
+//! unchanged.
 
 use antroute_core::executor::NoObserver;
 use antroute_core::{World, planner, presets};
@@ -9,20 +10,24 @@ use serde_json::json;
 use std::time::Instant;
 
 fn main() {
-    let plans: u64 = std::env::args()
-        .nth(1)
-        .map(|a| a.parse().expect("plans: a whole number"))
-        .unwrap_or(200);
+    let arg = |i: usize| std::env::args().nth(i);
+    let plans: u64 = arg(1).map_or(200, |a| a.parse().expect("plans: a whole number"));
+    // an optional second argument picks one configuration by its position
+    let only: Option<usize> = arg(2).map(|a| a.parse().expect("an index"));
+    // an optional third argument sets the threads (default: the engine's choice)
+    let threads: u64 = arg(3).map_or(0, |a| a.parse().expect("threads: a whole number"));
     let world = World::new(presets::preset("paper-four-threats").unwrap());
     let configs = [
-        ("default (mmas, refined)", json!({})),
-        ("mmas, colony only", json!({"refine": false})),
-        ("paper variant", json!({"variant": "paper"})),
+        ("default (mmas, refined)", json!({"threads": threads})),
+        (
+            "mmas, colony only",
+            json!({"refine": false, "threads": threads}),
+        ),
+        (
+            "paper variant",
+            json!({"variant": "paper", "threads": threads}),
+        ),
     ];
-    // an optional second argument picks one configuration by its position
-    let only: Option<usize> = std::env::args()
-        .nth(2)
-        .map(|a| a.parse().expect("an index"));
     for (i, (label, params)) in configs.iter().enumerate() {
         if only.is_some_and(|o| o != i) {
             continue;
@@ -33,9 +38,11 @@ fn main() {
         for _ in 0..5 {
             digest = 0;
             steps = 0;
-            let started = Instant::now();
+            let mut elapsed = 0.0;
             for seed in 0..plans {
+                let started = Instant::now();
                 let r = planner::plan(&world, "aco", params, seed, &mut NoObserver).unwrap();
+                elapsed += started.elapsed().as_secs_f64();
                 steps += r.steps_total.unwrap();
                 let text = format!(
                     "{:?}{:?}{:?}{:?}{:?}",
@@ -45,14 +52,13 @@ fn main() {
                     digest = (digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
                 }
             }
-            best = best.min(started.elapsed().as_secs_f64());
+            best = best.min(elapsed);
         }
-        let s = best;
         println!(
             "{label:26} {:6.3} ms/plan {:8.0} steps/plan {:6.1} M steps/s digest {digest:016x}",
-            s * 1e3 / plans as f64,
+            best * 1e3 / plans as f64,
             steps as f64 / plans as f64,
-            steps as f64 / s / 1e6
+            steps as f64 / best / 1e6
         );
     }
 }

@@ -357,7 +357,6 @@ struct Lane {
     rng: Pcg64Mcg,
     cell: usize,
     prev: usize,
-    length: f64,
     steps: u64,
     stamp: u32,
     /// The cells of the walk, `steps + 1` of them in use; sized for the longest walk.
@@ -397,7 +396,6 @@ impl Walker {
                     rng: Pcg64Mcg::seed_from_u64(0),
                     cell: 0,
                     prev: 0,
-                    length: 0.0,
                     steps: 0,
                     stamp: 0,
                     path: vec![0; max_moves + 1],
@@ -408,6 +406,33 @@ impl Walker {
             n_tours: 0,
             steps: 0,
         }
+    }
+
+    /// Records the end of lane `l`'s walk: its moves, and its route if it `arrived`, whose
+    /// length is the sum of its moves' lengths `len` in the order walked.
+    fn end_walk(&mut self, l: usize, arrived: bool, len: &[f64; 16]) {
+        let lane = &self.lanes[l];
+        self.steps += lane.steps;
+        if !arrived {
+            return;
+        }
+        if self.n_tours == self.tours.len() {
+            self.tours.push(Tour {
+                ant: 0,
+                cells: Vec::new(),
+                dirs: Vec::new(),
+                length: 0.0,
+            });
+        }
+        let tour = &mut self.tours[self.n_tours];
+        tour.ant = lane.ant;
+        let moves = lane.steps as usize;
+        tour.cells.clear();
+        tour.cells.extend_from_slice(&lane.path[..=moves]);
+        tour.dirs.clear();
+        tour.dirs.extend_from_slice(&lane.dirs[..moves]);
+        tour.length = tour.dirs.iter().map(|&k| len[k as usize]).sum();
+        self.n_tours += 1;
     }
 
     /// A stamp no lane's region holds yet.
@@ -427,6 +452,8 @@ struct Hops {
     turns: [TurnSet; 17],
     start: usize,
     len: [f64; 16],
+    /// The number of directions allowed after every move when it is the same for all, else 0.
+    uniform: usize,
 }
 
 #[derive(Clone, Copy, Default)]
@@ -455,12 +482,26 @@ impl Hops {
         turns[16] = set(&lattice.start_dirs);
         let mut len = [0f64; 16];
         len[..lattice.dirs.len()].copy_from_slice(&lattice.dir_len);
+        let first = lattice.turns.first().map_or(0, Vec::len);
+        let uniform = if lattice.turns.iter().all(|t| t.len() == first) {
+            first
+        } else {
+            0
+        };
         Hops {
             turns,
             start: 16,
             len,
+            uniform,
         }
     }
+}
+
+/// The roulette wheel of the first move of an iteration's ants (`Colony::start_wheel`).
+#[derive(Clone, Copy)]
+struct StartWheel {
+    cumulative: [f64; 16],
+    total: f64,
 }
 
 /// A route an ant walked: its cells and the direction of each move.
@@ -484,6 +525,8 @@ pub struct Colony<'w> {
     /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
     weights: Vec<f32>,
     hops: Hops,
+    /// The wheel of this iteration's first moves.
+    start_wheel: StartWheel,
     /// Pheromone per cell or per move (`PheromoneOn`).
     trail: Trail,
     decay_alpha: f64,
@@ -709,6 +752,10 @@ impl<'w> Colony<'w> {
             .collect();
         Colony {
             hops: Hops::new(lattice),
+            start_wheel: StartWheel {
+                cumulative: [0.0; 16],
+                total: 0.0,
+            },
             team: None,
             walkers,
             world,
@@ -746,26 +793,32 @@ impl<'w> Colony<'w> {
     }
 
     /// Walks the ants of `ants` on one walker, leaving the moves made and the routes of the
-    /// ants that arrived (in ant order) in it.
+    /// ants that arrived in it.
     fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
+        macro_rules! widths {
+            ($m:literal, $s:literal) => {
+                match self.hops.uniform {
+                    3 => self.walk_block_with::<$m, $s, 3>(walker, ants),
+                    5 => self.walk_block_with::<$m, $s, 5>(walker, ants),
+                    _ => self.walk_block_with::<$m, $s, 0>(walker, ants),
+                }
+            };
+        }
         match (self.params.pheromone, self.params.variant) {
-            (PheromoneOn::Cell, Variant::Paper) => {
-                self.walk_block_with::<false, true>(walker, ants)
-            }
-            (PheromoneOn::Move, Variant::Paper) => self.walk_block_with::<true, true>(walker, ants),
-            (PheromoneOn::Cell, Variant::Mmas) => {
-                self.walk_block_with::<false, false>(walker, ants)
-            }
-            (PheromoneOn::Move, Variant::Mmas) => self.walk_block_with::<true, false>(walker, ants),
+            (PheromoneOn::Cell, Variant::Paper) => widths!(false, true),
+            (PheromoneOn::Move, Variant::Paper) => widths!(true, true),
+            (PheromoneOn::Cell, Variant::Mmas) => widths!(false, false),
+            (PheromoneOn::Move, Variant::Mmas) => widths!(true, false),
         }
     }
 
-    /// The walks for one pheromone layout (`MOVE`: per move, else per cell) and wheel
-    /// (`SPECULATE`, see `step`), so that the hot loop has no branch on them. The lanes take a
-    /// step each in turn; a lane whose ant stops takes the next ant of the block.
+    /// The walks for one pheromone layout (`MOVE`: per move, else per cell), wheel
+    /// (`SPECULATE`, see `step`) and number of successors after the first move (`N`, 0: any), so
+    /// that the hot loop has no branch on them. The lanes take a step each in turn; a lane whose
+    /// ant stops takes the next ant of the block.
     // the lane index addresses the lane, its visit region and its flag
     #[allow(clippy::needless_range_loop)]
-    fn walk_block_with<const MOVE: bool, const SPECULATE: bool>(
+    fn walk_block_with<const MOVE: bool, const SPECULATE: bool, const N: usize>(
         &self,
         walker: &mut Walker,
         ants: &mut Dispenser,
@@ -774,60 +827,57 @@ impl<'w> Colony<'w> {
         walker.n_tours = 0;
         let mut active = 0;
         let lanes = walker.lanes.len();
+        // the lanes that hold a walk
+        let mut live = [false; LANES];
         for l in 0..lanes {
-            if let Some(ant) = ants.take() {
-                let stamp = walker.next_stamp();
-                self.start_lane(walker, l, ant, stamp);
+            if self.launch::<SPECULATE>(walker, l, ants) {
+                live[l] = true;
                 active += 1;
             }
         }
-        // the lanes that hold a walk
-        let mut live = [false; LANES];
-        // the wheel of the current step, shared by the lanes (each step writes what it reads)
-        let mut cumulative = [0f64; 16];
-        live[..active].fill(true);
         while active > 0 {
             for l in 0..lanes {
                 if !live[l] {
                     continue;
                 }
                 let cells = walker.cells;
-                let region = &mut walker.visited[l * cells..(l + 1) * cells];
-                let Some(arrived) =
-                    self.step::<MOVE, SPECULATE>(&mut walker.lanes[l], region, &mut cumulative)
-                else {
+                // SAFETY: `l < lanes` and the visit stamps hold one cell-sized region per lane
+                let region =
+                    unsafe { walker.visited.get_unchecked_mut(l * cells..(l + 1) * cells) };
+                // SAFETY: `l < lanes`
+                let lane = unsafe { walker.lanes.get_unchecked_mut(l) };
+                let Some(arrived) = self.step::<MOVE, SPECULATE, N>(lane, region) else {
                     continue;
                 };
-                let lane = &walker.lanes[l];
-                walker.steps += lane.steps;
-                if arrived {
-                    if walker.n_tours == walker.tours.len() {
-                        walker.tours.push(Tour {
-                            ant: 0,
-                            cells: Vec::new(),
-                            dirs: Vec::new(),
-                            length: 0.0,
-                        });
-                    }
-                    let tour = &mut walker.tours[walker.n_tours];
-                    tour.ant = lane.ant;
-                    let moves = lane.steps as usize;
-                    tour.cells.clear();
-                    tour.cells.extend_from_slice(&lane.path[..=moves]);
-                    tour.dirs.clear();
-                    tour.dirs.extend_from_slice(&lane.dirs[..moves]);
-                    tour.length = lane.length;
-                    walker.n_tours += 1;
-                }
-                if let Some(ant) = ants.take() {
-                    let stamp = walker.next_stamp();
-                    self.start_lane(walker, l, ant, stamp);
-                } else {
+                walker.end_walk(l, arrived, &self.hops.len);
+                if !self.launch::<SPECULATE>(walker, l, ants) {
                     live[l] = false;
                     active -= 1;
                 }
             }
         }
+    }
+
+    /// Starts the next ant of the block in lane `l` and makes its first move (from the start's
+    /// set of headings); an ant whose walk ends on that move is recorded and the next one taken.
+    /// False when the block has no ant left.
+    fn launch<const SPECULATE: bool>(
+        &self,
+        walker: &mut Walker,
+        l: usize,
+        ants: &mut Dispenser,
+    ) -> bool {
+        while let Some(ant) = ants.take() {
+            let stamp = walker.next_stamp();
+            self.start_lane(walker, l, ant, stamp);
+            let cells = walker.cells;
+            let region = &mut walker.visited[l * cells..(l + 1) * cells];
+            match self.first_step::<SPECULATE>(&mut walker.lanes[l], region) {
+                None => return true,
+                Some(arrived) => walker.end_walk(l, arrived, &self.hops.len),
+            }
+        }
+        false
     }
 
     /// Puts ant `ant` at the start in lane `l`.
@@ -838,7 +888,6 @@ impl<'w> Colony<'w> {
         lane.rng = ant_rng(self.seed, self.iteration, ant);
         lane.cell = self.start;
         lane.prev = self.hops.start;
-        lane.length = 0.0;
         lane.steps = 0;
         lane.stamp = stamp;
         lane.path[0] = self.start as u32;
@@ -846,7 +895,9 @@ impl<'w> Colony<'w> {
     }
 
     /// One move of the ant in `lane`, whose visit stamps are `visited`: Some(arrived) when its
-    /// walk ends (it reached the target, dead-ended or used up its steps), None otherwise.
+    /// walk ends (it reached the target, dead-ended or used up its steps), None otherwise. `N` is
+    /// the number of successors the turn limit allows after the ant's last move, when the caller
+    /// knows it (then the wheel has fixed size and lives in registers), else 0.
     ///
     /// `SPECULATE` picks the wheel's slot with an early-exit scan, whose branch the processor
     /// predicts and runs ahead of; otherwise by counting, without a branch. The paper's colony
@@ -858,22 +909,27 @@ impl<'w> Colony<'w> {
     #[inline(always)]
     // the slot index addresses the directions, their offsets and the wheel
     #[allow(clippy::needless_range_loop)]
-    fn step<const MOVE: bool, const SPECULATE: bool>(
+    fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
         &self,
         lane: &mut Lane,
         visited: &mut [u32],
-        cumulative: &mut [f64; 16],
     ) -> Option<bool> {
         let (weights, trail, hops) = (&self.weights[..], &self.trail, &self.hops);
         let (cell, stamp) = (lane.cell, lane.stamp);
         let base = cell * self.dirs;
-        let turns = &hops.turns[lane.prev];
+        // SAFETY: `prev` is a direction (< 16) or the start (16), the table has 17 entries
+        let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
+        let len = if N > 0 { N } else { turns.len };
+        // SAFETY: a turn set holds at most 16 directions (`TurnSet`); with N > 0 the caller
+        // (`walk_block`) checked that every set after a move holds exactly N
+        unsafe { std::hint::assert_unchecked(len <= 16 && len == turns.len) };
+        let mut cumulative = [0f64; 16];
         let mut total = 0.0;
         // Branch-free: every direction the turn limit allows is a slot of the wheel, and one
         // that leaves the allowed moves or re-enters a visited cell gets weight 0 (its cumulative
         // repeats the one before). Adding 0 leaves the sum unchanged, so the wheel and its pick
         // are exactly those over the open moves alone.
-        for i in 0..turns.len {
+        for i in 0..len {
             let k = turns.dirs[i] as usize;
             // SAFETY: `cell` is a cell of the map (the walk starts on the start cell and moves only
             // along allowed moves, see below), `k` a direction, so `base + k` indexes the
@@ -907,25 +963,44 @@ impl<'w> Colony<'w> {
         // roulette wheel: the first slot whose cumulative exceeds the spin (spin < total)
         let spin = lane.rng.random::<f64>() * total;
         let pick = if SPECULATE {
-            cumulative[..turns.len - 1]
+            cumulative[..len - 1]
                 .iter()
                 .take_while(|&&c| c <= spin)
                 .count()
         } else {
             let mut pick = 0;
-            for &c in &cumulative[..turns.len - 1] {
+            for &c in &cumulative[..len - 1] {
                 pick += usize::from(c <= spin);
             }
             pick
         };
-        let k = turns.dirs[pick];
-        let cell = (cell as isize + turns.offsets[pick]) as usize;
+        self.advance(lane, visited, turns, pick)
+    }
+
+    /// Moves the ant in `lane` along slot `pick` of `turns`, which must be an open move (it has
+    /// a positive weight on the wheel), and says whether its walk ends there, as `step` does.
+    #[inline(always)]
+    fn advance(
+        &self,
+        lane: &mut Lane,
+        visited: &mut [u32],
+        turns: &TurnSet,
+        pick: usize,
+    ) -> Option<bool> {
+        debug_assert!(pick < turns.len);
+        // SAFETY: pick < turns.len <= 16
+        let (k, offset) = unsafe {
+            (
+                *turns.dirs.get_unchecked(pick),
+                *turns.offsets.get_unchecked(pick),
+            )
+        };
+        let cell = (lane.cell as isize + offset) as usize;
         lane.cell = cell;
         lane.prev = k as usize;
-        lane.length += hops.len[k as usize];
-        // SAFETY: slot `pick` has a positive weight (its cumulative exceeds the one before), so it
-        // is an open allowed move and `cell` is on the map (as above).
-        unsafe { write(visited, cell, stamp) };
+        // SAFETY: slot `pick` has a positive weight, so it is an open allowed move and `cell` is
+        // on the map (see `step`).
+        unsafe { write(visited, cell, lane.stamp) };
         // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
         // most `max_moves` of them (`Colony::max_moves`): `path` holds `max_moves + 1` cells and
         // `dirs` `max_moves` directions.
@@ -943,22 +1018,63 @@ impl<'w> Colony<'w> {
         }
     }
 
-    fn deposit(&mut self, tour: &Tour, amount: f64) {
-        for (i, &k) in tour.dirs.iter().enumerate() {
-            let (cell, next) = (tour.cells[i] as usize, tour.cells[i + 1] as usize);
-            let s = self.slot(cell, k, next);
-            if self.delta[s] == 0.0 {
-                self.touched.push(s as u32);
+    /// The wheel of every ant's first move in this iteration: all start on the start cell with
+    /// the start's headings, and only the start is visited, which no move lands on. Its slots
+    /// and sums are those `step` would build, in the same order, so the pick is the same.
+    fn start_wheel(&self) -> StartWheel {
+        let turns = &self.hops.turns[self.hops.start];
+        let base = self.start * self.dirs;
+        let mut wheel = StartWheel {
+            cumulative: [0.0; 16],
+            total: 0.0,
+        };
+        for i in 0..turns.len {
+            let k = turns.dirs[i] as usize;
+            let w = self.weights[base + k];
+            if w != 0.0 {
+                let next = self.world.lattice.step(self.start, k as u8);
+                let slot = self.slot(self.start, k as u8, next);
+                wheel.total += f64::from(w) * self.trail.weight(slot);
             }
-            self.delta[s] += amount;
+            wheel.cumulative[i] = wheel.total;
         }
-        if self.params.pheromone == PheromoneOn::Cell {
-            // the start cell is passed too; it is never a successor, so this only shows in the map
-            let s = tour.cells[0] as usize;
-            if self.delta[s] == 0.0 {
+        wheel
+    }
+
+    /// The first move of the ant in `lane`, just put on the start: `step` over `start_wheel`.
+    #[inline(always)]
+    fn first_step<const SPECULATE: bool>(
+        &self,
+        lane: &mut Lane,
+        visited: &mut [u32],
+    ) -> Option<bool> {
+        let wheel = &self.start_wheel;
+        if wheel.total == 0.0 {
+            return Some(false);
+        }
+        let turns = &self.hops.turns[self.hops.start];
+        let spin = lane.rng.random::<f64>() * wheel.total;
+        // the cumulative sums never decrease: the first above the spin by bisection
+        let pick = wheel.cumulative[..turns.len - 1].partition_point(|&c| c <= spin);
+        self.advance(lane, visited, turns, pick)
+    }
+
+    fn deposit(&mut self, tour: &Tour, amount: f64) {
+        let mut add = |s: usize| {
+            let d = &mut self.delta[s];
+            if *d == 0.0 {
                 self.touched.push(s as u32);
             }
-            self.delta[s] += amount;
+            *d += amount;
+        };
+        match self.params.pheromone {
+            // the start cell is passed too; it is never a successor, so this only shows in the map
+            PheromoneOn::Cell => tour.cells.iter().for_each(|&c| add(c as usize)),
+            PheromoneOn::Move => {
+                for (&c, &k) in tour.cells.iter().zip(&tour.dirs) {
+                    add(c as usize * self.dirs + k as usize);
+                }
+            }
         }
     }
 
@@ -1160,6 +1276,7 @@ fn refine(world: &World, route: &mut Vec<usize>) {
 impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
         let ants = self.params.ants;
+        self.start_wheel = self.start_wheel();
         let mut walkers = std::mem::take(&mut self.walkers);
         let next = std::sync::atomic::AtomicUsize::new(0);
         match self.team.clone() {
