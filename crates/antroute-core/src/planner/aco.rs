@@ -358,23 +358,47 @@ struct Lane {
     cell: usize,
     prev: usize,
     steps: u64,
+    /// The stamp of the current walk in `visited`.
     stamp: u32,
+    /// Visit stamps of this lane's walks (a cell is visited by the current walk if it holds
+    /// `stamp`, so no walk clears it): the map's cells with `margin` unused slots on each side,
+    /// cell c at `margin + c`, so that a move of any direction from any cell has a slot to look
+    /// at (`Colony::step`).
+    visited: Vec<u32>,
     /// The cells of the walk, `steps + 1` of them in use; sized for the longest walk.
     path: Vec<u32>,
     /// The direction of each move, `steps` of them in use.
     dirs: Vec<u8>,
 }
 
-/// Scratch of one thread: its lanes, their visit stamps (one cell-sized region per lane, so no
-/// ant clears an array) and the routes of the ants that arrived. Aligned to its own cache lines:
-/// walkers of different threads sit side by side in one vector and are written on every walk
-/// (without the alignment two threads shared a line and parallel walking ran 25 % slower).
-#[repr(align(128))]
-struct Walker {
-    visited: Vec<u32>,
-    cells: usize,
-    stamp: u32,
-    lanes: Vec<Lane>,
+impl Lane {
+    /// A lane for walks of at most `max_moves` moves on `cells` cells.
+    fn new(cells: usize, margin: usize, max_moves: usize) -> Self {
+        Lane {
+            ant: 0,
+            rng: Pcg64Mcg::seed_from_u64(0),
+            cell: 0,
+            prev: 0,
+            steps: 0,
+            stamp: 0,
+            visited: vec![0; cells + 2 * margin],
+            path: vec![0; max_moves + 1],
+            dirs: vec![0; max_moves],
+        }
+    }
+
+    /// Takes a stamp the visit stamps do not hold yet for a new walk.
+    fn next_stamp(&mut self) {
+        if self.stamp == u32::MAX {
+            self.visited.fill(0);
+            self.stamp = 0;
+        }
+        self.stamp += 1;
+    }
+}
+
+/// What the walks of one thread leave: the routes of the ants that arrived and the moves made.
+struct WalkLog {
     /// Routes of the arrived ants of the last block, the first `n_tours` (the colony puts all
     /// threads' routes in ant order).
     tours: Vec<Tour>,
@@ -383,35 +407,35 @@ struct Walker {
     steps: u64,
 }
 
+/// Scratch of one thread: its lanes and what their walks left. Aligned to its own cache lines:
+/// walkers of different threads sit side by side in one vector and are written on every walk
+/// (without the alignment two threads shared a line and parallel walking ran 25 % slower).
+#[repr(align(128))]
+struct Walker {
+    lanes: Vec<Lane>,
+    log: WalkLog,
+}
+
 impl Walker {
-    /// A walker for walks of at most `max_moves` moves.
-    fn new(cells: usize, lanes: usize, max_moves: usize) -> Self {
+    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` cells.
+    fn new(cells: usize, margin: usize, lanes: usize, max_moves: usize) -> Self {
         Walker {
-            visited: vec![0; cells * lanes],
-            cells,
-            stamp: 0,
             lanes: (0..lanes)
-                .map(|_| Lane {
-                    ant: 0,
-                    rng: Pcg64Mcg::seed_from_u64(0),
-                    cell: 0,
-                    prev: 0,
-                    steps: 0,
-                    stamp: 0,
-                    path: vec![0; max_moves + 1],
-                    dirs: vec![0; max_moves],
-                })
+                .map(|_| Lane::new(cells, margin, max_moves))
                 .collect(),
-            tours: Vec::new(),
-            n_tours: 0,
-            steps: 0,
+            log: WalkLog {
+                tours: Vec::new(),
+                n_tours: 0,
+                steps: 0,
+            },
         }
     }
+}
 
-    /// Records the end of lane `l`'s walk: its moves, and its route if it `arrived`, whose
-    /// length is the sum of its moves' lengths `len` in the order walked.
-    fn end_walk(&mut self, l: usize, arrived: bool, len: &[f64; 16]) {
-        let lane = &self.lanes[l];
+impl WalkLog {
+    /// Records the end of `lane`'s walk: its moves, and its route if it `arrived`, whose length
+    /// is the sum of its moves' lengths `len` in the order walked.
+    fn end_walk(&mut self, lane: &Lane, arrived: bool, len: &[f64; 16]) {
         self.steps += lane.steps;
         if !arrived {
             return;
@@ -433,16 +457,6 @@ impl Walker {
         tour.dirs.extend_from_slice(&lane.dirs[..moves]);
         tour.length = tour.dirs.iter().map(|&k| len[k as usize]).sum();
         self.n_tours += 1;
-    }
-
-    /// A stamp no lane's region holds yet.
-    fn next_stamp(&mut self) -> u32 {
-        if self.stamp == u32::MAX {
-            self.visited.fill(0);
-            self.stamp = 0;
-        }
-        self.stamp += 1;
-        self.stamp
     }
 }
 
@@ -522,6 +536,8 @@ pub struct Colony<'w> {
     target: usize,
     max_steps: usize,
     dirs: usize,
+    /// Unused visit slots on each side of a lane's cells: the largest index offset of a move.
+    margin: usize,
     /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
     weights: Vec<f32>,
     hops: Hops,
@@ -747,8 +763,14 @@ impl<'w> Colony<'w> {
         .min(params.ants.div_ceil(threads));
         // a walk ends at the step limit and never revisits a cell
         let max_moves = max_steps.min(cells - 1);
+        let margin = lattice
+            .offsets
+            .iter()
+            .map(|o| o.unsigned_abs())
+            .max()
+            .unwrap_or(0);
         let walkers = (0..threads)
-            .map(|_| Walker::new(cells, lanes, max_moves))
+            .map(|_| Walker::new(cells, margin, lanes, max_moves))
             .collect();
         Colony {
             hops: Hops::new(lattice),
@@ -765,6 +787,7 @@ impl<'w> Colony<'w> {
             target: world.target_index(),
             max_steps,
             dirs,
+            margin,
             weights,
             trail: Trail::new(slots, params.tau0, params.alpha),
             delta: vec![0.0; slots],
@@ -796,108 +819,97 @@ impl<'w> Colony<'w> {
     /// ants that arrived in it.
     fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
         macro_rules! widths {
-            ($m:literal, $s:literal) => {
+            ($m:literal, $s:literal, $l:expr) => {
                 match self.hops.uniform {
-                    3 => self.walk_block_with::<$m, $s, 3>(walker, ants),
-                    5 => self.walk_block_with::<$m, $s, 5>(walker, ants),
-                    _ => self.walk_block_with::<$m, $s, 0>(walker, ants),
+                    3 => self.walk_block_with::<$m, $s, 3, $l>(walker, ants),
+                    5 => self.walk_block_with::<$m, $s, 5, $l>(walker, ants),
+                    _ => self.walk_block_with::<$m, $s, 0, $l>(walker, ants),
                 }
             };
         }
-        match (self.params.pheromone, self.params.variant) {
-            (PheromoneOn::Cell, Variant::Paper) => widths!(false, true),
-            (PheromoneOn::Move, Variant::Paper) => widths!(true, true),
-            (PheromoneOn::Cell, Variant::Mmas) => widths!(false, false),
-            (PheromoneOn::Move, Variant::Mmas) => widths!(true, false),
+        match (
+            self.params.pheromone,
+            self.params.variant,
+            walker.lanes.len(),
+        ) {
+            (PheromoneOn::Cell, Variant::Paper, _) => widths!(false, true, 1),
+            (PheromoneOn::Move, Variant::Paper, _) => widths!(true, true, 1),
+            (PheromoneOn::Cell, Variant::Mmas, LANES) => widths!(false, false, LANES),
+            (PheromoneOn::Move, Variant::Mmas, LANES) => widths!(true, false, LANES),
+            (PheromoneOn::Cell, Variant::Mmas, _) => widths!(false, false, 1),
+            (PheromoneOn::Move, Variant::Mmas, _) => widths!(true, false, 1),
         }
     }
 
     /// The walks for one pheromone layout (`MOVE`: per move, else per cell), wheel
-    /// (`SPECULATE`, see `step`) and number of successors after the first move (`N`, 0: any), so
-    /// that the hot loop has no branch on them. The lanes take a step each in turn; a lane whose
-    /// ant stops takes the next ant of the block.
-    // the lane index addresses the lane, its visit region and its flag
-    #[allow(clippy::needless_range_loop)]
-    fn walk_block_with<const MOVE: bool, const SPECULATE: bool, const N: usize>(
+    /// (`SPECULATE`, see `step`), number of successors after the first move (`N`, 0: any) and
+    /// number of lanes (`L`, at most the walker's), so that the hot loop has no branch on them.
+    /// The lanes take a step each in turn; a lane whose ant stops takes the next ant of the block.
+    fn walk_block_with<const MOVE: bool, const SPECULATE: bool, const N: usize, const L: usize>(
         &self,
         walker: &mut Walker,
         ants: &mut Dispenser,
     ) {
-        walker.steps = 0;
-        walker.n_tours = 0;
-        let mut active = 0;
-        let lanes = walker.lanes.len();
+        let Walker { lanes, log } = walker;
+        log.steps = 0;
+        log.n_tours = 0;
+        let lanes: &mut [Lane; L] = (&mut lanes[..L]).try_into().expect("L lanes");
         // the lanes that hold a walk
-        let mut live = [false; LANES];
-        for l in 0..lanes {
-            if self.launch::<SPECULATE>(walker, l, ants) {
-                live[l] = true;
+        let mut live = [false; L];
+        let mut active = 0;
+        for (lane, live) in lanes.iter_mut().zip(&mut live) {
+            if self.launch(lane, log, ants) {
+                *live = true;
                 active += 1;
             }
         }
         while active > 0 {
-            for l in 0..lanes {
-                if !live[l] {
+            for (lane, live) in lanes.iter_mut().zip(&mut live) {
+                if !*live {
                     continue;
                 }
-                let cells = walker.cells;
-                // SAFETY: `l < lanes` and the visit stamps hold one cell-sized region per lane
-                let region =
-                    unsafe { walker.visited.get_unchecked_mut(l * cells..(l + 1) * cells) };
-                // SAFETY: `l < lanes`
-                let lane = unsafe { walker.lanes.get_unchecked_mut(l) };
-                let Some(arrived) = self.step::<MOVE, SPECULATE, N>(lane, region) else {
+                let Some(arrived) = self.step::<MOVE, SPECULATE, N>(lane) else {
                     continue;
                 };
-                walker.end_walk(l, arrived, &self.hops.len);
-                if !self.launch::<SPECULATE>(walker, l, ants) {
-                    live[l] = false;
+                log.end_walk(lane, arrived, &self.hops.len);
+                if !self.launch(lane, log, ants) {
+                    *live = false;
                     active -= 1;
                 }
             }
         }
     }
 
-    /// Starts the next ant of the block in lane `l` and makes its first move (from the start's
+    /// Starts the next ant of the block in `lane` and makes its first move (from the start's
     /// set of headings); an ant whose walk ends on that move is recorded and the next one taken.
     /// False when the block has no ant left.
-    fn launch<const SPECULATE: bool>(
-        &self,
-        walker: &mut Walker,
-        l: usize,
-        ants: &mut Dispenser,
-    ) -> bool {
+    fn launch(&self, lane: &mut Lane, log: &mut WalkLog, ants: &mut Dispenser) -> bool {
         while let Some(ant) = ants.take() {
-            let stamp = walker.next_stamp();
-            self.start_lane(walker, l, ant, stamp);
-            let cells = walker.cells;
-            let region = &mut walker.visited[l * cells..(l + 1) * cells];
-            match self.first_step::<SPECULATE>(&mut walker.lanes[l], region) {
+            self.start_lane(lane, ant);
+            match self.first_step(lane) {
                 None => return true,
-                Some(arrived) => walker.end_walk(l, arrived, &self.hops.len),
+                Some(arrived) => log.end_walk(lane, arrived, &self.hops.len),
             }
         }
         false
     }
 
-    /// Puts ant `ant` at the start in lane `l`.
-    fn start_lane(&self, walker: &mut Walker, l: usize, ant: usize, stamp: u32) {
-        let cells = walker.cells;
-        let lane = &mut walker.lanes[l];
+    /// Puts ant `ant` at the start in `lane`.
+    fn start_lane(&self, lane: &mut Lane, ant: usize) {
+        lane.next_stamp();
         lane.ant = ant;
         lane.rng = ant_rng(self.seed, self.iteration, ant);
         lane.cell = self.start;
         lane.prev = self.hops.start;
         lane.steps = 0;
-        lane.stamp = stamp;
         lane.path[0] = self.start as u32;
-        walker.visited[l * cells + self.start] = stamp;
+        lane.visited[self.margin + self.start] = lane.stamp;
     }
 
-    /// One move of the ant in `lane`, whose visit stamps are `visited`: Some(arrived) when its
-    /// walk ends (it reached the target, dead-ended or used up its steps), None otherwise. `N` is
-    /// the number of successors the turn limit allows after the ant's last move, when the caller
-    /// knows it (then the wheel has fixed size and lives in registers), else 0.
+    /// One move of the ant in `lane`: Some(arrived) when its walk ends (it reached the target,
+    /// dead-ended or used up its steps), None otherwise. `N` is the number of successors the
+    /// turn limit allows after the ant's last move, when the caller knows it (then the wheel has
+    /// fixed size and lives in registers), else 0.
     ///
     /// `SPECULATE` picks the wheel's slot with an early-exit scan, whose branch the processor
     /// predicts and runs ahead of; otherwise by counting, without a branch. The paper's colony
@@ -912,11 +924,12 @@ impl<'w> Colony<'w> {
     fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
         &self,
         lane: &mut Lane,
-        visited: &mut [u32],
     ) -> Option<bool> {
         let (weights, trail, hops) = (&self.weights[..], &self.trail, &self.hops);
         let (cell, stamp) = (lane.cell, lane.stamp);
         let base = cell * self.dirs;
+        // the visit slot of `cell`; every direction's offset is at most `margin` in size
+        let here = self.margin + cell;
         // SAFETY: `prev` is a direction (< 16) or the start (16), the table has 17 entries
         let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
         let len = if N > 0 { N } else { turns.len };
@@ -926,31 +939,35 @@ impl<'w> Colony<'w> {
         let mut cumulative = [0f64; 16];
         let mut total = 0.0;
         // Branch-free: every direction the turn limit allows is a slot of the wheel, and one
-        // that leaves the allowed moves or re-enters a visited cell gets weight 0 (its cumulative
-        // repeats the one before). Adding 0 leaves the sum unchanged, so the wheel and its pick
-        // are exactly those over the open moves alone.
+        // that leaves the allowed moves (weight 0) or re-enters a visited cell adds 0 (its
+        // cumulative repeats the one before). Adding 0 leaves the sum unchanged, so the wheel and
+        // its pick are exactly those over the open moves alone.
         for i in 0..len {
             let k = turns.dirs[i] as usize;
+            let offset = turns.offsets[i];
             // SAFETY: `cell` is a cell of the map (the walk starts on the start cell and moves only
-            // along allowed moves, see below), `k` a direction, so `base + k` indexes the
+            // along allowed moves, see `advance`), `k` a direction, so `base + k` indexes the
             // `cells x dirs` weight table.
             let w = unsafe { read(weights, base + k) };
-            // a forbidden move may point off the map: look at the current cell instead, which is
-            // visited and so contributes 0
-            let next = if w == 0.0 {
+            let slot = if MOVE {
+                base + k
+            } else if w == 0.0 {
+                // a forbidden move may point off the map: read the current cell's pheromone
+                // instead, which the weight 0 cancels
                 cell
             } else {
-                (cell as isize + turns.offsets[i]) as usize
+                (cell as isize + offset) as usize
             };
-            let slot = if MOVE { base + k } else { next };
-            // SAFETY: a move has a non-zero weight only if it is allowed, and an allowed move lands
-            // on the map (`Lattice::allowed`), so `next` is a cell: it indexes the cell-sized
-            // visit region and, as `slot` per cell, the trail; per move, `slot` = `base + k` indexes
-            // the move-sized trail as above.
+            // SAFETY: per move, `slot` = `base + k` indexes the move-sized trail as above; per
+            // cell, `slot` is `cell` or, for a move with a non-zero weight, which is allowed and
+            // so lands on the map (`Lattice::allowed`), the cell it lands on. `here + offset`
+            // lies in `margin - |offset| .. margin + cells + |offset|`, inside the visit stamps
+            // (`cells + 2 margin` of them, `margin` >= |offset|), even for a move off the map,
+            // whose weight 0 then makes the stamp irrelevant.
             let (x, seen) = unsafe {
                 (
                     f64::from(w) * trail.weight_unchecked(slot),
-                    read(visited, next) == stamp,
+                    read(&lane.visited, (here as isize + offset) as usize) == stamp,
                 )
             };
             total += if seen { 0.0 } else { x };
@@ -974,19 +991,13 @@ impl<'w> Colony<'w> {
             }
             pick
         };
-        self.advance(lane, visited, turns, pick)
+        self.advance(lane, turns, pick)
     }
 
     /// Moves the ant in `lane` along slot `pick` of `turns`, which must be an open move (it has
     /// a positive weight on the wheel), and says whether its walk ends there, as `step` does.
     #[inline(always)]
-    fn advance(
-        &self,
-        lane: &mut Lane,
-        visited: &mut [u32],
-        turns: &TurnSet,
-        pick: usize,
-    ) -> Option<bool> {
+    fn advance(&self, lane: &mut Lane, turns: &TurnSet, pick: usize) -> Option<bool> {
         debug_assert!(pick < turns.len);
         // SAFETY: pick < turns.len <= 16
         let (k, offset) = unsafe {
@@ -999,8 +1010,8 @@ impl<'w> Colony<'w> {
         lane.cell = cell;
         lane.prev = k as usize;
         // SAFETY: slot `pick` has a positive weight, so it is an open allowed move and `cell` is
-        // on the map (see `step`).
-        unsafe { write(visited, cell, lane.stamp) };
+        // on the map (see `step`): `margin + cell` indexes the visit stamps.
+        unsafe { write(&mut lane.visited, self.margin + cell, lane.stamp) };
         // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
         // most `max_moves` of them (`Colony::max_moves`): `path` holds `max_moves + 1` cells and
         // `dirs` `max_moves` directions.
@@ -1043,11 +1054,7 @@ impl<'w> Colony<'w> {
 
     /// The first move of the ant in `lane`, just put on the start: `step` over `start_wheel`.
     #[inline(always)]
-    fn first_step<const SPECULATE: bool>(
-        &self,
-        lane: &mut Lane,
-        visited: &mut [u32],
-    ) -> Option<bool> {
+    fn first_step(&self, lane: &mut Lane) -> Option<bool> {
         let wheel = &self.start_wheel;
         if wheel.total == 0.0 {
             return Some(false);
@@ -1056,7 +1063,7 @@ impl<'w> Colony<'w> {
         let spin = lane.rng.random::<f64>() * wheel.total;
         // the cumulative sums never decrease: the first above the spin by bisection
         let pick = wheel.cumulative[..turns.len - 1].partition_point(|&c| c <= spin);
-        self.advance(lane, visited, turns, pick)
+        self.advance(lane, turns, pick)
     }
 
     fn deposit(&mut self, tour: &Tour, amount: f64) {
@@ -1308,8 +1315,8 @@ impl IterativeSolver for Colony<'_> {
         let mut steps = 0u64;
         self.n_arrived = 0;
         for walker in &walkers {
-            steps += walker.steps;
-            for t in &walker.tours[..walker.n_tours] {
+            steps += walker.log.steps;
+            for t in &walker.log.tours[..walker.log.n_tours] {
                 if self.n_arrived == self.arrived.len() {
                     self.arrived.push(t.clone());
                 } else {
