@@ -5,7 +5,8 @@ use crate::geom::{self, Point};
 use crate::motion::Lattice;
 use crate::scenario::Scenario;
 use crate::threat::ThreatField;
-use std::sync::OnceLock;
+use std::any::Any;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// A scenario with everything derived from it.
 #[derive(Debug, Clone)]
@@ -16,6 +17,33 @@ pub struct World {
     /// The no-fly zones as point lists.
     pub zones: Vec<Vec<Point>>,
     grid8: OnceLock<Lattice>,
+    derived: Derived,
+}
+
+/// Facts derived from the world on first use and kept for every later plan on it (replanning,
+/// sweeps over seeds, a Python `Scenario` planned again). Each is a function of the world alone,
+/// or of the world and the key it is kept under, so a kept value is the value a fresh computation
+/// gives and no result depends on what was planned before.
+#[derive(Default)]
+struct Derived {
+    distances: OnceLock<Vec<f64>>,
+    /// Whether the target can be reached, keeping out of radar areas (index 1) or not (0).
+    reachable: [OnceLock<bool>; 2],
+    /// The set-up of the last plan that asked for one, under its key.
+    setup: Mutex<Option<(String, Arc<dyn Any + Send + Sync>)>>,
+}
+
+impl Clone for Derived {
+    /// A clone derives everything again on first use.
+    fn clone(&self) -> Self {
+        Derived::default()
+    }
+}
+
+impl std::fmt::Debug for Derived {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Derived").finish_non_exhaustive()
+    }
 }
 
 impl World {
@@ -30,6 +58,7 @@ impl World {
             lattice,
             zones,
             grid8: OnceLock::new(),
+            derived: Derived::default(),
         }
     }
 
@@ -37,6 +66,48 @@ impl World {
     pub fn grid8(&self) -> &Lattice {
         self.grid8
             .get_or_init(|| Lattice::grid8(&self.scenario, &self.threats))
+    }
+
+    /// The obstacle-aware distance, in cells, from every cell to the target along allowed lattice
+    /// moves that keep out of radar areas, ignoring the turn limit (infinite where the target
+    /// cannot be reached); found on first use.
+    pub fn distances_to_target(&self) -> &[f64] {
+        self.derived
+            .distances
+            .get_or_init(|| crate::planner::lattice::distances_to(self, self.target_index()))
+    }
+
+    /// True if some sequence of allowed moves obeying the turn limit leads from the start to the
+    /// target, keeping out of radar areas if `avoid_radar` (`Lattice::reachable`); proven on first
+    /// use.
+    pub fn reachable(&self, avoid_radar: bool) -> bool {
+        *self.derived.reachable[usize::from(avoid_radar)].get_or_init(|| {
+            self.lattice
+                .reachable(self.start_index(), self.target_index(), avoid_radar)
+        })
+    }
+
+    /// The set-up a planner derives from this world under `key` (which must name everything
+    /// `make` depends on besides the world): kept from the last call with the same key, else made
+    /// now and kept in place of the one before. Planners on several threads may call it at once;
+    /// each then gets a value equal to the kept one.
+    pub fn cached<T: Any + Send + Sync>(&self, key: &str, make: impl FnOnce() -> T) -> Arc<T> {
+        let lock = || {
+            self.derived
+                .setup
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner())
+        };
+        if let Some((k, value)) = lock().as_ref()
+            && k == key
+            && let Ok(value) = value.clone().downcast::<T>()
+        {
+            return value;
+        }
+        // made outside the lock, so that other plans on this world do not wait for it
+        let value = Arc::new(make());
+        *lock() = Some((key.to_string(), value.clone()));
+        value
     }
 
     /// True if the straight segment stays on the map, enters no radar area and touches no no-fly
@@ -59,5 +130,60 @@ impl World {
     /// Lattice index of the target cell.
     pub fn target_index(&self) -> usize {
         self.lattice.index(self.scenario.target)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_set_up_is_kept_under_its_key_and_replaced_by_another() {
+        let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        let mut made = 0;
+        let a = world.cached("a", || {
+            made += 1;
+            vec![1u8]
+        });
+        let a_again = world.cached("a", || {
+            made += 1;
+            vec![2u8]
+        });
+        assert!(Arc::ptr_eq(&a, &a_again));
+        let b = world.cached("b", || {
+            made += 1;
+            vec![3u8]
+        });
+        assert_eq!((*b).clone(), vec![3u8]);
+        // the same key with another type is made anew
+        let c = world.cached("b", || {
+            made += 1;
+            7u32
+        });
+        assert_eq!(*c, 7);
+        let a_new = world.cached("a", || {
+            made += 1;
+            vec![4u8]
+        });
+        assert_eq!((*a_new).clone(), vec![4u8]);
+        assert_eq!(made, 4);
+        // a clone starts empty
+        let clone = world.clone();
+        assert_eq!(*clone.cached("a", || vec![5u8]), vec![5u8]);
+    }
+
+    #[test]
+    fn derived_facts_match_a_fresh_computation() {
+        let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        let fresh = crate::planner::lattice::distances_to(&world, world.target_index());
+        assert_eq!(world.distances_to_target(), &fresh[..]);
+        assert_eq!(world.distances_to_target(), &fresh[..]);
+        for avoid in [false, true] {
+            let proof = world
+                .lattice
+                .reachable(world.start_index(), world.target_index(), avoid);
+            assert_eq!(world.reachable(avoid), proof);
+            assert!(proof);
+        }
     }
 }

@@ -209,3 +209,26 @@ fn identical_results_for_any_number_of_threads() {
         assert_eq!(one.pheromone, other.pheromone, "threads = {threads}");
     }
 }
+
+#[test]
+fn a_world_planned_before_gives_what_a_fresh_one_gives() {
+    // the world keeps the colony's set-up of the last parameters; switching parameters and back
+    // must not change a result
+    let scenario = presets::preset("paper-four-threats").unwrap();
+    let used = World::new(scenario.clone());
+    let first = json!({"ants": 20, "iterations": 30});
+    let other = json!({"ants": 20, "iterations": 30, "variant": "paper", "beta": 2.5});
+    let a = plan(&used, first.clone(), 7);
+    let b = plan(&used, other.clone(), 7);
+    let a_again = plan(&used, first.clone(), 7);
+    let fresh = World::new(scenario);
+    let a_fresh = plan(&fresh, first, 7);
+    let b_fresh = plan(&fresh, other, 7);
+    for (x, y) in [(&a, &a_again), (&a, &a_fresh), (&b, &b_fresh)] {
+        assert_eq!(x.waypoints, y.waypoints);
+        assert_eq!(x.steps_total, y.steps_total);
+        assert_eq!(x.per_iteration, y.per_iteration);
+        assert_eq!(x.pheromone_max, y.pheromone_max);
+    }
+    assert_ne!(a.per_iteration, b.per_iteration);
+}

@@ -539,7 +539,7 @@ pub struct Colony<'w> {
     /// Unused visit slots on each side of a lane's cells: the largest index offset of a move.
     margin: usize,
     /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
-    weights: Vec<f32>,
+    weights: std::sync::Arc<Vec<f32>>,
     hops: Hops,
     /// The wheel of this iteration's first moves.
     start_wheel: StartWheel,
@@ -679,6 +679,77 @@ fn pow_alpha(x: f64, alpha: f64) -> f64 {
     p.max(TAU_ALPHA_FLOOR)
 }
 
+/// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8), 0 where the move
+/// is not allowed; on the pool's threads if `parallel` (the result is the same).
+fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
+    let lattice = &world.lattice;
+    let cells = lattice.cell_count();
+    let dirs = lattice.dirs.len();
+    let target_pt = world.scenario.target_point();
+    let d_max = (0..cells)
+        .map(|i| lattice.point(i).dist(target_pt))
+        .fold(0.0, f64::max);
+    let p_r = world.scenario.threat.detection_at_radius;
+
+    let avoid = params.radar == RadarMode::Forbid;
+    let mut weights = vec![0f32; cells * dirs];
+    let live = params
+        .prune_dead_ends
+        .then(|| lattice.live_states(world.target_index(), avoid));
+    // lambda and the distance to the target depend on the cell a move lands on: compute once per cell.
+    let landing_of = |i: usize| {
+        let p = lattice.point(i);
+        // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
+        // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
+        let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
+        (lambda.ln(), p.dist(target_pt))
+    };
+    // the obstacle-aware distance field (a serial search) is found beside the landings
+    let geodesic_of = || {
+        matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress)
+            .then(|| world.distances_to_target())
+    };
+    let (geodesic, landing): (_, Vec<(f64, f64)>) = if parallel {
+        rayon::join(geodesic_of, || {
+            (0..cells).into_par_iter().map(landing_of).collect()
+        })
+    } else {
+        (geodesic_of(), (0..cells).map(landing_of).collect())
+    };
+    let log_pow = |exp: f64, v: f64| if exp == 0.0 { 0.0 } else { exp * v.ln() };
+    let fill = |(cell, chunk): (usize, &mut [f32])| {
+        let mask = lattice.allowed(cell, avoid);
+        for (k, w) in chunk.iter_mut().enumerate() {
+            if mask & (1 << k) == 0 {
+                continue;
+            }
+            let next = lattice.step(cell, k as u8);
+            if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
+                continue;
+            }
+            let (ln_lambda, d_jt) = landing[next];
+            let eta = match (&geodesic, params.heuristic) {
+                (Some(g), _) if g[next].is_infinite() => continue,
+                (Some(g), Heuristic::Progress) => {
+                    (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
+                }
+                (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
+                (None, Heuristic::Original) => 1.0 - d_jt / d_max,
+                (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
+            };
+            // eqs. (4), (5) in log space: eta^beta * lambda^gamma
+            let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
+            *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
+        }
+    };
+    if parallel {
+        weights.par_chunks_mut(dirs).enumerate().for_each(fill);
+    } else {
+        weights.chunks_mut(dirs).enumerate().for_each(fill);
+    }
+    weights
+}
+
 impl<'w> Colony<'w> {
     /// A colony whose set-up and walks use `threads` threads: the caller runs this inside the
     /// pool it then hands over (`pool`), so that every parallel part uses that many.
@@ -686,72 +757,16 @@ impl<'w> Colony<'w> {
         let lattice = &world.lattice;
         let cells = lattice.cell_count();
         let dirs = lattice.dirs.len();
-        let target_pt = world.scenario.target_point();
         let max_steps = params
             .max_steps
             .unwrap_or(4 * (lattice.cols + lattice.rows));
-        let d_max = (0..cells)
-            .map(|i| lattice.point(i).dist(target_pt))
-            .fold(0.0, f64::max);
-        let p_r = world.scenario.threat.detection_at_radius;
-
-        let avoid = params.radar == RadarMode::Forbid;
-        let mut weights = vec![0f32; cells * dirs];
-        let live = params
-            .prune_dead_ends
-            .then(|| lattice.live_states(world.target_index(), avoid));
-        // lambda and the distance to the target depend on the cell a move lands on: compute once per cell.
-        let parallel = threads > 1;
-        let landing_of = |i: usize| {
-            let p = lattice.point(i);
-            // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
-            // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
-            let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
-            (lambda.ln(), p.dist(target_pt))
-        };
-        // the obstacle-aware distance field (a serial search) is found beside the landings
-        let geodesic_of = || {
-            matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress)
-                .then(|| lattice::distances_to(world, world.target_index()))
-        };
-        let (geodesic, landing): (_, Vec<(f64, f64)>) = if parallel {
-            rayon::join(geodesic_of, || {
-                (0..cells).into_par_iter().map(landing_of).collect()
-            })
-        } else {
-            (geodesic_of(), (0..cells).map(landing_of).collect())
-        };
-        let log_pow = |exp: f64, v: f64| if exp == 0.0 { 0.0 } else { exp * v.ln() };
-        let fill = |(cell, chunk): (usize, &mut [f32])| {
-            let mask = lattice.allowed(cell, avoid);
-            for (k, w) in chunk.iter_mut().enumerate() {
-                if mask & (1 << k) == 0 {
-                    continue;
-                }
-                let next = lattice.step(cell, k as u8);
-                if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
-                    continue;
-                }
-                let (ln_lambda, d_jt) = landing[next];
-                let eta = match (&geodesic, params.heuristic) {
-                    (Some(g), _) if g[next].is_infinite() => continue,
-                    (Some(g), Heuristic::Progress) => {
-                        (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
-                    }
-                    (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
-                    (None, Heuristic::Original) => 1.0 - d_jt / d_max,
-                    (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
-                };
-                // eqs. (4), (5) in log space: eta^beta * lambda^gamma
-                let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
-                *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
-            }
-        };
-        if parallel {
-            weights.par_chunks_mut(dirs).enumerate().for_each(fill);
-        } else {
-            weights.chunks_mut(dirs).enumerate().for_each(fill);
-        }
+        // the weights are a function of the world and these parameters: a plan on the same world
+        // with the same ones reuses them (replanning, sweeps over seeds)
+        let key = format!(
+            "aco move weights: heuristic {:?} beta {:?} gamma {:?} radar {:?} prune {:?}",
+            params.heuristic, params.beta, params.gamma, params.radar, params.prune_dead_ends
+        );
+        let weights = world.cached(&key, || move_weights(world, &params, threads > 1));
         let slots = match params.pheromone {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
@@ -1392,11 +1407,7 @@ pub fn plan(
     executor.time_limit = params.time_limit_s.map(Duration::from_secs_f64);
     // An unreachable target is proven so up front instead of letting ants wander to their limit;
     // on large maps the proof runs beside the colony's set-up.
-    let prove = || {
-        world
-            .lattice
-            .reachable(world.start_index(), world.target_index(), avoid)
-    };
+    let prove = || world.reachable(avoid);
     let threads = match params.threads {
         0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS => rayon::current_num_threads(),
         0 => 1,
