@@ -283,17 +283,23 @@ impl AcoParams {
     }
 }
 
-/// The random stream of one ant: a function of (seed, iteration, ant) only, so that a run is the
-/// same whatever order or thread the ants are walked in.
-fn ant_rng(seed: u64, iteration: usize, ant: usize) -> Pcg64Mcg {
-    fn splitmix(mut z: u64) -> u64 {
-        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    let key = splitmix(splitmix(splitmix(seed) ^ iteration as u64) ^ ant as u64);
-    Pcg64Mcg::seed_from_u64(key)
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The key of an iteration's random streams (`ant_rng`), found once per iteration.
+fn iteration_key(seed: u64, iteration: usize) -> u64 {
+    splitmix(splitmix(seed) ^ iteration as u64)
+}
+
+/// The random stream of one ant of the iteration whose key is `iteration_key`: a function of
+/// (seed, iteration, ant) only, so that a run is the same whatever order or thread the ants are
+/// walked in.
+fn ant_rng(iteration_key: u64, ant: usize) -> Pcg64Mcg {
+    Pcg64Mcg::seed_from_u64(splitmix(iteration_key ^ ant as u64))
 }
 
 /// Ants one thread walks at once under MAX-MIN, interleaved step by step. Its wheel is
@@ -519,12 +525,30 @@ struct StartWheel {
 }
 
 /// A route an ant walked: its cells and the direction of each move.
-#[derive(Clone)]
 struct Tour {
     ant: usize,
     cells: Vec<u32>,
     dirs: Vec<u8>,
     length: f64,
+}
+
+impl Clone for Tour {
+    fn clone(&self) -> Self {
+        Tour {
+            ant: self.ant,
+            cells: self.cells.clone(),
+            dirs: self.dirs.clone(),
+            length: self.length,
+        }
+    }
+
+    /// Copies into the buffers already held (the colony gathers its routes into reused tours).
+    fn clone_from(&mut self, source: &Self) {
+        self.ant = source.ant;
+        self.cells.clone_from(&source.cells);
+        self.dirs.clone_from(&source.dirs);
+        self.length = source.length;
+    }
 }
 
 /// The colony's state between iterations.
@@ -543,6 +567,8 @@ pub struct Colony<'w> {
     hops: Hops,
     /// The wheel of this iteration's first moves.
     start_wheel: StartWheel,
+    /// The key of this iteration's random streams.
+    iteration_key: u64,
     /// Pheromone per cell or per move (`PheromoneOn`).
     trail: Trail,
     decay_alpha: f64,
@@ -580,11 +606,12 @@ struct Trail {
     lo: f64,
     lo_alpha: f64,
     hi: f64,
-    alpha: f64,
+    alpha: Exponent,
 }
 
 impl Trail {
     fn new(slots: usize, tau0: f64, alpha: f64) -> Self {
+        let alpha = Exponent::of(alpha);
         Trail {
             stored: vec![tau0; slots],
             stored_alpha: vec![pow_alpha(tau0, alpha); slots],
@@ -670,13 +697,52 @@ impl Trail {
     }
 }
 
-fn pow_alpha(x: f64, alpha: f64) -> f64 {
-    let p = if alpha.fract() == 0.0 {
-        x.powi(alpha as i32)
-    } else {
-        x.powf(alpha)
+/// x^alpha floored at `TAU_ALPHA_FLOOR`, alpha given by `Exponent::of`.
+fn pow_alpha(x: f64, alpha: Exponent) -> f64 {
+    let p = match alpha {
+        Exponent::Int(n) => powi(x, n),
+        Exponent::Real(a) => x.powf(a),
     };
     p.max(TAU_ALPHA_FLOOR)
+}
+
+/// The pheromone exponent alpha, whole or not.
+#[derive(Clone, Copy)]
+enum Exponent {
+    Int(i32),
+    Real(f64),
+}
+
+impl Exponent {
+    fn of(alpha: f64) -> Self {
+        // alpha <= MAX_EXPONENT (validated)
+        if alpha.fract() == 0.0 && alpha.abs() <= f64::from(i32::MAX) {
+            Exponent::Int(alpha as i32)
+        } else {
+            Exponent::Real(alpha)
+        }
+    }
+}
+
+/// x^n by binary powering, the way `f64::powi` computes it (compiler builtins' `__powidf2`: the
+/// same products in the same order, so the same value) but inlined, without the call: multiply
+/// in the squares of x for the set bits of |n|, low bit first.
+/// x^n by binary powering: multiply in the squares of x for the set bits of |n|, low bit first.
+#[inline]
+fn powi(mut x: f64, n: i32) -> f64 {
+    let mut bits = n.unsigned_abs();
+    let mut p = 1.0;
+    loop {
+        if bits & 1 != 0 {
+            p *= x;
+        }
+        bits >>= 1;
+        if bits == 0 {
+            break;
+        }
+        x *= x;
+    }
+    if n < 0 { 1.0 / p } else { p }
 }
 
 /// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8), 0 where the move
@@ -793,6 +859,7 @@ impl<'w> Colony<'w> {
                 cumulative: [0.0; 16],
                 total: 0.0,
             },
+            iteration_key: 0,
             team: None,
             walkers,
             world,
@@ -913,7 +980,7 @@ impl<'w> Colony<'w> {
     fn start_lane(&self, lane: &mut Lane, ant: usize) {
         lane.next_stamp();
         lane.ant = ant;
-        lane.rng = ant_rng(self.seed, self.iteration, ant);
+        lane.rng = ant_rng(self.iteration_key, ant);
         lane.cell = self.start;
         lane.prev = self.hops.start;
         lane.steps = 0;
@@ -1106,6 +1173,7 @@ impl<'w> Colony<'w> {
     /// by (1 - rho)^alpha instead of being recomputed (equal up to rounding, and deterministic).
     fn update_pheromone(&mut self) {
         let arrived = std::mem::take(&mut self.arrived);
+        let best = self.best.take();
         let this_iteration = &arrived[..self.n_arrived];
         match self.params.variant {
             Variant::Paper => {
@@ -1119,15 +1187,16 @@ impl<'w> Colony<'w> {
                     .iter()
                     .min_by(|a, b| a.length.total_cmp(&b.length));
                 let chosen = match (use_best, iteration_best) {
-                    (false, Some(t)) => Some(t.clone()),
-                    _ => self.best.clone(),
+                    (false, Some(t)) => Some(t),
+                    _ => best.as_ref(),
                 };
                 if let Some(tour) = chosen {
-                    self.deposit(&tour, self.params.q / tour.length);
+                    self.deposit(tour, self.params.q / tour.length);
                 }
             }
         }
         self.arrived = arrived;
+        self.best = best;
         self.trail
             .evaporate(1.0 - self.params.rho, self.decay_alpha);
         for &c in &self.touched {
@@ -1299,6 +1368,7 @@ impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
         let ants = self.params.ants;
         self.start_wheel = self.start_wheel();
+        self.iteration_key = iteration_key(self.seed, self.iteration);
         let mut walkers = std::mem::take(&mut self.walkers);
         let next = std::sync::atomic::AtomicUsize::new(0);
         match self.team.clone() {
