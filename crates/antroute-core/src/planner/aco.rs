@@ -817,22 +817,20 @@ fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
 }
 
 impl<'w> Colony<'w> {
-    /// A colony whose set-up and walks use `threads` threads: the caller runs this inside the
-    /// pool it then hands over (`pool`), so that every parallel part uses that many.
-    fn new(world: &'w World, params: AcoParams, seed: u64, threads: usize) -> Self {
+    /// A colony of `threads` walkers over the move weights `weights` (`move_weights`).
+    fn new(
+        world: &'w World,
+        params: AcoParams,
+        seed: u64,
+        threads: usize,
+        weights: std::sync::Arc<Vec<f32>>,
+    ) -> Self {
         let lattice = &world.lattice;
         let cells = lattice.cell_count();
         let dirs = lattice.dirs.len();
         let max_steps = params
             .max_steps
             .unwrap_or(4 * (lattice.cols + lattice.rows));
-        // the weights are a function of the world and these parameters: a plan on the same world
-        // with the same ones reuses them (replanning, sweeps over seeds)
-        let key = format!(
-            "aco move weights: heuristic {:?} beta {:?} gamma {:?} radar {:?} prune {:?}",
-            params.heuristic, params.beta, params.gamma, params.radar, params.prune_dead_ends
-        );
-        let weights = world.cached(&key, || move_weights(world, &params, threads > 1));
         let slots = match params.pheromone {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
@@ -1265,11 +1263,13 @@ impl<'w> Colony<'w> {
     fn pheromone_map(&self) -> Vec<f64> {
         match self.params.pheromone {
             PheromoneOn::Cell => self.trail.values(),
-            PheromoneOn::Move => self
-                .trail
-                .values()
-                .chunks(self.dirs)
-                .map(|c| c.iter().sum())
+            // summed in direction order, as over the values of the cell's moves
+            PheromoneOn::Move => (0..self.world.lattice.cell_count())
+                .map(|c| {
+                    (c * self.dirs..(c + 1) * self.dirs)
+                        .map(|i| self.trail.value(i))
+                        .sum()
+                })
                 .collect(),
         }
     }
@@ -1475,26 +1475,45 @@ pub fn plan(
     let avoid = params.radar == RadarMode::Forbid;
     let mut executor = Executor::new(params.iterations);
     executor.time_limit = params.time_limit_s.map(Duration::from_secs_f64);
-    // An unreachable target is proven so up front instead of letting ants wander to their limit;
-    // on large maps the proof runs beside the colony's set-up.
-    let prove = || world.reachable(avoid);
     let threads = match params.threads {
         0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS => rayon::current_num_threads(),
         0 => 1,
         n => n,
     };
-    let pool = (threads > 1)
-        .then(|| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .ok()
-        })
-        .flatten();
-    let (mut colony, reachable) = match &pool {
-        Some(p) => p.install(|| rayon::join(|| Colony::new(world, params, seed, threads), prove)),
-        None => (Colony::new(world, params, seed, 1), prove()),
-    };
+    // The weights are a function of the world and these parameters: a plan on the same world
+    // with the same ones reuses them (replanning, sweeps over seeds). Made anew, they are found on
+    // `threads` threads, with the proof that the target can be reached beside them; the pool is
+    // gone before the ants walk, so that its threads do not compete with the walkers.
+    let key = format!(
+        "aco move weights: heuristic {:?} beta {:?} gamma {:?} radar {:?} prune {:?}",
+        params.heuristic, params.beta, params.gamma, params.radar, params.prune_dead_ends
+    );
+    let weights = world.cached(&key, || {
+        let pool = (threads > 1)
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .ok()
+            })
+            .flatten();
+        match pool {
+            Some(p) => {
+                p.install(|| {
+                    rayon::join(
+                        || move_weights(world, &params, true),
+                        || world.reachable(avoid),
+                    )
+                })
+                .0
+            }
+            None => move_weights(world, &params, false),
+        }
+    });
+    // An unreachable target is proven so up front instead of letting ants wander to their limit
+    // (and the proof is kept with the world).
+    let reachable = world.reachable(avoid);
+    let mut colony = Colony::new(world, params, seed, threads, weights);
     if !reachable {
         return Ok(colony.finish(Termination::MaxIterations));
     }
