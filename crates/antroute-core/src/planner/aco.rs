@@ -1298,10 +1298,16 @@ impl<'w> Colony<'w> {
             && let Some(r) = route.as_mut()
         {
             // improve the colony's route and the best route of every restart epoch; keep the
-            // shortest result (the colony's own on a tie)
+            // shortest result (the colony's own on a tie). A route refined before would give the
+            // same result again, which only a shorter one replaces: it is skipped.
+            let mut refined: Vec<&[u32]> = colony_route.as_deref().into_iter().collect();
             refine(self.world, r);
             let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
             for tour in self.archive.iter().chain(&self.epoch_best) {
+                if refined.contains(&&tour.cells[..]) {
+                    continue;
+                }
+                refined.push(&tour.cells);
                 let mut candidate = to_cells(&tour.cells);
                 refine(self.world, &mut candidate);
                 let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
