@@ -24,3 +24,7 @@ def test_bench_quick_table_and_linear_growth(tmp_path):
     assert len(ratios["ants"]) == 2 and len(ratios["iterations"]) == 2
     for values in ratios.values():
         assert all(1.6 < r < 2.4 for r in values), ratios
+    # the fit of time against steps is reported for both
+    for name in ("ants", "iterations"):
+        assert any(line.startswith(f"- {name}: ") and "ms per million steps" in line
+                   for line in text.splitlines())  # fmt: skip

@@ -111,7 +111,32 @@ def format_markdown(result: dict[str, Any]) -> str:
             lines.append(f"| {name} | {v} | {m['elapsed_ms']:.2f} | {m['steps']:,} | {ratio} | "
                          f"{sratio} |")  # fmt: skip
             prev = m
+    fits = [(name, _fit(times)) for name, times in result["growth"] if name != "map side"]
+    lines += [
+        "",
+        "Time per plan fitted as a fixed part plus a cost per ant step (least squares over the "
+        "rows above): the fixed part is the plan's set-up and finish, the rest grows linearly "
+        "with the steps, that is with ants x iterations x route length.",
+        "",
+    ]
+    lines += [
+        f"- {name}: {a:.2f} ms + {b:.2f} ms per million steps, largest residual {r:.2f} ms"
+        for name, (a, b, r) in fits
+    ]
     return "\n".join(lines) + "\n"
+
+
+def _fit(times: list[tuple[int, dict[str, Any]]]) -> tuple[float, float, float]:
+    """Least-squares time = a + b x steps (ms, ms per million steps) and the largest residual."""
+    xs = [m["steps"] / 1e6 for _, m in times]
+    ys = [m["elapsed_ms"] for _, m in times]
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sxx if sxx else 0.0
+    a = my - b * mx
+    residual = max(abs(y - (a + b * x)) for x, y in zip(xs, ys, strict=True))
+    return a, b, residual
 
 
 def machine() -> str:

@@ -418,7 +418,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             + f"` on: {bench.machine()}. Rerun with `antroute bench --out docs/benchmarks.md`; "
             "the criterion benchmarks (`make bench`) time the engine's hot paths and check their "
             "answers. Each row runs in a fresh process (peak RSS includes Python and numpy, about "
-            "32 MiB); times are the engine's own (`elapsed_ms`), the fastest of the repeats. "
+            "32 MiB); times are the engine's own (`elapsed_ms`), the fastest of the repeats, "
+            "which plan one scenario object, so that all but the first reuse the set-up its world "
+            "keeps (the 1024 x 1024 rows run once, cold). "
             "The colony's hot loop and thread scaling are analysed in "
             "[performance.md](performance.md).\n\n"
         )

@@ -1548,3 +1548,28 @@ pub fn plan(
     colony.team = None;
     Ok(colony.finish(termination))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inlined_powi_gives_what_f64_powi_gives() {
+        // the colony's results depend on tau^alpha bit for bit
+        for n in [-3, -1, 0, 1, 2, 3, 5, 7, 20] {
+            for x in [0.1, 0.37, 1.0, 1.5, 3.3e-7, 2.0e5, 123.456] {
+                let exact = f64::powi(std::hint::black_box(x), std::hint::black_box(n));
+                assert_eq!(powi(x, n).to_bits(), exact.to_bits(), "{x}^{n}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_stream_depends_only_on_seed_iteration_and_ant() {
+        let draw =
+            |seed, iteration, ant| ant_rng(iteration_key(seed, iteration), ant).random::<u64>();
+        assert_eq!(draw(1, 2, 3), draw(1, 2, 3));
+        let others = [draw(2, 2, 3), draw(1, 3, 3), draw(1, 2, 4)];
+        assert!(others.iter().all(|&d| d != draw(1, 2, 3)));
+    }
+}
