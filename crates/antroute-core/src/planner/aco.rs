@@ -574,10 +574,9 @@ pub struct Colony<'w> {
     decay_alpha: f64,
     delta: Vec<f64>,
     touched: Vec<u32>,
-    /// Routes of the ants that arrived in the current iteration: the first `n_arrived` of the
-    /// pool, whose buffers are reused from iteration to iteration.
-    arrived: Vec<Tour>,
-    n_arrived: usize,
+    /// The ants that arrived in the current iteration, in ant order: (walker, index) of each
+    /// one's route in its walker's log, where the routes stay (gathering them is not copying).
+    arrived: Vec<(u32, u32)>,
     iteration: usize,
     best: Option<Tour>,
     improved_at: usize,
@@ -873,7 +872,6 @@ impl<'w> Colony<'w> {
             delta: vec![0.0; slots],
             touched: Vec::new(),
             arrived: Vec::new(),
-            n_arrived: 0,
             iteration: 0,
             best: None,
             improved_at: 0,
@@ -1170,20 +1168,22 @@ impl<'w> Colony<'w> {
     /// ant only, and tau kept in [tau_min, tau_max]. tau^alpha of a slot without deposit is scaled
     /// by (1 - rho)^alpha instead of being recomputed (equal up to rounding, and deterministic).
     fn update_pheromone(&mut self) {
-        let arrived = std::mem::take(&mut self.arrived);
+        let (arrived, walkers) = (
+            std::mem::take(&mut self.arrived),
+            std::mem::take(&mut self.walkers),
+        );
         let best = self.best.take();
-        let this_iteration = &arrived[..self.n_arrived];
+        let this_iteration = || arrived_tours(&walkers, &arrived);
         match self.params.variant {
             Variant::Paper => {
-                for tour in this_iteration {
+                for tour in this_iteration() {
                     self.deposit(tour, self.params.q / tour.length);
                 }
             }
             Variant::Mmas => {
                 let use_best = (self.iteration + 1).is_multiple_of(self.params.best_so_far_every);
-                let iteration_best = this_iteration
-                    .iter()
-                    .min_by(|a, b| a.length.total_cmp(&b.length));
+                let iteration_best =
+                    this_iteration().min_by(|a, b| a.length.total_cmp(&b.length));
                 let chosen = match (use_best, iteration_best) {
                     (false, Some(t)) => Some(t),
                     _ => best.as_ref(),
@@ -1193,7 +1193,7 @@ impl<'w> Colony<'w> {
                 }
             }
         }
-        self.arrived = arrived;
+        (self.arrived, self.walkers) = (arrived, walkers);
         self.best = best;
         self.trail
             .evaporate(1.0 - self.params.rho, self.decay_alpha);
@@ -1404,37 +1404,33 @@ impl IterativeSolver for Colony<'_> {
             }
         }
         let mut steps = 0u64;
-        self.n_arrived = 0;
-        for walker in &walkers {
+        self.arrived.clear();
+        for (w, walker) in walkers.iter().enumerate() {
             steps += walker.log.steps;
-            for t in &walker.log.tours[..walker.log.n_tours] {
-                if self.n_arrived == self.arrived.len() {
-                    self.arrived.push(t.clone());
-                } else {
-                    self.arrived[self.n_arrived].clone_from(t);
-                }
-                self.n_arrived += 1;
-            }
+            self.arrived
+                .extend((0..walker.log.n_tours as u32).map(|t| (w as u32, t)));
         }
-        self.walkers = walkers;
-        self.arrived[..self.n_arrived].sort_unstable_by_key(|t| t.ant);
-        let this_iteration = &self.arrived[..self.n_arrived];
-        let iter_best = this_iteration
-            .iter()
-            .min_by(|a, b| a.length.total_cmp(&b.length));
+        self.arrived
+            .sort_unstable_by_key(|&(w, t)| walkers[w as usize].log.tours[t as usize].ant);
+        let this_iteration = || arrived_tours(&walkers, &self.arrived);
+        let iter_best = this_iteration().min_by(|a, b| a.length.total_cmp(&b.length));
         let iter_best_len = iter_best.map(|t| t.length);
-        let sum_len: f64 = this_iteration.iter().map(|t| t.length).sum();
-        let n_arrived = self.n_arrived;
+        let sum_len: f64 = this_iteration().map(|t| t.length).sum();
+        let n_arrived = self.arrived.len();
         if let Some(b) = iter_best
             && self.epoch_best.as_ref().is_none_or(|e| b.length < e.length)
         {
-            self.epoch_best = Some(b.clone());
+            match &mut self.epoch_best {
+                Some(e) => e.clone_from(b),
+                None => self.epoch_best = Some(b.clone()),
+            }
         }
-        if let Some(b) = iter_best
-            && self.best.as_ref().is_none_or(|best| b.length < best.length)
-        {
+        let improved = iter_best
+            .filter(|b| self.best.as_ref().is_none_or(|best| b.length < best.length))
+            .cloned();
+        self.walkers = walkers;
+        if let Some(b) = improved {
             let first = self.best.is_none();
-            let b = b.clone();
             self.improved_at = self.iteration;
             if self.params.variant == Variant::Mmas {
                 let (lo, hi) = self.mmas_bounds(&b);
@@ -1469,6 +1465,16 @@ impl IterativeSolver for Colony<'_> {
         self.per_iteration.push(stats.clone());
         stats
     }
+}
+
+/// The routes of the ants that arrived, in the order of `arrived` (`Colony::arrived`).
+fn arrived_tours<'a>(
+    walkers: &'a [Walker],
+    arrived: &'a [(u32, u32)],
+) -> impl Iterator<Item = &'a Tour> + 'a {
+    arrived
+        .iter()
+        .map(|&(w, t)| &walkers[w as usize].log.tours[t as usize])
 }
 
 /// Runs the colony on `world` and returns its route, or no route when the target is unreachable.
