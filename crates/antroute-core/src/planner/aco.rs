@@ -9,6 +9,7 @@
 use crate::error::{Error, Result};
 use crate::executor::{Executor, IterationStats, IterativeSolver, Observer, Termination};
 use crate::geom::Point;
+use crate::planner::team::Team;
 use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource, lattice};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
@@ -588,7 +589,7 @@ pub struct Colony<'w> {
     restarts: usize,
     per_iteration: Vec<IterationStats>,
     /// The helpers that walk ants beside this thread; None walks them all on this thread.
-    team: Option<std::sync::Arc<super::team::Team>>,
+    team: Option<std::sync::Arc<Team>>,
     /// One scratch per thread.
     walkers: Vec<Walker>,
 }
@@ -609,11 +610,21 @@ struct Trail {
 }
 
 impl Trail {
-    fn new(slots: usize, tau0: f64, alpha: f64) -> Self {
+    /// A trail of `slots` slots holding `tau0`, filled on the team's threads if there is one.
+    fn new(slots: usize, tau0: f64, alpha: f64, team: Option<&Team>) -> Self {
         let alpha = Exponent::of(alpha);
+        // zeroed memory is mapped lazily: the pages are first touched by the fill, on every thread
+        let (mut stored, mut stored_alpha) = (vec![0.0; slots], vec![0.0; slots]);
+        fill_pair(
+            team,
+            &mut stored,
+            tau0,
+            &mut stored_alpha,
+            pow_alpha(tau0, alpha),
+        );
         Trail {
-            stored: vec![tau0; slots],
-            stored_alpha: vec![pow_alpha(tau0, alpha); slots],
+            stored,
+            stored_alpha,
             scale: 1.0,
             scale_alpha: 1.0,
             lo: TAU_FLOOR,
@@ -684,15 +695,41 @@ impl Trail {
         self.hi = hi;
     }
 
-    fn fill(&mut self, value: f64) {
-        self.stored.fill(value);
-        self.stored_alpha.fill(pow_alpha(value, self.alpha));
+    /// Sets every slot to `value`, on the team's threads if there is one.
+    fn fill(&mut self, value: f64, team: Option<&Team>) {
+        let value_alpha = pow_alpha(value, self.alpha);
+        fill_pair(
+            team,
+            &mut self.stored,
+            value,
+            &mut self.stored_alpha,
+            value_alpha,
+        );
         self.scale = 1.0;
         self.scale_alpha = 1.0;
     }
+}
 
-    fn values(&self) -> Vec<f64> {
-        (0..self.stored.len()).map(|i| self.value(i)).collect()
+/// Sets every element of `a` to `va` and of `b` (as long as `a`) to `vb`, split over the team's
+/// threads if there is one: the colony's arrays of a million moves take milliseconds to fill.
+fn fill_pair(team: Option<&Team>, a: &mut [f64], va: f64, b: &mut [f64], vb: f64) {
+    debug_assert_eq!(a.len(), b.len());
+    match team {
+        Some(team) if a.len() >= PARALLEL_MIN_CELLS => {
+            let n = team.helpers() + 1;
+            let chunk = a.len().div_ceil(n);
+            let mut parts: Vec<(&mut [f64], &mut [f64])> =
+                a.chunks_mut(chunk).zip(b.chunks_mut(chunk)).collect();
+            parts.resize_with(n, || (&mut [], &mut []));
+            team.run(&(va, vb), &mut parts, |&(va, vb), (a, b), _| {
+                a.fill(va);
+                b.fill(vb);
+            });
+        }
+        _ => {
+            a.fill(va);
+            b.fill(vb);
+        }
     }
 }
 
@@ -816,13 +853,15 @@ fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
 }
 
 impl<'w> Colony<'w> {
-    /// A colony of `threads` walkers over the move weights `weights` (`move_weights`).
+    /// A colony of `threads` walkers over the move weights `weights` (`move_weights`), whose
+    /// helper threads (with `threads` > 1) are `team`.
     fn new(
         world: &'w World,
         params: AcoParams,
         seed: u64,
         threads: usize,
         weights: std::sync::Arc<Vec<f32>>,
+        team: Option<std::sync::Arc<Team>>,
     ) -> Self {
         let lattice = &world.lattice;
         let cells = lattice.cell_count();
@@ -850,6 +889,7 @@ impl<'w> Colony<'w> {
         let walkers = (0..threads)
             .map(|_| Walker::new(cells, margin, lanes, max_moves))
             .collect();
+        let trail = Trail::new(slots, params.tau0, params.alpha, team.as_deref());
         Colony {
             hops: Hops::new(lattice),
             start_wheel: StartWheel {
@@ -857,7 +897,7 @@ impl<'w> Colony<'w> {
                 total: 0.0,
             },
             iteration_key: 0,
-            team: None,
+            team,
             walkers,
             world,
             decay_alpha: (1.0 - params.rho).powf(params.alpha),
@@ -868,7 +908,7 @@ impl<'w> Colony<'w> {
             dirs,
             margin,
             weights,
-            trail: Trail::new(slots, params.tau0, params.alpha),
+            trail,
             delta: vec![0.0; slots],
             touched: Vec::new(),
             arrived: Vec::new(),
@@ -1182,8 +1222,7 @@ impl<'w> Colony<'w> {
             }
             Variant::Mmas => {
                 let use_best = (self.iteration + 1).is_multiple_of(self.params.best_so_far_every);
-                let iteration_best =
-                    this_iteration().min_by(|a, b| a.length.total_cmp(&b.length));
+                let iteration_best = this_iteration().min_by(|a, b| a.length.total_cmp(&b.length));
                 let chosen = match (use_best, iteration_best) {
                     (false, Some(t)) => Some(t),
                     _ => best.as_ref(),
@@ -1261,17 +1300,30 @@ impl<'w> Colony<'w> {
 
     /// Pheromone per cell for the map: the cell's value, or the sum over its outgoing moves.
     fn pheromone_map(&self) -> Vec<f64> {
-        match self.params.pheromone {
-            PheromoneOn::Cell => self.trail.values(),
-            // summed in direction order, as over the values of the cell's moves
-            PheromoneOn::Move => (0..self.world.lattice.cell_count())
-                .map(|c| {
-                    (c * self.dirs..(c + 1) * self.dirs)
+        let cells = self.world.lattice.cell_count();
+        let mut map = vec![0.0; cells];
+        // the cells from `first` on
+        let fill = |part: &mut [f64], first: usize| {
+            for (c, v) in (first..).zip(part.iter_mut()) {
+                *v = match self.params.pheromone {
+                    PheromoneOn::Cell => self.trail.value(c),
+                    // summed in direction order, as over the values of the cell's moves
+                    PheromoneOn::Move => (c * self.dirs..(c + 1) * self.dirs)
                         .map(|i| self.trail.value(i))
-                        .sum()
-                })
-                .collect(),
+                        .sum(),
+                };
+            }
+        };
+        match &self.team {
+            Some(team) if cells >= PARALLEL_MIN_CELLS => {
+                let chunk = cells.div_ceil(team.helpers() + 1);
+                let mut parts: Vec<&mut [f64]> = map.chunks_mut(chunk).collect();
+                parts.resize_with(team.helpers() + 1, || &mut []);
+                team.run(&fill, &mut parts, |fill, part, i| fill(part, i * chunk));
+            }
+            _ => fill(&mut map, 0),
         }
+        map
     }
 
     fn finish(self, termination: Termination) -> Outcome {
@@ -1436,7 +1488,7 @@ impl IterativeSolver for Colony<'_> {
                 let (lo, hi) = self.mmas_bounds(&b);
                 self.trail.set_bounds(lo, hi);
                 if first {
-                    self.trail.fill(hi);
+                    self.trail.fill(hi, self.team.as_deref());
                 }
             }
             self.best = Some(b);
@@ -1447,7 +1499,7 @@ impl IterativeSolver for Colony<'_> {
             && self.iteration - self.improved_at >= self.params.restart_after
             && let Some(hi) = self.trail.upper_bound()
         {
-            self.trail.fill(hi);
+            self.trail.fill(hi, self.team.as_deref());
             self.improved_at = self.iteration;
             self.restarts += 1;
             self.archive.extend(self.epoch_best.take());
@@ -1525,34 +1577,35 @@ pub fn plan(
     // An unreachable target is proven so up front instead of letting ants wander to their limit
     // (and the proof is kept with the world).
     let reachable = world.reachable(avoid);
-    let mut colony = Colony::new(world, params, seed, threads, weights);
     if !reachable {
+        let colony = Colony::new(world, params, seed, 1, weights, None);
         return Ok(colony.finish(Termination::MaxIterations));
     }
-    let termination = match colony.walkers.len() {
-        1 => executor.run(&mut colony, observer),
-        threads => {
-            let team = std::sync::Arc::new(super::team::Team::new(threads - 1));
-            colony.team = Some(team.clone());
-            /// Sends the helpers away however the run ends, so that the scope can join them.
-            struct Stop<'a>(&'a super::team::Team);
-            impl Drop for Stop<'_> {
-                fn drop(&mut self) {
-                    self.0.stop();
-                }
-            }
-            std::thread::scope(|scope| {
-                for h in 0..team.helpers() {
-                    let team = &team;
-                    scope.spawn(move || team.serve(h));
-                }
-                let _stop = Stop(&team);
-                executor.run(&mut colony, observer)
-            })
+    if threads == 1 {
+        let mut colony = Colony::new(world, params, seed, 1, weights, None);
+        let termination = executor.run(&mut colony, observer);
+        return Ok(colony.finish(termination));
+    }
+    // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
+    // pheromone map of its result
+    let team = std::sync::Arc::new(Team::new(threads - 1));
+    /// Sends the helpers away however the run ends, so that the scope can join them.
+    struct Stop<'a>(&'a Team);
+    impl Drop for Stop<'_> {
+        fn drop(&mut self) {
+            self.0.stop();
         }
-    };
-    colony.team = None;
-    Ok(colony.finish(termination))
+    }
+    Ok(std::thread::scope(|scope| {
+        for h in 0..team.helpers() {
+            let team = &team;
+            scope.spawn(move || team.serve(h));
+        }
+        let _stop = Stop(&team);
+        let mut colony = Colony::new(world, params, seed, threads, weights, Some(team.clone()));
+        let termination = executor.run(&mut colony, observer);
+        colony.finish(termination)
+    }))
 }
 
 #[cfg(test)]
