@@ -317,19 +317,33 @@ struct Dispenser<'a> {
     next: &'a std::sync::atomic::AtomicUsize,
     ants: usize,
     chunk: usize,
-    mine: std::ops::Range<usize>,
 }
 
 impl Dispenser<'_> {
-    fn take(&mut self) -> Option<usize> {
-        if self.mine.is_empty() {
-            let start = self
-                .next
-                .fetch_add(self.chunk, std::sync::atomic::Ordering::Relaxed);
-            self.mine = start.min(self.ants)..(start + self.chunk).min(self.ants);
-        }
-        self.mine.next()
+    /// The next chunk of ants, None when all are taken.
+    fn take(&mut self) -> Option<std::ops::Range<usize>> {
+        let start = self
+            .next
+            .fetch_add(self.chunk, std::sync::atomic::Ordering::Relaxed);
+        (start < self.ants).then(|| start..(start + self.chunk).min(self.ants))
     }
+}
+
+/// The start of an ant: its stream after the first draw, and its first move (a slot of the
+/// iteration's start wheel), None when the start has no open move.
+#[derive(Clone)]
+struct Start {
+    ant: usize,
+    rng: Pcg64Mcg,
+    pick: Option<u8>,
+}
+
+/// The starts of the chunk of ants a walker is walking, prepared together (`Colony::next_start`):
+/// an ant's seeding and first draw are a chain of dependent multiplications, and those of
+/// different ants overlap when they are found in one loop.
+struct Starts {
+    starts: Vec<Start>,
+    taken: usize,
 }
 
 /// `slice[i]` without the bounds check, for the hot loop.
@@ -421,6 +435,7 @@ struct WalkLog {
 struct Walker {
     lanes: Vec<Lane>,
     log: WalkLog,
+    starts: Starts,
 }
 
 impl Walker {
@@ -434,6 +449,10 @@ impl Walker {
                 tours: Vec::new(),
                 n_tours: 0,
                 steps: 0,
+            },
+            starts: Starts {
+                starts: Vec::new(),
+                taken: 0,
             },
         }
     }
@@ -968,7 +987,9 @@ impl<'w> Colony<'w> {
         walker: &mut Walker,
         ants: &mut Dispenser,
     ) {
-        let Walker { lanes, log } = walker;
+        let Walker { lanes, log, starts } = walker;
+        starts.starts.clear();
+        starts.taken = 0;
         log.steps = 0;
         log.n_tours = 0;
         let lanes: &mut [Lane; L] = (&mut lanes[..L]).try_into().expect("L lanes");
@@ -976,7 +997,7 @@ impl<'w> Colony<'w> {
         let mut live = [false; L];
         let mut active = 0;
         for (lane, live) in lanes.iter_mut().zip(&mut live) {
-            if self.launch(lane, log, ants) {
+            if self.launch(lane, log, starts, ants) {
                 *live = true;
                 active += 1;
             }
@@ -990,7 +1011,7 @@ impl<'w> Colony<'w> {
                     continue;
                 };
                 log.end_walk(lane, arrived, &self.hops.len);
-                if !self.launch(lane, log, ants) {
+                if !self.launch(lane, log, starts, ants) {
                     *live = false;
                     active -= 1;
                 }
@@ -1001,10 +1022,21 @@ impl<'w> Colony<'w> {
     /// Starts the next ant of the block in `lane` and makes its first move (from the start's
     /// set of headings); an ant whose walk ends on that move is recorded and the next one taken.
     /// False when the block has no ant left.
-    fn launch(&self, lane: &mut Lane, log: &mut WalkLog, ants: &mut Dispenser) -> bool {
-        while let Some(ant) = ants.take() {
-            self.start_lane(lane, ant);
-            match self.first_step(lane) {
+    fn launch(
+        &self,
+        lane: &mut Lane,
+        log: &mut WalkLog,
+        starts: &mut Starts,
+        ants: &mut Dispenser,
+    ) -> bool {
+        let turns = &self.hops.turns[self.hops.start];
+        while let Some(start) = self.next_start(starts, ants) {
+            self.start_lane(lane, start);
+            let end = match start.pick {
+                Some(pick) => self.advance(lane, turns, pick as usize),
+                None => Some(false),
+            };
+            match end {
                 None => return true,
                 Some(arrived) => log.end_walk(lane, arrived, &self.hops.len),
             }
@@ -1012,11 +1044,36 @@ impl<'w> Colony<'w> {
         false
     }
 
-    /// Puts ant `ant` at the start in `lane`.
-    fn start_lane(&self, lane: &mut Lane, ant: usize) {
+    /// The start of the next ant of the block: the next of `starts`, or of the next chunk of
+    /// ants, whose streams and first moves are found here in one loop. The pick is that of `step`
+    /// over the start wheel (its cumulative sums never decrease: the first above the spin,
+    /// bisected).
+    #[inline]
+    fn next_start<'s>(&self, starts: &'s mut Starts, ants: &mut Dispenser) -> Option<&'s Start> {
+        if starts.taken == starts.starts.len() {
+            let chunk = ants.take()?;
+            let wheel = &self.start_wheel;
+            let slots = &wheel.cumulative[..self.hops.turns[self.hops.start].len - 1];
+            starts.starts.clear();
+            starts.starts.extend(chunk.map(|ant| {
+                let mut rng = ant_rng(self.iteration_key, ant);
+                let pick = (wheel.total != 0.0).then(|| {
+                    let spin = rng.random::<f64>() * wheel.total;
+                    slots.partition_point(|&c| c <= spin) as u8
+                });
+                Start { ant, rng, pick }
+            }));
+            starts.taken = 0;
+        }
+        starts.taken += 1;
+        starts.starts.get(starts.taken - 1)
+    }
+
+    /// Puts the ant of `start` at the start in `lane`.
+    fn start_lane(&self, lane: &mut Lane, start: &Start) {
         lane.next_stamp();
-        lane.ant = ant;
-        lane.rng = ant_rng(self.iteration_key, ant);
+        lane.ant = start.ant;
+        lane.rng = start.rng.clone();
         lane.cell = self.start;
         lane.prev = self.hops.start;
         lane.steps = 0;
@@ -1168,20 +1225,6 @@ impl<'w> Colony<'w> {
             wheel.cumulative[i] = wheel.total;
         }
         wheel
-    }
-
-    /// The first move of the ant in `lane`, just put on the start: `step` over `start_wheel`.
-    #[inline(always)]
-    fn first_step(&self, lane: &mut Lane) -> Option<bool> {
-        let wheel = &self.start_wheel;
-        if wheel.total == 0.0 {
-            return Some(false);
-        }
-        let turns = &self.hops.turns[self.hops.start];
-        let spin = lane.rng.random::<f64>() * wheel.total;
-        // the cumulative sums never decrease: the first above the spin by bisection
-        let pick = wheel.cumulative[..turns.len - 1].partition_point(|&c| c <= spin);
-        self.advance(lane, turns, pick)
     }
 
     fn deposit(&mut self, tour: &Tour, amount: f64) {
@@ -1440,7 +1483,6 @@ impl IterativeSolver for Colony<'_> {
                         next: &next,
                         ants,
                         chunk,
-                        mine: 0..0,
                     };
                     this.walk_block(walker, &mut dispenser)
                 });
@@ -1449,8 +1491,7 @@ impl IterativeSolver for Colony<'_> {
                 let mut dispenser = Dispenser {
                     next: &next,
                     ants,
-                    chunk: ants,
-                    mine: 0..0,
+                    chunk: ants.min(64),
                 };
                 self.walk_block(&mut walkers[0], &mut dispenser)
             }

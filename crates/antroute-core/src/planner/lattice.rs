@@ -40,6 +40,11 @@ pub fn shortest_route(world: &World, corridor: Option<&[usize]>) -> Option<(Vec<
     local(target)?;
     let virtual_start = n_cells * d;
     let target_pt = lattice.point(target);
+    // the straight-line distance to the target of every searched cell, found once per cell
+    // rather than once per state pushed
+    let to_target: Vec<f64> = (0..n_cells)
+        .map(|i| lattice.point(global(i)).dist(target_pt))
+        .collect();
     let (states, _) = astar(
         virtual_start + 1,
         virtual_start,
@@ -60,12 +65,11 @@ pub fn shortest_route(world: &World, corridor: Option<&[usize]>) -> Option<(Vec<
         },
         // admissible: a move is never shorter than the straight line it covers
         |s| {
-            let cell = if s == virtual_start {
-                start
+            if s == virtual_start {
+                lattice.point(start).dist(target_pt)
             } else {
-                global(s / d)
-            };
-            lattice.point(cell).dist(target_pt)
+                to_target[s / d]
+            }
         },
         |s| s != virtual_start && global(s / d) == target,
     )?;

@@ -206,8 +206,9 @@ fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -
             } as u64;
             states * 5 + cells * 40 + slots * 24 + cells * 4 * aco::LANES as u64 * threads
         }
-        // cost (f64), parent (u32), closed (bool) per state, and the open list
-        ("optimal", _) => states * 13 + states * 8,
+        // cost (f64), parent (u32), closed (bool) per state, the open list, and the distance
+        // to the target per cell
+        ("optimal", _) => states * 13 + states * 8 + cells * 8,
         ("astar" | "theta-star", _) => cells * 8 * (13 + 8),
         _ => cells * 16,
     }
