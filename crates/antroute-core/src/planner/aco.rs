@@ -537,11 +537,33 @@ impl Hops {
     }
 }
 
-/// The roulette wheel of the first move of an iteration's ants (`Colony::start_wheel`).
+/// The roulette wheel of the first move of an iteration's ants (`Colony::start_wheel`) and the
+/// key of their random streams: written once per iteration, read by every thread's walks, on
+/// cache lines of its own.
 #[derive(Clone, Copy)]
+#[repr(align(128))]
 struct StartWheel {
     cumulative: [f64; 16],
     total: f64,
+    key: u64,
+}
+
+/// What the walks of a colony read and nothing writes while it runs, on cache lines of its
+/// own: the helper threads keep it in their caches while the colony's bookkeeping, which changes
+/// every iteration, sits beside it (sharing lines with it made every iteration of a helper start
+/// with cache misses).
+#[repr(align(128))]
+struct Walk {
+    seed: u64,
+    start: usize,
+    target: usize,
+    max_steps: usize,
+    dirs: usize,
+    /// Unused visit slots on each side of a lane's cells: the largest index offset of a move.
+    margin: usize,
+    /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
+    weights: std::sync::Arc<Vec<f32>>,
+    hops: Hops,
 }
 
 /// A route an ant walked: its cells and the direction of each move.
@@ -575,20 +597,10 @@ impl Clone for Tour {
 pub struct Colony<'w> {
     world: &'w World,
     params: AcoParams,
-    seed: u64,
-    start: usize,
-    target: usize,
-    max_steps: usize,
-    dirs: usize,
-    /// Unused visit slots on each side of a lane's cells: the largest index offset of a move.
-    margin: usize,
-    /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
-    weights: std::sync::Arc<Vec<f32>>,
-    hops: Hops,
+    /// What the walks read, on cache lines of its own.
+    walk: Walk,
     /// The wheel of this iteration's first moves.
     start_wheel: StartWheel,
-    /// The key of this iteration's random streams.
-    iteration_key: u64,
     /// Pheromone per cell or per move (`PheromoneOn`).
     trail: Trail,
     decay_alpha: f64,
@@ -617,6 +629,7 @@ pub struct Colony<'w> {
 /// so evaporating every slot is one multiplication of `scale`; tau^alpha is kept the same way.
 /// Clamping at the lower bound on reading gives the same values as clamping every slot after
 /// every evaporation, because the bound never decreases during a run.
+#[repr(align(128))]
 struct Trail {
     stored: Vec<f64>,
     stored_alpha: Vec<f64>,
@@ -910,23 +923,25 @@ impl<'w> Colony<'w> {
             .collect();
         let trail = Trail::new(slots, params.tau0, params.alpha, team.as_deref());
         Colony {
-            hops: Hops::new(lattice),
+            walk: Walk {
+                seed,
+                start: world.start_index(),
+                target: world.target_index(),
+                max_steps,
+                dirs,
+                margin,
+                weights,
+                hops: Hops::new(lattice),
+            },
             start_wheel: StartWheel {
                 cumulative: [0.0; 16],
                 total: 0.0,
+                key: 0,
             },
-            iteration_key: 0,
             team,
             walkers,
             world,
             decay_alpha: (1.0 - params.rho).powf(params.alpha),
-            seed,
-            start: world.start_index(),
-            target: world.target_index(),
-            max_steps,
-            dirs,
-            margin,
-            weights,
             trail,
             delta: vec![0.0; slots],
             touched: Vec::new(),
@@ -948,7 +963,7 @@ impl<'w> Colony<'w> {
     fn slot(&self, cell: usize, k: u8, next: usize) -> usize {
         match self.params.pheromone {
             PheromoneOn::Cell => next,
-            PheromoneOn::Move => cell * self.dirs + k as usize,
+            PheromoneOn::Move => cell * self.walk.dirs + k as usize,
         }
     }
 
@@ -957,7 +972,7 @@ impl<'w> Colony<'w> {
     fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
         macro_rules! widths {
             ($m:literal, $s:literal, $l:expr) => {
-                match self.hops.uniform {
+                match self.walk.hops.uniform {
                     3 => self.walk_block_with::<$m, $s, 3, $l>(walker, ants),
                     5 => self.walk_block_with::<$m, $s, 5, $l>(walker, ants),
                     _ => self.walk_block_with::<$m, $s, 0, $l>(walker, ants),
@@ -1010,7 +1025,7 @@ impl<'w> Colony<'w> {
                 let Some(arrived) = self.step::<MOVE, SPECULATE, N>(lane) else {
                     continue;
                 };
-                log.end_walk(lane, arrived, &self.hops.len);
+                log.end_walk(lane, arrived, &self.walk.hops.len);
                 if !self.launch(lane, log, starts, ants) {
                     *live = false;
                     active -= 1;
@@ -1029,7 +1044,7 @@ impl<'w> Colony<'w> {
         starts: &mut Starts,
         ants: &mut Dispenser,
     ) -> bool {
-        let turns = &self.hops.turns[self.hops.start];
+        let turns = &self.walk.hops.turns[self.walk.hops.start];
         while let Some(start) = self.next_start(starts, ants) {
             self.start_lane(lane, start);
             let end = match start.pick {
@@ -1038,7 +1053,7 @@ impl<'w> Colony<'w> {
             };
             match end {
                 None => return true,
-                Some(arrived) => log.end_walk(lane, arrived, &self.hops.len),
+                Some(arrived) => log.end_walk(lane, arrived, &self.walk.hops.len),
             }
         }
         false
@@ -1053,10 +1068,10 @@ impl<'w> Colony<'w> {
         if starts.taken == starts.starts.len() {
             let chunk = ants.take()?;
             let wheel = &self.start_wheel;
-            let slots = &wheel.cumulative[..self.hops.turns[self.hops.start].len - 1];
+            let slots = &wheel.cumulative[..self.walk.hops.turns[self.walk.hops.start].len - 1];
             starts.starts.clear();
             starts.starts.extend(chunk.map(|ant| {
-                let mut rng = ant_rng(self.iteration_key, ant);
+                let mut rng = ant_rng(self.start_wheel.key, ant);
                 let pick = (wheel.total != 0.0).then(|| {
                     let spin = rng.random::<f64>() * wheel.total;
                     slots.partition_point(|&c| c <= spin) as u8
@@ -1074,11 +1089,11 @@ impl<'w> Colony<'w> {
         lane.next_stamp();
         lane.ant = start.ant;
         lane.rng = start.rng.clone();
-        lane.cell = self.start;
-        lane.prev = self.hops.start;
+        lane.cell = self.walk.start;
+        lane.prev = self.walk.hops.start;
         lane.steps = 0;
-        lane.path[0] = self.start as u32;
-        lane.visited[self.margin + self.start] = lane.stamp;
+        lane.path[0] = self.walk.start as u32;
+        lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
     }
 
     /// One move of the ant in `lane`: Some(arrived) when its walk ends (it reached the target,
@@ -1100,11 +1115,11 @@ impl<'w> Colony<'w> {
         &self,
         lane: &mut Lane,
     ) -> Option<bool> {
-        let (weights, trail, hops) = (&self.weights[..], &self.trail, &self.hops);
+        let (weights, trail, hops) = (&self.walk.weights[..], &self.trail, &self.walk.hops);
         let (cell, stamp) = (lane.cell, lane.stamp);
-        let base = cell * self.dirs;
+        let base = cell * self.walk.dirs;
         // the visit slot of `cell`; every direction's offset is at most `margin` in size
-        let here = self.margin + cell;
+        let here = self.walk.margin + cell;
         // SAFETY: `prev` is a direction (< 16) or the start (16), the table has 17 entries
         let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
         let len = if N > 0 { N } else { turns.len };
@@ -1186,7 +1201,7 @@ impl<'w> Colony<'w> {
         lane.prev = k as usize;
         // SAFETY: slot `pick` has a positive weight, so it is an open allowed move and `cell` is
         // on the map (see `step`): `margin + cell` indexes the visit stamps.
-        unsafe { write(&mut lane.visited, self.margin + cell, lane.stamp) };
+        unsafe { write(&mut lane.visited, self.walk.margin + cell, lane.stamp) };
         // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
         // most `max_moves` of them (`Colony::max_moves`): `path` holds `max_moves + 1` cells and
         // `dirs` `max_moves` directions.
@@ -1195,31 +1210,33 @@ impl<'w> Colony<'w> {
             write(&mut lane.path, lane.steps as usize + 1, cell as u32);
         }
         lane.steps += 1;
-        if cell == self.target {
+        if cell == self.walk.target {
             Some(true)
-        } else if lane.steps == self.max_steps as u64 {
+        } else if lane.steps == self.walk.max_steps as u64 {
             Some(false)
         } else {
             None
         }
     }
 
-    /// The wheel of every ant's first move in this iteration: all start on the start cell with
+    /// The wheel of every ant's first move in this iteration (and the key of their streams): all
+    /// start on the start cell with
     /// the start's headings, and only the start is visited, which no move lands on. Its slots
     /// and sums are those `step` would build, in the same order, so the pick is the same.
     fn start_wheel(&self) -> StartWheel {
-        let turns = &self.hops.turns[self.hops.start];
-        let base = self.start * self.dirs;
+        let turns = &self.walk.hops.turns[self.walk.hops.start];
+        let base = self.walk.start * self.walk.dirs;
         let mut wheel = StartWheel {
             cumulative: [0.0; 16],
             total: 0.0,
+            key: iteration_key(self.walk.seed, self.iteration),
         };
         for i in 0..turns.len {
             let k = turns.dirs[i] as usize;
-            let w = self.weights[base + k];
+            let w = self.walk.weights[base + k];
             if w != 0.0 {
-                let next = self.world.lattice.step(self.start, k as u8);
-                let slot = self.slot(self.start, k as u8, next);
+                let next = self.world.lattice.step(self.walk.start, k as u8);
+                let slot = self.slot(self.walk.start, k as u8, next);
                 wheel.total += f64::from(w) * self.trail.weight(slot);
             }
             wheel.cumulative[i] = wheel.total;
@@ -1240,7 +1257,7 @@ impl<'w> Colony<'w> {
             PheromoneOn::Cell => tour.cells.iter().for_each(|&c| add(c as usize)),
             PheromoneOn::Move => {
                 for (&c, &k) in tour.cells.iter().zip(&tour.dirs) {
-                    add(c as usize * self.dirs + k as usize);
+                    add(c as usize * self.walk.dirs + k as usize);
                 }
             }
         }
@@ -1311,14 +1328,14 @@ impl<'w> Colony<'w> {
     fn pheromone_route(&self) -> Option<Vec<u32>> {
         let lattice = &self.world.lattice;
         let mut visited = vec![false; lattice.cell_count()];
-        let (mut cell, mut prev) = (self.start, None);
+        let (mut cell, mut prev) = (self.walk.start, None);
         visited[cell] = true;
         let mut path = vec![cell as u32];
-        for _ in 0..self.max_steps {
-            let base = cell * self.dirs;
+        for _ in 0..self.walk.max_steps {
+            let base = cell * self.walk.dirs;
             let mut best: Option<(u8, usize, f64)> = None;
             for &k in lattice.next_dirs(prev) {
-                if self.weights[base + k as usize] == 0.0 {
+                if self.walk.weights[base + k as usize] == 0.0 {
                     continue;
                 }
                 let next = lattice.step(cell, k);
@@ -1334,7 +1351,7 @@ impl<'w> Colony<'w> {
             visited[next] = true;
             path.push(next as u32);
             (cell, prev) = (next, Some(k));
-            if cell == self.target {
+            if cell == self.walk.target {
                 return Some(path);
             }
         }
@@ -1351,7 +1368,7 @@ impl<'w> Colony<'w> {
                 *v = match self.params.pheromone {
                     PheromoneOn::Cell => self.trail.value(c),
                     // summed in direction order, as over the values of the cell's moves
-                    PheromoneOn::Move => (c * self.dirs..(c + 1) * self.dirs)
+                    PheromoneOn::Move => (c * self.walk.dirs..(c + 1) * self.walk.dirs)
                         .map(|i| self.trail.value(i))
                         .sum(),
                 };
@@ -1469,7 +1486,6 @@ impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
         let ants = self.params.ants;
         self.start_wheel = self.start_wheel();
-        self.iteration_key = iteration_key(self.seed, self.iteration);
         let mut walkers = std::mem::take(&mut self.walkers);
         let next = std::sync::atomic::AtomicUsize::new(0);
         match self.team.clone() {
