@@ -642,21 +642,12 @@ struct Trail {
 }
 
 impl Trail {
-    /// A trail of `slots` slots holding `tau0`, filled on the team's threads if there is one.
-    fn new(slots: usize, tau0: f64, alpha: f64, team: Option<&Team>) -> Self {
+    /// A trail of `slots` slots holding `tau0`.
+    fn new(slots: usize, tau0: f64, alpha: f64) -> Self {
         let alpha = Exponent::of(alpha);
-        // zeroed memory is mapped lazily: the pages are first touched by the fill, on every thread
-        let (mut stored, mut stored_alpha) = (vec![0.0; slots], vec![0.0; slots]);
-        fill_pair(
-            team,
-            &mut stored,
-            tau0,
-            &mut stored_alpha,
-            pow_alpha(tau0, alpha),
-        );
         Trail {
-            stored,
-            stored_alpha,
+            stored: vec![tau0; slots],
+            stored_alpha: vec![pow_alpha(tau0, alpha); slots],
             scale: 1.0,
             scale_alpha: 1.0,
             lo: TAU_FLOOR,
@@ -921,7 +912,7 @@ impl<'w> Colony<'w> {
         let walkers = (0..threads)
             .map(|_| Walker::new(cells, margin, lanes, max_moves))
             .collect();
-        let trail = Trail::new(slots, params.tau0, params.alpha, team.as_deref());
+        let trail = Trail::new(slots, params.tau0, params.alpha);
         Colony {
             walk: Walk {
                 seed,
