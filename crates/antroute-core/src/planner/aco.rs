@@ -130,9 +130,10 @@ pub struct AcoParams {
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
     pub time_limit_s: Option<f64>,
-    /// Threads that set up the colony and walk the ants of an iteration: 0 = every core on maps
-    /// of at least `PARALLEL_MIN_CELLS` cells, one thread below (where a thread hand-off costs
-    /// more than it saves). Results are identical for any number of threads.
+    /// Threads that set up the colony and walk the ants of an iteration: 0 = every core the
+    /// process may use (`std::thread::available_parallelism`) on maps of at least
+    /// `PARALLEL_MIN_CELLS` cells, one thread below (where a thread hand-off costs more than it
+    /// saves). Results are identical for any number of threads.
     pub threads: usize,
 }
 
@@ -1567,6 +1568,19 @@ impl IterativeSolver for Colony<'_> {
     }
 }
 
+/// The threads a colony with `params` walks on: `params.threads`, or for 0 every core the process
+/// may use on maps of at least `PARALLEL_MIN_CELLS` cells and one below.
+pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
+    match params.threads {
+        0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS => {
+            // not rayon's global pool, which would start threads that no plan uses
+            std::thread::available_parallelism().map_or(1, usize::from)
+        }
+        0 => 1,
+        n => n,
+    }
+}
+
 /// The routes of the ants that arrived, in the order of `arrived` (`Colony::arrived`).
 fn arrived_tours<'a>(
     walkers: &'a [Walker],
@@ -1587,11 +1601,7 @@ pub fn plan(
     let avoid = params.radar == RadarMode::Forbid;
     let mut executor = Executor::new(params.iterations);
     executor.time_limit = params.time_limit_s.map(Duration::from_secs_f64);
-    let threads = match params.threads {
-        0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS => rayon::current_num_threads(),
-        0 => 1,
-        n => n,
-    };
+    let threads = threads_for(world, &params);
     // The weights are a function of the world and these parameters: a plan on the same world
     // with the same ones reuses them (replanning, sweeps over seeds). Made anew, they are found on
     // `threads` threads, with the proof that the target can be reached beside them; the pool is

@@ -200,10 +200,7 @@ fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -
                 aco::PheromoneOn::Cell => cells,
                 aco::PheromoneOn::Move => states,
             };
-            let threads = match p.threads {
-                0 => rayon::current_num_threads(),
-                n => n,
-            } as u64;
+            let threads = aco::threads_for(world, p) as u64;
             states * 5 + cells * 40 + slots * 24 + cells * 4 * aco::LANES as u64 * threads
         }
         // cost (f64), parent (u32), closed (bool) per state, the open list, and the distance
