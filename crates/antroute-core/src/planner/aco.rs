@@ -643,12 +643,20 @@ struct Trail {
 }
 
 impl Trail {
-    /// A trail of `slots` slots holding `tau0`.
-    fn new(slots: usize, tau0: f64, alpha: f64) -> Self {
+    /// A trail of `slots` slots holding `tau0`, filled on the team's threads if there is one.
+    fn new(slots: usize, tau0: f64, alpha: f64, team: Option<&Team>) -> Self {
         let alpha = Exponent::of(alpha);
+        let (mut stored, mut stored_alpha) = (pooled(slots), pooled(slots));
+        fill_pair(
+            team,
+            &mut stored,
+            tau0,
+            &mut stored_alpha,
+            pow_alpha(tau0, alpha),
+        );
         Trail {
-            stored: vec![tau0; slots],
-            stored_alpha: vec![pow_alpha(tau0, alpha); slots],
+            stored,
+            stored_alpha,
             scale: 1.0,
             scale_alpha: 1.0,
             lo: TAU_FLOOR,
@@ -913,7 +921,7 @@ impl<'w> Colony<'w> {
         let walkers = (0..threads)
             .map(|_| Walker::new(cells, margin, lanes, max_moves))
             .collect();
-        let trail = Trail::new(slots, params.tau0, params.alpha);
+        let trail = Trail::new(slots, params.tau0, params.alpha, team.as_deref());
         Colony {
             walk: Walk {
                 seed,
@@ -935,7 +943,11 @@ impl<'w> Colony<'w> {
             world,
             decay_alpha: (1.0 - params.rho).powf(params.alpha),
             trail,
-            delta: vec![0.0; slots],
+            // only the paper's rule sums deposits per slot
+            delta: match params.variant {
+                Variant::Paper => vec![0.0; slots],
+                Variant::Mmas => Vec::new(),
+            },
             touched: Vec::new(),
             arrived: Vec::new(),
             iteration: 0,
@@ -1236,25 +1248,6 @@ impl<'w> Colony<'w> {
         wheel
     }
 
-    fn deposit(&mut self, tour: &Tour, amount: f64) {
-        let mut add = |s: usize| {
-            let d = &mut self.delta[s];
-            if *d == 0.0 {
-                self.touched.push(s as u32);
-            }
-            *d += amount;
-        };
-        match self.params.pheromone {
-            // the start cell is passed too; it is never a successor, so this only shows in the map
-            PheromoneOn::Cell => tour.cells.iter().for_each(|&c| add(c as usize)),
-            PheromoneOn::Move => {
-                for (&c, &k) in tour.cells.iter().zip(&tour.dirs) {
-                    add(c as usize * self.walk.dirs + k as usize);
-                }
-            }
-        }
-    }
-
     /// Pheromone update. `paper`: the ant-cycle rule, eqs. (6) and (7), tau = (1 - rho) tau +
     /// sum of Q / L_k over the ants that arrived. `mmas`: the same evaporation, a deposit by one
     /// ant only, and tau kept in [tau_min, tau_max]. tau^alpha of a slot without deposit is scaled
@@ -1264,36 +1257,47 @@ impl<'w> Colony<'w> {
             std::mem::take(&mut self.arrived),
             std::mem::take(&mut self.walkers),
         );
-        let best = self.best.take();
         let this_iteration = || arrived_tours(&walkers, &arrived);
+        let keep = 1.0 - self.params.rho;
         match self.params.variant {
             Variant::Paper => {
+                // the deposits of all ants are summed per slot (in ant order), then added
                 for tour in this_iteration() {
-                    self.deposit(tour, self.params.q / tour.length);
+                    let amount = self.params.q / tour.length;
+                    for_tour_slots(self.params.pheromone, self.walk.dirs, tour, |s| {
+                        let d = &mut self.delta[s];
+                        if *d == 0.0 {
+                            self.touched.push(s as u32);
+                        }
+                        *d += amount;
+                    });
                 }
+                self.trail.evaporate(keep, self.decay_alpha);
+                for &c in &self.touched {
+                    let c = c as usize;
+                    self.trail.add(c, self.delta[c]);
+                    self.delta[c] = 0.0;
+                }
+                self.touched.clear();
             }
             Variant::Mmas => {
                 let use_best = (self.iteration + 1).is_multiple_of(self.params.best_so_far_every);
                 let iteration_best = this_iteration().min_by(|a, b| a.length.total_cmp(&b.length));
                 let chosen = match (use_best, iteration_best) {
                     (false, Some(t)) => Some(t),
-                    _ => best.as_ref(),
+                    _ => self.best.as_ref(),
                 };
+                self.trail.evaporate(keep, self.decay_alpha);
+                // one route, which passes a slot at most once: added straight to the trail
                 if let Some(tour) = chosen {
-                    self.deposit(tour, self.params.q / tour.length);
+                    let amount = self.params.q / tour.length;
+                    for_tour_slots(self.params.pheromone, self.walk.dirs, tour, |s| {
+                        self.trail.add(s, amount)
+                    });
                 }
             }
         }
         (self.arrived, self.walkers) = (arrived, walkers);
-        self.best = best;
-        self.trail
-            .evaporate(1.0 - self.params.rho, self.decay_alpha);
-        for &c in &self.touched {
-            let c = c as usize;
-            self.trail.add(c, self.delta[c]);
-            self.delta[c] = 0.0;
-        }
-        self.touched.clear();
     }
 
     /// MAX-MIN bounds from the best length: tau_max = Q / (rho L_best), and tau_min from the
@@ -1474,6 +1478,54 @@ fn refine(world: &World, route: &mut Vec<usize>) {
     }
 }
 
+impl Drop for Colony<'_> {
+    /// Keeps the pheromone arrays for the next colony (`pooled`).
+    fn drop(&mut self) {
+        for buffer in [
+            std::mem::take(&mut self.trail.stored),
+            std::mem::take(&mut self.trail.stored_alpha),
+            std::mem::take(&mut self.delta),
+        ] {
+            give_back(buffer);
+        }
+    }
+}
+
+/// Most bytes of buffers `give_back` keeps for later colonies, in all.
+const POOL_BYTES: usize = 64 << 20;
+
+/// Buffers of finished colonies, for the next ones: a fresh allocation of a few megabytes costs
+/// its page faults (one per 4 KiB page, taken by the kernel one at a time), more than filling a
+/// kept one again. 256 x 256 cells with 16 headings: three arrays of 8 MiB per plan.
+static POOL: std::sync::Mutex<Vec<Vec<f64>>> = std::sync::Mutex::new(Vec::new());
+
+/// A vector of `len` elements to be overwritten: a kept buffer if one fits (at least `len`, at
+/// most twice as long), else a new one of zeros.
+fn pooled(len: usize) -> Vec<f64> {
+    let reused = {
+        let mut pool = POOL.lock().unwrap_or_else(|e| e.into_inner());
+        pool.iter()
+            .position(|b| (len..=2 * len).contains(&b.capacity()))
+            .map(|i| pool.swap_remove(i))
+    };
+    match reused {
+        Some(mut buffer) => {
+            buffer.resize(len, 0.0);
+            buffer
+        }
+        None => vec![0.0; len],
+    }
+}
+
+/// Keeps `buffer` for `pooled` while the kept buffers stay within `POOL_BYTES`.
+fn give_back(buffer: Vec<f64>) {
+    let bytes = |b: &Vec<f64>| b.capacity() * std::mem::size_of::<f64>();
+    let mut pool = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    if bytes(&buffer) > 0 && pool.iter().map(bytes).sum::<usize>() + bytes(&buffer) <= POOL_BYTES {
+        pool.push(buffer);
+    }
+}
+
 impl IterativeSolver for Colony<'_> {
     fn next_iter(&mut self) -> IterationStats {
         let ants = self.params.ants;
@@ -1581,6 +1633,21 @@ pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
     }
 }
 
+/// Calls `f` with each pheromone slot (`pheromone` layout, `dirs` directions) a route reinforces,
+/// in the order walked: per cell, its cells (the start cell too: it is never a successor, so this
+/// only shows in the map); per move, its moves.
+#[inline]
+fn for_tour_slots(pheromone: PheromoneOn, dirs: usize, tour: &Tour, mut f: impl FnMut(usize)) {
+    match pheromone {
+        PheromoneOn::Cell => tour.cells.iter().for_each(|&c| f(c as usize)),
+        PheromoneOn::Move => {
+            for (&c, &k) in tour.cells.iter().zip(&tour.dirs) {
+                f(c as usize * dirs + k as usize);
+            }
+        }
+    }
+}
+
 /// The routes of the ants that arrived, in the order of `arrived` (`Colony::arrived`).
 fn arrived_tours<'a>(
     walkers: &'a [Walker],
@@ -1679,6 +1746,19 @@ mod tests {
                 assert_eq!(powi(x, n).to_bits(), exact.to_bits(), "{x}^{n}");
             }
         }
+    }
+
+    #[test]
+    fn pooled_buffers_have_the_asked_length_and_the_pool_stays_bounded() {
+        // other tests' colonies use the pool at the same time: only what holds regardless
+        give_back(vec![7.0; 1000]);
+        for len in [1, 600, 1000, 1500] {
+            assert_eq!(pooled(len).len(), len);
+        }
+        give_back(vec![0.0; POOL_BYTES / 8 + 1]);
+        let pool = POOL.lock().unwrap();
+        let kept: usize = pool.iter().map(|b| b.capacity() * 8).sum();
+        assert!(kept <= POOL_BYTES, "{kept} bytes kept");
     }
 
     #[test]

@@ -194,14 +194,19 @@ fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -
     let states = cells * world.lattice.dirs.len() as u64;
     match (planner, aco) {
         // weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha,
-        // delta; visit stamps (u32) of every lane of every thread
+        // and for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
+        // thread
         (_, Some(p)) => {
             let slots = match p.pheromone {
                 aco::PheromoneOn::Cell => cells,
                 aco::PheromoneOn::Move => states,
             };
             let threads = aco::threads_for(world, p) as u64;
-            states * 5 + cells * 40 + slots * 24 + cells * 4 * aco::LANES as u64 * threads
+            let per_slot = match p.variant {
+                aco::Variant::Paper => 24,
+                aco::Variant::Mmas => 16,
+            };
+            states * 5 + cells * 40 + slots * per_slot + cells * 4 * aco::LANES as u64 * threads
         }
         // cost (f64), parent (u32), closed (bool) per state, the open list, and the distance
         // to the target per cell
