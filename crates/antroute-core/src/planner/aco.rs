@@ -1207,8 +1207,8 @@ impl<'w> Colony<'w> {
         // on the map (see `step`): `margin + cell` indexes the visit stamps.
         unsafe { write(&mut lane.visited, self.walk.margin + cell, lane.stamp) };
         // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
-        // most `max_moves` of them (`Colony::max_moves`): `path` holds `max_moves + 1` cells and
-        // `dirs` `max_moves` directions.
+        // most `max_moves` = min(step limit, cells - 1) of them, and `Colony::new` gives every
+        // lane a `path` of `max_moves + 1` cells and `dirs` of `max_moves` directions.
         unsafe {
             write(&mut lane.dirs, lane.steps as usize, k);
             write(&mut lane.path, lane.steps as usize + 1, cell as u32);
