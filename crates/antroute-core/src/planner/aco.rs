@@ -1409,7 +1409,8 @@ impl<'w> Colony<'w> {
             // shortest result (the colony's own on a tie). A route refined before would give the
             // same result again, which only a shorter one replaces: it is skipped.
             let mut refined: Vec<&[u32]> = colony_route.as_deref().into_iter().collect();
-            refine(self.world, r);
+            let mut settled = Vec::new();
+            refine(self.world, r, &mut settled);
             let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
             for tour in self.archive.iter().chain(&self.epoch_best) {
                 if refined.contains(&&tour.cells[..]) {
@@ -1417,7 +1418,7 @@ impl<'w> Colony<'w> {
                 }
                 refined.push(&tour.cells);
                 let mut candidate = to_cells(&tour.cells);
-                refine(self.world, &mut candidate);
+                refine(self.world, &mut candidate, &mut settled);
                 let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
                 if l < best_len - 1e-9 {
                     (*r, best_len) = (candidate, l);
@@ -1457,8 +1458,10 @@ impl<'w> Colony<'w> {
 
 /// Local improvement: the shortest constrained lattice route inside a corridor of 2 cells
 /// around the route, repeated while it shortens. The route itself lies in its corridor, so the
-/// result is never longer.
-fn refine(world: &World, route: &mut Vec<usize>) {
+/// result is never longer. `settled` lists the (route, length) pairs whose round found nothing
+/// shorter: a round is a function of them, so one that comes again ends the improvement at once
+/// (the candidates of a plan often end on the same route, and each confirmed it again).
+fn refine(world: &World, route: &mut Vec<usize>, settled: &mut Vec<(Vec<usize>, u64)>) {
     const CORRIDOR_CELLS: f64 = 2.0;
     const MAX_ROUNDS: usize = 20;
     let lattice = &world.lattice;
@@ -1467,13 +1470,22 @@ fn refine(world: &World, route: &mut Vec<usize>) {
         .map(|w| lattice.point(w[0]).dist(lattice.point(w[1])))
         .sum();
     for _ in 0..MAX_ROUNDS {
+        if settled
+            .iter()
+            .any(|(r, l)| *l == length.to_bits() && r == route)
+        {
+            break;
+        }
         let corridor = lattice::corridor(world, route, CORRIDOR_CELLS);
         match lattice::shortest_route(world, Some(&corridor)) {
             Some((better, l)) if l < length - 1e-9 => {
                 *route = better;
                 length = l;
             }
-            _ => break,
+            _ => {
+                settled.push((route.clone(), length.to_bits()));
+                break;
+            }
         }
     }
 }
