@@ -549,6 +549,22 @@ struct StartWheel {
     key: u64,
 }
 
+/// What a step reads, taken out of the colony once per block of walks, so that the loop holds
+/// plain slices and numbers instead of following the colony's pointers on every step.
+#[derive(Clone, Copy)]
+struct View<'a> {
+    weights: &'a [f32],
+    /// The trail's stored tau^alpha, with its scale and floor (`Trail`).
+    stored_alpha: &'a [f64],
+    scale_alpha: f64,
+    lo_alpha: f64,
+    hops: &'a Hops,
+    dirs: usize,
+    margin: usize,
+    target: usize,
+    max_steps: u64,
+}
+
 /// What the walks of a colony read and nothing writes while it runs, on cache lines of its
 /// own: the helper threads keep it in their caches while the colony's bookkeeping, which changes
 /// every iteration, sits beside it (sharing lines with it made every iteration of a helper start
@@ -675,19 +691,7 @@ impl Trail {
     /// The true tau^alpha of a stored one.
     #[inline(always)]
     fn scaled_alpha(&self, stored: f64) -> f64 {
-        // not f64::max: its NaN handling costs a third of the hot loop, and no value here is NaN
-        let w = stored * self.scale_alpha;
-        if w > self.lo_alpha { w } else { self.lo_alpha }
-    }
-
-    /// `weight` without the bounds check.
-    ///
-    /// # Safety
-    /// `i` < the number of slots; debug builds (every test) assert it.
-    #[inline(always)]
-    unsafe fn weight_unchecked(&self, i: usize) -> f64 {
-        // SAFETY: the caller guarantees i < len
-        self.scaled_alpha(unsafe { read(&self.stored_alpha, i) })
+        true_alpha(stored, self.scale_alpha, self.lo_alpha)
     }
 
     /// tau of a slot.
@@ -763,6 +767,14 @@ fn fill_pair(team: Option<&Team>, a: &mut [f64], va: f64, b: &mut [f64], vb: f64
             b.fill(vb);
         }
     }
+}
+
+/// The true tau^alpha of a stored one under the trail's scale and floor (`Trail`).
+#[inline(always)]
+fn true_alpha(stored: f64, scale: f64, lo: f64) -> f64 {
+    // not f64::max: its NaN handling costs a third of the hot loop, and no value here is NaN
+    let w = stored * scale;
+    if w > lo { w } else { lo }
 }
 
 /// x^alpha floored at `TAU_ALPHA_FLOOR`, alpha given by `Exponent::of`.
@@ -1006,6 +1018,7 @@ impl<'w> Colony<'w> {
         walker: &mut Walker,
         ants: &mut Dispenser,
     ) {
+        let view = self.view();
         let Walker { lanes, log, starts } = walker;
         starts.starts.clear();
         starts.taken = 0;
@@ -1026,7 +1039,7 @@ impl<'w> Colony<'w> {
                 if !*live {
                     continue;
                 }
-                let Some(arrived) = self.step::<MOVE, SPECULATE, N>(lane) else {
+                let Some(arrived) = step::<MOVE, SPECULATE, N>(&view, lane) else {
                     continue;
                 };
                 log.end_walk(lane, arrived, &self.walk.hops.len);
@@ -1052,7 +1065,7 @@ impl<'w> Colony<'w> {
         while let Some(start) = self.next_start(starts, ants) {
             self.start_lane(lane, start);
             let end = match start.pick {
-                Some(pick) => self.advance(lane, turns, pick as usize),
+                Some(pick) => advance(&self.view(), lane, turns, pick as usize),
                 None => Some(false),
             };
             match end {
@@ -1100,126 +1113,18 @@ impl<'w> Colony<'w> {
         lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
     }
 
-    /// One move of the ant in `lane`: Some(arrived) when its walk ends (it reached the target,
-    /// dead-ended or used up its steps), None otherwise. `N` is the number of successors the
-    /// turn limit allows after the ant's last move, when the caller knows it (then the wheel has
-    /// fixed size and lives in registers), else 0.
-    ///
-    /// `SPECULATE` picks the wheel's slot with an early-exit scan, whose branch the processor
-    /// predicts and runs ahead of; otherwise by counting, without a branch. The paper's colony
-    /// (no lower pheromone bound) soon makes one move per state far likelier than the others, so
-    /// the branch is mostly predicted and the scan wins (one lane: 3.9 ms per plan against
-    /// 4.2 ms with two branch-free lanes); MAX-MIN keeps tau_min, choices stay random, a
-    /// mispredicted branch costs more than the chain it saves, and two branch-free lanes win
-    /// (3.4 ms against 4.0 ms). Both give the same pick.
-    #[inline(always)]
-    // the slot index addresses the directions, their offsets and the wheel
-    #[allow(clippy::needless_range_loop)]
-    fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
-        &self,
-        lane: &mut Lane,
-    ) -> Option<bool> {
-        let (weights, trail, hops) = (&self.walk.weights[..], &self.trail, &self.walk.hops);
-        let (cell, stamp) = (lane.cell, lane.stamp);
-        let base = cell * self.walk.dirs;
-        // the visit slot of `cell`; every direction's offset is at most `margin` in size
-        let here = self.walk.margin + cell;
-        // SAFETY: `prev` is a direction (< 16) or the start (16), the table has 17 entries
-        let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
-        let len = if N > 0 { N } else { turns.len };
-        // SAFETY: a turn set holds at most 16 directions (`TurnSet`); with N > 0 the caller
-        // (`walk_block`) checked that every set after a move holds exactly N
-        unsafe { std::hint::assert_unchecked(len <= 16 && len == turns.len) };
-        let mut cumulative = [0f64; 16];
-        let mut total = 0.0;
-        // Branch-free: every direction the turn limit allows is a slot of the wheel, and one
-        // that leaves the allowed moves (weight 0) or re-enters a visited cell adds 0 (its
-        // cumulative repeats the one before). Adding 0 leaves the sum unchanged, so the wheel and
-        // its pick are exactly those over the open moves alone.
-        for i in 0..len {
-            let k = turns.dirs[i] as usize;
-            let offset = turns.offsets[i];
-            // SAFETY: `cell` is a cell of the map (the walk starts on the start cell and moves only
-            // along allowed moves, see `advance`), `k` a direction, so `base + k` indexes the
-            // `cells x dirs` weight table.
-            let w = unsafe { read(weights, base + k) };
-            let slot = if MOVE {
-                base + k
-            } else if w == 0.0 {
-                // a forbidden move may point off the map: read the current cell's pheromone
-                // instead, which the weight 0 cancels
-                cell
-            } else {
-                (cell as isize + offset) as usize
-            };
-            // SAFETY: per move, `slot` = `base + k` indexes the move-sized trail as above; per
-            // cell, `slot` is `cell` or, for a move with a non-zero weight, which is allowed and
-            // so lands on the map (`Lattice::allowed`), the cell it lands on. `here + offset`
-            // lies in `margin - |offset| .. margin + cells + |offset|`, inside the visit stamps
-            // (`cells + 2 margin` of them, `margin` >= |offset|), even for a move off the map,
-            // whose weight 0 then makes the stamp irrelevant.
-            let (x, seen) = unsafe {
-                (
-                    f64::from(w) * trail.weight_unchecked(slot),
-                    read(&lane.visited, (here as isize + offset) as usize) == stamp,
-                )
-            };
-            total += if seen { 0.0 } else { x };
-            cumulative[i] = total;
-        }
-        // every open move weighs at least 1.2e-38 * 1e-200: the sum is 0 only without one
-        if total == 0.0 {
-            return Some(false);
-        }
-        // roulette wheel: the first slot whose cumulative exceeds the spin (spin < total)
-        let spin = lane.rng.random::<f64>() * total;
-        let pick = if SPECULATE {
-            cumulative[..len - 1]
-                .iter()
-                .take_while(|&&c| c <= spin)
-                .count()
-        } else {
-            let mut pick = 0;
-            for &c in &cumulative[..len - 1] {
-                pick += usize::from(c <= spin);
-            }
-            pick
-        };
-        self.advance(lane, turns, pick)
-    }
-
-    /// Moves the ant in `lane` along slot `pick` of `turns`, which must be an open move (it has
-    /// a positive weight on the wheel), and says whether its walk ends there, as `step` does.
-    #[inline(always)]
-    fn advance(&self, lane: &mut Lane, turns: &TurnSet, pick: usize) -> Option<bool> {
-        debug_assert!(pick < turns.len);
-        // SAFETY: pick < turns.len <= 16
-        let (k, offset) = unsafe {
-            (
-                *turns.dirs.get_unchecked(pick),
-                *turns.offsets.get_unchecked(pick),
-            )
-        };
-        let cell = (lane.cell as isize + offset) as usize;
-        lane.cell = cell;
-        lane.prev = k as usize;
-        // SAFETY: slot `pick` has a positive weight, so it is an open allowed move and `cell` is
-        // on the map (see `step`): `margin + cell` indexes the visit stamps.
-        unsafe { write(&mut lane.visited, self.walk.margin + cell, lane.stamp) };
-        // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
-        // most `max_moves` = min(step limit, cells - 1) of them, and `Colony::new` gives every
-        // lane a `path` of `max_moves + 1` cells and `dirs` of `max_moves` directions.
-        unsafe {
-            write(&mut lane.dirs, lane.steps as usize, k);
-            write(&mut lane.path, lane.steps as usize + 1, cell as u32);
-        }
-        lane.steps += 1;
-        if cell == self.walk.target {
-            Some(true)
-        } else if lane.steps == self.walk.max_steps as u64 {
-            Some(false)
-        } else {
-            None
+    /// What a step reads (`View`).
+    fn view(&self) -> View<'_> {
+        View {
+            weights: &self.walk.weights,
+            stored_alpha: &self.trail.stored_alpha,
+            scale_alpha: self.trail.scale_alpha,
+            lo_alpha: self.trail.lo_alpha,
+            hops: &self.walk.hops,
+            dirs: self.walk.dirs,
+            margin: self.walk.margin,
+            target: self.walk.target,
+            max_steps: self.walk.max_steps as u64,
         }
     }
 
@@ -1642,6 +1547,134 @@ pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
         }
         0 => 1,
         n => n,
+    }
+}
+
+/// One move of the ant in `lane`: Some(arrived) when its walk ends (it reached the target,
+/// dead-ended or used up its steps), None otherwise. `N` is the number of successors the
+/// turn limit allows after the ant's last move, when the caller knows it (then the wheel has
+/// fixed size and lives in registers), else 0.
+///
+/// `SPECULATE` picks the wheel's slot with an early-exit scan, whose branch the processor
+/// predicts and runs ahead of; otherwise by counting, without a branch. The paper's colony
+/// (no lower pheromone bound) soon makes one move per state far likelier than the others, so
+/// the branch is mostly predicted and the scan wins (one lane: 3.9 ms per plan against
+/// 4.2 ms with two branch-free lanes); MAX-MIN keeps tau_min, choices stay random, a
+/// mispredicted branch costs more than the chain it saves, and two branch-free lanes win
+/// (3.4 ms against 4.0 ms). Both give the same pick.
+#[inline(always)]
+// the slot index addresses the directions, their offsets and the wheel
+#[allow(clippy::needless_range_loop)]
+fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
+    view: &View,
+    lane: &mut Lane,
+) -> Option<bool> {
+    let (weights, hops) = (view.weights, view.hops);
+    let (cell, stamp) = (lane.cell, lane.stamp);
+    let base = cell * view.dirs;
+    // the visit slot of `cell`; every direction's offset is at most `margin` in size
+    let here = view.margin + cell;
+    // SAFETY: `prev` is a direction (< 16) or the start (16), the table has 17 entries
+    let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
+    let len = if N > 0 { N } else { turns.len };
+    // SAFETY: a turn set holds at most 16 directions (`TurnSet`); with N > 0 the caller
+    // (`walk_block`) checked that every set after a move holds exactly N
+    unsafe { std::hint::assert_unchecked(len <= 16 && len == turns.len) };
+    let mut cumulative = [0f64; 16];
+    let mut total = 0.0;
+    // Branch-free: every direction the turn limit allows is a slot of the wheel, and one
+    // that leaves the allowed moves (weight 0) or re-enters a visited cell adds 0 (its
+    // cumulative repeats the one before). Adding 0 leaves the sum unchanged, so the wheel and
+    // its pick are exactly those over the open moves alone.
+    for i in 0..len {
+        let k = turns.dirs[i] as usize;
+        let offset = turns.offsets[i];
+        // SAFETY: `cell` is a cell of the map (the walk starts on the start cell and moves only
+        // along allowed moves, see `advance`), `k` a direction, so `base + k` indexes the
+        // `cells x dirs` weight table.
+        let w = unsafe { read(weights, base + k) };
+        let slot = if MOVE {
+            base + k
+        } else if w == 0.0 {
+            // a forbidden move may point off the map: read the current cell's pheromone
+            // instead, which the weight 0 cancels
+            cell
+        } else {
+            (cell as isize + offset) as usize
+        };
+        // SAFETY: per move, `slot` = `base + k` indexes the move-sized trail as above; per
+        // cell, `slot` is `cell` or, for a move with a non-zero weight, which is allowed and
+        // so lands on the map (`Lattice::allowed`), the cell it lands on. `here + offset`
+        // lies in `margin - |offset| .. margin + cells + |offset|`, inside the visit stamps
+        // (`cells + 2 margin` of them, `margin` >= |offset|), even for a move off the map,
+        // whose weight 0 then makes the stamp irrelevant.
+        let (x, seen) = unsafe {
+            (
+                f64::from(w)
+                    * true_alpha(
+                        read(view.stored_alpha, slot),
+                        view.scale_alpha,
+                        view.lo_alpha,
+                    ),
+                read(&lane.visited, (here as isize + offset) as usize) == stamp,
+            )
+        };
+        total += if seen { 0.0 } else { x };
+        cumulative[i] = total;
+    }
+    // every open move weighs at least 1.2e-38 * 1e-200: the sum is 0 only without one
+    if total == 0.0 {
+        return Some(false);
+    }
+    // roulette wheel: the first slot whose cumulative exceeds the spin (spin < total)
+    let spin = lane.rng.random::<f64>() * total;
+    let pick = if SPECULATE {
+        cumulative[..len - 1]
+            .iter()
+            .take_while(|&&c| c <= spin)
+            .count()
+    } else {
+        let mut pick = 0;
+        for &c in &cumulative[..len - 1] {
+            pick += usize::from(c <= spin);
+        }
+        pick
+    };
+    advance(view, lane, turns, pick)
+}
+
+/// Moves the ant in `lane` along slot `pick` of `turns`, which must be an open move (it has
+/// a positive weight on the wheel), and says whether its walk ends there, as `step` does.
+#[inline(always)]
+fn advance(view: &View, lane: &mut Lane, turns: &TurnSet, pick: usize) -> Option<bool> {
+    debug_assert!(pick < turns.len);
+    // SAFETY: pick < turns.len <= 16
+    let (k, offset) = unsafe {
+        (
+            *turns.dirs.get_unchecked(pick),
+            *turns.offsets.get_unchecked(pick),
+        )
+    };
+    let cell = (lane.cell as isize + offset) as usize;
+    lane.cell = cell;
+    lane.prev = k as usize;
+    // SAFETY: slot `pick` has a positive weight, so it is an open allowed move and `cell` is
+    // on the map (see `step`): `margin + cell` indexes the visit stamps.
+    unsafe { write(&mut lane.visited, view.margin + cell, lane.stamp) };
+    // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
+    // most `max_moves` = min(step limit, cells - 1) of them, and `Colony::new` gives every
+    // lane a `path` of `max_moves + 1` cells and `dirs` of `max_moves` directions.
+    unsafe {
+        write(&mut lane.dirs, lane.steps as usize, k);
+        write(&mut lane.path, lane.steps as usize + 1, cell as u32);
+    }
+    lane.steps += 1;
+    if cell == view.target {
+        Some(true)
+    } else if lane.steps == view.max_steps {
+        Some(false)
+    } else {
+        None
     }
 }
 
