@@ -1160,13 +1160,16 @@ impl<'w> Colony<'w> {
     /// sum of Q / L_k over the ants that arrived. `mmas`: the same evaporation, a deposit by one
     /// ant only, and tau kept in [tau_min, tau_max]. tau^alpha of a slot without deposit is scaled
     /// by (1 - rho)^alpha instead of being recomputed (equal up to rounding, and deterministic).
-    fn update_pheromone(&mut self) {
+    /// `iteration_best`: the place of the iteration's shortest route among the arrived.
+    fn update_pheromone(&mut self, iteration_best: Option<usize>) {
         let (arrived, walkers) = (
             std::mem::take(&mut self.arrived),
             std::mem::take(&mut self.walkers),
         );
         let this_iteration = || arrived_tours(&walkers, &arrived);
-        let keep = 1.0 - self.params.rho;
+        // neither the deposits nor the choice of route read the trail
+        self.trail
+            .evaporate(1.0 - self.params.rho, self.decay_alpha);
         match self.params.variant {
             Variant::Paper => {
                 // the deposits of all ants are summed per slot (in ant order), then added
@@ -1180,7 +1183,6 @@ impl<'w> Colony<'w> {
                         *d += amount;
                     });
                 }
-                self.trail.evaporate(keep, self.decay_alpha);
                 for &c in &self.touched {
                     let c = c as usize;
                     self.trail.add(c, self.delta[c]);
@@ -1190,12 +1192,10 @@ impl<'w> Colony<'w> {
             }
             Variant::Mmas => {
                 let use_best = (self.iteration + 1).is_multiple_of(self.params.best_so_far_every);
-                let iteration_best = this_iteration().min_by(|a, b| a.length.total_cmp(&b.length));
                 let chosen = match (use_best, iteration_best) {
-                    (false, Some(t)) => Some(t),
+                    (false, Some(i)) => this_iteration().nth(i),
                     _ => self.best.as_ref(),
                 };
-                self.trail.evaporate(keep, self.decay_alpha);
                 // one route, which passes a slot at most once: added straight to the trail
                 if let Some(tour) = chosen {
                     let amount = self.params.q / tour.length;
@@ -1486,7 +1486,12 @@ impl IterativeSolver for Colony<'_> {
         self.arrived
             .sort_unstable_by_key(|&(w, t)| walkers[w as usize].log.tours[t as usize].ant);
         let this_iteration = || arrived_tours(&walkers, &self.arrived);
-        let iter_best = this_iteration().min_by(|a, b| a.length.total_cmp(&b.length));
+        // the first shortest route (in ant order), by its place among the arrived
+        let iter_best_at = this_iteration()
+            .enumerate()
+            .min_by(|(_, a), (_, b)| a.length.total_cmp(&b.length))
+            .map(|(i, _)| i);
+        let iter_best = iter_best_at.and_then(|i| this_iteration().nth(i));
         let iter_best_len = iter_best.map(|t| t.length);
         let sum_len: f64 = this_iteration().map(|t| t.length).sum();
         let n_arrived = self.arrived.len();
@@ -1514,7 +1519,7 @@ impl IterativeSolver for Colony<'_> {
             }
             self.best = Some(b);
         }
-        self.update_pheromone();
+        self.update_pheromone(iter_best_at);
         if self.params.variant == Variant::Mmas
             && self.params.restart_after > 0
             && self.iteration - self.improved_at >= self.params.restart_after
@@ -1750,14 +1755,17 @@ pub fn plan(
     // An unreachable target is proven so up front instead of letting ants wander to their limit
     // (and the proof is kept with the world).
     let reachable = world.reachable(avoid);
-    if !reachable {
-        let colony = Colony::new(world, params, seed, 1, weights, None);
-        return Ok(colony.finish(Termination::MaxIterations));
-    }
-    if threads == 1 {
-        let mut colony = Colony::new(world, params, seed, 1, weights, None);
-        let termination = executor.run(&mut colony, observer);
-        return Ok(colony.finish(termination));
+    let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
+        let mut colony = Colony::new(world, params, seed, threads, weights, team);
+        let termination = if reachable {
+            executor.run(&mut colony, observer)
+        } else {
+            Termination::MaxIterations
+        };
+        colony.finish(termination)
+    };
+    if !reachable || threads == 1 {
+        return Ok(run(1, None));
     }
     // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
     // pheromone map of its result
@@ -1775,9 +1783,7 @@ pub fn plan(
             scope.spawn(move || team.serve(h));
         }
         let _stop = Stop(&team);
-        let mut colony = Colony::new(world, params, seed, threads, weights, Some(team.clone()));
-        let termination = executor.run(&mut colony, observer);
-        colony.finish(termination)
+        run(threads, Some(team.clone()))
     }))
 }
 
