@@ -412,10 +412,17 @@ impl Lane {
     /// Takes a stamp the visit stamps do not hold yet for a new walk.
     fn next_stamp(&mut self) {
         if self.stamp == u32::MAX {
-            self.visited.fill(0);
-            self.stamp = 0;
+            self.clear_stamps();
         }
         self.stamp += 1;
+    }
+
+    /// Clears the visit stamps, once in 4 billion walks.
+    #[cold]
+    #[inline(never)]
+    fn clear_stamps(&mut self) {
+        self.visited.fill(0);
+        self.stamp = 0;
     }
 }
 
@@ -1085,23 +1092,33 @@ impl<'w> Colony<'w> {
     /// bisected).
     #[inline]
     fn next_start<'s>(&self, starts: &'s mut Starts, ants: &mut Dispenser) -> Option<&'s Start> {
-        if starts.taken == starts.starts.len() {
-            let chunk = ants.take()?;
-            let wheel = &self.start_wheel;
-            let slots = &wheel.cumulative[..self.walk.hops.turns[self.walk.hops.start].len - 1];
-            starts.starts.clear();
-            starts.starts.extend(chunk.map(|ant| {
-                let mut rng = ant_rng(self.start_wheel.key, ant);
-                let pick = (wheel.total != 0.0).then(|| {
-                    let spin = rng.random::<f64>() * wheel.total;
-                    slots.partition_point(|&c| c <= spin) as u8
-                });
-                Start { ant, rng, pick }
-            }));
-            starts.taken = 0;
+        if starts.taken == starts.starts.len() && !self.next_chunk(starts, ants) {
+            return None;
         }
         starts.taken += 1;
         starts.starts.get(starts.taken - 1)
+    }
+
+    /// Prepares the starts of the next chunk of ants (`next_start`); false when the block has
+    /// none left. Once per chunk, so kept out of the start of every ant.
+    #[inline(never)]
+    fn next_chunk(&self, starts: &mut Starts, ants: &mut Dispenser) -> bool {
+        let Some(chunk) = ants.take() else {
+            return false;
+        };
+        let wheel = &self.start_wheel;
+        let slots = &wheel.cumulative[..self.walk.hops.turns[self.walk.hops.start].len - 1];
+        starts.starts.clear();
+        starts.starts.extend(chunk.map(|ant| {
+            let mut rng = ant_rng(self.start_wheel.key, ant);
+            let pick = (wheel.total != 0.0).then(|| {
+                let spin = rng.random::<f64>() * wheel.total;
+                slots.partition_point(|&c| c <= spin) as u8
+            });
+            Start { ant, rng, pick }
+        }));
+        starts.taken = 0;
+        true
     }
 
     /// Puts the ant of `start` at the start in `lane`.

@@ -5,15 +5,24 @@
 //! `Team::run` posts one job per helper, bumps the epoch, runs its own share and waits until
 //! every helper has reported the epoch done; only then does it return, so the data a job points
 //! to outlives every use of it.
+//!
+//! A waiting thread spins for `SPIN_FOR`, then sleeps on a condition variable until it is
+//! woken. Spinning alone (it once yielded after 16,384 spins) left a helper and the main thread
+//! on one core now and then, each spinning while the other waited for its time slice: plans on
+//! two threads took 10 times as long as on one in half the runs, and 50 times pinned to one
+//! core. A sleeping thread gives its core up, and is woken on an idle one.
 
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
 
 /// Epoch that tells the helpers to leave.
 const STOP: u64 = u64::MAX;
-/// Spins before a waiting thread starts yielding its core to others.
-const SPINS: u32 = 1 << 14;
+/// How long a waiting thread spins before it sleeps: longer than the main thread's work
+/// between two iterations on the maps that are walked on several threads, so that helpers
+/// sleep only when the colony is done or the threads share a core.
+const SPIN_FOR: Duration = Duration::from_micros(200);
 
 /// A share of work for a helper: the task of the current `run`, its lifetime erased.
 struct Job(*const (dyn Fn(usize) + Sync + 'static));
@@ -28,6 +37,13 @@ pub(crate) struct Team {
     jobs: Vec<Mutex<Option<Job>>>,
     done: Vec<AtomicU64>,
     failed: AtomicBool,
+    /// Threads asleep, or about to sleep, in `wait_until`.
+    sleepers: AtomicUsize,
+    sleep: Mutex<()>,
+    wake: Condvar,
+    /// `SPIN_FOR`, or nothing when the process may use fewer cores than the team has threads
+    /// (spinning then only holds the core that the awaited thread needs).
+    spin_for: Duration,
 }
 
 /// `*mut T` that may be shared with the helpers: each dereferences a different element.
@@ -53,6 +69,50 @@ impl Team {
             jobs: (0..helpers).map(|_| Mutex::new(None)).collect(),
             done: (0..helpers).map(|_| AtomicU64::new(0)).collect(),
             failed: AtomicBool::new(false),
+            sleepers: AtomicUsize::new(0),
+            sleep: Mutex::new(()),
+            wake: Condvar::new(),
+            spin_for: match std::thread::available_parallelism() {
+                Ok(cores) if cores.get() > helpers => SPIN_FOR,
+                _ => Duration::ZERO,
+            },
+        }
+    }
+
+    /// Returns once `ready` holds: spins for `spin_for`, then sleeps until `signal` wakes it.
+    /// `ready` must read with `SeqCst` what the signalling thread stores with `SeqCst` before
+    /// it calls `signal`.
+    fn wait_until(&self, ready: impl Fn() -> bool) {
+        let started = Instant::now();
+        let mut spins = 0u32;
+        while !ready() {
+            std::hint::spin_loop();
+            spins = spins.wrapping_add(1);
+            if spins % 64 == 0 && started.elapsed() >= self.spin_for {
+                // Counted before `ready` is read again: either `signal` sees the count (and
+                // takes the lock to wake this thread, which checks `ready` under the lock before
+                // it sleeps), or this thread's next read of `ready` comes after the store that
+                // preceded `signal`'s read in the single order of SeqCst operations.
+                self.sleepers.fetch_add(1, Ordering::SeqCst);
+                let mut guard = self.sleep.lock().unwrap_or_else(PoisonError::into_inner);
+                while !ready() {
+                    guard = self
+                        .wake
+                        .wait(guard)
+                        .unwrap_or_else(PoisonError::into_inner);
+                }
+                drop(guard);
+                self.sleepers.fetch_sub(1, Ordering::SeqCst);
+                return;
+            }
+        }
+    }
+
+    /// Wakes the threads asleep in `wait_until`; call after a `SeqCst` store they wait for.
+    fn signal(&self) {
+        if self.sleepers.load(Ordering::SeqCst) > 0 {
+            let _guard = self.sleep.lock().unwrap_or_else(PoisonError::into_inner);
+            self.wake.notify_all();
         }
     }
 
@@ -65,12 +125,8 @@ impl Team {
     pub(crate) fn serve(&self, h: usize) {
         let mut seen = 0;
         loop {
-            let mut epoch = self.epoch.load(Ordering::Acquire);
-            let mut spins = 0;
-            while epoch == seen {
-                pause(&mut spins);
-                epoch = self.epoch.load(Ordering::Acquire);
-            }
+            self.wait_until(|| self.epoch.load(Ordering::SeqCst) != seen);
+            let epoch = self.epoch.load(Ordering::SeqCst);
             if epoch == STOP {
                 return;
             }
@@ -84,13 +140,15 @@ impl Team {
                     self.failed.store(true, Ordering::Release);
                 }
             }
-            self.done[h].store(epoch, Ordering::Release);
+            self.done[h].store(epoch, Ordering::SeqCst);
+            self.signal();
         }
     }
 
     /// Tells the helpers to leave once they finish (call after the last `run`).
     pub(crate) fn stop(&self) {
-        self.epoch.store(STOP, Ordering::Release);
+        self.epoch.store(STOP, Ordering::SeqCst);
+        self.signal();
     }
 
     /// Calls `work(shared, &mut own[i], i)` for every i: share 0 on this thread, share h + 1 on
@@ -115,14 +173,12 @@ impl Team {
         }
         // only this thread writes the epoch
         let epoch = self.epoch.load(Ordering::Relaxed) + 1;
-        self.epoch.store(epoch, Ordering::Release);
+        self.epoch.store(epoch, Ordering::SeqCst);
+        self.signal();
         // SAFETY: as for the helpers' shares
         let mine = catch_unwind(AssertUnwindSafe(|| unsafe { (*task)(0) }));
         for done in &self.done {
-            let mut spins = 0;
-            while done.load(Ordering::Acquire) != epoch {
-                pause(&mut spins);
-            }
+            self.wait_until(|| done.load(Ordering::SeqCst) == epoch);
         }
         if let Err(payload) = mine {
             resume_unwind(payload);
@@ -134,29 +190,26 @@ impl Team {
     }
 }
 
-/// One round of waiting: spin first, then let other threads have the core.
-fn pause(spins: &mut u32) {
-    if *spins < SPINS {
-        *spins += 1;
-        std::hint::spin_loop();
-    } else {
-        std::thread::yield_now();
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn with_team(helpers: usize, f: impl FnOnce(&Team)) {
+        /// Sends the helpers away even when `f` fails, so that the failure is not a hang.
+        struct Stop<'a>(&'a Team);
+        impl Drop for Stop<'_> {
+            fn drop(&mut self) {
+                self.0.stop();
+            }
+        }
         let team = Team::new(helpers);
         std::thread::scope(|s| {
             for h in 0..helpers {
                 let team = &team;
                 s.spawn(move || team.serve(h));
             }
+            let _stop = Stop(&team);
             f(&team);
-            team.stop();
         });
     }
 
@@ -169,6 +222,39 @@ mod tests {
                 team.run(&base, &mut counts, |b, c, i| *c += b + i as u64);
             }
             assert_eq!(counts, vec![10_000, 11_000, 12_000, 13_000]);
+        });
+    }
+
+    #[test]
+    fn helpers_asleep_between_runs_are_woken_for_the_next() {
+        with_team(2, |team| {
+            let mut counts = vec![0u64; 3];
+            for round in 0..20u64 {
+                // longer than SPIN_FOR: the helpers fall asleep before the next run
+                std::thread::sleep(SPIN_FOR * 3);
+                team.run(&round, &mut counts, |r, c, i| {
+                    if i == 0 && r % 2 == 0 {
+                        // the main thread finishes last: it waits for nothing
+                        std::thread::sleep(SPIN_FOR * 2);
+                    }
+                    *c += 1;
+                });
+            }
+            assert_eq!(counts, vec![20, 20, 20]);
+        });
+    }
+
+    #[test]
+    fn the_main_thread_asleep_on_a_slow_helper_is_woken() {
+        with_team(1, |team| {
+            let mut v = vec![0u32; 2];
+            team.run(&(), &mut v, |_, x, i| {
+                if i == 1 {
+                    std::thread::sleep(SPIN_FOR * 5);
+                }
+                *x = i as u32 + 1;
+            });
+            assert_eq!(v, vec![1, 2]);
         });
     }
 
