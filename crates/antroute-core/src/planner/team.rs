@@ -88,7 +88,7 @@ impl Team {
         while !ready() {
             std::hint::spin_loop();
             spins = spins.wrapping_add(1);
-            if spins % 64 == 0 && started.elapsed() >= self.spin_for {
+            if spins.is_multiple_of(64) && started.elapsed() >= self.spin_for {
                 // Counted before `ready` is read again: either `signal` sees the count (and
                 // takes the lock to wake this thread, which checks `ready` under the lock before
                 // it sleeps), or this thread's next read of `ready` comes after the store that
