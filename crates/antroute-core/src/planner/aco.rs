@@ -1562,13 +1562,18 @@ impl IterativeSolver for Colony<'_> {
     }
 }
 
+/// The cores the process may use.
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
 /// The threads a colony with `params` walks on: `params.threads`, or for 0 every core the process
 /// may use on maps of at least `PARALLEL_MIN_CELLS` cells and one below.
 pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
     match params.threads {
         0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS => {
             // not rayon's global pool, which would start threads that no plan uses
-            std::thread::available_parallelism().map_or(1, usize::from)
+            cores()
         }
         0 => 1,
         n => n,
@@ -1766,6 +1771,12 @@ pub fn plan(
                 })
                 .0
             }
+            // a small map: the weights on this thread, the proof on one spawned beside them
+            // (cheaper than a pool) when the thread count is the engine's to choose
+            None if params.threads == 0 && cores() > 1 => std::thread::scope(|scope| {
+                scope.spawn(|| world.reachable(avoid));
+                move_weights(world, &params, false)
+            }),
             None => move_weights(world, &params, false),
         }
     });
