@@ -307,9 +307,12 @@ fn ant_rng(iteration_key: u64, ant: usize) -> Pcg64Mcg {
 /// Ants one thread walks at once under MAX-MIN, interleaved step by step. Its wheel is
 /// branch-free (see `Colony::step`), so a step is one chain of dependent loads and arithmetic
 /// (cell, weights, sum, spin, pick, next cell) that leaves the core waiting; the steps of another
-/// ant are independent and fill that time. Measured on `paper-four-threats` (2.6 GHz Xeon): one
-/// lane 4.4 ms per plan, two 3.4 ms, four 3.7 ms (more lane state than registers).
-pub(crate) const LANES: usize = 2;
+/// ant are independent and fill that time. Measured on `paper-four-threats` (2.6 GHz Xeon), the
+/// paper's budget per plan: with the first session's walk one lane 4.4 ms, two 3.4 ms, four
+/// 3.7 ms (more lane state than registers); with the fixed-size wheel and the step's `View`,
+/// two lanes 1.98-2.02 ms, three 1.68-1.70, four 1.63-1.70, five 1.66-1.69, six 1.71-1.73. On
+/// 256 x 256 (200 ants x 100 iterations, one thread) two lanes 57 ms, four 43-45, five 41-45.
+pub(crate) const LANES: usize = 4;
 
 /// Hands out the ants of an iteration to the threads in chunks, so that a thread that finishes
 /// early takes more; which thread walks an ant never changes its walk (its stream is its own, and
@@ -1589,9 +1592,10 @@ pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
 /// predicts and runs ahead of; otherwise by counting, without a branch. The paper's colony
 /// (no lower pheromone bound) soon makes one move per state far likelier than the others, so
 /// the branch is mostly predicted and the scan wins (one lane: 3.9 ms per plan against
-/// 4.2 ms with two branch-free lanes); MAX-MIN keeps tau_min, choices stay random, a
-/// mispredicted branch costs more than the chain it saves, and two branch-free lanes win
-/// (3.4 ms against 4.0 ms). Both give the same pick.
+/// 4.2 ms with two branch-free lanes in the first session's walk; now 2.61-2.82 ms against
+/// 2.91-2.98 with two to four lanes, scanning or not); MAX-MIN keeps tau_min, choices stay
+/// random, a mispredicted branch costs more than the chain it saves, and branch-free lanes
+/// win (3.4 ms against 4.0 ms). Both give the same pick.
 #[inline(always)]
 // the slot index addresses the directions, their offsets and the wheel
 #[allow(clippy::needless_range_loop)]
