@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::executor::{Executor, IterationStats, IterativeSolver, Observer, Termination};
 use crate::geom::Point;
-use crate::planner::team::Team;
+use crate::planner::team::{StopOnDrop, Team};
 use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource, lattice};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
@@ -1802,19 +1802,12 @@ pub fn plan(
     // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
     // pheromone map of its result
     let team = std::sync::Arc::new(Team::new(threads - 1));
-    /// Sends the helpers away however the run ends, so that the scope can join them.
-    struct Stop<'a>(&'a Team);
-    impl Drop for Stop<'_> {
-        fn drop(&mut self) {
-            self.0.stop();
-        }
-    }
     Ok(std::thread::scope(|scope| {
         for h in 0..team.helpers() {
             let team = &team;
             scope.spawn(move || team.serve(h));
         }
-        let _stop = Stop(&team);
+        let _stop = StopOnDrop(&team);
         run(threads, Some(team.clone()))
     }))
 }

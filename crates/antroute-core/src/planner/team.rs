@@ -145,7 +145,8 @@ impl Team {
         }
     }
 
-    /// Tells the helpers to leave once they finish (call after the last `run`).
+    /// Tells the helpers to leave once they finish (call after the last `run`, or hold a
+    /// `StopOnDrop`).
     pub(crate) fn stop(&self) {
         self.epoch.store(STOP, Ordering::SeqCst);
         self.signal();
@@ -190,25 +191,29 @@ impl Team {
     }
 }
 
+/// Tells a team's helpers to leave when dropped, however the scope that holds it ends (a panic
+/// included), so that the scope can join them.
+pub(crate) struct StopOnDrop<'a>(pub(crate) &'a Team);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.stop();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn with_team(helpers: usize, f: impl FnOnce(&Team)) {
-        /// Sends the helpers away even when `f` fails, so that the failure is not a hang.
-        struct Stop<'a>(&'a Team);
-        impl Drop for Stop<'_> {
-            fn drop(&mut self) {
-                self.0.stop();
-            }
-        }
         let team = Team::new(helpers);
         std::thread::scope(|s| {
             for h in 0..helpers {
                 let team = &team;
                 s.spawn(move || team.serve(h));
             }
-            let _stop = Stop(&team);
+            // a failing `f` fails the test instead of hanging it
+            let _stop = StopOnDrop(&team);
             f(&team);
         });
     }
