@@ -841,6 +841,22 @@ fn powi(mut x: f64, n: i32) -> f64 {
 /// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8), 0 where the move
 /// is not allowed; on the pool's threads if `parallel` (the result is the same).
 fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
+    // eta^beta * lambda^gamma (eqs. 4, 5): with whole exponents by repeated products, else in
+    // log space (an exp and a log per move, 60 % of the weights' time)
+    let whole = |x: f64| x.fract() == 0.0 && x.abs() <= MAX_EXPONENT;
+    let powers = (whole(params.beta) && whole(params.gamma))
+        .then_some((params.beta as i32, params.gamma as i32));
+    move_weights_with(world, params, parallel, powers)
+}
+
+/// `move_weights`, with whole exponents `powers` (beta, gamma) raised by products, or in log
+/// space without them.
+fn move_weights_with(
+    world: &World,
+    params: &AcoParams,
+    parallel: bool,
+    powers: Option<(i32, i32)>,
+) -> Vec<f32> {
     let lattice = &world.lattice;
     let cells = lattice.cell_count();
     let dirs = lattice.dirs.len();
@@ -855,13 +871,18 @@ fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
     let live = params
         .prune_dead_ends
         .then(|| lattice.live_states(world.target_index(), avoid));
-    // lambda and the distance to the target depend on the cell a move lands on: compute once per cell.
+    // lambda and the distance to the target depend on the cell a move lands on: compute once per
+    // cell, lambda as lambda^gamma or as gamma ln(lambda)
     let landing_of = |i: usize| {
         let p = lattice.point(i);
         // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
         // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
         let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
-        (lambda.ln(), p.dist(target_pt))
+        let term = match powers {
+            Some((_, gamma)) => powi(lambda, gamma),
+            None => params.gamma * lambda.ln(),
+        };
+        (term, p.dist(target_pt))
     };
     // the obstacle-aware distance field (a serial search) is found beside the landings
     let geodesic_of = || {
@@ -886,7 +907,7 @@ fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
             if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
                 continue;
             }
-            let (ln_lambda, d_jt) = landing[next];
+            let (lambda_term, d_jt) = landing[next];
             let eta = match (&geodesic, params.heuristic) {
                 (Some(g), _) if g[next].is_infinite() => continue,
                 (Some(g), Heuristic::Progress) => {
@@ -896,9 +917,11 @@ fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
                 (None, Heuristic::Original) => 1.0 - d_jt / d_max,
                 (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
             };
-            // eqs. (4), (5) in log space: eta^beta * lambda^gamma
-            let log_w = log_pow(params.beta, eta) + params.gamma * ln_lambda;
-            *w = (log_w.exp() as f32).max(f32::MIN_POSITIVE);
+            let weight = match powers {
+                Some((beta, _)) => powi(eta, beta) * lambda_term,
+                None => (log_pow(params.beta, eta) + lambda_term).exp(),
+            };
+            *w = (weight as f32).max(f32::MIN_POSITIVE);
         }
     };
     if parallel {
@@ -1838,6 +1861,54 @@ mod tests {
         let pool = POOL.lock().unwrap();
         let kept: usize = pool.iter().map(|b| b.capacity() * 8).sum();
         assert!(kept <= POOL_BYTES, "{kept} bytes kept");
+    }
+
+    #[test]
+    fn whole_exponents_by_products_give_the_weights_of_log_space() {
+        // the products round differently from exp(beta ln eta + gamma ln lambda) in f64, but the
+        // weights are kept as f32: count the moves whose f32 weight differs
+        let mut worlds: Vec<World> = crate::presets::names()
+            .iter()
+            .map(|n| World::new(crate::presets::preset(n).unwrap()))
+            .collect();
+        for (size, radars, seed) in [(64, 4, 1), (128, 12, 2), (256, 40, 1)] {
+            worlds.push(World::new(
+                crate::generate::generate(size, (radars, radars), seed).unwrap(),
+            ));
+        }
+        let (mut moves, mut differ) = (0, 0);
+        for world in &worlds {
+            for (variant, beta, gamma) in [
+                (Variant::Mmas, 5.0, 5.0),
+                (Variant::Paper, 2.0, 5.0),
+                (Variant::Mmas, 1.0, 3.0),
+            ] {
+                for radar in [RadarMode::Forbid, RadarMode::Weigh] {
+                    let params = AcoParams {
+                        beta,
+                        gamma,
+                        radar,
+                        ..AcoParams::defaults(variant)
+                    };
+                    let powers = Some((beta as i32, gamma as i32));
+                    let by_products = move_weights_with(world, &params, false, powers);
+                    let by_logs = move_weights_with(world, &params, false, None);
+                    moves += by_logs.iter().filter(|&&w| w != 0.0).count();
+                    differ += by_products
+                        .iter()
+                        .zip(&by_logs)
+                        .filter(|(a, b)| a.to_bits() != b.to_bits())
+                        .count();
+                    // whatever differs, differs by a rounding of the last f32 bit
+                    for (a, b) in by_products.iter().zip(&by_logs) {
+                        assert!((a - b).abs() <= b.abs() * 2.0 * f32::EPSILON, "{a} {b}");
+                    }
+                }
+            }
+        }
+        assert!(moves > 1_000_000, "{moves} moves");
+        eprintln!("{differ} of {moves} weights differ");
+        assert_eq!(differ, 0, "{differ} of {moves} weights differ");
     }
 
     #[test]
