@@ -1,12 +1,13 @@
 //! The paper's budget (50 ants x 200 iterations on `paper-four-threats`) for each colony variant,
-//! the exact lattice optimum, and the world model. Each benchmark also checks its answer: an
-//! infeasible route, or one shorter than the proven optimum, fails the run.
+//! one colony iteration, the exact lattice optimum, and the world model. Each benchmark also
+//! checks its answer: an infeasible route, or one shorter than the proven optimum, fails the run.
 
-use antroute_core::executor::NoObserver;
+use antroute_core::executor::{Control, IterationStats, NoObserver, Observer};
 use antroute_core::{World, planner, presets};
 use criterion::{Criterion, criterion_group, criterion_main};
 use serde_json::{Value, json};
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 /// The 16-heading lattice optimum of `paper-four-threats`, cells.
 const FOUR_THREATS_OPTIMUM: f64 = 36.865_679_278;
@@ -47,6 +48,58 @@ fn colony(c: &mut Criterion) {
         );
         c.bench_function(&format!("aco paper budget, {label}"), |b| {
             b.iter(|| checked_plan(&world, "aco", black_box(params), 1))
+        });
+    }
+}
+
+/// Times the iterations after `from` of a run, as the observer sees them end.
+struct IterationClock {
+    from: usize,
+    started: Option<Instant>,
+    last: Option<Instant>,
+}
+
+impl Observer for IterationClock {
+    fn observe_iter(&mut self, stats: &IterationStats) -> Control {
+        let now = Instant::now();
+        if stats.iteration == self.from {
+            self.started = Some(now);
+        }
+        self.last = Some(now);
+        Control::Continue
+    }
+}
+
+/// One iteration of 50 ants on `paper-four-threats` once the colony has settled (iterations 101
+/// to 200 of the paper's budget), for each variant: the time of criterion's `iters` iterations is
+/// taken from as many runs as it needs, each of which must give a feasible route no shorter than
+/// the optimum.
+fn colony_iteration(c: &mut Criterion) {
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    for (label, params) in [
+        ("mmas", json!({"refine": false})),
+        ("paper variant", json!({"variant": "paper"})),
+    ] {
+        c.bench_function(&format!("aco colony iteration, 50 ants, {label}"), |b| {
+            let mut seed = 0;
+            b.iter_custom(|iters| {
+                let (mut timed, mut spent) = (0u64, Duration::ZERO);
+                while timed < iters {
+                    let mut clock = IterationClock {
+                        from: 100,
+                        started: None,
+                        last: None,
+                    };
+                    let r = planner::plan(&world, "aco", &params, seed, &mut clock).unwrap();
+                    seed += 1;
+                    assert!(r.feasible, "the benchmarked route must be feasible");
+                    assert!(r.length_cells.unwrap() >= FOUR_THREATS_OPTIMUM - 1e-6);
+                    spent += clock.last.unwrap() - clock.started.unwrap();
+                    timed += 100;
+                }
+                // the iterations timed, scaled to the `iters` asked for
+                spent.mul_f64(iters as f64 / timed as f64)
+            })
         });
     }
 }
@@ -97,5 +150,12 @@ fn world_model(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, colony, optimal, searches, world_model);
+criterion_group!(
+    benches,
+    colony,
+    colony_iteration,
+    optimal,
+    searches,
+    world_model
+);
 criterion_main!(benches);
