@@ -1588,9 +1588,11 @@ impl IterativeSolver for Colony<'_> {
     }
 }
 
-/// The cores the process may use.
-fn cores() -> usize {
-    std::thread::available_parallelism().map_or(1, usize::from)
+/// The cores the process may use, found once (asking takes 12 us: the affinity mask and the
+/// cgroup's quota are read anew on each call).
+pub(crate) fn cores() -> usize {
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, usize::from))
 }
 
 /// The threads a colony with `params` walks on: `params.threads`, or for 0 every core the process

@@ -72,9 +72,10 @@ impl Team {
             sleepers: AtomicUsize::new(0),
             sleep: Mutex::new(()),
             wake: Condvar::new(),
-            spin_for: match std::thread::available_parallelism() {
-                Ok(cores) if cores.get() > helpers => SPIN_FOR,
-                _ => Duration::ZERO,
+            spin_for: if crate::planner::aco::cores() > helpers {
+                SPIN_FOR
+            } else {
+                Duration::ZERO
             },
         }
     }
