@@ -128,14 +128,16 @@ def format_markdown(result: dict[str, Any]) -> str:
 
 def _fit(times: list[tuple[int, dict[str, Any]]]) -> tuple[float, float, float]:
     """Least-squares time = a + b x steps (ms, ms per million steps) and the largest residual."""
-    xs = [m["steps"] / 1e6 for _, m in times]
-    ys = [m["elapsed_ms"] for _, m in times]
-    n = len(xs)
-    mx, my = sum(xs) / n, sum(ys) / n
-    sxx = sum((x - mx) ** 2 for x in xs)
-    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sxx if sxx else 0.0
-    a = my - b * mx
-    residual = max(abs(y - (a + b * x)) for x, y in zip(xs, ys, strict=True))
+    import numpy as np
+
+    xs = np.array([m["steps"] / 1e6 for _, m in times])
+    ys = np.array([m["elapsed_ms"] for _, m in times])
+    if np.ptp(xs) == 0:
+        # every row made the same steps: no slope to fit
+        a, b = float(ys.mean()), 0.0
+    else:
+        b, a = (float(c) for c in np.polyfit(xs, ys, 1))
+    residual = float(np.max(np.abs(ys - (a + b * xs))))
     return a, b, residual
 
 

@@ -9,7 +9,7 @@
 use crate::error::{Error, Result};
 use crate::executor::{Executor, IterationStats, IterativeSolver, Observer, Termination};
 use crate::geom::Point;
-use crate::planner::team::{StopOnDrop, Team};
+use crate::planner::team::{StopOnDrop, Team, cores};
 use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource, lattice};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
@@ -674,25 +674,18 @@ struct Trail {
 impl Trail {
     /// A trail of `slots` slots holding `tau0`, filled on the team's threads if there is one.
     fn new(slots: usize, tau0: f64, alpha: f64, team: Option<&Team>) -> Self {
-        let alpha = Exponent::of(alpha);
-        let (mut stored, mut stored_alpha) = (pooled(slots), pooled(slots));
-        fill_pair(
-            team,
-            &mut stored,
-            tau0,
-            &mut stored_alpha,
-            pow_alpha(tau0, alpha),
-        );
-        Trail {
-            stored,
-            stored_alpha,
+        let mut trail = Trail {
+            stored: pooled(slots),
+            stored_alpha: pooled(slots),
             scale: 1.0,
             scale_alpha: 1.0,
             lo: TAU_FLOOR,
             lo_alpha: TAU_ALPHA_FLOOR,
             hi: f64::INFINITY,
-            alpha,
-        }
+            alpha: Exponent::of(alpha),
+        };
+        trail.fill(tau0, team);
+        trail
     }
 
     /// tau^alpha of a slot.
@@ -765,11 +758,8 @@ fn fill_pair(team: Option<&Team>, a: &mut [f64], va: f64, b: &mut [f64], vb: f64
     debug_assert_eq!(a.len(), b.len());
     match team {
         Some(team) if a.len() >= PARALLEL_MIN_CELLS => {
-            let n = team.helpers() + 1;
-            let chunk = a.len().div_ceil(n);
             let mut parts: Vec<(&mut [f64], &mut [f64])> =
-                a.chunks_mut(chunk).zip(b.chunks_mut(chunk)).collect();
-            parts.resize_with(n, || (&mut [], &mut []));
+                team.shares(a).1.into_iter().zip(team.shares(b).1).collect();
             team.run(&(va, vb), &mut parts, |&(va, vb), (a, b), _| {
                 a.fill(va);
                 b.fill(vb);
@@ -799,7 +789,7 @@ fn pow_alpha(x: f64, alpha: Exponent) -> f64 {
     p.max(TAU_ALPHA_FLOOR)
 }
 
-/// The pheromone exponent alpha, whole or not.
+/// An exponent of the transition rule, whole or not.
 #[derive(Clone, Copy)]
 enum Exponent {
     Int(i32),
@@ -807,12 +797,12 @@ enum Exponent {
 }
 
 impl Exponent {
-    fn of(alpha: f64) -> Self {
-        // alpha <= MAX_EXPONENT (validated)
-        if alpha.fract() == 0.0 && alpha.abs() <= f64::from(i32::MAX) {
-            Exponent::Int(alpha as i32)
+    /// An exponent (alpha, beta or gamma: at most `MAX_EXPONENT`, validated).
+    fn of(x: f64) -> Self {
+        if x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX) {
+            Exponent::Int(x as i32)
         } else {
-            Exponent::Real(alpha)
+            Exponent::Real(x)
         }
     }
 }
@@ -820,7 +810,6 @@ impl Exponent {
 /// x^n by binary powering, the way `f64::powi` computes it (compiler builtins' `__powidf2`: the
 /// same products in the same order, so the same value) but inlined, without the call: multiply
 /// in the squares of x for the set bits of |n|, low bit first.
-/// x^n by binary powering: multiply in the squares of x for the set bits of |n|, low bit first.
 #[inline]
 fn powi(mut x: f64, n: i32) -> f64 {
     let mut bits = n.unsigned_abs();
@@ -843,9 +832,10 @@ fn powi(mut x: f64, n: i32) -> f64 {
 fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
     // eta^beta * lambda^gamma (eqs. 4, 5): with whole exponents by repeated products, else in
     // log space (an exp and a log per move, 60 % of the weights' time)
-    let whole = |x: f64| x.fract() == 0.0 && x.abs() <= MAX_EXPONENT;
-    let powers = (whole(params.beta) && whole(params.gamma))
-        .then_some((params.beta as i32, params.gamma as i32));
+    let powers = match (Exponent::of(params.beta), Exponent::of(params.gamma)) {
+        (Exponent::Int(beta), Exponent::Int(gamma)) => Some((beta, gamma)),
+        _ => None,
+    };
     move_weights_with(world, params, parallel, powers)
 }
 
@@ -1101,6 +1091,8 @@ impl<'w> Colony<'w> {
         while let Some(start) = self.next_start(starts, ants) {
             self.start_lane(lane, start);
             let end = match start.pick {
+                // a View of its own: taking the walk's by reference (its address passed out of
+                // the walk loop) made the paper variant 7 % slower
                 Some(pick) => advance(&self.view(), lane, turns, pick as usize),
                 None => Some(false),
             };
@@ -1175,9 +1167,9 @@ impl<'w> Colony<'w> {
     }
 
     /// The wheel of every ant's first move in this iteration (and the key of their streams): all
-    /// start on the start cell with
-    /// the start's headings, and only the start is visited, which no move lands on. Its slots
-    /// and sums are those `step` would build, in the same order, so the pick is the same.
+    /// start on the start cell with the start's headings, and only the start is visited, which
+    /// no move lands on. Its slots and sums are those `step` would build, in the same order, so
+    /// the pick is the same.
     fn start_wheel(&self) -> StartWheel {
         let turns = &self.walk.hops.turns[self.walk.hops.start];
         let base = self.walk.start * self.walk.dirs;
@@ -1323,9 +1315,7 @@ impl<'w> Colony<'w> {
         };
         match &self.team {
             Some(team) if cells >= PARALLEL_MIN_CELLS => {
-                let chunk = cells.div_ceil(team.helpers() + 1);
-                let mut parts: Vec<&mut [f64]> = map.chunks_mut(chunk).collect();
-                parts.resize_with(team.helpers() + 1, || &mut []);
+                let (chunk, mut parts) = team.shares(&mut map);
                 team.run(&fill, &mut parts, |fill, part, i| fill(part, i * chunk));
             }
             _ => fill(&mut map, 0),
@@ -1586,13 +1576,6 @@ impl IterativeSolver for Colony<'_> {
         self.per_iteration.push(stats.clone());
         stats
     }
-}
-
-/// The cores the process may use, found once (asking takes 12 us: the affinity mask and the
-/// cgroup's quota are read anew on each call).
-pub(crate) fn cores() -> usize {
-    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, usize::from))
 }
 
 /// The threads a colony with `params` walks on: `params.threads`, or for 0 every core the process

@@ -24,6 +24,13 @@ const STOP: u64 = u64::MAX;
 /// sleep only when the colony is done or the threads share a core.
 const SPIN_FOR: Duration = Duration::from_micros(200);
 
+/// The cores the process may use, found once (asking takes 12 us: the affinity mask and the
+/// cgroup's quota are read anew on each call).
+pub(crate) fn cores() -> usize {
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, usize::from))
+}
+
 /// A share of work for a helper: the task of the current `run`, its lifetime erased.
 struct Job(*const (dyn Fn(usize) + Sync + 'static));
 
@@ -72,7 +79,7 @@ impl Team {
             sleepers: AtomicUsize::new(0),
             sleep: Mutex::new(()),
             wake: Condvar::new(),
-            spin_for: if crate::planner::aco::cores() > helpers {
+            spin_for: if cores() > helpers {
                 SPIN_FOR
             } else {
                 Duration::ZERO
@@ -119,6 +126,16 @@ impl Team {
 
     pub(crate) fn helpers(&self) -> usize {
         self.jobs.len()
+    }
+
+    /// `data` cut into one share per thread of the team, in order (the last may be empty), and
+    /// the length of a share: share i starts at i times that length.
+    pub(crate) fn shares<'a, T>(&self, data: &'a mut [T]) -> (usize, Vec<&'a mut [T]>) {
+        let n = self.helpers() + 1;
+        let chunk = data.len().div_ceil(n).max(1);
+        let mut parts: Vec<&mut [T]> = data.chunks_mut(chunk).collect();
+        parts.resize_with(n, || &mut []);
+        (chunk, parts)
     }
 
     /// The loop of helper `h` (0-based): waits for an epoch, runs its share, reports it done;
@@ -262,6 +279,23 @@ mod tests {
             });
             assert_eq!(v, vec![1, 2]);
         });
+    }
+
+    #[test]
+    fn shares_cover_the_data_in_order_one_per_thread() {
+        let team = Team::new(2);
+        let mut data: Vec<u32> = (0..10).collect();
+        let (chunk, parts) = team.shares(&mut data);
+        assert_eq!(chunk, 4);
+        let lens: Vec<usize> = parts.iter().map(|p| p.len()).collect();
+        assert_eq!(lens, vec![4, 4, 2]);
+        assert_eq!(parts[2][0], 8);
+        let mut few = [1u8];
+        let (_, parts) = team.shares(&mut few);
+        assert_eq!(
+            parts.iter().map(|p| p.len()).collect::<Vec<_>>(),
+            vec![1, 0, 0]
+        );
     }
 
     #[test]
