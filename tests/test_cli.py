@@ -65,11 +65,18 @@ def test_no_route_exits_1(enclosed_toml):
 
 
 def test_infeasible_route_exits_1():
-    # radars weighed instead of forbidden, with no threat factor: the route may cut through
-    out = run("plan", "paper-two-longitudinal", "--radar", "weigh", "--gamma", 0, "--json", "-")
+    # the paper's colony with radars weighed instead of forbidden and no threat factor: its
+    # route cuts through radar areas, is reported as such and exits 1
+    out = run(
+        "plan", "paper-two-longitudinal", "--variant", "paper", "--radar", "weigh",
+        "--gamma", 0, "--json", "-",
+    )  # fmt: skip
     data = json.loads(out.stdout)
-    assert data["status"] == "found"
-    assert out.returncode == (0 if data["feasible"] else 1)
+    assert data["status"] == "found" and data["feasible"] is False
+    assert data["threat_violations"] > 0
+    assert out.returncode == 1
+    assert "route NOT feasible" in out.stderr
+    assert "no feasible route: the route found breaks a constraint" in out.stderr
 
 
 @pytest.mark.parametrize(

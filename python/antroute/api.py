@@ -49,33 +49,63 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
     if isinstance(path_or_preset, Scenario):
         return path_or_preset
     path = os.fspath(path_or_preset)
-    if path.endswith((".geojson", ".json")) and os.path.exists(path):
+    if not isinstance(path, str):
+        raise _core.ScenarioError(f"{path!r}: a scenario is a path or a preset name")
+    if not os.path.exists(path):
+        return Scenario.load(path)  # a preset, or the core's message for a missing file
+    text = _read(path)
+    if path.endswith((".geojson", ".json")):
         from antroute.geo import scenario_from_geojson
 
-        return scenario_from_geojson(_read(path), path)
-    if os.path.exists(path):
-        text = _read(path)
-        from antroute.geo import GEO_KEYS
+        return scenario_from_geojson(text, path)
+    from antroute.geo import GEO_KEYS
 
-        if any(f"{key}" in text for key in GEO_KEYS):
-            import tomllib
+    if any(key in text for key in GEO_KEYS):
+        import tomllib
 
-            from antroute.geo import project_scenario
+        from antroute.geo import project_scenario, scenario_from_projected
 
-            try:
-                data = tomllib.loads(text)
-            except tomllib.TOMLDecodeError:
-                return Scenario.load(path)  # the core reports the syntax error with its line
-            return Scenario.from_json(json.dumps(project_scenario(data, path)), path)
-    return Scenario.load(path)
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError:
+            return Scenario.from_toml(text, path)  # the core reports the error with its line
+        notes: list[str] = []
+        projected = project_scenario(data, path, notes)
+        return scenario_from_projected(projected, path, notes)
+    return Scenario.from_toml(text, path)
+
+
+#: Largest scenario file read, bytes.
+MAX_SCENARIO_BYTES = 64 << 20
 
 
 def _read(path: str) -> str:
+    """The text of a scenario file, refused before reading when it is not a regular file or
+    larger than :data:`MAX_SCENARIO_BYTES`."""
+    import stat
+
     try:
-        with open(path, encoding="utf-8") as f:
-            return f.read()
-    except (OSError, UnicodeDecodeError) as e:
-        raise _core.ScenarioError(f"{path}: cannot read the file: {e}") from None
+        with open(path, "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                raise _core.LimitError(
+                    f"{path}: not a regular file (a device, pipe or folder); give a scenario file"
+                )
+            if info.st_size > MAX_SCENARIO_BYTES:
+                raise _core.LimitError(
+                    f"{path}: the file is {info.st_size / 2**20:.0f} MiB; scenario files of at "
+                    f"most {MAX_SCENARIO_BYTES >> 20} MiB are read"
+                )
+            data = f.read(MAX_SCENARIO_BYTES + 1)
+        if len(data) > MAX_SCENARIO_BYTES:
+            raise _core.LimitError(
+                f"{path}: the file grew past {MAX_SCENARIO_BYTES >> 20} MiB while being read"
+            )
+        return data.decode("utf-8")
+    except OSError as e:
+        raise _core.ScenarioError(f"{path}: cannot read the file: {e.strerror or e}") from None
+    except UnicodeDecodeError as e:
+        raise _core.ScenarioError(f"{path}: not UTF-8 text: {e.reason} at byte {e.start}") from None
 
 
 def list_presets() -> list[tuple[str, str]]:
@@ -100,12 +130,33 @@ def preset_toml(name: str) -> str:
     return _core.preset_toml(name)
 
 
+#: Result fields that only some results have: ``None`` when absent, never ``AttributeError``.
+OPTIONAL_FIELDS = (
+    "waypoints_latlon",
+    "optimal_length_km",
+    "optimality_gap",
+    "optimal_status",
+    "trajectory",
+    "trajectory_length_km",
+    "bound_length_km",
+)
+
+
 class PlanResult:
     """A planned route and its metrics.
 
     Every key of the JSON result (see the README) is an attribute: ``status``, ``feasible``,
-    ``length_km``, ``waypoints``, ``per_iteration`` and so on. ``pheromone`` is the final pheromone
-    map as a ``(rows, columns)`` float64 array, row 0 at the bottom of the map, or ``None``.
+    ``length_km``, ``waypoints``, ``per_iteration`` and so on; the optional ones
+    (:data:`OPTIONAL_FIELDS`, e.g. ``trajectory`` or ``optimal_length_km``) are ``None`` when the
+    result does not have them. ``pheromone`` is the final pheromone map as a ``(rows, columns)``
+    float64 array, row 0 at the bottom of the map, or ``None``. Results pickle and deep-copy, so
+    they travel through process pools.
+
+    Examples
+    --------
+    >>> r = plan("paper-threat-free", seed=1, ants=10, iterations=10)
+    >>> r.trajectory is None, r.waypoints_array.shape[1]
+    (True, 2)
     """
 
     def __init__(self, data: dict[str, Any], pheromone: np.ndarray | None, scenario: Scenario):
@@ -114,13 +165,73 @@ class PlanResult:
         self.source_scenario = scenario
 
     def __getattr__(self, name: str) -> Any:
-        try:
-            return self.__dict__["_data"][name]
-        except KeyError:
-            raise AttributeError(f"PlanResult has no attribute {name!r}") from None
+        data = self.__dict__.get("_data")
+        if data is None:  # during unpickling, before __setstate__
+            raise AttributeError(name)
+        if name in data:
+            return data[name]
+        if name in OPTIONAL_FIELDS:
+            return None
+        raise AttributeError(f"PlanResult has no attribute {name!r}")
 
     def __dir__(self) -> list[str]:
-        return sorted(set(super().__dir__()) | set(self._data))
+        return sorted(set(super().__dir__()) | set(self._data) | set(OPTIONAL_FIELDS))
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {
+            "data": self._data,
+            "pheromone": self.pheromone,
+            "scenario": self.source_scenario,
+        }
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self._data = state["data"]
+        self.pheromone = state["pheromone"]
+        self.source_scenario = state["scenario"]
+
+    @property
+    def waypoints_array(self) -> np.ndarray:
+        """The waypoints in cell units as an ``(n, 2)`` float64 array (``(0, 2)`` for no route)."""
+        return np.asarray(self._data["waypoints"], dtype=np.float64).reshape(-1, 2)
+
+    @property
+    def waypoints_km_array(self) -> np.ndarray:
+        """The waypoints in km from cell (0, 0) as an ``(n, 2)`` float64 array."""
+        return np.asarray(self._data["waypoints_km"], dtype=np.float64).reshape(-1, 2)
+
+    @property
+    def headings_array(self) -> np.ndarray:
+        """The heading of every segment, degrees, as an ``(n - 1,)`` float64 array."""
+        return np.asarray(self._data["headings_deg"], dtype=np.float64)
+
+    @property
+    def per_iteration_array(self) -> np.ndarray:
+        """The per-iteration table as a numpy structured array, one record per iteration
+        (missing lengths are NaN)."""
+        fields = [
+            ("iteration", np.int64),
+            ("steps", np.int64),
+            ("arrived", np.int64),
+            ("best_length_cells", np.float64),
+            ("mean_length_cells", np.float64),
+            ("best_so_far_cells", np.float64),
+        ]
+        rows = self._data.get("per_iteration") or []
+        out = np.empty(len(rows), dtype=fields)
+        for name, _ in fields:
+            out[name] = [np.nan if row[name] is None else row[name] for row in rows]
+        return out
+
+    def per_iteration_frame(self) -> Any:
+        """The per-iteration table as a pandas ``DataFrame`` (needs pandas installed)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError(
+                "per_iteration_frame() needs pandas (pip install pandas); "
+                "per_iteration_array gives the same table as a numpy array"
+            ) from None
+        return pd.DataFrame(self.per_iteration_array)
 
     def to_dict(self) -> dict[str, Any]:
         """The result as the JSON object ``antroute plan --json`` writes."""
@@ -237,7 +348,23 @@ def generate_scenario(size: int = 32, threats: tuple[int, int] = (4, 8), seed: i
     >>> plan(s, "optimal").feasible
     True
     """
-    lo, hi = threats
+
+    def whole(name: str, value: Any, lo: int, hi: int) -> int:
+        ok = isinstance(value, int | np.integer) and not isinstance(value, bool)
+        if not ok or not lo <= value <= hi:
+            raise _core.ParameterError(
+                f"parameter `{name}`: must be a whole number from {lo:,} to {hi:,}, got {value!r}"
+            )
+        return int(value)
+
+    if not isinstance(threats, tuple | list) or len(threats) != 2:
+        raise _core.ParameterError(
+            f"parameter `threats`: must be (MIN, MAX) radars, got {threats!r}"
+        )
+    size = whole("size", size, 8, 4096)
+    lo = whole("threats", threats[0], 0, 100_000)
+    hi = whole("threats", threats[1], 0, 100_000)
+    seed = whole("seed", seed, 0, 2**64 - 1)
     return _core.generate(size, lo, hi, seed)
 
 

@@ -13,6 +13,9 @@ from typing import Any
 
 EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
+#: Most seeds `antroute reproduce` runs per experiment (about 30 runs per seed in all).
+MAX_REPRODUCE_SEEDS = 10_000
+
 # CLI option -> planner parameter; options left out take the core's defaults, which the help shows.
 PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
     ("--ants", "ants", int, "ants per iteration"),
@@ -23,7 +26,8 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
     ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1]"),
     ("--q", "q", float, "pheromone per unit of route length, eq. 7"),
     ("--max-steps", "max_steps", int, "moves an ant may make (default 4 x (columns + rows))"),
-    ("--time-limit", "time_limit_s", float, "stop after this many seconds (default no limit)"),
+    ("--time-limit", "time_limit_s", float, "stop after this many seconds, set-up included"),
+    ("--threads", "threads", int, "threads the ants walk on; 0 lets the engine decide"),
 ]
 
 
@@ -32,6 +36,9 @@ def _parser() -> argparse.ArgumentParser:
         prog="antroute",
         description="Threat-avoiding UAV route planning on a turn-limited lattice.",
     )
+    from antroute import __version__
+
+    p.add_argument("--version", action="version", version=f"antroute {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     sc = sub.add_parser("scenarios", help="list the built-in scenarios")
@@ -115,7 +122,12 @@ def _parser() -> argparse.ArgumentParser:
         default=",".join(PLANNERS),
         help=f"comma-separated planners (default all: {','.join(PLANNERS)})",
     )
-    cp.add_argument("--seeds", type=int, default=10, help="seeds per stochastic planner (10)")
+    cp.add_argument(
+        "--seeds",
+        type=int,
+        default=10,
+        help=f"seeds per stochastic planner (default 10, at most {1_000_000:,} runs in all)",
+    )
     cp.add_argument("--json", metavar="PATH", help="write the comparison as JSON ('-' for stdout)")
     cp.add_argument("--plot", metavar="PATH", help="draw every planner's route to a PNG file")
     cp.add_argument("--debug", action="store_true", help="show the full error chain")
@@ -166,6 +178,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     gp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     gp.add_argument("--out", metavar="PATH", help="write the TOML here (default stdout)")
+    gp.add_argument("--quiet", action="store_true", help="print nothing but errors")
     gp.add_argument("--debug", action="store_true", help="show the full error chain")
     return p
 
@@ -194,6 +207,20 @@ def _progress_bar(total_hint: int):
     return progress, update
 
 
+def _no_route_line(result: Any) -> str:
+    if result.termination == "unreachable" or (
+        result.planner == "optimal" and result.status == "no_path"
+    ):
+        return "  no route: the target cannot be reached (proven on the lattice)"
+    if result.termination == "time_limit" and not result.iterations:
+        return "  no route: the time limit ran out before the first iteration"
+    if result.optimal_status == "no_path":
+        return "  no route: the target cannot be reached (proven on the lattice)"
+    if result.status == "found":
+        return "  no feasible route: the route found breaks a constraint (see violations)"
+    return "  no route found within the planner's limits"
+
+
 def _summary(result: Any) -> str:
     lines = [f"{result.scenario}: planner {result.planner}, seed {result.seed}"]
     lines.append(
@@ -212,21 +239,29 @@ def _summary(result: Any) -> str:
             + ("n/a" if clearance is None else f"{clearance:.2f} km")
             + f"; exposure {result.exposure:.3f} threat-km"
         )
-    else:
-        lines.append("  no feasible route")
-    if result.steps_total is not None:
+    if not result.feasible:
+        lines.append(_no_route_line(result))
+    if result.steps_total is not None and result.termination != "unreachable":
+        source = result.path_source
         lines.append(
             f"  {result.ants} ants x {result.iterations} iterations: {result.steps_total:,} steps "
-            f"(first iteration {result.steps_first_iteration:,}), route from {result.path_source}"
+            f"(first iteration {result.steps_first_iteration:,})"
+            + ("" if source is None else f", route from {source}")
         )
-    optimum = getattr(result, "optimal_length_km", None)
+    if result.termination == "time_limit":
+        lines.append(f"  stopped at the time limit after {result.iterations} iterations")
+    elif result.termination == "interrupted":
+        lines.append(f"  interrupted after {result.iterations} iterations")
+    optimum = result.optimal_length_km
     if optimum is not None:
         gap = result.optimality_gap
         lines.append(
             f"  lattice optimum {optimum:.2f} km"
             + ("" if gap is None else f"; gap {100 * gap:+.2f} %")
         )
-    t = getattr(result, "trajectory", None)
+    elif result.optimal_status == "no_path" and result.termination != "unreachable":
+        lines.append("  lattice optimum: none (proven: no lattice route exists)")
+    t = result.trajectory
     if t is not None:
         bound = result.bound_length_km
         lines.append(
@@ -234,7 +269,11 @@ def _summary(result: Any) -> str:
             + ("" if bound is None else f"; continuous bound {bound:.2f} km")
             + ("" if t["clear"] else "; WARNING: it enters a radar area or zone")
         )
-    lines.append(f"  engine time {result.elapsed_ms:.2f} ms")
+    threads = getattr(result, "threads", None)
+    lines.append(
+        f"  engine time {result.elapsed_ms:.2f} ms"
+        + ("" if threads is None else f" on {threads} thread{'s' if threads != 1 else ''}")
+    )
     lines.extend(f"  warning: {w}" for w in result.warnings)
     return "\n".join(lines)
 
@@ -307,10 +346,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from antroute import compare as cmp
+    from antroute.tables import console
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
-    if args.seeds < 1:
-        raise _OutputError(f"--seeds: must be at least 1, got {args.seeds}")
     result = cmp.compare(args.scenario, planners, seeds=args.seeds)
     if args.json:
         text = json.dumps(result.to_dict(), indent=2) + "\n"
@@ -323,17 +361,14 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             cmp.plot_comparison(result, args.plot)
         except OSError as e:
             raise _OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
-    from rich.console import Console
-
-    Console(file=sys.stderr if args.json == "-" else sys.stdout, width=220).print(
-        cmp.format_table(result)
-    )
-    return EXIT_FEASIBLE
+    out = console(file=sys.stderr if args.json == "-" else sys.stdout)
+    out.print(cmp.format_table(result, width=out.width))
+    return EXIT_FEASIBLE if result.any_feasible() else EXIT_NO_ROUTE
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from antroute import api, sweep
-    from antroute.stats import fmt
+    from antroute.tables import console
 
     if args.seeds < 1:
         raise _OutputError(f"--seeds: must be at least 1, got {args.seeds}")
@@ -342,35 +377,24 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     scenarios = [api.load_scenario(s) for s in args.scenarios]
     specs = sweep.grid_specs(scenarios, grid, args.seeds, args.planner, fixed)
     # validate every combination before any run starts
-    for params in {json.dumps(s.parameters, sort_keys=True) for s in specs}:
-        api.resolve_parameters(args.planner, **json.loads(params))
+    for planner, params in {(s.planner, json.dumps(s.parameters, sort_keys=True)) for s in specs}:
+        api.resolve_parameters(planner, **json.loads(params))
     counts = sweep.run_all(specs, args.out, scheduler=args.scheduler, workers=args.workers)
     keys = {s.key for s in specs}
     rows = [r for r in sweep.load_rows(args.out) if r["key"] in keys]
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title=f"{args.out}: {counts['ran']} runs done, {counts['skipped']} already there")
-    for col in ["scenario", "parameters", "runs", "feasible", "length km", "gap %", "steps"]:
-        table.add_column(col, no_wrap=True)
-    for line in sweep.summary_rows(rows):
-        params = " ".join(f"{k}={v}" for k, v in sorted(line["parameters"].items()))
-        table.add_row(
-            line["scenario"],
-            params or "defaults",
-            str(line["runs"]),
-            str(line["feasible"]),
-            fmt(line["length_km"]),
-            fmt(line["gap"], 2, 100.0),
-            fmt(line["steps"], 0),
-        )
-    Console(width=220).print(table)
+    print(f"{args.out}: {counts['ran']} runs done, {counts['skipped']} already there")
+    out = console()
+    out.print(sweep.summary_table(rows, scenarios, grid, fixed, args.planner, width=out.width))
     return EXIT_FEASIBLE
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from antroute import reproduce
 
+    if args.seeds is not None and not 1 <= args.seeds <= MAX_REPRODUCE_SEEDS:
+        raise _OutputError(
+            f"--seeds: must be a whole number from 1 to {MAX_REPRODUCE_SEEDS:,}, got {args.seeds}"
+        )
     path = reproduce.reproduce(
         args.out,
         seeds=args.seeds,
@@ -439,7 +463,17 @@ def _parse_threats(text: str) -> tuple[int, int]:
 def _cmd_generate(args: argparse.Namespace) -> int:
     from antroute import api
 
-    scenario = api.generate_scenario(args.size, _parse_threats(args.threats), args.seed)
+    threats = _parse_threats(args.threats)
+    if args.size >= 512 and not args.quiet and sys.stderr.isatty():
+        from rich.console import Console
+
+        with Console(stderr=True).status(
+            f"generating a {args.size} x {args.size} scenario and proving that it has a route"
+        ):
+            scenario = api.generate_scenario(args.size, threats, args.seed)
+    else:
+        scenario = api.generate_scenario(args.size, threats, args.seed)
+
     if args.out:
         _write(args.out, scenario.to_toml())
     else:

@@ -58,14 +58,25 @@ class Comparison:
     scenario: Any
     optimal_length_km: float | None
     summaries: list[PlannerSummary]
+    #: ``"found"`` or ``"no_path"`` (the lattice search proved that no route exists).
+    optimal_status: str | None = None
+
+    def any_feasible(self) -> bool:
+        """Whether some planner found a feasible route in some run."""
+        return any(bool(r.feasible) for s in self.summaries for r in s.runs)
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "scenario": self.scenario.name,
             "optimal_length_km": self.optimal_length_km,
+            "optimal_status": self.optimal_status,
             "planners": [s.to_dict() for s in self.summaries],
             "runs": [r.to_dict() for s in self.summaries for r in s.runs],
         }
+
+
+#: Most runs one comparison may ask for (planners x seeds), as for sweeps.
+MAX_RUNS = 1_000_000
 
 
 def compare(
@@ -76,29 +87,49 @@ def compare(
 ) -> Comparison:
     """Run each planner on ``scenario`` (stochastic ones with seeds 0 .. seeds-1).
 
+    Every planner name and its parameters are checked before the first run starts.
+
     Examples
     --------
     >>> c = compare("paper-two-adjusted", ["optimal", "astar"], seeds=1)
     >>> [s.runs[0].feasible for s in c.summaries]
     [True, False]
     """
+    from antroute import LimitError, ParameterError
+    from antroute.api import resolve_parameters
+
     scenario = load_scenario(scenario)
     parameters = parameters or {}
+    if not planners:
+        raise ParameterError("--planners: give at least one planner, e.g. aco,optimal")
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise ParameterError(f"--seeds: must be a whole number of at least 1, got {seeds!r}")
+    total = sum(seeds if name in STOCHASTIC else 1 for name in planners)
+    if total > MAX_RUNS:
+        raise LimitError(
+            f"--seeds: {total:,} runs requested; at most {MAX_RUNS:,} are supported "
+            "(use antroute sweep for long experiments: it resumes)"
+        )
+    for name in planners:
+        resolve_parameters(name, **parameters.get(name, {}))
     summaries = []
     optimum = None
+    status = None
     for name in planners:
         summary = PlannerSummary(name)
         for seed in range(seeds if name in STOCHASTIC else 1):
             r = plan(scenario, name, seed=seed, certify=True, **parameters.get(name, {}))
             optimum = r.optimal_length_km
+            status = r.optimal_status or ("found" if optimum is not None else "no_path")
             summary.runs.append(r)
         summaries.append(summary)
-    return Comparison(scenario, optimum, summaries)
+    return Comparison(scenario, optimum, summaries, status)
 
 
-def format_table(comparison: Comparison) -> Any:
-    """A rich table: median and range of each figure per planner."""
-    from rich.table import Table
+def format_table(comparison: Comparison, width: int = 220) -> Any:
+    """A rich table, at most ``width`` characters wide: median and range of each figure per
+    planner. Planners with no route show ``no_path``."""
+    from antroute.tables import Column, fit_table
 
     def cell(stats: dict[str, float] | None, fmt: str, scale: float = 1.0) -> str:
         if stats is None:
@@ -109,31 +140,42 @@ def format_table(comparison: Comparison) -> Any:
         return f"{format(med, fmt)} [{format(lo, fmt)}, {format(hi, fmt)}]"
 
     opt = comparison.optimal_length_km
-    title = f"{comparison.scenario.name}: lattice optimum " + (
-        "none (no feasible lattice route)" if opt is None else f"{opt:.2f} km"
-    )
-    table = Table(title=title)
-    for col in [
-        "planner", "runs", "feasible", "length km", "gap %", "max turn deg", "turn viol.",
-        "threat viol.", "clearance km", "exposure", "time ms",
-    ]:  # fmt: skip
-        table.add_column(col, justify="left" if col == "planner" else "right", no_wrap=True)
+    if opt is not None:
+        title = f"{comparison.scenario.name}: lattice optimum {opt:.2f} km"
+    elif comparison.optimal_status == "no_path":
+        title = (
+            f"{comparison.scenario.name}: no route: the target cannot be reached "
+            "(proven on the lattice)"
+        )
+    else:
+        title = f"{comparison.scenario.name}: lattice optimum unknown"
+    columns = [
+        Column("planner", 0, "left"), Column("runs", 3), Column("found", 0),
+        Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
+        Column("max turn deg", 2), Column("turn viol.", 2), Column("threat viol.", 2),
+        Column("clearance km", 3), Column("exposure", 4), Column("time ms", 3),
+    ]  # fmt: skip
+    rows = []
     for s in comparison.summaries:
         d = s.to_dict()
-        table.add_row(
-            s.planner,
-            str(d["runs"]),
-            str(d["feasible"]),
-            cell(d["length_km"], ".2f"),
-            cell(d["optimality_gap"], ".2f", 100.0),
-            cell(d["max_turn_deg"], ".1f"),
-            cell(d["turn_violations"], ".0f"),
-            cell(d["threat_violations"], ".0f"),
-            cell(d["min_clearance_km"], ".2f"),
-            cell(d["exposure"], ".2f"),
-            cell(d["elapsed_ms"], ".1f"),
+        found = d["found"]
+        rows.append(
+            [
+                s.planner,
+                str(d["runs"]),
+                "no_path" if found == 0 else f"{found}/{d['runs']}",
+                f"{d['feasible']}/{d['runs']}",
+                cell(d["length_km"], ".2f"),
+                cell(d["optimality_gap"], ".2f", 100.0),
+                cell(d["max_turn_deg"], ".1f"),
+                cell(d["turn_violations"], ".0f") if found else "-",
+                cell(d["threat_violations"], ".0f") if found else "-",
+                cell(d["min_clearance_km"], ".2f"),
+                cell(d["exposure"], ".2f"),
+                cell(d["elapsed_ms"], ".1f"),
+            ]
         )
-    return table
+    return fit_table(title, columns, rows, width)
 
 
 def plot_comparison(comparison: Comparison, path: str | os.PathLike[str] | None = None) -> Any:

@@ -81,38 +81,123 @@ def _latlon(source: str, field: str, value: Any) -> tuple[float, float]:
     return lat, lon
 
 
-def project_scenario(data: dict[str, Any], source: str) -> dict[str, Any]:
+def _number(source: str, field: str, value: Any, what: str) -> float:
+    import math
+
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _error(source, field, f"must be {what}, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or v <= 0:
+        shown = repr(value) if isinstance(value, int) else _shown(v)
+        raise _error(source, field, f"must be {what}, got {shown}")
+    return v
+
+
+def _shown(v: float) -> str:
+    """A number as the user would write it: 1e308, not its 309 digits."""
+    return f"{v:g}" if abs(v) >= 1e16 or (v and abs(v) < 1e-4) else f"{v!r}"
+
+
+def _table(source: str, field: str, value: Any) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _error(source, field, f"must be a table of keys, got {type(value).__name__}")
+    return value
+
+
+def _tables(source: str, field: str, value: Any) -> list[dict[str, Any]]:
+    if not isinstance(value, list):
+        raise _error(source, field, f"must be a list of tables, got {type(value).__name__}")
+    return [_table(source, f"{field}[{i}]", v) for i, v in enumerate(value)]
+
+
+def project_scenario(
+    data: dict[str, Any], source: str, notes: list[str] | None = None
+) -> dict[str, Any]:
     """Replace the degree keys of a scenario dict by cell coordinates: `start_latlon` and
-    `target_latlon` snap to the nearest cell, `[[radar]] center_latlon` + `radius_km` and
-    `[[no_fly]] polygon_latlon` are projected exactly. Needs `map.geo_origin`."""
+    `target_latlon` snap to the nearest cell (a remark with the distance moved is appended to
+    ``notes``), `[[radar]] center_latlon` + `radius_km` and `[[no_fly]] polygon_latlon` are
+    projected exactly. Needs `map.geo_origin`. Errors name the keys and values the user wrote."""
+    import math
+
     data = json.loads(json.dumps(data))
-    if not data.get("map", {}).get("geo_origin"):
+    m = _table(source, "map", data.get("map", {}))
+    if not m.get("geo_origin"):
         raise _error(source, "map.geo_origin", "needed to place keys given in degrees (*_latlon)")
-    data["map"]["geo_origin"] = list(_latlon(source, "map.geo_origin", data["map"]["geo_origin"]))
-    frame = GeoFrame({"name": source, "map": data["map"]})
+    m["geo_origin"] = list(_latlon(source, "map.geo_origin", m["geo_origin"]))
+    if "cell_km" not in m:
+        raise _error(source, "map.cell_km", "this required key is missing")
+    _number(source, "map.cell_km", m["cell_km"], "a positive finite number of km")
+    frame = GeoFrame({"name": source, "map": m})
     for key in ("start", "target"):
         if f"{key}_latlon" in data:
             if key in data:
                 raise _error(source, key, f"give either {key} or {key}_latlon, not both")
-            x, y = frame.from_latlon(*_latlon(source, f"{key}_latlon", data.pop(f"{key}_latlon")))
-            data[key] = [round(x), round(y)]
-    for i, radar in enumerate(data.get("radar", [])):
+            lat, lon = _latlon(source, f"{key}_latlon", data.pop(f"{key}_latlon"))
+            x, y = frame.from_latlon(lat, lon)
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise _error(source, f"{key}_latlon", f"[{lat}, {lon}] cannot be projected")
+            cell = [round(x), round(y)]
+            data[key] = cell
+            moved = math.hypot(x - cell[0], y - cell[1]) * frame.cell_km
+            if notes is not None and moved > 1e-3:
+                notes.append(
+                    f"{key}_latlon [{lat:.6f}, {lon:.6f}] snapped to cell {cell}, "
+                    f"{moved:.2f} km away"
+                )
+    for i, radar in enumerate(_tables(source, "radar", data.get("radar", []))):
         if "center_latlon" in radar:
             c = _latlon(source, f"radar[{i}].center_latlon", radar.pop("center_latlon"))
             radar["center"] = list(frame.from_latlon(*c))
         if "radius_km" in radar:
-            r = radar.pop("radius_km")
-            if not isinstance(r, int | float) or isinstance(r, bool):
-                raise _error(source, f"radar[{i}].radius_km", f"must be a number, got {r!r}")
+            if "radius" in radar:
+                raise _error(source, f"radar[{i}]", "give either radius or radius_km, not both")
+            r = _number(
+                source,
+                f"radar[{i}].radius_km",
+                radar.pop("radius_km"),
+                "a positive finite number of km",
+            )
             radar["radius"] = r / frame.cell_km
-    for i, zone in enumerate(data.get("no_fly", [])):
+    for i, zone in enumerate(_tables(source, "no_fly", data.get("no_fly", []))):
         if "polygon_latlon" in zone:
             pts = zone.pop("polygon_latlon")
+            if not isinstance(pts, list):
+                raise _error(
+                    source,
+                    f"no_fly[{i}].polygon_latlon",
+                    f"must be a list of [latitude, longitude], got {type(pts).__name__}",
+                )
             zone["polygon"] = [
-                list(frame.from_latlon(*_latlon(source, f"no_fly[{i}].polygon_latlon", p)))
-                for p in (pts if isinstance(pts, list) else [])
+                list(frame.from_latlon(*_latlon(source, f"no_fly[{i}].polygon_latlon[{k}]", p)))
+                for k, p in enumerate(pts)
             ]
     return data
+
+
+#: Deepest nesting of a GeoJSON scenario (a FeatureCollection of Polygons needs 6).
+MAX_GEOJSON_DEPTH = 64
+
+
+def _depth_ok(text: str, limit: int) -> bool:
+    """Whether brackets in ``text`` (outside strings) nest at most ``limit`` deep."""
+    depth, in_string, escaped = 0, False, False
+    for ch in text:
+        if in_string:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            depth += 1
+            if depth > limit:
+                return False
+        elif ch in "]}":
+            depth -= 1
+    return True
 
 
 def scenario_from_geojson(text: str, source: str) -> Any:
@@ -121,43 +206,76 @@ def scenario_from_geojson(text: str, source: str) -> Any:
     foreign member `antroute` with the TOML keys (`name`, `map`, `uav`, `threat`); without
     `map.geo_origin` the start is the origin, and without `map.cells` the map covers every
     feature with a margin of 4 cells."""
-    from antroute import Scenario
+    import math
 
+    if not _depth_ok(text, MAX_GEOJSON_DEPTH):
+        raise _error(source, "", f"nested deeper than {MAX_GEOJSON_DEPTH} levels: not a scenario")
     try:
         fc = json.loads(text)
     except json.JSONDecodeError as e:
         raise _error(f"{source}:{e.lineno}", "", f"not GeoJSON: {e.msg}") from None
     if not isinstance(fc, dict) or fc.get("type") != "FeatureCollection":
         raise _error(source, "type", "a scenario in GeoJSON is a FeatureCollection")
-    settings = json.loads(json.dumps(fc.get("antroute", {})))
-    data: dict[str, Any] = {"name": settings.pop("name", source.rsplit("/", 1)[-1]), **settings}
-    data.setdefault("map", {}).setdefault("cell_km", 3.0)
+    settings = json.loads(json.dumps(_table(source, "antroute", fc.get("antroute", {}))))
+    name = settings.pop("name", source.rsplit("/", 1)[-1])
+    if not isinstance(name, str):
+        raise _error(source, "antroute.name", f"must be a string, got {name!r}")
+    data: dict[str, Any] = {"name": name, **settings}
+    m = _table(source, "antroute.map", data.setdefault("map", {}))
+    m.setdefault("cell_km", 3.0)
+    _number(source, "antroute.map.cell_km", m["cell_km"], "a positive finite number of km")
     radars, zones = [], []
-    for i, f in enumerate(fc.get("features", [])):
-        geom, props = f.get("geometry") or {}, f.get("properties") or {}
+    features = fc.get("features", [])
+    if not isinstance(features, list):
+        raise _error(source, "features", f"must be a list, got {type(features).__name__}")
+    for i, f in enumerate(features):
         where = f"features[{i}]"
+        f = _table(source, where, f)
+        geom = _table(source, f"{where}.geometry", f.get("geometry") or {})
+        props = _table(source, f"{where}.properties", f.get("properties") or {})
+        coords = geom.get("coordinates")
         if geom.get("type") == "Point":
-            lon, lat = (geom.get("coordinates") or [None, None])[:2]
+            if not isinstance(coords, list) or len(coords) not in (2, 3):
+                raise _error(
+                    source, f"{where}.geometry.coordinates", "a Point has [longitude, latitude]"
+                )
+            lon, lat = coords[:2]
             role = props.get("role")
             if role in ("start", "target"):
                 data[f"{role}_latlon"] = [lat, lon]
             elif "radius_km" in props:
+                _number(
+                    source,
+                    f"{where}.properties.radius_km",
+                    props["radius_km"],
+                    "a positive finite number of km",
+                )
                 radars.append({"center_latlon": [lat, lon], "radius_km": props["radius_km"]})
             else:
                 raise _error(source, where, "a Point needs role = start or target, or radius_km")
         elif geom.get("type") == "Polygon":
-            ring = (geom.get("coordinates") or [[]])[0]
+            rings = coords if isinstance(coords, list) and coords else [[]]
+            ring = rings[0] if isinstance(rings[0], list) else []
             if len(ring) > 1 and ring[0] == ring[-1]:
                 ring = ring[:-1]
-            zones.append({"polygon_latlon": [[lat, lon] for lon, lat, *_ in ring]})
+            points = []
+            for k, p in enumerate(ring):
+                if not isinstance(p, list) or len(p) not in (2, 3):
+                    raise _error(
+                        source,
+                        f"{where}.geometry.coordinates[0][{k}]",
+                        f"must be [longitude, latitude], got {p!r}",
+                    )
+                points.append([p[1], p[0]])
+            zones.append({"polygon_latlon": points})
         else:
             raise _error(source, f"{where}.geometry", "only Point and Polygon are understood")
     for key in ("start", "target"):
         if f"{key}_latlon" not in data:
             raise _error(source, key, f"no Point feature with role = {key}")
     data["radar"], data["no_fly"] = radars, zones
-    m = data["map"]
     m.setdefault("geo_origin", data["start_latlon"])
+    notes: list[str] = []
     if "cells" not in m:
         projected = project_scenario(data, source)
         xs = [projected["start"][0], projected["target"][0]]
@@ -168,9 +286,19 @@ def scenario_from_geojson(text: str, source: str) -> Any:
         for z in projected["no_fly"]:
             xs += [p[0] for p in z["polygon"]]
             ys += [p[1] for p in z["polygon"]]
-        import math
-
+        if not all(math.isfinite(v) for v in xs + ys):
+            raise _error(source, "features", "a feature cannot be projected onto the map")
         x0, y0 = math.floor(min(xs)) - 4, math.floor(min(ys)) - 4
         m["origin"] = [x0, y0]
         m["cells"] = [math.ceil(max(xs)) + 4 - x0 + 1, math.ceil(max(ys)) + 4 - y0 + 1]
-    return Scenario.from_json(json.dumps(project_scenario(data, source)), source)
+    return scenario_from_projected(project_scenario(data, source, notes), source, notes)
+
+
+def scenario_from_projected(data: dict[str, Any], source: str, notes: list[str]) -> Any:
+    """The core's scenario of a projected dict, with the loader's remarks (snapped places) kept
+    in the scenario, so that every plan of it warns of them."""
+    from antroute import Scenario
+
+    if notes:
+        data = {**data, "notes": [*data.get("notes", []), *notes]}
+    return Scenario.from_json(json.dumps(data), source)

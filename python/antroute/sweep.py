@@ -82,13 +82,17 @@ class RunSpec:
 
 def run_spec(spec: RunSpec) -> dict[str, Any]:
     """Run one spec and return its database row. A top-level function, so that process pools and
-    Dask workers can run it with only antroute installed."""
+    Dask workers can run it with only antroute installed.
+
+    The runs of a sweep already fill every core, one per process, so a colony run here walks on
+    one thread unless the spec says otherwise (its results are the same for any thread count)."""
     import antroute
 
     scenario = antroute.Scenario.from_toml(spec.scenario_toml, spec.scenario_name)
-    r = antroute.plan(
-        scenario, spec.planner, seed=spec.seed, certify=spec.certify, **spec.parameters
-    )
+    parameters = dict(spec.parameters)
+    if spec.planner == "aco":
+        parameters.setdefault("threads", 1)
+    r = antroute.plan(scenario, spec.planner, seed=spec.seed, certify=spec.certify, **parameters)
     data = r.to_dict()
     if not spec.keep_iterations:
         data.pop("per_iteration", None)
@@ -124,6 +128,38 @@ def _insert(db: sqlite3.Connection, row: dict[str, Any]) -> None:
     db.commit()
 
 
+def planner_keys(planner: str) -> set[str]:
+    """The parameter names ``planner`` accepts (the core's, with ``threads`` and the like)."""
+    from antroute.api import resolve_parameters
+
+    return set(resolve_parameters(planner))
+
+
+def planners_of(grid: dict[str, list[Any]], base: dict[str, Any] | None, planner: str) -> list[str]:
+    """The planners a sweep runs: ``planner=`` in the grid or the fixed parameters, else
+    ``planner``."""
+    if "planner" in grid:
+        names = grid["planner"]
+    elif base and "planner" in base:
+        names = [base["planner"]]
+    else:
+        names = [planner]
+    out = []
+    for name in names:
+        if not isinstance(name, str):
+            from antroute import ParameterError
+
+            raise ParameterError(f"planner: must be a planner name, got {name!r}")
+        if name not in out:
+            out.append(name)
+    return out
+
+
+def for_planner(params: dict[str, Any], accepted: set[str]) -> dict[str, Any]:
+    """The parameters of a combination that a planner takes (the rest do not apply to it)."""
+    return {k: v for k, v in params.items() if k in accepted}
+
+
 def grid_specs(
     scenarios: Sequence[Any],
     grid: dict[str, list[Any]],
@@ -132,24 +168,58 @@ def grid_specs(
     base: dict[str, Any] | None = None,
     experiment: str = "sweep",
 ) -> list[RunSpec]:
-    """The cartesian product of ``grid`` values x seeds 0..seeds-1 x scenarios."""
+    """The cartesian product of ``grid`` values x seeds 0..seeds-1 x scenarios.
+
+    ``planner`` may be a grid dimension (``grid["planner"] = ["aco", "optimal"]``) or a fixed
+    parameter (``base["planner"]``). A parameter is given to the planners that take it and left
+    out for the others, whose runs are then not repeated; a parameter that no planner of the
+    sweep takes is refused.
+
+    Examples
+    --------
+    >>> from antroute import load_scenario
+    >>> specs = grid_specs([load_scenario("paper-two-adjusted")],
+    ...                    {"planner": ["aco", "optimal"], "alpha": [1, 2]}, seeds=2)
+    >>> sorted({(s.planner, json.dumps(s.parameters)) for s in specs})
+    [('aco', '{"alpha": 1}'), ('aco', '{"alpha": 2}'), ('optimal', '{}')]
+    """
     from math import prod
 
-    from antroute import LimitError
+    from antroute import LimitError, ParameterError
+    from antroute.api import PLANNERS, resolve_parameters
 
+    grid = dict(grid)
+    base = dict(base or {})
+    planners = planners_of(grid, base, planner)
+    grid.pop("planner", None)
+    base.pop("planner", None)
+    accepted = {p: planner_keys(p) for p in planners}
+    for name in [*sorted(grid), *sorted(base)]:
+        if not any(name in keys for keys in accepted.values()):
+            only = ", ".join(planners)
+            if not any(name in planner_keys(p) for p in PLANNERS):
+                # the core's own message, with the nearest known name as a suggestion
+                known = next((p for p in planners if accepted[p]), planners[0])
+                resolve_parameters(known, **{name: (grid.get(name) or [base[name]])[0]})
+            raise ParameterError(f"parameter `{name}`: no planner of this sweep ({only}) takes it")
     names = sorted(grid)
-    total = prod(len(grid[n]) for n in names) * seeds * len(scenarios)
+    total = prod(len(grid[n]) for n in names) * seeds * len(scenarios) * len(planners)
     if total > MAX_RUNS:
         raise LimitError(f"sweep: {total:,} runs requested; at most {MAX_RUNS:,} are supported")
     specs = []
+    seen: set[str] = set()
     for scenario in scenarios:
         toml = scenario.to_toml()
         for values in itertools.product(*(grid[n] for n in names)):
-            params = {**(base or {}), **dict(zip(names, values, strict=True))}
-            specs.extend(
-                RunSpec(toml, scenario.name, planner, params, seed, experiment)
-                for seed in range(seeds)
-            )
+            params = {**base, **dict(zip(names, values, strict=True))}
+            for p in planners:
+                for seed in range(seeds):
+                    spec = RunSpec(
+                        toml, scenario.name, p, for_planner(params, accepted[p]), seed, experiment
+                    )
+                    if spec.key not in seen:
+                        seen.add(spec.key)
+                        specs.append(spec)
     return specs
 
 
@@ -263,6 +333,86 @@ def summary_rows(rows: list[dict]) -> list[dict[str, Any]]:
             }
         )
     return out
+
+
+def summary_table(
+    rows: list[dict],
+    scenarios: Sequence[Any],
+    grid: dict[str, list[Any]],
+    base: dict[str, Any] | None,
+    planner: str,
+    title: str | None = None,
+    width: int = 220,
+) -> Any:
+    """The summary of a sweep as a rich table at most ``width`` wide: one line per scenario and
+    combination of the grid's values. With one planner its figures have a column each; with
+    several (``planner`` swept), each planner has one column of ``feasible/runs``, length and gap,
+    so that planners compare side by side on the same combination."""
+    from antroute.stats import fmt
+    from antroute.tables import Column, fit_table
+
+    grid = dict(grid)
+    base = dict(base or {})
+    planners = planners_of(grid, base, planner)
+    grid.pop("planner", None)
+    base.pop("planner", None)
+    accepted = {p: planner_keys(p) for p in planners}
+    lines = {
+        (line["scenario"], line["planner"], json.dumps(line["parameters"], sort_keys=True)): line
+        for line in summary_rows(rows)
+    }
+    names = sorted(grid)
+
+    def shown(params: dict[str, Any]) -> str:
+        return " ".join(f"{k}={v}" for k, v in sorted(params.items())) or "defaults"
+
+    table_rows = []
+    for scenario in scenarios:
+        for values in itertools.product(*(grid[n] for n in names)):
+            params = {**base, **dict(zip(names, values, strict=True))}
+            found = []
+            for p in planners:
+                key = json.dumps(for_planner(params, accepted[p]), sort_keys=True)
+                found.append(lines.get((scenario.name, p, key)))
+            if len(planners) == 1:
+                line = found[0]
+                if line is None:
+                    continue
+                table_rows.append(
+                    [
+                        scenario.name,
+                        shown(params),
+                        str(line["runs"]),
+                        f"{line['feasible']}/{line['runs']}",
+                        fmt(line["length_km"]),
+                        fmt(line["gap"], 2, 100.0),
+                        fmt(line["steps"], 0),
+                    ]
+                )
+            else:
+                cells = []
+                for line in found:
+                    if line is None:
+                        cells.append("-")
+                        continue
+                    text = f"{line['feasible']}/{line['runs']} feasible"
+                    if line["length_km"].get("n"):
+                        text += f"\n{fmt(line['length_km'])} km"
+                    if line["gap"].get("n"):
+                        text += f"\ngap {fmt(line['gap'], 2, 100.0)} %"
+                    cells.append(text)
+                table_rows.append([scenario.name, shown(params), *cells])
+    if len(planners) == 1:
+        columns = [
+            Column("scenario", 0, "left"), Column("parameters", 0, "left"), Column("runs", 2),
+            Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
+            Column("steps", 3),
+        ]  # fmt: skip
+        title = f"planner {planners[0]}" if title is None else f"{title} (planner {planners[0]})"
+    else:
+        columns = [Column("scenario", 0, "left"), Column("parameters", 0, "left")]
+        columns += [Column(p, 0) for p in planners]
+    return fit_table(title, columns, table_rows, width, more="all in the database")
 
 
 def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:

@@ -67,6 +67,7 @@ pub fn generate(size: u32, threats: (usize, usize), seed: u64) -> Result<Scenari
         let scenario = Scenario {
             name: format!("generated-{size}-{seed}"),
             description: format!("random scenario: {size} x {size} cells, {n} radars, seed {seed}"),
+            notes: Vec::new(),
             start,
             target,
             map: MapSpec {

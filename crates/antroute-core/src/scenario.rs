@@ -18,6 +18,8 @@ pub const MAX_RADARS: usize = 100_000;
 pub const MAX_NO_FLY_ZONES: usize = 10_000;
 /// Most vertices accepted in one no-fly polygon.
 pub const MAX_POLYGON_VERTICES: usize = 10_000;
+/// Most remarks a scenario may carry in `notes`.
+pub const MAX_NOTES: usize = 64;
 
 /// A complete planning problem. Field names are the TOML keys; see the README for units and defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,6 +29,10 @@ pub struct Scenario {
     pub name: String,
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
+    /// Remarks the loader made while reading the user's file (a place given in degrees snapped
+    /// to the nearest cell, and how far it moved); every plan repeats them as warnings.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
     /// Start cell, in cell coordinates.
     pub start: [i64; 2],
     /// Target cell, in cell coordinates.
@@ -392,7 +398,7 @@ impl Scenario {
 
     /// Non-fatal remarks on the scenario, such as the paper's grid-size rule (cell >= R_min / 3).
     pub fn warnings(&self) -> Vec<String> {
-        let mut out = Vec::new();
+        let mut out = self.notes.clone();
         let r_min = self.uav.r_min_km();
         if self.map.cell_km < r_min / 3.0 {
             out.push(format!(
@@ -407,6 +413,12 @@ impl Scenario {
     /// Checks every value against its allowed range; `source` names the file in messages.
     pub fn validate(&self, source: &str) -> Result<()> {
         let err = |field: &str, msg: String| Err(Error::scenario(source, field, msg));
+        if self.notes.len() > MAX_NOTES || self.notes.iter().any(|n| n.chars().count() > 500) {
+            return err(
+                "notes",
+                format!("at most {MAX_NOTES} remarks of at most 500 characters each"),
+            );
+        }
         let finite_pos = |field: &str, v: f64, what: &str| -> Result<()> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
