@@ -520,6 +520,12 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"antroute: {e}", file=sys.stderr)
         return EXIT_INTERNAL
+    except OSError as e:  # an output folder or file that cannot be made or written
+        if getattr(args, "debug", False):
+            raise
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"antroute: error: {where}{e.strerror or e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("antroute: interrupted", file=sys.stderr)
         return 130

@@ -68,7 +68,7 @@ GEO_KEYS = ("start_latlon", "target_latlon", "center_latlon", "radius_km", "poly
 def _error(source: str, field: str, message: str) -> Exception:
     from antroute import ScenarioError
 
-    return ScenarioError(f"{source}: {field}: {message}")
+    return ScenarioError(f"{source}: {field}: {message}" if field else f"{source}: {message}")
 
 
 def _latlon(source: str, field: str, value: Any) -> tuple[float, float]:

@@ -112,10 +112,30 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
     return row
 
 
+class DatabaseError(ValueError):
+    """The sweep database cannot be opened, read or written."""
+
+
 def open_db(path: str | os.PathLike[str]) -> sqlite3.Connection:
-    db = sqlite3.connect(os.fspath(path))
-    db.execute(SCHEMA)
-    db.commit()
+    """The sweep database at ``path``, created if new; refused with the file's name and what is
+    wrong when it is not a database, not a sweep's, or cannot be written."""
+    path = os.fspath(path)
+    try:
+        db = sqlite3.connect(path)
+        db.execute(SCHEMA)
+        db.commit()
+        columns = {row[1] for row in db.execute("PRAGMA table_info(runs)")}
+    except sqlite3.DatabaseError as e:
+        raise DatabaseError(
+            f"{path}: not a sweep database that can be written ({e}); give another --out"
+        ) from None
+    missing = {"key", "result", "parameters"} - columns
+    if missing:
+        db.close()
+        raise DatabaseError(
+            f"{path}: its table `runs` is not a sweep's (no {', '.join(sorted(missing))} column); "
+            "give another --out"
+        )
     return db
 
 
@@ -260,7 +280,10 @@ def run_all(
         if bar is not None:
             bar.start()
         for row in _execute(pending, scheduler, workers):
-            _insert(db, row)
+            try:
+                _insert(db, row)
+            except sqlite3.DatabaseError as e:
+                raise DatabaseError(f"{os.fspath(db_path)}: cannot write a run: {e}") from None
             advance()
     finally:
         if bar is not None:
@@ -300,11 +323,21 @@ def load_rows(db_path: str | os.PathLike[str], experiment: str | None = None) ->
     db = open_db(db_path)
     db.row_factory = sqlite3.Row
     query = "SELECT * FROM runs" + (" WHERE experiment = ?" if experiment else "")
-    rows = [dict(r) for r in db.execute(query, (experiment,) if experiment else ())]
-    db.close()
+    try:
+        rows = [dict(r) for r in db.execute(query, (experiment,) if experiment else ())]
+    except sqlite3.DatabaseError as e:
+        raise DatabaseError(f"{os.fspath(db_path)}: cannot read the runs: {e}") from None
+    finally:
+        db.close()
     for r in rows:
-        r["result"] = json.loads(r["result"])
-        r["parameters"] = json.loads(r["parameters"])
+        try:
+            r["result"] = json.loads(r["result"])
+            r["parameters"] = json.loads(r["parameters"])
+        except (TypeError, json.JSONDecodeError):
+            raise DatabaseError(
+                f"{os.fspath(db_path)}: run {r.get('key')!r} holds no result JSON; the database "
+                "was changed outside antroute"
+            ) from None
     rows.sort(key=lambda r: (r["scenario"], r["planner"], json.dumps(r["parameters"]), r["seed"]))
     return rows
 
