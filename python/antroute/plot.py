@@ -1,5 +1,6 @@
 """Route figures in the style of the paper's: radar areas in grey over the pheromone map, the
-route, start and target, axes in km. matplotlib is imported only when a figure is drawn."""
+route, start and target, axes in km (and in degrees for geo-referenced scenarios), the legend
+beside the map so that it hides nothing. matplotlib is imported only when a figure is drawn."""
 
 from __future__ import annotations
 
@@ -10,24 +11,48 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from antroute.api import PlanResult
 
+#: The title of a result whose target has no route on the lattice at all.
+UNREACHABLE_TITLE = "no route: the target cannot be reached"
+
 
 def _scenario_dict(result: PlanResult) -> dict[str, Any]:
     return json.loads(result.source_scenario.to_json())
 
 
+def _informative(pheromone: Any) -> bool:
+    """A pheromone map worth drawing: present and not one value everywhere (a colony that never
+    ran, as on an unreachable target, leaves its initial field)."""
+    import numpy as np
+
+    if pheromone is None:
+        return False
+    tau = np.asarray(pheromone)
+    return (
+        tau.size > 0 and bool(np.isfinite(tau).any()) and float(np.nanmax(tau) - np.nanmin(tau)) > 0
+    )
+
+
 def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
-    """Draw the map of a scenario (as ``Scenario.to_json`` gives it) on matplotlib axes, in km."""
+    """Draw the map of a scenario (as ``Scenario.to_json`` gives it) on matplotlib axes, in km.
+
+    A pheromone map is drawn under the threats, with its colour bar, only when it
+    carries information (not ``None``, not the same value everywhere). A scenario with
+    ``map.geo_origin`` also gets longitude and latitude axes (see :func:`add_geo_axes`).
+    """
     from matplotlib.patches import Circle, Polygon
 
     km = scenario["map"]["cell_km"]
     cols, rows = scenario["map"]["cells"]
     ox, oy = scenario["map"].get("origin") or [-(cols // 2), -(rows // 2)]
     extent = [(ox - 0.5) * km, (ox + cols - 0.5) * km, (oy - 0.5) * km, (oy + rows - 0.5) * km]
-    if pheromone is not None:
+    if _informative(pheromone):
         image = ax.imshow(
             pheromone, origin="lower", extent=extent, cmap="YlOrBr", interpolation="nearest"
         )
-        ax.figure.colorbar(image, ax=ax, shrink=0.8, label="pheromone")
+        geo = scenario["map"].get("geo_origin") is not None
+        # with degree axes, beyond the latitude axis's labels
+        pad = 0.17 if geo else 0.05
+        ax.figure.colorbar(image, ax=ax, shrink=0.8, pad=pad, label="pheromone")
     for i, radar in enumerate(scenario.get("radar", [])):
         cx, cy = radar["center"]
         ax.add_patch(
@@ -61,6 +86,51 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("east (km)")
     ax.set_ylabel("north (km)")
+    if scenario["map"].get("geo_origin") is not None:
+        add_geo_axes(ax, scenario)
+
+
+def _degrees(value: float, positive: str, negative: str) -> str:
+    return f"{abs(value):.3f}°{positive if value >= 0 else negative}"
+
+
+def add_geo_axes(ax: Any, scenario: dict[str, Any]) -> tuple[Any, Any]:
+    """Longitude on a top axis and latitude on a right axis of a map drawn in km.
+
+    The map is a local azimuthal equidistant projection centred on ``map.geo_origin``, so
+    meridians and parallels are only nearly straight: longitude is read along the east line
+    through the origin and latitude along its meridian (exact there; elsewhere off by the
+    projection's curvature, a fraction of a cell on maps of a few hundred km).
+    Returns the two secondary axes.
+    """
+    import numpy as np
+    from matplotlib.ticker import FuncFormatter
+
+    from antroute.geo import GeoFrame
+
+    frame = GeoFrame(scenario)
+    km = frame.cell_km
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    # sampled well beyond the map: matplotlib asks the conversions outside the view as well
+    xs = np.linspace(x0 - (x1 - x0), x1 + (x1 - x0), 401)
+    ys = np.linspace(y0 - (y1 - y0), y1 + (y1 - y0), 401)
+    lons = np.array([frame.to_latlon(x / km, 0.0)[1] for x in xs])
+    lats = np.array([frame.to_latlon(0.0, y / km)[0] for y in ys])
+
+    top = ax.secondary_xaxis(
+        "top", functions=(lambda x: np.interp(x, xs, lons), lambda lon: np.interp(lon, lons, xs))
+    )
+    right = ax.secondary_yaxis(
+        "right", functions=(lambda y: np.interp(y, ys, lats), lambda lat: np.interp(lat, lats, ys))
+    )
+    top.xaxis.set_major_formatter(FuncFormatter(lambda v, _: _degrees(v, "E", "W")))
+    right.yaxis.set_major_formatter(FuncFormatter(lambda v, _: _degrees(v, "N", "S")))
+    top.set_xlabel("longitude (along the east line through geo_origin)", fontsize=8)
+    right.set_ylabel("latitude (along the meridian of geo_origin)", fontsize=8)
+    top.tick_params(labelsize=7)
+    right.tick_params(labelsize=7)
+    return top, right
 
 
 def new_figure(path: Any, size: tuple[float, float]) -> tuple[Any, Any]:
@@ -74,22 +144,75 @@ def new_figure(path: Any, size: tuple[float, float]) -> tuple[Any, Any]:
     return plt.subplots(figsize=size)
 
 
-def finish_figure(fig: Any, ax: Any, path: Any) -> Any:
-    """Legend and layout; save to ``path`` (and close) when given. Returns the figure."""
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+def place_legend(ax: Any, fontsize: float = 8) -> Any:
+    """Lay the figure out and set the legend of ``ax`` to the right of everything drawn (the
+    map, its degree axes, its colour bar), so that it covers no radar.
+
+    The legend may stand beyond the figure's canvas: save with ``bbox_inches="tight"``
+    (:func:`finish_figure` does), which widens the image to hold it. Returns the legend, or
+    ``None`` when nothing has a label.
+    """
+    fig = ax.figure
     fig.tight_layout()
+    handles, labels = ax.get_legend_handles_labels()
+    if not handles:
+        return None
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    right = max(a.get_tightbbox(renderer).x1 for a in fig.axes)
+    top = ax.get_window_extent(renderer).y1
+    anchor = fig.transFigure.inverted().transform((right + 0.1 * fig.dpi, top))
+    return fig.legend(
+        handles, labels, loc="upper left", bbox_to_anchor=tuple(anchor), borderaxespad=0.0,
+        fontsize=fontsize, framealpha=0.85,
+    )  # fmt: skip
+
+
+def finish_figure(fig: Any, ax: Any, path: Any) -> Any:
+    """Layout and the legend beside the map (:func:`place_legend`); save to ``path`` (and
+    close) when given. Returns the figure."""
+    place_legend(ax)
     if path is not None:
         import matplotlib.pyplot as plt
 
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=110, bbox_inches="tight")
         plt.close(fig)
     return fig
+
+
+def _route_label(result: PlanResult) -> str:
+    """ "route", and where the drawn route is the local search's improvement of the colony's
+    route, that it is and how long the colony's own was."""
+    refined = getattr(result, "refined_length_cells", None)
+    colony = getattr(result, "colony_length_cells", None)
+    if refined is None or colony is None or refined >= colony - 1e-9:
+        return "route"
+    source = {"pheromone": "from the pheromone trail", "best_ant": "the best ant's"}.get(
+        getattr(result, "path_source", None), ""
+    )
+    own = f"colony's own{' ' + source if source else ''}: {colony * result.cell_km:.1f} km"
+    return f"route (refined by local search; {own})"
+
+
+def is_unreachable(result: PlanResult) -> bool:
+    """True when the result shows that no route to the target exists at all on the lattice:
+    the engine said so (termination ``unreachable``), the exact ``optimal`` planner found none,
+    or the colony found none without a single iteration's trail (its reachability check)."""
+    if result.status == "found":
+        return False
+    d = result.to_dict()
+    if d.get("termination") == "unreachable" or result.planner == "optimal":
+        return True
+    return result.planner == "aco" and not _informative(result.pheromone)
 
 
 def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) -> Any:
     """Draw a planned route over its threat map; save it to ``path`` if given.
 
-    Returns the matplotlib figure.
+    The legend stands beside the map; the route's label says when it is the local search's
+    refinement of the colony's route. A result without a route to an unreachable target is
+    drawn as the bare map, titled ``no route: the target cannot be reached``. Returns the
+    matplotlib figure.
     """
     scenario = _scenario_dict(result)
     fig, ax = new_figure(path, (7.5, 6.5))
@@ -98,8 +221,11 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
         xs = [w[0] for w in result.waypoints_km]
         ys = [w[1] for w in result.waypoints_km]
         colour = "tab:blue" if result.feasible else "magenta"
-        ax.plot(xs, ys, "-o", color=colour, linewidth=2, markersize=3, label="route", zorder=4)
-    trajectory = getattr(result, "trajectory", None)
+        ax.plot(
+            xs, ys, "-o", color=colour, linewidth=2, markersize=3, label=_route_label(result),
+            zorder=4,
+        )  # fmt: skip
+    trajectory = result.to_dict().get("trajectory")
     if trajectory is not None:
         km = result.cell_km
         xs = [p[0] * km for p in trajectory["points"]]
@@ -109,7 +235,9 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
     if result.status == "found":
         verdict = "feasible" if result.feasible else "INFEASIBLE"
         detail = f"{result.length_km:.1f} km, max turn {result.max_turn_deg:.1f} deg, {verdict}"
+    elif is_unreachable(result):
+        detail = UNREACHABLE_TITLE
     else:
-        detail = "no feasible route"
+        detail = "no route found"
     ax.set_title(f"{result.scenario} ({result.planner}): {detail}", fontsize=10)
     return finish_figure(fig, ax, path)

@@ -1,11 +1,13 @@
 """Summary statistics for repeated runs: mean, sample standard deviation and a 95 % confidence
-interval of the mean from Student's t distribution."""
+interval of the mean from Student's t distribution, given only from :data:`MIN_RUNS_FOR_INTERVAL`
+runs on, always printed with its n, and clipped at a bound the quantity cannot pass."""
 
 from __future__ import annotations
 
 import math
 import statistics
 from collections.abc import Iterable
+from typing import Any
 
 # two-sided 97.5 % quantiles of Student's t for 1..30 degrees of freedom
 _T975 = [
@@ -13,6 +15,10 @@ _T975 = [
     2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
     2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042,
 ]  # fmt: skip
+
+#: Fewer runs than this get no interval: with n = 2 the t quantile is 12.7 and the interval
+#: spans the sd's own uncertainty more than the mean's; from 5 runs (t = 2.78) it says something.
+MIN_RUNS_FOR_INTERVAL = 5
 
 
 def t975(df: int) -> float:
@@ -22,14 +28,26 @@ def t975(df: int) -> float:
     return _T975[df - 1] if df <= 30 else 1.96 + 2.4 / df
 
 
-def summarize(values: Iterable[float]) -> dict[str, float]:
+def summarize(values: Iterable[float], *, lower: float | None = None) -> dict[str, Any]:
     """``n``, ``mean``, ``sd``, ``ci_low``, ``ci_high``, ``min``, ``median``, ``max`` of values.
+
+    The interval is the mean's 95 % Student-t interval. Below :data:`MIN_RUNS_FOR_INTERVAL`
+    values ``ci_low`` and ``ci_high`` are ``None``. ``lower`` is a bound the quantity cannot go
+    below (0 for lengths, step counts and times): the interval's lower end is clipped there, so
+    that it holds only possible means. Clipping keeps the interval's coverage (the true mean
+    lies above the bound anyway); ``ci_clipped`` says whether it happened. Signed quantities,
+    such as a gap to the lattice optimum (negative for planners that leave the lattice), take
+    no bound.
 
     Examples
     --------
-    >>> s = summarize([1.0, 2.0, 3.0])
-    >>> s["mean"], s["sd"], round(s["ci_high"], 3)
-    (2.0, 1.0, 4.484)
+    >>> s = summarize([1.0, 2.0, 3.0, 4.0, 5.0])
+    >>> s["mean"], round(s["sd"], 3), round(s["ci_low"], 3), round(s["ci_high"], 3)
+    (3.0, 1.581, 1.037, 4.963)
+    >>> summarize([0.0, 0.0, 0.0, 0.0, 5.0], lower=0.0)["ci_low"]
+    0.0
+    >>> summarize([1.0, 2.0])["ci_low"] is None
+    True
     """
     v = [float(x) for x in values]
     n = len(v)
@@ -37,25 +55,48 @@ def summarize(values: Iterable[float]) -> dict[str, float]:
         return {"n": 0}
     mean = statistics.fmean(v)
     sd = statistics.stdev(v) if n > 1 else 0.0
-    half = t975(n - 1) * sd / math.sqrt(n) if n > 1 else math.nan
+    low = high = None
+    clipped = False
+    if n >= MIN_RUNS_FOR_INTERVAL:
+        half = t975(n - 1) * sd / math.sqrt(n)
+        low, high = mean - half, mean + half
+        if lower is not None and low < lower:
+            low, clipped = lower, True
     return {
         "n": n,
         "mean": mean,
         "sd": sd,
-        "ci_low": mean - half,
-        "ci_high": mean + half,
+        "ci_low": low,
+        "ci_high": high,
+        "ci_clipped": clipped,
         "min": min(v),
         "median": statistics.median(v),
         "max": max(v),
     }
 
 
-def fmt(s: dict[str, float], digits: int = 2, scale: float = 1.0) -> str:
-    """``mean ± sd [ci_low, ci_high]`` as text."""
-    if not s.get("n"):
+def fmt(s: dict[str, Any], digits: int = 2, scale: float = 1.0) -> str:
+    """The summary as text: ``mean ± sd [95 % CI low, high], n = N``.
+
+    Below :data:`MIN_RUNS_FOR_INTERVAL` runs the interval is left out and the text says why.
+
+    Examples
+    --------
+    >>> fmt(summarize([110.0, 112.0, 116.0, 118.0, 120.0]))
+    '115.20 ± 4.15 [95 % CI 110.05, 120.35], n = 5'
+    >>> fmt(summarize([103.3, 129.4]))
+    '116.35 ± 18.46 (n = 2: too few runs for an interval)'
+    >>> fmt(summarize([0.5]), 1)
+    '0.5 (n = 1: too few runs for an interval)'
+    """
+    n = s.get("n")
+    if not n:
         return "-"
-    m, sd = s["mean"] * scale, s["sd"] * scale
-    if s["n"] == 1:
-        return f"{m:.{digits}f}"
+    m = s["mean"] * scale
+    if n == 1:
+        return f"{m:.{digits}f} (n = 1: too few runs for an interval)"
+    sd = s["sd"] * scale
+    if s.get("ci_low") is None or n < MIN_RUNS_FOR_INTERVAL:
+        return f"{m:.{digits}f} ± {sd:.{digits}f} (n = {n}: too few runs for an interval)"
     lo, hi = s["ci_low"] * scale, s["ci_high"] * scale
-    return f"{m:.{digits}f} ± {sd:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+    return f"{m:.{digits}f} ± {sd:.{digits}f} [95 % CI {lo:.{digits}f}, {hi:.{digits}f}], n = {n}"
