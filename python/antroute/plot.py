@@ -215,8 +215,10 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
     matplotlib figure.
     """
     scenario = _scenario_dict(result)
+    unreachable = is_unreachable(result)
     fig, ax = new_figure(path, (7.5, 6.5))
-    draw_map(ax, scenario, result.pheromone)
+    # an unreachable target's pheromone is whatever the colony started with: not drawn
+    draw_map(ax, scenario, None if unreachable else result.pheromone)
     if result.waypoints:
         xs = [w[0] for w in result.waypoints_km]
         ys = [w[1] for w in result.waypoints_km]
@@ -235,7 +237,7 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
     if result.status == "found":
         verdict = "feasible" if result.feasible else "INFEASIBLE"
         detail = f"{result.length_km:.1f} km, max turn {result.max_turn_deg:.1f} deg, {verdict}"
-    elif is_unreachable(result):
+    elif unreachable:
         detail = UNREACHABLE_TITLE
     else:
         detail = "no route found"

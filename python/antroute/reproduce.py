@@ -3,7 +3,8 @@ statistics over seeds, written as a Markdown report that sets the paper's figure
 antroute's and says in words whether they agree.
 
 The paper's own runs are single NetLogo simulations; antroute's are the mean, standard deviation
-and 95 % confidence interval over seeds. Numbers are reported as measured, never adjusted.
+and 95 % confidence interval over seeds (see :mod:`antroute.stats`). Numbers are reported as
+measured, never adjusted.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from antroute import api, sweep
-from antroute.stats import fmt, summarize
+from antroute.stats import MIN_RUNS_FOR_INTERVAL, fmt, summarize
 
 #: The parameters of the paper's sections 4.1 to 4.3 (alpha, beta, rho).
 PAPER_41 = {"variant": "paper", "alpha": 4, "beta": 1, "rho": 0.3}
@@ -61,31 +62,50 @@ def _spec(scenario: Any, params: dict, seed: int, experiment: str, **kw: Any) ->
     )
 
 
-def fine_grid(scenario: Any) -> Any:
-    """The same scenario on a grid twice as fine: 2x the cells of half the size (section 4.5)."""
+def fine_grid(scenario: Any, factor: int = 2) -> Any:
+    """The same scenario on a grid ``factor`` times as fine (section 4.5): ``factor`` x the cells
+    of 1 / ``factor`` the size, every cell coordinate multiplied by ``factor``.
+
+    The scenario's own data are scaled, so nothing is lost: start, target, the map's cells and
+    origin, radar centres and radii and no-fly vertices change (in cell units; in km they stay),
+    and everything else (threat model, start heading rules, UAV, ``geo_origin``, altitudes) is
+    kept. Every cell centre of the coarse grid is a cell centre of the fine one.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
+        raise ValueError(f"fine_grid: factor must be a whole number >= 1, got {factor!r}")
     d = json.loads(scenario.to_json())
-    m, u = d["map"], d["uav"]
-    ox, oy = m.get("origin") or [-(m["cells"][0] // 2), -(m["cells"][1] // 2)]
-    lines = [
-        f'name = "{d["name"]}-fine"',
-        f"start = [{2 * d['start'][0]}, {2 * d['start'][1]}]",
-        f"target = [{2 * d['target'][0]}, {2 * d['target'][1]}]",
-        "[map]",
-        f"cells = [{2 * m['cells'][0]}, {2 * m['cells'][1]}]",
-        f"cell_km = {m['cell_km'] / 2}",
-        f"origin = [{2 * ox}, {2 * oy}]",
-        "[uav]",
-        f"speed_kmh = {u['speed_kmh']}",
-        f"max_load_factor = {u['max_load_factor']}",
-        f"turn_limit_deg = {u['turn_limit_deg']}",
-        f"headings = {u['headings']}",
-    ]
-    if u.get("start_heading_range_deg"):
-        lines.append(f"start_heading_range_deg = {u['start_heading_range_deg']}")
-    for r in d.get("radar", []):
-        cx, cy = r["center"]
-        lines += ["[[radar]]", f"center = [{2 * cx}, {2 * cy}]", f"radius = {2 * r['radius']}"]
-    return api.Scenario.from_toml("\n".join(lines) + "\n", f"{d['name']}-fine")
+    m = d["map"]
+    cols, rows = m["cells"]
+    origin = m.get("origin") or [-(cols // 2), -(rows // 2)]
+    d["name"] = f"{d['name']}-fine"
+    if d.get("description"):
+        d["description"] += f" (on a grid {factor} times as fine)"
+    d["start"] = [factor * c for c in d["start"]]
+    d["target"] = [factor * c for c in d["target"]]
+    m["cells"] = [factor * cols, factor * rows]
+    m["origin"] = [factor * c for c in origin]
+    m["cell_km"] = m["cell_km"] / factor
+    for radar in d.get("radar", []):
+        radar["center"] = [factor * c for c in radar["center"]]
+        radar["radius"] = factor * radar["radius"]
+    for zone in d.get("no_fly", []):
+        zone["polygon"] = [[factor * x, factor * y] for x, y in zone["polygon"]]
+    return api.Scenario.from_json(json.dumps(d), d["name"])
+
+
+def fewer_or_more(saving: float) -> str:
+    """A relative saving (1 - new / old) in words: ``0.56`` -> ``"56 % fewer"``, ``-0.04`` ->
+    ``"4 % more"``, and ``"as many"`` when it rounds to 0 %.
+
+    Examples
+    --------
+    >>> fewer_or_more(0.56), fewer_or_more(-0.04), fewer_or_more(0.004)
+    ('56 % fewer', '4 % more', 'as many')
+    """
+    percent = round(100 * saving)
+    if percent == 0:
+        return "as many"
+    return f"{abs(percent)} % {'fewer' if percent > 0 else 'more'}"
 
 
 def _experiments(seeds: int, quick: bool) -> dict[str, list[sweep.RunSpec]]:
@@ -164,8 +184,18 @@ def _is_straight(r: dict) -> bool:
     return bool(h) and all(abs(x - h[0]) < 1e-9 for x in h)
 
 
-def _gap_stats(rs: list[dict]) -> dict:
-    return summarize(r["optimality_gap"] for r in rs if r["optimality_gap"] is not None)
+def _nonneg(values: Any) -> dict:
+    """The summary of a quantity that cannot be negative (a length, a count of steps or turns):
+    its confidence interval is clipped at 0."""
+    return summarize(values, lower=0.0)
+
+
+def _gap_stats(rs: list[dict], lower: float | None = 0.0) -> dict:
+    """Gaps to the lattice optimum: no lattice route is shorter, so 0 bounds a colony's gaps;
+    planners that leave the lattice (Theta*, RRT*) may be shorter, so theirs take ``None``."""
+    return summarize(
+        (r["optimality_gap"] for r in rs if r["optimality_gap"] is not None), lower=lower
+    )
 
 
 def _median_gap(rs: list[dict]) -> float:
@@ -195,23 +225,38 @@ class _Report:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
+        from antroute.plot import place_legend
+
         fig, ax = plt.subplots(figsize=size)
         draw(ax)
-        fig.tight_layout()
-        fig.savefig(self.out / name, dpi=100)
+        if ax.get_legend() is None:  # a map's legend goes beside it, off the radars
+            place_legend(ax)
+        else:
+            fig.tight_layout()
+        fig.savefig(self.out / name, dpi=100, bbox_inches="tight")
         plt.close(fig)
         self.add(f"![{name}]({name})", "")
 
 
 def _bars(ax: Any, labels: list[str], groups: list[list[float]], ylabel: str) -> None:
-    """Mean with its 95 % confidence interval per group, and every run as a dot: the spread."""
+    """Mean with its 95 % confidence interval per group (clipped at 0; none from fewer than
+    5 runs, and the figure says so), and every run as a dot: the spread."""
+    from antroute.stats import MIN_RUNS_FOR_INTERVAL
+
+    without = False
     for i, values in enumerate(groups):
-        st = summarize(values)
+        st = _nonneg(values)
         if not st.get("n"):
             continue
-        err = 0 if st["n"] < 2 else st["ci_high"] - st["mean"]
+        if st["ci_low"] is None:
+            without, err = True, None
+        else:
+            err = [[st["mean"] - st["ci_low"]], [st["ci_high"] - st["mean"]]]
         ax.bar(i, st["mean"], yerr=err, capsize=4, color="tab:blue", alpha=0.6)
         ax.plot([i] * len(values), values, ".", color="black", markersize=3)
+    if without:
+        ax.text(0.01, 0.99, f"no interval where fewer than {MIN_RUNS_FOR_INTERVAL} runs",
+                transform=ax.transAxes, va="top", fontsize=8)  # fmt: skip
     ax.set_xticks(range(len(labels)), labels, rotation=45, ha="right", fontsize=8)
     ax.set_ylabel(ylabel)
 
@@ -233,7 +278,6 @@ def _routes_figure(ax: Any, scenario: Any, groups: dict[str, list[dict]], title:
             ax.plot([p[0] for p in w], [p[1] for p in w], color=colour, lw=2.2,
                     label=f"{label}: median {r['length_km']:.1f} km")  # fmt: skip
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="upper left", fontsize=8)
 
 
 def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
@@ -248,7 +292,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     table = []
     for label, g in groups.items():
         straight = sum(_is_straight(r) for r in g)
-        table.append([label, f"{straight}/{len(g)}", fmt(summarize(r["length_km"] for r in g)),
+        table.append([label, f"{straight}/{len(g)}", fmt(_nonneg(r["length_km"] for r in g)),
                       fmt(_gap_stats(g), 2, 100.0)])  # fmt: skip
     report.table(["variant", "straight line", "length km", "gap to optimum %"], table)
     paper_straight = sum(_is_straight(r) for r in groups["paper variant"])
@@ -279,16 +323,16 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
         ratios = [p[0] / statistics.fmean(p[1:]) for p in per]
         name = "with pheromone (alpha 4)" if alpha else "pheromone ignored (alpha 0)"
         curves[name] = (per, arrived)
-        table.append([name, fmt(summarize(p[0] for p in per), 0),
-                      fmt(summarize(statistics.fmean(p[1:]) for p in per), 0),
-                      fmt(summarize(ratios)),
-                      fmt(summarize(a[0] for a in arrived), 1),
-                      fmt(summarize(statistics.fmean(a[1:]) for a in arrived), 1)])  # fmt: skip
+        table.append([name, fmt(_nonneg(p[0] for p in per), 0),
+                      fmt(_nonneg(statistics.fmean(p[1:]) for p in per), 0),
+                      fmt(_nonneg(ratios)),
+                      fmt(_nonneg(a[0] for a in arrived), 1),
+                      fmt(_nonneg(statistics.fmean(a[1:]) for a in arrived), 1)])  # fmt: skip
     report.table(["run", "steps, iteration 1", "steps, iterations 2-6", "ratio 1 : later",
                   "ants arrived, it. 1", "ants arrived, it. 2-6"], table)  # fmt: skip
-    ratio = summarize(
-        p[0] / statistics.fmean(p[1:]) for p in curves["with pheromone (alpha 4)"][0]
-    )["mean"]
+    ratio = _nonneg(p[0] / statistics.fmean(p[1:]) for p in curves["with pheromone (alpha 4)"][0])[
+        "mean"
+    ]
     report.add(
         f"**Verdict:** the first iteration takes {ratio:.1f} times the steps of the next five "
         f"(paper: 5.7). "
@@ -334,8 +378,8 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
         good = all(r["feasible"] for r in g) and _median_gap(g) <= 0.02
         ours = "Good" if good else "Bad"
         agree += ours == paper
-        table.append([i, ants, its, fmt(summarize(r["result"]["pheromone_max"] for r in g)),
-                      fmt(summarize(r["length_km"] for r in g)), fmt(_gap_stats(g), 2, 100.0),
+        table.append([i, ants, its, fmt(_nonneg(r["result"]["pheromone_max"] for r in g)),
+                      fmt(_nonneg(r["length_km"] for r in g)), fmt(_gap_stats(g), 2, 100.0),
                       paper, ours])  # fmt: skip
     report.table(["group", "ants", "iterations", "max pheromone", "length km", "gap %",
                   "paper", "antroute"], table)  # fmt: skip
@@ -358,7 +402,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
         g = [r for r in rs if r["scenario"] == name]
         for label, gg in _group(g, lambda r: _label(r["parameters"])).items():
             table.append([f"{where} ({name})", label, f"{sum(r['feasible'] for r in gg)}/{len(gg)}",
-                          fmt(summarize(r["length_km"] for r in gg)),
+                          fmt(_nonneg(r["length_km"] for r in gg)),
                           fmt(_gap_stats(gg), 2, 100.0),
                           sum(r["threat_violations"] or 0 for r in gg)])  # fmt: skip
     report.table(["scenario", "variant", "feasible", "length km", "gap %", "radar violations"],
@@ -406,7 +450,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
             ours = "Bad"
         agree += ours == paper
         table.append([(i + 2) // 3, a, b, g_, rho, f"{steps:,}",
-                      fmt(summarize(r["steps_total"] for r in g), 0),
+                      fmt(_nonneg(r["steps_total"] for r in g), 0),
                       f"{breaks}/{n}", fmt(_gap_stats(g), 1, 100.0), paper, ours])  # fmt: skip
     report.table(["group", "alpha", "beta", "gamma", "rho", "paper steps", "antroute steps",
                   "breaks radar", "gap %", "paper", "antroute"], table)  # fmt: skip
@@ -424,8 +468,8 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     report.add("**Paper:** 50 ants x 200 iterations: total steps 467,409 against 204,573 (56 % "
                "fewer), first iteration 14,100 against 5,300 (62 % fewer).", "")  # fmt: skip
     groups = _group(rs, lambda r: r["parameters"]["heuristic"])
-    tot = {h: summarize(r["steps_total"] for r in g) for h, g in groups.items()}
-    first = {h: summarize(r["steps_first_iteration"] for r in g) for h, g in groups.items()}
+    tot = {h: _nonneg(r["steps_total"] for r in g) for h, g in groups.items()}
+    first = {h: _nonneg(r["steps_first_iteration"] for r in g) for h, g in groups.items()}
     report.table(
         ["visibility", "total steps", "first iteration steps", "paper total", "paper first"],
         [["original", fmt(tot["original"], 0), fmt(first["original"], 0), "467,409", "14,100"],
@@ -435,8 +479,9 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     less_total = 1 - tot["improved"]["mean"] / tot["original"]["mean"]
     less_first = 1 - first["improved"]["mean"] / first["original"]["mean"]
     report.add(
-        f"**Verdict:** the improved visibility needs {100 * less_total:.0f} % fewer steps in "
-        f"total and {100 * less_first:.0f} % fewer in the first iteration (paper: 56 % and 62 %). "
+        f"**Verdict:** the improved visibility needs {fewer_or_more(less_total)} steps in "
+        f"total and {fewer_or_more(less_first)} in the first iteration (paper: 56 % and 62 % "
+        "fewer). "
         + (
             "Agrees in direction."
             if less_total > 0.02
@@ -474,8 +519,8 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
         cm = sorted(coarse, key=lambda r: r["length_km"])[(len(coarse) - 1) // 2]
         fm = sorted(fine, key=lambda r: r["length_km"])[(len(fine) - 1) // 2]
         distances.append(_hausdorff(cm["result"]["waypoints_km"], fm["result"]["waypoints_km"]))
-        table.append([base, fmt(summarize(r["length_km"] for r in coarse)),
-                      fmt(summarize(r["length_km"] for r in fine)),
+        table.append([base, fmt(_nonneg(r["length_km"] for r in coarse)),
+                      fmt(_nonneg(r["length_km"] for r in fine)),
                       f"{distances[-1]:.2f}",
                       f"{sum(r['feasible'] for r in fine)}/{len(fine)}"])  # fmt: skip
     report.table(["scenario", "length km, 32 x 32", "length km, 64 x 64",
@@ -500,10 +545,10 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     table = []
     for name, g in groups.items():
         table.append([name, len(g), f"{sum(bool(r['feasible']) for r in g)}/{len(g)}",
-                      fmt(summarize(r["length_km"] for r in g if r["length_km"])),
-                      fmt(_gap_stats(g), 2, 100.0),
-                      fmt(summarize(r["max_turn_deg"] or 0 for r in g), 1),
-                      fmt(summarize(r["turn_violations"] or 0 for r in g), 1)])  # fmt: skip
+                      fmt(_nonneg(r["length_km"] for r in g if r["length_km"])),
+                      fmt(_gap_stats(g, None), 2, 100.0),
+                      fmt(_nonneg(r["max_turn_deg"] or 0 for r in g), 1),
+                      fmt(_nonneg(r["turn_violations"] or 0 for r in g), 1)])  # fmt: skip
     report.table(["planner", "runs", "feasible", "length km", "gap %", "max turn deg",
                   "turn violations"], table)  # fmt: skip
     report.add("**Verdict:** partly agrees. A* (heading-free) turns 45 deg where 30 deg is the "
@@ -521,7 +566,6 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
             if found:
                 w = found[(len(found) - 1) // 2]["result"]["waypoints_km"]
                 ax.plot([p[0] for p in w], [p[1] for p in w], lw=1.6, label=name)
-        ax.legend(loc="upper left", fontsize=7)
 
     report.figure("fig-baselines.png", draw_baselines, size=(8, 7))
 
@@ -537,7 +581,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
         [[r["length_km"] for r in g] for _, g in stability], "route length, km"))  # fmt: skip
     for its, g in stability:
         distinct = len({json.dumps(r["result"]["waypoints"]) for r in g})
-        table.append([its, fmt(summarize(r["length_km"] for r in g)), f"{distinct}/{len(g)}",
+        table.append([its, fmt(_nonneg(r["length_km"] for r in g)), f"{distinct}/{len(g)}",
                       f"{sum(_is_straight(r) for r in g)}/{len(g)}"])  # fmt: skip
     report.table(["iterations", "length km", "distinct routes", "straight line"], table)
     report.add(
@@ -596,9 +640,12 @@ def reproduce(
         f"antroute {antroute.__version__}; {seeds} seeds per stochastic figure "
         f"({'quick' if quick else 'full'} run); {len(rows)} runs in `results.sqlite` "
         f"({counts['ran']} run now, {counts['skipped']} reused). Figures are mean ± standard "
-        "deviation [95 % confidence interval of the mean, Student's t] over seeds; gaps are to "
-        "the proven 16-heading lattice optimum (`optimal`). The paper's numbers are single NetLogo "
-        "runs.",
+        "deviation [95 % confidence interval of the mean, Student's t], n = the number of runs, "
+        f"over seeds. With fewer than {MIN_RUNS_FOR_INTERVAL} runs no interval is given (with "
+        "n = 2 the t quantile is 12.7: the interval says nothing). Lengths, steps, counts and "
+        "the colony's gaps cannot be negative, so their intervals are clipped at 0 (the true "
+        "mean lies above 0 anyway, so the coverage stays 95 %). Gaps are to the proven "
+        "16-heading lattice optimum (`optimal`). The paper's numbers are single NetLogo runs.",
         "",
     )
     _sections(report, rows, seeds)
