@@ -358,11 +358,15 @@ def summary_rows(rows: list[dict]) -> list[dict[str, Any]]:
                 "parameters": json.loads(params),
                 "runs": len(rs),
                 "feasible": sum(bool(r["feasible"]) for r in rs),
-                "length_km": summarize(r["length_km"] for r in rs if r["length_km"] is not None),
+                "length_km": summarize(
+                    (r["length_km"] for r in rs if r["length_km"] is not None), lower=0.0
+                ),
                 "gap": summarize(
                     r["optimality_gap"] for r in rs if r["optimality_gap"] is not None
                 ),
-                "steps": summarize(r["steps_total"] for r in rs if r["steps_total"] is not None),
+                "steps": summarize(
+                    (r["steps_total"] for r in rs if r["steps_total"] is not None), lower=0.0
+                ),
             }
         )
     return out
