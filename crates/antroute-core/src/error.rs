@@ -88,6 +88,21 @@ impl Error {
     }
 }
 
+/// Splits serde_json's ` at line L column C` off a message: the message without it, and L (0 when
+/// the error is not tied to a place, e.g. a missing key, is reported as no line).
+pub(crate) fn split_json_position(message: &str) -> (&str, Option<usize>) {
+    let Some((head, tail)) = message.rsplit_once(" at line ") else {
+        return (message, None);
+    };
+    let Some((line, column)) = tail.split_once(" column ") else {
+        return (message, None);
+    };
+    match (line.parse::<usize>(), column.parse::<usize>()) {
+        (Ok(line), Ok(_)) => (head, (line > 0).then_some(line)),
+        _ => (message, None),
+    }
+}
+
 /// Rewrites serde's messages in the user's terms: an unknown key gets the nearest known key as a
 /// suggestion, and type errors say what is allowed. Other messages pass through unchanged.
 pub(crate) fn humanize(message: &str) -> String {
@@ -144,3 +159,22 @@ fn unknown_key(rest: &str) -> Option<String> {
 
 /// Result type of the engine.
 pub type Result<T> = std::result::Result<T, Error>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_positions_are_split_off_and_the_rest_humanised() {
+        let raw = r#"invalid type: string "3", expected f64 at line 4 column 42"#;
+        let (message, line) = split_json_position(raw);
+        assert_eq!(line, Some(4));
+        assert_eq!(humanize(message), r#"must be a number, got string "3""#);
+        assert_eq!(split_json_position("no position"), ("no position", None));
+        assert_eq!(
+            split_json_position("missing field `map` at line 0 column 0"),
+            ("missing field `map`", None)
+        );
+    }
+}
+

@@ -3,7 +3,8 @@
 //! (progress bars, convergence recorders, a live viewer).
 
 use serde::Serialize;
-use std::time::{Duration, Instant};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
 
 /// What one iteration of an iterative planner produced.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -32,6 +33,47 @@ pub enum Control {
 /// Watches the iteration loop.
 pub trait Observer {
     fn observe_iter(&mut self, stats: &IterationStats) -> Control;
+
+    /// Called every few milliseconds while a planner's set-up runs on other threads (on maps
+    /// large enough for it to take that long), so that a stop request (Ctrl-C) reaches the
+    /// set-up too.
+    fn observe_setup(&mut self) -> Control {
+        Control::Continue
+    }
+}
+
+/// The limits of a run that reach into its set-up: a deadline (the time limit counted from
+/// the plan's start) and a stop flag that an observer may raise. Set-up work checks `spent`
+/// at a coarse grain (a row of the map, a thousand search states) and gives up when it says so.
+#[derive(Debug, Default)]
+pub struct Budget {
+    deadline: Option<Instant>,
+    stopped: AtomicBool,
+}
+
+impl Budget {
+    pub fn new(deadline: Option<Instant>) -> Self {
+        Budget {
+            deadline,
+            stopped: AtomicBool::new(false),
+        }
+    }
+
+    /// Asks the work under this budget to stop.
+    pub fn stop(&self) {
+        self.stopped.store(true, Ordering::Relaxed);
+    }
+
+    /// Why the work must end now, if it must.
+    pub fn spent(&self) -> Option<Termination> {
+        if self.stopped.load(Ordering::Relaxed) {
+            Some(Termination::Interrupted)
+        } else if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            Some(Termination::TimeLimit)
+        } else {
+            None
+        }
+    }
 }
 
 /// An observer that watches nothing.
@@ -64,14 +106,19 @@ pub trait IterativeSolver {
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
     MaxIterations,
+    /// The time limit passed (in the set-up, with 0 iterations, or after an iteration).
     TimeLimit,
     Interrupted,
+    /// The target cannot be reached: proven before any iteration, so none ran.
+    Unreachable,
 }
 
-/// Runs a solver for at most `max_iters` iterations and an optional wall-clock limit.
+/// Runs a solver for at most `max_iters` iterations and an optional wall-clock deadline.
 pub struct Executor {
     pub max_iters: usize,
-    pub time_limit: Option<Duration>,
+    /// When the run must end: checked before every iteration, so a deadline that passed during
+    /// the set-up ends the run with 0 iterations.
+    pub deadline: Option<Instant>,
     pub mode: ObserverMode,
 }
 
@@ -79,7 +126,7 @@ impl Executor {
     pub fn new(max_iters: usize) -> Self {
         Executor {
             max_iters,
-            time_limit: None,
+            deadline: None,
             mode: ObserverMode::Always,
         }
     }
@@ -90,9 +137,11 @@ impl Executor {
         solver: &mut dyn IterativeSolver,
         observer: &mut dyn Observer,
     ) -> Termination {
-        let started = Instant::now();
         let mut best = f64::INFINITY;
         for i in 0..self.max_iters {
+            if self.deadline.is_some_and(|d| Instant::now() >= d) {
+                return Termination::TimeLimit;
+            }
             let stats = solver.next_iter();
             let last = i + 1 == self.max_iters;
             let improved = stats.best_so_far_cells.is_some_and(|b| b < best);
@@ -106,9 +155,6 @@ impl Executor {
             };
             if call && observer.observe_iter(&stats) == Control::Stop && !last {
                 return Termination::Interrupted;
-            }
-            if !last && self.time_limit.is_some_and(|t| started.elapsed() >= t) {
-                return Termination::TimeLimit;
             }
         }
         Termination::MaxIterations
@@ -165,5 +211,29 @@ mod tests {
         let mut obs = StopAt(0, vec![]);
         ex.run(&mut Counter(0), &mut obs);
         assert_eq!(obs.1, vec![1, 2, 3]);
+    }
+
+    #[test]
+    fn a_deadline_already_passed_ends_the_run_before_any_iteration() {
+        let mut ex = Executor::new(10);
+        ex.deadline = Some(Instant::now());
+        let mut counter = Counter(0);
+        assert_eq!(
+            ex.run(&mut counter, &mut NoObserver),
+            Termination::TimeLimit
+        );
+        assert_eq!(counter.0, 0);
+    }
+
+    #[test]
+    fn a_budget_is_spent_at_its_deadline_or_when_stopped() {
+        assert_eq!(Budget::new(None).spent(), None);
+        assert_eq!(
+            Budget::new(Some(Instant::now())).spent(),
+            Some(Termination::TimeLimit)
+        );
+        let b = Budget::new(None);
+        b.stop();
+        assert_eq!(b.spent(), Some(Termination::Interrupted));
     }
 }

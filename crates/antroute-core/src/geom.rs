@@ -108,6 +108,15 @@ pub fn point_in_polygon(p: Point, polygon: &[Point]) -> bool {
     inside
 }
 
+/// True if `p` lies on an edge (or a vertex) of the polygon.
+pub fn point_on_boundary(p: Point, polygon: &[Point]) -> bool {
+    let n = polygon.len();
+    (0..n).any(|i| {
+        let (a, b) = (polygon[i], polygon[(i + 1) % n]);
+        orient(a, b, p) == 0.0 && on_segment(a, b, p)
+    })
+}
+
 /// True if the closed segment `a`-`b` shares any point with the closed polygon.
 pub fn segment_touches_polygon(a: Point, b: Point, polygon: &[Point]) -> bool {
     if point_in_polygon(a, polygon) || point_in_polygon(b, polygon) {

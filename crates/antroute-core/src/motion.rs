@@ -323,6 +323,18 @@ impl Lattice {
     /// (breadth-first over the (cell, heading) states; cells may repeat, so this is a necessary
     /// condition for a route and a proof of `no_path` when false).
     pub fn reachable(&self, start: usize, target: usize, avoid_radar: bool) -> bool {
+        self.reachable_within(start, target, avoid_radar, &|| false)
+            .unwrap_or(false)
+    }
+
+    /// `reachable`, giving up (None) when `give_up` says so; it is asked every 4096 states.
+    pub fn reachable_within(
+        &self,
+        start: usize,
+        target: usize,
+        avoid_radar: bool,
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<bool> {
         let d = self.dirs.len();
         let mut seen = vec![false; self.cell_count() * d];
         let mut queue = VecDeque::new();
@@ -343,13 +355,18 @@ impl Lattice {
             }
         };
         push(start, None, &mut seen, &mut queue);
+        let mut popped = 0u32;
         while let Some((idx, k)) = queue.pop_front() {
             if idx == target {
-                return true;
+                return Some(true);
+            }
+            popped = popped.wrapping_add(1);
+            if popped.is_multiple_of(4096) && give_up() {
+                return None;
             }
             push(idx, Some(k), &mut seen, &mut queue);
         }
-        false
+        Some(false)
     }
 }
 

@@ -46,11 +46,18 @@ pub fn toml_text(name: &str) -> Option<&'static str> {
 /// A preset by name.
 pub fn preset(name: &str) -> Result<Scenario> {
     let text = toml_text(name).ok_or_else(|| {
+        let nearest = names()
+            .into_iter()
+            .map(|n| (strsim::normalized_damerau_levenshtein(name, n), n))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .filter(|(similarity, _)| *similarity >= 0.5)
+            .map(|(_, n)| format!("did you mean `{n}`? "))
+            .unwrap_or_default();
         Error::scenario(
             name,
             "",
             format!(
-                "no such scenario file or preset; the presets are: {}",
+                "no such scenario file or preset; {nearest}the presets are: {}",
                 names().join(", ")
             ),
         )
@@ -96,6 +103,13 @@ mod tests {
         assert!(
             e.starts_with(
                 "no-such: no such scenario file or preset; the presets are: paper-threat-free"
+            ),
+            "{e}"
+        );
+        let e = load("paper-four-threat").unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "paper-four-threat: no such scenario file or preset; did you mean `paper-four-threats`? the presets are: paper-threat-free"
             ),
             "{e}"
         );

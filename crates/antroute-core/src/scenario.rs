@@ -358,12 +358,27 @@ impl Scenario {
         let mut de = serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let path = e.path().to_string();
-            let field = if path == "." { String::new() } else { path };
-            Error::scenario(
-                source,
-                field,
-                crate::error::humanize(&e.inner().to_string()),
-            )
+            let mut field = if path == "." { String::new() } else { path };
+            let raw = e.inner().to_string();
+            let (raw, line) = crate::error::split_json_position(&raw);
+            if let Some(name) = raw
+                .strip_prefix("missing field `")
+                .map(|r| r.trim_end_matches('`'))
+            {
+                field = if field.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{field}.{name}")
+                };
+            }
+            Error::Scenario {
+                location: Location {
+                    source: source.to_string(),
+                    field,
+                    line,
+                },
+                message: crate::error::humanize(raw),
+            }
         })?;
         scenario.validate(source)?;
         Ok(scenario)
@@ -675,9 +690,17 @@ impl Scenario {
                 .iter()
                 .position(|z| geom::point_in_polygon(pt, &z.points()))
             {
+                let points = self.no_fly[i].points();
+                let place = if points.contains(&pt) {
+                    "on a vertex of the boundary of"
+                } else if geom::point_on_boundary(pt, &points) {
+                    "on an edge of the boundary of"
+                } else {
+                    "inside"
+                };
                 return err(
                     field,
-                    format!("[{}, {}] is inside no_fly[{i}]", cell[0], cell[1]),
+                    format!("[{}, {}] is {place} no_fly[{i}]", cell[0], cell[1]),
                 );
             }
         }
@@ -759,6 +782,43 @@ radius = 3
             "s.toml:10: radar[0].radius: must be a number, got string \"big\""
         );
         assert!(message("start = [").starts_with("s.toml:1: "));
+    }
+
+    #[test]
+    fn json_errors_give_the_line_and_a_humanised_message() {
+        let text = "{\n  \"start\": [-11, -14],\n  \"target\": [11, 15],\n  \"map\": {\"cells\": [32, 32], \"cell_km\": \"3\"}\n}";
+        let e = Scenario::from_json_str(text, "s.json").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "s.json:4: map.cell_km: must be a number, got string \"3\""
+        );
+        let Error::Scenario { location, .. } = e else {
+            panic!("a scenario error")
+        };
+        assert_eq!(location.line, Some(4));
+    }
+
+    #[test]
+    fn a_place_on_a_no_fly_boundary_is_said_to_be_on_it() {
+        let zone = "[[no_fly]]\npolygon = [[0, 0], [4, 0], [4, 4], [0, 4]]\n";
+        let with = |target: &str| {
+            message(&format!(
+                "{}{zone}",
+                BASE.replace("target = [11, 15]", &format!("target = {target}"))
+            ))
+        };
+        assert_eq!(
+            with("[4, 4]"),
+            "s.toml:4: target: [4, 4] is on a vertex of the boundary of no_fly[0]"
+        );
+        assert_eq!(
+            with("[4, 2]"),
+            "s.toml:4: target: [4, 2] is on an edge of the boundary of no_fly[0]"
+        );
+        assert_eq!(
+            with("[2, 2]"),
+            "s.toml:4: target: [2, 2] is inside no_fly[0]"
+        );
     }
 
     #[test]

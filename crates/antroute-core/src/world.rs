@@ -72,26 +72,56 @@ impl World {
     /// moves that keep out of radar areas, ignoring the turn limit (infinite where the target
     /// cannot be reached); found on first use.
     pub fn distances_to_target(&self) -> &[f64] {
-        self.derived
-            .distances
-            .get_or_init(|| crate::planner::lattice::distances_to(self, self.target_index()))
+        self.distances_within(&|| false).expect("never given up")
+    }
+
+    /// `distances_to_target`, or None when `give_up` said so before it was found (then nothing
+    /// is kept).
+    pub fn distances_within(&self, give_up: &dyn Fn() -> bool) -> Option<&[f64]> {
+        let kept = &self.derived.distances;
+        if kept.get().is_none() {
+            let d = crate::planner::lattice::distances_within(self, self.target_index(), give_up)?;
+            // another thread may have kept an equal one meanwhile
+            let _ = kept.set(d);
+        }
+        kept.get().map(Vec::as_slice)
     }
 
     /// True if some sequence of allowed moves obeying the turn limit leads from the start to the
     /// target, keeping out of radar areas if `avoid_radar` (`Lattice::reachable`); proven on first
     /// use.
     pub fn reachable(&self, avoid_radar: bool) -> bool {
-        *self.derived.reachable[usize::from(avoid_radar)].get_or_init(|| {
-            self.lattice
-                .reachable(self.start_index(), self.target_index(), avoid_radar)
-        })
+        self.reachable_within(avoid_radar, &|| false)
+            .expect("never given up")
+    }
+
+    /// `reachable`, or None when `give_up` said so before the proof was done (then nothing is
+    /// kept).
+    pub fn reachable_within(&self, avoid_radar: bool, give_up: &dyn Fn() -> bool) -> Option<bool> {
+        let kept = &self.derived.reachable[usize::from(avoid_radar)];
+        if let Some(r) = kept.get() {
+            return Some(*r);
+        }
+        let r = self.lattice.reachable_within(
+            self.start_index(),
+            self.target_index(),
+            avoid_radar,
+            give_up,
+        )?;
+        let _ = kept.set(r);
+        Some(r)
     }
 
     /// The set-up a planner derives from this world under `key` (which must name everything
     /// `make` depends on besides the world): kept from the last call with the same key, else made
     /// now and kept in place of the one before. Planners on several threads may call it at once;
-    /// each then gets a value equal to the kept one.
-    pub fn cached<T: Any + Send + Sync>(&self, key: &str, make: impl FnOnce() -> T) -> Arc<T> {
+    /// each then gets a value equal to the kept one. A `make` that gives up (None: its time ran
+    /// out) keeps nothing.
+    pub fn cached<T: Any + Send + Sync>(
+        &self,
+        key: &str,
+        make: impl FnOnce() -> Option<T>,
+    ) -> Option<Arc<T>> {
         let lock = || {
             self.derived
                 .setup
@@ -102,12 +132,12 @@ impl World {
             && k == key
             && let Ok(value) = value.clone().downcast::<T>()
         {
-            return value;
+            return Some(value);
         }
         // made outside the lock, so that other plans on this world do not wait for it
-        let value = Arc::new(make());
+        let value = Arc::new(make()?);
         *lock() = Some((key.to_string(), value.clone()));
-        value
+        Some(value)
     }
 
     /// True if the straight segment stays on the map, enters no radar area and touches no no-fly
@@ -141,35 +171,48 @@ mod tests {
     fn a_set_up_is_kept_under_its_key_and_replaced_by_another() {
         let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
         let mut made = 0;
-        let a = world.cached("a", || {
-            made += 1;
-            vec![1u8]
-        });
-        let a_again = world.cached("a", || {
-            made += 1;
-            vec![2u8]
-        });
+        let a = world
+            .cached("a", || {
+                made += 1;
+                Some(vec![1u8])
+            })
+            .unwrap();
+        let a_again = world
+            .cached("a", || {
+                made += 1;
+                Some(vec![2u8])
+            })
+            .unwrap();
         assert!(Arc::ptr_eq(&a, &a_again));
-        let b = world.cached("b", || {
-            made += 1;
-            vec![3u8]
-        });
+        let b = world
+            .cached("b", || {
+                made += 1;
+                Some(vec![3u8])
+            })
+            .unwrap();
         assert_eq!((*b).clone(), vec![3u8]);
         // the same key with another type is made anew
-        let c = world.cached("b", || {
-            made += 1;
-            7u32
-        });
+        let c = world
+            .cached("b", || {
+                made += 1;
+                Some(7u32)
+            })
+            .unwrap();
         assert_eq!(*c, 7);
-        let a_new = world.cached("a", || {
-            made += 1;
-            vec![4u8]
-        });
+        let a_new = world
+            .cached("a", || {
+                made += 1;
+                Some(vec![4u8])
+            })
+            .unwrap();
         assert_eq!((*a_new).clone(), vec![4u8]);
         assert_eq!(made, 4);
         // a clone starts empty
         let clone = world.clone();
-        assert_eq!(*clone.cached("a", || vec![5u8]), vec![5u8]);
+        assert_eq!(*clone.cached("a", || Some(vec![5u8])).unwrap(), vec![5u8]);
+        // a set-up given up is not kept
+        assert!(clone.cached("c", || None::<u8>).is_none());
+        assert_eq!(*clone.cached("a", || Some(vec![6u8])).unwrap(), vec![5u8]);
     }
 
     #[test]

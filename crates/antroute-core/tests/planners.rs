@@ -66,8 +66,12 @@ fn continuous_planners_leave_the_lattice_and_may_beat_its_optimum() {
     let lattice = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
     let theta = planner::plan(&world, "theta-star", &json!({}), 0, &mut NoObserver).unwrap();
     let hybrid = planner::plan(&world, "hybrid-astar", &json!({}), 0, &mut NoObserver).unwrap();
-    assert!(theta.length_cells < lattice.length_cells);
-    assert!(hybrid.feasible && hybrid.length_cells < lattice.length_cells);
+    let lattice = lattice.length_cells.expect("optimal finds a route");
+    let theta = theta.length_cells.expect("theta-star finds a route");
+    assert!(theta < lattice, "{theta} {lattice}");
+    assert!(hybrid.feasible);
+    let hybrid = hybrid.length_cells.expect("hybrid-astar finds a route");
+    assert!(hybrid < lattice, "{hybrid} {lattice}");
 }
 
 #[test]
@@ -102,6 +106,7 @@ fn certify_adds_the_optimum_and_the_gap() {
     )
     .unwrap();
     planner::certify(&world, &mut r);
+    assert_eq!(r.optimal_status, Some(Status::Found));
     let opt = r.optimal_length_km.unwrap();
     assert!((opt - 36.865_679 * 3.0).abs() < 1e-4);
     assert!((r.optimality_gap.unwrap() - (r.length_km.unwrap() / opt - 1.0)).abs() < 1e-12);

@@ -1,7 +1,7 @@
 //! What a user relies on from the ant colony: feasible routes on every preset, the straight line
 //! without threats, identical results for the same seed, and a quick `no_path` when none exists.
 
-use antroute_core::executor::NoObserver;
+use antroute_core::executor::{Control, IterationStats, NoObserver, Observer, Termination};
 use antroute_core::planner::{self, PathSource, Status};
 use antroute_core::{Scenario, World, presets};
 use serde_json::json;
@@ -124,11 +124,75 @@ fn enclosed_target_gives_no_path_at_once() {
         );
     }
     let world = World::new(Scenario::from_toml_str(&text, "enclosed.toml").unwrap());
-    let r = plan(&world, json!({}), 1);
+    let mut r = plan(&world, json!({}), 1);
     assert_eq!(r.status, Status::NoPath);
     assert!(!r.feasible);
     assert_eq!(r.iterations, Some(0));
+    assert_eq!(r.termination, Some(Termination::Unreachable));
+    assert_eq!(r.path_source, None);
     assert!(r.waypoints.is_empty());
+    assert!(r.to_json().contains(r#""termination":"unreachable""#));
+    planner::certify(&world, &mut r);
+    assert_eq!(r.optimal_length_km, None);
+    assert_eq!(r.optimal_status, Some(Status::NoPath));
+    assert!(r.to_json().contains(r#""optimal_status":"no_path""#));
+}
+
+/// Stops the set-up as soon as it is asked.
+struct StopSetUp;
+
+impl Observer for StopSetUp {
+    fn observe_iter(&mut self, _: &IterationStats) -> Control {
+        Control::Continue
+    }
+    fn observe_setup(&mut self) -> Control {
+        Control::Stop
+    }
+}
+
+#[test]
+fn a_time_limit_counts_the_set_up_and_ends_the_run_without_error() {
+    let scenario = antroute_core::generate::generate(128, (4, 8), 2).unwrap();
+    // a fresh world: its set-up (weights, distance field, reachability) is still to be made
+    let r = plan(
+        &World::new(scenario.clone()),
+        json!({"time_limit_s": 1e-9}),
+        1,
+    );
+    assert_eq!(r.termination, Some(Termination::TimeLimit));
+    assert_eq!(r.iterations, Some(0));
+    assert_eq!(r.status, Status::NoPath);
+    // nothing half-made was kept: the same world plans normally afterwards
+    let world = World::new(scenario);
+    plan(&world, json!({"time_limit_s": 1e-9}), 1);
+    let full = plan(&world, json!({"ants": 10, "iterations": 5}), 1);
+    assert_eq!(full.status, Status::Found);
+    assert_eq!(full.iterations, Some(5));
+    // a stop asked for during the set-up ends the run there
+    let fresh = World::new(world.scenario.clone());
+    let r = planner::plan(&fresh, "aco", &json!({}), 1, &mut StopSetUp).unwrap();
+    assert_eq!(r.termination, Some(Termination::Interrupted));
+    assert_eq!(r.iterations, Some(0));
+}
+
+#[test]
+fn parameters_show_the_step_limit_that_ran_and_the_result_the_threads() {
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    let r = plan(&world, json!({"ants": 5, "iterations": 3}), 1);
+    // 4 x (32 + 32)
+    assert_eq!(r.parameters["max_steps"], 256);
+    assert_eq!(r.threads, 1);
+    let given = plan(
+        &world,
+        json!({"ants": 5, "iterations": 3, "max_steps": 77}),
+        1,
+    );
+    assert_eq!(given.parameters["max_steps"], 77);
+    let two = plan(&world, json!({"ants": 5, "iterations": 3, "threads": 2}), 1);
+    assert_eq!(two.threads, 2);
+    assert!(two.to_json().contains(r#""threads":2"#));
+    let opt = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
+    assert_eq!(opt.threads, 1);
 }
 
 #[test]
@@ -136,6 +200,7 @@ fn paper_literal_radar_weighting_reports_what_it_breaks() {
     // With the radar weighed instead of forbidden and a huge alpha, routes may cut through radar
     // areas (the paper's "Break constraints"); the result must then say so, not claim feasibility.
     let world = World::new(presets::preset("paper-two-longitudinal").unwrap());
+    let mut breaking = 0;
     for seed in 1..=3 {
         let r = plan(
             &world,
@@ -143,11 +208,22 @@ fn paper_literal_radar_weighting_reports_what_it_breaks() {
             seed,
         );
         assert_eq!(r.status, Status::Found);
-        assert_eq!(
-            r.feasible,
-            r.threat_violations == 0 && r.turn_violations == 0
-        );
+        // whether the route enters a radar area, found here from the scenario itself: a
+        // waypoint inside a radar circle (the cells are the route's vertices)
+        let enters = r.waypoints.iter().any(|w| {
+            world.scenario.radars.iter().any(|radar| {
+                let (dx, dy) = (w[0] - radar.center[0], w[1] - radar.center[1]);
+                dx * dx + dy * dy < radar.radius * radar.radius
+            })
+        });
+        if enters {
+            breaking += 1;
+            assert!(r.threat_violations > 0, "seed {seed}");
+            assert!(!r.feasible, "seed {seed}");
+        }
     }
+    // with these parameters some routes do cut through, and each says so
+    assert!(breaking > 0, "no route broke the radar constraint");
 }
 
 #[test]
@@ -171,7 +247,15 @@ fn bad_parameters_name_the_field() {
     );
     assert_eq!(
         err(json!({"ants": 0})),
-        "parameter `ants`: must be at least 1, got 0"
+        "parameter `ants`: must be a whole number from 1 to 100000, got 0"
+    );
+    assert_eq!(
+        err(json!({"ants": 50.0})),
+        "parameter `ants`: must be a whole number from 1 to 100000, got 50.0"
+    );
+    assert_eq!(
+        err(json!({"time_limit_s": 1e20})),
+        "parameter `time_limit_s`: must be a positive number of seconds up to 1e6, got 1e20"
     );
     assert_eq!(
         err(json!({"alpha": -1})),

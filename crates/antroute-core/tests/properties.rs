@@ -9,43 +9,95 @@ use antroute_core::{Scenario, World};
 use proptest::prelude::*;
 use serde_json::json;
 
-fn scenario_text(
+/// What a random scenario is made of, in map coordinates relative to its lower-left cell.
+struct Parts {
     size: u32,
+    origin: (i32, i32),
     start: (u32, u32),
     target: (u32, u32),
-    radars: &[(f64, f64, f64)],
+    radars: Vec<(f64, f64, f64)>,
+    /// Quadrilaterals: lower-left corner, width, height, skew of the top edge.
+    zones: Vec<(f64, f64, f64, f64, f64)>,
     headings: u32,
     limit: f64,
-) -> String {
+    /// A start heading, a start heading range, or neither.
+    start_rule: (u8, f64, f64),
+}
+
+fn scenario_text(p: &Parts) -> String {
+    let (ox, oy) = p.origin;
+    let at = |x: f64, y: f64| format!("[{}, {}]", x + f64::from(ox), y + f64::from(oy));
     let mut t = format!(
-        "name = \"prop\"\nstart = [{}, {}]\ntarget = [{}, {}]\n[map]\ncells = [{size}, {size}]\ncell_km = 3.0\norigin = [0, 0]\n[uav]\nheadings = {headings}\nturn_limit_deg = {limit}\n",
-        start.0, start.1, target.0, target.1
+        "name = \"prop\"\nstart = [{}, {}]\ntarget = [{}, {}]\n[map]\ncells = [{s}, {s}]\ncell_km = 3.0\norigin = [{ox}, {oy}]\n[uav]\nheadings = {}\nturn_limit_deg = {}\n",
+        i64::from(p.start.0) + i64::from(ox),
+        i64::from(p.start.1) + i64::from(oy),
+        i64::from(p.target.0) + i64::from(ox),
+        i64::from(p.target.1) + i64::from(oy),
+        p.headings,
+        p.limit,
+        s = p.size,
     );
-    for (x, y, r) in radars {
-        t += &format!("[[radar]]\ncenter = [{x}, {y}]\nradius = {r}\n");
+    match p.start_rule {
+        (1, h, _) => t += &format!("start_heading_deg = {h}\n"),
+        (2, from, span) => t += &format!("start_heading_range_deg = [{from}, {}]\n", from + span),
+        _ => {}
+    }
+    for &(x, y, r) in &p.radars {
+        t += &format!("[[radar]]\ncenter = {}\nradius = {r}\n", at(x, y));
+    }
+    for &(x, y, w, h, skew) in &p.zones {
+        t += &format!(
+            "[[no_fly]]\npolygon = [{}, {}, {}, {}]\n",
+            at(x, y),
+            at(x + w, y),
+            at(x + w + skew, y + h),
+            at(x + skew, y + h)
+        );
     }
     t
 }
 
+/// Random valid scenarios: radars and no-fly zones anywhere (on the map's edges too), a map
+/// origin away from (0, 0), and the three start-heading rules.
 fn valid_scenario() -> impl Strategy<Value = Scenario> {
     (
-        10u32..28,
+        (10u32..28, (-40i32..40, -40i32..40)),
         (0u32..4, 0u32..4),
         (0u32..4, 0u32..4),
         prop::collection::vec((0.0f64..28.0, 0.0f64..28.0, 0.5f64..3.5), 0..7),
+        prop::collection::vec(
+            (
+                0.0f64..26.0,
+                0.0f64..26.0,
+                0.5f64..5.0,
+                0.5f64..5.0,
+                -2.0f64..2.0,
+            ),
+            0..4,
+        ),
         prop_oneof![
             Just((16u32, 30.0)),
             Just((16, 45.0)),
             Just((8, 45.0)),
             Just((8, 90.0))
         ],
+        (0u8..3, 0.0f64..360.0, 10.0f64..200.0),
     )
         .prop_filter_map(
-            "start and target outside every radar area",
-            |(size, s, t, radars, (h, l))| {
-                let target = (size - 1 - t.0, size - 1 - t.1);
-                Scenario::from_toml_str(&scenario_text(size, s, target, &radars, h, l), "prop.toml")
-                    .ok()
+            "start and target outside every radar area and zone",
+            |((size, origin), s, t, radars, zones, (headings, limit), start_rule)| {
+                let parts = Parts {
+                    size,
+                    origin,
+                    start: s,
+                    target: (size - 1 - t.0, size - 1 - t.1),
+                    radars,
+                    zones,
+                    headings,
+                    limit,
+                    start_rule,
+                };
+                Scenario::from_toml_str(&scenario_text(&parts), "prop.toml").ok()
             },
         )
 }
@@ -66,7 +118,9 @@ proptest! {
         seed in 0u64..1000,
     ) {
         // the colony's walk reads its tables without bounds checks; these debug-build runs, with
-        // starts in the map's corners and radars on its edges, assert every such index in range
+        // starts in the map's corners, radars and no-fly zones on its edges, maps whose origin
+        // is not (0, 0) and first moves bound by a start heading, assert every such index in
+        // range
         let world = World::new(scenario);
         let params = json!({"variant": variant, "ants": ants, "iterations": iterations,
                             "alpha": alpha, "beta": beta, "rho": rho, "pheromone": pheromone});

@@ -7,16 +7,19 @@
 //! pheromone, falling back to the best ant's path where that trail loops or dead-ends.
 
 use crate::error::{Error, Result};
-use crate::executor::{Executor, IterationStats, IterativeSolver, Observer, Termination};
+use crate::executor::{
+    Budget, Control, Executor, IterationStats, IterativeSolver, Observer, Termination,
+};
 use crate::geom::Point;
-use crate::planner::team::{StopOnDrop, Team, cores};
+use crate::planner::rules::{Allowed, Rule, check_typed};
+use crate::planner::team::{StopOnDrop, Team, cores, threads_pay};
 use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource, lattice};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Most ants per iteration accepted.
 pub const MAX_ANTS: usize = 100_000;
@@ -35,6 +38,15 @@ const TAU_FLOOR: f64 = 1e-300;
 /// tau^alpha is floored here: with static weights >= f32::MIN_POSITIVE (1.2e-38) a product of the
 /// two stays above 1e-238, so no allowed move gets probability zero and nothing underflows.
 const TAU_ALPHA_FLOOR: f64 = 1e-200;
+
+/// Every visibility heuristic `heuristic` accepts, as spelt in parameters.
+pub const HEURISTICS: &[&str] = &["original", "improved", "geodesic", "progress"];
+/// Every colony `variant`.
+pub const VARIANTS: &[&str] = &["paper", "mmas"];
+/// Every `pheromone` placement.
+pub const PHEROMONES: &[&str] = &["cell", "move"];
+/// Every `radar` mode.
+pub const RADAR_MODES: &[&str] = &["forbid", "weigh"];
 
 /// The visibility heuristic eta.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -130,10 +142,13 @@ pub struct AcoParams {
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
     pub time_limit_s: Option<f64>,
-    /// Threads that set up the colony and walk the ants of an iteration: 0 = every core the
-    /// process may use (`std::thread::available_parallelism`) on maps of at least
-    /// `PARALLEL_MIN_CELLS` cells, one thread below (where a thread hand-off costs more than it
-    /// saves). Results are identical for any number of threads.
+    /// Threads that set up the colony and walk the ants of an iteration: 0 = the engine's
+    /// choice: every core the process may use (`std::thread::available_parallelism`, which
+    /// reads the affinity mask and the cgroup quota) on maps of at least `PARALLEL_MIN_CELLS`
+    /// cells, provided a one-time calibration per process (about 3 ms, on the first such plan)
+    /// found two threads at least 1.25 times as fast as one; else one thread, as on smaller
+    /// maps (where a thread hand-off costs more than it saves). The result's `threads` says how
+    /// many ran. Results are identical for any number of threads.
     pub threads: usize,
 }
 
@@ -194,96 +209,138 @@ impl AcoParams {
             Some(v) => Variant::deserialize(v)
                 .map_err(|e| Error::parameter("variant", crate::error::humanize(&e.to_string())))?,
         };
-        let params = super::parse_over(&AcoParams::defaults(variant), value)?;
+        let params = super::parse_over(&AcoParams::defaults(variant), value, RULES)?;
         params.validate()?;
         Ok(params)
     }
 
-    /// Checks every parameter against its range.
+    /// Checks every parameter against its range (`RULES`) and the run against `MAX_WALKS`.
     pub fn validate(&self) -> Result<()> {
-        let limit = |field: &str, v: usize, max: usize| -> Result<()> {
-            if v < 1 {
-                Err(Error::parameter(
-                    field,
-                    format!("must be at least 1, got {v}"),
-                ))
-            } else if v > max {
-                Err(Error::Limit {
-                    location: crate::error::Location {
-                        source: String::new(),
-                        field: field.to_string(),
-                        line: None,
-                    },
-                    message: format!("at most {max} are supported, got {v}"),
-                })
-            } else {
-                Ok(())
-            }
-        };
-        limit("ants", self.ants, MAX_ANTS)?;
-        limit("iterations", self.iterations, MAX_ITERATIONS)?;
-        limit("ants x iterations", self.ants * self.iterations, MAX_WALKS)?;
-        if let Some(m) = self.max_steps {
-            limit("max_steps", m, u32::MAX as usize)?;
-        }
-        for (field, v) in [
-            ("alpha", self.alpha),
-            ("beta", self.beta),
-            ("gamma", self.gamma),
-        ] {
-            if !(v.is_finite() && (0.0..=MAX_EXPONENT).contains(&v)) {
-                return Err(Error::parameter(
-                    field,
-                    format!("must be in [0, {MAX_EXPONENT}], got {v}"),
-                ));
-            }
-        }
-        if !(self.rho.is_finite() && self.rho > 0.0 && self.rho <= 1.0) {
-            return Err(Error::parameter(
-                "rho",
-                format!("must be in (0, 1], got {}", self.rho),
-            ));
-        }
-        for (field, v) in [("q", self.q), ("tau0", self.tau0)] {
-            if !(v.is_finite() && v > 0.0 && v <= 1e100) {
-                return Err(Error::parameter(
-                    field,
-                    format!("must be a positive finite number up to 1e100, got {v}"),
-                ));
-            }
-        }
-        if self.threads > MAX_THREADS {
-            return Err(Error::parameter(
-                "threads",
-                format!(
-                    "must be at most {MAX_THREADS} (0 = every core), got {}",
-                    self.threads
+        check_typed(RULES, self)?;
+        if self.ants * self.iterations > MAX_WALKS {
+            return Err(Error::Limit {
+                location: crate::error::Location {
+                    source: String::new(),
+                    field: "ants x iterations".to_string(),
+                    line: None,
+                },
+                message: format!(
+                    "at most {MAX_WALKS} are supported, got {}",
+                    self.ants * self.iterations
                 ),
-            ));
-        }
-        if !(self.p_best.is_finite() && self.p_best > 0.0 && self.p_best < 1.0) {
-            return Err(Error::parameter(
-                "p_best",
-                format!("must be in (0, 1), got {}", self.p_best),
-            ));
-        }
-        if self.best_so_far_every < 1 {
-            return Err(Error::parameter(
-                "best_so_far_every",
-                format!("must be at least 1, got {}", self.best_so_far_every),
-            ));
-        }
-        if let Some(t) = self.time_limit_s
-            && !(t.is_finite() && t > 0.0)
-        {
-            return Err(Error::parameter(
-                "time_limit_s",
-                format!("must be a positive number of seconds, got {t}"),
-            ));
+            });
         }
         Ok(())
     }
 }
+
+/// Longest time limit accepted, seconds (11.6 days).
+pub const MAX_TIME_LIMIT_S: f64 = 1e6;
+
+/// A whole-number parameter from `min` to `max`.
+const fn whole(min: u64, max: u64, limit: bool, note: &'static str) -> Allowed {
+    Allowed::Whole {
+        min,
+        max,
+        limit,
+        note,
+    }
+}
+
+/// An exponent alpha, beta or gamma.
+const EXPONENT: Allowed = Allowed::Number {
+    ok: |v| (0.0..=MAX_EXPONENT).contains(&v),
+    shown: "in [0, 20]",
+};
+
+/// What each parameter of the colony allows (the enumerations and switches are the reader's).
+const RULES: &[Rule<AcoParams>] = &[
+    Rule {
+        field: "ants",
+        allowed: whole(1, MAX_ANTS as u64, true, ""),
+        get: |p| Some(p.ants as f64),
+    },
+    Rule {
+        field: "iterations",
+        allowed: whole(1, MAX_ITERATIONS as u64, true, ""),
+        get: |p| Some(p.iterations as f64),
+    },
+    Rule {
+        field: "alpha",
+        allowed: EXPONENT,
+        get: |p| Some(p.alpha),
+    },
+    Rule {
+        field: "beta",
+        allowed: EXPONENT,
+        get: |p| Some(p.beta),
+    },
+    Rule {
+        field: "gamma",
+        allowed: EXPONENT,
+        get: |p| Some(p.gamma),
+    },
+    Rule {
+        field: "rho",
+        allowed: Allowed::Number {
+            ok: |v| v > 0.0 && v <= 1.0,
+            shown: "in (0, 1]",
+        },
+        get: |p| Some(p.rho),
+    },
+    Rule {
+        field: "q",
+        allowed: Allowed::Number {
+            ok: |v| v > 0.0 && v <= 1e100,
+            shown: "a positive finite number up to 1e100",
+        },
+        get: |p| Some(p.q),
+    },
+    Rule {
+        field: "tau0",
+        allowed: Allowed::Number {
+            ok: |v| v > 0.0 && v <= 1e100,
+            shown: "a positive finite number up to 1e100",
+        },
+        get: |p| Some(p.tau0),
+    },
+    Rule {
+        field: "restart_after",
+        allowed: whole(0, MAX_ITERATIONS as u64, false, " (0 = never)"),
+        get: |p| Some(p.restart_after as f64),
+    },
+    Rule {
+        field: "p_best",
+        allowed: Allowed::Number {
+            ok: |v| v > 0.0 && v < 1.0,
+            shown: "in (0, 1)",
+        },
+        get: |p| Some(p.p_best),
+    },
+    Rule {
+        field: "best_so_far_every",
+        allowed: whole(1, MAX_ITERATIONS as u64, false, ""),
+        get: |p| Some(p.best_so_far_every as f64),
+    },
+    Rule {
+        field: "max_steps",
+        allowed: whole(1, u32::MAX as u64, true, " (empty = 4 x (columns + rows))"),
+        get: |p| p.max_steps.map(|m| m as f64),
+    },
+    Rule {
+        field: "time_limit_s",
+        allowed: Allowed::Number {
+            ok: |v| v > 0.0 && v <= MAX_TIME_LIMIT_S,
+            shown: "a positive number of seconds up to 1e6",
+        },
+        get: |p| p.time_limit_s,
+    },
+    Rule {
+        field: "threads",
+        allowed: whole(0, MAX_THREADS as u64, false, " (0 = the engine's choice)"),
+        get: |p| Some(p.threads as f64),
+    },
+];
 
 fn splitmix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -828,15 +885,21 @@ fn powi(mut x: f64, n: i32) -> f64 {
 }
 
 /// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8), 0 where the move
-/// is not allowed; on the pool's threads if `parallel` (the result is the same).
-fn move_weights(world: &World, params: &AcoParams, parallel: bool) -> Vec<f32> {
+/// is not allowed; on the pool's threads if `parallel` (the result is the same). None when
+/// `budget` ran out first (it is checked once per row of the map).
+fn move_weights(
+    world: &World,
+    params: &AcoParams,
+    parallel: bool,
+    budget: &Budget,
+) -> Option<Vec<f32>> {
     // eta^beta * lambda^gamma (eqs. 4, 5): with whole exponents by repeated products, else in
     // log space (an exp and a log per move, 60 % of the weights' time)
     let powers = match (Exponent::of(params.beta), Exponent::of(params.gamma)) {
         (Exponent::Int(beta), Exponent::Int(gamma)) => Some((beta, gamma)),
         _ => None,
     };
-    move_weights_with(world, params, parallel, powers)
+    move_weights_with(world, params, parallel, powers, budget)
 }
 
 /// `move_weights`, with whole exponents `powers` (beta, gamma) raised by products, or in log
@@ -846,7 +909,8 @@ fn move_weights_with(
     params: &AcoParams,
     parallel: bool,
     powers: Option<(i32, i32)>,
-) -> Vec<f32> {
+    budget: &Budget,
+) -> Option<Vec<f32>> {
     let lattice = &world.lattice;
     let cells = lattice.cell_count();
     let dirs = lattice.dirs.len();
@@ -874,18 +938,41 @@ fn move_weights_with(
         };
         (term, p.dist(target_pt))
     };
+    let give_up = || budget.spent().is_some();
     // the obstacle-aware distance field (a serial search) is found beside the landings
     let geodesic_of = || {
-        matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress)
-            .then(|| world.distances_to_target())
+        if matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress) {
+            world.distances_within(&give_up).map(Some)
+        } else {
+            Some(None)
+        }
     };
-    let (geodesic, landing): (_, Vec<(f64, f64)>) = if parallel {
+    let cols = lattice.cols;
+    let landing_row = |(row, chunk): (usize, &mut [(f64, f64)])| {
+        if !give_up() {
+            for (j, l) in chunk.iter_mut().enumerate() {
+                *l = landing_of(row * cols + j);
+            }
+        }
+    };
+    let mut landing = vec![(0.0, 0.0); cells];
+    let geodesic = if parallel {
         rayon::join(geodesic_of, || {
-            (0..cells).into_par_iter().map(landing_of).collect()
+            landing
+                .par_chunks_mut(cols)
+                .enumerate()
+                .for_each(landing_row)
         })
+        .0
     } else {
-        (geodesic_of(), (0..cells).map(landing_of).collect())
+        let g = geodesic_of();
+        landing.chunks_mut(cols).enumerate().for_each(landing_row);
+        g
     };
+    let geodesic = geodesic?;
+    if give_up() {
+        return None;
+    }
     let log_pow = |exp: f64, v: f64| if exp == 0.0 { 0.0 } else { exp * v.ln() };
     let fill = |(cell, chunk): (usize, &mut [f32])| {
         let mask = lattice.allowed(cell, avoid);
@@ -914,12 +1001,26 @@ fn move_weights_with(
             *w = (weight as f32).max(f32::MIN_POSITIVE);
         }
     };
+    let fill_row = |(row, chunk): (usize, &mut [f32])| {
+        if !give_up() {
+            for (j, moves) in chunk.chunks_mut(dirs).enumerate() {
+                fill((row * cols + j, moves));
+            }
+        }
+    };
     if parallel {
-        weights.par_chunks_mut(dirs).enumerate().for_each(fill);
+        weights
+            .par_chunks_mut(cols * dirs)
+            .enumerate()
+            .for_each(fill_row);
     } else {
-        weights.chunks_mut(dirs).enumerate().for_each(fill);
+        weights
+            .chunks_mut(cols * dirs)
+            .enumerate()
+            .for_each(fill_row);
     }
-    weights
+    // a row skipped above is caught here: the budget, once spent, stays spent
+    (!give_up()).then_some(weights)
 }
 
 impl<'w> Colony<'w> {
@@ -1323,7 +1424,7 @@ impl<'w> Colony<'w> {
         map
     }
 
-    fn finish(self, termination: Termination) -> Outcome {
+    fn finish(self, termination: Termination, threads: usize) -> Outcome {
         let lattice = &self.world.lattice;
         let length_of = |cells: &[u32]| -> f64 {
             cells
@@ -1390,6 +1491,7 @@ impl<'w> Colony<'w> {
                 iterations: self.iteration,
                 ants: self.params.ants,
                 termination,
+                threads,
                 per_iteration: self.per_iteration.clone(),
             }),
             pheromone: Some(self.pheromone_map()),
@@ -1579,10 +1681,11 @@ impl IterativeSolver for Colony<'_> {
 }
 
 /// The threads a colony with `params` walks on: `params.threads`, or for 0 every core the process
-/// may use on maps of at least `PARALLEL_MIN_CELLS` cells and one below.
+/// may use on maps of at least `PARALLEL_MIN_CELLS` cells when two threads prove faster than one
+/// on this machine (`team::threads_pay`), and one otherwise.
 pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
     match params.threads {
-        0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS => {
+        0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS && threads_pay() => {
             // not rayon's global pool, which would start threads that no plan uses
             cores()
         }
@@ -1746,16 +1849,29 @@ fn arrived_tours<'a>(
 }
 
 /// Runs the colony on `world` and returns its route, or no route when the target is unreachable.
+/// `started` is when the plan began: a time limit counts from it, set-up included.
 pub fn plan(
     world: &World,
-    params: AcoParams,
+    mut params: AcoParams,
     seed: u64,
     observer: &mut dyn Observer,
+    started: Instant,
 ) -> Result<Outcome> {
     let avoid = params.radar == RadarMode::Forbid;
+    let lattice = &world.lattice;
+    // the step limit that depends on the map is filled in, so that the result's parameters
+    // say what ran
+    params
+        .max_steps
+        .get_or_insert(4 * (lattice.cols + lattice.rows));
+    let deadline = params
+        .time_limit_s
+        .map(|t| started + Duration::from_secs_f64(t));
+    let budget = Budget::new(deadline);
     let mut executor = Executor::new(params.iterations);
-    executor.time_limit = params.time_limit_s.map(Duration::from_secs_f64);
+    executor.deadline = deadline;
     let threads = threads_for(world, &params);
+    let give_up = || budget.spent().is_some();
     // The weights are a function of the world and these parameters: a plan on the same world
     // with the same ones reuses them (replanning, sweeps over seeds). Made anew, they are found on
     // `threads` threads, with the proof that the target can be reached beside them; the pool is
@@ -1764,7 +1880,7 @@ pub fn plan(
         "aco move weights: heuristic {:?} beta {:?} gamma {:?} radar {:?} prune {:?}",
         params.heuristic, params.beta, params.gamma, params.radar, params.prune_dead_ends
     );
-    let weights = world.cached(&key, || {
+    let setup = || {
         let pool = (threads > 1)
             .then(|| {
                 rayon::ThreadPoolBuilder::new()
@@ -1777,8 +1893,8 @@ pub fn plan(
             Some(p) => {
                 p.install(|| {
                     rayon::join(
-                        || move_weights(world, &params, true),
-                        || world.reachable(avoid),
+                        || move_weights(world, &params, true, &budget),
+                        || world.reachable_within(avoid, &give_up),
                     )
                 })
                 .0
@@ -1786,25 +1902,41 @@ pub fn plan(
             // a small map: the weights on this thread, the proof on one spawned beside them
             // (cheaper than a pool) when the thread count is the engine's to choose
             None if params.threads == 0 && cores() > 1 => std::thread::scope(|scope| {
-                scope.spawn(|| world.reachable(avoid));
-                move_weights(world, &params, false)
+                scope.spawn(|| world.reachable_within(avoid, &give_up));
+                move_weights(world, &params, false, &budget)
             }),
-            None => move_weights(world, &params, false),
+            None => move_weights(world, &params, false, &budget),
+        }
+    };
+    let weights = world.cached(&key, || {
+        // on a large map the set-up runs beside this thread, which keeps asking the observer
+        // whether to stop (Ctrl-C); a small map's takes under a millisecond
+        if lattice.cell_count() >= PARALLEL_MIN_CELLS {
+            beside(setup, observer, &budget)
+        } else {
+            setup()
         }
     });
     // An unreachable target is proven so up front instead of letting ants wander to their limit
     // (and the proof is kept with the world).
-    let reachable = world.reachable(avoid);
+    let reachable = match weights {
+        Some(_) => world.reachable_within(avoid, &give_up),
+        None => None,
+    };
+    let (Some(weights), Some(reachable)) = (weights, reachable) else {
+        // the time limit (or a stop) came before the first iteration
+        let termination = budget.spent().unwrap_or(Termination::TimeLimit);
+        return Ok(no_iterations(&params, termination));
+    };
+    if !reachable {
+        return Ok(no_iterations(&params, Termination::Unreachable));
+    }
     let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
         let mut colony = Colony::new(world, params, seed, threads, weights, team);
-        let termination = if reachable {
-            executor.run(&mut colony, observer)
-        } else {
-            Termination::MaxIterations
-        };
-        colony.finish(termination)
+        let termination = executor.run(&mut colony, observer);
+        colony.finish(termination, threads)
     };
-    if !reachable || threads == 1 {
+    if threads == 1 {
         return Ok(run(1, None));
     }
     // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
@@ -1818,6 +1950,58 @@ pub fn plan(
         let _stop = StopOnDrop(&team);
         run(threads, Some(team.clone()))
     }))
+}
+
+/// Runs `work` on a thread of its own while this one asks `observer` every few milliseconds
+/// whether to stop, and stops `budget` when it says so.
+fn beside<T: Send>(
+    work: impl FnOnce() -> T + Send,
+    observer: &mut dyn Observer,
+    budget: &Budget,
+) -> T {
+    let me = std::thread::current();
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(|| {
+            let out = work();
+            me.unpark();
+            out
+        });
+        loop {
+            if observer.observe_setup() == Control::Stop {
+                budget.stop();
+            }
+            if handle.is_finished() {
+                break;
+            }
+            std::thread::park_timeout(Duration::from_millis(5));
+        }
+        handle
+            .join()
+            .unwrap_or_else(|payload| std::panic::resume_unwind(payload))
+    })
+}
+
+/// The outcome of a run that ended before its first iteration.
+fn no_iterations(params: &AcoParams, termination: Termination) -> Outcome {
+    Outcome {
+        route: None,
+        guarantee: Guarantee::Nothing,
+        parameters: serde_json::to_value(params).expect("parameters serialise"),
+        colony: Some(ColonyReport {
+            path_source: None,
+            colony_length_cells: None,
+            refined_length_cells: None,
+            restarts: 0,
+            steps_total: 0,
+            steps_first_iteration: 0,
+            iterations: 0,
+            ants: params.ants,
+            termination,
+            threads: 1,
+            per_iteration: Vec::new(),
+        }),
+        pheromone: None,
+    }
 }
 
 #[cfg(test)]
@@ -1876,8 +2060,11 @@ mod tests {
                         ..AcoParams::defaults(variant)
                     };
                     let powers = Some((beta as i32, gamma as i32));
-                    let by_products = move_weights_with(world, &params, false, powers);
-                    let by_logs = move_weights_with(world, &params, false, None);
+                    let unlimited = Budget::default();
+                    let by_products =
+                        move_weights_with(world, &params, false, powers, &unlimited).unwrap();
+                    let by_logs =
+                        move_weights_with(world, &params, false, None, &unlimited).unwrap();
                     moves += by_logs.iter().filter(|&&w| w != 0.0).count();
                     differ += by_products
                         .iter()
@@ -1894,6 +2081,131 @@ mod tests {
         assert!(moves > 1_000_000, "{moves} moves");
         eprintln!("{differ} of {moves} weights differ");
         assert_eq!(differ, 0, "{differ} of {moves} weights differ");
+    }
+
+    #[test]
+    fn the_lists_of_choices_name_every_variant_of_each_choice() {
+        // a new variant fails to compile here until it is added to its list
+        let all_heuristics = |h: Heuristic| match h {
+            Heuristic::Original
+            | Heuristic::Improved
+            | Heuristic::Geodesic
+            | Heuristic::Progress => 4,
+        };
+        let all_variants = |v: Variant| match v {
+            Variant::Paper | Variant::Mmas => 2,
+        };
+        let all_pheromones = |p: PheromoneOn| match p {
+            PheromoneOn::Cell | PheromoneOn::Move => 2,
+        };
+        let all_radars = |r: RadarMode| match r {
+            RadarMode::Forbid | RadarMode::Weigh => 2,
+        };
+        assert_eq!(HEURISTICS.len(), all_heuristics(Heuristic::Original));
+        assert_eq!(VARIANTS.len(), all_variants(Variant::Paper));
+        assert_eq!(PHEROMONES.len(), all_pheromones(PheromoneOn::Cell));
+        assert_eq!(RADAR_MODES.len(), all_radars(RadarMode::Forbid));
+        for (key, names) in [
+            ("heuristic", HEURISTICS),
+            ("variant", VARIANTS),
+            ("pheromone", PHEROMONES),
+            ("radar", RADAR_MODES),
+        ] {
+            for name in names {
+                let p = AcoParams::from_json(&serde_json::json!({ key: name })).unwrap();
+                let back = serde_json::to_value(&p).unwrap();
+                assert_eq!(back[key], *name);
+            }
+        }
+    }
+
+    #[test]
+    fn whole_numbers_get_one_message_however_they_are_wrong() {
+        let message = |v: serde_json::Value| {
+            AcoParams::from_json(&serde_json::json!({ "ants": v }))
+                .unwrap_err()
+                .to_string()
+        };
+        let rule = "parameter `ants`: must be a whole number from 1 to 100000, got";
+        assert_eq!(message(serde_json::json!(50.0)), format!("{rule} 50.0"));
+        assert_eq!(message(serde_json::json!(0)), format!("{rule} 0"));
+        assert_eq!(message(serde_json::json!(-3)), format!("{rule} -3"));
+        assert_eq!(message(serde_json::json!("3")), format!("{rule} \"3\""));
+        let e = AcoParams::from_json(&serde_json::json!({ "ants": 200_000 })).unwrap_err();
+        assert!(matches!(e, Error::Limit { .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "ants: must be a whole number from 1 to 100000, got 200000"
+        );
+        for (key, rule) in [
+            (
+                "iterations",
+                "must be a whole number from 1 to 1000000, got 2.5",
+            ),
+            (
+                "best_so_far_every",
+                "must be a whole number from 1 to 1000000, got 2.5",
+            ),
+            (
+                "restart_after",
+                "must be a whole number from 0 to 1000000 (0 = never), got 2.5",
+            ),
+            (
+                "max_steps",
+                "must be a whole number from 1 to 4294967295 (empty = 4 x (columns + rows)), got 2.5",
+            ),
+            (
+                "threads",
+                "must be a whole number from 0 to 1024 (0 = the engine's choice), got 2.5",
+            ),
+        ] {
+            let e = AcoParams::from_json(&serde_json::json!({ key: 2.5 })).unwrap_err();
+            assert_eq!(e.to_string(), format!("parameter `{key}`: {rule}"));
+        }
+        // the typed parameters get the same message
+        let typed = AcoParams {
+            ants: 0,
+            ..AcoParams::default()
+        };
+        assert_eq!(
+            typed.validate().unwrap_err().to_string(),
+            format!("{rule} 0")
+        );
+    }
+
+    #[test]
+    fn non_finite_numbers_are_refused_by_name() {
+        for (key, rule) in [
+            ("alpha", "must be in [0, 20]"),
+            ("rho", "must be in (0, 1]"),
+            ("q", "must be a positive finite number up to 1e100"),
+            ("p_best", "must be in (0, 1)"),
+            (
+                "time_limit_s",
+                "must be a positive number of seconds up to 1e6",
+            ),
+        ] {
+            for (spelt, shown) in [("NaN", "NaN"), ("Infinity", "inf"), ("-Infinity", "-inf")] {
+                let e = AcoParams::from_json(&serde_json::json!({ key: spelt })).unwrap_err();
+                assert_eq!(
+                    e.to_string(),
+                    format!("parameter `{key}`: {rule}, got {shown}")
+                );
+            }
+        }
+        let typed = AcoParams {
+            alpha: f64::NAN,
+            ..AcoParams::default()
+        };
+        assert_eq!(
+            typed.validate().unwrap_err().to_string(),
+            "parameter `alpha`: must be in [0, 20], got NaN"
+        );
+        let e = AcoParams::from_json(&serde_json::json!({ "time_limit_s": 1e20 })).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "parameter `time_limit_s`: must be a positive number of seconds up to 1e6, got 1e20"
+        );
     }
 
     #[test]

@@ -4,8 +4,9 @@
 //! of the arcs' chords, so each vertex turns by at most the arc's deflection, and every chord is
 //! checked exactly against the radar circles and no-fly zones.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::geom::{self, Point};
+use crate::planner::rules::{Allowed, Rule, check_typed};
 use crate::planner::search::MinScored as Open;
 use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
@@ -40,42 +41,60 @@ impl Default for HybridParams {
     }
 }
 
+/// What each parameter of Hybrid A* allows.
+const RULES: &[Rule<HybridParams>] = &[
+    Rule {
+        field: "step_cells",
+        allowed: Allowed::Number {
+            ok: |v| (0.1..=10.0).contains(&v),
+            shown: "in [0.1, 10]",
+        },
+        get: |p| Some(p.step_cells),
+    },
+    Rule {
+        field: "heading_bins",
+        allowed: Allowed::Whole {
+            min: 8,
+            max: 720,
+            limit: false,
+            note: "",
+        },
+        get: |p| Some(f64::from(p.heading_bins)),
+    },
+    Rule {
+        field: "position_bin_cells",
+        allowed: Allowed::Number {
+            ok: |v| (0.05..=5.0).contains(&v),
+            shown: "in [0.05, 5]",
+        },
+        get: |p| Some(p.position_bin_cells),
+    },
+    Rule {
+        field: "steer_levels",
+        allowed: Allowed::Whole {
+            min: 1,
+            max: 8,
+            limit: false,
+            note: "",
+        },
+        get: |p| Some(f64::from(p.steer_levels)),
+    },
+    Rule {
+        field: "max_expansions",
+        allowed: Allowed::Whole {
+            min: 1,
+            max: 100_000_000,
+            limit: true,
+            note: "",
+        },
+        get: |p| Some(p.max_expansions as f64),
+    },
+];
+
 impl HybridParams {
     pub fn from_json(value: &serde_json::Value) -> Result<Self> {
-        let p: HybridParams = super::parse_over(&HybridParams::default(), value)?;
-        if !(p.step_cells.is_finite() && p.step_cells >= 0.1 && p.step_cells <= 10.0) {
-            return Err(Error::parameter(
-                "step_cells",
-                format!("must be in [0.1, 10], got {}", p.step_cells),
-            ));
-        }
-        if !(8..=720).contains(&p.heading_bins) {
-            return Err(Error::parameter(
-                "heading_bins",
-                format!("must be in [8, 720], got {}", p.heading_bins),
-            ));
-        }
-        if !(p.position_bin_cells.is_finite()
-            && p.position_bin_cells >= 0.05
-            && p.position_bin_cells <= 5.0)
-        {
-            return Err(Error::parameter(
-                "position_bin_cells",
-                format!("must be in [0.05, 5], got {}", p.position_bin_cells),
-            ));
-        }
-        if !(1..=8).contains(&p.steer_levels) {
-            return Err(Error::parameter(
-                "steer_levels",
-                format!("must be in [1, 8], got {}", p.steer_levels),
-            ));
-        }
-        if p.max_expansions < 1 || p.max_expansions > 100_000_000 {
-            return Err(Error::parameter(
-                "max_expansions",
-                format!("must be in [1, 100000000], got {}", p.max_expansions),
-            ));
-        }
+        let p: HybridParams = super::parse_over(&HybridParams::default(), value, RULES)?;
+        check_typed(RULES, &p)?;
         Ok(p)
     }
 }

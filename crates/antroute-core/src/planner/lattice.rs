@@ -101,14 +101,28 @@ pub fn plan_optimal(world: &World) -> Outcome {
 /// limit (Dijkstra backwards from the target): the obstacle-aware distance-to-go of the
 /// `geodesic` visibility. Infinite where the target cannot be reached.
 pub fn distances_to(world: &World, target: usize) -> Vec<f64> {
+    distances_within(world, target, &|| false).expect("never given up")
+}
+
+/// `distances_to`, giving up (None) when `give_up` says so; it is asked every 4096 cells.
+pub fn distances_within(
+    world: &World,
+    target: usize,
+    give_up: &dyn Fn() -> bool,
+) -> Option<Vec<f64>> {
     let lattice = &world.lattice;
     let mut dist = vec![f64::INFINITY; lattice.cell_count()];
     let mut heap = std::collections::BinaryHeap::new();
     dist[target] = 0.0;
     heap.push(MinScored(0.0, target));
+    let mut settled = 0u32;
     while let Some(MinScored(d, cell)) = heap.pop() {
         if d > dist[cell] {
             continue;
+        }
+        settled = settled.wrapping_add(1);
+        if settled.is_multiple_of(4096) && give_up() {
+            return None;
         }
         let (x, y) = ((cell % lattice.cols) as i64, (cell / lattice.cols) as i64);
         for (k, &(dx, dy)) in lattice.dirs.iter().enumerate() {
@@ -127,7 +141,7 @@ pub fn distances_to(world: &World, target: usize) -> Vec<f64> {
             }
         }
     }
-    dist
+    Some(dist)
 }
 
 /// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local

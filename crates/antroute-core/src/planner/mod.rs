@@ -7,6 +7,7 @@ pub mod grid;
 pub mod hybrid;
 pub mod lattice;
 pub mod rrt;
+mod rules;
 pub mod search;
 mod team;
 
@@ -74,6 +75,8 @@ pub struct ColonyReport {
     pub iterations: usize,
     pub ants: usize,
     pub termination: Termination,
+    /// Threads the ants walked on.
+    pub threads: usize,
     pub per_iteration: Vec<IterationStats>,
 }
 
@@ -122,6 +125,9 @@ pub struct PlanResult {
     pub iterations: Option<usize>,
     pub ants: Option<usize>,
     pub termination: Option<Termination>,
+    /// Threads the plan ran on: the colony's walkers (`threads = 0` lets the engine choose, see
+    /// `aco::AcoParams::threads`), 1 for every other planner.
+    pub threads: usize,
     pub seed: u64,
     pub parameters: serde_json::Value,
     /// Planning time inside the engine, ms.
@@ -133,9 +139,13 @@ pub struct PlanResult {
     pub per_iteration: Vec<IterationStats>,
     /// Largest final pheromone value (the "pheromone strength" of the paper's Table 1).
     pub pheromone_max: Option<f64>,
-    /// With `certify`: the proven lattice optimum, km.
+    /// With `certify`: the proven lattice optimum, km (none when `optimal_status` is `no_path`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimal_length_km: Option<f64>,
+    /// With `certify`: `found` with the optimum above, or `no_path` when the exact search proved
+    /// that no lattice route exists.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_status: Option<Status>,
     /// With `certify`: length / optimum - 1 (negative for continuous planners that leave the lattice).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimality_gap: Option<f64>,
@@ -163,10 +173,12 @@ impl PlanResult {
 }
 
 /// Reads a planner's parameters from a JSON object laid over `defaults`: keys not given keep
-/// their default, unknown keys are refused with the nearest known key as a suggestion.
+/// their default, values are checked against `rules`, unknown keys are refused with the nearest
+/// known key as a suggestion.
 pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
     defaults: &T,
     value: &serde_json::Value,
+    rules: &[rules::Rule<T>],
 ) -> Result<T> {
     let Some(given) = value.as_object() else {
         return Err(Error::parameter("", "parameters must be a JSON object"));
@@ -176,6 +188,7 @@ pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
     for (k, v) in given {
         map.insert(k.clone(), v.clone());
     }
+    rules::check_json(rules, map)?;
     serde_path_to_error::deserialize(merged).map_err(|e| {
         Error::parameter(
             e.path().to_string(),
@@ -297,7 +310,7 @@ pub fn plan(
         "aco" => {
             let params = aco::AcoParams::from_json(parameters)?;
             check_memory(world, planner, Some(&params))?;
-            aco::plan(world, params, seed, observer)?
+            aco::plan(world, params, seed, observer, started)?
         }
         "optimal" => {
             no_parameters(parameters)?;
@@ -324,12 +337,16 @@ pub fn plan(
 }
 
 /// Adds the proven lattice optimum and the gap to it (`--certify`). With no lattice route the
-/// optimum stays empty: `no_path` from `optimal` proves there is none.
+/// optimum stays empty and `optimal_status` says `no_path`: the exact search proves there is none.
 pub fn certify(world: &World, result: &mut PlanResult) {
-    if let Some((_, cells)) = lattice::shortest_route(world, None) {
-        let km = cells * world.scenario.map.cell_km;
-        result.optimal_length_km = Some(km);
-        result.optimality_gap = result.length_km.map(|l| l / km - 1.0);
+    match lattice::shortest_route(world, None) {
+        Some((_, cells)) => {
+            let km = cells * world.scenario.map.cell_km;
+            result.optimal_length_km = Some(km);
+            result.optimal_status = Some(Status::Found);
+            result.optimality_gap = result.length_km.map(|l| l / km - 1.0);
+        }
+        None => result.optimal_status = Some(Status::NoPath),
     }
 }
 
@@ -422,6 +439,7 @@ fn assemble(
         iterations: colony.as_ref().map(|c| c.iterations),
         ants: colony.as_ref().map(|c| c.ants),
         termination: colony.as_ref().map(|c| c.termination),
+        threads: colony.as_ref().map_or(1, |c| c.threads),
         seed,
         parameters: outcome.parameters,
         elapsed_ms,
@@ -435,6 +453,7 @@ fn assemble(
             .as_ref()
             .map(|p| p.iter().copied().fold(0.0, f64::max)),
         optimal_length_km: None,
+        optimal_status: None,
         optimality_gap: None,
         trajectory: None,
         trajectory_length_km: None,

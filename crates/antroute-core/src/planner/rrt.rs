@@ -3,8 +3,9 @@
 //! exactly against the radar circles and no-fly zones, so no sampled route grazes a radar area.
 //! They ignore the turn limit; their results report the turns they break.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::geom::Point;
+use crate::planner::rules::{Allowed, Rule, check_typed};
 use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
@@ -36,36 +37,48 @@ impl Default for RrtParams {
     }
 }
 
+/// What each parameter of RRT and RRT* allows.
+const RULES: &[Rule<RrtParams>] = &[
+    Rule {
+        field: "iterations",
+        allowed: Allowed::Whole {
+            min: 1,
+            max: 10_000_000,
+            limit: true,
+            note: "",
+        },
+        get: |p| Some(p.iterations as f64),
+    },
+    Rule {
+        field: "step_cells",
+        allowed: Allowed::Number {
+            ok: |v| v > 0.0 && v <= 1e6,
+            shown: "a positive number of cells up to 1e6",
+        },
+        get: |p| Some(p.step_cells),
+    },
+    Rule {
+        field: "goal_bias",
+        allowed: Allowed::Number {
+            ok: |v| (0.0..=1.0).contains(&v),
+            shown: "in [0, 1]",
+        },
+        get: |p| Some(p.goal_bias),
+    },
+    Rule {
+        field: "rewire_radius_cells",
+        allowed: Allowed::Number {
+            ok: |v| v > 0.0 && v <= 1e6,
+            shown: "a positive number of cells up to 1e6",
+        },
+        get: |p| Some(p.rewire_radius_cells),
+    },
+];
+
 impl RrtParams {
     pub fn from_json(value: &serde_json::Value) -> Result<Self> {
-        let p: RrtParams = super::parse_over(&RrtParams::default(), value)?;
-        if p.iterations < 1 || p.iterations > 10_000_000 {
-            return Err(Error::parameter(
-                "iterations",
-                format!("must be in [1, 10000000], got {}", p.iterations),
-            ));
-        }
-        if !(p.step_cells.is_finite() && p.step_cells > 0.0 && p.step_cells <= 1e6) {
-            return Err(Error::parameter(
-                "step_cells",
-                format!("must be a positive number of cells, got {}", p.step_cells),
-            ));
-        }
-        if !(p.goal_bias.is_finite() && (0.0..=1.0).contains(&p.goal_bias)) {
-            return Err(Error::parameter(
-                "goal_bias",
-                format!("must be in [0, 1], got {}", p.goal_bias),
-            ));
-        }
-        if !(p.rewire_radius_cells.is_finite() && p.rewire_radius_cells > 0.0) {
-            return Err(Error::parameter(
-                "rewire_radius_cells",
-                format!(
-                    "must be a positive number of cells, got {}",
-                    p.rewire_radius_cells
-                ),
-            ));
-        }
+        let p: RrtParams = super::parse_over(&RrtParams::default(), value, RULES)?;
+        check_typed(RULES, &p)?;
         Ok(p)
     }
 }
