@@ -30,6 +30,12 @@ def test_bad_scenario_corpus(name):
         antroute.load_scenario(path)
     assert type(e.value).__name__ == want["error"]
     assert str(e.value) == want["message"].replace("{file}", str(path))
+    # the place is also given as attributes: `{file}:LINE: FIELD: ...`
+    place = re.match(r"^\{file\}(?::(\d+))?: (?:([\w.\[\]]+): )?", want["message"])
+    assert e.value.path == str(path)
+    assert e.value.line == (int(place[1]) if place[1] else None)
+    if place[2] and not place[2].startswith("the"):
+        assert e.value.field == place[2]
 
 
 def test_corpus_through_the_cli_is_one_line_and_exit_2():
@@ -153,10 +159,13 @@ def test_ctrl_c_stops_a_long_plan_cleanly():
 
 def test_json_is_identical_for_any_number_of_threads():
     s = antroute.generate_scenario(128, (20, 20), seed=2)
-    texts = []
+    texts, ran = [], []
     for threads in (1, 2, 0):
         data = antroute.plan(s, seed=4, ants=20, iterations=15, threads=threads).to_dict()
         data.pop("elapsed_ms")
         data["parameters"].pop("threads")
+        # the one field that differs says how many threads ran
+        ran.append(data.pop("threads"))
         texts.append(json.dumps(data))
     assert texts[0] == texts[1] == texts[2]
+    assert ran[:2] == [1, 2] and ran[2] >= 1

@@ -4,11 +4,27 @@ from collections.abc import Callable
 from typing import Any
 
 PLANNERS: list[str]
+HEURISTICS: list[str]
+"""Every visibility heuristic the colony accepts (`heuristic`)."""
+VARIANTS: list[str]
+"""Every colony variant (`variant`)."""
+PHEROMONES: list[str]
+"""Every pheromone placement (`pheromone`)."""
+RADAR_MODES: list[str]
+"""Every radar mode (`radar`)."""
 
-class ScenarioError(ValueError): ...
-class ParameterError(ValueError): ...
-class LimitError(ValueError): ...
-class InternalError(RuntimeError): ...
+class _LocatedError:
+    path: str | None
+    """The file or preset the problem is in, or None."""
+    line: int | None
+    """The 1-based line of the problem, when the parser could tell."""
+    field: str | None
+    """The key path of the problem, e.g. ``radar[2].radius``, or None for the whole input."""
+
+class ScenarioError(_LocatedError, ValueError): ...
+class ParameterError(_LocatedError, ValueError): ...
+class LimitError(_LocatedError, ValueError): ...
+class InternalError(_LocatedError, RuntimeError): ...
 
 class Scenario:
     @staticmethod
@@ -25,11 +41,21 @@ class Scenario:
     def r_min_km(self) -> float: ...
     @property
     def warnings(self) -> list[str]: ...
+    @property
+    def source(self) -> str:
+        """What it was read from: a file path, a preset name, ``<string>`` or ``<generated>``."""
+    def __reduce__(self) -> tuple[Any, tuple[str, str]]:
+        """Pickling and copying: the scenario as JSON with its source, read back by from_json."""
 
 def presets_list() -> list[tuple[str, str]]: ...
 def preset_toml(name: str) -> str: ...
 def generate(size: int, min_threats: int, max_threats: int, seed: int) -> Scenario: ...
-def resolve_parameters(planner: str, parameters_json: str) -> str: ...
+def resolve_parameters(planner: str, parameters_json: str) -> str:
+    """The planner's parameters with every default filled in, as JSON. A default that depends on
+    the scenario stays null here (the colony's ``max_steps``: 4 x (columns + rows)); a plan's
+    result has its value. Non-finite numbers may come bare (``NaN``), as ``json.dumps`` writes
+    them, and are refused naming the parameter."""
+
 def plan(
     scenario: Scenario,
     planner: str,

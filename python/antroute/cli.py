@@ -41,6 +41,7 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("scenario", help="a scenario TOML file or a preset name")
     pl.add_argument("--planner", default="aco", help="planner (default aco)")
     pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    from antroute import _core
     from antroute.api import resolve_parameters
 
     defaults = resolve_parameters("aco")
@@ -56,13 +57,13 @@ def _parser() -> argparse.ArgumentParser:
         pl.add_argument(flag, type=kind, help=text + suffix)
     pl.add_argument(
         "--variant",
-        choices=["paper", "mmas"],
+        choices=_core.VARIANTS,
         help="the paper's algorithm as published, or MAX-MIN with local improvement "
         f"(default {defaults['variant']})",
     )
     pl.add_argument(
         "--pheromone",
-        choices=["cell", "move"],
+        choices=_core.PHEROMONES,
         help=f"pheromone on cells (the paper) or on moves ({shown('pheromone')})",
     )
     pl.add_argument(
@@ -72,12 +73,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     pl.add_argument(
         "--heuristic",
-        choices=["original", "improved"],
+        choices=_core.HEURISTICS,
         help=f"visibility heuristic (default {defaults['heuristic']})",
     )
     pl.add_argument(
         "--radar",
-        choices=["forbid", "weigh"],
+        choices=_core.RADAR_MODES,
         help="forbid moves into radar areas, or only weigh them by the threat factor "
         f"(default {defaults['radar']})",
     )

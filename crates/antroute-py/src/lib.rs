@@ -20,5 +20,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LimitError", py.get_type::<errors::LimitError>())?;
     m.add("InternalError", py.get_type::<errors::InternalError>())?;
     m.add("PLANNERS", antroute_core::planner::PLANNERS.to_vec())?;
+    use antroute_core::planner::aco;
+    m.add("HEURISTICS", aco::HEURISTICS.to_vec())?;
+    m.add("VARIANTS", aco::VARIANTS.to_vec())?;
+    m.add("PHEROMONES", aco::PHEROMONES.to_vec())?;
+    m.add("RADAR_MODES", aco::RADAR_MODES.to_vec())?;
     Ok(())
 }

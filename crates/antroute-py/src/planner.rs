@@ -20,17 +20,22 @@ struct PyObserver {
     error: Option<PyErr>,
 }
 
-impl Observer for PyObserver {
-    fn observe_iter(&mut self, stats: &IterationStats) -> Control {
-        let last_iteration = stats.iteration == self.total;
-        if self.last.elapsed() < POLL && !last_iteration {
+impl PyObserver {
+    /// Takes the GIL at most every `POLL` (always when `force`) to check for Ctrl-C and call
+    /// `report` with the progress callback; an exception from either stops the plan.
+    fn poll(
+        &mut self,
+        force: bool,
+        report: impl FnOnce(Python<'_>, &Py<PyAny>) -> PyResult<()>,
+    ) -> Control {
+        if self.last.elapsed() < POLL && !force {
             return Control::Continue;
         }
         self.last = Instant::now();
         let outcome = Python::attach(|py| -> PyResult<()> {
             py.check_signals()?;
             if let Some(cb) = &self.progress {
-                cb.call1(py, (stats.iteration, self.total, stats.best_so_far_cells))?;
+                report(py, cb)?;
             }
             Ok(())
         });
@@ -44,6 +49,21 @@ impl Observer for PyObserver {
     }
 }
 
+impl Observer for PyObserver {
+    /// Ctrl-C during the set-up of a large map stops it.
+    fn observe_setup(&mut self) -> Control {
+        self.poll(false, |_, _| Ok(()))
+    }
+
+    fn observe_iter(&mut self, stats: &IterationStats) -> Control {
+        let total = self.total;
+        self.poll(stats.iteration == total, |py, cb| {
+            cb.call1(py, (stats.iteration, total, stats.best_so_far_cells))
+                .map(drop)
+        })
+    }
+}
+
 /// The planner's parameters as JSON, defaults filled in and validated.
 #[pyfunction]
 pub fn resolve_parameters(planner: &str, parameters_json: &str) -> PyResult<String> {
@@ -53,13 +73,55 @@ pub fn resolve_parameters(planner: &str, parameters_json: &str) -> PyResult<Stri
         .map_err(to_py)
 }
 
+/// Parses the parameters' JSON as Python's `json.dumps` writes it: a non-finite number, which
+/// JSON has no literal for, comes bare (`NaN`, `Infinity`, `-Infinity`) and is passed on as a
+/// string of the same spelling, so that the core refuses it naming the parameter and its range.
 fn parse_parameters(text: &str) -> PyResult<serde_json::Value> {
-    serde_json::from_str(text).map_err(|e| {
+    let text = quote_non_finite(text);
+    serde_json::from_str(&text).map_err(|e| {
         to_py(antroute_core::Error::Parameter {
             field: String::new(),
             message: format!("parameters are not a JSON object: {e}"),
         })
     })
+}
+
+/// `text` with every bare `NaN`, `Infinity` and `-Infinity` outside strings put in quotes
+/// (outside strings, JSON has no other words but true, false and null).
+fn quote_non_finite(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains("NaN") && !text.contains("Infinity") {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    let (mut in_string, mut escaped) = (false, false);
+    let mut rest = text;
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            out.push(c);
+            match c {
+                _ if escaped => escaped = false,
+                '\\' => escaped = true,
+                '"' => in_string = false,
+                _ => {}
+            }
+            rest = &rest[c.len_utf8()..];
+            continue;
+        }
+        if let Some((word, _)) = planner::NON_FINITE
+            .iter()
+            .find(|(word, _)| rest.starts_with(word))
+        {
+            out.push('"');
+            out.push_str(word);
+            out.push('"');
+            rest = &rest[word.len()..];
+            continue;
+        }
+        in_string = c == '"';
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out.into()
 }
 
 /// (result JSON, pheromone as float64 bytes or None, (rows, columns)).

@@ -9,13 +9,16 @@ use std::sync::{Arc, OnceLock};
 #[pyclass(module = "antroute._core", name = "Scenario", frozen)]
 pub struct PyScenario {
     pub inner: Scenario,
+    /// What the scenario was read from (a file, a preset, `<string>`), kept through pickling.
+    source: String,
     world: OnceLock<Arc<World>>,
 }
 
 impl PyScenario {
-    fn new(inner: Scenario) -> Self {
+    fn new(inner: Scenario, source: &str) -> Self {
         PyScenario {
             inner,
+            source: source.to_string(),
             world: OnceLock::new(),
         }
     }
@@ -33,8 +36,8 @@ impl PyScenario {
     #[staticmethod]
     fn load(py: Python<'_>, path_or_preset: &str) -> PyResult<Self> {
         let arg = path_or_preset.to_string();
-        py.detach(move || presets::load(&arg))
-            .map(PyScenario::new)
+        py.detach(|| presets::load(&arg))
+            .map(|s| PyScenario::new(s, &arg))
             .map_err(to_py)
     }
 
@@ -43,7 +46,7 @@ impl PyScenario {
     #[pyo3(signature = (text, source = "<string>"))]
     fn from_toml(text: &str, source: &str) -> PyResult<Self> {
         Scenario::from_toml_str(text, source)
-            .map(PyScenario::new)
+            .map(|s| PyScenario::new(s, source))
             .map_err(to_py)
     }
 
@@ -52,7 +55,7 @@ impl PyScenario {
     #[pyo3(signature = (text, source = "<string>"))]
     fn from_json(text: &str, source: &str) -> PyResult<Self> {
         Scenario::from_json_str(text, source)
-            .map(PyScenario::new)
+            .map(|s| PyScenario::new(s, source))
             .map_err(to_py)
     }
 
@@ -81,6 +84,20 @@ impl PyScenario {
         self.inner.warnings()
     }
 
+    /// What the scenario was read from: a file path, a preset name, `<string>` or `<generated>`.
+    #[getter]
+    fn source(&self) -> String {
+        self.source.clone()
+    }
+
+    /// Pickling (and `copy.copy` / `copy.deepcopy`): the scenario travels as its JSON with its
+    /// source, and is read back with `from_json`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let this = slf.get();
+        let from_json = slf.get_type().getattr("from_json")?;
+        Ok((from_json, (this.to_json(), this.source.clone())))
+    }
+
     fn __eq__(&self, other: &PyScenario) -> bool {
         self.inner == other.inner
     }
@@ -106,7 +123,7 @@ pub fn generate(
     seed: u64,
 ) -> PyResult<PyScenario> {
     py.detach(|| antroute_core::generate::generate(size, (min_threats, max_threats), seed))
-        .map(PyScenario::new)
+        .map(|s| PyScenario::new(s, "<generated>"))
         .map_err(to_py)
 }
 

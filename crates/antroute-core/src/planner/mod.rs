@@ -11,6 +11,8 @@ mod rules;
 pub mod search;
 mod team;
 
+pub use rules::NON_FINITE;
+
 use crate::error::{Error, Result};
 use crate::executor::{IterationStats, Observer, Termination};
 use crate::geom::Point;

@@ -29,8 +29,9 @@ pub(crate) struct Rule<P> {
     pub get: fn(&P) -> Option<f64>,
 }
 
-/// The spellings of the non-finite numbers that JSON has no literal for, as the Python binding
-/// passes them on (Python's `json.dumps` writes them bare).
+/// The spellings of the non-finite numbers that JSON has no literal for. Python's `json.dumps`
+/// writes them bare (`NaN`); the binding passes them on as these strings, which a number
+/// parameter's rule reads as the number they spell (and refuses by name).
 pub const NON_FINITE: [(&str, f64); 3] = [
     ("NaN", f64::NAN),
     ("Infinity", f64::INFINITY),
