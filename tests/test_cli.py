@@ -104,9 +104,12 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, edit, message):
     ("args", "message"),
     [
         (["--rho", "1.5"], "parameter `rho`: must be in (0, 1], got 1.5"),
-        (["--ants", "0"], "parameter `ants`: must be at least 1, got 0"),
+        (["--ants", "0"], "parameter `ants`: must be a whole number from 1 to 100000, got 0"),
         (["--alpha", "-1"], "parameter `alpha`: must be in [0, 20], got -1"),
-        (["--iterations", "0"], "parameter `iterations`: must be at least 1, got 0"),
+        (
+            ["--iterations", "0"],
+            "parameter `iterations`: must be a whole number from 1 to 1000000, got 0",
+        ),
     ],
 )
 def test_bad_parameters_exit_2(args, message):
