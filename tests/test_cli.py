@@ -61,7 +61,7 @@ def test_json_on_stdout_is_pure_json_and_same_seed_same_bytes():
 def test_no_route_exits_1(enclosed_toml):
     out = run("plan", enclosed_toml)
     assert out.returncode == 1
-    assert "no feasible route" in out.stdout
+    assert "no route: the target cannot be reached (proven on the lattice)" in out.stdout
 
 
 def test_infeasible_route_exits_1():

@@ -151,8 +151,11 @@ def _assert_bare_map(fig):
 
 def test_unreachable_target_is_drawn_without_pheromone_or_colour_bar(enclosed_toml):
     r = antroute.plan(enclosed_toml, seed=1)
-    assert r.status == "no_path" and r.pheromone is not None
+    assert r.status == "no_path" and r.termination == "unreachable"
     _assert_bare_map(plot_result(r))
+    # a colony that found nothing and left a flat pheromone map (no termination reason given)
+    flat = {**r.to_dict(), "termination": "max_iterations"}
+    _assert_bare_map(plot_result(PlanResult(flat, np.ones((32, 32)), r.source_scenario)))
     # the exact planner: no pheromone at all
     r = antroute.plan(enclosed_toml, "optimal")
     assert r.pheromone is None
@@ -162,7 +165,7 @@ def test_unreachable_target_is_drawn_without_pheromone_or_colour_bar(enclosed_to
 def test_engine_saying_unreachable_is_trusted_over_any_pheromone(enclosed_toml):
     r = antroute.plan(enclosed_toml, seed=1)
     data = {**r.to_dict(), "termination": "unreachable"}
-    noisy = np.random.default_rng(0).random(r.pheromone.shape)
+    noisy = np.random.default_rng(0).random((32, 32))
     _assert_bare_map(plot_result(PlanResult(data, noisy, r.source_scenario)))
 
 

@@ -134,7 +134,7 @@ def test_plan_on_an_enclosed_target_says_why_without_leaking_none(enclosed_toml,
     assert "None" not in out.stdout
     data = json.loads((tmp_path / "r.json").read_text())
     assert data["termination"] == "unreachable"
-    assert data["optimal_length_km"] is None and data["optimal_status"] == "no_path"
+    assert data.get("optimal_length_km") is None and data["optimal_status"] == "no_path"
 
 
 def test_the_time_limit_is_said_in_the_summary():
