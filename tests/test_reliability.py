@@ -74,6 +74,48 @@ def test_limits_refuse_before_allocating():
         antroute.plan("paper-four-threats", seed=1, ants=100_000, iterations=100_000)
 
 
+def test_a_file_of_many_radars_is_refused_before_it_is_parsed(tmp_path):
+    # 1.5 million compact [[radar]] tables in 48 MB, under the 64 MiB file limit: the full TOML
+    # parse took 3.4 GB and 28 s before being refused; the core's pre-scan counts the headers first
+    path = tmp_path / "many.toml"
+    head = antroute.preset_toml("paper-four-threats").split("[[radar]]")[0]
+    path.write_text(head + "[[radar]]\ncenter=[0,0]\nradius=1\n" * 1_500_000)
+    line = head.count("\n") + 1
+    measure = (
+        "import resource, subprocess, sys\n"
+        "out = subprocess.run([sys.executable, '-m', 'antroute.cli', 'plan', sys.argv[1]],"
+        " capture_output=True, text=True)\n"
+        "peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss\n"
+        "print(out.returncode, peak, out.stderr, sep='\\n', end='')\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", measure, str(path)], capture_output=True, text=True, check=True
+    )
+    code, peak_kib, stderr = out.stdout.split("\n", 2)
+    assert code == "2"
+    assert stderr == (
+        f"antroute: error: {path}:{line}: radar: at most 100000 radars are supported, got 1500000\n"
+    )
+    assert int(peak_kib) < 400_000, f"peak {int(peak_kib) >> 10} MiB"
+    # the same radars in one inline array, through the binding
+    inline = "radar = [" + "{center=[0,0],radius=1}," * 1_500_000 + "]\n" + head
+    with pytest.raises(antroute.LimitError) as e:
+        antroute.Scenario.from_toml(inline, "inline.toml")
+    assert str(e.value) == (
+        "inline.toml: the text holds 1500000 tables `{ ... }`; a scenario has at most 100000 "
+        "radars and 10000 no-fly zones"
+    )
+
+
+def test_the_core_refuses_device_files_itself():
+    # the Python loader checks too; Scenario.load is the core's own reading, for Rust users
+    with pytest.raises(antroute.LimitError) as e:
+        antroute.Scenario.load("/dev/zero")
+    assert str(e.value) == (
+        "/dev/zero: not a regular file (a device, pipe or folder); give a scenario file"
+    )
+
+
 def scenario_text(size, start, target, radars):
     lines = [
         'name = "h"', f"start = [{start[0]}, {start[1]}]", f"target = [{target[0]}, {target[1]}]",

@@ -88,6 +88,23 @@ impl Error {
     }
 }
 
+/// A number as messages show it: as written for ordinary magnitudes (`3`, `-1`, `0.25`), in
+/// scientific notation for very large or very small ones (`1e308`, `-2.5e-200`, never 309 digits),
+/// and `NaN`, `inf`, `-inf`. Every message that repeats a number the user gave goes through this.
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if v.is_finite() && a != 0.0 && !(1e-4..1e16).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Two numbers as `[x, y]`, each as [`num`] writes it.
+pub fn pair(v: [f64; 2]) -> String {
+    format!("[{}, {}]", num(v[0]), num(v[1]))
+}
+
 /// Splits serde_json's ` at line L column C` off a message: the message without it, and L (0 when
 /// the error is not tied to a place, e.g. a missing key, is reported as no line).
 pub(crate) fn split_json_position(message: &str) -> (&str, Option<usize>) {
@@ -106,6 +123,7 @@ pub(crate) fn split_json_position(message: &str) -> (&str, Option<usize>) {
 /// Rewrites serde's messages in the user's terms: an unknown key gets the nearest known key as a
 /// suggestion, and type errors say what is allowed. Other messages pass through unchanged.
 pub(crate) fn humanize(message: &str) -> String {
+    let message = &compact_floats(message);
     if let Some(rest) = message.strip_prefix("unknown field `") {
         return unknown_key(rest).unwrap_or_else(|| message.to_string());
     }
@@ -133,9 +151,26 @@ pub(crate) fn humanize(message: &str) -> String {
     if let Some(rest) = message.strip_prefix("invalid length ")
         && let Some((n, want)) = rest.split_once(", expected ")
     {
-        return format!("must be {want}, got {n} values");
+        let unit = if n == "1" { "value" } else { "values" };
+        return format!("must be {want}, got {n} {unit}");
     }
     message.to_string()
+}
+
+/// serde's rendering of a float the user gave, when long (`floating point `1000...0.0``, all 309
+/// digits of 1e308), rewritten compactly by [`num`]; short ones such as `50.0` stay as they are.
+fn compact_floats(message: &str) -> String {
+    const TAG: &str = "floating point `";
+    let Some(start) = message.find(TAG).map(|i| i + TAG.len()) else {
+        return message.to_string();
+    };
+    let Some(len) = message[start..].find('`') else {
+        return message.to_string();
+    };
+    match message[start..start + len].parse::<f64>() {
+        Ok(v) if len > 24 => format!("{}{}{}", &message[..start], num(v), &message[start + len..]),
+        _ => message.to_string(),
+    }
 }
 
 fn unknown_key(rest: &str) -> Option<String> {

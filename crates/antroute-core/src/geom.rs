@@ -1,5 +1,6 @@
 //! Exact planar predicates shared by the motion model, the threat field and the route checker.
-//! Coordinates are in cell units; with integer inputs every comparison below is exact in f64.
+//! Coordinates are in cell units; with integer inputs (up to the 10^7 cells validation allows)
+//! every comparison below is exact in f64.
 
 use serde::{Deserialize, Serialize};
 
@@ -48,20 +49,34 @@ pub fn segment_point_dist2(a: Point, b: Point, p: Point) -> f64 {
 /// True if some point of the closed segment `a`-`b` lies strictly inside the circle (`center`, `radius`).
 /// A segment that only touches the circle does not enter it. The interior case compares
 /// `cross^2 < r^2 |ab|^2` so that integer inputs are decided without rounding.
+/// Below about 1e-154 the square of the radius is no longer a normal number (it is 0 from 1e-162,
+/// and a route through the centre would pass): then distances are compared instead of squares.
 pub fn segment_enters_circle(a: Point, b: Point, center: Point, radius: f64) -> bool {
     let r2 = radius * radius;
+    let squares = r2 >= f64::MIN_POSITIVE;
+    let within = |x: f64, y: f64| {
+        if squares {
+            x * x + y * y < r2
+        } else {
+            x.hypot(y) < radius
+        }
+    };
     let (dx, dy) = (b.x - a.x, b.y - a.y);
     let (wx, wy) = (center.x - a.x, center.y - a.y);
     let len2 = dx * dx + dy * dy;
     let dot = wx * dx + wy * dy;
     if len2 == 0.0 || dot <= 0.0 {
-        return wx * wx + wy * wy < r2;
+        return within(wx, wy);
     }
     if dot >= len2 {
-        return center.dist2(b) < r2;
+        return within(b.x - center.x, b.y - center.y);
     }
     let c = cross(dx, dy, wx, wy);
-    c * c < r2 * len2
+    if squares {
+        c * c < r2 * len2
+    } else {
+        c.abs() < radius * dx.hypot(dy)
+    }
 }
 
 fn orient(a: Point, b: Point, c: Point) -> f64 {

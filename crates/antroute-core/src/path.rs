@@ -166,4 +166,21 @@ mod tests {
         assert!(!m.endpoints_ok);
         assert_eq!(m.bounds_violations, 1);
     }
+
+    #[test]
+    fn a_route_through_the_centre_of_a_tiny_radar_enters_it() {
+        // validation refuses radii below 1e-3 cells; the checker must not rely on it: the square
+        // of 1e-200 underflows to 0, and the route through the centre was once called feasible
+        let mut s = scenario();
+        s.radars[0].center = [4.0, 0.0];
+        s.radars[0].radius = 1e-200;
+        let t = ThreatField::new(&s);
+        let m = evaluate(&s, &t, &pts(&[(0.0, 0.0), (8.0, 0.0)]));
+        assert_eq!(m.threat_violations, 1);
+        assert!(!m.feasible());
+        assert!(m.min_clearance_km.unwrap() < 0.0);
+        // beside it, a hundredth of a cell away, it is clear
+        let m = evaluate(&s, &t, &pts(&[(0.0, 0.01), (8.0, 0.01)]));
+        assert_eq!(m.threat_violations, 0);
+    }
 }

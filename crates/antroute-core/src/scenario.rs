@@ -6,6 +6,15 @@ use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+mod input;
+mod validate;
+
+pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES};
+pub use validate::{
+    CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
+    RADIUS_RANGE, SPEED_KMH_RANGE,
+};
+
 /// Standard gravity, m/s^2, for eq. (3).
 pub const STANDARD_GRAVITY: f64 = 9.80665;
 /// Largest map side accepted, in cells.
@@ -18,6 +27,8 @@ pub const MAX_RADARS: usize = 100_000;
 pub const MAX_NO_FLY_ZONES: usize = 10_000;
 /// Most vertices accepted in one no-fly polygon.
 pub const MAX_POLYGON_VERTICES: usize = 10_000;
+/// Most vertices accepted in all no-fly polygons together.
+pub const MAX_TOTAL_VERTICES: usize = 1_000_000;
 /// Most remarks a scenario may carry in `notes`.
 pub const MAX_NOTES: usize = 64;
 
@@ -34,8 +45,10 @@ pub struct Scenario {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
     /// Start cell, in cell coordinates.
+    #[serde(deserialize_with = "input::pair::<_, _, input::Xy>")]
     pub start: [i64; 2],
     /// Target cell, in cell coordinates.
+    #[serde(deserialize_with = "input::pair::<_, _, input::Xy>")]
     pub target: [i64; 2],
     pub map: MapSpec,
     #[serde(default)]
@@ -57,13 +70,22 @@ fn default_name() -> String {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MapSpec {
+    #[serde(deserialize_with = "input::pair::<_, _, input::ColumnsRows>")]
     pub cells: [u32; 2],
     pub cell_km: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "input::optional_pair::<_, _, input::Xy>"
+    )]
     pub origin: Option<[i64; 2]>,
     /// WGS-84 [latitude, longitude] of cell coordinate (0, 0); cells map to WGS-84 through a local
     /// east-north (azimuthal equidistant) projection centred there.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "input::optional_pair::<_, _, input::LatLon>"
+    )]
     pub geo_origin: Option<[f64; 2]>,
     /// Cruise altitude of exported missions, metres.
     #[serde(
@@ -141,7 +163,11 @@ pub struct UavSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_heading_deg: Option<f64>,
     /// Range [from, to] (deg, counter-clockwise from `from` to `to`) the first move's heading must lie in.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "input::optional_pair::<_, _, input::FromTo>"
+    )]
     pub start_heading_range_deg: Option<[f64; 2]>,
 }
 
@@ -232,6 +258,7 @@ impl Default for ThreatModel {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RadarSpec {
+    #[serde(deserialize_with = "input::pair::<_, _, input::Xy>")]
     pub center: [f64; 2],
     pub radius: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -242,6 +269,7 @@ pub struct RadarSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NoFlyZone {
+    #[serde(deserialize_with = "input::pairs::<_, _, input::Xy>")]
     pub polygon: Vec<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
@@ -317,6 +345,7 @@ impl Scenario {
                     format!("{field}.{name}")
                 };
             }
+            message = input::whole_number_rule(&field, message);
             if raw == "duplicate key"
                 && let Some(span) = err.span()
                 && let Some(key) = text.get(span.clone())
@@ -332,6 +361,7 @@ impl Scenario {
                 message,
             }
         };
+        input::precheck(text, source)?;
         let de = toml::Deserializer::parse(text).map_err(|e| located(String::new(), e))?;
         let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
@@ -361,6 +391,7 @@ impl Scenario {
     /// Parses and validates a scenario from a JSON object with the TOML keys (as `to_json` and the
     /// geographic loaders write it); `source` names it in error messages.
     pub fn from_json_str(text: &str, source: &str) -> Result<Scenario> {
+        input::precheck(text, source)?;
         let mut de = serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let path = e.path().to_string();
@@ -377,25 +408,25 @@ impl Scenario {
                     format!("{field}.{name}")
                 };
             }
+            let message = input::whole_number_rule(&field, crate::error::humanize(raw));
             Error::Scenario {
                 location: Location {
                     source: source.to_string(),
                     field,
                     line,
                 },
-                message: crate::error::humanize(raw),
+                message,
             }
         })?;
         scenario.validate(source)?;
         Ok(scenario)
     }
 
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file: a regular file of at most
+    /// [`MAX_SCENARIO_BYTES`], refused before reading otherwise.
     pub fn from_file(path: &Path) -> Result<Scenario> {
-        let source = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::scenario(&source, "", format!("cannot read the file: {e}")))?;
-        Scenario::from_toml_str(&text, &source)
+        let text = input::read_text(path)?;
+        Scenario::from_toml_str(&text, &path.display().to_string())
     }
 
     /// The scenario as TOML text that `from_toml_str` reads back to an equal scenario.
@@ -418,314 +449,11 @@ impl Scenario {
         if self.map.cell_km < r_min / 3.0 {
             out.push(format!(
                 "map.cell_km = {} is below R_min / 3 = {:.3} km: the lattice may ask for turns tighter than the UAV can fly (paper section 2)",
-                self.map.cell_km,
+                crate::error::num(self.map.cell_km),
                 r_min / 3.0
             ));
         }
         out
-    }
-
-    /// Checks every value against its allowed range; `source` names the file in messages.
-    pub fn validate(&self, source: &str) -> Result<()> {
-        let err = |field: &str, msg: String| Err(Error::scenario(source, field, msg));
-        if self.notes.len() > MAX_NOTES || self.notes.iter().any(|n| n.chars().count() > 500) {
-            return err(
-                "notes",
-                format!("at most {MAX_NOTES} remarks of at most 500 characters each"),
-            );
-        }
-        let finite_pos = |field: &str, v: f64, what: &str| -> Result<()> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::scenario(
-                    source,
-                    field,
-                    format!("must be a positive finite {what}, got {v}"),
-                ))
-            }
-        };
-        let m = &self.map;
-        for (k, axis) in ["columns", "rows"].iter().enumerate() {
-            if m.cells[k] < 2 {
-                return err(
-                    &format!("map.cells[{k}]"),
-                    format!("the map needs at least 2 {axis}, got {}", m.cells[k]),
-                );
-            }
-            if m.cells[k] > MAX_MAP_SIDE {
-                return Err(Error::limit(
-                    source,
-                    format!("map.cells[{k}]"),
-                    format!(
-                        "at most {MAX_MAP_SIDE} {axis} are supported, got {}",
-                        m.cells[k]
-                    ),
-                ));
-            }
-        }
-        let total = u64::from(m.cells[0]) * u64::from(m.cells[1]);
-        if total > MAX_MAP_CELLS {
-            return Err(Error::limit(
-                source,
-                "map.cells",
-                format!("at most {MAX_MAP_CELLS} cells are supported, got {total}"),
-            ));
-        }
-        finite_pos("map.cell_km", m.cell_km, "number of km")?;
-        if let Some([lat, lon]) = m.geo_origin {
-            if !(lat.is_finite() && (-90.0..=90.0).contains(&lat)) {
-                return err(
-                    "map.geo_origin",
-                    format!("the latitude must be in [-90, 90] degrees, got {lat}"),
-                );
-            }
-            if !(lon.is_finite() && (-180.0..=180.0).contains(&lon)) {
-                return err(
-                    "map.geo_origin",
-                    format!("the longitude must be in [-180, 180] degrees, got {lon}"),
-                );
-            }
-            // a local east-north projection is only faithful well away from the poles
-            let o = m.origin();
-            let reach_km = (0..2)
-                .map(|k| {
-                    let lo = o[k] as f64;
-                    let hi = (o[k] + i64::from(m.cells[k]) - 1) as f64;
-                    lo.abs().max(hi.abs()) * m.cell_km
-                })
-                .fold(0.0, f64::max);
-            const KM_PER_DEGREE_LATITUDE: f64 = 111.32;
-            let farthest = lat.abs() + reach_km / KM_PER_DEGREE_LATITUDE;
-            if farthest > 85.0 || reach_km > 2000.0 {
-                return err(
-                    "map.geo_origin",
-                    format!(
-                        "the map reaches {reach_km:.0} km from its origin at latitude {lat}, up to \
-                         latitude {farthest:.1}: keep it within 2000 km of the origin and below \
-                         latitude 85"
-                    ),
-                );
-            }
-        }
-        if !(m.cruise_alt_m.is_finite() && (-500.0..=100_000.0).contains(&m.cruise_alt_m)) {
-            return err(
-                "map.cruise_alt_m",
-                format!("must be in [-500, 100000] metres, got {}", m.cruise_alt_m),
-            );
-        }
-
-        let u = &self.uav;
-        finite_pos("uav.speed_kmh", u.speed_kmh, "speed in km/h")?;
-        finite_pos("uav.max_load_factor", u.max_load_factor, "load factor")?;
-        if !(u.turn_limit_deg.is_finite() && u.turn_limit_deg > 0.0 && u.turn_limit_deg <= 180.0) {
-            return err(
-                "uav.turn_limit_deg",
-                format!("must be in (0, 180] degrees, got {}", u.turn_limit_deg),
-            );
-        }
-        match u.headings {
-            8 => {
-                if u.turn_limit_deg < 45.0 {
-                    return err(
-                        "uav.turn_limit_deg",
-                        format!(
-                            "with 8 headings the moves are 45 deg apart, so a {} deg limit allows no turn at all; use headings = 16 or a limit of at least 45 deg",
-                            u.turn_limit_deg
-                        ),
-                    );
-                }
-            }
-            16 => {
-                if u.turn_limit_deg < crate::motion::MIN_TURN_16_DEG {
-                    return err(
-                        "uav.turn_limit_deg",
-                        format!(
-                            "with 16 headings the closest moves are {:.2} deg apart, so a {} deg limit allows no turn at all",
-                            crate::motion::MIN_TURN_16_DEG,
-                            u.turn_limit_deg
-                        ),
-                    );
-                }
-            }
-            h => return err("uav.headings", format!("must be 8 or 16, got {h}")),
-        }
-        if u.start_heading_deg.is_some() && u.start_heading_range_deg.is_some() {
-            return err(
-                "uav.start_heading_deg",
-                "give either start_heading_deg or start_heading_range_deg, not both".to_string(),
-            );
-        }
-        if let Some(h) = u.start_heading_deg
-            && !h.is_finite()
-        {
-            return err(
-                "uav.start_heading_deg",
-                format!("must be a finite angle in degrees, got {h}"),
-            );
-        }
-        if let Some(r) = u.start_heading_range_deg
-            && !(r[0].is_finite() && r[1].is_finite())
-        {
-            return err(
-                "uav.start_heading_range_deg",
-                format!(
-                    "must be two finite angles in degrees, got [{}, {}]",
-                    r[0], r[1]
-                ),
-            );
-        }
-        if crate::motion::start_directions(u).is_empty() {
-            return err(
-                "uav.start_heading_range_deg",
-                "contains no lattice heading: widen the range".to_string(),
-            );
-        }
-
-        let p = self.threat.detection_at_radius;
-        if !(p.is_finite() && p > 0.0 && p < 1.0) {
-            return err(
-                "threat.detection_at_radius",
-                format!("must be a probability in (0, 1), got {p}"),
-            );
-        }
-        if self.radars.len() > MAX_RADARS {
-            return Err(Error::limit(
-                source,
-                "radar",
-                format!(
-                    "at most {MAX_RADARS} radars are supported, got {}",
-                    self.radars.len()
-                ),
-            ));
-        }
-        for (i, r) in self.radars.iter().enumerate() {
-            if !(r.center[0].is_finite() && r.center[1].is_finite()) {
-                return err(
-                    &format!("radar[{i}].center"),
-                    format!(
-                        "must be finite cell coordinates, got [{}, {}]",
-                        r.center[0], r.center[1]
-                    ),
-                );
-            }
-            finite_pos(&format!("radar[{i}].radius"), r.radius, "number of cells")?;
-        }
-        if self.no_fly.len() > MAX_NO_FLY_ZONES {
-            return Err(Error::limit(
-                source,
-                "no_fly",
-                format!(
-                    "at most {MAX_NO_FLY_ZONES} no-fly zones are supported, got {}",
-                    self.no_fly.len()
-                ),
-            ));
-        }
-        for (i, z) in self.no_fly.iter().enumerate() {
-            let field = format!("no_fly[{i}].polygon");
-            if z.polygon.len() < 3 {
-                return err(
-                    &field,
-                    format!(
-                        "a polygon needs at least 3 vertices, got {}",
-                        z.polygon.len()
-                    ),
-                );
-            }
-            if z.polygon.len() > MAX_POLYGON_VERTICES {
-                return Err(Error::limit(
-                    source,
-                    field,
-                    format!(
-                        "at most {MAX_POLYGON_VERTICES} vertices are supported, got {}",
-                        z.polygon.len()
-                    ),
-                ));
-            }
-            if let Some(v) = z
-                .polygon
-                .iter()
-                .find(|v| !(v[0].is_finite() && v[1].is_finite()))
-            {
-                return err(
-                    &field,
-                    format!(
-                        "vertices must be finite cell coordinates, got [{}, {}]",
-                        v[0], v[1]
-                    ),
-                );
-            }
-            let pts = z.points();
-            let twice_area: f64 = (0..pts.len())
-                .map(|k| {
-                    let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
-                    a.x * b.y - b.x * a.y
-                })
-                .sum();
-            if twice_area == 0.0 {
-                return err(&field, "the polygon has zero area".to_string());
-            }
-        }
-
-        for (field, cell) in [("start", self.start), ("target", self.target)] {
-            if !m.contains(cell) {
-                let o = m.origin();
-                return err(
-                    field,
-                    format!(
-                        "[{}, {}] is outside the map, whose cells run from [{}, {}] to [{}, {}]",
-                        cell[0],
-                        cell[1],
-                        o[0],
-                        o[1],
-                        o[0] + i64::from(m.cells[0]) - 1,
-                        o[1] + i64::from(m.cells[1]) - 1
-                    ),
-                );
-            }
-            let pt = cell_point(cell);
-            if let Some(i) = self
-                .radars
-                .iter()
-                .position(|r| pt.dist2(Point::new(r.center[0], r.center[1])) < r.radius * r.radius)
-            {
-                return err(
-                    field,
-                    format!(
-                        "[{}, {}] is inside the radar area of radar[{i}]",
-                        cell[0], cell[1]
-                    ),
-                );
-            }
-            if let Some(i) = self
-                .no_fly
-                .iter()
-                .position(|z| geom::point_in_polygon(pt, &z.points()))
-            {
-                let points = self.no_fly[i].points();
-                let place = if points.contains(&pt) {
-                    "on a vertex of the boundary of"
-                } else if geom::point_on_boundary(pt, &points) {
-                    "on an edge of the boundary of"
-                } else {
-                    "inside"
-                };
-                return err(
-                    field,
-                    format!("[{}, {}] is {place} no_fly[{i}]", cell[0], cell[1]),
-                );
-            }
-        }
-        if self.start == self.target {
-            return err(
-                "target",
-                format!(
-                    "equals the start [{}, {}]: there is nothing to plan",
-                    self.start[0], self.start[1]
-                ),
-            );
-        }
-        Ok(())
     }
 }
 
@@ -831,6 +559,258 @@ radius = 3
             with("[2, 2]"),
             "s.toml:4: target: [2, 2] is inside no_fly[0]"
         );
+    }
+
+    /// Every file of `tests/scenarios/bad/` gives exactly the error `expected.json` names (the
+    /// Python suite checks the same corpus through the binding and the CLI).
+    #[test]
+    fn the_bad_scenario_corpus() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenarios/bad");
+        let expected: serde_json::Map<String, serde_json::Value> =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap())
+                .unwrap();
+        let files = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension() == Some("toml".as_ref()))
+            .count();
+        assert_eq!(files, expected.len(), "every file has its expected outcome");
+        for (name, want) in &expected {
+            let path = dir.join(name);
+            let got = crate::presets::load(path.to_str().unwrap());
+            let Some(message) = want.get("message").and_then(|m| m.as_str()) else {
+                assert!(got.is_ok(), "{name}: {got:?}");
+                continue;
+            };
+            let e = got.expect_err(name);
+            let kind = match e {
+                Error::Scenario { .. } => "ScenarioError",
+                Error::Limit { .. } => "LimitError",
+                _ => "other",
+            };
+            assert_eq!(kind, want["error"], "{name}");
+            assert_eq!(
+                e.to_string(),
+                message.replace("{file}", &path.display().to_string()),
+                "{name}"
+            );
+        }
+    }
+
+    fn limit_message(text: &str) -> String {
+        match Scenario::from_toml_str(text, "s.toml").unwrap_err() {
+            e @ Error::Limit { .. } => e.to_string(),
+            e => panic!("a limit error, got {e}"),
+        }
+    }
+
+    #[test]
+    fn too_many_radars_are_refused_before_the_parse() {
+        let radars = "[[radar]]\ncenter=[0,0]\nradius=1\n".repeat(MAX_RADARS + 1);
+        assert_eq!(
+            limit_message(&format!("{BASE}{radars}")),
+            "s.toml:8: radar: at most 100000 radars are supported, got 100002"
+        );
+        let zones = "[[no_fly]]\npolygon=[[0,0],[1,0],[0,1]]\n".repeat(MAX_NO_FLY_ZONES + 1);
+        assert_eq!(
+            limit_message(&format!("{BASE}{zones}")),
+            "s.toml:11: no_fly: at most 10000 no-fly zones are supported, got 10001"
+        );
+        // the same radars written inline, as TOML and as JSON
+        let inline = format!(
+            "radar = [{}]\n{}",
+            "{center=[0,0],radius=1},".repeat(MAX_RADARS + MAX_NO_FLY_ZONES + 5),
+            BASE.replace("[[radar]]\ncenter = [-4, 0]\nradius = 3\n", "")
+        );
+        assert_eq!(
+            limit_message(&inline),
+            "s.toml: the text holds 110005 tables `{ ... }`; a scenario has at most 100000 \
+             radars and 10000 no-fly zones"
+        );
+        let json = format!(
+            "{{\"radar\": [{}]}}",
+            vec![r#"{"center": [0, 0], "radius": 1}"#; MAX_RADARS + MAX_NO_FLY_ZONES + 4].join(",")
+        );
+        let e = Scenario::from_json_str(&json, "s.json").unwrap_err();
+        assert!(matches!(e, Error::Limit { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("s.json: the text holds 110005 tables"),
+            "{e}"
+        );
+        // a polygon of 1.4 million vertices holds 4.2 million values
+        let vertices = format!(
+            "{BASE}[[no_fly]]\npolygon = [{}]\n",
+            "[0,0],".repeat(1_400_000)
+        );
+        assert_eq!(
+            limit_message(&vertices),
+            "s.toml: the text holds more than 4000000 values; a scenario has at most 100000 \
+             radars, 10000 no-fly zones and 1000000 vertices in all"
+        );
+    }
+
+    #[test]
+    fn the_vertices_of_all_zones_are_bounded() {
+        let mut s = Scenario::from_toml_str(BASE, "s.toml").unwrap();
+        let square = |x: f64| vec![[x, 20.0], [x + 1.0, 20.0], [x + 1.0, 21.0], [x, 21.0]];
+        let zone = NoFlyZone {
+            polygon: (0..MAX_POLYGON_VERTICES / 4)
+                .flat_map(|_| square(0.0))
+                .collect(),
+            name: None,
+        };
+        s.no_fly = vec![zone; MAX_TOTAL_VERTICES / MAX_POLYGON_VERTICES + 1];
+        assert_eq!(
+            s.validate("s.toml").unwrap_err().to_string(),
+            "s.toml: no_fly: at most 1000000 vertices in all no-fly zones are supported, got 1010000"
+        );
+    }
+
+    #[test]
+    fn texts_and_files_over_64_mib_and_devices_are_refused_before_reading() {
+        let big = " ".repeat(MAX_SCENARIO_BYTES + 1);
+        assert_eq!(
+            limit_message(&big),
+            "s.toml: the text is 67108865 bytes; scenarios of at most 64 MiB (67108864 bytes) are read"
+        );
+        assert!(matches!(
+            Scenario::from_json_str(&big, "s.json"),
+            Err(Error::Limit { .. })
+        ));
+        drop(big);
+        let e = Scenario::from_file(Path::new("/dev/zero")).unwrap_err();
+        assert!(matches!(e, Error::Limit { .. }));
+        assert_eq!(
+            e.to_string(),
+            "/dev/zero: not a regular file (a device, pipe or folder); give a scenario file"
+        );
+        assert_eq!(crate::presets::load("/dev/zero").unwrap_err(), e);
+        let dir = std::env::temp_dir().join(format!("antroute-big-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("big.toml");
+        // a sparse file: its size is refused from the metadata, nothing is read
+        std::fs::File::create(&path)
+            .unwrap()
+            .set_len(65 << 20)
+            .unwrap();
+        let e = crate::presets::load(path.to_str().unwrap()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: the file is 68157440 bytes; scenario files of at most 64 MiB (67108864 bytes) are read",
+                path.display()
+            )
+        );
+        let e = Scenario::from_file(&dir).unwrap_err().to_string();
+        assert!(
+            e.ends_with(": not a regular file (a device, pipe or folder); give a scenario file")
+        );
+        std::fs::write(&path, b"name = \"\xff\"").unwrap();
+        assert_eq!(
+            Scenario::from_file(&path).unwrap_err().to_string(),
+            format!("{}: not UTF-8 text: invalid byte at byte 8", path.display())
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn numbers_in_messages_are_compact() {
+        assert_eq!(
+            message(&BASE.replace("radius = 3", "radius = 1e300")),
+            "s.toml:10: radar[0].radius: must be from 0.001 to 10000000 cells, got 1e300"
+        );
+        assert_eq!(
+            message(&BASE.replace("cell_km = 3.0", "cell_km = 1e-5")),
+            "s.toml:7: map.cell_km: must be from 0.001 to 1000 km, got 1e-5"
+        );
+        assert_eq!(
+            message(&BASE.replace("cell_km = 3.0", "cell_km = 1234.5")),
+            "s.toml:7: map.cell_km: must be from 0.001 to 1000 km, got 1234.5"
+        );
+        assert_eq!(
+            message(&BASE.replace("start = [-11, -14]", "start = [-11.5, -14]")),
+            "s.toml:3: start[0]: must be a whole number, got floating point `-11.5`"
+        );
+    }
+
+    #[test]
+    fn every_coordinate_and_derived_cell_stays_exact() {
+        // the last cell of the map would be 10000001
+        let text = BASE.replace("cell_km = 3.0", "cell_km = 3.0\norigin = [9999970, 0]");
+        assert_eq!(
+            message(&text),
+            "s.toml:8: map.origin: the map's cells must lie within [-10000000, 10000000] on each \
+             axis, got an origin of [9999970, 0] with 32 x 32 cells"
+        );
+        // i64::MAX as origin must not overflow on the way to the message
+        let text = BASE.replace(
+            "cell_km = 3.0",
+            "cell_km = 3.0\norigin = [9223372036854775807, 0]",
+        );
+        assert!(message(&text).contains("got an origin of [9223372036854775807, 0]"));
+        let ok = BASE
+            .replace(
+                "cell_km = 3.0",
+                "cell_km = 3.0\norigin = [9999968, -10000000]",
+            )
+            .replace("start = [-11, -14]", "start = [9999970, -9999990]")
+            .replace("target = [11, 15]", "target = [9999999, -9999970]")
+            .replace("center = [-4, 0]", "center = [-10000000, 10000000]");
+        Scenario::from_toml_str(&ok, "s.toml").unwrap();
+    }
+
+    #[test]
+    fn ranges_of_the_uav_and_the_threat_model() {
+        let uav = |line: &str| {
+            message(&BASE.replace("cell_km = 3.0", &format!("cell_km = 3.0\n[uav]\n{line}")))
+        };
+        assert_eq!(
+            uav("speed_kmh = 0.5"),
+            "s.toml:9: uav.speed_kmh: must be from 1 to 100000 km/h, got 0.5"
+        );
+        assert_eq!(
+            uav("max_load_factor = 1"),
+            "s.toml:9: uav.max_load_factor: must be more than 1 and at most 100 g (at 1 g a level turn is impossible), got 1"
+        );
+        assert_eq!(
+            uav("max_load_factor = 0"),
+            "s.toml:9: uav.max_load_factor: must be a positive finite load factor, got 0"
+        );
+        assert_eq!(
+            uav("start_heading_range_deg = [0, 1e308]"),
+            "s.toml:9: uav.start_heading_range_deg: must be two angles from -360 to 360 degrees, got [0, 1e308]"
+        );
+        assert_eq!(
+            uav("start_heading_range_deg = [0, 90, 180]"),
+            "s.toml:9: uav.start_heading_range_deg: must be [from, to], got 3 values"
+        );
+        assert_eq!(
+            message(&BASE.replace("cells = [32, 32]", "cells = [32]")),
+            "s.toml:6: map.cells: must be [columns, rows], got 1 value"
+        );
+        assert_eq!(
+            message(&BASE.replace("cells = [32, 32]", "cells = [-1, 32]")),
+            "s.toml:6: map.cells[0]: must be a whole number from 2 to 4096, got integer `-1`"
+        );
+        // the largest values of every range give a finite R_min and a finite map
+        let s = Scenario::from_toml_str(
+            &BASE.replace(
+                "cell_km = 3.0",
+                "cell_km = 1000\n[uav]\nspeed_kmh = 1e5\nmax_load_factor = 1.000001",
+            ),
+            "s.toml",
+        )
+        .unwrap();
+        assert!(s.uav.r_min_km().is_finite() && s.uav.r_min_km() > 0.0);
+        let s = Scenario::from_toml_str(
+            &BASE.replace(
+                "cell_km = 3.0",
+                "cell_km = 0.001\n[uav]\nspeed_kmh = 1\nmax_load_factor = 100",
+            ),
+            "s.toml",
+        )
+        .unwrap();
+        assert!(s.uav.r_min_km() > 0.0);
     }
 
     #[test]
