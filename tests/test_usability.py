@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import antroute
+import antroute.compare
 from antroute import sweep
 
 
@@ -220,7 +221,7 @@ def test_scenario_files_are_size_checked_before_reading(tmp_path):
         f.truncate(65 << 20)
     out = run("plan", big)
     assert out.returncode == 2
-    assert "scenario files of at most 64 MiB are read" in out.stderr
+    assert "scenario files of at most 64 MiB (67108864 bytes) are read" in out.stderr
 
 
 # --- the Python API in notebooks and pools ---
@@ -273,3 +274,25 @@ def test_no_route_gives_empty_arrays(enclosed_toml):
     r = antroute.plan(antroute.load_scenario(enclosed_toml), seed=0)
     assert r.waypoints_array.shape == (0, 2) and r.headings_array.shape == (0,)
     assert r.per_iteration_array.shape == (0,)
+
+
+def test_a_radius_in_km_too_small_for_the_grid_names_the_users_key(tmp_path):
+    path = tmp_path / "geo.toml"
+    path.write_text(GEO_TOML.replace("RADIUS", "1e-6"))
+    with pytest.raises(antroute.ScenarioError) as e:
+        antroute.load_scenario(path)
+    assert str(e.value).startswith(
+        f"{path}: radar[0].radius_km = 1e-06: projected onto the grid, radar[0].radius: must be"
+    )
+    assert e.value.field == "radar[0].radius_km" and e.value.path == str(path)
+
+
+def test_errors_raised_in_python_have_the_place_attributes(tmp_path):
+    path = tmp_path / "geo.toml"
+    path.write_text(GEO_TOML.replace("RADIUS", "-1"))
+    with pytest.raises(antroute.ScenarioError) as e:
+        antroute.load_scenario(path)
+    assert (e.value.path, e.value.line, e.value.field) == (str(path), None, "radar[0].radius_km")
+    with pytest.raises(antroute.ParameterError) as e:
+        antroute.compare.compare("paper-two-adjusted", [], seeds=1)
+    assert (e.value.path, e.value.line, e.value.field) == (None, None, None)

@@ -21,6 +21,12 @@ from antroute.api import (
 
 __version__ = "0.1.0"
 
+# errors raised in Python (the geography, the CLI's own checks) may not know every part of their
+# place: the class supplies None, so that `.path`, `.line` and `.field` always exist
+for _cls in (ScenarioError, ParameterError, LimitError, InternalError):
+    _cls.path = _cls.line = _cls.field = None
+del _cls
+
 __all__ = [
     "PLANNERS",
     "InternalError",

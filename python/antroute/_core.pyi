@@ -65,3 +65,6 @@ def plan(
     certify: bool = False,
     trajectory: bool = False,
 ) -> tuple[str, bytes | None, tuple[int, int]]: ...
+def read_scenario_text(path: str) -> str:
+    """The text of a scenario file; refused before reading when it is not a regular file or
+    larger than 64 MiB, and when it is not UTF-8 (``LimitError`` / ``ScenarioError``)."""

@@ -70,42 +70,15 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
         except tomllib.TOMLDecodeError:
             return Scenario.from_toml(text, path)  # the core reports the error with its line
         notes: list[str] = []
-        projected = project_scenario(data, path, notes)
-        return scenario_from_projected(projected, path, notes)
+        given: dict[str, str] = {}
+        projected = project_scenario(data, path, notes, given)
+        return scenario_from_projected(projected, path, notes, given)
     return Scenario.from_toml(text, path)
 
 
-#: Largest scenario file read, bytes.
-MAX_SCENARIO_BYTES = 64 << 20
-
-
 def _read(path: str) -> str:
-    """The text of a scenario file, refused before reading when it is not a regular file or
-    larger than :data:`MAX_SCENARIO_BYTES`."""
-    import stat
-
-    try:
-        with open(path, "rb") as f:
-            info = os.fstat(f.fileno())
-            if not stat.S_ISREG(info.st_mode):
-                raise _core.LimitError(
-                    f"{path}: not a regular file (a device, pipe or folder); give a scenario file"
-                )
-            if info.st_size > MAX_SCENARIO_BYTES:
-                raise _core.LimitError(
-                    f"{path}: the file is {info.st_size / 2**20:.0f} MiB; scenario files of at "
-                    f"most {MAX_SCENARIO_BYTES >> 20} MiB are read"
-                )
-            data = f.read(MAX_SCENARIO_BYTES + 1)
-        if len(data) > MAX_SCENARIO_BYTES:
-            raise _core.LimitError(
-                f"{path}: the file grew past {MAX_SCENARIO_BYTES >> 20} MiB while being read"
-            )
-        return data.decode("utf-8")
-    except OSError as e:
-        raise _core.ScenarioError(f"{path}: cannot read the file: {e.strerror or e}") from None
-    except UnicodeDecodeError as e:
-        raise _core.ScenarioError(f"{path}: not UTF-8 text: {e.reason} at byte {e.start}") from None
+    """The text of a scenario file, read by the core (regular files of at most 64 MiB)."""
+    return _core.read_scenario_text(path)
 
 
 def list_presets() -> list[tuple[str, str]]:

@@ -222,23 +222,29 @@ def _no_route_line(result: Any) -> str:
     return "  no route found within the planner's limits"
 
 
+def _num(value: float | None, fmt: str, unit: str = "") -> str:
+    """A number of the summary, or n/a where the result has none."""
+    return "n/a" if value is None else f"{format(value, fmt)}{unit}"
+
+
 def _summary(result: Any) -> str:
     lines = [f"{result.scenario}: planner {result.planner}, seed {result.seed}"]
     lines.append(
-        f"  R_min = {result.r_min_km:.2f} km (eq. 3), turn limit {result.turn_limit_deg:g} deg"
+        f"  R_min = {_num(result.r_min_km, '.2f')} km (eq. 3), "
+        f"turn limit {_num(result.turn_limit_deg, 'g')} deg"
     )
     if result.status == "found":
         verdict = "feasible" if result.feasible else "NOT feasible"
         lines.append(
-            f"  route {verdict}: {result.length_km:.2f} km ({result.length_cells:.3f} cells), "
-            f"{len(result.waypoints) - 1} moves, max turn {result.max_turn_deg:.1f} deg"
+            f"  route {verdict}: {_num(result.length_km, '.2f')} km "
+            f"({_num(result.length_cells, '.3f')} cells), "
+            f"{len(result.waypoints) - 1} moves, max turn {_num(result.max_turn_deg, '.1f')} deg"
         )
-        clearance = result.min_clearance_km
         lines.append(
             f"  violations: {result.threat_violations} radar, {result.turn_violations} turn, "
             f"{result.no_fly_violations} no-fly; min clearance "
-            + ("n/a" if clearance is None else f"{clearance:.2f} km")
-            + f"; exposure {result.exposure:.3f} threat-km"
+            f"{_num(result.min_clearance_km, '.2f', ' km')}; "
+            f"exposure {_num(result.exposure, '.3f', ' threat-km')}"
         )
     if not result.feasible:
         lines.append(_no_route_line(result))

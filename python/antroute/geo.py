@@ -68,7 +68,9 @@ GEO_KEYS = ("start_latlon", "target_latlon", "center_latlon", "radius_km", "poly
 def _error(source: str, field: str, message: str) -> Exception:
     from antroute import ScenarioError
 
-    return ScenarioError(f"{source}: {field}: {message}" if field else f"{source}: {message}")
+    err = ScenarioError(f"{source}: {field}: {message}" if field else f"{source}: {message}")
+    err.path, err.field = source, field or None
+    return err
 
 
 def _latlon(source: str, field: str, value: Any) -> tuple[float, float]:
@@ -111,12 +113,17 @@ def _tables(source: str, field: str, value: Any) -> list[dict[str, Any]]:
 
 
 def project_scenario(
-    data: dict[str, Any], source: str, notes: list[str] | None = None
+    data: dict[str, Any],
+    source: str,
+    notes: list[str] | None = None,
+    given: dict[str, str] | None = None,
 ) -> dict[str, Any]:
     """Replace the degree keys of a scenario dict by cell coordinates: `start_latlon` and
     `target_latlon` snap to the nearest cell (a remark with the distance moved is appended to
     ``notes``), `[[radar]] center_latlon` + `radius_km` and `[[no_fly]] polygon_latlon` are
-    projected exactly. Needs `map.geo_origin`. Errors name the keys and values the user wrote."""
+    projected exactly. Needs `map.geo_origin`. Errors name the keys and values the user wrote;
+    ``given`` receives, for every key made here, the key and value the user wrote instead."""
+    given = {} if given is None else given
     import math
 
     data = json.loads(json.dumps(data))
@@ -138,6 +145,7 @@ def project_scenario(
                 raise _error(source, f"{key}_latlon", f"[{lat}, {lon}] cannot be projected")
             cell = [round(x), round(y)]
             data[key] = cell
+            given[key] = f"{key}_latlon = [{lat}, {lon}]"
             moved = math.hypot(x - cell[0], y - cell[1]) * frame.cell_km
             if notes is not None and moved > 1e-3:
                 notes.append(
@@ -148,6 +156,7 @@ def project_scenario(
         if "center_latlon" in radar:
             c = _latlon(source, f"radar[{i}].center_latlon", radar.pop("center_latlon"))
             radar["center"] = list(frame.from_latlon(*c))
+            given[f"radar[{i}].center"] = f"radar[{i}].center_latlon = [{c[0]}, {c[1]}]"
         if "radius_km" in radar:
             if "radius" in radar:
                 raise _error(source, f"radar[{i}]", "give either radius or radius_km, not both")
@@ -158,6 +167,7 @@ def project_scenario(
                 "a positive finite number of km",
             )
             radar["radius"] = r / frame.cell_km
+            given[f"radar[{i}].radius"] = f"radar[{i}].radius_km = {_shown(r)}"
     for i, zone in enumerate(_tables(source, "no_fly", data.get("no_fly", []))):
         if "polygon_latlon" in zone:
             pts = zone.pop("polygon_latlon")
@@ -167,6 +177,7 @@ def project_scenario(
                     f"no_fly[{i}].polygon_latlon",
                     f"must be a list of [latitude, longitude], got {type(pts).__name__}",
                 )
+            given[f"no_fly[{i}].polygon"] = f"no_fly[{i}].polygon_latlon"
             zone["polygon"] = [
                 list(frame.from_latlon(*_latlon(source, f"no_fly[{i}].polygon_latlon[{k}]", p)))
                 for k, p in enumerate(pts)
@@ -291,14 +302,36 @@ def scenario_from_geojson(text: str, source: str) -> Any:
         x0, y0 = math.floor(min(xs)) - 4, math.floor(min(ys)) - 4
         m["origin"] = [x0, y0]
         m["cells"] = [math.ceil(max(xs)) + 4 - x0 + 1, math.ceil(max(ys)) + 4 - y0 + 1]
-    return scenario_from_projected(project_scenario(data, source, notes), source, notes)
+    given: dict[str, str] = {}
+    projected = project_scenario(data, source, notes, given)
+    return scenario_from_projected(projected, source, notes, given)
 
 
-def scenario_from_projected(data: dict[str, Any], source: str, notes: list[str]) -> Any:
+def scenario_from_projected(
+    data: dict[str, Any], source: str, notes: list[str], given: dict[str, str] | None = None
+) -> Any:
     """The core's scenario of a projected dict, with the loader's remarks (snapped places) kept
-    in the scenario, so that every plan of it warns of them."""
-    from antroute import Scenario
+    in the scenario, so that every plan of it warns of them. An error on a key made from one in
+    degrees names the key and value the user wrote, then the core's reason in cells."""
+    from antroute import Scenario, ScenarioError
 
     if notes:
         data = {**data, "notes": [*data.get("notes", []), *notes]}
-    return Scenario.from_json(json.dumps(data), source)
+    try:
+        return Scenario.from_json(json.dumps(data), source)
+    except ScenarioError as e:
+        field = e.field or ""
+        user = next(
+            (
+                g
+                for k, g in (given or {}).items()
+                if field == k or field.startswith((k + ".", k + "["))
+            ),
+            None,
+        )
+        if user is None:
+            raise
+        reason = str(e).split(": ", 1)[-1] if str(e).startswith(source) else str(e)
+        err = ScenarioError(f"{source}: {user}: projected onto the grid, {reason}")
+        err.path, err.field = source, user.split(" = ")[0]
+        raise err from None

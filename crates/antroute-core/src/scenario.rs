@@ -9,7 +9,7 @@ use std::path::Path;
 mod input;
 mod validate;
 
-pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES};
+pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use validate::{
     CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
     RADIUS_RANGE, SPEED_KMH_RANGE,

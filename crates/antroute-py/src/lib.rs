@@ -12,6 +12,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::PyScenario>()?;
     m.add_function(wrap_pyfunction!(scenario::presets_list, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::preset_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::read_scenario_text, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::generate, m)?)?;
     m.add_function(wrap_pyfunction!(planner::plan, m)?)?;
     m.add_function(wrap_pyfunction!(planner::resolve_parameters, m)?)?;

@@ -127,6 +127,15 @@ pub fn generate(
         .map_err(to_py)
 }
 
+/// The text of a scenario file, read as the core reads it: refused before reading when it is not
+/// a regular file or larger than 64 MiB, and when it is not UTF-8.
+#[pyfunction]
+pub fn read_scenario_text(py: Python<'_>, path: &str) -> PyResult<String> {
+    let path = std::path::PathBuf::from(path);
+    py.detach(move || antroute_core::scenario::read_text(&path))
+        .map_err(to_py)
+}
+
 /// (name, description) of every built-in preset.
 #[pyfunction]
 pub fn presets_list() -> Vec<(String, String)> {

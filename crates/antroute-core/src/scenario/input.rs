@@ -18,7 +18,7 @@ pub const MAX_SCENARIO_VALUES: usize = 4_000_000;
 
 /// The text of a scenario file, refused before reading when it is not a regular file (a device
 /// such as /dev/zero, a pipe or a folder) or larger than [`MAX_SCENARIO_BYTES`].
-pub(crate) fn read_text(path: &Path) -> Result<String> {
+pub fn read_text(path: &Path) -> Result<String> {
     let source = path.display().to_string();
     let cannot =
         |e: std::io::Error| Error::scenario(&source, "", format!("cannot read the file: {e}"));
