@@ -100,9 +100,7 @@ def _parser() -> argparse.ArgumentParser:
         metavar="FORMAT:PATH",
         help="also export the route (qgc-plan, wpl, kml, geojson, csv); repeatable",
     )
-    pl.add_argument(
-        "--every-point", action="store_true", help="export every lattice point, not only turns"
-    )
+    _add_export_options(pl)
     pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
     pl.add_argument("--debug", action="store_true", help="show the full error chain")
 
@@ -149,9 +147,7 @@ def _parser() -> argparse.ArgumentParser:
     ep.add_argument("result", help="a result file written by `antroute plan --json`")
     ep.add_argument("--format", required=True, choices=["qgc-plan", "wpl", "kml", "geojson", "csv"])
     ep.add_argument("--out", required=True, metavar="PATH", help="the file to write")
-    ep.add_argument(
-        "--every-point", action="store_true", help="every lattice point, not only turns"
-    )
+    _add_export_options(ep)
     ep.add_argument("--debug", action="store_true", help="show the full error chain")
 
     bp = sub.add_parser("bench", help="measure planners, map sizes and growth of cost")
@@ -168,6 +164,35 @@ def _parser() -> argparse.ArgumentParser:
     gp.add_argument("--out", metavar="PATH", help="write the TOML here (default stdout)")
     gp.add_argument("--debug", action="store_true", help="show the full error chain")
     return p
+
+
+def _add_export_options(p: argparse.ArgumentParser) -> None:
+    from antroute.export import DEFAULT_MAX_DEVIATION_M
+
+    p.add_argument(
+        "--path",
+        choices=["lattice", "trajectory"],
+        help="export the lattice route or the flyable trajectory (default: the trajectory when "
+        "the result has one)",
+    )
+    p.add_argument(
+        "--max-deviation-m",
+        type=float,
+        default=DEFAULT_MAX_DEVIATION_M,
+        metavar="M",
+        help="trajectory waypoints lie at most this far outside its arcs, so legs flown straight "
+        f"between them stay within it (default {DEFAULT_MAX_DEVIATION_M:g} m)",
+    )
+    p.add_argument(
+        "--every-point",
+        action="store_true",
+        help="export every lattice point (or every sampled trajectory point), not only turns",
+    )
+    p.add_argument(
+        "--allow-infeasible",
+        action="store_true",
+        help="export a route the checker refuses, marked as infeasible in the mission",
+    )
 
 
 def _parameters(args: argparse.Namespace) -> dict[str, Any]:
@@ -291,7 +316,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         fmt, sep, path = item.partition(":")
         if not sep or not path:
             raise _OutputError(f"--export: expected FORMAT:PATH, got {item!r}")
-        _export(result, fmt, path, args.every_point)
+        _export(result, fmt, path, args)
     if args.plot:
         from antroute.plot import plot_result
 
@@ -382,26 +407,56 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return EXIT_FEASIBLE
 
 
-def _export(result: Any, fmt: str, path: str, every_point: bool) -> None:
+def _export(result: Any, fmt: str, path: str, args: argparse.Namespace, source=None) -> None:
     from antroute import export
 
     try:
-        export.export(result, fmt, path, every_point)
+        mission = export.export(
+            result,
+            fmt,
+            path,
+            args.every_point,
+            path=args.path,
+            max_deviation_m=args.max_deviation_m,
+            allow_infeasible=args.allow_infeasible,
+            source=source,
+        )
     except OSError as e:
         raise _OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e
+    if not mission.feasible:
+        print(f"antroute: warning: {path}: {mission.note}", file=sys.stderr)
+
+
+#: Largest result file `export` reads.
+MAX_RESULT_BYTES = 64 * 2**20
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
+    import os
+    import stat
+
+    name = args.result
     try:
-        with open(args.result, encoding="utf-8") as f:
+        info = os.stat(name)
+        if not stat.S_ISREG(info.st_mode):
+            raise _OutputError(f"{name}: not a regular file")
+        if info.st_size > MAX_RESULT_BYTES:
+            raise _OutputError(
+                f"{name}: {info.st_size} bytes; a result file is at most {MAX_RESULT_BYTES} bytes"
+            )
+        with open(name, encoding="utf-8") as f:
             result = json.load(f)
     except OSError as e:
-        raise _OutputError(f"{args.result}: cannot read the result: {e.strerror or e}") from e
+        raise _OutputError(f"{name}: cannot read the result: {e.strerror or e}") from e
     except json.JSONDecodeError as e:
-        raise _OutputError(f"{args.result}:{e.lineno}: not a result JSON file: {e.msg}") from e
+        raise _OutputError(f"{name}:{e.lineno}: not a result JSON file: {e.msg}") from e
+    except UnicodeDecodeError as e:
+        raise _OutputError(f"{name}: not a result JSON file: not UTF-8 text ({e.reason})") from e
+    except RecursionError:
+        raise _OutputError(f"{name}: not a result JSON file: nested too deeply") from None
     if not isinstance(result, dict) or "scenario_definition" not in result:
-        raise _OutputError(f"{args.result}: not a result of `antroute plan --json`")
-    _export(result, args.format, args.out, args.every_point)
+        raise _OutputError(f"{name}: not a result of `antroute plan --json`")
+    _export(result, args.format, args.out, args, source=name)
     return EXIT_FEASIBLE
 
 

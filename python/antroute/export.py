@@ -1,71 +1,333 @@
 """Exports of a planned route to the formats ground-control software loads: QGroundControl
 `.plan`, the `QGC WPL 110` text mission (Mission Planner, pymavlink), KML, GeoJSON (RFC 7946) and
-CSV. Waypoints are by default the points where the heading changes, plus start and target."""
+CSV.
+
+Nothing of a result is trusted as it is flown: its scenario is rebuilt from its own
+`scenario_definition` through the engine (validated as `plan` validates a scenario), its headings
+are recomputed from its waypoints, and the route and the path to export are re-checked by the
+engine's independent checker. An infeasible route is refused unless `allow_infeasible`, and then
+the mission says so. The path is the lattice route (its turn points, or every point) or the
+flyable trajectory, whose arcs become waypoints that keep an autopilot flying straight legs
+within `max_deviation_m` of the arcs."""
 
 from __future__ import annotations
 
 import csv
 import io
+import itertools
 import json
+import math
 import os
+import re
+from dataclasses import dataclass, field
 from typing import Any
 from xml.sax.saxutils import escape
 
+from antroute import _core
 from antroute.geo import GeoFrame
 
 FORMATS = ("qgc-plan", "wpl", "kml", "geojson", "csv")
+PATHS = ("lattice", "trajectory")
+#: Farthest a trajectory waypoint may lie from its arc, metres (`--max-deviation-m`).
+DEFAULT_MAX_DEVIATION_M = 10.0
+#: The range `--max-deviation-m` accepts, metres.
+MAX_DEVIATION_RANGE_M = (0.1, 10_000.0)
 #: MAVLink: MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT, fixed wing, PX4
 NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE, FIXED_WING, PX4 = 16, 0, 3, 1, 12
+#: A heading in the file may differ from the one its waypoints give by this much, degrees.
+HEADING_TOLERANCE_DEG = 1e-6
 
 
-def _result_dict(result: Any) -> dict[str, Any]:
-    return result if isinstance(result, dict) else result.to_dict()
+class ExportError(ValueError):
+    """The result cannot be exported: it is broken, tampered with, or its route is infeasible."""
 
 
-def waypoint_indices(result: dict[str, Any], every_point: bool = False) -> list[int]:
-    """Indices of the exported waypoints: start, every heading change, target (or every point)."""
-    n = len(result["waypoints"])
-    if every_point or n <= 2:
-        return list(range(n))
-    h = result["headings_deg"]
-    keep = [0] + [i for i in range(1, n - 1) if abs(h[i] - h[i - 1]) > 1e-9] + [n - 1]
-    return keep
+@dataclass
+class Mission:
+    """What a writer writes: checked points in cell units, the scenario they were checked
+    against, and the one line that says which path it is and whether it is feasible."""
+
+    scenario: dict[str, Any]
+    planner: str
+    path: str
+    #: index, x, y (cells), heading_deg, turn_radius (cells, None on straight segments)
+    points: list[dict[str, Any]]
+    #: the polyline drawn as the route (KML, GeoJSON): every lattice point, or every trajectory
+    #: waypoint
+    line: list[tuple[float, float]]
+    length_km: float
+    feasible: bool
+    violations: list[str]
+    max_deviation_m: float | None
+    note: str
+    frame: GeoFrame | None = field(default=None, repr=False)
 
 
-def _points(result: dict[str, Any], frame: GeoFrame | None, every_point: bool) -> list[dict]:
+def _result_dict(result: Any) -> Any:
+    return result.to_dict() if hasattr(result, "to_dict") else result
+
+
+def _fail(source: str, fieldname: str, message: str) -> ExportError:
+    return ExportError(f"{source}: {fieldname}: {message}" if fieldname else f"{source}: {message}")
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _first_non_finite(value: Any, where: str) -> str | None:
+    """The key path of the first NaN or infinite number inside ``value`` (JSON allows neither,
+    Python's reader accepts both)."""
+    stack = [(value, where)]
+    while stack:
+        v, at = stack.pop()
+        if isinstance(v, float) and not math.isfinite(v):
+            return f"{at} = {v}"
+        if isinstance(v, dict):
+            stack.extend((x, f"{at}.{k}") for k, x in reversed(list(v.items())))
+        elif isinstance(v, list):
+            stack.extend((x, f"{at}[{i}]") for i, x in reversed(list(enumerate(v))))
+    return None
+
+
+def _shown(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _waypoints(r: dict[str, Any], source: str) -> list[tuple[float, float]]:
+    w = r.get("waypoints")
+    if not isinstance(w, list):
+        got = "missing" if w is None else f"got {_shown(w)}"
+        raise _fail(source, "waypoints", f"must be a list of [x, y] in cells; {got}")
+    if len(w) < 2:
+        raise _fail(source, "waypoints", f"a route needs at least 2 waypoints, got {len(w)}")
     out = []
-    km = result["cell_km"]
-    headings = result["headings_deg"]
-    for i in waypoint_indices(result, every_point):
-        x, y = result["waypoints"][i]
-        lat, lon = frame.to_latlon(x, y) if frame else (None, None)
-        heading = headings[min(i, len(headings) - 1)] if headings else None
-        out.append({"index": i, "x": x, "y": y, "x_km": x * km, "y_km": y * km, "lat": lat,
-                    "lon": lon, "heading_deg": heading})  # fmt: skip
+    for i, p in enumerate(w):
+        if not (isinstance(p, list) and len(p) == 2 and all(map(_is_number, p))):
+            raise _fail(source, f"waypoints[{i}]", f"must be [x, y], two numbers; got {_shown(p)}")
+        x, y = float(p[0]), float(p[1])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise _fail(source, f"waypoints[{i}]", f"must be finite, got {_shown(p)}")
+        out.append((x, y))
     return out
 
 
-def _need_route(result: dict[str, Any]) -> None:
-    if result["status"] != "found":
-        raise ValueError(f"{result['scenario']}: the result has no route to export (no_path)")
+def _check_headings(r: dict[str, Any], source: str, headings: list[float]) -> None:
+    """The file's `headings_deg` must be the headings of its own legs: a file whose headings were
+    changed is refused (headings chose the exported turn points; they are recomputed now)."""
+    h = r.get("headings_deg")
+    if not isinstance(h, list) or len(h) != len(headings):
+        got = "missing" if h is None else (f"{len(h)} values" if isinstance(h, list) else _shown(h))
+        raise _fail(source, "headings_deg", f"must list one heading per leg ({len(headings)}); "
+                    f"got {got}")  # fmt: skip
+    for k, (given, actual) in enumerate(zip(h, headings, strict=True)):
+        if not _is_number(given) or not math.isfinite(given):
+            raise _fail(
+                source, f"headings_deg[{k}]", f"must be a finite number, got {_shown(given)}"
+            )
+        off = abs((given - actual + 180.0) % 360.0 - 180.0)
+        if off > HEADING_TOLERANCE_DEG:
+            raise _fail(source, f"headings_deg[{k}]", f"{given:g} is not the heading of leg {k} "
+                        f"from its waypoints ({actual:g}); the file was changed")  # fmt: skip
 
 
-def to_qgc_plan(result: Any, every_point: bool = False) -> str:
-    """A QGroundControl `.plan` file: the mission, radar areas as exclusion circles and no-fly
-    zones as exclusion polygons of its geofence."""
+def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
+    """The result's scenario, rebuilt and validated by the engine, and its canonical JSON."""
+    sd = r.get("scenario_definition")
+    if not isinstance(sd, dict):
+        got = "missing" if sd is None else f"got {type(sd).__name__} {_shown(sd)}"
+        raise _fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
+    bad = _first_non_finite(sd, "scenario_definition")
+    if bad is not None:
+        raise _fail(
+            source, bad.split(" = ")[0], f"must be a finite number, got {bad.split(' = ')[1]}"
+        )
+    scenario = _core.Scenario.from_json(json.dumps(sd), f"{source}: scenario_definition")
+    return scenario, json.loads(scenario.to_json())
+
+
+def _headings(points: list[tuple[float, float]]) -> list[float]:
+    return [
+        math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) % 360.0
+        for a, b in itertools.pairwise(points)
+    ]
+
+
+def _check(scenario: Any, points: list[tuple[float, float]]) -> dict[str, Any]:
+    return json.loads(_core.check_route(scenario, points))
+
+
+def waypoint_indices(result: dict[str, Any], every_point: bool = False) -> list[int]:
+    """Indices of the exported lattice waypoints: start, every heading change (the headings
+    recomputed from the waypoints), target; or every point."""
+    pts = [tuple(p) for p in result["waypoints"]]
+    n = len(pts)
+    if every_point or n <= 2:
+        return list(range(n))
+    h = _headings(pts)
+    return [0] + [i for i in range(1, n - 1) if abs(h[i] - h[i - 1]) > 1e-9] + [n - 1]
+
+
+def _escape_controls(text: str) -> str:
+    """Control characters (and others no XML 1.0 document may hold) as visible \\x.. escapes."""
+    return re.sub(
+        "[\x00-\x1f\x7f-\x9f\ud800-\udfff\ufffe\uffff]", lambda m: f"\\x{ord(m.group()):02x}", text
+    )
+
+
+def _refuse(source: str, violations: list[str]) -> None:
+    more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
+    raise ExportError(
+        f"{source}: {violations[0]}{more}; refusing to export an infeasible route "
+        "(--allow-infeasible exports it, marked as infeasible in the mission)"
+    )
+
+
+def prepare(
+    result: Any,
+    *,
+    source: str | None = None,
+    path: str | None = None,
+    every_point: bool = False,
+    max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
+    allow_infeasible: bool = False,
+) -> Mission:
+    """Validate and re-check ``result`` (a PlanResult or its JSON dict) and choose the points to
+    export; raises :class:`ExportError` naming ``source`` (the file) and the field."""
     r = _result_dict(result)
-    _need_route(r)
-    s = r["scenario_definition"]
-    frame = GeoFrame(s)
+    if not isinstance(r, dict):
+        raise _fail(
+            source or "<result>", "", "not a result of `antroute plan --json` (not an object)"
+        )
+    source = source or str(r.get("scenario", "<result>"))
+    if path is None:
+        path = "trajectory" if r.get("trajectory") is not None else "lattice"
+    if path not in PATHS:
+        raise _fail(source, "--path", f"must be lattice or trajectory, got {path!r}")
+    lo, hi = MAX_DEVIATION_RANGE_M
+    if not (_is_number(max_deviation_m) and lo <= max_deviation_m <= hi):
+        raise _fail(source, "--max-deviation-m", f"must be in [{lo:g}, {hi:g}] metres, got "
+                    f"{max_deviation_m!r}")  # fmt: skip
+    status = r.get("status")
+    if status != "found":
+        shown = "no_path" if status == "no_path" else _shown(status)
+        raise _fail(source, "status", f"the result has no route to export ({shown})")
+    planner = r.get("planner")
+    if planner not in _core.PLANNERS:
+        raise _fail(source, "planner", f"must be one of {', '.join(_core.PLANNERS)}, got "
+                    f"{_shown(planner)}")  # fmt: skip
+    scenario, definition = _scenario(r, source)
+    route = _waypoints(r, source)
+    _check_headings(r, source, _headings(route))
+    checked = _check(scenario, route)
+    violations = [f"the route's {v['message']}" for v in checked["violations"]]
+    if violations and not allow_infeasible:
+        _refuse(source, violations)
+    km = definition["map"]["cell_km"]
+    geo = definition["map"].get("geo_origin") is not None
+    frame = GeoFrame(definition) if geo else None
+    deviation = None
+    if path == "lattice":
+        keep = waypoint_indices({"waypoints": route}, every_point)
+        pts = [route[i] for i in keep]
+        points = [
+            {"index": i, "x": route[i][0], "y": route[i][1], "turn_radius": None} for i in keep
+        ]
+        what = "the lattice route" + (", every point" if every_point else ", its turn points")
+    else:
+        deviation = float(max_deviation_m)
+        try:
+            flown = json.loads(_core.trajectory_waypoints(scenario, route, deviation / (km * 1e3)))
+        except _core.LimitError as e:
+            raise _fail(source, "--max-deviation-m", f"{max_deviation_m:g} m: {e}") from None
+        except _core.ParameterError as e:
+            raise _fail(source, "--path trajectory", str(e)) from None
+        t = flown["trajectory"]
+        if every_point:
+            fps = [{"point": p, "turn_radius": None} for p in t["points"]]
+        else:
+            fps = flown["waypoints"]
+        pts = [tuple(f["point"]) for f in fps]
+        points = [{"index": k, "x": x, "y": y, "turn_radius": f["turn_radius"]}
+                  for k, (f, (x, y)) in enumerate(zip(fps, pts, strict=True))]  # fmt: skip
+        r_min = scenario.r_min_km / km
+        violations += [
+            f"the trajectory's waypoint {p['index']} rounds an arc of radius "
+            f"{p['turn_radius'] * km:.3f} km, below R_min {scenario.r_min_km:.3f} km"
+            for p in points
+            if p["turn_radius"] is not None and p["turn_radius"] < r_min - 1e-9
+        ]
+        what = (f"the flyable trajectory ({t['source']}, arcs of at least R_min = "
+                f"{scenario.r_min_km:.2f} km), " + ("every sampled point" if every_point else
+                f"its arcs as waypoints at most {deviation:g} m outside them"))  # fmt: skip
+        if t["kept_vertices"]:
+            what += f"; lattice corners kept at waypoints {t['kept_vertices']}"
+    exported = checked if pts == route else _check(scenario, pts)
+    if path == "trajectory" or not violations:
+        label = "the exported trajectory's" if path == "trajectory" else "the exported"
+        violations += [f"{label} {v['message']}" for v in exported["violations"] if pts != route]
+    headings = _headings(pts)
+    for k, p in enumerate(points):
+        p["heading_deg"] = headings[min(k, len(headings) - 1)]
+    feasible = not violations
+    if not feasible and not allow_infeasible:
+        _refuse(source, violations)
+    if feasible:
+        verdict = "checked feasible against its scenario"
+    else:
+        more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
+        verdict = f"NOT FEASIBLE, exported with --allow-infeasible: {violations[0]}{more}"
+    note = f"antroute: {definition['name']} ({planner}), {what}; {verdict}"
+    mission = Mission(
+        scenario=definition, planner=planner, path=path, points=points,
+        length_km=exported["length_km"], feasible=feasible, violations=violations,
+        line=route if path == "lattice" else pts, max_deviation_m=deviation, note=note,
+        frame=frame,
+    )  # fmt: skip
+    if frame is not None:
+        for p in points:
+            p["lat"], p["lon"] = _latlon(frame, p["x"], p["y"], source)
+    return mission
+
+
+def _latlon(frame: GeoFrame, x: float, y: float, source: str) -> tuple[float, float]:
+    lat, lon = frame.to_latlon(x, y)
+    if not (math.isfinite(lat) and math.isfinite(lon) and -90 <= lat <= 90 and -180 <= lon <= 180):
+        raise _fail(source, "waypoints", f"({x}, {y}) has no latitude and longitude ({lat}, {lon})")
+    return lat, lon
+
+
+def _need_frame(m: Mission) -> GeoFrame:
+    # without a geo origin, GeoFrame raises the message that names map.geo_origin
+    return m.frame or GeoFrame(m.scenario)
+
+
+def _acceptance_m(m: Mission) -> float:
+    """MAVLink param 2, the acceptance radius: the deviation bound on a trajectory (an autopilot
+    counting a waypoint reached a turn radius early would cut the arc), 0 (its default) else."""
+    return m.max_deviation_m if m.max_deviation_m is not None else 0.0
+
+
+def _radius_km(m: Mission, p: dict[str, Any]) -> float | None:
+    r = p["turn_radius"]
+    return None if r is None else r * m.scenario["map"]["cell_km"]
+
+
+def to_qgc_plan(m: Mission) -> str:
+    """A QGroundControl `.plan` file: the mission, radar areas as exclusion circles and no-fly
+    zones as exclusion polygons of its geofence; an `antroute` member says which path it is,
+    whether it is feasible, and the turn radius at each item."""
+    frame = _need_frame(m)
+    s = m.scenario
     alt = frame.cruise_alt_m
     mav_frame = FRAME_RELATIVE if frame.alt_reference == "relative" else FRAME_GLOBAL
-    pts = _points(r, frame, every_point)
     items = [
         {"type": "SimpleItem", "command": NAV_WAYPOINT, "frame": mav_frame,
-         "params": [0, 0, 0, None, p["lat"], p["lon"], alt], "doJumpId": k + 1,
+         "params": [0, _acceptance_m(m), 0, None, p["lat"], p["lon"], alt], "doJumpId": k + 1,
          "autoContinue": True, "Altitude": alt,
          "AltitudeMode": 1 if mav_frame == FRAME_RELATIVE else 2, "AMSLAltAboveTerrain": None}
-        for k, p in enumerate(pts)
+        for k, p in enumerate(m.points)
     ]  # fmt: skip
     circles = [
         {"circle": {"center": list(frame.to_latlon(*rd["center"])),
@@ -88,46 +350,55 @@ def to_qgc_plan(result: Any, every_point: bool = False) -> str:
             "vehicleType": FIXED_WING,
             "cruiseSpeed": s["uav"]["speed_kmh"] / 3.6,
             "hoverSpeed": 0,
-            "plannedHomePosition": [pts[0]["lat"], pts[0]["lon"], 0],
+            "plannedHomePosition": [m.points[0]["lat"], m.points[0]["lon"], 0],
             "items": items,
         },
         "geoFence": {"version": 2, "circles": circles, "polygons": polygons},
         "rallyPoints": {"version": 2, "points": []},
+        "antroute": {
+            "path": m.path,
+            "feasible": m.feasible,
+            "note": m.note,
+            "violations": m.violations,
+            "max_deviation_m": m.max_deviation_m,
+            "turn_radius_km": [_radius_km(m, p) for p in m.points],
+        },
     }
-    return json.dumps(plan, indent=2) + "\n"
+    return json.dumps(plan, indent=2, allow_nan=False) + "\n"
 
 
-def to_wpl(result: Any, every_point: bool = False) -> str:
-    """The `QGC WPL 110` text mission: home as item 0, then one waypoint per line, 12
+def to_wpl(m: Mission) -> str:
+    """The `QGC WPL 110` text mission: a `#` comment line (pymavlink reads it as the home item's
+    comment) with the mission's note, home as item 0, then one waypoint per line, 12
     tab-separated fields (index, current, frame, command, p1-p4, lat, lon, alt, autocontinue)."""
-    r = _result_dict(result)
-    _need_route(r)
-    frame = GeoFrame(r["scenario_definition"])
+    frame = _need_frame(m)
     mav_frame = FRAME_RELATIVE if frame.alt_reference == "relative" else FRAME_GLOBAL
-    pts = _points(r, frame, every_point)
-    lines = ["QGC WPL 110"]
-    home = pts[0]
+    lines = ["QGC WPL 110", "# " + _escape_controls(m.note)]
+    home = m.points[0]
     fields = [0, 1, FRAME_GLOBAL, NAV_WAYPOINT, 0, 0, 0, 0]
     lines.append("\t".join(map(str, [*fields, f"{home['lat']:.8f}", f"{home['lon']:.8f}", 0, 1])))
-    for k, p in enumerate(pts, 1):
-        lines.append("\t".join(map(str, [k, 0, mav_frame, NAV_WAYPOINT, 0, 0, 0, 0,
+    accept = f"{_acceptance_m(m):g}"
+    for k, p in enumerate(m.points, 1):
+        lines.append("\t".join(map(str, [k, 0, mav_frame, NAV_WAYPOINT, 0, accept, 0, 0,
                                          f"{p['lat']:.8f}", f"{p['lon']:.8f}",
-                                         frame.cruise_alt_m, 1])))  # fmt: skip
+                                         f"{frame.cruise_alt_m:g}", 1])))  # fmt: skip
     return "\n".join(lines) + "\n"
 
 
-def _features(r: dict[str, Any], frame: GeoFrame, every_point: bool) -> list[dict]:
-    s = r["scenario_definition"]
-    pts = _points(r, frame, every_point)
-    route = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in r["waypoints"])]
+def _features(m: Mission, frame: GeoFrame) -> list[dict]:
+    s = m.scenario
+    route = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in m.line)]
     feats = [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": route},
-              "properties": {"kind": "route", "planner": r["planner"], "length_km": r["length_km"],
-                             "feasible": r["feasible"]}}]  # fmt: skip
-    for p in pts:
+              "properties": {"kind": "route", "path": m.path, "planner": m.planner,
+                             "length_km": m.length_km, "feasible": m.feasible, "note": m.note,
+                             "violations": m.violations,
+                             "max_deviation_m": m.max_deviation_m}}]  # fmt: skip
+    for p in m.points:
         feats.append({"type": "Feature",
                       "geometry": {"type": "Point", "coordinates": [p["lon"], p["lat"]]},
                       "properties": {"kind": "waypoint", "index": p["index"],
-                                     "heading_deg": p["heading_deg"]}})  # fmt: skip
+                                     "heading_deg": p["heading_deg"],
+                                     "turn_radius_km": _radius_km(m, p)}})  # fmt: skip
     for i, rd in enumerate(s.get("radar", [])):
         ring = [[lon, lat] for lat, lon in frame.circle(*rd["center"], rd["radius"])]
         # RFC 7946: exterior rings counter-clockwise (the circle is drawn so)
@@ -142,51 +413,61 @@ def _features(r: dict[str, Any], frame: GeoFrame, every_point: bool) -> list[dic
     return feats
 
 
-def to_geojson(result: Any, every_point: bool = False) -> str:
-    """An RFC 7946 FeatureCollection ([longitude, latitude]) of the route, waypoints and threats."""
-    r = _result_dict(result)
-    _need_route(r)
-    frame = GeoFrame(r["scenario_definition"])
-    fc = {"type": "FeatureCollection", "features": _features(r, frame, every_point)}
-    return json.dumps(fc, indent=1) + "\n"
+def to_geojson(m: Mission) -> str:
+    """An RFC 7946 FeatureCollection ([longitude, latitude]) of the route, waypoints and threats;
+    the route's properties (and a foreign member `antroute`) say which path it is and whether
+    it is feasible, the waypoints' `turn_radius_km` the arc each rounds."""
+    frame = _need_frame(m)
+    fc = {"type": "FeatureCollection", "features": _features(m, frame),
+          "antroute": {"path": m.path, "feasible": m.feasible, "note": m.note}}  # fmt: skip
+    return json.dumps(fc, indent=1, allow_nan=False) + "\n"
 
 
-def to_kml(result: Any, every_point: bool = False) -> str:
-    """KML: the route as a LineString (lon,lat,alt), the radar areas and zones as polygons."""
-    r = _result_dict(result)
-    _need_route(r)
-    frame = GeoFrame(r["scenario_definition"])
+def _xml(text: str) -> str:
+    return escape(_escape_controls(text))
+
+
+def to_kml(m: Mission) -> str:
+    """KML: the route as a LineString (lon,lat,alt), the waypoints (with `turn_radius_km` as
+    extended data), the radar areas and zones as polygons; the document's description is the
+    mission's note."""
+    frame = _need_frame(m)
     alt = frame.cruise_alt_m
     mode = "relativeToGround" if frame.alt_reference == "relative" else "absolute"
 
     def coords(points: list) -> str:
         return " ".join(f"{lon:.8f},{lat:.8f},{a:g}" for lat, lon, a in points)
 
-    route = [(*frame.to_latlon(x, y), alt) for x, y in r["waypoints"]]
+    route = [(*frame.to_latlon(x, y), alt) for x, y in m.line]
+    name = m.path + ("" if m.feasible else " (NOT FEASIBLE)")
     parts = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         '<kml xmlns="http://www.opengis.net/kml/2.2"><Document>',
-        f"<name>{escape(r['scenario'])} ({escape(r['planner'])})</name>",
+        f"<name>{_xml(m.scenario['name'])} ({_xml(m.planner)})</name>",
+        f"<description>{_xml(m.note)}</description>",
         '<Style id="threat"><LineStyle><color>ff555555</color></LineStyle>'
         "<PolyStyle><color>80888888</color></PolyStyle></Style>",
         '<Style id="route"><LineStyle><color>ffff7f00</color><width>3</width></LineStyle></Style>',
-        f"<Placemark><name>route</name><styleUrl>#route</styleUrl><LineString>"
+        f"<Placemark><name>{name}</name><styleUrl>#route</styleUrl><LineString>"
         f"<altitudeMode>{mode}</altitudeMode><coordinates>{coords(route)}</coordinates>"
         "</LineString></Placemark>",
     ]
-    for p in _points(r, frame, every_point):
-        parts.append(f"<Placemark><name>WP {p['index']}</name><Point><altitudeMode>{mode}"
+    for p in m.points:
+        radius = _radius_km(m, p)
+        data = ("" if radius is None else '<ExtendedData><Data name="turn_radius_km"><value>'
+                f"{radius:.6f}</value></Data></ExtendedData>")  # fmt: skip
+        parts.append(f"<Placemark><name>WP {p['index']}</name>{data}<Point><altitudeMode>{mode}"
                      f"</altitudeMode><coordinates>{p['lon']:.8f},{p['lat']:.8f},{alt:g}"
                      "</coordinates></Point></Placemark>")  # fmt: skip
-    s = r["scenario_definition"]
+    s = m.scenario
     zones = [(f"radar {i}", frame.circle(*rd["center"], rd["radius"]))
              for i, rd in enumerate(s.get("radar", []))]  # fmt: skip
     zones += [
         (f"no-fly {i}", [frame.to_latlon(x, y) for x, y in [*z["polygon"], z["polygon"][0]]])
         for i, z in enumerate(s.get("no_fly", []))
     ]
-    for name, ring in zones:
-        parts.append(f"<Placemark><name>{name}</name><styleUrl>#threat</styleUrl><Polygon>"
+    for zname, ring in zones:
+        parts.append(f"<Placemark><name>{zname}</name><styleUrl>#threat</styleUrl><Polygon>"
                      f"<outerBoundaryIs><LinearRing><coordinates>"
                      f"{coords([(lat, lon, 0) for lat, lon in ring])}</coordinates></LinearRing>"
                      "</outerBoundaryIs></Polygon></Placemark>")  # fmt: skip
@@ -194,19 +475,25 @@ def to_kml(result: Any, every_point: bool = False) -> str:
     return "\n".join(parts) + "\n"
 
 
-def to_csv(result: Any, every_point: bool = False) -> str:
-    """One row per waypoint: index, x, y (cells), x_km, y_km, lat, lon, heading_deg. Latitude and
-    longitude are empty for a scenario without `map.geo_origin`."""
-    r = _result_dict(result)
-    _need_route(r)
-    geo = r["scenario_definition"]["map"].get("geo_origin") is not None
-    frame = GeoFrame(r["scenario_definition"]) if geo else None
+CSV_COLUMNS = ["index", "x", "y", "x_km", "y_km", "lat", "lon", "heading_deg", "turn_radius_km",
+               "path", "feasible", "note"]  # fmt: skip
+
+
+def to_csv(m: Mission) -> str:
+    """One row per waypoint: index, x, y (cells), x_km, y_km, lat, lon, heading_deg,
+    turn_radius_km (empty on straight segments), path, feasible; the first row's `note` is the
+    mission's note. Latitude and longitude are empty for a scenario without `map.geo_origin`."""
+    km = m.scenario["map"]["cell_km"]
     buf = io.StringIO()
-    cols = ["index", "x", "y", "x_km", "y_km", "lat", "lon", "heading_deg"]
-    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, lineterminator="\n")
     w.writeheader()
-    for p in _points(r, frame, every_point):
-        w.writerow({k: ("" if p[k] is None else p[k]) for k in cols})
+    for k, p in enumerate(m.points):
+        row = {"index": p["index"], "x": p["x"], "y": p["y"], "x_km": p["x"] * km,
+               "y_km": p["y"] * km, "lat": p.get("lat"), "lon": p.get("lon"),
+               "heading_deg": p["heading_deg"], "turn_radius_km": _radius_km(m, p),
+               "path": m.path, "feasible": str(m.feasible).lower(),
+               "note": _escape_controls(m.note) if k == 0 else None}  # fmt: skip
+        w.writerow({c: ("" if v is None else v) for c, v in row.items()})
     return buf.getvalue()
 
 
@@ -214,10 +501,45 @@ WRITERS = {"qgc-plan": to_qgc_plan, "wpl": to_wpl, "kml": to_kml, "geojson": to_
            "csv": to_csv}  # fmt: skip
 
 
-def export(result: Any, fmt: str, path: str | os.PathLike[str], every_point: bool = False) -> None:
-    """Write ``result`` (a PlanResult or its JSON dict) in format ``fmt`` to ``path``."""
+def export(
+    result: Any,
+    fmt: str,
+    out: str | os.PathLike[str],
+    every_point: bool = False,
+    *,
+    path: str | None = None,
+    max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
+    allow_infeasible: bool = False,
+    source: str | None = None,
+) -> Mission:
+    """Write ``result`` (a PlanResult or its JSON dict) in format ``fmt`` to ``out``.
+
+    ``path`` is ``"lattice"`` or ``"trajectory"`` (default: the trajectory when the result has
+    one); ``max_deviation_m`` bounds how far a trajectory waypoint lies outside its arc;
+    ``allow_infeasible`` exports a route the checker refuses, marked so. ``source`` names the
+    result in messages. Returns the exported :class:`Mission`.
+
+    Examples
+    --------
+    >>> import antroute, tempfile, os
+    >>> s = antroute.Scenario.from_toml(antroute.preset_toml("paper-threat-free").replace(
+    ...     "[map]", "[map]\\ngeo_origin = [47.0, 8.0]"))
+    >>> r = antroute.plan(s, seed=1, iterations=20, trajectory=True)
+    >>> m = export(r, "wpl", os.path.join(tempfile.mkdtemp(), "m.waypoints"))
+    >>> m.path, m.feasible
+    ('trajectory', True)
+    """
     if fmt not in WRITERS:
-        raise ValueError(f"--format: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}")
-    text = WRITERS[fmt](result, every_point)
-    with open(path, "w", encoding="utf-8") as f:
+        raise ExportError(f"--format: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}")
+    mission = prepare(
+        result,
+        source=source,
+        path=path,
+        every_point=every_point,
+        max_deviation_m=max_deviation_m,
+        allow_infeasible=allow_infeasible,
+    )
+    text = WRITERS[fmt](mission)
+    with open(out, "w", encoding="utf-8") as f:
         f.write(text)
+    return mission

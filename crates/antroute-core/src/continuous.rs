@@ -2,18 +2,27 @@
 //! (a tangent graph: tangent segments between circles and arcs along them, searched with A*), and
 //! the flyable trajectory of a lattice route (that path over circles inflated to at least R_min,
 //! when it stays in the route's homotopy class, otherwise circular fillets at the route's
-//! vertices).
+//! vertices). A trajectory is flown as a polyline whose legs stay outside its arcs (`polyline`):
+//! a leg inside an arc along a radar circle would cut into the radar area.
 
+use crate::error::{Error, Result};
 use crate::geom::{self, Point};
 use crate::planner::search::astar;
 use crate::world::World;
 use serde::Serialize;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::{FRAC_PI_4, PI, TAU};
 
 /// Tangent segments touch their own circle: this much slack keeps them from counting as entering.
 const TOUCH: f64 = 1e-7;
 /// Largest spacing of the sampled trajectory points, cells.
 pub const SAMPLE_CELLS: f64 = 0.1;
+/// How far outside an arc's circle its polyline's legs are moved (cells, relative to the radius)
+/// when rounding put a leg tangent to a radar circle inside it.
+const OUTSIDE: f64 = 1e-9;
+/// Rounds of refining an arc whose polyline legs are not clear.
+const REFINE_ROUNDS: usize = 12;
+/// Most waypoints a flown polyline may have.
+pub const MAX_FLIGHT_POINTS: usize = 100_000;
 
 /// A circle to keep out of, in cell units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,7 +99,10 @@ impl Piece {
     }
 
     fn end(&self) -> Point {
-        self.at(1.0)
+        match *self {
+            Piece::Line(_, b) => b,
+            Piece::Arc { .. } => self.at(1.0),
+        }
     }
 }
 
@@ -468,14 +480,222 @@ pub struct ArcSpec {
 pub struct Trajectory {
     /// `tangent` (the shortest flyable path in the route's homotopy class) or `fillet`.
     pub source: String,
-    /// Sampled points, cell units, at most 0.1 cell apart.
+    /// Sampled points, cell units, at most 0.1 cell apart: on the straight segments, and round
+    /// each arc on the outside (the legs between them are tangent to the arc or just outside it),
+    /// so that the polyline through them keeps out of what the arcs keep out of.
     pub points: Vec<[f64; 2]>,
     pub arcs: Vec<ArcSpec>,
     pub length_km: f64,
     /// Route vertices left as corners because a fillet there would enter a radar area or zone.
     pub kept_vertices: Vec<usize>,
-    /// True if the sampled trajectory keeps out of every radar area and no-fly zone.
+    /// True if the trajectory and the polyline through its points keep out of every radar area
+    /// and no-fly zone and stay on the map.
     pub clear: bool,
+    /// The straight segments and arcs themselves.
+    #[serde(skip)]
+    pub pieces: Vec<Piece>,
+}
+
+/// One waypoint of a trajectory flown as straight legs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FlightPoint {
+    /// Cell units.
+    pub point: [f64; 2],
+    /// The radius of the arc this waypoint rounds, cells; None on a straight segment.
+    pub turn_radius: Option<f64>,
+}
+
+/// True if a leg of a flown polyline is on the map, out of every radar area and off every no-fly
+/// zone, decided as the route checker decides it (no slack).
+fn leg_clear(world: &World, a: Point, b: Point) -> bool {
+    let map = &world.scenario.map;
+    map.contains_point(a)
+        && map.contains_point(b)
+        && world.threats.segment_enters(a, b).is_none()
+        && !world
+            .zones
+            .iter()
+            .any(|z| geom::segment_touches_polygon(a, b, z))
+}
+
+/// The pieces as a polyline: the start, for each arc the vertices of a polygon circumscribed about
+/// it (each leg tangent to the arc at the middle of its share, eq. s = R (sec(theta/2) - 1) for the
+/// farthest a vertex lies outside), the end. Arcs get shares whose vertices lie at most
+/// `max_deviation` outside the arc and whose legs turn by less than the UAV's turn limit, then
+/// every leg longer than `max_leg` is split evenly. An arc whose legs are not clear (see
+/// `leg_clear`) is refined: its legs moved `OUTSIDE` out, then its shares halved. Returns the points with the
+/// radius of the arc each rounds; `Error::Limit` beyond `limit` points.
+fn polyline(
+    world: &World,
+    pieces: &[Piece],
+    max_deviation: f64,
+    max_leg: f64,
+    limit: usize,
+) -> Result<Vec<FlightPoint>> {
+    struct ArcShare {
+        piece: usize,
+        shares: usize,
+        outside: f64,
+    }
+    // consecutive legs round an arc turn by twice the half share: keep that within the turn limit
+    let by_turn = (0.99 * world.scenario.uav.turn_limit_deg.to_radians() / 2.0).min(FRAC_PI_4);
+    let share_angle = |r: f64| {
+        let by_deviation = if max_deviation.is_finite() {
+            (r / (r + max_deviation)).acos()
+        } else {
+            FRAC_PI_4
+        };
+        let by_leg = if max_leg.is_finite() {
+            (max_leg / (2.0 * r)).atan()
+        } else {
+            FRAC_PI_4
+        };
+        by_deviation.min(by_leg).min(by_turn)
+    };
+    let mut arcs: Vec<ArcShare> = Vec::new();
+    let mut wanted = 2.0;
+    for (k, p) in pieces.iter().enumerate() {
+        if let Piece::Arc {
+            radius, from, to, ..
+        } = *p
+        {
+            let half = share_angle(radius);
+            let n = ((to - from).abs() / (2.0 * half)).ceil().max(1.0);
+            wanted += n;
+            arcs.push(ArcShare {
+                piece: k,
+                shares: n.min(limit as f64) as usize,
+                outside: 0.0,
+            });
+        }
+    }
+    let too_many = |n: f64| {
+        Error::limit(
+            &world.scenario.name,
+            "trajectory",
+            format!(
+                "flying the trajectory's arcs within {} cells would take {n:.0} waypoints, more than \
+                 {limit}; allow a larger deviation",
+                max_deviation
+            ),
+        )
+    };
+    if wanted > limit as f64 {
+        return Err(too_many(wanted));
+    }
+    // (point, arc share index) of the polyline before legs are split
+    let build = |arcs: &[ArcShare]| -> Vec<(Point, Option<usize>)> {
+        let mut out: Vec<(Point, Option<usize>)> = Vec::new();
+        if let Some(first) = pieces.first() {
+            out.push((first.at(0.0), None));
+        }
+        for (a, share) in arcs.iter().enumerate() {
+            let Piece::Arc {
+                center,
+                radius,
+                from,
+                to,
+            } = pieces[share.piece]
+            else {
+                unreachable!("arc shares index arcs")
+            };
+            let half = (to - from) / (2 * share.shares) as f64;
+            let r = (radius + share.outside) / half.cos();
+            for i in 0..share.shares {
+                let angle = from + (2 * i + 1) as f64 * half;
+                out.push((
+                    Point::new(center.x + r * angle.cos(), center.y + r * angle.sin()),
+                    Some(a),
+                ));
+            }
+        }
+        if let Some(last) = pieces.last() {
+            out.push((last.end(), None));
+        }
+        out
+    };
+    let mut pts = build(&arcs);
+    for _ in 0..REFINE_ROUNDS {
+        let mut refine = vec![false; arcs.len()];
+        for w in pts.windows(2) {
+            let ((a, ia), (b, ib)) = (w[0], w[1]);
+            if !leg_clear(world, a, b) {
+                for k in [ia, ib].into_iter().flatten() {
+                    refine[k] = true;
+                }
+            }
+        }
+        if !refine.contains(&true) {
+            break;
+        }
+        for (share, _) in arcs.iter_mut().zip(&refine).filter(|(_, r)| **r) {
+            let Piece::Arc { radius, .. } = pieces[share.piece] else {
+                continue;
+            };
+            // first move the legs off the circle (rounding put one tangent leg inside), then
+            // also halve the shares (a leg cuts something between the polygon and the arc)
+            if share.outside == 0.0 {
+                share.outside = OUTSIDE * radius.max(1.0);
+            } else {
+                share.shares *= 2;
+                share.outside *= 2.0;
+            }
+        }
+        let n: usize = arcs.iter().map(|a| a.shares).sum();
+        if n + 2 > limit {
+            break;
+        }
+        pts = build(&arcs);
+    }
+    let mut out: Vec<FlightPoint> = Vec::new();
+    let radius_of = |a: Option<usize>| {
+        a.and_then(|a| match pieces[arcs[a].piece] {
+            Piece::Arc { radius, .. } => Some(radius),
+            Piece::Line(..) => None,
+        })
+    };
+    for (k, &(p, arc)) in pts.iter().enumerate() {
+        if k > 0 && max_leg.is_finite() {
+            let q = pts[k - 1].0;
+            let n = (q.dist(p) / max_leg).ceil().max(1.0);
+            if out.len() as f64 + n > limit as f64 {
+                return Err(too_many(out.len() as f64 + n));
+            }
+            for i in 1..n as usize {
+                let t = i as f64 / n;
+                out.push(FlightPoint {
+                    point: [q.x + t * (p.x - q.x), q.y + t * (p.y - q.y)],
+                    turn_radius: None,
+                });
+            }
+        }
+        out.push(FlightPoint {
+            point: [p.x, p.y],
+            turn_radius: radius_of(arc),
+        });
+    }
+    Ok(out)
+}
+
+impl Trajectory {
+    /// Waypoints for an autopilot that flies straight legs between them: none lies farther than
+    /// `max_deviation` cells outside an arc, and every leg keeps out of what the arcs keep out of
+    /// (see `polyline`). `Error::Limit` if that would take more than `MAX_FLIGHT_POINTS`.
+    pub fn flight_points(&self, world: &World, max_deviation: f64) -> Result<Vec<FlightPoint>> {
+        if !(max_deviation > 0.0 && max_deviation.is_finite()) {
+            return Err(Error::parameter(
+                "max_deviation",
+                format!("must be a positive number of cells, got {max_deviation}"),
+            ));
+        }
+        polyline(
+            world,
+            &self.pieces,
+            max_deviation,
+            f64::INFINITY,
+            MAX_FLIGHT_POINTS,
+        )
+    }
 }
 
 /// True if the arc enters the circle (`center`, `radius`): exact, from the distance of the
@@ -544,14 +764,17 @@ fn piece_clear(world: &World, piece: &Piece) -> bool {
 }
 
 fn to_trajectory(pieces: &[Piece], source: &str, kept: Vec<usize>, world: &World) -> Trajectory {
-    let mut pts = Vec::new();
-    for p in pieces {
-        p.sample(&mut pts);
-    }
-    if let Some(last) = pieces.last() {
-        pts.push(last.end());
-    }
-    let clear = pieces.iter().all(|p| piece_clear(world, p));
+    // within SAMPLE_CELLS, arcs get about 1 / (8 R) cells of deviation (see `polyline`)
+    let pts: Vec<Point> = polyline(world, pieces, f64::INFINITY, SAMPLE_CELLS, usize::MAX)
+        .map(|f| {
+            f.iter()
+                .map(|p| Point::new(p.point[0], p.point[1]))
+                .collect()
+        })
+        .unwrap_or_default();
+    let clear = pieces.iter().all(|p| piece_clear(world, p))
+        && pts.len() >= 2
+        && pts.windows(2).all(|w| leg_clear(world, w[0], w[1]));
     let arcs = pieces
         .iter()
         .filter_map(|p| match *p {
@@ -576,6 +799,7 @@ fn to_trajectory(pieces: &[Piece], source: &str, kept: Vec<usize>, world: &World
         length_km: pieces.iter().map(Piece::length).sum::<f64>() * world.scenario.map.cell_km,
         kept_vertices: kept,
         clear,
+        pieces: pieces.to_vec(),
     }
 }
 

@@ -1,6 +1,7 @@
 //! A route as a polyline of waypoints and its metrics. `evaluate` is the independent checker: it
 //! works from the scenario's geometry alone (never from a planner's lattice tables), so every route
-//! any planner calls feasible is verified by the same code.
+//! any planner calls feasible is verified by the same code, and it says which leg breaks which
+//! constraint and by how much (an export refuses a tampered result with that line).
 
 use crate::geom::{self, Point};
 use crate::scenario::Scenario;
@@ -11,6 +12,8 @@ use serde::Serialize;
 const TURN_EPS_DEG: f64 = 1e-9;
 /// Largest spacing, in cells, of the samples that integrate the exposure along a segment.
 const EXPOSURE_SAMPLE_CELLS: f64 = 0.1;
+/// Most samples on one segment (a leg across the largest map takes about 60,000).
+const MAX_EXPOSURE_SAMPLES: f64 = 1e6;
 
 /// Everything the checker measures on a route.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -35,6 +38,45 @@ pub struct RouteMetrics {
     pub min_clearance_km: Option<f64>,
     /// Line integral of the threat degree along the route, in km (threat-km).
     pub exposure: f64,
+    /// Every broken constraint (empty for a feasible route): the endpoints, waypoints off the map,
+    /// radar areas and zones leg by leg, then the start heading rule and the turns.
+    pub violations: Vec<Violation>,
+}
+
+/// The constraint a violation breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Constraint {
+    /// The route does not start at the start or does not end at the target.
+    Endpoints,
+    /// A waypoint lies off the map.
+    Bounds,
+    /// A leg turns from the previous one by more than the UAV's turn limit.
+    Turn,
+    /// The first leg breaks the start heading rule (`start_heading_deg` or its range).
+    StartHeading,
+    /// A leg enters a radar area.
+    Radar,
+    /// A leg touches a no-fly zone.
+    NoFly,
+}
+
+/// One broken constraint: where, against what, and by how much.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Violation {
+    pub constraint: Constraint,
+    /// The leg from waypoint `leg` to `leg + 1` (None for `bounds` and `endpoints`).
+    pub leg: Option<usize>,
+    /// The waypoint (for `bounds` and `endpoints`).
+    pub waypoint: Option<usize>,
+    /// The radar's or no-fly zone's index in the scenario.
+    pub index: Option<usize>,
+    /// How much: km inside the radar area (its radius less the leg's distance from its centre);
+    /// km of the leg inside the zone (0 when it only touches the edge); degrees beyond the turn
+    /// limit or the start heading rule; km off the map; km from the start or the target.
+    pub amount: f64,
+    /// The same as one line for a person.
+    pub message: String,
 }
 
 impl RouteMetrics {
@@ -48,6 +90,111 @@ impl RouteMetrics {
     }
 }
 
+/// A distance or angle for a message: three decimals, or two significant digits below 0.001
+/// and in exponent form from a million.
+fn shown(x: f64) -> String {
+    if !x.is_finite() {
+        x.to_string()
+    } else if x.abs() >= 1e6 {
+        format!("{x:.3e}")
+    } else if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:.1e}")
+    } else {
+        let s = format!("{x:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+fn legs_text(leg: usize) -> String {
+    format!("leg {leg} (waypoints {leg} to {})", leg + 1)
+}
+
+/// Length of the segment `a`-`b` inside the closed polygon, from the parameters where it meets the
+/// polygon's edges (a segment along an edge counts as inside).
+fn length_inside(a: Point, b: Point, polygon: &[Point]) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let len2 = dx * dx + dy * dy;
+    if len2 == 0.0 {
+        return 0.0;
+    }
+    let mut ts = vec![0.0, 1.0];
+    let n = polygon.len();
+    for i in 0..n {
+        let (c, d) = (polygon[i], polygon[(i + 1) % n]);
+        let (ex, ey) = (d.x - c.x, d.y - c.y);
+        let den = dx * ey - dy * ex;
+        let (wx, wy) = (c.x - a.x, c.y - a.y);
+        if den != 0.0 {
+            let t = (wx * ey - wy * ex) / den;
+            let u = (wx * dy - wy * dx) / den;
+            if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+                ts.push(t);
+            }
+        } else {
+            // parallel: the edge's ends projected onto the segment
+            for p in [c, d] {
+                let t = ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2;
+                if (0.0..=1.0).contains(&t) {
+                    ts.push(t);
+                }
+            }
+        }
+    }
+    ts.sort_by(f64::total_cmp);
+    let len = len2.sqrt();
+    ts.windows(2)
+        .filter(|w| {
+            let t = 0.5 * (w[0] + w[1]);
+            geom::point_in_polygon(Point::new(a.x + t * dx, a.y + t * dy), polygon)
+        })
+        .map(|w| (w[1] - w[0]) * len)
+        .sum()
+}
+
+/// Distance of a point outside the map's rectangle from it, cells (0 on or inside it).
+fn off_map(scenario: &Scenario, p: Point) -> f64 {
+    let o = scenario.map.origin();
+    let (x0, y0) = (o[0] as f64, o[1] as f64);
+    let (x1, y1) = (
+        x0 + f64::from(scenario.map.cells[0]) - 1.0,
+        y0 + f64::from(scenario.map.cells[1]) - 1.0,
+    );
+    let dx = (x0 - p.x).max(p.x - x1).max(0.0);
+    let dy = (y0 - p.y).max(p.y - y1).max(0.0);
+    dx.hypot(dy)
+}
+
+/// The start heading rule's violation of a first leg heading `h`: (degrees beyond, message).
+fn start_heading_violation(scenario: &Scenario, h: f64) -> Option<(f64, String)> {
+    let u = &scenario.uav;
+    if u.start_heading_allowed(h) {
+        return None;
+    }
+    if let Some(h0) = u.start_heading_deg {
+        let over = geom::turn_deg(h0, h) - u.turn_limit_deg;
+        let text = format!(
+            "{} heads {} deg, {} deg from start_heading_deg {} (turn limit {} deg)",
+            legs_text(0),
+            shown(h),
+            shown(geom::turn_deg(h0, h)),
+            shown(h0),
+            shown(u.turn_limit_deg)
+        );
+        return Some((over, text));
+    }
+    let [from, to] = u.start_heading_range_deg?;
+    let over = geom::turn_deg(from, h).min(geom::turn_deg(to, h));
+    let text = format!(
+        "{} heads {} deg, {} deg outside start_heading_range_deg [{}, {}]",
+        legs_text(0),
+        shown(h),
+        shown(over),
+        shown(from),
+        shown(to)
+    );
+    Some((over, text))
+}
+
 /// Measures a route (waypoints in cell units, start to target) against the scenario.
 pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point]) -> RouteMetrics {
     let km = scenario.map.cell_km;
@@ -56,26 +203,153 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
         .iter()
         .map(|(a, b)| geom::heading_deg(b.x - a.x, b.y - a.y))
         .collect();
-    let limit = scenario.uav.turn_limit_deg + TURN_EPS_DEG;
-    let mut turns: Vec<f64> = headings_deg
+    let limit_deg = scenario.uav.turn_limit_deg;
+    let limit = limit_deg + TURN_EPS_DEG;
+    let mut violations = Vec::new();
+    let mut push = |constraint, leg, waypoint, index, amount, message: String| {
+        violations.push(Violation {
+            constraint,
+            leg,
+            waypoint,
+            index,
+            amount,
+            message,
+        });
+    };
+    // endpoints and bounds
+    let endpoints_ok = waypoints.len() >= 2
+        && waypoints[0] == scenario.start_point()
+        && waypoints[waypoints.len() - 1] == scenario.target_point();
+    if waypoints.len() < 2 {
+        let message = format!(
+            "the route has {} waypoint(s); it needs at least 2",
+            waypoints.len()
+        );
+        push(Constraint::Endpoints, None, None, None, 0.0, message);
+    } else {
+        let last = waypoints.len() - 1;
+        for (i, end, what) in [
+            (0, scenario.start_point(), "start"),
+            (last, scenario.target_point(), "target"),
+        ] {
+            let p = waypoints[i];
+            if p != end {
+                let message = format!(
+                    "waypoint {i} ({}, {}) is not the {what} ({}, {}): {} km away",
+                    shown(p.x),
+                    shown(p.y),
+                    shown(end.x),
+                    shown(end.y),
+                    shown(p.dist(end) * km)
+                );
+                push(
+                    Constraint::Endpoints,
+                    None,
+                    Some(i),
+                    None,
+                    p.dist(end) * km,
+                    message,
+                );
+            }
+        }
+    }
+    let mut bounds_violations = 0;
+    for (i, p) in waypoints.iter().enumerate() {
+        if !scenario.map.contains_point(*p) {
+            bounds_violations += 1;
+            let off = off_map(scenario, *p) * km;
+            let message = format!(
+                "waypoint {i} ({}, {}) lies off the map by {} km",
+                shown(p.x),
+                shown(p.y),
+                shown(off)
+            );
+            push(Constraint::Bounds, None, Some(i), None, off, message);
+        }
+    }
+    // radar areas and no-fly zones, leg by leg
+    let zones: Vec<Vec<Point>> = scenario.no_fly.iter().map(|z| z.points()).collect();
+    let (mut threat_violations, mut no_fly_violations) = (0, 0);
+    for (leg, &(a, b)) in segments.iter().enumerate() {
+        let mut entered = false;
+        for (k, r) in threats.radars.iter().enumerate() {
+            if geom::segment_enters_circle(a, b, r.center, r.radius) {
+                entered = true;
+                let d = geom::segment_point_dist2(a, b, r.center).sqrt();
+                let depth = (r.radius - d).max(0.0) * km;
+                let message = format!(
+                    "{} enters radar {k} (radius {} km) by {} km",
+                    legs_text(leg),
+                    shown(r.radius * km),
+                    shown(depth)
+                );
+                push(Constraint::Radar, Some(leg), None, Some(k), depth, message);
+            }
+        }
+        threat_violations += usize::from(entered);
+        let mut touched = false;
+        for (k, z) in zones.iter().enumerate() {
+            if geom::segment_touches_polygon(a, b, z) {
+                touched = true;
+                let inside = length_inside(a, b, z) * km;
+                let message = if inside > 0.0 {
+                    format!(
+                        "{} crosses no-fly zone {k} for {} km",
+                        legs_text(leg),
+                        shown(inside)
+                    )
+                } else {
+                    format!("{} touches no-fly zone {k}", legs_text(leg))
+                };
+                push(Constraint::NoFly, Some(leg), None, Some(k), inside, message);
+            }
+        }
+        no_fly_violations += usize::from(touched);
+    }
+    // turns, the start heading rule
+    let turns: Vec<f64> = headings_deg
         .windows(2)
         .map(|h| geom::turn_deg(h[0], h[1]))
         .collect();
-    if let (Some(h0), Some(&first)) = (scenario.uav.start_heading_deg, headings_deg.first()) {
-        turns.push(geom::turn_deg(h0, first));
+    let start_turn = match (scenario.uav.start_heading_deg, headings_deg.first()) {
+        (Some(h0), Some(&first)) => Some(geom::turn_deg(h0, first)),
+        _ => None,
+    };
+    let mut turn_violations = 0;
+    if let Some(&first) = headings_deg.first()
+        && let Some((over, message)) = start_heading_violation(scenario, first)
+    {
+        turn_violations += 1;
+        push(Constraint::StartHeading, Some(0), None, None, over, message);
     }
-    let start_breaks = headings_deg
-        .first()
-        .is_some_and(|&h| !scenario.uav.start_heading_allowed(h));
-    let turn_violations = turns.iter().filter(|&&t| t > limit).count()
-        + usize::from(start_breaks && scenario.uav.start_heading_deg.is_none());
-    let zones: Vec<Vec<Point>> = scenario.no_fly.iter().map(|z| z.points()).collect();
+    for (k, &t) in turns.iter().enumerate() {
+        if t > limit {
+            turn_violations += 1;
+            let message = format!(
+                "{} turns {} deg from leg {k} (turn limit {} deg)",
+                legs_text(k + 1),
+                shown(t),
+                shown(limit_deg)
+            );
+            push(
+                Constraint::Turn,
+                Some(k + 1),
+                None,
+                None,
+                t - limit_deg,
+                message,
+            );
+        }
+    }
     let length_cells: f64 = segments.iter().map(|(a, b)| a.dist(*b)).sum();
     let exposure_cells: f64 = segments
         .iter()
         .map(|&(a, b)| {
             let len = a.dist(b);
-            let n = (len / EXPOSURE_SAMPLE_CELLS).ceil().max(1.0);
+            // a leg far off the map (a broken file) is sampled more coarsely, not without end
+            let n = (len / EXPOSURE_SAMPLE_CELLS)
+                .ceil()
+                .clamp(1.0, MAX_EXPOSURE_SAMPLES);
             let ds = len / n;
             (0..n as usize)
                 .map(|i| {
@@ -88,34 +362,20 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
     RouteMetrics {
         length_cells,
         length_km: length_cells * km,
-        max_turn_deg: turns.iter().copied().fold(0.0, f64::max),
+        max_turn_deg: turns.iter().chain(&start_turn).copied().fold(0.0, f64::max),
         headings_deg,
         turn_violations,
-        threat_violations: segments
-            .iter()
-            .filter(|(a, b)| threats.segment_enters(*a, *b).is_some())
-            .count(),
-        no_fly_violations: segments
-            .iter()
-            .filter(|(a, b)| {
-                zones
-                    .iter()
-                    .any(|z| geom::segment_touches_polygon(*a, *b, z))
-            })
-            .count(),
-        bounds_violations: waypoints
-            .iter()
-            .filter(|p| !scenario.map.contains_point(**p))
-            .count(),
-        endpoints_ok: waypoints.len() >= 2
-            && waypoints[0] == scenario.start_point()
-            && waypoints[waypoints.len() - 1] == scenario.target_point(),
+        threat_violations,
+        no_fly_violations,
+        bounds_violations,
+        endpoints_ok,
         min_clearance_km: segments
             .iter()
             .filter_map(|(a, b)| threats.clearance(*a, *b))
             .reduce(f64::min)
             .map(|c| c * km),
         exposure: exposure_cells * km,
+        violations,
     }
 }
 
@@ -165,5 +425,91 @@ mod tests {
         let m = evaluate(&s, &t, &pts(&[(0.0, 0.0), (0.0, -7.0)]));
         assert!(!m.endpoints_ok);
         assert_eq!(m.bounds_violations, 1);
+    }
+
+    #[test]
+    fn violations_name_the_leg_the_constraint_and_how_much() {
+        let s = scenario();
+        let t = ThreatField::new(&s);
+        let m = evaluate(
+            &s,
+            &t,
+            &pts(&[(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (8.0, 0.0)]),
+        );
+        let lines: Vec<&str> = m.violations.iter().map(|v| v.message.as_str()).collect();
+        assert_eq!(
+            lines,
+            [
+                // through the centre: the whole radius, 2 cells of 2 km
+                "leg 1 (waypoints 1 to 2) enters radar 0 (radius 4 km) by 4 km",
+                // (4, 3) is 1/sqrt(2) cells from the line x + y = 8
+                "leg 2 (waypoints 2 to 3) enters radar 0 (radius 4 km) by 2.586 km",
+                "leg 1 (waypoints 1 to 2) turns 90 deg from leg 0 (turn limit 30 deg)",
+                "leg 2 (waypoints 2 to 3) turns 135 deg from leg 1 (turn limit 30 deg)",
+            ]
+        );
+        let radar = &m.violations[1];
+        assert_eq!(
+            (radar.constraint, radar.leg, radar.index),
+            (Constraint::Radar, Some(2), Some(0))
+        );
+        assert!((radar.amount - (2.0 - 0.5f64.sqrt()) * 2.0).abs() < 1e-12);
+        // the counts are of legs, as before
+        assert_eq!((m.threat_violations, m.turn_violations), (2, 2));
+        let m = evaluate(&s, &t, &pts(&[(1.0, 0.0), (0.0, -7.0)]));
+        assert_eq!(m.violations.len(), 3, "{:?}", m.violations);
+        let lines: Vec<&str> = m.violations.iter().map(|v| v.message.as_str()).collect();
+        assert_eq!(
+            lines,
+            [
+                "waypoint 0 (1, 0) is not the start (0, 0): 2 km away",
+                "waypoint 1 (0, -7) is not the target (8, 0): 21.26 km away",
+                "waypoint 1 (0, -7) lies off the map by 2 km",
+            ]
+        );
+    }
+
+    #[test]
+    fn a_leg_through_a_zone_is_measured_inside_it() {
+        let text = "start = [0, 0]\ntarget = [8, 0]\n[map]\ncells = [12, 12]\ncell_km = 2.0\n\
+                    origin = [-2, -6]\n[[no_fly]]\npolygon = [[3, -1], [5, -1], [5, 1], [3, 1]]\n\
+                    [[no_fly]]\npolygon = [[0, 1], [2, 1], [2, 3]]\n";
+        let s = Scenario::from_toml_str(text, "z.toml").unwrap();
+        let t = ThreatField::new(&s);
+        let m = evaluate(&s, &t, &pts(&[(0.0, 0.0), (8.0, 0.0)]));
+        assert_eq!(m.violations.len(), 1);
+        assert_eq!(
+            m.violations[0].message,
+            "leg 0 (waypoints 0 to 1) crosses no-fly zone 0 for 4 km"
+        );
+        // along the edge of zone 1 counts as inside; the corner (2, 1) only touches zone 1
+        let m = evaluate(&s, &t, &pts(&[(0.0, 0.0), (0.0, 2.0), (8.0, 0.0)]));
+        let lines: Vec<&str> = m.violations.iter().map(|v| v.message.as_str()).collect();
+        assert!(
+            lines.contains(&"leg 0 (waypoints 0 to 1) touches no-fly zone 1"),
+            "{lines:?}"
+        );
+        let m = evaluate(&s, &t, &pts(&[(0.0, 1.0), (2.0, 1.0)]));
+        assert_eq!(
+            m.violations.last().unwrap().amount,
+            4.0,
+            "2 cells along the edge"
+        );
+    }
+
+    #[test]
+    fn huge_coordinates_are_shown_briefly() {
+        let s = scenario();
+        let t = ThreatField::new(&s);
+        let m = evaluate(&s, &t, &pts(&[(0.0, 0.0), (1e300, 0.0), (8.0, 0.0)]));
+        let off = m
+            .violations
+            .iter()
+            .find(|v| v.constraint == Constraint::Bounds)
+            .unwrap();
+        assert_eq!(
+            off.message,
+            "waypoint 1 (1.000e300, 0) lies off the map by 2.000e300 km"
+        );
     }
 }

@@ -176,3 +176,45 @@ fn either_way_round_a_symmetric_zone_gets_its_shortest_flyable_path() {
         );
     }
 }
+
+/// Every chord of `trajectory.points`, checked by the route checker: on every preset, round a
+/// zone's corner, and for a route in another homotopy class, the polyline enters no radar area,
+/// touches no zone and stays on the map (the arcs sampled on the circles cut radar areas by about
+/// 1.2 m and zones by 0.4 m).
+#[test]
+fn the_sampled_points_are_clear_chord_by_chord() {
+    let zone = presets::toml_text("paper-threat-free").unwrap().to_string()
+        + "\n[[no_fly]]\npolygon = [[-1, -3], [3, -3], [3, 1], [-1, 1]]\n";
+    let mut worlds: Vec<World> = presets::names()
+        .into_iter()
+        .map(|n| World::new(presets::preset(n).unwrap()))
+        .collect();
+    worlds.push(World::new(
+        antroute_core::Scenario::from_toml_str(&zone, "zone.toml").unwrap(),
+    ));
+    let mut checked = 0;
+    for world in &worlds {
+        for seed in 0..3 {
+            let mut r = planner::plan(world, "aco", &json!({}), seed, &mut NoObserver).unwrap();
+            planner::add_trajectory(world, &mut r);
+            let t = r.trajectory.unwrap();
+            let pts: Vec<Point> = t.points.iter().map(|p| Point::new(p[0], p[1])).collect();
+            let m = antroute_core::path::evaluate(&world.scenario, &world.threats, &pts);
+            let name = &world.scenario.name;
+            assert!(t.clear, "{name} seed {seed}");
+            assert_eq!(
+                (
+                    m.threat_violations,
+                    m.no_fly_violations,
+                    m.bounds_violations
+                ),
+                (0, 0, 0),
+                "{name} seed {seed}: {:?}",
+                m.violations.first()
+            );
+            assert!(m.endpoints_ok, "{name}");
+            checked += t.arcs.len();
+        }
+    }
+    assert!(checked > 20, "the scenarios have arcs to check ({checked})");
+}

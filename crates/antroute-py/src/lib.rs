@@ -1,6 +1,8 @@
 //! PyO3 bindings of antroute-core. Its modules mirror the core's; nothing else lives here.
 
+mod continuous;
 mod errors;
+mod path;
 mod planner;
 mod scenario;
 
@@ -15,6 +17,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::generate, m)?)?;
     m.add_function(wrap_pyfunction!(planner::plan, m)?)?;
     m.add_function(wrap_pyfunction!(planner::resolve_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(path::check_route, m)?)?;
+    m.add_function(wrap_pyfunction!(continuous::trajectory_waypoints, m)?)?;
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
     m.add("ParameterError", py.get_type::<errors::ParameterError>())?;
     m.add("LimitError", py.get_type::<errors::LimitError>())?;
