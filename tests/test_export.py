@@ -343,7 +343,7 @@ def test_every_trajectory_leg_stays_within_the_deviation_bound(round_a_radar, bo
 
 def test_a_smaller_bound_takes_more_waypoints(round_a_radar):
     counts = [len(export.prepare(round_a_radar, max_deviation_m=b).points) for b in (100, 10, 1)]
-    assert counts[0] < counts[1] < counts[2]
+    assert [c - 2 for c in counts] == [4, 12, 35]  # the README's figures
     # the sagitta rule: shares of the 46-degree arc of R = 15 km within 10 m
     arc = round_a_radar.trajectory["arcs"][0]
     sweep = math.radians(abs(arc["end_angle_deg"] - arc["start_angle_deg"]))
