@@ -68,3 +68,8 @@ def plan(
 def read_scenario_text(path: str) -> str:
     """The text of a scenario file; refused before reading when it is not a regular file or
     larger than 64 MiB, and when it is not UTF-8 (``LimitError`` / ``ScenarioError``)."""
+
+def check_route(scenario: Scenario, waypoints: list[tuple[float, float]]) -> str: ...
+def trajectory_waypoints(
+    scenario: Scenario, waypoints: list[tuple[float, float]], max_deviation_cells: float
+) -> str: ...
