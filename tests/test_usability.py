@@ -296,3 +296,10 @@ def test_errors_raised_in_python_have_the_place_attributes(tmp_path):
     with pytest.raises(antroute.ParameterError) as e:
         antroute.compare.compare("paper-two-adjusted", [], seeds=1)
     assert (e.value.path, e.value.line, e.value.field) == (None, None, None)
+
+
+def test_an_unknown_export_format_names_the_export_option_before_planning(tmp_path):
+    out = run("plan", "paper-two-adjusted", "--export", f"kmz:{tmp_path / 'x.kmz'}")
+    assert out.returncode == 2
+    assert out.stderr.startswith("antroute: error: --export: unknown format `kmz` in 'kmz:")
+    assert "R_min" not in out.stdout, "refused before planning"

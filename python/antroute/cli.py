@@ -323,8 +323,27 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return EXIT_FEASIBLE
 
 
+def _export_targets(items: list[str]) -> list[tuple[str, str]]:
+    """The (format, path) of every --export, checked before anything is planned."""
+    from antroute.export import FORMATS
+
+    out = []
+    for item in items:
+        fmt, sep, path = item.partition(":")
+        if not sep or not path:
+            raise _OutputError(f"--export: expected FORMAT:PATH, got {item!r}")
+        if fmt not in FORMATS:
+            raise _OutputError(
+                f"--export: unknown format `{fmt}` in {item!r}; choose one of {', '.join(FORMATS)}"
+            )
+        out.append((fmt, path))
+    return out
+
+
 def _cmd_plan(args: argparse.Namespace) -> int:
     from antroute import api
+
+    exports = _export_targets(args.export)
 
     scenario = api.load_scenario(args.scenario)
     params = _parameters(args)
@@ -358,10 +377,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             sys.stdout.write(text + "\n")
         else:
             _write(args.json, text + "\n")
-    for item in args.export:
-        fmt, sep, path = item.partition(":")
-        if not sep or not path:
-            raise _OutputError(f"--export: expected FORMAT:PATH, got {item!r}")
+    for fmt, path in exports:
         _export(result, fmt, path, args)
     if args.plot:
         from antroute.plot import plot_result
