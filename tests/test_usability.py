@@ -143,7 +143,7 @@ def test_the_time_limit_is_said_in_the_summary():
     r = antroute.plan(scenario, seed=0, iterations=1_000_000, time_limit_s=0.2)
     assert r.termination == "time_limit" and 0 < r.iterations < 1_000_000
     assert r.elapsed_ms < 2_000
-    from antroute.cli import _summary
+    from antroute.cli.plan import _summary
 
     assert f"stopped at the time limit after {r.iterations} iterations" in _summary(r)
 

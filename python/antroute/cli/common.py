@@ -1,0 +1,88 @@
+"""What the commands of the ``antroute`` CLI share: the exit codes, the error for bad output
+paths and options, writing a file, the progress bar and the route export options."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+
+
+class OutputError(Exception):
+    """An output path or an option the CLI itself refuses; reported as bad input (exit code 2)."""
+
+
+def write(path: str, text: str) -> None:
+    try:
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write the result: {e.strerror or e}") from e
+
+
+def add_debug_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--debug", action="store_true", help="show the full error chain")
+
+
+def progress_bar(total_hint: int):
+    from antroute.progress import progress_bar
+
+    progress, task = progress_bar("planning", total_hint, "iterations", "best -")
+
+    def update(iteration: int, total: int, best: float | None) -> None:
+        shown = "best -" if best is None else f"best {best:.2f} cells"
+        progress.update(task, completed=iteration, total=total, extra=shown)
+
+    return progress, update
+
+
+def add_export_options(p: argparse.ArgumentParser) -> None:
+    from antroute.export import DEFAULT_MAX_DEVIATION_M
+
+    p.add_argument(
+        "--path",
+        choices=["lattice", "trajectory"],
+        help="export the lattice route or the flyable trajectory (default: the trajectory when "
+        "the result has one)",
+    )
+    p.add_argument(
+        "--max-deviation-m",
+        type=float,
+        default=DEFAULT_MAX_DEVIATION_M,
+        metavar="M",
+        help="trajectory waypoints lie at most this far outside its arcs, so legs flown straight "
+        f"between them stay within it (default {DEFAULT_MAX_DEVIATION_M:g} m)",
+    )
+    p.add_argument(
+        "--every-point",
+        action="store_true",
+        help="export every lattice point (or every sampled trajectory point), not only turns",
+    )
+    p.add_argument(
+        "--allow-infeasible",
+        action="store_true",
+        help="export a route the checker refuses, marked as infeasible in the mission",
+    )
+
+
+def export_route(result: Any, fmt: str, path: str, args: argparse.Namespace, source=None) -> None:
+    """Export a result (or a result file's dict) as the options of `add_export_options` say."""
+    from antroute import export
+
+    try:
+        mission = export.export(
+            result,
+            fmt,
+            path,
+            args.every_point,
+            path=args.path,
+            max_deviation_m=args.max_deviation_m,
+            allow_infeasible=args.allow_infeasible,
+            source=source,
+        )
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e
+    if not mission.feasible:
+        print(f"antroute: warning: {path}: {mission.note}", file=sys.stderr)

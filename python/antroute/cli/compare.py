@@ -1,0 +1,56 @@
+"""``antroute compare``: run several planners on one scenario and print one table of them.
+A thin layer over `antroute.compare`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from antroute.cli.common import EXIT_FEASIBLE, EXIT_NO_ROUTE, OutputError, add_debug_option, write
+
+NAME = "compare"
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    from antroute.api import PLANNERS
+
+    cp = subparsers.add_parser(NAME, help="run several planners on one scenario")
+    cp.add_argument("scenario", help="a scenario TOML file or a preset name")
+    cp.add_argument(
+        "--planners",
+        default=",".join(PLANNERS),
+        help=f"comma-separated planners (default all: {','.join(PLANNERS)})",
+    )
+    cp.add_argument(
+        "--seeds",
+        type=int,
+        default=10,
+        help=f"seeds per stochastic planner (default 10, at most {1_000_000:,} runs in all)",
+    )
+    cp.add_argument("--json", metavar="PATH", help="write the comparison as JSON ('-' for stdout)")
+    cp.add_argument("--plot", metavar="PATH", help="draw every planner's route to a PNG file")
+    add_debug_option(cp)
+    return cp
+
+
+def run(args: argparse.Namespace) -> int:
+    from antroute import compare as cmp
+    from antroute.tables import console
+
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    result = cmp.compare(args.scenario, planners, seeds=args.seeds)
+    if args.json:
+        text = json.dumps(result.to_dict(), indent=2) + "\n"
+        if args.json == "-":
+            sys.stdout.write(text)
+        else:
+            write(args.json, text)
+    if args.plot:
+        try:
+            cmp.plot_comparison(result, args.plot)
+        except OSError as e:
+            raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
+    out = console(file=sys.stderr if args.json == "-" else sys.stdout)
+    out.print(cmp.format_table(result, width=out.width))
+    return EXIT_FEASIBLE if result.any_feasible() else EXIT_NO_ROUTE

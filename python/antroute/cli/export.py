@@ -1,0 +1,59 @@
+"""``antroute export``: export a result file of `antroute plan --json` for ground-control software.
+Reads the file defensively (size, encoding, shape); `antroute.export` re-checks the route."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from antroute.cli.common import (
+    EXIT_FEASIBLE,
+    OutputError,
+    add_debug_option,
+    add_export_options,
+    export_route,
+)
+
+NAME = "export"
+
+#: Largest result file `export` reads.
+MAX_RESULT_BYTES = 64 * 2**20
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    ep = subparsers.add_parser(NAME, help="export a planned route for ground-control software")
+    ep.add_argument("result", help="a result file written by `antroute plan --json`")
+    ep.add_argument("--format", required=True, choices=["qgc-plan", "wpl", "kml", "geojson", "csv"])
+    ep.add_argument("--out", required=True, metavar="PATH", help="the file to write")
+    add_export_options(ep)
+    add_debug_option(ep)
+    return ep
+
+
+def run(args: argparse.Namespace) -> int:
+    import os
+    import stat
+
+    name = args.result
+    try:
+        info = os.stat(name)
+        if not stat.S_ISREG(info.st_mode):
+            raise OutputError(f"{name}: not a regular file")
+        if info.st_size > MAX_RESULT_BYTES:
+            raise OutputError(
+                f"{name}: {info.st_size} bytes; a result file is at most {MAX_RESULT_BYTES} bytes"
+            )
+        with open(name, encoding="utf-8") as f:
+            result = json.load(f)
+    except OSError as e:
+        raise OutputError(f"{name}: cannot read the result: {e.strerror or e}") from e
+    except json.JSONDecodeError as e:
+        raise OutputError(f"{name}:{e.lineno}: not a result JSON file: {e.msg}") from e
+    except UnicodeDecodeError as e:
+        raise OutputError(f"{name}: not a result JSON file: not UTF-8 text ({e.reason})") from e
+    except RecursionError:
+        raise OutputError(f"{name}: not a result JSON file: nested too deeply") from None
+    if not isinstance(result, dict) or "scenario_definition" not in result:
+        raise OutputError(f"{name}: not a result of `antroute plan --json`")
+    export_route(result, args.format, args.out, args, source=name)
+    return EXIT_FEASIBLE

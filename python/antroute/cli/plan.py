@@ -1,0 +1,264 @@
+"""``antroute plan``: plan one route and print its summary, with optional JSON, plot and exports.
+Options map onto `antroute.api.plan`'s parameters; the summary only reads the result."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from antroute.cli.common import (
+    EXIT_FEASIBLE,
+    EXIT_NO_ROUTE,
+    OutputError,
+    add_debug_option,
+    add_export_options,
+    export_route,
+    progress_bar,
+    write,
+)
+
+NAME = "plan"
+
+# CLI option -> planner parameter; options left out take the core's defaults, which the help shows.
+PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
+    ("--ants", "ants", int, "ants per iteration"),
+    ("--iterations", "iterations", int, "iterations"),
+    ("--alpha", "alpha", float, "pheromone sensitivity factor"),
+    ("--beta", "beta", float, "visibility sensitivity factor"),
+    ("--gamma", "gamma", float, "threat factor"),
+    ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1]"),
+    ("--q", "q", float, "pheromone per unit of route length, eq. 7"),
+    ("--max-steps", "max_steps", int, "moves an ant may make (default 4 x (columns + rows))"),
+    ("--time-limit", "time_limit_s", float, "stop after this many seconds, set-up included"),
+    ("--threads", "threads", int, "threads the ants walk on; 0 lets the engine decide"),
+]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    pl = subparsers.add_parser(NAME, help="plan a route")
+    pl.add_argument("scenario", help="a scenario TOML file or a preset name")
+    pl.add_argument("--planner", default="aco", help="planner (default aco)")
+    pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    from antroute import _core
+    from antroute.api import resolve_parameters
+
+    defaults = resolve_parameters("aco")
+    paper = resolve_parameters("aco", variant="paper")
+
+    def shown(name: str) -> str:
+        if defaults[name] == paper[name]:
+            return f"default {defaults[name]}"
+        return f"default {defaults[name]}, with --variant paper {paper[name]}"
+
+    for flag, name, kind, text in PARAMETER_OPTIONS:
+        suffix = "" if defaults[name] is None else f" ({shown(name)})"
+        pl.add_argument(flag, type=kind, help=text + suffix)
+    pl.add_argument(
+        "--variant",
+        choices=_core.VARIANTS,
+        help="the paper's algorithm as published, or MAX-MIN with local improvement "
+        f"(default {defaults['variant']})",
+    )
+    pl.add_argument(
+        "--pheromone",
+        choices=_core.PHEROMONES,
+        help=f"pheromone on cells (the paper) or on moves ({shown('pheromone')})",
+    )
+    pl.add_argument(
+        "--refine",
+        action=argparse.BooleanOptionalAction,
+        help=f"improve the colony's route by an exact search around it ({shown('refine')})",
+    )
+    pl.add_argument(
+        "--heuristic",
+        choices=_core.HEURISTICS,
+        help=f"visibility heuristic (default {defaults['heuristic']})",
+    )
+    pl.add_argument(
+        "--radar",
+        choices=_core.RADAR_MODES,
+        help="forbid moves into radar areas, or only weigh them by the threat factor "
+        f"(default {defaults['radar']})",
+    )
+    pl.add_argument(
+        "--certify",
+        action="store_true",
+        help="also solve the exact lattice optimum and report the gap to it",
+    )
+    pl.add_argument(
+        "--trajectory",
+        action="store_true",
+        help="add the flyable trajectory (arcs of at least R_min) and the continuous bound",
+    )
+    pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
+    pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
+    pl.add_argument(
+        "--export",
+        action="append",
+        default=[],
+        metavar="FORMAT:PATH",
+        help="also export the route (qgc-plan, wpl, kml, geojson, csv); repeatable",
+    )
+    add_export_options(pl)
+    pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    add_debug_option(pl)
+    return pl
+
+
+def _parameters(args: argparse.Namespace) -> dict[str, Any]:
+    params = {
+        name: getattr(args, flag[2:].replace("-", "_"))
+        for flag, name, _, _ in PARAMETER_OPTIONS
+        if getattr(args, flag[2:].replace("-", "_")) is not None
+    }
+    for name in ("variant", "pheromone", "refine", "heuristic", "radar"):
+        if getattr(args, name) is not None:
+            params[name] = getattr(args, name)
+    return params
+
+
+def _export_targets(items: list[str]) -> list[tuple[str, str]]:
+    """The (format, path) of every --export, checked before anything is planned."""
+    from antroute.export import FORMATS
+
+    out = []
+    for item in items:
+        fmt, sep, path = item.partition(":")
+        if not sep or not path:
+            raise OutputError(f"--export: expected FORMAT:PATH, got {item!r}")
+        if fmt not in FORMATS:
+            raise OutputError(
+                f"--export: unknown format `{fmt}` in {item!r}; choose one of {', '.join(FORMATS)}"
+            )
+        out.append((fmt, path))
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from antroute import api
+
+    exports = _export_targets(args.export)
+
+    scenario = api.load_scenario(args.scenario)
+    params = _parameters(args)
+    to_stdout = args.json == "-"
+    show_bar = not args.quiet and sys.stderr.isatty()
+    if show_bar:
+        total = api.resolve_parameters(args.planner, **params).get("iterations", 0)
+        bar, update = progress_bar(total)
+        with bar:
+            result = api.plan(
+                scenario,
+                args.planner,
+                seed=args.seed,
+                progress=update,
+                certify=args.certify,
+                trajectory=args.trajectory,
+                **params,
+            )
+    else:
+        result = api.plan(
+            scenario,
+            args.planner,
+            seed=args.seed,
+            certify=args.certify,
+            trajectory=args.trajectory,
+            **params,
+        )
+    if args.json:
+        text = result.to_json()
+        if to_stdout:
+            sys.stdout.write(text + "\n")
+        else:
+            write(args.json, text + "\n")
+    for fmt, path in exports:
+        export_route(result, fmt, path, args)
+    if args.plot:
+        from antroute.plot import plot_result
+
+        try:
+            plot_result(result, args.plot)
+        except OSError as e:
+            raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
+    if not args.quiet:
+        # with the JSON on stdout, the summary goes to stderr
+        print(_summary(result), file=sys.stderr if to_stdout else sys.stdout)
+    return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
+
+
+def _no_route_line(result: Any) -> str:
+    if result.termination == "unreachable" or (
+        result.planner == "optimal" and result.status == "no_path"
+    ):
+        return "  no route: the target cannot be reached (proven on the lattice)"
+    if result.termination == "time_limit" and not result.iterations:
+        return "  no route: the time limit ran out before the first iteration"
+    if result.optimal_status == "no_path":
+        return "  no route: the target cannot be reached (proven on the lattice)"
+    if result.status == "found":
+        return "  no feasible route: the route found breaks a constraint (see violations)"
+    return "  no route found within the planner's limits"
+
+
+def _num(value: float | None, fmt: str, unit: str = "") -> str:
+    """A number of the summary, or n/a where the result has none."""
+    return "n/a" if value is None else f"{format(value, fmt)}{unit}"
+
+
+def _summary(result: Any) -> str:
+    lines = [f"{result.scenario}: planner {result.planner}, seed {result.seed}"]
+    lines.append(
+        f"  R_min = {_num(result.r_min_km, '.2f')} km (eq. 3), "
+        f"turn limit {_num(result.turn_limit_deg, 'g')} deg"
+    )
+    if result.status == "found":
+        verdict = "feasible" if result.feasible else "NOT feasible"
+        lines.append(
+            f"  route {verdict}: {_num(result.length_km, '.2f')} km "
+            f"({_num(result.length_cells, '.3f')} cells), "
+            f"{len(result.waypoints) - 1} moves, max turn {_num(result.max_turn_deg, '.1f')} deg"
+        )
+        lines.append(
+            f"  violations: {result.threat_violations} radar, {result.turn_violations} turn, "
+            f"{result.no_fly_violations} no-fly; min clearance "
+            f"{_num(result.min_clearance_km, '.2f', ' km')}; "
+            f"exposure {_num(result.exposure, '.3f', ' threat-km')}"
+        )
+    if not result.feasible:
+        lines.append(_no_route_line(result))
+    if result.steps_total is not None and result.termination != "unreachable":
+        source = result.path_source
+        lines.append(
+            f"  {result.ants} ants x {result.iterations} iterations: {result.steps_total:,} steps "
+            f"(first iteration {result.steps_first_iteration:,})"
+            + ("" if source is None else f", route from {source}")
+        )
+    if result.termination == "time_limit":
+        lines.append(f"  stopped at the time limit after {result.iterations} iterations")
+    elif result.termination == "interrupted":
+        lines.append(f"  interrupted after {result.iterations} iterations")
+    optimum = result.optimal_length_km
+    if optimum is not None:
+        gap = result.optimality_gap
+        lines.append(
+            f"  lattice optimum {optimum:.2f} km"
+            + ("" if gap is None else f"; gap {100 * gap:+.2f} %")
+        )
+    elif result.optimal_status == "no_path" and result.termination != "unreachable":
+        lines.append("  lattice optimum: none (proven: no lattice route exists)")
+    t = result.trajectory
+    if t is not None:
+        bound = result.bound_length_km
+        lines.append(
+            f"  flyable trajectory ({t['source']}): {t['length_km']:.2f} km"
+            + ("" if bound is None else f"; continuous bound {bound:.2f} km")
+            + ("" if t["clear"] else "; WARNING: it enters a radar area or zone")
+        )
+    threads = getattr(result, "threads", None)
+    lines.append(
+        f"  engine time {result.elapsed_ms:.2f} ms"
+        + ("" if threads is None else f" on {threads} thread{'s' if threads != 1 else ''}")
+    )
+    lines.extend(f"  warning: {w}" for w in result.warnings)
+    return "\n".join(lines)
