@@ -303,3 +303,16 @@ def test_an_unknown_export_format_names_the_export_option_before_planning(tmp_pa
     assert out.returncode == 2
     assert out.stderr.startswith("antroute: error: --export: unknown format `kmz` in 'kmz:")
     assert "R_min" not in out.stdout, "refused before planning"
+
+
+def test_a_closed_pipe_ends_quietly():
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "antroute.cli", "scenarios"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    proc.stdout.close()  # the reader goes away before antroute writes
+    err = proc.stderr.read()
+    assert proc.wait() == 141
+    assert err == ""

@@ -56,6 +56,11 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"antroute: {e}", file=sys.stderr)
         return EXIT_INTERNAL
+    except BrokenPipeError:  # the reader of stdout went away (`antroute plan ... | head`)
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # as a shell reports a command ended by SIGPIPE
     except OSError as e:  # an output folder or file that cannot be made or written
         if getattr(args, "debug", False):
             raise
