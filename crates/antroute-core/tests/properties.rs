@@ -102,6 +102,31 @@ fn valid_scenario() -> impl Strategy<Value = Scenario> {
         )
 }
 
+/// An exponent (alpha, beta, gamma) from its range [0, 20], often at a corner.
+fn corner_exponent() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(0.0),
+        Just(5e-324),
+        Just(1.0),
+        Just(10.0),
+        Just(20.0),
+        0.0f64..=20.0
+    ]
+}
+
+/// Q or tau0 from its range (0, 1e100], often at a corner.
+fn corner_amount() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(1e100),
+        Just(5e-324),
+        Just(1e-308),
+        Just(1.0),
+        Just(1e16),
+        Just(1e40),
+        (-308.0f64..100.0).prop_map(|e| 10f64.powf(e))
+    ]
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
 
@@ -151,8 +176,84 @@ proptest! {
     }
 
     #[test]
+    fn the_colony_keeps_its_guarantees_at_the_corners_of_every_parameter(
+        scenario in valid_scenario(),
+        ants in 1usize..6,
+        // with rho below: rho x iterations from 5e-324 to 400
+        iterations in prop_oneof![1usize..4, 100usize..400],
+        alpha in corner_exponent(),
+        beta in corner_exponent(),
+        gamma in corner_exponent(),
+        rho in prop_oneof![Just(1.0), Just(5e-324), Just(1e-300), Just(1e-17),
+                           Just(1.0 - 1e-16), 1e-6f64..1.0],
+        q in corner_amount(),
+        tau0 in corner_amount(),
+        p_best in prop_oneof![Just(5e-324), Just(1e-300), Just(1.0 - f64::EPSILON / 2.0),
+                              1e-3f64..0.999],
+        variant in prop_oneof![Just("mmas"), Just("paper")],
+        pheromone in prop_oneof![Just("cell"), Just("move")],
+        heuristic in prop_oneof![Just("original"), Just("improved"), Just("geodesic"),
+                                 Just("progress")],
+        radar in prop_oneof![Just("forbid"), Just("weigh")],
+        (restart_after, best_so_far_every) in (0usize..5, 1usize..4),
+        seed in 0u64..1000,
+    ) {
+        // tau^alpha overflowed for Q >= 1e16 with alpha 10 (issue 14), and the roulette then
+        // drew blocked or off-map moves: in debug builds the walk's index assertions, and in
+        // release builds its checked invariant (an internal error), catch any such draw
+        let world = World::new(scenario);
+        let params = json!({"variant": variant, "ants": ants, "iterations": iterations,
+                            "alpha": alpha, "beta": beta, "gamma": gamma, "rho": rho, "q": q,
+                            "tau0": tau0, "p_best": p_best, "pheromone": pheromone,
+                            "heuristic": heuristic, "radar": radar,
+                            "restart_after": restart_after,
+                            "best_so_far_every": best_so_far_every, "threads": 1});
+        let r = planner::plan(&world, "aco", &params, seed, &mut NoObserver)
+            .map_err(|e| TestCaseError::fail(format!("{e} with {params}")))?;
+        if r.status == Status::Found && radar == "forbid" {
+            prop_assert!(r.feasible, "{:?}", r.waypoints);
+        }
+        prop_assert!(r.pheromone_max.is_none_or(f64::is_finite), "{:?}", r.pheromone_max);
+        // two threads (a team) give the same result
+        let mut two = params.clone();
+        two["threads"] = json!(2);
+        let again = planner::plan(&world, "aco", &two, seed, &mut NoObserver).unwrap();
+        prop_assert_eq!(&r.waypoints, &again.waypoints);
+        prop_assert_eq!(&r.per_iteration, &again.per_iteration);
+    }
+
+    #[test]
     fn scenarios_survive_a_toml_round_trip(s in valid_scenario()) {
         let back = Scenario::from_toml_str(&s.to_toml(), "back.toml").unwrap();
         prop_assert_eq!(s, back);
     }
+}
+
+/// Plans the issue's parameters on `paper-four-threats` over 40 seeds: every plan returns a
+/// result (never an internal error, a crash or a non-lattice move) with a feasible route or none.
+fn issue_command_holds(params: serde_json::Value) {
+    let world = World::new(antroute_core::presets::preset("paper-four-threats").unwrap());
+    for seed in 0..40 {
+        let r = planner::plan(&world, "aco", &params, seed, &mut NoObserver)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(
+            r.status == Status::NoPath || r.feasible,
+            "seed {seed}: {:?} infeasible",
+            r.waypoints
+        );
+        assert!(r.pheromone_max.is_some_and(f64::is_finite), "seed {seed}");
+    }
+}
+
+#[test]
+fn issue_14_alpha_10_rho_1_q_1e40_plans_every_seed() {
+    // `antroute plan paper-four-threats --variant paper --alpha 10 --rho 1 --q 1e40`: tau^alpha
+    // overflowed, the roulette picked blocked or off-map slots, and unchecked writes corrupted
+    // the heap (seed 0 segfaulted, seed 2 aborted)
+    issue_command_holds(json!({"variant": "paper", "alpha": 10, "rho": 1, "q": 1e40}));
+}
+
+#[test]
+fn issue_14_alpha_20_rho_1_q_1e100_plans_every_seed() {
+    issue_command_holds(json!({"variant": "paper", "alpha": 20, "rho": 1, "q": 1e100}));
 }

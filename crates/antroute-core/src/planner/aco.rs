@@ -35,9 +35,22 @@ pub const MAX_WALKS: usize = 1_000_000_000;
 pub const MAX_EXPONENT: f64 = 20.0;
 /// Pheromone never evaporates below this, so it never becomes subnormal.
 const TAU_FLOOR: f64 = 1e-300;
-/// tau^alpha is floored here: with static weights >= f32::MIN_POSITIVE (1.2e-38) a product of the
-/// two stays above 1e-238, so no allowed move gets probability zero and nothing underflows.
+/// Pheromone never grows above this, so that a stored value (the true one over the lazy
+/// evaporation's scale, which stays >= 1e-100) stays below 1e300. With the accepted parameters
+/// only MAX-MIN's tau_max = Q / (rho L) reaches it, for a tiny rho: the paper's deposits add up to
+/// at most `MAX_WALKS` x Q / L (Q <= 1e100, L >= 1 cell) + tau0 < 1.1e109.
+const TAU_CAP: f64 = 1e200;
+/// tau^alpha (relative to the trail's unit, see `Trail`) is floored here: with static weights
+/// in [f32::MIN_POSITIVE, 1] (1.2e-38) a product of the two stays above 1e-238, so no allowed move
+/// gets probability zero and no sum of them is subnormal.
 const TAU_ALPHA_FLOOR: f64 = 1e-200;
+/// The trail is rescaled before the relative tau^alpha of its largest value exceeds 2^880: a
+/// wheel's sum of at most 16 products with static weights <= 1 then stays below 2^885, finite.
+const ALPHA_EXP_MAX: f64 = 880.0;
+/// The trail is rescaled when the relative tau^alpha of its largest value falls below 2^-600,
+/// well above the floor (about 2^-664), so that the trail's ratios are never lost to the floor
+/// while its values are merely small.
+const ALPHA_EXP_MIN: f64 = -600.0;
 
 /// Every visibility heuristic `heuristic` accepts, as spelt in parameters.
 pub const HEURISTICS: &[&str] = &["original", "improved", "geodesic", "progress"];
@@ -451,6 +464,8 @@ struct Lane {
     path: Vec<u32>,
     /// The direction of each move, `steps` of them in use.
     dirs: Vec<u8>,
+    /// Set when a move failed `advance`'s check: never, by proof.
+    broken: bool,
 }
 
 impl Lane {
@@ -466,6 +481,7 @@ impl Lane {
             visited: vec![0; cells + 2 * margin],
             path: vec![0; max_moves + 1],
             dirs: vec![0; max_moves],
+            broken: false,
         }
     }
 
@@ -633,6 +649,9 @@ struct View<'a> {
     margin: usize,
     target: usize,
     max_steps: u64,
+    /// The map's cells, and the most moves a lane has room for (`advance`).
+    cells: usize,
+    max_moves: u64,
 }
 
 /// What the walks of a colony read and nothing writes while it runs, on cache lines of its
@@ -648,6 +667,9 @@ struct Walk {
     dirs: usize,
     /// Unused visit slots on each side of a lane's cells: the largest index offset of a move.
     margin: usize,
+    /// The map's cells, and the moves a lane has room for: min(max_steps, cells - 1).
+    cells: usize,
+    max_moves: usize,
     /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
     weights: std::sync::Arc<Vec<f32>>,
     hops: Hops,
@@ -710,12 +732,25 @@ pub struct Colony<'w> {
     team: Option<std::sync::Arc<Team>>,
     /// One scratch per thread.
     walkers: Vec<Walker>,
+    /// Whether a walk failed `advance`'s check (impossible, by proof): the plan fails.
+    broken: bool,
 }
 
 /// Pheromone values with lazy evaporation: the true value of slot i is max(stored[i] * scale, lo),
 /// so evaporating every slot is one multiplication of `scale`; tau^alpha is kept the same way.
 /// Clamping at the lower bound on reading gives the same values as clamping every slot after
 /// every evaporation, because the bound never decreases during a run.
+///
+/// tau stays in [`TAU_FLOOR`, `TAU_CAP`]; tau^alpha would not (1e109^20 overflows, 1e-300^20
+/// underflows), so the trail keeps (tau / 2^m)^alpha instead, relative to a unit 2^m that follows
+/// its largest value: `peak`, an upper bound of every slot's tau (the exact largest value in exact
+/// arithmetic). Every roulette probability is a ratio of these, the same whatever the unit. The
+/// unit moves (`rescale`: m becomes the binary exponent of the peak, and every slot's tau^alpha is
+/// recomputed from its tau) only when the peak's relative tau^alpha would leave
+/// [2^`ALPHA_EXP_MIN`, 2^`ALPHA_EXP_MAX`]: with the default parameters it never does, m stays 0
+/// and every value is the plain tau^alpha, bit for bit. So at every read a slot's relative
+/// tau^alpha lies in [`TAU_ALPHA_FLOOR`, 2^`ALPHA_EXP_MAX` (1 + 1e-9)] (the growth past the peak is
+/// rounding), finite and positive, for any accepted alpha, rho, Q and tau0.
 #[repr(align(128))]
 struct Trail {
     stored: Vec<f64>,
@@ -726,6 +761,19 @@ struct Trail {
     lo_alpha: f64,
     hi: f64,
     alpha: Exponent,
+    /// alpha as given, for the rescaling thresholds.
+    alpha_value: f64,
+    /// An upper bound of every slot's true tau, at least `lo`.
+    peak: f64,
+    /// 2^-m: tau^alpha is kept as (tau * unit)^alpha.
+    unit: f64,
+    /// The unit moves when `peak` exceeds `above` or falls below `below`.
+    above: f64,
+    below: f64,
+    /// How many times the unit moved (for the tests).
+    rescales: usize,
+    /// Whether MAX-MIN bounds are set (`set_bounds`).
+    bounded: bool,
 }
 
 impl Trail {
@@ -738,20 +786,77 @@ impl Trail {
             scale_alpha: 1.0,
             lo: TAU_FLOOR,
             lo_alpha: TAU_ALPHA_FLOOR,
-            hi: f64::INFINITY,
+            hi: TAU_CAP,
             alpha: Exponent::of(alpha),
+            alpha_value: alpha,
+            peak: TAU_FLOOR,
+            unit: 1.0,
+            above: f64::INFINITY,
+            below: 0.0,
+            rescales: 0,
+            bounded: false,
         };
+        trail.set_unit(0);
         trail.fill(tau0, team);
         trail
     }
 
-    /// tau^alpha of a slot.
+    /// Makes 2^m the unit of tau^alpha and sets the thresholds that move it again; the slots'
+    /// tau^alpha are the caller's to recompute. m is the binary exponent of a value in
+    /// [`TAU_FLOOR`, `TAU_CAP`] (-997 to 664), so 2^-m is a normal f64.
+    fn set_unit(&mut self, m: i32) {
+        debug_assert!((-1000..=700).contains(&m), "unit 2^{m}");
+        self.unit = f64::from_bits(((1023 - m) as u64) << 52);
+        (self.above, self.below) = if self.alpha_value > 0.0 {
+            let m = f64::from(m);
+            (
+                2f64.powf(m + ALPHA_EXP_MAX / self.alpha_value),
+                2f64.powf(m + ALPHA_EXP_MIN / self.alpha_value),
+            )
+        } else {
+            // tau^0 = 1 whatever tau is
+            (f64::INFINITY, 0.0)
+        };
+    }
+
+    /// (tau * unit)^alpha floored at `TAU_ALPHA_FLOOR`: with the unit 1, `pow_alpha`.
+    #[inline]
+    fn pow_rel(&self, tau: f64) -> f64 {
+        pow_alpha(tau * self.unit, self.alpha)
+    }
+
+    /// Moves the unit to the binary exponent of the peak (whose relative tau^alpha is then in
+    /// [1, 2^alpha)) and recomputes every slot's tau^alpha from its tau. Rare: a move needs the
+    /// peak to change by a factor of 2^(600 / alpha) at least.
+    #[cold]
+    #[inline(never)]
+    fn rescale(&mut self) {
+        // the peak is normal: in [TAU_FLOOR, TAU_CAP]
+        let m = ((self.peak.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+        self.set_unit(m);
+        for i in 0..self.stored.len() {
+            self.stored_alpha[i] = self.pow_rel(self.value(i));
+        }
+        self.scale_alpha = 1.0;
+        self.lo_alpha = self.pow_rel(self.lo);
+        self.rescales += 1;
+    }
+
+    /// Moves the unit if the peak left its window (called once per iteration, after the
+    /// pheromone update: a peak that only grew past `above` was caught where it grew).
+    fn settle(&mut self) {
+        if !(self.peak >= self.below && self.peak <= self.above) {
+            self.rescale();
+        }
+    }
+
+    /// tau^alpha of a slot, relative to the unit.
     #[inline]
     fn weight(&self, i: usize) -> f64 {
         self.scaled_alpha(self.stored_alpha[i])
     }
 
-    /// The true tau^alpha of a stored one.
+    /// The true (relative) tau^alpha of a stored one.
     #[inline(always)]
     fn scaled_alpha(&self, stored: f64) -> f64 {
         true_alpha(stored, self.scale_alpha, self.lo_alpha)
@@ -766,6 +871,7 @@ impl Trail {
     fn evaporate(&mut self, keep: f64, keep_alpha: f64) {
         self.scale *= keep;
         self.scale_alpha *= keep_alpha;
+        self.peak = (self.peak * keep).max(self.lo);
         if self.scale < 1e-100 || self.scale_alpha < 1e-100 {
             for i in 0..self.stored.len() {
                 let (v, w) = (self.value(i), self.weight(i));
@@ -778,25 +884,50 @@ impl Trail {
     }
 
     fn add(&mut self, i: usize, delta: f64) {
+        // delta >= 0 is finite (Q / L with L >= 1, summed over at most MAX_ANTS ants), and so
+        // is v, in [lo, hi]
         let v = (self.value(i) + delta).min(self.hi);
         self.stored[i] = v / self.scale;
-        self.stored_alpha[i] = pow_alpha(v, self.alpha) / self.scale_alpha;
+        if v > self.peak {
+            self.peak = v;
+            if v > self.above {
+                // before v^alpha is taken: it might overflow in the old unit
+                self.rescale();
+            }
+        }
+        self.stored_alpha[i] = self.pow_rel(v) / self.scale_alpha;
     }
 
     /// tau_max, once MAX-MIN bounds are set.
     fn upper_bound(&self) -> Option<f64> {
-        self.hi.is_finite().then_some(self.hi)
+        self.bounded.then_some(self.hi)
     }
 
     fn set_bounds(&mut self, lo: f64, hi: f64) {
-        self.lo = lo.max(TAU_FLOOR);
-        self.lo_alpha = pow_alpha(self.lo, self.alpha);
-        self.hi = hi;
+        self.bounded = true;
+        self.hi = hi.clamp(TAU_FLOOR, TAU_CAP);
+        self.lo = lo.max(TAU_FLOOR).min(self.hi);
+        // every slot reads at least lo
+        self.peak = self.peak.max(self.lo);
+        if self.peak > self.above {
+            self.rescale();
+        }
+        self.lo_alpha = self.pow_rel(self.lo);
     }
 
-    /// Sets every slot to `value`, on the team's threads if there is one.
+    /// Sets every slot to `value` (clamped into [`TAU_FLOOR`, `TAU_CAP`]), on the team's threads
+    /// if there is one.
     fn fill(&mut self, value: f64, team: Option<&Team>) {
-        let value_alpha = pow_alpha(value, self.alpha);
+        let value = value.clamp(TAU_FLOOR, TAU_CAP);
+        self.peak = value.max(self.lo);
+        if !(self.peak >= self.below && self.peak <= self.above) {
+            // every slot is overwritten below: only the unit and the floor's tau^alpha change
+            let m = ((self.peak.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+            self.set_unit(m);
+            self.lo_alpha = self.pow_rel(self.lo);
+            self.rescales += 1;
+        }
+        let value_alpha = self.pow_rel(value);
         fill_pair(
             team,
             &mut self.stored,
@@ -998,7 +1129,7 @@ fn move_weights_with(
                 Some((beta, _)) => powi(eta, beta) * lambda_term,
                 None => (log_pow(params.beta, eta) + lambda_term).exp(),
             };
-            *w = (weight as f32).max(f32::MIN_POSITIVE);
+            *w = static_weight(weight);
         }
     };
     let fill_row = |(row, chunk): (usize, &mut [f32])| {
@@ -1021,6 +1152,19 @@ fn move_weights_with(
     }
     // a row skipped above is caught here: the budget, once spent, stays spent
     (!give_up()).then_some(weights)
+}
+
+/// A move's eta^beta * lambda^gamma as kept: in [f32::MIN_POSITIVE, 1], which the roulette's
+/// bounds rely on (`wheel`). eta and lambda lie in [0, 1], so the weight does too, up to rounding;
+/// 0 (an underflow, or eta = 0) is raised so that an allowed move keeps a positive probability,
+/// and a NaN (0 x ln 0 for a zero exponent) counts as that too.
+fn static_weight(weight: f64) -> f32 {
+    let w = weight as f32;
+    if w >= f32::MIN_POSITIVE {
+        w.min(1.0)
+    } else {
+        f32::MIN_POSITIVE
+    }
 }
 
 impl<'w> Colony<'w> {
@@ -1069,6 +1213,8 @@ impl<'w> Colony<'w> {
                 max_steps,
                 dirs,
                 margin,
+                cells,
+                max_moves,
                 weights,
                 hops: Hops::new(lattice),
             },
@@ -1097,6 +1243,7 @@ impl<'w> Colony<'w> {
             steps_total: 0,
             restarts: 0,
             per_iteration: Vec::new(),
+            broken: false,
             params,
         }
     }
@@ -1225,19 +1372,38 @@ impl<'w> Colony<'w> {
         let Some(chunk) = ants.take() else {
             return false;
         };
-        let wheel = &self.start_wheel;
-        let slots = &wheel.cumulative[..self.walk.hops.turns[self.walk.hops.start].len - 1];
+        let start_wheel = &self.start_wheel;
+        let turns = &self.walk.hops.turns[self.walk.hops.start];
         starts.starts.clear();
         starts.starts.extend(chunk.map(|ant| {
-            let mut rng = ant_rng(self.start_wheel.key, ant);
-            let pick = (wheel.total != 0.0).then(|| {
-                let spin = rng.random::<f64>() * wheel.total;
-                slots.partition_point(|&c| c <= spin) as u8
-            });
+            let mut rng = ant_rng(start_wheel.key, ant);
+            // counting the cumulative sums at most the spin finds the slot bisection found
+            let pick = match wheel::<false>(
+                &start_wheel.cumulative,
+                turns.len,
+                start_wheel.total,
+                &mut rng,
+            ) {
+                Spun::Slot(pick) => Some(pick as u8),
+                Spun::Empty => None,
+                Spun::Degenerate => self.uniform_start(turns, &mut rng),
+            };
             Start { ant, rng, pick }
         }));
         starts.taken = 0;
         true
+    }
+
+    /// The fallback of a `Degenerate` start wheel (see `wheel`): a uniform draw among the
+    /// start's open moves (only the start is visited, and no move lands on it).
+    #[cold]
+    #[inline(never)]
+    fn uniform_start(&self, turns: &TurnSet, rng: &mut Pcg64Mcg) -> Option<u8> {
+        let base = self.walk.start * self.walk.dirs;
+        let open: Vec<usize> = (0..turns.len)
+            .filter(|&i| self.walk.weights[base + turns.dirs[i] as usize] != 0.0)
+            .collect();
+        (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
     }
 
     /// Puts the ant of `start` at the start in `lane`.
@@ -1264,6 +1430,8 @@ impl<'w> Colony<'w> {
             margin: self.walk.margin,
             target: self.walk.target,
             max_steps: self.walk.max_steps as u64,
+            cells: self.walk.cells,
+            max_moves: self.walk.max_moves as u64,
         }
     }
 
@@ -1349,7 +1517,9 @@ impl<'w> Colony<'w> {
     /// tau_min = tau_max (1 - p_dec) / ((avg - 1) p_dec), p_dec = p_best^(1 / n), with n the moves
     /// of the best route and avg the mean number of moves an ant may choose from.
     fn mmas_bounds(&self, best: &Tour) -> (f64, f64) {
-        let hi = self.params.q / (self.params.rho * best.length);
+        // Q / (rho L) overflows for a tiny rho and is subnormal for a tiny Q: kept in the
+        // trail's range, and tau_min follows from the kept value (their ratio is what counts)
+        let hi = (self.params.q / (self.params.rho * best.length)).clamp(TAU_FLOOR, TAU_CAP);
         let n = best.dirs.len().max(1) as f64;
         let lattice = &self.world.lattice;
         let avg =
@@ -1614,6 +1784,7 @@ impl IterativeSolver for Colony<'_> {
         let mut steps = 0u64;
         self.arrived.clear();
         for (w, walker) in walkers.iter().enumerate() {
+            self.broken |= walker.lanes.iter().any(|l| l.broken);
             steps += walker.log.steps;
             self.arrived
                 .extend((0..walker.log.n_tours as u32).map(|t| (w as u32, t)));
@@ -1665,6 +1836,8 @@ impl IterativeSolver for Colony<'_> {
             self.restarts += 1;
             self.archive.extend(self.epoch_best.take());
         }
+        // the unit of tau^alpha follows a peak that fell (a grown one moved it where it grew)
+        self.trail.settle();
         self.iteration += 1;
         self.steps_total += steps;
         let stats = IterationStats {
@@ -1719,12 +1892,17 @@ fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
     let base = cell * view.dirs;
     // the visit slot of `cell`; every direction's offset is at most `margin` in size
     let here = view.margin + cell;
-    // SAFETY: `prev` is a direction (< 16) or the start (16), the table has 17 entries
+    // SAFETY: `prev` is the start (16, set by `Colony::start_lane`) or the direction of a move
+    // (`advance`), an entry of a turn set, which `check_walk` proved below 16: the table has 17
     let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
     let len = if N > 0 { N } else { turns.len };
-    // SAFETY: a turn set holds at most 16 directions (`TurnSet`); with N > 0 the caller
-    // (`walk_block`) checked that every set after a move holds exactly N
-    unsafe { std::hint::assert_unchecked(len <= 16 && len == turns.len) };
+    // With N > 0 every set after a move holds exactly N (`Hops::uniform`), and `step` never
+    // sees the start's set: `launch` makes the first move.
+    debug_assert_eq!(len, turns.len);
+    // SAFETY: N is 0, 3 or 5 (`walk_block`), and a turn set holds at most 16 directions
+    // (`Hops::new` copies it into 16 entries). A slot past `turns.len` would read the padding,
+    // direction 0 with offset 0, whose landing is the visited cell itself: it adds 0.
+    unsafe { std::hint::assert_unchecked(len <= 16) };
     let mut cumulative = [0f64; 16];
     let mut total = 0.0;
     // Branch-free: every direction the turn limit allows is a slot of the wheel, and one
@@ -1734,9 +1912,10 @@ fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
     for i in 0..len {
         let k = turns.dirs[i] as usize;
         let offset = turns.offsets[i];
-        // SAFETY: `cell` is a cell of the map (the walk starts on the start cell and moves only
-        // along allowed moves, see `advance`), `k` a direction, so `base + k` indexes the
-        // `cells x dirs` weight table.
+        // SAFETY: `cell` is a cell of the map (the walk starts on the start cell, which
+        // `check_walk` proved on the map, and makes only open moves, checked in `advance`), `k`
+        // a direction (`check_walk`), so `base + k` indexes the `cells x dirs` weight table
+        // (its length checked in `plan`).
         let w = unsafe { read(weights, base + k) };
         let slot = if MOVE {
             base + k
@@ -1748,8 +1927,10 @@ fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
             (cell as isize + offset) as usize
         };
         // SAFETY: per move, `slot` = `base + k` indexes the move-sized trail as above; per
-        // cell, `slot` is `cell` or, for a move with a non-zero weight, which is allowed and
-        // so lands on the map (`Lattice::allowed`), the cell it lands on. `here + offset`
+        // cell, `slot` is `cell` or, for a move with a non-zero weight, which lands on the map
+        // (`check_walk` proved every move off the map forbidden by its mask, and `move_weights`
+        // gives a forbidden move weight 0), the cell it lands on; the
+        // trail has a slot per cell or per move (`Colony::new`). `here + offset`
         // lies in `margin - |offset| .. margin + cells + |offset|`, inside the visit stamps
         // (`cells + 2 margin` of them, `margin` >= |offset|), even for a move off the map,
         // whose weight 0 then makes the stamp irrelevant.
@@ -1767,48 +1948,166 @@ fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
         total += if seen { 0.0 } else { x };
         cumulative[i] = total;
     }
-    // every open move weighs at least 1.2e-38 * 1e-200: the sum is 0 only without one
-    if total == 0.0 {
-        return Some(false);
+    // `wheel`, spelt out: its bound check is one comparison, and anything but a normal sum
+    // leaves the hot path
+    if !normal(total) {
+        return match not_normal(total) {
+            Spun::Degenerate => uniform_open(view, lane, turns, len),
+            _ => Some(false),
+        };
     }
-    // roulette wheel: the first slot whose cumulative exceeds the spin (spin < total)
-    let spin = lane.rng.random::<f64>() * total;
+    let pick = spin::<SPECULATE>(&cumulative, len, total, &mut lane.rng);
+    advance(view, lane, turns, pick)
+}
+
+/// What `wheel` gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Spun {
+    /// The slot drawn: its weight is positive.
+    Slot(usize),
+    /// Every weight is 0: no open move.
+    Empty,
+    /// The sum of the weights is not a positive normal finite number (impossible, see `wheel`):
+    /// the caller draws uniformly among its open moves (`uniform_open`) instead.
+    Degenerate,
+}
+
+/// Roulette wheel over `len` slots (at most 16) with cumulative weights `cumulative` and sum
+/// `total`: the first slot whose cumulative exceeds the spin, a uniform draw in [0, total).
+/// `SPECULATE` finds it with an early-exit scan (a branch), otherwise by counting (none); both
+/// give the same slot.
+///
+/// It never returns a slot of weight 0. The weights x_i are non-negative and finite, so the
+/// cumulative sums c_i never decrease, and a slot of weight 0 repeats the sum before it exactly
+/// (c_i = c_{i-1} + 0). When `total` is a normal positive finite number, the spin s = r total with
+/// r in [0, 1 - 2^-53] (53 random bits) is below total: (1 - 2^-53) total is at least half an ulp
+/// below total, and rounds below it. The pick p is the number of c_0 .. c_{len-2} at most s (the
+/// scan counts the same ones, since they never decrease), so c_{p-1} <= s < c_p (with c_{-1} = 0
+/// and c_{len-1} = total): c_p > c_{p-1}, so x_p > 0. Each x_i is a static weight in
+/// [f32::MIN_POSITIVE, 1] (0 for a closed move) times a relative tau^alpha in [1e-200, 2^881]
+/// (`Trail`): a wheel with an open move sums to at least 1.2e-238 and at most 2^885, so
+/// `Degenerate` cannot happen; it is there so that a broken bound cannot make a pick of weight 0.
+/// Debug builds assert the pick's weight.
+#[inline(always)]
+fn wheel<const SPECULATE: bool>(
+    cumulative: &[f64; 16],
+    len: usize,
+    total: f64,
+    rng: &mut Pcg64Mcg,
+) -> Spun {
+    if normal(total) {
+        Spun::Slot(spin::<SPECULATE>(cumulative, len, total, rng))
+    } else {
+        not_normal(total)
+    }
+}
+
+/// Whether `total` is a positive normal finite number, in one comparison: their bit patterns
+/// are those from MIN_POSITIVE's up to (not including) infinity's; zero, subnormals, negatives
+/// (sign bit), infinity and NaN all fall outside.
+#[inline(always)]
+fn normal(total: f64) -> bool {
+    (f64::MIN_POSITIVE..=f64::MAX).contains(&total)
+}
+
+/// The spin of `wheel` once its sum is known to be `normal`: the slot drawn.
+#[inline(always)]
+fn spin<const SPECULATE: bool>(
+    cumulative: &[f64; 16],
+    len: usize,
+    total: f64,
+    rng: &mut Pcg64Mcg,
+) -> usize {
+    debug_assert!(normal(total) && (1..=16).contains(&len));
+    let spin = rng.random::<f64>() * total;
+    // a wheel with a positive sum has a slot, len >= 1 (and a length past 16 would only panic)
+    let slots = &cumulative[..len - 1];
     let pick = if SPECULATE {
-        cumulative[..len - 1]
-            .iter()
-            .take_while(|&&c| c <= spin)
-            .count()
+        slots.iter().take_while(|&&c| c <= spin).count()
     } else {
         let mut pick = 0;
-        for &c in &cumulative[..len - 1] {
+        for &c in slots {
             pick += usize::from(c <= spin);
         }
         pick
     };
+    debug_assert!(
+        cumulative[pick] > if pick == 0 { 0.0 } else { cumulative[pick - 1] },
+        "roulette picked slot {pick} of weight 0: {:?} total {total} spin {spin}",
+        &cumulative[..len]
+    );
+    pick
+}
+
+/// What `wheel` gives for a sum that is not a positive normal finite number.
+#[cold]
+#[inline(never)]
+fn not_normal(total: f64) -> Spun {
+    if total == 0.0 {
+        Spun::Empty
+    } else {
+        Spun::Degenerate
+    }
+}
+
+/// The fallback of a `Degenerate` wheel in `step`: a uniform draw among the open moves of the
+/// ant in `lane` (allowed, weight > 0, into a cell not visited), made with the ant's own stream
+/// (so deterministic), and the move; the walk ends when there is none.
+#[cold]
+#[inline(never)]
+fn uniform_open(view: &View, lane: &mut Lane, turns: &TurnSet, len: usize) -> Option<bool> {
+    let base = lane.cell * view.dirs;
+    let here = view.margin + lane.cell;
+    let open: Vec<usize> = (0..len.min(turns.len))
+        .filter(|&i| {
+            let k = turns.dirs[i] as usize;
+            view.weights[base + k] != 0.0
+                && lane.visited[(here as isize + turns.offsets[i]) as usize] != lane.stamp
+        })
+        .collect();
+    if open.is_empty() {
+        return Some(false);
+    }
+    let pick = open[lane.rng.random_range(0..open.len())];
     advance(view, lane, turns, pick)
 }
 
 /// Moves the ant in `lane` along slot `pick` of `turns`, which must be an open move (it has
 /// a positive weight on the wheel), and says whether its walk ends there, as `step` does.
+///
+/// The walk's unchecked accesses need the ant on the map (`lane.cell < cells`: the weights, the
+/// pheromone and the visit stamps of its moves are read next) and fewer than `max_moves` moves
+/// made (its lane's `path` and `dirs` have room for `max_moves`). An open move gives both: it
+/// lands on the map (`check_walk` proved every move that leaves it forbidden, and a forbidden
+/// move weighs 0) and on a cell not yet visited (so a walk makes at most `cells - 1` moves; and
+/// it ends at the step limit), and the roulette only draws open moves (`wheel`). Rather than
+/// trust that proof, the two conditions themselves are checked here, as an invariant, where
+/// they enter: two comparisons of values in registers and a branch that is never taken (`cell`
+/// is computed anyway). A failed check ends the walk and marks the lane `broken`, which the plan
+/// reports as an internal error; debug builds also assert that the move is open.
 #[inline(always)]
 fn advance(view: &View, lane: &mut Lane, turns: &TurnSet, pick: usize) -> Option<bool> {
-    debug_assert!(pick < turns.len);
-    // SAFETY: pick < turns.len <= 16
-    let (k, offset) = unsafe {
-        (
-            *turns.dirs.get_unchecked(pick),
-            *turns.offsets.get_unchecked(pick),
-        )
-    };
+    // every pick is below 16: `wheel` draws below its length (at most 16), the fallbacks among
+    // a turn set's entries
+    let pick = pick & 15;
+    let (k, offset) = (turns.dirs[pick], turns.offsets[pick]);
+    debug_assert!(
+        pick < turns.len
+            && view.weights[lane.cell * view.dirs + k as usize] != 0.0
+            && lane.visited[((view.margin + lane.cell) as isize + offset) as usize] != lane.stamp,
+        "the roulette drew a closed move"
+    );
     let cell = (lane.cell as isize + offset) as usize;
+    if (cell >= view.cells) | (lane.steps >= view.max_moves) {
+        return closed_move(lane);
+    }
     lane.cell = cell;
     lane.prev = k as usize;
-    // SAFETY: slot `pick` has a positive weight, so it is an open allowed move and `cell` is
-    // on the map (see `step`): `margin + cell` indexes the visit stamps.
+    // SAFETY: `cell < cells` (checked above): `margin + cell` indexes the visit stamps
+    // (`cells + 2 margin` of them).
     unsafe { write(&mut lane.visited, view.margin + cell, lane.stamp) };
-    // SAFETY: `steps` moves never exceed the step limit nor revisit a cell, so there are at
-    // most `max_moves` = min(step limit, cells - 1) of them, and `Colony::new` gives every
-    // lane a `path` of `max_moves + 1` cells and `dirs` of `max_moves` directions.
+    // SAFETY: `steps < max_moves` (checked above), and `Colony::new` gives every lane a `path` of
+    // `max_moves + 1` cells and `dirs` of `max_moves` directions.
     unsafe {
         write(&mut lane.dirs, lane.steps as usize, k);
         write(&mut lane.path, lane.steps as usize + 1, cell as u32);
@@ -1821,6 +2120,14 @@ fn advance(view: &View, lane: &mut Lane, turns: &TurnSet, pick: usize) -> Option
     } else {
         None
     }
+}
+
+/// The end of a walk whose move failed `advance`'s check: impossible, and reported.
+#[cold]
+#[inline(never)]
+fn closed_move(lane: &mut Lane) -> Option<bool> {
+    lane.broken = true;
+    Some(false)
 }
 
 /// Calls `f` with each pheromone slot (`pheromone` layout, `dirs` directions) a route reinforces,
@@ -1857,6 +2164,11 @@ pub fn plan(
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<Outcome> {
+    // the typed parameters come from anyone: every range the colony relies on (exponents to 20,
+    // rho in (0, 1], a step limit of at least 1, ...) is checked here
+    params.validate()?;
+    // what the set-up and the walk's unchecked accesses rely on, checked where it enters
+    check_walk(world)?;
     let avoid = params.radar == RadarMode::Forbid;
     let lattice = &world.lattice;
     // the step limit that depends on the map is filled in, so that the result's parameters
@@ -1931,25 +2243,117 @@ pub fn plan(
     if !reachable {
         return Ok(no_iterations(&params, Termination::Unreachable));
     }
+    // a kept set-up might come from before the world's (public) lattice was changed
+    if weights.len() != lattice.cell_count() * lattice.dirs.len() {
+        return Err(Error::Internal(
+            "the colony's lattice: the move weights are not one per move".into(),
+        ));
+    }
     let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
         let mut colony = Colony::new(world, params, seed, threads, weights, team);
         let termination = executor.run(&mut colony, observer);
-        colony.finish(termination, threads)
+        if colony.broken {
+            return Err(Error::Internal(
+                "the colony's walk left the map or its room (a bug; the walk was stopped)".into(),
+            ));
+        }
+        Ok(colony.finish(termination, threads))
     };
     if threads == 1 {
-        return Ok(run(1, None));
+        return run(1, None);
     }
     // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
     // pheromone map of its result
     let team = std::sync::Arc::new(Team::new(threads - 1));
-    Ok(std::thread::scope(|scope| {
+    std::thread::scope(|scope| {
         for h in 0..team.helpers() {
             let team = &team;
             scope.spawn(move || team.serve(h));
         }
         let _stop = StopOnDrop(&team);
         run(threads, Some(team.clone()))
-    }))
+    })
+}
+
+/// Checks what the walk's unchecked reads and writes rely on and the lattice of `world` (whose
+/// fields are public) might not give: at most 16 directions, each move's index offset the one of
+/// its (dx, dy), directions in every turn set and the start's that exist, start and target on
+/// the map, a move mask per cell, and no move that leaves the map allowed (only cells near the
+/// edges can make one: about 64 (columns + rows) moves are looked at). The move weights are 0
+/// wherever the mask forbids a move (`move_weights`), and one per move (checked in `plan`).
+/// Every other precondition of `step` and `advance` follows from these (see their comments).
+fn check_walk(world: &World) -> Result<()> {
+    let lattice = &world.lattice;
+    let (cols, rows) = (lattice.cols, lattice.rows);
+    let cells = lattice.cell_count();
+    let dirs = lattice.dirs.len();
+    let broken = |what: &str| Err(Error::Internal(format!("the colony's lattice: {what}")));
+    if cells == 0
+        || Some(cells) != cols.checked_mul(rows)
+        || cells >= u32::MAX as usize
+        || lattice.free.len() != cells
+        || lattice.radar_free.len() != cells
+    {
+        return broken("no cells, or not columns x rows of them with a move mask each");
+    }
+    if dirs == 0 || dirs > 16 || lattice.offsets.len() != dirs || lattice.dir_len.len() != dirs {
+        return broken("1 to 16 directions with an offset and a length each");
+    }
+    for (&(dx, dy), (&offset, &len)) in lattice
+        .dirs
+        .iter()
+        .zip(lattice.offsets.iter().zip(&lattice.dir_len))
+    {
+        if offset != dy as isize * cols as isize + dx as isize || len.is_nan() || len < 1.0 {
+            return broken("a direction's offset or length does not match its move");
+        }
+    }
+    let sets_ok = lattice.turns.len() == dirs
+        && lattice
+            .turns
+            .iter()
+            .chain(std::iter::once(&lattice.start_dirs))
+            .all(|t| t.len() <= 16 && t.iter().all(|&k| (k as usize) < dirs));
+    if !sets_ok {
+        return broken("a turn set names a direction that does not exist");
+    }
+    if world.start_index() >= cells || world.target_index() >= cells {
+        return broken("start or target off the map");
+    }
+    let reach_x = lattice
+        .dirs
+        .iter()
+        .map(|d| d.0.unsigned_abs())
+        .max()
+        .unwrap_or(0) as usize;
+    let reach_y = lattice
+        .dirs
+        .iter()
+        .map(|d| d.1.unsigned_abs())
+        .max()
+        .unwrap_or(0) as usize;
+    let near_edge = |x: usize, y: usize| {
+        x < reach_x || x + reach_x >= cols || y < reach_y || y + reach_y >= rows
+    };
+    for y in 0..rows {
+        // the cells of a row near its ends, or all of a row near the bottom or top
+        let xs: Box<dyn Iterator<Item = usize>> = if near_edge(reach_x, y) {
+            Box::new(0..cols)
+        } else {
+            Box::new((0..reach_x.min(cols)).chain(cols.saturating_sub(reach_x)..cols))
+        };
+        for x in xs {
+            let mask = lattice.free[y * cols + x];
+            for (k, &(dx, dy)) in lattice.dirs.iter().enumerate() {
+                let (nx, ny) = (x as i64 + i64::from(dx), y as i64 + i64::from(dy));
+                let off = nx < 0 || ny < 0 || nx >= cols as i64 || ny >= rows as i64;
+                if off && mask & (1 << k) != 0 {
+                    return broken("a move that leaves the map is allowed");
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Runs `work` on a thread of its own while this one asks `observer` every few milliseconds
@@ -2206,6 +2610,228 @@ mod tests {
             e.to_string(),
             "parameter `time_limit_s`: must be a positive number of seconds up to 1e6, got 1e20"
         );
+    }
+
+    /// Every slot's relative tau^alpha as the walks read it.
+    fn weights_of(trail: &Trail) -> Vec<f64> {
+        (0..trail.stored.len()).map(|i| trail.weight(i)).collect()
+    }
+
+    #[test]
+    fn the_trail_stays_finite_and_positive_at_every_corner() {
+        // tau0 1e100 and alpha 20 overflowed tau^alpha at once; Q / L = 1e40 with alpha 10 did
+        // after the first deposits (issue 14)
+        for alpha in [0.0, 5e-324, 0.5, 1.0, 2.0, 10.0, 19.5, 20.0] {
+            for (tau0, amount) in [
+                (1e100, 1e100),
+                (1.0, 1e40),
+                (5e-324, 1e-308),
+                (1e-308, 1e100),
+            ] {
+                for rho in [1.0f64, 0.5, 1e-300] {
+                    let mut trail = Trail::new(8, tau0, alpha, None);
+                    let keep_alpha = (1.0 - rho).powf(alpha);
+                    for round in 0..300 {
+                        trail.evaporate(1.0 - rho, keep_alpha);
+                        for i in 0..(round % 8) {
+                            // a growing deposit on a few slots, none on the others
+                            trail.add(i, amount * (1.0 + i as f64));
+                        }
+                        if round == 150 {
+                            trail.set_bounds(amount * 1e-3, amount / rho);
+                            trail.fill(amount / rho, None);
+                        }
+                        trail.settle();
+                        for (i, w) in weights_of(&trail).into_iter().enumerate() {
+                            assert!(
+                                (TAU_ALPHA_FLOOR..=2f64.powf(ALPHA_EXP_MAX + 1.0)).contains(&w),
+                                "alpha {alpha} tau0 {tau0:e} Q/L {amount:e} rho {rho:e} \
+                                 round {round} slot {i}: tau^alpha {w:e}"
+                            );
+                            let v = trail.value(i);
+                            assert!((TAU_FLOOR..=TAU_CAP).contains(&v), "tau {v:e}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_trail_keeps_its_ratios_when_the_unit_moves_and_plain_tau_alpha_otherwise() {
+        // alpha 20: tau 1e40 and 2e40 overflow as tau^alpha; relative, their ratio is 2^20
+        let mut trail = Trail::new(2, 1.0, 20.0, None);
+        trail.add(0, 1e40);
+        trail.add(1, 2e40);
+        assert!(trail.rescales > 0);
+        let ratio = trail.weight(1) / trail.weight(0);
+        assert!((ratio / 2f64.powi(20) - 1.0).abs() < 1e-9, "{ratio}");
+        // Q = 1, tau0 = 1, the default alphas: the unit never moves, the values are tau^alpha
+        for alpha in [1.0, 2.0] {
+            let mut trail = Trail::new(4, 1.0, alpha, None);
+            for _ in 0..1000 {
+                trail.evaporate(0.8, 0.8f64.powf(alpha));
+                trail.add(1, 1.0 / 30.0);
+                trail.settle();
+            }
+            assert_eq!(trail.rescales, 0);
+            let exact = trail.value(1).powf(alpha);
+            assert!((trail.weight(1) / exact - 1.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn the_wheel_never_draws_a_slot_of_weight_zero() {
+        let mut rng = Pcg64Mcg::seed_from_u64(14);
+        // weights with zeros among them, sums from the smallest normal number to 2^1000
+        for case in 0..20_000u32 {
+            let len = 1 + (case as usize % 16);
+            let scale = [f64::MIN_POSITIVE, 1e-238, 1.0, 1e300, 2f64.powi(1000)][case as usize % 5];
+            let mut weights = [0f64; 16];
+            for w in weights.iter_mut().take(len) {
+                let r: f64 = rng.random();
+                *w = if r < 0.5 { 0.0 } else { scale * (1.0 + r) };
+            }
+            let mut cumulative = [0f64; 16];
+            let mut total = 0.0;
+            for i in 0..len {
+                total += weights[i];
+                cumulative[i] = total;
+            }
+            for spun in [
+                wheel::<true>(&cumulative, len, total, &mut rng),
+                wheel::<false>(&cumulative, len, total, &mut rng),
+            ] {
+                match spun {
+                    Spun::Slot(p) => assert!(weights[p] > 0.0, "slot {p} of {weights:?}"),
+                    Spun::Empty => assert!(weights.iter().all(|&w| w == 0.0)),
+                    Spun::Degenerate => panic!("{weights:?}"),
+                }
+            }
+        }
+        // a sum that is not a positive normal finite number is refused, not spun
+        let cumulative = [1.0; 16];
+        for total in [f64::NAN, f64::INFINITY, 1e-310, -1.0] {
+            assert_eq!(
+                wheel::<false>(&cumulative, 4, total, &mut rng),
+                Spun::Degenerate
+            );
+        }
+        assert_eq!(wheel::<true>(&[0.0; 16], 4, 0.0, &mut rng), Spun::Empty);
+    }
+
+    #[test]
+    fn the_fallback_draws_an_open_move_and_the_same_one_for_the_same_stream() {
+        let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        let params = AcoParams::defaults(Variant::Paper);
+        let weights = move_weights(&world, &params, false, &Budget::default()).unwrap();
+        let colony = Colony::new(&world, params, 0, 1, std::sync::Arc::new(weights), None);
+        let view = colony.view();
+        let mut walker = Walker::new(world.lattice.cell_count(), view.margin, 1, 200);
+        let turns = &colony.walk.hops.turns[colony.walk.hops.start];
+        let mut cells = Vec::new();
+        for _ in 0..2 {
+            let lane = &mut walker.lanes[0];
+            let start = Start {
+                ant: 0,
+                rng: Pcg64Mcg::seed_from_u64(5),
+                pick: None,
+            };
+            colony.start_lane(lane, &start);
+            let from = lane.cell;
+            assert_eq!(uniform_open(&view, lane, turns, turns.len), None);
+            // an open move of the start: allowed, onto the map
+            let k = lane.prev;
+            assert_ne!(view.weights[from * view.dirs + k], 0.0);
+            assert_eq!(lane.cell, world.lattice.step(from, k as u8));
+            assert!(!lane.broken);
+            cells.push(lane.cell);
+            // the start wheel's fallback draws an open first move too
+            let mut rng = Pcg64Mcg::seed_from_u64(5);
+            let pick = colony.uniform_start(turns, &mut rng).unwrap() as usize;
+            assert_ne!(
+                view.weights[from * view.dirs + turns.dirs[pick] as usize],
+                0.0
+            );
+        }
+        assert_eq!(cells[0], cells[1]);
+    }
+
+    #[test]
+    fn a_broken_lattice_is_refused_where_it_enters_the_colony() {
+        let plan = |world: &World| {
+            let params = AcoParams {
+                ants: 3,
+                iterations: 3,
+                ..AcoParams::default()
+            };
+            let started = Instant::now();
+            crate::planner::aco::plan(world, params, 0, &mut crate::executor::NoObserver, started)
+        };
+        let fresh = || World::new(crate::presets::preset("paper-four-threats").unwrap());
+        // the world's fields are public: a move off the map made allowed, a direction whose
+        // offset is not its move's, a turn set naming a direction that does not exist
+        let mut off_map = fresh();
+        off_map.lattice.free[0] = u16::MAX;
+        off_map.lattice.radar_free[0] = u16::MAX;
+        let mut offset = fresh();
+        offset.lattice.offsets[3] += 1;
+        let mut turn = fresh();
+        turn.lattice.turns[0].push(16);
+        for (world, what) in [
+            (off_map, "a move that leaves the map is allowed"),
+            (
+                offset,
+                "a direction's offset or length does not match its move",
+            ),
+            (turn, "a turn set names a direction that does not exist"),
+        ] {
+            match plan(&world) {
+                Err(Error::Internal(m)) => assert_eq!(m, format!("the colony's lattice: {what}")),
+                other => panic!("{what}: {:?}", other.map(|o| o.route)),
+            }
+        }
+        assert!(plan(&fresh()).is_ok());
+    }
+
+    #[test]
+    fn typed_parameters_are_validated_where_they_enter_the_colony() {
+        let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        for (params, message) in [
+            (
+                AcoParams {
+                    alpha: 1000.0,
+                    ..AcoParams::default()
+                },
+                "parameter `alpha`: must be in [0, 20], got 1000",
+            ),
+            (
+                AcoParams {
+                    max_steps: Some(0),
+                    ..AcoParams::default()
+                },
+                "parameter `max_steps`: must be a whole number from 1 to 4294967295 (empty = 4 x \
+                 (columns + rows)), got 0",
+            ),
+            (
+                AcoParams {
+                    q: 1e308,
+                    ..AcoParams::default()
+                },
+                "parameter `q`: must be a positive finite number up to 1e100, got 1e308",
+            ),
+        ] {
+            let e = plan(
+                &world,
+                params,
+                0,
+                &mut crate::executor::NoObserver,
+                Instant::now(),
+            )
+            .map(|o| o.route)
+            .unwrap_err();
+            assert_eq!(e.to_string(), message);
+        }
     }
 
     #[test]

@@ -114,6 +114,13 @@ pub(crate) struct Team {
     /// `SPIN_FOR`, or nothing when the process may use fewer cores than the team has threads
     /// (spinning then only holds the core that the awaited thread needs).
     spin_for: Duration,
+    /// Per helper, whether a thread serves it: `run` hands share h + 1 to whoever serves h, and
+    /// two threads serving one would both take a `&mut` to it (and one could report the share
+    /// done while the other still runs the task). `serve` refuses a second.
+    served: Vec<AtomicBool>,
+    /// Whether a `run` is under way: two at once would mix their jobs and epochs, and one could
+    /// return while a helper still runs its task. `run` refuses a second.
+    running: AtomicBool,
 }
 
 /// `*mut T` that may be shared with the helpers: each dereferences a different element.
@@ -147,6 +154,8 @@ impl Team {
             } else {
                 Duration::ZERO
             },
+            served: (0..helpers).map(|_| AtomicBool::new(false)).collect(),
+            running: AtomicBool::new(false),
         }
     }
 
@@ -202,8 +211,18 @@ impl Team {
     }
 
     /// The loop of helper `h` (0-based): waits for an epoch, runs its share, reports it done;
-    /// returns on `stop`.
+    /// returns on `stop`. Panics if `h` is not a helper of the team or another thread serves it
+    /// (what `run`'s unsafe sharing relies on, checked here where it enters).
     pub(crate) fn serve(&self, h: usize) {
+        assert!(
+            h < self.helpers(),
+            "helper {h} of a team of {}",
+            self.helpers()
+        );
+        assert!(
+            !self.served[h].swap(true, Ordering::AcqRel),
+            "helper {h} is served by another thread"
+        );
         let mut seen = 0;
         loop {
             self.wait_until(|| self.epoch.load(Ordering::SeqCst) != seen);
@@ -242,6 +261,22 @@ impl Team {
         work: impl Fn(&S, &mut T, usize) + Sync,
     ) {
         assert_eq!(own.len(), self.helpers() + 1, "one share per thread");
+        assert!(
+            !self.running.swap(true, Ordering::Acquire),
+            "a team runs one job at a time"
+        );
+        // cleared however this call ends, a panic included
+        struct Running<'a>(&'a AtomicBool);
+        impl Drop for Running<'_> {
+            fn drop(&mut self) {
+                self.0.store(false, Ordering::Release);
+            }
+        }
+        let _running = Running(&self.running);
+        // only this thread writes the epoch
+        let epoch = self.epoch.load(Ordering::Relaxed);
+        assert!(epoch < STOP - 1, "the team was stopped");
+        let epoch = epoch + 1;
         let shares = Shares(own.as_mut_ptr());
         // SAFETY: index i is given to exactly one thread (0 here, h + 1 to helper h) and `own`
         // stays borrowed by this call until all are done, so the `&mut` are disjoint and live
@@ -253,8 +288,6 @@ impl Team {
         for job in &self.jobs {
             *job.lock().unwrap_or_else(|e| e.into_inner()) = Some(Job(task));
         }
-        // only this thread writes the epoch
-        let epoch = self.epoch.load(Ordering::Relaxed) + 1;
         self.epoch.store(epoch, Ordering::SeqCst);
         self.signal();
         // SAFETY: as for the helpers' shares
@@ -369,6 +402,49 @@ mod tests {
             parts.iter().map(|p| p.len()).collect::<Vec<_>>(),
             vec![1, 0, 0]
         );
+    }
+
+    #[test]
+    fn a_helper_served_twice_or_out_of_range_is_refused() {
+        let team = Team::new(1);
+        std::thread::scope(|s| {
+            let t = &team;
+            s.spawn(move || t.serve(0));
+            // wait until the first thread holds helper 0
+            while !team.served[0].load(Ordering::Acquire) {
+                std::thread::yield_now();
+            }
+            let _stop = StopOnDrop(t);
+            let twice = catch_unwind(AssertUnwindSafe(|| t.serve(0)));
+            assert!(twice.is_err(), "a second thread served helper 0");
+            let outside = catch_unwind(AssertUnwindSafe(|| t.serve(1)));
+            assert!(outside.is_err(), "helper 1 of a team of 1 was served");
+            let mut v = vec![0u32; 2];
+            t.run(&(), &mut v, |_, x, i| *x = i as u32 + 1);
+            assert_eq!(v, vec![1, 2]);
+        });
+    }
+
+    #[test]
+    fn a_run_inside_a_run_and_a_run_after_stop_are_refused() {
+        with_team(1, |team| {
+            let mut v = vec![0u32; 2];
+            let nested = catch_unwind(AssertUnwindSafe(|| {
+                team.run(&(), &mut v, |_, _, i| {
+                    if i == 0 {
+                        let mut w = vec![0u32; 2];
+                        team.run(&(), &mut w, |_, _, _| {});
+                    }
+                })
+            }));
+            assert!(nested.is_err());
+            // the refused run left the team usable
+            team.run(&(), &mut v, |_, x, i| *x = i as u32 + 5);
+            assert_eq!(v, vec![5, 6]);
+            team.stop();
+            let after = catch_unwind(AssertUnwindSafe(|| team.run(&(), &mut v, |_, _, _| {})));
+            assert!(after.is_err());
+        });
     }
 
     #[test]
