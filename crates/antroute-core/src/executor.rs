@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// What one iteration of an iterative planner produced.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -74,6 +74,35 @@ impl Budget {
             None
         }
     }
+}
+
+/// Runs `work` on a thread of its own while this one asks `observer` every few milliseconds
+/// whether to stop, and stops `budget` when it says so.
+pub fn beside<T: Send>(
+    work: impl FnOnce() -> T + Send,
+    observer: &mut dyn Observer,
+    budget: &Budget,
+) -> T {
+    let me = std::thread::current();
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(|| {
+            let out = work();
+            me.unpark();
+            out
+        });
+        loop {
+            if observer.observe_setup() == Control::Stop {
+                budget.stop();
+            }
+            if handle.is_finished() {
+                break;
+            }
+            std::thread::park_timeout(Duration::from_millis(5));
+        }
+        handle
+            .join()
+            .unwrap_or_else(|payload| std::panic::resume_unwind(payload))
+    })
 }
 
 /// An observer that watches nothing.

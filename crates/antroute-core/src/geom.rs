@@ -89,9 +89,20 @@ pub fn segments_touch(a: Point, b: Point, c: Point, d: Point) -> bool {
 
 /// True if `p` lies inside the closed polygon (its boundary included).
 pub fn point_in_polygon(p: Point, polygon: &[Point]) -> bool {
+    point_in_polygon_by(p, polygon, 0..polygon.len())
+}
+
+/// `point_in_polygon` looking only at the edges `edges` (edge i runs from vertex i to the next):
+/// the same answer when they include every edge whose closed y-range holds `p.y`, since no other
+/// edge can hold `p` or be crossed by the ray from it.
+pub fn point_in_polygon_by(
+    p: Point,
+    polygon: &[Point],
+    edges: impl IntoIterator<Item = usize>,
+) -> bool {
     let n = polygon.len();
     let mut inside = false;
-    for i in 0..n {
+    for i in edges {
         let (a, b) = (polygon[i], polygon[(i + 1) % n]);
         if orient(a, b, p) == 0.0 && on_segment(a, b, p) {
             return true;

@@ -7,6 +7,7 @@ use crate::geom::{self, Point};
 use crate::scenario::{Scenario, UavSpec};
 use crate::threat::ThreatField;
 use std::collections::VecDeque;
+use std::ops::Range;
 
 /// Directions of the 8-heading lattice, counter-clockwise from east.
 pub const DIRS_8: [(i32, i32); 8] = [
@@ -64,6 +65,255 @@ pub fn start_directions(uav: &UavSpec) -> Vec<u8> {
         .collect()
 }
 
+/// How far a move reaches from its cell along either axis, in cells (the longest is (2, 1)).
+const REACH: f64 = 2.0;
+
+/// How far beyond a move's reach from a radar's circle its moves are decided without testing
+/// them one by one, cells.
+const RADAR_MARGIN: f64 = 2.5;
+
+/// Side of the squares of cells that index a zone's edges.
+const EDGE_BUCKET: usize = 4;
+
+/// A block of map cells: columns and rows, as half-open index ranges.
+#[derive(Debug, Clone)]
+struct CellRange {
+    cols: Range<usize>,
+    rows: Range<usize>,
+}
+
+impl CellRange {
+    fn cells(&self) -> u64 {
+        (self.cols.len() * self.rows.len()) as u64
+    }
+}
+
+/// The cells of a `cols` x `rows` map at `origin` from which a move can reach into the box
+/// [x0, y0, x1, y1], clamped to the map (a box off the map gives the cells of the nearest edge,
+/// whose moves then test clear).
+fn cells_near(cols: usize, rows: usize, origin: [i64; 2], [x0, y0, x1, y1]: [f64; 4]) -> CellRange {
+    let to_col = |x: f64| (x - origin[0] as f64).clamp(0.0, (cols - 1) as f64);
+    let to_row = |y: f64| (y - origin[1] as f64).clamp(0.0, (rows - 1) as f64);
+    CellRange {
+        cols: to_col(x0 - REACH).floor() as usize..to_col(x1 + REACH).ceil() as usize + 1,
+        rows: to_row(y0 - REACH).floor() as usize..to_row(y1 + REACH).ceil() as usize + 1,
+    }
+}
+
+/// The part [t0, t1] of the segment a-b (a + t (b - a)) inside the box [x0, y0, x1, y1]
+/// (Liang and Barsky, 1984), or None when it misses the box.
+fn clip(a: Point, b: Point, [x0, y0, x1, y1]: [f64; 4]) -> Option<(f64, f64)> {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, a.x - x0),
+        (dx, x1 - a.x),
+        (-dy, a.y - y0),
+        (dy, y1 - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    (t0 <= t1).then_some((t0, t1))
+}
+
+/// Where the edges of one zone are, for testing the moves near it: the edges spanning each
+/// row (for which cells lie in the zone) and the edges near each square of `EDGE_BUCKET` cells
+/// (for which moves touch an edge).
+struct ZoneIndex {
+    /// The cells whose moves are tested.
+    range: CellRange,
+    /// `range` widened by a move's reach: where those moves end.
+    far: CellRange,
+    /// For each row of `far`, the edges whose closed y-range holds the row.
+    edges_by_row: Vec<Vec<u32>>,
+    /// Squares of `range` across.
+    bucket_cols: usize,
+    /// For each square of `range`, the edges that a move from one of its cells may touch.
+    buckets: Vec<Vec<u32>>,
+}
+
+impl ZoneIndex {
+    fn new(poly: &[Point], cols: usize, rows: usize, origin: [i64; 2]) -> Self {
+        let (x0, y0, x1, y1) = geom::bounds(poly);
+        let range = cells_near(cols, rows, origin, [x0, y0, x1, y1]);
+        let far = CellRange {
+            cols: range.cols.start.saturating_sub(2)..(range.cols.end + 2).min(cols),
+            rows: range.rows.start.saturating_sub(2)..(range.rows.end + 2).min(rows),
+        };
+        let n = poly.len();
+        let (ox, oy) = (origin[0] as f64, origin[1] as f64);
+        let mut edges_by_row = vec![Vec::new(); far.rows.len()];
+        let bucket_cols = range.cols.len().div_ceil(EDGE_BUCKET);
+        let bucket_rows = range.rows.len().div_ceil(EDGE_BUCKET);
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); bucket_cols * bucket_rows];
+        // a move from cell c touches an edge only at a point within REACH of c along both axes;
+        // `margin` covers the rounding of the points computed along an edge
+        let scale = [x0, y0, x1, y1, ox, oy]
+            .iter()
+            .fold(1.0f64, |m, v| m.max(v.abs()));
+        let margin = REACH + 1e-9 * scale;
+        let (cx0, cx1) = (
+            ox + range.cols.start as f64,
+            ox + (range.cols.end - 1) as f64,
+        );
+        let (cy0, cy1) = (
+            oy + range.rows.start as f64,
+            oy + (range.rows.end - 1) as f64,
+        );
+        for i in 0..n {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            // rows at a whole y in [lo, hi]
+            let (lo, hi) = (a.y.min(b.y), a.y.max(b.y));
+            let first = (lo.ceil() - oy).max(far.rows.start as f64);
+            let last = (hi.floor() - oy).min((far.rows.end - 1) as f64);
+            if first <= last {
+                for r in first as usize..=last as usize {
+                    edges_by_row[r - far.rows.start].push(i as u32);
+                }
+            }
+            let Some((t0, t1)) = edge_pieces(a, b, [cx0, cy0, cx1, cy1], margin) else {
+                continue;
+            };
+            let pieces = piece_count(a, b, t0, t1);
+            let at = |t: f64| Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+            for j in 0..pieces {
+                let (p, q) = (
+                    at(t0 + (t1 - t0) * j as f64 / pieces as f64),
+                    at(t0 + (t1 - t0) * (j + 1) as f64 / pieces as f64),
+                );
+                let (lx, hx) = (p.x.min(q.x) - margin, p.x.max(q.x) + margin);
+                let (ly, hy) = (p.y.min(q.y) - margin, p.y.max(q.y) + margin);
+                if hx < cx0 || lx > cx1 || hy < cy0 || ly > cy1 {
+                    continue;
+                }
+                let col = |x: f64| ((x - cx0).clamp(0.0, cx1 - cx0) as usize) / EDGE_BUCKET;
+                let row = |y: f64| ((y - cy0).clamp(0.0, cy1 - cy0) as usize) / EDGE_BUCKET;
+                for by in row(ly.floor())..=row(hy.ceil()) {
+                    for bx in col(lx.floor())..=col(hx.ceil()) {
+                        let bucket = &mut buckets[by * bucket_cols + bx];
+                        if bucket.last() != Some(&(i as u32)) {
+                            bucket.push(i as u32);
+                        }
+                    }
+                }
+            }
+        }
+        ZoneIndex {
+            range,
+            far,
+            edges_by_row,
+            bucket_cols,
+            buckets,
+        }
+    }
+
+    /// The edges a move from the cell (`col`, `row`) of `range` may touch.
+    fn edges_at(&self, col: usize, row: usize) -> &[u32] {
+        let (bx, by) = (
+            (col - self.range.cols.start) / EDGE_BUCKET,
+            (row - self.range.rows.start) / EDGE_BUCKET,
+        );
+        &self.buckets[by * self.bucket_cols + bx]
+    }
+}
+
+/// The part of the edge a-b near the box of cells [x0, y0, x1, y1], widened by `margin` and a
+/// cell more (so that rounding in the clip cannot cut off a part that matters).
+fn edge_pieces(a: Point, b: Point, [x0, y0, x1, y1]: [f64; 4], margin: f64) -> Option<(f64, f64)> {
+    let m = margin + 1.0;
+    clip(a, b, [x0 - m, y0 - m, x1 + m, y1 + m])
+}
+
+/// Pieces of at most `EDGE_BUCKET` cells that the part [t0, t1] of the edge a-b is cut into.
+fn piece_count(a: Point, b: Point, t0: f64, t1: f64) -> usize {
+    ((t1 - t0) * a.dist(b) / EDGE_BUCKET as f64).ceil().max(1.0) as usize
+}
+
+/// An upper bound on the exact predicate evaluations (a point against a zone edge, a move
+/// against a radar or a zone edge) that marking the moves of a lattice with `dirs` directions
+/// makes on `scenario`'s map; computed from the geometry alone, before anything is marked.
+pub fn move_tests(scenario: &Scenario, dirs: usize) -> u64 {
+    let [cols, rows] = [
+        scenario.map.cells[0] as usize,
+        scenario.map.cells[1] as usize,
+    ];
+    let origin = scenario.map.origin();
+    let dirs = dirs as u64;
+    let radars: u64 = scenario
+        .radars
+        .iter()
+        .map(|r| {
+            let (c, rad) = (r.center, r.radius);
+            let range = cells_near(
+                cols,
+                rows,
+                origin,
+                [c[0] - rad, c[1] - rad, c[0] + rad, c[1] + rad],
+            );
+            // one distance per cell, and every direction on the ring within the margin of the
+            // circle (its area, widened by a cell for the cells it cuts)
+            let (outer, inner) = (
+                rad + RADAR_MARGIN + 1.5,
+                (rad - RADAR_MARGIN - 1.5).max(0.0),
+            );
+            let ring = (std::f64::consts::PI * (outer * outer - inner * inner)).ceil() as u64;
+            range.cells() + ring.min(range.cells()) * dirs
+        })
+        .sum();
+    let zones: u64 = scenario
+        .no_fly
+        .iter()
+        .map(|z| {
+            let poly = z.points();
+            let (x0, y0, x1, y1) = geom::bounds(&poly);
+            let range = cells_near(cols, rows, origin, [x0, y0, x1, y1]);
+            let n = poly.len();
+            let (ox, oy) = (origin[0] as f64, origin[1] as f64);
+            let width = (range.cols.len() + 4) as u64;
+            let scale = [x0, y0, x1, y1, ox, oy]
+                .iter()
+                .fold(1.0f64, |m, v| m.max(v.abs()));
+            let margin = REACH + 1e-9 * scale;
+            let (cx0, cx1) = (
+                ox + range.cols.start as f64,
+                ox + (range.cols.end - 1) as f64,
+            );
+            let (cy0, cy1) = (
+                oy + range.rows.start as f64,
+                oy + (range.rows.end - 1) as f64,
+            );
+            // each edge: the rows it spans (a point test per cell of each), and each piece
+            // of it indexed in at most 3 x 3 squares, each a move test per cell and direction
+            let per_square = (EDGE_BUCKET * EDGE_BUCKET) as u64 * dirs;
+            (0..n)
+                .map(|i| {
+                    let (a, b) = (poly[i], poly[(i + 1) % n]);
+                    let spanned = (a.y.max(b.y).floor() - a.y.min(b.y).ceil() + 1.0)
+                        .clamp(0.0, (range.rows.len() + 4) as f64)
+                        as u64;
+                    let pieces = edge_pieces(a, b, [cx0, cy0, cx1, cy1], margin)
+                        .map_or(0, |(t0, t1)| piece_count(a, b, t0, t1))
+                        as u64;
+                    spanned * width + pieces * 9 * per_square
+                })
+                .sum::<u64>()
+                + range.cells() * dirs
+        })
+        .sum();
+    radars.saturating_add(zones)
+}
+
 /// The motion model of one scenario, shared by every lattice planner.
 #[derive(Debug, Clone)]
 pub struct Lattice {
@@ -90,18 +340,32 @@ pub struct Lattice {
 impl Lattice {
     /// The scenario's lattice: its headings, turn limit and start heading rule.
     pub fn new(scenario: &Scenario, threats: &ThreatField) -> Self {
+        Lattice::new_within(scenario, threats, &|| false).expect("never given up")
+    }
+
+    /// `new`, giving up (None) when `give_up` says so; it is asked once per map row of every
+    /// zone and radar.
+    pub fn new_within(
+        scenario: &Scenario,
+        threats: &ThreatField,
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<Self> {
         Lattice::build(
             scenario,
             threats,
             directions(scenario.uav.headings),
             scenario.uav.turn_limit_deg,
             start_directions(&scenario.uav),
+            give_up,
         )
     }
 
     /// The plain 8-connected grid with no turn limit, for the heading-free grid baselines.
     pub fn grid8(scenario: &Scenario, threats: &ThreatField) -> Self {
-        Lattice::build(scenario, threats, &DIRS_8, 180.0, (0..8).collect())
+        Lattice::build(scenario, threats, &DIRS_8, 180.0, (0..8).collect(), &|| {
+            false
+        })
+        .expect("never given up")
     }
 
     fn build(
@@ -110,7 +374,8 @@ impl Lattice {
         dirs: &'static [(i32, i32)],
         turn_limit_deg: f64,
         start_dirs: Vec<u8>,
-    ) -> Self {
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<Self> {
         let [cols, rows] = [
             scenario.map.cells[0] as usize,
             scenario.map.cells[1] as usize,
@@ -144,11 +409,16 @@ impl Lattice {
             free: vec![0; cols * rows],
             radar_free: vec![0; cols * rows],
         };
-        lattice.mark_moves(scenario, threats);
-        lattice
+        lattice.mark_moves(scenario, threats, give_up)?;
+        Some(lattice)
     }
 
-    fn mark_moves(&mut self, scenario: &Scenario, threats: &ThreatField) {
+    fn mark_moves(
+        &mut self,
+        scenario: &Scenario,
+        threats: &ThreatField,
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<()> {
         for y in 0..self.rows {
             for x in 0..self.cols {
                 let mut mask = 0u16;
@@ -163,69 +433,111 @@ impl Lattice {
                 self.radar_free[y * self.cols + x] = mask;
             }
         }
-        // Only cells near a zone or radar can have a move touching it: a move spans at most 2 cells.
+        // Only cells near a zone or radar can have a move touching it: a move spans at most
+        // `REACH` cells along either axis.
         for zone in &scenario.no_fly {
-            let poly = zone.points();
-            let (x0, y0, x1, y1) = geom::bounds(&poly);
-            self.clear_moves_near(
-                x0,
-                y0,
-                x1,
-                y1,
-                |a, b| geom::segment_touches_polygon(a, b, &poly),
-                false,
-            );
+            self.clear_zone_moves(&zone.points(), give_up)?;
         }
         for r in &threats.radars {
             let (c, rad) = (r.center, r.radius);
-            self.clear_moves_near(
-                c.x - rad,
-                c.y - rad,
-                c.x + rad,
-                c.y + rad,
-                |a, b| geom::segment_enters_circle(a, b, c, rad),
-                true,
-            );
-        }
-    }
-
-    fn clear_moves_near(
-        &mut self,
-        x0: f64,
-        y0: f64,
-        x1: f64,
-        y1: f64,
-        blocks: impl Fn(Point, Point) -> bool,
-        radar: bool,
-    ) {
-        let reach = 2.0;
-        let to_col = |x: f64| (x - self.origin[0] as f64).clamp(0.0, (self.cols - 1) as f64);
-        let to_row = |y: f64| (y - self.origin[1] as f64).clamp(0.0, (self.rows - 1) as f64);
-        let (c0, c1) = (
-            to_col(x0 - reach).floor() as usize,
-            to_col(x1 + reach).ceil() as usize,
-        );
-        let (r0, r1) = (
-            to_row(y0 - reach).floor() as usize,
-            to_row(y1 + reach).ceil() as usize,
-        );
-        for row in r0..=r1 {
-            for col in c0..=c1 {
-                let idx = row * self.cols + col;
-                let a = self.point(idx);
-                for (k, &(dx, dy)) in self.dirs.iter().enumerate() {
-                    let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
-                    if blocks(a, b) {
-                        let mask = if radar {
-                            &mut self.radar_free
-                        } else {
-                            &mut self.free
-                        };
-                        mask[idx] &= !(1u16 << k);
+            let range = self.cells_near(c.x - rad, c.y - rad, c.x + rad, c.y + rad);
+            // A cell this far inside the circle has every move inside it, and one this far
+            // outside none: the margin beyond a move's length (2.24) is far above any rounding
+            // of the exact test, which decides the cells between.
+            let (deep, clear) = ((rad - RADAR_MARGIN).max(0.0), rad + RADAR_MARGIN);
+            let (deep2, clear2) = (deep * deep, clear * clear);
+            for row in range.rows.clone() {
+                if give_up() {
+                    return None;
+                }
+                for col in range.cols.clone() {
+                    let idx = row * self.cols + col;
+                    let a = self.point(idx);
+                    let d2 = a.dist2(c);
+                    if d2 > clear2 {
+                        continue;
+                    }
+                    if d2 < deep2 {
+                        self.radar_free[idx] = 0;
+                        continue;
+                    }
+                    for (k, &(dx, dy)) in self.dirs.iter().enumerate() {
+                        let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
+                        if geom::segment_enters_circle(a, b, c, rad) {
+                            self.radar_free[idx] &= !(1u16 << k);
+                        }
                     }
                 }
             }
         }
+        Some(())
+    }
+
+    /// The cells from which a move can reach into the box (x0, y0)-(x1, y1), clamped to the map
+    /// (a box off the map gives the cells of the nearest edge, whose moves then test clear).
+    fn cells_near(&self, x0: f64, y0: f64, x1: f64, y1: f64) -> CellRange {
+        cells_near(self.cols, self.rows, self.origin, [x0, y0, x1, y1])
+    }
+
+    /// Clears the moves that touch the zone `poly` (`geom::segment_touches_polygon`, decided
+    /// exactly as it decides): a move touches it if either end lies in it or the move touches
+    /// an edge. Which cells lie in it is found row by row against the edges spanning the row,
+    /// and each move is tested only against the edges indexed near its cell, so that a zone of
+    /// thousands of vertices costs about its area plus its perimeter, not their product.
+    fn clear_zone_moves(&mut self, poly: &[Point], give_up: &dyn Fn() -> bool) -> Option<()> {
+        let near = ZoneIndex::new(poly, self.cols, self.rows, self.origin);
+        let range = near.range.clone();
+        let n = poly.len();
+        let w = near.far.cols.len();
+        // the far ends of the moves from `range` lie in `near.far`
+        let mut inside = vec![false; w * near.far.rows.len()];
+        for (j, row) in near.far.rows.clone().enumerate() {
+            if give_up() {
+                return None;
+            }
+            let edges = &near.edges_by_row[j];
+            if edges.is_empty() {
+                continue;
+            }
+            for (i, col) in near.far.cols.clone().enumerate() {
+                let p = self.point(row * self.cols + col);
+                inside[j * w + i] =
+                    geom::point_in_polygon_by(p, poly, edges.iter().map(|&e| e as usize));
+            }
+        }
+        let inside_at = |col: usize, row: usize| {
+            inside[(row - near.far.rows.start) * w + (col - near.far.cols.start)]
+        };
+        for row in range.rows.clone() {
+            if give_up() {
+                return None;
+            }
+            for col in range.cols.clone() {
+                let idx = row * self.cols + col;
+                if inside_at(col, row) {
+                    self.free[idx] = 0;
+                    continue;
+                }
+                let edges = near.edges_at(col, row);
+                let a = self.point(idx);
+                for (k, &(dx, dy)) in self.dirs.iter().enumerate() {
+                    if self.free[idx] & (1 << k) == 0 {
+                        continue; // off the map, or already blocked
+                    }
+                    let (bc, br) = (col as i64 + i64::from(dx), row as i64 + i64::from(dy));
+                    let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
+                    let touches = inside_at(bc as usize, br as usize)
+                        || edges.iter().any(|&e| {
+                            let e = e as usize;
+                            geom::segments_touch(a, b, poly[e], poly[(e + 1) % n])
+                        });
+                    if touches {
+                        self.free[idx] &= !(1u16 << k);
+                    }
+                }
+            }
+        }
+        Some(())
     }
 
     pub fn cell_count(&self) -> usize {
@@ -446,6 +758,110 @@ mod tests {
         let from = l.index([4, 5]);
         assert_eq!(l.free[from] & 1, 0, "east from (4, 5) crosses the zone");
         assert_eq!(l.free[from] & (1 << 8), 1 << 8, "west is clear");
+    }
+
+    #[test]
+    fn indexed_zone_moves_match_testing_every_move_against_the_whole_polygon() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
+        for case in 0..60 {
+            // vertices on whole, half and arbitrary coordinates, some off the map, edges long
+            // and short, polygons convex, star-shaped and self-crossing
+            let n = 3 + case % 40;
+            let coord = |rng: &mut rand_pcg::Pcg64Mcg| {
+                let v = rng.random::<f64>() * 30.0 - 8.0;
+                match rng.random::<u32>() % 3 {
+                    0 => v.round(),
+                    1 => (v * 2.0).round() / 2.0,
+                    _ => v,
+                }
+            };
+            let (cx, cy, r) = (
+                coord(&mut rng),
+                coord(&mut rng),
+                1.0 + coord(&mut rng).abs(),
+            );
+            let polygon: Vec<String> = (0..n)
+                .map(|k| {
+                    if case % 3 == 0 {
+                        format!("[{}, {}]", coord(&mut rng), coord(&mut rng))
+                    } else {
+                        let a = std::f64::consts::TAU * k as f64 / n as f64;
+                        let rr = if case % 3 == 1 {
+                            r
+                        } else {
+                            r * (0.3 + rng.random::<f64>())
+                        };
+                        format!("[{}, {}]", cx + rr * a.cos(), cy + rr * a.sin())
+                    }
+                })
+                .collect();
+            let headings = if case % 2 == 0 { 16 } else { 8 };
+            let text = format!(
+                "start = [-1, -1]\ntarget = [-1, 0]\n[map]\ncells = [{}, {}]\ncell_km = 3.0\norigin = [-1, -1]\n\
+                 [uav]\nheadings = {headings}\nturn_limit_deg = 45\n[[no_fly]]\npolygon = [{}]\n",
+                12 + case % 9,
+                15 + case % 5,
+                polygon.join(", ")
+            );
+            let Ok(s) = Scenario::from_toml_str(&text, "zone.toml") else {
+                continue; // the start or target fell in the zone
+            };
+            let l = lattice(&s);
+            let poly = s.no_fly[0].points();
+            let mut tests = 0u64;
+            for idx in 0..l.cell_count() {
+                let a = l.point(idx);
+                for (k, &(dx, dy)) in l.dirs.iter().enumerate() {
+                    let [x, y] = l.cell(idx);
+                    let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
+                    let on_map = s.map.contains_point(b);
+                    let clear = on_map && !geom::segment_touches_polygon(a, b, &poly);
+                    assert_eq!(
+                        l.free[idx] & (1 << k) != 0,
+                        clear,
+                        "case {case}: move {k} from ({x}, {y})"
+                    );
+                    tests += 1;
+                }
+            }
+            assert!(move_tests(&s, l.dirs.len()) > 0 && tests > 0);
+        }
+    }
+
+    #[test]
+    fn radar_moves_decided_without_testing_match_testing_every_move() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let radars: String = (0..40)
+            .map(|k| {
+                let radius = [0.3, 1.0, 2.5, 3.0, 4.7, 9.0, 0.5][k % 7];
+                format!(
+                    "[[radar]]\ncenter = [{}, {}]\nradius = {radius}\n",
+                    (rng.random::<f64>() * 48.0 + 16.0).round() / 2.0,
+                    rng.random::<f64>() * 24.0 + 8.0
+                )
+            })
+            .chain(["[[radar]]\ncenter = [20, 68]\nradius = 30\n".to_string()])
+            .collect();
+        let text = format!(
+            "start = [0, 0]\ntarget = [39, 0]\n[map]\ncells = [40, 40]\ncell_km = 3.0\norigin = [0, 0]\n{radars}"
+        );
+        let s = Scenario::from_toml_str(&text, "radars.toml").unwrap();
+        let threats = ThreatField::new(&s);
+        let l = Lattice::new(&s, &threats);
+        for idx in 0..l.cell_count() {
+            let a = l.point(idx);
+            for (k, &(dx, dy)) in l.dirs.iter().enumerate() {
+                let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
+                let clear = s.map.contains_point(b) && threats.segment_enters(a, b).is_none();
+                assert_eq!(
+                    l.radar_free[idx] & (1 << k) != 0,
+                    clear,
+                    "move {k} from {a:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! The world model that every planner shares: the validated scenario, its threat field and its
 //! lattice, built once per scenario.
 
+use crate::error::{Error, Result};
 use crate::geom::{self, Point};
-use crate::motion::Lattice;
+use crate::motion::{self, Lattice};
 use crate::scenario::Scenario;
 use crate::threat::ThreatField;
 use std::any::Any;
@@ -46,20 +47,38 @@ impl std::fmt::Debug for Derived {
     }
 }
 
+/// Most exact tests (a cell against a radar, a move against a radar or a zone edge, a point
+/// against a zone edge) the world's set-up may make, about 10 s on one core: `World::within`
+/// refuses a scenario whose `motion::move_tests` are more, before marking anything.
+pub const MAX_SETUP_TESTS: u64 = 4_000_000_000;
+
 impl World {
-    /// Derives the threat field and lattice of a validated scenario.
+    /// Derives the threat field and lattice of a validated scenario, however long it takes:
+    /// `within` is the bounded form for input from users.
     pub fn new(scenario: Scenario) -> Self {
+        World::build(scenario, &|| false).expect("never given up")
+    }
+
+    /// `new`, refused with a `Limit` error naming the set-up when its move tests are estimated
+    /// over `MAX_SETUP_TESTS`, and given up (None) when `give_up` says so, which it asks once
+    /// per map row of each zone and radar (the time limit and Ctrl-C).
+    pub fn within(scenario: Scenario, give_up: &dyn Fn() -> bool) -> Result<Option<Self>> {
+        check_setup(&scenario)?;
+        Ok(World::build(scenario, give_up))
+    }
+
+    fn build(scenario: Scenario, give_up: &dyn Fn() -> bool) -> Option<Self> {
         let threats = ThreatField::new(&scenario);
-        let lattice = Lattice::new(&scenario, &threats);
+        let lattice = Lattice::new_within(&scenario, &threats, give_up)?;
         let zones = scenario.no_fly.iter().map(|z| z.points()).collect();
-        World {
+        Some(World {
             scenario,
             threats,
             lattice,
             zones,
             grid8: OnceLock::new(),
             derived: Derived::default(),
-        }
+        })
     }
 
     /// The 8-connected grid without turn limit (built on first use), for heading-free baselines.
@@ -161,6 +180,37 @@ impl World {
     pub fn target_index(&self) -> usize {
         self.lattice.index(self.scenario.target)
     }
+}
+
+/// Refuses a scenario whose set-up (marking the moves near its zones and radars, for its own
+/// lattice and for the 8-connected grid of the grid baselines) would take more than
+/// `MAX_SETUP_TESTS` tests.
+pub fn check_setup(scenario: &Scenario) -> Result<()> {
+    let dirs = motion::directions(scenario.uav.headings).len();
+    let tests = motion::move_tests(scenario, dirs).max(motion::move_tests(scenario, 8));
+    if tests <= MAX_SETUP_TESTS {
+        return Ok(());
+    }
+    let field = match (scenario.radars.is_empty(), scenario.no_fly.is_empty()) {
+        (false, true) => "radar",
+        (true, false) => "no_fly",
+        _ => "map.cells",
+    };
+    Err(Error::limit(
+        &scenario.name,
+        field,
+        format!(
+            "the set-up (the move tests near {} radars and {} no-fly zones on this {} x {} map) \
+             would make about {:.1e} tests (limit {:.0e}, about 10 s); use fewer or smaller \
+             radars and zones, or a coarser grid",
+            scenario.radars.len(),
+            scenario.no_fly.len(),
+            scenario.map.cells[0],
+            scenario.map.cells[1],
+            tests as f64,
+            MAX_SETUP_TESTS as f64
+        ),
+    ))
 }
 
 #[cfg(test)]

@@ -3,12 +3,16 @@
 
 use crate::errors::{from_panic, to_py};
 use crate::scenario::PyScenario;
-use antroute_core::executor::{Control, IterationStats, Observer};
+use antroute_core::executor::{Budget, Control, IterationStats, Observer, Termination, beside};
 use antroute_core::planner;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::{Duration, Instant};
+
+/// Maps of at least this many cells make their world on a thread of its own, while the calling
+/// thread checks for Ctrl-C (a smaller map's takes a few milliseconds at most).
+const SETUP_BESIDE_CELLS: u32 = 128 * 128;
 
 /// How often the observer takes the GIL to report progress and check for Ctrl-C.
 const POLL: Duration = Duration::from_millis(50);
@@ -145,7 +149,12 @@ pub fn plan<'py>(
     let params = parse_parameters(parameters_json)?;
     let resolved = planner::resolve_parameters(planner, &params).map_err(to_py)?;
     let total_iterations = resolved["iterations"].as_u64().unwrap_or(0) as usize;
-    let world = scenario.world();
+    // the time limit counts from here, the world's set-up included
+    let started = Instant::now();
+    let deadline = resolved["time_limit_s"]
+        .as_f64()
+        .and_then(|t| Duration::try_from_secs_f64(t).ok())
+        .and_then(|t| started.checked_add(t));
     let planner = planner.to_string();
     let mut observer = PyObserver {
         progress,
@@ -155,22 +164,49 @@ pub fn plan<'py>(
     };
     let outcome = py.detach(|| {
         catch_unwind(AssertUnwindSafe(|| {
-            planner::plan(&world, &planner, &params, seed, &mut observer).map(|mut r| {
-                if certify {
-                    planner::certify(&world, &mut r);
-                }
-                if trajectory {
-                    planner::add_trajectory(&world, &mut r);
-                }
-                r
-            })
+            let budget = Budget::new(deadline);
+            let give_up = || budget.spent().is_some();
+            // a large map's set-up runs beside this thread, which keeps checking for Ctrl-C
+            let world = if scenario.has_world()
+                || scenario.inner.map.cells.iter().product::<u32>() < SETUP_BESIDE_CELLS
+            {
+                scenario.world_within(&give_up)?
+            } else {
+                beside(|| scenario.world_within(&give_up), &mut observer, &budget)?
+            };
+            let Some(world) = world else {
+                let termination = budget.spent().unwrap_or(Termination::TimeLimit);
+                return planner::given_up(
+                    &scenario.inner,
+                    &planner,
+                    &params,
+                    seed,
+                    termination,
+                    started,
+                );
+            };
+            if certify {
+                planner::check_certify(&world)?;
+            }
+            let mut r =
+                planner::plan_since(&world, &planner, &params, seed, &mut observer, started)?;
+            if certify {
+                planner::certify(&world, &mut r);
+            }
+            if trajectory {
+                planner::add_trajectory(&world, &mut r);
+            }
+            Ok(r)
         }))
     });
     if let Some(err) = observer.error {
         return Err(err);
     }
     let result = outcome.map_err(from_panic)?.map_err(to_py)?;
-    let shape = (world.lattice.rows, world.lattice.cols);
+    let shape = (
+        scenario.inner.map.cells[1] as usize,
+        scenario.inner.map.cells[0] as usize,
+    );
     let pheromone = result.pheromone.as_ref().map(|tau| {
         let bytes: Vec<u8> = tau.iter().flat_map(|v| v.to_ne_bytes()).collect();
         PyBytes::new(py, &bytes)

@@ -23,10 +23,24 @@ impl PyScenario {
         }
     }
 
-    pub fn world(&self) -> Arc<World> {
-        self.world
-            .get_or_init(|| Arc::new(World::new(self.inner.clone())))
-            .clone()
+    /// The world, made on first use within the set-up limits (`World::within`: refused when
+    /// too large, None when `give_up` said so first; then nothing is kept).
+    pub fn world_within(
+        &self,
+        give_up: &dyn Fn() -> bool,
+    ) -> antroute_core::Result<Option<Arc<World>>> {
+        if let Some(world) = self.world.get() {
+            return Ok(Some(world.clone()));
+        }
+        let Some(world) = World::within(self.inner.clone(), give_up)? else {
+            return Ok(None);
+        };
+        Ok(Some(self.world.get_or_init(|| Arc::new(world)).clone()))
+    }
+
+    /// True once the world is made (later plans reuse it).
+    pub fn has_world(&self) -> bool {
+        self.world.get().is_some()
     }
 }
 

@@ -8,7 +8,7 @@
 
 use crate::error::{Error, Result};
 use crate::executor::{
-    Budget, Control, Executor, IterationStats, IterativeSolver, Observer, Termination,
+    Budget, Executor, IterationStats, IterativeSolver, Observer, Termination, beside,
 };
 use crate::geom::Point;
 use crate::planner::rules::{Allowed, Rule, check_typed};
@@ -1952,37 +1952,8 @@ pub fn plan(
     }))
 }
 
-/// Runs `work` on a thread of its own while this one asks `observer` every few milliseconds
-/// whether to stop, and stops `budget` when it says so.
-fn beside<T: Send>(
-    work: impl FnOnce() -> T + Send,
-    observer: &mut dyn Observer,
-    budget: &Budget,
-) -> T {
-    let me = std::thread::current();
-    std::thread::scope(|scope| {
-        let handle = scope.spawn(|| {
-            let out = work();
-            me.unpark();
-            out
-        });
-        loop {
-            if observer.observe_setup() == Control::Stop {
-                budget.stop();
-            }
-            if handle.is_finished() {
-                break;
-            }
-            std::thread::park_timeout(Duration::from_millis(5));
-        }
-        handle
-            .join()
-            .unwrap_or_else(|payload| std::panic::resume_unwind(payload))
-    })
-}
-
 /// The outcome of a run that ended before its first iteration.
-fn no_iterations(params: &AcoParams, termination: Termination) -> Outcome {
+pub(crate) fn no_iterations(params: &AcoParams, termination: Termination) -> Outcome {
     Outcome {
         route: None,
         guarantee: Guarantee::Nothing,

@@ -99,6 +99,50 @@ impl HybridParams {
     }
 }
 
+/// Bytes one pushed search node takes: the node and its entry in the open list.
+const NODE_BYTES: u64 = (std::mem::size_of::<Node>() + std::mem::size_of::<Open>()) as u64;
+
+/// Bytes one closed-set entry (a bin and its best cost) takes in the hash map, with its slack.
+const BIN_BYTES: u64 = 80;
+
+/// Successors of one expansion: straight and `steer_levels` curvatures to each side.
+fn branching(params: &HybridParams) -> u64 {
+    2 * u64::from(params.steer_levels) + 1
+}
+
+/// Position bins of the closed set on the map: (side / position_bin_cells + 1) per axis.
+fn position_bins(world: &World, params: &HybridParams) -> u64 {
+    let [w, h] = world.scenario.map.cells;
+    let per_axis = |side: u32| (f64::from(side) / params.position_bin_cells).ceil() as u64 + 1;
+    per_axis(w) * per_axis(h)
+}
+
+/// Estimated peak working memory, bytes: every expansion may push `branching` nodes (a node is
+/// expanded again when a cheaper way into its bin is found, so the count of nodes is bounded
+/// by the expansions, not by the bins), and the closed set holds one entry per bin reached,
+/// at most heading_bins x position bins.
+pub(crate) fn estimated_bytes(world: &World, params: &HybridParams) -> u64 {
+    let pushes = u64::from(params.heading_bins) + params.max_expansions as u64 * branching(params);
+    let bins = u64::from(params.heading_bins).saturating_mul(position_bins(world, params));
+    pushes * NODE_BYTES + pushes.min(bins) * BIN_BYTES
+}
+
+/// What to change when `estimated_bytes` is over the limit.
+pub(crate) fn advice(world: &World, params: &HybridParams) -> String {
+    let per_expansion = branching(params) * (NODE_BYTES + BIN_BYTES);
+    format!(
+        "its closed set has {} heading bins x {} position bins (position_bin_cells {}), and \
+         each of max_expansions = {} expansions keeps up to {} nodes: use max_expansions of at \
+         most {} or fewer steer_levels",
+        params.heading_bins,
+        position_bins(world, params),
+        params.position_bin_cells,
+        params.max_expansions,
+        branching(params),
+        super::MAX_PLAN_BYTES / per_expansion
+    )
+}
+
 struct Node {
     pose: Point,
     heading: f64,

@@ -17,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::executor::{IterationStats, Observer, Termination};
 use crate::geom::Point;
 use crate::path::{self, RouteMetrics};
+use crate::scenario::Scenario;
 use crate::world::World;
 use serde::Serialize;
 use std::time::Instant;
@@ -138,6 +139,11 @@ pub struct PlanResult {
     pub cell_km: f64,
     pub turn_limit_deg: f64,
     pub warnings: Vec<String>,
+    /// Iterations per row of `per_iteration`: 1, or for a run of more than
+    /// `MAX_ITERATION_ROWS` iterations the stride of the rows kept (the first iteration, every
+    /// stride-th and the last; `iteration` in each row says which it is). Not in the JSON when 1.
+    #[serde(skip_serializing_if = "is_one")]
+    pub per_iteration_every: usize,
     pub per_iteration: Vec<IterationStats>,
     /// Largest final pheromone value (the "pheromone strength" of the paper's Table 1).
     pub pheromone_max: Option<f64>,
@@ -165,6 +171,10 @@ pub struct PlanResult {
     pub pheromone: Option<Vec<f64>>,
     #[serde(skip)]
     pub metrics: Option<RouteMetrics>,
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 impl PlanResult {
@@ -202,16 +212,21 @@ pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
 /// Most working memory one plan may take, estimated before anything large is allocated.
 pub const MAX_PLAN_BYTES: u64 = 4 << 30;
 
+/// Most cell-radar evaluations of the threat degree (eq. 1) the colony's set-up may make: it
+/// finds the threat at every cell from every radar, cells x radars of them, about 1.3 ns each
+/// (a 1024 x 1024 map with 10,000 radars: 1.0e10 of them, 13 s; the limit about a minute).
+pub const MAX_THREAT_EVALUATIONS: u64 = 50_000_000_000;
+
 /// Estimated peak working memory of a plan, bytes: per-state arrays of the lattice searches, per-move
-/// weights and pheromone of the colony.
-fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -> u64 {
+/// weights and pheromone of the colony, the search nodes of Hybrid A*, the tree of RRT.
+fn estimated_bytes(world: &World, planner: &str, params: &Params) -> u64 {
     let cells = world.lattice.cell_count() as u64;
     let states = cells * world.lattice.dirs.len() as u64;
-    match (planner, aco) {
+    match (planner, params) {
         // weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha,
         // and for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
         // thread
-        (_, Some(p)) => {
+        (_, Params::Aco(p)) => {
             let slots = match p.pheromone {
                 aco::PheromoneOn::Cell => cells,
                 aco::PheromoneOn::Move => states,
@@ -221,8 +236,14 @@ fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -
                 aco::Variant::Paper => 24,
                 aco::Variant::Mmas => 16,
             };
-            states * 5 + cells * 40 + slots * per_slot + cells * 4 * aco::LANES as u64 * threads
+            states * 5
+                + cells * 40
+                + slots * per_slot
+                + cells * 4 * aco::LANES as u64 * threads
+                + p.iterations as u64 * ITERATION_ROW_BYTES
         }
+        (_, Params::Hybrid(p)) => hybrid::estimated_bytes(world, p),
+        (_, Params::Rrt(p)) => rrt::estimated_bytes(p),
         // cost (f64), parent (u32), closed (bool) per state, the open list, and the distance
         // to the target per cell
         ("optimal", _) => states * 13 + states * 8 + cells * 8,
@@ -231,28 +252,103 @@ fn estimated_bytes(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -
     }
 }
 
-fn check_memory(world: &World, planner: &str, aco: Option<&aco::AcoParams>) -> Result<()> {
-    let need = estimated_bytes(world, planner, aco);
+/// Bytes of one row of the colony's per-iteration figures, as the colony keeps it.
+const ITERATION_ROW_BYTES: u64 = std::mem::size_of::<IterationStats>() as u64;
+
+/// The parsed parameters of the planners that have them.
+enum Params {
+    Aco(aco::AcoParams),
+    Hybrid(hybrid::HybridParams),
+    Rrt(rrt::RrtParams),
+    None,
+}
+
+/// Refuses a stage whose working memory, estimated from the map and the parameters, is over
+/// `MAX_PLAN_BYTES`; `stage` names it (`planner `optimal``, or the certificate).
+fn check_memory(world: &World, planner: &str, params: &Params, stage: &str) -> Result<()> {
+    let need = estimated_bytes(world, planner, params);
     if need > MAX_PLAN_BYTES {
         let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+        let advice = match params {
+            Params::Aco(_) => "use a coarser grid or pheromone = \"cell\"".to_string(),
+            Params::Hybrid(p) => hybrid::advice(world, p),
+            Params::Rrt(_) => format!(
+                "use at most {} iterations",
+                MAX_PLAN_BYTES / rrt::BYTES_PER_SAMPLE
+            ),
+            Params::None => "use a coarser grid".to_string(),
+        };
         return Err(Error::limit(
             &world.scenario.name,
-            "map.cells",
+            match params {
+                Params::Hybrid(_) => "max_expansions",
+                Params::Rrt(_) => "iterations",
+                _ => "map.cells",
+            },
             format!(
-                "planner `{planner}` would need about {:.1} GiB on this {} x {} map (limit {:.0} GiB); use a coarser grid{}",
+                "{stage} would need about {:.1} GiB on this {} x {} map (limit {:.0} GiB); {advice}",
                 gib(need),
                 world.lattice.cols,
                 world.lattice.rows,
                 gib(MAX_PLAN_BYTES),
-                if aco.is_some() {
-                    " or pheromone = \"cell\""
-                } else {
-                    ""
-                }
             ),
         ));
     }
+    if let Params::Aco(_) = params {
+        let evaluations = world.lattice.cell_count() as u64 * world.threats.radars.len() as u64;
+        if evaluations > MAX_THREAT_EVALUATIONS {
+            return Err(Error::limit(
+                &world.scenario.name,
+                "radar",
+                format!(
+                    "{stage}'s threat field (every cell against every radar) would take about \
+                     {:.1e} evaluations on this {} x {} map with {} radars (limit {:.0e}, about a \
+                     minute); use fewer radars or a coarser grid",
+                    evaluations as f64,
+                    world.lattice.cols,
+                    world.lattice.rows,
+                    world.threats.radars.len(),
+                    MAX_THREAT_EVALUATIONS as f64
+                ),
+            ));
+        }
+    }
     Ok(())
+}
+
+/// Checks, before anything runs, that the certificate (`certify`: the `optimal` search) fits
+/// the limits `optimal` itself has, so that a plan with it is refused at once rather than after
+/// its own planner ran.
+pub fn check_certify(world: &World) -> Result<()> {
+    check_memory(
+        world,
+        "optimal",
+        &Params::None,
+        "planner `optimal` (the certificate, --certify)",
+    )
+}
+
+/// Most rows of the per-iteration table a result keeps: a longer run keeps the first iteration,
+/// every `per_iteration_every`-th and the last, so that the table (Figure 3 of the paper) stays
+/// a few MB however many iterations ran.
+pub const MAX_ITERATION_ROWS: usize = 10_000;
+
+/// How many iterations one kept row of the per-iteration table stands for after `iterations`:
+/// 1 up to `MAX_ITERATION_ROWS`, then the smallest stride that keeps at most that many rows.
+pub fn iteration_stride(iterations: usize) -> usize {
+    iterations.div_ceil(MAX_ITERATION_ROWS).max(1)
+}
+
+/// The rows of `rows` (iterations 1, 2, ...) a result keeps: all, or for a run over
+/// `MAX_ITERATION_ROWS` iterations the first, every `stride`-th and the last.
+fn thin_iterations(rows: Vec<IterationStats>, stride: usize) -> Vec<IterationStats> {
+    if stride <= 1 {
+        return rows;
+    }
+    let last = rows.last().map(|r| r.iteration);
+    rows.into_iter()
+        .filter(|r| r.iteration == 1 || r.iteration % stride == 0 || Some(r.iteration) == last)
+        .collect()
 }
 
 /// The named planner's parameters with defaults filled in, after validation.
@@ -307,35 +403,81 @@ pub fn plan(
     seed: u64,
     observer: &mut dyn Observer,
 ) -> Result<PlanResult> {
-    let started = Instant::now();
-    let outcome = match planner {
-        "aco" => {
-            let params = aco::AcoParams::from_json(parameters)?;
-            check_memory(world, planner, Some(&params))?;
-            aco::plan(world, params, seed, observer, started)?
-        }
-        "optimal" => {
-            no_parameters(parameters)?;
-            check_memory(world, planner, None)?;
-            lattice::plan_optimal(world)
-        }
-        "astar" => {
-            no_parameters(parameters)?;
-            check_memory(world, planner, None)?;
-            grid::plan_astar(world)
-        }
-        "theta-star" => {
-            no_parameters(parameters)?;
-            check_memory(world, planner, None)?;
-            grid::plan_theta_star(world)
-        }
-        "hybrid-astar" => hybrid::plan(world, hybrid::HybridParams::from_json(parameters)?),
-        "rrt" => rrt::plan(world, rrt::RrtParams::from_json(parameters)?, seed, false),
-        "rrt-star" => rrt::plan(world, rrt::RrtParams::from_json(parameters)?, seed, true),
-        other => return Err(unknown_planner(other)),
+    plan_since(world, planner, parameters, seed, observer, Instant::now())
+}
+
+/// `plan`, with the time limit counted from `started`: before the world's set-up, when the
+/// world was made for this plan (`World::within`), so that the limit covers it too.
+pub fn plan_since(
+    world: &World,
+    planner: &str,
+    parameters: &serde_json::Value,
+    seed: u64,
+    observer: &mut dyn Observer,
+    started: Instant,
+) -> Result<PlanResult> {
+    let params = parse_params(planner, parameters)?;
+    check_memory(world, planner, &params, &format!("planner `{planner}`"))?;
+    let outcome = match params {
+        Params::Aco(p) => aco::plan(world, p, seed, observer, started)?,
+        Params::Hybrid(p) => hybrid::plan(world, p),
+        Params::Rrt(p) => rrt::plan(world, p, seed, planner == "rrt-star"),
+        Params::None => match planner {
+            "optimal" => lattice::plan_optimal(world),
+            "astar" => grid::plan_astar(world),
+            _ => grid::plan_theta_star(world),
+        },
     };
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
-    assemble(world, planner, seed, outcome, elapsed_ms)
+    assemble(
+        &world.scenario,
+        &world.threats,
+        planner,
+        seed,
+        outcome,
+        elapsed_ms,
+    )
+}
+
+/// The result of a plan whose world's set-up (`World::within`) was given up before the planner
+/// ran, for `termination` (the time limit, or a stop): no route and, for the colony, 0
+/// iterations, as when the colony's own set-up is given up.
+pub fn given_up(
+    scenario: &Scenario,
+    planner: &str,
+    parameters: &serde_json::Value,
+    seed: u64,
+    termination: Termination,
+    started: Instant,
+) -> Result<PlanResult> {
+    let params = parse_params(planner, parameters)?;
+    let outcome = match &params {
+        Params::Aco(p) => aco::no_iterations(p, termination),
+        _ => Outcome {
+            route: None,
+            guarantee: Guarantee::Nothing,
+            parameters: resolve_parameters(planner, parameters)?,
+            colony: None,
+            pheromone: None,
+        },
+    };
+    let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
+    let threats = crate::threat::ThreatField::new(scenario);
+    assemble(scenario, &threats, planner, seed, outcome, elapsed_ms)
+}
+
+/// A planner's parameters, parsed and validated.
+fn parse_params(planner: &str, parameters: &serde_json::Value) -> Result<Params> {
+    Ok(match planner {
+        "aco" => Params::Aco(aco::AcoParams::from_json(parameters)?),
+        "optimal" | "astar" | "theta-star" => {
+            no_parameters(parameters)?;
+            Params::None
+        }
+        "hybrid-astar" => Params::Hybrid(hybrid::HybridParams::from_json(parameters)?),
+        "rrt" | "rrt-star" => Params::Rrt(rrt::RrtParams::from_json(parameters)?),
+        other => return Err(unknown_planner(other)),
+    })
 }
 
 /// Adds the proven lattice optimum and the gap to it (`--certify`). With no lattice route the
@@ -369,17 +511,17 @@ pub fn add_trajectory(world: &World, result: &mut PlanResult) {
 }
 
 fn assemble(
-    world: &World,
+    s: &Scenario,
+    threats: &crate::threat::ThreatField,
     planner: &str,
     seed: u64,
     outcome: Outcome,
     elapsed_ms: f64,
 ) -> Result<PlanResult> {
-    let s = &world.scenario;
     let metrics = outcome
         .route
         .as_ref()
-        .map(|r| path::evaluate(s, &world.threats, r));
+        .map(|r| path::evaluate(s, threats, r));
     let kept = |m: &RouteMetrics| match outcome.guarantee {
         Guarantee::Feasible => m.feasible(),
         Guarantee::ClearOfThreats => {
@@ -407,6 +549,9 @@ fn assemble(
         .collect();
     let km = s.map.cell_km;
     let colony = outcome.colony;
+    let stride = colony
+        .as_ref()
+        .map_or(1, |c| iteration_stride(c.iterations));
     Ok(PlanResult {
         scenario: s.name.clone(),
         scenario_definition: s.clone(),
@@ -449,7 +594,10 @@ fn assemble(
         cell_km: km,
         turn_limit_deg: s.uav.turn_limit_deg,
         warnings: s.warnings(),
-        per_iteration: colony.map(|c| c.per_iteration).unwrap_or_default(),
+        per_iteration_every: stride,
+        per_iteration: colony
+            .map(|c| thin_iterations(c.per_iteration, stride))
+            .unwrap_or_default(),
         pheromone_max: outcome
             .pheromone
             .as_ref()

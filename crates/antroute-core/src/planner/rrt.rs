@@ -83,6 +83,130 @@ impl RrtParams {
     }
 }
 
+/// Bytes one sample added to the tree takes: its point, parent, cost, child lists and its
+/// entry in the grid, with their slack.
+pub(crate) const BYTES_PER_SAMPLE: u64 = 96;
+
+/// Estimated peak working memory, bytes: every sample may add a point to the tree.
+pub(crate) fn estimated_bytes(params: &RrtParams) -> u64 {
+    params.iterations as u64 * BYTES_PER_SAMPLE
+}
+
+/// Most buckets of the tree's grid.
+const MAX_BUCKETS: usize = 1 << 20;
+
+/// The tree's points in a uniform grid of square buckets over the map, which is made finer
+/// (its side halved) whenever the points outnumber the buckets four to one. `nearest` and
+/// `within` give exactly what a scan of every point gives, ties to the smallest index: a
+/// bucket's points lie within its square up to rounding, which `SLACK` covers.
+struct PointGrid {
+    x0: f64,
+    y0: f64,
+    w: f64,
+    h: f64,
+    side: f64,
+    cols: usize,
+    rows: usize,
+    buckets: Vec<Vec<u32>>,
+    /// Rounding of a point's bucket, in cells: a point lies within this of its square.
+    slack: f64,
+}
+
+impl PointGrid {
+    fn new(x0: f64, y0: f64, w: f64, h: f64) -> Self {
+        let side = w.max(h).max(1.0);
+        let slack = 1e-9 * (side + x0.abs() + y0.abs());
+        let mut grid = PointGrid {
+            x0,
+            y0,
+            w,
+            h,
+            side,
+            cols: 1,
+            rows: 1,
+            buckets: Vec::new(),
+            slack,
+        };
+        grid.resize(side, &[]);
+        grid
+    }
+
+    fn resize(&mut self, side: f64, points: &[Point]) {
+        self.side = side;
+        self.cols = ((self.w / side).ceil() as usize).max(1);
+        self.rows = ((self.h / side).ceil() as usize).max(1);
+        self.buckets = vec![Vec::new(); self.cols * self.rows];
+        for (i, &p) in points.iter().enumerate() {
+            let b = self.bucket(p);
+            self.buckets[b.1 * self.cols + b.0].push(i as u32);
+        }
+    }
+
+    fn bucket(&self, p: Point) -> (usize, usize) {
+        let at = |v: f64, n: usize| ((v / self.side).floor().max(0.0) as usize).min(n - 1);
+        (at(p.x - self.x0, self.cols), at(p.y - self.y0, self.rows))
+    }
+
+    /// Adds `points[id]`, the newest point.
+    fn insert(&mut self, points: &[Point], id: usize) {
+        let b = self.bucket(points[id]);
+        self.buckets[b.1 * self.cols + b.0].push(id as u32);
+        if points.len() > 4 * self.buckets.len() && self.buckets.len() * 4 <= MAX_BUCKETS {
+            self.resize(self.side / 2.0, points);
+        }
+    }
+
+    /// The point nearest to `p` (the smallest index among equals).
+    fn nearest(&self, points: &[Point], p: Point) -> usize {
+        let (bx, by) = self.bucket(p);
+        let mut best = (f64::INFINITY, usize::MAX);
+        for ring in 0..self.cols.max(self.rows) {
+            // every point of this ring of squares is at least this far from p
+            let bound = ((ring as f64 - 1.0) * self.side - 2.0 * self.slack).max(0.0);
+            if bound * bound > best.0 {
+                break;
+            }
+            let (x_lo, x_hi) = (bx.saturating_sub(ring), (bx + ring).min(self.cols - 1));
+            let (y_lo, y_hi) = (by.saturating_sub(ring), (by + ring).min(self.rows - 1));
+            for y in y_lo..=y_hi {
+                for x in x_lo..=x_hi {
+                    if x.abs_diff(bx).max(y.abs_diff(by)) != ring {
+                        continue;
+                    }
+                    for &i in &self.buckets[y * self.cols + x] {
+                        let i = i as usize;
+                        let d = points[i].dist2(p);
+                        if d.total_cmp(&best.0).then(i.cmp(&best.1)).is_lt() {
+                            best = (d, i);
+                        }
+                    }
+                }
+            }
+        }
+        best.1
+    }
+
+    /// The points within `r` of `p`, in increasing index.
+    fn within(&self, points: &[Point], p: Point, r: f64) -> Vec<usize> {
+        let reach = r + 2.0 * self.slack;
+        let lo = self.bucket(Point::new(p.x - reach, p.y - reach));
+        let hi = self.bucket(Point::new(p.x + reach, p.y + reach));
+        let mut near = Vec::new();
+        for y in lo.1..=hi.1 {
+            for x in lo.0..=hi.0 {
+                near.extend(
+                    self.buckets[y * self.cols + x]
+                        .iter()
+                        .map(|&i| i as usize)
+                        .filter(|&i| points[i].dist(p) <= r),
+                );
+            }
+        }
+        near.sort_unstable();
+        near
+    }
+}
+
 /// Runs RRT (`star = false`) or RRT* (`star = true`).
 pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome {
     let s = &world.scenario;
@@ -91,6 +215,8 @@ pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome 
     let (x0, y0) = (o[0] as f64, o[1] as f64);
     let (w, h) = (f64::from(s.map.cells[0] - 1), f64::from(s.map.cells[1] - 1));
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let mut grid = PointGrid::new(x0, y0, w, h);
+    grid.insert(&[start], 0);
     let mut points = vec![start];
     let mut parent = vec![usize::MAX];
     let mut children: Vec<Vec<usize>> = vec![Vec::new()];
@@ -104,9 +230,7 @@ pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome 
         } else {
             Point::new(x0 + rng.random::<f64>() * w, y0 + rng.random::<f64>() * h)
         };
-        let nearest = (0..points.len())
-            .min_by(|&a, &b| points[a].dist2(sample).total_cmp(&points[b].dist2(sample)))
-            .expect("the tree has its root");
+        let nearest = grid.nearest(&points, sample);
         let from = points[nearest];
         let d = from.dist(sample);
         if d < 1e-9 {
@@ -128,9 +252,7 @@ pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome 
         let near: Vec<usize> = if star {
             let n = points.len() as f64 + 1.0;
             let r = params.rewire_radius_cells.min(gamma * (n.ln() / n).sqrt());
-            (0..points.len())
-                .filter(|&i| points[i].dist(new) <= r)
-                .collect()
+            grid.within(&points, new, r)
         } else {
             Vec::new()
         };
@@ -142,6 +264,7 @@ pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome 
         }
         let id = points.len();
         points.push(new);
+        grid.insert(&points, id);
         parent.push(best_parent);
         cost.push(best_cost);
         children.push(Vec::new());
