@@ -272,17 +272,12 @@ fn check_memory(world: &World, planner: &str, params: &Params, stage: &str) -> R
         let advice = match params {
             Params::Aco(_) => "use a coarser grid or pheromone = \"cell\"".to_string(),
             Params::Hybrid(p) => hybrid::advice(world, p),
-            Params::Rrt(_) => format!(
-                "use at most {} iterations",
-                MAX_PLAN_BYTES / rrt::BYTES_PER_SAMPLE
-            ),
-            Params::None => "use a coarser grid".to_string(),
+            Params::Rrt(_) | Params::None => "use a coarser grid".to_string(),
         };
         return Err(Error::limit(
             &world.scenario.name,
             match params {
                 Params::Hybrid(_) => "max_expansions",
-                Params::Rrt(_) => "iterations",
                 _ => "map.cells",
             },
             format!(
@@ -611,4 +606,33 @@ fn assemble(
         pheromone: outcome.pheromone,
         metrics,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_run_keeps_the_first_every_stride_th_and_the_last_iteration() {
+        let row = |iteration| IterationStats {
+            iteration,
+            steps: 1,
+            arrived: 1,
+            best_length_cells: None,
+            mean_length_cells: None,
+            best_so_far_cells: None,
+        };
+        assert_eq!(iteration_stride(MAX_ITERATION_ROWS), 1);
+        assert_eq!(iteration_stride(MAX_ITERATION_ROWS + 1), 2);
+        assert_eq!(iteration_stride(1_000_000), 100);
+        let kept = thin_iterations((1..=25_001).map(row).collect(), iteration_stride(25_001));
+        let numbers: Vec<usize> = kept.iter().map(|r| r.iteration).collect();
+        assert_eq!(&numbers[..3], &[1, 3, 6]);
+        assert_eq!(numbers.last(), Some(&25_001));
+        assert!(numbers.len() <= MAX_ITERATION_ROWS);
+        // a run stopped early keeps its last row too
+        let kept = thin_iterations((1..=7).map(row).collect(), 3);
+        let numbers: Vec<usize> = kept.iter().map(|r| r.iteration).collect();
+        assert_eq!(numbers, vec![1, 3, 6, 7]);
+    }
 }

@@ -37,13 +37,17 @@ impl Default for RrtParams {
     }
 }
 
+/// Most samples one run of RRT or RRT* may draw.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// What each parameter of RRT and RRT* allows.
 const RULES: &[Rule<RrtParams>] = &[
     Rule {
         field: "iterations",
+        // about half a minute of RRT* on an open 64 x 64 map (1e5: about a second), and 100 MB
         allowed: Allowed::Whole {
             min: 1,
-            max: 10_000_000,
+            max: MAX_SAMPLES as u64,
             limit: true,
             note: "",
         },
@@ -85,7 +89,7 @@ impl RrtParams {
 
 /// Bytes one sample added to the tree takes: its point, parent, cost, child lists and its
 /// entry in the grid, with their slack.
-pub(crate) const BYTES_PER_SAMPLE: u64 = 96;
+const BYTES_PER_SAMPLE: u64 = 96;
 
 /// Estimated peak working memory, bytes: every sample may add a point to the tree.
 pub(crate) fn estimated_bytes(params: &RrtParams) -> u64 {
@@ -310,5 +314,43 @@ pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome 
         parameters: serde_json::to_value(&params).expect("parameters serialise"),
         colony: None,
         pheromone: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grid_finds_what_a_scan_of_every_point_finds() {
+        let mut rng = Pcg64Mcg::seed_from_u64(11);
+        let (x0, y0, w, h) = (-20.0, 5.0, 63.0, 40.0);
+        let mut grid = PointGrid::new(x0, y0, w, h);
+        let mut points: Vec<Point> = Vec::new();
+        let draw = |rng: &mut Pcg64Mcg| {
+            // whole coordinates make ties; a few on the map's far edges
+            let (u, v) = (rng.random::<f64>(), rng.random::<f64>());
+            if rng.random::<f64>() < 0.3 {
+                Point::new(x0 + (u * w).round(), y0 + (v * h).round())
+            } else {
+                Point::new(x0 + u * w, y0 + v * h)
+            }
+        };
+        for _ in 0..3000 {
+            let p = draw(&mut rng);
+            points.push(p);
+            grid.insert(&points, points.len() - 1);
+            let q = draw(&mut rng);
+            let scan = (0..points.len())
+                .min_by(|&a, &b| points[a].dist2(q).total_cmp(&points[b].dist2(q)))
+                .unwrap();
+            assert_eq!(grid.nearest(&points, q), scan);
+            let r = rng.random::<f64>() * 6.0;
+            let near: Vec<usize> = (0..points.len())
+                .filter(|&i| points[i].dist(q) <= r)
+                .collect();
+            assert_eq!(grid.within(&points, q, r), near);
+        }
+        assert!(grid.buckets.len() > 64, "the grid was made finer");
     }
 }
