@@ -35,9 +35,13 @@ pub fn trajectory_waypoints(
                 .to_string(),
         }));
     }
-    let world = scenario.world();
     let outcome = py.detach(|| {
         catch_unwind(AssertUnwindSafe(|| {
+            // the world is made within the set-up limits (refused when too large); nothing here
+            // gives up early
+            let world = scenario
+                .world_within(&|| false)?
+                .expect("a set-up that never gives up returns a world");
             let t = continuous::trajectory(&world, &route);
             t.flight_points(&world, max_deviation_cells)
                 .map(|points| serde_json::json!({"trajectory": t, "waypoints": points}).to_string())
