@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -131,26 +132,29 @@ def test_rrt_star_samples_are_bounded_and_a_hundred_thousand_run():
     assert r.status == "found" and r.threat_violations == 0
 
 
+@pytest.mark.skipif(not Path("/usr/bin/time").exists(), reason="needs GNU time for the peak")
 def test_ctrl_c_reaches_the_world_set_up(tmp_path):
     # A set-up of seconds (3000 radars of radius 150 on 4096 x 4096), then astar, which has no
     # iterations to check Ctrl-C between. Before, SIGINT waited for the set-up and astar's own
     # arrays (the whole run peaks at about 360 MiB) and was raised only after the plan; now it
-    # ends the set-up, before astar allocates anything.
+    # ends the set-up, before astar allocates anything. GNU time measures the plan's own peak
+    # (a child forked from this process would count this process's pages) and ignores SIGINT.
     path = tmp_path / "radars.toml"
     path.write_text(bounded_work.many_radars(4096, 3_000, 150.0))
     cli = Path(sys.executable).with_name("antroute")
-    with open(tmp_path / "err", "w+") as err:
-        child = subprocess.Popen(
-            [str(cli), "plan", str(path), "--planner", "astar"],
-            stdout=subprocess.DEVNULL,
-            stderr=err,
-        )
-        time.sleep(1.5)
-        child.send_signal(signal.SIGINT)
-        _, status, usage = os.wait4(child.pid, 0)
-        child.returncode = os.waitstatus_to_exitcode(status)
-        err.seek(0)
-        said = err.read()
-    assert child.returncode == 130, said
+    timed = ["/usr/bin/time", "-f", "exit %x peak %M"]
+    child = subprocess.Popen(
+        [*timed, str(cli), "plan", str(path), "--planner", "astar"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    time.sleep(1.5)
+    os.killpg(child.pid, signal.SIGINT)
+    _, said = child.communicate(timeout=120)
+    report = re.search(r"exit (\d+) peak (\d+)", said)
+    assert report, said
+    assert int(report.group(1)) == 130, said
     assert "antroute: interrupted" in said
-    assert usage.ru_maxrss < 250 * 1024, f"peak {usage.ru_maxrss} KiB: astar ran"
+    assert int(report.group(2)) < 250 * 1024, f"peak {report.group(2)} KiB: astar ran"
