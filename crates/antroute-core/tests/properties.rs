@@ -1,7 +1,15 @@
 //! Property tests over random valid scenarios and parameters: every planner returns a route that
 //! passes the checker or `no_path`; `optimal` is never longer than the colony's lattice route and
 //! finds a route whenever the colony does; the same seed gives the same result; a scenario written
-//! to TOML reads back as the same scenario.
+//! to TOML reads back as the same scenario; the colony keeps its guarantees with every parameter at
+//! the corners of its range (alpha, beta, gamma 0 to 20, rho 1 down to 5e-324, Q and tau0 5e-324
+//! to 1e100, p_best next to 0 and 1, rho x iterations from 5e-324 to 400, both variants and
+//! pheromone layouts, one or two threads).
+//!
+//! Run them in debug builds (every unchecked index of the walk is asserted) and in release builds
+//! (`cargo test --release -p antroute-core --test properties`: the optimised walk, whose checked
+//! invariant turns a bad move into an internal error); `PROPTEST_CASES=n` runs n cases each
+//! instead of 48.
 
 use antroute_core::executor::NoObserver;
 use antroute_core::planner::{self, Status};
@@ -127,8 +135,16 @@ fn corner_amount() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// 48 cases, or `PROPTEST_CASES`.
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(48)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
 
     #[test]
     fn planners_keep_their_guarantees(
