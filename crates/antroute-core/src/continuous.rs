@@ -1036,8 +1036,9 @@ impl TangentGraph {
 
 /// The stage the trajectory's limits name.
 const STAGE: &str = "the trajectory's tangent graph";
-/// Most tangent segments the tangent graph tests (every pair of circles has up to four).
-pub const MAX_TANGENT_TESTS: u64 = 400_000_000;
+/// Most tangent segments the tangent graph tests (every pair of circles has up to four): about
+/// 7,000 circles, some 25 s at the 0.25 us a test takes on 5,000 radars of a 128 x 128 map.
+pub const MAX_TANGENT_TESTS: u64 = 100_000_000;
 /// Most tangent points the tangent graph holds (about 100 bytes each with their edges).
 pub const MAX_GRAPH_NODES: usize = 16_000_000;
 /// Most states of the search in one homotopy class (tangent points x prefixes of the route's
@@ -1684,6 +1685,9 @@ fn fillets(route: &[Point], r: f64, world: &World) -> (Vec<Piece>, Vec<usize>) {
 /// The flyable trajectory of a lattice route (cell units, start to target). When the tangent
 /// graph would exceed its limits, the fillets of the route (see `try_trajectory`).
 pub fn trajectory(world: &World, route: &[Point]) -> Trajectory {
+    if route.len() < 2 {
+        return to_trajectory(&[], "fillet", Vec::new(), world);
+    }
     try_trajectory(world, route, None).unwrap_or_else(|_| {
         let r_min = world.scenario.uav.r_min_km() / world.scenario.map.cell_km;
         let (pieces, kept) = fillets(route, r_min, world);
@@ -1698,6 +1702,12 @@ pub fn try_trajectory(
     route: &[Point],
     budget: Option<&Budget>,
 ) -> Result<Trajectory> {
+    if route.len() < 2 {
+        return Err(Error::parameter(
+            "waypoints",
+            format!("a route needs at least 2 waypoints, got {}", route.len()),
+        ));
+    }
     let s = &world.scenario;
     let r_min = s.uav.r_min_km() / s.map.cell_km;
     // the sides of every radar and zone (a zone by a ray from its centroid) the route passes
