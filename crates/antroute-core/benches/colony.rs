@@ -128,7 +128,7 @@ fn searches(c: &mut Criterion) {
         assert_eq!((grid.threat_violations, grid.no_fly_violations), (0, 0));
         eprintln!(
             "{size} x {size}, {} radars: optimal {:.2} cells in {:.1} ms, astar {:.2} cells in {:.1} ms",
-            world.scenario.radars.len(),
+            world.scenario().radars.len(),
             opt.length_cells.unwrap(),
             opt.elapsed_ms,
             grid.length_cells.unwrap(),

@@ -7,38 +7,114 @@ use crate::motion::{self, Lattice};
 use crate::scenario::Scenario;
 use crate::threat::ThreatField;
 use std::any::Any;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// A scenario with everything derived from it.
-#[derive(Debug, Clone)]
+/// A scenario with everything derived from it. Its parts are read through `scenario()`,
+/// `threats()`, `lattice()` and `zones()`; a world is made only by the constructors, which
+/// validate the scenario, and changed only by its updates, which keep every part and every kept
+/// fact consistent (a planner's unchecked reads rely on the kept facts matching the lattice).
+///
+/// ```
+/// use antroute_core::{presets, world::World};
+/// let world = World::new(presets::preset("paper-four-threats").unwrap());
+/// assert_eq!(world.lattice().dirs.len(), 16);
+/// assert_eq!(world.threats().radars.len(), world.scenario().radars.len());
+/// ```
+///
+/// Replacing a part from outside, as in the sequence that once read out of bounds (a plan, then
+/// the 16-heading lattice swapped for an 8-heading one, then a plan), does not compile:
+///
+/// ```compile_fail
+/// use antroute_core::{motion::Lattice, presets, world::World};
+/// let mut world = World::new(presets::preset("paper-four-threats").unwrap());
+/// let mut eight = world.scenario().clone();
+/// eight.uav.headings = 8;
+/// world.lattice = Lattice::new(&eight, world.threats());
+/// ```
+#[derive(Debug)]
 pub struct World {
-    pub scenario: Scenario,
-    pub threats: ThreatField,
-    pub lattice: Lattice,
+    pub(crate) scenario: Scenario,
+    pub(crate) threats: ThreatField,
+    pub(crate) lattice: Lattice,
     /// The no-fly zones as point lists.
-    pub zones: Vec<Vec<Point>>,
+    pub(crate) zones: Vec<Vec<Point>>,
     grid8: OnceLock<Lattice>,
     derived: Derived,
+    /// This world's identity: unique among the worlds of the process, and new after each
+    /// update, so that a fact kept under it is never read for another world.
+    version: u64,
+}
+
+/// The next world identity.
+fn next_version() -> u64 {
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
+}
+
+impl Clone for World {
+    /// A clone is a world of its own: a new identity, and everything derived again on first use.
+    fn clone(&self) -> Self {
+        World {
+            scenario: self.scenario.clone(),
+            threats: self.threats.clone(),
+            lattice: self.lattice.clone(),
+            zones: self.zones.clone(),
+            grid8: self.grid8.clone(),
+            derived: Derived::default(),
+            version: next_version(),
+        }
+    }
+}
+
+/// Most set-ups kept per world (`World::cached`), the least recently used dropped first.
+pub const MAX_KEPT_SETUPS: usize = 4;
+
+/// Most bytes the kept set-ups of one world hold together (`Footprint`); the newest is kept
+/// whatever its size.
+pub const MAX_KEPT_SETUP_BYTES: usize = 512 << 20;
+
+/// The bytes a kept set-up holds, for bounding what a world keeps.
+pub trait Footprint {
+    fn footprint(&self) -> usize;
+}
+
+impl<T> Footprint for Vec<T> {
+    fn footprint(&self) -> usize {
+        self.len() * std::mem::size_of::<T>()
+    }
+}
+
+macro_rules! scalar_footprint {
+    ($($t:ty),*) => {$(
+        impl Footprint for $t {
+            fn footprint(&self) -> usize {
+                std::mem::size_of::<$t>()
+            }
+        }
+    )*};
+}
+scalar_footprint!(u8, u16, u32, u64, usize, i32, i64, f32, f64, bool);
+
+/// One kept set-up: the world identity and key it was made under, and its size.
+struct Kept {
+    version: u64,
+    key: String,
+    value: Arc<dyn Any + Send + Sync>,
+    bytes: usize,
 }
 
 /// Facts derived from the world on first use and kept for every later plan on it (replanning,
 /// sweeps over seeds, a Python `Scenario` planned again). Each is a function of the world alone,
 /// or of the world and the key it is kept under, so a kept value is the value a fresh computation
-/// gives and no result depends on what was planned before.
+/// gives and no result depends on what was planned before. An update replaces them all.
 #[derive(Default)]
 struct Derived {
     distances: OnceLock<Vec<f64>>,
     /// Whether the target can be reached, keeping out of radar areas (index 1) or not (0).
     reachable: [OnceLock<bool>; 2],
-    /// The set-up of the last plan that asked for one, under its key.
-    setup: Mutex<Option<(String, Arc<dyn Any + Send + Sync>)>>,
-}
-
-impl Clone for Derived {
-    /// A clone derives everything again on first use.
-    fn clone(&self) -> Self {
-        Derived::default()
-    }
+    /// The set-ups planners asked for, least recently used first.
+    setups: Mutex<Vec<Kept>>,
 }
 
 impl std::fmt::Debug for Derived {
@@ -53,16 +129,32 @@ impl std::fmt::Debug for Derived {
 pub const MAX_SETUP_TESTS: u64 = 4_000_000_000;
 
 impl World {
-    /// Derives the threat field and lattice of a validated scenario, however long it takes:
-    /// `within` is the bounded form for input from users.
+    /// Derives the threat field and lattice of a scenario, however long it takes: `within` is
+    /// the bounded form for input from users.
+    ///
+    /// # Panics
+    ///
+    /// If the scenario breaks a rule of `Scenario::validate` (a scenario parsed or generated by
+    /// this crate never does; one changed by hand may): `try_new` returns that error instead.
     pub fn new(scenario: Scenario) -> Self {
-        World::build(scenario, &|| false).expect("never given up")
+        match World::try_new(scenario) {
+            Ok(world) => world,
+            Err(e) => panic!("World::new: {e}"),
+        }
     }
 
-    /// `new`, refused with a `Limit` error naming the set-up when its move tests are estimated
-    /// over `MAX_SETUP_TESTS`, and given up (None) when `give_up` says so, which it asks once
-    /// per map row of each zone and radar (the time limit and Ctrl-C).
+    /// `new`, with the scenario's rule it breaks as the error.
+    pub fn try_new(scenario: Scenario) -> Result<Self> {
+        scenario.validate(&scenario.name)?;
+        Ok(World::build(scenario, &|| false).expect("never given up"))
+    }
+
+    /// `new`, refused with the broken rule when the scenario breaks one, with a `Limit` error
+    /// naming the set-up when its move tests are estimated over `MAX_SETUP_TESTS`, and given up
+    /// (None) when `give_up` says so, which it asks once per map row of each zone and radar (the
+    /// time limit and Ctrl-C).
     pub fn within(scenario: Scenario, give_up: &dyn Fn() -> bool) -> Result<Option<Self>> {
+        scenario.validate(&scenario.name)?;
         check_setup(&scenario)?;
         Ok(World::build(scenario, give_up))
     }
@@ -78,7 +170,34 @@ impl World {
             zones,
             grid8: OnceLock::new(),
             derived: Derived::default(),
+            version: next_version(),
         })
+    }
+
+    /// The validated scenario this world was derived from (after its updates).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The radar threat field.
+    pub fn threats(&self) -> &ThreatField {
+        &self.threats
+    }
+
+    /// The scenario's (cell, heading) lattice: which moves each cell allows.
+    pub fn lattice(&self) -> &Lattice {
+        &self.lattice
+    }
+
+    /// The no-fly zones as point lists, in the scenario's order.
+    pub fn zones(&self) -> &[Vec<Point>] {
+        &self.zones
+    }
+
+    /// This world's identity: unique among the worlds of the process and new after every update
+    /// (a clone has its own), for keying facts derived from it outside the world.
+    pub fn version(&self) -> u64 {
+        self.version
     }
 
     /// The 8-connected grid without turn limit (built on first use), for heading-free baselines.
@@ -132,31 +251,61 @@ impl World {
     }
 
     /// The set-up a planner derives from this world under `key` (which must name everything
-    /// `make` depends on besides the world): kept from the last call with the same key, else made
-    /// now and kept in place of the one before. Planners on several threads may call it at once;
-    /// each then gets a value equal to the kept one. A `make` that gives up (None: its time ran
-    /// out) keeps nothing.
-    pub fn cached<T: Any + Send + Sync>(
+    /// `make` depends on besides the world): kept from an earlier call with the same key on this
+    /// world (its identity, `version`, is part of the key), else made now and kept. Up to
+    /// `MAX_KEPT_SETUPS` set-ups of at most `MAX_KEPT_SETUP_BYTES` together are kept, the least
+    /// recently used dropped first, so that plans alternating a few parameter sets do not make
+    /// theirs again. Planners on several threads may call it at once; each then gets a value
+    /// equal to the kept one. A `make` that gives up (None: its time ran out) keeps nothing.
+    pub fn cached<T: Any + Send + Sync + Footprint>(
         &self,
         key: &str,
         make: impl FnOnce() -> Option<T>,
     ) -> Option<Arc<T>> {
         let lock = || {
             self.derived
-                .setup
+                .setups
                 .lock()
                 .unwrap_or_else(|poisoned| poisoned.into_inner())
         };
-        if let Some((k, value)) = lock().as_ref()
-            && k == key
-            && let Ok(value) = value.clone().downcast::<T>()
         {
-            return Some(value);
+            let mut kept = lock();
+            if let Some(i) = kept
+                .iter()
+                .position(|k| k.version == self.version && k.key == key && k.value.is::<T>())
+            {
+                let hit = kept.remove(i);
+                let value = hit.value.clone().downcast::<T>().ok();
+                kept.push(hit);
+                return value;
+            }
         }
         // made outside the lock, so that other plans on this world do not wait for it
         let value = Arc::new(make()?);
-        *lock() = Some((key.to_string(), value.clone()));
+        let mut kept = lock();
+        kept.retain(|k| k.key != key && k.version == self.version);
+        kept.push(Kept {
+            version: self.version,
+            key: key.to_string(),
+            value: value.clone(),
+            bytes: value.footprint(),
+        });
+        while kept.len() > MAX_KEPT_SETUPS
+            || (kept.len() > 1
+                && kept.iter().map(|k| k.bytes).sum::<usize>() > MAX_KEPT_SETUP_BYTES)
+        {
+            kept.remove(0);
+        }
         Some(value)
+    }
+
+    /// How many set-ups this world keeps (`cached`).
+    pub fn kept_setups(&self) -> usize {
+        self.derived
+            .setups
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .len()
     }
 
     /// True if the straight segment stays on the map, enters no radar area and touches no no-fly
@@ -218,51 +367,69 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_set_up_is_kept_under_its_key_and_replaced_by_another() {
+    fn set_ups_are_kept_under_their_keys_least_recently_used_dropped_first() {
         let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
-        let mut made = 0;
-        let a = world
-            .cached("a", || {
-                made += 1;
-                Some(vec![1u8])
-            })
-            .unwrap();
-        let a_again = world
-            .cached("a", || {
-                made += 1;
-                Some(vec![2u8])
-            })
-            .unwrap();
-        assert!(Arc::ptr_eq(&a, &a_again));
-        let b = world
-            .cached("b", || {
-                made += 1;
-                Some(vec![3u8])
-            })
-            .unwrap();
-        assert_eq!((*b).clone(), vec![3u8]);
-        // the same key with another type is made anew
-        let c = world
-            .cached("b", || {
-                made += 1;
-                Some(7u32)
-            })
-            .unwrap();
+        let made = std::cell::Cell::new(0);
+        let get = |key: &str, v: u8| {
+            world
+                .cached(key, || {
+                    made.set(made.get() + 1);
+                    Some(vec![v])
+                })
+                .unwrap()
+        };
+        let a = get("a", 1);
+        assert!(Arc::ptr_eq(&a, &get("a", 2)));
+        assert_eq!(*get("b", 3), vec![3u8]);
+        // a server alternating two parameter sets makes each once
+        for _ in 0..3 {
+            assert_eq!(*get("a", 9), vec![1u8]);
+            assert_eq!(*get("b", 9), vec![3u8]);
+        }
+        assert_eq!(made.get(), 2);
+        // the same key with another type is made anew, in place of the first
+        let c = world.cached("b", || Some(7u32)).unwrap();
         assert_eq!(*c, 7);
-        let a_new = world
-            .cached("a", || {
-                made += 1;
-                Some(vec![4u8])
-            })
-            .unwrap();
-        assert_eq!((*a_new).clone(), vec![4u8]);
-        assert_eq!(made, 4);
-        // a clone starts empty
+        assert_eq!(*get("b", 4), vec![4u8]);
+        assert_eq!(made.get(), 3);
+        // at most MAX_KEPT_SETUPS are kept: "a" (used least recently) goes when three more come
+        for key in ["c", "d", "e"] {
+            get(key, 5);
+        }
+        assert_eq!(world.kept_setups(), MAX_KEPT_SETUPS);
+        assert_eq!(*get("b", 9), vec![4u8]);
+        assert_eq!(*get("a", 6), vec![6u8]);
+        // a clone is another world and starts empty
         let clone = world.clone();
+        assert_ne!(clone.version(), world.version());
         assert_eq!(*clone.cached("a", || Some(vec![5u8])).unwrap(), vec![5u8]);
         // a set-up given up is not kept
-        assert!(clone.cached("c", || None::<u8>).is_none());
+        assert!(clone.cached("z", || None::<u8>).is_none());
         assert_eq!(*clone.cached("a", || Some(vec![6u8])).unwrap(), vec![5u8]);
+    }
+
+    #[test]
+    fn kept_set_ups_are_bounded_in_bytes_but_the_newest_is_kept() {
+        let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        let big = MAX_KEPT_SETUP_BYTES / 2 + 1;
+        world.cached("one", || Some(vec![0u8; big])).unwrap();
+        world.cached("two", || Some(vec![0u8; big])).unwrap();
+        assert_eq!(world.kept_setups(), 1);
+        let mut again = false;
+        world.cached("two", || {
+            again = true;
+            Some(vec![0u8; 1])
+        });
+        assert!(!again, "the newest set-up is kept");
+    }
+
+    #[test]
+    fn a_scenario_that_breaks_a_rule_makes_no_world() {
+        let mut s = crate::presets::preset("paper-four-threats").unwrap();
+        s.uav.headings = 12;
+        let e = World::try_new(s.clone()).unwrap_err().to_string();
+        assert!(e.contains("uav.headings"), "{e}");
+        assert!(World::within(s, &|| false).is_err());
     }
 
     #[test]

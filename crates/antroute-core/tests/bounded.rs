@@ -41,6 +41,6 @@ fn a_set_up_given_up_makes_no_world_and_one_within_the_limits_is_the_same_world(
     assert!(World::within(small.clone(), &|| true).unwrap().is_none());
     let bounded = World::within(small.clone(), &|| false).unwrap().unwrap();
     let plain = World::new(small);
-    assert_eq!(bounded.lattice.free, plain.lattice.free);
-    assert_eq!(bounded.lattice.radar_free, plain.lattice.radar_free);
+    assert_eq!(bounded.lattice().free, plain.lattice().free);
+    assert_eq!(bounded.lattice().radar_free, plain.lattice().radar_free);
 }

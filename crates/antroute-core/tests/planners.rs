@@ -23,10 +23,10 @@ fn worlds() -> Vec<World> {
 fn every_planner_keeps_its_guarantee_or_says_no_path() {
     for world in worlds() {
         let optimum = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
-        assert_eq!(optimum.status, Status::Found, "{}", world.scenario.name);
+        assert_eq!(optimum.status, Status::Found, "{}", world.scenario().name);
         for &name in PLANNERS {
             let r = planner::plan(&world, name, &json!({}), 3, &mut NoObserver).unwrap();
-            let tag = format!("{} / {name}", world.scenario.name);
+            let tag = format!("{} / {name}", world.scenario().name);
             if r.status == Status::NoPath {
                 assert!(r.waypoints.is_empty(), "{tag}");
                 continue;
@@ -46,7 +46,7 @@ fn every_planner_keeps_its_guarantee_or_says_no_path() {
             assert_eq!(r.feasible, r.turn_violations == 0, "{tag}");
         }
         let aco = planner::plan(&world, "aco", &json!({}), 5, &mut NoObserver).unwrap();
-        assert_eq!(aco.status, Status::Found, "{}", world.scenario.name);
+        assert_eq!(aco.status, Status::Found, "{}", world.scenario().name);
         assert!(aco.length_cells.unwrap() >= optimum.length_cells.unwrap() - 1e-9);
     }
 }

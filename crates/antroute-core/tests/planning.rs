@@ -32,15 +32,15 @@ fn every_preset_gives_a_feasible_route_for_five_seeds_at_the_paper_budget() {
             assert_eq!(
                 r.waypoints.first(),
                 Some(&[
-                    world.scenario.start[0] as f64,
-                    world.scenario.start[1] as f64
+                    world.scenario().start[0] as f64,
+                    world.scenario().start[1] as f64
                 ])
             );
             assert_eq!(
                 r.waypoints.last(),
                 Some(&[
-                    world.scenario.target[0] as f64,
-                    world.scenario.target[1] as f64
+                    world.scenario().target[0] as f64,
+                    world.scenario().target[1] as f64
                 ])
             );
         }
@@ -169,7 +169,7 @@ fn a_time_limit_counts_the_set_up_and_ends_the_run_without_error() {
     assert_eq!(full.status, Status::Found);
     assert_eq!(full.iterations, Some(5));
     // a stop asked for during the set-up ends the run there
-    let fresh = World::new(world.scenario.clone());
+    let fresh = World::new(world.scenario().clone());
     let r = planner::plan(&fresh, "aco", &json!({}), 1, &mut StopSetUp).unwrap();
     assert_eq!(r.termination, Some(Termination::Interrupted));
     assert_eq!(r.iterations, Some(0));
@@ -211,7 +211,7 @@ fn paper_literal_radar_weighting_reports_what_it_breaks() {
         // whether the route enters a radar area, found here from the scenario itself: a
         // waypoint inside a radar circle (the cells are the route's vertices)
         let enters = r.waypoints.iter().any(|w| {
-            world.scenario.radars.iter().any(|radar| {
+            world.scenario().radars.iter().any(|radar| {
                 let (dx, dy) = (w[0] - radar.center[0], w[1] - radar.center[1]);
                 dx * dx + dy * dy < radar.radius * radar.radius
             })

@@ -34,7 +34,7 @@ fn presets_trajectory_meets_the_bound() {
                 "{name}: points {d} apart"
             );
         }
-        let r_min = world.scenario.uav.r_min_km() / world.scenario.map.cell_km;
+        let r_min = world.scenario().uav.r_min_km() / world.scenario().map.cell_km;
         assert!(t.arcs.iter().all(|a| a.radius >= r_min - 1e-9), "{name}");
     }
     // the figure later issues quote: 36.46 cells on paper-four-threats
@@ -61,12 +61,15 @@ fn a_route_in_another_homotopy_class_keeps_its_class() {
     .map(|&(x, y)| Point::new(x as f64, y as f64))
     .collect();
     let rays = continuous::radar_circles(&world, 0.0);
-    let (s, t0) = (world.scenario.start_point(), world.scenario.target_point());
+    let (s, t0) = (
+        world.scenario().start_point(),
+        world.scenario().target_point(),
+    );
     let best = continuous::shortest_path(s, t0, &continuous::obstacles(&world, 0.0)).unwrap();
     let t = continuous::trajectory(&world, &route);
     assert_eq!(t.source, "tangent");
     assert!(t.clear);
-    assert!(t.length_km > best.1 * world.scenario.map.cell_km + 1.0);
+    assert!(t.length_km > best.1 * world.scenario().map.cell_km + 1.0);
     assert!(
         t.length_km < 94.575,
         "shorter than the fillets of the same route (94.575 km)"
@@ -80,7 +83,7 @@ fn a_route_in_another_homotopy_class_keeps_its_class() {
         continuous::signature(&route, &rays),
         continuous::signature(&best_points(&best.0), &rays)
     );
-    let r_min = world.scenario.uav.r_min_km() / world.scenario.map.cell_km;
+    let r_min = world.scenario().uav.r_min_km() / world.scenario().map.cell_km;
     assert!(t.arcs.iter().all(|a| a.radius >= r_min - 1e-9));
     assert_eq!(t.points.first(), Some(&[-8.0, -8.0]));
     assert_eq!(t.points.last(), Some(&[10.0, 10.0]));
@@ -149,8 +152,8 @@ fn the_bound_rounds_no_fly_corners_and_the_trajectory_keeps_off_the_zone() {
         t.source, "tangent",
         "rounds the zone's corner with an arc of R_min"
     );
-    assert!(t.length_km >= bound * world.scenario.map.cell_km - 1e-6);
-    assert!(t.length_km <= bound * world.scenario.map.cell_km * 1.005);
+    assert!(t.length_km >= bound * world.scenario().map.cell_km - 1e-6);
+    assert!(t.length_km <= bound * world.scenario().map.cell_km * 1.005);
     assert!(t.length_km <= r.length_km.unwrap() + 1e-9);
 }
 
@@ -159,7 +162,7 @@ fn either_way_round_a_symmetric_zone_gets_its_shortest_flyable_path() {
     let text = presets::toml_text("paper-threat-free").unwrap().to_string()
         + "\n[[no_fly]]\npolygon = [[-2, -2], [2, -2], [2, 2], [-2, 2]]\n";
     let world = World::new(antroute_core::Scenario::from_toml_str(&text, "zone.toml").unwrap());
-    let bound = continuous::bound_length(&world).unwrap() * world.scenario.map.cell_km;
+    let bound = continuous::bound_length(&world).unwrap() * world.scenario().map.cell_km;
     for seed in 0..4 {
         let mut r = planner::plan(&world, "aco", &json!({}), seed, &mut NoObserver).unwrap();
         planner::add_trajectory(&world, &mut r);
@@ -199,8 +202,8 @@ fn the_sampled_points_are_clear_chord_by_chord() {
             planner::add_trajectory(world, &mut r);
             let t = r.trajectory.unwrap();
             let pts: Vec<Point> = t.points.iter().map(|p| Point::new(p[0], p[1])).collect();
-            let m = antroute_core::path::evaluate(&world.scenario, &world.threats, &pts);
-            let name = &world.scenario.name;
+            let m = antroute_core::path::evaluate(world.scenario(), world.threats(), &pts);
+            let name = &world.scenario().name;
             assert!(t.clear, "{name} seed {seed}");
             assert_eq!(
                 (
