@@ -23,6 +23,7 @@ pub mod motion;
 pub mod path;
 pub mod planner;
 pub mod presets;
+pub mod reach;
 pub mod scenario;
 pub mod threat;
 pub mod world;

@@ -6,6 +6,7 @@ use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub mod headings;
 mod input;
 mod validate;
 

@@ -218,7 +218,7 @@ impl World {
     pub fn distances_within(&self, give_up: &dyn Fn() -> bool) -> Option<&[f64]> {
         let kept = &self.derived.distances;
         if kept.get().is_none() {
-            let d = crate::planner::lattice::distances_within(self, self.target_index(), give_up)?;
+            let d = crate::reach::distances_within(&self.lattice, self.target_index(), give_up)?;
             // another thread may have kept an equal one meanwhile
             let _ = kept.set(d);
         }
@@ -435,7 +435,7 @@ mod tests {
     #[test]
     fn derived_facts_match_a_fresh_computation() {
         let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
-        let fresh = crate::planner::lattice::distances_to(&world, world.target_index());
+        let fresh = crate::reach::distances_to(&world.lattice, world.target_index());
         assert_eq!(world.distances_to_target(), &fresh[..]);
         assert_eq!(world.distances_to_target(), &fresh[..]);
         for avoid in [false, true] {

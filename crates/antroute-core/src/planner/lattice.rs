@@ -4,7 +4,7 @@
 //! `no_path` from it proves that none exists.
 
 use crate::geom::Point;
-use crate::planner::search::{MinScored, astar};
+use crate::planner::search::astar;
 use crate::planner::{Guarantee, Outcome};
 use crate::world::World;
 
@@ -95,53 +95,6 @@ pub fn plan_optimal(world: &World) -> Outcome {
         colony: None,
         pheromone: None,
     }
-}
-
-/// Distance in cells from every cell to `target` along allowed lattice moves, ignoring the turn
-/// limit (Dijkstra backwards from the target): the obstacle-aware distance-to-go of the
-/// `geodesic` visibility. Infinite where the target cannot be reached.
-pub fn distances_to(world: &World, target: usize) -> Vec<f64> {
-    distances_within(world, target, &|| false).expect("never given up")
-}
-
-/// `distances_to`, giving up (None) when `give_up` says so; it is asked every 4096 cells.
-pub fn distances_within(
-    world: &World,
-    target: usize,
-    give_up: &dyn Fn() -> bool,
-) -> Option<Vec<f64>> {
-    let lattice = &world.lattice;
-    let mut dist = vec![f64::INFINITY; lattice.cell_count()];
-    let mut heap = std::collections::BinaryHeap::new();
-    dist[target] = 0.0;
-    heap.push(MinScored(0.0, target));
-    let mut settled = 0u32;
-    while let Some(MinScored(d, cell)) = heap.pop() {
-        if d > dist[cell] {
-            continue;
-        }
-        settled = settled.wrapping_add(1);
-        if settled.is_multiple_of(4096) && give_up() {
-            return None;
-        }
-        let (x, y) = ((cell % lattice.cols) as i64, (cell / lattice.cols) as i64);
-        for (k, &(dx, dy)) in lattice.dirs.iter().enumerate() {
-            let (px, py) = (x - i64::from(dx), y - i64::from(dy));
-            if px < 0 || py < 0 || px as usize >= lattice.cols || py as usize >= lattice.rows {
-                continue;
-            }
-            let prev = py as usize * lattice.cols + px as usize;
-            if lattice.allowed(prev, true) & (1 << k) == 0 {
-                continue;
-            }
-            let nd = d + lattice.dir_len[k];
-            if nd < dist[prev] {
-                dist[prev] = nd;
-                heap.push(MinScored(nd, prev));
-            }
-        }
-    }
-    Some(dist)
 }
 
 /// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local

@@ -207,12 +207,12 @@ impl Scenario {
                 }
             }
             16 => {
-                if u.turn_limit_deg < crate::motion::MIN_TURN_16_DEG {
+                if u.turn_limit_deg < super::headings::MIN_TURN_16_DEG {
                     return err(
                         "uav.turn_limit_deg",
                         format!(
                             "with 16 headings the closest moves are {:.2} deg apart, so a {} deg limit allows no turn at all",
-                            crate::motion::MIN_TURN_16_DEG,
+                            super::headings::MIN_TURN_16_DEG,
                             num(u.turn_limit_deg)
                         ),
                     );
@@ -246,7 +246,7 @@ impl Scenario {
                 ),
             );
         }
-        if crate::motion::start_directions(u).is_empty() {
+        if super::headings::start_directions(u).is_empty() {
             return match u.start_heading_deg {
                 Some(_) => err(
                     "uav.start_heading_deg",

@@ -1,0 +1,155 @@
+//! The core's modules are laid in layers, each importing only from the layers below it, so that
+//! no import circle can form: a new module, or an import from above, fails here until the table
+//! says where it belongs.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Each unit of the core and its layer, bottom first. A unit is a top-level module with its
+/// sub-modules (`scenario` holds `scenario/*.rs`), or a sub-module listed on its own (the generic
+/// A* of `planner/search`, which imports nothing of the core); the planners (`planner/**`) are one
+/// layer whose inner order is theirs, above the trajectory planner they end with.
+const LAYERS: &[(&str, u32)] = &[
+    ("error", 0),
+    ("geom", 0),
+    ("executor", 0),
+    ("planner/search", 0),
+    // data and validation
+    ("scenario", 1),
+    ("presets", 2),
+    // threat and geometry over a scenario; the independent checker
+    ("threat", 2),
+    ("path", 3),
+    // the state spaces
+    ("motion", 3),
+    ("reach", 4),
+    ("world", 5),
+    ("continuous", 6),
+    ("planner", 7),
+    ("generate", 8),
+];
+
+/// The unit of a module path (`planner/search/x` or `scenario/input`): its first two components
+/// when the table lists them, else its first.
+fn unit(path: &[String]) -> String {
+    if path.len() > 1 {
+        let two = format!("{}/{}", path[0], path[1]);
+        if LAYERS.iter().any(|&(u, _)| u == two) {
+            return two;
+        }
+    }
+    path[0].clone()
+}
+
+/// The unit a file under `src` belongs to.
+fn unit_of(rel: &Path) -> String {
+    let parts: Vec<String> = rel
+        .components()
+        .map(|c| {
+            let c = c.as_os_str().to_string_lossy();
+            c.trim_end_matches(".rs").to_string()
+        })
+        .collect();
+    unit(&parts)
+}
+
+/// The units named by `crate::` paths in the code of `text` outside its test module (test code
+/// may use any layer).
+fn imports(text: &str) -> Vec<String> {
+    let code = text.split("#[cfg(test)]\nmod tests").next().unwrap();
+    let mut out = Vec::new();
+    for line in code.lines() {
+        let line = line.trim_start();
+        if line.starts_with("//") {
+            continue;
+        }
+        let mut rest = line;
+        while let Some(at) = rest.find("crate::") {
+            rest = &rest[at + "crate::".len()..];
+            let path: Vec<String> = rest
+                .split("::")
+                .map(|seg| {
+                    seg.chars()
+                        .take_while(|c| c.is_alphanumeric() || *c == '_')
+                        .collect::<String>()
+                })
+                .take_while(|seg| !seg.is_empty())
+                .collect();
+            // the re-exports of lib.rs
+            let named = match path.first().map(String::as_str) {
+                Some("Scenario") => "scenario".to_string(),
+                Some("World") => "world".to_string(),
+                Some("Error" | "Result") => "error".to_string(),
+                _ => unit(&path),
+            };
+            out.push(named);
+        }
+    }
+    out
+}
+
+fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            sources(&path, out);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
+#[test]
+fn every_module_imports_only_from_below() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let layer: BTreeMap<&str, u32> = LAYERS.iter().copied().collect();
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    files.sort();
+    let mut broken = Vec::new();
+    for file in &files {
+        let rel = file.strip_prefix(&src).unwrap();
+        let unit = unit_of(rel);
+        if unit == "lib" {
+            continue;
+        }
+        let Some(&own) = layer.get(unit.as_str()) else {
+            broken.push(format!(
+                "{}: the unit `{unit}` has no layer in tests/layers.rs",
+                rel.display()
+            ));
+            continue;
+        };
+        let text = std::fs::read_to_string(file).unwrap();
+        for used in imports(&text) {
+            if used == unit {
+                continue;
+            }
+            match layer.get(used.as_str()) {
+                Some(&l) if l < own => {}
+                Some(&l) => broken.push(format!(
+                    "{}: `{unit}` (layer {own}) imports `{used}` (layer {l}), not from below",
+                    rel.display()
+                )),
+                None => broken.push(format!(
+                    "{}: imports `{used}`, which has no layer in tests/layers.rs",
+                    rel.display()
+                )),
+            }
+        }
+    }
+    assert!(broken.is_empty(), "{}", broken.join("\n"));
+}
+
+#[test]
+fn the_check_sees_an_import_from_above() {
+    let text = "use crate::geom::Point;\nuse crate::motion::Lattice;\n// crate::world\n\
+                fn f() -> crate::World { crate::planner::search::astar() }\n\
+                use crate::planner::lattice;\n#[cfg(test)]\nmod tests {\n use crate::generate;\n}\n";
+    assert_eq!(
+        imports(text),
+        ["geom", "motion", "world", "planner/search", "planner"]
+    );
+    assert_eq!(unit_of(Path::new("planner/aco/walk.rs")), "planner");
+    assert_eq!(unit_of(Path::new("scenario/headings.rs")), "scenario");
+}
