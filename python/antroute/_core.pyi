@@ -46,6 +46,24 @@ class Scenario:
         """What it was read from: a file path, a preset name, ``<string>`` or ``<generated>``."""
     def __reduce__(self) -> tuple[Any, tuple[str, str]]:
         """Pickling and copying: the scenario as JSON with its source, read back by from_json."""
+    def with_radar(
+        self, center: tuple[float, float], radius: float, name: str | None = None
+    ) -> Scenario:
+        """A new scenario with a radar added (as the last), validated as the loader does
+        (ScenarioError naming ``radar[i]``); it shares this scenario's world, changed in the
+        radar's region only, so its first plan skips the set-up."""
+    def without_radar(self, index: int) -> Scenario:
+        """A new scenario without radar ``index`` (the others keep their order)."""
+    def with_no_fly(
+        self, polygon: list[tuple[float, float]], name: str | None = None
+    ) -> Scenario:
+        """A new scenario with a no-fly zone added (as the last), validated as the loader does
+        (ScenarioError naming ``no_fly[i]``); it shares this scenario's world."""
+    def without_no_fly(self, index: int) -> Scenario:
+        """A new scenario without no-fly zone ``index`` (the others keep their order)."""
+    @property
+    def world_ready(self) -> bool:
+        """True once the world is made (by a plan, or derived by an update); plans reuse it."""
 
 def presets_list() -> list[tuple[str, str]]: ...
 def preset_toml(name: str) -> str: ...

@@ -9,7 +9,7 @@ use crate::scenario::headings::dir_heading;
 pub use crate::scenario::headings::{
     DIRS_8, DIRS_16, MIN_TURN_16_DEG, directions, start_directions,
 };
-use crate::threat::ThreatField;
+use crate::threat::{Radar, ThreatField};
 use std::collections::VecDeque;
 use std::ops::Range;
 
@@ -37,6 +37,23 @@ impl CellRange {
     fn cells(&self) -> u64 {
         (self.cols.len() * self.rows.len()) as u64
     }
+}
+
+/// The cells of both blocks (an empty range when they do not meet).
+fn intersect(a: &CellRange, b: &CellRange) -> CellRange {
+    let cut = |p: &Range<usize>, q: &Range<usize>| {
+        let start = p.start.max(q.start);
+        start..p.end.min(q.end).max(start)
+    };
+    CellRange {
+        cols: cut(&a.cols, &b.cols),
+        rows: cut(&a.rows, &b.rows),
+    }
+}
+
+/// True if the two blocks share a cell.
+fn overlaps(a: &CellRange, b: &CellRange) -> bool {
+    intersect(a, b).cells() > 0
 }
 
 /// The cells of a `cols` x `rows` map at `origin` from which a move can reach into the box
@@ -370,8 +387,27 @@ impl Lattice {
         threats: &ThreatField,
         give_up: &dyn Fn() -> bool,
     ) -> Option<()> {
-        for y in 0..self.rows {
-            for x in 0..self.cols {
+        let all = CellRange {
+            cols: 0..self.cols,
+            rows: 0..self.rows,
+        };
+        self.reset_moves(&all, true, true);
+        // Only cells near a zone or radar can have a move touching it: a move spans at most
+        // `REACH` cells along either axis.
+        for zone in &scenario.no_fly {
+            self.clear_zone_moves(&zone.points(), &all, give_up)?;
+        }
+        for r in &threats.radars {
+            self.clear_radar_moves(r, &all, give_up)?;
+        }
+        Some(())
+    }
+
+    /// Sets the moves of the cells of `region` to those that stay on the map, for the zone
+    /// marks (`free`), the radar marks (`radar_free`) or both.
+    fn reset_moves(&mut self, region: &CellRange, free: bool, radar_free: bool) {
+        for y in region.rows.clone() {
+            for x in region.cols.clone() {
                 let mut mask = 0u16;
                 for (k, &(dx, dy)) in self.dirs.iter().enumerate() {
                     let (nx, ny) = (x as i64 + i64::from(dx), y as i64 + i64::from(dy));
@@ -380,48 +416,108 @@ impl Lattice {
                         mask |= 1 << k;
                     }
                 }
-                self.free[y * self.cols + x] = mask;
-                self.radar_free[y * self.cols + x] = mask;
+                if free {
+                    self.free[y * self.cols + x] = mask;
+                }
+                if radar_free {
+                    self.radar_free[y * self.cols + x] = mask;
+                }
             }
         }
-        // Only cells near a zone or radar can have a move touching it: a move spans at most
-        // `REACH` cells along either axis.
-        for zone in &scenario.no_fly {
-            self.clear_zone_moves(&zone.points(), give_up)?;
-        }
-        for r in &threats.radars {
-            let (c, rad) = (r.center, r.radius);
-            let range = self.cells_near(c.x - rad, c.y - rad, c.x + rad, c.y + rad);
-            // A cell this far inside the circle has every move inside it, and one this far
-            // outside none: the margin beyond a move's length (2.24) is far above any rounding
-            // of the exact test, which decides the cells between.
-            let (deep, clear) = ((rad - RADAR_MARGIN).max(0.0), rad + RADAR_MARGIN);
-            let (deep2, clear2) = (deep * deep, clear * clear);
-            for row in range.rows.clone() {
-                if give_up() {
-                    return None;
+    }
+
+    /// The cells whose moves a radar can block (its circle widened by a move's reach).
+    fn radar_cells(&self, r: &Radar) -> CellRange {
+        let (c, rad) = (r.center, r.radius);
+        self.cells_near(c.x - rad, c.y - rad, c.x + rad, c.y + rad)
+    }
+
+    /// The cells whose moves a zone can block (its bounding box widened by a move's reach).
+    fn zone_cells(&self, poly: &[Point]) -> CellRange {
+        let (x0, y0, x1, y1) = geom::bounds(poly);
+        self.cells_near(x0, y0, x1, y1)
+    }
+
+    /// Clears the moves, from the cells of `within`, that enter the radar area of `r`.
+    fn clear_radar_moves(
+        &mut self,
+        r: &Radar,
+        within: &CellRange,
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<()> {
+        let (c, rad) = (r.center, r.radius);
+        let range = intersect(&self.radar_cells(r), within);
+        // A cell this far inside the circle has every move inside it, and one this far
+        // outside none: the margin beyond a move's length (2.24) is far above any rounding
+        // of the exact test, which decides the cells between.
+        let (deep, clear) = ((rad - RADAR_MARGIN).max(0.0), rad + RADAR_MARGIN);
+        let (deep2, clear2) = (deep * deep, clear * clear);
+        for row in range.rows.clone() {
+            if give_up() {
+                return None;
+            }
+            for col in range.cols.clone() {
+                let idx = row * self.cols + col;
+                let a = self.point(idx);
+                let d2 = a.dist2(c);
+                if d2 > clear2 {
+                    continue;
                 }
-                for col in range.cols.clone() {
-                    let idx = row * self.cols + col;
-                    let a = self.point(idx);
-                    let d2 = a.dist2(c);
-                    if d2 > clear2 {
-                        continue;
-                    }
-                    if d2 < deep2 {
-                        self.radar_free[idx] = 0;
-                        continue;
-                    }
-                    for (k, &(dx, dy)) in self.dirs.iter().enumerate() {
-                        let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
-                        if geom::segment_enters_circle(a, b, c, rad) {
-                            self.radar_free[idx] &= !(1u16 << k);
-                        }
+                if d2 < deep2 {
+                    self.radar_free[idx] = 0;
+                    continue;
+                }
+                for (k, &(dx, dy)) in self.dirs.iter().enumerate() {
+                    let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
+                    if geom::segment_enters_circle(a, b, c, rad) {
+                        self.radar_free[idx] &= !(1u16 << k);
                     }
                 }
             }
         }
         Some(())
+    }
+
+    /// After the radar `added` joined `threats` (as its last), the moves it blocks are cleared:
+    /// the cells near it only, each as a fresh marking of all radars would mark it.
+    pub(crate) fn add_radar(&mut self, added: &Radar) {
+        let all = self.radar_cells(added);
+        self.clear_radar_moves(added, &all, &|| false)
+            .expect("never given up");
+    }
+
+    /// After the radar `removed` left `threats`, the radar marks of the cells near it are made
+    /// again from the radars that remain (those near it only).
+    pub(crate) fn remove_radar(&mut self, removed: &Radar, threats: &ThreatField) {
+        let region = self.radar_cells(removed);
+        self.reset_moves(&region, false, true);
+        for r in &threats.radars {
+            if overlaps(&self.radar_cells(r), &region) {
+                self.clear_radar_moves(r, &region, &|| false)
+                    .expect("never given up");
+            }
+        }
+    }
+
+    /// After the zone `added` joined the scenario, the moves it blocks are cleared (the cells
+    /// near it only).
+    pub(crate) fn add_zone(&mut self, added: &[Point]) {
+        let all = self.zone_cells(added);
+        self.clear_zone_moves(added, &all, &|| false)
+            .expect("never given up");
+    }
+
+    /// After the zone `removed` left the scenario, the zone marks of the cells near it are made
+    /// again from the zones that remain (`zones`; those near it only).
+    pub(crate) fn remove_zone(&mut self, removed: &[Point], zones: &[Vec<Point>]) {
+        let region = self.zone_cells(removed);
+        self.reset_moves(&region, true, false);
+        for z in zones {
+            if overlaps(&self.zone_cells(z), &region) {
+                self.clear_zone_moves(z, &region, &|| false)
+                    .expect("never given up");
+            }
+        }
     }
 
     /// The cells from which a move can reach into the box (x0, y0)-(x1, y1), clamped to the map
@@ -435,9 +531,14 @@ impl Lattice {
     /// an edge. Which cells lie in it is found row by row against the edges spanning the row,
     /// and each move is tested only against the edges indexed near its cell, so that a zone of
     /// thousands of vertices costs about its area plus its perimeter, not their product.
-    fn clear_zone_moves(&mut self, poly: &[Point], give_up: &dyn Fn() -> bool) -> Option<()> {
+    fn clear_zone_moves(
+        &mut self,
+        poly: &[Point],
+        within: &CellRange,
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<()> {
         let near = ZoneIndex::new(poly, self.cols, self.rows, self.origin);
-        let range = near.range.clone();
+        let range = intersect(&near.range, within);
         let n = poly.len();
         let w = near.far.cols.len();
         // the far ends of the moves from `range` lie in `near.far`

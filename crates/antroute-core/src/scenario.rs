@@ -8,6 +8,7 @@ use std::path::Path;
 
 pub mod headings;
 mod input;
+mod update;
 mod validate;
 
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};

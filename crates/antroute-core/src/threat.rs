@@ -2,7 +2,7 @@
 //! `detection_at_radius` (the paper: 10 %) on each radar's radius, accumulated over all radars.
 
 use crate::geom::{self, Point};
-use crate::scenario::{Combine, Scenario};
+use crate::scenario::{Combine, RadarSpec, Scenario};
 
 /// One radar with its eq. (1) constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -14,6 +14,16 @@ pub struct Radar {
 }
 
 impl Radar {
+    /// The radar of a scenario's `spec`, with C set so that P is `detection_at_radius` on its
+    /// radius.
+    pub fn of(spec: &RadarSpec, detection_at_radius: f64) -> Radar {
+        Radar {
+            center: Point::new(spec.center[0], spec.center[1]),
+            radius: spec.radius,
+            c: detection_at_radius * spec.radius.powi(4),
+        }
+    }
+
     /// Detection probability at `p`, eq. (1), capped at 1 (it grows without bound at the centre).
     pub fn detection_at(&self, p: Point) -> f64 {
         let d2 = p.dist2(self.center);
@@ -35,15 +45,7 @@ pub struct ThreatField {
 impl ThreatField {
     pub fn new(scenario: &Scenario) -> Self {
         let p_r = scenario.threat.detection_at_radius;
-        let radars = scenario
-            .radars
-            .iter()
-            .map(|r| Radar {
-                center: Point::new(r.center[0], r.center[1]),
-                radius: r.radius,
-                c: p_r * r.radius.powi(4),
-            })
-            .collect();
+        let radars = scenario.radars.iter().map(|r| Radar::of(r, p_r)).collect();
         ThreatField {
             radars,
             combine: scenario.threat.combine,

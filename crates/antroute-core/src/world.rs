@@ -4,8 +4,8 @@
 use crate::error::{Error, Result};
 use crate::geom::{self, Point};
 use crate::motion::{self, Lattice};
-use crate::scenario::Scenario;
-use crate::threat::ThreatField;
+use crate::scenario::{NoFlyZone, RadarSpec, Scenario};
+use crate::threat::{Radar, ThreatField};
 use std::any::Any;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -306,6 +306,85 @@ impl World {
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner())
             .len()
+    }
+
+    /// Adds a radar (as the scenario's last), validated as the scenario loader validates it
+    /// (`Scenario::add_radar`: the error names `radar[i]`), and within the set-up limit. The threat field gains it, the
+    /// moves it blocks are cleared in the cells near it only, and what depends on them (the
+    /// distance field, the reachability proofs, the planners' kept set-ups) is derived again on
+    /// next use: the world then plans exactly as one made anew from the updated scenario.
+    pub fn add_radar(&mut self, radar: RadarSpec) -> Result<()> {
+        let mut next = self.scenario.clone();
+        next.add_radar(radar)?;
+        check_setup(&next)?;
+        let added = Radar::of(
+            next.radars.last().expect("just added"),
+            next.threat.detection_at_radius,
+        );
+        self.threats.radars.push(added);
+        self.lattice.add_radar(&added);
+        if let Some(grid) = self.grid8.get_mut() {
+            grid.add_radar(&added);
+        }
+        self.changed(next);
+        Ok(())
+    }
+
+    /// Removes the radar `index` (the others keep their order) and gives it back; the radar
+    /// marks of the cells near it are made again from the radars that remain, the rest as for
+    /// `add_radar`.
+    pub fn remove_radar(&mut self, index: usize) -> Result<RadarSpec> {
+        let mut next = self.scenario.clone();
+        let spec = next.remove_radar(index)?;
+        check_setup(&next)?;
+        let removed = self.threats.radars.remove(index);
+        self.lattice.remove_radar(&removed, &self.threats);
+        if let Some(grid) = self.grid8.get_mut() {
+            grid.remove_radar(&removed, &self.threats);
+        }
+        self.changed(next);
+        Ok(spec)
+    }
+
+    /// Adds a no-fly zone (as the scenario's last), validated as the scenario loader validates
+    /// it (`Scenario::add_no_fly`: the error names
+    /// `no_fly[i].polygon`, or the start or target it would cover), and within the set-up limit.
+    /// The moves it touches are cleared in the cells near it only; the rest as for `add_radar`.
+    pub fn add_no_fly(&mut self, zone: NoFlyZone) -> Result<()> {
+        let mut next = self.scenario.clone();
+        next.add_no_fly(zone)?;
+        check_setup(&next)?;
+        let points = next.no_fly.last().expect("just added").points();
+        self.lattice.add_zone(&points);
+        if let Some(grid) = self.grid8.get_mut() {
+            grid.add_zone(&points);
+        }
+        self.zones.push(points);
+        self.changed(next);
+        Ok(())
+    }
+
+    /// Removes the no-fly zone `index` (the others keep their order) and gives it back; the zone
+    /// marks of the cells near it are made again from the zones that remain.
+    pub fn remove_no_fly(&mut self, index: usize) -> Result<NoFlyZone> {
+        let mut next = self.scenario.clone();
+        let zone = next.remove_no_fly(index)?;
+        check_setup(&next)?;
+        let removed = self.zones.remove(index);
+        self.lattice.remove_zone(&removed, &self.zones);
+        if let Some(grid) = self.grid8.get_mut() {
+            grid.remove_zone(&removed, &self.zones);
+        }
+        self.changed(next);
+        Ok(zone)
+    }
+
+    /// Takes the updated scenario, drops every fact derived from the world before, and takes a
+    /// new identity, so that nothing kept under the old one is read again.
+    fn changed(&mut self, next: Scenario) {
+        self.scenario = next;
+        self.derived = Derived::default();
+        self.version = next_version();
     }
 
     /// True if the straight segment stays on the map, enters no radar area and touches no no-fly

@@ -1,6 +1,7 @@
 //! Bindings of `antroute_core::scenario` and `antroute_core::presets`.
 
 use crate::errors::to_py;
+use antroute_core::scenario::{NoFlyZone, RadarSpec};
 use antroute_core::{Scenario, World, presets};
 use pyo3::prelude::*;
 use std::sync::{Arc, OnceLock};
@@ -42,6 +43,35 @@ impl PyScenario {
     pub fn has_world(&self) -> bool {
         self.world.get().is_some()
     }
+
+    /// A new scenario changed by an update: when this one's world is made, the new world is
+    /// derived from it by `on_world` (only the changed region's moves marked again), else the
+    /// scenario alone is changed by `on_scenario` and its world is made on first use. Both
+    /// validate the change as the loader does; on an error nothing is made.
+    fn updated(
+        &self,
+        py: Python<'_>,
+        on_scenario: impl FnOnce(&mut Scenario) -> antroute_core::Result<()> + Send,
+        on_world: impl FnOnce(&mut World) -> antroute_core::Result<()> + Send,
+    ) -> PyResult<Self> {
+        py.detach(|| match self.world.get() {
+            Some(world) => {
+                let mut world = World::clone(world);
+                on_world(&mut world)?;
+                Ok(PyScenario {
+                    inner: world.scenario().clone(),
+                    source: self.source.clone(),
+                    world: OnceLock::from(Arc::new(world)),
+                })
+            }
+            None => {
+                let mut inner = self.inner.clone();
+                on_scenario(&mut inner)?;
+                Ok(PyScenario::new(inner, &self.source))
+            }
+        })
+        .map_err(to_py)
+    }
 }
 
 #[pymethods]
@@ -71,6 +101,67 @@ impl PyScenario {
         Scenario::from_json_str(text, source)
             .map(|s| PyScenario::new(s, source))
             .map_err(to_py)
+    }
+
+    /// A new scenario with a radar added (as the last), validated as the loader validates a
+    /// scenario; it shares this one's world, changed in the radar's region only.
+    #[pyo3(signature = (center, radius, name = None))]
+    fn with_radar(
+        &self,
+        py: Python<'_>,
+        center: (f64, f64),
+        radius: f64,
+        name: Option<String>,
+    ) -> PyResult<Self> {
+        let radar = RadarSpec {
+            center: [center.0, center.1],
+            radius,
+            name,
+        };
+        let again = radar.clone();
+        self.updated(py, |s| s.add_radar(radar), |w| w.add_radar(again))
+    }
+
+    /// A new scenario without the radar `index` (the others keep their order).
+    fn without_radar(&self, py: Python<'_>, index: usize) -> PyResult<Self> {
+        self.updated(
+            py,
+            |s| s.remove_radar(index).map(drop),
+            |w| w.remove_radar(index).map(drop),
+        )
+    }
+
+    /// A new scenario with a no-fly zone added (as the last), validated as the loader validates
+    /// a scenario; it shares this one's world, changed in the zone's region only.
+    #[pyo3(signature = (polygon, name = None))]
+    fn with_no_fly(
+        &self,
+        py: Python<'_>,
+        polygon: Vec<(f64, f64)>,
+        name: Option<String>,
+    ) -> PyResult<Self> {
+        let zone = NoFlyZone {
+            polygon: polygon.into_iter().map(|(x, y)| [x, y]).collect(),
+            name,
+        };
+        let again = zone.clone();
+        self.updated(py, |s| s.add_no_fly(zone), |w| w.add_no_fly(again))
+    }
+
+    /// A new scenario without the no-fly zone `index` (the others keep their order).
+    fn without_no_fly(&self, py: Python<'_>, index: usize) -> PyResult<Self> {
+        self.updated(
+            py,
+            |s| s.remove_no_fly(index).map(drop),
+            |w| w.remove_no_fly(index).map(drop),
+        )
+    }
+
+    /// True once the world (threat field, lattice) is made: by a plan, or by an update of a
+    /// scenario whose world was made; later plans skip its set-up.
+    #[getter]
+    fn world_ready(&self) -> bool {
+        self.has_world()
     }
 
     /// The scenario as TOML text.

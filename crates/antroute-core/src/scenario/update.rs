@@ -1,0 +1,70 @@
+//! Changes to a validated scenario (a radar or a no-fly zone added or removed), each validated as
+//! the loader validates a scenario, so that a changed scenario is one the loader would accept;
+//! `World`'s updates build on them.
+
+use super::{NoFlyZone, RadarSpec, Scenario};
+use crate::error::{Error, Result};
+
+impl Scenario {
+    /// Adds a radar as the last; refused with the loader's message (naming `radar[i]`) when the
+    /// scenario would break a rule, and then unchanged.
+    pub fn add_radar(&mut self, radar: RadarSpec) -> Result<()> {
+        self.change(|s| {
+            s.radars.push(radar);
+            Ok(())
+        })
+    }
+
+    /// Removes the radar `index` (the others keep their order) and gives it back.
+    pub fn remove_radar(&mut self, index: usize) -> Result<RadarSpec> {
+        self.change(|s| {
+            s.present("radar", "radar", index, s.radars.len())?;
+            Ok(s.radars.remove(index))
+        })
+    }
+
+    /// Adds a no-fly zone as the last; refused with the loader's message (naming
+    /// `no_fly[i].polygon`, or the start or target it would cover), and then unchanged.
+    pub fn add_no_fly(&mut self, zone: NoFlyZone) -> Result<()> {
+        self.change(|s| {
+            s.no_fly.push(zone);
+            Ok(())
+        })
+    }
+
+    /// Removes the no-fly zone `index` (the others keep their order) and gives it back.
+    pub fn remove_no_fly(&mut self, index: usize) -> Result<NoFlyZone> {
+        self.change(|s| {
+            s.present("no_fly", "no-fly zone", index, s.no_fly.len())?;
+            Ok(s.no_fly.remove(index))
+        })
+    }
+
+    /// Applies `edit` to a copy, validates the copy and takes it; on any error nothing changes.
+    fn change<T>(&mut self, edit: impl FnOnce(&mut Scenario) -> Result<T>) -> Result<T> {
+        let mut next = self.clone();
+        let out = edit(&mut next)?;
+        next.validate(&next.name)?;
+        *self = next;
+        Ok(out)
+    }
+
+    /// Refuses an index past the `count` items of the list `field`.
+    fn present(&self, field: &str, what: &str, index: usize, count: usize) -> Result<()> {
+        if index < count {
+            return Ok(());
+        }
+        let message = match count {
+            0 => format!("there is no {what} {index}: the scenario has none"),
+            n => format!(
+                "there is no {what} {index}: the scenario has {n}, numbered 0 to {}",
+                n - 1
+            ),
+        };
+        Err(Error::scenario(
+            &self.name,
+            format!("{field}[{index}]"),
+            message,
+        ))
+    }
+}
