@@ -54,9 +54,7 @@ class Scenario:
         radar's region only, so its first plan skips the set-up."""
     def without_radar(self, index: int) -> Scenario:
         """A new scenario without radar ``index`` (the others keep their order)."""
-    def with_no_fly(
-        self, polygon: list[tuple[float, float]], name: str | None = None
-    ) -> Scenario:
+    def with_no_fly(self, polygon: list[tuple[float, float]], name: str | None = None) -> Scenario:
         """A new scenario with a no-fly zone added (as the last), validated as the loader does
         (ScenarioError naming ``no_fly[i]``); it shares this scenario's world."""
     def without_no_fly(self, index: int) -> Scenario:
