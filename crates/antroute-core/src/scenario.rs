@@ -6,7 +6,9 @@ use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub mod headings;
 mod input;
+mod update;
 mod validate;
 
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
