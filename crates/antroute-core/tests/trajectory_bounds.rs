@@ -100,7 +100,7 @@ fn the_bounded_graph_finds_the_reference_paths() {
     let mut detours = 0;
     for (k, s) in cases.into_iter().enumerate() {
         let world = World::new(s);
-        let sc = &world.scenario;
+        let sc = &world.scenario();
         let (a, b) = (sc.start_point(), sc.target_point());
         for r_min in [0.0, sc.uav.r_min_km() / sc.map.cell_km] {
             let ob = continuous::obstacles(&world, r_min);
@@ -203,7 +203,10 @@ fn the_time_limit_and_a_stop_reach_into_the_tangent_graph() {
     );
     let stopped = Budget::new(None);
     stopped.stop();
-    let route = [world.scenario.start_point(), world.scenario.target_point()];
+    let route = [
+        world.scenario().start_point(),
+        world.scenario().target_point(),
+    ];
     let err = continuous::try_trajectory(&world, &route, Some(&stopped)).unwrap_err();
     assert_eq!(
         err.to_string(),
