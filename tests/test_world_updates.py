@@ -74,3 +74,12 @@ def test_a_change_the_loader_refuses_is_refused_with_its_message(planned):
         base.with_no_fly([(0.0, 0.0), (1.0, 1.0)])
     with pytest.raises(OverflowError):
         base.without_radar(-1)
+
+
+def test_places_may_be_lists_or_tuples():
+    s = antroute.load_scenario("paper-four-threats")
+    a = s.with_radar([2, 3], 3.0).with_no_fly([[0, -8], [2, -8], [2, -6]])
+    b = s.with_radar((2, 3), 3.0).with_no_fly([(0, -8), (2, -8), (2, -6)])
+    assert a == b
+    r = antroute.plan(a, "optimal")
+    assert r.feasible and r.no_fly_violations == 0

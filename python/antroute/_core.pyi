@@ -1,6 +1,6 @@
 """Type stubs of the Rust extension module."""
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 PLANNERS: list[str]
@@ -47,14 +47,14 @@ class Scenario:
     def __reduce__(self) -> tuple[Any, tuple[str, str]]:
         """Pickling and copying: the scenario as JSON with its source, read back by from_json."""
     def with_radar(
-        self, center: tuple[float, float], radius: float, name: str | None = None
+        self, center: Sequence[float], radius: float, name: str | None = None
     ) -> Scenario:
         """A new scenario with a radar added (as the last), validated as the loader does
         (ScenarioError naming ``radar[i]``); it shares this scenario's world, changed in the
         radar's region only, so its first plan skips the set-up."""
     def without_radar(self, index: int) -> Scenario:
         """A new scenario without radar ``index`` (the others keep their order)."""
-    def with_no_fly(self, polygon: list[tuple[float, float]], name: str | None = None) -> Scenario:
+    def with_no_fly(self, polygon: Sequence[Sequence[float]], name: str | None = None) -> Scenario:
         """A new scenario with a no-fly zone added (as the last), validated as the loader does
         (ScenarioError naming ``no_fly[i]``); it shares this scenario's world."""
     def without_no_fly(self, index: int) -> Scenario:

@@ -109,12 +109,12 @@ impl PyScenario {
     fn with_radar(
         &self,
         py: Python<'_>,
-        center: (f64, f64),
+        center: [f64; 2],
         radius: f64,
         name: Option<String>,
     ) -> PyResult<Self> {
         let radar = RadarSpec {
-            center: [center.0, center.1],
+            center,
             radius,
             name,
         };
@@ -137,13 +137,10 @@ impl PyScenario {
     fn with_no_fly(
         &self,
         py: Python<'_>,
-        polygon: Vec<(f64, f64)>,
+        polygon: Vec<[f64; 2]>,
         name: Option<String>,
     ) -> PyResult<Self> {
-        let zone = NoFlyZone {
-            polygon: polygon.into_iter().map(|(x, y)| [x, y]).collect(),
-            name,
-        };
+        let zone = NoFlyZone { polygon, name };
         let again = zone.clone();
         self.updated(py, |s| s.add_no_fly(zone), |w| w.add_no_fly(again))
     }
