@@ -1,0 +1,384 @@
+//! The colony solver: its state, one iteration, restarts, and reading the route off the pheromone.
+
+use super::PARALLEL_MIN_CELLS;
+use super::params::{AcoParams, PheromoneOn, RadarMode, Variant};
+use super::refine::refine;
+use super::trail::Trail;
+use super::walk::{Dispenser, Hops, LANES, StartWheel, Tour, Walk, Walker};
+use crate::executor::{IterationStats, IterativeSolver, Termination};
+use crate::geom::Point;
+use crate::planner::team::Team;
+use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource};
+use crate::world::World;
+
+/// The colony's state between iterations.
+pub struct Colony<'w> {
+    pub(super) world: &'w World,
+    pub(super) params: AcoParams,
+    /// What the walks read, on cache lines of its own.
+    pub(super) walk: Walk,
+    /// The wheel of this iteration's first moves.
+    pub(super) start_wheel: StartWheel,
+    /// Pheromone per cell or per move (`PheromoneOn`).
+    pub(super) trail: Trail,
+    pub(super) decay_alpha: f64,
+    pub(super) delta: Vec<f64>,
+    pub(super) touched: Vec<u32>,
+    /// The ants that arrived in the current iteration, in ant order: (walker, index) of each
+    /// one's route in its walker's log, where the routes stay (gathering them is not copying).
+    pub(super) arrived: Vec<(u32, u32)>,
+    pub(super) iteration: usize,
+    pub(super) best: Option<Tour>,
+    pub(super) improved_at: usize,
+    /// The shortest route of the current restart epoch, and those of the epochs before: the
+    /// candidates of the final local improvement, which may lie round different radars.
+    pub(super) epoch_best: Option<Tour>,
+    pub(super) archive: Vec<Tour>,
+    pub(super) steps_total: u64,
+    pub(super) restarts: usize,
+    pub(super) per_iteration: Vec<IterationStats>,
+    /// The helpers that walk ants beside this thread; None walks them all on this thread.
+    pub(super) team: Option<std::sync::Arc<Team>>,
+    /// One scratch per thread.
+    pub(super) walkers: Vec<Walker>,
+    /// Whether a walk failed `advance`'s check (impossible, by proof): the plan fails.
+    pub(super) broken: bool,
+}
+
+impl<'w> Colony<'w> {
+    /// A colony of `threads` walkers over the move weights `weights` (`move_weights`), whose
+    /// helper threads (with `threads` > 1) are `team`.
+    pub(super) fn new(
+        world: &'w World,
+        params: AcoParams,
+        seed: u64,
+        threads: usize,
+        weights: std::sync::Arc<Vec<f32>>,
+        team: Option<std::sync::Arc<Team>>,
+    ) -> Self {
+        let lattice = &world.lattice;
+        let cells = lattice.cell_count();
+        let dirs = lattice.dirs.len();
+        let max_steps = params
+            .max_steps
+            .unwrap_or(4 * (lattice.cols + lattice.rows));
+        let slots = match params.pheromone {
+            PheromoneOn::Cell => cells,
+            PheromoneOn::Move => cells * dirs,
+        };
+        let lanes = match params.variant {
+            Variant::Paper => 1,
+            Variant::Mmas => LANES,
+        }
+        .min(params.ants.div_ceil(threads));
+        // a walk ends at the step limit and never revisits a cell
+        let max_moves = max_steps.min(cells - 1);
+        let margin = lattice
+            .offsets
+            .iter()
+            .map(|o| o.unsigned_abs())
+            .max()
+            .unwrap_or(0);
+        let walkers = (0..threads)
+            .map(|_| Walker::new(cells, margin, lanes, max_moves))
+            .collect();
+        let trail = Trail::new(slots, params.tau0, params.alpha, team.as_deref());
+        Colony {
+            walk: Walk {
+                seed,
+                start: world.start_index(),
+                target: world.target_index(),
+                max_steps,
+                dirs,
+                margin,
+                cells,
+                max_moves,
+                weights,
+                hops: Hops::new(lattice),
+            },
+            start_wheel: StartWheel {
+                cumulative: [0.0; 16],
+                total: 0.0,
+                key: 0,
+            },
+            team,
+            walkers,
+            world,
+            decay_alpha: (1.0 - params.rho).powf(params.alpha),
+            trail,
+            // only the paper's rule sums deposits per slot
+            delta: match params.variant {
+                Variant::Paper => vec![0.0; slots],
+                Variant::Mmas => Vec::new(),
+            },
+            touched: Vec::new(),
+            arrived: Vec::new(),
+            iteration: 0,
+            best: None,
+            improved_at: 0,
+            epoch_best: None,
+            archive: Vec::new(),
+            steps_total: 0,
+            restarts: 0,
+            per_iteration: Vec::new(),
+            broken: false,
+            params,
+        }
+    }
+
+    /// Index of the pheromone a move from `cell` along `k` to `next` reads and reinforces.
+    #[inline]
+    pub(super) fn slot(&self, cell: usize, k: u8, next: usize) -> usize {
+        match self.params.pheromone {
+            PheromoneOn::Cell => next,
+            PheromoneOn::Move => cell * self.walk.dirs + k as usize,
+        }
+    }
+
+    /// Follows the highest pheromone from the start under the motion constraints; None where the
+    /// trail dead-ends or runs past the step limit (it cannot revisit a cell, so a loop ends so).
+    pub(super) fn pheromone_route(&self) -> Option<Vec<u32>> {
+        let lattice = &self.world.lattice;
+        let mut visited = vec![false; lattice.cell_count()];
+        let (mut cell, mut prev) = (self.walk.start, None);
+        visited[cell] = true;
+        let mut path = vec![cell as u32];
+        for _ in 0..self.walk.max_steps {
+            let base = cell * self.walk.dirs;
+            let mut best: Option<(u8, usize, f64)> = None;
+            for &k in lattice.next_dirs(prev) {
+                if self.walk.weights[base + k as usize] == 0.0 {
+                    continue;
+                }
+                let next = lattice.step(cell, k);
+                if visited[next] {
+                    continue;
+                }
+                let t = self.trail.value(self.slot(cell, k, next));
+                if best.is_none_or(|(_, _, b)| t > b) {
+                    best = Some((k, next, t));
+                }
+            }
+            let (k, next, _) = best?;
+            visited[next] = true;
+            path.push(next as u32);
+            (cell, prev) = (next, Some(k));
+            if cell == self.walk.target {
+                return Some(path);
+            }
+        }
+        None
+    }
+
+    /// Pheromone per cell for the map: the cell's value, or the sum over its outgoing moves.
+    pub(super) fn pheromone_map(&self) -> Vec<f64> {
+        let cells = self.world.lattice.cell_count();
+        let mut map = vec![0.0; cells];
+        // the cells from `first` on
+        let fill = |part: &mut [f64], first: usize| {
+            for (c, v) in (first..).zip(part.iter_mut()) {
+                *v = match self.params.pheromone {
+                    PheromoneOn::Cell => self.trail.value(c),
+                    // summed in direction order, as over the values of the cell's moves
+                    PheromoneOn::Move => (c * self.walk.dirs..(c + 1) * self.walk.dirs)
+                        .map(|i| self.trail.value(i))
+                        .sum(),
+                };
+            }
+        };
+        match &self.team {
+            Some(team) if cells >= PARALLEL_MIN_CELLS => {
+                let (chunk, mut parts) = team.shares(&mut map);
+                team.run(&fill, &mut parts, |fill, part, i| fill(part, i * chunk));
+            }
+            _ => fill(&mut map, 0),
+        }
+        map
+    }
+
+    pub(super) fn finish(self, termination: Termination, threads: usize) -> Outcome {
+        let lattice = &self.world.lattice;
+        let length_of = |cells: &[u32]| -> f64 {
+            cells
+                .windows(2)
+                .map(|w| {
+                    lattice
+                        .point(w[0] as usize)
+                        .dist(lattice.point(w[1] as usize))
+                })
+                .sum()
+        };
+        let (colony_route, source) = match (self.pheromone_route(), &self.best) {
+            (Some(p), _) => (Some(p), Some(PathSource::Pheromone)),
+            (None, Some(best)) => (Some(best.cells.clone()), Some(PathSource::BestAnt)),
+            (None, None) => (None, None),
+        };
+        let colony_length = colony_route.as_deref().map(length_of);
+        let to_cells = |r: &[u32]| -> Vec<usize> { r.iter().map(|&c| c as usize).collect() };
+        let mut route: Option<Vec<usize>> = colony_route.as_deref().map(to_cells);
+        if self.params.refine
+            && let Some(r) = route.as_mut()
+        {
+            // improve the colony's route and the best route of every restart epoch; keep the
+            // shortest result (the colony's own on a tie). A route refined before would give the
+            // same result again, which only a shorter one replaces: it is skipped.
+            let mut refined: Vec<&[u32]> = colony_route.as_deref().into_iter().collect();
+            let mut settled = Vec::new();
+            refine(self.world, r, &mut settled);
+            let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
+            for tour in self.archive.iter().chain(&self.epoch_best) {
+                if refined.contains(&&tour.cells[..]) {
+                    continue;
+                }
+                refined.push(&tour.cells);
+                let mut candidate = to_cells(&tour.cells);
+                refine(self.world, &mut candidate, &mut settled);
+                let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
+                if l < best_len - 1e-9 {
+                    (*r, best_len) = (candidate, l);
+                }
+            }
+        }
+        let refined_length = route
+            .as_ref()
+            .map(|r| r.iter().map(|&c| c as u32).collect::<Vec<_>>())
+            .map(|r| length_of(&r));
+        let points: Option<Vec<Point>> =
+            route.map(|cells| cells.iter().map(|&c| lattice.point(c)).collect());
+        let steps_first_iteration = self.per_iteration.first().map_or(0, |s| s.steps);
+        Outcome {
+            route: points,
+            guarantee: match self.params.radar {
+                RadarMode::Forbid => Guarantee::Feasible,
+                RadarMode::Weigh => Guarantee::Nothing,
+            },
+            parameters: serde_json::to_value(&self.params).expect("parameters serialise"),
+            colony: Some(ColonyReport {
+                path_source: source,
+                colony_length_cells: colony_length,
+                refined_length_cells: refined_length.filter(|_| self.params.refine),
+                restarts: self.restarts,
+                steps_total: self.steps_total,
+                steps_first_iteration,
+                iterations: self.iteration,
+                ants: self.params.ants,
+                termination,
+                threads,
+                per_iteration: self.per_iteration.clone(),
+            }),
+            pheromone: Some(self.pheromone_map()),
+        }
+    }
+}
+
+impl IterativeSolver for Colony<'_> {
+    fn next_iter(&mut self) -> IterationStats {
+        let ants = self.params.ants;
+        self.start_wheel = self.start_wheel();
+        let mut walkers = std::mem::take(&mut self.walkers);
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        match self.team.clone() {
+            // the threads take ants in chunks, each walker with its own scratch; every ant has its
+            // own random stream and the routes are gathered in ant order: the same result for any
+            // number of threads
+            Some(team) => {
+                let chunk = (ants / (8 * walkers.len())).clamp(1, 16);
+                team.run(&*self, &mut walkers, |this, walker, _| {
+                    let mut dispenser = Dispenser {
+                        next: &next,
+                        ants,
+                        chunk,
+                    };
+                    this.walk_block(walker, &mut dispenser)
+                });
+            }
+            None => {
+                let mut dispenser = Dispenser {
+                    next: &next,
+                    ants,
+                    chunk: ants.min(64),
+                };
+                self.walk_block(&mut walkers[0], &mut dispenser)
+            }
+        }
+        let mut steps = 0u64;
+        self.arrived.clear();
+        for (w, walker) in walkers.iter().enumerate() {
+            self.broken |= walker.lanes.iter().any(|l| l.broken);
+            steps += walker.log.steps;
+            self.arrived
+                .extend((0..walker.log.n_tours as u32).map(|t| (w as u32, t)));
+        }
+        self.arrived
+            .sort_unstable_by_key(|&(w, t)| walkers[w as usize].log.tours[t as usize].ant);
+        let this_iteration = || arrived_tours(&walkers, &self.arrived);
+        // the first shortest route (in ant order), by its place among the arrived
+        let iter_best_at = this_iteration()
+            .enumerate()
+            .min_by(|(_, a), (_, b)| a.length.total_cmp(&b.length))
+            .map(|(i, _)| i);
+        let iter_best = iter_best_at.and_then(|i| this_iteration().nth(i));
+        let iter_best_len = iter_best.map(|t| t.length);
+        let sum_len: f64 = this_iteration().map(|t| t.length).sum();
+        let n_arrived = self.arrived.len();
+        if let Some(b) = iter_best
+            && self.epoch_best.as_ref().is_none_or(|e| b.length < e.length)
+        {
+            match &mut self.epoch_best {
+                Some(e) => e.clone_from(b),
+                None => self.epoch_best = Some(b.clone()),
+            }
+        }
+        let improved = iter_best
+            .filter(|b| self.best.as_ref().is_none_or(|best| b.length < best.length))
+            .cloned();
+        self.walkers = walkers;
+        if let Some(b) = improved {
+            let first = self.best.is_none();
+            self.improved_at = self.iteration;
+            if self.params.variant == Variant::Mmas {
+                let (lo, hi) = self.mmas_bounds(&b);
+                self.trail.set_bounds(lo, hi);
+                if first {
+                    self.trail.fill(hi, self.team.as_deref());
+                }
+            }
+            self.best = Some(b);
+        }
+        self.update_pheromone(iter_best_at);
+        if self.params.variant == Variant::Mmas
+            && self.params.restart_after > 0
+            && self.iteration - self.improved_at >= self.params.restart_after
+            && let Some(hi) = self.trail.upper_bound()
+        {
+            self.trail.fill(hi, self.team.as_deref());
+            self.improved_at = self.iteration;
+            self.restarts += 1;
+            self.archive.extend(self.epoch_best.take());
+        }
+        // the unit of tau^alpha follows a peak that fell (a grown one moved it where it grew)
+        self.trail.settle();
+        self.iteration += 1;
+        self.steps_total += steps;
+        let stats = IterationStats {
+            iteration: self.iteration,
+            steps,
+            arrived: n_arrived,
+            best_length_cells: iter_best_len,
+            mean_length_cells: (n_arrived > 0).then(|| sum_len / n_arrived as f64),
+            best_so_far_cells: self.best.as_ref().map(|b| b.length),
+        };
+        self.per_iteration.push(stats.clone());
+        stats
+    }
+}
+
+/// The routes of the ants that arrived, in the order of `arrived` (`Colony::arrived`).
+pub(super) fn arrived_tours<'a>(
+    walkers: &'a [Walker],
+    arrived: &'a [(u32, u32)],
+) -> impl Iterator<Item = &'a Tour> + 'a {
+    arrived
+        .iter()
+        .map(|&(w, t)| &walkers[w as usize].log.tours[t as usize])
+}

@@ -1,0 +1,245 @@
+//! The paper's improved ant colony over the lattice (sections 3 and 4.6).
+//!
+//! Ants start at the start and walk, never revisiting a cell, until they reach the target, dead-end
+//! or exceed the step limit. Each move is drawn by roulette wheel with probability proportional to
+//! tau(s)^alpha * eta^beta * lambda(s)^gamma over the allowed successors (eqs. 4 and 5). Pheromone
+//! lives on cells and follows the ant-cycle update (eqs. 6 and 7). The route is read off the best
+//! pheromone, falling back to the best ant's path where that trail loops or dead-ends.
+//!
+//! Where each part lives: `params` (the parameters and their validation), `streams` (the ants'
+//! random streams), `weights` (the static eta^beta lambda^gamma of every move), `trail` (the
+//! pheromone and its update), `walk` (lanes, walkers, the first move), `step` (the hot loop: one
+//! move drawn by roulette wheel, with its proofs), `colony` (one iteration, restarts, the route
+//! read off the pheromone), `refine` (local improvement), `pool` (buffers kept between colonies).
+
+mod colony;
+mod params;
+mod pool;
+mod refine;
+mod step;
+mod streams;
+mod trail;
+mod walk;
+mod weights;
+
+pub use colony::Colony;
+pub use params::{
+    AcoParams, HEURISTICS, Heuristic, MAX_ANTS, MAX_EXPONENT, MAX_ITERATIONS, MAX_THREADS,
+    MAX_TIME_LIMIT_S, MAX_WALKS, PHEROMONES, PheromoneOn, RADAR_MODES, RadarMode, VARIANTS,
+    Variant,
+};
+pub(crate) use walk::LANES;
+
+use crate::error::{Error, Result};
+use crate::executor::{Budget, Executor, Observer, Termination, beside};
+use crate::planner::team::{StopOnDrop, Team, cores, threads_pay};
+use crate::planner::{ColonyReport, Guarantee, Outcome};
+use crate::world::World;
+use std::time::{Duration, Instant};
+use step::check_walk;
+use weights::move_weights;
+
+/// Smallest map on which `threads = 0` walks ants in parallel.
+pub const PARALLEL_MIN_CELLS: usize = 128 * 128;
+
+/// The threads a colony with `params` walks on: `params.threads`, or for 0 every core the process
+/// may use on maps of at least `PARALLEL_MIN_CELLS` cells when two threads prove faster than one
+/// on this machine (`team::threads_pay`), and one otherwise.
+pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
+    match params.threads {
+        0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS && threads_pay() => {
+            // not rayon's global pool, which would start threads that no plan uses
+            cores()
+        }
+        0 => 1,
+        n => n,
+    }
+}
+
+/// Runs the colony on `world` and returns its route, or no route when the target is unreachable.
+/// `started` is when the plan began: a time limit counts from it, set-up included.
+pub fn plan(
+    world: &World,
+    mut params: AcoParams,
+    seed: u64,
+    observer: &mut dyn Observer,
+    started: Instant,
+) -> Result<Outcome> {
+    // the typed parameters come from anyone: every range the colony relies on (exponents to 20,
+    // rho in (0, 1], a step limit of at least 1, ...) is checked here
+    params.validate()?;
+    // what the set-up and the walk's unchecked accesses rely on, checked where it enters
+    check_walk(world)?;
+    let avoid = params.radar == RadarMode::Forbid;
+    let lattice = &world.lattice;
+    // the step limit that depends on the map is filled in, so that the result's parameters
+    // say what ran
+    params
+        .max_steps
+        .get_or_insert(4 * (lattice.cols + lattice.rows));
+    let deadline = params
+        .time_limit_s
+        .map(|t| started + Duration::from_secs_f64(t));
+    let budget = Budget::new(deadline);
+    let mut executor = Executor::new(params.iterations);
+    executor.deadline = deadline;
+    let threads = threads_for(world, &params);
+    let give_up = || budget.spent().is_some();
+    // The weights are a function of the world and these parameters: a plan on the same world
+    // with the same ones reuses them (replanning, sweeps over seeds). Made anew, they are found on
+    // `threads` threads, with the proof that the target can be reached beside them; the pool is
+    // gone before the ants walk, so that its threads do not compete with the walkers.
+    let key = format!(
+        "aco move weights: heuristic {:?} beta {:?} gamma {:?} radar {:?} prune {:?}",
+        params.heuristic, params.beta, params.gamma, params.radar, params.prune_dead_ends
+    );
+    let setup = || {
+        let pool = (threads > 1)
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .ok()
+            })
+            .flatten();
+        match pool {
+            Some(p) => {
+                p.install(|| {
+                    rayon::join(
+                        || move_weights(world, &params, true, &budget),
+                        || world.reachable_within(avoid, &give_up),
+                    )
+                })
+                .0
+            }
+            // a small map: the weights on this thread, the proof on one spawned beside them
+            // (cheaper than a pool) when the thread count is the engine's to choose
+            None if params.threads == 0 && cores() > 1 => std::thread::scope(|scope| {
+                scope.spawn(|| world.reachable_within(avoid, &give_up));
+                move_weights(world, &params, false, &budget)
+            }),
+            None => move_weights(world, &params, false, &budget),
+        }
+    };
+    let weights = world.cached(&key, || {
+        // on a large map the set-up runs beside this thread, which keeps asking the observer
+        // whether to stop (Ctrl-C); a small map's takes under a millisecond
+        if lattice.cell_count() >= PARALLEL_MIN_CELLS {
+            beside(setup, observer, &budget)
+        } else {
+            setup()
+        }
+    });
+    // An unreachable target is proven so up front instead of letting ants wander to their limit
+    // (and the proof is kept with the world).
+    let reachable = match weights {
+        Some(_) => world.reachable_within(avoid, &give_up),
+        None => None,
+    };
+    let (Some(weights), Some(reachable)) = (weights, reachable) else {
+        // the time limit (or a stop) came before the first iteration
+        let termination = budget.spent().unwrap_or(Termination::TimeLimit);
+        return Ok(no_iterations(&params, termination));
+    };
+    if !reachable {
+        return Ok(no_iterations(&params, Termination::Unreachable));
+    }
+    // a kept set-up might come from before the world's (public) lattice was changed
+    if weights.len() != lattice.cell_count() * lattice.dirs.len() {
+        return Err(Error::Internal(
+            "the colony's lattice: the move weights are not one per move".into(),
+        ));
+    }
+    let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
+        let mut colony = Colony::new(world, params, seed, threads, weights, team);
+        let termination = executor.run(&mut colony, observer);
+        if colony.broken {
+            return Err(Error::Internal(
+                "the colony's walk left the map or its room (a bug; the walk was stopped)".into(),
+            ));
+        }
+        Ok(colony.finish(termination, threads))
+    };
+    if threads == 1 {
+        return run(1, None);
+    }
+    // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
+    // pheromone map of its result
+    let team = std::sync::Arc::new(Team::new(threads - 1));
+    std::thread::scope(|scope| {
+        for h in 0..team.helpers() {
+            let team = &team;
+            scope.spawn(move || team.serve(h));
+        }
+        let _stop = StopOnDrop(&team);
+        run(threads, Some(team.clone()))
+    })
+}
+
+/// The outcome of a run that ended before its first iteration.
+pub(crate) fn no_iterations(params: &AcoParams, termination: Termination) -> Outcome {
+    Outcome {
+        route: None,
+        guarantee: Guarantee::Nothing,
+        parameters: serde_json::to_value(params).expect("parameters serialise"),
+        colony: Some(ColonyReport {
+            path_source: None,
+            colony_length_cells: None,
+            refined_length_cells: None,
+            restarts: 0,
+            steps_total: 0,
+            steps_first_iteration: 0,
+            iterations: 0,
+            ants: params.ants,
+            termination,
+            threads: 1,
+            per_iteration: Vec::new(),
+        }),
+        pheromone: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn typed_parameters_are_validated_where_they_enter_the_colony() {
+        let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        for (params, message) in [
+            (
+                AcoParams {
+                    alpha: 1000.0,
+                    ..AcoParams::default()
+                },
+                "parameter `alpha`: must be in [0, 20], got 1000",
+            ),
+            (
+                AcoParams {
+                    max_steps: Some(0),
+                    ..AcoParams::default()
+                },
+                "parameter `max_steps`: must be a whole number from 1 to 4294967295 (empty = 4 x \
+                 (columns + rows)), got 0",
+            ),
+            (
+                AcoParams {
+                    q: 1e308,
+                    ..AcoParams::default()
+                },
+                "parameter `q`: must be a positive finite number up to 1e100, got 1e308",
+            ),
+        ] {
+            let e = plan(
+                &world,
+                params,
+                0,
+                &mut crate::executor::NoObserver,
+                Instant::now(),
+            )
+            .map(|o| o.route)
+            .unwrap_err();
+            assert_eq!(e.to_string(), message);
+        }
+    }
+}

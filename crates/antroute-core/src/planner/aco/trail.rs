@@ -1,0 +1,438 @@
+//! The pheromone trail: lazy evaporation, the scaled tau^alpha, MAX-MIN bounds and the deposit
+//! rules (eqs. 6 and 7).
+
+use super::PARALLEL_MIN_CELLS;
+use super::colony::{Colony, arrived_tours};
+use super::params::{PheromoneOn, Variant};
+use super::pool::pooled;
+use super::walk::Tour;
+use super::weights::{Exponent, powi};
+use crate::planner::team::Team;
+
+/// Pheromone never evaporates below this, so it never becomes subnormal.
+pub(super) const TAU_FLOOR: f64 = 1e-300;
+/// Pheromone never grows above this, so that a stored value (the true one over the lazy
+/// evaporation's scale, which stays >= 1e-100) stays below 1e300. With the accepted parameters
+/// only MAX-MIN's tau_max = Q / (rho L) reaches it, for a tiny rho: the paper's deposits add up to
+/// at most `MAX_WALKS` x Q / L (Q <= 1e100, L >= 1 cell) + tau0 < 1.1e109.
+pub(super) const TAU_CAP: f64 = 1e200;
+/// tau^alpha (relative to the trail's unit, see `Trail`) is floored here: with static weights
+/// in [f32::MIN_POSITIVE, 1] (1.2e-38) a product of the two stays above 1e-238, so no allowed move
+/// gets probability zero and no sum of them is subnormal.
+pub(super) const TAU_ALPHA_FLOOR: f64 = 1e-200;
+/// The trail is rescaled before the relative tau^alpha of its largest value exceeds 2^880: a
+/// wheel's sum of at most 16 products with static weights <= 1 then stays below 2^885, finite.
+pub(super) const ALPHA_EXP_MAX: f64 = 880.0;
+/// The trail is rescaled when the relative tau^alpha of its largest value falls below 2^-600,
+/// well above the floor (about 2^-664), so that the trail's ratios are never lost to the floor
+/// while its values are merely small.
+pub(super) const ALPHA_EXP_MIN: f64 = -600.0;
+
+/// Pheromone values with lazy evaporation: the true value of slot i is max(stored[i] * scale, lo),
+/// so evaporating every slot is one multiplication of `scale`; tau^alpha is kept the same way.
+/// Clamping at the lower bound on reading gives the same values as clamping every slot after
+/// every evaporation, because the bound never decreases during a run.
+///
+/// tau stays in [`TAU_FLOOR`, `TAU_CAP`]; tau^alpha would not (1e109^20 overflows, 1e-300^20
+/// underflows), so the trail keeps (tau / 2^m)^alpha instead, relative to a unit 2^m that follows
+/// its largest value: `peak`, an upper bound of every slot's tau (the exact largest value in exact
+/// arithmetic). Every roulette probability is a ratio of these, the same whatever the unit. The
+/// unit moves (`rescale`: m becomes the binary exponent of the peak, and every slot's tau^alpha is
+/// recomputed from its tau) only when the peak's relative tau^alpha would leave
+/// [2^`ALPHA_EXP_MIN`, 2^`ALPHA_EXP_MAX`]: with the default parameters it never does, m stays 0
+/// and every value is the plain tau^alpha, bit for bit. So at every read a slot's relative
+/// tau^alpha lies in [`TAU_ALPHA_FLOOR`, 2^`ALPHA_EXP_MAX` (1 + 1e-9)] (the growth past the peak is
+/// rounding), finite and positive, for any accepted alpha, rho, Q and tau0.
+#[repr(align(128))]
+pub(super) struct Trail {
+    pub(super) stored: Vec<f64>,
+    pub(super) stored_alpha: Vec<f64>,
+    pub(super) scale: f64,
+    pub(super) scale_alpha: f64,
+    pub(super) lo: f64,
+    pub(super) lo_alpha: f64,
+    pub(super) hi: f64,
+    pub(super) alpha: Exponent,
+    /// alpha as given, for the rescaling thresholds.
+    pub(super) alpha_value: f64,
+    /// An upper bound of every slot's true tau, at least `lo`.
+    pub(super) peak: f64,
+    /// 2^-m: tau^alpha is kept as (tau * unit)^alpha.
+    pub(super) unit: f64,
+    /// The unit moves when `peak` exceeds `above` or falls below `below`.
+    pub(super) above: f64,
+    pub(super) below: f64,
+    /// How many times the unit moved (for the tests).
+    pub(super) rescales: usize,
+    /// Whether MAX-MIN bounds are set (`set_bounds`).
+    pub(super) bounded: bool,
+}
+
+impl Trail {
+    /// A trail of `slots` slots holding `tau0`, filled on the team's threads if there is one.
+    pub(super) fn new(slots: usize, tau0: f64, alpha: f64, team: Option<&Team>) -> Self {
+        let mut trail = Trail {
+            stored: pooled(slots),
+            stored_alpha: pooled(slots),
+            scale: 1.0,
+            scale_alpha: 1.0,
+            lo: TAU_FLOOR,
+            lo_alpha: TAU_ALPHA_FLOOR,
+            hi: TAU_CAP,
+            alpha: Exponent::of(alpha),
+            alpha_value: alpha,
+            peak: TAU_FLOOR,
+            unit: 1.0,
+            above: f64::INFINITY,
+            below: 0.0,
+            rescales: 0,
+            bounded: false,
+        };
+        trail.set_unit(0);
+        trail.fill(tau0, team);
+        trail
+    }
+
+    /// Makes 2^m the unit of tau^alpha and sets the thresholds that move it again; the slots'
+    /// tau^alpha are the caller's to recompute. m is the binary exponent of a value in
+    /// [`TAU_FLOOR`, `TAU_CAP`] (-997 to 664), so 2^-m is a normal f64.
+    pub(super) fn set_unit(&mut self, m: i32) {
+        debug_assert!((-1000..=700).contains(&m), "unit 2^{m}");
+        self.unit = f64::from_bits(((1023 - m) as u64) << 52);
+        (self.above, self.below) = if self.alpha_value > 0.0 {
+            let m = f64::from(m);
+            (
+                2f64.powf(m + ALPHA_EXP_MAX / self.alpha_value),
+                2f64.powf(m + ALPHA_EXP_MIN / self.alpha_value),
+            )
+        } else {
+            // tau^0 = 1 whatever tau is
+            (f64::INFINITY, 0.0)
+        };
+    }
+
+    /// (tau * unit)^alpha floored at `TAU_ALPHA_FLOOR`: with the unit 1, `pow_alpha`.
+    #[inline]
+    pub(super) fn pow_rel(&self, tau: f64) -> f64 {
+        pow_alpha(tau * self.unit, self.alpha)
+    }
+
+    /// Moves the unit to the binary exponent of the peak (whose relative tau^alpha is then in
+    /// [1, 2^alpha)) and recomputes every slot's tau^alpha from its tau. Rare: a move needs the
+    /// peak to change by a factor of 2^(600 / alpha) at least.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn rescale(&mut self) {
+        // the peak is normal: in [TAU_FLOOR, TAU_CAP]
+        let m = ((self.peak.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+        self.set_unit(m);
+        for i in 0..self.stored.len() {
+            self.stored_alpha[i] = self.pow_rel(self.value(i));
+        }
+        self.scale_alpha = 1.0;
+        self.lo_alpha = self.pow_rel(self.lo);
+        self.rescales += 1;
+    }
+
+    /// Moves the unit if the peak left its window (called once per iteration, after the
+    /// pheromone update: a peak that only grew past `above` was caught where it grew).
+    pub(super) fn settle(&mut self) {
+        if !(self.peak >= self.below && self.peak <= self.above) {
+            self.rescale();
+        }
+    }
+
+    /// tau^alpha of a slot, relative to the unit.
+    #[inline]
+    pub(super) fn weight(&self, i: usize) -> f64 {
+        self.scaled_alpha(self.stored_alpha[i])
+    }
+
+    /// The true (relative) tau^alpha of a stored one.
+    #[inline(always)]
+    pub(super) fn scaled_alpha(&self, stored: f64) -> f64 {
+        true_alpha(stored, self.scale_alpha, self.lo_alpha)
+    }
+
+    /// tau of a slot.
+    #[inline]
+    pub(super) fn value(&self, i: usize) -> f64 {
+        (self.stored[i] * self.scale).max(self.lo)
+    }
+
+    pub(super) fn evaporate(&mut self, keep: f64, keep_alpha: f64) {
+        self.scale *= keep;
+        self.scale_alpha *= keep_alpha;
+        self.peak = (self.peak * keep).max(self.lo);
+        if self.scale < 1e-100 || self.scale_alpha < 1e-100 {
+            for i in 0..self.stored.len() {
+                let (v, w) = (self.value(i), self.weight(i));
+                self.stored[i] = v;
+                self.stored_alpha[i] = w;
+            }
+            self.scale = 1.0;
+            self.scale_alpha = 1.0;
+        }
+    }
+
+    pub(super) fn add(&mut self, i: usize, delta: f64) {
+        // delta >= 0 is finite (Q / L with L >= 1, summed over at most MAX_ANTS ants), and so
+        // is v, in [lo, hi]
+        let v = (self.value(i) + delta).min(self.hi);
+        self.stored[i] = v / self.scale;
+        if v > self.peak {
+            self.peak = v;
+            if v > self.above {
+                // before v^alpha is taken: it might overflow in the old unit
+                self.rescale();
+            }
+        }
+        self.stored_alpha[i] = self.pow_rel(v) / self.scale_alpha;
+    }
+
+    /// tau_max, once MAX-MIN bounds are set.
+    pub(super) fn upper_bound(&self) -> Option<f64> {
+        self.bounded.then_some(self.hi)
+    }
+
+    pub(super) fn set_bounds(&mut self, lo: f64, hi: f64) {
+        self.bounded = true;
+        self.hi = hi.clamp(TAU_FLOOR, TAU_CAP);
+        self.lo = lo.max(TAU_FLOOR).min(self.hi);
+        // every slot reads at least lo
+        self.peak = self.peak.max(self.lo);
+        if self.peak > self.above {
+            self.rescale();
+        }
+        self.lo_alpha = self.pow_rel(self.lo);
+    }
+
+    /// Sets every slot to `value` (clamped into [`TAU_FLOOR`, `TAU_CAP`]), on the team's threads
+    /// if there is one.
+    pub(super) fn fill(&mut self, value: f64, team: Option<&Team>) {
+        let value = value.clamp(TAU_FLOOR, TAU_CAP);
+        self.peak = value.max(self.lo);
+        if !(self.peak >= self.below && self.peak <= self.above) {
+            // every slot is overwritten below: only the unit and the floor's tau^alpha change
+            let m = ((self.peak.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+            self.set_unit(m);
+            self.lo_alpha = self.pow_rel(self.lo);
+            self.rescales += 1;
+        }
+        let value_alpha = self.pow_rel(value);
+        fill_pair(
+            team,
+            &mut self.stored,
+            value,
+            &mut self.stored_alpha,
+            value_alpha,
+        );
+        self.scale = 1.0;
+        self.scale_alpha = 1.0;
+    }
+}
+
+/// Sets every element of `a` to `va` and of `b` (as long as `a`) to `vb`, split over the team's
+/// threads if there is one: the colony's arrays of a million moves take milliseconds to fill.
+pub(super) fn fill_pair(team: Option<&Team>, a: &mut [f64], va: f64, b: &mut [f64], vb: f64) {
+    debug_assert_eq!(a.len(), b.len());
+    match team {
+        Some(team) if a.len() >= PARALLEL_MIN_CELLS => {
+            let mut parts: Vec<(&mut [f64], &mut [f64])> =
+                team.shares(a).1.into_iter().zip(team.shares(b).1).collect();
+            team.run(&(va, vb), &mut parts, |&(va, vb), (a, b), _| {
+                a.fill(va);
+                b.fill(vb);
+            });
+        }
+        _ => {
+            a.fill(va);
+            b.fill(vb);
+        }
+    }
+}
+
+/// The true tau^alpha of a stored one under the trail's scale and floor (`Trail`).
+#[inline(always)]
+pub(super) fn true_alpha(stored: f64, scale: f64, lo: f64) -> f64 {
+    // not f64::max: its NaN handling costs a third of the hot loop, and no value here is NaN
+    let w = stored * scale;
+    if w > lo { w } else { lo }
+}
+
+/// x^alpha floored at `TAU_ALPHA_FLOOR`, alpha given by `Exponent::of`.
+pub(super) fn pow_alpha(x: f64, alpha: Exponent) -> f64 {
+    let p = match alpha {
+        Exponent::Int(n) => powi(x, n),
+        Exponent::Real(a) => x.powf(a),
+    };
+    p.max(TAU_ALPHA_FLOOR)
+}
+
+impl Colony<'_> {
+    /// Pheromone update. `paper`: the ant-cycle rule, eqs. (6) and (7), tau = (1 - rho) tau +
+    /// sum of Q / L_k over the ants that arrived. `mmas`: the same evaporation, a deposit by one
+    /// ant only, and tau kept in [tau_min, tau_max]. tau^alpha of a slot without deposit is scaled
+    /// by (1 - rho)^alpha instead of being recomputed (equal up to rounding, and deterministic).
+    /// `iteration_best`: the place of the iteration's shortest route among the arrived.
+    pub(super) fn update_pheromone(&mut self, iteration_best: Option<usize>) {
+        let (arrived, walkers) = (
+            std::mem::take(&mut self.arrived),
+            std::mem::take(&mut self.walkers),
+        );
+        let this_iteration = || arrived_tours(&walkers, &arrived);
+        // neither the deposits nor the choice of route read the trail
+        self.trail
+            .evaporate(1.0 - self.params.rho, self.decay_alpha);
+        match self.params.variant {
+            Variant::Paper => {
+                // the deposits of all ants are summed per slot (in ant order), then added
+                for tour in this_iteration() {
+                    let amount = self.params.q / tour.length;
+                    for_tour_slots(self.params.pheromone, self.walk.dirs, tour, |s| {
+                        let d = &mut self.delta[s];
+                        if *d == 0.0 {
+                            self.touched.push(s as u32);
+                        }
+                        *d += amount;
+                    });
+                }
+                for &c in &self.touched {
+                    let c = c as usize;
+                    self.trail.add(c, self.delta[c]);
+                    self.delta[c] = 0.0;
+                }
+                self.touched.clear();
+            }
+            Variant::Mmas => {
+                let use_best = (self.iteration + 1).is_multiple_of(self.params.best_so_far_every);
+                let chosen = match (use_best, iteration_best) {
+                    (false, Some(i)) => this_iteration().nth(i),
+                    _ => self.best.as_ref(),
+                };
+                // one route, which passes a slot at most once: added straight to the trail
+                if let Some(tour) = chosen {
+                    let amount = self.params.q / tour.length;
+                    for_tour_slots(self.params.pheromone, self.walk.dirs, tour, |s| {
+                        self.trail.add(s, amount)
+                    });
+                }
+            }
+        }
+        (self.arrived, self.walkers) = (arrived, walkers);
+    }
+
+    /// MAX-MIN bounds from the best length: tau_max = Q / (rho L_best), and tau_min from the
+    /// probability p_best of rebuilding the best route once converged (Stuetzle and Hoos, 2000):
+    /// tau_min = tau_max (1 - p_dec) / ((avg - 1) p_dec), p_dec = p_best^(1 / n), with n the moves
+    /// of the best route and avg the mean number of moves an ant may choose from.
+    pub(super) fn mmas_bounds(&self, best: &Tour) -> (f64, f64) {
+        // Q / (rho L) overflows for a tiny rho and is subnormal for a tiny Q: kept in the
+        // trail's range, and tau_min follows from the kept value (their ratio is what counts)
+        let hi = (self.params.q / (self.params.rho * best.length)).clamp(TAU_FLOOR, TAU_CAP);
+        let n = best.dirs.len().max(1) as f64;
+        let lattice = &self.world.lattice;
+        let avg =
+            lattice.turns.iter().map(Vec::len).sum::<usize>() as f64 / lattice.turns.len() as f64;
+        let p_dec = self.params.p_best.powf(1.0 / n);
+        let lo = if avg > 1.0 {
+            hi * (1.0 - p_dec) / ((avg - 1.0) * p_dec)
+        } else {
+            hi
+        };
+        (lo.min(hi), hi)
+    }
+}
+
+/// Calls `f` with each pheromone slot (`pheromone` layout, `dirs` directions) a route reinforces,
+/// in the order walked: per cell, its cells (the start cell too: it is never a successor, so this
+/// only shows in the map); per move, its moves.
+#[inline]
+pub(super) fn for_tour_slots(
+    pheromone: PheromoneOn,
+    dirs: usize,
+    tour: &Tour,
+    mut f: impl FnMut(usize),
+) {
+    match pheromone {
+        PheromoneOn::Cell => tour.cells.iter().for_each(|&c| f(c as usize)),
+        PheromoneOn::Move => {
+            for (&c, &k) in tour.cells.iter().zip(&tour.dirs) {
+                f(c as usize * dirs + k as usize);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every slot's relative tau^alpha as the walks read it.
+    fn weights_of(trail: &Trail) -> Vec<f64> {
+        (0..trail.stored.len()).map(|i| trail.weight(i)).collect()
+    }
+
+    #[test]
+    fn the_trail_stays_finite_and_positive_at_every_corner() {
+        // tau0 1e100 and alpha 20 overflowed tau^alpha at once; Q / L = 1e40 with alpha 10 did
+        // after the first deposits (issue 14)
+        for alpha in [0.0, 5e-324, 0.5, 1.0, 2.0, 10.0, 19.5, 20.0] {
+            for (tau0, amount) in [
+                (1e100, 1e100),
+                (1.0, 1e40),
+                (5e-324, 1e-308),
+                (1e-308, 1e100),
+            ] {
+                for rho in [1.0f64, 0.5, 1e-300] {
+                    let mut trail = Trail::new(8, tau0, alpha, None);
+                    let keep_alpha = (1.0 - rho).powf(alpha);
+                    for round in 0..300 {
+                        trail.evaporate(1.0 - rho, keep_alpha);
+                        for i in 0..(round % 8) {
+                            // a growing deposit on a few slots, none on the others
+                            trail.add(i, amount * (1.0 + i as f64));
+                        }
+                        if round == 150 {
+                            trail.set_bounds(amount * 1e-3, amount / rho);
+                            trail.fill(amount / rho, None);
+                        }
+                        trail.settle();
+                        for (i, w) in weights_of(&trail).into_iter().enumerate() {
+                            assert!(
+                                (TAU_ALPHA_FLOOR..=2f64.powf(ALPHA_EXP_MAX + 1.0)).contains(&w),
+                                "alpha {alpha} tau0 {tau0:e} Q/L {amount:e} rho {rho:e} \
+                                 round {round} slot {i}: tau^alpha {w:e}"
+                            );
+                            let v = trail.value(i);
+                            assert!((TAU_FLOOR..=TAU_CAP).contains(&v), "tau {v:e}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_trail_keeps_its_ratios_when_the_unit_moves_and_plain_tau_alpha_otherwise() {
+        // alpha 20: tau 1e40 and 2e40 overflow as tau^alpha; relative, their ratio is 2^20
+        let mut trail = Trail::new(2, 1.0, 20.0, None);
+        trail.add(0, 1e40);
+        trail.add(1, 2e40);
+        assert!(trail.rescales > 0);
+        let ratio = trail.weight(1) / trail.weight(0);
+        assert!((ratio / 2f64.powi(20) - 1.0).abs() < 1e-9, "{ratio}");
+        // Q = 1, tau0 = 1, the default alphas: the unit never moves, the values are tau^alpha
+        for alpha in [1.0, 2.0] {
+            let mut trail = Trail::new(4, 1.0, alpha, None);
+            for _ in 0..1000 {
+                trail.evaporate(0.8, 0.8f64.powf(alpha));
+                trail.add(1, 1.0 / 30.0);
+                trail.settle();
+            }
+            assert_eq!(trail.rescales, 0);
+            let exact = trail.value(1).powf(alpha);
+            assert!((trail.weight(1) / exact - 1.0).abs() < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,527 @@
+//! The ants' walks: lanes, walkers, the hand-out of ants to threads, and every ant's first move.
+
+use super::colony::Colony;
+use super::params::{PheromoneOn, Variant};
+use super::step::{Spun, advance, step, wheel};
+use super::streams::{ant_rng, iteration_key};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+/// Ants one thread walks at once under MAX-MIN, interleaved step by step. Its wheel is
+/// branch-free (see `Colony::step`), so a step is one chain of dependent loads and arithmetic
+/// (cell, weights, sum, spin, pick, next cell) that leaves the core waiting; the steps of another
+/// ant are independent and fill that time. Measured on `paper-four-threats` (2.6 GHz Xeon), the
+/// paper's budget per plan: with the first session's walk one lane 4.4 ms, two 3.4 ms, four
+/// 3.7 ms (more lane state than registers); with the fixed-size wheel and the step's `View`,
+/// two lanes 1.98-2.02 ms, three 1.68-1.70, four 1.63-1.70, five 1.66-1.69, six 1.71-1.73. On
+/// 256 x 256 (200 ants x 100 iterations, one thread) two lanes 57 ms, four 43-45, five 41-45.
+pub(crate) const LANES: usize = 4;
+
+/// Hands out the ants of an iteration to the threads in chunks, so that a thread that finishes
+/// early takes more; which thread walks an ant never changes its walk (its stream is its own, and
+/// routes are gathered in ant order).
+pub(super) struct Dispenser<'a> {
+    pub(super) next: &'a std::sync::atomic::AtomicUsize,
+    pub(super) ants: usize,
+    pub(super) chunk: usize,
+}
+
+impl Dispenser<'_> {
+    /// The next chunk of ants, None when all are taken.
+    pub(super) fn take(&mut self) -> Option<std::ops::Range<usize>> {
+        let start = self
+            .next
+            .fetch_add(self.chunk, std::sync::atomic::Ordering::Relaxed);
+        (start < self.ants).then(|| start..(start + self.chunk).min(self.ants))
+    }
+}
+
+/// The start of an ant: its stream after the first draw, and its first move (a slot of the
+/// iteration's start wheel), None when the start has no open move.
+#[derive(Clone)]
+pub(super) struct Start {
+    pub(super) ant: usize,
+    pub(super) rng: Pcg64Mcg,
+    pub(super) pick: Option<u8>,
+}
+
+/// The starts of the chunk of ants a walker is walking, prepared together (`Colony::next_start`):
+/// an ant's seeding and first draw are a chain of dependent multiplications, and those of
+/// different ants overlap when they are found in one loop.
+pub(super) struct Starts {
+    pub(super) starts: Vec<Start>,
+    pub(super) taken: usize,
+}
+
+/// The walk of one ant in a lane. Written on every step, so aligned to cache lines of its own:
+/// the lanes of two threads' walkers sit side by side on the heap, and sharing a line between
+/// them made two threads hardly faster than one.
+#[repr(align(128))]
+pub(super) struct Lane {
+    pub(super) ant: usize,
+    pub(super) rng: Pcg64Mcg,
+    pub(super) cell: usize,
+    pub(super) prev: usize,
+    pub(super) steps: u64,
+    /// The stamp of the current walk in `visited`.
+    pub(super) stamp: u32,
+    /// Visit stamps of this lane's walks (a cell is visited by the current walk if it holds
+    /// `stamp`, so no walk clears it): the map's cells with `margin` unused slots on each side,
+    /// cell c at `margin + c`, so that a move of any direction from any cell has a slot to look
+    /// at (`Colony::step`).
+    pub(super) visited: Vec<u32>,
+    /// The cells of the walk, `steps + 1` of them in use; sized for the longest walk.
+    pub(super) path: Vec<u32>,
+    /// The direction of each move, `steps` of them in use.
+    pub(super) dirs: Vec<u8>,
+    /// Set when a move failed `advance`'s check: never, by proof.
+    pub(super) broken: bool,
+}
+
+impl Lane {
+    /// A lane for walks of at most `max_moves` moves on `cells` cells.
+    pub(super) fn new(cells: usize, margin: usize, max_moves: usize) -> Self {
+        Lane {
+            ant: 0,
+            rng: Pcg64Mcg::seed_from_u64(0),
+            cell: 0,
+            prev: 0,
+            steps: 0,
+            stamp: 0,
+            visited: vec![0; cells + 2 * margin],
+            path: vec![0; max_moves + 1],
+            dirs: vec![0; max_moves],
+            broken: false,
+        }
+    }
+
+    /// Takes a stamp the visit stamps do not hold yet for a new walk.
+    pub(super) fn next_stamp(&mut self) {
+        if self.stamp == u32::MAX {
+            self.clear_stamps();
+        }
+        self.stamp += 1;
+    }
+
+    /// Clears the visit stamps, once in 4 billion walks.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn clear_stamps(&mut self) {
+        self.visited.fill(0);
+        self.stamp = 0;
+    }
+}
+
+/// What the walks of one thread leave: the routes of the ants that arrived and the moves made.
+pub(super) struct WalkLog {
+    /// Routes of the arrived ants of the last block, the first `n_tours` (the colony puts all
+    /// threads' routes in ant order).
+    pub(super) tours: Vec<Tour>,
+    pub(super) n_tours: usize,
+    /// Moves made by the ants of the last block.
+    pub(super) steps: u64,
+}
+
+/// Scratch of one thread: its lanes and what their walks left. Aligned to its own cache lines:
+/// walkers of different threads sit side by side in one vector and are written on every walk
+/// (without the alignment two threads shared a line and parallel walking ran 25 % slower).
+#[repr(align(128))]
+pub(super) struct Walker {
+    pub(super) lanes: Vec<Lane>,
+    pub(super) log: WalkLog,
+    pub(super) starts: Starts,
+}
+
+impl Walker {
+    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` cells.
+    pub(super) fn new(cells: usize, margin: usize, lanes: usize, max_moves: usize) -> Self {
+        Walker {
+            lanes: (0..lanes)
+                .map(|_| Lane::new(cells, margin, max_moves))
+                .collect(),
+            log: WalkLog {
+                tours: Vec::new(),
+                n_tours: 0,
+                steps: 0,
+            },
+            starts: Starts {
+                starts: Vec::new(),
+                taken: 0,
+            },
+        }
+    }
+}
+
+impl WalkLog {
+    /// Records the end of `lane`'s walk: its moves, and its route if it `arrived`, whose length
+    /// is the sum of its moves' lengths `len` in the order walked.
+    pub(super) fn end_walk(&mut self, lane: &Lane, arrived: bool, len: &[f64; 16]) {
+        self.steps += lane.steps;
+        if !arrived {
+            return;
+        }
+        if self.n_tours == self.tours.len() {
+            self.tours.push(Tour {
+                ant: 0,
+                cells: Vec::new(),
+                dirs: Vec::new(),
+                length: 0.0,
+            });
+        }
+        let tour = &mut self.tours[self.n_tours];
+        tour.ant = lane.ant;
+        let moves = lane.steps as usize;
+        tour.cells.clear();
+        tour.cells.extend_from_slice(&lane.path[..=moves]);
+        tour.dirs.clear();
+        tour.dirs.extend_from_slice(&lane.dirs[..moves]);
+        tour.length = tour.dirs.iter().map(|&k| len[k as usize]).sum();
+        self.n_tours += 1;
+    }
+}
+
+/// The lattice's moves as fixed-size tables for the hot loop: the directions allowed after each
+/// direction (index 16: the first move) with their index offsets, and the length of each.
+pub(super) struct Hops {
+    pub(super) turns: [TurnSet; 17],
+    pub(super) start: usize,
+    pub(super) len: [f64; 16],
+    /// The number of directions allowed after every move when it is the same for all, else 0.
+    pub(super) uniform: usize,
+}
+
+/// The directions allowed after one direction, padded to 256 bytes so that a step finds its set
+/// with a shift rather than a multiplication (1.5-2 % of a MAX-MIN plan on the paper's map).
+#[derive(Clone, Copy, Default)]
+#[repr(align(256))]
+pub(super) struct TurnSet {
+    pub(super) dirs: [u8; 16],
+    /// The index offset of each of `dirs`.
+    pub(super) offsets: [isize; 16],
+    pub(super) len: usize,
+}
+
+impl Hops {
+    pub(super) fn new(lattice: &crate::motion::Lattice) -> Self {
+        let set = |ks: &[u8]| {
+            let mut t = TurnSet::default();
+            t.dirs[..ks.len()].copy_from_slice(ks);
+            for (o, &k) in t.offsets.iter_mut().zip(ks) {
+                *o = lattice.offsets[k as usize];
+            }
+            t.len = ks.len();
+            t
+        };
+        let mut turns = [TurnSet::default(); 17];
+        for (d, ks) in lattice.turns.iter().enumerate() {
+            turns[d] = set(ks);
+        }
+        turns[16] = set(&lattice.start_dirs);
+        let mut len = [0f64; 16];
+        len[..lattice.dirs.len()].copy_from_slice(&lattice.dir_len);
+        let first = lattice.turns.first().map_or(0, Vec::len);
+        let uniform = if lattice.turns.iter().all(|t| t.len() == first) {
+            first
+        } else {
+            0
+        };
+        Hops {
+            turns,
+            start: 16,
+            len,
+            uniform,
+        }
+    }
+}
+
+/// The roulette wheel of the first move of an iteration's ants (`Colony::start_wheel`) and the
+/// key of their random streams: written once per iteration, read by every thread's walks, on
+/// cache lines of its own.
+#[derive(Clone, Copy)]
+#[repr(align(128))]
+pub(super) struct StartWheel {
+    pub(super) cumulative: [f64; 16],
+    pub(super) total: f64,
+    pub(super) key: u64,
+}
+
+/// What a step reads, taken out of the colony once per block of walks, so that the loop holds
+/// plain slices and numbers instead of following the colony's pointers on every step.
+#[derive(Clone, Copy)]
+pub(super) struct View<'a> {
+    pub(super) weights: &'a [f32],
+    /// The trail's stored tau^alpha, with its scale and floor (`Trail`).
+    pub(super) stored_alpha: &'a [f64],
+    pub(super) scale_alpha: f64,
+    pub(super) lo_alpha: f64,
+    pub(super) hops: &'a Hops,
+    pub(super) dirs: usize,
+    pub(super) margin: usize,
+    pub(super) target: usize,
+    pub(super) max_steps: u64,
+    /// The map's cells, and the most moves a lane has room for (`advance`).
+    pub(super) cells: usize,
+    pub(super) max_moves: u64,
+}
+
+/// What the walks of a colony read and nothing writes while it runs, on cache lines of its
+/// own: the helper threads keep it in their caches while the colony's bookkeeping, which changes
+/// every iteration, sits beside it (sharing lines with it made every iteration of a helper start
+/// with cache misses).
+#[repr(align(128))]
+pub(super) struct Walk {
+    pub(super) seed: u64,
+    pub(super) start: usize,
+    pub(super) target: usize,
+    pub(super) max_steps: usize,
+    pub(super) dirs: usize,
+    /// Unused visit slots on each side of a lane's cells: the largest index offset of a move.
+    pub(super) margin: usize,
+    /// The map's cells, and the moves a lane has room for: min(max_steps, cells - 1).
+    pub(super) cells: usize,
+    pub(super) max_moves: usize,
+    /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
+    pub(super) weights: std::sync::Arc<Vec<f32>>,
+    pub(super) hops: Hops,
+}
+
+/// A route an ant walked: its cells and the direction of each move.
+pub(super) struct Tour {
+    pub(super) ant: usize,
+    pub(super) cells: Vec<u32>,
+    pub(super) dirs: Vec<u8>,
+    pub(super) length: f64,
+}
+
+impl Clone for Tour {
+    fn clone(&self) -> Self {
+        Tour {
+            ant: self.ant,
+            cells: self.cells.clone(),
+            dirs: self.dirs.clone(),
+            length: self.length,
+        }
+    }
+
+    /// Copies into the buffers already held (the colony gathers its routes into reused tours).
+    fn clone_from(&mut self, source: &Self) {
+        self.ant = source.ant;
+        self.cells.clone_from(&source.cells);
+        self.dirs.clone_from(&source.dirs);
+        self.length = source.length;
+    }
+}
+
+impl Colony<'_> {
+    /// Walks the ants of `ants` on one walker, leaving the moves made and the routes of the
+    /// ants that arrived in it.
+    pub(super) fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
+        macro_rules! widths {
+            ($m:literal, $s:literal, $l:expr) => {
+                match self.walk.hops.uniform {
+                    3 => self.walk_block_with::<$m, $s, 3, $l>(walker, ants),
+                    5 => self.walk_block_with::<$m, $s, 5, $l>(walker, ants),
+                    _ => self.walk_block_with::<$m, $s, 0, $l>(walker, ants),
+                }
+            };
+        }
+        match (
+            self.params.pheromone,
+            self.params.variant,
+            walker.lanes.len(),
+        ) {
+            (PheromoneOn::Cell, Variant::Paper, _) => widths!(false, true, 1),
+            (PheromoneOn::Move, Variant::Paper, _) => widths!(true, true, 1),
+            (PheromoneOn::Cell, Variant::Mmas, LANES) => widths!(false, false, LANES),
+            (PheromoneOn::Move, Variant::Mmas, LANES) => widths!(true, false, LANES),
+            (PheromoneOn::Cell, Variant::Mmas, _) => widths!(false, false, 1),
+            (PheromoneOn::Move, Variant::Mmas, _) => widths!(true, false, 1),
+        }
+    }
+
+    /// The walks for one pheromone layout (`MOVE`: per move, else per cell), wheel
+    /// (`SPECULATE`, see `step`), number of successors after the first move (`N`, 0: any) and
+    /// number of lanes (`L`, at most the walker's), so that the hot loop has no branch on them.
+    /// The lanes take a step each in turn; a lane whose ant stops takes the next ant of the block.
+    pub(super) fn walk_block_with<
+        const MOVE: bool,
+        const SPECULATE: bool,
+        const N: usize,
+        const L: usize,
+    >(
+        &self,
+        walker: &mut Walker,
+        ants: &mut Dispenser,
+    ) {
+        let view = self.view();
+        let Walker { lanes, log, starts } = walker;
+        starts.starts.clear();
+        starts.taken = 0;
+        log.steps = 0;
+        log.n_tours = 0;
+        let lanes: &mut [Lane; L] = (&mut lanes[..L]).try_into().expect("L lanes");
+        // the lanes that hold a walk
+        let mut live = [false; L];
+        let mut active = 0;
+        for (lane, live) in lanes.iter_mut().zip(&mut live) {
+            if self.launch(lane, log, starts, ants) {
+                *live = true;
+                active += 1;
+            }
+        }
+        while active > 0 {
+            for (lane, live) in lanes.iter_mut().zip(&mut live) {
+                if !*live {
+                    continue;
+                }
+                let Some(arrived) = step::<MOVE, SPECULATE, N>(&view, lane) else {
+                    continue;
+                };
+                log.end_walk(lane, arrived, &self.walk.hops.len);
+                if !self.launch(lane, log, starts, ants) {
+                    *live = false;
+                    active -= 1;
+                }
+            }
+        }
+    }
+
+    /// Starts the next ant of the block in `lane` and makes its first move (from the start's
+    /// set of headings); an ant whose walk ends on that move is recorded and the next one taken.
+    /// False when the block has no ant left.
+    pub(super) fn launch(
+        &self,
+        lane: &mut Lane,
+        log: &mut WalkLog,
+        starts: &mut Starts,
+        ants: &mut Dispenser,
+    ) -> bool {
+        let turns = &self.walk.hops.turns[self.walk.hops.start];
+        while let Some(start) = self.next_start(starts, ants) {
+            self.start_lane(lane, start);
+            let end = match start.pick {
+                // a View of its own: taking the walk's by reference (its address passed out of
+                // the walk loop) made the paper variant 7 % slower
+                Some(pick) => advance(&self.view(), lane, turns, pick as usize),
+                None => Some(false),
+            };
+            match end {
+                None => return true,
+                Some(arrived) => log.end_walk(lane, arrived, &self.walk.hops.len),
+            }
+        }
+        false
+    }
+
+    /// The start of the next ant of the block: the next of `starts`, or of the next chunk of
+    /// ants, whose streams and first moves are found here in one loop. The pick is that of `step`
+    /// over the start wheel (its cumulative sums never decrease: the first above the spin,
+    /// bisected).
+    #[inline]
+    pub(super) fn next_start<'s>(
+        &self,
+        starts: &'s mut Starts,
+        ants: &mut Dispenser,
+    ) -> Option<&'s Start> {
+        if starts.taken == starts.starts.len() && !self.next_chunk(starts, ants) {
+            return None;
+        }
+        starts.taken += 1;
+        starts.starts.get(starts.taken - 1)
+    }
+
+    /// Prepares the starts of the next chunk of ants (`next_start`); false when the block has
+    /// none left. Once per chunk, so kept out of the start of every ant.
+    #[inline(never)]
+    pub(super) fn next_chunk(&self, starts: &mut Starts, ants: &mut Dispenser) -> bool {
+        let Some(chunk) = ants.take() else {
+            return false;
+        };
+        let start_wheel = &self.start_wheel;
+        let turns = &self.walk.hops.turns[self.walk.hops.start];
+        starts.starts.clear();
+        starts.starts.extend(chunk.map(|ant| {
+            let mut rng = ant_rng(start_wheel.key, ant);
+            // counting the cumulative sums at most the spin finds the slot bisection found
+            let pick = match wheel::<false>(
+                &start_wheel.cumulative,
+                turns.len,
+                start_wheel.total,
+                &mut rng,
+            ) {
+                Spun::Slot(pick) => Some(pick as u8),
+                Spun::Empty => None,
+                Spun::Degenerate => self.uniform_start(turns, &mut rng),
+            };
+            Start { ant, rng, pick }
+        }));
+        starts.taken = 0;
+        true
+    }
+
+    /// The fallback of a `Degenerate` start wheel (see `wheel`): a uniform draw among the
+    /// start's open moves (only the start is visited, and no move lands on it).
+    #[cold]
+    #[inline(never)]
+    pub(super) fn uniform_start(&self, turns: &TurnSet, rng: &mut Pcg64Mcg) -> Option<u8> {
+        let base = self.walk.start * self.walk.dirs;
+        let open: Vec<usize> = (0..turns.len)
+            .filter(|&i| self.walk.weights[base + turns.dirs[i] as usize] != 0.0)
+            .collect();
+        (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
+    }
+
+    /// Puts the ant of `start` at the start in `lane`.
+    pub(super) fn start_lane(&self, lane: &mut Lane, start: &Start) {
+        lane.next_stamp();
+        lane.ant = start.ant;
+        lane.rng = start.rng.clone();
+        lane.cell = self.walk.start;
+        lane.prev = self.walk.hops.start;
+        lane.steps = 0;
+        lane.path[0] = self.walk.start as u32;
+        lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
+    }
+
+    /// What a step reads (`View`).
+    pub(super) fn view(&self) -> View<'_> {
+        View {
+            weights: &self.walk.weights,
+            stored_alpha: &self.trail.stored_alpha,
+            scale_alpha: self.trail.scale_alpha,
+            lo_alpha: self.trail.lo_alpha,
+            hops: &self.walk.hops,
+            dirs: self.walk.dirs,
+            margin: self.walk.margin,
+            target: self.walk.target,
+            max_steps: self.walk.max_steps as u64,
+            cells: self.walk.cells,
+            max_moves: self.walk.max_moves as u64,
+        }
+    }
+
+    /// The wheel of every ant's first move in this iteration (and the key of their streams): all
+    /// start on the start cell with the start's headings, and only the start is visited, which
+    /// no move lands on. Its slots and sums are those `step` would build, in the same order, so
+    /// the pick is the same.
+    pub(super) fn start_wheel(&self) -> StartWheel {
+        let turns = &self.walk.hops.turns[self.walk.hops.start];
+        let base = self.walk.start * self.walk.dirs;
+        let mut wheel = StartWheel {
+            cumulative: [0.0; 16],
+            total: 0.0,
+            key: iteration_key(self.walk.seed, self.iteration),
+        };
+        for i in 0..turns.len {
+            let k = turns.dirs[i] as usize;
+            let w = self.walk.weights[base + k];
+            if w != 0.0 {
+                let next = self.world.lattice.step(self.walk.start, k as u8);
+                let slot = self.slot(self.walk.start, k as u8, next);
+                wheel.total += f64::from(w) * self.trail.weight(slot);
+            }
+            wheel.cumulative[i] = wheel.total;
+        }
+        wheel
+    }
+}
