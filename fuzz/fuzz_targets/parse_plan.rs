@@ -9,7 +9,7 @@
 #![no_main]
 
 use antroute_core::executor::NoObserver;
-use antroute_core::planner::{self, PLANNERS};
+use antroute_core::planner;
 use antroute_core::{Error, Scenario, World};
 use libfuzzer_sys::fuzz_target;
 use serde_json::{Value, json};
@@ -117,7 +117,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     }
     let world = World::new(s);
-    for &name in PLANNERS {
+    for name in planner::names() {
         let params = match name {
             "aco" => aco.clone(),
             "rrt" | "rrt-star" => json!({"iterations": 200}),

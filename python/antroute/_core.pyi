@@ -4,6 +4,10 @@ from collections.abc import Callable
 from typing import Any
 
 PLANNERS: list[str]
+"""Every planner's name, in the order of the core's registry."""
+PLANNER_INFO: list[tuple[str, str, bool, str]]
+"""Every planner as (name, summary, seeded, guarantee of its defaults), in `PLANNERS`' order;
+guarantee is ``"feasible"``, ``"clear_of_threats"`` or ``"nothing"``."""
 HEURISTICS: list[str]
 """Every visibility heuristic the colony accepts (`heuristic`)."""
 VARIANTS: list[str]

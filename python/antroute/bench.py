@@ -14,6 +14,9 @@ from typing import Any
 _CHILD = r"""
 import json, resource, sys, time
 import antroute
+from antroute import _core
+# planners that promise a feasible route with their defaults, as the core's registry says
+FEASIBLE = {name for name, _, _, guarantee in _core.PLANNER_INFO if guarantee == "feasible"}
 cfg = json.loads(sys.argv[1])
 if cfg["scenario"].startswith("generated:"):
     _, size, radars = cfg["scenario"].split(":")
@@ -23,7 +26,7 @@ else:
 best = None
 for seed in range(cfg["repeat"]):
     r = antroute.plan(s, cfg["planner"], seed=seed, **cfg["params"])
-    if not r.feasible and cfg["planner"] in ("aco", "optimal"):
+    if not r.feasible and cfg["planner"] in FEASIBLE:
         raise SystemExit(f"infeasible route in a benchmark: {r}")
     if best is None or r.elapsed_ms < best.elapsed_ms:
         best = r

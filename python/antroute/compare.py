@@ -9,11 +9,12 @@ import statistics
 from dataclasses import dataclass, field
 from typing import Any
 
+from antroute import _core
 from antroute.api import PlanResult, load_scenario, plan
 from antroute.plot import draw_map, finish_figure, new_figure
 
-#: Planners whose result depends on the seed.
-STOCHASTIC = {"aco", "rrt", "rrt-star"}
+#: Planners whose result depends on the seed, as the core's registry says.
+STOCHASTIC = {name for name, _, seeded, _ in _core.PLANNER_INFO if seeded}
 
 
 @dataclass

@@ -2,7 +2,7 @@
 //! one colony iteration, the exact lattice optimum, and the world model. Each benchmark also
 //! checks its answer: an infeasible route, or one shorter than the proven optimum, fails the run.
 
-use antroute_core::executor::{Control, IterationStats, NoObserver, Observer};
+use antroute_core::executor::{Control, IterationStats, NoObserver, Observer, RouteView};
 use antroute_core::{World, planner, presets};
 use criterion::{Criterion, criterion_group, criterion_main};
 use serde_json::{Value, json};
@@ -60,7 +60,7 @@ struct IterationClock {
 }
 
 impl Observer for IterationClock {
-    fn observe_iter(&mut self, stats: &IterationStats) -> Control {
+    fn observe_iter(&mut self, stats: &IterationStats, _: Option<RouteView<'_>>) -> Control {
         let now = Instant::now();
         if stats.iteration == self.from {
             self.started = Some(now);

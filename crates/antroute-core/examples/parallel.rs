@@ -3,7 +3,7 @@
 //! iterations]`). Prints the fastest of ten runs of each and checks that both give the same
 //! route and counts.
 
-use antroute_core::executor::{Control, IterationStats, Observer};
+use antroute_core::executor::{Control, IterationStats, Observer, RouteView};
 use antroute_core::{World, generate, planner};
 use serde_json::json;
 use std::time::Instant;
@@ -16,7 +16,7 @@ struct Clock {
 }
 
 impl Observer for Clock {
-    fn observe_iter(&mut self, _: &IterationStats) -> Control {
+    fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
         let now = Instant::now();
         self.first.get_or_insert(now);
         self.last = Some(now);

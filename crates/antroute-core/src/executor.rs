@@ -2,6 +2,7 @@
 //! a solver only does one iteration at a time; the executor decides when to stop and who watches
 //! (progress bars, convergence recorders, a live viewer).
 
+use crate::geom::Point;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -30,9 +31,73 @@ pub enum Control {
     Stop,
 }
 
+/// What a route's ids stand for: the waypoint of each. A planner's state space (the lattice)
+/// gives it, so that an observer reads a route the planner already holds, on demand.
+pub trait Waypoints {
+    /// The waypoint of id `id`, in cell units.
+    fn waypoint(&self, id: usize) -> Point;
+}
+
+/// A route as an observer sees it, borrowed from the planner: waypoints, or the ids of a state
+/// space's cells with the space that turns them into waypoints. Nothing is copied unless the
+/// observer asks (`to_points`), so an observer that ignores it costs the colony nothing.
+#[derive(Clone, Copy)]
+pub struct RouteView<'a>(RouteSource<'a>);
+
+#[derive(Clone, Copy)]
+enum RouteSource<'a> {
+    Points(&'a [Point]),
+    Ids(&'a [u32], &'a dyn Waypoints),
+}
+
+impl<'a> RouteView<'a> {
+    /// A route of waypoints.
+    pub fn points(points: &'a [Point]) -> Self {
+        RouteView(RouteSource::Points(points))
+    }
+
+    /// A route of ids of `space`.
+    pub fn ids(ids: &'a [u32], space: &'a dyn Waypoints) -> Self {
+        RouteView(RouteSource::Ids(ids, space))
+    }
+
+    /// Its number of waypoints.
+    pub fn len(&self) -> usize {
+        match self.0 {
+            RouteSource::Points(p) => p.len(),
+            RouteSource::Ids(ids, _) => ids.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Waypoint `i`, start first.
+    pub fn point(&self, i: usize) -> Point {
+        match self.0 {
+            RouteSource::Points(p) => p[i],
+            RouteSource::Ids(ids, space) => space.waypoint(ids[i] as usize),
+        }
+    }
+
+    /// Its waypoints, start to target, in cell units.
+    pub fn to_points(&self) -> Vec<Point> {
+        (0..self.len()).map(|i| self.point(i)).collect()
+    }
+}
+
 /// Watches the iteration loop.
 pub trait Observer {
-    fn observe_iter(&mut self, stats: &IterationStats) -> Control;
+    /// Called after an iteration (a round of work for the planners that are not iterative) with
+    /// its figures and, when there is one, the best route of that iteration: the colony's
+    /// shortest ant route of the iteration, the best route found so far for RRT and RRT*
+    /// (a search has none until it ends).
+    fn observe_iter(
+        &mut self,
+        stats: &IterationStats,
+        best_route: Option<RouteView<'_>>,
+    ) -> Control;
 
     /// Called every few milliseconds while a planner's set-up runs on other threads (on maps
     /// large enough for it to take that long), so that a stop request (Ctrl-C) reaches the
@@ -109,7 +174,7 @@ pub fn beside<T: Send>(
 pub struct NoObserver;
 
 impl Observer for NoObserver {
-    fn observe_iter(&mut self, _: &IterationStats) -> Control {
+    fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
         Control::Continue
     }
 }
@@ -128,6 +193,11 @@ pub enum ObserverMode {
 /// An iterative planner: the executor calls `next_iter` until it says stop.
 pub trait IterativeSolver {
     fn next_iter(&mut self) -> IterationStats;
+
+    /// The best route of the iteration `next_iter` just did, for the observer.
+    fn best_route(&self) -> Option<RouteView<'_>> {
+        None
+    }
 }
 
 /// Why a run ended.
@@ -140,6 +210,65 @@ pub enum Termination {
     Interrupted,
     /// The target cannot be reached: proven before any iteration, so none ran.
     Unreachable,
+}
+
+/// Reports the work of a planner that is not iterative (a search, a sampler) to an observer in
+/// rounds of `every` units (expansions, samples): round n is observed as iteration n, with the
+/// units done in it as its `steps`, and the best route found so far.
+pub struct Rounds<'o> {
+    observer: &'o mut dyn Observer,
+    every: u64,
+    in_round: u64,
+    round: usize,
+    stopped: bool,
+}
+
+impl<'o> Rounds<'o> {
+    pub fn new(observer: &'o mut dyn Observer, every: u64) -> Self {
+        Rounds {
+            observer,
+            every: every.max(1),
+            in_round: 0,
+            round: 0,
+            stopped: false,
+        }
+    }
+
+    /// Counts one unit of work; at the end of a round shows the observer the round and the best
+    /// route so far (`best`: its length in cells and waypoints, asked only then). False once the
+    /// observer said stop: the planner then ends its run.
+    #[inline]
+    pub fn tick(&mut self, best: impl FnOnce() -> Option<(f64, Vec<Point>)>) -> bool {
+        self.in_round += 1;
+        if self.in_round == self.every {
+            self.report(best());
+        }
+        !self.stopped
+    }
+
+    #[cold]
+    fn report(&mut self, best: Option<(f64, Vec<Point>)>) {
+        self.round += 1;
+        let length = best.as_ref().map(|b| b.0);
+        let stats = IterationStats {
+            iteration: self.round,
+            steps: self.in_round,
+            arrived: usize::from(best.is_some()),
+            best_length_cells: length,
+            mean_length_cells: None,
+            best_so_far_cells: length,
+        };
+        self.in_round = 0;
+        let route = best.as_ref().map(|b| RouteView::points(&b.1));
+        if self.observer.observe_iter(&stats, route) == Control::Stop {
+            self.stopped = true;
+        }
+    }
+
+    /// `Interrupted` when the observer stopped the run, else None (the run ended by itself).
+    pub fn termination(&self) -> Option<Termination> {
+        self.stopped.then_some(Termination::Interrupted)
+    }
 }
 
 /// Runs a solver for at most `max_iters` iterations and an optional wall-clock deadline.
@@ -182,7 +311,8 @@ impl Executor {
                 ObserverMode::Every(n) => last || (i + 1) % n.max(1) == 0,
                 ObserverMode::NewBest => improved,
             };
-            if call && observer.observe_iter(&stats) == Control::Stop && !last {
+            if call && observer.observe_iter(&stats, solver.best_route()) == Control::Stop && !last
+            {
                 return Termination::Interrupted;
             }
         }
@@ -211,7 +341,7 @@ mod tests {
 
     struct StopAt(usize, Vec<usize>);
     impl Observer for StopAt {
-        fn observe_iter(&mut self, s: &IterationStats) -> Control {
+        fn observe_iter(&mut self, s: &IterationStats, _: Option<RouteView<'_>>) -> Control {
             self.1.push(s.iteration);
             if s.iteration == self.0 {
                 Control::Stop
@@ -240,6 +370,43 @@ mod tests {
         let mut obs = StopAt(0, vec![]);
         ex.run(&mut Counter(0), &mut obs);
         assert_eq!(obs.1, vec![1, 2, 3]);
+    }
+
+    #[test]
+    fn rounds_report_every_n_units_with_the_best_route_and_stop_when_asked() {
+        struct Seen(Vec<(usize, u64, Option<f64>, usize)>);
+        impl Observer for Seen {
+            fn observe_iter(&mut self, s: &IterationStats, r: Option<RouteView<'_>>) -> Control {
+                self.0.push((
+                    s.iteration,
+                    s.steps,
+                    s.best_so_far_cells,
+                    r.map_or(0, |r| r.len()),
+                ));
+                if s.iteration == 3 {
+                    Control::Stop
+                } else {
+                    Control::Continue
+                }
+            }
+        }
+        let mut seen = Seen(Vec::new());
+        let mut rounds = Rounds::new(&mut seen, 10);
+        let route = vec![Point::new(0.0, 0.0), Point::new(3.0, 4.0)];
+        let mut units = 0;
+        while rounds.tick(|| (units >= 15).then(|| (5.0, route.clone()))) {
+            units += 1;
+        }
+        assert_eq!(rounds.termination(), Some(Termination::Interrupted));
+        assert_eq!(units, 29);
+        assert_eq!(
+            seen.0,
+            vec![
+                (1, 10, None, 0),
+                (2, 10, Some(5.0), 2),
+                (3, 10, Some(5.0), 2)
+            ]
+        );
     }
 
     #[test]

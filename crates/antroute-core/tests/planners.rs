@@ -2,8 +2,10 @@
 //! a route that keeps its guarantee, or `no_path`; never an error; and `optimal` is never longer
 //! than a lattice route.
 
-use antroute_core::executor::NoObserver;
-use antroute_core::planner::{self, PLANNERS, Status};
+use antroute_core::executor::{
+    Control, IterationStats, NoObserver, Observer, RouteView, Termination,
+};
+use antroute_core::planner::{self, Guarantee, PLANNERS, Status};
 use antroute_core::{World, generate, presets};
 use serde_json::json;
 
@@ -24,7 +26,9 @@ fn every_planner_keeps_its_guarantee_or_says_no_path() {
     for world in worlds() {
         let optimum = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
         assert_eq!(optimum.status, Status::Found, "{}", world.scenario.name);
-        for &name in PLANNERS {
+        for p in PLANNERS {
+            let name = p.name();
+            let guarantee = p.configure(&json!({})).unwrap().guarantee();
             let r = planner::plan(&world, name, &json!({}), 3, &mut NoObserver).unwrap();
             let tag = format!("{} / {name}", world.scenario.name);
             if r.status == Status::NoPath {
@@ -40,7 +44,7 @@ fn every_planner_keeps_its_guarantee_or_says_no_path() {
                 (0, 0, 0),
                 "{tag}"
             );
-            if TURN_KEEPING.contains(&name) {
+            if guarantee == Guarantee::Feasible {
                 assert!(r.feasible, "{tag}: {r:?}");
             }
             assert_eq!(r.feasible, r.turn_violations == 0, "{tag}");
@@ -49,6 +53,43 @@ fn every_planner_keeps_its_guarantee_or_says_no_path() {
         assert_eq!(aco.status, Status::Found, "{}", world.scenario.name);
         assert!(aco.length_cells.unwrap() >= optimum.length_cells.unwrap() - 1e-9);
     }
+}
+
+#[test]
+fn the_registry_names_every_planner_once_with_what_it_promises() {
+    assert_eq!(
+        planner::names(),
+        [
+            "aco",
+            "optimal",
+            "astar",
+            "theta-star",
+            "hybrid-astar",
+            "rrt",
+            "rrt-star"
+        ]
+    );
+    let feasible: Vec<&str> = PLANNERS
+        .iter()
+        .filter(|p| p.configure(&json!({})).unwrap().guarantee() == Guarantee::Feasible)
+        .map(|p| p.name())
+        .collect();
+    assert_eq!(feasible, TURN_KEEPING);
+    let seeded: Vec<&str> = PLANNERS
+        .iter()
+        .filter(|p| p.seeded())
+        .map(|p| p.name())
+        .collect();
+    assert_eq!(seeded, ["aco", "rrt", "rrt-star"]);
+    // the paper's literal radar weighting promises nothing
+    let weigh = planner::configure("aco", &json!({"radar": "weigh"})).unwrap();
+    assert_eq!(weigh.guarantee(), Guarantee::Nothing);
+    let e = planner::configure("dijkstra", &json!({})).err().unwrap();
+    assert_eq!(
+        e.to_string(),
+        "parameter `planner`: unknown planner `dijkstra`; choose one of aco, optimal, astar, \
+         theta-star, hybrid-astar, rrt, rrt-star"
+    );
 }
 
 #[test]
@@ -111,4 +152,105 @@ fn certify_adds_the_optimum_and_the_gap() {
     assert!((opt - 36.865_679 * 3.0).abs() < 1e-4);
     assert!((r.optimality_gap.unwrap() - (r.length_km.unwrap() / opt - 1.0)).abs() < 1e-12);
     assert!(r.to_json().contains("\"optimality_gap\""));
+}
+
+/// Records what a planner shows its observer, and stops it after `stop_after` reports.
+#[derive(Default)]
+struct Watch {
+    reports: Vec<(usize, u64, Option<f64>)>,
+    /// Per report, the shown route's length in cells (None without a route).
+    route_lengths: Vec<Option<f64>>,
+    stop_after: Option<usize>,
+}
+
+impl Observer for Watch {
+    fn observe_iter(&mut self, stats: &IterationStats, best: Option<RouteView<'_>>) -> Control {
+        self.reports
+            .push((stats.iteration, stats.steps, stats.best_length_cells));
+        self.route_lengths.push(best.map(|r| {
+            let points = r.to_points();
+            points.windows(2).map(|w| w[0].dist(w[1])).sum()
+        }));
+        if self.stop_after == Some(self.reports.len()) {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    }
+}
+
+#[test]
+fn every_iterative_planner_reports_to_the_observer_with_its_best_route() {
+    let paper = World::new(presets::preset("paper-four-threats").unwrap());
+    let large = World::new(generate::generate(256, (40, 40), 1).unwrap());
+    for (world, name, params) in [
+        (&paper, "aco", json!({"ants": 10, "iterations": 7})),
+        (
+            &paper,
+            "aco",
+            json!({"variant": "paper", "ants": 10, "iterations": 7}),
+        ),
+        (&paper, "rrt-star", json!({"iterations": 5000})),
+        (&large, "hybrid-astar", json!({})),
+        (&large, "optimal", json!({})),
+    ] {
+        let mut watch = Watch::default();
+        let r = planner::plan(world, name, &params, 1, &mut watch).unwrap();
+        assert!(!watch.reports.is_empty(), "{name}: no report");
+        let rounds: Vec<usize> = watch.reports.iter().map(|r| r.0).collect();
+        assert_eq!(rounds, (1..=rounds.len()).collect::<Vec<_>>(), "{name}");
+        assert!(
+            watch.reports.iter().all(|r| r.1 > 0),
+            "{name}: work per round"
+        );
+        // the route shown is the one whose length the figures give
+        for (report, shown) in watch.reports.iter().zip(&watch.route_lengths) {
+            match (report.2, shown) {
+                (Some(l), Some(s)) => assert!((l - s).abs() < 1e-9, "{name}: {l} against {s}"),
+                (None, None) => {}
+                other => panic!("{name}: length and route disagree: {other:?}"),
+            }
+        }
+        if name == "aco" {
+            assert_eq!(watch.reports.len(), 7);
+            // the colony's per-iteration table is what the observer saw
+            let best: Vec<Option<f64>> = r
+                .per_iteration
+                .iter()
+                .map(|s| s.best_length_cells)
+                .collect();
+            let seen: Vec<Option<f64>> = watch.reports.iter().map(|r| r.2).collect();
+            assert_eq!(best, seen);
+            assert!(watch.route_lengths.iter().any(Option::is_some));
+        }
+        if name == "rrt-star" {
+            // 5000 samples: four reports after 1000, 2000, 3000 and 4000; a route by the last
+            assert_eq!(watch.reports.len(), 4);
+            assert!(watch.route_lengths.last().unwrap().is_some());
+        }
+        assert_eq!(r.termination.is_some(), name == "aco", "{name}");
+    }
+}
+
+#[test]
+fn a_search_stopped_by_its_observer_says_interrupted_not_no_path_proven() {
+    let world = World::new(generate::generate(256, (40, 40), 1).unwrap());
+    for name in ["optimal", "hybrid-astar", "rrt-star"] {
+        let mut watch = Watch {
+            stop_after: Some(1),
+            ..Watch::default()
+        };
+        let params = if name == "rrt-star" {
+            json!({"iterations": 50_000})
+        } else {
+            json!({})
+        };
+        let r = planner::plan(&world, name, &params, 1, &mut watch).unwrap();
+        assert_eq!(watch.reports.len(), 1, "{name}");
+        assert_eq!(r.termination, Some(Termination::Interrupted), "{name}");
+        assert!(r.to_json().contains(r#""termination":"interrupted""#));
+    }
+    // run to its end, a search reports no termination, as before
+    let r = planner::plan(&world, "optimal", &json!({}), 1, &mut NoObserver).unwrap();
+    assert_eq!((r.status, r.termination), (Status::Found, None));
 }

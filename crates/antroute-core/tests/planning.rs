@@ -1,7 +1,9 @@
 //! What a user relies on from the ant colony: feasible routes on every preset, the straight line
 //! without threats, identical results for the same seed, and a quick `no_path` when none exists.
 
-use antroute_core::executor::{Control, IterationStats, NoObserver, Observer, Termination};
+use antroute_core::executor::{
+    Control, IterationStats, NoObserver, Observer, RouteView, Termination,
+};
 use antroute_core::planner::{self, PathSource, Status};
 use antroute_core::{Scenario, World, presets};
 use serde_json::json;
@@ -142,7 +144,7 @@ fn enclosed_target_gives_no_path_at_once() {
 struct StopSetUp;
 
 impl Observer for StopSetUp {
-    fn observe_iter(&mut self, _: &IterationStats) -> Control {
+    fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
         Control::Continue
     }
     fn observe_setup(&mut self) -> Control {

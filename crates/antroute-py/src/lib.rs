@@ -24,7 +24,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ParameterError", py.get_type::<errors::ParameterError>())?;
     m.add("LimitError", py.get_type::<errors::LimitError>())?;
     m.add("InternalError", py.get_type::<errors::InternalError>())?;
-    m.add("PLANNERS", antroute_core::planner::PLANNERS.to_vec())?;
+    m.add("PLANNERS", antroute_core::planner::names())?;
+    m.add("PLANNER_INFO", planner::planner_info())?;
     use antroute_core::planner::aco;
     m.add("HEURISTICS", aco::HEURISTICS.to_vec())?;
     m.add("VARIANTS", aco::VARIANTS.to_vec())?;

@@ -3,7 +3,9 @@
 
 use crate::errors::{from_panic, to_py};
 use crate::scenario::PyScenario;
-use antroute_core::executor::{Budget, Control, IterationStats, Observer, Termination, beside};
+use antroute_core::executor::{
+    Budget, Control, IterationStats, Observer, RouteView, Termination, beside,
+};
 use antroute_core::planner;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -59,7 +61,7 @@ impl Observer for PyObserver {
         self.poll(false, |_, _| Ok(()))
     }
 
-    fn observe_iter(&mut self, stats: &IterationStats) -> Control {
+    fn observe_iter(&mut self, stats: &IterationStats, _: Option<RouteView<'_>>) -> Control {
         let total = self.total;
         self.poll(stats.iteration == total, |py, cb| {
             cb.call1(py, (stats.iteration, total, stats.best_so_far_cells))
@@ -128,6 +130,20 @@ fn quote_non_finite(text: &str) -> std::borrow::Cow<'_, str> {
     out.into()
 }
 
+/// Every registered planner as (name, summary, seeded, guarantee of its defaults), in the
+/// registry's order: `_core.PLANNER_INFO`.
+pub fn planner_info() -> Vec<(&'static str, &'static str, bool, &'static str)> {
+    planner::PLANNERS
+        .iter()
+        .map(|p| {
+            let guarantee = p
+                .configure(&serde_json::json!({}))
+                .map_or("nothing", |c| c.guarantee().as_str());
+            (p.name(), p.summary(), p.seeded(), guarantee)
+        })
+        .collect()
+}
+
 /// (result JSON, pheromone as float64 bytes or None, (rows, columns)).
 type PlanReturn<'py> = (String, Option<Bound<'py, PyBytes>>, (usize, usize));
 
@@ -147,14 +163,15 @@ pub fn plan<'py>(
     trajectory: bool,
 ) -> PyResult<PlanReturn<'py>> {
     let params = parse_parameters(parameters_json)?;
-    let resolved = planner::resolve_parameters(planner, &params).map_err(to_py)?;
-    let total_iterations = resolved["iterations"].as_u64().unwrap_or(0) as usize;
+    let configured = planner::configure(planner, &params).map_err(to_py)?;
+    let total_iterations = configured.rounds();
     // the time limit counts from here, the world's set-up included
     let started = Instant::now();
-    let deadline = resolved["time_limit_s"]
-        .as_f64()
+    let deadline = configured
+        .time_limit_s()
         .and_then(|t| Duration::try_from_secs_f64(t).ok())
         .and_then(|t| started.checked_add(t));
+    drop(configured);
     let planner = planner.to_string();
     let mut observer = PyObserver {
         progress,

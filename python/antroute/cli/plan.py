@@ -38,10 +38,12 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
 def add_parser(subparsers) -> argparse.ArgumentParser:
     pl = subparsers.add_parser(NAME, help="plan a route")
     pl.add_argument("scenario", help="a scenario TOML file or a preset name")
-    pl.add_argument("--planner", default="aco", help="planner (default aco)")
-    pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     from antroute import _core
     from antroute.api import resolve_parameters
+
+    planners = "; ".join(f"{name}: {summary}" for name, summary, _, _ in _core.PLANNER_INFO)
+    pl.add_argument("--planner", default="aco", help=f"planner (default aco). {planners}")
+    pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
 
     defaults = resolve_parameters("aco")
     paper = resolve_parameters("aco", variant="paper")

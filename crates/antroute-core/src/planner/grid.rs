@@ -3,22 +3,95 @@
 //! no-fly zones with the same exact segment checks; neither knows the turn limit, so their results
 //! report the turn violations they make.
 
+use crate::error::Result;
+use crate::executor::{Observer, Rounds};
 use crate::geom::Point;
-use crate::planner::search::{MinScored as Open, astar};
-use crate::planner::{Guarantee, Outcome};
+use crate::planner::search::{MinScored as Open, Searched, astar_observed};
+use crate::planner::{
+    Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
+};
 use crate::world::World;
 use std::collections::BinaryHeap;
+use std::time::Instant;
 
-fn outcome(world: &World, cells: Option<Vec<usize>>) -> Outcome {
-    let grid = world.grid8();
-    Outcome {
-        route: cells.map(|c| c.iter().map(|&i| grid.point(i)).collect::<Vec<Point>>()),
-        guarantee: Guarantee::ClearOfThreats,
-        parameters: serde_json::json!({}),
-        colony: None,
-        pheromone: None,
-    }
+/// Classic 8-connected A* as a planner (`astar`).
+pub struct Astar;
+
+/// Theta* as a planner (`theta-star`).
+pub struct ThetaStar;
+
+macro_rules! grid_planner {
+    ($planner:ident, $name:literal, $summary:literal, $run:ident) => {
+        impl Planner for $planner {
+            fn name(&self) -> &'static str {
+                $name
+            }
+
+            fn summary(&self) -> &'static str {
+                $summary
+            }
+
+            fn seeded(&self) -> bool {
+                false
+            }
+
+            fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
+                no_parameters(parameters)?;
+                Ok(Box::new($planner))
+            }
+        }
+
+        impl Configured for $planner {
+            fn parameters(&self) -> serde_json::Value {
+                serde_json::json!({})
+            }
+
+            fn guarantee(&self) -> Guarantee {
+                Guarantee::ClearOfThreats
+            }
+
+            /// Cost, parent, closed flag and open-list entries per cell.
+            fn estimated_bytes(&self, world: &World) -> u64 {
+                world.lattice.cell_count() as u64 * 8 * (13 + 8)
+            }
+
+            fn rounds(&self) -> usize {
+                0
+            }
+
+            fn plan(
+                &self,
+                world: &World,
+                _seed: u64,
+                observer: &mut dyn Observer,
+                _started: Instant,
+            ) -> Result<Outcome> {
+                let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
+                let cells = $run(world, &mut || rounds.tick(|| None));
+                let grid = world.grid8();
+                let route = cells.map(|c| c.iter().map(|&i| grid.point(i)).collect::<Vec<Point>>());
+                Ok(Outcome::of_route(
+                    route,
+                    serde_json::json!({}),
+                    rounds.termination(),
+                ))
+            }
+        }
+    };
 }
+
+grid_planner!(
+    Astar,
+    "astar",
+    "classic 8-connected A* (no turn limit), as in the paper's Figure 15",
+    astar_cells
+);
+grid_planner!(
+    ThetaStar,
+    "theta-star",
+    "any-angle Theta* on the 8-connected grid (no turn limit)",
+    theta_star_cells
+);
 
 /// Octile distance: the exact 8-connected distance on an open grid, so admissible.
 fn octile(a: Point, b: Point) -> f64 {
@@ -26,12 +99,12 @@ fn octile(a: Point, b: Point) -> f64 {
     dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
 }
 
-/// Classic 8-connected A*.
-pub fn plan_astar(world: &World) -> Outcome {
+/// Classic 8-connected A*: the route's cells, None when there is none or `expanded` said stop.
+fn astar_cells(world: &World, expanded: &mut dyn FnMut() -> bool) -> Option<Vec<usize>> {
     let grid = world.grid8();
     let (start, target) = (world.start_index(), world.target_index());
     let target_pt = grid.point(target);
-    let found = astar(
+    let found = astar_observed(
         grid.cell_count(),
         start,
         |cell, out| {
@@ -44,13 +117,18 @@ pub fn plan_astar(world: &World) -> Outcome {
         },
         |cell| octile(grid.point(cell), target_pt),
         |cell| cell == target,
+        expanded,
     );
-    outcome(world, found.map(|(cells, _)| cells))
+    match found {
+        Searched::Found(cells, _) => Some(cells),
+        Searched::NoPath | Searched::Stopped => None,
+    }
 }
 
 /// Theta*: A* on the 8-connected grid whose nodes may take their grandparent as parent when the
-/// straight segment between them is clear, giving any-angle routes.
-pub fn plan_theta_star(world: &World) -> Outcome {
+/// straight segment between them is clear, giving any-angle routes: the route's cells, None when
+/// there is none or `expanded` said stop.
+fn theta_star_cells(world: &World, expanded: &mut dyn FnMut() -> bool) -> Option<Vec<usize>> {
     let grid = world.grid8();
     let n = grid.cell_count();
     let (start, target) = (world.start_index(), world.target_index());
@@ -74,9 +152,12 @@ pub fn plan_theta_star(world: &World) -> Outcome {
                 cells.push(c);
             }
             cells.reverse();
-            return outcome(world, Some(cells));
+            return Some(cells);
         }
         closed[s] = true;
+        if !expanded() {
+            return None;
+        }
         let mask = grid.allowed(s, true);
         for k in 0..8u8 {
             if mask & (1 << k) == 0 {
@@ -100,5 +181,5 @@ pub fn plan_theta_star(world: &World) -> Outcome {
             }
         }
     }
-    outcome(world, None)
+    None
 }

@@ -5,13 +5,68 @@
 //! checked exactly against the radar circles and no-fly zones.
 
 use crate::error::Result;
+use crate::executor::{Observer, Rounds};
 use crate::geom::{self, Point};
 use crate::planner::rules::{Allowed, Rule, check_typed};
 use crate::planner::search::MinScored as Open;
-use crate::planner::{Guarantee, Outcome};
+use crate::planner::{Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::collections::{BinaryHeap, HashMap};
+use std::time::Instant;
+
+/// Hybrid A* as a planner (`hybrid-astar`).
+pub struct HybridAstar;
+
+impl Planner for HybridAstar {
+    fn name(&self) -> &'static str {
+        "hybrid-astar"
+    }
+
+    fn summary(&self) -> &'static str {
+        "Hybrid A* in continuous space: arcs within the turn radius, feasible routes off the lattice"
+    }
+
+    fn seeded(&self) -> bool {
+        false
+    }
+
+    fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
+        Ok(Box::new(HybridParams::from_json(parameters)?))
+    }
+}
+
+impl Configured for HybridParams {
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("parameters serialise")
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        Guarantee::Feasible
+    }
+
+    fn estimated_bytes(&self, world: &World) -> u64 {
+        estimated_bytes(world, self)
+    }
+
+    fn memory_advice(&self, world: &World) -> (&'static str, String) {
+        ("max_expansions", advice(world, self))
+    }
+
+    fn rounds(&self) -> usize {
+        (self.max_expansions as u64).div_ceil(EXPANSIONS_PER_ROUND) as usize
+    }
+
+    fn plan(
+        &self,
+        world: &World,
+        _seed: u64,
+        observer: &mut dyn Observer,
+        _started: Instant,
+    ) -> Result<Outcome> {
+        Ok(plan(world, self.clone(), observer))
+    }
+}
 
 /// Parameters of Hybrid A*.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -121,14 +176,14 @@ fn position_bins(world: &World, params: &HybridParams) -> u64 {
 /// expanded again when a cheaper way into its bin is found, so the count of nodes is bounded
 /// by the expansions, not by the bins), and the closed set holds one entry per bin reached,
 /// at most heading_bins x position bins.
-pub(crate) fn estimated_bytes(world: &World, params: &HybridParams) -> u64 {
+fn estimated_bytes(world: &World, params: &HybridParams) -> u64 {
     let pushes = u64::from(params.heading_bins) + params.max_expansions as u64 * branching(params);
     let bins = u64::from(params.heading_bins).saturating_mul(position_bins(world, params));
     pushes * NODE_BYTES + pushes.min(bins) * BIN_BYTES
 }
 
 /// What to change when `estimated_bytes` is over the limit.
-pub(crate) fn advice(world: &World, params: &HybridParams) -> String {
+fn advice(world: &World, params: &HybridParams) -> String {
     let per_expansion = branching(params) * (NODE_BYTES + BIN_BYTES);
     format!(
         "its closed set has {} heading bins x {} position bins (position_bin_cells {}), and \
@@ -156,8 +211,9 @@ fn turn_rad(a: f64, b: f64) -> f64 {
     geom::turn_deg(a.to_degrees(), b.to_degrees()).to_radians()
 }
 
-/// Runs Hybrid A* on `world`.
-pub fn plan(world: &World, params: HybridParams) -> Outcome {
+/// Runs Hybrid A* on `world`, reporting its expansions to `observer` in rounds.
+pub fn plan(world: &World, params: HybridParams, observer: &mut dyn Observer) -> Outcome {
+    let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
     let s = &world.scenario;
     let step = params.step_cells;
     let limit = s.uav.turn_limit_deg.to_radians();
@@ -202,7 +258,7 @@ pub fn plan(world: &World, params: HybridParams) -> Outcome {
     let mut expansions = 0;
     while let Some(Open(_, id)) = open.pop() {
         expansions += 1;
-        if expansions > params.max_expansions {
+        if expansions > params.max_expansions || !rounds.tick(|| None) {
             break;
         }
         let (pose, heading, chord, g) = {
@@ -225,7 +281,7 @@ pub fn plan(world: &World, params: HybridParams) -> Outcome {
                 p = nodes[p as usize].parent;
             }
             route.reverse();
-            return outcome(Some(route), &params);
+            return outcome(Some(route), &params, None);
         }
         for &kappa in &curvatures {
             // the first move is straight, so its heading is the start heading itself
@@ -265,15 +321,13 @@ pub fn plan(world: &World, params: HybridParams) -> Outcome {
             open.push(Open(g_new + end.dist(target), nodes.len() - 1));
         }
     }
-    outcome(None, &params)
+    outcome(None, &params, rounds.termination())
 }
 
-fn outcome(route: Option<Vec<Point>>, params: &HybridParams) -> Outcome {
-    Outcome {
-        route,
-        guarantee: Guarantee::Feasible,
-        parameters: serde_json::to_value(params).expect("parameters serialise"),
-        colony: None,
-        pheromone: None,
-    }
+fn outcome(
+    route: Option<Vec<Point>>,
+    params: &HybridParams,
+    termination: Option<crate::executor::Termination>,
+) -> Outcome {
+    Outcome::of_route(route, params.parameters(), termination)
 }

@@ -3,15 +3,39 @@
 //! certificate: no lattice route that obeys the constraints is shorter than what it returns, and
 //! `no_path` from it proves that none exists.
 
+use crate::error::Result;
+use crate::executor::{Observer, Rounds, Waypoints};
 use crate::geom::Point;
-use crate::planner::search::{MinScored, astar};
-use crate::planner::{Guarantee, Outcome};
+use crate::planner::search::{MinScored, Searched, astar_observed};
+use crate::planner::{
+    Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
+};
 use crate::world::World;
+use std::time::Instant;
+
+impl Waypoints for crate::motion::Lattice {
+    fn waypoint(&self, cell: usize) -> Point {
+        self.point(cell)
+    }
+}
 
 /// The shortest constrained lattice route from the start to the target, as cell indices, with its
 /// length in cells. `corridor`, when given, lists the cells the route may use (the start and
 /// target among them); the search then runs over those cells' states only.
 pub fn shortest_route(world: &World, corridor: Option<&[usize]>) -> Option<(Vec<usize>, f64)> {
+    match shortest_route_observed(world, corridor, || true) {
+        Searched::Found(cells, length) => Some((cells, length)),
+        Searched::NoPath | Searched::Stopped => None,
+    }
+}
+
+/// `shortest_route`, calling `expanded` after every expansion and stopping when it says false;
+/// `Found` holds the route's cells and its length.
+pub fn shortest_route_observed(
+    world: &World,
+    corridor: Option<&[usize]>,
+    expanded: impl FnMut() -> bool,
+) -> Searched {
     let lattice = &world.lattice;
     let d = lattice.dirs.len();
     let (start, target) = (world.start_index(), world.target_index());
@@ -36,8 +60,9 @@ pub fn shortest_route(world: &World, corridor: Option<&[usize]>) -> Option<(Vec<
     };
     let global = |i: usize| -> usize { cells_of.map_or(i, |c| c[i]) };
     let n_cells = cells_of.map_or(lattice.cell_count(), <[usize]>::len);
-    local(start)?;
-    local(target)?;
+    if local(start).is_none() || local(target).is_none() {
+        return Searched::NoPath;
+    }
     let virtual_start = n_cells * d;
     let target_pt = lattice.point(target);
     // the straight-line distance to the target of every searched cell, found once per cell
@@ -45,7 +70,7 @@ pub fn shortest_route(world: &World, corridor: Option<&[usize]>) -> Option<(Vec<
     let to_target: Vec<f64> = (0..n_cells)
         .map(|i| lattice.point(global(i)).dist(target_pt))
         .collect();
-    let (states, _) = astar(
+    let searched = astar_observed(
         virtual_start + 1,
         virtual_start,
         |s, out| {
@@ -72,28 +97,80 @@ pub fn shortest_route(world: &World, corridor: Option<&[usize]>) -> Option<(Vec<
             }
         },
         |s| s != virtual_start && global(s / d) == target,
-    )?;
+        expanded,
+    );
+    let Searched::Found(states, _) = searched else {
+        return searched;
+    };
     let cells: Vec<usize> = std::iter::once(start)
         .chain(states[1..].iter().map(|s| global(s / d)))
         .collect();
     let length = states[1..].iter().map(|s| lattice.dir_len[s % d]).sum();
-    Some((cells, length))
+    Searched::Found(cells, length)
 }
 
-/// The `optimal` planner: A* over all (cell, heading) states.
-pub fn plan_optimal(world: &World) -> Outcome {
-    let route = shortest_route(world, None).map(|(cells, _)| {
-        cells
-            .iter()
-            .map(|&c| world.lattice.point(c))
-            .collect::<Vec<Point>>()
-    });
-    Outcome {
-        route,
-        guarantee: Guarantee::Feasible,
-        parameters: serde_json::json!({}),
-        colony: None,
-        pheromone: None,
+/// The `optimal` planner: A* over all (cell, heading) states, the certificate of the others.
+pub struct Optimal;
+
+impl Planner for Optimal {
+    fn name(&self) -> &'static str {
+        "optimal"
+    }
+
+    fn summary(&self) -> &'static str {
+        "the proven shortest lattice route under every constraint (A* over (cell, heading))"
+    }
+
+    fn seeded(&self) -> bool {
+        false
+    }
+
+    fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
+        no_parameters(parameters)?;
+        Ok(Box::new(Optimal))
+    }
+}
+
+impl Configured for Optimal {
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::json!({})
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        Guarantee::Feasible
+    }
+
+    /// Cost (f64), parent (u32), closed (bool) per state, the open list, and the distance to
+    /// the target per cell.
+    fn estimated_bytes(&self, world: &World) -> u64 {
+        let cells = world.lattice.cell_count() as u64;
+        let states = cells * world.lattice.dirs.len() as u64;
+        states * 13 + states * 8 + cells * 8
+    }
+
+    fn rounds(&self) -> usize {
+        0
+    }
+
+    fn plan(
+        &self,
+        world: &World,
+        _seed: u64,
+        observer: &mut dyn Observer,
+        _started: Instant,
+    ) -> Result<Outcome> {
+        let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
+        let route = match shortest_route_observed(world, None, || rounds.tick(|| None)) {
+            Searched::Found(cells, _) => {
+                Some(cells.iter().map(|&c| world.lattice.point(c)).collect())
+            }
+            Searched::NoPath | Searched::Stopped => None,
+        };
+        Ok(Outcome::of_route(
+            route,
+            serde_json::json!({}),
+            rounds.termination(),
+        ))
     }
 }
 

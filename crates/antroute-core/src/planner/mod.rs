@@ -22,16 +22,96 @@ use crate::world::World;
 use serde::Serialize;
 use std::time::Instant;
 
-/// Names of the planners `plan` accepts.
-pub const PLANNERS: &[&str] = &[
-    "aco",
-    "optimal",
-    "astar",
-    "theta-star",
-    "hybrid-astar",
-    "rrt",
-    "rrt-star",
+/// Every planner, in the order the CLI's `--help` and `compare` list them: the one place a
+/// planner is registered. The bindings (`_core.PLANNERS`, `_core.PLANNER_INFO`), the CLI and
+/// `plan` all read it.
+pub static PLANNERS: &[&dyn Planner] = &[
+    &aco::AntColony,
+    &lattice::Optimal,
+    &grid::Astar,
+    &grid::ThetaStar,
+    &hybrid::HybridAstar,
+    &rrt::Rrt { star: false },
+    &rrt::Rrt { star: true },
 ];
+
+/// A planner: its name, what it is, and how its parameters are read. One value of it is
+/// registered in `PLANNERS`; a new planner is a new implementation there, nothing else.
+pub trait Planner: Sync {
+    /// The name `plan` and the CLI take.
+    fn name(&self) -> &'static str;
+    /// One line on what it does, for `--help`.
+    fn summary(&self) -> &'static str;
+    /// Whether its result depends on the seed (comparisons then run several seeds).
+    fn seeded(&self) -> bool;
+    /// Its parameters from a JSON object laid over its defaults, validated: unknown keys and
+    /// values out of range are refused, naming the parameter and what it allows.
+    fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>>;
+}
+
+/// A planner with its parameters resolved and validated, ready to run.
+pub trait Configured {
+    /// The parameters as they will run, defaults filled in.
+    fn parameters(&self) -> serde_json::Value;
+    /// What it promises about its routes; the checker verifies the promise.
+    fn guarantee(&self) -> Guarantee;
+    /// Estimated peak working memory of a plan on `world`, bytes.
+    fn estimated_bytes(&self, world: &World) -> u64;
+    /// The parameter to name and what to change when `estimated_bytes` is over the limit.
+    fn memory_advice(&self, _world: &World) -> (&'static str, String) {
+        ("map.cells", "use a coarser grid".to_string())
+    }
+    /// Refuses a plan on `world` over a limit before anything large is allocated; `stage` names
+    /// it in the message. The memory limit by default.
+    fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
+        check_memory(
+            world,
+            self.estimated_bytes(world),
+            || self.memory_advice(world),
+            stage,
+        )
+    }
+    /// How many times at most the planner reports to the observer (iterations, or rounds of
+    /// work): the total of a progress bar; 0 when unknown (a search ends where it finds the
+    /// target).
+    fn rounds(&self) -> usize;
+    /// The wall-clock limit its parameters set, seconds.
+    fn time_limit_s(&self) -> Option<f64> {
+        None
+    }
+    /// Plans on `world`, reporting to `observer` (every iteration, or every round of work);
+    /// a time limit counts from `started`.
+    fn plan(
+        &self,
+        world: &World,
+        seed: u64,
+        observer: &mut dyn Observer,
+        started: Instant,
+    ) -> Result<Outcome>;
+    /// The outcome of a plan whose world's set-up was given up before the planner ran.
+    fn given_up(&self, termination: Termination) -> Outcome {
+        Outcome::of_route(None, self.parameters(), Some(termination))
+    }
+}
+
+/// The names of `PLANNERS`, in order.
+pub fn names() -> Vec<&'static str> {
+    PLANNERS.iter().map(|p| p.name()).collect()
+}
+
+/// The registered planner called `name`.
+pub fn find(name: &str) -> Result<&'static dyn Planner> {
+    PLANNERS
+        .iter()
+        .copied()
+        .find(|p| p.name() == name)
+        .ok_or_else(|| unknown_planner(name))
+}
+
+/// The named planner with `parameters` read and validated.
+pub fn configure(name: &str, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
+    find(name)?.configure(parameters)
+}
 
 /// What a planner promises about the routes it returns; the checker verifies the promise, and a
 /// route that breaks it is an internal error.
@@ -43,6 +123,17 @@ pub enum Guarantee {
     ClearOfThreats,
     /// Nothing (the paper's literal radar weighting).
     Nothing,
+}
+
+impl Guarantee {
+    /// As the bindings spell it: `feasible`, `clear_of_threats` or `nothing`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Guarantee::Feasible => "feasible",
+            Guarantee::ClearOfThreats => "clear_of_threats",
+            Guarantee::Nothing => "nothing",
+        }
+    }
 }
 
 /// Whether a route was found.
@@ -87,13 +178,31 @@ pub struct ColonyReport {
 pub struct Outcome {
     /// The route in cell units, start to target, or None for no route.
     pub route: Option<Vec<Point>>,
-    /// What the planner promises about its route.
-    pub guarantee: Guarantee,
     /// The resolved parameters, defaults filled in.
     pub parameters: serde_json::Value,
     pub colony: Option<ColonyReport>,
     /// Final pheromone per cell, row-major from the lower-left cell.
     pub pheromone: Option<Vec<f64>>,
+    /// Why a planner other than the colony (which reports its own) ended early: the observer
+    /// stopped it; None when it ran to its end.
+    pub termination: Option<Termination>,
+}
+
+impl Outcome {
+    /// The outcome of a planner without colony figures.
+    pub fn of_route(
+        route: Option<Vec<Point>>,
+        parameters: serde_json::Value,
+        termination: Option<Termination>,
+    ) -> Self {
+        Outcome {
+            route,
+            parameters,
+            colony: None,
+            pheromone: None,
+            termination,
+        }
+    }
 }
 
 /// A planned route with its metrics: the JSON result of `antroute plan`.
@@ -209,6 +318,9 @@ pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
     })
 }
 
+/// Expansions per round a search reports to its observer (`executor::Rounds`).
+pub(crate) const EXPANSIONS_PER_ROUND: u64 = 1 << 12;
+
 /// Most working memory one plan may take, estimated before anything large is allocated.
 pub const MAX_PLAN_BYTES: u64 = 4 << 30;
 
@@ -217,69 +329,24 @@ pub const MAX_PLAN_BYTES: u64 = 4 << 30;
 /// (a 1024 x 1024 map with 10,000 radars: 1.0e10 of them, 13 s; the limit about a minute).
 pub const MAX_THREAT_EVALUATIONS: u64 = 50_000_000_000;
 
-/// Estimated peak working memory of a plan, bytes: per-state arrays of the lattice searches, per-move
-/// weights and pheromone of the colony, the search nodes of Hybrid A*, the tree of RRT.
-fn estimated_bytes(world: &World, planner: &str, params: &Params) -> u64 {
-    let cells = world.lattice.cell_count() as u64;
-    let states = cells * world.lattice.dirs.len() as u64;
-    match (planner, params) {
-        // weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha,
-        // and for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
-        // thread
-        (_, Params::Aco(p)) => {
-            let slots = match p.pheromone {
-                aco::PheromoneOn::Cell => cells,
-                aco::PheromoneOn::Move => states,
-            };
-            let threads = aco::threads_for(world, p) as u64;
-            let per_slot = match p.variant {
-                aco::Variant::Paper => 24,
-                aco::Variant::Mmas => 16,
-            };
-            states * 5
-                + cells * 40
-                + slots * per_slot
-                + cells * 4 * aco::LANES as u64 * threads
-                + p.iterations as u64 * ITERATION_ROW_BYTES
-        }
-        (_, Params::Hybrid(p)) => hybrid::estimated_bytes(world, p),
-        (_, Params::Rrt(p)) => rrt::estimated_bytes(p),
-        // cost (f64), parent (u32), closed (bool) per state, the open list, and the distance
-        // to the target per cell
-        ("optimal", _) => states * 13 + states * 8 + cells * 8,
-        ("astar" | "theta-star", _) => cells * 8 * (13 + 8),
-        _ => cells * 16,
-    }
-}
-
 /// Bytes of one row of the colony's per-iteration figures, as the colony keeps it.
-const ITERATION_ROW_BYTES: u64 = std::mem::size_of::<IterationStats>() as u64;
+pub(crate) const ITERATION_ROW_BYTES: u64 = std::mem::size_of::<IterationStats>() as u64;
 
-/// The parsed parameters of the planners that have them.
-enum Params {
-    Aco(aco::AcoParams),
-    Hybrid(hybrid::HybridParams),
-    Rrt(rrt::RrtParams),
-    None,
-}
-
-/// Refuses a stage whose working memory, estimated from the map and the parameters, is over
-/// `MAX_PLAN_BYTES`; `stage` names it (`planner `optimal``, or the certificate).
-fn check_memory(world: &World, planner: &str, params: &Params, stage: &str) -> Result<()> {
-    let need = estimated_bytes(world, planner, params);
+/// Refuses a stage whose working memory `need`, estimated from the map and the parameters, is
+/// over `MAX_PLAN_BYTES`; `stage` names it (`planner `optimal``, or the certificate), `advice`
+/// gives the parameter to name and what to change.
+pub(crate) fn check_memory(
+    world: &World,
+    need: u64,
+    advice: impl FnOnce() -> (&'static str, String),
+    stage: &str,
+) -> Result<()> {
     if need > MAX_PLAN_BYTES {
         let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
-        let advice = match params {
-            Params::Aco(_) => "use a coarser grid or pheromone = \"cell\"".to_string(),
-            Params::Hybrid(p) => hybrid::advice(world, p),
-            Params::Rrt(_) | Params::None => "use a coarser grid".to_string(),
-        };
+        let (field, advice) = advice();
         return Err(Error::limit(
             &world.scenario.name,
-            match params {
-                Params::Hybrid(_) => "max_expansions",
-                _ => "map.cells",
-            },
+            field,
             format!(
                 "{stage} would need about {:.1} GiB on this {} x {} map (limit {:.0} GiB); {advice}",
                 gib(need),
@@ -289,25 +356,6 @@ fn check_memory(world: &World, planner: &str, params: &Params, stage: &str) -> R
             ),
         ));
     }
-    if let Params::Aco(_) = params {
-        let evaluations = world.lattice.cell_count() as u64 * world.threats.radars.len() as u64;
-        if evaluations > MAX_THREAT_EVALUATIONS {
-            return Err(Error::limit(
-                &world.scenario.name,
-                "radar",
-                format!(
-                    "{stage}'s threat field (every cell against every radar) would take about \
-                     {:.1e} evaluations on this {} x {} map with {} radars (limit {:.0e}, about a \
-                     minute); use fewer radars or a coarser grid",
-                    evaluations as f64,
-                    world.lattice.cols,
-                    world.lattice.rows,
-                    world.threats.radars.len(),
-                    MAX_THREAT_EVALUATIONS as f64
-                ),
-            ));
-        }
-    }
     Ok(())
 }
 
@@ -315,12 +363,9 @@ fn check_memory(world: &World, planner: &str, params: &Params, stage: &str) -> R
 /// the limits `optimal` itself has, so that a plan with it is refused at once rather than after
 /// its own planner ran.
 pub fn check_certify(world: &World) -> Result<()> {
-    check_memory(
-        world,
-        "optimal",
-        &Params::None,
-        "planner `optimal` (the certificate, --certify)",
-    )
+    lattice::Optimal
+        .configure(&serde_json::json!({}))?
+        .check_limits(world, "planner `optimal` (the certificate, --certify)")
 }
 
 /// Most rows of the per-iteration table a result keeps: a longer run keeps the first iteration,
@@ -351,22 +396,11 @@ pub fn resolve_parameters(
     planner: &str,
     parameters: &serde_json::Value,
 ) -> Result<serde_json::Value> {
-    match planner {
-        "aco" => Ok(serde_json::to_value(aco::AcoParams::from_json(parameters)?)
-            .expect("parameters serialise")),
-        "optimal" | "astar" | "theta-star" => no_parameters(parameters),
-        "hybrid-astar" => Ok(
-            serde_json::to_value(hybrid::HybridParams::from_json(parameters)?)
-                .expect("parameters serialise"),
-        ),
-        "rrt" | "rrt-star" => Ok(serde_json::to_value(rrt::RrtParams::from_json(parameters)?)
-            .expect("parameters serialise")),
-        other => Err(unknown_planner(other)),
-    }
+    Ok(configure(planner, parameters)?.parameters())
 }
 
 /// Planners without parameters accept only an empty object.
-fn no_parameters(parameters: &serde_json::Value) -> Result<serde_json::Value> {
+pub(crate) fn no_parameters(parameters: &serde_json::Value) -> Result<()> {
     match parameters.as_object() {
         Some(map) if !map.is_empty() => {
             let key = map.keys().next().cloned().unwrap_or_default();
@@ -375,7 +409,7 @@ fn no_parameters(parameters: &serde_json::Value) -> Result<serde_json::Value> {
                 format!("unknown key `{key}`: this planner takes no parameters"),
             ))
         }
-        _ => Ok(serde_json::json!({})),
+        _ => Ok(()),
     }
 }
 
@@ -384,7 +418,7 @@ fn unknown_planner(name: &str) -> Error {
         "planner",
         format!(
             "unknown planner `{name}`; choose one of {}",
-            PLANNERS.join(", ")
+            names().join(", ")
         ),
     )
 }
@@ -411,23 +445,15 @@ pub fn plan_since(
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<PlanResult> {
-    let params = parse_params(planner, parameters)?;
-    check_memory(world, planner, &params, &format!("planner `{planner}`"))?;
-    let outcome = match params {
-        Params::Aco(p) => aco::plan(world, p, seed, observer, started)?,
-        Params::Hybrid(p) => hybrid::plan(world, p),
-        Params::Rrt(p) => rrt::plan(world, p, seed, planner == "rrt-star"),
-        Params::None => match planner {
-            "optimal" => lattice::plan_optimal(world),
-            "astar" => grid::plan_astar(world),
-            _ => grid::plan_theta_star(world),
-        },
-    };
+    let configured = configure(planner, parameters)?;
+    configured.check_limits(world, &format!("planner `{planner}`"))?;
+    let outcome = configured.plan(world, seed, observer, started)?;
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
     assemble(
         &world.scenario,
         &world.threats,
         planner,
+        configured.guarantee(),
         seed,
         outcome,
         elapsed_ms,
@@ -445,34 +471,19 @@ pub fn given_up(
     termination: Termination,
     started: Instant,
 ) -> Result<PlanResult> {
-    let params = parse_params(planner, parameters)?;
-    let outcome = match &params {
-        Params::Aco(p) => aco::no_iterations(p, termination),
-        _ => Outcome {
-            route: None,
-            guarantee: Guarantee::Nothing,
-            parameters: resolve_parameters(planner, parameters)?,
-            colony: None,
-            pheromone: None,
-        },
-    };
+    let configured = configure(planner, parameters)?;
+    let outcome = configured.given_up(termination);
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
     let threats = crate::threat::ThreatField::new(scenario);
-    assemble(scenario, &threats, planner, seed, outcome, elapsed_ms)
-}
-
-/// A planner's parameters, parsed and validated.
-fn parse_params(planner: &str, parameters: &serde_json::Value) -> Result<Params> {
-    Ok(match planner {
-        "aco" => Params::Aco(aco::AcoParams::from_json(parameters)?),
-        "optimal" | "astar" | "theta-star" => {
-            no_parameters(parameters)?;
-            Params::None
-        }
-        "hybrid-astar" => Params::Hybrid(hybrid::HybridParams::from_json(parameters)?),
-        "rrt" | "rrt-star" => Params::Rrt(rrt::RrtParams::from_json(parameters)?),
-        other => return Err(unknown_planner(other)),
-    })
+    assemble(
+        scenario,
+        &threats,
+        planner,
+        configured.guarantee(),
+        seed,
+        outcome,
+        elapsed_ms,
+    )
 }
 
 /// Adds the proven lattice optimum and the gap to it (`--certify`). With no lattice route the
@@ -509,6 +520,7 @@ fn assemble(
     s: &Scenario,
     threats: &crate::threat::ThreatField,
     planner: &str,
+    guarantee: Guarantee,
     seed: u64,
     outcome: Outcome,
     elapsed_ms: f64,
@@ -517,7 +529,7 @@ fn assemble(
         .route
         .as_ref()
         .map(|r| path::evaluate(s, threats, r));
-    let kept = |m: &RouteMetrics| match outcome.guarantee {
+    let kept = |m: &RouteMetrics| match guarantee {
         Guarantee::Feasible => m.feasible(),
         Guarantee::ClearOfThreats => {
             m.endpoints_ok
@@ -531,8 +543,7 @@ fn assemble(
         && !kept(m)
     {
         return Err(Error::Internal(format!(
-            "planner `{planner}` returned a route that breaks its guarantee ({:?}): {m:?}",
-            outcome.guarantee
+            "planner `{planner}` returned a route that breaks its guarantee ({guarantee:?}): {m:?}"
         )));
     }
     let waypoints: Vec<[f64; 2]> = outcome
@@ -580,7 +591,10 @@ fn assemble(
         steps_first_iteration: colony.as_ref().map(|c| c.steps_first_iteration),
         iterations: colony.as_ref().map(|c| c.iterations),
         ants: colony.as_ref().map(|c| c.ants),
-        termination: colony.as_ref().map(|c| c.termination),
+        termination: colony
+            .as_ref()
+            .map(|c| c.termination)
+            .or(outcome.termination),
         threads: colony.as_ref().map_or(1, |c| c.threads),
         seed,
         parameters: outcome.parameters,

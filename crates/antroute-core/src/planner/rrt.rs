@@ -4,13 +4,82 @@
 //! They ignore the turn limit; their results report the turns they break.
 
 use crate::error::Result;
+use crate::executor::{Observer, Rounds};
 use crate::geom::Point;
 use crate::planner::rules::{Allowed, Rule, check_typed};
-use crate::planner::{Guarantee, Outcome};
+use crate::planner::{Configured, Guarantee, Outcome, Planner};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// RRT (`rrt`) or RRT* (`rrt-star`, with `star`) as a planner.
+pub struct Rrt {
+    pub star: bool,
+}
+
+impl Planner for Rrt {
+    fn name(&self) -> &'static str {
+        if self.star { "rrt-star" } else { "rrt" }
+    }
+
+    fn summary(&self) -> &'static str {
+        if self.star {
+            "RRT*: a rewired sampling tree that shortens with more samples (no turn limit)"
+        } else {
+            "RRT: a sampling tree, the first route it reaches (no turn limit)"
+        }
+    }
+
+    fn seeded(&self) -> bool {
+        true
+    }
+
+    fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
+        Ok(Box::new(RrtRun {
+            params: RrtParams::from_json(parameters)?,
+            star: self.star,
+        }))
+    }
+}
+
+/// RRT or RRT* with its parameters.
+struct RrtRun {
+    params: RrtParams,
+    star: bool,
+}
+
+/// Samples per round reported to the observer.
+const SAMPLES_PER_ROUND: u64 = 1000;
+
+impl Configured for RrtRun {
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::to_value(&self.params).expect("parameters serialise")
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        Guarantee::ClearOfThreats
+    }
+
+    fn estimated_bytes(&self, _world: &World) -> u64 {
+        estimated_bytes(&self.params)
+    }
+
+    fn rounds(&self) -> usize {
+        (self.params.iterations as u64).div_ceil(SAMPLES_PER_ROUND) as usize
+    }
+
+    fn plan(
+        &self,
+        world: &World,
+        seed: u64,
+        observer: &mut dyn Observer,
+        _started: Instant,
+    ) -> Result<Outcome> {
+        Ok(plan(world, self.params.clone(), seed, self.star, observer))
+    }
+}
 
 /// Parameters of RRT and RRT*.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -92,7 +161,7 @@ impl RrtParams {
 const BYTES_PER_SAMPLE: u64 = 96;
 
 /// Estimated peak working memory, bytes: every sample may add a point to the tree.
-pub(crate) fn estimated_bytes(params: &RrtParams) -> u64 {
+fn estimated_bytes(params: &RrtParams) -> u64 {
     params.iterations as u64 * BYTES_PER_SAMPLE
 }
 
@@ -211,8 +280,16 @@ impl PointGrid {
     }
 }
 
-/// Runs RRT (`star = false`) or RRT* (`star = true`).
-pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome {
+/// Runs RRT (`star = false`) or RRT* (`star = true`), showing `observer` the best route so far
+/// every `SAMPLES_PER_ROUND` samples; a stop from it ends the sampling with that route.
+pub fn plan(
+    world: &World,
+    params: RrtParams,
+    seed: u64,
+    star: bool,
+    observer: &mut dyn Observer,
+) -> Outcome {
+    let mut rounds = Rounds::new(observer, SAMPLES_PER_ROUND);
     let s = &world.scenario;
     let (start, target) = (s.start_point(), s.target_point());
     let o = s.map.origin();
@@ -228,7 +305,22 @@ pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome 
     let mut goal: Option<usize> = None;
     // gamma of RRT*: large enough for asymptotic optimality in 2D (Karaman and Frazzoli)
     let gamma = 2.0 * (1.5 * w * h / std::f64::consts::PI).sqrt();
-    for _ in 0..params.iterations {
+    // the route to tree node `g`, start first
+    let route_to = |g: usize, points: &[Point], parent: &[usize]| {
+        let mut route = vec![points[g]];
+        let mut c = g;
+        while parent[c] != usize::MAX {
+            c = parent[c];
+            route.push(points[c]);
+        }
+        route.reverse();
+        route
+    };
+    for i in 0..params.iterations {
+        // the samples before this one are counted here (so that `continue` skips nothing)
+        if i > 0 && !rounds.tick(|| goal.map(|g| (cost[g], route_to(g, &points, &parent)))) {
+            break;
+        }
         let sample = if rng.random::<f64>() < params.goal_bias {
             target
         } else {
@@ -298,23 +390,12 @@ pub fn plan(world: &World, params: RrtParams, seed: u64, star: bool) -> Outcome 
             }
         }
     }
-    let route = goal.map(|g| {
-        let mut route = vec![points[g]];
-        let mut c = g;
-        while parent[c] != usize::MAX {
-            c = parent[c];
-            route.push(points[c]);
-        }
-        route.reverse();
-        route
-    });
-    Outcome {
+    let route = goal.map(|g| route_to(g, &points, &parent));
+    Outcome::of_route(
         route,
-        guarantee: Guarantee::ClearOfThreats,
-        parameters: serde_json::to_value(&params).expect("parameters serialise"),
-        colony: None,
-        pheromone: None,
-    }
+        serde_json::to_value(&params).expect("parameters serialise"),
+        rounds.termination(),
+    )
 }
 
 #[cfg(test)]

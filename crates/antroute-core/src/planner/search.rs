@@ -67,10 +67,37 @@ impl PartialOrd for MinScored {
 pub fn astar(
     n: usize,
     start: usize,
-    mut successors: impl FnMut(usize, &mut Vec<(usize, f64)>),
+    successors: impl FnMut(usize, &mut Vec<(usize, f64)>),
     heuristic: impl Fn(usize) -> f64,
     success: impl Fn(usize) -> bool,
 ) -> Option<(Vec<usize>, f64)> {
+    match astar_observed(n, start, successors, heuristic, success, || true) {
+        Searched::Found(path, cost) => Some((path, cost)),
+        Searched::NoPath | Searched::Stopped => None,
+    }
+}
+
+/// How `astar_observed` ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Searched {
+    /// The states of a cheapest path, start first, and its cost.
+    Found(Vec<usize>, f64),
+    /// Every reachable state was expanded: no goal can be reached.
+    NoPath,
+    /// `expanded` said stop.
+    Stopped,
+}
+
+/// `astar`, calling `expanded` after every expansion (a planner counts them into rounds for its
+/// observer, `executor::Rounds`); the search stops when it returns false.
+pub fn astar_observed(
+    n: usize,
+    start: usize,
+    mut successors: impl FnMut(usize, &mut Vec<(usize, f64)>),
+    heuristic: impl Fn(usize) -> f64,
+    success: impl Fn(usize) -> bool,
+    mut expanded: impl FnMut() -> bool,
+) -> Searched {
     const NONE: u32 = u32::MAX;
     assert!(n < NONE as usize, "state space too large for u32 parents");
     let mut g = vec![f64::INFINITY; n];
@@ -97,7 +124,10 @@ pub fn astar(
                 path.push(s);
             }
             path.reverse();
-            return Some((path, gs));
+            return Searched::Found(path, gs);
+        }
+        if !expanded() {
+            return Searched::Stopped;
         }
         out.clear();
         successors(state, &mut out);
@@ -114,7 +144,7 @@ pub fn astar(
             }
         }
     }
-    None
+    Searched::NoPath
 }
 
 #[cfg(test)]
@@ -155,6 +185,37 @@ mod tests {
         .unwrap();
         assert_eq!(cost, 12.0);
         assert!(path.contains(&(4 * w + 2)));
+    }
+
+    #[test]
+    fn a_stopped_search_says_so_rather_than_no_path() {
+        // a chain 0 -> 1 -> ... -> 9: stopped after 3 expansions, exhausted without a goal
+        let chain = |s: usize, out: &mut Vec<(usize, f64)>| {
+            if s < 9 {
+                out.push((s + 1, 1.0))
+            }
+        };
+        let mut expansions = 0;
+        let stopped = astar_observed(
+            10,
+            0,
+            chain,
+            |_| 0.0,
+            |s| s == 9,
+            || {
+                expansions += 1;
+                expansions < 3
+            },
+        );
+        assert_eq!((stopped, expansions), (Searched::Stopped, 3));
+        assert_eq!(
+            astar_observed(10, 0, chain, |_| 0.0, |_| false, || true),
+            Searched::NoPath
+        );
+        assert_eq!(
+            astar_observed(10, 0, chain, |_| 0.0, |s| s == 9, || true),
+            Searched::Found((0..10).collect(), 9.0)
+        );
     }
 
     #[test]

@@ -1,14 +1,14 @@
 //! The colony solver: its state, one iteration, restarts, and reading the route off the pheromone.
 
 use super::PARALLEL_MIN_CELLS;
-use super::params::{AcoParams, PheromoneOn, RadarMode, Variant};
+use super::params::{AcoParams, PheromoneOn, Variant};
 use super::refine::refine;
 use super::trail::Trail;
 use super::walk::{Dispenser, Hops, LANES, StartWheel, Tour, Walk, Walker};
-use crate::executor::{IterationStats, IterativeSolver, Termination};
+use crate::executor::{IterationStats, IterativeSolver, RouteView, Termination};
 use crate::geom::Point;
 use crate::planner::team::Team;
-use crate::planner::{ColonyReport, Guarantee, Outcome, PathSource};
+use crate::planner::{ColonyReport, Outcome, PathSource};
 use crate::world::World;
 
 /// The colony's state between iterations.
@@ -27,6 +27,8 @@ pub struct Colony<'w> {
     /// The ants that arrived in the current iteration, in ant order: (walker, index) of each
     /// one's route in its walker's log, where the routes stay (gathering them is not copying).
     pub(super) arrived: Vec<(u32, u32)>,
+    /// The place among `arrived` of the iteration's shortest route, for the observer.
+    pub(super) iteration_best: Option<usize>,
     pub(super) iteration: usize,
     pub(super) best: Option<Tour>,
     pub(super) improved_at: usize,
@@ -113,6 +115,7 @@ impl<'w> Colony<'w> {
             },
             touched: Vec::new(),
             arrived: Vec::new(),
+            iteration_best: None,
             iteration: 0,
             best: None,
             improved_at: 0,
@@ -248,10 +251,7 @@ impl<'w> Colony<'w> {
         let steps_first_iteration = self.per_iteration.first().map_or(0, |s| s.steps);
         Outcome {
             route: points,
-            guarantee: match self.params.radar {
-                RadarMode::Forbid => Guarantee::Feasible,
-                RadarMode::Weigh => Guarantee::Nothing,
-            },
+            termination: None,
             parameters: serde_json::to_value(&self.params).expect("parameters serialise"),
             colony: Some(ColonyReport {
                 path_source: source,
@@ -346,6 +346,7 @@ impl IterativeSolver for Colony<'_> {
             self.best = Some(b);
         }
         self.update_pheromone(iter_best_at);
+        self.iteration_best = iter_best_at;
         if self.params.variant == Variant::Mmas
             && self.params.restart_after > 0
             && self.iteration - self.improved_at >= self.params.restart_after
@@ -370,6 +371,13 @@ impl IterativeSolver for Colony<'_> {
         };
         self.per_iteration.push(stats.clone());
         stats
+    }
+
+    /// The iteration's shortest ant route, read where its walker left it.
+    fn best_route(&self) -> Option<RouteView<'_>> {
+        let (w, k) = self.arrived[self.iteration_best?];
+        let tour = &self.walkers[w as usize].log.tours[k as usize];
+        Some(RouteView::ids(&tour.cells, &self.world.lattice))
     }
 }
 

@@ -33,11 +33,128 @@ pub(crate) use walk::LANES;
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
 use crate::planner::team::{StopOnDrop, Team, cores, threads_pay};
-use crate::planner::{ColonyReport, Guarantee, Outcome};
+use crate::planner::{
+    ColonyReport, Configured, Guarantee, ITERATION_ROW_BYTES, MAX_THREAT_EVALUATIONS, Outcome,
+    Planner, check_memory,
+};
 use crate::world::World;
 use std::time::{Duration, Instant};
 use step::check_walk;
 use weights::move_weights;
+
+/// The ant colony as a planner (`aco`).
+pub struct AntColony;
+
+impl Planner for AntColony {
+    fn name(&self) -> &'static str {
+        "aco"
+    }
+
+    fn summary(&self) -> &'static str {
+        "the ant colony: MAX-MIN with local improvement by default, the paper's with variant = paper"
+    }
+
+    fn seeded(&self) -> bool {
+        true
+    }
+
+    fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
+        Ok(Box::new(AcoParams::from_json(parameters)?))
+    }
+}
+
+impl Configured for AcoParams {
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("parameters serialise")
+    }
+
+    fn guarantee(&self) -> Guarantee {
+        match self.radar {
+            RadarMode::Forbid => Guarantee::Feasible,
+            RadarMode::Weigh => Guarantee::Nothing,
+        }
+    }
+
+    /// Weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha, and
+    /// for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
+    /// thread; the per-iteration rows.
+    fn estimated_bytes(&self, world: &World) -> u64 {
+        let cells = world.lattice.cell_count() as u64;
+        let states = cells * world.lattice.dirs.len() as u64;
+        let slots = match self.pheromone {
+            PheromoneOn::Cell => cells,
+            PheromoneOn::Move => states,
+        };
+        let threads = threads_for(world, self) as u64;
+        let per_slot = match self.variant {
+            Variant::Paper => 24,
+            Variant::Mmas => 16,
+        };
+        states * 5
+            + cells * 40
+            + slots * per_slot
+            + cells * 4 * LANES as u64 * threads
+            + self.iterations as u64 * ITERATION_ROW_BYTES
+    }
+
+    fn memory_advice(&self, _world: &World) -> (&'static str, String) {
+        (
+            "map.cells",
+            "use a coarser grid or pheromone = \"cell\"".to_string(),
+        )
+    }
+
+    /// The memory limit, and the set-up's threat field (every cell against every radar) within
+    /// `MAX_THREAT_EVALUATIONS`.
+    fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
+        check_memory(
+            world,
+            self.estimated_bytes(world),
+            || self.memory_advice(world),
+            stage,
+        )?;
+        let evaluations = world.lattice.cell_count() as u64 * world.threats.radars.len() as u64;
+        if evaluations > MAX_THREAT_EVALUATIONS {
+            return Err(Error::limit(
+                &world.scenario.name,
+                "radar",
+                format!(
+                    "{stage}'s threat field (every cell against every radar) would take about \
+                     {:.1e} evaluations on this {} x {} map with {} radars (limit {:.0e}, about a \
+                     minute); use fewer radars or a coarser grid",
+                    evaluations as f64,
+                    world.lattice.cols,
+                    world.lattice.rows,
+                    world.threats.radars.len(),
+                    MAX_THREAT_EVALUATIONS as f64
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn rounds(&self) -> usize {
+        self.iterations
+    }
+
+    fn time_limit_s(&self) -> Option<f64> {
+        self.time_limit_s
+    }
+
+    fn plan(
+        &self,
+        world: &World,
+        seed: u64,
+        observer: &mut dyn Observer,
+        started: Instant,
+    ) -> Result<Outcome> {
+        plan(world, self.clone(), seed, observer, started)
+    }
+
+    fn given_up(&self, termination: Termination) -> Outcome {
+        no_iterations(self, termination)
+    }
+}
 
 /// Smallest map on which `threads = 0` walks ants in parallel.
 pub const PARALLEL_MIN_CELLS: usize = 128 * 128;
@@ -180,7 +297,7 @@ pub fn plan(
 pub(crate) fn no_iterations(params: &AcoParams, termination: Termination) -> Outcome {
     Outcome {
         route: None,
-        guarantee: Guarantee::Nothing,
+        termination: None,
         parameters: serde_json::to_value(params).expect("parameters serialise"),
         colony: Some(ColonyReport {
             path_source: None,
