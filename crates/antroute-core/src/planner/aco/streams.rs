@@ -3,6 +3,7 @@
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
+#[inline]
 pub(super) fn splitmix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -11,6 +12,7 @@ pub(super) fn splitmix(mut z: u64) -> u64 {
 }
 
 /// The key of an iteration's random streams (`ant_rng`), found once per iteration.
+#[inline]
 pub(super) fn iteration_key(seed: u64, iteration: usize) -> u64 {
     splitmix(splitmix(seed) ^ iteration as u64)
 }
@@ -18,6 +20,7 @@ pub(super) fn iteration_key(seed: u64, iteration: usize) -> u64 {
 /// The random stream of one ant of the iteration whose key is `iteration_key`: a function of
 /// (seed, iteration, ant) only, so that a run is the same whatever order or thread the ants are
 /// walked in.
+#[inline]
 pub(super) fn ant_rng(iteration_key: u64, ant: usize) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(splitmix(iteration_key ^ ant as u64))
 }
