@@ -12,8 +12,9 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, u32)] = &[
     ("error", 0),
     ("geom", 0),
-    ("executor", 0),
     ("planner/search", 0),
+    // the iteration loop and its observers, which see routes as points
+    ("executor", 1),
     // data and validation
     ("scenario", 1),
     ("presets", 2),
