@@ -158,3 +158,44 @@ def test_ctrl_c_reaches_the_world_set_up(tmp_path):
     assert int(report.group(1)) == 130, said
     assert "antroute: interrupted" in said
     assert int(report.group(2)) < 250 * 1024, f"peak {report.group(2)} KiB: astar ran"
+
+
+def _many_small_radars(n: int) -> str:
+    import math
+    import random
+
+    rng = random.Random(3)
+    lines = [
+        'name = "small-radars"', "start = [2, 2]", "target = [509, 509]", "[map]",
+        "cells = [512, 512]", "cell_km = 3.0", "origin = [0, 0]",
+    ]  # fmt: skip
+    placed = 0
+    while placed < n:
+        x, y, r = rng.uniform(1, 510), rng.uniform(1, 510), 0.3
+        if min(math.dist((x, y), (2, 2)), math.dist((x, y), (509, 509))) > 2:
+            lines += ["[[radar]]", f"center = [{x:.3f}, {y:.3f}]", f"radius = {r}"]
+            placed += 1
+    return "\n".join(lines) + "\n"
+
+
+def test_a_trajectory_too_large_is_refused_naming_its_tangent_graph():
+    scenario = antroute.Scenario.from_toml(_many_small_radars(15_000), "small-radars.toml")
+    with pytest.raises(antroute.LimitError) as refused:
+        antroute.plan(scenario, "astar", trajectory=True)
+    assert "the trajectory's tangent graph would test" in str(refused.value)
+    assert "between 15000 circles" in str(refused.value)
+    # the same problem without the trajectory plans
+    assert antroute.plan(scenario, "astar").status == "found"
+
+
+def test_a_time_limit_that_passes_in_the_trajectory_keeps_the_route():
+    scenario = antroute.Scenario.from_toml(_many_small_radars(6_000), "small-radars.toml")
+    r = antroute.plan(scenario, seed=0, ants=2, iterations=1, trajectory=True, time_limit_s=0.5)
+    # whatever the machine's speed: either the trajectory was made within the limit, or the
+    # route stands without it and the result says why
+    if r.trajectory is None:
+        assert any(
+            w.startswith("no trajectory: ") and "the time limit passed" in w for w in r.warnings
+        ), r.warnings
+    else:
+        assert r.trajectory_length_km > 0

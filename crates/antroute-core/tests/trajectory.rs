@@ -13,7 +13,7 @@ fn presets_trajectory_meets_the_bound() {
     for name in presets::names() {
         let world = World::new(presets::preset(name).unwrap());
         let mut r = planner::plan(&world, "aco", &json!({}), 1, &mut NoObserver).unwrap();
-        planner::add_trajectory(&world, &mut r);
+        planner::add_trajectory(&world, &mut r, None).unwrap();
         let t = r.trajectory.as_ref().unwrap();
         let bound = r.bound_length_km.unwrap();
         assert!(t.clear, "{name}");
@@ -145,7 +145,7 @@ fn the_bound_rounds_no_fly_corners_and_the_trajectory_keeps_off_the_zone() {
     assert!((bound - expected).abs() < 1e-4, "{bound} vs {expected}");
     let mut r = planner::plan(&world, "aco", &json!({}), 1, &mut NoObserver).unwrap();
     assert!(r.feasible);
-    planner::add_trajectory(&world, &mut r);
+    planner::add_trajectory(&world, &mut r, None).unwrap();
     let t = r.trajectory.unwrap();
     assert!(t.clear, "{t:?}");
     assert_eq!(
@@ -165,7 +165,7 @@ fn either_way_round_a_symmetric_zone_gets_its_shortest_flyable_path() {
     let bound = continuous::bound_length(&world).unwrap() * world.scenario().map.cell_km;
     for seed in 0..4 {
         let mut r = planner::plan(&world, "aco", &json!({}), seed, &mut NoObserver).unwrap();
-        planner::add_trajectory(&world, &mut r);
+        planner::add_trajectory(&world, &mut r, None).unwrap();
         let t = r.trajectory.unwrap();
         assert!(
             t.clear && t.source == "tangent",
@@ -199,7 +199,7 @@ fn the_sampled_points_are_clear_chord_by_chord() {
     for world in &worlds {
         for seed in 0..3 {
             let mut r = planner::plan(world, "aco", &json!({}), seed, &mut NoObserver).unwrap();
-            planner::add_trajectory(world, &mut r);
+            planner::add_trajectory(world, &mut r, None).unwrap();
             let t = r.trajectory.unwrap();
             let pts: Vec<Point> = t.points.iter().map(|p| Point::new(p[0], p[1])).collect();
             let m = antroute_core::path::evaluate(world.scenario(), world.threats(), &pts);

@@ -211,7 +211,13 @@ pub fn plan<'py>(
                 planner::certify(&world, &mut r);
             }
             if trajectory {
-                planner::add_trajectory(&world, &mut r);
+                // the trajectory of a large problem takes seconds: Ctrl-C and the time limit
+                // reach it as they reach the set-up
+                beside(
+                    || planner::add_trajectory(&world, &mut r, Some(&budget)),
+                    &mut observer,
+                    &budget,
+                )?;
             }
             Ok(r)
         }))

@@ -501,18 +501,39 @@ pub fn certify(world: &World, result: &mut PlanResult) {
 }
 
 /// Adds the flyable trajectory of the route and the continuous lower bound (`--trajectory`).
-pub fn add_trajectory(world: &World, result: &mut PlanResult) {
+/// Refused with a `LimitError` naming the tangent graph when it would be too large; when
+/// `budget` runs out (the run's time limit, a stop) first, the result keeps its route and says
+/// in `warnings` that it has no trajectory.
+pub fn add_trajectory(
+    world: &World,
+    result: &mut PlanResult,
+    budget: Option<&crate::executor::Budget>,
+) -> Result<()> {
     let km = world.scenario.map.cell_km;
-    result.bound_length_km = crate::continuous::bound_length(world).map(|l| l * km);
-    if result.waypoints.len() >= 2 {
-        let route: Vec<Point> = result
-            .waypoints
-            .iter()
-            .map(|w| Point::new(w[0], w[1]))
-            .collect();
-        let t = crate::continuous::trajectory(world, &route);
-        result.trajectory_length_km = Some(t.length_km);
-        result.trajectory = Some(t);
+    let computed = (|| -> Result<()> {
+        result.bound_length_km =
+            crate::continuous::try_bound_length(world, budget)?.map(|l| l * km);
+        if result.waypoints.len() >= 2 {
+            let route: Vec<Point> = result
+                .waypoints
+                .iter()
+                .map(|w| Point::new(w[0], w[1]))
+                .collect();
+            let t = crate::continuous::try_trajectory(world, &route, budget)?;
+            result.trajectory_length_km = Some(t.length_km);
+            result.trajectory = Some(t);
+        }
+        Ok(())
+    })();
+    match computed {
+        // the run's time limit (or a stop) passed while the trajectory was made: the route
+        // stands, without the trajectory, and the result says why
+        Err(e) if budget.is_some_and(|b| b.spent().is_some()) => {
+            result.bound_length_km = None;
+            result.warnings.push(format!("no trajectory: {e}"));
+            Ok(())
+        }
+        other => other,
     }
 }
 
