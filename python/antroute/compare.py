@@ -153,7 +153,7 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
     columns = [
         Column("planner", 0, "left"), Column("runs", 3), Column("found", 0),
         Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
-        Column("max turn deg", 2), Column("turn viol.", 2), Column("threat viol.", 2),
+        Column("max turn deg", 2), Column("turn viol.", 2), Column("threat viol.", 1),
         Column("clearance km", 3), Column("exposure", 4), Column("time ms", 3),
     ]  # fmt: skip
     rows = []
