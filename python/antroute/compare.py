@@ -62,6 +62,17 @@ class Comparison:
     #: ``"found"`` or ``"no_path"`` (the lattice search proved that no route exists).
     optimal_status: str | None = None
 
+    def heading(self) -> str:
+        """One line on the lattice optimum: its length, or that no lattice route exists."""
+        if self.optimal_length_km is not None:
+            return f"{self.scenario.name}: lattice optimum {self.optimal_length_km:.2f} km"
+        if self.optimal_status == "no_path":
+            return (
+                f"{self.scenario.name}: no route: the target cannot be reached "
+                "(proven on the lattice)"
+            )
+        return f"{self.scenario.name}: lattice optimum unknown"
+
     def any_feasible(self) -> bool:
         """Whether some planner found a feasible route in some run."""
         return any(bool(r.feasible) for s in self.summaries for r in s.runs)
@@ -140,16 +151,6 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
             return format(med, fmt)
         return f"{format(med, fmt)} [{format(lo, fmt)}, {format(hi, fmt)}]"
 
-    opt = comparison.optimal_length_km
-    if opt is not None:
-        title = f"{comparison.scenario.name}: lattice optimum {opt:.2f} km"
-    elif comparison.optimal_status == "no_path":
-        title = (
-            f"{comparison.scenario.name}: no route: the target cannot be reached "
-            "(proven on the lattice)"
-        )
-    else:
-        title = f"{comparison.scenario.name}: lattice optimum unknown"
     columns = [
         Column("planner", 0, "left"), Column("runs", 3), Column("found", 0),
         Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
@@ -176,7 +177,7 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
                 cell(d["elapsed_ms"], ".1f"),
             ]
         )
-    return fit_table(title, columns, rows, width)
+    return fit_table(None, columns, rows, width)
 
 
 def plot_comparison(comparison: Comparison, path: str | os.PathLike[str] | None = None) -> Any:

@@ -28,7 +28,7 @@ def console(file: Any = None, width: int | None = None) -> Any:
 
 
 def fit_table(
-    title: str,
+    title: str | None,
     columns: Sequence[Column],
     rows: Sequence[Sequence[str]],
     width: int,

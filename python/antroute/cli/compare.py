@@ -52,5 +52,6 @@ def run(args: argparse.Namespace) -> int:
         except OSError as e:
             raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
     out = console(file=sys.stderr if args.json == "-" else sys.stdout)
+    print(result.heading(), file=out.file)
     out.print(cmp.format_table(result, width=out.width))
     return EXIT_FEASIBLE if result.any_feasible() else EXIT_NO_ROUTE
