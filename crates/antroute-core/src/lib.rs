@@ -25,6 +25,7 @@ pub mod planner;
 pub mod presets;
 pub mod reach;
 pub mod scenario;
+pub mod space;
 pub mod threat;
 pub mod world;
 

@@ -17,6 +17,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("executor", 1),
     // data and validation
     ("scenario", 1),
+    // the state space seam and the exact search over any state space
+    ("space", 1),
     ("presets", 2),
     // threat and geometry over a scenario; the independent checker
     ("threat", 2),
