@@ -43,6 +43,35 @@ pub trait StateSpace {
     }
 }
 
+/// A space whose routes (sequences of ids, start first) a local improvement shortens: it
+/// narrows the space to the states near a route, and the exact search over that narrowed space
+/// gives a route never longer than one that lies in it.
+pub trait Refinable {
+    /// The space narrowed to a corridor around a route.
+    type Narrow<'a>: StateSpace
+    where
+        Self: 'a;
+
+    /// The length of a route, as the local improvement compares it.
+    fn route_length(&self, route: &[usize]) -> f64;
+
+    /// The space narrowed to within `radius` of `route`; `None` when the start or the goal falls
+    /// outside it.
+    fn around(&self, route: &[usize], radius: f64) -> Option<Self::Narrow<'_>>;
+
+    /// The route through `states` of a narrowed space, and its length.
+    fn route_of(narrow: &Self::Narrow<'_>, states: &[usize]) -> (Vec<usize>, f64);
+
+    /// The shortest route within `radius` of `route`, and its length.
+    fn shortest_near(&self, route: &[usize], radius: f64) -> Option<(Vec<usize>, f64)> {
+        let narrow = self.around(route, radius)?;
+        match cheapest_route(&narrow, || true) {
+            Searched::Found(states, _) => Some(Self::route_of(&narrow, &states)),
+            Searched::NoPath | Searched::Stopped => None,
+        }
+    }
+}
+
 /// The cheapest route over `space`, calling `expanded` after every expansion and stopping when it
 /// says false. `Found` holds the route's states (without the start point, which is no state) and
 /// its cost. A* over the space's states and one more, the start point; ties go to the smaller

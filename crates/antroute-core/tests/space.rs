@@ -3,7 +3,7 @@
 
 use antroute_core::geom::Point;
 use antroute_core::planner::search::Searched;
-use antroute_core::space::{StateSpace, cheapest_route};
+use antroute_core::space::{Refinable, StateSpace, cheapest_route};
 
 /// A 5 x 5 four-connected grid with a wall at x = 2 for y < 4; the route starts at (0, 0) and
 /// ends at (4, 0), so it must go round through (2, 4): 12 moves of cost 1.
@@ -115,4 +115,109 @@ fn the_lower_bound_prunes_and_a_stop_is_not_a_missing_route() {
         left > 0
     });
     assert_eq!(stopped, Searched::Stopped);
+}
+
+/// The walled grid as a space the local improvement shortens: a route is a sequence of cells,
+/// and its corridor keeps the cells within `radius` (Chebyshev) of one of them, so the wall can
+/// only be passed where the route already passes it.
+struct Corridor {
+    keep: Vec<bool>,
+}
+
+impl StateSpace for Corridor {
+    fn state_count(&self) -> usize {
+        W * W
+    }
+    fn start_states(&self, out: &mut Vec<(usize, f64)>) {
+        WalledGrid { bounded: true }.start_states(out);
+        out.retain(|&(s, _)| self.keep[s]);
+    }
+    fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
+        WalledGrid { bounded: true }.successors(state, out);
+        out.retain(|&(s, _)| self.keep[s]);
+    }
+    fn lower_bound(&self, state: usize) -> f64 {
+        WalledGrid { bounded: true }.lower_bound(state)
+    }
+    fn start_lower_bound(&self) -> f64 {
+        4.0
+    }
+    fn is_goal(&self, state: usize) -> bool {
+        state == 4
+    }
+    fn start_waypoint(&self) -> Point {
+        Point::new(0.0, 0.0)
+    }
+    fn waypoint(&self, state: usize) -> Point {
+        WalledGrid { bounded: true }.waypoint(state)
+    }
+}
+
+impl Refinable for WalledGrid {
+    type Narrow<'a> = Corridor;
+
+    fn route_length(&self, route: &[usize]) -> f64 {
+        (route.len() - 1) as f64
+    }
+
+    fn around(&self, route: &[usize], radius: f64) -> Option<Corridor> {
+        let r = radius as i64;
+        let keep = (0..W * W)
+            .map(|s| {
+                route.iter().any(|&c| {
+                    let (dx, dy) = (
+                        (s % W) as i64 - (c % W) as i64,
+                        (s / W) as i64 - (c / W) as i64,
+                    );
+                    dx.abs() <= r && dy.abs() <= r
+                })
+            })
+            .collect();
+        Some(Corridor { keep })
+    }
+
+    fn route_of(_: &Corridor, states: &[usize]) -> (Vec<usize>, f64) {
+        (
+            std::iter::once(0).chain(states.iter().copied()).collect(),
+            states.len() as f64,
+        )
+    }
+}
+
+#[test]
+fn a_corridor_search_shortens_a_detour_of_a_toy_space() {
+    // round the wall through its far side: along y = 0 up to x = 1, up to y = 4, a loop out to
+    // x = 4 and back, then down to the target; 2 cells of corridor cannot reach past the wall
+    // except at y = 4, where the route passes it
+    let detour: Vec<usize> = [
+        (0, 0),
+        (1, 0),
+        (1, 1),
+        (1, 2),
+        (1, 3),
+        (1, 4),
+        (2, 4),
+        (3, 4),
+        (4, 4),
+        (4, 3),
+        (3, 3),
+        (3, 2),
+        (4, 2),
+        (4, 1),
+        (4, 0),
+    ]
+    .iter()
+    .map(|&(x, y)| y * W + x)
+    .collect();
+    let space = WalledGrid { bounded: true };
+    assert_eq!(space.route_length(&detour), 14.0);
+    let (route, length) = space.shortest_near(&detour, 1.0).unwrap();
+    assert_eq!(length, 12.0);
+    assert_eq!((route[0], *route.last().unwrap(), route.len()), (0, 4, 13));
+    assert!(route.contains(&(4 * W + 2)));
+    // the improved route keeps to the grid's moves
+    for w in route.windows(2) {
+        let (a, b) = (space.waypoint(w[0]), space.waypoint(w[1]));
+        assert_eq!((a.x - b.x).abs() + (a.y - b.y).abs(), 1.0);
+    }
 }

@@ -11,8 +11,9 @@ use crate::planner::search::Searched;
 use crate::planner::{
     Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
 };
-use crate::space::{StateSpace, cheapest_route};
+use crate::space::{Refinable, StateSpace, cheapest_route};
 use crate::world::World;
+use std::borrow::Cow;
 use std::time::Instant;
 
 impl Waypoints for crate::motion::Lattice {
@@ -44,7 +45,7 @@ pub struct LatticeSpace<'a> {
     /// numbered as on the map.
     local_of: Option<Vec<u32>>,
     /// The searched cells, in searched order; `None`: all cells.
-    cells_of: Option<&'a [usize]>,
+    cells_of: Option<Cow<'a, [usize]>>,
     /// The straight-line distance to the target of every searched cell, found once per cell
     /// rather than once per state pushed.
     to_target: Vec<f64>,
@@ -55,10 +56,10 @@ const OUTSIDE: u32 = u32::MAX;
 impl<'a> LatticeSpace<'a> {
     /// The lattice of `world` from its start to its target, over all cells or over the cells of
     /// `corridor` only; `None` when the corridor leaves out the start or the target.
-    pub fn new(world: &'a World, corridor: Option<&'a [usize]>) -> Option<Self> {
+    pub fn new(world: &'a World, corridor: Option<Cow<'a, [usize]>>) -> Option<Self> {
         let lattice = &world.lattice;
         let (start, target) = (world.start_index(), world.target_index());
-        let local_of = corridor.map(|list| {
+        let local_of = corridor.as_deref().map(|list| {
             let mut local = vec![OUTSIDE; lattice.cell_count()];
             for (i, &c) in list.iter().enumerate() {
                 local[c] = i as u32;
@@ -78,7 +79,10 @@ impl<'a> LatticeSpace<'a> {
             return None;
         }
         let target_pt = lattice.point(target);
-        let n_cells = corridor.map_or(lattice.cell_count(), <[usize]>::len);
+        let n_cells = space
+            .cells_of
+            .as_deref()
+            .map_or(lattice.cell_count(), <[usize]>::len);
         space.to_target = (0..n_cells)
             .map(|i| lattice.point(space.global(i)).dist(target_pt))
             .collect();
@@ -97,7 +101,7 @@ impl<'a> LatticeSpace<'a> {
     /// The map cell of searched index `i`.
     #[inline]
     fn global(&self, i: usize) -> usize {
-        self.cells_of.map_or(i, |c| c[i])
+        self.cells_of.as_deref().map_or(i, |c| c[i])
     }
 
     /// The map cell of a state.
@@ -173,6 +177,27 @@ impl StateSpace for LatticeSpace<'_> {
     }
 }
 
+/// The lattice of a world, narrowed to corridors of cells around a route of cells, for the
+/// local improvement.
+impl Refinable for World {
+    type Narrow<'a> = LatticeSpace<'a>;
+
+    fn route_length(&self, route: &[usize]) -> f64 {
+        route
+            .windows(2)
+            .map(|w| self.lattice.point(w[0]).dist(self.lattice.point(w[1])))
+            .sum()
+    }
+
+    fn around(&self, route: &[usize], radius: f64) -> Option<LatticeSpace<'_>> {
+        LatticeSpace::new(self, Some(Cow::Owned(corridor(self, route, radius))))
+    }
+
+    fn route_of(narrow: &LatticeSpace<'_>, states: &[usize]) -> (Vec<usize>, f64) {
+        narrow.route(states)
+    }
+}
+
 /// `shortest_route`, calling `expanded` after every expansion and stopping when it says false;
 /// `Found` holds the route's cells and its length.
 pub fn shortest_route_observed(
@@ -180,7 +205,7 @@ pub fn shortest_route_observed(
     corridor: Option<&[usize]>,
     expanded: impl FnMut() -> bool,
 ) -> Searched {
-    let Some(space) = LatticeSpace::new(world, corridor) else {
+    let Some(space) = LatticeSpace::new(world, corridor.map(Cow::Borrowed)) else {
         return Searched::NoPath;
     };
     match cheapest_route(&space, expanded) {
