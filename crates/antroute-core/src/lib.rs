@@ -2,7 +2,8 @@
 //! after the improved ant colony algorithm of the paper in `shared/paper`, and beyond it.
 //!
 //! The engine is pure Rust with no Python in it: scenario parsing and validation ([`scenario`]),
-//! the radar threat field ([`threat`]), the turn-limited lattice ([`motion`]), route metrics and the
+//! the radar threat field ([`threat`]), the turn-limited lattice ([`motion`]), the state space seam
+//! and the exact search over any state space ([`space`]), route metrics and the
 //! independent feasibility checker ([`path`]), the planners ([`planner`]) and the iteration loop
 //! that observers watch ([`executor`]).
 //!
