@@ -5,6 +5,7 @@
 //! vertices). A trajectory is flown as a polyline whose legs stay outside its arcs (`polyline`):
 //! a leg inside an arc along a radar circle would cut into the radar area.
 
+use crate::clearance;
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Termination};
 use crate::geom::{self, Point};
@@ -14,8 +15,6 @@ use serde::Serialize;
 use std::cell::RefCell;
 use std::f64::consts::{FRAC_PI_4, PI, TAU};
 
-/// Tangent segments touch their own circle: this much slack keeps them from counting as entering.
-const TOUCH: f64 = 1e-7;
 /// Largest spacing of the sampled trajectory points, cells.
 pub const SAMPLE_CELLS: f64 = 0.1;
 /// How far outside an arc's circle its polyline's legs are moved (cells, relative to the radius)
@@ -129,11 +128,8 @@ pub struct Obstacles {
 fn segment_clear_brute(a: Point, b: Point, ob: &Obstacles) -> bool {
     ob.circles
         .iter()
-        .all(|c| !geom::segment_enters_circle(a, b, c.center, c.radius - TOUCH))
-        && !ob
-            .zones
-            .iter()
-            .any(|z| geom::segment_touches_polygon(a, b, z))
+        .all(|c| !clearance::enters_circle(a, b, c.center, c.radius, clearance::TANGENT))
+        && !ob.zones.iter().any(|z| clearance::touches_zone(a, b, z))
 }
 
 /// True if the arc of circle `c` enters no other circle and touches no zone, testing every
@@ -165,7 +161,7 @@ struct Index {
     start: Vec<u32>,
     items: Vec<u32>,
     n_circles: usize,
-    /// How far inside a circle a segment may reach (`TOUCH` for tangents, 0 for flown legs).
+    /// How far inside a circle a segment may reach (`clearance::TANGENT` for tangents, `EXACT` for flown legs).
     slack: f64,
     /// (zone, first vertex) of every zone edge; the edge runs to the next vertex.
     edges: Vec<(u32, u32)>,
@@ -487,12 +483,10 @@ impl Index {
         self.each_item(self.segment_cells(a, b), |i| {
             if i < self.n_circles {
                 let c = &ob.circles[i];
-                !geom::segment_enters_circle(a, b, c.center, c.radius - self.slack)
+                !clearance::enters_circle(a, b, c.center, c.radius, self.slack)
             } else if i < first_zone {
                 let (z, v) = self.edges[i - self.n_circles];
-                let z = &ob.zones[z as usize];
-                let v = v as usize;
-                !geom::segments_touch(a, b, z[v], z[(v + 1) % z.len()])
+                !clearance::touches_zone_edge(a, b, &ob.zones[z as usize], v as usize)
             } else {
                 true
             }
@@ -899,7 +893,7 @@ impl TangentGraph {
         {
             return Ok(None);
         }
-        let index = (!brute).then(|| Index::new(ob, TOUCH));
+        let index = (!brute).then(|| Index::new(ob, clearance::TANGENT));
         let clear = |a: Point, b: Point| match &index {
             Some(ix) => ix.segment_clear(a, b, ob),
             None => segment_clear_brute(a, b, ob),
@@ -1201,7 +1195,7 @@ impl<'a> Legs<'a> {
             zones: world.zones.clone(),
             corners: Vec::new(),
         };
-        let index = Index::new(&obstacles, 0.0);
+        let index = Index::new(&obstacles, clearance::EXACT);
         Legs {
             world,
             obstacles,
@@ -1211,9 +1205,7 @@ impl<'a> Legs<'a> {
 
     /// `leg_clear`, reading only the radars and zones near the leg.
     fn clear(&self, a: Point, b: Point) -> bool {
-        let map = &self.world.scenario.map;
-        map.contains_point(a)
-            && map.contains_point(b)
+        clearance::on_map(&self.world.scenario.map, a, b)
             && self.index.segment_clear(a, b, &self.obstacles)
     }
 }
@@ -1222,14 +1214,7 @@ impl<'a> Legs<'a> {
 /// zone, decided as the route checker decides it (no slack), testing every radar and zone.
 #[cfg(test)]
 fn leg_clear(world: &World, a: Point, b: Point) -> bool {
-    let map = &world.scenario.map;
-    map.contains_point(a)
-        && map.contains_point(b)
-        && world.threats.segment_enters(a, b).is_none()
-        && !world
-            .zones
-            .iter()
-            .any(|z| geom::segment_touches_polygon(a, b, z))
+    world.segment_clear(a, b)
 }
 
 /// The pieces as a polyline: the start, for each arc the vertices of a polygon circumscribed about
@@ -1451,7 +1436,7 @@ fn arc_enters_circle(piece: &Piece, center: Point, radius: f64) -> bool {
     } else {
         piece.at(0.0).dist(center).min(piece.at(1.0).dist(center))
     };
-    nearest < radius - TOUCH
+    nearest < radius - clearance::TANGENT
 }
 
 /// True if the arc shares a point with the closed polygon: an edge meets the arc, or the arc lies
@@ -1501,12 +1486,14 @@ fn piece_clear(world: &World, piece: &Piece) -> bool {
         return false;
     }
     let radars_ok = world.threats.radars.iter().all(|r| match *piece {
-        Piece::Line(a, b) => !geom::segment_enters_circle(a, b, r.center, r.radius - TOUCH),
+        Piece::Line(a, b) => {
+            !clearance::enters_circle(a, b, r.center, r.radius, clearance::TANGENT)
+        }
         Piece::Arc { .. } => !arc_enters_circle(piece, r.center, r.radius),
     });
     radars_ok
         && !world.zones.iter().any(|z| match *piece {
-            Piece::Line(a, b) => geom::segment_touches_polygon(a, b, z),
+            Piece::Line(a, b) => clearance::touches_zone(a, b, z),
             Piece::Arc { .. } => arc_touches_polygon(piece, z),
         })
 }
@@ -1837,7 +1824,7 @@ mod tests {
     fn the_index_decides_as_testing_everything() {
         for seed in 0..4 {
             let (ob, segments) = random_obstacles(seed);
-            let index = Index::new(&ob, TOUCH);
+            let index = Index::new(&ob, clearance::TANGENT);
             let mut blocked = 0;
             for &(a, b) in &segments {
                 let brute = segment_clear_brute(a, b, &ob);

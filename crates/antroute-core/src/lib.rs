@@ -14,6 +14,7 @@
 //! assert!(result.feasible);
 //! ```
 
+pub mod clearance;
 pub mod continuous;
 pub mod error;
 pub mod executor;

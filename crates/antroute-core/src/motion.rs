@@ -1,8 +1,9 @@
 //! The lattice motion model: the state is (cell, heading); a move goes to one of the 8 or 16 lattice
 //! directions and may turn by at most the UAV's turn limit (the true angle between the two moves).
 //! Which moves are possible from each cell (on the map, clear of no-fly zones, clear of radar areas)
-//! is decided here once, with the exact swept-segment predicates of `geom`, for all planners.
+//! is decided here once, with the exact swept-segment predicates of `clearance`, for all planners.
 
+use crate::clearance;
 use crate::geom::{self, Point};
 use crate::scenario::Scenario;
 use crate::scenario::headings::dir_heading;
@@ -469,7 +470,7 @@ impl Lattice {
                 }
                 for (k, &(dx, dy)) in self.dirs.iter().enumerate() {
                     let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
-                    if geom::segment_enters_circle(a, b, c, rad) {
+                    if clearance::enters_circle(a, b, c, rad, clearance::EXACT) {
                         self.radar_free[idx] &= !(1u16 << k);
                     }
                 }
@@ -526,7 +527,7 @@ impl Lattice {
         cells_near(self.cols, self.rows, self.origin, [x0, y0, x1, y1])
     }
 
-    /// Clears the moves that touch the zone `poly` (`geom::segment_touches_polygon`, decided
+    /// Clears the moves that touch the zone `poly` (`clearance::touches_zone`, decided
     /// exactly as it decides): a move touches it if either end lies in it or the move touches
     /// an edge. Which cells lie in it is found row by row against the edges spanning the row,
     /// and each move is tested only against the edges indexed near its cell, so that a zone of
@@ -539,7 +540,6 @@ impl Lattice {
     ) -> Option<()> {
         let near = ZoneIndex::new(poly, self.cols, self.rows, self.origin);
         let range = intersect(&near.range, within);
-        let n = poly.len();
         let w = near.far.cols.len();
         // the far ends of the moves from `range` lie in `near.far`
         let mut inside = vec![false; w * near.far.rows.len()];
@@ -579,10 +579,9 @@ impl Lattice {
                     let (bc, br) = (col as i64 + i64::from(dx), row as i64 + i64::from(dy));
                     let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
                     let touches = inside_at(bc as usize, br as usize)
-                        || edges.iter().any(|&e| {
-                            let e = e as usize;
-                            geom::segments_touch(a, b, poly[e], poly[(e + 1) % n])
-                        });
+                        || edges
+                            .iter()
+                            .any(|&e| clearance::touches_zone_edge(a, b, poly, e as usize));
                     if touches {
                         self.free[idx] &= !(1u16 << k);
                     }

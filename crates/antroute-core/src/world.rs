@@ -1,8 +1,9 @@
 //! The world model that every planner shares: the validated scenario, its threat field and its
 //! lattice, built once per scenario.
 
+use crate::clearance;
 use crate::error::{Error, Result};
-use crate::geom::{self, Point};
+use crate::geom::Point;
 use crate::motion::{self, Lattice};
 use crate::scenario::{NoFlyZone, RadarSpec, Scenario};
 use crate::threat::{Radar, ThreatField};
@@ -388,15 +389,16 @@ impl World {
     }
 
     /// True if the straight segment stays on the map, enters no radar area and touches no no-fly
-    /// zone: the collision check of the continuous planners.
+    /// zone (`clearance`, no slack): the collision check of the any-angle planners.
     pub fn segment_clear(&self, a: Point, b: Point) -> bool {
-        self.scenario.map.contains_point(a)
-            && self.scenario.map.contains_point(b)
-            && self.threats.segment_enters(a, b).is_none()
-            && !self
-                .zones
-                .iter()
-                .any(|z| geom::segment_touches_polygon(a, b, z))
+        clearance::segment_clear(
+            &self.scenario.map,
+            &self.threats,
+            &self.zones,
+            a,
+            b,
+            clearance::EXACT,
+        )
     }
 
     /// Lattice index of the start cell.

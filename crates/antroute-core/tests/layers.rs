@@ -21,13 +21,15 @@ const LAYERS: &[(&str, u32)] = &[
     // threat and geometry over a scenario; the independent checker
     ("threat", 2),
     ("path", 3),
+    // the motion validator the planners share (the checker `path` keeps its own)
+    ("clearance", 3),
     // the state spaces
-    ("motion", 3),
-    ("reach", 4),
-    ("world", 5),
-    ("continuous", 6),
-    ("planner", 7),
-    ("generate", 8),
+    ("motion", 4),
+    ("reach", 5),
+    ("world", 6),
+    ("continuous", 7),
+    ("planner", 8),
+    ("generate", 9),
 ];
 
 /// The unit of a module path (`planner/search/x` or `scenario/input`): its first two components
