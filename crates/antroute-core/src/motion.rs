@@ -121,25 +121,12 @@ impl ZoneIndex {
             rows: range.rows.start.saturating_sub(2)..(range.rows.end + 2).min(rows),
         };
         let n = poly.len();
-        let (ox, oy) = (origin[0] as f64, origin[1] as f64);
+        let oy = origin[1] as f64;
         let mut edges_by_row = vec![Vec::new(); far.rows.len()];
         let bucket_cols = range.cols.len().div_ceil(EDGE_BUCKET);
         let bucket_rows = range.rows.len().div_ceil(EDGE_BUCKET);
         let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); bucket_cols * bucket_rows];
-        // a move from cell c touches an edge only at a point within REACH of c along both axes;
-        // `margin` covers the rounding of the points computed along an edge
-        let scale = [x0, y0, x1, y1, ox, oy]
-            .iter()
-            .fold(1.0f64, |m, v| m.max(v.abs()));
-        let margin = REACH + 1e-9 * scale;
-        let (cx0, cx1) = (
-            ox + range.cols.start as f64,
-            ox + (range.cols.end - 1) as f64,
-        );
-        let (cy0, cy1) = (
-            oy + range.rows.start as f64,
-            oy + (range.rows.end - 1) as f64,
-        );
+        let ([cx0, cy0, cx1, cy1], margin) = edge_window([x0, y0, x1, y1], &range, origin);
         for i in 0..n {
             let (a, b) = (poly[i], poly[(i + 1) % n]);
             // rows at a whole y in [lo, hi]
@@ -197,6 +184,25 @@ impl ZoneIndex {
     }
 }
 
+/// The box [x0, y0, x1, y1] of the centres of the cells of `range` (a zone's tested cells, the
+/// zone's bounds being `bounds`), and how far from it a zone edge matters: a move from cell c
+/// touches an edge only at a point within `REACH` of c along both axes, and the margin adds the
+/// rounding of the points computed along an edge. Shared by the marking and its cost bound.
+fn edge_window(bounds: [f64; 4], range: &CellRange, origin: [i64; 2]) -> ([f64; 4], f64) {
+    let (ox, oy) = (origin[0] as f64, origin[1] as f64);
+    let scale = bounds
+        .iter()
+        .chain(&[ox, oy])
+        .fold(1.0f64, |m, v| m.max(v.abs()));
+    let cells = [
+        ox + range.cols.start as f64,
+        oy + range.rows.start as f64,
+        ox + (range.cols.end - 1) as f64,
+        oy + (range.rows.end - 1) as f64,
+    ];
+    (cells, REACH + 1e-9 * scale)
+}
+
 /// The part of the edge a-b near the box of cells [x0, y0, x1, y1], widened by `margin` and a
 /// cell more (so that rounding in the clip cannot cut off a part that matters).
 fn edge_pieces(a: Point, b: Point, [x0, y0, x1, y1]: [f64; 4], margin: f64) -> Option<(f64, f64)> {
@@ -248,20 +254,8 @@ pub fn move_tests(scenario: &Scenario, dirs: usize) -> u64 {
             let (x0, y0, x1, y1) = geom::bounds(&poly);
             let range = cells_near(cols, rows, origin, [x0, y0, x1, y1]);
             let n = poly.len();
-            let (ox, oy) = (origin[0] as f64, origin[1] as f64);
             let width = (range.cols.len() + 4) as u64;
-            let scale = [x0, y0, x1, y1, ox, oy]
-                .iter()
-                .fold(1.0f64, |m, v| m.max(v.abs()));
-            let margin = REACH + 1e-9 * scale;
-            let (cx0, cx1) = (
-                ox + range.cols.start as f64,
-                ox + (range.cols.end - 1) as f64,
-            );
-            let (cy0, cy1) = (
-                oy + range.rows.start as f64,
-                oy + (range.rows.end - 1) as f64,
-            );
+            let (cells, margin) = edge_window([x0, y0, x1, y1], &range, origin);
             // each edge: the rows it spans (a point test per cell of each), and each piece
             // of it indexed in at most 3 x 3 squares, each a move test per cell and direction
             let per_square = (EDGE_BUCKET * EDGE_BUCKET) as u64 * dirs;
@@ -271,7 +265,7 @@ pub fn move_tests(scenario: &Scenario, dirs: usize) -> u64 {
                     let spanned = (a.y.max(b.y).floor() - a.y.min(b.y).ceil() + 1.0)
                         .clamp(0.0, (range.rows.len() + 4) as f64)
                         as u64;
-                    let pieces = edge_pieces(a, b, [cx0, cy0, cx1, cy1], margin)
+                    let pieces = edge_pieces(a, b, cells, margin)
                         .map_or(0, |(t0, t1)| piece_count(a, b, t0, t1))
                         as u64;
                     spanned * width + pieces * 9 * per_square
