@@ -180,10 +180,6 @@ struct Bands {
     edges: Vec<u32>,
 }
 
-fn orient(a: Point, b: Point, c: Point) -> f64 {
-    (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)
-}
-
 impl Bands {
     fn new(z: &[Point], margin: f64) -> Bands {
         let (x0, y0, x1, y1) = geom::bounds(z);
@@ -219,7 +215,8 @@ impl Bands {
         }
     }
 
-    /// `geom::point_in_polygon(p, z)`, decided from the edges of p's band: outside the bounds
+    /// `geom::point_in_polygon(p, z)`, decided from the edges of p's band (which hold every edge
+    /// whose y-range holds p's, as `geom::point_in_polygon_by` needs): outside the bounds
     /// above, below or to the right no edge holds p or crosses its ray to the right.
     fn contains(&self, p: Point, z: &[Point]) -> bool {
         if p.y < self.min.y || p.y > self.max.y || p.x > self.max.x {
@@ -231,27 +228,8 @@ impl Bands {
         } else {
             0
         };
-        let n = z.len();
-        let mut inside = false;
-        for &i in &self.edges[self.start[k] as usize..self.start[k + 1] as usize] {
-            let (a, b) = (z[i as usize], z[(i as usize + 1) % n]);
-            if orient(a, b, p) == 0.0
-                && p.x >= a.x.min(b.x)
-                && p.x <= a.x.max(b.x)
-                && p.y >= a.y.min(b.y)
-                && p.y <= a.y.max(b.y)
-            {
-                return true;
-            }
-            if (a.y > p.y) != (b.y > p.y) {
-                let lhs = (p.x - a.x) * (b.y - a.y);
-                let rhs = (b.x - a.x) * (p.y - a.y);
-                if (b.y > a.y && lhs < rhs) || (b.y < a.y && lhs > rhs) {
-                    inside = !inside;
-                }
-            }
-        }
-        inside
+        let band = &self.edges[self.start[k] as usize..self.start[k + 1] as usize];
+        geom::point_in_polygon_by(p, z, band.iter().map(|&i| i as usize))
     }
 }
 
