@@ -15,6 +15,7 @@
 //! assert!(result.feasible);
 //! ```
 
+pub mod clearance;
 pub mod continuous;
 pub mod error;
 pub mod executor;
