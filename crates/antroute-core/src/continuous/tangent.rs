@@ -7,10 +7,7 @@ use super::*;
 /// with no limit on turns: tangent segments and arcs. None if the circles enclose an end, or if
 /// the graph would exceed its limits (see `try_shortest_path`).
 pub fn shortest_path(start: Point, target: Point, ob: &Obstacles) -> Option<(Vec<Piece>, f64)> {
-    let limits = Limits {
-        source: "",
-        budget: None,
-    };
+    let limits = Limits::NONE;
     try_shortest_path(start, target, ob, &limits).ok().flatten()
 }
 
@@ -33,10 +30,7 @@ pub fn shortest_path_reference(
     target: Point,
     ob: &Obstacles,
 ) -> Option<(Vec<Piece>, f64)> {
-    let limits = Limits {
-        source: "",
-        budget: None,
-    };
+    let limits = Limits::NONE;
     search(start, target, ob, true, &limits).ok().flatten()
 }
 
@@ -83,10 +77,7 @@ pub fn shortest_path_in_class(
     rays: &[Circle],
     word: &[i64],
 ) -> Option<(Vec<Piece>, f64)> {
-    let limits = Limits {
-        source: "",
-        budget: None,
-    };
+    let limits = Limits::NONE;
     try_shortest_path_in_class(start, target, ob, rays, word, &limits)
         .ok()
         .flatten()
@@ -101,10 +92,7 @@ pub fn shortest_path_in_class_reference(
     rays: &[Circle],
     word: &[i64],
 ) -> Option<(Vec<Piece>, f64)> {
-    let limits = Limits {
-        source: "",
-        budget: None,
-    };
+    let limits = Limits::NONE;
     search_in_class(start, target, ob, rays, word, true, &limits)
         .ok()
         .flatten()
@@ -472,6 +460,13 @@ pub struct Limits<'a> {
 }
 
 impl Limits<'_> {
+    /// No budget and no source to name: the infallible entry points, which answer "no path"
+    /// where the bounded ones give an error.
+    pub const NONE: Limits<'static> = Limits {
+        source: "",
+        budget: None,
+    };
+
     pub(super) fn error(&self, message: String) -> Error {
         Error::limit(self.source, "trajectory", message)
     }
