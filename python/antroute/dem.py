@@ -1,0 +1,362 @@
+"""Elevation rasters onto the planning grid: the `[terrain] dem` key of a scenario.
+
+Reads GeoTIFF and anything else GDAL reads (through rasterio, whose wheel bundles GDAL: ESRI
+ASCII grids `.asc`, SRTM `.hgt`, ...), numpy `.npy` arrays of heights in metres (rows x
+columns, row 0 at the south edge), and `.npz` archives laid out as matplotlib's sample DEMs
+(`elevation` with `xmin`, `xmax`, `ymin`, `ymax` in degrees, row 0 at the north edge). The name
+`sample:<file>` reads one of matplotlib's sample data files, such as
+`sample:jacksboro_fault_dem.npz` (USGS, 3 arc-seconds), so that real terrain needs no download.
+
+The result is the height at every grid point of the map, `heights[j, i]` at cell coordinates
+`(origin_x + i, origin_y + j)` (row 0 at the south edge, as `result.pheromone`):
+
+- with `map.geo_origin` and a geo-referenced raster, the raster is reprojected onto the map's
+  local azimuthal equidistant frame (the one `antroute.geo` uses for exports) by
+  `rasterio.warp.reproject`, bilinear;
+- otherwise the raster's samples are taken as lying on the map's cells: sample [0, 0] (the
+  south-west one) at `dem_origin` (cells, default the map's origin), samples `dem_cell_km` apart
+  (default the map's cell size), and heights between samples are bilinear.
+
+Every refusal is a `ScenarioError` that names the scenario file, the key and what is allowed:
+a missing or unreadable file, a wrong shape, heights outside -500 to 9000 m, no-data samples
+inside the map (with how many and where, unless `fill_nodata = true`), a raster that does not
+cover the map (with the uncovered extent).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: Heights a DEM may hold, in metres (the Dead Sea shore to above Everest).
+HEIGHT_RANGE_M = (-500.0, 9000.0)
+#: The most samples read from a raster or array (8192 x 8192), checked before reading.
+MAX_SAMPLES = 8192 * 8192
+#: The largest DEM file read, in bytes.
+MAX_FILE_BYTES = 2 << 30
+SAMPLE_PREFIX = "sample:"
+
+
+def _error(source: str, field: str, message: str) -> Exception:
+    from antroute import ScenarioError
+
+    err = ScenarioError(f"{source}: {field}: {message}")
+    err.path, err.field = source, field
+    return err
+
+
+@dataclass
+class Grid:
+    """The planning grid the DEM is put on (from the scenario's `[map]`)."""
+
+    cols: int
+    rows: int
+    cell_km: float
+    origin: tuple[float, float]
+    geo_origin: tuple[float, float] | None = None
+
+    @classmethod
+    def of(cls, definition: dict[str, Any]) -> Grid:
+        """The grid of a scenario's JSON definition (`Scenario.to_json()`)."""
+        m = definition["map"]
+        cols, rows = m["cells"]
+        geo = m.get("geo_origin")
+        return cls(
+            int(cols),
+            int(rows),
+            float(m["cell_km"]),
+            tuple(m["origin"]),
+            tuple(geo) if geo is not None else None,
+        )
+
+
+@dataclass
+class _Raster:
+    """Samples (north row first, NaN where there is no data) and where they lie."""
+
+    values: np.ndarray
+    transform: Any = None  # an affine.Affine of the raster, for geo-referenced sources
+    crs: Any = None
+
+
+def resolve(path: str, scenario_path: str | None) -> str:
+    """The file a `dem` value names: `sample:<file>` from matplotlib's sample data, a relative
+    path relative to the scenario file's folder."""
+    if path.startswith(SAMPLE_PREFIX):
+        import matplotlib
+
+        return os.path.join(matplotlib.get_data_path(), "sample_data", path[len(SAMPLE_PREFIX) :])
+    if os.path.isabs(path) or not scenario_path or not os.path.exists(scenario_path):
+        return path
+    return os.path.join(os.path.dirname(os.path.abspath(scenario_path)), path)
+
+
+def load(
+    path: str,
+    grid: Grid,
+    *,
+    source: str,
+    dem_origin: tuple[float, float] | None = None,
+    dem_cell_km: float | None = None,
+    fill_nodata: bool = False,
+    field: str = "terrain.dem",
+) -> np.ndarray:
+    """The heights (m) at the grid's points from the DEM file `path` (already resolved), as a
+    float64 array of shape (rows, cols), row 0 at the south edge. `source` names the scenario in
+    errors."""
+    _check_file(path, source, field)
+    raster = _read(path, source, field)
+    if fill_nodata:
+        raster.values = _filled(raster.values, source, field)
+    georeferenced = raster.crs is not None and raster.transform is not None
+    if grid.geo_origin is not None and georeferenced:
+        if dem_origin is not None or dem_cell_km is not None:
+            raise _error(
+                source,
+                "terrain.dem_origin",
+                "a geo-referenced DEM is placed by its "
+                "own coordinates under map.geo_origin; remove dem_origin / dem_cell_km",
+            )
+        heights, covered = _reproject(raster, grid)
+    else:
+        heights, covered = _on_cells(raster, grid, dem_origin, dem_cell_km, source)
+    _check_covered(covered, grid, source, field)
+    _check_nodata(heights, grid, source, field)
+    lo, hi = HEIGHT_RANGE_M
+    bad = (heights < lo) | (heights > hi)
+    if bad.any():
+        j, i = np.argwhere(bad)[0]
+        raise _error(
+            source,
+            field,
+            f"heights must lie from {lo:g} to {hi:g} m; {_points(int(bad.sum()))} "
+            f"do not, the first {heights[j, i]:g} m at cell "
+            f"{_cell(grid, i, j)} (an undeclared no-data value?)",
+        )
+    return heights
+
+
+def _points(n: int) -> str:
+    return f"{n:,} grid point" + ("" if n == 1 else "s")
+
+
+def _cell(grid: Grid, i: int, j: int) -> str:
+    return f"[{grid.origin[0] + i:g}, {grid.origin[1] + j:g}]"
+
+
+def _check_file(path: str, source: str, field: str) -> None:
+    try:
+        st = os.stat(path)
+    except OSError as e:
+        raise _error(source, field, f"{path}: {e.strerror or e}") from None
+    import stat
+
+    if not stat.S_ISREG(st.st_mode):
+        raise _error(source, field, f"{path}: not a regular file")
+    if st.st_size > MAX_FILE_BYTES:
+        raise _error(source, field, f"{path}: {st.st_size:,} bytes; at most {MAX_FILE_BYTES:,}")
+
+
+def _check_shape(shape: tuple[int, ...], path: str, source: str, field: str) -> None:
+    if len(shape) != 2 or min(shape) < 2:
+        raise _error(
+            source,
+            field,
+            f"{path}: heights must be a 2-D grid of at least 2 x 2 "
+            f"samples, got shape {tuple(shape)}",
+        )
+    if shape[0] * shape[1] > MAX_SAMPLES:
+        raise _error(
+            source,
+            field,
+            f"{path}: {shape[0]} x {shape[1]} samples; at most {MAX_SAMPLES:,} (8192 x 8192)",
+        )
+
+
+def _as_heights(values: Any, path: str, source: str, field: str) -> np.ndarray:
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "iuf":
+        raise _error(source, field, f"{path}: heights must be numbers, got dtype {arr.dtype}")
+    return arr.astype(np.float64)
+
+
+def _read(path: str, source: str, field: str) -> _Raster:
+    if path.endswith(".npy"):
+        try:
+            mm = np.load(path, mmap_mode="r", allow_pickle=False)
+        except (OSError, ValueError) as e:
+            raise _error(source, field, f"{path}: not a numpy .npy array ({e})") from None
+        _check_shape(mm.shape, path, source, field)
+        # a .npy has row 0 at the south edge (as `result.pheromone`); rasters list north first
+        return _Raster(_as_heights(mm, path, source, field)[::-1].copy())
+    if path.endswith(".npz"):
+        return _read_npz(path, source, field)
+    import rasterio
+    from rasterio.errors import RasterioError
+
+    try:
+        with rasterio.open(path) as src:
+            _check_shape((src.height, src.width), path, source, field)
+            band = src.read(1, masked=True)
+            values = _as_heights(band.astype(np.float64).filled(np.nan), path, source, field)
+            crs = src.crs if src.crs else None
+            transform = src.transform if crs is not None else None
+    except RasterioError as e:
+        raise _error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
+    return _Raster(values, transform, crs)
+
+
+def _read_npz(path: str, source: str, field: str) -> _Raster:
+    keys = ("elevation", "xmin", "xmax", "ymin", "ymax")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if not all(k in z for k in keys):
+                raise _error(
+                    source,
+                    field,
+                    f"{path}: an .npz DEM holds {', '.join(keys)} "
+                    f"(matplotlib's sample layout), got {', '.join(z.files)}",
+                )
+            _check_shape(z["elevation"].shape, path, source, field)
+            values = _as_heights(z["elevation"], path, source, field)
+            x0, x1, y0, y1 = (float(z[k]) for k in keys[1:])
+    except (OSError, ValueError) as e:
+        raise _error(source, field, f"{path}: not a numpy .npz archive ({e})") from None
+    from rasterio.crs import CRS
+    from rasterio.transform import from_bounds
+
+    rows, cols = values.shape
+    # matplotlib's sample: the first row is the north one (its 'ymin' is the larger latitude)
+    north, south = max(y0, y1), min(y0, y1)
+    transform = from_bounds(min(x0, x1), south, max(x0, x1), north, cols, rows)
+    return _Raster(values, transform, CRS.from_epsg(4326))
+
+
+def _filled(values: np.ndarray, source: str, field: str) -> np.ndarray:
+    missing = np.isnan(values)
+    if not missing.any():
+        return values
+    if missing.all():
+        raise _error(source, field, "fill_nodata: the DEM has no data at all to fill from")
+    from rasterio.fill import fillnodata
+
+    size = max(values.shape)
+    out = fillnodata(
+        np.where(missing, 0.0, values),
+        mask=(~missing).astype(np.uint8),
+        max_search_distance=float(size),
+    )
+    return np.asarray(out, dtype=np.float64)
+
+
+def _reproject(raster: _Raster, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear reprojection onto the grid's points, and which points the raster covers."""
+    from pyproj import Transformer
+    from rasterio.crs import CRS
+    from rasterio.transform import Affine
+    from rasterio.warp import Resampling, reproject
+
+    lat0, lon0 = grid.geo_origin  # type: ignore[misc]
+    local = CRS.from_proj4(f"+proj=aeqd +lat_0={lat0} +lon_0={lon0} +x_0=0 +y_0=0 +ellps=WGS84")
+    cell_m = grid.cell_km * 1e3
+    x0, y0 = grid.origin
+    # pixel (c, r) of the north-up destination has its centre on grid point (c, rows - 1 - r)
+    dst_transform = Affine(
+        cell_m, 0.0, (x0 - 0.5) * cell_m, 0.0, -cell_m, (y0 + grid.rows - 0.5) * cell_m
+    )
+    dst = np.full((grid.rows, grid.cols), np.nan)
+    reproject(
+        source=raster.values,
+        destination=dst,
+        src_transform=raster.transform,
+        src_crs=raster.crs,
+        src_nodata=np.nan,
+        dst_transform=dst_transform,
+        dst_crs=local,
+        dst_nodata=np.nan,
+        resampling=Resampling.bilinear,
+    )
+    # coverage: a grid point is covered if it lies within the raster's sample centres
+    xs = (x0 + np.arange(grid.cols)) * cell_m
+    ys = (y0 + np.arange(grid.rows)) * cell_m
+    gx, gy = np.meshgrid(xs, ys)
+    to_src = Transformer.from_crs(local, raster.crs, always_xy=True)
+    sx, sy = to_src.transform(gx, gy)
+    col, row = ~raster.transform * (np.asarray(sx), np.asarray(sy))
+    rows, cols = raster.values.shape
+    eps = 1e-6
+    covered = (col >= 0.5 - eps) & (col <= cols - 0.5 + eps)
+    covered &= (row >= 0.5 - eps) & (row <= rows - 0.5 + eps)
+    return dst[::-1].copy(), covered
+
+
+def _on_cells(
+    raster: _Raster,
+    grid: Grid,
+    dem_origin: tuple[float, float] | None,
+    dem_cell_km: float | None,
+    source: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear over samples placed on the map's cells, and which grid points they cover."""
+    south_first = raster.values[::-1]
+    ox, oy = grid.origin if dem_origin is None else dem_origin
+    for name, v in (("terrain.dem_origin", ox), ("terrain.dem_origin", oy)):
+        if not math.isfinite(v):
+            raise _error(source, name, f"must be finite cell coordinates, got {v!r}")
+    step = 1.0 if dem_cell_km is None else dem_cell_km / grid.cell_km
+    rows, cols = south_first.shape
+    u = (grid.origin[0] + np.arange(grid.cols) - ox) / step  # sample column of each grid column
+    v = (grid.origin[1] + np.arange(grid.rows) - oy) / step
+    eps = 1e-9
+    cu = (u >= -eps) & (u <= cols - 1 + eps)
+    cv = (v >= -eps) & (v <= rows - 1 + eps)
+    covered = cv[:, None] & cu[None, :]
+    u = np.clip(u, 0, cols - 1)
+    v = np.clip(v, 0, rows - 1)
+    i0 = np.minimum(np.floor(u).astype(np.int64), cols - 2)
+    j0 = np.minimum(np.floor(v).astype(np.int64), rows - 2)
+    fu = (u - i0)[None, :]
+    fv = (v - j0)[:, None]
+    a = south_first[np.ix_(j0, i0)]
+    b = south_first[np.ix_(j0, i0 + 1)]
+    c = south_first[np.ix_(j0 + 1, i0)]
+    d = south_first[np.ix_(j0 + 1, i0 + 1)]
+    # a weight of exactly 0 must not let a NaN neighbour in: blend only where it counts
+    with np.errstate(invalid="ignore"):
+        low = np.where(fu == 0, a, np.where(fu == 1, b, a * (1 - fu) + b * fu))
+        high = np.where(fu == 0, c, np.where(fu == 1, d, c * (1 - fu) + d * fu))
+        heights = np.where(fv == 0, low, np.where(fv == 1, high, low * (1 - fv) + high * fv))
+    return heights, covered
+
+
+def _check_covered(covered: np.ndarray, grid: Grid, source: str, field: str) -> None:
+    if covered.all():
+        return
+    js, is_ = np.nonzero(~covered)
+    raise _error(
+        source,
+        field,
+        f"the DEM does not cover the map: {len(js):,} of {_points(covered.size)} lie "
+        f"outside it, cells x "
+        f"{grid.origin[0] + is_.min():g} to {grid.origin[0] + is_.max():g}, y "
+        f"{grid.origin[1] + js.min():g} to {grid.origin[1] + js.max():g}",
+    )
+
+
+def _check_nodata(heights: np.ndarray, grid: Grid, source: str, field: str) -> None:
+    missing = ~np.isfinite(heights)
+    if not missing.any():
+        return
+    js, is_ = np.nonzero(missing)
+    raise _error(
+        source,
+        field,
+        f"{_points(len(js))} inside the map have no data, cells x "
+        f"{grid.origin[0] + is_.min():g} to {grid.origin[0] + is_.max():g}, y "
+        f"{grid.origin[1] + js.min():g} to {grid.origin[1] + js.max():g}; set "
+        "terrain.fill_nodata = true to fill them from their neighbours",
+    )
