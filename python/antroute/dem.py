@@ -133,8 +133,8 @@ def load(
         raise _error(
             source,
             field,
-            f"heights must lie from {lo:g} to {hi:g} m; {_points(int(bad.sum()))} "
-            f"do not, the first {heights[j, i]:g} m at cell "
+            f"heights must lie from {lo:g} to {hi:g} m; outside that at "
+            f"{_points(int(bad.sum()))}, the first {heights[j, i]:g} m at cell "
             f"{_cell(grid, i, j)} (an undeclared no-data value?)",
         )
     return heights
@@ -340,8 +340,8 @@ def _check_covered(covered: np.ndarray, grid: Grid, source: str, field: str) -> 
     raise _error(
         source,
         field,
-        f"the DEM does not cover the map: {len(js):,} of {_points(covered.size)} lie "
-        f"outside it, cells x "
+        f"the DEM does not cover the map: it misses {len(js):,} of its "
+        f"{_points(covered.size)}, cells x "
         f"{grid.origin[0] + is_.min():g} to {grid.origin[0] + is_.max():g}, y "
         f"{grid.origin[1] + js.min():g} to {grid.origin[1] + js.max():g}",
     )
@@ -355,7 +355,7 @@ def _check_nodata(heights: np.ndarray, grid: Grid, source: str, field: str) -> N
     raise _error(
         source,
         field,
-        f"{_points(len(js))} inside the map have no data, cells x "
+        f"no data at {_points(len(js))} inside the map, cells x "
         f"{grid.origin[0] + is_.min():g} to {grid.origin[0] + is_.max():g}, y "
         f"{grid.origin[1] + js.min():g} to {grid.origin[1] + js.max():g}; set "
         "terrain.fill_nodata = true to fill them from their neighbours",
