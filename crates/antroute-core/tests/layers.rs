@@ -59,7 +59,7 @@ fn unit_of(rel: &Path) -> String {
 }
 
 /// The units named by `crate::` paths in the code of `text` outside its test module (test code
-/// may use any layer).
+/// may use any layer, in the file or in a `tests.rs` of its own).
 fn imports(text: &str) -> Vec<String> {
     let code = text.split("#[cfg(test)]\nmod tests").next().unwrap();
     let mut out = Vec::new();
@@ -104,6 +104,20 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// True if `rel` is a module's test file (`motion/tests.rs`): test code, which may use any layer.
+/// Only when the module beside it (`motion/mod.rs` or `motion.rs`) declares it test-only, so that
+/// no code outside the tests can hide in a file of that name.
+fn is_test_file(src: &Path, rel: &Path) -> bool {
+    if rel.file_name().is_none_or(|n| n != "tests.rs") {
+        return false;
+    }
+    let folder = src.join(rel.parent().unwrap());
+    let declares = |parent: PathBuf| {
+        std::fs::read_to_string(parent).is_ok_and(|text| text.contains("#[cfg(test)]\nmod tests;"))
+    };
+    declares(folder.join("mod.rs")) || declares(folder.with_extension("rs"))
+}
+
 #[test]
 fn every_module_imports_only_from_below() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
@@ -115,7 +129,7 @@ fn every_module_imports_only_from_below() {
     for file in &files {
         let rel = file.strip_prefix(&src).unwrap();
         let unit = unit_of(rel);
-        if unit == "lib" {
+        if unit == "lib" || is_test_file(&src, rel) {
             continue;
         }
         let Some(&own) = layer.get(unit.as_str()) else {
@@ -157,4 +171,11 @@ fn the_check_sees_an_import_from_above() {
     );
     assert_eq!(unit_of(Path::new("planner/aco/walk.rs")), "planner");
     assert_eq!(unit_of(Path::new("scenario/headings.rs")), "scenario");
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    // declared `#[cfg(test)] mod tests;` in scenario.rs and motion/mod.rs: test code
+    assert!(is_test_file(&src, Path::new("scenario/tests.rs")));
+    assert!(is_test_file(&src, Path::new("motion/tests.rs")));
+    // no such declaration beside it: checked as code
+    assert!(!is_test_file(&src, Path::new("planner/tests.rs")));
+    assert!(!is_test_file(&src, Path::new("motion/lattice.rs")));
 }

@@ -1,13 +1,10 @@
 //! Reading a scenario's text with its work bounded before the parser runs: the file's size and
-//! kind, a pre-scan that counts radars, zones and values (a TOML parse holds about 2 kB per radar),
-//! and the `[x, y]` pairs that must have exactly two values.
+//! kind, and a pre-scan that counts radars, zones and values (a TOML parse holds about 2 kB per
+//! radar).
 
 use super::{MAX_NO_FLY_ZONES, MAX_RADARS, MAX_TOTAL_VERTICES};
 use crate::error::{Error, Location, Result};
-use serde::de::{self, Deserialize, Deserializer, IgnoredAny, SeqAccess, Visitor};
-use std::fmt;
 use std::io::Read;
-use std::marker::PhantomData;
 use std::path::Path;
 
 /// Largest scenario text read, bytes (64 MiB), from a file or a string.
@@ -250,106 +247,6 @@ pub(crate) fn precheck(text: &str, source: &str) -> Result<()> {
         ));
     }
     Ok(())
-}
-
-/// How a pair of numbers is written in messages: `must be [x, y], got 3 values`.
-pub(crate) trait Shape {
-    const TEXT: &'static str;
-}
-/// A place in cell units.
-pub(crate) struct Xy;
-impl Shape for Xy {
-    const TEXT: &'static str = "[x, y]";
-}
-/// The map's size.
-pub(crate) struct ColumnsRows;
-impl Shape for ColumnsRows {
-    const TEXT: &'static str = "[columns, rows]";
-}
-/// A WGS-84 position.
-pub(crate) struct LatLon;
-impl Shape for LatLon {
-    const TEXT: &'static str = "[latitude, longitude]";
-}
-/// A range of headings.
-pub(crate) struct FromTo;
-impl Shape for FromTo {
-    const TEXT: &'static str = "[from, to]";
-}
-
-/// Exactly two values: serde's `[T; 2]` refuses too few but silently drops extra ones.
-struct Pair<T, S>([T; 2], PhantomData<S>);
-
-impl<'de, T: Deserialize<'de>, S: Shape> Deserialize<'de> for Pair<T, S> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        struct Two<T, S>(PhantomData<(T, S)>);
-        impl<'de, T: Deserialize<'de>, S: Shape> Visitor<'de> for Two<T, S> {
-            type Value = Pair<T, S>;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str(S::TEXT)
-            }
-            fn visit_seq<A: SeqAccess<'de>>(
-                self,
-                mut seq: A,
-            ) -> std::result::Result<Self::Value, A::Error> {
-                let Some(x) = seq.next_element::<T>()? else {
-                    return Err(de::Error::invalid_length(0, &self));
-                };
-                let Some(y) = seq.next_element::<T>()? else {
-                    return Err(de::Error::invalid_length(1, &self));
-                };
-                let mut n = 2;
-                while seq.next_element::<IgnoredAny>()?.is_some() {
-                    n += 1;
-                }
-                if n != 2 {
-                    return Err(de::Error::invalid_length(n, &self));
-                }
-                Ok(Pair([x, y], PhantomData))
-            }
-        }
-        d.deserialize_seq(Two(PhantomData))
-    }
-}
-
-/// `deserialize_with` for a pair `[T; 2]`.
-pub(crate) fn pair<'de, D: Deserializer<'de>, T: Deserialize<'de>, S: Shape>(
-    d: D,
-) -> std::result::Result<[T; 2], D::Error> {
-    Pair::<T, S>::deserialize(d).map(|p| p.0)
-}
-
-/// `deserialize_with` for an optional pair.
-pub(crate) fn optional_pair<'de, D: Deserializer<'de>, T: Deserialize<'de>, S: Shape>(
-    d: D,
-) -> std::result::Result<Option<[T; 2]>, D::Error> {
-    Option::<Pair<T, S>>::deserialize(d).map(|p| p.map(|p| p.0))
-}
-
-/// `deserialize_with` for a list of pairs (a polygon's vertices).
-pub(crate) fn pairs<'de, D: Deserializer<'de>, T: Deserialize<'de>, S: Shape>(
-    d: D,
-) -> std::result::Result<Vec<[T; 2]>, D::Error> {
-    Vec::<Pair<T, S>>::deserialize(d).map(|v| v.into_iter().map(|p| p.0).collect())
-}
-
-/// The allowed values of the whole-number keys, where serde's own wording ("a whole number of
-/// at least 0" for a `u32`) would mislead.
-pub(crate) fn whole_number_rule(field: &str, message: String) -> String {
-    let rule = match field {
-        "map.cells[0]" | "map.cells[1]" => {
-            format!("a whole number from 2 to {}", super::MAX_MAP_SIDE)
-        }
-        "uav.headings" => "8 or 16".to_string(),
-        _ => return message,
-    };
-    match message
-        .strip_prefix("must be a whole number")
-        .and_then(|rest| rest.split_once(", got "))
-    {
-        Some((_, got)) => format!("must be {rule}, got {got}"),
-        None => message,
-    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,172 @@
+//! Loading a scenario from TOML or JSON text or a file, with each error located at the file, line
+//! and field it is about; and writing it back as TOML.
+
+use super::{Scenario, input};
+use crate::error::{Error, Location, Result};
+use std::path::Path;
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// The line of a key path such as `radar[2].radius` in TOML text: of the value itself, or of the
+/// deepest table on the way when the key is absent (a default that was refused).
+fn field_line(text: &str, field: &str) -> Option<usize> {
+    use toml::de::{DeTable, DeValue};
+    let doc = DeTable::parse(text).ok()?;
+    let mut table: &DeTable = doc.get_ref();
+    let mut span = None;
+    let parts: Vec<&str> = field.split('.').filter(|p| !p.is_empty()).collect();
+    for (i, part) in parts.iter().enumerate() {
+        let (name, index) = match part.find('[') {
+            Some(b) => (
+                &part[..b],
+                part[b + 1..part.len() - 1].parse::<usize>().ok(),
+            ),
+            None => (*part, None),
+        };
+        let Some((_, mut value)) = table.iter().find(|(k, _)| k.get_ref().as_ref() == name) else {
+            break;
+        };
+        span = Some(value.span());
+        if let Some(ix) = index {
+            match value.get_ref() {
+                DeValue::Array(items) if ix < items.len() => {
+                    value = &items[ix];
+                    span = Some(value.span());
+                }
+                _ => break,
+            }
+        }
+        match value.get_ref() {
+            DeValue::Table(t) if i + 1 < parts.len() => table = t,
+            _ => break,
+        }
+    }
+    span.map(|s| line_of(text, s.start))
+}
+
+impl Scenario {
+    /// Parses and validates a scenario from TOML text; `source` names the file in error messages.
+    pub fn from_toml_str(text: &str, source: &str) -> Result<Scenario> {
+        let located = |mut field: String, err: toml::de::Error| {
+            let raw = err.message().trim();
+            let mut message = crate::error::humanize(raw);
+            if let Some(name) = raw
+                .strip_prefix("missing field `")
+                .map(|r| r.trim_end_matches('`'))
+            {
+                field = if field.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{field}.{name}")
+                };
+            }
+            message = whole_number_rule(&field, message);
+            if raw == "duplicate key"
+                && let Some(span) = err.span()
+                && let Some(key) = text.get(span.clone())
+            {
+                message = format!("the key `{}` is given twice", key.trim());
+            }
+            Error::Scenario {
+                location: Location {
+                    source: source.to_string(),
+                    field,
+                    line: err.span().map(|s| line_of(text, s.start)),
+                },
+                message,
+            }
+        };
+        input::precheck(text, source)?;
+        let de = toml::Deserializer::parse(text).map_err(|e| located(String::new(), e))?;
+        let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { path };
+            located(field, e.into_inner())
+        })?;
+        scenario.validate(source).map_err(|e| match e {
+            Error::Scenario {
+                mut location,
+                message,
+            } => {
+                location.line = field_line(text, &location.field);
+                Error::Scenario { location, message }
+            }
+            Error::Limit {
+                mut location,
+                message,
+            } => {
+                location.line = field_line(text, &location.field);
+                Error::Limit { location, message }
+            }
+            other => other,
+        })?;
+        Ok(scenario)
+    }
+
+    /// Parses and validates a scenario from a JSON object with the TOML keys (as `to_json` and the
+    /// geographic loaders write it); `source` names it in error messages.
+    pub fn from_json_str(text: &str, source: &str) -> Result<Scenario> {
+        input::precheck(text, source)?;
+        let mut de = serde_json::Deserializer::from_str(text);
+        let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            let mut field = if path == "." { String::new() } else { path };
+            let raw = e.inner().to_string();
+            let (raw, line) = crate::error::split_json_position(&raw);
+            if let Some(name) = raw
+                .strip_prefix("missing field `")
+                .map(|r| r.trim_end_matches('`'))
+            {
+                field = if field.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{field}.{name}")
+                };
+            }
+            let message = whole_number_rule(&field, crate::error::humanize(raw));
+            Error::Scenario {
+                location: Location {
+                    source: source.to_string(),
+                    field,
+                    line,
+                },
+                message,
+            }
+        })?;
+        scenario.validate(source)?;
+        Ok(scenario)
+    }
+
+    /// Reads, parses and validates a scenario file: a regular file of at most
+    /// [`MAX_SCENARIO_BYTES`](super::MAX_SCENARIO_BYTES), refused before reading otherwise.
+    pub fn from_file(path: &Path) -> Result<Scenario> {
+        let text = input::read_text(path)?;
+        Scenario::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The scenario as TOML text that `from_toml_str` reads back to an equal scenario.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario always serialises to TOML")
+    }
+}
+
+/// The allowed values of the whole-number keys, where serde's own wording ("a whole number of
+/// at least 0" for a `u32`) would mislead.
+fn whole_number_rule(field: &str, message: String) -> String {
+    let rule = match field {
+        "map.cells[0]" | "map.cells[1]" => {
+            format!("a whole number from 2 to {}", super::MAX_MAP_SIDE)
+        }
+        "uav.headings" => "8 or 16".to_string(),
+        _ => return message,
+    };
+    match message
+        .strip_prefix("must be a whole number")
+        .and_then(|rest| rest.split_once(", got "))
+    {
+        Some((_, got)) => format!("must be {rule}, got {got}"),
+        None => message,
+    }
+}
