@@ -6,6 +6,7 @@ pub mod aco;
 pub mod grid;
 pub mod hybrid;
 pub mod lattice;
+mod lattice_colony;
 pub mod rrt;
 mod rules;
 pub mod search;

@@ -3,22 +3,23 @@
 use super::PARALLEL_MIN_CELLS;
 use super::params::{AcoParams, PheromoneOn, Variant};
 use super::refine::refine;
+use super::space::ColonySpace;
+use super::step::MoveTable;
 use super::trail::Trail;
 use super::walk::{Dispenser, Hops, LANES, StartWheel, Tour, Walk, Walker};
 use crate::executor::{IterationStats, IterativeSolver, RouteView, Termination};
 use crate::geom::Point;
 use crate::planner::team::Team;
 use crate::planner::{ColonyReport, Outcome, PathSource};
-use crate::world::World;
 
-/// The colony's state between iterations.
-pub struct Colony<'w> {
-    pub(super) world: &'w World,
+/// The colony's state between iterations, over the space `S` of slot width `D`.
+pub struct Colony<'w, S: ColonySpace<D>, const D: usize> {
+    pub(super) space: &'w S,
     pub(super) params: AcoParams,
     /// What the walks read, on cache lines of its own.
-    pub(super) walk: Walk,
+    pub(super) walk: Walk<D>,
     /// The wheel of this iteration's first moves.
-    pub(super) start_wheel: StartWheel,
+    pub(super) start_wheel: StartWheel<D>,
     /// Pheromone per cell or per move (`PheromoneOn`).
     pub(super) trail: Trail,
     pub(super) decay_alpha: f64,
@@ -47,23 +48,21 @@ pub struct Colony<'w> {
     pub(super) broken: bool,
 }
 
-impl<'w> Colony<'w> {
-    /// A colony of `threads` walkers over the move weights `weights` (`move_weights`), whose
-    /// helper threads (with `threads` > 1) are `team`.
+impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
+    /// A colony of `threads` walkers over `space` (which `check_space` passed) and its move
+    /// weights `weights` (checked for it: `MoveTable::check_fits`), whose helper threads (with
+    /// `threads` > 1) are `team`.
     pub(super) fn new(
-        world: &'w World,
+        space: &'w S,
         params: AcoParams,
         seed: u64,
         threads: usize,
-        weights: std::sync::Arc<Vec<f32>>,
+        weights: std::sync::Arc<MoveTable>,
         team: Option<std::sync::Arc<Team>>,
     ) -> Self {
-        let lattice = &world.lattice;
-        let cells = lattice.cell_count();
-        let dirs = lattice.dirs.len();
-        let max_steps = params
-            .max_steps
-            .unwrap_or(4 * (lattice.cols + lattice.rows));
+        let cells = space.node_count();
+        let dirs = space.slot_count();
+        let max_steps = params.max_steps.unwrap_or(space.default_max_steps());
         let slots = match params.pheromone {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
@@ -73,12 +72,10 @@ impl<'w> Colony<'w> {
             Variant::Mmas => LANES,
         }
         .min(params.ants.div_ceil(threads));
-        // a walk ends at the step limit and never revisits a cell
+        // a walk ends at the step limit and never revisits a node
         let max_moves = max_steps.min(cells - 1);
-        let margin = lattice
-            .offsets
-            .iter()
-            .map(|o| o.unsigned_abs())
+        let margin = (0..dirs)
+            .map(|k| space.slot_offset(k).unsigned_abs())
             .max()
             .unwrap_or(0);
         let walkers = (0..threads)
@@ -88,24 +85,24 @@ impl<'w> Colony<'w> {
         Colony {
             walk: Walk {
                 seed,
-                start: world.start_index(),
-                target: world.target_index(),
+                start: space.start_node(),
+                target: space.target_node(),
                 max_steps,
                 dirs,
                 margin,
                 cells,
                 max_moves,
                 weights,
-                hops: Hops::new(lattice),
+                hops: Hops::new(space),
             },
             start_wheel: StartWheel {
-                cumulative: [0.0; 16],
+                cumulative: [0.0; D],
                 total: 0.0,
                 key: 0,
             },
             team,
             walkers,
-            world,
+            space,
             decay_alpha: (1.0 - params.rho).powf(params.alpha),
             trail,
             // only the paper's rule sums deposits per slot
@@ -129,7 +126,8 @@ impl<'w> Colony<'w> {
         }
     }
 
-    /// Index of the pheromone a move from `cell` along `k` to `next` reads and reinforces.
+    /// Index of the pheromone a move from node `cell` along slot `k` to `next` reads and
+    /// reinforces.
     #[inline]
     pub(super) fn slot(&self, cell: usize, k: u8, next: usize) -> usize {
         match self.params.pheromone {
@@ -138,22 +136,24 @@ impl<'w> Colony<'w> {
         }
     }
 
-    /// Follows the highest pheromone from the start under the motion constraints; None where the
-    /// trail dead-ends or runs past the step limit (it cannot revisit a cell, so a loop ends so).
+    /// Follows the highest pheromone from the start over the allowed moves; None where the
+    /// trail dead-ends or runs past the step limit (it cannot revisit a node, so a loop ends so).
     pub(super) fn pheromone_route(&self) -> Option<Vec<u32>> {
-        let lattice = &self.world.lattice;
-        let mut visited = vec![false; lattice.cell_count()];
-        let (mut cell, mut prev) = (self.walk.start, None);
+        let hops = &self.walk.hops;
+        let weights = &self.walk.weights.weights;
+        let mut visited = vec![false; self.walk.cells];
+        let (mut cell, mut turns) = (self.walk.start, &hops.first);
         visited[cell] = true;
         let mut path = vec![cell as u32];
         for _ in 0..self.walk.max_steps {
             let base = cell * self.walk.dirs;
             let mut best: Option<(u8, usize, f64)> = None;
-            for &k in lattice.next_dirs(prev) {
-                if self.walk.weights[base + k as usize] == 0.0 {
+            for (&k, &offset) in turns.dirs[..turns.len].iter().zip(&turns.offsets) {
+                if weights[base + k as usize] == 0.0 {
                     continue;
                 }
-                let next = lattice.step(cell, k);
+                // a node: a move of non-zero weight lands on one (`MoveTable`)
+                let next = (cell as isize + offset) as usize;
                 if visited[next] {
                     continue;
                 }
@@ -165,7 +165,7 @@ impl<'w> Colony<'w> {
             let (k, next, _) = best?;
             visited[next] = true;
             path.push(next as u32);
-            (cell, prev) = (next, Some(k));
+            (cell, turns) = (next, &hops.turns[k as usize]);
             if cell == self.walk.target {
                 return Some(path);
             }
@@ -173,9 +173,10 @@ impl<'w> Colony<'w> {
         None
     }
 
-    /// Pheromone per cell for the map: the cell's value, or the sum over its outgoing moves.
+    /// Pheromone for the map: per node, its value or the sum over its outgoing moves, made the
+    /// map's by the space (`ColonySpace::pheromone_map`).
     pub(super) fn pheromone_map(&self) -> Vec<f64> {
-        let cells = self.world.lattice.cell_count();
+        let cells = self.walk.cells;
         let mut map = vec![0.0; cells];
         // the cells from `first` on
         let fill = |part: &mut [f64], first: usize| {
@@ -196,20 +197,13 @@ impl<'w> Colony<'w> {
             }
             _ => fill(&mut map, 0),
         }
-        map
+        self.space.pheromone_map(map)
     }
 
     pub(super) fn finish(self, termination: Termination, threads: usize) -> Outcome {
-        let lattice = &self.world.lattice;
-        let length_of = |cells: &[u32]| -> f64 {
-            cells
-                .windows(2)
-                .map(|w| {
-                    lattice
-                        .point(w[0] as usize)
-                        .dist(lattice.point(w[1] as usize))
-                })
-                .sum()
+        let space = self.space;
+        let length_of = |nodes: &[u32]| -> f64 {
+            space.route_length(&nodes.iter().map(|&c| c as usize).collect::<Vec<_>>())
         };
         let (colony_route, source) = match (self.pheromone_route(), &self.best) {
             (Some(p), _) => (Some(p), Some(PathSource::Pheromone)),
@@ -227,7 +221,7 @@ impl<'w> Colony<'w> {
             // same result again, which only a shorter one replaces: it is skipped.
             let mut refined: Vec<&[u32]> = colony_route.as_deref().into_iter().collect();
             let mut settled = Vec::new();
-            refine(self.world, r, &mut settled);
+            refine(space, r, &mut settled);
             let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
             for tour in self.archive.iter().chain(&self.epoch_best) {
                 if refined.contains(&&tour.cells[..]) {
@@ -235,7 +229,7 @@ impl<'w> Colony<'w> {
                 }
                 refined.push(&tour.cells);
                 let mut candidate = to_cells(&tour.cells);
-                refine(self.world, &mut candidate, &mut settled);
+                refine(space, &mut candidate, &mut settled);
                 let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
                 if l < best_len - 1e-9 {
                     (*r, best_len) = (candidate, l);
@@ -247,7 +241,7 @@ impl<'w> Colony<'w> {
             .map(|r| r.iter().map(|&c| c as u32).collect::<Vec<_>>())
             .map(|r| length_of(&r));
         let points: Option<Vec<Point>> =
-            route.map(|cells| cells.iter().map(|&c| lattice.point(c)).collect());
+            route.map(|nodes| nodes.iter().map(|&c| space.waypoint(c)).collect());
         let steps_first_iteration = self.per_iteration.first().map_or(0, |s| s.steps);
         Outcome {
             route: points,
@@ -271,7 +265,7 @@ impl<'w> Colony<'w> {
     }
 }
 
-impl IterativeSolver for Colony<'_> {
+impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
     fn next_iter(&mut self) -> IterationStats {
         let ants = self.params.ants;
         self.start_wheel = self.start_wheel();
@@ -377,7 +371,7 @@ impl IterativeSolver for Colony<'_> {
     fn best_route(&self) -> Option<RouteView<'_>> {
         let (w, k) = self.arrived[self.iteration_best?];
         let tour = &self.walkers[w as usize].log.tours[k as usize];
-        Some(RouteView::ids(&tour.cells, &self.world.lattice))
+        Some(RouteView::ids(&tour.cells, self.space))
     }
 }
 

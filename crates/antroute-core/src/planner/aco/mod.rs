@@ -1,4 +1,5 @@
-//! The paper's improved ant colony over the lattice (sections 3 and 4.6).
+//! The paper's improved ant colony over the lattice (sections 3 and 4.6), or over any space that
+//! gives what it walks over (`ColonySpace`).
 //!
 //! Ants start at the start and walk, never revisiting a cell, until they reach the target, dead-end
 //! or exceed the step limit. Each move is drawn by roulette wheel with probability proportional to
@@ -6,8 +7,9 @@
 //! lives on cells and follows the ant-cycle update (eqs. 6 and 7). The route is read off the best
 //! pheromone, falling back to the best ant's path where that trail loops or dead-ends.
 //!
-//! Where each part lives: `params` (the parameters and their validation), `streams` (the ants'
-//! random streams), `weights` (the static eta^beta lambda^gamma of every move), `trail` (the
+//! Where each part lives: `space` (what the colony needs of a state space), `params` (the
+//! parameters and their validation), `streams` (the ants' random streams), `weights` (the
+//! exponent arithmetic of every move's static eta^beta lambda^gamma), `trail` (the
 //! pheromone and its update), `walk` (lanes, walkers, the first move), `step` (the hot loop: one
 //! move drawn by roulette wheel, with its proofs), `colony` (one iteration, restarts, the route
 //! read off the pheromone), `refine` (local improvement), `pool` (buffers kept between colonies).
@@ -16,6 +18,7 @@ mod colony;
 mod params;
 mod pool;
 mod refine;
+mod space;
 mod step;
 mod streams;
 mod trail;
@@ -28,7 +31,9 @@ pub use params::{
     MAX_TIME_LIMIT_S, MAX_WALKS, PHEROMONES, PheromoneOn, RADAR_MODES, RadarMode, VARIANTS,
     Variant,
 };
+pub use space::ColonySpace;
 pub(crate) use walk::LANES;
+pub use weights::{Powers, static_weight};
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
@@ -39,8 +44,7 @@ use crate::planner::{
 };
 use crate::world::World;
 use std::time::{Duration, Instant};
-use step::check_walk;
-use weights::move_weights;
+use step::{MoveTable, check_space};
 
 /// The ant colony as a planner (`aco`).
 pub struct AntColony;
@@ -85,7 +89,7 @@ impl Configured for AcoParams {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => states,
         };
-        let threads = threads_for(world, self) as u64;
+        let threads = threads_for(world.lattice.cell_count(), self) as u64;
         let per_slot = match self.variant {
             Variant::Paper => 24,
             Variant::Mmas => 16,
@@ -159,12 +163,12 @@ impl Configured for AcoParams {
 /// Smallest map on which `threads = 0` walks ants in parallel.
 pub const PARALLEL_MIN_CELLS: usize = 128 * 128;
 
-/// The threads a colony with `params` walks on: `params.threads`, or for 0 every core the process
-/// may use on maps of at least `PARALLEL_MIN_CELLS` cells when two threads prove faster than one
-/// on this machine (`team::threads_pay`), and one otherwise.
-pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
+/// The threads a colony with `params` walks on over `nodes` nodes: `params.threads`, or for 0
+/// every core the process may use on spaces of at least `PARALLEL_MIN_CELLS` nodes when two
+/// threads prove faster than one on this machine (`team::threads_pay`), and one otherwise.
+pub(crate) fn threads_for(nodes: usize, params: &AcoParams) -> usize {
     match params.threads {
-        0 if world.lattice.cell_count() >= PARALLEL_MIN_CELLS && threads_pay() => {
+        0 if nodes >= PARALLEL_MIN_CELLS && threads_pay() => {
             // not rayon's global pool, which would start threads that no plan uses
             cores()
         }
@@ -173,10 +177,22 @@ pub(crate) fn threads_for(world: &World, params: &AcoParams) -> usize {
     }
 }
 
-/// Runs the colony on `world` and returns its route, or no route when the target is unreachable.
-/// `started` is when the plan began: a time limit counts from it, set-up included.
+/// Runs the colony on `world`'s lattice and returns its route, or no route when the target is
+/// unreachable. `started` is when the plan began: a time limit counts from it, set-up included.
 pub fn plan(
     world: &World,
+    params: AcoParams,
+    seed: u64,
+    observer: &mut dyn Observer,
+    started: Instant,
+) -> Result<Outcome> {
+    plan_over::<World, 16>(world, params, seed, observer, started)
+}
+
+/// Runs the colony over `space` (of slot width `D`) and returns its route as the space's
+/// waypoints, or no route when the target is unreachable; `plan` on any space.
+pub fn plan_over<S: ColonySpace<D>, const D: usize>(
+    space: &S,
     mut params: AcoParams,
     seed: u64,
     observer: &mut dyn Observer,
@@ -185,27 +201,26 @@ pub fn plan(
     // the typed parameters come from anyone: every range the colony relies on (exponents to 20,
     // rho in (0, 1], a step limit of at least 1, ...) is checked here
     params.validate()?;
-    // what the set-up and the walk's unchecked accesses rely on, checked where it enters
-    check_walk(world)?;
-    let avoid = params.radar == RadarMode::Forbid;
-    let lattice = &world.lattice;
-    // the step limit that depends on the map is filled in, so that the result's parameters
+    // what the set-up and the walk's unchecked accesses rely on of the space's shape, checked
+    // where it enters (and of its weights, once per table: `MoveTable`)
+    check_space(space)?;
+    let nodes = space.node_count();
+    // the step limit that depends on the space is filled in, so that the result's parameters
     // say what ran
-    params
-        .max_steps
-        .get_or_insert(4 * (lattice.cols + lattice.rows));
+    params.max_steps.get_or_insert(space.default_max_steps());
     let deadline = params
         .time_limit_s
         .map(|t| started + Duration::from_secs_f64(t));
     let budget = Budget::new(deadline);
     let mut executor = Executor::new(params.iterations);
     executor.deadline = deadline;
-    let threads = threads_for(world, &params);
+    let threads = threads_for(nodes, &params);
     let give_up = || budget.spent().is_some();
-    // The weights are a function of the world and these parameters: a plan on the same world
+    // The weights are a function of the space and these parameters: a plan on the same space
     // with the same ones reuses them (replanning, sweeps over seeds). Made anew, they are found on
-    // `threads` threads, with the proof that the target can be reached beside them; the pool is
-    // gone before the ants walk, so that its threads do not compete with the walkers.
+    // `threads` threads, with the proof that the target can be reached beside them, and checked
+    // (`MoveTable`); the pool is gone before the ants walk, so that its threads do not compete
+    // with the walkers.
     let key = format!(
         "aco move weights: heuristic {:?} beta {:?} gamma {:?} radar {:?} prune {:?}",
         params.heuristic, params.beta, params.gamma, params.radar, params.prune_dead_ends
@@ -223,8 +238,8 @@ pub fn plan(
             Some(p) => {
                 p.install(|| {
                     rayon::join(
-                        || move_weights(world, &params, true, &budget),
-                        || world.reachable_within(avoid, &give_up),
+                        || space.move_weights(&params, true, &budget),
+                        || space.reachable(&params, &give_up),
                     )
                 })
                 .0
@@ -232,25 +247,26 @@ pub fn plan(
             // a small map: the weights on this thread, the proof on one spawned beside them
             // (cheaper than a pool) when the thread count is the engine's to choose
             None if params.threads == 0 && cores() > 1 => std::thread::scope(|scope| {
-                scope.spawn(|| world.reachable_within(avoid, &give_up));
-                move_weights(world, &params, false, &budget)
+                scope.spawn(|| space.reachable(&params, &give_up));
+                space.move_weights(&params, false, &budget)
             }),
-            None => move_weights(world, &params, false, &budget),
+            None => space.move_weights(&params, false, &budget),
         }
+        .map(|weights| MoveTable::checked(space, weights))
     };
-    let weights = world.cached(&key, || {
+    let weights = space.cached(&key, || {
         // on a large map the set-up runs beside this thread, which keeps asking the observer
         // whether to stop (Ctrl-C); a small map's takes under a millisecond
-        if lattice.cell_count() >= PARALLEL_MIN_CELLS {
+        if nodes >= PARALLEL_MIN_CELLS {
             beside(setup, observer, &budget)
         } else {
             setup()
         }
     });
     // An unreachable target is proven so up front instead of letting ants wander to their limit
-    // (and the proof is kept with the world).
+    // (and the proof is kept with the space).
     let reachable = match weights {
-        Some(_) => world.reachable_within(avoid, &give_up),
+        Some(_) => space.reachable(&params, &give_up),
         None => None,
     };
     let (Some(weights), Some(reachable)) = (weights, reachable) else {
@@ -261,14 +277,10 @@ pub fn plan(
     if !reachable {
         return Ok(no_iterations(&params, Termination::Unreachable));
     }
-    // a kept set-up might come from before the world's (public) lattice was changed
-    if weights.len() != lattice.cell_count() * lattice.dirs.len() {
-        return Err(Error::Internal(
-            "the colony's lattice: the move weights are not one per move".into(),
-        ));
-    }
+    // the table's check, and that it was checked for this space's shape
+    weights.check_fits(space)?;
     let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
-        let mut colony = Colony::new(world, params, seed, threads, weights, team);
+        let mut colony = Colony::new(space, params, seed, threads, weights, team);
         let termination = executor.run(&mut colony, observer);
         if colony.broken {
             return Err(Error::Internal(

@@ -1,8 +1,9 @@
 //! Buffers kept between colonies, so that a plan reuses memory instead of taking page faults.
 
 use super::colony::Colony;
+use super::space::ColonySpace;
 
-impl Drop for Colony<'_> {
+impl<S: ColonySpace<D>, const D: usize> Drop for Colony<'_, S, D> {
     /// Keeps the pheromone arrays for the next colony (`pooled`).
     fn drop(&mut self) {
         for buffer in [

@@ -1,10 +1,11 @@
 //! The hot loop: one move of an ant (the step kernel and the roulette wheel), the proofs of its
-//! unchecked accesses, and the check of the lattice those proofs rely on.
+//! unchecked accesses, and the checks of the space and its move weights those proofs rely on.
 
+use super::space::ColonySpace;
 use super::trail::true_alpha;
 use super::walk::{Lane, TurnSet, View};
 use crate::error::{Error, Result};
-use crate::world::World;
+use crate::world::Footprint;
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
 
@@ -47,57 +48,58 @@ pub(super) unsafe fn write<T>(slice: &mut [T], i: usize, value: T) {
 #[inline(always)]
 // the slot index addresses the directions, their offsets and the wheel
 #[allow(clippy::needless_range_loop)]
-pub(super) fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
-    view: &View,
+pub(super) fn step<const MOVE: bool, const SPECULATE: bool, const N: usize, const D: usize>(
+    view: &View<D>,
     lane: &mut Lane,
 ) -> Option<bool> {
     let (weights, hops) = (view.weights, view.hops);
     let (cell, stamp) = (lane.cell, lane.stamp);
     let base = cell * view.dirs;
-    // the visit slot of `cell`; every direction's offset is at most `margin` in size
+    // the visit slot of `cell`; every slot's offset is at most `margin` in size
     let here = view.margin + cell;
-    // SAFETY: `prev` is the start (16, set by `Colony::start_lane`) or the direction of a move
-    // (`advance`), an entry of a turn set, which `check_walk` proved below 16: the table has 17
+    // SAFETY: `prev` is 0 (set by `Colony::start_lane`) or the slot of a move (`advance`), an
+    // entry of a slot set, which `check_space` proved below the slot count, at most D: the table
+    // has D
     let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
     let len = if N > 0 { N } else { turns.len };
     // With N > 0 every set after a move holds exactly N (`Hops::uniform`), and `step` never
     // sees the start's set: `launch` makes the first move.
     debug_assert_eq!(len, turns.len);
-    // SAFETY: N is 0, 3 or 5 (`walk_block`), and a turn set holds at most 16 directions
-    // (`Hops::new` copies it into 16 entries). A slot past `turns.len` would read the padding,
-    // direction 0 with offset 0, whose landing is the visited cell itself: it adds 0.
-    unsafe { std::hint::assert_unchecked(len <= 16) };
-    let mut cumulative = [0f64; 16];
+    // SAFETY: N is 0 or the length of every set after a move (`walk_block`, `Hops::uniform`),
+    // and a slot set holds at most D slots (`check_space`; `Hops::new` copies it into D
+    // entries). A slot past `turns.len` would read the padding, slot 0 with offset 0, whose
+    // landing is the visited node itself: it adds 0.
+    unsafe { std::hint::assert_unchecked(len <= D) };
+    let mut cumulative = [0f64; D];
     let mut total = 0.0;
-    // Branch-free: every direction the turn limit allows is a slot of the wheel, and one
-    // that leaves the allowed moves (weight 0) or re-enters a visited cell adds 0 (its
+    // Branch-free: every slot the space allows after the last is a slot of the wheel, and one
+    // that leaves the allowed moves (weight 0) or re-enters a visited node adds 0 (its
     // cumulative repeats the one before). Adding 0 leaves the sum unchanged, so the wheel and
     // its pick are exactly those over the open moves alone.
     for i in 0..len {
         let k = turns.dirs[i] as usize;
         let offset = turns.offsets[i];
-        // SAFETY: `cell` is a cell of the map (the walk starts on the start cell, which
-        // `check_walk` proved on the map, and makes only open moves, checked in `advance`), `k`
-        // a direction (`check_walk`), so `base + k` indexes the `cells x dirs` weight table
-        // (its length checked in `plan`).
+        // SAFETY: `cell` is a node (the walk starts on the start node, which `check_space`
+        // proved a node, and makes only open moves, checked in `advance`), `k` a slot below
+        // `dirs` (`check_space`), so `base + k` indexes the `nodes x dirs` weight table (its
+        // length checked by `MoveTable`, which `plan` proved is this space's).
         let w = unsafe { read(weights, base + k) };
         let slot = if MOVE {
             base + k
         } else if w == 0.0 {
-            // a forbidden move may point off the map: read the current cell's pheromone
+            // a forbidden move may point off the nodes: read the current node's pheromone
             // instead, which the weight 0 cancels
             cell
         } else {
             (cell as isize + offset) as usize
         };
         // SAFETY: per move, `slot` = `base + k` indexes the move-sized trail as above; per
-        // cell, `slot` is `cell` or, for a move with a non-zero weight, which lands on the map
-        // (`check_walk` proved every move off the map forbidden by its mask, and `move_weights`
-        // gives a forbidden move weight 0), the cell it lands on; the
-        // trail has a slot per cell or per move (`Colony::new`). `here + offset`
-        // lies in `margin - |offset| .. margin + cells + |offset|`, inside the visit stamps
-        // (`cells + 2 margin` of them, `margin` >= |offset|), even for a move off the map,
-        // whose weight 0 then makes the stamp irrelevant.
+        // node, `slot` is `cell` or, for a move with a non-zero weight, which lands on a node
+        // (`MoveTable::checked` proved it of every such move of the table, for these offsets),
+        // the node it lands on; the trail has a slot per node or per move (`Colony::new`).
+        // `here + offset` lies in `margin - |offset| .. margin + nodes + |offset|`, inside the
+        // visit stamps (`nodes + 2 margin` of them, `margin` the largest |offset|), even for a
+        // move off the nodes, whose weight 0 then makes the stamp irrelevant.
         let (x, seen) = unsafe {
             (
                 f64::from(w)
@@ -120,7 +122,7 @@ pub(super) fn step<const MOVE: bool, const SPECULATE: bool, const N: usize>(
             _ => Some(false),
         };
     }
-    let pick = spin::<SPECULATE>(&cumulative, len, total, &mut lane.rng);
+    let pick = spin::<SPECULATE, D>(&cumulative, len, total, &mut lane.rng);
     advance(view, lane, turns, pick)
 }
 
@@ -136,7 +138,7 @@ pub(super) enum Spun {
     Degenerate,
 }
 
-/// Roulette wheel over `len` slots (at most 16) with cumulative weights `cumulative` and sum
+/// Roulette wheel over `len` slots (at most `D`) with cumulative weights `cumulative` and sum
 /// `total`: the first slot whose cumulative exceeds the spin, a uniform draw in [0, total).
 /// `SPECULATE` finds it with an early-exit scan (a branch), otherwise by counting (none); both
 /// give the same slot.
@@ -148,19 +150,20 @@ pub(super) enum Spun {
 /// below total, and rounds below it. The pick p is the number of c_0 .. c_{len-2} at most s (the
 /// scan counts the same ones, since they never decrease), so c_{p-1} <= s < c_p (with c_{-1} = 0
 /// and c_{len-1} = total): c_p > c_{p-1}, so x_p > 0. Each x_i is a static weight in
-/// [f32::MIN_POSITIVE, 1] (0 for a closed move) times a relative tau^alpha in [1e-200, 2^881]
-/// (`Trail`): a wheel with an open move sums to at least 1.2e-238 and at most 2^885, so
+/// [f32::MIN_POSITIVE, 1] (0 for a closed move; `MoveTable` checks it) times a relative tau^alpha
+/// in [1e-200, 2^881] (`Trail`): a wheel with an open move sums to at least 1.2e-238 and at most
+/// 2^881 D (2^889 for D up to 256, `check_space`), so
 /// `Degenerate` cannot happen; it is there so that a broken bound cannot make a pick of weight 0.
 /// Debug builds assert the pick's weight.
 #[inline(always)]
-pub(super) fn wheel<const SPECULATE: bool>(
-    cumulative: &[f64; 16],
+pub(super) fn wheel<const SPECULATE: bool, const D: usize>(
+    cumulative: &[f64; D],
     len: usize,
     total: f64,
     rng: &mut Pcg64Mcg,
 ) -> Spun {
     if normal(total) {
-        Spun::Slot(spin::<SPECULATE>(cumulative, len, total, rng))
+        Spun::Slot(spin::<SPECULATE, D>(cumulative, len, total, rng))
     } else {
         not_normal(total)
     }
@@ -176,15 +179,15 @@ pub(super) fn normal(total: f64) -> bool {
 
 /// The spin of `wheel` once its sum is known to be `normal`: the slot drawn.
 #[inline(always)]
-pub(super) fn spin<const SPECULATE: bool>(
-    cumulative: &[f64; 16],
+pub(super) fn spin<const SPECULATE: bool, const D: usize>(
+    cumulative: &[f64; D],
     len: usize,
     total: f64,
     rng: &mut Pcg64Mcg,
 ) -> usize {
-    debug_assert!(normal(total) && (1..=16).contains(&len));
+    debug_assert!(normal(total) && (1..=D).contains(&len));
     let spin = rng.random::<f64>() * total;
-    // a wheel with a positive sum has a slot, len >= 1 (and a length past 16 would only panic)
+    // a wheel with a positive sum has a slot, len >= 1 (and a length past D would only panic)
     let slots = &cumulative[..len - 1];
     let pick = if SPECULATE {
         slots.iter().take_while(|&&c| c <= spin).count()
@@ -219,10 +222,10 @@ pub(super) fn not_normal(total: f64) -> Spun {
 /// (so deterministic), and the move; the walk ends when there is none.
 #[cold]
 #[inline(never)]
-pub(super) fn uniform_open(
-    view: &View,
+pub(super) fn uniform_open<const D: usize>(
+    view: &View<D>,
     lane: &mut Lane,
-    turns: &TurnSet,
+    turns: &TurnSet<D>,
     len: usize,
 ) -> Option<bool> {
     let base = lane.cell * view.dirs;
@@ -244,21 +247,26 @@ pub(super) fn uniform_open(
 /// Moves the ant in `lane` along slot `pick` of `turns`, which must be an open move (it has
 /// a positive weight on the wheel), and says whether its walk ends there, as `step` does.
 ///
-/// The walk's unchecked accesses need the ant on the map (`lane.cell < cells`: the weights, the
+/// The walk's unchecked accesses need the ant on a node (`lane.cell < nodes`: the weights, the
 /// pheromone and the visit stamps of its moves are read next) and fewer than `max_moves` moves
 /// made (its lane's `path` and `dirs` have room for `max_moves`). An open move gives both: it
-/// lands on the map (`check_walk` proved every move that leaves it forbidden, and a forbidden
-/// move weighs 0) and on a cell not yet visited (so a walk makes at most `cells - 1` moves; and
-/// it ends at the step limit), and the roulette only draws open moves (`wheel`). Rather than
+/// lands on a node (`MoveTable::checked` proved it of every move of non-zero weight) and on one
+/// not yet visited (so a walk makes at most `nodes - 1` moves; and it ends at the step limit),
+/// and the roulette only draws open moves (`wheel`). Rather than
 /// trust that proof, the two conditions themselves are checked here, as an invariant, where
 /// they enter: two comparisons of values in registers and a branch that is never taken (`cell`
 /// is computed anyway). A failed check ends the walk and marks the lane `broken`, which the plan
 /// reports as an internal error; debug builds also assert that the move is open.
 #[inline(always)]
-pub(super) fn advance(view: &View, lane: &mut Lane, turns: &TurnSet, pick: usize) -> Option<bool> {
-    // every pick is below 16: `wheel` draws below its length (at most 16), the fallbacks among
-    // a turn set's entries
-    let pick = pick & 15;
+pub(super) fn advance<const D: usize>(
+    view: &View<D>,
+    lane: &mut Lane,
+    turns: &TurnSet<D>,
+    pick: usize,
+) -> Option<bool> {
+    // every pick is below D: `wheel` draws below its length (at most D), the fallbacks among a
+    // slot set's entries (for D = 16 this is a mask, and no bounds check follows)
+    let pick = pick % D;
     let (k, offset) = (turns.dirs[pick], turns.offsets[pick]);
     debug_assert!(
         pick < turns.len
@@ -272,8 +280,8 @@ pub(super) fn advance(view: &View, lane: &mut Lane, turns: &TurnSet, pick: usize
     }
     lane.cell = cell;
     lane.prev = k as usize;
-    // SAFETY: `cell < cells` (checked above): `margin + cell` indexes the visit stamps
-    // (`cells + 2 margin` of them).
+    // SAFETY: `cell < nodes` (checked above): `margin + cell` indexes the visit stamps
+    // (`nodes + 2 margin` of them).
     unsafe { write(&mut lane.visited, view.margin + cell, lane.stamp) };
     // SAFETY: `steps < max_moves` (checked above), and `Colony::new` gives every lane a `path` of
     // `max_moves + 1` cells and `dirs` of `max_moves` directions.
@@ -299,95 +307,126 @@ pub(super) fn closed_move(lane: &mut Lane) -> Option<bool> {
     Some(false)
 }
 
-/// Checks what the walk's unchecked reads and writes rely on and the lattice of `world` (whose
-/// fields are public) might not give: at most 16 directions, each move's index offset the one of
-/// its (dx, dy), directions in every turn set and the start's that exist, start and target on
-/// the map, a move mask per cell, and no move that leaves the map allowed (only cells near the
-/// edges can make one: about 64 (columns + rows) moves are looked at). The move weights are 0
-/// wherever the mask forbids a move (`move_weights`), and one per move (checked in `plan`).
-/// Every other precondition of `step` and `advance` follows from these (see their comments).
-pub(super) fn check_walk(world: &World) -> Result<()> {
-    let lattice = &world.lattice;
-    let (cols, rows) = (lattice.cols, lattice.rows);
-    let cells = lattice.cell_count();
-    let dirs = lattice.dirs.len();
-    let broken = |what: &str| Err(Error::Internal(format!("the colony's lattice: {what}")));
-    if cells == 0
-        || Some(cells) != cols.checked_mul(rows)
-        || cells >= u32::MAX as usize
-        || lattice.free.len() != cells
-        || lattice.radar_free.len() != cells
-    {
-        return broken("no cells, or not columns x rows of them with a move mask each");
+/// Checks what the walk's unchecked reads and writes rely on of `space`'s shape, for any space,
+/// before anything is built from it: fewer than 2^32 - 1 nodes (a route keeps them as `u32`),
+/// 1 to `D` slots (and at most 256: a move keeps its slot as a byte), each with an offset below
+/// the node count and a length of at least 1, slot sets that name existing slots and fit the
+/// tables' `D` entries, start and target nodes. What it relies on of the move weights,
+/// `MoveTable` checks once per table. Every other precondition of `step` and `advance` follows
+/// from these (see their comments).
+pub(super) fn check_space<S: ColonySpace<D>, const D: usize>(space: &S) -> Result<()> {
+    let broken = |what: &str| Err(Error::Internal(format!("the colony's space: {what}")));
+    let (nodes, slots) = (space.node_count(), space.slot_count());
+    if nodes == 0 || nodes >= u32::MAX as usize {
+        return broken("no nodes, or not fewer than 2^32 - 1 of them");
     }
-    if dirs == 0 || dirs > 16 || lattice.offsets.len() != dirs || lattice.dir_len.len() != dirs {
-        return broken("1 to 16 directions with an offset and a length each");
+    if slots == 0 || slots > D.min(256) {
+        return broken(&format!(
+            "{slots} move slots per node (1 to {} allowed)",
+            D.min(256)
+        ));
     }
-    for (&(dx, dy), (&offset, &len)) in lattice
-        .dirs
-        .iter()
-        .zip(lattice.offsets.iter().zip(&lattice.dir_len))
-    {
-        if offset != dy as isize * cols as isize + dx as isize || len.is_nan() || len < 1.0 {
-            return broken("a direction's offset or length does not match its move");
+    for k in 0..slots {
+        let (offset, len) = (space.slot_offset(k), space.slot_length(k));
+        if offset.unsigned_abs() >= nodes || !(len.is_finite() && len >= 1.0) {
+            return broken("a slot's offset is not below the node count or its length under 1");
         }
     }
-    let sets_ok = lattice.turns.len() == dirs
-        && lattice
-            .turns
-            .iter()
-            .chain(std::iter::once(&lattice.start_dirs))
-            .all(|t| t.len() <= 16 && t.iter().all(|&k| (k as usize) < dirs));
+    let sets_ok = (0..slots)
+        .map(|k| space.next_slots(k))
+        .chain(std::iter::once(space.start_slots()))
+        .all(|set| set.len() <= D && set.iter().all(|&k| (k as usize) < slots));
     if !sets_ok {
-        return broken("a turn set names a direction that does not exist");
+        return broken("a slot set names a slot that does not exist");
     }
-    if world.start_index() >= cells || world.target_index() >= cells {
-        return broken("start or target off the map");
-    }
-    let reach_x = lattice
-        .dirs
-        .iter()
-        .map(|d| d.0.unsigned_abs())
-        .max()
-        .unwrap_or(0) as usize;
-    let reach_y = lattice
-        .dirs
-        .iter()
-        .map(|d| d.1.unsigned_abs())
-        .max()
-        .unwrap_or(0) as usize;
-    let near_edge = |x: usize, y: usize| {
-        x < reach_x || x + reach_x >= cols || y < reach_y || y + reach_y >= rows
-    };
-    for y in 0..rows {
-        // the cells of a row near its ends, or all of a row near the bottom or top
-        let xs: Box<dyn Iterator<Item = usize>> = if near_edge(reach_x, y) {
-            Box::new(0..cols)
-        } else {
-            Box::new((0..reach_x.min(cols)).chain(cols.saturating_sub(reach_x)..cols))
-        };
-        for x in xs {
-            let mask = lattice.free[y * cols + x];
-            for (k, &(dx, dy)) in lattice.dirs.iter().enumerate() {
-                let (nx, ny) = (x as i64 + i64::from(dx), y as i64 + i64::from(dy));
-                let off = nx < 0 || ny < 0 || nx >= cols as i64 || ny >= rows as i64;
-                if off && mask & (1 << k) != 0 {
-                    return broken("a move that leaves the map is allowed");
-                }
-            }
-        }
+    if space.start_node() >= nodes || space.target_node() >= nodes {
+        return broken("start or target is not a node");
     }
     Ok(())
+}
+
+/// A space's move weights (`ColonySpace::move_weights`) with the verdict of the check the walk's
+/// unchecked reads rely on, made once per table (the colony keeps its tables between plans):
+/// one weight per (node, slot), each 0 or in [f32::MIN_POSITIVE, 1] (the roulette's bounds,
+/// `wheel`), and every move of non-zero weight landing on a node. A plan uses a table only for
+/// the node count and slot offsets it was checked with (`check_fits`), so the proof holds for
+/// any space, whatever it computes.
+pub(super) struct MoveTable {
+    pub(super) weights: Vec<f32>,
+    nodes: usize,
+    offsets: Vec<isize>,
+    verdict: std::result::Result<(), &'static str>,
+}
+
+impl MoveTable {
+    /// `weights` of `space` (whose shape `check_space` passed), checked.
+    pub(super) fn checked<S: ColonySpace<D>, const D: usize>(space: &S, weights: Vec<f32>) -> Self {
+        let (nodes, slots) = (space.node_count(), space.slot_count());
+        let offsets: Vec<isize> = (0..slots).map(|k| space.slot_offset(k)).collect();
+        let verdict = if weights.len() != nodes * slots {
+            Err("the move weights are not one per (node, slot)")
+        } else {
+            let mut verdict = Ok(());
+            'nodes: for (node, moves) in weights.chunks_exact(slots).enumerate() {
+                for (&w, &offset) in moves.iter().zip(&offsets) {
+                    if w == 0.0 {
+                        continue;
+                    }
+                    if !(f32::MIN_POSITIVE..=1.0).contains(&w) {
+                        verdict = Err("a move weight is neither 0 nor in [f32::MIN_POSITIVE, 1]");
+                        break 'nodes;
+                    }
+                    if !(0..nodes as isize).contains(&(node as isize + offset)) {
+                        verdict = Err("a move of non-zero weight leaves the nodes");
+                        break 'nodes;
+                    }
+                }
+            }
+            verdict
+        };
+        MoveTable {
+            weights,
+            nodes,
+            offsets,
+            verdict,
+        }
+    }
+
+    /// The table's verdict, and that it was checked for `space` as it is.
+    pub(super) fn check_fits<S: ColonySpace<D>, const D: usize>(&self, space: &S) -> Result<()> {
+        let broken = |what: &str| Err(Error::Internal(format!("the colony's space: {what}")));
+        if let Err(what) = self.verdict {
+            return broken(what);
+        }
+        let same = self.nodes == space.node_count()
+            && self.offsets.len() == space.slot_count()
+            && (0..self.offsets.len()).all(|k| self.offsets[k] == space.slot_offset(k));
+        if !same {
+            return broken("the move weights were checked for another shape");
+        }
+        Ok(())
+    }
+}
+
+impl Footprint for MoveTable {
+    fn footprint(&self) -> usize {
+        self.weights.footprint() + self.offsets.footprint()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::executor::Budget;
+    use crate::executor::{Budget, Waypoints};
+    use crate::geom::Point;
     use crate::planner::aco::walk::{Start, Walker};
-    use crate::planner::aco::weights::move_weights;
     use crate::planner::aco::{AcoParams, Colony, Variant};
+    use crate::planner::lattice::LatticeSpace;
+    use crate::space::Refinable;
+    use crate::world::World;
     use rand::SeedableRng;
+    use std::any::Any;
+    use std::sync::Arc;
     use std::time::Instant;
 
     #[test]
@@ -409,8 +448,8 @@ mod tests {
                 cumulative[i] = total;
             }
             for spun in [
-                wheel::<true>(&cumulative, len, total, &mut rng),
-                wheel::<false>(&cumulative, len, total, &mut rng),
+                wheel::<true, 16>(&cumulative, len, total, &mut rng),
+                wheel::<false, 16>(&cumulative, len, total, &mut rng),
             ] {
                 match spun {
                     Spun::Slot(p) => assert!(weights[p] > 0.0, "slot {p} of {weights:?}"),
@@ -423,22 +462,25 @@ mod tests {
         let cumulative = [1.0; 16];
         for total in [f64::NAN, f64::INFINITY, 1e-310, -1.0] {
             assert_eq!(
-                wheel::<false>(&cumulative, 4, total, &mut rng),
+                wheel::<false, 16>(&cumulative, 4, total, &mut rng),
                 Spun::Degenerate
             );
         }
-        assert_eq!(wheel::<true>(&[0.0; 16], 4, 0.0, &mut rng), Spun::Empty);
+        assert_eq!(wheel::<true, 16>(&[0.0; 16], 4, 0.0, &mut rng), Spun::Empty);
     }
 
     #[test]
     fn the_fallback_draws_an_open_move_and_the_same_one_for_the_same_stream() {
         let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
         let params = AcoParams::defaults(Variant::Paper);
-        let weights = move_weights(&world, &params, false, &Budget::default()).unwrap();
-        let colony = Colony::new(&world, params, 0, 1, std::sync::Arc::new(weights), None);
+        let weights = world
+            .move_weights(&params, false, &Budget::default())
+            .unwrap();
+        let table = Arc::new(MoveTable::checked(&world, weights));
+        let colony = Colony::new(&world, params, 0, 1, table, None);
         let view = colony.view();
         let mut walker = Walker::new(world.lattice.cell_count(), view.margin, 1, 200);
-        let turns = &colony.walk.hops.turns[colony.walk.hops.start];
+        let turns = &colony.walk.hops.first;
         let mut cells = Vec::new();
         for _ in 0..2 {
             let lane = &mut walker.lanes[0];
@@ -467,40 +509,146 @@ mod tests {
         assert_eq!(cells[0], cells[1]);
     }
 
+    /// How `Lying` breaks the world's lattice as a colony space.
+    #[derive(Clone, Copy, PartialEq)]
+    enum Lie {
+        /// A move from cell 0 that leaves the map gets a weight.
+        OffTheNodes,
+        /// A move gets weight 2, above the roulette's bound.
+        HeavyMove,
+        /// Slot 0's successors name slot 16, which does not exist.
+        NoSuchSlot,
+        /// 17 slots per node, more than the tables' 16.
+        TooManySlots,
+        /// Slot 3's offset differs from the one its kept table was checked with.
+        MovedOffset,
+    }
+
+    /// The world's lattice as a colony space, with one lie.
+    struct Lying<'w>(&'w World, Lie);
+
+    impl Waypoints for Lying<'_> {
+        fn waypoint(&self, id: usize) -> Point {
+            self.0.waypoint(id)
+        }
+    }
+
+    impl Refinable for Lying<'_> {
+        type Narrow<'a>
+            = LatticeSpace<'a>
+        where
+            Self: 'a;
+        fn route_length(&self, route: &[usize]) -> f64 {
+            self.0.route_length(route)
+        }
+        fn around(&self, route: &[usize], radius: f64) -> Option<LatticeSpace<'_>> {
+            self.0.around(route, radius)
+        }
+        fn route_of(narrow: &LatticeSpace<'_>, states: &[usize]) -> (Vec<usize>, f64) {
+            World::route_of(narrow, states)
+        }
+    }
+
+    impl ColonySpace<16> for Lying<'_> {
+        fn node_count(&self) -> usize {
+            self.0.node_count()
+        }
+        fn slot_count(&self) -> usize {
+            self.0.slot_count() + usize::from(self.1 == Lie::TooManySlots)
+        }
+        fn slot_offset(&self, slot: usize) -> isize {
+            let moved = self.1 == Lie::MovedOffset && slot == 3;
+            self.0.slot_offset(slot.min(15)) + isize::from(moved)
+        }
+        fn slot_length(&self, slot: usize) -> f64 {
+            self.0.slot_length(slot.min(15))
+        }
+        fn next_slots(&self, slot: usize) -> &[u8] {
+            match (self.1, slot) {
+                (Lie::NoSuchSlot, 0) => &[0, 16],
+                _ => self.0.next_slots(slot.min(15)),
+            }
+        }
+        fn start_slots(&self) -> &[u8] {
+            self.0.start_slots()
+        }
+        fn start_node(&self) -> usize {
+            self.0.start_node()
+        }
+        fn target_node(&self) -> usize {
+            self.0.target_node()
+        }
+        fn default_max_steps(&self) -> usize {
+            self.0.default_max_steps()
+        }
+        fn move_weights(&self, p: &AcoParams, parallel: bool, b: &Budget) -> Option<Vec<f32>> {
+            let mut weights = self.0.move_weights(p, parallel, b)?;
+            let down = (0..16).find(|&k| self.slot_offset(k) < 0).unwrap();
+            match self.1 {
+                Lie::OffTheNodes => weights[down] = 0.5,
+                Lie::HeavyMove => weights[100] = 2.0,
+                _ => {}
+            }
+            Some(weights)
+        }
+        fn reachable(&self, p: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool> {
+            ColonySpace::reachable(self.0, p, give_up)
+        }
+        fn cached<T: Any + Send + Sync + Footprint>(
+            &self,
+            key: &str,
+            make: impl FnOnce() -> Option<T>,
+        ) -> Option<Arc<T>> {
+            // the world's keeper, under the world's own key: a lie that keeps the weights made
+            // for the true lattice finds them
+            World::cached(self.0, key, make)
+        }
+    }
+
     #[test]
-    fn a_broken_lattice_is_refused_where_it_enters_the_colony() {
-        let plan = |world: &World| {
-            let params = AcoParams {
-                ants: 3,
-                iterations: 3,
-                ..AcoParams::default()
-            };
-            let started = Instant::now();
-            crate::planner::aco::plan(world, params, 0, &mut crate::executor::NoObserver, started)
+    fn a_broken_space_is_refused_where_it_enters_the_colony() {
+        let params = || AcoParams {
+            ants: 3,
+            iterations: 3,
+            ..AcoParams::default()
         };
-        let fresh = || World::new(crate::presets::preset("paper-four-threats").unwrap());
-        // the world's fields are public: a move off the map made allowed, a direction whose
-        // offset is not its move's, a turn set naming a direction that does not exist
-        let mut off_map = fresh();
-        off_map.lattice.free[0] = u16::MAX;
-        off_map.lattice.radar_free[0] = u16::MAX;
-        let mut offset = fresh();
-        offset.lattice.offsets[3] += 1;
-        let mut turn = fresh();
-        turn.lattice.turns[0].push(16);
-        for (world, what) in [
-            (off_map, "a move that leaves the map is allowed"),
+        let plan = |space: &Lying| {
+            let observer = &mut crate::executor::NoObserver;
+            crate::planner::aco::plan_over(space, params(), 0, observer, Instant::now())
+        };
+        for (lie, what) in [
             (
-                offset,
-                "a direction's offset or length does not match its move",
+                Lie::OffTheNodes,
+                "a move of non-zero weight leaves the nodes",
             ),
-            (turn, "a turn set names a direction that does not exist"),
+            (
+                Lie::HeavyMove,
+                "a move weight is neither 0 nor in [f32::MIN_POSITIVE, 1]",
+            ),
+            (
+                Lie::NoSuchSlot,
+                "a slot set names a slot that does not exist",
+            ),
+            (
+                Lie::TooManySlots,
+                "17 move slots per node (1 to 16 allowed)",
+            ),
+            (
+                Lie::MovedOffset,
+                "the move weights were checked for another shape",
+            ),
         ] {
-            match plan(&world) {
-                Err(Error::Internal(m)) => assert_eq!(m, format!("the colony's lattice: {what}")),
+            let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+            if lie == Lie::MovedOffset {
+                // the true lattice plans first, and keeps its checked weights
+                let observer = &mut crate::executor::NoObserver;
+                let started = Instant::now();
+                assert!(crate::planner::aco::plan(&world, params(), 0, observer, started).is_ok());
+            }
+            match plan(&Lying(&world, lie)) {
+                Err(Error::Internal(m)) => assert_eq!(m, format!("the colony's space: {what}")),
                 other => panic!("{what}: {:?}", other.map(|o| o.route)),
             }
         }
-        assert!(plan(&fresh()).is_ok());
     }
 }

@@ -5,6 +5,7 @@ use super::PARALLEL_MIN_CELLS;
 use super::colony::{Colony, arrived_tours};
 use super::params::{PheromoneOn, Variant};
 use super::pool::pooled;
+use super::space::ColonySpace;
 use super::walk::Tour;
 use super::weights::{Exponent, powi};
 use crate::planner::team::Team;
@@ -21,7 +22,8 @@ pub(super) const TAU_CAP: f64 = 1e200;
 /// gets probability zero and no sum of them is subnormal.
 pub(super) const TAU_ALPHA_FLOOR: f64 = 1e-200;
 /// The trail is rescaled before the relative tau^alpha of its largest value exceeds 2^880: a
-/// wheel's sum of at most 16 products with static weights <= 1 then stays below 2^885, finite.
+/// wheel's sum of at most 256 products with static weights <= 1 (`check_space`) then stays below
+/// 2^889, finite.
 pub(super) const ALPHA_EXP_MAX: f64 = 880.0;
 /// The trail is rescaled when the relative tau^alpha of its largest value falls below 2^-600,
 /// well above the floor (about 2^-664), so that the trail's ratios are never lost to the floor
@@ -269,7 +271,7 @@ pub(super) fn pow_alpha(x: f64, alpha: Exponent) -> f64 {
     p.max(TAU_ALPHA_FLOOR)
 }
 
-impl Colony<'_> {
+impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     /// Pheromone update. `paper`: the ant-cycle rule, eqs. (6) and (7), tau = (1 - rho) tau +
     /// sum of Q / L_k over the ants that arrived. `mmas`: the same evaporation, a deposit by one
     /// ant only, and tau kept in [tau_min, tau_max]. tau^alpha of a slot without deposit is scaled
@@ -331,9 +333,7 @@ impl Colony<'_> {
         // trail's range, and tau_min follows from the kept value (their ratio is what counts)
         let hi = (self.params.q / (self.params.rho * best.length)).clamp(TAU_FLOOR, TAU_CAP);
         let n = best.dirs.len().max(1) as f64;
-        let lattice = &self.world.lattice;
-        let avg =
-            lattice.turns.iter().map(Vec::len).sum::<usize>() as f64 / lattice.turns.len() as f64;
+        let avg = self.walk.hops.mean_choices(self.walk.dirs);
         let p_dec = self.params.p_best.powf(1.0 / n);
         let lo = if avg > 1.0 {
             hi * (1.0 - p_dec) / ((avg - 1.0) * p_dec)

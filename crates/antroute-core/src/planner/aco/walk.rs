@@ -2,7 +2,8 @@
 
 use super::colony::Colony;
 use super::params::{PheromoneOn, Variant};
-use super::step::{Spun, advance, step, wheel};
+use super::space::ColonySpace;
+use super::step::{MoveTable, Spun, advance, step, wheel};
 use super::streams::{ant_rng, iteration_key};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -155,7 +156,7 @@ impl Walker {
 impl WalkLog {
     /// Records the end of `lane`'s walk: its moves, and its route if it `arrived`, whose length
     /// is the sum of its moves' lengths `len` in the order walked.
-    pub(super) fn end_walk(&mut self, lane: &Lane, arrived: bool, len: &[f64; 16]) {
+    pub(super) fn end_walk<const D: usize>(&mut self, lane: &Lane, arrived: bool, len: &[f64; D]) {
         self.steps += lane.steps;
         if !arrived {
             return;
@@ -180,57 +181,77 @@ impl WalkLog {
     }
 }
 
-/// The lattice's moves as fixed-size tables for the hot loop: the directions allowed after each
-/// direction (index 16: the first move) with their index offsets, and the length of each.
-pub(super) struct Hops {
-    pub(super) turns: [TurnSet; 17],
-    pub(super) start: usize,
-    pub(super) len: [f64; 16],
-    /// The number of directions allowed after every move when it is the same for all, else 0.
+/// A space's moves as fixed-size tables of width `D` for the hot loop: the slots allowed after
+/// each slot with their node index offsets, those of the first move, and the length of each slot.
+pub(super) struct Hops<const D: usize> {
+    /// The slots allowed after a move along each slot (entries past `slot_count` are empty).
+    pub(super) turns: [TurnSet<D>; D],
+    /// The slots of the first move.
+    pub(super) first: TurnSet<D>,
+    pub(super) len: [f64; D],
+    /// The number of slots allowed after every move when it is the same for all, else 0.
     pub(super) uniform: usize,
 }
 
-/// The directions allowed after one direction, padded to 256 bytes so that a step finds its set
-/// with a shift rather than a multiplication (1.5-2 % of a MAX-MIN plan on the paper's map).
-#[derive(Clone, Copy, Default)]
+/// The slots allowed after one slot, padded to a multiple of 256 bytes so that a step finds its
+/// set with a shift rather than a multiplication (1.5-2 % of a MAX-MIN plan on the paper's map,
+/// where `D` = 16 makes it 256 bytes).
+#[derive(Clone, Copy)]
 #[repr(align(256))]
-pub(super) struct TurnSet {
-    pub(super) dirs: [u8; 16],
-    /// The index offset of each of `dirs`.
-    pub(super) offsets: [isize; 16],
+pub(super) struct TurnSet<const D: usize> {
+    pub(super) dirs: [u8; D],
+    /// The node index offset of each of `dirs`.
+    pub(super) offsets: [isize; D],
     pub(super) len: usize,
 }
 
-impl Hops {
-    pub(super) fn new(lattice: &crate::motion::Lattice) -> Self {
+impl<const D: usize> TurnSet<D> {
+    /// No slot.
+    const EMPTY: Self = TurnSet {
+        dirs: [0; D],
+        offsets: [0; D],
+        len: 0,
+    };
+}
+
+impl<const D: usize> Hops<D> {
+    /// The tables of `space`, whose slot tables `step::check_space` proved to fit them.
+    pub(super) fn new<S: ColonySpace<D>>(space: &S) -> Self {
         let set = |ks: &[u8]| {
-            let mut t = TurnSet::default();
+            let mut t = TurnSet::EMPTY;
             t.dirs[..ks.len()].copy_from_slice(ks);
             for (o, &k) in t.offsets.iter_mut().zip(ks) {
-                *o = lattice.offsets[k as usize];
+                *o = space.slot_offset(k as usize);
             }
             t.len = ks.len();
             t
         };
-        let mut turns = [TurnSet::default(); 17];
-        for (d, ks) in lattice.turns.iter().enumerate() {
-            turns[d] = set(ks);
+        let slots = space.slot_count();
+        let mut turns = [TurnSet::EMPTY; D];
+        for (k, turn) in turns.iter_mut().enumerate().take(slots) {
+            *turn = set(space.next_slots(k));
         }
-        turns[16] = set(&lattice.start_dirs);
-        let mut len = [0f64; 16];
-        len[..lattice.dirs.len()].copy_from_slice(&lattice.dir_len);
-        let first = lattice.turns.first().map_or(0, Vec::len);
-        let uniform = if lattice.turns.iter().all(|t| t.len() == first) {
+        let mut len = [0f64; D];
+        for (k, l) in len.iter_mut().enumerate().take(slots) {
+            *l = space.slot_length(k);
+        }
+        let first = space.next_slots(0).len();
+        let uniform = if (0..slots).all(|k| space.next_slots(k).len() == first) {
             first
         } else {
             0
         };
         Hops {
             turns,
-            start: 16,
+            first: set(space.start_slots()),
             len,
             uniform,
         }
+    }
+
+    /// The mean number of slots allowed after a move, over the `slots` slots.
+    pub(super) fn mean_choices(&self, slots: usize) -> f64 {
+        self.turns[..slots].iter().map(|t| t.len).sum::<usize>() as f64 / slots as f64
     }
 }
 
@@ -239,8 +260,8 @@ impl Hops {
 /// cache lines of its own.
 #[derive(Clone, Copy)]
 #[repr(align(128))]
-pub(super) struct StartWheel {
-    pub(super) cumulative: [f64; 16],
+pub(super) struct StartWheel<const D: usize> {
+    pub(super) cumulative: [f64; D],
     pub(super) total: f64,
     pub(super) key: u64,
 }
@@ -248,18 +269,18 @@ pub(super) struct StartWheel {
 /// What a step reads, taken out of the colony once per block of walks, so that the loop holds
 /// plain slices and numbers instead of following the colony's pointers on every step.
 #[derive(Clone, Copy)]
-pub(super) struct View<'a> {
+pub(super) struct View<'a, const D: usize> {
     pub(super) weights: &'a [f32],
     /// The trail's stored tau^alpha, with its scale and floor (`Trail`).
     pub(super) stored_alpha: &'a [f64],
     pub(super) scale_alpha: f64,
     pub(super) lo_alpha: f64,
-    pub(super) hops: &'a Hops,
+    pub(super) hops: &'a Hops<D>,
     pub(super) dirs: usize,
     pub(super) margin: usize,
     pub(super) target: usize,
     pub(super) max_steps: u64,
-    /// The map's cells, and the most moves a lane has room for (`advance`).
+    /// The space's nodes, and the most moves a lane has room for (`advance`).
     pub(super) cells: usize,
     pub(super) max_moves: u64,
 }
@@ -269,20 +290,20 @@ pub(super) struct View<'a> {
 /// every iteration, sits beside it (sharing lines with it made every iteration of a helper start
 /// with cache misses).
 #[repr(align(128))]
-pub(super) struct Walk {
+pub(super) struct Walk<const D: usize> {
     pub(super) seed: u64,
     pub(super) start: usize,
     pub(super) target: usize,
     pub(super) max_steps: usize,
     pub(super) dirs: usize,
-    /// Unused visit slots on each side of a lane's cells: the largest index offset of a move.
+    /// Unused visit slots on each side of a lane's nodes: the largest index offset of a move.
     pub(super) margin: usize,
-    /// The map's cells, and the moves a lane has room for: min(max_steps, cells - 1).
+    /// The space's nodes, and the moves a lane has room for: min(max_steps, nodes - 1).
     pub(super) cells: usize,
     pub(super) max_moves: usize,
-    /// eta^beta * lambda^gamma of each (cell, direction) move; 0 where the move is not allowed.
-    pub(super) weights: std::sync::Arc<Vec<f32>>,
-    pub(super) hops: Hops,
+    /// eta^beta * lambda^gamma of each (node, slot) move; 0 where the move is not allowed.
+    pub(super) weights: std::sync::Arc<MoveTable>,
+    pub(super) hops: Hops<D>,
 }
 
 /// A route an ant walked: its cells and the direction of each move.
@@ -312,7 +333,7 @@ impl Clone for Tour {
     }
 }
 
-impl Colony<'_> {
+impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     /// Walks the ants of `ants` on one walker, leaving the moves made and the routes of the
     /// ants that arrived in it.
     pub(super) fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
@@ -374,7 +395,7 @@ impl Colony<'_> {
                 if !*live {
                     continue;
                 }
-                let Some(arrived) = step::<MOVE, SPECULATE, N>(&view, lane) else {
+                let Some(arrived) = step::<MOVE, SPECULATE, N, D>(&view, lane) else {
                     continue;
                 };
                 log.end_walk(lane, arrived, &self.walk.hops.len);
@@ -396,7 +417,7 @@ impl Colony<'_> {
         starts: &mut Starts,
         ants: &mut Dispenser,
     ) -> bool {
-        let turns = &self.walk.hops.turns[self.walk.hops.start];
+        let turns = &self.walk.hops.first;
         while let Some(start) = self.next_start(starts, ants) {
             self.start_lane(lane, start);
             let end = match start.pick {
@@ -438,12 +459,12 @@ impl Colony<'_> {
             return false;
         };
         let start_wheel = &self.start_wheel;
-        let turns = &self.walk.hops.turns[self.walk.hops.start];
+        let turns = &self.walk.hops.first;
         starts.starts.clear();
         starts.starts.extend(chunk.map(|ant| {
             let mut rng = ant_rng(start_wheel.key, ant);
             // counting the cumulative sums at most the spin finds the slot bisection found
-            let pick = match wheel::<false>(
+            let pick = match wheel::<false, D>(
                 &start_wheel.cumulative,
                 turns.len,
                 start_wheel.total,
@@ -463,10 +484,10 @@ impl Colony<'_> {
     /// start's open moves (only the start is visited, and no move lands on it).
     #[cold]
     #[inline(never)]
-    pub(super) fn uniform_start(&self, turns: &TurnSet, rng: &mut Pcg64Mcg) -> Option<u8> {
+    pub(super) fn uniform_start(&self, turns: &TurnSet<D>, rng: &mut Pcg64Mcg) -> Option<u8> {
         let base = self.walk.start * self.walk.dirs;
         let open: Vec<usize> = (0..turns.len)
-            .filter(|&i| self.walk.weights[base + turns.dirs[i] as usize] != 0.0)
+            .filter(|&i| self.walk.weights.weights[base + turns.dirs[i] as usize] != 0.0)
             .collect();
         (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
     }
@@ -477,16 +498,18 @@ impl Colony<'_> {
         lane.ant = start.ant;
         lane.rng = start.rng.clone();
         lane.cell = self.walk.start;
-        lane.prev = self.walk.hops.start;
+        // no move yet: `launch` makes the first from the start's slots before any `step` reads
+        // `prev` (a slot, below `D`)
+        lane.prev = 0;
         lane.steps = 0;
         lane.path[0] = self.walk.start as u32;
         lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
     }
 
     /// What a step reads (`View`).
-    pub(super) fn view(&self) -> View<'_> {
+    pub(super) fn view(&self) -> View<'_, D> {
         View {
-            weights: &self.walk.weights,
+            weights: &self.walk.weights.weights,
             stored_alpha: &self.trail.stored_alpha,
             scale_alpha: self.trail.scale_alpha,
             lo_alpha: self.trail.lo_alpha,
@@ -501,22 +524,23 @@ impl Colony<'_> {
     }
 
     /// The wheel of every ant's first move in this iteration (and the key of their streams): all
-    /// start on the start cell with the start's headings, and only the start is visited, which
+    /// start on the start node with the start's slots, and only the start is visited, which
     /// no move lands on. Its slots and sums are those `step` would build, in the same order, so
     /// the pick is the same.
-    pub(super) fn start_wheel(&self) -> StartWheel {
-        let turns = &self.walk.hops.turns[self.walk.hops.start];
+    pub(super) fn start_wheel(&self) -> StartWheel<D> {
+        let turns = &self.walk.hops.first;
         let base = self.walk.start * self.walk.dirs;
         let mut wheel = StartWheel {
-            cumulative: [0.0; 16],
+            cumulative: [0.0; D],
             total: 0.0,
             key: iteration_key(self.walk.seed, self.iteration),
         };
         for i in 0..turns.len {
             let k = turns.dirs[i] as usize;
-            let w = self.walk.weights[base + k];
+            let w = self.walk.weights.weights[base + k];
             if w != 0.0 {
-                let next = self.world.lattice.step(self.walk.start, k as u8);
+                // on the nodes: a move of non-zero weight lands on them (`MoveTable`)
+                let next = (self.walk.start as isize + turns.offsets[i]) as usize;
                 let slot = self.slot(self.walk.start, k as u8, next);
                 wheel.total += f64::from(w) * self.trail.weight(slot);
             }

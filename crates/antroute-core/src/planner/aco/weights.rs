@@ -1,10 +1,7 @@
-//! The static factor eta^beta lambda^gamma of every move (eqs. 4, 5 and 8) and the exponent
-//! arithmetic behind it.
+//! The exponent arithmetic of the static factor eta^beta lambda^gamma of a move (eqs. 4 and 5),
+//! which every colony space raises its moves' eta and lambda with (`ColonySpace::move_weights`).
 
-use super::params::{AcoParams, Heuristic, RadarMode};
-use crate::executor::Budget;
-use crate::world::World;
-use rayon::prelude::*;
+use super::params::AcoParams;
 
 /// An exponent of the transition rule, whole or not.
 #[derive(Clone, Copy)]
@@ -44,150 +41,76 @@ pub(super) fn powi(mut x: f64, n: i32) -> f64 {
     if n < 0 { 1.0 / p } else { p }
 }
 
-/// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8), 0 where the move
-/// is not allowed; on the pool's threads if `parallel` (the result is the same). None when
-/// `budget` ran out first (it is checked once per row of the map).
-pub(super) fn move_weights(
-    world: &World,
-    params: &AcoParams,
-    parallel: bool,
-    budget: &Budget,
-) -> Option<Vec<f32>> {
-    // eta^beta * lambda^gamma (eqs. 4, 5): with whole exponents by repeated products, else in
-    // log space (an exp and a log per move, 60 % of the weights' time)
-    let powers = match (Exponent::of(params.beta), Exponent::of(params.gamma)) {
-        (Exponent::Int(beta), Exponent::Int(gamma)) => Some((beta, gamma)),
-        _ => None,
-    };
-    move_weights_with(world, params, parallel, powers, budget)
+/// How the static factor eta^beta lambda^gamma of a move is raised (eqs. 4 and 5): with whole
+/// exponents by repeated products, else in log space (an exp and a log per move, 60 % of the
+/// weights' time). A space computes its moves' eta and lambda (they are its facts) and raises
+/// them here, so that every space weighs them with the same arithmetic.
+#[derive(Clone, Copy)]
+pub struct Powers {
+    beta: f64,
+    gamma: f64,
+    /// (beta, gamma) when both are whole numbers.
+    whole: Option<(i32, i32)>,
 }
 
-/// `move_weights`, with whole exponents `powers` (beta, gamma) raised by products, or in log
-/// space without them.
-pub(super) fn move_weights_with(
-    world: &World,
-    params: &AcoParams,
-    parallel: bool,
-    powers: Option<(i32, i32)>,
-    budget: &Budget,
-) -> Option<Vec<f32>> {
-    let lattice = &world.lattice;
-    let cells = lattice.cell_count();
-    let dirs = lattice.dirs.len();
-    let target_pt = world.scenario.target_point();
-    let d_max = (0..cells)
-        .map(|i| lattice.point(i).dist(target_pt))
-        .fold(0.0, f64::max);
-    let p_r = world.scenario.threat.detection_at_radius;
-
-    let avoid = params.radar == RadarMode::Forbid;
-    let mut weights = vec![0f32; cells * dirs];
-    let live = params
-        .prune_dead_ends
-        .then(|| lattice.live_states(world.target_index(), avoid));
-    // lambda and the distance to the target depend on the cell a move lands on: compute once per
-    // cell, lambda as lambda^gamma or as gamma ln(lambda)
-    let landing_of = |i: usize| {
-        let p = lattice.point(i);
-        // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
-        // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
-        let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
-        let term = match powers {
-            Some((_, gamma)) => powi(lambda, gamma),
-            None => params.gamma * lambda.ln(),
+impl Powers {
+    /// The powers of `params`' beta and gamma: by products when both are whole.
+    pub fn of(params: &AcoParams) -> Self {
+        let whole = match (Exponent::of(params.beta), Exponent::of(params.gamma)) {
+            (Exponent::Int(beta), Exponent::Int(gamma)) => Some((beta, gamma)),
+            _ => None,
         };
-        (term, p.dist(target_pt))
-    };
-    let give_up = || budget.spent().is_some();
-    // the obstacle-aware distance field (a serial search) is found beside the landings
-    let geodesic_of = || {
-        if matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress) {
-            world.distances_within(&give_up).map(Some)
-        } else {
-            Some(None)
+        Powers {
+            beta: params.beta,
+            gamma: params.gamma,
+            whole,
         }
-    };
-    let cols = lattice.cols;
-    let landing_row = |(row, chunk): (usize, &mut [(f64, f64)])| {
-        if !give_up() {
-            for (j, l) in chunk.iter_mut().enumerate() {
-                *l = landing_of(row * cols + j);
-            }
-        }
-    };
-    let mut landing = vec![(0.0, 0.0); cells];
-    let geodesic = if parallel {
-        rayon::join(geodesic_of, || {
-            landing
-                .par_chunks_mut(cols)
-                .enumerate()
-                .for_each(landing_row)
-        })
-        .0
-    } else {
-        let g = geodesic_of();
-        landing.chunks_mut(cols).enumerate().for_each(landing_row);
-        g
-    };
-    let geodesic = geodesic?;
-    if give_up() {
-        return None;
     }
-    let log_pow = |exp: f64, v: f64| if exp == 0.0 { 0.0 } else { exp * v.ln() };
-    let fill = |(cell, chunk): (usize, &mut [f32])| {
-        let mask = lattice.allowed(cell, avoid);
-        for (k, w) in chunk.iter_mut().enumerate() {
-            if mask & (1 << k) == 0 {
-                continue;
-            }
-            let next = lattice.step(cell, k as u8);
-            if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
-                continue;
-            }
-            let (lambda_term, d_jt) = landing[next];
-            let eta = match (&geodesic, params.heuristic) {
-                (Some(g), _) if g[next].is_infinite() => continue,
-                (Some(g), Heuristic::Progress) => {
-                    (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
-                }
-                (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
-                (None, Heuristic::Original) => 1.0 - d_jt / d_max,
-                (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
-            };
-            let weight = match powers {
-                Some((beta, _)) => powi(eta, beta) * lambda_term,
-                None => (log_pow(params.beta, eta) + lambda_term).exp(),
-            };
-            *w = static_weight(weight);
+
+    /// The powers of `params`' beta and gamma in log space even when they are whole (for the
+    /// test that both ways give the same weights).
+    #[cfg(test)]
+    pub(crate) fn in_log_space(params: &AcoParams) -> Self {
+        Powers {
+            whole: None,
+            ..Powers::of(params)
         }
-    };
-    let fill_row = |(row, chunk): (usize, &mut [f32])| {
-        if !give_up() {
-            for (j, moves) in chunk.chunks_mut(dirs).enumerate() {
-                fill((row * cols + j, moves));
-            }
-        }
-    };
-    if parallel {
-        weights
-            .par_chunks_mut(cols * dirs)
-            .enumerate()
-            .for_each(fill_row);
-    } else {
-        weights
-            .chunks_mut(cols * dirs)
-            .enumerate()
-            .for_each(fill_row);
     }
-    // a row skipped above is caught here: the budget, once spent, stays spent
-    (!give_up()).then_some(weights)
+
+    /// lambda's part of a move's weight, found once per node a move lands on: lambda^gamma, or
+    /// gamma ln(lambda) in log space. lambda is in (0, 1].
+    #[inline]
+    pub fn lambda_term(&self, lambda: f64) -> f64 {
+        match self.whole {
+            Some((_, gamma)) => powi(lambda, gamma),
+            None => self.gamma * lambda.ln(),
+        }
+    }
+
+    /// eta^beta lambda^gamma of a move with visibility `eta` (in [0, 1]) and `lambda_term` (of
+    /// `lambda_term`), as kept (`static_weight`): in [f32::MIN_POSITIVE, 1].
+    #[inline]
+    pub fn weight(&self, eta: f64, lambda_term: f64) -> f32 {
+        let weight = match self.whole {
+            Some((beta, _)) => powi(eta, beta) * lambda_term,
+            None => {
+                let eta_term = if self.beta == 0.0 {
+                    0.0
+                } else {
+                    self.beta * eta.ln()
+                };
+                (eta_term + lambda_term).exp()
+            }
+        };
+        static_weight(weight)
+    }
 }
 
 /// A move's eta^beta * lambda^gamma as kept: in [f32::MIN_POSITIVE, 1], which the roulette's
 /// bounds rely on (`wheel`). eta and lambda lie in [0, 1], so the weight does too, up to rounding;
 /// 0 (an underflow, or eta = 0) is raised so that an allowed move keeps a positive probability,
 /// and a NaN (0 x ln 0 for a zero exponent) counts as that too.
-pub(super) fn static_weight(weight: f64) -> f32 {
+pub fn static_weight(weight: f64) -> f32 {
     let w = weight as f32;
     if w >= f32::MIN_POSITIVE {
         w.min(1.0)
@@ -199,7 +122,6 @@ pub(super) fn static_weight(weight: f64) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::planner::aco::Variant;
 
     #[test]
     fn inlined_powi_gives_what_f64_powi_gives() {
@@ -210,56 +132,5 @@ mod tests {
                 assert_eq!(powi(x, n).to_bits(), exact.to_bits(), "{x}^{n}");
             }
         }
-    }
-
-    #[test]
-    fn whole_exponents_by_products_give_the_weights_of_log_space() {
-        // the products round differently from exp(beta ln eta + gamma ln lambda) in f64, but the
-        // weights are kept as f32: count the moves whose f32 weight differs
-        let mut worlds: Vec<World> = crate::presets::names()
-            .iter()
-            .map(|n| World::new(crate::presets::preset(n).unwrap()))
-            .collect();
-        for (size, radars, seed) in [(64, 4, 1), (128, 12, 2), (256, 40, 1)] {
-            worlds.push(World::new(
-                crate::generate::generate(size, (radars, radars), seed).unwrap(),
-            ));
-        }
-        let (mut moves, mut differ) = (0, 0);
-        for world in &worlds {
-            for (variant, beta, gamma) in [
-                (Variant::Mmas, 5.0, 5.0),
-                (Variant::Paper, 2.0, 5.0),
-                (Variant::Mmas, 1.0, 3.0),
-            ] {
-                for radar in [RadarMode::Forbid, RadarMode::Weigh] {
-                    let params = AcoParams {
-                        beta,
-                        gamma,
-                        radar,
-                        ..AcoParams::defaults(variant)
-                    };
-                    let powers = Some((beta as i32, gamma as i32));
-                    let unlimited = Budget::default();
-                    let by_products =
-                        move_weights_with(world, &params, false, powers, &unlimited).unwrap();
-                    let by_logs =
-                        move_weights_with(world, &params, false, None, &unlimited).unwrap();
-                    moves += by_logs.iter().filter(|&&w| w != 0.0).count();
-                    differ += by_products
-                        .iter()
-                        .zip(&by_logs)
-                        .filter(|(a, b)| a.to_bits() != b.to_bits())
-                        .count();
-                    // whatever differs, differs by a rounding of the last f32 bit
-                    for (a, b) in by_products.iter().zip(&by_logs) {
-                        assert!((a - b).abs() <= b.abs() * 2.0 * f32::EPSILON, "{a} {b}");
-                    }
-                }
-            }
-        }
-        assert!(moves > 1_000_000, "{moves} moves");
-        eprintln!("{differ} of {moves} weights differ");
-        assert_eq!(differ, 0, "{differ} of {moves} weights differ");
     }
 }

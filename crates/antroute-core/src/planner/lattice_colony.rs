@@ -1,0 +1,256 @@
+//! The world's (cell, heading) lattice as the colony's space: its cells are the nodes, its
+//! headings the move slots (16 wide, for 8 or 16 headings), and its moves' static weights
+//! eta^beta lambda^gamma come from the threat field and the distance to the target (eqs. 4, 5
+//! and 8).
+
+use crate::executor::{Budget, Waypoints};
+use crate::geom::Point;
+use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode};
+use crate::world::{Footprint, World};
+use rayon::prelude::*;
+use std::any::Any;
+use std::sync::Arc;
+
+/// The colony's routes on a world are its lattice's cells.
+impl Waypoints for World {
+    fn waypoint(&self, cell: usize) -> Point {
+        self.lattice.point(cell)
+    }
+}
+
+/// The 2D lattice: node = cell, slot = heading (`Lattice::dirs`, at most 16).
+impl ColonySpace<16> for World {
+    fn node_count(&self) -> usize {
+        self.lattice.cell_count()
+    }
+
+    fn slot_count(&self) -> usize {
+        self.lattice.dirs.len()
+    }
+
+    fn slot_offset(&self, slot: usize) -> isize {
+        self.lattice.offsets[slot]
+    }
+
+    fn slot_length(&self, slot: usize) -> f64 {
+        self.lattice.dir_len[slot]
+    }
+
+    fn next_slots(&self, slot: usize) -> &[u8] {
+        &self.lattice.turns[slot]
+    }
+
+    fn start_slots(&self) -> &[u8] {
+        &self.lattice.start_dirs
+    }
+
+    fn start_node(&self) -> usize {
+        self.start_index()
+    }
+
+    fn target_node(&self) -> usize {
+        self.target_index()
+    }
+
+    fn default_max_steps(&self) -> usize {
+        4 * (self.lattice.cols + self.lattice.rows)
+    }
+
+    fn move_weights(
+        &self,
+        params: &AcoParams,
+        parallel: bool,
+        budget: &Budget,
+    ) -> Option<Vec<f32>> {
+        move_weights(self, params, Powers::of(params), parallel, budget)
+    }
+
+    fn reachable(&self, params: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool> {
+        self.reachable_within(params.radar == RadarMode::Forbid, give_up)
+    }
+
+    fn cached<T: Any + Send + Sync + Footprint>(
+        &self,
+        key: &str,
+        make: impl FnOnce() -> Option<T>,
+    ) -> Option<Arc<T>> {
+        // the world's own keeper of set-ups, whose keys hold its identity
+        World::cached(self, key, make)
+    }
+}
+
+/// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8) raised by `powers`,
+/// 0 where the move is not allowed; on the pool's threads if `parallel` (the result is the
+/// same). None when `budget` ran out first (it is checked once per row of the map).
+fn move_weights(
+    world: &World,
+    params: &AcoParams,
+    powers: Powers,
+    parallel: bool,
+    budget: &Budget,
+) -> Option<Vec<f32>> {
+    let lattice = &world.lattice;
+    let cells = lattice.cell_count();
+    let dirs = lattice.dirs.len();
+    let target_pt = world.scenario.target_point();
+    let d_max = (0..cells)
+        .map(|i| lattice.point(i).dist(target_pt))
+        .fold(0.0, f64::max);
+    let p_r = world.scenario.threat.detection_at_radius;
+
+    let avoid = params.radar == RadarMode::Forbid;
+    let mut weights = vec![0f32; cells * dirs];
+    let live = params
+        .prune_dead_ends
+        .then(|| lattice.live_states(world.target_index(), avoid));
+    // lambda and the distance to the target depend on the cell a move lands on: found once per
+    // cell
+    let landing_of = |i: usize| {
+        let p = lattice.point(i);
+        // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
+        // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
+        let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
+        (powers.lambda_term(lambda), p.dist(target_pt))
+    };
+    let give_up = || budget.spent().is_some();
+    // the obstacle-aware distance field (a serial search) is found beside the landings
+    let geodesic_of = || {
+        if matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress) {
+            world.distances_within(&give_up).map(Some)
+        } else {
+            Some(None)
+        }
+    };
+    let cols = lattice.cols;
+    let landing_row = |(row, chunk): (usize, &mut [(f64, f64)])| {
+        if !give_up() {
+            for (j, l) in chunk.iter_mut().enumerate() {
+                *l = landing_of(row * cols + j);
+            }
+        }
+    };
+    let mut landing = vec![(0.0, 0.0); cells];
+    let geodesic = if parallel {
+        rayon::join(geodesic_of, || {
+            landing
+                .par_chunks_mut(cols)
+                .enumerate()
+                .for_each(landing_row)
+        })
+        .0
+    } else {
+        let g = geodesic_of();
+        landing.chunks_mut(cols).enumerate().for_each(landing_row);
+        g
+    };
+    let geodesic = geodesic?;
+    if give_up() {
+        return None;
+    }
+    let fill = |(cell, chunk): (usize, &mut [f32])| {
+        let mask = lattice.allowed(cell, avoid);
+        for (k, w) in chunk.iter_mut().enumerate() {
+            if mask & (1 << k) == 0 {
+                continue;
+            }
+            let next = lattice.step(cell, k as u8);
+            if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
+                continue;
+            }
+            let (lambda_term, d_jt) = landing[next];
+            let eta = match (&geodesic, params.heuristic) {
+                (Some(g), _) if g[next].is_infinite() => continue,
+                (Some(g), Heuristic::Progress) => {
+                    (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
+                }
+                (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
+                (None, Heuristic::Original) => 1.0 - d_jt / d_max,
+                (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
+            };
+            *w = powers.weight(eta, lambda_term);
+        }
+    };
+    let fill_row = |(row, chunk): (usize, &mut [f32])| {
+        if !give_up() {
+            for (j, moves) in chunk.chunks_mut(dirs).enumerate() {
+                fill((row * cols + j, moves));
+            }
+        }
+    };
+    if parallel {
+        weights
+            .par_chunks_mut(cols * dirs)
+            .enumerate()
+            .for_each(fill_row);
+    } else {
+        weights
+            .chunks_mut(cols * dirs)
+            .enumerate()
+            .for_each(fill_row);
+    }
+    // a row skipped above is caught here: the budget, once spent, stays spent
+    (!give_up()).then_some(weights)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::aco::Variant;
+
+    #[test]
+    fn whole_exponents_by_products_give_the_weights_of_log_space() {
+        // the products round differently from exp(beta ln eta + gamma ln lambda) in f64, but the
+        // weights are kept as f32: count the moves whose f32 weight differs
+        let mut worlds: Vec<World> = crate::presets::names()
+            .iter()
+            .map(|n| World::new(crate::presets::preset(n).unwrap()))
+            .collect();
+        for (size, radars, seed) in [(64, 4, 1), (128, 12, 2), (256, 40, 1)] {
+            worlds.push(World::new(
+                crate::generate::generate(size, (radars, radars), seed).unwrap(),
+            ));
+        }
+        let (mut moves, mut differ) = (0, 0);
+        for world in &worlds {
+            for (variant, beta, gamma) in [
+                (Variant::Mmas, 5.0, 5.0),
+                (Variant::Paper, 2.0, 5.0),
+                (Variant::Mmas, 1.0, 3.0),
+            ] {
+                for radar in [RadarMode::Forbid, RadarMode::Weigh] {
+                    let params = AcoParams {
+                        beta,
+                        gamma,
+                        radar,
+                        ..AcoParams::defaults(variant)
+                    };
+                    let unlimited = Budget::default();
+                    let by_products =
+                        move_weights(world, &params, Powers::of(&params), false, &unlimited)
+                            .unwrap();
+                    let by_logs = move_weights(
+                        world,
+                        &params,
+                        Powers::in_log_space(&params),
+                        false,
+                        &unlimited,
+                    )
+                    .unwrap();
+                    moves += by_logs.iter().filter(|&&w| w != 0.0).count();
+                    differ += by_products
+                        .iter()
+                        .zip(&by_logs)
+                        .filter(|(a, b)| a.to_bits() != b.to_bits())
+                        .count();
+                    // whatever differs, differs by a rounding of the last f32 bit
+                    for (a, b) in by_products.iter().zip(&by_logs) {
+                        assert!((a - b).abs() <= b.abs() * 2.0 * f32::EPSILON, "{a} {b}");
+                    }
+                }
+            }
+        }
+        assert!(moves > 1_000_000, "{moves} moves");
+        eprintln!("{differ} of {moves} weights differ");
+        assert_eq!(differ, 0, "{differ} of {moves} weights differ");
+    }
+}
