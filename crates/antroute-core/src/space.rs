@@ -3,7 +3,9 @@
 //! goal, and how a state sequence becomes waypoints), and the exact search over any such space.
 //! The (cell, heading) lattice is one implementation (`planner::lattice::LatticeSpace`); a space
 //! with altitude layers is meant to be another, with no change to the search. The search is
-//! generic over the space, so each space gets its own monomorphised copy of the hot loop.
+//! generic over the space, so each space gets its own monomorphised copy of the hot loop. The
+//! ant colony's side of the seam, what it walks over, is `planner::aco::ColonySpace`, which asks
+//! for `Refinable` (its local improvement) beside it.
 
 use crate::geom::Point;
 use crate::planner::search::{Searched, astar_observed};

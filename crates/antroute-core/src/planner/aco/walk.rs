@@ -66,21 +66,21 @@ pub(super) struct Lane {
     pub(super) steps: u64,
     /// The stamp of the current walk in `visited`.
     pub(super) stamp: u32,
-    /// Visit stamps of this lane's walks (a cell is visited by the current walk if it holds
-    /// `stamp`, so no walk clears it): the map's cells with `margin` unused slots on each side,
-    /// cell c at `margin + c`, so that a move of any direction from any cell has a slot to look
-    /// at (`Colony::step`).
+    /// Visit stamps of this lane's walks (a node is visited by the current walk if it holds
+    /// `stamp`, so no walk clears it): the space's nodes with `margin` unused slots on each side,
+    /// node c at `margin + c`, so that a move of any slot from any node has a stamp to look at
+    /// (`step`).
     pub(super) visited: Vec<u32>,
-    /// The cells of the walk, `steps + 1` of them in use; sized for the longest walk.
+    /// The nodes of the walk, `steps + 1` of them in use; sized for the longest walk.
     pub(super) path: Vec<u32>,
-    /// The direction of each move, `steps` of them in use.
+    /// The slot of each move, `steps` of them in use.
     pub(super) dirs: Vec<u8>,
     /// Set when a move failed `advance`'s check: never, by proof.
     pub(super) broken: bool,
 }
 
 impl Lane {
-    /// A lane for walks of at most `max_moves` moves on `cells` cells.
+    /// A lane for walks of at most `max_moves` moves on `cells` nodes.
     pub(super) fn new(cells: usize, margin: usize, max_moves: usize) -> Self {
         Lane {
             ant: 0,
@@ -134,7 +134,7 @@ pub(super) struct Walker {
 }
 
 impl Walker {
-    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` cells.
+    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` nodes.
     pub(super) fn new(cells: usize, margin: usize, lanes: usize, max_moves: usize) -> Self {
         Walker {
             lanes: (0..lanes)
@@ -306,7 +306,7 @@ pub(super) struct Walk<const D: usize> {
     pub(super) hops: Hops<D>,
 }
 
-/// A route an ant walked: its cells and the direction of each move.
+/// A route an ant walked: its nodes and the slot of each move.
 pub(super) struct Tour {
     pub(super) ant: usize,
     pub(super) cells: Vec<u32>,
