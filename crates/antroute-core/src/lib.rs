@@ -3,7 +3,8 @@
 //!
 //! The engine is pure Rust with no Python in it: scenario parsing and validation ([`scenario`]),
 //! the radar threat field ([`threat`]), the turn-limited lattice ([`motion`]), the state space seam
-//! and the exact search over any state space ([`space`]), route metrics and the
+//! and the exact search over any state space ([`space`]), the terrain and radar line of sight
+//! ([`terrain`]), route metrics and the
 //! independent feasibility checker ([`path`]), the planners ([`planner`]) and the iteration loop
 //! that observers watch ([`executor`]).
 //!
@@ -28,6 +29,7 @@ pub mod presets;
 pub mod reach;
 pub mod scenario;
 pub mod space;
+pub mod terrain;
 pub mod threat;
 pub mod world;
 
