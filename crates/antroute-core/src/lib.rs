@@ -4,9 +4,8 @@
 //! The engine is pure Rust with no Python in it: scenario parsing and validation ([`scenario`]),
 //! the radar threat field ([`threat`]), the turn-limited lattice ([`motion`]), the state space seam
 //! and the exact search over any state space ([`space`]), the terrain and radar line of sight
-//! ([`terrain`]), route metrics and the
-//! independent feasibility checker ([`path`]), the planners ([`planner`]) and the iteration loop
-//! that observers watch ([`executor`]).
+//! ([`terrain`]), route metrics and the independent feasibility checker ([`path`]), the planners
+//! ([`planner`]) and the iteration loop that observers watch ([`executor`]).
 //!
 //! ```
 //! use antroute_core::{executor::NoObserver, planner, presets, world::World};

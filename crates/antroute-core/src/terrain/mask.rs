@@ -142,8 +142,8 @@ impl MaskSurface {
         // ray from the antenna to the map.
         let span = |c: f64, n: usize| {
             let g = c.round() as i64;
-            let lo = ((c - reach - 2.0).ceil() as i64).max(g.min(0) - 1);
-            let hi = ((c + reach + 2.0).floor() as i64).min(g.max(n as i64 - 1) + 1);
+            let lo = ((c - reach - 2.0).ceil() as i64).max((g - 1).min(0));
+            let hi = ((c + reach + 2.0).floor() as i64).min((g + 1).max(n as i64 - 1));
             (lo, (hi - lo + 1) as u64)
         };
         let ((col0, cols), (row0, rows)) = (span(cx, frame.cols), span(cy, frame.rows));
@@ -186,14 +186,16 @@ impl MaskSurface {
         let ground = |i: usize, j: usize| {
             terrain.height(self.first[0] + i as i64, self.first[1] + j as i64) as f32
         };
+        let mut ground_row = vec![0.0f32; cols];
 
         // E starts as the lowered ground: height - drop - antenna altitude.
         let mut e = vec![0.0f32; cols * rows];
         for j in 0..rows {
+            self.ground_row(terrain, j, &mut ground_row);
             let y_part = ys.offset[j] * ys.offset[j] * drop_per_cell2 + z0;
             let row = &mut e[j * cols..(j + 1) * cols];
-            for (i, v) in row.iter_mut().enumerate() {
-                *v = ground(i, j) - x_drop[i] - y_part;
+            for ((v, h), d) in row.iter_mut().zip(&ground_row).zip(&x_drop) {
+                *v = h - d - y_part;
             }
         }
 
@@ -266,26 +268,43 @@ impl MaskSurface {
 
         // Back to altitudes: M = max(ground, E + drop + antenna altitude); +inf beyond the reach.
         let reach2 = (self.reach * self.reach) as f32;
+        let x2: Vec<f32> = xs.offset.iter().map(|o| o * o).collect();
         for j in 0..rows {
+            self.ground_row(terrain, j, &mut ground_row);
             let y2 = ys.offset[j] * ys.offset[j];
             let y_part = y2 * drop_per_cell2 + z0;
             let row = &mut e[j * cols..(j + 1) * cols];
-            for (i, v) in row.iter_mut().enumerate() {
-                let x2 = xs.offset[i] * xs.offset[i];
-                let h = ground(i, j);
+            for (((v, &h), &d), &x2) in row.iter_mut().zip(&ground_row).zip(&x_drop).zip(&x2) {
                 // Recomputed exactly as the first pass did: equal where the ground itself is seen,
                 // which then keeps its height exactly rather than after an f32 round trip.
-                let lowered = h - x_drop[i] - y_part;
-                *v = if x2 + y2 > reach2 {
-                    f32::INFINITY
-                } else if *v <= lowered {
+                let lowered = h - d - y_part;
+                let m = if *v <= lowered {
                     h
                 } else {
-                    h.max(*v + x_drop[i] + y_part)
+                    h.max(*v + d + y_part)
                 };
+                *v = if x2 + y2 > reach2 { f32::INFINITY } else { m };
             }
         }
         e
+    }
+
+    /// The ground heights of window row `j` into `out`: the grid's row, continued flat beyond its
+    /// edges (as [`Terrain::height`] clamps), copied as one slice where the window is on the grid.
+    fn ground_row(&self, terrain: &Terrain, j: usize, out: &mut [f32]) {
+        let frame = terrain.frame();
+        let (gcols, grows) = (frame.cols as i64, frame.rows as i64);
+        let gj = (self.first[1] + j as i64).clamp(0, grows - 1) as usize;
+        let src = &terrain.heights()[gj * frame.cols..(gj + 1) * frame.cols];
+        // Window columns [lo, hi) fall on grid columns [lo + first, hi + first).
+        let lo = (-self.first[0]).clamp(0, self.cols as i64) as usize;
+        let hi = (gcols - self.first[0]).clamp(lo as i64, self.cols as i64) as usize;
+        out[..lo].fill(src[0]);
+        if hi > lo {
+            let g = (lo as i64 + self.first[0]) as usize;
+            out[lo..hi].copy_from_slice(&src[g..g + (hi - lo)]);
+        }
+        out[hi..].fill(src[frame.cols - 1]);
     }
 
     /// The exact lowest altitude at which the antenna sees window point (i, j): by bisection on
