@@ -22,6 +22,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("presets", 2),
     // threat and geometry over a scenario; the independent checker
     ("threat", 2),
+    // the ground under the map and what radars see over it (heights, line of sight, masking)
+    ("terrain", 2),
     ("path", 3),
     // the motion validator the planners share (the checker `path` keeps its own)
     ("clearance", 3),
