@@ -16,6 +16,7 @@ fn main() {
         center: [o[0] as f64 + 128.0, o[1] as f64 + 100.0],
         radius: 12.0,
         name: None,
+        height_m: None,
     };
     let mut updated = scenario.clone();
     updated.add_radar(radar.clone()).expect("a valid radar");

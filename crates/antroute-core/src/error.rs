@@ -141,6 +141,7 @@ pub(crate) fn humanize(message: &str) -> String {
         ("expected usize", "a whole number of at least 0"),
         ("expected u64", "a whole number of at least 0"),
         ("expected f64", "a number"),
+        ("expected f32", "a number"),
         ("expected a boolean", "true or false"),
         ("expected a string", "a string"),
     ] {

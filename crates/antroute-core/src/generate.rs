@@ -61,6 +61,7 @@ pub fn generate(size: u32, threats: (usize, usize), seed: u64) -> Result<Scenari
                     center: [x, y],
                     radius: radius.max(0.5),
                     name: None,
+                    height_m: None,
                 }
             })
             .collect();
@@ -82,6 +83,7 @@ pub fn generate(size: u32, threats: (usize, usize), seed: u64) -> Result<Scenari
             threat: ThreatModel::default(),
             radars,
             no_fly: Vec::new(),
+            terrain: None,
         };
         if scenario.validate("generated").is_err() {
             continue;

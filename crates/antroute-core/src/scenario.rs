@@ -8,16 +8,20 @@ use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 
 pub mod headings;
+mod heights;
 mod input;
 mod load;
 mod pair;
 mod update;
 mod validate;
 
+pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use validate::{
-    CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
-    RADIUS_RANGE, SPEED_KMH_RANGE,
+    ALTITUDE_RANGE_M, ALTITUDE_STEP_RANGE_M, CELL_KM_RANGE, CLIMB_ANGLE_RANGE_DEG,
+    LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MAX_PEAKS, MIN_CLEARANCE_RANGE_M,
+    MIN_DETECTION_AT_RADIUS, PEAK_HEIGHT_RANGE_M, RADAR_HEIGHT_RANGE_M, RADIUS_RANGE,
+    SPEED_KMH_RANGE,
 };
 
 /// Standard gravity, m/s^2, for eq. (3).
@@ -64,6 +68,10 @@ pub struct Scenario {
     pub radars: Vec<RadarSpec>,
     #[serde(default, rename = "no_fly", skip_serializing_if = "Vec::is_empty")]
     pub no_fly: Vec<NoFlyZone>,
+    /// The ground under the map; with it the scenario is planned in 3D (the `[uav]` altitude keys
+    /// and `[[radar]] height_m` take effect), without it in 2D exactly as before.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainSpec>,
 }
 
 fn default_name() -> String {
@@ -174,7 +182,42 @@ pub struct UavSpec {
         deserialize_with = "pair::optional_pair::<_, _, pair::FromTo>"
     )]
     pub start_heading_range_deg: Option<[f64; 2]>,
+    /// With `[terrain]`: the least height above ground at every point of the route, m (default
+    /// [`DEFAULT_MIN_CLEARANCE_M`]); read it with [`UavSpec::min_clearance_m`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_clearance_m: Option<f64>,
+    /// With `[terrain]`: the highest altitude above mean sea level, m (default: the highest
+    /// terrain plus [`DEFAULT_CEILING_ABOVE_TERRAIN_M`]; see [`UavSpec::ceiling_m`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ceiling_m: Option<f64>,
+    /// With `[terrain]`: the steepest climb or descent, degrees from level (default
+    /// [`DEFAULT_CLIMB_ANGLE_DEG`]); read it with [`UavSpec::climb_angle_deg`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub climb_angle_deg: Option<f64>,
+    /// With `[terrain]`: the spacing of the lattice's altitude layers, m (default
+    /// [`DEFAULT_ALTITUDE_STEP_M`]); read it with [`UavSpec::altitude_step_m`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub altitude_step_m: Option<f64>,
+    /// With `[terrain]`: the altitude above mean sea level at the start, m (default: the lowest
+    /// allowed there, the ground plus `min_clearance_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_alt_m: Option<f64>,
+    /// With `[terrain]`: the altitude above mean sea level at the target, m (default: the lowest
+    /// allowed there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_alt_m: Option<f64>,
 }
+
+/// Default of `uav.min_clearance_m`, m.
+pub const DEFAULT_MIN_CLEARANCE_M: f64 = 100.0;
+/// Default of `uav.climb_angle_deg`, degrees.
+pub const DEFAULT_CLIMB_ANGLE_DEG: f64 = 10.0;
+/// Default of `uav.altitude_step_m`, m.
+pub const DEFAULT_ALTITUDE_STEP_M: f64 = 50.0;
+/// Without `uav.ceiling_m`, the ceiling is this far above the highest terrain, m.
+pub const DEFAULT_CEILING_ABOVE_TERRAIN_M: f64 = 3000.0;
+/// Default of `[[radar]] height_m`, the antenna above ground, m.
+pub const DEFAULT_RADAR_HEIGHT_M: f64 = 10.0;
 
 fn default_speed() -> f64 {
     3600.0
@@ -198,6 +241,12 @@ impl Default for UavSpec {
             headings: default_headings(),
             start_heading_deg: None,
             start_heading_range_deg: None,
+            min_clearance_m: None,
+            ceiling_m: None,
+            climb_angle_deg: None,
+            altitude_step_m: None,
+            start_alt_m: None,
+            target_alt_m: None,
         }
     }
 }
@@ -222,6 +271,28 @@ impl UavSpec {
     pub fn r_min_km(&self) -> f64 {
         let v = self.speed_kmh / 3.6;
         v * v / (self.max_load_factor * STANDARD_GRAVITY) / 1000.0
+    }
+
+    /// The least height above ground, m: `min_clearance_m` or its default.
+    pub fn min_clearance_m(&self) -> f64 {
+        self.min_clearance_m.unwrap_or(DEFAULT_MIN_CLEARANCE_M)
+    }
+
+    /// The highest altitude above mean sea level, m: `ceiling_m`, or `highest_terrain_m` plus
+    /// [`DEFAULT_CEILING_ABOVE_TERRAIN_M`] when it is not given.
+    pub fn ceiling_m(&self, highest_terrain_m: f64) -> f64 {
+        self.ceiling_m
+            .unwrap_or(highest_terrain_m + DEFAULT_CEILING_ABOVE_TERRAIN_M)
+    }
+
+    /// The steepest climb or descent, degrees: `climb_angle_deg` or its default.
+    pub fn climb_angle_deg(&self) -> f64 {
+        self.climb_angle_deg.unwrap_or(DEFAULT_CLIMB_ANGLE_DEG)
+    }
+
+    /// The spacing of the altitude layers, m: `altitude_step_m` or its default.
+    pub fn altitude_step_m(&self) -> f64 {
+        self.altitude_step_m.unwrap_or(DEFAULT_ALTITUDE_STEP_M)
     }
 }
 
@@ -268,6 +339,84 @@ pub struct RadarSpec {
     pub radius: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
+    /// With `[terrain]`: the antenna's height above the ground, m (default
+    /// [`DEFAULT_RADAR_HEIGHT_M`]); read it with [`RadarSpec::height_m`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height_m: Option<f64>,
+}
+
+impl RadarSpec {
+    /// A radar at `center` with `radius` (cells), no name and the default antenna height.
+    pub fn new(center: [f64; 2], radius: f64) -> Self {
+        RadarSpec {
+            center,
+            radius,
+            name: None,
+            height_m: None,
+        }
+    }
+
+    /// The antenna's height above the ground, m: `height_m` or its default.
+    pub fn height_m(&self) -> f64 {
+        self.height_m.unwrap_or(DEFAULT_RADAR_HEIGHT_M)
+    }
+}
+
+/// The ground under the map (`[terrain]`). Its height at a grid point is
+/// `base_m` + the DEM's height there (with `dem`) + the sum of the peaks of eq. (9),
+/// T(x, y) = sum T_i exp(-((x - x_i) / xs_i)^2 - ((y - y_i) / ys_i)^2), in metres above mean sea
+/// level; an empty `[terrain]` is flat ground at `base_m`. The `terrain` module evaluates it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainSpec {
+    /// The peaks of eq. (9).
+    #[serde(default, rename = "peak", skip_serializing_if = "Vec::is_empty")]
+    pub peaks: Vec<PeakSpec>,
+    /// An elevation raster (GeoTIFF or anything GDAL reads, `.asc`, `.hgt`, `.npy`, a matplotlib
+    /// `.npz`, `sample:<file>`), as the user wrote it: a relative path is relative to the scenario
+    /// file. The Python package reads it onto the grid (`antroute.dem`) into `heights_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dem: Option<String>,
+    /// Cell coordinate of the DEM's south-west sample (default: the map's origin), when the DEM
+    /// is not placed by geo-referencing.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "pair::optional_pair::<_, _, pair::Xy>"
+    )]
+    pub dem_origin: Option<[f64; 2]>,
+    /// Spacing of the DEM's samples, km (default: the map's `cell_km`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dem_cell_km: Option<f64>,
+    /// Ground level under the DEM and the peaks, m above mean sea level.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub base_m: f64,
+    /// Fill the DEM's no-data samples from their neighbours instead of refusing them.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub fill_nodata: bool,
+    /// The DEM's heights at the map's grid points, m (as `antroute.dem` reads them from `dem`).
+    /// Carried in the JSON definition (`Scenario::to_json`), never in TOML (`to_toml` keeps `dem`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heights_m: Option<Heights>,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
+}
+
+/// A peak of eq. (9): `height_m` at `center` (cells), falling off over `spread` (cells) on each axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PeakSpec {
+    #[serde(deserialize_with = "pair::pair::<_, _, pair::Xy>")]
+    pub center: [f64; 2],
+    pub height_m: f64,
+    #[serde(deserialize_with = "pair::pair::<_, _, pair::Spread>")]
+    pub spread: [f64; 2],
 }
 
 /// Forbidden airspace: a closed polygon (vertices in cell units) that no route may touch.
@@ -317,5 +466,7 @@ impl Scenario {
     }
 }
 
+#[cfg(test)]
+mod terrain_tests;
 #[cfg(test)]
 mod tests;

@@ -147,6 +147,7 @@ impl World {
     /// `new`, with the scenario's rule it breaks as the error.
     pub fn try_new(scenario: Scenario) -> Result<Self> {
         scenario.validate(&scenario.name)?;
+        scenario.check_terrain_loaded(&scenario.name)?;
         Ok(World::build(scenario, &|| false).expect("never given up"))
     }
 
@@ -156,6 +157,7 @@ impl World {
     /// time limit and Ctrl-C).
     pub fn within(scenario: Scenario, give_up: &dyn Fn() -> bool) -> Result<Option<Self>> {
         scenario.validate(&scenario.name)?;
+        scenario.check_terrain_loaded(&scenario.name)?;
         check_setup(&scenario)?;
         Ok(World::build(scenario, give_up))
     }

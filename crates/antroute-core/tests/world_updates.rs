@@ -56,6 +56,7 @@ fn apply(world: &mut World, u: &Update) -> bool {
                 center: [ox + x, oy + y],
                 radius: r,
                 name: None,
+                height_m: None,
             })
             .is_ok(),
         Update::RemoveRadar(i) => world.remove_radar(i).is_ok(),
@@ -126,6 +127,7 @@ fn an_update_that_breaks_a_rule_is_refused_with_the_loaders_message() {
             center: [10.0, 10.0],
             radius: -1.0,
             name: None,
+            height_m: None,
         })
         .unwrap_err()
         .to_string();
@@ -181,6 +183,7 @@ fn removing_what_was_added_gives_back_the_first_world() {
             center: mid,
             radius: 6.0,
             name: Some("new".into()),
+            height_m: None,
         })
         .unwrap();
     assert!(world.lattice().radar_free != free, "the radar blocks moves");

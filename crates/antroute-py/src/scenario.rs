@@ -1,9 +1,11 @@
 //! Bindings of `antroute_core::scenario` and `antroute_core::presets`.
 
 use crate::errors::to_py;
-use antroute_core::scenario::{NoFlyZone, RadarSpec};
-use antroute_core::{Scenario, World, presets};
+use antroute_core::error::Location;
+use antroute_core::scenario::{Heights, NoFlyZone, RadarSpec};
+use antroute_core::{Error, Scenario, World, presets};
 use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
 use std::sync::{Arc, OnceLock};
 
 /// A validated scenario; the world model (threat field, lattice) is derived on first use.
@@ -105,18 +107,20 @@ impl PyScenario {
 
     /// A new scenario with a radar added (as the last), validated as the loader validates a
     /// scenario; it shares this one's world, changed in the radar's region only.
-    #[pyo3(signature = (center, radius, name = None))]
+    #[pyo3(signature = (center, radius, name = None, height_m = None))]
     fn with_radar(
         &self,
         py: Python<'_>,
         center: [f64; 2],
         radius: f64,
         name: Option<String>,
+        height_m: Option<f64>,
     ) -> PyResult<Self> {
         let radar = RadarSpec {
             center,
             radius,
             name,
+            height_m,
         };
         let again = radar.clone();
         self.updated(py, |s| s.add_radar(radar), |w| w.add_radar(again))
@@ -154,6 +158,72 @@ impl PyScenario {
         )
     }
 
+    /// A new scenario with the heights read from `terrain.dem` attached: an array of numbers of
+    /// shape (rows, columns), the heights in metres at the map's grid points, row 0 at the south
+    /// edge. Refused (ScenarioError naming `terrain.heights_m`) when the shape is not the map's,
+    /// a height is not finite or outside -500 to 9000 m, or the scenario has no `terrain.dem`.
+    fn with_terrain_heights(&self, py: Python<'_>, heights: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let refuse = |message: String| {
+            to_py(Error::Scenario {
+                location: Location {
+                    source: self.source.clone(),
+                    field: "terrain.heights_m".to_string(),
+                    line: None,
+                },
+                message,
+            })
+        };
+        let [cols, rows] = self.inner.map.cells.map(|c| c as usize);
+        let wanted = format!(
+            "must be an array of numbers of shape ({rows}, {cols}) (rows, columns: the map's \
+             grid points, row 0 at the south edge)"
+        );
+        let numpy = py.import("numpy")?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("dtype", "float64")?;
+        let array = numpy
+            .call_method("ascontiguousarray", (heights,), Some(&kwargs))
+            .map_err(|e| refuse(format!("{wanted}, got {e}")))?;
+        let shape: Vec<usize> = array.getattr("shape")?.extract()?;
+        if shape != [rows, cols] {
+            return Err(refuse(format!("{wanted}, got shape {shape:?}")));
+        }
+        let bytes: Vec<u8> = array.call_method0("tobytes")?.extract()?;
+        let inner = self.inner.clone();
+        let source = self.source.clone();
+        py.detach(move || {
+            let values = bytes
+                .chunks_exact(8)
+                .map(|b| f64::from_ne_bytes(b.try_into().expect("8 bytes")) as f32)
+                .collect();
+            let heights = Heights::new(cols, rows, values).expect("the shape was checked");
+            let mut inner = inner;
+            inner.set_terrain_heights(heights)?;
+            Ok(PyScenario::new(inner, &source))
+        })
+        .map_err(|e: Error| to_py(relocated(e, &self.source)))
+    }
+
+    /// The heights attached from `terrain.dem` as a float32 array of shape (rows, columns), row 0
+    /// at the south edge, or None when the scenario has none.
+    fn terrain_heights<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(h) = self
+            .inner
+            .terrain
+            .as_ref()
+            .and_then(|t| t.heights_m.as_ref())
+        else {
+            return Ok(None);
+        };
+        let bytes: Vec<u8> = h.values().iter().flat_map(|v| v.to_ne_bytes()).collect();
+        let numpy = py.import("numpy")?;
+        let flat = numpy.call_method1("frombuffer", (PyBytes::new(py, &bytes), "float32"))?;
+        let array = flat
+            .call_method1("reshape", ((h.rows(), h.cols()),))?
+            .call_method0("copy")?;
+        Ok(Some(array))
+    }
+
     /// True once the world (threat field, lattice) is made: by a plan, or by an update of a
     /// scenario whose world was made; later plans skip its set-up.
     #[getter]
@@ -166,9 +236,10 @@ impl PyScenario {
         self.inner.to_toml()
     }
 
-    /// The scenario as a JSON object (the TOML keys, defaults filled in).
+    /// The scenario as a JSON object (the TOML keys, defaults filled in, and the DEM's heights
+    /// in `terrain.heights_m`).
     fn to_json(&self) -> String {
-        serde_json::to_string(&self.inner).expect("a scenario serialises")
+        self.inner.to_json()
     }
 
     #[getter]
@@ -212,6 +283,20 @@ impl PyScenario {
             self.inner.radars.len(),
             self.inner.no_fly.len()
         )
+    }
+}
+
+/// The error of a change validated under the scenario's name, told under its source (the file).
+fn relocated(err: Error, source: &str) -> Error {
+    match err {
+        Error::Scenario {
+            mut location,
+            message,
+        } => {
+            location.source = source.to_string();
+            Error::Scenario { location, message }
+        }
+        other => other,
     }
 }
 

@@ -277,6 +277,7 @@ mod tests {
                 center: [c.center.x, c.center.y],
                 radius: c.radius,
                 name: None,
+                height_m: None,
             })
             .collect();
         let world = World::new(s);

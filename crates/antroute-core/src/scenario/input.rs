@@ -2,7 +2,7 @@
 //! kind, and a pre-scan that counts radars, zones and values (a TOML parse holds about 2 kB per
 //! radar).
 
-use super::{MAX_NO_FLY_ZONES, MAX_RADARS, MAX_TOTAL_VERTICES};
+use super::{MAX_NO_FLY_ZONES, MAX_PEAKS, MAX_RADARS, MAX_TOTAL_VERTICES};
 use crate::error::{Error, Location, Result};
 use std::io::Read;
 use std::path::Path;
@@ -75,6 +75,9 @@ struct Counts {
     /// `[[no_fly]]` headers, and the line of the first.
     zone_headers: usize,
     first_zone_line: usize,
+    /// `[[terrain.peak]]` headers, and the line of the first.
+    peak_headers: usize,
+    first_peak_line: usize,
     /// Inline tables `{ ... }` (JSON objects).
     inline_tables: usize,
     /// Keys (`=`, `:`), array items (`,`), arrays and tables.
@@ -154,6 +157,12 @@ fn scan(text: &str) -> Counts {
                                 c.first_zone_line = line;
                             }
                         }
+                        "terrain.peak" => {
+                            c.peak_headers += 1;
+                            if c.peak_headers == 1 {
+                                c.first_peak_line = line;
+                            }
+                        }
                         _ => {}
                     }
                 }
@@ -179,9 +188,10 @@ fn scan(text: &str) -> Counts {
     c
 }
 
-/// Refuses text over [`MAX_SCENARIO_BYTES`] or with more radars, no-fly zones or values than the
-/// limits allow, before any parser allocates for them; `source` names it in messages.
-pub(crate) fn precheck(text: &str, source: &str) -> Result<()> {
+/// Refuses text over [`MAX_SCENARIO_BYTES`] or with more radars, no-fly zones, peaks or values
+/// than the limits allow (`extra_values` more, for a JSON definition's heights), before any parser
+/// allocates for them; `source` names it in messages.
+pub(crate) fn precheck(text: &str, source: &str, extra_values: usize) -> Result<()> {
     if text.len() > MAX_SCENARIO_BYTES {
         return Err(Error::limit(
             source,
@@ -223,19 +233,30 @@ pub(crate) fn precheck(text: &str, source: &str) -> Result<()> {
             ),
         ));
     }
-    // a radar or zone written inline is one `{`; map, uav, threat and a JSON document four more
-    if c.inline_tables > MAX_RADARS + MAX_NO_FLY_ZONES + 4 {
+    if c.peak_headers > MAX_PEAKS {
+        return Err(at(
+            "terrain.peak",
+            c.first_peak_line,
+            format!(
+                "at most {MAX_PEAKS} peaks are supported, got {}",
+                c.peak_headers
+            ),
+        ));
+    }
+    // a radar, zone or peak written inline is one `{`; map, uav, threat, terrain and a JSON
+    // document five more
+    if c.inline_tables > MAX_RADARS + MAX_NO_FLY_ZONES + MAX_PEAKS + 5 {
         return Err(Error::limit(
             source,
             "",
             format!(
-                "the text holds {} tables `{{ ... }}`; a scenario has at most {MAX_RADARS} radars \
-                 and {MAX_NO_FLY_ZONES} no-fly zones",
+                "the text holds {} tables `{{ ... }}`; a scenario has at most {MAX_RADARS} radars, \
+                 {MAX_NO_FLY_ZONES} no-fly zones and {MAX_PEAKS} peaks",
                 c.inline_tables
             ),
         ));
     }
-    if c.values > MAX_SCENARIO_VALUES {
+    if c.values > MAX_SCENARIO_VALUES + extra_values {
         return Err(Error::limit(
             source,
             "",

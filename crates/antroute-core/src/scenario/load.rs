@@ -78,13 +78,29 @@ impl Scenario {
                 message,
             }
         };
-        input::precheck(text, source)?;
+        input::precheck(text, source, 0)?;
         let de = toml::Deserializer::parse(text).map_err(|e| located(String::new(), e))?;
         let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             let field = if path == "." { String::new() } else { path };
             located(field, e.into_inner())
         })?;
+        if scenario
+            .terrain
+            .as_ref()
+            .is_some_and(|t| t.heights_m.is_some())
+        {
+            return Err(Error::Scenario {
+                location: Location {
+                    source: source.to_string(),
+                    field: "terrain.heights_m".to_string(),
+                    line: field_line(text, "terrain.heights_m"),
+                },
+                message: "is not written in TOML: give the elevation file as terrain.dem (the \
+                 Python package reads it)"
+                    .to_string(),
+            });
+        }
         scenario.validate(source).map_err(|e| match e {
             Error::Scenario {
                 mut location,
@@ -108,7 +124,9 @@ impl Scenario {
     /// Parses and validates a scenario from a JSON object with the TOML keys (as `to_json` and the
     /// geographic loaders write it); `source` names it in error messages.
     pub fn from_json_str(text: &str, source: &str) -> Result<Scenario> {
-        input::precheck(text, source)?;
+        // a JSON definition may carry the DEM's heights: one value per grid point, one per row
+        let heights = super::MAX_DEM_POINTS + 2 * super::MAX_MAP_SIDE as usize;
+        input::precheck(text, source, heights)?;
         let mut de = serde_json::Deserializer::from_str(text);
         let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let path = e.path().to_string();
@@ -146,9 +164,26 @@ impl Scenario {
         Scenario::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// The scenario as TOML text that `from_toml_str` reads back to an equal scenario.
+    /// The scenario as TOML text that `from_toml_str` reads back to an equal scenario, except
+    /// for the DEM's heights: TOML keeps the `terrain.dem` they are read from.
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("a scenario always serialises to TOML")
+        let text = |s: &Scenario| toml::to_string(s).expect("a scenario always serialises to TOML");
+        match &self.terrain {
+            Some(t) if t.heights_m.is_some() => {
+                let mut without = self.clone(); // the heights are shared, not copied
+                if let Some(t) = &mut without.terrain {
+                    t.heights_m = None;
+                }
+                text(&without)
+            }
+            _ => text(self),
+        }
+    }
+
+    /// The scenario as one JSON object with the TOML keys, and the DEM's heights in
+    /// `terrain.heights_m`: `from_json_str` reads it back to an equal scenario.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a scenario always serialises to JSON")
     }
 }
 

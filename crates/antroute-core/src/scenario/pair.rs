@@ -24,6 +24,11 @@ pub(crate) struct LatLon;
 impl Shape for LatLon {
     const TEXT: &'static str = "[latitude, longitude]";
 }
+/// The spread of a peak of eq. (9).
+pub(crate) struct Spread;
+impl Shape for Spread {
+    const TEXT: &'static str = "[xs, ys]";
+}
 /// A range of headings.
 pub(crate) struct FromTo;
 impl Shape for FromTo {

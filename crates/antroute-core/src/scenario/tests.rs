@@ -161,23 +161,24 @@ fn too_many_radars_are_refused_before_the_parse() {
     // the same radars written inline, as TOML and as JSON
     let inline = format!(
         "radar = [{}]\n{}",
-        "{center=[0,0],radius=1},".repeat(MAX_RADARS + MAX_NO_FLY_ZONES + 5),
+        "{center=[0,0],radius=1},".repeat(MAX_RADARS + MAX_NO_FLY_ZONES + MAX_PEAKS + 6),
         BASE.replace("[[radar]]\ncenter = [-4, 0]\nradius = 3\n", "")
     );
     assert_eq!(
         limit_message(&inline),
-        "s.toml: the text holds 110005 tables `{ ... }`; a scenario has at most 100000 \
-         radars and 10000 no-fly zones"
+        "s.toml: the text holds 120006 tables `{ ... }`; a scenario has at most 100000 \
+         radars, 10000 no-fly zones and 10000 peaks"
     );
     let json = format!(
         "{{\"radar\": [{}]}}",
-        vec![r#"{"center": [0, 0], "radius": 1}"#; MAX_RADARS + MAX_NO_FLY_ZONES + 4].join(",")
+        vec![r#"{"center": [0, 0], "radius": 1}"#; MAX_RADARS + MAX_NO_FLY_ZONES + MAX_PEAKS + 5]
+            .join(",")
     );
     let e = Scenario::from_json_str(&json, "s.json").unwrap_err();
     assert!(matches!(e, Error::Limit { .. }), "{e}");
     assert!(
         e.to_string()
-            .starts_with("s.json: the text holds 110005 tables"),
+            .starts_with("s.json: the text holds 120006 tables"),
         "{e}"
     );
     // a polygon of 1.4 million vertices holds 4.2 million values

@@ -2,7 +2,7 @@
 //! the loader validates a scenario, so that a changed scenario is one the loader would accept;
 //! `World`'s updates build on them.
 
-use super::{NoFlyZone, RadarSpec, Scenario};
+use super::{Heights, NoFlyZone, RadarSpec, Scenario};
 use crate::error::{Error, Result};
 
 impl Scenario {
@@ -37,6 +37,23 @@ impl Scenario {
         self.change(|s| {
             s.present("no_fly", "no-fly zone", index, s.no_fly.len())?;
             Ok(s.no_fly.remove(index))
+        })
+    }
+
+    /// Attaches the heights read from `terrain.dem` (at the map's grid points, row 0 south);
+    /// refused when the scenario has no `terrain.dem` or the heights do not fit the map or lie
+    /// outside [`HEIGHT_RANGE_M`](super::HEIGHT_RANGE_M), and then unchanged.
+    pub fn set_terrain_heights(&mut self, heights: Heights) -> Result<()> {
+        self.change(|s| match &mut s.terrain {
+            Some(t) if t.dem.is_some() => {
+                t.heights_m = Some(heights);
+                Ok(())
+            }
+            _ => Err(Error::scenario(
+                &s.name,
+                "terrain.dem",
+                "heights are attached to a scenario whose [terrain] has dem; this one has none",
+            )),
         })
     }
 
