@@ -16,6 +16,10 @@ PHEROMONES: list[str]
 """Every pheromone placement (`pheromone`)."""
 RADAR_MODES: list[str]
 """Every radar mode (`radar`)."""
+HEIGHT_RANGE_M: tuple[float, float]
+"""The heights a DEM may hold, metres above mean sea level (also `terrain.base_m`'s range)."""
+MAX_DEM_POINTS: int
+"""The most grid points of a map with a DEM (2048 x 2048)."""
 
 class _LocatedError:
     path: str | None
@@ -51,11 +55,16 @@ class Scenario:
     def __reduce__(self) -> tuple[Any, tuple[str, str]]:
         """Pickling and copying: the scenario as JSON with its source, read back by from_json."""
     def with_radar(
-        self, center: Sequence[float], radius: float, name: str | None = None
+        self,
+        center: Sequence[float],
+        radius: float,
+        name: str | None = None,
+        height_m: float | None = None,
     ) -> Scenario:
         """A new scenario with a radar added (as the last), validated as the loader does
         (ScenarioError naming ``radar[i]``); it shares this scenario's world, changed in the
-        radar's region only, so its first plan skips the set-up."""
+        radar's region only, so its first plan skips the set-up. ``height_m`` (the antenna
+        above the ground) needs ``[terrain]``."""
     def without_radar(self, index: int) -> Scenario:
         """A new scenario without radar ``index`` (the others keep their order)."""
     def with_no_fly(self, polygon: Sequence[Sequence[float]], name: str | None = None) -> Scenario:
@@ -63,6 +72,15 @@ class Scenario:
         (ScenarioError naming ``no_fly[i]``); it shares this scenario's world."""
     def without_no_fly(self, index: int) -> Scenario:
         """A new scenario without no-fly zone ``index`` (the others keep their order)."""
+    def with_terrain_heights(self, heights: Any) -> Scenario:
+        """A new scenario with the heights read from ``terrain.dem`` attached: an array of
+        numbers of shape ``(rows, columns)``, metres at the map's grid points, row 0 at the south
+        edge (stored as float32). ScenarioError naming ``terrain.heights_m`` when the shape is not
+        the map's, a height is not finite or outside :data:`HEIGHT_RANGE_M`, or the scenario has
+        no ``terrain.dem``. ``antroute.load_scenario`` does this for a file with ``dem``."""
+    def terrain_heights(self) -> Any:
+        """The attached DEM heights as a float32 array of shape ``(rows, columns)``, row 0 at the
+        south edge, or None."""
     @property
     def world_ready(self) -> bool:
         """True once the world is made (by a plan, or derived by an update); plans reuse it."""

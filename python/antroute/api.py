@@ -33,7 +33,9 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
     Returns
     -------
     Scenario
-        The validated scenario.
+        The validated scenario. With ``[terrain] dem``, the elevation file is read onto the
+        map's grid (:mod:`antroute.dem`; a relative path is relative to the scenario file) and
+        its heights are attached (``Scenario.terrain_heights()``).
 
     Raises
     ------
@@ -53,6 +55,32 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
         raise _core.ScenarioError(f"{path!r}: a scenario is a path or a preset name")
     if not os.path.exists(path):
         return Scenario.load(path)  # a preset, or the core's message for a missing file
+    return _with_dem(_load_file(path), path)
+
+
+def _with_dem(scenario: Scenario, path: str) -> Scenario:
+    """The scenario with the heights of its ``terrain.dem`` read onto its grid and attached
+    (unchanged without one); errors are ScenarioErrors naming the file and the key."""
+    definition = json.loads(scenario.to_json())
+    terrain = definition.get("terrain") or {}
+    if terrain.get("dem") is None:
+        return scenario
+    from antroute import dem
+
+    origin = terrain.get("dem_origin")
+    heights = dem.load(
+        dem.resolve(terrain["dem"], path),
+        dem.Grid.of(definition),
+        source=path,
+        dem_origin=tuple(origin) if origin is not None else None,
+        dem_cell_km=terrain.get("dem_cell_km"),
+        fill_nodata=bool(terrain.get("fill_nodata", False)),
+    )
+    return scenario.with_terrain_heights(heights)
+
+
+def _load_file(path: str) -> Scenario:
+    """The scenario of a TOML or GeoJSON file, as the core validates it."""
     text = _read(path)
     if path.endswith((".geojson", ".json")):
         from antroute.geo import scenario_from_geojson

@@ -32,8 +32,10 @@ from typing import Any
 
 import numpy as np
 
-#: Heights a DEM may hold, in metres (the Dead Sea shore to above Everest).
-HEIGHT_RANGE_M = (-500.0, 9000.0)
+from antroute import _core
+
+#: Heights a DEM may hold, in metres (the Dead Sea shore to above Everest): the core's rule.
+HEIGHT_RANGE_M: tuple[float, float] = tuple(_core.HEIGHT_RANGE_M)
 #: The most samples read from a raster or array (8192 x 8192), checked before reading.
 MAX_SAMPLES = 8192 * 8192
 #: The largest DEM file read, in bytes.
@@ -63,14 +65,17 @@ class Grid:
     def of(cls, definition: dict[str, Any]) -> Grid:
         """The grid of a scenario's JSON definition (`Scenario.to_json()`)."""
         m = definition["map"]
-        cols, rows = m["cells"]
+        cols, rows = (int(c) for c in m["cells"])
         geo = m.get("geo_origin")
+        # the JSON leaves a default origin out: the grid centred on (0, 0), as the core's
+        # MapSpec::origin
+        origin = m.get("origin") or (-(cols // 2), -(rows // 2))
         return cls(
-            int(cols),
-            int(rows),
+            cols,
+            rows,
             float(m["cell_km"]),
-            tuple(m["origin"]),
-            tuple(geo) if geo is not None else None,
+            (float(origin[0]), float(origin[1])),
+            (float(geo[0]), float(geo[1])) if geo is not None else None,
         )
 
 
@@ -188,7 +193,7 @@ def _read(path: str, source: str, field: str) -> _Raster:
     if path.endswith(".npy"):
         try:
             mm = np.load(path, mmap_mode="r", allow_pickle=False)
-        except (OSError, ValueError) as e:
+        except (OSError, ValueError, EOFError) as e:
             raise _error(source, field, f"{path}: not a numpy .npy array ({e})") from None
         _check_shape(mm.shape, path, source, field)
         # a .npy has row 0 at the south edge (as `result.pheromone`); rasters list north first
@@ -211,21 +216,41 @@ def _read(path: str, source: str, field: str) -> _Raster:
 
 
 def _read_npz(path: str, source: str, field: str) -> _Raster:
+    import zipfile
+
+    from antroute import ScenarioError
+
     keys = ("elevation", "xmin", "xmax", "ymin", "ymax")
     try:
-        with np.load(path, allow_pickle=False) as z:
-            if not all(k in z for k in keys):
-                raise _error(
-                    source,
-                    field,
-                    f"{path}: an .npz DEM holds {', '.join(keys)} "
-                    f"(matplotlib's sample layout), got {', '.join(z.files)}",
-                )
-            _check_shape(z["elevation"].shape, path, source, field)
+        z = np.load(path, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise ValueError("a single array, not an archive")
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
+        raise _error(source, field, f"{path}: not a numpy .npz archive ({e})") from None
+    with z:
+        if not all(k in z for k in keys):
+            raise _error(
+                source,
+                field,
+                f"{path}: an .npz DEM holds {', '.join(keys)} "
+                f"(matplotlib's sample layout), got {', '.join(z.files) or 'nothing'}",
+            )
+        try:
+            shape = z["elevation"].shape
+            _check_shape(shape, path, source, field)
             values = _as_heights(z["elevation"], path, source, field)
             x0, x1, y0, y1 = (float(z[k]) for k in keys[1:])
-    except (OSError, ValueError) as e:
-        raise _error(source, field, f"{path}: not a numpy .npz archive ({e})") from None
+        except ScenarioError:
+            raise
+        except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as e:
+            raise _error(source, field, f"{path}: not a readable .npz DEM ({e})") from None
+    if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x0 == x1 or y0 == y1:
+        raise _error(
+            source,
+            field,
+            f"{path}: xmin, xmax, ymin, ymax must be finite degrees spanning the "
+            f"raster, got {x0:g}, {x1:g}, {y0:g}, {y1:g}",
+        )
     from rasterio.crs import CRS
     from rasterio.transform import from_bounds
 

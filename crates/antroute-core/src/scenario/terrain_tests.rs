@@ -403,8 +403,8 @@ fn the_core_alone_says_who_reads_the_dem() {
     assert_eq!(
         e.to_string(),
         "t: terrain.dem: \"hills.tif\" is read by the Python package (antroute.load_scenario), \
-         not by the core alone: load the scenario there, or attach the heights with \
-         Scenario::set_terrain_heights"
+         not by the core alone: load the scenario there, or attach its heights \
+         (Scenario.with_terrain_heights in Python, set_terrain_heights in Rust)"
     );
     assert!(crate::World::try_new(with_dem(450.0)).is_ok());
     assert!(crate::World::try_new(Scenario::from_toml_str(TERRAIN, "s.toml").unwrap()).is_ok());

@@ -710,8 +710,8 @@ impl Scenario {
                 "terrain.dem",
                 format!(
                     "{:?} is read by the Python package (antroute.load_scenario), not by the \
-                     core alone: load the scenario there, or attach the heights with \
-                     Scenario::set_terrain_heights",
+                     core alone: load the scenario there, or attach its heights \
+                     (Scenario.with_terrain_heights in Python, set_terrain_heights in Rust)",
                     t.dem.as_deref().unwrap_or_default()
                 ),
             )),
