@@ -304,6 +304,9 @@ def _reproject(raster: _Raster, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
         dst_crs=local,
         dst_nodata=np.nan,
         resampling=Resampling.bilinear,
+        # GDAL's default approximates the transform to 1/8 of a source pixel, which shifts the
+        # heights of steep terrain by metres; the grid is small enough to transform exactly
+        tolerance=0.0,
     )
     # coverage: a grid point is covered if it lies within the raster's sample centres
     xs = (x0 + np.arange(grid.cols)) * cell_m
@@ -311,7 +314,7 @@ def _reproject(raster: _Raster, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
     gx, gy = np.meshgrid(xs, ys)
     to_src = Transformer.from_crs(local, raster.crs, always_xy=True)
     sx, sy = to_src.transform(gx, gy)
-    col, row = ~raster.transform * (np.asarray(sx), np.asarray(sy))
+    col, row = ~raster.transform @ (np.asarray(sx), np.asarray(sy))
     rows, cols = raster.values.shape
     eps = 1e-6
     covered = (col >= 0.5 - eps) & (col <= cols - 0.5 + eps)
