@@ -103,7 +103,7 @@ def test_a_file_of_many_radars_is_refused_before_it_is_parsed(tmp_path):
         antroute.Scenario.from_toml(inline, "inline.toml")
     assert str(e.value) == (
         "inline.toml: the text holds 1500000 tables `{ ... }`; a scenario has at most 100000 "
-        "radars and 10000 no-fly zones"
+        "radars, 10000 no-fly zones and 10000 peaks"
     )
 
 
