@@ -2,7 +2,8 @@
 //! its validation. Everything a planner needs about the world is derived from this once (see `world`).
 //!
 //! The data lives here; `load` reads it from TOML, JSON or a file, `input` bounds the text before
-//! the parse, `pair` reads its `[x, y]` pairs, `validate` checks every value, `update` changes it.
+//! the parse, `pair` reads its `[x, y]` pairs, `validate` checks every value (`validate_3d` those
+//! of terrain and altitude), `heights` holds a DEM's heights, `update` changes it.
 
 use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
@@ -14,14 +15,17 @@ mod load;
 mod pair;
 mod update;
 mod validate;
+mod validate_3d;
 
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use validate::{
-    ALTITUDE_RANGE_M, ALTITUDE_STEP_RANGE_M, CELL_KM_RANGE, CLIMB_ANGLE_RANGE_DEG,
-    LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MAX_PEAKS, MIN_CLEARANCE_RANGE_M,
-    MIN_DETECTION_AT_RADIUS, PEAK_HEIGHT_RANGE_M, RADAR_HEIGHT_RANGE_M, RADIUS_RANGE,
-    SPEED_KMH_RANGE,
+    CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
+    RADIUS_RANGE, SPEED_KMH_RANGE,
+};
+pub use validate_3d::{
+    ALTITUDE_RANGE_M, ALTITUDE_STEP_RANGE_M, CLIMB_ANGLE_RANGE_DEG, MAX_PEAKS,
+    MIN_CLEARANCE_RANGE_M, PEAK_HEIGHT_RANGE_M, RADAR_HEIGHT_RANGE_M,
 };
 
 /// Standard gravity, m/s^2, for eq. (3).

@@ -399,13 +399,13 @@ fn heights_are_attached_only_where_they_fit() {
 fn the_core_alone_says_who_reads_the_dem() {
     let s =
         Scenario::from_toml_str(&with("base_m = 200", "dem = \"hills.tif\""), "s.toml").unwrap();
-    let e = crate::World::try_new(s).unwrap_err();
     assert_eq!(
-        e.to_string(),
-        "t: terrain.dem: \"hills.tif\" is read by the Python package (antroute.load_scenario), \
-         not by the core alone: load the scenario there, or attach its heights \
-         (Scenario.with_terrain_heights in Python, set_terrain_heights in Rust)"
+        s.check_terrain_loaded("s.toml").unwrap_err().to_string(),
+        "s.toml: terrain.dem: \"hills.tif\" is read by the Python package \
+         (antroute.load_scenario), not by the core alone: load the scenario there, or attach its \
+         heights (Scenario.with_terrain_heights in Python, set_terrain_heights in Rust)"
     );
-    assert!(crate::World::try_new(with_dem(450.0)).is_ok());
-    assert!(crate::World::try_new(Scenario::from_toml_str(TERRAIN, "s.toml").unwrap()).is_ok());
+    assert!(with_dem(450.0).check_terrain_loaded("s.toml").is_ok());
+    let peaks_only = Scenario::from_toml_str(TERRAIN, "s.toml").unwrap();
+    assert!(peaks_only.check_terrain_loaded("s.toml").is_ok());
 }
