@@ -28,6 +28,9 @@ def test_presets_are_listed_and_loadable():
         "paper-two-adjusted",
         "paper-three-threats",
         "paper-four-threats",
+        "terrain-valley-radar",
+        "terrain-ridge",
+        "terrain-jacksboro",
     ]
     for name in names:
         assert antroute.load_scenario(name).name == name

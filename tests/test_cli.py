@@ -22,7 +22,8 @@ def test_scenarios_lists_one_line_per_preset():
     out = run("scenarios")
     assert out.returncode == 0
     lines = out.stdout.strip().splitlines()
-    assert len(lines) == 6 and lines[-1].startswith("paper-four-threats ")
+    assert len(lines) == 9 and lines[5].startswith("paper-four-threats ")
+    assert lines[-1].startswith("terrain-jacksboro ")
 
 
 def test_scenarios_show_prints_editable_toml(tmp_path):

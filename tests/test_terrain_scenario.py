@@ -101,8 +101,21 @@ def test_a_scenario_without_terrain_is_unchanged(tmp_path):
     assert "terrain" not in s.to_json() and "height_m" not in s.to_json()
     assert Scenario.from_toml(s.to_toml()).to_toml() == s.to_toml()
     for name, _ in antroute.list_presets():
-        preset = load_scenario(name)
-        assert "terrain" not in preset.to_json(), name
+        if name.startswith("paper-"):
+            preset = load_scenario(name)
+            assert "terrain" not in preset.to_json(), name
+
+
+def test_the_terrain_presets_load_and_jacksboro_reads_the_usgs_dem():
+    names = [name for name, _ in antroute.list_presets() if name.startswith("terrain-")]
+    assert names == ["terrain-valley-radar", "terrain-ridge", "terrain-jacksboro"]
+    jacksboro = load_scenario("terrain-jacksboro")
+    heights = jacksboro.terrain_heights()
+    assert heights.shape == (60, 56)
+    # the DEM spans 236 to 1076 m; the map lies inside it, reprojected bilinearly
+    assert 236 <= heights.min() < 400 and 700 < heights.max() <= 1076
+    for name in names[:2]:
+        assert load_scenario(name).terrain_heights() is None  # eq. 9 peaks, computed by the core
 
 
 RANGE_ERRORS = [

@@ -54,7 +54,8 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
     if not isinstance(path, str):
         raise _core.ScenarioError(f"{path!r}: a scenario is a path or a preset name")
     if not os.path.exists(path):
-        return Scenario.load(path)  # a preset, or the core's message for a missing file
+        # a preset (the Jacksboro one reads matplotlib's sample DEM), or the core's message
+        return _with_dem(Scenario.load(path), path)
     return _with_dem(_load_file(path), path)
 
 

@@ -1,5 +1,7 @@
 //! The built-in scenarios: the paper's experiments with exactly its start, target, threat centres
-//! and radii (Tables 2 to 6 and the threat-free case of section 4.1).
+//! and radii (Tables 2 to 6 and the threat-free case of section 4.1), and the terrain scenarios of
+//! its section 4.8.1 (flat ground is its first deficiency): two of eq. 9 peaks and one on a real
+//! DEM.
 
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
@@ -33,20 +35,55 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
-/// Names of the presets, in the paper's order.
+/// (name, TOML text) of every terrain preset. `terrain-jacksboro` reads its DEM
+/// (`sample:jacksboro_fault_dem.npz`, matplotlib's sample data) through the Python package.
+pub const TERRAIN_PRESETS: &[(&str, &str)] = &[
+    (
+        "terrain-valley-radar",
+        include_str!("../presets/terrain-valley-radar.toml"),
+    ),
+    (
+        "terrain-ridge",
+        include_str!("../presets/terrain-ridge.toml"),
+    ),
+    (
+        "terrain-jacksboro",
+        include_str!("../presets/terrain-jacksboro.toml"),
+    ),
+];
+
+/// Names of the paper's (flat) presets, in the paper's order.
 pub fn names() -> Vec<&'static str> {
     PRESETS.iter().map(|(n, _)| *n).collect()
 }
 
+/// Names of the terrain presets.
+pub fn terrain_names() -> Vec<&'static str> {
+    TERRAIN_PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
+/// Names of every preset: the paper's, then the terrain ones.
+pub fn all_names() -> Vec<&'static str> {
+    PRESETS
+        .iter()
+        .chain(TERRAIN_PRESETS)
+        .map(|(n, _)| *n)
+        .collect()
+}
+
 /// The TOML text of a preset.
 pub fn toml_text(name: &str) -> Option<&'static str> {
-    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+    PRESETS
+        .iter()
+        .chain(TERRAIN_PRESETS)
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
 }
 
 /// A preset by name.
 pub fn preset(name: &str) -> Result<Scenario> {
     let text = toml_text(name).ok_or_else(|| {
-        let nearest = names()
+        let nearest = all_names()
             .into_iter()
             .map(|n| (strsim::normalized_damerau_levenshtein(name, n), n))
             .max_by(|a, b| a.0.total_cmp(&b.0))
@@ -58,7 +95,7 @@ pub fn preset(name: &str) -> Result<Scenario> {
             "",
             format!(
                 "no such scenario file or preset; {nearest}the presets are: {}",
-                names().join(", ")
+                all_names().join(", ")
             ),
         )
     })?;
@@ -95,6 +132,18 @@ mod tests {
             vec![[-4.0, 0.0], [7.0, 6.0], [-3.0, -10.0], [-12.0, -8.0]]
         );
         assert!(s.radars.iter().all(|r| r.radius == 3.0));
+    }
+
+    #[test]
+    fn every_terrain_preset_is_valid_and_has_terrain() {
+        for name in terrain_names() {
+            let s = preset(name).unwrap();
+            assert_eq!(s.name, name);
+            let terrain = s.terrain.as_ref().expect("a terrain preset has [terrain]");
+            assert!(terrain.dem.is_some() || !terrain.peaks.is_empty(), "{name}");
+            assert!(s.radars.iter().all(|r| r.height_m.is_some()), "{name}");
+        }
+        assert_eq!(all_names().len(), names().len() + terrain_names().len());
     }
 
     #[test]

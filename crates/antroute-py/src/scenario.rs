@@ -326,7 +326,7 @@ pub fn read_scenario_text(py: Python<'_>, path: &str) -> PyResult<String> {
 /// (name, description) of every built-in preset.
 #[pyfunction]
 pub fn presets_list() -> Vec<(String, String)> {
-    presets::names()
+    presets::all_names()
         .into_iter()
         .map(|n| {
             let desc = presets::preset(n)
