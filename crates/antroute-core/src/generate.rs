@@ -82,6 +82,7 @@ pub fn generate(size: u32, threats: (usize, usize), seed: u64) -> Result<Scenari
             threat: ThreatModel::default(),
             radars,
             no_fly: Vec::new(),
+            events: Vec::new(),
         };
         if scenario.validate("generated").is_err() {
             continue;

@@ -19,6 +19,7 @@ pub mod clearance;
 pub mod continuous;
 pub mod error;
 pub mod executor;
+pub mod flight;
 pub mod generate;
 pub mod geom;
 pub mod motion;

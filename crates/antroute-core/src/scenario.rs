@@ -7,6 +7,7 @@
 use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 
+mod event;
 pub mod headings;
 mod input;
 mod load;
@@ -14,6 +15,7 @@ mod pair;
 mod update;
 mod validate;
 
+pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use validate::{
     CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
@@ -64,6 +66,9 @@ pub struct Scenario {
     pub radars: Vec<RadarSpec>,
     #[serde(default, rename = "no_fly", skip_serializing_if = "Vec::is_empty")]
     pub no_fly: Vec<NoFlyZone>,
+    /// What happens in flight (`[[event]]`, see `event`); plans ignore them.
+    #[serde(default, rename = "event", skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<Event>,
 }
 
 fn default_name() -> String {

@@ -380,6 +380,22 @@ impl World {
         Ok(zone)
     }
 
+    /// Moves the start to `cell`, flying `heading_deg` there (the first move then obeys the
+    /// turn limit from it, as `uav.start_heading_deg` says; a start heading range is dropped):
+    /// the state a UAV in flight replans from. Validated as the loader validates a start (on the
+    /// map, outside radar areas and zones, not the target). Only the first moves change; what
+    /// depends on the start is derived again on next use, as for `add_radar`.
+    pub fn set_start(&mut self, cell: [i64; 2], heading_deg: f64) -> Result<()> {
+        let mut next = self.scenario.clone();
+        next.start = cell;
+        next.uav.start_heading_deg = Some(heading_deg);
+        next.uav.start_heading_range_deg = None;
+        next.validate(&next.name)?;
+        self.lattice.start_dirs = crate::scenario::headings::start_directions(&next.uav);
+        self.changed(next);
+        Ok(())
+    }
+
     /// Takes the updated scenario, drops every fact derived from the world before, and takes a
     /// new identity, so that nothing kept under the old one is read again.
     fn changed(&mut self, next: Scenario) {

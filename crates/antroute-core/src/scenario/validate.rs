@@ -428,6 +428,6 @@ impl Scenario {
                 ),
             );
         }
-        Ok(())
+        self.validate_events(source)
     }
 }

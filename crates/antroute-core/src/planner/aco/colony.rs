@@ -46,6 +46,9 @@ pub struct Colony<'w, S: ColonySpace<D>, const D: usize> {
     pub(super) walkers: Vec<Walker>,
     /// Whether a walk failed `advance`'s check (impossible, by proof): the plan fails.
     pub(super) broken: bool,
+    /// Whether the trail was handed in (`warm_start`): the first best route then sets the
+    /// MAX-MIN bounds without filling the trail with tau_max.
+    pub(super) warm: bool,
 }
 
 impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
@@ -122,8 +125,31 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             restarts: 0,
             per_iteration: Vec::new(),
             broken: false,
+            warm: false,
             params,
         }
+    }
+
+    /// Starts from the pheromone `values` (one true value per slot, as `trail_values` gave
+    /// them), instead of tau0.
+    pub(super) fn warm_start(&mut self, values: &[f64]) -> crate::error::Result<()> {
+        if values.len() != self.trail.stored.len() {
+            return Err(crate::error::Error::Internal(format!(
+                "a warm trail of {} slots for a colony of {}",
+                values.len(),
+                self.trail.stored.len()
+            )));
+        }
+        self.trail.load(values);
+        self.warm = true;
+        Ok(())
+    }
+
+    /// The true pheromone of every slot.
+    pub(super) fn trail_values(&self) -> Vec<f64> {
+        (0..self.trail.stored.len())
+            .map(|i| self.trail.value(i))
+            .collect()
     }
 
     /// Index of the pheromone a move from node `cell` along slot `k` to `next` reads and
@@ -333,7 +359,7 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
             if self.params.variant == Variant::Mmas {
                 let (lo, hi) = self.mmas_bounds(&b);
                 self.trail.set_bounds(lo, hi);
-                if first {
+                if first && !self.warm {
                     self.trail.fill(hi, self.team.as_deref());
                 }
             }

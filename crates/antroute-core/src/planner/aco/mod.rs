@@ -193,11 +193,29 @@ pub fn plan(
 /// waypoints, or no route when the target is unreachable; `plan` on any space.
 pub fn plan_over<S: ColonySpace<D>, const D: usize>(
     space: &S,
-    mut params: AcoParams,
+    params: AcoParams,
     seed: u64,
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<Outcome> {
+    plan_warm::<S, D>(space, params, seed, observer, started, None, false)
+        .map(|(outcome, _)| outcome)
+}
+
+/// `plan_over`, its trail starting from `warm` (the true pheromone of every slot, as an earlier
+/// colony with the same layout left it: replanning after a change of the world) instead of
+/// tau0, and handing back the trail it leaves when `hand_back` (None when no colony ran). A warm MAX-MIN
+/// colony keeps that trail when its first best route sets the bounds, where a cold one fills
+/// it with tau_max.
+pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
+    space: &S,
+    mut params: AcoParams,
+    seed: u64,
+    observer: &mut dyn Observer,
+    started: Instant,
+    warm: Option<&[f64]>,
+    hand_back: bool,
+) -> Result<(Outcome, Option<Vec<f64>>)> {
     // the typed parameters come from anyone: every range the colony relies on (exponents to 20,
     // rho in (0, 1], a step limit of at least 1, ...) is checked here
     params.validate()?;
@@ -272,22 +290,26 @@ pub fn plan_over<S: ColonySpace<D>, const D: usize>(
     let (Some(weights), Some(reachable)) = (weights, reachable) else {
         // the time limit (or a stop) came before the first iteration
         let termination = budget.spent().unwrap_or(Termination::TimeLimit);
-        return Ok(no_iterations(&params, termination));
+        return Ok((no_iterations(&params, termination), None));
     };
     if !reachable {
-        return Ok(no_iterations(&params, Termination::Unreachable));
+        return Ok((no_iterations(&params, Termination::Unreachable), None));
     }
     // the table's check, and that it was checked for this space's shape
     weights.check_fits(space)?;
     let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
         let mut colony = Colony::new(space, params, seed, threads, weights, team);
+        if let Some(values) = warm {
+            colony.warm_start(values)?;
+        }
         let termination = executor.run(&mut colony, observer);
         if colony.broken {
             return Err(Error::Internal(
                 "the colony's walk left the map or its room (a bug; the walk was stopped)".into(),
             ));
         }
-        Ok(colony.finish(termination, threads))
+        let trail = hand_back.then(|| colony.trail_values());
+        Ok((colony.finish(termination, threads), trail))
     };
     if threads == 1 {
         return run(1, None);

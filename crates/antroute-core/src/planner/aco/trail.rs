@@ -209,6 +209,21 @@ impl Trail {
         self.lo_alpha = self.pow_rel(self.lo);
     }
 
+    /// Sets every slot to its value in `values` (each clamped into [`TAU_FLOOR`, `TAU_CAP`]),
+    /// the unit moved to the largest.
+    pub(super) fn load(&mut self, values: &[f64]) {
+        self.scale = 1.0;
+        self.scale_alpha = 1.0;
+        self.peak = values
+            .iter()
+            .fold(self.lo, |p, &v| p.max(v.clamp(TAU_FLOOR, TAU_CAP)));
+        for (i, &v) in values.iter().enumerate() {
+            self.stored[i] = v.clamp(TAU_FLOOR, TAU_CAP);
+        }
+        // every slot's tau^alpha in the peak's unit
+        self.rescale();
+    }
+
     /// Sets every slot to `value` (clamped into [`TAU_FLOOR`, `TAU_CAP`]), on the team's threads
     /// if there is one.
     pub(super) fn fill(&mut self, value: f64, team: Option<&Team>) {

@@ -1,0 +1,191 @@
+//! The replanners of a flight: `optimal` from the commit state, and the ant colony with a short
+//! budget, warm (its pheromone kept from the plan before, modified where the world changed by one
+//! of Guntsch and Middendorf's strategies for dynamic ACO) or cold (a fresh trail).
+
+use crate::error::Result;
+use crate::executor::NoObserver;
+use crate::geom::Point;
+use crate::planner::aco::{AcoParams, PheromoneOn, plan_warm};
+use crate::planner::{self, Configured};
+use crate::world::World;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// What the colony does with its pheromone after the world changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Strategy {
+    /// Keep the trail as it is (moves the change blocked weigh 0 anyway).
+    Keep,
+    /// Guntsch and Middendorf's restart-strategy: every slot moved half way to the trail's
+    /// largest value (tau_max under MAX-MIN), tau <- (1 - l) tau + l tau_max with l = 0.5.
+    Restart,
+    /// Their eta-strategy, by distance: slots near the change reset towards tau_max, fully
+    /// within `ETA_FULL` cells of the changed area and falling linearly to nothing `ETA_REACH`
+    /// cells further out, so that the ants explore again where the world changed and keep
+    /// what they learned elsewhere.
+    Eta,
+    /// A fresh trail (a colony started cold).
+    Cold,
+}
+
+/// The names `--pheromone-strategy` takes.
+pub const STRATEGIES: &[&str] = &["keep", "restart", "eta", "cold"];
+
+impl Strategy {
+    pub fn parse(name: &str) -> Option<Self> {
+        Some(match name {
+            "keep" => Strategy::Keep,
+            "restart" => Strategy::Restart,
+            "eta" => Strategy::Eta,
+            "cold" => Strategy::Cold,
+            _ => return None,
+        })
+    }
+}
+
+const RESTART_LAMBDA: f64 = 0.5;
+const ETA_FULL: f64 = 1.0;
+const ETA_REACH: f64 = 4.0;
+
+/// A changed area: a circle round it, cells.
+#[derive(Debug, Clone, Copy)]
+pub struct ChangedArea {
+    pub center: Point,
+    pub radius: f64,
+}
+
+/// How a flight replans.
+#[derive(Debug, Clone)]
+pub enum Replanner {
+    /// The exact lattice optimum from the commit state.
+    Optimal,
+    /// The colony: `params` for the plan before take-off, `replan_iterations` iterations for
+    /// each replan, and what it does with its pheromone.
+    Colony {
+        params: AcoParams,
+        replan_iterations: usize,
+        strategy: Strategy,
+    },
+}
+
+impl Replanner {
+    /// The planner's name in results.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Replanner::Optimal => "optimal",
+            Replanner::Colony { .. } => "aco",
+        }
+    }
+}
+
+/// A replanner with what it keeps between plans (the colony's trail).
+pub(super) struct Engine {
+    pub(super) replanner: Replanner,
+    trail: Option<Vec<f64>>,
+    plans: u64,
+}
+
+/// One plan's route and its iterations (the colony's).
+pub(super) struct Planned {
+    pub(super) route: Option<Vec<Point>>,
+    pub(super) iterations: Option<usize>,
+    /// Per iteration, the best length so far (the colony's, before local improvement), cells.
+    pub(super) convergence: Vec<Option<f64>>,
+}
+
+impl Engine {
+    pub(super) fn new(replanner: Replanner) -> Self {
+        Engine {
+            replanner,
+            trail: None,
+            plans: 0,
+        }
+    }
+
+    /// Plans from the world's start: the full budget before take-off (`first`), the replanning
+    /// budget after.
+    pub(super) fn plan(&mut self, world: &World, seed: u64, first: bool) -> Result<Planned> {
+        self.plans += 1;
+        match &self.replanner {
+            Replanner::Optimal => {
+                let optimal = planner::lattice::Optimal;
+                let outcome = optimal.plan(world, seed, &mut NoObserver, Instant::now())?;
+                Ok(Planned {
+                    route: outcome.route,
+                    iterations: None,
+                    convergence: Vec::new(),
+                })
+            }
+            Replanner::Colony {
+                params,
+                replan_iterations,
+                strategy,
+            } => {
+                let mut p = params.clone();
+                if !first {
+                    p.iterations = *replan_iterations;
+                }
+                let warm = match strategy {
+                    Strategy::Cold => None,
+                    _ if first => None,
+                    _ => self.trail.as_deref(),
+                };
+                // each plan has its own stream of seeds, so that a flight is deterministic
+                let seed = seed.wrapping_add(self.plans - 1);
+                let (outcome, trail) = plan_warm::<World, 16>(
+                    world,
+                    p,
+                    seed,
+                    &mut NoObserver,
+                    Instant::now(),
+                    warm,
+                    *strategy != Strategy::Cold,
+                )?;
+                if trail.is_some() {
+                    self.trail = trail;
+                }
+                let colony = outcome.colony.as_ref();
+                Ok(Planned {
+                    route: outcome.route,
+                    iterations: colony.map(|c| c.iterations),
+                    convergence: colony
+                        .map(|c| c.per_iteration.iter().map(|r| r.best_so_far_cells).collect())
+                        .unwrap_or_default(),
+                })
+            }
+        }
+    }
+
+    /// Modifies the kept trail where the world changed, by the colony's strategy.
+    pub(super) fn changed(&mut self, world: &World, area: ChangedArea) {
+        let (Replanner::Colony {
+            strategy, params, ..
+        }, Some(trail)) = (&self.replanner, self.trail.as_mut())
+        else {
+            return;
+        };
+        let peak = trail.iter().copied().fold(0.0, f64::max);
+        let lattice = world.lattice();
+        let per_cell = match params.pheromone {
+            PheromoneOn::Cell => 1,
+            PheromoneOn::Move => lattice.dirs.len(),
+        };
+        let reset = |v: &mut f64, l: f64| *v = (1.0 - l) * *v + l * peak;
+        match strategy {
+            Strategy::Keep | Strategy::Cold => {}
+            Strategy::Restart => trail.iter_mut().for_each(|v| reset(v, RESTART_LAMBDA)),
+            Strategy::Eta => {
+                for cell in 0..lattice.cell_count() {
+                    let beyond = lattice.point(cell).dist(area.center) - area.radius - ETA_FULL;
+                    let l = (1.0 - beyond.max(0.0) / ETA_REACH).max(0.0);
+                    if l > 0.0 {
+                        for v in &mut trail[cell * per_cell..(cell + 1) * per_cell] {
+                            reset(v, l);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

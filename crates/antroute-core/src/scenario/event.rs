@@ -1,0 +1,211 @@
+//! Events of a flight (`[[event]]`): what changes in the world once the UAV has flown `at_km`
+//! (a pop-up radar, a radar switched off, a new no-fly zone), and their validation. The flight
+//! simulation (`crate::flight`) takes them in; a plan ignores them.
+
+use super::{NoFlyZone, RadarSpec, Scenario};
+use crate::error::{Error, Result, num, pair};
+use crate::geom::{self, Point};
+use serde::{Deserialize, Serialize};
+
+/// Most events one scenario may hold.
+pub const MAX_EVENTS: usize = 10_000;
+
+/// Farthest an event may happen, km (a flight across the largest map is far shorter).
+pub const MAX_EVENT_KM: f64 = 1e9;
+
+/// Something that happens once the UAV has flown `at_km`: exactly one of a pop-up radar
+/// (`radar`), a radar of the scenario's `[[radar]]` list switched off (`remove_radar`, its index
+/// there) or a new no-fly zone (`no_fly`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Event {
+    /// Distance flown when it happens, km.
+    pub at_km: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radar: Option<RadarSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub remove_radar: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_fly: Option<NoFlyZone>,
+}
+
+/// What an event changes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Change<'a> {
+    Radar(&'a RadarSpec),
+    RemoveRadar(usize),
+    NoFly(&'a NoFlyZone),
+}
+
+impl Event {
+    /// A pop-up radar at `at_km`.
+    pub fn radar(at_km: f64, center: [f64; 2], radius: f64) -> Self {
+        Event {
+            at_km,
+            radar: Some(RadarSpec {
+                center,
+                radius,
+                name: None,
+            }),
+            remove_radar: None,
+            no_fly: None,
+        }
+    }
+
+    /// What it changes (the event must have been validated: exactly one is given).
+    pub fn change(&self) -> Change<'_> {
+        match (&self.radar, self.remove_radar, &self.no_fly) {
+            (Some(r), _, _) => Change::Radar(r),
+            (None, Some(i), _) => Change::RemoveRadar(i),
+            (None, None, Some(z)) => Change::NoFly(z),
+            (None, None, None) => unreachable!("a validated event changes something"),
+        }
+    }
+}
+
+impl Scenario {
+    /// Checks every event: a distance of at least 0 km, exactly one change, a radar centred on
+    /// the map with a radius in range whose area leaves the target clear, a removed radar that
+    /// the `[[radar]]` list has, a zone of at least 3 vertices on the map that leaves the target
+    /// clear. Whether an event falls within the route is the flight's to check
+    /// (`check_event_distances`), once the route is known.
+    pub(super) fn validate_events(&self, source: &str) -> Result<()> {
+        let err = |field: String, msg: String| Err(Error::scenario(source, field, msg));
+        if self.events.len() > MAX_EVENTS {
+            return Err(Error::limit(
+                source,
+                "event",
+                format!(
+                    "at most {MAX_EVENTS} events are supported, got {}",
+                    self.events.len()
+                ),
+            ));
+        }
+        let m = &self.map;
+        let o = m.origin();
+        let (x1, y1) = (
+            o[0] + i64::from(m.cells[0]) - 1,
+            o[1] + i64::from(m.cells[1]) - 1,
+        );
+        let extent = format!("x from {} to {x1}, y from {} to {y1}", o[0], o[1]);
+        let target = self.target_point();
+        for (i, e) in self.events.iter().enumerate() {
+            let at = &format!("event[{i}]");
+            if !(e.at_km.is_finite() && (0.0..=MAX_EVENT_KM).contains(&e.at_km)) {
+                return err(
+                    format!("{at}.at_km"),
+                    format!(
+                        "must be a distance flown from 0 to {} km, got {}",
+                        num(MAX_EVENT_KM),
+                        num(e.at_km)
+                    ),
+                );
+            }
+            let given = [
+                e.radar.is_some(),
+                e.remove_radar.is_some(),
+                e.no_fly.is_some(),
+            ];
+            if given.iter().filter(|&&g| g).count() != 1 {
+                return err(
+                    at.clone(),
+                    "give exactly one of radar, remove_radar and no_fly".to_string(),
+                );
+            }
+            match e.change() {
+                Change::Radar(r) => {
+                    let c = Point::new(r.center[0], r.center[1]);
+                    if !m.contains_point(c) {
+                        return err(
+                            format!("{at}.radar.center"),
+                            format!("must lie on the map ({extent}), got {}", pair(r.center)),
+                        );
+                    }
+                    let (lo, hi) = super::RADIUS_RANGE;
+                    if !(r.radius.is_finite() && (lo..=hi).contains(&r.radius)) {
+                        return err(
+                            format!("{at}.radar.radius"),
+                            format!(
+                                "must be from {} to {} cells, got {}",
+                                num(lo),
+                                num(hi),
+                                num(r.radius)
+                            ),
+                        );
+                    }
+                    if target.dist2(c) < r.radius * r.radius {
+                        return err(
+                            format!("{at}.radar"),
+                            format!(
+                                "its radar area covers the target [{}, {}]: no route could end there",
+                                self.target[0], self.target[1]
+                            ),
+                        );
+                    }
+                }
+                Change::RemoveRadar(k) => {
+                    if k >= self.radars.len() {
+                        let message = match self.radars.len() {
+                            0 => format!("there is no radar {k}: the scenario has none"),
+                            n => format!(
+                                "there is no radar {k}: the scenario has {n}, numbered 0 to {}",
+                                n - 1
+                            ),
+                        };
+                        return err(format!("{at}.remove_radar"), message);
+                    }
+                }
+                Change::NoFly(z) => {
+                    let field = format!("{at}.no_fly.polygon");
+                    if z.polygon.len() < 3 || z.polygon.len() > super::MAX_POLYGON_VERTICES {
+                        return err(
+                            field,
+                            format!(
+                                "a polygon needs from 3 to {} vertices, got {}",
+                                super::MAX_POLYGON_VERTICES,
+                                z.polygon.len()
+                            ),
+                        );
+                    }
+                    if let Some(v) = z
+                        .polygon
+                        .iter()
+                        .find(|v| !m.contains_point(Point::new(v[0], v[1])))
+                    {
+                        return err(
+                            field,
+                            format!("vertices must lie on the map ({extent}), got {}", pair(*v)),
+                        );
+                    }
+                    if geom::point_in_polygon(target, &z.points()) {
+                        return err(
+                            field,
+                            format!(
+                                "the zone covers the target [{}, {}]: no route could end there",
+                                self.target[0], self.target[1]
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses an event that would happen after the flight ends: beyond `route_km`, the length
+    /// of the route planned before take-off.
+    pub fn check_event_distances(&self, route_km: f64, source: &str) -> Result<()> {
+        match self.events.iter().position(|e| e.at_km > route_km) {
+            Some(i) => Err(Error::scenario(
+                source,
+                format!("event[{i}].at_km"),
+                format!(
+                    "must be within the route planned before take-off (0 to {:.3} km), got {}",
+                    route_km,
+                    num(self.events[i].at_km)
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+}
