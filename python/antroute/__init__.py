@@ -9,6 +9,7 @@ True
 """
 
 from antroute._core import InternalError, LimitError, ParameterError, Scenario, ScenarioError
+from antroute.flight import Flight
 from antroute.api import (
     PLANNERS,
     PlanResult,
@@ -29,6 +30,7 @@ del _cls
 
 __all__ = [
     "PLANNERS",
+    "Flight",
     "InternalError",
     "LimitError",
     "ParameterError",

@@ -135,7 +135,11 @@ fn a_pop_up_on_the_uav_is_unavoidable_and_the_uav_leaves_soonest() {
     assert_eq!(report.status, "unavoidable");
     assert_eq!(report.events[0].status, EventStatus::Unavoidable);
     assert!(!report.feasible);
-    assert!(report.violations[0].contains("radar"), "{:?}", report.violations);
+    assert!(
+        report.violations[0].contains("radar"),
+        "{:?}",
+        report.violations
+    );
     // the flight still reaches the target, keeping the turn limit
     assert_eq!(
         report.flown_waypoints.last(),
@@ -246,7 +250,9 @@ fn bad_events_are_refused_with_file_line_and_field() {
     let line = |text: &str| text.lines().count();
     let text = toml_with("at_km = 40\nradar = { center = [40, 3], radius = 3 }\n");
     assert_eq!(
-        Scenario::from_toml_str(&text, "s.toml").unwrap_err().to_string(),
+        Scenario::from_toml_str(&text, "s.toml")
+            .unwrap_err()
+            .to_string(),
         format!(
             "s.toml:{}: event[0].radar.center: must lie on the map (x from -16 to 15, y from -16 \
              to 15), got [40, 3]",
@@ -255,7 +261,9 @@ fn bad_events_are_refused_with_file_line_and_field() {
     );
     let text = toml_with("at_km = 4\nremove_radar = 7\n");
     assert_eq!(
-        Scenario::from_toml_str(&text, "s.toml").unwrap_err().to_string(),
+        Scenario::from_toml_str(&text, "s.toml")
+            .unwrap_err()
+            .to_string(),
         format!(
             "s.toml:{}: event[0].remove_radar: there is no radar 7: the scenario has 4, numbered \
              0 to 3",
@@ -264,14 +272,18 @@ fn bad_events_are_refused_with_file_line_and_field() {
     );
     let text = toml_with("at_km = -1\nremove_radar = 0\n");
     assert_eq!(
-        Scenario::from_toml_str(&text, "s.toml").unwrap_err().to_string(),
+        Scenario::from_toml_str(&text, "s.toml")
+            .unwrap_err()
+            .to_string(),
         format!(
             "s.toml:{}: event[0].at_km: must be a distance flown from 0 to 1000000000 km, got -1",
             line(&text) - 1
         )
     );
     let text = toml_with("at_km = 4\n");
-    let e = Scenario::from_toml_str(&text, "s.toml").unwrap_err().to_string();
+    let e = Scenario::from_toml_str(&text, "s.toml")
+        .unwrap_err()
+        .to_string();
     assert!(
         e.ends_with("event[0]: give exactly one of radar, remove_radar and no_fly"),
         "{e}"
@@ -294,4 +306,3 @@ fn bad_events_are_refused_with_file_line_and_field() {
         name: None,
     };
 }
-

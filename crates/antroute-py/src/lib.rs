@@ -2,6 +2,7 @@
 
 mod continuous;
 mod errors;
+mod flight;
 mod path;
 mod planner;
 mod scenario;
@@ -12,6 +13,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<flight::PyFlight>()?;
     m.add_function(wrap_pyfunction!(scenario::presets_list, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::read_scenario_text, m)?)?;
@@ -31,5 +33,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("VARIANTS", aco::VARIANTS.to_vec())?;
     m.add("PHEROMONES", aco::PHEROMONES.to_vec())?;
     m.add("RADAR_MODES", aco::RADAR_MODES.to_vec())?;
+    m.add(
+        "PHEROMONE_STRATEGIES",
+        antroute_core::flight::STRATEGIES.to_vec(),
+    )?;
     Ok(())
 }

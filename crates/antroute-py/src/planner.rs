@@ -82,7 +82,7 @@ pub fn resolve_parameters(planner: &str, parameters_json: &str) -> PyResult<Stri
 /// Parses the parameters' JSON as Python's `json.dumps` writes it: a non-finite number, which
 /// JSON has no literal for, comes bare (`NaN`, `Infinity`, `-Infinity`) and is passed on as a
 /// string of the same spelling, so that the core refuses it naming the parameter and its range.
-fn parse_parameters(text: &str) -> PyResult<serde_json::Value> {
+pub(crate) fn parse_parameters(text: &str) -> PyResult<serde_json::Value> {
     let text = quote_non_finite(text);
     serde_json::from_str(&text).map_err(|e| {
         to_py(antroute_core::Error::Parameter {

@@ -9,7 +9,17 @@ from __future__ import annotations
 import argparse
 import sys
 
-from antroute.cli import bench, compare, export, generate, plan, reproduce, scenarios, sweep
+from antroute.cli import (
+    bench,
+    compare,
+    export,
+    fly,
+    generate,
+    plan,
+    reproduce,
+    scenarios,
+    sweep,
+)
 from antroute.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_FEASIBLE,
@@ -21,7 +31,7 @@ from antroute.cli.common import (
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FEASIBLE", "EXIT_INTERNAL", "EXIT_NO_ROUTE", "main"]
 
 #: The commands, in the order `antroute --help` lists them; each has NAME, add_parser and run.
-COMMANDS = [scenarios, plan, compare, sweep, reproduce, export, bench, generate]
+COMMANDS = [scenarios, plan, fly, compare, sweep, reproduce, export, bench, generate]
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -55,7 +55,10 @@ pub fn check_flown(
             Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y))
         };
         // whole legs exactly as the checker gave them
-        Some((if lo > s0 { at(lo) } else { a }, if hi < s1 { at(hi) } else { b }))
+        Some((
+            if lo > s0 { at(lo) } else { a },
+            if hi < s1 { at(hi) } else { b },
+        ))
     };
     let violations: Vec<String> = metrics
         .violations

@@ -151,7 +151,13 @@ mod tests {
         let d = inside_length(Point::new(1.0, 0.0), Point::new(5.0, 0.0), c, 3.0);
         assert!((d - 2.0).abs() < 1e-12);
         // a tangent or a miss is 0
-        assert_eq!(inside_length(Point::new(-5.0, 3.0), Point::new(5.0, 3.0), c, 3.0), 0.0);
-        assert_eq!(inside_length(Point::new(4.0, 0.0), Point::new(5.0, 0.0), c, 3.0), 0.0);
+        assert_eq!(
+            inside_length(Point::new(-5.0, 3.0), Point::new(5.0, 3.0), c, 3.0),
+            0.0
+        );
+        assert_eq!(
+            inside_length(Point::new(4.0, 0.0), Point::new(5.0, 0.0), c, 3.0),
+            0.0
+        );
     }
 }

@@ -185,7 +185,10 @@ impl Flight {
         {
             return Err(Error::parameter(
                 "sensor_range_km",
-                format!("must be a positive finite distance, got {}", crate::error::num(r)),
+                format!(
+                    "must be a positive finite distance, got {}",
+                    crate::error::num(r)
+                ),
             ));
         }
         if !(options.reaction_s.is_finite() && (0.0..=3600.0).contains(&options.reaction_s)) {
@@ -349,7 +352,10 @@ impl Flight {
         if !(km.is_finite() && km >= 0.0) {
             return Err(Error::parameter(
                 "km",
-                format!("must be a finite distance of at least 0, got {}", crate::error::num(km)),
+                format!(
+                    "must be a finite distance of at least 0, got {}",
+                    crate::error::num(km)
+                ),
             ));
         }
         let goal = self.flown_km + km;
@@ -391,7 +397,10 @@ impl Flight {
         let (position, heading) = self.state_at(s);
         let last = self.route.len() - 1;
         let reaction_km = self.base.uav.speed_kmh * self.options.reaction_s / 3600.0;
-        let beyond = self.cum.partition_point(|&c| c <= s + reaction_km).min(last);
+        let beyond = self
+            .cum
+            .partition_point(|&c| c <= s + reaction_km)
+            .min(last);
         let c = (beyond + 1).min(last);
         let commit = self.route[c];
         let prev = self.route[c - 1];

@@ -150,7 +150,12 @@ impl Engine {
                     route: outcome.route,
                     iterations: colony.map(|c| c.iterations),
                     convergence: colony
-                        .map(|c| c.per_iteration.iter().map(|r| r.best_so_far_cells).collect())
+                        .map(|c| {
+                            c.per_iteration
+                                .iter()
+                                .map(|r| r.best_so_far_cells)
+                                .collect()
+                        })
                         .unwrap_or_default(),
                 })
             }
@@ -159,9 +164,12 @@ impl Engine {
 
     /// Modifies the kept trail where the world changed, by the colony's strategy.
     pub(super) fn changed(&mut self, world: &World, area: ChangedArea) {
-        let (Replanner::Colony {
-            strategy, params, ..
-        }, Some(trail)) = (&self.replanner, self.trail.as_mut())
+        let (
+            Replanner::Colony {
+                strategy, params, ..
+            },
+            Some(trail),
+        ) = (&self.replanner, self.trail.as_mut())
         else {
             return;
         };

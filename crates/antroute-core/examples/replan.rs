@@ -1,0 +1,241 @@
+//! Replanning latency in flight (issue 17, docs/benchmarks.md "Replanning"): 100 pop-up radars
+//! placed on the current route, each known a few cells before it; the time from the event to a
+//! committed new route (the world's update included), median and worst, beside the same plan
+//! from scratch (the world rebuilt from the updated scenario); for the colony the gap to the new
+//! optimum, and the iterations to come within 1 % of it, warm (each pheromone strategy) against
+//! cold. `cargo run --release -p antroute-core --example replan [pop-ups]`
+
+use antroute_core::executor::NoObserver;
+use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner, Strategy};
+use antroute_core::planner::{self, aco::AcoParams};
+use antroute_core::scenario::{Event, Scenario};
+use antroute_core::{World, generate, presets};
+use serde_json::json;
+use std::time::Instant;
+
+/// A small deterministic generator (SplitMix64), so that every run places the same pop-ups.
+struct Mix(u64);
+impl Mix {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `n` pop-ups on `route` (the flight's planned route): centred near a route point between
+/// 30 % and 80 % of the way, of radius in `radii`, known `lead` cells of route before the edge.
+fn pop_ups(
+    s: &Scenario,
+    route: &[antroute_core::geom::Point],
+    n: usize,
+    radii: (f64, f64),
+    lead: f64,
+    seed: u64,
+) -> Vec<Event> {
+    let km = s.map.cell_km;
+    let mut cum = vec![0.0];
+    for w in route.windows(2) {
+        cum.push(cum.last().unwrap() + w[0].dist(w[1]));
+    }
+    let mut rng = Mix(seed);
+    (0..n)
+        .map(|_| {
+            let i = ((route.len() - 1) as f64 * (0.3 + 0.5 * rng.next())) as usize;
+            let radius = radii.0 + (radii.1 - radii.0) * rng.next();
+            let (dx, dy) = (rng.next() - 0.5, rng.next() - 0.5);
+            let at = ((cum[i] - radius - lead).max(0.0)) * km;
+            Event::radar(at, [route[i].x + dx, route[i].y + dy], radius)
+        })
+        .collect()
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v[v.len() / 2]
+    }
+}
+
+fn worst(v: &[f64]) -> f64 {
+    v.iter().copied().fold(f64::NAN, f64::max)
+}
+
+/// The scenario a fresh world is built from: the commit state as the start, the pop-up added.
+fn fresh(s: &Scenario, e: &antroute_core::flight::EventRecord) -> Scenario {
+    let mut f = s.clone();
+    f.events.clear();
+    f.radars.push(e.event.radar.clone().unwrap());
+    let c = e.commit_point.unwrap();
+    f.start = [c[0] as i64, c[1] as i64];
+    f.uav.start_heading_deg = e.commit_heading_deg;
+    f.uav.start_heading_range_deg = None;
+    f
+}
+
+struct Row {
+    replan: Vec<f64>,
+    scratch: Vec<f64>,
+    gaps: Vec<f64>,
+    iterations_to_1pc: Vec<f64>,
+    unavoidable: usize,
+}
+
+fn fly(
+    s: &Scenario,
+    events: (((f64, f64), f64), usize),
+    replanner: &Replanner,
+    scratch_planner: &str,
+    scratch_params: serde_json::Value,
+) -> Row {
+    let mut row = Row {
+        replan: vec![],
+        scratch: vec![],
+        gaps: vec![],
+        iterations_to_1pc: vec![],
+        unavoidable: 0,
+    };
+    for k in 0..events.1 {
+        let options = FlightOptions {
+            certify: true,
+            seed: k as u64,
+            ..FlightOptions::new(replanner.clone())
+        };
+        let mut flight = Flight::new(s.clone(), options).unwrap();
+        // on this flight's own route
+        let e = &pop_ups(s, flight.route(), events.1, events.0.0, events.0.1, 17)[k];
+        flight.add_event(e.clone()).unwrap();
+        flight.fly_to_end().unwrap();
+        let record = &flight.records()[0];
+        if record.status != EventStatus::Replanned {
+            row.unavoidable += 1;
+            continue;
+        }
+        row.replan.push(record.replan_ms.unwrap());
+        row.gaps.push(record.gap_to_optimal.unwrap_or(f64::NAN));
+        if let Some(opt) = record.optimal_km {
+            let goal = opt / s.map.cell_km * 1.01 + 1e-9;
+            let reached = record
+                .convergence
+                .iter()
+                .position(|b| b.is_some_and(|b| b <= goal))
+                .map_or(f64::INFINITY, |i| (i + 1) as f64);
+            row.iterations_to_1pc.push(reached);
+        }
+        let scenario = fresh(s, record);
+        let t = Instant::now();
+        let world = World::try_new(scenario).unwrap();
+        planner::plan(
+            &world,
+            scratch_planner,
+            &scratch_params,
+            k as u64,
+            &mut NoObserver,
+        )
+        .unwrap();
+        row.scratch.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    row
+}
+
+fn report(name: &str, mut row: Row) {
+    let (rm, rw) = (median(&mut row.replan.clone()), worst(&row.replan));
+    let (sm, sw) = (median(&mut row.scratch.clone()), worst(&row.scratch));
+    let gm = median(&mut row.gaps.clone());
+    let gw = worst(&row.gaps);
+    println!(
+        "| {name} | {} | {rm:.3} | {rw:.3} | {sm:.3} | {sw:.3} | {:.1}x | {:.2} % | {:.2} % | {} |",
+        row.replan.len(),
+        sm / rm,
+        100.0 * gm,
+        100.0 * gw,
+        row.unavoidable
+    );
+    let _ = &mut row;
+}
+
+fn colony(iterations: usize, strategy: Strategy) -> Replanner {
+    Replanner::Colony {
+        params: AcoParams::default(),
+        replan_iterations: iterations,
+        strategy,
+    }
+}
+
+fn main() {
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(100);
+    let paper = presets::preset("paper-four-threats").unwrap();
+    let big = generate::generate(256, (40, 60), 3).unwrap();
+    println!(
+        "| replanner | pop-ups replanned | median ms | worst ms | scratch median ms | scratch worst ms | median saving | median gap | worst gap | unavoidable |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let small_events = (((1.0, 3.0), 8.0), n);
+    report(
+        "optimal, paper-four-threats 32 x 32",
+        fly(
+            &paper,
+            small_events,
+            &Replanner::Optimal,
+            "optimal",
+            json!({}),
+        ),
+    );
+    let big_events = (((2.0, 10.0), 12.0), n);
+    report(
+        "optimal, generated 256 x 256 (16 headings)",
+        fly(&big, big_events, &Replanner::Optimal, "optimal", json!({})),
+    );
+    for (label, strategy) in [
+        ("eta", Strategy::Eta),
+        ("keep", Strategy::Keep),
+        ("restart", Strategy::Restart),
+        ("cold", Strategy::Cold),
+    ] {
+        report(
+            &format!("aco 50 x 40 {label}, paper-four-threats"),
+            fly(
+                &paper,
+                small_events,
+                &colony(40, strategy),
+                "aco",
+                json!({"ants": 50, "iterations": 40}),
+            ),
+        );
+    }
+    println!();
+    println!(
+        "| pheromone after the change | median iterations to within 1 % | mean | not within 1 % in 200 |"
+    );
+    println!("|---|---|---|---|");
+    for (label, strategy) in [
+        ("eta", Strategy::Eta),
+        ("keep", Strategy::Keep),
+        ("restart", Strategy::Restart),
+        ("cold", Strategy::Cold),
+    ] {
+        let row = fly(
+            &paper,
+            small_events,
+            &colony(200, strategy),
+            "optimal",
+            json!({}),
+        );
+        let mut it = row.iterations_to_1pc.clone();
+        let never = it.iter().filter(|v| v.is_infinite()).count();
+        let finite: Vec<f64> = it.iter().copied().filter(|v| v.is_finite()).collect();
+        let mean = finite.iter().sum::<f64>() / finite.len().max(1) as f64;
+        println!(
+            "| {label} | {} | {mean:.1} | {never} of {} |",
+            median(&mut it),
+            row.iterations_to_1pc.len()
+        );
+    }
+}

@@ -1,0 +1,139 @@
+//! Bindings of `antroute_core::flight`: a flight a simulator or a ground station drives step by
+//! step.
+
+use crate::errors::{from_panic, to_py};
+use crate::planner::parse_parameters;
+use crate::scenario::PyScenario;
+use antroute_core::flight::{Flight, FlightOptions, Replanner, STRATEGIES, Strategy};
+use antroute_core::planner::aco::AcoParams;
+use antroute_core::scenario::Event;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// A flight of a scenario's route, with its events.
+#[pyclass(module = "antroute._core", name = "Flight")]
+pub struct PyFlight {
+    inner: Flight,
+}
+
+/// Runs `f` without the GIL, a panic becoming `InternalError`.
+fn guarded<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> antroute_core::Result<T> + Send,
+) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(f)))
+        .map_err(from_panic)?
+        .map_err(to_py)
+}
+
+#[pymethods]
+impl PyFlight {
+    #[new]
+    #[pyo3(signature = (scenario, planner, parameters_json, seed, replan_iterations, pheromone_strategy, sensor_range_km, reaction_s, certify))]
+    // the arguments are the Python call's keywords, one to one
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        scenario: &PyScenario,
+        planner: &str,
+        parameters_json: &str,
+        seed: u64,
+        replan_iterations: usize,
+        pheromone_strategy: &str,
+        sensor_range_km: Option<f64>,
+        reaction_s: f64,
+        certify: bool,
+    ) -> PyResult<Self> {
+        let params = parse_parameters(parameters_json)?;
+        let replanner = match planner {
+            "optimal" => {
+                antroute_core::planner::configure("optimal", &params).map_err(to_py)?;
+                Replanner::Optimal
+            }
+            "aco" => {
+                if !(1..=antroute_core::planner::aco::MAX_ITERATIONS).contains(&replan_iterations) {
+                    return Err(to_py(antroute_core::Error::Parameter {
+                        field: "replan_iterations".into(),
+                        message: format!(
+                            "must be a whole number from 1 to {}, got {replan_iterations}",
+                            antroute_core::planner::aco::MAX_ITERATIONS
+                        ),
+                    }));
+                }
+                let Some(strategy) = Strategy::parse(pheromone_strategy) else {
+                    return Err(to_py(antroute_core::Error::Parameter {
+                        field: "pheromone_strategy".into(),
+                        message: format!(
+                            "unknown strategy `{pheromone_strategy}`; choose one of {}",
+                            STRATEGIES.join(", ")
+                        ),
+                    }));
+                };
+                Replanner::Colony {
+                    params: AcoParams::from_json(&params).map_err(to_py)?,
+                    replan_iterations,
+                    strategy,
+                }
+            }
+            other => {
+                return Err(to_py(antroute_core::Error::Parameter {
+                    field: "planner".into(),
+                    message: format!("a flight replans with `optimal` or `aco`, got `{other}`"),
+                }));
+            }
+        };
+        let options = FlightOptions {
+            replanner,
+            seed,
+            sensor_range_km,
+            reaction_s,
+            certify,
+        };
+        let scenario = scenario.inner.clone();
+        let inner = guarded(py, move || Flight::new(scenario, options))?;
+        Ok(PyFlight { inner })
+    }
+
+    /// Flies `km` further, taking in the events learned of on the way.
+    fn advance(&mut self, py: Python<'_>, km: f64) -> PyResult<()> {
+        let inner = &mut self.inner;
+        guarded(py, move || inner.advance(km))
+    }
+
+    /// Adds an event given as JSON with the `[[event]]` keys; gives its index.
+    fn add_event(&mut self, py: Python<'_>, event_json: &str) -> PyResult<usize> {
+        let event: Event = serde_json::from_str(event_json)
+            .map_err(|e| PyValueError::new_err(format!("event: {e}")))?;
+        let inner = &mut self.inner;
+        guarded(py, move || inner.add_event(event))
+    }
+
+    /// The route flown and still to fly, start to target, cells.
+    fn route(&self) -> Vec<[f64; 2]> {
+        self.inner.route().iter().map(|p| [p.x, p.y]).collect()
+    }
+
+    /// Where the UAV is, cells, and its heading, deg.
+    fn position(&self) -> ([f64; 2], f64) {
+        let (p, h) = self.inner.position();
+        ([p.x, p.y], h)
+    }
+
+    fn flown_km(&self) -> f64 {
+        self.inner.flown_km()
+    }
+
+    fn arrived(&self) -> bool {
+        self.inner.arrived()
+    }
+
+    /// The flight's record as JSON.
+    fn report_json(&self, py: Python<'_>) -> PyResult<String> {
+        let inner = &self.inner;
+        guarded(py, move || {
+            serde_json::to_string(&inner.report())
+                .map_err(|e| antroute_core::Error::Internal(e.to_string()))
+        })
+    }
+}

@@ -1,0 +1,146 @@
+"""``antroute fly``: fly a scenario's route in simulation, take in its events (``[[event]]`` and
+``--pop-up``) and replan in flight; print a summary, with optional JSON and animation."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from antroute.cli.common import EXIT_FEASIBLE, EXIT_NO_ROUTE, OutputError, add_debug_option, write
+
+NAME = "fly"
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    from antroute.flight import PHEROMONE_STRATEGIES
+
+    p = subparsers.add_parser(NAME, help="fly a route and replan when threats pop up")
+    p.add_argument("scenario", help="a scenario TOML file or a preset name")
+    p.add_argument(
+        "--pop-up",
+        action="append",
+        default=[],
+        metavar="at_km=KM,center=X,Y,radius=R",
+        help="a radar that appears once KM are flown (cells); repeatable",
+    )
+    p.add_argument(
+        "--planner",
+        choices=["aco", "optimal"],
+        default="aco",
+        help="replanner: the warm-started colony or the exact optimum (default aco)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument(
+        "--sensor-range-km",
+        type=float,
+        help="a pop-up is known once the UAV is within this range of it (default: at once)",
+    )
+    p.add_argument(
+        "--reaction-s",
+        type=float,
+        default=0.1,
+        help="time a replan may take, s: one autopilot cycle (default 0.1)",
+    )
+    p.add_argument(
+        "--replan-iterations",
+        type=int,
+        default=40,
+        help="the colony's iterations per replan (default 40)",
+    )
+    p.add_argument(
+        "--pheromone-strategy",
+        choices=PHEROMONE_STRATEGIES,
+        default="eta",
+        help="what the colony does with its pheromone where the world changed (default eta)",
+    )
+    p.add_argument("--ants", type=int, help="the colony's ants (default 50)")
+    p.add_argument(
+        "--iterations", type=int, help="the colony's iterations before take-off (default 200)"
+    )
+    p.add_argument(
+        "--certify",
+        action="store_true",
+        help="also find the optimum from each commit state and the gap to it",
+    )
+    p.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
+    p.add_argument("--animate", metavar="FILE.gif|FILE.mp4", help="draw the flight")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    add_debug_option(p)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    from antroute.api import load_scenario
+    from antroute.flight import Flight, animate, parse_pop_up
+
+    if args.animate and not args.animate.lower().endswith((".gif", ".mp4")):
+        raise OutputError(f"--animate: {args.animate}: must be a .gif or an .mp4 file")
+    pop_ups = [parse_pop_up(text) for text in args.pop_up]
+    scenario = load_scenario(args.scenario)
+    params = {k: v for k, v in (("ants", args.ants), ("iterations", args.iterations)) if v}
+    flight = Flight(
+        scenario,
+        planner=args.planner,
+        seed=args.seed,
+        replan_iterations=args.replan_iterations,
+        pheromone_strategy=args.pheromone_strategy,
+        sensor_range_km=args.sensor_range_km,
+        reaction_s=args.reaction_s,
+        certify=args.certify,
+        **params,
+    )
+    planned = flight.route
+    length = float(flight.report["planned_length_km"])
+    for i, event in enumerate(pop_ups):
+        if event["at_km"] > length:
+            raise OutputError(
+                f"--pop-up {args.pop_up[i]!r}: at_km must be within the route planned before "
+                f"take-off (0 to {length:.3f} km), got {event['at_km']:g}"
+            )
+        try:
+            flight.add_event(event)
+        except ValueError as e:
+            field = getattr(e, "field", None) or ""
+            rest = str(e).split(f"{field}: ", 1)[-1] if field else str(e)
+            raise OutputError(f"--pop-up {args.pop_up[i]!r}: {field}: {rest}") from None
+    flight.advance(1e12)
+    report = flight.report
+    out = {
+        "scenario": report["scenario"],
+        "scenario_definition": json.loads(scenario.to_json()),
+        "planner": args.planner,
+        "seed": args.seed,
+        "planned_waypoints": planned.tolist(),
+        "flight": report,
+    }
+    if args.json:
+        text = json.dumps(out, indent=2)
+        if args.json == "-":
+            sys.stdout.write(text + "\n")
+        else:
+            write(args.json, text + "\n")
+    if args.animate:
+        animate(report, scenario, args.animate)
+    if not args.quiet:
+        stream = sys.stderr if args.json == "-" else sys.stdout
+        print(
+            f"{report['scenario']}: flew {report['flown_length_km']:.2f} km "
+            f"(planned {report['planned_length_km']:.2f} km), {report['status']}, "
+            f"{'feasible' if report['feasible'] else 'NOT feasible'}",
+            file=stream,
+        )
+        for e in report["events"]:
+            known = e["known_at_km"]
+            line = f"  event {e['index']} ({e['kind']}, at {e['at_km']:g} km): {e['status']}"
+            if known is not None and e["replan_ms"] is not None:
+                line += (
+                    f", known at {known:.2f} km, committed at {e['commit_at_km']:.2f} km, "
+                    f"replanned in {e['replan_ms']:.3f} ms{' (late)' if e['late'] else ''}"
+                )
+                if e.get("gap_to_optimal") is not None:
+                    line += f", gap to optimal {100 * e['gap_to_optimal']:.2f} %"
+            print(line, file=stream)
+        for v in report["violations"]:
+            print(f"  violation: {v}", file=stream)
+    return EXIT_FEASIBLE if report["feasible"] else EXIT_NO_ROUTE

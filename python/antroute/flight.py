@@ -1,0 +1,253 @@
+"""Flying a plan in simulation, with threats that appear in flight (the paper's section 4.8.3).
+
+:class:`Flight` flies a scenario's route at the UAV's speed, takes in its events (``[[event]]``,
+or added with :meth:`Flight.add_radar`) and replans from the commit state; :func:`animate` draws
+a flight as a GIF or MP4; :func:`parse_pop_up` reads the CLI's ``--pop-up`` text.
+
+>>> import antroute
+>>> flight = antroute.Flight("paper-four-threats", planner="optimal")
+>>> flight.advance(40.0)
+>>> flight.add_radar([2, 3], 3.0)
+0
+>>> flight.advance(1000.0)
+>>> flight.report["feasible"], flight.report["events"][0]["status"]
+(True, 'replanned')
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any
+
+import numpy as np
+
+from antroute import _core
+from antroute.api import load_scenario
+
+#: What the warm colony may do with its pheromone after a change (``pheromone_strategy``).
+PHEROMONE_STRATEGIES: list[str] = list(_core.PHEROMONE_STRATEGIES)
+
+
+class Flight:
+    """A flight of a scenario's route that a simulator or a ground station drives step by step.
+
+    Parameters
+    ----------
+    scenario : Scenario, preset name or path
+        What to fly; its ``[[event]]`` entries happen on the way.
+    planner : {"aco", "optimal"}
+        Plans the route before take-off and every replan: the colony (warm-started, with
+        ``replan_iterations`` iterations a replan) or the exact lattice optimum.
+    seed : int
+        The colony's seed; a flight is deterministic for a seed.
+    replan_iterations : int
+        The colony's iterations per replan (default 40).
+    pheromone_strategy : {"eta", "keep", "restart", "cold"}
+        What the colony does with its pheromone where the world changed (default ``eta``).
+    sensor_range_km : float or None
+        A pop-up radar is known once the UAV is within this many km of its centre; ``None``:
+        at once.
+    reaction_s : float
+        The time a replan may take (default 0.1 s, one autopilot cycle).
+    certify : bool
+        Also find the optimum from each commit state and the gap to it.
+    **parameters
+        The colony's parameters for the plan before take-off (``ants``, ``iterations``, ...).
+
+    Examples
+    --------
+    >>> flight = Flight("paper-four-threats", planner="aco", seed=0, ants=20, iterations=40)
+    >>> round(flight.position[0][0]), round(flight.position[0][1])
+    (-11, -14)
+    """
+
+    def __init__(
+        self,
+        scenario: Any,
+        planner: str = "aco",
+        seed: int = 0,
+        *,
+        replan_iterations: int = 40,
+        pheromone_strategy: str = "eta",
+        sensor_range_km: float | None = None,
+        reaction_s: float = 0.1,
+        certify: bool = False,
+        **parameters: Any,
+    ):
+        self.scenario = load_scenario(scenario)
+        self._inner = _core.Flight(
+            self.scenario,
+            planner,
+            json.dumps(parameters),
+            int(seed),
+            int(replan_iterations),
+            pheromone_strategy,
+            None if sensor_range_km is None else float(sensor_range_km),
+            float(reaction_s),
+            bool(certify),
+        )
+
+    def advance(self, km: float) -> None:
+        """Fly ``km`` further (to the target at most), taking in the events learned of."""
+        self._inner.advance(float(km))
+
+    def add_radar(self, center: Any, radius: float) -> int:
+        """A radar appears now at ``center`` (cells) with ``radius`` (cells); gives its event's
+        index. It is taken in at the next :meth:`advance` (``advance(0)`` takes it at once)."""
+        x, y = (float(v) for v in center)
+        event = {"at_km": self.flown_km, "radar": {"center": [x, y], "radius": float(radius)}}
+        return self._inner.add_event(json.dumps(event))
+
+    def add_event(self, event: dict[str, Any]) -> int:
+        """An event with the ``[[event]]`` keys (``at_km`` and one of ``radar``,
+        ``remove_radar``, ``no_fly``); one at or before the distance flown happens now."""
+        return self._inner.add_event(json.dumps(event))
+
+    @property
+    def route(self) -> np.ndarray:
+        """The route flown and still to fly, start to target, as an (n, 2) array in cells."""
+        return np.array(self._inner.route(), dtype=float).reshape(-1, 2)
+
+    @property
+    def position(self) -> tuple[np.ndarray, float]:
+        """Where the UAV is (cells) and its heading (deg)."""
+        p, h = self._inner.position()
+        return np.array(p), h
+
+    @property
+    def flown_km(self) -> float:
+        return self._inner.flown_km()
+
+    @property
+    def arrived(self) -> bool:
+        return self._inner.arrived()
+
+    @property
+    def report(self) -> dict[str, Any]:
+        """The flight's record (the JSON ``flight`` object): flown waypoints and length,
+        ``feasible`` against every threat from the moment it was known, and every event."""
+        return json.loads(self._inner.report_json())
+
+
+def parse_pop_up(text: str) -> dict[str, Any]:
+    """An event from ``--pop-up`` text: ``at_km=40,center=2,3,radius=3``.
+
+    >>> parse_pop_up("at_km=40,center=2,3,radius=3")
+    {'at_km': 40.0, 'radar': {'center': [2.0, 3.0], 'radius': 3.0}}
+    """
+    fields: dict[str, list[str]] = {}
+    key = None
+    for part in text.split(","):
+        name, sep, value = part.partition("=")
+        if sep:
+            key = name.strip()
+            if key in fields:
+                raise ValueError(f"--pop-up {text!r}: `{key}` is given twice")
+            fields[key] = [value.strip()]
+        elif key is not None:
+            fields[key].append(part.strip())
+        else:
+            raise ValueError(f"--pop-up {text!r}: expected at_km=KM,center=X,Y,radius=R")
+    allowed = {"at_km": 1, "center": 2, "radius": 1}
+    for name, values in fields.items():
+        if name not in allowed:
+            raise ValueError(
+                f"--pop-up {text!r}: unknown key `{name}` (allowed: at_km, center, radius)"
+            )
+        if len(values) != allowed[name]:
+            raise ValueError(
+                f"--pop-up {text!r}: `{name}` takes {allowed[name]} number(s), got {len(values)}"
+            )
+    missing = [name for name in allowed if name not in fields]
+    if missing:
+        raise ValueError(f"--pop-up {text!r}: missing {', '.join(missing)}")
+    try:
+        numbers = {name: [float(v) for v in values] for name, values in fields.items()}
+    except ValueError as e:
+        raise ValueError(f"--pop-up {text!r}: {e}") from None
+    return {
+        "at_km": numbers["at_km"][0],
+        "radar": {"center": numbers["center"], "radius": numbers["radius"][0]},
+    }
+
+
+def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str], frames: int = 60):
+    """Draw the flight of ``report`` over the map of ``scenario`` as an animation: the UAV
+    flying, each pop-up appearing when it is known, the old route (dashed) and the new one.
+    ``.gif`` is written through Pillow, ``.mp4`` through imageio-ffmpeg's ffmpeg (installed
+    with ``pip install imageio-ffmpeg``). Gives the number of frames written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+    from matplotlib.patches import Circle
+
+    from antroute.plot import draw_map
+
+    path = os.fspath(path)
+    suffix = os.path.splitext(path)[1].lower()
+    if suffix == ".gif":
+        writer = PillowWriter(fps=12)
+    elif suffix == ".mp4":
+        try:
+            import imageio_ffmpeg
+        except ImportError:
+            raise ValueError(
+                f"{path}: an MP4 needs imageio-ffmpeg (pip install imageio-ffmpeg); "
+                "or write a .gif"
+            ) from None
+        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
+        writer = FFMpegWriter(fps=12)
+    else:
+        raise ValueError(f"{path}: the animation must be a .gif or an .mp4 file")
+    definition = json.loads(load_scenario(scenario).to_json())
+    km = definition["map"]["cell_km"]
+    fig, ax = plt.subplots(figsize=(6.4, 6.4))
+    draw_map(ax, definition)
+    flown = np.array(report["flown_waypoints"], dtype=float) * km
+    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(flown, axis=0).T))])
+    total = cum[-1] if len(cum) else 0.0
+    (trail,) = ax.plot([], [], color="tab:blue", lw=2, label="flown")
+    (uav,) = ax.plot([], [], "o", color="tab:blue", markersize=7)
+    title = ax.set_title(report.get("scenario", ""))
+    pops = []
+    for e in report["events"]:
+        known = e.get("known_at_km")
+        if e["kind"] != "radar" or known is None:
+            continue
+        r = e["event"]["radar"]
+        circle = Circle(
+            (r["center"][0] * km, r["center"][1] * km), r["radius"] * km,
+            facecolor="tab:red", alpha=0.45, visible=False,
+        )  # fmt: skip
+        ax.add_patch(circle)
+        before = np.array(e["route_before"], dtype=float).reshape(-1, 2) * km
+        after = np.array(e["route_after"], dtype=float).reshape(-1, 2) * km
+        (old,) = ax.plot(before[:, 0], before[:, 1], "--", color="0.3", lw=1.2, visible=False)
+        (new,) = ax.plot(after[:, 0], after[:, 1], color="tab:orange", lw=1.5, visible=False)
+        pops.append((known, circle, old, new))
+    ax.legend(loc="lower right", fontsize=7)
+
+    def frame(i: int):
+        s = total * i / max(frames - 1, 1)
+        k = int(np.searchsorted(cum, s, side="right"))
+        points = flown[:k]
+        if k < len(flown) and k > 0:
+            t = (s - cum[k - 1]) / max(cum[k] - cum[k - 1], 1e-12)
+            here = flown[k - 1] + t * (flown[k] - flown[k - 1])
+            points = np.vstack([points, here])
+        trail.set_data(points[:, 0], points[:, 1])
+        uav.set_data([points[-1, 0]], [points[-1, 1]])
+        for known, circle, old, new in pops:
+            on = s >= known
+            circle.set_visible(on)
+            old.set_visible(on)
+            new.set_visible(on)
+        title.set_text(f"{report.get('scenario', '')}: {s:.1f} of {total:.1f} km flown")
+        return [trail, uav, title]
+
+    FuncAnimation(fig, frame, frames=frames, blit=False).save(path, writer=writer)
+    plt.close(fig)
+    return frames
