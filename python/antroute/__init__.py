@@ -9,7 +9,6 @@ True
 """
 
 from antroute._core import InternalError, LimitError, ParameterError, Scenario, ScenarioError
-from antroute.flight import Flight
 from antroute.api import (
     PLANNERS,
     PlanResult,
@@ -19,6 +18,7 @@ from antroute.api import (
     plan,
     preset_toml,
 )
+from antroute.flight import Flight
 
 __version__ = "0.1.0"
 

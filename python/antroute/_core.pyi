@@ -13,6 +13,7 @@ HEURISTICS: list[str]
 VARIANTS: list[str]
 """Every colony variant (`variant`)."""
 PHEROMONES: list[str]
+PHEROMONE_STRATEGIES: list[str]
 """Every pheromone placement (`pheromone`)."""
 RADAR_MODES: list[str]
 """Every radar mode (`radar`)."""
@@ -93,3 +94,24 @@ def check_route(scenario: Scenario, waypoints: list[tuple[float, float]]) -> str
 def trajectory_waypoints(
     scenario: Scenario, waypoints: list[tuple[float, float]], max_deviation_cells: float
 ) -> str: ...
+
+class Flight:
+    def __init__(
+        self,
+        scenario: Scenario,
+        planner: str,
+        parameters_json: str,
+        seed: int,
+        replan_iterations: int,
+        pheromone_strategy: str,
+        sensor_range_km: float | None,
+        reaction_s: float,
+        certify: bool,
+    ) -> None: ...
+    def advance(self, km: float) -> None: ...
+    def add_event(self, event_json: str) -> int: ...
+    def route(self) -> list[tuple[float, float]]: ...
+    def position(self) -> tuple[tuple[float, float], float]: ...
+    def flown_km(self) -> float: ...
+    def arrived(self) -> bool: ...
+    def report_json(self) -> str: ...

@@ -43,8 +43,9 @@ class Flight:
         The colony's seed; a flight is deterministic for a seed.
     replan_iterations : int
         The colony's iterations per replan (default 40).
-    pheromone_strategy : {"eta", "keep", "restart", "cold"}
-        What the colony does with its pheromone where the world changed (default ``eta``).
+    pheromone_strategy : {"keep", "eta", "restart", "cold"}
+        What the colony does with its pheromone where the world changed (default ``keep``,
+        chosen by measurement: docs/benchmarks.md, "Replanning").
     sensor_range_km : float or None
         A pop-up radar is known once the UAV is within this many km of its centre; ``None``:
         at once.
@@ -69,7 +70,7 @@ class Flight:
         seed: int = 0,
         *,
         replan_iterations: int = 40,
-        pheromone_strategy: str = "eta",
+        pheromone_strategy: str = "keep",
         sensor_range_km: float | None = None,
         reaction_s: float = 0.1,
         certify: bool = False,
@@ -195,8 +196,7 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
             import imageio_ffmpeg
         except ImportError:
             raise ValueError(
-                f"{path}: an MP4 needs imageio-ffmpeg (pip install imageio-ffmpeg); "
-                "or write a .gif"
+                f"{path}: an MP4 needs imageio-ffmpeg (pip install imageio-ffmpeg); or write a .gif"
             ) from None
         matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
         writer = FFMpegWriter(fps=12)

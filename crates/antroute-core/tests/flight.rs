@@ -7,7 +7,7 @@ use antroute_core::executor::NoObserver;
 use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner, Strategy};
 use antroute_core::geom::{self, Point};
 use antroute_core::planner::{self, aco::AcoParams};
-use antroute_core::scenario::{Event, RadarSpec, Scenario};
+use antroute_core::scenario::{Event, Scenario};
 use antroute_core::{World, generate, presets};
 use proptest::prelude::*;
 use serde_json::json;
@@ -48,7 +48,7 @@ fn colony() -> Replanner {
 /// The checks every flight must pass; gives the number of replans.
 fn check_flight(s: &Scenario, flight: &Flight) -> usize {
     let report = flight.report();
-    assert_eq!(report.status != "in_flight", true);
+    assert_ne!(report.status, "in_flight");
     let limit = s.uav.turn_limit_deg + 1e-6;
     assert!(max_turn(&report.flown_waypoints) <= limit, "{report:?}");
     let unavoidable = report
@@ -123,7 +123,7 @@ proptest! {
 
 #[test]
 fn a_pop_up_on_the_uav_is_unavoidable_and_the_uav_leaves_soonest() {
-    let mut s = presets::preset("paper-four-threats").unwrap();
+    let s = presets::preset("paper-four-threats").unwrap();
     let mut flight = Flight::new(s.clone(), FlightOptions::new(Replanner::Optimal)).unwrap();
     flight.advance(40.0).unwrap();
     let (here, _) = flight.position();
@@ -161,7 +161,6 @@ fn a_pop_up_on_the_uav_is_unavoidable_and_the_uav_leaves_soonest() {
         })
         .count();
     assert!(inside <= 1, "{after:?}");
-    s.events.clear();
 }
 
 #[test]
@@ -300,9 +299,4 @@ fn bad_events_are_refused_with_file_line_and_field() {
         "paper-four-threats: event[0].at_km: must be within the route planned before take-off \
          (0 to 110.597 km), got 400"
     );
-    let _ = RadarSpec {
-        center: [0.0, 0.0],
-        radius: 1.0,
-        name: None,
-    };
 }

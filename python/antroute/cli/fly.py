@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 
 from antroute.cli.common import EXIT_FEASIBLE, EXIT_NO_ROUTE, OutputError, add_debug_option, write
@@ -51,8 +52,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--pheromone-strategy",
         choices=PHEROMONE_STRATEGIES,
-        default="eta",
-        help="what the colony does with its pheromone where the world changed (default eta)",
+        default="keep",
+        help="what the colony does with its pheromone where the world changed (default keep)",
     )
     p.add_argument("--ants", type=int, help="the colony's ants (default 50)")
     p.add_argument(
@@ -103,7 +104,9 @@ def run(args: argparse.Namespace) -> int:
         except ValueError as e:
             field = getattr(e, "field", None) or ""
             rest = str(e).split(f"{field}: ", 1)[-1] if field else str(e)
-            raise OutputError(f"--pop-up {args.pop_up[i]!r}: {field}: {rest}") from None
+            # the option is the event: name the field within it
+            inner = re.sub(r"^event\[\d+\]\.?", "", field)
+            raise OutputError(f"--pop-up {args.pop_up[i]!r}: {inner}: {rest}") from None
     flight.advance(1e12)
     report = flight.report
     out = {

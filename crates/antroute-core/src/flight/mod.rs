@@ -493,12 +493,13 @@ impl Flight {
         let km = self.base.map.cell_km;
         record.route_after = self.route[c..].iter().copied().map(xy).collect();
         record.after_km = Some(self.route_km() - self.cum[c]);
-        if self.options.certify && updated {
-            if let Some((_, cells)) = shortest_route(&self.world, None) {
-                let optimum = cells * km;
-                record.optimal_km = Some(optimum);
-                record.gap_to_optimal = record.after_km.map(|a| a / optimum - 1.0);
-            }
+        if self.options.certify
+            && updated
+            && let Some((_, cells)) = shortest_route(&self.world, None)
+        {
+            let optimum = cells * km;
+            record.optimal_km = Some(optimum);
+            record.gap_to_optimal = record.after_km.map(|a| a / optimum - 1.0);
         }
         self.records.push(record);
         Ok(())
