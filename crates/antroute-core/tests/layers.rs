@@ -34,6 +34,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("continuous", 7),
     ("planner", 8),
     ("generate", 9),
+    // flying a plan: the world, its updates and the planners below it
+    ("flight", 9),
 ];
 
 /// The unit of a module path (`planner/search/x` or `scenario/input`): its first two components
