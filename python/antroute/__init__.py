@@ -18,6 +18,7 @@ from antroute.api import (
     plan,
     preset_toml,
 )
+from antroute.flight import Flight
 
 __version__ = "0.1.0"
 
@@ -29,6 +30,7 @@ del _cls
 
 __all__ = [
     "PLANNERS",
+    "Flight",
     "InternalError",
     "LimitError",
     "ParameterError",

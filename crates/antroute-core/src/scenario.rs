@@ -8,6 +8,7 @@
 use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 
+mod event;
 pub mod headings;
 mod heights;
 mod input;
@@ -17,6 +18,7 @@ mod update;
 mod validate;
 mod validate_3d;
 
+pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use validate::{
@@ -76,6 +78,9 @@ pub struct Scenario {
     /// and `[[radar]] height_m` take effect), without it in 2D exactly as before.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub terrain: Option<TerrainSpec>,
+    /// What happens in flight (`[[event]]`, see `event`); plans ignore them.
+    #[serde(default, rename = "event", skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<Event>,
 }
 
 fn default_name() -> String {

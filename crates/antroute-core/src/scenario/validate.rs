@@ -428,6 +428,7 @@ impl Scenario {
                 ),
             );
         }
-        self.validate_terrain(source)
+        self.validate_terrain(source)?;
+        self.validate_events(source)
     }
 }
