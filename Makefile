@@ -25,8 +25,12 @@ lint: install
 	$(BIN)/ruff check python tests benches
 	$(BIN)/ruff format --check python tests benches
 
+# property tests draw their cases from one fixed seed, so that a run is reproducible; explore
+# further with another, e.g. `make rust-test PROPTEST_RNG_SEED=7`
+PROPTEST_RNG_SEED ?= 20261215
+
 rust-test:
-	cargo test -p antroute-core --locked
+	PROPTEST_RNG_SEED=$(PROPTEST_RNG_SEED) cargo test -p antroute-core --locked
 
 py-test: install
 	cd tests && ../$(BIN)/pytest -q -p no:cacheprovider --doctest-modules --pyargs antroute . 

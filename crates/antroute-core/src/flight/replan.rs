@@ -146,8 +146,20 @@ impl Engine {
                     self.trail = trail;
                 }
                 let colony = outcome.colony.as_ref();
+                // A colony that finds no route in its short budget proves nothing: the exact
+                // search decides, so that `unavoidable` is only said when no feasible
+                // continuation exists.
+                let route = match outcome.route {
+                    None if !first => {
+                        let optimal = planner::lattice::Optimal;
+                        optimal
+                            .plan(world, seed, &mut NoObserver, Instant::now())?
+                            .route
+                    }
+                    route => route,
+                };
                 Ok(Planned {
-                    route: outcome.route,
+                    route,
                     iterations: colony.map(|c| c.iterations),
                     convergence: colony
                         .map(|c| {
