@@ -3,7 +3,8 @@
 //! committed new route (the world's update included), median and worst, beside the same plan
 //! from scratch (the world rebuilt from the updated scenario); for the colony the gap to the new
 //! optimum, and the iterations to come within 1 % of it, warm (each pheromone strategy) against
-//! cold. `cargo run --release -p antroute-core --example replan [pop-ups]`
+//! cold; and a start-only update (`World::set_start`, which keeps the colony's move weights)
+//! against a rebuilt world. `cargo run --release -p antroute-core --example replan [pop-ups]`
 
 use antroute_core::executor::NoObserver;
 use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner, Strategy};
@@ -210,6 +211,7 @@ fn main() {
             ),
         );
     }
+    start_only(&paper, n);
     println!();
     println!(
         "| pheromone after the change | median iterations to within 1 % | mean | not within 1 % in 200 |"
@@ -238,4 +240,54 @@ fn main() {
             row.iterations_to_1pc.len()
         );
     }
+}
+
+/// A start-only update: along the route planned before take-off, the world's start moved to each
+/// lattice point (with the heading there) and the colony (50 ants x 40 iterations) run, against
+/// the same plan on a world rebuilt from that start.
+fn start_only(s: &Scenario, n: usize) {
+    let params = AcoParams {
+        iterations: 40,
+        ..AcoParams::default()
+    };
+    let mut world = World::try_new(s.clone()).unwrap();
+    let route = planner::aco::plan(&world, params.clone(), 0, &mut NoObserver, Instant::now())
+        .unwrap()
+        .route
+        .unwrap();
+    let (mut updated, mut rebuilt) = (vec![], vec![]);
+    for k in 0..n {
+        let i = 1 + k % (route.len() - 2);
+        let (a, b) = (route[i - 1], route[i]);
+        let heading = antroute_core::geom::heading_deg(b.x - a.x, b.y - a.y);
+        let cell = [b.x.round() as i64, b.y.round() as i64];
+        let t = Instant::now();
+        world.set_start(cell, heading).unwrap();
+        planner::aco::plan(
+            &world,
+            params.clone(),
+            k as u64,
+            &mut NoObserver,
+            Instant::now(),
+        )
+        .unwrap();
+        updated.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        let fresh = World::try_new(world.scenario().clone()).unwrap();
+        planner::aco::plan(
+            &fresh,
+            params.clone(),
+            k as u64,
+            &mut NoObserver,
+            Instant::now(),
+        )
+        .unwrap();
+        rebuilt.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    let (um, uw) = (median(&mut updated.clone()), worst(&updated));
+    let (rm, rw) = (median(&mut rebuilt.clone()), worst(&rebuilt));
+    println!(
+        "| aco 50 x 40 after a start-only update (set_start), paper-four-threats | {n} | {um:.3} | {uw:.3} | {rm:.3} | {rw:.3} | {:.1}x | | | |",
+        rm / um
+    );
 }

@@ -45,6 +45,9 @@ pub struct World {
     /// This world's identity: unique among the worlds of the process, and new after each
     /// update, so that a fact kept under it is never read for another world.
     version: u64,
+    /// The identity of its map, threats and target: new after each update but `set_start`;
+    /// the planners' set-ups (`cached`), which do not depend on the start, are kept under it.
+    map_version: u64,
 }
 
 /// The next world identity.
@@ -56,6 +59,7 @@ fn next_version() -> u64 {
 impl Clone for World {
     /// A clone is a world of its own: a new identity, and everything derived again on first use.
     fn clone(&self) -> Self {
+        let version = next_version();
         World {
             scenario: self.scenario.clone(),
             threats: self.threats.clone(),
@@ -63,7 +67,8 @@ impl Clone for World {
             zones: self.zones.clone(),
             grid8: self.grid8.clone(),
             derived: Derived::default(),
-            version: next_version(),
+            version,
+            map_version: version,
         }
     }
 }
@@ -108,7 +113,12 @@ struct Kept {
 /// Facts derived from the world on first use and kept for every later plan on it (replanning,
 /// sweeps over seeds, a Python `Scenario` planned again). Each is a function of the world alone,
 /// or of the world and the key it is kept under, so a kept value is the value a fresh computation
-/// gives and no result depends on what was planned before. An update replaces them all.
+/// gives and no result depends on what was planned before. An update drops exactly the facts
+/// that depend on what it changed: a new start (`set_start`) only the reachability proofs (the
+/// distance field and the planners' set-ups depend on the map, its threats and the target, not
+/// on the start); a radar added or removed everything but the proof that keeps no radar out
+/// (index 0 of `reachable`), since the threat of a radar (P = C / d^4) reaches every cell; a
+/// no-fly zone everything.
 #[derive(Default)]
 struct Derived {
     distances: OnceLock<Vec<f64>>,
@@ -116,6 +126,14 @@ struct Derived {
     reachable: [OnceLock<bool>; 2],
     /// The set-ups planners asked for, least recently used first.
     setups: Mutex<Vec<Kept>>,
+}
+
+/// What an update changed, for dropping exactly what depends on it (`Derived`).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Touched {
+    Start,
+    Radars,
+    Zones,
 }
 
 impl std::fmt::Debug for Derived {
@@ -166,6 +184,7 @@ impl World {
         let threats = ThreatField::new(&scenario);
         let lattice = Lattice::new_within(&scenario, &threats, give_up)?;
         let zones = scenario.no_fly.iter().map(|z| z.points()).collect();
+        let version = next_version();
         Some(World {
             scenario,
             threats,
@@ -173,7 +192,8 @@ impl World {
             zones,
             grid8: OnceLock::new(),
             derived: Derived::default(),
-            version: next_version(),
+            version,
+            map_version: version,
         })
     }
 
@@ -254,8 +274,10 @@ impl World {
     }
 
     /// The set-up a planner derives from this world under `key` (which must name everything
-    /// `make` depends on besides the world): kept from an earlier call with the same key on this
-    /// world (its identity, `version`, is part of the key), else made now and kept. Up to
+    /// `make` depends on besides the world, and the start among them if it depends on it: a
+    /// set-up is kept when only the start changes, `set_start`): kept from an earlier call with
+    /// the same key on this world's map (the identity of its map, threats and target is part of
+    /// the key), else made now and kept. Up to
     /// `MAX_KEPT_SETUPS` set-ups of at most `MAX_KEPT_SETUP_BYTES` together are kept, the least
     /// recently used dropped first, so that plans alternating a few parameter sets do not make
     /// theirs again. Planners on several threads may call it at once; each then gets a value
@@ -275,7 +297,7 @@ impl World {
             let mut kept = lock();
             if let Some(i) = kept
                 .iter()
-                .position(|k| k.version == self.version && k.key == key && k.value.is::<T>())
+                .position(|k| k.version == self.map_version && k.key == key && k.value.is::<T>())
             {
                 let hit = kept.remove(i);
                 let value = hit.value.clone().downcast::<T>().ok();
@@ -286,9 +308,9 @@ impl World {
         // made outside the lock, so that other plans on this world do not wait for it
         let value = Arc::new(make()?);
         let mut kept = lock();
-        kept.retain(|k| k.key != key && k.version == self.version);
+        kept.retain(|k| k.key != key && k.version == self.map_version);
         kept.push(Kept {
-            version: self.version,
+            version: self.map_version,
             key: key.to_string(),
             value: value.clone(),
             bytes: value.footprint(),
@@ -329,7 +351,7 @@ impl World {
         if let Some(grid) = self.grid8.get_mut() {
             grid.add_radar(&added);
         }
-        self.changed(next);
+        self.changed(next, Touched::Radars);
         Ok(())
     }
 
@@ -345,7 +367,7 @@ impl World {
         if let Some(grid) = self.grid8.get_mut() {
             grid.remove_radar(&removed, &self.threats);
         }
-        self.changed(next);
+        self.changed(next, Touched::Radars);
         Ok(spec)
     }
 
@@ -363,7 +385,7 @@ impl World {
             grid.add_zone(&points);
         }
         self.zones.push(points);
-        self.changed(next);
+        self.changed(next, Touched::Zones);
         Ok(())
     }
 
@@ -378,15 +400,16 @@ impl World {
         if let Some(grid) = self.grid8.get_mut() {
             grid.remove_zone(&removed, &self.zones);
         }
-        self.changed(next);
+        self.changed(next, Touched::Zones);
         Ok(zone)
     }
 
     /// Moves the start to `cell`, flying `heading_deg` there (the first move then obeys the
     /// turn limit from it, as `uav.start_heading_deg` says; a start heading range is dropped):
     /// the state a UAV in flight replans from. Validated as the loader validates a start (on the
-    /// map, outside radar areas and zones, not the target). Only the first moves change; what
-    /// depends on the start is derived again on next use, as for `add_radar`.
+    /// map, outside radar areas and zones, not the target). Only the first moves change: the
+    /// reachability proofs are derived again on next use, and the distance field and the
+    /// planners' set-ups (the colony's move weights), which do not depend on the start, are kept.
     pub fn set_start(&mut self, cell: [i64; 2], heading_deg: f64) -> Result<()> {
         let mut next = self.scenario.clone();
         next.start = cell;
@@ -394,16 +417,28 @@ impl World {
         next.uav.start_heading_range_deg = None;
         next.validate(&next.name)?;
         self.lattice.start_dirs = crate::scenario::headings::start_directions(&next.uav);
-        self.changed(next);
+        self.changed(next, Touched::Start);
         Ok(())
     }
 
-    /// Takes the updated scenario, drops every fact derived from the world before, and takes a
-    /// new identity, so that nothing kept under the old one is read again.
-    fn changed(&mut self, next: Scenario) {
+    /// Takes the updated scenario, drops the facts that depend on what changed (`Derived`), and
+    /// takes a new identity (and a new map identity unless only the start changed), so that
+    /// nothing kept under the old one is read again.
+    fn changed(&mut self, next: Scenario, touched: Touched) {
         self.scenario = next;
-        self.derived = Derived::default();
         self.version = next_version();
+        let kept = std::mem::take(&mut self.derived);
+        if touched == Touched::Start {
+            self.derived.distances = kept.distances;
+            self.derived.setups = kept.setups;
+            return;
+        }
+        self.map_version = self.version;
+        if touched == Touched::Radars {
+            // the proof that keeps no radar out reads the zones and the map only
+            let [radar_free, _] = kept.reachable;
+            self.derived.reachable[0] = radar_free;
+        }
     }
 
     /// True if the straight segment stays on the map, enters no radar area and touches no no-fly
@@ -505,6 +540,52 @@ mod tests {
         // a set-up given up is not kept
         assert!(clone.cached("z", || None::<u8>).is_none());
         assert_eq!(*clone.cached("a", || Some(vec![6u8])).unwrap(), vec![5u8]);
+    }
+
+    #[test]
+    fn an_update_drops_exactly_the_facts_that_depend_on_what_it_changed() {
+        let mut world = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        let made = std::cell::Cell::new(0);
+        let setup = |w: &World| {
+            w.cached("weights", || {
+                made.set(made.get() + 1);
+                Some(vec![0u8; 4])
+            })
+            .unwrap()
+        };
+        let before = setup(&world);
+        let distances = world.distances_to_target().to_vec();
+        assert!(world.reachable(true));
+        let version = world.version();
+        // a new start: a new identity, the set-up and the distance field kept, the proofs made
+        // again (for the new start)
+        world.set_start([-10, -12], 45.0).unwrap();
+        assert_ne!(world.version(), version);
+        assert!(Arc::ptr_eq(&before, &setup(&world)));
+        assert_eq!(made.get(), 1);
+        assert!(world.derived.distances.get().is_some());
+        assert!(world.derived.reachable.iter().all(|r| r.get().is_none()));
+        assert_eq!(world.distances_to_target(), &distances[..]);
+        let fresh = World::new(world.scenario().clone());
+        assert_eq!(world.reachable(true), fresh.reachable(true));
+        assert_eq!(world.reachable(false), fresh.reachable(false));
+        // a radar: the set-up and the distance field made again; the proof that keeps no radar
+        // out is kept
+        world.add_radar(RadarSpec::new([8.0, 8.0], 2.0)).unwrap();
+        assert!(world.derived.distances.get().is_none());
+        assert!(world.derived.reachable[0].get().is_some());
+        assert!(world.derived.reachable[1].get().is_none());
+        setup(&world);
+        assert_eq!(made.get(), 2);
+        // a zone: everything made again
+        let zone = NoFlyZone {
+            polygon: vec![[6.0, -8.0], [9.0, -8.0], [9.0, -5.0], [6.0, -5.0]],
+            name: None,
+        };
+        world.add_no_fly(zone).unwrap();
+        assert!(world.derived.reachable.iter().all(|r| r.get().is_none()));
+        setup(&world);
+        assert_eq!(made.get(), 3);
     }
 
     #[test]

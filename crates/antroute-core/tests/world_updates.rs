@@ -1,4 +1,4 @@
-//! World updates (a radar or a no-fly zone added or removed): an updated world plans exactly as a
+//! World updates (a radar or a no-fly zone added or removed, a new start): an updated world plans exactly as a
 //! world made anew from the updated scenario, whatever it planned before; an update that breaks
 //! a rule of the loader is refused with the loader's message and changes nothing.
 
@@ -34,6 +34,8 @@ enum Update {
     /// A quadrilateral: lower-left corner, width, height, skew of its top edge.
     AddZone(f64, f64, f64, f64, f64),
     RemoveZone(usize),
+    /// A new start cell and heading (a commit state in flight), which keeps the set-ups.
+    SetStart(i64, i64, f64),
 }
 
 fn update() -> impl Strategy<Value = Update> {
@@ -43,6 +45,7 @@ fn update() -> impl Strategy<Value = Update> {
         (0.0..22.0, 0.0..22.0, 0.5..6.0, 0.5..6.0, -2.0..2.0)
             .prop_map(|(x, y, w, h, s)| Update::AddZone(x, y, w, h, s)),
         (0usize..4).prop_map(Update::RemoveZone),
+        (0i64..24, 0i64..24, 0.0..360.0).prop_map(|(x, y, h)| Update::SetStart(x, y, h)),
     ]
 }
 
@@ -71,6 +74,7 @@ fn apply(world: &mut World, u: &Update) -> bool {
                 .is_ok()
         }
         Update::RemoveZone(i) => world.remove_no_fly(i).is_ok(),
+        Update::SetStart(x, y, h) => world.set_start([o[0] + x, o[1] + y], h).is_ok(),
     }
 }
 
