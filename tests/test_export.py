@@ -584,7 +584,7 @@ def test_far_off_waypoints_are_refused_by_the_checker(result_dict, tmp_path, cap
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("[1, 2]", "r.json: not a result of `antroute plan --json`"),
+        ("[1, 2]", "r.json: not a result of `antroute plan --json` or `antroute fly --json`"),
         ("{", "r.json:1: not a result JSON file: Expecting property name"),
         ("[" * 100_000 + "]" * 100_000, "r.json: not a result JSON file: nested too deeply"),
         ("\udcff", "r.json: not a result JSON file: not UTF-8 text"),

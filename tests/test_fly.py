@@ -1,6 +1,7 @@
 """Flying a plan with pop-up threats: the Flight API, ``antroute fly`` (exit codes, JSON, the
 animation) and the one-line errors for bad events."""
 
+import contextlib
 import json
 import subprocess
 import sys
@@ -149,3 +150,136 @@ def test_pop_up_text_is_read_exactly():
         parse_pop_up("at_km=40,center=2,3,radius=3,height=4")
     with pytest.raises(ValueError, match="missing radius"):
         parse_pop_up("at_km=40,center=2,3")
+
+
+def _flown(tmp_path, *extra, scenario="paper-four-threats"):
+    path = tmp_path / "flight.json"
+    out = run(
+        "fly", scenario, "--planner", "optimal",
+        "--pop-up", "at_km=40,center=2,3,radius=3", "--json", path, *extra,
+    )  # fmt: skip
+    return out, path
+
+
+def test_fly_exports_the_flown_mission_checked_against_the_final_world(tmp_path):
+    geo = tmp_path / "paper-four-threats.toml"
+    geo.write_text(antroute.preset_toml("paper-four-threats").replace(
+        "[map]", "[map]\ngeo_origin = [47.0, 8.0]"))  # fmt: skip
+    out, path = _flown(tmp_path, "--export", f"csv:{tmp_path / 'm.csv'}",
+                       "--export", f"geojson:{tmp_path / 'm.geojson'}", scenario=geo)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    flight = json.loads(path.read_text())["flight"]
+    rows = (tmp_path / "m.csv").read_text().splitlines()
+    assert rows[1].endswith(
+        '"antroute: paper-four-threats (optimal), the flown path, its turn points; checked '
+        'feasible against the world at the end of the flight"'
+    )
+    points = [[float(v) for v in row.split(",")[1:3]] for row in rows[1:]]
+    assert points[0] == flight["flown_waypoints"][0] == [-11.0, -14.0]
+    assert points[-1] == flight["flown_waypoints"][-1] == [11.0, 15.0]
+    assert all(p in flight["flown_waypoints"] for p in points)
+    assert json.loads((tmp_path / "m.geojson").read_text())["type"] == "FeatureCollection"
+    # the same from the flight's JSON file
+    again = run("export", path, "--format", "csv", "--out", tmp_path / "again.csv")
+    assert again.returncode == 0, again.stderr
+    assert (tmp_path / "again.csv").read_text() == (tmp_path / "m.csv").read_text()
+
+
+def _tampered(tmp_path, path, change):
+    result = json.loads(path.read_text())
+    change(result)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(result))
+    out = run("export", bad, "--format", "csv", "--out", tmp_path / "x.csv")
+    assert out.returncode == 2, out.stderr
+    assert not (tmp_path / "x.csv").exists()
+    return out.stderr.replace(str(bad), "bad.json").strip()
+
+
+def test_a_tampered_flight_file_is_refused_naming_the_field(tmp_path):
+    out, path = _flown(tmp_path)
+    assert out.returncode == 0, out.stderr
+
+    def planned(r):  # the route before the pop-up, which crosses it
+        r["flight"]["flown_waypoints"] = r["planned_waypoints"]
+
+    err = _tampered(tmp_path, path, planned)
+    assert err.startswith("antroute: error: bad.json: the flown path's leg "), err
+    assert "enters radar 4" in err and "refusing to export an infeasible route" in err
+
+    # without its pop-up the path would pass: but the scenario's own events must be there
+    def with_scenario_event(r):
+        r["scenario_definition"]["event"] = [r["flight"]["events"][0]["event"]]
+        r["flight"]["events"] = []
+
+    assert _tampered(tmp_path, path, with_scenario_event).startswith(
+        "antroute: error: bad.json: flight.events: does not hold the scenario's event[0] "
+    )
+    for change, message in [
+        (lambda r: r["flight"].update(status="in_flight"),
+         "flight.status: the flight did not reach its target ('in_flight'); only a flown "
+         "mission is exported"),
+        (lambda r: r["flight"].update(flown_waypoints="x"),
+         "flight.flown_waypoints: must be a list of [x, y] in cells; got 'x'"),
+        (lambda r: r["flight"]["flown_waypoints"].__setitem__(1, [1, None]),
+         "flight.flown_waypoints[1]: must be [x, y], two numbers; got [1, None]"),
+        (lambda r: r["flight"]["events"][0].update(event={"at_km": 1, "remove_radar": 99}),
+         "flight.events[0].event.remove_radar: must name a radar of the scenario (0 to 3), "
+         "got 99"),
+        (lambda r: r["flight"]["events"][0].update(event=[]),
+         "flight.events[0].event: must be the event as a JSON object with one of radar, "
+         "remove_radar and no_fly; got []"),
+        (lambda r: r["flight"].update(events=None),
+         "flight.events: must be the list of the flight's events; got None"),
+    ]:  # fmt: skip
+        assert _tampered(tmp_path, path, change) == f"antroute: error: bad.json: {message}"
+
+
+def test_a_pop_up_on_the_start_leaves_no_world_to_export_against(tmp_path):
+    out = run(
+        "fly", "paper-four-threats", "--planner", "optimal",
+        "--pop-up", "at_km=0,center=-11,-14,radius=2", "--export", f"csv:{tmp_path / 'm.csv'}",
+        "--allow-infeasible",
+    )  # fmt: skip
+    assert out.returncode == 2
+    assert out.stderr.strip() == (
+        "antroute: error: paper-four-threats: flight: the world at the end of the flight is no "
+        "valid scenario (paper-four-threats: scenario_definition: start: [-11, -14] is inside "
+        "the radar area of radar[4]), so the flown path cannot be re-checked against it; not "
+        "exported"
+    )
+    assert not (tmp_path / "m.csv").exists()
+
+
+def test_extreme_but_valid_flights_end_with_a_clear_status():
+    # a reaction time of an hour: the commit point is the target, nothing is replanned
+    flight = antroute.Flight("paper-four-threats", planner="optimal", reaction_s=3600)
+    flight.add_event({"at_km": 40, "radar": {"center": [2, 3], "radius": 3}})
+    flight.advance(1e12)
+    report = flight.report
+    assert report["events"][0]["status"] == "unavoidable" and report["feasible"] is False
+    # a pop-up at the route's very end: the UAV is there
+    flight = antroute.Flight("paper-four-threats", planner="optimal")
+    end = flight.report["planned_length_km"]
+    flight.add_event({"at_km": end, "radar": {"center": [5, 5], "radius": 2}})
+    flight.advance(1e12)
+    assert flight.report["events"][0]["status"] == "at_target" and flight.report["feasible"]
+    # hundreds of small pop-ups, each replanned
+    flight = antroute.Flight("paper-four-threats", planner="optimal")
+    for i in range(300):
+        x, y = -15 + (i * 7) % 29, -15 + (i * 11) % 29
+        with contextlib.suppress(ValueError):  # one that covers the target
+            flight.add_event({"at_km": i * end / 300, "radar": {"center": [x, y], "radius": 0.5}})
+    flight.advance(1e12)
+    report = flight.report
+    assert flight.arrived and len(report["events"]) >= 290
+    assert {e["status"] for e in report["events"]} <= {
+        "replanned",
+        "unavoidable",
+        "at_target",
+        "never_known",
+    }
+    assert report["feasible"] == all(e["status"] != "unavoidable" for e in report["events"])
+    # a sensor range of 0 is refused, naming the parameter
+    with pytest.raises(ValueError, match=r"sensor_range_km`: must be a positive finite distance"):
+        antroute.Flight("paper-four-threats", planner="optimal", sensor_range_km=0)

@@ -8,6 +8,7 @@ import re
 import pytest
 
 import antroute
+from antroute import sweep
 from antroute.geo import GeoFrame
 from antroute.reproduce import fewer_or_more, fine_grid, reproduce
 
@@ -129,3 +130,23 @@ def test_quick_report_words_and_intervals(tmp_path):
     assert "(n = 2: too few runs for an interval)" in report
     assert "[95 % CI" not in report
     assert not re.search(r"\[-\d", report)
+
+
+def test_a_pop_up_flight_is_set_against_the_optimum_known_in_hindsight():
+    scenario = antroute.load_scenario("paper-four-threats")
+    data = sweep.pop_up_flight(scenario, "optimal", {}, 0, 0.5)
+    flight, pop_up = data["flight"], data["pop_up"]
+    assert flight["events"][0]["status"] == "replanned" and flight["feasible"]
+    # half way along the route planned before take-off, known 8 cells before its edge
+    planned = antroute.plan(scenario, "optimal")
+    assert pop_up["radar"]["radius"] == sweep.POP_UP_RADIUS_CELLS
+    half = planned.length_km / 2
+    assert pop_up["at_km"] == pytest.approx(half - (3 + 8) * 3.0)
+    # the optimum in hindsight: the pop-up present from take-off
+    known = json.loads(scenario.to_json())
+    known["radar"].append(pop_up["radar"])
+    hindsight = antroute.plan(antroute.Scenario.from_json(json.dumps(known)), "optimal")
+    assert data["hindsight_km"] == pytest.approx(hindsight.length_km)
+    # a flight that keeps out of the pop-up flies a route of that scenario: never shorter
+    assert flight["flown_length_km"] >= data["hindsight_km"] - 1e-9
+    assert flight["flown_length_km"] > planned.length_km

@@ -104,7 +104,7 @@ def test_reproduce_quick_writes_every_section_with_numbers(tmp_path):
     assert out.returncode == 0, out.stderr
     report = (tmp_path / "rep" / "report.md").read_text()
     sections = re.split(r"^## ", report, flags=re.M)[1:]
-    assert [s.split(".")[0] for s in sections] == [str(i) for i in range(1, 10)]
+    assert [s.split(".")[0] for s in sections] == [str(i) for i in range(1, 11)]
     for s in sections:
         assert re.search(r"\d+(\.\d+)? ± \d+", s), s[:80]
         assert "**Verdict:**" in s
@@ -112,7 +112,7 @@ def test_reproduce_quick_writes_every_section_with_numbers(tmp_path):
         assert (tmp_path / "rep" / figure).stat().st_size > 10_000
     db = sqlite3.connect(tmp_path / "rep" / "results.sqlite")
     experiments = {e for (e,) in db.execute("SELECT DISTINCT experiment FROM runs")}
-    assert len(experiments) == 9
+    assert len(experiments) == 10
     # a second run reuses every row
     again = run("reproduce", "--quick", "--out", tmp_path / "rep")
     assert again.returncode == 0

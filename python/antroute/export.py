@@ -95,22 +95,103 @@ def _shown(v: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def _waypoints(r: dict[str, Any], source: str) -> list[tuple[float, float]]:
-    w = r.get("waypoints")
+def _waypoints(
+    r: dict[str, Any], source: str, key: str = "waypoints", name: str | None = None
+) -> list[tuple[float, float]]:
+    """The points of ``r[key]``, checked; errors name the field ``name`` (default ``key``)."""
+    name = name or key
+    w = r.get(key)
     if not isinstance(w, list):
         got = "missing" if w is None else f"got {_shown(w)}"
-        raise _fail(source, "waypoints", f"must be a list of [x, y] in cells; {got}")
+        raise _fail(source, name, f"must be a list of [x, y] in cells; {got}")
     if len(w) < 2:
-        raise _fail(source, "waypoints", f"a route needs at least 2 waypoints, got {len(w)}")
+        raise _fail(source, name, f"a route needs at least 2 waypoints, got {len(w)}")
     out = []
     for i, p in enumerate(w):
         if not (isinstance(p, list) and len(p) == 2 and all(map(_is_number, p))):
-            raise _fail(source, f"waypoints[{i}]", f"must be [x, y], two numbers; got {_shown(p)}")
+            raise _fail(source, f"{name}[{i}]", f"must be [x, y], two numbers; got {_shown(p)}")
         x, y = float(p[0]), float(p[1])
         if not (math.isfinite(x) and math.isfinite(y)):
-            raise _fail(source, f"waypoints[{i}]", f"must be finite, got {_shown(p)}")
+            raise _fail(source, f"{name}[{i}]", f"must be finite, got {_shown(p)}")
         out.append((x, y))
     return out
+
+
+#: The keys of an event (`[[event]]`) and what each adds to or takes from the world.
+EVENT_CHANGES = ("radar", "remove_radar", "no_fly")
+
+
+def final_world(r: dict[str, Any], source: str) -> dict[str, Any]:
+    """The world at the end of a flight (a result of `antroute fly --json`): its scenario with
+    every event of the flight applied, whenever it happened (pop-up radars and no-fly zones
+    added, radars switched off removed) and no events left. The flown path is re-checked against
+    it: what a UAV flying that mission again would meet."""
+    f, sd = r["flight"], r.get("scenario_definition")
+    if not isinstance(sd, dict):
+        got = "missing" if sd is None else f"got {type(sd).__name__} {_shown(sd)}"
+        raise _fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
+    events = f.get("events")
+    if not isinstance(events, list):
+        raise _fail(source, "flight.events", f"must be the list of the flight's events; got "
+                    f"{_shown(events)}")  # fmt: skip
+    radars, zones = sd.get("radar", []), sd.get("no_fly", [])
+    for name, items in (("radar", radars), ("no_fly", zones), ("event", sd.get("event", []))):
+        if not isinstance(items, list):
+            raise _fail(source, f"scenario_definition.{name}", f"must be a list; got "
+                        f"{_shown(items)}")  # fmt: skip
+    taken = []
+    added_radars, added_zones, removed = [], [], set()
+    for i, record in enumerate(events):
+        event = record.get("event") if isinstance(record, dict) else None
+        at = f"flight.events[{i}].event"
+        changes = [k for k in EVENT_CHANGES if isinstance(event, dict) and k in event]
+        if len(changes) != 1:
+            raise _fail(source, at, "must be the event as a JSON object with one of radar, "
+                        f"remove_radar and no_fly; got {_shown(event)}")  # fmt: skip
+        taken.append(event)
+        change = changes[0]
+        if change == "radar":
+            added_radars.append(event["radar"])
+        elif change == "no_fly":
+            added_zones.append(event["no_fly"])
+        else:
+            k = event["remove_radar"]
+            if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < len(radars):
+                raise _fail(source, f"{at}.remove_radar", f"must name a radar of the scenario "
+                            f"(0 to {len(radars) - 1}), got {_shown(k)}")  # fmt: skip
+            removed.add(k)
+    # the scenario's own events happened in the flight too: a file without one was changed
+    for i, event in enumerate(sd.get("event", [])):
+        if event not in taken:
+            raise _fail(source, "flight.events", f"does not hold the scenario's event[{i}] "
+                        f"({_shown(event)}); the file was changed")  # fmt: skip
+    final = {k: v for k, v in sd.items() if k != "event"}
+    final["radar"] = [x for k, x in enumerate(radars) if k not in removed] + added_radars
+    final["no_fly"] = zones + added_zones
+    return final
+
+
+def _flight_result(r: dict[str, Any], source: str) -> dict[str, Any]:
+    """A result of `antroute fly --json` as the plan result `prepare` exports: the flown path in
+    the world at the end of the flight (`final_world`)."""
+    f = r["flight"]
+    if not isinstance(f, dict):
+        raise _fail(source, "flight", f"must be the flight's record as a JSON object; got "
+                    f"{_shown(f)}")  # fmt: skip
+    status = f.get("status")
+    if status not in ("arrived", "unavoidable"):
+        raise _fail(source, "flight.status", f"the flight did not reach its target "
+                    f"({_shown(status)}); only a flown mission is exported")  # fmt: skip
+    flown = _waypoints(f, source, "flown_waypoints", "flight.flown_waypoints")
+    return {
+        "status": "found",
+        "planner": r.get("planner"),
+        "scenario": r.get("scenario"),
+        "scenario_definition": final_world(r, source),
+        "waypoints": [list(p) for p in flown],
+        "headings_deg": _headings(flown),
+        "flown": True,
+    }
 
 
 def _check_headings(r: dict[str, Any], source: str, headings: list[float]) -> None:
@@ -201,6 +282,9 @@ def prepare(
             source or "<result>", "", "not a result of `antroute plan --json` (not an object)"
         )
     source = source or str(r.get("scenario", "<result>"))
+    if "flight" in r:
+        r = _flight_result(r, source)
+    flown = r.get("flown") is True
     if path is None:
         path = "trajectory" if r.get("trajectory") is not None else "lattice"
     if path not in PATHS:
@@ -217,11 +301,24 @@ def prepare(
     if planner not in _core.PLANNERS:
         raise _fail(source, "planner", f"must be one of {', '.join(_core.PLANNERS)}, got "
                     f"{_shown(planner)}")  # fmt: skip
-    scenario, definition = _scenario(r, source)
+    try:
+        scenario, definition = _scenario(r, source)
+    except ExportError:
+        raise
+    except ValueError as e:
+        if not flown:
+            raise
+        raise _fail(
+            source,
+            "flight",
+            f"the world at the end of the flight is no valid scenario ({e}), so the flown path "
+            "cannot be re-checked against it; not exported",
+        ) from None
     route = _waypoints(r, source)
     _check_headings(r, source, _headings(route))
     checked = _check(scenario, route)
-    violations = [f"the route's {v['message']}" for v in checked["violations"]]
+    whose = "the flown path's" if flown else "the route's"
+    violations = [f"{whose} {v['message']}" for v in checked["violations"]]
     if violations and not allow_infeasible:
         _refuse(source, violations)
     km = definition["map"]["cell_km"]
@@ -234,7 +331,9 @@ def prepare(
         points = [
             {"index": i, "x": route[i][0], "y": route[i][1], "turn_radius": None} for i in keep
         ]
-        what = "the lattice route" + (", every point" if every_point else ", its turn points")
+        what = ("the flown path" if flown else "the lattice route") + (
+            ", every point" if every_point else ", its turn points"
+        )
     else:
         deviation = float(max_deviation_m)
         try:
@@ -274,7 +373,9 @@ def prepare(
     if not feasible and not allow_infeasible:
         _refuse(source, violations)
     if feasible:
-        verdict = "checked feasible against its scenario"
+        verdict = "checked feasible against " + (
+            "the world at the end of the flight" if flown else "its scenario"
+        )
     else:
         more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
         verdict = f"NOT FEASIBLE, exported with --allow-infeasible: {violations[0]}{more}"

@@ -25,6 +25,9 @@ import numpy as np
 from antroute import _core
 from antroute.api import load_scenario
 
+#: One autopilot guidance cycle (10 Hz): the default time a replan may take, s.
+DEFAULT_REACTION_S = 0.1
+
 #: What the warm colony may do with its pheromone after a change (``pheromone_strategy``).
 PHEROMONE_STRATEGIES: list[str] = list(_core.PHEROMONE_STRATEGIES)
 
@@ -72,7 +75,7 @@ class Flight:
         replan_iterations: int = 40,
         pheromone_strategy: str = "keep",
         sensor_range_km: float | None = None,
-        reaction_s: float = 0.1,
+        reaction_s: float = DEFAULT_REACTION_S,
         certify: bool = False,
         **parameters: Any,
     ):

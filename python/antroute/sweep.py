@@ -62,22 +62,99 @@ class RunSpec:
     experiment: str = "sweep"
     certify: bool = True
     keep_iterations: bool = False
+    #: A flight instead of a plan: a radar pops up on the route planned before take-off this far
+    #: along it (0 to 1), and ``planner`` replans (`pop_up_flight`).
+    pop_up_at: float | None = None
 
     @property
     def key(self) -> str:
-        blob = json.dumps(
-            [
-                self.experiment,
-                self.scenario_toml,
-                self.planner,
-                self.parameters,
-                self.seed,
-                self.certify,
-                self.keep_iterations,
-            ],
-            sort_keys=True,
-        )
+        fields = [
+            self.experiment,
+            self.scenario_toml,
+            self.planner,
+            self.parameters,
+            self.seed,
+            self.certify,
+            self.keep_iterations,
+        ]
+        if self.pop_up_at is not None:  # a plan's key stays what it was
+            fields.append(self.pop_up_at)
+        blob = json.dumps(fields, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+#: The pop-up radar of a flight run (`pop_up_flight`): the paper's radius (3 cells), appearing
+#: when the UAV is this many cells of route before its edge.
+POP_UP_RADIUS_CELLS = 3.0
+POP_UP_LEAD_CELLS = 8.0
+
+
+def pop_up_flight(scenario: Any, planner: str, parameters: dict, seed: int, at: float) -> dict:
+    """The paper's section 4.8.3 on one scenario: plan before take-off, then a radar of radius
+    :data:`POP_UP_RADIUS_CELLS` appears centred on that route ``at`` (0 to 1) of the way along
+    it, once the UAV is :data:`POP_UP_LEAD_CELLS` of route before its edge (at take-off if the
+    UAV is nearer), and ``planner`` replans in flight. The flown length is set against the
+    optimum known in hindsight: the lattice optimum from the same start of the scenario with
+    the pop-up present from take-off. A flight that keeps out of the pop-up once known flies a
+    route of that scenario (it learns of the radar before reaching it), so its gap is >= 0.
+
+    Gives the flight's record (``flight``, without the per-event routes), the pop-up, and
+    ``hindsight_km`` (None when the scenario with the pop-up has no route)."""
+    import antroute
+    from antroute.flight import Flight
+
+    flight = Flight(scenario, planner=planner, seed=seed, certify=True, **parameters)
+    definition = json.loads(flight.scenario.to_json())
+    km = definition["map"]["cell_km"]
+    route = flight.route
+    legs = [
+        ((bx - ax) ** 2 + (by - ay) ** 2) ** 0.5
+        for (ax, ay), (bx, by) in itertools.pairwise(route.tolist())
+    ]
+    goal, walked = at * sum(legs), 0.0
+    center = route[-1].tolist()
+    for (a, b), leg in zip(itertools.pairwise(route.tolist()), legs, strict=True):
+        if walked + leg >= goal and leg > 0:
+            t = (goal - walked) / leg
+            center = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            break
+        walked += leg
+    radius = POP_UP_RADIUS_CELLS
+    at_km = max(0.0, (goal - radius - POP_UP_LEAD_CELLS) * km)
+    pop_up = {"at_km": at_km, "radar": {"center": center, "radius": radius}}
+    flight.add_event(pop_up)
+    flight.advance(1e12)
+    report = flight.report
+    for e in report["events"]:
+        e.pop("route_before", None)
+        e.pop("route_after", None)
+    known = {**definition, "radar": [*definition.get("radar", []), pop_up["radar"]]}
+    known.pop("event", None)
+    try:
+        hindsight = antroute.plan(
+            antroute.Scenario.from_json(json.dumps(known), f"{scenario.name} with the pop-up"),
+            "optimal",
+        )
+        hindsight_km = hindsight.length_km if hindsight.status == "found" else None
+    except ValueError:  # the pop-up covers the start or the target: no such scenario
+        hindsight_km = None
+    return {"flight": report, "pop_up": pop_up, "at": at, "hindsight_km": hindsight_km}
+
+
+def _flight_row(spec: RunSpec, scenario: Any, parameters: dict) -> dict[str, Any]:
+    data = pop_up_flight(scenario, spec.planner, parameters, spec.seed, spec.pop_up_at)
+    report, event = data["flight"], data["flight"]["events"][0]
+    flown, hindsight = report["flown_length_km"], data["hindsight_km"]
+    return {
+        "status": report["status"],
+        "feasible": report["feasible"],
+        "length_km": flown,
+        "optimal_length_km": hindsight,
+        "optimality_gap": None if not hindsight else flown / hindsight - 1.0,
+        "iterations": event.get("iterations"),
+        "elapsed_ms": event.get("replan_ms"),
+        "result": data,
+    }
 
 
 def run_spec(spec: RunSpec) -> dict[str, Any]:
@@ -92,10 +169,17 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
     parameters = dict(spec.parameters)
     if spec.planner == "aco":
         parameters.setdefault("threads", 1)
-    r = antroute.plan(scenario, spec.planner, seed=spec.seed, certify=spec.certify, **parameters)
-    data = r.to_dict()
-    if not spec.keep_iterations:
-        data.pop("per_iteration", None)
+    if spec.pop_up_at is not None:
+        flown = _flight_row(spec, scenario, parameters)
+        data = flown.pop("result")
+    else:
+        r = antroute.plan(
+            scenario, spec.planner, seed=spec.seed, certify=spec.certify, **parameters
+        )
+        data = r.to_dict()
+        if not spec.keep_iterations:
+            data.pop("per_iteration", None)
+        flown = data
     row = {
         "key": spec.key,
         "experiment": spec.experiment,
@@ -107,7 +191,7 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
         "result": json.dumps(data),
     }
     for name, _ in METRICS:
-        value = data.get(name)
+        value = flown.get(name)
         row[name] = int(value) if isinstance(value, bool) else value
     return row
 

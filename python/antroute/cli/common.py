@@ -86,3 +86,32 @@ def export_route(result: Any, fmt: str, path: str, args: argparse.Namespace, sou
         raise OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e
     if not mission.feasible:
         print(f"antroute: warning: {path}: {mission.note}", file=sys.stderr)
+
+
+def export_targets(items: list[str]) -> list[tuple[str, str]]:
+    """The (format, path) of every --export, checked before anything is planned."""
+    from antroute.export import FORMATS
+
+    out = []
+    for item in items:
+        fmt, sep, path = item.partition(":")
+        if not sep or not path:
+            raise OutputError(f"--export: expected FORMAT:PATH, got {item!r}")
+        if fmt not in FORMATS:
+            raise OutputError(
+                f"--export: unknown format `{fmt}` in {item!r}; choose one of {', '.join(FORMATS)}"
+            )
+        out.append((fmt, path))
+    return out
+
+
+def add_export_option(p: argparse.ArgumentParser, what: str) -> None:
+    """`--export FORMAT:PATH` (repeatable) and the export options, as `plan` and `fly` take them."""
+    p.add_argument(
+        "--export",
+        action="append",
+        default=[],
+        metavar="FORMAT:PATH",
+        help=f"also export {what} (qgc-plan, wpl, kml, geojson, csv); repeatable",
+    )
+    add_export_options(p)

@@ -1,4 +1,5 @@
-"""``antroute export``: export a result file of `antroute plan --json` for ground-control software.
+"""``antroute export``: export a result file of `antroute plan --json` (the route) or of
+`antroute fly --json` (the flown mission) for ground-control software.
 Reads the file defensively (size, encoding, shape); `antroute.export` re-checks the route."""
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ MAX_RESULT_BYTES = 64 * 2**20
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     ep = subparsers.add_parser(NAME, help="export a planned route for ground-control software")
-    ep.add_argument("result", help="a result file written by `antroute plan --json`")
+    ep.add_argument(
+        "result", help="a result file written by `antroute plan --json` or `antroute fly --json`"
+    )
     ep.add_argument("--format", required=True, choices=["qgc-plan", "wpl", "kml", "geojson", "csv"])
     ep.add_argument("--out", required=True, metavar="PATH", help="the file to write")
     add_export_options(ep)
@@ -54,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
     except RecursionError:
         raise OutputError(f"{name}: not a result JSON file: nested too deeply") from None
     if not isinstance(result, dict) or "scenario_definition" not in result:
-        raise OutputError(f"{name}: not a result of `antroute plan --json`")
+        raise OutputError(
+            f"{name}: not a result of `antroute plan --json` or `antroute fly --json`"
+        )
     export_route(result, args.format, args.out, args, source=name)
     return EXIT_FEASIBLE

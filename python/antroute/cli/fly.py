@@ -8,7 +8,16 @@ import json
 import re
 import sys
 
-from antroute.cli.common import EXIT_FEASIBLE, EXIT_NO_ROUTE, OutputError, add_debug_option, write
+from antroute.cli.common import (
+    EXIT_FEASIBLE,
+    EXIT_NO_ROUTE,
+    OutputError,
+    add_debug_option,
+    add_export_option,
+    export_route,
+    export_targets,
+    write,
+)
 
 NAME = "fly"
 
@@ -66,6 +75,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     p.add_argument("--animate", metavar="FILE.gif|FILE.mp4", help="draw the flight")
+    add_export_option(p, "the flown mission, re-checked against the world at the end")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_debug_option(p)
     return p
@@ -75,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
     from antroute.api import load_scenario
     from antroute.flight import Flight, animate, parse_pop_up
 
+    exports = export_targets(args.export)
     if args.animate and not args.animate.lower().endswith((".gif", ".mp4")):
         raise OutputError(f"--animate: {args.animate}: must be a .gif or an .mp4 file")
     pop_ups = [parse_pop_up(text) for text in args.pop_up]
@@ -107,7 +118,10 @@ def run(args: argparse.Namespace) -> int:
             # the option is the event: name the field within it
             inner = re.sub(r"^event\[\d+\]\.?", "", field)
             raise OutputError(f"--pop-up {args.pop_up[i]!r}: {inner}: {rest}") from None
-    flight.advance(1e12)
+    # in steps, so that Ctrl-C (seen between calls into the engine) stops a long flight
+    step = max(length / 100.0, 1e-6)
+    while not flight.arrived:
+        flight.advance(step)
     report = flight.report
     out = {
         "scenario": report["scenario"],
@@ -123,6 +137,8 @@ def run(args: argparse.Namespace) -> int:
             sys.stdout.write(text + "\n")
         else:
             write(args.json, text + "\n")
+    for fmt, path in exports:
+        export_route(out, fmt, path, args)
     if args.animate:
         animate(report, scenario, args.animate)
     if not args.quiet:

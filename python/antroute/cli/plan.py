@@ -12,8 +12,9 @@ from antroute.cli.common import (
     EXIT_NO_ROUTE,
     OutputError,
     add_debug_option,
-    add_export_options,
+    add_export_option,
     export_route,
+    export_targets,
     progress_bar,
     write,
 )
@@ -95,14 +96,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
-    pl.add_argument(
-        "--export",
-        action="append",
-        default=[],
-        metavar="FORMAT:PATH",
-        help="also export the route (qgc-plan, wpl, kml, geojson, csv); repeatable",
-    )
-    add_export_options(pl)
+    add_export_option(pl, "the route")
     pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_debug_option(pl)
     return pl
@@ -120,27 +114,10 @@ def _parameters(args: argparse.Namespace) -> dict[str, Any]:
     return params
 
 
-def _export_targets(items: list[str]) -> list[tuple[str, str]]:
-    """The (format, path) of every --export, checked before anything is planned."""
-    from antroute.export import FORMATS
-
-    out = []
-    for item in items:
-        fmt, sep, path = item.partition(":")
-        if not sep or not path:
-            raise OutputError(f"--export: expected FORMAT:PATH, got {item!r}")
-        if fmt not in FORMATS:
-            raise OutputError(
-                f"--export: unknown format `{fmt}` in {item!r}; choose one of {', '.join(FORMATS)}"
-            )
-        out.append((fmt, path))
-    return out
-
-
 def run(args: argparse.Namespace) -> int:
     from antroute import api
 
-    exports = _export_targets(args.export)
+    exports = export_targets(args.export)
 
     scenario = api.load_scenario(args.scenario)
     params = _parameters(args)
