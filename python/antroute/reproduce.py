@@ -657,9 +657,13 @@ def _replanning_section(report: _Report, rs: list[dict]) -> None:
     times = [r["elapsed_ms"] for r in all_aco if r["elapsed_ms"] is not None]
     late = sum(t > DEFAULT_REACTION_S * 1e3 for t in times)
     unavoidable = sum(r["status"] == "unavoidable" for r in all_aco)
+    early = sum(r["status"] == "unavoidable" and r["result"]["at"] == POP_UP_AT[0] for r in all_aco)
     report.add(
         f"**Verdict:** the colony replanned {feasible} of {len(all_aco)} flights to a feasible "
-        f"end ({unavoidable} unavoidable); its replans took at most "
+        f"end ({unavoidable} unavoidable, {early} of them with the pop-up at "
+        f"{round(100 * POP_UP_AT[0])} %, which on the shorter routes appears at take-off fewer "
+        f"than {lead:g} cells ahead, too close for the turn limit once the UAV flies); its "
+        "replans took at most "
         f"{max(times) if times else float('nan'):.2f} ms, {late} over the {DEFAULT_REACTION_S:g} "
         f"s reaction time; its median gap to the optimum in hindsight is "
         f"{100 * _median_gap(all_aco):.2f} %. The paper states the need and gives no figures to "
