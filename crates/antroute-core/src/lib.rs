@@ -28,6 +28,7 @@ pub mod presets;
 pub mod reach;
 pub mod scenario;
 pub mod space;
+pub mod space3d;
 pub mod terrain;
 pub mod threat;
 pub mod world;

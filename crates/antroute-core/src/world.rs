@@ -124,6 +124,10 @@ impl std::fmt::Debug for Derived {
     }
 }
 
+/// Most working memory one plan may take, estimated before anything large is allocated (the 2D
+/// planners' and the 3D lattice's, `space3d`).
+pub const MAX_PLAN_BYTES: u64 = 4 << 30;
+
 /// Most exact tests (a cell against a radar, a move against a radar or a zone edge, a point
 /// against a zone edge) the world's set-up may make, about 10 s on one core: `World::within`
 /// refuses a scenario whose `motion::move_tests` are more, before marking anything.

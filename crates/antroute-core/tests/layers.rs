@@ -32,6 +32,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("reach", 5),
     ("world", 6),
     ("continuous", 7),
+    // the 3D lattice over terrain and its checker
+    ("space3d", 7),
     ("planner", 8),
     ("generate", 9),
 ];

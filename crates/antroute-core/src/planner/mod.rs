@@ -322,8 +322,7 @@ pub(crate) fn parse_over<T: Serialize + serde::de::DeserializeOwned>(
 /// Expansions per round a search reports to its observer (`executor::Rounds`).
 pub(crate) const EXPANSIONS_PER_ROUND: u64 = 1 << 12;
 
-/// Most working memory one plan may take, estimated before anything large is allocated.
-pub const MAX_PLAN_BYTES: u64 = 4 << 30;
+pub use crate::world::MAX_PLAN_BYTES;
 
 /// Most cell-radar evaluations of the threat degree (eq. 1) the colony's set-up may make: it
 /// finds the threat at every cell from every radar, cells x radars of them, about 1.3 ns each

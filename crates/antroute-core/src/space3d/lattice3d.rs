@@ -1,0 +1,593 @@
+//! The 3D lattice as a state space: a state is (cell, heading, altitude layer); a move is a move
+//! of the 2D lattice (its turn sets, its no-fly and map marks) that may also change layer within
+//! the climb angle, whose straight 3D segment keeps the clearance above the bilinear ground
+//! (exact, `Terrain::lowest_clearance`) and enters no radar's area where the radar sees it
+//! (exact sight at every sample point, `sight`). `optimal` is `space::cheapest_route` over it.
+
+use super::cost::{self, EXPOSURE_REACH_RADII, MoveProfile, Weights};
+use super::layers::Layers;
+use super::params::Setup3d;
+use super::sight::{SIGHT_MARGIN_M, lowest_visible_m};
+use crate::error::{Error, Result, num};
+use crate::geom::{self, Point};
+use crate::motion::Lattice;
+use crate::scenario::Combine;
+use crate::space::StateSpace;
+use crate::terrain::Terrain;
+use crate::world::{MAX_PLAN_BYTES, World};
+use rayon::prelude::*;
+
+/// No layer (in the tables of lowest allowed layers).
+const NONE: u8 = u8::MAX;
+/// Slack on a radar's radius, cells: a sample point within it of the sphere counts as inside, so
+/// that the checker's own rounding never finds a point inside that the planner found outside.
+const RADIUS_SLACK_CELLS: f64 = 1e-6;
+/// Most states of the 3D lattice (the exact search keeps 32-bit parents).
+pub const MAX_STATES: u64 = 1 << 31;
+
+/// One radar as the 3D lattice sees it.
+#[derive(Debug, Clone, Copy)]
+struct Antenna {
+    center: Point,
+    /// Antenna altitude, m AMSL.
+    z: f64,
+    radius: f64,
+    /// C of eq. 1, cells^4.
+    c: f64,
+}
+
+/// A sample point of a move near a radar: the altitude from which the radar is taken to see it
+/// (the exact lowest visible altitude less `SIGHT_MARGIN_M`; +inf beyond the radar's reach) and
+/// its squared horizontal distance to the antenna, cells^2.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    seen_from: f64,
+    h2: f64,
+}
+
+/// A move near a radar: the radar and the first of its `sample_intervals + 1` samples.
+#[derive(Debug, Clone, Copy)]
+struct Near {
+    radar: u32,
+    first: u32,
+}
+
+/// The 3D lattice of a world and a 3D set-up.
+pub struct Space3d<'a> {
+    lattice: &'a Lattice,
+    terrain: &'a Terrain,
+    pub layers: Layers,
+    /// Headings, cells, layers.
+    d: usize,
+    nl: usize,
+    start: usize,
+    target: usize,
+    pub start_layer: usize,
+    pub target_layer: usize,
+    cell_km: f64,
+    weights: Weights,
+    combine: Combine,
+    /// Per direction: the most layers a move along it may climb or descend.
+    climb: Vec<usize>,
+    /// Per direction: its sample intervals (`cost::sample_intervals`).
+    intervals: Vec<usize>,
+    /// Per direction and layer change dl (index `k * width + dl + max_climb`): 3D length, km.
+    len_km: Vec<f64>,
+    width: usize,
+    max_climb: usize,
+    /// Per (cell, direction, layer), index `(cell * d + k) * nl + la`: the lowest layer a move
+    /// from there may end on that keeps the clearance and the climb limit (every layer from it
+    /// up to `la + climb[k]` keeps them: the clearance only grows with either end's altitude);
+    /// `NONE` where no move along k is allowed or `la` is no state.
+    low: Vec<u8>,
+    /// Per (cell, direction): the mean ground height over the move's samples, m (only with an
+    /// altitude weight).
+    mean_ground: Vec<f64>,
+    antennas: Vec<Antenna>,
+    /// CSR over (cell, direction): `near[near_start[i]..near_start[i + 1]]`.
+    near_start: Vec<u32>,
+    near: Vec<Near>,
+    samples: Vec<Sample>,
+    /// Metres per cell.
+    m_per_cell: f64,
+    /// Per cell: squared horizontal distance to the target, km^2.
+    to_target2: Vec<f64>,
+    /// Lower-bound factor: every km costs at least this much.
+    per_km_floor: f64,
+}
+
+/// The bytes a 3D `optimal` search takes: per state its cost, parent and closed flag and about
+/// one open-list entry (24 bytes) per state, and the tables.
+pub fn estimated_bytes(world: &World, layers: usize) -> u64 {
+    let lattice = world.lattice();
+    let cells = lattice.cell_count() as u64;
+    let d = lattice.dirs.len() as u64;
+    let states = cells * d * layers as u64;
+    states * (13 + 24) + cells * d * (layers as u64 + 16) + cells * 8
+}
+
+impl<'a> Space3d<'a> {
+    /// The 3D lattice of `world` under `setup`, refused (before any table is allocated) when the
+    /// set-up breaks a rule or the search would exceed `MAX_STATES` or `world::MAX_PLAN_BYTES`.
+    pub fn new(world: &'a World, setup: &'a Setup3d) -> Result<Space3d<'a>> {
+        let scenario = world.scenario();
+        let source = scenario.name.as_str();
+        setup.validate(scenario)?;
+        let params = &setup.params;
+        let terrain = &setup.terrain;
+        let layers = Layers::of(source, terrain, params)?;
+        let lattice = world.lattice();
+        let (cells, d, nl) = (lattice.cell_count(), lattice.dirs.len(), layers.count);
+        let states = cells as u64 * d as u64 * nl as u64;
+        let bytes = estimated_bytes(world, nl);
+        if states > MAX_STATES || bytes > MAX_PLAN_BYTES {
+            return Err(Error::limit(
+                source,
+                "uav.altitude_step_m",
+                format!(
+                    "the 3D lattice of {} x {} cells x {d} headings x {nl} layers has {states} \
+                     states and would need about {:.1} GiB (limits {MAX_STATES} states, {:.0} \
+                     GiB); use a larger altitude_step_m, a lower ceiling_m or a coarser grid",
+                    lattice.cols,
+                    lattice.rows,
+                    bytes as f64 / f64::from(1u32 << 30),
+                    MAX_PLAN_BYTES as f64 / f64::from(1u32 << 30)
+                ),
+            ));
+        }
+        let clearance = params.min_clearance_m;
+        let cell_km = scenario.map.cell_km;
+        let (start, target) = (world.start_index(), world.target_index());
+        let end_layer =
+            |cell: usize, given: Option<f64>, field: &str| -> Result<usize> {
+                let p = lattice.point(cell);
+                let ground = terrain.height_at(p.x, p.y);
+                match given {
+                Some(z) => layers.layer_of(source, field, z, ground, clearance),
+                None => layers.lowest_above(ground, clearance).ok_or_else(|| {
+                    Error::scenario(
+                        source,
+                        "uav.ceiling_m",
+                        format!(
+                            "the ground at the {} is {} m: with min_clearance_m {} no layer up to \
+                             the ceiling, {} m, is high enough there",
+                            if field.contains("start") { "start" } else { "target" },
+                            num(ground),
+                            num(clearance),
+                            num(layers.top())
+                        ),
+                    )
+                }),
+            }
+            };
+        let start_layer = end_layer(start, params.start_alt_m, "uav.start_alt_m")?;
+        let target_layer = end_layer(target, params.target_alt_m, "uav.target_alt_m")?;
+        let tan = params.climb_angle_deg.to_radians().tan();
+        let climb: Vec<usize> = lattice
+            .dir_len
+            .iter()
+            .map(|&l| {
+                let most = tan * l * cell_km * 1000.0 / layers.step;
+                ((most + 1e-9).floor() as usize).min(nl - 1)
+            })
+            .collect();
+        let max_climb = climb.iter().copied().max().unwrap_or(0);
+        let width = 2 * max_climb + 1;
+        let mut len_km = vec![0.0; d * width];
+        for k in 0..d {
+            for dl in 0..width {
+                let dz = (dl as f64 - max_climb as f64) * layers.step;
+                len_km[k * width + dl] = cost::length_km(lattice.dir_len[k], cell_km, dz);
+            }
+        }
+        let intervals: Vec<usize> = lattice
+            .dir_len
+            .iter()
+            .map(|&l| cost::sample_intervals(l))
+            .collect();
+        let weights = Weights {
+            altitude: params.altitude_weight,
+            exposure: params.exposure_weight,
+        };
+        let target_pt = lattice.point(target);
+        let to_target2 = (0..cells)
+            .map(|c| lattice.point(c).dist2(target_pt) * cell_km * cell_km)
+            .collect();
+        let p_r = scenario.threat.detection_at_radius;
+        let antennas = scenario
+            .radars
+            .iter()
+            .zip(&setup.antenna_m)
+            .map(|(r, &h)| {
+                let center = Point::new(r.center[0], r.center[1]);
+                Antenna {
+                    center,
+                    z: terrain.height_at(center.x, center.y) + h,
+                    radius: r.radius,
+                    c: p_r * r.radius.powi(4),
+                }
+            })
+            .collect();
+        let mut space = Space3d {
+            lattice,
+            terrain,
+            layers,
+            d,
+            nl,
+            start,
+            target,
+            start_layer,
+            target_layer,
+            cell_km,
+            weights,
+            combine: scenario.threat.combine,
+            climb,
+            intervals,
+            len_km,
+            width,
+            max_climb,
+            low: Vec::new(),
+            mean_ground: Vec::new(),
+            antennas,
+            near_start: Vec::new(),
+            near: Vec::new(),
+            samples: Vec::new(),
+            m_per_cell: cell_km * 1000.0,
+            to_target2,
+            per_km_floor: 1.0 + weights.altitude * clearance,
+        };
+        space.low = space.clearance_table(clearance);
+        if weights.altitude > 0.0 {
+            space.mean_ground = space.mean_ground_table();
+        }
+        space.radar_tables();
+        Ok(space)
+    }
+
+    /// The sample point `i` of `n` on the move from `a` to `b`.
+    #[inline]
+    fn sample(a: Point, b: Point, i: usize, n: usize) -> Point {
+        let f = i as f64 / n as f64;
+        Point::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y))
+    }
+
+    /// The end of the move along `k` from `cell`, in cell units (it may lie off the map).
+    fn end_point(&self, cell: usize, k: usize) -> Point {
+        let p = self.lattice.point(cell);
+        let (dx, dy) = self.lattice.dirs[k];
+        Point::new(p.x + f64::from(dx), p.y + f64::from(dy))
+    }
+
+    /// The `low` table (see the field), one map row per task.
+    fn clearance_table(&self, clearance: f64) -> Vec<u8> {
+        let (d, nl, cols) = (self.d, self.nl, self.lattice.cols);
+        let mut low = vec![NONE; self.lattice.cell_count() * d * nl];
+        low.par_chunks_mut(cols * d * nl)
+            .enumerate()
+            .for_each(|(row, chunk)| {
+                for x in 0..cols {
+                    let cell = row * cols + x;
+                    for k in 0..d {
+                        let at = (x * d + k) * nl;
+                        self.clearance_moves(cell, k, clearance, &mut chunk[at..at + nl]);
+                    }
+                }
+            });
+        low
+    }
+
+    /// One (cell, direction)'s entries of the `low` table into `out` (one per layer).
+    fn clearance_moves(&self, cell: usize, k: usize, clearance: f64, out: &mut [u8]) {
+        if self.lattice.free[cell] & (1 << k) == 0 {
+            return;
+        }
+        let t = self.terrain;
+        let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
+        let layers = &self.layers;
+        let (Some(floor_a), Some(floor_b)) = (
+            layers.lowest_above(t.height_at(a.x, a.y), clearance),
+            layers.lowest_above(t.height_at(b.x, b.y), clearance),
+        ) else {
+            return;
+        };
+        let high = t.max_on_segment(a, b) + clearance;
+        let climb = self.climb[k];
+        for (la, entry) in out.iter_mut().enumerate().skip(floor_a) {
+            let za = layers.z(la);
+            let lo = floor_b.max(la.saturating_sub(climb));
+            let hi = (la + climb).min(self.nl - 1);
+            // the clearance grows with the far end's altitude: the first layer that keeps it
+            let first = (lo..=hi).find(|&lb| {
+                let zb = layers.z(lb);
+                za.min(zb) >= high || t.lowest_clearance(a, za, b, zb) >= clearance
+            });
+            if let Some(lb) = first {
+                *entry = lb as u8;
+            }
+        }
+    }
+
+    /// The mean ground height over each move's samples, per (cell, direction).
+    fn mean_ground_table(&self) -> Vec<f64> {
+        let d = self.d;
+        (0..self.lattice.cell_count() * d)
+            .into_par_iter()
+            .map(|i| {
+                let (cell, k) = (i / d, i % d);
+                let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
+                let n = self.intervals[k];
+                let sum: f64 = (0..=n)
+                    .map(|s| {
+                        let p = Self::sample(a, b, s, n);
+                        self.terrain.height_at(p.x, p.y)
+                    })
+                    .sum();
+                sum / (n + 1) as f64
+            })
+            .collect()
+    }
+
+    /// The radar tables: every allowed move that comes within a radar's reach (its radius, or
+    /// `EXPOSURE_REACH_RADII` radii with an exposure weight) and the sight at its samples.
+    fn radar_tables(&mut self) {
+        let reach_radii = if self.weights.exposure > 0.0 {
+            EXPOSURE_REACH_RADII
+        } else {
+            1.0
+        };
+        let (d, cols, rows) = (self.d, self.lattice.cols, self.lattice.rows);
+        let origin = self.lattice.origin;
+        // per radar: (move index, its samples), in move order
+        let per_radar: Vec<Vec<(u32, Vec<Sample>)>> = self
+            .antennas
+            .par_iter()
+            .map(|r| {
+                let reach = r.radius * reach_radii;
+                let reach2 = reach * reach;
+                let box_of = |c: f64, o: i64, n: usize| {
+                    let lo = ((c - reach - 3.0).floor() as i64 - o).clamp(0, n as i64) as usize;
+                    let hi = ((c + reach + 3.0).ceil() as i64 - o + 1).clamp(0, n as i64) as usize;
+                    lo..hi
+                };
+                let mut buf = Vec::new();
+                let mut out = Vec::new();
+                for y in box_of(r.center.y, origin[1], rows) {
+                    for x in box_of(r.center.x, origin[0], cols) {
+                        let cell = y * cols + x;
+                        for k in 0..d {
+                            if self.lattice.free[cell] & (1 << k) == 0 {
+                                continue;
+                            }
+                            let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
+                            if geom::segment_point_dist2(a, b, r.center) >= reach2 {
+                                continue;
+                            }
+                            let n = self.intervals[k];
+                            let samples = (0..=n)
+                                .map(|i| {
+                                    let p = Self::sample(a, b, i, n);
+                                    let h2 = p.dist2(r.center);
+                                    let seen_from = if h2 < reach2 {
+                                        lowest_visible_m(self.terrain, r.center, r.z, p, &mut buf)
+                                            - SIGHT_MARGIN_M
+                                    } else {
+                                        f64::INFINITY
+                                    };
+                                    Sample { seen_from, h2 }
+                                })
+                                .collect();
+                            out.push(((cell * d + k) as u32, samples));
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        let moves = self.lattice.cell_count() * d;
+        let mut count = vec![0u32; moves + 1];
+        for list in &per_radar {
+            for (m, _) in list {
+                count[*m as usize + 1] += 1;
+            }
+        }
+        for i in 0..moves {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut near = vec![Near { radar: 0, first: 0 }; count[moves] as usize];
+        let mut samples = Vec::new();
+        for (r, list) in per_radar.into_iter().enumerate() {
+            for (m, s) in list {
+                let slot = &mut fill[m as usize];
+                near[*slot as usize] = Near {
+                    radar: r as u32,
+                    first: samples.len() as u32,
+                };
+                *slot += 1;
+                samples.extend(s);
+            }
+        }
+        self.near_start = count;
+        self.near = near;
+        self.samples = samples;
+    }
+
+    /// The cell, layer and heading of a state.
+    #[inline]
+    fn decode(&self, state: usize) -> (usize, usize, usize) {
+        let k = state % self.d;
+        let rest = state / self.d;
+        (rest / self.nl, rest % self.nl, k)
+    }
+
+    /// The state at (cell, layer) entered along k.
+    #[inline]
+    fn encode(&self, cell: usize, layer: usize, k: usize) -> usize {
+        (cell * self.nl + layer) * self.d + k
+    }
+
+    /// True if some sample of the move (near radars `near`, along `k`, from altitude `za` to
+    /// `zb`) lies inside a radar's sphere where that radar sees it; with an exposure weight,
+    /// `exposure` gets the move's mean masked detection probability.
+    #[inline]
+    fn seen_inside(&self, near: &[Near], k: usize, za: f64, zb: f64, exposure: &mut f64) -> bool {
+        let n = self.intervals[k];
+        let want_exposure = self.weights.exposure > 0.0;
+        let mut per_sample = [0.0f64; 64];
+        let per_sample = &mut per_sample[..(n + 1).min(64)];
+        for e in near {
+            let r = &self.antennas[e.radar as usize];
+            let inside2 = (r.radius + RADIUS_SLACK_CELLS).powi(2);
+            let samples = &self.samples[e.first as usize..e.first as usize + n + 1];
+            for (i, s) in samples.iter().enumerate() {
+                let z = za + (i as f64 / n as f64) * (zb - za);
+                if z < s.seen_from {
+                    continue;
+                }
+                let dz = (z - r.z) / self.m_per_cell;
+                let d2 = s.h2 + dz * dz;
+                if d2 < inside2 {
+                    return true;
+                }
+                if want_exposure && i < per_sample.len() {
+                    let p = if d2 * d2 <= r.c { 1.0 } else { r.c / (d2 * d2) };
+                    per_sample[i] = match self.combine {
+                        Combine::Sum => (per_sample[i] + p).min(1.0),
+                        Combine::Union => 1.0 - (1.0 - per_sample[i]) * (1.0 - p),
+                    };
+                }
+            }
+        }
+        if want_exposure {
+            *exposure = per_sample.iter().sum::<f64>() / per_sample.len() as f64;
+        }
+        false
+    }
+
+    /// Pushes the moves along `k` from (cell, layer `la`).
+    #[inline]
+    fn moves(&self, cell: usize, la: usize, k: usize, out: &mut Vec<(usize, f64)>) {
+        let lo = self.low[(cell * self.d + k) * self.nl + la];
+        if lo == NONE {
+            return;
+        }
+        let hi = (la + self.climb[k]).min(self.nl - 1);
+        let next = self.lattice.step(cell, k as u8);
+        let m = cell * self.d + k;
+        let near = &self.near[self.near_start[m] as usize..self.near_start[m + 1] as usize];
+        let za = self.layers.z(la);
+        for lb in lo as usize..=hi {
+            let zb = self.layers.z(lb);
+            let mut exposure = 0.0;
+            if !near.is_empty() && self.seen_inside(near, k, za, zb, &mut exposure) {
+                continue;
+            }
+            let length_km = self.len_km[k * self.width + lb + self.max_climb - la];
+            let cost = if self.weights.altitude == 0.0 && self.weights.exposure == 0.0 {
+                length_km
+            } else {
+                let mean_agl_m = if self.weights.altitude > 0.0 {
+                    0.5 * (za + zb) - self.mean_ground[m]
+                } else {
+                    0.0
+                };
+                cost::move_cost(
+                    &MoveProfile {
+                        length_km,
+                        mean_agl_m,
+                        mean_exposure: exposure,
+                    },
+                    &self.weights,
+                )
+            };
+            out.push((self.encode(next, lb, k), cost));
+        }
+    }
+
+    /// The map cell of a state.
+    pub fn cell(&self, state: usize) -> usize {
+        self.decode(state).0
+    }
+
+    /// The altitude of a state, m AMSL.
+    pub fn altitude_m(&self, state: usize) -> f64 {
+        self.layers.z(self.decode(state).1)
+    }
+
+    /// The start's altitude, m AMSL.
+    pub fn start_altitude_m(&self) -> f64 {
+        self.layers.z(self.start_layer)
+    }
+
+    /// The waypoints and altitudes of a route through `states`, the start first.
+    pub fn route(&self, states: &[usize]) -> (Vec<Point>, Vec<f64>) {
+        (
+            self.waypoints(states),
+            std::iter::once(self.start_altitude_m())
+                .chain(states.iter().map(|&s| self.altitude_m(s)))
+                .collect(),
+        )
+    }
+
+    /// A lower bound on the cost from (cell, layer) to the goal: the 3D straight line, each km
+    /// of it at the least cost a km can have (the clearance's height at the altitude weight).
+    #[inline]
+    fn bound(&self, cell: usize, layer: usize) -> f64 {
+        let dz = (self.layers.z(layer) - self.layers.z(self.target_layer)) / 1000.0;
+        (self.to_target2[cell] + dz * dz).sqrt() * self.per_km_floor
+    }
+
+    /// How many altitude layers there are.
+    pub fn layer_count(&self) -> usize {
+        self.nl
+    }
+
+    /// The cell size, km.
+    pub fn cell_km(&self) -> f64 {
+        self.cell_km
+    }
+}
+
+impl StateSpace for Space3d<'_> {
+    fn state_count(&self) -> usize {
+        self.lattice.cell_count() * self.d * self.nl
+    }
+
+    fn start_states(&self, out: &mut Vec<(usize, f64)>) {
+        for &k in &self.lattice.start_dirs {
+            self.moves(self.start, self.start_layer, k as usize, out);
+        }
+    }
+
+    #[inline]
+    fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
+        let (cell, la, k_in) = self.decode(state);
+        for &k in &self.lattice.turns[k_in] {
+            self.moves(cell, la, k as usize, out);
+        }
+    }
+
+    #[inline]
+    fn lower_bound(&self, state: usize) -> f64 {
+        let (cell, layer, _) = self.decode(state);
+        self.bound(cell, layer)
+    }
+
+    fn start_lower_bound(&self) -> f64 {
+        self.bound(self.start, self.start_layer)
+    }
+
+    #[inline]
+    fn is_goal(&self, state: usize) -> bool {
+        let (cell, layer, _) = self.decode(state);
+        cell == self.target && layer == self.target_layer
+    }
+
+    fn start_waypoint(&self) -> Point {
+        self.lattice.point(self.start)
+    }
+
+    fn waypoint(&self, state: usize) -> Point {
+        self.lattice.point(self.cell(state))
+    }
+}

@@ -1,0 +1,130 @@
+//! Planning in 3D over terrain (issue 16): the (cell, heading, altitude layer) lattice as a second
+//! state space beside the 2D one, so that `optimal` (`space::cheapest_route`) runs over it
+//! unchanged, and the independent checker of 3D routes.
+//!
+//! - `params`: the altitude limits and the objective's weights, with the ground and the antenna
+//!   heights (`Setup3d`), until the scenario carries them.
+//! - `layers`: the altitude layers. `cost`: the objective, the one definition the planner and
+//!   the checker share, and the sampling rule of a move.
+//! - `sight`: the planner's exact radar sight at sample points (why not the masking surface:
+//!   there). `lattice3d`: the state space and its move tables. `check`: the checker.
+
+pub mod check;
+pub mod cost;
+pub mod lattice3d;
+pub mod layers;
+pub mod params;
+pub mod sight;
+
+pub use check::{Check3d, check};
+pub use lattice3d::Space3d;
+pub use layers::Layers;
+pub use params::{Params3d, Setup3d};
+
+use crate::error::{Error, Result};
+use crate::geom::Point;
+use crate::path::{self, RouteMetrics};
+use crate::planner::search::Searched;
+use crate::space::cheapest_route;
+use crate::world::World;
+
+/// A 3D route: waypoints in cell units with their altitudes (m AMSL), and its cost as the
+/// planner found it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route3d {
+    pub waypoints: Vec<Point>,
+    pub altitudes_m: Vec<f64>,
+    pub cost: f64,
+}
+
+/// How a 3D `optimal` search ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Planned3d {
+    /// The cheapest route of the 3D lattice.
+    Found(Route3d),
+    /// No route of the 3D lattice keeps every constraint: the search proved it.
+    NoPath,
+    /// `expanded` said stop.
+    Stopped,
+}
+
+/// The cheapest route of the 3D lattice of `world` under `setup` (`cheapest_route` over
+/// `Space3d`), calling `expanded` after every expansion and stopping when it says false.
+/// Refused before anything large is allocated when the set-up breaks a rule or a limit.
+pub fn optimal(
+    world: &World,
+    setup: &Setup3d,
+    expanded: impl FnMut() -> bool,
+) -> Result<Planned3d> {
+    let space = Space3d::new(world, setup)?;
+    Ok(match cheapest_route(&space, expanded) {
+        Searched::Found(states, cost) => {
+            let (waypoints, altitudes_m) = space.route(&states);
+            Planned3d::Found(Route3d {
+                waypoints,
+                altitudes_m,
+                cost,
+            })
+        }
+        Searched::NoPath => Planned3d::NoPath,
+        Searched::Stopped => Planned3d::Stopped,
+    })
+}
+
+/// The ceiling in force: `ceiling_m`, or the top layer when none is given.
+pub fn ceiling_m(world: &World, setup: &Setup3d) -> Result<f64> {
+    let layers = Layers::of(&world.scenario().name, &setup.terrain, &setup.params)?;
+    Ok(setup.params.ceiling_m.unwrap_or(layers.top()))
+}
+
+/// A route measured by both checkers: the 2D one (`path::evaluate`: turns, zones, map,
+/// endpoints; its radar circles are no constraint in 3D) and the 3D one (`check`).
+#[derive(Debug, Clone)]
+pub struct Verified3d {
+    pub metrics: RouteMetrics,
+    pub check: Check3d,
+}
+
+impl Verified3d {
+    /// True if the route keeps every constraint of the 3D problem.
+    pub fn feasible(&self) -> bool {
+        let m = &self.metrics;
+        m.endpoints_ok
+            && m.turn_violations == 0
+            && m.no_fly_violations == 0
+            && m.bounds_violations == 0
+            && self.check.feasible()
+    }
+}
+
+/// Measures a 3D route with the independent checkers; a route the planner returned that they
+/// reject is `Error::Internal`, naming what it breaks.
+pub fn verify(world: &World, setup: &Setup3d, route: &Route3d) -> Result<Verified3d> {
+    let scenario = world.scenario();
+    let metrics = path::evaluate(scenario, world.threats(), &route.waypoints);
+    let check = check::check(
+        scenario,
+        setup,
+        ceiling_m(world, setup)?,
+        &route.waypoints,
+        &route.altitudes_m,
+    );
+    let verified = Verified3d { metrics, check };
+    if !verified.feasible() {
+        let (m, c) = (&verified.metrics, &verified.check);
+        return Err(Error::Internal(format!(
+            "planner `optimal` returned a 3D route that the checker rejects: endpoints ok {}, \
+             turn {}, no-fly {}, bounds {}, clearance {}, climb {}, ceiling {}, radar {} \
+             violations",
+            m.endpoints_ok,
+            m.turn_violations,
+            m.no_fly_violations,
+            m.bounds_violations,
+            c.clearance_violations,
+            c.climb_violations,
+            c.ceiling_violations,
+            c.threat_violations
+        )));
+    }
+    Ok(verified)
+}

@@ -1,0 +1,173 @@
+//! The planner's radar sight: the exact lowest altitude at which a radar sees a point, found from
+//! the terrain along the ray in one pass, and the conservative margin the planner keeps below it.
+//!
+//! Why not the masking surface: the sweep of `terrain::MaskSurface` interpolates horizons and can
+//! put the lowest visible altitude above the exact one (its author measured up to 19 % of the
+//! relief near shadow edges), so a state it calls hidden may be seen, and the checker, which
+//! traces exact rays, would reject the route. Here the lowest visible altitude is exact at every
+//! sample point of every move near a radar: along the ray from the antenna (altitude za) to the
+//! point, at fraction t the ray must clear the ground g(t) over the 4/3 earth, i.e.
+//! t z >= F(t) = g(t) + t (1 - t) B - (1 - t) za (B the earth's bulge over the ray, see
+//! `terrain::line_of_sight`), so z must be at least max over t of F(t) / t. Between two grid
+//! lines the bilinear ground is a quadratic in t, so F is too, and the maximum of F(t) / t on the
+//! piece is at an end or where its derivative vanishes (a quadratic equation): exact, no samples.
+//! The planner calls a point seen from `SIGHT_MARGIN_M` below that altitude, which covers the
+//! rounding by which the checker's own ray test may differ (micrometres), so that every point
+//! the checker finds seen the planner found seen too.
+
+use crate::geom::Point;
+use crate::terrain::{Terrain, curvature_drop};
+
+/// How far below the exact lowest visible altitude the planner already counts a point as seen, m.
+pub const SIGHT_MARGIN_M: f64 = 0.5;
+
+/// The parameters t in (0, 1) where the segment from `from` to `to` (one coordinate) crosses an
+/// integer (a grid line: the grid's points sit at integer cell coordinates), ascending.
+fn crossings(from: f64, to: f64, out: &mut Vec<f64>) {
+    if from == to {
+        return;
+    }
+    let (lo, hi) = (from.min(to), from.max(to));
+    let mut k = lo.floor() + 1.0;
+    let inv = 1.0 / (to - from);
+    let start = out.len();
+    while k < hi {
+        out.push((k - from) * inv);
+        k += 1.0;
+    }
+    if to < from {
+        out[start..].reverse();
+    }
+}
+
+/// The exact lowest altitude (m AMSL) at which an antenna at `a`, altitude `za`, sees the point
+/// `p` (cell units): at least the ground at `p` (module comment for the method). `buf` is
+/// scratch space.
+pub fn lowest_visible_m(terrain: &Terrain, a: Point, za: f64, p: Point, buf: &mut Vec<f64>) -> f64 {
+    let ground_p = terrain.height_at(p.x, p.y);
+    let bulge = curvature_drop(a.dist(p) * terrain.frame().cell_km);
+    let f = |t: f64| {
+        let g = terrain.height_at(a.x + t * (p.x - a.x), a.y + t * (p.y - a.y));
+        g + t * (1.0 - t) * bulge - (1.0 - t) * za
+    };
+    buf.clear();
+    buf.push(0.0);
+    let mut xs = Vec::new();
+    crossings(a.x, p.x, &mut xs);
+    let mut ys = Vec::new();
+    crossings(a.y, p.y, &mut ys);
+    // merge the two ascending lists
+    let (mut i, mut j) = (0, 0);
+    while i < xs.len() || j < ys.len() {
+        let next = if j >= ys.len() || (i < xs.len() && xs[i] <= ys[j]) {
+            i += 1;
+            xs[i - 1]
+        } else {
+            j += 1;
+            ys[j - 1]
+        };
+        if next > *buf.last().expect("holds 0") {
+            buf.push(next);
+        }
+    }
+    if *buf.last().expect("holds 0") < 1.0 {
+        buf.push(1.0);
+    }
+    let mut best = ground_p;
+    let mut f0 = f(0.0);
+    for w in buf.windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        let width = t1 - t0;
+        let (fm, f1) = (f(0.5 * (t0 + t1)), f(t1));
+        // F(t0 + s width) = q0 + q1 s + q2 s^2 on the piece
+        let q2 = 2.0 * (f0 + f1 - 2.0 * fm);
+        let q1 = f1 - f0 - q2;
+        let q0 = f0;
+        let ratio = |s: f64| {
+            let t = t0 + s * width;
+            (q0 + s * (q1 + s * q2)) / t
+        };
+        best = best.max(f1 / t1);
+        if t0 > 0.0 {
+            best = best.max(f0 / t0);
+        } else if q0 >= 0.0 {
+            // at the antenna itself (an antenna on the ground): the limit of F(t) / t, F'(0)
+            best = best.max(q1 / width);
+        }
+        // d/ds [F / t] = 0: q2 width s^2 + 2 q2 t0 s + (q1 t0 - width q0) = 0
+        let (qa, qb, qc) = (q2 * width, 2.0 * q2 * t0, q1 * t0 - width * q0);
+        let mut candidate = |s: f64| {
+            if s > 0.0 && s < 1.0 && t0 + s * width > 0.0 {
+                best = best.max(ratio(s));
+            }
+        };
+        if qa.abs() > 1e-300 {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc >= 0.0 {
+                let r = disc.sqrt();
+                candidate((-qb + r) / (2.0 * qa));
+                candidate((-qb - r) / (2.0 * qa));
+            }
+        } else if qb.abs() > 1e-300 {
+            candidate(-qc / qb);
+        }
+        f0 = f1;
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terrain::{GridFrame, Peak, line_of_sight};
+
+    /// Against the terrain module's exact ray test: seen from the lowest visible altitude plus a
+    /// millimetre (so the planner forbids no more than it must), and not seen from the margin
+    /// below it where that is above the ground (what the planner's safety rests on: the terrain's
+    /// test forgives a micrometre of grazing, which an antenna standing on a slope, 0 m up, turns
+    /// into centimetres of altitude: 8 cm at 10 km here).
+    #[test]
+    fn the_lowest_visible_altitude_is_where_the_exact_ray_test_turns() {
+        let frame = GridFrame {
+            cols: 40,
+            rows: 30,
+            origin: [-20, -15],
+            cell_km: 0.7,
+        };
+        let peaks = [
+            Peak {
+                center: [3.0, 2.0],
+                height_m: 900.0,
+                spread: [2.5, 4.0],
+            },
+            Peak {
+                center: [-8.0, -5.0],
+                height_m: 600.0,
+                spread: [3.0, 1.5],
+            },
+        ];
+        let t = Terrain::from_peaks("t", frame, 50.0, &peaks).unwrap();
+        let mut buf = Vec::new();
+        let mut hidden = 0;
+        for (ax, ay, h) in [(-15.3, 0.2, 10.0), (0.0, 0.0, 0.0), (7.5, -9.25, 30.0)] {
+            let a = Point::new(ax, ay);
+            let za = t.height_at(ax, ay) + h;
+            for k in 0..400 {
+                let p = Point::new(
+                    -19.0 + (k % 20) as f64 * 1.93,
+                    -14.0 + (k / 20) as f64 * 1.41,
+                );
+                let m = lowest_visible_m(&t, a, za, p, &mut buf);
+                let ground = t.height_at(p.x, p.y);
+                assert!(m >= ground - 1e-9);
+                assert!(line_of_sight(&t, a, za, p, m + 1e-3), "{a:?} {p:?} {m}");
+                if m > ground + SIGHT_MARGIN_M {
+                    hidden += 1;
+                    let below = m - SIGHT_MARGIN_M;
+                    assert!(!line_of_sight(&t, a, za, p, below), "{a:?} {p:?} {m}");
+                }
+            }
+        }
+        assert!(hidden > 100, "the peaks hide {hidden} of the points");
+    }
+}

@@ -1,0 +1,180 @@
+//! The 3D lattice over terrain (issue 16): `optimal` over it returns routes the independent 3D
+//! checker accepts, never costs more than a route built by hand, equals the 2D optimum over flat
+//! ground with one layer, and flies past a radar in the shadow of a ridge.
+
+use antroute_core::geom::Point;
+use antroute_core::planner::lattice::shortest_route;
+use antroute_core::space3d::{self, Planned3d, Route3d, Setup3d};
+use antroute_core::terrain::{GridFrame, Peak, Terrain};
+use antroute_core::{Scenario, World};
+use proptest::prelude::*;
+
+fn scenario(size: i64, start: [i64; 2], target: [i64; 2], radars: &[(f64, f64, f64)]) -> Scenario {
+    let mut text = format!(
+        "start = [{}, {}]\ntarget = [{}, {}]\n[map]\ncells = [{size}, {size}]\ncell_km = 1.0\n\
+         origin = [{}, {}]\n",
+        start[0],
+        start[1],
+        target[0],
+        target[1],
+        -size / 2,
+        -size / 2
+    );
+    for (x, y, r) in radars {
+        text += &format!("[[radar]]\ncenter = [{x}, {y}]\nradius = {r}\n");
+    }
+    Scenario::from_toml_str(&text, "t.toml").unwrap()
+}
+
+fn terrain(s: &Scenario, base: f64, peaks: &[Peak]) -> Terrain {
+    Terrain::from_peaks("t.toml", GridFrame::of_map(&s.map), base, peaks).unwrap()
+}
+
+fn found(world: &World, setup: &Setup3d) -> Option<Route3d> {
+    match space3d::optimal(world, setup, || true).unwrap() {
+        Planned3d::Found(r) => Some(r),
+        Planned3d::NoPath => None,
+        Planned3d::Stopped => unreachable!("never stopped"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// Over flat ground at 0 m with one layer (100 m, the antennas at that altitude, so each
+    /// radar's sphere cuts the layer in its 2D circle), the 3D optimum is the 2D one: the same
+    /// cells and the same length.
+    #[test]
+    fn flat_ground_with_one_layer_gives_the_2d_route(
+        radars in prop::collection::vec((-5.5f64..5.5, -8.0f64..8.0, 1.5f64..4.0), 1..5),
+    ) {
+        let s = scenario(24, [-10, -3], [10, 4], &radars);
+        let world = World::new(s.clone());
+        let mut setup = Setup3d::new(terrain(&s, 0.0, &[]), radars.len());
+        setup.antenna_m = vec![100.0; radars.len()];
+        let planar = shortest_route(&world, None);
+        let route = found(&world, &setup);
+        match (planar, route) {
+            (None, None) => {}
+            (Some((cells, length)), Some(r)) => {
+                let points: Vec<Point> = cells.iter().map(|&c| world.lattice().point(c)).collect();
+                prop_assert_eq!(&r.waypoints, &points);
+                prop_assert!((r.cost - length).abs() < 1e-9, "{} vs {}", r.cost, length);
+                prop_assert!(r.altitudes_m.iter().all(|&z| z == 100.0));
+                space3d::verify(&world, &setup, &r).unwrap();
+            }
+            (p, r) => prop_assert!(false, "2D {:?} vs 3D {:?}", p.is_some(), r.is_some()),
+        }
+    }
+
+    /// Over random eq. 9 terrain with radars, every optimal route passes the independent
+    /// checker, and it costs no more than the 2D optimum flown level at the top layer (a route of
+    /// the lattice whenever the start and target are at that altitude).
+    #[test]
+    fn optimal_routes_pass_the_checker_and_beat_the_lifted_2d_route(
+        peaks in prop::collection::vec(
+            (-10.0f64..10.0, -10.0f64..10.0, 100.0f64..1200.0, 1.5f64..5.0), 1..4),
+        radars in prop::collection::vec(
+            (-4.0f64..4.0, -9.0f64..9.0, 2.0f64..6.0, 5.0f64..40.0), 1..4),
+        climb in 5.0f64..20.0,
+        exposure_weight in prop_oneof![Just(0.0), 0.5f64..5.0],
+    ) {
+        let circles: Vec<(f64, f64, f64)> = radars.iter().map(|r| (r.0, r.1, r.2)).collect();
+        let s = scenario(24, [-11, -2], [11, 3], &circles);
+        let world = World::new(s.clone());
+        let peaks: Vec<Peak> = peaks
+            .iter()
+            .map(|&(x, y, h, w)| Peak { center: [x, y], height_m: h, spread: [w, w * 1.3] })
+            .collect();
+        let mut setup = Setup3d::new(terrain(&s, 50.0, &peaks), radars.len());
+        setup.antenna_m = radars.iter().map(|r| r.3).collect();
+        setup.params.climb_angle_deg = climb;
+        setup.params.exposure_weight = exposure_weight;
+        if let Some(r) = found(&world, &setup) {
+            let v = space3d::verify(&world, &setup, &r).unwrap();
+            // the same objective; the planner counts a sample as seen from half a metre below
+            // where the exact ray clears (`sight::SIGHT_MARGIN_M`), so its exposure is never less
+            prop_assert!(r.cost >= v.check.cost - 1e-9 && r.cost <= v.check.cost * 1.01,
+                "checker's cost {} vs planner's {}", v.check.cost, r.cost);
+            if exposure_weight == 0.0 {
+                prop_assert!((v.check.cost - r.cost).abs() <= 1e-9 * r.cost);
+            }
+        }
+        // the 2D optimum, level at the top layer (costs compared as lengths, which both sides
+        // measure alike)
+        setup.params.exposure_weight = 0.0;
+        let top = space3d::ceiling_m(&world, &setup).unwrap();
+        setup.params.start_alt_m = Some(top);
+        setup.params.target_alt_m = Some(top);
+        if let Some((cells, _)) = shortest_route(&world, None) {
+            let waypoints: Vec<Point> = cells.iter().map(|&c| world.lattice().point(c)).collect();
+            let lifted = Route3d { altitudes_m: vec![top; waypoints.len()], waypoints, cost: 0.0 };
+            let v = space3d::verify(&world, &setup, &lifted).unwrap();
+            let best = found(&world, &setup).expect("the lifted route is one");
+            space3d::verify(&world, &setup, &best).unwrap();
+            prop_assert!(best.cost <= v.check.cost + 1e-9, "{} > {}", best.cost, v.check.cost);
+        }
+    }
+}
+
+/// A ridge 800 m high between the route and a radar: flying low, the straight route passes
+/// through the radar's 2D circle in the ridge's shadow, which the 2D planner must go round.
+#[test]
+fn a_radar_behind_a_ridge_is_flown_past_in_its_shadow() {
+    let s = scenario(40, [-16, 0], [16, 0], &[(0.0, 6.0, 10.0)]);
+    let world = World::new(s.clone());
+    let ridge = Peak {
+        center: [0.0, 3.0],
+        height_m: 800.0,
+        spread: [40.0, 1.0],
+    };
+    let setup = Setup3d::new(terrain(&s, 0.0, &[ridge]), 1);
+    let r = found(&world, &setup).expect("a route in the shadow");
+    let v = space3d::verify(&world, &setup, &r).unwrap();
+    assert_eq!(v.check.masked_crossings, 1);
+    assert!(
+        v.metrics.threat_violations > 0,
+        "the track enters the 2D circle"
+    );
+    let (_, planar) = shortest_route(&world, None).unwrap();
+    assert!(
+        r.cost < planar - 1.0,
+        "3D {} km against the 2D detour's {planar}",
+        r.cost
+    );
+    assert!(v.check.min_agl_m >= 100.0 - 1e-6 && v.check.max_agl() < 400.0);
+}
+
+#[test]
+fn too_many_layers_are_refused_before_allocation_naming_the_step() {
+    let s = scenario(24, [-10, 0], [10, 0], &[]);
+    let world = World::new(s.clone());
+    let hill = Peak {
+        center: [0.0, 0.0],
+        height_m: 800.0,
+        spread: [1.0, 1.0],
+    };
+    let mut setup = Setup3d::new(terrain(&s, 0.0, &[hill]), 0);
+    setup.params.altitude_step_m = 2.0;
+    let e = space3d::optimal(&world, &setup, || true)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("unnamed: uav.altitude_step_m: 2 m layers from 100 m to the ceiling"),
+        "{e}"
+    );
+    assert!(
+        e.ends_with("layers (limit 254); use a larger altitude_step_m or a lower ceiling_m"),
+        "{e}"
+    );
+    setup.params.altitude_step_m = 50.0;
+    setup.params.start_alt_m = Some(120.0);
+    let e = space3d::optimal(&world, &setup, || true)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "unnamed: uav.start_alt_m: 120 m is not an allowed layer there: the layers are 100 m + k \
+         x 50 m up to 900 m, and the ground there is 0 m, so the lowest allowed is 100 m"
+    );
+}
