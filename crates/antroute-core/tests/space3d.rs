@@ -178,3 +178,27 @@ fn too_many_layers_are_refused_before_allocation_naming_the_step() {
          x 50 m up to 900 m, and the ground there is 0 m, so the lowest allowed is 100 m"
     );
 }
+
+/// The eq. 9 presets, set up from their `[terrain]` and `[uav]` keys: `optimal` finds a route
+/// the checker accepts, and over the valley radar it flies through the radar's 2D circle hidden.
+#[test]
+fn the_terrain_presets_plan_in_3d_from_their_scenario_keys() {
+    for name in ["terrain-ridge", "terrain-valley-radar"] {
+        let s = antroute_core::presets::preset(name).unwrap();
+        let world = World::new(s.clone());
+        let setup = Setup3d::from_scenario(&s)
+            .unwrap()
+            .expect("a terrain scenario");
+        let r = found(&world, &setup).unwrap_or_else(|| panic!("{name}: no route"));
+        let v = space3d::verify(&world, &setup, &r).unwrap();
+        assert!(
+            v.check.min_agl_m >= setup.params.min_clearance_m - 1e-6,
+            "{name}"
+        );
+        if name == "terrain-valley-radar" {
+            assert_eq!(v.check.masked_crossings, 1, "{name}");
+        }
+    }
+    let flat = scenario(24, [-10, 0], [10, 0], &[]);
+    assert!(Setup3d::from_scenario(&flat).unwrap().is_none());
+}

@@ -2,7 +2,7 @@
 //! weights, the ground and each radar's antenna height, with their defaults and their checks.
 
 use crate::error::{Error, Result, num};
-use crate::terrain::Terrain;
+use crate::terrain::{GridFrame, Peak, Terrain};
 use serde::{Deserialize, Serialize};
 
 /// Default of `min_clearance_m`: height above ground at every point of the route, m.
@@ -144,6 +144,59 @@ pub struct Setup3d {
 }
 
 impl Setup3d {
+    /// The set-up of a scenario with `[terrain]` (None without): the ground is `base_m` + the
+    /// DEM's heights (`terrain.heights_m`, as the Python loader reads them onto the grid) + the
+    /// eq. 9 peaks; the `[uav]` altitude keys and each radar's `height_m`, with their defaults;
+    /// both cost weights 0. A `ceiling_m` left out is the lowest layer clear of all terrain
+    /// (`Layers::of`).
+    pub fn from_scenario(s: &crate::Scenario) -> Result<Option<Setup3d>> {
+        let Some(t) = &s.terrain else {
+            return Ok(None);
+        };
+        s.check_terrain_loaded(&s.name)?;
+        let frame = GridFrame::of_map(&s.map);
+        let ground = match &t.heights_m {
+            Some(h) => {
+                let values: Vec<f64> = h
+                    .values()
+                    .iter()
+                    .map(|&v| f64::from(v) + t.base_m)
+                    .collect();
+                Terrain::from_grid(
+                    &s.name,
+                    "terrain.heights_m",
+                    frame,
+                    [h.cols(), h.rows()],
+                    &values,
+                )?
+            }
+            None => Terrain::from_peaks(&s.name, frame, t.base_m, &[])?,
+        };
+        let peaks: Vec<Peak> = t
+            .peaks
+            .iter()
+            .map(|p| Peak {
+                center: p.center,
+                height_m: p.height_m,
+                spread: p.spread,
+            })
+            .collect();
+        let uav = &s.uav;
+        Ok(Some(Setup3d {
+            terrain: ground.with_peaks(&s.name, &peaks)?,
+            antenna_m: s.radars.iter().map(|r| r.height_m()).collect(),
+            params: Params3d {
+                min_clearance_m: uav.min_clearance_m(),
+                ceiling_m: uav.ceiling_m,
+                climb_angle_deg: uav.climb_angle_deg(),
+                altitude_step_m: uav.altitude_step_m(),
+                start_alt_m: uav.start_alt_m,
+                target_alt_m: uav.target_alt_m,
+                ..Params3d::default()
+            },
+        }))
+    }
+
     /// The set-up with every antenna at `DEFAULT_RADAR_HEIGHT_M` and default parameters.
     pub fn new(terrain: Terrain, radars: usize) -> Setup3d {
         Setup3d {
