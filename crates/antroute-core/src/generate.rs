@@ -84,6 +84,7 @@ pub fn generate(size: u32, threats: (usize, usize), seed: u64) -> Result<Scenari
             radars,
             no_fly: Vec::new(),
             terrain: None,
+            events: Vec::new(),
         };
         if scenario.validate("generated").is_err() {
             continue;
