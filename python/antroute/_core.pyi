@@ -82,6 +82,12 @@ class Scenario:
     def terrain_heights(self) -> Any:
         """The attached DEM heights as a float32 array of shape ``(rows, columns)``, row 0 at the
         south edge, or None."""
+    def ground_heights(self) -> Any:
+        """The full ground (base_m + DEM + eq. 9 peaks) as a float64 array of shape
+        ``(rows, columns)``, row 0 at the south edge, or None without [terrain]."""
+    def masking_altitudes(self) -> Any:
+        """For drawing: each radar's lowest visible altitude (m AMSL, +inf beyond its radius)
+        above every grid point, float64 of shape ``(radars, rows, columns)``, or None."""
     @property
     def world_ready(self) -> bool:
         """True once the world is made (by a plan, or derived by an update); plans reuse it."""
@@ -108,7 +114,11 @@ def read_scenario_text(path: str) -> str:
     """The text of a scenario file; refused before reading when it is not a regular file or
     larger than 64 MiB, and when it is not UTF-8 (``LimitError`` / ``ScenarioError``)."""
 
-def check_route(scenario: Scenario, waypoints: list[tuple[float, float]]) -> str: ...
+def check_route(
+    scenario: Scenario,
+    waypoints: list[tuple[float, float]],
+    altitudes_m: list[float] | None = None,
+) -> str: ...
 def trajectory_waypoints(
     scenario: Scenario, waypoints: list[tuple[float, float]], max_deviation_cells: float
 ) -> str: ...

@@ -141,6 +141,15 @@ OPTIONAL_FIELDS = (
     "trajectory",
     "trajectory_length_km",
     "bound_length_km",
+    # 3D results (a scenario with [terrain]); absent from 2D ones
+    "altitudes_m",
+    "agl_m",
+    "min_agl_m",
+    "mean_agl_m",
+    "masked_crossings",
+    "clearance_violations",
+    "climb_violations",
+    "ceiling_violations",
 )
 
 

@@ -154,8 +154,10 @@ def _headings(points: list[tuple[float, float]]) -> list[float]:
     ]
 
 
-def _check(scenario: Any, points: list[tuple[float, float]]) -> dict[str, Any]:
-    return json.loads(_core.check_route(scenario, points))
+def _check(
+    scenario: Any, points: list[tuple[float, float]], altitudes: list[float] | None = None
+) -> dict[str, Any]:
+    return json.loads(_core.check_route(scenario, points, altitudes))
 
 
 def waypoint_indices(result: dict[str, Any], every_point: bool = False) -> list[int]:
@@ -220,7 +222,11 @@ def prepare(
     scenario, definition = _scenario(r, source)
     route = _waypoints(r, source)
     _check_headings(r, source, _headings(route))
-    checked = _check(scenario, route)
+    altitudes = r.get("altitudes_m")
+    try:
+        checked = _check(scenario, route, altitudes)
+    except _core.ParameterError as e:
+        raise _fail(source, "altitudes_m", str(e)) from None
     violations = [f"the route's {v['message']}" for v in checked["violations"]]
     if violations and not allow_infeasible:
         _refuse(source, violations)
@@ -228,9 +234,15 @@ def prepare(
     geo = definition["map"].get("geo_origin") is not None
     frame = GeoFrame(definition) if geo else None
     deviation = None
+    kept_altitudes = None
+    if path == "trajectory" and altitudes is not None:
+        raise _fail(source, "--path trajectory", "a 3D route (over [terrain]) exports its lattice "
+                    "path only: use --path lattice")  # fmt: skip
     if path == "lattice":
         keep = waypoint_indices({"waypoints": route}, every_point)
         pts = [route[i] for i in keep]
+        if altitudes is not None:
+            kept_altitudes = [altitudes[i] for i in keep]
         points = [
             {"index": i, "x": route[i][0], "y": route[i][1], "turn_radius": None} for i in keep
         ]
@@ -263,7 +275,7 @@ def prepare(
                 f"its arcs as waypoints at most {deviation:g} m outside them"))  # fmt: skip
         if t["kept_vertices"]:
             what += f"; lattice corners kept at waypoints {t['kept_vertices']}"
-    exported = checked if pts == route else _check(scenario, pts)
+    exported = checked if pts == route else _check(scenario, pts, kept_altitudes)
     if path == "trajectory" or not violations:
         label = "the exported trajectory's" if path == "trajectory" else "the exported"
         violations += [f"{label} {v['message']}" for v in exported["violations"] if pts != route]

@@ -195,8 +195,8 @@ pub struct UavSpec {
     /// [`DEFAULT_MIN_CLEARANCE_M`]); read it with [`UavSpec::min_clearance_m`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_clearance_m: Option<f64>,
-    /// With `[terrain]`: the highest altitude above mean sea level, m (default: the highest
-    /// terrain plus [`DEFAULT_CEILING_ABOVE_TERRAIN_M`]; see [`UavSpec::ceiling_m`]).
+    /// With `[terrain]`: the highest altitude above mean sea level, m (default: the lowest
+    /// altitude layer clear of all terrain, [`default_ceiling_m`]; see [`UavSpec::ceiling_m`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ceiling_m: Option<f64>,
     /// With `[terrain]`: the steepest climb or descent, degrees from level (default
@@ -223,8 +223,30 @@ pub const DEFAULT_MIN_CLEARANCE_M: f64 = 100.0;
 pub const DEFAULT_CLIMB_ANGLE_DEG: f64 = 10.0;
 /// Default of `uav.altitude_step_m`, m.
 pub const DEFAULT_ALTITUDE_STEP_M: f64 = 50.0;
-/// Without `uav.ceiling_m`, the ceiling is this far above the highest terrain, m.
-pub const DEFAULT_CEILING_ABOVE_TERRAIN_M: f64 = 3000.0;
+/// The ceiling when `uav.ceiling_m` is not given, m AMSL: the lowest altitude layer (the layers
+/// are `lowest_ground_m + clearance_m + k x step_m`) at or above `highest_ground_m +
+/// clearance_m`, i.e. the lowest altitude clear of all terrain. A low-flying penetrator has no
+/// use for more, and it keeps the layer count small: flat ground has one layer.
+///
+/// ```
+/// use antroute_core::scenario::default_ceiling_m;
+/// assert_eq!(default_ceiling_m(100.0, 900.0, 100.0, 100.0), 1000.0);
+/// assert_eq!(default_ceiling_m(100.0, 920.0, 100.0, 100.0), 1100.0);
+/// assert_eq!(default_ceiling_m(0.0, 0.0, 100.0, 50.0), 100.0);
+/// ```
+pub fn default_ceiling_m(
+    lowest_ground_m: f64,
+    highest_ground_m: f64,
+    clearance_m: f64,
+    step_m: f64,
+) -> f64 {
+    let z0 = lowest_ground_m + clearance_m;
+    // the slack keeps a top exactly on a layer from rounding up to the next
+    let k = ((highest_ground_m - lowest_ground_m) / step_m - 1e-9)
+        .ceil()
+        .max(0.0);
+    z0 + k * step_m
+}
 /// Default of `[[radar]] height_m`, the antenna above ground, m.
 pub const DEFAULT_RADAR_HEIGHT_M: f64 = 10.0;
 
@@ -287,11 +309,18 @@ impl UavSpec {
         self.min_clearance_m.unwrap_or(DEFAULT_MIN_CLEARANCE_M)
     }
 
-    /// The highest altitude above mean sea level, m: `ceiling_m`, or `highest_terrain_m` plus
-    /// [`DEFAULT_CEILING_ABOVE_TERRAIN_M`] when it is not given.
-    pub fn ceiling_m(&self, highest_terrain_m: f64) -> f64 {
-        self.ceiling_m
-            .unwrap_or(highest_terrain_m + DEFAULT_CEILING_ABOVE_TERRAIN_M)
+    /// The highest altitude above mean sea level, m: `ceiling_m`, or when it is not given the
+    /// lowest layer clear of all terrain between `lowest_ground_m` and `highest_ground_m`
+    /// ([`default_ceiling_m`], the ceiling the 3D lattice uses).
+    pub fn ceiling_m(&self, lowest_ground_m: f64, highest_ground_m: f64) -> f64 {
+        self.ceiling_m.unwrap_or_else(|| {
+            default_ceiling_m(
+                lowest_ground_m,
+                highest_ground_m,
+                self.min_clearance_m(),
+                self.altitude_step_m(),
+            )
+        })
     }
 
     /// The steepest climb or descent, degrees: `climb_angle_deg` or its default.

@@ -146,7 +146,7 @@ fn certify_adds_the_optimum_and_the_gap() {
         &mut NoObserver,
     )
     .unwrap();
-    planner::certify(&world, &mut r);
+    planner::certify(&world, &mut r).unwrap();
     assert_eq!(r.optimal_status, Some(Status::Found));
     let opt = r.optimal_length_km.unwrap();
     assert!((opt - 36.865_679 * 3.0).abs() < 1e-4);

@@ -134,7 +134,7 @@ fn enclosed_target_gives_no_path_at_once() {
     assert_eq!(r.path_source, None);
     assert!(r.waypoints.is_empty());
     assert!(r.to_json().contains(r#""termination":"unreachable""#));
-    planner::certify(&world, &mut r);
+    planner::certify(&world, &mut r).unwrap();
     assert_eq!(r.optimal_length_km, None);
     assert_eq!(r.optimal_status, Some(Status::NoPath));
     assert!(r.to_json().contains(r#""optimal_status":"no_path""#));

@@ -208,7 +208,7 @@ pub fn plan<'py>(
             let mut r =
                 planner::plan_since(&world, &planner, &params, seed, &mut observer, started)?;
             if certify {
-                planner::certify(&world, &mut r);
+                planner::certify(&world, &mut r)?;
             }
             if trajectory {
                 // the trajectory of a large problem takes seconds: Ctrl-C and the time limit

@@ -3,10 +3,24 @@
 use crate::errors::to_py;
 use antroute_core::error::Location;
 use antroute_core::scenario::{Heights, NoFlyZone, RadarSpec};
+use antroute_core::space3d::{self, Setup3d};
 use antroute_core::{Error, Scenario, World, presets};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use std::sync::{Arc, OnceLock};
+
+/// `values` as a numpy float64 array of `shape` (a copy that owns its data).
+fn float64_array<'py>(
+    py: Python<'py>,
+    values: &[f64],
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
+    let numpy = py.import("numpy")?;
+    let flat = numpy.call_method1("frombuffer", (PyBytes::new(py, &bytes), "float64"))?;
+    let shape = pyo3::types::PyTuple::new(py, shape)?;
+    flat.call_method1("reshape", (shape,))?.call_method0("copy")
+}
 
 /// A validated scenario; the world model (threat field, lattice) is derived on first use.
 #[pyclass(module = "antroute._core", name = "Scenario", frozen)]
@@ -222,6 +236,38 @@ impl PyScenario {
             .call_method1("reshape", ((h.rows(), h.cols()),))?
             .call_method0("copy")?;
         Ok(Some(array))
+    }
+
+    /// The full ground of a scenario with `[terrain]` (`base_m` + the DEM's heights + the eq. 9
+    /// peaks, as the 3D planner reads it) as a float64 array of shape (rows, columns), row 0 at
+    /// the south edge, or None without `[terrain]`.
+    fn ground_heights<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(to_py)? else {
+            return Ok(None);
+        };
+        let frame = setup.terrain.frame();
+        let values: Vec<f64> = setup
+            .terrain
+            .heights()
+            .iter()
+            .map(|&h| f64::from(h))
+            .collect();
+        float64_array(py, &values, &[frame.rows, frame.cols]).map(Some)
+    }
+
+    /// For drawing: each radar's lowest visible altitude above every grid point, m AMSL (+inf
+    /// beyond its radius), from the masking surface (`terrain::MaskSurface`), as a float64
+    /// array of shape (radars, rows, columns), or None without `[terrain]`.
+    fn masking_altitudes<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(to_py)? else {
+            return Ok(None);
+        };
+        let frame = setup.terrain.frame();
+        let values = py
+            .detach(|| space3d::masking_altitudes(&self.inner, &setup))
+            .map_err(to_py)?;
+        let shape = [self.inner.radars.len(), frame.rows, frame.cols];
+        float64_array(py, &values, &shape).map(Some)
     }
 
     /// True once the world (threat field, lattice) is made: by a plan, or by an update of a

@@ -227,6 +227,15 @@ def _summary(result: Any) -> str:
             f"{_num(result.min_clearance_km, '.2f', ' km')}; "
             f"exposure {_num(result.exposure, '.3f', ' threat-km')}"
         )
+        if result.altitudes_m is not None:
+            lines.append(
+                f"  in 3D: min AGL {_num(result.min_agl_m, '.0f', ' m')}, mean AGL "
+                f"{_num(result.mean_agl_m, '.0f', ' m')}; exposure "
+                f"{_num(result.exposure, '.3f', ' threat-km')} (terrain-masked); "
+                f"{result.masked_crossings} masked crossings; violations: "
+                f"{result.clearance_violations} clearance, {result.climb_violations} climb, "
+                f"{result.ceiling_violations} ceiling"
+            )
     if not result.feasible:
         lines.append(_no_route_line(result))
     if result.steps_total is not None and result.termination != "unreachable":

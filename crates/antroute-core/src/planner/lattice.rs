@@ -12,6 +12,8 @@ use crate::planner::{
     Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
 };
 use crate::space::{Refinable, StateSpace, cheapest_route};
+use crate::space3d::lattice3d::estimated_bytes;
+use crate::space3d::{self, Layers, Planned3d, Setup3d};
 use crate::world::World;
 use std::borrow::Cow;
 use std::time::Instant;
@@ -226,7 +228,7 @@ impl Planner for Optimal {
     }
 
     fn summary(&self) -> &'static str {
-        "the proven shortest lattice route under every constraint (A* over (cell, heading))"
+        "the proven shortest lattice route under every constraint (A* over (cell, heading); over [terrain], (cell, heading, altitude layer))"
     }
 
     fn seeded(&self) -> bool {
@@ -248,12 +250,44 @@ impl Configured for Optimal {
         Guarantee::Feasible
     }
 
+    fn plans_in_3d(&self) -> bool {
+        true
+    }
+
     /// Cost (f64), parent (u32), closed (bool) per state, the open list, and the distance to
-    /// the target per cell.
+    /// the target per cell; over terrain, the 3D lattice's (`space3d::lattice3d::estimated_bytes`,
+    /// 0 when its layers are refused, which `check_limits` reports).
     fn estimated_bytes(&self, world: &World) -> u64 {
+        if world.scenario().terrain.is_some() {
+            return layer_count(world).map_or(0, |n| estimated_bytes(world, n));
+        }
         let cells = world.lattice.cell_count() as u64;
         let states = cells * world.lattice.dirs.len() as u64;
         states * 13 + states * 8 + cells * 8
+    }
+
+    fn memory_advice(&self, world: &World) -> (&'static str, String) {
+        if world.scenario().terrain.is_some() {
+            return (
+                "uav.altitude_step_m",
+                "use a larger altitude_step_m, a lower ceiling_m or a coarser grid".to_string(),
+            );
+        }
+        ("map.cells", "use a coarser grid".to_string())
+    }
+
+    /// Over terrain, the 3D set-up's own refusals (its keys, its layer count) come first, then
+    /// the memory limit.
+    fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
+        if world.scenario().terrain.is_some() {
+            layer_count(world)?;
+        }
+        crate::planner::check_memory(
+            world,
+            self.estimated_bytes(world),
+            || self.memory_advice(world),
+            stage,
+        )
     }
 
     fn rounds(&self) -> usize {
@@ -268,6 +302,16 @@ impl Configured for Optimal {
         _started: Instant,
     ) -> Result<Outcome> {
         let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
+        if let Some(setup) = Setup3d::from_scenario(world.scenario())? {
+            let (route, altitudes_m) =
+                match space3d::optimal(world, &setup, || rounds.tick(|| None))? {
+                    Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
+                    Planned3d::NoPath | Planned3d::Stopped => (None, None),
+                };
+            let mut outcome = Outcome::of_route(route, serde_json::json!({}), rounds.termination());
+            outcome.altitudes_m = altitudes_m;
+            return Ok(outcome);
+        }
         let route = match shortest_route_observed(world, None, || rounds.tick(|| None)) {
             Searched::Found(cells, _) => {
                 Some(cells.iter().map(|&c| world.lattice.point(c)).collect())
@@ -280,6 +324,17 @@ impl Configured for Optimal {
             rounds.termination(),
         ))
     }
+}
+
+/// The altitude layers of a terrain scenario's 3D lattice (its set-up refused as `Layers::of`
+/// and `Setup3d` refuse it).
+fn layer_count(world: &World) -> Result<usize> {
+    let s = world.scenario();
+    let Some(setup) = Setup3d::from_scenario(s)? else {
+        return Ok(1);
+    };
+    setup.validate(s)?;
+    Ok(Layers::of(&s.name, &setup.terrain, &setup.params)?.count)
 }
 
 /// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local

@@ -72,6 +72,11 @@ pub trait Configured {
             stage,
         )
     }
+    /// Whether it plans over the 3D lattice of a scenario with `[terrain]` (its routes then carry
+    /// altitudes); a planner that does not is refused on such a scenario.
+    fn plans_in_3d(&self) -> bool {
+        false
+    }
     /// How many times at most the planner reports to the observer (iterations, or rounds of
     /// work): the total of a progress bar; 0 when unknown (a search ends where it finds the
     /// target).
@@ -187,6 +192,8 @@ pub struct Outcome {
     /// Why a planner other than the colony (which reports its own) ended early: the observer
     /// stopped it; None when it ran to its end.
     pub termination: Option<Termination>,
+    /// The altitude of every waypoint, m AMSL, for a route planned in 3D (over `[terrain]`).
+    pub altitudes_m: Option<Vec<f64>>,
 }
 
 impl Outcome {
@@ -202,6 +209,7 @@ impl Outcome {
             colony: None,
             pheromone: None,
             termination,
+            altitudes_m: None,
         }
     }
 }
@@ -276,6 +284,31 @@ pub struct PlanResult {
     /// With `trajectory`: the shortest path keeping out of the radar circles, no turn limit, km.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bound_length_km: Option<f64>,
+    /// 3D results (a scenario with `[terrain]`): the altitude of every waypoint, m AMSL. In a 3D
+    /// result `length_km` and `length_cells` are the 3D length, `threat_violations` counts the
+    /// legs inside a radar's area where the radar sees them, and `exposure` is the masked
+    /// threat's line integral (the 3D checker's, `space3d::check`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub altitudes_m: Option<Vec<f64>>,
+    /// 3D: the height above ground of every waypoint, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub agl_m: Option<Vec<f64>>,
+    /// 3D: the lowest and the mean height above ground over every leg's samples, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_agl_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_agl_m: Option<f64>,
+    /// 3D: radars whose 2D circle the route enters where terrain hides it from them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub masked_crossings: Option<usize>,
+    /// 3D: legs below `min_clearance_m` above the ground, steeper than `climb_angle_deg`, above
+    /// the ceiling.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clearance_violations: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub climb_violations: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ceiling_violations: Option<usize>,
     /// Pheromone per cell (row-major, row 0 at the bottom); not part of the JSON.
     #[serde(skip)]
     pub pheromone: Option<Vec<f64>>,
@@ -413,6 +446,32 @@ pub(crate) fn no_parameters(parameters: &serde_json::Value) -> Result<()> {
     }
 }
 
+/// The planners that plan over the 3D lattice of a terrain scenario, for messages.
+fn planners_3d() -> Vec<&'static str> {
+    PLANNERS
+        .iter()
+        .filter(|p| {
+            p.configure(&serde_json::json!({}))
+                .is_ok_and(|c| c.plans_in_3d())
+        })
+        .map(|p| p.name())
+        .collect()
+}
+
+/// The refusal of a 2D-only planner on a scenario with `[terrain]`.
+fn only_2d(s: &Scenario, planner: &str) -> Error {
+    let names: Vec<String> = planners_3d().iter().map(|n| format!("`{n}`")).collect();
+    Error::parameter(
+        "planner",
+        format!(
+            "planner `{planner}` plans in 2D only and scenario `{}` has [terrain]; use {}, \
+             which plan over its 3D lattice (terrain, clearance, climb and radar masking)",
+            s.name,
+            names.join(" or ")
+        ),
+    )
+}
+
 fn unknown_planner(name: &str) -> Error {
     Error::parameter(
         "planner",
@@ -446,6 +505,9 @@ pub fn plan_since(
     started: Instant,
 ) -> Result<PlanResult> {
     let configured = configure(planner, parameters)?;
+    if world.scenario.terrain.is_some() && !configured.plans_in_3d() {
+        return Err(only_2d(&world.scenario, planner));
+    }
     configured.check_limits(world, &format!("planner `{planner}`"))?;
     let outcome = configured.plan(world, seed, observer, started)?;
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -488,7 +550,22 @@ pub fn given_up(
 
 /// Adds the proven lattice optimum and the gap to it (`--certify`). With no lattice route the
 /// optimum stays empty and `optimal_status` says `no_path`: the exact search proves there is none.
-pub fn certify(world: &World, result: &mut PlanResult) {
+/// On a scenario with `[terrain]` the optimum is the 3D lattice's (`space3d::optimal`), its 3D
+/// length, and the gap that of the result's 3D length.
+pub fn certify(world: &World, result: &mut PlanResult) -> Result<()> {
+    if let Some(setup) = crate::space3d::Setup3d::from_scenario(&world.scenario)? {
+        match crate::space3d::optimal(world, &setup, || true)? {
+            crate::space3d::Planned3d::Found(route) => {
+                let v = crate::space3d::verify(world, &setup, &route)?;
+                let km = v.check.length_km;
+                result.optimal_length_km = Some(km);
+                result.optimal_status = Some(Status::Found);
+                result.optimality_gap = result.length_km.map(|l| l / km - 1.0);
+            }
+            _ => result.optimal_status = Some(Status::NoPath),
+        }
+        return Ok(());
+    }
     match lattice::shortest_route(world, None) {
         Some((_, cells)) => {
             let km = cells * world.scenario.map.cell_km;
@@ -498,6 +575,7 @@ pub fn certify(world: &World, result: &mut PlanResult) {
         }
         None => result.optimal_status = Some(Status::NoPath),
     }
+    Ok(())
 }
 
 /// Adds the flyable trajectory of the route and the continuous lower bound (`--trajectory`).
@@ -546,10 +624,39 @@ fn assemble(
     outcome: Outcome,
     elapsed_ms: f64,
 ) -> Result<PlanResult> {
-    let metrics = outcome
-        .route
-        .as_ref()
-        .map(|r| path::evaluate(s, threats, r));
+    // a route over terrain is measured by both checkers, 2D and 3D (`space3d::measure`)
+    let measured3d = match (&outcome.route, &outcome.altitudes_m) {
+        (Some(route), Some(altitudes)) => {
+            let Some(setup) = crate::space3d::Setup3d::from_scenario(s)? else {
+                return Err(Error::Internal(format!(
+                    "planner `{planner}` returned altitudes on a scenario without [terrain]"
+                )));
+            };
+            Some(crate::space3d::measure(
+                s, threats, &setup, route, altitudes,
+            )?)
+        }
+        (Some(_), None) if s.terrain.is_some() => {
+            return Err(Error::Internal(format!(
+                "planner `{planner}` returned a route without altitudes on a scenario with \
+                 [terrain]"
+            )));
+        }
+        _ => None,
+    };
+    let metrics = match &measured3d {
+        Some(v) => Some(v.metrics.clone()),
+        None => outcome
+            .route
+            .as_ref()
+            .map(|r| path::evaluate(s, threats, r)),
+    };
+    if let Some(v) = &measured3d
+        && guarantee == Guarantee::Feasible
+        && !v.feasible()
+    {
+        return Err(crate::space3d::rejected(planner, v));
+    }
     let kept = |m: &RouteMetrics| match guarantee {
         Guarantee::Feasible => m.feasible(),
         Guarantee::ClearOfThreats => {
@@ -560,13 +667,15 @@ fn assemble(
         }
         Guarantee::Nothing => true,
     };
-    if let Some(m) = &metrics
+    if measured3d.is_none()
+        && let Some(m) = &metrics
         && !kept(m)
     {
         return Err(Error::Internal(format!(
             "planner `{planner}` returned a route that breaks its guarantee ({guarantee:?}): {m:?}"
         )));
     }
+    let check3d = measured3d.as_ref().map(|v| &v.check);
     let waypoints: Vec<[f64; 2]> = outcome
         .route
         .as_deref()
@@ -588,9 +697,18 @@ fn assemble(
         } else {
             Status::NoPath
         },
-        feasible: metrics.as_ref().is_some_and(RouteMetrics::feasible),
-        length_km: metrics.as_ref().map(|m| m.length_km),
-        length_cells: metrics.as_ref().map(|m| m.length_cells),
+        feasible: match &measured3d {
+            Some(v) => v.feasible(),
+            None => metrics.as_ref().is_some_and(RouteMetrics::feasible),
+        },
+        length_km: match check3d {
+            Some(c) => Some(c.length_km),
+            None => metrics.as_ref().map(|m| m.length_km),
+        },
+        length_cells: match check3d {
+            Some(c) => Some(c.length_km / km),
+            None => metrics.as_ref().map(|m| m.length_cells),
+        },
         waypoints_km: waypoints.iter().map(|w| [w[0] * km, w[1] * km]).collect(),
         waypoints,
         headings_deg: metrics
@@ -599,11 +717,17 @@ fn assemble(
             .unwrap_or_default(),
         max_turn_deg: metrics.as_ref().map(|m| m.max_turn_deg),
         turn_violations: metrics.as_ref().map_or(0, |m| m.turn_violations),
-        threat_violations: metrics.as_ref().map_or(0, |m| m.threat_violations),
+        threat_violations: match check3d {
+            Some(c) => c.threat_violations,
+            None => metrics.as_ref().map_or(0, |m| m.threat_violations),
+        },
         no_fly_violations: metrics.as_ref().map_or(0, |m| m.no_fly_violations),
         bounds_violations: metrics.as_ref().map_or(0, |m| m.bounds_violations),
         min_clearance_km: metrics.as_ref().and_then(|m| m.min_clearance_km),
-        exposure: metrics.as_ref().map(|m| m.exposure),
+        exposure: match check3d {
+            Some(c) => Some(c.exposure),
+            None => metrics.as_ref().map(|m| m.exposure),
+        },
         path_source: colony.as_ref().and_then(|c| c.path_source),
         colony_length_cells: colony.as_ref().and_then(|c| c.colony_length_cells),
         refined_length_cells: colony.as_ref().and_then(|c| c.refined_length_cells),
@@ -638,6 +762,14 @@ fn assemble(
         trajectory: None,
         trajectory_length_km: None,
         bound_length_km: None,
+        altitudes_m: check3d.map(|c| c.altitudes_m.clone()),
+        agl_m: check3d.map(|c| c.agl_m.clone()),
+        min_agl_m: check3d.map(|c| c.min_agl_m),
+        mean_agl_m: check3d.map(|c| c.mean_agl_m),
+        masked_crossings: check3d.map(|c| c.masked_crossings),
+        clearance_violations: check3d.map(|c| c.clearance_violations),
+        climb_violations: check3d.map(|c| c.climb_violations),
+        ceiling_violations: check3d.map(|c| c.ceiling_violations),
         pheromone: outcome.pheromone,
         metrics,
     })

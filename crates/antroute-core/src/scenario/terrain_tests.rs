@@ -68,8 +68,8 @@ fn the_keys_are_read_with_their_defaults() {
     assert_eq!(u.climb_angle_deg(), DEFAULT_CLIMB_ANGLE_DEG);
     assert_eq!(u.altitude_step_m(), DEFAULT_ALTITUDE_STEP_M);
     assert_eq!(
-        u.ceiling_m(1000.0),
-        1000.0 + DEFAULT_CEILING_ABOVE_TERRAIN_M
+        u.ceiling_m(200.0, 1000.0),
+        200.0 + 150.0 + 16.0 * DEFAULT_ALTITUDE_STEP_M
     );
     assert_eq!((u.start_alt_m, u.target_alt_m), (None, None));
     assert_eq!(s.radars[0].height_m(), 20.0);
@@ -101,7 +101,7 @@ fn a_terrain_scenario_round_trips_through_toml_and_json() {
              fill_nodata = true",
         );
     let s = Scenario::from_toml_str(&text, "s.toml").unwrap();
-    assert_eq!(s.uav.ceiling_m(0.0), 4000.0);
+    assert_eq!(s.uav.ceiling_m(0.0, 0.0), 4000.0);
     assert_eq!(s.uav.start_alt_m, Some(500.0));
     let back = Scenario::from_toml_str(&s.to_toml(), "again.toml").unwrap();
     assert_eq!(s, back);

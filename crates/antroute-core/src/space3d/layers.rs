@@ -3,6 +3,7 @@
 
 use super::params::Params3d;
 use crate::error::{Error, Result, num};
+use crate::scenario::default_ceiling_m;
 use crate::terrain::Terrain;
 
 /// Most altitude layers (a layer index is kept in a byte, 255 meaning none).
@@ -28,8 +29,8 @@ impl Layers {
     /// The layers of `terrain` under `params`: z_0 is the lowest ground plus `min_clearance_m`
     /// (no route can fly lower anywhere), and the top layer the highest at or below the ceiling.
     /// Without `ceiling_m`, the ceiling is the lowest layer at or above the highest ground plus
-    /// the clearance: the lowest altitude clear of all terrain, so that flat ground has one
-    /// layer. Refused, naming the field, when the ceiling is below z_0 or the layers would be
+    /// the clearance (`scenario::default_ceiling_m`, which `UavSpec::ceiling_m` reads too): the
+    /// lowest altitude clear of all terrain, so that flat ground has one layer. Refused, naming the field, when the ceiling is below z_0 or the layers would be
     /// more than `MAX_LAYERS`.
     pub fn of(source: &str, terrain: &Terrain, params: &Params3d) -> Result<Layers> {
         let low = terrain
@@ -38,27 +39,26 @@ impl Layers {
             .fold(f64::INFINITY, |m, &h| m.min(f64::from(h)));
         let z0 = low + params.min_clearance_m;
         let step = params.altitude_step_m;
-        let top = match params.ceiling_m {
-            Some(c) => {
-                if c < z0 - ON_LAYER_M {
-                    return Err(Error::scenario(
-                        source,
-                        "uav.ceiling_m",
-                        format!(
-                            "{} m is below the lowest altitude the clearance allows anywhere, {} \
-                             m (the lowest ground, {} m, plus min_clearance_m)",
-                            metres(c),
-                            metres(z0),
-                            metres(low)
-                        ),
-                    ));
-                }
-                ((c - z0) / step + ON_LAYER_M / step).floor()
-            }
-            None => ((terrain.max_height() + params.min_clearance_m - z0) / step - 1e-9)
-                .ceil()
-                .max(0.0),
-        };
+        if let Some(c) = params.ceiling_m
+            && c < z0 - ON_LAYER_M
+        {
+            return Err(Error::scenario(
+                source,
+                "uav.ceiling_m",
+                format!(
+                    "{} m is below the lowest altitude the clearance allows anywhere, {} m (the \
+                     lowest ground, {} m, plus min_clearance_m)",
+                    metres(c),
+                    metres(z0),
+                    metres(low)
+                ),
+            ));
+        }
+        // the scenario's one definition of the default ceiling
+        let ceiling = params.ceiling_m.unwrap_or_else(|| {
+            default_ceiling_m(low, terrain.max_height(), params.min_clearance_m, step)
+        });
+        let top = ((ceiling - z0) / step + ON_LAYER_M / step).floor().max(0.0);
         if top + 1.0 > MAX_LAYERS as f64 {
             return Err(Error::limit(
                 source,

@@ -25,7 +25,10 @@ use crate::error::{Error, Result};
 use crate::geom::Point;
 use crate::path::{self, RouteMetrics};
 use crate::planner::search::Searched;
+use crate::scenario::Scenario;
 use crate::space::cheapest_route;
+use crate::terrain::MaskSurface;
+use crate::threat::ThreatField;
 use crate::world::World;
 
 /// A 3D route: waypoints in cell units with their altitudes (m AMSL), and its cost as the
@@ -73,7 +76,12 @@ pub fn optimal(
 
 /// The ceiling in force: `ceiling_m`, or the top layer when none is given.
 pub fn ceiling_m(world: &World, setup: &Setup3d) -> Result<f64> {
-    let layers = Layers::of(&world.scenario().name, &setup.terrain, &setup.params)?;
+    ceiling_of(world.scenario(), setup)
+}
+
+/// `ceiling_m` from the scenario alone.
+fn ceiling_of(scenario: &Scenario, setup: &Setup3d) -> Result<f64> {
+    let layers = Layers::of(&scenario.name, &setup.terrain, &setup.params)?;
     Ok(setup.params.ceiling_m.unwrap_or(layers.top()))
 }
 
@@ -95,27 +103,13 @@ impl Verified3d {
             && m.bounds_violations == 0
             && self.check.feasible()
     }
-}
 
-/// Measures a 3D route with the independent checkers; a route the planner returned that they
-/// reject is `Error::Internal`, naming what it breaks.
-pub fn verify(world: &World, setup: &Setup3d, route: &Route3d) -> Result<Verified3d> {
-    let scenario = world.scenario();
-    let metrics = path::evaluate(scenario, world.threats(), &route.waypoints);
-    let check = check::check(
-        scenario,
-        setup,
-        ceiling_m(world, setup)?,
-        &route.waypoints,
-        &route.altitudes_m,
-    );
-    let verified = Verified3d { metrics, check };
-    if !verified.feasible() {
-        let (m, c) = (&verified.metrics, &verified.check);
-        return Err(Error::Internal(format!(
-            "planner `optimal` returned a 3D route that the checker rejects: endpoints ok {}, \
-             turn {}, no-fly {}, bounds {}, clearance {}, climb {}, ceiling {}, radar {} \
-             violations",
+    /// What a route breaks, for a message.
+    fn breaks(&self) -> String {
+        let (m, c) = (&self.metrics, &self.check);
+        format!(
+            "endpoints ok {}, turn {}, no-fly {}, bounds {}, clearance {}, climb {}, ceiling {}, \
+             radar {} violations",
             m.endpoints_ok,
             m.turn_violations,
             m.no_fly_violations,
@@ -124,7 +118,62 @@ pub fn verify(world: &World, setup: &Setup3d, route: &Route3d) -> Result<Verifie
             c.climb_violations,
             c.ceiling_violations,
             c.threat_violations
-        )));
+        )
+    }
+}
+
+/// Measures a 3D route (waypoints in cell units, altitudes m AMSL) with the independent
+/// checkers, from the scenario, its 2D threat field and the 3D set-up alone: what a result
+/// reports and what `verify` judges. Refused only when the set-up's layers are (`Layers::of`).
+pub fn measure(
+    scenario: &Scenario,
+    threats: &ThreatField,
+    setup: &Setup3d,
+    waypoints: &[Point],
+    altitudes_m: &[f64],
+) -> Result<Verified3d> {
+    let metrics = path::evaluate(scenario, threats, waypoints);
+    let ceiling = ceiling_of(scenario, setup)?;
+    let check = check::check(scenario, setup, ceiling, waypoints, altitudes_m);
+    Ok(Verified3d { metrics, check })
+}
+
+/// The error of a planner (`planner` names it) whose 3D route the checkers reject.
+pub fn rejected(planner: &str, verified: &Verified3d) -> Error {
+    Error::Internal(format!(
+        "planner `{planner}` returned a 3D route that the checker rejects: {}",
+        verified.breaks()
+    ))
+}
+
+/// Measures a 3D route of `optimal` with the independent checkers; a route that they reject is
+/// `Error::Internal`, naming what it breaks.
+pub fn verify(world: &World, setup: &Setup3d, route: &Route3d) -> Result<Verified3d> {
+    let verified = measure(
+        world.scenario(),
+        world.threats(),
+        setup,
+        &route.waypoints,
+        &route.altitudes_m,
+    )?;
+    if !verified.feasible() {
+        return Err(rejected("optimal", &verified));
     }
     Ok(verified)
+}
+
+/// For drawing (not planning: the planner traces exact rays, `sight`): each radar's lowest
+/// visible altitude above every grid point, m AMSL (+inf beyond its radius), from
+/// `terrain::MaskSurface`, radar-major then row-major from the lower-left grid point.
+pub fn masking_altitudes(scenario: &Scenario, setup: &Setup3d) -> Result<Vec<f64>> {
+    let frame = setup.terrain.frame();
+    let mut out = Vec::with_capacity(scenario.radars.len() * frame.rows * frame.cols);
+    for (i, (r, &h)) in scenario.radars.iter().zip(&setup.antenna_m).enumerate() {
+        let center = Point::new(r.center[0], r.center[1]);
+        let mask = MaskSurface::new(&scenario.name, i, &setup.terrain, center, h, r.radius)?;
+        for j in 0..frame.rows {
+            out.extend((0..frame.cols).map(|c| mask.lowest_visible(c, j)));
+        }
+    }
+    Ok(out)
 }

@@ -266,8 +266,12 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             .as_ref()
             .map(|r| r.iter().map(|&c| c as u32).collect::<Vec<_>>())
             .map(|r| length_of(&r));
-        let points: Option<Vec<Point>> =
-            route.map(|nodes| nodes.iter().map(|&c| space.waypoint(c)).collect());
+        let points: Option<Vec<Point>> = route
+            .as_ref()
+            .map(|nodes| nodes.iter().map(|&c| space.waypoint(c)).collect());
+        let altitudes_m: Option<Vec<f64>> = route
+            .as_ref()
+            .and_then(|nodes| nodes.iter().map(|&c| space.altitude_m(c)).collect());
         let steps_first_iteration = self.per_iteration.first().map_or(0, |s| s.steps);
         Outcome {
             route: points,
@@ -287,6 +291,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
                 per_iteration: self.per_iteration.clone(),
             }),
             pheromone: Some(self.pheromone_map()),
+            altitudes_m,
         }
     }
 }

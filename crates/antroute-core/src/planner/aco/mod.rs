@@ -347,6 +347,7 @@ pub(crate) fn no_iterations(params: &AcoParams, termination: Termination) -> Out
             per_iteration: Vec::new(),
         }),
         pheromone: None,
+        altitudes_m: None,
     }
 }
 

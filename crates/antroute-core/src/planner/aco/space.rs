@@ -77,4 +77,10 @@ pub trait ColonySpace<const D: usize>: Refinable + Waypoints + Sync {
     fn pheromone_map(&self, per_node: Vec<f64>) -> Vec<f64> {
         per_node
     }
+
+    /// The altitude of a node, m AMSL, in a space with altitudes (None: a 2D space, whose
+    /// routes carry none).
+    fn altitude_m(&self, _node: usize) -> Option<f64> {
+        None
+    }
 }

@@ -1,0 +1,144 @@
+"""Planning over terrain (issue 16) from Python and the CLI: `optimal` on a terrain preset plans
+in 3D, its result carries the 3D fields the checker measured, the binding checker agrees from
+the JSON definition alone, and the ground and masking surfaces come out for plots."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import antroute
+from antroute import _core, load_scenario
+
+THREE_D_FIELDS = (
+    "altitudes_m",
+    "agl_m",
+    "min_agl_m",
+    "mean_agl_m",
+    "masked_crossings",
+    "clearance_violations",
+    "climb_violations",
+    "ceiling_violations",
+)
+
+
+def cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "antroute.cli", *map(str, args)], capture_output=True, text=True
+    )
+
+
+@pytest.fixture(scope="module")
+def valley():
+    return antroute.plan("terrain-valley-radar", planner="optimal")
+
+
+def test_optimal_over_terrain_is_a_feasible_3d_route_with_every_field(valley):
+    r = valley
+    assert r.status == "found" and r.feasible
+    n = len(r.waypoints)
+    assert len(r.altitudes_m) == n and len(r.agl_m) == n
+    assert r.clearance_violations == r.climb_violations == r.ceiling_violations == 0
+    assert r.threat_violations == r.turn_violations == r.no_fly_violations == 0
+    # the valley's radar is passed inside its 2D circle, where the rim hides the route
+    assert r.masked_crossings == 1
+    assert r.min_agl_m >= 100.0 - 1e-6  # the preset's min_clearance_m
+    assert r.min_agl_m <= r.mean_agl_m
+    ground = load_scenario("terrain-valley-radar").ground_heights()
+    # each waypoint's AGL is its altitude over the ground at its grid point
+    for (x, y), z, agl in zip(r.waypoints, r.altitudes_m, r.agl_m, strict=True):
+        assert agl == pytest.approx(z - ground[int(y) + 24, int(x) + 24], abs=1e-3)
+    assert all(z <= 1800.0 for z in r.altitudes_m)  # the preset's ceiling_m
+    for key in THREE_D_FIELDS:
+        assert key in r.to_dict()
+
+
+def test_a_2d_result_has_none_of_the_3d_fields():
+    r = antroute.plan("paper-four-threats", planner="optimal")
+    for key in THREE_D_FIELDS:
+        assert key not in r.to_dict()
+        assert getattr(r, key) is None
+
+
+def test_the_same_seed_gives_the_same_3d_route(valley):
+    again = antroute.plan("terrain-valley-radar", planner="optimal", seed=7)
+    assert again.waypoints == valley.waypoints
+    assert again.altitudes_m == valley.altitudes_m
+
+
+def test_the_binding_checker_agrees_from_the_json_definition_alone(valley):
+    data = json.loads(valley.to_json())
+    scenario = _core.Scenario.from_json(json.dumps(data["scenario_definition"]))
+    points = [tuple(p) for p in data["waypoints"]]
+    checked = json.loads(_core.check_route(scenario, points, data["altitudes_m"]))
+    assert checked["feasible"] is True
+    assert checked["violations"] == []
+    for key in ("masked_crossings", "min_agl_m", "mean_agl_m", "agl_m", "climb_violations"):
+        assert checked[key] == pytest.approx(data[key]), key
+    assert checked["length_km"] == pytest.approx(data["length_km"])
+    # the same track 300 m lower breaks the clearance, and the checker says how often
+    low = [z - 300.0 for z in data["altitudes_m"]]
+    checked = json.loads(_core.check_route(scenario, points, low))
+    assert checked["feasible"] is False
+    assert checked["clearance_violations"] > 0
+    assert any(v["constraint"] == "clearance" for v in checked["violations"])
+    # a terrain route needs its altitudes; a flat one has none
+    with pytest.raises(antroute.ParameterError, match="needs its altitudes_m, one per waypoint"):
+        _core.check_route(scenario, points)
+    flat = load_scenario("paper-four-threats")
+    with pytest.raises(antroute.ParameterError, match="has no \\[terrain\\]"):
+        _core.check_route(flat, [(0.0, 0.0)], [100.0])
+
+
+def test_certify_of_a_3d_run_is_the_3d_optimum(valley):
+    r = antroute.plan("terrain-valley-radar", planner="optimal", certify=True)
+    assert r.optimal_status == "found"
+    assert r.optimal_length_km == pytest.approx(valley.length_km)
+    assert r.optimality_gap == pytest.approx(0.0, abs=1e-12)
+
+
+def test_a_2d_only_planner_is_refused_over_terrain_naming_the_3d_planners():
+    with pytest.raises(antroute.ParameterError) as info:
+        antroute.plan("terrain-ridge", planner="astar")
+    assert str(info.value).startswith(
+        "parameter `planner`: planner `astar` plans in 2D only and scenario `terrain-ridge` "
+        "has [terrain]; use `"
+    )
+    assert "`optimal`" in str(info.value)
+
+
+def test_ground_heights_and_masking_altitudes_for_plots():
+    s = load_scenario("terrain-valley-radar")
+    ground = s.ground_heights()
+    assert ground.dtype == np.float64 and ground.shape == (48, 48)
+    # base_m 100 at the corners, the rim's eq. 9 peaks (800 m) near [5, 0]: row 24, column 29
+    assert ground[0, 0] == pytest.approx(100.0, abs=1e-3)
+    assert ground[24, 29] > 800.0
+    masks = s.masking_altitudes()
+    assert masks.dtype == np.float64 and masks.shape == (1, 48, 48)
+    # the radar sees its own valley floor, not the ground behind the rim, nothing beyond reach
+    assert masks[0, 24, 24] == pytest.approx(ground[24, 24], abs=1e-3)
+    assert masks[0, 24, 32] > ground[24, 32] + 50.0
+    assert np.isinf(masks[0, 0, 0])
+    assert load_scenario("paper-four-threats").ground_heights() is None
+    assert load_scenario("paper-four-threats").masking_altitudes() is None
+
+
+def test_cli_plans_in_3d_writes_the_json_and_prints_the_3d_summary(tmp_path):
+    out = tmp_path / "r.json"
+    done = cli("plan", "terrain-valley-radar", "--planner", "optimal", "--json", out)
+    assert done.returncode == 0, done.stderr
+    data = json.loads(out.read_text())
+    assert data["feasible"] is True
+    assert len(data["altitudes_m"]) == len(data["waypoints"])
+    assert data["masked_crossings"] == 1
+    line = next(x for x in done.stdout.splitlines() if x.strip().startswith("in 3D:"))
+    assert f"min AGL {data['min_agl_m']:.0f} m" in line
+    assert "1 masked crossings" in line
+    assert "0 clearance, 0 climb, 0 ceiling" in line
+    # a 2D-only planner over terrain: a one-line error and exit 2
+    done = cli("plan", "terrain-ridge", "--planner", "astar")
+    assert done.returncode == 2
+    assert "plans in 2D only" in done.stderr
