@@ -142,3 +142,20 @@ def test_cli_plans_in_3d_writes_the_json_and_prints_the_3d_summary(tmp_path):
     done = cli("plan", "terrain-ridge", "--planner", "astar")
     assert done.returncode == 2
     assert "plans in 2D only" in done.stderr
+
+
+def test_the_colony_plans_in_3d_same_seed_same_route_and_the_checker_agrees():
+    kwargs = {"planner": "aco", "seed": 3, "ants": 20, "iterations": 40}
+    r = antroute.plan("terrain-valley-radar", **kwargs)
+    assert r.feasible and r.parameters["delta"] == 1.0
+    assert len(r.altitudes_m) == len(r.waypoints)
+    again = antroute.plan("terrain-valley-radar", **kwargs)
+    assert (again.waypoints, again.altitudes_m) == (r.waypoints, r.altitudes_m)
+    data = json.loads(r.to_json())
+    scenario = _core.Scenario.from_json(json.dumps(data["scenario_definition"]))
+    points = [tuple(p) for p in data["waypoints"]]
+    checked = json.loads(_core.check_route(scenario, points, data["altitudes_m"]))
+    assert checked["feasible"] is True
+    assert checked["length_km"] == pytest.approx(r.length_km)
+    with pytest.raises(antroute.ParameterError, match='use radar = "forbid"'):
+        antroute.plan("terrain-valley-radar", planner="aco", radar="weigh", iterations=1)

@@ -105,3 +105,33 @@ fn the_default_ceiling_is_the_lowest_layer_clear_of_all_terrain_on_both_sides() 
         assert!(layers - step < high + clearance, "{name}");
     }
 }
+
+#[test]
+fn the_colony_plans_in_3d_over_terrain_and_its_routes_pass_the_3d_checker() {
+    // a small budget on the valley, the paper's (50 ants x 200 iterations) over the ridge
+    for (name, params) in [
+        (
+            "terrain-valley-radar",
+            json!({"ants": 20, "iterations": 40}),
+        ),
+        ("terrain-ridge", json!({})),
+    ] {
+        let world = World::new(preset(name));
+        let optimum = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver)
+            .unwrap()
+            .length_km
+            .unwrap();
+        for seed in 0..2 {
+            let r = planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
+            // `plan` has already judged it with both checkers (a rejection is an error)
+            assert!(r.feasible, "{name} seed {seed}");
+            assert_eq!(r.altitudes_m.as_ref().unwrap().len(), r.waypoints.len());
+            assert_eq!(r.clearance_violations, Some(0));
+            assert!(r.length_km.unwrap() >= optimum - 1e-9, "{name} seed {seed}");
+            assert_eq!(r.parameters["delta"], json!(1.0));
+            let again = planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
+            assert_eq!(again.waypoints, r.waypoints);
+            assert_eq!(again.altitudes_m, r.altitudes_m);
+        }
+    }
+}

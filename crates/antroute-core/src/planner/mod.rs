@@ -3,6 +3,7 @@
 //! all planners report the same fields computed the same way.
 
 pub mod aco;
+pub mod colony3d;
 pub mod grid;
 pub mod hybrid;
 pub mod lattice;

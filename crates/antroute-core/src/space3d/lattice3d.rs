@@ -90,6 +90,7 @@ pub struct Space3d<'a> {
     samples: Vec<Sample>,
     /// Metres per cell.
     m_per_cell: f64,
+    clearance_m: f64,
     /// Per cell: squared horizontal distance to the target, km^2.
     to_target2: Vec<f64>,
     /// Lower-bound factor: every km costs at least this much.
@@ -233,6 +234,7 @@ impl<'a> Space3d<'a> {
             near: Vec::new(),
             samples: Vec::new(),
             m_per_cell: cell_km * 1000.0,
+            clearance_m: clearance,
             to_target2,
             per_km_floor: 1.0 + weights.altitude * clearance,
         };
@@ -431,8 +433,21 @@ impl<'a> Space3d<'a> {
     /// `exposure` gets the move's mean masked detection probability.
     #[inline]
     fn seen_inside(&self, near: &[Near], k: usize, za: f64, zb: f64, exposure: &mut f64) -> bool {
+        self.seen_inside_or(near, k, za, zb, self.weights.exposure > 0.0, exposure)
+    }
+
+    /// `seen_inside`, finding the exposure when `want_exposure` (whatever the weights).
+    #[inline]
+    fn seen_inside_or(
+        &self,
+        near: &[Near],
+        k: usize,
+        za: f64,
+        zb: f64,
+        want_exposure: bool,
+        exposure: &mut f64,
+    ) -> bool {
         let n = self.intervals[k];
-        let want_exposure = self.weights.exposure > 0.0;
         let mut per_sample = [0.0f64; 64];
         let per_sample = &mut per_sample[..(n + 1).min(64)];
         for e in near {
@@ -504,9 +519,59 @@ impl<'a> Space3d<'a> {
         }
     }
 
+    /// Whether the move from (cell, layer `la`) along heading `k` to layer `lb` is one of the
+    /// lattice's (the same test as its successors': the map, the zones, the clearance, the climb
+    /// and the radars' sight), with the cell it lands on and its mean masked detection
+    /// probability over its samples (radars within their radius), for the colony's weights.
+    pub fn allowed_move(
+        &self,
+        cell: usize,
+        la: usize,
+        k: usize,
+        lb: usize,
+    ) -> Option<(usize, f64)> {
+        let lo = self.low[(cell * self.d + k) * self.nl + la];
+        if lo == NONE || lb < lo as usize || lb > (la + self.climb[k]).min(self.nl - 1) {
+            return None;
+        }
+        let m = cell * self.d + k;
+        let near = &self.near[self.near_start[m] as usize..self.near_start[m + 1] as usize];
+        let mut exposure = 0.0;
+        let (za, zb) = (self.layers.z(la), self.layers.z(lb));
+        if !near.is_empty() && self.seen_inside_or(near, k, za, zb, true, &mut exposure) {
+            return None;
+        }
+        Some((self.lattice.step(cell, k as u8), exposure))
+    }
+
+    /// The ground under a point, m (bilinear).
+    pub fn ground_at(&self, p: Point) -> f64 {
+        self.terrain.height_at(p.x, p.y)
+    }
+
+    /// The least height above ground, m.
+    pub fn clearance_m(&self) -> f64 {
+        self.clearance_m
+    }
+
+    /// The most layers a move along heading `k` may climb or descend.
+    pub fn climb(&self, k: usize) -> usize {
+        self.climb[k]
+    }
+
+    /// The start's and the target's map cell.
+    pub fn end_cells(&self) -> (usize, usize) {
+        (self.start, self.target)
+    }
+
     /// The map cell of a state.
     pub fn cell(&self, state: usize) -> usize {
         self.decode(state).0
+    }
+
+    /// The layer of a state.
+    pub fn layer(&self, state: usize) -> usize {
+        self.decode(state).1
     }
 
     /// The altitude of a state, m AMSL.

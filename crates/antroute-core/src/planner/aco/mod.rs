@@ -109,8 +109,12 @@ impl Configured for AcoParams {
     }
 
     /// The memory limit, and the set-up's threat field (every cell against every radar) within
-    /// `MAX_THREAT_EVALUATIONS`.
+    /// `MAX_THREAT_EVALUATIONS`; over terrain, the 3D lattice's limits too (its tables, and the
+    /// exact search that proves the target reachable, as `optimal`'s), and its weights.
     fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
+        if world.scenario.terrain.is_some() {
+            crate::planner::lattice::Optimal.check_limits(world, stage)?;
+        }
         check_memory(
             world,
             self.estimated_bytes(world),
@@ -139,6 +143,10 @@ impl Configured for AcoParams {
 
     fn rounds(&self) -> usize {
         self.iterations
+    }
+
+    fn plans_in_3d(&self) -> bool {
+        true
     }
 
     fn time_limit_s(&self) -> Option<f64> {
@@ -186,7 +194,30 @@ pub fn plan(
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<Outcome> {
+    if let Some(setup) = crate::space3d::Setup3d::from_scenario(&world.scenario)? {
+        return plan_3d(world, &setup, params, seed, observer, started);
+    }
     plan_over::<World, 16>(world, params, seed, observer, started)
+}
+
+/// The colony over the 3D lattice of a terrain scenario (`planner::colony3d`).
+fn plan_3d(
+    world: &World,
+    setup: &crate::space3d::Setup3d,
+    params: AcoParams,
+    seed: u64,
+    observer: &mut dyn Observer,
+    started: Instant,
+) -> Result<Outcome> {
+    use crate::planner::colony3d::{Colony3d, DEFAULT_DELTA, SLOTS_3D, check_params};
+    check_params(&params)?;
+    let space = crate::space3d::Space3d::new(world, setup)?;
+    let key = format!("{:?} {:?}", setup.params, setup.antenna_m);
+    let delta = params.delta.unwrap_or(DEFAULT_DELTA);
+    let colony = Colony3d::new(world, &space, key, delta)?;
+    let mut params = params;
+    params.delta = Some(delta);
+    plan_over::<Colony3d<'_>, SLOTS_3D>(&colony, params, seed, observer, started)
 }
 
 /// Runs the colony over `space` (of slot width `D`) and returns its route as the space's

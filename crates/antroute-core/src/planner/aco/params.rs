@@ -126,6 +126,11 @@ pub struct AcoParams {
     /// maps (where a thread hand-off costs more than it saves). The result's `threads` says how
     /// many ran. Results are identical for any number of threads.
     pub threads: usize,
+    /// Over terrain (3D): the exponent of the height factor mu = 1 / (1 + km above the lowest
+    /// layer allowed where a move lands), the paper's "the lower, the better" (section 4.8.1);
+    /// empty = `colony3d::DEFAULT_DELTA` (1). Not used in 2D.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta: Option<f64>,
 }
 
 impl AcoParams {
@@ -152,6 +157,7 @@ impl AcoParams {
             max_steps: None,
             time_limit_s: None,
             threads: 0,
+            delta: None,
         };
         match variant {
             Variant::Paper => paper,
@@ -255,6 +261,11 @@ pub(super) const RULES: &[Rule<AcoParams>] = &[
         field: "gamma",
         allowed: EXPONENT,
         get: |p| Some(p.gamma),
+    },
+    Rule {
+        field: "delta",
+        allowed: EXPONENT,
+        get: |p| p.delta,
     },
     Rule {
         field: "rho",

@@ -1,0 +1,68 @@
+"""The colony over the 3D lattice against `optimal` (issue 16): for each terrain preset, 20 seeds
+at the paper's budget (50 ants x 200 iterations, the default `mmas` with its local improvement),
+the gap of each route to the 3D optimum (both lengths in 3D), and the colony's ant steps per
+second in 3D against the same colony on the preset's 2D twin (its [terrain] and altitude keys
+removed). Run: .venv/bin/python benches/aco_gaps_3d.py [seeds]"""
+
+import statistics
+import sys
+import time
+
+import antroute
+from antroute import load_scenario
+
+PRESETS = ("terrain-valley-radar", "terrain-ridge", "terrain-jacksboro")
+
+
+def flat_twin(name: str) -> antroute.Scenario:
+    """The preset without [terrain] and its 3D keys: the same map, radars and UAV in 2D."""
+    import json
+
+    d = json.loads(load_scenario(name).to_json())
+    d.pop("terrain", None)
+    for key in ("min_clearance_m", "ceiling_m", "climb_angle_deg", "altitude_step_m"):
+        d["uav"].pop(key, None)
+    for r in d["radar"]:
+        r.pop("height_m", None)
+    return antroute.Scenario.from_json(json.dumps(d), name + "-2d")
+
+
+def steps_per_s(scenario, seeds) -> float:
+    steps, seconds = 0, 0.0
+    for seed in seeds:
+        t = time.perf_counter()
+        r = antroute.plan(scenario, planner="aco", seed=seed)
+        seconds += time.perf_counter() - t
+        steps += r.steps_total
+    return steps / seconds
+
+
+def main() -> None:
+    seeds = range(int(sys.argv[1]) if len(sys.argv) > 1 else 20)
+    print(
+        "| preset | optimum km | median gap | worst gap | median ms/plan | 3D steps/s | 2D steps/s |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for name in PRESETS:
+        s = load_scenario(name)
+        best = antroute.plan(s, planner="optimal").length_km
+        gaps, ms, steps, seconds = [], [], 0, 0.0
+        for seed in seeds:
+            t = time.perf_counter()
+            r = antroute.plan(s, planner="aco", seed=seed)
+            dt = time.perf_counter() - t
+            assert r.feasible, (name, seed)
+            gaps.append(r.length_km / best - 1)
+            ms.append(1e3 * dt)
+            steps += r.steps_total
+            seconds += dt
+        flat = steps_per_s(flat_twin(name), seeds)
+        print(
+            f"| {name} | {best:.2f} | {100 * statistics.median(gaps):.2f} % | "
+            f"{100 * max(gaps):.2f} % | {statistics.median(ms):.0f} | {steps / seconds:,.0f} | "
+            f"{flat:,.0f} |"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,382 @@
+//! The 3D lattice over terrain as the colony's space (issue 16): its nodes are (altitude layer,
+//! cell), its move slots (layer change, heading), and a move's static weight is eta^beta
+//! lambda^gamma (eqs. 4, 5 and 8, with the 3D distances and the terrain-masked threat) times the
+//! height factor mu^delta, mu = 1 / (1 + km above the lowest layer allowed where it lands): the
+//! paper's "the lower the flight altitude, the better the penetration ability" (section 4.8.1).
+//! The moves allowed are exactly the 3D lattice's (`Space3d::allowed_move`), so that the
+//! colony's routes are routes of `optimal`'s space and the local improvement searches it.
+
+use crate::error::{Error, Result};
+use crate::executor::{Budget, Waypoints};
+use crate::geom::Point;
+use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode, static_weight};
+use crate::planner::search::Searched;
+use crate::space::{Refinable, StateSpace, cheapest_route};
+use crate::space3d::Space3d;
+use crate::world::{Footprint, World};
+use rayon::prelude::*;
+use std::any::Any;
+use std::sync::Arc;
+
+/// The colony's slot width over the 3D lattice: headings x layer changes must fit.
+pub const SLOTS_3D: usize = 128;
+
+/// Default of the height factor's exponent `delta`.
+pub const DEFAULT_DELTA: f64 = 1.0;
+
+/// The 3D lattice as the colony walks it.
+pub struct Colony3d<'a> {
+    space: &'a Space3d<'a>,
+    world: &'a World,
+    /// The key of the 3D set-up among the world's kept set-ups.
+    key: String,
+    cells: usize,
+    d: usize,
+    /// Layer changes per heading slot block: `2 max_climb + 1`.
+    width: usize,
+    max_climb: usize,
+    /// Per slot: its node offset and length (cells, 3D).
+    offsets: Vec<isize>,
+    lengths: Vec<f64>,
+    next: Vec<Vec<u8>>,
+    start_slots: Vec<u8>,
+    m_per_cell: f64,
+    delta: f64,
+}
+
+impl<'a> Colony3d<'a> {
+    /// The colony's view of `space` (made from `world` under the set-up named by `key`);
+    /// refused when its slots (headings x layer changes) are more than `SLOTS_3D`.
+    pub fn new(world: &'a World, space: &'a Space3d<'a>, key: String, delta: f64) -> Result<Self> {
+        let lattice = world.lattice();
+        let d = lattice.dirs.len();
+        let max_climb = (0..d).map(|k| space.climb(k)).max().unwrap_or(0);
+        let width = 2 * max_climb + 1;
+        if d * width > SLOTS_3D {
+            return Err(Error::limit(
+                &world.scenario().name,
+                "uav.altitude_step_m",
+                format!(
+                    "the colony's 3D moves are {d} headings x {width} layer changes = {} slots \
+                     (limit {SLOTS_3D}); use a larger altitude_step_m or a smaller \
+                     climb_angle_deg, or the planner `optimal`",
+                    d * width
+                ),
+            ));
+        }
+        let cells = lattice.cell_count();
+        let m_per_cell = space.cell_km() * 1000.0;
+        let step = space.layers.step;
+        let slot = |k: usize, dl: isize| (dl + max_climb as isize) as usize * d + k;
+        let mut offsets = vec![0isize; d * width];
+        let mut lengths = vec![1.0; d * width];
+        for k in 0..d {
+            for dl in -(max_climb as isize)..=max_climb as isize {
+                let s = slot(k, dl);
+                offsets[s] = dl * cells as isize + lattice.offsets[k];
+                lengths[s] = lattice.dir_len[k].hypot(dl as f64 * step / m_per_cell);
+            }
+        }
+        let slots_of = |dirs: &[u8]| -> Vec<u8> {
+            let mut out: Vec<u8> = dirs
+                .iter()
+                .flat_map(|&k| {
+                    let c = space.climb(k as usize) as isize;
+                    (-c..=c).map(move |dl| slot(k as usize, dl) as u8)
+                })
+                .collect();
+            out.sort_unstable();
+            out
+        };
+        let next = (0..d * width)
+            .map(|s| slots_of(&lattice.turns[s % d]))
+            .collect();
+        Ok(Colony3d {
+            space,
+            world,
+            key,
+            cells,
+            d,
+            width,
+            max_climb,
+            offsets,
+            lengths,
+            next,
+            start_slots: slots_of(&lattice.start_dirs),
+            m_per_cell,
+            delta,
+        })
+    }
+
+    /// The (cell, layer) of a node.
+    #[inline]
+    fn cell_layer(&self, node: usize) -> (usize, usize) {
+        (node % self.cells, node / self.cells)
+    }
+
+    /// The straight 3D distance from a node to the target, cells.
+    fn to_target(&self, cell: usize, layer: usize) -> f64 {
+        let lattice = self.world.lattice();
+        let (_, target) = self.space.end_cells();
+        let dz = (self.space.layers.z(layer) - self.space.layers.z(self.space.target_layer))
+            / self.m_per_cell;
+        lattice.point(cell).dist(lattice.point(target)).hypot(dz)
+    }
+
+    /// The lowest layer allowed above each cell (its ground plus the clearance), or the
+    /// layer count where none is.
+    fn floors(&self) -> Vec<usize> {
+        let lattice = self.world.lattice();
+        let layers = &self.space.layers;
+        (0..self.cells)
+            .map(|c| {
+                let p = lattice.point(c);
+                let ground = self.space.ground_at(p);
+                layers
+                    .lowest_above(ground, self.space.clearance_m())
+                    .unwrap_or(layers.count)
+            })
+            .collect()
+    }
+}
+
+impl Waypoints for Colony3d<'_> {
+    fn waypoint(&self, node: usize) -> Point {
+        self.world.lattice().point(node % self.cells)
+    }
+}
+
+/// The 3D lattice narrowed to the states over a corridor of cells, for the local improvement.
+pub struct Corridor3d<'a> {
+    colony: &'a Colony3d<'a>,
+    inside: Vec<bool>,
+}
+
+impl StateSpace for Corridor3d<'_> {
+    fn state_count(&self) -> usize {
+        self.colony.space.state_count()
+    }
+    fn start_states(&self, out: &mut Vec<(usize, f64)>) {
+        self.colony.space.start_states(out);
+        out.retain(|&(s, _)| self.inside[self.colony.space.cell(s)]);
+    }
+    fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
+        let from = out.len();
+        self.colony.space.successors(state, out);
+        let space = self.colony.space;
+        let mut kept = from;
+        for i in from..out.len() {
+            if self.inside[space.cell(out[i].0)] {
+                out[kept] = out[i];
+                kept += 1;
+            }
+        }
+        out.truncate(kept);
+    }
+    fn lower_bound(&self, state: usize) -> f64 {
+        self.colony.space.lower_bound(state)
+    }
+    fn start_lower_bound(&self) -> f64 {
+        self.colony.space.start_lower_bound()
+    }
+    fn is_goal(&self, state: usize) -> bool {
+        self.colony.space.is_goal(state)
+    }
+    fn start_waypoint(&self) -> Point {
+        self.colony.space.start_waypoint()
+    }
+    fn waypoint(&self, state: usize) -> Point {
+        StateSpace::waypoint(self.colony.space, state)
+    }
+}
+
+impl Refinable for Colony3d<'_> {
+    type Narrow<'b>
+        = Corridor3d<'b>
+    where
+        Self: 'b;
+
+    /// The route's 3D length in cells, as its slots' lengths add up.
+    fn route_length(&self, route: &[usize]) -> f64 {
+        let lattice = self.world.lattice();
+        route
+            .windows(2)
+            .map(|w| {
+                let ((a, la), (b, lb)) = (self.cell_layer(w[0]), self.cell_layer(w[1]));
+                let dz = (lb as f64 - la as f64) * self.space.layers.step / self.m_per_cell;
+                lattice.point(a).dist(lattice.point(b)).hypot(dz)
+            })
+            .sum()
+    }
+
+    fn around(&self, route: &[usize], radius: f64) -> Option<Corridor3d<'_>> {
+        let cells: Vec<usize> = route.iter().map(|&n| n % self.cells).collect();
+        let mut inside = vec![false; self.cells];
+        for c in crate::planner::lattice::corridor(self.world, &cells, radius) {
+            inside[c] = true;
+        }
+        let (start, target) = self.space.end_cells();
+        (inside[start] && inside[target]).then_some(Corridor3d {
+            colony: self,
+            inside,
+        })
+    }
+
+    fn route_of(narrow: &Corridor3d<'_>, states: &[usize]) -> (Vec<usize>, f64) {
+        let c = narrow.colony;
+        let (start, _) = c.space.end_cells();
+        let nodes: Vec<usize> = std::iter::once(c.space.start_layer * c.cells + start)
+            .chain(
+                states
+                    .iter()
+                    .map(|&s| c.space.layer(s) * c.cells + c.space.cell(s)),
+            )
+            .collect();
+        let length = c.route_length(&nodes);
+        (nodes, length)
+    }
+}
+
+impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
+    fn node_count(&self) -> usize {
+        self.cells * self.space.layer_count()
+    }
+
+    fn slot_count(&self) -> usize {
+        self.d * self.width
+    }
+
+    fn slot_offset(&self, slot: usize) -> isize {
+        self.offsets[slot]
+    }
+
+    fn slot_length(&self, slot: usize) -> f64 {
+        self.lengths[slot]
+    }
+
+    fn next_slots(&self, slot: usize) -> &[u8] {
+        &self.next[slot]
+    }
+
+    fn start_slots(&self) -> &[u8] {
+        &self.start_slots
+    }
+
+    fn start_node(&self) -> usize {
+        self.space.start_layer * self.cells + self.space.end_cells().0
+    }
+
+    fn target_node(&self) -> usize {
+        self.space.target_layer * self.cells + self.space.end_cells().1
+    }
+
+    fn default_max_steps(&self) -> usize {
+        let l = self.world.lattice();
+        4 * (l.cols + l.rows)
+    }
+
+    fn move_weights(
+        &self,
+        params: &AcoParams,
+        parallel: bool,
+        budget: &Budget,
+    ) -> Option<Vec<f32>> {
+        let powers = Powers::of(params);
+        let p_r = self.world.scenario().threat.detection_at_radius;
+        let slots = self.slot_count();
+        let nl = self.space.layer_count();
+        let floors = self.floors();
+        let d_max = (0..self.node_count())
+            .map(|n| {
+                let (c, l) = self.cell_layer(n);
+                self.to_target(c, l)
+            })
+            .fold(0.0, f64::max);
+        let step = self.space.layers.step;
+        let fill = |(node, out): (usize, &mut [f32])| {
+            let (cell, la) = self.cell_layer(node);
+            let g_i = self.to_target(cell, la);
+            for (slot, w) in out.iter_mut().enumerate() {
+                let (k, dl) = (
+                    slot % self.d,
+                    (slot / self.d) as isize - self.max_climb as isize,
+                );
+                let lb = la as isize + dl;
+                if lb < 0 || lb >= nl as isize {
+                    continue;
+                }
+                let lb = lb as usize;
+                let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
+                    continue;
+                };
+                let d_ij = self.lengths[slot];
+                let g_j = self.to_target(next, lb);
+                let eta = match params.heuristic {
+                    Heuristic::Original => 1.0 - g_j / d_max,
+                    Heuristic::Improved | Heuristic::Geodesic => 1.0 / (d_ij + g_j), // eq. (8)
+                    Heuristic::Progress => ((1.0 + (g_i - g_j) / d_ij).clamp(0.0, 2.0)) / 2.0,
+                };
+                // section 3 (2): lambda = 1 / (1 + T / P_r), T the masked threat on the move
+                let lambda = 1.0 / (1.0 + threat / p_r);
+                let above_km = lb.saturating_sub(floors[next]) as f64 * step / 1000.0;
+                let mu = 1.0 / (1.0 + above_km);
+                let weight =
+                    f64::from(powers.weight(eta, powers.lambda_term(lambda))) * mu.powf(self.delta);
+                *w = static_weight(weight);
+            }
+        };
+        let mut weights = vec![0f32; self.node_count() * slots];
+        if parallel {
+            weights.par_chunks_mut(slots).enumerate().for_each(fill);
+        } else {
+            weights.chunks_mut(slots).enumerate().for_each(fill);
+        }
+        (budget.spent().is_none()).then_some(weights)
+    }
+
+    fn reachable(&self, _params: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool> {
+        match cheapest_route(self.space, || !give_up()) {
+            Searched::Found(..) => Some(true),
+            Searched::NoPath => Some(false),
+            Searched::Stopped => None,
+        }
+    }
+
+    fn cached<T: Any + Send + Sync + Footprint>(
+        &self,
+        key: &str,
+        make: impl FnOnce() -> Option<T>,
+    ) -> Option<Arc<T>> {
+        World::cached(
+            self.world,
+            &format!("3D {} delta {:?}: {key}", self.key, self.delta),
+            make,
+        )
+    }
+
+    /// The layers folded: a cell's value is the sum over its layers'.
+    fn pheromone_map(&self, per_node: Vec<f64>) -> Vec<f64> {
+        let mut map = vec![0.0; self.cells];
+        for (n, v) in per_node.iter().enumerate() {
+            map[n % self.cells] += v;
+        }
+        map
+    }
+
+    fn altitude_m(&self, node: usize) -> Option<f64> {
+        Some(self.space.layers.z(node / self.cells))
+    }
+}
+
+/// The colony over the 3D lattice of a terrain scenario: refused in `weigh` radar mode (the 3D
+/// lattice has no moves into a radar's sight to weigh).
+pub fn check_params(params: &AcoParams) -> Result<()> {
+    if params.radar == RadarMode::Weigh {
+        return Err(Error::parameter(
+            "radar",
+            "over [terrain] the colony plans in 3D, where radar areas are where the radar sees \
+             the route and are always forbidden: use radar = \"forbid\"",
+        ));
+    }
+    Ok(())
+}
