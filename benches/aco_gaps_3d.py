@@ -39,9 +39,9 @@ def steps_per_s(scenario, seeds) -> float:
 
 def main() -> None:
     seeds = range(int(sys.argv[1]) if len(sys.argv) > 1 else 20)
-    print(
-        "| preset | optimum km | median gap | worst gap | median ms/plan | 3D steps/s | 2D steps/s |"
-    )
+    columns = ["preset", "optimum km", "median gap", "worst gap", "median ms/plan"]
+    columns += ["3D steps/s", "2D steps/s"]
+    print("| " + " | ".join(columns) + " |")
     print("|---|---|---|---|---|---|---|")
     for name in PRESETS:
         s = load_scenario(name)
