@@ -2,7 +2,7 @@
 at the paper's budget (50 ants x 200 iterations, the default `mmas` with its local improvement),
 the gap of each route to the 3D optimum (both lengths in 3D), and the colony's ant steps per
 second in 3D against the same colony on the preset's 2D twin (its [terrain] and altitude keys
-removed). Run: .venv/bin/python benches/aco_gaps_3d.py [seeds]"""
+removed), both over the whole plan's time (set-up, walk and local improvement). Run: .venv/bin/python benches/aco_gaps_3d.py [seeds]"""
 
 import statistics
 import sys
@@ -51,16 +51,23 @@ def main() -> None:
             t = time.perf_counter()
             r = antroute.plan(s, planner="aco", seed=seed)
             dt = time.perf_counter() - t
-            assert r.feasible, (name, seed)
-            gaps.append(r.length_km / best - 1)
+            if r.status == "found":
+                assert r.feasible, (name, seed)  # plan() has checked it in 3D
+                gaps.append(r.length_km / best - 1)
             ms.append(1e3 * dt)
             steps += r.steps_total
             seconds += dt
         flat = steps_per_s(flat_twin(name), seeds)
+        if gaps:
+            median, worst = (f"{100 * statistics.median(gaps):.2f} %", f"{100 * max(gaps):.2f} %")
+        else:
+            median = worst = "n/a"
+        missed = len(seeds) - len(gaps)
+        if missed:
+            worst += f" ({missed} of {len(seeds)} seeds: no route)"
         print(
-            f"| {name} | {best:.2f} | {100 * statistics.median(gaps):.2f} % | "
-            f"{100 * max(gaps):.2f} % | {statistics.median(ms):.0f} | {steps / seconds:,.0f} | "
-            f"{flat:,.0f} |"
+            f"| {name} | {best:.2f} | {median} | {worst} | {statistics.median(ms):.0f} | "
+            f"{steps / seconds:,.0f} | {flat:,.0f} |"
         )
 
 
