@@ -2,7 +2,8 @@
 at the paper's budget (50 ants x 200 iterations, the default `mmas` with its local improvement),
 the gap of each route to the 3D optimum (both lengths in 3D), and the colony's ant steps per
 second in 3D against the same colony on the preset's 2D twin (its [terrain] and altitude keys
-removed), both over the whole plan's time (set-up, walk and local improvement). Run: .venv/bin/python benches/aco_gaps_3d.py [seeds]"""
+removed), both over the whole plan's time (set-up, walk and local improvement).
+Run: .venv/bin/python benches/aco_gaps_3d.py [seeds]"""
 
 import statistics
 import sys
