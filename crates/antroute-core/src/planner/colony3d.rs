@@ -35,6 +35,8 @@ pub struct Colony3d<'a> {
     /// Layer changes per heading slot block: `2 max_climb + 1`.
     width: usize,
     max_climb: usize,
+    /// Per heading: the most layers a colony move along it changes.
+    climb: Vec<usize>,
     /// Per slot: its node offset and length (cells, 3D).
     offsets: Vec<isize>,
     lengths: Vec<f64>,
@@ -45,25 +47,19 @@ pub struct Colony3d<'a> {
 }
 
 impl<'a> Colony3d<'a> {
-    /// The colony's view of `space` (made from `world` under the set-up named by `key`);
-    /// refused when its slots (headings x layer changes) are more than `SLOTS_3D`.
-    pub fn new(world: &'a World, space: &'a Space3d<'a>, key: String, delta: f64) -> Result<Self> {
+    /// The colony's view of `space` (made from `world` under the set-up named by `key`). Its
+    /// slots (headings x layer changes) fit `SLOTS_3D`: a move climbs or descends at most
+    /// `(SLOTS_3D / headings - 1) / 2` layers (3 with 16 headings), fewer where the lattice
+    /// allows fewer.
+    pub fn new(world: &'a World, space: &'a Space3d<'a>, key: String, delta: f64) -> Self {
         let lattice = world.lattice();
         let d = lattice.dirs.len();
-        let max_climb = (0..d).map(|k| space.climb(k)).max().unwrap_or(0);
+        // the colony's layer changes per move fit its slot width: beyond it an ant climbs in
+        // more moves (the local improvement searches the lattice's every move)
+        let cap = (SLOTS_3D / d).saturating_sub(1) / 2;
+        let climb: Vec<usize> = (0..d).map(|k| space.climb(k).min(cap)).collect();
+        let max_climb = climb.iter().copied().max().unwrap_or(0);
         let width = 2 * max_climb + 1;
-        if d * width > SLOTS_3D {
-            return Err(Error::limit(
-                &world.scenario().name,
-                "uav.altitude_step_m",
-                format!(
-                    "the colony's 3D moves are {d} headings x {width} layer changes = {} slots \
-                     (limit {SLOTS_3D}); use a larger altitude_step_m or a smaller \
-                     climb_angle_deg, or the planner `optimal`",
-                    d * width
-                ),
-            ));
-        }
         let cells = lattice.cell_count();
         let m_per_cell = space.cell_km() * 1000.0;
         let step = space.layers.step;
@@ -81,7 +77,7 @@ impl<'a> Colony3d<'a> {
             let mut out: Vec<u8> = dirs
                 .iter()
                 .flat_map(|&k| {
-                    let c = space.climb(k as usize) as isize;
+                    let c = climb[k as usize] as isize;
                     (-c..=c).map(move |dl| slot(k as usize, dl) as u8)
                 })
                 .collect();
@@ -91,7 +87,8 @@ impl<'a> Colony3d<'a> {
         let next = (0..d * width)
             .map(|s| slots_of(&lattice.turns[s % d]))
             .collect();
-        Ok(Colony3d {
+        let start_slots = slots_of(&lattice.start_dirs);
+        Colony3d {
             space,
             world,
             key,
@@ -99,13 +96,20 @@ impl<'a> Colony3d<'a> {
             d,
             width,
             max_climb,
+            climb,
             offsets,
             lengths,
             next,
-            start_slots: slots_of(&lattice.start_dirs),
+            start_slots,
             m_per_cell,
             delta,
-        })
+        }
+    }
+
+    /// Whether the colony's moves along heading `k` include the layer change `dl`.
+    #[inline]
+    fn next_has(&self, k: usize, dl: isize) -> bool {
+        dl.unsigned_abs() <= self.climb[k]
     }
 
     /// The (cell, layer) of a node.
@@ -302,7 +306,7 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                     (slot / self.d) as isize - self.max_climb as isize,
                 );
                 let lb = la as isize + dl;
-                if lb < 0 || lb >= nl as isize {
+                if lb < 0 || lb >= nl as isize || !self.next_has(k, dl) {
                     continue;
                 }
                 let lb = lb as usize;

@@ -214,7 +214,7 @@ fn plan_3d(
     let space = crate::space3d::Space3d::new(world, setup)?;
     let key = format!("{:?} {:?}", setup.params, setup.antenna_m);
     let delta = params.delta.unwrap_or(DEFAULT_DELTA);
-    let colony = Colony3d::new(world, &space, key, delta)?;
+    let colony = Colony3d::new(world, &space, key, delta);
     let mut params = params;
     params.delta = Some(delta);
     plan_over::<Colony3d<'_>, SLOTS_3D>(&colony, params, seed, observer, started)
