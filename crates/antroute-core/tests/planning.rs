@@ -134,7 +134,7 @@ fn enclosed_target_gives_no_path_at_once() {
     assert_eq!(r.path_source, None);
     assert!(r.waypoints.is_empty());
     assert!(r.to_json().contains(r#""termination":"unreachable""#));
-    planner::certify(&world, &mut r);
+    planner::certify(&world, &mut r).unwrap();
     assert_eq!(r.optimal_length_km, None);
     assert_eq!(r.optimal_status, Some(Status::NoPath));
     assert!(r.to_json().contains(r#""optimal_status":"no_path""#));
@@ -265,7 +265,7 @@ fn bad_parameters_name_the_field() {
     );
     assert_eq!(
         err(json!({"alhpa": 2})),
-        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: variant, ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, pheromone, refine, restart_after, p_best, best_so_far_every, prune_dead_ends, max_steps, time_limit_s, threads)"
+        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: variant, ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, pheromone, refine, restart_after, p_best, best_so_far_every, prune_dead_ends, max_steps, time_limit_s, threads, delta)"
     );
     assert!(
         err(json!({"heuristic": "best"}))
