@@ -211,10 +211,18 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
 
     The legend stands beside the map; the route's label says when it is the local search's
     refinement of the colony's route. A result without a route to an unreachable target is
-    drawn as the bare map, titled ``no route: the target cannot be reached``. Returns the
-    matplotlib figure.
+    drawn as the bare map, titled ``no route: the target cannot be reached``. A scenario with
+    terrain is drawn over its hillshade, with the vertical profile below
+    (:func:`antroute.plot_terrain.plot_terrain_result`). Returns the matplotlib figure.
     """
     scenario = _scenario_dict(result)
+    if scenario.get("terrain") is not None:
+        from antroute.plot_terrain import plot_terrain_result
+
+        source = result.source_scenario
+        return plot_terrain_result(
+            result, path, source.ground_heights(), source.masking_altitudes()
+        )
     unreachable = is_unreachable(result)
     fig, ax = new_figure(path, (7.5, 6.5))
     # an unreachable target's pheromone is whatever the colony started with: not drawn

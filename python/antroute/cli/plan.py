@@ -4,6 +4,7 @@ Options map onto `antroute.api.plan`'s parameters; the summary only reads the re
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from typing import Any
 
@@ -96,6 +97,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     pl.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     pl.add_argument("--plot", metavar="PATH", help="draw the route to a PNG file")
+    pl.add_argument(
+        "--plot3d", metavar="PATH", help="draw a 3D view of a terrain route to a PNG file"
+    )
     add_export_option(pl, "the route")
     pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_debug_option(pl)
@@ -160,6 +164,19 @@ def run(args: argparse.Namespace) -> int:
             plot_result(result, args.plot)
         except OSError as e:
             raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
+    if args.plot3d:
+        from antroute.plot_terrain import plot_3d
+
+        source = result.source_scenario
+        if json.loads(source.to_json()).get("terrain") is None:
+            raise OutputError(
+                f"{args.plot3d}: --plot3d draws routes over terrain; the scenario has no "
+                "[terrain] (use --plot)"
+            )
+        try:
+            plot_3d(result, args.plot3d, source.ground_heights())
+        except OSError as e:
+            raise OutputError(f"{args.plot3d}: cannot write the plot: {e.strerror or e}") from e
     if not args.quiet:
         # with the JSON on stdout, the summary goes to stderr
         print(_summary(result), file=sys.stderr if to_stdout else sys.stdout)

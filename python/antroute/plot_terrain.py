@@ -1,0 +1,263 @@
+"""Figures of routes over terrain (issue 16): the map with hillshade and contours, each radar's
+area at the route's altitude, the route coloured by its height above ground, and the vertical
+profile (terrain, route, each radar's masking altitude along the track); and a 3D view.
+
+The terrain and the masking altitudes come from the core (`Scenario.ground_heights()`,
+`Scenario.masking_altitudes()`); everything here only draws them. matplotlib is imported only
+when a figure is drawn."""
+
+from __future__ import annotations
+
+import itertools
+import os
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from antroute.api import PlanResult
+
+#: Samples per cell along the track of the profile.
+PROFILE_SAMPLES_PER_CELL = 8
+
+
+def bilinear(grid: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Values of `grid` (rows x cols, row 0 south, point (i, j) at grid index (j, i)) at
+    fractional grid coordinates, bilinear, clamped to the grid (the core's convention: the edge
+    values continue beyond it). Infinite values stay infinite where any corner is."""
+    rows, cols = grid.shape
+    x = np.clip(np.asarray(x, dtype=float), 0, cols - 1)
+    y = np.clip(np.asarray(y, dtype=float), 0, rows - 1)
+    i0 = np.minimum(np.floor(x).astype(int), max(cols - 2, 0))
+    j0 = np.minimum(np.floor(y).astype(int), max(rows - 2, 0))
+    i1 = np.minimum(i0 + 1, cols - 1)
+    j1 = np.minimum(j0 + 1, rows - 1)
+    fx, fy = x - i0, y - j0
+    a, b = grid[j0, i0], grid[j0, i1]
+    c, d = grid[j1, i0], grid[j1, i1]
+    with np.errstate(invalid="ignore"):
+        low = a + (b - a) * fx
+        high = c + (d - c) * fx
+        out = low + (high - low) * fy
+    corners_inf = ~np.isfinite(a) | ~np.isfinite(b) | ~np.isfinite(c) | ~np.isfinite(d)
+    return np.where(corners_inf, np.inf, out)
+
+
+def track(waypoints: list[list[float]], per_cell: int = PROFILE_SAMPLES_PER_CELL) -> np.ndarray:
+    """Points along a polyline (cells), at most 1 / per_cell apart, with the distance flown
+    (cells) of each: an (n, 3) array of x, y, s. Each waypoint is a sample."""
+    pts = np.asarray(waypoints, dtype=float)
+    out = [np.array([[pts[0, 0], pts[0, 1], 0.0]])]
+    flown = 0.0
+    for a, b in itertools.pairwise(pts):
+        length = float(np.hypot(*(b - a)))
+        n = max(1, int(np.ceil(length * per_cell)))
+        t = np.arange(1, n + 1) / n
+        seg = a + (b - a) * t[:, None]
+        out.append(np.column_stack([seg, flown + length * t]))
+        flown += length
+    return np.concatenate(out)
+
+
+def _extent(scenario: dict[str, Any]) -> tuple[list[float], float, tuple[float, float]]:
+    m = scenario["map"]
+    km = m["cell_km"]
+    cols, rows = m["cells"]
+    ox, oy = m.get("origin") or [-(cols // 2), -(rows // 2)]
+    extent = [(ox - 0.5) * km, (ox + cols - 0.5) * km, (oy - 0.5) * km, (oy + rows - 0.5) * km]
+    return extent, km, (ox, oy)
+
+
+def draw_terrain(ax: Any, scenario: dict[str, Any], ground: np.ndarray) -> Any:
+    """Hillshade and contours of the ground (m, rows x cols at the grid points) on map axes in
+    km; returns the shaded image (for a colour bar of height)."""
+    from matplotlib.colors import LightSource
+
+    extent, km, _ = _extent(scenario)
+    ls = LightSource(azdeg=315, altdeg=45)
+    cmap = _terrain_cmap()
+    lo, hi = float(np.min(ground)), float(np.max(ground))
+    span = hi - lo if hi > lo else 1.0
+    # matplotlib's "terrain" map starts with sea blues: start the land below them
+    vmin = lo - 0.3 * span
+    cell_m = km * 1e3
+    rgb = ls.shade(ground, cmap=cmap, vert_exag=2.0, dx=cell_m, dy=cell_m, blend_mode="overlay",
+                   vmin=vmin, vmax=hi if hi > lo else lo + 1.0)  # fmt: skip
+    image = ax.imshow(rgb, origin="lower", extent=extent, interpolation="bilinear")
+    image.set_cmap(cmap)
+    image.set_clim(vmin, hi if hi > lo else lo + 1.0)
+    xs = np.linspace(extent[0] + 0.5 * km, extent[1] - 0.5 * km, ground.shape[1])
+    ys = np.linspace(extent[2] + 0.5 * km, extent[3] - 0.5 * km, ground.shape[0])
+    if hi > lo:
+        cs = ax.contour(xs, ys, ground, levels=10, colors="0.25", linewidths=0.5, alpha=0.7)
+        ax.clabel(cs, fontsize=6, fmt="%d m")
+    return image
+
+
+def _terrain_cmap() -> Any:
+    import matplotlib
+
+    return matplotlib.colormaps["terrain"]
+
+
+def radar_area_at(
+    scenario: dict[str, Any], ground: np.ndarray, masks: np.ndarray, radar: int, altitude_m: float
+) -> np.ndarray:
+    """Where radar `radar` detects a UAV at `altitude_m` (AMSL): within its detection radius
+    by the 3D slant distance from its antenna and above its masking altitude. A bool array of
+    the grid points."""
+    _, km, (ox, oy) = _extent(scenario)
+    rd = scenario["radar"][radar]
+    rows, cols = ground.shape
+    cx, cy = rd["center"]
+    gi, gj = cx - ox, cy - oy
+    antenna = float(bilinear(ground, np.array([gi]), np.array([gj]))[0]) + rd.get("height_m", 10)
+    jj, ii = np.mgrid[0:rows, 0:cols]
+    horizontal_km = np.hypot(ii - gi, jj - gj) * km
+    slant_km = np.hypot(horizontal_km, (altitude_m - antenna) / 1e3)
+    return (slant_km <= rd["radius"] * km) & (altitude_m >= masks[radar])
+
+
+def plot_terrain_result(
+    result: PlanResult,
+    path: str | os.PathLike[str] | None,
+    ground: np.ndarray,
+    masks: np.ndarray,
+) -> Any:
+    """The map (terrain, radar areas at the route's median altitude, the 2D model's circles
+    dashed, the route coloured by height above ground) over the vertical profile (terrain, the
+    route's altitude, each radar's masking altitude where it reaches the track)."""
+    from matplotlib.collections import LineCollection
+
+    from antroute.plot import _scenario_dict, new_figure
+
+    scenario = _scenario_dict(result)
+    extent, km, (_ox, _oy) = _extent(scenario)
+    fig, _ = new_figure(path, (8.0, 10.0))
+    fig.clf()
+    grid = fig.add_gridspec(2, 1, height_ratios=[3, 1.3])
+    ax = fig.add_subplot(grid[0])
+    prof = fig.add_subplot(grid[1])
+    image = draw_terrain(ax, scenario, ground)
+    fig.colorbar(image, ax=ax, shrink=0.7, pad=0.02, label="terrain (m)")
+    d = result.to_dict()
+    alts = d.get("altitudes_m") or []
+    level = float(np.median(alts)) if alts else float(np.max(ground))
+    xs = np.linspace(extent[0] + 0.5 * km, extent[1] - 0.5 * km, ground.shape[1])
+    ys = np.linspace(extent[2] + 0.5 * km, extent[3] - 0.5 * km, ground.shape[0])
+    from matplotlib.patches import Circle
+
+    for r, rd in enumerate(scenario.get("radar", [])):
+        area = radar_area_at(scenario, ground, masks, r, level).astype(float)
+        if area.any():
+            ax.contourf(xs, ys, area, levels=[0.5, 1.5], colors=["red"], alpha=0.45)
+            ax.contour(xs, ys, area, levels=[0.5], colors=["darkred"], linewidths=1.0)
+        cx, cy = rd["center"]
+        ax.add_patch(Circle((cx * km, cy * km), rd["radius"] * km, fill=False, linestyle="--",
+                            edgecolor="0.1", linewidth=0.9,
+                            label="radar circle of the 2D model" if r == 0 else None))  # fmt: skip
+        ax.plot(cx * km, cy * km, "+", color="k", markersize=7)
+    ax.plot([], [], "s", color="red", alpha=0.45, label=f"radar area at {level:.0f} m (median)")
+    if result.waypoints:
+        pts = np.asarray(result.waypoints_km, dtype=float)
+        agl = np.asarray(d.get("agl_m") or np.zeros(len(pts)), dtype=float)
+        segs = np.stack([pts[:-1], pts[1:]], axis=1)
+        lc = LineCollection(segs, cmap="viridis", linewidths=2.5, zorder=4)
+        lc.set_array((agl[:-1] + agl[1:]) / 2 if len(agl) == len(pts) else np.zeros(len(segs)))
+        ax.add_collection(lc)
+        fig.colorbar(lc, ax=ax, shrink=0.7, pad=0.08, label="route height above ground (m)")
+    sx, sy = scenario["start"]
+    tx, ty = scenario["target"]
+    ax.plot(sx * km, sy * km, "^", color="tab:green", markersize=11, label="start", zorder=5)
+    ax.plot(tx * km, ty * km, "*", color="tab:red", markersize=15, label="target", zorder=5)
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("east (km)")
+    ax.set_ylabel("north (km)")
+    ax.legend(loc="upper left", fontsize=7, framealpha=0.85)
+    verdict = "feasible" if d.get("feasible") else "INFEASIBLE"
+    if result.status == "found":
+        detail = f"{result.length_km:.1f} km, {verdict}"
+    else:
+        detail = "no route found"
+    ax.set_title(f"{result.scenario} ({result.planner}): {detail}", fontsize=10)
+    draw_profile(prof, scenario, ground, masks, result.waypoints, alts)
+    fig.tight_layout()
+    if path is not None:
+        import matplotlib.pyplot as plt
+
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+    return fig
+
+
+def draw_profile(
+    ax: Any,
+    scenario: dict[str, Any],
+    ground: np.ndarray,
+    masks: np.ndarray,
+    waypoints: list[list[float]],
+    altitudes_m: list[float],
+) -> None:
+    """The vertical profile along the route: terrain (filled), the route's altitude (straight
+    between waypoints, as flown), and each radar's masking altitude where it reaches."""
+    _, km, (ox, oy) = _extent(scenario)
+    ax.set_xlabel("distance flown (km)")
+    ax.set_ylabel("altitude (m)")
+    if not waypoints:
+        return
+    samples = track(waypoints)
+    gx, gy = samples[:, 0] - ox, samples[:, 1] - oy
+    s_km = samples[:, 2] * km
+    terrain = bilinear(ground, gx, gy)
+    ax.fill_between(s_km, np.min(terrain) - 50, terrain, color="tan", alpha=0.8, label="terrain")
+    if altitudes_m and len(altitudes_m) == len(waypoints):
+        flown = [0.0]
+        for a, b in itertools.pairwise(waypoints):
+            flown.append(flown[-1] + float(np.hypot(b[0] - a[0], b[1] - a[1])))
+        ax.plot(np.asarray(flown) * km, altitudes_m, "-o", color="tab:blue", markersize=2,
+                linewidth=1.8, label="route")  # fmt: skip
+    colours = ["tab:red", "tab:purple", "tab:orange", "tab:brown", "tab:pink"]
+    for r in range(masks.shape[0]):
+        mask = bilinear(masks[r], gx, gy)
+        if np.isfinite(mask).any():
+            ax.plot(s_km, np.where(np.isfinite(mask), mask, np.nan), "--", linewidth=1,
+                    color=colours[r % len(colours)], label=f"radar {r} sees above")  # fmt: skip
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
+    ax.set_xlim(0, float(s_km[-1]) or 1.0)
+
+
+def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.ndarray) -> Any:
+    """A 3D view of the terrain (surface) and the route (line), matplotlib's mplot3d."""
+    from antroute.plot import _scenario_dict, new_figure
+
+    scenario = _scenario_dict(result)
+    _, km, (ox, oy) = _extent(scenario)
+    fig, _ = new_figure(path, (9.0, 7.0))
+    fig.clf()
+    ax = fig.add_subplot(projection="3d")
+    rows, cols = ground.shape
+    gx, gy = np.meshgrid((ox + np.arange(cols)) * km, (oy + np.arange(rows)) * km)
+    step = max(1, max(rows, cols) // 120)
+    lo, hi = float(np.min(ground)), float(np.max(ground))
+    span = hi - lo if hi > lo else 1.0
+    ax.plot_surface(gx[::step, ::step], gy[::step, ::step], ground[::step, ::step],
+                    cmap=_terrain_cmap(), vmin=lo - 0.3 * span, vmax=lo + span, linewidth=0,
+                    antialiased=False, alpha=0.85)  # fmt: skip
+    d = result.to_dict()
+    alts = d.get("altitudes_m") or []
+    if result.waypoints and len(alts) == len(result.waypoints):
+        pts = np.asarray(result.waypoints_km, dtype=float)
+        ax.plot(pts[:, 0], pts[:, 1], alts, "-", color="tab:red", linewidth=2.2, label="route")
+        ax.legend(loc="upper left", fontsize=8)
+    ax.set_xlabel("east (km)")
+    ax.set_ylabel("north (km)")
+    ax.set_zlabel("altitude (m)")
+    ax.set_title(f"{result.scenario} ({result.planner})", fontsize=10)
+    if path is not None:
+        import matplotlib.pyplot as plt
+
+        fig.savefig(path, dpi=110, bbox_inches="tight")
+        plt.close(fig)
+    return fig
