@@ -82,7 +82,9 @@ def test_a_terrain_route_is_drawn_over_its_terrain_with_its_profile(valley, tmp_
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "antroute.cli", *args], capture_output=True, text=True)
+    return subprocess.run(
+        [sys.executable, "-m", "antroute.cli", *args], capture_output=True, text=True
+    )
 
 
 def test_the_cli_draws_terrain_plots_and_refuses_plot3d_without_terrain(tmp_path):
