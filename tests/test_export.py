@@ -127,8 +127,9 @@ def test_csv_rows_and_every_point(geo_result, tmp_path):
     export.export(geo_result, "csv", path, every_point=True)
     rows = list(csv.DictReader(path.open()))
     assert len(rows) == len(geo_result.waypoints)
-    assert list(rows[0]) == ["index", "x", "y", "x_km", "y_km", "lat", "lon", "heading_deg",
-                             "turn_radius_km", "path", "feasible", "note"]  # fmt: skip
+    assert list(rows[0]) == ["index", "x", "y", "x_km", "y_km", "lat", "lon", "alt_m", "agl_m",
+                             "heading_deg", "turn_radius_km", "path", "feasible",
+                             "note"]  # fmt: skip
     assert {(r["path"], r["feasible"], r["turn_radius_km"]) for r in rows} == {
         ("lattice", "true", "")
     }

@@ -34,6 +34,8 @@ DEFAULT_MAX_DEVIATION_M = 10.0
 MAX_DEVIATION_RANGE_M = (0.1, 10_000.0)
 #: MAVLink: MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT, fixed wing, PX4
 NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE, FIXED_WING, PX4 = 16, 0, 3, 1, 12
+#: MAVLink: MAV_FRAME_GLOBAL_TERRAIN_ALT (altitude above the terrain)
+FRAME_TERRAIN = 10
 #: A heading in the file may differ from the one its waypoints give by this much, degrees.
 HEADING_TOLERANCE_DEG = 1e-6
 
@@ -61,6 +63,9 @@ class Mission:
     max_deviation_m: float | None
     note: str
     frame: GeoFrame | None = field(default=None, repr=False)
+    #: 3D routes: the altitude (m above sea level) of every point of `line`; each of `points`
+    #: then also has `alt_m` and `agl_m` (m above the ground, by the independent checker)
+    line_alt_m: list[float] | None = None
 
 
 def _result_dict(result: Any) -> Any:
@@ -252,6 +257,31 @@ def waypoint_indices(result: dict[str, Any], every_point: bool = False) -> list[
     return [0] + [i for i in range(1, n - 1) if abs(h[i] - h[i - 1]) > 1e-9] + [n - 1]
 
 
+def waypoint_indices_3d(
+    route: list[tuple[float, float]], altitudes: list[float], cell_km: float
+) -> list[int]:
+    """Indices of the exported waypoints of a 3D route: start, every change of heading or of
+    climb rate (so that the straight 3D legs between them are the route's own), target."""
+
+    def leg(i: int) -> tuple[float, float, float]:
+        (x0, y0), (x1, y1) = route[i], route[i + 1]
+        dx, dy = (x1 - x0) * cell_km * 1e3, (y1 - y0) * cell_km * 1e3
+        dz = altitudes[i + 1] - altitudes[i]
+        n = math.sqrt(dx * dx + dy * dy + dz * dz) or 1.0
+        return dx / n, dy / n, dz / n
+
+    n = len(route)
+    if n <= 2:
+        return list(range(n))
+    keep = [0]
+    for i in range(1, n - 1):
+        a, b = leg(i - 1), leg(i)
+        if max(abs(u - v) for u, v in zip(a, b, strict=True)) > 1e-9:
+            keep.append(i)
+    keep.append(n - 1)
+    return keep
+
+
 def _escape_controls(text: str) -> str:
     """Control characters (and others no XML 1.0 document may hold) as visible \\x.. escapes."""
     return re.sub(
@@ -336,7 +366,10 @@ def prepare(
         raise _fail(source, "--path trajectory", "a 3D route (over [terrain]) exports its lattice "
                     "path only: use --path lattice")  # fmt: skip
     if path == "lattice":
-        keep = waypoint_indices({"waypoints": route}, every_point)
+        if altitudes is not None and not every_point:
+            keep = waypoint_indices_3d(route, altitudes, km)
+        else:
+            keep = waypoint_indices({"waypoints": route}, every_point)
         pts = [route[i] for i in keep]
         if altitudes is not None:
             kept_altitudes = [altitudes[i] for i in keep]
@@ -381,6 +414,10 @@ def prepare(
     headings = _headings(pts)
     for k, p in enumerate(points):
         p["heading_deg"] = headings[min(k, len(headings) - 1)]
+    if kept_altitudes is not None:
+        # the independent checker's heights above ground of the exported points
+        for p, alt, agl in zip(points, kept_altitudes, exported["agl_m"], strict=True):
+            p["alt_m"], p["agl_m"] = float(alt), float(agl)
     feasible = not violations
     if not feasible and not allow_infeasible:
         _refuse(source, violations)
@@ -396,7 +433,7 @@ def prepare(
         scenario=definition, planner=planner, path=path, points=points,
         length_km=exported["length_km"], feasible=feasible, violations=violations,
         line=route if path == "lattice" else pts, max_deviation_m=deviation, note=note,
-        frame=frame,
+        frame=frame, line_alt_m=altitudes if path == "lattice" else None,
     )  # fmt: skip
     if frame is not None:
         for p in points:
@@ -427,21 +464,42 @@ def _radius_km(m: Mission, p: dict[str, Any]) -> float | None:
     return None if r is None else r * m.scenario["map"]["cell_km"]
 
 
+def _mav_frame(m: Mission, frame: GeoFrame) -> int:
+    """The MAVLink frame of the mission's altitudes: a 3D route's are above sea level (frame 0),
+    or above the terrain (frame 10) with `map.alt_reference = "terrain"`; a 2D route flies the
+    cruise altitude in the frame `map.alt_reference` names."""
+    if frame.alt_reference == "terrain":
+        return FRAME_TERRAIN
+    if m.line_alt_m is not None or frame.alt_reference == "amsl":
+        return FRAME_GLOBAL
+    return FRAME_RELATIVE
+
+
+def _altitude(m: Mission, frame: GeoFrame, p: dict[str, Any]) -> float:
+    """A waypoint's altitude in the mission's frame (`_mav_frame`)."""
+    if "alt_m" not in p:
+        return frame.cruise_alt_m
+    return p["agl_m"] if frame.alt_reference == "terrain" else p["alt_m"]
+
+
 def to_qgc_plan(m: Mission) -> str:
     """A QGroundControl `.plan` file: the mission, radar areas as exclusion circles and no-fly
     zones as exclusion polygons of its geofence; an `antroute` member says which path it is,
     whether it is feasible, and the turn radius at each item."""
     frame = _need_frame(m)
     s = m.scenario
-    alt = frame.cruise_alt_m
-    mav_frame = FRAME_RELATIVE if frame.alt_reference == "relative" else FRAME_GLOBAL
-    items = [
-        {"type": "SimpleItem", "command": NAV_WAYPOINT, "frame": mav_frame,
-         "params": [0, _acceptance_m(m), 0, None, p["lat"], p["lon"], alt], "doJumpId": k + 1,
-         "autoContinue": True, "Altitude": alt,
-         "AltitudeMode": 1 if mav_frame == FRAME_RELATIVE else 2, "AMSLAltAboveTerrain": None}
-        for k, p in enumerate(m.points)
-    ]  # fmt: skip
+    mav_frame = _mav_frame(m, frame)
+    # QGroundControl's AltitudeMode: 1 relative, 2 AMSL, 4 terrain frame
+    qgc_mode = {FRAME_RELATIVE: 1, FRAME_GLOBAL: 2, FRAME_TERRAIN: 4}[mav_frame]
+    items = []
+    for k, p in enumerate(m.points):
+        alt = _altitude(m, frame, p)
+        items.append(
+            {"type": "SimpleItem", "command": NAV_WAYPOINT, "frame": mav_frame,
+             "params": [0, _acceptance_m(m), 0, None, p["lat"], p["lon"], alt], "doJumpId": k + 1,
+             "autoContinue": True, "Altitude": alt, "AltitudeMode": qgc_mode,
+             "AMSLAltAboveTerrain": p.get("alt_m") if mav_frame == FRAME_TERRAIN else None}
+        )  # fmt: skip
     circles = [
         {"circle": {"center": list(frame.to_latlon(*rd["center"])),
                     "radius": rd["radius"] * frame.cell_km * 1e3},
@@ -485,7 +543,7 @@ def to_wpl(m: Mission) -> str:
     comment) with the mission's note, home as item 0, then one waypoint per line, 12
     tab-separated fields (index, current, frame, command, p1-p4, lat, lon, alt, autocontinue)."""
     frame = _need_frame(m)
-    mav_frame = FRAME_RELATIVE if frame.alt_reference == "relative" else FRAME_GLOBAL
+    mav_frame = _mav_frame(m, frame)
     lines = ["QGC WPL 110", "# " + _escape_controls(m.note)]
     home = m.points[0]
     fields = [0, 1, FRAME_GLOBAL, NAV_WAYPOINT, 0, 0, 0, 0]
@@ -494,24 +552,28 @@ def to_wpl(m: Mission) -> str:
     for k, p in enumerate(m.points, 1):
         lines.append("\t".join(map(str, [k, 0, mav_frame, NAV_WAYPOINT, 0, accept, 0, 0,
                                          f"{p['lat']:.8f}", f"{p['lon']:.8f}",
-                                         f"{frame.cruise_alt_m:g}", 1])))  # fmt: skip
+                                         f"{_altitude(m, frame, p):g}", 1])))  # fmt: skip
     return "\n".join(lines) + "\n"
 
 
 def _features(m: Mission, frame: GeoFrame) -> list[dict]:
     s = m.scenario
     route = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in m.line)]
+    if m.line_alt_m is not None:  # RFC 7946 positions with a third element: metres AMSL
+        route = [[*pos, alt] for pos, alt in zip(route, m.line_alt_m, strict=True)]
     feats = [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": route},
               "properties": {"kind": "route", "path": m.path, "planner": m.planner,
                              "length_km": m.length_km, "feasible": m.feasible, "note": m.note,
                              "violations": m.violations,
                              "max_deviation_m": m.max_deviation_m}}]  # fmt: skip
     for p in m.points:
-        feats.append({"type": "Feature",
-                      "geometry": {"type": "Point", "coordinates": [p["lon"], p["lat"]]},
-                      "properties": {"kind": "waypoint", "index": p["index"],
-                                     "heading_deg": p["heading_deg"],
-                                     "turn_radius_km": _radius_km(m, p)}})  # fmt: skip
+        position = [p["lon"], p["lat"]] + ([p["alt_m"]] if "alt_m" in p else [])
+        props = {"kind": "waypoint", "index": p["index"], "heading_deg": p["heading_deg"],
+                 "turn_radius_km": _radius_km(m, p)}  # fmt: skip
+        if "agl_m" in p:
+            props["agl_m"] = p["agl_m"]
+        feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": position},
+                      "properties": props})  # fmt: skip
     for i, rd in enumerate(s.get("radar", [])):
         ring = [[lon, lat] for lat, lon in frame.circle(*rd["center"], rd["radius"])]
         # RFC 7946: exterior rings counter-clockwise (the circle is drawn so)
@@ -546,12 +608,15 @@ def to_kml(m: Mission) -> str:
     mission's note."""
     frame = _need_frame(m)
     alt = frame.cruise_alt_m
-    mode = "relativeToGround" if frame.alt_reference == "relative" else "absolute"
+    three_d = m.line_alt_m is not None
+    # a 3D route's altitudes are above sea level: KML's absolute mode
+    mode = "absolute" if three_d or frame.alt_reference == "amsl" else "relativeToGround"
 
     def coords(points: list) -> str:
         return " ".join(f"{lon:.8f},{lat:.8f},{a:g}" for lat, lon, a in points)
 
-    route = [(*frame.to_latlon(x, y), alt) for x, y in m.line]
+    line_alt = m.line_alt_m if m.line_alt_m is not None else [alt] * len(m.line)
+    route = [(*frame.to_latlon(x, y), a) for (x, y), a in zip(m.line, line_alt, strict=True)]
     name = m.path + ("" if m.feasible else " (NOT FEASIBLE)")
     parts = [
         '<?xml version="1.0" encoding="UTF-8"?>',
@@ -570,7 +635,8 @@ def to_kml(m: Mission) -> str:
         data = ("" if radius is None else '<ExtendedData><Data name="turn_radius_km"><value>'
                 f"{radius:.6f}</value></Data></ExtendedData>")  # fmt: skip
         parts.append(f"<Placemark><name>WP {p['index']}</name>{data}<Point><altitudeMode>{mode}"
-                     f"</altitudeMode><coordinates>{p['lon']:.8f},{p['lat']:.8f},{alt:g}"
+                     f"</altitudeMode><coordinates>{p['lon']:.8f},{p['lat']:.8f},"
+                     f"{p.get('alt_m', alt):g}"
                      "</coordinates></Point></Placemark>")  # fmt: skip
     s = m.scenario
     zones = [(f"radar {i}", frame.circle(*rd["center"], rd["radius"]))
@@ -588,14 +654,15 @@ def to_kml(m: Mission) -> str:
     return "\n".join(parts) + "\n"
 
 
-CSV_COLUMNS = ["index", "x", "y", "x_km", "y_km", "lat", "lon", "heading_deg", "turn_radius_km",
-               "path", "feasible", "note"]  # fmt: skip
+CSV_COLUMNS = ["index", "x", "y", "x_km", "y_km", "lat", "lon", "alt_m", "agl_m", "heading_deg",
+               "turn_radius_km", "path", "feasible", "note"]  # fmt: skip
 
 
 def to_csv(m: Mission) -> str:
-    """One row per waypoint: index, x, y (cells), x_km, y_km, lat, lon, heading_deg,
-    turn_radius_km (empty on straight segments), path, feasible; the first row's `note` is the
-    mission's note. Latitude and longitude are empty for a scenario without `map.geo_origin`."""
+    """One row per waypoint: index, x, y (cells), x_km, y_km, lat, lon, alt_m and agl_m (3D
+    routes: above sea level and above the ground; empty in 2D), heading_deg, turn_radius_km
+    (empty on straight segments), path, feasible; the first row's `note` is the mission's note.
+    Latitude and longitude are empty for a scenario without `map.geo_origin`."""
     km = m.scenario["map"]["cell_km"]
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, lineterminator="\n")
@@ -603,6 +670,7 @@ def to_csv(m: Mission) -> str:
     for k, p in enumerate(m.points):
         row = {"index": p["index"], "x": p["x"], "y": p["y"], "x_km": p["x"] * km,
                "y_km": p["y"] * km, "lat": p.get("lat"), "lon": p.get("lon"),
+               "alt_m": p.get("alt_m"), "agl_m": p.get("agl_m"),
                "heading_deg": p["heading_deg"], "turn_radius_km": _radius_km(m, p),
                "path": m.path, "feasible": str(m.feasible).lower(),
                "note": _escape_controls(m.note) if k == 0 else None}  # fmt: skip

@@ -128,13 +128,15 @@ fn is_default_cruise_alt(v: &f64) -> bool {
     *v == default_cruise_alt()
 }
 
-/// The reference of the cruise altitude: above the home position, or above mean sea level.
+/// The reference of exported altitudes: above the home position, above mean sea level, or above
+/// the terrain (MAVLink frame 10; a 3D route's heights above ground, a 2D route's cruise altitude).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum AltitudeReference {
     #[default]
     Relative,
     Amsl,
+    Terrain,
 }
 
 impl AltitudeReference {
