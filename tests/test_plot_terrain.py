@@ -1,6 +1,7 @@
 """Figures of routes over terrain: the map with the radar areas at an altitude, the vertical
 profile, the 3D view, and the CLI's --plot / --plot3d."""
 
+import json
 import subprocess
 import sys
 
@@ -98,3 +99,20 @@ def test_the_cli_draws_terrain_plots_and_refuses_plot3d_without_terrain(tmp_path
     assert f"{deep}: --plot3d draws routes over terrain; the scenario has no [terrain]" in (
         out.stderr
     )
+
+
+def test_the_flat_model_drops_the_terrain_and_its_route_is_measured_in_3d():
+    from antroute.reproduce_terrain import flat_model, shares
+
+    s = antroute.load_scenario("terrain-valley-radar")
+    flat = flat_model(s)
+    d = json.loads(flat.to_json())
+    assert "terrain" not in d and all("height_m" not in r for r in d["radar"])
+    r = antroute.plan(flat, planner="optimal")
+    # the flat route keeps out of the 2D circle; the terrain route flies into it, hidden
+    inside, hidden = shares(s, r.waypoints, [2000.0] * len(r.waypoints))
+    assert inside == 0.0 and hidden == 0.0
+    deep = antroute.plan(s, planner="optimal")
+    inside, hidden = shares(s, deep.waypoints, deep.altitudes_m)
+    assert inside > 0.2 and hidden == pytest.approx(inside)
+    assert deep.masked_crossings == 1

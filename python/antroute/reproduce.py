@@ -603,6 +603,11 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     # 10 -----------------------------------------------------------------------------------
     _replanning_section(report, by_exp["replanning"])
 
+    # 11 -----------------------------------------------------------------------------------
+    from antroute.reproduce_terrain import terrain_section
+
+    terrain_section(report, seeds)
+
 
 def _replanning_section(report: _Report, rs: list[dict]) -> None:
     from antroute.flight import DEFAULT_REACTION_S
