@@ -116,3 +116,18 @@ def test_the_flat_model_drops_the_terrain_and_its_route_is_measured_in_3d():
     inside, hidden = shares(s, deep.waypoints, deep.altitudes_m)
     assert inside > 0.2 and hidden == pytest.approx(inside)
     assert deep.masked_crossings == 1
+
+
+def test_generate_terrain_writes_a_3d_scenario_with_a_proven_route(tmp_path):
+    out = tmp_path / "g.toml"
+    r = run("generate", "--terrain", "--size", "32", "--threats", "2..4", "--seed", "5",
+            "--out", str(out))  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    s = antroute.load_scenario(out)
+    assert json.loads(s.to_json())["terrain"]["peak"]
+    plan = antroute.plan(s, planner="optimal")
+    assert plan.feasible and plan.altitudes_m and min(plan.agl_m) >= 100 - 1e-6
+    assert antroute.generate_scenario(32, (2, 4), 5, terrain=True) == s
+    bad = run("generate", "--terrain", "--size", "300")
+    assert bad.returncode == 2
+    assert "parameter `size`: with terrain must be in [8, 256], got 300" in bad.stderr

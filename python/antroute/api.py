@@ -347,11 +347,16 @@ def plan(
     return PlanResult(data, tau, scenario)
 
 
-def generate_scenario(size: int = 32, threats: tuple[int, int] = (4, 8), seed: int = 0) -> Scenario:
+def generate_scenario(
+    size: int = 32, threats: tuple[int, int] = (4, 8), seed: int = 0, terrain: bool = False
+) -> Scenario:
     """Generate a random scenario with a feasible route.
 
     Radars are scattered over a ``size`` x ``size`` map of 3 km cells; start and target lie in
     opposite corners, outside every radar area, with a feasible lattice route between them.
+    With ``terrain``, the map has 1 km cells under 3 to 8 peaks of eq. 9, the UAV flies low as
+    on the terrain presets, the radars' antennas stand 10 to 30 m above the ground, and the
+    feasible route is one of the 3D lattice (``size`` at most 256).
 
     Examples
     --------
@@ -376,7 +381,9 @@ def generate_scenario(size: int = 32, threats: tuple[int, int] = (4, 8), seed: i
     lo = whole("threats", threats[0], 0, 100_000)
     hi = whole("threats", threats[1], 0, 100_000)
     seed = whole("seed", seed, 0, 2**64 - 1)
-    return _core.generate(size, lo, hi, seed)
+    if not isinstance(terrain, bool):
+        raise _core.ParameterError(f"parameter `terrain`: must be true or false, got {terrain!r}")
+    return _core.generate(size, lo, hi, seed, terrain)
 
 
 def resolve_parameters(planner: str = "aco", **parameters: Any) -> dict[str, Any]:

@@ -348,16 +348,26 @@ fn relocated(err: Error, source: &str) -> Error {
 
 /// A random scenario with a feasible route (`antroute generate`).
 #[pyfunction]
+#[pyo3(signature = (size, min_threats, max_threats, seed, terrain = false))]
 pub fn generate(
     py: Python<'_>,
     size: u32,
     min_threats: usize,
     max_threats: usize,
     seed: u64,
+    terrain: bool,
 ) -> PyResult<PyScenario> {
-    py.detach(|| antroute_core::generate::generate(size, (min_threats, max_threats), seed))
-        .map(|s| PyScenario::new(s, "<generated>"))
-        .map_err(to_py)
+    use antroute_core::generate::{generate, generate_terrain};
+    let threats = (min_threats, max_threats);
+    py.detach(|| {
+        if terrain {
+            generate_terrain(size, threats, seed)
+        } else {
+            generate(size, threats, seed)
+        }
+    })
+    .map(|s| PyScenario::new(s, "<generated>"))
+    .map_err(to_py)
 }
 
 /// The text of a scenario file, read as the core reads it: refused before reading when it is not

@@ -18,6 +18,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--threats", default="4..8", help="number of radars, N or MIN..MAX (default 4..8)"
     )
     gp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    gp.add_argument(
+        "--terrain",
+        action="store_true",
+        help="a terrain scenario: eq. 9 peaks, a low-flying UAV, a feasible 3D route (size <= 256)",
+    )
     gp.add_argument("--out", metavar="PATH", help="write the TOML here (default stdout)")
     gp.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_debug_option(gp)
@@ -42,9 +47,9 @@ def run(args: argparse.Namespace) -> int:
         with Console(stderr=True).status(
             f"generating a {args.size} x {args.size} scenario and proving that it has a route"
         ):
-            scenario = api.generate_scenario(args.size, threats, args.seed)
+            scenario = api.generate_scenario(args.size, threats, args.seed, args.terrain)
     else:
-        scenario = api.generate_scenario(args.size, threats, args.seed)
+        scenario = api.generate_scenario(args.size, threats, args.seed, args.terrain)
 
     if args.out:
         write(args.out, scenario.to_toml())
