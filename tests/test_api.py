@@ -297,3 +297,43 @@ def test_scenario_toml_round_trip():
     s = antroute.load_scenario("paper-four-threats")
     again = antroute.Scenario.from_toml(s.to_toml(), "again.toml")
     assert again == s
+
+
+def test_a_live_observer_sees_every_iteration_and_changes_nothing_of_the_route():
+    updates = []
+    r = antroute.plan(
+        "paper-four-threats",
+        seed=3,
+        iterations=40,
+        live=updates.append,
+        live_every_s=0,
+        live_pheromone=True,
+    )
+    plain = antroute.plan("paper-four-threats", seed=3, iterations=40)
+    assert r.waypoints == plain.waypoints
+    seen = [row for u in updates for row in u.iterations]
+    assert seen == r.per_iteration
+    assert updates[-1].pheromone.shape == (32, 32)
+    np.testing.assert_array_equal(updates[-1].pheromone, r.pheromone)
+    lengths = [row["best_length_cells"] for row in seen if row["best_length_cells"]]
+    best = updates[-1].best_route
+    assert best[0] == [-11.0, -14.0] and best[-1] == [11.0, 15.0]
+    assert sum(np.hypot(*np.diff(np.asarray(best), axis=0).T)) == pytest.approx(min(lengths))
+
+
+def test_a_live_observer_returning_false_stops_the_colony_as_interrupted():
+    calls = []
+
+    def stop_at_third(update):
+        calls.append(update)
+        return len(calls) < 3
+
+    r = antroute.plan(
+        "paper-four-threats", seed=3, iterations=500, live=stop_at_third, live_every_s=0
+    )
+    assert (r.termination, r.iterations, r.feasible) == ("interrupted", 3, True)
+
+
+def test_live_every_s_out_of_range_names_the_parameter():
+    with pytest.raises(antroute.ParameterError, match=r"live_every_s.*from 0 to 3600 seconds"):
+        antroute.plan("paper-threat-free", live=print, live_every_s=-1)

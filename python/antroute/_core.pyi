@@ -103,7 +103,14 @@ def plan(
     progress: Callable[[int, int, float | None], Any] | None = None,
     certify: bool = False,
     trajectory: bool = False,
-) -> tuple[str, bytes | None, tuple[int, int]]: ...
+    live: Callable[[list[tuple], Any, Any, bytes | None], Any] | None = None,
+    live_every_s: float = 0.05,
+    live_pheromone: bool = False,
+) -> tuple[str, bytes | None, tuple[int, int]]:
+    """Plans a route. ``live(iterations, route, best_route, pheromone)`` is called at most every
+    ``live_every_s`` and after the last iteration; returning False stops the run
+    (termination ``interrupted``)."""
+
 def read_scenario_text(path: str) -> str:
     """The text of a scenario file; refused before reading when it is not a regular file or
     larger than 64 MiB, and when it is not UTF-8 (``LimitError`` / ``ScenarioError``)."""

@@ -15,6 +15,7 @@ from antroute import _core
 from antroute._core import Scenario
 
 ProgressCallback = Callable[[int, int, "float | None"], Any]
+LiveCallback = Callable[["LiveUpdate"], "bool | None"]
 
 #: The planners :func:`plan` accepts.
 PLANNERS: list[str] = list(_core.PLANNERS)
@@ -252,6 +253,44 @@ class PlanResult:
         )
 
 
+#: The figures of one iteration as a live observer sees them (the rows of ``per_iteration``).
+ITERATION_FIELDS = (
+    "iteration",
+    "steps",
+    "arrived",
+    "best_length_cells",
+    "mean_length_cells",
+    "best_so_far_cells",
+)
+
+
+class LiveUpdate:
+    """What a live observer of :func:`plan` is shown (at most every ``live_every_s``).
+
+    Attributes
+    ----------
+    iterations : list of dict
+        The figures of every iteration since the last update (keys :data:`ITERATION_FIELDS`),
+        so that no iteration is missed; empty while the world is being set up.
+    route : list of [x, y] or None
+        The best route of the last of them, cells (the colony's shortest ant route).
+    best_route : list of [x, y] or None
+        The shortest of those routes seen so far.
+    pheromone : numpy.ndarray or None
+        The pheromone map now, ``(rows, columns)``, when ``live_pheromone=True`` (the colony).
+    """
+
+    __slots__ = ("best_route", "iterations", "pheromone", "route")
+
+    def __init__(self, rows, route, best_route, pheromone, shape):
+        self.iterations = [dict(zip(ITERATION_FIELDS, row, strict=True)) for row in rows]
+        self.route = None if route is None else [list(p) for p in route]
+        self.best_route = None if best_route is None else [list(p) for p in best_route]
+        self.pheromone = (
+            None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
+        )
+
+
 def _jsonable(value: Any) -> Any:
     if hasattr(value, "item"):  # numpy scalars
         return value.item()
@@ -266,6 +305,9 @@ def plan(
     progress: ProgressCallback | None = None,
     certify: bool = False,
     trajectory: bool = False,
+    live: LiveCallback | None = None,
+    live_every_s: float = 0.05,
+    live_pheromone: bool = False,
     **parameters: Any,
 ) -> PlanResult:
     """Plan a threat-avoiding route.
@@ -285,6 +327,15 @@ def plan(
     certify : bool, default False
         Also solve ``optimal`` and add ``optimal_length_km`` and ``optimality_gap``
         (length / optimum - 1) to the result.
+    live : callable, optional
+        A live viewer: called as ``live(update)`` with a :class:`LiveUpdate` at most every
+        ``live_every_s`` seconds and after the last iteration. Returning ``False`` stops the
+        planner in the engine: the result then says ``termination == "interrupted"`` and holds
+        the best route found until then. It never changes the route a seed gives.
+    live_every_s : float, default 0.05
+        The least time between two live updates, seconds (0 to 3600).
+    live_pheromone : bool, default False
+        Also show the live viewer the pheromone map (the colony only).
     trajectory : bool, default False
         Also add the flyable ``trajectory`` (straight segments and arcs of at least R_min),
         ``trajectory_length_km`` and the continuous lower bound ``bound_length_km``.
@@ -319,6 +370,14 @@ def plan(
         raise _core.ParameterError(
             f"parameter `seed`: must be an integer in [0, 2^64), got {given!r}"
         )
+    watch = None
+    if live is not None:
+        columns, rows = json.loads(scenario.to_json())["map"]["cells"]
+        shape = (rows, columns)
+
+        def watch(rows, route, best_route, tau):
+            return live(LiveUpdate(rows, route, best_route, tau, shape))
+
     text, pheromone, shape = _core.plan(
         scenario,
         planner,
@@ -327,6 +386,9 @@ def plan(
         progress,
         certify,
         trajectory,
+        watch,
+        live_every_s,
+        live_pheromone,
     )
     data = json.loads(text)
     if data["scenario_definition"]["map"].get("geo_origin") is not None:

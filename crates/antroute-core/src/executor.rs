@@ -99,6 +99,19 @@ pub trait Observer {
         best_route: Option<RouteView<'_>>,
     ) -> Control;
 
+    /// `observe_iter` for a planner that also has a pheromone map (the colony): `pheromone` makes
+    /// it on demand (one value per map cell, row-major from the lower-left), so that an observer
+    /// that does not draw it costs nothing. By default the map is ignored.
+    fn observe_iter_with_pheromone(
+        &mut self,
+        stats: &IterationStats,
+        best_route: Option<RouteView<'_>>,
+        pheromone: &dyn Fn() -> Option<Vec<f64>>,
+    ) -> Control {
+        let _ = pheromone;
+        self.observe_iter(stats, best_route)
+    }
+
     /// Called every few milliseconds while a planner's set-up runs on other threads (on maps
     /// large enough for it to take that long), so that a stop request (Ctrl-C) reaches the
     /// set-up too.
@@ -196,6 +209,11 @@ pub trait IterativeSolver {
 
     /// The best route of the iteration `next_iter` just did, for the observer.
     fn best_route(&self) -> Option<RouteView<'_>> {
+        None
+    }
+
+    /// Its pheromone map now, for an observer that draws it (None: it has none).
+    fn pheromone(&self) -> Option<Vec<f64>> {
         None
     }
 }
@@ -311,7 +329,11 @@ impl Executor {
                 ObserverMode::Every(n) => last || (i + 1) % n.max(1) == 0,
                 ObserverMode::NewBest => improved,
             };
-            if call && observer.observe_iter(&stats, solver.best_route()) == Control::Stop && !last
+            if call
+                && observer.observe_iter_with_pheromone(&stats, solver.best_route(), &|| {
+                    solver.pheromone()
+                }) == Control::Stop
+                && !last
             {
                 return Termination::Interrupted;
             }

@@ -254,3 +254,48 @@ fn a_search_stopped_by_its_observer_says_interrupted_not_no_path_proven() {
     let r = planner::plan(&world, "optimal", &json!({}), 1, &mut NoObserver).unwrap();
     assert_eq!((r.status, r.termination), (Status::Found, None));
 }
+
+/// Reads the colony's pheromone map at every iteration, as a live viewer draws it.
+#[derive(Default)]
+struct PheromoneWatch {
+    maps: Vec<Vec<f64>>,
+}
+
+impl Observer for PheromoneWatch {
+    fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
+        Control::Continue
+    }
+
+    fn observe_iter_with_pheromone(
+        &mut self,
+        stats: &IterationStats,
+        best: Option<RouteView<'_>>,
+        pheromone: &dyn Fn() -> Option<Vec<f64>>,
+    ) -> Control {
+        self.maps.extend(pheromone());
+        self.observe_iter(stats, best)
+    }
+}
+
+#[test]
+fn the_colony_shows_its_observer_the_pheromone_of_every_iteration_and_the_last_is_the_results() {
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    let params = json!({"ants": 10, "iterations": 6});
+    let mut watch = PheromoneWatch::default();
+    let r = planner::plan(&world, "aco", &params, 3, &mut watch).unwrap();
+    assert_eq!(watch.maps.len(), 6);
+    let [columns, rows] = world.scenario().map.cells;
+    assert!(
+        watch
+            .maps
+            .iter()
+            .all(|m| m.len() == (columns * rows) as usize)
+    );
+    // the trail evolves, and the map after the last iteration is the result's
+    assert_ne!(watch.maps[0], watch.maps[5]);
+    assert_eq!(Some(&watch.maps[5]), r.pheromone.as_ref());
+    // watching the pheromone changes nothing of the run
+    let unwatched = planner::plan(&world, "aco", &params, 3, &mut NoObserver).unwrap();
+    assert_eq!(unwatched.waypoints, r.waypoints);
+    assert_eq!(unwatched.per_iteration, r.per_iteration);
+}

@@ -6,6 +6,7 @@ use crate::scenario::PyScenario;
 use antroute_core::executor::{
     Budget, Control, IterationStats, Observer, RouteView, Termination, beside,
 };
+use antroute_core::geom::Point;
 use antroute_core::planner;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -21,9 +22,76 @@ const POLL: Duration = Duration::from_millis(50);
 
 struct PyObserver {
     progress: Option<Py<PyAny>>,
+    live: Option<Live>,
     total: usize,
     last: Instant,
     error: Option<PyErr>,
+}
+
+/// A live viewer's callback (`plan(..., live=...)`): called at most every `every` (and after the
+/// last iteration) as `live(iterations, route, best_route, pheromone)` with the figures of every
+/// iteration since its last call, the last iteration's best route, the best route seen so far
+/// and, when asked for, the pheromone map as float64 bytes. It returns False to stop the run,
+/// which then ends as `interrupted` with the best route found until then.
+struct Live {
+    callback: Py<PyAny>,
+    every: Duration,
+    pheromone: bool,
+    last: Instant,
+    /// the iterations not shown yet
+    pending: Vec<IterationStats>,
+    /// the shortest iteration route seen so far: length in cells and waypoints
+    best: Option<(f64, Vec<Point>)>,
+}
+
+type Xy = Vec<(f64, f64)>;
+
+fn xy(points: &[Point]) -> Xy {
+    points.iter().map(|p| (p.x, p.y)).collect()
+}
+
+impl Live {
+    /// Shows the pending iterations when due (always when `force`); false when the callback
+    /// asked to stop, an error when it raised.
+    fn show(
+        &mut self,
+        force: bool,
+        route: Option<RouteView<'_>>,
+        pheromone: &dyn Fn() -> Option<Vec<f64>>,
+    ) -> PyResult<bool> {
+        if self.last.elapsed() < self.every && !force {
+            return Ok(true);
+        }
+        self.last = Instant::now();
+        let route = route.map(|r| xy(&r.to_points()));
+        let tau = if self.pheromone { pheromone() } else { None };
+        let pending = std::mem::take(&mut self.pending);
+        Python::attach(|py| {
+            py.check_signals()?;
+            let rows: Vec<_> = pending
+                .iter()
+                .map(|s| {
+                    (
+                        s.iteration,
+                        s.steps,
+                        s.arrived,
+                        s.best_length_cells,
+                        s.mean_length_cells,
+                        s.best_so_far_cells,
+                    )
+                })
+                .collect();
+            let best = self.best.as_ref().map(|b| xy(&b.1));
+            let tau = tau.map(|t| {
+                let bytes: Vec<u8> = t.iter().flat_map(|v| v.to_ne_bytes()).collect();
+                PyBytes::new(py, &bytes)
+            });
+            let answer = self.callback.call1(py, (rows, route, best, tau))?;
+            // only an explicit False stops: a callback returning None goes on
+            Ok(!answer.bind(py).is_instance_of::<pyo3::types::PyBool>()
+                || answer.extract::<bool>(py)?)
+        })
+    }
 }
 
 impl PyObserver {
@@ -56,14 +124,52 @@ impl PyObserver {
 }
 
 impl Observer for PyObserver {
-    /// Ctrl-C during the set-up of a large map stops it.
+    /// Ctrl-C during the set-up of a large map stops it, and so does a live callback's False.
     fn observe_setup(&mut self) -> Control {
+        if let Some(live) = &mut self.live
+            && self.error.is_none()
+        {
+            match live.show(false, None, &|| None) {
+                Ok(true) => {}
+                Ok(false) => return Control::Stop,
+                Err(e) => {
+                    self.error = Some(e);
+                    return Control::Stop;
+                }
+            }
+        }
         self.poll(false, |_, _| Ok(()))
     }
 
-    fn observe_iter(&mut self, stats: &IterationStats, _: Option<RouteView<'_>>) -> Control {
+    fn observe_iter(&mut self, stats: &IterationStats, route: Option<RouteView<'_>>) -> Control {
+        self.observe_iter_with_pheromone(stats, route, &|| None)
+    }
+
+    fn observe_iter_with_pheromone(
+        &mut self,
+        stats: &IterationStats,
+        route: Option<RouteView<'_>>,
+        pheromone: &dyn Fn() -> Option<Vec<f64>>,
+    ) -> Control {
         let total = self.total;
-        self.poll(stats.iteration == total, |py, cb| {
+        let last = stats.iteration == total;
+        if let Some(live) = &mut self.live {
+            live.pending.push(stats.clone());
+            if let (Some(length), Some(r)) = (stats.best_length_cells, route)
+                && live.best.as_ref().is_none_or(|b| length < b.0)
+            {
+                live.best = Some((length, r.to_points()));
+            }
+            match live.show(last, route, pheromone) {
+                Ok(true) => {}
+                Ok(false) => return Control::Stop,
+                Err(e) => {
+                    self.error = Some(e);
+                    return Control::Stop;
+                }
+            }
+        }
+        self.poll(last, |py, cb| {
             cb.call1(py, (stats.iteration, total, stats.best_so_far_cells))
                 .map(drop)
         })
@@ -149,7 +255,7 @@ type PlanReturn<'py> = (String, Option<Bound<'py, PyBytes>>, (usize, usize));
 
 /// Plans a route. Returns (result JSON, pheromone as float64 bytes or None, (rows, columns)).
 #[pyfunction]
-#[pyo3(signature = (scenario, planner, parameters_json, seed, progress = None, certify = false, trajectory = false))]
+#[pyo3(signature = (scenario, planner, parameters_json, seed, progress = None, certify = false, trajectory = false, live = None, live_every_s = 0.05, live_pheromone = false))]
 // the arguments are the Python call's keywords, one to one
 #[allow(clippy::too_many_arguments)]
 pub fn plan<'py>(
@@ -161,8 +267,20 @@ pub fn plan<'py>(
     progress: Option<Py<PyAny>>,
     certify: bool,
     trajectory: bool,
+    live: Option<Py<PyAny>>,
+    live_every_s: f64,
+    live_pheromone: bool,
 ) -> PyResult<PlanReturn<'py>> {
     let params = parse_parameters(parameters_json)?;
+    let live_every = Duration::try_from_secs_f64(live_every_s)
+        .ok()
+        .filter(|d| *d <= Duration::from_secs(3600))
+        .ok_or_else(|| {
+            to_py(antroute_core::Error::Parameter {
+                field: "live_every_s".into(),
+                message: format!("must be from 0 to 3600 seconds, got {live_every_s}"),
+            })
+        })?;
     let configured = planner::configure(planner, &params).map_err(to_py)?;
     let total_iterations = configured.rounds();
     // the time limit counts from here, the world's set-up included
@@ -175,6 +293,17 @@ pub fn plan<'py>(
     let planner = planner.to_string();
     let mut observer = PyObserver {
         progress,
+        live: live.map(|callback| Live {
+            callback,
+            every: live_every,
+            pheromone: live_pheromone,
+            // the first iteration is shown at once
+            last: Instant::now()
+                .checked_sub(live_every)
+                .unwrap_or_else(Instant::now),
+            pending: Vec::new(),
+            best: None,
+        }),
         total: total_iterations,
         last: Instant::now(),
         error: None,

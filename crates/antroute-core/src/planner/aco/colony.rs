@@ -399,6 +399,10 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
         let tour = &self.walkers[w as usize].log.tours[k as usize];
         Some(RouteView::ids(&tour.cells, self.space))
     }
+
+    fn pheromone(&self) -> Option<Vec<f64>> {
+        Some(self.pheromone_map())
+    }
 }
 
 /// The routes of the ants that arrived, in the order of `arrived` (`Colony::arrived`).
