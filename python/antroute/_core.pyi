@@ -21,6 +21,10 @@ HEIGHT_RANGE_M: tuple[float, float]
 """The heights a DEM may hold, metres above mean sea level (also `terrain.base_m`'s range)."""
 MAX_DEM_POINTS: int
 """The most grid points of a map with a DEM (2048 x 2048)."""
+MAX_MAP_CELLS: int
+"""The most cells a map may have (columns x rows)."""
+MAX_WALKS: int
+"""The most ant walks a colony run may make (ants x iterations)."""
 
 class _LocatedError:
     path: str | None

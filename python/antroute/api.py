@@ -84,26 +84,72 @@ def _with_dem(scenario: Scenario, path: str) -> Scenario:
 def _load_file(path: str) -> Scenario:
     """The scenario of a TOML or GeoJSON file, as the core validates it."""
     text = _read(path)
-    if path.endswith((".geojson", ".json")):
+    return scenario_from_text(
+        text, path, "geojson" if path.endswith((".geojson", ".json")) else "toml"
+    )
+
+
+#: What :func:`scenario_from_text` reads.
+TEXT_FORMATS = ("toml", "geojson", "json")
+
+
+def scenario_from_text(text: str, source: str = "<string>", fmt: str = "toml") -> Scenario:
+    """A scenario from the text of a file, read as the loader reads that file.
+
+    Parameters
+    ----------
+    text : str
+        The scenario: TOML (cells, or degrees with ``*_latlon`` keys), a GeoJSON
+        FeatureCollection, or the JSON object of the TOML's keys (``Scenario.to_json``).
+    source : str
+        What messages name as the file.
+    fmt : {"toml", "geojson", "json"}
+        How to read ``text``.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``source``, the key and what is allowed.
+
+    Examples
+    --------
+    >>> s = scenario_from_text(preset_toml("paper-four-threats"), "four.toml")
+    >>> scenario_from_text(s.to_json(), "four.json", "json").r_min_km == s.r_min_km
+    True
+    """
+    if fmt not in TEXT_FORMATS:
+        raise _core.ParameterError(f"{source}: format: must be one of {', '.join(TEXT_FORMATS)}, "
+                                   f"got {fmt!r}")  # fmt: skip
+    if fmt == "geojson":
         from antroute.geo import scenario_from_geojson
 
-        return scenario_from_geojson(text, path)
+        return scenario_from_geojson(text, source)
     from antroute.geo import GEO_KEYS
 
-    if any(key in text for key in GEO_KEYS):
-        import tomllib
+    if not any(key in text for key in GEO_KEYS):
+        if fmt == "json":
+            return Scenario.from_json(text, source)
+        return Scenario.from_toml(text, source)
+    from antroute.geo import project_scenario, scenario_from_projected
 
-        from antroute.geo import project_scenario, scenario_from_projected
+    if fmt == "json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError:
+            return Scenario.from_json(text, source)  # the core reports the error with its line
+        if not isinstance(data, dict):
+            return Scenario.from_json(text, source)
+    else:
+        import tomllib
 
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError:
-            return Scenario.from_toml(text, path)  # the core reports the error with its line
-        notes: list[str] = []
-        given: dict[str, str] = {}
-        projected = project_scenario(data, path, notes, given)
-        return scenario_from_projected(projected, path, notes, given)
-    return Scenario.from_toml(text, path)
+            return Scenario.from_toml(text, source)  # the core reports the error with its line
+    notes: list[str] = []
+    given: dict[str, str] = {}
+    projected = project_scenario(data, source, notes, given)
+    return scenario_from_projected(projected, source, notes, given)
 
 
 def _read(path: str) -> str:

@@ -35,6 +35,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RADAR_MODES", aco::RADAR_MODES.to_vec())?;
     m.add("HEIGHT_RANGE_M", antroute_core::scenario::HEIGHT_RANGE_M)?;
     m.add("MAX_DEM_POINTS", antroute_core::scenario::MAX_DEM_POINTS)?;
+    m.add("MAX_MAP_CELLS", antroute_core::scenario::MAX_MAP_CELLS)?;
+    m.add("MAX_WALKS", aco::MAX_WALKS)?;
     m.add(
         "PHEROMONE_STRATEGIES",
         antroute_core::flight::STRATEGIES.to_vec(),

@@ -18,6 +18,7 @@ from antroute.cli import (
     plan,
     reproduce,
     scenarios,
+    serve,
     sweep,
 )
 from antroute.cli.common import (
@@ -31,7 +32,7 @@ from antroute.cli.common import (
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FEASIBLE", "EXIT_INTERNAL", "EXIT_NO_ROUTE", "main"]
 
 #: The commands, in the order `antroute --help` lists them; each has NAME, add_parser and run.
-COMMANDS = [scenarios, plan, fly, compare, sweep, reproduce, export, bench, generate]
+COMMANDS = [scenarios, plan, fly, compare, sweep, reproduce, export, bench, generate, serve]
 
 
 def _parser() -> argparse.ArgumentParser:

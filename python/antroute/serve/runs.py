@@ -1,0 +1,213 @@
+"""The runs of ``antroute serve``: each plan runs on a thread of its own (the engine releases the
+GIL), at most ``max_runs`` at once, the rest queued; its live updates become events that one
+reader streams. A run stops in the engine when it is cancelled, when its reader goes away and at
+the server's wall-clock limit."""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import secrets
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from antroute import _core, api
+
+#: The least time between two `iteration` events of a run, seconds (at most 30 a second).
+EVENT_EVERY_S = 1 / 30
+#: The pheromone sent is at most this many cells a side (larger maps are max-pooled).
+PHEROMONE_SIDE = 128
+#: The pheromone is sent as levels 0..255 of its maximum, and again only when some cell moved by
+#: at least this many levels: a smaller change does not show on the heat map.
+PHEROMONE_REDRAW_LEVELS = 8
+
+
+@dataclass
+class Request:
+    """A checked plan request: the scenario, the planner, the seed and its parameters."""
+
+    scenario: _core.Scenario
+    planner: str
+    seed: int
+    parameters: dict[str, Any]
+    certify: bool = False
+    trajectory: bool = False
+    #: the iterations the planner will run, when it has them (the colony, RRT)
+    iterations: int | None = None
+
+
+def pheromone_levels(tau: np.ndarray) -> np.ndarray:
+    """The pheromone map as uint8 levels of its maximum, max-pooled to at most
+    :data:`PHEROMONE_SIDE` cells a side (row 0 at the bottom, as the map's)."""
+    rows, cols = tau.shape
+    k = max(1, math.ceil(max(rows, cols) / PHEROMONE_SIDE))
+    if k > 1:
+        padded = np.zeros((math.ceil(rows / k) * k, math.ceil(cols / k) * k))
+        padded[:rows, :cols] = tau
+        tau = padded.reshape(padded.shape[0] // k, k, padded.shape[1] // k, k).max(axis=(1, 3))
+    top = float(tau.max()) if tau.size else 0.0
+    if not math.isfinite(top) or top <= 0:
+        return np.zeros(tau.shape, dtype=np.uint8)
+    return np.clip(np.rint(tau / top * 255), 0, 255).astype(np.uint8)
+
+
+@dataclass
+class Run:
+    """One plan of the server and the events of it not yet read."""
+
+    id: str
+    request: Request
+    loop: asyncio.AbstractEventLoop
+    events: asyncio.Queue = field(default_factory=asyncio.Queue)
+    stop: threading.Event = field(default_factory=threading.Event)
+    status: str = "queued"
+    #: set to the result dict (or the error message) once the run has ended
+    done: asyncio.Future | None = None
+    reader: bool = False
+    made: float = field(default_factory=time.monotonic)
+    _sent_levels: np.ndarray | None = None
+
+    def push(self, event: str, data: Any) -> None:
+        """Queue an event for the reader (from any thread)."""
+        self.loop.call_soon_threadsafe(self.events.put_nowait, (event, data))
+
+    def finish(self, outcome: tuple[str, Any]) -> None:
+        def settle() -> None:
+            if self.done is not None and not self.done.done():
+                self.done.set_result(outcome)
+
+        self.loop.call_soon_threadsafe(settle)
+
+    def iteration_event(self, update: api.LiveUpdate, total: int | None) -> dict[str, Any] | None:
+        """The `iteration` event of a live update (None while the world is set up), the
+        pheromone included only when it changed enough to redraw."""
+        if not update.iterations:
+            return None
+        last = update.iterations[-1]
+        event: dict[str, Any] = {
+            "iteration": last["iteration"],
+            "total": total,
+            "best_length_cells": last["best_length_cells"],
+            "best_so_far_cells": last["best_so_far_cells"],
+            "route": update.route,
+            "best_route": update.best_route,
+            "history": update.iterations,
+        }
+        if update.pheromone is not None:
+            levels = pheromone_levels(update.pheromone)
+            old = self._sent_levels
+            if (
+                old is None
+                or old.shape != levels.shape
+                or (np.abs(levels.astype(np.int16) - old).max() >= PHEROMONE_REDRAW_LEVELS)
+            ):
+                self._sent_levels = levels
+                event["pheromone"] = {
+                    "rows": int(levels.shape[0]),
+                    "columns": int(levels.shape[1]),
+                    "levels": levels.ravel().tolist(),
+                }
+        return event
+
+
+class Runs:
+    """The server's runs: admission (at most ``max_runs`` running and ``max_queued`` waiting),
+    the worker threads and the wall-clock limit."""
+
+    def __init__(self, max_runs: int, max_queued: int, time_limit_s: float):
+        self.max_runs = max_runs
+        self.max_queued = max_queued
+        self.time_limit_s = time_limit_s
+        self.pool = ThreadPoolExecutor(max_workers=max_runs, thread_name_prefix="antroute-run")
+        self.runs: dict[str, Run] = {}
+        self.lock = threading.Lock()
+        self.running = 0
+
+    def active(self) -> int:
+        """Runs queued or running."""
+        return sum(r.status in ("queued", "running") for r in self.runs.values())
+
+    def start(self, request: Request) -> Run | None:
+        """Queue a run, or None when the server has as many as it takes (429)."""
+        loop = asyncio.get_running_loop()
+        with self.lock:
+            if self.active() >= self.max_runs + self.max_queued:
+                return None
+            run = Run(secrets.token_hex(8), request, loop)
+            run.done = loop.create_future()
+            self.runs[run.id] = run
+        self.pool.submit(self._work, run)
+        return run
+
+    def ahead(self, run: Run) -> int:
+        """Runs queued before this one."""
+        return sum(r.status == "queued" and r.made < run.made for r in self.runs.values())
+
+    def forget(self, run: Run) -> None:
+        with self.lock:
+            self.runs.pop(run.id, None)
+
+    def _work(self, run: Run) -> None:
+        if run.stop.is_set():  # cancelled while it waited
+            outcome = ("error", {"message": "the run was cancelled before it started"})
+            with self.lock:
+                run.status = "error"
+            run.push(*outcome)
+            run.finish(outcome)
+            return
+        with self.lock:
+            run.status = "running"
+            self.running += 1
+        try:
+            run.push("status", {"status": "running"})
+            outcome = self._plan(run)
+        except BaseException as e:  # never lose a run: its reader is told
+            outcome = ("error", {"message": f"internal error: {type(e).__name__}: {e}"})
+        finally:
+            with self.lock:
+                self.running -= 1
+        with self.lock:
+            run.status = "done" if outcome[0] == "result" else "error"
+        run.push(*outcome)
+        run.finish(outcome)
+
+    def _plan(self, run: Run) -> tuple[str, Any]:
+        q = run.request
+        started = time.monotonic()
+        total = q.iterations
+
+        def live(update: api.LiveUpdate) -> bool:
+            if run.stop.is_set() or time.monotonic() - started > self.time_limit_s:
+                return False
+            event = run.iteration_event(update, total)
+            if event is not None:
+                run.push("iteration", event)
+            return True
+
+        params = dict(q.parameters)
+        if q.planner == "aco":
+            # the colony ends at the server's limit as at its own: termination `time_limit`
+            own = params.get("time_limit_s")
+            params["time_limit_s"] = (
+                self.time_limit_s if own is None else min(own, self.time_limit_s)
+            )
+        try:
+            result = api.plan(
+                q.scenario,
+                q.planner,
+                seed=q.seed,
+                certify=q.certify,
+                trajectory=q.trajectory,
+                live=live,
+                live_every_s=EVENT_EVERY_S,
+                live_pheromone=q.planner == "aco",
+                **params,
+            )
+        except ValueError as e:  # the core's ScenarioError, ParameterError, LimitError
+            return "error", {"message": str(e), "field": getattr(e, "field", None)}
+        return "result", result.to_dict()
