@@ -36,7 +36,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--max-walks",
         type=int,
         default=_core.MAX_WALKS,
-        help=f"most ant walks (ants x iterations) of a run (default the core's {_core.MAX_WALKS:,})",
+        help="most ant walks (ants x iterations) of a run "
+        f"(default the core's {_core.MAX_WALKS:,})",
     )
     sp.add_argument(
         "--max-runs",

@@ -1,0 +1,656 @@
+// antroute serve: the live planning page. A plain canvas over the JSON API of antroute.serve;
+// every check is the server's (the core's messages), this page only edits, draws and streams.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const COLOURS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f", "#4e342e"];
+const FINAL = "#ff00c8";
+
+const state = {
+  scenario: null, // the scenario's JSON object (Scenario.to_json's keys)
+  undo: [], redo: [],
+  mode: "move", selected: null, drag: null, zone: null,
+  planners: [], choices: {}, exportFormats: [],
+  run: null, frames: [], history: [], live: null, result: null, compared: [],
+  valid: false,
+};
+window.antroute = state; // for the browser tests and the curious
+
+// ---- the API -------------------------------------------------------------------------------
+async function call(method, path, body) {
+  const r = await fetch(path, {
+    method, headers: body === undefined ? {} : { "Content-Type": "application/json" },
+    body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  const text = await r.text();
+  let data = null;
+  try { data = JSON.parse(text); } catch (e) { data = text; }
+  if (!r.ok) {
+    const d = data && data.detail;
+    const message = d && d.message ? d.message : (typeof d === "string" ? d : JSON.stringify(d));
+    const err = new Error(message);
+    err.field = d && d.field; err.status = r.status;
+    throw err;
+  }
+  return data;
+}
+
+function say(text) { $("message").textContent = text || ""; }
+
+// ---- the scenario and its history ------------------------------------------------------------
+const copy = (x) => JSON.parse(JSON.stringify(x));
+
+function edit(change) {
+  state.undo.push(copy(state.scenario));
+  if (state.undo.length > 200) state.undo.shift();
+  state.redo = [];
+  change(state.scenario);
+  changed();
+}
+
+function undo() {
+  if (!state.undo.length) return;
+  state.redo.push(copy(state.scenario));
+  state.scenario = state.undo.pop();
+  changed();
+}
+
+function redo() {
+  if (!state.redo.length) return;
+  state.undo.push(copy(state.scenario));
+  state.scenario = state.redo.pop();
+  changed();
+}
+
+let validating = 0;
+async function changed() {
+  fillFields();
+  draw();
+  const mine = ++validating;
+  try {
+    const v = await call("POST", "/api/validate", { scenario: state.scenario });
+    if (mine !== validating) return;
+    state.valid = true;
+    $("rmin").textContent = v.r_min_km.toFixed(2);
+    showScenarioError(null);
+    say(v.warnings.length ? "warning: " + v.warnings.join("; ") : "");
+  } catch (e) {
+    if (mine !== validating) return;
+    state.valid = false;
+    $("rmin").textContent = "-";
+    showScenarioError(e);
+  }
+}
+
+function showScenarioError(e) {
+  document.querySelectorAll("#scenario-fields input").forEach((i) => i.classList.remove("bad"));
+  $("scenario-error").textContent = e ? e.message : "";
+  if (!e || !e.field) return;
+  // the error's field names the input: uav.turn_limit_deg, map.cells, ...
+  document.querySelectorAll("#scenario-fields input").forEach((i) => {
+    if (i.dataset.key.startsWith(e.field)) {
+      i.classList.add("bad");
+      i.after($("scenario-error"));
+    }
+  });
+}
+
+function getKey(obj, key) {
+  return key.split(".").reduce((o, k) => (o == null ? undefined : o[k]), obj);
+}
+
+function setKey(obj, key, value) {
+  const parts = key.split(".");
+  let o = obj;
+  parts.slice(0, -1).forEach((k, i) => {
+    if (o[k] == null) o[k] = /^\d+$/.test(parts[i + 1]) ? [] : {};
+    o = o[k];
+  });
+  o[parts[parts.length - 1]] = value;
+}
+
+function fillFields() {
+  document.querySelectorAll("#scenario-fields input").forEach((input) => {
+    if (document.activeElement === input) return;
+    const v = getKey(state.scenario, input.dataset.key);
+    input.value = v == null ? "" : v;
+  });
+}
+
+function fieldChanged(input) {
+  const key = input.dataset.key;
+  const raw = input.value.trim();
+  edit((s) => {
+    if (key.startsWith("map.geo_origin")) {
+      const lat = document.querySelector('[data-key="map.geo_origin.0"]').value.trim();
+      const lon = document.querySelector('[data-key="map.geo_origin.1"]').value.trim();
+      if (lat === "" && lon === "") delete s.map.geo_origin;
+      else s.map.geo_origin = [Number(lat), Number(lon)];
+      return;
+    }
+    setKey(s, key, input.type === "number" ? (raw === "" ? null : Number(raw)) : raw);
+  });
+}
+
+// ---- the map: cells to canvas and back ---------------------------------------------------------
+const canvas = $("map");
+const ctx = canvas.getContext("2d");
+const MARGIN = 28;
+
+function frame() {
+  const m = state.scenario.map;
+  const [x0, y0] = m.origin, [cols, rows] = m.cells;
+  const side = Math.max(cols, rows);
+  const scale = (canvas.width - 2 * MARGIN) / side;
+  return { x0: x0 - 0.5, y0: y0 - 0.5, cols, rows, scale };
+}
+
+function toCanvas(x, y) {
+  const f = frame();
+  return [MARGIN + (x - f.x0) * f.scale, canvas.height - MARGIN - (y - f.y0) * f.scale];
+}
+
+function toCells(px, py) {
+  const f = frame();
+  return [(px - MARGIN) / f.scale + f.x0, (canvas.height - MARGIN - py) / f.scale + f.y0];
+}
+state.toCanvas = toCanvas;
+
+function draw() {
+  if (!state.scenario) return;
+  const s = state.scenario, f = frame();
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  ctx.fillStyle = "#fafafa";
+  const [ax, ay] = toCanvas(f.x0, f.y0 + f.rows), [bx, by] = toCanvas(f.x0 + f.cols, f.y0);
+  ctx.fillRect(ax, ay, bx - ax, by - ay);
+  drawPheromone(f);
+  drawAxes(f, ax, ay, bx, by);
+  (s.no_fly || []).forEach((z, i) => {
+    ctx.beginPath();
+    z.polygon.forEach(([x, y], k) => { const [px, py] = toCanvas(x, y); k ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
+    ctx.closePath();
+    ctx.fillStyle = "rgba(183, 28, 28, 0.25)"; ctx.fill();
+    ctx.strokeStyle = isSelected("zone", i) ? "#000" : "#b71c1c"; ctx.lineWidth = isSelected("zone", i) ? 2.5 : 1.5; ctx.stroke();
+    z.polygon.forEach(([x, y]) => dot(x, y, 3, "#b71c1c"));
+  });
+  (s.radar || []).forEach((r, i) => {
+    const [cx, cy] = toCanvas(r.center[0], r.center[1]);
+    ctx.beginPath(); ctx.arc(cx, cy, r.radius * f.scale, 0, 2 * Math.PI);
+    ctx.fillStyle = "rgba(96, 96, 96, 0.28)"; ctx.fill();
+    ctx.strokeStyle = isSelected("radar", i) ? "#000" : "#555"; ctx.lineWidth = isSelected("radar", i) ? 2.5 : 1.2; ctx.stroke();
+    dot(r.center[0], r.center[1], 3, "#333");
+  });
+  if (state.zone) {
+    ctx.beginPath();
+    state.zone.forEach(([x, y], k) => { const [px, py] = toCanvas(x, y); k ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
+    ctx.strokeStyle = "#b71c1c"; ctx.setLineDash([4, 3]); ctx.stroke(); ctx.setLineDash([]);
+  }
+  state.compared.forEach((c, i) => c.result.waypoints && line(c.result.waypoints, COLOURS[i % COLOURS.length], 2.2));
+  const live = state.live;
+  if (live && !state.result) {
+    if (live.route) line(live.route, "#90a4ae", 1.5);
+    if (live.best_route) line(live.best_route, "#2e7d32", 2.5);
+  }
+  if (state.result && state.result.status === "found") line(state.result.waypoints, FINAL, 3.5);
+  marker(s.start, "#1b5e20", "S");
+  marker(s.target, "#0d47a1", "T");
+}
+
+function drawAxes(f, ax, ay, bx, by) {
+  ctx.strokeStyle = "#777"; ctx.lineWidth = 1; ctx.strokeRect(ax, ay, bx - ax, by - ay);
+  ctx.fillStyle = "#555"; ctx.font = "10px system-ui"; ctx.textAlign = "center";
+  const km = state.scenario.map.cell_km;
+  const step = Math.max(1, Math.round(f.cols / 8));
+  for (let x = Math.ceil(f.x0); x <= f.x0 + f.cols; x += step) {
+    const [px] = toCanvas(x, f.y0); ctx.fillText((x * km).toFixed(0), px, by + 12);
+  }
+  ctx.textAlign = "right";
+  for (let y = Math.ceil(f.y0); y <= f.y0 + f.rows; y += step) {
+    const [, py] = toCanvas(f.x0, y); ctx.fillText((y * km).toFixed(0), ax - 3, py + 3);
+  }
+  ctx.textAlign = "left"; ctx.fillText("km", bx - 14, by + 24);
+}
+
+function drawPheromone(f) {
+  const live = state.live;
+  if (!live || !live.pheromone || state.result) return;
+  const p = live.pheromone, kx = f.cols / p.columns, ky = f.rows / p.rows;
+  for (let r = 0; r < p.rows; r++) {
+    for (let c = 0; c < p.columns; c++) {
+      const v = p.levels[r * p.columns + c];
+      if (v < 4) continue;
+      const [px, py] = toCanvas(f.x0 + c * kx, f.y0 + (r + 1) * ky);
+      ctx.fillStyle = `rgba(230, ${Math.round(180 - v * 0.5)}, 0, ${(v / 255) * 0.75})`;
+      ctx.fillRect(px, py, kx * f.scale + 0.5, ky * f.scale + 0.5);
+    }
+  }
+}
+
+function line(points, colour, width) {
+  ctx.beginPath();
+  points.forEach(([x, y], k) => { const [px, py] = toCanvas(x, y); k ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
+  ctx.strokeStyle = colour; ctx.lineWidth = width; ctx.lineJoin = "round"; ctx.stroke();
+}
+
+function dot(x, y, r, colour) {
+  const [px, py] = toCanvas(x, y);
+  ctx.beginPath(); ctx.arc(px, py, r, 0, 2 * Math.PI); ctx.fillStyle = colour; ctx.fill();
+}
+
+function marker(p, colour, label) {
+  const [px, py] = toCanvas(p[0], p[1]);
+  ctx.beginPath(); ctx.arc(px, py, 7, 0, 2 * Math.PI); ctx.fillStyle = colour; ctx.fill();
+  ctx.fillStyle = "#fff"; ctx.font = "bold 9px system-ui"; ctx.textAlign = "center"; ctx.fillText(label, px, py + 3);
+}
+
+const isSelected = (kind, i) => state.selected && state.selected.kind === kind && state.selected.index === i;
+
+// ---- editing on the map -----------------------------------------------------------------------
+function hit(px, py) {
+  const s = state.scenario, f = frame();
+  const near = (p, tol = 9) => { const [x, y] = toCanvas(p[0], p[1]); return Math.hypot(x - px, y - py) <= tol; };
+  if (near(s.start)) return { kind: "start" };
+  if (near(s.target)) return { kind: "target" };
+  for (let i = (s.no_fly || []).length - 1; i >= 0; i--) {
+    const k = s.no_fly[i].polygon.findIndex((v) => near(v, 7));
+    if (k >= 0) return { kind: "vertex", index: i, vertex: k };
+  }
+  for (let i = (s.radar || []).length - 1; i >= 0; i--) {
+    const r = s.radar[i];
+    const [cx, cy] = toCanvas(r.center[0], r.center[1]);
+    const d = Math.hypot(cx - px, cy - py), edge = r.radius * f.scale;
+    if (Math.abs(d - edge) <= 6) return { kind: "edge", index: i };
+    if (d < edge) return { kind: "radar", index: i };
+  }
+  const [x, y] = toCells(px, py);
+  for (let i = (s.no_fly || []).length - 1; i >= 0; i--) {
+    if (inside(s.no_fly[i].polygon, x, y)) return { kind: "zone", index: i };
+  }
+  return null;
+}
+
+function inside(poly, x, y) {
+  let c = false;
+  for (let i = 0, j = poly.length - 1; i < poly.length; j = i++) {
+    const [xi, yi] = poly[i], [xj, yj] = poly[j];
+    if ((yi > y) !== (yj > y) && x < ((xj - xi) * (y - yi)) / (yj - yi) + xi) c = !c;
+  }
+  return c;
+}
+
+const round = (v, k = 10) => Math.round(v * k) / k;
+
+function pointer(e) {
+  const b = canvas.getBoundingClientRect();
+  return [(e.clientX - b.left) * (canvas.width / b.width), (e.clientY - b.top) * (canvas.height / b.height)];
+}
+
+canvas.addEventListener("mousedown", (e) => {
+  if (!state.scenario) return;
+  const [px, py] = pointer(e);
+  const [x, y] = toCells(px, py);
+  if (state.mode === "radar") {
+    edit((s) => { (s.radar = s.radar || []).push({ center: [round(x), round(y)], radius: 3 }); });
+    state.selected = { kind: "radar", index: state.scenario.radar.length - 1 };
+    draw();
+    return;
+  }
+  if (state.mode === "zone") {
+    state.zone = state.zone || [];
+    state.zone.push([round(x), round(y)]);
+    draw();
+    return;
+  }
+  const h = hit(px, py);
+  state.selected = h && ["radar", "edge"].includes(h.kind) ? { kind: "radar", index: h.index }
+    : h && ["zone", "vertex"].includes(h.kind) ? { kind: "zone", index: h.index } : null;
+  if (h && h.kind !== "zone") {
+    state.drag = { ...h, before: copy(state.scenario), moved: false };
+  }
+  draw();
+});
+
+canvas.addEventListener("mousemove", (e) => {
+  const d = state.drag;
+  if (!d) return;
+  const [x, y] = toCells(...pointer(e));
+  const s = state.scenario;
+  d.moved = true;
+  if (d.kind === "start" || d.kind === "target") s[d.kind] = [Math.round(x), Math.round(y)];
+  else if (d.kind === "radar") s.radar[d.index].center = [round(x), round(y)];
+  else if (d.kind === "edge") {
+    const c = s.radar[d.index].center;
+    s.radar[d.index].radius = Math.max(0.1, round(Math.hypot(x - c[0], y - c[1])));
+  } else if (d.kind === "vertex") s.no_fly[d.index].polygon[d.vertex] = [round(x), round(y)];
+  draw();
+});
+
+window.addEventListener("mouseup", () => {
+  const d = state.drag;
+  state.drag = null;
+  if (!d || !d.moved) return;
+  // one drag is one step of the history
+  state.undo.push(d.before); state.redo = [];
+  changed();
+});
+
+canvas.addEventListener("dblclick", () => closeZone());
+
+function closeZone() {
+  if (state.mode !== "zone" || !state.zone) return;
+  const z = state.zone;
+  state.zone = null;
+  // a double click adds its point twice
+  const pts = z.filter((p, i) => i === 0 || p[0] !== z[i - 1][0] || p[1] !== z[i - 1][1]);
+  if (pts.length >= 3) edit((s) => { (s.no_fly = s.no_fly || []).push({ polygon: pts }); });
+  else draw();
+}
+
+function deleteSelected() {
+  const sel = state.selected;
+  if (!sel) return;
+  edit((s) => { (sel.kind === "radar" ? s.radar : s.no_fly).splice(sel.index, 1); });
+  state.selected = null;
+  draw();
+}
+
+document.addEventListener("keydown", (e) => {
+  const typing = ["INPUT", "SELECT", "TEXTAREA"].includes(document.activeElement.tagName);
+  if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === "z" && !typing) {
+    e.preventDefault();
+    e.shiftKey ? redo() : undo();
+  } else if (e.key === "Enter" && !typing) closeZone();
+  else if ((e.key === "Delete" || e.key === "Backspace") && !typing) deleteSelected();
+  else if (e.key === "Escape") { state.zone = null; draw(); }
+});
+
+// ---- planners and their parameters ------------------------------------------------------------
+function fillPlanners() {
+  $("planner").innerHTML = state.planners.map((p) => `<option value="${p.name}" title="${p.summary}">${p.name}</option>`).join("");
+  $("compare-planners").innerHTML = state.planners.map((p) =>
+    `<label><span>${p.name}</span><input type="checkbox" value="${p.name}" ${["aco", "optimal", "theta-star"].includes(p.name) ? "checked" : ""}></label>`).join("");
+  fillParameters();
+}
+
+function fillParameters() {
+  const p = state.planners.find((q) => q.name === $("planner").value);
+  $("parameters").innerHTML = Object.entries(p.defaults).map(([name, v]) => {
+    const choices = state.choices[name];
+    let input;
+    if (choices) input = `<select data-param="${name}">${choices.map((c) => `<option ${c === v ? "selected" : ""}>${c}</option>`).join("")}</select>`;
+    else if (typeof v === "boolean") input = `<input data-param="${name}" type="checkbox" ${v ? "checked" : ""}>`;
+    else input = `<input data-param="${name}" type="number" step="any" value="${v == null ? "" : v}" placeholder="${v == null ? "auto" : ""}">`;
+    return `<label>${name} ${input}</label>`;
+  }).join("");
+}
+
+function parameters() {
+  const p = state.planners.find((q) => q.name === $("planner").value);
+  const out = {};
+  document.querySelectorAll("#parameters [data-param]").forEach((el) => {
+    const name = el.dataset.param, d = p.defaults[name];
+    let v = el.type === "checkbox" ? el.checked : el.value;
+    if (el.type === "number") { if (v === "") return; v = Number(v); }
+    if (v !== d) out[name] = v; // only what the user changed: the rest are the core's defaults
+  });
+  return out;
+}
+
+// ---- a live run -----------------------------------------------------------------------------
+let source = null;
+
+async function startRun() {
+  stopDisplay();
+  state.result = null; state.live = null; state.history = []; state.frames = []; state.compared = [];
+  $("parameter-error").textContent = "";
+  setStats({ status: "starting" });
+  let run;
+  try {
+    run = await call("POST", "/api/runs", {
+      scenario: state.scenario, planner: $("planner").value,
+      seed: Number($("seed").value || 0), parameters: parameters(),
+    });
+  } catch (e) {
+    $("parameter-error").textContent = e.message;
+    setStats({ status: "refused" });
+    return;
+  }
+  state.run = run.id;
+  $("run").disabled = true; $("stop").disabled = false;
+  setStats({ status: run.status + (run.ahead ? ` (${run.ahead} ahead)` : "") });
+  source = new EventSource(`/api/runs/${run.id}/events`);
+  source.addEventListener("status", (m) => { const d = JSON.parse(m.data); setStats({ status: d.status + (d.ahead ? ` (${d.ahead} ahead)` : "") }); });
+  source.addEventListener("iteration", (m) => state.frames.push(JSON.parse(m.data)));
+  source.addEventListener("result", (m) => { state.frames.push({ result: JSON.parse(m.data) }); source.close(); });
+  source.addEventListener("error", (m) => {
+    if (m.data) state.frames.push({ error: JSON.parse(m.data).message });
+    else if (source.readyState === EventSource.CLOSED && !state.result) state.frames.push({ error: "the stream was cut" });
+    source.close();
+  });
+  display();
+}
+
+// The display runs on its own clock: the speed control slows it, never the planner (frames
+// queue up and are shown at the chosen rate).
+let timer = null;
+function display() {
+  const rate = Number($("speed").value);
+  const f = state.frames.shift();
+  if (f) show(f);
+  if (f && (f.result || f.error)) { finishRun(); return; }
+  timer = setTimeout(display, rate >= 60 ? (state.frames.length ? 0 : 30) : 1000 / rate);
+}
+
+function stopDisplay() {
+  if (timer) clearTimeout(timer);
+  timer = null;
+  if (source) source.close();
+}
+
+function show(f) {
+  if (f.error) { $("parameter-error").textContent = f.error; setStats({ status: "error" }); return; }
+  if (f.result) {
+    state.result = f.result;
+    const r = f.result;
+    setStats({
+      iteration: r.iterations == null ? "-" : r.iterations,
+      length: r.length_km == null ? "no route" : r.length_km.toFixed(2) + " km",
+      turn: r.max_turn_deg == null ? "-" : r.max_turn_deg.toFixed(1) + " deg",
+      steps: r.steps_total == null ? "-" : r.steps_total.toLocaleString(),
+      time: r.elapsed_ms.toFixed(1) + " ms",
+      status: (r.feasible ? "feasible" : "NOT feasible") + (r.termination ? ", " + r.termination : ""),
+    });
+    if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
+    draw(); chart(); fillExports();
+    return;
+  }
+  const keep = state.live && state.live.pheromone;
+  state.live = f;
+  if (!f.pheromone) f.pheromone = keep;
+  state.history.push(...f.history);
+  const km = state.scenario.map.cell_km;
+  const steps = state.history.reduce((a, h) => a + h.steps, 0);
+  setStats({
+    iteration: f.iteration + (f.total ? ` / ${f.total}` : ""),
+    length: f.best_so_far_cells == null ? "-" : (f.best_so_far_cells * km).toFixed(2) + " km",
+    turn: f.best_route ? maxTurn(f.best_route).toFixed(1) + " deg" : "-",
+    steps: steps.toLocaleString(),
+    status: "running",
+  });
+  draw(); chart();
+}
+
+function maxTurn(route) {
+  let m = 0;
+  for (let i = 2; i < route.length; i++) {
+    const a = Math.atan2(route[i - 1][1] - route[i - 2][1], route[i - 1][0] - route[i - 2][0]);
+    const b = Math.atan2(route[i][1] - route[i - 1][1], route[i][0] - route[i - 1][0]);
+    let d = Math.abs(b - a) * 180 / Math.PI;
+    if (d > 180) d = 360 - d;
+    m = Math.max(m, d);
+  }
+  return m;
+}
+
+function finishRun() {
+  $("run").disabled = false; $("stop").disabled = true;
+  state.run = null;
+}
+
+async function stopRun() {
+  if (!state.run) return;
+  $("stop").disabled = true;
+  setStats({ status: "stopping" });
+  try { await call("DELETE", `/api/runs/${state.run}`); } catch (e) { say(e.message); }
+}
+
+const started = { t: 0 };
+function setStats(s) {
+  if (s.status === "starting") started.t = performance.now();
+  for (const [k, v] of Object.entries(s)) $("s-" + k).textContent = v;
+  if (s.time === undefined && started.t && state.run) $("s-time").textContent = ((performance.now() - started.t) / 1000).toFixed(1) + " s";
+}
+
+// the convergence chart: best and mean route length per iteration (the paper's Figure 3)
+function chart() {
+  const c = $("chart"), g = c.getContext("2d"), h = state.history;
+  g.clearRect(0, 0, c.width, c.height);
+  const km = state.scenario.map.cell_km;
+  const vals = h.flatMap((r) => [r.best_length_cells, r.mean_length_cells]).filter((v) => v != null);
+  if (!vals.length) return;
+  const lo = Math.min(...vals) * km, hi = Math.max(...vals) * km, n = h.length;
+  const X = (i) => 30 + (i / Math.max(1, n - 1)) * (c.width - 36);
+  const Y = (v) => c.height - 18 - ((v * km - lo) / Math.max(1e-9, hi - lo)) * (c.height - 30);
+  const series = (key, colour) => {
+    g.beginPath(); let on = false;
+    h.forEach((r, i) => { const v = r[key]; if (v == null) { on = false; return; } on ? g.lineTo(X(i), Y(v)) : g.moveTo(X(i), Y(v)); on = true; });
+    g.strokeStyle = colour; g.lineWidth = 1.5; g.stroke();
+  };
+  series("mean_length_cells", "#90a4ae");
+  series("best_length_cells", "#1565c0");
+  series("best_so_far_cells", "#2e7d32");
+  g.fillStyle = "#444"; g.font = "10px system-ui";
+  g.fillText(hi.toFixed(0) + " km", 2, 12); g.fillText(lo.toFixed(0) + " km", 2, c.height - 20);
+  g.fillText(`iteration ${n}`, c.width - 70, c.height - 4);
+  g.fillStyle = "#1565c0"; g.fillText("best", 40, 12); g.fillStyle = "#90a4ae"; g.fillText("mean", 70, 12); g.fillStyle = "#2e7d32"; g.fillText("best so far", 104, 12);
+}
+
+// ---- compare --------------------------------------------------------------------------------
+async function compare() {
+  stopDisplay();
+  state.live = null; state.result = null; state.compared = [];
+  const names = [...document.querySelectorAll("#compare-planners input:checked")].map((i) => i.value);
+  const body = $("compare-table").tBodies[0];
+  body.innerHTML = "";
+  $("compare").disabled = true;
+  for (const name of names) {
+    try {
+      const r = await call("POST", "/api/plan", { scenario: state.scenario, planner: name, seed: Number($("seed").value || 0), certify: true });
+      state.compared.push({ planner: name, result: r });
+    } catch (e) {
+      state.compared.push({ planner: name, result: {}, error: e.message });
+    }
+    draw(); table();
+  }
+  $("compare").disabled = false;
+}
+
+function table() {
+  const body = $("compare-table").tBodies[0];
+  body.innerHTML = state.compared.map((c, i) => {
+    const r = c.result;
+    if (c.error) return `<tr><td>${c.planner}</td><td colspan="5" class="error">${c.error}</td></tr>`;
+    const v = (r.threat_violations || 0) + (r.turn_violations || 0) + (r.no_fly_violations || 0);
+    const f = (x, d) => (x == null ? "-" : x.toFixed(d));
+    return `<tr style="color:${COLOURS[i % COLOURS.length]}"><td>${c.planner}</td><td>${f(r.length_km, 2)}</td>` +
+      `<td>${r.optimality_gap == null ? "-" : (100 * r.optimality_gap).toFixed(2)}</td><td>${f(r.max_turn_deg, 1)}</td>` +
+      `<td>${r.status === "found" ? v : "no_path"}</td><td>${f(r.elapsed_ms, 1)}</td></tr>`;
+  }).join("");
+}
+
+// ---- export ----------------------------------------------------------------------------------
+const EXPORT_NAMES = { "qgc-plan": "QGC .plan", wpl: "WPL", kml: "KML", geojson: "GeoJSON", csv: "CSV", json: "result JSON" };
+
+function fillExports() {
+  $("exports").innerHTML = state.exportFormats.map((f) =>
+    `<button data-export="${f}" ${state.result ? "" : "disabled"}>${EXPORT_NAMES[f] || f}</button>`).join("");
+}
+
+async function download(fmt) {
+  $("export-error").textContent = "";
+  const r = await fetch(`/api/export?format=${fmt}`, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(state.result) });
+  if (!r.ok) {
+    const d = (await r.json()).detail;
+    $("export-error").textContent = d.message || JSON.stringify(d);
+    return;
+  }
+  const name = (r.headers.get("Content-Disposition").match(/filename="([^"]+)"/) || [])[1] || "route";
+  saveBlob(await r.blob(), name);
+}
+
+function saveBlob(blob, name) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob); a.download = name;
+  document.body.appendChild(a); a.click(); a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+}
+
+// ---- loading and saving scenarios --------------------------------------------------------------
+async function loadPreset(name) {
+  const p = await call("GET", `/api/presets/${encodeURIComponent(name)}`);
+  setScenario(p.scenario);
+}
+
+function setScenario(s) {
+  if (state.scenario) { state.undo.push(copy(state.scenario)); state.redo = []; }
+  state.scenario = s; state.result = null; state.live = null; state.compared = []; state.selected = null;
+  changed(); fillExports();
+}
+
+async function openFile(file) {
+  const text = await file.text();
+  try {
+    const v = await call("POST", "/api/validate", { scenario: text });
+    setScenario(v.scenario);
+  } catch (e) { showScenarioError(e); say(`${file.name}: ${e.message}`); }
+}
+
+async function saveToml() {
+  try {
+    const v = await call("POST", "/api/validate", { scenario: state.scenario });
+    saveBlob(new Blob([v.toml], { type: "application/toml" }), `${state.scenario.name || "scenario"}.toml`);
+  } catch (e) { showScenarioError(e); }
+}
+
+// ---- start ------------------------------------------------------------------------------------
+async function main() {
+  const info = await call("GET", "/api/planners");
+  state.planners = info.planners; state.choices = info.choices; state.exportFormats = info.export_formats;
+  fillPlanners(); fillExports();
+  const presets = await call("GET", "/api/presets");
+  $("preset").innerHTML = presets.map((p) => `<option value="${p.name}" title="${p.description}">${p.name}</option>`).join("");
+  $("preset").value = "paper-four-threats";
+  await loadPreset("paper-four-threats");
+  state.undo = [];
+  $("preset").onchange = () => loadPreset($("preset").value);
+  $("open").onchange = (e) => e.target.files[0] && openFile(e.target.files[0]);
+  $("save").onclick = saveToml;
+  $("undo").onclick = undo; $("redo").onclick = redo;
+  $("planner").onchange = fillParameters;
+  $("run").onclick = startRun; $("stop").onclick = stopRun;
+  $("compare").onclick = compare;
+  $("delete").onclick = deleteSelected;
+  $("speed").oninput = () => { const v = Number($("speed").value); $("speed-shown").textContent = v >= 60 ? "live" : `${v} frames/s`; };
+  $("exports").onclick = (e) => e.target.dataset.export && download(e.target.dataset.export);
+  document.querySelectorAll("#scenario-fields input").forEach((i) => { i.onchange = () => fieldChanged(i); });
+  document.querySelectorAll("#tools [data-mode]").forEach((b) => {
+    b.onclick = () => {
+      state.mode = b.dataset.mode; state.zone = null;
+      document.querySelectorAll("#tools [data-mode]").forEach((o) => o.classList.toggle("on", o === b));
+      draw();
+    };
+  });
+  document.body.dataset.ready = "1";
+}
+
+main().catch((e) => say("could not start: " + e.message));
