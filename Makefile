@@ -12,7 +12,12 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
+# Debian's chromium drives the page's browser tests (Playwright cannot download its own here)
 install: $(BIN)/python
+	@if [ ! -x /usr/bin/chromium ] && command -v apt-get >/dev/null; then \
+		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
+			>/dev/null || echo "make: could not install chromium: the browser tests will skip"; \
+	fi
 	$(BIN)/python -m pip install --quiet '.[test]'
 
 run: $(BIN)/python

@@ -22,7 +22,7 @@ from antroute import _core, api
 EVENT_EVERY_S = 1 / 30
 #: The pheromone sent is at most this many cells a side (larger maps are max-pooled).
 PHEROMONE_SIDE = 128
-#: The pheromone is sent as levels 0..255 of its maximum, and again only when some cell moved by
+#: The pheromone is sent as levels 0..255 of its range, and again only when some cell moved by
 #: at least this many levels: a smaller change does not show on the heat map.
 PHEROMONE_REDRAW_LEVELS = 8
 
@@ -42,7 +42,7 @@ class Request:
 
 
 def pheromone_levels(tau: np.ndarray) -> np.ndarray:
-    """The pheromone map as uint8 levels of its maximum, max-pooled to at most
+    """The pheromone map as uint8 levels from its least (0) to its most (255), max-pooled to at most
     :data:`PHEROMONE_SIDE` cells a side (row 0 at the bottom, as the map's)."""
     rows, cols = tau.shape
     k = max(1, math.ceil(max(rows, cols) / PHEROMONE_SIDE))
@@ -50,10 +50,13 @@ def pheromone_levels(tau: np.ndarray) -> np.ndarray:
         padded = np.zeros((math.ceil(rows / k) * k, math.ceil(cols / k) * k))
         padded[:rows, :cols] = tau
         tau = padded.reshape(padded.shape[0] // k, k, padded.shape[1] // k, k).max(axis=(1, 3))
-    top = float(tau.max()) if tau.size else 0.0
-    if not math.isfinite(top) or top <= 0:
+    if not tau.size:
         return np.zeros(tau.shape, dtype=np.uint8)
-    return np.clip(np.rint(tau / top * 255), 0, 255).astype(np.uint8)
+    # levels between the least and the most (the colony keeps a floor under every trail)
+    low, top = float(tau.min()), float(tau.max())
+    if not (math.isfinite(low) and math.isfinite(top)) or top <= low:
+        return np.zeros(tau.shape, dtype=np.uint8)
+    return np.clip(np.rint((tau - low) / (top - low) * 255), 0, 255).astype(np.uint8)
 
 
 @dataclass

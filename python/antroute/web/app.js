@@ -213,7 +213,7 @@ function drawAxes(f, ax, ay, bx, by) {
 
 function drawPheromone(f) {
   const live = state.live;
-  if (!live || !live.pheromone || state.result) return;
+  if (!live || !live.pheromone) return;
   const p = live.pheromone, kx = f.cols / p.columns, ky = f.rows / p.rows;
   for (let r = 0; r < p.rows; r++) {
     for (let c = 0; c < p.columns; c++) {

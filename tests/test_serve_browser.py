@@ -1,0 +1,211 @@
+"""The page of `antroute serve` in a real browser: Playwright drives Debian's headless chromium
+against `antroute serve` on loopback. Drag the start, add a radar, run the colony to its result,
+find the drawn route's pixels, download the QGroundControl plan and parse it; stop a long run.
+
+`ANTROUTE_SERVE_SCREENSHOT=PATH` also saves the page after the run (docs/serve-page.png)."""
+
+import io
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+
+import pytest
+
+import antroute
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--no-sandbox", "--headless", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]  # fmt: skip
+#: The result's colour on the map (app.js FINAL).
+ROUTE_RGB = (255, 0, 200)
+
+sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is in the test extra")
+if not os.path.exists(CHROMIUM):
+    pytest.skip(
+        f"{CHROMIUM} is missing: `make install` installs Debian's chromium with apt-get, which "
+        "could not run here",
+        allow_module_level=True,
+    )
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server():
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "antroute.cli", "serve", "--port", str(port), "--max-runs", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    while True:
+        try:
+            urllib.request.urlopen(url + "/api/presets", timeout=1).read()
+            break
+        except OSError:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                proc.kill()
+                raise RuntimeError(
+                    f"antroute serve did not start: {proc.stderr.read()!r}"
+                ) from None
+            time.sleep(0.1)
+    yield url
+    proc.terminate()
+    proc.wait(timeout=30)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    profile = tempfile.mkdtemp(prefix="antroute-chromium-")
+    with sync_api.sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            profile,
+            executable_path=CHROMIUM,
+            args=ARGS,
+            headless=True,
+            accept_downloads=True,
+            viewport={"width": 1180, "height": 900},
+        )
+        yield context
+        context.close()
+    shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.fixture
+def page(server, browser):
+    page = browser.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(server + "/")
+    page.wait_for_selector("body[data-ready='1']", timeout=30_000)
+    yield page
+    page.close()
+    assert errors == []
+
+
+def at(page, x, y):
+    """The page coordinates of map point (x, y) in cells."""
+    box = page.locator("#map").bounding_box()
+    px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", [x, y])
+    return box["x"] + px * box["width"] / 640, box["y"] + py * box["height"] / 640
+
+
+def scenario(page):
+    return page.evaluate("antroute.scenario")
+
+
+def test_edit_run_see_the_route_and_download_the_plan(page, tmp_path):
+    from PIL import Image
+
+    # drag the start from (-11, -14) to (-12, -14)
+    page.mouse.move(*at(page, -11, -14))
+    page.mouse.down()
+    page.mouse.move(*at(page, -11.6, -14), steps=4)
+    page.mouse.move(*at(page, -12, -14), steps=4)
+    page.mouse.up()
+    assert scenario(page)["start"] == [-12, -14]
+    # add a radar with a click
+    page.click("[data-mode=radar]")
+    page.mouse.click(*at(page, 9, -9))
+    radars = scenario(page)["radar"]
+    assert len(radars) == 5 and radars[-1]["radius"] == 3
+    assert radars[-1]["center"] == pytest.approx([9, -9], abs=0.15)
+    page.click("[data-mode=move]")
+    # undo and redo the radar
+    page.keyboard.press("Control+z")
+    assert len(scenario(page)["radar"]) == 4
+    page.keyboard.press("Control+Shift+z")
+    assert len(scenario(page)["radar"]) == 5
+    # a geo origin, so that the route can be exported for ground control
+    page.fill("[data-key='map.geo_origin.0']", "47.0")
+    page.dispatch_event("[data-key='map.geo_origin.0']", "change")
+    page.fill("[data-key='map.geo_origin.1']", "8.0")
+    page.dispatch_event("[data-key='map.geo_origin.1']", "change")
+    page.wait_for_function("antroute.valid && antroute.scenario.map.geo_origin[1] === 8")
+    assert page.text_content("#rmin") == "6.80"
+
+    page.click("#run")
+    page.wait_for_function("antroute.result !== null", timeout=60_000)
+    assert page.text_content("#s-status") == "feasible, max_iterations"
+    result = page.evaluate("antroute.result")
+    # the same route as the Python API (and so `antroute plan`) for the same scenario and seed
+    edited = antroute.Scenario.from_json(json.dumps(scenario(page)), "<page>")
+    assert result["waypoints"] == antroute.plan(edited, seed=0).waypoints
+    assert result["length_km"] == pytest.approx(
+        float(page.text_content("#s-length")[:-3]), abs=0.01
+    )
+
+    # the route is drawn: the result's colour lies on the midpoint of its legs
+    png = page.locator("#map").screenshot()
+    image = Image.open(io.BytesIO(png)).convert("RGB")
+    scale = image.width / 640
+    hits = 0
+    legs = list(zip(result["waypoints"], result["waypoints"][1:], strict=False))
+    for (x0, y0), (x1, y1) in legs:
+        px, py = page.evaluate(
+            "([x, y]) => antroute.toCanvas(x, y)", [(x0 + x1) / 2, (y0 + y1) / 2]
+        )
+        window = [image.getpixel((round(px * scale) + dx, round(py * scale) + dy))
+                  for dx in range(-2, 3) for dy in range(-2, 3)]  # fmt: skip
+        hits += any(sum(abs(a - b) for a, b in zip(c, ROUTE_RGB, strict=True)) < 60 for c in window)
+    assert hits == len(legs)
+    # and not elsewhere: a corner of the map is free of it
+    corner = [image.getpixel((x, y)) for x in range(40, 60) for y in range(40, 60)]
+    assert not any(sum(abs(a - b) for a, b in zip(c, ROUTE_RGB, strict=True)) < 60 for c in corner)
+    shot = os.environ.get("ANTROUTE_SERVE_SCREENSHOT")
+    if shot:
+        page.evaluate("window.scrollTo(0, 0)")
+        page.screenshot(path=shot)
+
+    # download the QGroundControl plan and parse it
+    with page.expect_download() as download:
+        page.click("[data-export=qgc-plan]")
+    path = tmp_path / download.value.suggested_filename
+    download.value.save_as(path)
+    assert path.name == "paper-four-threats.plan"
+    plan = json.loads(path.read_text())
+    items = plan["mission"]["items"]
+    assert [i["command"] for i in items] == [16] * len(items)
+    latlon = result["waypoints_latlon"]
+    assert items[0]["params"][4:6] == pytest.approx(latlon[0], abs=1e-9)
+    assert items[-1]["params"][4:6] == pytest.approx(latlon[-1], abs=1e-9)
+    assert len(plan["geoFence"]["circles"]) == 5
+
+
+def test_a_long_run_streams_live_and_stop_ends_it_in_the_engine(page):
+    page.fill("[data-param=iterations]", "1000000")
+    page.click("#run")
+    # the colony streams: iterations, a pheromone heat map, the convergence chart
+    page.wait_for_function(
+        "antroute.live && antroute.live.pheromone && antroute.history.length > 3", timeout=60_000
+    )
+    assert page.text_content("#s-status") == "running"
+    page.click("#stop")
+    page.wait_for_function("antroute.result !== null", timeout=60_000)
+    assert page.text_content("#s-status") == "feasible, interrupted"
+    assert 0 < page.evaluate("antroute.result.iterations") < 1_000_000
+
+
+def test_an_invalid_edit_shows_the_cores_message_beside_the_field(page):
+    page.fill("[data-key='uav.turn_limit_deg']", "200")
+    page.dispatch_event("[data-key='uav.turn_limit_deg']", "change")
+    page.wait_for_function("document.getElementById('scenario-error').textContent !== ''")
+    assert page.text_content("#scenario-error") == (
+        "<scenario>: uav.turn_limit_deg: must be in (0, 180] degrees, got 200"
+    )
+    assert "bad" in page.get_attribute("[data-key='uav.turn_limit_deg']", "class")
+    assert page.text_content("#rmin") == "-"
