@@ -62,10 +62,20 @@ def main() -> int:
     port = free_port()
     url = f"http://127.0.0.1:{port}"
     server = subprocess.Popen(
-        [sys.executable, "-m", "antroute.cli", "serve", "--port", str(port),
-         "--max-runs", str(args.max_runs), "--max-queued", str(args.clients)],
+        [
+            sys.executable,
+            "-m",
+            "antroute.cli",
+            "serve",
+            "--port",
+            str(port),
+            "--max-runs",
+            str(args.max_runs),
+            "--max-queued",
+            str(args.clients),
+        ],
         stderr=subprocess.DEVNULL,
-    )  # fmt: skip
+    )
     try:
         for _ in range(600):
             try:
@@ -73,15 +83,20 @@ def main() -> int:
                 break
             except OSError:
                 time.sleep(0.1)
-        body = json.dumps({
-            "scenario": antroute.preset_toml("paper-four-threats"), "seed": 0,
-            "parameters": {"iterations": args.iterations},
-        }).encode()  # fmt: skip
+        body = json.dumps(
+            {
+                "scenario": antroute.preset_toml("paper-four-threats"),
+                "seed": 0,
+                "parameters": {"iterations": args.iterations},
+            }
+        ).encode()
         reference = antroute.plan("paper-four-threats", seed=0, iterations=args.iterations)
         out: list = [None] * args.clients
         deadline = time.monotonic() + args.deadline_s
-        threads = [threading.Thread(target=client, args=(url, body, deadline, out, i))
-                   for i in range(args.clients)]  # fmt: skip
+        threads = [
+            threading.Thread(target=client, args=(url, body, deadline, out, i))
+            for i in range(args.clients)
+        ]
         wall = time.perf_counter()
         for t in threads:
             t.start()
@@ -95,15 +110,21 @@ def main() -> int:
     same = sum(o[2][1]["waypoints"] == reference.waypoints for o in answered)
     latencies = sorted(o[0] for o in answered)
     events = [o[1] for o in answered]
-    print(f"{args.clients} clients, --max-runs {args.max_runs}, {args.iterations} iterations of "
-          f"paper-four-threats each, on loopback")  # fmt: skip
-    print(f"answered with a result: {len(answered)}/{args.clients}; lost: "
-          f"{args.clients - len(answered)}; same route as antroute.plan: {same}")  # fmt: skip
+    print(
+        f"{args.clients} clients, --max-runs {args.max_runs}, {args.iterations} iterations of "
+        f"paper-four-threats each, on loopback"
+    )
+    print(
+        f"answered with a result: {len(answered)}/{args.clients}; lost: "
+        f"{args.clients - len(answered)}; same route as antroute.plan: {same}"
+    )
     if latencies:
         p95 = latencies[min(len(latencies) - 1, round(0.95 * (len(latencies) - 1)))]
-        print(f"latency POST -> result: p50 {statistics.median(latencies) * 1e3:.0f} ms, "
-              f"p95 {p95 * 1e3:.0f} ms, max {latencies[-1] * 1e3:.0f} ms; "
-              f"events per run: median {statistics.median(events):.0f}; wall {wall:.2f} s")  # fmt: skip
+        print(
+            f"latency POST -> result: p50 {statistics.median(latencies) * 1e3:.0f} ms, "
+            f"p95 {p95 * 1e3:.0f} ms, max {latencies[-1] * 1e3:.0f} ms; "
+            f"events per run: median {statistics.median(events):.0f}; wall {wall:.2f} s"
+        )
     return 0 if len(answered) == args.clients and same == args.clients else 1
 
 
