@@ -21,6 +21,10 @@ HEIGHT_RANGE_M: tuple[float, float]
 """The heights a DEM may hold, metres above mean sea level (also `terrain.base_m`'s range)."""
 MAX_DEM_POINTS: int
 """The most grid points of a map with a DEM (2048 x 2048)."""
+MAX_MAP_CELLS: int
+"""The most cells a map may have (columns x rows)."""
+MAX_WALKS: int
+"""The most ant walks a colony run may make (ants x iterations)."""
 
 class _LocatedError:
     path: str | None
@@ -111,7 +115,14 @@ def plan(
     progress: Callable[[int, int, float | None], Any] | None = None,
     certify: bool = False,
     trajectory: bool = False,
-) -> tuple[str, bytes | None, tuple[int, int]]: ...
+    live: Callable[[list[tuple], Any, Any, bytes | None], Any] | None = None,
+    live_every_s: float = 0.05,
+    live_pheromone: bool = False,
+) -> tuple[str, bytes | None, tuple[int, int]]:
+    """Plans a route. ``live(iterations, route, best_route, pheromone)`` is called at most every
+    ``live_every_s`` and after the last iteration; returning False stops the run
+    (termination ``interrupted``)."""
+
 def read_scenario_text(path: str) -> str:
     """The text of a scenario file; refused before reading when it is not a regular file or
     larger than 64 MiB, and when it is not UTF-8 (``LimitError`` / ``ScenarioError``)."""
