@@ -17,6 +17,8 @@ PHEROMONE_STRATEGIES: list[str]
 """Every pheromone placement (`pheromone`)."""
 RADAR_MODES: list[str]
 """Every radar mode (`radar`)."""
+WALKS: list[str]
+"""Every ant walk (`walk`): ``"tabu"`` (never revisit) or ``"wander"`` (the paper's turtles)."""
 HEIGHT_RANGE_M: tuple[float, float]
 """The heights a DEM may hold, metres above mean sea level (also `terrain.base_m`'s range)."""
 MAX_DEM_POINTS: int

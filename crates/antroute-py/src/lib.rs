@@ -33,6 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("VARIANTS", aco::VARIANTS.to_vec())?;
     m.add("PHEROMONES", aco::PHEROMONES.to_vec())?;
     m.add("RADAR_MODES", aco::RADAR_MODES.to_vec())?;
+    m.add("WALKS", aco::WALKS.to_vec())?;
     m.add("HEIGHT_RANGE_M", antroute_core::scenario::HEIGHT_RANGE_M)?;
     m.add("MAX_DEM_POINTS", antroute_core::scenario::MAX_DEM_POINTS)?;
     m.add(

@@ -29,7 +29,8 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
     ("--gamma", "gamma", float, "threat factor"),
     ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1]"),
     ("--q", "q", float, "pheromone per unit of route length, eq. 7"),
-    ("--max-steps", "max_steps", int, "moves an ant may make (default 4 x (columns + rows))"),
+    ("--max-steps", "max_steps", int,
+     "moves an ant may make (default 4 x (columns + rows), with --walk wander 64 x)"),
     ("--time-limit", "time_limit_s", float, "stop after this many seconds, set-up included"),
     ("--threads", "threads", int, "threads the ants walk on; 0 lets the engine decide"),
 ]
@@ -84,6 +85,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         f"(default {defaults['radar']})",
     )
     pl.add_argument(
+        "--walk",
+        choices=_core.WALKS,
+        help="tabu: ants never revisit a cell and stop in dead ends; wander: the paper's NetLogo "
+        "turtles, which may revisit cells and walk until the target or the step limit "
+        f"(default {defaults['walk']})",
+    )
+    pl.add_argument(
         "--certify",
         action="store_true",
         help="also solve the exact lattice optimum and report the gap to it",
@@ -114,7 +122,7 @@ def _parameters(args: argparse.Namespace) -> dict[str, Any]:
         for flag, name, _, _ in PARAMETER_OPTIONS
         if getattr(args, flag[2:].replace("-", "_")) is not None
     }
-    for name in ("variant", "pheromone", "refine", "heuristic", "radar"):
+    for name in ("variant", "pheromone", "refine", "heuristic", "radar", "walk"):
         if getattr(args, name) is not None:
             params[name] = getattr(args, name)
     return params

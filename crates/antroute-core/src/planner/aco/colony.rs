@@ -1,7 +1,7 @@
 //! The colony solver: its state, one iteration, restarts, and reading the route off the pheromone.
 
 use super::PARALLEL_MIN_CELLS;
-use super::params::{AcoParams, PheromoneOn, Variant};
+use super::params::{AcoParams, AntWalk, PheromoneOn, Variant};
 use super::refine::refine;
 use super::space::ColonySpace;
 use super::step::MoveTable;
@@ -46,6 +46,10 @@ pub struct Colony<'w, S: ColonySpace<D>, const D: usize> {
     pub(super) walkers: Vec<Walker>,
     /// Whether a walk failed `advance`'s check (impossible, by proof): the plan fails.
     pub(super) broken: bool,
+    /// `wander`: the shortest route (`simple_route`) of every walk that arrived so far, with its
+    /// length: the best ant's route, where the best walk (which ranks walks, loops included, as
+    /// eq. 7 does) may have none.
+    pub(super) best_route: Option<(Vec<u32>, f64)>,
     /// Whether the trail was handed in (`warm_start`): the first best route then sets the
     /// MAX-MIN bounds without filling the trail with tau_max.
     pub(super) warm: bool,
@@ -65,7 +69,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
     ) -> Self {
         let cells = space.node_count();
         let dirs = space.slot_count();
-        let max_steps = params.max_steps.unwrap_or(space.default_max_steps());
+        let max_steps = params.max_steps_on(space.default_max_steps());
         let slots = match params.pheromone {
             PheromoneOn::Cell => cells,
             PheromoneOn::Move => cells * dirs,
@@ -75,14 +79,20 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             Variant::Mmas => LANES,
         }
         .min(params.ants.div_ceil(threads));
-        // a walk ends at the step limit and never revisits a node
-        let max_moves = max_steps.min(cells - 1);
+        // a walk ends at the step limit; a tabu walk never revisits a node, and only it needs
+        // the visit stamps
+        let wander = params.walk == AntWalk::Wander;
+        let max_moves = if wander {
+            max_steps
+        } else {
+            max_steps.min(cells - 1)
+        };
         let margin = (0..dirs)
             .map(|k| space.slot_offset(k).unsigned_abs())
             .max()
             .unwrap_or(0);
         let walkers = (0..threads)
-            .map(|_| Walker::new(cells, margin, lanes, max_moves))
+            .map(|_| Walker::new(cells, margin, lanes, max_moves, !wander))
             .collect();
         let trail = Trail::new(slots, params.tau0, params.alpha, team.as_deref());
         Colony {
@@ -125,6 +135,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             restarts: 0,
             per_iteration: Vec::new(),
             broken: false,
+            best_route: None,
             warm: false,
             params,
         }
@@ -199,6 +210,35 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
         None
     }
 
+    /// The route an ant's walk gives: a tabu walk's nodes as walked; a wander walk's with every
+    /// loop cut out (each node, from the start on, is followed by what followed its last visit),
+    /// None when the cut walk turns beyond the turn limit somewhere (where a loop was cut, or
+    /// where the ant turned on the spot): a route never revisits a node and keeps the turn limit.
+    /// With its length (the sum of its moves').
+    pub(super) fn simple_route(&self, tour: &Tour) -> Option<(Vec<u32>, f64)> {
+        if self.params.walk == AntWalk::Tabu {
+            return Some((tour.cells.clone(), tour.length));
+        }
+        let mut last = std::collections::HashMap::with_capacity(tour.cells.len());
+        for (i, &c) in tour.cells.iter().enumerate() {
+            last.insert(c, i);
+        }
+        let hops = &self.walk.hops;
+        let (mut cells, mut i) = (vec![tour.cells[0]], last[&tour.cells[0]]);
+        let (mut allowed, mut length) = (&hops.first, 0.0);
+        while i + 1 < tour.cells.len() {
+            let k = tour.dirs[i];
+            if !allowed.dirs[..allowed.len].contains(&k) {
+                return None;
+            }
+            allowed = &hops.turns[k as usize];
+            length += hops.len[k as usize];
+            i = last[&tour.cells[i + 1]];
+            cells.push(tour.cells[i]);
+        }
+        Some((cells, length))
+    }
+
     /// Pheromone for the map: per node, its value or the sum over its outgoing moves, made the
     /// map's by the space (`ColonySpace::pheromone_map`).
     pub(super) fn pheromone_map(&self) -> Vec<f64> {
@@ -231,9 +271,13 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
         let length_of = |nodes: &[u32]| -> f64 {
             space.route_length(&nodes.iter().map(|&c| c as usize).collect::<Vec<_>>())
         };
-        let (colony_route, source) = match (self.pheromone_route(), &self.best) {
+        let best_route = match self.params.walk {
+            AntWalk::Tabu => self.best.as_ref().map(|b| b.cells.clone()),
+            AntWalk::Wander => self.best_route.as_ref().map(|(r, _)| r.clone()),
+        };
+        let (colony_route, source) = match (self.pheromone_route(), best_route) {
             (Some(p), _) => (Some(p), Some(PathSource::Pheromone)),
-            (None, Some(best)) => (Some(best.cells.clone()), Some(PathSource::BestAnt)),
+            (None, Some(best)) => (Some(best), Some(PathSource::BestAnt)),
             (None, None) => (None, None),
         };
         let colony_length = colony_route.as_deref().map(length_of);
@@ -254,7 +298,10 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
                     continue;
                 }
                 refined.push(&tour.cells);
-                let mut candidate = to_cells(&tour.cells);
+                let Some((simple, _)) = self.simple_route(tour) else {
+                    continue;
+                };
+                let mut candidate = to_cells(&simple);
                 refine(space, &mut candidate, &mut settled);
                 let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
                 if l < best_len - 1e-9 {
@@ -332,6 +379,15 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
         self.arrived
             .sort_unstable_by_key(|&(w, t)| walkers[w as usize].log.tours[t as usize].ant);
         let this_iteration = || arrived_tours(&walkers, &self.arrived);
+        if self.params.walk == AntWalk::Wander {
+            for tour in this_iteration() {
+                if let Some((route, length)) = self.simple_route(tour)
+                    && self.best_route.as_ref().is_none_or(|(_, l)| length < *l)
+                {
+                    self.best_route = Some((route, length));
+                }
+            }
+        }
         // the first shortest route (in ant order), by its place among the arrived
         let iter_best_at = this_iteration()
             .enumerate()

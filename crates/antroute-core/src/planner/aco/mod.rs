@@ -27,9 +27,9 @@ mod weights;
 
 pub use colony::Colony;
 pub use params::{
-    AcoParams, HEURISTICS, Heuristic, MAX_ANTS, MAX_EXPONENT, MAX_ITERATIONS, MAX_THREADS,
-    MAX_TIME_LIMIT_S, MAX_WALKS, PHEROMONES, PheromoneOn, RADAR_MODES, RadarMode, VARIANTS,
-    Variant,
+    AcoParams, AntWalk, HEURISTICS, Heuristic, MAX_ANTS, MAX_EXPONENT, MAX_ITERATIONS, MAX_THREADS,
+    MAX_TIME_LIMIT_S, MAX_WALKS, MAX_WANDER_STEPS, PHEROMONES, PheromoneOn, RADAR_MODES, RadarMode,
+    VARIANTS, Variant, WALKS, WANDER_STEPS_FACTOR,
 };
 pub use space::ColonySpace;
 pub(crate) use walk::LANES;
@@ -81,7 +81,8 @@ impl Configured for AcoParams {
 
     /// Weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha, and
     /// for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
-    /// thread; the per-iteration rows.
+    /// thread for `tabu`, for `wander` the path of `max_steps` moves (5 bytes each) of every lane
+    /// of every thread instead; the per-iteration rows.
     fn estimated_bytes(&self, world: &World) -> u64 {
         let cells = world.lattice.cell_count() as u64;
         let states = cells * world.lattice.dirs.len() as u64;
@@ -94,10 +95,17 @@ impl Configured for AcoParams {
             Variant::Paper => 24,
             Variant::Mmas => 16,
         };
+        let lane_bytes = match self.walk {
+            AntWalk::Tabu => cells * 4,
+            AntWalk::Wander => {
+                let steps = self.max_steps_on(ColonySpace::<16>::default_max_steps(world));
+                (steps as u64 + 1) * 5
+            }
+        };
         states * 5
             + cells * 40
             + slots * per_slot
-            + cells * 4 * LANES as u64 * threads
+            + lane_bytes * LANES as u64 * threads
             + self.iterations as u64 * ITERATION_ROW_BYTES
     }
 
@@ -225,7 +233,7 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     let nodes = space.node_count();
     // the step limit that depends on the space is filled in, so that the result's parameters
     // say what ran
-    params.max_steps.get_or_insert(space.default_max_steps());
+    params.max_steps = Some(params.max_steps_on(space.default_max_steps()));
     let deadline = params
         .time_limit_s
         .map(|t| started + Duration::from_secs_f64(t));
@@ -371,7 +379,7 @@ mod tests {
                     ..AcoParams::default()
                 },
                 "parameter `max_steps`: must be a whole number from 1 to 4294967295 (empty = 4 x \
-                 (columns + rows)), got 0",
+                 (columns + rows), for walk = \"wander\" 64 x (columns + rows)), got 0",
             ),
             (
                 AcoParams {

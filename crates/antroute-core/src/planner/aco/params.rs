@@ -23,6 +23,16 @@ pub const VARIANTS: &[&str] = &["paper", "mmas"];
 pub const PHEROMONES: &[&str] = &["cell", "move"];
 /// Every `radar` mode.
 pub const RADAR_MODES: &[&str] = &["forbid", "weigh"];
+/// Every ant `walk`.
+pub const WALKS: &[&str] = &["tabu", "wander"];
+/// Longest step limit a `wander` walk accepts: every lane keeps a path of `max_steps` moves
+/// (5 bytes each, 5 MB at this limit), where a `tabu` walk never needs more than the nodes.
+pub const MAX_WANDER_STEPS: usize = 1_000_000;
+/// The default step limit of a `wander` walk, as a multiple of the space's default for `tabu`
+/// (4 x (columns + rows)): 4096 moves on the paper's 32 x 32 maps, where the paper's own ants
+/// average 282 (Table 8, first iteration) and nearly every ant arrives within it (share measured
+/// in `tests/test_wander.py` and the reproduction report).
+pub const WANDER_STEPS_FACTOR: usize = 16;
 
 /// The visibility heuristic eta.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -65,6 +75,21 @@ pub enum Variant {
     /// deposits, pheromone is kept in [tau_min, tau_max], it is reset on stagnation, and the final
     /// route is improved by an exact search in a corridor around it.
     Mmas,
+}
+
+/// How an ant walks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AntWalk {
+    /// Never revisit a node: an ant stops at a dead end (no allowed, unvisited move within the
+    /// turn limit) or at the step limit, and only ants that arrive deposit.
+    Tabu,
+    /// The paper's NetLogo turtles: an ant may revisit nodes and walks until it reaches the
+    /// target or its step limit (ants at the limit deposit nothing). Each step is drawn by the
+    /// same roulette over the moves the turn limit allows; where none is allowed (a radar area or
+    /// the map edge ahead) the ant turns on the spot, as a turtle does, by the same roulette over
+    /// every allowed move of its node whatever its heading, in one step.
+    Wander,
 }
 
 /// What pheromone is attached to.
@@ -114,7 +139,10 @@ pub struct AcoParams {
     /// and the colony's own routes worse (worst gap over 36 scenarios x 20 seeds 87 % against
     /// 7.4 % without), for no gain after the local improvement.
     pub prune_dead_ends: bool,
-    /// Moves an ant may make before it gives up; default 4 x (columns + rows).
+    /// How ants walk: `tabu` (never revisit, die in dead ends) or `wander` (the paper's turtles).
+    pub walk: AntWalk,
+    /// Moves an ant may make before it gives up; default 4 x (columns + rows), for `wander`
+    /// `WANDER_STEPS_FACTOR` times that.
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
     pub time_limit_s: Option<f64>,
@@ -149,6 +177,7 @@ impl AcoParams {
             p_best: 0.05,
             best_so_far_every: 5,
             prune_dead_ends: false,
+            walk: AntWalk::Tabu,
             max_steps: None,
             time_limit_s: None,
             threads: 0,
@@ -190,9 +219,33 @@ impl AcoParams {
         Ok(params)
     }
 
-    /// Checks every parameter against its range (`RULES`) and the run against `MAX_WALKS`.
+    /// The step limit of a walk on a space whose default for `tabu` is `space_default`.
+    pub fn max_steps_on(&self, space_default: usize) -> usize {
+        self.max_steps.unwrap_or(match self.walk {
+            AntWalk::Tabu => space_default,
+            AntWalk::Wander => space_default.saturating_mul(WANDER_STEPS_FACTOR),
+        })
+    }
+
+    /// Checks every parameter against its range (`RULES`), a wander walk's step limit against
+    /// `MAX_WANDER_STEPS` and the run against `MAX_WALKS`.
     pub fn validate(&self) -> Result<()> {
         check_typed(RULES, self)?;
+        if let (AntWalk::Wander, Some(steps)) = (self.walk, self.max_steps)
+            && steps > MAX_WANDER_STEPS
+        {
+            return Err(Error::Limit {
+                location: crate::error::Location {
+                    source: String::new(),
+                    field: "max_steps".to_string(),
+                    line: None,
+                },
+                message: format!(
+                    "with walk = \"wander\" at most {MAX_WANDER_STEPS} are supported (every ant \
+                     keeps its path of max_steps moves), got {steps}"
+                ),
+            });
+        }
         if self.ants * self.iterations > MAX_WALKS {
             return Err(Error::Limit {
                 location: crate::error::Location {
@@ -300,7 +353,12 @@ pub(super) const RULES: &[Rule<AcoParams>] = &[
     },
     Rule {
         field: "max_steps",
-        allowed: whole(1, u32::MAX as u64, true, " (empty = 4 x (columns + rows))"),
+        allowed: whole(
+            1,
+            u32::MAX as u64,
+            true,
+            " (empty = 4 x (columns + rows), for walk = \"wander\" 64 x (columns + rows))",
+        ),
         get: |p| p.max_steps.map(|m| m as f64),
     },
     Rule {
@@ -340,6 +398,10 @@ mod tests {
         let all_radars = |r: RadarMode| match r {
             RadarMode::Forbid | RadarMode::Weigh => 2,
         };
+        let all_walks = |w: AntWalk| match w {
+            AntWalk::Tabu | AntWalk::Wander => 2,
+        };
+        assert_eq!(WALKS.len(), all_walks(AntWalk::Tabu));
         assert_eq!(HEURISTICS.len(), all_heuristics(Heuristic::Original));
         assert_eq!(VARIANTS.len(), all_variants(Variant::Paper));
         assert_eq!(PHEROMONES.len(), all_pheromones(PheromoneOn::Cell));
@@ -349,6 +411,7 @@ mod tests {
             ("variant", VARIANTS),
             ("pheromone", PHEROMONES),
             ("radar", RADAR_MODES),
+            ("walk", WALKS),
         ] {
             for name in names {
                 let p = AcoParams::from_json(&serde_json::json!({ key: name })).unwrap();
@@ -391,7 +454,8 @@ mod tests {
             ),
             (
                 "max_steps",
-                "must be a whole number from 1 to 4294967295 (empty = 4 x (columns + rows)), got 2.5",
+                "must be a whole number from 1 to 4294967295 (empty = 4 x (columns + rows), for \
+                 walk = \"wander\" 64 x (columns + rows)), got 2.5",
             ),
             (
                 "threads",

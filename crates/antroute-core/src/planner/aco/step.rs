@@ -33,7 +33,9 @@ pub(super) unsafe fn write<T>(slice: &mut [T], i: usize, value: T) {
 }
 
 /// One move of the ant in `lane`: Some(arrived) when its walk ends (it reached the target,
-/// dead-ended or used up its steps), None otherwise. `N` is the number of successors the
+/// dead-ended or used up its steps), None otherwise. `WANDER`: the walk may revisit nodes (the
+/// visit stamps are neither read nor written), and an ant with no allowed move within the turn
+/// limit turns on the spot (`turn_on_the_spot`) instead of stopping. `N` is the number of successors the
 /// turn limit allows after the ant's last move, when the caller knows it (then the wheel has
 /// fixed size and lives in registers), else 0.
 ///
@@ -48,7 +50,13 @@ pub(super) unsafe fn write<T>(slice: &mut [T], i: usize, value: T) {
 #[inline(always)]
 // the slot index addresses the directions, their offsets and the wheel
 #[allow(clippy::needless_range_loop)]
-pub(super) fn step<const MOVE: bool, const SPECULATE: bool, const N: usize, const D: usize>(
+pub(super) fn step<
+    const WANDER: bool,
+    const MOVE: bool,
+    const SPECULATE: bool,
+    const N: usize,
+    const D: usize,
+>(
     view: &View<D>,
     lane: &mut Lane,
 ) -> Option<bool> {
@@ -98,8 +106,9 @@ pub(super) fn step<const MOVE: bool, const SPECULATE: bool, const N: usize, cons
         // (`MoveTable::checked` proved it of every such move of the table, for these offsets),
         // the node it lands on; the trail has a slot per node or per move (`Colony::new`).
         // `here + offset` lies in `margin - |offset| .. margin + nodes + |offset|`, inside the
-        // visit stamps (`nodes + 2 margin` of them, `margin` the largest |offset|), even for a
-        // move off the nodes, whose weight 0 then makes the stamp irrelevant.
+        // visit stamps (`nodes + 2 margin` of them for a tabu walk, `margin` the largest
+        // |offset|), even for a move off the nodes, whose weight 0 then makes the stamp
+        // irrelevant; a wander walk has none and reads none.
         let (x, seen) = unsafe {
             (
                 f64::from(w)
@@ -108,7 +117,7 @@ pub(super) fn step<const MOVE: bool, const SPECULATE: bool, const N: usize, cons
                         view.scale_alpha,
                         view.lo_alpha,
                     ),
-                read(&lane.visited, (here as isize + offset) as usize) == stamp,
+                !WANDER && read(&lane.visited, (here as isize + offset) as usize) == stamp,
             )
         };
         total += if seen { 0.0 } else { x };
@@ -118,12 +127,55 @@ pub(super) fn step<const MOVE: bool, const SPECULATE: bool, const N: usize, cons
     // leaves the hot path
     if !normal(total) {
         return match not_normal(total) {
-            Spun::Degenerate => uniform_open(view, lane, turns, len),
+            Spun::Degenerate => uniform_open::<WANDER, D>(view, lane, turns, len),
+            _ if WANDER => turn_on_the_spot::<MOVE, D>(view, lane),
             _ => Some(false),
         };
     }
     let pick = spin::<SPECULATE, D>(&cumulative, len, total, &mut lane.rng);
-    advance(view, lane, turns, pick)
+    advance::<WANDER, D>(view, lane, turns, pick)
+}
+
+/// A wander ant with no allowed move within the turn limit (a radar area or the map edge ahead)
+/// turns on the spot, as the paper's NetLogo turtles do, rather than die: its move is drawn by
+/// the same roulette (eqs. 4 and 5) over every allowed move of its node whatever its heading,
+/// and counts as one step. Rule chosen so that a turtle keeps walking until the target or its
+/// step limit (the model whose steps Table 8 and Figure 3 count), with the ant's own weights and
+/// stream (deterministic); the turn breaks the turn limit, so a walk that made one is not a
+/// route by itself (`Colony::simple_route` refuses it). The walk ends only when the node has no
+/// allowed move at all.
+#[cold]
+#[inline(never)]
+// the slot index addresses the directions, their offsets and the wheel
+#[allow(clippy::needless_range_loop)]
+pub(super) fn turn_on_the_spot<const MOVE: bool, const D: usize>(
+    view: &View<D>,
+    lane: &mut Lane,
+) -> Option<bool> {
+    let turns = &view.hops.all;
+    let base = lane.cell * view.dirs;
+    let mut cumulative = [0f64; D];
+    let mut total = 0.0;
+    for i in 0..turns.len.min(D) {
+        let k = turns.dirs[i] as usize;
+        let w = view.weights[base + k];
+        if w != 0.0 {
+            // a node: a move of non-zero weight lands on one (`MoveTable`)
+            let slot = if MOVE {
+                base + k
+            } else {
+                (lane.cell as isize + turns.offsets[i]) as usize
+            };
+            total +=
+                f64::from(w) * true_alpha(view.stored_alpha[slot], view.scale_alpha, view.lo_alpha);
+        }
+        cumulative[i] = total;
+    }
+    match wheel::<false, D>(&cumulative, turns.len.min(D), total, &mut lane.rng) {
+        Spun::Slot(pick) => advance::<true, D>(view, lane, turns, pick),
+        Spun::Empty => Some(false),
+        Spun::Degenerate => uniform_open::<true, D>(view, lane, turns, turns.len),
+    }
 }
 
 /// What `wheel` gives.
@@ -218,11 +270,11 @@ pub(super) fn not_normal(total: f64) -> Spun {
 }
 
 /// The fallback of a `Degenerate` wheel in `step`: a uniform draw among the open moves of the
-/// ant in `lane` (allowed, weight > 0, into a cell not visited), made with the ant's own stream
-/// (so deterministic), and the move; the walk ends when there is none.
+/// ant in `lane` (allowed, weight > 0, into a cell not visited unless `WANDER`), made with the
+/// ant's own stream (so deterministic), and the move; the walk ends when there is none.
 #[cold]
 #[inline(never)]
-pub(super) fn uniform_open<const D: usize>(
+pub(super) fn uniform_open<const WANDER: bool, const D: usize>(
     view: &View<D>,
     lane: &mut Lane,
     turns: &TurnSet<D>,
@@ -234,14 +286,15 @@ pub(super) fn uniform_open<const D: usize>(
         .filter(|&i| {
             let k = turns.dirs[i] as usize;
             view.weights[base + k] != 0.0
-                && lane.visited[(here as isize + turns.offsets[i]) as usize] != lane.stamp
+                && (WANDER
+                    || lane.visited[(here as isize + turns.offsets[i]) as usize] != lane.stamp)
         })
         .collect();
     if open.is_empty() {
         return Some(false);
     }
     let pick = open[lane.rng.random_range(0..open.len())];
-    advance(view, lane, turns, pick)
+    advance::<WANDER, D>(view, lane, turns, pick)
 }
 
 /// Moves the ant in `lane` along slot `pick` of `turns`, which must be an open move (it has
@@ -251,14 +304,15 @@ pub(super) fn uniform_open<const D: usize>(
 /// pheromone and the visit stamps of its moves are read next) and fewer than `max_moves` moves
 /// made (its lane's `path` and `dirs` have room for `max_moves`). An open move gives both: it
 /// lands on a node (`MoveTable::checked` proved it of every move of non-zero weight) and on one
-/// not yet visited (so a walk makes at most `nodes - 1` moves; and it ends at the step limit),
+/// not yet visited in a tabu walk (so it makes at most `nodes - 1` moves; a wander walk's
+/// `max_moves` is its step limit; and every walk ends at the step limit),
 /// and the roulette only draws open moves (`wheel`). Rather than
 /// trust that proof, the two conditions themselves are checked here, as an invariant, where
 /// they enter: two comparisons of values in registers and a branch that is never taken (`cell`
 /// is computed anyway). A failed check ends the walk and marks the lane `broken`, which the plan
 /// reports as an internal error; debug builds also assert that the move is open.
 #[inline(always)]
-pub(super) fn advance<const D: usize>(
+pub(super) fn advance<const WANDER: bool, const D: usize>(
     view: &View<D>,
     lane: &mut Lane,
     turns: &TurnSet<D>,
@@ -271,7 +325,9 @@ pub(super) fn advance<const D: usize>(
     debug_assert!(
         pick < turns.len
             && view.weights[lane.cell * view.dirs + k as usize] != 0.0
-            && lane.visited[((view.margin + lane.cell) as isize + offset) as usize] != lane.stamp,
+            && (WANDER
+                || lane.visited[((view.margin + lane.cell) as isize + offset) as usize]
+                    != lane.stamp),
         "the roulette drew a closed move"
     );
     let cell = (lane.cell as isize + offset) as usize;
@@ -280,9 +336,11 @@ pub(super) fn advance<const D: usize>(
     }
     lane.cell = cell;
     lane.prev = k as usize;
-    // SAFETY: `cell < nodes` (checked above): `margin + cell` indexes the visit stamps
-    // (`nodes + 2 margin` of them).
-    unsafe { write(&mut lane.visited, view.margin + cell, lane.stamp) };
+    if !WANDER {
+        // SAFETY: `cell < nodes` (checked above): `margin + cell` indexes the visit stamps
+        // (`nodes + 2 margin` of them, for a tabu walk).
+        unsafe { write(&mut lane.visited, view.margin + cell, lane.stamp) };
+    }
     // SAFETY: `steps < max_moves` (checked above), and `Colony::new` gives every lane a `path` of
     // `max_moves + 1` cells and `dirs` of `max_moves` directions.
     unsafe {
@@ -479,7 +537,7 @@ mod tests {
         let table = Arc::new(MoveTable::checked(&world, weights));
         let colony = Colony::new(&world, params, 0, 1, table, None);
         let view = colony.view();
-        let mut walker = Walker::new(world.lattice.cell_count(), view.margin, 1, 200);
+        let mut walker = Walker::new(world.lattice.cell_count(), view.margin, 1, 200, true);
         let turns = &colony.walk.hops.first;
         let mut cells = Vec::new();
         for _ in 0..2 {
@@ -489,9 +547,12 @@ mod tests {
                 rng: Pcg64Mcg::seed_from_u64(5),
                 pick: None,
             };
-            colony.start_lane(lane, &start);
+            colony.start_lane::<false>(lane, &start);
             let from = lane.cell;
-            assert_eq!(uniform_open(&view, lane, turns, turns.len), None);
+            assert_eq!(
+                uniform_open::<false, 16>(&view, lane, turns, turns.len),
+                None
+            );
             // an open move of the start: allowed, onto the map
             let k = lane.prev;
             assert_ne!(view.weights[from * view.dirs + k], 0.0);

@@ -1,7 +1,7 @@
 //! The ants' walks: lanes, walkers, the hand-out of ants to threads, and every ant's first move.
 
 use super::colony::Colony;
-use super::params::{PheromoneOn, Variant};
+use super::params::{AntWalk, PheromoneOn, Variant};
 use super::space::ColonySpace;
 use super::step::{MoveTable, Spun, advance, step, wheel};
 use super::streams::{ant_rng, iteration_key};
@@ -80,8 +80,9 @@ pub(super) struct Lane {
 }
 
 impl Lane {
-    /// A lane for walks of at most `max_moves` moves on `cells` nodes.
-    pub(super) fn new(cells: usize, margin: usize, max_moves: usize) -> Self {
+    /// A lane for walks of at most `max_moves` moves on `cells` nodes, with visit stamps when
+    /// `stamps` (a tabu walk; a wander walk never reads them).
+    pub(super) fn new(cells: usize, margin: usize, max_moves: usize, stamps: bool) -> Self {
         Lane {
             ant: 0,
             rng: Pcg64Mcg::seed_from_u64(0),
@@ -89,7 +90,7 @@ impl Lane {
             prev: 0,
             steps: 0,
             stamp: 0,
-            visited: vec![0; cells + 2 * margin],
+            visited: vec![0; if stamps { cells + 2 * margin } else { 0 }],
             path: vec![0; max_moves + 1],
             dirs: vec![0; max_moves],
             broken: false,
@@ -134,11 +135,18 @@ pub(super) struct Walker {
 }
 
 impl Walker {
-    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` nodes.
-    pub(super) fn new(cells: usize, margin: usize, lanes: usize, max_moves: usize) -> Self {
+    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` nodes, with
+    /// visit stamps when `stamps`.
+    pub(super) fn new(
+        cells: usize,
+        margin: usize,
+        lanes: usize,
+        max_moves: usize,
+        stamps: bool,
+    ) -> Self {
         Walker {
             lanes: (0..lanes)
-                .map(|_| Lane::new(cells, margin, max_moves))
+                .map(|_| Lane::new(cells, margin, max_moves, stamps))
                 .collect(),
             log: WalkLog {
                 tours: Vec::new(),
@@ -191,6 +199,8 @@ pub(super) struct Hops<const D: usize> {
     pub(super) len: [f64; D],
     /// The number of slots allowed after every move when it is the same for all, else 0.
     pub(super) uniform: usize,
+    /// Every slot, whatever the heading: the moves of a wander ant that turns on the spot.
+    pub(super) all: TurnSet<D>,
 }
 
 /// The slots allowed after one slot, padded to a multiple of 256 bytes so that a step finds its
@@ -241,11 +251,13 @@ impl<const D: usize> Hops<D> {
         } else {
             0
         };
+        let every: Vec<u8> = (0..slots as u8).collect();
         Hops {
             turns,
             first: set(space.start_slots()),
             len,
             uniform,
+            all: set(&every),
         }
     }
 
@@ -337,12 +349,20 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     /// Walks the ants of `ants` on one walker, leaving the moves made and the routes of the
     /// ants that arrived in it.
     pub(super) fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
+        match self.params.walk {
+            AntWalk::Tabu => self.walk_block_as::<false>(walker, ants),
+            AntWalk::Wander => self.walk_block_as::<true>(walker, ants),
+        }
+    }
+
+    /// `walk_block` for one walk (`WANDER`: revisits allowed, see `AntWalk`).
+    fn walk_block_as<const WANDER: bool>(&self, walker: &mut Walker, ants: &mut Dispenser) {
         macro_rules! widths {
             ($m:literal, $s:literal, $l:expr) => {
                 match self.walk.hops.uniform {
-                    3 => self.walk_block_with::<$m, $s, 3, $l>(walker, ants),
-                    5 => self.walk_block_with::<$m, $s, 5, $l>(walker, ants),
-                    _ => self.walk_block_with::<$m, $s, 0, $l>(walker, ants),
+                    3 => self.walk_block_with::<WANDER, $m, $s, 3, $l>(walker, ants),
+                    5 => self.walk_block_with::<WANDER, $m, $s, 5, $l>(walker, ants),
+                    _ => self.walk_block_with::<WANDER, $m, $s, 0, $l>(walker, ants),
                 }
             };
         }
@@ -360,11 +380,12 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         }
     }
 
-    /// The walks for one pheromone layout (`MOVE`: per move, else per cell), wheel
+    /// The walks for one walk (`WANDER`), pheromone layout (`MOVE`: per move, else per cell), wheel
     /// (`SPECULATE`, see `step`), number of successors after the first move (`N`, 0: any) and
     /// number of lanes (`L`, at most the walker's), so that the hot loop has no branch on them.
     /// The lanes take a step each in turn; a lane whose ant stops takes the next ant of the block.
     pub(super) fn walk_block_with<
+        const WANDER: bool,
         const MOVE: bool,
         const SPECULATE: bool,
         const N: usize,
@@ -385,7 +406,7 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         let mut live = [false; L];
         let mut active = 0;
         for (lane, live) in lanes.iter_mut().zip(&mut live) {
-            if self.launch(lane, log, starts, ants) {
+            if self.launch::<WANDER>(lane, log, starts, ants) {
                 *live = true;
                 active += 1;
             }
@@ -395,11 +416,11 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
                 if !*live {
                     continue;
                 }
-                let Some(arrived) = step::<MOVE, SPECULATE, N, D>(&view, lane) else {
+                let Some(arrived) = step::<WANDER, MOVE, SPECULATE, N, D>(&view, lane) else {
                     continue;
                 };
                 log.end_walk(lane, arrived, &self.walk.hops.len);
-                if !self.launch(lane, log, starts, ants) {
+                if !self.launch::<WANDER>(lane, log, starts, ants) {
                     *live = false;
                     active -= 1;
                 }
@@ -410,7 +431,7 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     /// Starts the next ant of the block in `lane` and makes its first move (from the start's
     /// set of headings); an ant whose walk ends on that move is recorded and the next one taken.
     /// False when the block has no ant left.
-    pub(super) fn launch(
+    pub(super) fn launch<const WANDER: bool>(
         &self,
         lane: &mut Lane,
         log: &mut WalkLog,
@@ -419,11 +440,11 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     ) -> bool {
         let turns = &self.walk.hops.first;
         while let Some(start) = self.next_start(starts, ants) {
-            self.start_lane(lane, start);
+            self.start_lane::<WANDER>(lane, start);
             let end = match start.pick {
                 // a View of its own: taking the walk's by reference (its address passed out of
                 // the walk loop) made the paper variant 7 % slower
-                Some(pick) => advance(&self.view(), lane, turns, pick as usize),
+                Some(pick) => advance::<WANDER, D>(&self.view(), lane, turns, pick as usize),
                 None => Some(false),
             };
             match end {
@@ -492,8 +513,8 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
     }
 
-    /// Puts the ant of `start` at the start in `lane`.
-    pub(super) fn start_lane(&self, lane: &mut Lane, start: &Start) {
+    /// Puts the ant of `start` at the start in `lane` (stamped visited, for a tabu walk).
+    pub(super) fn start_lane<const WANDER: bool>(&self, lane: &mut Lane, start: &Start) {
         lane.next_stamp();
         lane.ant = start.ant;
         lane.rng = start.rng.clone();
@@ -503,7 +524,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         lane.prev = 0;
         lane.steps = 0;
         lane.path[0] = self.walk.start as u32;
-        lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
+        if !WANDER {
+            lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
+        }
     }
 
     /// What a step reads (`View`).
