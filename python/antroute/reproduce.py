@@ -43,6 +43,19 @@ THREAT_PRESETS = [
     ("paper-three-threats", "Table 5 / Figure 8"),
     ("paper-four-threats", "Table 6 / Figure 9"),
 ]
+#: The two walks of sections 2, 3, 5 and 6, as the parameters that choose them (tabu is the
+#: default, so its runs keep the keys of the runs made before the wander walk existed).
+WALKS = {"tabu": {}, "wander": {"walk": "wander"}}
+WALK_NAMES = {
+    "tabu": "tabu (ours: never revisit, die in dead ends)",
+    "wander": "wander (the paper's NetLogo turtles)",
+}
+WALKS_NOTE = (
+    "Both walks side by side: **tabu**, antroute's ants, which never revisit a cell and stop in "
+    "dead ends, and **wander**, the paper's NetLogo turtles, which may revisit cells and walk "
+    "until they reach the target or their step limit (64 x (columns + rows) = 4096 moves here), "
+    "turning on the spot where no move within the turn limit is allowed."
+)
 QUALITY = (
     "A configuration is **good** when its route is feasible for every seed and its median gap "
     "to the proven lattice optimum is at most 2 %, **bad** otherwise."
@@ -117,13 +130,14 @@ def _experiments(seeds: int, quick: bool) -> dict[str, list[sweep.RunSpec]]:
         _spec(free, {**PAPER_41, **budget}, s, "threat-free") for s in range(seeds)
     ] + [_spec(free, budget, s, "threat-free") for s in range(seeds)]
     ex["first-iterations"] = [
-        _spec(free, {**PAPER_41, "alpha": a, "ants": 50, "iterations": 6}, s, "first-iterations",
-              keep_iterations=True)
-        for a in (4, 0) for s in range(seeds)
+        _spec(free, {**PAPER_41, **w, "alpha": a, "ants": 50, "iterations": 6}, s,
+              "first-iterations", keep_iterations=True)
+        for w in WALKS.values() for a in (4, 0) for s in range(seeds)
     ]  # fmt: skip
     ex["table1"] = [
-        _spec(free, {**PAPER_41, "ants": n, "iterations": it}, s, "table1")
-        for n in (50, 100, 25) for it in (200, 100, 50) for s in range(seeds)
+        _spec(free, {**PAPER_41, **w, "ants": n, "iterations": it}, s, "table1")
+        for w in WALKS.values() for n in (50, 100, 25) for it in (200, 100, 50)
+        for s in range(seeds)
     ]  # fmt: skip
     ex["scenarios"] = [
         _spec(load(name), {**v, "ants": 52, "iterations": 80}, s, "scenarios")
@@ -133,12 +147,13 @@ def _experiments(seeds: int, quick: bool) -> dict[str, list[sweep.RunSpec]]:
     rows = sorted({(a, b, g, r) for a, b, g, r, _, _ in TABLE7})
     ex["table7"] = [
         _spec(three, {"variant": "paper", "radar": "weigh", "alpha": a, "beta": b, "gamma": g,
-                      "rho": r, "ants": 52, "iterations": 80}, s, "table7")
-        for a, b, g, r in rows for s in range(seeds)
+                      "rho": r, "ants": 52, "iterations": 80, **w}, s, "table7")
+        for w in WALKS.values() for a, b, g, r in rows for s in range(seeds)
     ]  # fmt: skip
     ex["table8"] = [
-        _spec(free, {**PAPER_41, **budget, "heuristic": h}, s, "table8", keep_iterations=True)
-        for h in ("original", "improved") for s in range(seeds)
+        _spec(free, {**PAPER_41, **budget, **w, "heuristic": h}, s, "table8",
+              keep_iterations=True)
+        for w in WALKS.values() for h in ("original", "improved") for s in range(seeds)
     ]  # fmt: skip
     ex["fine-grid"] = [
         _spec(sc, budget, s, "fine-grid")
@@ -201,6 +216,53 @@ def _gap_stats(rs: list[dict], lower: float | None = 0.0) -> dict:
 def _median_gap(rs: list[dict]) -> float:
     gaps = [r["optimality_gap"] for r in rs if r["optimality_gap"] is not None]
     return statistics.median(gaps) if gaps else float("inf")
+
+
+def _walk(r: dict) -> str:
+    return r["parameters"].get("walk", "tabu")
+
+
+def holds_on(tabu: bool, wander: bool) -> str:
+    """Where a claim of the paper holds, from its verdict on each walk.
+
+    Examples
+    --------
+    >>> holds_on(False, True), holds_on(True, True), holds_on(False, False)
+    ("holds on the paper's model (wander) only", 'holds on both walks', 'holds on neither walk')
+    """
+    if tabu and wander:
+        return "holds on both walks"
+    if wander:
+        return "holds on the paper's model (wander) only"
+    if tabu:
+        return "holds on ours (tabu) only"
+    return "holds on neither walk"
+
+
+def _arrived_share(r: dict) -> float:
+    """The share of a run's ant walks that reached the target."""
+    its = r["result"]["per_iteration"]
+    return sum(it["arrived"] for it in its) / (r["parameters"]["ants"] * len(its))
+
+
+def _table7_verdict(g: list[dict]) -> str:
+    """A Table 7 row's verdict from its runs (see ``VERDICTS``)."""
+    n = len(g)
+    breaks = sum((r["threat_violations"] or 0) > 0 for r in g)
+    none = sum(r["status"] != "found" for r in g)
+    feas = sum(bool(r["feasible"]) for r in g)
+    med = _median_gap([r for r in g if r["feasible"]])
+    if breaks >= n / 4:
+        return "Break constraints"
+    if none >= n / 4:
+        return "No optimal solution"
+    if feas == n and med <= 0.02:
+        return "Excellent"
+    if feas >= 0.9 * n and med <= 0.05:
+        return "Good"
+    if feas >= 0.75 * n and med <= 0.10:
+        return "Common"
+    return "Bad"
 
 
 def _label(params: dict) -> str:
@@ -316,35 +378,38 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     report.add("## 2. Figure 3: the first six iterations, without and with pheromone", "")
     report.add("**Paper:** in the first round, without pheromone information, the ants take 5.7 "
                "times as long to reach the target as in later rounds with it.", "")  # fmt: skip
-    table, curves = [], {}
-    for alpha, g in sorted(_group(rs, lambda r: r["parameters"]["alpha"]).items(), reverse=True):
-        per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
-        arrived = [[it["arrived"] for it in r["result"]["per_iteration"]] for r in g]
-        ratios = [p[0] / statistics.fmean(p[1:]) for p in per]
-        name = "with pheromone (alpha 4)" if alpha else "pheromone ignored (alpha 0)"
-        curves[name] = (per, arrived)
-        table.append([name, fmt(_nonneg(p[0] for p in per), 0),
-                      fmt(_nonneg(statistics.fmean(p[1:]) for p in per), 0),
-                      fmt(_nonneg(ratios)),
-                      fmt(_nonneg(a[0] for a in arrived), 1),
-                      fmt(_nonneg(statistics.fmean(a[1:]) for a in arrived), 1)])  # fmt: skip
+    report.add(WALKS_NOTE, "")
+    table, curves, ratio, held = [], {}, {}, {}
+    for walk in WALKS:
+        by_alpha = _group([r for r in rs if _walk(r) == walk], lambda r: r["parameters"]["alpha"])
+        for alpha, g in sorted(by_alpha.items(), reverse=True):
+            per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
+            arrived = [[it["arrived"] for it in r["result"]["per_iteration"]] for r in g]
+            ratios = _nonneg(p[0] / statistics.fmean(p[1:]) for p in per)
+            name = f"{walk}, " + ("with pheromone (alpha 4)" if alpha else
+                                  "pheromone ignored (alpha 0)")  # fmt: skip
+            curves[name] = (per, arrived)
+            if alpha:
+                ratio[walk] = ratios
+                # the claim: the first round takes markedly longer (the paper: 5.7 times) than
+                # the later ones, with pheromone: the whole 95 % interval of the ratio above 2
+                held[walk] = ratios["ci_low"] is not None and ratios["ci_low"] > 2.0
+            table.append([name, fmt(_nonneg(p[0] for p in per), 0),
+                          fmt(_nonneg(statistics.fmean(p[1:]) for p in per), 0),
+                          fmt(ratios),
+                          fmt(_nonneg(a[0] for a in arrived), 1),
+                          fmt(_nonneg(statistics.fmean(a[1:]) for a in arrived), 1)])  # fmt: skip
     report.table(["run", "steps, iteration 1", "steps, iterations 2-6", "ratio 1 : later",
                   "ants arrived, it. 1", "ants arrived, it. 2-6"], table)  # fmt: skip
-    ratio = _nonneg(p[0] / statistics.fmean(p[1:]) for p in curves["with pheromone (alpha 4)"][0])[
-        "mean"
-    ]
     report.add(
-        f"**Verdict:** the first iteration takes {ratio:.1f} times the steps of the next five "
-        f"(paper: 5.7). "
-        + (
-            "Agrees in direction: pheromone makes later rounds cheaper. "
-            if ratio > 1.05
-            else "Disagrees: later rounds are not cheaper here. "
-        )
-        + "antroute counts lattice moves of ants that never revisit a cell and die in dead "
-        "ends, so a lost ant costs few moves; NetLogo ants move in small continuous steps and may "
-        "circle for long, which is what pheromone saves there. More ants arrive once pheromone "
-        "is laid (table), which is the same effect seen through arrivals.",
+        f"**Verdict:** {holds_on(held['tabu'], held['wander'])} (the claim counts as holding "
+        "when the whole 95 % interval of the ratio lies above 2). With pheromone the first "
+        f"iteration takes {ratio['wander']['mean']:.1f} times the steps of the next five on the "
+        f"paper's model (wander) and {ratio['tabu']['mean']:.1f} times on ours (tabu); paper: "
+        "5.7. A tabu ant that is lost dies in a dead end after a few moves, so it costs little "
+        "and pheromone has little to save; a wander ant keeps walking until it finds the target, "
+        "which is what pheromone shortens. The paper times the iteration until all ants arrive "
+        "(the longest walk); the table counts every ant's moves.",
         "",
     )
 
@@ -356,7 +421,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
         ax.set_ylabel("ant steps (mean ± sd over seeds)")
         ax.legend()
 
-    report.figure("fig-first-iterations.png", draw_curves)
+    report.figure("fig-first-iterations.png", draw_curves, size=(8, 5.5))
 
     # 3 ------------------------------------------------------------------------------------
     rs = by_exp["table1"]
@@ -371,26 +436,51 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     paper_t1 = {(50, 200): "Good", (100, 200): "Good", (25, 200): "Good", (50, 100): "Good",
                 (100, 100): "Bad", (25, 100): "Good", (50, 50): "Bad", (100, 50): "Bad",
                 (25, 50): "Bad"}  # fmt: skip
-    table, agree = [], 0
-    groups = _group(rs, lambda r: (r["parameters"]["ants"], r["parameters"]["iterations"]))
+    report.add(WALKS_NOTE, "")
+    table, agree = [], dict.fromkeys(WALKS, 0)
+    groups = _group(
+        rs, lambda r: (_walk(r), r["parameters"]["ants"], r["parameters"]["iterations"])
+    )
     for i, ((ants, its), paper) in enumerate(paper_t1.items(), 1):
-        g = groups[(ants, its)]
-        good = all(r["feasible"] for r in g) and _median_gap(g) <= 0.02
-        ours = "Good" if good else "Bad"
-        agree += ours == paper
-        table.append([i, ants, its, fmt(_nonneg(r["result"]["pheromone_max"] for r in g)),
-                      fmt(_nonneg(r["length_km"] for r in g)), fmt(_gap_stats(g), 2, 100.0),
-                      paper, ours])  # fmt: skip
-    report.table(["group", "ants", "iterations", "max pheromone", "length km", "gap %",
-                  "paper", "antroute"], table)  # fmt: skip
+        row = [i, ants, its]
+        verdicts = []
+        for walk in WALKS:
+            g = groups[(walk, ants, its)]
+            good = all(r["feasible"] for r in g) and _median_gap(g) <= 0.02
+            ours = "Good" if good else "Bad"
+            agree[walk] += ours == paper
+            verdicts.append(ours)
+            row += [fmt(_nonneg(r["result"]["pheromone_max"] for r in g)),
+                    fmt(_gap_stats(g), 2, 100.0)]  # fmt: skip
+        table.append([*row, paper, *verdicts])
+    report.table(["group", "ants", "iterations", "max pheromone, tabu", "gap %, tabu",
+                  "max pheromone, wander", "gap %, wander", "paper", "tabu", "wander"],
+                 table)  # fmt: skip
     report.figure("fig-table1.png", lambda ax: _bars(
-        ax, [f"{a} ants x {i}" for a, i in paper_t1],
-        [[100 * (r["optimality_gap"] or 0) for r in groups[k]] for k in paper_t1],
-        "gap to the lattice optimum, % (mean, 95 % CI, runs)"))  # fmt: skip
-    report.add(f"**Verdict:** {agree} of 9 verdicts agree. Pheromone strength does grow with the "
-               "number of ants, as the paper says (every arriving ant deposits). Where routes are "
-               "'bad' here, the paper's algorithm has stagnated on a near-straight detour; the "
-               "threshold of 2 % is strict on purpose.", "")  # fmt: skip
+        ax, [f"{w}: {a} ants x {i}" for w in WALKS for a, i in paper_t1],
+        [[100 * (r["optimality_gap"] or 0) for r in groups[(w, *k)]] for w in WALKS
+         for k in paper_t1],
+        "gap to the lattice optimum, % (mean, 95 % CI, runs)"), size=(9, 5.5))  # fmt: skip
+    grows = {
+        walk: [statistics.fmean(r["result"]["pheromone_max"] for r in groups[(walk, n, 200)])
+               for n in (25, 50, 100)]
+        for walk in WALKS
+    }  # fmt: skip
+    strength = {w: v[0] < v[1] < v[2] for w, v in grows.items()}
+    report.add(
+        f"**Verdict:** the good/bad verdicts agree in {agree['tabu']} of 9 groups on ours (tabu) "
+        f"and {agree['wander']} of 9 on the paper's model (wander), so the paper's verdicts: "
+        f"{holds_on(agree['tabu'] >= 8, agree['wander'] >= 8)} (counted as holding with at most "
+        "one group different). That pheromone strength grows with the number of ants "
+        f"{holds_on(strength['tabu'], strength['wander'])} (every arriving ant deposits; mean "
+        "maximum pheromone at 25 / 50 / 100 ants x 200 iterations: tabu "
+        + " / ".join(f"{v:.2f}" for v in grows["tabu"])
+        + ", wander "
+        + " / ".join(f"{v:.2f}" for v in grows["wander"])
+        + "). Where routes are 'bad', the paper's algorithm has stagnated on a near-straight "
+        "detour; the threshold of 2 % is strict on purpose.",
+        "",
+    )
 
     # 4 ------------------------------------------------------------------------------------
     rs = by_exp["scenarios"]
@@ -426,83 +516,108 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
     report.add("52 ants, 80 iterations, the paper's algorithm with radars weighed by the threat "
                "factor (not forbidden), as in the paper, so that constraints can break.", "",
                VERDICTS, "")  # fmt: skip
-    groups = _group(rs, lambda r: tuple(r["parameters"][k] for k in ("alpha", "beta", "gamma",
-                                                                       "rho")))  # fmt: skip
-    table, agree = [], 0
+    report.add(WALKS_NOTE, "")
+    keys = ("alpha", "beta", "gamma", "rho")
+    groups = _group(rs, lambda r: (_walk(r), *(r["parameters"][k] for k in keys)))
+    table, agree = [], dict.fromkeys(WALKS, 0)
     for i, (a, b, g_, rho, steps, paper) in enumerate(TABLE7, 1):
-        g = groups[(a, b, g_, rho)]
-        n = len(g)
-        breaks = sum((r["threat_violations"] or 0) > 0 for r in g)
-        none = sum(r["status"] != "found" for r in g)
-        feas = sum(bool(r["feasible"]) for r in g)
-        med = _median_gap([r for r in g if r["feasible"]])
-        if breaks >= n / 4:
-            ours = "Break constraints"
-        elif none >= n / 4:
-            ours = "No optimal solution"
-        elif feas == n and med <= 0.02:
-            ours = "Excellent"
-        elif feas >= 0.9 * n and med <= 0.05:
-            ours = "Good"
-        elif feas >= 0.75 * n and med <= 0.10:
-            ours = "Common"
-        else:
-            ours = "Bad"
-        agree += ours == paper
-        table.append([(i + 2) // 3, a, b, g_, rho, f"{steps:,}",
-                      fmt(_nonneg(r["steps_total"] for r in g), 0),
-                      f"{breaks}/{n}", fmt(_gap_stats(g), 1, 100.0), paper, ours])  # fmt: skip
-    report.table(["group", "alpha", "beta", "gamma", "rho", "paper steps", "antroute steps",
-                  "breaks radar", "gap %", "paper", "antroute"], table)  # fmt: skip
+        row, verdicts = [(i + 2) // 3, a, b, g_, rho, f"{steps:,}"], []
+        for walk in WALKS:
+            g = groups[(walk, a, b, g_, rho)]
+            ours = _table7_verdict(g)
+            agree[walk] += ours == paper
+            verdicts.append(ours)
+            breaks = sum((r["threat_violations"] or 0) > 0 for r in g)
+            row += [fmt(_nonneg(r["steps_total"] for r in g), 0), f"{breaks}/{len(g)}",
+                    fmt(_gap_stats(g), 1, 100.0)]  # fmt: skip
+        table.append([*row, paper, *verdicts])
+    report.table(["group", "alpha", "beta", "gamma", "rho", "paper steps", "steps, tabu",
+                  "breaks radar, tabu", "gap %, tabu", "steps, wander", "breaks radar, wander",
+                  "gap %, wander", "paper", "tabu", "wander"], table)  # fmt: skip
     report.figure("fig-table7.png", lambda ax: _bars(
-        ax, [f"a={a} b={b} g={g_} r={rho}" for a, b, g_, rho, _, _ in TABLE7],
-        [[r["steps_total"] for r in groups[(a, b, g_, rho)]] for a, b, g_, rho, _, _ in TABLE7],
-        "total ant steps (mean, 95 % CI, runs)"), size=(8, 5.5))  # fmt: skip
-    report.add(f"**Verdict:** {agree} of 12 verdicts agree. The step counts are of a different "
-               "kind (NetLogo ticks against lattice moves) and are not comparable in size; their "
-               "trend with alpha can be compared: larger alpha, fewer steps.", "")  # fmt: skip
+        ax, [f"{w}: a={a} b={b} g={g_} r={rho}" for w in WALKS for a, b, g_, rho, _, _ in TABLE7],
+        [[r["steps_total"] for r in groups[(w, a, b, g_, rho)]] for w in WALKS
+         for a, b, g_, rho, _, _ in TABLE7],
+        "total ant steps (mean, 95 % CI, runs)"), size=(10, 5.5))  # fmt: skip
+    fewer = {
+        walk: statistics.fmean(r["steps_total"] for r in groups[(walk, 4, 0.5, 5, 0.2)])
+        < statistics.fmean(r["steps_total"] for r in groups[(walk, 2, 0.5, 5, 0.2)])
+        < statistics.fmean(r["steps_total"] for r in groups[(walk, 1, 0.5, 5, 0.2)])
+        for walk in WALKS
+    }
+    report.add(
+        f"**Verdict:** the row verdicts agree in {agree['tabu']} of 12 rows on ours (tabu) and "
+        f"{agree['wander']} of 12 on the paper's model (wander), so the paper's verdicts: "
+        f"{holds_on(agree['tabu'] >= 10, agree['wander'] >= 10)} (counted as holding with at "
+        "most two rows different). That a larger alpha means fewer steps (group 1: alpha 4 < 2 "
+        f"< 1) {holds_on(fewer['tabu'], fewer['wander'])}. Step counts are lattice moves; the "
+        "wander walk's are of the paper's kind (one move per NetLogo tick), the tabu walk's are "
+        "not comparable in size.",
+        "",
+    )
 
     # 6 ------------------------------------------------------------------------------------
     rs = by_exp["table8"]
     report.add("## 6. Table 8 / Figure 13: the original against the improved visibility", "")
     report.add("**Paper:** 50 ants x 200 iterations: total steps 467,409 against 204,573 (56 % "
                "fewer), first iteration 14,100 against 5,300 (62 % fewer).", "")  # fmt: skip
-    groups = _group(rs, lambda r: r["parameters"]["heuristic"])
-    tot = {h: _nonneg(r["steps_total"] for r in g) for h, g in groups.items()}
-    first = {h: _nonneg(r["steps_first_iteration"] for r in g) for h, g in groups.items()}
-    report.table(
-        ["visibility", "total steps", "first iteration steps", "paper total", "paper first"],
-        [["original", fmt(tot["original"], 0), fmt(first["original"], 0), "467,409", "14,100"],
-         ["improved (eq. 8)", fmt(tot["improved"], 0), fmt(first["improved"], 0), "204,573",
-          "5,300"]],
-    )  # fmt: skip
-    less_total = 1 - tot["improved"]["mean"] / tot["original"]["mean"]
-    less_first = 1 - first["improved"]["mean"] / first["original"]["mean"]
+    report.add(WALKS_NOTE, "")
+    groups = _group(rs, lambda r: (_walk(r), r["parameters"]["heuristic"]))
+    table, saving, held = [], {}, {}
+    for walk in WALKS:
+        tot = {h: _nonneg(r["steps_total"] for r in groups[(walk, h)])
+               for h in ("original", "improved")}  # fmt: skip
+        first = {h: _nonneg(r["steps_first_iteration"] for r in groups[(walk, h)])
+                 for h in ("original", "improved")}  # fmt: skip
+        arrived = {h: _nonneg(_arrived_share(r) for r in groups[(walk, h)])
+                   for h in ("original", "improved")}  # fmt: skip
+        table += [[walk, "original", fmt(tot["original"], 0), fmt(first["original"], 0),
+                   fmt(arrived["original"], 3), "467,409", "14,100"],
+                  [walk, "improved (eq. 8)", fmt(tot["improved"], 0), fmt(first["improved"], 0),
+                   fmt(arrived["improved"], 3), "204,573", "5,300"]]  # fmt: skip
+        saving[walk] = (1 - tot["improved"]["mean"] / tot["original"]["mean"],
+                        1 - first["improved"]["mean"] / first["original"]["mean"])  # fmt: skip
+        # the claim: the improved visibility needs fewer steps, in total and in the first
+        # iteration, beyond the noise (the 95 % intervals of the means do not overlap)
+        held[walk] = all(
+            m["improved"]["ci_high"] is not None
+            and m["improved"]["ci_high"] < m["original"]["ci_low"]
+            for m in (tot, first)
+        )  # fmt: skip
+    wander_runs = [r for r in rs if _walk(r) == "wander"]
+    trapped = sum(_arrived_share(r) < 0.5 for r in wander_runs)
+    report.table(["walk", "visibility", "total steps", "first iteration steps",
+                  "share of ants arrived", "paper total", "paper first"], table)  # fmt: skip
     report.add(
-        f"**Verdict:** the improved visibility needs {fewer_or_more(less_total)} steps in "
-        f"total and {fewer_or_more(less_first)} in the first iteration (paper: 56 % and 62 % "
-        "fewer). "
-        + (
-            "Agrees in direction."
-            if less_total > 0.02
-            else "Disagrees in direction."
-            if less_total < -0.02
-            else "Disagrees: no measurable difference."
+        f"**Verdict:** {holds_on(held['tabu'], held['wander'])} (counted as holding when the "
+        "improved visibility's 95 % intervals of total and first-iteration steps both lie below "
+        "the original's). The improved visibility needs "
+        + "; ".join(
+            f"{fewer_or_more(saving[w][0])} steps in total and {fewer_or_more(saving[w][1])} in "
+            f"the first iteration on {where}"
+            for w, where in (("wander", "the paper's model (wander)"), ("tabu", "ours (tabu)"))
         )
-        + " On a lattice whose ants die in dead ends, the original visibility (0 at the farthest "
-        "cell) mainly changes how far ants wander before they die.",
+        + " (paper: 56 % and 62 % fewer). "
+        + f"{trapped} of {len(wander_runs)} wander runs end with fewer than half of their ants "
+        "arriving in its later iterations: their ants reach the step limit instead, which is "
+        "what spreads the wander totals (likely cause, not verified here: every visit of a "
+        "wander ant to a cell deposits, so the trail can reinforce a loop). "
+        "On a lattice whose ants die in dead ends (tabu), the "
+        "original visibility (0 at the farthest cell) mainly changes how far ants wander before "
+        "they die.",
         "",
     )
 
     def draw_steps(ax: Any) -> None:
-        for h, g in groups.items():
+        for (w, h), g in groups.items():
             per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
             xs, mean, sd = _per_iteration(per)
-            ax.plot(xs, mean, label=h)
+            ax.plot(xs, mean, label=f"{w}, {h}")
             ax.fill_between(xs, [m - s for m, s in zip(mean, sd, strict=True)],
                             [m + s for m, s in zip(mean, sd, strict=True)], alpha=0.25)  # fmt: skip
         ax.set_xlabel("iteration")
         ax.set_ylabel("ant steps per iteration (mean ± sd)")
+        ax.set_yscale("log")
         ax.legend()
 
     report.figure("fig-table8.png", draw_steps)

@@ -29,8 +29,12 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
     ("--gamma", "gamma", float, "threat factor"),
     ("--rho", "rho", float, "pheromone volatilisation coefficient in (0, 1]"),
     ("--q", "q", float, "pheromone per unit of route length, eq. 7"),
-    ("--max-steps", "max_steps", int,
-     "moves an ant may make (default 4 x (columns + rows), with --walk wander 64 x)"),
+    (
+        "--max-steps",
+        "max_steps",
+        int,
+        "moves an ant may make (default 4 x (columns + rows), with --walk wander 64 x)",
+    ),
     ("--time-limit", "time_limit_s", float, "stop after this many seconds, set-up included"),
     ("--threads", "threads", int, "threads the ants walk on; 0 lets the engine decide"),
 ]
