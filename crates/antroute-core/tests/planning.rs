@@ -265,7 +265,7 @@ fn bad_parameters_name_the_field() {
     );
     assert_eq!(
         err(json!({"alhpa": 2})),
-        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: variant, ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, pheromone, refine, restart_after, p_best, best_so_far_every, prune_dead_ends, max_steps, time_limit_s, threads)"
+        "parameter `alhpa`: unknown key `alhpa`; did you mean `alpha`? (allowed: variant, ants, iterations, alpha, beta, gamma, rho, q, tau0, heuristic, radar, pheromone, refine, restart_after, p_best, best_so_far_every, prune_dead_ends, walk, max_steps, time_limit_s, threads)"
     );
     assert!(
         err(json!({"heuristic": "best"}))
