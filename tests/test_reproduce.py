@@ -118,13 +118,19 @@ def test_saving_in_words_for_every_sign(saving, words):
 
 def test_quick_report_words_and_intervals(tmp_path):
     report = reproduce(tmp_path / "rep", seeds=2, quick=True).read_text()
-    verdict = re.search(
-        r"the improved visibility needs (.+?) steps in total and (.+?) in the", report
+    # the Table 8 verdict, once per walk
+    verdicts = re.findall(
+        r"(?:visibility needs |; )(.+?) steps in total and (.+?) in the first iteration on "
+        r"(the paper's model \(wander\)|ours \(tabu\))",
+        report,
     )
-    assert verdict, "the Table 8 verdict"
-    for words in verdict.groups():
-        assert re.fullmatch(r"\d+ % (fewer|more)|as many", words), words
-    assert "-" not in verdict.group(0)
+    assert [v[2] for v in verdicts] == ["the paper's model (wander)", "ours (tabu)"], verdicts
+    for total, first, _ in verdicts:
+        for words in (total, first):
+            assert re.fullmatch(r"\d+ % (fewer|more)|as many", words), words
+    # and every walked claim says where it holds
+    assert len(re.findall(r"holds on (both walks|neither walk|the paper's model \(wander\) "
+                          r"only|ours \(tabu\) only)", report)) >= 6  # fmt: skip
     # 2 seeds: no interval anywhere, and the reason beside each figure
     assert "(n = 2: too few runs for an interval)" in report
     assert "[95 % CI" not in report

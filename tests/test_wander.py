@@ -67,7 +67,8 @@ def test_cli_walk_wander_exits_feasible_and_bad_values_exit_2():
     assert json.loads(out.stdout)["parameters"]["walk"] == "wander"
     bad = cli("plan", "paper-four-threats", "--walk", "roam")
     assert bad.returncode == 2
-    assert "invalid choice: 'roam' (choose from tabu, wander)" in bad.stderr
+    assert "argument --walk: invalid choice: 'roam'" in bad.stderr
+    assert "tabu" in bad.stderr and "wander" in bad.stderr
     limit = cli("plan", "paper-four-threats", "--walk", "wander", "--max-steps", "2000000")
     assert limit.returncode == 2, limit.stderr
     assert (
