@@ -77,6 +77,14 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
                 label="no-fly zone" if i == 0 else None,
             )
         )
+    draw_ends(ax, scenario, extent)
+    if scenario["map"].get("geo_origin") is not None:
+        add_geo_axes(ax, scenario)
+
+
+def draw_ends(ax: Any, scenario: dict[str, Any], extent: list[float]) -> None:
+    """The start and the target on map axes in km, and the axes' extent, aspect and labels."""
+    km = scenario["map"]["cell_km"]
     sx, sy = scenario["start"]
     tx, ty = scenario["target"]
     ax.plot(sx * km, sy * km, "^", color="tab:green", markersize=11, label="start", zorder=5)
@@ -86,8 +94,6 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("east (km)")
     ax.set_ylabel("north (km)")
-    if scenario["map"].get("geo_origin") is not None:
-        add_geo_axes(ax, scenario)
 
 
 def _degrees(value: float, positive: str, negative: str) -> str:

@@ -129,7 +129,7 @@ def plot_terrain_result(
     route's altitude, each radar's masking altitude where it reaches the track)."""
     from matplotlib.collections import LineCollection
 
-    from antroute.plot import _scenario_dict, new_figure
+    from antroute.plot import _scenario_dict, draw_ends, new_figure
 
     scenario = _scenario_dict(result)
     extent, km, (_ox, _oy) = _extent(scenario)
@@ -166,15 +166,7 @@ def plot_terrain_result(
         lc.set_array((agl[:-1] + agl[1:]) / 2 if len(agl) == len(pts) else np.zeros(len(segs)))
         ax.add_collection(lc)
         fig.colorbar(lc, ax=ax, shrink=0.7, pad=0.08, label="route height above ground (m)")
-    sx, sy = scenario["start"]
-    tx, ty = scenario["target"]
-    ax.plot(sx * km, sy * km, "^", color="tab:green", markersize=11, label="start", zorder=5)
-    ax.plot(tx * km, ty * km, "*", color="tab:red", markersize=15, label="target", zorder=5)
-    ax.set_xlim(extent[0], extent[1])
-    ax.set_ylim(extent[2], extent[3])
-    ax.set_aspect("equal")
-    ax.set_xlabel("east (km)")
-    ax.set_ylabel("north (km)")
+    draw_ends(ax, scenario, extent)
     ax.legend(loc="upper left", fontsize=7, framealpha=0.85)
     verdict = "feasible" if d.get("feasible") else "INFEASIBLE"
     if result.status == "found":
