@@ -83,6 +83,14 @@ class Scenario:
         edge (stored as float32). ScenarioError naming ``terrain.heights_m`` when the shape is not
         the map's, a height is not finite or outside :data:`HEIGHT_RANGE_M`, or the scenario has
         no ``terrain.dem``. ``antroute.load_scenario`` does this for a file with ``dem``."""
+    def with_obstacle_cells(self, index: int, cells: Any) -> Scenario:
+        """A new scenario with the blocked cells read from ``obstacles[index].raster`` attached:
+        booleans of shape ``(rows, columns)``, True where the map's grid point is blocked, row 0
+        at the south edge. ScenarioError naming ``obstacles[index].cells`` (or the start or
+        target it blocks). ``antroute.load_scenario`` does this for every ``[[obstacles]]``."""
+    def obstacle_cells(self, index: int | None = None) -> Any:
+        """The blocked cells of ``obstacles[index]`` (every layer together by default) as a
+        boolean array of shape ``(rows, columns)``, row 0 at the south edge, or None."""
     def terrain_heights(self) -> Any:
         """The attached DEM heights as a float32 array of shape ``(rows, columns)``, row 0 at the
         south edge, or None."""

@@ -36,7 +36,9 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
     Scenario
         The validated scenario. With ``[terrain] dem``, the elevation file is read onto the
         map's grid (:mod:`antroute.dem`; a relative path is relative to the scenario file) and
-        its heights are attached (``Scenario.terrain_heights()``).
+        its heights are attached (``Scenario.terrain_heights()``); each ``[[obstacles]]``
+        raster is read onto it (:mod:`antroute.obstacles`) and its blocked cells attached
+        (``Scenario.obstacle_cells()``).
 
     Raises
     ------
@@ -56,8 +58,15 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
         raise _core.ScenarioError(f"{path!r}: a scenario is a path or a preset name")
     if not os.path.exists(path):
         # a preset (the Jacksboro one reads matplotlib's sample DEM), or the core's message
-        return _with_dem(Scenario.load(path), path)
-    return _with_dem(_load_file(path), path)
+        return _with_maps(Scenario.load(path), path)
+    return _with_maps(_load_file(path), path)
+
+
+def _with_maps(scenario: Scenario, path: str) -> Scenario:
+    """The scenario with its DEM heights and obstacle rasters read onto its grid."""
+    from antroute import obstacles
+
+    return obstacles.load_layers(_with_dem(scenario, path), path)
 
 
 def _with_dem(scenario: Scenario, path: str) -> Scenario:

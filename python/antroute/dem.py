@@ -278,8 +278,12 @@ def _filled(values: np.ndarray, source: str, field: str) -> np.ndarray:
     return np.asarray(out, dtype=np.float64)
 
 
-def _reproject(raster: _Raster, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
-    """Bilinear reprojection onto the grid's points, and which points the raster covers."""
+def _reproject(
+    raster: _Raster, grid: Grid, resampling: str = "bilinear"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Reprojection onto the grid's points (bilinear, or as `resampling` names a
+    `rasterio.warp.Resampling`: obstacle masks take the nearest), and which points the raster
+    covers."""
     from pyproj import Transformer
     from rasterio.crs import CRS
     from rasterio.transform import Affine
@@ -303,7 +307,7 @@ def _reproject(raster: _Raster, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
         dst_transform=dst_transform,
         dst_crs=local,
         dst_nodata=np.nan,
-        resampling=Resampling.bilinear,
+        resampling=Resampling[resampling],
         # GDAL's default approximates the transform to 1/8 of a source pixel, which shifts the
         # heights of steep terrain by metres; the grid is small enough to transform exactly
         tolerance=0.0,

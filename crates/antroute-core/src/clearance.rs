@@ -5,7 +5,7 @@
 //! an independent certificate of what the planners produce.
 
 use crate::geom::{self, Point};
-use crate::scenario::MapSpec;
+use crate::scenario::{Bitmap, MapSpec};
 use crate::threat::ThreatField;
 
 /// No slack: a segment that reaches inside a circle by any amount enters it (touching the edge
@@ -37,6 +37,18 @@ pub fn touches_zone_edge(a: Point, b: Point, zone: &[Point], edge: usize) -> boo
 /// True if the closed segment `a`-`b` shares any point with the closed zone.
 pub fn touches_zone(a: Point, b: Point, zone: &[Point]) -> bool {
     geom::segment_touches_polygon(a, b, zone)
+}
+
+/// True if the closed segment `a`-`b` touches the closed square of a blocked cell of `blocked`,
+/// whose cell (0, 0) is the map's `origin` (`Bitmap::touched_by`).
+pub fn touches_blocked(blocked: &Bitmap, origin: [i64; 2], a: Point, b: Point) -> bool {
+    let (ox, oy) = (origin[0] as f64, origin[1] as f64);
+    blocked
+        .touched_by(
+            Point::new(a.x - ox, a.y - oy),
+            Point::new(b.x - ox, b.y - oy),
+        )
+        .is_some()
 }
 
 /// True if the segment stays on the map, enters no radar area by more than `slack` and touches

@@ -147,6 +147,7 @@ fn generate_with(size: u32, threats: (usize, usize), seed: u64, terrain: bool) -
             threat: ThreatModel::default(),
             radars,
             no_fly: Vec::new(),
+            obstacles: Vec::new(),
             terrain: ground,
             events: Vec::new(),
         };

@@ -152,6 +152,18 @@ pub fn segment_touches_polygon(a: Point, b: Point, polygon: &[Point]) -> bool {
     (0..n).any(|i| segments_touch(a, b, polygon[i], polygon[(i + 1) % n]))
 }
 
+/// True if the closed segment `a`-`b` shares a point with the closed box [x0, y0, x1, y1]: their
+/// bounds overlap and the box's corners do not all lie strictly on one side of the segment's line
+/// (the separating axes of a segment and a box). Exact for half-integer corners and integer ends.
+pub fn segment_touches_box(a: Point, b: Point, [x0, y0, x1, y1]: [f64; 4]) -> bool {
+    if a.x.max(b.x) < x0 || a.x.min(b.x) > x1 || a.y.max(b.y) < y0 || a.y.min(b.y) > y1 {
+        return false;
+    }
+    let sides =
+        [(x0, y0), (x1, y0), (x1, y1), (x0, y1)].map(|(x, y)| orient(a, b, Point::new(x, y)));
+    !(sides.iter().all(|&s| s > 0.0) || sides.iter().all(|&s| s < 0.0))
+}
+
 /// Axis-aligned bounds of a polygon: (min_x, min_y, max_x, max_y).
 pub fn bounds(polygon: &[Point]) -> (f64, f64, f64, f64) {
     polygon.iter().fold(

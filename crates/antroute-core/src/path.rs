@@ -28,7 +28,7 @@ pub struct RouteMetrics {
     pub turn_violations: usize,
     /// Segments that enter a radar area.
     pub threat_violations: usize,
-    /// Segments that touch a no-fly zone.
+    /// Segments that touch a no-fly zone or a blocked cell of an obstacle raster.
     pub no_fly_violations: usize,
     /// Waypoints off the map.
     pub bounds_violations: usize,
@@ -59,6 +59,8 @@ pub enum Constraint {
     Radar,
     /// A leg touches a no-fly zone.
     NoFly,
+    /// A leg touches a blocked cell of an obstacle raster.
+    Obstacle,
 }
 
 /// One broken constraint: where, against what, and by how much.
@@ -69,7 +71,7 @@ pub struct Violation {
     pub leg: Option<usize>,
     /// The waypoint (for `bounds` and `endpoints`).
     pub waypoint: Option<usize>,
-    /// The radar's or no-fly zone's index in the scenario.
+    /// The radar's, no-fly zone's or obstacle raster's index in the scenario.
     pub index: Option<usize>,
     /// How much: km inside the radar area (its radius less the leg's distance from its centre);
     /// km of the leg inside the zone (0 when it only touches the edge); degrees beyond the turn
@@ -302,6 +304,27 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
                     format!("{} touches no-fly zone {k}", legs_text(leg))
                 };
                 push(Constraint::NoFly, Some(leg), None, Some(k), inside, message);
+            }
+        }
+        // the closed square of every blocked cell, tested on the leg itself
+        let o = scenario.map.origin();
+        let (ox, oy) = (o[0] as f64, o[1] as f64);
+        for (k, layer) in scenario.obstacles.iter().enumerate() {
+            let Some(cells) = &layer.cells else { continue };
+            let (ra, rb) = (
+                Point::new(a.x - ox, a.y - oy),
+                Point::new(b.x - ox, b.y - oy),
+            );
+            if let Some((i, j)) = cells.touched_by(ra, rb) {
+                touched = true;
+                let message = format!(
+                    "{} touches blocked cell [{}, {}] of obstacles[{k}] ({})",
+                    legs_text(leg),
+                    o[0] + i as i64,
+                    o[1] + j as i64,
+                    layer.raster
+                );
+                push(Constraint::Obstacle, Some(leg), None, Some(k), 0.0, message);
             }
         }
         no_fly_violations += usize::from(touched);

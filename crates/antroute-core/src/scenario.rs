@@ -3,7 +3,8 @@
 //!
 //! The data lives here; `load` reads it from TOML, JSON or a file, `input` bounds the text before
 //! the parse, `pair` reads its `[x, y]` pairs, `validate` checks every value (`validate_3d` those
-//! of terrain and altitude), `heights` holds a DEM's heights, `update` changes it.
+//! of terrain and altitude), `heights` holds a DEM's heights, `obstacles` the obstacle rasters'
+//! blocked cells, `update` changes it.
 
 use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
@@ -13,6 +14,7 @@ pub mod headings;
 mod heights;
 mod input;
 mod load;
+mod obstacles;
 mod pair;
 mod update;
 mod validate;
@@ -21,6 +23,7 @@ mod validate_3d;
 pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
+pub use obstacles::{Bitmap, MAX_BLOCKED_VALUES, MAX_OBSTACLE_LAYERS, ObstacleSpec};
 pub use validate::{
     CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
     RADIUS_RANGE, SPEED_KMH_RANGE,
@@ -74,6 +77,9 @@ pub struct Scenario {
     pub radars: Vec<RadarSpec>,
     #[serde(default, rename = "no_fly", skip_serializing_if = "Vec::is_empty")]
     pub no_fly: Vec<NoFlyZone>,
+    /// Obstacle rasters (`[[obstacles]]`, see `obstacles`): blocked cells no route may touch.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
     /// The ground under the map; with it the scenario is planned in 3D (the `[uav]` altitude keys
     /// and `[[radar]] height_m` take effect), without it in 2D exactly as before.
     #[serde(default, skip_serializing_if = "Option::is_none")]

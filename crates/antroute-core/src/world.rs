@@ -5,7 +5,7 @@ use crate::clearance;
 use crate::error::{Error, Result};
 use crate::geom::Point;
 use crate::motion::{self, Lattice};
-use crate::scenario::{NoFlyZone, RadarSpec, Scenario};
+use crate::scenario::{Bitmap, NoFlyZone, RadarSpec, Scenario};
 use crate::threat::{Radar, ThreatField};
 use std::any::Any;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -40,6 +40,8 @@ pub struct World {
     pub(crate) lattice: Lattice,
     /// The no-fly zones as point lists.
     pub(crate) zones: Vec<Vec<Point>>,
+    /// The cells blocked by the obstacle rasters (all layers), if any.
+    pub(crate) blocked: Option<Bitmap>,
     grid8: OnceLock<Lattice>,
     derived: Derived,
     /// This world's identity: unique among the worlds of the process, and new after each
@@ -65,6 +67,7 @@ impl Clone for World {
             threats: self.threats.clone(),
             lattice: self.lattice.clone(),
             zones: self.zones.clone(),
+            blocked: self.blocked.clone(),
             grid8: self.grid8.clone(),
             derived: Derived::default(),
             version,
@@ -170,6 +173,7 @@ impl World {
     pub fn try_new(scenario: Scenario) -> Result<Self> {
         scenario.validate(&scenario.name)?;
         scenario.check_terrain_loaded(&scenario.name)?;
+        scenario.check_obstacles_loaded(&scenario.name)?;
         Ok(World::build(scenario, &|| false).expect("never given up"))
     }
 
@@ -180,6 +184,7 @@ impl World {
     pub fn within(scenario: Scenario, give_up: &dyn Fn() -> bool) -> Result<Option<Self>> {
         scenario.validate(&scenario.name)?;
         scenario.check_terrain_loaded(&scenario.name)?;
+        scenario.check_obstacles_loaded(&scenario.name)?;
         check_setup(&scenario)?;
         Ok(World::build(scenario, give_up))
     }
@@ -188,12 +193,14 @@ impl World {
         let threats = ThreatField::new(&scenario);
         let lattice = Lattice::new_within(&scenario, &threats, give_up)?;
         let zones = scenario.no_fly.iter().map(|z| z.points()).collect();
+        let blocked = scenario.obstacle_bitmap();
         let version = next_version();
         Some(World {
             scenario,
             threats,
             lattice,
             zones,
+            blocked,
             grid8: OnceLock::new(),
             derived: Derived::default(),
             version,
@@ -219,6 +226,11 @@ impl World {
     /// The no-fly zones as point lists, in the scenario's order.
     pub fn zones(&self) -> &[Vec<Point>] {
         &self.zones
+    }
+
+    /// The cells blocked by the obstacle rasters (all layers together), or None without any.
+    pub fn blocked(&self) -> Option<&Bitmap> {
+        self.blocked.as_ref()
     }
 
     /// This world's identity: unique among the worlds of the process and new after every update
@@ -400,9 +412,10 @@ impl World {
         let zone = next.remove_no_fly(index)?;
         check_setup(&next)?;
         let removed = self.zones.remove(index);
-        self.lattice.remove_zone(&removed, &self.zones);
+        let blocked = self.blocked.as_ref();
+        self.lattice.remove_zone(&removed, &self.zones, blocked);
         if let Some(grid) = self.grid8.get_mut() {
-            grid.remove_zone(&removed, &self.zones);
+            grid.remove_zone(&removed, &self.zones, blocked);
         }
         self.changed(next, Touched::Zones);
         Ok(zone)
@@ -446,7 +459,7 @@ impl World {
     }
 
     /// True if the straight segment stays on the map, enters no radar area and touches no no-fly
-    /// zone (`clearance`, no slack): the collision check of the any-angle planners.
+    /// zone or blocked cell (`clearance`, no slack): the collision check of the any-angle planners.
     pub fn segment_clear(&self, a: Point, b: Point) -> bool {
         clearance::segment_clear(
             &self.scenario.map,
@@ -455,7 +468,10 @@ impl World {
             a,
             b,
             clearance::EXACT,
-        )
+        ) && self
+            .blocked
+            .as_ref()
+            .is_none_or(|blocked| !clearance::touches_blocked(blocked, self.lattice.origin, a, b))
     }
 
     /// Lattice index of the start cell.

@@ -2,7 +2,7 @@
 
 use crate::errors::to_py;
 use antroute_core::error::Location;
-use antroute_core::scenario::{Heights, NoFlyZone, RadarSpec};
+use antroute_core::scenario::{Bitmap, Heights, NoFlyZone, RadarSpec};
 use antroute_core::space3d::{self, Setup3d};
 use antroute_core::{Error, Scenario, World, presets};
 use pyo3::prelude::*;
@@ -216,6 +216,89 @@ impl PyScenario {
             Ok(PyScenario::new(inner, &source))
         })
         .map_err(|e: Error| to_py(relocated(e, &self.source)))
+    }
+
+    /// A new scenario with the blocked cells read from `obstacles[index].raster` attached: an
+    /// array of booleans of shape (rows, columns), True where the map's grid point is blocked,
+    /// row 0 at the south edge. Refused (ScenarioError naming `obstacles[index].cells`, or the
+    /// start or target it blocks) when the shape is not the map's or there is no such layer.
+    fn with_obstacle_cells(
+        &self,
+        py: Python<'_>,
+        index: usize,
+        cells: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let field = format!("obstacles[{index}].cells");
+        let refuse = |message: String| {
+            to_py(Error::Scenario {
+                location: Location {
+                    source: self.source.clone(),
+                    field: field.clone(),
+                    line: None,
+                },
+                message,
+            })
+        };
+        let [cols, rows] = self.inner.map.cells.map(|c| c as usize);
+        let wanted = format!(
+            "must be an array of booleans of shape ({rows}, {cols}) (rows, columns: the map's \
+             grid points, row 0 at the south edge)"
+        );
+        let numpy = py.import("numpy")?;
+        let array = numpy
+            .call_method1("asarray", (cells,))
+            .map_err(|e| refuse(format!("{wanted}, got {e}")))?;
+        let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+        if kind != "b" {
+            let dtype = array.getattr("dtype")?.str()?.to_string();
+            return Err(refuse(format!("{wanted}, got dtype {dtype}")));
+        }
+        let shape: Vec<usize> = array.getattr("shape")?.extract()?;
+        if shape != [rows, cols] {
+            return Err(refuse(format!("{wanted}, got shape {shape:?}")));
+        }
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("bitorder", "little")?;
+        let packed: Vec<u8> = numpy
+            .call_method("packbits", (array.call_method0("ravel")?,), Some(&kwargs))?
+            .call_method0("tobytes")?
+            .extract()?;
+        let inner = self.inner.clone();
+        let source = self.source.clone();
+        py.detach(move || {
+            let bits = Bitmap::from_packed(cols, rows, &packed).expect("the shape was checked");
+            let mut inner = inner;
+            inner.set_obstacle_cells(index, bits)?;
+            Ok(PyScenario::new(inner, &source))
+        })
+        .map_err(|e: Error| to_py(relocated(e, &self.source)))
+    }
+
+    /// The blocked cells of `obstacles[index]` (all layers together when `index` is None) as a
+    /// boolean array of shape (rows, columns), row 0 at the south edge, or None when none are
+    /// attached.
+    #[pyo3(signature = (index = None))]
+    fn obstacle_cells<'py>(
+        &self,
+        py: Python<'py>,
+        index: Option<usize>,
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let bits = match index {
+            None => self.inner.obstacle_bitmap(),
+            Some(i) => self.inner.obstacles.get(i).and_then(|o| o.cells.clone()),
+        };
+        let Some(bits) = bits else { return Ok(None) };
+        let numpy = py.import("numpy")?;
+        let packed =
+            numpy.call_method1("frombuffer", (PyBytes::new(py, &bits.to_packed()), "uint8"))?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("bitorder", "little")?;
+        kwargs.set_item("count", bits.cols() * bits.rows())?;
+        let flat = numpy.call_method("unpackbits", (packed,), Some(&kwargs))?;
+        let array = flat
+            .call_method1("astype", ("bool",))?
+            .call_method1("reshape", ((bits.rows(), bits.cols()),))?;
+        Ok(Some(array))
     }
 
     /// The heights attached from `terrain.dem` as a float32 array of shape (rows, columns), row 0

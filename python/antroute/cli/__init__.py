@@ -15,6 +15,7 @@ from antroute.cli import (
     export,
     fly,
     generate,
+    movingai,
     plan,
     reproduce,
     scenarios,
@@ -32,7 +33,19 @@ from antroute.cli.common import (
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FEASIBLE", "EXIT_INTERNAL", "EXIT_NO_ROUTE", "main"]
 
 #: The commands, in the order `antroute --help` lists them; each has NAME, add_parser and run.
-COMMANDS = [scenarios, plan, fly, compare, sweep, reproduce, export, bench, generate, serve]
+COMMANDS = [
+    scenarios,
+    plan,
+    fly,
+    compare,
+    sweep,
+    reproduce,
+    export,
+    bench,
+    generate,
+    movingai,
+    serve,
+]
 
 
 def _parser() -> argparse.ArgumentParser:

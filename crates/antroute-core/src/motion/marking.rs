@@ -1,5 +1,6 @@
-//! Marking the moves of every cell clear or blocked by the no-fly zones and radar areas, updating
-//! those marks when one obstacle is added or removed, and the bound on that work (`move_tests`).
+//! Marking the moves of every cell clear or blocked by the no-fly zones, obstacle rasters and
+//! radar areas, updating those marks when one obstacle is added or removed, and the bound on that
+//! work (`move_tests`).
 
 use super::Lattice;
 use super::zone_index::{
@@ -8,7 +9,7 @@ use super::zone_index::{
 };
 use crate::clearance;
 use crate::geom::{self, Point};
-use crate::scenario::Scenario;
+use crate::scenario::{Bitmap, Scenario};
 use crate::threat::{Radar, ThreatField};
 
 /// How far beyond a move's reach from a radar's circle its moves are decided without testing
@@ -74,7 +75,40 @@ pub fn move_tests(scenario: &Scenario, dirs: usize) -> u64 {
                 + range.cells() * dirs
         })
         .sum();
-    radars.saturating_add(zones)
+    // each blocked cell: every direction's touched squares (at most 12) once
+    let blocked: u64 = scenario
+        .obstacles
+        .iter()
+        .filter_map(|o| o.cells.as_ref())
+        .map(|b| b.count() as u64 * dirs * 12)
+        .sum();
+    radars.saturating_add(zones).saturating_add(blocked)
+}
+
+/// For each direction (dx, dy), the cells (relative to a move's first cell) whose closed unit
+/// squares the move from (0, 0) to (dx, dy) touches, decided by `geom::segment_touches_box` as
+/// the route checker decides (`Bitmap::touched_by`): the same for every cell, since moves join
+/// grid points.
+fn touched_squares(dirs: &[(i32, i32)]) -> Vec<Vec<(i64, i64)>> {
+    dirs.iter()
+        .map(|&(dx, dy)| {
+            let (a, b) = (
+                Point::new(0.0, 0.0),
+                Point::new(f64::from(dx), f64::from(dy)),
+            );
+            let (dx, dy) = (i64::from(dx), i64::from(dy));
+            let mut out = Vec::new();
+            for j in dy.min(0) - 1..=dy.max(0) + 1 {
+                for i in dx.min(0) - 1..=dx.max(0) + 1 {
+                    let (x, y) = (i as f64, j as f64);
+                    if geom::segment_touches_box(a, b, [x - 0.5, y - 0.5, x + 0.5, y + 0.5]) {
+                        out.push((i, j));
+                    }
+                }
+            }
+            out
+        })
+        .collect()
 }
 
 impl Lattice {
@@ -93,6 +127,9 @@ impl Lattice {
         // `REACH` cells along either axis.
         for zone in &scenario.no_fly {
             self.clear_zone_moves(&zone.points(), &all, give_up)?;
+        }
+        if let Some(blocked) = scenario.obstacle_bitmap() {
+            self.clear_blocked_moves(&blocked, &all);
         }
         for r in &threats.radars {
             self.clear_radar_moves(r, &all, give_up)?;
@@ -205,14 +242,46 @@ impl Lattice {
     }
 
     /// After the zone `removed` left the scenario, the zone marks of the cells near it are made
-    /// again from the zones that remain (`zones`; those near it only).
-    pub(crate) fn remove_zone(&mut self, removed: &[Point], zones: &[Vec<Point>]) {
+    /// again from the zones that remain (`zones`; those near it only) and the obstacle rasters'
+    /// `blocked` cells.
+    pub(crate) fn remove_zone(
+        &mut self,
+        removed: &[Point],
+        zones: &[Vec<Point>],
+        blocked: Option<&Bitmap>,
+    ) {
         let region = self.zone_cells(removed);
         self.reset_moves(&region, true, false);
         for z in zones {
             if overlaps(&self.zone_cells(z), &region) {
                 self.clear_zone_moves(z, &region, &|| false)
                     .expect("never given up");
+            }
+        }
+        if let Some(b) = blocked {
+            self.clear_blocked_moves(b, &region);
+        }
+    }
+
+    /// Clears the moves, from the cells of `within`, that touch a blocked cell's square: for each
+    /// blocked cell, the moves of the cells from which a direction's touched squares
+    /// (`touched_squares`) include it; the cost is the blocked cells near `within`, not the map.
+    fn clear_blocked_moves(&mut self, blocked: &Bitmap, within: &CellRange) {
+        let touched = touched_squares(self.dirs);
+        // a move reaches 2 cells along an axis and touches squares one further
+        let near = |r: &std::ops::Range<usize>| r.start.saturating_sub(3)..r.end + 3;
+        for (bi, bj) in blocked.blocked_in(near(&within.cols), near(&within.rows)) {
+            for (k, squares) in touched.iter().enumerate() {
+                for &(oi, oj) in squares {
+                    let (ci, cj) = (bi as i64 - oi, bj as i64 - oj);
+                    if ci < 0 || cj < 0 {
+                        continue;
+                    }
+                    let (ci, cj) = (ci as usize, cj as usize);
+                    if within.cols.contains(&ci) && within.rows.contains(&cj) {
+                        self.free[cj * self.cols + ci] &= !(1u16 << k);
+                    }
+                }
             }
         }
     }

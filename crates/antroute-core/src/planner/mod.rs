@@ -588,6 +588,14 @@ pub fn add_trajectory(
     result: &mut PlanResult,
     budget: Option<&crate::executor::Budget>,
 ) -> Result<()> {
+    if world.blocked().is_some() {
+        return Err(Error::scenario(
+            &world.scenario.name,
+            "obstacles",
+            "a flyable trajectory is not made around obstacle rasters (yet): plan without \
+             --trajectory",
+        ));
+    }
     let km = world.scenario.map.cell_km;
     let computed = (|| -> Result<()> {
         result.bound_length_km =

@@ -101,6 +101,19 @@ impl Scenario {
                     .to_string(),
             });
         }
+        if let Some(i) = scenario.obstacles.iter().position(|o| o.cells.is_some()) {
+            let field = format!("obstacles[{i}].cells");
+            return Err(Error::Scenario {
+                location: Location {
+                    source: source.to_string(),
+                    line: field_line(text, &field),
+                    field,
+                },
+                message: "is not written in TOML: give the raster file as raster (the Python \
+                 package reads it)"
+                    .to_string(),
+            });
+        }
         scenario.validate(source).map_err(|e| match e {
             Error::Scenario {
                 mut location,
@@ -165,19 +178,23 @@ impl Scenario {
     }
 
     /// The scenario as TOML text that `from_toml_str` reads back to an equal scenario, except
-    /// for the DEM's heights: TOML keeps the `terrain.dem` they are read from.
+    /// for the DEM's heights and the rasters' cells: TOML keeps the `terrain.dem` and the
+    /// `obstacles[i].raster` they are read from.
     pub fn to_toml(&self) -> String {
         let text = |s: &Scenario| toml::to_string(s).expect("a scenario always serialises to TOML");
-        match &self.terrain {
-            Some(t) if t.heights_m.is_some() => {
-                let mut without = self.clone(); // the heights are shared, not copied
-                if let Some(t) = &mut without.terrain {
-                    t.heights_m = None;
-                }
-                text(&without)
-            }
-            _ => text(self),
+        let heights = self.terrain.as_ref().is_some_and(|t| t.heights_m.is_some());
+        let cells = self.obstacles.iter().any(|o| o.cells.is_some());
+        if !(heights || cells) {
+            return text(self);
         }
+        let mut without = self.clone(); // the heights and bits are shared, not copied
+        if let Some(t) = &mut without.terrain {
+            t.heights_m = None;
+        }
+        for o in &mut without.obstacles {
+            o.cells = None;
+        }
+        text(&without)
     }
 
     /// The scenario as one JSON object with the TOML keys, and the DEM's heights in

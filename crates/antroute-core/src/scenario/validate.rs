@@ -429,6 +429,7 @@ impl Scenario {
             );
         }
         self.validate_terrain(source)?;
+        self.validate_obstacles(source)?;
         self.validate_events(source)
     }
 }

@@ -1,0 +1,189 @@
+"""The MovingAI grid benchmarks (Sturtevant, "Benchmarks for Grid-Based Pathfinding", 2012): run
+every problem of a `.scen` file on its `.map` and compare our length with the file's optimal one.
+
+A `.map` is read by :func:`antroute.obstacles.read_movingai_map`; a `.scen` file is an optional
+`version 1` line, then one problem a line: bucket, map, map width, map height, start x, start y,
+goal x, goal y, optimal length. MovingAI's y runs downward (row 0 is the file's first row); the
+planning grid's runs upward, so a problem's (x, y) is cell (x, height - 1 - y). The benchmark's
+convention (cardinal cost 1, diagonal sqrt 2, no corner cutting) is the engine's 8-connected grid
+with the blocked cells as closed unit squares: `astar`, and `optimal` with 8 headings and a turn
+limit of 180 degrees, reproduce the optimal lengths.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from antroute import _core
+from antroute.obstacles import read_movingai_map
+
+#: Largest difference between our length and the file's optimal one that still matches.
+TOLERANCE = 1e-4
+#: The planners the benchmark runs.
+PLANNERS = ("astar", "optimal", "aco")
+
+
+@dataclass
+class Problem:
+    """One line of a `.scen` file, in the file's own coordinates (y downward)."""
+
+    bucket: int
+    map: str
+    width: int
+    height: int
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    optimal: float
+
+
+def _error(path: str, message: str) -> Exception:
+    err = _core.ScenarioError(f"{path}: {message}")
+    err.path = path
+    return err
+
+
+def read_scen(path: str) -> list[Problem]:
+    """The problems of a MovingAI `.scen` file; a malformed line is refused naming the file and
+    the line."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise _error(
+            path, f"cannot read the scenario file ({getattr(e, 'strerror', e) or e})"
+        ) from None
+    problems = []
+    for n, line in enumerate(lines, start=1):
+        if not line.strip() or (n == 1 and line.split()[0] == "version"):
+            continue
+        parts = line.split("\t") if "\t" in line else line.split()
+        if len(parts) != 9:
+            raise _error(
+                path,
+                f"line {n}: a problem has 9 fields (bucket, map, width, height, start x, y, goal "
+                f"x, y, optimal length), got {len(parts)}",
+            )
+        try:
+            b, w, h, sx, sy, gx, gy = (int(parts[k]) for k in (0, 2, 3, 4, 5, 6, 7))
+            optimal = float(parts[8])
+        except ValueError:
+            raise _error(path, f"line {n}: the fields but the map's name must be numbers") from None
+        if not math.isfinite(optimal) or optimal < 0:
+            raise _error(path, f"line {n}: the optimal length must be at least 0, got {parts[8]}")
+        problems.append(Problem(b, parts[1], w, h, (sx, sy), (gx, gy), optimal))
+    if not problems:
+        raise _error(path, "holds no problem")
+    return problems
+
+
+def _base_scenario(map_path: str, blocked: np.ndarray, planner: str) -> dict[str, Any]:
+    """The JSON definition of a scenario on the map's grid (cell (0, 0) the file's south-west
+    pixel), the map's cells attached, start and target left to fill in."""
+    rows, cols = blocked.shape
+    text = (
+        f'name = "movingai"\nstart = [0, 0]\ntarget = [1, 0]\n[map]\ncells = [{cols}, {rows}]\n'
+        f"cell_km = 3.0\norigin = [0, 0]\n[uav]\nheadings = 8\nturn_limit_deg = 180\n"
+        f"[[obstacles]]\nraster = {json.dumps(map_path)}\n"
+    )
+    definition = json.loads(_core.Scenario.from_toml(text, map_path).to_json())
+    # the placeholder start and target may be blocked: attach the cells through the JSON
+    south_first = blocked[::-1]
+    bits = np.packbits(south_first.ravel(), bitorder="little").tobytes()
+    import base64
+
+    definition["obstacles"][0]["cells"] = {
+        "cols": cols,
+        "rows": rows,
+        "bits": base64.b64encode(bits).decode("ascii"),
+    }
+    return definition
+
+
+def run(
+    map_path: str,
+    scen_path: str,
+    planner: str = "astar",
+    *,
+    seed: int = 0,
+    **parameters: Any,
+) -> dict[str, Any]:
+    """Every problem of `scen_path` on `map_path`, planned with `planner`.
+
+    Returns
+    -------
+    dict
+        ``{"map": ..., "planner": ..., "problems": [{"start": [x, y], "goal": [x, y],
+        "optimal": L, "length": l, "time_ms": t}, ...], "mismatches": n}``: start and goal in
+        the file's own coordinates, ``length`` None where no route was found, a mismatch a
+        problem whose length differs from the optimal one by more than :data:`TOLERANCE`
+        (or that has no route).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> m, sc = os.path.join(d, "m.map"), os.path.join(d, "m.scen")
+    >>> _ = open(m, "w").write("type octile\\nheight 2\\nwidth 3\\nmap\\n...\\n..@\\n")
+    >>> _ = open(sc, "w").write("version 1\\n0\\tm.map\\t3\\t2\\t0\\t0\\t1\\t1\\t1.41421356\\n")
+    >>> r = run(m, sc)
+    >>> round(r["problems"][0]["length"], 6), r["mismatches"]
+    (1.414214, 0)
+    """
+    if planner not in PLANNERS:
+        raise _core.ParameterError(
+            f"--planner: must be one of {', '.join(PLANNERS)}, got {planner!r}"
+        )
+    from antroute.api import plan
+
+    blocked = read_movingai_map(map_path)
+    rows, cols = blocked.shape
+    problems = read_scen(scen_path)
+    base = _base_scenario(map_path, blocked, planner)
+    out = []
+    mismatches = 0
+    for n, p in enumerate(problems, start=1):
+        if (p.width, p.height) != (cols, rows):
+            raise _error(
+                scen_path,
+                f"problem {n}: for a {p.width} x {p.height} map; {map_path} is {cols} x {rows}",
+            )
+        for what, (x, y) in (("start", p.start), ("goal", p.goal)):
+            if not (0 <= x < cols and 0 <= y < rows):
+                raise _error(scen_path, f"problem {n}: {what} ({x}, {y}) is off the map")
+            if blocked[y, x]:
+                raise _error(scen_path, f"problem {n}: {what} ({x}, {y}) is a blocked cell")
+        started = time.perf_counter()
+        if p.start == p.goal:
+            length: float | None = 0.0
+        else:
+            definition = dict(base)
+            definition["start"] = [p.start[0], rows - 1 - p.start[1]]
+            definition["target"] = [p.goal[0], rows - 1 - p.goal[1]]
+            scenario = _core.Scenario.from_json(json.dumps(definition), map_path)
+            result = plan(scenario, planner, seed=seed, **parameters)
+            length = result.length_cells if result.waypoints else None
+        elapsed = (time.perf_counter() - started) * 1e3
+        if length is None or abs(length - p.optimal) > TOLERANCE:
+            mismatches += 1
+        out.append(
+            {
+                "start": list(p.start),
+                "goal": list(p.goal),
+                "optimal": p.optimal,
+                "length": length,
+                "time_ms": elapsed,
+            }
+        )
+    return {
+        "map": os.fspath(map_path),
+        "planner": planner,
+        "problems": out,
+        "mismatches": mismatches,
+    }
