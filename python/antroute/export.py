@@ -509,7 +509,7 @@ def to_qgc_plan(m: Mission) -> str:
     polygons = [
         {"polygon": [list(frame.to_latlon(x, y)) for x, y in z["polygon"]], "inclusion": False,
          "version": 1}
-        for z in s.get("no_fly", [])
+        for z in [*s.get("no_fly", []), *_raster_zones(s)]
     ]  # fmt: skip
     plan = {
         "fileType": "Plan",
@@ -585,7 +585,22 @@ def _features(m: Mission, frame: GeoFrame) -> list[dict]:
         ring.append(ring[0])
         feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
                       "properties": {"kind": "no_fly", "index": i}})  # fmt: skip
+    for z in _raster_zones(s):
+        ring = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in z["polygon"])]
+        ring.append(ring[0])
+        feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
+                      "properties": {"kind": "obstacles", "index": z["index"]}})  # fmt: skip
     return feats
+
+
+def _raster_zones(s: dict[str, Any]) -> list[dict[str, Any]]:
+    """The blocked cells of the `[[obstacles]]` layers as merged polygons (one per connected
+    region, not per cell), each `{"polygon": [[x, y], ...], "index": layer}`."""
+    if not s.get("obstacles"):
+        return []
+    from antroute.obstacles import obstacle_polygons
+
+    return [{"polygon": ring, "index": k} for k, ring in obstacle_polygons(s)]
 
 
 def to_geojson(m: Mission) -> str:
@@ -644,6 +659,13 @@ def to_kml(m: Mission) -> str:
     zones += [
         (f"no-fly {i}", [frame.to_latlon(x, y) for x, y in [*z["polygon"], z["polygon"][0]]])
         for i, z in enumerate(s.get("no_fly", []))
+    ]
+    zones += [
+        (
+            f"obstacles {z['index']}",
+            [frame.to_latlon(x, y) for x, y in [*z["polygon"], z["polygon"][0]]],
+        )
+        for z in _raster_zones(s)
     ]
     for zname, ring in zones:
         parts.append(f"<Placemark><name>{zname}</name><styleUrl>#threat</styleUrl><Polygon>"

@@ -271,4 +271,44 @@ def merged_polygons(cells: np.ndarray, origin: tuple[float, float]) -> list[list
     return out
 
 
-__all__ = ["MAX_SIDE", "load", "load_layers", "merged_polygons", "read_movingai_map"]
+def cells_of(definition: dict[str, Any], index: int | None = None) -> np.ndarray | None:
+    """The blocked cells a JSON definition carries (`obstacles[index].cells`, every layer
+    together by default) as booleans of shape (rows, cols), row 0 south; None without any."""
+    import base64
+
+    layers = definition.get("obstacles") or []
+    chosen = layers if index is None else layers[index : index + 1]
+    out = None
+    for layer in chosen:
+        bits = layer.get("cells")
+        if not bits:
+            continue
+        packed = np.frombuffer(base64.b64decode(bits["bits"]), dtype=np.uint8)
+        count = bits["rows"] * bits["cols"]
+        cells = np.unpackbits(packed, count=count, bitorder="little").astype(bool)
+        cells = cells.reshape(bits["rows"], bits["cols"])
+        out = cells if out is None else out | cells
+    return out
+
+
+def obstacle_polygons(definition: dict[str, Any]) -> list[tuple[int, list[list[float]]]]:
+    """(layer index, merged polygon in cell coordinates) of every `[[obstacles]]` layer a JSON
+    definition carries, for the exports."""
+    grid = Grid.of(definition)
+    out = []
+    for k in range(len(definition.get("obstacles") or [])):
+        cells = cells_of(definition, k)
+        if cells is not None:
+            out += [(k, ring) for ring in merged_polygons(cells, grid.origin)]
+    return out
+
+
+__all__ = [
+    "MAX_SIDE",
+    "cells_of",
+    "load",
+    "load_layers",
+    "merged_polygons",
+    "obstacle_polygons",
+    "read_movingai_map",
+]

@@ -66,6 +66,23 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
             )
         )
         ax.plot(cx * km, cy * km, "+", color="0.15", markersize=6)
+    if scenario.get("obstacles"):
+        import numpy as np
+        from matplotlib.colors import ListedColormap
+
+        from antroute.obstacles import cells_of
+
+        cells = cells_of(scenario)
+        if cells is not None:
+            ax.imshow(
+                np.ma.masked_where(~cells, cells),
+                origin="lower",
+                extent=extent,
+                cmap=ListedColormap(["0.2"]),
+                interpolation="nearest",
+                alpha=0.85,
+            )
+            ax.plot([], [], "s", color="0.2", label="blocked cells (obstacles)")
     for i, zone in enumerate(scenario.get("no_fly", [])):
         ax.add_patch(
             Polygon(
