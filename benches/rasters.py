@@ -1,0 +1,111 @@
+"""Obstacle rasters at scale (issue 19): load and plan times on random-block rasters, and the
+colony's gap to the optimum on maze rasters.
+
+``blocks N``: an N x N map with random rectangles blocking about 6 % of it (a million cells at
+4096^2), written as a ``.npy`` and read through ``[[obstacles]]``; prints the load time (the
+scenario file and the raster onto the grid), and for each planner the first plan's engine time
+(which includes the world's set-up: the move marks from every blocked cell) and the peak RSS.
+``maze N``: a perfect maze of corridors one cell wide (a depth-first carving of an N/2 x N/2
+grid of rooms), corner to corner; prints optimal's length and the colony's over seeds.
+
+Run: ``.venv/bin/python benches/rasters.py blocks 1024 astar optimal aco`` or
+``.venv/bin/python benches/rasters.py maze 256 --seeds 3``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import tempfile
+import time
+
+import numpy as np
+
+import antroute
+
+
+def blocks(n: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    cells = np.zeros((n, n), bool)
+    while cells.sum() < 0.06 * n * n:
+        w, h = rng.integers(2, max(3, n // 64), 2)
+        x, y = rng.integers(0, n - w), rng.integers(0, n - h)
+        cells[y : y + h, x : x + w] = True
+    cells[0, 0] = cells[n - 1, n - 1] = False
+    return cells
+
+
+def maze(n: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    rooms = (n + 1) // 2
+    cells = np.ones((n, n), bool)
+    seen = np.zeros((rooms, rooms), bool)
+    stack = [(0, 0)]
+    seen[0, 0] = True
+    cells[0, 0] = False
+    while stack:
+        x, y = stack[-1]
+        options = [
+            (x + dx, y + dy)
+            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
+            if 0 <= x + dx < rooms and 0 <= y + dy < rooms and not seen[y + dy, x + dx]
+        ]
+        if not options:
+            stack.pop()
+            continue
+        nx, ny = options[rng.integers(len(options))]
+        seen[ny, nx] = True
+        cells[2 * ny, 2 * nx] = cells[y + ny, x + nx] = False
+        stack.append((nx, ny))
+    return cells
+
+
+def scenario(cells: np.ndarray, folder: str) -> str:
+    n = cells.shape[0]
+    goal = n - 1 if not cells[n - 1, n - 1] else n - 2
+    np.save(os.path.join(folder, "r.npy"), cells)
+    path = os.path.join(folder, "s.toml")
+    with open(path, "w") as f:
+        f.write(
+            f"start = [0, 0]\ntarget = [{goal}, {goal}]\n[map]\ncells = [{n}, {n}]\n"
+            "cell_km = 3.0\norigin = [0, 0]\n[uav]\nheadings = 8\nturn_limit_deg = 180\n"
+            '[[obstacles]]\nraster = "r.npy"\n'
+        )
+    return path
+
+
+def main() -> None:
+    p = argparse.ArgumentParser()
+    p.add_argument("kind", choices=["blocks", "maze"])
+    p.add_argument("size", type=int)
+    p.add_argument("planners", nargs="*", default=["astar", "optimal"])
+    p.add_argument("--seeds", type=int, default=3)
+    args = p.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        cells = (blocks if args.kind == "blocks" else maze)(args.size)
+        started = time.perf_counter()
+        s = antroute.load_scenario(scenario(cells, folder))
+        load_ms = (time.perf_counter() - started) * 1e3
+        print(
+            f"{args.kind} {args.size}^2: {int(cells.sum()):,} blocked cells, load {load_ms:.0f} ms"
+        )
+        if args.kind == "blocks":
+            for planner in args.planners:
+                r = antroute.plan(s, planner, seed=1)
+                print(f"  {planner}: {r.length_cells:.2f} cells, {r.elapsed_ms:.0f} ms")
+        else:
+            best = antroute.plan(s, "optimal").length_cells
+            print(f"  optimal: {best:.2f} cells")
+            for seed in range(args.seeds):
+                r = antroute.plan(s, "aco", seed=seed)
+                gap = (
+                    "no route" if r.length_cells is None else f"gap {r.length_cells / best - 1:.2%}"
+                )
+                print(f"  aco seed {seed}: {gap}, {r.elapsed_ms:.0f} ms, {r.termination}")
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"  peak RSS {rss:.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()
