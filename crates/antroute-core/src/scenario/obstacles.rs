@@ -530,7 +530,7 @@ mod tests {
         // one blocked cell at (2, 2): its square is [1.5, 2.5] x [1.5, 2.5]
         let b = Bitmap::from_fn(5, 5, |i, j| (i, j) == (2, 2)).unwrap();
         let p = Point::new;
-        // a diagonal past it touches its corner (1.5, 1.5)... not: (1, 2) to (2, 1) touches it
+        // the diagonal from (1, 2) to (2, 1) passes through its corner (1.5, 1.5)
         assert_eq!(b.touched_by(p(1.0, 2.0), p(2.0, 1.0)), Some((2, 2)));
         assert_eq!(b.touched_by(p(1.0, 1.0), p(2.0, 1.0)), None);
         assert_eq!(b.touched_by(p(0.0, 1.5), p(4.0, 1.5)), Some((2, 2)));
