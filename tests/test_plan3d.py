@@ -1,6 +1,7 @@
 """Planning over terrain (issue 16) from Python and the CLI: `optimal` on a terrain preset plans
-in 3D, its result carries the 3D fields the checker measured, the binding checker agrees from
-the JSON definition alone, and the ground and masking surfaces come out for plots."""
+in 3D, its result carries the 3D fields the checker measured, the 2D planners fly level there, the
+binding checker agrees from the JSON definition alone, and the ground and masking surfaces come
+out for plots."""
 
 import json
 import subprocess
@@ -99,14 +100,62 @@ def test_certify_of_a_3d_run_is_the_3d_optimum(valley):
     assert r.optimality_gap == pytest.approx(0.0, abs=1e-12)
 
 
-def test_a_2d_only_planner_is_refused_over_terrain_naming_the_3d_planners():
+LEVEL_PLANNERS = ("astar", "theta-star", "hybrid-astar", "rrt", "rrt-star")
+# what a heading-free planner does not promise
+HEADING_FREE = ("turn", "start_heading")
+
+
+def assert_level(r, altitude):
+    """A level route the 3D checker accepts: every 3D constraint kept (the turn limit aside for
+    the heading-free planners), every waypoint at `altitude`."""
+    assert r.status == "found", r.planner
+    assert r.altitudes_m == [altitude] * len(r.waypoints), r.planner
+    assert r.clearance_violations == r.climb_violations == r.ceiling_violations == 0, r.planner
+    assert r.threat_violations == r.no_fly_violations == r.bounds_violations == 0, r.planner
+    assert r.min_agl_m >= 100.0 - 1e-6, r.planner
+    assert r.parameters["altitude_m"] == altitude
+    if r.planner == "hybrid-astar":
+        assert r.feasible
+
+
+@pytest.mark.parametrize("preset", ["terrain-valley-radar", "terrain-ridge", "terrain-jacksboro"])
+def test_the_2d_planners_fly_level_over_every_terrain_preset_and_the_checker_agrees(preset):
+    s = load_scenario(preset)
+    ground = s.ground_heights()
+    default = None
+    for name in LEVEL_PLANNERS:
+        r = antroute.plan(s, planner=name)
+        default = r.altitudes_m[0] if default is None else default
+        assert_level(r, default)
+        # the binding checker, from the JSON definition alone, agrees
+        data = json.loads(r.to_json())
+        scenario = _core.Scenario.from_json(json.dumps(data["scenario_definition"]))
+        points = [tuple(p) for p in data["waypoints"]]
+        checked = json.loads(_core.check_route(scenario, points, data["altitudes_m"]))
+        assert checked["clearance_violations"] == checked["ceiling_violations"] == 0
+        assert not [v for v in checked["violations"] if v["constraint"] not in HEADING_FREE], name
+    # the default: the lowest 50/100 m layer clear of all terrain plus the clearance
+    step = {"terrain-ridge": 100.0}.get(preset, 50.0)
+    assert ground.max() + 100.0 <= default + 1e-3 < ground.max() + 100.0 + step
+
+
+def test_below_the_default_altitude_the_level_route_detours_or_there_is_none():
+    high = antroute.plan("terrain-ridge", planner="theta-star")
+    low = antroute.plan("terrain-ridge", planner="theta-star", altitude_m=300.0)
+    assert_level(low, 300.0)
+    # the ridge is an obstacle at 300 m: the route goes round its end, near the map's edge
+    assert max(abs(y) for _, y in low.waypoints) > 18.0
+    assert low.length_km > high.length_km
+    # 120 m is below the ground (50 m) plus the clearance everywhere: no route, not an error
+    for name in LEVEL_PLANNERS:
+        r = antroute.plan("terrain-ridge", planner=name, altitude_m=120.0)
+        assert r.status == "no_path" and r.waypoints == [], name
     with pytest.raises(antroute.ParameterError) as info:
-        antroute.plan("terrain-ridge", planner="astar")
-    assert str(info.value).startswith(
-        "parameter `planner`: planner `astar` plans in 2D only and scenario `terrain-ridge` "
-        "has [terrain]; use `"
+        antroute.plan("terrain-ridge", planner="astar", altitude_m=2500.0)
+    assert str(info.value) == (
+        "parameter `altitude_m`: 2500 m is above the ceiling of scenario `terrain-ridge`, 2000 m "
+        "(uav.ceiling_m): use an altitude at most the ceiling"
     )
-    assert "`optimal`" in str(info.value)
 
 
 def test_ground_heights_and_masking_altitudes_for_plots():
@@ -138,10 +187,20 @@ def test_cli_plans_in_3d_writes_the_json_and_prints_the_3d_summary(tmp_path):
     assert f"min AGL {data['min_agl_m']:.0f} m" in line
     assert "1 masked crossings" in line
     assert "0 clearance, 0 climb, 0 ceiling" in line
-    # a 2D-only planner over terrain: a one-line error and exit 2
-    done = cli("plan", "terrain-ridge", "--planner", "astar")
+    # a 2D planner over terrain flies level: --altitude-m sets it, and too low is no route
+    done = cli(
+        "plan", "terrain-ridge", "--planner", "hybrid-astar", "--altitude-m", 300, "--json", out
+    )
+    assert done.returncode == 0, done.stderr
+    data = json.loads(out.read_text())
+    assert set(data["altitudes_m"]) == {300.0}
+    assert "  flown level at 300 m above sea level (altitude_m)" in done.stdout
+    assert "0 clearance, 0 climb, 0 ceiling" in done.stdout
+    done = cli("plan", "terrain-ridge", "--planner", "astar", "--altitude-m", 120)
+    assert done.returncode == 1, done.stderr
+    done = cli("plan", "terrain-ridge", "--planner", "astar", "--altitude-m", 2500)
     assert done.returncode == 2
-    assert "plans in 2D only" in done.stderr
+    assert "parameter `altitude_m`: 2500 m is above the ceiling" in done.stderr
 
 
 def test_the_colony_plans_in_3d_same_seed_same_route_and_the_checker_agrees():

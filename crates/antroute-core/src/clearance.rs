@@ -39,6 +39,16 @@ pub fn touches_zone(a: Point, b: Point, zone: &[Point]) -> bool {
     geom::segment_touches_polygon(a, b, zone)
 }
 
+/// Obstacles of a world beyond its radar circles and no-fly zones, decided per straight segment:
+/// the terrain and the masked radar areas of a fixed altitude (`space3d::level`), for the 2D
+/// planners flying level over terrain. Both the lattice's move marks and the any-angle planners'
+/// segment test ask it (`World::segment_clear`).
+pub trait SegmentObstacles: Send + Sync + std::fmt::Debug {
+    /// True if the straight segment from `a` to `b` (cell units; a point when they are equal)
+    /// touches an obstacle.
+    fn blocks(&self, a: Point, b: Point) -> bool;
+}
+
 /// True if the segment stays on the map, enters no radar area by more than `slack` and touches
 /// no no-fly zone, testing every radar and zone.
 pub fn segment_clear(

@@ -41,6 +41,9 @@ pub struct World {
     /// The no-fly zones as point lists.
     pub(crate) zones: Vec<Vec<Point>>,
     grid8: OnceLock<Lattice>,
+    /// Obstacles beyond the scenario's radars and zones (a level flight's terrain and masked
+    /// radar areas, `with_obstacles`), in the move marks of both lattices and `segment_clear`.
+    obstacles: Option<Arc<dyn clearance::SegmentObstacles>>,
     derived: Derived,
     /// This world's identity: unique among the worlds of the process, and new after each
     /// update, so that a fact kept under it is never read for another world.
@@ -66,6 +69,7 @@ impl Clone for World {
             lattice: self.lattice.clone(),
             zones: self.zones.clone(),
             grid8: self.grid8.clone(),
+            obstacles: self.obstacles.clone(),
             derived: Derived::default(),
             version,
             map_version: version,
@@ -195,6 +199,7 @@ impl World {
             lattice,
             zones,
             grid8: OnceLock::new(),
+            obstacles: None,
             derived: Derived::default(),
             version,
             map_version: version,
@@ -209,6 +214,28 @@ impl World {
     /// The radar threat field.
     pub fn threats(&self) -> &ThreatField {
         &self.threats
+    }
+
+    /// The world of `scenario` (validated as `try_new` does) with `obstacles` besides its radars
+    /// and zones: every move of its lattice and of the 8-connected grid that they block is
+    /// cleared, and `segment_clear` asks them too. The 2D world of a level flight over terrain
+    /// (`planner::level`).
+    pub fn with_obstacles(
+        scenario: Scenario,
+        obstacles: Arc<dyn clearance::SegmentObstacles>,
+    ) -> Result<Self> {
+        let mut world = World::try_new(scenario)?;
+        let mut grid = Lattice::grid8(&world.scenario, &world.threats);
+        world.lattice.clear_blocked(&*obstacles);
+        grid.clear_blocked(&*obstacles);
+        world.grid8 = OnceLock::from(grid);
+        world.obstacles = Some(obstacles);
+        Ok(world)
+    }
+
+    /// The obstacles beyond the scenario's radars and zones (`with_obstacles`), if any.
+    pub fn obstacles(&self) -> Option<&dyn clearance::SegmentObstacles> {
+        self.obstacles.as_deref()
     }
 
     /// The scenario's (cell, heading) lattice: which moves each cell allows.
@@ -429,6 +456,15 @@ impl World {
     /// takes a new identity (and a new map identity unless only the start changed), so that
     /// nothing kept under the old one is read again.
     fn changed(&mut self, next: Scenario, touched: Touched) {
+        // a zone or radar removed resets the marks near it: the extra obstacles clear theirs again
+        if touched != Touched::Start
+            && let Some(o) = self.obstacles.clone()
+        {
+            self.lattice.clear_blocked(&*o);
+            if let Some(grid) = self.grid8.get_mut() {
+                grid.clear_blocked(&*o);
+            }
+        }
         self.scenario = next;
         self.version = next_version();
         let kept = std::mem::take(&mut self.derived);
@@ -455,7 +491,7 @@ impl World {
             a,
             b,
             clearance::EXACT,
-        )
+        ) && self.obstacles.as_ref().is_none_or(|o| !o.blocks(a, b))
     }
 
     /// Lattice index of the start cell.

@@ -1,6 +1,7 @@
 //! The planner entry over terrain (issue 16): `plan` with `optimal` on a scenario with
-//! `[terrain]` plans in 3D and its result carries the 3D checker's figures; a 2D-only planner is
-//! refused there naming the planners that plan in 3D; the default ceiling is one definition.
+//! `[terrain]` plans in 3D and its result carries the 3D checker's figures; a 2D planner flies
+//! level there (at `altitude_m`) and the 3D checker accepts its route; the default ceiling is
+//! one definition.
 
 use antroute_core::executor::NoObserver;
 use antroute_core::planner;
@@ -70,20 +71,156 @@ fn a_2d_result_carries_none_of_the_3d_keys() {
     }
 }
 
-#[test]
-fn a_2d_only_planner_is_refused_on_a_terrain_scenario() {
-    let world = World::new(preset("terrain-ridge"));
-    for name in ["astar", "theta-star", "hybrid-astar", "rrt", "rrt-star"] {
-        let e = planner::plan(&world, name, &json!({}), 0, &mut NoObserver).unwrap_err();
-        assert!(
-            e.to_string().starts_with(&format!(
-                "parameter `planner`: planner `{name}` plans in 2D only and scenario \
-                 `terrain-ridge` has [terrain]; use `"
-            )),
-            "{e}"
-        );
-        assert!(e.to_string().contains("`optimal`"), "{e}");
+const LEVEL_PLANNERS: [&str; 5] = ["astar", "theta-star", "hybrid-astar", "rrt", "rrt-star"];
+
+/// The 3D checker's verdict on a level route: every 3D constraint kept, the turn limit aside for
+/// the heading-free planners, every waypoint at `altitude`.
+fn assert_level_route(r: &planner::PlanResult, altitude: f64) {
+    let name = &r.planner;
+    assert_eq!(r.status, planner::Status::Found, "{name}");
+    let alts = r.altitudes_m.as_ref().unwrap();
+    assert_eq!(alts.len(), r.waypoints.len(), "{name}");
+    assert!(alts.iter().all(|&z| z == altitude), "{name}: {alts:?}");
+    assert_eq!(r.clearance_violations, Some(0), "{name}");
+    assert_eq!(r.climb_violations, Some(0), "{name}");
+    assert_eq!(r.ceiling_violations, Some(0), "{name}");
+    assert_eq!(r.threat_violations, 0, "{name}");
+    assert_eq!(r.no_fly_violations + r.bounds_violations, 0, "{name}");
+    assert!(
+        r.min_agl_m.unwrap() >= 100.0 - 1e-6,
+        "{name}: {:?}",
+        r.min_agl_m
+    );
+    assert_eq!(r.parameters["altitude_m"], json!(altitude), "{name}");
+    if name == "hybrid-astar" {
+        assert!(r.feasible, "{name}");
     }
+}
+
+#[test]
+fn the_2d_planners_fly_level_over_terrain_and_the_3d_checker_accepts_their_routes() {
+    for preset_name in ["terrain-valley-radar", "terrain-ridge"] {
+        let world = World::new(preset(preset_name));
+        let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+        let ceiling = space3d::ceiling_m(&world, &setup).unwrap();
+        let default = planner::level::default_altitude_m(&setup, ceiling);
+        // the lowest layer clear of all terrain
+        assert!(
+            default >= setup.terrain.max_height() + 100.0 - 1e-6,
+            "{preset_name}"
+        );
+        assert!(default - setup.params.altitude_step_m < setup.terrain.max_height() + 100.0);
+        for name in LEVEL_PLANNERS {
+            let r = planner::plan(&world, name, &json!({}), 0, &mut NoObserver).unwrap();
+            assert_level_route(&r, default);
+            // the same world plans again from its kept level world: the same route
+            let again = planner::plan(&world, name, &json!({}), 0, &mut NoObserver).unwrap();
+            assert_eq!(again.waypoints, r.waypoints, "{name}");
+        }
+    }
+}
+
+#[test]
+fn below_the_ridge_the_level_route_goes_around_it_and_too_low_there_is_none() {
+    let world = World::new(preset("terrain-ridge"));
+    let high = planner::plan(&world, "astar", &json!({}), 0, &mut NoObserver).unwrap();
+    // 300 m: the ridge (up to 1250 m) and its saddle (about 390 m) are obstacles, its ends at
+    // the map's edges (about 135 m) are not
+    let low = planner::plan(
+        &world,
+        "astar",
+        &json!({"altitude_m": 300.0}),
+        0,
+        &mut NoObserver,
+    )
+    .unwrap();
+    assert_level_route(&low, 300.0);
+    let ys: Vec<f64> = low.waypoints.iter().map(|w| w[1].abs()).collect();
+    assert!(ys.iter().copied().fold(0.0, f64::max) > 18.0, "{ys:?}");
+    // at the default altitude the radars east of the ridge already push the route to y = 17;
+    // below the crest it must go round the ridge's end, further (68.0 km against 60.4 km)
+    assert!(low.length_km.unwrap() > high.length_km.unwrap() + 5.0);
+    // crossing x = 0 only beyond the ridge's peaks
+    for w in low.waypoints.windows(2) {
+        if w[0][0] * w[1][0] <= 0.0 {
+            assert!(w[0][1].abs() > 18.0, "{w:?}");
+        }
+    }
+    // 120 m is below the ground (50 m) plus the clearance (100 m) everywhere: no route, no error
+    for name in LEVEL_PLANNERS {
+        let r = planner::plan(
+            &world,
+            name,
+            &json!({"altitude_m": 120.0}),
+            0,
+            &mut NoObserver,
+        )
+        .unwrap();
+        assert_eq!(r.status, planner::Status::NoPath, "{name}");
+        assert!(r.altitudes_m.is_none() && r.waypoints.is_empty(), "{name}");
+    }
+}
+
+#[test]
+fn altitude_m_is_refused_above_the_ceiling_without_terrain_and_for_the_3d_planners() {
+    let world = World::new(preset("terrain-ridge"));
+    let e = planner::plan(
+        &world,
+        "astar",
+        &json!({"altitude_m": 2500.0}),
+        0,
+        &mut NoObserver,
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "parameter `altitude_m`: 2500 m is above the ceiling of scenario `terrain-ridge`, 2000 m \
+         (uav.ceiling_m): use an altitude at most the ceiling"
+    );
+    let e = planner::plan(
+        &world,
+        "rrt",
+        &json!({"altitude_m": "low"}),
+        0,
+        &mut NoObserver,
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "parameter `altitude_m`: must be a number from -500 to 30000 m above sea level, got \"low\""
+    );
+    let e = planner::plan(
+        &world,
+        "aco",
+        &json!({"altitude_m": 900.0}),
+        0,
+        &mut NoObserver,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().starts_with(
+            "parameter `altitude_m`: planner `aco` chooses its altitudes over the 3D lattice"
+        ),
+        "{e}"
+    );
+    let flat = World::new(preset("paper-four-threats"));
+    let e = planner::plan(
+        &flat,
+        "astar",
+        &json!({"altitude_m": 900.0}),
+        0,
+        &mut NoObserver,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("parameter `altitude_m`: scenario `paper-four-threats` has no [terrain]"),
+        "{e}"
+    );
+    // without terrain and without altitude_m: the 2D planners plan as before, no 3D keys
+    let r = planner::plan(&flat, "astar", &json!({}), 0, &mut NoObserver).unwrap();
+    assert!(r.altitudes_m.is_none());
+    assert_eq!(r.parameters, json!({}));
 }
 
 #[test]

@@ -86,6 +86,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         f"(default {defaults['radar']})",
     )
     pl.add_argument(
+        "--altitude-m",
+        type=float,
+        help="over terrain: the altitude, m above sea level, at which a 2D planner (astar, "
+        "theta-star, hybrid-astar, rrt, rrt-star) flies level, keeping min_clearance_m above the "
+        "ground and out of each radar's area at that altitude where the radar sees it "
+        "(default the lowest altitude clear of all terrain)",
+    )
+    pl.add_argument(
         "--certify",
         action="store_true",
         help="also solve the exact lattice optimum and report the gap to it",
@@ -112,6 +120,8 @@ def _parameters(args: argparse.Namespace) -> dict[str, Any]:
         for flag, name, _, _ in PARAMETER_OPTIONS
         if getattr(args, flag[2:].replace("-", "_")) is not None
     }
+    if args.altitude_m is not None:
+        params["altitude_m"] = args.altitude_m
     for name in ("variant", "pheromone", "refine", "heuristic", "radar"):
         if getattr(args, name) is not None:
             params[name] = getattr(args, name)
@@ -222,6 +232,9 @@ def _summary(result: Any) -> str:
             f"exposure {_num(result.exposure, '.3f', ' threat-km')}"
         )
         if result.altitudes_m is not None:
+            level = result.parameters.get("altitude_m")
+            if level is not None:
+                lines.append(f"  flown level at {level:.0f} m above sea level (altitude_m)")
             lines.append(
                 f"  in 3D: min AGL {_num(result.min_agl_m, '.0f', ' m')}, mean AGL "
                 f"{_num(result.mean_agl_m, '.0f', ' m')}; exposure "

@@ -100,6 +100,32 @@ impl Lattice {
         Some(())
     }
 
+    /// Clears (in `free`) every move that `obstacles` block, one map row per task.
+    pub(crate) fn clear_blocked(&mut self, obstacles: &dyn clearance::SegmentObstacles) {
+        use rayon::prelude::*;
+        let cols = self.cols;
+        let (origin, dirs) = (self.origin, self.dirs);
+        self.free
+            .par_chunks_mut(cols)
+            .enumerate()
+            .for_each(|(row, masks)| {
+                for (x, mask) in masks.iter_mut().enumerate() {
+                    let a = Point::new(
+                        (origin[0] + x as i64) as f64,
+                        (origin[1] + row as i64) as f64,
+                    );
+                    for (k, &(dx, dy)) in dirs.iter().enumerate() {
+                        if *mask & (1 << k) != 0 {
+                            let b = Point::new(a.x + f64::from(dx), a.y + f64::from(dy));
+                            if obstacles.blocks(a, b) {
+                                *mask &= !(1 << k);
+                            }
+                        }
+                    }
+                }
+            });
+    }
+
     /// Sets the moves of the cells of `region` to those that stay on the map, for the zone
     /// marks (`free`), the radar marks (`radar_free`) or both.
     fn reset_moves(&mut self, region: &CellRange, free: bool, radar_free: bool) {

@@ -8,6 +8,7 @@ pub mod grid;
 pub mod hybrid;
 pub mod lattice;
 mod lattice_colony;
+pub mod level;
 pub mod rrt;
 mod rules;
 pub mod search;
@@ -74,7 +75,7 @@ pub trait Configured {
         )
     }
     /// Whether it plans over the 3D lattice of a scenario with `[terrain]` (its routes then carry
-    /// altitudes); a planner that does not is refused on such a scenario.
+    /// altitudes); a planner that does not flies level there (`level`: at `altitude_m`).
     fn plans_in_3d(&self) -> bool {
         false
     }
@@ -117,7 +118,7 @@ pub fn find(name: &str) -> Result<&'static dyn Planner> {
 
 /// The named planner with `parameters` read and validated.
 pub fn configure(name: &str, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
-    find(name)?.configure(parameters)
+    level::configure(find(name)?, parameters)
 }
 
 /// What a planner promises about the routes it returns; the checker verifies the promise, and a
@@ -447,32 +448,6 @@ pub(crate) fn no_parameters(parameters: &serde_json::Value) -> Result<()> {
     }
 }
 
-/// The planners that plan over the 3D lattice of a terrain scenario, for messages.
-fn planners_3d() -> Vec<&'static str> {
-    PLANNERS
-        .iter()
-        .filter(|p| {
-            p.configure(&serde_json::json!({}))
-                .is_ok_and(|c| c.plans_in_3d())
-        })
-        .map(|p| p.name())
-        .collect()
-}
-
-/// The refusal of a 2D-only planner on a scenario with `[terrain]`.
-fn only_2d(s: &Scenario, planner: &str) -> Error {
-    let names: Vec<String> = planners_3d().iter().map(|n| format!("`{n}`")).collect();
-    Error::parameter(
-        "planner",
-        format!(
-            "planner `{planner}` plans in 2D only and scenario `{}` has [terrain]; use {}, \
-             which plan over its 3D lattice (terrain, clearance, climb and radar masking)",
-            s.name,
-            names.join(" or ")
-        ),
-    )
-}
-
 fn unknown_planner(name: &str) -> Error {
     Error::parameter(
         "planner",
@@ -506,9 +481,6 @@ pub fn plan_since(
     started: Instant,
 ) -> Result<PlanResult> {
     let configured = configure(planner, parameters)?;
-    if world.scenario.terrain.is_some() && !configured.plans_in_3d() {
-        return Err(only_2d(&world.scenario, planner));
-    }
     configured.check_limits(world, &format!("planner `{planner}`"))?;
     let outcome = configured.plan(world, seed, observer, started)?;
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -652,11 +624,22 @@ fn assemble(
             .as_ref()
             .map(|r| path::evaluate(s, threats, r)),
     };
-    if let Some(v) = &measured3d
-        && guarantee == Guarantee::Feasible
-        && !v.feasible()
-    {
-        return Err(crate::space3d::rejected(planner, v));
+    if let Some(v) = &measured3d {
+        let m = &v.metrics;
+        let kept = match guarantee {
+            Guarantee::Feasible => v.feasible(),
+            // a heading-free planner flying level over terrain: all but the turn limit
+            Guarantee::ClearOfThreats => {
+                m.endpoints_ok
+                    && m.no_fly_violations == 0
+                    && m.bounds_violations == 0
+                    && v.check.feasible()
+            }
+            Guarantee::Nothing => true,
+        };
+        if !kept {
+            return Err(crate::space3d::rejected(planner, v));
+        }
     }
     let kept = |m: &RouteMetrics| match guarantee {
         Guarantee::Feasible => m.feasible(),

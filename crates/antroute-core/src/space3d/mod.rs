@@ -6,6 +6,7 @@
 //!   heights (`Setup3d`), until the scenario carries them.
 //! - `layers`: the altitude layers. `cost`: the objective, the one definition the planner and
 //!   the checker share, and the sampling rule of a move.
+//! - `level`: the obstacles of a level flight at a fixed altitude, for the 2D planners' baseline.
 //! - `sight`: the planner's exact radar sight at sample points (why not the masking surface:
 //!   there). `lattice3d`: the state space and its move tables. `check`: the checker.
 
@@ -13,6 +14,7 @@ pub mod check;
 pub mod cost;
 pub mod lattice3d;
 pub mod layers;
+pub mod level;
 pub mod params;
 pub mod sight;
 

@@ -1,0 +1,153 @@
+//! The obstacles of a level flight over terrain (issue 16's flat-world baseline): at a fixed
+//! altitude, the ground closer than `min_clearance_m` below it, and each radar's area at that
+//! altitude, where the slant distance from the antenna is within the radius and the radar sees
+//! the point over the terrain. The 2D planners plan around them (`planner::level`); the 3D
+//! checker (`check`) judges their routes on its own.
+
+use super::cost::sample_intervals;
+use super::params::Setup3d;
+use super::sight::{SIGHT_MARGIN_M, lowest_visible_m};
+use crate::clearance::SegmentObstacles;
+use crate::geom::{self, Point};
+use crate::scenario::Scenario;
+use crate::terrain::Terrain;
+
+/// Slack on a radar's radius, cells: a sample within it of the sphere counts as inside, so that
+/// the checker's rounding never finds inside what this found outside (as `lattice3d` keeps).
+const RADIUS_SLACK_CELLS: f64 = 1e-6;
+
+/// One radar as a level flight sees it.
+#[derive(Debug, Clone, Copy)]
+struct Antenna {
+    center: Point,
+    /// Antenna altitude, m AMSL.
+    z: f64,
+    radius: f64,
+}
+
+/// The obstacles at `altitude_m` over a scenario's terrain.
+#[derive(Debug)]
+pub struct LevelObstacles {
+    terrain: Terrain,
+    altitude_m: f64,
+    clearance_m: f64,
+    m_per_cell: f64,
+    /// The radars whose sphere reaches the altitude (the others cannot see a level flight inside
+    /// their radius).
+    antennas: Vec<Antenna>,
+}
+
+impl LevelObstacles {
+    /// The obstacles of a flight at `altitude_m` (m AMSL) over the ground of `setup`.
+    pub fn new(scenario: &Scenario, setup: &Setup3d, altitude_m: f64) -> LevelObstacles {
+        let terrain = setup.terrain.clone();
+        let m_per_cell = scenario.map.cell_km * 1000.0;
+        let antennas = scenario
+            .radars
+            .iter()
+            .zip(&setup.antenna_m)
+            .map(|(r, &h)| {
+                let center = Point::new(r.center[0], r.center[1]);
+                Antenna {
+                    center,
+                    z: terrain.height_at(center.x, center.y) + h,
+                    radius: r.radius,
+                }
+            })
+            .filter(|a| ((altitude_m - a.z) / m_per_cell).abs() < a.radius + RADIUS_SLACK_CELLS)
+            .collect();
+        LevelObstacles {
+            terrain,
+            altitude_m,
+            clearance_m: setup.params.min_clearance_m,
+            m_per_cell,
+            antennas,
+        }
+    }
+
+    /// The altitude of the flight, m AMSL.
+    pub fn altitude_m(&self) -> f64 {
+        self.altitude_m
+    }
+
+    /// True if the level segment comes closer to the ground than the clearance: exact over the
+    /// bilinear ground (`Terrain::lowest_clearance`), so at least as strict as the checker's
+    /// samples.
+    fn too_low(&self, a: Point, b: Point) -> bool {
+        let z = self.altitude_m;
+        z - self.terrain.max_on_segment(a, b) < self.clearance_m
+            && self.terrain.lowest_clearance(a, z, b, z) < self.clearance_m
+    }
+
+    /// True if some sample point of the segment (the checker's: `sample_intervals`) lies in a
+    /// radar's sphere where the radar sees it, counting as seen from `SIGHT_MARGIN_M` below the
+    /// exact lowest visible altitude (`sight`).
+    fn seen_inside(&self, a: Point, b: Point) -> bool {
+        let z = self.altitude_m;
+        let n = sample_intervals(a.dist(b));
+        let mut buf = Vec::new();
+        for r in &self.antennas {
+            let inside = r.radius + RADIUS_SLACK_CELLS;
+            let dz = (z - r.z) / self.m_per_cell;
+            // the horizontal distance within which the sphere is reached at this altitude
+            let reach2 = inside * inside - dz * dz;
+            if geom::segment_point_dist2(a, b, r.center) >= reach2 {
+                continue;
+            }
+            for i in 0..=n {
+                let f = i as f64 / n as f64;
+                let p = Point::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y));
+                if p.dist2(r.center) < reach2
+                    && z >= lowest_visible_m(&self.terrain, r.center, r.z, p, &mut buf)
+                        - SIGHT_MARGIN_M
+                {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}
+
+impl SegmentObstacles for LevelObstacles {
+    fn blocks(&self, a: Point, b: Point) -> bool {
+        self.too_low(a, b) || self.seen_inside(a, b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets;
+
+    #[test]
+    fn the_ground_blocks_below_the_clearance_and_a_radar_where_it_sees_inside_its_radius() {
+        let s = presets::preset("terrain-valley-radar").unwrap();
+        let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
+        let r = &s.radars[0];
+        let center = Point::new(r.center[0], r.center[1]);
+        let ground = setup.terrain.height_at(center.x, center.y);
+        let far = Point::new(-22.0, -22.0);
+        let low = LevelObstacles::new(&s, &setup, ground + 150.0);
+        // over the radar, within its radius and in its sight: blocked; far away at base level
+        // plus the clearance: clear
+        assert!(low.blocks(center, center));
+        let next = Point::new(far.x + 1.0, far.y);
+        let top = setup.terrain.max_on_segment(far, next);
+        let just = LevelObstacles::new(&s, &setup, top + 100.0);
+        assert!(!just.blocks(far, next));
+        let under = LevelObstacles::new(&s, &setup, top + 99.0);
+        assert!(under.blocks(far, next));
+        // above the radar's sphere (the antenna 10 m up, the radius 10 km): no radar obstacle,
+        // a metre below its top the radar is one
+        let top_of_sphere = ground + 10.0 + r.radius * 1000.0 * s.map.cell_km;
+        assert!(
+            LevelObstacles::new(&s, &setup, top_of_sphere + 1.0)
+                .antennas
+                .is_empty()
+        );
+        let below = LevelObstacles::new(&s, &setup, top_of_sphere - 1.0);
+        assert_eq!(below.antennas.len(), 1);
+        assert!(below.blocks(center, center));
+    }
+}
