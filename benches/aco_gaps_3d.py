@@ -2,8 +2,10 @@
 at the paper's budget (50 ants x 200 iterations, the default `mmas` with its local improvement),
 the gap of each route to the 3D optimum (both lengths in 3D), and the colony's ant steps per
 second in 3D against the same colony on the preset's 2D twin (its [terrain] and altitude keys
-removed), both over the whole plan's time (set-up, walk and local improvement).
-Run: .venv/bin/python benches/aco_gaps_3d.py [seeds]"""
+removed), both over the whole plan's time (set-up, walk and local improvement); then the same
+gaps over 20 generated terrain scenarios (`antroute generate --terrain --size 48 --seed k`, one
+seed each, seed k).
+Run: .venv/bin/python benches/aco_gaps_3d.py [seeds] [generated]"""
 
 import statistics
 import sys
@@ -38,8 +40,28 @@ def steps_per_s(scenario, seeds) -> float:
     return steps / seconds
 
 
+def generated_gaps(count: int) -> None:
+    """Median and worst gap over `count` generated 48 x 48 terrain scenarios, seed k each."""
+    gaps, missed = [], 0
+    for k in range(count):
+        s = antroute.generate_scenario(48, seed=k, terrain=True)
+        best = antroute.plan(s, planner="optimal").length_km
+        r = antroute.plan(s, planner="aco", seed=k)
+        if r.status == "found":
+            assert r.feasible, k
+            gaps.append(r.length_km / best - 1)
+        else:
+            missed += 1
+    worst = f"{100 * max(gaps):.2f} %" + (f" ({missed} without a route)" if missed else "")
+    print(
+        f"\n{count} generated terrain scenarios (48 x 48, seed k, colony seed k): median gap "
+        f"{100 * statistics.median(gaps):.2f} %, worst {worst}"
+    )
+
+
 def main() -> None:
     seeds = range(int(sys.argv[1]) if len(sys.argv) > 1 else 20)
+    generated = int(sys.argv[2]) if len(sys.argv) > 2 else 20
     columns = ["preset", "optimum km", "median gap", "worst gap", "median ms/plan"]
     columns += ["3D steps/s", "2D steps/s"]
     print("| " + " | ".join(columns) + " |")
@@ -70,6 +92,8 @@ def main() -> None:
             f"| {name} | {best:.2f} | {median} | {worst} | {statistics.median(ms):.0f} | "
             f"{steps / seconds:,.0f} | {flat:,.0f} |"
         )
+    if generated:
+        generated_gaps(generated)
 
 
 if __name__ == "__main__":

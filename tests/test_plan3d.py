@@ -218,3 +218,14 @@ def test_the_colony_plans_in_3d_same_seed_same_route_and_the_checker_agrees():
     assert checked["length_km"] == pytest.approx(r.length_km)
     with pytest.raises(antroute.ParameterError, match='use radar = "forbid"'):
         antroute.plan("terrain-valley-radar", planner="aco", radar="weigh", iterations=1)
+
+
+def test_the_colony_reaches_the_target_over_real_terrain_along_the_3d_distance_field():
+    # with the straight 3D distance as eta no ant reached the target on seed 0: low layers over
+    # the Jacksboro DEM lead nowhere; the 3D distance field gives them no visibility
+    best = antroute.plan("terrain-jacksboro", planner="optimal").length_km
+    r = antroute.plan("terrain-jacksboro", planner="aco", seed=0)
+    assert r.status == "found" and r.feasible
+    assert r.length_km <= best * 1.03
+    # and the colony's own route (before the local improvement) arrived too
+    assert r.colony_length_cells is not None

@@ -5,18 +5,25 @@
 //! paper's "the lower the flight altitude, the better the penetration ability" (section 4.8.1).
 //! The moves allowed are exactly the 3D lattice's (`Space3d::allowed_move`), so that the
 //! colony's routes are routes of `optimal`'s space and the local improvement searches it.
+//!
+//! The obstacle-aware heuristics (`geodesic`, `progress`) read the 3D distance field: the
+//! shortest 3D distance from each node to the target along the colony's moves, ignoring the turn
+//! limit (`Flood3d`, a backward Dijkstra over (layer, cell) nodes). Over real terrain the straight
+//! 3D distance walls ants in at low layers that lead nowhere; the field gives such nodes no
+//! visibility. It is also the reachability proof: a target no node path reaches is unreachable.
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Waypoints};
 use crate::geom::Point;
 use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode, static_weight};
-use crate::planner::search::Searched;
-use crate::space::{Refinable, StateSpace, cheapest_route};
+use crate::planner::search::MinScored;
+use crate::space::{Refinable, StateSpace};
 use crate::space3d::Space3d;
 use crate::world::{Footprint, World};
 use rayon::prelude::*;
 use std::any::Any;
-use std::sync::Arc;
+use std::collections::BinaryHeap;
+use std::sync::{Arc, OnceLock};
 
 /// The colony's slot width over the 3D lattice: headings x layer changes must fit.
 pub const SLOTS_3D: usize = 128;
@@ -44,6 +51,9 @@ pub struct Colony3d<'a> {
     start_slots: Vec<u8>,
     m_per_cell: f64,
     delta: f64,
+    /// The 3D distance field, made once per plan by whichever of the move weights and the
+    /// reachability proof (which run side by side) asks first; None if it was given up.
+    flood: OnceLock<Option<Arc<Flood3d>>>,
 }
 
 impl<'a> Colony3d<'a> {
@@ -103,6 +113,7 @@ impl<'a> Colony3d<'a> {
             start_slots,
             m_per_cell,
             delta,
+            flood: OnceLock::new(),
         }
     }
 
@@ -141,6 +152,103 @@ impl<'a> Colony3d<'a> {
                     .unwrap_or(layers.count)
             })
             .collect()
+    }
+}
+
+/// The 3D distance field of the colony's moves (see the module comment): per node, the shortest
+/// 3D distance to the target node in cells, infinite where none leads there.
+pub struct Flood3d {
+    pub distances: Vec<f64>,
+    /// Per node, bit `slot` set if the colony's move along it is allowed (`allowed_move`).
+    pub allowed: Vec<u128>,
+}
+
+impl Footprint for Flood3d {
+    fn footprint(&self) -> usize {
+        self.distances.len() * std::mem::size_of::<f64>()
+            + self.allowed.len() * std::mem::size_of::<u128>()
+    }
+}
+
+impl Colony3d<'_> {
+    /// The (heading, layer change) of a slot.
+    #[inline]
+    fn slot_move(&self, slot: usize) -> (usize, isize) {
+        (
+            slot % self.d,
+            (slot / self.d) as isize - self.max_climb as isize,
+        )
+    }
+
+    /// The layer a move along `slot` from layer `la` lands on, if the colony has that move there.
+    #[inline]
+    fn landing_layer(&self, la: usize, slot: usize) -> Option<usize> {
+        let (k, dl) = self.slot_move(slot);
+        let lb = la as isize + dl;
+        (lb >= 0 && lb < self.space.layer_count() as isize && self.next_has(k, dl))
+            .then_some(lb as usize)
+    }
+
+    /// The 3D distance field: every node's allowed slots (`Space3d::allowed_move`), then a
+    /// backward Dijkstra from the target node over them. None when `give_up` says so (asked once
+    /// per layer of nodes and every 4096 settled nodes). On one thread: the other side of the
+    /// set-up waits for it (`flood_kept`), so it must not take part in rayon's work-stealing.
+    fn flood(&self, give_up: &dyn Fn() -> bool) -> Option<Flood3d> {
+        let slots = self.slot_count();
+        let mut allowed = vec![0u128; self.node_count()];
+        // one layer of nodes per parallel pass, asking `give_up` between them
+        for (layer, masks) in allowed.chunks_mut(self.cells).enumerate() {
+            if give_up() {
+                return None;
+            }
+            masks.iter_mut().enumerate().for_each(|(cell, mask)| {
+                for slot in 0..slots {
+                    if let Some(lb) = self.landing_layer(layer, slot)
+                        && self
+                            .space
+                            .allowed_move(cell, layer, slot % self.d, lb)
+                            .is_some()
+                    {
+                        *mask |= 1 << slot;
+                    }
+                }
+            });
+        }
+        let n = allowed.len() as isize;
+        let mut distances = vec![f64::INFINITY; allowed.len()];
+        let target = self.target_node();
+        distances[target] = 0.0;
+        let mut open = BinaryHeap::from([MinScored(0.0, target)]);
+        let mut settled = 0u64;
+        while let Some(MinScored(g, v)) = open.pop() {
+            if g > distances[v] {
+                continue;
+            }
+            settled += 1;
+            if settled.is_multiple_of(4096) && give_up() {
+                return None;
+            }
+            for slot in 0..slots {
+                let u = v as isize - self.offsets[slot];
+                // an allowed move from u along the slot lands exactly on v
+                if u < 0 || u >= n || allowed[u as usize] & (1 << slot) == 0 {
+                    continue;
+                }
+                let candidate = g + self.lengths[slot];
+                if candidate < distances[u as usize] {
+                    distances[u as usize] = candidate;
+                    open.push(MinScored(candidate, u as usize));
+                }
+            }
+        }
+        Some(Flood3d { distances, allowed })
+    }
+
+    /// The 3D distance field, kept with the world's set-ups and made once per plan.
+    fn flood_kept(&self, give_up: &dyn Fn() -> bool) -> Option<Arc<Flood3d>> {
+        self.flood
+            .get_or_init(|| self.cached("3D distance field", || self.flood(give_up)))
+            .clone()
     }
 }
 
@@ -288,7 +396,6 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         let powers = Powers::of(params);
         let p_r = self.world.scenario().threat.detection_at_radius;
         let slots = self.slot_count();
-        let nl = self.space.layer_count();
         let floors = self.floors();
         let d_max = (0..self.node_count())
             .map(|n| {
@@ -297,24 +404,37 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
             })
             .fold(0.0, f64::max);
         let step = self.space.layers.step;
+        // the obstacle-aware heuristics read the 3D distance field, the others the straight line
+        let field = self.flood_kept(&|| budget.spent().is_some())?;
+        let obstacle_aware = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress);
+        let to_target = |cell: usize, layer: usize| {
+            if obstacle_aware {
+                field.distances[layer * self.cells + cell]
+            } else {
+                self.to_target(cell, layer)
+            }
+        };
         let fill = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = self.cell_layer(node);
-            let g_i = self.to_target(cell, la);
+            let g_i = to_target(cell, la);
+            let allowed = field.allowed[node];
             for (slot, w) in out.iter_mut().enumerate() {
-                let (k, dl) = (
-                    slot % self.d,
-                    (slot / self.d) as isize - self.max_climb as isize,
-                );
-                let lb = la as isize + dl;
-                if lb < 0 || lb >= nl as isize || !self.next_has(k, dl) {
+                if allowed & (1 << slot) == 0 {
                     continue;
                 }
-                let lb = lb as usize;
+                let Some(lb) = self.landing_layer(la, slot) else {
+                    continue;
+                };
+                let k = slot % self.d;
                 let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
                     continue;
                 };
                 let d_ij = self.lengths[slot];
-                let g_j = self.to_target(next, lb);
+                let g_j = to_target(next, lb);
+                if !g_j.is_finite() {
+                    // no move leads from there to the target: no visibility
+                    continue;
+                }
                 let eta = match params.heuristic {
                     Heuristic::Original => 1.0 - g_j / d_max,
                     Heuristic::Improved | Heuristic::Geodesic => 1.0 / (d_ij + g_j), // eq. (8)
@@ -338,12 +458,12 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         (budget.spent().is_none()).then_some(weights)
     }
 
+    /// Whether a path of the colony's moves leads from the start node to the target, ignoring
+    /// the turn limit (the 3D distance field): false is a proof that no route exists; true lets
+    /// the ants try (a turn limit that closes every path leaves them without a route).
     fn reachable(&self, _params: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool> {
-        match cheapest_route(self.space, || !give_up()) {
-            Searched::Found(..) => Some(true),
-            Searched::NoPath => Some(false),
-            Searched::Stopped => None,
-        }
+        let field = self.flood_kept(give_up)?;
+        Some(field.distances[self.start_node()].is_finite())
     }
 
     fn cached<T: Any + Send + Sync + Footprint>(

@@ -1,0 +1,95 @@
+//! The colony's speed in 3D against 2D (issue 16), with the set-up timed apart from the walk: on
+//! the two eq. 9 terrain presets and a generated 48 x 48 terrain scenario, the 3D lattice's
+//! tables (`Space3d::new`), the exact search the reachability proof used to be (`optimal`), a
+//! cold plan (a new world: tables, the 3D distance field and the move weights, then the walk),
+//! and a warm plan on the same world (the weights and the field kept: the tables and the walk),
+//! both without the local improvement; the walk's steps per second are the warm plan's steps
+//! over its time less the tables'. The 2D figure is the same colony on the scenario's 2D twin
+//! (terrain and altitude keys removed), warm, so that it too is the walk's rate.
+//! Run: `cargo run --release -p antroute-core --example colony3d_speed`
+
+use antroute_core::executor::NoObserver;
+use antroute_core::space3d::{self, Setup3d, Space3d};
+use antroute_core::{Scenario, World, generate, planner, presets};
+use serde_json::json;
+use std::time::Instant;
+
+const RUNS: usize = 5;
+
+fn flat_twin(s: &Scenario) -> Scenario {
+    let mut flat = s.clone();
+    flat.terrain = None;
+    let u = &mut flat.uav;
+    u.min_clearance_m = None;
+    u.ceiling_m = None;
+    u.climb_angle_deg = None;
+    u.altitude_step_m = None;
+    u.start_alt_m = None;
+    u.target_alt_m = None;
+    for r in &mut flat.radars {
+        r.height_m = None;
+    }
+    flat
+}
+
+/// Median of `RUNS` timings of `f`, ms.
+fn median_ms(mut f: impl FnMut()) -> f64 {
+    let mut t: Vec<f64> = (0..RUNS)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[RUNS / 2]
+}
+
+fn main() {
+    let params = json!({"refine": false});
+    let scenarios = vec![
+        presets::preset("terrain-valley-radar").unwrap(),
+        presets::preset("terrain-ridge").unwrap(),
+        generate::generate_terrain(48, (4, 8), 3).unwrap(),
+    ];
+    println!(
+        "| scenario | Space3d::new ms | exact search ms | cold plan ms | warm plan ms | steps/plan \
+         | 3D walk steps/s | 2D walk steps/s | ratio |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for s in scenarios {
+        let world = World::new(s.clone());
+        let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
+        let tables = median_ms(|| {
+            Space3d::new(&world, &setup).unwrap();
+        });
+        let exact = median_ms(|| {
+            space3d::optimal(&world, &setup, || true).unwrap();
+        }) - tables;
+        let cold = median_ms(|| {
+            let w = World::new(s.clone());
+            planner::plan(&w, "aco", &params, 0, &mut NoObserver).unwrap();
+        });
+        let mut steps = 0;
+        let warm = median_ms(|| {
+            let r = planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
+            steps = r.steps_total.unwrap();
+        });
+        let rate3d = steps as f64 / ((warm - tables) / 1e3);
+        let flat = World::new(flat_twin(&s));
+        let mut steps2d = 0;
+        let warm2d = median_ms(|| {
+            let r = planner::plan(&flat, "aco", &params, 0, &mut NoObserver).unwrap();
+            steps2d = r.steps_total.unwrap();
+        });
+        let rate2d = steps2d as f64 / (warm2d / 1e3);
+        println!(
+            "| {} | {tables:.1} | {exact:.1} | {cold:.1} | {warm:.1} | {steps} | {:.1} M | {:.1} M \
+             | {:.2}x |",
+            s.name,
+            rate3d / 1e6,
+            rate2d / 1e6,
+            rate2d / rate3d
+        );
+    }
+}
