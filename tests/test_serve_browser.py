@@ -209,3 +209,16 @@ def test_an_invalid_edit_shows_the_cores_message_beside_the_field(page):
     )
     assert "bad" in page.get_attribute("[data-key='uav.turn_limit_deg']", "class")
     assert page.text_content("#rmin") == "-"
+
+
+def test_the_convergence_chart_draws_a_run_of_hundreds_of_thousands_of_iterations(page):
+    # Math.min(...rows) and push(...rows) overflow the call stack on long runs; the page loops
+    drawn = page.evaluate(
+        """() => {
+            antroute.history = Array.from({length: 300000}, (_, i) => (
+                {best_length_cells: 40 - i * 1e-5, mean_length_cells: 50, steps: 1}));
+            chart();
+            return true;
+        }"""
+    )
+    assert drawn is True

@@ -2,6 +2,9 @@
 // every check is the server's (the core's messages), this page only edits, draws and streams.
 "use strict";
 
+// the most convergence rows the page keeps while a run streams (the chart thins beyond it)
+const MAX_HISTORY = 20000;
+
 const $ = (id) => document.getElementById(id);
 const COLOURS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f", "#4e342e"];
 const FINAL = "#ff00c8";
@@ -467,7 +470,10 @@ function show(f) {
   const keep = state.live && state.live.pheromone;
   state.live = f;
   if (!f.pheromone) f.pheromone = keep;
-  state.history.push(...f.history);
+  // a loop, not push(...rows): a long catch-up would overflow the call stack; and past
+  // MAX_HISTORY rows every other row is dropped, so a run of a million iterations stays small
+  for (const row of f.history) state.history.push(row);
+  if (state.history.length > MAX_HISTORY) state.history = state.history.filter((_, i) => i % 2 === 0);
   const km = state.scenario.map.cell_km;
   const steps = state.history.reduce((a, h) => a + h.steps, 0);
   setStats({
@@ -518,7 +524,11 @@ function chart() {
   const km = state.scenario.map.cell_km;
   const vals = h.flatMap((r) => [r.best_length_cells, r.mean_length_cells]).filter((v) => v != null);
   if (!vals.length) return;
-  const lo = Math.min(...vals) * km, hi = Math.max(...vals) * km, n = h.length;
+  // min and max by a loop: Math.min(...vals) overflows the call stack on long runs
+  let lo = Infinity, hi = -Infinity;
+  for (const v of vals) { if (v < lo) lo = v; if (v > hi) hi = v; }
+  lo *= km; hi *= km;
+  const n = h.length;
   const X = (i) => 30 + (i / Math.max(1, n - 1)) * (c.width - 36);
   const Y = (v) => c.height - 18 - ((v * km - lo) / Math.max(1e-9, hi - lo)) * (c.height - 30);
   const series = (key, colour) => {
