@@ -12,19 +12,31 @@ within `max_deviation_m` of the arcs."""
 
 from __future__ import annotations
 
-import csv
-import io
 import itertools
 import json
 import math
 import os
-import re
-from dataclasses import dataclass, field
 from typing import Any
-from xml.sax.saxutils import escape
 
 from antroute import _core
 from antroute.geo import GeoFrame
+from antroute.writers import (  # noqa: F401 (the writers and their constants, re-exported)
+    CSV_COLUMNS,
+    FIXED_WING,
+    FRAME_GLOBAL,
+    FRAME_RELATIVE,
+    FRAME_TERRAIN,
+    NAV_WAYPOINT,
+    PX4,
+    WRITERS,
+    Mission,
+    _escape_controls,
+    to_csv,
+    to_geojson,
+    to_kml,
+    to_qgc_plan,
+    to_wpl,
+)
 
 FORMATS = ("qgc-plan", "wpl", "kml", "geojson", "csv")
 PATHS = ("lattice", "trajectory")
@@ -32,40 +44,12 @@ PATHS = ("lattice", "trajectory")
 DEFAULT_MAX_DEVIATION_M = 10.0
 #: The range `--max-deviation-m` accepts, metres.
 MAX_DEVIATION_RANGE_M = (0.1, 10_000.0)
-#: MAVLink: MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT, fixed wing, PX4
-NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE, FIXED_WING, PX4 = 16, 0, 3, 1, 12
-#: MAVLink: MAV_FRAME_GLOBAL_TERRAIN_ALT (altitude above the terrain)
-FRAME_TERRAIN = 10
 #: A heading in the file may differ from the one its waypoints give by this much, degrees.
 HEADING_TOLERANCE_DEG = 1e-6
 
 
 class ExportError(ValueError):
     """The result cannot be exported: it is broken, tampered with, or its route is infeasible."""
-
-
-@dataclass
-class Mission:
-    """What a writer writes: checked points in cell units, the scenario they were checked
-    against, and the one line that says which path it is and whether it is feasible."""
-
-    scenario: dict[str, Any]
-    planner: str
-    path: str
-    #: index, x, y (cells), heading_deg, turn_radius (cells, None on straight segments)
-    points: list[dict[str, Any]]
-    #: the polyline drawn as the route (KML, GeoJSON): every lattice point, or every trajectory
-    #: waypoint
-    line: list[tuple[float, float]]
-    length_km: float
-    feasible: bool
-    violations: list[str]
-    max_deviation_m: float | None
-    note: str
-    frame: GeoFrame | None = field(default=None, repr=False)
-    #: 3D routes: the altitude (m above sea level) of every point of `line`; each of `points`
-    #: then also has `alt_m` and `agl_m` (m above the ground, by the independent checker)
-    line_alt_m: list[float] | None = None
 
 
 def _result_dict(result: Any) -> Any:
@@ -282,13 +266,6 @@ def waypoint_indices_3d(
     return keep
 
 
-def _escape_controls(text: str) -> str:
-    """Control characters (and others no XML 1.0 document may hold) as visible \\x.. escapes."""
-    return re.sub(
-        "[\x00-\x1f\x7f-\x9f\ud800-\udfff\ufffe\uffff]", lambda m: f"\\x{ord(m.group()):02x}", text
-    )
-
-
 def _refuse(source: str, violations: list[str]) -> None:
     more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
     raise ExportError(
@@ -446,262 +423,6 @@ def _latlon(frame: GeoFrame, x: float, y: float, source: str) -> tuple[float, fl
     if not (math.isfinite(lat) and math.isfinite(lon) and -90 <= lat <= 90 and -180 <= lon <= 180):
         raise _fail(source, "waypoints", f"({x}, {y}) has no latitude and longitude ({lat}, {lon})")
     return lat, lon
-
-
-def _need_frame(m: Mission) -> GeoFrame:
-    # without a geo origin, GeoFrame raises the message that names map.geo_origin
-    return m.frame or GeoFrame(m.scenario)
-
-
-def _acceptance_m(m: Mission) -> float:
-    """MAVLink param 2, the acceptance radius: the deviation bound on a trajectory (an autopilot
-    counting a waypoint reached a turn radius early would cut the arc), 0 (its default) else."""
-    return m.max_deviation_m if m.max_deviation_m is not None else 0.0
-
-
-def _radius_km(m: Mission, p: dict[str, Any]) -> float | None:
-    r = p["turn_radius"]
-    return None if r is None else r * m.scenario["map"]["cell_km"]
-
-
-def _mav_frame(m: Mission, frame: GeoFrame) -> int:
-    """The MAVLink frame of the mission's altitudes: a 3D route's are above sea level (frame 0),
-    or above the terrain (frame 10) with `map.alt_reference = "terrain"`; a 2D route flies the
-    cruise altitude in the frame `map.alt_reference` names."""
-    if frame.alt_reference == "terrain":
-        return FRAME_TERRAIN
-    if m.line_alt_m is not None or frame.alt_reference == "amsl":
-        return FRAME_GLOBAL
-    return FRAME_RELATIVE
-
-
-def _altitude(m: Mission, frame: GeoFrame, p: dict[str, Any]) -> float:
-    """A waypoint's altitude in the mission's frame (`_mav_frame`)."""
-    if "alt_m" not in p:
-        return frame.cruise_alt_m
-    return p["agl_m"] if frame.alt_reference == "terrain" else p["alt_m"]
-
-
-def to_qgc_plan(m: Mission) -> str:
-    """A QGroundControl `.plan` file: the mission, radar areas as exclusion circles and no-fly
-    zones as exclusion polygons of its geofence; an `antroute` member says which path it is,
-    whether it is feasible, and the turn radius at each item."""
-    frame = _need_frame(m)
-    s = m.scenario
-    mav_frame = _mav_frame(m, frame)
-    # QGroundControl's AltitudeMode: 1 relative, 2 AMSL, 4 terrain frame
-    qgc_mode = {FRAME_RELATIVE: 1, FRAME_GLOBAL: 2, FRAME_TERRAIN: 4}[mav_frame]
-    items = []
-    for k, p in enumerate(m.points):
-        alt = _altitude(m, frame, p)
-        items.append(
-            {"type": "SimpleItem", "command": NAV_WAYPOINT, "frame": mav_frame,
-             "params": [0, _acceptance_m(m), 0, None, p["lat"], p["lon"], alt], "doJumpId": k + 1,
-             "autoContinue": True, "Altitude": alt, "AltitudeMode": qgc_mode,
-             "AMSLAltAboveTerrain": p.get("alt_m") if mav_frame == FRAME_TERRAIN else None}
-        )  # fmt: skip
-    circles = [
-        {"circle": {"center": list(frame.to_latlon(*rd["center"])),
-                    "radius": rd["radius"] * frame.cell_km * 1e3},
-         "inclusion": False, "version": 1}
-        for rd in s.get("radar", [])
-    ]  # fmt: skip
-    polygons = [
-        {"polygon": [list(frame.to_latlon(x, y)) for x, y in z["polygon"]], "inclusion": False,
-         "version": 1}
-        for z in [*s.get("no_fly", []), *_raster_zones(s)]
-    ]  # fmt: skip
-    plan = {
-        "fileType": "Plan",
-        "version": 1,
-        "groundStation": "antroute",
-        "mission": {
-            "version": 2,
-            "firmwareType": PX4,
-            "vehicleType": FIXED_WING,
-            "cruiseSpeed": s["uav"]["speed_kmh"] / 3.6,
-            "hoverSpeed": 0,
-            "plannedHomePosition": [m.points[0]["lat"], m.points[0]["lon"], 0],
-            "items": items,
-        },
-        "geoFence": {"version": 2, "circles": circles, "polygons": polygons},
-        "rallyPoints": {"version": 2, "points": []},
-        "antroute": {
-            "path": m.path,
-            "feasible": m.feasible,
-            "note": m.note,
-            "violations": m.violations,
-            "max_deviation_m": m.max_deviation_m,
-            "turn_radius_km": [_radius_km(m, p) for p in m.points],
-        },
-    }
-    return json.dumps(plan, indent=2, allow_nan=False) + "\n"
-
-
-def to_wpl(m: Mission) -> str:
-    """The `QGC WPL 110` text mission: a `#` comment line (pymavlink reads it as the home item's
-    comment) with the mission's note, home as item 0, then one waypoint per line, 12
-    tab-separated fields (index, current, frame, command, p1-p4, lat, lon, alt, autocontinue)."""
-    frame = _need_frame(m)
-    mav_frame = _mav_frame(m, frame)
-    lines = ["QGC WPL 110", "# " + _escape_controls(m.note)]
-    home = m.points[0]
-    fields = [0, 1, FRAME_GLOBAL, NAV_WAYPOINT, 0, 0, 0, 0]
-    lines.append("\t".join(map(str, [*fields, f"{home['lat']:.8f}", f"{home['lon']:.8f}", 0, 1])))
-    accept = f"{_acceptance_m(m):g}"
-    for k, p in enumerate(m.points, 1):
-        lines.append("\t".join(map(str, [k, 0, mav_frame, NAV_WAYPOINT, 0, accept, 0, 0,
-                                         f"{p['lat']:.8f}", f"{p['lon']:.8f}",
-                                         f"{_altitude(m, frame, p):g}", 1])))  # fmt: skip
-    return "\n".join(lines) + "\n"
-
-
-def _features(m: Mission, frame: GeoFrame) -> list[dict]:
-    s = m.scenario
-    route = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in m.line)]
-    if m.line_alt_m is not None:  # RFC 7946 positions with a third element: metres AMSL
-        route = [[*pos, alt] for pos, alt in zip(route, m.line_alt_m, strict=True)]
-    feats = [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": route},
-              "properties": {"kind": "route", "path": m.path, "planner": m.planner,
-                             "length_km": m.length_km, "feasible": m.feasible, "note": m.note,
-                             "violations": m.violations,
-                             "max_deviation_m": m.max_deviation_m}}]  # fmt: skip
-    for p in m.points:
-        position = [p["lon"], p["lat"]] + ([p["alt_m"]] if "alt_m" in p else [])
-        props = {"kind": "waypoint", "index": p["index"], "heading_deg": p["heading_deg"],
-                 "turn_radius_km": _radius_km(m, p)}  # fmt: skip
-        if "agl_m" in p:
-            props["agl_m"] = p["agl_m"]
-        feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": position},
-                      "properties": props})  # fmt: skip
-    for i, rd in enumerate(s.get("radar", [])):
-        ring = [[lon, lat] for lat, lon in frame.circle(*rd["center"], rd["radius"])]
-        # RFC 7946: exterior rings counter-clockwise (the circle is drawn so)
-        feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
-                      "properties": {"kind": "radar", "index": i,
-                                     "radius_km": rd["radius"] * frame.cell_km}})  # fmt: skip
-    for i, z in enumerate(s.get("no_fly", [])):
-        ring = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in z["polygon"])]
-        ring.append(ring[0])
-        feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
-                      "properties": {"kind": "no_fly", "index": i}})  # fmt: skip
-    for z in _raster_zones(s):
-        ring = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in z["polygon"])]
-        ring.append(ring[0])
-        feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
-                      "properties": {"kind": "obstacles", "index": z["index"]}})  # fmt: skip
-    return feats
-
-
-def _raster_zones(s: dict[str, Any]) -> list[dict[str, Any]]:
-    """The blocked cells of the `[[obstacles]]` layers as merged polygons (one per connected
-    region, not per cell), each `{"polygon": [[x, y], ...], "index": layer}`."""
-    if not s.get("obstacles"):
-        return []
-    from antroute.obstacles import obstacle_polygons
-
-    return [{"polygon": ring, "index": k} for k, ring in obstacle_polygons(s)]
-
-
-def to_geojson(m: Mission) -> str:
-    """An RFC 7946 FeatureCollection ([longitude, latitude]) of the route, waypoints and threats;
-    the route's properties (and a foreign member `antroute`) say which path it is and whether
-    it is feasible, the waypoints' `turn_radius_km` the arc each rounds."""
-    frame = _need_frame(m)
-    fc = {"type": "FeatureCollection", "features": _features(m, frame),
-          "antroute": {"path": m.path, "feasible": m.feasible, "note": m.note}}  # fmt: skip
-    return json.dumps(fc, indent=1, allow_nan=False) + "\n"
-
-
-def _xml(text: str) -> str:
-    return escape(_escape_controls(text))
-
-
-def to_kml(m: Mission) -> str:
-    """KML: the route as a LineString (lon,lat,alt), the waypoints (with `turn_radius_km` as
-    extended data), the radar areas and zones as polygons; the document's description is the
-    mission's note."""
-    frame = _need_frame(m)
-    alt = frame.cruise_alt_m
-    three_d = m.line_alt_m is not None
-    # a 3D route's altitudes are above sea level: KML's absolute mode
-    mode = "absolute" if three_d or frame.alt_reference == "amsl" else "relativeToGround"
-
-    def coords(points: list) -> str:
-        return " ".join(f"{lon:.8f},{lat:.8f},{a:g}" for lat, lon, a in points)
-
-    line_alt = m.line_alt_m if m.line_alt_m is not None else [alt] * len(m.line)
-    route = [(*frame.to_latlon(x, y), a) for (x, y), a in zip(m.line, line_alt, strict=True)]
-    name = m.path + ("" if m.feasible else " (NOT FEASIBLE)")
-    parts = [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        '<kml xmlns="http://www.opengis.net/kml/2.2"><Document>',
-        f"<name>{_xml(m.scenario['name'])} ({_xml(m.planner)})</name>",
-        f"<description>{_xml(m.note)}</description>",
-        '<Style id="threat"><LineStyle><color>ff555555</color></LineStyle>'
-        "<PolyStyle><color>80888888</color></PolyStyle></Style>",
-        '<Style id="route"><LineStyle><color>ffff7f00</color><width>3</width></LineStyle></Style>',
-        f"<Placemark><name>{name}</name><styleUrl>#route</styleUrl><LineString>"
-        f"<altitudeMode>{mode}</altitudeMode><coordinates>{coords(route)}</coordinates>"
-        "</LineString></Placemark>",
-    ]
-    for p in m.points:
-        radius = _radius_km(m, p)
-        data = ("" if radius is None else '<ExtendedData><Data name="turn_radius_km"><value>'
-                f"{radius:.6f}</value></Data></ExtendedData>")  # fmt: skip
-        parts.append(f"<Placemark><name>WP {p['index']}</name>{data}<Point><altitudeMode>{mode}"
-                     f"</altitudeMode><coordinates>{p['lon']:.8f},{p['lat']:.8f},"
-                     f"{p.get('alt_m', alt):g}"
-                     "</coordinates></Point></Placemark>")  # fmt: skip
-    s = m.scenario
-    zones = [(f"radar {i}", frame.circle(*rd["center"], rd["radius"]))
-             for i, rd in enumerate(s.get("radar", []))]  # fmt: skip
-    zones += [
-        (f"no-fly {i}", [frame.to_latlon(x, y) for x, y in [*z["polygon"], z["polygon"][0]]])
-        for i, z in enumerate(s.get("no_fly", []))
-    ]
-    zones += [
-        (
-            f"obstacles {z['index']}",
-            [frame.to_latlon(x, y) for x, y in [*z["polygon"], z["polygon"][0]]],
-        )
-        for z in _raster_zones(s)
-    ]
-    for zname, ring in zones:
-        parts.append(f"<Placemark><name>{zname}</name><styleUrl>#threat</styleUrl><Polygon>"
-                     f"<outerBoundaryIs><LinearRing><coordinates>"
-                     f"{coords([(lat, lon, 0) for lat, lon in ring])}</coordinates></LinearRing>"
-                     "</outerBoundaryIs></Polygon></Placemark>")  # fmt: skip
-    parts.append("</Document></kml>")
-    return "\n".join(parts) + "\n"
-
-
-CSV_COLUMNS = ["index", "x", "y", "x_km", "y_km", "lat", "lon", "alt_m", "agl_m", "heading_deg",
-               "turn_radius_km", "path", "feasible", "note"]  # fmt: skip
-
-
-def to_csv(m: Mission) -> str:
-    """One row per waypoint: index, x, y (cells), x_km, y_km, lat, lon, alt_m and agl_m (3D
-    routes: above sea level and above the ground; empty in 2D), heading_deg, turn_radius_km
-    (empty on straight segments), path, feasible; the first row's `note` is the mission's note.
-    Latitude and longitude are empty for a scenario without `map.geo_origin`."""
-    km = m.scenario["map"]["cell_km"]
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for k, p in enumerate(m.points):
-        row = {"index": p["index"], "x": p["x"], "y": p["y"], "x_km": p["x"] * km,
-               "y_km": p["y"] * km, "lat": p.get("lat"), "lon": p.get("lon"),
-               "alt_m": p.get("alt_m"), "agl_m": p.get("agl_m"),
-               "heading_deg": p["heading_deg"], "turn_radius_km": _radius_km(m, p),
-               "path": m.path, "feasible": str(m.feasible).lower(),
-               "note": _escape_controls(m.note) if k == 0 else None}  # fmt: skip
-        w.writerow({c: ("" if v is None else v) for c, v in row.items()})
-    return buf.getvalue()
-
-
-WRITERS = {"qgc-plan": to_qgc_plan, "wpl": to_wpl, "kml": to_kml, "geojson": to_geojson,
-           "csv": to_csv}  # fmt: skip
 
 
 def export(
