@@ -32,6 +32,17 @@ def _informative(pheromone: Any) -> bool:
     )
 
 
+def map_extent(scenario: dict[str, Any]) -> tuple[list[float], float, tuple[float, float]]:
+    """The map's extent in km ([west, east, south, north], cell edges), its cell size in km, and
+    its origin (the lower-left cell's coordinate; by default the grid is centred on (0, 0))."""
+    m = scenario["map"]
+    km = m["cell_km"]
+    cols, rows = m["cells"]
+    ox, oy = m.get("origin") or [-(cols // 2), -(rows // 2)]
+    extent = [(ox - 0.5) * km, (ox + cols - 0.5) * km, (oy - 0.5) * km, (oy + rows - 0.5) * km]
+    return extent, km, (ox, oy)
+
+
 def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
     """Draw the map of a scenario (as ``Scenario.to_json`` gives it) on matplotlib axes, in km.
 
@@ -41,10 +52,7 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
     """
     from matplotlib.patches import Circle, Polygon
 
-    km = scenario["map"]["cell_km"]
-    cols, rows = scenario["map"]["cells"]
-    ox, oy = scenario["map"].get("origin") or [-(cols // 2), -(rows // 2)]
-    extent = [(ox - 0.5) * km, (ox + cols - 0.5) * km, (oy - 0.5) * km, (oy + rows - 0.5) * km]
+    extent, km, _ = map_extent(scenario)
     if _informative(pheromone):
         image = ax.imshow(
             pheromone, origin="lower", extent=extent, cmap="YlOrBr", interpolation="nearest"

@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from antroute.plot import map_extent
+
 if TYPE_CHECKING:
     from antroute.api import PlanResult
 
@@ -59,21 +61,12 @@ def track(waypoints: list[list[float]], per_cell: int = PROFILE_SAMPLES_PER_CELL
     return np.concatenate(out)
 
 
-def _extent(scenario: dict[str, Any]) -> tuple[list[float], float, tuple[float, float]]:
-    m = scenario["map"]
-    km = m["cell_km"]
-    cols, rows = m["cells"]
-    ox, oy = m.get("origin") or [-(cols // 2), -(rows // 2)]
-    extent = [(ox - 0.5) * km, (ox + cols - 0.5) * km, (oy - 0.5) * km, (oy + rows - 0.5) * km]
-    return extent, km, (ox, oy)
-
-
 def draw_terrain(ax: Any, scenario: dict[str, Any], ground: np.ndarray) -> Any:
     """Hillshade and contours of the ground (m, rows x cols at the grid points) on map axes in
     km; returns the shaded image (for a colour bar of height)."""
     from matplotlib.colors import LightSource
 
-    extent, km, _ = _extent(scenario)
+    extent, km, _ = map_extent(scenario)
     ls = LightSource(azdeg=315, altdeg=45)
     cmap = _terrain_cmap()
     lo, hi = float(np.min(ground)), float(np.max(ground))
@@ -106,7 +99,7 @@ def radar_area_at(
     """Where radar `radar` detects a UAV at `altitude_m` (AMSL): within its detection radius
     by the 3D slant distance from its antenna and above its masking altitude. A bool array of
     the grid points."""
-    _, km, (ox, oy) = _extent(scenario)
+    _, km, (ox, oy) = map_extent(scenario)
     rd = scenario["radar"][radar]
     rows, cols = ground.shape
     cx, cy = rd["center"]
@@ -132,7 +125,7 @@ def plot_terrain_result(
     from antroute.plot import _scenario_dict, draw_ends, new_figure
 
     scenario = _scenario_dict(result)
-    extent, km, (_ox, _oy) = _extent(scenario)
+    extent, km, (_ox, _oy) = map_extent(scenario)
     fig, _ = new_figure(path, (8.0, 10.0))
     fig.clf()
     grid = fig.add_gridspec(2, 1, height_ratios=[3, 1.3])
@@ -194,7 +187,7 @@ def draw_profile(
 ) -> None:
     """The vertical profile along the route: terrain (filled), the route's altitude (straight
     between waypoints, as flown), and each radar's masking altitude where it reaches."""
-    _, km, (ox, oy) = _extent(scenario)
+    _, km, (ox, oy) = map_extent(scenario)
     ax.set_xlabel("distance flown (km)")
     ax.set_ylabel("altitude (m)")
     if not waypoints:
@@ -225,7 +218,7 @@ def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.
     from antroute.plot import _scenario_dict, new_figure
 
     scenario = _scenario_dict(result)
-    _, km, (ox, oy) = _extent(scenario)
+    _, km, (ox, oy) = map_extent(scenario)
     fig, _ = new_figure(path, (9.0, 7.0))
     fig.clf()
     ax = fig.add_subplot(projection="3d")
