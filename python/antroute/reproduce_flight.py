@@ -8,7 +8,8 @@ import statistics
 from typing import Any
 
 from antroute import sweep
-from antroute.reproduce import FLAT_PRESETS, POP_UP_AT, _gap_stats, _median_gap, _nonneg
+from antroute.reproduce import FLAT_PRESETS, POP_UP_AT
+from antroute.reproduce_report import _gap_stats, _median_gap, _nonneg
 from antroute.stats import fmt
 
 
