@@ -3,6 +3,7 @@ on bad input, the safety rules (Host, size, runs at once), live streams that end
 route as `antroute plan`, and cancellation that stops the engine."""
 
 import json
+import math
 import subprocess
 import sys
 import time
@@ -104,6 +105,37 @@ def test_a_scenario_naming_a_dem_file_is_refused_without_reading_it(api):
     assert r.json()["detail"]["message"].startswith(
         "<scenario>: terrain.dem: the server reads no file a request names"
     )
+
+
+def test_a_zone_with_a_vertex_added_mid_edge_keeps_its_order_and_the_route_avoids_it(api):
+    # the page's mid-edge handle puts the new vertex between its edge's ends: here the south
+    # edge of a square on the straight line from start to target, its new vertex dragged south
+    definition = api.get("/api/presets/paper-threat-free").json()["scenario"]
+    square = [[-4.0, -4.0], [4.0, -4.0], [4.0, 4.0], [-4.0, 4.0]]
+    edited = [square[0], [0.0, -9.0], *square[1:]]
+    plans = {}
+    for name, polygon in (("square", square), ("edited", edited)):
+        definition["no_fly"] = [{"polygon": polygon}]
+        r = api.post("/api/validate", json={"scenario": definition})
+        assert r.status_code == 200, r.json()
+        assert r.json()["scenario"]["no_fly"][0]["polygon"] == polygon
+        r = api.post("/api/plan", json={"scenario": definition, "planner": "optimal"})
+        plans[name] = r.json()
+        assert plans[name]["feasible"] is True and plans[name]["no_fly_violations"] == 0
+    assert plans["edited"]["waypoints"] != plans["square"]["waypoints"]
+    # a vertex too many is the core's message, naming the zone's polygon
+    n = 10_001
+    definition["no_fly"] = [
+        {"polygon": [[round(3 * math.cos(2 * math.pi * k / n), 3),
+                      round(3 * math.sin(2 * math.pi * k / n), 3)] for k in range(n)]}
+    ]  # fmt: skip
+    r = api.post("/api/validate", json={"scenario": definition})
+    assert r.status_code == 400
+    assert r.json()["detail"] == {
+        "message": "<scenario>: no_fly[0].polygon: at most 10000 vertices are supported, got 10001",
+        "field": "no_fly[0].polygon",
+        "line": None,
+    }
 
 
 def test_plan_answers_the_result_json_of_antroute_plan_for_the_same_seed(api):

@@ -222,3 +222,40 @@ def test_the_convergence_chart_draws_a_run_of_hundreds_of_thousands_of_iteration
         }"""
     )
     assert drawn is True
+
+
+def draw_zone(page, vertices):
+    page.click("[data-mode=zone]")
+    for x, y in vertices:
+        page.mouse.click(*at(page, x, y))
+    page.keyboard.press("Enter")
+    page.click("[data-mode=move]")
+
+
+def test_a_zones_mid_edge_handle_adds_a_vertex_that_drags_and_undoes(page):
+    square = [[4, -14], [10, -14], [10, -8], [4, -8]]
+    draw_zone(page, square)
+    assert scenario(page)["no_fly"] == [{"polygon": square}]
+    # press the handle in the middle of the south edge and drag it 2 cells south
+    page.mouse.move(*at(page, 7, -14))
+    page.mouse.down()
+    page.mouse.move(*at(page, 7, -15), steps=4)
+    page.mouse.move(*at(page, 7, -16), steps=4)
+    page.mouse.up()
+    polygon = scenario(page)["no_fly"][0]["polygon"]
+    assert len(polygon) == 5
+    assert polygon[0] == [4, -14] and polygon[2:] == [[10, -14], [10, -8], [4, -8]]
+    assert polygon[1] == pytest.approx([7, -16], abs=0.15)
+    page.wait_for_function("antroute.valid")
+    # a click alone on the handle of the new vertex's east edge adds its midpoint
+    mid = page.evaluate("antroute.midpoints(antroute.scenario.no_fly[0].polygon)[1]")
+    page.mouse.click(*at(page, *mid))
+    polygon = scenario(page)["no_fly"][0]["polygon"]
+    assert len(polygon) == 6 and polygon[2] == pytest.approx(mid, abs=0.05)
+    # each insertion is one step of the history
+    page.keyboard.press("Control+z")
+    assert len(scenario(page)["no_fly"][0]["polygon"]) == 5
+    page.keyboard.press("Control+z")
+    assert scenario(page)["no_fly"][0]["polygon"] == square
+    page.keyboard.press("Control+Shift+z")
+    assert len(scenario(page)["no_fly"][0]["polygon"]) == 5

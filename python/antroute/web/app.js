@@ -175,6 +175,8 @@ function draw() {
     ctx.fillStyle = "rgba(183, 28, 28, 0.25)"; ctx.fill();
     ctx.strokeStyle = isSelected("zone", i) ? "#000" : "#b71c1c"; ctx.lineWidth = isSelected("zone", i) ? 2.5 : 1.5; ctx.stroke();
     z.polygon.forEach(([x, y]) => dot(x, y, 3, "#b71c1c"));
+    // QGroundControl's mid-edge handles: press one to add a vertex there (and drag it)
+    if (state.mode === "move") midpoints(z.polygon).forEach(([x, y]) => handle(x, y));
   });
   (s.radar || []).forEach((r, i) => {
     const [cx, cy] = toCanvas(r.center[0], r.center[1]);
@@ -240,6 +242,20 @@ function dot(x, y, r, colour) {
   ctx.beginPath(); ctx.arc(px, py, r, 0, 2 * Math.PI); ctx.fillStyle = colour; ctx.fill();
 }
 
+// the midpoint of each edge of a polygon, edge k running from vertex k to vertex k + 1
+function midpoints(poly) {
+  return poly.map((a, k) => { const b = poly[(k + 1) % poly.length]; return [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2]; });
+}
+state.midpoints = midpoints;
+
+function handle(x, y) {
+  const [px, py] = toCanvas(x, y);
+  ctx.beginPath(); ctx.arc(px, py, 4, 0, 2 * Math.PI);
+  ctx.fillStyle = "rgba(255, 255, 255, 0.85)"; ctx.fill();
+  ctx.strokeStyle = "#b71c1c"; ctx.lineWidth = 1.2; ctx.stroke();
+  ctx.beginPath(); ctx.moveTo(px - 2.5, py); ctx.lineTo(px + 2.5, py); ctx.moveTo(px, py - 2.5); ctx.lineTo(px, py + 2.5); ctx.stroke();
+}
+
 function marker(p, colour, label) {
   const [px, py] = toCanvas(p[0], p[1]);
   ctx.beginPath(); ctx.arc(px, py, 7, 0, 2 * Math.PI); ctx.fillStyle = colour; ctx.fill();
@@ -257,6 +273,10 @@ function hit(px, py) {
   for (let i = (s.no_fly || []).length - 1; i >= 0; i--) {
     const k = s.no_fly[i].polygon.findIndex((v) => near(v, 7));
     if (k >= 0) return { kind: "vertex", index: i, vertex: k };
+  }
+  for (let i = (s.no_fly || []).length - 1; i >= 0; i--) {
+    const k = midpoints(s.no_fly[i].polygon).findIndex((m) => near(m, 6));
+    if (k >= 0) return { kind: "midpoint", index: i, edge: k };
   }
   for (let i = (s.radar || []).length - 1; i >= 0; i--) {
     const r = s.radar[i];
@@ -306,8 +326,15 @@ canvas.addEventListener("mousedown", (e) => {
   }
   const h = hit(px, py);
   state.selected = h && ["radar", "edge"].includes(h.kind) ? { kind: "radar", index: h.index }
-    : h && ["zone", "vertex"].includes(h.kind) ? { kind: "zone", index: h.index } : null;
-  if (h && h.kind !== "zone") {
+    : h && ["zone", "vertex", "midpoint"].includes(h.kind) ? { kind: "zone", index: h.index } : null;
+  if (h && h.kind === "midpoint") {
+    // the new vertex goes between the edge's ends and is dragged from there; pressing the
+    // handle is already an edit, so that a click alone adds the vertex (one step to undo)
+    const before = copy(state.scenario), poly = state.scenario.no_fly[h.index].polygon;
+    const [mx, my] = midpoints(poly)[h.edge];
+    poly.splice(h.edge + 1, 0, [round(mx), round(my)]);
+    state.drag = { kind: "vertex", index: h.index, vertex: h.edge + 1, before, moved: true };
+  } else if (h && h.kind !== "zone") {
     state.drag = { ...h, before: copy(state.scenario), moved: false };
   }
   draw();
