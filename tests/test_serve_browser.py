@@ -259,3 +259,52 @@ def test_a_zones_mid_edge_handle_adds_a_vertex_that_drags_and_undoes(page):
     assert scenario(page)["no_fly"][0]["polygon"] == square
     page.keyboard.press("Control+Shift+z")
     assert len(scenario(page)["no_fly"][0]["polygon"]) == 5
+
+
+def colour_near(image, scale, px, py, rgb, tolerance=60, reach=2):
+    window = [image.getpixel((round(px * scale) + dx, round(py * scale) + dy))
+              for dx in range(-reach, reach + 1) for dy in range(-reach, reach + 1)]  # fmt: skip
+    return any(sum(abs(a - b) for a, b in zip(c, rgb, strict=True)) < tolerance for c in window)
+
+
+def hex_rgb(colour):
+    return tuple(int(colour[i : i + 2], 16) for i in (1, 3, 5))
+
+
+def test_compare_runs_the_planners_at_once_and_draws_their_routes_and_table(page):
+    from PIL import Image
+
+    posts = []
+    page.on("request", lambda r: r.method == "POST" and posts.append(r.url.split("/api/")[-1]))
+    page.fill("#compare-seeds", "2")
+    page.click("#compare")
+    page.wait_for_function("antroute.comparison !== null && antroute.comparison !== undefined")
+    # one request: the server runs the planners at once (not one plan after another)
+    assert [p for p in posts if p != "validate"] == ["compare"]
+    c = page.evaluate("antroute.comparison")
+    assert [p["planner"] for p in c["planners"]] == ["aco", "optimal", "theta-star"]
+    assert page.text_content("#compare-heading") == c["heading"]
+    header = page.eval_on_selector_all("#compare-table thead th", "e => e.map(x => x.textContent)")
+    assert header == ["planner", "found", "length km", "gap %", "max turn deg", "turn viol.",
+                      "threat viol.", "time ms"]  # fmt: skip
+    cells = page.eval_on_selector_all(
+        "#compare-table tbody tr", "rows => rows.map(r => [...r.cells].map(c => c.textContent))"
+    )
+    keep = [c["table"]["columns"].index(name) for name in header]
+    assert cells == [[row[k] for k in keep] for row in c["table"]["rows"]]
+    assert cells[1][2] == f"{c['optimal_length_km']:.2f}" and cells[1][3] == "0.00"
+    # each planner's route is drawn in its row's colour
+    png = page.locator("#map").screenshot()
+    image = Image.open(io.BytesIO(png)).convert("RGB")
+    scale = image.width / 640
+    colours = page.evaluate("COLOURS")
+    for i, route in enumerate(c["routes"]):
+        rgb = hex_rgb(colours[i])
+        legs = list(zip(route["waypoints"], route["waypoints"][1:], strict=False))
+        seen = 0
+        for (x0, y0), (x1, y1) in legs:
+            px, py = page.evaluate(
+                "([x, y]) => antroute.toCanvas(x, y)", [(x0 + x1) / 2, (y0 + y1) / 2]
+            )
+            seen += colour_near(image, scale, px, py, rgb)
+        assert seen >= 1, route["planner"]

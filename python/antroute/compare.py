@@ -138,10 +138,19 @@ def compare(
     return Comparison(scenario, optimum, summaries, status)
 
 
-def format_table(comparison: Comparison, width: int = 220) -> Any:
-    """A rich table, at most ``width`` characters wide: median and range of each figure per
-    planner. Planners with no route show ``no_path``."""
-    from antroute.tables import Column, fit_table
+#: The columns of the comparison table, with the priority of each (0 kept longest) when the
+#: table does not fit.
+TABLE_COLUMNS = [
+    ("planner", 0), ("runs", 3), ("found", 0), ("feasible", 0), ("length km", 0), ("gap %", 1),
+    ("max turn deg", 2), ("turn viol.", 2), ("threat viol.", 1), ("clearance km", 3),
+    ("exposure", 4), ("time ms", 3),
+]  # fmt: skip
+
+
+def table_rows(comparison: Comparison) -> tuple[list[str], list[list[str]]]:
+    """The comparison table's column names and its rows of text, one per planner: median and
+    range of each figure; planners with no route show ``no_path``. ``antroute compare`` prints
+    them and the page of ``antroute serve`` shows them."""
 
     def cell(stats: dict[str, float] | None, fmt: str, scale: float = 1.0) -> str:
         if stats is None:
@@ -151,12 +160,6 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
             return format(med, fmt)
         return f"{format(med, fmt)} [{format(lo, fmt)}, {format(hi, fmt)}]"
 
-    columns = [
-        Column("planner", 0, "left"), Column("runs", 3), Column("found", 0),
-        Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
-        Column("max turn deg", 2), Column("turn viol.", 2), Column("threat viol.", 1),
-        Column("clearance km", 3), Column("exposure", 4), Column("time ms", 3),
-    ]  # fmt: skip
     rows = []
     for s in comparison.summaries:
         d = s.to_dict()
@@ -177,6 +180,19 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
                 cell(d["elapsed_ms"], ".1f"),
             ]
         )
+    return [name for name, _ in TABLE_COLUMNS], rows
+
+
+def format_table(comparison: Comparison, width: int = 220) -> Any:
+    """A rich table of :func:`table_rows`, at most ``width`` characters wide (the least
+    important columns left out until it fits)."""
+    from antroute.tables import Column, fit_table
+
+    columns = [
+        Column(name, priority, "left" if name == "planner" else "right")
+        for name, priority in TABLE_COLUMNS
+    ]
+    _, rows = table_rows(comparison)
     return fit_table(None, columns, rows, width)
 
 

@@ -97,6 +97,16 @@ class PlanBody(ScenarioBody):
     trajectory: bool = Field(False, description="also add the flyable trajectory")
 
 
+class CompareBody(ScenarioBody):
+    planners: list[str] = Field(
+        min_length=1, max_length=32, description="planners of GET /api/planners"
+    )
+    seeds: int = Field(1, ge=1, le=100, description="seeds 0 .. seeds-1 of each seeded planner")
+    parameters: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description="parameters of each planner, by its name"
+    )
+
+
 def _bad(e: Exception, status: int = 400) -> HTTPException:
     """An HTTP error carrying the core's message and, when it has them, its field and line: the
     body is ``{"detail": {"message": ..., "field": ..., "line": ...}}``."""
@@ -155,10 +165,10 @@ def create_app(config: ServeConfig | None = None) -> Guard:
     app.state.config = config
     web = resources.files("antroute") / "web"
 
-    def plan_request(body: PlanBody) -> PlanRequest:
+    def checked_scenario(value: str | dict[str, Any]) -> _core.Scenario:
+        """The scenario of a request, within the server's --max-cells (400 otherwise)."""
         try:
-            scenario = read_scenario(body.scenario)
-            resolved = api.resolve_parameters(body.planner, **body.parameters)
+            scenario = read_scenario(value)
         except ValueError as e:
             raise _bad(e) from None
         definition = json.loads(scenario.to_json())
@@ -174,6 +184,9 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                     "line": None,
                 },
             )
+        return scenario
+
+    def check_walks(resolved: dict[str, Any]) -> None:
         walks = resolved.get("ants", 1) * resolved.get("iterations", 1)
         if "ants" in resolved and walks > config.max_walks:
             raise HTTPException(
@@ -185,6 +198,14 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                     "line": None,
                 },
             )
+
+    def plan_request(body: PlanBody, scenario: _core.Scenario | None = None) -> PlanRequest:
+        scenario = scenario or checked_scenario(body.scenario)
+        try:
+            resolved = api.resolve_parameters(body.planner, **body.parameters)
+        except ValueError as e:
+            raise _bad(e) from None
+        check_walks(resolved)
         return PlanRequest(
             scenario,
             body.planner,
@@ -195,8 +216,11 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             resolved.get("iterations"),
         )
 
-    def admit(request: PlanRequest) -> Run:
-        run = runs.start(request)
+    def admit(request: PlanRequest, room: int = 1) -> Run:
+        """Start a run (429 when the server has no room for ``room`` more)."""
+        run = None
+        if runs.active() + room <= config.max_runs + config.max_queued:
+            run = runs.start(request)
         if run is None:
             raise HTTPException(
                 429,
@@ -278,19 +302,97 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             "toml": scenario.to_toml(),
         }
 
+    async def outcomes(started: list[Run], request: Request) -> list[tuple[str, Any]]:
+        """Wait for runs read by this request; a client that goes away stops them all."""
+        for run in started:
+            run.reader = True
+        pending = {run.done for run in started}
+        while pending:
+            _, pending = await asyncio.wait(pending, timeout=0.25)
+            if pending and await request.is_disconnected():
+                for run in started:
+                    run.stop.set()  # the client went away: stop the engine
+        for run in started:
+            runs.forget(run)
+        return [run.done.result() for run in started]
+
     @app.post("/api/plan", summary="Plan and answer the result JSON of `antroute plan --json`")
     async def plan(body: PlanBody, request: Request) -> JSONResponse:
-        run = admit(plan_request(body))
-        run.reader = True
-        while not run.done.done():
-            await asyncio.wait({run.done}, timeout=0.25)
-            if not run.done.done() and await request.is_disconnected():
-                run.stop.set()  # the client went away: stop the engine
-        runs.forget(run)
-        kind, data = run.done.result()
+        [(kind, data)] = await outcomes([admit(plan_request(body))], request)
         if kind == "error":
             raise HTTPException(400, data)
         return JSONResponse(data)
+
+    @app.post(
+        "/api/compare",
+        summary="Plan with several planners at once (as `antroute compare`): the table, the runs",
+    )
+    async def compare(body: CompareBody, request: Request) -> dict[str, Any]:
+        from antroute.compare import STOCHASTIC, Comparison, PlannerSummary, table_rows
+
+        scenario = checked_scenario(body.scenario)
+        unknown = set(body.parameters) - set(body.planners)
+        if unknown:
+            raise HTTPException(
+                400,
+                {
+                    "message": f"parameters: {', '.join(sorted(unknown))}: not among the "
+                    f"planners compared ({', '.join(body.planners)})",
+                    "field": "parameters",
+                },
+            )
+        requests = [
+            plan_request(
+                PlanBody(
+                    scenario=body.scenario,
+                    planner=name,
+                    seed=seed,
+                    parameters=body.parameters.get(name, {}),
+                    certify=True,
+                ),
+                scenario,
+            )
+            for name in body.planners
+            for seed in range(body.seeds if name in STOCHASTIC else 1)
+        ]
+        # every run at once, as the server's --max-runs allows (the rest queue): all or none
+        most = config.max_runs + config.max_queued
+        if len(requests) > most:
+            raise HTTPException(
+                400,
+                {
+                    "message": f"seeds: {len(requests)} runs compared; this server takes at "
+                    f"most {most} at once (--max-runs + --max-queued)",
+                    "field": "seeds",
+                },
+            )
+        started = [admit(requests[0], room=len(requests))]
+        started += [admit(q) for q in requests[1:]]
+        done = await outcomes(started, request)
+        summaries = {name: PlannerSummary(name) for name in body.planners}
+        for q, (kind, data) in zip(requests, done, strict=True):
+            if kind == "error":
+                raise HTTPException(400, {**data, "message": f"{q.planner}: {data['message']}"})
+            summaries[q.planner].runs.append(api.PlanResult(data, None, scenario))
+        last = summaries[body.planners[-1]].runs[-1]
+        optimum = last.optimal_length_km
+        status = last.optimal_status or ("found" if optimum is not None else "no_path")
+        comparison = Comparison(scenario, optimum, list(summaries.values()), status)
+        columns, rows = table_rows(comparison)
+        out = comparison.to_dict()
+        out["heading"] = comparison.heading()
+        out["table"] = {"columns": columns, "rows": rows}
+        out["routes"] = [
+            {
+                "planner": s.planner,
+                "seed": r.seed,
+                "waypoints": r.waypoints,
+                "feasible": r.feasible,
+            }
+            for s in comparison.summaries
+            if (r := s.representative()) is not None
+        ]
+        return out
 
     @app.post("/api/runs", status_code=202, summary="Start a run; its events stream from /events")
     async def start(body: PlanBody) -> dict[str, Any]:

@@ -19,6 +19,10 @@ const state = {
 };
 window.antroute = state; // for the browser tests and the curious
 
+// what terrain.js and fly.js add to the page: layers drawn under the threats and over the
+// routes, handlers of a changed scenario and of a result, and map modes of their own
+const hooks = { under: [], over: [], changed: [], result: [], modes: {} };
+
 // ---- the API -------------------------------------------------------------------------------
 async function call(method, path, body) {
   const r = await fetch(path, {
@@ -69,6 +73,7 @@ let validating = 0;
 async function changed() {
   fillFields();
   draw();
+  hooks.changed.forEach((h) => h(state.scenario));
   const mine = ++validating;
   try {
     const v = await call("POST", "/api/validate", { scenario: state.scenario });
@@ -166,6 +171,7 @@ function draw() {
   ctx.fillStyle = "#fafafa";
   const [ax, ay] = toCanvas(f.x0, f.y0 + f.rows), [bx, by] = toCanvas(f.x0 + f.cols, f.y0);
   ctx.fillRect(ax, ay, bx - ax, by - ay);
+  hooks.under.forEach((h) => h(ax, ay, bx, by));
   drawPheromone(f);
   drawAxes(f, ax, ay, bx, by);
   (s.no_fly || []).forEach((z, i) => {
@@ -190,13 +196,14 @@ function draw() {
     state.zone.forEach(([x, y], k) => { const [px, py] = toCanvas(x, y); k ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
     ctx.strokeStyle = "#b71c1c"; ctx.setLineDash([4, 3]); ctx.stroke(); ctx.setLineDash([]);
   }
-  state.compared.forEach((c, i) => c.result.waypoints && line(c.result.waypoints, COLOURS[i % COLOURS.length], 2.2));
+  state.compared.forEach((c) => c.result.waypoints && line(c.result.waypoints, c.colour, 2.2));
   const live = state.live;
   if (live && !state.result) {
     if (live.route) line(live.route, "#90a4ae", 1.5);
     if (live.best_route) line(live.best_route, "#2e7d32", 2.5);
   }
   if (state.result && state.result.status === "found") line(state.result.waypoints, FINAL, 3.5);
+  hooks.over.forEach((h) => h());
   marker(s.start, "#1b5e20", "S");
   marker(s.target, "#0d47a1", "T");
 }
@@ -312,6 +319,7 @@ canvas.addEventListener("mousedown", (e) => {
   if (!state.scenario) return;
   const [px, py] = pointer(e);
   const [x, y] = toCells(px, py);
+  if (hooks.modes[state.mode]) { hooks.modes[state.mode](x, y); return; }
   if (state.mode === "radar") {
     edit((s) => { (s.radar = s.radar || []).push({ center: [round(x), round(y)], radius: 3 }); });
     state.selected = { kind: "radar", index: state.scenario.radar.length - 1 };
@@ -492,6 +500,7 @@ function show(f) {
     });
     if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
     draw(); chart(); fillExports();
+    hooks.result.forEach((h) => h(r));
     return;
   }
   const keep = state.live && state.live.pheromone;
@@ -572,39 +581,6 @@ function chart() {
   g.fillStyle = "#1565c0"; g.fillText("best", 40, 12); g.fillStyle = "#90a4ae"; g.fillText("mean", 70, 12); g.fillStyle = "#2e7d32"; g.fillText("best so far", 104, 12);
 }
 
-// ---- compare --------------------------------------------------------------------------------
-async function compare() {
-  stopDisplay();
-  state.live = null; state.result = null; state.compared = [];
-  const names = [...document.querySelectorAll("#compare-planners input:checked")].map((i) => i.value);
-  const body = $("compare-table").tBodies[0];
-  body.innerHTML = "";
-  $("compare").disabled = true;
-  for (const name of names) {
-    try {
-      const r = await call("POST", "/api/plan", { scenario: state.scenario, planner: name, seed: Number($("seed").value || 0), certify: true });
-      state.compared.push({ planner: name, result: r });
-    } catch (e) {
-      state.compared.push({ planner: name, result: {}, error: e.message });
-    }
-    draw(); table();
-  }
-  $("compare").disabled = false;
-}
-
-function table() {
-  const body = $("compare-table").tBodies[0];
-  body.innerHTML = state.compared.map((c, i) => {
-    const r = c.result;
-    if (c.error) return `<tr><td>${c.planner}</td><td colspan="5" class="error">${c.error}</td></tr>`;
-    const v = (r.threat_violations || 0) + (r.turn_violations || 0) + (r.no_fly_violations || 0);
-    const f = (x, d) => (x == null ? "-" : x.toFixed(d));
-    return `<tr style="color:${COLOURS[i % COLOURS.length]}"><td>${c.planner}</td><td>${f(r.length_km, 2)}</td>` +
-      `<td>${r.optimality_gap == null ? "-" : (100 * r.optimality_gap).toFixed(2)}</td><td>${f(r.max_turn_deg, 1)}</td>` +
-      `<td>${r.status === "found" ? v : "no_path"}</td><td>${f(r.elapsed_ms, 1)}</td></tr>`;
-  }).join("");
-}
-
 // ---- export ----------------------------------------------------------------------------------
 const EXPORT_NAMES = { "qgc-plan": "QGC .plan", wpl: "WPL", kml: "KML", geojson: "GeoJSON", csv: "CSV", json: "result JSON" };
 
@@ -675,7 +651,6 @@ async function main() {
   $("undo").onclick = undo; $("redo").onclick = redo;
   $("planner").onchange = fillParameters;
   $("run").onclick = startRun; $("stop").onclick = stopRun;
-  $("compare").onclick = compare;
   $("delete").onclick = deleteSelected;
   $("speed").oninput = () => { const v = Number($("speed").value); $("speed-shown").textContent = v >= 60 ? "live" : `${v} frames/s`; };
   $("exports").onclick = (e) => e.target.dataset.export && download(e.target.dataset.export);
@@ -690,4 +665,5 @@ async function main() {
   document.body.dataset.ready = "1";
 }
 
-main().catch((e) => say("could not start: " + e.message));
+// once every script of the page has run (compare.js, terrain.js and fly.js add to this one)
+document.addEventListener("DOMContentLoaded", () => main().catch((e) => say("could not start: " + e.message)));
