@@ -15,6 +15,7 @@ import tempfile
 import time
 import urllib.request
 
+import numpy as np
 import pytest
 
 import antroute
@@ -308,3 +309,45 @@ def test_compare_runs_the_planners_at_once_and_draws_their_routes_and_table(page
             )
             seen += colour_near(image, scale, px, py, rgb)
         assert seen >= 1, route["planner"]
+
+
+def test_terrain_is_shaded_under_the_map_and_a_plan_shows_its_vertical_profile(page, server):
+    import base64
+
+    from PIL import Image
+
+    page.select_option("#preset", "terrain-ridge")
+    page.wait_for_function("antroute.terrain && antroute.terrain.loaded", timeout=30_000)
+    # the map shows the server's hillshade: a cell far from the radars has its colour
+    body = json.dumps({"scenario": antroute.preset_toml("terrain-ridge")}).encode()
+    request = urllib.request.Request(
+        server + "/api/terrain", body, {"Content-Type": "application/json"}
+    )
+    shade = json.loads(urllib.request.urlopen(request, timeout=30).read())["hillshade"]
+    relief = Image.open(io.BytesIO(base64.b64decode(shade["png"].split(",", 1)[1])))
+    relief = relief.convert("RGB")
+    png = page.locator("#map").screenshot()
+    image = Image.open(io.BytesIO(png)).convert("RGB")
+    scale = image.width / 640
+    for x, y in [(-20, 20), (-20, -20), (-6, -20), (-1, 18)]:  # flat corners, the ridge
+        px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", [x, y])
+        want = relief.getpixel((x + 24, 47 - (y + 24)))  # the image is north up
+        got = image.getpixel((round(px * scale), round(py * scale)))
+        assert sum(abs(a - b) for a, b in zip(got, want, strict=True)) < 30, (x, y, got, want)
+    assert page.is_hidden("#profile")
+    # plan: the profile of the route appears below the chart
+    page.select_option("#planner", "optimal")
+    page.click("#run")
+    page.wait_for_function("antroute.profile !== null", timeout=60_000)
+    assert page.is_visible("#profile")
+    profile = page.evaluate("antroute.profile")
+    altitudes = page.evaluate("antroute.result.altitudes_m")
+    assert profile["route_altitude_m"] == pytest.approx(altitudes)
+    shot = Image.open(io.BytesIO(page.locator("#profile").screenshot())).convert("RGB")
+    colours = {tuple(c) for c in np.asarray(shot).reshape(-1, 3).tolist()}
+    for rgb, what in (((21, 101, 192), "the route's altitude"), ((210, 180, 140), "the terrain")):
+        assert any(sum(abs(a - b) for a, b in zip(c, rgb, strict=True)) < 40 for c in colours), what
+    # a flat scenario again: no hillshade, no profile
+    page.select_option("#preset", "paper-four-threats")
+    page.wait_for_function("antroute.terrain === null")
+    assert page.is_hidden("#profile")

@@ -1,17 +1,24 @@
-"""The API behind the page's compare panel (`antroute serve`): a comparison runs its planners at
-once and gives `antroute compare`'s table."""
+"""The API behind the page's compare and terrain panels (`antroute serve`): a comparison runs
+its planners at once and gives `antroute compare`'s table; a terrain scenario's hillshade and
+its route's vertical profile are antroute.plot_terrain's."""
 
+import base64
+import io
 import threading
 
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
+from PIL import Image
 
 import antroute
 from antroute.compare import compare, table_rows
+from antroute.plot_terrain import shaded_relief
 from antroute.serve import ServeConfig, create_app
 from antroute.serve import runs as serve_runs
 
 FOUR = antroute.preset_toml("paper-four-threats")
+RIDGE = antroute.preset_toml("terrain-ridge")
 
 
 def client(**settings) -> TestClient:
@@ -78,3 +85,72 @@ def test_compare_refuses_an_unknown_planner_and_more_runs_than_the_server_takes(
             "seeds: 4 runs compared; this server takes at most 3 at once "
             "(--max-runs + --max-queued)"
         )
+
+
+# ---- terrain ----------------------------------------------------------------------------------
+
+
+def png_pixels(data_url: str) -> np.ndarray:
+    head, _, data = data_url.partition(",")
+    assert head == "data:image/png;base64"
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(data))).convert("RGB"))
+
+
+def test_the_hillshade_is_plot_terrains_north_up(api):
+    r = api.post("/api/terrain", json={"scenario": RIDGE})
+    assert r.status_code == 200, r.json()
+    shade = r.json()["hillshade"]
+    pixels = png_pixels(shade["png"])
+    scenario = antroute.load_scenario("terrain-ridge")
+    ground = scenario.ground_heights()
+    rgb, _, _ = shaded_relief(ground, 1.0)
+    assert pixels.shape == (48, 48, 3) and (shade["width"], shade["height"]) == (48, 48)
+    expected = np.rint(rgb[::-1, :, :3] * 255).astype(int)
+    assert np.abs(pixels.astype(int) - expected).max() <= 1
+    assert shade["min_m"] == pytest.approx(ground.min())
+    assert shade["max_m"] == pytest.approx(ground.max())
+    assert r.json()["profile"] is None
+
+
+def test_a_large_maps_hillshade_is_at_most_512_pixels_a_side(api):
+    definition = api.get("/api/presets/terrain-ridge").json()["scenario"]
+    definition["map"]["cells"] = [1200, 600]
+    definition["map"]["origin"] = [-600, -300]
+    r = api.post("/api/terrain", json={"scenario": definition})
+    assert r.status_code == 200, r.json()
+    shade = r.json()["hillshade"]
+    assert (shade["width"], shade["height"]) == (512, 256)
+    assert len(shade["png"]) < 1_000_000
+
+
+def test_a_scenario_without_terrain_has_no_hillshade(api):
+    r = api.post("/api/terrain", json={"scenario": FOUR})
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "<scenario>: terrain: the scenario has no [terrain] (the presets terrain-valley-radar, "
+        "terrain-ridge, terrain-jacksboro have)"
+    )
+
+
+def test_the_profile_follows_the_route_over_the_ground(api):
+    result = api.post("/api/plan", json={"scenario": RIDGE, "planner": "optimal"}).json()
+    assert result["status"] == "found" and len(result["altitudes_m"]) == len(result["waypoints"])
+    r = api.post("/api/terrain", json={"scenario": RIDGE, "hillshade": False, "result": result})
+    assert r.status_code == 200, r.json()
+    assert r.json()["hillshade"] is None
+    p = r.json()["profile"]
+    assert p["route_altitude_m"] == pytest.approx(result["altitudes_m"])
+    # distance flown over the ground (the 3D length also counts the climbs)
+    w = np.asarray(result["waypoints"])
+    track_km = float(np.hypot(*np.diff(w, axis=0).T).sum()) * 1.0
+    assert p["route_distance_km"][-1] == pytest.approx(track_km)
+    assert p["distance_km"][-1] == pytest.approx(track_km)
+    assert track_km < result["length_km"]
+    ground = antroute.load_scenario("terrain-ridge").ground_heights()
+    # the first sample is the start's cell (-22, 0): grid point (2, 24)
+    assert p["terrain_m"][0] == pytest.approx(ground[24, 2])
+    # the route clears the terrain at its waypoints by the UAV's min_clearance_m (100 m)
+    at = np.interp(p["route_distance_km"], p["distance_km"], p["terrain_m"])
+    assert np.all(np.asarray(p["route_altitude_m"]) - at >= 100 - 1e-6)
+    assert all(len(m["altitude_m"]) == len(p["distance_km"]) for m in p["masks_m"])
+    assert len(p["distance_km"]) <= 2000

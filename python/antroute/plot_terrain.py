@@ -61,24 +61,33 @@ def track(waypoints: list[list[float]], per_cell: int = PROFILE_SAMPLES_PER_CELL
     return np.concatenate(out)
 
 
-def draw_terrain(ax: Any, scenario: dict[str, Any], ground: np.ndarray) -> Any:
-    """Hillshade and contours of the ground (m, rows x cols at the grid points) on map axes in
-    km; returns the shaded image (for a colour bar of height)."""
+def shaded_relief(ground: np.ndarray, cell_km: float) -> tuple[np.ndarray, float, float]:
+    """The hillshade of the ground (m, rows x cols at the grid points, cells `cell_km` apart):
+    an RGBA float array of the same rows and columns (row 0 south), lit from the north-west
+    over matplotlib's "terrain" colours, and the heights the colours run between (vmin, vmax).
+    The CLI's figure and the page of `antroute serve` both show this one."""
     from matplotlib.colors import LightSource
 
-    extent, km, _ = map_extent(scenario)
     ls = LightSource(azdeg=315, altdeg=45)
-    cmap = _terrain_cmap()
     lo, hi = float(np.min(ground)), float(np.max(ground))
     span = hi - lo if hi > lo else 1.0
     # matplotlib's "terrain" map starts with sea blues: start the land below them
-    vmin = lo - 0.3 * span
-    cell_m = km * 1e3
-    rgb = ls.shade(ground, cmap=cmap, vert_exag=2.0, dx=cell_m, dy=cell_m, blend_mode="overlay",
-                   vmin=vmin, vmax=hi if hi > lo else lo + 1.0)  # fmt: skip
+    vmin, vmax = lo - 0.3 * span, hi if hi > lo else lo + 1.0
+    cell_m = cell_km * 1e3
+    rgb = ls.shade(ground, cmap=_terrain_cmap(), vert_exag=2.0, dx=cell_m, dy=cell_m,
+                   blend_mode="overlay", vmin=vmin, vmax=vmax)  # fmt: skip
+    return rgb, vmin, vmax
+
+
+def draw_terrain(ax: Any, scenario: dict[str, Any], ground: np.ndarray) -> Any:
+    """Hillshade and contours of the ground (m, rows x cols at the grid points) on map axes in
+    km; returns the shaded image (for a colour bar of height)."""
+    extent, km, _ = map_extent(scenario)
+    lo, hi = float(np.min(ground)), float(np.max(ground))
+    rgb, vmin, vmax = shaded_relief(ground, km)
     image = ax.imshow(rgb, origin="lower", extent=extent, interpolation="bilinear")
-    image.set_cmap(cmap)
-    image.set_clim(vmin, hi if hi > lo else lo + 1.0)
+    image.set_cmap(_terrain_cmap())
+    image.set_clim(vmin, vmax)
     xs = np.linspace(extent[0] + 0.5 * km, extent[1] - 0.5 * km, ground.shape[1])
     ys = np.linspace(extent[2] + 0.5 * km, extent[3] - 0.5 * km, ground.shape[0])
     if hi > lo:
@@ -187,30 +196,58 @@ def draw_profile(
 ) -> None:
     """The vertical profile along the route: terrain (filled), the route's altitude (straight
     between waypoints, as flown), and each radar's masking altitude where it reaches."""
-    _, km, (ox, oy) = map_extent(scenario)
     ax.set_xlabel("distance flown (km)")
     ax.set_ylabel("altitude (m)")
     if not waypoints:
         return
-    samples = track(waypoints)
-    gx, gy = samples[:, 0] - ox, samples[:, 1] - oy
-    s_km = samples[:, 2] * km
-    terrain = bilinear(ground, gx, gy)
+    p = profile(scenario, ground, masks, waypoints, altitudes_m)
+    s_km, terrain = p["distance_km"], p["terrain_m"]
     ax.fill_between(s_km, np.min(terrain) - 50, terrain, color="tan", alpha=0.8, label="terrain")
+    if p["route_distance_km"] is not None:
+        ax.plot(p["route_distance_km"], p["route_altitude_m"], "-o", color="tab:blue",
+                markersize=2, linewidth=1.8, label="route")  # fmt: skip
+    colours = ["tab:red", "tab:purple", "tab:orange", "tab:brown", "tab:pink"]
+    for r, mask in p["masks_m"].items():
+        ax.plot(s_km, mask, "--", linewidth=1, color=colours[r % len(colours)],
+                label=f"radar {r} sees above")  # fmt: skip
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
+    ax.set_xlim(0, float(s_km[-1]) or 1.0)
+
+
+def profile(
+    scenario: dict[str, Any],
+    ground: np.ndarray,
+    masks: np.ndarray,
+    waypoints: list[list[float]],
+    altitudes_m: list[float],
+    per_cell: int = PROFILE_SAMPLES_PER_CELL,
+) -> dict[str, Any]:
+    """The vertical profile along a route (at least one waypoint): ``distance_km`` and
+    ``terrain_m`` at samples at most 1 / per_cell cells apart; ``route_distance_km`` and
+    ``route_altitude_m`` at the waypoints (None without one altitude per waypoint); and
+    ``masks_m``, for each radar that reaches the track, its masking altitude at the samples
+    (NaN where it does not reach)."""
+    _, km, (ox, oy) = map_extent(scenario)
+    samples = track(waypoints, per_cell)
+    gx, gy = samples[:, 0] - ox, samples[:, 1] - oy
+    out: dict[str, Any] = {
+        "distance_km": samples[:, 2] * km,
+        "terrain_m": bilinear(ground, gx, gy),
+        "route_distance_km": None,
+        "route_altitude_m": None,
+        "masks_m": {},
+    }
     if altitudes_m and len(altitudes_m) == len(waypoints):
         flown = [0.0]
         for a, b in itertools.pairwise(waypoints):
             flown.append(flown[-1] + float(np.hypot(b[0] - a[0], b[1] - a[1])))
-        ax.plot(np.asarray(flown) * km, altitudes_m, "-o", color="tab:blue", markersize=2,
-                linewidth=1.8, label="route")  # fmt: skip
-    colours = ["tab:red", "tab:purple", "tab:orange", "tab:brown", "tab:pink"]
+        out["route_distance_km"] = np.asarray(flown) * km
+        out["route_altitude_m"] = np.asarray(altitudes_m, dtype=float)
     for r in range(masks.shape[0]):
         mask = bilinear(masks[r], gx, gy)
         if np.isfinite(mask).any():
-            ax.plot(s_km, np.where(np.isfinite(mask), mask, np.nan), "--", linewidth=1,
-                    color=colours[r % len(colours)], label=f"radar {r} sees above")  # fmt: skip
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
-    ax.set_xlim(0, float(s_km[-1]) or 1.0)
+            out["masks_m"][r] = np.where(np.isfinite(mask), mask, np.nan)
+    return out
 
 
 def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.ndarray) -> Any:

@@ -107,6 +107,13 @@ class CompareBody(ScenarioBody):
     )
 
 
+class TerrainBody(ScenarioBody):
+    hillshade: bool = Field(True, description="include the hillshade image")
+    result: dict[str, Any] | None = Field(
+        None, description="a result JSON: also the vertical profile of its route"
+    )
+
+
 def _bad(e: Exception, status: int = 400) -> HTTPException:
     """An HTTP error carrying the core's message and, when it has them, its field and line: the
     body is ``{"detail": {"message": ..., "field": ..., "line": ...}}``."""
@@ -393,6 +400,29 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             if (r := s.representative()) is not None
         ]
         return out
+
+    @app.post(
+        "/api/terrain",
+        summary="A terrain scenario's hillshade and, for a result, its route's vertical profile",
+    )
+    async def terrain(body: TerrainBody) -> dict[str, Any]:
+        from antroute.serve.terrain import hillshade, route_profile
+
+        scenario = checked_scenario(body.scenario)
+        if scenario.ground_heights() is None:
+            raise HTTPException(
+                400,
+                {
+                    "message": f"{SCENARIO_SOURCE}: terrain: the scenario has no [terrain] "
+                    "(the presets terrain-valley-radar, terrain-ridge, terrain-jacksboro have)",
+                    "field": "terrain",
+                },
+            )
+        columns, rows = json.loads(scenario.to_json())["map"]["cells"]
+        work = [lambda: hillshade(scenario) if body.hillshade else None]
+        work.append(lambda: route_profile(scenario, body.result) if body.result else None)
+        shade, profile = await asyncio.gather(*(asyncio.to_thread(w) for w in work))
+        return {"columns": columns, "rows": rows, "hillshade": shade, "profile": profile}
 
     @app.post("/api/runs", status_code=202, summary="Start a run; its events stream from /events")
     async def start(body: PlanBody) -> dict[str, Any]:
