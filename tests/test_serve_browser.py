@@ -351,3 +351,76 @@ def test_terrain_is_shaded_under_the_map_and_a_plan_shows_its_vertical_profile(p
     page.select_option("#preset", "paper-four-threats")
     page.wait_for_function("antroute.terrain === null")
     assert page.is_hidden("#profile")
+
+
+def click_map(page, x, y):
+    """Click map point (x, y) in cells, scrolling the map into view first."""
+    px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", [x, y])
+    width = page.locator("#map").bounding_box()["width"]
+    page.locator("#map").click(position={"x": px * width / 640, "y": py * width / 640})
+
+
+def test_fly_drops_a_pop_up_where_clicked_and_the_uav_flies_the_replanned_route(page):
+    from PIL import Image
+
+    from antroute.flight import fly
+
+    page.select_option("#fly-planner", "optimal")
+    page.click("#fly")
+    page.wait_for_function("antroute.flight && antroute.flight.km > 25", timeout=30_000)
+    assert page.evaluate("antroute.mode") == "fly"
+    planned = page.evaluate("antroute.flight.out.planned_waypoints")
+    # a point of the planned route about 75 km along, well ahead of the UAV
+    cum = np.concatenate([[0], np.cumsum(np.hypot(*np.diff(np.array(planned), axis=0).T)) * 3])
+    k = int(np.searchsorted(cum, 75))
+    ahead = planned[k]
+    before_km = page.evaluate("antroute.flight.km")
+    click_map(page, *ahead)
+    page.wait_for_function(
+        "antroute.flight.popUps.length === 1 && !antroute.flight.waiting", timeout=30_000
+    )
+    pop_up = page.evaluate("antroute.flight.popUps[0]")
+    assert pop_up["center"] == pytest.approx(ahead, abs=0.15) and pop_up["radius"] == 3
+    assert before_km <= pop_up["at_km"] < 75
+    event = page.evaluate("antroute.flight.out.flight.events[0]")
+    assert event["status"] == "replanned" and event["at_km"] == pop_up["at_km"]
+    row = page.eval_on_selector_all("#fly-events tbody td", "e => e.map(x => x.textContent)")
+    assert row[:4] == ["0", f"{event['at_km']:.1f}", "replanned", f"{event['replan_ms']:.2f}"]
+    # the page's flight is `antroute fly`'s with that pop-up
+    same = fly(
+        antroute.Scenario.from_json(json.dumps(scenario(page)), "<page>"),
+        [{"at_km": pop_up["at_km"], "radar": {"center": pop_up["center"], "radius": 3}}],
+        planner="optimal",
+    )
+    flown = page.evaluate("antroute.flight.out.flight.flown_waypoints")
+    assert flown == same["flight"]["flown_waypoints"]
+    # the UAV flies on to the target along the new route
+    page.wait_for_function(
+        "antroute.flight.km >= antroute.flight.cum[antroute.flight.cum.length - 1]",
+        timeout=30_000,
+    )
+    assert page.evaluate("antroute.uavAt()") == pytest.approx(flown[-1])
+    assert page.text_content("#fly-status").endswith("arrived, feasible")
+    png = page.locator("#map").screenshot()
+    image = Image.open(io.BytesIO(png)).convert("RGB")
+    scale = image.width / 640
+    # the pop-up's area is drawn red (but where the old route crosses it)
+    cx, cy = pop_up["center"]
+    red = 0
+    for angle in np.linspace(0, 2 * np.pi, 8, endpoint=False):
+        x, y = cx + 1.5 * np.cos(angle), cy + 1.5 * np.sin(angle)
+        px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", [x, y])
+        r, g, b = image.getpixel((round(px * scale), round(py * scale)))
+        red += r > g + 40 and r > b + 40
+    assert red >= 6
+    after = event["route_after"]
+    x, y = after[len(after) // 2]
+    px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", [x, y])
+    hits = colour_near(image, scale, px, py, (13, 71, 161)) or colour_near(
+        image, scale, px, py, (255, 111, 0)
+    )
+    assert hits  # flown (blue) over the new route (orange)
+    # a click after landing drops nothing
+    click_map(page, 0, 0)
+    assert page.evaluate("antroute.flight.popUps.length") == 1
+    assert page.text_content("#message") == "the UAV has landed: press Fly to fly again"

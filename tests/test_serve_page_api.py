@@ -1,9 +1,13 @@
-"""The API behind the page's compare and terrain panels (`antroute serve`): a comparison runs
-its planners at once and gives `antroute compare`'s table; a terrain scenario's hillshade and
-its route's vertical profile are antroute.plot_terrain's."""
+"""The API behind the page's compare, terrain and fly panels (`antroute serve`): a comparison
+runs its planners at once and gives `antroute compare`'s table; a terrain scenario's hillshade
+and its route's vertical profile are antroute.plot_terrain's; a flight with pop-ups is
+`antroute fly`'s."""
 
 import base64
 import io
+import json
+import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -154,3 +158,99 @@ def test_the_profile_follows_the_route_over_the_ground(api):
     assert np.all(np.asarray(p["route_altitude_m"]) - at >= 100 - 1e-6)
     assert all(len(m["altitude_m"]) == len(p["distance_km"]) for m in p["masks_m"])
     assert len(p["distance_km"]) <= 2000
+
+
+# ---- fly --------------------------------------------------------------------------------------
+
+
+def cli_fly(*args: str) -> dict:
+    out = subprocess.run(
+        [sys.executable, "-m", "antroute.cli", "fly", *args, "--json", "-", "--quiet"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def without_timings(out: dict) -> dict:
+    out = json.loads(json.dumps(out))
+    for e in out["flight"]["events"]:
+        e.pop("replan_ms"), e.pop("late")
+    return out
+
+
+def test_fly_with_a_pop_up_is_antroute_fly(api):
+    body = {
+        "scenario": FOUR,
+        "planner": "aco",
+        "seed": 2,
+        "pop_ups": [{"at_km": 40, "center": [2, 3], "radius": 3}],
+    }
+    r = api.post("/api/fly", json=body)
+    assert r.status_code == 200, r.json()
+    served = r.json()
+    cli = cli_fly("paper-four-threats", "--seed", "2", "--pop-up", "at_km=40,center=2,3,radius=3")
+    assert without_timings(served) == without_timings(cli)
+    event = served["flight"]["events"][0]
+    assert event["status"] == "replanned" and event["replan_ms"] > 0
+    assert event["route_before"] != event["route_after"]
+    assert served["flight"]["feasible"] is True
+
+
+def test_fly_without_pop_ups_flies_the_planned_route(api):
+    r = api.post("/api/fly", json={"scenario": FOUR, "planner": "optimal"})
+    assert r.status_code == 200
+    out = r.json()
+    assert out["flight"]["flown_waypoints"] == out["planned_waypoints"]
+    assert out["flight"]["status"] == "arrived" and out["flight"]["events"] == []
+
+
+def test_fly_names_the_bad_pop_up_and_its_field(api):
+    bad = {"at_km": 40, "center": [99, 3], "radius": 3}
+    body = {"scenario": FOUR, "planner": "optimal", "pop_ups": [bad]}
+    r = api.post("/api/fly", json=body)
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "pop_ups[0]: radar.center: must lie on the map (x from -16 to 15, y from -16 to 15), "
+        "got [99, 3]"
+    )
+    body["pop_ups"] = [{"at_km": 400, "center": [2, 3], "radius": 3}]
+    r = api.post("/api/fly", json=body)
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "pop_ups[0]: at_km must be within the route planned before take-off "
+        "(0 to 110.597 km), got 400"
+    )
+    r = api.post("/api/fly", json={"scenario": FOUR, "planner": "rrt"})
+    assert r.status_code == 422
+
+
+def test_fly_keeps_the_servers_limits():
+    with client(max_walks=1000) as c:
+        r = c.post("/api/fly", json={"scenario": FOUR, "parameters": {"ants": 50}})
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "parameter `ants x iterations`: 10,000 walks; this server runs at most 1,000 (--max-walks)"
+    )
+
+
+def test_a_flight_ends_where_the_uav_is_at_the_servers_time_limit():
+    # the colony's plan before take-off alone takes longer than a millisecond
+    with client(time_limit_s=0.001) as c:
+        r = c.post("/api/fly", json={"scenario": FOUR, "planner": "aco"})
+    assert r.status_code == 200, r.json()
+    flight = r.json()["flight"]
+    assert flight["status"] == "in_flight"
+    assert flight["flown_length_km"] < flight["planned_length_km"]
+
+
+def test_a_flights_replans_count_against_max_walks():
+    with client(max_walks=20_000) as c:
+        body = {"scenario": FOUR, "parameters": {"ants": 50}, "replan_iterations": 1000}
+        r = c.post("/api/fly", json=body)
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "parameter `ants x iterations`: 50,000 walks; this server runs at most 20,000 (--max-walks)"
+    )

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from typing import Any
 
 import numpy as np
@@ -132,6 +133,61 @@ class Flight:
         """The flight's record (the JSON ``flight`` object): flown waypoints and length,
         ``feasible`` against every threat from the moment it was known, and every event."""
         return json.loads(self._inner.report_json())
+
+
+def fly(
+    scenario: Any,
+    pop_ups: list[dict[str, Any]],
+    *,
+    names: list[str] | None = None,
+    planner: str = "aco",
+    seed: int = 0,
+    stop: Any = None,
+    **options: Any,
+) -> dict[str, Any]:
+    """Fly ``scenario`` to its target with the pop-up events ``pop_ups`` (the ``[[event]]``
+    keys, as :func:`parse_pop_up` gives them): the JSON ``antroute fly --json`` writes, with the
+    route planned before take-off (``planned_waypoints``) and the flight's record (``flight``).
+    ``options`` are :class:`Flight`'s; ``names[i]`` names pop-up i in messages (default
+    ``pop_ups[i]``); ``stop()`` true between two steps of flight ends it where the UAV is
+    (``flight.status`` then says so).
+
+    >>> out = fly("paper-four-threats", [parse_pop_up("at_km=40,center=2,3,radius=3")],
+    ...           planner="optimal")
+    >>> out["flight"]["events"][0]["status"], out["flight"]["feasible"]
+    ('replanned', True)
+    """
+    scenario = load_scenario(scenario)
+    names = names or [f"pop_ups[{i}]" for i in range(len(pop_ups))]
+    flight = Flight(scenario, planner=planner, seed=seed, **options)
+    planned = flight.route
+    length = float(flight.report["planned_length_km"])
+    for name, event in zip(names, pop_ups, strict=True):
+        if not 0 <= event["at_km"] <= length:
+            raise _core.ParameterError(
+                f"{name}: at_km must be within the route planned before take-off (0 to "
+                f"{length:.3f} km), got {event['at_km']:g}"
+            )
+        try:
+            flight.add_event(event)
+        except ValueError as e:
+            field = getattr(e, "field", None) or ""
+            rest = str(e).split(f"{field}: ", 1)[-1] if field else str(e)
+            # the pop-up is the event: name the field within it
+            inner = re.sub(r"^event\[\d+\]\.?", "", field)
+            raise type(e)(f"{name}: {inner}: {rest}") from None
+    # in steps, so that Ctrl-C (seen between calls into the engine) or `stop` ends a long flight
+    step = max(length / 100.0, 1e-6)
+    while not flight.arrived and not (stop is not None and stop()):
+        flight.advance(step)
+    return {
+        "scenario": scenario.name,
+        "scenario_definition": json.loads(scenario.to_json()),
+        "planner": planner,
+        "seed": seed,
+        "planned_waypoints": planned.tolist(),
+        "flight": flight.report,
+    }
 
 
 def parse_pop_up(text: str) -> dict[str, Any]:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 
 from antroute.cli.common import (
@@ -83,7 +82,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from antroute.api import load_scenario
-    from antroute.flight import Flight, animate, parse_pop_up
+    from antroute.flight import animate, fly, parse_pop_up
 
     exports = export_targets(args.export)
     if args.animate and not args.animate.lower().endswith((".gif", ".mp4")):
@@ -91,8 +90,10 @@ def run(args: argparse.Namespace) -> int:
     pop_ups = [parse_pop_up(text) for text in args.pop_up]
     scenario = load_scenario(args.scenario)
     params = {k: v for k, v in (("ants", args.ants), ("iterations", args.iterations)) if v}
-    flight = Flight(
+    out = fly(
         scenario,
+        pop_ups,
+        names=[f"--pop-up {text!r}" for text in args.pop_up],
         planner=args.planner,
         seed=args.seed,
         replan_iterations=args.replan_iterations,
@@ -102,35 +103,7 @@ def run(args: argparse.Namespace) -> int:
         certify=args.certify,
         **params,
     )
-    planned = flight.route
-    length = float(flight.report["planned_length_km"])
-    for i, event in enumerate(pop_ups):
-        if event["at_km"] > length:
-            raise OutputError(
-                f"--pop-up {args.pop_up[i]!r}: at_km must be within the route planned before "
-                f"take-off (0 to {length:.3f} km), got {event['at_km']:g}"
-            )
-        try:
-            flight.add_event(event)
-        except ValueError as e:
-            field = getattr(e, "field", None) or ""
-            rest = str(e).split(f"{field}: ", 1)[-1] if field else str(e)
-            # the option is the event: name the field within it
-            inner = re.sub(r"^event\[\d+\]\.?", "", field)
-            raise OutputError(f"--pop-up {args.pop_up[i]!r}: {inner}: {rest}") from None
-    # in steps, so that Ctrl-C (seen between calls into the engine) stops a long flight
-    step = max(length / 100.0, 1e-6)
-    while not flight.arrived:
-        flight.advance(step)
-    report = flight.report
-    out = {
-        "scenario": report["scenario"],
-        "scenario_definition": json.loads(scenario.to_json()),
-        "planner": args.planner,
-        "seed": args.seed,
-        "planned_waypoints": planned.tolist(),
-        "flight": report,
-    }
+    report = out["flight"]
     if args.json:
         text = json.dumps(out, indent=2)
         if args.json == "-":

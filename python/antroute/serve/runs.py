@@ -39,6 +39,9 @@ class Request:
     trajectory: bool = False
     #: the iterations the planner will run, when it has them (the colony, RRT)
     iterations: int | None = None
+    #: what the run does instead of a plan (a flight): given the run and the wall-clock limit's
+    #: deadline (time.monotonic), gives ("result", data) or ("error", {"message": ...})
+    job: Any = None
 
 
 def pheromone_levels(tau: np.ndarray) -> np.ndarray:
@@ -168,7 +171,10 @@ class Runs:
             self.running += 1
         try:
             run.push("status", {"status": "running"})
-            outcome = self._plan(run)
+            if run.request.job is None:
+                outcome = self._plan(run)
+            else:
+                outcome = run.request.job(run, time.monotonic() + self.time_limit_s)
         except BaseException as e:  # never lose a run: its reader is told
             outcome = ("error", {"message": f"internal error: {type(e).__name__}: {e}"})
         finally:
