@@ -356,6 +356,10 @@ def test_planners_lists_the_clis_names_and_defaults(api):
     aco = body["planners"][0]
     assert aco["defaults"] == antroute.api.resolve_parameters("aco")
     assert body["limits"]["max_cells"] == antroute._core.MAX_MAP_CELLS
+    # every parameter that takes a name has its choices (the page makes a list of them)
+    named = {k for p in body["planners"] for k, v in p["defaults"].items() if isinstance(v, str)}
+    assert named == set(body["choices"])
+    assert body["choices"]["walk"] == antroute._core.WALKS
 
 
 def test_the_page_and_its_script_are_served_from_the_package(api):

@@ -289,6 +289,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                 "variant": _core.VARIANTS,
                 "pheromone": _core.PHEROMONES,
                 "radar": _core.RADAR_MODES,
+                "walk": _core.WALKS,
             },
             "limits": {
                 "max_cells": config.max_cells,
