@@ -188,6 +188,17 @@ def test_a_run_streams_iterations_then_the_same_result_as_the_cli(api):
     assert api.get(f"/api/runs/{run}").status_code == 404
 
 
+def test_a_run_with_trajectory_streams_the_flyable_trajectory_of_antroute_plan(api):
+    start = api.post("/api/runs", json={"scenario": FOUR, "trajectory": True})
+    with api.stream("GET", f"/api/runs/{start.json()['id']}/events") as s:
+        kind, result = read_events(s)[-1]
+    assert kind == "result"
+    cli = cli_plan("paper-four-threats", "--trajectory")
+    for key in ("trajectory", "trajectory_length_km", "bound_length_km"):
+        assert result[key] == cli[key], key
+    assert result["trajectory"]["source"] == "tangent"
+
+
 def test_delete_stops_the_colony_in_the_engine_and_the_result_says_interrupted(api):
     body = {"scenario": FOUR, "seed": 1, "parameters": {"iterations": 1_000_000}}
     run = api.post("/api/runs", json=body).json()["id"]

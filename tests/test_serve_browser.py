@@ -424,3 +424,39 @@ def test_fly_drops_a_pop_up_where_clicked_and_the_uav_flies_the_replanned_route(
     click_map(page, 0, 0)
     assert page.evaluate("antroute.flight.popUps.length") == 1
     assert page.text_content("#message") == "the UAV has landed: press Fly to fly again"
+
+
+def test_the_flyable_trajectory_is_drawn_and_exported(page, tmp_path):
+    from PIL import Image
+
+    page.check("#trajectory")
+    page.click("#run")
+    page.wait_for_function("antroute.result !== null", timeout=60_000)
+    result = page.evaluate("antroute.result")
+    same = antroute.plan("paper-four-threats", seed=0, trajectory=True)
+    assert result["trajectory"] == same.trajectory
+    assert page.text_content("#s-trajectory") == (
+        f"{same.trajectory_length_km:.2f} km (tangent), bound {same.bound_length_km:.2f} km"
+    )
+    # drawn in green along its arcs, where it leaves the lattice route
+    png = page.locator("#map").screenshot()
+    image = Image.open(io.BytesIO(png)).convert("RGB")
+    scale = image.width / 640
+    points = result["trajectory"]["points"]
+    samples = points[:: max(1, len(points) // 40)]
+    seen = 0
+    for x, y in samples:
+        px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", [x, y])
+        seen += colour_near(image, scale, px, py, (0, 200, 83), reach=1)
+    assert seen >= 0.9 * len(samples)
+    # the CSV export is of the trajectory (antroute export's default when the result has one)
+    with page.expect_download() as download:
+        page.click("[data-export=csv]")
+    path = tmp_path / download.value.suggested_filename
+    download.value.save_as(path)
+    from antroute import export
+
+    def csv(which):
+        return export.WRITERS["csv"](export.prepare(result, source="<result>", path=which))
+
+    assert path.read_text() == csv("trajectory") != csv("lattice")

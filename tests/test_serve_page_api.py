@@ -225,6 +225,12 @@ def test_fly_names_the_bad_pop_up_and_its_field(api):
     )
     r = api.post("/api/fly", json={"scenario": FOUR, "planner": "rrt"})
     assert r.status_code == 422
+    r = api.post("/api/fly", json={"scenario": FOUR, "pheromone_strategy": "nope"})
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "parameter `pheromone_strategy`: unknown strategy `nope`; choose one of keep, restart, "
+        "eta, cold"
+    )
 
 
 def test_fly_keeps_the_servers_limits():

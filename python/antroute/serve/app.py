@@ -129,6 +129,7 @@ class FlyBody(ScenarioBody):
     )
     pop_ups: list[PopUp] = Field(default_factory=list, max_length=64)
     replan_iterations: int = Field(40, ge=1, le=100_000)
+    pheromone_strategy: str = Field("keep", description="keep, eta, restart or cold")
     sensor_range_km: float | None = Field(None, gt=0)
     reaction_s: float = Field(0.1, ge=0)
     certify: bool = False
@@ -469,6 +470,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         ]
         options = {
             "replan_iterations": body.replan_iterations,
+            "pheromone_strategy": body.pheromone_strategy,
             "sensor_range_km": body.sensor_range_km,
             "reaction_s": body.reaction_s,
             "certify": body.certify,

@@ -8,6 +8,7 @@ const MAX_HISTORY = 20000;
 const $ = (id) => document.getElementById(id);
 const COLOURS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f", "#4e342e"];
 const FINAL = "#ff00c8";
+const FLYABLE = "#00c853";
 
 const state = {
   scenario: null, // the scenario's JSON object (Scenario.to_json's keys)
@@ -203,6 +204,7 @@ function draw() {
     if (live.best_route) line(live.best_route, "#2e7d32", 2.5);
   }
   if (state.result && state.result.status === "found") line(state.result.waypoints, FINAL, 3.5);
+  if (state.result && state.result.trajectory) line(state.result.trajectory.points, FLYABLE, 2);
   hooks.over.forEach((h) => h());
   marker(s.start, "#1b5e20", "S");
   marker(s.target, "#0d47a1", "T");
@@ -441,12 +443,12 @@ async function startRun() {
   stopDisplay();
   state.result = null; state.live = null; state.history = []; state.frames = []; state.compared = [];
   $("parameter-error").textContent = "";
-  setStats({ status: "starting" });
+  setStats({ status: "starting", trajectory: "-" });
   let run;
   try {
     run = await call("POST", "/api/runs", {
       scenario: state.scenario, planner: $("planner").value,
-      seed: Number($("seed").value || 0), parameters: parameters(),
+      seed: Number($("seed").value || 0), parameters: parameters(), trajectory: $("trajectory").checked,
     });
   } catch (e) {
     $("parameter-error").textContent = e.message;
@@ -497,6 +499,8 @@ function show(f) {
       steps: r.steps_total == null ? "-" : r.steps_total.toLocaleString(),
       time: r.elapsed_ms.toFixed(1) + " ms",
       status: (r.feasible ? "feasible" : "NOT feasible") + (r.termination ? ", " + r.termination : ""),
+      trajectory: r.trajectory ? `${r.trajectory_length_km.toFixed(2)} km (${r.trajectory.source})` +
+        (r.bound_length_km == null ? "" : `, bound ${r.bound_length_km.toFixed(2)} km`) : "-",
     });
     if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
     draw(); chart(); fillExports();
