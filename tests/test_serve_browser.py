@@ -365,6 +365,11 @@ def test_fly_drops_a_pop_up_where_clicked_and_the_uav_flies_the_replanned_route(
 
     from antroute.flight import fly
 
+    # fly mode before a flight: a click drops nothing and says why
+    page.click("[data-mode=fly]")
+    click_map(page, 0, 0)
+    assert page.text_content("#message") == "press Fly first: a pop-up appears while the UAV flies"
+    assert len(scenario(page)["radar"]) == 4 and page.evaluate("antroute.flight") is None
     page.select_option("#fly-planner", "optimal")
     page.click("#fly")
     page.wait_for_function("antroute.flight && antroute.flight.km > 25", timeout=30_000)

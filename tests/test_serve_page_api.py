@@ -83,6 +83,15 @@ def test_compare_refuses_an_unknown_planner_and_more_runs_than_the_server_takes(
             "parameter `planner`: unknown planner `nope`; choose one of aco, optimal, astar, "
             "theta-star, hybrid-astar, rrt, rrt-star"
         )
+        r = c.post("/api/compare", json={"scenario": FOUR, "planners": ["aco", "aco"]})
+        assert r.status_code == 400
+        assert r.json()["detail"]["message"] == "planners: aco: given twice"
+        body = {"scenario": FOUR, "planners": ["aco"], "parameters": {"rrt": {"iterations": 9}}}
+        r = c.post("/api/compare", json=body)
+        assert r.status_code == 400
+        assert r.json()["detail"]["message"] == (
+            "parameters: rrt: not among the planners compared (aco)"
+        )
         r = c.post("/api/compare", json={"scenario": FOUR, "planners": ["aco"], "seeds": 4})
         assert r.status_code == 400
         assert r.json()["detail"]["message"] == (

@@ -360,6 +360,12 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         from antroute.compare import STOCHASTIC, Comparison, PlannerSummary, table_rows
 
         scenario = checked_scenario(body.scenario)
+        twice = sorted({name for name in body.planners if body.planners.count(name) > 1})
+        if twice:
+            raise HTTPException(
+                400,
+                {"message": f"planners: {', '.join(twice)}: given twice", "field": "planners"},
+            )
         unknown = set(body.parameters) - set(body.planners)
         if unknown:
             raise HTTPException(
@@ -396,7 +402,12 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                 },
             )
         started = [admit(requests[0], room=len(requests))]
-        started += [admit(q) for q in requests[1:]]
+        try:
+            started += [admit(q) for q in requests[1:]]
+        except HTTPException:  # another client took the room meanwhile: none of them runs
+            for run in started:
+                _abandon(runs, run)
+            raise
         done = await outcomes(started, request)
         summaries = {name: PlannerSummary(name) for name in body.planners}
         for q, (kind, data) in zip(requests, done, strict=True):

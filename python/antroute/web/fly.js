@@ -67,7 +67,8 @@ state.uavAt = () => state.flight && uavAt(state.flight, state.flight.km);
 // a click in fly mode: a radar pops up there, now
 hooks.modes.fly = async (x, y) => {
   const f = state.flight;
-  if (!f || f.waiting) return;
+  if (!f) { say("press Fly first: a pop-up appears while the UAV flies"); return; }
+  if (f.waiting) return;
   if (f.km >= f.cum[f.cum.length - 1]) { say("the UAV has landed: press Fly to fly again"); return; }
   const popUp = { at_km: Math.round(f.km * 1000) / 1000, center: [round(x), round(y)], radius: Number($("fly-radius").value) };
   f.waiting = true;
@@ -82,6 +83,9 @@ hooks.modes.fly = async (x, y) => {
   }
   f.waiting = false;
 };
+
+// an edit of the scenario ends the flight shown (it flew the scenario before the edit)
+hooks.changed.push(() => { state.flight = null; });
 
 hooks.over.push(() => {
   const f = state.flight;
