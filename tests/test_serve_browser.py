@@ -2,7 +2,8 @@
 against `antroute serve` on loopback. Drag the start, add a radar, run the colony to its result,
 find the drawn route's pixels, download the QGroundControl plan and parse it; stop a long run.
 
-`ANTROUTE_SERVE_SCREENSHOT=PATH` also saves the page after the run (docs/serve-page.png)."""
+`ANTROUTE_SERVE_SCREENSHOT=PATH` also saves the page after the run (docs/serve-page.png), and
+`ANTROUTE_SERVE_FLY_SCREENSHOT=PATH` after a flight with a pop-up (docs/serve-fly.png)."""
 
 import io
 import json
@@ -406,6 +407,10 @@ def test_fly_drops_a_pop_up_where_clicked_and_the_uav_flies_the_replanned_route(
     )
     assert page.evaluate("antroute.uavAt()") == pytest.approx(flown[-1])
     assert page.text_content("#fly-status").endswith("arrived, feasible")
+    shot = os.environ.get("ANTROUTE_SERVE_FLY_SCREENSHOT")
+    if shot:
+        page.evaluate("window.scrollTo(0, 0)")
+        page.screenshot(path=shot)
     png = page.locator("#map").screenshot()
     image = Image.open(io.BytesIO(png)).convert("RGB")
     scale = image.width / 640

@@ -27,6 +27,7 @@ function flownKm(out) {
 
 async function startFlight() {
   stopDisplay();
+  say("");
   $("fly-error").textContent = "";
   $("fly").disabled = true;
   state.result = null; state.live = null; state.compared = [];
