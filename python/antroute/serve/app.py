@@ -8,6 +8,7 @@ import asyncio
 import contextlib
 import json
 import os
+import time
 from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any, Literal
@@ -97,6 +98,43 @@ class PlanBody(ScenarioBody):
     trajectory: bool = Field(False, description="also add the flyable trajectory")
 
 
+class CompareBody(ScenarioBody):
+    planners: list[str] = Field(
+        min_length=1, max_length=32, description="planners of GET /api/planners"
+    )
+    seeds: int = Field(1, ge=1, le=100, description="seeds 0 .. seeds-1 of each seeded planner")
+    parameters: dict[str, dict[str, Any]] = Field(
+        default_factory=dict, description="parameters of each planner, by its name"
+    )
+
+
+class TerrainBody(ScenarioBody):
+    hillshade: bool = Field(True, description="include the hillshade image")
+    result: dict[str, Any] | None = Field(
+        None, description="a result JSON: also the vertical profile of its route"
+    )
+
+
+class PopUp(BaseModel):
+    at_km: float = Field(description="the distance flown when the radar appears, km")
+    center: list[float] = Field(min_length=2, max_length=2, description="its centre, cells")
+    radius: float = Field(description="its radius, cells")
+
+
+class FlyBody(ScenarioBody):
+    planner: Literal["aco", "optimal"] = Field("aco", description="plans and replans")
+    seed: int = Field(0, ge=0, lt=2**64, description="the colony's seed (default 0)")
+    parameters: dict[str, Any] = Field(
+        default_factory=dict, description="the colony's parameters before take-off"
+    )
+    pop_ups: list[PopUp] = Field(default_factory=list, max_length=64)
+    replan_iterations: int = Field(40, ge=1, le=100_000)
+    pheromone_strategy: str = Field("keep", description="keep, eta, restart or cold")
+    sensor_range_km: float | None = Field(None, gt=0)
+    reaction_s: float = Field(0.1, ge=0)
+    certify: bool = False
+
+
 def _bad(e: Exception, status: int = 400) -> HTTPException:
     """An HTTP error carrying the core's message and, when it has them, its field and line: the
     body is ``{"detail": {"message": ..., "field": ..., "line": ...}}``."""
@@ -155,10 +193,10 @@ def create_app(config: ServeConfig | None = None) -> Guard:
     app.state.config = config
     web = resources.files("antroute") / "web"
 
-    def plan_request(body: PlanBody) -> PlanRequest:
+    def checked_scenario(value: str | dict[str, Any]) -> _core.Scenario:
+        """The scenario of a request, within the server's --max-cells (400 otherwise)."""
         try:
-            scenario = read_scenario(body.scenario)
-            resolved = api.resolve_parameters(body.planner, **body.parameters)
+            scenario = read_scenario(value)
         except ValueError as e:
             raise _bad(e) from None
         definition = json.loads(scenario.to_json())
@@ -174,6 +212,9 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                     "line": None,
                 },
             )
+        return scenario
+
+    def check_walks(resolved: dict[str, Any]) -> None:
         walks = resolved.get("ants", 1) * resolved.get("iterations", 1)
         if "ants" in resolved and walks > config.max_walks:
             raise HTTPException(
@@ -185,6 +226,14 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                     "line": None,
                 },
             )
+
+    def plan_request(body: PlanBody, scenario: _core.Scenario | None = None) -> PlanRequest:
+        scenario = scenario or checked_scenario(body.scenario)
+        try:
+            resolved = api.resolve_parameters(body.planner, **body.parameters)
+        except ValueError as e:
+            raise _bad(e) from None
+        check_walks(resolved)
         return PlanRequest(
             scenario,
             body.planner,
@@ -195,8 +244,11 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             resolved.get("iterations"),
         )
 
-    def admit(request: PlanRequest) -> Run:
-        run = runs.start(request)
+    def admit(request: PlanRequest, room: int = 1) -> Run:
+        """Start a run (429 when the server has no room for ``room`` more)."""
+        run = None
+        if runs.active() + room <= config.max_runs + config.max_queued:
+            run = runs.start(request)
         if run is None:
             raise HTTPException(
                 429,
@@ -238,6 +290,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                 "variant": _core.VARIANTS,
                 "pheromone": _core.PHEROMONES,
                 "radar": _core.RADAR_MODES,
+                "walk": _core.WALKS,
             },
             "limits": {
                 "max_cells": config.max_cells,
@@ -278,16 +331,177 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             "toml": scenario.to_toml(),
         }
 
+    async def outcomes(started: list[Run], request: Request) -> list[tuple[str, Any]]:
+        """Wait for runs read by this request; a client that goes away stops them all."""
+        for run in started:
+            run.reader = True
+        pending = {run.done for run in started}
+        while pending:
+            _, pending = await asyncio.wait(pending, timeout=0.25)
+            if pending and await request.is_disconnected():
+                for run in started:
+                    run.stop.set()  # the client went away: stop the engine
+        for run in started:
+            runs.forget(run)
+        return [run.done.result() for run in started]
+
     @app.post("/api/plan", summary="Plan and answer the result JSON of `antroute plan --json`")
     async def plan(body: PlanBody, request: Request) -> JSONResponse:
-        run = admit(plan_request(body))
-        run.reader = True
-        while not run.done.done():
-            await asyncio.wait({run.done}, timeout=0.25)
-            if not run.done.done() and await request.is_disconnected():
-                run.stop.set()  # the client went away: stop the engine
-        runs.forget(run)
-        kind, data = run.done.result()
+        [(kind, data)] = await outcomes([admit(plan_request(body))], request)
+        if kind == "error":
+            raise HTTPException(400, data)
+        return JSONResponse(data)
+
+    @app.post(
+        "/api/compare",
+        summary="Plan with several planners at once (as `antroute compare`): the table, the runs",
+    )
+    async def compare(body: CompareBody, request: Request) -> dict[str, Any]:
+        from antroute.compare import STOCHASTIC, Comparison, PlannerSummary, table_rows
+
+        scenario = checked_scenario(body.scenario)
+        twice = sorted({name for name in body.planners if body.planners.count(name) > 1})
+        if twice:
+            raise HTTPException(
+                400,
+                {"message": f"planners: {', '.join(twice)}: given twice", "field": "planners"},
+            )
+        unknown = set(body.parameters) - set(body.planners)
+        if unknown:
+            raise HTTPException(
+                400,
+                {
+                    "message": f"parameters: {', '.join(sorted(unknown))}: not among the "
+                    f"planners compared ({', '.join(body.planners)})",
+                    "field": "parameters",
+                },
+            )
+        requests = [
+            plan_request(
+                PlanBody(
+                    scenario=body.scenario,
+                    planner=name,
+                    seed=seed,
+                    parameters=body.parameters.get(name, {}),
+                    certify=True,
+                ),
+                scenario,
+            )
+            for name in body.planners
+            for seed in range(body.seeds if name in STOCHASTIC else 1)
+        ]
+        # every run at once, as the server's --max-runs allows (the rest queue): all or none
+        most = config.max_runs + config.max_queued
+        if len(requests) > most:
+            raise HTTPException(
+                400,
+                {
+                    "message": f"seeds: {len(requests)} runs compared; this server takes at "
+                    f"most {most} at once (--max-runs + --max-queued)",
+                    "field": "seeds",
+                },
+            )
+        started = [admit(requests[0], room=len(requests))]
+        try:
+            started += [admit(q) for q in requests[1:]]
+        except HTTPException:  # another client took the room meanwhile: none of them runs
+            for run in started:
+                _abandon(runs, run)
+            raise
+        done = await outcomes(started, request)
+        summaries = {name: PlannerSummary(name) for name in body.planners}
+        for q, (kind, data) in zip(requests, done, strict=True):
+            if kind == "error":
+                raise HTTPException(400, {**data, "message": f"{q.planner}: {data['message']}"})
+            summaries[q.planner].runs.append(api.PlanResult(data, None, scenario))
+        last = summaries[body.planners[-1]].runs[-1]
+        optimum = last.optimal_length_km
+        status = last.optimal_status or ("found" if optimum is not None else "no_path")
+        comparison = Comparison(scenario, optimum, list(summaries.values()), status)
+        columns, rows = table_rows(comparison)
+        out = comparison.to_dict()
+        out["heading"] = comparison.heading()
+        out["table"] = {"columns": columns, "rows": rows}
+        out["routes"] = [
+            {
+                "planner": s.planner,
+                "seed": r.seed,
+                "waypoints": r.waypoints,
+                "feasible": r.feasible,
+            }
+            for s in comparison.summaries
+            if (r := s.representative()) is not None
+        ]
+        return out
+
+    @app.post(
+        "/api/terrain",
+        summary="A terrain scenario's hillshade and, for a result, its route's vertical profile",
+    )
+    async def terrain(body: TerrainBody) -> dict[str, Any]:
+        from antroute.serve.terrain import hillshade, route_profile
+
+        scenario = checked_scenario(body.scenario)
+        if scenario.ground_heights() is None:
+            raise HTTPException(
+                400,
+                {
+                    "message": f"{SCENARIO_SOURCE}: terrain: the scenario has no [terrain] "
+                    "(the presets terrain-valley-radar, terrain-ridge, terrain-jacksboro have)",
+                    "field": "terrain",
+                },
+            )
+        columns, rows = json.loads(scenario.to_json())["map"]["cells"]
+        work = [lambda: hillshade(scenario) if body.hillshade else None]
+        work.append(lambda: route_profile(scenario, body.result) if body.result else None)
+        shade, profile = await asyncio.gather(*(asyncio.to_thread(w) for w in work))
+        return {"columns": columns, "rows": rows, "hillshade": shade, "profile": profile}
+
+    @app.post("/api/fly", summary="Fly the route with pop-up threats, as `antroute fly --json`")
+    async def fly(body: FlyBody, request: Request) -> JSONResponse:
+        from antroute.flight import fly as fly_route
+
+        scenario = checked_scenario(body.scenario)
+        parameters = dict(body.parameters)
+        if body.planner == "aco":
+            try:
+                resolved = api.resolve_parameters("aco", **parameters)
+            except ValueError as e:
+                raise _bad(e) from None
+            # a replan walks as many ants for replan_iterations
+            most = max(resolved["iterations"], body.replan_iterations)
+            check_walks({**resolved, "iterations": most})
+            # the colony's plan before take-off ends at the server's limit as at its own
+            own = parameters.get("time_limit_s")
+            limit = config.time_limit_s
+            parameters["time_limit_s"] = limit if own is None else min(own, limit)
+        pop_ups = [
+            {"at_km": p.at_km, "radar": {"center": p.center, "radius": p.radius}}
+            for p in body.pop_ups
+        ]
+        options = {
+            "replan_iterations": body.replan_iterations,
+            "pheromone_strategy": body.pheromone_strategy,
+            "sensor_range_km": body.sensor_range_km,
+            "reaction_s": body.reaction_s,
+            "certify": body.certify,
+            **parameters,
+        }
+
+        def job(run: Run, deadline: float) -> tuple[str, Any]:
+            def stop() -> bool:
+                return run.stop.is_set() or time.monotonic() > deadline
+
+            try:
+                out = fly_route(
+                    scenario, pop_ups, planner=body.planner, seed=body.seed, stop=stop, **options
+                )
+            except (ValueError, TypeError) as e:
+                return "error", {"message": str(e), "field": getattr(e, "field", None)}
+            return "result", out
+
+        q = PlanRequest(scenario, body.planner, body.seed, body.parameters, job=job)
+        [(kind, data)] = await outcomes([admit(q)], request)
         if kind == "error":
             raise HTTPException(400, data)
         return JSONResponse(data)

@@ -8,6 +8,7 @@ const MAX_HISTORY = 20000;
 const $ = (id) => document.getElementById(id);
 const COLOURS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f", "#4e342e"];
 const FINAL = "#ff00c8";
+const FLYABLE = "#00c853";
 
 const state = {
   scenario: null, // the scenario's JSON object (Scenario.to_json's keys)
@@ -18,6 +19,10 @@ const state = {
   valid: false,
 };
 window.antroute = state; // for the browser tests and the curious
+
+// what terrain.js and fly.js add to the page: layers drawn under the threats and over the
+// routes, handlers of a changed scenario and of a result, and map modes of their own
+const hooks = { under: [], over: [], changed: [], result: [], modes: {} };
 
 // ---- the API -------------------------------------------------------------------------------
 async function call(method, path, body) {
@@ -69,6 +74,7 @@ let validating = 0;
 async function changed() {
   fillFields();
   draw();
+  hooks.changed.forEach((h) => h(state.scenario));
   const mine = ++validating;
   try {
     const v = await call("POST", "/api/validate", { scenario: state.scenario });
@@ -166,6 +172,7 @@ function draw() {
   ctx.fillStyle = "#fafafa";
   const [ax, ay] = toCanvas(f.x0, f.y0 + f.rows), [bx, by] = toCanvas(f.x0 + f.cols, f.y0);
   ctx.fillRect(ax, ay, bx - ax, by - ay);
+  hooks.under.forEach((h) => h(ax, ay, bx, by));
   drawPheromone(f);
   drawAxes(f, ax, ay, bx, by);
   (s.no_fly || []).forEach((z, i) => {
@@ -175,6 +182,8 @@ function draw() {
     ctx.fillStyle = "rgba(183, 28, 28, 0.25)"; ctx.fill();
     ctx.strokeStyle = isSelected("zone", i) ? "#000" : "#b71c1c"; ctx.lineWidth = isSelected("zone", i) ? 2.5 : 1.5; ctx.stroke();
     z.polygon.forEach(([x, y]) => dot(x, y, 3, "#b71c1c"));
+    // QGroundControl's mid-edge handles: press one to add a vertex there (and drag it)
+    if (state.mode === "move") midpoints(z.polygon).forEach(([x, y]) => handle(x, y));
   });
   (s.radar || []).forEach((r, i) => {
     const [cx, cy] = toCanvas(r.center[0], r.center[1]);
@@ -188,13 +197,15 @@ function draw() {
     state.zone.forEach(([x, y], k) => { const [px, py] = toCanvas(x, y); k ? ctx.lineTo(px, py) : ctx.moveTo(px, py); });
     ctx.strokeStyle = "#b71c1c"; ctx.setLineDash([4, 3]); ctx.stroke(); ctx.setLineDash([]);
   }
-  state.compared.forEach((c, i) => c.result.waypoints && line(c.result.waypoints, COLOURS[i % COLOURS.length], 2.2));
+  state.compared.forEach((c) => c.result.waypoints && line(c.result.waypoints, c.colour, 2.2));
   const live = state.live;
   if (live && !state.result) {
     if (live.route) line(live.route, "#90a4ae", 1.5);
     if (live.best_route) line(live.best_route, "#2e7d32", 2.5);
   }
   if (state.result && state.result.status === "found") line(state.result.waypoints, FINAL, 3.5);
+  if (state.result && state.result.trajectory) line(state.result.trajectory.points, FLYABLE, 2);
+  hooks.over.forEach((h) => h());
   marker(s.start, "#1b5e20", "S");
   marker(s.target, "#0d47a1", "T");
 }
@@ -240,6 +251,20 @@ function dot(x, y, r, colour) {
   ctx.beginPath(); ctx.arc(px, py, r, 0, 2 * Math.PI); ctx.fillStyle = colour; ctx.fill();
 }
 
+// the midpoint of each edge of a polygon, edge k running from vertex k to vertex k + 1
+function midpoints(poly) {
+  return poly.map((a, k) => { const b = poly[(k + 1) % poly.length]; return [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2]; });
+}
+state.midpoints = midpoints;
+
+function handle(x, y) {
+  const [px, py] = toCanvas(x, y);
+  ctx.beginPath(); ctx.arc(px, py, 4, 0, 2 * Math.PI);
+  ctx.fillStyle = "rgba(255, 255, 255, 0.85)"; ctx.fill();
+  ctx.strokeStyle = "#b71c1c"; ctx.lineWidth = 1.2; ctx.stroke();
+  ctx.beginPath(); ctx.moveTo(px - 2.5, py); ctx.lineTo(px + 2.5, py); ctx.moveTo(px, py - 2.5); ctx.lineTo(px, py + 2.5); ctx.stroke();
+}
+
 function marker(p, colour, label) {
   const [px, py] = toCanvas(p[0], p[1]);
   ctx.beginPath(); ctx.arc(px, py, 7, 0, 2 * Math.PI); ctx.fillStyle = colour; ctx.fill();
@@ -257,6 +282,10 @@ function hit(px, py) {
   for (let i = (s.no_fly || []).length - 1; i >= 0; i--) {
     const k = s.no_fly[i].polygon.findIndex((v) => near(v, 7));
     if (k >= 0) return { kind: "vertex", index: i, vertex: k };
+  }
+  for (let i = (s.no_fly || []).length - 1; i >= 0; i--) {
+    const k = midpoints(s.no_fly[i].polygon).findIndex((m) => near(m, 6));
+    if (k >= 0) return { kind: "midpoint", index: i, edge: k };
   }
   for (let i = (s.radar || []).length - 1; i >= 0; i--) {
     const r = s.radar[i];
@@ -292,6 +321,7 @@ canvas.addEventListener("mousedown", (e) => {
   if (!state.scenario) return;
   const [px, py] = pointer(e);
   const [x, y] = toCells(px, py);
+  if (hooks.modes[state.mode]) { hooks.modes[state.mode](x, y); return; }
   if (state.mode === "radar") {
     edit((s) => { (s.radar = s.radar || []).push({ center: [round(x), round(y)], radius: 3 }); });
     state.selected = { kind: "radar", index: state.scenario.radar.length - 1 };
@@ -306,8 +336,15 @@ canvas.addEventListener("mousedown", (e) => {
   }
   const h = hit(px, py);
   state.selected = h && ["radar", "edge"].includes(h.kind) ? { kind: "radar", index: h.index }
-    : h && ["zone", "vertex"].includes(h.kind) ? { kind: "zone", index: h.index } : null;
-  if (h && h.kind !== "zone") {
+    : h && ["zone", "vertex", "midpoint"].includes(h.kind) ? { kind: "zone", index: h.index } : null;
+  if (h && h.kind === "midpoint") {
+    // the new vertex goes between the edge's ends and is dragged from there; pressing the
+    // handle is already an edit, so that a click alone adds the vertex (one step to undo)
+    const before = copy(state.scenario), poly = state.scenario.no_fly[h.index].polygon;
+    const [mx, my] = midpoints(poly)[h.edge];
+    poly.splice(h.edge + 1, 0, [round(mx), round(my)]);
+    state.drag = { kind: "vertex", index: h.index, vertex: h.edge + 1, before, moved: true };
+  } else if (h && h.kind !== "zone") {
     state.drag = { ...h, before: copy(state.scenario), moved: false };
   }
   draw();
@@ -406,12 +443,12 @@ async function startRun() {
   stopDisplay();
   state.result = null; state.live = null; state.history = []; state.frames = []; state.compared = [];
   $("parameter-error").textContent = "";
-  setStats({ status: "starting" });
+  setStats({ status: "starting", trajectory: "-" });
   let run;
   try {
     run = await call("POST", "/api/runs", {
       scenario: state.scenario, planner: $("planner").value,
-      seed: Number($("seed").value || 0), parameters: parameters(),
+      seed: Number($("seed").value || 0), parameters: parameters(), trajectory: $("trajectory").checked,
     });
   } catch (e) {
     $("parameter-error").textContent = e.message;
@@ -462,9 +499,12 @@ function show(f) {
       steps: r.steps_total == null ? "-" : r.steps_total.toLocaleString(),
       time: r.elapsed_ms.toFixed(1) + " ms",
       status: (r.feasible ? "feasible" : "NOT feasible") + (r.termination ? ", " + r.termination : ""),
+      trajectory: r.trajectory ? `${r.trajectory_length_km.toFixed(2)} km (${r.trajectory.source})` +
+        (r.bound_length_km == null ? "" : `, bound ${r.bound_length_km.toFixed(2)} km`) : "-",
     });
     if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
     draw(); chart(); fillExports();
+    hooks.result.forEach((h) => h(r));
     return;
   }
   const keep = state.live && state.live.pheromone;
@@ -545,39 +585,6 @@ function chart() {
   g.fillStyle = "#1565c0"; g.fillText("best", 40, 12); g.fillStyle = "#90a4ae"; g.fillText("mean", 70, 12); g.fillStyle = "#2e7d32"; g.fillText("best so far", 104, 12);
 }
 
-// ---- compare --------------------------------------------------------------------------------
-async function compare() {
-  stopDisplay();
-  state.live = null; state.result = null; state.compared = [];
-  const names = [...document.querySelectorAll("#compare-planners input:checked")].map((i) => i.value);
-  const body = $("compare-table").tBodies[0];
-  body.innerHTML = "";
-  $("compare").disabled = true;
-  for (const name of names) {
-    try {
-      const r = await call("POST", "/api/plan", { scenario: state.scenario, planner: name, seed: Number($("seed").value || 0), certify: true });
-      state.compared.push({ planner: name, result: r });
-    } catch (e) {
-      state.compared.push({ planner: name, result: {}, error: e.message });
-    }
-    draw(); table();
-  }
-  $("compare").disabled = false;
-}
-
-function table() {
-  const body = $("compare-table").tBodies[0];
-  body.innerHTML = state.compared.map((c, i) => {
-    const r = c.result;
-    if (c.error) return `<tr><td>${c.planner}</td><td colspan="5" class="error">${c.error}</td></tr>`;
-    const v = (r.threat_violations || 0) + (r.turn_violations || 0) + (r.no_fly_violations || 0);
-    const f = (x, d) => (x == null ? "-" : x.toFixed(d));
-    return `<tr style="color:${COLOURS[i % COLOURS.length]}"><td>${c.planner}</td><td>${f(r.length_km, 2)}</td>` +
-      `<td>${r.optimality_gap == null ? "-" : (100 * r.optimality_gap).toFixed(2)}</td><td>${f(r.max_turn_deg, 1)}</td>` +
-      `<td>${r.status === "found" ? v : "no_path"}</td><td>${f(r.elapsed_ms, 1)}</td></tr>`;
-  }).join("");
-}
-
 // ---- export ----------------------------------------------------------------------------------
 const EXPORT_NAMES = { "qgc-plan": "QGC .plan", wpl: "WPL", kml: "KML", geojson: "GeoJSON", csv: "CSV", json: "result JSON" };
 
@@ -648,7 +655,6 @@ async function main() {
   $("undo").onclick = undo; $("redo").onclick = redo;
   $("planner").onchange = fillParameters;
   $("run").onclick = startRun; $("stop").onclick = stopRun;
-  $("compare").onclick = compare;
   $("delete").onclick = deleteSelected;
   $("speed").oninput = () => { const v = Number($("speed").value); $("speed-shown").textContent = v >= 60 ? "live" : `${v} frames/s`; };
   $("exports").onclick = (e) => e.target.dataset.export && download(e.target.dataset.export);
@@ -663,4 +669,5 @@ async function main() {
   document.body.dataset.ready = "1";
 }
 
-main().catch((e) => say("could not start: " + e.message));
+// once every script of the page has run (compare.js, terrain.js and fly.js add to this one)
+document.addEventListener("DOMContentLoaded", () => main().catch((e) => say("could not start: " + e.message)));
