@@ -55,6 +55,10 @@ class Scenario:
     @property
     def r_min_km(self) -> float: ...
     @property
+    def r_min_paper_km(self) -> float: ...
+    @property
+    def r_min_level_km(self) -> float: ...
+    @property
     def warnings(self) -> list[str]: ...
     @property
     def source(self) -> str:
@@ -67,6 +71,7 @@ class Scenario:
         radius: float,
         name: str | None = None,
         height_m: float | None = None,
+        margin_km: float | None = None,
     ) -> Scenario:
         """A new scenario with a radar added (as the last), validated as the loader does
         (ScenarioError naming ``radar[i]``); it shares this scenario's world, changed in the
@@ -74,7 +79,12 @@ class Scenario:
         above the ground) needs ``[terrain]``."""
     def without_radar(self, index: int) -> Scenario:
         """A new scenario without radar ``index`` (the others keep their order)."""
-    def with_no_fly(self, polygon: Sequence[Sequence[float]], name: str | None = None) -> Scenario:
+    def with_no_fly(
+        self,
+        polygon: Sequence[Sequence[float]],
+        name: str | None = None,
+        margin_km: float | None = None,
+    ) -> Scenario:
         """A new scenario with a no-fly zone added (as the last), validated as the loader does
         (ScenarioError naming ``no_fly[i]``); it shares this scenario's world."""
     def without_no_fly(self, index: int) -> Scenario:

@@ -266,6 +266,20 @@ def waypoint_indices_3d(
     return keep
 
 
+def margin_text(definition: dict[str, Any]) -> str:
+    """The safety margin the route was checked with, as every exported mission states it:
+    ``threat.margin_km`` and each radar's or zone's own ``margin_km``."""
+    default = definition.get("threat", {}).get("margin_km", 0.0)
+    own = [
+        f"{kind}[{i}] {item['margin_km']:g} km"
+        for kind in ("radar", "no_fly")
+        for i, item in enumerate(definition.get(kind, []))
+        if item.get("margin_km") is not None
+    ]
+    text = f"safety margin {default:g} km outside every radar area and no-fly zone"
+    return text + (f" ({', '.join(own)})" if own else "")
+
+
 def _refuse(source: str, violations: list[str]) -> None:
     more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
     raise ExportError(
@@ -405,7 +419,8 @@ def prepare(
     else:
         more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
         verdict = f"NOT FEASIBLE, exported with --allow-infeasible: {violations[0]}{more}"
-    note = f"antroute: {definition['name']} ({planner}), {what}; {verdict}"
+    margin = margin_text(definition)
+    note = f"antroute: {definition['name']} ({planner}), {what}; {margin}; {verdict}"
     mission = Mission(
         scenario=definition, planner=planner, path=path, points=points,
         length_km=exported["length_km"], feasible=feasible, violations=violations,

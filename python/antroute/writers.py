@@ -160,6 +160,12 @@ def to_wpl(m: Mission) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _margin_km(s: dict[str, Any], item: dict[str, Any]) -> float:
+    """The safety margin kept outside a radar area or zone: its own or ``threat.margin_km``."""
+    own = item.get("margin_km")
+    return float(own if own is not None else s.get("threat", {}).get("margin_km", 0.0))
+
+
 def _features(m: Mission, frame: GeoFrame) -> list[dict]:
     s = m.scenario
     route = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in m.line)]
@@ -183,12 +189,14 @@ def _features(m: Mission, frame: GeoFrame) -> list[dict]:
         # RFC 7946: exterior rings counter-clockwise (the circle is drawn so)
         feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
                       "properties": {"kind": "radar", "index": i,
-                                     "radius_km": rd["radius"] * frame.cell_km}})  # fmt: skip
+                                     "radius_km": rd["radius"] * frame.cell_km,
+                                     "margin_km": _margin_km(s, rd)}})  # fmt: skip
     for i, z in enumerate(s.get("no_fly", [])):
         ring = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in z["polygon"])]
         ring.append(ring[0])
         feats.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
-                      "properties": {"kind": "no_fly", "index": i}})  # fmt: skip
+                      "properties": {"kind": "no_fly", "index": i,
+                                     "margin_km": _margin_km(s, z)}})  # fmt: skip
     for z in _raster_zones(s):
         ring = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in z["polygon"])]
         ring.append(ring[0])

@@ -17,6 +17,7 @@ fn main() {
         radius: 12.0,
         name: None,
         height_m: None,
+        margin_km: None,
     };
     let mut updated = scenario.clone();
     updated.add_radar(radar.clone()).expect("a valid radar");

@@ -86,6 +86,7 @@ fn generate_with(size: u32, threats: (usize, usize), seed: u64, terrain: bool) -
                     radius: radius.max(0.5),
                     name: None,
                     height_m: terrain.then(|| (10.0 + 20.0 * rng.random::<f64>()).round()),
+                    margin_km: None,
                 }
             })
             .collect();
@@ -112,7 +113,7 @@ fn generate_with(size: u32, threats: (usize, usize), seed: u64, terrain: bool) -
         let uav = if terrain {
             UavSpec {
                 speed_kmh: 540.0,
-                max_load_factor: 4.0,
+                max_load_factor: Some(4.0),
                 min_clearance_m: Some(100.0),
                 climb_angle_deg: Some(10.0),
                 altitude_step_m: Some(100.0),

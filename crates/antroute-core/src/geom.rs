@@ -152,6 +152,48 @@ pub fn segment_touches_polygon(a: Point, b: Point, polygon: &[Point]) -> bool {
     (0..n).any(|i| segments_touch(a, b, polygon[i], polygon[(i + 1) % n]))
 }
 
+/// Distance between the closed segments `a`-`b` and `c`-`d` (0 when they touch): the least of
+/// the four end-to-segment distances, which is the distance of two segments that do not cross.
+///
+/// ```
+/// use antroute_core::geom::{Point, segment_segment_dist};
+/// let p = Point::new;
+/// assert_eq!(segment_segment_dist(p(0.0, 0.0), p(2.0, 0.0), p(1.0, 3.0), p(5.0, 3.0)), 3.0);
+/// assert_eq!(segment_segment_dist(p(0.0, 0.0), p(2.0, 2.0), p(0.0, 2.0), p(2.0, 0.0)), 0.0);
+/// ```
+pub fn segment_segment_dist(a: Point, b: Point, c: Point, d: Point) -> f64 {
+    if segments_touch(a, b, c, d) {
+        return 0.0;
+    }
+    segment_point_dist2(a, b, c)
+        .min(segment_point_dist2(a, b, d))
+        .min(segment_point_dist2(c, d, a))
+        .min(segment_point_dist2(c, d, b))
+        .sqrt()
+}
+
+/// Distance from the closed segment `a`-`b` to the closed polygon (0 when it touches or lies
+/// inside it): the least distance to any edge, exactly, with no buffering of the polygon.
+///
+/// ```
+/// use antroute_core::geom::{Point, segment_polygon_dist};
+/// let p = Point::new;
+/// let square = [p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)];
+/// assert_eq!(segment_polygon_dist(p(-1.0, 3.0), p(2.0, 3.0), &square), 2.0);
+/// assert_eq!(segment_polygon_dist(p(0.2, 0.2), p(0.8, 0.8), &square), 0.0);
+/// // past a corner the distance is to the vertex
+/// assert!((segment_polygon_dist(p(2.0, 2.0), p(3.0, 3.0), &square) - 2f64.sqrt()).abs() < 1e-15);
+/// ```
+pub fn segment_polygon_dist(a: Point, b: Point, polygon: &[Point]) -> f64 {
+    if segment_touches_polygon(a, b, polygon) {
+        return 0.0;
+    }
+    let n = polygon.len();
+    (0..n)
+        .map(|k| segment_segment_dist(a, b, polygon[k], polygon[(k + 1) % n]))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// True if the closed segment `a`-`b` shares a point with the closed box [x0, y0, x1, y1]: their
 /// bounds overlap and the box's corners do not all lie strictly on one side of the segment's line
 /// (the separating axes of a segment and a box). Exact for half-integer corners and integer ends.

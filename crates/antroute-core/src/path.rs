@@ -271,6 +271,11 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
     }
     // radar areas and no-fly zones, leg by leg
     let zones: Vec<Vec<Point>> = scenario.no_fly.iter().map(|z| z.points()).collect();
+    let zone_margins: Vec<f64> = scenario
+        .no_fly
+        .iter()
+        .map(|z| scenario.zone_margin_cells(z))
+        .collect();
     let (mut threat_violations, mut no_fly_violations) = (0, 0);
     for (leg, &(a, b)) in segments.iter().enumerate() {
         let mut entered = false;
@@ -279,18 +284,32 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
                 entered = true;
                 let d = geom::segment_point_dist2(a, b, r.center).sqrt();
                 let depth = (r.radius - d).max(0.0) * km;
-                let message = format!(
-                    "{} enters radar {k} (radius {} km) by {} km",
-                    legs_text(leg),
-                    shown(r.radius * km),
-                    shown(depth)
-                );
+                let area = r.radius - r.margin;
+                let message = if r.margin > 0.0 && d >= area {
+                    format!(
+                        "{} passes {} km from radar {k} (radius {} km), inside its {} km margin",
+                        legs_text(leg),
+                        shown((d - area) * km),
+                        shown(area * km),
+                        shown(r.margin * km)
+                    )
+                } else {
+                    format!(
+                        "{} enters radar {k} (radius {} km) by {} km",
+                        legs_text(leg),
+                        shown(area * km),
+                        shown((area - d).max(0.0) * km)
+                    )
+                };
                 push(Constraint::Radar, Some(leg), None, Some(k), depth, message);
             }
         }
         threat_violations += usize::from(entered);
         let mut touched = false;
         for (k, z) in zones.iter().enumerate() {
+            // a margin m keeps the leg at least m from the zone, decided exactly on the distance
+            // from the leg to the zone's edges (no buffered polygon)
+            let m = zone_margins[k];
             if geom::segment_touches_polygon(a, b, z) {
                 touched = true;
                 let inside = length_inside(a, b, z) * km;
@@ -304,6 +323,25 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
                     format!("{} touches no-fly zone {k}", legs_text(leg))
                 };
                 push(Constraint::NoFly, Some(leg), None, Some(k), inside, message);
+            } else if m > 0.0 {
+                let d = geom::segment_polygon_dist(a, b, z);
+                if d < m {
+                    touched = true;
+                    let message = format!(
+                        "{} passes {} km from no-fly zone {k}, inside its {} km margin",
+                        legs_text(leg),
+                        shown(d * km),
+                        shown(m * km)
+                    );
+                    push(
+                        Constraint::NoFly,
+                        Some(leg),
+                        None,
+                        Some(k),
+                        (m - d) * km,
+                        message,
+                    );
+                }
             }
         }
         // the closed square of every blocked cell, tested on the leg itself

@@ -14,8 +14,10 @@ pub mod headings;
 mod heights;
 mod input;
 mod load;
+mod margin;
 mod obstacles;
 mod pair;
+mod turn;
 mod update;
 mod validate;
 mod validate_3d;
@@ -23,7 +25,9 @@ mod validate_3d;
 pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
+pub use margin::MAX_MARGIN_KM;
 pub use obstacles::{Bitmap, MAX_BLOCKED_VALUES, MAX_OBSTACLE_LAYERS, ObstacleSpec};
+pub use turn::{DEFAULT_LOAD_FACTOR, MAX_BANK_DEG, PAPER_WARNING_BELOW_LOAD_FACTOR, TurnModel};
 pub use validate::{
     CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
     RADIUS_RANGE, SPEED_KMH_RANGE,
@@ -177,14 +181,23 @@ impl MapSpec {
     }
 }
 
-/// The aircraft: speed and load factor give the minimum turning radius (eq. 3); the lattice and turn limit.
+/// The aircraft: speed and load factor (or bank angle) give the minimum turning radius (eq. 3,
+/// or a level turn's, see `turn`); the lattice and turn limit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UavSpec {
     #[serde(default = "default_speed")]
     pub speed_kmh: f64,
-    #[serde(default = "default_load_factor")]
-    pub max_load_factor: f64,
+    /// The maximum load factor n, g (default [`DEFAULT_LOAD_FACTOR`] when `max_bank_deg` is not
+    /// given either); read it with [`UavSpec::load_factor`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_load_factor: Option<f64>,
+    /// The steepest bank, degrees, as the alternative to `max_load_factor`: R = v^2 / (g tan(bank)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_bank_deg: Option<f64>,
+    /// `"paper"` (eq. 3) or `"level"` (a level coordinated turn); see [`UavSpec::turn_model`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turn_model: Option<TurnModel>,
     #[serde(default = "default_turn_limit")]
     pub turn_limit_deg: f64,
     #[serde(default = "default_headings")]
@@ -261,9 +274,6 @@ pub const DEFAULT_RADAR_HEIGHT_M: f64 = 10.0;
 fn default_speed() -> f64 {
     3600.0
 }
-fn default_load_factor() -> f64 {
-    15.0
-}
 fn default_turn_limit() -> f64 {
     30.0
 }
@@ -275,7 +285,9 @@ impl Default for UavSpec {
     fn default() -> Self {
         UavSpec {
             speed_kmh: default_speed(),
-            max_load_factor: default_load_factor(),
+            max_load_factor: None,
+            max_bank_deg: None,
+            turn_model: None,
             turn_limit_deg: default_turn_limit(),
             headings: default_headings(),
             start_heading_deg: None,
@@ -304,12 +316,6 @@ impl UavSpec {
         } else {
             true
         }
-    }
-
-    /// Minimum turning radius in km, R_min = v^2 / (n_max g) (eq. 3).
-    pub fn r_min_km(&self) -> f64 {
-        let v = self.speed_kmh / 3.6;
-        v * v / (self.max_load_factor * STANDARD_GRAVITY) / 1000.0
     }
 
     /// The least height above ground, m: `min_clearance_m` or its default.
@@ -361,6 +367,10 @@ pub struct ThreatModel {
     pub combine: Combine,
     #[serde(default = "default_detection_at_radius")]
     pub detection_at_radius: f64,
+    /// The safety margin kept outside every radar area and no-fly zone, km (default 0, the
+    /// paper's); a radar's or zone's own `margin_km` replaces it (see `margin`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub margin_km: f64,
 }
 
 fn default_detection_at_radius() -> f64 {
@@ -372,6 +382,7 @@ impl Default for ThreatModel {
         ThreatModel {
             combine: Combine::Sum,
             detection_at_radius: default_detection_at_radius(),
+            margin_km: 0.0,
         }
     }
 }
@@ -389,6 +400,9 @@ pub struct RadarSpec {
     /// [`DEFAULT_RADAR_HEIGHT_M`]); read it with [`RadarSpec::height_m`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub height_m: Option<f64>,
+    /// The safety margin kept outside this radar's area, km (default `threat.margin_km`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin_km: Option<f64>,
 }
 
 impl RadarSpec {
@@ -399,6 +413,7 @@ impl RadarSpec {
             radius,
             name: None,
             height_m: None,
+            margin_km: None,
         }
     }
 
@@ -473,6 +488,9 @@ pub struct NoFlyZone {
     pub polygon: Vec<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
+    /// The safety margin kept off this zone, km (default `threat.margin_km`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin_km: Option<f64>,
 }
 
 impl NoFlyZone {
@@ -500,6 +518,7 @@ impl Scenario {
     /// Non-fatal remarks on the scenario, such as the paper's grid-size rule (cell >= R_min / 3).
     pub fn warnings(&self) -> Vec<String> {
         let mut out = self.notes.clone();
+        out.extend(self.uav.turn_model_warning());
         let r_min = self.uav.r_min_km();
         if self.map.cell_km < r_min / 3.0 {
             out.push(format!(

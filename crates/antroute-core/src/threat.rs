@@ -8,18 +8,24 @@ use crate::scenario::{Combine, RadarSpec, Scenario};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Radar {
     pub center: Point,
+    /// The radius no route may enter, cells: the radar area's plus its safety margin
+    /// (`Scenario::radar_area_radius`); the threat itself is `c`'s.
     pub radius: f64,
+    /// The safety margin included in `radius`, cells.
+    pub margin: f64,
     /// C in P = C / d^4, in cells^4.
     pub c: f64,
 }
 
 impl Radar {
-    /// The radar of a scenario's `spec`, with C set so that P is `detection_at_radius` on its
-    /// radius.
-    pub fn of(spec: &RadarSpec, detection_at_radius: f64) -> Radar {
+    /// The radar of `scenario`'s `spec`, with C set so that P is `detection_at_radius` on its
+    /// radius, kept out of by its radius and margin.
+    pub fn of(scenario: &Scenario, spec: &RadarSpec) -> Radar {
+        let detection_at_radius = scenario.threat.detection_at_radius;
         Radar {
             center: Point::new(spec.center[0], spec.center[1]),
-            radius: spec.radius,
+            radius: scenario.radar_area_radius(spec),
+            margin: scenario.radar_area_radius(spec) - spec.radius,
             c: detection_at_radius * spec.radius.powi(4),
         }
     }
@@ -44,8 +50,11 @@ pub struct ThreatField {
 
 impl ThreatField {
     pub fn new(scenario: &Scenario) -> Self {
-        let p_r = scenario.threat.detection_at_radius;
-        let radars = scenario.radars.iter().map(|r| Radar::of(r, p_r)).collect();
+        let radars = scenario
+            .radars
+            .iter()
+            .map(|r| Radar::of(scenario, r))
+            .collect();
         ThreatField {
             radars,
             combine: scenario.threat.combine,
@@ -79,12 +88,12 @@ impl ThreatField {
             .position(|r| geom::segment_enters_circle(a, b, r.center, r.radius))
     }
 
-    /// Smallest distance from the segment to any radar area's edge, in cells (negative inside);
-    /// `None` without radars.
+    /// Smallest distance from the segment to any radar area's edge (the area itself, without
+    /// its margin), in cells (negative inside); `None` without radars.
     pub fn clearance(&self, a: Point, b: Point) -> Option<f64> {
         self.radars
             .iter()
-            .map(|r| geom::segment_point_dist2(a, b, r.center).sqrt() - r.radius)
+            .map(|r| geom::segment_point_dist2(a, b, r.center).sqrt() - (r.radius - r.margin))
             .reduce(f64::min)
     }
 }
@@ -97,6 +106,7 @@ mod tests {
         let r = |x, y| Radar {
             center: Point::new(x, y),
             radius: 3.0,
+            margin: 0.0,
             c: 0.1 * 81.0,
         };
         ThreatField {

@@ -38,7 +38,8 @@ pub struct World {
     pub(crate) scenario: Scenario,
     pub(crate) threats: ThreatField,
     pub(crate) lattice: Lattice,
-    /// The no-fly zones as point lists.
+    /// The no-fly zones as point lists, each followed by its margin's polygons
+    /// (`Scenario::zone_polygons`).
     pub(crate) zones: Vec<Vec<Point>>,
     /// The cells blocked by the obstacle rasters (all layers), if any.
     pub(crate) blocked: Option<Bitmap>,
@@ -196,7 +197,7 @@ impl World {
     fn build(scenario: Scenario, give_up: &dyn Fn() -> bool) -> Option<Self> {
         let threats = ThreatField::new(&scenario);
         let lattice = Lattice::new_within(&scenario, &threats, give_up)?;
-        let zones = scenario.no_fly.iter().map(|z| z.points()).collect();
+        let zones = scenario.all_zone_polygons();
         let blocked = scenario.obstacle_bitmap();
         let version = next_version();
         Some(World {
@@ -250,7 +251,8 @@ impl World {
         &self.lattice
     }
 
-    /// The no-fly zones as point lists, in the scenario's order.
+    /// The polygons every route keeps off: the no-fly zones as point lists, in the scenario's
+    /// order, each followed by the polygons of its margin (`Scenario::zone_polygons`).
     pub fn zones(&self) -> &[Vec<Point>] {
         &self.zones
     }
@@ -385,10 +387,7 @@ impl World {
         let mut next = self.scenario.clone();
         next.add_radar(radar)?;
         check_setup(&next)?;
-        let added = Radar::of(
-            next.radars.last().expect("just added"),
-            next.threat.detection_at_radius,
-        );
+        let added = Radar::of(&next, next.radars.last().expect("just added"));
         self.threats.radars.push(added);
         self.lattice.add_radar(&added);
         if let Some(grid) = self.grid8.get_mut() {
@@ -422,12 +421,13 @@ impl World {
         let mut next = self.scenario.clone();
         next.add_no_fly(zone)?;
         check_setup(&next)?;
-        let points = next.no_fly.last().expect("just added").points();
-        self.lattice.add_zone(&points);
-        if let Some(grid) = self.grid8.get_mut() {
-            grid.add_zone(&points);
+        for points in next.zone_polygons(next.no_fly.last().expect("just added")) {
+            self.lattice.add_zone(&points);
+            if let Some(grid) = self.grid8.get_mut() {
+                grid.add_zone(&points);
+            }
+            self.zones.push(points);
         }
-        self.zones.push(points);
         self.changed(next, Touched::Zones);
         Ok(())
     }
@@ -438,11 +438,14 @@ impl World {
         let mut next = self.scenario.clone();
         let zone = next.remove_no_fly(index)?;
         check_setup(&next)?;
-        let removed = self.zones.remove(index);
+        let removed = self.scenario.zone_polygons(&zone);
+        self.zones = next.all_zone_polygons();
         let blocked = self.blocked.as_ref();
-        self.lattice.remove_zone(&removed, &self.zones, blocked);
-        if let Some(grid) = self.grid8.get_mut() {
-            grid.remove_zone(&removed, &self.zones, blocked);
+        for poly in &removed {
+            self.lattice.remove_zone(poly, &self.zones, blocked);
+            if let Some(grid) = self.grid8.get_mut() {
+                grid.remove_zone(poly, &self.zones, blocked);
+            }
         }
         self.changed(next, Touched::Zones);
         Ok(zone)
@@ -638,6 +641,7 @@ mod tests {
         let zone = NoFlyZone {
             polygon: vec![[6.0, -8.0], [9.0, -8.0], [9.0, -5.0], [6.0, -5.0]],
             name: None,
+            margin_km: None,
         };
         world.add_no_fly(zone).unwrap();
         assert!(world.derived.reachable.iter().all(|r| r.get().is_none()));

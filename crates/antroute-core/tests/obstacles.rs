@@ -215,6 +215,7 @@ fn removing_a_zone_keeps_the_rasters_marks() {
     let zone = antroute_core::scenario::NoFlyZone {
         polygon: vec![[2.0, 5.0], [5.0, 5.0], [5.0, 8.0]],
         name: None,
+        margin_km: None,
     };
     world.add_no_fly(zone).unwrap();
     world.remove_no_fly(0).unwrap();

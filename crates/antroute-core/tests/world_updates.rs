@@ -60,6 +60,7 @@ fn apply(world: &mut World, u: &Update) -> bool {
                 radius: r,
                 name: None,
                 height_m: None,
+                margin_km: None,
             })
             .is_ok(),
         Update::RemoveRadar(i) => world.remove_radar(i).is_ok(),
@@ -70,6 +71,7 @@ fn apply(world: &mut World, u: &Update) -> bool {
                 .add_no_fly(NoFlyZone {
                     polygon,
                     name: None,
+                    margin_km: None,
                 })
                 .is_ok()
         }
@@ -132,6 +134,7 @@ fn an_update_that_breaks_a_rule_is_refused_with_the_loaders_message() {
             radius: -1.0,
             name: None,
             height_m: None,
+            margin_km: None,
         })
         .unwrap_err()
         .to_string();
@@ -162,6 +165,7 @@ fn an_update_that_breaks_a_rule_is_refused_with_the_loaders_message() {
                 [sx - 1.0, sy + 1.0],
             ],
             name: None,
+            margin_km: None,
         })
         .unwrap_err()
         .to_string();
@@ -188,6 +192,7 @@ fn removing_what_was_added_gives_back_the_first_world() {
             radius: 6.0,
             name: Some("new".into()),
             height_m: None,
+            margin_km: None,
         })
         .unwrap();
     assert!(world.lattice().radar_free != free, "the radar blocks moves");

@@ -121,7 +121,7 @@ impl PyScenario {
 
     /// A new scenario with a radar added (as the last), validated as the loader validates a
     /// scenario; it shares this one's world, changed in the radar's region only.
-    #[pyo3(signature = (center, radius, name = None, height_m = None))]
+    #[pyo3(signature = (center, radius, name = None, height_m = None, margin_km = None))]
     fn with_radar(
         &self,
         py: Python<'_>,
@@ -129,12 +129,14 @@ impl PyScenario {
         radius: f64,
         name: Option<String>,
         height_m: Option<f64>,
+        margin_km: Option<f64>,
     ) -> PyResult<Self> {
         let radar = RadarSpec {
             center,
             radius,
             name,
             height_m,
+            margin_km,
         };
         let again = radar.clone();
         self.updated(py, |s| s.add_radar(radar), |w| w.add_radar(again))
@@ -151,14 +153,19 @@ impl PyScenario {
 
     /// A new scenario with a no-fly zone added (as the last), validated as the loader validates
     /// a scenario; it shares this one's world, changed in the zone's region only.
-    #[pyo3(signature = (polygon, name = None))]
+    #[pyo3(signature = (polygon, name = None, margin_km = None))]
     fn with_no_fly(
         &self,
         py: Python<'_>,
         polygon: Vec<[f64; 2]>,
         name: Option<String>,
+        margin_km: Option<f64>,
     ) -> PyResult<Self> {
-        let zone = NoFlyZone { polygon, name };
+        let zone = NoFlyZone {
+            polygon,
+            name,
+            margin_km,
+        };
         let again = zone.clone();
         self.updated(py, |s| s.add_no_fly(zone), |w| w.add_no_fly(again))
     }
@@ -379,6 +386,18 @@ impl PyScenario {
     #[getter]
     fn r_min_km(&self) -> f64 {
         self.inner.uav.r_min_km()
+    }
+
+    /// Eq. (3)'s minimum turning radius, v^2 / (n g), km.
+    #[getter]
+    fn r_min_paper_km(&self) -> f64 {
+        self.inner.uav.r_min_paper_km()
+    }
+
+    /// A level coordinated turn's minimum radius, v^2 / (g sqrt(n^2 - 1)), km.
+    #[getter]
+    fn r_min_level_km(&self) -> f64 {
+        self.inner.uav.r_min_level_km()
     }
 
     #[getter]

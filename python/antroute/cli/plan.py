@@ -224,12 +224,21 @@ def _num(value: float | None, fmt: str, unit: str = "") -> str:
     return "n/a" if value is None else f"{format(value, fmt)}{unit}"
 
 
+def _turn_radii(result: Any) -> str:
+    """The radius the plan used and both models' radii (a result from before the turn models
+    carries only R_min, eq. 3)."""
+    model = getattr(result, "turn_model", None)
+    if model is None:
+        return f"R_min = {_num(result.r_min_km, '.2f')} km (eq. 3)"
+    paper, level = _num(result.r_min_paper_km, ".2f"), _num(result.r_min_level_km, ".2f")
+    if model == "paper":
+        return f"R_min = {paper} km (eq. 3, turn_model = paper; a level turn: {level} km)"
+    return f"R_min = {level} km (level turn, turn_model = level; eq. 3: {paper} km)"
+
+
 def _summary(result: Any) -> str:
     lines = [f"{result.scenario}: planner {result.planner}, seed {result.seed}"]
-    lines.append(
-        f"  R_min = {_num(result.r_min_km, '.2f')} km (eq. 3), "
-        f"turn limit {_num(result.turn_limit_deg, 'g')} deg"
-    )
+    lines.append(f"  {_turn_radii(result)}, turn limit {_num(result.turn_limit_deg, 'g')} deg")
     if result.status == "found":
         verdict = "feasible" if result.feasible else "NOT feasible"
         lines.append(

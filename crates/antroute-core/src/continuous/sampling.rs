@@ -278,6 +278,7 @@ mod tests {
                 radius: c.radius,
                 name: None,
                 height_m: None,
+                margin_km: None,
             })
             .collect();
         let world = World::new(s);

@@ -68,13 +68,17 @@ pub fn check_flown(
                 let r = &radars[i];
                 part(leg, r.from_km, r.until_km).is_some_and(|(a, b)| {
                     let c = Point::new(r.threat.center[0], r.threat.center[1]);
-                    geom::segment_enters_circle(a, b, c, r.threat.radius)
+                    geom::segment_enters_circle(a, b, c, all.radar_area_radius(&r.threat))
                 })
             }
             (Constraint::NoFly, Some(leg), Some(i)) => {
                 let z = &zones[i];
-                part(leg, z.from_km, z.until_km)
-                    .is_some_and(|(a, b)| geom::segment_touches_polygon(a, b, &z.threat.points()))
+                let m = all.zone_margin_cells(&z.threat);
+                part(leg, z.from_km, z.until_km).is_some_and(|(a, b)| {
+                    let pts = z.threat.points();
+                    geom::segment_touches_polygon(a, b, &pts)
+                        || (m > 0.0 && geom::segment_polygon_dist(a, b, &pts) < m)
+                })
             }
             _ => true,
         })

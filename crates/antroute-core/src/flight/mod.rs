@@ -516,13 +516,17 @@ impl Flight {
         match event.change() {
             Change::Radar(r) => {
                 let center = Point::new(r.center[0], r.center[1]);
+                let radius = self.base.radar_area_radius(r);
                 legs.iter()
-                    .any(|&(a, b)| geom::segment_enters_circle(a, b, center, r.radius))
+                    .any(|&(a, b)| geom::segment_enters_circle(a, b, center, radius))
             }
             Change::NoFly(z) => {
                 let pts = z.points();
-                legs.iter()
-                    .any(|&(a, b)| geom::segment_touches_polygon(a, b, &pts))
+                let m = self.base.zone_margin_cells(z);
+                legs.iter().any(|&(a, b)| {
+                    geom::segment_touches_polygon(a, b, &pts)
+                        || (m > 0.0 && geom::segment_polygon_dist(a, b, &pts) < m)
+                })
             }
             Change::RemoveRadar(_) => false,
         }
@@ -540,12 +544,11 @@ impl Flight {
         let (a, b) = (self.route[c - 1], self.route[c]);
         let step = ((b.x - a.x).round() as i32, (b.y - a.y).round() as i32);
         let heading = lattice.dirs.iter().position(|&d| d == step)? as u8;
-        let detection = self.base.threat.detection_at_radius;
         let radars: Vec<Radar> = self
             .radars
             .iter()
             .filter(|k| k.until_km.is_infinite())
-            .map(|k| Radar::of(&k.threat, detection))
+            .map(|k| Radar::of(&self.base, &k.threat))
             .collect();
         let cell = |p: Point| lattice.index([p.x.round() as i64, p.y.round() as i64]);
         let space = exposure::ExposureSpace::new(

@@ -30,7 +30,7 @@ pub fn move_tests(scenario: &Scenario, dirs: usize) -> u64 {
         .radars
         .iter()
         .map(|r| {
-            let (c, rad) = (r.center, r.radius);
+            let (c, rad) = (r.center, scenario.radar_area_radius(r));
             let range = cells_near(
                 cols,
                 rows,
@@ -48,11 +48,10 @@ pub fn move_tests(scenario: &Scenario, dirs: usize) -> u64 {
         })
         .sum();
     let zones: u64 = scenario
-        .no_fly
+        .all_zone_polygons()
         .iter()
-        .map(|z| {
-            let poly = z.points();
-            let (x0, y0, x1, y1) = geom::bounds(&poly);
+        .map(|poly| {
+            let (x0, y0, x1, y1) = geom::bounds(poly);
             let range = cells_near(cols, rows, origin, [x0, y0, x1, y1]);
             let n = poly.len();
             let width = (range.cols.len() + 4) as u64;
@@ -125,8 +124,9 @@ impl Lattice {
         self.reset_moves(&all, true, true);
         // Only cells near a zone or radar can have a move touching it: a move spans at most
         // `REACH` cells along either axis.
-        for zone in &scenario.no_fly {
-            self.clear_zone_moves(&zone.points(), &all, give_up)?;
+        // each zone and the polygons of its margin (`Scenario::zone_polygons`)
+        for poly in scenario.all_zone_polygons() {
+            self.clear_zone_moves(&poly, &all, give_up)?;
         }
         if let Some(blocked) = scenario.obstacle_bitmap() {
             self.clear_blocked_moves(&blocked, &all);

@@ -121,7 +121,15 @@ pub struct PlanResult {
     pub parameters: serde_json::Value,
     /// Planning time inside the engine, ms.
     pub elapsed_ms: f64,
+    /// The minimum turning radius the plan used, km (`r_min_paper_km` or `r_min_level_km`, as
+    /// `turn_model` says).
     pub r_min_km: f64,
+    /// Eq. (3)'s radius, v^2 / (n g), km.
+    pub r_min_paper_km: f64,
+    /// A level coordinated turn's radius, v^2 / (g sqrt(n^2 - 1)), km.
+    pub r_min_level_km: f64,
+    /// Which of the two the plan used.
+    pub turn_model: crate::scenario::TurnModel,
     pub cell_km: f64,
     pub turn_limit_deg: f64,
     pub warnings: Vec<String>,
@@ -336,6 +344,9 @@ pub(super) fn assemble(
         parameters: outcome.parameters,
         elapsed_ms,
         r_min_km: s.uav.r_min_km(),
+        r_min_paper_km: s.uav.r_min_paper_km(),
+        r_min_level_km: s.uav.r_min_level_km(),
+        turn_model: s.uav.turn_model(),
         cell_km: km,
         turn_limit_deg: s.uav.turn_limit_deg,
         warnings: s.warnings(),

@@ -118,14 +118,14 @@ fn a_scenario_without_terrain_writes_none_of_the_new_keys() {
     let s = Scenario::from_toml_str(&text, "s.toml").unwrap();
     let expected_toml = "name = \"t\"\nstart = [-11, -14]\ntarget = [11, 15]\n\n[map]\n\
                          cells = [32, 32]\ncell_km = 3.0\n\n[uav]\nspeed_kmh = 3600.0\n\
-                         max_load_factor = 15.0\nturn_limit_deg = 30.0\nheadings = 16\n\n\
+                         turn_limit_deg = 30.0\nheadings = 16\n\n\
                          [threat]\ncombine = \"sum\"\ndetection_at_radius = 0.1\n\n[[radar]]\n\
                          center = [-4.0, 0.0]\nradius = 3.0\n";
     assert_eq!(s.to_toml(), expected_toml);
     assert_eq!(
         s.to_json(),
         "{\"name\":\"t\",\"start\":[-11,-14],\"target\":[11,15],\"map\":{\"cells\":[32,32],\
-         \"cell_km\":3.0},\"uav\":{\"speed_kmh\":3600.0,\"max_load_factor\":15.0,\
+         \"cell_km\":3.0},\"uav\":{\"speed_kmh\":3600.0,\
          \"turn_limit_deg\":30.0,\"headings\":16},\"threat\":{\"combine\":\"sum\",\
          \"detection_at_radius\":0.1},\"radar\":[{\"center\":[-4.0,0.0],\"radius\":3.0}]}"
     );

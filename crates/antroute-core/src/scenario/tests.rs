@@ -202,6 +202,7 @@ fn the_vertices_of_all_zones_are_bounded() {
             .flat_map(|_| square(0.0))
             .collect(),
         name: None,
+        margin_km: None,
     };
     s.no_fly = vec![zone; MAX_TOTAL_VERTICES / MAX_POLYGON_VERTICES + 1];
     assert_eq!(

@@ -2,8 +2,8 @@
 //! the map's extent in km, C = P_r radius^4, squared distances) finite and every coordinate exact.
 
 use super::{
-    MAX_MAP_CELLS, MAX_MAP_SIDE, MAX_NO_FLY_ZONES, MAX_NOTES, MAX_POLYGON_VERTICES, MAX_RADARS,
-    MAX_TOTAL_VERTICES, Scenario, cell_point,
+    MAX_BANK_DEG, MAX_MAP_CELLS, MAX_MAP_SIDE, MAX_NO_FLY_ZONES, MAX_NOTES, MAX_POLYGON_VERTICES,
+    MAX_RADARS, MAX_TOTAL_VERTICES, Scenario, TurnModel, cell_point,
 };
 use crate::error::{Error, Result, num, pair};
 use crate::geom::{self, Point};
@@ -29,6 +29,65 @@ pub const MIN_DETECTION_AT_RADIUS: f64 = 1e-6;
 pub const MAX_HEADING_DEG: f64 = 360.0;
 
 impl Scenario {
+    /// Checks the keys of the turning radius: `max_load_factor` or `max_bank_deg` (not both), in
+    /// range, and `turn_model`.
+    fn validate_turn(&self, source: &str) -> Result<()> {
+        let err = |field: &str, msg: String| Err(Error::scenario(source, field, msg));
+        let u = &self.uav;
+        if let Some(n) = u.max_load_factor {
+            if u.max_bank_deg.is_some() {
+                return err(
+                    "uav.max_bank_deg",
+                    "give either max_load_factor or max_bank_deg, not both".to_string(),
+                );
+            }
+            if !(n.is_finite() && n > 0.0) {
+                return err(
+                    "uav.max_load_factor",
+                    format!("must be a positive finite load factor, got {}", num(n)),
+                );
+            }
+            let (n_lo, n_hi) = LOAD_FACTOR_RANGE;
+            if !(n > n_lo && n <= n_hi) {
+                let why = if u.turn_model == Some(TurnModel::Level) {
+                    "with turn_model = \"level\" the radius v^2 / (g sqrt(n^2 - 1)) needs n > 1"
+                } else {
+                    "at 1 g a level turn is impossible"
+                };
+                return err(
+                    "uav.max_load_factor",
+                    format!(
+                        "must be more than {} and at most {} g ({why}), got {}",
+                        num(n_lo),
+                        num(n_hi),
+                        num(n)
+                    ),
+                );
+            }
+        }
+        if let Some(bank) = u.max_bank_deg {
+            if !(bank.is_finite() && bank > 0.0 && bank <= MAX_BANK_DEG) {
+                return err(
+                    "uav.max_bank_deg",
+                    format!(
+                        "must be more than 0 and at most {} degrees, got {}",
+                        num(MAX_BANK_DEG),
+                        num(bank)
+                    ),
+                );
+            }
+            if u.turn_model == Some(TurnModel::Paper) {
+                return err(
+                    "uav.turn_model",
+                    "\"paper\" (eq. 3) needs max_load_factor; a bank angle gives the level turn's \
+                     radius v^2 / (g tan(bank)): drop turn_model or set it to \"level\""
+                        .to_string(),
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// Checks every value against its allowed range; `source` names the file in messages.
     pub fn validate(&self, source: &str) -> Result<()> {
         let err = |field: &str, msg: String| Err(Error::scenario(source, field, msg));
@@ -169,25 +228,7 @@ impl Scenario {
             SPEED_KMH_RANGE,
             "km/h",
         )?;
-        let n = u.max_load_factor;
-        if !(n.is_finite() && n > 0.0) {
-            return err(
-                "uav.max_load_factor",
-                format!("must be a positive finite load factor, got {}", num(n)),
-            );
-        }
-        let (n_lo, n_hi) = LOAD_FACTOR_RANGE;
-        if !(n > n_lo && n <= n_hi) {
-            return err(
-                "uav.max_load_factor",
-                format!(
-                    "must be more than {} and at most {} g (at 1 g a level turn is impossible), got {}",
-                    num(n_lo),
-                    num(n_hi),
-                    num(n)
-                ),
-            );
-        }
+        self.validate_turn(source)?;
         if !(u.turn_limit_deg.is_finite() && u.turn_limit_deg > 0.0 && u.turn_limit_deg <= 180.0) {
             return err(
                 "uav.turn_limit_deg",
@@ -428,6 +469,7 @@ impl Scenario {
                 ),
             );
         }
+        self.validate_margins(source)?;
         self.validate_terrain(source)?;
         self.validate_obstacles(source)?;
         self.validate_events(source)

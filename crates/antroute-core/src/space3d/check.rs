@@ -194,13 +194,15 @@ pub fn check(
     let cell_km = scenario.map.cell_km;
     let m_per_cell = cell_km * 1000.0;
     let p_r = scenario.threat.detection_at_radius;
-    let radars: Vec<(Point, f64, f64)> = scenario
+    // each radar's centre, antenna altitude, radius and the radius kept out of (with its margin)
+    let radars: Vec<(Point, f64, f64, f64)> = scenario
         .radars
         .iter()
         .zip(&setup.antenna_m)
         .map(|(r, &h)| {
             let c = Point::new(r.center[0], r.center[1]);
-            (c, ground.height(c.x, c.y) + h, r.radius)
+            let area = scenario.radar_area_radius(r);
+            (c, ground.height(c.x, c.y) + h, r.radius, area)
         })
         .collect();
     let weights = Weights {
@@ -248,9 +250,9 @@ pub fn check(
             high = high.max(z);
             leg_agl += agl;
             let mut threat = 0.0f64;
-            for (r, &(center, antenna_z, radius)) in radars.iter().enumerate() {
+            for (r, &(center, antenna_z, radius, area)) in radars.iter().enumerate() {
                 let h2 = p.dist2(center);
-                let reach = radius * EXPOSURE_REACH_RADII;
+                let reach = area * EXPOSURE_REACH_RADII;
                 if h2 >= reach * reach {
                     continue;
                 }
@@ -261,7 +263,7 @@ pub fn check(
                     masked[r] |= h2 < radius * radius;
                     continue;
                 }
-                if d2 < radius * radius {
+                if d2 < area * area {
                     seen = true;
                 }
                 let c = p_r * radius.powi(4);

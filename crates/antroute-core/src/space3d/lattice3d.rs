@@ -204,7 +204,8 @@ impl<'a> Space3d<'a> {
                 Antenna {
                     center,
                     z: terrain.height_at(center.x, center.y) + h,
-                    radius: r.radius,
+                    // kept out of with its margin; the threat is the radar's own (`c`)
+                    radius: scenario.radar_area_radius(r),
                     c: p_r * r.radius.powi(4),
                 }
             })

@@ -51,7 +51,8 @@ impl LevelObstacles {
                 Antenna {
                     center,
                     z: terrain.height_at(center.x, center.y) + h,
-                    radius: r.radius,
+                    // kept out of with its margin
+                    radius: scenario.radar_area_radius(r),
                 }
             })
             .filter(|a| ((altitude_m - a.z) / m_per_cell).abs() < a.radius + RADIUS_SLACK_CELLS)
