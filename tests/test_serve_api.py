@@ -72,6 +72,9 @@ def test_validate_gives_r_min_and_warnings(api):
     r = api.post("/api/validate", json={"scenario": FOUR})
     assert r.status_code == 200
     assert r.json()["r_min_km"] == pytest.approx(6.798108086519521)
+    # both turn models' radii: eq. 3 (used) and a level turn at 15 g
+    assert r.json()["r_min_paper_km"] == pytest.approx(6.798108086519521)
+    assert r.json()["r_min_level_km"] == pytest.approx(6.798108086519521 * 15 / (224**0.5))
     assert r.json()["warnings"] == []
 
 

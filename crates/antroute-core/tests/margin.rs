@@ -198,3 +198,58 @@ fn bad_margins_are_refused_naming_the_field() {
         "s.toml:2: start: [2, 10] is within the 8.5 km margin of no_fly[0]"
     );
 }
+
+#[test]
+fn the_3d_checker_keeps_the_margin_around_each_radar_sphere() {
+    // flat ground at 0 m; the radar's antenna 10 m up, 5 km from the leg at 100 m
+    let text = |margin: &str| {
+        format!(
+            "name = \"flat\"\nstart = [2, 10]\ntarget = [37, 10]\n\
+             [map]\ncells = [40, 21]\ncell_km = 1.0\norigin = [0, 0]\n\
+             [uav]\nspeed_kmh = 360\nmax_load_factor = 4\n\
+             [threat]\n{margin}\n\
+             [[radar]]\ncenter = [20, 5]\nradius = 3\nheight_m = 10\n\
+             [terrain]\nbase_m = 0\n"
+        )
+    };
+    let leg = [Point::new(2.0, 10.0), Point::new(37.0, 10.0)];
+    let violations = |margin: &str| {
+        let s = Scenario::from_toml_str(&text(margin), "flat.toml").unwrap();
+        let setup = antroute_core::space3d::Setup3d::from_scenario(&s)
+            .unwrap()
+            .unwrap();
+        antroute_core::space3d::check(&s, &setup, 10_000.0, &leg, &[100.0, 100.0]).threat_violations
+    };
+    assert_eq!(violations(""), 0);
+    assert_eq!(violations("margin_km = 1.9"), 0);
+    assert_eq!(violations("margin_km = 2.1"), 1);
+}
+
+#[test]
+fn the_flight_checker_keeps_the_margin_of_the_threats_it_knew() {
+    use antroute_core::flight::check::{Known, check_flown};
+    let s = scenario("margin_km = 1.5");
+    fn known<T>(threat: T) -> Known<T> {
+        Known {
+            threat,
+            from_km: 0.0,
+            until_km: f64::INFINITY,
+        }
+    }
+    let radars = [known(s.radars[0].clone())];
+    let zones = [known(s.no_fly[0].clone())];
+    // the straight line passes 1 km from both: inside the 1.5 km margins
+    let straight = [Point::new(2.0, 10.0), Point::new(37.0, 10.0)];
+    let c = check_flown(&s, &radars, &zones, &straight);
+    assert!(!c.feasible);
+    assert_eq!(
+        c.violations,
+        [
+            "leg 0 (waypoints 0 to 1) passes 1 km from radar 0 (radius 3 km), inside its 1.5 km margin",
+            "leg 0 (waypoints 0 to 1) passes 1 km from no-fly zone 0, inside its 1.5 km margin"
+        ]
+    );
+    let none = scenario("");
+    let c = check_flown(&none, &radars, &zones, &straight);
+    assert!(c.feasible, "{:?}", c.violations);
+}

@@ -273,6 +273,8 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         return {
             "name": scenario.name,
             "r_min_km": scenario.r_min_km,
+            "r_min_paper_km": scenario.r_min_paper_km,
+            "r_min_level_km": scenario.r_min_level_km,
             "warnings": scenario.warnings,
             "scenario": definition,
             "toml": scenario.to_toml(),
