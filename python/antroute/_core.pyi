@@ -76,7 +76,8 @@ class Scenario:
         """A new scenario with a radar added (as the last), validated as the loader does
         (ScenarioError naming ``radar[i]``); it shares this scenario's world, changed in the
         radar's region only, so its first plan skips the set-up. ``height_m`` (the antenna
-        above the ground) needs ``[terrain]``."""
+        above the ground) needs ``[terrain]``; ``margin_km`` is its own safety margin (default
+        ``threat.margin_km``)."""
     def without_radar(self, index: int) -> Scenario:
         """A new scenario without radar ``index`` (the others keep their order)."""
     def with_no_fly(
@@ -86,7 +87,8 @@ class Scenario:
         margin_km: float | None = None,
     ) -> Scenario:
         """A new scenario with a no-fly zone added (as the last), validated as the loader does
-        (ScenarioError naming ``no_fly[i]``); it shares this scenario's world."""
+        (ScenarioError naming ``no_fly[i]``); it shares this scenario's world. ``margin_km`` is
+        its own safety margin (default ``threat.margin_km``)."""
     def without_no_fly(self, index: int) -> Scenario:
         """A new scenario without no-fly zone ``index`` (the others keep their order)."""
     def with_terrain_heights(self, heights: Any) -> Scenario:
