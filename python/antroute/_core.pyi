@@ -19,6 +19,8 @@ RADAR_MODES: list[str]
 """Every radar mode (`radar`)."""
 WALKS: list[str]
 """Every ant walk (`walk`): ``"tabu"`` (never revisit) or ``"wander"`` (the paper's turtles)."""
+RASTER_KINDS: list[str]
+"""The kinds of random obstacle map `generate_raster` makes: rooms, maze, blocks."""
 HEIGHT_RANGE_M: tuple[float, float]
 """The heights a DEM may hold, metres above mean sea level (also `terrain.base_m`'s range)."""
 MAX_DEM_POINTS: int
@@ -111,6 +113,9 @@ def preset_toml(name: str) -> str: ...
 def generate(
     size: int, min_threats: int, max_threats: int, seed: int, terrain: bool = False
 ) -> Scenario: ...
+def generate_raster(size: int, kind: str, seed: int, raster: str) -> Scenario:
+    """A random obstacle map of ``kind`` (one of ``RASTER_KINDS``), its layer naming ``raster``."""
+
 def resolve_parameters(planner: str, parameters_json: str) -> str:
     """The planner's parameters with every default filled in, as JSON. A default that depends on
     the scenario stays null here (the colony's ``max_steps``: 4 x (columns + rows)); a plan's

@@ -135,7 +135,8 @@ def scenario_from_text(text: str, source: str = "<string>", fmt: str = "toml") -
         return scenario_from_geojson(text, source)
     from antroute.geo import GEO_KEYS
 
-    if not any(key in text for key in GEO_KEYS):
+    in_degrees = any(key in text for key in GEO_KEYS)
+    if not in_degrees and "file" not in text:
         if fmt == "json":
             return Scenario.from_json(text, source)
         return Scenario.from_toml(text, source)
@@ -155,10 +156,18 @@ def scenario_from_text(text: str, source: str = "<string>", fmt: str = "toml") -
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError:
             return Scenario.from_toml(text, source)  # the core reports the error with its line
+    from antroute import layers
+
+    if not in_degrees and not layers.has_layers(data):
+        read = Scenario.from_json if fmt == "json" else Scenario.from_toml
+        return read(text, source)
     notes: list[str] = []
     given: dict[str, str] = {}
-    projected = project_scenario(data, source, notes, given)
-    return scenario_from_projected(projected, source, notes, given)
+    if layers.has_layers(data):
+        data = layers.expand(data, source, notes, given)
+    if in_degrees:
+        data = project_scenario(data, source, notes, given)
+    return scenario_from_projected(data, source, notes, given)
 
 
 def _read(path: str) -> str:
@@ -465,7 +474,12 @@ def plan(
 
 
 def generate_scenario(
-    size: int = 32, threats: tuple[int, int] = (4, 8), seed: int = 0, terrain: bool = False
+    size: int = 32,
+    threats: tuple[int, int] = (4, 8),
+    seed: int = 0,
+    terrain: bool = False,
+    raster: str | None = None,
+    raster_file: str = "raster.map",
 ) -> Scenario:
     """Generate a random scenario with a feasible route.
 
@@ -475,10 +489,19 @@ def generate_scenario(
     on the terrain presets, the radars' antennas stand 10 to 30 m above the ground, and the
     feasible route is one of the 3D lattice (``size`` at most 256).
 
+    With ``raster`` (``"rooms"``, ``"maze"`` or ``"blocks"``), a random obstacle map instead,
+    without radars: rooms joined by doors, a perfect maze of corridors one cell wide, or random
+    rectangles over 20 % of the map; its one ``[[obstacles]]`` layer names ``raster_file`` and
+    carries the cells (``antroute.obstacles.movingai_text`` writes them as that file), the UAV
+    has 8 headings and no turn limit, and start and target near the south-west and north-east
+    corners are connected.
+
     Examples
     --------
     >>> s = generate_scenario(32, (4, 8), seed=3)
     >>> plan(s, "optimal").feasible
+    True
+    >>> plan(generate_scenario(33, seed=1, raster="maze"), "astar").feasible
     True
     """
 
@@ -490,6 +513,16 @@ def generate_scenario(
             )
         return int(value)
 
+    if raster is not None:
+        if terrain:
+            raise _core.ParameterError("parameter `raster`: a raster map has no terrain")
+        if not isinstance(raster, str) or raster not in _core.RASTER_KINDS:
+            raise _core.ParameterError(
+                f"parameter `raster`: must be one of {', '.join(_core.RASTER_KINDS)}, "
+                f"got {raster!r}"
+            )
+        size, seed = whole("size", size, 8, 4096), whole("seed", seed, 0, 2**64 - 1)
+        return _core.generate_raster(size, raster, seed, os.fspath(raster_file))
     if not isinstance(threats, tuple | list) or len(threats) != 2:
         raise _core.ParameterError(
             f"parameter `threats`: must be (MIN, MAX) radars, got {threats!r}"

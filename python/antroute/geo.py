@@ -8,11 +8,18 @@ from functools import lru_cache
 from typing import Any
 
 
+def local_crs(lat0: float, lon0: float) -> Any:
+    """The map's local east-north frame (metres): azimuthal equidistant about its geo_origin."""
+    from pyproj import CRS
+
+    return CRS.from_proj4(f"+proj=aeqd +lat_0={lat0} +lon_0={lon0} +x_0=0 +y_0=0 +ellps=WGS84")
+
+
 @lru_cache(maxsize=32)
 def _transformers(lat0: float, lon0: float) -> tuple[Any, Any]:
     from pyproj import CRS, Transformer
 
-    local = CRS.from_proj4(f"+proj=aeqd +lat_0={lat0} +lon_0={lon0} +x_0=0 +y_0=0 +ellps=WGS84")
+    local = local_crs(lat0, lon0)
     wgs84 = CRS.from_epsg(4326)
     return (
         Transformer.from_crs(local, wgs84, always_xy=True),
@@ -307,6 +314,24 @@ def scenario_from_geojson(text: str, source: str) -> Any:
     return scenario_from_projected(projected, source, notes, given)
 
 
+def _naming_made(e: Exception, given: dict[str, str]) -> Any:
+    """Raise the core's error `e`, each whole zone or radar it mentions that was made from a key
+    the user wrote (a GIS layer's feature) followed by that key: `is inside no_fly[0]
+    (no_fly[0].file = 'zones.gpkg', feature 3)`."""
+    import re
+
+    from antroute import ScenarioError
+
+    text = str(e)
+    for key, user in given.items():
+        text = re.sub(re.escape(key) + r"(?![\d\[.])", f"{key} ({user})", text, count=1)
+    if text == str(e):
+        raise e
+    err = ScenarioError(text)
+    err.path, err.field = getattr(e, "path", None), getattr(e, "field", None)
+    raise err from None
+
+
 def scenario_from_projected(
     data: dict[str, Any], source: str, notes: list[str], given: dict[str, str] | None = None
 ) -> Any:
@@ -330,7 +355,7 @@ def scenario_from_projected(
             None,
         )
         if user is None:
-            raise
+            return _naming_made(e, given or {})
         reason = str(e).split(": ", 1)[-1] if str(e).startswith(source) else str(e)
         err = ScenarioError(f"{source}: {user}: projected onto the grid, {reason}")
         err.path, err.field = source, user.split(" = ")[0]

@@ -175,6 +175,15 @@ def read_movingai_map(path: str, *, source: str | None = None, field: str = "map
     return blocked
 
 
+def movingai_text(cells: np.ndarray) -> str:
+    """The MovingAI `.map` text of blocked cells (booleans, row 0 south): `@` blocked, `.` free,
+    the north row first, as :func:`read_movingai_map` reads it back."""
+    rows, cols = cells.shape
+    letters = np.where(cells[::-1], ord("@"), ord(".")).astype(np.uint8)
+    lines = np.hstack([letters, np.full((rows, 1), ord("\n"), np.uint8)])
+    return f"type octile\nheight {rows}\nwidth {cols}\nmap\n" + lines.tobytes().decode("ascii")
+
+
 def _read_image(path: str, layer: dict[str, Any], source: str, field: str) -> _Raster:
     from PIL import Image, UnidentifiedImageError
 
@@ -309,6 +318,7 @@ __all__ = [
     "load",
     "load_layers",
     "merged_polygons",
+    "movingai_text",
     "obstacle_polygons",
     "read_movingai_map",
 ]

@@ -1,88 +1,40 @@
 //! antroute's A* against the `pathfinding` crate's on the same 8-connected grids, with the same
-//! successor and heuristic closures. Both must find the same cost, or the benchmark fails.
+//! successor and heuristic closures: radar maps and obstacle rasters (`generate --raster`).
+//! Both must find the same cost, or the benchmark fails.
 
-use antroute_core::planner::search::astar;
+#[path = "common/grid_problem.rs"]
+mod grid_problem;
+
+use antroute_core::generate::{RasterKind, generate_raster};
 use antroute_core::{World, generate};
 use criterion::{Criterion, criterion_group, criterion_main};
+use grid_problem::Problem;
 use std::hint::black_box;
-
-/// The grid search problem: successors of a cell on the 8-connected grid (radar areas and zones
-/// excluded) with move lengths, and the octile heuristic, in integer milli-cells so that
-/// `pathfinding` (which needs `Ord` costs) solves the identical problem.
-struct Problem<'w> {
-    world: &'w World,
-    start: usize,
-    target: usize,
-}
-
-impl Problem<'_> {
-    fn successors(&self, cell: usize, out: &mut Vec<(usize, u64)>) {
-        let grid = self.world.grid8();
-        let mask = grid.allowed(cell, true);
-        for k in 0..8u8 {
-            if mask & (1 << k) != 0 {
-                out.push((grid.step(cell, k), if k % 2 == 0 { 1000 } else { 1414 }));
-            }
-        }
-    }
-
-    fn heuristic(&self, cell: usize) -> u64 {
-        let grid = self.world.grid8();
-        let (a, b) = (grid.point(cell), grid.point(self.target));
-        let (dx, dy) = ((a.x - b.x).abs(), (a.y - b.y).abs());
-        (1000.0 * dx.max(dy) + 414.0 * dx.min(dy)) as u64
-    }
-
-    fn ours(&self) -> u64 {
-        let n = self.world.grid8().cell_count();
-        let mut buf = Vec::new();
-        let (_, cost) = astar(
-            n,
-            self.start,
-            |c, out| {
-                buf.clear();
-                self.successors(c, &mut buf);
-                out.extend(buf.iter().map(|&(s, w)| (s, w as f64)));
-            },
-            |c| self.heuristic(c) as f64,
-            |c| c == self.target,
-        )
-        .unwrap();
-        cost as u64
-    }
-
-    fn theirs(&self) -> u64 {
-        let (_, cost) = pathfinding::directed::astar::astar(
-            &self.start,
-            |&c| {
-                let mut out = Vec::with_capacity(8);
-                self.successors(c, &mut out);
-                out
-            },
-            |&c| self.heuristic(c),
-            |&c| c == self.target,
-        )
-        .unwrap();
-        cost
-    }
-}
 
 fn compare(c: &mut Criterion) {
     let mut group = c.benchmark_group("grid astar");
     group.sample_size(10);
-    for (size, radars) in [(256u32, 40usize), (1024, 400)] {
+    let radars = [(256u32, 40usize), (1024, 400)].map(|(size, radars)| {
         let world = World::new(generate::generate(size, (radars, radars), 1).unwrap());
+        (format!("{size} x {size}"), world)
+    });
+    let rasters =
+        [(1024u32, RasterKind::Blocks), (4096, RasterKind::Blocks)].map(|(size, kind)| {
+            let world = World::new(generate_raster(size, kind, 1, "r.map").unwrap());
+            (format!("{} raster {size} x {size}", kind.name()), world)
+        });
+    for (name, world) in radars.iter().chain(rasters.iter()) {
         world.grid8();
         let p = Problem {
-            world: &world,
+            world,
             start: world.start_index(),
             target: world.target_index(),
         };
         assert_eq!(p.ours(), p.theirs(), "both searches must find the optimum");
-        group.bench_function(format!("antroute, {size} x {size}"), |b| {
+        group.bench_function(format!("antroute, {name}"), |b| {
             b.iter(|| black_box(p.ours()))
         });
-        group.bench_function(format!("pathfinding, {size} x {size}"), |b| {
+        group.bench_function(format!("pathfinding, {name}"), |b| {
             b.iter(|| black_box(p.theirs()))
         });
     }

@@ -18,6 +18,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::read_scenario_text, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::generate, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::generate_raster, m)?)?;
     m.add_function(wrap_pyfunction!(planner::plan, m)?)?;
     m.add_function(wrap_pyfunction!(planner::resolve_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(path::check_route, m)?)?;
@@ -38,6 +39,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_DEM_POINTS", antroute_core::scenario::MAX_DEM_POINTS)?;
     m.add("MAX_MAP_CELLS", antroute_core::scenario::MAX_MAP_CELLS)?;
     m.add("MAX_WALKS", aco::MAX_WALKS)?;
+    m.add(
+        "RASTER_KINDS",
+        antroute_core::generate::RASTER_KINDS.to_vec(),
+    )?;
     m.add(
         "PHEROMONE_STRATEGIES",
         antroute_core::flight::STRATEGIES.to_vec(),

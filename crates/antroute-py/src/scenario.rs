@@ -453,6 +453,23 @@ pub fn generate(
     .map_err(to_py)
 }
 
+/// A random obstacle map (`antroute generate --raster`): `kind` one of rooms, maze, blocks, its
+/// `[[obstacles]]` layer naming the file `raster`, its cells attached.
+#[pyfunction]
+pub fn generate_raster(
+    py: Python<'_>,
+    size: u32,
+    kind: &str,
+    seed: u64,
+    raster: &str,
+) -> PyResult<PyScenario> {
+    use antroute_core::generate::{RasterKind, generate_raster};
+    let kind = RasterKind::parse(kind).map_err(to_py)?;
+    py.detach(|| generate_raster(size, kind, seed, raster))
+        .map(|s| PyScenario::new(s, "<generated>"))
+        .map_err(to_py)
+}
+
 /// The text of a scenario file, read as the core reads it: refused before reading when it is not
 /// a regular file or larger than 64 MiB, and when it is not UTF-8.
 #[pyfunction]

@@ -15,13 +15,19 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     gp = subparsers.add_parser(NAME, help="write a random scenario with a feasible route")
     gp.add_argument("--size", type=int, default=32, help="cells per side (default 32)")
     gp.add_argument(
-        "--threats", default="4..8", help="number of radars, N or MIN..MAX (default 4..8)"
+        "--threats", default=None, help="number of radars, N or MIN..MAX (default 4..8)"
     )
     gp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     gp.add_argument(
         "--terrain",
         action="store_true",
         help="a terrain scenario: eq. 9 peaks, a low-flying UAV, a feasible 3D route (size <= 256)",
+    )
+    gp.add_argument(
+        "--raster",
+        metavar="KIND",
+        help="a random obstacle map instead of radars: rooms, maze or blocks; its MovingAI .map "
+        "is written beside --out (needed), the start and target connected",
     )
     gp.add_argument("--out", metavar="PATH", help="write the TOML here (default stdout)")
     gp.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -40,7 +46,9 @@ def _parse_threats(text: str) -> tuple[int, int]:
 def run(args: argparse.Namespace) -> int:
     from antroute import api
 
-    threats = _parse_threats(args.threats)
+    if args.raster is not None:
+        return _run_raster(args)
+    threats = _parse_threats(args.threats or "4..8")
     if args.size >= 512 and not args.quiet and sys.stderr.isatty():
         from rich.console import Console
 
@@ -55,4 +63,35 @@ def run(args: argparse.Namespace) -> int:
         write(args.out, scenario.to_toml())
     else:
         sys.stdout.write(scenario.to_toml())
+    return EXIT_FEASIBLE
+
+
+def _run_raster(args: argparse.Namespace) -> int:
+    """`--raster KIND`: the scenario at --out, its raster as a MovingAI .map of the same stem."""
+    import json
+    import os
+
+    from antroute import api, obstacles
+
+    if args.terrain:
+        raise OutputError("--raster: a raster map has no terrain; drop --terrain")
+    if args.threats is not None:
+        raise OutputError("--raster: a raster map has no radars; drop --threats")
+    if not args.out:
+        raise OutputError("--raster: needs --out PATH (the raster is written beside it)")
+    stem = os.path.splitext(os.path.basename(args.out))[0]
+    raster = f"{stem}.map"
+    scenario = api.generate_scenario(
+        args.size, seed=args.seed, raster=args.raster, raster_file=raster
+    )
+    cells = obstacles.cells_of(json.loads(scenario.to_json()))
+    folder = os.path.dirname(os.path.abspath(args.out))
+    write(os.path.join(folder, raster), obstacles.movingai_text(cells))
+    write(args.out, scenario.to_toml())
+    if not args.quiet:
+        print(
+            f"{args.out}: {scenario.description}, start {list(scenario.start)} target "
+            f"{list(scenario.target)}; raster {os.path.join(folder, raster)}",
+            file=sys.stderr,
+        )
     return EXIT_FEASIBLE

@@ -8,8 +8,11 @@ use crate::error::{Error, Result};
 use crate::planner::lattice::shortest_route;
 use crate::scenario::{MapSpec, PeakSpec, RadarSpec, Scenario, TerrainSpec, ThreatModel, UavSpec};
 use crate::world::World;
+
+mod raster;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
+pub use raster::{BLOCK_COVERAGE, RASTER_KINDS, RasterKind, generate_raster};
 
 /// Share of the map the radar areas cover on average.
 const COVERAGE: f64 = 0.2;
