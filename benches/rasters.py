@@ -5,16 +5,18 @@ colony's gap to the optimum on maze rasters.
 4096^2), written as a ``.npy`` and read through ``[[obstacles]]``; prints the load time (the
 scenario file and the raster onto the grid), and for each planner the first plan's engine time
 (which includes the world's set-up: the move marks from every blocked cell) and the peak RSS.
-``maze N``: a perfect maze of corridors one cell wide (a depth-first carving of an N/2 x N/2
-grid of rooms), corner to corner; prints optimal's length and the colony's over seeds.
+``maze N``: a perfect maze of corridors one cell wide (`generate --raster maze`: a depth-first
+carving of an N/2 x N/2 grid of rooms), corner to corner; prints optimal's length and the
+colony's over seeds, with the colony parameters given as ``--set key=value`` (repeatable).
 
 Run: ``.venv/bin/python benches/rasters.py blocks 1024 astar optimal aco`` or
-``.venv/bin/python benches/rasters.py maze 256 --seeds 3``.
+``.venv/bin/python benches/rasters.py maze 256 --seeds 3 --set max_steps=20000``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import tempfile
@@ -37,28 +39,11 @@ def blocks(n: int, seed: int = 1) -> np.ndarray:
 
 
 def maze(n: int, seed: int = 1) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    rooms = (n + 1) // 2
-    cells = np.ones((n, n), bool)
-    seen = np.zeros((rooms, rooms), bool)
-    stack = [(0, 0)]
-    seen[0, 0] = True
-    cells[0, 0] = False
-    while stack:
-        x, y = stack[-1]
-        options = [
-            (x + dx, y + dy)
-            for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
-            if 0 <= x + dx < rooms and 0 <= y + dy < rooms and not seen[y + dy, x + dx]
-        ]
-        if not options:
-            stack.pop()
-            continue
-        nx, ny = options[rng.integers(len(options))]
-        seen[ny, nx] = True
-        cells[2 * ny, 2 * nx] = cells[y + ny, x + nx] = False
-        stack.append((nx, ny))
-    return cells
+    """The perfect maze `antroute generate --raster maze` makes (row 0 south)."""
+    from antroute.obstacles import cells_of
+
+    made = antroute.api.generate_scenario(n, seed=seed, raster="maze")
+    return cells_of(json.loads(made.to_json()))
 
 
 def scenario(cells: np.ndarray, folder: str) -> str:
@@ -81,6 +66,7 @@ def main() -> None:
     p.add_argument("size", type=int)
     p.add_argument("planners", nargs="*", default=["astar", "optimal"])
     p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         cells = (blocks if args.kind == "blocks" else maze)(args.size)
@@ -97,8 +83,10 @@ def main() -> None:
         else:
             best = antroute.plan(s, "optimal").length_cells
             print(f"  optimal: {best:.2f} cells")
+            params = {k: json.loads(v) if v[:1] in "0123456789-[{tf" else v
+                      for k, v in (kv.split("=", 1) for kv in args.set)}  # fmt: skip
             for seed in range(args.seeds):
-                r = antroute.plan(s, "aco", seed=seed)
+                r = antroute.plan(s, "aco", seed=seed, **params)
                 gap = (
                     "no route" if r.length_cells is None else f"gap {r.length_cells / best - 1:.2%}"
                 )

@@ -84,14 +84,14 @@ def _run_raster(args: argparse.Namespace) -> int:
     scenario = api.generate_scenario(
         args.size, seed=args.seed, raster=args.raster, raster_file=raster
     )
-    cells = obstacles.cells_of(json.loads(scenario.to_json()))
+    definition = json.loads(scenario.to_json())
     folder = os.path.dirname(os.path.abspath(args.out))
-    write(os.path.join(folder, raster), obstacles.movingai_text(cells))
+    write(os.path.join(folder, raster), obstacles.movingai_text(obstacles.cells_of(definition)))
     write(args.out, scenario.to_toml())
     if not args.quiet:
         print(
-            f"{args.out}: {scenario.description}, start {list(scenario.start)} target "
-            f"{list(scenario.target)}; raster {os.path.join(folder, raster)}",
+            f"{args.out}: {definition['description']}, start {definition['start']}, target "
+            f"{definition['target']}; raster {os.path.join(folder, raster)}",
             file=sys.stderr,
         )
     return EXIT_FEASIBLE
