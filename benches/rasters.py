@@ -1,13 +1,14 @@
 """Obstacle rasters at scale (issue 19): load and plan times on random-block rasters, and the
-colony's gap to the optimum on maze rasters.
+colony's gap to the optimum on maze and rooms rasters.
 
 ``blocks N``: an N x N map with random rectangles blocking about 6 % of it (a million cells at
 4096^2), written as a ``.npy`` and read through ``[[obstacles]]``; prints the load time (the
 scenario file and the raster onto the grid), and for each planner the first plan's engine time
 (which includes the world's set-up: the move marks from every blocked cell) and the peak RSS.
-``maze N``: a perfect maze of corridors one cell wide (`generate --raster maze`: a depth-first
-carving of an N/2 x N/2 grid of rooms), corner to corner; prints optimal's length and the
-colony's over seeds, with the colony parameters given as ``--set key=value`` (repeatable).
+``maze N`` / ``rooms N``: a perfect maze of corridors one cell wide (`generate --raster maze`,
+a depth-first carving of an N/2 x N/2 grid of rooms) or rooms joined by doors (`--raster
+rooms`), corner to corner; prints optimal's length and the colony's over seeds, with colony
+parameters given as ``--set key=value`` (repeatable).
 
 Run: ``.venv/bin/python benches/rasters.py blocks 1024 astar optimal aco`` or
 ``.venv/bin/python benches/rasters.py maze 256 --seeds 3 --set max_steps=20000``.
@@ -38,12 +39,15 @@ def blocks(n: int, seed: int = 1) -> np.ndarray:
     return cells
 
 
-def maze(n: int, seed: int = 1) -> np.ndarray:
-    """The perfect maze `antroute generate --raster maze` makes (row 0 south)."""
+def generated(kind: str):
+    """The map `antroute generate --raster KIND` makes (row 0 south)."""
     from antroute.obstacles import cells_of
 
-    made = antroute.api.generate_scenario(n, seed=seed, raster="maze")
-    return cells_of(json.loads(made.to_json()))
+    def make(n: int, seed: int = 1) -> np.ndarray:
+        made = antroute.api.generate_scenario(n, seed=seed, raster=kind)
+        return cells_of(json.loads(made.to_json()))
+
+    return make
 
 
 def scenario(cells: np.ndarray, folder: str) -> str:
@@ -62,14 +66,14 @@ def scenario(cells: np.ndarray, folder: str) -> str:
 
 def main() -> None:
     p = argparse.ArgumentParser()
-    p.add_argument("kind", choices=["blocks", "maze"])
+    p.add_argument("kind", choices=["blocks", "maze", "rooms"])
     p.add_argument("size", type=int)
     p.add_argument("planners", nargs="*", default=["astar", "optimal"])
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        cells = (blocks if args.kind == "blocks" else maze)(args.size)
+        cells = (blocks if args.kind == "blocks" else generated(args.kind))(args.size)
         started = time.perf_counter()
         s = antroute.load_scenario(scenario(cells, folder))
         load_ms = (time.perf_counter() - started) * 1e3
