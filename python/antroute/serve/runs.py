@@ -44,6 +44,10 @@ class Request:
     job: Any = None
 
 
+#: how much longer than the server's limit a colony may run before the observer stops it
+BACKSTOP_GRACE_S = 2.0
+
+
 def pheromone_levels(tau: np.ndarray) -> np.ndarray:
     """The pheromone map as uint8 levels from its least (0) to its most (255), max-pooled to at most
     :data:`PHEROMONE_SIDE` cells a side (row 0 at the bottom, as the map's)."""
@@ -189,9 +193,13 @@ class Runs:
         q = run.request
         started = time.monotonic()
         total = q.iterations
+        # The colony stops itself at the server's limit (termination `time_limit`, below); its
+        # clock starts after the set-up, later than this one, so the observer's backstop waits
+        # a grace period longer rather than racing it and ending the run as `interrupted`.
+        backstop_s = self.time_limit_s + (BACKSTOP_GRACE_S if q.planner == "aco" else 0.0)
 
         def live(update: api.LiveUpdate) -> bool:
-            if run.stop.is_set() or time.monotonic() - started > self.time_limit_s:
+            if run.stop.is_set() or time.monotonic() - started > backstop_s:
                 return False
             event = run.iteration_event(update, total)
             if event is not None:
