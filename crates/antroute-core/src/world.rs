@@ -306,12 +306,18 @@ impl World {
         if let Some(r) = kept.get() {
             return Some(*r);
         }
-        let r = self.lattice.reachable_within(
-            self.start_index(),
-            self.target_index(),
-            avoid_radar,
-            give_up,
-        )?;
+        // guided by the distance field where it was found already (the colony's visibility):
+        // the same answer, sooner
+        let (start, target) = (self.start_index(), self.target_index());
+        let r = match self.derived.distances.get() {
+            Some(guide) => {
+                self.lattice
+                    .reachable_guided(start, target, avoid_radar, guide, give_up)?
+            }
+            None => self
+                .lattice
+                .reachable_within(start, target, avoid_radar, give_up)?,
+        };
         let _ = kept.set(r);
         Some(r)
     }

@@ -238,6 +238,36 @@ proptest! {
         prop_assert_eq!(&r.per_iteration, &again.per_iteration);
     }
 
+    /// The colony's reachability proof, depth first down the distance field
+    /// (`Lattice::reachable_guided`), gives the breadth-first search's answer from any start
+    /// cell, radar areas kept out of or not.
+    #[test]
+    fn the_guided_reachability_proof_gives_the_breadth_first_answer(
+        s in valid_scenario(),
+        starts in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0), 12),
+    ) {
+        let world = World::new(s);
+        let lattice = world.lattice();
+        let target = world.target_index();
+        let guide = antroute_core::reach::distances_to(lattice, target);
+        let (mut reachable, mut unreachable) = (0, 0);
+        for (fx, fy) in starts {
+            let x = (fx * lattice.cols as f64) as usize;
+            let y = (fy * lattice.rows as f64) as usize;
+            let start = y * lattice.cols + x;
+            if start == target {
+                continue;
+            }
+            for avoid in [true, false] {
+                let bfs = lattice.reachable(start, target, avoid);
+                let guided = lattice.reachable_guided(start, target, avoid, &guide, &|| false);
+                prop_assert_eq!(guided, Some(bfs), "start {} avoid {}", start, avoid);
+                if bfs { reachable += 1 } else { unreachable += 1 }
+            }
+        }
+        prop_assert!(reachable + unreachable > 0);
+    }
+
     #[test]
     fn scenarios_survive_a_toml_round_trip(s in valid_scenario()) {
         let back = Scenario::from_toml_str(&s.to_toml(), "back.toml").unwrap();

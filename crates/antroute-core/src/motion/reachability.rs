@@ -96,4 +96,61 @@ impl Lattice {
         }
         Some(false)
     }
+
+    /// `reachable_within` (the same answer: whether some state at the target can be reached),
+    /// searched depth first with the moves towards the smaller `guide` first, `guide` being the
+    /// distance from every cell to the target keeping out of radar areas and ignoring the turn
+    /// limit (`reach::distances_to`). Where a route exists the search follows it down the
+    /// distance field and stops after about as many states as the route has moves, rather than
+    /// after most of the lattice, breadth first. Keeping out of radar areas (`avoid_radar`), a
+    /// cell of infinite distance cannot lead to the target with the turn limit either, and is
+    /// never entered. Where the target cannot be reached, every state that can is visited, as
+    /// breadth first.
+    pub fn reachable_guided(
+        &self,
+        start: usize,
+        target: usize,
+        avoid_radar: bool,
+        guide: &[f64],
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<bool> {
+        assert_eq!(guide.len(), self.cell_count(), "one distance per cell");
+        let d = self.dirs.len();
+        let hopeless = |cell: usize| avoid_radar && guide[cell].is_infinite();
+        if hopeless(start) {
+            return Some(false);
+        }
+        let mut seen = vec![false; self.cell_count() * d];
+        let mut stack: Vec<(usize, u8)> = Vec::new();
+        // a state's successors, pushed farthest first so that the nearest is taken next
+        let push =
+            |idx: usize, prev: Option<u8>, seen: &mut [bool], stack: &mut Vec<(usize, u8)>| {
+                let mask = self.allowed(idx, avoid_radar);
+                let from = stack.len();
+                for &k in self.next_dirs(prev) {
+                    if mask & (1 << k) != 0 {
+                        let next = self.step(idx, k);
+                        let s = next * d + k as usize;
+                        if !seen[s] && !hopeless(next) {
+                            seen[s] = true;
+                            stack.push((next, k));
+                        }
+                    }
+                }
+                stack[from..].sort_by(|a, b| guide[b.0].total_cmp(&guide[a.0]));
+            };
+        push(start, None, &mut seen, &mut stack);
+        let mut popped = 0u32;
+        while let Some((idx, k)) = stack.pop() {
+            if idx == target {
+                return Some(true);
+            }
+            popped = popped.wrapping_add(1);
+            if popped.is_multiple_of(4096) && give_up() {
+                return None;
+            }
+            push(idx, Some(k), &mut seen, &mut stack);
+        }
+        Some(false)
+    }
 }

@@ -275,9 +275,12 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     let give_up = || budget.spent().is_some();
     // The weights are a function of the space and these parameters: a plan on the same space
     // with the same ones reuses them (replanning, sweeps over seeds). Made anew, they are found on
-    // `threads` threads, with the proof that the target can be reached beside them, and checked
-    // (`MoveTable`); the pool is gone before the ants walk, so that its threads do not compete
-    // with the walkers.
+    // `threads` threads (with the proof that the target can be reached beside them when there
+    // are several), and checked (`MoveTable`); the pool is gone before the ants walk, so that its
+    // threads do not compete with the walkers. On one thread nothing is spawned: a replan in
+    // flight then never waits for a second thread to be scheduled (a thread spawned for the
+    // proof made the worst replans 7 to 30 ms on the loaded 2 cores), and the proof, guided by
+    // the distance field the weights found, takes microseconds (`Lattice::reachable_guided`).
     let key = format!(
         "aco move weights: heuristic {:?} beta {:?} gamma {:?} radar {:?} prune {:?}",
         params.heuristic, params.beta, params.gamma, params.radar, params.prune_dead_ends
@@ -301,12 +304,7 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
                 })
                 .0
             }
-            // a small map: the weights on this thread, the proof on one spawned beside them
-            // (cheaper than a pool) when the thread count is the engine's to choose
-            None if params.threads == 0 && cores() > 1 => std::thread::scope(|scope| {
-                scope.spawn(|| space.reachable(&params, &give_up));
-                space.move_weights(&params, false, &budget)
-            }),
+            // a small map: the weights on this thread, the proof after them (below)
             None => space.move_weights(&params, false, &budget),
         }
         .map(|weights| MoveTable::checked(space, weights))
