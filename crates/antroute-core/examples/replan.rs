@@ -4,7 +4,11 @@
 //! from scratch (the world rebuilt from the updated scenario); for the colony the gap to the new
 //! optimum, and the iterations to come within 1 % of it, warm (each pheromone strategy) against
 //! cold; and a start-only update (`World::set_start`, which keeps the colony's move weights)
-//! against a rebuilt world. `cargo run --release -p antroute-core --example replan [pop-ups]`
+//! against a rebuilt world. Each pop-up is flown `repeats` times (the flight is deterministic for
+//! its seed, so each repeat does the same work): the single-run figures are the first run's, and
+//! "best of" takes each pop-up's fastest run, which leaves out the time the process spent waiting
+//! for a core on a shared machine. `cargo run --release -p antroute-core --example replan
+//! [pop-ups [repeats]]` (default 100 and 5).
 
 use antroute_core::executor::NoObserver;
 use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner, Strategy};
@@ -81,6 +85,9 @@ fn fresh(s: &Scenario, e: &antroute_core::flight::EventRecord) -> Scenario {
 struct Row {
     replan: Vec<f64>,
     scratch: Vec<f64>,
+    /// Each pop-up's fastest of the repeats.
+    replan_best: Vec<f64>,
+    scratch_best: Vec<f64>,
     gaps: Vec<f64>,
     iterations_to_1pc: Vec<f64>,
     unavoidable: usize,
@@ -89,6 +96,7 @@ struct Row {
 fn fly(
     s: &Scenario,
     events: (((f64, f64), f64), usize),
+    repeats: usize,
     replanner: &Replanner,
     scratch_planner: &str,
     scratch_params: serde_json::Value,
@@ -96,27 +104,42 @@ fn fly(
     let mut row = Row {
         replan: vec![],
         scratch: vec![],
+        replan_best: vec![],
+        scratch_best: vec![],
         gaps: vec![],
         iterations_to_1pc: vec![],
         unavoidable: 0,
     };
     for k in 0..events.1 {
-        let options = FlightOptions {
-            certify: true,
-            seed: k as u64,
-            ..FlightOptions::new(replanner.clone())
+        let fly_once = || {
+            let options = FlightOptions {
+                certify: true,
+                seed: k as u64,
+                ..FlightOptions::new(replanner.clone())
+            };
+            let mut flight = Flight::new(s.clone(), options).unwrap();
+            // on this flight's own route
+            let e = &pop_ups(s, flight.route(), events.1, events.0.0, events.0.1, 17)[k];
+            flight.add_event(e.clone()).unwrap();
+            flight.fly_to_end().unwrap();
+            flight.records()[0].clone()
         };
-        let mut flight = Flight::new(s.clone(), options).unwrap();
-        // on this flight's own route
-        let e = &pop_ups(s, flight.route(), events.1, events.0.0, events.0.1, 17)[k];
-        flight.add_event(e.clone()).unwrap();
-        flight.fly_to_end().unwrap();
-        let record = &flight.records()[0];
+        let record = &fly_once();
         if record.status != EventStatus::Replanned {
             row.unavoidable += 1;
             continue;
         }
         row.replan.push(record.replan_ms.unwrap());
+        let mut best = record.replan_ms.unwrap();
+        for _ in 1..repeats {
+            let again = fly_once();
+            assert_eq!(
+                again.route_after, record.route_after,
+                "a flight is deterministic"
+            );
+            best = best.min(again.replan_ms.unwrap());
+        }
+        row.replan_best.push(best);
         row.gaps.push(record.gap_to_optimal.unwrap_or(f64::NAN));
         if let Some(opt) = record.optimal_km {
             let goal = opt / s.map.cell_km * 1.01 + 1e-9;
@@ -127,36 +150,55 @@ fn fly(
                 .map_or(f64::INFINITY, |i| (i + 1) as f64);
             row.iterations_to_1pc.push(reached);
         }
-        let scenario = fresh(s, record);
-        let t = Instant::now();
-        let world = World::try_new(scenario).unwrap();
-        planner::plan(
-            &world,
-            scratch_planner,
-            &scratch_params,
-            k as u64,
-            &mut NoObserver,
-        )
-        .unwrap();
-        row.scratch.push(t.elapsed().as_secs_f64() * 1e3);
+        let scratch_once = || {
+            let scenario = fresh(s, record);
+            let t = Instant::now();
+            let world = World::try_new(scenario).unwrap();
+            planner::plan(
+                &world,
+                scratch_planner,
+                &scratch_params,
+                k as u64,
+                &mut NoObserver,
+            )
+            .unwrap();
+            t.elapsed().as_secs_f64() * 1e3
+        };
+        let first = scratch_once();
+        row.scratch.push(first);
+        row.scratch_best
+            .push((1..repeats).map(|_| scratch_once()).fold(first, f64::min));
     }
     row
 }
 
-fn report(name: &str, mut row: Row) {
+fn report(name: &str, row: Row) {
     let (rm, rw) = (median(&mut row.replan.clone()), worst(&row.replan));
     let (sm, sw) = (median(&mut row.scratch.clone()), worst(&row.scratch));
-    let gm = median(&mut row.gaps.clone());
-    let gw = worst(&row.gaps);
+    let (bm, bw) = (
+        median(&mut row.replan_best.clone()),
+        worst(&row.replan_best),
+    );
+    let (cm, cw) = (
+        median(&mut row.scratch_best.clone()),
+        worst(&row.scratch_best),
+    );
+    // no gap where nothing was certified (the start-only row)
+    let percent = |v: f64| {
+        if v.is_nan() {
+            String::new()
+        } else {
+            format!("{:.2} %", 100.0 * v)
+        }
+    };
+    let gm = percent(median(&mut row.gaps.clone()));
+    let gw = percent(worst(&row.gaps));
     println!(
-        "| {name} | {} | {rm:.3} | {rw:.3} | {sm:.3} | {sw:.3} | {:.1}x | {:.2} % | {:.2} % | {} |",
+        "| {name} | {} | {rm:.3} / {rw:.3} | {bm:.3} / {bw:.3} | {sm:.3} / {sw:.3} | {cm:.3} / {cw:.3} | {:.1}x | {gm} | {gw} | {} |",
         row.replan.len(),
-        sm / rm,
-        100.0 * gm,
-        100.0 * gw,
+        cm / bm,
         row.unavoidable
     );
-    let _ = &mut row;
 }
 
 fn colony(iterations: usize, strategy: Strategy) -> Replanner {
@@ -168,14 +210,16 @@ fn colony(iterations: usize, strategy: Strategy) -> Replanner {
 }
 
 fn main() {
-    let n: usize = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(100);
+    let arg = |i: usize, default: usize| {
+        std::env::args()
+            .nth(i)
+            .map_or(default, |a| a.parse().expect("a whole number"))
+    };
+    let (n, repeats) = (arg(1, 100), arg(2, 5).max(1));
     let paper = presets::preset("paper-four-threats").unwrap();
     let big = generate::generate(256, (40, 60), 3).unwrap();
     println!(
-        "| replanner | pop-ups replanned | median ms | worst ms | scratch median ms | scratch worst ms | median saving | median gap | worst gap | unavoidable |"
+        "| replanner | pop-ups replanned | median / worst ms (one run) | median / worst ms (best of {repeats}) | scratch median / worst ms (one run) | scratch (best of {repeats}) | median saving (best of) | median gap | worst gap | unavoidable |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let small_events = (((1.0, 3.0), 8.0), n);
@@ -184,6 +228,7 @@ fn main() {
         fly(
             &paper,
             small_events,
+            repeats,
             &Replanner::Optimal,
             "optimal",
             json!({}),
@@ -192,7 +237,14 @@ fn main() {
     let big_events = (((2.0, 10.0), 12.0), n);
     report(
         "optimal, generated 256 x 256 (16 headings)",
-        fly(&big, big_events, &Replanner::Optimal, "optimal", json!({})),
+        fly(
+            &big,
+            big_events,
+            repeats,
+            &Replanner::Optimal,
+            "optimal",
+            json!({}),
+        ),
     );
     for (label, strategy) in [
         ("eta", Strategy::Eta),
@@ -205,13 +257,14 @@ fn main() {
             fly(
                 &paper,
                 small_events,
+                repeats,
                 &colony(40, strategy),
                 "aco",
                 json!({"ants": 50, "iterations": 40}),
             ),
         );
     }
-    start_only(&paper, n);
+    start_only(&paper, n, repeats);
     println!();
     println!(
         "| pheromone after the change | median iterations to within 1 % | mean | not within 1 % in 200 |"
@@ -226,6 +279,7 @@ fn main() {
         let row = fly(
             &paper,
             small_events,
+            1,
             &colony(200, strategy),
             "optimal",
             json!({}),
@@ -245,7 +299,7 @@ fn main() {
 /// A start-only update: along the route planned before take-off, the world's start moved to each
 /// lattice point (with the heading there) and the colony (50 ants x 40 iterations) run, against
 /// the same plan on a world rebuilt from that start.
-fn start_only(s: &Scenario, n: usize) {
+fn start_only(s: &Scenario, n: usize, repeats: usize) {
     let params = AcoParams {
         iterations: 40,
         ..AcoParams::default()
@@ -255,39 +309,51 @@ fn start_only(s: &Scenario, n: usize) {
         .unwrap()
         .route
         .unwrap();
-    let (mut updated, mut rebuilt) = (vec![], vec![]);
+    let plan = |world: &World, k: usize| {
+        planner::aco::plan(
+            world,
+            params.clone(),
+            k as u64,
+            &mut NoObserver,
+            Instant::now(),
+        )
+        .unwrap()
+    };
+    let mut rows = Row {
+        replan: vec![],
+        scratch: vec![],
+        replan_best: vec![],
+        scratch_best: vec![],
+        gaps: vec![],
+        iterations_to_1pc: vec![],
+        unavoidable: 0,
+    };
     for k in 0..n {
         let i = 1 + k % (route.len() - 2);
         let (a, b) = (route[i - 1], route[i]);
         let heading = antroute_core::geom::heading_deg(b.x - a.x, b.y - a.y);
         let cell = [b.x.round() as i64, b.y.round() as i64];
-        let t = Instant::now();
-        world.set_start(cell, heading).unwrap();
-        planner::aco::plan(
-            &world,
-            params.clone(),
-            k as u64,
-            &mut NoObserver,
-            Instant::now(),
-        )
-        .unwrap();
-        updated.push(t.elapsed().as_secs_f64() * 1e3);
-        let t = Instant::now();
-        let fresh = World::try_new(world.scenario().clone()).unwrap();
-        planner::aco::plan(
-            &fresh,
-            params.clone(),
-            k as u64,
-            &mut NoObserver,
-            Instant::now(),
-        )
-        .unwrap();
-        rebuilt.push(t.elapsed().as_secs_f64() * 1e3);
+        let (mut updated, mut rebuilt) = (vec![], vec![]);
+        for _ in 0..repeats {
+            // the same start again drops the proof again: each repeat does the same work
+            let t = Instant::now();
+            world.set_start(cell, heading).unwrap();
+            plan(&world, k);
+            updated.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            let fresh = World::try_new(world.scenario().clone()).unwrap();
+            plan(&fresh, k);
+            rebuilt.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        rows.replan.push(updated[0]);
+        rows.scratch.push(rebuilt[0]);
+        rows.replan_best
+            .push(updated.iter().copied().fold(f64::INFINITY, f64::min));
+        rows.scratch_best
+            .push(rebuilt.iter().copied().fold(f64::INFINITY, f64::min));
     }
-    let (um, uw) = (median(&mut updated.clone()), worst(&updated));
-    let (rm, rw) = (median(&mut rebuilt.clone()), worst(&rebuilt));
-    println!(
-        "| aco 50 x 40 after a start-only update (set_start), paper-four-threats | {n} | {um:.3} | {uw:.3} | {rm:.3} | {rw:.3} | {:.1}x | | | |",
-        rm / um
+    report(
+        "aco 50 x 40 after a start-only update (set_start), paper-four-threats",
+        rows,
     );
 }

@@ -185,6 +185,13 @@ impl Engine {
         else {
             return;
         };
+        let by_distance = match strategy {
+            // the trail as it is (a cold colony does not read it): not even scanned for its
+            // peak, 16,384 slots on the paper's map
+            Strategy::Keep | Strategy::Cold => return,
+            Strategy::Restart => false,
+            Strategy::Eta => true,
+        };
         let peak = trail.iter().copied().fold(0.0, f64::max);
         let lattice = world.lattice();
         let per_cell = match params.pheromone {
@@ -192,18 +199,16 @@ impl Engine {
             PheromoneOn::Move => lattice.dirs.len(),
         };
         let reset = |v: &mut f64, l: f64| *v = (1.0 - l) * *v + l * peak;
-        match strategy {
-            Strategy::Keep | Strategy::Cold => {}
-            Strategy::Restart => trail.iter_mut().for_each(|v| reset(v, RESTART_LAMBDA)),
-            Strategy::Eta => {
-                for cell in 0..lattice.cell_count() {
-                    let beyond = lattice.point(cell).dist(area.center) - area.radius - ETA_FULL;
-                    let l = (1.0 - beyond.max(0.0) / ETA_REACH).max(0.0);
-                    if l > 0.0 {
-                        for v in &mut trail[cell * per_cell..(cell + 1) * per_cell] {
-                            reset(v, l);
-                        }
-                    }
+        if !by_distance {
+            trail.iter_mut().for_each(|v| reset(v, RESTART_LAMBDA));
+            return;
+        }
+        for cell in 0..lattice.cell_count() {
+            let beyond = lattice.point(cell).dist(area.center) - area.radius - ETA_FULL;
+            let l = (1.0 - beyond.max(0.0) / ETA_REACH).max(0.0);
+            if l > 0.0 {
+                for v in &mut trail[cell * per_cell..(cell + 1) * per_cell] {
+                    reset(v, l);
                 }
             }
         }
