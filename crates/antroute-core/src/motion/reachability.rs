@@ -106,6 +106,10 @@ impl Lattice {
     /// cell of infinite distance cannot lead to the target with the turn limit either, and is
     /// never entered. Where the target cannot be reached, every state that can is visited, as
     /// breadth first.
+    ///
+    /// # Panics
+    ///
+    /// If `guide` does not hold one distance per cell (the world passes its own distance field).
     pub fn reachable_guided(
         &self,
         start: usize,
