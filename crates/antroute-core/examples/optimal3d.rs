@@ -12,6 +12,26 @@ use antroute_core::terrain::{GridFrame, Peak, Terrain};
 use antroute_core::{Scenario, World};
 use std::time::Instant;
 
+/// CPU seconds so far of the calling thread (`of` = "thread-self") or of the whole process
+/// ("self"), from Linux's /proc (ticks of 10 ms): on a shared machine the CPU time of the
+/// single-threaded search says more than its wall time.
+fn cpu_s(of: &str) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{of}/stat")).ok()?;
+    // the fields after the command's closing parenthesis; utime and stime are the 14th and 15th
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// " (x s of CPU)" between two readings of `cpu_s`, empty without them.
+fn cpu_note(before: Option<f64>, after: Option<f64>) -> String {
+    match (before, after) {
+        (Some(a), Some(b)) => format!(" ({:.2} s of CPU)", b - a),
+        _ => String::new(),
+    }
+}
+
 fn main() {
     let radars = [(-60.0, -20.0), (10.0, 40.0), (70.0, -50.0), (-20.0, 90.0)];
     let mut text = "name = \"bench3d\"\nstart = [-120, -100]\ntarget = [120, 110]\n[map]\n\
@@ -44,30 +64,37 @@ fn main() {
         .fold(f64::INFINITY, |m, &h| m.min(f64::from(h)));
     // 32 layers: z_0 = lowest ground + 100 m, 50 m apart
     setup.params.ceiling_m = Some(low + 100.0 + 31.0 * 50.0);
-    let t0 = Instant::now();
+    let (t0, cpu0) = (Instant::now(), cpu_s("self"));
     let space = Space3d::new(&world, &setup).unwrap();
     let set_up = t0.elapsed().as_secs_f64();
     println!(
-        "3D lattice: {} states ({} layers), set-up {:.3} s",
+        "3D lattice: {} states ({} layers), set-up {:.3} s{}",
         space.state_count(),
         space.layer_count(),
-        set_up
+        set_up,
+        cpu_note(cpu0, cpu_s("self"))
     );
-    let t1 = Instant::now();
+    let (t1, cpu1) = (Instant::now(), cpu_s("thread-self"));
     let mut expansions = 0u64;
     let searched = cheapest_route(&space, || {
         expansions += 1;
         true
     });
     let search = t1.elapsed().as_secs_f64();
+    let search_cpu = cpu_note(cpu1, cpu_s("thread-self"));
     let Searched::Found(states, cost) = searched else {
         panic!("no route");
     };
     println!(
-        "search {search:.3} s, {expansions} expansions ({:.1} % of the states), cost {cost:.3} km, {} moves",
+        "search {search:.3} s{search_cpu}, {expansions} expansions ({:.1} % of the states), cost {cost:.3} km, {} moves",
         100.0 * expansions as f64 / space.state_count() as f64,
         states.len()
     );
+    // FNV-1a over the states: the same route, state for state, prints the same digest
+    let digest = states.iter().fold(0xcbf29ce484222325u64, |h, &s| {
+        (h ^ s as u64).wrapping_mul(0x100000001b3)
+    });
+    println!("route digest {digest:016x}");
     println!("optimal total {:.3} s", set_up + search);
     drop(space);
     let Planned3d::Found(route) = space3d::optimal(&world, &setup, || true).unwrap() else {

@@ -9,6 +9,7 @@ pub mod hybrid;
 pub mod lattice;
 mod lattice_colony;
 pub mod level;
+mod open_list;
 pub mod result;
 pub mod rrt;
 mod rules;

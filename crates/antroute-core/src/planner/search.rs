@@ -1,36 +1,10 @@
 //! Best-first search over numbered states, as a free function over closures (after the
 //! `pathfinding` crate's style), so that the same search runs on a toy graph in a test and on the
 //! (cell, heading) lattice of a 1024 x 1024 map. States are `0..n`, so costs and parents live in
-//! flat arrays instead of hash maps.
+//! flat arrays instead of hash maps; the open list is a radix heap (`open_list`).
 
+use super::open_list::{Entry, OpenList};
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
-#[derive(PartialEq)]
-struct Entry {
-    f: f64,
-    g: f64,
-    state: usize,
-}
-
-impl Eq for Entry {}
-
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // smallest f first; among equal f the deeper state (larger g), then the smaller index
-        other
-            .f
-            .total_cmp(&self.f)
-            .then(self.g.total_cmp(&other.g))
-            .then(other.state.cmp(&self.state))
-    }
-}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
 
 /// A heap entry that pops the smallest score first, ties to the smallest index: the open list of
 /// every best-first search here (`BinaryHeap` is a max-heap).
@@ -98,20 +72,27 @@ pub fn astar_observed(
     success: impl Fn(usize) -> bool,
     mut expanded: impl FnMut() -> bool,
 ) -> Searched {
-    const NONE: u32 = u32::MAX;
-    assert!(n < NONE as usize, "state space too large for u32 parents");
-    let mut g = vec![f64::INFINITY; n];
-    let mut parent = vec![NONE; n];
+    assert!(
+        n < u32::MAX as usize,
+        "state space too large for u32 parents"
+    );
+    // Zero means "not reached" in all three arrays, so that they are allocated zeroed (calloc):
+    // the pages of the states a search never reaches (97 % of the 3D lattice's) are never
+    // written or even mapped. g is kept as its bits xor those of +inf, the parent plus 1.
+    const INF: u64 = f64::INFINITY.to_bits();
+    let mut g = vec![0u64; n];
+    let mut parent = vec![0u32; n];
     let mut closed = vec![false; n];
-    let mut heap = BinaryHeap::new();
+    let cost_of = |bits: u64| f64::from_bits(bits ^ INF);
+    let mut open = OpenList::new();
     let mut out = Vec::with_capacity(16);
-    g[start] = 0.0;
-    heap.push(Entry {
+    g[start] = 0f64.to_bits() ^ INF;
+    open.push(Entry {
         f: heuristic(start),
         g: 0.0,
         state: start,
     });
-    while let Some(Entry { g: gs, state, .. }) = heap.pop() {
+    while let Some(Entry { g: gs, state, .. }) = open.pop() {
         if closed[state] {
             continue;
         }
@@ -119,8 +100,8 @@ pub fn astar_observed(
         if success(state) {
             let mut path = vec![state];
             let mut s = state;
-            while parent[s] != NONE {
-                s = parent[s] as usize;
+            while parent[s] != 0 {
+                s = parent[s] as usize - 1;
                 path.push(s);
             }
             path.reverse();
@@ -133,10 +114,10 @@ pub fn astar_observed(
         successors(state, &mut out);
         for &(next, cost) in &out {
             let candidate = gs + cost;
-            if !closed[next] && candidate < g[next] {
-                g[next] = candidate;
-                parent[next] = state as u32;
-                heap.push(Entry {
+            if !closed[next] && candidate < cost_of(g[next]) {
+                g[next] = candidate.to_bits() ^ INF;
+                parent[next] = state as u32 + 1;
+                open.push(Entry {
                     f: candidate + heuristic(next),
                     g: candidate,
                     state: next,
