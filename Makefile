@@ -18,7 +18,7 @@ install: $(BIN)/python
 		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
 			>/dev/null || echo "make: could not install chromium: the browser tests will skip"; \
 	fi
-	$(BIN)/python -m pip install --quiet '.[test]'
+	$(BIN)/python -m pip install --quiet '.[test,flight]'
 
 run: $(BIN)/python
 	$(BIN)/python -m pip install --quiet .

@@ -31,6 +31,9 @@ def test_presets_are_listed_and_loadable():
         "terrain-valley-radar",
         "terrain-ridge",
         "terrain-jacksboro",
+        "c172x-four-threats",
+        "c172x-slalom",
+        "f16-four-threats",
     ]
     for name in names:
         assert antroute.load_scenario(name).name == name

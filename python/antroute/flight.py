@@ -127,6 +127,14 @@ class Flight:
     def arrived(self) -> bool:
         return self._inner.arrived()
 
+    def fly_dynamics(self, aircraft: str = "c172x", look_ahead_m: float = 250.0) -> dict[str, Any]:
+        """Fly the route flown so far on JSBSim's ``aircraft`` (``pip install 'antroute[flight]'``)
+        with pure-pursuit guidance of ``look_ahead_m``: the ``flight.dynamics`` object of
+        ``antroute fly --dynamics`` (see :func:`antroute.dynamics.fly_flight`)."""
+        from antroute.dynamics import fly_flight
+
+        return fly_flight(self.scenario, self.report, aircraft, look_ahead_m=look_ahead_m)
+
     @property
     def report(self) -> dict[str, Any]:
         """The flight's record (the JSON ``flight`` object): flown waypoints and length,
@@ -214,6 +222,12 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
     total = cum[-1] if len(cum) else 0.0
     (trail,) = ax.plot([], [], color="tab:blue", lw=2, label="flown")
     (uav,) = ax.plot([], [], "o", color="tab:blue", markersize=7)
+    dynamics = report.get("dynamics")
+    flown_by = None
+    if dynamics:
+        jsb = np.array(dynamics["track"], dtype=float).reshape(-1, 2) * km
+        (flown_by,) = ax.plot([], [], color="tab:purple", lw=1.2,
+                              label=f"JSBSim {dynamics['aircraft']}")  # fmt: skip
     title = ax.set_title(report.get("scenario", ""))
     pops = []
     for e in report["events"]:
@@ -243,6 +257,9 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
             points = np.vstack([points, here])
         trail.set_data(points[:, 0], points[:, 1])
         uav.set_data([points[-1, 0]], [points[-1, 1]])
+        if flown_by is not None:
+            n = max(1, round(len(jsb) * s / max(total, 1e-12)))
+            flown_by.set_data(jsb[:n, 0], jsb[:n, 1])
         for known, circle, old, new in pops:
             on = s >= known
             circle.set_visible(on)
@@ -254,3 +271,38 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
     FuncAnimation(fig, frame, frames=frames, blit=False).save(path, writer=writer)
     plt.close(fig)
     return frames
+
+
+def plot_flight(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str] | None = None):
+    """Draw a flight of ``report`` over the map of ``scenario``: the route planned before
+    take-off (dashed), the route flown, every pop-up radar, and with ``--dynamics`` the track
+    JSBSim's aircraft flew. Saved to ``path`` when given; gives the figure."""
+    from matplotlib.patches import Circle
+
+    from antroute.plot import draw_map, finish_figure, new_figure
+
+    definition = json.loads(load_scenario(scenario).to_json())
+    km = definition["map"]["cell_km"]
+    fig, ax = new_figure(path, (6.4, 6.4))
+    draw_map(ax, definition)
+    for e in report["events"]:
+        if e["kind"] == "radar" and e.get("known_at_km") is not None:
+            r = e["event"]["radar"]
+            ax.add_patch(Circle((r["center"][0] * km, r["center"][1] * km), r["radius"] * km,
+                                facecolor="tab:red", alpha=0.45))  # fmt: skip
+    planned = np.array(report["events"][0]["route_before"] if report["events"] else
+                       report["flown_waypoints"], dtype=float).reshape(-1, 2) * km  # fmt: skip
+    flown = np.array(report["flown_waypoints"], dtype=float).reshape(-1, 2) * km
+    if report["events"]:
+        ax.plot(planned[:, 0], planned[:, 1], "--", color="0.3", lw=1.2, label="planned")
+    ax.plot(flown[:, 0], flown[:, 1], color="tab:blue", lw=2, label="route flown")
+    dynamics = report.get("dynamics")
+    if dynamics:
+        jsb = np.array(dynamics["track"], dtype=float).reshape(-1, 2) * km
+        clearance = dynamics["min_clearance_m"]
+        shown = "" if clearance is None else f", clearance {clearance:+.1f} m"
+        ax.plot(jsb[:, 0], jsb[:, 1], color="tab:purple", lw=1.2,
+                label=f"JSBSim {dynamics['aircraft']} (cross-track max "
+                      f"{dynamics['max_cross_track_m']:.1f} m{shown})")  # fmt: skip
+    ax.set_title(report.get("scenario", ""))
+    return finish_figure(fig, ax, path)

@@ -1,7 +1,7 @@
 //! The built-in scenarios: the paper's experiments with exactly its start, target, threat centres
 //! and radii (Tables 2 to 6 and the threat-free case of section 4.1), and the terrain scenarios of
 //! its section 4.8.1 (flat ground is its first deficiency): two of eq. 9 peaks and one on a real
-//! DEM.
+//! DEM; and the paper's scenarios scaled to aircraft that JSBSim models (`antroute fly --dynamics`).
 
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
@@ -52,6 +52,21 @@ pub const TERRAIN_PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
+/// (name, TOML text) of every aircraft preset: the paper's scenarios scaled to an aircraft that
+/// JSBSim models (its speed, a level bank's load factor, cells its turns fit), flown with
+/// `antroute fly --dynamics jsbsim:AIRCRAFT`.
+pub const AIRCRAFT_PRESETS: &[(&str, &str)] = &[
+    (
+        "c172x-four-threats",
+        include_str!("../presets/c172x-four-threats.toml"),
+    ),
+    ("c172x-slalom", include_str!("../presets/c172x-slalom.toml")),
+    (
+        "f16-four-threats",
+        include_str!("../presets/f16-four-threats.toml"),
+    ),
+];
+
 /// Names of the paper's (flat) presets, in the paper's order.
 pub fn names() -> Vec<&'static str> {
     PRESETS.iter().map(|(n, _)| *n).collect()
@@ -62,11 +77,17 @@ pub fn terrain_names() -> Vec<&'static str> {
     TERRAIN_PRESETS.iter().map(|(n, _)| *n).collect()
 }
 
-/// Names of every preset: the paper's, then the terrain ones.
+/// Names of the aircraft presets.
+pub fn aircraft_names() -> Vec<&'static str> {
+    AIRCRAFT_PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
+/// Names of every preset: the paper's, the terrain ones, then the aircraft ones.
 pub fn all_names() -> Vec<&'static str> {
     PRESETS
         .iter()
         .chain(TERRAIN_PRESETS)
+        .chain(AIRCRAFT_PRESETS)
         .map(|(n, _)| *n)
         .collect()
 }
@@ -76,6 +97,7 @@ pub fn toml_text(name: &str) -> Option<&'static str> {
     PRESETS
         .iter()
         .chain(TERRAIN_PRESETS)
+        .chain(AIRCRAFT_PRESETS)
         .find(|(n, _)| *n == name)
         .map(|(_, t)| *t)
 }
@@ -143,7 +165,33 @@ mod tests {
             assert!(terrain.dem.is_some() || !terrain.peaks.is_empty(), "{name}");
             assert!(s.radars.iter().all(|r| r.height_m.is_some()), "{name}");
         }
-        assert_eq!(all_names().len(), names().len() + terrain_names().len());
+        assert_eq!(
+            all_names().len(),
+            names().len() + terrain_names().len() + aircraft_names().len()
+        );
+    }
+
+    #[test]
+    fn every_aircraft_preset_keeps_the_paper_cells_scaled() {
+        let paper = preset("paper-four-threats").unwrap();
+        for name in aircraft_names() {
+            let s = preset(name).unwrap();
+            assert_eq!(s.name, name);
+            assert!(s.terrain.is_none(), "{name}");
+            // a turn of R_min fits within a few cells, as the paper's 6.8 km on 3 km cells
+            let ratio = s.uav.r_min_km() / s.map.cell_km;
+            assert!(
+                (0.2..=3.0).contains(&ratio),
+                "{name}: R_min / cell = {ratio}"
+            );
+        }
+        for name in ["c172x-four-threats", "f16-four-threats"] {
+            let s = preset(name).unwrap();
+            assert_eq!((s.start, s.target), (paper.start, paper.target), "{name}");
+            let centres: Vec<[f64; 2]> = s.radars.iter().map(|r| r.center).collect();
+            let paper_centres: Vec<[f64; 2]> = paper.radars.iter().map(|r| r.center).collect();
+            assert_eq!(centres, paper_centres, "{name}");
+        }
     }
 
     #[test]

@@ -73,8 +73,25 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         action="store_true",
         help="also find the optimum from each commit state and the gap to it",
     )
+    p.add_argument(
+        "--dynamics",
+        metavar="jsbsim:AIRCRAFT",
+        help="also fly the flown route's trajectory on JSBSim's AIRCRAFT (e.g. jsbsim:c172x; "
+        "pip install 'antroute[flight]') and report its cross-track error and clearance",
+    )
+    p.add_argument(
+        "--look-ahead-m",
+        type=float,
+        default=250.0,
+        help="the pure-pursuit look-ahead of --dynamics, m (default 250)",
+    )
     p.add_argument("--json", metavar="PATH", help="write the result as JSON ('-' for stdout)")
     p.add_argument("--animate", metavar="FILE.gif|FILE.mp4", help="draw the flight")
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        help="draw the planned and flown routes (and the --dynamics track) as an image",
+    )
     add_export_option(p, "the flown mission, re-checked against the world at the end")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_debug_option(p)
@@ -83,12 +100,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from antroute.api import load_scenario
-    from antroute.flight import Flight, animate, parse_pop_up
+    from antroute.flight import Flight, animate, parse_pop_up, plot_flight
 
     exports = export_targets(args.export)
     if args.animate and not args.animate.lower().endswith((".gif", ".mp4")):
         raise OutputError(f"--animate: {args.animate}: must be a .gif or an .mp4 file")
     pop_ups = [parse_pop_up(text) for text in args.pop_up]
+    aircraft = None
+    if args.dynamics is not None:
+        from antroute.dynamics import check_look_ahead, parse_dynamics
+
+        aircraft = parse_dynamics(args.dynamics)
+        check_look_ahead(args.look_ahead_m)
+    elif args.look_ahead_m != 250.0:
+        raise OutputError("--look-ahead-m: steers --dynamics; give --dynamics jsbsim:AIRCRAFT")
     scenario = load_scenario(args.scenario)
     params = {k: v for k, v in (("ants", args.ants), ("iterations", args.iterations)) if v}
     flight = Flight(
@@ -123,6 +148,12 @@ def run(args: argparse.Namespace) -> int:
     while not flight.arrived:
         flight.advance(step)
     report = flight.report
+    if aircraft is not None:
+        from antroute.dynamics import fly_flight
+
+        report["dynamics"] = fly_flight(
+            scenario, report, aircraft, look_ahead_m=args.look_ahead_m, source=args.scenario
+        )
     out = {
         "scenario": report["scenario"],
         "scenario_definition": json.loads(scenario.to_json()),
@@ -141,6 +172,11 @@ def run(args: argparse.Namespace) -> int:
         export_route(out, fmt, path, args)
     if args.animate:
         animate(report, scenario, args.animate)
+    if args.plot:
+        try:
+            plot_flight(report, scenario, args.plot)
+        except (OSError, ValueError) as e:
+            raise OutputError(f"--plot: {args.plot}: cannot write the figure: {e}") from e
     if not args.quiet:
         stream = sys.stderr if args.json == "-" else sys.stdout
         print(
@@ -162,4 +198,20 @@ def run(args: argparse.Namespace) -> int:
             print(line, file=stream)
         for v in report["violations"]:
             print(f"  violation: {v}", file=stream)
+        if aircraft is not None:
+            print(dynamics_line(report["dynamics"]), file=stream)
     return EXIT_FEASIBLE if report["feasible"] else EXIT_NO_ROUTE
+
+
+def dynamics_line(d: dict) -> str:
+    """The summary line of `flight.dynamics`."""
+    clearance = d["min_clearance_m"]
+    shown = "no threats" if clearance is None else (
+        f"clearance {clearance:+.1f} m" + (" (ENTERED a radar area or zone)" if clearance < 0
+                                           else ""))  # fmt: skip
+    return (
+        f"  JSBSim {d['aircraft']} ({d['guidance']}, look-ahead {d['look_ahead_m']:g} m) flew the "
+        f"{d['followed']} in {d['flown_s']:.0f} s: cross-track max {d['max_cross_track_m']:.1f} m, "
+        f"p95 {d['p95_cross_track_m']:.1f} m; {shown}; bank up to {d['max_bank_deg']:.1f} deg; "
+        + ("reached the target" if d["reached_target"] else "did NOT reach the target")
+    )

@@ -1,0 +1,209 @@
+"""Flying the plan on JSBSim (``antroute fly --dynamics jsbsim:AIRCRAFT``, ``Flight.fly_dynamics``):
+short scenarios flown in seconds, what ``flight.dynamics`` reports measured again from its
+track, and the one-line errors for bad requests."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import antroute
+from antroute import dynamics
+
+pytest.importorskip("jsbsim")
+
+# a 6 km hop past one radar whose circle the shortest route touches
+HOP = """
+name = "hop"
+start = [-6, 0]
+target = [6, 0]
+
+[map]
+cells = [16, 10]
+cell_km = 0.5
+origin = [-8, -5]
+cruise_alt_m = 300
+
+[uav]
+speed_kmh = {speed}
+{turn}
+turn_limit_deg = 30
+headings = 16
+start_heading_range_deg = [-90, 90]
+
+[threat]
+{margin}
+
+[[radar]]
+center = [0, 1]
+radius = 1.5
+"""
+
+
+def hop(tmp_path, speed=185, turn="max_load_factor = 1.155", margin=""):
+    path = tmp_path / "hop.toml"
+    path.write_text(HOP.format(speed=speed, turn=turn, margin=margin))
+    return path
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "antroute.cli", *map(str, args)], capture_output=True, text=True
+    )
+
+
+def clearance_of(track_cells, scenario):
+    """The least distance (m) of a track polyline outside the scenario's radar circles,
+    measured here from the reported track alone."""
+    d = json.loads(antroute.load_scenario(scenario).to_json())
+    m = d["map"]["cell_km"] * 1e3
+    t = np.asarray(track_cells, float) * m
+    out = math.inf
+    for r in d["radar"]:
+        c = np.asarray(r["center"], float) * m
+        a, b = t[:-1], t[1:]
+        ab = b - a
+        u = np.clip(np.einsum("ij,ij->i", c - a, ab) / np.maximum((ab**2).sum(1), 1e-12), 0, 1)
+        out = min(out, float(np.min(np.hypot(*(a + u[:, None] * ab - c).T))) - r["radius"] * m)
+    return out
+
+
+def test_fly_dynamics_reports_the_flown_track_honestly(tmp_path):
+    scenario = hop(tmp_path)
+    out = run("fly", scenario, "--planner", "optimal", "--dynamics", "jsbsim:c172x",
+              "--json", tmp_path / "f.json", "--plot", tmp_path / "f.png")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    d = json.loads((tmp_path / "f.json").read_text())["flight"]["dynamics"]
+    assert d["aircraft"] == "c172x" and d["followed"] == "trajectory"
+    assert d["guidance"] == "autopilot heading and altitude hold"
+    assert d["reached_target"] is True
+    assert 0 < d["p95_cross_track_m"] <= d["max_cross_track_m"] < 100
+    assert 0 < d["max_bank_deg"] <= 31  # the c172x's heading hold banks at most 30 deg
+    # the reported clearance is the track's, measured again here from the subsampled track
+    again = clearance_of(d["track"], scenario)
+    assert d["min_clearance_m"] == pytest.approx(again, abs=2.0)
+    assert d["min_clearance_m"] == min(d["clearances_m"])
+    # the shortest route touches the circle: any tracking error enters it, and it is said so
+    entered = d["min_clearance_m"] < 0
+    assert ("ENTERED a radar area" in out.stdout) is entered
+    assert f"clearance {d['min_clearance_m']:+.1f} m" in out.stdout
+    assert (tmp_path / "f.png").stat().st_size > 10_000
+    # the aircraft holds its altitude within a few tens of metres
+    assert max(abs(a - 300) for a in d["track_alt_m"]) < 40
+
+
+def test_a_flight_is_deterministic_and_the_api_matches_the_cli(tmp_path):
+    scenario = hop(tmp_path)
+    flight = antroute.Flight(scenario, planner="optimal")
+    flight.advance(1e9)
+    first = flight.fly_dynamics("c172x", look_ahead_m=250)
+    assert flight.fly_dynamics("c172x", look_ahead_m=250) == first
+    out = run("fly", scenario, "--planner", "optimal", "--dynamics", "jsbsim:c172x",
+              "--json", "-")  # fmt: skip
+    assert json.loads(out.stdout)["flight"]["dynamics"] == first
+
+
+def test_the_look_ahead_changes_the_tracking(tmp_path):
+    flight = antroute.Flight(hop(tmp_path), planner="optimal")
+    flight.advance(1e9)
+    short = flight.fly_dynamics("c172x", look_ahead_m=150)
+    long = flight.fly_dynamics("c172x", look_ahead_m=600)
+    assert short["look_ahead_m"] == 150 and long["look_ahead_m"] == 600
+    # pursuit with a far carrot cuts the corners: it strays further from the trajectory
+    assert long["max_cross_track_m"] > short["max_cross_track_m"]
+
+
+def test_a_jet_without_autopilot_flies_on_the_bank_angle_controller(tmp_path):
+    scenario = hop(tmp_path, speed=650, turn="max_load_factor = 2")
+    path = tmp_path / "jet.toml"
+    # the same hop at 2 km cells for a jet's turns
+    path.write_text(scenario.read_text().replace("cell_km = 0.5", "cell_km = 2.0")
+                    .replace("cruise_alt_m = 300", "cruise_alt_m = 1000"))  # fmt: skip
+    flight = antroute.Flight(path, planner="optimal")
+    flight.advance(1e9)
+    d = flight.fly_dynamics("f16")
+    assert d["guidance"] == "bank-angle controller"
+    assert d["reached_target"] is True
+    assert d["max_cross_track_m"] < 100
+    # the controller banks at most the level-turn bank of the load factor: acos(1 / 2) = 60 deg
+    assert d["max_bank_deg"] < 63
+    assert max(abs(a - 1000) for a in d["track_alt_m"]) < 60
+
+
+def test_a_pop_up_counts_against_the_track_once_it_is_known(tmp_path):
+    scenario = hop(tmp_path)
+    flight = antroute.Flight(scenario, planner="optimal")
+    flight.advance(2.0)
+    flight.add_radar([3, -1.5], 1.0)
+    flight.advance(1e9)
+    report = flight.report
+    assert report["events"][0]["status"] == "replanned"
+    d = flight.fly_dynamics("c172x")
+    # one clearance per radar: the scenario's, then the pop-up, whose area the replanned route
+    # goes round
+    assert len(d["clearances_m"]) == 2
+    assert d["reached_target"] is True
+    assert d["clearances_m"][1] > -d["max_cross_track_m"]
+
+
+def test_unknown_aircraft_lists_those_jsbsim_has(tmp_path):
+    out = run("fly", hop(tmp_path), "--dynamics", "jsbsim:c17")
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert lines[0].startswith(
+        "antroute: error: --dynamics jsbsim:c17: JSBSim has no aircraft `c17`; it has: 737, "
+    )
+    assert ", c172x, " in lines[0] and ", f16, " in lines[0]
+    with pytest.raises(ValueError, match="JSBSim has no aircraft `nope`"):
+        dynamics.fly(hop(tmp_path), [[-6, 0], [6, 0]], "nope")
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("c172x", "--dynamics: expected jsbsim:AIRCRAFT (e.g. jsbsim:c172x), got 'c172x'"),
+        ("xplane:c172x", "--dynamics: expected jsbsim:AIRCRAFT (e.g. jsbsim:c172x), got "
+         "'xplane:c172x'"),
+    ],
+)  # fmt: skip
+def test_bad_dynamics_values_exit_2_in_one_line(tmp_path, value, message):
+    out = run("fly", hop(tmp_path), "--dynamics", value)
+    assert out.returncode == 2
+    assert out.stderr == f"antroute: error: {message}\n"
+
+
+def test_bad_look_ahead_exits_2(tmp_path):
+    out = run("fly", hop(tmp_path), "--dynamics", "jsbsim:c172x", "--look-ahead-m", "-5")
+    assert (out.returncode, out.stderr) == (
+        2, "antroute: error: --look-ahead-m: must be a positive number of metres, got -5.0\n"
+    )  # fmt: skip
+    out = run("fly", hop(tmp_path), "--look-ahead-m", "300")
+    assert (out.returncode, out.stderr) == (
+        2, "antroute: error: --look-ahead-m: steers --dynamics; give --dynamics jsbsim:AIRCRAFT\n"
+    )  # fmt: skip
+
+
+def test_a_speed_the_aircraft_cannot_hold_exits_2_naming_the_field(tmp_path):
+    scenario = hop(tmp_path, speed=400)
+    out = run("fly", scenario, "--planner", "optimal", "--dynamics", "jsbsim:c172x")
+    assert out.returncode == 2
+    assert out.stderr == (
+        f"antroute: error: {scenario}: uav.speed_kmh: the c172x cannot hold 400 km/h in level "
+        "flight at 300 m (JSBSim's trim failed); choose a speed it can fly\n"
+    )
+    # JSBSim's own chatter stays off the user's terminal
+    assert "trim" not in out.stdout.lower()
+
+
+def test_without_jsbsim_the_error_says_how_to_install_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "jsbsim", None)  # as if it were not installed
+    with pytest.raises(ValueError) as e:
+        dynamics.parse_dynamics("jsbsim:c172x")
+    assert str(e.value) == (
+        "--dynamics jsbsim:...: JSBSim is not installed; install it with "
+        "pip install 'antroute[flight]'"
+    )
