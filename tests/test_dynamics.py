@@ -207,3 +207,18 @@ def test_without_jsbsim_the_error_says_how_to_install_it(monkeypatch):
         "--dynamics jsbsim:...: JSBSim is not installed; install it with "
         "pip install 'antroute[flight]'"
     )
+
+
+def test_a_3d_route_over_terrain_is_flown_with_its_altitude_profile():
+    r = antroute.plan("terrain-ridge", planner="optimal")
+    assert r.feasible
+    d = dynamics.fly("terrain-ridge", r.waypoints, "f16", altitudes_m=r.altitudes_m,
+                     look_ahead_m=600)  # fmt: skip
+    assert d["reached_target"] is True
+    profile = np.asarray(r.altitudes_m, float)
+    assert profile.max() - profile.min() > 100  # the route climbs or descends
+    # the aircraft follows the profile within tens of metres and stays above the terrain
+    assert d["max_altitude_error_m"] < 60
+    assert d["min_agl_m"] is not None and d["min_agl_m"] > 0
+    flat = dynamics.fly("f16-four-threats", [[-11, -14], [-9, -11]], "f16")
+    assert flat["min_agl_m"] is None

@@ -335,7 +335,9 @@ def fly(
     ``max_cross_track_m``, ``p95_cross_track_m``, ``min_clearance_m`` (the least distance outside
     every radar area and no-fly zone; negative: entered), ``clearances_m`` (each radar, then
     each zone), ``max_bank_deg``, ``reached_target``, ``flown_s``, ``track`` (cells, subsampled)
-    and ``track_alt_m``.
+    and ``track_alt_m``; ``max_altitude_error_m`` (from the altitude profile) and, over terrain,
+    ``min_agl_m`` (the track's least height above the scenario's terrain; JSBSim's own ground
+    stays at sea level, so the aircraft holds altitudes above sea level).
     """
     from antroute.api import load_scenario
 
@@ -361,7 +363,7 @@ def fly(
     target_tol = TARGET_TOLERANCE_CELLS * frame.cell_m
     window = max(4, int(np.searchsorted(path.cum, 4 * look_ahead_m)))
     seg, progress = 0, 0.0
-    track, track_alt, errors, banks, progress_at = [], [], [], [], []
+    track, track_alt, errors, banks, progress_at, alt_errors = [], [], [], [], [], []
     reached = False
     for _ in range(cycles):
         pos, alt, _psi, phi = plane.state(frame)
@@ -371,6 +373,7 @@ def fly(
         errors.append(err)
         banks.append(abs(phi))
         progress_at.append(progress)
+        alt_errors.append(abs(alt - path.at(progress)[1]))
         if np.hypot(*(pos - path.xy[-1])) <= target_tol or progress >= path.length - 1.0:
             reached = bool(np.hypot(*(pos - path.xy[-1])) <= target_tol)
             break
@@ -409,6 +412,15 @@ def fly(
             radars[change["remove_radar"]][3] = k
     clear = clearances_m(track_xy, [tuple(r) for r in radars], zones)
     err = np.array(errors)
+    heights = scenario.ground_heights()
+    min_agl = None
+    if heights is not None:
+        from antroute.plot_terrain import bilinear
+
+        ox, oy = definition["map"]["origin"]
+        ground = bilinear(np.asarray(heights, float), track_xy[:, 0] / frame.cell_m - ox,
+                          track_xy[:, 1] / frame.cell_m - oy)  # fmt: skip
+        min_agl = round(float(np.min(np.array(track_alt) - ground)), 3)
     keep = list(range(0, len(track), TRACK_EVERY))
     if keep[-1] != len(track) - 1:
         keep.append(len(track) - 1)
@@ -422,6 +434,8 @@ def fly(
         "min_clearance_m": round(min(clear), 3) if clear else None,
         "clearances_m": [round(c, 3) for c in clear],
         "max_bank_deg": round(float(max(banks)), 3),
+        "max_altitude_error_m": round(float(max(alt_errors)), 3),
+        "min_agl_m": min_agl,
         "reached_target": reached,
         "flown_s": round(len(track) / GUIDANCE_HZ, 1),
         "track": [[round(float(track_xy[i, 0]) / frame.cell_m, 5),

@@ -351,7 +351,7 @@ def _routes_figure(ax: Any, scenario: Any, groups: dict[str, list[dict]], title:
     ax.set_title(title, fontsize=10)
 
 
-def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
+def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False) -> None:
     by_exp = _group(rows, lambda r: r["experiment"])
 
     # 1 ------------------------------------------------------------------------------------
@@ -725,6 +725,11 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
 
     terrain_section(report, seeds)
 
+    # 12 -----------------------------------------------------------------------------------
+    from antroute.reproduce_dynamics import dynamics_section
+
+    dynamics_section(report, quick)
+
 
 def _hausdorff(a: list, b: list) -> float:
     """Hausdorff distance between two polylines (vertices of one to segments of the other)."""
@@ -782,7 +787,7 @@ def reproduce(
         "16-heading lattice optimum (`optimal`). The paper's numbers are single NetLogo runs.",
         "",
     )
-    _sections(report, rows, seeds)
+    _sections(report, rows, seeds, quick)
     path = out_dir / "report.md"
     path.write_text("\n".join(report.lines) + "\n")
     return path
