@@ -54,6 +54,30 @@ def dynamics_rows(quick: bool = False) -> list[dict]:
     return rows
 
 
+#: The columns of :func:`table_rows`.
+TABLE_HEADER = ["scenario", "turn model", "margin m", "R_min km", "route km",
+                "cross-track m (max / p95)", "clearance m", "max bank deg", "reached"]  # fmt: skip
+
+
+def table_rows(rows: list[dict]) -> list[list[str]]:
+    """The table of :func:`dynamics_rows`: one line per flight."""
+    table = []
+    for r in rows:
+        if not r["feasible"]:
+            table.append([r["scenario"], r["turn_model"], f"{r['margin_m']:g}",
+                          f"{r['r_min_km']:.2f}", "no feasible route", "-", "-", "-",
+                          "-"])  # fmt: skip
+            continue
+        table.append([
+            r["scenario"], r["turn_model"], f"{r['margin_m']:g}", f"{r['r_min_km']:.2f}",
+            f"{r['length_km']:.2f}",
+            f"{r['max_cross_track_m']:.1f} / {r['p95_cross_track_m']:.1f}",
+            f"{r['min_clearance_m']:+.1f}", f"{r['max_bank_deg']:.1f}",
+            "yes" if r["reached_target"] else "no",
+        ])  # fmt: skip
+    return table
+
+
 def dynamics_section(report: Any, quick: bool = False) -> None:
     """Section 12 of the reproduction: the presets flown on JSBSim."""
     report.add("## 12. Flown on a real aircraft model: JSBSim, turn radius and safety margin", "")
@@ -80,23 +104,7 @@ def dynamics_section(report: Any, quick: bool = False) -> None:
         "",
     )
     rows = dynamics_rows(quick)
-    table = []
-    for r in rows:
-        if not r["feasible"]:
-            table.append([r["scenario"], r["turn_model"], f"{r['margin_m']:g}",
-                          f"{r['r_min_km']:.2f}", "no feasible route", "-", "-", "-",
-                          "-"])  # fmt: skip
-            continue
-        table.append([
-            r["scenario"], r["turn_model"], f"{r['margin_m']:g}", f"{r['r_min_km']:.2f}",
-            f"{r['length_km']:.2f}",
-            f"{r['max_cross_track_m']:.1f} / {r['p95_cross_track_m']:.1f}",
-            f"{r['min_clearance_m']:+.1f}", f"{r['max_bank_deg']:.1f}",
-            "yes" if r["reached_target"] else "no",
-        ])  # fmt: skip
-    report.table(["scenario", "turn model", "margin m", "R_min km", "route km",
-                  "cross-track m (max / p95)", "clearance m", "max bank deg", "reached"],
-                 table)  # fmt: skip
+    report.table(TABLE_HEADER, table_rows(rows))
     flown = [r for r in rows if r.get("min_clearance_m") is not None]
     entered = [r for r in flown if r["min_clearance_m"] < 0]
     kept = [r for r in flown if r["margin_m"] >= r["max_cross_track_m"]]
