@@ -58,7 +58,10 @@ def run(*args):
 def clearance_of(track_cells, scenario):
     """The least distance (m) of a track polyline outside the scenario's radar circles,
     measured here from the reported track alone."""
-    d = json.loads(antroute.load_scenario(scenario).to_json())
+    return _clearance_m(track_cells, json.loads(antroute.load_scenario(scenario).to_json()))
+
+
+def _clearance_m(track_cells, d):
     m = d["map"]["cell_km"] * 1e3
     t = np.asarray(track_cells, float) * m
     out = math.inf
@@ -133,20 +136,23 @@ def test_a_jet_without_autopilot_flies_on_the_bank_angle_controller(tmp_path):
     assert max(abs(a - 1000) for a in d["track_alt_m"]) < 60
 
 
-def test_a_pop_up_counts_against_the_track_once_it_is_known(tmp_path):
-    scenario = hop(tmp_path)
-    flight = antroute.Flight(scenario, planner="optimal")
-    flight.advance(2.0)
-    flight.add_radar([3, -1.5], 1.0)
+def test_the_replanned_trajectory_is_flown_round_a_pop_up():
+    flight = antroute.Flight("c172x-four-threats", planner="optimal")
+    planned = flight.route.copy()
+    flight.advance(7.0)
+    flight.add_radar([1.5, 4], 1.0)  # on the route planned before take-off, 60 % of the way
     flight.advance(1e9)
-    report = flight.report
-    assert report["events"][0]["status"] == "replanned"
+    assert flight.report["events"][0]["status"] == "replanned"
     d = flight.fly_dynamics("c172x")
-    # one clearance per radar: the scenario's, then the pop-up, whose area the replanned route
-    # goes round
-    assert len(d["clearances_m"]) == 2
-    assert d["reached_target"] is True
-    assert d["clearances_m"][1] > -d["max_cross_track_m"]
+    assert d["followed"] == "trajectory" and d["reached_target"] is True
+    # one clearance per radar: the scenario's four, then the pop-up
+    assert len(d["clearances_m"]) == 5
+    # the route planned before take-off goes through the pop-up; the aircraft went round it,
+    # as close as the replanned trajectory (which touches it) and its tracking error allow
+    popup = {"radar": [{"center": [1.5, 4], "radius": 1.0}], "map": {"cell_km": 0.5}}
+    assert _clearance_m(planned, popup) < -300
+    assert d["clearances_m"][4] > -d["max_cross_track_m"]
+    assert d["clearances_m"][4] == pytest.approx(_clearance_m(d["track"], popup), abs=2.0)
 
 
 def test_unknown_aircraft_lists_those_jsbsim_has(tmp_path):

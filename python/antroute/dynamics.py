@@ -466,21 +466,32 @@ def fly_flight(
     waypoints where no trajectory can be made, against every threat from when it was known.
     Gives :func:`fly`'s ``flight.dynamics`` object with ``followed`` (``trajectory`` or
     ``waypoints``)."""
-    from antroute import _core
+    from antroute import _core, api
     from antroute.api import load_scenario
 
     scenario = load_scenario(scenario)
-    cell_km = json.loads(scenario.to_json())["map"]["cell_km"]
+    definition = json.loads(scenario.to_json())
+    cell_km = definition["map"]["cell_km"]
     route = [tuple(p) for p in report["flown_waypoints"]]
     followed, points = "waypoints", route
     try:
+        # the trajectory keeps to the flown route's way round every threat the flight met: the
+        # scenario with each pop-up radar and zone added (a radar switched off is kept)
+        every = {k: v for k, v in definition.items() if k != "event"}
+        for e in report.get("events", []):
+            change = e["event"]
+            if change.get("radar") is not None:
+                every.setdefault("radar", []).append(change["radar"])
+            elif change.get("no_fly") is not None:
+                every.setdefault("no_fly", []).append(change["no_fly"])
+        world = api.Scenario.from_json(json.dumps(every), definition["name"])
         # the deviation bound only shapes the export's waypoints; the trajectory's own points
         # lie at most 0.1 cell apart on its segments and arcs
-        made = json.loads(_core.trajectory_waypoints(scenario, route, 10.0 / (cell_km * 1e3)))
+        made = json.loads(_core.trajectory_waypoints(world, route, 10.0 / (cell_km * 1e3)))
         if len(made["trajectory"]["points"]) >= 2:
             followed, points = "trajectory", made["trajectory"]["points"]
     except ValueError:
-        pass
+        pass  # a world the events leave invalid (a pop-up over the target): fly the waypoints
     result = fly(
         scenario,
         points,

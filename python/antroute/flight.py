@@ -273,10 +273,16 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
     return frames
 
 
-def plot_flight(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str] | None = None):
-    """Draw a flight of ``report`` over the map of ``scenario``: the route planned before
-    take-off (dashed), the route flown, every pop-up radar, and with ``--dynamics`` the track
-    JSBSim's aircraft flew. Saved to ``path`` when given; gives the figure."""
+def plot_flight(
+    report: dict[str, Any],
+    scenario: Any,
+    path: str | os.PathLike[str] | None = None,
+    planned: Any = None,
+):
+    """Draw a flight of ``report`` over the map of ``scenario``: the route ``planned`` before
+    take-off (dashed, when given and not the one flown), the route flown, every pop-up radar,
+    and with ``--dynamics`` the track JSBSim's aircraft flew. Saved to ``path`` when given;
+    gives the figure."""
     from matplotlib.patches import Circle
 
     from antroute.plot import draw_map, finish_figure, new_figure
@@ -290,11 +296,12 @@ def plot_flight(report: dict[str, Any], scenario: Any, path: str | os.PathLike[s
             r = e["event"]["radar"]
             ax.add_patch(Circle((r["center"][0] * km, r["center"][1] * km), r["radius"] * km,
                                 facecolor="tab:red", alpha=0.45))  # fmt: skip
-    planned = np.array(report["events"][0]["route_before"] if report["events"] else
-                       report["flown_waypoints"], dtype=float).reshape(-1, 2) * km  # fmt: skip
     flown = np.array(report["flown_waypoints"], dtype=float).reshape(-1, 2) * km
-    if report["events"]:
-        ax.plot(planned[:, 0], planned[:, 1], "--", color="0.3", lw=1.2, label="planned")
+    if planned is not None:
+        before = np.asarray(planned, dtype=float).reshape(-1, 2) * km
+        if before.shape != flown.shape or not np.allclose(before, flown):
+            ax.plot(before[:, 0], before[:, 1], "--", color="0.3", lw=1.2,
+                    label="planned before take-off")  # fmt: skip
     ax.plot(flown[:, 0], flown[:, 1], color="tab:blue", lw=2, label="route flown")
     dynamics = report.get("dynamics")
     if dynamics:

@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
         animate(report, scenario, args.animate)
     if args.plot:
         try:
-            plot_flight(report, scenario, args.plot)
+            plot_flight(report, scenario, args.plot, planned=planned)
         except (OSError, ValueError) as e:
             raise OutputError(f"--plot: {args.plot}: cannot write the figure: {e}") from e
     if not args.quiet:
