@@ -77,7 +77,8 @@ def _clearance_m(track_cells, d):
 def test_fly_dynamics_reports_the_flown_track_honestly(tmp_path):
     scenario = hop(tmp_path)
     out = run("fly", scenario, "--planner", "optimal", "--dynamics", "jsbsim:c172x",
-              "--json", tmp_path / "f.json", "--plot", tmp_path / "f.png")  # fmt: skip
+              "--json", tmp_path / "f.json", "--plot", tmp_path / "f.png",
+              "--animate", tmp_path / "f.gif")  # fmt: skip
     assert out.returncode == 0, out.stderr
     d = json.loads((tmp_path / "f.json").read_text())["flight"]["dynamics"]
     assert d["aircraft"] == "c172x" and d["followed"] == "trajectory"
@@ -94,6 +95,7 @@ def test_fly_dynamics_reports_the_flown_track_honestly(tmp_path):
     assert ("ENTERED a radar area" in out.stdout) is entered
     assert f"clearance {d['min_clearance_m']:+.1f} m" in out.stdout
     assert (tmp_path / "f.png").stat().st_size > 10_000
+    assert (tmp_path / "f.gif").stat().st_size > 10_000
     # the aircraft holds its altitude within a few tens of metres
     assert max(abs(a - 300) for a in d["track_alt_m"]) < 40
 
@@ -134,6 +136,22 @@ def test_a_jet_without_autopilot_flies_on_the_bank_angle_controller(tmp_path):
     # the controller banks at most the level-turn bank of the load factor: acos(1 / 2) = 60 deg
     assert d["max_bank_deg"] < 63
     assert max(abs(a - 1000) for a in d["track_alt_m"]) < 60
+
+
+def test_the_plot_draws_the_jsbsim_track_over_the_routes(tmp_path):
+    from antroute.flight import plot_flight
+
+    flight = antroute.Flight(hop(tmp_path), planner="optimal")
+    planned = flight.route.copy()
+    flight.advance(1e9)
+    report = flight.report
+    report["dynamics"] = flight.fly_dynamics("c172x")
+    fig = plot_flight(report, flight.scenario, planned=planned)
+    labels = [line.get_label() for line in fig.axes[0].get_lines()]
+    assert any(label.startswith("JSBSim c172x (cross-track max ") for label in labels), labels
+    assert "route flown" in labels
+    # nothing replanned: the route planned before take-off is the one flown, drawn once
+    assert "planned before take-off" not in labels
 
 
 def test_the_replanned_trajectory_is_flown_round_a_pop_up():
