@@ -246,3 +246,38 @@ def test_a_3d_route_over_terrain_is_flown_with_its_altitude_profile():
     assert d["min_agl_m"] is not None and d["min_agl_m"] > 0
     flat = dynamics.fly("f16-four-threats", [[-11, -14], [-9, -11]], "f16")
     assert flat["min_agl_m"] is None
+
+
+def test_a_margin_of_the_cross_track_error_keeps_the_flown_track_out(tmp_path):
+    level = 'max_load_factor = 1.155\nturn_model = "level"'
+    bare = antroute.Flight(hop(tmp_path, turn=level), planner="optimal")
+    bare.advance(1e9)
+    measured = bare.fly_dynamics("c172x")
+    # margin 0: the route touches the circle, and what the aircraft did is what is reported
+    assert measured["min_clearance_m"] == pytest.approx(
+        clearance_of(measured["track"], hop(tmp_path, turn=level)), abs=2.0
+    )
+    margin_m = max(measured["max_cross_track_m"], 10.0) * 1.5
+    scenario = hop(tmp_path, turn=level, margin=f"margin_km = {margin_m / 1e3}")
+    flight = antroute.Flight(scenario, planner="optimal")
+    flight.advance(1e9)
+    d = flight.fly_dynamics("c172x")
+    assert flight.report["feasible"] and d["reached_target"]
+    assert d["max_cross_track_m"] <= margin_m  # the margin covers this flight's error too
+    # clearance is measured from the radar area itself, not from area + margin
+    assert d["min_clearance_m"] >= 0
+    assert d["min_clearance_m"] == pytest.approx(clearance_of(d["track"], scenario), abs=2.0)
+
+
+@pytest.mark.parametrize(
+    ("key", "field"),
+    [("max_bank_deg = 85", "uav.max_bank_deg"), ("margin_km = -0.05", "threat.margin_km")],
+)
+def test_a_bank_over_80_deg_or_a_negative_margin_exits_2_in_one_line(tmp_path, key, field):
+    where = {"margin": key} if key.startswith("margin") else {"turn": key}
+    scenario = hop(tmp_path, **where)
+    out = run("fly", scenario, "--planner", "optimal", "--dynamics", "jsbsim:c172x")
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert lines[0].startswith(f"antroute: error: {scenario}:") and f" {field}: " in lines[0]

@@ -104,7 +104,7 @@ def test_reproduce_quick_writes_every_section_with_numbers(tmp_path):
     assert out.returncode == 0, out.stderr
     report = (tmp_path / "rep" / "report.md").read_text()
     sections = re.split(r"^## ", report, flags=re.M)[1:]
-    assert [s.split(".")[0] for s in sections] == [str(i) for i in range(1, 12)]
+    assert [s.split(".")[0] for s in sections] == [str(i) for i in range(1, 13)]
     for s in sections:
         assert re.search(r"\d+(\.\d+)? ± \d+", s), s[:80]
         assert "**Verdict:**" in s

@@ -6,9 +6,11 @@ it comes to every radar area."""
 from __future__ import annotations
 
 import json
+import math
 from typing import Any
 
 from antroute import api
+from antroute.stats import fmt, summarize
 
 #: (preset, JSBSim aircraft) of the section: the aircraft presets of the core.
 AIRCRAFT_PRESETS = (
@@ -23,9 +25,14 @@ TURN_MODELS = ("paper", "level")
 
 
 def variant(name: str, turn_model: str, margin_m: float) -> Any:
-    """The preset ``name`` with ``uav.turn_model`` and ``threat.margin_km`` set."""
+    """The preset ``name`` with ``uav.turn_model`` and ``threat.margin_km`` set; with ``"paper"``
+    a preset's ``max_bank_deg`` becomes the load factor of a level turn at that bank,
+    1 / cos(bank), which is what eq. 3 takes."""
     d = json.loads(api.load_scenario(name).to_json())
-    d["uav"]["turn_model"] = turn_model
+    uav = d["uav"]
+    if turn_model == "paper" and uav.get("max_bank_deg") is not None:
+        uav["max_load_factor"] = 1.0 / math.cos(math.radians(uav.pop("max_bank_deg")))
+    uav["turn_model"] = turn_model
     d.setdefault("threat", {})["margin_km"] = margin_m / 1e3
     return api.Scenario.from_json(json.dumps(d), name)
 
@@ -110,6 +117,16 @@ def dynamics_section(report: Any, quick: bool = False) -> None:
     kept = [r for r in flown if r["margin_m"] >= r["max_cross_track_m"]]
     kept_out = [r for r in kept if r["min_clearance_m"] >= 0]
     worst = max((r["max_cross_track_m"] for r in flown), default=float("nan"))
+    by_model = "; ".join(
+        f"with `{model}` {fmt(summarize(errors, lower=0.0), 1)} m"
+        for model in TURN_MODELS
+        if (errors := [r["max_cross_track_m"] for r in flown if r["turn_model"] == model])
+    )
+    report.add(
+        f"The flights' largest cross-track errors (mean ± sd over presets and margins): "
+        f"{by_model}.",
+        "",
+    )
     report.add(
         f"**Verdict:** {len(entered)} of {len(flown)} flights entered a radar area, "
         f"{sum(r['margin_m'] == 0 for r in entered)} of them with no margin (the shortest route "
