@@ -204,7 +204,7 @@ def _experiments(seeds: int, quick: bool) -> dict[str, list[sweep.RunSpec]]:
     return ex
 
 
-def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
+def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False) -> None:
     by_exp = _group(rows, lambda r: r["experiment"])
 
     # 1 ------------------------------------------------------------------------------------
@@ -578,6 +578,11 @@ def _sections(report: _Report, rows: list[dict], seeds: int) -> None:
 
     terrain_section(report, seeds)
 
+    # 12 -----------------------------------------------------------------------------------
+    from antroute.reproduce_dynamics import dynamics_section
+
+    dynamics_section(report, quick)
+
 
 def reproduce(
     out: str | os.PathLike[str] = "reproduction",
@@ -619,7 +624,7 @@ def reproduce(
         "16-heading lattice optimum (`optimal`). The paper's numbers are single NetLogo runs.",
         "",
     )
-    _sections(report, rows, seeds)
+    _sections(report, rows, seeds, quick)
     path = out_dir / "report.md"
     path.write_text("\n".join(report.lines) + "\n")
     return path
