@@ -284,3 +284,18 @@ def test_extreme_but_valid_flights_end_with_a_clear_status():
     # a sensor range of 0 is refused, naming the parameter
     with pytest.raises(ValueError, match=r"sensor_range_km`: must be a positive finite distance"):
         antroute.Flight("paper-four-threats", planner="optimal", sensor_range_km=0)
+
+
+def test_fly_prints_both_turn_radii_and_the_eq3_warning(tmp_path):
+    out = run("fly", "c172x-slalom", "--planner", "optimal")
+    assert out.returncode == 0, out.stderr
+    assert "  R_min = 0.47 km (level turn, turn_model = level; eq. 3: 0.23 km)\n" in out.stdout
+    assert "warning:" not in out.stdout
+    text = antroute.preset_toml("c172x-slalom").replace("max_bank_deg = 30", "max_load_factor = 2")
+    path = tmp_path / "n2.toml"
+    path.write_text(text)
+    out = run("fly", path, "--planner", "optimal")
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[1].startswith("  R_min = ") and "turn_model = paper; a level turn:" in lines[1]
+    assert lines[2].startswith("  warning: ") and 'uav.turn_model = "level"' in lines[2]

@@ -61,6 +61,9 @@ class Scenario:
     @property
     def r_min_level_km(self) -> float: ...
     @property
+    def turn_model(self) -> str:
+        """The turn-radius formula in effect: ``"paper"`` (eq. 3) or ``"level"``."""
+    @property
     def warnings(self) -> list[str]: ...
     @property
     def source(self) -> str:

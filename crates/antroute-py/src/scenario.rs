@@ -400,6 +400,15 @@ impl PyScenario {
         self.inner.uav.r_min_level_km()
     }
 
+    /// The turn-radius formula in effect: `"paper"` (eq. 3) or `"level"` (a level turn).
+    #[getter]
+    fn turn_model(&self) -> &'static str {
+        match self.inner.uav.turn_model() {
+            antroute_core::scenario::TurnModel::Paper => "paper",
+            antroute_core::scenario::TurnModel::Level => "level",
+        }
+    }
+
     #[getter]
     fn warnings(&self) -> Vec<String> {
         self.inner.warnings()

@@ -99,6 +99,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from antroute.api import load_scenario
+    from antroute.cli.plan import turn_radii
     from antroute.flight import animate, fly, parse_pop_up, plot_flight
 
     exports = export_targets(args.export)
@@ -158,6 +159,9 @@ def run(args: argparse.Namespace) -> int:
             f"{'feasible' if report['feasible'] else 'NOT feasible'}",
             file=stream,
         )
+        print(f"  {turn_radii(scenario)}", file=stream)
+        for w in scenario.warnings:
+            print(f"  warning: {w}", file=stream)
         for e in report["events"]:
             known = e["known_at_km"]
             line = f"  event {e['index']} ({e['kind']}, at {e['at_km']:g} km): {e['status']}"

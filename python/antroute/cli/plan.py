@@ -224,7 +224,7 @@ def _num(value: float | None, fmt: str, unit: str = "") -> str:
     return "n/a" if value is None else f"{format(value, fmt)}{unit}"
 
 
-def _turn_radii(result: Any) -> str:
+def turn_radii(result: Any) -> str:
     """The radius the plan used and both models' radii (a result from before the turn models
     carries only R_min, eq. 3)."""
     model = getattr(result, "turn_model", None)
@@ -238,7 +238,7 @@ def _turn_radii(result: Any) -> str:
 
 def _summary(result: Any) -> str:
     lines = [f"{result.scenario}: planner {result.planner}, seed {result.seed}"]
-    lines.append(f"  {_turn_radii(result)}, turn limit {_num(result.turn_limit_deg, 'g')} deg")
+    lines.append(f"  {turn_radii(result)}, turn limit {_num(result.turn_limit_deg, 'g')} deg")
     if result.status == "found":
         verdict = "feasible" if result.feasible else "NOT feasible"
         lines.append(
