@@ -299,3 +299,13 @@ def test_fly_prints_both_turn_radii_and_the_eq3_warning(tmp_path):
     lines = out.stdout.splitlines()
     assert lines[1].startswith("  R_min = ") and "turn_model = paper; a level turn:" in lines[1]
     assert lines[2].startswith("  warning: ") and 'uav.turn_model = "level"' in lines[2]
+
+
+def test_a_terrain_scenario_is_refused_in_one_line_exit_2():
+    out = run("fly", "terrain-ridge", "--planner", "optimal")
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "antroute: error: terrain-ridge: terrain: the flight simulation flies flat scenarios only "
+        "(replanning in 3D over terrain is not built yet); plan it with `antroute plan`, or "
+        "remove [terrain]"
+    ]

@@ -104,6 +104,16 @@ impl Flight {
     /// refusing one beyond that route (`event[i].at_km`). No route: an error naming the start.
     pub fn new(scenario: Scenario, options: FlightOptions) -> Result<Flight> {
         scenario.validate(&scenario.name)?;
+        if scenario.terrain.is_some() {
+            // the flight and its replans are 2D: checked against flat circles, a terrain-masked
+            // 3D route would be reported as entering radars it is hidden from
+            return Err(Error::scenario(
+                &scenario.name,
+                "terrain",
+                "the flight simulation flies flat scenarios only (replanning in 3D over terrain \
+                 is not built yet); plan it with `antroute plan`, or remove [terrain]",
+            ));
+        }
         if let Some(r) = options.sensor_range_km
             && !(r.is_finite() && r > 0.0)
         {
