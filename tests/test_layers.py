@@ -270,3 +270,19 @@ def test_a_core_error_on_a_zone_made_from_a_layer_names_the_layer(tmp_path):
     assert message == (
         "bad.toml: start: [1, 1] is inside no_fly[0] (no_fly[0].file = 'zones.gpkg', feature 1)"
     )
+
+
+def test_a_layer_with_more_features_than_a_scenario_holds_is_refused_unread(tmp_path):
+    # 10,001 tiny squares: the reader stops one past the core's limit and says so
+    n = antroute._core.MAX_NO_FLY_ZONES + 1
+    x = (np.arange(n) % 100) * 0.1 + 0.01
+    y = (np.arange(n) // 100) * 0.1 + 0.01
+    squares = shapely.box(x, y, x + 0.02, y + 0.02)
+    write_layer(tmp_path / "many.gpkg", list(squares))
+    (tmp_path / "s.toml").write_text(HEAD + '[[no_fly]]\nfile = "many.gpkg"\n')
+    out = cli("plan", "s.toml", "--planner", "astar", cwd=tmp_path)
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        f"antroute: error: s.toml: no_fly[0].file: {tmp_path / 'many.gpkg'}: more than 10,000 "
+        "features; a scenario holds at most 10,000 no-fly zones (filter the layer with `where`)"
+    ]

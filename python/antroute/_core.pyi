@@ -27,6 +27,10 @@ MAX_DEM_POINTS: int
 """The most grid points of a map with a DEM (2048 x 2048)."""
 MAX_MAP_CELLS: int
 """The most cells a map may have (columns x rows)."""
+MAX_NO_FLY_ZONES: int
+"""The most no-fly zones a scenario may have."""
+MAX_RADARS: int
+"""The most radars a scenario may have."""
 MAX_WALKS: int
 """The most ant walks a colony run may make (ants x iterations)."""
 

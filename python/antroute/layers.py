@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from antroute import _core
 from antroute.dem import _check_file, _error, resolve
 
 #: The keys of a layer entry of each table, beside `file`; `radius_field` is required of radars.
@@ -150,15 +151,22 @@ def _read(path: str, spec: dict[str, Any], table: str, field: str, source: str) 
                 f"{path}: no attribute {spec[key]!r}; the layer has "
                 + (", ".join(names) if names else "no attributes"),
             )
+    most = _core.MAX_RADARS if table == "radar" else _core.MAX_NO_FLY_ZONES
     # every attribute is read: a driver filters on `where` only among the attributes it reads
     try:
         meta, fids, geometries, values = pyogrio.raw.read(
-            path, layer=layer, where=spec.get("where"), return_fids=True
+            path, layer=layer, where=spec.get("where"), return_fids=True, max_features=most + 1
         )
     except (DataLayerError, FieldError, DataSourceError) as e:
         raise _error(
             source, f"{field}.where", f"{path}: OGR refused the filter ({_one_line(e)})"
         ) from None
+    if len(fids) > most:  # read no further than one past the core's limit: bounded work
+        what = "radars" if table == "radar" else "no-fly zones"
+        raise _error(
+            source, f"{field}.file", f"{path}: more than {most:,} features; a scenario holds at "
+            f"most {most:,} {what} (filter the layer with `where`)"
+        )  # fmt: skip
     if len(fids) == 0:
         what = "no features" + (" pass the filter" if spec.get("where") else "")
         raise _error(source, f"{field}.file", f"{path}: {what}; the entry would add nothing")

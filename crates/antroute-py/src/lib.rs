@@ -38,6 +38,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("HEIGHT_RANGE_M", antroute_core::scenario::HEIGHT_RANGE_M)?;
     m.add("MAX_DEM_POINTS", antroute_core::scenario::MAX_DEM_POINTS)?;
     m.add("MAX_MAP_CELLS", antroute_core::scenario::MAX_MAP_CELLS)?;
+    m.add("MAX_RADARS", antroute_core::scenario::MAX_RADARS)?;
+    m.add(
+        "MAX_NO_FLY_ZONES",
+        antroute_core::scenario::MAX_NO_FLY_ZONES,
+    )?;
     m.add("MAX_WALKS", aco::MAX_WALKS)?;
     m.add(
         "RASTER_KINDS",
