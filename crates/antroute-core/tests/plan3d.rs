@@ -272,3 +272,53 @@ fn the_colony_plans_in_3d_over_terrain_and_its_routes_pass_the_3d_checker() {
         }
     }
 }
+
+/// FNV-1a of everything a 3D colony plan gives back that its seed fixes: waypoints, altitudes,
+/// lengths, steps, the per-iteration record, the trail's peak and the pheromone map.
+fn colony_digest(r: &planner::PlanResult, digest: &mut u64) {
+    let text = format!(
+        "{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
+        r.waypoints,
+        r.altitudes_m,
+        r.length_cells,
+        r.steps_total,
+        r.per_iteration,
+        r.pheromone_max,
+        r.pheromone
+    );
+    for b in text.bytes() {
+        *digest = (*digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+    }
+}
+
+#[test]
+fn the_3d_colony_gives_the_same_routes_and_trail_for_a_seed_as_before_its_speed_work() {
+    // pinned on main before the 3D colony's tables were kept between plans, its trail filled
+    // lazily and its step made to weigh only the open slots (issue 16's last speed target):
+    // every result of a seed stays the same bit for bit, on a fresh world and a warm one
+    let mut digest = 0xcbf2_9ce4_8422_2325u64;
+    let scenarios = [
+        preset("terrain-ridge"),
+        antroute_core::generate::generate_terrain(48, (4, 8), 3).unwrap(),
+    ];
+    let configs = [
+        json!({"refine": false, "ants": 10, "iterations": 25}),
+        json!({"variant": "paper", "refine": false, "ants": 10, "iterations": 15}),
+        json!({"ants": 10, "iterations": 15}),
+    ];
+    for scenario in scenarios {
+        let warm = World::new(scenario.clone());
+        for params in &configs {
+            for seed in 0..2 {
+                let fresh = World::new(scenario.clone());
+                let cold = planner::plan(&fresh, "aco", params, seed, &mut NoObserver).unwrap();
+                colony_digest(&cold, &mut digest);
+                let again = planner::plan(&warm, "aco", params, seed, &mut NoObserver).unwrap();
+                assert_eq!(again.waypoints, cold.waypoints, "{params} seed {seed}");
+                assert_eq!(again.pheromone, cold.pheromone, "{params} seed {seed}");
+                colony_digest(&again, &mut digest);
+            }
+        }
+    }
+    assert_eq!(format!("{digest:016x}"), "e9779575a702d4f1");
+}
