@@ -1,11 +1,12 @@
 //! The colony's speed in 3D against 2D (issue 16), with the set-up timed apart from the walk: on
 //! the two eq. 9 terrain presets and a generated 48 x 48 terrain scenario, the 3D lattice's
-//! tables (`Space3d::new`), the exact search the reachability proof used to be (`optimal`), a
-//! cold plan (a new world: tables, the 3D distance field and the move weights, then the walk),
-//! and a warm plan on the same world (the weights and the field kept: the tables and the walk),
-//! both without the local improvement; the walk's steps per second are the warm plan's steps
-//! over its time less the tables'. The 2D figure is the same colony on the scenario's 2D twin
-//! (terrain and altitude keys removed), warm, so that it too is the walk's rate.
+//! tables (`Space3d::new` on a new world, less the world's own making), the exact search the
+//! reachability proof used to be (`optimal`), a cold plan (a new world: tables, the 3D distance
+//! field and the move weights, then the walk), and a warm plan on the same world (the tables,
+//! the weights and the field kept: the walk), both without the local improvement; the walk's
+//! steps per second are the warm plan's steps over its time. The 2D figure is the same colony
+//! on the scenario's 2D twin (terrain and altitude keys removed), warm, so that it too is the
+//! walk's rate.
 //! Run: `cargo run --release -p antroute-core --example colony3d_speed`
 
 use antroute_core::executor::NoObserver;
@@ -60,12 +61,17 @@ fn main() {
     for s in scenarios {
         let world = World::new(s.clone());
         let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
-        let tables = median_ms(|| {
-            Space3d::new(&world, &setup).unwrap();
+        // the world keeps the tables for its later plans: each timing makes a new one
+        let new_world = median_ms(|| {
+            World::new(s.clone());
         });
+        let tables = median_ms(|| {
+            Space3d::new(&World::new(s.clone()), &setup).unwrap();
+        }) - new_world;
         let exact = median_ms(|| {
-            space3d::optimal(&world, &setup, || true).unwrap();
-        }) - tables;
+            space3d::optimal(&World::new(s.clone()), &setup, || true).unwrap();
+        }) - tables
+            - new_world;
         let cold = median_ms(|| {
             let w = World::new(s.clone());
             planner::plan(&w, "aco", &params, 0, &mut NoObserver).unwrap();
@@ -75,7 +81,8 @@ fn main() {
             let r = planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
             steps = r.steps_total.unwrap();
         });
-        let rate3d = steps as f64 / ((warm - tables) / 1e3);
+        // a warm plan reads the tables its world kept: the whole plan is the walk's
+        let rate3d = steps as f64 / (warm / 1e3);
         let flat = World::new(flat_twin(&s));
         let mut steps2d = 0;
         let warm2d = median_ms(|| {

@@ -145,6 +145,31 @@ fn a_radar_behind_a_ridge_is_flown_past_in_its_shadow() {
     assert!(v.check.min_agl_m >= 100.0 - 1e-6 && v.check.max_agl() < 400.0);
 }
 
+/// The world keeps the 3D lattice's tables for its later plans, under the set-up they were made
+/// for: another ground or another clearance on the same world plans as on a world made anew.
+#[test]
+fn a_world_plans_each_3d_set_up_as_a_new_world_would() {
+    let s = scenario(40, [-16, 0], [16, 0], &[(0.0, 6.0, 10.0)]);
+    let ridge = Peak {
+        center: [0.0, 3.0],
+        height_m: 800.0,
+        spread: [40.0, 1.0],
+    };
+    let behind_ridge = Setup3d::new(terrain(&s, 0.0, &[ridge]), 1);
+    let flat = Setup3d::new(terrain(&s, 0.0, &[]), 1);
+    let mut high = behind_ridge.clone();
+    high.params.min_clearance_m = 300.0;
+    let world = World::new(s.clone());
+    for setup in [&behind_ridge, &flat, &high, &behind_ridge] {
+        let fresh = found(&World::new(s.clone()), setup);
+        assert_eq!(found(&world, setup), fresh);
+    }
+    // and the set-ups do plan differently: the flat ground has no shadow to fly in
+    let (shadow, open) = (found(&world, &behind_ridge), found(&world, &flat));
+    assert_ne!(shadow, open);
+    assert!(shadow.unwrap().cost < open.map_or(f64::INFINITY, |r| r.cost));
+}
+
 #[test]
 fn too_many_layers_are_refused_before_allocation_naming_the_step() {
     let s = scenario(24, [-10, 0], [10, 0], &[]);

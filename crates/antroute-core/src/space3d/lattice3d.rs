@@ -14,8 +14,9 @@ use crate::motion::Lattice;
 use crate::scenario::Combine;
 use crate::space::StateSpace;
 use crate::terrain::Terrain;
-use crate::world::{MAX_PLAN_BYTES, World};
+use crate::world::{Footprint, MAX_PLAN_BYTES, World};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// No layer (in the tables of lowest allowed layers).
 const NONE: u8 = u8::MAX;
@@ -75,6 +76,23 @@ pub struct Space3d<'a> {
     len_km: Vec<f64>,
     width: usize,
     max_climb: usize,
+    antennas: Vec<Antenna>,
+    /// The clearance and radar tables, kept with the world for its later plans.
+    tables: Arc<Tables3d>,
+    /// Metres per cell.
+    m_per_cell: f64,
+    clearance_m: f64,
+    /// Per cell: squared horizontal distance to the target, km^2.
+    to_target2: Vec<f64>,
+    /// Lower-bound factor: every km costs at least this much.
+    per_km_floor: f64,
+}
+
+/// The tables of a 3D lattice that take its set-up's time (the exact radar sight and the
+/// bilinear ground at every move's samples): made once per world and set-up (`Space3d::new`
+/// keeps them with the world), since they depend on neither the start nor the planner.
+#[derive(Default)]
+struct Tables3d {
     /// Per (cell, direction, layer), index `(cell * d + k) * nl + la`: the lowest layer a move
     /// from there may end on that keeps the clearance and the climb limit (every layer from it
     /// up to `la + climb[k]` keeps them: the clearance only grows with either end's altitude);
@@ -83,18 +101,20 @@ pub struct Space3d<'a> {
     /// Per (cell, direction): the mean ground height over the move's samples, m (only with an
     /// altitude weight).
     mean_ground: Vec<f64>,
-    antennas: Vec<Antenna>,
     /// CSR over (cell, direction): `near[near_start[i]..near_start[i + 1]]`.
     near_start: Vec<u32>,
     near: Vec<Near>,
     samples: Vec<Sample>,
-    /// Metres per cell.
-    m_per_cell: f64,
-    clearance_m: f64,
-    /// Per cell: squared horizontal distance to the target, km^2.
-    to_target2: Vec<f64>,
-    /// Lower-bound factor: every km costs at least this much.
-    per_km_floor: f64,
+}
+
+impl Footprint for Tables3d {
+    fn footprint(&self) -> usize {
+        self.low.footprint()
+            + self.mean_ground.footprint()
+            + self.near_start.footprint()
+            + self.near.footprint()
+            + self.samples.footprint()
+    }
 }
 
 /// The bytes a 3D `optimal` search takes: per state its cost, parent and closed flag and about
@@ -228,23 +248,37 @@ impl<'a> Space3d<'a> {
             len_km,
             width,
             max_climb,
-            low: Vec::new(),
-            mean_ground: Vec::new(),
             antennas,
-            near_start: Vec::new(),
-            near: Vec::new(),
-            samples: Vec::new(),
+            tables: Arc::default(),
             m_per_cell: cell_km * 1000.0,
             clearance_m: clearance,
             to_target2,
             per_km_floor: 1.0 + weights.altitude * clearance,
         };
-        space.low = space.clearance_table(clearance);
-        if weights.altitude > 0.0 {
-            space.mean_ground = space.mean_ground_table();
-        }
-        space.radar_tables();
+        // a warm plan (the same world and set-up) reads the tables its first plan made: they
+        // were about 37 % of a warm 3D colony plan's time on terrain-ridge (issue 16)
+        let key = format!("3D lattice tables: {}", setup.key());
+        // (`make_tables` never gives up: `cached` then always has them)
+        space.tables = world
+            .cached(&key, || Some(space.make_tables()))
+            .unwrap_or_else(|| Arc::new(space.make_tables()));
         Ok(space)
+    }
+
+    /// The clearance and radar tables (`Tables3d`).
+    fn make_tables(&self) -> Tables3d {
+        let (near_start, near, samples) = self.radar_tables();
+        Tables3d {
+            low: self.clearance_table(self.clearance_m),
+            mean_ground: if self.weights.altitude > 0.0 {
+                self.mean_ground_table()
+            } else {
+                Vec::new()
+            },
+            near_start,
+            near,
+            samples,
+        }
     }
 
     /// The sample point `i` of `n` on the move from `a` to `b`.
@@ -332,7 +366,8 @@ impl<'a> Space3d<'a> {
 
     /// The radar tables: every allowed move that comes within a radar's reach (its radius, or
     /// `EXPOSURE_REACH_RADII` radii with an exposure weight) and the sight at its samples.
-    fn radar_tables(&mut self) {
+    /// They are the CSR `near_start`, `near` and `samples` of `Tables3d`.
+    fn radar_tables(&self) -> (Vec<u32>, Vec<Near>, Vec<Sample>) {
         let reach_radii = if self.weights.exposure > 0.0 {
             EXPOSURE_REACH_RADII
         } else {
@@ -410,9 +445,7 @@ impl<'a> Space3d<'a> {
                 samples.extend(s);
             }
         }
-        self.near_start = count;
-        self.near = near;
-        self.samples = samples;
+        (count, near, samples)
     }
 
     /// The cell, layer and heading of a state.
@@ -454,7 +487,7 @@ impl<'a> Space3d<'a> {
         for e in near {
             let r = &self.antennas[e.radar as usize];
             let inside2 = (r.radius + RADIUS_SLACK_CELLS).powi(2);
-            let samples = &self.samples[e.first as usize..e.first as usize + n + 1];
+            let samples = &self.tables.samples[e.first as usize..e.first as usize + n + 1];
             for (i, s) in samples.iter().enumerate() {
                 let z = za + (i as f64 / n as f64) * (zb - za);
                 if z < s.seen_from {
@@ -483,14 +516,15 @@ impl<'a> Space3d<'a> {
     /// Pushes the moves along `k` from (cell, layer `la`).
     #[inline]
     fn moves(&self, cell: usize, la: usize, k: usize, out: &mut Vec<(usize, f64)>) {
-        let lo = self.low[(cell * self.d + k) * self.nl + la];
+        let lo = self.tables.low[(cell * self.d + k) * self.nl + la];
         if lo == NONE {
             return;
         }
         let hi = (la + self.climb[k]).min(self.nl - 1);
         let next = self.lattice.step(cell, k as u8);
         let m = cell * self.d + k;
-        let near = &self.near[self.near_start[m] as usize..self.near_start[m + 1] as usize];
+        let near = &self.tables.near
+            [self.tables.near_start[m] as usize..self.tables.near_start[m + 1] as usize];
         let za = self.layers.z(la);
         for lb in lo as usize..=hi {
             let zb = self.layers.z(lb);
@@ -503,7 +537,7 @@ impl<'a> Space3d<'a> {
                 length_km
             } else {
                 let mean_agl_m = if self.weights.altitude > 0.0 {
-                    0.5 * (za + zb) - self.mean_ground[m]
+                    0.5 * (za + zb) - self.tables.mean_ground[m]
                 } else {
                     0.0
                 };
@@ -531,12 +565,13 @@ impl<'a> Space3d<'a> {
         k: usize,
         lb: usize,
     ) -> Option<(usize, f64)> {
-        let lo = self.low[(cell * self.d + k) * self.nl + la];
+        let lo = self.tables.low[(cell * self.d + k) * self.nl + la];
         if lo == NONE || lb < lo as usize || lb > (la + self.climb[k]).min(self.nl - 1) {
             return None;
         }
         let m = cell * self.d + k;
-        let near = &self.near[self.near_start[m] as usize..self.near_start[m + 1] as usize];
+        let near = &self.tables.near
+            [self.tables.near_start[m] as usize..self.tables.near_start[m + 1] as usize];
         let mut exposure = 0.0;
         let (za, zb) = (self.layers.z(la), self.layers.z(lb));
         if !near.is_empty() && self.seen_inside_or(near, k, za, zb, true, &mut exposure) {

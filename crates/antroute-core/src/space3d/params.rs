@@ -144,6 +144,17 @@ pub struct Setup3d {
 }
 
 impl Setup3d {
+    /// What names this set-up among the facts a world keeps (`World::cached`): the parameters,
+    /// the antenna heights and the ground's fingerprint.
+    pub fn key(&self) -> String {
+        format!(
+            "{:?} {:?} ground {:016x}",
+            self.params,
+            self.antenna_m,
+            self.terrain.fingerprint()
+        )
+    }
+
     /// The set-up of a scenario with `[terrain]` (None without): the ground is `base_m` + the
     /// DEM's heights (`terrain.heights_m`, as the Python loader reads them onto the grid) + the
     /// eq. 9 peaks; the `[uav]` altitude keys and each radar's `height_m`, with their defaults;

@@ -158,6 +158,24 @@ pub struct Terrain {
 }
 
 impl Terrain {
+    /// A digest of the ground (its grid and every height, bit for bit), so that facts derived
+    /// from it can be kept under a key that tells two grounds apart.
+    pub fn fingerprint(&self) -> u64 {
+        let f = &self.frame;
+        let words = [
+            f.cols as u64,
+            f.rows as u64,
+            f.origin[0] as u64,
+            f.origin[1] as u64,
+        ]
+        .into_iter()
+        .chain([f.cell_km.to_bits()])
+        .chain(self.heights.iter().map(|h| u64::from(h.to_bits())));
+        words.fold(0xcbf2_9ce4_8422_2325, |h, w| {
+            (h ^ w).wrapping_mul(0x100_0000_01b3)
+        })
+    }
+
     /// Ground from eq. 9 peaks over a base level: T(x, y) = `base_m` + sum of the peaks.
     /// `source` names the scenario file in errors.
     ///

@@ -220,7 +220,7 @@ fn plan_3d(
     use crate::planner::colony3d::{Colony3d, DEFAULT_DELTA, SLOTS_3D, check_params};
     check_params(&params)?;
     let space = crate::space3d::Space3d::new(world, setup)?;
-    let key = format!("{:?} {:?}", setup.params, setup.antenna_m);
+    let key = setup.key();
     let delta = params.delta.unwrap_or(DEFAULT_DELTA);
     let colony = Colony3d::new(world, &space, key, delta);
     let mut params = params;
