@@ -15,6 +15,7 @@
 //! read off the pheromone), `refine` (local improvement), `pool` (buffers kept between colonies).
 
 mod colony;
+mod open_step;
 mod params;
 mod pool;
 mod refine;

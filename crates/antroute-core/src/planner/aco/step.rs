@@ -321,10 +321,21 @@ pub(super) fn advance<const WANDER: bool, const D: usize>(
     // every pick is below D: `wheel` draws below its length (at most D), the fallbacks among a
     // slot set's entries (for D = 16 this is a mask, and no bounds check follows)
     let pick = pick % D;
-    let (k, offset) = (turns.dirs[pick], turns.offsets[pick]);
+    debug_assert!(pick < turns.len, "the roulette drew past its slot set");
+    advance_along::<WANDER, D>(view, lane, turns.dirs[pick], turns.offsets[pick])
+}
+
+/// `advance` along slot `k` of node index offset `offset`, which must be an open move of the
+/// ant in `lane` (see there).
+#[inline(always)]
+pub(super) fn advance_along<const WANDER: bool, const D: usize>(
+    view: &View<D>,
+    lane: &mut Lane,
+    k: u8,
+    offset: isize,
+) -> Option<bool> {
     debug_assert!(
-        pick < turns.len
-            && view.weights[lane.cell * view.dirs + k as usize] != 0.0
+        view.weights[lane.cell * view.dirs + k as usize] != 0.0
             && (WANDER
                 || lane.visited[((view.margin + lane.cell) as isize + offset) as usize]
                     != lane.stamp),
@@ -411,6 +422,9 @@ pub(super) fn check_space<S: ColonySpace<D>, const D: usize>(space: &S) -> Resul
 /// any space, whatever it computes.
 pub(super) struct MoveTable {
     pub(super) weights: Vec<f32>,
+    /// For spaces of more than 16 and at most 128 slots (`open_step::uses_masks`): per node, bit
+    /// k set where slot k's weight is not 0; empty otherwise.
+    pub(super) open: Vec<u128>,
     nodes: usize,
     offsets: Vec<isize>,
     verdict: std::result::Result<(), &'static str>,
@@ -442,8 +456,23 @@ impl MoveTable {
             }
             verdict
         };
+        let open = if super::open_step::uses_masks(D) && weights.len() == nodes * slots {
+            weights
+                .chunks_exact(slots)
+                .map(|moves| {
+                    moves
+                        .iter()
+                        .enumerate()
+                        .filter(|&(_, &w)| w != 0.0)
+                        .fold(0u128, |mask, (k, _)| mask | 1 << k)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         MoveTable {
             weights,
+            open,
             nodes,
             offsets,
             verdict,
@@ -468,7 +497,7 @@ impl MoveTable {
 
 impl Footprint for MoveTable {
     fn footprint(&self) -> usize {
-        self.weights.footprint() + self.offsets.footprint()
+        self.weights.footprint() + self.open.footprint() + self.offsets.footprint()
     }
 }
 

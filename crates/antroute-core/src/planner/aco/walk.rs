@@ -1,6 +1,7 @@
 //! The ants' walks: lanes, walkers, the hand-out of ants to threads, and every ant's first move.
 
 use super::colony::Colony;
+use super::open_step::{open_step, uses_masks};
 use super::params::{AntWalk, PheromoneOn, Variant};
 use super::space::ColonySpace;
 use super::step::{MoveTable, Spun, advance, step, wheel};
@@ -201,6 +202,10 @@ pub(super) struct Hops<const D: usize> {
     pub(super) uniform: usize,
     /// Every slot, whatever the heading: the moves of a wander ant that turns on the spot.
     pub(super) all: TurnSet<D>,
+    /// Per slot, the slots allowed after it as a mask (bit k: slot k; for `open_step`, whose
+    /// spaces have at most 128 slots), and each slot's node index offset.
+    pub(super) turn_masks: [u128; D],
+    pub(super) offset_of: [isize; D],
 }
 
 /// The slots allowed after one slot, padded to a multiple of 256 bytes so that a step finds its
@@ -252,12 +257,22 @@ impl<const D: usize> Hops<D> {
             0
         };
         let every: Vec<u8> = (0..slots as u8).collect();
+        let mut turn_masks = [0u128; D];
+        let mut offset_of = [0isize; D];
+        if super::open_step::uses_masks(D) {
+            for k in 0..slots {
+                turn_masks[k] = space.next_slots(k).iter().fold(0, |mask, &s| mask | 1 << s);
+                offset_of[k] = space.slot_offset(k);
+            }
+        }
         Hops {
             turns,
             first: set(space.start_slots()),
             len,
             uniform,
             all: set(&every),
+            turn_masks,
+            offset_of,
         }
     }
 
@@ -288,6 +303,8 @@ pub(super) struct View<'a, const D: usize> {
     pub(super) scale_alpha: f64,
     pub(super) lo_alpha: f64,
     pub(super) hops: &'a Hops<D>,
+    /// The move table's open masks (`MoveTable::open`).
+    pub(super) open: &'a [u128],
     pub(super) dirs: usize,
     pub(super) margin: usize,
     pub(super) target: usize,
@@ -416,7 +433,13 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
                 if !*live {
                     continue;
                 }
-                let Some(arrived) = step::<WANDER, MOVE, SPECULATE, N, D>(&view, lane) else {
+                // D is a constant: one of the two is compiled in
+                let stepped = if uses_masks(D) {
+                    open_step::<WANDER, MOVE, SPECULATE, D>(&view, lane)
+                } else {
+                    step::<WANDER, MOVE, SPECULATE, N, D>(&view, lane)
+                };
+                let Some(arrived) = stepped else {
                     continue;
                 };
                 log.end_walk(lane, arrived, &self.walk.hops.len);
@@ -537,6 +560,7 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
             scale_alpha: self.trail.scale_alpha,
             lo_alpha: self.trail.lo_alpha,
             hops: &self.walk.hops,
+            open: &self.walk.weights.open,
             dirs: self.walk.dirs,
             margin: self.walk.margin,
             target: self.walk.target,

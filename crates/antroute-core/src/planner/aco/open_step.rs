@@ -1,0 +1,91 @@
+//! The step of spaces with many slots per node (the 3D lattice's 16 headings x 7 layer changes):
+//! `step` weighs every slot the turn limit allows after the last move, about 35 in 3D, most of
+//! weight 0 (below the clearance, above the ceiling, seen by a radar). Here the wheel holds only
+//! the open moves: the node's mask of non-zero weights (`MoveTable::open`) and the turn set's
+//! mask, intersected and walked from the lowest bit up.
+//!
+//! Why the pick is `step`'s, bit for bit: a 3D turn set lists its slots in ascending order
+//! (`Colony3d::new` sorts them), so the set bits come in the order `step` adds them; the slots
+//! left out (weight 0, or a node visited) add exactly 0 there (`total + 0.0 == total`, the
+//! cumulative sum repeats), so the sum is the same, and the first slot whose cumulative sum
+//! exceeds the spin (one draw of the same stream) is the same slot.
+
+use super::step::{
+    Spun, advance_along, normal, not_normal, read, spin, turn_on_the_spot, uniform_open,
+};
+use super::trail::true_alpha;
+use super::walk::{Lane, View};
+
+/// Whether a colony of slot width `D` steps with `open_step` (and its move table and hops keep
+/// the masks): more slots than the 2D lattice's 16, and at most the 128 bits of a mask.
+#[inline(always)]
+pub(super) const fn uses_masks(d: usize) -> bool {
+    d > 16 && d <= 128
+}
+
+/// `step` over the open moves only (see the module comment), for spaces that `uses_masks`; the
+/// same result, with the same fallbacks when the wheel's sum is not a normal number.
+#[inline(always)]
+pub(super) fn open_step<
+    const WANDER: bool,
+    const MOVE: bool,
+    const SPECULATE: bool,
+    const D: usize,
+>(
+    view: &View<D>,
+    lane: &mut Lane,
+) -> Option<bool> {
+    let (weights, hops) = (view.weights, view.hops);
+    let (cell, stamp) = (lane.cell, lane.stamp);
+    let base = cell * view.dirs;
+    let here = view.margin + cell;
+    // SAFETY: `cell` is a node (as in `step`), and the move table keeps one mask per node for a
+    // width that `uses_masks` (`MoveTable::checked`, whose node count `check_fits` proved is this
+    // space's); `prev` is 0 or a slot, below the slot count, at most D (as in `step`)
+    let mut bits = unsafe { read(view.open, cell) & *hops.turn_masks.get_unchecked(lane.prev) };
+    let mut cumulative = [0f64; D];
+    let mut slots = [0u8; D];
+    let mut total = 0.0;
+    let mut len = 0;
+    while bits != 0 {
+        let k = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        // SAFETY: a bit of a node's mask is a slot of non-zero weight, below the slot count (at
+        // most D, `check_space`): `base + k` indexes the weights, `offset_of` has D entries.
+        // Such a move lands on a node (`MoveTable::checked`), so `cell + offset` indexes a
+        // per-node trail and `here + offset` the visit stamps, as in `step`; `len` counts the
+        // open slots, at most D.
+        unsafe {
+            let offset = *hops.offset_of.get_unchecked(k);
+            if !WANDER && read(&lane.visited, (here as isize + offset) as usize) == stamp {
+                continue;
+            }
+            let slot = if MOVE {
+                base + k
+            } else {
+                (cell as isize + offset) as usize
+            };
+            let w = read(weights, base + k);
+            total += f64::from(w)
+                * true_alpha(
+                    read(view.stored_alpha, slot),
+                    view.scale_alpha,
+                    view.lo_alpha,
+                );
+            *cumulative.get_unchecked_mut(len) = total;
+            *slots.get_unchecked_mut(len) = k as u8;
+        }
+        len += 1;
+    }
+    if !normal(total) {
+        // SAFETY: as above, `prev` is below D
+        let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
+        return match not_normal(total) {
+            Spun::Degenerate => uniform_open::<WANDER, D>(view, lane, turns, turns.len),
+            _ if WANDER => turn_on_the_spot::<MOVE, D>(view, lane),
+            _ => Some(false),
+        };
+    }
+    let k = slots[spin::<SPECULATE, D>(&cumulative, len, total, &mut lane.rng) % D];
+    advance_along::<WANDER, D>(view, lane, k, hops.offset_of[k as usize % D])
+}
