@@ -7,7 +7,8 @@
 //! steps per second are the warm plan's steps over its time. The 2D figure is the same colony
 //! on the scenario's 2D twin (terrain and altitude keys removed), warm, so that it too is the
 //! walk's rate.
-//! Run: `cargo run --release -p antroute-core --example colony3d_speed`
+//! Run: `cargo run --release -p antroute-core --example colony3d_speed` (`-- warm N [threads]`:
+//! only N warm plans on terrain-ridge, for a profiler)
 
 use antroute_core::executor::NoObserver;
 use antroute_core::space3d::{self, Setup3d, Space3d};
@@ -48,6 +49,27 @@ fn median_ms(mut f: impl FnMut()) -> f64 {
 
 fn main() {
     let params = json!({"refine": false});
+    // `colony3d_speed warm N`: only N warm plans on terrain-ridge, for a profiler
+    if std::env::args().nth(1).as_deref() == Some("warm") {
+        let plans: u64 = std::env::args()
+            .nth(2)
+            .map_or(30, |n| n.parse().expect("plans"));
+        let threads: u64 = std::env::args()
+            .nth(3)
+            .map_or(0, |n| n.parse().expect("threads"));
+        let params = json!({"refine": false, "threads": threads});
+        let world = World::new(presets::preset("terrain-ridge").unwrap());
+        planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
+        let t = Instant::now();
+        for seed in 0..plans {
+            planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
+        }
+        println!(
+            "{:.1} ms per warm plan",
+            t.elapsed().as_secs_f64() * 1e3 / plans as f64
+        );
+        return;
+    }
     let scenarios = vec![
         presets::preset("terrain-valley-radar").unwrap(),
         presets::preset("terrain-ridge").unwrap(),

@@ -94,7 +94,14 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
         let walkers = (0..threads)
             .map(|_| Walker::new(cells, margin, lanes, max_moves, !wander))
             .collect();
-        let trail = Trail::new(slots, params.tau0, params.alpha, team.as_deref());
+        // the 3D lattice's trail of a slot per move is nodes x 112 slots (41 MB twice on
+        // terrain-ridge), filled twice a plan (tau0, then tau_max at the first best route), while
+        // the ants' deposits reach a few thousand nodes: its fills are lazy, by node
+        let block = match params.pheromone {
+            PheromoneOn::Move if super::open_step::uses_masks(D) => dirs,
+            _ => 0,
+        };
+        let trail = Trail::new(slots, block, params.tau0, params.alpha, team.as_deref());
         Colony {
             walk: Walk {
                 seed,
@@ -244,12 +251,17 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
     pub(super) fn pheromone_map(&self) -> Vec<f64> {
         let cells = self.walk.cells;
         let mut map = vec![0.0; cells];
+        // a node not written since the last lazy fill: all its moves hold the fill's value,
+        // summed once here in the same order
+        let fill = self.trail.fill_value();
+        let stale_sum: f64 = (0..self.walk.dirs).map(|_| fill).sum();
         // the cells from `first` on
         let fill = |part: &mut [f64], first: usize| {
             for (c, v) in (first..).zip(part.iter_mut()) {
                 *v = match self.params.pheromone {
                     PheromoneOn::Cell => self.trail.value(c),
                     // summed in direction order, as over the values of the cell's moves
+                    PheromoneOn::Move if self.trail.stale_block(c) => stale_sum,
                     PheromoneOn::Move => (c * self.walk.dirs..(c + 1) * self.walk.dirs)
                         .map(|i| self.trail.value(i))
                         .sum(),

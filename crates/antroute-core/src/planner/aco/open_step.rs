@@ -43,6 +43,11 @@ pub(super) fn open_step<
     // width that `uses_masks` (`MoveTable::checked`, whose node count `check_fits` proved is this
     // space's); `prev` is 0 or a slot, below the slot count, at most D (as in `step`)
     let mut bits = unsafe { read(view.open, cell) & *hops.turn_masks.get_unchecked(lane.prev) };
+    // a node's moves not written since the trail's last lazy fill all hold its value (lazy
+    // fills come only with a trail per move, by node: `Colony::new`)
+    // SAFETY: `fresh` has one stamp per node when it is not empty
+    let stale =
+        MOVE && !view.fresh.is_empty() && unsafe { read(view.fresh, cell) } != view.generation;
     let mut cumulative = [0f64; D];
     let mut slots = [0u8; D];
     let mut total = 0.0;
@@ -66,12 +71,12 @@ pub(super) fn open_step<
                 (cell as isize + offset) as usize
             };
             let w = read(weights, base + k);
-            total += f64::from(w)
-                * true_alpha(
-                    read(view.stored_alpha, slot),
-                    view.scale_alpha,
-                    view.lo_alpha,
-                );
+            let stored = if stale {
+                view.fill_alpha
+            } else {
+                read(view.stored_alpha, slot)
+            };
+            total += f64::from(w) * true_alpha(stored, view.scale_alpha, view.lo_alpha);
             *cumulative.get_unchecked_mut(len) = total;
             *slots.get_unchecked_mut(len) = k as u8;
         }

@@ -166,8 +166,8 @@ pub(super) fn turn_on_the_spot<const MOVE: bool, const D: usize>(
             } else {
                 (lane.cell as isize + turns.offsets[i]) as usize
             };
-            total +=
-                f64::from(w) * true_alpha(view.stored_alpha[slot], view.scale_alpha, view.lo_alpha);
+            total += f64::from(w)
+                * true_alpha(view.stored_alpha_at(slot), view.scale_alpha, view.lo_alpha);
         }
         cumulative[i] = total;
     }

@@ -68,11 +68,29 @@ pub(super) struct Trail {
     pub(super) rescales: usize,
     /// Whether MAX-MIN bounds are set (`set_bounds`).
     pub(super) bounded: bool,
+    /// Lazy fills (0: every fill writes every slot): the slots come in blocks of `block` (a
+    /// node's moves), and a block whose `fresh` stamp is not `generation` has not been written
+    /// since the last fill: each of its slots holds `fill_stored` and `fill_alpha`, kept in the
+    /// stored form and rescaled as a slot would be, so that every value is the one an eager
+    /// fill gives, bit for bit. A deposit writes the block out first (`write_out`).
+    pub(super) block: usize,
+    pub(super) fresh: Vec<u32>,
+    pub(super) generation: u32,
+    pub(super) fill_stored: f64,
+    pub(super) fill_alpha: f64,
 }
 
 impl Trail {
-    /// A trail of `slots` slots holding `tau0`, filled on the team's threads if there is one.
-    pub(super) fn new(slots: usize, tau0: f64, alpha: f64, team: Option<&Team>) -> Self {
+    /// A trail of `slots` slots holding `tau0`, filled on the team's threads if there is one;
+    /// with `block` > 0 (which divides `slots`) its fills are lazy, by blocks of that many slots.
+    pub(super) fn new(
+        slots: usize,
+        block: usize,
+        tau0: f64,
+        alpha: f64,
+        team: Option<&Team>,
+    ) -> Self {
+        debug_assert!(block == 0 || slots.is_multiple_of(block));
         let mut trail = Trail {
             stored: pooled(slots),
             stored_alpha: pooled(slots),
@@ -89,6 +107,11 @@ impl Trail {
             below: 0.0,
             rescales: 0,
             bounded: false,
+            block,
+            fresh: vec![0; slots.checked_div(block).unwrap_or(0)],
+            generation: 0,
+            fill_stored: 0.0,
+            fill_alpha: 0.0,
         };
         trail.set_unit(0);
         trail.fill(tau0, team);
@@ -129,7 +152,12 @@ impl Trail {
         let m = ((self.peak.to_bits() >> 52) & 0x7ff) as i32 - 1023;
         self.set_unit(m);
         for i in 0..self.stored.len() {
-            self.stored_alpha[i] = self.pow_rel(self.value(i));
+            if !self.stale(i) {
+                self.stored_alpha[i] = self.pow_rel(self.value(i));
+            }
+        }
+        if self.block > 0 {
+            self.fill_alpha = self.pow_rel(self.true_value(self.fill_stored));
         }
         self.scale_alpha = 1.0;
         self.lo_alpha = self.pow_rel(self.lo);
@@ -144,10 +172,44 @@ impl Trail {
         }
     }
 
+    /// Whether slot `i` lies in a block not written since the last (lazy) fill.
+    #[inline]
+    pub(super) fn stale(&self, i: usize) -> bool {
+        self.block > 0 && self.fresh[i / self.block] != self.generation
+    }
+
+    /// Whether the block of a node (lazy fills, per move) is not written since the last fill:
+    /// its slots all hold the fill's value.
+    #[inline]
+    pub(super) fn stale_block(&self, b: usize) -> bool {
+        self.block > 0 && self.fresh[b] != self.generation
+    }
+
+    /// tau of every slot of a stale block.
+    pub(super) fn fill_value(&self) -> f64 {
+        self.true_value(self.fill_stored)
+    }
+
+    /// Writes the fill's values into the slots of `i`'s block if it is stale.
+    #[inline]
+    fn write_out(&mut self, i: usize) {
+        if self.stale(i) {
+            let b = i / self.block;
+            let slots = b * self.block..(b + 1) * self.block;
+            self.stored[slots.clone()].fill(self.fill_stored);
+            self.stored_alpha[slots].fill(self.fill_alpha);
+            self.fresh[b] = self.generation;
+        }
+    }
+
     /// tau^alpha of a slot, relative to the unit.
     #[inline]
     pub(super) fn weight(&self, i: usize) -> f64 {
-        self.scaled_alpha(self.stored_alpha[i])
+        if self.stale(i) {
+            self.scaled_alpha(self.fill_alpha)
+        } else {
+            self.scaled_alpha(self.stored_alpha[i])
+        }
     }
 
     /// The true (relative) tau^alpha of a stored one.
@@ -159,7 +221,17 @@ impl Trail {
     /// tau of a slot.
     #[inline]
     pub(super) fn value(&self, i: usize) -> f64 {
-        (self.stored[i] * self.scale).max(self.lo)
+        if self.stale(i) {
+            self.true_value(self.fill_stored)
+        } else {
+            self.true_value(self.stored[i])
+        }
+    }
+
+    /// The true tau of a stored one.
+    #[inline]
+    fn true_value(&self, stored: f64) -> f64 {
+        (stored * self.scale).max(self.lo)
     }
 
     pub(super) fn evaporate(&mut self, keep: f64, keep_alpha: f64) {
@@ -168,9 +240,15 @@ impl Trail {
         self.peak = (self.peak * keep).max(self.lo);
         if self.scale < 1e-100 || self.scale_alpha < 1e-100 {
             for i in 0..self.stored.len() {
-                let (v, w) = (self.value(i), self.weight(i));
-                self.stored[i] = v;
-                self.stored_alpha[i] = w;
+                if !self.stale(i) {
+                    let (v, w) = (self.value(i), self.weight(i));
+                    self.stored[i] = v;
+                    self.stored_alpha[i] = w;
+                }
+            }
+            if self.block > 0 {
+                self.fill_stored = self.true_value(self.fill_stored);
+                self.fill_alpha = self.scaled_alpha(self.fill_alpha);
             }
             self.scale = 1.0;
             self.scale_alpha = 1.0;
@@ -180,6 +258,7 @@ impl Trail {
     pub(super) fn add(&mut self, i: usize, delta: f64) {
         // delta >= 0 is finite (Q / L with L >= 1, summed over at most MAX_ANTS ants), and so
         // is v, in [lo, hi]
+        self.write_out(i);
         let v = (self.value(i) + delta).min(self.hi);
         self.stored[i] = v / self.scale;
         if v > self.peak {
@@ -220,6 +299,8 @@ impl Trail {
         for (i, &v) in values.iter().enumerate() {
             self.stored[i] = v.clamp(TAU_FLOOR, TAU_CAP);
         }
+        // every block written
+        self.fresh.fill(self.generation);
         // every slot's tau^alpha in the peak's unit
         self.rescale();
     }
@@ -237,13 +318,24 @@ impl Trail {
             self.rescales += 1;
         }
         let value_alpha = self.pow_rel(value);
-        fill_pair(
-            team,
-            &mut self.stored,
-            value,
-            &mut self.stored_alpha,
-            value_alpha,
-        );
+        if self.block > 0 {
+            // every block stale: none holds the new generation
+            if self.generation == u32::MAX {
+                self.fresh.fill(0);
+                self.generation = 0;
+            }
+            self.generation += 1;
+            self.fill_stored = value;
+            self.fill_alpha = value_alpha;
+        } else {
+            fill_pair(
+                team,
+                &mut self.stored,
+                value,
+                &mut self.stored_alpha,
+                value_alpha,
+            );
+        }
         self.scale = 1.0;
         self.scale_alpha = 1.0;
     }
@@ -400,7 +492,7 @@ mod tests {
                 (1e-308, 1e100),
             ] {
                 for rho in [1.0f64, 0.5, 1e-300] {
-                    let mut trail = Trail::new(8, tau0, alpha, None);
+                    let mut trail = Trail::new(8, 0, tau0, alpha, None);
                     let keep_alpha = (1.0 - rho).powf(alpha);
                     for round in 0..300 {
                         trail.evaporate(1.0 - rho, keep_alpha);
@@ -429,9 +521,53 @@ mod tests {
     }
 
     #[test]
+    fn a_trail_filled_lazily_reads_as_one_filled_eagerly_bit_for_bit() {
+        // the 3D colony's trail fills by node (blocks of 4 slots here); the rules of every
+        // other operation are the eager ones, so every value and tau^alpha must be the same:
+        // fills, deposits, evaporation (with the scale's renormalisation), bounds, a unit move
+        let (mut saw_stale, mut saw_rescale) = (false, false);
+        for alpha in [1.0, 2.0, 19.5] {
+            let (mut eager, mut lazy) = (
+                Trail::new(32, 0, 1.0, alpha, None),
+                Trail::new(32, 4, 1.0, alpha, None),
+            );
+            let keep_alpha = 0.25f64.powf(alpha);
+            for round in 0..400usize {
+                for t in [&mut eager, &mut lazy] {
+                    t.evaporate(0.25, keep_alpha);
+                    // deposits on a few blocks, the others left stale
+                    t.add((round * 7) % 32, 0.01 * (1 + round % 5) as f64);
+                    if round % 9 == 0 {
+                        t.add((round * 13 + 3) % 32, 1e3);
+                    }
+                    if round == 40 {
+                        t.set_bounds(1e-3, 2.0);
+                        t.fill(2.0, None);
+                    }
+                    if round == 200 {
+                        t.fill(1e150, None);
+                    }
+                    t.settle();
+                }
+                saw_stale |= (0..8).any(|b| lazy.stale_block(b));
+                for i in 0..32 {
+                    assert_eq!(
+                        (eager.value(i).to_bits(), eager.weight(i).to_bits()),
+                        (lazy.value(i).to_bits(), lazy.weight(i).to_bits()),
+                        "alpha {alpha} round {round} slot {i}"
+                    );
+                }
+            }
+            assert_eq!(lazy.rescales, eager.rescales);
+            saw_rescale |= lazy.rescales > 0;
+        }
+        assert!(saw_stale && saw_rescale, "every path taken");
+    }
+
+    #[test]
     fn the_trail_keeps_its_ratios_when_the_unit_moves_and_plain_tau_alpha_otherwise() {
         // alpha 20: tau 1e40 and 2e40 overflow as tau^alpha; relative, their ratio is 2^20
-        let mut trail = Trail::new(2, 1.0, 20.0, None);
+        let mut trail = Trail::new(2, 0, 1.0, 20.0, None);
         trail.add(0, 1e40);
         trail.add(1, 2e40);
         assert!(trail.rescales > 0);
@@ -439,7 +575,7 @@ mod tests {
         assert!((ratio / 2f64.powi(20) - 1.0).abs() < 1e-9, "{ratio}");
         // Q = 1, tau0 = 1, the default alphas: the unit never moves, the values are tau^alpha
         for alpha in [1.0, 2.0] {
-            let mut trail = Trail::new(4, 1.0, alpha, None);
+            let mut trail = Trail::new(4, 0, 1.0, alpha, None);
             for _ in 0..1000 {
                 trail.evaporate(0.8, 0.8f64.powf(alpha));
                 trail.add(1, 1.0 / 30.0);

@@ -220,6 +220,18 @@ pub(super) struct TurnSet<const D: usize> {
     pub(super) len: usize,
 }
 
+impl<const D: usize> View<'_, D> {
+    /// The stored tau^alpha of trail slot `slot` (lazy fills included), checked: for the cold
+    /// paths of the walk.
+    pub(super) fn stored_alpha_at(&self, slot: usize) -> f64 {
+        if !self.fresh.is_empty() && self.fresh[slot / self.dirs] != self.generation {
+            self.fill_alpha
+        } else {
+            self.stored_alpha[slot]
+        }
+    }
+}
+
 impl<const D: usize> TurnSet<D> {
     /// No slot.
     const EMPTY: Self = TurnSet {
@@ -302,6 +314,11 @@ pub(super) struct View<'a, const D: usize> {
     pub(super) stored_alpha: &'a [f64],
     pub(super) scale_alpha: f64,
     pub(super) lo_alpha: f64,
+    /// The trail's lazy fills (`Trail::block`; per move, by node): a node whose stamp in `fresh`
+    /// is not `generation` holds `fill_alpha` in every slot; `fresh` is empty without them.
+    pub(super) fresh: &'a [u32],
+    pub(super) generation: u32,
+    pub(super) fill_alpha: f64,
     pub(super) hops: &'a Hops<D>,
     /// The move table's open masks (`MoveTable::open`).
     pub(super) open: &'a [u128],
@@ -559,6 +576,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
             stored_alpha: &self.trail.stored_alpha,
             scale_alpha: self.trail.scale_alpha,
             lo_alpha: self.trail.lo_alpha,
+            fresh: &self.trail.fresh,
+            generation: self.trail.generation,
+            fill_alpha: self.trail.fill_alpha,
             hops: &self.walk.hops,
             open: &self.walk.weights.open,
             dirs: self.walk.dirs,
