@@ -77,9 +77,10 @@ fn main() {
     ];
     println!(
         "| scenario | Space3d::new ms | exact search ms | cold plan ms | warm plan ms | steps/plan \
-         | 3D walk steps/s | 2D walk steps/s | ratio |"
+         | 3D walk steps/s | 2D walk steps/s | ratio | 3D warm plan ms, 1 thread | 3D steps/s, 1 \
+         thread | ratio, 1 thread |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for s in scenarios {
         let world = World::new(s.clone());
         let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
@@ -112,13 +113,22 @@ fn main() {
             steps2d = r.steps_total.unwrap();
         });
         let rate2d = steps2d as f64 / (warm2d / 1e3);
+        // the engine walks the 3D lattice's 46,080 nodes on every core when two threads pay
+        // (`aco::threads_for`), the 2D twin's 2,304 on one: the rates per core, side by side
+        let one = json!({"refine": false, "threads": 1});
+        let warm1 = median_ms(|| {
+            planner::plan(&world, "aco", &one, 0, &mut NoObserver).unwrap();
+        });
+        let rate1 = steps as f64 / (warm1 / 1e3);
         println!(
             "| {} | {tables:.1} | {exact:.1} | {cold:.1} | {warm:.1} | {steps} | {:.1} M | {:.1} M \
-             | {:.2}x |",
+             | {:.2}x | {warm1:.1} | {:.1} M | {:.2}x |",
             s.name,
             rate3d / 1e6,
             rate2d / 1e6,
-            rate2d / rate3d
+            rate2d / rate3d,
+            rate1 / 1e6,
+            rate2d / rate1
         );
     }
 }
