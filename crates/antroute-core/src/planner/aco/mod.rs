@@ -15,6 +15,7 @@
 //! read off the pheromone), `refine` (local improvement), `pool` (buffers kept between colonies).
 
 mod colony;
+mod move_table;
 mod open_step;
 mod params;
 mod pool;
@@ -44,8 +45,9 @@ use crate::planner::{
     Planner, check_memory,
 };
 use crate::world::World;
+use move_table::MoveTable;
 use std::time::{Duration, Instant};
-use step::{MoveTable, check_space};
+use step::check_space;
 
 /// The ant colony as a planner (`aco`).
 pub struct AntColony;

@@ -1,10 +1,11 @@
 //! The ants' walks: lanes, walkers, the hand-out of ants to threads, and every ant's first move.
 
 use super::colony::Colony;
+use super::move_table::MoveTable;
 use super::open_step::{open_step, uses_masks};
 use super::params::{AntWalk, PheromoneOn, Variant};
 use super::space::ColonySpace;
-use super::step::{MoveTable, Spun, advance, step, wheel};
+use super::step::{Spun, advance, step, wheel};
 use super::streams::{ant_rng, iteration_key};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
