@@ -15,6 +15,8 @@
 //! read off the pheromone), `refine` (local improvement), `pool` (buffers kept between colonies).
 
 mod colony;
+mod move_table;
+mod open_step;
 mod params;
 mod pool;
 mod refine;
@@ -43,8 +45,9 @@ use crate::planner::{
     Planner, check_memory,
 };
 use crate::world::World;
+use move_table::MoveTable;
 use std::time::{Duration, Instant};
-use step::{MoveTable, check_space};
+use step::check_space;
 
 /// The ant colony as a planner (`aco`).
 pub struct AntColony;
@@ -220,7 +223,7 @@ fn plan_3d(
     use crate::planner::colony3d::{Colony3d, DEFAULT_DELTA, SLOTS_3D, check_params};
     check_params(&params)?;
     let space = crate::space3d::Space3d::new(world, setup)?;
-    let key = format!("{:?} {:?}", setup.params, setup.antenna_m);
+    let key = setup.key();
     let delta = params.delta.unwrap_or(DEFAULT_DELTA);
     let colony = Colony3d::new(world, &space, key, delta);
     let mut params = params;

@@ -1,9 +1,11 @@
 //! The ants' walks: lanes, walkers, the hand-out of ants to threads, and every ant's first move.
 
 use super::colony::Colony;
+use super::move_table::MoveTable;
+use super::open_step::{open_step, uses_masks};
 use super::params::{AntWalk, PheromoneOn, Variant};
 use super::space::ColonySpace;
-use super::step::{MoveTable, Spun, advance, step, wheel};
+use super::step::{Spun, advance, step, wheel};
 use super::streams::{ant_rng, iteration_key};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -201,6 +203,10 @@ pub(super) struct Hops<const D: usize> {
     pub(super) uniform: usize,
     /// Every slot, whatever the heading: the moves of a wander ant that turns on the spot.
     pub(super) all: TurnSet<D>,
+    /// Per slot, the slots allowed after it as a mask (bit k: slot k; for `open_step`, whose
+    /// spaces have at most 128 slots), and each slot's node index offset.
+    pub(super) turn_masks: [u128; D],
+    pub(super) offset_of: [isize; D],
 }
 
 /// The slots allowed after one slot, padded to a multiple of 256 bytes so that a step finds its
@@ -213,6 +219,18 @@ pub(super) struct TurnSet<const D: usize> {
     /// The node index offset of each of `dirs`.
     pub(super) offsets: [isize; D],
     pub(super) len: usize,
+}
+
+impl<const D: usize> View<'_, D> {
+    /// The stored tau^alpha of trail slot `slot` (lazy fills included), checked: for the cold
+    /// paths of the walk.
+    pub(super) fn stored_alpha_at(&self, slot: usize) -> f64 {
+        if !self.fresh.is_empty() && self.fresh[slot / self.dirs] != self.generation {
+            self.fill_alpha
+        } else {
+            self.stored_alpha[slot]
+        }
+    }
 }
 
 impl<const D: usize> TurnSet<D> {
@@ -252,12 +270,22 @@ impl<const D: usize> Hops<D> {
             0
         };
         let every: Vec<u8> = (0..slots as u8).collect();
+        let mut turn_masks = [0u128; D];
+        let mut offset_of = [0isize; D];
+        if super::open_step::uses_masks(D) {
+            for k in 0..slots {
+                turn_masks[k] = space.next_slots(k).iter().fold(0, |mask, &s| mask | 1 << s);
+                offset_of[k] = space.slot_offset(k);
+            }
+        }
         Hops {
             turns,
             first: set(space.start_slots()),
             len,
             uniform,
             all: set(&every),
+            turn_masks,
+            offset_of,
         }
     }
 
@@ -287,7 +315,14 @@ pub(super) struct View<'a, const D: usize> {
     pub(super) stored_alpha: &'a [f64],
     pub(super) scale_alpha: f64,
     pub(super) lo_alpha: f64,
+    /// The trail's lazy fills (`Trail::block`; per move, by node): a node whose stamp in `fresh`
+    /// is not `generation` holds `fill_alpha` in every slot; `fresh` is empty without them.
+    pub(super) fresh: &'a [u32],
+    pub(super) generation: u32,
+    pub(super) fill_alpha: f64,
     pub(super) hops: &'a Hops<D>,
+    /// The move table's open masks (`MoveTable::open`).
+    pub(super) open: &'a [u128],
     pub(super) dirs: usize,
     pub(super) margin: usize,
     pub(super) target: usize,
@@ -416,7 +451,13 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
                 if !*live {
                     continue;
                 }
-                let Some(arrived) = step::<WANDER, MOVE, SPECULATE, N, D>(&view, lane) else {
+                // D is a constant: one of the two is compiled in
+                let stepped = if uses_masks(D) {
+                    open_step::<WANDER, MOVE, SPECULATE, D>(&view, lane)
+                } else {
+                    step::<WANDER, MOVE, SPECULATE, N, D>(&view, lane)
+                };
+                let Some(arrived) = stepped else {
                     continue;
                 };
                 log.end_walk(lane, arrived, &self.walk.hops.len);
@@ -536,7 +577,11 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
             stored_alpha: &self.trail.stored_alpha,
             scale_alpha: self.trail.scale_alpha,
             lo_alpha: self.trail.lo_alpha,
+            fresh: &self.trail.fresh,
+            generation: self.trail.generation,
+            fill_alpha: self.trail.fill_alpha,
             hops: &self.walk.hops,
+            open: &self.walk.weights.open,
             dirs: self.walk.dirs,
             margin: self.walk.margin,
             target: self.walk.target,
