@@ -215,19 +215,14 @@ impl<'a> Space3d<'a> {
             .map(|c| lattice.point(c).dist2(target_pt) * cell_km * cell_km)
             .collect();
         let p_r = scenario.threat.detection_at_radius;
-        let antennas = scenario
-            .radars
-            .iter()
-            .zip(&setup.antenna_m)
-            .map(|(r, &h)| {
-                let center = Point::new(r.center[0], r.center[1]);
-                Antenna {
-                    center,
-                    z: terrain.height_at(center.x, center.y) + h,
-                    // kept out of with its margin; the threat is the radar's own (`c`)
-                    radius: scenario.radar_area_radius(r),
-                    c: p_r * r.radius.powi(4),
-                }
+        let antennas = setup
+            .antennas(scenario)
+            .map(|(r, center, z)| Antenna {
+                center,
+                z,
+                // kept out of with its margin; the threat is the radar's own (`c`)
+                radius: scenario.radar_area_radius(r),
+                c: p_r * r.radius.powi(4),
             })
             .collect();
         let mut space = Space3d {

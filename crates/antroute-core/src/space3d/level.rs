@@ -42,18 +42,13 @@ impl LevelObstacles {
     pub fn new(scenario: &Scenario, setup: &Setup3d, altitude_m: f64) -> LevelObstacles {
         let terrain = setup.terrain.clone();
         let m_per_cell = scenario.map.cell_km * 1000.0;
-        let antennas = scenario
-            .radars
-            .iter()
-            .zip(&setup.antenna_m)
-            .map(|(r, &h)| {
-                let center = Point::new(r.center[0], r.center[1]);
-                Antenna {
-                    center,
-                    z: terrain.height_at(center.x, center.y) + h,
-                    // kept out of with its margin
-                    radius: scenario.radar_area_radius(r),
-                }
+        let antennas = setup
+            .antennas(scenario)
+            .map(|(r, center, z)| Antenna {
+                center,
+                z,
+                // kept out of with its margin
+                radius: scenario.radar_area_radius(r),
             })
             .filter(|a| ((altitude_m - a.z) / m_per_cell).abs() < a.radius + RADIUS_SLACK_CELLS)
             .collect();

@@ -2,6 +2,8 @@
 //! weights, the ground and each radar's antenna height, with their defaults and their checks.
 
 use crate::error::{Error, Result, num};
+use crate::geom::Point;
+use crate::scenario::{RadarSpec, Scenario};
 use crate::terrain::{GridFrame, Peak, Terrain};
 use serde::{Deserialize, Serialize};
 
@@ -144,6 +146,19 @@ pub struct Setup3d {
 }
 
 impl Setup3d {
+    /// Each radar of `scenario` (in its order) with its centre and its antenna's altitude, m
+    /// AMSL: the ground at the centre plus the antenna's height (the planner's view; the checker
+    /// reads the ground on its own).
+    pub fn antennas<'a>(
+        &'a self,
+        scenario: &'a Scenario,
+    ) -> impl Iterator<Item = (&'a RadarSpec, Point, f64)> + 'a {
+        scenario.radars.iter().zip(&self.antenna_m).map(|(r, &h)| {
+            let center = Point::new(r.center[0], r.center[1]);
+            (r, center, self.terrain.height_at(center.x, center.y) + h)
+        })
+    }
+
     /// What names this set-up among the facts a world keeps (`World::cached`): the parameters,
     /// the antenna heights and the ground's fingerprint.
     pub fn key(&self) -> String {
