@@ -74,6 +74,10 @@ class Scenario:
         """What it was read from: a file path, a preset name, ``<string>`` or ``<generated>``."""
     def __reduce__(self) -> tuple[Any, tuple[str, str]]:
         """Pickling and copying: the scenario as JSON with its source, read back by from_json."""
+    def flat_twin(self) -> Scenario:
+        """The same scenario on flat ground, named ``NAME (flat)``: without ``[terrain]`` and
+        the keys that only mean something over it (the ``[uav]`` altitude keys, each radar's
+        ``height_m``)."""
     def with_radar(
         self,
         center: Sequence[float],

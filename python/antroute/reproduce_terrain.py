@@ -21,21 +21,11 @@ from antroute.plot_terrain import bilinear, track
 from antroute.stats import fmt, summarize
 
 TERRAIN_PRESETS = ("terrain-valley-radar", "terrain-ridge", "terrain-jacksboro")
-#: The keys only a terrain scenario may carry, dropped for the flat model.
-_UAV_3D_KEYS = ("min_clearance_m", "ceiling_m", "climb_angle_deg", "altitude_step_m",
-                "start_alt_m", "target_alt_m")  # fmt: skip
 
 
 def flat_model(scenario: Any) -> Any:
     """The scenario without its terrain: the paper's flat 2D model of the same problem."""
-    d = json.loads(scenario.to_json())
-    d.pop("terrain", None)
-    for key in _UAV_3D_KEYS:
-        d.get("uav", {}).pop(key, None)
-    for r in d.get("radar", []):
-        r.pop("height_m", None)
-    d["name"] = d["name"] + " (flat)"
-    return api.Scenario.from_json(json.dumps(d), d["name"])
+    return scenario.flat_twin()
 
 
 def shares(scenario: Any, waypoints: list, altitudes: list[float]) -> tuple[float, float]:

@@ -18,22 +18,6 @@ use std::time::Instant;
 
 const RUNS: usize = 5;
 
-fn flat_twin(s: &Scenario) -> Scenario {
-    let mut flat = s.clone();
-    flat.terrain = None;
-    let u = &mut flat.uav;
-    u.min_clearance_m = None;
-    u.ceiling_m = None;
-    u.climb_angle_deg = None;
-    u.altitude_step_m = None;
-    u.start_alt_m = None;
-    u.target_alt_m = None;
-    for r in &mut flat.radars {
-        r.height_m = None;
-    }
-    flat
-}
-
 /// Median of `RUNS` timings of `f`, ms.
 fn median_ms(mut f: impl FnMut()) -> f64 {
     let mut t: Vec<f64> = (0..RUNS)
@@ -106,7 +90,7 @@ fn main() {
         });
         // a warm plan reads the tables its world kept: the whole plan is the walk's
         let rate3d = steps as f64 / (warm / 1e3);
-        let flat = World::new(flat_twin(&s));
+        let flat = World::new(Scenario::flat_twin(&s));
         let mut steps2d = 0;
         let warm2d = median_ms(|| {
             let r = planner::plan(&flat, "aco", &params, 0, &mut NoObserver).unwrap();

@@ -507,6 +507,24 @@ fn cell_point(c: [i64; 2]) -> Point {
 }
 
 impl Scenario {
+    /// The same scenario on flat ground: without `[terrain]` and the keys that only mean
+    /// something over it (the `[uav]` altitude keys, each radar's `height_m`).
+    pub fn flat_twin(&self) -> Scenario {
+        let mut flat = self.clone();
+        flat.terrain = None;
+        let u = &mut flat.uav;
+        u.min_clearance_m = None;
+        u.ceiling_m = None;
+        u.climb_angle_deg = None;
+        u.altitude_step_m = None;
+        u.start_alt_m = None;
+        u.target_alt_m = None;
+        for r in &mut flat.radars {
+            r.height_m = None;
+        }
+        flat
+    }
+
     pub fn start_point(&self) -> Point {
         cell_point(self.start)
     }

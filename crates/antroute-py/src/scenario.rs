@@ -142,6 +142,14 @@ impl PyScenario {
         self.updated(py, |s| s.add_radar(radar), |w| w.add_radar(again))
     }
 
+    /// The same scenario on flat ground, named `NAME (flat)`: without `[terrain]` and the keys
+    /// that only mean something over it (the `[uav]` altitude keys, each radar's `height_m`).
+    fn flat_twin(&self) -> Self {
+        let mut flat = self.inner.flat_twin();
+        flat.name = format!("{} (flat)", flat.name);
+        PyScenario::new(flat, &self.source)
+    }
+
     /// A new scenario without the radar `index` (the others keep their order).
     fn without_radar(&self, py: Python<'_>, index: usize) -> PyResult<Self> {
         self.updated(

@@ -111,17 +111,9 @@ pub fn default_altitude_m(setup: &Setup3d, ceiling_m: f64) -> f64 {
 /// The 2D world of `world`'s scenario flown at `altitude_m`: without its terrain, its radars and
 /// the 3D keys, and with the level flight's obstacles (`LevelObstacles`).
 fn level_world(world: &World, setup: &Setup3d, altitude_m: f64) -> Result<World> {
-    let mut flat = world.scenario().clone();
-    let obstacles = LevelObstacles::new(&flat, setup, altitude_m);
-    flat.terrain = None;
+    let obstacles = LevelObstacles::new(world.scenario(), setup, altitude_m);
+    let mut flat = world.scenario().flat_twin();
     flat.radars.clear();
-    let u = &mut flat.uav;
-    u.min_clearance_m = None;
-    u.ceiling_m = None;
-    u.climb_angle_deg = None;
-    u.altitude_step_m = None;
-    u.start_alt_m = None;
-    u.target_alt_m = None;
     World::with_obstacles(flat, Arc::new(obstacles))
 }
 
