@@ -82,6 +82,7 @@ fn fresh(s: &Scenario, e: &antroute_core::flight::EventRecord) -> Scenario {
     f
 }
 
+#[derive(Default)]
 struct Row {
     replan: Vec<f64>,
     scratch: Vec<f64>,
@@ -101,15 +102,7 @@ fn fly(
     scratch_planner: &str,
     scratch_params: serde_json::Value,
 ) -> Row {
-    let mut row = Row {
-        replan: vec![],
-        scratch: vec![],
-        replan_best: vec![],
-        scratch_best: vec![],
-        gaps: vec![],
-        iterations_to_1pc: vec![],
-        unavoidable: 0,
-    };
+    let mut row = Row::default();
     for k in 0..events.1 {
         let fly_once = || {
             let options = FlightOptions {
@@ -319,15 +312,7 @@ fn start_only(s: &Scenario, n: usize, repeats: usize) {
         )
         .unwrap()
     };
-    let mut rows = Row {
-        replan: vec![],
-        scratch: vec![],
-        replan_best: vec![],
-        scratch_best: vec![],
-        gaps: vec![],
-        iterations_to_1pc: vec![],
-        unavoidable: 0,
-    };
+    let mut rows = Row::default();
     for k in 0..n {
         let i = 1 + k % (route.len() - 2);
         let (a, b) = (route[i - 1], route[i]);
