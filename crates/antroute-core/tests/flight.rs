@@ -300,18 +300,3 @@ fn bad_events_are_refused_with_file_line_and_field() {
          (0 to 110.597 km), got 400"
     );
 }
-
-#[test]
-fn a_terrain_scenario_is_refused_rather_than_flown_flat() {
-    // a terrain-masked route checked against flat circles would be reported as entering
-    // radars it is hidden from: the flight says it cannot fly terrain yet, naming the key
-    let s = presets::preset("terrain-ridge").unwrap();
-    let Err(e) = Flight::new(s, FlightOptions::new(Replanner::Optimal)) else {
-        panic!("a terrain scenario was flown");
-    };
-    assert_eq!(
-        e.to_string(),
-        "terrain-ridge: terrain: the flight simulation flies flat scenarios only (replanning in \
-         3D over terrain is not built yet); plan it with `antroute plan`, or remove [terrain]"
-    );
-}

@@ -9,13 +9,23 @@
 //! the old route up to the commit point and the new one after. Where no feasible continuation
 //! is left, the UAV takes the one of least exposure (`exposure`) and the event says
 //! `unavoidable`. The flown path is measured at the end by the independent checker against every
-//! threat from the moment it was known (`check`). The world is 2D; a state with altitude is meant
-//! to be the commit state of a 3D space, with no change to the timeline.
+//! threat from the moment it was known (`check`).
+//!
+//! Over terrain (`[terrain]`) the route is 3D (lattice points and their altitudes, m AMSL): it
+//! is planned, and replanned, over the 3D lattice (`space3d`), from the commit state (cell,
+//! heading of the move into it, and the altitude the old route has there), pop-up radars take
+//! `height_m` and are masked by the terrain, and the flown path is measured by the 3D checker
+//! (`check::check_flown_3d`). Distances along the flight (`at_km`, flown, commit) are ground
+//! distances, flat or not (`track`).
 
 pub mod check;
 pub mod exposure;
+mod exposure3d;
 mod record;
 mod replan;
+mod terrain;
+mod track;
+mod updates;
 
 pub use record::{EventRecord, EventStatus, FlightReport};
 pub use replan::{ChangedArea, Replanner, STRATEGIES, Strategy};
@@ -24,11 +34,13 @@ use crate::error::{Error, Result};
 use crate::geom::{self, Point};
 use crate::planner::lattice::shortest_route;
 use crate::scenario::{Change, Event, NoFlyZone, RadarSpec, Scenario};
+use crate::space3d::Setup3d;
 use crate::threat::Radar;
 use crate::world::World;
 use check::{FlownCheck, Known, check_flown};
 use replan::Engine;
 use std::time::Instant;
+use track::Track;
 
 /// One autopilot guidance cycle (10 Hz), the default reaction time, s.
 pub const DEFAULT_REACTION_S: f64 = 0.1;
@@ -66,10 +78,11 @@ pub struct Flight {
     engine: Engine,
     /// The world as the UAV knows it, its start the last commit point.
     world: World,
-    /// The route flown and to fly, start to target, lattice points.
-    route: Vec<Point>,
-    /// Distance along `route` of each of its points, km.
-    cum: Vec<f64>,
+    /// Over terrain: the 3D set-up of the world's radars, its start altitude the last commit
+    /// point's.
+    setup: Option<Setup3d>,
+    /// The route flown and to fly, start to target.
+    track: Track,
     flown_km: f64,
     planned_km: f64,
     events: Vec<Event>,
@@ -91,29 +104,30 @@ enum Deferred {
     Zone(NoFlyZone),
 }
 
+/// A continuation of least exposure: its points, their altitudes over terrain, and whether a
+/// known radar sees it inside its area.
+type Continuation = (Vec<Point>, Option<Vec<f64>>, bool);
+
 fn xy(p: Point) -> [f64; 2] {
     [p.x, p.y]
 }
 
-fn length_cells(route: &[Point]) -> f64 {
-    route.windows(2).map(|w| w[0].dist(w[1])).sum()
+fn known_from_start<T: Clone>(list: &[T]) -> Vec<Known<T>> {
+    list.iter()
+        .map(|t| Known {
+            threat: t.clone(),
+            from_km: 0.0,
+            until_km: f64::INFINITY,
+        })
+        .collect()
 }
 
 impl Flight {
-    /// Plans the route before take-off (the full budget) and takes the scenario's events,
-    /// refusing one beyond that route (`event[i].at_km`). No route: an error naming the start.
+    /// Plans the route before take-off (the full budget; over terrain, in 3D) and takes the
+    /// scenario's events, refusing one beyond that route (`event[i].at_km`). No route: an error
+    /// naming the start.
     pub fn new(scenario: Scenario, options: FlightOptions) -> Result<Flight> {
         scenario.validate(&scenario.name)?;
-        if scenario.terrain.is_some() {
-            // the flight and its replans are 2D: checked against flat circles, a terrain-masked
-            // 3D route would be reported as entering radars it is hidden from
-            return Err(Error::scenario(
-                &scenario.name,
-                "terrain",
-                "the flight simulation flies flat scenarios only (replanning in 3D over terrain \
-                 is not built yet); plan it with `antroute plan`, or remove [terrain]",
-            ));
-        }
         if let Some(r) = options.sensor_range_km
             && !(r.is_finite() && r > 0.0)
         {
@@ -137,8 +151,9 @@ impl Flight {
         let mut plain = scenario.clone();
         plain.events.clear();
         let world = World::try_new(plain)?;
+        let setup = Setup3d::from_scenario(world.scenario())?;
         let mut engine = Engine::new(options.replanner.clone());
-        let planned = engine.plan(&world, options.seed, true)?;
+        let planned = engine.plan(&world, setup.as_ref(), options.seed, true)?;
         let Some(route) = planned.route else {
             return Err(Error::scenario(
                 &scenario.name,
@@ -146,70 +161,53 @@ impl Flight {
                 "no feasible route from the start to the target before take-off: nothing to fly",
             ));
         };
-        let km = scenario.map.cell_km;
-        let planned_km = length_cells(&route) * km;
+        if let (Some(setup), Some(z)) = (&setup, &planned.altitudes) {
+            terrain::verified(&world, setup, engine.replanner.name(), &route, z)?;
+        }
+        let track = Track::new(route, planned.altitudes, scenario.map.cell_km);
+        if setup.is_some() != track.alts.is_some() {
+            return Err(Error::Internal(
+                "a flight's plan has altitudes exactly when its scenario has [terrain]".into(),
+            ));
+        }
+        let planned_km = track.km();
         scenario.check_event_distances(planned_km, &scenario.name)?;
-        let radars = scenario
-            .radars
-            .iter()
-            .map(|r| Known {
-                threat: r.clone(),
-                from_km: 0.0,
-                until_km: f64::INFINITY,
-            })
-            .collect();
-        let zones = scenario
-            .no_fly
-            .iter()
-            .map(|z| Known {
-                threat: z.clone(),
-                from_km: 0.0,
-                until_km: f64::INFINITY,
-            })
-            .collect();
         let events = scenario.events.clone();
-        let mut flight = Flight {
+        Ok(Flight {
             world_radars: (0..scenario.radars.len()).collect(),
             pending: (0..events.len()).collect(),
             events,
+            radars: known_from_start(&scenario.radars),
+            zones: known_from_start(&scenario.no_fly),
             base: scenario,
             options,
             engine,
             world,
-            cum: Vec::new(),
-            route,
+            setup,
+            track,
             flown_km: 0.0,
             planned_km,
             records: Vec::new(),
-            radars,
-            zones,
             deferred: Vec::new(),
-        };
-        flight.measure();
-        Ok(flight)
+        })
     }
 
-    fn measure(&mut self) {
-        let km = self.base.map.cell_km;
-        self.cum = std::iter::once(0.0)
-            .chain(self.route.windows(2).scan(0.0, |s, w| {
-                *s += w[0].dist(w[1]) * km;
-                Some(*s)
-            }))
-            .collect();
-    }
-
-    /// Length of the whole route, km.
+    /// Ground length of the whole route, km.
     pub fn route_km(&self) -> f64 {
-        self.cum.last().copied().unwrap_or(0.0)
+        self.track.km()
     }
 
     /// The route flown and still to fly, start to target, cells.
     pub fn route(&self) -> &[Point] {
-        &self.route
+        &self.track.points
     }
 
-    /// Distance flown, km.
+    /// Over terrain: the altitude of each point of `route`, m AMSL (None on flat scenarios).
+    pub fn route_altitudes_m(&self) -> Option<&[f64]> {
+        self.track.alts.as_deref()
+    }
+
+    /// Distance flown (ground track), km.
     pub fn flown_km(&self) -> f64 {
         self.flown_km
     }
@@ -219,32 +217,19 @@ impl Flight {
         self.flown_km >= self.route_km()
     }
 
-    /// The segment the UAV is on at distance `s` (km), and how far along it (0 to 1).
-    fn locate(&self, s: f64) -> (usize, f64) {
-        let last = self.route.len() - 1;
-        let i = self.cum.partition_point(|&c| c <= s).clamp(1, last) - 1;
-        let span = self.cum[i + 1] - self.cum[i];
-        let t = if span > 0.0 {
-            ((s - self.cum[i]) / span).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (i, t)
-    }
-
     /// Where the UAV is at distance `s`, cells, and its heading, deg.
     pub fn state_at(&self, s: f64) -> (Point, f64) {
-        let (i, t) = self.locate(s);
-        let (a, b) = (self.route[i], self.route[i + 1]);
-        (
-            Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)),
-            geom::heading_deg(b.x - a.x, b.y - a.y),
-        )
+        self.track.state_at(s)
     }
 
     /// Where the UAV is now, and its heading.
     pub fn position(&self) -> (Point, f64) {
         self.state_at(self.flown_km)
+    }
+
+    /// Over terrain: the UAV's altitude now, m AMSL (None on flat scenarios).
+    pub fn altitude_m(&self) -> Option<f64> {
+        self.track.altitude_at(self.flown_km)
     }
 
     /// Adds an event (validated as the scenario's are; one at or before the distance flown
@@ -261,7 +246,8 @@ impl Flight {
     }
 
     /// When the UAV learns of event `e` on the current route: when it happens, or for a pop-up
-    /// radar with a sensor range, once the UAV is within that range of its centre after that.
+    /// radar with a sensor range, once the UAV is within that range of its centre after that
+    /// (horizontal distance, over terrain too).
     fn known_at(&self, e: &Event) -> Option<f64> {
         let from = e.at_km.max(self.flown_km);
         let (Some(range), Some(radar)) = (self.options.sensor_range_km, &e.radar) else {
@@ -270,12 +256,14 @@ impl Flight {
         let km = self.base.map.cell_km;
         let c = Point::new(radar.center[0], radar.center[1]);
         let r = range / km;
-        let (first, t0) = self.locate(from);
-        for i in first..self.route.len() - 1 {
-            let (a, b) = (self.route[i], self.route[i + 1]);
+        let (first, t0) = self.track.locate(from);
+        let points = &self.track.points;
+        for i in first..points.len() - 1 {
+            let (a, b) = (points[i], points[i + 1]);
             let t_start = if i == first { t0 } else { 0.0 };
             if let Some(t) = first_within(a, b, c, r, t_start) {
-                return Some(self.cum[i] + t * (self.cum[i + 1] - self.cum[i]));
+                let (s0, s1) = (self.track.cum(i), self.track.cum(i + 1));
+                return Some(s0 + t * (s1 - s0));
             }
         }
         None
@@ -329,16 +317,13 @@ impl Flight {
     fn take(&mut self, e: usize, s: f64) -> Result<()> {
         let event = self.events[e].clone();
         let (position, heading) = self.state_at(s);
-        let last = self.route.len() - 1;
+        let last = self.track.last();
         let reaction_km = self.base.uav.speed_kmh * self.options.reaction_s / 3600.0;
-        let beyond = self
-            .cum
-            .partition_point(|&c| c <= s + reaction_km)
-            .min(last);
-        let c = (beyond + 1).min(last);
-        let commit = self.route[c];
-        let prev = self.route[c - 1];
-        let commit_heading = geom::heading_deg(commit.x - prev.x, commit.y - prev.y);
+        let c = (self.track.beyond(s + reaction_km) + 1).min(last);
+        let commit = self.track.points[c];
+        let commit_heading = self.track.heading_into(c);
+        let commit_alt = self.track.alts.as_ref().map(|z| z[c]);
+        let (route_before, before_alts) = self.track.onward(c);
         let mut record = EventRecord {
             index: e,
             kind: record::kind_of(&event),
@@ -347,14 +332,18 @@ impl Flight {
             status: EventStatus::Replanned,
             position: Some(xy(position)),
             heading_deg: Some(heading),
+            altitude_m: self.track.altitude_at(s),
             replan_ms: None,
             late: false,
-            commit_at_km: Some(self.cum[c]),
+            commit_at_km: Some(self.track.cum(c)),
             commit_point: Some(xy(commit)),
             commit_heading_deg: Some(commit_heading),
-            route_before: self.route[c..].iter().copied().map(xy).collect(),
+            commit_altitude_m: commit_alt,
+            route_before,
+            route_before_altitudes_m: before_alts,
             route_after: Vec::new(),
-            before_km: Some(self.route_km() - self.cum[c]),
+            route_after_altitudes_m: Vec::new(),
+            before_km: Some(self.remaining_km(c)),
             after_km: None,
             iterations: None,
             optimal_km: None,
@@ -374,6 +363,7 @@ impl Flight {
                 EventStatus::AtTarget
             };
             record.route_after = record.route_before.clone();
+            record.route_after_altitudes_m = record.route_before_altitudes_m.clone();
             record.after_km = record.before_km;
             self.records.push(record);
             return Ok(());
@@ -388,152 +378,119 @@ impl Flight {
         }
         // the start first: the change may cover the start before
         let updated = self.world.set_start(cell, commit_heading).is_ok() && self.apply_deferred();
+        if let Some(setup) = self.setup.as_mut() {
+            // the set-up of the world's radars now, from the commit altitude (what the world's
+            // kept 3D set-ups are keyed by leaves the start out: `Setup3d::key`)
+            setup.antenna_m = Setup3d::antenna_heights(self.world.scenario());
+            setup.params.start_alt_m = commit_alt;
+        }
         let mut planned = if updated {
             self.engine.changed(&self.world, area);
-            Some(self.engine.plan(&self.world, self.options.seed, false)?)
+            let setup = self.setup.as_ref();
+            Some(
+                self.engine
+                    .plan(&self.world, setup, self.options.seed, false)?,
+            )
         } else {
             None
         };
-        let replan_ms = started.elapsed().as_secs_f64() * 1e3;
-        record.replan_ms = Some(replan_ms);
-        record.late = replan_ms > self.options.reaction_s * 1e3;
         record.iterations = planned.as_ref().and_then(|p| p.iterations);
         if let Some(p) = planned.as_mut() {
             record.convergence = std::mem::take(&mut p.convergence);
         }
-        let feasible_route = planned.and_then(|p| p.route);
-        let continuation = match &feasible_route {
-            Some(r) => Some(r.clone()),
-            None => self.least_exposure(c),
+        let feasible = planned.and_then(|p| p.route.map(|r| (r, p.altitudes)));
+        let replanned = feasible.is_some();
+        let (continuation, exposed) = match feasible {
+            Some((route, alts)) => (Some((route, alts)), false),
+            None => match self.least_exposure(c)? {
+                Some((route, alts, exposed)) => (Some((route, alts)), exposed),
+                None => (None, true),
+            },
         };
-        if crossed || feasible_route.is_none() {
+        // from the event to the committed route, the search of least exposure included
+        let replan_ms = started.elapsed().as_secs_f64() * 1e3;
+        record.replan_ms = Some(replan_ms);
+        record.late = replan_ms > self.options.reaction_s * 1e3;
+        if replanned && let (Some((route, alts)), Some(setup)) = (&continuation, &self.setup) {
+            // every route called feasible is the independent checkers' to judge
+            let z = alts.as_deref().unwrap_or_default();
+            terrain::verified(&self.world, setup, self.engine.replanner.name(), route, z)?;
+        }
+        if crossed || exposed {
             record.status = EventStatus::Unavoidable;
         }
-        if let Some(next) = continuation {
-            if next.first() != Some(&commit) {
+        if let Some((next, alts)) = continuation {
+            if next.first() != Some(&commit)
+                || alts.as_ref().and_then(|z| z.first()) != commit_alt.as_ref()
+            {
                 return Err(Error::Internal(format!(
-                    "a replan started at {:?}, not at the commit point {commit:?}",
-                    next.first()
+                    "a replan started at {:?} (altitude {:?}), not at the commit point {commit:?} \
+                     ({commit_alt:?})",
+                    next.first(),
+                    alts.as_ref().and_then(|z| z.first()),
                 )));
             }
-            self.route.truncate(c);
-            self.route.extend(next);
-            self.measure();
+            self.track.switch(c, next, alts);
         }
-        let km = self.base.map.cell_km;
-        record.route_after = self.route[c..].iter().copied().map(xy).collect();
-        record.after_km = Some(self.route_km() - self.cum[c]);
-        if self.options.certify
-            && updated
-            && let Some((_, cells)) = shortest_route(&self.world, None)
-        {
-            let optimum = cells * km;
-            record.optimal_km = Some(optimum);
-            record.gap_to_optimal = record.after_km.map(|a| a / optimum - 1.0);
+        (record.route_after, record.route_after_altitudes_m) = self.track.onward(c);
+        record.after_km = Some(self.remaining_km(c));
+        if self.options.certify && updated {
+            record.optimal_km = self.optimum_km()?;
+            record.gap_to_optimal = record
+                .optimal_km
+                .zip(record.after_km)
+                .map(|(o, a)| a / o - 1.0);
         }
         self.records.push(record);
         Ok(())
     }
 
-    /// Records what event `event` (learned of at `s`) changes in what the UAV knows, for the
-    /// check of the flown path; gives the area it changed.
-    fn learn(&mut self, event: &Event, s: f64) -> ChangedArea {
-        match event.change() {
-            Change::Radar(r) => {
-                self.radars.push(Known {
-                    threat: r.clone(),
-                    from_km: s,
-                    until_km: f64::INFINITY,
-                });
-                ChangedArea {
-                    center: Point::new(r.center[0], r.center[1]),
-                    radius: r.radius,
-                }
-            }
-            Change::RemoveRadar(i) => {
-                // `remove_radar` names the scenario's list, whose radars come first
-                self.radars[i].until_km = self.radars[i].until_km.min(s);
-                let r = &self.radars[i].threat;
-                ChangedArea {
-                    center: Point::new(r.center[0], r.center[1]),
-                    radius: r.radius,
-                }
-            }
-            Change::NoFly(z) => {
-                self.zones.push(Known {
-                    threat: z.clone(),
-                    from_km: s,
-                    until_km: f64::INFINITY,
-                });
-                let pts = z.points();
-                let n = pts.len() as f64;
-                let center = Point::new(
-                    pts.iter().map(|p| p.x).sum::<f64>() / n,
-                    pts.iter().map(|p| p.y).sum::<f64>() / n,
-                );
-                let radius = pts.iter().map(|p| p.dist(center)).fold(0.0, f64::max);
-                ChangedArea { center, radius }
-            }
+    /// Length of the route from its point `c` to the target, km: ground length, or over terrain
+    /// the 3D length (the objective of the 3D lattice).
+    fn remaining_km(&self, c: usize) -> f64 {
+        let km = self.base.map.cell_km;
+        let p = &self.track.points[c..];
+        match &self.track.alts {
+            None => self.route_km() - self.track.cum(c),
+            Some(z) => p
+                .windows(2)
+                .zip(z[c..].windows(2))
+                .map(|(w, h)| crate::space3d::cost::length_km(w[0].dist(w[1]), km, h[1] - h[0]))
+                .sum(),
         }
     }
 
-    /// Removes a switched-off radar from the world (or from the changes still deferred).
-    fn remove_from_world(&mut self, event: &Event) {
-        let Change::RemoveRadar(i) = event.change() else {
-            return;
-        };
-        if let Some(j) = self.world_radars.iter().position(|&k| k == i) {
-            if self.world.remove_radar(j).is_ok() {
-                self.world_radars.remove(j);
-            }
-        } else {
-            self.deferred
-                .retain(|d| !matches!(d, Deferred::Radar(_, k) if *k == i));
-        }
+    /// The optimum from the world's start (the commit state), km: ground length, over terrain
+    /// the 3D optimum's cost (its 3D length); None when there is none.
+    fn optimum_km(&self) -> Result<Option<f64>> {
+        let km = self.base.map.cell_km;
+        Ok(match &self.setup {
+            None => shortest_route(&self.world, None).map(|(_, cells)| cells * km),
+            Some(setup) => match crate::space3d::optimal(&self.world, setup, || true)? {
+                crate::space3d::Planned3d::Found(r) => Some(r.cost),
+                _ => None,
+            },
+        })
     }
 
-    /// Applies the deferred changes the world takes now; true if none is left.
-    fn apply_deferred(&mut self) -> bool {
-        let mut left = Vec::new();
-        for d in std::mem::take(&mut self.deferred) {
-            let taken = match &d {
-                Deferred::Radar(r, k) => {
-                    let ok = self.world.add_radar(r.clone()).is_ok();
-                    if ok {
-                        self.world_radars.push(*k);
-                    }
-                    ok
-                }
-                Deferred::Zone(z) => self.world.add_no_fly(z.clone()).is_ok(),
-            };
-            if !taken {
-                left.push(d);
-            }
-        }
-        self.deferred = left;
-        self.deferred.is_empty()
-    }
-
-    /// True if the old route from distance `s` to its point `c` enters what `event` adds.
+    /// True if the old route from distance `s` to its point `c` enters what `event` adds: over
+    /// terrain, a pop-up radar's area where it sees the route (the 3D checker's sight).
     fn crosses(&self, event: &Event, s: f64, c: usize) -> bool {
-        let (i, t) = self.locate(s);
-        let (a, b) = (self.route[i], self.route[i + 1]);
-        let here = Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
-        let legs = std::iter::once((here, b))
-            .chain((i + 1..c).map(|k| (self.route[k], self.route[k + 1])))
-            .take(c - i);
-        let legs: Vec<(Point, Point)> = legs.collect();
+        let (points, alts, _) = self.track.part(s, self.track.cum(c));
+        let legs = || points.windows(2).map(|w| (w[0], w[1]));
         match event.change() {
-            Change::Radar(r) => {
-                let center = Point::new(r.center[0], r.center[1]);
-                let radius = self.base.radar_area_radius(r);
-                legs.iter()
-                    .any(|&(a, b)| geom::segment_enters_circle(a, b, center, radius))
-            }
+            Change::Radar(r) => match &self.setup {
+                Some(setup) => check::seen_by(&self.base, setup, r, &points, &alts) > 0,
+                None => {
+                    let center = Point::new(r.center[0], r.center[1]);
+                    let radius = self.base.radar_area_radius(r);
+                    legs().any(|(a, b)| geom::segment_enters_circle(a, b, center, radius))
+                }
+            },
             Change::NoFly(z) => {
                 let pts = z.points();
                 let m = self.base.zone_margin_cells(z);
-                legs.iter().any(|&(a, b)| {
+                legs().any(|(a, b)| {
                     geom::segment_touches_polygon(a, b, &pts)
                         || (m > 0.0 && geom::segment_polygon_dist(a, b, &pts) < m)
                 })
@@ -544,16 +501,23 @@ impl Flight {
 
     /// True if the old route from distance `s` to the target enters what `event` adds.
     fn remaining_crosses(&self, event: &Event, s: f64) -> bool {
-        self.crosses(event, s, self.route.len() - 1)
+        self.crosses(event, s, self.track.last())
     }
 
     /// The continuation of least exposure from the route's point `c` (and the heading of the
-    /// move into it) against every radar known now.
-    fn least_exposure(&self, c: usize) -> Option<Vec<Point>> {
+    /// move into it; over terrain, its altitude) against every radar known now: its points,
+    /// their altitudes over terrain, and whether a radar sees it inside its area (flat: always,
+    /// since it is only asked for when no feasible route is left).
+    fn least_exposure(&self, c: usize) -> Result<Option<Continuation>> {
+        if let Some(setup) = &self.setup {
+            return self.least_exposure_3d(setup, c);
+        }
         let lattice = self.world.lattice();
-        let (a, b) = (self.route[c - 1], self.route[c]);
+        let (a, b) = (self.track.points[c - 1], self.track.points[c]);
         let step = ((b.x - a.x).round() as i32, (b.y - a.y).round() as i32);
-        let heading = lattice.dirs.iter().position(|&d| d == step)? as u8;
+        let Some(heading) = lattice.dirs.iter().position(|&d| d == step) else {
+            return Ok(None);
+        };
         let radars: Vec<Radar> = self
             .radars
             .iter()
@@ -565,28 +529,59 @@ impl Flight {
             lattice,
             &radars,
             cell(b),
-            heading,
+            heading as u8,
             cell(self.base.target_point()),
         );
-        space
-            .route()
-            .map(|cells| cells.iter().map(|&k| lattice.point(k)).collect())
+        Ok(space.route().map(|cells| {
+            let route = cells.iter().map(|&k| lattice.point(k)).collect();
+            (route, None, true)
+        }))
     }
 
     /// The flown path so far, cells: the route up to the UAV's position.
     pub fn flown(&self) -> Vec<Point> {
-        let (i, _) = self.locate(self.flown_km);
-        let (here, _) = self.position();
-        let mut out: Vec<Point> = self.route[..=i].to_vec();
-        if out.last() != Some(&here) {
-            out.push(here);
-        }
-        out
+        self.track.flown(self.flown_km).0
     }
 
-    /// The independent check of the flown path (the whole route once arrived).
+    /// Over terrain: the altitudes of `flown`, m AMSL (None on flat scenarios).
+    pub fn flown_altitudes_m(&self) -> Option<Vec<f64>> {
+        self.setup
+            .as_ref()
+            .map(|_| self.track.flown(self.flown_km).1)
+    }
+
+    /// The independent check of the flown path (the whole route once arrived): over terrain,
+    /// the 3D one (`check::check_flown_3d`).
     pub fn check(&self) -> FlownCheck {
-        check_flown(&self.base, &self.radars, &self.zones, &self.flown())
+        self.checked().0
+    }
+
+    /// `check`, with the 3D checker's measures over terrain.
+    fn checked(&self) -> (FlownCheck, Option<crate::space3d::Check3d>) {
+        let Some(setup) = &self.setup else {
+            let flown = self.flown();
+            return (
+                check_flown(&self.base, &self.radars, &self.zones, &flown),
+                None,
+            );
+        };
+        match check::check_flown_3d(
+            &self.base,
+            setup,
+            &self.radars,
+            &self.zones,
+            &self.track,
+            self.flown_km,
+        ) {
+            Ok((flown, measured)) => (flown, Some(measured)),
+            Err(e) => (
+                FlownCheck {
+                    feasible: false,
+                    violations: vec![format!("the 3D check could not run: {e}")],
+                },
+                None,
+            ),
+        }
     }
 
     /// The events as they happened so far.
@@ -597,8 +592,8 @@ impl Flight {
     /// The flight's record.
     pub fn report(&self) -> FlightReport {
         let km = self.base.map.cell_km;
-        let flown = self.flown();
-        let checked = self.check();
+        let (flown, flown_alts) = self.track.flown(self.flown_km);
+        let (checked, measured) = self.checked();
         let unavoidable = self
             .records
             .iter()
@@ -614,9 +609,14 @@ impl Flight {
             },
             flown_waypoints_km: flown.iter().map(|p| [p.x * km, p.y * km]).collect(),
             flown_waypoints: flown.iter().copied().map(xy).collect(),
+            flown_altitudes_m: self.setup.as_ref().map(|_| flown_alts),
+            flown_agl_m: measured.as_ref().map(|m| m.agl_m.clone()),
+            min_agl_m: measured.as_ref().map(|m| m.min_agl_m),
+            flown_length_3d_km: measured.as_ref().map(|m| m.length_km),
             flown_length_km: self.flown_km,
             planned_length_km: self.planned_km,
-            route: self.route.iter().copied().map(xy).collect(),
+            route: self.track.points.iter().copied().map(xy).collect(),
+            route_altitudes_m: self.track.alts.clone(),
             feasible: checked.feasible && self.arrived(),
             violations: checked.violations,
             reaction_s: self.options.reaction_s,
@@ -628,6 +628,12 @@ impl Flight {
     /// The world as the UAV knows it now (its start the last commit point).
     pub fn world(&self) -> &World {
         &self.world
+    }
+
+    /// Over terrain: the 3D set-up of the world now (its start altitude the last commit
+    /// point's); None on flat scenarios.
+    pub fn setup(&self) -> Option<&Setup3d> {
+        self.setup.as_ref()
     }
 }
 

@@ -33,6 +33,9 @@ pub struct EventRecord {
     /// Where the UAV was then, cells, and its heading, deg.
     pub position: Option<[f64; 2]>,
     pub heading_deg: Option<f64>,
+    /// Over terrain: the UAV's altitude then, m AMSL.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub altitude_m: Option<f64>,
     /// Engine time from the event to the committed new route (the world's update included), ms.
     pub replan_ms: Option<f64>,
     /// The replan took longer than the reaction time: a real UAV would have flown past the
@@ -41,15 +44,24 @@ pub struct EventRecord {
     pub commit_at_km: Option<f64>,
     pub commit_point: Option<[f64; 2]>,
     pub commit_heading_deg: Option<f64>,
+    /// Over terrain: the altitude at the commit point, m AMSL (the new route starts there).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub commit_altitude_m: Option<f64>,
     /// The route from the commit point to the target before and after the replan, cells.
     pub route_before: Vec<[f64; 2]>,
     pub route_after: Vec<[f64; 2]>,
-    /// Lengths of those, km.
+    /// Over terrain: the altitudes of those routes' points, m AMSL.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub route_before_altitudes_m: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub route_after_altitudes_m: Vec<f64>,
+    /// Lengths of those, km (over terrain, 3D lengths).
     pub before_km: Option<f64>,
     pub after_km: Option<f64>,
     /// The colony's iterations in the replan.
     pub iterations: Option<usize>,
-    /// With `certify`: the optimum from the same commit state, km, and after / optimum - 1.
+    /// With `certify`: the optimum from the same commit state, km (over terrain the 3D
+    /// lattice's, a 3D length), and after / optimum - 1.
     pub optimal_km: Option<f64>,
     pub gap_to_optimal: Option<f64>,
     /// The colony's best length so far after each iteration of the replan, cells (before its
@@ -68,11 +80,26 @@ pub struct FlightReport {
     pub status: &'static str,
     pub flown_waypoints: Vec<[f64; 2]>,
     pub flown_waypoints_km: Vec<[f64; 2]>,
+    /// Over terrain: the altitude of each flown waypoint, m AMSL, and its height above the
+    /// ground, m; the lowest height above ground over the flown path's samples, m; and the
+    /// flown path's 3D length, km (the 3D checker's measures).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flown_altitudes_m: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flown_agl_m: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_agl_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flown_length_3d_km: Option<f64>,
+    /// Distance flown along the ground track, km.
     pub flown_length_km: f64,
     /// The route planned before take-off, km.
     pub planned_length_km: f64,
     /// The whole route (flown and still to fly), cells.
     pub route: Vec<[f64; 2]>,
+    /// Over terrain: the altitude of each point of `route`, m AMSL.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub route_altitudes_m: Option<Vec<f64>>,
     /// The flown path keeps every constraint against every threat from the moment it was known.
     pub feasible: bool,
     pub violations: Vec<String>,
@@ -92,13 +119,17 @@ impl EventRecord {
             status: EventStatus::NeverKnown,
             position: None,
             heading_deg: None,
+            altitude_m: None,
             replan_ms: None,
             late: false,
             commit_at_km: None,
             commit_point: None,
             commit_heading_deg: None,
+            commit_altitude_m: None,
             route_before: Vec::new(),
             route_after: Vec::new(),
+            route_before_altitudes_m: Vec::new(),
+            route_after_altitudes_m: Vec::new(),
             before_km: None,
             after_km: None,
             iterations: None,

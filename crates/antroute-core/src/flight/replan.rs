@@ -2,11 +2,13 @@
 //! budget, warm (its pheromone kept from the plan before, modified where the world changed by one
 //! of Guntsch and Middendorf's strategies for dynamic ACO) or cold (a fresh trail).
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::executor::NoObserver;
 use crate::geom::Point;
-use crate::planner::aco::{AcoParams, PheromoneOn, plan_warm};
+use crate::planner::aco::{AcoParams, ColonySpace, PheromoneOn, plan_warm};
+use crate::planner::colony3d::{self, Colony3d};
 use crate::planner::{self, Configured};
+use crate::space3d::{self, Planned3d, Setup3d, Space3d};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -83,15 +85,45 @@ impl Replanner {
 pub(super) struct Engine {
     pub(super) replanner: Replanner,
     trail: Option<Vec<f64>>,
+    /// The colony's nodes when it left `trail` (cells; over terrain, cells x layers).
+    nodes: usize,
     plans: u64,
 }
 
 /// One plan's route and its iterations (the colony's).
 pub(super) struct Planned {
     pub(super) route: Option<Vec<Point>>,
+    /// Over terrain: the route's altitudes, m AMSL.
+    pub(super) altitudes: Option<Vec<f64>>,
     pub(super) iterations: Option<usize>,
     /// Per iteration, the best length so far (the colony's, before local improvement), cells.
     pub(super) convergence: Vec<Option<f64>>,
+}
+
+/// The exact optimum from the world's start: over terrain (`setup`) the 3D lattice's
+/// (`space3d::optimal`; the flight has its route measured by the independent checkers), else
+/// the 2D lattice's.
+pub(super) fn optimal(world: &World, setup: Option<&Setup3d>, seed: u64) -> Result<Planned> {
+    let (route, altitudes) = match setup {
+        Some(setup) => match space3d::optimal(world, setup, || true)? {
+            Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
+            Planned3d::NoPath => (None, None),
+            Planned3d::Stopped => {
+                return Err(Error::Internal("a search without a limit stopped".into()));
+            }
+        },
+        None => {
+            let optimal = planner::lattice::Optimal;
+            let outcome = optimal.plan(world, seed, &mut NoObserver, Instant::now())?;
+            (outcome.route, None)
+        }
+    };
+    Ok(Planned {
+        route,
+        altitudes,
+        iterations: None,
+        convergence: Vec::new(),
+    })
 }
 
 impl Engine {
@@ -99,40 +131,43 @@ impl Engine {
         Engine {
             replanner,
             trail: None,
+            nodes: 0,
             plans: 0,
         }
     }
 
-    /// Plans from the world's start: the full budget before take-off (`first`), the replanning
-    /// budget after.
-    pub(super) fn plan(&mut self, world: &World, seed: u64, first: bool) -> Result<Planned> {
+    /// Plans from the world's start (over terrain, `setup`'s 3D lattice from its start
+    /// altitude): the full budget before take-off (`first`), the replanning budget after.
+    pub(super) fn plan(
+        &mut self,
+        world: &World,
+        setup: Option<&Setup3d>,
+        seed: u64,
+        first: bool,
+    ) -> Result<Planned> {
         self.plans += 1;
-        match &self.replanner {
-            Replanner::Optimal => {
-                let optimal = planner::lattice::Optimal;
-                let outcome = optimal.plan(world, seed, &mut NoObserver, Instant::now())?;
-                Ok(Planned {
-                    route: outcome.route,
-                    iterations: None,
-                    convergence: Vec::new(),
-                })
-            }
-            Replanner::Colony {
-                params,
-                replan_iterations,
-                strategy,
-            } => {
-                let mut p = params.clone();
-                if !first {
-                    p.iterations = *replan_iterations;
-                }
-                let warm = match strategy {
-                    Strategy::Cold => None,
-                    _ if first => None,
-                    _ => self.trail.as_deref(),
-                };
-                // each plan has its own stream of seeds, so that a flight is deterministic
-                let seed = seed.wrapping_add(self.plans - 1);
+        let Replanner::Colony {
+            params,
+            replan_iterations,
+            strategy,
+        } = &self.replanner
+        else {
+            return optimal(world, setup, seed);
+        };
+        let mut p = params.clone();
+        if !first {
+            p.iterations = *replan_iterations;
+        }
+        let warm = match strategy {
+            Strategy::Cold => None,
+            _ if first => None,
+            _ => self.trail.as_deref(),
+        };
+        // each plan has its own stream of seeds, so that a flight is deterministic
+        let seed = seed.wrapping_add(self.plans - 1);
+        let hand_back = *strategy != Strategy::Cold;
+        let (outcome, trail, nodes) = match setup {
+            None => {
                 let (outcome, trail) = plan_warm::<World, 16>(
                     world,
                     p,
@@ -140,38 +175,58 @@ impl Engine {
                     &mut NoObserver,
                     Instant::now(),
                     warm,
-                    *strategy != Strategy::Cold,
+                    hand_back,
                 )?;
-                if trail.is_some() {
-                    self.trail = trail;
-                }
-                let colony = outcome.colony.as_ref();
-                // A colony that finds no route in its short budget proves nothing: the exact
-                // search decides, so that `unavoidable` is only said when no feasible
-                // continuation exists.
-                let route = match outcome.route {
-                    None if !first => {
-                        let optimal = planner::lattice::Optimal;
-                        optimal
-                            .plan(world, seed, &mut NoObserver, Instant::now())?
-                            .route
-                    }
-                    route => route,
-                };
-                Ok(Planned {
-                    route,
-                    iterations: colony.map(|c| c.iterations),
-                    convergence: colony
-                        .map(|c| {
-                            c.per_iteration
-                                .iter()
-                                .map(|r| r.best_so_far_cells)
-                                .collect()
-                        })
-                        .unwrap_or_default(),
-                })
+                (outcome, trail, world.lattice().cell_count())
             }
+            Some(setup) => {
+                // the colony over the 3D lattice as `planner::aco` runs it (`plan_3d`), warm
+                colony3d::check_params(&p)?;
+                let space = Space3d::new(world, setup)?;
+                let delta = p.delta.unwrap_or(colony3d::DEFAULT_DELTA);
+                p.delta = Some(delta);
+                let colony = Colony3d::new(world, &space, setup.key(), delta);
+                let (outcome, trail) = plan_warm::<Colony3d<'_>, { colony3d::SLOTS_3D }>(
+                    &colony,
+                    p,
+                    seed,
+                    &mut NoObserver,
+                    Instant::now(),
+                    warm,
+                    hand_back,
+                )?;
+                (outcome, trail, colony.node_count())
+            }
+        };
+        if trail.is_some() {
+            self.trail = trail;
+            self.nodes = nodes;
         }
+        let colony = outcome.colony.as_ref();
+        let iterations = colony.map(|c| c.iterations);
+        let convergence = colony
+            .map(|c| {
+                c.per_iteration
+                    .iter()
+                    .map(|r| r.best_so_far_cells)
+                    .collect()
+            })
+            .unwrap_or_default();
+        // A colony that finds no route in its short budget proves nothing: the exact search
+        // decides, so that `unavoidable` is only said when no feasible continuation exists.
+        if outcome.route.is_none() && !first {
+            return Ok(Planned {
+                iterations,
+                convergence,
+                ..optimal(world, setup, seed)?
+            });
+        }
+        Ok(Planned {
+            route: outcome.route,
+            altitudes: outcome.altitudes_m,
+            iterations,
+            convergence,
+        })
     }
 
     /// Modifies the kept trail where the world changed, by the colony's strategy.
@@ -194,22 +249,28 @@ impl Engine {
         };
         let peak = trail.iter().copied().fold(0.0, f64::max);
         let lattice = world.lattice();
-        let per_cell = match params.pheromone {
+        let cells = lattice.cell_count();
+        // a node is a cell (over terrain, a cell at one layer: node = layer x cells + cell)
+        let per_node = match params.pheromone {
             PheromoneOn::Cell => 1,
-            PheromoneOn::Move => lattice.dirs.len(),
+            PheromoneOn::Move => trail.len() / self.nodes.max(1),
         };
         let reset = |v: &mut f64, l: f64| *v = (1.0 - l) * *v + l * peak;
         if !by_distance {
             trail.iter_mut().for_each(|v| reset(v, RESTART_LAMBDA));
             return;
         }
-        for cell in 0..lattice.cell_count() {
-            let beyond = lattice.point(cell).dist(area.center) - area.radius - ETA_FULL;
-            let l = (1.0 - beyond.max(0.0) / ETA_REACH).max(0.0);
+        // by horizontal distance to the change, over every layer
+        let share: Vec<f64> = (0..cells)
+            .map(|cell| {
+                let beyond = lattice.point(cell).dist(area.center) - area.radius - ETA_FULL;
+                (1.0 - beyond.max(0.0) / ETA_REACH).max(0.0)
+            })
+            .collect();
+        for (node, slots) in trail.chunks_mut(per_node).enumerate() {
+            let l = share[node % cells];
             if l > 0.0 {
-                for v in &mut trail[cell * per_cell..(cell + 1) * per_cell] {
-                    reset(v, l);
-                }
+                slots.iter_mut().for_each(|v| reset(v, l));
             }
         }
     }

@@ -129,6 +129,28 @@ impl Scenario {
                             ),
                         );
                     }
+                    if let Some(h) = r.height_m {
+                        let (lo, hi) = super::validate_3d::RADAR_HEIGHT_RANGE_M;
+                        if self.terrain.is_none() {
+                            return err(
+                                format!("{at}.radar.height_m"),
+                                "takes effect only over terrain (a pop-up's antenna height, for \
+                                 its line of sight); add a [terrain] table or remove the key"
+                                    .to_string(),
+                            );
+                        }
+                        if !(lo..=hi).contains(&h) {
+                            return err(
+                                format!("{at}.radar.height_m"),
+                                format!(
+                                    "must be from {} to {} m above the ground, got {}",
+                                    num(lo),
+                                    num(hi),
+                                    num(h)
+                                ),
+                            );
+                        }
+                    }
                     if target.dist2(c) < r.radius * r.radius {
                         return err(
                             format!("{at}.radar"),

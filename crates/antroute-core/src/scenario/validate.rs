@@ -428,11 +428,14 @@ impl Scenario {
                 );
             }
             let pt = cell_point(cell);
-            if let Some(i) = self
-                .radars
-                .iter()
-                .position(|r| pt.dist2(Point::new(r.center[0], r.center[1])) < r.radius * r.radius)
-            {
+            // over terrain a radar's area is where it sees the UAV, which depends on the
+            // altitude: the 3D lattice refuses every move out of a start (into a target) that a
+            // radar sees inside its area, so that a start in terrain shadow inside the 2D circle
+            // (a UAV replanning in flight under a masked radar) is planned from, not refused
+            if let Some(i) = self.radars.iter().position(|r| {
+                self.terrain.is_none()
+                    && pt.dist2(Point::new(r.center[0], r.center[1])) < r.radius * r.radius
+            }) {
                 return err(
                     field,
                     format!(

@@ -82,7 +82,7 @@ pub fn ceiling_m(world: &World, setup: &Setup3d) -> Result<f64> {
 }
 
 /// `ceiling_m` from the scenario alone.
-fn ceiling_of(scenario: &Scenario, setup: &Setup3d) -> Result<f64> {
+pub(crate) fn ceiling_of(scenario: &Scenario, setup: &Setup3d) -> Result<f64> {
     let layers = Layers::of(&scenario.name, &setup.terrain, &setup.params)?;
     Ok(setup.params.ceiling_m.unwrap_or(layers.top()))
 }

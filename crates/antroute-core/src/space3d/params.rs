@@ -159,15 +159,28 @@ impl Setup3d {
         })
     }
 
-    /// What names this set-up among the facts a world keeps (`World::cached`): the parameters,
-    /// the antenna heights and the ground's fingerprint.
+    /// What names this set-up among the facts a world keeps (`World::cached`): the parameters
+    /// but the start's altitude, the antenna heights and the ground's fingerprint. The start's
+    /// altitude is left out as the world leaves out its start (`World::set_start` keeps its
+    /// set-ups): none of the facts kept under this key (the 3D lattice's tables, the colony's
+    /// distance field and move weights) depends on where the route starts, and a replan in
+    /// flight changes only the start (cell, heading, altitude). A fact that does depend on the
+    /// start must add the start, altitude included, to its own key.
     pub fn key(&self) -> String {
+        let params = Params3d {
+            start_alt_m: None,
+            ..self.params.clone()
+        };
         format!(
-            "{:?} {:?} ground {:016x}",
-            self.params,
+            "{params:?} {:?} ground {:016x}",
             self.antenna_m,
             self.terrain.fingerprint()
         )
+    }
+
+    /// Each radar's antenna height above its ground (with its default), in `scenario`'s order.
+    pub fn antenna_heights(scenario: &Scenario) -> Vec<f64> {
+        scenario.radars.iter().map(|r| r.height_m()).collect()
     }
 
     /// The set-up of a scenario with `[terrain]` (None without): the ground is `base_m` + the
@@ -210,7 +223,7 @@ impl Setup3d {
         let uav = &s.uav;
         Ok(Some(Setup3d {
             terrain: ground.with_peaks(&s.name, &peaks)?,
-            antenna_m: s.radars.iter().map(|r| r.height_m()).collect(),
+            antenna_m: Setup3d::antenna_heights(s),
             params: Params3d {
                 min_clearance_m: uav.min_clearance_m(),
                 ceiling_m: uav.ceiling_m,

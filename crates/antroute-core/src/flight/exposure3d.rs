@@ -1,0 +1,146 @@
+//! The continuation of least exposure over terrain, the 3D counterpart of `exposure`: when no
+//! feasible 3D route is left from the commit state (or the world cannot take that state as its
+//! start), the route of the 3D lattice from (cell, heading, altitude) that flies the least inside
+//! radar areas where the radars see it, and the shortest among those.
+//!
+//! It is the 3D lattice (`Space3d`) of the world without its radars, so that the turn limit, the
+//! map, the no-fly zones, the clearance above the ground, the climb limit and the ceiling stay
+//! hard, and each move costs its 3D length times `1 + INSIDE_WEIGHT x` the share of its samples
+//! (the problem's samples, `cost::sample_intervals`) inside a known radar's area where that radar
+//! sees it, by the planner's exact sight (`space3d::sight`, with its margin). With no such sample
+//! on it, the route is the 3D optimum of the world with its radars; the flight still measures
+//! what it chose with the independent checker, which decides whether the event was avoidable.
+
+use crate::geom::Point;
+use crate::planner::search::Searched;
+use crate::space::{StateSpace, cheapest_route};
+use crate::space3d::cost;
+use crate::space3d::sight::{SIGHT_MARGIN_M, lowest_visible_m};
+use crate::space3d::{Setup3d, Space3d};
+use crate::terrain::Terrain;
+
+/// What a move's length inside radar areas costs beyond its length, per unit of it: far more
+/// than any detour on a map of the supported sizes, so that the search first flies the least
+/// inside, then the shortest.
+const INSIDE_WEIGHT: f64 = 1e6;
+
+/// Slack on a radar's radius, cells, as the 3D lattice keeps it.
+const RADIUS_SLACK_CELLS: f64 = 1e-6;
+
+/// A known radar as the search costs it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Seen {
+    pub(super) center: Point,
+    /// Antenna altitude, m AMSL.
+    pub(super) z: f64,
+    /// Radius kept out of (its margin included), cells.
+    pub(super) area: f64,
+}
+
+/// The 3D lattice with radar sight costed instead of forbidden.
+pub(super) struct ExposureSpace3d<'a> {
+    inner: &'a Space3d<'a>,
+    terrain: &'a Terrain,
+    radars: &'a [Seen],
+    m_per_cell: f64,
+    start: (Point, f64),
+}
+
+impl<'a> ExposureSpace3d<'a> {
+    /// `inner` is the 3D lattice of the world without radars, from the commit state; `setup`
+    /// its set-up (its ground).
+    pub(super) fn new(inner: &'a Space3d<'a>, setup: &'a Setup3d, radars: &'a [Seen]) -> Self {
+        ExposureSpace3d {
+            inner,
+            terrain: &setup.terrain,
+            radars,
+            m_per_cell: inner.cell_km() * 1000.0,
+            start: (inner.start_waypoint(), inner.start_altitude_m()),
+        }
+    }
+
+    /// The share of the move's samples from `a` (altitude `za`) to `b` (`zb`) that a radar
+    /// sees inside its area.
+    fn inside_share(&self, a: Point, za: f64, b: Point, zb: f64) -> f64 {
+        let n = cost::sample_intervals(a.dist(b));
+        let mut buf = Vec::new();
+        let inside = (0..=n)
+            .filter(|&i| {
+                let f = i as f64 / n as f64;
+                let p = Point::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y));
+                let z = za + f * (zb - za);
+                self.radars.iter().any(|r| {
+                    let dz = (z - r.z) / self.m_per_cell;
+                    let reach = (r.area + RADIUS_SLACK_CELLS).powi(2);
+                    p.dist2(r.center) + dz * dz < reach
+                        && z >= lowest_visible_m(self.terrain, r.center, r.z, p, &mut buf)
+                            - SIGHT_MARGIN_M
+                })
+            })
+            .count();
+        inside as f64 / (n + 1) as f64
+    }
+
+    fn costed(&self, from: (Point, f64), out: &mut [(usize, f64)]) {
+        for entry in out {
+            let to = (
+                StateSpace::waypoint(self.inner, entry.0),
+                self.inner.altitude_m(entry.0),
+            );
+            let share = self.inside_share(from.0, from.1, to.0, to.1);
+            entry.1 *= 1.0 + INSIDE_WEIGHT * share;
+        }
+    }
+
+    /// The cheapest route's waypoints and altitudes, the commit state first; None when the
+    /// target cannot be reached even through radar areas.
+    pub(super) fn route(&self) -> Option<(Vec<Point>, Vec<f64>)> {
+        match cheapest_route(self, || true) {
+            Searched::Found(states, _) => Some(self.inner.route(&states)),
+            Searched::NoPath | Searched::Stopped => None,
+        }
+    }
+}
+
+impl StateSpace for ExposureSpace3d<'_> {
+    fn state_count(&self) -> usize {
+        self.inner.state_count()
+    }
+
+    fn start_states(&self, out: &mut Vec<(usize, f64)>) {
+        let first = out.len();
+        self.inner.start_states(out);
+        self.costed(self.start, &mut out[first..]);
+    }
+
+    fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
+        let first = out.len();
+        self.inner.successors(state, out);
+        let from = (
+            StateSpace::waypoint(self.inner, state),
+            self.inner.altitude_m(state),
+        );
+        self.costed(from, &mut out[first..]);
+    }
+
+    // every move costs at least what the lattice without radars charges for it
+    fn lower_bound(&self, state: usize) -> f64 {
+        self.inner.lower_bound(state)
+    }
+
+    fn start_lower_bound(&self) -> f64 {
+        self.inner.start_lower_bound()
+    }
+
+    fn is_goal(&self, state: usize) -> bool {
+        self.inner.is_goal(state)
+    }
+
+    fn start_waypoint(&self) -> Point {
+        self.inner.start_waypoint()
+    }
+
+    fn waypoint(&self, state: usize) -> Point {
+        StateSpace::waypoint(self.inner, state)
+    }
+}
