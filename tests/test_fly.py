@@ -146,6 +146,7 @@ def test_pop_up_text_is_read_exactly():
         "at_km": 40.0,
         "radar": {"center": [2.0, 3.0], "radius": 3.0},
     }
+    assert parse_pop_up("at_km=4,center=2,3,radius=3,height_m=20")["radar"]["height_m"] == 20.0
     with pytest.raises(ValueError, match="unknown key `height`"):
         parse_pop_up("at_km=40,center=2,3,radius=3,height=4")
     with pytest.raises(ValueError, match="missing radius"):
@@ -301,11 +302,83 @@ def test_fly_prints_both_turn_radii_and_the_eq3_warning(tmp_path):
     assert lines[2].startswith("  warning: ") and 'uav.turn_model = "level"' in lines[2]
 
 
-def test_a_terrain_scenario_is_refused_in_one_line_exit_2():
-    out = run("fly", "terrain-ridge", "--planner", "optimal")
+# a radar on a 300 m mast on terrain-ridge's optimal route over the ridge's north end: it sees
+# the route there, which must go round it
+RIDGE_POP_UP = "at_km=10,center=4.3,16.8,radius=3,height_m=300"
+
+
+@pytest.mark.parametrize("planner", ["optimal", "aco"])
+def test_a_terrain_flight_replans_in_3d_from_the_commit_altitude(tmp_path, planner):
+    out = run(
+        "fly", "terrain-ridge", "--planner", planner, "--pop-up", RIDGE_POP_UP, "--certify",
+        "--json", tmp_path / "f.json", "--animate", tmp_path / "f.gif",
+        "--export", f"csv:{tmp_path / 'm.csv'}",
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert "over terrain: flown at" in out.stdout
+    result = json.loads((tmp_path / "f.json").read_text())
+    flight = result["flight"]
+    assert flight["feasible"] is True and flight["status"] == "arrived"
+    z, agl = flight["flown_altitudes_m"], flight["flown_agl_m"]
+    assert len(z) == len(agl) == len(flight["flown_waypoints"])
+    assert flight["min_agl_m"] >= 100.0 - 1e-6
+    assert len(flight["route_altitudes_m"]) == len(flight["route"])
+    assert len(result["planned_altitudes_m"]) == len(result["planned_waypoints"])
+    e = flight["events"][0]
+    assert e["status"] == "replanned"
+    # the new route starts at the commit state: point, heading and the old route's altitude
+    assert e["route_after"][0] == e["commit_point"] == e["route_before"][0]
+    assert e["route_after_altitudes_m"][0] == e["commit_altitude_m"]
+    assert e["route_before_altitudes_m"][0] == e["commit_altitude_m"]
+    assert e["gap_to_optimal"] >= -1e-9
+    if planner == "optimal":
+        assert e["gap_to_optimal"] == pytest.approx(0.0, abs=1e-9)
+    # the flown path: the old route's altitudes up to the commit point, the new one's after
+    k = flight["flown_waypoints"].index(e["commit_point"])
+    assert z[k:] == e["route_after_altitudes_m"]
+    # the export carries the altitudes, checked against the world at the end of the flight
+    rows = (tmp_path / "m.csv").read_text().splitlines()
+    assert rows[0].split(",")[7:9] == ["alt_m", "agl_m"]
+    assert "checked feasible against the world at the end of the flight" in rows[1]
+    from PIL import Image
+
+    with Image.open(tmp_path / "f.gif") as gif:
+        assert gif.n_frames > 1
+
+
+def test_the_flight_api_gives_altitudes_over_terrain_and_none_flat():
+    flight = antroute.Flight("terrain-valley-radar", planner="optimal")
+    point, heading = flight.position
+    assert point.tolist() == [-22.0, -2.0] and isinstance(heading, float)
+    z = flight.route_altitudes_m
+    assert z is not None and len(z) == len(flight.route)
+    assert flight.altitude_m == z[0]
+    flight.advance(10.0)
+    assert min(z) <= flight.altitude_m <= max(z)
+    flight.add_radar([0.3, 5.8], 3.0, height_m=900.0)
+    flight.advance(1e9)
+    report = flight.report
+    assert report["feasible"] and report["events"][0]["status"] == "replanned"
+    assert report["events"][0]["event"]["radar"]["height_m"] == 900.0
+    assert flight.altitude_m == flight.route_altitudes_m[-1]
+    flat = antroute.Flight("paper-four-threats", planner="optimal")
+    assert flat.altitude_m is None and flat.route_altitudes_m is None
+    assert "flown_altitudes_m" not in flat.report
+    with pytest.raises(ValueError, match=r"radar\.height_m: takes effect only over terrain"):
+        flat.add_radar([2, 3], 3.0, height_m=20.0)
+
+
+def test_a_pop_up_antenna_height_is_refused_flat_and_out_of_range_in_one_line():
+    out = run("fly", "paper-four-threats", "--pop-up", "at_km=40,center=2,3,radius=3,height_m=20")
     assert out.returncode == 2
     assert out.stderr.strip().splitlines() == [
-        "antroute: error: terrain-ridge: terrain: the flight simulation flies flat scenarios only "
-        "(replanning in 3D over terrain is not built yet); plan it with `antroute plan`, or "
-        "remove [terrain]"
+        "antroute: error: --pop-up 'at_km=40,center=2,3,radius=3,height_m=20': radar.height_m: "
+        "takes effect only over terrain (a pop-up's antenna height, for its line of sight); add "
+        "a [terrain] table or remove the key"
+    ]
+    out = run("fly", "terrain-ridge", "--pop-up", "at_km=4,center=2,3,radius=3,height_m=5000")
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "antroute: error: --pop-up 'at_km=4,center=2,3,radius=3,height_m=5000': "
+        "radar.height_m: must be from 0 to 1000 m above the ground, got 5000"
     ]

@@ -474,7 +474,12 @@ def fly_flight(
     cell_km = definition["map"]["cell_km"]
     route = [tuple(p) for p in report["flown_waypoints"]]
     followed, points = "waypoints", route
+    # over terrain the flown path is 3D: its waypoints at their altitudes (the trajectory's
+    # arcs are drawn in the plane and carry no altitude)
+    altitudes = report.get("flown_altitudes_m")
     try:
+        if altitudes is not None:
+            raise ValueError("a 3D flown path is flown by its waypoints")
         # the trajectory keeps to the flown route's way round every threat the flight met: the
         # scenario with each pop-up radar and zone added (a radar switched off is kept)
         every = {k: v for k, v in definition.items() if k != "event"}
@@ -496,6 +501,7 @@ def fly_flight(
         scenario,
         points,
         aircraft,
+        altitudes_m=altitudes,
         look_ahead_m=look_ahead_m,
         events=report.get("events"),
         flown_length_km=report.get("flown_length_km"),

@@ -179,6 +179,9 @@ def _flight_result(r: dict[str, Any], source: str) -> dict[str, Any]:
         "scenario_definition": final_world(r, source),
         "waypoints": [list(p) for p in flown],
         "headings_deg": _headings(flown),
+        # over terrain, the flown path's altitudes (checked with it, as a plan's)
+        **({} if f.get("flown_altitudes_m") is None
+           else {"altitudes_m": f["flown_altitudes_m"]}),  # fmt: skip
         "flown": True,
     }
 

@@ -97,11 +97,16 @@ class Flight:
         """Fly ``km`` further (to the target at most), taking in the events learned of."""
         self._inner.advance(float(km))
 
-    def add_radar(self, center: Any, radius: float) -> int:
-        """A radar appears now at ``center`` (cells) with ``radius`` (cells); gives its event's
-        index. It is taken in at the next :meth:`advance` (``advance(0)`` takes it at once)."""
+    def add_radar(self, center: Any, radius: float, height_m: float | None = None) -> int:
+        """A radar appears now at ``center`` (cells) with ``radius`` (cells) and, over terrain,
+        its antenna ``height_m`` above the ground (default 10 m; refused on flat scenarios);
+        gives its event's index. It is taken in at the next :meth:`advance` (``advance(0)``
+        takes it at once)."""
         x, y = (float(v) for v in center)
-        event = {"at_km": self.flown_km, "radar": {"center": [x, y], "radius": float(radius)}}
+        radar: dict[str, Any] = {"center": [x, y], "radius": float(radius)}
+        if height_m is not None:
+            radar["height_m"] = float(height_m)
+        event = {"at_km": self.flown_km, "radar": radar}
         return self._inner.add_event(json.dumps(event))
 
     def add_event(self, event: dict[str, Any]) -> int:
@@ -119,6 +124,19 @@ class Flight:
         """Where the UAV is (cells) and its heading (deg)."""
         p, h = self._inner.position()
         return np.array(p), h
+
+    @property
+    def route_altitudes_m(self) -> np.ndarray | None:
+        """Over terrain: the altitude of each point of :attr:`route`, m above sea level;
+        ``None`` on flat scenarios."""
+        z = self._inner.route_altitudes()
+        return None if z is None else np.array(z, dtype=float)
+
+    @property
+    def altitude_m(self) -> float | None:
+        """Over terrain: the UAV's altitude, m above sea level (straight between the route's
+        points); ``None`` on flat scenarios, where :attr:`position` says all."""
+        return self._inner.altitude()
 
     @property
     def flown_km(self) -> float:
@@ -168,7 +186,7 @@ def fly(
     scenario = load_scenario(scenario)
     names = names or [f"pop_ups[{i}]" for i in range(len(pop_ups))]
     flight = Flight(scenario, planner=planner, seed=seed, **options)
-    planned = flight.route
+    planned, planned_z = flight.route, flight.route_altitudes_m
     length = float(flight.report["planned_length_km"])
     for name, event in zip(names, pop_ups, strict=True):
         if not 0 <= event["at_km"] <= length:
@@ -194,15 +212,19 @@ def fly(
         "planner": planner,
         "seed": seed,
         "planned_waypoints": planned.tolist(),
+        **({} if planned_z is None else {"planned_altitudes_m": planned_z.tolist()}),
         "flight": flight.report,
     }
 
 
 def parse_pop_up(text: str) -> dict[str, Any]:
-    """An event from ``--pop-up`` text: ``at_km=40,center=2,3,radius=3``.
+    """An event from ``--pop-up`` text: ``at_km=40,center=2,3,radius=3``, over terrain
+    optionally with the antenna's ``height_m`` above the ground (refused on flat scenarios).
 
     >>> parse_pop_up("at_km=40,center=2,3,radius=3")
     {'at_km': 40.0, 'radar': {'center': [2.0, 3.0], 'radius': 3.0}}
+    >>> parse_pop_up("at_km=10,center=2,3,radius=3,height_m=20")["radar"]["height_m"]
+    20.0
     """
     fields: dict[str, list[str]] = {}
     key = None
@@ -217,27 +239,28 @@ def parse_pop_up(text: str) -> dict[str, Any]:
             fields[key].append(part.strip())
         else:
             raise ValueError(f"--pop-up {text!r}: expected at_km=KM,center=X,Y,radius=R")
-    allowed = {"at_km": 1, "center": 2, "radius": 1}
+    allowed = {"at_km": 1, "center": 2, "radius": 1, "height_m": 1}
     for name, values in fields.items():
         if name not in allowed:
             raise ValueError(
-                f"--pop-up {text!r}: unknown key `{name}` (allowed: at_km, center, radius)"
+                f"--pop-up {text!r}: unknown key `{name}` (allowed: at_km, center, radius, "
+                "height_m)"
             )
         if len(values) != allowed[name]:
             raise ValueError(
                 f"--pop-up {text!r}: `{name}` takes {allowed[name]} number(s), got {len(values)}"
             )
-    missing = [name for name in allowed if name not in fields]
+    missing = [name for name in allowed if name not in fields and name != "height_m"]
     if missing:
         raise ValueError(f"--pop-up {text!r}: missing {', '.join(missing)}")
     try:
         numbers = {name: [float(v) for v in values] for name, values in fields.items()}
     except ValueError as e:
         raise ValueError(f"--pop-up {text!r}: {e}") from None
-    return {
-        "at_km": numbers["at_km"][0],
-        "radar": {"center": numbers["center"], "radius": numbers["radius"][0]},
-    }
+    radar: dict[str, Any] = {"center": numbers["center"], "radius": numbers["radius"][0]}
+    if "height_m" in numbers:
+        radar["height_m"] = numbers["height_m"][0]
+    return {"at_km": numbers["at_km"][0], "radar": radar}
 
 
 def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str], frames: int = 60):

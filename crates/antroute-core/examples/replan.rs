@@ -8,7 +8,10 @@
 //! its seed, so each repeat does the same work): the single-run figures are the first run's, and
 //! "best of" takes each pop-up's fastest run, which leaves out the time the process spent waiting
 //! for a core on a shared machine. `cargo run --release -p antroute-core --example replan
-//! [pop-ups [repeats]]` (default 100 and 5).
+//! [pop-ups [repeats]]` (default 100 and 5). `... --example replan terrain [pop-ups [repeats]]`
+//! (default 50 and 2) gives the same rows in 3D over terrain (terrain-ridge and
+//! terrain-valley-radar, pop-ups with antennas 10 to 300 m above the ground): `optimal` and the
+//! warm colony from the commit state (cell, heading, altitude), beside the plan from scratch.
 
 use antroute_core::executor::NoObserver;
 use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner, Strategy};
@@ -79,6 +82,8 @@ fn fresh(s: &Scenario, e: &antroute_core::flight::EventRecord) -> Scenario {
     f.start = [c[0] as i64, c[1] as i64];
     f.uav.start_heading_deg = e.commit_heading_deg;
     f.uav.start_heading_range_deg = None;
+    // over terrain the commit altitude too (None flat)
+    f.uav.start_alt_m = e.commit_altitude_m;
     f
 }
 
@@ -112,8 +117,14 @@ fn fly(
             };
             let mut flight = Flight::new(s.clone(), options).unwrap();
             // on this flight's own route
-            let e = &pop_ups(s, flight.route(), events.1, events.0.0, events.0.1, 17)[k];
-            flight.add_event(e.clone()).unwrap();
+            let mut e = pop_ups(s, flight.route(), events.1, events.0.0, events.0.1, 17)[k].clone();
+            if s.terrain.is_some()
+                && let Some(r) = e.radar.as_mut()
+            {
+                // antennas from 10 to 300 m above the ground, by the pop-up's place in the list
+                r.height_m = Some(10.0 + 290.0 * ((k * 37) % 100) as f64 / 99.0);
+            }
+            flight.add_event(e).unwrap();
             flight.fly_to_end().unwrap();
             flight.records()[0].clone()
         };
@@ -202,12 +213,53 @@ fn colony(iterations: usize, strategy: Strategy) -> Replanner {
     }
 }
 
+/// The 3D rows: `optimal` and the warm colony (50 ants x 40 iterations a replan, keep and eta)
+/// from the commit state on the two eq. 9 terrain presets, beside the plan from scratch.
+fn terrain(n: usize, repeats: usize) {
+    println!(
+        "| replanner | pop-ups replanned | median / worst ms (one run) | median / worst ms (best of {repeats}) | scratch median / worst ms (one run) | scratch (best of {repeats}) | median saving (best of) | median gap | worst gap | unavoidable |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for name in ["terrain-ridge", "terrain-valley-radar"] {
+        let s = presets::preset(name).unwrap();
+        let events = (((1.5, 4.0), 4.0), n);
+        report(
+            &format!("optimal 3D, {name}"),
+            fly(
+                &s,
+                events,
+                repeats,
+                &Replanner::Optimal,
+                "optimal",
+                json!({}),
+            ),
+        );
+        for (label, strategy) in [("keep", Strategy::Keep), ("eta", Strategy::Eta)] {
+            report(
+                &format!("aco 3D 50 x 40 {label}, {name}"),
+                fly(
+                    &s,
+                    events,
+                    repeats,
+                    &colony(40, strategy),
+                    "aco",
+                    json!({"ants": 50, "iterations": 40}),
+                ),
+            );
+        }
+    }
+}
+
 fn main() {
     let arg = |i: usize, default: usize| {
         std::env::args()
             .nth(i)
             .map_or(default, |a| a.parse().expect("a whole number"))
     };
+    if std::env::args().nth(1).as_deref() == Some("terrain") {
+        let (n, repeats) = (arg(2, 50), arg(3, 2).max(1));
+        return terrain(n, repeats);
+    }
     let (n, repeats) = (arg(1, 100), arg(2, 5).max(1));
     let paper = presets::preset("paper-four-threats").unwrap();
     let big = generate::generate(256, (40, 60), 3).unwrap();

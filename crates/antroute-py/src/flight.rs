@@ -120,6 +120,16 @@ impl PyFlight {
         ([p.x, p.y], h)
     }
 
+    /// Over terrain: the altitude of each point of the route, m AMSL; None on flat scenarios.
+    fn route_altitudes(&self) -> Option<Vec<f64>> {
+        self.inner.route_altitudes_m().map(<[f64]>::to_vec)
+    }
+
+    /// Over terrain: the UAV's altitude, m AMSL; None on flat scenarios.
+    fn altitude(&self) -> Option<f64> {
+        self.inner.altitude_m()
+    }
+
     fn flown_km(&self) -> f64 {
         self.inner.flown_km()
     }

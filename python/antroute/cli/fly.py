@@ -30,8 +30,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--pop-up",
         action="append",
         default=[],
-        metavar="at_km=KM,center=X,Y,radius=R",
-        help="a radar that appears once KM are flown (cells); repeatable",
+        metavar="at_km=KM,center=X,Y,radius=R[,height_m=H]",
+        help="a radar that appears once KM are flown (cells; over terrain its antenna H m above "
+        "the ground, default 10); repeatable",
     )
     p.add_argument(
         "--planner",
@@ -160,6 +161,13 @@ def run(args: argparse.Namespace) -> int:
             file=stream,
         )
         print(f"  {turn_radii(scenario)}", file=stream)
+        if report.get("min_agl_m") is not None:
+            z = report["flown_altitudes_m"]
+            print(
+                f"  over terrain: flown at {min(z):.0f} to {max(z):.0f} m above sea level, at "
+                f"least {report['min_agl_m']:.1f} m above the ground",
+                file=stream,
+            )
         for w in scenario.warnings:
             print(f"  warning: {w}", file=stream)
         for e in report["events"]:
