@@ -172,6 +172,8 @@ def _flight_result(r: dict[str, Any], source: str) -> dict[str, Any]:
         raise _fail(source, "flight.status", f"the flight did not reach its target "
                     f"({_shown(status)}); only a flown mission is exported")  # fmt: skip
     flown = _waypoints(f, source, "flown_waypoints", "flight.flown_waypoints")
+    # over terrain, the flown path's altitudes (checked with it, as a plan's)
+    z = f.get("flown_altitudes_m")
     return {
         "status": "found",
         "planner": r.get("planner"),
@@ -179,9 +181,7 @@ def _flight_result(r: dict[str, Any], source: str) -> dict[str, Any]:
         "scenario_definition": final_world(r, source),
         "waypoints": [list(p) for p in flown],
         "headings_deg": _headings(flown),
-        # over terrain, the flown path's altitudes (checked with it, as a plan's)
-        **({} if f.get("flown_altitudes_m") is None
-           else {"altitudes_m": f["flown_altitudes_m"]}),  # fmt: skip
+        **({} if z is None else {"altitudes_m": z}),
         "flown": True,
     }
 

@@ -25,7 +25,7 @@ def replanning_section(report: Any, rs: list[dict]) -> None:
         "ability to replan has to be investigated (no figures given).",
         "",
         "The runs are on the flat presets (the section stays 2D; over terrain `antroute fly` "
-        "replans in 3D, measured in docs/benchmarks.md, \"Replanning\"). "
+        'replans in 3D, measured in docs/benchmarks.md, "Replanning"). '
         f"Each run (`antroute.sweep.pop_up_flight`) plans before take-off, then flies that route "
         f"(`antroute.Flight`); a radar of radius {radius:g} cells pops up centred on the route "
         f"planned before take-off, 25, 50 or 75 % of the way along it, when the UAV is "
