@@ -36,6 +36,11 @@ PHEROMONE_STRATEGIES: list[str] = list(_core.PHEROMONE_STRATEGIES)
 class Flight:
     """A flight of a scenario's route that a simulator or a ground station drives step by step.
 
+    Over terrain (a scenario with ``[terrain]``) the route and every replan are 3D, from the
+    commit state (cell, heading and altitude): :attr:`altitude_m` and :attr:`route_altitudes_m`
+    give the altitudes (``None`` on flat scenarios, whose API is unchanged), and
+    :meth:`add_radar` takes the pop-up antenna's ``height_m``.
+
     Parameters
     ----------
     scenario : Scenario, preset name or path

@@ -213,7 +213,8 @@ fn colony(iterations: usize, strategy: Strategy) -> Replanner {
     }
 }
 
-/// The 3D rows: `optimal` and the warm colony (50 ants x 40 iterations a replan, keep and eta)
+/// The 3D rows: `optimal` and the colony (50 ants x 40 iterations a replan), warm (`keep`) and
+/// cold
 /// from the commit state on the two eq. 9 terrain presets, beside the plan from scratch.
 fn terrain(n: usize, repeats: usize) {
     println!(
@@ -222,7 +223,9 @@ fn terrain(n: usize, repeats: usize) {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for name in ["terrain-ridge", "terrain-valley-radar"] {
         let s = presets::preset(name).unwrap();
-        let events = (((1.5, 4.0), 4.0), n);
+        // known 8 cells of route before the edge: the 3D lattice's turn limit (one heading a
+        // move) needs that room to go round a sphere of that radius
+        let events = (((1.5, 4.0), 8.0), n);
         report(
             &format!("optimal 3D, {name}"),
             fly(
@@ -234,7 +237,7 @@ fn terrain(n: usize, repeats: usize) {
                 json!({}),
             ),
         );
-        for (label, strategy) in [("keep", Strategy::Keep), ("eta", Strategy::Eta)] {
+        for (label, strategy) in [("keep", Strategy::Keep), ("cold", Strategy::Cold)] {
             report(
                 &format!("aco 3D 50 x 40 {label}, {name}"),
                 fly(

@@ -36,7 +36,8 @@ pub struct EventRecord {
     /// Over terrain: the UAV's altitude then, m AMSL.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub altitude_m: Option<f64>,
-    /// Engine time from the event to the committed new route (the world's update included), ms.
+    /// Engine time from the event to the committed new route (the world's update, and where no
+    /// feasible route was left the search of least exposure, included), ms.
     pub replan_ms: Option<f64>,
     /// The replan took longer than the reaction time: a real UAV would have flown past the
     /// commit point (the simulation still switches there, so that it is deterministic).

@@ -7,7 +7,7 @@ use crate::executor::NoObserver;
 use crate::geom::Point;
 use crate::planner::aco::{AcoParams, ColonySpace, PheromoneOn, plan_warm};
 use crate::planner::colony3d::{self, Colony3d};
-use crate::planner::{self, Configured};
+use crate::planner::{self, Configured, Outcome};
 use crate::space3d::{self, Planned3d, Setup3d, Space3d};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
@@ -166,19 +166,27 @@ impl Engine {
         // each plan has its own stream of seeds, so that a flight is deterministic
         let seed = seed.wrapping_add(self.plans - 1);
         let hand_back = *strategy != Strategy::Cold;
+        // the colony warm over any space: its outcome, its trail and its node count
+        fn run<S: ColonySpace<D>, const D: usize>(
+            space: &S,
+            p: AcoParams,
+            seed: u64,
+            warm: Option<&[f64]>,
+            hand_back: bool,
+        ) -> Result<(Outcome, Option<Vec<f64>>, usize)> {
+            let (outcome, trail) = plan_warm::<S, D>(
+                space,
+                p,
+                seed,
+                &mut NoObserver,
+                Instant::now(),
+                warm,
+                hand_back,
+            )?;
+            Ok((outcome, trail, space.node_count()))
+        }
         let (outcome, trail, nodes) = match setup {
-            None => {
-                let (outcome, trail) = plan_warm::<World, 16>(
-                    world,
-                    p,
-                    seed,
-                    &mut NoObserver,
-                    Instant::now(),
-                    warm,
-                    hand_back,
-                )?;
-                (outcome, trail, world.lattice().cell_count())
-            }
+            None => run::<World, 16>(world, p, seed, warm, hand_back)?,
             Some(setup) => {
                 // the colony over the 3D lattice as `planner::aco` runs it (`plan_3d`), warm
                 colony3d::check_params(&p)?;
@@ -186,16 +194,7 @@ impl Engine {
                 let delta = p.delta.unwrap_or(colony3d::DEFAULT_DELTA);
                 p.delta = Some(delta);
                 let colony = Colony3d::new(world, &space, setup.key(), delta);
-                let (outcome, trail) = plan_warm::<Colony3d<'_>, { colony3d::SLOTS_3D }>(
-                    &colony,
-                    p,
-                    seed,
-                    &mut NoObserver,
-                    Instant::now(),
-                    warm,
-                    hand_back,
-                )?;
-                (outcome, trail, colony.node_count())
+                run::<Colony3d<'_>, { colony3d::SLOTS_3D }>(&colony, p, seed, warm, hand_back)?
             }
         };
         if trail.is_some() {
