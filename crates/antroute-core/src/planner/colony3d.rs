@@ -10,7 +10,11 @@
 //! shortest 3D distance from each node to the target along the colony's moves, ignoring the turn
 //! limit (`Flood3d`, a backward Dijkstra over (layer, cell) nodes). Over real terrain the straight
 //! 3D distance walls ants in at low layers that lead nowhere; the field gives such nodes no
-//! visibility. It is also the reachability proof: a target no node path reaches is unreachable.
+//! visibility. A target it finds no node path to is unreachable; else the reachability proof
+//! searches the (node, heading) states under the turn limit (`reach`).
+
+mod reach;
+pub use reach::Reach3d;
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Waypoints};
@@ -161,12 +165,15 @@ pub struct Flood3d {
     pub distances: Vec<f64>,
     /// Per node, bit `slot` set if the colony's move along it is allowed (`allowed_move`).
     pub allowed: Vec<u128>,
+    /// The turn-limited reachability proofs made with this field, by start.
+    proofs: reach::Proofs,
 }
 
 impl Footprint for Flood3d {
     fn footprint(&self) -> usize {
         self.distances.len() * std::mem::size_of::<f64>()
             + self.allowed.len() * std::mem::size_of::<u128>()
+            + self.proofs.footprint()
     }
 }
 
@@ -241,7 +248,11 @@ impl Colony3d<'_> {
                 }
             }
         }
-        Some(Flood3d { distances, allowed })
+        Some(Flood3d {
+            distances,
+            allowed,
+            proofs: reach::Proofs::default(),
+        })
     }
 
     /// The 3D distance field, kept with the world's set-ups and made once per plan.
@@ -458,12 +469,11 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         (budget.spent().is_none()).then_some(weights)
     }
 
-    /// Whether a path of the colony's moves leads from the start node to the target, ignoring
-    /// the turn limit (the 3D distance field): false is a proof that no route exists; true lets
-    /// the ants try (a turn limit that closes every path leaves them without a route).
+    /// Whether a sequence of the colony's moves under the turn limit leads from the start to
+    /// the target (`reach`: the distance field first, then the (node, heading) search): false
+    /// is a proof that no route exists.
     fn reachable(&self, _params: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool> {
-        let field = self.flood_kept(give_up)?;
-        Some(field.distances[self.start_node()].is_finite())
+        self.reachable_with_turns(give_up)
     }
 
     fn cached<T: Any + Send + Sync + Footprint>(
