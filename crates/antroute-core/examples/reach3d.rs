@@ -9,26 +9,15 @@
 //! its set-up.
 //! Run: `cargo run --release -p antroute-core --example reach3d` (`-- proofs`: the proofs only)
 
+mod common;
+
 use antroute_core::executor::NoObserver;
 use antroute_core::planner::colony3d::{Colony3d, DEFAULT_DELTA};
 use antroute_core::scenario::Heights;
 use antroute_core::space3d::{self, Layers, Setup3d, Space3d};
 use antroute_core::{Scenario, World, generate, planner, presets};
+use common::median_ms;
 use serde_json::json;
-use std::time::Instant;
-
-/// Median of `runs` timings of `f`, ms.
-fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {
-    let mut t: Vec<f64> = (0..runs)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[runs / 2]
-}
 
 /// The 64 x 64 generated terrain scenario with 32 layers 50 m apart.
 fn layers_32() -> Scenario {
