@@ -72,13 +72,15 @@ fn main() {
     // `reach3d proofs`: the proofs only
     let only_proofs = std::env::args().nth(1).as_deref() == Some("proofs");
     if only_proofs {
-        println!("| scenario | reachable | states | proof ms |\n|---|---|---|---|");
+        println!(
+            "| scenario | every lattice move | reachable | states | proof ms |\n|---|---|---|---|---|"
+        );
     } else {
         println!(
-            "| scenario | nodes | reachable | states | proof ms | cold plan ms | warm plan ms | \
-             iterations |"
+            "| scenario | nodes | every lattice move | reachable | states | proof ms | cold plan \
+             ms | warm plan ms | iterations |"
         );
-        println!("|---|---|---|---|---|---|---|---|");
+        println!("|---|---|---|---|---|---|---|---|---|");
     }
     for base in &bases {
         for s in [base.clone(), trapped(base)] {
@@ -94,8 +96,11 @@ fn main() {
             });
             if only_proofs {
                 println!(
-                    "| {} | {} | {} | {proof:.3} |",
-                    s.name, reach.reachable, reach.states
+                    "| {} | {} | {} | {} | {proof:.3} |",
+                    s.name,
+                    colony.has_every_lattice_move(),
+                    reach.reachable,
+                    reach.states
                 );
                 continue;
             }
@@ -110,10 +115,11 @@ fn main() {
                 assert_eq!(r.feasible, reach.reachable, "{}", s.name);
             });
             println!(
-                "| {} | {} x {} | {} | {} | {proof:.3} | {cold:.1} | {warm:.1} | {iterations} |",
+                "| {} | {} x {} | {} | {} | {} | {proof:.3} | {cold:.1} | {warm:.1} | {iterations} |",
                 s.name,
                 world.lattice().cell_count(),
                 space.layer_count(),
+                colony.has_every_lattice_move(),
                 reach.reachable,
                 reach.states,
             );
