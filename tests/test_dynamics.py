@@ -246,6 +246,29 @@ def test_a_3d_route_over_terrain_is_flown_with_its_altitude_profile():
     assert d["min_agl_m"] is not None and d["min_agl_m"] > 0
     flat = dynamics.fly("f16-four-threats", [[-11, -14], [-9, -11]], "f16")
     assert flat["min_agl_m"] is None
+    # the radars are measured in 3D where the terrain hides the track: the route passes
+    # through their 2D circles in the ridge's shadow and is not reported as entering them
+    track = np.asarray(d["track"], float) * 1000.0
+    circles = [(np.asarray(c, float) * 1000.0, 9000.0, 0, len(track) - 1)
+               for c in ([5, 8], [5, -9])]  # fmt: skip
+    assert min(dynamics.clearances_m(track, circles, [])) < 0
+    assert d["min_clearance_m"] > 0
+
+
+def test_over_terrain_a_track_through_a_radar_it_sees_is_measured_inside_in_3d():
+    s = antroute.load_scenario("terrain-ridge")
+    (x, y), radius_m = (5.0, 8.0), 9000.0
+    antenna = s.antenna_altitudes_m()[0]
+    # a level pass straight over the antenna, 500 m above it: seen, 8.5 km inside the sphere
+    xs = np.linspace(x - 12, x + 12, 241)
+    track = np.column_stack([xs, np.full_like(xs, y)]) * 1000.0
+    alt = np.full(len(xs), antenna + 500.0)
+    spans = [(0, len(xs) - 1), (0, len(xs) - 1)]
+    inside, _ = dynamics.masked_clearances_m(s, 1000.0, track, alt, spans)
+    assert inside == pytest.approx(500.0 - radius_m, abs=1.0)
+    # the same pass known only from its last point, beyond the radius: outside
+    late = dynamics.masked_clearances_m(s, 1000.0, track, alt, [(240, 240), (240, 240)])
+    assert late[0] > 0
 
 
 def test_a_margin_of_the_cross_track_error_keeps_the_flown_track_out(tmp_path):

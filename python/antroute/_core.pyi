@@ -127,6 +127,9 @@ class Scenario:
     def masking_altitudes(self) -> Any:
         """For drawing: each radar's lowest visible altitude (m AMSL, +inf beyond its radius)
         above every grid point, float64 of shape ``(radars, rows, columns)``, or None."""
+    def antenna_altitudes_m(self) -> list[float] | None:
+        """Each radar's antenna altitude, m AMSL (the ground at its centre plus its
+        ``height_m``), or None without [terrain]."""
     @property
     def world_ready(self) -> bool:
         """True once the world is made (by a plan, or derived by an update); plans reuse it."""

@@ -233,6 +233,42 @@ def clearances_m(
     return out
 
 
+def masked_clearances_m(
+    scenario: Any,
+    cell_m: float,
+    track_xy: np.ndarray,
+    track_alt: np.ndarray,
+    spans: list[tuple[int, int]],
+) -> list[float]:
+    """Over terrain, the least margin of the flown track (metres, a polyline with its
+    altitudes, m AMSL) outside each radar area of ``scenario`` in 3D: the slant distance from
+    the antenna less the radius, over the track points (from and to the track indices of
+    ``spans``) that the radar sees; negative: the track entered the part of the area the radar
+    sees, that deep. Sight is read off each radar's masking-altitude surface
+    (``Scenario.masking_altitudes``, bilinear between grid points): a measure of the flown
+    track, not the checker's exact rays. Points beyond the radius count as seen: they are
+    outside the area whatever the terrain."""
+    from antroute.plot_terrain import bilinear
+
+    definition = json.loads(scenario.to_json())
+    ox, oy = definition["map"]["origin"]
+    masks = scenario.masking_altitudes()
+    antennas = scenario.antenna_altitudes_m()
+    out = []
+    for i, (r, (first, last)) in enumerate(zip(definition["radar"], spans, strict=True)):
+        pts, alt = track_xy[first : last + 1], track_alt[first : last + 1]
+        if len(pts) == 0:
+            out.append(math.inf)
+            continue
+        radius = r["radius"] * cell_m
+        horizontal = np.hypot(*(pts - np.asarray(r["center"], float) * cell_m).T)
+        lowest = bilinear(masks[i], pts[:, 0] / cell_m - ox, pts[:, 1] / cell_m - oy)
+        seen = (alt >= lowest) | (horizontal > radius)
+        slant = np.hypot(horizontal, alt - antennas[i])
+        out.append(float(np.min(slant[seen]) - radius) if seen.any() else math.inf)
+    return out
+
+
 class _Aircraft:
     """One JSBSim aircraft, trimmed, with the controls the guidance loop sets."""
 
@@ -339,7 +375,7 @@ def fly(
     ``min_agl_m`` (the track's least height above the scenario's terrain; JSBSim's own ground
     stays at sea level, so the aircraft holds altitudes above sea level).
     """
-    from antroute.api import load_scenario
+    from antroute.api import Scenario, load_scenario
 
     check_look_ahead(look_ahead_m)
     check_aircraft(aircraft)
@@ -392,8 +428,9 @@ def fly(
     track_xy = np.array(track)
     total = max(path.length, 1e-9)
     last = len(track_xy) - 1
+    specs = list(definition.get("radar", []))
     radars = [[np.asarray(r["center"], float) * frame.cell_m, r["radius"] * frame.cell_m, 0, last]
-              for r in definition.get("radar", [])]  # fmt: skip
+              for r in specs]  # fmt: skip
     zones = [(np.asarray(z["polygon"], float) * frame.cell_m, 0)
              for z in definition.get("no_fly", [])]  # fmt: skip
     for e in events or []:
@@ -404,15 +441,23 @@ def fly(
         change = e["event"]
         if change.get("radar") is not None:
             r = change["radar"]
+            specs.append(r)
             radars.append([np.asarray(r["center"], float) * frame.cell_m,
                            r["radius"] * frame.cell_m, k, last])  # fmt: skip
         elif change.get("no_fly") is not None:
             zones.append((np.asarray(change["no_fly"]["polygon"], float) * frame.cell_m, k))
         elif change.get("remove_radar") is not None:
             radars[change["remove_radar"]][3] = k
-    clear = clearances_m(track_xy, [tuple(r) for r in radars], zones)
-    err = np.array(errors)
     heights = scenario.ground_heights()
+    clear = clearances_m(track_xy, [tuple(r) for r in radars], zones)
+    if heights is not None and radars:
+        # over terrain a radar's area is where it sees the point within its slant radius: the
+        # 2D circle says nothing of a track that terrain hides
+        masked = dict(definition, radar=specs)
+        clear[: len(radars)] = masked_clearances_m(
+            Scenario.from_json(json.dumps(masked), source), frame.cell_m,
+            track_xy, np.array(track_alt), [(r[2], r[3]) for r in radars])  # fmt: skip
+    err = np.array(errors)
     min_agl = None
     if heights is not None:
         from antroute.plot_terrain import bilinear

@@ -368,6 +368,17 @@ impl PyScenario {
         float64_array(py, &values, &shape).map(Some)
     }
 
+    /// Each radar's antenna altitude, m AMSL (the ground at its centre plus its `height_m`), or
+    /// None without [terrain].
+    fn antenna_altitudes_m(&self) -> PyResult<Option<Vec<f64>>> {
+        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(to_py)? else {
+            return Ok(None);
+        };
+        Ok(Some(
+            setup.antennas(&self.inner).map(|(_, _, z)| z).collect(),
+        ))
+    }
+
     /// True once the world (threat field, lattice) is made: by a plan, or by an update of a
     /// scenario whose world was made; later plans skip its set-up.
     #[getter]
