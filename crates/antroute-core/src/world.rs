@@ -54,6 +54,10 @@ pub struct World {
     /// The identity of its map, threats and target: new after each update but `set_start`;
     /// the planners' set-ups (`cached`), which do not depend on the start, are kept under it.
     map_version: u64,
+    /// The identity of its map, zones and target, radars left out: new after each update but
+    /// `set_start` and a radar added or removed; the set-ups that do not depend on the radars
+    /// (`cached_across_radars`) are kept under it.
+    ground_version: u64,
 }
 
 /// The next world identity.
@@ -77,12 +81,15 @@ impl Clone for World {
             derived: Derived::default(),
             version,
             map_version: version,
+            ground_version: version,
         }
     }
 }
 
-/// Most set-ups kept per world (`World::cached`), the least recently used dropped first.
-pub const MAX_KEPT_SETUPS: usize = 4;
+/// Most set-ups kept per world (`World::cached`), the least recently used dropped first: a 3D
+/// colony keeps four (the lattice's ground and radar tables, the distance field, the move
+/// weights), and two parameter sets alternating keep theirs.
+pub const MAX_KEPT_SETUPS: usize = 6;
 
 /// Most bytes the kept set-ups of one world hold together (`Footprint`); the newest is kept
 /// whatever its size.
@@ -113,6 +120,8 @@ scalar_footprint!(u8, u16, u32, u64, usize, i32, i64, f32, f64, bool);
 /// One kept set-up: the world identity and key it was made under, and its size.
 struct Kept {
     version: u64,
+    /// Kept under `ground_version` (`cached_across_radars`) rather than `map_version`.
+    across_radars: bool,
     key: String,
     value: Arc<dyn Any + Send + Sync>,
     bytes: usize,
@@ -125,7 +134,8 @@ struct Kept {
 /// that depend on what it changed: a new start (`set_start`) only the reachability proofs (the
 /// distance field and the planners' set-ups depend on the map, its threats and the target, not
 /// on the start); a radar added or removed everything but the proof that keeps no radar out
-/// (index 0 of `reachable`), since the threat of a radar (P = C / d^4) reaches every cell; a
+/// (index 0 of `reachable`) and the set-ups kept across radars (`cached_across_radars`: the 3D
+/// lattice's ground tables), since the threat of a radar (P = C / d^4) reaches every cell; a
 /// no-fly zone everything.
 #[derive(Default)]
 struct Derived {
@@ -211,6 +221,7 @@ impl World {
             derived: Derived::default(),
             version,
             map_version: version,
+            ground_version: version,
         })
     }
 
@@ -338,6 +349,38 @@ impl World {
         key: &str,
         make: impl FnOnce() -> Option<T>,
     ) -> Option<Arc<T>> {
+        self.cached_as(key, false, make)
+    }
+
+    /// `cached` for a set-up that depends on neither the start nor the radars (`key` names
+    /// everything else it depends on besides the map, the zones and the target): kept also when
+    /// a radar is added or removed (a replan after a pop-up then reads it again).
+    pub fn cached_across_radars<T: Any + Send + Sync + Footprint>(
+        &self,
+        key: &str,
+        make: impl FnOnce() -> Option<T>,
+    ) -> Option<Arc<T>> {
+        self.cached_as(key, true, make)
+    }
+
+    /// The identity a set-up is kept under.
+    fn kept_version(&self, across_radars: bool) -> u64 {
+        if across_radars {
+            self.ground_version
+        } else {
+            self.map_version
+        }
+    }
+
+    /// `cached` (`across_radars` false) or `cached_across_radars`.
+    fn cached_as<T: Any + Send + Sync + Footprint>(
+        &self,
+        key: &str,
+        across_radars: bool,
+        make: impl FnOnce() -> Option<T>,
+    ) -> Option<Arc<T>> {
+        let version = self.kept_version(across_radars);
+        let current = |k: &Kept| k.version == self.kept_version(k.across_radars);
         let lock = || {
             self.derived
                 .setups
@@ -346,10 +389,12 @@ impl World {
         };
         {
             let mut kept = lock();
-            if let Some(i) = kept
-                .iter()
-                .position(|k| k.version == self.map_version && k.key == key && k.value.is::<T>())
-            {
+            if let Some(i) = kept.iter().position(|k| {
+                k.across_radars == across_radars
+                    && k.version == version
+                    && k.key == key
+                    && k.value.is::<T>()
+            }) {
                 let hit = kept.remove(i);
                 let value = hit.value.clone().downcast::<T>().ok();
                 kept.push(hit);
@@ -359,9 +404,10 @@ impl World {
         // made outside the lock, so that other plans on this world do not wait for it
         let value = Arc::new(make()?);
         let mut kept = lock();
-        kept.retain(|k| k.key != key && k.version == self.map_version);
+        kept.retain(|k| !(k.key == key && k.across_radars == across_radars) && current(k));
         kept.push(Kept {
-            version: self.map_version,
+            version,
+            across_radars,
             key: key.to_string(),
             value: value.clone(),
             bytes: value.footprint(),
@@ -500,6 +546,14 @@ impl World {
             // the proof that keeps no radar out reads the zones and the map only
             let [radar_free, _] = kept.reachable;
             self.derived.reachable[0] = radar_free;
+        }
+        if touched == Touched::Radars && self.obstacles.is_none() {
+            // so do the set-ups kept across radars (extra obstacles may be made of radars)
+            let mut setups = kept.setups.into_inner().unwrap_or_else(|p| p.into_inner());
+            setups.retain(|k| k.across_radars);
+            self.derived.setups = Mutex::new(setups);
+        } else {
+            self.ground_version = self.version;
         }
     }
 

@@ -344,27 +344,29 @@ fn a_pop_up_that_sees_the_uav_is_unavoidable_and_the_uav_leaves_its_area() {
 }
 
 #[test]
-fn the_kept_3d_set_ups_survive_a_new_start_altitude_but_not_a_new_radar() {
+fn the_kept_3d_set_ups_survive_a_new_start_altitude_and_only_the_ground_tables_a_new_radar() {
     let s = preset("terrain-ridge");
     let mut world = World::new(s.clone());
     let mut setup = Setup3d::from_scenario(&s).unwrap().unwrap();
+    // the ground tables and the radar tables
     Space3d::new(&world, &setup).unwrap();
-    assert_eq!(world.kept_setups(), 1);
+    assert_eq!(world.kept_setups(), 2);
     // the start moved and climbed: the tables are read again, not made again
     world.set_start([-10, 2], 0.0).unwrap();
     setup.params.start_alt_m = Some(750.0);
     let space = Space3d::new(&world, &setup).unwrap();
     assert_eq!(space.start_altitude_m(), 750.0);
-    assert_eq!(world.kept_setups(), 1);
+    assert_eq!(world.kept_setups(), 2);
     // a set-up that differs in what the tables depend on is kept beside it
     let mut other = setup.clone();
     other.params.min_clearance_m = 150.0;
     other.params.start_alt_m = None;
     Space3d::new(&world, &other).unwrap();
-    assert_eq!(world.kept_setups(), 2);
-    // a new radar is a new map: what was kept is dropped, and the plan is the fresh world's
+    assert_eq!(world.kept_setups(), 4);
+    // a new radar is a new map: what depends on the radars is dropped, the two ground tables
+    // are kept (tests/space3d.rs: the plans are the fresh world's)
     world.add_radar(RadarSpec::new([10.0, 5.0], 3.0)).unwrap();
-    assert_eq!(world.kept_setups(), 0);
+    assert_eq!(world.kept_setups(), 2);
 }
 
 fn toml_with(base: &str, event: &str) -> String {

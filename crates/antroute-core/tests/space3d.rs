@@ -227,3 +227,50 @@ fn the_terrain_presets_plan_in_3d_from_their_scenario_keys() {
     let flat = scenario(24, [-10, 0], [10, 0], &[]);
     assert!(Setup3d::from_scenario(&flat).unwrap().is_none());
 }
+
+#[test]
+fn a_world_updated_by_radars_and_zones_plans_in_3d_as_a_new_world_would() {
+    // the ground tables are kept across a radar added or removed (`cached_across_radars`), the
+    // radar tables made again; a zone changes the moves, so both are made again
+    use antroute_core::scenario::{NoFlyZone, RadarSpec};
+    let plan = |w: &World| {
+        let setup = Setup3d::from_scenario(w.scenario()).unwrap().unwrap();
+        found(w, &setup)
+    };
+    let fresh = |w: &World| plan(&World::new(w.scenario().clone()));
+    let mut world = World::new(antroute_core::presets::preset("terrain-ridge").unwrap());
+    let before = plan(&world).expect("a route over the ridge");
+    assert_eq!(world.kept_setups(), 2);
+    // a radar on a mast over the route's middle: the route must change
+    let mid = before.waypoints[before.waypoints.len() / 2];
+    let mut radar = RadarSpec::new([mid.x, mid.y], 3.0);
+    radar.height_m = Some(600.0);
+    world.add_radar(radar).unwrap();
+    assert_eq!(world.kept_setups(), 1, "the ground tables are kept");
+    let with_radar = plan(&world);
+    assert_eq!(with_radar, fresh(&world));
+    assert_ne!(with_radar.as_ref(), Some(&before));
+    // a zone on the new route's middle
+    let route = with_radar.expect("a route round the mast");
+    let p = route.waypoints[route.waypoints.len() / 2];
+    world
+        .add_no_fly(NoFlyZone {
+            polygon: vec![
+                [p.x - 1.0, p.y - 1.0],
+                [p.x + 1.0, p.y - 1.0],
+                [p.x + 1.0, p.y + 1.0],
+                [p.x - 1.0, p.y + 1.0],
+            ],
+            name: None,
+            margin_km: None,
+        })
+        .unwrap();
+    assert_eq!(world.kept_setups(), 0);
+    let with_zone = plan(&world);
+    assert_eq!(with_zone, fresh(&world));
+    assert_ne!(with_zone.as_ref(), Some(&route));
+    // the mast switched off again
+    let last = world.scenario().radars.len() - 1;
+    world.remove_radar(last).unwrap();
+    assert_eq!(plan(&world), fresh(&world));
+}

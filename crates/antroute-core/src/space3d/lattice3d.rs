@@ -77,8 +77,10 @@ pub struct Space3d<'a> {
     width: usize,
     max_climb: usize,
     antennas: Vec<Antenna>,
-    /// The clearance and radar tables, kept with the world for its later plans.
-    tables: Arc<Tables3d>,
+    /// The clearance tables, kept with the world for its later plans, radar updates included.
+    ground: Arc<GroundTables3d>,
+    /// The radar tables, kept with the world for its later plans.
+    tables: Arc<RadarTables3d>,
     /// Metres per cell.
     m_per_cell: f64,
     clearance_m: f64,
@@ -88,11 +90,13 @@ pub struct Space3d<'a> {
     per_km_floor: f64,
 }
 
-/// The tables of a 3D lattice that take its set-up's time (the exact radar sight and the
-/// bilinear ground at every move's samples): made once per world and set-up (`Space3d::new`
-/// keeps them with the world), since they depend on neither the start nor the planner.
+/// The tables of a 3D lattice that take its set-up's time (the bilinear ground at every move's
+/// samples, and the exact radar sight at them, `RadarTables3d`): made once per world and set-up
+/// (`Space3d::new` keeps them with the world), since they depend on neither the start nor the
+/// planner. These depend on no radar either: a replan after a pop-up reads them again
+/// (`World::cached_across_radars`).
 #[derive(Default)]
-struct Tables3d {
+struct GroundTables3d {
     /// Per (cell, direction, layer), index `(cell * d + k) * nl + la`: the lowest layer a move
     /// from there may end on that keeps the clearance and the climb limit (every layer from it
     /// up to `la + climb[k]` keeps them: the clearance only grows with either end's altitude);
@@ -101,19 +105,27 @@ struct Tables3d {
     /// Per (cell, direction): the mean ground height over the move's samples, m (only with an
     /// altitude weight).
     mean_ground: Vec<f64>,
+}
+
+impl Footprint for GroundTables3d {
+    fn footprint(&self) -> usize {
+        self.low.footprint() + self.mean_ground.footprint()
+    }
+}
+
+/// The radar tables of a 3D lattice (`Space3d::radar_tables`), kept as `GroundTables3d` are
+/// but made again when a radar is added or removed.
+#[derive(Default)]
+struct RadarTables3d {
     /// CSR over (cell, direction): `near[near_start[i]..near_start[i + 1]]`.
     near_start: Vec<u32>,
     near: Vec<Near>,
     samples: Vec<Sample>,
 }
 
-impl Footprint for Tables3d {
+impl Footprint for RadarTables3d {
     fn footprint(&self) -> usize {
-        self.low.footprint()
-            + self.mean_ground.footprint()
-            + self.near_start.footprint()
-            + self.near.footprint()
-            + self.samples.footprint()
+        self.near_start.footprint() + self.near.footprint() + self.samples.footprint()
     }
 }
 
@@ -244,6 +256,7 @@ impl<'a> Space3d<'a> {
             width,
             max_climb,
             antennas,
+            ground: Arc::default(),
             tables: Arc::default(),
             m_per_cell: cell_km * 1000.0,
             clearance_m: clearance,
@@ -251,25 +264,46 @@ impl<'a> Space3d<'a> {
             per_km_floor: 1.0 + weights.altitude * clearance,
         };
         // a warm plan (the same world and set-up) reads the tables its first plan made: they
-        // were about 37 % of a warm 3D colony plan's time on terrain-ridge (issue 16)
-        let key = format!("3D lattice tables: {}", setup.key());
-        // (`make_tables` never gives up: `cached` then always has them)
+        // were about 37 % of a warm 3D colony plan's time on terrain-ridge (issue 16). The
+        // ground tables' key names all they read besides the map, zones and target (which
+        // `cached_across_radars` keys on): the layers, each direction's climb, the clearance,
+        // whether the mean ground is wanted, and the ground
+        let ground_key = format!(
+            "3D lattice ground tables: {:?} climb {:?} clearance {:?} mean ground {} ground \
+             {:016x}",
+            space.layers,
+            space.climb,
+            space.clearance_m,
+            space.weights.altitude > 0.0,
+            terrain.fingerprint()
+        );
+        // (neither maker gives up: `cached` then always has the tables)
+        space.ground = world
+            .cached_across_radars(&ground_key, || Some(space.make_ground_tables()))
+            .unwrap_or_else(|| Arc::new(space.make_ground_tables()));
+        let key = format!("3D lattice radar tables: {}", setup.key());
         space.tables = world
-            .cached(&key, || Some(space.make_tables()))
-            .unwrap_or_else(|| Arc::new(space.make_tables()));
+            .cached(&key, || Some(space.make_radar_tables()))
+            .unwrap_or_else(|| Arc::new(space.make_radar_tables()));
         Ok(space)
     }
 
-    /// The clearance and radar tables (`Tables3d`).
-    fn make_tables(&self) -> Tables3d {
-        let (near_start, near, samples) = self.radar_tables();
-        Tables3d {
+    /// The clearance tables (`GroundTables3d`).
+    fn make_ground_tables(&self) -> GroundTables3d {
+        GroundTables3d {
             low: self.clearance_table(self.clearance_m),
             mean_ground: if self.weights.altitude > 0.0 {
                 self.mean_ground_table()
             } else {
                 Vec::new()
             },
+        }
+    }
+
+    /// The radar tables (`RadarTables3d`).
+    fn make_radar_tables(&self) -> RadarTables3d {
+        let (near_start, near, samples) = self.radar_tables();
+        RadarTables3d {
             near_start,
             near,
             samples,
@@ -361,7 +395,7 @@ impl<'a> Space3d<'a> {
 
     /// The radar tables: every allowed move that comes within a radar's reach (its radius, or
     /// `EXPOSURE_REACH_RADII` radii with an exposure weight) and the sight at its samples.
-    /// They are the CSR `near_start`, `near` and `samples` of `Tables3d`.
+    /// They are the CSR `near_start`, `near` and `samples` of `RadarTables3d`.
     fn radar_tables(&self) -> (Vec<u32>, Vec<Near>, Vec<Sample>) {
         let reach_radii = if self.weights.exposure > 0.0 {
             EXPOSURE_REACH_RADII
@@ -511,7 +545,7 @@ impl<'a> Space3d<'a> {
     /// Pushes the moves along `k` from (cell, layer `la`).
     #[inline]
     fn moves(&self, cell: usize, la: usize, k: usize, out: &mut Vec<(usize, f64)>) {
-        let lo = self.tables.low[(cell * self.d + k) * self.nl + la];
+        let lo = self.ground.low[(cell * self.d + k) * self.nl + la];
         if lo == NONE {
             return;
         }
@@ -532,7 +566,7 @@ impl<'a> Space3d<'a> {
                 length_km
             } else {
                 let mean_agl_m = if self.weights.altitude > 0.0 {
-                    0.5 * (za + zb) - self.tables.mean_ground[m]
+                    0.5 * (za + zb) - self.ground.mean_ground[m]
                 } else {
                     0.0
                 };
@@ -560,7 +594,7 @@ impl<'a> Space3d<'a> {
         k: usize,
         lb: usize,
     ) -> Option<(usize, f64)> {
-        let lo = self.tables.low[(cell * self.d + k) * self.nl + la];
+        let lo = self.ground.low[(cell * self.d + k) * self.nl + la];
         if lo == NONE || lb < lo as usize || lb > (la + self.climb[k]).min(self.nl - 1) {
             return None;
         }
