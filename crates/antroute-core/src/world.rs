@@ -646,9 +646,10 @@ mod tests {
         assert_eq!(*c, 7);
         assert_eq!(*get("b", 4), vec![4u8]);
         assert_eq!(made.get(), 3);
-        // at most MAX_KEPT_SETUPS are kept: "a" (used least recently) goes when three more come
-        for key in ["c", "d", "e"] {
-            get(key, 5);
+        // at most MAX_KEPT_SETUPS are kept: "a" (used least recently) goes when enough come
+        // beside "a" and "b" to make one too many
+        for i in 0..MAX_KEPT_SETUPS - 1 {
+            get(&format!("k{i}"), 5);
         }
         assert_eq!(world.kept_setups(), MAX_KEPT_SETUPS);
         assert_eq!(*get("b", 9), vec![4u8]);
