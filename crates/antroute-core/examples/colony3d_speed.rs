@@ -31,6 +31,18 @@ fn median_ms(mut f: impl FnMut()) -> f64 {
     t[RUNS / 2]
 }
 
+/// CPU time of this process's threads so far, ms (the sum of their `schedstat` run times), for
+/// timings on a shared machine where the wall clock also counts the waits for a core; None
+/// where the kernel does not give it.
+fn cpu_ms() -> Option<f64> {
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 / 1e6)
+}
+
 fn main() {
     let params = json!({"refine": false});
     // `colony3d_speed warm N`: only N warm plans on terrain-ridge, for a profiler
@@ -44,14 +56,18 @@ fn main() {
         let params = json!({"refine": false, "threads": threads});
         let world = World::new(presets::preset("terrain-ridge").unwrap());
         planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
-        let t = Instant::now();
+        let (t, cpu) = (Instant::now(), cpu_ms());
         for seed in 0..plans {
             planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
         }
-        println!(
-            "{:.1} ms per warm plan",
-            t.elapsed().as_secs_f64() * 1e3 / plans as f64
-        );
+        let wall = t.elapsed().as_secs_f64() * 1e3 / plans as f64;
+        match cpu.zip(cpu_ms()) {
+            Some((a, b)) => println!(
+                "{wall:.1} ms per warm plan, {:.1} ms of CPU",
+                (b - a) / plans as f64
+            ),
+            None => println!("{wall:.1} ms per warm plan"),
+        }
         return;
     }
     let scenarios = vec![

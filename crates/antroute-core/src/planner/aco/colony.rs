@@ -92,7 +92,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             .max()
             .unwrap_or(0);
         let walkers = (0..threads)
-            .map(|_| Walker::new(cells, margin, lanes, max_moves, !wander))
+            .map(|_| Walker::new::<D>(cells, margin, lanes, max_moves, !wander))
             .collect();
         // the 3D lattice's trail of a slot per move is nodes x 112 slots (41 MB twice on
         // terrain-ridge), filled twice a plan (tau0, then tau_max at the first best route), while

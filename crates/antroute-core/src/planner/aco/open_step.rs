@@ -11,10 +11,11 @@
 //! exceeds the spin (one draw of the same stream) is the same slot.
 
 use super::step::{
-    Spun, advance_along, normal, not_normal, read, spin, turn_on_the_spot, uniform_open,
+    Spun, advance_along, normal, not_normal, read, spin_over, turn_on_the_spot, uniform_open,
 };
 use super::trail::true_alpha;
 use super::walk::{Lane, View};
+use std::mem::MaybeUninit;
 
 /// Whether a colony of slot width `D` steps with `open_step` (and its move table and hops keep
 /// the masks): more slots than the 2D lattice's 16, and at most the 128 bits of a mask.
@@ -36,7 +37,7 @@ pub(super) fn open_step<
     lane: &mut Lane,
 ) -> Option<bool> {
     let (weights, hops) = (view.weights, view.hops);
-    let (cell, stamp) = (lane.cell, lane.stamp);
+    let cell = lane.cell;
     let base = cell * view.dirs;
     let here = view.margin + cell;
     // SAFETY: `cell` is a node (as in `step`), and the move table keeps one mask per node for a
@@ -48,8 +49,10 @@ pub(super) fn open_step<
     // SAFETY: `fresh` has one stamp per node when it is not empty
     let stale =
         MOVE && !view.fresh.is_empty() && unsafe { read(view.fresh, cell) } != view.generation;
-    let mut cumulative = [0f64; D];
-    let mut slots = [0u8; D];
+    // the wheel's first `len` entries are written before any is read: not zeroed for each
+    // step (a memset of D x 9 bytes, 5 % of a 3D plan)
+    let mut cumulative = [MaybeUninit::<f64>::uninit(); D];
+    let mut slots = [MaybeUninit::<u8>::uninit(); D];
     let mut total = 0.0;
     let mut len = 0;
     while bits != 0 {
@@ -58,11 +61,11 @@ pub(super) fn open_step<
         // SAFETY: a bit of a node's mask is a slot of non-zero weight, below the slot count (at
         // most D, `check_space`): `base + k` indexes the weights, `offset_of` has D entries.
         // Such a move lands on a node (`MoveTable::checked`), so `cell + offset` indexes a
-        // per-node trail and `here + offset` the visit stamps, as in `step`; `len` counts the
+        // per-node trail and `here + offset` the visit places, as in `step`; `len` counts the
         // open slots, at most D.
         unsafe {
             let offset = *hops.offset_of.get_unchecked(k);
-            if !WANDER && read(&lane.visited, (here as isize + offset) as usize) == stamp {
+            if !WANDER && lane.visited_at::<D>((here as isize + offset) as usize) {
                 continue;
             }
             let slot = if MOVE {
@@ -77,8 +80,8 @@ pub(super) fn open_step<
                 read(view.stored_alpha, slot)
             };
             total += f64::from(w) * true_alpha(stored, view.scale_alpha, view.lo_alpha);
-            *cumulative.get_unchecked_mut(len) = total;
-            *slots.get_unchecked_mut(len) = k as u8;
+            cumulative.get_unchecked_mut(len).write(total);
+            slots.get_unchecked_mut(len).write(k as u8);
         }
         len += 1;
     }
@@ -91,6 +94,55 @@ pub(super) fn open_step<
             _ => Some(false),
         };
     }
-    let k = slots[spin::<SPECULATE, D>(&cumulative, len, total, &mut lane.rng) % D];
-    advance_along::<WANDER, D>(view, lane, k, hops.offset_of[k as usize % D])
+    // SAFETY: the loop wrote entries 0 .. len of both (len <= D, above), and a normal sum
+    // has a term: len >= 1
+    let (cumulative, pick) = unsafe {
+        let cumulative = std::slice::from_raw_parts(cumulative.as_ptr().cast::<f64>(), len);
+        (
+            cumulative,
+            spin_over::<SPECULATE>(cumulative, total, &mut lane.rng),
+        )
+    };
+    debug_assert!(pick < cumulative.len());
+    // SAFETY: `spin_over` draws below the length it is given, `len`
+    let k = unsafe { slots.get_unchecked(pick).assume_init() };
+    let end = advance_along::<WANDER, D>(view, lane, k, hops.offset_of[k as usize % D]);
+    if end.is_none() {
+        prefetch_node(view, lane.cell);
+    }
+    end
+}
+
+/// Asks the caches for what the next step from `node` reads first: its open mask, its trail's
+/// fill stamp and its row of move weights (the turn set after any move spans every layer
+/// change's block of the row), so that they arrive while the walker's other lanes step.
+#[inline(always)]
+fn prefetch_node<const D: usize>(view: &View<D>, node: usize) {
+    prefetch(view.open, node);
+    prefetch(view.fresh, node);
+    let row = node * view.dirs;
+    let per_line = 64 / std::mem::size_of::<f32>();
+    let mut k = 0;
+    while k < view.dirs {
+        prefetch(view.weights, row + k);
+        k += per_line;
+    }
+    prefetch(view.weights, row + view.dirs - 1);
+}
+
+/// A hint that `slice[i]` will be read soon (x86-64: `prefetcht0`; elsewhere nothing).
+#[inline(always)]
+fn prefetch<T>(slice: &[T], i: usize) {
+    // the address is only computed, never read through: `wrapping_add` keeps that defined for
+    // any `i` (an empty `fresh`, an index past the end)
+    let at = slice.as_ptr().wrapping_add(i).cast::<i8>();
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: a prefetch only hints the caches: it reads nothing the program sees and never
+        // faults, whatever the address (Intel SDM, PREFETCHh); SSE is part of x86-64
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(at) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = at;
 }

@@ -60,7 +60,7 @@ pub(super) fn step<
     lane: &mut Lane,
 ) -> Option<bool> {
     let (weights, hops) = (view.weights, view.hops);
-    let (cell, stamp) = (lane.cell, lane.stamp);
+    let cell = lane.cell;
     let base = cell * view.dirs;
     // the visit slot of `cell`; every slot's offset is at most `margin` in size
     let here = view.margin + cell;
@@ -105,8 +105,8 @@ pub(super) fn step<
         // (`MoveTable::checked` proved it of every such move of the table, for these offsets),
         // the node it lands on; the trail has a slot per node or per move (`Colony::new`).
         // `here + offset` lies in `margin - |offset| .. margin + nodes + |offset|`, inside the
-        // visit stamps (`nodes + 2 margin` of them for a tabu walk, `margin` the largest
-        // |offset|), even for a move off the nodes, whose weight 0 then makes the stamp
+        // visit places (`nodes + 2 margin` of them for a tabu walk, `margin` the largest
+        // |offset|), even for a move off the nodes, whose weight 0 then makes the visit
         // irrelevant; a wander walk has none and reads none.
         let (x, seen) = unsafe {
             (
@@ -116,7 +116,7 @@ pub(super) fn step<
                         view.scale_alpha,
                         view.lo_alpha,
                     ),
-                !WANDER && read(&lane.visited, (here as isize + offset) as usize) == stamp,
+                !WANDER && lane.visited_at::<D>((here as isize + offset) as usize),
             )
         };
         total += if seen { 0.0 } else { x };
@@ -236,9 +236,21 @@ pub(super) fn spin<const SPECULATE: bool, const D: usize>(
     total: f64,
     rng: &mut Pcg64Mcg,
 ) -> usize {
-    debug_assert!(normal(total) && (1..=D).contains(&len));
+    debug_assert!((1..=D).contains(&len));
+    spin_over::<SPECULATE>(&cumulative[..len], total, rng)
+}
+
+/// `spin` over a wheel of `cumulative.len()` slots: the slot drawn, below that length.
+#[inline(always)]
+pub(super) fn spin_over<const SPECULATE: bool>(
+    cumulative: &[f64],
+    total: f64,
+    rng: &mut Pcg64Mcg,
+) -> usize {
+    let len = cumulative.len();
+    debug_assert!(normal(total) && len >= 1);
     let spin = rng.random::<f64>() * total;
-    // a wheel with a positive sum has a slot, len >= 1 (and a length past D would only panic)
+    // a wheel with a positive sum has a slot, len >= 1 (and an empty one would only panic)
     let slots = &cumulative[..len - 1];
     let pick = if SPECULATE {
         slots.iter().take_while(|&&c| c <= spin).count()
@@ -284,9 +296,13 @@ pub(super) fn uniform_open<const WANDER: bool, const D: usize>(
     let open: Vec<usize> = (0..len.min(turns.len))
         .filter(|&i| {
             let k = turns.dirs[i] as usize;
+            // SAFETY: a move of non-zero weight lands on a node (`MoveTable::checked`), whose
+            // place is in the visit places of this tabu walk's lane (`step`)
             view.weights[base + k] != 0.0
                 && (WANDER
-                    || lane.visited[(here as isize + turns.offsets[i]) as usize] != lane.stamp)
+                    || !unsafe {
+                        lane.visited_at::<D>((here as isize + turns.offsets[i]) as usize)
+                    })
         })
         .collect();
     if open.is_empty() {
@@ -336,8 +352,10 @@ pub(super) fn advance_along<const WANDER: bool, const D: usize>(
     debug_assert!(
         view.weights[lane.cell * view.dirs + k as usize] != 0.0
             && (WANDER
-                || lane.visited[((view.margin + lane.cell) as isize + offset) as usize]
-                    != lane.stamp),
+                || !unsafe {
+                    // SAFETY: as in `step`
+                    lane.visited_at::<D>(((view.margin + lane.cell) as isize + offset) as usize)
+                }),
         "the roulette drew a closed move"
     );
     let cell = (lane.cell as isize + offset) as usize;
@@ -347,9 +365,9 @@ pub(super) fn advance_along<const WANDER: bool, const D: usize>(
     lane.cell = cell;
     lane.prev = k as usize;
     if !WANDER {
-        // SAFETY: `cell < nodes` (checked above): `margin + cell` indexes the visit stamps
-        // (`nodes + 2 margin` of them, for a tabu walk).
-        unsafe { write(&mut lane.visited, view.margin + cell, lane.stamp) };
+        // SAFETY: `cell < nodes` (checked above): `margin + cell` is a visit place (`nodes +
+        // 2 margin` of them, for a tabu walk's lane).
+        unsafe { lane.visit::<D>(view.margin + cell) };
     }
     // SAFETY: `steps < max_moves` (checked above), and `Colony::new` gives every lane a `path` of
     // `max_moves + 1` cells and `dirs` of `max_moves` directions.
@@ -480,7 +498,7 @@ mod tests {
         let table = Arc::new(MoveTable::checked(&world, weights));
         let colony = Colony::new(&world, params, 0, 1, table, None);
         let view = colony.view();
-        let mut walker = Walker::new(world.lattice.cell_count(), view.margin, 1, 200, true);
+        let mut walker = Walker::new::<16>(world.lattice.cell_count(), view.margin, 1, 200, true);
         let turns = &colony.walk.hops.first;
         let mut cells = Vec::new();
         for _ in 0..2 {

@@ -5,7 +5,7 @@ use super::move_table::MoveTable;
 use super::open_step::{open_step, uses_masks};
 use super::params::{AntWalk, PheromoneOn, Variant};
 use super::space::ColonySpace;
-use super::step::{Spun, advance, step, wheel};
+use super::step::{Spun, advance, read, step, wheel, write};
 use super::streams::{ant_rng, iteration_key};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -68,11 +68,16 @@ pub(super) struct Lane {
     pub(super) steps: u64,
     /// The stamp of the current walk in `visited`.
     pub(super) stamp: u32,
-    /// Visit stamps of this lane's walks (a node is visited by the current walk if it holds
-    /// `stamp`, so no walk clears it): the space's nodes with `margin` unused slots on each side,
-    /// node c at `margin + c`, so that a move of any slot from any node has a stamp to look at
-    /// (`step`).
+    /// What the lane's walks visited, for a tabu walk (a wander walk has neither), over the
+    /// space's nodes with `margin` unused places on each side, node c at `margin + c`, so that a
+    /// move of any slot from any node has a place to look at (`step`). For the 2D lattice's 16
+    /// slots, visit stamps (a node is visited by the current walk if it holds `stamp`, so no
+    /// walk clears it); for the spaces of many slots (`open_step::uses_masks`), one bit per
+    /// place in `seen`, which a new walk clears along the last walk's path: the 3D lattice's
+    /// 46,080 nodes take 184 KB of stamps a lane, which the 20 MB move table pushes out of the
+    /// caches, and 6 KB of bits (`Lane::visited_at`).
     pub(super) visited: Vec<u32>,
+    pub(super) seen: Vec<u64>,
     /// The nodes of the walk, `steps + 1` of them in use; sized for the longest walk.
     pub(super) path: Vec<u32>,
     /// The slot of each move, `steps` of them in use.
@@ -82,9 +87,16 @@ pub(super) struct Lane {
 }
 
 impl Lane {
-    /// A lane for walks of at most `max_moves` moves on `cells` nodes, with visit stamps when
-    /// `stamps` (a tabu walk; a wander walk never reads them).
-    pub(super) fn new(cells: usize, margin: usize, max_moves: usize, stamps: bool) -> Self {
+    /// A lane of a colony of slot width `D` for walks of at most `max_moves` moves on `cells`
+    /// nodes, which remembers the nodes visited when `tabu` (a wander walk never reads them).
+    pub(super) fn new<const D: usize>(
+        cells: usize,
+        margin: usize,
+        max_moves: usize,
+        tabu: bool,
+    ) -> Self {
+        let places = if tabu { cells + 2 * margin } else { 0 };
+        let bits = uses_masks(D);
         Lane {
             ant: 0,
             rng: Pcg64Mcg::seed_from_u64(0),
@@ -92,10 +104,60 @@ impl Lane {
             prev: 0,
             steps: 0,
             stamp: 0,
-            visited: vec![0; if stamps { cells + 2 * margin } else { 0 }],
+            visited: vec![0; if bits { 0 } else { places }],
+            seen: vec![0; if bits { places.div_ceil(64) } else { 0 }],
             path: vec![0; max_moves + 1],
             dirs: vec![0; max_moves],
             broken: false,
+        }
+    }
+
+    /// Whether the current walk visited place `i` (`margin` + a node, or that plus a slot's
+    /// offset: see `visited`).
+    ///
+    /// # Safety
+    /// A tabu walk's lane (made with `tabu` for the same `D`), and `i < cells + 2 margin`.
+    #[inline(always)]
+    pub(super) unsafe fn visited_at<const D: usize>(&self, i: usize) -> bool {
+        // SAFETY: the lane has `cells + 2 margin` places (`new`), stamps for this `D` or bits
+        // (64 to a word of `seen`), and the caller gives a place
+        unsafe {
+            if uses_masks(D) {
+                read(&self.seen, i / 64) >> (i % 64) & 1 != 0
+            } else {
+                read(&self.visited, i) == self.stamp
+            }
+        }
+    }
+
+    /// Marks place `i` visited by the current walk.
+    ///
+    /// # Safety
+    /// As `visited_at`.
+    #[inline(always)]
+    pub(super) unsafe fn visit<const D: usize>(&mut self, i: usize) {
+        // SAFETY: as in `visited_at`
+        unsafe {
+            if uses_masks(D) {
+                let word = read(&self.seen, i / 64) | 1 << (i % 64);
+                write(&mut self.seen, i / 64, word);
+            } else {
+                write(&mut self.visited, i, self.stamp);
+            }
+        }
+    }
+
+    /// Forgets the visits of the lane's last walk (a tabu walk's lane, whose nodes are 'margin'
+    /// places in): a new stamp, or the bits of the last walk's path cleared (its `steps + 1`
+    /// nodes, the only ones it set: `Colony::start_lane`, `advance_along`).
+    pub(super) fn forget_walk<const D: usize>(&mut self, margin: usize) {
+        if uses_masks(D) {
+            for &node in &self.path[..=self.steps as usize] {
+                let i = margin + node as usize;
+                self.seen[i / 64] &= !(1 << (i % 64));
+            }
+        } else {
+            self.next_stamp();
         }
     }
 
@@ -137,18 +199,17 @@ pub(super) struct Walker {
 }
 
 impl Walker {
-    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` nodes, with
-    /// visit stamps when `stamps`.
-    pub(super) fn new(
+    /// A walker of `lanes` lanes (`Lane::new`).
+    pub(super) fn new<const D: usize>(
         cells: usize,
         margin: usize,
         lanes: usize,
         max_moves: usize,
-        stamps: bool,
+        tabu: bool,
     ) -> Self {
         Walker {
             lanes: (0..lanes)
-                .map(|_| Lane::new(cells, margin, max_moves, stamps))
+                .map(|_| Lane::new::<D>(cells, margin, max_moves, tabu))
                 .collect(),
             log: WalkLog {
                 tours: Vec::new(),
@@ -554,9 +615,11 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
     }
 
-    /// Puts the ant of `start` at the start in `lane` (stamped visited, for a tabu walk).
+    /// Puts the ant of `start` at the start in `lane` (marked visited, for a tabu walk).
     pub(super) fn start_lane<const WANDER: bool>(&self, lane: &mut Lane, start: &Start) {
-        lane.next_stamp();
+        if !WANDER {
+            lane.forget_walk::<D>(self.walk.margin);
+        }
         lane.ant = start.ant;
         lane.rng = start.rng.clone();
         lane.cell = self.walk.start;
@@ -566,7 +629,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         lane.steps = 0;
         lane.path[0] = self.walk.start as u32;
         if !WANDER {
-            lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
+            // SAFETY: a tabu walk's lane of this colony (`Colony::new`), and the start is a node
+            // (`check_space`)
+            unsafe { lane.visit::<D>(self.walk.margin + self.walk.start) };
         }
     }
 
