@@ -374,6 +374,14 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         &self.start_slots
     }
 
+    /// Heading-major: a slot's layer changes side by side, so that the turn set after a move
+    /// (a few neighbouring headings, each with every layer change: 35 slots of 112) is one or
+    /// two runs of the row, 3 or 4 cache lines of move weights rather than 7 or 8.
+    fn slot_place(&self, slot: usize) -> usize {
+        let (k, dl) = self.slot_move(slot);
+        k * self.width + (dl + self.max_climb as isize) as usize
+    }
+
     fn start_node(&self) -> usize {
         self.space.start_layer * self.cells + self.space.end_cells().0
     }

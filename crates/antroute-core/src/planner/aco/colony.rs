@@ -102,6 +102,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             _ => 0,
         };
         let trail = Trail::new(slots, block, params.tau0, params.alpha, team.as_deref());
+        let hops = Hops::new(space, &weights.place);
         Colony {
             walk: Walk {
                 seed,
@@ -113,7 +114,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
                 cells,
                 max_moves,
                 weights,
-                hops: Hops::new(space),
+                hops,
             },
             start_wheel: StartWheel {
                 cumulative: [0.0; D],
@@ -184,16 +185,15 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
     /// trail dead-ends or runs past the step limit (it cannot revisit a node, so a loop ends so).
     pub(super) fn pheromone_route(&self) -> Option<Vec<u32>> {
         let hops = &self.walk.hops;
-        let weights = &self.walk.weights.weights;
+        let weights = &self.walk.weights;
         let mut visited = vec![false; self.walk.cells];
         let (mut cell, mut turns) = (self.walk.start, &hops.first);
         visited[cell] = true;
         let mut path = vec![cell as u32];
         for _ in 0..self.walk.max_steps {
-            let base = cell * self.walk.dirs;
             let mut best: Option<(u8, usize, f64)> = None;
             for (&k, &offset) in turns.dirs[..turns.len].iter().zip(&turns.offsets) {
-                if weights[base + k as usize] == 0.0 {
+                if weights.weight(cell, k as usize) == 0.0 {
                     continue;
                 }
                 // a node: a move of non-zero weight lands on one (`MoveTable`)

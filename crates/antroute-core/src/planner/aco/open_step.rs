@@ -36,14 +36,12 @@ pub(super) fn open_step<
     view: &View<D>,
     lane: &mut Lane,
 ) -> Option<bool> {
-    let (weights, hops) = (view.weights, view.hops);
+    let hops = view.hops;
     let cell = lane.cell;
-    let base = cell * view.dirs;
-    let here = view.margin + cell;
     // SAFETY: `cell` is a node (as in `step`), and the move table keeps one mask per node for a
     // width that `uses_masks` (`MoveTable::checked`, whose node count `check_fits` proved is this
     // space's); `prev` is 0 or a slot, below the slot count, at most D (as in `step`)
-    let mut bits = unsafe { read(view.open, cell) & *hops.turn_masks.get_unchecked(lane.prev) };
+    let bits = unsafe { read(view.open, cell) & *hops.turn_masks.get_unchecked(lane.prev) };
     // a node's moves not written since the trail's last lazy fill all hold its value (lazy
     // fills come only with a trail per move, by node: `Colony::new`)
     // SAFETY: `fresh` has one stamp per node when it is not empty
@@ -53,38 +51,11 @@ pub(super) fn open_step<
     // step (a memset of D x 9 bytes, 5 % of a 3D plan)
     let mut cumulative = [MaybeUninit::<f64>::uninit(); D];
     let mut slots = [MaybeUninit::<u8>::uninit(); D];
-    let mut total = 0.0;
-    let mut len = 0;
-    while bits != 0 {
-        let k = bits.trailing_zeros() as usize;
-        bits &= bits - 1;
-        // SAFETY: a bit of a node's mask is a slot of non-zero weight, below the slot count (at
-        // most D, `check_space`): `base + k` indexes the weights, `offset_of` has D entries.
-        // Such a move lands on a node (`MoveTable::checked`), so `cell + offset` indexes a
-        // per-node trail and `here + offset` the visit places, as in `step`; `len` counts the
-        // open slots, at most D.
-        unsafe {
-            let offset = *hops.offset_of.get_unchecked(k);
-            if !WANDER && lane.visited_at::<D>((here as isize + offset) as usize) {
-                continue;
-            }
-            let slot = if MOVE {
-                base + k
-            } else {
-                (cell as isize + offset) as usize
-            };
-            let w = read(weights, base + k);
-            let stored = if stale {
-                view.fill_alpha
-            } else {
-                read(view.stored_alpha, slot)
-            };
-            total += f64::from(w) * true_alpha(stored, view.scale_alpha, view.lo_alpha);
-            cumulative.get_unchecked_mut(len).write(total);
-            slots.get_unchecked_mut(len).write(k as u8);
-        }
-        len += 1;
-    }
+    let (total, len) = if stale {
+        open_wheel::<WANDER, MOVE, true, D>(view, lane, bits, &mut cumulative, &mut slots)
+    } else {
+        open_wheel::<WANDER, MOVE, false, D>(view, lane, bits, &mut cumulative, &mut slots)
+    };
     if !normal(total) {
         // SAFETY: as above, `prev` is below D
         let turns = unsafe { hops.turns.get_unchecked(lane.prev) };
@@ -108,26 +79,86 @@ pub(super) fn open_step<
     let k = unsafe { slots.get_unchecked(pick).assume_init() };
     let end = advance_along::<WANDER, D>(view, lane, k, hops.offset_of[k as usize % D]);
     if end.is_none() {
-        prefetch_node(view, lane.cell);
+        prefetch_node(view, lane.cell, lane.prev);
     }
     end
 }
 
-/// Asks the caches for what the next step from `node` reads first: its open mask, its trail's
-/// fill stamp and its row of move weights (the turn set after any move spans every layer
-/// change's block of the row), so that they arrive while the walker's other lanes step.
+/// The wheel of `open_step` over the slots of `bits` (the node's open moves within the turn
+/// limit), from the lowest: their cumulative weights and slots in the first entries of
+/// `cumulative` and `slots`, and (the sum, how many). `STALE`: the node holds the trail's lazy
+/// fill in every slot, whose tau^alpha is then the same for every term (found once: the same
+/// value, so the same terms).
 #[inline(always)]
-fn prefetch_node<const D: usize>(view: &View<D>, node: usize) {
+fn open_wheel<const WANDER: bool, const MOVE: bool, const STALE: bool, const D: usize>(
+    view: &View<D>,
+    lane: &Lane,
+    bits: u128,
+    cumulative: &mut [MaybeUninit<f64>; D],
+    slots: &mut [MaybeUninit<u8>; D],
+) -> (f64, usize) {
+    let (weights, hops) = (view.weights, view.hops);
+    let cell = lane.cell;
+    let base = cell * view.dirs;
+    let here = view.margin + cell;
+    let fill = true_alpha(view.fill_alpha, view.scale_alpha, view.lo_alpha);
+    let mut total = 0.0;
+    let mut len = 0;
+    // the mask's two words in turn (the slots ascending), each walked from its lowest bit
+    for (word, mut bits) in [bits as u64, (bits >> 64) as u64].into_iter().enumerate() {
+        while bits != 0 {
+            let k = word * 64 + bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            // SAFETY: a bit of a node's mask is a slot of non-zero weight, below the slot count
+            // (at most D, `check_space`): `place_of` and `offset_of` have D entries, and the
+            // slot's place is below the slot count (`Hops::new` copies the move table's places,
+            // which `MoveTable::checked` proved a permutation of the slots), so `base + place`
+            // indexes the weights. Such a move lands on a node (`MoveTable::checked`), so
+            // `cell + offset` indexes a per-node trail and `here + offset` the visit places, as
+            // in `step`; `len` counts the open slots, at most D.
+            unsafe {
+                let offset = *hops.offset_of.get_unchecked(k);
+                if !WANDER && lane.visited_at::<D>((here as isize + offset) as usize) {
+                    continue;
+                }
+                let w = read(weights, base + *hops.place_of.get_unchecked(k) as usize);
+                let tau = if STALE {
+                    fill
+                } else {
+                    let slot = if MOVE {
+                        base + k
+                    } else {
+                        (cell as isize + offset) as usize
+                    };
+                    true_alpha(
+                        read(view.stored_alpha, slot),
+                        view.scale_alpha,
+                        view.lo_alpha,
+                    )
+                };
+                total += f64::from(w) * tau;
+                cumulative.get_unchecked_mut(len).write(total);
+                slots.get_unchecked_mut(len).write(k as u8);
+            }
+            len += 1;
+        }
+    }
+    (total, len)
+}
+
+/// Asks the caches for what the next step from `node` after a move along `slot` reads first:
+/// the node's open mask, its trail's fill stamp and the cache lines of its row of move weights
+/// that the turn set after `slot` lies on (`Hops::fetch`), so that they arrive while the
+/// walker's other lanes step.
+#[inline(always)]
+fn prefetch_node<const D: usize>(view: &View<D>, node: usize, slot: usize) {
     prefetch(view.open, node);
     prefetch(view.fresh, node);
     let row = node * view.dirs;
-    let per_line = 64 / std::mem::size_of::<f32>();
-    let mut k = 0;
-    while k < view.dirs {
-        prefetch(view.weights, row + k);
-        k += per_line;
+    let (fetch, len) = (&view.hops.fetch[slot % D], view.hops.fetch_len[slot % D]);
+    for &place in &fetch[..usize::from(len).min(fetch.len())] {
+        prefetch(view.weights, row + usize::from(place));
     }
-    prefetch(view.weights, row + view.dirs - 1);
 }
 
 /// A hint that `slice[i]` will be read soon (x86-64: `prefetcht0`; elsewhere nothing).

@@ -48,6 +48,15 @@ pub trait ColonySpace<const D: usize>: Refinable + Waypoints + Sync {
     /// The node a walk arrives at.
     fn target_node(&self) -> usize;
 
+    /// Where the move table keeps slot `slot` in a node's row (a permutation of the slots, for
+    /// the spaces of many slots, `open_step::uses_masks`; the identity otherwise): a space whose
+    /// turn sets spread over its slot order keeps each set's slots together, so that a step
+    /// reads few cache lines of the table. Only the storage moves: slots, their order on the
+    /// wheel and every result stay the same.
+    fn slot_place(&self, slot: usize) -> usize {
+        slot
+    }
+
     /// The step limit of a walk when the parameters leave it empty.
     fn default_max_steps(&self) -> usize;
 

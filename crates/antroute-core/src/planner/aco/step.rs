@@ -157,7 +157,7 @@ pub(super) fn turn_on_the_spot<const MOVE: bool, const D: usize>(
     let mut total = 0.0;
     for i in 0..turns.len.min(D) {
         let k = turns.dirs[i] as usize;
-        let w = view.weights[base + k];
+        let w = view.weight(lane.cell, k);
         if w != 0.0 {
             // a node: a move of non-zero weight lands on one (`MoveTable`)
             let slot = if MOVE {
@@ -291,14 +291,13 @@ pub(super) fn uniform_open<const WANDER: bool, const D: usize>(
     turns: &TurnSet<D>,
     len: usize,
 ) -> Option<bool> {
-    let base = lane.cell * view.dirs;
     let here = view.margin + lane.cell;
     let open: Vec<usize> = (0..len.min(turns.len))
         .filter(|&i| {
             let k = turns.dirs[i] as usize;
             // SAFETY: a move of non-zero weight lands on a node (`MoveTable::checked`), whose
             // place is in the visit places of this tabu walk's lane (`step`)
-            view.weights[base + k] != 0.0
+            view.weight(lane.cell, k) != 0.0
                 && (WANDER
                     || !unsafe {
                         lane.visited_at::<D>((here as isize + turns.offsets[i]) as usize)
@@ -350,7 +349,7 @@ pub(super) fn advance_along<const WANDER: bool, const D: usize>(
     offset: isize,
 ) -> Option<bool> {
     debug_assert!(
-        view.weights[lane.cell * view.dirs + k as usize] != 0.0
+        view.weight(lane.cell, k as usize) != 0.0
             && (WANDER
                 || !unsafe {
                     // SAFETY: as in `step`

@@ -268,6 +268,41 @@ pub(super) struct Hops<const D: usize> {
     /// spaces have at most 128 slots), and each slot's node index offset.
     pub(super) turn_masks: [u128; D],
     pub(super) offset_of: [isize; D],
+    /// Per slot, its place in a node's row of the move table (`MoveTable::place`, below the
+    /// slot count), and for `open_step` the places of a row to prefetch for the turn set after
+    /// it (`FETCH` at most, `fetch_len` of them): one in each cache line its slots' weights
+    /// lie on.
+    pub(super) place_of: [u8; D],
+    pub(super) fetch: [[u8; FETCH]; D],
+    pub(super) fetch_len: [u8; D],
+}
+
+/// The most places of a row `open_step` prefetches for a turn set (the 3D lattice's take 4 or
+/// 5: 35 weights in one or two runs); a set spread wider is prefetched in part (a prefetch
+/// is only a hint).
+pub(super) const FETCH: usize = 8;
+
+/// Places of a row that fall in every cache line the weights at `places` (sorted) lie on,
+/// wherever the row starts: in each run of consecutive places its first, every 16th (64 bytes
+/// of f32) after it and its last; `FETCH` at most.
+fn fetch_places(places: &[u8]) -> ([u8; FETCH], u8) {
+    let per_line = (64 / std::mem::size_of::<f32>()) as u8;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < places.len() {
+        let mut j = i;
+        while j + 1 < places.len() && places[j + 1] == places[j] + 1 {
+            j += 1;
+        }
+        let (a, b) = (places[i], places[j]);
+        out.extend((a..b).step_by(per_line as usize));
+        out.push(b);
+        i = j + 1;
+    }
+    out.truncate(FETCH);
+    let mut fetch = [0u8; FETCH];
+    fetch[..out.len()].copy_from_slice(&out);
+    (fetch, out.len() as u8)
 }
 
 /// The slots allowed after one slot, padded to a multiple of 256 bytes so that a step finds its
@@ -283,6 +318,12 @@ pub(super) struct TurnSet<const D: usize> {
 }
 
 impl<const D: usize> View<'_, D> {
+    /// The weight of the move along `slot` from `node` (`MoveTable::weight`), checked: for the
+    /// cold paths of the walk.
+    pub(super) fn weight(&self, node: usize, slot: usize) -> f32 {
+        self.weights[node * self.dirs + self.hops.place_of[slot] as usize]
+    }
+
     /// The stored tau^alpha of trail slot `slot` (lazy fills included), checked: for the cold
     /// paths of the walk.
     pub(super) fn stored_alpha_at(&self, slot: usize) -> f64 {
@@ -304,8 +345,9 @@ impl<const D: usize> TurnSet<D> {
 }
 
 impl<const D: usize> Hops<D> {
-    /// The tables of `space`, whose slot tables `step::check_space` proved to fit them.
-    pub(super) fn new<S: ColonySpace<D>>(space: &S) -> Self {
+    /// The tables of `space`, whose slot tables `step::check_space` proved to fit them, and of
+    /// its move table's places `place` (one per slot, below the slot count: `MoveTable`).
+    pub(super) fn new<S: ColonySpace<D>>(space: &S, place: &[u8]) -> Self {
         let set = |ks: &[u8]| {
             let mut t = TurnSet::EMPTY;
             t.dirs[..ks.len()].copy_from_slice(ks);
@@ -333,10 +375,21 @@ impl<const D: usize> Hops<D> {
         let every: Vec<u8> = (0..slots as u8).collect();
         let mut turn_masks = [0u128; D];
         let mut offset_of = [0isize; D];
+        let mut place_of = [0u8; D];
+        place_of[..slots].copy_from_slice(&place[..slots]);
+        let mut fetch = [[0u8; FETCH]; D];
+        let mut fetch_len = [0u8; D];
         if super::open_step::uses_masks(D) {
             for k in 0..slots {
                 turn_masks[k] = space.next_slots(k).iter().fold(0, |mask, &s| mask | 1 << s);
                 offset_of[k] = space.slot_offset(k);
+                let mut places: Vec<u8> = space
+                    .next_slots(k)
+                    .iter()
+                    .map(|&s| place[s as usize])
+                    .collect();
+                places.sort_unstable();
+                (fetch[k], fetch_len[k]) = fetch_places(&places);
             }
         }
         Hops {
@@ -347,6 +400,9 @@ impl<const D: usize> Hops<D> {
             all: set(&every),
             turn_masks,
             offset_of,
+            place_of,
+            fetch,
+            fetch_len,
         }
     }
 
@@ -608,9 +664,13 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     #[cold]
     #[inline(never)]
     pub(super) fn uniform_start(&self, turns: &TurnSet<D>, rng: &mut Pcg64Mcg) -> Option<u8> {
-        let base = self.walk.start * self.walk.dirs;
         let open: Vec<usize> = (0..turns.len)
-            .filter(|&i| self.walk.weights.weights[base + turns.dirs[i] as usize] != 0.0)
+            .filter(|&i| {
+                self.walk
+                    .weights
+                    .weight(self.walk.start, turns.dirs[i] as usize)
+                    != 0.0
+            })
             .collect();
         (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
     }
@@ -662,7 +722,6 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     /// the pick is the same.
     pub(super) fn start_wheel(&self) -> StartWheel<D> {
         let turns = &self.walk.hops.first;
-        let base = self.walk.start * self.walk.dirs;
         let mut wheel = StartWheel {
             cumulative: [0.0; D],
             total: 0.0,
@@ -670,7 +729,7 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         };
         for i in 0..turns.len {
             let k = turns.dirs[i] as usize;
-            let w = self.walk.weights.weights[base + k];
+            let w = self.walk.weights.weight(self.walk.start, k);
             if w != 0.0 {
                 // on the nodes: a move of non-zero weight lands on them (`MoveTable`)
                 let next = (self.walk.start as isize + turns.offsets[i]) as usize;
