@@ -7,8 +7,10 @@
 //! steps per second are the warm plan's steps over its time. The 2D figure is the same colony
 //! on the scenario's 2D twin (terrain and altitude keys removed), warm, so that it too is the
 //! walk's rate.
+//! The one-thread and 2D figures are also given by CPU time, which on a loaded machine leaves
+//! out the waits for a core. Last, the paper budget on a 64 x 64 x 32-layer scenario.
 //! Run: `cargo run --release -p antroute-core --example colony3d_speed` (`-- warm N [threads]`:
-//! only N warm plans on terrain-ridge, for a profiler)
+//! only N warm plans on terrain-ridge, for a profiler; `-- budget`: only the paper budget)
 
 use antroute_core::executor::NoObserver;
 use antroute_core::space3d::{self, Setup3d, Space3d};
@@ -19,16 +21,33 @@ use std::time::Instant;
 const RUNS: usize = 5;
 
 /// Median of `RUNS` timings of `f`, ms.
-fn median_ms(mut f: impl FnMut()) -> f64 {
-    let mut t: Vec<f64> = (0..RUNS)
+fn median_ms(f: impl FnMut()) -> f64 {
+    median_wall_cpu_ms(f).0
+}
+
+/// Calls of `f` per timing of `median_wall_cpu_ms`: the kernel may count CPU time in ticks of
+/// a few ms (4 here), a 2D plan's time.
+const BATCH: usize = 10;
+
+/// Medians of `RUNS` timings of `f`, ms: by the wall clock, and by the process's CPU time
+/// (`cpu_ms`; NaN where there is none), which on a loaded machine leaves out the waits for a
+/// core (for a run on one thread: with helper threads, theirs adds up); each timing is the mean
+/// of `BATCH` calls.
+fn median_wall_cpu_ms(mut f: impl FnMut()) -> (f64, f64) {
+    let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..RUNS)
         .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
+            let (t, c) = (Instant::now(), cpu_ms());
+            for _ in 0..BATCH {
+                f();
+            }
+            let used = c.zip(cpu_ms()).map_or(f64::NAN, |(a, b)| b - a);
+            let wall = t.elapsed().as_secs_f64() * 1e3;
+            (wall / BATCH as f64, used / BATCH as f64)
         })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[RUNS / 2]
+        .unzip();
+    wall.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    (wall[RUNS / 2], cpu[RUNS / 2])
 }
 
 /// CPU time of this process's threads so far, ms (the sum of their `schedstat` run times), for
@@ -41,6 +60,38 @@ fn cpu_ms() -> Option<f64> {
         ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
     }
     Some(ns as f64 / 1e6)
+}
+
+/// Issue 16's target "the paper budget on a 64 x 64 x 32-layer preset under 50 ms": the default
+/// colony (50 ants x 200 iterations, `mmas` with its local improvement) on a 64 x 64 generated
+/// terrain scenario (seed 3) with 32 altitude layers of 50 m, cold (a new world) and warm.
+fn paper_budget_64() {
+    let mut s = generate::generate_terrain(64, (4, 8), 3).unwrap();
+    let ground = Setup3d::from_scenario(&s).unwrap().unwrap();
+    let low = ground
+        .terrain
+        .heights()
+        .iter()
+        .fold(f64::INFINITY, |m, &h| m.min(f64::from(h)));
+    // 32 layers: the lowest at the lowest ground plus the clearance (100 m), 50 m apart
+    s.uav.altitude_step_m = Some(50.0);
+    s.uav.ceiling_m = Some(low + 100.0 + 31.0 * 50.0);
+    let world = World::new(s.clone());
+    let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
+    let layers = Space3d::new(&world, &setup).unwrap().layer_count();
+    let params = json!({});
+    let cold = median_ms(|| {
+        let w = World::new(s.clone());
+        planner::plan(&w, "aco", &params, 0, &mut NoObserver).unwrap();
+    });
+    let (warm, warm_cpu) = median_wall_cpu_ms(|| {
+        planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
+    });
+    println!(
+        "paper budget (aco defaults) on {}: 64 x 64 cells x {layers} layers: cold plan {cold:.1} \
+         ms, warm plan {warm:.1} ms ({warm_cpu:.1} ms of CPU); target 50 ms",
+        s.name
+    );
 }
 
 fn main() {
@@ -70,6 +121,10 @@ fn main() {
         }
         return;
     }
+    if std::env::args().nth(1).as_deref() == Some("budget") {
+        paper_budget_64();
+        return;
+    }
     let scenarios = vec![
         presets::preset("terrain-valley-radar").unwrap(),
         presets::preset("terrain-ridge").unwrap(),
@@ -78,9 +133,10 @@ fn main() {
     println!(
         "| scenario | Space3d::new ms | exact search ms | cold plan ms | warm plan ms | steps/plan \
          | 3D walk steps/s | 2D walk steps/s | ratio | 3D warm plan ms, 1 thread | 3D steps/s, 1 \
-         thread | ratio, 1 thread |"
+         thread | ratio, 1 thread | CPU ms, 3D warm plan on 1 thread / 2D | steps per CPU s, 3D \
+         / 2D | ratio, CPU |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for s in scenarios {
         let world = World::new(s.clone());
         let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
@@ -108,7 +164,7 @@ fn main() {
         let rate3d = steps as f64 / (warm / 1e3);
         let flat = World::new(Scenario::flat_twin(&s));
         let mut steps2d = 0;
-        let warm2d = median_ms(|| {
+        let (warm2d, cpu2d) = median_wall_cpu_ms(|| {
             let r = planner::plan(&flat, "aco", &params, 0, &mut NoObserver).unwrap();
             steps2d = r.steps_total.unwrap();
         });
@@ -116,19 +172,26 @@ fn main() {
         // the engine walks the 3D lattice's 46,080 nodes on every core when two threads pay
         // (`aco::threads_for`), the 2D twin's 2,304 on one: the rates per core, side by side
         let one = json!({"refine": false, "threads": 1});
-        let warm1 = median_ms(|| {
+        let (warm1, cpu1) = median_wall_cpu_ms(|| {
             planner::plan(&world, "aco", &one, 0, &mut NoObserver).unwrap();
         });
         let rate1 = steps as f64 / (warm1 / 1e3);
+        // by CPU time, on one thread both (the 2D twin walks on one)
+        let (cpu_rate1, cpu_rate2d) = (steps as f64 / (cpu1 / 1e3), steps2d as f64 / (cpu2d / 1e3));
         println!(
             "| {} | {tables:.1} | {exact:.1} | {cold:.1} | {warm:.1} | {steps} | {:.1} M | {:.1} M \
-             | {:.2}x | {warm1:.1} | {:.1} M | {:.2}x |",
+             | {:.2}x | {warm1:.1} | {:.1} M | {:.2}x | {cpu1:.1} / {cpu2d:.1} | {:.1} M / {:.1} M \
+             | {:.2}x |",
             s.name,
             rate3d / 1e6,
             rate2d / 1e6,
             rate2d / rate3d,
             rate1 / 1e6,
-            rate2d / rate1
+            rate2d / rate1,
+            cpu_rate1 / 1e6,
+            cpu_rate2d / 1e6,
+            cpu_rate2d / cpu_rate1
         );
     }
+    paper_budget_64();
 }

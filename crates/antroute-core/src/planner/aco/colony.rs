@@ -1,12 +1,13 @@
 //! The colony solver: its state, one iteration, restarts, and reading the route off the pheromone.
 
 use super::PARALLEL_MIN_CELLS;
+use super::hops::Hops;
 use super::move_table::MoveTable;
 use super::params::{AcoParams, AntWalk, PheromoneOn, Variant};
 use super::refine::refine;
 use super::space::ColonySpace;
 use super::trail::Trail;
-use super::walk::{Dispenser, Hops, LANES, StartWheel, Tour, Walk, Walker};
+use super::walk::{Dispenser, LANES, StartWheel, Tour, Walk, Walker};
 use crate::executor::{IterationStats, IterativeSolver, RouteView, Termination};
 use crate::geom::Point;
 use crate::planner::team::Team;

@@ -15,6 +15,7 @@
 //! read off the pheromone), `refine` (local improvement), `pool` (buffers kept between colonies).
 
 mod colony;
+mod hops;
 mod move_table;
 mod open_step;
 mod params;

@@ -1,9 +1,10 @@
 //! The hot loop: one move of an ant (the step kernel and the roulette wheel), the proofs of its
 //! unchecked accesses, and the checks of the space and its move weights those proofs rely on.
 
+use super::hops::TurnSet;
 use super::space::ColonySpace;
 use super::trail::true_alpha;
-use super::walk::{Lane, TurnSet, View};
+use super::walk::{Lane, View};
 use crate::error::{Error, Result};
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
