@@ -90,7 +90,9 @@ pub(super) fn step<
         // SAFETY: `cell` is a node (the walk starts on the start node, which `check_space`
         // proved a node, and makes only open moves, checked in `advance`), `k` a slot below
         // `dirs` (`check_space`), so `base + k` indexes the `nodes x dirs` weight table (its
-        // length checked by `MoveTable`, which `plan` proved is this space's).
+        // length checked by `MoveTable`, which `plan` proved is this space's). Slot k is at
+        // place k of its row: only the spaces that step with `open_step` (`uses_masks`) have
+        // other places (`MoveTable::place`), and `walk_block_with` steps them there.
         let w = unsafe { read(weights, base + k) };
         let slot = if MOVE {
             base + k
