@@ -12,6 +12,8 @@
 //! Run: `cargo run --release -p antroute-core --example colony3d_speed` (`-- warm N [threads]`:
 //! only N warm plans on terrain-ridge, for a profiler; `-- budget`: only the paper budget)
 
+mod common;
+
 use antroute_core::executor::NoObserver;
 use antroute_core::space3d::{self, Setup3d, Space3d};
 use antroute_core::{Scenario, World, generate, planner, presets};
@@ -22,7 +24,7 @@ const RUNS: usize = 5;
 
 /// Median of `RUNS` timings of `f`, ms.
 fn median_ms(f: impl FnMut()) -> f64 {
-    median_wall_cpu_ms(f).0
+    common::median_ms(RUNS, f)
 }
 
 /// Calls of `f` per timing of `median_wall_cpu_ms`: the kernel may count CPU time in ticks of
