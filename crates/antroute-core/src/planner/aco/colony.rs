@@ -1,12 +1,13 @@
 //! The colony solver: its state, one iteration, restarts, and reading the route off the pheromone.
 
 use super::PARALLEL_MIN_CELLS;
+use super::hops::Hops;
 use super::move_table::MoveTable;
 use super::params::{AcoParams, AntWalk, PheromoneOn, Variant};
 use super::refine::refine;
 use super::space::ColonySpace;
 use super::trail::Trail;
-use super::walk::{Dispenser, Hops, LANES, StartWheel, Tour, Walk, Walker};
+use super::walk::{Dispenser, LANES, StartWheel, Tour, Walk, Walker};
 use crate::executor::{IterationStats, IterativeSolver, RouteView, Termination};
 use crate::geom::Point;
 use crate::planner::team::Team;
@@ -92,7 +93,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             .max()
             .unwrap_or(0);
         let walkers = (0..threads)
-            .map(|_| Walker::new(cells, margin, lanes, max_moves, !wander))
+            .map(|_| Walker::new::<D>(cells, margin, lanes, max_moves, !wander))
             .collect();
         // the 3D lattice's trail of a slot per move is nodes x 112 slots (41 MB twice on
         // terrain-ridge), filled twice a plan (tau0, then tau_max at the first best route), while
@@ -102,6 +103,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             _ => 0,
         };
         let trail = Trail::new(slots, block, params.tau0, params.alpha, team.as_deref());
+        let hops = Hops::new(space, &weights.place);
         Colony {
             walk: Walk {
                 seed,
@@ -113,7 +115,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
                 cells,
                 max_moves,
                 weights,
-                hops: Hops::new(space),
+                hops,
             },
             start_wheel: StartWheel {
                 cumulative: [0.0; D],
@@ -184,16 +186,15 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
     /// trail dead-ends or runs past the step limit (it cannot revisit a node, so a loop ends so).
     pub(super) fn pheromone_route(&self) -> Option<Vec<u32>> {
         let hops = &self.walk.hops;
-        let weights = &self.walk.weights.weights;
+        let weights = &self.walk.weights;
         let mut visited = vec![false; self.walk.cells];
         let (mut cell, mut turns) = (self.walk.start, &hops.first);
         visited[cell] = true;
         let mut path = vec![cell as u32];
         for _ in 0..self.walk.max_steps {
-            let base = cell * self.walk.dirs;
             let mut best: Option<(u8, usize, f64)> = None;
             for (&k, &offset) in turns.dirs[..turns.len].iter().zip(&turns.offsets) {
-                if weights[base + k as usize] == 0.0 {
+                if weights.weight(cell, k as usize) == 0.0 {
                     continue;
                 }
                 // a node: a move of non-zero weight lands on one (`MoveTable`)

@@ -1,11 +1,12 @@
 //! The ants' walks: lanes, walkers, the hand-out of ants to threads, and every ant's first move.
 
 use super::colony::Colony;
+use super::hops::{Hops, TurnSet};
 use super::move_table::MoveTable;
 use super::open_step::{open_step, uses_masks};
 use super::params::{AntWalk, PheromoneOn, Variant};
 use super::space::ColonySpace;
-use super::step::{Spun, advance, step, wheel};
+use super::step::{Spun, advance, read, step, wheel, write};
 use super::streams::{ant_rng, iteration_key};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -68,11 +69,16 @@ pub(super) struct Lane {
     pub(super) steps: u64,
     /// The stamp of the current walk in `visited`.
     pub(super) stamp: u32,
-    /// Visit stamps of this lane's walks (a node is visited by the current walk if it holds
-    /// `stamp`, so no walk clears it): the space's nodes with `margin` unused slots on each side,
-    /// node c at `margin + c`, so that a move of any slot from any node has a stamp to look at
-    /// (`step`).
+    /// What the lane's walks visited, for a tabu walk (a wander walk has neither), over the
+    /// space's nodes with `margin` unused places on each side, node c at `margin + c`, so that a
+    /// move of any slot from any node has a place to look at (`step`). For the 2D lattice's 16
+    /// slots, visit stamps (a node is visited by the current walk if it holds `stamp`, so no
+    /// walk clears it); for the spaces of many slots (`open_step::uses_masks`), one bit per
+    /// place in `seen`, which a new walk clears along the last walk's path: the 3D lattice's
+    /// 46,080 nodes take 184 KB of stamps a lane, which the 20 MB move table pushes out of the
+    /// caches, and 6 KB of bits (`Lane::visited_at`).
     pub(super) visited: Vec<u32>,
+    pub(super) seen: Vec<u64>,
     /// The nodes of the walk, `steps + 1` of them in use; sized for the longest walk.
     pub(super) path: Vec<u32>,
     /// The slot of each move, `steps` of them in use.
@@ -82,9 +88,16 @@ pub(super) struct Lane {
 }
 
 impl Lane {
-    /// A lane for walks of at most `max_moves` moves on `cells` nodes, with visit stamps when
-    /// `stamps` (a tabu walk; a wander walk never reads them).
-    pub(super) fn new(cells: usize, margin: usize, max_moves: usize, stamps: bool) -> Self {
+    /// A lane of a colony of slot width `D` for walks of at most `max_moves` moves on `cells`
+    /// nodes, which remembers the nodes visited when `tabu` (a wander walk never reads them).
+    pub(super) fn new<const D: usize>(
+        cells: usize,
+        margin: usize,
+        max_moves: usize,
+        tabu: bool,
+    ) -> Self {
+        let places = if tabu { cells + 2 * margin } else { 0 };
+        let bits = uses_masks(D);
         Lane {
             ant: 0,
             rng: Pcg64Mcg::seed_from_u64(0),
@@ -92,10 +105,60 @@ impl Lane {
             prev: 0,
             steps: 0,
             stamp: 0,
-            visited: vec![0; if stamps { cells + 2 * margin } else { 0 }],
+            visited: vec![0; if bits { 0 } else { places }],
+            seen: vec![0; if bits { places.div_ceil(64) } else { 0 }],
             path: vec![0; max_moves + 1],
             dirs: vec![0; max_moves],
             broken: false,
+        }
+    }
+
+    /// Whether the current walk visited place `i` (`margin` + a node, or that plus a slot's
+    /// offset: see `visited`).
+    ///
+    /// # Safety
+    /// A tabu walk's lane (made with `tabu` for the same `D`), and `i < cells + 2 margin`.
+    #[inline(always)]
+    pub(super) unsafe fn visited_at<const D: usize>(&self, i: usize) -> bool {
+        // SAFETY: the lane has `cells + 2 margin` places (`new`), stamps for this `D` or bits
+        // (64 to a word of `seen`), and the caller gives a place
+        unsafe {
+            if uses_masks(D) {
+                read(&self.seen, i / 64) >> (i % 64) & 1 != 0
+            } else {
+                read(&self.visited, i) == self.stamp
+            }
+        }
+    }
+
+    /// Marks place `i` visited by the current walk.
+    ///
+    /// # Safety
+    /// As `visited_at`.
+    #[inline(always)]
+    pub(super) unsafe fn visit<const D: usize>(&mut self, i: usize) {
+        // SAFETY: as in `visited_at`
+        unsafe {
+            if uses_masks(D) {
+                let word = read(&self.seen, i / 64) | 1 << (i % 64);
+                write(&mut self.seen, i / 64, word);
+            } else {
+                write(&mut self.visited, i, self.stamp);
+            }
+        }
+    }
+
+    /// Forgets the visits of the lane's last walk (a tabu walk's lane, whose nodes are 'margin'
+    /// places in): a new stamp, or the bits of the last walk's path cleared (its `steps + 1`
+    /// nodes, the only ones it set: `Colony::start_lane`, `advance_along`).
+    pub(super) fn forget_walk<const D: usize>(&mut self, margin: usize) {
+        if uses_masks(D) {
+            for &node in &self.path[..=self.steps as usize] {
+                let i = margin + node as usize;
+                self.seen[i / 64] &= !(1 << (i % 64));
+            }
+        } else {
+            self.next_stamp();
         }
     }
 
@@ -137,18 +200,17 @@ pub(super) struct Walker {
 }
 
 impl Walker {
-    /// A walker of `lanes` lanes for walks of at most `max_moves` moves on `cells` nodes, with
-    /// visit stamps when `stamps`.
-    pub(super) fn new(
+    /// A walker of `lanes` lanes (`Lane::new`).
+    pub(super) fn new<const D: usize>(
         cells: usize,
         margin: usize,
         lanes: usize,
         max_moves: usize,
-        stamps: bool,
+        tabu: bool,
     ) -> Self {
         Walker {
             lanes: (0..lanes)
-                .map(|_| Lane::new(cells, margin, max_moves, stamps))
+                .map(|_| Lane::new::<D>(cells, margin, max_moves, tabu))
                 .collect(),
             log: WalkLog {
                 tours: Vec::new(),
@@ -191,37 +253,13 @@ impl WalkLog {
     }
 }
 
-/// A space's moves as fixed-size tables of width `D` for the hot loop: the slots allowed after
-/// each slot with their node index offsets, those of the first move, and the length of each slot.
-pub(super) struct Hops<const D: usize> {
-    /// The slots allowed after a move along each slot (entries past `slot_count` are empty).
-    pub(super) turns: [TurnSet<D>; D],
-    /// The slots of the first move.
-    pub(super) first: TurnSet<D>,
-    pub(super) len: [f64; D],
-    /// The number of slots allowed after every move when it is the same for all, else 0.
-    pub(super) uniform: usize,
-    /// Every slot, whatever the heading: the moves of a wander ant that turns on the spot.
-    pub(super) all: TurnSet<D>,
-    /// Per slot, the slots allowed after it as a mask (bit k: slot k; for `open_step`, whose
-    /// spaces have at most 128 slots), and each slot's node index offset.
-    pub(super) turn_masks: [u128; D],
-    pub(super) offset_of: [isize; D],
-}
-
-/// The slots allowed after one slot, padded to a multiple of 256 bytes so that a step finds its
-/// set with a shift rather than a multiplication (1.5-2 % of a MAX-MIN plan on the paper's map,
-/// where `D` = 16 makes it 256 bytes).
-#[derive(Clone, Copy)]
-#[repr(align(256))]
-pub(super) struct TurnSet<const D: usize> {
-    pub(super) dirs: [u8; D],
-    /// The node index offset of each of `dirs`.
-    pub(super) offsets: [isize; D],
-    pub(super) len: usize,
-}
-
 impl<const D: usize> View<'_, D> {
+    /// The weight of the move along `slot` from `node` (`MoveTable::weight`), checked: for the
+    /// cold paths of the walk.
+    pub(super) fn weight(&self, node: usize, slot: usize) -> f32 {
+        self.weights[node * self.dirs + self.hops.place_of[slot] as usize]
+    }
+
     /// The stored tau^alpha of trail slot `slot` (lazy fills included), checked: for the cold
     /// paths of the walk.
     pub(super) fn stored_alpha_at(&self, slot: usize) -> f64 {
@@ -230,68 +268,6 @@ impl<const D: usize> View<'_, D> {
         } else {
             self.stored_alpha[slot]
         }
-    }
-}
-
-impl<const D: usize> TurnSet<D> {
-    /// No slot.
-    const EMPTY: Self = TurnSet {
-        dirs: [0; D],
-        offsets: [0; D],
-        len: 0,
-    };
-}
-
-impl<const D: usize> Hops<D> {
-    /// The tables of `space`, whose slot tables `step::check_space` proved to fit them.
-    pub(super) fn new<S: ColonySpace<D>>(space: &S) -> Self {
-        let set = |ks: &[u8]| {
-            let mut t = TurnSet::EMPTY;
-            t.dirs[..ks.len()].copy_from_slice(ks);
-            for (o, &k) in t.offsets.iter_mut().zip(ks) {
-                *o = space.slot_offset(k as usize);
-            }
-            t.len = ks.len();
-            t
-        };
-        let slots = space.slot_count();
-        let mut turns = [TurnSet::EMPTY; D];
-        for (k, turn) in turns.iter_mut().enumerate().take(slots) {
-            *turn = set(space.next_slots(k));
-        }
-        let mut len = [0f64; D];
-        for (k, l) in len.iter_mut().enumerate().take(slots) {
-            *l = space.slot_length(k);
-        }
-        let first = space.next_slots(0).len();
-        let uniform = if (0..slots).all(|k| space.next_slots(k).len() == first) {
-            first
-        } else {
-            0
-        };
-        let every: Vec<u8> = (0..slots as u8).collect();
-        let mut turn_masks = [0u128; D];
-        let mut offset_of = [0isize; D];
-        if super::open_step::uses_masks(D) {
-            for k in 0..slots {
-                turn_masks[k] = space.next_slots(k).iter().fold(0, |mask, &s| mask | 1 << s);
-                offset_of[k] = space.slot_offset(k);
-            }
-        }
-        Hops {
-            turns,
-            first: set(space.start_slots()),
-            len,
-            uniform,
-            all: set(&every),
-            turn_masks,
-            offset_of,
-        }
-    }
-
-    /// The mean number of slots allowed after a move, over the `slots` slots.
-    pub(super) fn mean_choices(&self, slots: usize) -> f64 {
-        self.turns[..slots].iter().map(|t| t.len).sum::<usize>() as f64 / slots as f64
     }
 }
 
@@ -547,16 +523,22 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     #[cold]
     #[inline(never)]
     pub(super) fn uniform_start(&self, turns: &TurnSet<D>, rng: &mut Pcg64Mcg) -> Option<u8> {
-        let base = self.walk.start * self.walk.dirs;
         let open: Vec<usize> = (0..turns.len)
-            .filter(|&i| self.walk.weights.weights[base + turns.dirs[i] as usize] != 0.0)
+            .filter(|&i| {
+                self.walk
+                    .weights
+                    .weight(self.walk.start, turns.dirs[i] as usize)
+                    != 0.0
+            })
             .collect();
         (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
     }
 
-    /// Puts the ant of `start` at the start in `lane` (stamped visited, for a tabu walk).
+    /// Puts the ant of `start` at the start in `lane` (marked visited, for a tabu walk).
     pub(super) fn start_lane<const WANDER: bool>(&self, lane: &mut Lane, start: &Start) {
-        lane.next_stamp();
+        if !WANDER {
+            lane.forget_walk::<D>(self.walk.margin);
+        }
         lane.ant = start.ant;
         lane.rng = start.rng.clone();
         lane.cell = self.walk.start;
@@ -566,7 +548,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         lane.steps = 0;
         lane.path[0] = self.walk.start as u32;
         if !WANDER {
-            lane.visited[self.walk.margin + self.walk.start] = lane.stamp;
+            // SAFETY: a tabu walk's lane of this colony (`Colony::new`), and the start is a node
+            // (`check_space`)
+            unsafe { lane.visit::<D>(self.walk.margin + self.walk.start) };
         }
     }
 
@@ -597,7 +581,6 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     /// the pick is the same.
     pub(super) fn start_wheel(&self) -> StartWheel<D> {
         let turns = &self.walk.hops.first;
-        let base = self.walk.start * self.walk.dirs;
         let mut wheel = StartWheel {
             cumulative: [0.0; D],
             total: 0.0,
@@ -605,7 +588,7 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         };
         for i in 0..turns.len {
             let k = turns.dirs[i] as usize;
-            let w = self.walk.weights.weights[base + k];
+            let w = self.walk.weights.weight(self.walk.start, k);
             if w != 0.0 {
                 // on the nodes: a move of non-zero weight lands on them (`MoveTable`)
                 let next = (self.walk.start as isize + turns.offsets[i]) as usize;
