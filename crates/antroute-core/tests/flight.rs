@@ -3,6 +3,8 @@
 //! radar area after it is known unless the event says `unavoidable`; events are validated with
 //! the file, line and field.
 
+mod common;
+
 use antroute_core::executor::NoObserver;
 use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner, Strategy};
 use antroute_core::geom::{self, Point};
@@ -149,17 +151,7 @@ fn a_pop_up_on_the_uav_is_unavoidable_and_the_uav_leaves_soonest() {
     // the continuation leaves the radar area: every leg after the second is outside it
     let c = Point::new(here.x, here.y);
     let after = &report.events[0].route_after;
-    let inside = after
-        .windows(2)
-        .filter(|w| {
-            geom::segment_enters_circle(
-                Point::new(w[0][0], w[0][1]),
-                Point::new(w[1][0], w[1][1]),
-                c,
-                2.0,
-            )
-        })
-        .count();
+    let inside = common::legs_entering(after, c, 2.0);
     assert!(inside <= 1, "{after:?}");
 }
 

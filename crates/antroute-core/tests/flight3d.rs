@@ -6,6 +6,8 @@
 //! world's kept 3D set-ups are not rebuilt for a new start altitude, and events over terrain
 //! are validated with the file, line and field.
 
+mod common;
+
 use antroute_core::flight::{EventRecord, EventStatus, Flight, FlightOptions, Replanner, Strategy};
 use antroute_core::geom::{self, Point};
 use antroute_core::planner::aco::AcoParams;
@@ -329,17 +331,7 @@ fn a_pop_up_that_sees_the_uav_is_unavoidable_and_the_uav_leaves_its_area() {
     // the few it takes to get out
     let c = Point::new(here.x, here.y);
     let after = &report.events[0].route_after;
-    let inside = after
-        .windows(2)
-        .filter(|w| {
-            geom::segment_enters_circle(
-                Point::new(w[0][0], w[0][1]),
-                Point::new(w[1][0], w[1][1]),
-                c,
-                2.5,
-            )
-        })
-        .count();
+    let inside = common::legs_entering(after, c, 2.5);
     assert!(inside <= 3, "{after:?}");
 }
 
