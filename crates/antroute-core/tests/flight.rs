@@ -14,17 +14,6 @@ use antroute_core::{World, generate, presets};
 use proptest::prelude::*;
 use serde_json::json;
 
-/// Largest heading change along a path, deg.
-fn max_turn(path: &[[f64; 2]]) -> f64 {
-    let h: Vec<f64> = path
-        .windows(2)
-        .map(|w| geom::heading_deg(w[1][0] - w[0][0], w[1][1] - w[0][1]))
-        .collect();
-    h.windows(2)
-        .map(|w| geom::turn_deg(w[0], w[1]))
-        .fold(0.0, f64::max)
-}
-
 /// A pop-up on the planned route of `s`, at `place` of its length, appearing at `when` of that.
 fn pop_up(s: &Scenario, place: f64, when: f64, radius: f64) -> Event {
     let world = World::new(s.clone());
@@ -52,7 +41,10 @@ fn check_flight(s: &Scenario, flight: &Flight) -> usize {
     let report = flight.report();
     assert_ne!(report.status, "in_flight");
     let limit = s.uav.turn_limit_deg + 1e-6;
-    assert!(max_turn(&report.flown_waypoints) <= limit, "{report:?}");
+    assert!(
+        common::max_turn(&report.flown_waypoints) <= limit,
+        "{report:?}"
+    );
     let unavoidable = report
         .events
         .iter()
@@ -147,7 +139,7 @@ fn a_pop_up_on_the_uav_is_unavoidable_and_the_uav_leaves_soonest() {
         report.flown_waypoints.last(),
         Some(&[s.target[0] as f64, s.target[1] as f64])
     );
-    assert!(max_turn(&report.flown_waypoints) <= s.uav.turn_limit_deg + 1e-6);
+    assert!(common::max_turn(&report.flown_waypoints) <= s.uav.turn_limit_deg + 1e-6);
     // the continuation leaves the radar area: every leg after the second is outside it
     let c = Point::new(here.x, here.y);
     let after = &report.events[0].route_after;

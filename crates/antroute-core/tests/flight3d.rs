@@ -20,17 +20,6 @@ fn preset(name: &str) -> Scenario {
     presets::preset(name).unwrap()
 }
 
-/// Largest heading change along a path, deg.
-fn max_turn(path: &[[f64; 2]]) -> f64 {
-    let h: Vec<f64> = path
-        .windows(2)
-        .map(|w| geom::heading_deg(w[1][0] - w[0][0], w[1][1] - w[0][1]))
-        .collect();
-    h.windows(2)
-        .map(|w| geom::turn_deg(w[0], w[1]))
-        .fold(0.0, f64::max)
-}
-
 /// A pop-up radar of `radius` with an antenna `height_m` above the ground, centred near the
 /// point at `place` of the route `flight` planned, appearing at `when` of that distance.
 fn pop_up(flight: &Flight, place: f64, when: f64, radius: f64, height_m: f64) -> Event {
@@ -80,7 +69,7 @@ fn check_flight(s: &Scenario, flight: &Flight) -> usize {
         report.flown_waypoints.last(),
         Some(&[s.target[0] as f64, s.target[1] as f64])
     );
-    assert!(max_turn(&report.flown_waypoints) <= s.uav.turn_limit_deg + 1e-6);
+    assert!(common::max_turn(&report.flown_waypoints) <= s.uav.turn_limit_deg + 1e-6);
     let alts = report.flown_altitudes_m.as_ref().expect("altitudes");
     assert_eq!(alts.len(), report.flown_waypoints.len());
     let tan = s.uav.climb_angle_deg().to_radians().tan();

@@ -16,3 +16,14 @@ pub fn legs_entering(route: &[[f64; 2]], c: Point, r: f64) -> usize {
         })
         .count()
 }
+
+/// Largest heading change along a path, deg.
+pub fn max_turn(path: &[[f64; 2]]) -> f64 {
+    let h: Vec<f64> = path
+        .windows(2)
+        .map(|w| geom::heading_deg(w[1][0] - w[0][0], w[1][1] - w[0][1]))
+        .collect();
+    h.windows(2)
+        .map(|w| geom::turn_deg(w[0], w[1]))
+        .fold(0.0, f64::max)
+}

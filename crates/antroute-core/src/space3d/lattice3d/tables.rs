@@ -1,0 +1,240 @@
+//! The tables of the 3D lattice that take its set-up's time: the clearance tables, which no
+//! radar changes, and the radar tables with the exact sight at the samples of every move near a
+//! radar.
+
+use super::{NONE, Near, Sample, Space3d};
+use crate::geom::{self, Point};
+use crate::space3d::cost::EXPOSURE_REACH_RADII;
+use crate::space3d::sight::{SIGHT_MARGIN_M, lowest_visible_m};
+use crate::world::Footprint;
+use rayon::prelude::*;
+
+/// The tables of a 3D lattice that take its set-up's time (the bilinear ground at every move's
+/// samples, and the exact radar sight at them, `RadarTables3d`): made once per world and set-up
+/// (`Space3d::new` keeps them with the world), since they depend on neither the start nor the
+/// planner. These depend on no radar either: a replan after a pop-up reads them again
+/// (`World::cached_across_radars`).
+#[derive(Default)]
+pub(super) struct GroundTables3d {
+    /// Per (cell, direction, layer), index `(cell * d + k) * nl + la`: the lowest layer a move
+    /// from there may end on that keeps the clearance and the climb limit (every layer from it
+    /// up to `la + climb[k]` keeps them: the clearance only grows with either end's altitude);
+    /// `NONE` where no move along k is allowed or `la` is no state.
+    pub(super) low: Vec<u8>,
+    /// Per (cell, direction): the mean ground height over the move's samples, m (only with an
+    /// altitude weight).
+    pub(super) mean_ground: Vec<f64>,
+}
+
+impl Footprint for GroundTables3d {
+    fn footprint(&self) -> usize {
+        self.low.footprint() + self.mean_ground.footprint()
+    }
+}
+
+/// The radar tables of a 3D lattice (`Space3d::radar_tables`), kept as `GroundTables3d` are
+/// but made again when a radar is added or removed.
+#[derive(Default)]
+pub(super) struct RadarTables3d {
+    /// CSR over (cell, direction): `near[near_start[i]..near_start[i + 1]]`.
+    pub(super) near_start: Vec<u32>,
+    pub(super) near: Vec<Near>,
+    pub(super) samples: Vec<Sample>,
+}
+
+impl Footprint for RadarTables3d {
+    fn footprint(&self) -> usize {
+        self.near_start.footprint() + self.near.footprint() + self.samples.footprint()
+    }
+}
+
+impl Space3d<'_> {
+    /// The clearance tables (`GroundTables3d`).
+    pub(super) fn make_ground_tables(&self) -> GroundTables3d {
+        GroundTables3d {
+            low: self.clearance_table(self.clearance_m),
+            mean_ground: if self.weights.altitude > 0.0 {
+                self.mean_ground_table()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    /// The radar tables (`RadarTables3d`).
+    pub(super) fn make_radar_tables(&self) -> RadarTables3d {
+        let (near_start, near, samples) = self.radar_tables();
+        RadarTables3d {
+            near_start,
+            near,
+            samples,
+        }
+    }
+
+    /// The sample point `i` of `n` on the move from `a` to `b`.
+    #[inline]
+    fn sample(a: Point, b: Point, i: usize, n: usize) -> Point {
+        let f = i as f64 / n as f64;
+        Point::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y))
+    }
+
+    /// The end of the move along `k` from `cell`, in cell units (it may lie off the map).
+    fn end_point(&self, cell: usize, k: usize) -> Point {
+        let p = self.lattice.point(cell);
+        let (dx, dy) = self.lattice.dirs[k];
+        Point::new(p.x + f64::from(dx), p.y + f64::from(dy))
+    }
+
+    /// The `low` table (see the field), one map row per task.
+    fn clearance_table(&self, clearance: f64) -> Vec<u8> {
+        let (d, nl, cols) = (self.d, self.nl, self.lattice.cols);
+        let mut low = vec![NONE; self.lattice.cell_count() * d * nl];
+        low.par_chunks_mut(cols * d * nl)
+            .enumerate()
+            .for_each(|(row, chunk)| {
+                for x in 0..cols {
+                    let cell = row * cols + x;
+                    for k in 0..d {
+                        let at = (x * d + k) * nl;
+                        self.clearance_moves(cell, k, clearance, &mut chunk[at..at + nl]);
+                    }
+                }
+            });
+        low
+    }
+
+    /// One (cell, direction)'s entries of the `low` table into `out` (one per layer).
+    fn clearance_moves(&self, cell: usize, k: usize, clearance: f64, out: &mut [u8]) {
+        if self.lattice.free[cell] & (1 << k) == 0 {
+            return;
+        }
+        let t = self.terrain;
+        let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
+        let layers = &self.layers;
+        let (Some(floor_a), Some(floor_b)) = (
+            layers.lowest_above(t.height_at(a.x, a.y), clearance),
+            layers.lowest_above(t.height_at(b.x, b.y), clearance),
+        ) else {
+            return;
+        };
+        let high = t.max_on_segment(a, b) + clearance;
+        let climb = self.climb[k];
+        for (la, entry) in out.iter_mut().enumerate().skip(floor_a) {
+            let za = layers.z(la);
+            let lo = floor_b.max(la.saturating_sub(climb));
+            let hi = (la + climb).min(self.nl - 1);
+            // the clearance grows with the far end's altitude: the first layer that keeps it
+            let first = (lo..=hi).find(|&lb| {
+                let zb = layers.z(lb);
+                za.min(zb) >= high || t.lowest_clearance(a, za, b, zb) >= clearance
+            });
+            if let Some(lb) = first {
+                *entry = lb as u8;
+            }
+        }
+    }
+
+    /// The mean ground height over each move's samples, per (cell, direction).
+    fn mean_ground_table(&self) -> Vec<f64> {
+        let d = self.d;
+        (0..self.lattice.cell_count() * d)
+            .into_par_iter()
+            .map(|i| {
+                let (cell, k) = (i / d, i % d);
+                let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
+                let n = self.intervals[k];
+                let sum: f64 = (0..=n)
+                    .map(|s| {
+                        let p = Self::sample(a, b, s, n);
+                        self.terrain.height_at(p.x, p.y)
+                    })
+                    .sum();
+                sum / (n + 1) as f64
+            })
+            .collect()
+    }
+
+    /// The radar tables: every allowed move that comes within a radar's reach (its radius, or
+    /// `EXPOSURE_REACH_RADII` radii with an exposure weight) and the sight at its samples.
+    /// They are the CSR `near_start`, `near` and `samples` of `RadarTables3d`.
+    fn radar_tables(&self) -> (Vec<u32>, Vec<Near>, Vec<Sample>) {
+        let reach_radii = if self.weights.exposure > 0.0 {
+            EXPOSURE_REACH_RADII
+        } else {
+            1.0
+        };
+        let (d, cols, rows) = (self.d, self.lattice.cols, self.lattice.rows);
+        let origin = self.lattice.origin;
+        // per radar: (move index, its samples), in move order
+        let per_radar: Vec<Vec<(u32, Vec<Sample>)>> = self
+            .antennas
+            .par_iter()
+            .map(|r| {
+                let reach = r.radius * reach_radii;
+                let reach2 = reach * reach;
+                let box_of = |c: f64, o: i64, n: usize| {
+                    let lo = ((c - reach - 3.0).floor() as i64 - o).clamp(0, n as i64) as usize;
+                    let hi = ((c + reach + 3.0).ceil() as i64 - o + 1).clamp(0, n as i64) as usize;
+                    lo..hi
+                };
+                let mut buf = Vec::new();
+                let mut out = Vec::new();
+                for y in box_of(r.center.y, origin[1], rows) {
+                    for x in box_of(r.center.x, origin[0], cols) {
+                        let cell = y * cols + x;
+                        for k in 0..d {
+                            if self.lattice.free[cell] & (1 << k) == 0 {
+                                continue;
+                            }
+                            let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
+                            if geom::segment_point_dist2(a, b, r.center) >= reach2 {
+                                continue;
+                            }
+                            let n = self.intervals[k];
+                            let samples = (0..=n)
+                                .map(|i| {
+                                    let p = Self::sample(a, b, i, n);
+                                    let h2 = p.dist2(r.center);
+                                    let seen_from = if h2 < reach2 {
+                                        lowest_visible_m(self.terrain, r.center, r.z, p, &mut buf)
+                                            - SIGHT_MARGIN_M
+                                    } else {
+                                        f64::INFINITY
+                                    };
+                                    Sample { seen_from, h2 }
+                                })
+                                .collect();
+                            out.push(((cell * d + k) as u32, samples));
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        let moves = self.lattice.cell_count() * d;
+        let mut count = vec![0u32; moves + 1];
+        for list in &per_radar {
+            for (m, _) in list {
+                count[*m as usize + 1] += 1;
+            }
+        }
+        for i in 0..moves {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut near = vec![Near { radar: 0, first: 0 }; count[moves] as usize];
+        let mut samples = Vec::new();
+        for (r, list) in per_radar.into_iter().enumerate() {
+            for (m, s) in list {
+                let slot = &mut fill[m as usize];
+                near[*slot as usize] = Near {
+                    radar: r as u32,
+                    first: samples.len() as u32,
+                };
+                *slot += 1;
+                samples.extend(s);
+            }
+        }
+        (count, near, samples)
+    }
+}
