@@ -15,6 +15,7 @@ use crate::geom::Point;
 use crate::planner::search::Searched;
 use crate::space::{StateSpace, cheapest_route};
 use crate::space3d::cost;
+use crate::space3d::lattice3d::RADIUS_SLACK_CELLS;
 use crate::space3d::sight::{SIGHT_MARGIN_M, lowest_visible_m};
 use crate::space3d::{Setup3d, Space3d};
 use crate::terrain::Terrain;
@@ -23,9 +24,6 @@ use crate::terrain::Terrain;
 /// than any detour on a map of the supported sizes, so that the search first flies the least
 /// inside, then the shortest.
 const INSIDE_WEIGHT: f64 = 1e6;
-
-/// Slack on a radar's radius, cells, as the 3D lattice keeps it.
-const RADIUS_SLACK_CELLS: f64 = 1e-6;
 
 /// A known radar as the search costs it.
 #[derive(Debug, Clone, Copy)]

@@ -23,7 +23,7 @@ mod tables;
 const NONE: u8 = u8::MAX;
 /// Slack on a radar's radius, cells: a sample point within it of the sphere counts as inside, so
 /// that the checker's own rounding never finds a point inside that the planner found outside.
-const RADIUS_SLACK_CELLS: f64 = 1e-6;
+pub(crate) const RADIUS_SLACK_CELLS: f64 = 1e-6;
 /// Most states of the 3D lattice (the exact search keeps 32-bit parents).
 pub const MAX_STATES: u64 = 1 << 31;
 

@@ -5,16 +5,13 @@
 //! checker (`check`) judges their routes on its own.
 
 use super::cost::sample_intervals;
+use super::lattice3d::RADIUS_SLACK_CELLS;
 use super::params::Setup3d;
 use super::sight::{SIGHT_MARGIN_M, lowest_visible_m};
 use crate::clearance::SegmentObstacles;
 use crate::geom::{self, Point};
 use crate::scenario::Scenario;
 use crate::terrain::Terrain;
-
-/// Slack on a radar's radius, cells: a sample within it of the sphere counts as inside, so that
-/// the checker's rounding never finds inside what this found outside (as `lattice3d` keeps).
-const RADIUS_SLACK_CELLS: f64 = 1e-6;
 
 /// One radar as a level flight sees it.
 #[derive(Debug, Clone, Copy)]
