@@ -45,7 +45,7 @@ impl Flight {
                 let center = Point::new(r.center[0], r.center[1]);
                 Seen {
                     center,
-                    z: setup.terrain.height_at(center.x, center.y) + r.height_m(),
+                    z: setup.antenna_altitude_m(center, r.height_m()),
                     area: self.base.radar_area_radius(r),
                 }
             })

@@ -155,8 +155,13 @@ impl Setup3d {
     ) -> impl Iterator<Item = (&'a RadarSpec, Point, f64)> + 'a {
         scenario.radars.iter().zip(&self.antenna_m).map(|(r, &h)| {
             let center = Point::new(r.center[0], r.center[1]);
-            (r, center, self.terrain.height_at(center.x, center.y) + h)
+            (r, center, self.antenna_altitude_m(center, h))
         })
+    }
+
+    /// The altitude of an antenna `height_m` above the ground at `center`, m AMSL.
+    pub fn antenna_altitude_m(&self, center: Point, height_m: f64) -> f64 {
+        self.terrain.height_at(center.x, center.y) + height_m
     }
 
     /// What names this set-up among the facts a world keeps (`World::cached`): the parameters
