@@ -132,6 +132,15 @@ def test_rrt_star_samples_are_bounded_and_a_hundred_thousand_run():
     assert r.status == "found" and r.threat_violations == 0
 
 
+def _engine_loaded(time_pid: int) -> bool:
+    """Whether the process GNU time `time_pid` runs has mapped antroute's engine module."""
+    try:
+        children = Path(f"/proc/{time_pid}/task/{time_pid}/children").read_text().split()
+        return any("_core" in Path(f"/proc/{c}/maps").read_text() for c in children)
+    except OSError:
+        return False
+
+
 @pytest.mark.skipif(not Path("/usr/bin/time").exists(), reason="needs GNU time for the peak")
 def test_ctrl_c_reaches_the_world_set_up(tmp_path):
     # A set-up of seconds (3000 radars of radius 150 on 4096 x 4096), then astar, which has no
@@ -150,7 +159,13 @@ def test_ctrl_c_reaches_the_world_set_up(tmp_path):
         text=True,
         start_new_session=True,
     )
-    time.sleep(1.5)
+    # SIGINT once the CLI has its engine loaded (past Python's imports, which a loaded machine
+    # may take seconds over) and has had a moment to enter the set-up
+    time.sleep(0.5)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not _engine_loaded(child.pid):
+        time.sleep(0.05)
+    time.sleep(1.0)
     os.killpg(child.pid, signal.SIGINT)
     _, said = child.communicate(timeout=120)
     report = re.search(r"exit (\d+) peak (\d+)", said)
