@@ -10,7 +10,8 @@
 //! The one-thread and 2D figures are also given by CPU time, which on a loaded machine leaves
 //! out the waits for a core. Last, the paper budget on a 64 x 64 x 32-layer scenario.
 //! Run: `cargo run --release -p antroute-core --example colony3d_speed` (`-- warm N [threads]`:
-//! only N warm plans on terrain-ridge, for a profiler; `-- budget`: only the paper budget)
+//! only N warm plans on terrain-ridge, for a profiler; `-- budget`: only the paper budget;
+//! `-- budget-cold N` / `-- budget-warm N`: only N of its cold or warm plans)
 
 mod common;
 
@@ -68,16 +69,7 @@ fn cpu_ms() -> Option<f64> {
 /// colony (50 ants x 200 iterations, `mmas` with its local improvement) on a 64 x 64 generated
 /// terrain scenario (seed 3) with 32 altitude layers of 50 m, cold (a new world) and warm.
 fn paper_budget_64() {
-    let mut s = generate::generate_terrain(64, (4, 8), 3).unwrap();
-    let ground = Setup3d::from_scenario(&s).unwrap().unwrap();
-    let low = ground
-        .terrain
-        .heights()
-        .iter()
-        .fold(f64::INFINITY, |m, &h| m.min(f64::from(h)));
-    // 32 layers: the lowest at the lowest ground plus the clearance (100 m), 50 m apart
-    s.uav.altitude_step_m = Some(50.0);
-    s.uav.ceiling_m = Some(low + 100.0 + 31.0 * 50.0);
+    let s = budget_scenario();
     let world = World::new(s.clone());
     let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
     let layers = Space3d::new(&world, &setup).unwrap().layer_count();
@@ -94,6 +86,63 @@ fn paper_budget_64() {
          ms, warm plan {warm:.1} ms ({warm_cpu:.1} ms of CPU); target 50 ms",
         s.name
     );
+}
+
+/// `colony3d_speed budget-cold N` / `budget-warm N`: only the cold or warm paper-budget plans
+/// of seeds 0 to N - 1 on the 64 x 64 x 32-layer scenario (for a profiler), each the fastest of 3
+/// (the noise of a shared machine only ever adds), with their median and mean.
+fn paper_budget_only(cold: bool, plans: u64) {
+    let s = budget_scenario();
+    let params = json!({});
+    let world = World::new(s.clone());
+    planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
+    // a digest of the routes (waypoints, altitudes, lengths), so that a speed change shows it
+    // left them the same
+    let mut digest = 0xcbf2_9ce4_8422_2325u64;
+    let mut times: Vec<f64> = (0..plans)
+        .map(|seed| {
+            (0..3)
+                .map(|_| {
+                    let fresh = cold.then(|| World::new(s.clone()));
+                    let w = fresh.as_ref().unwrap_or(&world);
+                    let t = Instant::now();
+                    let r = planner::plan(w, "aco", &params, seed, &mut NoObserver).unwrap();
+                    let elapsed = t.elapsed().as_secs_f64() * 1e3;
+                    let text = format!("{:?}{:?}{:?}", r.waypoints, r.altitudes_m, r.length_cells);
+                    for b in text.bytes() {
+                        digest = (digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+                    }
+                    elapsed
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    println!(
+        "{} plans, seeds 0 to {}: median {:.1} ms, mean {:.1} ms, fastest {:.1}, slowest {:.1}; \
+         routes digest {digest:016x}",
+        if cold { "cold" } else { "warm" },
+        plans - 1,
+        times[times.len() / 2],
+        times.iter().sum::<f64>() / times.len() as f64,
+        times[0],
+        times[times.len() - 1]
+    );
+}
+
+/// The 64 x 64 scenario of `paper_budget_64`, with 32 altitude layers of 50 m.
+fn budget_scenario() -> Scenario {
+    let mut s = generate::generate_terrain(64, (4, 8), 3).unwrap();
+    let ground = Setup3d::from_scenario(&s).unwrap().unwrap();
+    let low = ground
+        .terrain
+        .heights()
+        .iter()
+        .fold(f64::INFINITY, |m, &h| m.min(f64::from(h)));
+    // 32 layers: the lowest at the lowest ground plus the clearance (100 m), 50 m apart
+    s.uav.altitude_step_m = Some(50.0);
+    s.uav.ceiling_m = Some(low + 100.0 + 31.0 * 50.0);
+    s
 }
 
 fn main() {
@@ -121,6 +170,13 @@ fn main() {
             ),
             None => println!("{wall:.1} ms per warm plan"),
         }
+        return;
+    }
+    if let Some(mode @ ("budget-cold" | "budget-warm")) = std::env::args().nth(1).as_deref() {
+        let plans = std::env::args()
+            .nth(2)
+            .map_or(10, |n| n.parse().expect("plans"));
+        paper_budget_only(mode == "budget-cold", plans);
         return;
     }
     if std::env::args().nth(1).as_deref() == Some("budget") {

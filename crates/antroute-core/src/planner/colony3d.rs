@@ -209,16 +209,7 @@ impl Colony3d<'_> {
                 return None;
             }
             masks.iter_mut().enumerate().for_each(|(cell, mask)| {
-                for slot in 0..slots {
-                    if let Some(lb) = self.landing_layer(layer, slot)
-                        && self
-                            .space
-                            .allowed_move(cell, layer, slot % self.d, lb)
-                            .is_some()
-                    {
-                        *mask |= 1 << slot;
-                    }
-                }
+                *mask = self.allowed_slots(cell, layer);
             });
         }
         let n = allowed.len() as isize;
@@ -255,6 +246,28 @@ impl Colony3d<'_> {
         })
     }
 
+    /// The node's allowed slots, bit `slot` set where the colony's move along it is one of the
+    /// lattice's (`Space3d::allowed_move`): the landings the clearance and the climb allow, each
+    /// tested for the radars' sight only where a radar is near.
+    fn allowed_slots(&self, cell: usize, layer: usize) -> u128 {
+        let mut mask = 0u128;
+        for k in 0..self.d {
+            let Some((range, near)) = self.space.landings(cell, layer, k) else {
+                continue;
+            };
+            let c = self.climb[k];
+            let lowest = (*range.start()).max(layer.saturating_sub(c));
+            let highest = (*range.end()).min(layer + c);
+            for lb in lowest..=highest {
+                if !near || self.space.allowed_move(cell, layer, k, lb).is_some() {
+                    let dl = lb as isize - layer as isize;
+                    mask |= 1 << ((dl + self.max_climb as isize) as usize * self.d + k);
+                }
+            }
+        }
+        mask
+    }
+
     /// The 3D distance field, kept with the world's set-ups and made once per plan.
     fn flood_kept(&self, give_up: &dyn Fn() -> bool) -> Option<Arc<Flood3d>> {
         self.flood
@@ -270,46 +283,80 @@ impl Waypoints for Colony3d<'_> {
 }
 
 /// The 3D lattice narrowed to the states over a corridor of cells, for the local improvement.
+/// Its states are numbered compactly (the corridor's cells in ascending order, each with the
+/// lattice's (layer, heading) states in their order), so that the search's arrays span the
+/// corridor rather than the whole lattice (a 64 x 64 x 32-layer lattice has 2.1 M states, a
+/// corridor a few per cent of them) while its ties, broken by the smaller state, fall as over
+/// the whole lattice: the numbering keeps the lattice's order.
 pub struct Corridor3d<'a> {
     colony: &'a Colony3d<'a>,
-    inside: Vec<bool>,
+    /// Per map cell, its rank among the corridor's cells, or `u32::MAX` outside it.
+    rank: Vec<u32>,
+    /// The corridor's cells, ascending.
+    cells: Vec<u32>,
+    /// The lattice's states over one cell: layers x headings.
+    per_cell: usize,
 }
 
-impl StateSpace for Corridor3d<'_> {
-    fn state_count(&self) -> usize {
-        self.colony.space.state_count()
+impl Corridor3d<'_> {
+    /// The lattice's state of a corridor state.
+    #[inline]
+    fn full(&self, state: usize) -> usize {
+        self.cells[state / self.per_cell] as usize * self.per_cell + state % self.per_cell
     }
-    fn start_states(&self, out: &mut Vec<(usize, f64)>) {
-        self.colony.space.start_states(out);
-        out.retain(|&(s, _)| self.inside[self.colony.space.cell(s)]);
+
+    /// The corridor state of a lattice state, None outside the corridor.
+    #[inline]
+    fn compact(&self, full: usize) -> Option<usize> {
+        let rank = self.rank[full / self.per_cell];
+        (rank != u32::MAX).then(|| rank as usize * self.per_cell + full % self.per_cell)
     }
-    fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
-        let from = out.len();
-        self.colony.space.successors(state, out);
-        let space = self.colony.space;
+
+    /// `out[from..]`, lattice states, narrowed to the corridor's and renumbered.
+    fn narrow(&self, out: &mut Vec<(usize, f64)>, from: usize) {
         let mut kept = from;
         for i in from..out.len() {
-            if self.inside[space.cell(out[i].0)] {
-                out[kept] = out[i];
+            if let Some(state) = self.compact(out[i].0) {
+                out[kept] = (state, out[i].1);
                 kept += 1;
             }
         }
         out.truncate(kept);
     }
+}
+
+impl StateSpace for Corridor3d<'_> {
+    fn state_count(&self) -> usize {
+        self.cells.len() * self.per_cell
+    }
+    fn start_states(&self, out: &mut Vec<(usize, f64)>) {
+        let from = out.len();
+        let inside = |cell: usize| self.rank[cell] != u32::MAX;
+        self.colony.space.start_states_where(inside, out);
+        self.narrow(out, from);
+    }
+    fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
+        let from = out.len();
+        let inside = |cell: usize| self.rank[cell] != u32::MAX;
+        self.colony
+            .space
+            .successors_where(self.full(state), inside, out);
+        self.narrow(out, from);
+    }
     fn lower_bound(&self, state: usize) -> f64 {
-        self.colony.space.lower_bound(state)
+        self.colony.space.lower_bound(self.full(state))
     }
     fn start_lower_bound(&self) -> f64 {
         self.colony.space.start_lower_bound()
     }
     fn is_goal(&self, state: usize) -> bool {
-        self.colony.space.is_goal(state)
+        self.colony.space.is_goal(self.full(state))
     }
     fn start_waypoint(&self) -> Point {
         self.colony.space.start_waypoint()
     }
     fn waypoint(&self, state: usize) -> Point {
-        StateSpace::waypoint(self.colony.space, state)
+        StateSpace::waypoint(self.colony.space, self.full(state))
     }
 }
 
@@ -339,9 +386,21 @@ impl Refinable for Colony3d<'_> {
             inside[c] = true;
         }
         let (start, target) = self.space.end_cells();
-        (inside[start] && inside[target]).then_some(Corridor3d {
+        if !(inside[start] && inside[target]) {
+            return None;
+        }
+        let mut rank = vec![u32::MAX; self.cells];
+        let mut kept = Vec::new();
+        for (c, _) in inside.iter().enumerate().filter(|(_, i)| **i) {
+            rank[c] = kept.len() as u32;
+            kept.push(c as u32);
+        }
+        let per_cell = self.space.state_count() / self.cells;
+        Some(Corridor3d {
             colony: self,
-            inside,
+            rank,
+            cells: kept,
+            per_cell,
         })
     }
 
@@ -349,11 +408,10 @@ impl Refinable for Colony3d<'_> {
         let c = narrow.colony;
         let (start, _) = c.space.end_cells();
         let nodes: Vec<usize> = std::iter::once(c.space.start_layer * c.cells + start)
-            .chain(
-                states
-                    .iter()
-                    .map(|&s| c.space.layer(s) * c.cells + c.space.cell(s)),
-            )
+            .chain(states.iter().map(|&s| {
+                let s = narrow.full(s);
+                c.space.layer(s) * c.cells + c.space.cell(s)
+            }))
             .collect();
         let length = c.route_length(&nodes);
         (nodes, length)
@@ -433,14 +491,22 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 self.to_target(cell, layer)
             }
         };
+        // the height factor mu^delta by how many layers above the lowest allowed a move lands
+        let height_factor: Vec<f64> = (0..self.space.layer_count())
+            .map(|above| {
+                let above_km = above as f64 * step / 1000.0;
+                let mu = 1.0 / (1.0 + above_km);
+                mu.powf(self.delta)
+            })
+            .collect();
         let fill = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = self.cell_layer(node);
             let g_i = to_target(cell, la);
-            let allowed = field.allowed[node];
-            for (slot, w) in out.iter_mut().enumerate() {
-                if allowed & (1 << slot) == 0 {
-                    continue;
-                }
+            let mut allowed = field.allowed[node];
+            while allowed != 0 {
+                let slot = allowed.trailing_zeros() as usize;
+                allowed &= allowed - 1;
+                let w = &mut out[slot];
                 let Some(lb) = self.landing_layer(la, slot) else {
                     continue;
                 };
@@ -461,10 +527,8 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 };
                 // section 3 (2): lambda = 1 / (1 + T / P_r), T the masked threat on the move
                 let lambda = 1.0 / (1.0 + threat / p_r);
-                let above_km = lb.saturating_sub(floors[next]) as f64 * step / 1000.0;
-                let mu = 1.0 / (1.0 + above_km);
-                let weight =
-                    f64::from(powers.weight(eta, powers.lambda_term(lambda))) * mu.powf(self.delta);
+                let weight = f64::from(powers.weight(eta, powers.lambda_term(lambda)))
+                    * height_factor[lb.saturating_sub(floors[next])];
                 *w = static_weight(weight);
             }
         };

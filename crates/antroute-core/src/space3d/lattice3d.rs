@@ -315,15 +315,25 @@ impl<'a> Space3d<'a> {
         false
     }
 
-    /// Pushes the moves along `k` from (cell, layer `la`).
+    /// Pushes the moves along `k` from (cell, layer `la`) if `keep` takes the cell they land on.
     #[inline]
-    fn moves(&self, cell: usize, la: usize, k: usize, out: &mut Vec<(usize, f64)>) {
+    fn moves(
+        &self,
+        cell: usize,
+        la: usize,
+        k: usize,
+        keep: impl Fn(usize) -> bool,
+        out: &mut Vec<(usize, f64)>,
+    ) {
         let lo = self.ground.low[(cell * self.d + k) * self.nl + la];
         if lo == NONE {
             return;
         }
         let hi = (la + self.climb[k]).min(self.nl - 1);
         let next = self.lattice.step(cell, k as u8);
+        if !keep(next) {
+            return;
+        }
         let m = cell * self.d + k;
         let near = &self.tables.near
             [self.tables.near_start[m] as usize..self.tables.near_start[m + 1] as usize];
@@ -380,6 +390,27 @@ impl<'a> Space3d<'a> {
             return None;
         }
         Some((self.lattice.step(cell, k as u8), exposure))
+    }
+
+    /// The layers a move from (cell, layer `la`) along heading `k` may land on as far as the
+    /// map, the zones, the clearance and the climb go (`allowed_move`'s first test), and whether
+    /// a radar is near enough to its samples that each landing must also pass the radars' sight
+    /// (`allowed_move` itself); None where no layer is. For the colony's set-up, which so tests
+    /// the radars only where one is near.
+    pub fn landings(
+        &self,
+        cell: usize,
+        la: usize,
+        k: usize,
+    ) -> Option<(std::ops::RangeInclusive<usize>, bool)> {
+        let m = cell * self.d + k;
+        let lo = self.ground.low[m * self.nl + la];
+        let hi = (la + self.climb[k]).min(self.nl - 1);
+        if lo == NONE || (lo as usize) > hi {
+            return None;
+        }
+        let near = self.tables.near_start[m] != self.tables.near_start[m + 1];
+        Some((lo as usize..=hi, near))
     }
 
     /// The ground under a point, m (bilinear).
@@ -451,23 +482,42 @@ impl<'a> Space3d<'a> {
     }
 }
 
+impl Space3d<'_> {
+    /// `start_states` of the moves that land on a cell `keep` takes (a corridor's), the others
+    /// never tested.
+    pub fn start_states_where(&self, keep: impl Fn(usize) -> bool, out: &mut Vec<(usize, f64)>) {
+        for &k in &self.lattice.start_dirs {
+            self.moves(self.start, self.start_layer, k as usize, &keep, out);
+        }
+    }
+
+    /// `successors` that land on a cell `keep` takes.
+    #[inline]
+    pub fn successors_where(
+        &self,
+        state: usize,
+        keep: impl Fn(usize) -> bool,
+        out: &mut Vec<(usize, f64)>,
+    ) {
+        let (cell, la, k_in) = self.decode(state);
+        for &k in &self.lattice.turns[k_in] {
+            self.moves(cell, la, k as usize, &keep, out);
+        }
+    }
+}
+
 impl StateSpace for Space3d<'_> {
     fn state_count(&self) -> usize {
         self.lattice.cell_count() * self.d * self.nl
     }
 
     fn start_states(&self, out: &mut Vec<(usize, f64)>) {
-        for &k in &self.lattice.start_dirs {
-            self.moves(self.start, self.start_layer, k as usize, out);
-        }
+        self.start_states_where(|_| true, out);
     }
 
     #[inline]
     fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
-        let (cell, la, k_in) = self.decode(state);
-        for &k in &self.lattice.turns[k_in] {
-            self.moves(cell, la, k as usize, out);
-        }
+        self.successors_where(state, |_| true, out);
     }
 
     #[inline]

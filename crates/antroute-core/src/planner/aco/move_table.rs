@@ -34,57 +34,49 @@ impl MoveTable {
         let permutation = place
             .iter()
             .all(|&p| (p as usize) < slots && !std::mem::replace(&mut taken[p as usize], true));
+        let masks = super::open_step::uses_masks(D);
+        let permute = place.iter().enumerate().any(|(k, &p)| p as usize != k);
+        let mut weights = weights;
+        let mut open = Vec::new();
         let verdict = if weights.len() != nodes * slots {
             Err("the move weights are not one per (node, slot)")
         } else if !permutation {
             Err("the slots' places in a row are not a permutation of the slots")
         } else {
+            // one pass over the rows: each checked, its open mask taken (in slot order) and its
+            // weights moved to their places
+            if masks {
+                open.reserve_exact(nodes);
+            }
+            let mut row = vec![0f32; slots];
             let mut verdict = Ok(());
-            'nodes: for (node, moves) in weights.chunks_exact(slots).enumerate() {
-                for (&w, &offset) in moves.iter().zip(&offsets) {
+            for (node, moves) in weights.chunks_exact_mut(slots).enumerate() {
+                let mut mask = 0u128;
+                for (k, (&w, &offset)) in moves.iter().zip(&offsets).enumerate() {
                     if w == 0.0 {
                         continue;
                     }
-                    if !(f32::MIN_POSITIVE..=1.0).contains(&w) {
+                    if verdict.is_ok() && !(f32::MIN_POSITIVE..=1.0).contains(&w) {
                         verdict = Err("a move weight is neither 0 nor in [f32::MIN_POSITIVE, 1]");
-                        break 'nodes;
                     }
-                    if !(0..nodes as isize).contains(&(node as isize + offset)) {
+                    if verdict.is_ok() && !(0..nodes as isize).contains(&(node as isize + offset)) {
                         verdict = Err("a move of non-zero weight leaves the nodes");
-                        break 'nodes;
+                    }
+                    if masks {
+                        mask |= 1 << k;
+                    }
+                }
+                if masks {
+                    open.push(mask);
+                }
+                if permute {
+                    row.copy_from_slice(moves);
+                    for (&p, &w) in place.iter().zip(&row) {
+                        moves[p as usize] = w;
                     }
                 }
             }
             verdict
-        };
-        let open = if super::open_step::uses_masks(D) && weights.len() == nodes * slots {
-            weights
-                .chunks_exact(slots)
-                .map(|moves| {
-                    moves
-                        .iter()
-                        .enumerate()
-                        .filter(|&(_, &w)| w != 0.0)
-                        .fold(0u128, |mask, (k, _)| mask | 1 << k)
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let weights = if verdict.is_ok() && place.iter().enumerate().any(|(k, &p)| p as usize != k)
-        {
-            let mut rows = vec![0f32; weights.len()];
-            for (row, moves) in rows
-                .chunks_exact_mut(slots)
-                .zip(weights.chunks_exact(slots))
-            {
-                for (&p, &w) in place.iter().zip(moves) {
-                    row[p as usize] = w;
-                }
-            }
-            rows
-        } else {
-            weights
         };
         MoveTable {
             weights,
