@@ -294,57 +294,70 @@ pub struct Corridor3d<'a> {
     rank: Vec<u32>,
     /// The corridor's cells, ascending.
     cells: Vec<u32>,
-    /// The lattice's states over one cell: layers x headings.
-    per_cell: usize,
+    /// The lattice's layers and headings.
+    nl: usize,
+    d: usize,
+    /// Per (rank, layer): the lattice's lower bound there (`Space3d::bound`), found once.
+    bounds: Vec<f64>,
 }
 
 impl Corridor3d<'_> {
+    /// The (cell, layer, heading) of a corridor state.
+    #[inline]
+    fn decode(&self, state: usize) -> (usize, usize, usize) {
+        // states fit u32 (the lattice's do: `Space3d`'s limits), whose division is the faster
+        let (s, d, nl) = (state as u32, self.d as u32, self.nl as u32);
+        let (rest, k) = (s / d, s % d);
+        let (rank, layer) = (rest / nl, rest % nl);
+        (
+            self.cells[rank as usize] as usize,
+            layer as usize,
+            k as usize,
+        )
+    }
+
+    /// The corridor state at (cell, layer, heading); the cell is the corridor's.
+    #[inline]
+    fn encode(&self, cell: usize, layer: usize, k: usize) -> usize {
+        (self.rank[cell] as usize * self.nl + layer) * self.d + k
+    }
+
+    /// Whether a map cell is the corridor's.
+    #[inline]
+    fn inside(&self, cell: usize) -> bool {
+        self.rank[cell] != u32::MAX
+    }
+
     /// The lattice's state of a corridor state.
-    #[inline]
     fn full(&self, state: usize) -> usize {
-        self.cells[state / self.per_cell] as usize * self.per_cell + state % self.per_cell
-    }
-
-    /// The corridor state of a lattice state, None outside the corridor.
-    #[inline]
-    fn compact(&self, full: usize) -> Option<usize> {
-        let rank = self.rank[full / self.per_cell];
-        (rank != u32::MAX).then(|| rank as usize * self.per_cell + full % self.per_cell)
-    }
-
-    /// `out[from..]`, lattice states, narrowed to the corridor's and renumbered.
-    fn narrow(&self, out: &mut Vec<(usize, f64)>, from: usize) {
-        let mut kept = from;
-        for i in from..out.len() {
-            if let Some(state) = self.compact(out[i].0) {
-                out[kept] = (state, out[i].1);
-                kept += 1;
-            }
-        }
-        out.truncate(kept);
+        let (cell, layer, k) = self.decode(state);
+        (cell * self.nl + layer) * self.d + k
     }
 }
 
 impl StateSpace for Corridor3d<'_> {
     fn state_count(&self) -> usize {
-        self.cells.len() * self.per_cell
+        self.cells.len() * self.nl * self.d
     }
     fn start_states(&self, out: &mut Vec<(usize, f64)>) {
-        let from = out.len();
-        let inside = |cell: usize| self.rank[cell] != u32::MAX;
-        self.colony.space.start_states_where(inside, out);
-        self.narrow(out, from);
+        let space = self.colony.space;
+        space.start_moves(
+            |c| self.inside(c),
+            |c, l, k, cost| out.push((self.encode(c, l, k), cost)),
+        );
     }
+    #[inline]
     fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
-        let from = out.len();
-        let inside = |cell: usize| self.rank[cell] != u32::MAX;
-        self.colony
-            .space
-            .successors_where(self.full(state), inside, out);
-        self.narrow(out, from);
+        let space = self.colony.space;
+        space.moves_from(
+            self.decode(state),
+            |c| self.inside(c),
+            |c, l, k, cost| out.push((self.encode(c, l, k), cost)),
+        );
     }
+    #[inline]
     fn lower_bound(&self, state: usize) -> f64 {
-        self.colony.space.lower_bound(self.full(state))
+        self.bounds[(state as u32 / self.d as u32) as usize]
     }
     fn start_lower_bound(&self) -> f64 {
         self.colony.space.start_lower_bound()
@@ -395,12 +408,18 @@ impl Refinable for Colony3d<'_> {
             rank[c] = kept.len() as u32;
             kept.push(c as u32);
         }
-        let per_cell = self.space.state_count() / self.cells;
+        let nl = self.space.layer_count();
+        let bounds = kept
+            .iter()
+            .flat_map(|&c| (0..nl).map(move |l| self.space.bound(c as usize, l)))
+            .collect();
         Some(Corridor3d {
             colony: self,
             rank,
             cells: kept,
-            per_cell,
+            nl,
+            d: self.d,
+            bounds,
         })
     }
 

@@ -315,7 +315,8 @@ impl<'a> Space3d<'a> {
         false
     }
 
-    /// Pushes the moves along `k` from (cell, layer `la`) if `keep` takes the cell they land on.
+    /// Gives `emit` (the cell landed on, its layer, the cost) each move along `k` from (cell,
+    /// layer `la`) if `keep` takes the cell they land on.
     #[inline]
     fn moves(
         &self,
@@ -323,7 +324,7 @@ impl<'a> Space3d<'a> {
         la: usize,
         k: usize,
         keep: impl Fn(usize) -> bool,
-        out: &mut Vec<(usize, f64)>,
+        mut emit: impl FnMut(usize, usize, f64),
     ) {
         let lo = self.ground.low[(cell * self.d + k) * self.nl + la];
         if lo == NONE {
@@ -362,7 +363,7 @@ impl<'a> Space3d<'a> {
                     &self.weights,
                 )
             };
-            out.push((self.encode(next, lb, k), cost));
+            emit(next, lb, cost);
         }
     }
 
@@ -466,7 +467,7 @@ impl<'a> Space3d<'a> {
     /// A lower bound on the cost from (cell, layer) to the goal: the 3D straight line, each km
     /// of it at the least cost a km can have (the clearance's height at the altitude weight).
     #[inline]
-    fn bound(&self, cell: usize, layer: usize) -> f64 {
+    pub fn bound(&self, cell: usize, layer: usize) -> f64 {
         let dz = (self.layers.z(layer) - self.layers.z(self.target_layer)) / 1000.0;
         (self.to_target2[cell] + dz * dz).sqrt() * self.per_km_floor
     }
@@ -483,25 +484,34 @@ impl<'a> Space3d<'a> {
 }
 
 impl Space3d<'_> {
-    /// `start_states` of the moves that land on a cell `keep` takes (a corridor's), the others
-    /// never tested.
-    pub fn start_states_where(&self, keep: impl Fn(usize) -> bool, out: &mut Vec<(usize, f64)>) {
+    /// The moves of `start_states` that land on a cell `keep` takes (a corridor's; the others are
+    /// never tested), each given to `emit` as (the cell landed on, its layer, the heading, the
+    /// cost).
+    pub fn start_moves(
+        &self,
+        keep: impl Fn(usize) -> bool,
+        mut emit: impl FnMut(usize, usize, usize, f64),
+    ) {
         for &k in &self.lattice.start_dirs {
-            self.moves(self.start, self.start_layer, k as usize, &keep, out);
+            let k = k as usize;
+            self.moves(self.start, self.start_layer, k, &keep, |c, l, cost| {
+                emit(c, l, k, cost)
+            });
         }
     }
 
-    /// `successors` that land on a cell `keep` takes.
+    /// The moves of `successors` from the state at (cell, layer `la`, entered along `k_in`) that
+    /// land on a cell `keep` takes, given to `emit` as `start_moves` gives them.
     #[inline]
-    pub fn successors_where(
+    pub fn moves_from(
         &self,
-        state: usize,
+        (cell, la, k_in): (usize, usize, usize),
         keep: impl Fn(usize) -> bool,
-        out: &mut Vec<(usize, f64)>,
+        mut emit: impl FnMut(usize, usize, usize, f64),
     ) {
-        let (cell, la, k_in) = self.decode(state);
         for &k in &self.lattice.turns[k_in] {
-            self.moves(cell, la, k as usize, &keep, out);
+            let k = k as usize;
+            self.moves(cell, la, k, &keep, |c, l, cost| emit(c, l, k, cost));
         }
     }
 }
@@ -512,12 +522,19 @@ impl StateSpace for Space3d<'_> {
     }
 
     fn start_states(&self, out: &mut Vec<(usize, f64)>) {
-        self.start_states_where(|_| true, out);
+        self.start_moves(
+            |_| true,
+            |c, l, k, cost| out.push((self.encode(c, l, k), cost)),
+        );
     }
 
     #[inline]
     fn successors(&self, state: usize, out: &mut Vec<(usize, f64)>) {
-        self.successors_where(state, |_| true, out);
+        self.moves_from(
+            self.decode(state),
+            |_| true,
+            |c, l, k, cost| out.push((self.encode(c, l, k), cost)),
+        );
     }
 
     #[inline]
