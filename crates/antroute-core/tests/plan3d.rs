@@ -322,3 +322,42 @@ fn the_3d_colony_gives_the_same_routes_and_trail_for_a_seed_as_before_its_speed_
     }
     assert_eq!(format!("{digest:016x}"), "e9779575a702d4f1");
 }
+
+#[test]
+fn the_3d_colony_with_its_local_improvement_gives_the_same_result_on_any_number_of_threads() {
+    // restarts give the improvement several routes (the colony's and each epoch's best), which a
+    // team of threads shares out: the chosen route must not depend on who improved which
+    let world = World::new(preset("terrain-ridge"));
+    let mut restarted = 0;
+    for seed in 0..3 {
+        let run = |threads: usize| {
+            let params =
+                json!({"ants": 8, "iterations": 30, "restart_after": 4, "threads": threads});
+            planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap()
+        };
+        let one = run(1);
+        assert!(one.feasible, "seed {seed}");
+        restarted += usize::from(one.restarts.unwrap() > 0);
+        for threads in [2, 3] {
+            let other = run(threads);
+            assert_eq!(other.threads, threads);
+            assert_eq!(
+                one.waypoints, other.waypoints,
+                "seed {seed}, {threads} threads"
+            );
+            assert_eq!(
+                one.altitudes_m, other.altitudes_m,
+                "seed {seed}, {threads} threads"
+            );
+            assert_eq!(
+                one.length_km.map(f64::to_bits),
+                other.length_km.map(f64::to_bits),
+                "seed {seed}, {threads} threads"
+            );
+        }
+    }
+    assert!(
+        restarted > 0,
+        "no run restarted: the test would not share out routes"
+    );
+}

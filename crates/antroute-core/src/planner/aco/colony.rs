@@ -4,7 +4,7 @@ use super::PARALLEL_MIN_CELLS;
 use super::hops::Hops;
 use super::move_table::MoveTable;
 use super::params::{AcoParams, AntWalk, PheromoneOn, Variant};
-use super::refine::refine;
+use super::refine::refine_each;
 use super::space::ColonySpace;
 use super::trail::Trail;
 use super::walk::{Dispenser, LANES, StartWheel, Tour, Walk, Walker};
@@ -301,11 +301,11 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
         {
             // improve the colony's route and the best route of every restart epoch; keep the
             // shortest result (the colony's own on a tie). A route refined before would give the
-            // same result again, which only a shorter one replaces: it is skipped.
+            // same result again, which only a shorter one replaces: it is skipped. Each route's
+            // improvement is a function of the route alone, so the team shares them out
+            // (`refine_each`) and the choice below is the same on any number of threads.
             let mut refined: Vec<&[u32]> = colony_route.as_deref().into_iter().collect();
-            let mut settled = Vec::new();
-            refine(space, r, &mut settled);
-            let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
+            let mut routes = vec![r.clone()];
             for tour in self.archive.iter().chain(&self.epoch_best) {
                 if refined.contains(&&tour.cells[..]) {
                     continue;
@@ -314,8 +314,12 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
                 let Some((simple, _)) = self.simple_route(tour) else {
                     continue;
                 };
-                let mut candidate = to_cells(&simple);
-                refine(space, &mut candidate, &mut settled);
+                routes.push(to_cells(&simple));
+            }
+            let mut improved = refine_each(space, routes, self.team.as_deref()).into_iter();
+            *r = improved.next().expect("the colony's own route");
+            let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
+            for candidate in improved {
                 let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
                 if l < best_len - 1e-9 {
                     (*r, best_len) = (candidate, l);

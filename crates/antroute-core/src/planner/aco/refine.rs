@@ -1,7 +1,58 @@
 //! Local improvement of the colony's route: the exact search in a corridor around it, repeated,
 //! over any state space that can be narrowed to a corridor (`space::Refinable`).
 
+use crate::planner::team::Team;
 use crate::space::Refinable;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// `refine` of each of `routes`, in order: on this thread, or shared out among `team`'s threads
+/// (each takes the next route not yet taken). A route's improvement is a function of the route
+/// alone (`settled` only saves rounds that would find again what they found before), so the
+/// results are the same on any number of threads.
+pub(super) fn refine_each<S: Refinable + Sync>(
+    space: &S,
+    mut routes: Vec<Vec<usize>>,
+    team: Option<&Team>,
+) -> Vec<Vec<usize>> {
+    let Some(team) = team.filter(|_| routes.len() > 1) else {
+        let mut settled = Vec::new();
+        for route in &mut routes {
+            refine(space, route, &mut settled);
+        }
+        return routes;
+    };
+    struct Shared<'a, S> {
+        space: &'a S,
+        routes: &'a [Vec<usize>],
+        next: AtomicUsize,
+    }
+    /// A thread's improved routes, by index, and the rounds it settled.
+    #[derive(Default)]
+    struct Own {
+        improved: Vec<(usize, Vec<usize>)>,
+        settled: Vec<(Vec<usize>, u64)>,
+    }
+    let shared = Shared {
+        space,
+        routes: &routes,
+        next: AtomicUsize::new(0),
+    };
+    let mut own: Vec<Own> = (0..=team.helpers()).map(|_| Own::default()).collect();
+    team.run(&shared, &mut own, |shared, own, _| {
+        loop {
+            let i = shared.next.fetch_add(1, Ordering::Relaxed);
+            let Some(route) = shared.routes.get(i) else {
+                break;
+            };
+            let mut route = route.clone();
+            refine(shared.space, &mut route, &mut own.settled);
+            own.improved.push((i, route));
+        }
+    });
+    let mut improved: Vec<(usize, Vec<usize>)> = own.into_iter().flat_map(|o| o.improved).collect();
+    improved.sort_unstable_by_key(|&(i, _)| i);
+    improved.into_iter().map(|(_, r)| r).collect()
+}
 
 /// Local improvement: the shortest constrained lattice route inside a corridor of 2 cells
 /// around the route, repeated while it shortens. The route itself lies in its corridor, so the
