@@ -48,7 +48,8 @@ pub struct Colony3d<'a> {
     max_climb: usize,
     /// Per heading: the most layers a colony move along it changes.
     climb: Vec<usize>,
-    /// Per slot: its node offset and length (cells, 3D).
+    /// Per slot: its (heading, layer change), its node offset and length (cells, 3D).
+    moves: Vec<(usize, isize)>,
     offsets: Vec<isize>,
     lengths: Vec<f64>,
     next: Vec<Vec<u8>>,
@@ -102,6 +103,9 @@ impl<'a> Colony3d<'a> {
             .map(|s| slots_of(&lattice.turns[s % d]))
             .collect();
         let start_slots = slots_of(&lattice.start_dirs);
+        let moves = (0..d * width)
+            .map(|s| (s % d, (s / d) as isize - max_climb as isize))
+            .collect();
         Colony3d {
             space,
             world,
@@ -111,6 +115,7 @@ impl<'a> Colony3d<'a> {
             width,
             max_climb,
             climb,
+            moves,
             offsets,
             lengths,
             next,
@@ -181,10 +186,7 @@ impl Colony3d<'_> {
     /// The (heading, layer change) of a slot.
     #[inline]
     fn slot_move(&self, slot: usize) -> (usize, isize) {
-        (
-            slot % self.d,
-            (slot / self.d) as isize - self.max_climb as isize,
-        )
+        self.moves[slot]
     }
 
     /// The layer a move along `slot` from layer `la` lands on, if the colony has that move there.
@@ -493,12 +495,17 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         let p_r = self.world.scenario().threat.detection_at_radius;
         let slots = self.slot_count();
         let floors = self.floors();
-        let d_max = (0..self.node_count())
-            .map(|n| {
-                let (c, l) = self.cell_layer(n);
-                self.to_target(c, l)
-            })
-            .fold(0.0, f64::max);
+        // the farthest node's straight distance, for the original heuristic only
+        let d_max = if params.heuristic == Heuristic::Original {
+            (0..self.node_count())
+                .map(|n| {
+                    let (c, l) = self.cell_layer(n);
+                    self.to_target(c, l)
+                })
+                .fold(0.0, f64::max)
+        } else {
+            f64::NAN
+        };
         let step = self.space.layers.step;
         // the obstacle-aware heuristics read the 3D distance field, the others the straight line
         let field = self.flood_kept(&|| budget.spent().is_some())?;
@@ -518,6 +525,8 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 mu.powf(self.delta)
             })
             .collect();
+        // lambda's term of a move no radar sees: lambda = 1 / (1 + 0) = 1
+        let unseen = powers.lambda_term(1.0);
         let fill = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = self.cell_layer(node);
             let g_i = to_target(cell, la);
@@ -529,7 +538,7 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 let Some(lb) = self.landing_layer(la, slot) else {
                     continue;
                 };
-                let k = slot % self.d;
+                let k = self.moves[slot].0;
                 let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
                     continue;
                 };
@@ -545,8 +554,12 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                     Heuristic::Progress => ((1.0 + (g_i - g_j) / d_ij).clamp(0.0, 2.0)) / 2.0,
                 };
                 // section 3 (2): lambda = 1 / (1 + T / P_r), T the masked threat on the move
-                let lambda = 1.0 / (1.0 + threat / p_r);
-                let weight = f64::from(powers.weight(eta, powers.lambda_term(lambda)))
+                let lambda_term = if threat == 0.0 {
+                    unseen
+                } else {
+                    powers.lambda_term(1.0 / (1.0 + threat / p_r))
+                };
+                let weight = f64::from(powers.weight(eta, lambda_term))
                     * height_factor[lb.saturating_sub(floors[next])];
                 *w = static_weight(weight);
             }
