@@ -11,7 +11,7 @@
 //! out the waits for a core. Last, the paper budget on a 64 x 64 x 32-layer scenario.
 //! Run: `cargo run --release -p antroute-core --example colony3d_speed` (`-- warm N [threads]`:
 //! only N warm plans on terrain-ridge, for a profiler; `-- budget`: only the paper budget;
-//! `-- budget-cold N` / `-- budget-warm N`: only N of its cold or warm plans)
+//! `-- budget-cold N [threads]` / `-- budget-warm N [threads]`: only N of its cold or warm plans)
 
 mod common;
 
@@ -88,26 +88,32 @@ fn paper_budget_64() {
     );
 }
 
-/// `colony3d_speed budget-cold N` / `budget-warm N`: only the cold or warm paper-budget plans
-/// of seeds 0 to N - 1 on the 64 x 64 x 32-layer scenario (for a profiler), each the fastest of 3
-/// (the noise of a shared machine only ever adds), with their median and mean.
-fn paper_budget_only(cold: bool, plans: u64) {
+/// `colony3d_speed budget-cold N [threads]` / `budget-warm N [threads]`: only the cold or warm
+/// paper-budget plans of seeds 0 to N - 1 on the 64 x 64 x 32-layer scenario (for a profiler),
+/// each the fastest of 3 (the noise of a shared machine only ever adds), with their median and
+/// mean, on `threads` threads (default 0: the engine's choice), and the median CPU time of the
+/// plans' threads still alive after it (on one thread, the plan's own: 4 ms ticks here).
+fn paper_budget_only(cold: bool, plans: u64, threads: u64) {
     let s = budget_scenario();
-    let params = json!({});
+    let params = json!({ "threads": threads });
     let world = World::new(s.clone());
     planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
     // a digest of the routes (waypoints, altitudes, lengths), so that a speed change shows it
     // left them the same
     let mut digest = 0xcbf2_9ce4_8422_2325u64;
+    let mut cpu = Vec::new();
     let mut times: Vec<f64> = (0..plans)
         .map(|seed| {
             (0..3)
                 .map(|_| {
                     let fresh = cold.then(|| World::new(s.clone()));
                     let w = fresh.as_ref().unwrap_or(&world);
-                    let t = Instant::now();
+                    let (t, c) = (Instant::now(), cpu_ms());
                     let r = planner::plan(w, "aco", &params, seed, &mut NoObserver).unwrap();
                     let elapsed = t.elapsed().as_secs_f64() * 1e3;
+                    if let Some(used) = c.zip(cpu_ms()).map(|(a, b)| b - a) {
+                        cpu.push(used);
+                    }
                     let text = format!("{:?}{:?}{:?}", r.waypoints, r.altitudes_m, r.length_cells);
                     for b in text.bytes() {
                         digest = (digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
@@ -118,15 +124,18 @@ fn paper_budget_only(cold: bool, plans: u64) {
         })
         .collect();
     times.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
     println!(
         "{} plans, seeds 0 to {}: median {:.1} ms, mean {:.1} ms, fastest {:.1}, slowest {:.1}; \
-         routes digest {digest:016x}",
+         CPU of this thread (on one thread: the plan's) median {:.1} ms; routes digest \
+         {digest:016x}",
         if cold { "cold" } else { "warm" },
         plans - 1,
         times[times.len() / 2],
         times.iter().sum::<f64>() / times.len() as f64,
         times[0],
-        times[times.len() - 1]
+        times[times.len() - 1],
+        cpu.get(cpu.len() / 2).copied().unwrap_or(f64::NAN)
     );
 }
 
@@ -176,7 +185,10 @@ fn main() {
         let plans = std::env::args()
             .nth(2)
             .map_or(10, |n| n.parse().expect("plans"));
-        paper_budget_only(mode == "budget-cold", plans);
+        let threads = std::env::args()
+            .nth(3)
+            .map_or(0, |n| n.parse().expect("threads"));
+        paper_budget_only(mode == "budget-cold", plans, threads);
         return;
     }
     if std::env::args().nth(1).as_deref() == Some("budget") {
