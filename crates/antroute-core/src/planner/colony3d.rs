@@ -200,9 +200,10 @@ impl Colony3d<'_> {
 
     /// The 3D distance field: every node's allowed slots (`Space3d::allowed_move`), then a
     /// backward Dijkstra from the target node over them. None when `give_up` says so (asked once
-    /// per layer of nodes and every 4096 settled nodes). On one thread: the other side of the
-    /// set-up waits for it (`flood_kept`), so it must not take part in rayon's work-stealing.
-    fn flood(&self, give_up: &dyn Fn() -> bool) -> Option<Flood3d> {
+    /// per layer of nodes and every 4096 settled nodes). `parallel`: each layer's masks on the
+    /// current rayon pool's threads (the move weights' set-up, which nothing beside it waits
+    /// for: `proof_beside_weights`); the masks are the same either way.
+    fn flood(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Flood3d> {
         let slots = self.slot_count();
         let mut allowed = vec![0u128; self.node_count()];
         // one layer of nodes per parallel pass, asking `give_up` between them
@@ -210,9 +211,12 @@ impl Colony3d<'_> {
             if give_up() {
                 return None;
             }
-            masks.iter_mut().enumerate().for_each(|(cell, mask)| {
-                *mask = self.allowed_slots(cell, layer);
-            });
+            let fill = |(cell, mask): (usize, &mut u128)| *mask = self.allowed_slots(cell, layer);
+            if parallel {
+                masks.par_iter_mut().enumerate().for_each(fill);
+            } else {
+                masks.iter_mut().enumerate().for_each(fill);
+            }
         }
         let n = allowed.len() as isize;
         let mut distances = vec![f64::INFINITY; allowed.len()];
@@ -271,9 +275,9 @@ impl Colony3d<'_> {
     }
 
     /// The 3D distance field, kept with the world's set-ups and made once per plan.
-    fn flood_kept(&self, give_up: &dyn Fn() -> bool) -> Option<Arc<Flood3d>> {
+    fn flood_kept(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Arc<Flood3d>> {
         self.flood
-            .get_or_init(|| self.cached("3D distance field", || self.flood(give_up)))
+            .get_or_init(|| self.cached("3D distance field", || self.flood(give_up, parallel)))
             .clone()
     }
 }
@@ -508,7 +512,7 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         };
         let step = self.space.layers.step;
         // the obstacle-aware heuristics read the 3D distance field, the others the straight line
-        let field = self.flood_kept(&|| budget.spent().is_some())?;
+        let field = self.flood_kept(&|| budget.spent().is_some(), parallel)?;
         let obstacle_aware = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress);
         let to_target = |cell: usize, layer: usize| {
             if obstacle_aware {
@@ -578,6 +582,12 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
     /// is a proof that no route exists.
     fn reachable(&self, _params: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool> {
         self.reachable_with_turns(give_up)
+    }
+
+    /// The proof reads the distance field that the weights make first: beside them it would only
+    /// wait, holding a thread of the pool that the field's masks can use.
+    fn proof_beside_weights(&self) -> bool {
+        false
     }
 
     fn cached<T: Any + Send + Sync + Footprint>(

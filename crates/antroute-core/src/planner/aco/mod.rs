@@ -298,20 +298,21 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
                     .ok()
             })
             .flatten();
-        match pool {
-            Some(p) => {
-                p.install(|| {
-                    rayon::join(
-                        || space.move_weights(&params, true, &budget),
-                        || space.reachable(&params, &give_up),
-                    )
-                })
-                .0
+        let weigh = || {
+            space
+                .move_weights(&params, pool.is_some(), &budget)
+                .map(|weights| MoveTable::checked(space, weights, pool.is_some()))
+        };
+        match &pool {
+            Some(p) if space.proof_beside_weights() => {
+                p.install(|| rayon::join(weigh, || space.reachable(&params, &give_up)))
+                    .0
             }
+            // the proof after the weights (below), which have the pool to themselves
+            Some(p) => p.install(weigh),
             // a small map: the weights on this thread, the proof after them (below)
-            None => space.move_weights(&params, false, &budget),
+            None => weigh(),
         }
-        .map(|weights| MoveTable::checked(space, weights))
     };
     let weights = space.cached(&key, || {
         // on a large map the set-up runs beside this thread, which keeps asking the observer

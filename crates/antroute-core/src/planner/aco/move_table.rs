@@ -4,6 +4,10 @@
 use super::space::ColonySpace;
 use crate::error::{Error, Result};
 use crate::world::Footprint;
+use rayon::prelude::*;
+
+/// A table's verdict: Ok, or what is wrong with it.
+type Verdict = std::result::Result<(), &'static str>;
 
 /// A space's move weights (`ColonySpace::move_weights`) with the verdict of the check the walk's
 /// unchecked reads rely on, made once per table (the colony keeps its tables between plans):
@@ -21,12 +25,17 @@ pub(super) struct MoveTable {
     pub(super) open: Vec<u128>,
     nodes: usize,
     offsets: Vec<isize>,
-    verdict: std::result::Result<(), &'static str>,
+    verdict: Verdict,
 }
 
 impl MoveTable {
-    /// `weights` of `space` (whose shape `check_space` passed), checked.
-    pub(super) fn checked<S: ColonySpace<D>, const D: usize>(space: &S, weights: Vec<f32>) -> Self {
+    /// `weights` of `space` (whose shape `check_space` passed), checked; `parallel`: on the
+    /// current rayon pool's threads (the table and its verdict are the same either way).
+    pub(super) fn checked<S: ColonySpace<D>, const D: usize>(
+        space: &S,
+        weights: Vec<f32>,
+        parallel: bool,
+    ) -> Self {
         let (nodes, slots) = (space.node_count(), space.slot_count());
         let offsets: Vec<isize> = (0..slots).map(|k| space.slot_offset(k)).collect();
         let place = places(space);
@@ -38,45 +47,78 @@ impl MoveTable {
         let permute = place.iter().enumerate().any(|(k, &p)| p as usize != k);
         let mut weights = weights;
         let mut open = Vec::new();
+        // one row: checked (its first fault in slot order), its open mask taken (in slot order)
+        // and its weights moved to their places
+        let row = |node: usize, moves: &mut [f32], mask: &mut u128| -> Verdict {
+            let mut verdict = Ok(());
+            for (k, (&w, &offset)) in moves.iter().zip(&offsets).enumerate() {
+                if w == 0.0 {
+                    continue;
+                }
+                if verdict.is_ok() && !(f32::MIN_POSITIVE..=1.0).contains(&w) {
+                    verdict = Err("a move weight is neither 0 nor in [f32::MIN_POSITIVE, 1]");
+                }
+                if verdict.is_ok() && !(0..nodes as isize).contains(&(node as isize + offset)) {
+                    verdict = Err("a move of non-zero weight leaves the nodes");
+                }
+                if masks {
+                    *mask |= 1 << k;
+                }
+            }
+            if permute {
+                // slots <= 256: the places, bytes, are a permutation of them
+                let mut buf = [0f32; 256];
+                let copy = &mut buf[..moves.len()];
+                copy.copy_from_slice(moves);
+                for (&p, &w) in place.iter().zip(copy.iter()) {
+                    moves[p as usize] = w;
+                }
+            }
+            verdict
+        };
         let verdict = if weights.len() != nodes * slots {
             Err("the move weights are not one per (node, slot)")
         } else if !permutation {
             Err("the slots' places in a row are not a permutation of the slots")
         } else {
-            // one pass over the rows: each checked, its open mask taken (in slot order) and its
-            // weights moved to their places
-            if masks {
-                open.reserve_exact(nodes);
-            }
-            let mut row = vec![0f32; slots];
-            let mut verdict = Ok(());
-            for (node, moves) in weights.chunks_exact_mut(slots).enumerate() {
-                let mut mask = 0u128;
-                for (k, (&w, &offset)) in moves.iter().zip(&offsets).enumerate() {
-                    if w == 0.0 {
-                        continue;
-                    }
-                    if verdict.is_ok() && !(f32::MIN_POSITIVE..=1.0).contains(&w) {
-                        verdict = Err("a move weight is neither 0 nor in [f32::MIN_POSITIVE, 1]");
-                    }
-                    if verdict.is_ok() && !(0..nodes as isize).contains(&(node as isize + offset)) {
-                        verdict = Err("a move of non-zero weight leaves the nodes");
-                    }
-                    if masks {
-                        mask |= 1 << k;
-                    }
+            // the first faulty row's fault, in row order, whichever thread found it
+            let first_fault = |faults: Vec<Verdict>| faults.into_iter().find(|v| v.is_err());
+            let mut scratch = 0u128;
+            let faults: Vec<Verdict> = match (masks, parallel) {
+                (true, true) => {
+                    open = vec![0u128; nodes];
+                    weights
+                        .par_chunks_exact_mut(slots)
+                        .zip(open.par_iter_mut())
+                        .enumerate()
+                        .map(|(node, (moves, mask))| row(node, moves, mask))
+                        .filter(|v| v.is_err())
+                        .collect()
                 }
-                if masks {
-                    open.push(mask);
+                (true, false) => {
+                    open = vec![0u128; nodes];
+                    weights
+                        .chunks_exact_mut(slots)
+                        .zip(open.iter_mut())
+                        .enumerate()
+                        .map(|(node, (moves, mask))| row(node, moves, mask))
+                        .filter(|v| v.is_err())
+                        .collect()
                 }
-                if permute {
-                    row.copy_from_slice(moves);
-                    for (&p, &w) in place.iter().zip(&row) {
-                        moves[p as usize] = w;
-                    }
-                }
-            }
-            verdict
+                (false, true) => weights
+                    .par_chunks_exact_mut(slots)
+                    .enumerate()
+                    .map(|(node, moves)| row(node, moves, &mut 0))
+                    .filter(|v| v.is_err())
+                    .collect(),
+                (false, false) => weights
+                    .chunks_exact_mut(slots)
+                    .enumerate()
+                    .map(|(node, moves)| row(node, moves, &mut scratch))
+                    .filter(|v| v.is_err())
+                    .collect(),
+            };
+            first_fault(faults).unwrap_or(Ok(()))
         };
         MoveTable {
             weights,
@@ -133,5 +175,78 @@ impl Footprint for MoveTable {
             + self.place.footprint()
             + self.open.footprint()
             + self.offsets.footprint()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::executor::Budget;
+    use crate::planner::aco::AcoParams;
+    use crate::planner::colony3d::Colony3d;
+    use crate::space3d::{Setup3d, Space3d};
+    use crate::world::World;
+
+    /// The table `checked` makes of `weights` on one thread and on a pool of two.
+    fn both<S: ColonySpace<D>, const D: usize>(space: &S, weights: Vec<f32>) -> [MoveTable; 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let parallel = pool.install(|| MoveTable::checked(space, weights.clone(), true));
+        [MoveTable::checked(space, weights, false), parallel]
+    }
+
+    fn assert_same(tables: &[MoveTable; 2]) {
+        let [one, two] = tables;
+        assert_eq!(one.verdict, two.verdict);
+        assert_eq!(one.open, two.open);
+        assert_eq!(one.place, two.place);
+        assert!(
+            one.weights
+                .iter()
+                .zip(&two.weights)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+
+    #[test]
+    fn the_check_on_a_pool_makes_the_table_and_finds_the_first_fault_as_on_one_thread() {
+        let params = AcoParams::default();
+        // 2D (no open masks, rows in slot order) and 3D (masks, rows placed by heading)
+        let flat = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        let weights = flat
+            .move_weights(&params, false, &Budget::default())
+            .unwrap();
+        let tables = both(&flat, weights);
+        assert_eq!(tables[0].verdict, Ok(()));
+        assert!(tables[0].open.is_empty());
+        assert_same(&tables);
+
+        let world = World::new(crate::presets::preset("terrain-ridge").unwrap());
+        let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+        let space = Space3d::new(&world, &setup).unwrap();
+        let colony = Colony3d::new(&world, &space, setup.key(), 1.0);
+        let mut weights = colony
+            .move_weights(&params, false, &Budget::default())
+            .unwrap();
+        let tables = both(&colony, weights.clone());
+        assert_eq!(tables[0].verdict, Ok(()));
+        assert_eq!(tables[0].open.len(), colony.node_count());
+        assert!(tables[0].open.iter().any(|&m| m != 0));
+        assert_same(&tables);
+
+        // two faults of two kinds: a weight over 1 in a late row, and in the first row a move
+        // off the nodes; the verdict is the first row's, on any number of threads
+        let slots = colony.slot_count();
+        weights[40_000 * slots + 1] = 2.0;
+        let down = (0..slots).find(|&k| colony.slot_offset(k) < 0).unwrap();
+        weights[down] = 0.5;
+        let tables = both(&colony, weights);
+        assert_eq!(
+            tables[0].verdict,
+            Err("a move of non-zero weight leaves the nodes")
+        );
+        assert_same(&tables);
     }
 }

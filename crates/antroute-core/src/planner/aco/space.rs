@@ -73,6 +73,13 @@ pub trait ColonySpace<const D: usize>: Refinable + Waypoints + Sync {
     /// of letting ants wander to their limit.
     fn reachable(&self, params: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool>;
 
+    /// Whether the set-up runs the proof (`reachable`) beside the move weights on a pool of
+    /// several threads: true unless the proof needs what the weights make (it would wait for it,
+    /// holding one of the pool's threads); it then runs after them.
+    fn proof_beside_weights(&self) -> bool {
+        true
+    }
+
     /// A set-up made from this space (and `key`, which names everything else it depends on):
     /// kept from an earlier call, else made by `make` now and kept (None: `make` gave up).
     fn cached<T: Any + Send + Sync + Footprint>(

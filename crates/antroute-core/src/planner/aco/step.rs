@@ -497,7 +497,7 @@ mod tests {
         let weights = world
             .move_weights(&params, false, &Budget::default())
             .unwrap();
-        let table = Arc::new(MoveTable::checked(&world, weights));
+        let table = Arc::new(MoveTable::checked(&world, weights, false));
         let colony = Colony::new(&world, params, 0, 1, table, None);
         let view = colony.view();
         let mut walker = Walker::new::<16>(world.lattice.cell_count(), view.margin, 1, 200, true);

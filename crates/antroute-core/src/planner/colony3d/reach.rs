@@ -92,7 +92,7 @@ impl Colony3d<'_> {
     /// The turn-limited search (see the module comment) made now, its distance field kept with
     /// the world; None when `give_up` said so first (asked every `ASK_EVERY` states).
     pub fn reach_with_turns(&self, give_up: &dyn Fn() -> bool) -> Option<Reach3d> {
-        let field = self.flood_kept(give_up)?;
+        let field = self.flood_kept(give_up, false)?;
         self.search(&field, give_up)
     }
 
@@ -100,7 +100,7 @@ impl Colony3d<'_> {
     /// infinite distance at the start is already a proof that it is not; else the search, kept
     /// with the field for this start.
     pub(super) fn reachable_with_turns(&self, give_up: &dyn Fn() -> bool) -> Option<bool> {
-        let field = self.flood_kept(give_up)?;
+        let field = self.flood_kept(give_up, false)?;
         if !field.distances[self.start_node()].is_finite() {
             return Some(false);
         }
