@@ -47,10 +47,10 @@ impl MoveTable {
         let permute = place.iter().enumerate().any(|(k, &p)| p as usize != k);
         let mut weights = weights;
         let mut open = Vec::new();
-        // one row: checked (its first fault in slot order), its open mask taken (in slot order)
-        // and its weights moved to their places
-        let row = |node: usize, moves: &mut [f32], mask: &mut u128| -> Verdict {
-            let mut verdict = Ok(());
+        // one row: checked (its first fault in slot order), its open mask taken (in slot order,
+        // for a space of masks) and its weights moved to their places
+        let row = |node: usize, moves: &mut [f32]| -> (Verdict, u128) {
+            let (mut verdict, mut mask) = (Ok(()), 0u128);
             for (k, (&w, &offset)) in moves.iter().zip(&offsets).enumerate() {
                 if w == 0.0 {
                     continue;
@@ -62,7 +62,7 @@ impl MoveTable {
                     verdict = Err("a move of non-zero weight leaves the nodes");
                 }
                 if masks {
-                    *mask |= 1 << k;
+                    mask |= 1 << k;
                 }
             }
             if permute {
@@ -74,51 +74,42 @@ impl MoveTable {
                     moves[p as usize] = w;
                 }
             }
-            verdict
+            (verdict, mask)
         };
         let verdict = if weights.len() != nodes * slots {
             Err("the move weights are not one per (node, slot)")
         } else if !permutation {
             Err("the slots' places in a row are not a permutation of the slots")
         } else {
-            // the first faulty row's fault, in row order, whichever thread found it
-            let first_fault = |faults: Vec<Verdict>| faults.into_iter().find(|v| v.is_err());
-            let mut scratch = 0u128;
-            let faults: Vec<Verdict> = match (masks, parallel) {
-                (true, true) => {
-                    open = vec![0u128; nodes];
-                    weights
-                        .par_chunks_exact_mut(slots)
-                        .zip(open.par_iter_mut())
-                        .enumerate()
-                        .map(|(node, (moves, mask))| row(node, moves, mask))
-                        .filter(|v| v.is_err())
-                        .collect()
-                }
-                (true, false) => {
-                    open = vec![0u128; nodes];
-                    weights
-                        .chunks_exact_mut(slots)
-                        .zip(open.iter_mut())
-                        .enumerate()
-                        .map(|(node, (moves, mask))| row(node, moves, mask))
-                        .filter(|v| v.is_err())
-                        .collect()
-                }
-                (false, true) => weights
-                    .par_chunks_exact_mut(slots)
-                    .enumerate()
-                    .map(|(node, moves)| row(node, moves, &mut 0))
-                    .filter(|v| v.is_err())
-                    .collect(),
-                (false, false) => weights
-                    .chunks_exact_mut(slots)
-                    .enumerate()
-                    .map(|(node, moves)| row(node, moves, &mut scratch))
-                    .filter(|v| v.is_err())
-                    .collect(),
+            // the first faulty row's fault, in row order, whichever thread found it (the rows
+            // after it are left as they are: the table is refused)
+            let masked = |(node, (moves, mask)): (usize, (&mut [f32], &mut u128))| {
+                let (verdict, open) = row(node, moves);
+                *mask = open;
+                verdict
             };
-            first_fault(faults).unwrap_or(Ok(()))
+            let bare = |(node, moves): (usize, &mut [f32])| row(node, moves).0;
+            let faulty = |verdict: &Verdict| verdict.is_err();
+            if masks {
+                open = vec![0u128; nodes];
+            }
+            let fault = match (masks, parallel) {
+                (true, true) => (weights.par_chunks_exact_mut(slots).zip(open.par_iter_mut()))
+                    .enumerate()
+                    .map(masked)
+                    .find_first(faulty),
+                (true, false) => (weights.chunks_exact_mut(slots).zip(open.iter_mut()))
+                    .enumerate()
+                    .map(masked)
+                    .find(faulty),
+                (false, true) => (weights.par_chunks_exact_mut(slots).enumerate())
+                    .map(bare)
+                    .find_first(faulty),
+                (false, false) => (weights.chunks_exact_mut(slots).enumerate())
+                    .map(bare)
+                    .find(faulty),
+            };
+            fault.unwrap_or(Ok(()))
         };
         MoveTable {
             weights,
@@ -247,6 +238,7 @@ mod tests {
             tables[0].verdict,
             Err("a move of non-zero weight leaves the nodes")
         );
-        assert_same(&tables);
+        // a refused table's rows are never read: only its verdict must agree
+        assert_eq!(tables[0].verdict, tables[1].verdict);
     }
 }
