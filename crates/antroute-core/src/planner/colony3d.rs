@@ -189,6 +189,12 @@ impl Colony3d<'_> {
         self.moves[slot]
     }
 
+    /// The slot of the move along heading `k` that changes layer by `dl` (`slot_move`'s inverse).
+    #[inline]
+    fn slot(&self, k: usize, dl: isize) -> usize {
+        (dl + self.max_climb as isize) as usize * self.d + k
+    }
+
     /// The layer a move along `slot` from layer `la` lands on, if the colony has that move there.
     #[inline]
     fn landing_layer(&self, la: usize, slot: usize) -> Option<usize> {
@@ -266,8 +272,7 @@ impl Colony3d<'_> {
             let highest = (*range.end()).min(layer + c);
             for lb in lowest..=highest {
                 if !near || self.space.allowed_move(cell, layer, k, lb).is_some() {
-                    let dl = lb as isize - layer as isize;
-                    mask |= 1 << ((dl + self.max_climb as isize) as usize * self.d + k);
+                    mask |= 1 << self.slot(k, lb as isize - layer as isize);
                 }
             }
         }
@@ -434,8 +439,8 @@ impl Refinable for Colony3d<'_> {
         let (start, _) = c.space.end_cells();
         let nodes: Vec<usize> = std::iter::once(c.space.start_layer * c.cells + start)
             .chain(states.iter().map(|&s| {
-                let s = narrow.full(s);
-                c.space.layer(s) * c.cells + c.space.cell(s)
+                let (cell, layer, _) = narrow.decode(s);
+                layer * c.cells + cell
             }))
             .collect();
         let length = c.route_length(&nodes);

@@ -14,6 +14,7 @@ use crate::scenario::Combine;
 use crate::space::StateSpace;
 use crate::terrain::Terrain;
 use crate::world::{MAX_PLAN_BYTES, World};
+use std::ops::RangeInclusive;
 use std::sync::Arc;
 use tables::{GroundTables3d, RadarTables3d};
 
@@ -326,20 +327,17 @@ impl<'a> Space3d<'a> {
         keep: impl Fn(usize) -> bool,
         mut emit: impl FnMut(usize, usize, f64),
     ) {
-        let lo = self.ground.low[(cell * self.d + k) * self.nl + la];
-        if lo == NONE {
+        let m = cell * self.d + k;
+        let Some(landings) = self.landing_range(m, la, k) else {
             return;
-        }
-        let hi = (la + self.climb[k]).min(self.nl - 1);
+        };
         let next = self.lattice.step(cell, k as u8);
         if !keep(next) {
             return;
         }
-        let m = cell * self.d + k;
-        let near = &self.tables.near
-            [self.tables.near_start[m] as usize..self.tables.near_start[m + 1] as usize];
+        let near = self.near(m);
         let za = self.layers.z(la);
-        for lb in lo as usize..=hi {
+        for lb in landings {
             let zb = self.layers.z(lb);
             let mut exposure = 0.0;
             if !near.is_empty() && self.seen_inside(near, k, za, zb, &mut exposure) {
@@ -378,13 +376,11 @@ impl<'a> Space3d<'a> {
         k: usize,
         lb: usize,
     ) -> Option<(usize, f64)> {
-        let lo = self.ground.low[(cell * self.d + k) * self.nl + la];
-        if lo == NONE || lb < lo as usize || lb > (la + self.climb[k]).min(self.nl - 1) {
+        let m = cell * self.d + k;
+        if !self.landing_range(m, la, k)?.contains(&lb) {
             return None;
         }
-        let m = cell * self.d + k;
-        let near = &self.tables.near
-            [self.tables.near_start[m] as usize..self.tables.near_start[m + 1] as usize];
+        let near = self.near(m);
         let mut exposure = 0.0;
         let (za, zb) = (self.layers.z(la), self.layers.z(lb));
         if !near.is_empty() && self.seen_inside_or(near, k, za, zb, true, &mut exposure) {
@@ -403,15 +399,27 @@ impl<'a> Space3d<'a> {
         cell: usize,
         la: usize,
         k: usize,
-    ) -> Option<(std::ops::RangeInclusive<usize>, bool)> {
+    ) -> Option<(RangeInclusive<usize>, bool)> {
         let m = cell * self.d + k;
+        let landings = self.landing_range(m, la, k)?;
+        Some((landings, !self.near(m).is_empty()))
+    }
+
+    /// The layers the moves from layer `la` along heading `k` of (cell, heading) `m` may land
+    /// on as far as the map, the zones, the clearance and the climb go; None where none is.
+    #[inline]
+    fn landing_range(&self, m: usize, la: usize, k: usize) -> Option<RangeInclusive<usize>> {
         let lo = self.ground.low[m * self.nl + la];
         let hi = (la + self.climb[k]).min(self.nl - 1);
-        if lo == NONE || (lo as usize) > hi {
-            return None;
-        }
-        let near = self.tables.near_start[m] != self.tables.near_start[m + 1];
-        Some((lo as usize..=hi, near))
+        (lo != NONE && lo as usize <= hi).then_some(lo as usize..=hi)
+    }
+
+    /// The radars near enough to the samples of the moves of (cell, heading) `m` that each
+    /// landing must pass their sight.
+    #[inline]
+    fn near(&self, m: usize) -> &[Near] {
+        &self.tables.near
+            [self.tables.near_start[m] as usize..self.tables.near_start[m + 1] as usize]
     }
 
     /// The ground under a point, m (bilinear).
