@@ -187,6 +187,10 @@ def test_cli_plans_in_3d_writes_the_json_and_prints_the_3d_summary(tmp_path):
     assert f"min AGL {data['min_agl_m']:.0f} m" in line
     assert "1 masked crossings" in line
     assert "0 clearance, 0 climb, 0 ceiling" in line
+    # the route passes inside the radar's 2D circle, hidden: the summary says whose clearance
+    first = next(x for x in done.stdout.splitlines() if x.strip().startswith("violations:"))
+    assert f"min clearance of the 2D circles {data['min_clearance_km']:.2f} km" in first
+    assert data["min_clearance_km"] < 0
     # a 2D planner over terrain flies level: --altitude-m sets it, and too low is no route
     done = cli(
         "plan", "terrain-ridge", "--planner", "hybrid-astar", "--altitude-m", 300, "--json", out

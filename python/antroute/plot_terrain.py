@@ -142,6 +142,12 @@ def plot_terrain_result(
     prof = fig.add_subplot(grid[1])
     image = draw_terrain(ax, scenario, ground)
     fig.colorbar(image, ax=ax, shrink=0.7, pad=0.02, label="terrain (m)")
+    for r, rd in enumerate(scenario.get("radar", [])):
+        cx, cy = rd["center"]
+        ground_m = float(bilinear(ground, np.array([cx - ox]), np.array([cy - oy]))[0])
+        ax.scatter([cx * km], [cy * km], [ground_m + rd.get("height_m", 10)], marker="^",
+                   color="black", s=40, depthshade=False, zorder=4,
+                   label="radar antenna" if r == 0 else None)  # fmt: skip
     d = result.to_dict()
     alts = d.get("altitudes_m") or []
     level = float(np.median(alts)) if alts else float(np.max(ground))
@@ -258,7 +264,9 @@ def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.
     _, km, (ox, oy) = map_extent(scenario)
     fig, _ = new_figure(path, (9.0, 7.0))
     fig.clf()
-    ax = fig.add_subplot(projection="3d")
+    # mplot3d sorts its artists by depth, which buries a route flown over a peak behind the
+    # surface; drawn in the order given, the route stays on top
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)
     rows, cols = ground.shape
     gx, gy = np.meshgrid((ox + np.arange(cols)) * km, (oy + np.arange(rows)) * km)
     step = max(1, max(rows, cols) // 120)
@@ -267,11 +275,19 @@ def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.
     ax.plot_surface(gx[::step, ::step], gy[::step, ::step], ground[::step, ::step],
                     cmap=_terrain_cmap(), vmin=lo - 0.3 * span, vmax=lo + span, linewidth=0,
                     antialiased=False, alpha=0.85)  # fmt: skip
+    for r, rd in enumerate(scenario.get("radar", [])):
+        cx, cy = rd["center"]
+        ground_m = float(bilinear(ground, np.array([cx - ox]), np.array([cy - oy]))[0])
+        ax.scatter([cx * km], [cy * km], [ground_m + rd.get("height_m", 10)], marker="^",
+                   color="black", s=40, depthshade=False, zorder=4,
+                   label="radar antenna" if r == 0 else None)  # fmt: skip
     d = result.to_dict()
     alts = d.get("altitudes_m") or []
     if result.waypoints and len(alts) == len(result.waypoints):
         pts = np.asarray(result.waypoints_km, dtype=float)
-        ax.plot(pts[:, 0], pts[:, 1], alts, "-", color="tab:red", linewidth=2.2, label="route")
+        ax.plot(pts[:, 0], pts[:, 1], alts, "-", color="tab:red", linewidth=2.2, label="route",
+                zorder=3)  # fmt: skip
+    if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper left", fontsize=8)
     ax.set_xlabel("east (km)")
     ax.set_ylabel("north (km)")

@@ -246,13 +246,17 @@ def _summary(result: Any) -> str:
             f"({_num(result.length_cells, '.3f')} cells), "
             f"{len(result.waypoints) - 1} moves, max turn {_num(result.max_turn_deg, '.1f')} deg"
         )
+        in_3d = result.altitudes_m is not None
+        # in 3D the radar areas are the masked ones: a route may pass inside a radar's 2D
+        # circle (a negative clearance) where terrain or the slant distance hides it
+        clearance = "min clearance of the 2D circles" if in_3d else "min clearance"
         lines.append(
             f"  violations: {result.threat_violations} radar, {result.turn_violations} turn, "
-            f"{result.no_fly_violations} no-fly; min clearance "
-            f"{_num(result.min_clearance_km, '.2f', ' km')}; "
-            f"exposure {_num(result.exposure, '.3f', ' threat-km')}"
+            f"{result.no_fly_violations} no-fly; {clearance} "
+            f"{_num(result.min_clearance_km, '.2f', ' km')}"
+            + ("" if in_3d else f"; exposure {_num(result.exposure, '.3f', ' threat-km')}")
         )
-        if result.altitudes_m is not None:
+        if in_3d:
             level = result.parameters.get("altitude_m")
             if level is not None:
                 lines.append(f"  flown level at {level:.0f} m above sea level (altitude_m)")
