@@ -41,7 +41,8 @@ def test_a_certify_run_that_optimal_would_refuse_is_refused_before_the_colony_ru
             progress=lambda *a: calls.append(a),
         )
     assert str(refused.value) == (
-        "wall: map.cells: planner `optimal` (the certificate, --certify) would need about "
+        "generated.toml: map.cells: planner `optimal` (the certificate, --certify) would need "
+        "about "
         "5.4 GiB on this 4096 x 4096 map (limit 4 GiB); use a coarser grid"
     )
     assert calls == [], "the colony did not run (its one iteration would have reported)"
@@ -78,7 +79,7 @@ def test_hybrid_astar_counts_heading_bins_times_position_bins_and_bounds_expansi
         )
     message = str(refused.value)
     assert message.startswith(
-        "open: max_expansions: planner `hybrid-astar` would need about 70.8 GiB on this "
+        "generated.toml: max_expansions: planner `hybrid-astar` would need about 70.8 GiB on this "
         "64 x 64 map (limit 4 GiB); its closed set has 720 heading bins x 1640961 position bins"
     )
     assert message.endswith("use max_expansions of at most 5651272 or fewer steer_levels")
@@ -95,7 +96,7 @@ def test_a_set_up_of_trillions_of_move_tests_is_refused_at_once():
     with pytest.raises(antroute.LimitError) as refused:
         antroute.plan(huge, "astar")
     assert str(refused.value).startswith(
-        "radars-4096-100000: radar: the set-up (the move tests near 100000 radars and 0 no-fly "
+        "generated.toml: radar: the set-up (the move tests near 100000 radars and 0 no-fly "
         "zones on this 4096 x 4096 map) would make about 4.0e11 tests (limit 4e9, about 10 s); "
         "use fewer or smaller radars and zones, or a coarser grid"
     )

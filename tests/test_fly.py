@@ -100,8 +100,8 @@ def test_bad_events_exit_2_with_file_line_and_field(tmp_path):
     out = run("fly", path)
     assert out.returncode == 2
     assert out.stderr.strip() == (
-        "antroute: error: paper-four-threats: event[0].at_km: must be within the route planned "
-        "before take-off (0 to 110.597 km), got 300"
+        f"antroute: error: {path}: event[0].at_km: must be within the route planned before "
+        "take-off (0 to 110.597 km), got 300"
     )
 
 

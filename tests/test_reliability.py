@@ -65,7 +65,7 @@ def test_limits_refuse_before_allocating():
     with pytest.raises(
         antroute.LimitError,
         # about 8 GiB: the figure counts every thread's visit stamps, so it grows with the cores
-        match=r"^paper-four-threats: map.cells: planner `aco` would need about \d+\.\d GiB on this "
+        match=r"^big\.toml: map.cells: planner `aco` would need about \d+\.\d GiB on this "
         r"4096 x 4096 map \(limit 4 GiB\); use a coarser grid or pheromone = \"cell\"$",
     ):
         antroute.plan(s, seed=1)

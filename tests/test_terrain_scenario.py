@@ -452,3 +452,30 @@ def test_the_cli_exits_2_with_the_one_line(tmp_path):
     assert ok.returncode == 0, ok.stderr
     definition = json.loads((tmp_path / "r.json").read_text())["scenario_definition"]
     assert np.array_equal(definition["terrain"]["heights_m"], ramp())
+
+
+def test_a_refusal_found_in_planning_names_the_file_not_only_the_scenario(tmp_path):
+    # the layer count needs the ground, so it is checked when the 3D lattice is made, not when
+    # the file is read; the error still names the file, the field and what is allowed
+    path = tmp_path / "deep.toml"
+    path.write_text(
+        MAP.format(map_extra="origin = [0, 0]", terrain="base_m = 0")
+        + "[uav]\naltitude_step_m = 1\nceiling_m = 3000\n"
+    )
+    scenario = load_scenario(path)
+    with pytest.raises(antroute.LimitError) as info:
+        antroute.plan(scenario, planner="optimal")
+    assert info.value.path == str(path)
+    assert info.value.field == "uav.altitude_step_m"
+    assert str(info.value) == (
+        f"{path}: uav.altitude_step_m: 1 m layers from 100 m to the ceiling, 3000 m, are 2901 "
+        "layers (limit 254); use a larger altitude_step_m or a lower ceiling_m"
+    )
+    done = cli("plan", path)
+    assert done.returncode == 2
+    assert done.stderr == f"antroute: error: {info.value}\n"
+    # a scenario made from text keeps the name it was given: no file to name
+    text = Scenario.from_toml(path.read_text())
+    with pytest.raises(antroute.LimitError) as info:
+        antroute.plan(text, planner="optimal")
+    assert str(info.value).startswith("t: uav.altitude_step_m: ")

@@ -142,12 +142,6 @@ def plot_terrain_result(
     prof = fig.add_subplot(grid[1])
     image = draw_terrain(ax, scenario, ground)
     fig.colorbar(image, ax=ax, shrink=0.7, pad=0.02, label="terrain (m)")
-    for r, rd in enumerate(scenario.get("radar", [])):
-        cx, cy = rd["center"]
-        ground_m = float(bilinear(ground, np.array([cx - ox]), np.array([cy - oy]))[0])
-        ax.scatter([cx * km], [cy * km], [ground_m + rd.get("height_m", 10)], marker="^",
-                   color="black", s=40, depthshade=False, zorder=4,
-                   label="radar antenna" if r == 0 else None)  # fmt: skip
     d = result.to_dict()
     alts = d.get("altitudes_m") or []
     level = float(np.median(alts)) if alts else float(np.max(ground))

@@ -47,5 +47,5 @@ pub fn trajectory_waypoints(
                 .map(|points| serde_json::json!({"trajectory": t, "waypoints": points}).to_string())
         }))
     });
-    outcome.map_err(from_panic)?.map_err(to_py)
+    outcome.map_err(from_panic)?.map_err(|e| scenario.told(e))
 }

@@ -90,8 +90,11 @@ impl PyFlight {
             reaction_s,
             certify,
         };
-        let scenario = scenario.inner.clone();
-        let inner = guarded(py, move || Flight::new(scenario, options))?;
+        let inner = scenario.inner.clone();
+        let inner = py
+            .detach(|| catch_unwind(AssertUnwindSafe(move || Flight::new(inner, options))))
+            .map_err(from_panic)?
+            .map_err(|e| scenario.told(e))?;
         Ok(PyFlight { inner })
     }
 

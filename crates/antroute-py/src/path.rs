@@ -2,7 +2,7 @@
 //! route checkers, for routes that come from outside the engine (a result file about to be
 //! exported).
 
-use crate::errors::{from_panic, to_py};
+use crate::errors::from_panic;
 use crate::scenario::PyScenario;
 use antroute_core::geom::Point;
 use antroute_core::path::{self, Constraint};
@@ -129,5 +129,5 @@ pub fn check_route(
         }))
     })
     .map_err(from_panic)?
-    .map_err(to_py)
+    .map_err(|e| scenario.told(e))
 }

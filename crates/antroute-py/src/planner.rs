@@ -354,7 +354,7 @@ pub fn plan<'py>(
     if let Some(err) = observer.error {
         return Err(err);
     }
-    let result = outcome.map_err(from_panic)?.map_err(to_py)?;
+    let result = outcome.map_err(from_panic)?.map_err(|e| scenario.told(e))?;
     let shape = (
         scenario.inner.map.cells[1] as usize,
         scenario.inner.map.cells[0] as usize,

@@ -55,6 +55,34 @@ impl PyScenario {
         Ok(Some(self.world.get_or_init(|| Arc::new(world)).clone()))
     }
 
+    /// An engine error of this scenario, told under its file: the engine names a scenario
+    /// by its `name` once it is loaded (a scenario need not come from a file), so an error it
+    /// finds in planning (a limit of the set-up, the 3D lattice's layers) names the file the
+    /// user loaded instead, as the loader's errors do. Other errors pass unchanged.
+    pub fn told(&self, err: Error) -> PyErr {
+        let from_file = !self.source.is_empty()
+            && !self.source.starts_with('<')
+            && self.source != self.inner.name;
+        let err = match err {
+            Error::Scenario {
+                mut location,
+                message,
+            } if from_file && location.source == self.inner.name => {
+                location.source = self.source.clone();
+                Error::Scenario { location, message }
+            }
+            Error::Limit {
+                mut location,
+                message,
+            } if from_file && location.source == self.inner.name => {
+                location.source = self.source.clone();
+                Error::Limit { location, message }
+            }
+            other => other,
+        };
+        to_py(err)
+    }
+
     /// True once the world is made (later plans reuse it).
     pub fn has_world(&self) -> bool {
         self.world.get().is_some()
@@ -340,7 +368,7 @@ impl PyScenario {
     /// peaks, as the 3D planner reads it) as a float64 array of shape (rows, columns), row 0 at
     /// the south edge, or None without `[terrain]`.
     fn ground_heights<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(to_py)? else {
+        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(|e| self.told(e))? else {
             return Ok(None);
         };
         let frame = setup.terrain.frame();
@@ -357,13 +385,13 @@ impl PyScenario {
     /// beyond its radius), from the masking surface (`terrain::MaskSurface`), as a float64
     /// array of shape (radars, rows, columns), or None without `[terrain]`.
     fn masking_altitudes<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(to_py)? else {
+        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(|e| self.told(e))? else {
             return Ok(None);
         };
         let frame = setup.terrain.frame();
         let values = py
             .detach(|| space3d::masking_altitudes(&self.inner, &setup))
-            .map_err(to_py)?;
+            .map_err(|e| self.told(e))?;
         let shape = [self.inner.radars.len(), frame.rows, frame.cols];
         float64_array(py, &values, &shape).map(Some)
     }
@@ -371,7 +399,7 @@ impl PyScenario {
     /// Each radar's antenna altitude, m AMSL (the ground at its centre plus its `height_m`), or
     /// None without [terrain].
     fn antenna_altitudes_m(&self) -> PyResult<Option<Vec<f64>>> {
-        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(to_py)? else {
+        let Some(setup) = Setup3d::from_scenario(&self.inner).map_err(|e| self.told(e))? else {
             return Ok(None);
         };
         Ok(Some(
