@@ -153,11 +153,11 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
     /// Starts from the pheromone `values` (one true value per slot, as `trail_values` gave
     /// them), instead of tau0.
     pub(super) fn warm_start(&mut self, values: &[f64]) -> crate::error::Result<()> {
-        if values.len() != self.trail.stored.len() {
+        if values.len() != self.trail.slots {
             return Err(crate::error::Error::Internal(format!(
                 "a warm trail of {} slots for a colony of {}",
                 values.len(),
-                self.trail.stored.len()
+                self.trail.slots
             )));
         }
         self.trail.load(values);
@@ -167,9 +167,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
 
     /// The true pheromone of every slot.
     pub(super) fn trail_values(&self) -> Vec<f64> {
-        (0..self.trail.stored.len())
-            .map(|i| self.trail.value(i))
-            .collect()
+        (0..self.trail.slots).map(|i| self.trail.value(i)).collect()
     }
 
     /// Index of the pheromone a move from node `cell` along slot `k` to `next` reads and

@@ -100,6 +100,14 @@ fn open_wheel<const WANDER: bool, const MOVE: bool, const STALE: bool, const D: 
     let (weights, hops) = (view.weights, view.hops);
     let cell = lane.cell;
     let base = cell * view.dirs;
+    // a written node's moves lie in its row of the trail (`Trail::rows`); read only when the
+    // node is not stale, and only with a trail per move
+    // SAFETY: `rows` has one entry per node when it is not empty (`Trail::new`)
+    let row = if MOVE && !STALE && !view.rows.is_empty() {
+        unsafe { read(view.rows, cell) as usize * view.dirs }
+    } else {
+        base
+    };
     let here = view.margin + cell;
     let fill = true_alpha(view.fill_alpha, view.scale_alpha, view.lo_alpha);
     let mut total = 0.0;
@@ -115,7 +123,11 @@ fn open_wheel<const WANDER: bool, const MOVE: bool, const STALE: bool, const D: 
             // which `MoveTable::checked` proved a permutation of the slots), so `base + place`
             // indexes the weights. Such a move lands on a node (`MoveTable::checked`), so
             // `cell + offset` indexes a per-node trail and `here + offset` the visit places, as
-            // in `step`; `len` counts the open slots, at most D.
+            // in `step`; `len` counts the open slots, at most D. Per move, a node that is not
+            // stale was written since the last fill, so its row is one `Trail::write_out` made:
+            // `row + k` is below the rows in use x the slot count, the length of
+            // `stored_alpha` (with lazy fills a block is a node's slots, `Colony::new`), or
+            // without lazy fills `row` is `base`, inside the trail of a slot per move.
             unsafe {
                 let offset = *hops.offset_of.get_unchecked(k);
                 if !WANDER && lane.visited_at::<D>((here as isize + offset) as usize) {
@@ -126,7 +138,7 @@ fn open_wheel<const WANDER: bool, const MOVE: bool, const STALE: bool, const D: 
                     fill
                 } else {
                     let slot = if MOVE {
-                        base + k
+                        row + k
                     } else {
                         (cell as isize + offset) as usize
                     };
@@ -154,6 +166,7 @@ fn open_wheel<const WANDER: bool, const MOVE: bool, const STALE: bool, const D: 
 fn prefetch_node<const D: usize>(view: &View<D>, node: usize, slot: usize) {
     prefetch(view.open, node);
     prefetch(view.fresh, node);
+    prefetch(view.rows, node);
     let row = node * view.dirs;
     let (fetch, len) = (&view.hops.fetch[slot % D], view.hops.fetch_len[slot % D]);
     for &place in &fetch[..usize::from(len).min(fetch.len())] {

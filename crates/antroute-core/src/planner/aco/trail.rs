@@ -10,6 +10,10 @@ use super::walk::Tour;
 use super::weights::{Exponent, powi};
 use crate::planner::team::Team;
 
+/// Rows a lazily filled trail makes room for at first (`Trail::new`): about the blocks a paper
+/// budget's deposits write on the 3D presets, so that its arrays seldom grow.
+const LAZY_FIRST_ROWS: usize = 4096;
+
 /// Pheromone never evaporates below this, so it never becomes subnormal.
 pub(super) const TAU_FLOOR: f64 = 1e-300;
 /// Pheromone never grows above this, so that a stored value (the true one over the lazy
@@ -47,8 +51,14 @@ pub(super) const ALPHA_EXP_MIN: f64 = -600.0;
 /// rounding), finite and positive, for any accepted alpha, rho, Q and tau0.
 #[repr(align(128))]
 pub(super) struct Trail {
+    /// The stored tau and tau^alpha: slot i at `i` (every fill eager), or with lazy fills at
+    /// place `rows[i / block] * block + i % block`, rows only for the blocks written since the
+    /// last fill (`write_out`), so that memory and page faults follow the deposits, not the
+    /// slot count (the 3D lattice's 14.7 M slots were two arrays of 117 MB a plan).
     pub(super) stored: Vec<f64>,
     pub(super) stored_alpha: Vec<f64>,
+    /// How many slots the trail has.
+    pub(super) slots: usize,
     pub(super) scale: f64,
     pub(super) scale_alpha: f64,
     pub(super) lo: f64,
@@ -75,6 +85,9 @@ pub(super) struct Trail {
     /// fill gives, bit for bit. A deposit writes the block out first (`write_out`).
     pub(super) block: usize,
     pub(super) fresh: Vec<u32>,
+    /// With lazy fills, each written block's row in `stored` (read only where `fresh` holds
+    /// `generation`); rows are handed out in the order blocks are written, from 0 after a fill.
+    pub(super) rows: Vec<u32>,
     pub(super) generation: u32,
     pub(super) fill_stored: f64,
     pub(super) fill_alpha: f64,
@@ -91,9 +104,24 @@ impl Trail {
         team: Option<&Team>,
     ) -> Self {
         debug_assert!(block == 0 || slots.is_multiple_of(block));
+        let blocks = slots.checked_div(block).unwrap_or(0);
+        // lazily filled, the arrays grow by a row per block written (`write_out`)
+        let kept = |len: usize| {
+            let mut buffer = pooled(len);
+            if block > 0 {
+                buffer.clear();
+            }
+            buffer
+        };
+        let first = if block > 0 {
+            block * blocks.min(LAZY_FIRST_ROWS)
+        } else {
+            slots
+        };
         let mut trail = Trail {
-            stored: pooled(slots),
-            stored_alpha: pooled(slots),
+            stored: kept(first),
+            stored_alpha: kept(first),
+            slots,
             scale: 1.0,
             scale_alpha: 1.0,
             lo: TAU_FLOOR,
@@ -108,7 +136,8 @@ impl Trail {
             rescales: 0,
             bounded: false,
             block,
-            fresh: vec![0; slots.checked_div(block).unwrap_or(0)],
+            fresh: vec![0; blocks],
+            rows: vec![0; blocks],
             generation: 0,
             fill_stored: 0.0,
             fill_alpha: 0.0,
@@ -151,10 +180,9 @@ impl Trail {
         // the peak is normal: in [TAU_FLOOR, TAU_CAP]
         let m = ((self.peak.to_bits() >> 52) & 0x7ff) as i32 - 1023;
         self.set_unit(m);
-        for i in 0..self.stored.len() {
-            if !self.stale(i) {
-                self.stored_alpha[i] = self.pow_rel(self.value(i));
-            }
+        // every place in use holds a written slot (a stale block has none)
+        for p in 0..self.stored.len() {
+            self.stored_alpha[p] = self.pow_rel(self.true_value(self.stored[p]));
         }
         if self.block > 0 {
             self.fill_alpha = self.pow_rel(self.true_value(self.fill_stored));
@@ -195,10 +223,22 @@ impl Trail {
     fn write_out(&mut self, i: usize) {
         if self.stale(i) {
             let b = i / self.block;
-            let slots = b * self.block..(b + 1) * self.block;
-            self.stored[slots.clone()].fill(self.fill_stored);
-            self.stored_alpha[slots].fill(self.fill_alpha);
+            // rows are at most the blocks, which index u32 stamps
+            self.rows[b] = (self.stored.len() / self.block) as u32;
+            let len = self.stored.len() + self.block;
+            self.stored.resize(len, self.fill_stored);
+            self.stored_alpha.resize(len, self.fill_alpha);
             self.fresh[b] = self.generation;
+        }
+    }
+
+    /// Where slot `i`, written since the last fill (or with every fill eager), lies in `stored`
+    /// and `stored_alpha`.
+    #[inline]
+    pub(super) fn place(&self, i: usize) -> usize {
+        match i.checked_div(self.block) {
+            Some(b) => self.rows[b] as usize * self.block + i % self.block,
+            None => i,
         }
     }
 
@@ -208,7 +248,7 @@ impl Trail {
         if self.stale(i) {
             self.scaled_alpha(self.fill_alpha)
         } else {
-            self.scaled_alpha(self.stored_alpha[i])
+            self.scaled_alpha(self.stored_alpha[self.place(i)])
         }
     }
 
@@ -224,7 +264,7 @@ impl Trail {
         if self.stale(i) {
             self.true_value(self.fill_stored)
         } else {
-            self.true_value(self.stored[i])
+            self.true_value(self.stored[self.place(i)])
         }
     }
 
@@ -239,12 +279,14 @@ impl Trail {
         self.scale_alpha *= keep_alpha;
         self.peak = (self.peak * keep).max(self.lo);
         if self.scale < 1e-100 || self.scale_alpha < 1e-100 {
-            for i in 0..self.stored.len() {
-                if !self.stale(i) {
-                    let (v, w) = (self.value(i), self.weight(i));
-                    self.stored[i] = v;
-                    self.stored_alpha[i] = w;
-                }
+            // every place in use holds a written slot
+            for p in 0..self.stored.len() {
+                let (v, w) = (
+                    self.true_value(self.stored[p]),
+                    self.scaled_alpha(self.stored_alpha[p]),
+                );
+                self.stored[p] = v;
+                self.stored_alpha[p] = w;
             }
             if self.block > 0 {
                 self.fill_stored = self.true_value(self.fill_stored);
@@ -259,8 +301,9 @@ impl Trail {
         // delta >= 0 is finite (Q / L with L >= 1, summed over at most MAX_ANTS ants), and so
         // is v, in [lo, hi]
         self.write_out(i);
-        let v = (self.value(i) + delta).min(self.hi);
-        self.stored[i] = v / self.scale;
+        let p = self.place(i);
+        let v = (self.true_value(self.stored[p]) + delta).min(self.hi);
+        self.stored[p] = v / self.scale;
         if v > self.peak {
             self.peak = v;
             if v > self.above {
@@ -268,7 +311,7 @@ impl Trail {
                 self.rescale();
             }
         }
-        self.stored_alpha[i] = self.pow_rel(v) / self.scale_alpha;
+        self.stored_alpha[p] = self.pow_rel(v) / self.scale_alpha;
     }
 
     /// tau_max, once MAX-MIN bounds are set.
@@ -296,10 +339,15 @@ impl Trail {
         self.peak = values
             .iter()
             .fold(self.lo, |p, &v| p.max(v.clamp(TAU_FLOOR, TAU_CAP)));
-        for (i, &v) in values.iter().enumerate() {
-            self.stored[i] = v.clamp(TAU_FLOOR, TAU_CAP);
+        debug_assert_eq!(values.len(), self.slots);
+        // every slot written, block b in row b
+        self.stored.clear();
+        self.stored
+            .extend(values.iter().map(|&v| v.clamp(TAU_FLOOR, TAU_CAP)));
+        self.stored_alpha.resize(self.stored.len(), 0.0);
+        for (b, row) in self.rows.iter_mut().enumerate() {
+            *row = b as u32;
         }
-        // every block written
         self.fresh.fill(self.generation);
         // every slot's tau^alpha in the peak's unit
         self.rescale();
@@ -327,6 +375,9 @@ impl Trail {
             self.generation += 1;
             self.fill_stored = value;
             self.fill_alpha = value_alpha;
+            // no block is written: their rows are handed out again from the first
+            self.stored.clear();
+            self.stored_alpha.clear();
         } else {
             fill_pair(
                 team,
@@ -477,7 +528,7 @@ mod tests {
 
     /// Every slot's relative tau^alpha as the walks read it.
     fn weights_of(trail: &Trail) -> Vec<f64> {
-        (0..trail.stored.len()).map(|i| trail.weight(i)).collect()
+        (0..trail.slots).map(|i| trail.weight(i)).collect()
     }
 
     #[test]
@@ -549,6 +600,12 @@ mod tests {
                     }
                     t.settle();
                 }
+                if round == 300 {
+                    // a warm start (replanning): every slot loaded, each block in its own row
+                    let values: Vec<f64> = (0..32).map(|i| eager.value(i) * 1.5).collect();
+                    eager.load(&values);
+                    lazy.load(&values);
+                }
                 saw_stale |= (0..8).any(|b| lazy.stale_block(b));
                 for i in 0..32 {
                     assert_eq!(
@@ -562,6 +619,14 @@ mod tests {
             saw_rescale |= lazy.rescales > 0;
         }
         assert!(saw_stale && saw_rescale, "every path taken");
+        // the lazy trail holds rows only for the blocks written since its last fill
+        let mut lazy = Trail::new(32, 4, 1.0, 1.0, None);
+        lazy.add(5, 1.0);
+        lazy.add(30, 1.0);
+        lazy.add(6, 1.0);
+        assert_eq!((lazy.stored.len(), lazy.rows[1], lazy.rows[7]), (8, 0, 1));
+        lazy.fill(2.0, None);
+        assert_eq!(lazy.stored.len(), 0);
     }
 
     #[test]

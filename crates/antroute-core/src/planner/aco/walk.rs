@@ -263,10 +263,12 @@ impl<const D: usize> View<'_, D> {
     /// The stored tau^alpha of trail slot `slot` (lazy fills included), checked: for the cold
     /// paths of the walk.
     pub(super) fn stored_alpha_at(&self, slot: usize) -> f64 {
-        if !self.fresh.is_empty() && self.fresh[slot / self.dirs] != self.generation {
+        if self.fresh.is_empty() {
+            self.stored_alpha[slot]
+        } else if self.fresh[slot / self.dirs] != self.generation {
             self.fill_alpha
         } else {
-            self.stored_alpha[slot]
+            self.stored_alpha[self.rows[slot / self.dirs] as usize * self.dirs + slot % self.dirs]
         }
     }
 }
@@ -294,6 +296,8 @@ pub(super) struct View<'a, const D: usize> {
     /// The trail's lazy fills (`Trail::block`; per move, by node): a node whose stamp in `fresh`
     /// is not `generation` holds `fill_alpha` in every slot; `fresh` is empty without them.
     pub(super) fresh: &'a [u32],
+    /// A written node's row in `stored_alpha` (`Trail::rows`): its slot k at row x dirs + k.
+    pub(super) rows: &'a [u32],
     pub(super) generation: u32,
     pub(super) fill_alpha: f64,
     pub(super) hops: &'a Hops<D>,
@@ -562,6 +566,7 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
             scale_alpha: self.trail.scale_alpha,
             lo_alpha: self.trail.lo_alpha,
             fresh: &self.trail.fresh,
+            rows: &self.trail.rows,
             generation: self.trail.generation,
             fill_alpha: self.trail.fill_alpha,
             hops: &self.walk.hops,
