@@ -86,6 +86,15 @@ impl Error {
             message: message.into(),
         }
     }
+
+    /// Where in the input the problem is, for the errors that name a place in a scenario (a
+    /// scenario's and a limit's), so that a caller that knows the file can name it.
+    pub fn location_mut(&mut self) -> Option<&mut Location> {
+        match self {
+            Error::Scenario { location, .. } | Error::Limit { location, .. } => Some(location),
+            Error::Parameter { .. } | Error::Internal(_) => None,
+        }
+    }
 }
 
 /// A number as messages show it: as written for ordinary magnitudes (`3`, `-1`, `0.25`), in

@@ -63,23 +63,13 @@ impl PyScenario {
         let from_file = !self.source.is_empty()
             && !self.source.starts_with('<')
             && self.source != self.inner.name;
-        let err = match err {
-            Error::Scenario {
-                mut location,
-                message,
-            } if from_file && location.source == self.inner.name => {
-                location.source = self.source.clone();
-                Error::Scenario { location, message }
-            }
-            Error::Limit {
-                mut location,
-                message,
-            } if from_file && location.source == self.inner.name => {
-                location.source = self.source.clone();
-                Error::Limit { location, message }
-            }
-            other => other,
-        };
+        let mut err = err;
+        if let Some(location) = err.location_mut()
+            && from_file
+            && location.source == self.inner.name
+        {
+            location.source = self.source.clone();
+        }
         to_py(err)
     }
 
