@@ -547,7 +547,7 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 let Some(lb) = self.landing_layer(la, slot) else {
                     continue;
                 };
-                let k = self.moves[slot].0;
+                let k = self.slot_move(slot).0;
                 let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
                     continue;
                 };

@@ -97,7 +97,8 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             .collect();
         // the 3D lattice's trail of a slot per move is nodes x 112 slots (41 MB twice on
         // terrain-ridge), filled twice a plan (tau0, then tau_max at the first best route), while
-        // the ants' deposits reach a few thousand nodes: its fills are lazy, by node
+        // the ants' deposits reach a few thousand nodes: its fills are lazy, by node, and it
+        // keeps rows only for the nodes written (`Trail::rows`)
         let block = match params.pheromone {
             PheromoneOn::Move if super::open_step::uses_masks(D) => dirs,
             _ => 0,

@@ -42,6 +42,23 @@ pub(super) fn pooled(len: usize) -> Vec<f64> {
     }
 }
 
+/// An empty vector with room for `capacity` elements, to be grown: a kept buffer if one fits (at
+/// least `capacity`, at most twice), else a new one; nothing is written into it.
+pub(super) fn pooled_empty(capacity: usize) -> Vec<f64> {
+    let mut pool = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    match pool
+        .iter()
+        .position(|b| (capacity..=2 * capacity).contains(&b.capacity()))
+    {
+        Some(i) => {
+            let mut buffer = pool.swap_remove(i);
+            buffer.clear();
+            buffer
+        }
+        None => Vec::with_capacity(capacity),
+    }
+}
+
 /// Keeps `buffer` for `pooled` while the kept buffers stay within `POOL_BYTES`.
 pub(super) fn give_back(buffer: Vec<f64>) {
     let bytes = |b: &Vec<f64>| b.capacity() * std::mem::size_of::<f64>();
@@ -61,6 +78,8 @@ mod tests {
         give_back(vec![7.0; 1000]);
         for len in [1, 600, 1000, 1500] {
             assert_eq!(pooled(len).len(), len);
+            let empty = pooled_empty(len);
+            assert!(empty.is_empty() && empty.capacity() >= len);
         }
         give_back(vec![0.0; POOL_BYTES / 8 + 1]);
         let pool = POOL.lock().unwrap();

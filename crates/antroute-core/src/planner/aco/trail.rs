@@ -4,7 +4,7 @@
 use super::PARALLEL_MIN_CELLS;
 use super::colony::{Colony, arrived_tours};
 use super::params::{PheromoneOn, Variant};
-use super::pool::pooled;
+use super::pool::{pooled, pooled_empty};
 use super::space::ColonySpace;
 use super::walk::Tour;
 use super::weights::{Exponent, powi};
@@ -106,21 +106,18 @@ impl Trail {
         debug_assert!(block == 0 || slots.is_multiple_of(block));
         let blocks = slots.checked_div(block).unwrap_or(0);
         // lazily filled, the arrays grow by a row per block written (`write_out`)
-        let kept = |len: usize| {
-            let mut buffer = pooled(len);
+        // every slot overwritten by the fill below, or (lazily filled) rows appended as blocks
+        // are written, from room for the first `LAZY_FIRST_ROWS`
+        let kept = || {
             if block > 0 {
-                buffer.clear();
+                pooled_empty(block * blocks.min(LAZY_FIRST_ROWS))
+            } else {
+                pooled(slots)
             }
-            buffer
-        };
-        let first = if block > 0 {
-            block * blocks.min(LAZY_FIRST_ROWS)
-        } else {
-            slots
         };
         let mut trail = Trail {
-            stored: kept(first),
-            stored_alpha: kept(first),
+            stored: kept(),
+            stored_alpha: kept(),
             slots,
             scale: 1.0,
             scale_alpha: 1.0,
