@@ -233,10 +233,7 @@ impl Trail {
     /// and `stored_alpha`.
     #[inline]
     pub(super) fn place(&self, i: usize) -> usize {
-        match i.checked_div(self.block) {
-            Some(b) => self.rows[b] as usize * self.block + i % self.block,
-            None => i,
-        }
+        place_in(&self.rows, self.block, i)
     }
 
     /// tau^alpha of a slot, relative to the unit.
@@ -406,6 +403,16 @@ pub(super) fn fill_pair(team: Option<&Team>, a: &mut [f64], va: f64, b: &mut [f6
             a.fill(va);
             b.fill(vb);
         }
+    }
+}
+
+/// Where slot `i` of a trail with blocks of `block` slots (0: every fill eager) and rows `rows`
+/// lies in its arrays (`Trail::place`), for the trail and for the walk's view of it.
+#[inline]
+pub(super) fn place_in(rows: &[u32], block: usize, i: usize) -> usize {
+    match i.checked_div(block) {
+        Some(b) => rows[b] as usize * block + i % block,
+        None => i,
     }
 }
 

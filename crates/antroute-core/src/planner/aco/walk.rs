@@ -8,6 +8,7 @@ use super::params::{AntWalk, PheromoneOn, Variant};
 use super::space::ColonySpace;
 use super::step::{Spun, advance, read, step, wheel, write};
 use super::streams::{ant_rng, iteration_key};
+use super::trail::place_in;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -263,12 +264,12 @@ impl<const D: usize> View<'_, D> {
     /// The stored tau^alpha of trail slot `slot` (lazy fills included), checked: for the cold
     /// paths of the walk.
     pub(super) fn stored_alpha_at(&self, slot: usize) -> f64 {
-        if self.fresh.is_empty() {
-            self.stored_alpha[slot]
-        } else if self.fresh[slot / self.dirs] != self.generation {
+        // lazy fills come in blocks of a node's slots (`Colony::new`)
+        let block = if self.fresh.is_empty() { 0 } else { self.dirs };
+        if block > 0 && self.fresh[slot / block] != self.generation {
             self.fill_alpha
         } else {
-            self.stored_alpha[self.rows[slot / self.dirs] as usize * self.dirs + slot % self.dirs]
+            self.stored_alpha[place_in(self.rows, block, slot)]
         }
     }
 }
