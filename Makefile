@@ -6,7 +6,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: run test install lint rust-test py-test bench clean
+.PHONY: run test install lint rust-test py-test bench docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -46,4 +46,9 @@ bench:
 	cargo bench -p antroute-core
 
 clean:
-	rm -rf $(VENV) target route.json route.png
+	rm -rf $(VENV) target route.json route.png docs/_build docs/auto_examples docs/reference/generated
+
+# the documentation site, built from docs/ with warnings as errors; the gallery's examples run
+docs: $(BIN)/python
+	$(BIN)/python -m pip install --quiet '.[docs]'
+	$(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html
