@@ -622,3 +622,38 @@ def test_control_characters_in_names_give_kml_that_parses(result_dict, tmp_path,
         text = out.read_text()
         assert "\x01" not in text and "a\\x01b\\x0ac" in text, fmt
     assert len(text.splitlines()) == len(export.waypoint_indices(result_dict)) + 1
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "antroute.cli", *args], capture_output=True, text=True
+    )
+
+
+def test_export_geo_origin_places_a_scenario_without_one(tmp_path):
+    result = tmp_path / "r.json"
+    assert run_cli("plan", "paper-four-threats", "--json", str(result), "--quiet").returncode == 0
+    plan = tmp_path / "r.plan"
+    done = run_cli(
+        "export", str(result), "--format", "qgc-plan", "--out", str(plan), "--geo-origin", "47,8"
+    )
+    assert done.returncode == 0, done.stderr
+    mission = json.loads(plan.read_text())
+    lat, lon, _ = mission["mission"]["plannedHomePosition"]
+    # the start (-11, -14) cells of 3 km lies south-west of the origin
+    assert 46.5 < lat < 47.0 and 7.4 < lon < 8.0
+
+
+def test_export_geo_origin_out_of_range_names_the_flag(tmp_path):
+    result = tmp_path / "r.json"
+    assert run_cli("plan", "paper-four-threats", "--json", str(result), "--quiet").returncode == 0
+    done = run_cli(
+        "export", str(result), "--format", "kml", "--out", str(tmp_path / "r.kml"),
+        "--geo-origin", "95,8",
+    )  # fmt: skip
+    assert done.returncode == 2
+    assert done.stderr.strip() == (
+        f"antroute: error: {result}: --geo-origin: map.geo_origin: the latitude must be in "
+        "[-90, 90] degrees, got 95"
+    )
+    assert not (tmp_path / "r.kml").exists()

@@ -16,6 +16,7 @@ import itertools
 import json
 import math
 import os
+from collections.abc import Sequence
 from typing import Any
 
 from antroute import _core
@@ -220,6 +221,26 @@ def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
     return scenario, json.loads(scenario.to_json())
 
 
+def _placed(r: dict[str, Any], source: str, geo_origin: Sequence[float]) -> dict[str, Any]:
+    """``r`` with its scenario placed at ``geo_origin``, validated as the scenario's own key."""
+    origin = list(geo_origin)
+    if len(origin) != 2 or not all(_is_number(v) and math.isfinite(v) for v in origin):
+        raise _fail(source, "--geo-origin", f"must be LAT,LON, two numbers, got {_shown(origin)}")
+    sd = r.get("scenario_definition")
+    if not isinstance(sd, dict) or not isinstance(sd.get("map"), dict):
+        return r  # _scenario names what is wrong with the definition
+    own = sd["map"].get("geo_origin")
+    if own is not None and [float(v) for v in own] != [float(v) for v in origin]:
+        raise _fail(source, "--geo-origin", f"the result's scenario is placed at map.geo_origin = "
+                    f"{_shown(own)} already; give none or the same")  # fmt: skip
+    placed = {**r, "scenario_definition": {**sd, "map": {**sd["map"], "geo_origin": origin}}}
+    try:
+        _core.Scenario.from_json(json.dumps(placed["scenario_definition"]), "--geo-origin")
+    except ValueError as e:
+        raise _fail(source, "--geo-origin", str(e).removeprefix("--geo-origin: ")) from None
+    return placed
+
+
 def _headings(points: list[tuple[float, float]]) -> list[float]:
     return [
         math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) % 360.0
@@ -299,15 +320,21 @@ def prepare(
     every_point: bool = False,
     max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
     allow_infeasible: bool = False,
+    geo_origin: Sequence[float] | None = None,
 ) -> Mission:
     """Validate and re-check ``result`` (a PlanResult or its JSON dict) and choose the points to
-    export; raises :class:`ExportError` naming ``source`` (the file) and the field."""
+    export; raises :class:`ExportError` naming ``source`` (the file) and the field.
+
+    ``geo_origin`` (latitude, longitude) places a scenario without ``map.geo_origin`` on the
+    earth for this export: the WGS-84 position of cell (0, 0)."""
     r = _result_dict(result)
     if not isinstance(r, dict):
         raise _fail(
             source or "<result>", "", "not a result of `antroute plan --json` (not an object)"
         )
     source = source or str(r.get("scenario", "<result>"))
+    if geo_origin is not None:
+        r = _placed(r, source, geo_origin)
     if "flight" in r:
         r = _flight_result(r, source)
     flown = r.get("flown") is True
@@ -453,13 +480,15 @@ def export(
     max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
     allow_infeasible: bool = False,
     source: str | None = None,
+    geo_origin: Sequence[float] | None = None,
 ) -> Mission:
     """Write ``result`` (a PlanResult or its JSON dict) in format ``fmt`` to ``out``.
 
     ``path`` is ``"lattice"`` or ``"trajectory"`` (default: the trajectory when the result has
     one); ``max_deviation_m`` bounds how far a trajectory waypoint lies outside its arc;
     ``allow_infeasible`` exports a route the checker refuses, marked so. ``source`` names the
-    result in messages. Returns the exported :class:`Mission`.
+    result in messages; ``geo_origin`` (latitude, longitude) places a scenario that has no
+    ``map.geo_origin`` for this export. Returns the exported :class:`Mission`.
 
     Examples
     --------
@@ -480,6 +509,7 @@ def export(
         every_point=every_point,
         max_deviation_m=max_deviation_m,
         allow_infeasible=allow_infeasible,
+        geo_origin=geo_origin,
     )
     text = WRITERS[fmt](mission)
     with open(out, "w", encoding="utf-8") as f:

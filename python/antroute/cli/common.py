@@ -67,8 +67,11 @@ def add_export_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def export_route(result: Any, fmt: str, path: str, args: argparse.Namespace, source=None) -> None:
-    """Export a result (or a result file's dict) as the options of `add_export_options` say."""
+def export_route(
+    result: Any, fmt: str, path: str, args: argparse.Namespace, source=None, geo_origin=None
+) -> None:
+    """Export a result (or a result file's dict) as the options of `add_export_options` say;
+    ``geo_origin`` places a scenario without ``map.geo_origin`` (``export --geo-origin``)."""
     from antroute import export
 
     try:
@@ -81,6 +84,7 @@ def export_route(result: Any, fmt: str, path: str, args: argparse.Namespace, sou
             max_deviation_m=args.max_deviation_m,
             allow_infeasible=args.allow_infeasible,
             source=source,
+            geo_origin=geo_origin,
         )
     except OSError as e:
         raise OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e

@@ -28,9 +28,30 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     ep.add_argument("--format", required=True, choices=["qgc-plan", "wpl", "kml", "geojson", "csv"])
     ep.add_argument("--out", required=True, metavar="PATH", help="the file to write")
+    ep.add_argument(
+        "--geo-origin",
+        metavar="LAT,LON",
+        type=geo_origin,
+        help="place a scenario without map.geo_origin on the earth for this export: the WGS-84 "
+        "latitude and longitude of cell (0, 0), e.g. 47.0,8.0",
+    )
     add_export_options(ep)
     add_debug_option(ep)
     return ep
+
+
+def geo_origin(text: str) -> tuple[float, float]:
+    """``--geo-origin LAT,LON`` as two numbers (their ranges are the scenario key's)."""
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        lat, lon = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected LAT,LON in degrees, e.g. 47.0,8.0, got {text!r}"
+        ) from None
+    return lat, lon
 
 
 def run(args: argparse.Namespace) -> int:
@@ -60,5 +81,5 @@ def run(args: argparse.Namespace) -> int:
         raise OutputError(
             f"{name}: not a result of `antroute plan --json` or `antroute fly --json`"
         )
-    export_route(result, args.format, args.out, args, source=name)
+    export_route(result, args.format, args.out, args, source=name, geo_origin=args.geo_origin)
     return EXIT_FEASIBLE
