@@ -18,7 +18,7 @@ install: $(BIN)/python
 		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
 			>/dev/null || echo "make: could not install chromium: the browser tests will skip"; \
 	fi
-	$(BIN)/python -m pip install --quiet '.[test,flight]'
+	$(BIN)/python -m pip install --quiet '.[test,flight,docs]'
 
 run: $(BIN)/python
 	$(BIN)/python -m pip install --quiet .
@@ -49,6 +49,5 @@ clean:
 	rm -rf $(VENV) target route.json route.png docs/_build docs/auto_examples docs/reference/generated
 
 # the documentation site, built from docs/ with warnings as errors; the gallery's examples run
-docs: $(BIN)/python
-	$(BIN)/python -m pip install --quiet '.[docs]'
+docs: install
 	$(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html
