@@ -16,6 +16,7 @@ import antroute
 from antroute.api import PlanResult
 from antroute.geo import GeoFrame
 from antroute.plot import (
+    LIMITS_TITLE,
     UNREACHABLE_TITLE,
     draw_map,
     finish_figure,
@@ -153,13 +154,26 @@ def test_unreachable_target_is_drawn_without_pheromone_or_colour_bar(enclosed_to
     r = antroute.plan(enclosed_toml, seed=1)
     assert r.status == "no_path" and r.termination == "unreachable"
     _assert_bare_map(plot_result(r))
-    # a colony that found nothing and left a flat pheromone map (no termination reason given)
-    flat = {**r.to_dict(), "termination": "max_iterations"}
-    _assert_bare_map(plot_result(PlanResult(flat, np.ones((32, 32)), r.source_scenario)))
     # the exact planner: no pheromone at all
     r = antroute.plan(enclosed_toml, "optimal")
     assert r.pheromone is None
     _assert_bare_map(plot_result(r))
+
+
+def test_colony_out_of_steps_is_titled_limits_not_unreachable():
+    # the ants cannot reach the target in 3 moves: the colony stops at its limits, proving nothing
+    r = antroute.plan("paper-four-threats", seed=0, ants=5, iterations=3, max_steps=3)
+    assert r.status == "no_path" and r.termination == "max_iterations"
+    assert not r.unreachable
+    ax = _map_axes(plot_result(r))
+    assert ax.get_title() == "paper-four-threats (aco): no route found within the planner's limits"
+    assert LIMITS_TITLE == "no route found within the planner's limits"
+
+
+def test_optimal_stopped_at_its_time_limit_is_not_unreachable(enclosed_toml):
+    r = antroute.plan(enclosed_toml, "optimal")
+    stopped = PlanResult({**r.to_dict(), "termination": "time_limit"}, None, r.source_scenario)
+    assert r.unreachable and not stopped.unreachable
 
 
 def test_engine_saying_unreachable_is_trusted_over_any_pheromone(enclosed_toml):

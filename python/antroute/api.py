@@ -266,6 +266,20 @@ class PlanResult:
         self.source_scenario = state["scenario"]
 
     @property
+    def unreachable(self) -> bool:
+        """True only when the plan proved that no route to the target exists on the lattice: the
+        engine's reachability proof (``termination == "unreachable"``), the exact search run to
+        its end without a route (``optimal``, or the certificate's ``optimal_status``). A planner
+        that stopped at its limits (steps, iterations, time) proved nothing."""
+        d = self._data
+        if d.get("status") == "found":
+            return False
+        if d.get("termination") == "unreachable" or d.get("optimal_status") == "no_path":
+            return True
+        stopped = d.get("termination") in ("time_limit", "interrupted")
+        return d.get("planner") == "optimal" and not stopped
+
+    @property
     def waypoints_array(self) -> np.ndarray:
         """The waypoints in cell units as an ``(n, 2)`` float64 array (``(0, 2)`` for no route)."""
         return np.asarray(self._data["waypoints"], dtype=np.float64).reshape(-1, 2)

@@ -13,6 +13,8 @@ if TYPE_CHECKING:
 
 #: The title of a result whose target has no route on the lattice at all.
 UNREACHABLE_TITLE = "no route: the target cannot be reached"
+#: The title of a plan that stopped at its limits without a route: it proved nothing.
+LIMITS_TITLE = "no route found within the planner's limits"
 
 
 def _scenario_dict(result: PlanResult) -> dict[str, Any]:
@@ -225,25 +227,14 @@ def _route_label(result: PlanResult) -> str:
     return f"route (refined by local search; {own})"
 
 
-def is_unreachable(result: PlanResult) -> bool:
-    """True when the result shows that no route to the target exists at all on the lattice:
-    the engine said so (termination ``unreachable``), the exact ``optimal`` planner found none,
-    or the colony found none without a single iteration's trail (its reachability check)."""
-    if result.status == "found":
-        return False
-    d = result.to_dict()
-    if d.get("termination") == "unreachable" or result.planner == "optimal":
-        return True
-    return result.planner == "aco" and not _informative(result.pheromone)
-
-
 def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) -> Any:
     """Draw a planned route over its threat map; save it to ``path`` if given.
 
     The legend stands beside the map; the route's label says when it is the local search's
     refinement of the colony's route. A result without a route to an unreachable target is
-    drawn as the bare map, titled ``no route: the target cannot be reached``. A scenario with
-    terrain is drawn over its hillshade, with the vertical profile below
+    drawn as the bare map, titled ``no route: the target cannot be reached``, only when the plan
+    proved it (:attr:`PlanResult.unreachable`); a plan that stopped at its limits says so. A
+    scenario with terrain is drawn over its hillshade, with the vertical profile below
     (:func:`antroute.plot_terrain.plot_terrain_result`). Returns the matplotlib figure.
     """
     scenario = _scenario_dict(result)
@@ -254,7 +245,7 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
         return plot_terrain_result(
             result, path, source.ground_heights(), source.masking_altitudes()
         )
-    unreachable = is_unreachable(result)
+    unreachable = result.unreachable
     fig, ax = new_figure(path, (7.5, 6.5))
     # an unreachable target's pheromone is whatever the colony started with: not drawn
     draw_map(ax, scenario, None if unreachable else result.pheromone)
@@ -279,6 +270,6 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
     elif unreachable:
         detail = UNREACHABLE_TITLE
     else:
-        detail = "no route found"
+        detail = LIMITS_TITLE
     ax.set_title(f"{result.scenario} ({result.planner}): {detail}", fontsize=10)
     return finish_figure(fig, ax, path)

@@ -174,7 +174,9 @@ def plot_terrain_result(
     if result.status == "found":
         detail = f"{result.length_km:.1f} km, {verdict}"
     else:
-        detail = "no route found"
+        from antroute.plot import LIMITS_TITLE, UNREACHABLE_TITLE
+
+        detail = UNREACHABLE_TITLE if result.unreachable else LIMITS_TITLE
     ax.set_title(f"{result.scenario} ({result.planner}): {detail}", fontsize=10)
     draw_profile(prof, scenario, ground, masks, result.waypoints, alts)
     fig.tight_layout()

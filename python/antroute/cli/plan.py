@@ -206,14 +206,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _no_route_line(result: Any) -> str:
-    if result.termination == "unreachable" or (
-        result.planner == "optimal" and result.status == "no_path"
-    ):
+    if result.unreachable:
         return "  no route: the target cannot be reached (proven on the lattice)"
     if result.termination == "time_limit" and not result.iterations:
         return "  no route: the time limit ran out before the first iteration"
-    if result.optimal_status == "no_path":
-        return "  no route: the target cannot be reached (proven on the lattice)"
     if result.status == "found":
         return "  no feasible route: the route found breaks a constraint (see violations)"
     return "  no route found within the planner's limits"
