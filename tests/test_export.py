@@ -657,3 +657,14 @@ def test_export_geo_origin_out_of_range_names_the_flag(tmp_path):
         "[-90, 90] degrees, got 95"
     )
     assert not (tmp_path / "r.kml").exists()
+
+
+def test_trajectory_export_of_a_plan_says_checked_against_its_scenario(tmp_path):
+    toml = antroute.preset_toml("paper-four-threats").replace(
+        "[map]", "[map]\ngeo_origin = [47.0, 8.0]", 1
+    )
+    r = antroute.plan(antroute.Scenario.from_toml(toml), seed=0, trajectory=True)
+    mission = export.export(r, "wpl", tmp_path / "m.waypoints")
+    assert mission.path == "trajectory"
+    assert mission.note.endswith("; checked feasible against its scenario")
+    assert "end of the flight" not in mission.note

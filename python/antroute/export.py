@@ -403,16 +403,18 @@ def prepare(
     else:
         deviation = float(max_deviation_m)
         try:
-            flown = json.loads(_core.trajectory_waypoints(scenario, route, deviation / (km * 1e3)))
+            flyable = json.loads(
+                _core.trajectory_waypoints(scenario, route, deviation / (km * 1e3))
+            )
         except _core.LimitError as e:
             raise _fail(source, "--max-deviation-m", f"{max_deviation_m:g} m: {e}") from None
         except _core.ParameterError as e:
             raise _fail(source, "--path trajectory", str(e)) from None
-        t = flown["trajectory"]
+        t = flyable["trajectory"]
         if every_point:
             fps = [{"point": p, "turn_radius": None} for p in t["points"]]
         else:
-            fps = flown["waypoints"]
+            fps = flyable["waypoints"]
         pts = [tuple(f["point"]) for f in fps]
         points = [{"index": k, "x": x, "y": y, "turn_radius": f["turn_radius"]}
                   for k, (f, (x, y)) in enumerate(zip(fps, pts, strict=True))]  # fmt: skip
