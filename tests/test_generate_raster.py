@@ -111,3 +111,34 @@ def test_bad_raster_options_exit_2_in_one_line(tmp_path, args, message):
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [f"antroute: error: {message}"]
     assert not (tmp_path / "x.toml").exists() and not (tmp_path / "x.map").exists()
+
+
+@pytest.mark.parametrize("kind", ["rooms", "maze", "blocks"])
+def test_generated_map_has_a_movingai_scen_whose_lengths_a_plain_dijkstra_confirms(tmp_path, kind):
+    from test_movingai import octile_dijkstra
+
+    from antroute.movingai import read_scen
+
+    _, raster = generated(tmp_path, kind, 32, 3)
+    scen = tmp_path / "m.map.scen"
+    problems = read_scen(str(scen))
+    assert scen.read_text().startswith("version 1\n")
+    assert len(problems) == 40
+    rows = raster.read_text().splitlines()[4:]
+    buckets = [p.bucket for p in problems]
+    assert buckets == sorted(buckets)
+    for p in problems:
+        assert (p.map, p.width, p.height) == ("m.map", 32, 32)
+        assert p.optimal == pytest.approx(octile_dijkstra(rows, p.start, p.goal), abs=1e-6)
+        assert p.bucket == int(p.optimal // 4)
+    done = cli("movingai", raster.name, scen.name, cwd=tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_generated_scen_is_the_same_for_the_same_seed(tmp_path):
+    first = tmp_path / "a"
+    second = tmp_path / "b"
+    first.mkdir(), second.mkdir()
+    generated(first, "maze", 24, 5)
+    generated(second, "maze", 24, 5)
+    assert (first / "m.map.scen").read_bytes() == (second / "m.map.scen").read_bytes()

@@ -187,3 +187,51 @@ def run(
         "problems": out,
         "mismatches": mismatches,
     }
+
+
+#: Problems `scen_text` writes for a map, and MovingAI's bucket width (optimal length / 4).
+SCEN_PROBLEMS = 40
+BUCKET_WIDTH = 4.0
+
+
+def scen_text(
+    map_name: str, blocked: np.ndarray, *, seed: int = 0, count: int = SCEN_PROBLEMS
+) -> str:
+    """A MovingAI `.scen` file for the map ``blocked`` (rows x columns, row 0 the file's first,
+    True blocked) named ``map_name``: ``count`` problems between free cells drawn with ``seed``,
+    each with its optimal octile length (`astar`, which reproduces MovingAI's convention), in
+    buckets of optimal length / 4 in increasing order, as MovingAI's own files are.
+
+    Examples
+    --------
+    >>> grid = np.array([[False, False, False], [False, False, True]])
+    >>> lines = scen_text("m.map", grid, count=2).splitlines()
+    >>> lines[0], len(lines), lines[1].split()[1:4]
+    ('version 1', 3, ['m.map', '3', '2'])
+    """
+    from antroute.api import plan
+
+    rows, cols = blocked.shape
+    free = np.argwhere(~blocked)  # (y, x) in the file's coordinates
+    if len(free) < 2:
+        raise _error(map_name, "has fewer than two free cells: no problem to write")
+    base = _base_scenario(map_name, blocked, "astar")
+    rng = np.random.default_rng(seed)
+    problems = []
+    # a bounded number of draws: pairs that are not connected are drawn again, at most 8 times
+    for _ in range(8 * count):
+        if len(problems) == count:
+            break
+        (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
+        definition = {**base, "start": [int(sx), rows - 1 - int(sy)],
+                      "target": [int(gx), rows - 1 - int(gy)]}  # fmt: skip
+        result = plan(_core.Scenario.from_json(json.dumps(definition), map_name), "astar")
+        if result.waypoints:
+            length = result.length_cells
+            problems.append((int(length // BUCKET_WIDTH), sx, sy, gx, gy, length))
+    problems.sort(key=lambda p: (p[0], p[5]))
+    lines = ["version 1"] + [
+        f"{b}\t{map_name}\t{cols}\t{rows}\t{sx}\t{sy}\t{gx}\t{gy}\t{length:.8f}"
+        for b, sx, sy, gx, gy, length in problems
+    ]
+    return "\n".join(lines) + "\n"

@@ -27,7 +27,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--raster",
         metavar="KIND",
         help="a random obstacle map instead of radars: rooms, maze or blocks; its MovingAI .map "
-        "is written beside --out (needed), the start and target connected",
+        "and .map.scen (benchmark problems) are written beside --out (needed), the start and "
+        "target connected",
     )
     gp.add_argument("--out", metavar="PATH", help="write the TOML here (default stdout)")
     gp.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -71,7 +72,7 @@ def _run_raster(args: argparse.Namespace) -> int:
     import json
     import os
 
-    from antroute import api, obstacles
+    from antroute import api, movingai, obstacles
 
     if args.terrain:
         raise OutputError("--raster: a raster map has no terrain; drop --terrain")
@@ -86,12 +87,17 @@ def _run_raster(args: argparse.Namespace) -> int:
     )
     definition = json.loads(scenario.to_json())
     folder = os.path.dirname(os.path.abspath(args.out))
-    write(os.path.join(folder, raster), obstacles.movingai_text(obstacles.cells_of(definition)))
+    cells = obstacles.cells_of(definition)
+    write(os.path.join(folder, raster), obstacles.movingai_text(cells))
+    # the benchmark's problems beside the map, in MovingAI's format (y downward: the file's rows)
+    scen = os.path.join(folder, f"{raster}.scen")
+    write(scen, movingai.scen_text(raster, cells[::-1], seed=args.seed))
     write(args.out, scenario.to_toml())
     if not args.quiet:
         print(
             f"{args.out}: {definition['description']}, start {definition['start']}, target "
-            f"{definition['target']}; raster {os.path.join(folder, raster)}",
+            f"{definition['target']}; raster {os.path.join(folder, raster)}, its benchmark "
+            f"problems {scen}",
             file=sys.stderr,
         )
     return EXIT_FEASIBLE
