@@ -64,7 +64,17 @@ def run(args: argparse.Namespace) -> int:
         write(args.out, scenario.to_toml())
     else:
         sys.stdout.write(scenario.to_toml())
+    if not args.quiet:
+        print(_said(args.out or "<stdout>", scenario), file=sys.stderr)
     return EXIT_FEASIBLE
+
+
+def _said(where: str, scenario) -> str:
+    """The one line `generate` prints about what it wrote (to stderr, beside the TOML)."""
+    import json
+
+    d = json.loads(scenario.to_json())
+    return f"{where}: {d['description']}, start {d['start']}, target {d['target']}"
 
 
 def _run_raster(args: argparse.Namespace) -> int:

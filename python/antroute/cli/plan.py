@@ -216,8 +216,25 @@ def _no_route_line(result: Any) -> str:
 
 
 def _num(value: float | None, fmt: str, unit: str = "") -> str:
-    """A number of the summary, or n/a where the result has none."""
-    return "n/a" if value is None else f"{format(value, fmt)}{unit}"
+    """A number of the summary, or n/a where the result has none; a value that rounds to zero is
+    written without a sign (never ``-0.000``)."""
+    if value is None:
+        return "n/a"
+    text = format(value, fmt)
+    if text.startswith("-") and not any(c in "123456789" for c in text):
+        text = text[1:]
+    return f"{text}{unit}"
+
+
+def _inside_circle_why(result: Any) -> str:
+    """Why a feasible 3D route may pass inside a radar's 2D circle."""
+    if result.min_clearance_km is None or result.min_clearance_km >= 0:
+        return ""
+    if result.threat_violations:
+        return ""
+    if result.masked_crossings:
+        return " (inside a circle where the terrain hides the route from the radar)"
+    return " (inside a circle above the radar's area: a sphere, smaller at the route's altitude)"
 
 
 def turn_radii(result: Any) -> str:
@@ -250,6 +267,7 @@ def _summary(result: Any) -> str:
             f"  violations: {result.threat_violations} radar, {result.turn_violations} turn, "
             f"{result.no_fly_violations} no-fly; {clearance} "
             f"{_num(result.min_clearance_km, '.2f', ' km')}"
+            + (_inside_circle_why(result) if in_3d else "")
             + ("" if in_3d else f"; exposure {_num(result.exposure, '.3f', ' threat-km')}")
         )
         if in_3d:
