@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core
+from antroute import _core, ompl_planners
 from antroute._core import Scenario
 
 ProgressCallback = Callable[[int, int, "float | None"], Any]
@@ -19,6 +19,13 @@ LiveCallback = Callable[["LiveUpdate"], "bool | None"]
 
 #: The planners :func:`plan` accepts.
 PLANNERS: list[str] = list(_core.PLANNERS)
+#: OMPL's planners, offered as baselines through OMPL's Python wheel (``antroute[ompl]``); each
+#: says why it cannot run where the wheel is missing (:func:`antroute.ompl_planners.unavailable`).
+OMPL_PLANNERS: list[str] = list(ompl_planners.PLANNERS)
+#: Every planner's (name, summary, seeded, guarantee): the core's registry, then OMPL's.
+PLANNER_INFO: list[tuple[str, str, bool, str]] = list(_core.PLANNER_INFO) + [
+    (name, ompl_planners.SUMMARIES[name], True, "clear_of_threats") for name in OMPL_PLANNERS
+]
 
 
 def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario:
@@ -457,6 +464,14 @@ def plan(
         raise _core.ParameterError(
             f"parameter `seed`: must be an integer in [0, 2^64), got {given!r}"
         )
+    if planner in ompl_planners.PLANNERS:
+        if trajectory:
+            raise _core.ParameterError(
+                f"parameter `trajectory`: {planner}'s path is a Dubins path of R_min, flyable "
+                "as it is; a trajectory does not apply"
+            )
+        data = ompl_planners.plan(scenario, planner, seed, parameters, certify)
+        return _result(data, None, scenario)
     watch = None
     if live is not None:
         columns, rows = json.loads(scenario.to_json())["map"]["cells"]
@@ -477,13 +492,18 @@ def plan(
         live_every_s,
         live_pheromone,
     )
-    data = json.loads(text)
+    tau = None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
+    return _result(json.loads(text), tau, scenario)
+
+
+def _result(data: dict[str, Any], tau: np.ndarray | None, scenario: Scenario) -> PlanResult:
+    """A result dict as a PlanResult, with the waypoints' latitudes and longitudes where the
+    scenario is geo-referenced."""
     if data["scenario_definition"]["map"].get("geo_origin") is not None:
         from antroute.geo import GeoFrame
 
         frame = GeoFrame(data["scenario_definition"])
         data["waypoints_latlon"] = [list(frame.to_latlon(x, y)) for x, y in data["waypoints"]]
-    tau = None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
     return PlanResult(data, tau, scenario)
 
 
@@ -558,4 +578,6 @@ def resolve_parameters(planner: str = "aco", **parameters: Any) -> dict[str, Any
     >>> resolve_parameters(ants=10)["iterations"]
     200
     """
+    if planner in ompl_planners.PLANNERS:
+        return ompl_planners.resolve_parameters(planner, parameters)
     return json.loads(_core.resolve_parameters(planner, json.dumps(parameters, default=_jsonable)))

@@ -9,12 +9,11 @@ import statistics
 from dataclasses import dataclass, field
 from typing import Any
 
-from antroute import _core
-from antroute.api import PlanResult, load_scenario, plan
+from antroute.api import PLANNER_INFO, PlanResult, load_scenario, plan
 from antroute.plot import draw_map, finish_figure, new_figure
 
-#: Planners whose result depends on the seed, as the core's registry says.
-STOCHASTIC = {name for name, _, seeded, _ in _core.PLANNER_INFO if seeded}
+#: Planners whose result depends on the seed, as the registry (the core's and OMPL's) says.
+STOCHASTIC = {name for name, _, seeded, _ in PLANNER_INFO if seeded}
 
 
 @dataclass

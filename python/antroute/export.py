@@ -19,7 +19,7 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-from antroute import _core
+from antroute import _core, ompl_planners
 from antroute.geo import GeoFrame
 from antroute.writers import (  # noqa: F401 (the writers and their constants, re-exported)
     CSV_COLUMNS,
@@ -351,8 +351,9 @@ def prepare(
         shown = "no_path" if status == "no_path" else _shown(status)
         raise _fail(source, "status", f"the result has no route to export ({shown})")
     planner = r.get("planner")
-    if planner not in _core.PLANNERS:
-        raise _fail(source, "planner", f"must be one of {', '.join(_core.PLANNERS)}, got "
+    known = [*_core.PLANNERS, *ompl_planners.PLANNERS]
+    if planner not in known:
+        raise _fail(source, "planner", f"must be one of {', '.join(known)}, got "
                     f"{_shown(planner)}")  # fmt: skip
     try:
         scenario, definition = _scenario(r, source)

@@ -46,9 +46,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     pl = subparsers.add_parser(NAME, help="plan a route")
     pl.add_argument("scenario", help="a scenario TOML file or a preset name")
     from antroute import _core
-    from antroute.api import resolve_parameters
+    from antroute.api import PLANNER_INFO, resolve_parameters
 
-    planners = "; ".join(f"{name}: {summary}" for name, summary, _, _ in _core.PLANNER_INFO)
+    planners = "; ".join(f"{name}: {summary}" for name, summary, _, _ in PLANNER_INFO)
     pl.add_argument("--planner", default="aco", help=f"planner (default aco). {planners}")
     pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
 
