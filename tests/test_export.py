@@ -56,8 +56,23 @@ def test_wpl_loads_in_pymavlink(geo_result, tmp_path):
     loader = mavwp.MAVWPLoader()
     n = loader.load(str(path))
     idx = export.waypoint_indices(geo_result.to_dict())
-    assert n == len(idx) + 1  # home first
-    for k, i in enumerate(idx, 1):
+    assert n == len(idx) + 3  # home, the take-off, the waypoints, the landing
+    takeoff, land = loader.wp(1), loader.wp(n - 1)
+    lat0, lon0 = geo_result.waypoints_latlon[0]
+    assert (takeoff.command, takeoff.x, takeoff.y, takeoff.z) == (
+        22,
+        pytest.approx(lat0, abs=1e-7),
+        pytest.approx(lon0, abs=1e-7),
+        100.0,
+    )
+    lat1, lon1 = geo_result.waypoints_latlon[-1]
+    assert (land.command, land.x, land.y, land.z) == (
+        21,
+        pytest.approx(lat1, abs=1e-7),
+        pytest.approx(lon1, abs=1e-7),
+        0.0,
+    )
+    for k, i in enumerate(idx, 2):
         wp = loader.wp(k)
         lat, lon = geo_result.waypoints_latlon[i]
         assert (wp.x, wp.y, wp.z, wp.command, wp.frame) == (
@@ -113,9 +128,13 @@ def test_qgc_plan_has_the_fields_qgroundcontrol_requires(geo_result, tmp_path):
                 "plannedHomePosition", "items"]:  # fmt: skip
         assert key in m
     assert m["version"] == 2 and m["vehicleType"] == 1
+    commands = [item["command"] for item in m["items"]]
+    assert commands == [22] + [16] * (len(commands) - 2) + [21]  # take-off, waypoints, landing
     for k, item in enumerate(m["items"], 1):
-        assert item["type"] == "SimpleItem" and item["command"] == 16 and item["frame"] == 3
+        assert item["type"] == "SimpleItem" and item["frame"] == 3
         assert len(item["params"]) == 7 and item["doJumpId"] == k and item["autoContinue"]
+        assert set(item) == {"type", "command", "frame", "params", "doJumpId", "autoContinue",
+                             "Altitude", "AltitudeMode", "AMSLAltAboveTerrain"}  # fmt: skip
     fence = plan["geoFence"]
     assert len(fence["circles"]) == 4 and all(not c["inclusion"] for c in fence["circles"])
     assert fence["circles"][0]["circle"]["radius"] == 9000.0
@@ -363,17 +382,19 @@ def test_each_format_carries_the_path_and_the_turn_radius(round_a_radar, tmp_pat
     loader = mavwp.MAVWPLoader()
     n = loader.load(str(tmp_path / "t.waypoints"))
     m = export.prepare(round_a_radar)
-    assert n == len(m.points) + 1
-    # param 2, the acceptance radius: the deviation bound
-    assert {loader.wp(k).param2 for k in range(1, n)} == {10.0}
+    assert n == len(m.points) + 3  # home, take-off, the waypoints, landing
+    # param 2 of a waypoint, the acceptance radius: the deviation bound
+    assert {loader.wp(k).param2 for k in range(2, n - 1)} == {10.0}
+    n = len(m.points) + 1  # as without the take-off and landing, for the figures below
 
     export.export(round_a_radar, "qgc-plan", tmp_path / "t.plan")
     plan = json.loads((tmp_path / "t.plan").read_text())
     extra = plan["antroute"]
     assert (extra["path"], extra["feasible"], extra["max_deviation_m"]) == ("trajectory", True, 10)
     radii = extra["turn_radius_km"]
+    assert len(radii) == len(plan["mission"]["items"]) == len(m.points) + 2
+    radii = radii[1:-1]  # the route's waypoints, between the take-off and the landing
     assert radii[0] is None and radii[-1] is None and radii[1:-1] == pytest.approx([15.0] * (n - 3))
-    assert len(radii) == len(plan["mission"]["items"])
 
     export.export(round_a_radar, "csv", tmp_path / "t.csv")
     rows = list(csv.DictReader((tmp_path / "t.csv").open()))
@@ -668,3 +689,57 @@ def test_trajectory_export_of_a_plan_says_checked_against_its_scenario(tmp_path)
     assert mission.path == "trajectory"
     assert mission.note.endswith("; checked feasible against its scenario")
     assert "end of the flight" not in mission.note
+
+
+def test_mission_end_and_takeoff_options_shape_the_mission(geo_result, tmp_path):
+    out = tmp_path / "m.plan"
+    commands = {}
+    for end in ["land", "rtl", "loiter", "none"]:
+        export.export(geo_result, "qgc-plan", out, mission_end=end)
+        commands[end] = [i["command"] for i in json.loads(out.read_text())["mission"]["items"]]
+    assert commands["land"][0] == 22 and commands["land"][-1] == 21
+    assert commands["rtl"][-1] == 20 and commands["none"][-1] == 16
+    assert commands["loiter"][-1] == 17
+    export.export(geo_result, "qgc-plan", out, mission_end="loiter")
+    loiter = json.loads(out.read_text())["mission"]["items"][-1]
+    assert loiter["params"][2] == pytest.approx(geo_result.r_min_km * 1e3)  # the tightest circle
+    export.export(geo_result, "qgc-plan", out, takeoff=False, mission_end="none")
+    items = json.loads(out.read_text())["mission"]["items"]
+    assert {i["command"] for i in items} == {16}
+    with pytest.raises(export.ExportError, match="--mission-end: must be one of land, rtl"):
+        export.export(geo_result, "qgc-plan", out, mission_end="crash")
+
+
+def test_geofence_keeps_each_area_grown_by_its_margin(tmp_path):
+    from shapely.geometry import LineString, Point, Polygon
+
+    from antroute.geo import GeoFrame
+
+    toml = antroute.preset_toml("paper-four-threats").replace(
+        "[map]",
+        "[[no_fly]]\npolygon = [[0, -6], [4, -6], [4, -3]]\n[map]\ngeo_origin = [47.0, 8.0]",
+        1,
+    )
+    toml = toml.replace("[threat]\n", "[threat]\nmargin_km = 1.5\n", 1)
+    r = antroute.plan(antroute.Scenario.from_toml(toml), "optimal")
+    assert r.feasible
+    export.export(r, "qgc-plan", tmp_path / "m.plan")
+    fence = json.loads((tmp_path / "m.plan").read_text())["geoFence"]
+    assert fence["circles"][0]["circle"]["radius"] == pytest.approx(9000.0 + 1500.0)
+    frame = GeoFrame(r.scenario_definition)
+    ring = [frame.from_latlon(lat, lon) for lat, lon in fence["polygons"][0]["polygon"]]
+    grown = Polygon([(x * 3.0, y * 3.0) for x, y in ring])  # km
+    zone = Polygon([(0, -18), (12, -18), (12, -9)])
+    # the fence lies within the zone grown by the margin and holds the zone grown a little less
+    assert zone.buffer(1.5 + 1e-4, quad_segs=256).contains(grown)
+    assert grown.contains(zone.buffer(1.45))
+    # so the route, which keeps 1.5 km from the zone, never crosses the fence
+    route = LineString([(x * 3.0, y * 3.0) for x, y in r.waypoints])
+    assert not route.crosses(grown) and not route.within(grown)
+    for (lat, lon), c in zip(
+        [c["circle"]["center"] for c in fence["circles"]],
+        r.scenario_definition["radar"],
+        strict=True,
+    ):
+        assert frame.from_latlon(lat, lon) == pytest.approx(tuple(c["center"]), abs=1e-9)
+        assert route.distance(Point(c["center"][0] * 3.0, c["center"][1] * 3.0)) >= 10.5 - 1e-6

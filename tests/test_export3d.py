@@ -54,13 +54,17 @@ def test_qgc_plan_flies_the_altitudes_above_sea_level_or_above_terrain(
     items = json.loads(out.read_text())["mission"]["items"]
     m = prepare(route3d)
     assert {i["frame"] for i in items} == {FRAME_GLOBAL}
-    assert [i["params"][6] for i in items] == pytest.approx([p["alt_m"] for p in m.points])
+    alts = [p["alt_m"] for p in m.points]
+    ground = m.points[-1]["alt_m"] - m.points[-1]["agl_m"]
+    # the take-off climbs to the first waypoint's altitude; the landing is on the target's ground
+    assert [i["params"][6] for i in items] == pytest.approx([alts[0], *alts, ground])
     assert {i["AltitudeMode"] for i in items} == {2}
     export(route3d_terrain_frame, "qgc-plan", out)
     items = json.loads(out.read_text())["mission"]["items"]
     m = prepare(route3d_terrain_frame)
     assert {i["frame"] for i in items} == {FRAME_TERRAIN}
-    assert [i["params"][6] for i in items] == pytest.approx([p["agl_m"] for p in m.points])
+    agl = [p["agl_m"] for p in m.points]
+    assert [i["params"][6] for i in items] == pytest.approx([agl[0], *agl, 0.0])
     assert {i["AltitudeMode"] for i in items} == {4}
 
 
@@ -68,9 +72,14 @@ def test_wpl_kml_geojson_and_csv_carry_the_altitudes(route3d, tmp_path):
     m = prepare(route3d)
     alts = [p["alt_m"] for p in m.points]
     export(route3d, "wpl", tmp_path / "m.txt")
-    rows = (tmp_path / "m.txt").read_text().splitlines()[3:]
+    lines = (tmp_path / "m.txt").read_text().splitlines()
+    home, rows = lines[2], lines[4:-1]  # home, the take-off, the waypoints, the landing
     assert [float(r.split("\t")[10]) for r in rows] == pytest.approx(alts)
     assert {int(r.split("\t")[2]) for r in rows} == {FRAME_GLOBAL}
+    # home is the start on its ground, above sea level (not 0 under a route over 200 m ground)
+    first = m.points[0]
+    assert float(home.split("\t")[10]) == pytest.approx(first["alt_m"] - first["agl_m"])
+    assert float(home.split("\t")[10]) > 0
     export(route3d, "kml", tmp_path / "m.kml")
     kml = (tmp_path / "m.kml").read_text()
     assert "<altitudeMode>absolute</altitudeMode>" in kml and "relativeToGround" not in kml

@@ -27,6 +27,11 @@ from antroute.writers import (  # noqa: F401 (the writers and their constants, r
     FRAME_GLOBAL,
     FRAME_RELATIVE,
     FRAME_TERRAIN,
+    MISSION_ENDS,
+    NAV_LAND,
+    NAV_LOITER_UNLIM,
+    NAV_RTL,
+    NAV_TAKEOFF,
     NAV_WAYPOINT,
     PX4,
     WRITERS,
@@ -459,6 +464,7 @@ def prepare(
         length_km=exported["length_km"], feasible=feasible, violations=violations,
         line=route if path == "lattice" else pts, max_deviation_m=deviation, note=note,
         frame=frame, line_alt_m=altitudes if path == "lattice" else None,
+        r_min_km=scenario.r_min_km,
     )  # fmt: skip
     if frame is not None:
         for p in points:
@@ -484,6 +490,8 @@ def export(
     allow_infeasible: bool = False,
     source: str | None = None,
     geo_origin: Sequence[float] | None = None,
+    takeoff: bool = True,
+    mission_end: str = "land",
 ) -> Mission:
     """Write ``result`` (a PlanResult or its JSON dict) in format ``fmt`` to ``out``.
 
@@ -491,7 +499,10 @@ def export(
     one); ``max_deviation_m`` bounds how far a trajectory waypoint lies outside its arc;
     ``allow_infeasible`` exports a route the checker refuses, marked so. ``source`` names the
     result in messages; ``geo_origin`` (latitude, longitude) places a scenario that has no
-    ``map.geo_origin`` for this export. Returns the exported :class:`Mission`.
+    ``map.geo_origin`` for this export. The mission formats (``qgc-plan``, ``wpl``) start with
+    a take-off item unless ``takeoff`` is false and end as ``mission_end`` says (one of
+    :data:`MISSION_ENDS`: ``land`` at the target, ``rtl``, ``loiter`` over it, ``none``).
+    Returns the exported :class:`Mission`.
 
     Examples
     --------
@@ -505,6 +516,10 @@ def export(
     """
     if fmt not in WRITERS:
         raise ExportError(f"--format: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}")
+    if mission_end not in MISSION_ENDS:
+        raise ExportError(
+            f"--mission-end: must be one of {', '.join(MISSION_ENDS)}, got {mission_end!r}"
+        )
     mission = prepare(
         result,
         source=source,
@@ -514,6 +529,7 @@ def export(
         allow_infeasible=allow_infeasible,
         geo_origin=geo_origin,
     )
+    mission.takeoff, mission.end = bool(takeoff), mission_end
     text = WRITERS[fmt](mission)
     with open(out, "w", encoding="utf-8") as f:
         f.write(text)

@@ -19,6 +19,14 @@ from antroute.geo import GeoFrame
 NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE, FIXED_WING, PX4 = 16, 0, 3, 1, 12
 #: MAVLink: MAV_FRAME_GLOBAL_TERRAIN_ALT (altitude above the terrain)
 FRAME_TERRAIN = 10
+#: MAVLink: MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_LAND, MAV_CMD_NAV_RETURN_TO_LAUNCH,
+#: MAV_CMD_NAV_LOITER_UNLIM
+NAV_TAKEOFF, NAV_LAND, NAV_RTL, NAV_LOITER_UNLIM = 22, 21, 20, 17
+#: How a mission ends after its last waypoint (the target): land there, return to launch, loiter
+#: over it on the tightest circle, or nothing (the autopilot's own end-of-mission behaviour).
+MISSION_ENDS = ("land", "rtl", "loiter", "none")
+#: The least pitch of a fixed-wing take-off, deg (MAV_CMD_NAV_TAKEOFF param 1).
+TAKEOFF_PITCH_DEG = 15.0
 
 
 @dataclass
@@ -43,6 +51,18 @@ class Mission:
     #: 3D routes: the altitude (m above sea level) of every point of `line`; each of `points`
     #: then also has `alt_m` and `agl_m` (m above the ground, by the independent checker)
     line_alt_m: list[float] | None = None
+    #: a take-off item before the first waypoint, and how the mission ends (`MISSION_ENDS`):
+    #: what QGroundControl and a MAVLink autopilot expect of a whole mission
+    takeoff: bool = True
+    end: str = "land"
+    #: the scenario's turning radius, km: a loiter's circle
+    r_min_km: float | None = None
+
+    def ground_m(self, k: int) -> float:
+        """The ground's altitude above sea level under point ``k`` (0 for a flat scenario, whose
+        altitudes are relative to home)."""
+        p = self.points[k]
+        return p["alt_m"] - p["agl_m"] if "alt_m" in p else 0.0
 
 
 def _escape_controls(text: str) -> str:
@@ -86,35 +106,83 @@ def _altitude(m: Mission, frame: GeoFrame, p: dict[str, Any]) -> float:
     return p["agl_m"] if frame.alt_reference == "terrain" else p["alt_m"]
 
 
+def mission_items(m: Mission, frame: GeoFrame) -> list[tuple[int, list[Any], float | None]]:
+    """The MAVLink items of the whole mission, as (command, params 1-7, the altitude in the
+    mission's frame or None): a take-off at the start climbing to the first waypoint's
+    altitude, every waypoint, then the end (`Mission.end`): a landing at the target, a return to
+    launch, an unlimited loiter over the target on the tightest circle (R_min), or none."""
+    first, last = m.points[0], m.points[-1]
+    items = []
+    if m.takeoff:
+        alt = _altitude(m, frame, first)
+        items.append((NAV_TAKEOFF, [TAKEOFF_PITCH_DEG, 0, 0, None, first["lat"], first["lon"],
+                                    alt], alt))  # fmt: skip
+    for p in m.points:
+        alt = _altitude(m, frame, p)
+        items.append((NAV_WAYPOINT, [0, _acceptance_m(m), 0, None, p["lat"], p["lon"], alt], alt))
+    if m.end == "land":
+        # on the ground: the target's ground in an AMSL frame, 0 above home or the terrain
+        alt = m.ground_m(len(m.points) - 1) if _mav_frame(m, frame) == FRAME_GLOBAL else 0.0
+        items.append((NAV_LAND, [0, 0, 0, None, last["lat"], last["lon"], alt], alt))
+    elif m.end == "rtl":
+        items.append((NAV_RTL, [0, 0, 0, 0, 0, 0, 0], None))
+    elif m.end == "loiter":
+        alt = _altitude(m, frame, last)
+        radius_m = (m.r_min_km or 0.0) * 1e3
+        items.append((NAV_LOITER_UNLIM, [0, 0, radius_m, None, last["lat"], last["lon"], alt],
+                      alt))  # fmt: skip
+    return items
+
+
+def fence_circles(m: Mission, frame: GeoFrame) -> list[tuple[tuple[float, float], float]]:
+    """The radar areas as geofence circles ((lat, lon), radius m), each grown by its safety
+    margin: the route keeps out of radius + margin, and so must the aircraft."""
+    s = m.scenario
+    return [(frame.to_latlon(*rd["center"]),
+             (rd["radius"] * frame.cell_km + _margin_km(s, rd)) * 1e3)
+            for rd in s.get("radar", [])]  # fmt: skip
+
+
+def fence_polygons(m: Mission, frame: GeoFrame) -> list[list[tuple[float, float]]]:
+    """The no-fly zones (and raster obstacles) as geofence polygons in (lat, lon), each zone
+    grown by its safety margin. The grown zone's rounded corners are drawn by chords inside the
+    true arcs, so the fence never excludes airspace the route may use."""
+    s = m.scenario
+    out = []
+    for z in [*s.get("no_fly", []), *_raster_zones(s)]:
+        ring = z["polygon"]
+        margin_cells = (_margin_km(s, z) if "index" not in z else 0.0) / frame.cell_km
+        if margin_cells > 0:
+            from shapely.geometry import Polygon
+
+            grown = Polygon(ring).buffer(margin_cells, quad_segs=8)
+            ring = list(grown.exterior.coords)[:-1]
+        out.append([frame.to_latlon(x, y) for x, y in ring])
+    return out
+
+
 def to_qgc_plan(m: Mission) -> str:
-    """A QGroundControl `.plan` file: the mission, radar areas as exclusion circles and no-fly
-    zones as exclusion polygons of its geofence; an `antroute` member says which path it is,
-    whether it is feasible, and the turn radius at each item."""
+    """A QGroundControl `.plan` file: the whole mission (a take-off, the waypoints, the end:
+    `mission_items`), radar areas as exclusion circles and no-fly zones as exclusion polygons of
+    its geofence, each grown by its margin; an `antroute` member says which path it is, whether
+    it is feasible, and the turn radius at each route waypoint."""
     frame = _need_frame(m)
     s = m.scenario
     mav_frame = _mav_frame(m, frame)
     # QGroundControl's AltitudeMode: 1 relative, 2 AMSL, 4 terrain frame
     qgc_mode = {FRAME_RELATIVE: 1, FRAME_GLOBAL: 2, FRAME_TERRAIN: 4}[mav_frame]
     items = []
-    for k, p in enumerate(m.points):
-        alt = _altitude(m, frame, p)
-        items.append(
-            {"type": "SimpleItem", "command": NAV_WAYPOINT, "frame": mav_frame,
-             "params": [0, _acceptance_m(m), 0, None, p["lat"], p["lon"], alt], "doJumpId": k + 1,
-             "autoContinue": True, "Altitude": alt, "AltitudeMode": qgc_mode,
-             "AMSLAltAboveTerrain": p.get("alt_m") if mav_frame == FRAME_TERRAIN else None}
-        )  # fmt: skip
-    circles = [
-        {"circle": {"center": list(frame.to_latlon(*rd["center"])),
-                    "radius": rd["radius"] * frame.cell_km * 1e3},
-         "inclusion": False, "version": 1}
-        for rd in s.get("radar", [])
-    ]  # fmt: skip
-    polygons = [
-        {"polygon": [list(frame.to_latlon(x, y)) for x, y in z["polygon"]], "inclusion": False,
-         "version": 1}
-        for z in [*s.get("no_fly", []), *_raster_zones(s)]
-    ]  # fmt: skip
+    for k, (command, params, alt) in enumerate(mission_items(m, frame), 1):
+        item = {"type": "SimpleItem", "command": command, "frame": mav_frame, "params": params,
+                "doJumpId": k, "autoContinue": True}  # fmt: skip
+        if alt is not None:
+            amsl = alt + m.ground_m(0) if mav_frame == FRAME_TERRAIN else None
+            item.update(Altitude=alt, AltitudeMode=qgc_mode, AMSLAltAboveTerrain=amsl)
+        items.append(item)
+    circles = [{"circle": {"center": list(c), "radius": r}, "inclusion": False, "version": 1}
+               for c, r in fence_circles(m, frame)]  # fmt: skip
+    polygons = [{"polygon": [list(v) for v in ring], "inclusion": False, "version": 1}
+                for ring in fence_polygons(m, frame)]  # fmt: skip
     plan = {
         "fileType": "Plan",
         "version": 1,
@@ -125,7 +193,7 @@ def to_qgc_plan(m: Mission) -> str:
             "vehicleType": FIXED_WING,
             "cruiseSpeed": s["uav"]["speed_kmh"] / 3.6,
             "hoverSpeed": 0,
-            "plannedHomePosition": [m.points[0]["lat"], m.points[0]["lon"], 0],
+            "plannedHomePosition": [m.points[0]["lat"], m.points[0]["lon"], m.ground_m(0)],
             "items": items,
         },
         "geoFence": {"version": 2, "circles": circles, "polygons": polygons},
@@ -136,7 +204,10 @@ def to_qgc_plan(m: Mission) -> str:
             "note": m.note,
             "violations": m.violations,
             "max_deviation_m": m.max_deviation_m,
-            "turn_radius_km": [_radius_km(m, p) for p in m.points],
+            # per mission item: a route waypoint's arc radius, None elsewhere
+            "turn_radius_km": ([None] if m.takeoff else [])
+            + [_radius_km(m, p) for p in m.points]
+            + ([None] if m.end != "none" else []),
         },
     }
     return json.dumps(plan, indent=2, allow_nan=False) + "\n"
@@ -150,13 +221,15 @@ def to_wpl(m: Mission) -> str:
     mav_frame = _mav_frame(m, frame)
     lines = ["QGC WPL 110", "# " + _escape_controls(m.note)]
     home = m.points[0]
+    # home: the start, on the ground (its altitude above sea level; 0 on flat ground)
     fields = [0, 1, FRAME_GLOBAL, NAV_WAYPOINT, 0, 0, 0, 0]
-    lines.append("\t".join(map(str, [*fields, f"{home['lat']:.8f}", f"{home['lon']:.8f}", 0, 1])))
-    accept = f"{_acceptance_m(m):g}"
-    for k, p in enumerate(m.points, 1):
-        lines.append("\t".join(map(str, [k, 0, mav_frame, NAV_WAYPOINT, 0, accept, 0, 0,
-                                         f"{p['lat']:.8f}", f"{p['lon']:.8f}",
-                                         f"{_altitude(m, frame, p):g}", 1])))  # fmt: skip
+    lines.append("\t".join(map(str, [*fields, f"{home['lat']:.8f}", f"{home['lon']:.8f}",
+                                     f"{m.ground_m(0):g}", 1])))  # fmt: skip
+    for k, (command, params, _) in enumerate(mission_items(m, frame), 1):
+        p1, p2, p3, p4, lat, lon, alt = (0 if v is None else v for v in params)
+        lines.append("\t".join(map(str, [k, 0, mav_frame, command, f"{p1:g}", f"{p2:g}",
+                                         f"{p3:g}", f"{p4:g}", f"{lat:.8f}", f"{lon:.8f}",
+                                         f"{alt:g}", 1])))  # fmt: skip
     return "\n".join(lines) + "\n"
 
 

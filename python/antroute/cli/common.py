@@ -65,6 +65,19 @@ def add_export_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="export a route the checker refuses, marked as infeasible in the mission",
     )
+    p.add_argument(
+        "--no-takeoff",
+        dest="takeoff",
+        action="store_false",
+        help="qgc-plan and wpl: no take-off item before the first waypoint",
+    )
+    p.add_argument(
+        "--mission-end",
+        choices=["land", "rtl", "loiter", "none"],
+        default="land",
+        help="qgc-plan and wpl: after the target, land there (default), return to launch, loiter "
+        "over it on the tightest circle, or nothing",
+    )
 
 
 def export_route(
@@ -85,6 +98,8 @@ def export_route(
             allow_infeasible=args.allow_infeasible,
             source=source,
             geo_origin=geo_origin,
+            takeoff=args.takeoff,
+            mission_end=args.mission_end,
         )
     except OSError as e:
         raise OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e
