@@ -1,13 +1,15 @@
 """Load test of `antroute serve` against clients that hold it, on loopback only (127.0.0.1):
 stalled event readers and slow clients. Reports the server's memory (resident and peak, from
-/proc) and the latency of a normal request (GET /api/planners) in each phase:
+/proc, with its worker process) and the latency of a normal request (GET /api/planners) in
+each phase:
 
 1. idle;
 2. READERS runs of a 512 x 512 map (POST /api/runs) whose event streams are opened and never
    read, and one POST /api/plan of the same map, for the server's --time-limit; then after the
    runs have ended;
 3. SLOW clients that send part of a request head and nothing more, held for HOLD seconds: how
-   many the server still holds at the end.
+   many the server still holds at the end, and whether it still holds the runs of the stalled
+   readers (still connected, never read).
 
 Bounded: fixed counts, every wait has a deadline, about a minute in all.
 
@@ -18,12 +20,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import socket
 import statistics
 import subprocess
 import sys
 import threading
 import time
+import urllib.error
 import urllib.request
 
 import antroute
@@ -37,14 +41,33 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def family(pid: int) -> list[int]:
+    """A process and its descendants (a server may run its application in a worker process)."""
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        try:
+            for task in os.listdir(f"/proc/{p}/task"):
+                with open(f"/proc/{p}/task/{task}/children") as f:
+                    todo.extend(int(c) for c in f.read().split())
+        except OSError:
+            pass
+    return out
+
+
 def memory_mb(pid: int) -> tuple[float, float]:
-    """Resident and peak resident memory of a process, MB."""
-    fields = {}
-    with open(f"/proc/{pid}/status") as f:
-        for line in f:
-            key, _, value = line.partition(":")
-            fields[key] = value
-    return int(fields["VmRSS"].split()[0]) / 1024, int(fields["VmHWM"].split()[0]) / 1024
+    """Resident and peak resident memory of a process and its descendants, MB (peaks added)."""
+    rss = peak = 0.0
+    for p in family(pid):
+        try:
+            with open(f"/proc/{p}/status") as f:
+                fields = dict(line.split(":", 1) for line in f if ":" in line)
+        except OSError:
+            continue
+        rss += int(fields["VmRSS"].split()[0]) / 1024
+        peak += int(fields["VmHWM"].split()[0]) / 1024
+    return rss, peak
 
 
 def latency_ms(url: str, tries: int = 10, timeout: float = 10.0) -> tuple[float, int]:
@@ -76,6 +99,15 @@ def stalled_reader(port: int, run_id: str) -> socket.socket:
         f"GET /api/runs/{run_id}/events HTTP/1.1\r\nHost: {HOST}:{port}\r\n\r\n".encode("ascii")
     )
     return s
+
+
+def held_run(url: str, run_id: str) -> bool:
+    """Whether the server still holds a run (GET /api/runs/ID is 404 once it let it go)."""
+    try:
+        urllib.request.urlopen(f"{url}/api/runs/{run_id}", timeout=10).read()
+        return True
+    except urllib.error.HTTPError:
+        return False
 
 
 def still_open(s: socket.socket) -> bool:
@@ -124,9 +156,10 @@ def main() -> int:
         body = json.dumps(
             {"scenario": scenario, "planner": "aco", "parameters": {"iterations": 1_000_000}}
         ).encode()
+        runs = []
         for _ in range(args.readers):
-            run = json.loads(post(url, "/api/runs", body, 60))["id"]
-            held.append(stalled_reader(port, run))
+            runs.append(json.loads(post(url, "/api/runs", body, 60))["id"])
+            held.append(stalled_reader(port, runs[-1]))
         planned: list = []
         plan = threading.Thread(
             target=lambda: planned.append(post(url, "/api/plan", body, args.time_limit + 60))
@@ -147,10 +180,8 @@ def main() -> int:
         time.sleep(3)
         rss, _ = memory_mb(server.pid)
         print(f"after the runs ended (readers still connected): RSS {rss:.0f} MB")
-        for s in held:
-            s.close()
-        held.clear()
 
+        readers = list(held)
         for _ in range(args.slow):
             s = socket.socket()
             s.connect((HOST, port))
@@ -162,11 +193,13 @@ def main() -> int:
             f"{failed}/5 failed"
         )
         time.sleep(args.hold)
-        still = sum(still_open(s) for s in held)
+        still = sum(still_open(s) for s in held[len(readers) :])
+        kept = sum(held_run(url, run) for run in runs)
         rss, peak = memory_mb(server.pid)
         print(
             f"after {args.hold:.0f} s: the server still holds {still} of them; RSS {rss:.0f} "
-            f"MB, peak {peak:.0f} MB over the whole test"
+            f"MB, peak {peak:.0f} MB over the whole test; runs of the stalled readers still "
+            f"held: {kept} of {len(runs)}"
         )
     finally:
         for s in held:

@@ -1,9 +1,15 @@
-"""``antroute serve``: the live planning page and its JSON API on uvicorn (the ``serve`` extra).
-Options map onto `antroute.serve.ServeConfig`; the server itself lives in `antroute.serve`."""
+"""``antroute serve``: the live planning page and its JSON API on granian (the ``serve`` extra),
+an HTTP server that bounds slow clients: a deadline for a request's head (which also closes an
+idle keep-alive connection) and a limit of connections held at once; the body's deadline is the
+application's (`antroute.serve.guard`). Options map onto `antroute.serve.ServeConfig`, which the
+server's worker process reads back from the environment; the server itself lives in
+`antroute.serve`."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import os
 import sys
 
@@ -58,18 +64,45 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         metavar="S",
         help="wall-clock limit of every run, seconds (default 60)",
     )
+    sp.add_argument(
+        "--request-timeout",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="a request's head and its body must each arrive within S seconds, and a keep-alive "
+        "connection idle for S seconds is closed (default 30)",
+    )
+    sp.add_argument(
+        "--max-connections",
+        type=int,
+        default=1024,
+        metavar="N",
+        help="most connections held at once; more wait to be accepted (default 1024)",
+    )
+    sp.add_argument(
+        "--stall-timeout",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="an event stream whose reader takes nothing for S seconds is dropped and its run "
+        "stopped (default 30)",
+    )
     add_debug_option(sp)
     return sp
 
 
 def run(args: argparse.Namespace) -> int:
     try:
-        import uvicorn
+        from granian import Granian
+        from granian.constants import HTTPModes, Interfaces
+        from granian.http import HTTP1Settings
+        from granian.log import LogLevels
 
-        from antroute.serve import ServeConfig, create_app
+        from antroute.serve import ServeConfig
+        from antroute.serve.app import CONFIG_VARIABLE
     except ImportError as e:
         raise OutputError(
-            f"antroute serve needs FastAPI and uvicorn: pip install 'antroute[serve]' ({e})"
+            f"antroute serve needs FastAPI and granian: pip install 'antroute[serve]' ({e})"
         ) from None
     config = ServeConfig(
         host=args.host,
@@ -80,9 +113,29 @@ def run(args: argparse.Namespace) -> int:
         max_queued=args.max_queued,
         time_limit_s=args.time_limit,
         allow_hosts=args.allow_host,
+        request_timeout_s=args.request_timeout,
+        stall_timeout_s=args.stall_timeout,
+        max_connections=args.max_connections,
     )
-    app = create_app(config)
+    config.check()  # before the server starts: a bad option is one line, exit 2
+    # the worker process makes the application from these settings (`app.from_environment`)
+    os.environ[CONFIG_VARIABLE] = json.dumps(dataclasses.asdict(config))
+    server = Granian(
+        "antroute.serve.app:from_environment",
+        factory=True,
+        address=args.host,
+        port=args.port,
+        interface=Interfaces.ASGI,
+        workers=1,
+        # HTTP/1.1 only: hyper's head deadline then holds from the connection's first byte
+        http=HTTPModes.http1,
+        http1_settings=HTTP1Settings(header_read_timeout=round(config.request_timeout_s * 1000)),
+        backpressure=config.max_connections,
+        websockets=False,
+        log_level=LogLevels.warning,
+        workers_kill_timeout=10,
+    )
     shown = f"[{args.host}]" if ":" in args.host else args.host
     print(f"antroute serve: http://{shown}:{args.port}/ (Ctrl-C stops)", file=sys.stderr)
-    uvicorn.run(app, host=args.host, port=args.port, log_level="warning", lifespan="on")
+    server.serve()
     return EXIT_FEASIBLE

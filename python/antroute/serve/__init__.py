@@ -1,4 +1,4 @@
-"""``antroute serve``: the live planning page and its JSON API (FastAPI on uvicorn; install the
+"""``antroute serve``: the live planning page and its JSON API (FastAPI on granian; install the
 ``serve`` extra). :func:`create_app` makes the ASGI application of a :class:`ServeConfig`."""
 
 from antroute.serve.app import ServeConfig, create_app

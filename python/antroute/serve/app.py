@@ -14,11 +14,12 @@ from importlib import resources
 from typing import Any, Literal
 
 from fastapi import FastAPI, HTTPException, Query, Request
-from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
+from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, Field
 
 from antroute import _core, api
+from antroute.serve.events import EventStream
 from antroute.serve.guard import MAX_BODY_BYTES, Guard, host_names
 from antroute.serve.runs import Request as PlanRequest
 from antroute.serve.runs import Run, Runs
@@ -36,6 +37,8 @@ EXPORT_FILES = {
 }
 #: What messages name as the file of a scenario sent in a request.
 SCENARIO_SOURCE = "<scenario>"
+#: The environment variable that hands `antroute serve`'s settings to its worker process.
+CONFIG_VARIABLE = "ANTROUTE_SERVE_CONFIG"
 
 
 @dataclass
@@ -53,6 +56,13 @@ class ServeConfig:
     allow_hosts: list[str] = field(default_factory=list)
     #: a run whose events nobody asks for this long is cancelled (its client went away)
     attach_timeout_s: float = 15.0
+    #: a request's head and its body must each arrive within this many seconds, and a
+    #: keep-alive connection is closed when it has been idle this long
+    request_timeout_s: float = 30.0
+    #: an event reader that takes nothing for this long is dropped and its run stopped
+    stall_timeout_s: float = 30.0
+    #: most connections held at once; more wait to be accepted
+    max_connections: int = 1024
 
     def check(self) -> None:
         """Refuse settings out of range, naming the option (ParameterError)."""
@@ -81,6 +91,18 @@ class ServeConfig:
             "time-limit",
             "in (0, 86400] seconds",
             self.time_limit_s,
+        )
+        need(
+            0 < self.request_timeout_s <= 3600,
+            "request-timeout",
+            "in (0, 3600] seconds",
+            self.request_timeout_s,
+        )
+        need(
+            1 <= self.max_connections <= 65_535,
+            "max-connections",
+            "from 1 to 65535",
+            self.max_connections,
         )
 
 
@@ -144,8 +166,53 @@ def _bad(e: Exception, status: int = 400) -> HTTPException:
     )
 
 
+#: What a request is told when its scenario names a file to read, whatever the file: the server
+#: opens none (no path on this machine is told apart from another), the data comes in the request.
+FILE_REFUSED = (
+    "the server reads no file a request names; send the data instead: terrain.heights_m and "
+    "obstacles' cells as GET /api/presets/NAME gives them, zones as polygon and radars as center "
+    "and radius"
+)
+
+
+def named_file(data: Any) -> str | None:
+    """The key of the first entry of a scenario's keys that names a file to read: `terrain.dem`
+    without `terrain.heights_m`, an `[[obstacles]]` `raster` without its `cells`, any
+    `[[no_fly]]` or `[[radar]]` `file` (a GIS layer); None when there is none."""
+    if not isinstance(data, dict):
+        return None
+    terrain = data.get("terrain")
+    if isinstance(terrain, dict) and "dem" in terrain and "heights_m" not in terrain:
+        return "terrain.dem"
+    for table, key, read in (
+        ("obstacles", "raster", "cells"),
+        ("no_fly", "file", None),
+        ("radar", "file", None),
+    ):
+        entries = data.get(table)
+        for i, entry in enumerate(entries if isinstance(entries, list) else ()):
+            if isinstance(entry, dict) and key in entry and (read is None or read not in entry):
+                return f"{table}[{i}].{key}"
+    return None
+
+
+def _keys(value: str | dict[str, Any], fmt: str) -> Any:
+    """The keys of a request's scenario as written (a GeoJSON's from its `antroute` member);
+    None when they do not parse (the core then says why)."""
+    import tomllib
+
+    try:
+        data = value if isinstance(value, dict) else (
+            tomllib.loads(value) if fmt == "toml" else json.loads(value)
+        )  # fmt: skip
+    except (ValueError, RecursionError):
+        return None
+    return data.get("antroute") if fmt == "geojson" and isinstance(data, dict) else data
+
+
 def read_scenario(value: str | dict[str, Any]) -> _core.Scenario:
-    """The scenario of a request, read as its file would be (ScenarioError on bad input)."""
+    """The scenario of a request, read as its file would be, except that no key may name a file
+    (ScenarioError on bad input)."""
     if isinstance(value, dict):
         geo = value.get("type") in ("FeatureCollection", "Feature")
         text, fmt = json.dumps(value), "geojson" if geo else "json"
@@ -155,17 +222,15 @@ def read_scenario(value: str | dict[str, Any]) -> _core.Scenario:
         if text.lstrip().startswith("{"):
             try:
                 kind = json.loads(text).get("type")
-            except (json.JSONDecodeError, AttributeError):
+            except (json.JSONDecodeError, AttributeError, RecursionError):
                 kind = None
             fmt = "geojson" if kind in ("FeatureCollection", "Feature") else "json"
-    scenario = api.scenario_from_text(text, SCENARIO_SOURCE, fmt)
-    terrain = json.loads(scenario.to_json()).get("terrain") or {}
-    if terrain.get("dem") is not None and scenario.terrain_heights() is None:
-        raise _core.ScenarioError(
-            f"{SCENARIO_SOURCE}: terrain.dem: the server reads no file a request names; send the "
-            "scenario with its heights (terrain.heights_m, as GET /api/presets/NAME gives it)"
-        )
-    return scenario
+    key = named_file(_keys(value, fmt))
+    if key is not None:
+        error = _core.ScenarioError(f"{SCENARIO_SOURCE}: {key}: {FILE_REFUSED}")
+        error.field = key
+        raise error
+    return api.scenario_from_text(text, SCENARIO_SOURCE, fmt)
 
 
 def create_app(config: ServeConfig | None = None) -> Guard:
@@ -227,7 +292,9 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                 },
             )
 
-    def plan_request(body: PlanBody, scenario: _core.Scenario | None = None) -> PlanRequest:
+    def plan_request(
+        body: PlanBody, scenario: _core.Scenario | None = None, streamed: bool = False
+    ) -> PlanRequest:
         scenario = scenario or checked_scenario(body.scenario)
         try:
             resolved = api.resolve_parameters(body.planner, **body.parameters)
@@ -242,6 +309,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             body.certify,
             body.trajectory,
             resolved.get("iterations"),
+            streamed=streamed,
         )
 
     def admit(request: PlanRequest, room: int = 1) -> Run:
@@ -510,7 +578,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
 
     @app.post("/api/runs", status_code=202, summary="Start a run; its events stream from /events")
     async def start(body: PlanBody) -> dict[str, Any]:
-        run = admit(plan_request(body))
+        run = admit(plan_request(body, streamed=True))
         return {"id": run.id, "status": run.status, "ahead": runs.ahead(run)}
 
     def find(run_id: str) -> Run:
@@ -535,28 +603,21 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         summary="Server-Sent Events: status, iteration (about 30 a second at most), then one "
         "result or error",
     )
-    async def events(run_id: str) -> StreamingResponse:
+    async def events(run_id: str) -> EventStream:
         run = find(run_id)
+        if run.mailbox is None:
+            raise HTTPException(
+                409, {"message": f"run {run_id!r}: it is answered whole, its events not streamed"}
+            )
         if run.reader:
             raise HTTPException(409, {"message": f"run {run_id!r}: its events are already read"})
         run.reader = True
-
-        async def stream():
-            try:
-                yield _sse("status", {"status": run.status, "ahead": runs.ahead(run)})
-                while True:
-                    kind, data = await run.events.get()
-                    yield _sse(kind, data)
-                    if kind in ("result", "error"):
-                        return
-            finally:
-                # ended, or the reader went away: then the engine stops
-                _abandon(runs, run)
-
-        return StreamingResponse(
-            stream(),
-            media_type="text/event-stream",
-            headers={"Cache-Control": "no-store", "X-Accel-Buffering": "no"},
+        # ended, or the reader went away or stalled: then the engine stops
+        return EventStream(
+            run,
+            ("status", {"status": run.status, "ahead": runs.ahead(run)}),
+            config.stall_timeout_s,
+            lambda: _abandon(runs, run),
         )
 
     @app.delete("/api/runs/{run_id}", status_code=202, summary="Cancel a run in the engine")
@@ -577,32 +638,33 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         from antroute import export
 
         try:
-            result = json.loads(await request.body())
-        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:
+            result = json.loads(await request.body(), parse_constant=_not_json)
+        except (ValueError, RecursionError) as e:  # JSONDecodeError, UnicodeDecodeError too
             raise HTTPException(400, {"message": f"<result>: not a result JSON: {e}"}) from None
-        name = str(result.get("scenario", "route")) if isinstance(result, dict) else "route"
+        if not isinstance(result, dict) or "scenario_definition" not in result:
+            raise HTTPException(
+                400, {"message": "<result>: not a result of `antroute plan` or `antroute fly`"}
+            )
+        name = str(result.get("scenario", "route"))
         suffix, media = EXPORT_FILES[format]
-        if format == "json":
-            if not isinstance(result, dict) or "scenario_definition" not in result:
-                raise HTTPException(400, {"message": "<result>: not a result of `antroute plan`"})
-            text = json.dumps(result, indent=2) + "\n"
-        else:
-            try:
-                mission = export.prepare(
-                    result,
-                    source="<result>",
-                    path=path,
-                    every_point=every_point,
-                    max_deviation_m=(
-                        export.DEFAULT_MAX_DEVIATION_M
-                        if max_deviation_m is None
-                        else max_deviation_m
-                    ),
-                    allow_infeasible=allow_infeasible,
-                )
+        try:
+            # every format, the result JSON too, is checked as `antroute export` checks it
+            mission = export.prepare(
+                result,
+                source="<result>",
+                path=path,
+                every_point=every_point,
+                max_deviation_m=(
+                    export.DEFAULT_MAX_DEVIATION_M if max_deviation_m is None else max_deviation_m
+                ),
+                allow_infeasible=allow_infeasible,
+            )
+            if format == "json":
+                text = json.dumps(result, indent=2, allow_nan=False) + "\n"
+            else:
                 text = export.WRITERS[format](mission)
-            except ValueError as e:
-                raise _bad(e) from None
+        except ValueError as e:
+            raise _bad(e) from None
         safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)[:80] or "route"
         return Response(
             text,
@@ -611,11 +673,17 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         )
 
     allowed = host_names(config.host, config.allow_hosts)
-    return Guard(app, allowed, config.max_body_bytes)
+    return Guard(app, allowed, config.max_body_bytes, config.request_timeout_s)
 
 
-def _sse(event: str, data: Any) -> str:
-    return f"event: {event}\ndata: {json.dumps(data, allow_nan=False)}\n\n"
+def from_environment() -> Guard:
+    """The application of ``antroute serve``'s worker process, made with the settings its
+    parent put in :data:`CONFIG_VARIABLE` (a JSON object of :class:`ServeConfig`)."""
+    return create_app(ServeConfig(**json.loads(os.environ[CONFIG_VARIABLE])))
+
+
+def _not_json(constant: str) -> None:
+    raise ValueError(f"{constant} is not a JSON number (JSON has no NaN or Infinity)")
 
 
 def _abandon(runs: Runs, run: Run) -> None:

@@ -1,13 +1,17 @@
 """What ``antroute serve`` refuses before any route sees a request: a ``Host`` it is not bound
-to (DNS rebinding: 400), a cross-site ``Origin`` (403), a body over the size limit (413) and a
-POST that is not JSON (415: a browser sends JSON across sites only after a CORS preflight, which
-this server never answers)."""
+to (DNS rebinding: 400), an ``Origin`` other than the page's own (403), a body over the size
+limit (413) or slower than the request deadline (408) and a POST that is not JSON (415: a
+browser sends JSON across sites only after a CORS preflight, which this server never
+answers)."""
 
 from __future__ import annotations
 
+import asyncio
+import ipaddress
 import json
 import socket
 from collections.abc import Iterable
+from urllib.parse import urlsplit
 
 #: Largest request body, bytes.
 MAX_BODY_BYTES = 1 << 20
@@ -33,31 +37,66 @@ def host_names(bound: str, extra: Iterable[str] = ()) -> set[str]:
     return names
 
 
-def _host_of(value: str) -> str:
-    """The name of a Host header or an Origin, without port and brackets."""
-    value = value.strip().lower()
-    if "://" in value:
-        value = value.split("://", 1)[1]
-    value = value.split("/", 1)[0]
-    if value.startswith("["):
-        return value[1:].split("]", 1)[0]
-    return value.rsplit(":", 1)[0] if value.count(":") == 1 else value
+#: The port of each scheme when a URL names none.
+DEFAULT_PORTS = {"http": 80, "https": 443}
+
+
+def authority(value: str, scheme: str) -> tuple[str, int] | None:
+    """The host name (lower case, IPv6 without brackets) and port of a URL authority, as a Host
+    header carries it (RFC 9110 7.2: ``host[:port]``, no user information); the scheme's
+    default port when it names none; None when it is not one."""
+    if any(c in value for c in "@/?#\\ \t") or not value:
+        return None
+    try:
+        parts = urlsplit(f"//{value}")
+        port = parts.port
+    except ValueError:  # a port that is not a number from 0 to 65535, an unclosed bracket
+        return None
+    host = parts.hostname
+    if not host or (value.startswith("[") and not _ipv6(host)):
+        return None
+    return host, port if port is not None else DEFAULT_PORTS.get(scheme, 80)
+
+
+def origin_of(value: str) -> tuple[str, str, int] | None:
+    """The scheme, host and port of an ``Origin`` header (``scheme://host[:port]``)."""
+    scheme, sep, rest = value.partition("://")
+    scheme = scheme.lower()
+    if not sep or scheme not in DEFAULT_PORTS:
+        return None
+    where = authority(rest, scheme)
+    return None if where is None else (scheme, *where)
+
+
+def _ipv6(host: str) -> bool:
+    try:
+        return ipaddress.ip_address(host).version == 6
+    except ValueError:
+        return False
 
 
 class Guard:
-    """ASGI middleware: the Host, Origin, size and content-type rules above."""
+    """ASGI middleware: the Host, Origin, size, content-type and body deadline rules above."""
 
-    def __init__(self, app, allowed_hosts: set[str], max_body_bytes: int = MAX_BODY_BYTES):
+    def __init__(
+        self,
+        app,
+        allowed_hosts: set[str],
+        max_body_bytes: int = MAX_BODY_BYTES,
+        body_timeout_s: float = 30.0,
+    ):
         self.app = app
         self.allowed = allowed_hosts
         self.max_body = max_body_bytes
+        self.body_timeout_s = body_timeout_s
 
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
         headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope["headers"]}
-        host = _host_of(headers.get("host", ""))
-        if host not in self.allowed:
+        scheme = _scheme(scope, headers)
+        host = authority(headers.get("host", "").strip(), scheme)
+        if host is None or host[0] not in self.allowed:
             shown = headers.get("host", "(none)")
             return await _refuse(
                 send,
@@ -66,7 +105,8 @@ class Guard:
                 f"{', '.join(sorted(self.allowed))} (--allow-host adds names)",
             )
         origin = headers.get("origin")
-        if origin is not None and origin != "null" and _host_of(origin) not in self.allowed:
+        if origin is not None and origin != "null" and origin_of(origin.strip()) != (scheme, *host):
+            # same origin only: the page's own scheme, host and port (RFC 6454)
             return await _refuse(send, 403, f"Origin {origin!r}: cross-site requests are refused")
         if scope["method"] in ("POST", "PUT", "PATCH"):
             kind = headers.get("content-type", "").split(";")[0].strip().lower()
@@ -79,17 +119,26 @@ class Guard:
             return await _refuse(send, 413, self._too_large(int(declared)))
         if scope["method"] not in ("POST", "PUT", "PATCH"):
             return await self.app(scope, receive, send)
-        # a body without a length (chunked) is read up to the limit, then handed on
+        # the body is read up to the limit and within the deadline, then handed on
         body = bytearray()
-        while True:
-            message = await receive()
-            if message["type"] == "http.disconnect":
-                return
-            body += message.get("body", b"")
-            if len(body) > self.max_body:
-                return await _refuse(send, 413, self._too_large(None))
-            if not message.get("more_body", False):
-                break
+        try:
+            async with asyncio.timeout(self.body_timeout_s):
+                while True:
+                    message = await receive()
+                    if message["type"] == "http.disconnect":
+                        return
+                    body += message.get("body", b"")
+                    if len(body) > self.max_body:
+                        return await _refuse(send, 413, self._too_large(None))
+                    if not message.get("more_body", False):
+                        break
+        except TimeoutError:
+            return await _refuse(
+                send,
+                408,
+                f"request body: not received within {self.body_timeout_s:g} s (--request-timeout)",
+                close=True,
+            )
         sent = False
 
         async def replay():
@@ -106,16 +155,27 @@ class Guard:
         return f"request body {shown}: at most {self.max_body:,} bytes are accepted"
 
 
-async def _refuse(send, status: int, message: str) -> None:
+def _scheme(scope, headers: dict[str, str]) -> str:
+    """The scheme the client used: the connection's, or a reverse proxy's on this machine
+    (``X-Forwarded-Proto`` from a loopback peer, as uvicorn trusts by default)."""
+    forwarded = headers.get("x-forwarded-proto", "").split(",")[0].strip().lower()
+    client = (scope.get("client") or ("",))[0]
+    try:
+        local = ipaddress.ip_address(client).is_loopback
+    except ValueError:
+        local = False
+    if forwarded in DEFAULT_PORTS and local:
+        return forwarded
+    return scope.get("scheme", "http")
+
+
+async def _refuse(send, status: int, message: str, close: bool = False) -> None:
     body = json.dumps({"detail": {"message": message}}).encode()
-    await send(
-        {
-            "type": "http.response.start",
-            "status": status,
-            "headers": [
-                (b"content-type", b"application/json"),
-                (b"content-length", str(len(body)).encode()),
-            ],
-        }
-    )
+    headers = [
+        (b"content-type", b"application/json"),
+        (b"content-length", str(len(body)).encode()),
+    ]
+    if close:  # what is left of the request is not read: the connection cannot be reused
+        headers.append((b"connection", b"close"))
+    await send({"type": "http.response.start", "status": status, "headers": headers})
     await send({"type": "http.response.body", "body": body})

@@ -1,7 +1,8 @@
 """The runs of ``antroute serve``: each plan runs on a thread of its own (the engine releases the
 GIL), at most ``max_runs`` at once, the rest queued; its live updates become events that one
-reader streams. A run stops in the engine when it is cancelled, when its reader goes away and at
-the server's wall-clock limit."""
+reader streams through a :class:`Mailbox` of a few events (newer iterations replace older ones).
+A run stops in the engine when it is cancelled, when its reader goes away or stalls and at the
+server's wall-clock limit."""
 
 from __future__ import annotations
 
@@ -42,6 +43,9 @@ class Request:
     #: what the run does instead of a plan (a flight): given the run and the wall-clock limit's
     #: deadline (time.monotonic), gives ("result", data) or ("error", {"message": ...})
     job: Any = None
+    #: whether its events are streamed (POST /api/runs); a run answered whole (POST /api/plan,
+    #: /api/compare, /api/fly) makes none
+    streamed: bool = False
 
 
 #: how much longer than the server's limit a colony may run before the observer stops it
@@ -66,6 +70,62 @@ def pheromone_levels(tau: np.ndarray) -> np.ndarray:
     return np.clip(np.rint((tau - low) / (top - low) * 255), 0, 255).astype(np.uint8)
 
 
+#: The kinds of event that end a run's stream.
+FINAL_EVENTS = ("result", "error")
+
+
+class Mailbox:
+    """The events of a run not yet sent to its reader: at most one of each kind, so at most
+    three (``status``, ``iteration``, then the final ``result`` or ``error``), however long the
+    reader takes. A newer ``status`` replaces an older one; a newer ``iteration`` replaces the
+    older's route and pheromone (the older pheromone is kept when the newer has none, as the
+    page keeps it) and the ``history`` rows of both accumulate, compactly as tuples, so that no
+    iteration is missed. Used from the event loop's thread only."""
+
+    ORDER = ("status", "iteration", *FINAL_EVENTS)
+
+    def __init__(self) -> None:
+        self.pending: dict[str, Any] = {}
+        self.closed = False
+        self._ready = asyncio.Event()
+
+    def put(self, kind: str, data: Any) -> None:
+        """Keep an event for the reader, coalesced with one of its kind not yet sent."""
+        if self.closed or any(k in self.pending for k in FINAL_EVENTS):
+            return  # nothing follows the final event, nor reaches a reader gone
+        if kind == "iteration":
+            rows = [tuple(row.values()) for row in data.get("history", ())]
+            older = self.pending.get("iteration")
+            data = dict(data)
+            if older is not None:
+                rows = older["history"] + rows
+                if "pheromone" not in data and "pheromone" in older:
+                    data["pheromone"] = older["pheromone"]
+            data["history"] = rows
+        self.pending[kind] = data
+        self._ready.set()
+
+    async def get(self) -> tuple[str, Any] | None:
+        """The oldest kind of event kept (waiting for one), or None once closed."""
+        while not self.pending and not self.closed:
+            self._ready.clear()
+            await self._ready.wait()
+        if self.closed:
+            return None
+        kind = next(k for k in self.ORDER if k in self.pending)
+        data = self.pending.pop(kind)
+        if kind == "iteration":
+            fields = api.ITERATION_FIELDS
+            data["history"] = [dict(zip(fields, row, strict=True)) for row in data["history"]]
+        return kind, data
+
+    def close(self) -> None:
+        """Drop what is kept and wake the reader (gone, stalled or done)."""
+        self.closed = True
+        self.pending.clear()
+        self._ready.set()
+
+
 @dataclass
 class Run:
     """One plan of the server and the events of it not yet read."""
@@ -73,7 +133,8 @@ class Run:
     id: str
     request: Request
     loop: asyncio.AbstractEventLoop
-    events: asyncio.Queue = field(default_factory=asyncio.Queue)
+    #: the events for the reader of a streamed run (None for a run answered whole)
+    mailbox: Mailbox | None = None
     stop: threading.Event = field(default_factory=threading.Event)
     status: str = "queued"
     #: set to the result dict (or the error message) once the run has ended
@@ -83,8 +144,9 @@ class Run:
     _sent_levels: np.ndarray | None = None
 
     def push(self, event: str, data: Any) -> None:
-        """Queue an event for the reader (from any thread)."""
-        self.loop.call_soon_threadsafe(self.events.put_nowait, (event, data))
+        """Keep an event for the reader (from any thread); nothing for a run answered whole."""
+        if self.mailbox is not None:
+            self.loop.call_soon_threadsafe(self.mailbox.put, event, data)
 
     def finish(self, outcome: tuple[str, Any]) -> None:
         def settle() -> None:
@@ -148,7 +210,7 @@ class Runs:
         with self.lock:
             if self.active() >= self.max_runs + self.max_queued:
                 return None
-            run = Run(secrets.token_hex(8), request, loop)
+            run = Run(secrets.token_hex(8), request, loop, Mailbox() if request.streamed else None)
             run.done = loop.create_future()
             self.runs[run.id] = run
         self.pool.submit(self._work, run)
@@ -159,8 +221,11 @@ class Runs:
         return sum(r.status == "queued" and r.made < run.made for r in self.runs.values())
 
     def forget(self, run: Run) -> None:
+        """Drop a run and whatever of it is kept for its reader (from the event loop)."""
         with self.lock:
             self.runs.pop(run.id, None)
+        if run.mailbox is not None:
+            run.mailbox.close()
 
     def _work(self, run: Run) -> None:
         if run.stop.is_set():  # cancelled while it waited
@@ -201,6 +266,8 @@ class Runs:
         def live(update: api.LiveUpdate) -> bool:
             if run.stop.is_set() or time.monotonic() - started > backstop_s:
                 return False
+            if run.mailbox is None:
+                return True  # nobody streams this run: no event is made
             event = run.iteration_event(update, total)
             if event is not None:
                 run.push("iteration", event)
@@ -222,7 +289,7 @@ class Runs:
                 trajectory=q.trajectory,
                 live=live,
                 live_every_s=EVENT_EVERY_S,
-                live_pheromone=q.planner == "aco",
+                live_pheromone=q.planner == "aco" and q.streamed,
                 **params,
             )
         except ValueError as e:  # the core's ScenarioError, ParameterError, LimitError
