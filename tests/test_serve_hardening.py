@@ -366,3 +366,60 @@ def test_export_refuses_nan_and_infinity_and_checks_the_json_as_export_does(api)
     with pytest.raises(antroute.export.ExportError) as e:
         antroute.export.prepare(tampered, source="<result>")
     assert r.json()["detail"]["message"] == str(e.value)
+
+
+def test_serve_refuses_a_port_another_server_listens_on_with_exit_2():
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        out = subprocess.run(
+            [sys.executable, "-m", "antroute.cli", "serve", "--port", str(port)],
+            capture_output=True,
+            text=True,
+            check=False,
+            timeout=60,
+        )
+    assert out.returncode == 2
+    assert out.stderr.strip() == (
+        f"antroute: error: --port: {port} on 127.0.0.1: Address already in use"
+    )
+
+
+def test_the_servers_worker_process_ends_when_the_server_is_killed():
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "antroute.cli", "serve", "--port", str(port)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while b"HTTP/1.1 200" not in _try_answer(port):
+            assert proc.poll() is None and time.monotonic() < deadline, "did not start"
+            time.sleep(0.2)
+        with open(f"/proc/{proc.pid}/task/{proc.pid}/children") as f:
+            workers = [int(pid) for pid in f.read().split()]
+        assert workers
+    finally:
+        proc.kill()
+        proc.wait()
+    deadline = time.monotonic() + 60
+    while any(_alive(pid) for pid in workers):
+        assert time.monotonic() < deadline, "a worker outlived its server"
+        time.sleep(0.2)
+
+
+def _try_answer(port: int) -> bytes:
+    try:
+        return answer(port, "GET", "/api/presets")
+    except OSError:
+        return b""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"  # a zombie has exited
+    except OSError:
+        return False

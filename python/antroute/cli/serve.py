@@ -11,6 +11,7 @@ import argparse
 import dataclasses
 import json
 import os
+import socket
 import sys
 
 from antroute.cli.common import EXIT_FEASIBLE, OutputError, add_debug_option
@@ -118,6 +119,7 @@ def run(args: argparse.Namespace) -> int:
         max_connections=args.max_connections,
     )
     config.check()  # before the server starts: a bad option is one line, exit 2
+    _check_free(args.host, args.port)
     # the worker process makes the application from these settings (`app.from_environment`)
     os.environ[CONFIG_VARIABLE] = json.dumps(dataclasses.asdict(config))
     server = Granian(
@@ -133,9 +135,25 @@ def run(args: argparse.Namespace) -> int:
         backpressure=config.max_connections,
         websockets=False,
         log_level=LogLevels.warning,
-        workers_kill_timeout=10,
+        workers_kill_timeout=5,  # a stream still open at Ctrl-C does not hold the exit longer
     )
     shown = f"[{args.host}]" if ":" in args.host else args.host
     print(f"antroute serve: http://{shown}:{args.port}/ (Ctrl-C stops)", file=sys.stderr)
     server.serve()
     return EXIT_FEASIBLE
+
+
+def _check_free(host: str, port: int) -> None:
+    """Refuse a port another server listens on (OutputError). The server's own sockets share
+    their port between its workers (SO_REUSEPORT), so that a second server would otherwise
+    start beside the first and take half of its connections; a plain bind finds it taken."""
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except OSError as e:
+        raise OutputError(f"--host: {host!r}: not an address of this machine ({e})") from None
+    family, kind, proto, _, address = infos[0]
+    with socket.socket(family, kind, proto) as probe:
+        try:
+            probe.bind(address)
+        except OSError as e:
+            raise OutputError(f"--port: {port} on {host}: {e.strerror or e}") from None

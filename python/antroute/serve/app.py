@@ -679,7 +679,22 @@ def create_app(config: ServeConfig | None = None) -> Guard:
 def from_environment() -> Guard:
     """The application of ``antroute serve``'s worker process, made with the settings its
     parent put in :data:`CONFIG_VARIABLE` (a JSON object of :class:`ServeConfig`)."""
-    return create_app(ServeConfig(**json.loads(os.environ[CONFIG_VARIABLE])))
+    app = create_app(ServeConfig(**json.loads(os.environ[CONFIG_VARIABLE])))
+    _exit_with(os.getppid())
+    return app
+
+
+def _exit_with(parent: int) -> None:
+    """End this worker process when its parent (the server) is gone, even killed: nothing else
+    would stop its runs or close its sockets."""
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="antroute-parent-watch", daemon=True).start()
 
 
 def _not_json(constant: str) -> None:
