@@ -98,7 +98,8 @@ class Mailbox:
             older = self.pending.get("iteration")
             data = dict(data)
             if older is not None:
-                rows = older["history"] + rows
+                older["history"].extend(rows)  # in place: a long stall costs no copies
+                rows = older["history"]
                 if "pheromone" not in data and "pheromone" in older:
                     data["pheromone"] = older["pheromone"]
             data["history"] = rows
