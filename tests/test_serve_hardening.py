@@ -17,8 +17,8 @@ from fastapi.testclient import TestClient
 
 import antroute
 from antroute.serve import ServeConfig, create_app
-from antroute.serve.app import FILE_REFUSED
 from antroute.serve.runs import Mailbox
+from antroute.serve.scenario import FILE_REFUSED
 
 FOUR = antroute.preset_toml("paper-four-threats")
 SMALL = """name = "small"

@@ -23,6 +23,7 @@ from antroute.serve.events import EventStream
 from antroute.serve.guard import MAX_BODY_BYTES, Guard, host_names
 from antroute.serve.runs import Request as PlanRequest
 from antroute.serve.runs import Run, Runs
+from antroute.serve.scenario import SCENARIO_SOURCE, read_scenario
 
 #: The formats of `POST /api/export`: `antroute export`'s, and the result JSON itself.
 EXPORT_FORMATS = ("qgc-plan", "wpl", "kml", "geojson", "csv", "json")
@@ -35,8 +36,6 @@ EXPORT_FILES = {
     "csv": ("csv", "text/csv"),
     "json": ("json", "application/json"),
 }
-#: What messages name as the file of a scenario sent in a request.
-SCENARIO_SOURCE = "<scenario>"
 #: The environment variable that hands `antroute serve`'s settings to its worker process.
 CONFIG_VARIABLE = "ANTROUTE_SERVE_CONFIG"
 
@@ -164,73 +163,6 @@ def _bad(e: Exception, status: int = 400) -> HTTPException:
         status,
         {"message": str(e), "field": getattr(e, "field", None), "line": getattr(e, "line", None)},
     )
-
-
-#: What a request is told when its scenario names a file to read, whatever the file: the server
-#: opens none (no path on this machine is told apart from another), the data comes in the request.
-FILE_REFUSED = (
-    "the server reads no file a request names; send the data instead: terrain.heights_m and "
-    "obstacles' cells as GET /api/presets/NAME gives them, zones as polygon and radars as center "
-    "and radius"
-)
-
-
-def named_file(data: Any) -> str | None:
-    """The key of the first entry of a scenario's keys that names a file to read: `terrain.dem`
-    without `terrain.heights_m`, an `[[obstacles]]` `raster` without its `cells`, any
-    `[[no_fly]]` or `[[radar]]` `file` (a GIS layer); None when there is none."""
-    if not isinstance(data, dict):
-        return None
-    terrain = data.get("terrain")
-    if isinstance(terrain, dict) and "dem" in terrain and "heights_m" not in terrain:
-        return "terrain.dem"
-    for table, key, read in (
-        ("obstacles", "raster", "cells"),
-        ("no_fly", "file", None),
-        ("radar", "file", None),
-    ):
-        entries = data.get(table)
-        for i, entry in enumerate(entries if isinstance(entries, list) else ()):
-            if isinstance(entry, dict) and key in entry and (read is None or read not in entry):
-                return f"{table}[{i}].{key}"
-    return None
-
-
-def _keys(value: str | dict[str, Any], fmt: str) -> Any:
-    """The keys of a request's scenario as written (a GeoJSON's from its `antroute` member);
-    None when they do not parse (the core then says why)."""
-    import tomllib
-
-    try:
-        data = value if isinstance(value, dict) else (
-            tomllib.loads(value) if fmt == "toml" else json.loads(value)
-        )  # fmt: skip
-    except (ValueError, RecursionError):
-        return None
-    return data.get("antroute") if fmt == "geojson" and isinstance(data, dict) else data
-
-
-def read_scenario(value: str | dict[str, Any]) -> _core.Scenario:
-    """The scenario of a request, read as its file would be, except that no key may name a file
-    (ScenarioError on bad input)."""
-    if isinstance(value, dict):
-        geo = value.get("type") in ("FeatureCollection", "Feature")
-        text, fmt = json.dumps(value), "geojson" if geo else "json"
-    else:
-        text = value
-        fmt = "toml"
-        if text.lstrip().startswith("{"):
-            try:
-                kind = json.loads(text).get("type")
-            except (json.JSONDecodeError, AttributeError, RecursionError):
-                kind = None
-            fmt = "geojson" if kind in ("FeatureCollection", "Feature") else "json"
-    key = named_file(_keys(value, fmt))
-    if key is not None:
-        error = _core.ScenarioError(f"{SCENARIO_SOURCE}: {key}: {FILE_REFUSED}")
-        error.field = key
-        raise error
-    return api.scenario_from_text(text, SCENARIO_SOURCE, fmt)
 
 
 def create_app(config: ServeConfig | None = None) -> Guard:
