@@ -94,7 +94,8 @@ class Mailbox:
         if self.closed or any(k in self.pending for k in FINAL_EVENTS):
             return  # nothing follows the final event, nor reaches a reader gone
         if kind == "iteration":
-            rows = [tuple(row.values()) for row in data.get("history", ())]
+            fields = api.ITERATION_FIELDS
+            rows = [tuple(row[f] for f in fields) for row in data.get("history", ())]
             older = self.pending.get("iteration")
             data = dict(data)
             if older is not None:
