@@ -6,7 +6,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: run test install lint rust-test py-test bench clean
+.PHONY: run test install lint rust-test py-test bench docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -18,7 +18,7 @@ install: $(BIN)/python
 		(apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium) \
 			>/dev/null || echo "make: could not install chromium: the browser tests will skip"; \
 	fi
-	$(BIN)/python -m pip install --quiet '.[test,flight]'
+	$(BIN)/python -m pip install --quiet '.[test,flight,docs]'
 
 run: $(BIN)/python
 	$(BIN)/python -m pip install --quiet .
@@ -27,8 +27,8 @@ run: $(BIN)/python
 lint: install
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets --locked -- -D warnings
-	$(BIN)/ruff check python tests benches
-	$(BIN)/ruff format --check python tests benches
+	$(BIN)/ruff check python tests benches docs
+	$(BIN)/ruff format --check python tests benches docs
 
 # property tests draw their cases from one fixed seed, so that a run is reproducible; explore
 # further with another, e.g. `make rust-test PROPTEST_RNG_SEED=7`
@@ -46,4 +46,8 @@ bench:
 	cargo bench -p antroute-core
 
 clean:
-	rm -rf $(VENV) target route.json route.png
+	rm -rf $(VENV) target route.json route.png docs/_build docs/auto_examples docs/reference/generated
+
+# the documentation site, built from docs/ with warnings as errors; the gallery's examples run
+docs: install
+	$(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html

@@ -16,9 +16,10 @@ import itertools
 import json
 import math
 import os
+from collections.abc import Sequence
 from typing import Any
 
-from antroute import _core
+from antroute import _core, ompl_planners
 from antroute.geo import GeoFrame
 from antroute.writers import (  # noqa: F401 (the writers and their constants, re-exported)
     CSV_COLUMNS,
@@ -26,6 +27,11 @@ from antroute.writers import (  # noqa: F401 (the writers and their constants, r
     FRAME_GLOBAL,
     FRAME_RELATIVE,
     FRAME_TERRAIN,
+    MISSION_ENDS,
+    NAV_LAND,
+    NAV_LOITER_UNLIM,
+    NAV_RTL,
+    NAV_TAKEOFF,
     NAV_WAYPOINT,
     PX4,
     WRITERS,
@@ -220,6 +226,26 @@ def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
     return scenario, json.loads(scenario.to_json())
 
 
+def _placed(r: dict[str, Any], source: str, geo_origin: Sequence[float]) -> dict[str, Any]:
+    """``r`` with its scenario placed at ``geo_origin``, validated as the scenario's own key."""
+    origin = list(geo_origin)
+    if len(origin) != 2 or not all(_is_number(v) and math.isfinite(v) for v in origin):
+        raise _fail(source, "--geo-origin", f"must be LAT,LON, two numbers, got {_shown(origin)}")
+    sd = r.get("scenario_definition")
+    if not isinstance(sd, dict) or not isinstance(sd.get("map"), dict):
+        return r  # _scenario names what is wrong with the definition
+    own = sd["map"].get("geo_origin")
+    if own is not None and [float(v) for v in own] != [float(v) for v in origin]:
+        raise _fail(source, "--geo-origin", f"the result's scenario is placed at map.geo_origin = "
+                    f"{_shown(own)} already; give none or the same")  # fmt: skip
+    placed = {**r, "scenario_definition": {**sd, "map": {**sd["map"], "geo_origin": origin}}}
+    try:
+        _core.Scenario.from_json(json.dumps(placed["scenario_definition"]), "--geo-origin")
+    except ValueError as e:
+        raise _fail(source, "--geo-origin", str(e).removeprefix("--geo-origin: ")) from None
+    return placed
+
+
 def _headings(points: list[tuple[float, float]]) -> list[float]:
     return [
         math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) % 360.0
@@ -299,15 +325,21 @@ def prepare(
     every_point: bool = False,
     max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
     allow_infeasible: bool = False,
+    geo_origin: Sequence[float] | None = None,
 ) -> Mission:
     """Validate and re-check ``result`` (a PlanResult or its JSON dict) and choose the points to
-    export; raises :class:`ExportError` naming ``source`` (the file) and the field."""
+    export; raises :class:`ExportError` naming ``source`` (the file) and the field.
+
+    ``geo_origin`` (latitude, longitude) places a scenario without ``map.geo_origin`` on the
+    earth for this export: the WGS-84 position of cell (0, 0)."""
     r = _result_dict(result)
     if not isinstance(r, dict):
         raise _fail(
             source or "<result>", "", "not a result of `antroute plan --json` (not an object)"
         )
     source = source or str(r.get("scenario", "<result>"))
+    if geo_origin is not None:
+        r = _placed(r, source, geo_origin)
     if "flight" in r:
         r = _flight_result(r, source)
     flown = r.get("flown") is True
@@ -324,8 +356,9 @@ def prepare(
         shown = "no_path" if status == "no_path" else _shown(status)
         raise _fail(source, "status", f"the result has no route to export ({shown})")
     planner = r.get("planner")
-    if planner not in _core.PLANNERS:
-        raise _fail(source, "planner", f"must be one of {', '.join(_core.PLANNERS)}, got "
+    known = [*_core.PLANNERS, *ompl_planners.PLANNERS]
+    if planner not in known:
+        raise _fail(source, "planner", f"must be one of {', '.join(known)}, got "
                     f"{_shown(planner)}")  # fmt: skip
     try:
         scenario, definition = _scenario(r, source)
@@ -376,16 +409,18 @@ def prepare(
     else:
         deviation = float(max_deviation_m)
         try:
-            flown = json.loads(_core.trajectory_waypoints(scenario, route, deviation / (km * 1e3)))
+            flyable = json.loads(
+                _core.trajectory_waypoints(scenario, route, deviation / (km * 1e3))
+            )
         except _core.LimitError as e:
             raise _fail(source, "--max-deviation-m", f"{max_deviation_m:g} m: {e}") from None
         except _core.ParameterError as e:
             raise _fail(source, "--path trajectory", str(e)) from None
-        t = flown["trajectory"]
+        t = flyable["trajectory"]
         if every_point:
             fps = [{"point": p, "turn_radius": None} for p in t["points"]]
         else:
-            fps = flown["waypoints"]
+            fps = flyable["waypoints"]
         pts = [tuple(f["point"]) for f in fps]
         points = [{"index": k, "x": x, "y": y, "turn_radius": f["turn_radius"]}
                   for k, (f, (x, y)) in enumerate(zip(fps, pts, strict=True))]  # fmt: skip
@@ -429,6 +464,7 @@ def prepare(
         length_km=exported["length_km"], feasible=feasible, violations=violations,
         line=route if path == "lattice" else pts, max_deviation_m=deviation, note=note,
         frame=frame, line_alt_m=altitudes if path == "lattice" else None,
+        r_min_km=scenario.r_min_km,
     )  # fmt: skip
     if frame is not None:
         for p in points:
@@ -453,13 +489,20 @@ def export(
     max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
     allow_infeasible: bool = False,
     source: str | None = None,
+    geo_origin: Sequence[float] | None = None,
+    takeoff: bool = True,
+    mission_end: str = "land",
 ) -> Mission:
     """Write ``result`` (a PlanResult or its JSON dict) in format ``fmt`` to ``out``.
 
     ``path`` is ``"lattice"`` or ``"trajectory"`` (default: the trajectory when the result has
     one); ``max_deviation_m`` bounds how far a trajectory waypoint lies outside its arc;
     ``allow_infeasible`` exports a route the checker refuses, marked so. ``source`` names the
-    result in messages. Returns the exported :class:`Mission`.
+    result in messages; ``geo_origin`` (latitude, longitude) places a scenario that has no
+    ``map.geo_origin`` for this export. The mission formats (``qgc-plan``, ``wpl``) start with
+    a take-off item unless ``takeoff`` is false and end as ``mission_end`` says (one of
+    :data:`MISSION_ENDS`: ``land`` at the target, ``rtl``, ``loiter`` over it, ``none``).
+    Returns the exported :class:`Mission`.
 
     Examples
     --------
@@ -473,6 +516,10 @@ def export(
     """
     if fmt not in WRITERS:
         raise ExportError(f"--format: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}")
+    if mission_end not in MISSION_ENDS:
+        raise ExportError(
+            f"--mission-end: must be one of {', '.join(MISSION_ENDS)}, got {mission_end!r}"
+        )
     mission = prepare(
         result,
         source=source,
@@ -480,7 +527,9 @@ def export(
         every_point=every_point,
         max_deviation_m=max_deviation_m,
         allow_infeasible=allow_infeasible,
+        geo_origin=geo_origin,
     )
+    mission.takeoff, mission.end = bool(takeoff), mission_end
     text = WRITERS[fmt](mission)
     with open(out, "w", encoding="utf-8") as f:
         f.write(text)

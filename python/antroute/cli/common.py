@@ -65,10 +65,26 @@ def add_export_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="export a route the checker refuses, marked as infeasible in the mission",
     )
+    p.add_argument(
+        "--no-takeoff",
+        dest="takeoff",
+        action="store_false",
+        help="qgc-plan and wpl: no take-off item before the first waypoint",
+    )
+    p.add_argument(
+        "--mission-end",
+        choices=["land", "rtl", "loiter", "none"],
+        default="land",
+        help="qgc-plan and wpl: after the target, land there (default), return to launch, loiter "
+        "over it on the tightest circle, or nothing",
+    )
 
 
-def export_route(result: Any, fmt: str, path: str, args: argparse.Namespace, source=None) -> None:
-    """Export a result (or a result file's dict) as the options of `add_export_options` say."""
+def export_route(
+    result: Any, fmt: str, path: str, args: argparse.Namespace, source=None, geo_origin=None
+) -> None:
+    """Export a result (or a result file's dict) as the options of `add_export_options` say;
+    ``geo_origin`` places a scenario without ``map.geo_origin`` (``export --geo-origin``)."""
     from antroute import export
 
     try:
@@ -81,6 +97,9 @@ def export_route(result: Any, fmt: str, path: str, args: argparse.Namespace, sou
             max_deviation_m=args.max_deviation_m,
             allow_infeasible=args.allow_infeasible,
             source=source,
+            geo_origin=geo_origin,
+            takeoff=args.takeoff,
+            mission_end=args.mission_end,
         )
     except OSError as e:
         raise OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e

@@ -46,9 +46,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     pl = subparsers.add_parser(NAME, help="plan a route")
     pl.add_argument("scenario", help="a scenario TOML file or a preset name")
     from antroute import _core
-    from antroute.api import resolve_parameters
+    from antroute.api import PLANNER_INFO, resolve_parameters
 
-    planners = "; ".join(f"{name}: {summary}" for name, summary, _, _ in _core.PLANNER_INFO)
+    planners = "; ".join(f"{name}: {summary}" for name, summary, _, _ in PLANNER_INFO)
     pl.add_argument("--planner", default="aco", help=f"planner (default aco). {planners}")
     pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
 
@@ -206,22 +206,35 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _no_route_line(result: Any) -> str:
-    if result.termination == "unreachable" or (
-        result.planner == "optimal" and result.status == "no_path"
-    ):
+    if result.unreachable:
         return "  no route: the target cannot be reached (proven on the lattice)"
     if result.termination == "time_limit" and not result.iterations:
         return "  no route: the time limit ran out before the first iteration"
-    if result.optimal_status == "no_path":
-        return "  no route: the target cannot be reached (proven on the lattice)"
     if result.status == "found":
         return "  no feasible route: the route found breaks a constraint (see violations)"
     return "  no route found within the planner's limits"
 
 
 def _num(value: float | None, fmt: str, unit: str = "") -> str:
-    """A number of the summary, or n/a where the result has none."""
-    return "n/a" if value is None else f"{format(value, fmt)}{unit}"
+    """A number of the summary, or n/a where the result has none; a value that rounds to zero is
+    written without a sign (never ``-0.000``)."""
+    if value is None:
+        return "n/a"
+    text = format(value, fmt)
+    if text.startswith("-") and not any(c in "123456789" for c in text):
+        text = text[1:]
+    return f"{text}{unit}"
+
+
+def _inside_circle_why(result: Any) -> str:
+    """Why a feasible 3D route may pass inside a radar's 2D circle."""
+    if result.min_clearance_km is None or result.min_clearance_km >= 0:
+        return ""
+    if result.threat_violations:
+        return ""
+    if result.masked_crossings:
+        return " (inside a circle where the terrain hides the route from the radar)"
+    return " (inside a circle above the radar's area: a sphere, smaller at the route's altitude)"
 
 
 def turn_radii(result: Any) -> str:
@@ -254,6 +267,7 @@ def _summary(result: Any) -> str:
             f"  violations: {result.threat_violations} radar, {result.turn_violations} turn, "
             f"{result.no_fly_violations} no-fly; {clearance} "
             f"{_num(result.min_clearance_km, '.2f', ' km')}"
+            + (_inside_circle_why(result) if in_3d else "")
             + ("" if in_3d else f"; exposure {_num(result.exposure, '.3f', ' threat-km')}")
         )
         if in_3d:
