@@ -4,10 +4,15 @@ against the proven lattice optimum."""
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import statistics
+from array import array
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from functools import partial
+from typing import Any, NamedTuple
 
 from antroute import _core
 from antroute.api import PlanResult, load_scenario, plan
@@ -17,19 +22,159 @@ from antroute.plot import draw_map, finish_figure, new_figure
 STOCHASTIC = {name for name, _, seeded, _ in _core.PLANNER_INFO if seeded}
 
 
-@dataclass
-class PlannerSummary:
-    """The runs of one planner and their statistics."""
+#: The figures of a run that the comparison's table, statistics and JSON need, as the
+#: ``PlanResult`` fields of the same names; a run kept by a comparison keeps nothing else.
+FIGURES = (
+    "length_km", "optimality_gap", "max_turn_deg", "min_clearance_km", "exposure",
+    "elapsed_ms", "optimal_length_km",
+)  # fmt: skip
+#: The figures that are counts (kept as whole numbers).
+COUNTS = ("turn_violations", "threat_violations")
+_NO_COUNT = -(2**63)  # a missing count in its column
+
+
+class RunFigures(NamedTuple):
+    """One run as a comparison keeps it: its seed, outcome and figures (``None`` where the
+    result has none)."""
 
     planner: str
-    runs: list[PlanResult] = field(default_factory=list)
+    seed: int
+    status: str
+    feasible: bool
+    optimal_status: str | None
+    length_km: float | None
+    optimality_gap: float | None
+    max_turn_deg: float | None
+    min_clearance_km: float | None
+    exposure: float | None
+    elapsed_ms: float | None
+    optimal_length_km: float | None
+    turn_violations: int | None
+    threat_violations: int | None
 
-    def _values(self, key: str) -> list[float]:
-        return [getattr(r, key) for r in self.runs if getattr(r, key) is not None]
+    def to_dict(self) -> dict[str, Any]:
+        """The run as the object of ``runs`` in ``antroute compare --json``: the keys of
+        ``antroute plan --json`` that the comparison keeps."""
+        return self._asdict()
+
+
+#: Bytes a comparison keeps per run (its columns of figures, with the arrays' spare room):
+#: at :data:`MAX_RUNS` runs about 100 MB, whatever the map (a plan's own result, route and
+#: pheromone map are let go as soon as its figures are taken).
+RUN_BYTES = 100
+
+
+class RunTable:
+    """The runs of one planner as columns of their figures (:data:`RUN_BYTES` a run), so that
+    a comparison of a million runs fits in memory. ``append`` takes a ``PlanResult``; indexing
+    and iterating give :class:`RunFigures`. With ``keep_results`` the whole results are kept
+    as well (in ``results``), for callers that compare a few runs and want their routes."""
+
+    def __init__(self, planner: str, keep_results: bool = True):
+        self.planner = planner
+        self.results: list[PlanResult] | None = [] if keep_results else None
+        self._seeds = array("q")
+        self._feasible = array("b")
+        self._status = array("B")
+        self._optimal_status = array("B")
+        self._texts: list[str | None] = []  # the status texts met; the columns hold indices
+        self._figures = {key: array("d") for key in FIGURES}
+        self._counts = {key: array("q") for key in COUNTS}
+
+    def _code(self, text: str | None) -> int:
+        if text not in self._texts:
+            self._texts.append(text)
+        return self._texts.index(text)
+
+    def append(self, result: PlanResult) -> None:
+        """Keep the figures of ``result`` (and the result itself with ``keep_results``)."""
+        self._seeds.append(result.seed)
+        self._feasible.append(bool(result.feasible))
+        self._status.append(self._code(result.status))
+        self._optimal_status.append(self._code(result.optimal_status))
+        for key, column in self._figures.items():
+            value = getattr(result, key)
+            column.append(math.nan if value is None else value)
+        for key, column in self._counts.items():
+            value = getattr(result, key)
+            column.append(_NO_COUNT if value is None else value)
+        if self.results is not None:
+            self.results.append(result)
+
+    def __len__(self) -> int:
+        return len(self._seeds)
+
+    def __getitem__(self, i: int) -> RunFigures:
+        seed = self._seeds[i]  # raises IndexError past the end, as a list does
+        figures = {k: None if math.isnan(c[i]) else c[i] for k, c in self._figures.items()}
+        counts = {k: None if c[i] == _NO_COUNT else c[i] for k, c in self._counts.items()}
+        return RunFigures(
+            planner=self.planner,
+            seed=seed,
+            status=self._texts[self._status[i]],  # type: ignore[arg-type]
+            feasible=bool(self._feasible[i]),
+            optimal_status=self._texts[self._optimal_status[i]],
+            **figures,
+            **counts,
+        )
+
+    def __iter__(self) -> Iterator[RunFigures]:
+        return (self[i] for i in range(len(self)))
+
+    def values(self, key: str) -> list[float]:
+        """The values of figure ``key`` over the runs that have it."""
+        if key in self._counts:
+            return [v for v in self._counts[key] if v != _NO_COUNT]
+        return [v for v in self._figures[key] if not math.isnan(v)]
+
+    def seeds(self) -> list[int]:
+        return self._seeds.tolist()
+
+    def count(self, *, status: str | None = None, feasible: bool | None = None) -> int:
+        """How many runs have ``status`` (or are ``feasible``)."""
+        if feasible is not None:
+            return sum(bool(f) == feasible for f in self._feasible)
+        if status not in self._texts:
+            return 0
+        code = self._texts.index(status)
+        return self._status.count(code)
+
+    def median_found(self) -> int | None:
+        """The index of the run of median length among those that found a route (the lower
+        middle one when their number is even; the first such run on ties)."""
+        if "found" not in self._texts:
+            return None
+        code = self._texts.index("found")
+        lengths = self._figures["length_km"]
+        found = [i for i, s in enumerate(self._status) if s == code]
+        if not found:
+            return None
+        found.sort(key=lengths.__getitem__)
+        return found[(len(found) - 1) // 2]
+
+
+@dataclass
+class PlannerSummary:
+    """The runs of one planner and their statistics.
+
+    ``runs`` holds each run's figures (:class:`RunTable`); the whole results only with
+    ``keep_results``. ``replan`` plans one run again from its seed: what
+    :meth:`representative` does when the results were not kept (`compare` sets it)."""
+
+    planner: str
+    runs: RunTable = None  # type: ignore[assignment]
+    keep_results: bool = True
+    replan: Callable[[int], PlanResult] | None = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        given = self.runs
+        self.runs = RunTable(self.planner, self.keep_results)
+        for result in given or ():
+            self.runs.append(result)
 
     def stats(self, key: str) -> dict[str, float] | None:
         """Median, min and max of a result field over the runs that have it."""
-        v = self._values(key)
+        v = self.runs.values(key)
         if not v:
             return None
         return {"median": statistics.median(v), "min": min(v), "max": max(v)}
@@ -42,16 +187,26 @@ class PlannerSummary:
         return {
             "planner": self.planner,
             "runs": len(self.runs),
-            "found": sum(r.status == "found" for r in self.runs),
-            "feasible": sum(bool(r.feasible) for r in self.runs),
+            "found": self.runs.count(status="found"),
+            "feasible": self.runs.count(feasible=True),
             **{k: self.stats(k) for k in keys},
-            "seeds": [r.seed for r in self.runs],
+            "seeds": self.runs.seeds(),
         }
 
     def representative(self) -> PlanResult | None:
-        """The run of median length among those that found a route."""
-        found = sorted((r for r in self.runs if r.status == "found"), key=lambda r: r.length_km)
-        return found[(len(found) - 1) // 2] if found else None
+        """The run of median length among those that found a route: its kept result, or the
+        run planned again from its seed (the same route: results are reproducible)."""
+        i = self.runs.median_found()
+        if i is None:
+            return None
+        if self.runs.results is not None:
+            return self.runs.results[i]
+        if self.replan is None:
+            raise ValueError(
+                f"{self.planner}: the summary keeps no results and cannot plan its runs again "
+                "(give keep_results=True or replan=)"
+            )
+        return self.replan(self.runs[i].seed)
 
 
 @dataclass
@@ -75,16 +230,33 @@ class Comparison:
 
     def any_feasible(self) -> bool:
         """Whether some planner found a feasible route in some run."""
-        return any(bool(r.feasible) for s in self.summaries for r in s.runs)
+        return any(s.runs.count(feasible=True) for s in self.summaries)
 
-    def to_dict(self) -> dict[str, Any]:
+    def _head(self) -> dict[str, Any]:
         return {
             "scenario": self.scenario.name,
             "optimal_length_km": self.optimal_length_km,
             "optimal_status": self.optimal_status,
             "planners": [s.to_dict() for s in self.summaries],
-            "runs": [r.to_dict() for s in self.summaries for r in s.runs],
         }
+
+    def to_dict(self) -> dict[str, Any]:
+        """The comparison as ``antroute compare --json`` writes it: the statistics of each
+        planner and, in ``runs``, the figures of every run (:class:`RunFigures`)."""
+        return {**self._head(), "runs": [f.to_dict() for s in self.summaries for f in s.runs]}
+
+    def json_chunks(self) -> Iterator[str]:
+        """:meth:`to_dict` as JSON text, piece by piece (one run a line), so that the text of
+        a million runs is written without their objects all in memory at once."""
+        text = json.dumps({**self._head(), "runs": []}, indent=2)
+        before, _, after = text.rpartition("[]")
+        yield before + "["
+        sep = "\n    "
+        for s in self.summaries:
+            for f in s.runs:
+                yield sep + json.dumps(f.to_dict())
+                sep = ",\n    "
+        yield ("\n  ]" if sep != "\n    " else "]") + after + "\n"
 
 
 #: Most runs one comparison may ask for (planners x seeds), as for sweeps.
@@ -99,7 +271,9 @@ def compare(
 ) -> Comparison:
     """Run each planner on ``scenario`` (stochastic ones with seeds 0 .. seeds-1).
 
-    Every planner name and its parameters are checked before the first run starts.
+    Every planner name and its parameters are checked before the first run starts. Only each
+    run's figures are kept (:data:`RUN_BYTES` a run, :class:`RunTable`); a planner's
+    representative route is planned again from its seed when asked for.
 
     Examples
     --------
@@ -128,9 +302,13 @@ def compare(
     optimum = None
     status = None
     for name in planners:
-        summary = PlannerSummary(name)
+        run = partial(plan, scenario, name, certify=True, **parameters.get(name, {}))
+        # each run's figures are kept, its result let go: memory grows RUN_BYTES a run
+        summary = PlannerSummary(
+            name, keep_results=False, replan=lambda seed, run=run: run(seed=seed)
+        )
         for seed in range(seeds if name in STOCHASTIC else 1):
-            r = plan(scenario, name, seed=seed, certify=True, **parameters.get(name, {}))
+            r = run(seed=seed)
             optimum = r.optimal_length_km
             status = r.optimal_status or ("found" if optimum is not None else "no_path")
             summary.runs.append(r)
@@ -199,8 +377,6 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
 def plot_comparison(comparison: Comparison, path: str | os.PathLike[str] | None = None) -> Any:
     """Draw every planner's median-length route over the threat map, as the paper's Figures 14
     and 15 do; save to ``path`` if given. Returns the figure."""
-    import json
-
     from matplotlib import colormaps
 
     scenario = json.loads(comparison.scenario.to_json())

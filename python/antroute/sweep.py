@@ -12,7 +12,8 @@ import json
 import os
 import sqlite3
 import sys
-from collections.abc import Callable, Iterable, Sequence
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence, Sized
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -200,19 +201,34 @@ class DatabaseError(ValueError):
     """The sweep database cannot be opened, read or written."""
 
 
-def open_db(path: str | os.PathLike[str]) -> sqlite3.Connection:
+def _database_problem(path: str, e: sqlite3.Error) -> DatabaseError:
+    """The one-line error for ``e`` met on the database at ``path``: what is wrong with it."""
+    name = getattr(e, "sqlite_errorname", "")
+    if name.startswith("SQLITE_BUSY") or name.startswith("SQLITE_LOCKED"):
+        why = "is locked by another program (another sweep writing it?); wait for it to end"
+    elif name.startswith("SQLITE_READONLY") or name.startswith("SQLITE_CANTOPEN"):
+        why = "cannot be written (a read-only file or folder)"
+    elif name.startswith("SQLITE_FULL") or name.startswith("SQLITE_IOERR"):
+        why = f"cannot be written ({e}); the runs written before are kept"
+    else:
+        return DatabaseError(
+            f"{path}: not a sweep database that can be written ({e}); give another --out"
+        )
+    return DatabaseError(f"{path}: the sweep database {why}, or give another --out")
+
+
+def open_db(path: str | os.PathLike[str], *, write: bool = True) -> sqlite3.Connection:
     """The sweep database at ``path``, created if new; refused with the file's name and what is
-    wrong when it is not a database, not a sweep's, or cannot be written."""
+    wrong when it is not a database, not a sweep's, locked by another program, or (``write``)
+    cannot be written: a trial write, rolled back, finds that before the first run."""
     path = os.fspath(path)
     try:
-        db = sqlite3.connect(path)
+        db = sqlite3.connect(path, timeout=LOCK_TIMEOUT_S)
         db.execute(SCHEMA)
         db.commit()
         columns = {row[1] for row in db.execute("PRAGMA table_info(runs)")}
-    except sqlite3.DatabaseError as e:
-        raise DatabaseError(
-            f"{path}: not a sweep database that can be written ({e}); give another --out"
-        ) from None
+    except sqlite3.Error as e:
+        raise _database_problem(path, e) from None
     missing = {"key", "result", "parameters"} - columns
     if missing:
         db.close()
@@ -220,7 +236,24 @@ def open_db(path: str | os.PathLike[str]) -> sqlite3.Connection:
             f"{path}: its table `runs` is not a sweep's (no {', '.join(sorted(missing))} column); "
             "give another --out"
         )
+    if write:
+        try:  # the journal and the file itself, as a run's row will need them
+            db.execute("INSERT INTO runs (key) VALUES (?)", (_TRIAL_KEY,))
+            db.rollback()
+        except sqlite3.Error as e:
+            db.close()
+            raise _database_problem(path, e) from None
     return db
+
+
+#: Seconds to wait for another program's lock on the database before saying it is locked.
+LOCK_TIMEOUT_S = 5.0
+#: The key of the trial write of `open_db` (rolled back; no run's key has this form).
+_TRIAL_KEY = "antroute: trial write"
+#: Rows are committed together (one journal sync) at most this many at a time, at least this
+#: often, and when the sweep ends or is interrupted.
+COMMIT_ROWS = 256
+COMMIT_S = 1.0
 
 
 def _insert(db: sqlite3.Connection, row: dict[str, Any]) -> None:
@@ -229,7 +262,6 @@ def _insert(db: sqlite3.Connection, row: dict[str, Any]) -> None:
         f"INSERT OR REPLACE INTO runs ({', '.join(cols)}) VALUES ({', '.join('?' * len(cols))})",
         [row[c] for c in cols],
     )
-    db.commit()
 
 
 def planner_keys(planner: str) -> set[str]:
@@ -264,6 +296,50 @@ def for_planner(params: dict[str, Any], accepted: set[str]) -> dict[str, Any]:
     return {k: v for k, v in params.items() if k in accepted}
 
 
+def _distinct(values: Iterable[Any]) -> list[Any]:
+    """``values`` without repeats (as their JSON tells them apart, as a run's key does)."""
+    seen: dict[str, Any] = {}
+    for v in values:
+        seen.setdefault(json.dumps(v, sort_keys=True), v)
+    return list(seen.values())
+
+
+class GridSpecs:
+    """The runs of a sweep (:func:`grid_specs`), made one at a time as they are iterated, so that
+    a million of them are never all in memory; ``len`` counts them, :meth:`combinations` gives
+    each planner's parameter combinations once (to validate before any run)."""
+
+    def __init__(
+        self,
+        scenarios: list[tuple[str, str]],
+        planners: list[tuple[str, dict[str, Any], list[str], list[list[Any]]]],
+        seeds: int,
+        experiment: str,
+    ):
+        self._scenarios = scenarios  # (name, TOML)
+        self._planners = planners  # (planner, fixed parameters, grid names, their values)
+        self._seeds = seeds
+        self._experiment = experiment
+
+    def combinations(self) -> Iterator[tuple[str, dict[str, Any]]]:
+        """Every (planner, parameters) of the sweep, once."""
+        for planner, fixed, names, values in self._planners:
+            for combo in itertools.product(*values):
+                yield planner, {**fixed, **dict(zip(names, combo, strict=True))}
+
+    def __len__(self) -> int:
+        from math import prod
+
+        combos = sum(prod(len(v) for v in values) for _, _, _, values in self._planners)
+        return len(self._scenarios) * combos * self._seeds
+
+    def __iter__(self) -> Iterator[RunSpec]:
+        for name, toml in self._scenarios:
+            for planner, params in self.combinations():
+                for seed in range(self._seeds):
+                    yield RunSpec(toml, name, planner, params, seed, self._experiment)
+
+
 def grid_specs(
     scenarios: Sequence[Any],
     grid: dict[str, list[Any]],
@@ -271,8 +347,9 @@ def grid_specs(
     planner: str = "aco",
     base: dict[str, Any] | None = None,
     experiment: str = "sweep",
-) -> list[RunSpec]:
-    """The cartesian product of ``grid`` values x seeds 0..seeds-1 x scenarios.
+) -> GridSpecs:
+    """The cartesian product of ``grid`` values x seeds 0..seeds-1 x scenarios, as a
+    :class:`GridSpecs` (iterated lazily; each run once).
 
     ``planner`` may be a grid dimension (``grid["planner"] = ["aco", "optimal"]``) or a fixed
     parameter (``base["planner"]``). A parameter is given to the planners that take it and left
@@ -284,8 +361,8 @@ def grid_specs(
     >>> from antroute import load_scenario
     >>> specs = grid_specs([load_scenario("paper-two-adjusted")],
     ...                    {"planner": ["aco", "optimal"], "alpha": [1, 2]}, seeds=2)
-    >>> sorted({(s.planner, json.dumps(s.parameters)) for s in specs})
-    [('aco', '{"alpha": 1}'), ('aco', '{"alpha": 2}'), ('optimal', '{}')]
+    >>> sorted({(s.planner, json.dumps(s.parameters)) for s in specs}), len(specs)
+    ([('aco', '{"alpha": 1}'), ('aco', '{"alpha": 2}'), ('optimal', '{}')], 6)
     """
     from math import prod
 
@@ -310,29 +387,23 @@ def grid_specs(
     total = prod(len(grid[n]) for n in names) * seeds * len(scenarios) * len(planners)
     if total > MAX_RUNS:
         raise LimitError(f"sweep: {total:,} runs requested; at most {MAX_RUNS:,} are supported")
-    specs = []
-    seen: set[str] = set()
-    for scenario in scenarios:
-        toml = scenario.to_toml()
-        for values in itertools.product(*(grid[n] for n in names)):
-            params = {**base, **dict(zip(names, values, strict=True))}
-            for p in planners:
-                for seed in range(seeds):
-                    spec = RunSpec(
-                        toml, scenario.name, p, for_planner(params, accepted[p]), seed, experiment
-                    )
-                    if spec.key not in seen:
-                        seen.add(spec.key)
-                        specs.append(spec)
-    return specs
+    # each planner over the grid dimensions it takes only: no run twice, and no set of the keys
+    # seen to find repeats
+    per_planner = []
+    for p in planners:
+        taken = [n for n in names if n in accepted[p]]
+        fixed = {k: v for k, v in for_planner(base, accepted[p]).items() if k not in taken}
+        per_planner.append((p, fixed, taken, [_distinct(grid[n]) for n in taken]))
+    distinct = {(s.name, s.to_toml()): None for s in scenarios}
+    return GridSpecs(list(distinct), per_planner, seeds, experiment)
 
 
-def _progress(total: int) -> tuple[Any, Callable[[], None]]:
+def _progress(total: int | None) -> tuple[Any, Callable[[], None]]:
     if not sys.stderr.isatty():
         return None, lambda: None
     from antroute.progress import progress_bar
 
-    bar, task = progress_bar("runs", total, "", "")
+    bar, task = progress_bar("runs", total or 0, "", "")
 
     def advance() -> None:
         bar.advance(task)
@@ -340,6 +411,27 @@ def _progress(total: int) -> tuple[Any, Callable[[], None]]:
         bar.update(task, extra="" if speed is None else f"{speed:.1f} runs/s")
 
     return bar, advance
+
+
+#: Keys looked up in the database at a time to skip the runs it already has.
+LOOKUP_KEYS = 500
+
+
+def _not_done(
+    db: sqlite3.Connection, specs: Iterable[RunSpec], counts: dict[str, int]
+) -> Iterator[RunSpec]:
+    """The specs whose runs the database does not have yet (counted ``skipped`` otherwise),
+    looked up :data:`LOOKUP_KEYS` at a time."""
+    it = iter(specs)
+    while chunk := list(itertools.islice(it, LOOKUP_KEYS)):
+        keys = [s.key for s in chunk]
+        query = f"SELECT key FROM runs WHERE key IN ({', '.join('?' * len(keys))})"
+        done = {k for (k,) in db.execute(query, keys)}
+        for spec, key in zip(chunk, keys, strict=True):
+            if key in done:
+                counts["skipped"] += 1
+            else:
+                yield spec
 
 
 def run_all(
@@ -354,57 +446,78 @@ def run_all(
     Runs go to a local process pool of ``workers`` processes (default: every core; 1 runs them
     in this process) or, with ``scheduler="tcp://host:port"``, to a Dask distributed cluster.
     The engine itself is single-threaded per plan, so the pool does not oversubscribe the cores.
+
+    Memory stays bounded whatever the number of runs: specs are taken from ``specs`` as runs
+    are submitted (a bounded window of them in flight, `antroute.pools`), the database is asked
+    which it already has a few hundred at a time, and each row is written as it finishes
+    (committed together every :data:`COMMIT_ROWS` rows or :data:`COMMIT_S` seconds, and when
+    the sweep ends or is interrupted). A failed write loses no row committed before it: SQLite's
+    journal rolls the failed transaction back.
     """
-    db = open_db(db_path)
-    done = {k for (k,) in db.execute("SELECT key FROM runs")}
-    specs = list(specs)
-    pending = [s for s in specs if s.key not in done]
-    bar, advance = _progress(len(pending))
+    path = os.fspath(db_path)
+    if scheduler is not None:
+        from antroute.pools import scheduler_address
+
+        scheduler = scheduler_address(scheduler)  # a bad address is told before the database
+    db = open_db(path)
+    counts = {"ran": 0, "skipped": 0}
+    bar, advance = _progress(len(specs) if isinstance(specs, Sized) else None)
+    rows = _execute(_not_done(db, specs, counts), scheduler, workers)
+    uncommitted, last_commit = 0, time.monotonic()
+    failed = False
     try:
         if bar is not None:
             bar.start()
-        for row in _execute(pending, scheduler, workers):
+        for row in rows:
             try:
                 _insert(db, row)
-            except sqlite3.DatabaseError as e:
-                raise DatabaseError(f"{os.fspath(db_path)}: cannot write a run: {e}") from None
+                uncommitted += 1
+                if uncommitted >= COMMIT_ROWS or time.monotonic() - last_commit >= COMMIT_S:
+                    db.commit()
+                    uncommitted, last_commit = 0, time.monotonic()
+            except sqlite3.Error as e:
+                failed = True
+                raise _database_problem(path, e) from None
+            counts["ran"] += 1
             advance()
+        db.commit()
     finally:
         if bar is not None:
             bar.stop()
+        try:
+            if failed:
+                db.rollback()
+            else:
+                db.commit()  # an interruption keeps the rows that finished
+        except sqlite3.Error:
+            pass  # the error being raised already says what is wrong
+        rows.close()  # stops the pool: runs not started are cancelled
         db.close()
-    return {"ran": len(pending), "skipped": len(specs) - len(pending)}
+    return counts
 
 
-def _execute(pending: list[RunSpec], scheduler: str | None, workers: int | None):
-    if not pending:
+def _execute(pending: Iterable[RunSpec], scheduler: str | None, workers: int | None):
+    from antroute.pools import run_local, run_on_cluster
+
+    it = iter(pending)
+    head = list(itertools.islice(it, 2))
+    if not head:
         return
+    rest = itertools.chain(head, it)
     if scheduler is not None:
-        from dask.distributed import Client, as_completed
-
-        with Client(scheduler) as client:
-            futures = client.map(run_spec, pending, pure=False)
-            for future in as_completed(futures):
-                yield future.result()
+        yield from run_on_cluster(run_spec, rest, scheduler)
         return
     workers = workers or os.cpu_count() or 1
-    if workers == 1 or len(pending) == 1:
-        for spec in pending:
+    if workers == 1 or len(head) == 1:
+        for spec in rest:
             yield run_spec(spec)
         return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        futures = [pool.submit(run_spec, s) for s in pending]
-        for future in as_completed(futures):
-            yield future.result()
+    yield from run_local(run_spec, rest, workers)
 
 
 def load_rows(db_path: str | os.PathLike[str], experiment: str | None = None) -> list[dict]:
     """The rows of a database as dicts (``result`` parsed), optionally of one experiment."""
-    db = open_db(db_path)
+    db = open_db(db_path, write=False)
     db.row_factory = sqlite3.Row
     query = "SELECT * FROM runs" + (" WHERE experiment = ?" if experiment else "")
     try:
@@ -424,116 +537,6 @@ def load_rows(db_path: str | os.PathLike[str], experiment: str | None = None) ->
             ) from None
     rows.sort(key=lambda r: (r["scenario"], r["planner"], json.dumps(r["parameters"]), r["seed"]))
     return rows
-
-
-def summary_rows(rows: list[dict]) -> list[dict[str, Any]]:
-    """One line per (scenario, planner, parameters): runs, feasible, length and steps statistics."""
-    from antroute.stats import summarize
-
-    groups: dict[tuple, list[dict]] = {}
-    for r in rows:
-        groups.setdefault((r["scenario"], r["planner"], json.dumps(r["parameters"])), []).append(r)
-    out = []
-    for (scenario, planner, params), rs in groups.items():
-        out.append(
-            {
-                "scenario": scenario,
-                "planner": planner,
-                "parameters": json.loads(params),
-                "runs": len(rs),
-                "feasible": sum(bool(r["feasible"]) for r in rs),
-                "length_km": summarize(
-                    (r["length_km"] for r in rs if r["length_km"] is not None), lower=0.0
-                ),
-                "gap": summarize(
-                    r["optimality_gap"] for r in rs if r["optimality_gap"] is not None
-                ),
-                "steps": summarize(
-                    (r["steps_total"] for r in rs if r["steps_total"] is not None), lower=0.0
-                ),
-            }
-        )
-    return out
-
-
-def summary_table(
-    rows: list[dict],
-    scenarios: Sequence[Any],
-    grid: dict[str, list[Any]],
-    base: dict[str, Any] | None,
-    planner: str,
-    title: str | None = None,
-    width: int = 220,
-) -> Any:
-    """The summary of a sweep as a rich table at most ``width`` wide: one line per scenario and
-    combination of the grid's values. With one planner its figures have a column each; with
-    several (``planner`` swept), each planner has one column of ``feasible/runs``, length and gap,
-    so that planners compare side by side on the same combination."""
-    from antroute.stats import fmt
-    from antroute.tables import Column, fit_table
-
-    grid = dict(grid)
-    base = dict(base or {})
-    planners = planners_of(grid, base, planner)
-    grid.pop("planner", None)
-    base.pop("planner", None)
-    accepted = {p: planner_keys(p) for p in planners}
-    lines = {
-        (line["scenario"], line["planner"], json.dumps(line["parameters"], sort_keys=True)): line
-        for line in summary_rows(rows)
-    }
-    names = sorted(grid)
-
-    def shown(params: dict[str, Any]) -> str:
-        return " ".join(f"{k}={v}" for k, v in sorted(params.items())) or "defaults"
-
-    table_rows = []
-    for scenario in scenarios:
-        for values in itertools.product(*(grid[n] for n in names)):
-            params = {**base, **dict(zip(names, values, strict=True))}
-            found = []
-            for p in planners:
-                key = json.dumps(for_planner(params, accepted[p]), sort_keys=True)
-                found.append(lines.get((scenario.name, p, key)))
-            if len(planners) == 1:
-                line = found[0]
-                if line is None:
-                    continue
-                table_rows.append(
-                    [
-                        scenario.name,
-                        shown(params),
-                        str(line["runs"]),
-                        f"{line['feasible']}/{line['runs']}",
-                        fmt(line["length_km"]),
-                        fmt(line["gap"], 2, 100.0),
-                        fmt(line["steps"], 0),
-                    ]
-                )
-            else:
-                cells = []
-                for line in found:
-                    if line is None:
-                        cells.append("-")
-                        continue
-                    text = f"{line['feasible']}/{line['runs']} feasible"
-                    if line["length_km"].get("n"):
-                        text += f"\n{fmt(line['length_km'])} km"
-                    if line["gap"].get("n"):
-                        text += f"\ngap {fmt(line['gap'], 2, 100.0)} %"
-                    cells.append(text)
-                table_rows.append([scenario.name, shown(params), *cells])
-    if len(planners) == 1:
-        columns = [
-            Column("scenario", 0, "left"), Column("parameters", 0, "left"), Column("runs", 2),
-            Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
-            Column("steps", 3),
-        ]  # fmt: skip
-        title = f"planner {planners[0]}" if title is None else f"{title} (planner {planners[0]})"
-    else:
-        columns = [Column("scenario", 0, "left"), Column("parameters", 0, "left")]
-        columns += [Column(p, 0) for p in planners]
-    return fit_table(title, columns, table_rows, width, more="all in the database")
 
 
 def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:

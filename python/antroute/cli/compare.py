@@ -4,7 +4,6 @@ A thin layer over `antroute.compare`."""
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from antroute.cli.common import EXIT_FEASIBLE, EXIT_NO_ROUTE, OutputError, add_debug_option, write
@@ -40,12 +39,10 @@ def run(args: argparse.Namespace) -> int:
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     result = cmp.compare(args.scenario, planners, seeds=args.seeds)
-    if args.json:
-        text = json.dumps(result.to_dict(), indent=2) + "\n"
-        if args.json == "-":
-            sys.stdout.write(text)
-        else:
-            write(args.json, text)
+    if args.json == "-":
+        sys.stdout.writelines(result.json_chunks())
+    elif args.json:
+        write(args.json, "".join(result.json_chunks()))
     if args.plot:
         try:
             cmp.plot_comparison(result, args.plot)

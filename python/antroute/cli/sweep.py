@@ -4,7 +4,6 @@ A thin layer over `antroute.sweep`; every combination is validated before any ru
 from __future__ import annotations
 
 import argparse
-import json
 
 from antroute.cli.common import EXIT_FEASIBLE, OutputError, add_debug_option
 
@@ -32,7 +31,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from antroute import api, sweep
+    from antroute import api, sweep, sweep_summary
     from antroute.tables import console
 
     if args.seeds < 1:
@@ -42,12 +41,13 @@ def run(args: argparse.Namespace) -> int:
     scenarios = [api.load_scenario(s) for s in args.scenarios]
     specs = sweep.grid_specs(scenarios, grid, args.seeds, args.planner, fixed)
     # validate every combination before any run starts
-    for planner, params in {(s.planner, json.dumps(s.parameters, sort_keys=True)) for s in specs}:
-        api.resolve_parameters(planner, **json.loads(params))
+    for planner, params in specs.combinations():
+        api.resolve_parameters(planner, **params)
     counts = sweep.run_all(specs, args.out, scheduler=args.scheduler, workers=args.workers)
-    keys = {s.key for s in specs}
-    rows = [r for r in sweep.load_rows(args.out) if r["key"] in keys]
+    lines = sweep_summary.summary_of(args.out, specs)
     print(f"{args.out}: {counts['ran']} runs done, {counts['skipped']} already there")
     out = console()
-    out.print(sweep.summary_table(rows, scenarios, grid, fixed, args.planner, width=out.width))
+    out.print(
+        sweep_summary.summary_table(lines, scenarios, grid, fixed, args.planner, width=out.width)
+    )
     return EXIT_FEASIBLE

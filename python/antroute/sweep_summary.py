@@ -1,0 +1,181 @@
+"""The summary of a sweep: one line per scenario, planner and combination of parameters, with
+the statistics of its runs (`antroute.stats`), gathered from the database a few hundred rows at
+a time so that a million rows need none kept; and its table for the terminal."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import sqlite3
+from array import array
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+from antroute.sweep import (
+    LOOKUP_KEYS,
+    RunSpec,
+    _database_problem,
+    for_planner,
+    open_db,
+    planner_keys,
+    planners_of,
+)
+
+#: The figures summarised, each kept as 8 bytes a run.
+_FIGURES = ("length", "gap", "steps")
+
+
+class _Groups:
+    """The figures of a sweep's summary, gathered run by run: per (scenario, planner,
+    parameters as JSON) the number of runs, of feasible ones, and the lengths, gaps and steps
+    (8 bytes a value), so that the summary of a million rows needs no row kept."""
+
+    def __init__(self) -> None:
+        self._groups: dict[tuple[str, str, str], dict[str, Any]] = {}
+
+    def add(self, scenario: str, planner: str, parameters: str, feasible: Any, *figures: Any):
+        group = self._groups.get((scenario, planner, parameters))
+        if group is None:
+            group = {
+                "runs": 0,
+                "feasible": 0,
+                **{k: array("d") for k in ("length", "gap", "steps")},
+            }
+            self._groups[(scenario, planner, parameters)] = group
+        group["runs"] += 1
+        group["feasible"] += bool(feasible)
+        for key, value in zip(_FIGURES, figures, strict=True):
+            if value is not None:
+                group[key].append(value)
+
+    def lines(self) -> list[dict[str, Any]]:
+        from antroute.stats import summarize
+
+        return [
+            {
+                "scenario": scenario,
+                "planner": planner,
+                "parameters": json.loads(params),
+                "runs": g["runs"],
+                "feasible": g["feasible"],
+                "length_km": summarize(g["length"], lower=0.0),
+                "gap": summarize(g["gap"]),
+                "steps": summarize(g["steps"], lower=0.0),
+            }
+            for (scenario, planner, params), g in self._groups.items()
+        ]
+
+
+def summary_rows(rows: list[dict]) -> list[dict[str, Any]]:
+    """One line per (scenario, planner, parameters): runs, feasible, length and steps statistics."""
+    groups = _Groups()
+    for r in rows:
+        groups.add(
+            r["scenario"], r["planner"], json.dumps(r["parameters"]), r["feasible"],
+            r["length_km"], r["optimality_gap"], r["steps_total"],
+        )  # fmt: skip
+    return groups.lines()
+
+
+def summary_of(db_path: str | os.PathLike[str], specs: Iterable[RunSpec]) -> list[dict[str, Any]]:
+    """:func:`summary_rows` of the runs of ``specs`` in the database at ``db_path``, read a few
+    hundred at a time (only the columns the summary needs), so that memory stays bounded."""
+    path = os.fspath(db_path)
+    db = open_db(path, write=False)
+    groups = _Groups()
+    it = iter(specs)
+    try:
+        while chunk := [s.key for s in itertools.islice(it, LOOKUP_KEYS)]:
+            query = (
+                "SELECT scenario, planner, parameters, feasible, length_km, optimality_gap, "
+                f"steps_total FROM runs WHERE key IN ({', '.join('?' * len(chunk))})"
+            )
+            for row in db.execute(query, chunk):
+                groups.add(*row)
+    except sqlite3.Error as e:
+        raise _database_problem(path, e) from None
+    finally:
+        db.close()
+    return groups.lines()
+
+
+def summary_table(
+    lines: list[dict],
+    scenarios: Sequence[Any],
+    grid: dict[str, list[Any]],
+    base: dict[str, Any] | None,
+    planner: str,
+    title: str | None = None,
+    width: int = 220,
+) -> Any:
+    """The summary of a sweep (``lines``: :func:`summary_of` or :func:`summary_rows`) as a rich
+    table at most ``width`` wide: one line per scenario and
+    combination of the grid's values. With one planner its figures have a column each; with
+    several (``planner`` swept), each planner has one column of ``feasible/runs``, length and gap,
+    so that planners compare side by side on the same combination."""
+    from antroute.stats import fmt
+    from antroute.tables import Column, fit_table
+
+    grid = dict(grid)
+    base = dict(base or {})
+    planners = planners_of(grid, base, planner)
+    grid.pop("planner", None)
+    base.pop("planner", None)
+    accepted = {p: planner_keys(p) for p in planners}
+    lines = {
+        (line["scenario"], line["planner"], json.dumps(line["parameters"], sort_keys=True)): line
+        for line in lines
+    }
+    names = sorted(grid)
+
+    def shown(params: dict[str, Any]) -> str:
+        return " ".join(f"{k}={v}" for k, v in sorted(params.items())) or "defaults"
+
+    table_rows = []
+    for scenario in scenarios:
+        for values in itertools.product(*(grid[n] for n in names)):
+            params = {**base, **dict(zip(names, values, strict=True))}
+            found = []
+            for p in planners:
+                key = json.dumps(for_planner(params, accepted[p]), sort_keys=True)
+                found.append(lines.get((scenario.name, p, key)))
+            if len(planners) == 1:
+                line = found[0]
+                if line is None:
+                    continue
+                table_rows.append(
+                    [
+                        scenario.name,
+                        shown(params),
+                        str(line["runs"]),
+                        f"{line['feasible']}/{line['runs']}",
+                        fmt(line["length_km"]),
+                        fmt(line["gap"], 2, 100.0),
+                        fmt(line["steps"], 0),
+                    ]
+                )
+            else:
+                cells = []
+                for line in found:
+                    if line is None:
+                        cells.append("-")
+                        continue
+                    text = f"{line['feasible']}/{line['runs']} feasible"
+                    if line["length_km"].get("n"):
+                        text += f"\n{fmt(line['length_km'])} km"
+                    if line["gap"].get("n"):
+                        text += f"\ngap {fmt(line['gap'], 2, 100.0)} %"
+                    cells.append(text)
+                table_rows.append([scenario.name, shown(params), *cells])
+    if len(planners) == 1:
+        columns = [
+            Column("scenario", 0, "left"), Column("parameters", 0, "left"), Column("runs", 2),
+            Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
+            Column("steps", 3),
+        ]  # fmt: skip
+        title = f"planner {planners[0]}" if title is None else f"{title} (planner {planners[0]})"
+    else:
+        columns = [Column("scenario", 0, "left"), Column("parameters", 0, "left")]
+        columns += [Column(p, 0) for p in planners]
+    return fit_table(title, columns, table_rows, width, more="all in the database")
