@@ -108,6 +108,24 @@ def run_local(task: Callable[[Any], Any], items: Iterable[Any], workers: int) ->
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _answers(address: str) -> None:
+    """Raises ``TimeoutError`` unless a Dask peer at ``address`` connects and says hello within
+    :data:`CONNECT_TIMEOUT_S`: Dask's own connect timeout does not cover the hello, so that a
+    peer that accepts and never answers would hold ``Client`` for as long as it likes. On a
+    thread of its own, so that a caller's running event loop does not matter."""
+    import asyncio
+    from concurrent.futures import ThreadPoolExecutor
+
+    from distributed.comm import connect
+
+    async def hello() -> None:
+        comm = await connect(address, timeout=CONNECT_TIMEOUT_S)
+        await comm.close()
+
+    with ThreadPoolExecutor(1, thread_name_prefix="antroute-scheduler") as probe:
+        probe.submit(asyncio.run, asyncio.wait_for(hello(), CONNECT_TIMEOUT_S)).result()
+
+
 def run_on_cluster(task: Callable[[Any], Any], items: Iterable[Any], address: str) -> Iterator[Any]:
     """``task(item)`` for every item on the Dask cluster at ``address``, results as they finish,
     at most :data:`CLUSTER_WINDOW` tasks submitted at a time. Refused in one line
@@ -122,11 +140,12 @@ def run_on_cluster(task: Callable[[Any], Any], items: Iterable[Any], address: st
             "(pip install 'antroute[cluster]'), or leave --scheduler out to run on local processes"
         ) from None
     try:
+        _answers(address)
         client = Client(address, timeout=CONNECT_TIMEOUT_S)
-    except (OSError, TimeoutError) as e:
+    except (OSError, TimeoutError):
         raise SchedulerError(
             f"--scheduler: no Dask scheduler answered at {address} within "
-            f"{CONNECT_TIMEOUT_S:g} s ({type(e).__name__}); is it running?"
+            f"{CONNECT_TIMEOUT_S:g} s; is it running?"
         ) from None
     with client:
         it = iter(items)

@@ -204,17 +204,21 @@ class DatabaseError(ValueError):
 def _database_problem(path: str, e: sqlite3.Error) -> DatabaseError:
     """The one-line error for ``e`` met on the database at ``path``: what is wrong with it."""
     name = getattr(e, "sqlite_errorname", "")
-    if name.startswith("SQLITE_BUSY") or name.startswith("SQLITE_LOCKED"):
+    if name.startswith(("SQLITE_BUSY", "SQLITE_LOCKED")):
         why = "is locked by another program (another sweep writing it?); wait for it to end"
-    elif name.startswith("SQLITE_READONLY") or name.startswith("SQLITE_CANTOPEN"):
-        why = "cannot be written (a read-only file or folder)"
-    elif name.startswith("SQLITE_FULL") or name.startswith("SQLITE_IOERR"):
-        why = f"cannot be written ({e}); the runs written before are kept"
+    elif name.startswith(("SQLITE_READONLY", "SQLITE_CANTOPEN")):
+        why = "cannot be written (the file or its folder is read-only)"
+    elif name.startswith(("SQLITE_FULL", "SQLITE_IOERR")):
+        # SQLite's journal has rolled the failed transaction back
+        why = (
+            "cannot be written (no room: the disk is full or a file size limit is reached); "
+            "the runs written before are kept"
+        )
     else:
         return DatabaseError(
             f"{path}: not a sweep database that can be written ({e}); give another --out"
         )
-    return DatabaseError(f"{path}: the sweep database {why}, or give another --out")
+    return DatabaseError(f"{path}: the sweep database {why}; or give another --out")
 
 
 def open_db(path: str | os.PathLike[str], *, write: bool = True) -> sqlite3.Connection:
