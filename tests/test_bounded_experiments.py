@@ -55,6 +55,24 @@ def test_compare_memory_for_4000_runs_is_not_much_more_than_for_400():
     assert large - small < 16, (small, large)
 
 
+def test_a_comparison_keeps_at_most_run_bytes_a_run():
+    import tracemalloc
+
+    from antroute.compare import RUN_BYTES, RunTable
+
+    result = antroute.plan("paper-four-threats", "aco", seed=0, certify=True)
+    table = RunTable("aco", keep_results=False)
+    tracemalloc.start()
+    try:
+        start = tracemalloc.get_traced_memory()[0]
+        for _ in range(50_000):
+            table.append(result)
+        per_run = (tracemalloc.get_traced_memory()[0] - start) / 50_000
+    finally:
+        tracemalloc.stop()
+    assert per_run <= RUN_BYTES  # where the result itself holds 110 KB
+
+
 def test_compare_keeps_each_runs_figures_and_plans_its_representative_again():
     c = compare("paper-four-threats", ["aco", "optimal"], seeds=3)
     aco = c.summaries[0]
