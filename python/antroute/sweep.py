@@ -1,8 +1,10 @@
 """Parameter sweeps: the cartesian product of parameter values x seeds x scenarios, one row per
 run in a SQLite database, on a local process pool or a Dask distributed cluster. Runs already in
-the database are skipped, so an interrupted sweep resumes where it stopped; rows are committed as
-they finish, so an interruption loses at most the runs in flight. `antroute reproduce` uses the
-same machinery."""
+the database are skipped, so an interrupted sweep resumes where it stopped; rows are written as
+they finish and committed at least every second (and on an interruption), so a killed sweep
+loses at most the runs of its last second. Memory does not grow with the number of runs (specs
+made lazily, a bounded window in flight: `antroute.pools`); the summary is
+`antroute.sweep_summary`'s. `antroute reproduce` uses the same machinery."""
 
 from __future__ import annotations
 

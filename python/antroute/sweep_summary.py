@@ -109,11 +109,11 @@ def summary_table(
     title: str | None = None,
     width: int = 220,
 ) -> Any:
-    """The summary of a sweep (``lines``: :func:`summary_of` or :func:`summary_rows`) as a rich
-    table at most ``width`` wide: one line per scenario and
-    combination of the grid's values. With one planner its figures have a column each; with
-    several (``planner`` swept), each planner has one column of ``feasible/runs``, length and gap,
-    so that planners compare side by side on the same combination."""
+    """The summary of a sweep (``lines``, from :func:`summary_of` or :func:`summary_rows`) as a
+    rich table at most ``width`` wide: one line per scenario and combination of the grid's
+    values. With one planner its figures have a column each; with several (``planner`` swept),
+    each planner has one column of ``feasible/runs``, length and gap, so that planners compare
+    side by side on the same combination."""
     from antroute.stats import fmt
     from antroute.tables import Column, fit_table
 
