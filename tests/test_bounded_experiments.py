@@ -227,9 +227,9 @@ def test_a_scheduler_that_never_answers_fails_at_the_connect_timeout(tmp_path):
         out = run(*SWEEP, "--out", tmp_path / "s.db", "--scheduler", f"127.0.0.1:{port}",
                   timeout=CONNECT_TIMEOUT_S + 120)  # fmt: skip
     assert out.returncode == 2
-    assert out.stderr.splitlines()[-1] == (
+    assert out.stderr == (
         f"antroute: error: --scheduler: no Dask scheduler answered at tcp://127.0.0.1:{port} "
-        f"within {CONNECT_TIMEOUT_S:g} s; is it running?"
+        f"within {CONNECT_TIMEOUT_S:g} s; is it running?\n"
     )
 
 
