@@ -29,9 +29,7 @@ for name, ax in zip(presets, axes.flat, strict=True):
     draw_map(ax, scenario)
     route = result.waypoints_km_array
     ax.plot(route[:, 0], route[:, 1], color="tab:purple", linewidth=2, label="colony route")
-    ax.set_title(
-        f"{name}\n{result.length_km:.1f} km, gap to the optimum {100 * result.optimality_gap:.2f} %",
-        fontsize=9,
-    )
+    gap = 100 * result.optimality_gap
+    ax.set_title(f"{name}\n{result.length_km:.1f} km, gap to the optimum {gap:.2f} %", fontsize=9)
 axes.flat[0].legend(loc="upper left", fontsize=7)
 plt.show()
