@@ -602,7 +602,10 @@ def test_files_that_are_not_results(tmp_path, capsys, text, message):
 def test_device_files_are_not_read(tmp_path, capsys):
     code = main(["export", "/dev/zero", "--format", "wpl", "--out", tmp_path / "x.wpl"])
     assert code == 2
-    assert capsys.readouterr().err == "antroute: error: /dev/zero: not a regular file\n"
+    assert capsys.readouterr().err == (
+        "antroute: error: /dev/zero: not a regular file (a device, pipe or folder); a result "
+        "file is a regular file of at most 64 MiB\n"
+    )
 
 
 def test_control_characters_in_names_give_kml_that_parses(result_dict, tmp_path, capsys):

@@ -32,14 +32,14 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core
+from antroute import _core, inputs
 
 #: Heights a DEM may hold, in metres (the Dead Sea shore to above Everest): the core's rule.
 HEIGHT_RANGE_M: tuple[float, float] = tuple(_core.HEIGHT_RANGE_M)
 #: The most samples read from a raster or array (8192 x 8192), checked before reading.
 MAX_SAMPLES = 8192 * 8192
 #: The largest DEM file read, in bytes.
-MAX_FILE_BYTES = 2 << 30
+MAX_FILE_BYTES = inputs.MAX_DATA_BYTES
 SAMPLE_PREFIX = "sample:"
 
 
@@ -153,17 +153,14 @@ def _cell(grid: Grid, i: int, j: int) -> str:
     return f"[{grid.origin[0] + i:g}, {grid.origin[1] + j:g}]"
 
 
-def _check_file(path: str, source: str, field: str) -> None:
+def _check_file(path: str, source: str, field: str, what: str = "a DEM") -> None:
+    """The file guard of `antroute.inputs`, its refusal naming the scenario and the key."""
     try:
-        st = os.stat(path)
+        inputs.check(path, what, MAX_FILE_BYTES)
+    except inputs.FileRefused as e:
+        raise _error(source, field, str(e)) from None
     except OSError as e:
         raise _error(source, field, f"{path}: {e.strerror or e}") from None
-    import stat
-
-    if not stat.S_ISREG(st.st_mode):
-        raise _error(source, field, f"{path}: not a regular file")
-    if st.st_size > MAX_FILE_BYTES:
-        raise _error(source, field, f"{path}: {st.st_size:,} bytes; at most {MAX_FILE_BYTES:,}")
 
 
 def _check_shape(shape: tuple[int, ...], path: str, source: str, field: str) -> None:
@@ -186,7 +183,7 @@ def _as_heights(values: Any, path: str, source: str, field: str) -> np.ndarray:
     arr = np.asarray(values)
     if arr.dtype.kind not in "iuf":
         raise _error(source, field, f"{path}: heights must be numbers, got dtype {arr.dtype}")
-    return arr.astype(np.float64)
+    return arr.astype(np.float64, copy=False)
 
 
 def _read(path: str, source: str, field: str) -> _Raster:
@@ -215,35 +212,62 @@ def _read(path: str, source: str, field: str) -> _Raster:
     return _Raster(values, transform, crs)
 
 
+def _npy_header(f: Any) -> tuple[tuple[int, ...], np.dtype]:
+    """The shape and dtype an `.npy` stream declares, read from its header alone."""
+    fmt = np.lib.format
+    version = fmt.read_magic(f)
+    if version == (1, 0):
+        shape, _, dtype = fmt.read_array_header_1_0(f)
+    elif version == (2, 0):
+        shape, _, dtype = fmt.read_array_header_2_0(f)
+    else:
+        raise ValueError(f".npy format version {version[0]}.{version[1]}; 1.0 or 2.0 is read")
+    return tuple(int(n) for n in shape), dtype
+
+
 def _read_npz(path: str, source: str, field: str) -> _Raster:
+    """An `.npz` DEM, every member's shape and dtype checked from its header before a byte of
+    its data is decompressed (an archive of a few MB may hold gigabytes of zeros)."""
     import zipfile
 
     from antroute import ScenarioError
 
     keys = ("elevation", "xmin", "xmax", "ymin", "ymax")
     try:
-        z = np.load(path, allow_pickle=False)
-        if not isinstance(z, np.lib.npyio.NpzFile):
-            raise ValueError("a single array, not an archive")
+        z = zipfile.ZipFile(path)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
         raise _error(source, field, f"{path}: not a numpy .npz archive ({e})") from None
     with z:
-        if not all(k in z for k in keys):
+        members = {n.removesuffix(".npy"): n for n in z.namelist()}
+        if not all(k in members for k in keys):
             raise _error(
                 source,
                 field,
                 f"{path}: an .npz DEM holds {', '.join(keys)} "
-                f"(matplotlib's sample layout), got {', '.join(z.files) or 'nothing'}",
+                f"(matplotlib's sample layout), got {', '.join(members) or 'nothing'}",
             )
+        arrays = {}
         try:
-            shape = z["elevation"].shape
-            _check_shape(shape, path, source, field)
-            values = _as_heights(z["elevation"], path, source, field)
-            x0, x1, y0, y1 = (float(z[k]) for k in keys[1:])
+            for k in keys:
+                with z.open(members[k]) as f:
+                    shape, dtype = _npy_header(f)
+                if dtype.kind not in "iuf" or dtype.itemsize > 8:
+                    raise _error(
+                        source, field, f"{path}: {k} must hold numbers, got dtype {dtype}"
+                    )
+                if k == "elevation":
+                    _check_shape(shape, path, source, field)
+                elif math.prod(shape) != 1:
+                    raise _error(source, field, f"{path}: {k} must be one number, got shape "
+                                 f"{shape}")  # fmt: skip
+                with z.open(members[k]) as f:
+                    arrays[k] = np.lib.format.read_array(f, allow_pickle=False)
         except ScenarioError:
             raise
         except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as e:
             raise _error(source, field, f"{path}: not a readable .npz DEM ({e})") from None
+    values = _as_heights(arrays["elevation"], path, source, field)
+    x0, x1, y0, y1 = (float(arrays[k].reshape(())) for k in keys[1:])
     if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x0 == x1 or y0 == y1:
         raise _error(
             source,

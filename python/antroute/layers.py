@@ -69,7 +69,7 @@ def expand(
             field = f"{table}[{i}]"
             spec = _spec(entry, table, field, source)
             path = resolve(spec["file"], source)
-            _check_file(path, source, f"{field}.file")
+            _check_file(path, source, f"{field}.file", "a GIS layer")
             layer = _read(path, spec, table, field, source)
             if layer.crs is not None and frame is None:
                 frame = _frame(data, source, f"{field}.file", path, layer.crs)

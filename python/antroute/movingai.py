@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core
+from antroute import _core, inputs
 from antroute.obstacles import read_movingai_map
 
 #: Largest difference between our length and the file's optimal one that still matches.
@@ -53,8 +53,9 @@ def read_scen(path: str) -> list[Problem]:
     """The problems of a MovingAI `.scen` file; a malformed line is refused naming the file and
     the line."""
     try:
-        with open(path, encoding="utf-8") as f:
-            lines = f.read().splitlines()
+        lines = inputs.read_text(path, "a MovingAI scenario file").splitlines()
+    except inputs.FileRefused as e:
+        raise _error(path, f"{e.reason}; {e.allowed}") from None
     except (OSError, UnicodeDecodeError) as e:
         raise _error(
             path, f"cannot read the scenario file ({getattr(e, 'strerror', e) or e})"

@@ -34,6 +34,9 @@ MAX_SIDE = 4096
 #: The MovingAI terrain letters that block (`@ O T W`) and those that are free (`. G S`).
 MOVINGAI_BLOCKED = frozenset("@OTW")
 MOVINGAI_FREE = frozenset(".GS")
+#: The largest MovingAI `.map` file read (a MAX_SIDE x MAX_SIDE map with CRLF line ends is
+#: about 16 MiB).
+MAP_TEXT_BYTES = 32 << 20
 IMAGE_SUFFIXES = (".png", ".bmp", ".gif", ".jpg", ".jpeg", ".pgm", ".ppm", ".pbm", ".webp")
 
 
@@ -59,7 +62,7 @@ def load_layers(scenario: _core.Scenario, path: str) -> _core.Scenario:
 def load(path: str, grid: Grid, layer: dict[str, Any], *, source: str, field: str) -> np.ndarray:
     """The blocked grid points (booleans of shape (rows, cols), row 0 south) of the raster file
     `path` (already resolved), read as `layer` (the `[[obstacles]]` keys) says."""
-    _check_file(path, source, field)
+    _check_file(path, source, field, "an obstacle raster")
     name = path.lower()
     if name.endswith(".npy"):
         raster = _read_npy(path, source, field)
@@ -123,9 +126,14 @@ def _read_npy(path: str, source: str, field: str) -> _Raster:
 def read_movingai_map(path: str, *, source: str | None = None, field: str = "map") -> np.ndarray:
     """The blocked pixels of a MovingAI `.map` file as booleans, first row the file's first
     (north, y = 0) row; refused with a one-line error naming the file and line."""
+    import io
+
+    from antroute import inputs
+
     source = source or path
     try:
-        with open(path, encoding="ascii") as f:
+        text = inputs.read_text(path, "a MovingAI map", MAP_TEXT_BYTES, encoding="ascii")
+        with io.StringIO(text, newline=None) as f:
             header = [f.readline() for _ in range(4)]
             keys = [h.split() for h in header]
             if (
@@ -158,6 +166,8 @@ def read_movingai_map(path: str, *, source: str | None = None, field: str = "map
                 rows.append(line)
     except UnicodeDecodeError:
         raise _error(source, field, f"{path}: not a MovingAI map (not ASCII text)") from None
+    except inputs.FileRefused as e:
+        raise _error(source, field, str(e)) from None
     except OSError as e:
         raise _error(source, field, f"{path}: {e.strerror or e}") from None
     grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(height, width)

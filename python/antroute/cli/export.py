@@ -34,20 +34,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    import os
-    import stat
+    from antroute import inputs
 
     name = args.result
     try:
-        info = os.stat(name)
-        if not stat.S_ISREG(info.st_mode):
-            raise OutputError(f"{name}: not a regular file")
-        if info.st_size > MAX_RESULT_BYTES:
-            raise OutputError(
-                f"{name}: {info.st_size} bytes; a result file is at most {MAX_RESULT_BYTES} bytes"
-            )
-        with open(name, encoding="utf-8") as f:
-            result = json.load(f)
+        result = json.loads(inputs.read_text(name, "a result file", MAX_RESULT_BYTES))
+    except inputs.FileRefused as e:
+        raise OutputError(str(e)) from None
     except OSError as e:
         raise OutputError(f"{name}: cannot read the result: {e.strerror or e}") from e
     except json.JSONDecodeError as e:
