@@ -252,9 +252,7 @@ def _read_npz(path: str, source: str, field: str) -> _Raster:
                 with z.open(members[k]) as f:
                     shape, dtype = _npy_header(f)
                 if dtype.kind not in "iuf" or dtype.itemsize > 8:
-                    raise _error(
-                        source, field, f"{path}: {k} must hold numbers, got dtype {dtype}"
-                    )
+                    raise _error(source, field, f"{path}: {k} must hold numbers, got dtype {dtype}")
                 if k == "elevation":
                     _check_shape(shape, path, source, field)
                 elif math.prod(shape) != 1:
