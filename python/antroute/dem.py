@@ -86,6 +86,10 @@ class _Raster:
     values: np.ndarray
     transform: Any = None  # an affine.Affine of the raster, for geo-referenced sources
     crs: Any = None
+    #: placed on cells, only the samples the map needs are read: the whole raster's (rows,
+    #: cols) and the (south-first row, column) of the part read's south-west sample
+    shape: tuple[int, int] | None = None
+    offset: tuple[int, int] = (0, 0)
 
 
 def resolve(path: str, scenario_path: str | None) -> str:
@@ -114,7 +118,16 @@ def load(
     float64 array of shape (rows, cols), row 0 at the south edge. `source` names the scenario in
     errors."""
     _check_file(path, source, field)
-    raster = _read(path, source, field)
+
+    def needed(shape: tuple[int, int], georeferenced: bool) -> tuple[int, int, int, int] | None:
+        """The samples the map needs (south-first rows j0..j1, columns i0..i1, half-open), when
+        it lies on the cells and no sample is filled from its neighbours; None for all."""
+        if fill_nodata or (grid.geo_origin is not None and georeferenced):
+            return None
+        *_, i0, j0 = _sample_grid(grid, shape, dem_origin, dem_cell_km, source)
+        return int(j0.min()), int(j0.max()) + 2, int(i0.min()), int(i0.max()) + 2
+
+    raster = _read(path, source, field, needed)
     if fill_nodata:
         raster.values = _filled(raster.values, source, field)
     georeferenced = raster.crs is not None and raster.transform is not None
@@ -186,30 +199,51 @@ def _as_heights(values: Any, path: str, source: str, field: str) -> np.ndarray:
     return arr.astype(np.float64, copy=False)
 
 
-def _read(path: str, source: str, field: str) -> _Raster:
+def _read(path: str, source: str, field: str, needed: Any = None) -> _Raster:
+    """The raster of `path`, its shape and type checked before its samples are read; of a
+    raster placed on cells only the part `needed(shape, georeferenced)` names is read."""
     if path.endswith(".npy"):
         try:
             mm = np.load(path, mmap_mode="r", allow_pickle=False)
         except (OSError, ValueError, EOFError) as e:
             raise _error(source, field, f"{path}: not a numpy .npy array ({e})") from None
         _check_shape(mm.shape, path, source, field)
+        part = needed(mm.shape, False) if needed else None
+        j0, j1, i0, i1 = part or (0, mm.shape[0], 0, mm.shape[1])
         # a .npy has row 0 at the south edge (as `result.pheromone`); rasters list north first
-        return _Raster(_as_heights(mm, path, source, field)[::-1].copy())
+        values = np.array(_as_heights(mm[j0:j1, i0:i1], path, source, field)[::-1])
+        return _Raster(values, shape=mm.shape, offset=(j0, i0))
     if path.endswith(".npz"):
         return _read_npz(path, source, field)
+    import warnings
+
     import rasterio
-    from rasterio.errors import RasterioError
+    from rasterio.errors import NotGeoreferencedWarning, RasterioError
+    from rasterio.windows import Window
 
     try:
-        with rasterio.open(path) as src:
-            _check_shape((src.height, src.width), path, source, field)
-            band = src.read(1, masked=True)
-            values = _as_heights(band.astype(np.float64).filled(np.nan), path, source, field)
+        # a raster without coordinates is placed on the cells: nothing to warn about
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            src = rasterio.open(path)
+        with src:
+            rows, cols = src.height, src.width
+            _check_shape((rows, cols), path, source, field)
+            kind = np.dtype(src.dtypes[0])
+            if kind.kind not in "iuf":
+                raise _error(source, field, f"{path}: heights must be numbers, got dtype {kind}")
             crs = src.crs if src.crs else None
             transform = src.transform if crs is not None else None
+            part = needed((rows, cols), transform is not None) if needed else None
+            j0, j1, i0, i1 = part or (0, rows, 0, cols)
+            # north-first rows: south-first rows j0..j1 are rows - j1 .. rows - j0
+            window = Window(i0, rows - j1, i1 - i0, j1 - j0)
+            # one float64 array and the band's mask (RFC 15), not a masked array and its copies
+            values = src.read(1, out_dtype=np.float64, window=window)
+            values[src.read_masks(1, window=window) == 0] = np.nan
     except RasterioError as e:
         raise _error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
-    return _Raster(values, transform, crs)
+    return _Raster(values, transform, crs, shape=(rows, cols), offset=(j0, i0))
 
 
 def _npy_header(f: Any) -> tuple[tuple[int, ...], np.dtype]:
@@ -348,21 +382,22 @@ def _reproject(
     return dst[::-1].copy(), covered
 
 
-def _on_cells(
-    raster: _Raster,
+def _sample_grid(
     grid: Grid,
+    shape: tuple[int, int],
     dem_origin: tuple[float, float] | None,
     dem_cell_km: float | None,
     source: str,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Bilinear over samples placed on the map's cells, and which grid points they cover."""
-    south_first = raster.values[::-1]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Where the grid's points fall among a raster's samples of `shape` placed on the cells:
+    which points it covers, their (clipped) sample column u and row v (south first), and the
+    south-west sample i0, j0 of the square each lies in."""
     ox, oy = grid.origin if dem_origin is None else dem_origin
     for name, v in (("terrain.dem_origin", ox), ("terrain.dem_origin", oy)):
         if not math.isfinite(v):
             raise _error(source, name, f"must be finite cell coordinates, got {v!r}")
     step = 1.0 if dem_cell_km is None else dem_cell_km / grid.cell_km
-    rows, cols = south_first.shape
+    rows, cols = shape
     u = (grid.origin[0] + np.arange(grid.cols) - ox) / step  # sample column of each grid column
     v = (grid.origin[1] + np.arange(grid.rows) - oy) / step
     eps = 1e-9
@@ -373,12 +408,28 @@ def _on_cells(
     v = np.clip(v, 0, rows - 1)
     i0 = np.minimum(np.floor(u).astype(np.int64), cols - 2)
     j0 = np.minimum(np.floor(v).astype(np.int64), rows - 2)
+    return covered, u, v, i0, j0
+
+
+def _on_cells(
+    raster: _Raster,
+    grid: Grid,
+    dem_origin: tuple[float, float] | None,
+    dem_cell_km: float | None,
+    source: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear over samples placed on the map's cells, and which grid points they cover."""
+    south_first = raster.values[::-1]
+    shape = raster.shape or south_first.shape
+    covered, u, v, i0, j0 = _sample_grid(grid, shape, dem_origin, dem_cell_km, source)
     fu = (u - i0)[None, :]
     fv = (v - j0)[:, None]
-    a = south_first[np.ix_(j0, i0)]
-    b = south_first[np.ix_(j0, i0 + 1)]
-    c = south_first[np.ix_(j0 + 1, i0)]
-    d = south_first[np.ix_(j0 + 1, i0 + 1)]
+    # the samples read may be the part the map needs: index them from its south-west one
+    jr, ir = j0 - raster.offset[0], i0 - raster.offset[1]
+    a = south_first[np.ix_(jr, ir)]
+    b = south_first[np.ix_(jr, ir + 1)]
+    c = south_first[np.ix_(jr + 1, ir)]
+    d = south_first[np.ix_(jr + 1, ir + 1)]
     # a weight of exactly 0 must not let a NaN neighbour in: blend only where it counts
     with np.errstate(invalid="ignore"):
         low = np.where(fu == 0, a, np.where(fu == 1, b, a * (1 - fu) + b * fu))

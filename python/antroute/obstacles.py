@@ -203,18 +203,29 @@ def _read_image(path: str, layer: dict[str, Any], source: str, field: str) -> _R
             field[: -len("raster")] + "blocked_values",
             "is for GeoTIFFs; an image blocks by threshold or color",
         )
+    import warnings
+
     try:
-        with Image.open(path) as img:
+        # the size is checked from the header before decoding; Pillow's own bomb check
+        # (Image.MAX_IMAGE_PIXELS) would only warn below twice its limit
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            img = Image.open(path)
+        with img:
             cols, rows = img.size
             _check_size(rows, cols, path, source, field)
             if layer.get("color") is not None:
                 rgb = np.asarray(img.convert("RGB"))
                 blocked = (rgb == np.asarray(layer["color"], dtype=np.uint8)).all(axis=2)
             else:
-                grey = np.asarray(img.convert("L"), dtype=np.float64)
+                grey = np.asarray(img.convert("L"))
                 threshold = layer.get("threshold", 128.0)
                 blocked = grey < threshold
-    except (UnidentifiedImageError, OSError, Image.DecompressionBombError) as e:
+    except Image.DecompressionBombError as e:
+        raise _error(
+            source, field, f"{path}: at most {MAX_SIDE} x {MAX_SIDE} pixels are read ({e})"
+        ) from None
+    except (UnidentifiedImageError, OSError) as e:
         raise _error(source, field, f"{path}: not an image Pillow reads ({e})") from None
     return _Raster(blocked)
 
@@ -229,22 +240,32 @@ def _read_gdal(path: str, layer: dict[str, Any], source: str, field: str) -> _Ra
             field[: -len("raster")] + "color",
             "is for images; a GeoTIFF blocks by blocked_values or threshold",
         )
+    import warnings
+
+    from rasterio.errors import NotGeoreferencedWarning
+
     try:
-        with rasterio.open(path) as src:
+        # a raster without coordinates lies on the cells: nothing to warn about
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            src = rasterio.open(path)
+        with src:
             _check_size(src.height, src.width, path, source, field)
-            band = src.read(1, masked=True)
+            kind = np.dtype(src.dtypes[0])
+            if kind.kind not in "biuf":
+                raise _error(source, field, f"{path}: values must be numbers, got {kind}")
+            # checked before reading: one float64 array and the band's mask (RFC 15)
+            values = src.read(1, out_dtype=np.float64)
+            valid = src.read_masks(1) != 0
             crs = src.crs if src.crs else None
             transform = src.transform if crs is not None else None
     except RasterioError as e:
         raise _error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
-    if band.dtype.kind not in "biuf":
-        raise _error(source, field, f"{path}: values must be numbers, got {band.dtype}")
-    values = band.filled(0).astype(np.float64)
     if layer.get("blocked_values"):
         blocked = np.isin(values, np.asarray(layer["blocked_values"], dtype=np.float64))
     else:
         blocked = values > float(layer.get("threshold", 0.0))
-    blocked &= ~np.ma.getmaskarray(band)
+    blocked &= valid
     return _Raster(blocked, transform, crs)
 
 
