@@ -482,6 +482,7 @@ def export(
         allow_infeasible=allow_infeasible,
     )
     text = WRITERS[fmt](mission)
-    with open(out, "w", encoding="utf-8") as f:
-        f.write(text)
+    from antroute import atomic
+
+    atomic.write_text(out, text)  # whole or not at all: a failed write keeps the old file
     return mission

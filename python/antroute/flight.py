@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import subprocess
 from typing import Any
 
 import numpy as np
@@ -352,8 +353,18 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
         title.set_text(f"{report.get('scenario', '')}: {s:.1f} of {total:.1f} km flown")
         return [trail, uav, title]
 
-    FuncAnimation(fig, frame, frames=frames, blit=False).save(path, writer=writer)
-    plt.close(fig)
+    from antroute import atomic
+
+    try:
+        # whole or not at all: the writer (Pillow, ffmpeg) writes a temporary file of the same
+        # extension, which then replaces `path`
+        with atomic.replacing(path) as tmp:
+            try:
+                FuncAnimation(fig, frame, frames=frames, blit=False).save(tmp, writer=writer)
+            except subprocess.CalledProcessError as e:  # ffmpeg failed (a full disk, a limit)
+                raise OSError(None, f"ffmpeg could not write the animation ({e})", tmp) from e
+    finally:
+        plt.close(fig)
     return frames
 
 

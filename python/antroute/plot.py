@@ -206,8 +206,12 @@ def finish_figure(fig: Any, ax: Any, path: Any) -> Any:
     if path is not None:
         import matplotlib.pyplot as plt
 
-        fig.savefig(path, dpi=110, bbox_inches="tight")
-        plt.close(fig)
+        from antroute import atomic
+
+        try:
+            atomic.save_figure(fig, path, dpi=110, bbox_inches="tight")
+        finally:
+            plt.close(fig)
     return fig
 
 

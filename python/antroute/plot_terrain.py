@@ -181,8 +181,12 @@ def plot_terrain_result(
     if path is not None:
         import matplotlib.pyplot as plt
 
-        fig.savefig(path, dpi=110, bbox_inches="tight")
-        plt.close(fig)
+        from antroute import atomic
+
+        try:
+            atomic.save_figure(fig, path, dpi=110, bbox_inches="tight")
+        finally:
+            plt.close(fig)
     return fig
 
 
@@ -290,6 +294,10 @@ def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.
     if path is not None:
         import matplotlib.pyplot as plt
 
-        fig.savefig(path, dpi=110, bbox_inches="tight")
-        plt.close(fig)
+        from antroute import atomic
+
+        try:
+            atomic.save_figure(fig, path, dpi=110, bbox_inches="tight")
+        finally:
+            plt.close(fig)
     return fig

@@ -626,5 +626,7 @@ def reproduce(
     )
     _sections(report, rows, seeds, quick)
     path = out_dir / "report.md"
-    path.write_text("\n".join(report.lines) + "\n")
+    from antroute import atomic
+
+    atomic.write_text(path, "\n".join(report.lines) + "\n")
     return path

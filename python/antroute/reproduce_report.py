@@ -133,8 +133,12 @@ class _Report:
             place_legend(ax)
         else:
             fig.tight_layout()
-        fig.savefig(self.out / name, dpi=100, bbox_inches="tight")
-        plt.close(fig)
+        from antroute import atomic
+
+        try:
+            atomic.save_figure(fig, self.out / name, dpi=100, bbox_inches="tight")
+        finally:
+            plt.close(fig)
         self.add(f"![{name}]({name})", "")
 
 

@@ -15,9 +15,11 @@ class OutputError(Exception):
 
 
 def write(path: str, text: str) -> None:
+    """`text` as the whole of the file `path`, or the old file left as it was (atomic)."""
+    from antroute import atomic
+
     try:
-        with open(path, "w", encoding="utf-8") as f:
-            f.write(text)
+        atomic.write_text(path, text)
     except OSError as e:
         raise OutputError(f"{path}: cannot write the result: {e.strerror or e}") from e
 
