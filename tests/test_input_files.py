@@ -255,3 +255,19 @@ def test_a_huge_png_is_refused_from_its_header_in_one_line(tmp_path, side):
     else:
         assert err.startswith(prefix + "at most 4096 x 4096 pixels are read (Image size ")
     assert peak < 400, f"peak {peak} MiB"
+
+
+def test_an_npz_of_many_members_is_refused_from_the_zip_end_record(tmp_path):
+    # zipfile reads the whole central directory (a few hundred bytes of memory a member) first
+    with zipfile.ZipFile(tmp_path / "many.npz", "w") as z:
+        for i in range(70_000):  # past 65,535: the count is in the ZIP64 end record
+            z.writestr(f"m{i}.npy", b"")
+    path = tmp_path / "s.toml"
+    path.write_text(SCENARIO.format(dem="many.npz"))
+    with pytest.raises(antroute.ScenarioError) as e:
+        antroute.load_scenario(str(path))
+    assert str(e.value) == (
+        f"{path}: terrain.dem: {tmp_path / 'many.npz'}: 70,000 members in a 3,908,890-byte "
+        "directory; an .npz DEM holds elevation, xmin, xmax, ymin, ymax, and at most 64 members "
+        "are read"
+    )

@@ -41,6 +41,9 @@ MAX_SAMPLES = 8192 * 8192
 #: The largest DEM file read, in bytes.
 MAX_FILE_BYTES = inputs.MAX_DATA_BYTES
 SAMPLE_PREFIX = "sample:"
+#: The most members of an .npz DEM read (its own 5 and room for more), and 1 KiB of the zip's
+#: directory for each, checked from the zip's end record before the directory is read.
+MAX_NPZ_MEMBERS = 64
 
 
 def _error(source: str, field: str, message: str) -> Exception:
@@ -267,6 +270,19 @@ def _read_npz(path: str, source: str, field: str) -> _Raster:
     from antroute import ScenarioError
 
     keys = ("elevation", "xmin", "xmax", "ymin", "ymax")
+    try:
+        directory = inputs.zip_directory(path)
+    except OSError as e:
+        raise _error(source, field, f"{path}: {e.strerror or e}") from None
+    if directory is not None and (
+        directory[0] > MAX_NPZ_MEMBERS or directory[1] > MAX_NPZ_MEMBERS * 1024
+    ):
+        raise _error(
+            source,
+            field,
+            f"{path}: {directory[0]:,} members in a {directory[1]:,}-byte directory; an .npz "
+            f"DEM holds {', '.join(keys)}, and at most {MAX_NPZ_MEMBERS} members are read",
+        )
     try:
         z = zipfile.ZipFile(path)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:

@@ -85,4 +85,39 @@ def read_text(
     return read_bytes(path, what, limit).decode(encoding)
 
 
-__all__ = ["MAX_DATA_BYTES", "MAX_TEXT_BYTES", "FileRefused", "check", "read_bytes", "read_text"]
+def zip_directory(path: str | os.PathLike[str]) -> tuple[int, int] | None:
+    """(members, bytes) of a zip archive's central directory as its end record declares them
+    (ZIP64 too), read from the file's last 64 KiB alone: `zipfile` reads that many bytes and
+    holds a few hundred bytes of memory per member, so a container's loader checks them first.
+    None when there is no end record (not a zip archive)."""
+    import struct
+
+    with open(path, "rb") as f:
+        size = f.seek(0, os.SEEK_END)
+        f.seek(max(0, size - (22 + 0xFFFF)))
+        tail = f.read()
+        at = tail.rfind(b"PK\x05\x06")
+        if at < 0 or len(tail) - at < 22:
+            return None
+        entries, directory = struct.unpack_from("<HL", tail, at + 10)
+        zip64 = at >= 20 and tail[at - 20 : at - 16] == b"PK\x06\x07"
+        if not zip64 or (entries != 0xFFFF and directory != 0xFFFFFFFF):
+            return entries, directory
+        # ZIP64: the locator before the end record gives the ZIP64 end record's offset
+        (offset,) = struct.unpack_from("<Q", tail, at - 12)
+        f.seek(offset)
+        record = f.read(56)
+        if len(record) < 56 or record[:4] != b"PK\x06\x06":
+            return None
+        return struct.unpack_from("<QQ", record, 32)
+
+
+__all__ = [
+    "MAX_DATA_BYTES",
+    "MAX_TEXT_BYTES",
+    "FileRefused",
+    "check",
+    "read_bytes",
+    "read_text",
+    "zip_directory",
+]
