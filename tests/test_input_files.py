@@ -271,3 +271,49 @@ def test_an_npz_of_many_members_is_refused_from_the_zip_end_record(tmp_path):
         "directory; an .npz DEM holds elevation, xmin, xmax, ymin, ymax, and at most 64 members "
         "are read"
     )
+
+
+def test_a_georeferenced_part_read_reprojects_as_the_whole_raster(tmp_path):
+    # 0.001 deg samples around (47, 8): the 32 x 24 km map needs about 400 x 220 of 1200 x 1200
+    rng = np.random.default_rng(3)
+    heights = rng.uniform(100, 900, size=(1200, 1200))
+    with rasterio.open(
+        tmp_path / "h.tif", "w", driver="GTiff", width=1200, height=1200, count=1,
+        dtype="float64", crs="EPSG:4326",
+        transform=rasterio.transform.from_origin(7.4, 47.6, 0.001, 0.001),
+    ) as d:  # fmt: skip
+        d.write(heights, 1)
+    base = SCENARIO.format(dem="h.tif").replace(
+        "cell_km = 10.0\norigin = [0, 0]", "cell_km = 1.0\norigin = [-16, -12]\n"
+        "geo_origin = [47.0, 8.0]"
+    )  # fmt: skip
+    path = tmp_path / "s.toml"
+    path.write_text(base)
+    part = antroute.load_scenario(str(path)).terrain_heights()
+    # fill_nodata reads the whole raster (a fill looks at every sample); none is missing here
+    path.write_text(base + "fill_nodata = true\n")
+    whole = antroute.load_scenario(str(path)).terrain_heights()
+    # GDAL's source coordinates are taken from the part's own origin: equal to rounding
+    assert np.allclose(part, whole, rtol=0, atol=1e-6)
+    assert 100 <= part.min() < part.max() <= 900
+
+
+def test_a_georeferenced_deflate_geotiff_is_read_only_where_the_map_lies(tmp_path):
+    # 8192 x 8192 samples of 300 m around (47, 8) in 0.8 MB: 1.8 GB peak, the whole raster read
+    with rasterio.open(
+        tmp_path / "geo.tif", "w", driver="GTiff", width=8192, height=8192, count=1,
+        dtype="float64", crs="EPSG:4326", compress="deflate", tiled=True, blockxsize=512,
+        blockysize=512, transform=rasterio.transform.from_origin(7.5, 47.5, 1 / 8192, 1 / 8192),
+    ) as d:  # fmt: skip
+        tile = np.full((512, 512), 300.0)
+        for r in range(0, 8192, 512):
+            for c in range(0, 8192, 512):
+                d.write(tile, 1, window=Window(c, r, 512, 512))
+    scenario = tmp_path / "s.toml"
+    placed = "cell_km = 1.0\norigin = [-16, -12]\ngeo_origin = [47.0, 8.0]\n[uav]\nspeed_kmh = 100"
+    scenario.write_text(
+        SCENARIO.format(dem="geo.tif").replace("cell_km = 10.0\norigin = [0, 0]", placed)
+    )
+    code, peak, err = measured("plan", scenario, "--planner", "optimal")
+    assert (code, err) == (0, "")
+    assert peak < 600, f"peak {peak} MiB"  # 290 MiB measured: the part read and GDAL's warp

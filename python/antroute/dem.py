@@ -25,6 +25,7 @@ cover the map (with the uncovered extent).
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from dataclasses import dataclass
@@ -122,11 +123,16 @@ def load(
     errors."""
     _check_file(path, source, field)
 
-    def needed(shape: tuple[int, int], georeferenced: bool) -> tuple[int, int, int, int] | None:
+    def needed(shape: tuple[int, int], georeference: Any) -> tuple[int, int, int, int] | None:
         """The samples the map needs (south-first rows j0..j1, columns i0..i1, half-open), when
-        it lies on the cells and no sample is filled from its neighbours; None for all."""
-        if fill_nodata or (grid.geo_origin is not None and georeferenced):
+        no sample is filled from its neighbours (then None: all); `georeference` is the
+        (transform, crs) of a geo-referenced raster, None for one without coordinates."""
+        if fill_nodata:
             return None
+        if grid.geo_origin is not None and georeference is not None:
+            if dem_origin is not None or dem_cell_km is not None:
+                return None  # refused below
+            return _geo_window(grid, shape, georeference)
         *_, i0, j0 = _sample_grid(grid, shape, dem_origin, dem_cell_km, source)
         return int(j0.min()), int(j0.max()) + 2, int(i0.min()), int(i0.max()) + 2
 
@@ -204,14 +210,14 @@ def _as_heights(values: Any, path: str, source: str, field: str) -> np.ndarray:
 
 def _read(path: str, source: str, field: str, needed: Any = None) -> _Raster:
     """The raster of `path`, its shape and type checked before its samples are read; of a
-    raster placed on cells only the part `needed(shape, georeferenced)` names is read."""
+    raster only the part `needed(shape, georeference)` names is read (all when None)."""
     if path.endswith(".npy"):
         try:
             mm = np.load(path, mmap_mode="r", allow_pickle=False)
         except (OSError, ValueError, EOFError) as e:
             raise _error(source, field, f"{path}: not a numpy .npy array ({e})") from None
         _check_shape(mm.shape, path, source, field)
-        part = needed(mm.shape, False) if needed else None
+        part = needed(mm.shape, None) if needed else None
         j0, j1, i0, i1 = part or (0, mm.shape[0], 0, mm.shape[1])
         # a .npy has row 0 at the south edge (as `result.pheromone`); rasters list north first
         values = np.array(_as_heights(mm[j0:j1, i0:i1], path, source, field)[::-1])
@@ -237,10 +243,13 @@ def _read(path: str, source: str, field: str, needed: Any = None) -> _Raster:
                 raise _error(source, field, f"{path}: heights must be numbers, got dtype {kind}")
             crs = src.crs if src.crs else None
             transform = src.transform if crs is not None else None
-            part = needed((rows, cols), transform is not None) if needed else None
+            georeference = None if transform is None else (transform, crs)
+            part = needed((rows, cols), georeference) if needed else None
             j0, j1, i0, i1 = part or (0, rows, 0, cols)
             # north-first rows: south-first rows j0..j1 are rows - j1 .. rows - j0
             window = Window(i0, rows - j1, i1 - i0, j1 - j0)
+            if transform is not None:
+                transform = src.window_transform(window)
             # one float64 array and the band's mask (RFC 15), not a masked array and its copies
             values = src.read(1, out_dtype=np.float64, window=window)
             values[src.read_masks(1, window=window) == 0] = np.nan
@@ -350,6 +359,52 @@ def _filled(values: np.ndarray, source: str, field: str) -> np.ndarray:
     return np.asarray(out, dtype=np.float64)
 
 
+def _local_crs(grid: Grid) -> Any:
+    """The map's local azimuthal equidistant frame (metres from `map.geo_origin`)."""
+    from rasterio.crs import CRS
+
+    lat0, lon0 = grid.geo_origin  # type: ignore[misc]
+    return CRS.from_proj4(f"+proj=aeqd +lat_0={lat0} +lon_0={lon0} +x_0=0 +y_0=0 +ellps=WGS84")
+
+
+def _geo_window(
+    grid: Grid, shape: tuple[int, int], georeference: tuple[Any, Any]
+) -> tuple[int, int, int, int] | None:
+    """The samples of a geo-referenced raster of `shape` (its (transform, crs)) the map's
+    reprojection reads (south-first rows j0..j1, columns i0..i1, half-open): the raster pixels
+    under the outline of the map's cells, traced one point per cell, and a margin beyond it
+    for GDAL's bilinear kernel, which reaches one destination cell beyond a cell's centre when
+    the cells are larger than the pixels; None (all) when the outline does not project."""
+    from pyproj import Transformer
+
+    transform, crs = georeference
+    cell_m = grid.cell_km * 1e3
+    x0, y0 = grid.origin
+    xs = (x0 - 0.5 + np.arange(grid.cols + 1)) * cell_m
+    ys = (y0 - 0.5 + np.arange(grid.rows + 1)) * cell_m
+    bx = np.concatenate([xs, xs, np.full(ys.size, xs[0]), np.full(ys.size, xs[-1])])
+    by = np.concatenate([np.full(xs.size, ys[0]), np.full(xs.size, ys[-1]), ys, ys])
+    sx, sy = Transformer.from_crs(_local_crs(grid), crs, always_xy=True).transform(bx, by)
+    col, row = ~transform @ (np.asarray(sx), np.asarray(sy))
+    if not (np.isfinite(col).all() and np.isfinite(row).all()):
+        return None
+    rows, cols = shape
+    # pixels per cell along each side of the outline, the largest: the kernel's reach
+    sides = np.cumsum([0, xs.size, xs.size, ys.size, ys.size])
+    reach = max(
+        float(np.hypot(np.diff(col[a:b]), np.diff(row[a:b])).max(initial=1.0))
+        for a, b in itertools.pairwise(sides)
+    )
+    margin = 2 * math.ceil(reach) + 3
+    c0 = int(max(0, min(cols, math.floor(col.min()) - margin)))
+    c1 = int(max(0, min(cols, math.ceil(col.max()) + margin)))
+    r0 = int(max(0, min(rows, math.floor(row.min()) - margin)))
+    r1 = int(max(0, min(rows, math.ceil(row.max()) + margin)))
+    if c1 - c0 < 2 or r1 - r0 < 2:
+        return None  # the map lies off the raster: read it all, the coverage check says so
+    return rows - r1, rows - r0, c0, c1
+
+
 def _reproject(
     raster: _Raster, grid: Grid, resampling: str = "bilinear"
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -357,12 +412,10 @@ def _reproject(
     `rasterio.warp.Resampling`: obstacle masks take the nearest), and which points the raster
     covers."""
     from pyproj import Transformer
-    from rasterio.crs import CRS
     from rasterio.transform import Affine
     from rasterio.warp import Resampling, reproject
 
-    lat0, lon0 = grid.geo_origin  # type: ignore[misc]
-    local = CRS.from_proj4(f"+proj=aeqd +lat_0={lat0} +lon_0={lon0} +x_0=0 +y_0=0 +ellps=WGS84")
+    local = _local_crs(grid)
     cell_m = grid.cell_km * 1e3
     x0, y0 = grid.origin
     # pixel (c, r) of the north-up destination has its centre on grid point (c, rows - 1 - r)
