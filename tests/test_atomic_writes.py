@@ -197,3 +197,14 @@ def test_a_folder_that_cannot_be_written_is_named_as_the_file_asked_for(tmp_path
     with pytest.raises(FileNotFoundError) as e:
         atomic.write_text(missing, "x")
     assert e.value.filename == str(missing)
+
+
+def test_a_figure_goes_to_a_file_object_as_matplotlib_writes_it():
+    import io
+
+    result = antroute.plan("paper-threat-free", "astar")
+    from antroute.plot import plot_result
+
+    buffer = io.BytesIO()
+    plot_result(result, buffer)
+    assert buffer.getvalue().startswith(b"\x89PNG")

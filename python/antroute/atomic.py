@@ -104,7 +104,11 @@ def write_text(path: str | os.PathLike[str], text: str, encoding: str = "utf-8")
 
 def save_figure(fig, path: str | os.PathLike[str], **options) -> None:
     """A matplotlib figure saved to `path` whole or not at all, in the format its extension
-    names (matplotlib's default one without an extension)."""
+    names (matplotlib's default one without an extension); a file object (`io.BytesIO`) is
+    written as matplotlib writes it."""
+    if not isinstance(path, str | os.PathLike):
+        fig.savefig(path, **options)
+        return
     ext = os.path.splitext(os.fspath(path))[1][1:].lower()
     if not ext:
         import matplotlib
