@@ -76,6 +76,22 @@ def test_movingai_refuses_dev_zero_as_map_or_problems_in_one_line(tmp_path):
     assert peak < 400, f"peak {peak} MiB"
 
 
+def test_movingai_refuses_more_problems_than_it_plans_before_parsing_them(tmp_path):
+    _, ok_scen = movingai_files(tmp_path)
+    many = tmp_path / "many.scen"
+    many.write_text("version 1\n" + ok_scen.read_text().split("\n", 1)[1] * 100_001)
+    out = subprocess.run(
+        [sys.executable, "-m", "antroute.cli", "movingai", str(tmp_path / "ok.map"), str(many)],
+        capture_output=True,
+        text=True,
+    )
+    assert (out.returncode, out.stderr) == (
+        2,
+        f"antroute: error: {many}: 100,002 lines; a scenario file holds at most 100,000 "
+        "problems (split it)\n",
+    )
+
+
 def test_movingai_refuses_a_pipe_without_waiting_for_a_writer(tmp_path):
     ok_map, _ = movingai_files(tmp_path)
     fifo = tmp_path / "p.scen"

@@ -26,6 +26,8 @@ from antroute.obstacles import read_movingai_map
 
 #: Largest difference between our length and the file's optimal one that still matches.
 TOLERANCE = 1e-4
+#: The most problems a `.scen` file may hold (MovingAI's own files hold a few thousand each).
+MAX_PROBLEMS = 100_000
 #: The planners the benchmark runs.
 PLANNERS = ("astar", "optimal", "aco")
 
@@ -53,15 +55,21 @@ def read_scen(path: str) -> list[Problem]:
     """The problems of a MovingAI `.scen` file; a malformed line is refused naming the file and
     the line."""
     try:
-        lines = inputs.read_text(path, "a MovingAI scenario file").splitlines()
+        text = inputs.read_text(path, "a MovingAI scenario file")
     except inputs.FileRefused as e:
         raise _error(path, f"{e.reason}; {e.allowed}") from None
     except (OSError, UnicodeDecodeError) as e:
         raise _error(
             path, f"cannot read the scenario file ({getattr(e, 'strerror', e) or e})"
         ) from None
+    lines = text.count("\n") + (not text.endswith("\n"))
+    if lines > MAX_PROBLEMS + 1:  # the version line
+        raise _error(
+            path,
+            f"{lines:,} lines; a scenario file holds at most {MAX_PROBLEMS:,} problems (split it)",
+        )
     problems = []
-    for n, line in enumerate(lines, start=1):
+    for n, line in enumerate(text.splitlines(), start=1):
         if not line.strip() or (n == 1 and line.split()[0] == "version"):
             continue
         parts = line.split("\t") if "\t" in line else line.split()
