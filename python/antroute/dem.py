@@ -25,6 +25,7 @@ cover the map (with the uncovered extent).
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from dataclasses import dataclass
@@ -32,15 +33,18 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core
+from antroute import _core, inputs
 
 #: Heights a DEM may hold, in metres (the Dead Sea shore to above Everest): the core's rule.
 HEIGHT_RANGE_M: tuple[float, float] = tuple(_core.HEIGHT_RANGE_M)
 #: The most samples read from a raster or array (8192 x 8192), checked before reading.
 MAX_SAMPLES = 8192 * 8192
 #: The largest DEM file read, in bytes.
-MAX_FILE_BYTES = 2 << 30
+MAX_FILE_BYTES = inputs.MAX_DATA_BYTES
 SAMPLE_PREFIX = "sample:"
+#: The most members of an .npz DEM read (its own 5 and room for more), and 1 KiB of the zip's
+#: directory for each, checked from the zip's end record before the directory is read.
+MAX_NPZ_MEMBERS = 64
 
 
 def _error(source: str, field: str, message: str) -> Exception:
@@ -86,6 +90,10 @@ class _Raster:
     values: np.ndarray
     transform: Any = None  # an affine.Affine of the raster, for geo-referenced sources
     crs: Any = None
+    #: placed on cells, only the samples the map needs are read: the whole raster's (rows,
+    #: cols) and the (south-first row, column) of the part read's south-west sample
+    shape: tuple[int, int] | None = None
+    offset: tuple[int, int] = (0, 0)
 
 
 def resolve(path: str, scenario_path: str | None) -> str:
@@ -114,7 +122,21 @@ def load(
     float64 array of shape (rows, cols), row 0 at the south edge. `source` names the scenario in
     errors."""
     _check_file(path, source, field)
-    raster = _read(path, source, field)
+
+    def needed(shape: tuple[int, int], georeference: Any) -> tuple[int, int, int, int] | None:
+        """The samples the map needs (south-first rows j0..j1, columns i0..i1, half-open), when
+        no sample is filled from its neighbours (then None: all); `georeference` is the
+        (transform, crs) of a geo-referenced raster, None for one without coordinates."""
+        if fill_nodata:
+            return None
+        if grid.geo_origin is not None and georeference is not None:
+            if dem_origin is not None or dem_cell_km is not None:
+                return None  # refused below
+            return _geo_window(grid, shape, georeference)
+        *_, i0, j0 = _sample_grid(grid, shape, dem_origin, dem_cell_km, source)
+        return int(j0.min()), int(j0.max()) + 2, int(i0.min()), int(i0.max()) + 2
+
+    raster = _read(path, source, field, needed)
     if fill_nodata:
         raster.values = _filled(raster.values, source, field)
     georeferenced = raster.crs is not None and raster.transform is not None
@@ -153,17 +175,14 @@ def _cell(grid: Grid, i: int, j: int) -> str:
     return f"[{grid.origin[0] + i:g}, {grid.origin[1] + j:g}]"
 
 
-def _check_file(path: str, source: str, field: str) -> None:
+def _check_file(path: str, source: str, field: str, what: str = "a DEM") -> None:
+    """The file guard of `antroute.inputs`, its refusal naming the scenario and the key."""
     try:
-        st = os.stat(path)
+        inputs.check(path, what, MAX_FILE_BYTES)
+    except inputs.FileRefused as e:
+        raise _error(source, field, str(e)) from None
     except OSError as e:
         raise _error(source, field, f"{path}: {e.strerror or e}") from None
-    import stat
-
-    if not stat.S_ISREG(st.st_mode):
-        raise _error(source, field, f"{path}: not a regular file")
-    if st.st_size > MAX_FILE_BYTES:
-        raise _error(source, field, f"{path}: {st.st_size:,} bytes; at most {MAX_FILE_BYTES:,}")
 
 
 def _check_shape(shape: tuple[int, ...], path: str, source: str, field: str) -> None:
@@ -186,64 +205,126 @@ def _as_heights(values: Any, path: str, source: str, field: str) -> np.ndarray:
     arr = np.asarray(values)
     if arr.dtype.kind not in "iuf":
         raise _error(source, field, f"{path}: heights must be numbers, got dtype {arr.dtype}")
-    return arr.astype(np.float64)
+    return arr.astype(np.float64, copy=False)
 
 
-def _read(path: str, source: str, field: str) -> _Raster:
+def _read(path: str, source: str, field: str, needed: Any = None) -> _Raster:
+    """The raster of `path`, its shape and type checked before its samples are read; of a
+    raster only the part `needed(shape, georeference)` names is read (all when None)."""
     if path.endswith(".npy"):
         try:
             mm = np.load(path, mmap_mode="r", allow_pickle=False)
         except (OSError, ValueError, EOFError) as e:
             raise _error(source, field, f"{path}: not a numpy .npy array ({e})") from None
         _check_shape(mm.shape, path, source, field)
+        part = needed(mm.shape, None) if needed else None
+        j0, j1, i0, i1 = part or (0, mm.shape[0], 0, mm.shape[1])
         # a .npy has row 0 at the south edge (as `result.pheromone`); rasters list north first
-        return _Raster(_as_heights(mm, path, source, field)[::-1].copy())
+        values = np.array(_as_heights(mm[j0:j1, i0:i1], path, source, field)[::-1])
+        return _Raster(values, shape=mm.shape, offset=(j0, i0))
     if path.endswith(".npz"):
         return _read_npz(path, source, field)
+    import warnings
+
     import rasterio
-    from rasterio.errors import RasterioError
+    from rasterio.errors import NotGeoreferencedWarning, RasterioError
+    from rasterio.windows import Window
 
     try:
-        with rasterio.open(path) as src:
-            _check_shape((src.height, src.width), path, source, field)
-            band = src.read(1, masked=True)
-            values = _as_heights(band.astype(np.float64).filled(np.nan), path, source, field)
+        # a raster without coordinates is placed on the cells: nothing to warn about
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            src = rasterio.open(path)
+        with src:
+            rows, cols = src.height, src.width
+            _check_shape((rows, cols), path, source, field)
+            kind = np.dtype(src.dtypes[0])
+            if kind.kind not in "iuf":
+                raise _error(source, field, f"{path}: heights must be numbers, got dtype {kind}")
             crs = src.crs if src.crs else None
             transform = src.transform if crs is not None else None
+            georeference = None if transform is None else (transform, crs)
+            part = needed((rows, cols), georeference) if needed else None
+            j0, j1, i0, i1 = part or (0, rows, 0, cols)
+            # north-first rows: south-first rows j0..j1 are rows - j1 .. rows - j0
+            window = Window(i0, rows - j1, i1 - i0, j1 - j0)
+            if transform is not None:
+                transform = src.window_transform(window)
+            # one float64 array and the band's mask (RFC 15), not a masked array and its copies
+            values = src.read(1, out_dtype=np.float64, window=window)
+            values[src.read_masks(1, window=window) == 0] = np.nan
     except RasterioError as e:
         raise _error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
-    return _Raster(values, transform, crs)
+    return _Raster(values, transform, crs, shape=(rows, cols), offset=(j0, i0))
+
+
+def _npy_header(f: Any) -> tuple[tuple[int, ...], np.dtype]:
+    """The shape and dtype an `.npy` stream declares, read from its header alone."""
+    fmt = np.lib.format
+    version = fmt.read_magic(f)
+    if version == (1, 0):
+        shape, _, dtype = fmt.read_array_header_1_0(f)
+    elif version == (2, 0):
+        shape, _, dtype = fmt.read_array_header_2_0(f)
+    else:
+        raise ValueError(f".npy format version {version[0]}.{version[1]}; 1.0 or 2.0 is read")
+    return tuple(int(n) for n in shape), dtype
 
 
 def _read_npz(path: str, source: str, field: str) -> _Raster:
+    """An `.npz` DEM, every member's shape and dtype checked from its header before a byte of
+    its data is decompressed (an archive of a few MB may hold gigabytes of zeros)."""
     import zipfile
 
     from antroute import ScenarioError
 
     keys = ("elevation", "xmin", "xmax", "ymin", "ymax")
     try:
-        z = np.load(path, allow_pickle=False)
-        if not isinstance(z, np.lib.npyio.NpzFile):
-            raise ValueError("a single array, not an archive")
+        directory = inputs.zip_directory(path)
+    except OSError as e:
+        raise _error(source, field, f"{path}: {e.strerror or e}") from None
+    if directory is not None and (
+        directory[0] > MAX_NPZ_MEMBERS or directory[1] > MAX_NPZ_MEMBERS * 1024
+    ):
+        raise _error(
+            source,
+            field,
+            f"{path}: {directory[0]:,} members in a {directory[1]:,}-byte directory; an .npz "
+            f"DEM holds {', '.join(keys)}, and at most {MAX_NPZ_MEMBERS} members are read",
+        )
+    try:
+        z = zipfile.ZipFile(path)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
         raise _error(source, field, f"{path}: not a numpy .npz archive ({e})") from None
     with z:
-        if not all(k in z for k in keys):
+        members = {n.removesuffix(".npy"): n for n in z.namelist()}
+        if not all(k in members for k in keys):
             raise _error(
                 source,
                 field,
                 f"{path}: an .npz DEM holds {', '.join(keys)} "
-                f"(matplotlib's sample layout), got {', '.join(z.files) or 'nothing'}",
+                f"(matplotlib's sample layout), got {', '.join(members) or 'nothing'}",
             )
+        arrays = {}
         try:
-            shape = z["elevation"].shape
-            _check_shape(shape, path, source, field)
-            values = _as_heights(z["elevation"], path, source, field)
-            x0, x1, y0, y1 = (float(z[k]) for k in keys[1:])
+            for k in keys:
+                with z.open(members[k]) as f:
+                    shape, dtype = _npy_header(f)
+                if dtype.kind not in "iuf" or dtype.itemsize > 8:
+                    raise _error(source, field, f"{path}: {k} must hold numbers, got dtype {dtype}")
+                if k == "elevation":
+                    _check_shape(shape, path, source, field)
+                elif math.prod(shape) != 1:
+                    raise _error(source, field, f"{path}: {k} must be one number, got shape "
+                                 f"{shape}")  # fmt: skip
+                with z.open(members[k]) as f:
+                    arrays[k] = np.lib.format.read_array(f, allow_pickle=False)
         except ScenarioError:
             raise
         except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as e:
             raise _error(source, field, f"{path}: not a readable .npz DEM ({e})") from None
+    values = _as_heights(arrays["elevation"], path, source, field)
+    x0, x1, y0, y1 = (float(arrays[k].reshape(())) for k in keys[1:])
     if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x0 == x1 or y0 == y1:
         raise _error(
             source,
@@ -278,6 +359,52 @@ def _filled(values: np.ndarray, source: str, field: str) -> np.ndarray:
     return np.asarray(out, dtype=np.float64)
 
 
+def _local_crs(grid: Grid) -> Any:
+    """The map's local azimuthal equidistant frame (metres from `map.geo_origin`)."""
+    from rasterio.crs import CRS
+
+    lat0, lon0 = grid.geo_origin  # type: ignore[misc]
+    return CRS.from_proj4(f"+proj=aeqd +lat_0={lat0} +lon_0={lon0} +x_0=0 +y_0=0 +ellps=WGS84")
+
+
+def _geo_window(
+    grid: Grid, shape: tuple[int, int], georeference: tuple[Any, Any]
+) -> tuple[int, int, int, int] | None:
+    """The samples of a geo-referenced raster of `shape` (its (transform, crs)) the map's
+    reprojection reads (south-first rows j0..j1, columns i0..i1, half-open): the raster pixels
+    under the outline of the map's cells, traced one point per cell, and a margin beyond it
+    for GDAL's bilinear kernel, which reaches one destination cell beyond a cell's centre when
+    the cells are larger than the pixels; None (all) when the outline does not project."""
+    from pyproj import Transformer
+
+    transform, crs = georeference
+    cell_m = grid.cell_km * 1e3
+    x0, y0 = grid.origin
+    xs = (x0 - 0.5 + np.arange(grid.cols + 1)) * cell_m
+    ys = (y0 - 0.5 + np.arange(grid.rows + 1)) * cell_m
+    bx = np.concatenate([xs, xs, np.full(ys.size, xs[0]), np.full(ys.size, xs[-1])])
+    by = np.concatenate([np.full(xs.size, ys[0]), np.full(xs.size, ys[-1]), ys, ys])
+    sx, sy = Transformer.from_crs(_local_crs(grid), crs, always_xy=True).transform(bx, by)
+    col, row = ~transform @ (np.asarray(sx), np.asarray(sy))
+    if not (np.isfinite(col).all() and np.isfinite(row).all()):
+        return None
+    rows, cols = shape
+    # pixels per cell along each side of the outline, the largest: the kernel's reach
+    sides = np.cumsum([0, xs.size, xs.size, ys.size, ys.size])
+    reach = max(
+        float(np.hypot(np.diff(col[a:b]), np.diff(row[a:b])).max(initial=1.0))
+        for a, b in itertools.pairwise(sides)
+    )
+    margin = 2 * math.ceil(reach) + 3
+    c0 = int(max(0, min(cols, math.floor(col.min()) - margin)))
+    c1 = int(max(0, min(cols, math.ceil(col.max()) + margin)))
+    r0 = int(max(0, min(rows, math.floor(row.min()) - margin)))
+    r1 = int(max(0, min(rows, math.ceil(row.max()) + margin)))
+    if c1 - c0 < 2 or r1 - r0 < 2:
+        return None  # the map lies off the raster: read it all, the coverage check says so
+    return rows - r1, rows - r0, c0, c1
+
+
 def _reproject(
     raster: _Raster, grid: Grid, resampling: str = "bilinear"
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -285,12 +412,10 @@ def _reproject(
     `rasterio.warp.Resampling`: obstacle masks take the nearest), and which points the raster
     covers."""
     from pyproj import Transformer
-    from rasterio.crs import CRS
     from rasterio.transform import Affine
     from rasterio.warp import Resampling, reproject
 
-    lat0, lon0 = grid.geo_origin  # type: ignore[misc]
-    local = CRS.from_proj4(f"+proj=aeqd +lat_0={lat0} +lon_0={lon0} +x_0=0 +y_0=0 +ellps=WGS84")
+    local = _local_crs(grid)
     cell_m = grid.cell_km * 1e3
     x0, y0 = grid.origin
     # pixel (c, r) of the north-up destination has its centre on grid point (c, rows - 1 - r)
@@ -326,21 +451,22 @@ def _reproject(
     return dst[::-1].copy(), covered
 
 
-def _on_cells(
-    raster: _Raster,
+def _sample_grid(
     grid: Grid,
+    shape: tuple[int, int],
     dem_origin: tuple[float, float] | None,
     dem_cell_km: float | None,
     source: str,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Bilinear over samples placed on the map's cells, and which grid points they cover."""
-    south_first = raster.values[::-1]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Where the grid's points fall among a raster's samples of `shape` placed on the cells:
+    which points it covers, their (clipped) sample column u and row v (south first), and the
+    south-west sample i0, j0 of the square each lies in."""
     ox, oy = grid.origin if dem_origin is None else dem_origin
     for name, v in (("terrain.dem_origin", ox), ("terrain.dem_origin", oy)):
         if not math.isfinite(v):
             raise _error(source, name, f"must be finite cell coordinates, got {v!r}")
     step = 1.0 if dem_cell_km is None else dem_cell_km / grid.cell_km
-    rows, cols = south_first.shape
+    rows, cols = shape
     u = (grid.origin[0] + np.arange(grid.cols) - ox) / step  # sample column of each grid column
     v = (grid.origin[1] + np.arange(grid.rows) - oy) / step
     eps = 1e-9
@@ -351,12 +477,28 @@ def _on_cells(
     v = np.clip(v, 0, rows - 1)
     i0 = np.minimum(np.floor(u).astype(np.int64), cols - 2)
     j0 = np.minimum(np.floor(v).astype(np.int64), rows - 2)
+    return covered, u, v, i0, j0
+
+
+def _on_cells(
+    raster: _Raster,
+    grid: Grid,
+    dem_origin: tuple[float, float] | None,
+    dem_cell_km: float | None,
+    source: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear over samples placed on the map's cells, and which grid points they cover."""
+    south_first = raster.values[::-1]
+    shape = raster.shape or south_first.shape
+    covered, u, v, i0, j0 = _sample_grid(grid, shape, dem_origin, dem_cell_km, source)
     fu = (u - i0)[None, :]
     fv = (v - j0)[:, None]
-    a = south_first[np.ix_(j0, i0)]
-    b = south_first[np.ix_(j0, i0 + 1)]
-    c = south_first[np.ix_(j0 + 1, i0)]
-    d = south_first[np.ix_(j0 + 1, i0 + 1)]
+    # the samples read may be the part the map needs: index them from its south-west one
+    jr, ir = j0 - raster.offset[0], i0 - raster.offset[1]
+    a = south_first[np.ix_(jr, ir)]
+    b = south_first[np.ix_(jr, ir + 1)]
+    c = south_first[np.ix_(jr + 1, ir)]
+    d = south_first[np.ix_(jr + 1, ir + 1)]
     # a weight of exactly 0 must not let a NaN neighbour in: blend only where it counts
     with np.errstate(invalid="ignore"):
         low = np.where(fu == 0, a, np.where(fu == 1, b, a * (1 - fu) + b * fu))

@@ -531,6 +531,7 @@ def export(
     )
     mission.takeoff, mission.end = bool(takeoff), mission_end
     text = WRITERS[fmt](mission)
-    with open(out, "w", encoding="utf-8") as f:
-        f.write(text)
+    from antroute import atomic
+
+    atomic.write_text(out, text)  # whole or not at all: a failed write keeps the old file
     return mission
