@@ -90,7 +90,7 @@ WRITERS = {
     "compare --json": (
         ["compare", "paper-four-threats", "--planners", "astar", "--json", "OUT"],
         "prev.json",
-        2048,
+        512,
     ),
     "generate --out": (["generate", "--out", "OUT"], "prev.toml", 256),
     "movingai --json": (["movingai", MAP, SCEN, "--json", "OUT"], "prev.json", 128),
