@@ -104,7 +104,10 @@ def test_sweep_into_a_corrupt_database(tmp_path):
 def test_sweep_into_an_unwritable_path(tmp_path):
     out = run("sweep", "paper-two-adjusted", "--seeds", 1, "--out", tmp_path / "no" / "s.db")
     assert out.returncode == 2
-    assert f"{tmp_path / 'no' / 's.db'}: not a sweep database that can be written" in out.stderr
+    assert out.stderr == (
+        f"antroute: error: {tmp_path / 'no' / 's.db'}: the sweep database cannot be made: its "
+        "folder does not exist; or give another --out\n"
+    )
 
 
 @pytest.mark.skipif(not os.path.isdir("/proc"), reason="needs /proc")

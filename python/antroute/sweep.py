@@ -208,6 +208,10 @@ def _database_problem(path: str, e: sqlite3.Error) -> DatabaseError:
     name = getattr(e, "sqlite_errorname", "")
     if name.startswith(("SQLITE_BUSY", "SQLITE_LOCKED")):
         why = "is locked by another program (another sweep writing it?); wait for it to end"
+    elif name.startswith("SQLITE_CANTOPEN") and not os.path.isdir(
+        os.path.dirname(os.path.abspath(path))
+    ):
+        why = "cannot be made: its folder does not exist"
     elif name.startswith(("SQLITE_READONLY", "SQLITE_CANTOPEN")):
         why = "cannot be written (the file or its folder is read-only)"
     elif name.startswith(("SQLITE_FULL", "SQLITE_IOERR")):
