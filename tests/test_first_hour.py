@@ -3,6 +3,7 @@ right (each test fails on the behaviour the user reported)."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -49,3 +50,23 @@ def test_generate_says_what_it_wrote_for_random_and_terrain_scenarios(tmp_path):
     assert done.stderr.startswith("<stdout>: random terrain scenario: 32 x 32 cells")
     quiet = cli("generate", "--size", 32, "--seed", 3, "--quiet", cwd=tmp_path)
     assert quiet.stderr == ""
+
+
+def test_sweep_table_shows_a_planner_once_for_values_it_does_not_take(tmp_path):
+    import os
+
+    env = {**os.environ, "COLUMNS": "150"}
+    done = subprocess.run(
+        [sys.executable, "-m", "antroute.cli", "sweep", "paper-two-adjusted", "--grid",
+         "planner=aco,optimal", "alpha=1,2", "--set", "iterations=20", "--seeds", "3", "--out",
+         str(tmp_path / "s.db")],
+        capture_output=True, text=True, env=env,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    table = done.stdout
+    assert table.count("as above (optimal takes no alpha)") == 1
+    # the unit follows the figures, not the count, and the reason for no interval is said once
+    assert re.search(r"\d+\.\d\d ± \d+\.\d\d km \(n = 3\)", table)
+    assert "n = 3 km" not in table and "too few runs for an interval" not in table
+    assert table.count("fewer than 5 runs, too few for a 95 % confidence interval") == 1
+    assert max(len(line) for line in table.splitlines()) <= 150

@@ -75,10 +75,14 @@ def summarize(values: Iterable[float], *, lower: float | None = None) -> dict[st
     }
 
 
-def fmt(s: dict[str, Any], digits: int = 2, scale: float = 1.0) -> str:
-    """The summary as text: ``mean ± sd [95 % CI low, high], n = N``.
+def fmt(
+    s: dict[str, Any], digits: int = 2, scale: float = 1.0, unit: str = "", why: bool = True
+) -> str:
+    """The summary as text: ``mean ± sd [95 % CI low, high] UNIT, n = N``.
 
-    Below :data:`MIN_RUNS_FOR_INTERVAL` runs the interval is left out and the text says why.
+    Below :data:`MIN_RUNS_FOR_INTERVAL` runs the interval is left out and the text says why
+    (``why=False``: only ``(n = N)``, for a table whose caption says it once). The unit follows
+    the figures it belongs to, never the count.
 
     Examples
     --------
@@ -88,15 +92,23 @@ def fmt(s: dict[str, Any], digits: int = 2, scale: float = 1.0) -> str:
     '116.35 ± 18.46 (n = 2: too few runs for an interval)'
     >>> fmt(summarize([0.5]), 1)
     '0.5 (n = 1: too few runs for an interval)'
+    >>> fmt(summarize([110.0, 112.0, 116.0, 118.0, 120.0]), unit=" km")
+    '115.20 ± 4.15 [95 % CI 110.05, 120.35] km, n = 5'
+    >>> fmt(summarize([103.3, 129.4]), unit=" km", why=False)
+    '116.35 ± 18.46 km (n = 2)'
     """
     n = s.get("n")
     if not n:
         return "-"
     m = s["mean"] * scale
+    few = f"(n = {n}: too few runs for an interval)" if why else f"(n = {n})"
     if n == 1:
-        return f"{m:.{digits}f} (n = 1: too few runs for an interval)"
+        return f"{m:.{digits}f}{unit} {few}"
     sd = s["sd"] * scale
     if s.get("ci_low") is None or n < MIN_RUNS_FOR_INTERVAL:
-        return f"{m:.{digits}f} ± {sd:.{digits}f} (n = {n}: too few runs for an interval)"
+        return f"{m:.{digits}f} ± {sd:.{digits}f}{unit} {few}"
     lo, hi = s["ci_low"] * scale, s["ci_high"] * scale
-    return f"{m:.{digits}f} ± {sd:.{digits}f} [95 % CI {lo:.{digits}f}, {hi:.{digits}f}], n = {n}"
+    return (
+        f"{m:.{digits}f} ± {sd:.{digits}f} [95 % CI {lo:.{digits}f}, {hi:.{digits}f}]{unit}, "
+        f"n = {n}"
+    )

@@ -114,7 +114,7 @@ def summary_table(
     values. With one planner its figures have a column each; with several (``planner`` swept),
     each planner has one column of ``feasible/runs``, length and gap, so that planners compare
     side by side on the same combination."""
-    from antroute.stats import fmt
+    from antroute.stats import MIN_RUNS_FOR_INTERVAL, fmt
     from antroute.tables import Column, fit_table
 
     grid = dict(grid)
@@ -133,13 +133,21 @@ def summary_table(
         return " ".join(f"{k}={v}" for k, v in sorted(params.items())) or "defaults"
 
     table_rows = []
+    few = False  # a cell with too few runs for an interval (said once, in the caption)
+    # a planner that takes none of a swept parameter ran once for all its values: its cell is
+    # shown in the first row of them, and the later rows say so
+    ignores = {p: [n for n in names if n not in accepted[p]] for p in planners}
     for scenario in scenarios:
+        shown_keys: set[tuple[str, str]] = set()
         for values in itertools.product(*(grid[n] for n in names)):
             params = {**base, **dict(zip(names, values, strict=True))}
             found = []
+            repeated = []
             for p in planners:
                 key = json.dumps(for_planner(params, accepted[p]), sort_keys=True)
                 found.append(lines.get((scenario.name, p, key)))
+                repeated.append((p, key) in shown_keys)
+                shown_keys.add((p, key))
             if len(planners) == 1:
                 line = found[0]
                 if line is None:
@@ -150,22 +158,27 @@ def summary_table(
                         shown(params),
                         str(line["runs"]),
                         f"{line['feasible']}/{line['runs']}",
-                        fmt(line["length_km"]),
-                        fmt(line["gap"], 2, 100.0),
-                        fmt(line["steps"], 0),
+                        fmt(line["length_km"], why=False),
+                        fmt(line["gap"], 2, 100.0, why=False),
+                        fmt(line["steps"], 0, why=False),
                     ]
                 )
+                few |= 0 < line["length_km"].get("n", 0) < MIN_RUNS_FOR_INTERVAL
             else:
                 cells = []
-                for line in found:
+                for p, line, again in zip(planners, found, repeated, strict=True):
                     if line is None:
                         cells.append("-")
                         continue
+                    if again:
+                        cells.append(f"as above ({p} takes no {', '.join(ignores[p])})")
+                        continue
                     text = f"{line['feasible']}/{line['runs']} feasible"
                     if line["length_km"].get("n"):
-                        text += f"\n{fmt(line['length_km'])} km"
+                        text += f"\n{fmt(line['length_km'], unit=' km', why=False)}"
                     if line["gap"].get("n"):
-                        text += f"\ngap {fmt(line['gap'], 2, 100.0)} %"
+                        text += f"\ngap {fmt(line['gap'], 2, 100.0, unit=' %', why=False)}"
+                    few |= 0 < line["length_km"].get("n", 0) < MIN_RUNS_FOR_INTERVAL
                     cells.append(text)
                 table_rows.append([scenario.name, shown(params), *cells])
     if len(planners) == 1:
@@ -178,4 +191,9 @@ def summary_table(
     else:
         columns = [Column("scenario", 0, "left"), Column("parameters", 0, "left")]
         columns += [Column(p, 0) for p in planners]
-    return fit_table(title, columns, table_rows, width, more="all in the database")
+    caption = (
+        f"(n = N): fewer than {MIN_RUNS_FOR_INTERVAL} runs, too few for a 95 % confidence interval"
+        if few
+        else None
+    )
+    return fit_table(title, columns, table_rows, width, caption=caption, more="all in the database")
