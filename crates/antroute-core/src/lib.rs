@@ -27,6 +27,7 @@ pub mod path;
 pub mod planner;
 pub mod presets;
 pub mod reach;
+pub mod ring;
 pub mod scenario;
 pub mod space;
 pub mod space3d;

@@ -400,6 +400,11 @@ impl Scenario {
                 );
             }
             let pts = z.points();
+            // a ring that crosses or touches itself encloses area the even-odd rule of
+            // the planners and the checker counts as outside: only simple rings are zones
+            if let Some(fault) = crate::ring::ring_fault(&pts) {
+                return err(&field, fault.to_string());
+            }
             let twice_area: f64 = (0..pts.len())
                 .map(|k| {
                     let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
