@@ -176,6 +176,9 @@ def check_route(
 def trajectory_waypoints(
     scenario: Scenario, waypoints: list[tuple[float, float]], max_deviation_cells: float
 ) -> str: ...
+def polygon_fault(
+    shell: list[tuple[float, float]], holes: list[list[tuple[float, float]]] = ...
+) -> str | None: ...
 
 class Flight:
     def __init__(

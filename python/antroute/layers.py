@@ -76,6 +76,14 @@ def expand(
             made = (_radars if table == "radar" else _zones)(
                 layer, spec, field, path, source, data, notes, frame
             )
+            inside, span = _on_map(table, made, data)
+            if not inside:
+                what = "radars" if table == "radar" else "zones"
+                notes.append(
+                    f"{field}.file {spec['file']}: none of its {len(made)} {what} lies on the map; "
+                    f"they span cells [{span[0]:.0f}, {span[1]:.0f}] to [{span[2]:.0f}, "
+                    f"{span[3]:.0f}] (check the layer's CRS and map.geo_origin)"
+                )
             for k, (fid, _) in enumerate(made):
                 key = f"{table}[{len(out) + k}]"
                 given[key] = f"{field}.file = {spec['file']!r}, feature {fid}"
@@ -210,10 +218,13 @@ def _frame(data: dict[str, Any], source: str, field: str, path: str, crs: str) -
 
 
 def _projector(frame: Any, crs: str | None, source: str, field: str, path: str):
-    """A function of (x, y) arrays in the layer's CRS to cell coordinates (identity without
-    one)."""
+    """A function of (x, y) arrays of feature `fid` in the layer's CRS to cell coordinates
+    (identity without one). A coordinate outside the CRS's domain is refused: pyproj may map it
+    somewhere finite (a point at 1e300 metres in EPSG:3857 lands on the North Pole), so each is
+    projected back and must come back to where it was, or to the same place by a longitude's
+    wrapping."""
     if crs is None:
-        return lambda x, y: (x, y)
+        return lambda x, y, fid: (x, y)
     from pyproj import CRS, Transformer
     from pyproj.exceptions import CRSError, ProjError
 
@@ -229,28 +240,91 @@ def _projector(frame: Any, crs: str | None, source: str, field: str, path: str):
             field,
             f"{path}: its CRS {_crs_name(crs)} cannot be projected onto the map ({_one_line(e)})",
         ) from None
+    source_crs = CRS.from_user_input(crs)
+    geodetic = source_crs.geodetic_crs or source_crs  # a CRS that projects has one
+    to_geodetic = Transformer.from_crs(source_crs, geodetic, always_xy=True)
+    geographic = source_crs.is_geographic
     scale = 1e3 * frame.cell_km
 
-    def project(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def refuse(fid: int, x: float, y: float, why: str = "") -> Exception:
+        return _error(
+            source,
+            field,
+            f"{path}: feature {fid}: [{_num(x)}, {_num(y)}] cannot be projected from "
+            f"{_crs_name(crs)} onto the map{why}",
+        )
+
+    def project(x: np.ndarray, y: np.ndarray, fid: int) -> tuple[np.ndarray, np.ndarray]:
         try:
             ex, ey = to_local.transform(x, y, errcheck=True)
         except ProjError as e:
             raise _error(
                 source,
                 field,
-                f"{path}: a coordinate cannot be projected from {_crs_name(crs)} onto the "
-                f"map ({_one_line(e)})",
+                f"{path}: feature {fid}: a coordinate cannot be projected from "
+                f"{_crs_name(crs)} onto the map ({_one_line(e)})",
             ) from None
         ex, ey = np.asarray(ex, dtype=np.float64), np.asarray(ey, dtype=np.float64)
-        if not (np.isfinite(ex).all() and np.isfinite(ey).all()):
-            raise _error(
-                source,
-                field,
-                f"{path}: a coordinate cannot be projected from {_crs_name(crs)} onto the map",
+        bad = ~(np.isfinite(ex) & np.isfinite(ey))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise refuse(fid, x[k], y[k])
+        with np.errstate(all="ignore"):
+            bx, by = to_local.transform(ex, ey, direction="INVERSE")
+            bx, by = np.asarray(bx, dtype=np.float64), np.asarray(by, dtype=np.float64)
+            close = np.isclose(bx, x, rtol=1e-7, atol=1e-7) & np.isclose(
+                by, y, rtol=1e-7, atol=1e-7
             )
+            if not close.all():
+                # a longitude may wrap (x + 360 degrees, a Mercator x past the antimeridian) to
+                # the same place on the map; a point that only reaches the map by collapsing
+                # onto a pole (y = 1e300 in Mercator) is outside the CRS's domain
+                rx, ry = to_local.transform(bx, by)
+                same = np.isclose(rx, ex, rtol=1e-9, atol=1e-3) & np.isclose(
+                    ry, ey, rtol=1e-9, atol=1e-3
+                )
+                _, lat = to_geodetic.transform(x, y)
+                pole = ~(np.abs(np.asarray(lat, dtype=np.float64)) < 90 - 1e-9)
+                close |= same & (~pole | (geographic & (by == y)))
+        if not close.all():
+            k = int(np.argmin(close))
+            raise refuse(fid, x[k], y[k], " (outside the CRS's domain: it does not project back)")
         return ex / scale, ey / scale
 
     return project
+
+
+def _num(v: Any) -> str:
+    """A coordinate as a message shows it: as written, 1e300 and not its 301 digits."""
+    v = float(v)
+    return f"{v:g}" if not math.isfinite(v) or abs(v) >= 1e16 or (v and abs(v) < 1e-4) else repr(v)
+
+
+def _on_map(
+    kind: str, items: list[tuple[int, dict[str, Any]]], data: dict[str, Any]
+) -> tuple[bool, tuple[float, float, float, float]]:
+    """Whether any zone's or radar's bounds meet the map's cells, and the bounds of them all."""
+    m = data.get("map") if isinstance(data.get("map"), dict) else {}
+    cells = m.get("cells")
+    if not (isinstance(cells, list) and len(cells) == 2 and all(isinstance(c, int) for c in cells)):
+        return True, (0.0, 0.0, 0.0, 0.0)  # the core refuses the map itself
+    origin = m.get("origin")
+    if not (isinstance(origin, list) and len(origin) == 2):
+        origin = [-(cells[0] // 2), -(cells[1] // 2)]
+    lo = [origin[0] - 0.5, origin[1] - 0.5]
+    hi = [origin[0] + cells[0] - 0.5, origin[1] + cells[1] - 0.5]
+    boxes = []
+    for _, item in items:
+        if kind == "radar":
+            (cx, cy), r = item["center"], item["radius"]
+            boxes.append((cx - r, cy - r, cx + r, cy + r))
+        else:
+            ring = np.asarray(item["polygon"])
+            boxes.append((*ring.min(axis=0), *ring.max(axis=0)))
+    b = np.asarray(boxes, dtype=np.float64)
+    meets = (b[:, 2] >= lo[0]) & (b[:, 0] <= hi[0]) & (b[:, 3] >= lo[1]) & (b[:, 1] <= hi[1])
+    span = (b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max())
+    return bool(meets.any()), span
 
 
 def _zones(
@@ -277,10 +351,17 @@ def _zones(
             )
         for n, rings in enumerate(parts):
             holes += len(rings) - 1
+            rings = [r[:-1] if len(r) > 1 and (r[0] == r[-1]).all() else r for r in rings]
             ring = rings[0]
-            if len(ring) > 1 and (ring[0] == ring[-1]).all():
-                ring = ring[:-1]
-            x, y = project(ring[:, 0], ring[:, 1])
+            # a ring that crosses itself encloses area the planners would count as free
+            fault = _core.polygon_fault(ring.tolist(), [h.tolist() for h in rings[1:]])
+            if fault is not None:
+                part = f" part {n}" if len(parts) > 1 else ""
+                crs = f" (in {_crs_name(layer.crs)})" if layer.crs is not None else ""
+                raise _error(
+                    source, f"{field}.file", f"{path}: feature {layer.fids[k]}{part}{crs}: {fault}"
+                )
+            x, y = project(ring[:, 0], ring[:, 1], layer.fids[k])
             zone: dict[str, Any] = {"polygon": np.column_stack([x, y]).tolist()}
             zone["name"] = names[k] if len(parts) == 1 else f"{names[k]} part {n}"
             zones.append((layer.fids[k], zone))
@@ -318,7 +399,7 @@ def _radars(
                 f"{path}: feature {layer.fids[k]} is a {kind}; a radar layer holds points",
             )
         for n, point in enumerate(parts):
-            x, y = project(point[:1, 0], point[:1, 1])
+            x, y = project(point[:1, 0], point[:1, 1], layer.fids[k])
             radar: dict[str, Any] = {
                 "center": [float(x[0]), float(y[0])],
                 "radius": radius[k] / float(cell_km),
@@ -387,8 +468,18 @@ def _parse(blob: Any, source: str, field: str, path: str, fid: int) -> tuple[str
         rings = parts
     else:
         return kind, parts
-    if not rings or not all(len(r) and np.isfinite(r).all() for r in rings):
+    if not rings or not all(len(r) for r in rings):
         raise _error(source, field, f"{path}: feature {fid} has an empty geometry")
+    for r in rings:
+        bad = ~np.isfinite(r).all(axis=1)
+        if bad.any():
+            x, y = r[int(np.argmax(bad))]
+            raise _error(
+                source,
+                field,
+                f"{path}: feature {fid}: [{_num(x)}, {_num(y)}] is not a coordinate (both must "
+                "be finite numbers)",
+            )
     return kind, parts
 
 

@@ -5,6 +5,7 @@ mod errors;
 mod flight;
 mod path;
 mod planner;
+mod ring;
 mod scenario;
 
 use pyo3::prelude::*;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planner::resolve_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(path::check_route, m)?)?;
     m.add_function(wrap_pyfunction!(continuous::trajectory_waypoints, m)?)?;
+    m.add_function(wrap_pyfunction!(ring::polygon_fault, m)?)?;
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;
     m.add("ParameterError", py.get_type::<errors::ParameterError>())?;
     m.add("LimitError", py.get_type::<errors::LimitError>())?;
