@@ -23,13 +23,12 @@ MAP = 'name = "layers"\nstart = [10, 10]\ntarget = [11, 10]\n[map]\ncells = [20,
 MAP += "cell_km = 3.0\norigin = [0, 0]\n"
 UAV = "[uav]\nheadings = 8\nturn_limit_deg = 180\n"
 HEAD = MAP + UAV
-#: A geo-referenced map in Texas: its cell (x, y) lies x * 3 km east and y * 3 km north of (33, -98).
+#: A geo-referenced map in Texas: cell (x, y) lies x * 3 km east and y * 3 km north of (33, -98).
 GEO = MAP + "geo_origin = [33.0, -98.0]\n" + UAV
 #: The issue's pentagram: its centre, around (10, 10), has winding number 2.
 STAR = [[18, 10], [3.53, 14.7], [12.47, 2.39], [12.47, 17.61], [3.53, 5.3]]
 SIMPLE = (
-    "a polygon must be simple (OGC): its edges may meet only where consecutive edges share a "
-    "vertex"
+    "a polygon must be simple (OGC): its edges may meet only where consecutive edges share a vertex"
 )
 
 
@@ -92,7 +91,8 @@ def test_a_pentagram_layer_in_cells_is_refused_naming_the_feature(tmp_path):
 
 def test_a_pentagram_geojson_layer_is_refused_in_its_own_degrees(tmp_path):
     # the star at 0.01 degrees a cell about (33, -98)
-    ring = [[-98 + x / 100, 33 + y / 100] for x, y in [[18, 10], [4, 15], [12, 2], [12, 18], [4, 5]]]
+    star = [[18, 10], [4, 15], [12, 2], [12, 18], [4, 5]]
+    ring = [[-98 + x / 100, 33 + y / 100] for x, y in star]
     write_geojson(tmp_path / "star.geojson", [[[*ring, ring[0]]]])
     message = refused(tmp_path, GEO + '[[no_fly]]\nfile = "star.geojson"\n')
     assert message == (
@@ -159,13 +159,12 @@ def test_a_layer_with_nothing_on_the_map_is_warned_of_in_the_result(tmp_path):
     on_map = [[-97.9, 33.05], [-97.85, 33.05], [-97.85, 33.1], [-97.9, 33.05]]
     write_geojson(tmp_path / "both.geojson", [[sydney], [on_map]])
     (tmp_path / "b.toml").write_text(GEO + '[[no_fly]]\nfile = "both.geojson"\n')
-    assert not any("lies on the map" in w for w in antroute.load_scenario(tmp_path / "b.toml").warnings)
+    both = antroute.load_scenario(tmp_path / "b.toml")
+    assert not any("lies on the map" in w for w in both.warnings)
 
 
 def test_a_radar_layer_off_the_map_is_warned_of(tmp_path):
-    write_layer(
-        tmp_path / "far.gpkg", [shapely.Point(500, 500)], {"range_km": np.array([6.0])}
-    )
+    write_layer(tmp_path / "far.gpkg", [shapely.Point(500, 500)], {"range_km": np.array([6.0])})
     (tmp_path / "s.toml").write_text(
         HEAD + '[[radar]]\nfile = "far.gpkg"\nradius_field = "range_km"\n'
     )
