@@ -255,16 +255,13 @@ struct Edge {
 
 /// The edges of a ring between distinct consecutive vertices (a repeated vertex, such as a
 /// closing copy of the first, makes no edge), or its count of distinct vertices if under 3.
-fn edges_of(ring: Option<usize>, points: &[Point]) -> Result<Vec<Edge>, Fault> {
+fn edges_of(ring: Option<usize>, points: &[Point]) -> Result<Vec<Edge>, usize> {
     let n = points.len();
     let kept: Vec<usize> = (0..n)
         .filter(|&k| points[k] != points[(k + 1) % n])
         .collect();
     if kept.len() < 3 {
-        return Err(Fault::TooFewVertices {
-            ring,
-            distinct: kept.len().max(usize::from(n > 0)),
-        });
+        return Err(kept.len().max(usize::from(n > 0)));
     }
     let m = kept.len();
     Ok((0..m)
@@ -337,14 +334,15 @@ fn fault_between(e: &Edge, f: &Edge) -> Option<Fault> {
 /// order of their least x, so only pairs whose x ranges overlap are compared; the fault reported
 /// is the first in the rings' order (shell first, each ring's edges in order).
 pub fn polygon_fault(shell: &[Point], holes: &[&[Point]]) -> Option<Fault> {
+    let too_few = |ring, distinct| Some(Fault::TooFewVertices { ring, distinct });
     let mut edges = match edges_of(None, shell) {
         Ok(e) => e,
-        Err(f) => return Some(f),
+        Err(distinct) => return too_few(None, distinct),
     };
     for (h, hole) in holes.iter().enumerate() {
         match edges_of(Some(h), hole) {
             Ok(e) => edges.extend(e),
-            Err(f) => return Some(f),
+            Err(distinct) => return too_few(Some(h), distinct),
         }
     }
     let mut order: Vec<usize> = (0..edges.len()).collect();
