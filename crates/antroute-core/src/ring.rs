@@ -331,8 +331,8 @@ fn fault_between(e: &Edge, f: &Edge) -> Option<Fault> {
 
 /// The first fault of a polygon with holes, or None when it is valid as an OGC polygon (each
 /// ring simple, holes inside the shell, rings meeting at points only). The edges are swept in
-/// order of their least x, so only pairs whose x ranges overlap are compared; the fault reported
-/// is the first in the rings' order (shell first, each ring's edges in order).
+/// order of their least x (or y), so only pairs whose ranges overlap on both axes are compared,
+/// and the first fault the sweep meets is reported: the same one every time for the same rings.
 pub fn polygon_fault(shell: &[Point], holes: &[&[Point]]) -> Option<Fault> {
     let too_few = |ring, distinct| Some(Fault::TooFewVertices { ring, distinct });
     let mut edges = match edges_of(None, shell) {
@@ -345,29 +345,55 @@ pub fn polygon_fault(shell: &[Point], holes: &[&[Point]]) -> Option<Fault> {
             Err(distinct) => return too_few(Some(h), distinct),
         }
     }
-    let mut order: Vec<usize> = (0..edges.len()).collect();
-    order.sort_by(|&i, &j| {
-        let (e, f) = (&edges[i], &edges[j]);
-        e.a.x.min(e.b.x).total_cmp(&f.a.x.min(f.b.x))
-    });
-    let boxes_apart = |e: &Edge, f: &Edge| {
-        e.a.y.max(e.b.y) < f.a.y.min(f.b.y) || f.a.y.max(f.b.y) < e.a.y.min(e.b.y)
+    // sweep along the axis the edges are shorter on (relative to the polygon's extent), so
+    // that fewer edges are open at once: a comb of long teeth is swept across its teeth
+    let extent = |along: fn(&Point) -> f64| {
+        let (lo, hi) = edges
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+                (lo.min(along(&e.a)), hi.max(along(&e.a)))
+            });
+        let open: f64 = edges
+            .iter()
+            .map(|e| (along(&e.a) - along(&e.b)).abs())
+            .sum();
+        open / (hi - lo).max(f64::MIN_POSITIVE)
     };
-    let mut faulty = false;
+    let by_y = extent(|p| p.y) < extent(|p| p.x);
+    // each edge's interval on the sweep axis and on the other one
+    let spans: Vec<[f64; 4]> = edges
+        .iter()
+        .map(|e| {
+            let (u, v) = if by_y {
+                ((e.a.y, e.b.y), (e.a.x, e.b.x))
+            } else {
+                ((e.a.x, e.b.x), (e.a.y, e.b.y))
+            };
+            [u.0.min(u.1), u.0.max(u.1), v.0.min(v.1), v.0.max(v.1)]
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..edges.len()).collect();
+    order.sort_by(|&i, &j| spans[i][0].total_cmp(&spans[j][0]).then(i.cmp(&j)));
     let mut touched = vec![false; holes.len()];
     let mut active: Vec<usize> = Vec::new();
-    'sweep: for &i in &order {
-        let e = &edges[i];
-        let x0 = e.a.x.min(e.b.x);
-        active.retain(|&j| edges[j].a.x.max(edges[j].b.x) >= x0);
-        for &j in &active {
-            let f = &edges[j];
-            if boxes_apart(e, f) {
+    for &i in &order {
+        let (e, [lo, _, vlo, vhi]) = (&edges[i], spans[i]);
+        let mut k = 0;
+        while k < active.len() {
+            let j = active[k];
+            let [_, hi_j, vlo_j, vhi_j] = spans[j];
+            if hi_j < lo {
+                active.swap_remove(k); // closed before this edge opens
                 continue;
             }
-            if fault_between(e, f).is_some() {
-                faulty = true;
-                break 'sweep;
+            k += 1;
+            if vhi < vlo_j || vhi_j < vlo {
+                continue;
+            }
+            let f = &edges[j];
+            // the first fault the sweep meets is the one reported
+            if let Some(fault) = fault_between(e, f) {
+                return Some(fault);
             }
             if e.ring != f.ring && meeting(e.a, e.b, f.a, f.b).is_some() {
                 for h in [e.ring, f.ring].into_iter().flatten() {
@@ -376,22 +402,6 @@ pub fn polygon_fault(shell: &[Point], holes: &[&[Point]]) -> Option<Fault> {
             }
         }
         active.push(i);
-    }
-    if faulty {
-        // the first fault in the rings' own order (shell first), for the message: the scan
-        // stops at the first edge that has one, usually long before comparing all pairs
-        return (0..edges.len()).find_map(|i| {
-            let e = &edges[i];
-            edges[i + 1..].iter().find_map(|f| {
-                if e.a.x.max(e.b.x) < f.a.x.min(f.b.x)
-                    || f.a.x.max(f.b.x) < e.a.x.min(e.b.x)
-                    || boxes_apart(e, f)
-                {
-                    return None;
-                }
-                fault_between(e, f)
-            })
-        });
     }
     // no ring crosses another: a hole is inside or outside as a whole, but where it touches the
     // shell it may pass through to the outside, so then each vertex and midpoint is tested

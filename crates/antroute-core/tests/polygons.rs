@@ -34,8 +34,8 @@ fn a_pentagram_is_refused_at_its_first_crossing() {
     assert_eq!(
         refusal(&scenario([10, 10], [11, 10], star)),
         format!(
-            "scen.toml:9: no_fly[0].polygon: edge 0 ([18, 10] to [3.53, 14.7]) and edge 2 \
-             ([12.47, 2.39] to [12.47, 17.61]) cross at [12.47, 11.796199]; {SIMPLE}"
+            "scen.toml:9: no_fly[0].polygon: edge 1 ([3.53, 14.7] to [12.47, 2.39]) and edge 3 \
+             ([12.47, 17.61] to [3.53, 5.3]) cross at [6.943323, 10]; {SIMPLE}"
         )
     );
 }
@@ -71,8 +71,8 @@ fn a_ring_touching_itself_at_a_repeated_vertex_is_refused() {
     assert_eq!(
         refusal(&scenario([1, 1], [18, 1], eight)),
         format!(
-            "scen.toml:9: no_fly[0].polygon: edge 1 ([10, 5] to [10, 10]) and edge 5 ([10, 15] \
-             to [10, 10]) touch at [10, 10]; {SIMPLE}"
+            "scen.toml:9: no_fly[0].polygon: edge 1 ([10, 5] to [10, 10]) and edge 6 ([10, 10] \
+             to [5, 10]) touch at [10, 10]; {SIMPLE}"
         )
     );
 }
