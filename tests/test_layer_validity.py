@@ -75,8 +75,8 @@ def refused(tmp_path, toml: str) -> str:
 def test_a_pentagram_in_toml_is_refused_at_its_first_crossing(tmp_path):
     message = refused(tmp_path, HEAD + f"[[no_fly]]\npolygon = {json.dumps(STAR)}\n")
     assert message == (
-        "bad.toml:12: no_fly[0].polygon: edge 0 ([18, 10] to [3.53, 14.7]) and edge 2 ([12.47, "
-        f"2.39] to [12.47, 17.61]) cross at [12.47, 11.796199]; {SIMPLE}"
+        "bad.toml:12: no_fly[0].polygon: edge 1 ([3.53, 14.7] to [12.47, 2.39]) and edge 3 "
+        f"([12.47, 17.61] to [3.53, 5.3]) cross at [6.943323, 10]; {SIMPLE}"
     )
 
 
@@ -84,8 +84,8 @@ def test_a_pentagram_layer_in_cells_is_refused_naming_the_feature(tmp_path):
     write_layer(tmp_path / "star.gpkg", [shapely.Polygon(STAR)])
     message = refused(tmp_path, HEAD + '[[no_fly]]\nfile = "star.gpkg"\n')
     assert message == (
-        "bad.toml: no_fly[0].file: star.gpkg: feature 1: edge 0 ([18, 10] to [3.53, 14.7]) and "
-        f"edge 2 ([12.47, 2.39] to [12.47, 17.61]) cross at [12.47, 11.796199]; {SIMPLE}"
+        "bad.toml: no_fly[0].file: star.gpkg: feature 1: edge 1 ([3.53, 14.7] to [12.47, 2.39]) "
+        f"and edge 3 ([12.47, 17.61] to [3.53, 5.3]) cross at [6.943323, 10]; {SIMPLE}"
     )
 
 
@@ -97,8 +97,8 @@ def test_a_pentagram_geojson_layer_is_refused_in_its_own_degrees(tmp_path):
     message = refused(tmp_path, GEO + '[[no_fly]]\nfile = "star.geojson"\n')
     assert message == (
         "bad.toml: no_fly[0].file: star.geojson: feature 0 (in EPSG:4326): edge 0 ([-97.82, "
-        "33.1] to [-97.96, 33.15]) and edge 2 ([-97.88, 33.02] to [-97.88, 33.18]) cross at "
-        f"[-97.88, 33.121429]; {SIMPLE}"
+        "33.1] to [-97.96, 33.15]) and edge 3 ([-97.88, 33.18] to [-97.96, 33.05]) cross at "
+        f"[-97.90955, 33.131982]; {SIMPLE}"
     )
 
 
