@@ -188,3 +188,22 @@ def test_a_radar_that_does_not_project_is_refused(tmp_path):
         "bad.toml: radar[0].file: pole.gpkg: feature 1: [1e+300, 1e+300] cannot be projected "
         "from EPSG:3857 onto the map (outside the CRS's domain: it does not project back)"
     )
+
+
+def test_the_core_agrees_with_geos_on_random_degenerate_polygons():
+    # small grids make touches, collinear overlaps, spikes and repeated vertices common; the
+    # 0.1 steps make coordinates whose rounded determinants are inexact
+    rng = np.random.default_rng(29)
+    for case in range(6000):
+        rings = [rng.integers(0, 5, size=(int(rng.integers(3, 9)), 2)).astype(float)]
+        if case % 3 == 0:  # with a hole
+            rings.append(rng.integers(0, 5, size=(int(rng.integers(3, 5)), 2)).astype(float))
+        if case % 2:
+            rings = [r * 0.1 + [0.3, -7.7] for r in rings]
+        ring, holes = rings[0], rings[1:]
+        ours = antroute._core.polygon_fault(ring.tolist(), [h.tolist() for h in holes])
+        distinct = len({tuple(p) for p in ring}) >= 3 and all(
+            len({tuple(p) for p in h}) >= 3 for h in holes
+        )
+        geos = distinct and shapely.Polygon(ring, holes).is_valid
+        assert (ours is None) == geos, (ring.tolist(), [h.tolist() for h in holes], ours)

@@ -161,6 +161,14 @@ pub enum Fault {
     },
     /// A hole lies (partly) outside its shell: this point of it is outside.
     HoleOutside { hole: usize, point: Point },
+    /// A hole lies inside another hole.
+    HolesNested { inner: usize, outer: usize },
+    /// Rings touch at points that close a loop (a hole touching the shell twice, say): the
+    /// interior falls apart; this point closes the loop.
+    InteriorDisconnected {
+        rings: [Option<usize>; 2],
+        point: Point,
+    },
 }
 
 /// A coordinate as a message shows it: a vertex as given, a computed point to 6 decimals.
@@ -235,6 +243,21 @@ impl fmt::Display for Fault {
             Fault::HoleOutside { hole, point } => write!(
                 f,
                 "hole {hole} lies outside its shell (at {}); a hole must lie inside its shell (OGC)",
+                shown(*point)
+            ),
+            Fault::HolesNested { inner, outer } => write!(
+                f,
+                "hole {inner} lies inside hole {outer}; holes must not nest (OGC)"
+            ),
+            Fault::InteriorDisconnected {
+                rings: [r1, r2],
+                point,
+            } => write!(
+                f,
+                "{} and {} touch at {} besides where the rings already meet, cutting the \
+                 polygon's interior apart; its interior must be connected (OGC)",
+                ring_name(*r1),
+                ring_name(*r2),
                 shown(*point)
             ),
         }
@@ -375,6 +398,7 @@ pub fn polygon_fault(shell: &[Point], holes: &[&[Point]]) -> Option<Fault> {
     let mut order: Vec<usize> = (0..edges.len()).collect();
     order.sort_by(|&i, &j| spans[i][0].total_cmp(&spans[j][0]).then(i.cmp(&j)));
     let mut touched = vec![false; holes.len()];
+    let mut touches: Vec<(usize, usize, u64, u64)> = Vec::new();
     let mut active: Vec<usize> = Vec::new();
     for &i in &order {
         let (e, [lo, _, vlo, vhi]) = (&edges[i], spans[i]);
@@ -395,10 +419,18 @@ pub fn polygon_fault(shell: &[Point], holes: &[&[Point]]) -> Option<Fault> {
             if let Some(fault) = fault_between(e, f) {
                 return Some(fault);
             }
-            if e.ring != f.ring && meeting(e.a, e.b, f.a, f.b).is_some() {
+            if e.ring != f.ring
+                && let Some(Meeting::Touch(p)) = meeting(e.a, e.b, f.a, f.b)
+            {
                 for h in [e.ring, f.ring].into_iter().flatten() {
                     touched[h] = true;
                 }
+                let order = |r: Option<usize>| r.map_or(0, |h| h + 1);
+                let (a, b) = (
+                    order(e.ring).min(order(f.ring)),
+                    order(e.ring).max(order(f.ring)),
+                );
+                touches.push((a, b, p.x.to_bits(), p.y.to_bits()));
             }
         }
         active.push(i);
@@ -420,6 +452,51 @@ pub fn polygon_fault(shell: &[Point], holes: &[&[Point]]) -> Option<Fault> {
             }
             if !touched[h] {
                 break;
+            }
+        }
+    }
+    if let Some(f) = nested_holes(holes) {
+        return Some(f);
+    }
+    // the rings (shell 0, hole h as h + 1) joined by their distinct touching points: a point
+    // that joins two rings already joined closes a loop around part of the interior
+    touches.sort_unstable();
+    touches.dedup();
+    let mut parent: Vec<usize> = (0..=holes.len()).collect();
+    fn root(parent: &mut [usize], mut r: usize) -> usize {
+        while parent[r] != r {
+            parent[r] = parent[parent[r]];
+            r = parent[r];
+        }
+        r
+    }
+    for (a, b, x, y) in touches {
+        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+        if ra == rb {
+            let ring = |r: usize| r.checked_sub(1);
+            return Some(Fault::InteriorDisconnected {
+                rings: [ring(a), ring(b)],
+                point: Point::new(f64::from_bits(x), f64::from_bits(y)),
+            });
+        }
+        parent[ra] = rb;
+    }
+    None
+}
+
+/// A hole inside another (none crosses another by now, so one vertex of the inner that is not
+/// on the outer's boundary decides), among the holes whose bounds nest.
+fn nested_holes(holes: &[&[Point]]) -> Option<Fault> {
+    let bounds: Vec<_> = holes.iter().map(|h| geom::bounds(h)).collect();
+    for (i, inner) in holes.iter().enumerate() {
+        for (j, outer) in holes.iter().enumerate() {
+            let ((a0, b0, a1, b1), (c0, d0, c1, d1)) = (bounds[i], bounds[j]);
+            if i == j || a0 < c0 || b0 < d0 || a1 > c1 || b1 > d1 {
+                continue;
+            }
+            let probe = inner.iter().find(|&&p| !geom::point_on_boundary(p, outer));
+            if probe.is_some_and(|&p| geom::point_in_polygon(p, outer)) {
+                return Some(Fault::HolesNested { inner: i, outer: j });
             }
         }
     }
@@ -551,6 +628,20 @@ mod tests {
             "the shell edge 3 ([0, 10] to [0, 0]) and hole 0 edge 1 ([4, 4] to [-4, 4]) cross at \
              [0, 4]; a hole must lie inside its shell, meeting it or another hole at single \
              points only (OGC)"
+        );
+        // a hole touching the shell at two points cuts the interior in two
+        let wedge = pts(&[[0.0, 5.0], [10.0, 5.0], [5.0, 8.0]]);
+        assert_eq!(
+            polygon_fault(&shell, &[&wedge]).unwrap().to_string(),
+            "the shell and hole 0 touch at [10, 5] besides where the rings already meet, cutting \
+             the polygon's interior apart; its interior must be connected (OGC)"
+        );
+        let inner = pts(&[[3.0, 3.0], [3.5, 3.0], [3.5, 3.4]]);
+        assert_eq!(
+            polygon_fault(&shell, &[&inside, &inner])
+                .unwrap()
+                .to_string(),
+            "hole 1 lies inside hole 0; holes must not nest (OGC)"
         );
         // out through the shell at one vertex of the hole and back in at another: no crossing
         let through = pts(&[[4.0, 4.0], [0.0, 5.0], [-3.0, 5.5], [0.0, 6.0], [4.0, 7.0]]);
