@@ -190,3 +190,20 @@ proptest! {
         prop_assert_eq!(ring_fault(&halves).is_none(), expected);
     }
 }
+
+#[test]
+fn a_pop_up_zone_that_is_not_simple_is_refused_at_load() {
+    let mut text = presets::preset("paper-four-threats").unwrap().to_toml();
+    text += "\n[[event]]\nat_km = 4\nno_fly = { polygon = [[5, 5], [9, 9], [9, 5], [5, 9]] }\n";
+    let e = Scenario::from_toml_str(&text, "s.toml")
+        .unwrap_err()
+        .to_string();
+    let line = text.lines().count();
+    assert_eq!(
+        e,
+        format!(
+            "s.toml:{line}: event[0].no_fly.polygon: edge 0 ([5, 5] to [9, 9]) and edge 2 ([9, 5] \
+             to [5, 9]) cross at [7, 7]; {SIMPLE}"
+        )
+    );
+}

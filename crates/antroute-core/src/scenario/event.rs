@@ -195,6 +195,10 @@ impl Scenario {
                             format!("vertices must lie on the map ({extent}), got {}", pair(*v)),
                         );
                     }
+                    // a zone that pops up mid-flight is held to the loader's rule: simple
+                    if let Some(fault) = crate::ring::ring_fault(&z.points()) {
+                        return err(field, fault.to_string());
+                    }
                     if geom::point_in_polygon(target, &z.points()) {
                         return err(
                             field,
