@@ -185,7 +185,7 @@ def test_a_radar_that_does_not_project_is_refused(tmp_path):
     )
     message = refused(tmp_path, GEO + '[[radar]]\nfile = "pole.gpkg"\nradius_field = "range_km"\n')
     assert message == (
-        "bad.toml: radar[0].file: pole.gpkg: feature 1: [1e+300, 1e+300] cannot be projected "
+        "bad.toml: radar[0].file: pole.gpkg: feature 1: [1e300, 1e300] cannot be projected "
         "from EPSG:3857 onto the map (outside the CRS's domain: it does not project back)"
     )
 
@@ -207,3 +207,18 @@ def test_the_core_agrees_with_geos_on_random_degenerate_polygons():
         )
         geos = distinct and shapely.Polygon(ring, holes).is_valid
         assert (ours is None) == geos, (ring.tolist(), [h.tolist() for h in holes], ours)
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered in linearrings")
+def test_a_coordinate_that_is_not_a_finite_number_is_refused(tmp_path):
+    write_layer(tmp_path / "nan.gpkg", [shapely.Polygon([(2, 2), (8, 2), (8, np.nan), (2, 8)])])
+    message = refused(tmp_path, HEAD + '[[no_fly]]\nfile = "nan.gpkg"\n')
+    assert message == (
+        "bad.toml: no_fly[0].file: nan.gpkg: feature 1: [8, nan] is not a coordinate (both must "
+        "be finite numbers)"
+    )
+    write_layer(tmp_path / "empty.gpkg", [shapely.Point()], {"range_km": np.array([6.0])})
+    message = refused(
+        tmp_path, HEAD + '[[radar]]\nfile = "empty.gpkg"\nradius_field = "range_km"\n'
+    )
+    assert message == "bad.toml: radar[0].file: empty.gpkg: feature 1 has an empty geometry"

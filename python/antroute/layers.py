@@ -295,9 +295,11 @@ def _projector(frame: Any, crs: str | None, source: str, field: str, path: str):
 
 
 def _num(v: Any) -> str:
-    """A coordinate as a message shows it: as written, 1e300 and not its 301 digits."""
+    """A coordinate as the core's messages show one: `8`, `3.53`, `1e300`, `nan`."""
     v = float(v)
-    return f"{v:g}" if not math.isfinite(v) or abs(v) >= 1e16 or (v and abs(v) < 1e-4) else repr(v)
+    if v.is_integer() and abs(v) < 1e16:
+        return str(int(v))
+    return repr(v).replace("e+", "e")
 
 
 def _on_map(
@@ -468,7 +470,8 @@ def _parse(blob: Any, source: str, field: str, path: str, fid: int) -> tuple[str
         rings = parts
     else:
         return kind, parts
-    if not rings or not all(len(r) for r in rings):
+    # WKB writes an empty point as [NaN, NaN]
+    if not rings or not all(len(r) and not np.isnan(r).all() for r in rings):
         raise _error(source, field, f"{path}: feature {fid} has an empty geometry")
     for r in rings:
         bad = ~np.isfinite(r).all(axis=1)
