@@ -4,6 +4,7 @@ against the proven lattice optimum."""
 
 from __future__ import annotations
 
+import math
 import os
 import statistics
 from dataclasses import dataclass, field
@@ -147,6 +148,15 @@ TABLE_COLUMNS = [
 ]  # fmt: skip
 
 
+def time_format(stats: dict[str, float] | None) -> str:
+    """The format of a time in ms: two significant digits of the least (0.071, 2.9), at least one
+    decimal (25.1), at most four; a planner that takes microseconds does not read ``0.0``."""
+    least = min((v for v in (stats or {}).values() if v > 0), default=None)
+    if least is None:
+        return ".1f"
+    return f".{min(4, max(1, 1 - math.floor(math.log10(least))))}f"
+
+
 def table_rows(comparison: Comparison) -> tuple[list[str], list[list[str]]]:
     """The comparison table's column names and its rows of text, one per planner: median and
     range of each figure; planners with no route show ``no_path``. ``antroute compare`` prints
@@ -177,7 +187,7 @@ def table_rows(comparison: Comparison) -> tuple[list[str], list[list[str]]]:
                 cell(d["threat_violations"], ".0f") if found else "-",
                 cell(d["min_clearance_km"], ".2f"),
                 cell(d["exposure"], ".2f"),
-                cell(d["elapsed_ms"], ".1f"),
+                cell(d["elapsed_ms"], time_format(d["elapsed_ms"])),
             ]
         )
     return [name for name, _ in TABLE_COLUMNS], rows

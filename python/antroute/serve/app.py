@@ -269,6 +269,12 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         with resources.as_file(web / "index.html") as page:
             return FileResponse(page, media_type="text/html")
 
+    @app.get("/favicon.ico", include_in_schema=False)
+    async def favicon() -> FileResponse:
+        # the page links its icon; this answers the browsers and tools that ask for it anyway
+        with resources.as_file(web / "favicon.svg") as icon:
+            return FileResponse(icon, media_type="image/svg+xml")
+
     with resources.as_file(web) as folder:
         app.mount("/static", StaticFiles(directory=folder), name="static")
 
@@ -328,6 +334,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             "r_min_km": scenario.r_min_km,
             "r_min_paper_km": scenario.r_min_paper_km,
             "r_min_level_km": scenario.r_min_level_km,
+            "turn_model": scenario.turn_model,
             "warnings": scenario.warnings,
             "scenario": definition,
             "toml": scenario.to_toml(),

@@ -15,7 +15,7 @@ const state = {
   undo: [], redo: [],
   mode: "move", selected: null, drag: null, zone: null,
   planners: [], choices: {}, exportFormats: [],
-  run: null, frames: [], history: [], live: null, result: null, compared: [],
+  run: null, queue: [], final: null, paused: false, history: [], live: null, result: null, compared: [],
   valid: false,
 };
 window.antroute = state; // for the browser tests and the curious
@@ -81,27 +81,43 @@ async function changed() {
     if (mine !== validating) return;
     state.valid = true;
     $("rmin").textContent = v.r_min_km.toFixed(2);
+    showTurnModel(v);
     showScenarioError(null);
     say(v.warnings.length ? "warning: " + v.warnings.join("; ") : "");
   } catch (e) {
     if (mine !== validating) return;
     state.valid = false;
     $("rmin").textContent = "-";
+    $("rmin-model").textContent = "";
     showScenarioError(e);
   }
 }
 
+// the turn model of R_min: eq. 3 of the paper (a load factor), or a level turn (a load factor
+// with turn_model = "level", or a bank angle, which gives only a level turn)
+function showTurnModel(v) {
+  const uav = state.scenario.uav || {}, bank = uav.max_bank_deg;
+  const model = $("rmin-model");
+  model.textContent = bank != null ? `(a level turn at ${bank} deg bank)`
+    : v.turn_model === "level" ? "(a level turn)" : "(eq. 3)";
+  const select = document.querySelector("[data-key='uav.turn_model']");
+  select.value = v.turn_model;
+  select.disabled = bank != null; // a bank gives only the level turn
+  // the load factor a bank means, 1 / cos(bank), shown where the load factor would be typed
+  document.querySelector("[data-key='uav.max_load_factor']").placeholder =
+    bank != null ? `${(1 / Math.cos((bank * Math.PI) / 180)).toFixed(3)} (the bank's)` : "";
+}
+
 function showScenarioError(e) {
-  document.querySelectorAll("#scenario-fields input").forEach((i) => i.classList.remove("bad"));
-  $("scenario-error").textContent = e ? e.message : "";
-  if (!e || !e.field) return;
-  // the error's field names the input: uav.turn_limit_deg, map.cells, ...
-  document.querySelectorAll("#scenario-fields input").forEach((i) => {
-    if (i.dataset.key.startsWith(e.field)) {
-      i.classList.add("bad");
-      i.after($("scenario-error"));
-    }
-  });
+  const fields = document.querySelectorAll("#scenario-fields [data-key]"), message = $("scenario-error");
+  fields.forEach((i) => i.classList.remove("bad"));
+  message.textContent = e ? e.message : "";
+  // the message goes below the field it names (uav.turn_limit_deg, map.cells, ...), after the
+  // field's label, never inside it (where it would widen the input); else at the fieldset's end
+  const bad = e && e.field ? [...fields].filter((i) => i.dataset.key.startsWith(e.field)) : [];
+  bad.forEach((i) => i.classList.add("bad"));
+  if (bad.length) bad[bad.length - 1].closest("label").after(message);
+  else $("scenario-fields").append(message);
 }
 
 function getKey(obj, key) {
@@ -137,7 +153,12 @@ function fieldChanged(input) {
       else s.map.geo_origin = [Number(lat), Number(lon)];
       return;
     }
-    setKey(s, key, input.type === "number" ? (raw === "" ? null : Number(raw)) : raw);
+    const value = input.type === "number" ? (raw === "" ? null : Number(raw)) : raw;
+    if (value === null && key === "uav.max_bank_deg") delete s.uav.max_bank_deg; // no bank: the load factor's turn
+    else setKey(s, key, value);
+    // the steepest bank and the load factor are alternatives: giving one drops the other
+    if (key === "uav.max_bank_deg" && value !== null) { delete s.uav.max_load_factor; delete s.uav.turn_model; }
+    if (key === "uav.max_load_factor" && value !== null) delete s.uav.max_bank_deg;
   });
 }
 
@@ -437,11 +458,32 @@ function parameters() {
 }
 
 // ---- a live run -----------------------------------------------------------------------------
+// The display replays the run on its own clock, one iteration at a time at the chosen speed
+// (all that has arrived at once when "live"); the planner is never slowed. Each iteration
+// received waits in `state.queue` as its row of the convergence history; the routes and the
+// pheromone an event carries go with the last of its rows (the server sends at most about 30
+// events a second and coalesces them for a slow reader, its `history` rows accumulating), so a
+// replayed frame shows that iteration's row in the statistics and the chart, and the routes
+// received at or before it. The result (or the error) is shown once every iteration before it
+// has been.
+
+// the most iterations (and routes) waiting for the display; beyond, the oldest are shown at once
+const MAX_WAITING = 20000, MAX_WAITING_ROUTES = 600;
 let source = null;
 
-async function startRun() {
+function resetDisplay() {
   stopDisplay();
-  state.result = null; state.live = null; state.history = []; state.frames = []; state.compared = [];
+  Object.assign(state, { result: null, live: null, history: [], queue: [], final: null,
+    compared: [], shown: null, steps: 0, total: null, paused: false, routesWaiting: 0,
+    flight: null }); // a new run, comparison, flight or scenario replaces what was shown
+  $("pause").textContent = "Pause";
+  showLegend(null);
+  setStats({ iteration: "-", length: "-", turn: "-", steps: "-", time: "-", status: "-", trajectory: "-" });
+  if (state.scenario) chart();
+}
+
+async function startRun() {
+  resetDisplay();
   $("parameter-error").textContent = "";
   setStats({ status: "starting", trajectory: "-" });
   let run;
@@ -456,72 +498,129 @@ async function startRun() {
     return;
   }
   state.run = run.id;
-  $("run").disabled = true; $("stop").disabled = false;
+  $("run").disabled = true; $("stop").disabled = false; $("pause").disabled = false;
   setStats({ status: run.status + (run.ahead ? ` (${run.ahead} ahead)` : "") });
   source = new EventSource(`/api/runs/${run.id}/events`);
   source.addEventListener("status", (m) => { const d = JSON.parse(m.data); setStats({ status: d.status + (d.ahead ? ` (${d.ahead} ahead)` : "") }); });
-  source.addEventListener("iteration", (m) => state.frames.push(JSON.parse(m.data)));
-  source.addEventListener("result", (m) => { state.frames.push({ result: JSON.parse(m.data) }); source.close(); });
+  source.addEventListener("iteration", (m) => receive(JSON.parse(m.data)));
+  source.addEventListener("result", (m) => { state.final = { result: JSON.parse(m.data) }; streamEnded(); });
   source.addEventListener("error", (m) => {
-    if (m.data) state.frames.push({ error: JSON.parse(m.data).message });
-    else if (source.readyState === EventSource.CLOSED && !state.result) state.frames.push({ error: "the stream was cut" });
-    source.close();
+    if (m.data) state.final = { error: JSON.parse(m.data).message };
+    else if (source.readyState === EventSource.CLOSED && !state.final) state.final = { error: "the stream was cut" };
+    streamEnded();
   });
   display();
 }
 
-// The display runs on its own clock: the speed control slows it, never the planner (frames
-// queue up and are shown at the chosen rate).
+// an `iteration` event: its rows join the queue, its routes go with the last of them
+function receive(f) {
+  const { history, ...routes } = f;
+  state.total = f.total;
+  if (routes.pheromone) routes.pheromone.levels = Uint8Array.from(routes.pheromone.levels);
+  const rows = history.length ? history : [null];
+  rows.forEach((row, i) => state.queue.push(i === rows.length - 1 ? { row, routes } : { row }));
+  state.routesWaiting++;
+  while (state.queue.length > MAX_WAITING || state.routesWaiting > MAX_WAITING_ROUTES) advance();
+}
+
+// show the next iteration waiting (its row; its routes, if it has them)
+function advance() {
+  const e = state.queue.shift();
+  if (!e) return false;
+  if (e.row) {
+    // a loop, not push(...rows); past MAX_HISTORY rows every other row is dropped, so a run
+    // of a million iterations stays small
+    state.history.push(e.row);
+    if (state.history.length > MAX_HISTORY) state.history = state.history.filter((_, i) => i % 2 === 0);
+    state.shown = e.row; state.steps += e.row.steps;
+  }
+  if (e.routes) {
+    state.routesWaiting--;
+    const keep = state.live && state.live.pheromone;
+    state.live = e.routes;
+    if (!e.routes.pheromone) e.routes.pheromone = keep;
+  }
+  return true;
+}
+
 let timer = null;
 function display() {
-  const rate = Number($("speed").value);
-  const f = state.frames.shift();
-  if (f) show(f);
-  if (f && (f.result || f.error)) { finishRun(); return; }
-  timer = setTimeout(display, rate >= 60 ? (state.frames.length ? 0 : 30) : 1000 / rate);
+  timer = null;
+  const rate = Number($("speed").value), live = rate >= 60;
+  if (!state.paused) {
+    let moved = false;
+    if (live) while (advance()) moved = true;
+    else moved = advance();
+    if (moved) showIteration();
+    else if (state.final) { showFinal(); return; }
+  }
+  showWaiting();
+  timer = setTimeout(display, live ? 30 : 1000 / rate);
+}
+
+// the Step button: one iteration (or, when none waits, the result), the display paused
+function step() {
+  if (!state.paused) togglePause();
+  if (advance()) showIteration();
+  else if (state.final) showFinal();
+  showWaiting();
+}
+
+function togglePause() {
+  state.paused = !state.paused;
+  $("pause").textContent = state.paused ? "Resume" : "Pause";
+  $("step").disabled = !state.paused;
+}
+
+function showWaiting() {
+  const n = state.queue.length;
+  $("waiting").textContent = n ? `${n.toLocaleString()} iteration${n === 1 ? "" : "s"} waiting` + (state.paused ? ", paused" : "") : state.paused ? "paused" : "";
 }
 
 function stopDisplay() {
   if (timer) clearTimeout(timer);
   timer = null;
   if (source) source.close();
+  $("pause").disabled = true; $("step").disabled = true;
 }
 
-function show(f) {
+// the stream has ended (the planner is done): Run again; the display goes on replaying
+function streamEnded() {
+  source.close();
+  $("run").disabled = false; $("stop").disabled = true;
+  state.run = null;
+}
+
+function showFinal() {
+  const f = state.final;
+  state.queue = [];
+  $("pause").disabled = true; $("step").disabled = true; $("waiting").textContent = "";
   if (f.error) { $("parameter-error").textContent = f.error; setStats({ status: "error" }); return; }
-  if (f.result) {
-    state.result = f.result;
-    const r = f.result;
-    setStats({
-      iteration: r.iterations == null ? "-" : r.iterations,
-      length: r.length_km == null ? "no route" : r.length_km.toFixed(2) + " km",
-      turn: r.max_turn_deg == null ? "-" : r.max_turn_deg.toFixed(1) + " deg",
-      steps: r.steps_total == null ? "-" : r.steps_total.toLocaleString(),
-      time: r.elapsed_ms.toFixed(1) + " ms",
-      status: (r.feasible ? "feasible" : "NOT feasible") + (r.termination ? ", " + r.termination : ""),
-      trajectory: r.trajectory ? `${r.trajectory_length_km.toFixed(2)} km (${r.trajectory.source})` +
-        (r.bound_length_km == null ? "" : `, bound ${r.bound_length_km.toFixed(2)} km`) : "-",
-    });
-    if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
-    draw(); chart(); fillExports();
-    hooks.result.forEach((h) => h(r));
-    return;
-  }
-  const keep = state.live && state.live.pheromone;
-  state.live = f;
-  if (!f.pheromone) f.pheromone = keep;
-  // a loop, not push(...rows): a long catch-up would overflow the call stack; and past
-  // MAX_HISTORY rows every other row is dropped, so a run of a million iterations stays small
-  for (const row of f.history) state.history.push(row);
-  if (state.history.length > MAX_HISTORY) state.history = state.history.filter((_, i) => i % 2 === 0);
-  const km = state.scenario.map.cell_km;
-  const steps = state.history.reduce((a, h) => a + h.steps, 0);
+  state.result = f.result;
+  const r = f.result;
   setStats({
-    iteration: f.iteration + (f.total ? ` / ${f.total}` : ""),
-    length: f.best_so_far_cells == null ? "-" : (f.best_so_far_cells * km).toFixed(2) + " km",
-    turn: f.best_route ? maxTurn(f.best_route).toFixed(1) + " deg" : "-",
-    steps: steps.toLocaleString(),
-    status: "running",
+    iteration: r.iterations == null ? "-" : r.iterations,
+    length: r.length_km == null ? "no route" : r.length_km.toFixed(2) + " km",
+    turn: r.max_turn_deg == null ? "-" : r.max_turn_deg.toFixed(1) + " deg",
+    steps: r.steps_total == null ? "-" : r.steps_total.toLocaleString(),
+    time: r.elapsed_ms.toFixed(1) + " ms",
+    status: (r.feasible ? "feasible" : "NOT feasible") + (r.termination ? ", " + r.termination : ""),
+    trajectory: r.trajectory ? `${r.trajectory_length_km.toFixed(2)} km (${r.trajectory.source})` +
+      (r.bound_length_km == null ? "" : `, bound ${r.bound_length_km.toFixed(2)} km`) : "-",
+  });
+  if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
+  draw(); chart(); fillExports();
+  hooks.result.forEach((h) => h(r));
+}
+
+function showIteration() {
+  const row = state.shown, live = state.live, km = state.scenario.map.cell_km;
+  setStats({
+    iteration: row ? row.iteration + (state.total ? ` / ${state.total}` : "") : "-",
+    length: row && row.best_so_far_cells != null ? (row.best_so_far_cells * km).toFixed(2) + " km" : "-",
+    turn: live && live.best_route ? maxTurn(live.best_route).toFixed(1) + " deg" : "-",
+    steps: state.steps.toLocaleString(),
+    status: state.run ? "running" : "replaying (the planner is done)",
   });
   draw(); chart();
 }
@@ -536,11 +635,6 @@ function maxTurn(route) {
     m = Math.max(m, d);
   }
   return m;
-}
-
-function finishRun() {
-  $("run").disabled = false; $("stop").disabled = true;
-  state.run = null;
 }
 
 async function stopRun() {
@@ -579,23 +673,63 @@ function chart() {
   series("mean_length_cells", "#90a4ae");
   series("best_length_cells", "#1565c0");
   series("best_so_far_cells", "#2e7d32");
-  g.fillStyle = "#444"; g.font = "10px system-ui";
-  g.fillText(hi.toFixed(0) + " km", 2, 12); g.fillText(lo.toFixed(0) + " km", 2, c.height - 20);
-  g.fillText(`iteration ${n}`, c.width - 70, c.height - 4);
-  g.fillStyle = "#1565c0"; g.fillText("best", 40, 12); g.fillStyle = "#90a4ae"; g.fillText("mean", 70, 12); g.fillStyle = "#2e7d32"; g.fillText("best so far", 104, 12);
+  g.font = "10px system-ui"; g.textAlign = "left";
+  g.fillStyle = "#444"; g.fillText(lo.toFixed(0) + " km", 2, c.height - 20);
+  g.textAlign = "right"; g.fillText(`iteration ${h[n - 1].iteration ?? n}`, c.width - 4, c.height - 4);
+  g.textAlign = "left";
+  // the header: the top of the scale, then the key, each placed after the one before it
+  const header = [[hi.toFixed(0) + " km", "#444"], ["best", "#1565c0"], ["mean", "#90a4ae"], ["best so far", "#2e7d32"]];
+  let x = 2;
+  state.chartHeader = header.map(([text, colour]) => {
+    g.fillStyle = colour; g.fillText(text, x, 12);
+    const box = { text, x, width: g.measureText(text).width };
+    x += box.width + 10;
+    return box;
+  });
+}
+
+// the key under the map: the plan's (null), or a comparison's planners in their colours
+function showLegend(keys) {
+  $("legend").hidden = !!keys;
+  $("compare-legend").hidden = !keys;
+  $("compare-legend").innerHTML = (keys || []).map((k) =>
+    `<span class="entry" style="color:${k.colour}"><span class="k" style="background:${k.colour}"></span>${k.name}</span>`).join("");
 }
 
 // ---- export ----------------------------------------------------------------------------------
 const EXPORT_NAMES = { "qgc-plan": "QGC .plan", wpl: "WPL", kml: "KML", geojson: "GeoJSON", csv: "CSV", json: "result JSON" };
 
+// what the export buttons export: the plan shown, or the flight shown (its flown mission, in
+// the world at the flight's end, as `antroute fly --export` writes it), with a line saying which
+function exportable() {
+  const r = state.result, f = state.flight;
+  if (r) {
+    return r.status === "found" ? { data: r, what: `the plan: ${r.planner}, ${r.length_km.toFixed(2)} km` }
+      : { what: `the plan found no route (${r.termination || r.status}): nothing to export` };
+  }
+  if (f) {
+    const flight = f.out.flight, n = f.popUps.length;
+    const pops = n ? `, ${n} pop-up${n === 1 ? "" : "s"} replanned around` : "";
+    return ["arrived", "unavoidable"].includes(flight.status)
+      ? { data: f.out, what: `the flight: the path flown, ${flight.flown_length_km.toFixed(2)} km${pops} (as antroute fly --export)` }
+      : { what: `the flight did not reach its target (${flight.status}): nothing to export` };
+  }
+  return { what: "nothing yet: Run a plan or Fly it" };
+}
+
 function fillExports() {
+  const e = exportable();
+  $("export-what").textContent = e.what;
+  $("export-error").textContent = "";
   $("exports").innerHTML = state.exportFormats.map((f) =>
-    `<button data-export="${f}" ${state.result ? "" : "disabled"}>${EXPORT_NAMES[f] || f}</button>`).join("");
+    `<button data-export="${f}" ${e.data ? "" : "disabled"}>${EXPORT_NAMES[f] || f}</button>`).join("");
 }
 
 async function download(fmt) {
   $("export-error").textContent = "";
-  const r = await fetch(`/api/export?format=${fmt}`, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(state.result) });
+  const data = exportable().data;
+  if (!data) return;
+  const r = await fetch(`/api/export?format=${fmt}`, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(data) });
   if (!r.ok) {
     const d = (await r.json()).detail;
     $("export-error").textContent = d.message || JSON.stringify(d);
@@ -616,11 +750,25 @@ function saveBlob(blob, name) {
 async function loadPreset(name) {
   const p = await call("GET", `/api/presets/${encodeURIComponent(name)}`);
   setScenario(p.scenario);
+  showSource(null);
+}
+
+// the preset box names where the scenario came from: a preset, or a file opened (its own
+// entry, so that choosing the preset it replaced loads that preset again)
+function showSource(file) {
+  const box = $("preset");
+  let entry = box.querySelector("option[data-file]");
+  if (!file) { if (entry) entry.remove(); return; }
+  if (!entry) { entry = document.createElement("option"); entry.dataset.file = "1"; entry.value = ""; box.prepend(entry); }
+  entry.textContent = `file: ${file}`;
+  entry.title = `the scenario of the file ${file}`;
+  box.value = "";
 }
 
 function setScenario(s) {
   if (state.scenario) { state.undo.push(copy(state.scenario)); state.redo = []; }
-  state.scenario = s; state.result = null; state.live = null; state.compared = []; state.selected = null;
+  resetDisplay();
+  state.scenario = s; state.selected = null;
   changed(); fillExports();
 }
 
@@ -629,6 +777,7 @@ async function openFile(file) {
   try {
     const v = await call("POST", "/api/validate", { scenario: text });
     setScenario(v.scenario);
+    showSource(file.name);
   } catch (e) { showScenarioError(e); say(`${file.name}: ${e.message}`); }
 }
 
@@ -649,16 +798,17 @@ async function main() {
   $("preset").value = "paper-four-threats";
   await loadPreset("paper-four-threats");
   state.undo = [];
-  $("preset").onchange = () => loadPreset($("preset").value);
+  $("preset").onchange = () => $("preset").value && loadPreset($("preset").value);
   $("open").onchange = (e) => e.target.files[0] && openFile(e.target.files[0]);
   $("save").onclick = saveToml;
   $("undo").onclick = undo; $("redo").onclick = redo;
   $("planner").onchange = fillParameters;
   $("run").onclick = startRun; $("stop").onclick = stopRun;
   $("delete").onclick = deleteSelected;
-  $("speed").oninput = () => { const v = Number($("speed").value); $("speed-shown").textContent = v >= 60 ? "live" : `${v} frames/s`; };
+  $("speed").oninput = () => { const v = Number($("speed").value); $("speed-shown").textContent = v >= 60 ? "live" : `${v} iterations/s`; };
+  $("pause").onclick = togglePause; $("step").onclick = step;
   $("exports").onclick = (e) => e.target.dataset.export && download(e.target.dataset.export);
-  document.querySelectorAll("#scenario-fields input").forEach((i) => { i.onchange = () => fieldChanged(i); });
+  document.querySelectorAll("#scenario-fields [data-key]").forEach((i) => { i.onchange = () => fieldChanged(i); });
   document.querySelectorAll("#tools [data-mode]").forEach((b) => {
     b.onclick = () => {
       state.mode = b.dataset.mode; state.zone = null;

@@ -6,8 +6,8 @@
 const COMPARE_COLUMNS = ["planner", "found", "length km", "gap %", "max turn deg", "turn viol.", "threat viol.", "time ms"];
 
 async function compare() {
-  stopDisplay();
-  state.live = null; state.result = null; state.compared = []; state.comparison = null;
+  resetDisplay();
+  state.comparison = null;
   const names = [...document.querySelectorAll("#compare-planners input:checked")].map((i) => i.value);
   $("compare-table").tBodies[0].innerHTML = "";
   $("compare-error").textContent = "";
@@ -19,6 +19,8 @@ async function compare() {
     const c = await call("POST", "/api/compare", { scenario: state.scenario, planners: names, seeds: Number($("compare-seeds").value || 1) });
     state.comparison = c;
     state.compared = c.routes.map((r) => ({ planner: r.planner, colour: colourOf(names.indexOf(r.planner)), result: r }));
+    // the key under the map: each planner in its row's colour (the plan's key does not apply)
+    showLegend(c.planners.map((p, i) => ({ name: p.planner + (p.found ? "" : " (no route)"), colour: colourOf(i) })));
     $("compare-heading").textContent = c.heading;
     table(c);
   } catch (e) {
@@ -26,7 +28,7 @@ async function compare() {
     $("compare-error").textContent = e.message;
   }
   $("compare").disabled = false;
-  draw();
+  draw(); fillExports();
 }
 
 const colourOf = (i) => COLOURS[i % COLOURS.length];

@@ -26,16 +26,16 @@ function flownKm(out) {
 }
 
 async function startFlight() {
-  stopDisplay();
+  resetDisplay();
   say("");
   $("fly-error").textContent = "";
   $("fly").disabled = true;
-  state.result = null; state.live = null; state.compared = [];
+  state.flight = null; fillExports();
   setMode("fly");
   try {
     const out = await flyRequest([]);
     state.flight = { out, popUps: [], km: 0, cum: flownKm(out), waiting: false, last: null };
-    showFlight();
+    showFlight(); fillExports();
     requestAnimationFrame(animate);
   } catch (e) {
     $("fly-error").textContent = e.message;
@@ -78,7 +78,7 @@ hooks.modes.fly = async (x, y) => {
     const out = await flyRequest([...f.popUps, popUp]);
     f.popUps.push(popUp);
     f.out = out; f.cum = flownKm(out);
-    showFlight();
+    showFlight(); fillExports();
   } catch (e) {
     $("fly-error").textContent = e.message;
   }
@@ -86,7 +86,7 @@ hooks.modes.fly = async (x, y) => {
 };
 
 // an edit of the scenario ends the flight shown (it flew the scenario before the edit)
-hooks.changed.push(() => { state.flight = null; });
+hooks.changed.push(() => { if (state.flight) { state.flight = null; fillExports(); } });
 
 hooks.over.push(() => {
   const f = state.flight;
