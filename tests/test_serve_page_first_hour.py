@@ -10,7 +10,6 @@ import test_serve_browser as browser_tests
 
 import antroute
 from antroute import export
-from antroute.compare import time_format
 
 # the fixtures of test_serve_browser.py (a server, browser and page of this module's own)
 server, browser, page = browser_tests.server, browser_tests.browser, browser_tests.page
@@ -26,7 +25,6 @@ def set_speed(page, value):
 
 def test_the_display_replays_the_iterations_at_the_chosen_speed_with_pause_and_step(page):
     set_speed(page, 3)
-    assert page.text_content("#speed-shown") == "3 iterations/s"
     page.evaluate("window.clicked = performance.now()")
     page.click("#run")
     # the planner ends in well under a second: every iteration has arrived, few are shown
@@ -38,6 +36,7 @@ def test_the_display_replays_the_iterations_at_the_chosen_speed_with_pause_and_s
     assert page.evaluate("antroute.result") is None  # the result waits for its iterations
     assert shown + waiting == 200  # every row, shown or waiting
     assert shown <= 3 * elapsed_s + 2  # at most 3 a second (a slow machine shows fewer)
+    assert page.text_content("#speed-shown") == "3 iterations/s"
     # pause: nothing more is shown, however long
     page.click("#pause")
     assert page.text_content("#pause") == "Resume" and page.is_enabled("#step")
@@ -153,6 +152,8 @@ def test_compare_keys_its_planners_under_the_map_and_times_with_two_significant_
     )
     assert 0 <= gap < 20
     # each time: two significant digits of the real time, never 0.0
+    from antroute.compare import time_format
+
     cells = page.eval_on_selector_all(
         "#compare-table tbody tr", "rows => rows.map(r => r.cells[r.cells.length - 1].textContent)"
     )
