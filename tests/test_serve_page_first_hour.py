@@ -121,6 +121,12 @@ def test_after_a_flight_the_exports_export_the_flown_mission(page, tmp_path):
         f"the flight: the path flown, {flown:.2f} km (as antroute fly --export)"
     )
     assert page.is_enabled("[data-export=csv]")
+    # the key under the map is the flight's, not the plan's
+    assert page.is_hidden("#legend")
+    assert page.eval_on_selector_all("#key .entry", "e => e.map(x => x.textContent)") == [
+        "flown", "planned before take-off", "pop-up radar", "route before a replan (dashed)",
+        "replanned",
+    ]  # fmt: skip
     with page.expect_download() as download:
         page.click("[data-export=csv]")
     path = tmp_path / download.value.suggested_filename
@@ -138,16 +144,16 @@ def test_compare_keys_its_planners_under_the_map_and_times_with_two_significant_
     page.wait_for_function("antroute.comparison", timeout=60_000)
     c = page.evaluate("antroute.comparison")
     # the plan's key gives way to the planners' colours, right under the map
-    assert page.is_hidden("#legend") and page.is_visible("#compare-legend")
+    assert page.is_hidden("#legend") and page.is_visible("#key")
     entries = page.eval_on_selector_all(
-        "#compare-legend .entry", "e => e.map(x => [x.textContent, x.style.color])"
+        "#key .entry", "e => e.map(x => [x.textContent, x.style.color])"
     )
     colours = page.evaluate("COLOURS")
     assert [name for name, _ in entries] == ["aco", "optimal", "theta-star"]
     for (_, colour), want in zip(entries, colours, strict=False):
         r, g, b = (int(want[i : i + 2], 16) for i in (1, 3, 5))
         assert colour == f"rgb({r}, {g}, {b})"
-    gap = page.locator("#compare-legend").bounding_box()["y"] - (
+    gap = page.locator("#key").bounding_box()["y"] - (
         page.locator("#map").bounding_box()["y"] + page.locator("#map").bounding_box()["height"]
     )
     assert 0 <= gap < 20
@@ -164,7 +170,7 @@ def test_compare_keys_its_planners_under_the_map_and_times_with_two_significant_
     # a run afterwards brings the plan's key back
     page.click("#run")
     page.wait_for_function("antroute.result !== null", timeout=60_000)
-    assert page.is_visible("#legend") and page.is_hidden("#compare-legend")
+    assert page.is_visible("#legend") and page.is_hidden("#key")
 
 
 def test_an_invalid_cell_size_keeps_its_input_and_the_message_goes_below(page):

@@ -454,11 +454,11 @@ function parameters() {
   return out;
 }
 
-// the key under the map: the plan's (null), or a comparison's planners in their colours
+// the key under the map: the plan's (null), or another's (a comparison's planners, a flight's lines)
 function showLegend(keys) {
   $("legend").hidden = !!keys;
-  $("compare-legend").hidden = !keys;
-  $("compare-legend").innerHTML = (keys || []).map((k) =>
+  $("key").hidden = !keys;
+  $("key").innerHTML = (keys || []).map((k) =>
     `<span class="entry" style="color:${k.colour}"><span class="k" style="background:${k.colour}"></span>${k.name}</span>`).join("");
 }
 

@@ -36,6 +36,11 @@ async function startFlight() {
     const out = await flyRequest([]);
     state.flight = { out, popUps: [], km: 0, cum: flownKm(out), waiting: false, last: null };
     showFlight(); fillExports();
+    showLegend([
+      { name: "flown", colour: FLOWN }, { name: "planned before take-off", colour: "#b0bec5" },
+      { name: "pop-up radar", colour: "#d32f2f" }, { name: "route before a replan (dashed)", colour: "#37474f" },
+      { name: "replanned", colour: REPLANNED },
+    ]);
     requestAnimationFrame(animate);
   } catch (e) {
     $("fly-error").textContent = e.message;
