@@ -30,8 +30,7 @@ def test_the_display_replays_the_iterations_at_the_chosen_speed_with_pause_and_s
     # the planner ends in well under a second: every iteration has arrived, few are shown
     page.wait_for_function("antroute.final !== null", timeout=60_000)
     shown, elapsed_s, waiting = page.evaluate(
-        "[antroute.history.length, (performance.now() - window.clicked) / 1000,"
-        " antroute.queue.length]"
+        "[antroute.history.length, (performance.now() - window.clicked) / 1000, antroute.waiting()]"
     )
     assert page.evaluate("antroute.result") is None  # the result waits for its iterations
     assert shown + waiting == 200  # every row, shown or waiting
@@ -229,3 +228,23 @@ def test_the_page_has_an_icon_and_asks_for_nothing_missing(page, server):
         r = page.request.get(url)
         assert r.status == 200 and r.headers["content-type"].startswith("image/svg+xml"), url
         assert r.body().startswith(b"<svg")
+
+
+def test_a_long_run_at_a_slow_speed_keeps_at_most_20000_iterations_waiting(page):
+    # 30,000 rows in one event (a reader the server coalesced for): the oldest 10,000 are shown
+    # at once, the rest wait for the display; the event's route goes with its last row
+    shown = page.evaluate(
+        """() => {
+            document.getElementById('speed').value = 1;
+            receive({iteration: 30000, total: 1000000, route: [[0, 0], [1, 1]], best_route: null,
+                     history: Array.from({length: 30000}, (_, i) => ({iteration: i + 1, steps: 2,
+                       arrived: 1, best_length_cells: 40, mean_length_cells: 50,
+                       best_so_far_cells: 40}))});
+            return [antroute.waiting(), antroute.history.length, antroute.steps,
+                    antroute.history[antroute.history.length - 1].iteration, antroute.live];
+        }"""
+    )
+    assert shown == [20000, 10000, 20000, 10000, None]
+    # shown one at a time from there, in order (Step's function: no run is streaming)
+    page.evaluate("step()")
+    assert page.evaluate("[antroute.waiting(), antroute.shown.iteration]") == [19999, 10001]

@@ -12,7 +12,7 @@ const state = {
   undo: [], redo: [],
   mode: "move", selected: null, drag: null, zone: null,
   planners: [], choices: {}, exportFormats: [],
-  run: null, queue: [], final: null, paused: false, history: [], live: null, result: null, compared: [],
+  run: null, queue: [], head: 0, final: null, paused: false, history: [], live: null, result: null, compared: [],
   valid: false,
 };
 window.antroute = state; // for the browser tests and the curious

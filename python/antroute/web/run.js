@@ -21,7 +21,7 @@ let source = null;
 
 function resetDisplay() {
   stopDisplay();
-  Object.assign(state, { result: null, live: null, history: [], queue: [], final: null,
+  Object.assign(state, { result: null, live: null, history: [], queue: [], head: 0, final: null,
     compared: [], shown: null, steps: 0, total: null, paused: false, routesWaiting: 0,
     flight: null }); // a new run, comparison, flight or scenario replaces what was shown
   $("pause").textContent = "Pause";
@@ -68,13 +68,18 @@ function receive(f) {
   const rows = history.length ? history : [null];
   rows.forEach((row, i) => state.queue.push(i === rows.length - 1 ? { row, routes } : { row }));
   state.routesWaiting++;
-  while (state.queue.length > MAX_WAITING || state.routesWaiting > MAX_WAITING_ROUTES) advance();
+  while (waiting() > MAX_WAITING || state.routesWaiting > MAX_WAITING_ROUTES) advance();
 }
+
+// the iterations waiting: state.queue from state.head on (a shift would move them all)
+const waiting = () => state.queue.length - state.head;
+state.waiting = waiting;
 
 // show the next iteration waiting (its row; its routes, if it has them)
 function advance() {
-  const e = state.queue.shift();
-  if (!e) return false;
+  if (!waiting()) return false;
+  const e = state.queue[state.head++];
+  if (state.head > 4096 && 2 * state.head > state.queue.length) { state.queue = state.queue.slice(state.head); state.head = 0; }
   if (e.row) {
     // a loop, not push(...rows); past MAX_HISTORY rows every other row is dropped, so a run
     // of a million iterations stays small
@@ -121,7 +126,7 @@ function togglePause() {
 }
 
 function showWaiting() {
-  const n = state.queue.length;
+  const n = waiting();
   $("waiting").textContent = n ? `${n.toLocaleString()} iteration${n === 1 ? "" : "s"} waiting` + (state.paused ? ", paused" : "") : state.paused ? "paused" : "";
 }
 
@@ -137,11 +142,12 @@ function streamEnded() {
   source.close();
   $("run").disabled = false; $("stop").disabled = true;
   state.run = null;
+  if (waiting()) setStats({ status: "replaying (the planner is done)" });
 }
 
 function showFinal() {
   const f = state.final;
-  state.queue = [];
+  state.queue = []; state.head = 0;
   $("pause").disabled = true; $("step").disabled = true; $("waiting").textContent = "";
   if (f.error) { $("parameter-error").textContent = f.error; setStats({ status: "error" }); return; }
   state.result = f.result;
