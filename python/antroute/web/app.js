@@ -2,9 +2,6 @@
 // every check is the server's (the core's messages), this page only edits, draws and streams.
 "use strict";
 
-// the most convergence rows the page keeps while a run streams (the chart thins beyond it)
-const MAX_HISTORY = 20000;
-
 const $ = (id) => document.getElementById(id);
 const COLOURS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f", "#4e342e"];
 const FINAL = "#ff00c8";
@@ -15,7 +12,7 @@ const state = {
   undo: [], redo: [],
   mode: "move", selected: null, drag: null, zone: null,
   planners: [], choices: {}, exportFormats: [],
-  run: null, frames: [], history: [], live: null, result: null, compared: [],
+  run: null, queue: [], head: 0, final: null, paused: false, history: [], live: null, result: null, compared: [],
   valid: false,
 };
 window.antroute = state; // for the browser tests and the curious
@@ -81,27 +78,43 @@ async function changed() {
     if (mine !== validating) return;
     state.valid = true;
     $("rmin").textContent = v.r_min_km.toFixed(2);
+    showTurnModel(v);
     showScenarioError(null);
     say(v.warnings.length ? "warning: " + v.warnings.join("; ") : "");
   } catch (e) {
     if (mine !== validating) return;
     state.valid = false;
     $("rmin").textContent = "-";
+    $("rmin-model").textContent = "";
     showScenarioError(e);
   }
 }
 
+// the turn model of R_min: eq. 3 of the paper (a load factor), or a level turn (a load factor
+// with turn_model = "level", or a bank angle, which gives only a level turn)
+function showTurnModel(v) {
+  const uav = state.scenario.uav || {}, bank = uav.max_bank_deg;
+  const model = $("rmin-model");
+  model.textContent = bank != null ? `(a level turn at ${bank} deg bank)`
+    : v.turn_model === "level" ? "(a level turn)" : "(eq. 3)";
+  const select = document.querySelector("[data-key='uav.turn_model']");
+  select.value = v.turn_model;
+  select.disabled = bank != null; // a bank gives only the level turn
+  // the load factor a bank means, 1 / cos(bank), shown where the load factor would be typed
+  document.querySelector("[data-key='uav.max_load_factor']").placeholder =
+    bank != null ? `${(1 / Math.cos((bank * Math.PI) / 180)).toFixed(3)} (the bank's)` : "";
+}
+
 function showScenarioError(e) {
-  document.querySelectorAll("#scenario-fields input").forEach((i) => i.classList.remove("bad"));
-  $("scenario-error").textContent = e ? e.message : "";
-  if (!e || !e.field) return;
-  // the error's field names the input: uav.turn_limit_deg, map.cells, ...
-  document.querySelectorAll("#scenario-fields input").forEach((i) => {
-    if (i.dataset.key.startsWith(e.field)) {
-      i.classList.add("bad");
-      i.after($("scenario-error"));
-    }
-  });
+  const fields = document.querySelectorAll("#scenario-fields [data-key]"), message = $("scenario-error");
+  fields.forEach((i) => i.classList.remove("bad"));
+  message.textContent = e ? e.message : "";
+  // the message goes below the field it names (uav.turn_limit_deg, map.cells, ...), after the
+  // field's label, never inside it (where it would widen the input); else at the fieldset's end
+  const bad = e && e.field ? [...fields].filter((i) => i.dataset.key.startsWith(e.field)) : [];
+  bad.forEach((i) => i.classList.add("bad"));
+  if (bad.length) bad[bad.length - 1].closest("label").after(message);
+  else $("scenario-fields").append(message);
 }
 
 function getKey(obj, key) {
@@ -137,7 +150,12 @@ function fieldChanged(input) {
       else s.map.geo_origin = [Number(lat), Number(lon)];
       return;
     }
-    setKey(s, key, input.type === "number" ? (raw === "" ? null : Number(raw)) : raw);
+    const value = input.type === "number" ? (raw === "" ? null : Number(raw)) : raw;
+    if (value === null && key === "uav.max_bank_deg") delete s.uav.max_bank_deg; // no bank: the load factor's turn
+    else setKey(s, key, value);
+    // the steepest bank and the load factor are alternatives: giving one drops the other
+    if (key === "uav.max_bank_deg" && value !== null) { delete s.uav.max_load_factor; delete s.uav.turn_model; }
+    if (key === "uav.max_load_factor" && value !== null) delete s.uav.max_bank_deg;
   });
 }
 
@@ -436,166 +454,48 @@ function parameters() {
   return out;
 }
 
-// ---- a live run -----------------------------------------------------------------------------
-let source = null;
-
-async function startRun() {
-  stopDisplay();
-  state.result = null; state.live = null; state.history = []; state.frames = []; state.compared = [];
-  $("parameter-error").textContent = "";
-  setStats({ status: "starting", trajectory: "-" });
-  let run;
-  try {
-    run = await call("POST", "/api/runs", {
-      scenario: state.scenario, planner: $("planner").value,
-      seed: Number($("seed").value || 0), parameters: parameters(), trajectory: $("trajectory").checked,
-    });
-  } catch (e) {
-    $("parameter-error").textContent = e.message;
-    setStats({ status: "refused" });
-    return;
-  }
-  state.run = run.id;
-  $("run").disabled = true; $("stop").disabled = false;
-  setStats({ status: run.status + (run.ahead ? ` (${run.ahead} ahead)` : "") });
-  source = new EventSource(`/api/runs/${run.id}/events`);
-  source.addEventListener("status", (m) => { const d = JSON.parse(m.data); setStats({ status: d.status + (d.ahead ? ` (${d.ahead} ahead)` : "") }); });
-  source.addEventListener("iteration", (m) => state.frames.push(JSON.parse(m.data)));
-  source.addEventListener("result", (m) => { state.frames.push({ result: JSON.parse(m.data) }); source.close(); });
-  source.addEventListener("error", (m) => {
-    if (m.data) state.frames.push({ error: JSON.parse(m.data).message });
-    else if (source.readyState === EventSource.CLOSED && !state.result) state.frames.push({ error: "the stream was cut" });
-    source.close();
-  });
-  display();
-}
-
-// The display runs on its own clock: the speed control slows it, never the planner (frames
-// queue up and are shown at the chosen rate).
-let timer = null;
-function display() {
-  const rate = Number($("speed").value);
-  const f = state.frames.shift();
-  if (f) show(f);
-  if (f && (f.result || f.error)) { finishRun(); return; }
-  timer = setTimeout(display, rate >= 60 ? (state.frames.length ? 0 : 30) : 1000 / rate);
-}
-
-function stopDisplay() {
-  if (timer) clearTimeout(timer);
-  timer = null;
-  if (source) source.close();
-}
-
-function show(f) {
-  if (f.error) { $("parameter-error").textContent = f.error; setStats({ status: "error" }); return; }
-  if (f.result) {
-    state.result = f.result;
-    const r = f.result;
-    setStats({
-      iteration: r.iterations == null ? "-" : r.iterations,
-      length: r.length_km == null ? "no route" : r.length_km.toFixed(2) + " km",
-      turn: r.max_turn_deg == null ? "-" : r.max_turn_deg.toFixed(1) + " deg",
-      steps: r.steps_total == null ? "-" : r.steps_total.toLocaleString(),
-      time: r.elapsed_ms.toFixed(1) + " ms",
-      status: (r.feasible ? "feasible" : "NOT feasible") + (r.termination ? ", " + r.termination : ""),
-      trajectory: r.trajectory ? `${r.trajectory_length_km.toFixed(2)} km (${r.trajectory.source})` +
-        (r.bound_length_km == null ? "" : `, bound ${r.bound_length_km.toFixed(2)} km`) : "-",
-    });
-    if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
-    draw(); chart(); fillExports();
-    hooks.result.forEach((h) => h(r));
-    return;
-  }
-  const keep = state.live && state.live.pheromone;
-  state.live = f;
-  if (!f.pheromone) f.pheromone = keep;
-  // a loop, not push(...rows): a long catch-up would overflow the call stack; and past
-  // MAX_HISTORY rows every other row is dropped, so a run of a million iterations stays small
-  for (const row of f.history) state.history.push(row);
-  if (state.history.length > MAX_HISTORY) state.history = state.history.filter((_, i) => i % 2 === 0);
-  const km = state.scenario.map.cell_km;
-  const steps = state.history.reduce((a, h) => a + h.steps, 0);
-  setStats({
-    iteration: f.iteration + (f.total ? ` / ${f.total}` : ""),
-    length: f.best_so_far_cells == null ? "-" : (f.best_so_far_cells * km).toFixed(2) + " km",
-    turn: f.best_route ? maxTurn(f.best_route).toFixed(1) + " deg" : "-",
-    steps: steps.toLocaleString(),
-    status: "running",
-  });
-  draw(); chart();
-}
-
-function maxTurn(route) {
-  let m = 0;
-  for (let i = 2; i < route.length; i++) {
-    const a = Math.atan2(route[i - 1][1] - route[i - 2][1], route[i - 1][0] - route[i - 2][0]);
-    const b = Math.atan2(route[i][1] - route[i - 1][1], route[i][0] - route[i - 1][0]);
-    let d = Math.abs(b - a) * 180 / Math.PI;
-    if (d > 180) d = 360 - d;
-    m = Math.max(m, d);
-  }
-  return m;
-}
-
-function finishRun() {
-  $("run").disabled = false; $("stop").disabled = true;
-  state.run = null;
-}
-
-async function stopRun() {
-  if (!state.run) return;
-  $("stop").disabled = true;
-  setStats({ status: "stopping" });
-  try { await call("DELETE", `/api/runs/${state.run}`); } catch (e) { say(e.message); }
-}
-
-const started = { t: 0 };
-function setStats(s) {
-  if (s.status === "starting") started.t = performance.now();
-  for (const [k, v] of Object.entries(s)) $("s-" + k).textContent = v;
-  if (s.time === undefined && started.t && state.run) $("s-time").textContent = ((performance.now() - started.t) / 1000).toFixed(1) + " s";
-}
-
-// the convergence chart: best and mean route length per iteration (the paper's Figure 3)
-function chart() {
-  const c = $("chart"), g = c.getContext("2d"), h = state.history;
-  g.clearRect(0, 0, c.width, c.height);
-  const km = state.scenario.map.cell_km;
-  const vals = h.flatMap((r) => [r.best_length_cells, r.mean_length_cells]).filter((v) => v != null);
-  if (!vals.length) return;
-  // min and max by a loop: Math.min(...vals) overflows the call stack on long runs
-  let lo = Infinity, hi = -Infinity;
-  for (const v of vals) { if (v < lo) lo = v; if (v > hi) hi = v; }
-  lo *= km; hi *= km;
-  const n = h.length;
-  const X = (i) => 30 + (i / Math.max(1, n - 1)) * (c.width - 36);
-  const Y = (v) => c.height - 18 - ((v * km - lo) / Math.max(1e-9, hi - lo)) * (c.height - 30);
-  const series = (key, colour) => {
-    g.beginPath(); let on = false;
-    h.forEach((r, i) => { const v = r[key]; if (v == null) { on = false; return; } on ? g.lineTo(X(i), Y(v)) : g.moveTo(X(i), Y(v)); on = true; });
-    g.strokeStyle = colour; g.lineWidth = 1.5; g.stroke();
-  };
-  series("mean_length_cells", "#90a4ae");
-  series("best_length_cells", "#1565c0");
-  series("best_so_far_cells", "#2e7d32");
-  g.fillStyle = "#444"; g.font = "10px system-ui";
-  g.fillText(hi.toFixed(0) + " km", 2, 12); g.fillText(lo.toFixed(0) + " km", 2, c.height - 20);
-  g.fillText(`iteration ${n}`, c.width - 70, c.height - 4);
-  g.fillStyle = "#1565c0"; g.fillText("best", 40, 12); g.fillStyle = "#90a4ae"; g.fillText("mean", 70, 12); g.fillStyle = "#2e7d32"; g.fillText("best so far", 104, 12);
+// the key under the map: the plan's (null), or another's (a comparison's planners, a flight's lines)
+function showLegend(keys) {
+  $("legend").hidden = !!keys;
+  $("key").hidden = !keys;
+  $("key").innerHTML = (keys || []).map((k) =>
+    `<span class="entry" style="color:${k.colour}"><span class="k" style="background:${k.colour}"></span>${k.name}</span>`).join("");
 }
 
 // ---- export ----------------------------------------------------------------------------------
 const EXPORT_NAMES = { "qgc-plan": "QGC .plan", wpl: "WPL", kml: "KML", geojson: "GeoJSON", csv: "CSV", json: "result JSON" };
 
+// what the export buttons export: the plan shown, or the flight shown (its flown mission, in
+// the world at the flight's end, as `antroute fly --export` writes it), with a line saying which
+function exportable() {
+  const r = state.result, f = state.flight;
+  if (r) {
+    return r.status === "found" ? { data: r, what: `the plan: ${r.planner}, ${r.length_km.toFixed(2)} km` }
+      : { what: `the plan found no route (${r.termination || r.status}): nothing to export` };
+  }
+  if (f) {
+    const flight = f.out.flight, n = f.popUps.length;
+    const pops = n ? `, ${n} pop-up${n === 1 ? "" : "s"} replanned around` : "";
+    return ["arrived", "unavoidable"].includes(flight.status)
+      ? { data: f.out, what: `the flight: the path flown, ${flight.flown_length_km.toFixed(2)} km${pops} (as antroute fly --export)` }
+      : { what: `the flight did not reach its target (${flight.status}): nothing to export` };
+  }
+  return { what: "nothing yet: Run a plan or Fly it" };
+}
+
 function fillExports() {
+  const e = exportable();
+  $("export-what").textContent = e.what;
+  $("export-error").textContent = "";
   $("exports").innerHTML = state.exportFormats.map((f) =>
-    `<button data-export="${f}" ${state.result ? "" : "disabled"}>${EXPORT_NAMES[f] || f}</button>`).join("");
+    `<button data-export="${f}" ${e.data ? "" : "disabled"}>${EXPORT_NAMES[f] || f}</button>`).join("");
 }
 
 async function download(fmt) {
   $("export-error").textContent = "";
-  const r = await fetch(`/api/export?format=${fmt}`, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(state.result) });
+  const data = exportable().data;
+  if (!data) return;
+  const r = await fetch(`/api/export?format=${fmt}`, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(data) });
   if (!r.ok) {
     const d = (await r.json()).detail;
     $("export-error").textContent = d.message || JSON.stringify(d);
@@ -616,11 +516,25 @@ function saveBlob(blob, name) {
 async function loadPreset(name) {
   const p = await call("GET", `/api/presets/${encodeURIComponent(name)}`);
   setScenario(p.scenario);
+  showSource(null);
+}
+
+// the preset box names where the scenario came from: a preset, or a file opened (its own
+// entry, so that choosing the preset it replaced loads that preset again)
+function showSource(file) {
+  const box = $("preset");
+  let entry = box.querySelector("option[data-file]");
+  if (!file) { if (entry) entry.remove(); return; }
+  if (!entry) { entry = document.createElement("option"); entry.dataset.file = "1"; entry.value = ""; box.prepend(entry); }
+  entry.textContent = `file: ${file}`;
+  entry.title = `the scenario of the file ${file}`;
+  box.value = "";
 }
 
 function setScenario(s) {
   if (state.scenario) { state.undo.push(copy(state.scenario)); state.redo = []; }
-  state.scenario = s; state.result = null; state.live = null; state.compared = []; state.selected = null;
+  resetDisplay();
+  state.scenario = s; state.selected = null;
   changed(); fillExports();
 }
 
@@ -629,6 +543,7 @@ async function openFile(file) {
   try {
     const v = await call("POST", "/api/validate", { scenario: text });
     setScenario(v.scenario);
+    showSource(file.name);
   } catch (e) { showScenarioError(e); say(`${file.name}: ${e.message}`); }
 }
 
@@ -649,16 +564,17 @@ async function main() {
   $("preset").value = "paper-four-threats";
   await loadPreset("paper-four-threats");
   state.undo = [];
-  $("preset").onchange = () => loadPreset($("preset").value);
+  $("preset").onchange = () => $("preset").value && loadPreset($("preset").value);
   $("open").onchange = (e) => e.target.files[0] && openFile(e.target.files[0]);
   $("save").onclick = saveToml;
   $("undo").onclick = undo; $("redo").onclick = redo;
   $("planner").onchange = fillParameters;
   $("run").onclick = startRun; $("stop").onclick = stopRun;
   $("delete").onclick = deleteSelected;
-  $("speed").oninput = () => { const v = Number($("speed").value); $("speed-shown").textContent = v >= 60 ? "live" : `${v} frames/s`; };
+  $("speed").oninput = () => { const v = Number($("speed").value); $("speed-shown").textContent = v >= 60 ? "live" : `${v} iterations/s`; };
+  $("pause").onclick = togglePause; $("step").onclick = step;
   $("exports").onclick = (e) => e.target.dataset.export && download(e.target.dataset.export);
-  document.querySelectorAll("#scenario-fields input").forEach((i) => { i.onchange = () => fieldChanged(i); });
+  document.querySelectorAll("#scenario-fields [data-key]").forEach((i) => { i.onchange = () => fieldChanged(i); });
   document.querySelectorAll("#tools [data-mode]").forEach((b) => {
     b.onclick = () => {
       state.mode = b.dataset.mode; state.zone = null;
@@ -669,5 +585,5 @@ async function main() {
   document.body.dataset.ready = "1";
 }
 
-// once every script of the page has run (compare.js, terrain.js and fly.js add to this one)
+// once every script of the page has run (run.js, compare.js, terrain.js and fly.js add to this one)
 document.addEventListener("DOMContentLoaded", () => main().catch((e) => say("could not start: " + e.message)));
