@@ -18,12 +18,16 @@ def run(*args):
 @pytest.mark.parametrize("planner", antroute.PLANNERS)
 def test_every_planner_gives_the_same_fields(planner):
     r = antroute.plan("paper-two-adjusted", planner, seed=1, certify=True)
+    reference = antroute.plan("paper-two-adjusted", "aco", seed=1, certify=True)
+    assert set(r.to_dict()) == set(reference.to_dict())
     assert r.planner == planner and r.status == "found"
     assert r.threat_violations == 0
     assert r.optimal_length_km == pytest.approx(25.9148 * 3, abs=1e-3)
     assert r.optimality_gap == pytest.approx(r.length_km / r.optimal_length_km - 1)
-    for key in ["length_km", "headings_deg", "max_turn_deg", "min_clearance_km", "exposure"]:
-        assert getattr(r, key) is not None
+    # the checker's figures are numbers of the route, not placeholders
+    assert r.length_km == pytest.approx(r.length_cells * 3.0)
+    assert len(r.headings_deg) == len(r.waypoints) - 1
+    assert 0 <= r.max_turn_deg <= 180 and r.min_clearance_km > 0 and r.exposure >= 0
 
 
 def test_certify_is_absent_unless_asked():

@@ -2,6 +2,7 @@
 inputs give byte-identical JSON; Ctrl-C stops a long plan cleanly."""
 
 import json
+import os
 import re
 import signal
 import subprocess
@@ -10,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import antroute
@@ -149,8 +150,7 @@ def scenarios(draw):
     planner=st.sampled_from(antroute.PLANNERS),
 )
 def test_random_scenarios_keep_every_guarantee(scenario, seed, ants, alpha, planner):
-    if scenario is None:
-        return
+    assume(scenario is not None)
     params = {"ants": ants, "iterations": 10, "alpha": alpha} if planner == "aco" else {}
     r = antroute.plan(scenario, planner, seed=seed, **params)
     again = antroute.plan(scenario, planner, seed=seed, **params)
@@ -210,4 +210,4 @@ def test_json_is_identical_for_any_number_of_threads():
         ran.append(data.pop("threads"))
         texts.append(json.dumps(data))
     assert texts[0] == texts[1] == texts[2]
-    assert ran[:2] == [1, 2] and ran[2] >= 1
+    assert ran[:2] == [1, 2] and 1 <= ran[2] <= len(os.sched_getaffinity(0))
