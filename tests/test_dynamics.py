@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import antroute
-from antroute import dynamics
+from antroute import dynamics, track_clearance
 
 pytest.importorskip("jsbsim")
 
@@ -79,7 +79,6 @@ def test_fly_dynamics_reports_the_flown_track_honestly(tmp_path):
     out = run("fly", scenario, "--planner", "optimal", "--dynamics", "jsbsim:c172x",
               "--json", tmp_path / "f.json", "--plot", tmp_path / "f.png",
               "--animate", tmp_path / "f.gif")  # fmt: skip
-    assert out.returncode == 0, out.stderr
     d = json.loads((tmp_path / "f.json").read_text())["flight"]["dynamics"]
     assert d["aircraft"] == "c172x" and d["followed"] == "trajectory"
     assert d["guidance"] == "autopilot heading and altitude hold"
@@ -90,9 +89,12 @@ def test_fly_dynamics_reports_the_flown_track_honestly(tmp_path):
     again = clearance_of(d["track"], scenario)
     assert d["min_clearance_m"] == pytest.approx(again, abs=2.0)
     assert d["min_clearance_m"] == min(d["clearances_m"])
-    # the shortest route touches the circle: any tracking error enters it, and it is said so
+    # the shortest route touches the circle: any tracking error enters it, and it is said so:
+    # a track that entered is not feasible, and the flight exits 1
     entered = d["min_clearance_m"] < 0
     assert ("ENTERED a radar area" in out.stdout) is entered
+    assert d["feasible"] is not entered and bool(d["entries"]) is entered
+    assert out.returncode == (1 if entered else 0), out.stderr
     assert f"clearance {d['min_clearance_m']:+.1f} m" in out.stdout
     assert (tmp_path / "f.png").stat().st_size > 10_000
     assert (tmp_path / "f.gif").stat().st_size > 10_000
@@ -251,7 +253,7 @@ def test_a_3d_route_over_terrain_is_flown_with_its_altitude_profile():
     track = np.asarray(d["track"], float) * 1000.0
     circles = [(np.asarray(c, float) * 1000.0, 9000.0, 0, len(track) - 1)
                for c in ([5, 8], [5, -9])]  # fmt: skip
-    assert min(dynamics.clearances_m(track, circles, [])) < 0
+    assert min(c.margin_m for c in track_clearance.clearances(track, circles, [])) < 0
     assert d["min_clearance_m"] > 0
 
 
@@ -264,11 +266,12 @@ def test_over_terrain_a_track_through_a_radar_it_sees_is_measured_inside_in_3d()
     track = np.column_stack([xs, np.full_like(xs, y)]) * 1000.0
     alt = np.full(len(xs), antenna + 500.0)
     spans = [(0, len(xs) - 1), (0, len(xs) - 1)]
-    inside, _ = dynamics.masked_clearances_m(s, 1000.0, track, alt, spans)
-    assert inside == pytest.approx(500.0 - radius_m, abs=1.0)
+    inside, _ = track_clearance.masked_clearances(s, 1000.0, track, alt, spans)
+    assert inside.margin_m == pytest.approx(500.0 - radius_m, abs=1.0)
+    assert inside.at_m == pytest.approx((x * 1000.0, y * 1000.0), abs=60.0)  # over the antenna
     # the same pass known only from its last point, beyond the radius: outside
-    late = dynamics.masked_clearances_m(s, 1000.0, track, alt, [(240, 240), (240, 240)])
-    assert late[0] > 0
+    late = track_clearance.masked_clearances(s, 1000.0, track, alt, [(240, 240), (240, 240)])
+    assert late[0].margin_m > 0
 
 
 def test_a_margin_of_the_cross_track_error_keeps_the_flown_track_out(tmp_path):

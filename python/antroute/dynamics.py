@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from antroute.track_clearance import Clearance, clearances, masked_clearances
+
 #: The default look-ahead of the pure-pursuit guidance, m.
 DEFAULT_LOOK_AHEAD_M = 250.0
 #: Where a scenario without ``map.geo_origin`` is placed on the earth (latitude, longitude).
@@ -186,89 +188,6 @@ def cross_track_m(path_xy: np.ndarray, track_xy: np.ndarray) -> np.ndarray:
     return out
 
 
-def _segment_to_point(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    d = b - a
-    t = np.clip(np.einsum("ij,ij->i", c - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12),
-                0.0, 1.0)  # fmt: skip
-    return np.hypot(*(a + t[:, None] * d - c).T)
-
-
-def _inside(poly: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Even-odd rule: which of ``pts`` lie inside the polygon ``poly`` (closed implicitly)."""
-    inside = np.zeros(len(pts), dtype=bool)
-    x, y = pts[:, 0], pts[:, 1]
-    for (x1, y1), (x2, y2) in zip(poly, np.roll(poly, -1, axis=0), strict=True):
-        crosses = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= crosses & (x < xc)
-    return inside
-
-
-def clearances_m(
-    track_xy: np.ndarray,
-    radars: list[tuple[np.ndarray, float, int, int]],
-    zones: list[tuple[np.ndarray, int]],
-) -> list[float]:
-    """The least distance of the flown track (metres, a polyline) outside each radar area and
-    each no-fly zone, in that order; negative: the track entered it that deep. A radar is
-    (centre, radius, first and last track index it counts on: a pop-up counts once it is known,
-    a removed radar until it is switched off), a zone (polygon, first track index)."""
-    out = []
-    for c, r, first, last in radars:
-        seg = track_xy[first : last + 1]
-        if len(seg) < 2:
-            out.append(math.inf)
-            continue
-        out.append(float(np.min(_segment_to_point(seg[:-1], seg[1:], c)) - r))
-    for poly, first in zones:
-        pts = track_xy[first:]
-        if len(pts) == 0:
-            out.append(math.inf)
-            continue
-        # the distance from every track point (0.1 s apart) to the polygon's edges, signed
-        edges_a, edges_b = poly, np.roll(poly, -1, axis=0)
-        dist = np.array([np.min(_segment_to_point(edges_a, edges_b, p)) for p in pts])
-        out.append(float(np.min(np.where(_inside(poly, pts), -dist, dist))))
-    return out
-
-
-def masked_clearances_m(
-    scenario: Any,
-    cell_m: float,
-    track_xy: np.ndarray,
-    track_alt: np.ndarray,
-    spans: list[tuple[int, int]],
-) -> list[float]:
-    """Over terrain, the least margin of the flown track (metres, a polyline with its
-    altitudes, m AMSL) outside each radar area of ``scenario`` in 3D: the slant distance from
-    the antenna less the radius, over the track points (from and to the track indices of
-    ``spans``) that the radar sees; negative: the track entered the part of the area the radar
-    sees, that deep. Sight is read off each radar's masking-altitude surface
-    (``Scenario.masking_altitudes``, bilinear between grid points): a measure of the flown
-    track, not the checker's exact rays. Points beyond the radius count as seen: they are
-    outside the area whatever the terrain."""
-    from antroute.plot_terrain import bilinear
-
-    definition = json.loads(scenario.to_json())
-    ox, oy = definition["map"]["origin"]
-    masks = scenario.masking_altitudes()
-    antennas = scenario.antenna_altitudes_m()
-    out = []
-    for i, (r, (first, last)) in enumerate(zip(definition["radar"], spans, strict=True)):
-        pts, alt = track_xy[first : last + 1], track_alt[first : last + 1]
-        if len(pts) == 0:
-            out.append(math.inf)
-            continue
-        radius = r["radius"] * cell_m
-        horizontal = np.hypot(*(pts - np.asarray(r["center"], float) * cell_m).T)
-        lowest = bilinear(masks[i], pts[:, 0] / cell_m - ox, pts[:, 1] / cell_m - oy)
-        seen = (alt >= lowest) | (horizontal > radius)
-        slant = np.hypot(horizontal, alt - antennas[i])
-        out.append(float(np.min(slant[seen]) - radius) if seen.any() else math.inf)
-    return out
-
-
 class _Aircraft:
     """One JSBSim aircraft, trimmed, with the controls the guidance loop sets."""
 
@@ -370,10 +289,13 @@ def fly(
     Returns the ``flight.dynamics`` object: ``aircraft``, ``guidance``, ``look_ahead_m``,
     ``max_cross_track_m``, ``p95_cross_track_m``, ``min_clearance_m`` (the least distance outside
     every radar area and no-fly zone; negative: entered), ``clearances_m`` (each radar, then
-    each zone), ``max_bank_deg``, ``reached_target``, ``flown_s``, ``track`` (cells, subsampled)
-    and ``track_alt_m``; ``max_altitude_error_m`` (from the altitude profile) and, over terrain,
-    ``min_agl_m`` (the track's least height above the scenario's terrain; JSBSim's own ground
-    stays at sea level, so the aircraft holds altitudes above sea level).
+    each zone; see :mod:`antroute.track_clearance` for how exactly), ``feasible`` (false when the
+    track entered a radar area, a zone or, over terrain, the ground), ``entries`` (one for each
+    it entered: ``threat``, ``depth_m``, the deepest point ``at`` in cells and ``at_s``, the
+    time into the flight), ``max_bank_deg``, ``reached_target``, ``flown_s``, ``track`` (cells,
+    subsampled) and ``track_alt_m``; ``max_altitude_error_m`` (from the altitude profile) and,
+    over terrain, ``min_agl_m`` (the track's least height above the scenario's terrain; JSBSim's
+    own ground stays at sea level, so the aircraft holds altitudes above sea level).
     """
     from antroute.api import Scenario, load_scenario
 
@@ -433,6 +355,8 @@ def fly(
               for r in specs]  # fmt: skip
     zones = [(np.asarray(z["polygon"], float) * frame.cell_m, 0)
              for z in definition.get("no_fly", [])]  # fmt: skip
+    radar_names = [f"radar {i}" for i in range(len(radars))]
+    zone_names = [f"no-fly zone {i}" for i in range(len(zones))]
     for e in events or []:
         if e.get("known_at_km") is None:
             continue
@@ -444,28 +368,35 @@ def fly(
             specs.append(r)
             radars.append([np.asarray(r["center"], float) * frame.cell_m,
                            r["radius"] * frame.cell_m, k, last])  # fmt: skip
+            radar_names.append(f"event {e['index']}'s radar")
         elif change.get("no_fly") is not None:
             zones.append((np.asarray(change["no_fly"]["polygon"], float) * frame.cell_m, k))
+            zone_names.append(f"event {e['index']}'s no-fly zone")
         elif change.get("remove_radar") is not None:
             radars[change["remove_radar"]][3] = k
     heights = scenario.ground_heights()
-    clear = clearances_m(track_xy, [tuple(r) for r in radars], zones)
+    clear = clearances(track_xy, [tuple(r) for r in radars], zones)
     if heights is not None and radars:
         # over terrain a radar's area is where it sees the point within its slant radius: the
         # 2D circle says nothing of a track that terrain hides
         masked = dict(definition, radar=specs)
-        clear[: len(radars)] = masked_clearances_m(
+        clear[: len(radars)] = masked_clearances(
             Scenario.from_json(json.dumps(masked), source), frame.cell_m,
             track_xy, np.array(track_alt), [(r[2], r[3]) for r in radars])  # fmt: skip
     err = np.array(errors)
     min_agl = None
+    named = list(zip(radar_names + zone_names, clear, strict=True))
     if heights is not None:
         from antroute.plot_terrain import bilinear
 
         ox, oy = definition["map"]["origin"]
         ground = bilinear(np.asarray(heights, float), track_xy[:, 0] / frame.cell_m - ox,
                           track_xy[:, 1] / frame.cell_m - oy)  # fmt: skip
-        min_agl = round(float(np.min(np.array(track_alt) - ground)), 3)
+        agl = np.array(track_alt) - ground
+        k = int(np.argmin(agl))
+        min_agl = round(float(agl[k]), 3)
+        named.append(("the ground", Clearance(float(agl[k]), tuple(track_xy[k]), float(k))))
+    entries = [entry(name, c, frame.cell_m) for name, c in named if c.margin_m < 0]
     keep = list(range(0, len(track), TRACK_EVERY))
     if keep[-1] != len(track) - 1:
         keep.append(len(track) - 1)
@@ -476,8 +407,10 @@ def fly(
         "look_ahead_m": float(look_ahead_m),
         "max_cross_track_m": round(float(err.max()), 3),
         "p95_cross_track_m": round(float(np.percentile(err, 95)), 3),
-        "min_clearance_m": round(min(clear), 3) if clear else None,
-        "clearances_m": [round(c, 3) for c in clear],
+        "min_clearance_m": round(min(c.margin_m for c in clear), 3) if clear else None,
+        "clearances_m": [round(c.margin_m, 3) for c in clear],
+        "feasible": not entries,
+        "entries": entries,
         "max_bank_deg": round(float(max(banks)), 3),
         "max_altitude_error_m": round(float(max(alt_errors)), 3),
         "min_agl_m": min_agl,
@@ -487,6 +420,18 @@ def fly(
                    round(float(track_xy[i, 1]) / frame.cell_m, 5)] for i in keep],
         "track_alt_m": [round(float(track_alt[i]), 2) for i in keep],
     }  # fmt: skip
+
+
+def entry(threat: str, clearance: Clearance, cell_m: float) -> dict[str, Any]:
+    """One record of ``flight.dynamics.entries``: what the track entered, how deep (m), where
+    it went deepest (cells) and when (s into the flight)."""
+    x, y = clearance.at_m
+    return {
+        "threat": threat,
+        "depth_m": round(-clearance.margin_m, 3),
+        "at": [round(x / cell_m, 5), round(y / cell_m, 5)],
+        "at_s": round(clearance.at_cycle / GUIDANCE_HZ, 2),
+    }
 
 
 def _max_bank_deg(uav: dict[str, Any]) -> float:
@@ -508,7 +453,7 @@ def fly_flight(
 ) -> dict[str, Any]:
     """Fly a flight's record (:attr:`antroute.Flight.report`) on JSBSim: the flyable trajectory of
     the route flown (the old route up to each commit point, then the replanned one), or its
-    waypoints where no trajectory can be made, against every threat from when it was known.
+    waypoints where no clear trajectory can be made, against every threat from when it was known.
     Gives :func:`fly`'s ``flight.dynamics`` object with ``followed`` (``trajectory`` or
     ``waypoints``)."""
     from antroute import _core, api
@@ -538,7 +483,8 @@ def fly_flight(
         # the deviation bound only shapes the export's waypoints; the trajectory's own points
         # lie at most 0.1 cell apart on its segments and arcs
         made = json.loads(_core.trajectory_waypoints(world, route, 10.0 / (cell_km * 1e3)))
-        if len(made["trajectory"]["points"]) >= 2:
+        # a trajectory that is not clear is no path to fly (as an export would not write it)
+        if made["trajectory"]["clear"] and len(made["trajectory"]["points"]) >= 2:
             followed, points = "trajectory", made["trajectory"]["points"]
     except ValueError:
         pass  # a world the events leave invalid (a pop-up over the target): fly the waypoints

@@ -312,7 +312,12 @@ def prepare(
         r = _flight_result(r, source)
     flown = r.get("flown") is True
     if path is None:
-        path = "trajectory" if r.get("trajectory") is not None else "lattice"
+        # the trajectory is the default only where it is the path to fly: clear (as the result
+        # says; the exported path is re-checked whatever it says) and in the plane (a 3D route
+        # exports its lattice path)
+        t = r.get("trajectory")
+        clear = isinstance(t, dict) and t.get("clear") is True
+        path = "trajectory" if clear and r.get("altitudes_m") is None else "lattice"
     if path not in PATHS:
         raise _fail(source, "--path", f"must be lattice or trajectory, got {path!r}")
     lo, hi = MAX_DEVIATION_RANGE_M
@@ -457,9 +462,10 @@ def export(
     """Write ``result`` (a PlanResult or its JSON dict) in format ``fmt`` to ``out``.
 
     ``path`` is ``"lattice"`` or ``"trajectory"`` (default: the trajectory when the result has
-    one); ``max_deviation_m`` bounds how far a trajectory waypoint lies outside its arc;
-    ``allow_infeasible`` exports a route the checker refuses, marked so. ``source`` names the
-    result in messages. Returns the exported :class:`Mission`.
+    one that is clear, on a 2D route; else the lattice route); ``max_deviation_m`` bounds how
+    far a trajectory waypoint lies outside its arc; ``allow_infeasible`` exports a route the
+    checker refuses, marked so. ``source`` names the result in messages. Returns the exported
+    :class:`Mission`.
 
     Examples
     --------

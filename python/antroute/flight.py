@@ -365,7 +365,8 @@ def plot_flight(
 ):
     """Draw a flight of ``report`` over the map of ``scenario``: the route ``planned`` before
     take-off (dashed, when given and not the one flown), the route flown, every pop-up radar,
-    and with ``--dynamics`` the track JSBSim's aircraft flew. Saved to ``path`` when given;
+    and with ``--dynamics`` the track JSBSim's aircraft flew, with a red cross where it went
+    deepest into each radar area, zone or ground it entered. Saved to ``path`` when given;
     gives the figure."""
     from matplotlib.patches import Circle
 
@@ -395,5 +396,10 @@ def plot_flight(
         ax.plot(jsb[:, 0], jsb[:, 1], color="tab:purple", lw=1.2,
                 label=f"JSBSim {dynamics['aircraft']} (cross-track max "
                       f"{dynamics['max_cross_track_m']:.1f} m{shown})")  # fmt: skip
+        # where the track went deepest into each threat it entered (it is not feasible)
+        for e in dynamics.get("entries", []):
+            ax.plot(e["at"][0] * km, e["at"][1] * km, "X", color="red", markersize=9,
+                    markeredgecolor="black", markeredgewidth=0.6, zorder=5,
+                    label=f"entered {e['threat']} by {e['depth_m']:.1f} m")  # fmt: skip
     ax.set_title(report.get("scenario", ""))
     return finish_figure(fig, ax, path)

@@ -221,3 +221,26 @@ fn the_sampled_points_are_clear_chord_by_chord() {
     }
     assert!(checked > 20, "the scenarios have arcs to check ({checked})");
 }
+
+#[test]
+fn a_trajectory_that_is_not_clear_is_said_so_in_the_warnings() {
+    // a generated terrain scenario whose 3D optimum passes a radar's 2D circle in the terrain's
+    // shadow: its fillets, drawn in the plane, enter the circle
+    let world = World::new(antroute_core::generate::generate_terrain(32, (4, 8), 8).unwrap());
+    let mut r = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
+    assert!(r.feasible);
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    planner::add_trajectory(&world, &mut r, None).unwrap();
+    let t = r.trajectory.as_ref().unwrap();
+    assert!(!t.clear && t.source == "fillet");
+    assert_eq!(
+        r.warnings,
+        vec![
+            "the flyable trajectory (fillet) is not clear: it enters a radar's 2D circle (the \
+             trajectory carries no altitude, so terrain masking is not counted) or a no-fly \
+             zone, or leaves the map; fly the route's waypoints (an export writes them by \
+             default)"
+                .to_string()
+        ]
+    );
+}

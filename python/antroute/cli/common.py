@@ -45,7 +45,7 @@ def add_export_options(p: argparse.ArgumentParser) -> None:
         "--path",
         choices=["lattice", "trajectory"],
         help="export the lattice route or the flyable trajectory (default: the trajectory when "
-        "the result has one)",
+        "the result has one that is clear, on a 2D route; else the lattice route)",
     )
     p.add_argument(
         "--max-deviation-m",

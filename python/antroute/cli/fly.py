@@ -152,12 +152,16 @@ def run(args: argparse.Namespace) -> int:
             plot_flight(report, scenario, args.plot, planned=out["planned_waypoints"])
         except (OSError, ValueError) as e:
             raise OutputError(f"--plot: {args.plot}: cannot write the figure: {e}") from e
+    dynamics = report.get("dynamics")
+    # the track flown on JSBSim is what the aircraft did: one that entered a threat is not
+    # feasible, however clear the route it followed
+    feasible = report["feasible"] and (dynamics is None or dynamics["feasible"])
     if not args.quiet:
         stream = sys.stderr if args.json == "-" else sys.stdout
         print(
             f"{report['scenario']}: flew {report['flown_length_km']:.2f} km "
             f"(planned {report['planned_length_km']:.2f} km), {report['status']}, "
-            f"{'feasible' if report['feasible'] else 'NOT feasible'}",
+            f"{verdict(report)}",
             file=stream,
         )
         print(f"  {turn_radii(scenario)}", file=stream)
@@ -183,9 +187,35 @@ def run(args: argparse.Namespace) -> int:
             print(line, file=stream)
         for v in report["violations"]:
             print(f"  violation: {v}", file=stream)
-        if aircraft is not None:
-            print(dynamics_line(report["dynamics"]), file=stream)
-    return EXIT_FEASIBLE if report["feasible"] else EXIT_NO_ROUTE
+        if dynamics is not None:
+            print(dynamics_line(dynamics), file=stream)
+            for e in dynamics["entries"]:
+                print(f"  {entry_line(dynamics['aircraft'], e)}", file=stream)
+    return EXIT_FEASIBLE if feasible else EXIT_NO_ROUTE
+
+
+def verdict(report: dict) -> str:
+    """The status line's verdict: the flown route's, then the JSBSim track's."""
+    if not report["feasible"]:
+        return "NOT feasible"
+    d = report.get("dynamics")
+    if d is None or d["feasible"]:
+        return "feasible"
+    deepest = max(d["entries"], key=lambda e: e["depth_m"])
+    more = len(d["entries"]) - 1
+    return (
+        f"NOT feasible as flown: the JSBSim {d['aircraft']} track entered {deepest['threat']} "
+        f"by {deepest['depth_m']:.3f} m" + (f" (and {more} more)" if more else "")
+    )
+
+
+def entry_line(aircraft: str, e: dict) -> str:
+    """One entry of `flight.dynamics.entries`, said in words."""
+    x, y = e["at"]
+    return (
+        f"entered {e['threat']}: the {aircraft} went {e['depth_m']:.3f} m deep at "
+        f"({x:.3f}, {y:.3f}) cells, {e['at_s']:.1f} s into the flight"
+    )
 
 
 def dynamics_line(d: dict) -> str:

@@ -296,7 +296,7 @@ def _summary(result: Any) -> str:
         lines.append(
             f"  flyable trajectory ({t['source']}): {t['length_km']:.2f} km"
             + ("" if bound is None else f"; continuous bound {bound:.2f} km")
-            + ("" if t["clear"] else "; WARNING: it enters a radar area or zone")
+            + ("" if t["clear"] else "; NOT clear (see its warning)")
         )
     threads = getattr(result, "threads", None)
     lines.append(

@@ -397,6 +397,11 @@ pub fn add_trajectory(
                 .map(|w| Point::new(w[0], w[1]))
                 .collect();
             let t = crate::continuous::try_trajectory(world, &route, budget)?;
+            if !t.clear {
+                result
+                    .warnings
+                    .push(not_clear_warning(&t, result.altitudes_m.is_some()));
+            }
             result.trajectory_length_km = Some(t.length_km);
             result.trajectory = Some(t);
         }
@@ -412,6 +417,23 @@ pub fn add_trajectory(
         }
         other => other,
     }
+}
+
+/// The warning of a trajectory that is not clear: the route's waypoints, not the trajectory, are
+/// the path to fly (and what an export writes by default). Over terrain the trajectory is drawn
+/// in the plane, without altitudes, so it is checked against the radars' 2D circles.
+fn not_clear_warning(t: &crate::continuous::Trajectory, in_3d: bool) -> String {
+    let areas = if in_3d {
+        "a radar's 2D circle (the trajectory carries no altitude, so terrain masking is not \
+         counted)"
+    } else {
+        "a radar area"
+    };
+    format!(
+        "the flyable trajectory ({}) is not clear: it enters {areas} or a no-fly zone, or leaves \
+         the map; fly the route's waypoints (an export writes them by default)",
+        t.source
+    )
 }
 
 #[cfg(test)]
