@@ -307,11 +307,18 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
     (trail,) = ax.plot([], [], color="tab:blue", lw=2, label="flown")
     (uav,) = ax.plot([], [], "o", color="tab:blue", markersize=7)
     dynamics = report.get("dynamics")
-    flown_by = None
+    flown_by, entries = None, []
     if dynamics:
         jsb = np.array(dynamics["track"], dtype=float).reshape(-1, 2) * km
         (flown_by,) = ax.plot([], [], color="tab:purple", lw=1.2,
                               label=f"JSBSim {dynamics['aircraft']}")  # fmt: skip
+        # each entry appears when the aircraft gets there (its share of the flight's time)
+        for e in dynamics.get("entries", []):
+            (mark,) = ax.plot(e["at"][0] * km, e["at"][1] * km, "X", color="red", markersize=9,
+                              markeredgecolor="black", markeredgewidth=0.6, zorder=5,
+                              visible=False,
+                              label=f"entered {e['threat']} by {e['depth_m']:.1f} m")  # fmt: skip
+            entries.append((e["at_s"] / max(dynamics["flown_s"], 1e-9), mark))
     title = ax.set_title(report.get("scenario", ""))
     pops = []
     for e in report["events"]:
@@ -344,6 +351,8 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
         if flown_by is not None:
             n = max(1, round(len(jsb) * s / max(total, 1e-12)))
             flown_by.set_data(jsb[:n, 0], jsb[:n, 1])
+        for share, mark in entries:
+            mark.set_visible(s >= share * total)
         for known, circle, old, new in pops:
             on = s >= known
             circle.set_visible(on)
