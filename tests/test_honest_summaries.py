@@ -214,3 +214,17 @@ def test_asked_for_a_trajectory_that_is_not_clear_the_export_refuses_it(tmp_path
     assert out.stderr.startswith(f"antroute: error: {tmp_path / 'r.json'}: the exported "
                                  "trajectory's leg ")  # fmt: skip
     assert "refusing to export an infeasible route" in out.stderr
+
+
+def test_the_warnings_fly_prints_are_the_ones_in_its_json(tmp_path):
+    from antroute import api
+
+    toml = api.preset_toml("paper-four-threats").replace(
+        "max_load_factor = 15", "max_load_factor = 2"
+    )
+    (tmp_path / "s.toml").write_text(toml)
+    out = run("fly", tmp_path / "s.toml", "--planner", "optimal", "--json", tmp_path / "f.json")
+    assert out.returncode == 0, out.stderr
+    warnings = json.loads((tmp_path / "f.json").read_text())["warnings"]
+    assert [w.split(" ", 1)[0] for w in warnings] == ["uav.max_load_factor", "map.cell_km"]
+    assert _printed_warnings(out.stdout) == warnings

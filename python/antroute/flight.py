@@ -178,7 +178,8 @@ def fly(
 ) -> dict[str, Any]:
     """Fly ``scenario`` to its target with the pop-up events ``pop_ups`` (the ``[[event]]``
     keys, as :func:`parse_pop_up` gives them): the JSON ``antroute fly --json`` writes, with the
-    route planned before take-off (``planned_waypoints``) and the flight's record (``flight``).
+    route planned before take-off (``planned_waypoints``), the scenario's ``warnings`` and the
+    flight's record (``flight``).
     ``options`` are :class:`Flight`'s; ``names[i]`` names pop-up i in messages (default
     ``pop_ups[i]``); ``stop()`` true between two steps of flight ends it where the UAV is
     (``flight.status`` then says so).
@@ -218,6 +219,7 @@ def fly(
         "seed": seed,
         "planned_waypoints": planned.tolist(),
         **({} if planned_z is None else {"planned_altitudes_m": planned_z.tolist()}),
+        "warnings": list(scenario.warnings),
         "flight": flight.report,
     }
 

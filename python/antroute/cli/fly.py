@@ -172,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
                 f"least {report['min_agl_m']:.1f} m above the ground",
                 file=stream,
             )
-        for w in scenario.warnings:
+        for w in out["warnings"]:
             print(f"  warning: {w}", file=stream)
         for e in report["events"]:
             known = e["known_at_km"]

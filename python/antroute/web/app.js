@@ -500,8 +500,10 @@ function show(f) {
       time: r.elapsed_ms.toFixed(1) + " ms",
       status: (r.feasible ? "feasible" : "NOT feasible") + (r.termination ? ", " + r.termination : ""),
       trajectory: r.trajectory ? `${r.trajectory_length_km.toFixed(2)} km (${r.trajectory.source})` +
-        (r.bound_length_km == null ? "" : `, bound ${r.bound_length_km.toFixed(2)} km`) : "-",
+        (r.bound_length_km == null ? "" : `, bound ${r.bound_length_km.toFixed(2)} km`) +
+        (r.trajectory.clear ? "" : ", NOT clear: fly the route (see the result's warnings)") : "-",
     });
+    if (r.warnings && r.warnings.length) say("warning: " + r.warnings.join("; "));
     if (r.per_iteration && r.per_iteration.length) state.history = r.per_iteration;
     draw(); chart(); fillExports();
     hooks.result.forEach((h) => h(r));
