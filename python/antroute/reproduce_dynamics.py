@@ -56,7 +56,9 @@ def dynamics_rows(quick: bool = False) -> list[dict]:
                 row["feasible"] = report["feasible"]
                 row["length_km"] = report["flown_length_km"]
                 if report["feasible"]:
-                    row.update(flight.fly_dynamics(aircraft))
+                    # `feasible` stays the route's; whether the flown track kept out is its own
+                    flown = flight.fly_dynamics(aircraft)
+                    row.update(flown, feasible=True, flown_feasible=flown["feasible"])
                 rows.append(row)
     return rows
 
