@@ -177,9 +177,10 @@ def zone_clearance(track: np.ndarray, poly: np.ndarray, first: int) -> Clearance
     deepest = None
     if candidates:
         legs = np.array(candidates)
-        ends = _point_edge_distances(pts, ea, eb)
-        # the legs whose bound is largest first: most others are then cut off at once
-        bound = np.min(np.maximum(ends[legs], ends[legs + 1]), axis=1)
+        # the distances of the candidate legs' ends to every edge; the legs whose bound is
+        # largest first: most others are then cut off at once
+        bound = np.min(np.maximum(_point_edge_distances(a[legs], ea, eb),
+                                  _point_edge_distances(b[legs], ea, eb)), axis=1)  # fmt: skip
         best = 0.0
         for j in np.argsort(-bound):
             if bound[j] <= best + DEPTH_TOLERANCE_M:
@@ -193,8 +194,8 @@ def zone_clearance(track: np.ndarray, poly: np.ndarray, first: int) -> Clearance
         at = a[i] + t * (b[i] - a[i])
         return Clearance(-depth, (float(at[0]), float(at[1])), float(first + i + t))
     # outside (or touching): the point of the nearest leg nearest to the boundary
-    t = _nearest_on_leg(a[where], b[where], ea, eb)
     where = int(where)
+    t = _nearest_on_leg(a[where], b[where], ea, eb)
     at = a[where] + t * (b[where] - a[where])
     return Clearance(least, (float(at[0]), float(at[1])), first + where + t)
 
