@@ -179,7 +179,8 @@ def fly(
 ) -> dict[str, Any]:
     """Fly ``scenario`` to its target with the pop-up events ``pop_ups`` (the ``[[event]]``
     keys, as :func:`parse_pop_up` gives them): the JSON ``antroute fly --json`` writes, with the
-    route planned before take-off (``planned_waypoints``) and the flight's record (``flight``).
+    route planned before take-off (``planned_waypoints``), the scenario's ``warnings`` and the
+    flight's record (``flight``).
     ``options`` are :class:`Flight`'s; ``names[i]`` names pop-up i in messages (default
     ``pop_ups[i]``); ``stop()`` true between two steps of flight ends it where the UAV is
     (``flight.status`` then says so).
@@ -219,6 +220,7 @@ def fly(
         "seed": seed,
         "planned_waypoints": planned.tolist(),
         **({} if planned_z is None else {"planned_altitudes_m": planned_z.tolist()}),
+        "warnings": list(scenario.warnings),
         "flight": flight.report,
     }
 
@@ -308,11 +310,18 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
     (trail,) = ax.plot([], [], color="tab:blue", lw=2, label="flown")
     (uav,) = ax.plot([], [], "o", color="tab:blue", markersize=7)
     dynamics = report.get("dynamics")
-    flown_by = None
+    flown_by, entries = None, []
     if dynamics:
         jsb = np.array(dynamics["track"], dtype=float).reshape(-1, 2) * km
         (flown_by,) = ax.plot([], [], color="tab:purple", lw=1.2,
                               label=f"JSBSim {dynamics['aircraft']}")  # fmt: skip
+        # each entry appears when the aircraft gets there (its share of the flight's time)
+        for e in dynamics.get("entries", []):
+            (mark,) = ax.plot(e["at"][0] * km, e["at"][1] * km, "X", color="red", markersize=9,
+                              markeredgecolor="black", markeredgewidth=0.6, zorder=5,
+                              visible=False,
+                              label=f"entered {e['threat']} by {e['depth_m']:.1f} m")  # fmt: skip
+            entries.append((e["at_s"] / max(dynamics["flown_s"], 1e-9), mark))
     title = ax.set_title(report.get("scenario", ""))
     pops = []
     for e in report["events"]:
@@ -345,6 +354,8 @@ def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str],
         if flown_by is not None:
             n = max(1, round(len(jsb) * s / max(total, 1e-12)))
             flown_by.set_data(jsb[:n, 0], jsb[:n, 1])
+        for share, mark in entries:
+            mark.set_visible(s >= share * total)
         for known, circle, old, new in pops:
             on = s >= known
             circle.set_visible(on)
@@ -376,7 +387,8 @@ def plot_flight(
 ):
     """Draw a flight of ``report`` over the map of ``scenario``: the route ``planned`` before
     take-off (dashed, when given and not the one flown), the route flown, every pop-up radar,
-    and with ``--dynamics`` the track JSBSim's aircraft flew. Saved to ``path`` when given;
+    and with ``--dynamics`` the track JSBSim's aircraft flew, with a red cross where it went
+    deepest into each radar area, zone or ground it entered. Saved to ``path`` when given;
     gives the figure."""
     from matplotlib.patches import Circle
 
@@ -406,5 +418,10 @@ def plot_flight(
         ax.plot(jsb[:, 0], jsb[:, 1], color="tab:purple", lw=1.2,
                 label=f"JSBSim {dynamics['aircraft']} (cross-track max "
                       f"{dynamics['max_cross_track_m']:.1f} m{shown})")  # fmt: skip
+        # where the track went deepest into each threat it entered (it is not feasible)
+        for e in dynamics.get("entries", []):
+            ax.plot(e["at"][0] * km, e["at"][1] * km, "X", color="red", markersize=9,
+                    markeredgecolor="black", markeredgewidth=0.6, zorder=5,
+                    label=f"entered {e['threat']} by {e['depth_m']:.1f} m")  # fmt: skip
     ax.set_title(report.get("scenario", ""))
     return finish_figure(fig, ax, path)
