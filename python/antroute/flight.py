@@ -17,6 +17,7 @@ a flight as a GIF or MP4; :func:`parse_pop_up` reads the CLI's ``--pop-up`` text
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 from typing import Any
@@ -29,12 +30,19 @@ from antroute.api import load_scenario
 #: One autopilot guidance cycle (10 Hz): the default time a replan may take, s.
 DEFAULT_REACTION_S = 0.1
 
+#: The most engine time a whole flight may take when no ``time_limit_s`` is given, s.
+DEFAULT_TIME_LIMIT_S = 600.0
+
 #: What the warm colony may do with its pheromone after a change (``pheromone_strategy``).
 PHEROMONE_STRATEGIES: list[str] = list(_core.PHEROMONE_STRATEGIES)
 
 
 class Flight:
     """A flight of a scenario's route that a simulator or a ground station drives step by step.
+
+    The events known at the same moment (the same ``at_km``) are one world update and one
+    replan. A flight may be shared between threads: one call runs at a time, and a call from
+    another thread waits until it ends.
 
     Over terrain (a scenario with ``[terrain]``) the route and every replan are 3D, from the
     commit state (cell, heading and altitude): :attr:`altitude_m` and :attr:`route_altitudes_m`
@@ -62,6 +70,12 @@ class Flight:
         The time a replan may take (default 0.1 s, one autopilot cycle).
     certify : bool
         Also find the optimum from each commit state and the gap to it.
+    time_limit_s : float
+        The most engine time the whole flight may take (the plan before take-off and every
+        replan; default 600 s). Its work is estimated before take-off (and again for each event
+        added) and refused (LimitError naming ``event``) when it would take longer; once the limit
+        passes, the UAV flies on along the route it has and each event learned of from then on
+        says ``time_limit``.
     **parameters
         The colony's parameters for the plan before take-off (``ants``, ``iterations``, ...).
 
@@ -83,6 +97,7 @@ class Flight:
         sensor_range_km: float | None = None,
         reaction_s: float = DEFAULT_REACTION_S,
         certify: bool = False,
+        time_limit_s: float = DEFAULT_TIME_LIMIT_S,
         **parameters: Any,
     ):
         self.scenario = load_scenario(scenario)
@@ -96,6 +111,7 @@ class Flight:
             None if sensor_range_km is None else float(sensor_range_km),
             float(reaction_s),
             bool(certify),
+            float(time_limit_s),
         )
 
     def advance(self, km: float) -> None:
@@ -112,11 +128,13 @@ class Flight:
         if height_m is not None:
             radar["height_m"] = float(height_m)
         event = {"at_km": self.flown_km, "radar": radar}
-        return self._inner.add_event(json.dumps(event))
+        return self.add_event(event)
 
     def add_event(self, event: dict[str, Any]) -> int:
         """An event with the ``[[event]]`` keys (``at_km`` and one of ``radar``,
-        ``remove_radar``, ``no_fly``); one at or before the distance flown happens now."""
+        ``remove_radar``, ``no_fly``); one at or before the distance flown happens now. A
+        number that is not finite is refused (ScenarioError naming its key)."""
+        _check_finite(event, "event")
         return self._inner.add_event(json.dumps(event))
 
     @property
@@ -164,6 +182,21 @@ class Flight:
         """The flight's record (the JSON ``flight`` object): flown waypoints and length,
         ``feasible`` against every threat from the moment it was known, and every event."""
         return json.loads(self._inner.report_json())
+
+
+def _check_finite(value: Any, field: str) -> None:
+    """Refuse a number in ``value`` (dicts and lists within) that is not finite, naming its key
+    path from ``field`` (JSON, which carries the event to the engine, has no NaN)."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_finite(item, f"{field}.{key}")
+    elif isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            _check_finite(item, f"{field}[{i}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        error = _core.ScenarioError(f"{field}: must be a finite number, got {value}")
+        error.path, error.line, error.field = None, None, field
+        raise error
 
 
 def fly(
@@ -222,6 +255,15 @@ def fly(
     }
 
 
+#: What each ``--pop-up`` key is, for its messages.
+_POP_UP_MEANS = {
+    "at_km": "the distance flown when it appears, km",
+    "center": "the radar's place on the map, cells",
+    "radius": "the radar's radius, cells",
+    "height_m": "the antenna's height above the ground, m",
+}
+
+
 def parse_pop_up(text: str) -> dict[str, Any]:
     """An event from ``--pop-up`` text: ``at_km=40,center=2,3,radius=3``, over terrain
     optionally with the antenna's ``height_m`` above the ground (refused on flat scenarios).
@@ -262,6 +304,12 @@ def parse_pop_up(text: str) -> dict[str, Any]:
         numbers = {name: [float(v) for v in values] for name, values in fields.items()}
     except ValueError as e:
         raise ValueError(f"--pop-up {text!r}: {e}") from None
+    for name, values in numbers.items():
+        if not all(math.isfinite(v) for v in values):
+            shown = ",".join(fields[name])
+            raise ValueError(
+                f"--pop-up {text!r}: `{name}` must be {_POP_UP_MEANS[name]}, finite, got {shown}"
+            )
     radar: dict[str, Any] = {"center": numbers["center"], "radius": numbers["radius"][0]}
     if "height_m" in numbers:
         radar["height_m"] = numbers["height_m"][0]

@@ -1,7 +1,7 @@
 //! Bindings of `antroute_core::flight`: a flight a simulator or a ground station drives step by
 //! step.
 
-use crate::errors::{from_panic, to_py};
+use crate::errors::{InternalError, from_panic, to_py};
 use crate::planner::parse_parameters;
 use crate::scenario::PyScenario;
 use antroute_core::flight::{Flight, FlightOptions, Replanner, STRATEGIES, Strategy};
@@ -10,27 +10,52 @@ use antroute_core::scenario::Event;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Mutex, MutexGuard};
 
-/// A flight of a scenario's route, with its events.
-#[pyclass(module = "antroute._core", name = "Flight")]
+/// A flight of a scenario's route, with its events. It may be shared between threads: one call
+/// runs at a time, a call from another thread waits (without the GIL) until it ends.
+#[pyclass(module = "antroute._core", name = "Flight", frozen)]
 pub struct PyFlight {
-    inner: Flight,
+    inner: Mutex<Flight>,
 }
 
-/// Runs `f` without the GIL, a panic becoming `InternalError`.
-fn guarded<T: Send>(
-    py: Python<'_>,
-    f: impl FnOnce() -> antroute_core::Result<T> + Send,
-) -> PyResult<T> {
-    py.detach(|| catch_unwind(AssertUnwindSafe(f)))
-        .map_err(from_panic)?
-        .map_err(to_py)
+/// The flight, once the calls before have ended; refused (`InternalError`) after a call that
+/// broke off in an internal error, which may have left it half changed.
+fn lock(inner: &Mutex<Flight>) -> PyResult<MutexGuard<'_, Flight>> {
+    inner.lock().map_err(|_| {
+        InternalError::new_err(
+            "internal error: an earlier call on this Flight broke off in an internal error; \
+             the flight may be half changed: start a new Flight",
+        )
+    })
+}
+
+impl PyFlight {
+    /// Runs `f` on the flight without the GIL (waiting for another thread's call to end), a
+    /// panic becoming `InternalError`.
+    fn guarded<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Flight) -> antroute_core::Result<T> + Send,
+    ) -> PyResult<T> {
+        py.detach(|| {
+            let mut flight = lock(&self.inner)?;
+            catch_unwind(AssertUnwindSafe(|| f(&mut flight)))
+                .map_err(from_panic)?
+                .map_err(to_py)
+        })
+    }
+
+    /// Reads the flight (waiting, without the GIL, for another thread's call to end).
+    fn read<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&Flight) -> T + Send) -> PyResult<T> {
+        py.detach(|| Ok(f(&*lock(&self.inner)?)))
+    }
 }
 
 #[pymethods]
 impl PyFlight {
     #[new]
-    #[pyo3(signature = (scenario, planner, parameters_json, seed, replan_iterations, pheromone_strategy, sensor_range_km, reaction_s, certify))]
+    #[pyo3(signature = (scenario, planner, parameters_json, seed, replan_iterations, pheromone_strategy, sensor_range_km, reaction_s, certify, time_limit_s = antroute_core::flight::DEFAULT_TIME_LIMIT_S))]
     // the arguments are the Python call's keywords, one to one
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -44,6 +69,7 @@ impl PyFlight {
         sensor_range_km: Option<f64>,
         reaction_s: f64,
         certify: bool,
+        time_limit_s: f64,
     ) -> PyResult<Self> {
         let params = parse_parameters(parameters_json)?;
         let replanner = match planner {
@@ -89,63 +115,65 @@ impl PyFlight {
             sensor_range_km,
             reaction_s,
             certify,
+            time_limit_s,
         };
         let inner = scenario.inner.clone();
         let inner = py
             .detach(|| catch_unwind(AssertUnwindSafe(move || Flight::new(inner, options))))
             .map_err(from_panic)?
             .map_err(|e| scenario.told(e))?;
-        Ok(PyFlight { inner })
+        Ok(PyFlight {
+            inner: Mutex::new(inner),
+        })
     }
 
     /// Flies `km` further, taking in the events learned of on the way.
-    fn advance(&mut self, py: Python<'_>, km: f64) -> PyResult<()> {
-        let inner = &mut self.inner;
-        guarded(py, move || inner.advance(km))
+    fn advance(&self, py: Python<'_>, km: f64) -> PyResult<()> {
+        self.guarded(py, move |flight| flight.advance(km))
     }
 
     /// Adds an event given as JSON with the `[[event]]` keys; gives its index.
-    fn add_event(&mut self, py: Python<'_>, event_json: &str) -> PyResult<usize> {
+    fn add_event(&self, py: Python<'_>, event_json: &str) -> PyResult<usize> {
         let event: Event = serde_json::from_str(event_json)
             .map_err(|e| PyValueError::new_err(format!("event: {e}")))?;
-        let inner = &mut self.inner;
-        guarded(py, move || inner.add_event(event))
+        self.guarded(py, move |flight| flight.add_event(event))
     }
 
     /// The route flown and still to fly, start to target, cells.
-    fn route(&self) -> Vec<[f64; 2]> {
-        self.inner.route().iter().map(|p| [p.x, p.y]).collect()
+    fn route(&self, py: Python<'_>) -> PyResult<Vec<[f64; 2]>> {
+        self.read(py, |f| f.route().iter().map(|p| [p.x, p.y]).collect())
     }
 
     /// Where the UAV is, cells, and its heading, deg.
-    fn position(&self) -> ([f64; 2], f64) {
-        let (p, h) = self.inner.position();
-        ([p.x, p.y], h)
+    fn position(&self, py: Python<'_>) -> PyResult<([f64; 2], f64)> {
+        self.read(py, |f| {
+            let (p, h) = f.position();
+            ([p.x, p.y], h)
+        })
     }
 
     /// Over terrain: the altitude of each point of the route, m AMSL; None on flat scenarios.
-    fn route_altitudes(&self) -> Option<Vec<f64>> {
-        self.inner.route_altitudes_m().map(<[f64]>::to_vec)
+    fn route_altitudes(&self, py: Python<'_>) -> PyResult<Option<Vec<f64>>> {
+        self.read(py, |f| f.route_altitudes_m().map(<[f64]>::to_vec))
     }
 
     /// Over terrain: the UAV's altitude, m AMSL; None on flat scenarios.
-    fn altitude(&self) -> Option<f64> {
-        self.inner.altitude_m()
+    fn altitude(&self, py: Python<'_>) -> PyResult<Option<f64>> {
+        self.read(py, Flight::altitude_m)
     }
 
-    fn flown_km(&self) -> f64 {
-        self.inner.flown_km()
+    fn flown_km(&self, py: Python<'_>) -> PyResult<f64> {
+        self.read(py, Flight::flown_km)
     }
 
-    fn arrived(&self) -> bool {
-        self.inner.arrived()
+    fn arrived(&self, py: Python<'_>) -> PyResult<bool> {
+        self.read(py, Flight::arrived)
     }
 
     /// The flight's record as JSON.
     fn report_json(&self, py: Python<'_>) -> PyResult<String> {
-        let inner = &self.inner;
-        guarded(py, move || {
-            serde_json::to_string(&inner.report())
+        self.guarded(py, |flight| {
+            serde_json::to_string(&flight.report())
                 .map_err(|e| antroute_core::Error::Internal(e.to_string()))
         })
     }

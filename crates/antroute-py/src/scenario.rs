@@ -73,6 +73,27 @@ impl PyScenario {
         to_py(err)
     }
 
+    /// `index` as an index into the list `list` of `count` items (`what` they are): refused
+    /// (ScenarioError naming `list[index]` and the indices the list has, `Scenario::no_such`)
+    /// when it is not a whole number from 0 to `count` - 1, so that a negative or huge one is
+    /// told as a too large one is (not as Python's OverflowError).
+    fn list_index(
+        &self,
+        index: &Bound<'_, PyAny>,
+        list: &str,
+        what: &str,
+        count: usize,
+    ) -> PyResult<usize> {
+        if let Ok(i) = index.extract::<i128>()
+            && let Ok(i) = usize::try_from(i)
+            && i < count
+        {
+            return Ok(i);
+        }
+        let shown = index.str()?.to_string();
+        Err(self.told(self.inner.no_such(list, what, &shown, count)))
+    }
+
     /// True once the world is made (later plans reuse it).
     pub fn has_world(&self) -> bool {
         self.world.get().is_some()
@@ -169,7 +190,8 @@ impl PyScenario {
     }
 
     /// A new scenario without the radar `index` (the others keep their order).
-    fn without_radar(&self, py: Python<'_>, index: usize) -> PyResult<Self> {
+    fn without_radar(&self, py: Python<'_>, index: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let index = self.list_index(index, "radar", "radar", self.inner.radars.len())?;
         self.updated(
             py,
             |s| s.remove_radar(index).map(drop),
@@ -197,7 +219,8 @@ impl PyScenario {
     }
 
     /// A new scenario without the no-fly zone `index` (the others keep their order).
-    fn without_no_fly(&self, py: Python<'_>, index: usize) -> PyResult<Self> {
+    fn without_no_fly(&self, py: Python<'_>, index: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let index = self.list_index(index, "no_fly", "no-fly zone", self.inner.no_fly.len())?;
         self.updated(
             py,
             |s| s.remove_no_fly(index).map(drop),
@@ -258,9 +281,11 @@ impl PyScenario {
     fn with_obstacle_cells(
         &self,
         py: Python<'_>,
-        index: usize,
+        index: &Bound<'_, PyAny>,
         cells: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
+        let count = self.inner.obstacles.len();
+        let index = self.list_index(index, "obstacles", "obstacle layer", count)?;
         let field = format!("obstacles[{index}].cells");
         let refuse = |message: String| {
             to_py(Error::Scenario {
@@ -314,8 +339,12 @@ impl PyScenario {
     fn obstacle_cells<'py>(
         &self,
         py: Python<'py>,
-        index: Option<usize>,
+        index: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let count = self.inner.obstacles.len();
+        let index = index
+            .map(|i| self.list_index(i, "obstacles", "obstacle layer", count))
+            .transpose()?;
         let bits = match index {
             None => self.inner.obstacle_bitmap(),
             Some(i) => self.inner.obstacles.get(i).and_then(|o| o.cells.clone()),

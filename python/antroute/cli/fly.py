@@ -53,6 +53,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="time a replan may take, s: one autopilot cycle (default 0.1)",
     )
     p.add_argument(
+        "--time-limit",
+        type=float,
+        default=600.0,
+        help="the most engine time the whole flight may take, s: its work is estimated before "
+        "take-off and refused when it would take longer; once it passes, the UAV flies on "
+        "without replanning (default 600)",
+    )
+    p.add_argument(
         "--replan-iterations",
         type=int,
         default=40,
@@ -128,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
         sensor_range_km=args.sensor_range_km,
         reaction_s=args.reaction_s,
         certify=args.certify,
+        time_limit_s=args.time_limit,
         **params,
     )
     report = out["flight"]

@@ -18,25 +18,29 @@
 //! (`check::check_flown_3d`). Distances along the flight (`at_km`, flown, commit) are ground
 //! distances, flat or not (`track`).
 
+mod budget;
 pub mod check;
 pub mod exposure;
 mod exposure3d;
 mod record;
 mod replan;
+mod take;
 mod terrain;
 mod track;
 mod updates;
 
+pub use budget::{DEFAULT_TIME_LIMIT_S, MAX_TIME_LIMIT_S, STATES_PER_S};
 pub use record::{EventRecord, EventStatus, FlightReport};
 pub use replan::{ChangedArea, Replanner, STRATEGIES, Strategy};
 
 use crate::error::{Error, Result};
-use crate::geom::{self, Point};
+use crate::geom::Point;
 use crate::planner::lattice::shortest_route;
-use crate::scenario::{Change, Event, NoFlyZone, RadarSpec, Scenario};
+use crate::scenario::{Event, NoFlyZone, RadarSpec, Scenario};
 use crate::space3d::Setup3d;
 use crate::threat::Radar;
 use crate::world::World;
+use budget::Budget;
 use check::{FlownCheck, Known, check_flown};
 use replan::Engine;
 use std::time::Instant;
@@ -57,6 +61,9 @@ pub struct FlightOptions {
     pub reaction_s: f64,
     /// Also find the optimum from each commit state, for the gap to it.
     pub certify: bool,
+    /// The most engine time the whole flight may take (the plan before take-off and every
+    /// replan), s; its estimated work is checked against it before anything runs (`budget`).
+    pub time_limit_s: f64,
 }
 
 impl FlightOptions {
@@ -67,6 +74,7 @@ impl FlightOptions {
             sensor_range_km: None,
             reaction_s: DEFAULT_REACTION_S,
             certify: false,
+            time_limit_s: DEFAULT_TIME_LIMIT_S,
         }
     }
 }
@@ -96,6 +104,8 @@ pub struct Flight {
     /// Changes the world could not take yet (they cover its start, the UAV): tried again at the
     /// next commit point.
     deferred: Vec<Deferred>,
+    /// The engine time spent, and the flight's limit.
+    budget: Budget,
 }
 
 #[derive(Debug, Clone)]
@@ -108,7 +118,7 @@ enum Deferred {
 /// known radar sees it inside its area.
 type Continuation = (Vec<Point>, Option<Vec<f64>>, bool);
 
-fn xy(p: Point) -> [f64; 2] {
+pub(super) fn xy(p: Point) -> [f64; 2] {
     [p.x, p.y]
 }
 
@@ -124,10 +134,13 @@ fn known_from_start<T: Clone>(list: &[T]) -> Vec<Known<T>> {
 
 impl Flight {
     /// Plans the route before take-off (the full budget; over terrain, in 3D) and takes the
-    /// scenario's events, refusing one beyond that route (`event[i].at_km`). No route: an error
-    /// naming the start.
+    /// scenario's events, refusing one beyond that route (`event[i].at_km`), and a flight whose
+    /// estimated work exceeds its time limit (`event`, `budget::check_estimate`). No route: an
+    /// error naming the start.
     pub fn new(scenario: Scenario, options: FlightOptions) -> Result<Flight> {
+        let started = Instant::now();
         scenario.validate(&scenario.name)?;
+        budget::check_time_limit(options.time_limit_s)?;
         if let Some(r) = options.sensor_range_km
             && !(r.is_finite() && r > 0.0)
         {
@@ -152,9 +165,31 @@ impl Flight {
         plain.events.clear();
         let world = World::try_new(plain)?;
         let setup = Setup3d::from_scenario(world.scenario())?;
+        budget::check_estimate(
+            &scenario,
+            &world,
+            setup.as_ref(),
+            &options.replanner,
+            &scenario.events,
+            options.sensor_range_km.is_some(),
+            options.time_limit_s,
+        )?;
+        let mut budget = Budget::new(options.time_limit_s);
         let mut engine = Engine::new(options.replanner.clone());
-        let planned = engine.plan(&world, setup.as_ref(), options.seed, true)?;
+        let left = budget.left_s() - started.elapsed().as_secs_f64();
+        let planned = engine.plan(&world, setup.as_ref(), options.seed, true, left.max(0.0))?;
         let Some(route) = planned.route else {
+            if planned.stopped {
+                return Err(Error::limit(
+                    &scenario.name,
+                    "time_limit_s",
+                    format!(
+                        "the flight's time limit of {} s ran out in the plan before take-off, \
+                         with no route found: nothing to fly; give a longer time_limit_s",
+                        crate::error::num(options.time_limit_s)
+                    ),
+                ));
+            }
             return Err(Error::scenario(
                 &scenario.name,
                 "start",
@@ -173,6 +208,7 @@ impl Flight {
         let planned_km = track.km();
         scenario.check_event_distances(planned_km, &scenario.name)?;
         let events = scenario.events.clone();
+        budget.charge(started);
         Ok(Flight {
             world_radars: (0..scenario.radars.len()).collect(),
             pending: (0..events.len()).collect(),
@@ -189,6 +225,7 @@ impl Flight {
             planned_km,
             records: Vec::new(),
             deferred: Vec::new(),
+            budget,
         })
     }
 
@@ -233,13 +270,24 @@ impl Flight {
     }
 
     /// Adds an event (validated as the scenario's are; one at or before the distance flown
-    /// happens now). Its index among the flight's events is given back.
+    /// happens now), refused when the flight's estimated work with it would exceed the time
+    /// limit (`budget::check_estimate`, over all its events). Its index among the flight's
+    /// events is given back.
     pub fn add_event(&mut self, mut event: Event) -> Result<usize> {
         event.at_km = event.at_km.max(self.flown_km);
         let mut check = self.base.clone();
         check.events = self.events.clone();
         check.events.push(event.clone());
         check.validate(&self.base.name)?;
+        budget::check_estimate(
+            &self.base,
+            &self.world,
+            self.setup.as_ref(),
+            &self.options.replanner,
+            &check.events,
+            self.options.sensor_range_km.is_some(),
+            self.options.time_limit_s,
+        )?;
         self.events.push(event);
         self.pending.push(self.events.len() - 1);
         Ok(self.events.len() - 1)
@@ -282,20 +330,28 @@ impl Flight {
         }
         let goal = self.flown_km + km;
         loop {
-            let next = self
+            // the next moment an event is learned of, and every event learned of then: one
+            // world update and one replan for them all (`take`)
+            let known: Vec<(f64, usize)> = self
                 .pending
                 .iter()
-                .enumerate()
-                .filter_map(|(slot, &e)| self.known_at(&self.events[e]).map(|s| (s, e, slot)))
-                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            match next {
-                Some((s, e, slot)) if s <= goal.min(self.route_km()) => {
-                    self.pending.remove(slot);
-                    self.flown_km = self.flown_km.max(s);
-                    self.take(e, s)?;
-                }
-                _ => break,
+                .filter_map(|&e| self.known_at(&self.events[e]).map(|s| (s, e)))
+                .collect();
+            let Some(s) = known.iter().map(|k| k.0).min_by(f64::total_cmp) else {
+                break;
+            };
+            if s > goal.min(self.route_km()) {
+                break;
             }
+            let mut batch: Vec<usize> = known
+                .iter()
+                .filter(|k| k.0 == s)
+                .map(|k| k.1)
+                .collect();
+            batch.sort_unstable();
+            self.pending.retain(|e| batch.binary_search(e).is_err());
+            self.flown_km = self.flown_km.max(s);
+            self.take(&batch, s)?;
         }
         self.flown_km = goal.min(self.route_km());
         if self.arrived() {
@@ -311,138 +367,6 @@ impl Flight {
     /// Flies to the target.
     pub fn fly_to_end(&mut self) -> Result<()> {
         self.advance(f64::MAX / 4.0)
-    }
-
-    /// Takes in event `e`, learned of at distance `s`.
-    fn take(&mut self, e: usize, s: f64) -> Result<()> {
-        let event = self.events[e].clone();
-        let (position, heading) = self.state_at(s);
-        let last = self.track.last();
-        let reaction_km = self.base.uav.speed_kmh * self.options.reaction_s / 3600.0;
-        let c = (self.track.beyond(s + reaction_km) + 1).min(last);
-        let commit = self.track.points[c];
-        let commit_heading = self.track.heading_into(c);
-        let commit_alt = self.track.alts.as_ref().map(|z| z[c]);
-        let (route_before, before_alts) = self.track.onward(c);
-        let mut record = EventRecord {
-            index: e,
-            kind: record::kind_of(&event),
-            at_km: event.at_km,
-            known_at_km: Some(s),
-            status: EventStatus::Replanned,
-            position: Some(xy(position)),
-            heading_deg: Some(heading),
-            altitude_m: self.track.altitude_at(s),
-            replan_ms: None,
-            late: false,
-            commit_at_km: Some(self.track.cum(c)),
-            commit_point: Some(xy(commit)),
-            commit_heading_deg: Some(commit_heading),
-            commit_altitude_m: commit_alt,
-            route_before,
-            route_before_altitudes_m: before_alts,
-            route_after: Vec::new(),
-            route_after_altitudes_m: Vec::new(),
-            before_km: Some(self.remaining_km(c)),
-            after_km: None,
-            iterations: None,
-            optimal_km: None,
-            gap_to_optimal: None,
-            convergence: Vec::new(),
-            event: event.clone(),
-        };
-        // what the UAV knows from now on
-        let area = self.learn(&event, s);
-        // the old route flown from here to the commit point crosses the change
-        let crossed = self.crosses(&event, s, c);
-        let started = Instant::now();
-        if c == last {
-            record.status = if crossed || self.remaining_crosses(&event, s) {
-                EventStatus::Unavoidable
-            } else {
-                EventStatus::AtTarget
-            };
-            record.route_after = record.route_before.clone();
-            record.route_after_altitudes_m = record.route_before_altitudes_m.clone();
-            record.after_km = record.before_km;
-            self.records.push(record);
-            return Ok(());
-        }
-        let cell = [commit.x.round() as i64, commit.y.round() as i64];
-        match event.change() {
-            Change::Radar(r) => self
-                .deferred
-                .push(Deferred::Radar(r.clone(), self.radars.len() - 1)),
-            Change::NoFly(z) => self.deferred.push(Deferred::Zone(z.clone())),
-            Change::RemoveRadar(_) => self.remove_from_world(&event),
-        }
-        // the start first: the change may cover the start before
-        let updated = self.world.set_start(cell, commit_heading).is_ok() && self.apply_deferred();
-        if let Some(setup) = self.setup.as_mut() {
-            // the set-up of the world's radars now, from the commit altitude (what the world's
-            // kept 3D set-ups are keyed by leaves the start out: `Setup3d::key`)
-            setup.antenna_m = Setup3d::antenna_heights(self.world.scenario());
-            setup.params.start_alt_m = commit_alt;
-        }
-        let mut planned = if updated {
-            self.engine.changed(&self.world, area);
-            let setup = self.setup.as_ref();
-            Some(
-                self.engine
-                    .plan(&self.world, setup, self.options.seed, false)?,
-            )
-        } else {
-            None
-        };
-        record.iterations = planned.as_ref().and_then(|p| p.iterations);
-        if let Some(p) = planned.as_mut() {
-            record.convergence = std::mem::take(&mut p.convergence);
-        }
-        let feasible = planned.and_then(|p| p.route.map(|r| (r, p.altitudes)));
-        let replanned = feasible.is_some();
-        let (continuation, exposed) = match feasible {
-            Some((route, alts)) => (Some((route, alts)), false),
-            None => match self.least_exposure(c)? {
-                Some((route, alts, exposed)) => (Some((route, alts)), exposed),
-                None => (None, true),
-            },
-        };
-        // from the event to the committed route, the search of least exposure included
-        let replan_ms = started.elapsed().as_secs_f64() * 1e3;
-        record.replan_ms = Some(replan_ms);
-        record.late = replan_ms > self.options.reaction_s * 1e3;
-        if replanned && let (Some((route, alts)), Some(setup)) = (&continuation, &self.setup) {
-            // every route called feasible is the independent checkers' to judge
-            let z = alts.as_deref().unwrap_or_default();
-            terrain::verified(&self.world, setup, self.engine.replanner.name(), route, z)?;
-        }
-        if crossed || exposed {
-            record.status = EventStatus::Unavoidable;
-        }
-        if let Some((next, alts)) = continuation {
-            if next.first() != Some(&commit)
-                || alts.as_ref().and_then(|z| z.first()) != commit_alt.as_ref()
-            {
-                return Err(Error::Internal(format!(
-                    "a replan started at {:?} (altitude {:?}), not at the commit point {commit:?} \
-                     ({commit_alt:?})",
-                    next.first(),
-                    alts.as_ref().and_then(|z| z.first()),
-                )));
-            }
-            self.track.switch(c, next, alts);
-        }
-        (record.route_after, record.route_after_altitudes_m) = self.track.onward(c);
-        record.after_km = Some(self.remaining_km(c));
-        if self.options.certify && updated {
-            record.optimal_km = self.optimum_km()?;
-            record.gap_to_optimal = record
-                .optimal_km
-                .zip(record.after_km)
-                .map(|(o, a)| a / o - 1.0);
-        }
-        self.records.push(record);
-        Ok(())
     }
 
     /// Length of the route from its point `c` to the target, km: ground length, or over terrain
@@ -461,47 +385,20 @@ impl Flight {
     }
 
     /// The optimum from the world's start (the commit state), km: ground length, over terrain
-    /// the 3D optimum's cost (its 3D length); None when there is none.
+    /// the 3D optimum's cost (its 3D length); None when there is none, or when the flight's
+    /// time limit stopped the search.
     fn optimum_km(&self) -> Result<Option<f64>> {
         let km = self.base.map.cell_km;
+        let deadline = self.budget.deadline(Instant::now());
         Ok(match &self.setup {
             None => shortest_route(&self.world, None).map(|(_, cells)| cells * km),
-            Some(setup) => match crate::space3d::optimal(&self.world, setup, || true)? {
+            Some(setup) => match crate::space3d::optimal(&self.world, setup, || {
+                Instant::now() < deadline
+            })? {
                 crate::space3d::Planned3d::Found(r) => Some(r.cost),
                 _ => None,
             },
         })
-    }
-
-    /// True if the old route from distance `s` to its point `c` enters what `event` adds: over
-    /// terrain, a pop-up radar's area where it sees the route (the 3D checker's sight).
-    fn crosses(&self, event: &Event, s: f64, c: usize) -> bool {
-        let (points, alts, _) = self.track.part(s, self.track.cum(c));
-        let legs = || points.windows(2).map(|w| (w[0], w[1]));
-        match event.change() {
-            Change::Radar(r) => match &self.setup {
-                Some(setup) => check::seen_by(&self.base, setup, r, &points, &alts) > 0,
-                None => {
-                    let center = Point::new(r.center[0], r.center[1]);
-                    let radius = self.base.radar_area_radius(r);
-                    legs().any(|(a, b)| geom::segment_enters_circle(a, b, center, radius))
-                }
-            },
-            Change::NoFly(z) => {
-                let pts = z.points();
-                let m = self.base.zone_margin_cells(z);
-                legs().any(|(a, b)| {
-                    geom::segment_touches_polygon(a, b, &pts)
-                        || (m > 0.0 && geom::segment_polygon_dist(a, b, &pts) < m)
-                })
-            }
-            Change::RemoveRadar(_) => false,
-        }
-    }
-
-    /// True if the old route from distance `s` to the target enters what `event` adds.
-    fn remaining_crosses(&self, event: &Event, s: f64) -> bool {
-        self.crosses(event, s, self.track.last())
     }
 
     /// The continuation of least exposure from the route's point `c` (and the heading of the
@@ -598,14 +495,19 @@ impl Flight {
             .records
             .iter()
             .any(|r| r.status == EventStatus::Unavoidable);
+        let timed_out = self
+            .records
+            .iter()
+            .any(|r| r.status == EventStatus::TimeLimit);
         FlightReport {
             scenario: self.base.name.clone(),
             planner: self.options.replanner.name(),
             seed: self.options.seed,
-            status: match (self.arrived(), unavoidable) {
-                (false, _) => "in_flight",
-                (true, true) => "unavoidable",
-                (true, false) => "arrived",
+            status: match (self.arrived(), unavoidable, timed_out) {
+                (false, _, _) => "in_flight",
+                (true, true, _) => "unavoidable",
+                (true, false, true) => "time_limit",
+                (true, false, false) => "arrived",
             },
             flown_waypoints_km: flown.iter().map(|p| [p.x * km, p.y * km]).collect(),
             flown_waypoints: flown.iter().copied().map(xy).collect(),
@@ -621,6 +523,8 @@ impl Flight {
             violations: checked.violations,
             reaction_s: self.options.reaction_s,
             sensor_range_km: self.options.sensor_range_km,
+            time_limit_s: self.options.time_limit_s,
+            engine_s: self.budget.spent.as_secs_f64(),
             events: self.records.clone(),
         }
     }

@@ -16,6 +16,9 @@ pub enum EventStatus {
     AtTarget,
     /// The UAV arrived before it learned of the event.
     NeverKnown,
+    /// The flight's time limit had passed (or ran out in this replan, with nothing found): not
+    /// replanned, the UAV flew on along the route it had.
+    TimeLimit,
 }
 
 /// One event of the flight as it happened.
@@ -69,6 +72,10 @@ pub struct EventRecord {
     /// local improvement); not in the JSON.
     #[serde(skip)]
     pub convergence: Vec<Option<f64>>,
+    /// The other events learned of at the same moment, taken in the same world update and
+    /// replan (their records share its commit point, routes and replan figures).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub with_events: Vec<usize>,
 }
 
 /// The flight's record, as the JSON `flight` object.
@@ -77,7 +84,9 @@ pub struct FlightReport {
     pub scenario: String,
     pub planner: &'static str,
     pub seed: u64,
-    /// `arrived`, `unavoidable` (arrived, through a radar area at least once) or `in_flight`.
+    /// `arrived`, `unavoidable` (arrived, through a radar area at least once), `time_limit`
+    /// (arrived, but at least one event was not replanned: the flight's time limit had passed)
+    /// or `in_flight`.
     pub status: &'static str,
     pub flown_waypoints: Vec<[f64; 2]>,
     pub flown_waypoints_km: Vec<[f64; 2]>,
@@ -106,6 +115,10 @@ pub struct FlightReport {
     pub violations: Vec<String>,
     pub reaction_s: f64,
     pub sensor_range_km: Option<f64>,
+    /// The flight's time limit and the engine time it took (the plan before take-off and every
+    /// event's update and replan), s.
+    pub time_limit_s: f64,
+    pub engine_s: f64,
     pub events: Vec<EventRecord>,
 }
 
@@ -137,6 +150,7 @@ impl EventRecord {
             optimal_km: None,
             gap_to_optimal: None,
             convergence: Vec::new(),
+            with_events: Vec::new(),
             event,
         }
     }

@@ -2,8 +2,8 @@
 //! budget, warm (its pheromone kept from the plan before, modified where the world changed by one
 //! of Guntsch and Middendorf's strategies for dynamic ACO) or cold (a fresh trail).
 
-use crate::error::{Error, Result};
-use crate::executor::NoObserver;
+use crate::error::Result;
+use crate::executor::{NoObserver, Termination};
 use crate::geom::Point;
 use crate::planner::aco::{AcoParams, ColonySpace, PheromoneOn, plan_warm};
 use crate::planner::colony3d::{self, Colony3d};
@@ -11,7 +11,7 @@ use crate::planner::{self, Configured, Outcome};
 use crate::space3d::{self, Planned3d, Setup3d, Space3d};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// What the colony does with its pheromone after the world changed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -98,20 +98,40 @@ pub(super) struct Planned {
     pub(super) iterations: Option<usize>,
     /// Per iteration, the best length so far (the colony's, before local improvement), cells.
     pub(super) convergence: Vec<Option<f64>>,
+    /// The flight's time limit ended the plan before it was done (`route` is then the colony's
+    /// best so far, or None).
+    pub(super) stopped: bool,
 }
 
+/// How often the exact search looks at the clock, expansions.
+const CLOCK_EVERY: u32 = 1024;
+
 /// The exact optimum from the world's start: over terrain (`setup`) the 3D lattice's
-/// (`space3d::optimal`; the flight has its route measured by the independent checkers), else
-/// the 2D lattice's.
-pub(super) fn optimal(world: &World, setup: Option<&Setup3d>, seed: u64) -> Result<Planned> {
+/// (`space3d::optimal`, stopped at `deadline`; the flight has its route measured by the
+/// independent checkers), else the 2D lattice's (milliseconds on the largest map: not stopped).
+pub(super) fn optimal(
+    world: &World,
+    setup: Option<&Setup3d>,
+    seed: u64,
+    deadline: Instant,
+) -> Result<Planned> {
+    let mut stopped = false;
     let (route, altitudes) = match setup {
-        Some(setup) => match space3d::optimal(world, setup, || true)? {
-            Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
-            Planned3d::NoPath => (None, None),
-            Planned3d::Stopped => {
-                return Err(Error::Internal("a search without a limit stopped".into()));
+        Some(setup) => {
+            let mut count = 0u32;
+            let go_on = || {
+                count = count.wrapping_add(1);
+                count % CLOCK_EVERY != 0 || Instant::now() < deadline
+            };
+            match space3d::optimal(world, setup, go_on)? {
+                Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
+                Planned3d::NoPath => (None, None),
+                Planned3d::Stopped => {
+                    stopped = true;
+                    (None, None)
+                }
             }
-        },
+        }
         None => {
             let optimal = planner::lattice::Optimal;
             let outcome = optimal.plan(world, seed, &mut NoObserver, Instant::now())?;
@@ -123,6 +143,7 @@ pub(super) fn optimal(world: &World, setup: Option<&Setup3d>, seed: u64) -> Resu
         altitudes,
         iterations: None,
         convergence: Vec::new(),
+        stopped,
     })
 }
 
@@ -137,14 +158,18 @@ impl Engine {
     }
 
     /// Plans from the world's start (over terrain, `setup`'s 3D lattice from its start
-    /// altitude): the full budget before take-off (`first`), the replanning budget after.
+    /// altitude): the full budget before take-off (`first`), the replanning budget after; in
+    /// `left_s` seconds at most (the flight's time limit).
     pub(super) fn plan(
         &mut self,
         world: &World,
         setup: Option<&Setup3d>,
         seed: u64,
         first: bool,
+        left_s: f64,
     ) -> Result<Planned> {
+        let started = Instant::now();
+        let deadline = started + Duration::from_secs_f64(left_s);
         self.plans += 1;
         let Replanner::Colony {
             params,
@@ -152,12 +177,14 @@ impl Engine {
             strategy,
         } = &self.replanner
         else {
-            return optimal(world, setup, seed);
+            return optimal(world, setup, seed, deadline);
         };
         let mut p = params.clone();
         if !first {
             p.iterations = *replan_iterations;
         }
+        // the colony's own limit, within the flight's
+        p.time_limit_s = Some(p.time_limit_s.map_or(left_s, |t| t.min(left_s)));
         let warm = match strategy {
             Strategy::Cold => None,
             _ if first => None,
@@ -171,22 +198,16 @@ impl Engine {
             space: &S,
             p: AcoParams,
             seed: u64,
+            started: Instant,
             warm: Option<&[f64]>,
             hand_back: bool,
         ) -> Result<(Outcome, Option<Vec<f64>>, usize)> {
-            let (outcome, trail) = plan_warm::<S, D>(
-                space,
-                p,
-                seed,
-                &mut NoObserver,
-                Instant::now(),
-                warm,
-                hand_back,
-            )?;
+            let (outcome, trail) =
+                plan_warm::<S, D>(space, p, seed, &mut NoObserver, started, warm, hand_back)?;
             Ok((outcome, trail, space.node_count()))
         }
         let (outcome, trail, nodes) = match setup {
-            None => run::<World, 16>(world, p, seed, warm, hand_back)?,
+            None => run::<World, 16>(world, p, seed, started, warm, hand_back)?,
             Some(setup) => {
                 // the colony over the 3D lattice as `planner::aco` runs it (`plan_3d`), warm
                 colony3d::check_params(&p)?;
@@ -194,7 +215,7 @@ impl Engine {
                 let delta = p.delta.unwrap_or(colony3d::DEFAULT_DELTA);
                 p.delta = Some(delta);
                 let colony = Colony3d::new(world, &space, setup.key(), delta);
-                run::<Colony3d<'_>, { colony3d::SLOTS_3D }>(&colony, p, seed, warm, hand_back)?
+                run::<Colony3d<'_>, { colony3d::SLOTS_3D }>(&colony, p, seed, started, warm, hand_back)?
             }
         };
         if trail.is_some() {
@@ -211,13 +232,24 @@ impl Engine {
                     .collect()
             })
             .unwrap_or_default();
+        let stopped = outcome.termination == Some(Termination::TimeLimit);
         // A colony that finds no route in its short budget proves nothing: the exact search
-        // decides, so that `unavoidable` is only said when no feasible continuation exists.
+        // decides, so that `unavoidable` is only said when no feasible continuation exists
+        // (within the flight's time limit: stopped there, nothing is proven).
         if outcome.route.is_none() && !first {
+            if stopped {
+                return Ok(Planned {
+                    route: None,
+                    altitudes: None,
+                    iterations,
+                    convergence,
+                    stopped,
+                });
+            }
             return Ok(Planned {
                 iterations,
                 convergence,
-                ..optimal(world, setup, seed)?
+                ..optimal(world, setup, seed, deadline)?
             });
         }
         Ok(Planned {
@@ -225,11 +257,14 @@ impl Engine {
             altitudes: outcome.altitudes_m,
             iterations,
             convergence,
+            stopped,
         })
     }
 
-    /// Modifies the kept trail where the world changed, by the colony's strategy.
-    pub(super) fn changed(&mut self, world: &World, area: ChangedArea) {
+    /// Modifies the kept trail where the world changed (`areas`, the changes of one world
+    /// update), by the colony's strategy: once, however many areas (the eta-strategy by the
+    /// distance to the nearest).
+    pub(super) fn changed(&mut self, world: &World, areas: &[ChangedArea]) {
         let (
             Replanner::Colony {
                 strategy, params, ..
@@ -239,6 +274,9 @@ impl Engine {
         else {
             return;
         };
+        if areas.is_empty() {
+            return;
+        }
         let by_distance = match strategy {
             // the trail as it is (a cold colony does not read it): not even scanned for its
             // peak, 16,384 slots on the paper's map
@@ -259,10 +297,14 @@ impl Engine {
             trail.iter_mut().for_each(|v| reset(v, RESTART_LAMBDA));
             return;
         }
-        // by horizontal distance to the change, over every layer
+        // by horizontal distance to the nearest change, over every layer
         let share: Vec<f64> = (0..cells)
             .map(|cell| {
-                let beyond = lattice.point(cell).dist(area.center) - area.radius - ETA_FULL;
+                let p = lattice.point(cell);
+                let beyond = areas
+                    .iter()
+                    .map(|a| p.dist(a.center) - a.radius - ETA_FULL)
+                    .fold(f64::INFINITY, f64::min);
                 (1.0 - beyond.max(0.0) / ETA_REACH).max(0.0)
             })
             .collect();

@@ -62,9 +62,9 @@ impl Event {
 impl Scenario {
     /// Checks every event: a distance of at least 0 km, exactly one change, a radar centred on
     /// the map with a radius in range whose area leaves the target clear, a removed radar that
-    /// the `[[radar]]` list has, a zone of at least 3 vertices on the map that leaves the target
-    /// clear. Whether an event falls within the route is the flight's to check
-    /// (`check_event_distances`), once the route is known.
+    /// the `[[radar]]` list has and no earlier event removes, a zone of at least 3 vertices on
+    /// the map that leaves the target clear. Whether an event falls within the route is the
+    /// flight's to check (`check_event_distances`), once the route is known.
     pub(super) fn validate_events(&self, source: &str) -> Result<()> {
         let err = |field: String, msg: String| Err(Error::scenario(source, field, msg));
         if self.events.len() > MAX_EVENTS {
@@ -85,6 +85,8 @@ impl Scenario {
         );
         let extent = format!("x from {} to {x1}, y from {} to {y1}", o[0], o[1]);
         let target = self.target_point();
+        // for each radar of the `[[radar]]` list, the event that removes it
+        let mut removed_by: Vec<Option<usize>> = vec![None; self.radars.len()];
         for (i, e) in self.events.iter().enumerate() {
             let at = &format!("event[{i}]");
             if !(e.at_km.is_finite() && (0.0..=MAX_EVENT_KM).contains(&e.at_km)) {
@@ -172,6 +174,16 @@ impl Scenario {
                         };
                         return err(format!("{at}.remove_radar"), message);
                     }
+                    if let Some(j) = removed_by[k] {
+                        return err(
+                            format!("{at}.remove_radar"),
+                            format!(
+                                "radar {k} is already removed by event[{j}]; each radar of the \
+                                 [[radar]] list may be removed once"
+                            ),
+                        );
+                    }
+                    removed_by[k] = Some(i);
                 }
                 Change::NoFly(z) => {
                     let field = format!("{at}.no_fly.polygon");

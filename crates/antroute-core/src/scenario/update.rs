@@ -71,17 +71,24 @@ impl Scenario {
         if index < count {
             return Ok(());
         }
-        let message = match count {
-            0 => format!("there is no {what} {index}: the scenario has none"),
-            n => format!(
-                "there is no {what} {index}: the scenario has {n}, numbered 0 to {}",
-                n - 1
-            ),
+        Err(self.no_such(field, what, &index.to_string(), count))
+    }
+
+    /// The error for `index` (as given: negative, too large, or not a whole number) into the
+    /// list `field` of `count` items (`what` they are), naming `field[index]` and the indices
+    /// the list has.
+    pub fn no_such(&self, field: &str, what: &str, index: &str, count: usize) -> Error {
+        let digits = index.strip_prefix('-').unwrap_or(index);
+        let whole = !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit());
+        let has = match count {
+            0 => "the scenario has none".to_string(),
+            n => format!("the scenario has {n}, numbered 0 to {}", n - 1),
         };
-        Err(Error::scenario(
-            &self.name,
-            format!("{field}[{index}]"),
-            message,
-        ))
+        let message = if whole {
+            format!("there is no {what} {index}: {has}")
+        } else {
+            format!("there is no {what} {index}: an index is a whole number; {has}")
+        };
+        Error::scenario(&self.name, format!("{field}[{index}]"), message)
     }
 }
