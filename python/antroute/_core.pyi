@@ -23,6 +23,8 @@ RASTER_KINDS: list[str]
 """The kinds of random obstacle map `generate_raster` makes: rooms, maze, blocks."""
 HEIGHT_RANGE_M: tuple[float, float]
 """The heights a DEM may hold, metres above mean sea level (also `terrain.base_m`'s range)."""
+RADAR_HEIGHT_RANGE_M: tuple[float, float]
+"""The heights a radar's antenna may have above the ground (``height_m``), metres."""
 MAX_DEM_POINTS: int
 """The most grid points of a map with a DEM (2048 x 2048)."""
 MAX_MAP_CELLS: int
@@ -189,7 +191,9 @@ class Flight:
         sensor_range_km: float | None,
         reaction_s: float,
         certify: bool,
-    ) -> None: ...
+        time_limit_s: float = 600.0,
+    ) -> None:
+        """A flight; shared between threads, one call runs at a time (the others wait)."""
     def advance(self, km: float) -> None: ...
     def add_event(self, event_json: str) -> int: ...
     def route(self) -> list[tuple[float, float]]: ...

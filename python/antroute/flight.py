@@ -255,12 +255,14 @@ def fly(
     }
 
 
-#: What each ``--pop-up`` key is, for its messages.
+#: What each ``--pop-up`` key takes, for its messages.
 _POP_UP_MEANS = {
-    "at_km": "the distance flown when it appears, km",
-    "center": "the radar's place on the map, cells",
-    "radius": "the radar's radius, cells",
-    "height_m": "the antenna's height above the ground, m",
+    "at_km": "a finite distance flown, km",
+    "center": "two finite numbers (the radar's place on the map, cells)",
+    "radius": "a finite radius, cells",
+    "height_m": "a finite height of the antenna above the ground, from {:g} to {:g} m".format(
+        *_core.RADAR_HEIGHT_RANGE_M
+    ),
 }
 
 
@@ -308,7 +310,7 @@ def parse_pop_up(text: str) -> dict[str, Any]:
         if not all(math.isfinite(v) for v in values):
             shown = ",".join(fields[name])
             raise ValueError(
-                f"--pop-up {text!r}: `{name}` must be {_POP_UP_MEANS[name]}, finite, got {shown}"
+                f"--pop-up {text!r}: `{name}` must be {_POP_UP_MEANS[name]}, got {shown}"
             )
     radar: dict[str, Any] = {"center": numbers["center"], "radius": numbers["radius"][0]}
     if "height_m" in numbers:

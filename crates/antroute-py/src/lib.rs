@@ -36,6 +36,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RADAR_MODES", aco::RADAR_MODES.to_vec())?;
     m.add("WALKS", aco::WALKS.to_vec())?;
     m.add("HEIGHT_RANGE_M", antroute_core::scenario::HEIGHT_RANGE_M)?;
+    m.add(
+        "RADAR_HEIGHT_RANGE_M",
+        antroute_core::scenario::RADAR_HEIGHT_RANGE_M,
+    )?;
     m.add("MAX_DEM_POINTS", antroute_core::scenario::MAX_DEM_POINTS)?;
     m.add("MAX_MAP_CELLS", antroute_core::scenario::MAX_MAP_CELLS)?;
     m.add("MAX_RADARS", antroute_core::scenario::MAX_RADARS)?;

@@ -122,7 +122,7 @@ pub(super) fn check_estimate(
         "event",
         format!(
             "the flight's plan before take-off and up to {replans} replans (one per moment an \
-             event is known) would search about {states:.2e} lattice states, about {seconds:.0} s \
+             event is known) would search about {states:.2e} lattice states, about {seconds:.1} s \
              at {} states a second, over its time limit of {} s; give fewer events at distinct \
              at_km (events at the same at_km are one replan){fewer}, or a longer time_limit_s",
             num(STATES_PER_S),
@@ -164,5 +164,38 @@ impl Budget {
     /// Counts the engine time since `started`.
     pub(super) fn charge(&mut self, started: Instant) {
         self.spent += started.elapsed();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{EventStatus, Flight, FlightOptions, Replanner};
+    use crate::scenario::Event;
+    use std::time::Duration;
+
+    #[test]
+    fn past_the_time_limit_the_uav_flies_on_and_each_event_says_time_limit() {
+        let s = crate::presets::preset("paper-four-threats").unwrap();
+        let mut flight = Flight::new(s, FlightOptions::new(Replanner::Optimal)).unwrap();
+        let planned = flight.route().to_vec();
+        // a pop-up on the route ahead, known at 10 km
+        let c = planned[planned.len() / 2];
+        flight
+            .add_event(Event::radar(10.0, [c.x, c.y], 2.0))
+            .unwrap();
+        // the engine time spent: as if the plan before take-off had taken the whole limit
+        flight.budget.spent = Duration::from_secs_f64(flight.budget.limit_s);
+        flight.fly_to_end().unwrap();
+        let report = flight.report();
+        assert_eq!(report.status, "time_limit");
+        assert_eq!(report.events[0].status, EventStatus::TimeLimit);
+        // not replanned: the route flown is the one planned, through the pop-up
+        assert_eq!(flight.route(), &planned[..]);
+        assert!(!report.feasible);
+        assert!(
+            report.violations.iter().any(|v| v.contains("radar")),
+            "{:?}",
+            report.violations
+        );
     }
 }

@@ -177,7 +177,7 @@ impl Flight {
         let mut budget = Budget::new(options.time_limit_s);
         let mut engine = Engine::new(options.replanner.clone());
         let left = budget.left_s() - started.elapsed().as_secs_f64();
-        let planned = engine.plan(&world, setup.as_ref(), options.seed, true, left.max(0.0))?;
+        let planned = engine.plan(&world, setup.as_ref(), options.seed, true, left.max(1e-6))?;
         let Some(route) = planned.route else {
             if planned.stopped {
                 return Err(Error::limit(
@@ -343,11 +343,7 @@ impl Flight {
             if s > goal.min(self.route_km()) {
                 break;
             }
-            let mut batch: Vec<usize> = known
-                .iter()
-                .filter(|k| k.0 == s)
-                .map(|k| k.1)
-                .collect();
+            let mut batch: Vec<usize> = known.iter().filter(|k| k.0 == s).map(|k| k.1).collect();
             batch.sort_unstable();
             self.pending.retain(|e| batch.binary_search(e).is_err());
             self.flown_km = self.flown_km.max(s);
@@ -392,12 +388,12 @@ impl Flight {
         let deadline = self.budget.deadline(Instant::now());
         Ok(match &self.setup {
             None => shortest_route(&self.world, None).map(|(_, cells)| cells * km),
-            Some(setup) => match crate::space3d::optimal(&self.world, setup, || {
-                Instant::now() < deadline
-            })? {
-                crate::space3d::Planned3d::Found(r) => Some(r.cost),
-                _ => None,
-            },
+            Some(setup) => {
+                match crate::space3d::optimal(&self.world, setup, || Instant::now() < deadline)? {
+                    crate::space3d::Planned3d::Found(r) => Some(r.cost),
+                    _ => None,
+                }
+            }
         })
     }
 
@@ -524,7 +520,6 @@ impl Flight {
             reaction_s: self.options.reaction_s,
             sensor_range_km: self.options.sensor_range_km,
             time_limit_s: self.options.time_limit_s,
-            engine_s: self.budget.spent.as_secs_f64(),
             events: self.records.clone(),
         }
     }

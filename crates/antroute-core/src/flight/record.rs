@@ -115,10 +115,9 @@ pub struct FlightReport {
     pub violations: Vec<String>,
     pub reaction_s: f64,
     pub sensor_range_km: Option<f64>,
-    /// The flight's time limit and the engine time it took (the plan before take-off and every
-    /// event's update and replan), s.
+    /// The most engine time the flight could take (the plan before take-off and every event's
+    /// update and replan), s.
     pub time_limit_s: f64,
-    pub engine_s: f64,
     pub events: Vec<EventRecord>,
 }
 

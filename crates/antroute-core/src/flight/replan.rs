@@ -215,7 +215,9 @@ impl Engine {
                 let delta = p.delta.unwrap_or(colony3d::DEFAULT_DELTA);
                 p.delta = Some(delta);
                 let colony = Colony3d::new(world, &space, setup.key(), delta);
-                run::<Colony3d<'_>, { colony3d::SLOTS_3D }>(&colony, p, seed, started, warm, hand_back)?
+                run::<Colony3d<'_>, { colony3d::SLOTS_3D }>(
+                    &colony, p, seed, started, warm, hand_back,
+                )?
             }
         };
         if trail.is_some() {
