@@ -29,20 +29,19 @@ def test_a_flight_shared_between_threads_runs_one_call_at_a_time():
     def fly():
         try:
             while not shared.arrived:
-                shared.advance(0.5)
+                shared.advance(0.05)
         except Exception as e:  # noqa: BLE001 - the test reports whatever was raised
             errors.append(e)
 
-    flier = threading.Thread(target=fly)
-    flier.start()
-    reads = 0
-    while flier.is_alive():
-        # read while the other thread flies: each read waits for the call under way
+    # two threads fly it while this one reads it: each call waits for the one under way
+    fliers = [threading.Thread(target=fly) for _ in range(2)]
+    for t in fliers:
+        t.start()
+    while any(t.is_alive() for t in fliers):
         shared.report, shared.position, shared.route, shared.flown_km  # noqa: B018
-        reads += 1
-    flier.join()
+    for t in fliers:
+        t.join()
     assert errors == []
-    assert reads > 0
     alone = flight()
     alone.advance(1e9)
     assert shared.report["flown_waypoints"] == alone.report["flown_waypoints"]
@@ -103,14 +102,22 @@ def test_every_bad_index_is_a_scenario_error_naming_the_list_and_its_indices(
     assert e.value.field == field
 
 
-def test_fly_refuses_a_flight_over_its_time_limit_before_take_off():
-    pop_ups = [f"at_km={k},center=-10,{k},radius=1,height_m=20" for k in (2, 4)]
-    out = run(
-        "fly", "terrain-ridge", "--planner", "optimal", "--time-limit", "0.1",
-        *(arg for p in pop_ups for arg in ("--pop-up", p)),
-    )  # fmt: skip
+def test_fly_refuses_a_flight_over_its_time_limit_before_take_off(tmp_path):
+    # the plan before take-off and two replans of the 3D lattice's 700,416 states: about 0.4 s
+    path = tmp_path / "ridge.toml"
+    events = "".join(
+        f"\n[[event]]\nat_km = {k}\nradar = {{ center = [-10, {k}], radius = 1, height_m = 20 }}\n"
+        for k in (2, 4)
+    )
+    path.write_text(antroute.load_scenario("terrain-ridge").to_toml() + events)
+    out = run("fly", path, "--planner", "optimal", "--time-limit", "0.2")
     assert out.returncode == 2
-    assert out.stderr.strip() == ""
+    assert out.stderr.strip() == (
+        f"antroute: error: {path}: event: the flight's plan before take-off and up to 2 replans "
+        "(one per moment an event is known) would search about 2.10e6 lattice states, about "
+        "0.4 s at 5000000 states a second, over its time limit of 0.2 s; give fewer events at "
+        "distinct at_km (events at the same at_km are one replan), or a longer time_limit_s"
+    )
 
 
 def test_fly_within_its_time_limit_says_its_limit():

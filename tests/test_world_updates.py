@@ -72,7 +72,10 @@ def test_a_change_the_loader_refuses_is_refused_with_its_message(planned):
         base.without_no_fly(0)
     with pytest.raises(antroute.ScenarioError, match=r"no_fly\[0\]"):
         base.with_no_fly([(0.0, 0.0), (1.0, 1.0)])
-    with pytest.raises(OverflowError):
+    with pytest.raises(
+        antroute.ScenarioError,
+        match=r"radar\[-1\]: there is no radar -1: the scenario has 4, numbered 0 to 3",
+    ):
         base.without_radar(-1)
 
 
