@@ -30,7 +30,7 @@ def test_a_flight_shared_between_threads_runs_one_call_at_a_time():
         try:
             while not shared.arrived:
                 shared.advance(0.05)
-        except Exception as e:  # noqa: BLE001 - the test reports whatever was raised
+        except Exception as e:  # the test reports whatever was raised
             errors.append(e)
 
     # two threads fly it while this one reads it: each call waits for the one under way
@@ -92,9 +92,7 @@ def test_a_non_finite_number_added_to_a_flight_is_a_scenario_error_naming_its_ke
          "there is no obstacle layer -1: the scenario has none"),
     ],
 )  # fmt: skip
-def test_every_bad_index_is_a_scenario_error_naming_the_list_and_its_indices(
-    call, field, message
-):
+def test_every_bad_index_is_a_scenario_error_naming_the_list_and_its_indices(call, field, message):
     s = antroute.load_scenario("paper-four-threats")
     with pytest.raises(antroute.ScenarioError) as e:
         call(s)
