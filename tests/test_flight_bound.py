@@ -114,7 +114,7 @@ def test_fly_refuses_a_flight_over_its_time_limit_before_take_off(tmp_path):
         f"antroute: error: {path}: event: the flight's plan before take-off and up to 2 replans "
         "(one per moment an event is known) would search about 2.10e6 lattice states, about "
         "0.4 s at 5000000 states a second, over its time limit of 0.2 s; give fewer events at "
-        "distinct at_km (events at the same at_km are one replan), or a longer time_limit_s"
+        "distinct at_km (events at the same at_km are one replan), or a longer flight_time_limit_s"
     )
 
 
@@ -127,5 +127,5 @@ def test_fly_within_its_time_limit_says_its_limit():
     import json
 
     flight = json.loads(out.stdout)["flight"]
-    assert flight["time_limit_s"] == 30.0
+    assert flight["flight_time_limit_s"] == 30.0
     assert flight["status"] == "arrived"

@@ -191,7 +191,7 @@ class Flight:
         sensor_range_km: float | None,
         reaction_s: float,
         certify: bool,
-        time_limit_s: float = 600.0,
+        flight_time_limit_s: float = 600.0,
     ) -> None:
         """A flight; shared between threads, one call runs at a time (the others wait)."""
     def advance(self, km: float) -> None: ...

@@ -30,7 +30,7 @@ from antroute.api import load_scenario
 #: One autopilot guidance cycle (10 Hz): the default time a replan may take, s.
 DEFAULT_REACTION_S = 0.1
 
-#: The most engine time a whole flight may take when no ``time_limit_s`` is given, s.
+#: The most engine time a whole flight may take when no ``flight_time_limit_s`` is given, s.
 DEFAULT_TIME_LIMIT_S = 600.0
 
 #: What the warm colony may do with its pheromone after a change (``pheromone_strategy``).
@@ -70,9 +70,10 @@ class Flight:
         The time a replan may take (default 0.1 s, one autopilot cycle).
     certify : bool
         Also find the optimum from each commit state and the gap to it.
-    time_limit_s : float
+    flight_time_limit_s : float
         The most engine time the whole flight may take (the plan before take-off and every
-        replan; default 600 s). Its work is estimated before take-off (and again for each event
+        replan; default 600 s; the colony's own ``time_limit_s`` bounds its plan before
+        take-off within it). Its work is estimated before take-off (and again for each event
         added) and refused (LimitError naming ``event``) when it would take longer; once the limit
         passes, the UAV flies on along the route it has and each event learned of from then on
         says ``time_limit``.
@@ -97,7 +98,7 @@ class Flight:
         sensor_range_km: float | None = None,
         reaction_s: float = DEFAULT_REACTION_S,
         certify: bool = False,
-        time_limit_s: float = DEFAULT_TIME_LIMIT_S,
+        flight_time_limit_s: float = DEFAULT_TIME_LIMIT_S,
         **parameters: Any,
     ):
         self.scenario = load_scenario(scenario)
@@ -111,7 +112,7 @@ class Flight:
             None if sensor_range_km is None else float(sensor_range_km),
             float(reaction_s),
             bool(certify),
-            float(time_limit_s),
+            float(flight_time_limit_s),
         )
 
     def advance(self, km: float) -> None:

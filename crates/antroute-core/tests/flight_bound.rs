@@ -101,7 +101,8 @@ fn a_flight_whose_estimated_work_exceeds_its_time_limit_is_refused_before_take_o
         "terrain-ridge: event: the flight's plan before take-off and up to 10000 replans (one \
          per moment an event is known) would search about 7.00e9 lattice states, about 1401.0 s \
          at 5000000 states a second, over its time limit of 600 s; give fewer events at \
-         distinct at_km (events at the same at_km are one replan), or a longer time_limit_s"
+         distinct at_km (events at the same at_km are one replan), or a longer \
+         flight_time_limit_s"
     );
 }
 
@@ -120,7 +121,7 @@ fn an_event_added_in_flight_is_refused_when_the_flight_would_exceed_its_time_lim
     let s = presets::preset("terrain-ridge").unwrap();
     // a limit loose enough for the plan before take-off on any machine
     let options = FlightOptions {
-        time_limit_s: 100.0,
+        flight_time_limit_s: 100.0,
         ..FlightOptions::new(Replanner::Optimal)
     };
     let mut flight = Flight::new(s.clone(), options).unwrap();
@@ -147,7 +148,8 @@ fn an_event_added_in_flight_is_refused_when_the_flight_would_exceed_its_time_lim
         "terrain-ridge: event: the flight's plan before take-off and up to 713 replans (one per \
          moment an event is known) would search about 5.00e8 lattice states, about 100.0 s at \
          5000000 states a second, over its time limit of 100 s; give fewer events at distinct \
-         at_km (events at the same at_km are one replan), or a longer time_limit_s"
+         at_km (events at the same at_km are one replan), or a longer \
+         flight_time_limit_s"
     );
 }
 
@@ -156,13 +158,14 @@ fn a_time_limit_out_of_range_is_refused_naming_it() {
     let s = presets::preset("paper-four-threats").unwrap();
     for t in [0.0, -1.0, f64::NAN, 1e7] {
         let options = FlightOptions {
-            time_limit_s: t,
+            flight_time_limit_s: t,
             ..FlightOptions::new(Replanner::Optimal)
         };
         let e = Flight::new(s.clone(), options).err().unwrap().to_string();
         assert!(
             e.starts_with(
-                "parameter `time_limit_s`: must be a positive number of seconds up to 1000000"
+                "parameter `flight_time_limit_s`: must be a positive number of seconds up to \
+                 1000000"
             ),
             "{e}"
         );

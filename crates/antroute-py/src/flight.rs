@@ -55,7 +55,7 @@ impl PyFlight {
 #[pymethods]
 impl PyFlight {
     #[new]
-    #[pyo3(signature = (scenario, planner, parameters_json, seed, replan_iterations, pheromone_strategy, sensor_range_km, reaction_s, certify, time_limit_s = antroute_core::flight::DEFAULT_TIME_LIMIT_S))]
+    #[pyo3(signature = (scenario, planner, parameters_json, seed, replan_iterations, pheromone_strategy, sensor_range_km, reaction_s, certify, flight_time_limit_s = antroute_core::flight::DEFAULT_TIME_LIMIT_S))]
     // the arguments are the Python call's keywords, one to one
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -69,7 +69,7 @@ impl PyFlight {
         sensor_range_km: Option<f64>,
         reaction_s: f64,
         certify: bool,
-        time_limit_s: f64,
+        flight_time_limit_s: f64,
     ) -> PyResult<Self> {
         let params = parse_parameters(parameters_json)?;
         let replanner = match planner {
@@ -115,7 +115,7 @@ impl PyFlight {
             sensor_range_km,
             reaction_s,
             certify,
-            time_limit_s,
+            flight_time_limit_s,
         };
         let inner = scenario.inner.clone();
         let inner = py

@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
         sensor_range_km=args.sensor_range_km,
         reaction_s=args.reaction_s,
         certify=args.certify,
-        time_limit_s=args.time_limit,
+        flight_time_limit_s=args.time_limit,
         **params,
     )
     report = out["flight"]

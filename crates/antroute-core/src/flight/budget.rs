@@ -38,7 +38,7 @@ pub(super) fn check_time_limit(t: f64) -> Result<()> {
         return Ok(());
     }
     Err(Error::parameter(
-        "time_limit_s",
+        "flight_time_limit_s",
         format!(
             "must be a positive number of seconds up to {}, got {}",
             num(MAX_TIME_LIMIT_S),
@@ -103,14 +103,14 @@ pub(super) fn check_estimate(
     replanner: &Replanner,
     events: &[Event],
     sensor_range: bool,
-    time_limit_s: f64,
+    flight_time_limit_s: f64,
 ) -> Result<()> {
     let replans = most_replans(events, sensor_range);
     let first = plan_states(world, setup, replanner, true)?;
     let each = plan_states(world, setup, replanner, false)?;
     let states = first + replans as f64 * each;
     let seconds = states / STATES_PER_S;
-    if seconds <= time_limit_s {
+    if seconds <= flight_time_limit_s {
         return Ok(());
     }
     let fewer = match replanner {
@@ -124,9 +124,10 @@ pub(super) fn check_estimate(
             "the flight's plan before take-off and up to {replans} replans (one per moment an \
              event is known) would search about {states:.2e} lattice states, about {seconds:.1} s \
              at {} states a second, over its time limit of {} s; give fewer events at distinct \
-             at_km (events at the same at_km are one replan){fewer}, or a longer time_limit_s",
+             at_km (events at the same at_km are one replan){fewer}, or a longer \
+             flight_time_limit_s",
             num(STATES_PER_S),
-            num(time_limit_s),
+            num(flight_time_limit_s),
         ),
     ))
 }

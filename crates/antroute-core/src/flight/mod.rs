@@ -11,6 +11,11 @@
 //! `unavoidable`. The flown path is measured at the end by the independent checker against every
 //! threat from the moment it was known (`check`).
 //!
+//! The events learned of at the same moment are taken together (`take`): one commit point, one
+//! world update and one replan for them all, a record each. The whole flight's engine time is
+//! bounded by `FlightOptions::flight_time_limit_s`, its work estimated against it before
+//! take-off and for each event added (`budget`).
+//!
 //! Over terrain (`[terrain]`) the route is 3D (lattice points and their altitudes, m AMSL): it
 //! is planned, and replanned, over the 3D lattice (`space3d`), from the commit state (cell,
 //! heading of the move into it, and the altitude the old route has there), pop-up radars take
@@ -63,7 +68,7 @@ pub struct FlightOptions {
     pub certify: bool,
     /// The most engine time the whole flight may take (the plan before take-off and every
     /// replan), s; its estimated work is checked against it before anything runs (`budget`).
-    pub time_limit_s: f64,
+    pub flight_time_limit_s: f64,
 }
 
 impl FlightOptions {
@@ -74,7 +79,7 @@ impl FlightOptions {
             sensor_range_km: None,
             reaction_s: DEFAULT_REACTION_S,
             certify: false,
-            time_limit_s: DEFAULT_TIME_LIMIT_S,
+            flight_time_limit_s: DEFAULT_TIME_LIMIT_S,
         }
     }
 }
@@ -140,7 +145,7 @@ impl Flight {
     pub fn new(scenario: Scenario, options: FlightOptions) -> Result<Flight> {
         let started = Instant::now();
         scenario.validate(&scenario.name)?;
-        budget::check_time_limit(options.time_limit_s)?;
+        budget::check_time_limit(options.flight_time_limit_s)?;
         if let Some(r) = options.sensor_range_km
             && !(r.is_finite() && r > 0.0)
         {
@@ -172,9 +177,9 @@ impl Flight {
             &options.replanner,
             &scenario.events,
             options.sensor_range_km.is_some(),
-            options.time_limit_s,
+            options.flight_time_limit_s,
         )?;
-        let mut budget = Budget::new(options.time_limit_s);
+        let mut budget = Budget::new(options.flight_time_limit_s);
         let mut engine = Engine::new(options.replanner.clone());
         let left = budget.left_s() - started.elapsed().as_secs_f64();
         let planned = engine.plan(&world, setup.as_ref(), options.seed, true, left.max(1e-6))?;
@@ -182,11 +187,11 @@ impl Flight {
             if planned.stopped {
                 return Err(Error::limit(
                     &scenario.name,
-                    "time_limit_s",
+                    "flight_time_limit_s",
                     format!(
                         "the flight's time limit of {} s ran out in the plan before take-off, \
-                         with no route found: nothing to fly; give a longer time_limit_s",
-                        crate::error::num(options.time_limit_s)
+                         with no route found: nothing to fly; give a longer flight_time_limit_s",
+                        crate::error::num(options.flight_time_limit_s)
                     ),
                 ));
             }
@@ -286,7 +291,7 @@ impl Flight {
             &self.options.replanner,
             &check.events,
             self.options.sensor_range_km.is_some(),
-            self.options.time_limit_s,
+            self.options.flight_time_limit_s,
         )?;
         self.events.push(event);
         self.pending.push(self.events.len() - 1);
@@ -519,7 +524,7 @@ impl Flight {
             violations: checked.violations,
             reaction_s: self.options.reaction_s,
             sensor_range_km: self.options.sensor_range_km,
-            time_limit_s: self.options.time_limit_s,
+            flight_time_limit_s: self.options.flight_time_limit_s,
             events: self.records.clone(),
         }
     }

@@ -117,7 +117,7 @@ pub struct FlightReport {
     pub sensor_range_km: Option<f64>,
     /// The most engine time the flight could take (the plan before take-off and every event's
     /// update and replan), s.
-    pub time_limit_s: f64,
+    pub flight_time_limit_s: f64,
     pub events: Vec<EventRecord>,
 }
 
