@@ -9,6 +9,7 @@ use crate::motion::Lattice;
 use crate::planner::search::Searched;
 use crate::space::{StateSpace, cheapest_route};
 use crate::threat::Radar;
+use std::time::Instant;
 
 /// What one cell flown inside a radar area costs beyond its length: far more than any detour on
 /// the map, so that the search first leaves the radar areas soonest, then flies the shortest.
@@ -88,7 +89,17 @@ impl<'a> ExposureSpace<'a> {
     /// The cheapest route's cells, the start first; None when the target cannot be reached
     /// even through radar areas.
     pub fn route(&self) -> Option<Vec<usize>> {
-        match cheapest_route(self, || true) {
+        self.route_until(None)
+    }
+
+    /// `route`, stopped (None) at `deadline` when one is given (a flight's time limit).
+    pub fn route_until(&self, deadline: Option<Instant>) -> Option<Vec<usize>> {
+        let mut count = 0u32;
+        let go_on = || {
+            count = count.wrapping_add(1);
+            count % 256 != 0 || deadline.is_none_or(|d| Instant::now() < d)
+        };
+        match cheapest_route(self, go_on) {
             Searched::Found(states, _) => Some(
                 std::iter::once(self.start)
                     .chain(states.iter().map(|s| s / self.d))

@@ -405,10 +405,11 @@ impl Flight {
     /// The continuation of least exposure from the route's point `c` (and the heading of the
     /// move into it; over terrain, its altitude) against every radar known now: its points,
     /// their altitudes over terrain, and whether a radar sees it inside its area (flat: always,
-    /// since it is only asked for when no feasible route is left).
-    fn least_exposure(&self, c: usize) -> Result<Option<Continuation>> {
+    /// since it is only asked for when no feasible route is left). None too when the search
+    /// reaches `deadline` (the flight's time limit).
+    fn least_exposure(&self, c: usize, deadline: Instant) -> Result<Option<Continuation>> {
         if let Some(setup) = &self.setup {
-            return self.least_exposure_3d(setup, c);
+            return self.least_exposure_3d(setup, c, deadline);
         }
         let lattice = self.world.lattice();
         let (a, b) = (self.track.points[c - 1], self.track.points[c]);
@@ -430,7 +431,7 @@ impl Flight {
             heading as u8,
             cell(self.base.target_point()),
         );
-        Ok(space.route().map(|cells| {
+        Ok(space.route_until(Some(deadline)).map(|cells| {
             let route = cells.iter().map(|&k| lattice.point(k)).collect();
             (route, None, true)
         }))

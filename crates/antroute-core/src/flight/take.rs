@@ -14,12 +14,14 @@ impl Flight {
     /// at distance `s`.
     pub(super) fn take(&mut self, batch: &[usize], s: f64) -> Result<()> {
         let started = Instant::now();
-        let out = self.take_all(batch, s);
+        // when the flight's engine time reaches its limit
+        let deadline = self.budget.deadline(started);
+        let out = self.take_all(batch, s, deadline);
         self.budget.charge(started);
         out
     }
 
-    fn take_all(&mut self, batch: &[usize], s: f64) -> Result<()> {
+    fn take_all(&mut self, batch: &[usize], s: f64, deadline: Instant) -> Result<()> {
         let (position, heading) = self.state_at(s);
         let last = self.track.last();
         let reaction_km = self.base.uav.speed_kmh * self.options.reaction_s / 3600.0;
@@ -107,11 +109,13 @@ impl Flight {
         }
         // past the flight's time limit (or stopped there with nothing found): no replan, the
         // UAV flies on along the route it has
-        let mut timed_out = self.budget.spent_out();
+        let left = deadline
+            .saturating_duration_since(Instant::now())
+            .as_secs_f64();
+        let mut timed_out = self.budget.spent_out() || left <= 0.0;
         let mut planned = if updated && !timed_out {
             self.engine.changed(&self.world, &areas);
             let setup = self.setup.as_ref();
-            let left = self.budget.left_s();
             Some(
                 self.engine
                     .plan(&self.world, setup, self.options.seed, false, left)?,
@@ -135,8 +139,12 @@ impl Flight {
         let (continuation, exposed) = match feasible {
             Some((route, alts)) => (Some((route, alts)), false),
             None if timed_out => (None, false),
-            None => match self.least_exposure(c)? {
+            None => match self.least_exposure(c, deadline)? {
                 Some((route, alts, exposed)) => (Some((route, alts)), exposed),
+                None if Instant::now() >= deadline => {
+                    timed_out = true;
+                    (None, false)
+                }
                 None => (None, true),
             },
         };

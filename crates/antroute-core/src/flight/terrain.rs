@@ -8,6 +8,7 @@ use crate::error::Result;
 use crate::geom::Point;
 use crate::space3d::{Setup3d, Space3d};
 use crate::world::World;
+use std::time::Instant;
 
 impl Flight {
     /// The continuation of least exposure over terrain from the route's point `c`: from its
@@ -19,6 +20,7 @@ impl Flight {
         &self,
         setup: &Setup3d,
         c: usize,
+        deadline: Instant,
     ) -> Result<Option<Continuation>> {
         let commit = self.track.points[c];
         let mut open = self.world.scenario().clone();
@@ -50,7 +52,7 @@ impl Flight {
                 }
             })
             .collect();
-        let Some((route, alts)) = ExposureSpace3d::new(&space, &free, &seen).route() else {
+        let Some((route, alts)) = ExposureSpace3d::new(&space, &free, &seen).route(deadline) else {
             return Ok(None);
         };
         let exposed = active
