@@ -59,9 +59,8 @@ fn pop_ups_at_the_same_distance_are_one_world_update_and_one_replan() {
         for (i, e) in report.events.iter().enumerate() {
             assert_eq!(e.index, i);
             assert_eq!(e.status, EventStatus::Replanned, "{preset}: event {i}");
-            // taken together: the others of the moment named, one commit point, one replan
-            let others: Vec<usize> = (0..n).filter(|&k| k != i).collect();
-            assert_eq!(e.with_events, others, "{preset}: event {i}");
+            // taken together: one world update, one commit point, one replan
+            assert_eq!(e.update, Some(0), "{preset}: event {i}");
             assert_eq!(e.commit_at_km, first.commit_at_km);
             assert_eq!(e.replan_ms, first.replan_ms);
             assert_eq!(e.route_after, first.route_after);
@@ -78,7 +77,8 @@ fn pop_ups_at_distinct_distances_are_replanned_one_by_one_as_before() {
     let mut flight = Flight::new(s, FlightOptions::new(Replanner::Optimal)).unwrap();
     flight.fly_to_end().unwrap();
     let report = flight.report();
-    assert!(report.events.iter().all(|e| e.with_events.is_empty()));
+    let updates: Vec<Option<usize>> = report.events.iter().map(|e| e.update).collect();
+    assert_eq!(updates, [Some(0), Some(1), Some(2)]);
     let commits: Vec<f64> = report
         .events
         .iter()

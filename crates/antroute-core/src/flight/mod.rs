@@ -111,6 +111,8 @@ pub struct Flight {
     deferred: Vec<Deferred>,
     /// The engine time spent, and the flight's limit.
     budget: Budget,
+    /// The world updates so far (one per moment events were learned of).
+    updates: usize,
 }
 
 #[derive(Debug, Clone)]
@@ -231,6 +233,7 @@ impl Flight {
             records: Vec::new(),
             deferred: Vec::new(),
             budget,
+            updates: 0,
         })
     }
 

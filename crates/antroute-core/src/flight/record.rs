@@ -72,10 +72,10 @@ pub struct EventRecord {
     /// local improvement); not in the JSON.
     #[serde(skip)]
     pub convergence: Vec<Option<f64>>,
-    /// The other events learned of at the same moment, taken in the same world update and
-    /// replan (their records share its commit point, routes and replan figures).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub with_events: Vec<usize>,
+    /// The world update (and replan) that took it in, counted from 0: the events learned of at
+    /// the same moment share it, and its commit point, routes and replan figures.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub update: Option<usize>,
 }
 
 /// The flight's record, as the JSON `flight` object.
@@ -149,7 +149,7 @@ impl EventRecord {
             optimal_km: None,
             gap_to_optimal: None,
             convergence: Vec::new(),
-            with_events: Vec::new(),
+            update: None,
             event,
         }
     }

@@ -17,6 +17,7 @@ impl Flight {
         // when the flight's engine time reaches its limit
         let deadline = self.budget.deadline(started);
         let out = self.take_all(batch, s, deadline);
+        self.updates += 1;
         self.budget.charge(started);
         out
     }
@@ -60,7 +61,7 @@ impl Flight {
                 optimal_km: None,
                 gap_to_optimal: None,
                 convergence: Vec::new(),
-                with_events: batch.iter().copied().filter(|&k| k != e).collect(),
+                update: Some(self.updates),
                 event: event.clone(),
             })
             .collect();
