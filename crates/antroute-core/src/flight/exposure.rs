@@ -97,7 +97,7 @@ impl<'a> ExposureSpace<'a> {
         let mut count = 0u32;
         let go_on = || {
             count = count.wrapping_add(1);
-            count % 256 != 0 || deadline.is_none_or(|d| Instant::now() < d)
+            !count.is_multiple_of(256) || deadline.is_none_or(|d| Instant::now() < d)
         };
         match cheapest_route(self, go_on) {
             Searched::Found(states, _) => Some(

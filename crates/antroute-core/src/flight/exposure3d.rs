@@ -208,7 +208,7 @@ impl<'a> ExposureSpace3d<'a> {
         let mut count = 0u32;
         let go_on = || {
             count = count.wrapping_add(1);
-            count % 64 != 0 || Instant::now() < deadline
+            !count.is_multiple_of(64) || Instant::now() < deadline
         };
         match cheapest_route(self, go_on) {
             Searched::Found(states, _) => Some(self.inner.route(&states)),

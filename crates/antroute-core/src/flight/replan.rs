@@ -121,7 +121,7 @@ pub(super) fn optimal(
             let mut count = 0u32;
             let go_on = || {
                 count = count.wrapping_add(1);
-                count % CLOCK_EVERY != 0 || Instant::now() < deadline
+                !count.is_multiple_of(CLOCK_EVERY) || Instant::now() < deadline
             };
             match space3d::optimal(world, setup, go_on)? {
                 Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
