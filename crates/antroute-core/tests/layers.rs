@@ -12,6 +12,8 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, u32)] = &[
     ("error", 0),
     ("geom", 0),
+    // polygon rings as OGC simple features: exact orientation, crossings, holes
+    ("ring", 1),
     ("planner/search", 0),
     // the iteration loop and its observers, which see routes as points
     ("executor", 1),
