@@ -16,30 +16,30 @@ const LAYERS: &[(&str, u32)] = &[
     ("ring", 1),
     ("planner/search", 0),
     // the iteration loop and its observers, which see routes as points
-    ("executor", 1),
+    ("executor", 2),
     // data and validation
-    ("scenario", 1),
+    ("scenario", 2),
     // the state space seam and the exact search over any state space
-    ("space", 1),
-    ("presets", 2),
+    ("space", 2),
+    ("presets", 3),
     // threat and geometry over a scenario; the independent checker
-    ("threat", 2),
+    ("threat", 3),
     // the ground under the map and what radars see over it (heights, line of sight, masking)
-    ("terrain", 2),
-    ("path", 3),
+    ("terrain", 3),
+    ("path", 4),
     // the motion validator the planners share (the checker `path` keeps its own)
-    ("clearance", 3),
+    ("clearance", 4),
     // the state spaces
-    ("motion", 4),
-    ("reach", 5),
-    ("world", 6),
-    ("continuous", 7),
+    ("motion", 5),
+    ("reach", 6),
+    ("world", 7),
+    ("continuous", 8),
     // the 3D lattice over terrain and its checker
-    ("space3d", 7),
-    ("planner", 8),
-    ("generate", 9),
+    ("space3d", 8),
+    ("planner", 9),
+    ("generate", 10),
     // flying a plan: the world, its updates and the planners below it
-    ("flight", 9),
+    ("flight", 10),
 ];
 
 /// The unit of a module path (`planner/search/x` or `scenario/input`): its first two components
