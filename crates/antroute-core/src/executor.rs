@@ -155,19 +155,33 @@ impl Budget {
 }
 
 /// Runs `work` on a thread of its own while this one asks `observer` every few milliseconds
-/// whether to stop, and stops `budget` when it says so.
+/// whether to stop, and stops `budget` when it says so; on this thread, unwatched, when the
+/// system gives no thread.
 pub fn beside<T: Send>(
     work: impl FnOnce() -> T + Send,
     observer: &mut dyn Observer,
     budget: &Budget,
 ) -> T {
     let me = std::thread::current();
+    // taken by the thread that runs it: here, when no thread can be spawned
+    let work = std::sync::Mutex::new(Some(work));
+    let take = || {
+        work.lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take()
+            .expect("the work runs once")
+    };
     std::thread::scope(|scope| {
-        let handle = scope.spawn(|| {
-            let out = work();
-            me.unpark();
-            out
-        });
+        let spawned = std::thread::Builder::new()
+            .name("antroute-beside".into())
+            .spawn_scoped(scope, || {
+                let out = take()();
+                me.unpark();
+                out
+            });
+        let Ok(handle) = spawned else {
+            return take()();
+        };
         loop {
             if observer.observe_setup() == Control::Stop {
                 budget.stop();
@@ -215,6 +229,18 @@ pub trait IterativeSolver {
     /// Its pheromone map now, for an observer that draws it (None: it has none).
     fn pheromone(&self) -> Option<Vec<f64>> {
         None
+    }
+
+    /// Whether its first iteration may last long enough (on a large space) that a stop asked
+    /// for meanwhile must reach into it: the executor then runs it beside its thread.
+    fn long_iterations(&self) -> bool {
+        false
+    }
+
+    /// The time it needs after its last iteration (to improve its route, say): the executor
+    /// ends the iterations that long before the deadline, once one ran.
+    fn reserve(&self) -> Duration {
+        Duration::ZERO
     }
 }
 
@@ -293,7 +319,8 @@ impl<'o> Rounds<'o> {
 pub struct Executor {
     pub max_iters: usize,
     /// When the run must end: checked before every iteration, so a deadline that passed during
-    /// the set-up ends the run with 0 iterations.
+    /// the set-up ends the run with 0 iterations; after the first, the iterations end the
+    /// solver's `reserve` before it.
     pub deadline: Option<Instant>,
     pub mode: ObserverMode,
 }
@@ -310,15 +337,47 @@ impl Executor {
     /// Runs the loop; returns why it ended. Per-iteration figures are the solver's to keep.
     pub fn run(
         &self,
-        solver: &mut dyn IterativeSolver,
+        solver: &mut (dyn IterativeSolver + Send),
         observer: &mut dyn Observer,
     ) -> Termination {
+        self.run_within(solver, observer, None)
+    }
+
+    /// `run`, the solver's work under `budget`: an iteration that may be long (the first of a
+    /// solver with `long_iterations`, one after an iteration of `WATCH_AFTER` or more) runs
+    /// beside this thread, which keeps asking `observer` whether to stop and stops `budget`
+    /// when it says so, so that the solver (which heeds the budget) ends the iteration early.
+    pub fn run_within(
+        &self,
+        solver: &mut (dyn IterativeSolver + Send),
+        observer: &mut dyn Observer,
+        budget: Option<&Budget>,
+    ) -> Termination {
         let mut best = f64::INFINITY;
+        let mut watch = solver.long_iterations();
         for i in 0..self.max_iters {
-            if self.deadline.is_some_and(|d| Instant::now() >= d) {
-                return Termination::TimeLimit;
+            if let Some(deadline) = self.deadline {
+                let reserve = if i == 0 {
+                    Duration::ZERO
+                } else {
+                    solver.reserve()
+                };
+                if Instant::now() + reserve >= deadline {
+                    return Termination::TimeLimit;
+                }
             }
-            let stats = solver.next_iter();
+            let started = Instant::now();
+            let stats = match budget {
+                Some(budget) if watch => {
+                    let stats = beside(|| solver.next_iter(), observer, budget);
+                    if budget.spent() == Some(Termination::Interrupted) {
+                        return Termination::Interrupted;
+                    }
+                    stats
+                }
+                _ => solver.next_iter(),
+            };
+            watch = started.elapsed() >= WATCH_AFTER;
             let last = i + 1 == self.max_iters;
             let improved = stats.best_so_far_cells.is_some_and(|b| b < best);
             if improved {
@@ -341,6 +400,11 @@ impl Executor {
         Termination::MaxIterations
     }
 }
+
+/// An iteration that took at least this long makes the next one run beside the executor's
+/// thread (`Executor::run_within`): the observer is then asked every few milliseconds instead
+/// of once an iteration. Spawning the thread costs tens of microseconds.
+pub const WATCH_AFTER: Duration = Duration::from_millis(20);
 
 #[cfg(test)]
 mod tests {

@@ -64,10 +64,21 @@ pub trait Refinable {
     /// The route through `states` of a narrowed space, and its length.
     fn route_of(narrow: &Self::Narrow<'_>, states: &[usize]) -> (Vec<usize>, f64);
 
-    /// The shortest route within `radius` of `route`, and its length.
-    fn shortest_near(&self, route: &[usize], radius: f64) -> Option<(Vec<usize>, f64)> {
+    /// The shortest route within `radius` of `route`, and its length; None also when `give_up`
+    /// (asked every thousand expansions) said to stop.
+    fn shortest_near(
+        &self,
+        route: &[usize],
+        radius: f64,
+        give_up: &dyn Fn() -> bool,
+    ) -> Option<(Vec<usize>, f64)> {
         let narrow = self.around(route, radius)?;
-        match cheapest_route(&narrow, || true) {
+        let mut expansions = 0u32;
+        let go_on = || {
+            expansions = expansions.wrapping_add(1);
+            !expansions.is_multiple_of(1024) || !give_up()
+        };
+        match cheapest_route(&narrow, go_on) {
             Searched::Found(states, _) => Some(Self::route_of(&narrow, &states)),
             Searched::NoPath | Searched::Stopped => None,
         }

@@ -211,7 +211,7 @@ fn a_corridor_search_shortens_a_detour_of_a_toy_space() {
     .collect();
     let space = WalledGrid { bounded: true };
     assert_eq!(space.route_length(&detour), 14.0);
-    let (route, length) = space.shortest_near(&detour, 1.0).unwrap();
+    let (route, length) = space.shortest_near(&detour, 1.0, &|| false).unwrap();
     assert_eq!(length, 12.0);
     assert_eq!((route[0], *route.last().unwrap(), route.len()), (0, 4, 13));
     assert!(route.contains(&(4 * W + 2)));

@@ -46,6 +46,9 @@ pub struct ColonyReport {
     /// Threads the ants walked on.
     pub threads: usize,
     pub per_iteration: Vec<IterationStats>,
+    /// What the run could not do as asked (fewer threads than asked, say), for the result's
+    /// `warnings`.
+    pub warnings: Vec<String>,
 }
 
 /// What a planner hands back before it is measured.
@@ -349,7 +352,11 @@ pub(super) fn assemble(
         turn_model: s.uav.turn_model(),
         cell_km: km,
         turn_limit_deg: s.uav.turn_limit_deg,
-        warnings: s.warnings(),
+        warnings: {
+            let mut warnings = s.warnings();
+            warnings.extend(colony.iter().flat_map(|c| c.warnings.iter().cloned()));
+            warnings
+        },
         per_iteration_every: stride,
         per_iteration: colony
             .map(|c| thin_iterations(c.per_iteration, stride))

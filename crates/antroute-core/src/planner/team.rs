@@ -14,7 +14,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Condvar, Mutex, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 /// Epoch that tells the helpers to leave.
@@ -76,11 +76,11 @@ fn calibrate() -> (f64, f64) {
             .fold(f64::INFINITY, f64::min)
     };
     let one = best(&mut || (0..ROUNDS as u64).fold(0, |acc, r| acc ^ walk(STEPS_PER_ROUND, r)));
-    let team = Team::new(1);
-    let two = std::thread::scope(|s| {
-        let team = &team;
-        s.spawn(move || team.serve(0));
-        let _stop = StopOnDrop(team);
+    // no second thread to be had: two threads cannot pay
+    let two = with_team(1, |team| {
+        let Some(team) = team else {
+            return f64::INFINITY;
+        };
         let mut out = [0u64; 2];
         best(&mut || {
             for r in 0..ROUNDS as u64 {
@@ -302,6 +302,40 @@ impl Team {
             !self.failed.load(Ordering::Acquire),
             "a helper thread of the colony panicked"
         );
+    }
+}
+
+/// Runs `body` on this thread beside a team of at most `helpers` helper threads: as many as
+/// the system gives. A spawn that fails (for want of memory or of threads) stops the helpers
+/// started so far, and the team is formed again of as many as did start; `body` gets the team
+/// (None when not one helper could be had), which lives until it returns.
+pub(crate) fn with_team<R>(helpers: usize, body: impl FnOnce(Option<Arc<Team>>) -> R) -> R {
+    let mut body = Some(body);
+    let mut want = helpers;
+    loop {
+        if want == 0 {
+            return body.take().expect("the body runs once")(None);
+        }
+        let team = Arc::new(Team::new(want));
+        let ran = std::thread::scope(|scope| {
+            // whatever ends this scope (a failed spawn, a panic), the helpers that started leave
+            // and the scope can join them
+            let _stop = StopOnDrop(&team);
+            for h in 0..want {
+                let serving = &team;
+                let spawned = std::thread::Builder::new()
+                    .name(format!("antroute-helper-{h}"))
+                    .spawn_scoped(scope, move || serving.serve(h));
+                if spawned.is_err() {
+                    return Err(h);
+                }
+            }
+            Ok(body.take().expect("the body runs once")(Some(team.clone())))
+        });
+        match ran {
+            Ok(out) => return out,
+            Err(started) => want = started,
+        }
     }
 }
 

@@ -4,14 +4,17 @@ use super::PARALLEL_MIN_CELLS;
 use super::hops::Hops;
 use super::move_table::MoveTable;
 use super::params::{AcoParams, AntWalk, PheromoneOn, Variant};
-use super::refine::refine_each;
+use super::refine::{refine, refine_each};
 use super::space::ColonySpace;
 use super::trail::Trail;
 use super::walk::{Dispenser, LANES, StartWheel, Tour, Walk, Walker};
-use crate::executor::{IterationStats, IterativeSolver, RouteView, Termination};
+use crate::executor::{
+    Budget, IterationStats, IterativeSolver, Observer, RouteView, Termination, beside,
+};
 use crate::geom::Point;
 use crate::planner::team::Team;
 use crate::planner::{ColonyReport, Outcome, PathSource};
+use std::time::{Duration, Instant};
 
 /// The colony's state between iterations, over the space `S` of slot width `D`.
 pub struct Colony<'w, S: ColonySpace<D>, const D: usize> {
@@ -37,7 +40,15 @@ pub struct Colony<'w, S: ColonySpace<D>, const D: usize> {
     /// The shortest route of the current restart epoch, and those of the epochs before: the
     /// candidates of the final local improvement, which may lie round different radars.
     pub(super) epoch_best: Option<Tour>,
-    pub(super) archive: Vec<Tour>,
+    pub(super) archive: Vec<Archived>,
+    /// The (route, length) pairs whose improvement round found nothing shorter (`refine`).
+    pub(super) settled: Vec<(Vec<usize>, u64)>,
+    /// The longest improvement of one epoch's route so far: what the final improvement of two
+    /// routes is expected to take (`reserve`).
+    pub(super) longest_refine: Option<Duration>,
+    /// The run's time limit and stop flag, which the local improvement heeds: None improves
+    /// every route to the end.
+    pub(super) budget: Option<&'w Budget>,
     pub(super) steps_total: u64,
     pub(super) restarts: usize,
     pub(super) per_iteration: Vec<IterationStats>,
@@ -141,6 +152,9 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             improved_at: 0,
             epoch_best: None,
             archive: Vec::new(),
+            settled: Vec::new(),
+            longest_refine: None,
+            budget: None,
             steps_total: 0,
             restarts: 0,
             per_iteration: Vec::new(),
@@ -278,7 +292,50 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
         self.space.pheromone_map(map)
     }
 
-    pub(super) fn finish(self, termination: Termination, threads: usize) -> Outcome {
+    /// `refine_each` of `routes` under the run's budget: on a large map beside this thread,
+    /// which keeps asking `observer` whether to stop (Ctrl-C), as the set-up does.
+    fn improve(&self, routes: Vec<Vec<usize>>, observer: &mut dyn Observer) -> Vec<Vec<usize>> {
+        let (space, team, budget) = (self.space, self.team.as_deref(), self.budget);
+        let work = move || refine_each(space, routes, team, &|| spent(budget));
+        match budget {
+            Some(budget) if self.walk.cells >= PARALLEL_MIN_CELLS => beside(work, observer, budget),
+            _ => work(),
+        }
+    }
+
+    /// Keeps the shortest route of the restart epoch that just ended, improved now (with
+    /// `refine`), so that the improvements of a long run fall within its time limit instead
+    /// of all after it, and the final one has two routes left.
+    fn archive_epoch(&mut self) {
+        let Some(tour) = self.epoch_best.take() else {
+            return;
+        };
+        if !self.params.refine || self.archive.iter().any(|a| a.cells == tour.cells) {
+            return;
+        }
+        let started = Instant::now();
+        let budget = self.budget;
+        let improved = self.simple_route(&tour).map(|(simple, _)| {
+            let mut route: Vec<usize> = simple.iter().map(|&c| c as usize).collect();
+            refine(self.space, &mut route, &mut self.settled, &|| spent(budget));
+            route
+        });
+        let took = started.elapsed();
+        self.longest_refine = Some(self.longest_refine.map_or(took, |l| l.max(took)));
+        self.archive.push(Archived {
+            cells: tour.cells,
+            improved,
+        });
+    }
+
+    /// Ends the run: the route (improved, with `refine`, within the budget; `observer` is asked
+    /// whether to stop meanwhile), its figures and the pheromone map.
+    pub(super) fn finish(
+        self,
+        termination: Termination,
+        threads: usize,
+        observer: &mut dyn Observer,
+    ) -> Outcome {
         let space = self.space;
         let length_of = |nodes: &[u32]| -> f64 {
             space.route_length(&nodes.iter().map(|&c| c as usize).collect::<Vec<_>>())
@@ -298,27 +355,32 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
         if self.params.refine
             && let Some(r) = route.as_mut()
         {
-            // improve the colony's route and the best route of every restart epoch; keep the
-            // shortest result (the colony's own on a tie). A route refined before would give the
-            // same result again, which only a shorter one replaces: it is skipped. Each route's
-            // improvement is a function of the route alone, so the team shares them out
-            // (`refine_each`) and the choice below is the same on any number of threads.
-            let mut refined: Vec<&[u32]> = colony_route.as_deref().into_iter().collect();
+            // improve the colony's route and the best route of the last restart epoch (those of
+            // the epochs before were improved when their epoch ended: `archive_epoch`); keep the
+            // shortest result (the colony's own on a tie, then the epochs' in order). A route
+            // refined before would give the same result again, which only a shorter one
+            // replaces: it is skipped. Each route's improvement is a function of the route
+            // alone, so the team shares them out (`refine_each`) and the choice below is the
+            // same on any number of threads.
+            let colony_cells = colony_route.as_deref().unwrap_or_default();
             let mut routes = vec![r.clone()];
-            for tour in self.archive.iter().chain(&self.epoch_best) {
-                if refined.contains(&&tour.cells[..]) {
-                    continue;
-                }
-                refined.push(&tour.cells);
-                let Some((simple, _)) = self.simple_route(tour) else {
-                    continue;
-                };
+            if let Some(tour) = &self.epoch_best
+                && tour.cells != colony_cells
+                && !self.archive.iter().any(|a| a.cells == tour.cells)
+                && let Some((simple, _)) = self.simple_route(tour)
+            {
                 routes.push(to_cells(&simple));
             }
-            let mut improved = refine_each(space, routes, self.team.as_deref()).into_iter();
+            let mut improved = self.improve(routes, observer).into_iter();
             *r = improved.next().expect("the colony's own route");
+            let last_epoch = improved.next();
+            let epochs = self
+                .archive
+                .iter()
+                .filter(|a| a.cells != colony_cells)
+                .filter_map(|a| a.improved.clone());
             let mut best_len = length_of(&r.iter().map(|&c| c as u32).collect::<Vec<_>>());
-            for candidate in improved {
+            for candidate in epochs.chain(last_epoch) {
                 let l = length_of(&candidate.iter().map(|&c| c as u32).collect::<Vec<_>>());
                 if l < best_len - 1e-9 {
                     (*r, best_len) = (candidate, l);
@@ -352,6 +414,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
                 termination,
                 threads,
                 per_iteration: self.per_iteration.clone(),
+                warnings: Vec::new(),
             }),
             pheromone: Some(self.pheromone_map()),
             altitudes_m,
@@ -376,6 +439,7 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
                         next: &next,
                         ants,
                         chunk,
+                        budget: this.budget,
                     };
                     this.walk_block(walker, &mut dispenser)
                 });
@@ -385,6 +449,7 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
                     next: &next,
                     ants,
                     chunk: ants.min(64),
+                    budget: self.budget,
                 };
                 self.walk_block(&mut walkers[0], &mut dispenser)
             }
@@ -452,7 +517,7 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
             self.trail.fill(hi, self.team.as_deref());
             self.improved_at = self.iteration;
             self.restarts += 1;
-            self.archive.extend(self.epoch_best.take());
+            self.archive_epoch();
         }
         // the unit of tau^alpha follows a peak that fell (a grown one moved it where it grew)
         self.trail.settle();
@@ -480,6 +545,39 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
     fn pheromone(&self) -> Option<Vec<f64>> {
         Some(self.pheromone_map())
     }
+
+    /// On a large space an iteration of many ants takes seconds.
+    fn long_iterations(&self) -> bool {
+        self.walk.cells >= PARALLEL_MIN_CELLS
+    }
+
+    /// With a time limit and `refine`: the time the final improvement of two routes is expected
+    /// to take, twice the longest of an epoch's so far (a tenth of the limit until one ran,
+    /// half of it at most).
+    fn reserve(&self) -> Duration {
+        let Some(limit) = self
+            .params
+            .time_limit_s
+            .filter(|_| self.params.refine)
+            .and_then(|t| Duration::try_from_secs_f64(t).ok())
+        else {
+            return Duration::ZERO;
+        };
+        self.longest_refine
+            .map_or(limit / 10, |l| (l * 2).min(limit / 2))
+    }
+}
+
+/// A restart epoch's shortest route (its nodes as walked) and, where it has a simple route, that
+/// route improved (`Colony::archive_epoch`).
+pub(super) struct Archived {
+    cells: Vec<u32>,
+    improved: Option<Vec<usize>>,
+}
+
+/// Whether `budget` (None: no budget) says the work must end.
+fn spent(budget: Option<&Budget>) -> bool {
+    budget.is_some_and(|b| b.spent().is_some())
 }
 
 /// The routes of the ants that arrived, in the order of `arrived` (`Colony::arrived`).

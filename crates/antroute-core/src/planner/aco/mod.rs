@@ -40,7 +40,7 @@ pub use weights::{Powers, static_weight};
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
-use crate::planner::team::{StopOnDrop, Team, cores, threads_pay};
+use crate::planner::team::{Team, cores, threads_pay, with_team};
 use crate::planner::{
     ColonyReport, Configured, Guarantee, ITERATION_ROW_BYTES, MAX_THREAT_EVALUATIONS, Outcome,
     Planner, check_memory,
@@ -341,31 +341,42 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     weights.check_fits(space)?;
     let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
         let mut colony = Colony::new(space, params, seed, threads, weights, team);
+        colony.budget = Some(&budget);
         if let Some(values) = warm {
             colony.warm_start(values)?;
         }
-        let termination = executor.run(&mut colony, observer);
+        let termination = executor.run_within(&mut colony, observer, Some(&budget));
+        if termination == Termination::Interrupted {
+            // a stopped run improves its route no further
+            budget.stop();
+        }
         if colony.broken {
             return Err(Error::Internal(
                 "the colony's walk left the map or its room (a bug; the walk was stopped)".into(),
             ));
         }
         let trail = hand_back.then(|| colony.trail_values());
-        Ok((colony.finish(termination, threads), trail))
+        Ok((colony.finish(termination, threads, observer), trail))
     };
     if threads == 1 {
         return run(1, None);
     }
     // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
-    // pheromone map of its result
-    let team = std::sync::Arc::new(Team::new(threads - 1));
-    std::thread::scope(|scope| {
-        for h in 0..team.helpers() {
-            let team = &team;
-            scope.spawn(move || team.serve(h));
+    // pheromone map of its result; the colony runs on the threads the system gives (its result
+    // is the same on any number), and says so when they are fewer than asked
+    with_team(threads - 1, |team| {
+        let got = team.as_ref().map_or(1, |t| t.helpers() + 1);
+        let mut ran = run(got, team);
+        if got < threads
+            && let Ok((outcome, _)) = &mut ran
+            && let Some(colony) = &mut outcome.colony
+        {
+            colony.warnings.push(format!(
+                "parameter `threads`: {threads} threads asked for, the system gave {got}; the \
+                 colony ran on {got} (its route is the same on any number of threads)"
+            ));
         }
-        let _stop = StopOnDrop(&team);
-        run(threads, Some(team.clone()))
+        ran
     })
 }
 
@@ -387,6 +398,7 @@ pub(crate) fn no_iterations(params: &AcoParams, termination: Termination) -> Out
             termination,
             threads: 1,
             per_iteration: Vec::new(),
+            warnings: Vec::new(),
         }),
         pheromone: None,
         altitudes_m: None,

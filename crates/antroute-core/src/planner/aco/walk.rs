@@ -29,11 +29,16 @@ pub(super) struct Dispenser<'a> {
     pub(super) next: &'a std::sync::atomic::AtomicUsize,
     pub(super) ants: usize,
     pub(super) chunk: usize,
+    /// The run's budget: once it is spent (the time limit, a stop), no more ants set out.
+    pub(super) budget: Option<&'a crate::executor::Budget>,
 }
 
 impl Dispenser<'_> {
-    /// The next chunk of ants, None when all are taken.
+    /// The next chunk of ants, None when all are taken or the budget is spent.
     pub(super) fn take(&mut self) -> Option<std::ops::Range<usize>> {
+        if self.budget.is_some_and(|b| b.spent().is_some()) {
+            return None;
+        }
         let start = self
             .next
             .fetch_add(self.chunk, std::sync::atomic::Ordering::Relaxed);
