@@ -508,6 +508,59 @@ mod tests {
     }
 
     #[test]
+    fn the_iterations_end_the_solvers_reserve_before_the_deadline_after_the_first() {
+        struct Reserving(usize);
+        impl IterativeSolver for Reserving {
+            fn next_iter(&mut self) -> IterationStats {
+                self.0 += 1;
+                Counter(self.0 - 1).next_iter()
+            }
+            fn reserve(&self) -> Duration {
+                Duration::from_secs(3600)
+            }
+        }
+        let mut ex = Executor::new(10);
+        ex.deadline = Some(Instant::now() + Duration::from_secs(60));
+        let mut solver = Reserving(0);
+        assert_eq!(ex.run(&mut solver, &mut NoObserver), Termination::TimeLimit);
+        assert_eq!(solver.0, 1);
+    }
+
+    #[test]
+    fn a_stop_asked_during_a_long_iteration_reaches_it_and_ends_the_run() {
+        // the solver heeds the budget, as the colony's ants do; the observer says stop at once
+        struct UntilStopped<'b>(&'b Budget, usize);
+        impl IterativeSolver for UntilStopped<'_> {
+            fn next_iter(&mut self) -> IterationStats {
+                self.1 += 1;
+                let started = Instant::now();
+                while self.0.spent().is_none() && started.elapsed() < Duration::from_secs(60) {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                Counter(0).next_iter()
+            }
+            fn long_iterations(&self) -> bool {
+                true
+            }
+        }
+        struct StopNow;
+        impl Observer for StopNow {
+            fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
+                Control::Continue
+            }
+            fn observe_setup(&mut self) -> Control {
+                Control::Stop
+            }
+        }
+        let budget = Budget::new(None);
+        let mut solver = UntilStopped(&budget, 0);
+        let started = Instant::now();
+        let ended = Executor::new(10).run_within(&mut solver, &mut StopNow, Some(&budget));
+        assert_eq!((ended, solver.1), (Termination::Interrupted, 1));
+        assert!(started.elapsed() < Duration::from_secs(30));
+    }
+
+    #[test]
     fn a_budget_is_spent_at_its_deadline_or_when_stopped() {
         assert_eq!(Budget::new(None).spent(), None);
         assert_eq!(

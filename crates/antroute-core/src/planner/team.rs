@@ -310,6 +310,15 @@ impl Team {
 /// started so far, and the team is formed again of as many as did start; `body` gets the team
 /// (None when not one helper could be had), which lives until it returns.
 pub(crate) fn with_team<R>(helpers: usize, body: impl FnOnce(Option<Arc<Team>>) -> R) -> R {
+    with_team_of(helpers, None, body)
+}
+
+/// `with_team`, the helpers' stacks of `stack` bytes (None: the default).
+fn with_team_of<R>(
+    helpers: usize,
+    stack: Option<usize>,
+    body: impl FnOnce(Option<Arc<Team>>) -> R,
+) -> R {
     let mut body = Some(body);
     let mut want = helpers;
     loop {
@@ -323,9 +332,11 @@ pub(crate) fn with_team<R>(helpers: usize, body: impl FnOnce(Option<Arc<Team>>) 
             let _stop = StopOnDrop(&team);
             for h in 0..want {
                 let serving = &team;
-                let spawned = std::thread::Builder::new()
-                    .name(format!("antroute-helper-{h}"))
-                    .spawn_scoped(scope, move || serving.serve(h));
+                let mut builder = std::thread::Builder::new().name(format!("antroute-helper-{h}"));
+                if let Some(bytes) = stack {
+                    builder = builder.stack_size(bytes);
+                }
+                let spawned = builder.spawn_scoped(scope, move || serving.serve(h));
                 if spawned.is_err() {
                     return Err(h);
                 }
@@ -364,6 +375,20 @@ mod tests {
             let _stop = StopOnDrop(&team);
             f(&team);
         });
+    }
+
+    #[test]
+    fn a_team_the_system_gives_no_thread_for_runs_its_body_alone_and_one_it_gives_runs_all() {
+        // a stack larger than the address space: every spawn fails
+        let alone = with_team_of(3, Some(1 << 50), |team| team.map(|t| t.helpers()));
+        assert_eq!(alone, None);
+        let mut v = vec![0u32; 4];
+        let helpers = super::with_team(3, |team| {
+            let team = team.expect("three helpers");
+            team.run(&(), &mut v, |_, x, i| *x = i as u32 + 1);
+            team.helpers()
+        });
+        assert_eq!((helpers, v), (3, vec![1, 2, 3, 4]));
     }
 
     #[test]

@@ -183,9 +183,15 @@ impl Configured for AcoParams {
 /// Smallest map on which `threads = 0` walks ants in parallel.
 pub const PARALLEL_MIN_CELLS: usize = 128 * 128;
 
-/// The threads a colony with `params` walks on over `nodes` nodes: `params.threads`, or for 0
-/// every core the process may use on spaces of at least `PARALLEL_MIN_CELLS` nodes when two
-/// threads prove faster than one on this machine (`team::threads_pay`), and one otherwise.
+/// Most threads a colony runs on per core the process may use: its route is the same on any
+/// number of threads, and more than a few per core only cost memory (each has its stack and its
+/// walker's arrays) and hand-offs.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// The threads a colony with `params` walks on over `nodes` nodes: `params.threads`, at most
+/// `THREADS_PER_CORE` per core the process may use, or for 0 every core the process may use on
+/// spaces of at least `PARALLEL_MIN_CELLS` nodes when two threads prove faster than one on this
+/// machine (`team::threads_pay`), and one otherwise.
 pub(crate) fn threads_for(nodes: usize, params: &AcoParams) -> usize {
     match params.threads {
         0 if nodes >= PARALLEL_MIN_CELLS && threads_pay() => {
@@ -193,8 +199,28 @@ pub(crate) fn threads_for(nodes: usize, params: &AcoParams) -> usize {
             cores()
         }
         0 => 1,
-        n => n,
+        n => n.min(THREADS_PER_CORE * cores()),
     }
+}
+
+/// The warning of a colony that ran on `got` threads where `asked` were asked for, None when
+/// it ran on as many.
+fn fewer_threads(asked: usize, got: usize) -> Option<String> {
+    let cap = THREADS_PER_CORE * cores();
+    let why = if got < asked.min(cap) {
+        "the system gave no more".to_string()
+    } else {
+        format!(
+            "at most {THREADS_PER_CORE} per core, of the {} this process may use",
+            cores()
+        )
+    };
+    (asked > 0 && got < asked).then(|| {
+        format!(
+            "parameter `threads`: {asked} asked for, the colony ran on {got} ({why}); its route \
+             is the same on any number of threads"
+        )
+    })
 }
 
 /// Runs the colony on `world`'s lattice and returns its route, or no route when the target is
@@ -276,6 +302,7 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     let mut executor = Executor::new(params.iterations);
     executor.deadline = deadline;
     let threads = threads_for(nodes, &params);
+    let asked_threads = params.threads;
     let give_up = || budget.spent().is_some();
     // The weights are a function of the space and these parameters: a plan on the same space
     // with the same ones reuses them (replanning, sweeps over seeds). Made anew, they are found on
@@ -358,26 +385,25 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
         let trail = hand_back.then(|| colony.trail_values());
         Ok((colony.finish(termination, threads, observer), trail))
     };
-    if threads == 1 {
-        return run(1, None);
-    }
     // the helpers live from the colony's set-up (which fills its arrays on every thread) to the
     // pheromone map of its result; the colony runs on the threads the system gives (its result
     // is the same on any number), and says so when they are fewer than asked
-    with_team(threads - 1, |team| {
-        let got = team.as_ref().map_or(1, |t| t.helpers() + 1);
-        let mut ran = run(got, team);
-        if got < threads
-            && let Ok((outcome, _)) = &mut ran
-            && let Some(colony) = &mut outcome.colony
-        {
-            colony.warnings.push(format!(
-                "parameter `threads`: {threads} threads asked for, the system gave {got}; the \
-                 colony ran on {got} (its route is the same on any number of threads)"
-            ));
-        }
-        ran
-    })
+    let mut ran = if threads == 1 {
+        run(1, None)
+    } else {
+        with_team(threads - 1, |team| {
+            let got = team.as_ref().map_or(1, |t| t.helpers() + 1);
+            run(got, team)
+        })
+    };
+    if let Ok((outcome, _)) = &mut ran
+        && let Some(colony) = &mut outcome.colony
+    {
+        colony
+            .warnings
+            .extend(fewer_threads(asked_threads, colony.threads));
+    }
+    ran
 }
 
 /// The outcome of a run that ended before its first iteration.

@@ -151,8 +151,9 @@ pub struct AcoParams {
     /// reads the affinity mask and the cgroup quota) on maps of at least `PARALLEL_MIN_CELLS`
     /// cells, provided a one-time calibration per process (about 3 ms, on the first such plan)
     /// found two threads at least 1.25 times as fast as one; else one thread, as on smaller
-    /// maps (where a thread hand-off costs more than it saves). The result's `threads` says how
-    /// many ran. Results are identical for any number of threads.
+    /// maps (where a thread hand-off costs more than it saves). More than `THREADS_PER_CORE` per
+    /// core, or more than the system gives, run as many as that, with a warning. The result's
+    /// `threads` says how many ran. Results are identical for any number of threads.
     pub threads: usize,
     /// Over terrain (3D): the exponent of the height factor mu = 1 / (1 + km above the lowest
     /// layer allowed where a move lands), the paper's "the lower, the better" (section 4.8.1);
