@@ -112,11 +112,18 @@ pub trait Observer {
         self.observe_iter(stats, best_route)
     }
 
-    /// Called every few milliseconds while a planner's set-up runs on other threads (on maps
-    /// large enough for it to take that long), so that a stop request (Ctrl-C) reaches the
-    /// set-up too.
+    /// Called every few milliseconds while a planner's set-up, a long iteration or the colony's
+    /// local improvement runs on another thread (on maps large enough for it to take that long,
+    /// `beside`), so that a stop request (Ctrl-C) reaches them too.
     fn observe_setup(&mut self) -> Control {
         Control::Continue
+    }
+
+    /// Whether it may ever answer `Stop` (`NoObserver` never does): work is run beside a thread
+    /// that keeps asking it (`beside`) only when it may, so that a plan nobody watches (a replan
+    /// in flight) spawns no thread for it.
+    fn may_stop(&self) -> bool {
+        true
     }
 }
 
@@ -156,12 +163,15 @@ impl Budget {
 
 /// Runs `work` on a thread of its own while this one asks `observer` every few milliseconds
 /// whether to stop, and stops `budget` when it says so; on this thread, unwatched, when the
-/// system gives no thread.
+/// observer never stops (`Observer::may_stop`) or the system gives no thread.
 pub fn beside<T: Send>(
     work: impl FnOnce() -> T + Send,
     observer: &mut dyn Observer,
     budget: &Budget,
 ) -> T {
+    if !observer.may_stop() {
+        return work();
+    }
     let me = std::thread::current();
     // taken by the thread that runs it: here, when no thread can be spawned
     let work = std::sync::Mutex::new(Some(work));
@@ -203,6 +213,10 @@ pub struct NoObserver;
 impl Observer for NoObserver {
     fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
         Control::Continue
+    }
+
+    fn may_stop(&self) -> bool {
+        false
     }
 }
 

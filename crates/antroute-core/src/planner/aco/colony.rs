@@ -37,8 +37,9 @@ pub struct Colony<'w, S: ColonySpace<D>, const D: usize> {
     pub(super) iteration: usize,
     pub(super) best: Option<Tour>,
     pub(super) improved_at: usize,
-    /// The shortest route of the current restart epoch, and those of the epochs before: the
-    /// candidates of the final local improvement, which may lie round different radars.
+    /// The shortest route of the current restart epoch, and those of the epochs before (each
+    /// improved when its epoch ended): the candidates of the local improvement, which may lie
+    /// round different radars.
     pub(super) epoch_best: Option<Tour>,
     pub(super) archive: Vec<Archived>,
     /// The (route, length) pairs whose improvement round found nothing shorter (`refine`).
