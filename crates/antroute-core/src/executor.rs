@@ -380,18 +380,24 @@ impl Executor {
                     return Termination::TimeLimit;
                 }
             }
-            let started = Instant::now();
-            let stats = match budget {
+            // the iteration's own time, without the wait for a spawned thread to be scheduled
+            // (which on a loaded machine would make every iteration after a slow one slow)
+            let timed = |solver: &mut (dyn IterativeSolver + Send)| {
+                let started = Instant::now();
+                let stats = solver.next_iter();
+                (stats, started.elapsed())
+            };
+            let (stats, took) = match budget {
                 Some(budget) if watch => {
-                    let stats = beside(|| solver.next_iter(), observer, budget);
+                    let timed = beside(|| timed(&mut *solver), observer, budget);
                     if budget.spent() == Some(Termination::Interrupted) {
                         return Termination::Interrupted;
                     }
-                    stats
+                    timed
                 }
-                _ => solver.next_iter(),
+                _ => timed(&mut *solver),
             };
-            watch = started.elapsed() >= WATCH_AFTER;
+            watch = took >= WATCH_AFTER;
             let last = i + 1 == self.max_iters;
             let improved = stats.best_so_far_cells.is_some_and(|b| b < best);
             if improved {
@@ -417,8 +423,10 @@ impl Executor {
 
 /// An iteration that took at least this long makes the next one run beside the executor's
 /// thread (`Executor::run_within`): the observer is then asked every few milliseconds instead
-/// of once an iteration. Spawning the thread costs tens of microseconds.
-pub const WATCH_AFTER: Duration = Duration::from_millis(20);
+/// of once an iteration. Shorter iterations are watched between them, often enough for a stop
+/// to take effect within a fraction of a second, and spawn no thread (which on a loaded machine
+/// may wait tens of milliseconds to run).
+pub const WATCH_AFTER: Duration = Duration::from_millis(100);
 
 #[cfg(test)]
 mod tests {
