@@ -389,6 +389,12 @@ impl Executor {
             };
             let (stats, took) = match budget {
                 Some(budget) if watch => {
+                    // asked first: a stop asked for since the last iteration (or during the
+                    // set-up) ends the run before this one
+                    if observer.observe_setup() == Control::Stop {
+                        budget.stop();
+                        return Termination::Interrupted;
+                    }
                     let timed = beside(|| timed(&mut *solver), observer, budget);
                     if budget.spent() == Some(Termination::Interrupted) {
                         return Termination::Interrupted;
@@ -565,20 +571,31 @@ mod tests {
                 true
             }
         }
-        struct StopNow;
-        impl Observer for StopNow {
+        // goes on when asked before the iteration, stops when asked during it
+        struct StopDuring(usize);
+        impl Observer for StopDuring {
             fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
                 Control::Continue
             }
             fn observe_setup(&mut self) -> Control {
-                Control::Stop
+                self.0 += 1;
+                if self.0 > 1 {
+                    Control::Stop
+                } else {
+                    Control::Continue
+                }
             }
         }
         let budget = Budget::new(None);
         let mut solver = UntilStopped(&budget, 0);
         let started = Instant::now();
-        let ended = Executor::new(10).run_within(&mut solver, &mut StopNow, Some(&budget));
+        let ended = Executor::new(10).run_within(&mut solver, &mut StopDuring(0), Some(&budget));
         assert_eq!((ended, solver.1), (Termination::Interrupted, 1));
+        // a stop asked for before the first iteration ends the run before it
+        let budget = Budget::new(None);
+        let mut solver = UntilStopped(&budget, 0);
+        let ended = Executor::new(10).run_within(&mut solver, &mut StopDuring(1), Some(&budget));
+        assert_eq!((ended, solver.1), (Termination::Interrupted, 0));
         assert!(started.elapsed() < Duration::from_secs(30));
     }
 
