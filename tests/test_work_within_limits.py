@@ -50,6 +50,16 @@ def test_a_time_limit_holds_with_the_local_improvement_of_hundreds_of_restarts()
     assert r.elapsed_ms <= wall_ms
 
 
+def test_a_time_limit_holds_with_the_local_improvement_in_3d():
+    # before: a 3 s limit on terrain-ridge took 35.6 s (4089 restarts improved after it)
+    limit = 2.0
+    r = antroute.plan("terrain-ridge", seed=0, time_limit_s=limit, **RESTARTING)
+    assert (r.termination, r.status, r.feasible) == ("time_limit", "found", True)
+    assert r.restarts > 0
+    assert r.refined_length_cells <= r.colony_length_cells
+    assert r.elapsed_ms < limit * 1e3 + 600, r.elapsed_ms
+
+
 def test_a_time_limit_holds_when_one_iteration_of_many_ants_would_outlast_it():
     # an iteration of 100,000 ants on 1024 x 1024 takes tens of seconds (before: a 4 s limit
     # took 75 s): the ants that have not set out when the limit passes stay home
