@@ -112,11 +112,18 @@ pub trait Observer {
         self.observe_iter(stats, best_route)
     }
 
-    /// Called every few milliseconds while a planner's set-up runs on other threads (on maps
-    /// large enough for it to take that long), so that a stop request (Ctrl-C) reaches the
-    /// set-up too.
+    /// Called every few milliseconds while a planner's set-up, a long iteration or the colony's
+    /// local improvement runs on another thread (on maps large enough for it to take that long,
+    /// `beside`), so that a stop request (Ctrl-C) reaches them too.
     fn observe_setup(&mut self) -> Control {
         Control::Continue
+    }
+
+    /// Whether it may ever answer `Stop` (`NoObserver` never does): work is run beside a thread
+    /// that keeps asking it (`beside`) only when it may, so that a plan nobody watches (a replan
+    /// in flight) spawns no thread for it.
+    fn may_stop(&self) -> bool {
+        true
     }
 }
 
@@ -155,19 +162,36 @@ impl Budget {
 }
 
 /// Runs `work` on a thread of its own while this one asks `observer` every few milliseconds
-/// whether to stop, and stops `budget` when it says so.
+/// whether to stop, and stops `budget` when it says so; on this thread, unwatched, when the
+/// observer never stops (`Observer::may_stop`) or the system gives no thread.
 pub fn beside<T: Send>(
     work: impl FnOnce() -> T + Send,
     observer: &mut dyn Observer,
     budget: &Budget,
 ) -> T {
+    if !observer.may_stop() {
+        return work();
+    }
     let me = std::thread::current();
+    // taken by the thread that runs it: here, when no thread can be spawned
+    let work = std::sync::Mutex::new(Some(work));
+    let take = || {
+        work.lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take()
+            .expect("the work runs once")
+    };
     std::thread::scope(|scope| {
-        let handle = scope.spawn(|| {
-            let out = work();
-            me.unpark();
-            out
-        });
+        let spawned = std::thread::Builder::new()
+            .name("antroute-beside".into())
+            .spawn_scoped(scope, || {
+                let out = take()();
+                me.unpark();
+                out
+            });
+        let Ok(handle) = spawned else {
+            return take()();
+        };
         loop {
             if observer.observe_setup() == Control::Stop {
                 budget.stop();
@@ -189,6 +213,10 @@ pub struct NoObserver;
 impl Observer for NoObserver {
     fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
         Control::Continue
+    }
+
+    fn may_stop(&self) -> bool {
+        false
     }
 }
 
@@ -215,6 +243,18 @@ pub trait IterativeSolver {
     /// Its pheromone map now, for an observer that draws it (None: it has none).
     fn pheromone(&self) -> Option<Vec<f64>> {
         None
+    }
+
+    /// Whether its first iteration may last long enough (on a large space) that a stop asked
+    /// for meanwhile must reach into it: the executor then runs it beside its thread.
+    fn long_iterations(&self) -> bool {
+        false
+    }
+
+    /// The time it needs after its last iteration (to improve its route, say): the executor
+    /// ends the iterations that long before the deadline, once one ran.
+    fn reserve(&self) -> Duration {
+        Duration::ZERO
     }
 }
 
@@ -293,7 +333,8 @@ impl<'o> Rounds<'o> {
 pub struct Executor {
     pub max_iters: usize,
     /// When the run must end: checked before every iteration, so a deadline that passed during
-    /// the set-up ends the run with 0 iterations.
+    /// the set-up ends the run with 0 iterations; after the first, the iterations end the
+    /// solver's `reserve` before it.
     pub deadline: Option<Instant>,
     pub mode: ObserverMode,
 }
@@ -310,15 +351,59 @@ impl Executor {
     /// Runs the loop; returns why it ended. Per-iteration figures are the solver's to keep.
     pub fn run(
         &self,
-        solver: &mut dyn IterativeSolver,
+        solver: &mut (dyn IterativeSolver + Send),
         observer: &mut dyn Observer,
     ) -> Termination {
+        self.run_within(solver, observer, None)
+    }
+
+    /// `run`, the solver's work under `budget`: an iteration that may be long (the first of a
+    /// solver with `long_iterations`, one after an iteration of `WATCH_AFTER` or more) runs
+    /// beside this thread, which keeps asking `observer` whether to stop and stops `budget`
+    /// when it says so, so that the solver (which heeds the budget) ends the iteration early.
+    pub fn run_within(
+        &self,
+        solver: &mut (dyn IterativeSolver + Send),
+        observer: &mut dyn Observer,
+        budget: Option<&Budget>,
+    ) -> Termination {
         let mut best = f64::INFINITY;
+        let mut watch = solver.long_iterations();
         for i in 0..self.max_iters {
-            if self.deadline.is_some_and(|d| Instant::now() >= d) {
-                return Termination::TimeLimit;
+            if let Some(deadline) = self.deadline {
+                let reserve = if i == 0 {
+                    Duration::ZERO
+                } else {
+                    solver.reserve()
+                };
+                if Instant::now() + reserve >= deadline {
+                    return Termination::TimeLimit;
+                }
             }
-            let stats = solver.next_iter();
+            // the iteration's own time, without the wait for a spawned thread to be scheduled
+            // (which on a loaded machine would make every iteration after a slow one slow)
+            let timed = |solver: &mut (dyn IterativeSolver + Send)| {
+                let started = Instant::now();
+                let stats = solver.next_iter();
+                (stats, started.elapsed())
+            };
+            let (stats, took) = match budget {
+                Some(budget) if watch => {
+                    // asked first: a stop asked for since the last iteration (or during the
+                    // set-up) ends the run before this one
+                    if observer.observe_setup() == Control::Stop {
+                        budget.stop();
+                        return Termination::Interrupted;
+                    }
+                    let timed = beside(|| timed(&mut *solver), observer, budget);
+                    if budget.spent() == Some(Termination::Interrupted) {
+                        return Termination::Interrupted;
+                    }
+                    timed
+                }
+                _ => timed(&mut *solver),
+            };
+            watch = took >= WATCH_AFTER;
             let last = i + 1 == self.max_iters;
             let improved = stats.best_so_far_cells.is_some_and(|b| b < best);
             if improved {
@@ -341,6 +426,13 @@ impl Executor {
         Termination::MaxIterations
     }
 }
+
+/// An iteration that took at least this long makes the next one run beside the executor's
+/// thread (`Executor::run_within`): the observer is then asked every few milliseconds instead
+/// of once an iteration. Shorter iterations are watched between them, often enough for a stop
+/// to take effect within a fraction of a second, and spawn no thread (which on a loaded machine
+/// may wait tens of milliseconds to run).
+pub const WATCH_AFTER: Duration = Duration::from_millis(100);
 
 #[cfg(test)]
 mod tests {
@@ -441,6 +533,70 @@ mod tests {
             Termination::TimeLimit
         );
         assert_eq!(counter.0, 0);
+    }
+
+    #[test]
+    fn the_iterations_end_the_solvers_reserve_before_the_deadline_after_the_first() {
+        struct Reserving(usize);
+        impl IterativeSolver for Reserving {
+            fn next_iter(&mut self) -> IterationStats {
+                self.0 += 1;
+                Counter(self.0 - 1).next_iter()
+            }
+            fn reserve(&self) -> Duration {
+                Duration::from_secs(3600)
+            }
+        }
+        let mut ex = Executor::new(10);
+        ex.deadline = Some(Instant::now() + Duration::from_secs(60));
+        let mut solver = Reserving(0);
+        assert_eq!(ex.run(&mut solver, &mut NoObserver), Termination::TimeLimit);
+        assert_eq!(solver.0, 1);
+    }
+
+    #[test]
+    fn a_stop_asked_during_a_long_iteration_reaches_it_and_ends_the_run() {
+        // the solver heeds the budget, as the colony's ants do; the observer says stop at once
+        struct UntilStopped<'b>(&'b Budget, usize);
+        impl IterativeSolver for UntilStopped<'_> {
+            fn next_iter(&mut self) -> IterationStats {
+                self.1 += 1;
+                let started = Instant::now();
+                while self.0.spent().is_none() && started.elapsed() < Duration::from_secs(60) {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                Counter(0).next_iter()
+            }
+            fn long_iterations(&self) -> bool {
+                true
+            }
+        }
+        // goes on when asked before the iteration, stops when asked during it
+        struct StopDuring(usize);
+        impl Observer for StopDuring {
+            fn observe_iter(&mut self, _: &IterationStats, _: Option<RouteView<'_>>) -> Control {
+                Control::Continue
+            }
+            fn observe_setup(&mut self) -> Control {
+                self.0 += 1;
+                if self.0 > 1 {
+                    Control::Stop
+                } else {
+                    Control::Continue
+                }
+            }
+        }
+        let budget = Budget::new(None);
+        let mut solver = UntilStopped(&budget, 0);
+        let started = Instant::now();
+        let ended = Executor::new(10).run_within(&mut solver, &mut StopDuring(0), Some(&budget));
+        assert_eq!((ended, solver.1), (Termination::Interrupted, 1));
+        // a stop asked for before the first iteration ends the run before it
+        let budget = Budget::new(None);
+        let mut solver = UntilStopped(&budget, 0);
+        let ended = Executor::new(10).run_within(&mut solver, &mut StopDuring(1), Some(&budget));
+        assert_eq!((ended, solver.1), (Termination::Interrupted, 0));
+        assert!(started.elapsed() < Duration::from_secs(30));
     }
 
     #[test]

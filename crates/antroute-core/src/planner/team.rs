@@ -14,7 +14,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Condvar, Mutex, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 /// Epoch that tells the helpers to leave.
@@ -76,11 +76,11 @@ fn calibrate() -> (f64, f64) {
             .fold(f64::INFINITY, f64::min)
     };
     let one = best(&mut || (0..ROUNDS as u64).fold(0, |acc, r| acc ^ walk(STEPS_PER_ROUND, r)));
-    let team = Team::new(1);
-    let two = std::thread::scope(|s| {
-        let team = &team;
-        s.spawn(move || team.serve(0));
-        let _stop = StopOnDrop(team);
+    // no second thread to be had: two threads cannot pay
+    let two = with_team(1, |team| {
+        let Some(team) = team else {
+            return f64::INFINITY;
+        };
         let mut out = [0u64; 2];
         best(&mut || {
             for r in 0..ROUNDS as u64 {
@@ -305,6 +305,51 @@ impl Team {
     }
 }
 
+/// Runs `body` on this thread beside a team of at most `helpers` helper threads: as many as
+/// the system gives. A spawn that fails (for want of memory or of threads) stops the helpers
+/// started so far, and the team is formed again of as many as did start; `body` gets the team
+/// (None when not one helper could be had), which lives until it returns.
+pub(crate) fn with_team<R>(helpers: usize, body: impl FnOnce(Option<Arc<Team>>) -> R) -> R {
+    with_team_of(helpers, None, body)
+}
+
+/// `with_team`, the helpers' stacks of `stack` bytes (None: the default).
+fn with_team_of<R>(
+    helpers: usize,
+    stack: Option<usize>,
+    body: impl FnOnce(Option<Arc<Team>>) -> R,
+) -> R {
+    let mut body = Some(body);
+    let mut want = helpers;
+    loop {
+        if want == 0 {
+            return body.take().expect("the body runs once")(None);
+        }
+        let team = Arc::new(Team::new(want));
+        let ran = std::thread::scope(|scope| {
+            // whatever ends this scope (a failed spawn, a panic), the helpers that started leave
+            // and the scope can join them
+            let _stop = StopOnDrop(&team);
+            for h in 0..want {
+                let serving = &team;
+                let mut builder = std::thread::Builder::new().name(format!("antroute-helper-{h}"));
+                if let Some(bytes) = stack {
+                    builder = builder.stack_size(bytes);
+                }
+                let spawned = builder.spawn_scoped(scope, move || serving.serve(h));
+                if spawned.is_err() {
+                    return Err(h);
+                }
+            }
+            Ok(body.take().expect("the body runs once")(Some(team.clone())))
+        });
+        match ran {
+            Ok(out) => return out,
+            Err(started) => want = started,
+        }
+    }
+}
+
 /// Tells a team's helpers to leave when dropped, however the scope that holds it ends (a panic
 /// included), so that the scope can join them.
 pub(crate) struct StopOnDrop<'a>(pub(crate) &'a Team);
@@ -330,6 +375,20 @@ mod tests {
             let _stop = StopOnDrop(&team);
             f(&team);
         });
+    }
+
+    #[test]
+    fn a_team_the_system_gives_no_thread_for_runs_its_body_alone_and_one_it_gives_runs_all() {
+        // a stack larger than the address space: every spawn fails
+        let alone = with_team_of(3, Some(1 << 50), |team| team.map(|t| t.helpers()));
+        assert_eq!(alone, None);
+        let mut v = vec![0u32; 4];
+        let helpers = super::with_team(3, |team| {
+            let team = team.expect("three helpers");
+            team.run(&(), &mut v, |_, x, i| *x = i as u32 + 1);
+            team.helpers()
+        });
+        assert_eq!((helpers, v), (3, vec![1, 2, 3, 4]));
     }
 
     #[test]
