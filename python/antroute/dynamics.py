@@ -455,7 +455,8 @@ def fly_flight(
     the route flown (the old route up to each commit point, then the replanned one), or its
     waypoints where no clear trajectory can be made, against every threat from when it was known.
     Gives :func:`fly`'s ``flight.dynamics`` object with ``followed`` (``trajectory`` or
-    ``waypoints``)."""
+    ``waypoints``) and ``followed_path``, the points of that path (cells), which the
+    aircraft's guidance steered along."""
     from antroute import _core, api
     from antroute.api import load_scenario
 
@@ -498,4 +499,5 @@ def fly_flight(
         flown_length_km=report.get("flown_length_km"),
         source=source,
     )
-    return {"followed": followed, **result}
+    path = [[round(float(x), 5), round(float(y), 5)] for x, y in points]
+    return {"followed": followed, "followed_path": path, **result}

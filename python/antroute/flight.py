@@ -2,7 +2,8 @@
 
 :class:`Flight` flies a scenario's route at the UAV's speed, takes in its events (``[[event]]``,
 or added with :meth:`Flight.add_radar`) and replans from the commit state; :func:`animate` draws
-a flight as a GIF or MP4; :func:`parse_pop_up` reads the CLI's ``--pop-up`` text.
+a flight as a GIF or MP4 and :func:`plot_flight` as a still (both in :mod:`antroute.flight_plot`);
+:func:`parse_pop_up` reads the CLI's ``--pop-up`` text.
 
 >>> import antroute
 >>> flight = antroute.Flight("paper-four-threats", planner="optimal")
@@ -17,15 +18,19 @@ a flight as a GIF or MP4; :func:`parse_pop_up` reads the CLI's ``--pop-up`` text
 from __future__ import annotations
 
 import json
-import os
 import re
-import subprocess
 from typing import Any
 
 import numpy as np
 
 from antroute import _core
 from antroute.api import load_scenario
+
+# the pictures of a flight, drawn from its record (re-exported here, where they always were)
+from antroute.flight_plot import animate, plot_flight
+
+__all__ = ["DEFAULT_REACTION_S", "PHEROMONE_STRATEGIES", "Flight", "animate", "fly",
+           "parse_pop_up", "plot_flight"]  # fmt: skip
 
 #: One autopilot guidance cycle (10 Hz): the default time a replan may take, s.
 DEFAULT_REACTION_S = 0.1
@@ -269,159 +274,3 @@ def parse_pop_up(text: str) -> dict[str, Any]:
     if "height_m" in numbers:
         radar["height_m"] = numbers["height_m"][0]
     return {"at_km": numbers["at_km"][0], "radar": radar}
-
-
-def animate(report: dict[str, Any], scenario: Any, path: str | os.PathLike[str], frames: int = 60):
-    """Draw the flight of ``report`` over the map of ``scenario`` as an animation: the UAV
-    flying, each pop-up appearing when it is known, the old route (dashed) and the new one.
-    ``.gif`` is written through Pillow, ``.mp4`` through imageio-ffmpeg's ffmpeg (installed
-    with ``pip install imageio-ffmpeg``). Gives the number of frames written."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
-    from matplotlib.patches import Circle
-
-    from antroute.plot import draw_map
-
-    path = os.fspath(path)
-    suffix = os.path.splitext(path)[1].lower()
-    if suffix == ".gif":
-        writer = PillowWriter(fps=12)
-    elif suffix == ".mp4":
-        try:
-            import imageio_ffmpeg
-        except ImportError:
-            raise ValueError(
-                f"{path}: an MP4 needs imageio-ffmpeg (pip install imageio-ffmpeg); or write a .gif"
-            ) from None
-        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-        writer = FFMpegWriter(fps=12)
-    else:
-        raise ValueError(f"{path}: the animation must be a .gif or an .mp4 file")
-    definition = json.loads(load_scenario(scenario).to_json())
-    km = definition["map"]["cell_km"]
-    fig, ax = plt.subplots(figsize=(6.4, 6.4))
-    draw_map(ax, definition)
-    flown = np.array(report["flown_waypoints"], dtype=float) * km
-    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(flown, axis=0).T))])
-    total = cum[-1] if len(cum) else 0.0
-    (trail,) = ax.plot([], [], color="tab:blue", lw=2, label="flown")
-    (uav,) = ax.plot([], [], "o", color="tab:blue", markersize=7)
-    dynamics = report.get("dynamics")
-    flown_by, entries = None, []
-    if dynamics:
-        jsb = np.array(dynamics["track"], dtype=float).reshape(-1, 2) * km
-        (flown_by,) = ax.plot([], [], color="tab:purple", lw=1.2,
-                              label=f"JSBSim {dynamics['aircraft']}")  # fmt: skip
-        # each entry appears when the aircraft gets there (its share of the flight's time)
-        for e in dynamics.get("entries", []):
-            (mark,) = ax.plot(e["at"][0] * km, e["at"][1] * km, "X", color="red", markersize=9,
-                              markeredgecolor="black", markeredgewidth=0.6, zorder=5,
-                              visible=False,
-                              label=f"entered {e['threat']} by {e['depth_m']:.1f} m")  # fmt: skip
-            entries.append((e["at_s"] / max(dynamics["flown_s"], 1e-9), mark))
-    title = ax.set_title(report.get("scenario", ""))
-    pops = []
-    for e in report["events"]:
-        known = e.get("known_at_km")
-        if e["kind"] != "radar" or known is None:
-            continue
-        r = e["event"]["radar"]
-        circle = Circle(
-            (r["center"][0] * km, r["center"][1] * km), r["radius"] * km,
-            facecolor="tab:red", alpha=0.45, visible=False,
-        )  # fmt: skip
-        ax.add_patch(circle)
-        before = np.array(e["route_before"], dtype=float).reshape(-1, 2) * km
-        after = np.array(e["route_after"], dtype=float).reshape(-1, 2) * km
-        (old,) = ax.plot(before[:, 0], before[:, 1], "--", color="0.3", lw=1.2, visible=False)
-        (new,) = ax.plot(after[:, 0], after[:, 1], color="tab:orange", lw=1.5, visible=False)
-        pops.append((known, circle, old, new))
-    ax.legend(loc="lower right", fontsize=7)
-
-    def frame(i: int):
-        s = total * i / max(frames - 1, 1)
-        k = int(np.searchsorted(cum, s, side="right"))
-        points = flown[:k]
-        if k < len(flown) and k > 0:
-            t = (s - cum[k - 1]) / max(cum[k] - cum[k - 1], 1e-12)
-            here = flown[k - 1] + t * (flown[k] - flown[k - 1])
-            points = np.vstack([points, here])
-        trail.set_data(points[:, 0], points[:, 1])
-        uav.set_data([points[-1, 0]], [points[-1, 1]])
-        if flown_by is not None:
-            n = max(1, round(len(jsb) * s / max(total, 1e-12)))
-            flown_by.set_data(jsb[:n, 0], jsb[:n, 1])
-        for share, mark in entries:
-            mark.set_visible(s >= share * total)
-        for known, circle, old, new in pops:
-            on = s >= known
-            circle.set_visible(on)
-            old.set_visible(on)
-            new.set_visible(on)
-        title.set_text(f"{report.get('scenario', '')}: {s:.1f} of {total:.1f} km flown")
-        return [trail, uav, title]
-
-    from antroute import atomic
-
-    try:
-        # whole or not at all: the writer (Pillow, ffmpeg) writes a temporary file of the same
-        # extension, which then replaces `path`
-        with atomic.replacing(path) as tmp:
-            try:
-                FuncAnimation(fig, frame, frames=frames, blit=False).save(tmp, writer=writer)
-            except subprocess.CalledProcessError as e:  # ffmpeg failed (a full disk, a limit)
-                raise OSError(None, f"ffmpeg could not write the animation ({e})", tmp) from e
-    finally:
-        plt.close(fig)
-    return frames
-
-
-def plot_flight(
-    report: dict[str, Any],
-    scenario: Any,
-    path: str | os.PathLike[str] | None = None,
-    planned: Any = None,
-):
-    """Draw a flight of ``report`` over the map of ``scenario``: the route ``planned`` before
-    take-off (dashed, when given and not the one flown), the route flown, every pop-up radar,
-    and with ``--dynamics`` the track JSBSim's aircraft flew, with a red cross where it went
-    deepest into each radar area, zone or ground it entered. Saved to ``path`` when given;
-    gives the figure."""
-    from matplotlib.patches import Circle
-
-    from antroute.plot import draw_map, finish_figure, new_figure
-
-    definition = json.loads(load_scenario(scenario).to_json())
-    km = definition["map"]["cell_km"]
-    fig, ax = new_figure(path, (6.4, 6.4))
-    draw_map(ax, definition)
-    for e in report["events"]:
-        if e["kind"] == "radar" and e.get("known_at_km") is not None:
-            r = e["event"]["radar"]
-            ax.add_patch(Circle((r["center"][0] * km, r["center"][1] * km), r["radius"] * km,
-                                facecolor="tab:red", alpha=0.45))  # fmt: skip
-    flown = np.array(report["flown_waypoints"], dtype=float).reshape(-1, 2) * km
-    if planned is not None:
-        before = np.asarray(planned, dtype=float).reshape(-1, 2) * km
-        if before.shape != flown.shape or not np.allclose(before, flown):
-            ax.plot(before[:, 0], before[:, 1], "--", color="0.3", lw=1.2,
-                    label="planned before take-off")  # fmt: skip
-    ax.plot(flown[:, 0], flown[:, 1], color="tab:blue", lw=2, label="route flown")
-    dynamics = report.get("dynamics")
-    if dynamics:
-        jsb = np.array(dynamics["track"], dtype=float).reshape(-1, 2) * km
-        clearance = dynamics["min_clearance_m"]
-        shown = "" if clearance is None else f", clearance {clearance:+.1f} m"
-        ax.plot(jsb[:, 0], jsb[:, 1], color="tab:purple", lw=1.2,
-                label=f"JSBSim {dynamics['aircraft']} (cross-track max "
-                      f"{dynamics['max_cross_track_m']:.1f} m{shown})")  # fmt: skip
-        # where the track went deepest into each threat it entered (it is not feasible)
-        for e in dynamics.get("entries", []):
-            ax.plot(e["at"][0] * km, e["at"][1] * km, "X", color="red", markersize=9,
-                    markeredgecolor="black", markeredgewidth=0.6, zorder=5,
-                    label=f"entered {e['threat']} by {e['depth_m']:.1f} m")  # fmt: skip
-    ax.set_title(report.get("scenario", ""))
-    return finish_figure(fig, ax, path)

@@ -45,12 +45,14 @@ def map_extent(scenario: dict[str, Any]) -> tuple[list[float], float, tuple[floa
     return extent, km, (ox, oy)
 
 
-def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
+def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None, radars: bool = True) -> None:
     """Draw the map of a scenario (as ``Scenario.to_json`` gives it) on matplotlib axes, in km.
 
     A pheromone map is drawn under the threats, with its colour bar, only when it
     carries information (not ``None``, not the same value everywhere). A scenario with
     ``map.geo_origin`` also gets longitude and latitude axes (see :func:`add_geo_axes`).
+    ``radars`` false leaves out the radars' circles (over terrain a radar's area is not its
+    circle: :func:`antroute.plot_terrain.draw_radar_areas` draws it).
     """
     from matplotlib.patches import Circle, Polygon
 
@@ -63,7 +65,7 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None) -> None:
         # with degree axes, beyond the latitude axis's labels
         pad = 0.17 if geo else 0.05
         ax.figure.colorbar(image, ax=ax, shrink=0.8, pad=pad, label="pheromone")
-    for i, radar in enumerate(scenario.get("radar", [])):
+    for i, radar in enumerate(scenario.get("radar", []) if radars else []):
         cx, cy = radar["center"]
         ax.add_patch(
             Circle(

@@ -64,19 +64,24 @@ def track(waypoints: list[list[float]], per_cell: int = PROFILE_SAMPLES_PER_CELL
 def shaded_relief(ground: np.ndarray, cell_km: float) -> tuple[np.ndarray, float, float]:
     """The hillshade of the ground (m, rows x cols at the grid points, cells `cell_km` apart):
     an RGBA float array of the same rows and columns (row 0 south), lit from the north-west
-    over matplotlib's "terrain" colours, and the heights the colours run between (vmin, vmax).
+    over the land colours of matplotlib's "terrain" map (:func:`land_cmap`), and the heights
+    the colours run between (vmin, vmax): the ground's own lowest and highest points.
     The CLI's figure and the page of `antroute serve` both show this one."""
     from matplotlib.colors import LightSource
 
     ls = LightSource(azdeg=315, altdeg=45)
-    lo, hi = float(np.min(ground)), float(np.max(ground))
-    span = hi - lo if hi > lo else 1.0
-    # matplotlib's "terrain" map starts with sea blues: start the land below them
-    vmin, vmax = lo - 0.3 * span, hi if hi > lo else lo + 1.0
+    vmin, vmax = height_range(ground)
     cell_m = cell_km * 1e3
-    rgb = ls.shade(ground, cmap=_terrain_cmap(), vert_exag=2.0, dx=cell_m, dy=cell_m,
+    rgb = ls.shade(ground, cmap=land_cmap(), vert_exag=2.0, dx=cell_m, dy=cell_m,
                    blend_mode="overlay", vmin=vmin, vmax=vmax)  # fmt: skip
     return rgb, vmin, vmax
+
+
+def height_range(ground: np.ndarray) -> tuple[float, float]:
+    """The heights a terrain colour scale spans: the ground's lowest and highest points (one
+    metre above the lowest on flat ground, so that the scale has a span)."""
+    lo, hi = float(np.min(ground)), float(np.max(ground))
+    return lo, hi if hi > lo else lo + 1.0
 
 
 def draw_terrain(ax: Any, scenario: dict[str, Any], ground: np.ndarray) -> Any:
@@ -86,7 +91,8 @@ def draw_terrain(ax: Any, scenario: dict[str, Any], ground: np.ndarray) -> Any:
     lo, hi = float(np.min(ground)), float(np.max(ground))
     rgb, vmin, vmax = shaded_relief(ground, km)
     image = ax.imshow(rgb, origin="lower", extent=extent, interpolation="bilinear")
-    image.set_cmap(_terrain_cmap())
+    # the colour bar's scale is the ground's: from its lowest point to its highest
+    image.set_cmap(land_cmap())
     image.set_clim(vmin, vmax)
     xs = np.linspace(extent[0] + 0.5 * km, extent[1] - 0.5 * km, ground.shape[1])
     ys = np.linspace(extent[2] + 0.5 * km, extent[3] - 0.5 * km, ground.shape[0])
@@ -96,10 +102,18 @@ def draw_terrain(ax: Any, scenario: dict[str, Any], ground: np.ndarray) -> Any:
     return image
 
 
-def _terrain_cmap() -> Any:
-    import matplotlib
+#: Where matplotlib's "terrain" map turns from its sea blues to its land greens.
+LAND_FROM = 0.25
 
-    return matplotlib.colormaps["terrain"]
+
+def land_cmap() -> Any:
+    """matplotlib's "terrain" colours without its sea blues: land from its lowest point up,
+    so that a colour scale over the ground's own range shows no sea and no heights below it."""
+    import matplotlib
+    from matplotlib.colors import ListedColormap
+
+    terrain = matplotlib.colormaps["terrain"]
+    return ListedColormap(terrain(np.linspace(LAND_FROM, 1.0, 256)), name="terrain_land")
 
 
 def radar_area_at(
@@ -120,6 +134,53 @@ def radar_area_at(
     return (slant_km <= rd["radius"] * km) & (altitude_m >= masks[radar])
 
 
+def draw_radar_areas(
+    ax: Any,
+    scenario: dict[str, Any],
+    ground: np.ndarray,
+    masks: np.ndarray,
+    level_m: float,
+    level_is: str,
+    radars: Any = None,
+    label: bool = True,
+    colour: str = "red",
+) -> list[list[Any]]:
+    """Each radar's area at ``level_m`` (AMSL; :func:`radar_area_at`), filled red, over its
+    circle of the 2D model, dashed, on map axes in km: a route drawn over them crosses the red
+    only where that radar sees it at that altitude, while the dashed circle says nothing over
+    terrain. ``radars`` picks the radars (default all); ``level_is`` says in the legend what
+    the altitude is (e.g. ``median``); ``label`` false leaves them out of the legend; ``colour``
+    fills the areas. Gives the artists of each radar drawn (to show or hide them, as the
+    animation of a flight does)."""
+    from matplotlib.patches import Circle
+
+    extent, km, _ = map_extent(scenario)
+    xs = np.linspace(extent[0] + 0.5 * km, extent[1] - 0.5 * km, ground.shape[1])
+    ys = np.linspace(extent[2] + 0.5 * km, extent[3] - 0.5 * km, ground.shape[0])
+    drawn = []
+    picked = range(len(scenario.get("radar", []))) if radars is None else radars
+    for n, r in enumerate(picked):
+        rd = scenario["radar"][r]
+        artists = []
+        area = radar_area_at(scenario, ground, masks, r, level_m).astype(float)
+        if area.any():
+            artists.append(ax.contourf(xs, ys, area, levels=[0.5, 1.5], colors=[colour],
+                                       alpha=0.45))  # fmt: skip
+            artists.append(ax.contour(xs, ys, area, levels=[0.5], colors=["darkred"],
+                                      linewidths=1.0))  # fmt: skip
+        cx, cy = rd["center"]
+        first = label and n == 0
+        artists.append(ax.add_patch(Circle(
+            (cx * km, cy * km), rd["radius"] * km, fill=False, linestyle="--", edgecolor="0.1",
+            linewidth=0.9, label="radar circle of the 2D model" if first else None)))  # fmt: skip
+        artists.extend(ax.plot(cx * km, cy * km, "+", color="k", markersize=7))
+        drawn.append(artists)
+    if label and drawn:
+        ax.plot([], [], "s", color=colour, alpha=0.45,
+                label=f"radar area at {level_m:.0f} m ({level_is})")  # fmt: skip
+    return drawn
+
+
 def plot_terrain_result(
     result: PlanResult,
     path: str | os.PathLike[str] | None,
@@ -134,7 +195,7 @@ def plot_terrain_result(
     from antroute.plot import _scenario_dict, draw_ends, new_figure
 
     scenario = _scenario_dict(result)
-    extent, km, (_ox, _oy) = map_extent(scenario)
+    extent, _km, (_ox, _oy) = map_extent(scenario)
     fig, _ = new_figure(path, (8.0, 10.0))
     fig.clf()
     grid = fig.add_gridspec(2, 1, height_ratios=[3, 1.3])
@@ -145,21 +206,7 @@ def plot_terrain_result(
     d = result.to_dict()
     alts = d.get("altitudes_m") or []
     level = float(np.median(alts)) if alts else float(np.max(ground))
-    xs = np.linspace(extent[0] + 0.5 * km, extent[1] - 0.5 * km, ground.shape[1])
-    ys = np.linspace(extent[2] + 0.5 * km, extent[3] - 0.5 * km, ground.shape[0])
-    from matplotlib.patches import Circle
-
-    for r, rd in enumerate(scenario.get("radar", [])):
-        area = radar_area_at(scenario, ground, masks, r, level).astype(float)
-        if area.any():
-            ax.contourf(xs, ys, area, levels=[0.5, 1.5], colors=["red"], alpha=0.45)
-            ax.contour(xs, ys, area, levels=[0.5], colors=["darkred"], linewidths=1.0)
-        cx, cy = rd["center"]
-        ax.add_patch(Circle((cx * km, cy * km), rd["radius"] * km, fill=False, linestyle="--",
-                            edgecolor="0.1", linewidth=0.9,
-                            label="radar circle of the 2D model" if r == 0 else None))  # fmt: skip
-        ax.plot(cx * km, cy * km, "+", color="k", markersize=7)
-    ax.plot([], [], "s", color="red", alpha=0.45, label=f"radar area at {level:.0f} m (median)")
+    draw_radar_areas(ax, scenario, ground, masks, level, "median")
     if result.waypoints:
         pts = np.asarray(result.waypoints_km, dtype=float)
         agl = np.asarray(d.get("agl_m") or np.zeros(len(pts)), dtype=float)
@@ -214,10 +261,21 @@ def draw_profile(
                 markersize=2, linewidth=1.8, label="route")  # fmt: skip
     colours = ["tab:red", "tab:purple", "tab:orange", "tab:brown", "tab:pink"]
     for r, mask in p["masks_m"].items():
+        # a sample with no finite neighbour has no segment to draw: it gets a marker
         ax.plot(s_km, mask, "--", linewidth=1, color=colours[r % len(colours)],
+                marker="o", markersize=3, markevery=isolated(mask).nonzero()[0].tolist(),
                 label=f"radar {r} sees above")  # fmt: skip
     ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
     ax.set_xlim(0, float(s_km[-1]) or 1.0)
+
+
+def isolated(values: np.ndarray) -> np.ndarray:
+    """Where a sampled line has a finite value between two that are not (or the line's end):
+    the samples a line through the finite values leaves undrawn."""
+    finite = np.isfinite(np.asarray(values, dtype=float))
+    before = np.concatenate([[False], finite[:-1]])
+    after = np.concatenate([finite[1:], [False]])
+    return finite & ~before & ~after
 
 
 def profile(
@@ -257,7 +315,8 @@ def profile(
 
 
 def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.ndarray) -> Any:
-    """A 3D view of the terrain (surface) and the route (line), matplotlib's mplot3d."""
+    """A 3D view of the terrain (surface), the radar antennas, the route (line) and its start
+    and target, matplotlib's mplot3d."""
     from antroute.plot import _scenario_dict, new_figure
 
     scenario = _scenario_dict(result)
@@ -270,11 +329,10 @@ def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.
     rows, cols = ground.shape
     gx, gy = np.meshgrid((ox + np.arange(cols)) * km, (oy + np.arange(rows)) * km)
     step = max(1, max(rows, cols) // 120)
-    lo, hi = float(np.min(ground)), float(np.max(ground))
-    span = hi - lo if hi > lo else 1.0
+    lo, hi = height_range(ground)
     ax.plot_surface(gx[::step, ::step], gy[::step, ::step], ground[::step, ::step],
-                    cmap=_terrain_cmap(), vmin=lo - 0.3 * span, vmax=lo + span, linewidth=0,
-                    antialiased=False, alpha=0.85)  # fmt: skip
+                    cmap=land_cmap(), vmin=lo, vmax=hi, linewidth=0, antialiased=False,
+                    alpha=0.85)  # fmt: skip
     for r, rd in enumerate(scenario.get("radar", [])):
         cx, cy = rd["center"]
         ground_m = float(bilinear(ground, np.array([cx - ox]), np.array([cy - oy]))[0])
@@ -287,6 +345,17 @@ def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.
         pts = np.asarray(result.waypoints_km, dtype=float)
         ax.plot(pts[:, 0], pts[:, 1], alts, "-", color="tab:red", linewidth=2.2, label="route",
                 zorder=3)  # fmt: skip
+    # the start and the target as on the map, at the route's ends (without a route, on the
+    # ground)
+    ends = (("start", alts[0] if alts else None, "^", "tab:green", 90),
+            ("target", alts[-1] if alts else None, "*", "tab:red", 200))  # fmt: skip
+    for end, z, marker, colour, size in ends:
+        x, y = scenario[end]
+        if z is None:
+            z = float(bilinear(ground, np.array([x - ox]), np.array([y - oy]))[0])
+        ax.scatter([x * km], [y * km], [z], marker=marker, color=colour, s=size,
+                   edgecolors="black", linewidths=0.5, depthshade=False, zorder=5,
+                   label=end)  # fmt: skip
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper left", fontsize=8)
     ax.set_xlabel("east (km)")

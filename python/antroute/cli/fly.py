@@ -146,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     for fmt, path in exports:
         export_route(out, fmt, path, args)
     if args.animate:
-        animate(report, scenario, args.animate)
+        animate(report, scenario, args.animate, planned=out["planned_waypoints"])
     if args.plot:
         try:
             plot_flight(report, scenario, args.plot, planned=out["planned_waypoints"])
