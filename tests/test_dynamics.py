@@ -150,8 +150,9 @@ def test_the_plot_draws_the_jsbsim_track_over_the_routes(tmp_path):
     report["dynamics"] = flight.fly_dynamics("c172x")
     fig = plot_flight(report, flight.scenario, planned=planned)
     labels = [line.get_label() for line in fig.axes[0].get_lines()]
-    assert any(label.startswith("JSBSim c172x (cross-track max ") for label in labels), labels
-    assert "route flown" in labels
+    assert any(label.startswith("JSBSim c172x track (cross-track max ") for label in labels), labels
+    # the lattice route is not what the aircraft flew: it is labelled for what it is
+    assert "lattice route flown (waypoints)" in labels and "route flown" not in labels
     # nothing replanned: the route planned before take-off is the one flown, drawn once
     assert "planned before take-off" not in labels
 
