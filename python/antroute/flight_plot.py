@@ -108,6 +108,16 @@ def draw_flight_map(ax: Any, scenario: Any, report: dict[str, Any]) -> list[tupl
     return drawn
 
 
+def _show(artist: Any, on: bool) -> None:
+    """Show or hide an artist, or a contour set (an artist itself from matplotlib 3.8; before,
+    a group of collections)."""
+    if hasattr(artist, "set_visible"):
+        artist.set_visible(on)
+    else:
+        for part in artist.collections:
+            part.set_visible(on)
+
+
 def _cut(points: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
     """A polyline (n, 2) cut at the distance ``s`` along it: the part before (ending at the
     cut) and the part after (starting there)."""
@@ -248,7 +258,7 @@ def flight_animation(
         handle.set_visible(True)
     hidden = [a for _, artists in pops for a in artists] + [a for r in routes for a in r[1:]]
     for artist in hidden + [mark for _, mark in entries]:
-        artist.set_visible(False)
+        _show(artist, False)
     fig.canvas.draw()
     # laid out once: the frames do not move
     fig.set_layout_engine("none")
@@ -272,7 +282,7 @@ def flight_animation(
             mark.set_visible(share >= at)
         for e, artists in pops:
             for a in artists:
-                a.set_visible(s >= e["known_at_km"])
+                _show(a, s >= e["known_at_km"])
         for known, old, new in routes:
             old.set_visible(s >= known)
             new.set_visible(s >= known)
