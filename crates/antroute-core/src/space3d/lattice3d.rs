@@ -2,11 +2,13 @@
 //! of the 2D lattice (its turn sets, its no-fly and map marks) that may also change layer within
 //! the climb angle, whose straight 3D segment keeps the clearance above the bilinear ground
 //! (exact, `Terrain::lowest_clearance`) and enters no radar's area where the radar sees it
-//! (exact sight at every sample point, `sight`). `optimal` is `space::cheapest_route` over it.
+//! (exact at every point of the move, `shadow`: the sight at its sample points, `sight`, and a
+//! floor under it between them). `optimal` is `space::cheapest_route` over it.
 
 use super::cost::{self, MoveProfile, Weights};
 use super::layers::Layers;
 use super::params::Setup3d;
+use super::shadow::{seen_on, sphere_interval};
 use crate::error::{Error, Result, num};
 use crate::geom::Point;
 use crate::motion::Lattice;
@@ -40,12 +42,15 @@ struct Antenna {
 }
 
 /// A sample point of a move near a radar: the altitude from which the radar is taken to see it
-/// (the exact lowest visible altitude less `SIGHT_MARGIN_M`; +inf beyond the radar's reach) and
-/// its squared horizontal distance to the antenna, cells^2.
+/// (the exact lowest visible altitude less `SIGHT_MARGIN_M`; +inf beyond the radar's reach),
+/// its squared horizontal distance to the antenna, cells^2, and the altitude below which no
+/// point of the stretch from it to the next sample is seen (`shadow::floor_between` less
+/// `SIGHT_MARGIN_M`; +inf where the stretch stays out of the radar's area).
 #[derive(Debug, Clone, Copy)]
 struct Sample {
     seen_from: f64,
     h2: f64,
+    hidden_below: f64,
 }
 
 /// A move near a radar: the radar and the first of its `sample_intervals + 1` samples.
@@ -265,17 +270,89 @@ impl<'a> Space3d<'a> {
         (cell * self.nl + layer) * self.d + k
     }
 
-    /// True if some sample of the move (near radars `near`, along `k`, from altitude `za` to
-    /// `zb`) lies inside a radar's sphere where that radar sees it; with an exposure weight,
-    /// `exposure` gets the move's mean masked detection probability.
+    /// True if some point of the move from `cell` along `k` (near radars `near`), from altitude
+    /// `za` to `zb`, lies inside a radar's sphere where that radar sees it; with an exposure
+    /// weight, `exposure` gets the move's mean masked detection probability over its samples.
     #[inline]
-    fn seen_inside(&self, near: &[Near], k: usize, za: f64, zb: f64, exposure: &mut f64) -> bool {
-        self.seen_inside_or(near, k, za, zb, self.weights.exposure > 0.0, exposure)
+    fn seen_inside(
+        &self,
+        near: &[Near],
+        (cell, k): (usize, usize),
+        za: f64,
+        zb: f64,
+        exposure: &mut f64,
+    ) -> bool {
+        self.seen_inside_or(
+            near,
+            (cell, k),
+            za,
+            zb,
+            self.weights.exposure > 0.0,
+            exposure,
+        )
     }
 
-    /// `seen_inside`, finding the exposure when `want_exposure` (whatever the weights).
+    /// `seen_inside`, finding the exposure when `want_exposure` (whatever the weights). The
+    /// samples are tested first (and give the exposure), then the part of the move inside each
+    /// sphere exactly: each stretch between samples that it overlaps is hidden where the move
+    /// flies below the stretch's floor (`Sample::hidden_below`), else decided by
+    /// `shadow::seen_on`.
     #[inline]
     fn seen_inside_or(
+        &self,
+        near: &[Near],
+        (cell, k): (usize, usize),
+        za: f64,
+        zb: f64,
+        want_exposure: bool,
+        exposure: &mut f64,
+    ) -> bool {
+        if self.any_sample_seen_inside(near, k, za, zb, want_exposure, exposure) {
+            return true;
+        }
+        let n = self.intervals[k];
+        let z = |f: f64| za + f * (zb - za);
+        let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
+        for e in near {
+            let r = &self.antennas[e.radar as usize];
+            let Some((lo, hi)) = sphere_interval(
+                (a, za),
+                (b, zb),
+                (r.center, r.z),
+                r.radius + RADIUS_SLACK_CELLS,
+                self.m_per_cell,
+            ) else {
+                continue;
+            };
+            let samples = &self.tables.samples[e.first as usize..e.first as usize + n + 1];
+            let first = ((lo * n as f64).floor() as usize).min(n - 1);
+            let last = ((hi * n as f64).ceil() as usize).clamp(first + 1, n);
+            for (i, s) in samples.iter().enumerate().take(last).skip(first) {
+                let f0 = (i as f64 / n as f64).max(lo);
+                let f1 = ((i + 1) as f64 / n as f64).min(hi);
+                if f1 <= f0 || z(f0).max(z(f1)) < s.hidden_below {
+                    continue;
+                }
+                if seen_on(
+                    self.terrain,
+                    (r.center, r.z),
+                    (a, za),
+                    (b, zb),
+                    (f0, f1),
+                    1.0,
+                ) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// True if some sample of the move (near radars `near`, along `k`, from altitude `za` to
+    /// `zb`) lies inside a radar's sphere where that radar sees it; with `want_exposure`,
+    /// `exposure` gets the move's mean masked detection probability.
+    #[inline]
+    fn any_sample_seen_inside(
         &self,
         near: &[Near],
         k: usize,
@@ -340,7 +417,7 @@ impl<'a> Space3d<'a> {
         for lb in landings {
             let zb = self.layers.z(lb);
             let mut exposure = 0.0;
-            if !near.is_empty() && self.seen_inside(near, k, za, zb, &mut exposure) {
+            if !near.is_empty() && self.seen_inside(near, (cell, k), za, zb, &mut exposure) {
                 continue;
             }
             let length_km = self.len_km[k * self.width + lb + self.max_climb - la];
@@ -383,7 +460,7 @@ impl<'a> Space3d<'a> {
         let near = self.near(m);
         let mut exposure = 0.0;
         let (za, zb) = (self.layers.z(la), self.layers.z(lb));
-        if !near.is_empty() && self.seen_inside_or(near, k, za, zb, true, &mut exposure) {
+        if !near.is_empty() && self.seen_inside_or(near, (cell, k), za, zb, true, &mut exposure) {
             return None;
         }
         Some((self.lattice.step(cell, k as u8), exposure))

@@ -4,12 +4,12 @@
 //! the point over the terrain. The 2D planners plan around them (`planner::level`); the 3D
 //! checker (`check`) judges their routes on its own.
 
-use super::cost::sample_intervals;
+use super::cost::SAMPLE_SPACING_CELLS;
 use super::lattice3d::RADIUS_SLACK_CELLS;
 use super::params::Setup3d;
-use super::sight::{SIGHT_MARGIN_M, lowest_visible_m};
+use super::shadow::{seen_on, sphere_interval};
 use crate::clearance::SegmentObstacles;
-use crate::geom::{self, Point};
+use crate::geom::Point;
 use crate::scenario::Scenario;
 use crate::terrain::Terrain;
 
@@ -72,33 +72,19 @@ impl LevelObstacles {
             && self.terrain.lowest_clearance(a, z, b, z) < self.clearance_m
     }
 
-    /// True if some sample point of the segment (the checker's: `sample_intervals`) lies in a
-    /// radar's sphere where the radar sees it, counting as seen from `SIGHT_MARGIN_M` below the
-    /// exact lowest visible altitude (`sight`).
+    /// True if some point of the segment lies in a radar's sphere where the radar sees it,
+    /// counting as seen from `SIGHT_MARGIN_M` below the exact lowest visible altitude: exact,
+    /// the chord inside the sphere cut into pieces a sample spacing long, each proved hidden or
+    /// found seen (`shadow::seen_on`).
     fn seen_inside(&self, a: Point, b: Point) -> bool {
         let z = self.altitude_m;
-        let n = sample_intervals(a.dist(b));
-        let mut buf = Vec::new();
-        for r in &self.antennas {
+        let step = SAMPLE_SPACING_CELLS / a.dist(b).max(SAMPLE_SPACING_CELLS);
+        self.antennas.iter().any(|r| {
             let inside = r.radius + RADIUS_SLACK_CELLS;
-            let dz = (z - r.z) / self.m_per_cell;
-            // the horizontal distance within which the sphere is reached at this altitude
-            let reach2 = inside * inside - dz * dz;
-            if geom::segment_point_dist2(a, b, r.center) >= reach2 {
-                continue;
-            }
-            for i in 0..=n {
-                let f = i as f64 / n as f64;
-                let p = Point::new(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y));
-                if p.dist2(r.center) < reach2
-                    && z >= lowest_visible_m(&self.terrain, r.center, r.z, p, &mut buf)
-                        - SIGHT_MARGIN_M
-                {
-                    return true;
-                }
-            }
-        }
-        false
+            sphere_interval((a, z), (b, z), (r.center, r.z), inside, self.m_per_cell).is_some_and(
+                |chord| seen_on(&self.terrain, (r.center, r.z), (a, z), (b, z), chord, step),
+            )
+        })
     }
 }
 

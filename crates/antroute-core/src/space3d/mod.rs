@@ -7,8 +7,9 @@
 //! - `layers`: the altitude layers. `cost`: the objective, the one definition the planner and
 //!   the checker share, and the sampling rule of a move.
 //! - `level`: the obstacles of a level flight at a fixed altitude, for the 2D planners' baseline.
-//! - `sight`: the planner's exact radar sight at sample points (why not the masking surface:
-//!   there). `lattice3d`: the state space and its move tables. `check`: the checker.
+//! - `sight`: the planner's exact radar sight at a point (why not the masking surface: there);
+//!   `shadow`: from it, the planner's exact test of a whole move against a radar's area.
+//!   `lattice3d`: the state space and its move tables. `check`: the checker.
 
 pub mod check;
 pub mod cost;
@@ -16,6 +17,7 @@ pub mod lattice3d;
 pub mod layers;
 pub mod level;
 pub mod params;
+pub mod shadow;
 pub mod sight;
 
 pub use check::{Check3d, check};

@@ -40,10 +40,33 @@ fn crossings(from: f64, to: f64, out: &mut Vec<f64>) {
     }
 }
 
+/// The exact lowest altitude at which a radar sees a point, and where along the ray from its
+/// antenna the terrain decides it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sighting {
+    /// The lowest visible altitude, m AMSL.
+    pub lowest_m: f64,
+    /// The fraction of the ray from the antenna (0) to the point (1) where F(t) / t is largest
+    /// (module comment): the ground that hides what flies lower. 1 when the ground at the point
+    /// itself is the lowest visible altitude, 0 for the limit at an antenna on the ground.
+    pub at: f64,
+}
+
 /// The exact lowest altitude (m AMSL) at which an antenna at `a`, altitude `za`, sees the point
 /// `p` (cell units): at least the ground at `p` (module comment for the method). `buf` is
 /// scratch space.
 pub fn lowest_visible_m(terrain: &Terrain, a: Point, za: f64, p: Point, buf: &mut Vec<f64>) -> f64 {
+    lowest_visible(terrain, a, za, p, buf).lowest_m
+}
+
+/// `lowest_visible_m` with where along the ray it is decided (`Sighting`).
+pub fn lowest_visible(
+    terrain: &Terrain,
+    a: Point,
+    za: f64,
+    p: Point,
+    buf: &mut Vec<f64>,
+) -> Sighting {
     let ground_p = terrain.height_at(p.x, p.y);
     let bulge = curvature_drop(a.dist(p) * terrain.frame().cell_km);
     let f = |t: f64| {
@@ -73,7 +96,14 @@ pub fn lowest_visible_m(terrain: &Terrain, a: Point, za: f64, p: Point, buf: &mu
     if *buf.last().expect("holds 0") < 1.0 {
         buf.push(1.0);
     }
-    let mut best = ground_p;
+    let (mut best, mut at) = (ground_p, 1.0);
+    // the larger of `best` and F(t) / t = v, remembering where
+    let mut keep = |v: f64, t: f64, best: &mut f64| {
+        if v > *best {
+            *best = v;
+            at = t;
+        }
+    };
     let mut f0 = f(0.0);
     for w in buf.windows(2) {
         let (t0, t1) = (w[0], w[1]);
@@ -87,18 +117,18 @@ pub fn lowest_visible_m(terrain: &Terrain, a: Point, za: f64, p: Point, buf: &mu
             let t = t0 + s * width;
             (q0 + s * (q1 + s * q2)) / t
         };
-        best = best.max(f1 / t1);
+        keep(f1 / t1, t1, &mut best);
         if t0 > 0.0 {
-            best = best.max(f0 / t0);
+            keep(f0 / t0, t0, &mut best);
         } else if q0 >= 0.0 {
             // at the antenna itself (an antenna on the ground): the limit of F(t) / t, F'(0)
-            best = best.max(q1 / width);
+            keep(q1 / width, 0.0, &mut best);
         }
         // d/ds [F / t] = 0: q2 width s^2 + 2 q2 t0 s + (q1 t0 - width q0) = 0
         let (qa, qb, qc) = (q2 * width, 2.0 * q2 * t0, q1 * t0 - width * q0);
         let mut candidate = |s: f64| {
             if s > 0.0 && s < 1.0 && t0 + s * width > 0.0 {
-                best = best.max(ratio(s));
+                keep(ratio(s), t0 + s * width, &mut best);
             }
         };
         if qa.abs() > 1e-300 {
@@ -113,7 +143,7 @@ pub fn lowest_visible_m(terrain: &Terrain, a: Point, za: f64, p: Point, buf: &mu
         }
         f0 = f1;
     }
-    best
+    Sighting { lowest_m: best, at }
 }
 
 #[cfg(test)]

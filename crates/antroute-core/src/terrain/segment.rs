@@ -80,11 +80,17 @@ impl Crossings {
 /// The minimum over t in [0, 1] of `line(t) - ground(a + t (b - a))`, where `line` is a quadratic
 /// in t (a straight or curved altitude profile): exact, piece by piece (see the module comment).
 fn lowest_gap(terrain: &Terrain, a: Point, b: Point, line: impl Fn(f64) -> f64) -> f64 {
+    lowest_of(terrain, a, b, -1.0, line)
+}
+
+/// The minimum over t in [0, 1] of `line(t) + sign x ground(a + t (b - a))`, `line` a quadratic
+/// in t and `sign` 1 or -1: exact, piece by piece (see the module comment).
+fn lowest_of(terrain: &Terrain, a: Point, b: Point, sign: f64, line: impl Fn(f64) -> f64) -> f64 {
     let f = terrain.frame();
     let (ox, oy) = (f.origin[0] as f64, f.origin[1] as f64);
     let gap = |t: f64| {
         let (x, y) = (a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
-        line(t) - terrain.height_at(x, y)
+        line(t) + sign * terrain.height_at(x, y)
     };
     let mut xs = Crossings::new(a.x - ox, b.x - ox, f.cols);
     let mut ys = Crossings::new(a.y - oy, b.y - oy, f.rows);
@@ -145,6 +151,12 @@ impl Terrain {
     /// ```
     pub fn max_on_segment(&self, a: Point, b: Point) -> f64 {
         -lowest_gap(self, a, b, |_| 0.0)
+    }
+
+    /// The minimum over t in [0, 1] of the ground at `a + t (b - a)` plus `line(t)`, a quadratic
+    /// in t (metres): exact over the bilinear surface, as `max_on_segment` is.
+    pub fn lowest_ground_plus(&self, a: Point, b: Point, line: impl Fn(f64) -> f64) -> f64 {
+        lowest_of(self, a, b, 1.0, line)
     }
 
     /// The lowest height above ground, in metres, of the straight 3D segment from `a` at altitude

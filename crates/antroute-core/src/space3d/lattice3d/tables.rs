@@ -2,10 +2,11 @@
 //! radar changes, and the radar tables with the exact sight at the samples of every move near a
 //! radar.
 
-use super::{NONE, Near, Sample, Space3d};
+use super::{NONE, Near, RADIUS_SLACK_CELLS, Sample, Space3d};
 use crate::geom::{self, Point};
 use crate::space3d::cost::EXPOSURE_REACH_RADII;
-use crate::space3d::sight::{SIGHT_MARGIN_M, lowest_visible_m};
+use crate::space3d::shadow::floor_between;
+use crate::space3d::sight::{SIGHT_MARGIN_M, Sighting, lowest_visible};
 use crate::world::Footprint;
 use rayon::prelude::*;
 
@@ -79,7 +80,7 @@ impl Space3d<'_> {
     }
 
     /// The end of the move along `k` from `cell`, in cell units (it may lie off the map).
-    fn end_point(&self, cell: usize, k: usize) -> Point {
+    pub(super) fn end_point(&self, cell: usize, k: usize) -> Point {
         let p = self.lattice.point(cell);
         let (dx, dy) = self.lattice.dirs[k];
         Point::new(p.x + f64::from(dx), p.y + f64::from(dy))
@@ -177,7 +178,10 @@ impl Space3d<'_> {
                     let hi = ((c + reach + 3.0).ceil() as i64 - o + 1).clamp(0, n as i64) as usize;
                     lo..hi
                 };
+                // a stretch between samples that comes this close needs its floor
+                let area = r.radius + 2.0 * RADIUS_SLACK_CELLS;
                 let mut buf = Vec::new();
+                let mut sights: Vec<Option<Sighting>> = Vec::new();
                 let mut out = Vec::new();
                 for y in box_of(r.center.y, origin[1], rows) {
                     for x in box_of(r.center.x, origin[0], cols) {
@@ -187,21 +191,53 @@ impl Space3d<'_> {
                                 continue;
                             }
                             let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
-                            if geom::segment_point_dist2(a, b, r.center) >= reach2 {
+                            let closest2 = geom::segment_point_dist2(a, b, r.center);
+                            if closest2 >= reach2 && closest2 >= area * area {
                                 continue;
                             }
                             let n = self.intervals[k];
+                            let point = |i: usize| Self::sample(a, b, i, n);
+                            // which stretches between samples come within the area
+                            let stretch = |i: usize| {
+                                i < n
+                                    && closest2 < area * area
+                                    && geom::segment_point_dist2(point(i), point(i + 1), r.center)
+                                        < area * area
+                            };
+                            sights.clear();
+                            sights.extend((0..=n).map(|i| {
+                                let wanted = point(i).dist2(r.center) < reach2
+                                    || stretch(i)
+                                    || (i > 0 && stretch(i - 1));
+                                wanted.then(|| {
+                                    lowest_visible(self.terrain, r.center, r.z, point(i), &mut buf)
+                                })
+                            }));
                             let samples = (0..=n)
                                 .map(|i| {
-                                    let p = Self::sample(a, b, i, n);
+                                    let p = point(i);
                                     let h2 = p.dist2(r.center);
-                                    let seen_from = if h2 < reach2 {
-                                        lowest_visible_m(self.terrain, r.center, r.z, p, &mut buf)
-                                            - SIGHT_MARGIN_M
-                                    } else {
-                                        f64::INFINITY
+                                    let seen_from = match sights[i] {
+                                        Some(w) if h2 < reach2 => w.lowest_m - SIGHT_MARGIN_M,
+                                        _ => f64::INFINITY,
                                     };
-                                    Sample { seen_from, h2 }
+                                    let hidden_below =
+                                        match (stretch(i), sights[i], sights.get(i + 1)) {
+                                            (true, Some(w0), Some(&Some(w1))) => {
+                                                floor_between(
+                                                    self.terrain,
+                                                    (r.center, r.z),
+                                                    (p, w0),
+                                                    (point(i + 1), w1),
+                                                ) - SIGHT_MARGIN_M
+                                            }
+                                            _ => f64::INFINITY,
+                                        };
+                                    Sample {
+                                        seen_from,
+                                        h2,
+                                        hidden_below,
+                                    }
                                 })
                                 .collect();
                             out.push(((cell * d + k) as u32, samples));
