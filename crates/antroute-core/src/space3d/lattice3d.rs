@@ -8,7 +8,8 @@
 use super::cost::{self, MoveProfile, Weights};
 use super::layers::Layers;
 use super::params::Setup3d;
-use super::shadow::{seen_on, sphere_interval};
+use super::shadow::{Floor, seen_on, sphere_interval};
+use super::sight::SIGHT_MARGIN_M;
 use crate::error::{Error, Result, num};
 use crate::geom::Point;
 use crate::motion::Lattice;
@@ -43,21 +44,24 @@ struct Antenna {
 
 /// A sample point of a move near a radar: the altitude from which the radar is taken to see it
 /// (the exact lowest visible altitude less `SIGHT_MARGIN_M`; +inf beyond the radar's reach),
-/// its squared horizontal distance to the antenna, cells^2, and the altitude below which no
-/// point of the stretch from it to the next sample is seen (`shadow::floor_between` less
-/// `SIGHT_MARGIN_M`; +inf where the stretch stays out of the radar's area).
+/// its squared horizontal distance to the antenna, cells^2, and the floor of the stretch from
+/// it to the next sample (`shadow::floor_between`: a move below it by `SIGHT_MARGIN_M` there is
+/// seen nowhere on it; +inf where the stretch stays out of the radar's area).
 #[derive(Debug, Clone, Copy)]
 struct Sample {
     seen_from: f64,
     h2: f64,
-    hidden_below: f64,
+    floor: Floor,
 }
 
-/// A move near a radar: the radar and the first of its `sample_intervals + 1` samples.
+/// A move near a radar: the radar, the first of its `sample_intervals + 1` samples, and the
+/// altitude below which the radar sees no point of it (the lowest of its stretches' floors,
+/// `Sample::floor`, less `SIGHT_MARGIN_M`), which settles most moves in one comparison.
 #[derive(Debug, Clone, Copy)]
 struct Near {
     radar: u32,
     first: u32,
+    hidden_below: f64,
 }
 
 /// The 3D lattice of a world and a 3D set-up.
@@ -295,7 +299,7 @@ impl<'a> Space3d<'a> {
     /// `seen_inside`, finding the exposure when `want_exposure` (whatever the weights). The
     /// samples are tested first (and give the exposure), then the part of the move inside each
     /// sphere exactly: each stretch between samples that it overlaps is hidden where the move
-    /// flies below the stretch's floor (`Sample::hidden_below`), else decided by
+    /// flies below the stretch's floor (`Sample::floor`), else decided by
     /// `shadow::seen_on`.
     #[inline]
     fn seen_inside_or(
@@ -314,6 +318,9 @@ impl<'a> Space3d<'a> {
         let z = |f: f64| za + f * (zb - za);
         let (a, b) = (self.lattice.point(cell), self.end_point(cell, k));
         for e in near {
+            if za.max(zb) < e.hidden_below {
+                continue;
+            }
             let r = &self.antennas[e.radar as usize];
             let Some((lo, hi)) = sphere_interval(
                 (a, za),
@@ -328,9 +335,16 @@ impl<'a> Space3d<'a> {
             let first = ((lo * n as f64).floor() as usize).min(n - 1);
             let last = ((hi * n as f64).ceil() as usize).clamp(first + 1, n);
             for (i, s) in samples.iter().enumerate().take(last).skip(first) {
-                let f0 = (i as f64 / n as f64).max(lo);
+                let start = i as f64 / n as f64;
+                let f0 = start.max(lo);
                 let f1 = ((i + 1) as f64 / n as f64).min(hi);
-                if f1 <= f0 || z(f0).max(z(f1)) < s.hidden_below {
+                if f1 <= f0 {
+                    continue;
+                }
+                let under = s
+                    .floor
+                    .part((f0 - start) * n as f64, (f1 - start) * n as f64);
+                if under.hides(z(f0), z(f1), SIGHT_MARGIN_M) {
                     continue;
                 }
                 if seen_on(

@@ -73,15 +73,51 @@ pub fn sphere_interval(
     (lo < hi).then_some((lo, hi))
 }
 
-/// A lower bound on the lowest altitude (m AMSL) at which the antenna at `c`, `zc` sees any point
-/// of the track's stretch from `p0` to `p1` (cells), given the exact sightings at its ends (module
-/// comment for the method).
+/// A lower bound on the lowest altitude a radar sees along a stretch of a track, linear along
+/// it: at least `from` at its start, `to` at its end and the line between them in between, m
+/// AMSL. A move whose altitude is linear too flies below it over the stretch if it does at both
+/// ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Floor {
+    pub from: f64,
+    pub to: f64,
+}
+
+impl Floor {
+    /// No bound.
+    pub const NONE: Floor = Floor {
+        from: f64::NEG_INFINITY,
+        to: f64::NEG_INFINITY,
+    };
+
+    /// The floor over the part of its stretch from fraction `u0` to `u1` of it.
+    #[inline]
+    pub fn part(&self, u0: f64, u1: f64) -> Floor {
+        let at = |u: f64| self.from + u * (self.to - self.from);
+        Floor {
+            from: at(u0),
+            to: at(u1),
+        }
+    }
+
+    /// Whether an altitude from `z0` to `z1` (linear) flies more than `margin` below it.
+    #[inline]
+    pub fn hides(&self, z0: f64, z1: f64, margin: f64) -> bool {
+        z0 < self.from - margin && z1 < self.to - margin
+    }
+}
+
+/// A linear lower bound (`Floor`) on the lowest altitude (m AMSL) at which the antenna at `c`,
+/// `zc` sees a point of the track's stretch from `p0` to `p1` (cells), given the exact sightings
+/// at its ends (module comment for the method). The walls are tried in turn, and the best is
+/// kept, until one reaches `enough` at both ends.
 pub fn floor_between(
     terrain: &Terrain,
     (c, zc): (Point, f64),
     (p0, w0): (Point, Sighting),
     (p1, w1): (Point, Sighting),
-) -> f64 {
+    enough: Floor,
+) -> Floor {
     let cell_km = terrain.frame().cell_km;
     let k = DROP_PER_KM2 * cell_km * cell_km;
     let on = |t: f64, p: Point| Point::new(c.x + t * (p.x - c.x), c.y + t * (p.y - c.y));
@@ -89,44 +125,83 @@ pub fn floor_between(
     let (d0, d1) = (p1.x - p0.x, p1.y - p0.y);
     // squared horizontal distance from the antenna to the track at u
     let dist2 = move |u: f64| (e0 + u * d0).powi(2) + (e1 + u * d1).powi(2);
-    let mut best = f64::NEG_INFINITY;
     let (t0, t1) = (w0.at.max(LEAST_AT), w1.at.max(LEAST_AT));
-    let ends = [t0, t1];
+    let mut best = Floor::NONE;
+    let reached = |f: &Floor| f.from >= enough.from && f.to >= enough.to;
+    let keep = |f: Floor, best: &mut Floor| {
+        if f.from + f.to > best.from + best.to {
+            *best = f;
+        }
+    };
+    // the fixed fraction of the end that sees least first: that end's obstruction is likelier
+    // to hide the whole stretch
+    let ends = if w0.lowest_m <= w1.lowest_m {
+        [t0, t1]
+    } else {
+        [t1, t0]
+    };
     for &t in &ends[..if t0 == t1 { 1 } else { 2 }] {
-        // F(t, u) = g(X(u)) + t (1 - t) k |P(u)|^2 - (1 - t) zc, and L >= F / t
-        let least =
-            terrain.lowest_ground_plus(on(t, p0), on(t, p1), |u| t * (1.0 - t) * k * dist2(u));
-        best = best.max((least - (1.0 - t) * zc) / t);
-    }
-    if t0 != t1 {
-        let (x0, x1) = (on(t0, p0), on(t1, p1));
-        let (f0, f1) = (x1.x - x0.x, x1.y - x0.y);
-        let (h0, h1) = (x0.x - c.x, x0.y - c.y);
-        let near_x = geom::segment_point_dist2(x0, x1, c).sqrt();
-        if near_x > 1e-9 {
-            // the tangent-plane ground above the antenna, at its lowest on the segment
-            let g = terrain.lowest_ground_plus(x0, x1, |u| {
-                -k * ((h0 + u * f0).powi(2) + (h1 + u * f1).powi(2))
-            }) - zc;
-            let far_x = x0.dist(c).max(x1.dist(c));
-            let near_p = geom::segment_point_dist2(p0, p1, c);
-            let far_p = p0.dist(c).max(p1.dist(c));
-            let tau = if g >= 0.0 {
-                (far_x / near_p.sqrt()).min(1.0)
-            } else {
-                near_x / far_p
-            };
-            best = best.max(zc + g / tau + k * near_p);
+        // F(t, u) = g(X(u)) + t (1 - t) k |P(u)|^2 - (1 - t) zc, and L >= F / t; the part
+        // G(u) = g(X(u)) + t (1 - t) k |P(u)|^2 lies at most `dip` below its chord
+        let (x0, x1) = (on(t, p0), on(t, p1));
+        let bend = t * (1.0 - t) * k;
+        let g0 = terrain.height_at(x0.x, x0.y) + bend * dist2(0.0);
+        let g1 = terrain.height_at(x1.x, x1.y) + bend * dist2(1.0);
+        let dip = terrain
+            .lowest_ground_plus(x0, x1, |u| bend * dist2(u) - (g0 + u * (g1 - g0)))
+            .min(0.0);
+        let f = Floor {
+            from: (g0 + dip - (1.0 - t) * zc) / t,
+            to: (g1 + dip - (1.0 - t) * zc) / t,
+        };
+        keep(f, &mut best);
+        if reached(&best) {
+            return best;
         }
     }
+    if t0 == t1 {
+        return best;
+    }
+    let (x0, x1) = (on(t0, p0), on(t1, p1));
+    let near_x = geom::segment_point_dist2(x0, x1, c).sqrt();
+    if near_x <= 1e-9 {
+        return best;
+    }
+    let (f0, f1) = (x1.x - x0.x, x1.y - x0.y);
+    let (h0, h1) = (x0.x - c.x, x0.y - c.y);
+    // the tangent-plane ground above the antenna, at its lowest on the segment
+    let g = terrain.lowest_ground_plus(x0, x1, |u| {
+        -k * ((h0 + u * f0).powi(2) + (h1 + u * f1).powi(2))
+    }) - zc;
+    let near_p = geom::segment_point_dist2(p0, p1, c);
+    // the fraction at which a ray of the stretch crosses the segment: off the track's line it
+    // is linear along the segment (every point of the track is as far from that line), from
+    // t0 to t1; on the line, bounded by the distances alone
+    let length = d0.hypot(d1);
+    let off_line = if length > 0.0 {
+        (d0 * e1 - d1 * e0).abs() / length
+    } else {
+        0.0
+    };
+    let (least_tau, most_tau) = if off_line > 1e-9 {
+        (t0.min(t1), t0.max(t1))
+    } else {
+        let far_x = x0.dist(c).max(x1.dist(c));
+        let far_p = p0.dist(c).max(p1.dist(c));
+        (near_x / far_p, (far_x / near_p.sqrt()).min(1.0))
+    };
+    let tau = if g >= 0.0 { most_tau } else { least_tau };
+    let level = zc + g / tau + k * near_p;
+    keep(
+        Floor {
+            from: level,
+            to: level,
+        },
+        &mut best,
+    );
     best
 }
 
-/// Whether the antenna at `c`, `zc` may see a point of the move from `a` at `za` to `b` at `zb`
-/// (cells, m AMSL) between the fractions `from` and `to` of it, counting a point as seen from
-/// `SIGHT_MARGIN_M` below its exact lowest visible altitude: the stretch is cut into pieces of
-/// at most `step` (a fraction of the move), each proved hidden or halved (module comment); a
-/// piece undecided at `SIGHT_TOLERANCE_M`, or past `MAX_SIGHTINGS` sightings, counts as seen.
 pub fn seen_on(
     terrain: &Terrain,
     antenna: (Point, f64),
@@ -166,8 +241,12 @@ pub fn seen_on(
         }
         stack.push((f0, w0, f1, w1));
         while let Some((f0, w0, f1, w1)) = stack.pop() {
-            let floor = floor_between(terrain, antenna, (point(f0), w0), (point(f1), w1));
-            if z(f0).max(z(f1)) < floor - SIGHT_MARGIN_M {
+            let enough = Floor {
+                from: z(f0) + SIGHT_MARGIN_M + 1e-6,
+                to: z(f1) + SIGHT_MARGIN_M + 1e-6,
+            };
+            let floor = floor_between(terrain, antenna, (point(f0), w0), (point(f1), w1), enough);
+            if floor.hides(z(f0), z(f1), SIGHT_MARGIN_M) {
                 continue;
             }
             if (f1 - f0) * length_m <= SIGHT_TOLERANCE_M {
@@ -278,13 +357,15 @@ mod tests {
                 lowest_visible(&t, c, zc, a, &mut buf),
                 lowest_visible(&t, c, zc, b, &mut buf),
             );
-            let floor = floor_between(&t, (c, zc), (a, wa), (b, wb));
+            let all = Floor { from: f64::INFINITY, to: f64::INFINITY };
+            let floor = floor_between(&t, (c, zc), (a, wa), (b, wb), all);
             let mut seen = false;
             for i in 0..=400 {
                 let f = i as f64 / 400.0;
                 let p = Point::new(a.x + f * dx, a.y + f * dy);
                 let exact = lowest_visible(&t, c, zc, p, &mut buf).lowest_m;
-                prop_assert!(floor <= exact + 1e-6, "floor {floor} above {exact} at {f}");
+                let under = floor.part(f, f).from;
+                prop_assert!(under <= exact + 1e-6, "floor {under} above {exact} at {f}");
                 let z = za + f * dz;
                 seen |= line_of_sight(&t, c, zc, p, z + SIGHT_MARGIN_M * 0.99);
             }

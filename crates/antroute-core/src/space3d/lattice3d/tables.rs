@@ -2,10 +2,10 @@
 //! radar changes, and the radar tables with the exact sight at the samples of every move near a
 //! radar.
 
-use super::{NONE, Near, RADIUS_SLACK_CELLS, Sample, Space3d};
+use super::{Antenna, NONE, Near, RADIUS_SLACK_CELLS, Sample, Space3d};
 use crate::geom::{self, Point};
 use crate::space3d::cost::EXPOSURE_REACH_RADII;
-use crate::space3d::shadow::floor_between;
+use crate::space3d::shadow::{Floor, floor_between};
 use crate::space3d::sight::{SIGHT_MARGIN_M, Sighting, lowest_visible};
 use crate::world::Footprint;
 use rayon::prelude::*;
@@ -26,6 +26,11 @@ pub(super) struct GroundTables3d {
     /// altitude weight).
     pub(super) mean_ground: Vec<f64>,
 }
+
+/// A stretch's floor this close below the exact sight at both its ends is kept without trying
+/// the other walls, m: a move closer to it than the margin and this is tested exactly
+/// (`shadow::seen_on`) at its query.
+const CLOSE_ENOUGH_M: f64 = 0.25;
 
 impl Footprint for GroundTables3d {
     fn footprint(&self) -> usize {
@@ -155,6 +160,73 @@ impl Space3d<'_> {
             .collect()
     }
 
+    /// The samples of the move from `a` to `b` (`n` intervals) near the radar `r` (`Sample`):
+    /// the exact sight at each within `reach2` (cells^2) of the antenna, and the floor of each
+    /// stretch between samples that comes within the radar's area.
+    fn move_samples(
+        &self,
+        r: &Antenna,
+        (a, b): (Point, Point),
+        n: usize,
+        reach2: f64,
+        buf: &mut Vec<f64>,
+    ) -> Vec<Sample> {
+        // a stretch that comes this close needs its floor
+        let area2 = (r.radius + 2.0 * RADIUS_SLACK_CELLS).powi(2);
+        // a floor at or above this hides the stretch from every layer
+        let hides_all = self.layers.z(self.nl - 1) + SIGHT_MARGIN_M + 1e-6;
+        let lowest = self.layers.z(0);
+        let point = |i: usize| Self::sample(a, b, i, n);
+        let near_move = geom::segment_point_dist2(a, b, r.center) < area2;
+        let stretch = |i: usize| {
+            i < n
+                && near_move
+                && geom::segment_point_dist2(point(i), point(i + 1), r.center) < area2
+        };
+        let sights: Vec<Option<Sighting>> = (0..=n)
+            .map(|i| {
+                let wanted =
+                    point(i).dist2(r.center) < reach2 || stretch(i) || (i > 0 && stretch(i - 1));
+                wanted.then(|| lowest_visible(self.terrain, r.center, r.z, point(i), buf))
+            })
+            .collect();
+        (0..=n)
+            .map(|i| {
+                let p = point(i);
+                let h2 = p.dist2(r.center);
+                let seen_from = match sights[i] {
+                    Some(w) if h2 < reach2 => w.lowest_m - SIGHT_MARGIN_M,
+                    _ => f64::INFINITY,
+                };
+                let floor = match (stretch(i), sights[i], sights.get(i + 1)) {
+                    (true, Some(w0), Some(&Some(w1))) => {
+                        // no floor exceeds an end's sight: if one is within the margin of the
+                        // lowest layer, the floor hides nothing there
+                        if w0.lowest_m.min(w1.lowest_m) - SIGHT_MARGIN_M <= lowest {
+                            Floor::NONE
+                        } else {
+                            let enough = Floor {
+                                from: (w0.lowest_m - CLOSE_ENOUGH_M).min(hides_all),
+                                to: (w1.lowest_m - CLOSE_ENOUGH_M).min(hides_all),
+                            };
+                            let ends = ((p, w0), (point(i + 1), w1));
+                            floor_between(self.terrain, (r.center, r.z), ends.0, ends.1, enough)
+                        }
+                    }
+                    _ => Floor {
+                        from: f64::INFINITY,
+                        to: f64::INFINITY,
+                    },
+                };
+                Sample {
+                    seen_from,
+                    h2,
+                    floor,
+                }
+            })
+            .collect()
+    }
+
     /// The radar tables: every allowed move that comes within a radar's reach (its radius, or
     /// `EXPOSURE_REACH_RADII` radii with an exposure weight) and the sight at its samples.
     /// They are the CSR `near_start`, `near` and `samples` of `RadarTables3d`.
@@ -178,10 +250,8 @@ impl Space3d<'_> {
                     let hi = ((c + reach + 3.0).ceil() as i64 - o + 1).clamp(0, n as i64) as usize;
                     lo..hi
                 };
-                // a stretch between samples that comes this close needs its floor
                 let area = r.radius + 2.0 * RADIUS_SLACK_CELLS;
                 let mut buf = Vec::new();
-                let mut sights: Vec<Option<Sighting>> = Vec::new();
                 let mut out = Vec::new();
                 for y in box_of(r.center.y, origin[1], rows) {
                     for x in box_of(r.center.x, origin[0], cols) {
@@ -196,50 +266,7 @@ impl Space3d<'_> {
                                 continue;
                             }
                             let n = self.intervals[k];
-                            let point = |i: usize| Self::sample(a, b, i, n);
-                            // which stretches between samples come within the area
-                            let stretch = |i: usize| {
-                                i < n
-                                    && closest2 < area * area
-                                    && geom::segment_point_dist2(point(i), point(i + 1), r.center)
-                                        < area * area
-                            };
-                            sights.clear();
-                            sights.extend((0..=n).map(|i| {
-                                let wanted = point(i).dist2(r.center) < reach2
-                                    || stretch(i)
-                                    || (i > 0 && stretch(i - 1));
-                                wanted.then(|| {
-                                    lowest_visible(self.terrain, r.center, r.z, point(i), &mut buf)
-                                })
-                            }));
-                            let samples = (0..=n)
-                                .map(|i| {
-                                    let p = point(i);
-                                    let h2 = p.dist2(r.center);
-                                    let seen_from = match sights[i] {
-                                        Some(w) if h2 < reach2 => w.lowest_m - SIGHT_MARGIN_M,
-                                        _ => f64::INFINITY,
-                                    };
-                                    let hidden_below =
-                                        match (stretch(i), sights[i], sights.get(i + 1)) {
-                                            (true, Some(w0), Some(&Some(w1))) => {
-                                                floor_between(
-                                                    self.terrain,
-                                                    (r.center, r.z),
-                                                    (p, w0),
-                                                    (point(i + 1), w1),
-                                                ) - SIGHT_MARGIN_M
-                                            }
-                                            _ => f64::INFINITY,
-                                        };
-                                    Sample {
-                                        seen_from,
-                                        h2,
-                                        hidden_below,
-                                    }
-                                })
-                                .collect();
+                            let samples = self.move_samples(r, (a, b), n, reach2, &mut buf);
                             out.push(((cell * d + k) as u32, samples));
                         }
                     }
@@ -258,14 +285,23 @@ impl Space3d<'_> {
             count[i + 1] += count[i];
         }
         let mut fill = count.clone();
-        let mut near = vec![Near { radar: 0, first: 0 }; count[moves] as usize];
+        let none = Near {
+            radar: 0,
+            first: 0,
+            hidden_below: f64::NEG_INFINITY,
+        };
+        let mut near = vec![none; count[moves] as usize];
         let mut samples = Vec::new();
         for (r, list) in per_radar.into_iter().enumerate() {
             for (m, s) in list {
                 let slot = &mut fill[m as usize];
+                let lowest = s[..s.len() - 1]
+                    .iter()
+                    .fold(f64::INFINITY, |m, x| m.min(x.floor.from).min(x.floor.to));
                 near[*slot as usize] = Near {
                     radar: r as u32,
                     first: samples.len() as u32,
+                    hidden_below: lowest - SIGHT_MARGIN_M,
                 };
                 *slot += 1;
                 samples.extend(s);
