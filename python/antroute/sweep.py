@@ -301,6 +301,19 @@ def planners_of(grid: dict[str, list[Any]], base: dict[str, Any] | None, planner
     return out
 
 
+def split_planners(
+    grid: dict[str, list[Any]], base: dict[str, Any] | None, planner: str
+) -> tuple[dict[str, list[Any]], dict[str, Any], list[str], dict[str, set[str]]]:
+    """A sweep's grid and fixed parameters without ``planner``, the planners it runs
+    (:func:`planners_of`) and the parameter keys each takes."""
+    grid = dict(grid)
+    base = dict(base or {})
+    planners = planners_of(grid, base, planner)
+    grid.pop("planner", None)
+    base.pop("planner", None)
+    return grid, base, planners, {p: planner_keys(p) for p in planners}
+
+
 def for_planner(params: dict[str, Any], accepted: set[str]) -> dict[str, Any]:
     """The parameters of a combination that a planner takes (the rest do not apply to it)."""
     return {k: v for k, v in params.items() if k in accepted}
@@ -379,12 +392,7 @@ def grid_specs(
     from antroute import LimitError, ParameterError
     from antroute.api import PLANNERS, resolve_parameters
 
-    grid = dict(grid)
-    base = dict(base or {})
-    planners = planners_of(grid, base, planner)
-    grid.pop("planner", None)
-    base.pop("planner", None)
-    accepted = {p: planner_keys(p) for p in planners}
+    grid, base, planners, accepted = split_planners(grid, base, planner)
     for name in [*sorted(grid), *sorted(base)]:
         if not any(name in keys for keys in accepted.values()):
             only = ", ".join(planners)

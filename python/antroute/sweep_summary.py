@@ -18,8 +18,7 @@ from antroute.sweep import (
     _database_problem,
     for_planner,
     open_db,
-    planner_keys,
-    planners_of,
+    split_planners,
 )
 
 #: The figures summarised, each kept as 8 bytes a run.
@@ -117,12 +116,7 @@ def summary_table(
     from antroute.stats import MIN_RUNS_FOR_INTERVAL, fmt
     from antroute.tables import Column, fit_table
 
-    grid = dict(grid)
-    base = dict(base or {})
-    planners = planners_of(grid, base, planner)
-    grid.pop("planner", None)
-    base.pop("planner", None)
-    accepted = {p: planner_keys(p) for p in planners}
+    grid, base, planners, accepted = split_planners(grid, base, planner)
     lines = {
         (line["scenario"], line["planner"], json.dumps(line["parameters"], sort_keys=True)): line
         for line in lines
