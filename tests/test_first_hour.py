@@ -70,3 +70,13 @@ def test_sweep_table_shows_a_planner_once_for_values_it_does_not_take(tmp_path):
     assert "n = 3 km" not in table and "too few runs for an interval" not in table
     assert table.count("fewer than 5 runs, too few for a 95 % confidence interval") == 1
     assert max(len(line) for line in table.splitlines()) <= 150
+
+
+def test_summary_says_when_no_ant_reached_the_target_within_its_steps():
+    r = antroute.plan("paper-four-threats", seed=0, ants=5, iterations=3, max_steps=3)
+    assert r.status == "no_path"
+    assert (
+        "  no route found within the planner's limits: no ant reached the target in 3 "
+        "iterations; a walk ends at a dead end or after max_steps = 3 moves (--max-steps; the "
+        "map may need longer walks)"
+    ) in _summary(r).splitlines()

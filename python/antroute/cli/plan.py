@@ -212,6 +212,14 @@ def _no_route_line(result: Any) -> str:
         return "  no route: the time limit ran out before the first iteration"
     if result.status == "found":
         return "  no feasible route: the route found breaks a constraint (see violations)"
+    steps = (result.parameters or {}).get("max_steps")
+    rows = result.per_iteration or []
+    if steps is not None and rows and not any(row.get("arrived") for row in rows):
+        return (
+            f"  no route found within the planner's limits: no ant reached the target in "
+            f"{result.iterations} iterations; a walk ends at a dead end or after max_steps = "
+            f"{steps} moves (--max-steps; the map may need longer walks)"
+        )
     return "  no route found within the planner's limits"
 
 
