@@ -14,7 +14,9 @@ def test_the_bindings_list_every_planner_once_with_what_it_promises():
     names = [name for name, _, _, _ in _core.PLANNER_INFO]
     assert names == _core.PLANNERS == antroute.PLANNERS
     seeded = {name for name, _, is_seeded, _ in _core.PLANNER_INFO if is_seeded}
-    assert seeded == {"aco", "rrt", "rrt-star"} == compare.STOCHASTIC
+    assert seeded == {"aco", "rrt", "rrt-star"}
+    # compare seeds OMPL's baselines too (the Python package's registry adds them)
+    assert seeded | set(antroute.api.OMPL_PLANNERS) == compare.STOCHASTIC
     guarantees = {name: guarantee for name, _, _, guarantee in _core.PLANNER_INFO}
     assert guarantees == {
         "aco": "feasible",

@@ -181,7 +181,8 @@ def test_edit_run_see_the_route_and_download_the_plan(page, tmp_path):
     assert path.name == "paper-four-threats.plan"
     plan = json.loads(path.read_text())
     items = plan["mission"]["items"]
-    assert [i["command"] for i in items] == [16] * len(items)
+    # a whole mission: the take-off, the route's waypoints, the landing at the target
+    assert [i["command"] for i in items] == [22] + [16] * (len(items) - 2) + [21]
     latlon = result["waypoints_latlon"]
     assert items[0]["params"][4:6] == pytest.approx(latlon[0], abs=1e-9)
     assert items[-1]["params"][4:6] == pytest.approx(latlon[-1], abs=1e-9)

@@ -97,7 +97,9 @@ def test_sweep_takes_the_planner_as_a_grid_dimension(tmp_path):
     )
     header = next(line for line in out.stdout.splitlines() if "parameters" in line)
     assert [c.strip() for c in header.strip("┃ ").split("┃")][-2:] == ["aco", "optimal"]
-    assert out.stdout.count("2/2 feasible") == 4  # both planners, both alphas
+    # aco for both alphas; optimal, which takes no alpha, once and then "as above"
+    assert out.stdout.count("2/2 feasible") == 3
+    assert out.stdout.count("as above (optimal takes no alpha)") == 1
 
 
 def test_sweep_with_a_fixed_planner(tmp_path):
