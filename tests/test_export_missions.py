@@ -3,10 +3,9 @@
 and the note of a plan's trajectory."""
 
 import json
-import subprocess
-import sys
 
 import pytest
+from cli_run import antroute as run_cli
 
 import antroute
 from antroute import export
@@ -21,12 +20,6 @@ def geo_result():
     )
     text += "\n[[no_fly]]\npolygon = [[0, 10], [3, 10], [3, 13], [0, 13]]\n"
     return antroute.plan(antroute.Scenario.from_toml(text, "geo.toml"), seed=1)
-
-
-def run_cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "antroute.cli", *args], capture_output=True, text=True
-    )
 
 
 def test_export_geo_origin_places_a_scenario_without_one(tmp_path):

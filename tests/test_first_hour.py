@@ -7,17 +7,10 @@ import re
 import subprocess
 import sys
 
+from cli_run import antroute as cli
+
 import antroute
 from antroute.cli.plan import _num, _summary
-
-
-def cli(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "antroute.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-    )
 
 
 def test_a_number_that_rounds_to_zero_is_printed_without_a_sign():

@@ -1,21 +1,14 @@
 """A flight's bounds and its errors at the Python boundary: a Flight shared between threads, a
 non-finite ``--pop-up`` number, a bad list index, and ``antroute fly --time-limit``."""
 
-import subprocess
-import sys
 import threading
 
 import numpy as np
 import pytest
+from cli_run import antroute as run
 
 import antroute
 from antroute.flight import parse_pop_up
-
-
-def run(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "antroute.cli", *map(str, args)], capture_output=True, text=True
-    )
 
 
 def test_a_flight_shared_between_threads_runs_one_call_at_a_time():

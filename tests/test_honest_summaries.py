@@ -6,25 +6,15 @@ its entries measured exactly; a trajectory that is not clear is said so in the r
 import itertools
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import shapely
+from cli_run import antroute as run
 
 from antroute import track_clearance
 
 WARNING = "  warning: "
-
-
-def run(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "antroute.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=cwd,
-    )
 
 
 # ---- the flown track against circles and polygons ------------------------------------------

@@ -6,11 +6,11 @@ project (outside its CRS's domain) is refused with the file, feature and key."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_run import antroute as cli
+from test_layers import refused
 
 import antroute
 
@@ -50,26 +50,6 @@ def write_geojson(path, rings_lonlat):
         for r in rings_lonlat
     ]
     path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
-
-
-def cli(*args, cwd=None):
-    return subprocess.run(
-        [sys.executable, "-m", "antroute.cli", *args], capture_output=True, text=True, cwd=cwd
-    )
-
-
-def refused(tmp_path, toml: str) -> str:
-    """The one-line refusal of `plan` (exit 2) and the API's, which must agree."""
-    (tmp_path / "bad.toml").write_text(toml)
-    done = cli("plan", "bad.toml", "--planner", "astar", cwd=tmp_path)
-    assert done.returncode == 2, (done.stdout, done.stderr)
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1, done.stderr
-    with pytest.raises(antroute.ScenarioError) as e:
-        antroute.load_scenario(tmp_path / "bad.toml")
-    message = str(e.value).replace(f"{tmp_path}/", "")
-    assert lines[0].replace(f"{tmp_path}/", "") == f"antroute: error: {message}"
-    return message
 
 
 def test_a_pentagram_in_toml_is_refused_at_its_first_crossing(tmp_path):

@@ -5,11 +5,10 @@ the clearance between the sample points."""
 import itertools
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_run import antroute as cli
 
 import antroute
 from antroute import load_scenario
@@ -32,12 +31,6 @@ center = [10.05, 1.0]
 radius = {radius}
 height_m = 100
 """
-
-
-def cli(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "antroute.cli", *map(str, args)], capture_output=True, text=True
-    )
 
 
 def least_slant_cells(data, center, antenna_z, cell_km):
