@@ -76,3 +76,11 @@ def test_without_the_wheel_the_planners_say_why_in_one_line(monkeypatch):
         "named 'ompl'); pip install 'antroute[ompl]' adds ompl:rrtstar, ompl:informed-rrtstar "
         "and ompl:bitstar"
     )
+
+
+def test_ompl_goes_round_a_no_fly_zone_and_the_checker_agrees():
+    toml = antroute.preset_toml("paper-threat-free") + (
+        "\n[[no_fly]]\npolygon = [[-2, -4], [4, -4], [4, 3], [-2, 3]]\n"
+    )
+    r = antroute.plan(antroute.Scenario.from_toml(toml), "ompl:bitstar", seed=1, time_limit_s=0.3)
+    assert r.status == "found" and r.feasible and r.no_fly_violations == 0

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from antroute import _core
+from antroute.track_clearance import inside, point_edge_distances
 
 #: antroute's planner name -> OMPL's geometric planner class.
 PLANNERS = {
@@ -134,17 +135,10 @@ class _World:
 
 def _near_polygon(poly: np.ndarray, x: float, y: float, keep: float) -> bool:
     """True when (x, y) lies inside the polygon or within ``keep`` of its boundary."""
-    a = poly
-    b = np.roll(poly, -1, axis=0)
-    d = b - a
-    t = np.clip(((x - a[:, 0]) * d[:, 0] + (y - a[:, 1]) * d[:, 1]) / (d * d).sum(1), 0.0, 1.0)
-    px, py = a[:, 0] + t * d[:, 0] - x, a[:, 1] + t * d[:, 1] - y
-    if ((px * px + py * py) < keep * keep).any():
+    point = np.array([[x, y]])
+    if (point_edge_distances(point, poly, np.roll(poly, -1, axis=0)) < keep).any():
         return True
-    crosses = ((a[:, 1] > y) != (b[:, 1] > y)) & (
-        x < a[:, 0] + (y - a[:, 1]) * d[:, 0] / np.where(d[:, 1] == 0, 1.0, d[:, 1])
-    )
-    return bool(crosses.sum() % 2)
+    return bool(inside(poly, point)[0])
 
 
 def _headings(definition: dict[str, Any], count: int) -> list[float]:

@@ -62,7 +62,7 @@ def radar_clearance(track: np.ndarray, center: np.ndarray, radius: float, first:
     return Clearance(float(dist[k] - radius), (float(at[0]), float(at[1])), first + k + float(t[k]))
 
 
-def _inside(poly: np.ndarray, pts: np.ndarray) -> np.ndarray:
+def inside(poly: np.ndarray, pts: np.ndarray) -> np.ndarray:
     """Even-odd rule: which of ``pts`` lie inside the polygon ``poly`` (closed implicitly)."""
     inside = np.zeros(len(pts), dtype=bool)
     x, y = pts[:, 0], pts[:, 1]
@@ -74,7 +74,7 @@ def _inside(poly: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return inside
 
 
-def _point_edge_distances(pts: np.ndarray, ea: np.ndarray, eb: np.ndarray) -> np.ndarray:
+def point_edge_distances(pts: np.ndarray, ea: np.ndarray, eb: np.ndarray) -> np.ndarray:
     """(points, edges): the distance of each point to each edge ea[j]..eb[j]."""
     d = eb - ea
     rel = pts[:, None, :] - ea[None, :, :]
@@ -105,8 +105,8 @@ def _legs_cross_edges(a, b, ea, eb) -> np.ndarray:
 def _leg_edge_distance(a, b, ea, eb) -> np.ndarray:
     """(legs, edges): the least distance between leg i and edge j (0 where they meet)."""
     d = np.minimum(
-        np.minimum(_point_edge_distances(a, ea, eb), _point_edge_distances(b, ea, eb)),
-        np.minimum(_point_edge_distances(ea, a, b), _point_edge_distances(eb, a, b)).T,
+        np.minimum(point_edge_distances(a, ea, eb), point_edge_distances(b, ea, eb)),
+        np.minimum(point_edge_distances(ea, a, b), point_edge_distances(eb, a, b)).T,
     )
     return np.where(_legs_cross_edges(a, b, ea, eb), 0.0, d)
 
@@ -129,9 +129,9 @@ def _deepest_on_leg(a, b, poly, ea, eb, best: float):
     cuts = np.concatenate([[0.0], _crossings(a, b, ea, eb), [1.0]])
     found = None
     for t0, t1 in itertools.pairwise(cuts):
-        if t1 - t0 <= 1e-15 or not _inside(poly, (a + 0.5 * (t0 + t1) * (b - a))[None, :])[0]:
+        if t1 - t0 <= 1e-15 or not inside(poly, (a + 0.5 * (t0 + t1) * (b - a))[None, :])[0]:
             continue
-        ends = _point_edge_distances(np.array([a + t0 * (b - a), a + t1 * (b - a)]), ea, eb)
+        ends = point_edge_distances(np.array([a + t0 * (b - a), a + t1 * (b - a)]), ea, eb)
         pending = [(t0, t1, ends[0], ends[1])]
         for t, d in ((t0, ends[0]), (t1, ends[1])):
             if float(d.min()) > best:
@@ -142,7 +142,7 @@ def _deepest_on_leg(a, b, poly, ea, eb, best: float):
             if float(np.min(np.maximum(d0, d1))) <= best + DEPTH_TOLERANCE_M or hi - lo < 1e-12:
                 continue
             tm = 0.5 * (lo + hi)
-            dm = _point_edge_distances((a + tm * (b - a))[None, :], ea, eb)[0]
+            dm = point_edge_distances((a + tm * (b - a))[None, :], ea, eb)[0]
             if float(dm.min()) > best:
                 best, found = float(dm.min()), (float(dm.min()), tm)
             pending.extend([(lo, tm, d0, dm), (tm, hi, dm, d1)])
@@ -158,11 +158,11 @@ def zone_clearance(track: np.ndarray, poly: np.ndarray, first: int) -> Clearance
         return _NOWHERE
     ea, eb = poly, np.roll(poly, -1, axis=0)
     if len(pts) == 1:
-        d = float(_point_edge_distances(pts, ea, eb).min())
-        inside = bool(_inside(poly, pts)[0])
-        return Clearance(-d if inside else d, (float(pts[0, 0]), float(pts[0, 1])), float(first))
+        d = float(point_edge_distances(pts, ea, eb).min())
+        within = bool(inside(poly, pts)[0])
+        return Clearance(-d if within else d, (float(pts[0, 0]), float(pts[0, 1])), float(first))
     a, b = pts[:-1], pts[1:]
-    inside = _inside(poly, pts)
+    within = inside(poly, pts)
     block = max(1, _PAIRS_PER_BLOCK // len(ea))
     least, where = math.inf, None
     candidates = []  # legs with a point inside or on the boundary
@@ -172,15 +172,15 @@ def zone_clearance(track: np.ndarray, poly: np.ndarray, first: int) -> Clearance
         if dist[k] < least:
             least, where = float(dist[k]), lo + int(k[0])
         n = len(dist)
-        touch = (dist.min(axis=1) == 0) | inside[lo : lo + n] | inside[lo + 1 : lo + n + 1]
+        touch = (dist.min(axis=1) == 0) | within[lo : lo + n] | within[lo + 1 : lo + n + 1]
         candidates.extend((lo + np.flatnonzero(touch)).tolist())
     deepest = None
     if candidates:
         legs = np.array(candidates)
         # the distances of the candidate legs' ends to every edge; the legs whose bound is
         # largest first: most others are then cut off at once
-        bound = np.min(np.maximum(_point_edge_distances(a[legs], ea, eb),
-                                  _point_edge_distances(b[legs], ea, eb)), axis=1)  # fmt: skip
+        bound = np.min(np.maximum(point_edge_distances(a[legs], ea, eb),
+                                  point_edge_distances(b[legs], ea, eb)), axis=1)  # fmt: skip
         best = 0.0
         for j in np.argsort(-bound):
             if bound[j] <= best + DEPTH_TOLERANCE_M:
@@ -203,7 +203,7 @@ def zone_clearance(track: np.ndarray, poly: np.ndarray, first: int) -> Clearance
 def _nearest_on_leg(a, b, ea, eb) -> float:
     """The parameter on the leg a..b of its point nearest to the edges ea..eb (outside them):
     one of the leg's ends, or the foot of the nearest vertex."""
-    ends = _point_edge_distances(np.array([a, b]), ea, eb).min(axis=1)
+    ends = point_edge_distances(np.array([a, b]), ea, eb).min(axis=1)
     t, d = _nearest_on_segments(np.broadcast_to(a, ea.shape), np.broadcast_to(b, ea.shape), ea)
     k = int(np.argmin(d))
     return min((float(ends[0]), 0.0), (float(ends[1]), 1.0), (float(d[k]), float(t[k])))[1]
