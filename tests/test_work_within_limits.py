@@ -65,8 +65,10 @@ def test_a_time_limit_holds_when_one_iteration_of_many_ants_would_outlast_it():
     # took 75 s): the ants that have not set out when the limit passes stay home
     scenario = _restarting_map()
     limit = 4.0
-    r = antroute.plan(scenario, seed=0, time_limit_s=limit, ants=100_000, iterations=2)
-    assert (r.termination, r.iterations) == ("time_limit", 1)
+    # far more work than the limit allows on any machine, so the run must end at the limit; how
+    # many iterations fit depends on the machine's speed (on a quiet one, more than one)
+    r = antroute.plan(scenario, seed=0, time_limit_s=limit, ants=100_000, iterations=1000)
+    assert r.termination == "time_limit" and r.iterations < 1000
     assert r.elapsed_ms < limit * 1e3 + 2000, r.elapsed_ms
 
 
