@@ -16,9 +16,15 @@ from antroute.compare import compare
 pytest.importorskip("ompl")
 
 
+# an iteration budget (with a time limit far beyond it) makes a run the same on any machine
+BUDGET = {"ompl:rrtstar": 600, "ompl:informed-rrtstar": 600, "ompl:bitstar": 300}
+
+
 @pytest.mark.parametrize("planner", ompl_planners.PLANNERS)
 def test_ompl_planner_route_is_feasible_and_no_shorter_than_the_continuous_bound(planner):
-    r = antroute.plan("paper-four-threats", planner, seed=1, time_limit_s=0.5)
+    r = antroute.plan("paper-four-threats", planner, seed=1, iterations=BUDGET[planner],
+                      time_limit_s=600)  # fmt: skip
+    assert r.termination == "max_iterations" and r.iterations == BUDGET[planner]
     assert r.status == "found" and r.feasible
     # the route is what the independent checker measured
     again = json.loads(_core.check_route(r.source_scenario, [tuple(w) for w in r.waypoints]))
@@ -28,18 +34,32 @@ def test_ompl_planner_route_is_feasible_and_no_shorter_than_the_continuous_bound
     assert r.waypoints[0] == [-11, -14] and r.waypoints[-1] == [11, 15]
 
 
-def test_ompl_respects_the_start_heading_range_of_the_scenario():
-    r = antroute.plan("paper-four-threats", "ompl:bitstar", seed=2, time_limit_s=0.3)
-    first = r.headings_deg[0] % 360
-    assert 0 - 1e-6 <= first <= 90 + 1e-6  # the presets' range: 0 to 90 deg
+@pytest.mark.parametrize("planner", ompl_planners.PLANNERS)
+def test_ompl_with_an_iteration_budget_gives_the_same_route_for_the_same_seed(planner):
+    runs = [antroute.plan("paper-two-adjusted", planner, seed=4, iterations=BUDGET[planner],
+                          time_limit_s=600).waypoints for _ in range(2)]  # fmt: skip
+    assert runs[0] and runs[0] == runs[1]
+
+
+def test_ompl_routes_never_repeat_a_point_nor_leave_the_start_heading_range():
+    # Informed RRT* ended its path with the goal twice (a leg of length 0, which has no heading
+    # and read as a turn), and a start state at the range's end gave a first chord just outside
+    for seed in range(1, 6):
+        r = antroute.plan("paper-four-threats", "ompl:informed-rrtstar", seed=seed,
+                          iterations=600, time_limit_s=600)  # fmt: skip
+        legs = zip(r.waypoints_km, r.waypoints_km[1:], strict=False)
+        assert all(a != b for a, b in legs)
+        first = r.headings_deg[0] % 360
+        assert 0 <= first <= 90  # the presets' range: 0 to 90 deg
+        assert r.feasible
 
 
 def test_ompl_parameter_that_does_not_apply_is_refused_by_name():
     with pytest.raises(antroute.ParameterError) as e:
-        antroute.plan("paper-four-threats", "ompl:rrtstar", iterations=5)
+        antroute.plan("paper-four-threats", "ompl:rrtstar", ants=5)
     assert str(e.value) == (
-        "parameter `iterations`: unknown key `iterations` for ompl:rrtstar (allowed: "
-        "time_limit_s, resolution_km, headings)"
+        "parameter `ants`: unknown key `ants` for ompl:rrtstar (allowed: "
+        "time_limit_s, iterations, resolution_km, headings)"
     )
     with pytest.raises(antroute.ParameterError, match="parameter `time_limit_s`: must be a number"):
         antroute.plan("paper-four-threats", "ompl:rrtstar", time_limit_s=0)
@@ -82,5 +102,6 @@ def test_ompl_goes_round_a_no_fly_zone_and_the_checker_agrees():
     toml = antroute.preset_toml("paper-threat-free") + (
         "\n[[no_fly]]\npolygon = [[-2, -4], [4, -4], [4, 3], [-2, 3]]\n"
     )
-    r = antroute.plan(antroute.Scenario.from_toml(toml), "ompl:bitstar", seed=1, time_limit_s=0.3)
+    r = antroute.plan(antroute.Scenario.from_toml(toml), "ompl:bitstar", seed=1, iterations=300,
+                      time_limit_s=600)  # fmt: skip
     assert r.status == "found" and r.feasible and r.no_fly_violations == 0

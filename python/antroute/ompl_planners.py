@@ -16,9 +16,11 @@ refuses is reported infeasible, never hidden.
 
 OMPL's planners are anytime: ``time_limit_s`` is their budget, and they return their best path so
 far when it runs out. They are seeded (``seed``), but a wall-clock budget makes the number of
-iterations, and so the path, depend on the machine's speed: unlike antroute's own planners, the
-same seed need not give the same route. PRM and PRM* are not offered: their roadmap treats a
-Dubins edge as two-way, so their paths entered radar circles.
+iterations, and so the path, depend on the machine's speed: the same seed need not give the same
+route. Give ``iterations`` as well and the run stops after that many iterations (or at the time
+limit, whichever comes first): then the same seed gives the same route on any machine that is
+not so slow that the time limit comes first (``termination`` says which did). PRM and PRM* are
+not offered: their roadmap treats a Dubins edge as two-way, so their paths entered radar circles.
 """
 
 from __future__ import annotations
@@ -47,8 +49,14 @@ SUMMARIES = {
     "ompl:bitstar": "OMPL's BIT* over a Dubins space of R_min (optional)",
 }
 #: The parameters an OMPL planner takes, with their defaults and allowed ranges.
-DEFAULTS = {"time_limit_s": 1.0, "resolution_km": None, "headings": 16}
-LIMITS = {"time_limit_s": (1e-3, 1e6), "resolution_km": (1e-4, 1e3), "headings": (1, 64)}
+DEFAULTS = {"time_limit_s": 1.0, "iterations": None, "resolution_km": None, "headings": 16}
+LIMITS = {
+    "time_limit_s": (1e-3, 1e6),
+    "iterations": (1, 1e9),
+    "resolution_km": (1e-4, 1e3),
+    "headings": (1, 64),
+}
+WHOLE = ("iterations", "headings")
 
 
 def unavailable() -> str | None:
@@ -81,7 +89,7 @@ def resolve_parameters(planner: str, parameters: dict[str, Any]) -> dict[str, An
         value = out[name]
         if value is None:
             continue
-        whole = name == "headings"
+        whole = name in WHOLE
         ok = (
             not isinstance(value, bool)
             and isinstance(value, int | float)
@@ -141,16 +149,38 @@ def _near_polygon(poly: np.ndarray, x: float, y: float, keep: float) -> bool:
     return bool(inside(poly, point)[0])
 
 
-def _headings(definition: dict[str, Any], count: int) -> list[float]:
-    """The start headings OMPL may take (radians): the scenario's rule, sampled ``count`` times."""
+def _without_repeats(waypoints: list[list[float]]) -> list[list[float]]:
+    """The waypoints without a point that repeats the one before it (a leg of length 0 has no
+    heading); the last point, the target, is kept as it is."""
+    out = [waypoints[0]]
+    for w in waypoints[1:-1]:
+        if math.dist(w, out[-1]) > 1e-9:
+            out.append(w)
+    if len(out) > 1 and math.dist(waypoints[-1], out[-1]) <= 1e-9:
+        out[-1] = waypoints[-1]
+    else:
+        out.append(waypoints[-1])
+    return out
+
+
+def _headings(definition: dict[str, Any], count: int, inset: float) -> list[float]:
+    """The start headings OMPL may take (radians): the scenario's rule, sampled ``count`` times.
+
+    The route's first leg is a chord of the curve: it heads up to half the curve's turn along
+    it away from the start state's yaw, so a range's ends are moved ``inset`` radians inwards
+    (h / R_min, twice that half turn for a chord of length h) to keep the first leg inside it."""
     uav = definition.get("uav", {})
     if uav.get("start_heading_deg") is not None:
         return [math.radians(uav["start_heading_deg"])]
-    if uav.get("start_heading_range_deg") is None:
+    rule = uav.get("start_heading_range_deg")
+    if rule is None or rule[1] - rule[0] >= 360.0:
         return [2 * math.pi * k / count for k in range(count)]
-    lo, hi = uav["start_heading_range_deg"]
-    span = min(hi - lo, 360.0) if hi >= lo else (hi - lo) % 360.0  # counter-clockwise from lo
-    return [math.radians(lo + span * k / max(1, count - 1)) for k in range(count)]
+    lo, hi = (math.radians(v) for v in rule)
+    span = (hi - lo) % (2 * math.pi)  # counter-clockwise from lo
+    if span <= 2 * inset:
+        return [lo + span / 2]
+    lo, span = lo + inset, span - 2 * inset
+    return [lo + span * k / max(1, count - 1) for k in range(count)]
 
 
 def plan(
@@ -194,7 +224,7 @@ def plan(
     pdef = ob.ProblemDefinition(si)
     sx, sy = (v * km for v in definition["start"])
     tx, ty = (v * km for v in definition["target"])
-    for yaw in _headings(definition, params["headings"]):
+    for yaw in _headings(definition, params["headings"], h / r_min):
         s = space.allocState()
         s.setX(sx), s.setY(sy), s.setYaw(yaw)
         pdef.addStartState(s)
@@ -208,12 +238,27 @@ def plan(
     algorithm = getattr(og, PLANNERS[planner])(si)
     algorithm.setProblemDefinition(pdef)
     algorithm.setup()
-    algorithm.solve(float(params["time_limit_s"]))
+    asked = [0]
+    if params["iterations"] is None:
+        algorithm.solve(float(params["time_limit_s"]))
+    else:
+        # the planner asks its termination condition once an iteration: a count of those asks
+        # makes the run, and so the path, the same for the same seed on any machine
+        def enough() -> bool:
+            asked[0] += 1
+            return asked[0] > params["iterations"]
+
+        stop = ob.plannerOrTerminationCondition(
+            ob.PlannerTerminationCondition(enough),
+            ob.timedPlannerTerminationCondition(float(params["time_limit_s"])),
+        )
+        algorithm.solve(stop)
+        del stop
     waypoints: list[list[float]] = []
     if pdef.hasExactSolution():
         path = pdef.getSolutionPath()
-        samples = max(2, math.ceil(path.length() / h) + 1)
-        path.interpolate(samples)
+        # the states OMPL's motion validator checked: at most h apart along the curve
+        path.interpolate()
         # between two checked states the curve may stray beyond the map's edge by at most
         # h^2 / (8 R_min): such a sample is moved onto the edge
         x0, x1, y0, y1 = world.bounds
@@ -221,15 +266,24 @@ def plan(
                       min(max(path.getState(i).getY(), y0), y1) / km]
                      for i in range(path.getStateCount())]  # fmt: skip
         waypoints[0], waypoints[-1] = list(definition["start"]), list(definition["target"])
+        # a planner may end its path with the goal state twice (Informed RRT* does): a leg of
+        # length 0 has no heading, so repeated states are dropped
+        waypoints = _without_repeats(waypoints)
     elapsed_ms = (time.perf_counter() - started) * 1e3
     # the validity checker and OMPL's objects hold each other: free them now, not at exit (where
     # the bindings would report them as leaked)
     del algorithm, pdef, goals, si, space
     gc.collect()
-    return _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, certify)
+    counted = params["iterations"] is not None and asked[0] > params["iterations"]
+    run = {
+        "termination": "max_iterations" if counted else "time_limit",
+        "iterations": asked[0] - 1 if counted else None,
+    }
+    return _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, certify,
+                   run)  # fmt: skip
 
 
-def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, certify):
+def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, certify, run):
     """The result dict of an OMPL path, measured by antroute's independent checker."""
     km = definition["map"]["cell_km"]
     data: dict[str, Any] = {
@@ -239,10 +293,10 @@ def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, 
         "seed": seed,
         "parameters": params,
         "status": "found" if waypoints else "no_path",
-        # the colony's figures, which a sampling planner has not (as the core's own give them)
-        "termination": None,
+        # why OMPL stopped (its budget of time, or of iterations when given one) and, for the
+        # latter, how many it ran; the colony's figures, which a sampling planner has not, as None
+        **run,
         "ants": None,
-        "iterations": None,
         "steps_total": None,
         "steps_first_iteration": None,
         "per_iteration": [],
