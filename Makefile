@@ -29,6 +29,7 @@ lint: install
 	cargo clippy --workspace --all-targets --locked -- -D warnings
 	$(BIN)/ruff check python tests benches docs
 	$(BIN)/ruff format --check python tests benches docs
+	$(BIN)/lint-imports
 
 # property tests draw their cases from one fixed seed, so that a run is reproducible; explore
 # further with another, e.g. `make rust-test PROPTEST_RNG_SEED=7`

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from antroute.reproduce_dynamics import TABLE_HEADER, dynamics_rows, table_rows
+from antroute.experiments.reproduce_dynamics import TABLE_HEADER, dynamics_rows, table_rows
 
 
 def main() -> None:

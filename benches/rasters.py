@@ -41,7 +41,7 @@ def blocks(n: int, seed: int = 1) -> np.ndarray:
 
 def generated(kind: str):
     """The map `antroute generate --raster KIND` makes (row 0 south)."""
-    from antroute.obstacles import cells_of
+    from antroute.api.obstacles import cells_of
 
     def make(n: int, seed: int = 1) -> np.ndarray:
         made = antroute.api.generate_scenario(n, seed=seed, raster=kind)

@@ -1,5 +1,5 @@
 """Nothing lost on a failed write (issue 29): every file a command writes is written to a
-temporary file beside it and renamed over the old one (`antroute.atomic`). Under a file-size
+temporary file beside it and renamed over the old one (`antroute.io.atomic`). Under a file-size
 limit (`ulimit -f`), each writer exits 2 with one line naming the file, the previous file keeps
 its bytes, and no temporary file is left. Before, each truncated the file and then wrote: a
 valid 47 KB `prev.json` became 8 KB of broken JSON, a good KML was cut to 4 KB."""
@@ -14,7 +14,7 @@ import sys
 import pytest
 
 import antroute
-from antroute import atomic
+from antroute.io import atomic
 
 #: What the file held before each run: valid, and larger than every limit below.
 OLD = b'{"old": "a good previous result"}\n' + b" " * 20_000 + b"\n"
@@ -118,9 +118,9 @@ def test_a_write_that_fails_keeps_the_previous_file_and_leaves_no_temporary_one(
 REPORT = """
 import sys
 from pathlib import Path
-from antroute import atomic
-from antroute.reproduce_report import _Report
-report = _Report(Path(sys.argv[1]))
+from antroute.io import atomic
+from antroute.experiments.reproduce_report import Report
+report = Report(Path(sys.argv[1]))
 try:
     report.figure("fig.png", lambda ax: ax.plot(range(1000), [x * x for x in range(1000)]))
 except OSError as e:
@@ -203,7 +203,7 @@ def test_a_figure_goes_to_a_file_object_as_matplotlib_writes_it():
     import io
 
     result = antroute.plan("paper-threat-free", "astar")
-    from antroute.plot import plot_result
+    from antroute.viz.map import plot_result
 
     buffer = io.BytesIO()
     plot_result(result, buffer)

@@ -17,8 +17,8 @@ from pathlib import Path
 import pytest
 
 import antroute
-from antroute import sweep
-from antroute.compare import compare
+from antroute.experiments import sweep
+from antroute.experiments.compare import compare
 
 CLI = [sys.executable, "-m", "antroute.cli"]
 
@@ -41,7 +41,7 @@ def peak_mib(code: str) -> float:
 # ---- compare ----------------------------------------------------------------------------------
 
 COMPARE = (
-    "from antroute.compare import compare\n"
+    "from antroute.experiments.compare import compare\n"
     "c = compare('paper-threat-free', ['aco'], seeds={n}, "
     "parameters={{'aco': {{'ants': 2, 'iterations': 1}}}})\n"
     "assert len(c.summaries[0].runs) == {n}\n"
@@ -58,7 +58,7 @@ def test_compare_memory_for_4000_runs_is_not_much_more_than_for_400():
 def test_a_comparison_keeps_at_most_run_bytes_a_run():
     import tracemalloc
 
-    from antroute.compare import RUN_BYTES, RunTable
+    from antroute.experiments.compare import RUN_BYTES, RunTable
 
     result = antroute.plan("paper-four-threats", "aco", seed=0, certify=True)
     table = RunTable("aco", keep_results=False)
@@ -217,7 +217,7 @@ def test_scheduler_without_dask_installed_is_one_line(tmp_path):
 
 def test_a_scheduler_that_never_answers_fails_at_the_connect_timeout(tmp_path):
     pytest.importorskip("distributed")
-    from antroute.pools import CONNECT_TIMEOUT_S
+    from antroute.experiments.pools import CONNECT_TIMEOUT_S
 
     with socket.socket() as silent:  # accepts connections (the kernel does) and never replies
         silent.bind(("127.0.0.1", 0))

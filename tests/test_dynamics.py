@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import antroute
-from antroute import dynamics, track_clearance
+from antroute.api import track_clearance
+from antroute.flight import dynamics
 
 pytest.importorskip("jsbsim")
 
@@ -141,7 +142,7 @@ def test_a_jet_without_autopilot_flies_on_the_bank_angle_controller(tmp_path):
 
 
 def test_the_plot_draws_the_jsbsim_track_over_the_routes(tmp_path):
-    from antroute.flight import plot_flight
+    from antroute.viz.flight import plot_flight
 
     flight = antroute.Flight(hop(tmp_path), planner="optimal")
     planned = flight.route.copy()

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import antroute
-from antroute import export
+from antroute.io import export
 
 GEO = "geo_origin = [47.0, 8.0]"
 
@@ -35,7 +35,7 @@ def test_geo_referenced_results_carry_latitude_and_longitude(geo_result):
     assert len(ll) == len(geo_result.waypoints)
     assert all(46 < lat < 48 and 7 < lon < 9 for lat, lon in ll)
     # the origin cell (0, 0) is the geo origin itself
-    from antroute.geo import GeoFrame
+    from antroute.api.geo import GeoFrame
 
     frame = GeoFrame(geo_result.scenario_definition)
     assert frame.to_latlon(0, 0) == pytest.approx((47.0, 8.0), abs=1e-12)

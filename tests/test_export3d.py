@@ -9,7 +9,7 @@ import json
 import pytest
 
 import antroute
-from antroute.export import FRAME_GLOBAL, FRAME_TERRAIN, export, prepare
+from antroute.io.export import FRAME_GLOBAL, FRAME_TERRAIN, export, prepare
 
 GEO = "[map]\ngeo_origin = [47.0, 8.0]"
 
@@ -98,11 +98,11 @@ def test_wpl_kml_geojson_and_csv_carry_the_altitudes(route3d, tmp_path):
 def test_a_3d_result_with_tampered_altitudes_is_refused(route3d, tmp_path):
     d = route3d.to_dict()
     d["altitudes_m"] = [a - 300 for a in d["altitudes_m"]]  # into the ground
-    with pytest.raises(antroute.export.ExportError, match="clearance"):
+    with pytest.raises(antroute.io.export.ExportError, match="clearance"):
         prepare(d, source="tampered.json")
     d = route3d.to_dict()
     d["altitudes_m"] = d["altitudes_m"][:-1]
-    with pytest.raises(antroute.export.ExportError, match="altitudes_m"):
+    with pytest.raises(antroute.io.export.ExportError, match="altitudes_m"):
         prepare(d, source="tampered.json")
 
 

@@ -8,7 +8,7 @@ import pytest
 from cli_run import antroute as run_cli
 
 import antroute
-from antroute import export
+from antroute.io import export
 
 GEO = "geo_origin = [47.0, 8.0]"
 
@@ -84,7 +84,7 @@ def test_mission_end_and_takeoff_options_shape_the_mission(geo_result, tmp_path)
 def test_geofence_keeps_each_area_grown_by_its_margin(tmp_path):
     from shapely.geometry import LineString, Point, Polygon
 
-    from antroute.geo import GeoFrame
+    from antroute.api.geo import GeoFrame
 
     toml = antroute.preset_toml("paper-four-threats").replace(
         "[map]",

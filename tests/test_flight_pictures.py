@@ -18,8 +18,8 @@ import matplotlib.pyplot as plt
 
 import antroute
 from antroute.flight import fly, parse_pop_up
-from antroute.flight_plot import flight_animation, plot_flight
-from antroute.plot_terrain import draw_profile, plot_3d, plot_terrain_result
+from antroute.viz.flight import flight_animation, plot_flight
+from antroute.viz.terrain import draw_profile, plot_3d, plot_terrain_result
 
 POP_UP = "at_km=40,center=2,3,radius=3"
 

@@ -12,7 +12,7 @@ import pytest
 
 import antroute
 from antroute import api
-from antroute.obstacles import cells_of, read_movingai_map
+from antroute.api.obstacles import cells_of, read_movingai_map
 
 
 def cli(*args, cwd):
@@ -117,7 +117,7 @@ def test_bad_raster_options_exit_2_in_one_line(tmp_path, args, message):
 def test_generated_map_has_a_movingai_scen_whose_lengths_a_plain_dijkstra_confirms(tmp_path, kind):
     from test_movingai import octile_dijkstra
 
-    from antroute.movingai import read_scen
+    from antroute.io.movingai import read_scen
 
     _, raster = generated(tmp_path, kind, 32, 3)
     scen = tmp_path / "m.map.scen"

@@ -12,7 +12,7 @@ import pytest
 import shapely
 from cli_run import antroute as run
 
-from antroute import track_clearance
+from antroute.api import track_clearance
 
 WARNING = "  warning: "
 
@@ -74,7 +74,7 @@ def test_entries_and_clearances_of_random_polygons_agree_with_a_dense_shapely_ch
 
 def test_a_jsbsim_track_that_enters_a_radar_area_is_not_feasible_and_exits_1(tmp_path):
     pytest.importorskip("jsbsim")
-    from antroute.flight import plot_flight
+    from antroute.viz.flight import plot_flight
 
     out = run("fly", "c172x-four-threats", "--planner", "optimal", "--dynamics", "jsbsim:c172x",
               "--json", tmp_path / "f.json")  # fmt: skip
@@ -119,7 +119,7 @@ def test_a_jsbsim_track_that_enters_a_radar_area_is_not_feasible_and_exits_1(tmp
 
 def test_a_jsbsim_track_across_a_no_fly_zone_names_the_zone_and_its_depth(tmp_path):
     pytest.importorskip("jsbsim")
-    from antroute import dynamics
+    from antroute.flight import dynamics
 
     path = tmp_path / "zone.toml"
     path.write_text(

@@ -1,5 +1,5 @@
 """Every file a command reads goes through one guard (a regular file of at most a size for its
-kind, `antroute.inputs`), and a compressed or container file is checked from its header before
+kind, `antroute.api.inputs`), and a compressed or container file is checked from its header before
 it is decompressed (issue 29): one line naming the file and what is allowed, exit 2, memory
 bounded. Large inputs are generated here; peak memory is measured in a child process."""
 
@@ -16,7 +16,7 @@ import rasterio
 from rasterio.windows import Window
 
 import antroute
-from antroute import inputs
+from antroute.api import inputs
 
 SCENARIO = """name = "t"
 start = [1, 1]

@@ -83,7 +83,7 @@ def test_a_geopackage_of_cell_polygons_plans_as_the_same_toml_polygons(tmp_path)
 
 
 def test_a_geojson_layer_in_degrees_plans_as_polygon_latlon(tmp_path):
-    from antroute.geo import GeoFrame
+    from antroute.api.geo import GeoFrame
 
     frame = GeoFrame({"name": "g", "map": {"geo_origin": [33.0, -98.0], "cell_km": 3.0}})
     latlon = [[list(frame.to_latlon(x, y)) for x, y in z] for z in ZONES]
@@ -117,7 +117,7 @@ def test_a_geojson_layer_in_degrees_plans_as_polygon_latlon(tmp_path):
 def test_a_shapefile_in_utm_is_reprojected_onto_the_grid(tmp_path):
     from pyproj import Transformer
 
-    from antroute.geo import GeoFrame
+    from antroute.api.geo import GeoFrame
 
     frame = GeoFrame({"name": "g", "map": {"geo_origin": [33.0, -98.0], "cell_km": 3.0}})
     to_utm = Transformer.from_crs("EPSG:4326", "EPSG:32614", always_xy=True)

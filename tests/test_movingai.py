@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from antroute.movingai import run as run_benchmark
+from antroute.io.movingai import run as run_benchmark
 
 SQRT2 = math.sqrt(2.0)
 

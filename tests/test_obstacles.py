@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import antroute
-from antroute.obstacles import merged_polygons
+from antroute.api.obstacles import merged_polygons
 
 BASE = """name = "rasters"
 start = [0, 0]
@@ -93,7 +93,7 @@ def test_a_geotiff_is_read_by_value_and_reprojected_with_geo_origin(tmp_path):
     from rasterio.transform import Affine
 
     codes = np.where(wall()[::-1], 7, 1).astype(np.uint8)  # land-use codes, 7 = built up
-    # in the map's own local frame (antroute.geo), 3 km pixels centred on the grid points
+    # in the map's own local frame (antroute.api.geo), 3 km pixels centred on the grid points
     local = CRS.from_proj4("+proj=aeqd +lat_0=47 +lon_0=8 +x_0=0 +y_0=0 +ellps=WGS84")
     transform = Affine(3000.0, 0, -1500.0, 0, -3000.0, 9.5 * 3000.0)
     with rasterio.open(

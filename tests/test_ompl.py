@@ -10,8 +10,9 @@ import json
 import pytest
 
 import antroute
-from antroute import _core, ompl_planners
-from antroute.compare import compare
+from antroute import _core
+from antroute.api import ompl_planners
+from antroute.experiments.compare import compare
 
 pytest.importorskip("ompl")
 

@@ -7,7 +7,8 @@ import sys
 import pytest
 
 import antroute
-from antroute import _core, compare
+from antroute import _core
+from antroute.experiments import compare
 
 
 def test_the_bindings_list_every_planner_once_with_what_it_promises():

@@ -14,8 +14,8 @@ import matplotlib.pyplot as plt
 
 import antroute
 from antroute.api import PlanResult
-from antroute.geo import GeoFrame
-from antroute.plot import (
+from antroute.api.geo import GeoFrame
+from antroute.viz.map import (
     LIMITS_TITLE,
     UNREACHABLE_TITLE,
     draw_map,

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import antroute
-from antroute.plot_terrain import bilinear, plot_3d, plot_terrain_result, radar_area_at, track
+from antroute.api.dem import bilinear
+from antroute.viz.terrain import plot_3d, plot_terrain_result, radar_area_at, track
 
 
 def test_bilinear_matches_the_grid_and_interpolates_between_points():
@@ -102,7 +103,7 @@ def test_the_cli_draws_terrain_plots_and_refuses_plot3d_without_terrain(tmp_path
 
 
 def test_the_flat_model_drops_the_terrain_and_its_route_is_measured_in_3d():
-    from antroute.reproduce_terrain import flat_model, shares
+    from antroute.experiments.reproduce_terrain import flat_model, shares
 
     s = antroute.load_scenario("terrain-valley-radar")
     flat = flat_model(s)

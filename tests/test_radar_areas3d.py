@@ -12,7 +12,7 @@ from cli_run import antroute as cli
 
 import antroute
 from antroute import load_scenario
-from antroute.export import ExportError, _headings, prepare
+from antroute.io.export import ExportError, _headings, prepare
 
 TINY = """name = "tiny-radar"
 start = [1, 1]

@@ -8,9 +8,9 @@ import re
 import pytest
 
 import antroute
-from antroute import sweep
-from antroute.geo import GeoFrame
-from antroute.reproduce import fewer_or_more, fine_grid, reproduce
+from antroute.api.geo import GeoFrame
+from antroute.experiments import sweep
+from antroute.experiments.reproduce import fewer_or_more, fine_grid, reproduce
 
 FULL_TOML = """\
 name = "full"

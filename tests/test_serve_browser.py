@@ -465,7 +465,7 @@ def test_the_flyable_trajectory_is_drawn_and_exported(page, tmp_path):
         page.click("[data-export=csv]")
     path = tmp_path / download.value.suggested_filename
     download.value.save_as(path)
-    from antroute import export
+    from antroute.io import export
 
     def csv(which):
         return export.WRITERS["csv"](export.prepare(result, source="<result>", path=which))

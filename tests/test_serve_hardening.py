@@ -363,8 +363,8 @@ def test_export_refuses_nan_and_infinity_and_checks_the_json_as_export_does(api)
     tampered["headings_deg"][0] += 90.0
     r = api.post("/api/export?format=json", json=tampered)
     assert r.status_code == 400
-    with pytest.raises(antroute.export.ExportError) as e:
-        antroute.export.prepare(tampered, source="<result>")
+    with pytest.raises(antroute.io.export.ExportError) as e:
+        antroute.io.export.prepare(tampered, source="<result>")
     assert r.json()["detail"]["message"] == str(e.value)
 
 

@@ -1,6 +1,6 @@
 """The API behind the page's compare, terrain and fly panels (`antroute serve`): a comparison
 runs its planners at once and gives `antroute compare`'s table; a terrain scenario's hillshade
-and its route's vertical profile are antroute.plot_terrain's; a flight with pop-ups is
+and its route's vertical profile are antroute.viz.terrain's; a flight with pop-ups is
 `antroute fly`'s."""
 
 import base64
@@ -16,10 +16,10 @@ from fastapi.testclient import TestClient
 from PIL import Image
 
 import antroute
-from antroute.compare import compare, table_rows
-from antroute.plot_terrain import shaded_relief
+from antroute.experiments.compare import compare, table_rows
 from antroute.serve import ServeConfig, create_app
 from antroute.serve import runs as serve_runs
+from antroute.viz.terrain import shaded_relief
 
 FOUR = antroute.preset_toml("paper-four-threats")
 RIDGE = antroute.preset_toml("terrain-ridge")

@@ -9,7 +9,7 @@ import json
 import test_serve_browser as browser_tests
 
 import antroute
-from antroute import export
+from antroute.io import export
 
 # the fixtures of test_serve_browser.py (a server, browser and page of this module's own)
 server, browser, page = browser_tests.server, browser_tests.browser, browser_tests.page
@@ -157,7 +157,7 @@ def test_compare_keys_its_planners_under_the_map_and_times_with_two_significant_
     )
     assert 0 <= gap < 20
     # each time: two significant digits of the real time, never 0.0
-    from antroute.compare import time_format
+    from antroute.experiments.compare import time_format
 
     cells = page.eval_on_selector_all(
         "#compare-table tbody tr", "rows => rows.map(r => r.cells[r.cells.length - 1].textContent)"

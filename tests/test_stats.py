@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from antroute.stats import MIN_RUNS_FOR_INTERVAL, fmt, summarize
+from antroute.experiments.stats import MIN_RUNS_FOR_INTERVAL, fmt, summarize
 
 
 def test_two_runs_get_no_interval_and_say_why():

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from antroute import sweep
+from antroute.experiments import sweep
 
 
 def run(*args):

@@ -13,7 +13,7 @@ import sys
 import pytest
 
 import antroute
-from antroute import export
+from antroute.io import export
 
 # a corridor: y = 10 passes 1 cell (0.5 km) from a radar area and from a no-fly zone
 CORRIDOR = """\

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import antroute
-import antroute.compare
-from antroute import sweep
+import antroute.experiments.compare
+from antroute.experiments import sweep
 
 
 def run(*args, env=None, cwd=None):
@@ -296,7 +296,7 @@ def test_errors_raised_in_python_have_the_place_attributes(tmp_path):
         antroute.load_scenario(path)
     assert (e.value.path, e.value.line, e.value.field) == (str(path), None, "radar[0].radius_km")
     with pytest.raises(antroute.ParameterError) as e:
-        antroute.compare.compare("paper-two-adjusted", [], seeds=1)
+        antroute.experiments.compare.compare("paper-two-adjusted", [], seeds=1)
     assert (e.value.path, e.value.line, e.value.field) == (None, None, None)
 
 

@@ -14,7 +14,7 @@ import json
 import matplotlib.pyplot as plt
 
 import antroute
-from antroute.plot import draw_map
+from antroute.viz.map import draw_map
 
 name = "paper-four-threats"
 planners = ["aco", "optimal", "astar", "theta-star", "hybrid-astar", "rrt-star"]

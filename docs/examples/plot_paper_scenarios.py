@@ -12,7 +12,7 @@ import json
 import matplotlib.pyplot as plt
 
 import antroute
-from antroute.plot import draw_map
+from antroute.viz.map import draw_map
 
 presets = [
     "paper-threat-free",

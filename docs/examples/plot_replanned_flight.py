@@ -9,7 +9,8 @@ switch; the flown path is then checked against every threat from the moment it w
 
 import matplotlib.pyplot as plt
 
-from antroute.flight import fly, parse_pop_up, plot_flight
+from antroute.flight import fly, parse_pop_up
+from antroute.viz.flight import plot_flight
 
 pop_up = parse_pop_up("at_km=40,center=2,3,radius=3")
 report = fly("paper-four-threats", [pop_up], planner="aco", seed=0)

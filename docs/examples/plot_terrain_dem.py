@@ -13,7 +13,7 @@ altitude it sees).
 import matplotlib.pyplot as plt
 
 import antroute
-from antroute.plot import plot_result
+from antroute.viz.map import plot_result
 
 result = antroute.plan("terrain-jacksboro", "optimal")
 print(f"feasible: {result.feasible}, 3D length {result.length_km:.2f} km")

@@ -1,6 +1,10 @@
 """antroute: threat-avoiding UAV route planning on a turn-limited lattice.
 
-The engine is Rust (``antroute._core``); this package holds the Python API, the CLI and the plots.
+The engine is Rust (``antroute._core``); this package holds the Python API, the CLI and the plots,
+in layers that import only from below: :mod:`antroute.errors`, :mod:`antroute.api` (the only one
+that speaks to the engine), :mod:`antroute.io`, :mod:`antroute.flight`, :mod:`antroute.viz`,
+:mod:`antroute.experiments`, then :mod:`antroute.cli` and :mod:`antroute.serve`. This module
+re-exports the public API; no module below the CLI imports it.
 
 >>> import antroute
 >>> result = antroute.plan("paper-four-threats", seed=7, ants=20, iterations=40)
@@ -8,25 +12,20 @@ The engine is Rust (``antroute._core``); this package holds the Python API, the 
 True
 """
 
-from antroute._core import InternalError, LimitError, ParameterError, Scenario, ScenarioError
 from antroute.api import (
     PLANNERS,
     PlanResult,
+    Scenario,
     generate_scenario,
     list_presets,
     load_scenario,
     plan,
     preset_toml,
+    track_clearance,
 )
+from antroute.errors import InternalError, LimitError, ParameterError, ScenarioError
 from antroute.flight import Flight
-
-__version__ = "0.1.0"
-
-# errors raised in Python (the geography, the CLI's own checks) may not know every part of their
-# place: the class supplies None, so that `.path`, `.line` and `.field` always exist
-for _cls in (ScenarioError, ParameterError, LimitError, InternalError):
-    _cls.path = _cls.line = _cls.field = None
-del _cls
+from antroute.version import __version__
 
 __all__ = [
     "PLANNERS",
@@ -37,9 +36,11 @@ __all__ = [
     "PlanResult",
     "Scenario",
     "ScenarioError",
+    "__version__",
     "generate_scenario",
     "list_presets",
     "load_scenario",
     "plan",
     "preset_toml",
+    "track_clearance",
 ]

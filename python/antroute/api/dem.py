@@ -11,7 +11,7 @@ The result is the height at every grid point of the map, `heights[j, i]` at cell
 `(origin_x + i, origin_y + j)` (row 0 at the south edge, as `result.pheromone`):
 
 - with `map.geo_origin` and a geo-referenced raster, the raster is reprojected onto the map's
-  local azimuthal equidistant frame (the one `antroute.geo` uses for exports) by
+  local azimuthal equidistant frame (the one `antroute.api.geo` uses for exports) by
   `rasterio.warp.reproject`, bilinear;
 - otherwise the raster's samples are taken as lying on the map's cells: sample [0, 0] (the
   south-west one) at `dem_origin` (cells, default the map's origin), samples `dem_cell_km` apart
@@ -33,10 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core, inputs
+from antroute.api import engine, inputs
+from antroute.errors import ScenarioError, scenario_error
 
 #: Heights a DEM may hold, in metres (the Dead Sea shore to above Everest): the core's rule.
-HEIGHT_RANGE_M: tuple[float, float] = tuple(_core.HEIGHT_RANGE_M)
+HEIGHT_RANGE_M: tuple[float, float] = engine.HEIGHT_RANGE_M
 #: The most samples read from a raster or array (8192 x 8192), checked before reading.
 MAX_SAMPLES = 8192 * 8192
 #: The largest DEM file read, in bytes.
@@ -47,12 +48,26 @@ SAMPLE_PREFIX = "sample:"
 MAX_NPZ_MEMBERS = 64
 
 
-def _error(source: str, field: str, message: str) -> Exception:
-    from antroute import ScenarioError
-
-    err = ScenarioError(f"{source}: {field}: {message}")
-    err.path, err.field = source, field
-    return err
+def bilinear(grid: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Values of `grid` (rows x cols, row 0 south, point (i, j) at grid index (j, i)) at
+    fractional grid coordinates, bilinear, clamped to the grid (the core's convention: the edge
+    values continue beyond it). Infinite values stay infinite where any corner is."""
+    rows, cols = grid.shape
+    x = np.clip(np.asarray(x, dtype=float), 0, cols - 1)
+    y = np.clip(np.asarray(y, dtype=float), 0, rows - 1)
+    i0 = np.minimum(np.floor(x).astype(int), max(cols - 2, 0))
+    j0 = np.minimum(np.floor(y).astype(int), max(rows - 2, 0))
+    i1 = np.minimum(i0 + 1, cols - 1)
+    j1 = np.minimum(j0 + 1, rows - 1)
+    fx, fy = x - i0, y - j0
+    a, b = grid[j0, i0], grid[j0, i1]
+    c, d = grid[j1, i0], grid[j1, i1]
+    with np.errstate(invalid="ignore"):
+        low = a + (b - a) * fx
+        high = c + (d - c) * fx
+        out = low + (high - low) * fy
+    corners_inf = ~np.isfinite(a) | ~np.isfinite(b) | ~np.isfinite(c) | ~np.isfinite(d)
+    return np.where(corners_inf, np.inf, out)
 
 
 @dataclass
@@ -84,7 +99,7 @@ class Grid:
 
 
 @dataclass
-class _Raster:
+class Raster:
     """Samples (north row first, NaN where there is no data) and where they lie."""
 
     values: np.ndarray
@@ -121,7 +136,7 @@ def load(
     """The heights (m) at the grid's points from the DEM file `path` (already resolved), as a
     float64 array of shape (rows, cols), row 0 at the south edge. `source` names the scenario in
     errors."""
-    _check_file(path, source, field)
+    check_file(path, source, field)
 
     def needed(shape: tuple[int, int], georeference: Any) -> tuple[int, int, int, int] | None:
         """The samples the map needs (south-first rows j0..j1, columns i0..i1, half-open), when
@@ -142,13 +157,13 @@ def load(
     georeferenced = raster.crs is not None and raster.transform is not None
     if grid.geo_origin is not None and georeferenced:
         if dem_origin is not None or dem_cell_km is not None:
-            raise _error(
+            raise scenario_error(
                 source,
                 "terrain.dem_origin",
                 "a geo-referenced DEM is placed by its "
                 "own coordinates under map.geo_origin; remove dem_origin / dem_cell_km",
             )
-        heights, covered = _reproject(raster, grid)
+        heights, covered = reproject(raster, grid)
     else:
         heights, covered = _on_cells(raster, grid, dem_origin, dem_cell_km, source)
     _check_covered(covered, grid, source, field)
@@ -157,7 +172,7 @@ def load(
     bad = (heights < lo) | (heights > hi)
     if bad.any():
         j, i = np.argwhere(bad)[0]
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"heights must lie from {lo:g} to {hi:g} m; outside that at "
@@ -175,26 +190,26 @@ def _cell(grid: Grid, i: int, j: int) -> str:
     return f"[{grid.origin[0] + i:g}, {grid.origin[1] + j:g}]"
 
 
-def _check_file(path: str, source: str, field: str, what: str = "a DEM") -> None:
-    """The file guard of `antroute.inputs`, its refusal naming the scenario and the key."""
+def check_file(path: str, source: str, field: str, what: str = "a DEM") -> None:
+    """The file guard of `antroute.api.inputs`, its refusal naming the scenario and the key."""
     try:
         inputs.check(path, what, MAX_FILE_BYTES)
     except inputs.FileRefused as e:
-        raise _error(source, field, str(e)) from None
+        raise scenario_error(source, field, str(e)) from None
     except OSError as e:
-        raise _error(source, field, f"{path}: {e.strerror or e}") from None
+        raise scenario_error(source, field, f"{path}: {e.strerror or e}") from None
 
 
 def _check_shape(shape: tuple[int, ...], path: str, source: str, field: str) -> None:
     if len(shape) != 2 or min(shape) < 2:
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}: heights must be a 2-D grid of at least 2 x 2 "
             f"samples, got shape {tuple(shape)}",
         )
     if shape[0] * shape[1] > MAX_SAMPLES:
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}: {shape[0]} x {shape[1]} samples; at most {MAX_SAMPLES:,} (8192 x 8192)",
@@ -204,24 +219,26 @@ def _check_shape(shape: tuple[int, ...], path: str, source: str, field: str) -> 
 def _as_heights(values: Any, path: str, source: str, field: str) -> np.ndarray:
     arr = np.asarray(values)
     if arr.dtype.kind not in "iuf":
-        raise _error(source, field, f"{path}: heights must be numbers, got dtype {arr.dtype}")
+        raise scenario_error(
+            source, field, f"{path}: heights must be numbers, got dtype {arr.dtype}"
+        )
     return arr.astype(np.float64, copy=False)
 
 
-def _read(path: str, source: str, field: str, needed: Any = None) -> _Raster:
+def _read(path: str, source: str, field: str, needed: Any = None) -> Raster:
     """The raster of `path`, its shape and type checked before its samples are read; of a
     raster only the part `needed(shape, georeference)` names is read (all when None)."""
     if path.endswith(".npy"):
         try:
             mm = np.load(path, mmap_mode="r", allow_pickle=False)
         except (OSError, ValueError, EOFError) as e:
-            raise _error(source, field, f"{path}: not a numpy .npy array ({e})") from None
+            raise scenario_error(source, field, f"{path}: not a numpy .npy array ({e})") from None
         _check_shape(mm.shape, path, source, field)
         part = needed(mm.shape, None) if needed else None
         j0, j1, i0, i1 = part or (0, mm.shape[0], 0, mm.shape[1])
         # a .npy has row 0 at the south edge (as `result.pheromone`); rasters list north first
         values = np.array(_as_heights(mm[j0:j1, i0:i1], path, source, field)[::-1])
-        return _Raster(values, shape=mm.shape, offset=(j0, i0))
+        return Raster(values, shape=mm.shape, offset=(j0, i0))
     if path.endswith(".npz"):
         return _read_npz(path, source, field)
     import warnings
@@ -240,7 +257,9 @@ def _read(path: str, source: str, field: str, needed: Any = None) -> _Raster:
             _check_shape((rows, cols), path, source, field)
             kind = np.dtype(src.dtypes[0])
             if kind.kind not in "iuf":
-                raise _error(source, field, f"{path}: heights must be numbers, got dtype {kind}")
+                raise scenario_error(
+                    source, field, f"{path}: heights must be numbers, got dtype {kind}"
+                )
             crs = src.crs if src.crs else None
             transform = src.transform if crs is not None else None
             georeference = None if transform is None else (transform, crs)
@@ -254,8 +273,8 @@ def _read(path: str, source: str, field: str, needed: Any = None) -> _Raster:
             values = src.read(1, out_dtype=np.float64, window=window)
             values[src.read_masks(1, window=window) == 0] = np.nan
     except RasterioError as e:
-        raise _error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
-    return _Raster(values, transform, crs, shape=(rows, cols), offset=(j0, i0))
+        raise scenario_error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
+    return Raster(values, transform, crs, shape=(rows, cols), offset=(j0, i0))
 
 
 def _npy_header(f: Any) -> tuple[tuple[int, ...], np.dtype]:
@@ -271,22 +290,20 @@ def _npy_header(f: Any) -> tuple[tuple[int, ...], np.dtype]:
     return tuple(int(n) for n in shape), dtype
 
 
-def _read_npz(path: str, source: str, field: str) -> _Raster:
+def _read_npz(path: str, source: str, field: str) -> Raster:
     """An `.npz` DEM, every member's shape and dtype checked from its header before a byte of
     its data is decompressed (an archive of a few MB may hold gigabytes of zeros)."""
     import zipfile
-
-    from antroute import ScenarioError
 
     keys = ("elevation", "xmin", "xmax", "ymin", "ymax")
     try:
         directory = inputs.zip_directory(path)
     except OSError as e:
-        raise _error(source, field, f"{path}: {e.strerror or e}") from None
+        raise scenario_error(source, field, f"{path}: {e.strerror or e}") from None
     if directory is not None and (
         directory[0] > MAX_NPZ_MEMBERS or directory[1] > MAX_NPZ_MEMBERS * 1024
     ):
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}: {directory[0]:,} members in a {directory[1]:,}-byte directory; an .npz "
@@ -295,11 +312,11 @@ def _read_npz(path: str, source: str, field: str) -> _Raster:
     try:
         z = zipfile.ZipFile(path)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
-        raise _error(source, field, f"{path}: not a numpy .npz archive ({e})") from None
+        raise scenario_error(source, field, f"{path}: not a numpy .npz archive ({e})") from None
     with z:
         members = {n.removesuffix(".npy"): n for n in z.namelist()}
         if not all(k in members for k in keys):
-            raise _error(
+            raise scenario_error(
                 source,
                 field,
                 f"{path}: an .npz DEM holds {', '.join(keys)} "
@@ -311,22 +328,25 @@ def _read_npz(path: str, source: str, field: str) -> _Raster:
                 with z.open(members[k]) as f:
                     shape, dtype = _npy_header(f)
                 if dtype.kind not in "iuf" or dtype.itemsize > 8:
-                    raise _error(source, field, f"{path}: {k} must hold numbers, got dtype {dtype}")
+                    raise scenario_error(
+                        source, field, f"{path}: {k} must hold numbers, got dtype {dtype}"
+                    )
                 if k == "elevation":
                     _check_shape(shape, path, source, field)
                 elif math.prod(shape) != 1:
-                    raise _error(source, field, f"{path}: {k} must be one number, got shape "
-                                 f"{shape}")  # fmt: skip
+                    raise scenario_error(
+                        source, field, f"{path}: {k} must be one number, got shape {shape}"
+                    )
                 with z.open(members[k]) as f:
                     arrays[k] = np.lib.format.read_array(f, allow_pickle=False)
         except ScenarioError:
             raise
         except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as e:
-            raise _error(source, field, f"{path}: not a readable .npz DEM ({e})") from None
+            raise scenario_error(source, field, f"{path}: not a readable .npz DEM ({e})") from None
     values = _as_heights(arrays["elevation"], path, source, field)
     x0, x1, y0, y1 = (float(arrays[k].reshape(())) for k in keys[1:])
     if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x0 == x1 or y0 == y1:
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}: xmin, xmax, ymin, ymax must be finite degrees spanning the "
@@ -339,7 +359,7 @@ def _read_npz(path: str, source: str, field: str) -> _Raster:
     # matplotlib's sample: the first row is the north one (its 'ymin' is the larger latitude)
     north, south = max(y0, y1), min(y0, y1)
     transform = from_bounds(min(x0, x1), south, max(x0, x1), north, cols, rows)
-    return _Raster(values, transform, CRS.from_epsg(4326))
+    return Raster(values, transform, CRS.from_epsg(4326))
 
 
 def _filled(values: np.ndarray, source: str, field: str) -> np.ndarray:
@@ -347,7 +367,7 @@ def _filled(values: np.ndarray, source: str, field: str) -> np.ndarray:
     if not missing.any():
         return values
     if missing.all():
-        raise _error(source, field, "fill_nodata: the DEM has no data at all to fill from")
+        raise scenario_error(source, field, "fill_nodata: the DEM has no data at all to fill from")
     from rasterio.fill import fillnodata
 
     size = max(values.shape)
@@ -405,8 +425,8 @@ def _geo_window(
     return rows - r1, rows - r0, c0, c1
 
 
-def _reproject(
-    raster: _Raster, grid: Grid, resampling: str = "bilinear"
+def reproject(
+    raster: Raster, grid: Grid, resampling: str = "bilinear"
 ) -> tuple[np.ndarray, np.ndarray]:
     """Reprojection onto the grid's points (bilinear, or as `resampling` names a
     `rasterio.warp.Resampling`: obstacle masks take the nearest), and which points the raster
@@ -464,7 +484,7 @@ def _sample_grid(
     ox, oy = grid.origin if dem_origin is None else dem_origin
     for name, v in (("terrain.dem_origin", ox), ("terrain.dem_origin", oy)):
         if not math.isfinite(v):
-            raise _error(source, name, f"must be finite cell coordinates, got {v!r}")
+            raise scenario_error(source, name, f"must be finite cell coordinates, got {v!r}")
     step = 1.0 if dem_cell_km is None else dem_cell_km / grid.cell_km
     rows, cols = shape
     u = (grid.origin[0] + np.arange(grid.cols) - ox) / step  # sample column of each grid column
@@ -481,7 +501,7 @@ def _sample_grid(
 
 
 def _on_cells(
-    raster: _Raster,
+    raster: Raster,
     grid: Grid,
     dem_origin: tuple[float, float] | None,
     dem_cell_km: float | None,
@@ -511,7 +531,7 @@ def _check_covered(covered: np.ndarray, grid: Grid, source: str, field: str) -> 
     if covered.all():
         return
     js, is_ = np.nonzero(~covered)
-    raise _error(
+    raise scenario_error(
         source,
         field,
         f"the DEM does not cover the map: it misses {len(js):,} of its "
@@ -526,7 +546,7 @@ def _check_nodata(heights: np.ndarray, grid: Grid, source: str, field: str) -> N
     if not missing.any():
         return
     js, is_ = np.nonzero(missing)
-    raise _error(
+    raise scenario_error(
         source,
         field,
         f"no data at {_points(len(js))} inside the map, cells x "

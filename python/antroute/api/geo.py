@@ -7,6 +7,9 @@ import json
 from functools import lru_cache
 from typing import Any
 
+from antroute._core import Scenario
+from antroute.errors import ScenarioError, scenario_error
+
 
 def local_crs(lat0: float, lon0: float) -> Any:
     """The map's local east-north frame (metres): azimuthal equidistant about its geo_origin."""
@@ -16,7 +19,7 @@ def local_crs(lat0: float, lon0: float) -> Any:
 
 
 @lru_cache(maxsize=32)
-def _transformers(lat0: float, lon0: float) -> tuple[Any, Any]:
+def transformers(lat0: float, lon0: float) -> tuple[Any, Any]:
     from pyproj import CRS, Transformer
 
     local = local_crs(lat0, lon0)
@@ -42,7 +45,7 @@ class GeoFrame:
         self.cell_km = m["cell_km"]
         self.cruise_alt_m = m.get("cruise_alt_m", 100.0)
         self.alt_reference = m.get("alt_reference", "relative")
-        self._to_geo, self._from_geo = _transformers(self.lat0, self.lon0)
+        self._to_geo, self._from_geo = transformers(self.lat0, self.lon0)
 
     def to_latlon(self, x_cells: float, y_cells: float) -> tuple[float, float]:
         """[latitude, longitude] of a point in cell units."""
@@ -73,21 +76,15 @@ class GeoFrame:
 GEO_KEYS = ("start_latlon", "target_latlon", "center_latlon", "radius_km", "polygon_latlon")
 
 
-def _error(source: str, field: str, message: str) -> Exception:
-    from antroute import ScenarioError
-
-    err = ScenarioError(f"{source}: {field}: {message}" if field else f"{source}: {message}")
-    err.path, err.field = source, field or None
-    return err
-
-
-def _latlon(source: str, field: str, value: Any) -> tuple[float, float]:
+def parse_latlon(source: str, field: str, value: Any) -> tuple[float, float]:
     ok = isinstance(value, list | tuple) and len(value) == 2
     if not ok or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value):
-        raise _error(source, field, f"must be [latitude, longitude] in degrees, got {value!r}")
+        raise scenario_error(
+            source, field, f"must be [latitude, longitude] in degrees, got {value!r}"
+        )
     lat, lon = float(value[0]), float(value[1])
     if not (-90 <= lat <= 90 and -180 <= lon <= 180):
-        raise _error(source, field, f"[{lat}, {lon}] is not a latitude and longitude")
+        raise scenario_error(source, field, f"[{lat}, {lon}] is not a latitude and longitude")
     return lat, lon
 
 
@@ -95,11 +92,11 @@ def _number(source: str, field: str, value: Any, what: str) -> float:
     import math
 
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _error(source, field, f"must be {what}, got {value!r}")
+        raise scenario_error(source, field, f"must be {what}, got {value!r}")
     v = float(value)
     if not math.isfinite(v) or v <= 0:
         shown = repr(value) if isinstance(value, int) else _shown(v)
-        raise _error(source, field, f"must be {what}, got {shown}")
+        raise scenario_error(source, field, f"must be {what}, got {shown}")
     return v
 
 
@@ -110,13 +107,13 @@ def _shown(v: float) -> str:
 
 def _table(source: str, field: str, value: Any) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise _error(source, field, f"must be a table of keys, got {type(value).__name__}")
+        raise scenario_error(source, field, f"must be a table of keys, got {type(value).__name__}")
     return value
 
 
 def _tables(source: str, field: str, value: Any) -> list[dict[str, Any]]:
     if not isinstance(value, list):
-        raise _error(source, field, f"must be a list of tables, got {type(value).__name__}")
+        raise scenario_error(source, field, f"must be a list of tables, got {type(value).__name__}")
     return [_table(source, f"{field}[{i}]", v) for i, v in enumerate(value)]
 
 
@@ -137,37 +134,41 @@ def project_scenario(
     data = json.loads(json.dumps(data))
     m = _table(source, "map", data.get("map", {}))
     if not m.get("geo_origin"):
-        raise _error(source, "map.geo_origin", "needed to place keys given in degrees (*_latlon)")
-    m["geo_origin"] = list(_latlon(source, "map.geo_origin", m["geo_origin"]))
+        raise scenario_error(
+            source, "map.geo_origin", "needed to place keys given in degrees (*latlon)"
+        )
+    m["geo_origin"] = list(parse_latlon(source, "map.geo_origin", m["geo_origin"]))
     if "cell_km" not in m:
-        raise _error(source, "map.cell_km", "this required key is missing")
+        raise scenario_error(source, "map.cell_km", "this required key is missing")
     _number(source, "map.cell_km", m["cell_km"], "a positive finite number of km")
     frame = GeoFrame({"name": source, "map": m})
     for key in ("start", "target"):
-        if f"{key}_latlon" in data:
+        if f"{key}latlon" in data:
             if key in data:
-                raise _error(source, key, f"give either {key} or {key}_latlon, not both")
-            lat, lon = _latlon(source, f"{key}_latlon", data.pop(f"{key}_latlon"))
+                raise scenario_error(source, key, f"give either {key} or {key}latlon, not both")
+            lat, lon = parse_latlon(source, f"{key}latlon", data.pop(f"{key}latlon"))
             x, y = frame.from_latlon(lat, lon)
             if not (math.isfinite(x) and math.isfinite(y)):
-                raise _error(source, f"{key}_latlon", f"[{lat}, {lon}] cannot be projected")
+                raise scenario_error(source, f"{key}latlon", f"[{lat}, {lon}] cannot be projected")
             cell = [round(x), round(y)]
             data[key] = cell
-            given[key] = f"{key}_latlon = [{lat}, {lon}]"
+            given[key] = f"{key}latlon = [{lat}, {lon}]"
             moved = math.hypot(x - cell[0], y - cell[1]) * frame.cell_km
             if notes is not None and moved > 1e-3:
                 notes.append(
-                    f"{key}_latlon [{lat:.6f}, {lon:.6f}] snapped to cell {cell}, "
+                    f"{key}latlon [{lat:.6f}, {lon:.6f}] snapped to cell {cell}, "
                     f"{moved:.2f} km away"
                 )
     for i, radar in enumerate(_tables(source, "radar", data.get("radar", []))):
         if "center_latlon" in radar:
-            c = _latlon(source, f"radar[{i}].center_latlon", radar.pop("center_latlon"))
+            c = parse_latlon(source, f"radar[{i}].center_latlon", radar.pop("center_latlon"))
             radar["center"] = list(frame.from_latlon(*c))
             given[f"radar[{i}].center"] = f"radar[{i}].center_latlon = [{c[0]}, {c[1]}]"
         if "radius_km" in radar:
             if "radius" in radar:
-                raise _error(source, f"radar[{i}]", "give either radius or radius_km, not both")
+                raise scenario_error(
+                    source, f"radar[{i}]", "give either radius or radius_km, not both"
+                )
             r = _number(
                 source,
                 f"radar[{i}].radius_km",
@@ -180,14 +181,16 @@ def project_scenario(
         if "polygon_latlon" in zone:
             pts = zone.pop("polygon_latlon")
             if not isinstance(pts, list):
-                raise _error(
+                raise scenario_error(
                     source,
                     f"no_fly[{i}].polygon_latlon",
                     f"must be a list of [latitude, longitude], got {type(pts).__name__}",
                 )
             given[f"no_fly[{i}].polygon"] = f"no_fly[{i}].polygon_latlon"
             zone["polygon"] = [
-                list(frame.from_latlon(*_latlon(source, f"no_fly[{i}].polygon_latlon[{k}]", p)))
+                list(
+                    frame.from_latlon(*parse_latlon(source, f"no_fly[{i}].polygon_latlon[{k}]", p))
+                )
                 for k, p in enumerate(pts)
             ]
     return data
@@ -228,17 +231,19 @@ def scenario_from_geojson(text: str, source: str) -> Any:
     import math
 
     if not _depth_ok(text, MAX_GEOJSON_DEPTH):
-        raise _error(source, "", f"nested deeper than {MAX_GEOJSON_DEPTH} levels: not a scenario")
+        raise scenario_error(
+            source, "", f"nested deeper than {MAX_GEOJSON_DEPTH} levels: not a scenario"
+        )
     try:
         fc = json.loads(text)
     except json.JSONDecodeError as e:
-        raise _error(f"{source}:{e.lineno}", "", f"not GeoJSON: {e.msg}") from None
+        raise scenario_error(f"{source}:{e.lineno}", "", f"not GeoJSON: {e.msg}") from None
     if not isinstance(fc, dict) or fc.get("type") != "FeatureCollection":
-        raise _error(source, "type", "a scenario in GeoJSON is a FeatureCollection")
+        raise scenario_error(source, "type", "a scenario in GeoJSON is a FeatureCollection")
     settings = json.loads(json.dumps(_table(source, "antroute", fc.get("antroute", {}))))
     name = settings.pop("name", source.rsplit("/", 1)[-1])
     if not isinstance(name, str):
-        raise _error(source, "antroute.name", f"must be a string, got {name!r}")
+        raise scenario_error(source, "antroute.name", f"must be a string, got {name!r}")
     data: dict[str, Any] = {"name": name, **settings}
     m = _table(source, "antroute.map", data.setdefault("map", {}))
     m.setdefault("cell_km", 3.0)
@@ -246,7 +251,7 @@ def scenario_from_geojson(text: str, source: str) -> Any:
     radars, zones = [], []
     features = fc.get("features", [])
     if not isinstance(features, list):
-        raise _error(source, "features", f"must be a list, got {type(features).__name__}")
+        raise scenario_error(source, "features", f"must be a list, got {type(features).__name__}")
     for i, f in enumerate(features):
         where = f"features[{i}]"
         f = _table(source, where, f)
@@ -255,13 +260,13 @@ def scenario_from_geojson(text: str, source: str) -> Any:
         coords = geom.get("coordinates")
         if geom.get("type") == "Point":
             if not isinstance(coords, list) or len(coords) not in (2, 3):
-                raise _error(
+                raise scenario_error(
                     source, f"{where}.geometry.coordinates", "a Point has [longitude, latitude]"
                 )
             lon, lat = coords[:2]
             role = props.get("role")
             if role in ("start", "target"):
-                data[f"{role}_latlon"] = [lat, lon]
+                data[f"{role}latlon"] = [lat, lon]
             elif "radius_km" in props:
                 _number(
                     source,
@@ -271,7 +276,9 @@ def scenario_from_geojson(text: str, source: str) -> Any:
                 )
                 radars.append({"center_latlon": [lat, lon], "radius_km": props["radius_km"]})
             else:
-                raise _error(source, where, "a Point needs role = start or target, or radius_km")
+                raise scenario_error(
+                    source, where, "a Point needs role = start or target, or radius_km"
+                )
         elif geom.get("type") == "Polygon":
             rings = coords if isinstance(coords, list) and coords else [[]]
             ring = rings[0] if isinstance(rings[0], list) else []
@@ -280,7 +287,7 @@ def scenario_from_geojson(text: str, source: str) -> Any:
             points = []
             for k, p in enumerate(ring):
                 if not isinstance(p, list) or len(p) not in (2, 3):
-                    raise _error(
+                    raise scenario_error(
                         source,
                         f"{where}.geometry.coordinates[0][{k}]",
                         f"must be [longitude, latitude], got {p!r}",
@@ -288,10 +295,12 @@ def scenario_from_geojson(text: str, source: str) -> Any:
                 points.append([p[1], p[0]])
             zones.append({"polygon_latlon": points})
         else:
-            raise _error(source, f"{where}.geometry", "only Point and Polygon are understood")
+            raise scenario_error(
+                source, f"{where}.geometry", "only Point and Polygon are understood"
+            )
     for key in ("start", "target"):
-        if f"{key}_latlon" not in data:
-            raise _error(source, key, f"no Point feature with role = {key}")
+        if f"{key}latlon" not in data:
+            raise scenario_error(source, key, f"no Point feature with role = {key}")
     data["radar"], data["no_fly"] = radars, zones
     m.setdefault("geo_origin", data["start_latlon"])
     notes: list[str] = []
@@ -306,7 +315,7 @@ def scenario_from_geojson(text: str, source: str) -> Any:
             xs += [p[0] for p in z["polygon"]]
             ys += [p[1] for p in z["polygon"]]
         if not all(math.isfinite(v) for v in xs + ys):
-            raise _error(source, "features", "a feature cannot be projected onto the map")
+            raise scenario_error(source, "features", "a feature cannot be projected onto the map")
         x0, y0 = math.floor(min(xs)) - 4, math.floor(min(ys)) - 4
         m["origin"] = [x0, y0]
         m["cells"] = [math.ceil(max(xs)) + 4 - x0 + 1, math.ceil(max(ys)) + 4 - y0 + 1]
@@ -320,8 +329,6 @@ def _naming_made(e: Exception, given: dict[str, str]) -> Any:
     the user wrote (a GIS layer's feature) followed by that key: `is inside no_fly[0]
     (no_fly[0].file = 'zones.gpkg', feature 3)`."""
     import re
-
-    from antroute import ScenarioError
 
     text = str(e)
     for key, user in given.items():
@@ -339,8 +346,6 @@ def scenario_from_projected(
     """The core's scenario of a projected dict, with the loader's remarks (snapped places) kept
     in the scenario, so that every plan of it warns of them. An error on a key made from one in
     degrees names the key and value the user wrote, then the core's reason in cells."""
-    from antroute import Scenario, ScenarioError
-
     if notes:
         data = {**data, "notes": [*data.get("notes", []), *notes]}
     try:

@@ -4,7 +4,7 @@ anything else OGR reads) and put on the planning grid before the core sees the s
 
 Each such entry becomes one `[[no_fly]]` polygon per polygon feature (a multi-polygon gives one
 per part) or one `[[radar]]` per point feature, in the file's order, where the entry stood. A
-layer with a CRS is projected with pyproj onto the map's local frame (`antroute.geo`, centred on
+layer with a CRS is projected with pyproj onto the map's local frame (`antroute.api.geo`, centred on
 `map.geo_origin`, which it then needs); a layer without a CRS holds cell coordinates, as a raster
 that is not geo-referenced does. Every refusal is a one-line `ScenarioError` naming the scenario
 file, the entry's key and the layer file.
@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from antroute import _core
-from antroute.dem import _check_file, _error, resolve
+from antroute.api.dem import check_file, resolve
+from antroute.errors import scenario_error
 
 #: The keys of a layer entry of each table, beside `file`; `radius_field` is required of radars.
 KEYS = {
@@ -69,7 +70,7 @@ def expand(
             field = f"{table}[{i}]"
             spec = _spec(entry, table, field, source)
             path = resolve(spec["file"], source)
-            _check_file(path, source, f"{field}.file", "a GIS layer")
+            check_file(path, source, f"{field}.file", "a GIS layer")
             layer = _read(path, spec, table, field, source)
             if layer.crs is not None and frame is None:
                 frame = _frame(data, source, f"{field}.file", path, layer.crs)
@@ -106,7 +107,7 @@ def _spec(entry: dict[str, Any], table: str, field: str, source: str) -> dict[st
     allowed = KEYS[table]
     for key in entry:
         if key not in allowed:
-            raise _error(
+            raise scenario_error(
                 source,
                 f"{field}.{key}",
                 f"not a key of a {table} layer entry (file = ...); allowed: {', '.join(allowed)}",
@@ -114,15 +115,15 @@ def _spec(entry: dict[str, Any], table: str, field: str, source: str) -> dict[st
     for key in allowed:
         value = entry.get(key)
         if value is not None and not isinstance(value, str):
-            raise _error(source, f"{field}.{key}", f"must be a string, got {value!r}")
+            raise scenario_error(source, f"{field}.{key}", f"must be a string, got {value!r}")
     if table == "radar" and not entry.get("radius_field"):
-        raise _error(
+        raise scenario_error(
             source,
             f"{field}.radius_field",
             "a radar layer names the attribute holding each radar's radius in km",
         )
     if not entry["file"]:
-        raise _error(source, f"{field}.file", "must name a GIS file, got ''")
+        raise scenario_error(source, f"{field}.file", "must name a GIS file, got ''")
     return entry
 
 
@@ -132,20 +133,22 @@ def _read(path: str, spec: dict[str, Any], table: str, field: str, source: str) 
         import pyogrio.raw
         from pyogrio.errors import DataLayerError, DataSourceError, FieldError
     except ImportError:
-        raise _error(
+        raise scenario_error(
             source, f"{field}.file", "reading GIS layers needs pyogrio: pip install 'antroute[gis]'"
         ) from None
     layer = spec.get("layer")
     try:
         layers = [str(name) for name, _ in pyogrio.list_layers(path)]
     except (DataSourceError, DataLayerError) as e:
-        raise _error(source, f"{field}.file", f"{path}: not a GIS file OGR reads ({e})") from None
+        raise scenario_error(
+            source, f"{field}.file", f"{path}: not a GIS file OGR reads ({e})"
+        ) from None
     if layer is not None and layer not in layers:
-        raise _error(
+        raise scenario_error(
             source, f"{field}.layer", f"{path} has no layer {layer!r}; it has {', '.join(layers)}"
         )
     if layer is None and len(layers) > 1:
-        raise _error(
+        raise scenario_error(
             source, f"{field}.layer", f"{path} has {len(layers)} layers; name one of "
             f"{', '.join(layers)}"
         )  # fmt: skip
@@ -153,7 +156,7 @@ def _read(path: str, spec: dict[str, Any], table: str, field: str, source: str) 
     names = [str(f) for f in info["fields"]]
     for key in ("name_field", "radius_field", "height_field"):
         if spec.get(key) and spec[key] not in names:
-            raise _error(
+            raise scenario_error(
                 source,
                 f"{field}.{key}",
                 f"{path}: no attribute {spec[key]!r}; the layer has "
@@ -166,18 +169,20 @@ def _read(path: str, spec: dict[str, Any], table: str, field: str, source: str) 
             path, layer=layer, where=spec.get("where"), return_fids=True, max_features=most + 1
         )
     except (DataLayerError, FieldError, DataSourceError) as e:
-        raise _error(
+        raise scenario_error(
             source, f"{field}.where", f"{path}: OGR refused the filter ({_one_line(e)})"
         ) from None
     if len(fids) > most:  # read no further than one past the core's limit: bounded work
         what = "radars" if table == "radar" else "no-fly zones"
-        raise _error(
+        raise scenario_error(
             source, f"{field}.file", f"{path}: more than {most:,} features; a scenario holds at "
             f"most {most:,} {what} (filter the layer with `where`)"
         )  # fmt: skip
     if len(fids) == 0:
         what = "no features" + (" pass the filter" if spec.get("where") else "")
-        raise _error(source, f"{field}.file", f"{path}: {what}; the entry would add nothing")
+        raise scenario_error(
+            source, f"{field}.file", f"{path}: {what}; the entry would add nothing"
+        )
     fields = dict(zip([str(f) for f in meta["fields"]], values, strict=True))
     return _Layer(fids, geometries, fields, meta.get("crs"))
 
@@ -200,20 +205,22 @@ def _crs_name(crs: str) -> str:
 
 
 def _frame(data: dict[str, Any], source: str, field: str, path: str, crs: str) -> Any:
-    from antroute.geo import GeoFrame, _latlon
+    from antroute.api.geo import GeoFrame, parse_latlon
 
     m = data.get("map") if isinstance(data.get("map"), dict) else {}
     if not m.get("geo_origin"):
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}: its features are in {_crs_name(crs)}; map.geo_origin = [latitude, "
             "longitude] is needed to place them on the grid",
         )
-    _latlon(source, "map.geo_origin", m["geo_origin"])
+    parse_latlon(source, "map.geo_origin", m["geo_origin"])
     cell_km = m.get("cell_km")
     if isinstance(cell_km, bool) or not isinstance(cell_km, int | float) or not cell_km > 0:
-        raise _error(source, "map.cell_km", "a positive number of km is needed to place layers")
+        raise scenario_error(
+            source, "map.cell_km", "a positive number of km is needed to place layers"
+        )
     return GeoFrame({"name": source, "map": m})
 
 
@@ -228,14 +235,14 @@ def _projector(frame: Any, crs: str | None, source: str, field: str, path: str):
     from pyproj import CRS, Transformer
     from pyproj.exceptions import CRSError, ProjError
 
-    from antroute.geo import local_crs
+    from antroute.api.geo import local_crs
 
     try:
         to_local = Transformer.from_crs(
             CRS.from_user_input(crs), local_crs(frame.lat0, frame.lon0), always_xy=True
         )
     except (CRSError, ProjError) as e:
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}: its CRS {_crs_name(crs)} cannot be projected onto the map ({_one_line(e)})",
@@ -247,7 +254,7 @@ def _projector(frame: Any, crs: str | None, source: str, field: str, path: str):
     scale = 1e3 * frame.cell_km
 
     def refuse(fid: int, x: float, y: float, why: str = "") -> Exception:
-        return _error(
+        return scenario_error(
             source,
             field,
             f"{path}: feature {fid}: [{_num(x)}, {_num(y)}] cannot be projected from "
@@ -258,7 +265,7 @@ def _projector(frame: Any, crs: str | None, source: str, field: str, path: str):
         try:
             ex, ey = to_local.transform(x, y, errcheck=True)
         except ProjError as e:
-            raise _error(
+            raise scenario_error(
                 source,
                 field,
                 f"{path}: feature {fid}: a coordinate cannot be projected from "
@@ -346,7 +353,7 @@ def _zones(
     for k, blob in enumerate(layer.geometries):
         kind, parts = _parse(blob, source, f"{field}.file", path, layer.fids[k])
         if kind not in ("Polygon", "MultiPolygon"):
-            raise _error(
+            raise scenario_error(
                 source,
                 f"{field}.file",
                 f"{path}: feature {layer.fids[k]} is a {kind}; a no_fly layer holds polygons",
@@ -360,7 +367,7 @@ def _zones(
             if fault is not None:
                 part = f" part {n}" if len(parts) > 1 else ""
                 crs = f" (in {_crs_name(layer.crs)})" if layer.crs is not None else ""
-                raise _error(
+                raise scenario_error(
                     source, f"{field}.file", f"{path}: feature {layer.fids[k]}{part}{crs}: {fault}"
                 )
             x, y = project(ring[:, 0], ring[:, 1], layer.fids[k])
@@ -395,7 +402,7 @@ def _radars(
     for k, blob in enumerate(layer.geometries):
         kind, parts = _parse(blob, source, f"{field}.file", path, layer.fids[k])
         if kind not in ("Point", "MultiPoint"):
-            raise _error(
+            raise scenario_error(
                 source,
                 f"{field}.file",
                 f"{path}: feature {layer.fids[k]} is a {kind}; a radar layer holds points",
@@ -441,7 +448,7 @@ def _numbers(
             v = math.nan
         if not math.isfinite(v) or (positive and v <= 0):
             what = "a positive number of km" if positive else "a number of metres"
-            raise _error(
+            raise scenario_error(
                 source,
                 f"{field}.{key}",
                 f"{path}: {name} of feature {layer.fids[k]} must be {what}, got {_shown(value)}",
@@ -459,11 +466,13 @@ def _parse(blob: Any, source: str, field: str, path: str, fid: int) -> tuple[str
     """The geometry type of a WKB blob and its parts: for (multi)polygons a list of polygons,
     each a list of rings (arrays of [x, y]); for (multi)points a list of 1 x 2 arrays."""
     if blob is None:
-        raise _error(source, field, f"{path}: feature {fid} has no geometry")
+        raise scenario_error(source, field, f"{path}: feature {fid} has no geometry")
     try:
         kind, parts, _ = _geometry(memoryview(blob), 0)
     except (struct.error, IndexError, ValueError) as e:
-        raise _error(source, field, f"{path}: feature {fid}: unreadable geometry ({e})") from None
+        raise scenario_error(
+            source, field, f"{path}: feature {fid}: unreadable geometry ({e})"
+        ) from None
     if kind in ("Polygon", "MultiPolygon"):
         rings = [ring for polygon in parts for ring in polygon]
     elif kind in ("Point", "MultiPoint"):
@@ -472,12 +481,12 @@ def _parse(blob: Any, source: str, field: str, path: str, fid: int) -> tuple[str
         return kind, parts
     # WKB writes an empty point as [NaN, NaN]
     if not rings or not all(len(r) and not np.isnan(r).all() for r in rings):
-        raise _error(source, field, f"{path}: feature {fid} has an empty geometry")
+        raise scenario_error(source, field, f"{path}: feature {fid} has an empty geometry")
     for r in rings:
         bad = ~np.isfinite(r).all(axis=1)
         if bad.any():
             x, y = r[int(np.argmax(bad))]
-            raise _error(
+            raise scenario_error(
                 source,
                 field,
                 f"{path}: feature {fid}: [{_num(x)}, {_num(y)}] is not a coordinate (both must "

@@ -10,7 +10,8 @@ point, and no route may touch it. Files read:
   the north one since MovingAI's y runs downward): `@ O T W` blocked, `. G S` free;
 - GeoTIFF and anything else GDAL reads (through rasterio), blocked where the value is one of
   `blocked_values` or above `threshold` (default: any non-zero value); with `map.geo_origin` a
-  geo-referenced raster is reprojected onto the grid (nearest neighbour, `antroute.dem`'s frame);
+  geo-referenced raster is reprojected onto the grid (nearest neighbour, in the frame of
+  `antroute.api.dem`);
 - images Pillow reads (PNG, BMP, ...): pixels darker than `threshold` (0 to 255 on the grey
   level, default 128), or of exactly the colour `color` [r, g, b], are blocked.
 
@@ -27,7 +28,8 @@ from typing import Any
 import numpy as np
 
 from antroute import _core
-from antroute.dem import Grid, _check_file, _error, _Raster, _reproject, resolve
+from antroute.api.dem import Grid, Raster, check_file, reproject, resolve
+from antroute.errors import scenario_error
 
 #: The largest raster read, pixels per side (the map's own limit), checked before reading.
 MAX_SIDE = 4096
@@ -62,65 +64,67 @@ def load_layers(scenario: _core.Scenario, path: str) -> _core.Scenario:
 def load(path: str, grid: Grid, layer: dict[str, Any], *, source: str, field: str) -> np.ndarray:
     """The blocked grid points (booleans of shape (rows, cols), row 0 south) of the raster file
     `path` (already resolved), read as `layer` (the `[[obstacles]]` keys) says."""
-    _check_file(path, source, field, "an obstacle raster")
+    check_file(path, source, field, "an obstacle raster")
     name = path.lower()
     if name.endswith(".npy"):
         raster = _read_npy(path, source, field)
     elif name.endswith(".map"):
-        raster = _Raster(read_movingai_map(path, source=source, field=field))
+        raster = Raster(read_movingai_map(path, source=source, field=field))
     elif name.endswith(IMAGE_SUFFIXES):
         raster = _read_image(path, layer, source, field)
     else:
         raster = _read_gdal(path, layer, source, field)
     values = raster.values
     if values.all():
-        raise _error(source, field, f"{path}: every pixel is blocked; nothing could be flown")
+        raise scenario_error(
+            source, field, f"{path}: every pixel is blocked; nothing could be flown"
+        )
     georeferenced = raster.crs is not None and raster.transform is not None
     if grid.geo_origin is not None and georeferenced:
         if layer.get("origin") is not None or layer.get("cell_km") is not None:
-            raise _error(
+            raise scenario_error(
                 source,
                 f"{field[: -len('.raster')]}.origin",
                 "a geo-referenced raster is placed by its own coordinates under map.geo_origin; "
                 "remove origin / cell_km",
             )
-        as_float = _Raster(values.astype(np.float64), raster.transform, raster.crs)
-        on_grid, _ = _reproject(as_float, grid, resampling="nearest")
+        as_float = Raster(values.astype(np.float64), raster.transform, raster.crs)
+        on_grid, _ = reproject(as_float, grid, resampling="nearest")
         cells = np.nan_to_num(on_grid, nan=0.0) > 0.5
     else:
         cells = _on_cells(values, grid, layer.get("origin"), layer.get("cell_km"))
     if cells.all():
-        raise _error(source, field, f"{path}: it blocks every cell of the map")
+        raise scenario_error(source, field, f"{path}: it blocks every cell of the map")
     return cells
 
 
 def _check_size(rows: int, cols: int, path: str, source: str, field: str) -> None:
     if rows < 1 or cols < 1:
-        raise _error(source, field, f"{path}: an empty raster ({rows} x {cols} pixels)")
+        raise scenario_error(source, field, f"{path}: an empty raster ({rows} x {cols} pixels)")
     if rows > MAX_SIDE or cols > MAX_SIDE:
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}: {cols} x {rows} pixels; at most {MAX_SIDE} x {MAX_SIDE} are read",
         )
 
 
-def _read_npy(path: str, source: str, field: str) -> _Raster:
+def _read_npy(path: str, source: str, field: str) -> Raster:
     try:
         mm = np.load(path, mmap_mode="r", allow_pickle=False)
     except (OSError, ValueError, EOFError) as e:
-        raise _error(source, field, f"{path}: not a numpy .npy array ({e})") from None
+        raise scenario_error(source, field, f"{path}: not a numpy .npy array ({e})") from None
     if mm.ndim != 2:
-        raise _error(
+        raise scenario_error(
             source, field, f"{path}: must be a 2-D array of booleans, got shape {mm.shape}"
         )
     _check_size(mm.shape[0], mm.shape[1], path, source, field)
     if mm.dtype != np.bool_:
-        raise _error(
+        raise scenario_error(
             source, field, f"{path}: must be an array of booleans (True blocked), got {mm.dtype}"
         )
     # row 0 at the south edge, as a DEM's .npy; rasters list the north row first
-    return _Raster(np.asarray(mm)[::-1].copy())
+    return Raster(np.asarray(mm)[::-1].copy())
 
 
 def read_movingai_map(path: str, *, source: str | None = None, field: str = "map") -> np.ndarray:
@@ -128,7 +132,7 @@ def read_movingai_map(path: str, *, source: str | None = None, field: str = "map
     (north, y = 0) row; refused with a one-line error naming the file and line."""
     import io
 
-    from antroute import inputs
+    from antroute.api import inputs
 
     source = source or path
     try:
@@ -141,7 +145,7 @@ def read_movingai_map(path: str, *, source: str | None = None, field: str = "map
                 or keys[0][0] != "type"
                 or [k[0] if k else "" for k in keys[1:]] != ["height", "width", "map"]
             ):
-                raise _error(
+                raise scenario_error(
                     source,
                     field,
                     f"{path}: not a MovingAI map: it starts 'type octile', 'height H', "
@@ -150,7 +154,7 @@ def read_movingai_map(path: str, *, source: str | None = None, field: str = "map
             try:
                 height, width = int(keys[1][1]), int(keys[2][1])
             except (IndexError, ValueError):
-                raise _error(
+                raise scenario_error(
                     source, field, f"{path}: height and width must be whole numbers"
                 ) from None
             _check_size(height, width, path, source, field)
@@ -158,25 +162,27 @@ def read_movingai_map(path: str, *, source: str | None = None, field: str = "map
             for r in range(height):
                 line = f.readline().rstrip("\r\n")
                 if len(line) != width:
-                    raise _error(
+                    raise scenario_error(
                         source,
                         field,
                         f"{path}:{5 + r}: a row of {width} letters expected, got {len(line)}",
                     )
                 rows.append(line)
     except UnicodeDecodeError:
-        raise _error(source, field, f"{path}: not a MovingAI map (not ASCII text)") from None
+        raise scenario_error(
+            source, field, f"{path}: not a MovingAI map (not ASCII text)"
+        ) from None
     except inputs.FileRefused as e:
-        raise _error(source, field, str(e)) from None
+        raise scenario_error(source, field, str(e)) from None
     except OSError as e:
-        raise _error(source, field, f"{path}: {e.strerror or e}") from None
+        raise scenario_error(source, field, f"{path}: {e.strerror or e}") from None
     grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(height, width)
     blocked = np.isin(grid, np.frombuffer("".join(MOVINGAI_BLOCKED).encode(), np.uint8))
     free = np.isin(grid, np.frombuffer("".join(MOVINGAI_FREE).encode(), np.uint8))
     unknown = ~(blocked | free)
     if unknown.any():
         r, c = np.argwhere(unknown)[0]
-        raise _error(
+        raise scenario_error(
             source,
             field,
             f"{path}:{5 + r}: letter {chr(grid[r, c])!r} at x = {c} is neither blocked "
@@ -194,11 +200,11 @@ def movingai_text(cells: np.ndarray) -> str:
     return f"type octile\nheight {rows}\nwidth {cols}\nmap\n" + lines.tobytes().decode("ascii")
 
 
-def _read_image(path: str, layer: dict[str, Any], source: str, field: str) -> _Raster:
+def _read_image(path: str, layer: dict[str, Any], source: str, field: str) -> Raster:
     from PIL import Image, UnidentifiedImageError
 
     if layer.get("blocked_values"):
-        raise _error(
+        raise scenario_error(
             source,
             field[: -len("raster")] + "blocked_values",
             "is for GeoTIFFs; an image blocks by threshold or color",
@@ -222,20 +228,20 @@ def _read_image(path: str, layer: dict[str, Any], source: str, field: str) -> _R
                 threshold = layer.get("threshold", 128.0)
                 blocked = grey < threshold
     except Image.DecompressionBombError as e:
-        raise _error(
+        raise scenario_error(
             source, field, f"{path}: at most {MAX_SIDE} x {MAX_SIDE} pixels are read ({e})"
         ) from None
     except (UnidentifiedImageError, OSError) as e:
-        raise _error(source, field, f"{path}: not an image Pillow reads ({e})") from None
-    return _Raster(blocked)
+        raise scenario_error(source, field, f"{path}: not an image Pillow reads ({e})") from None
+    return Raster(blocked)
 
 
-def _read_gdal(path: str, layer: dict[str, Any], source: str, field: str) -> _Raster:
+def _read_gdal(path: str, layer: dict[str, Any], source: str, field: str) -> Raster:
     import rasterio
     from rasterio.errors import RasterioError
 
     if layer.get("color") is not None:
-        raise _error(
+        raise scenario_error(
             source,
             field[: -len("raster")] + "color",
             "is for images; a GeoTIFF blocks by blocked_values or threshold",
@@ -253,20 +259,20 @@ def _read_gdal(path: str, layer: dict[str, Any], source: str, field: str) -> _Ra
             _check_size(src.height, src.width, path, source, field)
             kind = np.dtype(src.dtypes[0])
             if kind.kind not in "biuf":
-                raise _error(source, field, f"{path}: values must be numbers, got {kind}")
+                raise scenario_error(source, field, f"{path}: values must be numbers, got {kind}")
             # checked before reading: one float64 array and the band's mask (RFC 15)
             values = src.read(1, out_dtype=np.float64)
             valid = src.read_masks(1) != 0
             crs = src.crs if src.crs else None
             transform = src.transform if crs is not None else None
     except RasterioError as e:
-        raise _error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
+        raise scenario_error(source, field, f"{path}: not a raster GDAL reads ({e})") from None
     if layer.get("blocked_values"):
         blocked = np.isin(values, np.asarray(layer["blocked_values"], dtype=np.float64))
     else:
         blocked = values > float(layer.get("threshold", 0.0))
     blocked &= valid
-    return _Raster(blocked, transform, crs)
+    return Raster(blocked, transform, crs)
 
 
 def _on_cells(

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from antroute import _core
-from antroute.track_clearance import inside, point_edge_distances
+from antroute.api.track_clearance import inside, point_edge_distances
 
 #: antroute's planner name -> OMPL's geometric planner class.
 PLANNERS = {

@@ -11,8 +11,9 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core, ompl_planners
+from antroute import _core
 from antroute._core import Scenario
+from antroute.api import ompl_planners
 
 ProgressCallback = Callable[[int, int, "float | None"], Any]
 LiveCallback = Callable[["LiveUpdate"], "bool | None"]
@@ -20,7 +21,8 @@ LiveCallback = Callable[["LiveUpdate"], "bool | None"]
 #: The planners :func:`plan` accepts.
 PLANNERS: list[str] = list(_core.PLANNERS)
 #: OMPL's planners, offered as baselines through OMPL's Python wheel (``antroute[ompl]``); each
-#: says why it cannot run where the wheel is missing (:func:`antroute.ompl_planners.unavailable`).
+#: says why it cannot run where the wheel is missing
+#: (:func:`antroute.api.ompl_planners.unavailable`).
 OMPL_PLANNERS: list[str] = list(ompl_planners.PLANNERS)
 #: Every planner's (name, summary, seeded, guarantee): the core's registry, then OMPL's.
 PLANNER_INFO: list[tuple[str, str, bool, str]] = list(_core.PLANNER_INFO) + [
@@ -42,9 +44,9 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
     -------
     Scenario
         The validated scenario. With ``[terrain] dem``, the elevation file is read onto the
-        map's grid (:mod:`antroute.dem`; a relative path is relative to the scenario file) and
+        map's grid (:mod:`antroute.api.dem`; a relative path is relative to the scenario file) and
         its heights are attached (``Scenario.terrain_heights()``); each ``[[obstacles]]``
-        raster is read onto it (:mod:`antroute.obstacles`) and its blocked cells attached
+        raster is read onto it (:mod:`antroute.api.obstacles`) and its blocked cells attached
         (``Scenario.obstacle_cells()``).
 
     Raises
@@ -71,7 +73,7 @@ def load_scenario(path_or_preset: str | os.PathLike[str] | Scenario) -> Scenario
 
 def _with_maps(scenario: Scenario, path: str) -> Scenario:
     """The scenario with its DEM heights and obstacle rasters read onto its grid."""
-    from antroute import obstacles
+    from antroute.api import obstacles
 
     return obstacles.load_layers(_with_dem(scenario, path), path)
 
@@ -83,7 +85,7 @@ def _with_dem(scenario: Scenario, path: str) -> Scenario:
     terrain = definition.get("terrain") or {}
     if terrain.get("dem") is None:
         return scenario
-    from antroute import dem
+    from antroute.api import dem
 
     origin = terrain.get("dem_origin")
     heights = dem.load(
@@ -137,17 +139,17 @@ def scenario_from_text(text: str, source: str = "<string>", fmt: str = "toml") -
         raise _core.ParameterError(f"{source}: format: must be one of {', '.join(TEXT_FORMATS)}, "
                                    f"got {fmt!r}")  # fmt: skip
     if fmt == "geojson":
-        from antroute.geo import scenario_from_geojson
+        from antroute.api.geo import scenario_from_geojson
 
         return scenario_from_geojson(text, source)
-    from antroute.geo import GEO_KEYS
+    from antroute.api.geo import GEO_KEYS
 
     in_degrees = any(key in text for key in GEO_KEYS)
     if not in_degrees and "file" not in text:
         if fmt == "json":
             return Scenario.from_json(text, source)
         return Scenario.from_toml(text, source)
-    from antroute.geo import project_scenario, scenario_from_projected
+    from antroute.api.geo import project_scenario, scenario_from_projected
 
     if fmt == "json":
         try:
@@ -163,7 +165,7 @@ def scenario_from_text(text: str, source: str = "<string>", fmt: str = "toml") -
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError:
             return Scenario.from_toml(text, source)  # the core reports the error with its line
-    from antroute import layers
+    from antroute.api import layers
 
     if not in_degrees and not layers.has_layers(data):
         read = Scenario.from_json if fmt == "json" else Scenario.from_toml
@@ -500,7 +502,7 @@ def _result(data: dict[str, Any], tau: np.ndarray | None, scenario: Scenario) ->
     """A result dict as a PlanResult, with the waypoints' latitudes and longitudes where the
     scenario is geo-referenced."""
     if data["scenario_definition"]["map"].get("geo_origin") is not None:
-        from antroute.geo import GeoFrame
+        from antroute.api.geo import GeoFrame
 
         frame = GeoFrame(data["scenario_definition"])
         data["waypoints_latlon"] = [list(frame.to_latlon(x, y)) for x, y in data["waypoints"]]
@@ -526,7 +528,7 @@ def generate_scenario(
     With ``raster`` (``"rooms"``, ``"maze"`` or ``"blocks"``), a random obstacle map instead,
     without radars: rooms joined by doors, a perfect maze of corridors one cell wide, or random
     rectangles over 20 % of the map; its one ``[[obstacles]]`` layer names ``raster_file`` and
-    carries the cells (``antroute.obstacles.movingai_text`` writes them as that file), the UAV
+    carries the cells (``antroute.api.obstacles.movingai_text`` writes them as that file), the UAV
     has 8 headings and no turn limit, and start and target near the south-west and north-east
     corners are connected.
 

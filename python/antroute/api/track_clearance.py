@@ -239,7 +239,7 @@ def masked_clearances(
     (``Scenario.masking_altitudes``, bilinear between grid points): a measure at the flown
     track's points (0.1 s apart), not the checker's exact rays. Points beyond the radius count
     as seen: they are outside the area whatever the terrain."""
-    from antroute.plot_terrain import bilinear
+    from antroute.api.dem import bilinear
 
     definition = json.loads(scenario.to_json())
     ox, oy = definition["map"]["origin"]

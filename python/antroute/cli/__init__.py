@@ -53,7 +53,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="antroute",
         description="Threat-avoiding UAV route planning on a turn-limited lattice.",
     )
-    from antroute import __version__
+    from antroute.version import __version__
 
     p.add_argument("--version", action="version", version=f"antroute {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
@@ -65,7 +65,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code."""
     args = _parser().parse_args(argv)
-    from antroute._core import InternalError
+    from antroute.errors import InternalError
 
     try:
         run = {command.NAME: command.run for command in COMMANDS}[args.command]

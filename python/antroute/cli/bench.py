@@ -1,5 +1,6 @@
 """``antroute bench``: measure planners, map sizes and the growth of the colony's cost.
-A thin layer over `antroute.bench`; --out also writes the tables as Markdown with a header."""
+A thin layer over `antroute.experiments.bench`; --out also writes the tables as Markdown with
+a header."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from antroute import bench
+    from antroute.experiments import bench
 
     result = bench.run(quick=args.quick)
     text = bench.format_markdown(result)

@@ -16,7 +16,7 @@ class OutputError(Exception):
 
 def write(path: str, text: str) -> None:
     """`text` as the whole of the file `path`, or the old file left as it was (atomic)."""
-    from antroute import atomic
+    from antroute.io import atomic
 
     try:
         atomic.write_text(path, text)
@@ -29,7 +29,7 @@ def add_debug_option(p: argparse.ArgumentParser) -> None:
 
 
 def progress_bar(total_hint: int):
-    from antroute.progress import progress_bar
+    from antroute.experiments.progress import progress_bar
 
     progress, task = progress_bar("planning", total_hint, "iterations", "best -")
 
@@ -41,7 +41,7 @@ def progress_bar(total_hint: int):
 
 
 def add_export_options(p: argparse.ArgumentParser) -> None:
-    from antroute.export import DEFAULT_MAX_DEVIATION_M
+    from antroute.io.export import DEFAULT_MAX_DEVIATION_M
 
     p.add_argument(
         "--path",
@@ -87,7 +87,7 @@ def export_route(
 ) -> None:
     """Export a result (or a result file's dict) as the options of `add_export_options` say;
     ``geo_origin`` places a scenario without ``map.geo_origin`` (``export --geo-origin``)."""
-    from antroute import export
+    from antroute.io import export
 
     try:
         mission = export.export(
@@ -111,7 +111,7 @@ def export_route(
 
 def export_targets(items: list[str]) -> list[tuple[str, str]]:
     """The (format, path) of every --export, checked before anything is planned."""
-    from antroute.export import FORMATS
+    from antroute.io.export import FORMATS
 
     out = []
     for item in items:

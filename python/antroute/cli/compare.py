@@ -1,5 +1,5 @@
 """``antroute compare``: run several planners on one scenario and print one table of them.
-A thin layer over `antroute.compare`."""
+A thin layer over `antroute.experiments.compare`."""
 
 from __future__ import annotations
 
@@ -34,8 +34,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from antroute import compare as cmp
-    from antroute.tables import console
+    from antroute.experiments import compare as cmp
+    from antroute.experiments.tables import console
+    from antroute.viz.compare import plot_comparison
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     result = cmp.compare(args.scenario, planners, seeds=args.seeds)
@@ -45,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         write(args.json, "".join(result.json_chunks()))
     if args.plot:
         try:
-            cmp.plot_comparison(result, args.plot)
+            plot_comparison(result, args.plot)
         except OSError as e:
             raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
     out = console(file=sys.stderr if args.json == "-" else sys.stdout)

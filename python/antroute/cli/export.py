@@ -1,6 +1,6 @@
 """``antroute export``: export a result file of `antroute plan --json` (the route) or of
 `antroute fly --json` (the flown mission) for ground-control software.
-Reads the file defensively (size, encoding, shape); `antroute.export` re-checks the route."""
+Reads the file defensively (size, encoding, shape); `antroute.io.export` re-checks the route."""
 
 from __future__ import annotations
 
@@ -55,7 +55,7 @@ def geo_origin(text: str) -> tuple[float, float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from antroute import inputs
+    from antroute.api import inputs
 
     name = args.result
     try:

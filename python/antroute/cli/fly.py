@@ -109,7 +109,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     from antroute.api import load_scenario
     from antroute.cli.plan import turn_radii
-    from antroute.flight import animate, fly, parse_pop_up, plot_flight
+    from antroute.flight import fly, parse_pop_up
+    from antroute.viz.flight import animate, plot_flight
 
     exports = export_targets(args.export)
     if args.animate and not args.animate.lower().endswith((".gif", ".mp4")):
@@ -117,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
     pop_ups = [parse_pop_up(text) for text in args.pop_up]
     aircraft = None
     if args.dynamics is not None:
-        from antroute.dynamics import check_look_ahead, parse_dynamics
+        from antroute.flight.dynamics import check_look_ahead, parse_dynamics
 
         aircraft = parse_dynamics(args.dynamics)
         check_look_ahead(args.look_ahead_m)
@@ -141,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     )
     report = out["flight"]
     if aircraft is not None:
-        from antroute.dynamics import fly_flight
+        from antroute.flight.dynamics import fly_flight
 
         report["dynamics"] = fly_flight(
             scenario, report, aircraft, look_ahead_m=args.look_ahead_m, source=args.scenario

@@ -82,7 +82,9 @@ def _run_raster(args: argparse.Namespace) -> int:
     import json
     import os
 
-    from antroute import api, movingai, obstacles
+    from antroute import api
+    from antroute.api import obstacles
+    from antroute.io import movingai
 
     if args.terrain:
         raise OutputError("--raster: a raster map has no terrain; drop --terrain")

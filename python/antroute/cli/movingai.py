@@ -1,5 +1,5 @@
 """``antroute movingai``: run every problem of a MovingAI `.scen` file on its `.map` and compare
-our lengths with the file's optimal ones. A thin layer over `antroute.movingai.run`.
+our lengths with the file's optimal ones. A thin layer over `antroute.io.movingai.run`.
 
 Exit code 0 when every problem's length matches its optimal one (to 1e-4), 1 when some do not
 (or have no route), 2 for a bad file."""
@@ -15,7 +15,7 @@ NAME = "movingai"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    from antroute.movingai import PLANNERS
+    from antroute.io.movingai import PLANNERS
 
     p = subparsers.add_parser(
         NAME, help="run a MovingAI benchmark (.map and .scen) against its optimal lengths"
@@ -30,7 +30,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from antroute.movingai import TOLERANCE, run
+    from antroute.io.movingai import TOLERANCE, run
 
     report = run(args.map, args.scen, args.planner, seed=args.seed)
     problems = report["problems"]

@@ -45,8 +45,7 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
 def add_parser(subparsers) -> argparse.ArgumentParser:
     pl = subparsers.add_parser(NAME, help="plan a route")
     pl.add_argument("scenario", help="a scenario TOML file or a preset name")
-    from antroute import _core
-    from antroute.api import PLANNER_INFO, resolve_parameters
+    from antroute.api import PLANNER_INFO, engine, resolve_parameters
 
     planners = "; ".join(f"{name}: {summary}" for name, summary, _, _ in PLANNER_INFO)
     pl.add_argument("--planner", default="aco", help=f"planner (default aco). {planners}")
@@ -65,13 +64,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         pl.add_argument(flag, type=kind, help=text + suffix)
     pl.add_argument(
         "--variant",
-        choices=_core.VARIANTS,
+        choices=engine.VARIANTS,
         help="the paper's algorithm as published, or MAX-MIN with local improvement "
         f"(default {defaults['variant']})",
     )
     pl.add_argument(
         "--pheromone",
-        choices=_core.PHEROMONES,
+        choices=engine.PHEROMONES,
         help=f"pheromone on cells (the paper) or on moves ({shown('pheromone')})",
     )
     pl.add_argument(
@@ -81,18 +80,18 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     pl.add_argument(
         "--heuristic",
-        choices=_core.HEURISTICS,
+        choices=engine.HEURISTICS,
         help=f"visibility heuristic (default {defaults['heuristic']})",
     )
     pl.add_argument(
         "--radar",
-        choices=_core.RADAR_MODES,
+        choices=engine.RADAR_MODES,
         help="forbid moves into radar areas, or only weigh them by the threat factor "
         f"(default {defaults['radar']})",
     )
     pl.add_argument(
         "--walk",
-        choices=_core.WALKS,
+        choices=engine.WALKS,
         help="tabu: ants never revisit a cell and stop in dead ends; wander: the paper's NetLogo "
         "turtles, which may revisit cells and walk until the target or the step limit "
         f"(default {defaults['walk']})",
@@ -180,14 +179,14 @@ def run(args: argparse.Namespace) -> int:
     for fmt, path in exports:
         export_route(result, fmt, path, args)
     if args.plot:
-        from antroute.plot import plot_result
+        from antroute.viz.map import plot_result
 
         try:
             plot_result(result, args.plot)
         except OSError as e:
             raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
     if args.plot3d:
-        from antroute.plot_terrain import plot_3d
+        from antroute.viz.terrain import plot_3d
 
         source = result.source_scenario
         if json.loads(source.to_json()).get("terrain") is None:

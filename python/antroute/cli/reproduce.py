@@ -1,5 +1,5 @@
 """``antroute reproduce``: rerun the paper's experiments into a report folder.
-A thin layer over `antroute.reproduce.reproduce`."""
+A thin layer over `antroute.experiments.reproduce.reproduce`."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from antroute import reproduce
+    from antroute.experiments import reproduce
 
     if args.seeds is not None and not 1 <= args.seeds <= MAX_REPRODUCE_SEEDS:
         raise OutputError(

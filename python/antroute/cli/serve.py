@@ -20,7 +20,7 @@ NAME = "serve"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    from antroute import _core
+    from antroute.api import engine
 
     sp = subparsers.add_parser(NAME, help="serve the live planning page on this machine")
     sp.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
@@ -36,15 +36,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     sp.add_argument(
         "--max-cells",
         type=int,
-        default=_core.MAX_MAP_CELLS,
-        help=f"largest map planned, cells (default the core's {_core.MAX_MAP_CELLS:,})",
+        default=engine.MAX_MAP_CELLS,
+        help=f"largest map planned, cells (default the core's {engine.MAX_MAP_CELLS:,})",
     )
     sp.add_argument(
         "--max-walks",
         type=int,
-        default=_core.MAX_WALKS,
+        default=engine.MAX_WALKS,
         help="most ant walks (ants x iterations) of a run "
-        f"(default the core's {_core.MAX_WALKS:,})",
+        f"(default the core's {engine.MAX_WALKS:,})",
     )
     sp.add_argument(
         "--max-runs",

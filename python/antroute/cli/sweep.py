@@ -1,5 +1,6 @@
 """``antroute sweep``: run a parameter grid x seeds on scenarios into a SQLite database.
-A thin layer over `antroute.sweep`; every combination is validated before any run starts."""
+A thin layer over `antroute.experiments.sweep`; every combination is validated before any run
+starts."""
 
 from __future__ import annotations
 
@@ -31,8 +32,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from antroute import api, sweep, sweep_summary
-    from antroute.tables import console
+    from antroute import api
+    from antroute.experiments import sweep, sweep_summary
+    from antroute.experiments.tables import console
 
     if args.seeds < 1:
         raise OutputError(f"--seeds: must be at least 1, got {args.seeds}")

@@ -13,19 +13,19 @@ from typing import Any
 
 _CHILD = r"""
 import json, resource, sys, time
-import antroute
-from antroute import _core
+from antroute import api
+from antroute.api import engine
 # planners that promise a feasible route with their defaults, as the core's registry says
-FEASIBLE = {name for name, _, _, guarantee in _core.PLANNER_INFO if guarantee == "feasible"}
+FEASIBLE = {name for name, _, _, guarantee in engine.CORE_PLANNER_INFO if guarantee == "feasible"}
 cfg = json.loads(sys.argv[1])
 if cfg["scenario"].startswith("generated:"):
     _, size, radars = cfg["scenario"].split(":")
-    s = antroute.generate_scenario(int(size), (int(radars), int(radars)), seed=1)
+    s = api.generate_scenario(int(size), (int(radars), int(radars)), seed=1)
 else:
-    s = antroute.load_scenario(cfg["scenario"])
+    s = api.load_scenario(cfg["scenario"])
 best = None
 for seed in range(cfg["repeat"]):
-    r = antroute.plan(s, cfg["planner"], seed=seed, **cfg["params"])
+    r = api.plan(s, cfg["planner"], seed=seed, **cfg["params"])
     if not r.feasible and cfg["planner"] in FEASIBLE:
         raise SystemExit(f"infeasible route in a benchmark: {r}")
     if best is None or r.elapsed_ms < best.elapsed_ms:

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import statistics
 from array import array
 from collections.abc import Callable, Iterator
@@ -15,7 +14,6 @@ from functools import partial
 from typing import Any, NamedTuple
 
 from antroute.api import PLANNER_INFO, PlanResult, load_scenario, plan
-from antroute.plot import draw_map, finish_figure, new_figure
 
 #: Planners whose result depends on the seed, as the registry (the core's and OMPL's) says.
 STOCHASTIC = {name for name, _, seeded, _ in PLANNER_INFO if seeded}
@@ -280,8 +278,8 @@ def compare(
     >>> [s.runs[0].feasible for s in c.summaries]
     [True, False]
     """
-    from antroute import LimitError, ParameterError
     from antroute.api import resolve_parameters
+    from antroute.errors import LimitError, ParameterError
 
     scenario = load_scenario(scenario)
     parameters = parameters or {}
@@ -372,7 +370,7 @@ def table_rows(comparison: Comparison) -> tuple[list[str], list[list[str]]]:
 def format_table(comparison: Comparison, width: int = 220) -> Any:
     """A rich table of :func:`table_rows`, at most ``width`` characters wide (the least
     important columns left out until it fits)."""
-    from antroute.tables import Column, fit_table
+    from antroute.experiments.tables import Column, fit_table
 
     columns = [
         Column(name, priority, "left" if name == "planner" else "right")
@@ -380,25 +378,3 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
     ]
     _, rows = table_rows(comparison)
     return fit_table(None, columns, rows, width)
-
-
-def plot_comparison(comparison: Comparison, path: str | os.PathLike[str] | None = None) -> Any:
-    """Draw every planner's median-length route over the threat map, as the paper's Figures 14
-    and 15 do; save to ``path`` if given. Returns the figure."""
-    from matplotlib import colormaps
-
-    scenario = json.loads(comparison.scenario.to_json())
-    fig, ax = new_figure(path, (8, 7))
-    draw_map(ax, scenario)
-    colours = colormaps["tab10"]
-    for i, s in enumerate(comparison.summaries):
-        r = s.representative()
-        if r is None:
-            continue
-        xs = [w[0] for w in r.waypoints_km]
-        ys = [w[1] for w in r.waypoints_km]
-        style = "-" if r.feasible else "--"
-        label = f"{s.planner}: {r.length_km:.1f} km" + ("" if r.feasible else " (breaks a limit)")
-        ax.plot(xs, ys, style, color=colours(i % 10), linewidth=1.8, label=label, zorder=4)
-    ax.set_title(f"{comparison.scenario.name}: planners compared (median-length run each)")
-    return finish_figure(fig, ax, path)

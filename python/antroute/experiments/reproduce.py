@@ -3,8 +3,8 @@ statistics over seeds, written as a Markdown report that sets the paper's figure
 antroute's and says in words whether they agree.
 
 The paper's own runs are single NetLogo simulations; antroute's are the mean, standard deviation
-and 95 % confidence interval over seeds (see :mod:`antroute.stats`). Numbers are reported as
-measured, never adjusted.
+and 95 % confidence interval over seeds (see :mod:`antroute.experiments.stats`). Numbers are
+reported as measured, never adjusted.
 """
 
 from __future__ import annotations
@@ -15,25 +15,29 @@ import statistics
 from pathlib import Path
 from typing import Any
 
-from antroute import api, sweep
-from antroute.reproduce_report import (
-    _arrived_share,
-    _bars,
-    _gap_stats,
-    _group,
-    _hausdorff,
-    _is_straight,
-    _label,
-    _median_gap,
-    _nonneg,
-    _per_iteration,
-    _Report,
-    _routes_figure,
-    _table7_verdict,
-    _walk,
+from antroute import api
+from antroute.experiments import sweep
+from antroute.experiments.reproduce_report import (
+    FLAT_PRESETS,
+    POP_UP_AT,
+    THREAT_PRESETS,
+    Report,
+    arrived_share,
+    draw_bars,
+    gap_stats,
+    group_by,
+    hausdorff,
     holds_on,
+    is_straight,
+    median_gap,
+    nonneg,
+    per_iteration,
+    routes_figure,
+    table7_verdict,
+    variant_label,
+    walk_of,
 )
-from antroute.stats import MIN_RUNS_FOR_INTERVAL, fmt
+from antroute.experiments.stats import MIN_RUNS_FOR_INTERVAL, fmt
 
 #: The parameters of the paper's sections 4.1 to 4.3 (alpha, beta, rho).
 PAPER_41 = {"variant": "paper", "alpha": 4, "beta": 1, "rho": 0.3}
@@ -52,17 +56,6 @@ TABLE7 = [
     (2, 0.5, 5, 0.1, 484755, "Excellent"),
     (2, 0.5, 5, 0.4, 490007, "Common"),
 ]
-THREAT_PRESETS = [
-    ("paper-two-transverse", "Table 2 / Figure 5"),
-    ("paper-two-longitudinal", "Table 3 / Figure 6"),
-    ("paper-two-adjusted", "Table 4 / Figure 7"),
-    ("paper-three-threats", "Table 5 / Figure 8"),
-    ("paper-four-threats", "Table 6 / Figure 9"),
-]
-#: The paper's six flat presets, whose optimal routes a threat pops up on (section 4.8.3).
-FLAT_PRESETS = ["paper-threat-free", *(name for name, _ in THREAT_PRESETS)]
-#: Where along the route planned before take-off the threat pops up.
-POP_UP_AT = (0.25, 0.5, 0.75)
 #: The two walks of sections 2, 3, 5 and 6, as the parameters that choose them (tabu is the
 #: default, so its runs keep the keys of the runs made before the wander walk existed).
 WALKS = {"tabu": {}, "wander": {"walk": "wander"}}
@@ -204,22 +197,22 @@ def _experiments(seeds: int, quick: bool) -> dict[str, list[sweep.RunSpec]]:
     return ex
 
 
-def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False) -> None:
-    by_exp = _group(rows, lambda r: r["experiment"])
+def _sections(report: Report, rows: list[dict], seeds: int, quick: bool = False) -> None:
+    by_exp = group_by(rows, lambda r: r["experiment"])
 
     # 1 ------------------------------------------------------------------------------------
     rs = by_exp["threat-free"]
     report.add("## 1. Section 4.1 / Figure 2: the threat-free route", "")
     report.add("**Paper:** with alpha 4, beta 1, rho 0.3 and 200 iterations the optimal route is "
                "the straight line between start and target.", "")  # fmt: skip
-    groups = _group(rs, lambda r: _label(r["parameters"]))
+    groups = group_by(rs, lambda r: variant_label(r["parameters"]))
     table = []
     for label, g in groups.items():
-        straight = sum(_is_straight(r) for r in g)
-        table.append([label, f"{straight}/{len(g)}", fmt(_nonneg(r["length_km"] for r in g)),
-                      fmt(_gap_stats(g), 2, 100.0)])  # fmt: skip
+        straight = sum(is_straight(r) for r in g)
+        table.append([label, f"{straight}/{len(g)}", fmt(nonneg(r["length_km"] for r in g)),
+                      fmt(gap_stats(g), 2, 100.0)])  # fmt: skip
     report.table(["variant", "straight line", "length km", "gap to optimum %"], table)
-    paper_straight = sum(_is_straight(r) for r in groups["paper variant"])
+    paper_straight = sum(is_straight(r) for r in groups["paper variant"])
     report.add(
         "**Verdict:** "
         + ("agrees" if paper_straight == len(groups["paper variant"]) else "disagrees")
@@ -228,11 +221,11 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
         "1 % shorter than routes with a (2, 1) + (1, 2) detour, and every arriving ant deposits "
         "nearly the same Q / L, so the paper's colony locks onto an early near-straight route. "
         f"antroute's default gives the straight line in "
-        f"{sum(_is_straight(r) for r in groups['antroute default (mmas)'])} of "
+        f"{sum(is_straight(r) for r in groups['antroute default (mmas)'])} of "
         f"{len(groups['antroute default (mmas)'])} seeds.",
         "",
     )
-    report.figure("fig-threat-free.png", lambda ax: _routes_figure(
+    report.figure("fig-threat-free.png", lambda ax: routes_figure(
         ax, api.load_scenario("paper-threat-free"), groups, "threat-free: every seed"))  # fmt: skip
 
     # 2 ------------------------------------------------------------------------------------
@@ -243,11 +236,13 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
     report.add(WALKS_NOTE, "")
     table, curves, ratio, held = [], {}, {}, {}
     for walk in WALKS:
-        by_alpha = _group([r for r in rs if _walk(r) == walk], lambda r: r["parameters"]["alpha"])
+        by_alpha = group_by(
+            [r for r in rs if walk_of(r) == walk], lambda r: r["parameters"]["alpha"]
+        )
         for alpha, g in sorted(by_alpha.items(), reverse=True):
             per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
             arrived = [[it["arrived"] for it in r["result"]["per_iteration"]] for r in g]
-            ratios = _nonneg(p[0] / statistics.fmean(p[1:]) for p in per)
+            ratios = nonneg(p[0] / statistics.fmean(p[1:]) for p in per)
             name = f"{walk}, " + ("with pheromone (alpha 4)" if alpha else
                                   "pheromone ignored (alpha 0)")  # fmt: skip
             curves[name] = (per, arrived)
@@ -256,11 +251,11 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
                 # the claim: the first round takes markedly longer (the paper: 5.7 times) than
                 # the later ones, with pheromone: the whole 95 % interval of the ratio above 2
                 held[walk] = ratios["ci_low"] is not None and ratios["ci_low"] > 2.0
-            table.append([name, fmt(_nonneg(p[0] for p in per), 0),
-                          fmt(_nonneg(statistics.fmean(p[1:]) for p in per), 0),
+            table.append([name, fmt(nonneg(p[0] for p in per), 0),
+                          fmt(nonneg(statistics.fmean(p[1:]) for p in per), 0),
                           fmt(ratios),
-                          fmt(_nonneg(a[0] for a in arrived), 1),
-                          fmt(_nonneg(statistics.fmean(a[1:]) for a in arrived), 1)])  # fmt: skip
+                          fmt(nonneg(a[0] for a in arrived), 1),
+                          fmt(nonneg(statistics.fmean(a[1:]) for a in arrived), 1)])  # fmt: skip
     report.table(["run", "steps, iteration 1", "steps, iterations 2-6", "ratio 1 : later",
                   "ants arrived, it. 1", "ants arrived, it. 2-6"], table)  # fmt: skip
     report.add(
@@ -277,7 +272,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
 
     def draw_curves(ax: Any) -> None:
         for name, (per, _) in curves.items():
-            xs, mean, sd = _per_iteration(per)
+            xs, mean, sd = per_iteration(per)
             ax.errorbar(xs, mean, yerr=sd, marker="o", capsize=3, label=name)
         ax.set_xlabel("iteration")
         ax.set_ylabel("ant steps (mean ± sd over seeds)")
@@ -300,25 +295,25 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
                 (25, 50): "Bad"}  # fmt: skip
     report.add(WALKS_NOTE, "")
     table, agree = [], dict.fromkeys(WALKS, 0)
-    groups = _group(
-        rs, lambda r: (_walk(r), r["parameters"]["ants"], r["parameters"]["iterations"])
+    groups = group_by(
+        rs, lambda r: (walk_of(r), r["parameters"]["ants"], r["parameters"]["iterations"])
     )
     for i, ((ants, its), paper) in enumerate(paper_t1.items(), 1):
         row = [i, ants, its]
         verdicts = []
         for walk in WALKS:
             g = groups[(walk, ants, its)]
-            good = all(r["feasible"] for r in g) and _median_gap(g) <= 0.02
+            good = all(r["feasible"] for r in g) and median_gap(g) <= 0.02
             ours = "Good" if good else "Bad"
             agree[walk] += ours == paper
             verdicts.append(ours)
-            row += [fmt(_nonneg(r["result"]["pheromone_max"] for r in g)),
-                    fmt(_gap_stats(g), 2, 100.0)]  # fmt: skip
+            row += [fmt(nonneg(r["result"]["pheromone_max"] for r in g)),
+                    fmt(gap_stats(g), 2, 100.0)]  # fmt: skip
         table.append([*row, paper, *verdicts])
     report.table(["group", "ants", "iterations", "max pheromone, tabu", "gap %, tabu",
                   "max pheromone, wander", "gap %, wander", "paper", "tabu", "wander"],
                  table)  # fmt: skip
-    report.figure("fig-table1.png", lambda ax: _bars(
+    report.figure("fig-table1.png", lambda ax: draw_bars(
         ax, [f"{w}: {a} ants x {i}" for w in WALKS for a, i in paper_t1],
         [[100 * (r["optimality_gap"] or 0) for r in groups[(w, *k)]] for w in WALKS
          for k in paper_t1],
@@ -352,10 +347,10 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
     table = []
     for name, where in THREAT_PRESETS:
         g = [r for r in rs if r["scenario"] == name]
-        for label, gg in _group(g, lambda r: _label(r["parameters"])).items():
+        for label, gg in group_by(g, lambda r: variant_label(r["parameters"])).items():
             table.append([f"{where} ({name})", label, f"{sum(r['feasible'] for r in gg)}/{len(gg)}",
-                          fmt(_nonneg(r["length_km"] for r in gg)),
-                          fmt(_gap_stats(gg), 2, 100.0),
+                          fmt(nonneg(r["length_km"] for r in gg)),
+                          fmt(gap_stats(gg), 2, 100.0),
                           sum(r["threat_violations"] or 0 for r in gg)])  # fmt: skip
     report.table(["scenario", "variant", "feasible", "length km", "gap %", "radar violations"],
                  table)  # fmt: skip
@@ -364,12 +359,14 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
         "**Verdict:** the constraint part agrees (radar areas are forbidden moves, so every route "
         f"keeps out: {sum(r['feasible'] for r in paper_rows)}/{len(paper_rows)} feasible). The "
         "'shortest' part does not for the paper's algorithm: its median gap to the proven optimum "
-        f"is {100 * _median_gap(paper_rows):.1f} %. antroute's default reaches the optimum.",
+        f"is {100 * median_gap(paper_rows):.1f} %. antroute's default reaches the optimum.",
         "",
     )
     for name, where in THREAT_PRESETS:
-        g = _group([r for r in rs if r["scenario"] == name], lambda r: _label(r["parameters"]))
-        report.figure(f"fig-{name}.png", lambda ax, name=name, g=g, where=where: _routes_figure(
+        g = group_by(
+            [r for r in rs if r["scenario"] == name], lambda r: variant_label(r["parameters"])
+        )
+        report.figure(f"fig-{name}.png", lambda ax, name=name, g=g, where=where: routes_figure(
             ax, api.load_scenario(name), g, f"{where}: {name}"))  # fmt: skip
 
     # 5 ------------------------------------------------------------------------------------
@@ -380,23 +377,23 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
                VERDICTS, "")  # fmt: skip
     report.add(WALKS_NOTE, "")
     keys = ("alpha", "beta", "gamma", "rho")
-    groups = _group(rs, lambda r: (_walk(r), *(r["parameters"][k] for k in keys)))
+    groups = group_by(rs, lambda r: (walk_of(r), *(r["parameters"][k] for k in keys)))
     table, agree = [], dict.fromkeys(WALKS, 0)
     for i, (a, b, g_, rho, steps, paper) in enumerate(TABLE7, 1):
         row, verdicts = [(i + 2) // 3, a, b, g_, rho, f"{steps:,}"], []
         for walk in WALKS:
             g = groups[(walk, a, b, g_, rho)]
-            ours = _table7_verdict(g)
+            ours = table7_verdict(g)
             agree[walk] += ours == paper
             verdicts.append(ours)
             breaks = sum((r["threat_violations"] or 0) > 0 for r in g)
-            row += [fmt(_nonneg(r["steps_total"] for r in g), 0), f"{breaks}/{len(g)}",
-                    fmt(_gap_stats(g), 1, 100.0)]  # fmt: skip
+            row += [fmt(nonneg(r["steps_total"] for r in g), 0), f"{breaks}/{len(g)}",
+                    fmt(gap_stats(g), 1, 100.0)]  # fmt: skip
         table.append([*row, paper, *verdicts])
     report.table(["group", "alpha", "beta", "gamma", "rho", "paper steps", "steps, tabu",
                   "breaks radar, tabu", "gap %, tabu", "steps, wander", "breaks radar, wander",
                   "gap %, wander", "paper", "tabu", "wander"], table)  # fmt: skip
-    report.figure("fig-table7.png", lambda ax: _bars(
+    report.figure("fig-table7.png", lambda ax: draw_bars(
         ax, [f"{w}: a={a} b={b} g={g_} r={rho}" for w in WALKS for a, b, g_, rho, _, _ in TABLE7],
         [[r["steps_total"] for r in groups[(w, a, b, g_, rho)]] for w in WALKS
          for a, b, g_, rho, _, _ in TABLE7],
@@ -424,14 +421,14 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
     report.add("**Paper:** 50 ants x 200 iterations: total steps 467,409 against 204,573 (56 % "
                "fewer), first iteration 14,100 against 5,300 (62 % fewer).", "")  # fmt: skip
     report.add(WALKS_NOTE, "")
-    groups = _group(rs, lambda r: (_walk(r), r["parameters"]["heuristic"]))
+    groups = group_by(rs, lambda r: (walk_of(r), r["parameters"]["heuristic"]))
     table, saving, held = [], {}, {}
     for walk in WALKS:
-        tot = {h: _nonneg(r["steps_total"] for r in groups[(walk, h)])
+        tot = {h: nonneg(r["steps_total"] for r in groups[(walk, h)])
                for h in ("original", "improved")}  # fmt: skip
-        first = {h: _nonneg(r["steps_first_iteration"] for r in groups[(walk, h)])
+        first = {h: nonneg(r["steps_first_iteration"] for r in groups[(walk, h)])
                  for h in ("original", "improved")}  # fmt: skip
-        arrived = {h: _nonneg(_arrived_share(r) for r in groups[(walk, h)])
+        arrived = {h: nonneg(arrived_share(r) for r in groups[(walk, h)])
                    for h in ("original", "improved")}  # fmt: skip
         table += [[walk, "original", fmt(tot["original"], 0), fmt(first["original"], 0),
                    fmt(arrived["original"], 3), "467,409", "14,100"],
@@ -446,8 +443,8 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
             and m["improved"]["ci_high"] < m["original"]["ci_low"]
             for m in (tot, first)
         )  # fmt: skip
-    wander_runs = [r for r in rs if _walk(r) == "wander"]
-    trapped = sum(_arrived_share(r) < 0.5 for r in wander_runs)
+    wander_runs = [r for r in rs if walk_of(r) == "wander"]
+    trapped = sum(arrived_share(r) < 0.5 for r in wander_runs)
     report.table(["walk", "visibility", "total steps", "first iteration steps",
                   "share of ants arrived", "paper total", "paper first"], table)  # fmt: skip
     report.add(
@@ -473,7 +470,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
     def draw_steps(ax: Any) -> None:
         for (w, h), g in groups.items():
             per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
-            xs, mean, sd = _per_iteration(per)
+            xs, mean, sd = per_iteration(per)
             ax.plot(xs, mean, label=f"{w}, {h}")
             ax.fill_between(xs, [m - s for m, s in zip(mean, sd, strict=True)],
                             [m + s for m, s in zip(mean, sd, strict=True)], alpha=0.25)  # fmt: skip
@@ -495,9 +492,9 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
         fine = [r for r in rs if r["scenario"] == base + "-fine"]
         cm = sorted(coarse, key=lambda r: r["length_km"])[(len(coarse) - 1) // 2]
         fm = sorted(fine, key=lambda r: r["length_km"])[(len(fine) - 1) // 2]
-        distances.append(_hausdorff(cm["result"]["waypoints_km"], fm["result"]["waypoints_km"]))
-        table.append([base, fmt(_nonneg(r["length_km"] for r in coarse)),
-                      fmt(_nonneg(r["length_km"] for r in fine)),
+        distances.append(hausdorff(cm["result"]["waypoints_km"], fm["result"]["waypoints_km"]))
+        table.append([base, fmt(nonneg(r["length_km"] for r in coarse)),
+                      fmt(nonneg(r["length_km"] for r in fine)),
                       f"{distances[-1]:.2f}",
                       f"{sum(r['feasible'] for r in fine)}/{len(fine)}"])  # fmt: skip
     report.table(["scenario", "length km, 32 x 32", "length km, 64 x 64",
@@ -517,15 +514,15 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
                "")  # fmt: skip
     report.add("**Paper:** the ant colony's route is smoother and shorter than A*'s and RRT's, "
                "and the shortest route satisfying the constraints.", "")  # fmt: skip
-    groups = _group(rs, lambda r: r["planner"] + (" (paper variant)" if r["parameters"].get(
+    groups = group_by(rs, lambda r: r["planner"] + (" (paper variant)" if r["parameters"].get(
         "variant") == "paper" else ""))  # fmt: skip
     table = []
     for name, g in groups.items():
         table.append([name, len(g), f"{sum(bool(r['feasible']) for r in g)}/{len(g)}",
-                      fmt(_nonneg(r["length_km"] for r in g if r["length_km"])),
-                      fmt(_gap_stats(g, None), 2, 100.0),
-                      fmt(_nonneg(r["max_turn_deg"] or 0 for r in g), 1),
-                      fmt(_nonneg(r["turn_violations"] or 0 for r in g), 1)])  # fmt: skip
+                      fmt(nonneg(r["length_km"] for r in g if r["length_km"])),
+                      fmt(gap_stats(g, None), 2, 100.0),
+                      fmt(nonneg(r["max_turn_deg"] or 0 for r in g), 1),
+                      fmt(nonneg(r["turn_violations"] or 0 for r in g), 1)])  # fmt: skip
     report.table(["planner", "runs", "feasible", "length km", "gap %", "max turn deg",
                   "turn violations"], table)  # fmt: skip
     report.add("**Verdict:** partly agrees. A* (heading-free) turns 45 deg where 30 deg is the "
@@ -535,7 +532,7 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
                "shorter still by about 1 %.", "")  # fmt: skip
 
     def draw_baselines(ax: Any) -> None:
-        from antroute.plot import draw_map
+        from antroute.viz.map import draw_map
 
         draw_map(ax, json.loads(api.load_scenario("paper-four-threats").to_json()))
         for name, g in groups.items():
@@ -552,14 +549,14 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
     report.add("**Paper:** with few constraints several routes are almost equally good and the "
                "result may not converge; more iterations stabilise it.", "")  # fmt: skip
     table = []
-    stability = sorted(_group(rs, lambda r: r["parameters"]["iterations"]).items())
-    report.figure("fig-stability.png", lambda ax: _bars(
+    stability = sorted(group_by(rs, lambda r: r["parameters"]["iterations"]).items())
+    report.figure("fig-stability.png", lambda ax: draw_bars(
         ax, [f"{its} iterations" for its, _ in stability],
         [[r["length_km"] for r in g] for _, g in stability], "route length, km"))  # fmt: skip
     for its, g in stability:
         distinct = len({json.dumps(r["result"]["waypoints"]) for r in g})
-        table.append([its, fmt(_nonneg(r["length_km"] for r in g)), f"{distinct}/{len(g)}",
-                      f"{sum(_is_straight(r) for r in g)}/{len(g)}"])  # fmt: skip
+        table.append([its, fmt(nonneg(r["length_km"] for r in g)), f"{distinct}/{len(g)}",
+                      f"{sum(is_straight(r) for r in g)}/{len(g)}"])  # fmt: skip
     report.table(["iterations", "length km", "distinct routes", "straight line"], table)
     report.add(
         "**Verdict:** agrees that several near-equal routes appear; the spread over seeds "
@@ -569,17 +566,17 @@ def _sections(report: _Report, rows: list[dict], seeds: int, quick: bool = False
     )
 
     # 10 -----------------------------------------------------------------------------------
-    from antroute.reproduce_flight import replanning_section
+    from antroute.experiments.reproduce_flight import replanning_section
 
     replanning_section(report, by_exp["replanning"])
 
     # 11 -----------------------------------------------------------------------------------
-    from antroute.reproduce_terrain import terrain_section
+    from antroute.experiments.reproduce_terrain import terrain_section
 
     terrain_section(report, seeds)
 
     # 12 -----------------------------------------------------------------------------------
-    from antroute.reproduce_dynamics import dynamics_section
+    from antroute.experiments.reproduce_dynamics import dynamics_section
 
     dynamics_section(report, quick)
 
@@ -607,13 +604,13 @@ def reproduce(
     counts = sweep.run_all(specs, db, scheduler=scheduler, workers=workers)
     keys = {s.key for s in specs}
     rows = [r for r in sweep.load_rows(db) if r["key"] in keys]
-    report = _Report(out_dir)
-    import antroute
+    report = Report(out_dir)
+    from antroute.version import __version__
 
     report.add(
         "# antroute reproduction of the paper's experiments",
         "",
-        f"antroute {antroute.__version__}; {seeds} seeds per stochastic figure "
+        f"antroute {__version__}; {seeds} seeds per stochastic figure "
         f"({'quick' if quick else 'full'} run); {len(rows)} runs in `results.sqlite` "
         f"({counts['ran']} run now, {counts['skipped']} reused). Figures are mean ± standard "
         "deviation [95 % confidence interval of the mean, Student's t], n = the number of runs, "
@@ -626,7 +623,7 @@ def reproduce(
     )
     _sections(report, rows, seeds, quick)
     path = out_dir / "report.md"
-    from antroute import atomic
+    from antroute.io import atomic
 
     atomic.write_text(path, "\n".join(report.lines) + "\n")
     return path

@@ -1,6 +1,7 @@
 """The reproduction's section for issue 21: the paper's scenarios scaled to real aircraft and
-flown on JSBSim (`antroute.dynamics`), with the turn radius of eq. 3 and of a level turn, and a
-safety margin of 0, 50 and 100 m: how far the aircraft strays from the trajectory and how close
+flown on JSBSim (`antroute.flight.dynamics`), with the turn radius of eq. 3 and of a level
+turn, and a safety margin of 0, 50 and 100 m: how far the aircraft strays from the trajectory and
+how close
 it comes to every radar area."""
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import math
 from typing import Any
 
 from antroute import api
-from antroute.stats import fmt, summarize
+from antroute.experiments.stats import fmt, summarize
 
 #: (preset, JSBSim aircraft) of the section: the aircraft presets of the core.
 AIRCRAFT_PRESETS = (
@@ -91,7 +92,7 @@ def dynamics_section(report: Any, quick: bool = False) -> None:
     """Section 12 of the reproduction: the presets flown on JSBSim."""
     report.add("## 12. Flown on a real aircraft model: JSBSim, turn radius and safety margin", "")
     try:
-        from antroute.dynamics import aircraft_names
+        from antroute.flight.dynamics import aircraft_names
 
         aircraft_names()
     except ValueError as e:

@@ -1,16 +1,21 @@
 """The reproduction's section for the paper's 4.8.3: a threat that suddenly appears on the
 route, replanned in flight (`antroute.Flight`), against the optimum known in hindsight. Its runs
-are the `replanning` experiment of `antroute.reproduce`."""
+are the `replanning` experiment of `antroute.experiments.reproduce`."""
 
 from __future__ import annotations
 
 import statistics
 from typing import Any
 
-from antroute import sweep
-from antroute.reproduce import FLAT_PRESETS, POP_UP_AT
-from antroute.reproduce_report import _gap_stats, _median_gap, _nonneg
-from antroute.stats import fmt
+from antroute.experiments import sweep
+from antroute.experiments.reproduce_report import (
+    FLAT_PRESETS,
+    POP_UP_AT,
+    gap_stats,
+    median_gap,
+    nonneg,
+)
+from antroute.experiments.stats import fmt
 
 
 def replanning_section(report: Any, rs: list[dict]) -> None:
@@ -26,7 +31,8 @@ def replanning_section(report: Any, rs: list[dict]) -> None:
         "",
         "The runs are on the flat presets (the section stays 2D; over terrain `antroute fly` "
         'replans in 3D, measured in docs/benchmarks.md, "Replanning"). '
-        f"Each run (`antroute.sweep.pop_up_flight`) plans before take-off, then flies that route "
+        "Each run (`antroute.experiments.sweep.pop_up_flight`) plans before take-off, then "
+        "flies that route "
         f"(`antroute.Flight`); a radar of radius {radius:g} cells pops up centred on the route "
         f"planned before take-off, 25, 50 or 75 % of the way along it, when the UAV is "
         f"{lead:g} cells of route before its edge. The colony (50 ants x 200 iterations before "
@@ -54,9 +60,9 @@ def replanning_section(report: Any, rs: list[dict]) -> None:
                 name, f"{round(100 * at)} %",
                 f"{sum(bool(r['feasible']) for r in aco)}/{len(aco)}",
                 f"{statistics.median(times):.2f} / {max(times):.2f}" if times else "-",
-                fmt(_nonneg(r["length_km"] for r in aco)),
+                fmt(nonneg(r["length_km"] for r in aco)),
                 f"{statistics.median(hindsight):.2f}" if hindsight else "-",
-                fmt(_gap_stats(aco), 2, 100.0),
+                fmt(gap_stats(aco), 2, 100.0),
                 ", ".join(f"{100 * r['optimality_gap']:.2f} %" if r["optimality_gap"] is not None
                           else "-" for r in opt) or "-",
                 ", ".join(f"{r['elapsed_ms']:.2f}" for r in opt if r["elapsed_ms"] is not None)
@@ -78,7 +84,7 @@ def replanning_section(report: Any, rs: list[dict]) -> None:
         "replans took at most "
         f"{max(times) if times else float('nan'):.2f} ms, {late} over the {DEFAULT_REACTION_S:g} "
         f"s reaction time; its median gap to the optimum in hindsight is "
-        f"{100 * _median_gap(all_aco):.2f} %. The paper states the need and gives no figures to "
+        f"{100 * median_gap(all_aco):.2f} %. The paper states the need and gives no figures to "
         "compare; antroute replans within one autopilot cycle.",
         "",
     )

@@ -1,9 +1,10 @@
 """The report machinery of `antroute reproduce`: grouping and summarising runs over seeds, the
 verdicts read off them, the Markdown report with its figures, and the figures' drawing helpers.
 
-Split out of :mod:`antroute.reproduce` (which holds the experiments and the sections) so that each
-module stays readable; the sections of :mod:`antroute.reproduce_flight` and
-:mod:`antroute.reproduce_terrain` use the same helpers.
+Split out of :mod:`antroute.experiments.reproduce` (which holds the experiments and the
+sections) so that each module stays readable; the sections of
+:mod:`antroute.experiments.reproduce_flight` and
+:mod:`antroute.experiments.reproduce_terrain` use the same helpers.
 """
 
 from __future__ import annotations
@@ -14,10 +15,27 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from antroute.stats import summarize
+from antroute.experiments.stats import summarize
+
+#: The paper's five threat presets and the table and figure each reproduces.
+THREAT_PRESETS = [
+    ("paper-two-transverse", "Table 2 / Figure 5"),
+    ("paper-two-longitudinal", "Table 3 / Figure 6"),
+    ("paper-two-adjusted", "Table 4 / Figure 7"),
+    ("paper-three-threats", "Table 5 / Figure 8"),
+    ("paper-four-threats", "Table 6 / Figure 9"),
+]
 
 
-def _per_iteration(per: list[list[float]]) -> tuple[range, list[float], list[float]]:
+#: The paper's six flat presets, whose optimal routes a threat pops up on (section 4.8.3).
+FLAT_PRESETS = ["paper-threat-free", *(name for name, _ in THREAT_PRESETS)]
+
+
+#: Where along the route planned before take-off the threat pops up.
+POP_UP_AT = (0.25, 0.5, 0.75)
+
+
+def per_iteration(per: list[list[float]]) -> tuple[range, list[float], list[float]]:
     """Iteration numbers, mean and standard deviation over seeds of per-iteration figures."""
     cols = list(zip(*per, strict=True))
     mean = [statistics.fmean(c) for c in cols]
@@ -25,25 +43,25 @@ def _per_iteration(per: list[list[float]]) -> tuple[range, list[float], list[flo
     return range(1, len(mean) + 1), mean, sd
 
 
-def _group(rows: list[dict], key: Callable[[dict], Any]) -> dict[Any, list[dict]]:
+def group_by(rows: list[dict], key: Callable[[dict], Any]) -> dict[Any, list[dict]]:
     out: dict[Any, list[dict]] = {}
     for r in rows:
         out.setdefault(key(r), []).append(r)
     return out
 
 
-def _is_straight(r: dict) -> bool:
+def is_straight(r: dict) -> bool:
     h = r["result"]["headings_deg"]
     return bool(h) and all(abs(x - h[0]) < 1e-9 for x in h)
 
 
-def _nonneg(values: Any) -> dict:
+def nonneg(values: Any) -> dict:
     """The summary of a quantity that cannot be negative (a length, a count of steps or turns):
     its confidence interval is clipped at 0."""
     return summarize(values, lower=0.0)
 
 
-def _gap_stats(rs: list[dict], lower: float | None = 0.0) -> dict:
+def gap_stats(rs: list[dict], lower: float | None = 0.0) -> dict:
     """Gaps to the lattice optimum: no lattice route is shorter, so 0 bounds a colony's gaps;
     planners that leave the lattice (Theta*, RRT*) may be shorter, so theirs take ``None``."""
     return summarize(
@@ -51,12 +69,12 @@ def _gap_stats(rs: list[dict], lower: float | None = 0.0) -> dict:
     )
 
 
-def _median_gap(rs: list[dict]) -> float:
+def median_gap(rs: list[dict]) -> float:
     gaps = [r["optimality_gap"] for r in rs if r["optimality_gap"] is not None]
     return statistics.median(gaps) if gaps else float("inf")
 
 
-def _walk(r: dict) -> str:
+def walk_of(r: dict) -> str:
     return r["parameters"].get("walk", "tabu")
 
 
@@ -77,19 +95,19 @@ def holds_on(tabu: bool, wander: bool) -> str:
     return "holds on neither walk"
 
 
-def _arrived_share(r: dict) -> float:
+def arrived_share(r: dict) -> float:
     """The share of a run's ant walks that reached the target."""
     its = r["result"]["per_iteration"]
     return sum(it["arrived"] for it in its) / (r["parameters"]["ants"] * len(its))
 
 
-def _table7_verdict(g: list[dict]) -> str:
+def table7_verdict(g: list[dict]) -> str:
     """A Table 7 row's verdict from its runs (see ``VERDICTS``)."""
     n = len(g)
     breaks = sum((r["threat_violations"] or 0) > 0 for r in g)
     none = sum(r["status"] != "found" for r in g)
     feas = sum(bool(r["feasible"]) for r in g)
-    med = _median_gap([r for r in g if r["feasible"]])
+    med = median_gap([r for r in g if r["feasible"]])
     if breaks >= n / 4:
         return "Break constraints"
     if none >= n / 4:
@@ -103,11 +121,11 @@ def _table7_verdict(g: list[dict]) -> str:
     return "Bad"
 
 
-def _label(params: dict) -> str:
+def variant_label(params: dict) -> str:
     return "paper variant" if params.get("variant") == "paper" else "antroute default (mmas)"
 
 
-class _Report:
+class Report:
     def __init__(self, out: Path):
         self.out = out
         self.lines: list[str] = []
@@ -125,7 +143,7 @@ class _Report:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from antroute.plot import place_legend
+        from antroute.viz.map import place_legend
 
         fig, ax = plt.subplots(figsize=size)
         draw(ax)
@@ -133,7 +151,7 @@ class _Report:
             place_legend(ax)
         else:
             fig.tight_layout()
-        from antroute import atomic
+        from antroute.io import atomic
 
         try:
             atomic.save_figure(fig, self.out / name, dpi=100, bbox_inches="tight")
@@ -142,14 +160,14 @@ class _Report:
         self.add(f"![{name}]({name})", "")
 
 
-def _bars(ax: Any, labels: list[str], groups: list[list[float]], ylabel: str) -> None:
+def draw_bars(ax: Any, labels: list[str], groups: list[list[float]], ylabel: str) -> None:
     """Mean with its 95 % confidence interval per group (clipped at 0; none from fewer than
     5 runs, and the figure says so), and every run as a dot: the spread."""
-    from antroute.stats import MIN_RUNS_FOR_INTERVAL
+    from antroute.experiments.stats import MIN_RUNS_FOR_INTERVAL
 
     without = False
     for i, values in enumerate(groups):
-        st = _nonneg(values)
+        st = nonneg(values)
         if not st.get("n"):
             continue
         if st["ci_low"] is None:
@@ -165,8 +183,8 @@ def _bars(ax: Any, labels: list[str], groups: list[list[float]], ylabel: str) ->
     ax.set_ylabel(ylabel)
 
 
-def _routes_figure(ax: Any, scenario: Any, groups: dict[str, list[dict]], title: str) -> None:
-    from antroute.plot import draw_map
+def routes_figure(ax: Any, scenario: Any, groups: dict[str, list[dict]], title: str) -> None:
+    from antroute.viz.map import draw_map
 
     draw_map(ax, json.loads(scenario.to_json()))
     colours = {"paper variant": "tab:orange", "antroute default (mmas)": "tab:blue"}
@@ -184,7 +202,7 @@ def _routes_figure(ax: Any, scenario: Any, groups: dict[str, list[dict]], title:
     ax.set_title(title, fontsize=10)
 
 
-def _hausdorff(a: list, b: list) -> float:
+def hausdorff(a: list, b: list) -> float:
     """Hausdorff distance between two polylines (vertices of one to segments of the other)."""
 
     def to_segment(p: list, u: list, v: list) -> float:

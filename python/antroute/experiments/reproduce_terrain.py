@@ -6,7 +6,7 @@ share the terrain hides from the radar.
 The flat model is the scenario without its `[terrain]` (the paper's 2D radar circles), planned by
 `optimal` and flown at one altitude: the lowest altitude clear of all terrain, as a flat planner
 must. Its exposure is then measured in the terrain-masked 3D field by the independent 3D checker
-(`_core.check_route` with that altitude), as is every terrain route's."""
+(`antroute.api.engine.check_route` with that altitude), as is every terrain route's."""
 
 from __future__ import annotations
 
@@ -16,9 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core, api
-from antroute.plot_terrain import bilinear, track
-from antroute.stats import fmt, summarize
+from antroute import api
+from antroute.api import engine
+from antroute.api.dem import bilinear
+from antroute.experiments.stats import fmt, summarize
+from antroute.viz.terrain import track
 
 TERRAIN_PRESETS = ("terrain-valley-radar", "terrain-ridge", "terrain-jacksboro")
 
@@ -57,7 +59,7 @@ def _flown(waypoints: list) -> np.ndarray:
 
 
 def _row(scenario: Any, name: str, how: str, waypoints: list, altitudes: list) -> dict:
-    check = json.loads(_core.check_route(scenario, [tuple(w) for w in waypoints], altitudes))
+    check = engine.check_route(scenario, [tuple(w) for w in waypoints], altitudes)
     inside, hidden = shares(scenario, waypoints, altitudes)
     return {"scenario": name, "route": how, "feasible": check["feasible"],
             "length_km": check["length_km"], "exposure": check["exposure"],

@@ -3,8 +3,8 @@ run in a SQLite database, on a local process pool or a Dask distributed cluster.
 the database are skipped, so an interrupted sweep resumes where it stopped; rows are written as
 they finish and committed at least every second (and on an interruption), so a killed sweep
 loses at most the runs of its last second. Memory does not grow with the number of runs (specs
-made lazily, a bounded window in flight: `antroute.pools`); the summary is
-`antroute.sweep_summary`'s. `antroute reproduce` uses the same machinery."""
+made lazily, a bounded window in flight: `antroute.experiments.pools`); the summary is
+`antroute.experiments.sweep_summary`'s. `antroute reproduce` uses the same machinery."""
 
 from __future__ import annotations
 
@@ -18,6 +18,8 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Sequence, Sized
 from dataclasses import dataclass, field
 from typing import Any
+
+from antroute.version import __version__
 
 #: Most runs one sweep may ask for.
 MAX_RUNS = 1_000_000
@@ -103,7 +105,7 @@ def pop_up_flight(scenario: Any, planner: str, parameters: dict, seed: int, at: 
 
     Gives the flight's record (``flight``, without the per-event routes), the pop-up, and
     ``hindsight_km`` (None when the scenario with the pop-up has no route)."""
-    import antroute
+    from antroute import api
     from antroute.flight import Flight
 
     flight = Flight(scenario, planner=planner, seed=seed, certify=True, **parameters)
@@ -134,8 +136,8 @@ def pop_up_flight(scenario: Any, planner: str, parameters: dict, seed: int, at: 
     known = {**definition, "radar": [*definition.get("radar", []), pop_up["radar"]]}
     known.pop("event", None)
     try:
-        hindsight = antroute.plan(
-            antroute.Scenario.from_json(json.dumps(known), f"{scenario.name} with the pop-up"),
+        hindsight = api.plan(
+            api.Scenario.from_json(json.dumps(known), f"{scenario.name} with the pop-up"),
             "optimal",
         )
         hindsight_km = hindsight.length_km if hindsight.status == "found" else None
@@ -166,9 +168,9 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
 
     The runs of a sweep already fill every core, one per process, so a colony run here walks on
     one thread unless the spec says otherwise (its results are the same for any thread count)."""
-    import antroute
+    from antroute import api
 
-    scenario = antroute.Scenario.from_toml(spec.scenario_toml, spec.scenario_name)
+    scenario = api.Scenario.from_toml(spec.scenario_toml, spec.scenario_name)
     parameters = dict(spec.parameters)
     if spec.planner == "aco":
         parameters.setdefault("threads", 1)
@@ -176,9 +178,7 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
         flown = _flight_row(spec, scenario, parameters)
         data = flown.pop("result")
     else:
-        r = antroute.plan(
-            scenario, spec.planner, seed=spec.seed, certify=spec.certify, **parameters
-        )
+        r = api.plan(scenario, spec.planner, seed=spec.seed, certify=spec.certify, **parameters)
         data = r.to_dict()
         if not spec.keep_iterations:
             data.pop("per_iteration", None)
@@ -190,7 +190,7 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
         "planner": spec.planner,
         "parameters": json.dumps(spec.parameters, sort_keys=True),
         "seed": spec.seed,
-        "version": antroute.__version__,
+        "version": __version__,
         "result": json.dumps(data),
     }
     for name, _ in METRICS:
@@ -203,7 +203,7 @@ class DatabaseError(ValueError):
     """The sweep database cannot be opened, read or written."""
 
 
-def _database_problem(path: str, e: sqlite3.Error) -> DatabaseError:
+def database_problem(path: str, e: sqlite3.Error) -> DatabaseError:
     """The one-line error for ``e`` met on the database at ``path``: what is wrong with it."""
     name = getattr(e, "sqlite_errorname", "")
     if name.startswith(("SQLITE_BUSY", "SQLITE_LOCKED")):
@@ -238,7 +238,7 @@ def open_db(path: str | os.PathLike[str], *, write: bool = True) -> sqlite3.Conn
         db.commit()
         columns = {row[1] for row in db.execute("PRAGMA table_info(runs)")}
     except sqlite3.Error as e:
-        raise _database_problem(path, e) from None
+        raise database_problem(path, e) from None
     missing = {"key", "result", "parameters"} - columns
     if missing:
         db.close()
@@ -252,7 +252,7 @@ def open_db(path: str | os.PathLike[str], *, write: bool = True) -> sqlite3.Conn
             db.rollback()
         except sqlite3.Error as e:
             db.close()
-            raise _database_problem(path, e) from None
+            raise database_problem(path, e) from None
     return db
 
 
@@ -293,7 +293,7 @@ def planners_of(grid: dict[str, list[Any]], base: dict[str, Any] | None, planner
     out = []
     for name in names:
         if not isinstance(name, str):
-            from antroute import ParameterError
+            from antroute.errors import ParameterError
 
             raise ParameterError(f"planner: must be a planner name, got {name!r}")
         if name not in out:
@@ -389,8 +389,8 @@ def grid_specs(
     """
     from math import prod
 
-    from antroute import LimitError, ParameterError
     from antroute.api import PLANNERS, resolve_parameters
+    from antroute.errors import LimitError, ParameterError
 
     grid, base, planners, accepted = split_planners(grid, base, planner)
     for name in [*sorted(grid), *sorted(base)]:
@@ -419,7 +419,7 @@ def grid_specs(
 def _progress(total: int | None) -> tuple[Any, Callable[[], None]]:
     if not sys.stderr.isatty():
         return None, lambda: None
-    from antroute.progress import progress_bar
+    from antroute.experiments.progress import progress_bar
 
     bar, task = progress_bar("runs", total or 0, "", "")
 
@@ -466,15 +466,16 @@ def run_all(
     The engine itself is single-threaded per plan, so the pool does not oversubscribe the cores.
 
     Memory stays bounded whatever the number of runs: specs are taken from ``specs`` as runs
-    are submitted (a bounded window of them in flight, `antroute.pools`), the database is asked
-    which it already has a few hundred at a time, and each row is written as it finishes
-    (committed together every :data:`COMMIT_ROWS` rows or :data:`COMMIT_S` seconds, and when
-    the sweep ends or is interrupted). A failed write loses no row committed before it: SQLite's
+    are submitted (a bounded window of them in flight, `antroute.experiments.pools`), the database
+    is asked which it already has a few hundred at a time, and each row is written as it
+    finishes (committed together every :data:`COMMIT_ROWS` rows or :data:`COMMIT_S` seconds, and
+    when the sweep ends or is interrupted). A failed write loses no row committed before it:
+    SQLite's
     journal rolls the failed transaction back.
     """
     path = os.fspath(db_path)
     if scheduler is not None:
-        from antroute.pools import scheduler_address
+        from antroute.experiments.pools import scheduler_address
 
         scheduler = scheduler_address(scheduler)  # a bad address is told before the database
     db = open_db(path)
@@ -495,7 +496,7 @@ def run_all(
                     uncommitted, last_commit = 0, time.monotonic()
             except sqlite3.Error as e:
                 failed = True
-                raise _database_problem(path, e) from None
+                raise database_problem(path, e) from None
             counts["ran"] += 1
             advance()
         db.commit()
@@ -515,7 +516,7 @@ def run_all(
 
 
 def _execute(pending: Iterable[RunSpec], scheduler: str | None, workers: int | None):
-    from antroute.pools import run_local, run_on_cluster
+    from antroute.experiments.pools import run_local, run_on_cluster
 
     it = iter(pending)
     head = list(itertools.islice(it, 2))

@@ -1,6 +1,6 @@
 """The summary of a sweep: one line per scenario, planner and combination of parameters, with
-the statistics of its runs (`antroute.stats`), gathered from the database a few hundred rows at
-a time so that a million rows need none kept; and its table for the terminal."""
+the statistics of its runs (`antroute.experiments.stats`), gathered from the database a few
+hundred rows at a time so that a million rows need none kept; and its table for the terminal."""
 
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ from array import array
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from antroute.sweep import (
+from antroute.experiments.sweep import (
     LOOKUP_KEYS,
     RunSpec,
-    _database_problem,
+    database_problem,
     for_planner,
     open_db,
     split_planners,
@@ -49,7 +49,7 @@ class _Groups:
                 group[key].append(value)
 
     def lines(self) -> list[dict[str, Any]]:
-        from antroute.stats import summarize
+        from antroute.experiments.stats import summarize
 
         return [
             {
@@ -93,7 +93,7 @@ def summary_of(db_path: str | os.PathLike[str], specs: Iterable[RunSpec]) -> lis
             for row in db.execute(query, chunk):
                 groups.add(*row)
     except sqlite3.Error as e:
-        raise _database_problem(path, e) from None
+        raise database_problem(path, e) from None
     finally:
         db.close()
     return groups.lines()
@@ -113,8 +113,8 @@ def summary_table(
     values. With one planner its figures have a column each; with several (``planner`` swept),
     each planner has one column of ``feasible/runs``, length and gap, so that planners compare
     side by side on the same combination."""
-    from antroute.stats import MIN_RUNS_FOR_INTERVAL, fmt
-    from antroute.tables import Column, fit_table
+    from antroute.experiments.stats import MIN_RUNS_FOR_INTERVAL, fmt
+    from antroute.experiments.tables import Column, fit_table
 
     grid, base, planners, accepted = split_planners(grid, base, planner)
     lines = {

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from antroute.track_clearance import Clearance, clearances, masked_clearances
+from antroute.api.track_clearance import Clearance, clearances, masked_clearances
 
 #: The default look-ahead of the pure-pursuit guidance, m.
 DEFAULT_LOOK_AHEAD_M = 250.0
@@ -131,12 +131,12 @@ class _Frame:
     """Cells <-> metres east/north of cell (0, 0) <-> latitude/longitude."""
 
     def __init__(self, definition: dict[str, Any]):
-        from antroute.geo import _transformers
+        from antroute.api.geo import transformers
 
         m = definition["map"]
         self.cell_m = m["cell_km"] * 1e3
         lat0, lon0 = m.get("geo_origin") or DEFAULT_GEO_ORIGIN
-        self._to_geo, self._from_geo = _transformers(float(lat0), float(lon0))
+        self._to_geo, self._from_geo = transformers(float(lat0), float(lon0))
 
     def latlon(self, east_m: float, north_m: float) -> tuple[float, float]:
         lon, lat = self._to_geo.transform(east_m, north_m)
@@ -289,8 +289,9 @@ def fly(
     Returns the ``flight.dynamics`` object: ``aircraft``, ``guidance``, ``look_ahead_m``,
     ``max_cross_track_m``, ``p95_cross_track_m``, ``min_clearance_m`` (the least distance outside
     every radar area and no-fly zone; negative: entered), ``clearances_m`` (each radar, then
-    each zone; see :mod:`antroute.track_clearance` for how exactly), ``feasible`` (false when the
-    track entered a radar area, a zone or, over terrain, the ground), ``entries`` (one for each
+    each zone; see :mod:`antroute.api.track_clearance` for how exactly), ``feasible`` (false
+    when the track entered a radar area, a zone or, over terrain, the ground), ``entries`` (one for
+    each
     it entered: ``threat``, ``depth_m``, the deepest point ``at`` in cells and ``at_s``, the
     time into the flight), ``max_bank_deg``, ``reached_target``, ``flown_s``, ``track`` (cells,
     subsampled) and ``track_alt_m``; ``max_altitude_error_m`` (from the altitude profile) and,
@@ -387,7 +388,7 @@ def fly(
     min_agl = None
     named = list(zip(radar_names + zone_names, clear, strict=True))
     if heights is not None:
-        from antroute.plot_terrain import bilinear
+        from antroute.api.dem import bilinear
 
         ox, oy = definition["map"]["origin"]
         ground = bilinear(np.asarray(heights, float), track_xy[:, 0] / frame.cell_m - ox,
@@ -457,8 +458,8 @@ def fly_flight(
     Gives :func:`fly`'s ``flight.dynamics`` object with ``followed`` (``trajectory`` or
     ``waypoints``) and ``followed_path``, the points of that path (cells), which the
     aircraft's guidance steered along."""
-    from antroute import _core, api
-    from antroute.api import load_scenario
+    from antroute import api
+    from antroute.api import engine, load_scenario
 
     scenario = load_scenario(scenario)
     definition = json.loads(scenario.to_json())
@@ -483,7 +484,7 @@ def fly_flight(
         world = api.Scenario.from_json(json.dumps(every), definition["name"])
         # the deviation bound only shapes the export's waypoints; the trajectory's own points
         # lie at most 0.1 cell apart on its segments and arcs
-        made = json.loads(_core.trajectory_waypoints(world, route, 10.0 / (cell_km * 1e3)))
+        made = engine.trajectory_waypoints(world, route, 10.0 / (cell_km * 1e3))
         # a trajectory that is not clear is no path to fly (as an export would not write it)
         if made["trajectory"]["clear"] and len(made["trajectory"]["points"]) >= 2:
             followed, points = "trajectory", made["trajectory"]["points"]

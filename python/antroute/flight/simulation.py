@@ -2,7 +2,7 @@
 
 :class:`Flight` flies a scenario's route at the UAV's speed, takes in its events (``[[event]]``,
 or added with :meth:`Flight.add_radar`) and replans from the commit state; :func:`animate` draws
-a flight as a GIF or MP4 and :func:`plot_flight` as a still (both in :mod:`antroute.flight_plot`);
+a flight as a GIF or MP4 and :func:`plot_flight` as a still (both in :mod:`antroute.viz.flight`);
 :func:`parse_pop_up` reads the CLI's ``--pop-up`` text.
 
 >>> import antroute
@@ -24,14 +24,11 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core
-from antroute.api import load_scenario
+from antroute.api import engine
+from antroute.api.planning import load_scenario
+from antroute.errors import ParameterError, ScenarioError
 
-# the pictures of a flight, drawn from its record (re-exported here, where they always were)
-from antroute.flight_plot import animate, plot_flight
-
-__all__ = ["DEFAULT_REACTION_S", "PHEROMONE_STRATEGIES", "Flight", "animate", "fly",
-           "parse_pop_up", "plot_flight"]  # fmt: skip
+__all__ = ["DEFAULT_REACTION_S", "PHEROMONE_STRATEGIES", "Flight", "fly", "parse_pop_up"]
 
 #: One autopilot guidance cycle (10 Hz): the default time a replan may take, s.
 DEFAULT_REACTION_S = 0.1
@@ -40,7 +37,7 @@ DEFAULT_REACTION_S = 0.1
 DEFAULT_TIME_LIMIT_S = 600.0
 
 #: What the warm colony may do with its pheromone after a change (``pheromone_strategy``).
-PHEROMONE_STRATEGIES: list[str] = list(_core.PHEROMONE_STRATEGIES)
+PHEROMONE_STRATEGIES: list[str] = list(engine.PHEROMONE_STRATEGIES)
 
 
 class Flight:
@@ -108,7 +105,7 @@ class Flight:
         **parameters: Any,
     ):
         self.scenario = load_scenario(scenario)
-        self._inner = _core.Flight(
+        self._inner = engine.FlightEngine(
             self.scenario,
             planner,
             json.dumps(parameters),
@@ -179,8 +176,8 @@ class Flight:
     def fly_dynamics(self, aircraft: str = "c172x", look_ahead_m: float = 250.0) -> dict[str, Any]:
         """Fly the route flown so far on JSBSim's ``aircraft`` (``pip install 'antroute[flight]'``)
         with pure-pursuit guidance of ``look_ahead_m``: the ``flight.dynamics`` object of
-        ``antroute fly --dynamics`` (see :func:`antroute.dynamics.fly_flight`)."""
-        from antroute.dynamics import fly_flight
+        ``antroute fly --dynamics`` (see :func:`antroute.flight.dynamics.fly_flight`)."""
+        from antroute.flight.dynamics import fly_flight
 
         return fly_flight(self.scenario, self.report, aircraft, look_ahead_m=look_ahead_m)
 
@@ -201,7 +198,7 @@ def _check_finite(value: Any, field: str) -> None:
         for i, item in enumerate(value):
             _check_finite(item, f"{field}[{i}]")
     elif isinstance(value, float) and not math.isfinite(value):
-        error = _core.ScenarioError(f"{field}: must be a finite number, got {value}")
+        error = ScenarioError(f"{field}: must be a finite number, got {value}")
         error.path, error.line, error.field = None, None, field
         raise error
 
@@ -236,7 +233,7 @@ def fly(
     length = float(flight.report["planned_length_km"])
     for name, event in zip(names, pop_ups, strict=True):
         if not 0 <= event["at_km"] <= length:
-            raise _core.ParameterError(
+            raise ParameterError(
                 f"{name}: at_km must be within the route planned before take-off (0 to "
                 f"{length:.3f} km), got {event['at_km']:g}"
             )
@@ -270,7 +267,7 @@ _POP_UP_MEANS = {
     "center": "two finite numbers (the radar's place on the map, cells)",
     "radius": "a finite radius, cells",
     "height_m": "a finite height of the antenna above the ground, from {:g} to {:g} m".format(
-        *_core.RADAR_HEIGHT_RANGE_M
+        *engine.RADAR_HEIGHT_RANGE_M
     ),
 }
 

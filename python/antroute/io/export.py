@@ -19,9 +19,10 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-from antroute import _core, ompl_planners
-from antroute.geo import GeoFrame
-from antroute.writers import (  # noqa: F401 (the writers and their constants, re-exported)
+from antroute.api import PLANNERS, Scenario, engine, ompl_planners
+from antroute.api.geo import GeoFrame
+from antroute.errors import LimitError, ParameterError
+from antroute.io.writers import (  # noqa: F401 (the writers and their constants, re-exported)
     CSV_COLUMNS,
     FIXED_WING,
     FRAME_GLOBAL,
@@ -36,7 +37,7 @@ from antroute.writers import (  # noqa: F401 (the writers and their constants, r
     PX4,
     WRITERS,
     Mission,
-    _escape_controls,
+    escape_controls,
     to_csv,
     to_geojson,
     to_kml,
@@ -222,7 +223,7 @@ def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
         raise _fail(
             source, bad.split(" = ")[0], f"must be a finite number, got {bad.split(' = ')[1]}"
         )
-    scenario = _core.Scenario.from_json(json.dumps(sd), f"{source}: scenario_definition")
+    scenario = Scenario.from_json(json.dumps(sd), f"{source}: scenario_definition")
     return scenario, json.loads(scenario.to_json())
 
 
@@ -240,7 +241,7 @@ def _placed(r: dict[str, Any], source: str, geo_origin: Sequence[float]) -> dict
                     f"{_shown(own)} already; give none or the same")  # fmt: skip
     placed = {**r, "scenario_definition": {**sd, "map": {**sd["map"], "geo_origin": origin}}}
     try:
-        _core.Scenario.from_json(json.dumps(placed["scenario_definition"]), "--geo-origin")
+        Scenario.from_json(json.dumps(placed["scenario_definition"]), "--geo-origin")
     except ValueError as e:
         raise _fail(source, "--geo-origin", str(e).removeprefix("--geo-origin: ")) from None
     return placed
@@ -256,7 +257,7 @@ def _headings(points: list[tuple[float, float]]) -> list[float]:
 def _check(
     scenario: Any, points: list[tuple[float, float]], altitudes: list[float] | None = None
 ) -> dict[str, Any]:
-    return json.loads(_core.check_route(scenario, points, altitudes))
+    return engine.check_route(scenario, points, altitudes)
 
 
 def waypoint_indices(result: dict[str, Any], every_point: bool = False) -> list[int]:
@@ -361,7 +362,7 @@ def prepare(
         shown = "no_path" if status == "no_path" else _shown(status)
         raise _fail(source, "status", f"the result has no route to export ({shown})")
     planner = r.get("planner")
-    known = [*_core.PLANNERS, *ompl_planners.PLANNERS]
+    known = [*PLANNERS, *ompl_planners.PLANNERS]
     if planner not in known:
         raise _fail(source, "planner", f"must be one of {', '.join(known)}, got "
                     f"{_shown(planner)}")  # fmt: skip
@@ -383,7 +384,7 @@ def prepare(
     altitudes = r.get("altitudes_m")
     try:
         checked = _check(scenario, route, altitudes)
-    except _core.ParameterError as e:
+    except ParameterError as e:
         raise _fail(source, "altitudes_m", str(e)) from None
     whose = "the flown path's" if flown else "the route's"
     violations = [f"{whose} {v['message']}" for v in checked["violations"]]
@@ -414,12 +415,10 @@ def prepare(
     else:
         deviation = float(max_deviation_m)
         try:
-            flyable = json.loads(
-                _core.trajectory_waypoints(scenario, route, deviation / (km * 1e3))
-            )
-        except _core.LimitError as e:
+            flyable = engine.trajectory_waypoints(scenario, route, deviation / (km * 1e3))
+        except LimitError as e:
             raise _fail(source, "--max-deviation-m", f"{max_deviation_m:g} m: {e}") from None
-        except _core.ParameterError as e:
+        except ParameterError as e:
             raise _fail(source, "--path trajectory", str(e)) from None
         t = flyable["trajectory"]
         if every_point:
@@ -536,7 +535,7 @@ def export(
     )
     mission.takeoff, mission.end = bool(takeoff), mission_end
     text = WRITERS[fmt](mission)
-    from antroute import atomic
+    from antroute.io import atomic
 
     atomic.write_text(out, text)  # whole or not at all: a failed write keeps the old file
     return mission

@@ -1,7 +1,7 @@
 """The MovingAI grid benchmarks (Sturtevant, "Benchmarks for Grid-Based Pathfinding", 2012): run
 every problem of a `.scen` file on its `.map` and compare our length with the file's optimal one.
 
-A `.map` is read by :func:`antroute.obstacles.read_movingai_map`; a `.scen` file is an optional
+A `.map` is read by :func:`antroute.api.obstacles.read_movingai_map`; a `.scen` file is an optional
 `version 1` line, then one problem a line: bucket, map, map width, map height, start x, start y,
 goal x, goal y, optimal length. MovingAI's y runs downward (row 0 is the file's first row); the
 planning grid's runs upward, so a problem's (x, y) is cell (x, height - 1 - y). The benchmark's
@@ -21,8 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core, inputs
-from antroute.obstacles import read_movingai_map
+from antroute.api import Scenario, inputs
+from antroute.api.obstacles import read_movingai_map
+from antroute.errors import ParameterError, ScenarioError
 
 #: Largest difference between our length and the file's optimal one that still matches.
 TOLERANCE = 1e-4
@@ -46,7 +47,7 @@ class Problem:
 
 
 def _error(path: str, message: str) -> Exception:
-    err = _core.ScenarioError(f"{path}: {message}")
+    err = ScenarioError(f"{path}: {message}")
     err.path = path
     return err
 
@@ -101,7 +102,7 @@ def _base_scenario(map_path: str, blocked: np.ndarray, planner: str) -> dict[str
         f"cell_km = 3.0\norigin = [0, 0]\n[uav]\nheadings = 8\nturn_limit_deg = 180\n"
         f"[[obstacles]]\nraster = {json.dumps(map_path)}\n"
     )
-    definition = json.loads(_core.Scenario.from_toml(text, map_path).to_json())
+    definition = json.loads(Scenario.from_toml(text, map_path).to_json())
     # the placeholder start and target may be blocked: attach the cells through the JSON
     south_first = blocked[::-1]
     bits = np.packbits(south_first.ravel(), bitorder="little").tobytes()
@@ -146,9 +147,7 @@ def run(
     (1.414214, 0)
     """
     if planner not in PLANNERS:
-        raise _core.ParameterError(
-            f"--planner: must be one of {', '.join(PLANNERS)}, got {planner!r}"
-        )
+        raise ParameterError(f"--planner: must be one of {', '.join(PLANNERS)}, got {planner!r}")
     from antroute.api import plan
 
     blocked = read_movingai_map(map_path)
@@ -175,7 +174,7 @@ def run(
             definition = dict(base)
             definition["start"] = [p.start[0], rows - 1 - p.start[1]]
             definition["target"] = [p.goal[0], rows - 1 - p.goal[1]]
-            scenario = _core.Scenario.from_json(json.dumps(definition), map_path)
+            scenario = Scenario.from_json(json.dumps(definition), map_path)
             result = plan(scenario, planner, seed=seed, **parameters)
             length = result.length_cells if result.waypoints else None
         elapsed = (time.perf_counter() - started) * 1e3
@@ -234,7 +233,7 @@ def scen_text(
         (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
         definition = {**base, "start": [int(sx), rows - 1 - int(sy)],
                       "target": [int(gx), rows - 1 - int(gy)]}  # fmt: skip
-        result = plan(_core.Scenario.from_json(json.dumps(definition), map_name), "astar")
+        result = plan(Scenario.from_json(json.dumps(definition), map_name), "astar")
         if result.waypoints:
             length = result.length_cells
             problems.append((int(length // BUCKET_WIDTH), sx, sy, gx, gy, length))

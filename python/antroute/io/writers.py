@@ -1,7 +1,7 @@
-"""The writers of `antroute.export`: one function per format ground-control software loads
+"""The writers of `antroute.io.export`: one function per format ground-control software loads
 (QGroundControl `.plan`, `QGC WPL 110`, KML, GeoJSON, CSV), each writing a checked `Mission`.
 What a mission holds, and how a result becomes one (re-checked, never trusted), is
-`antroute.export`'s; this module only writes."""
+`antroute.io.export`'s; this module only writes."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 from xml.sax.saxutils import escape
 
-from antroute.geo import GeoFrame
+from antroute.api.geo import GeoFrame
 
 #: MAVLink: MAV_CMD_NAV_WAYPOINT, MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT, fixed wing, PX4
 NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE, FIXED_WING, PX4 = 16, 0, 3, 1, 12
@@ -65,7 +65,7 @@ class Mission:
         return p["alt_m"] - p["agl_m"] if "alt_m" in p else 0.0
 
 
-def _escape_controls(text: str) -> str:
+def escape_controls(text: str) -> str:
     """Control characters (and others no XML 1.0 document may hold) as visible \\x.. escapes."""
     return re.sub(
         "[\x00-\x1f\x7f-\x9f\ud800-\udfff\ufffe\uffff]", lambda m: f"\\x{ord(m.group()):02x}", text
@@ -219,7 +219,7 @@ def to_wpl(m: Mission) -> str:
     tab-separated fields (index, current, frame, command, p1-p4, lat, lon, alt, autocontinue)."""
     frame = _need_frame(m)
     mav_frame = _mav_frame(m, frame)
-    lines = ["QGC WPL 110", "# " + _escape_controls(m.note)]
+    lines = ["QGC WPL 110", "# " + escape_controls(m.note)]
     home = m.points[0]
     # home: the start, on the ground (its altitude above sea level; 0 on flat ground)
     fields = [0, 1, FRAME_GLOBAL, NAV_WAYPOINT, 0, 0, 0, 0]
@@ -283,7 +283,7 @@ def _raster_zones(s: dict[str, Any]) -> list[dict[str, Any]]:
     region, not per cell), each `{"polygon": [[x, y], ...], "index": layer}`."""
     if not s.get("obstacles"):
         return []
-    from antroute.obstacles import obstacle_polygons
+    from antroute.api.obstacles import obstacle_polygons
 
     return [{"polygon": ring, "index": k} for k, ring in obstacle_polygons(s)]
 
@@ -299,7 +299,7 @@ def to_geojson(m: Mission) -> str:
 
 
 def _xml(text: str) -> str:
-    return escape(_escape_controls(text))
+    return escape(escape_controls(text))
 
 
 def to_kml(m: Mission) -> str:
@@ -380,7 +380,7 @@ def to_csv(m: Mission) -> str:
                "alt_m": p.get("alt_m"), "agl_m": p.get("agl_m"),
                "heading_deg": p["heading_deg"], "turn_radius_km": _radius_km(m, p),
                "path": m.path, "feasible": str(m.feasible).lower(),
-               "note": _escape_controls(m.note) if k == 0 else None}  # fmt: skip
+               "note": escape_controls(m.note) if k == 0 else None}  # fmt: skip
         w.writerow({c: ("" if v is None else v) for c, v in row.items()})
     return buf.getvalue()
 

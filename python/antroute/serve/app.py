@@ -18,7 +18,9 @@ from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, Field
 
-from antroute import _core, api
+from antroute import api
+from antroute.api import Scenario, engine
+from antroute.errors import ParameterError
 from antroute.serve.events import EventStream
 from antroute.serve.guard import MAX_BODY_BYTES, Guard, host_names
 from antroute.serve.runs import Request as PlanRequest
@@ -46,8 +48,8 @@ class ServeConfig:
 
     host: str = "127.0.0.1"
     port: int = 8765
-    max_cells: int = _core.MAX_MAP_CELLS
-    max_walks: int = _core.MAX_WALKS
+    max_cells: int = engine.MAX_MAP_CELLS
+    max_walks: int = engine.MAX_WALKS
     max_runs: int = field(default_factory=lambda: os.cpu_count() or 1)
     max_queued: int = 32
     time_limit_s: float = 60.0
@@ -68,19 +70,19 @@ class ServeConfig:
 
         def need(ok: bool, option: str, allowed: str, got: Any) -> None:
             if not ok:
-                raise _core.ParameterError(f"--{option}: must be {allowed}, got {got!r}")
+                raise ParameterError(f"--{option}: must be {allowed}, got {got!r}")
 
         need(1 <= self.port <= 65535, "port", "from 1 to 65535", self.port)
         need(
-            1 <= self.max_cells <= _core.MAX_MAP_CELLS,
+            1 <= self.max_cells <= engine.MAX_MAP_CELLS,
             "max-cells",
-            f"from 1 to the core's {_core.MAX_MAP_CELLS:,}",
+            f"from 1 to the core's {engine.MAX_MAP_CELLS:,}",
             self.max_cells,
         )
         need(
-            1 <= self.max_walks <= _core.MAX_WALKS,
+            1 <= self.max_walks <= engine.MAX_WALKS,
             "max-walks",
-            f"from 1 to the core's {_core.MAX_WALKS:,}",
+            f"from 1 to the core's {engine.MAX_WALKS:,}",
             self.max_walks,
         )
         need(1 <= self.max_runs <= 1024, "max-runs", "from 1 to 1024", self.max_runs)
@@ -190,7 +192,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
     app.state.config = config
     web = resources.files("antroute") / "web"
 
-    def checked_scenario(value: str | dict[str, Any]) -> _core.Scenario:
+    def checked_scenario(value: str | dict[str, Any]) -> Scenario:
         """The scenario of a request, within the server's --max-cells (400 otherwise)."""
         try:
             scenario = read_scenario(value)
@@ -225,7 +227,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
             )
 
     def plan_request(
-        body: PlanBody, scenario: _core.Scenario | None = None, streamed: bool = False
+        body: PlanBody, scenario: Scenario | None = None, streamed: bool = False
     ) -> PlanRequest:
         scenario = scenario or checked_scenario(body.scenario)
         try:
@@ -289,14 +291,14 @@ def create_app(config: ServeConfig | None = None) -> Guard:
                     "guarantee": guarantee,
                     "defaults": api.resolve_parameters(name),
                 }
-                for name, summary, seeded, guarantee in _core.PLANNER_INFO
+                for name, summary, seeded, guarantee in engine.CORE_PLANNER_INFO
             ],
             "choices": {
-                "heuristic": _core.HEURISTICS,
-                "variant": _core.VARIANTS,
-                "pheromone": _core.PHEROMONES,
-                "radar": _core.RADAR_MODES,
-                "walk": _core.WALKS,
+                "heuristic": engine.HEURISTICS,
+                "variant": engine.VARIANTS,
+                "pheromone": engine.PHEROMONES,
+                "radar": engine.RADAR_MODES,
+                "walk": engine.WALKS,
             },
             "limits": {
                 "max_cells": config.max_cells,
@@ -366,7 +368,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         summary="Plan with several planners at once (as `antroute compare`): the table, the runs",
     )
     async def compare(body: CompareBody, request: Request) -> dict[str, Any]:
-        from antroute.compare import STOCHASTIC, Comparison, PlannerSummary, table_rows
+        from antroute.experiments.compare import STOCHASTIC, Comparison, PlannerSummary, table_rows
 
         scenario = checked_scenario(body.scenario)
         twice = sorted({name for name in body.planners if body.planners.count(name) > 1})
@@ -574,7 +576,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
         allow_infeasible: bool = False,
         max_deviation_m: float | None = None,
     ) -> Response:
-        from antroute import export
+        from antroute.io import export
 
         try:
             result = json.loads(await request.body(), parse_constant=_not_json)
@@ -648,6 +650,6 @@ def _abandon(runs: Runs, run: Run) -> None:
 
 
 def _version() -> str:
-    from antroute import __version__
+    from antroute.version import __version__
 
     return __version__

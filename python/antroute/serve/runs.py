@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core, api
+from antroute import api
+from antroute.api import Scenario
 
 #: The least time between two `iteration` events of a run, seconds (at most 30 a second).
 EVENT_EVERY_S = 1 / 30
@@ -32,7 +33,7 @@ PHEROMONE_REDRAW_LEVELS = 8
 class Request:
     """A checked plan request: the scenario, the planner, the seed and its parameters."""
 
-    scenario: _core.Scenario
+    scenario: Scenario
     planner: str
     seed: int
     parameters: dict[str, Any]

@@ -8,7 +8,9 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from antroute import _core, api
+from antroute import api
+from antroute.api import Scenario
+from antroute.errors import ScenarioError
 
 #: What messages name as the file of a scenario sent in a request.
 SCENARIO_SOURCE = "<scenario>"
@@ -57,7 +59,7 @@ def _keys(value: str | dict[str, Any], fmt: str) -> Any:
     return data.get("antroute") if fmt == "geojson" and isinstance(data, dict) else data
 
 
-def read_scenario(value: str | dict[str, Any]) -> _core.Scenario:
+def read_scenario(value: str | dict[str, Any]) -> Scenario:
     """The scenario of a request, read as its file would be, except that no key may name a file
     (ScenarioError on bad input)."""
     if isinstance(value, dict):
@@ -74,7 +76,7 @@ def read_scenario(value: str | dict[str, Any]) -> _core.Scenario:
             fmt = "geojson" if kind in ("FeatureCollection", "Feature") else "json"
     key = named_file(_keys(value, fmt))
     if key is not None:
-        error = _core.ScenarioError(f"{SCENARIO_SOURCE}: {key}: {FILE_REFUSED}")
+        error = ScenarioError(f"{SCENARIO_SOURCE}: {key}: {FILE_REFUSED}")
         error.field = key
         raise error
     return api.scenario_from_text(text, SCENARIO_SOURCE, fmt)

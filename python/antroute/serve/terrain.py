@@ -1,6 +1,6 @@
 """The terrain of a scenario for the page of ``antroute serve``: its hillshade as a PNG of at
 most :data:`HILLSHADE_SIDE` pixels a side, and the vertical profile of a route at most
-:data:`PROFILE_SAMPLES` samples long. Both are :mod:`antroute.plot_terrain`'s, which the CLI's
+:data:`PROFILE_SAMPLES` samples long. Both are :mod:`antroute.viz.terrain`'s, which the CLI's
 figure draws: the page only shows them."""
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from antroute import _core
-from antroute.plot_terrain import profile, shaded_relief
+from antroute.api import Scenario
+from antroute.viz.terrain import profile, shaded_relief
 
 #: The hillshade image is at most this many pixels a side (a larger map is resampled).
 HILLSHADE_SIDE = 512
@@ -23,7 +23,7 @@ HILLSHADE_SIDE = 512
 PROFILE_SAMPLES = 2000
 
 
-def hillshade(scenario: _core.Scenario) -> dict[str, Any] | None:
+def hillshade(scenario: Scenario) -> dict[str, Any] | None:
     """The shaded relief of the scenario's ground as a PNG data URL, north up, covering the
     map's cells edge to edge; None without ``[terrain]``."""
     from PIL import Image
@@ -52,7 +52,7 @@ def hillshade(scenario: _core.Scenario) -> dict[str, Any] | None:
     }
 
 
-def route_profile(scenario: _core.Scenario, result: dict[str, Any]) -> dict[str, Any] | None:
+def route_profile(scenario: Scenario, result: dict[str, Any]) -> dict[str, Any] | None:
     """The vertical profile of a result's route over the scenario's ground (terrain, the
     route's altitude at its waypoints, each radar's masking altitude where it reaches the
     track); None without ``[terrain]`` or without a route. Numbers that are not finite are

@@ -1,7 +1,7 @@
 """Pictures of a flight (:mod:`antroute.flight`): the still of :func:`plot_flight` and the
 animation of :func:`animate`, over the scenario's map, or over terrain its relief with each
 radar's area at the flight's median altitude (the 2D model's circle dashed beside it, as
-:func:`antroute.plot_terrain.plot_terrain_result` draws a plan). Both say which line is what: the
+:func:`antroute.viz.terrain.plot_terrain_result` draws a plan). Both say which line is what: the
 route planned ahead, the route before a replan and the replanned one, each pop-up, and with
 ``--dynamics`` the lattice route, the path JSBSim's guidance followed and the track it flew.
 matplotlib is imported only when a figure is drawn."""
@@ -32,13 +32,13 @@ def _known_events(report: dict[str, Any]) -> list[dict[str, Any]]:
 def draw_flight_map(ax: Any, scenario: Any, report: dict[str, Any]) -> list[tuple[Any, list]]:
     """The map under a flight on axes in km: over terrain the relief (with its colour bar),
     each radar's area at the flight's median altitude and its 2D circle dashed; on flat ground
-    the radar areas of :func:`antroute.plot.draw_map`. Then each pop-up radar or zone the UAV
+    the radar areas of :func:`antroute.viz.map.draw_map`. Then each pop-up radar or zone the UAV
     learned of, labelled with where it was known. Gives (event, artists) for each pop-up drawn,
     so that an animation shows them from when they were known."""
     from matplotlib.layout_engine import ConstrainedLayoutEngine
     from matplotlib.patches import Circle, Polygon
 
-    from antroute.plot import draw_map
+    from antroute.viz.map import draw_map
 
     definition = json.loads(scenario.to_json())
     km = definition["map"]["cell_km"]
@@ -49,7 +49,7 @@ def draw_flight_map(ax: Any, scenario: Any, report: dict[str, Any]) -> list[tupl
     if ground is None:
         draw_map(ax, definition)
     else:
-        from antroute.plot_terrain import draw_radar_areas, draw_terrain
+        from antroute.viz.terrain import draw_radar_areas, draw_terrain
 
         image = draw_terrain(ax, definition, ground)
         # with degree axes, beyond the latitude axis's labels (a constrained layout, as the
@@ -97,7 +97,7 @@ def draw_flight_map(ax: Any, scenario: Any, report: dict[str, Any]) -> list[tupl
                 edgecolor="darkred", alpha=0.45 if flat else 1.0, linestyle="-" if flat else "--",
                 label=label if flat else f"{label} (its 2D circle)"))]  # fmt: skip
         else:
-            from antroute.plot_terrain import draw_radar_areas
+            from antroute.viz.terrain import draw_radar_areas
 
             every = json.loads(world.to_json())
             k = base + radar_events.index(e)
@@ -206,7 +206,7 @@ def flight_animation(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from antroute.plot import map_extent
+    from antroute.viz.map import map_extent
 
     scenario = load_scenario(scenario)
     definition = json.loads(scenario.to_json())
@@ -328,7 +328,7 @@ def animate(
         raise ValueError(f"{path}: the animation must be a .gif or an .mp4 file")
     fig, frame = flight_animation(report, scenario, frames, planned)
 
-    from antroute import atomic
+    from antroute.io import atomic
 
     try:
         # whole or not at all: the writer (Pillow, ffmpeg) writes a temporary file of the same
@@ -354,7 +354,7 @@ def plot_flight(
     flown, every pop-up the UAV learned of, and with ``--dynamics`` the trajectory JSBSim's
     aircraft followed, the track it flew and a red cross where it went deepest into each radar
     area, zone or ground it entered. Saved to ``path`` when given; gives the figure."""
-    from antroute.plot import finish_figure, new_figure
+    from antroute.viz.map import finish_figure, new_figure
 
     scenario = load_scenario(scenario)
     km = json.loads(scenario.to_json())["map"]["cell_km"]

@@ -4,21 +4,21 @@ beside the map so that it hides nothing. matplotlib is imported only when a figu
 
 from __future__ import annotations
 
-import json
 import os
 from typing import TYPE_CHECKING, Any
 
+from antroute.viz.common import (
+    LIMITS_TITLE,
+    UNREACHABLE_TITLE,
+    draw_ends,
+    finish_figure,
+    map_extent,
+    new_figure,
+    scenario_dict,
+)
+
 if TYPE_CHECKING:
     from antroute.api import PlanResult
-
-#: The title of a result whose target has no route on the lattice at all.
-UNREACHABLE_TITLE = "no route: the target cannot be reached"
-#: The title of a plan that stopped at its limits without a route: it proved nothing.
-LIMITS_TITLE = "no route found within the planner's limits"
-
-
-def _scenario_dict(result: PlanResult) -> dict[str, Any]:
-    return json.loads(result.source_scenario.to_json())
 
 
 def _informative(pheromone: Any) -> bool:
@@ -34,17 +34,6 @@ def _informative(pheromone: Any) -> bool:
     )
 
 
-def map_extent(scenario: dict[str, Any]) -> tuple[list[float], float, tuple[float, float]]:
-    """The map's extent in km ([west, east, south, north], cell edges), its cell size in km, and
-    its origin (the lower-left cell's coordinate; by default the grid is centred on (0, 0))."""
-    m = scenario["map"]
-    km = m["cell_km"]
-    cols, rows = m["cells"]
-    ox, oy = m.get("origin") or [-(cols // 2), -(rows // 2)]
-    extent = [(ox - 0.5) * km, (ox + cols - 0.5) * km, (oy - 0.5) * km, (oy + rows - 0.5) * km]
-    return extent, km, (ox, oy)
-
-
 def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None, radars: bool = True) -> None:
     """Draw the map of a scenario (as ``Scenario.to_json`` gives it) on matplotlib axes, in km.
 
@@ -52,7 +41,7 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None, radars: b
     carries information (not ``None``, not the same value everywhere). A scenario with
     ``map.geo_origin`` also gets longitude and latitude axes (see :func:`add_geo_axes`).
     ``radars`` false leaves out the radars' circles (over terrain a radar's area is not its
-    circle: :func:`antroute.plot_terrain.draw_radar_areas` draws it).
+    circle: :func:`antroute.viz.terrain.draw_radar_areas` draws it).
     """
     from matplotlib.patches import Circle, Polygon
 
@@ -82,7 +71,7 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None, radars: b
         import numpy as np
         from matplotlib.colors import ListedColormap
 
-        from antroute.obstacles import cells_of
+        from antroute.api.obstacles import cells_of
 
         cells = cells_of(scenario)
         if cells is not None:
@@ -111,20 +100,6 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None, radars: b
         add_geo_axes(ax, scenario)
 
 
-def draw_ends(ax: Any, scenario: dict[str, Any], extent: list[float]) -> None:
-    """The start and the target on map axes in km, and the axes' extent, aspect and labels."""
-    km = scenario["map"]["cell_km"]
-    sx, sy = scenario["start"]
-    tx, ty = scenario["target"]
-    ax.plot(sx * km, sy * km, "^", color="tab:green", markersize=11, label="start", zorder=5)
-    ax.plot(tx * km, ty * km, "*", color="tab:red", markersize=15, label="target", zorder=5)
-    ax.set_xlim(extent[0], extent[1])
-    ax.set_ylim(extent[2], extent[3])
-    ax.set_aspect("equal")
-    ax.set_xlabel("east (km)")
-    ax.set_ylabel("north (km)")
-
-
 def _degrees(value: float, positive: str, negative: str) -> str:
     return f"{abs(value):.3f}°{positive if value >= 0 else negative}"
 
@@ -141,7 +116,7 @@ def add_geo_axes(ax: Any, scenario: dict[str, Any]) -> tuple[Any, Any]:
     import numpy as np
     from matplotlib.ticker import FuncFormatter
 
-    from antroute.geo import GeoFrame
+    from antroute.api.geo import GeoFrame
 
     frame = GeoFrame(scenario)
     km = frame.cell_km
@@ -168,57 +143,6 @@ def add_geo_axes(ax: Any, scenario: dict[str, Any]) -> tuple[Any, Any]:
     return top, right
 
 
-def new_figure(path: Any, size: tuple[float, float]) -> tuple[Any, Any]:
-    """A figure and axes; with a file to write, on the non-interactive Agg backend."""
-    import matplotlib
-
-    if path is not None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=size)
-
-
-def place_legend(ax: Any, fontsize: float = 8) -> Any:
-    """Lay the figure out and set the legend of ``ax`` to the right of everything drawn (the
-    map, its degree axes, its colour bar), so that it covers no radar.
-
-    The legend may stand beyond the figure's canvas: save with ``bbox_inches="tight"``
-    (:func:`finish_figure` does), which widens the image to hold it. Returns the legend, or
-    ``None`` when nothing has a label.
-    """
-    fig = ax.figure
-    fig.tight_layout()
-    handles, labels = ax.get_legend_handles_labels()
-    if not handles:
-        return None
-    fig.canvas.draw()
-    renderer = fig.canvas.get_renderer()
-    right = max(a.get_tightbbox(renderer).x1 for a in fig.axes)
-    top = ax.get_window_extent(renderer).y1
-    anchor = fig.transFigure.inverted().transform((right + 0.1 * fig.dpi, top))
-    return fig.legend(
-        handles, labels, loc="upper left", bbox_to_anchor=tuple(anchor), borderaxespad=0.0,
-        fontsize=fontsize, framealpha=0.85,
-    )  # fmt: skip
-
-
-def finish_figure(fig: Any, ax: Any, path: Any) -> Any:
-    """Layout and the legend beside the map (:func:`place_legend`); save to ``path`` (and
-    close) when given. Returns the figure."""
-    place_legend(ax)
-    if path is not None:
-        import matplotlib.pyplot as plt
-
-        from antroute import atomic
-
-        try:
-            atomic.save_figure(fig, path, dpi=110, bbox_inches="tight")
-        finally:
-            plt.close(fig)
-    return fig
-
-
 def _route_label(result: PlanResult) -> str:
     """ "route", and where the drawn route is the local search's improvement of the colony's
     route, that it is and how long the colony's own was."""
@@ -241,11 +165,11 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
     drawn as the bare map, titled ``no route: the target cannot be reached``, only when the plan
     proved it (:attr:`PlanResult.unreachable`); a plan that stopped at its limits says so. A
     scenario with terrain is drawn over its hillshade, with the vertical profile below
-    (:func:`antroute.plot_terrain.plot_terrain_result`). Returns the matplotlib figure.
+    (:func:`antroute.viz.terrain.plot_terrain_result`). Returns the matplotlib figure.
     """
-    scenario = _scenario_dict(result)
+    scenario = scenario_dict(result)
     if scenario.get("terrain") is not None:
-        from antroute.plot_terrain import plot_terrain_result
+        from antroute.viz.terrain import plot_terrain_result
 
         source = result.source_scenario
         return plot_terrain_result(

@@ -14,35 +14,21 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from antroute.plot import map_extent
+from antroute.api.dem import bilinear
+from antroute.viz.common import (
+    LIMITS_TITLE,
+    UNREACHABLE_TITLE,
+    draw_ends,
+    map_extent,
+    new_figure,
+    scenario_dict,
+)
 
 if TYPE_CHECKING:
     from antroute.api import PlanResult
 
 #: Samples per cell along the track of the profile.
 PROFILE_SAMPLES_PER_CELL = 8
-
-
-def bilinear(grid: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Values of `grid` (rows x cols, row 0 south, point (i, j) at grid index (j, i)) at
-    fractional grid coordinates, bilinear, clamped to the grid (the core's convention: the edge
-    values continue beyond it). Infinite values stay infinite where any corner is."""
-    rows, cols = grid.shape
-    x = np.clip(np.asarray(x, dtype=float), 0, cols - 1)
-    y = np.clip(np.asarray(y, dtype=float), 0, rows - 1)
-    i0 = np.minimum(np.floor(x).astype(int), max(cols - 2, 0))
-    j0 = np.minimum(np.floor(y).astype(int), max(rows - 2, 0))
-    i1 = np.minimum(i0 + 1, cols - 1)
-    j1 = np.minimum(j0 + 1, rows - 1)
-    fx, fy = x - i0, y - j0
-    a, b = grid[j0, i0], grid[j0, i1]
-    c, d = grid[j1, i0], grid[j1, i1]
-    with np.errstate(invalid="ignore"):
-        low = a + (b - a) * fx
-        high = c + (d - c) * fx
-        out = low + (high - low) * fy
-    corners_inf = ~np.isfinite(a) | ~np.isfinite(b) | ~np.isfinite(c) | ~np.isfinite(d)
-    return np.where(corners_inf, np.inf, out)
 
 
 def track(waypoints: list[list[float]], per_cell: int = PROFILE_SAMPLES_PER_CELL) -> np.ndarray:
@@ -192,9 +178,7 @@ def plot_terrain_result(
     route's altitude, each radar's masking altitude where it reaches the track)."""
     from matplotlib.collections import LineCollection
 
-    from antroute.plot import _scenario_dict, draw_ends, new_figure
-
-    scenario = _scenario_dict(result)
+    scenario = scenario_dict(result)
     extent, _km, (_ox, _oy) = map_extent(scenario)
     fig, _ = new_figure(path, (8.0, 10.0))
     fig.clf()
@@ -221,8 +205,6 @@ def plot_terrain_result(
     if result.status == "found":
         detail = f"{result.length_km:.1f} km, {verdict}"
     else:
-        from antroute.plot import LIMITS_TITLE, UNREACHABLE_TITLE
-
         detail = UNREACHABLE_TITLE if result.unreachable else LIMITS_TITLE
     ax.set_title(f"{result.scenario} ({result.planner}): {detail}", fontsize=10)
     draw_profile(prof, scenario, ground, masks, result.waypoints, alts)
@@ -230,7 +212,7 @@ def plot_terrain_result(
     if path is not None:
         import matplotlib.pyplot as plt
 
-        from antroute import atomic
+        from antroute.io import atomic
 
         try:
             atomic.save_figure(fig, path, dpi=110, bbox_inches="tight")
@@ -317,9 +299,7 @@ def profile(
 def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.ndarray) -> Any:
     """A 3D view of the terrain (surface), the radar antennas, the route (line) and its start
     and target, matplotlib's mplot3d."""
-    from antroute.plot import _scenario_dict, new_figure
-
-    scenario = _scenario_dict(result)
+    scenario = scenario_dict(result)
     _, km, (ox, oy) = map_extent(scenario)
     fig, _ = new_figure(path, (9.0, 7.0))
     fig.clf()
@@ -365,7 +345,7 @@ def plot_3d(result: PlanResult, path: str | os.PathLike[str] | None, ground: np.
     if path is not None:
         import matplotlib.pyplot as plt
 
-        from antroute import atomic
+        from antroute.io import atomic
 
         try:
             atomic.save_figure(fig, path, dpi=110, bbox_inches="tight")

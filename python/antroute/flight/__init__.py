@@ -1,0 +1,21 @@
+"""Flying a plan: the simulation with threats that appear in flight
+(:mod:`~antroute.flight.simulation`) and a flight dynamics model's track
+(:mod:`~antroute.flight.dynamics`). The pictures of a flight are :mod:`antroute.viz.flight`'s."""
+
+from antroute.flight.simulation import (
+    DEFAULT_REACTION_S,
+    DEFAULT_TIME_LIMIT_S,
+    PHEROMONE_STRATEGIES,
+    Flight,
+    fly,
+    parse_pop_up,
+)
+
+__all__ = [
+    "DEFAULT_REACTION_S",
+    "DEFAULT_TIME_LIMIT_S",
+    "PHEROMONE_STRATEGIES",
+    "Flight",
+    "fly",
+    "parse_pop_up",
+]
