@@ -15,14 +15,8 @@ import matplotlib.pyplot as plt
 import antroute
 from antroute.api import PlanResult
 from antroute.api.geo import GeoFrame
-from antroute.viz.map import (
-    LIMITS_TITLE,
-    UNREACHABLE_TITLE,
-    draw_map,
-    finish_figure,
-    new_figure,
-    plot_result,
-)
+from antroute.viz.common import LIMITS_TITLE, UNREACHABLE_TITLE, finish_figure, new_figure
+from antroute.viz.map import draw_map, plot_result
 
 GEO_TOML = """\
 name = "geo"

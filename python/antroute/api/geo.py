@@ -36,10 +36,12 @@ class GeoFrame:
     def __init__(self, scenario: dict[str, Any]):
         m = scenario["map"]
         if m.get("geo_origin") is None:
-            raise ValueError(
-                f"{scenario['name']}: map.geo_origin: the scenario is not geo-referenced; add "
+            raise scenario_error(
+                scenario["name"],
+                "map.geo_origin",
+                "the scenario is not geo-referenced; add "
                 "geo_origin = [latitude, longitude] to its [map] table for exports in degrees, "
-                "or place it for one export (antroute export --geo-origin LAT,LON)"
+                "or place it for one export (antroute export --geo-origin LAT,LON)",
             )
         self.lat0, self.lon0 = m["geo_origin"]
         self.cell_km = m["cell_km"]

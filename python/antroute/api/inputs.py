@@ -16,13 +16,15 @@ from __future__ import annotations
 import os
 import stat
 
+from antroute.errors import ScenarioError
+
 #: Text files (MovingAI maps and problems, result JSON files): the core's scenario file limit.
 MAX_TEXT_BYTES = 64 << 20
 #: Binary data files (DEMs, obstacle rasters, GIS layers).
 MAX_DATA_BYTES = 2 << 30
 
 
-class FileRefused(ValueError):
+class FileRefused(ScenarioError):
     """A file refused before reading: not a regular file, or larger than its kind allows.
     `path` is the file, `reason` what is wrong and `allowed` what is allowed."""
 

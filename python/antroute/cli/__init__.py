@@ -1,13 +1,16 @@
 """The ``antroute`` command: a thin layer over the Python API, one module per command.
 
 Exit codes: 0 a feasible route was found; 1 the planner ran but found no feasible route; 2 bad
-input (scenario, parameters or output path); 3 an internal error of the engine.
+input (scenario, parameters or output path: an error of :mod:`antroute.errors` other than
+``InternalError``, or a file that cannot be written); 3 an internal error, of the engine or a bug
+of the package (one line asking to report it; ``--debug`` prints the traceback).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 
 from antroute.cli import (
     bench,
@@ -27,8 +30,8 @@ from antroute.cli.common import (
     EXIT_FEASIBLE,
     EXIT_INTERNAL,
     EXIT_NO_ROUTE,
-    OutputError,
 )
+from antroute.errors import USER_ERRORS, InternalError
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FEASIBLE", "EXIT_INTERNAL", "EXIT_NO_ROUTE", "main"]
 
@@ -65,18 +68,17 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; returns the exit code."""
     args = _parser().parse_args(argv)
-    from antroute.errors import InternalError
-
+    debug = getattr(args, "debug", False)
     try:
         run = {command.NAME: command.run for command in COMMANDS}[args.command]
         return run(args)
-    except (ValueError, OutputError) as e:
-        if getattr(args, "debug", False):
+    except USER_ERRORS as e:
+        if debug:
             raise
         print(f"antroute: error: {e}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except InternalError as e:
-        if getattr(args, "debug", False):
+        if debug:
             raise
         print(f"antroute: {e}", file=sys.stderr)
         return EXIT_INTERNAL
@@ -86,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141  # as a shell reports a command ended by SIGPIPE
     except OSError as e:  # an output folder or file that cannot be made or written
-        if getattr(args, "debug", False):
+        if debug:
             raise
         where = f"{e.filename}: " if e.filename else ""
         print(f"antroute: error: {where}{e.strerror or e}", file=sys.stderr)
@@ -94,3 +96,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("antroute: interrupted", file=sys.stderr)
         return 130
+    except Exception as e:  # a bug: no error of antroute.errors says what the user should change
+        if debug:
+            traceback.print_exc()
+        else:
+            print(
+                f"antroute: internal error: {type(e).__name__}: {e}; please report it "
+                f"(`antroute {args.command} ... --debug` shows where)",
+                file=sys.stderr,
+            )
+        return EXIT_INTERNAL

@@ -7,10 +7,12 @@ import argparse
 import sys
 from typing import Any
 
+from antroute.errors import ParameterError
+
 EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
 
-class OutputError(Exception):
+class OutputError(ParameterError):
     """An output path or an option the CLI itself refuses; reported as bad input (exit code 2)."""
 
 

@@ -16,6 +16,8 @@ from itertools import islice
 from typing import Any
 from urllib.parse import urlsplit
 
+from antroute.errors import ParameterError
+
 #: Seconds to wait for a Dask scheduler to answer (connection and handshake) before giving up.
 CONNECT_TIMEOUT_S = 10.0
 
@@ -30,7 +32,7 @@ CLUSTER_WINDOW = 1024
 _PR_SET_PDEATHSIG = 1
 
 
-class SchedulerError(ValueError):
+class SchedulerError(ParameterError):
     """``--scheduler`` names no Dask scheduler that can be used."""
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from antroute import api
+from antroute.errors import ParameterError
 from antroute.experiments import sweep
 from antroute.experiments.reproduce_report import (
     FLAT_PRESETS,
@@ -98,7 +99,7 @@ def fine_grid(scenario: Any, factor: int = 2) -> Any:
     kept. Every cell centre of the coarse grid is a cell centre of the fine one.
     """
     if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
-        raise ValueError(f"fine_grid: factor must be a whole number >= 1, got {factor!r}")
+        raise ParameterError(f"fine_grid: factor must be a whole number >= 1, got {factor!r}")
     d = json.loads(scenario.to_json())
     m = d["map"]
     cols, rows = m["cells"]
@@ -595,7 +596,7 @@ def reproduce(
     """
     seeds = seeds or (3 if quick else 20)
     if seeds < 2:
-        raise ValueError(f"--seeds: at least 2 are needed for a spread, got {seeds}")
+        raise ParameterError(f"--seeds: at least 2 are needed for a spread, got {seeds}")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     db = out_dir / "results.sqlite"

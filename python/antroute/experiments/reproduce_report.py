@@ -143,7 +143,7 @@ class Report:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from antroute.viz.map import place_legend
+        from antroute.viz.common import place_legend
 
         fig, ax = plt.subplots(figsize=size)
         draw(ax)

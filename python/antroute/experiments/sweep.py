@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence, Sized
 from dataclasses import dataclass, field
 from typing import Any
 
+from antroute.errors import LimitError, ParameterError
 from antroute.version import __version__
 
 #: Most runs one sweep may ask for.
@@ -199,7 +200,7 @@ def run_spec(spec: RunSpec) -> dict[str, Any]:
     return row
 
 
-class DatabaseError(ValueError):
+class DatabaseError(ParameterError):
     """The sweep database cannot be opened, read or written."""
 
 
@@ -293,8 +294,6 @@ def planners_of(grid: dict[str, list[Any]], base: dict[str, Any] | None, planner
     out = []
     for name in names:
         if not isinstance(name, str):
-            from antroute.errors import ParameterError
-
             raise ParameterError(f"planner: must be a planner name, got {name!r}")
         if name not in out:
             out.append(name)
@@ -390,7 +389,6 @@ def grid_specs(
     from math import prod
 
     from antroute.api import PLANNERS, resolve_parameters
-    from antroute.errors import LimitError, ParameterError
 
     grid, base, planners, accepted = split_planners(grid, base, planner)
     for name in [*sorted(grid), *sorted(base)]:
@@ -570,7 +568,7 @@ def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
     for item in items:
         name, eq, values = item.partition("=")
         if not eq or not name or not values:
-            raise ValueError(f"--grid: expected NAME=V1,V2,..., got {item!r}")
+            raise ParameterError(f"--grid: expected NAME=V1,V2,..., got {item!r}")
         parsed = []
         for v in values.split(","):
             try:

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from antroute.api.track_clearance import Clearance, clearances, masked_clearances
+from antroute.errors import ParameterError
 
 #: The default look-ahead of the pure-pursuit guidance, m.
 DEFAULT_LOOK_AHEAD_M = 250.0
@@ -46,7 +47,7 @@ _FT = 0.3048
 _KMH_TO_KT = 1.0 / 1.852
 
 
-class DynamicsError(ValueError):
+class DynamicsError(ParameterError):
     """A bad ``--dynamics`` request: JSBSim missing, an unknown aircraft, a speed it cannot
     hold. ``field`` names what to change."""
 

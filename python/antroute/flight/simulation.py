@@ -288,34 +288,34 @@ def parse_pop_up(text: str) -> dict[str, Any]:
         if sep:
             key = name.strip()
             if key in fields:
-                raise ValueError(f"--pop-up {text!r}: `{key}` is given twice")
+                raise ParameterError(f"--pop-up {text!r}: `{key}` is given twice")
             fields[key] = [value.strip()]
         elif key is not None:
             fields[key].append(part.strip())
         else:
-            raise ValueError(f"--pop-up {text!r}: expected at_km=KM,center=X,Y,radius=R")
+            raise ParameterError(f"--pop-up {text!r}: expected at_km=KM,center=X,Y,radius=R")
     allowed = {"at_km": 1, "center": 2, "radius": 1, "height_m": 1}
     for name, values in fields.items():
         if name not in allowed:
-            raise ValueError(
+            raise ParameterError(
                 f"--pop-up {text!r}: unknown key `{name}` (allowed: at_km, center, radius, "
                 "height_m)"
             )
         if len(values) != allowed[name]:
-            raise ValueError(
+            raise ParameterError(
                 f"--pop-up {text!r}: `{name}` takes {allowed[name]} number(s), got {len(values)}"
             )
     missing = [name for name in allowed if name not in fields and name != "height_m"]
     if missing:
-        raise ValueError(f"--pop-up {text!r}: missing {', '.join(missing)}")
+        raise ParameterError(f"--pop-up {text!r}: missing {', '.join(missing)}")
     try:
         numbers = {name: [float(v) for v in values] for name, values in fields.items()}
     except ValueError as e:
-        raise ValueError(f"--pop-up {text!r}: {e}") from None
+        raise ParameterError(f"--pop-up {text!r}: {e}") from None
     for name, values in numbers.items():
         if not all(math.isfinite(v) for v in values):
             shown = ",".join(fields[name])
-            raise ValueError(
+            raise ParameterError(
                 f"--pop-up {text!r}: `{name}` must be {_POP_UP_MEANS[name]}, got {shown}"
             )
     radar: dict[str, Any] = {"center": numbers["center"], "radius": numbers["radius"][0]}

@@ -21,7 +21,7 @@ from typing import Any
 
 from antroute.api import PLANNERS, Scenario, engine, ompl_planners
 from antroute.api.geo import GeoFrame
-from antroute.errors import LimitError, ParameterError
+from antroute.errors import LimitError, ParameterError, ScenarioError
 from antroute.io.writers import (  # noqa: F401 (the writers and their constants, re-exported)
     CSV_COLUMNS,
     FIXED_WING,
@@ -55,7 +55,7 @@ MAX_DEVIATION_RANGE_M = (0.1, 10_000.0)
 HEADING_TOLERANCE_DEG = 1e-6
 
 
-class ExportError(ValueError):
+class ExportError(ScenarioError):
     """The result cannot be exported: it is broken, tampered with, or its route is infeasible."""
 
 

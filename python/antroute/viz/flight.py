@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from antroute.api import load_scenario
+from antroute.errors import ParameterError
 
 #: The colours of the lines of a flight: the route flown and planned ahead, the route before a
 #: replan, the replanned one, the trajectory JSBSim followed and its track.
@@ -206,7 +207,7 @@ def flight_animation(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from antroute.viz.map import map_extent
+    from antroute.viz.common import map_extent
 
     scenario = load_scenario(scenario)
     definition = json.loads(scenario.to_json())
@@ -319,13 +320,13 @@ def animate(
         try:
             import imageio_ffmpeg
         except ImportError:
-            raise ValueError(
+            raise ParameterError(
                 f"{path}: an MP4 needs imageio-ffmpeg (pip install imageio-ffmpeg); or write a .gif"
             ) from None
         matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
         writer = FFMpegWriter(fps=12)
     else:
-        raise ValueError(f"{path}: the animation must be a .gif or an .mp4 file")
+        raise ParameterError(f"{path}: the animation must be a .gif or an .mp4 file")
     fig, frame = flight_animation(report, scenario, frames, planned)
 
     from antroute.io import atomic
@@ -354,7 +355,7 @@ def plot_flight(
     flown, every pop-up the UAV learned of, and with ``--dynamics`` the trajectory JSBSim's
     aircraft followed, the track it flew and a red cross where it went deepest into each radar
     area, zone or ground it entered. Saved to ``path`` when given; gives the figure."""
-    from antroute.viz.map import finish_figure, new_figure
+    from antroute.viz.common import finish_figure, new_figure
 
     scenario = load_scenario(scenario)
     km = json.loads(scenario.to_json())["map"]["cell_km"]
