@@ -1,27 +1,23 @@
 """The API layer: the only part of the package that speaks to the engine (``antroute._core``).
 
-The scenario and its inputs (:mod:`~antroute.api.dem`, :mod:`~antroute.api.obstacles`,
-:mod:`~antroute.api.layers`, :mod:`~antroute.api.geo`, :mod:`~antroute.api.inputs`), planning
-(:mod:`~antroute.api.planning`, OMPL's baselines in :mod:`~antroute.api.ompl_planners`), the
-result, the engine's route checks and vocabularies (:mod:`~antroute.api.engine`) and a flown
-track's clearance (:mod:`~antroute.api.track_clearance`). The layers above (io, flight, viz,
-experiments, cli, serve) import from here, never from the engine.
+The scenario (:mod:`~antroute.api.scenario`) and its inputs (:mod:`~antroute.api.dem`,
+:mod:`~antroute.api.obstacles`, :mod:`~antroute.api.layers`, :mod:`~antroute.api.geo`,
+:mod:`~antroute.api.inputs`), planning (:mod:`~antroute.api.planning`, OMPL's baselines in
+:mod:`~antroute.api.ompl_planners`), the result (:mod:`~antroute.api.results`), the engine's
+route checks and vocabularies (:mod:`~antroute.api.engine`) and a flown track's clearance
+(:mod:`~antroute.api.track_clearance`). The layers above (io, flight, viz, experiments, cli,
+serve) import from here, never from the engine.
 """
 
-from antroute.api.planning import (
-    OMPL_PLANNERS,
-    PLANNER_INFO,
-    PLANNERS,
+from antroute.api.planning import OMPL_PLANNERS, PLANNER_INFO, PLANNERS, plan, resolve_parameters
+from antroute.api.results import LiveUpdate, PlanResult
+from antroute.api.scenario import (
     TEXT_FORMATS,
-    LiveUpdate,
-    PlanResult,
     Scenario,
     generate_scenario,
     list_presets,
     load_scenario,
-    plan,
     preset_toml,
-    resolve_parameters,
     scenario_from_text,
 )
 

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from antroute.api import engine
-from antroute.api.planning import load_scenario
+from antroute.api.scenario import load_scenario
 from antroute.errors import ParameterError, ScenarioError
 
 __all__ = ["DEFAULT_REACTION_S", "PHEROMONE_STRATEGIES", "Flight", "fly", "parse_pop_up"]
