@@ -285,7 +285,7 @@ def test_a_read_only_sweep_database_is_refused_before_any_run(tmp_path):
     before = db.read_bytes()
     # a spec list that says when the sweep first takes a spec from it
     code = (
-        "import sys\nfrom antroute import load_scenario, sweep\n"
+        "import sys\nfrom antroute import load_scenario\nfrom antroute.experiments import sweep\n"
         "specs = sweep.grid_specs([load_scenario('paper-two-adjusted')], {}, 5, 'astar')\n"
         "def told():\n    for s in specs:\n        print('a run is taken', flush=True)\n"
         "        yield s\n"

@@ -10,7 +10,7 @@ serve) import from here, never from the engine.
 """
 
 from antroute.api.planning import OMPL_PLANNERS, PLANNER_INFO, PLANNERS, plan, resolve_parameters
-from antroute.api.results import LiveUpdate, PlanResult
+from antroute.api.results import ITERATION_FIELDS, OPTIONAL_FIELDS, LiveUpdate, PlanResult
 from antroute.api.scenario import (
     TEXT_FORMATS,
     Scenario,
@@ -22,7 +22,9 @@ from antroute.api.scenario import (
 )
 
 __all__ = [
+    "ITERATION_FIELDS",
     "OMPL_PLANNERS",
+    "OPTIONAL_FIELDS",
     "PLANNERS",
     "PLANNER_INFO",
     "TEXT_FORMATS",

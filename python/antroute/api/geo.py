@@ -137,7 +137,7 @@ def project_scenario(
     m = _table(source, "map", data.get("map", {}))
     if not m.get("geo_origin"):
         raise scenario_error(
-            source, "map.geo_origin", "needed to place keys given in degrees (*latlon)"
+            source, "map.geo_origin", "needed to place keys given in degrees (*_latlon)"
         )
     m["geo_origin"] = list(parse_latlon(source, "map.geo_origin", m["geo_origin"]))
     if "cell_km" not in m:
@@ -145,20 +145,20 @@ def project_scenario(
     _number(source, "map.cell_km", m["cell_km"], "a positive finite number of km")
     frame = GeoFrame({"name": source, "map": m})
     for key in ("start", "target"):
-        if f"{key}latlon" in data:
+        if f"{key}_latlon" in data:
             if key in data:
-                raise scenario_error(source, key, f"give either {key} or {key}latlon, not both")
-            lat, lon = parse_latlon(source, f"{key}latlon", data.pop(f"{key}latlon"))
+                raise scenario_error(source, key, f"give either {key} or {key}_latlon, not both")
+            lat, lon = parse_latlon(source, f"{key}_latlon", data.pop(f"{key}_latlon"))
             x, y = frame.from_latlon(lat, lon)
             if not (math.isfinite(x) and math.isfinite(y)):
-                raise scenario_error(source, f"{key}latlon", f"[{lat}, {lon}] cannot be projected")
+                raise scenario_error(source, f"{key}_latlon", f"[{lat}, {lon}] cannot be projected")
             cell = [round(x), round(y)]
             data[key] = cell
-            given[key] = f"{key}latlon = [{lat}, {lon}]"
+            given[key] = f"{key}_latlon = [{lat}, {lon}]"
             moved = math.hypot(x - cell[0], y - cell[1]) * frame.cell_km
             if notes is not None and moved > 1e-3:
                 notes.append(
-                    f"{key}latlon [{lat:.6f}, {lon:.6f}] snapped to cell {cell}, "
+                    f"{key}_latlon [{lat:.6f}, {lon:.6f}] snapped to cell {cell}, "
                     f"{moved:.2f} km away"
                 )
     for i, radar in enumerate(_tables(source, "radar", data.get("radar", []))):
@@ -268,7 +268,7 @@ def scenario_from_geojson(text: str, source: str) -> Any:
             lon, lat = coords[:2]
             role = props.get("role")
             if role in ("start", "target"):
-                data[f"{role}latlon"] = [lat, lon]
+                data[f"{role}_latlon"] = [lat, lon]
             elif "radius_km" in props:
                 _number(
                     source,
@@ -301,7 +301,7 @@ def scenario_from_geojson(text: str, source: str) -> Any:
                 source, f"{where}.geometry", "only Point and Polygon are understood"
             )
     for key in ("start", "target"):
-        if f"{key}latlon" not in data:
+        if f"{key}_latlon" not in data:
             raise scenario_error(source, key, f"no Point feature with role = {key}")
     data["radar"], data["no_fly"] = radars, zones
     m.setdefault("geo_origin", data["start_latlon"])
