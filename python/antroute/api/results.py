@@ -43,6 +43,7 @@ class PlanResult:
 
     Examples
     --------
+    >>> from antroute.api import plan
     >>> r = plan("paper-threat-free", seed=1, ants=10, iterations=10)
     >>> r.trajectory is None, r.waypoints_array.shape[1]
     (True, 2)

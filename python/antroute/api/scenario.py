@@ -216,6 +216,7 @@ def generate_scenario(
     Examples
     --------
     >>> s = generate_scenario(32, (4, 8), seed=3)
+    >>> from antroute.api import plan
     >>> plan(s, "optimal").feasible
     True
     >>> plan(generate_scenario(33, seed=1, raster="maze"), "astar").feasible
