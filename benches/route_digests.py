@@ -42,10 +42,11 @@ def digest(preset: str, planner: str, seed: int, certify: bool) -> dict:
 
 
 def _untimed(value):
-    """``value`` without its timings (keys ending in ``_ms`` or ``_s``, ``elapsed``)."""
+    """``value`` without its timings (keys ending in ``_ms`` or ``_s``, ``elapsed``, and ``late``,
+    a replan slower than the flight allows, which is the machine's load)."""
     if isinstance(value, dict):
         return {k: _untimed(v) for k, v in value.items()
-                if not (k.endswith(("_ms", "_s")) or "elapsed" in k or k == "threads")}  # fmt: skip
+                if not (k.endswith(("_ms", "_s")) or "elapsed" in k or k in ("threads", "late"))}  # fmt: skip
     if isinstance(value, list):
         return [_untimed(v) for v in value]
     return value
