@@ -353,12 +353,13 @@ fn start_only(s: &Scenario, n: usize, repeats: usize) {
         ..AcoParams::default()
     };
     let mut world = World::try_new(s.clone()).unwrap();
-    let route = planner::aco::plan(&world, params.clone(), 0, &mut NoObserver, Instant::now())
-        .unwrap()
-        .route
-        .unwrap();
+    let route =
+        planner::colony_planner::plan(&world, params.clone(), 0, &mut NoObserver, Instant::now())
+            .unwrap()
+            .route
+            .unwrap();
     let plan = |world: &World, k: usize| {
-        planner::aco::plan(
+        planner::colony_planner::plan(
             world,
             params.clone(),
             k as u64,

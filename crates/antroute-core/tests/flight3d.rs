@@ -168,12 +168,18 @@ fn optimal_replans_from_the_commit_state_to_the_fresh_3d_optimum() {
         let after: Vec<[f64; 2]> = optimum.waypoints.iter().map(|p| [p.x, p.y]).collect();
         assert_eq!(e.route_after, after, "{name}");
         assert_eq!(e.route_after_altitudes_m, optimum.altitudes_m, "{name}");
-        assert!((e.after_km.unwrap() - optimum.cost).abs() < 1e-9, "{name}");
+        // `after_km` is the route's 3D length, as the 3D checker measures it (not the search's
+        // cost, which is the 3D length only while both cost weights are 0)
+        let measured = space3d::verify(&world, &setup, &optimum).unwrap();
+        assert!(
+            (e.after_km.unwrap() - measured.check.length_km).abs() < 1e-9,
+            "{name}"
+        );
     }
 }
 
 #[test]
-fn certify_gives_the_gap_to_the_3d_optimum_from_the_same_state() {
+fn certify_gives_the_gap_of_two_3d_lengths_to_the_certified_optimum_from_the_same_state() {
     let s = preset("terrain-ridge");
     let planned = Flight::new(s.clone(), FlightOptions::new(Replanner::Optimal)).unwrap();
     let events = [pop_up(&planned, 0.5, 0.4, 3.0, 300.0)];
@@ -186,16 +192,25 @@ fn certify_gives_the_gap_to_the_3d_optimum_from_the_same_state() {
     check_flight(&s, &flight);
     let e = &flight.records()[0];
     let f = fresh(&s, &events, e);
-    let setup = Setup3d::from_scenario(&f).unwrap().unwrap();
-    let Planned3d::Found(optimum) =
-        space3d::optimal(&World::new(f.clone()), &setup, || true).unwrap()
-    else {
-        panic!("no fresh optimum");
-    };
-    assert!((e.optimal_km.unwrap() - optimum.cost).abs() < 1e-9);
+    // the flight's optimum is the certificate's from the same state: the optimum's 3D length as
+    // the 3D checker measures it (what `certify` reports and what `after_km` is)
+    let world = World::new(f.clone());
+    let mut certified = antroute_core::planner::plan(
+        &world,
+        "optimal",
+        &serde_json::json!({}),
+        0,
+        &mut antroute_core::executor::NoObserver,
+    )
+    .unwrap();
+    antroute_core::planner::certify(&world, &mut certified).unwrap();
+    let optimal_km = certified.optimal_length_km.unwrap();
+    assert_eq!(e.optimal_km, Some(optimal_km));
+    assert_eq!(certified.length_km, Some(optimal_km));
+    // length over length: the colony's continuation is never shorter than the optimum
     let gap = e.gap_to_optimal.unwrap();
     assert!(gap >= -1e-12, "the colony beat the optimum: {gap}");
-    assert!((gap - (e.after_km.unwrap() / optimum.cost - 1.0)).abs() < 1e-12);
+    assert_eq!(gap, e.after_km.unwrap() / optimal_km - 1.0);
 }
 
 #[test]

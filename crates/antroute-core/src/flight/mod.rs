@@ -40,7 +40,7 @@ pub use replan::{ChangedArea, Replanner, STRATEGIES, Strategy};
 
 use crate::error::{Error, Result};
 use crate::geom::Point;
-use crate::planner::lattice::shortest_route;
+use crate::planner::graph::{Graph, optimum};
 use crate::scenario::{Event, NoFlyZone, RadarSpec, Scenario};
 use crate::space3d::Setup3d;
 use crate::threat::Radar;
@@ -91,9 +91,9 @@ pub struct Flight {
     engine: Engine,
     /// The world as the UAV knows it, its start the last commit point.
     world: World,
-    /// Over terrain: the 3D set-up of the world's radars, its start altitude the last commit
-    /// point's.
-    setup: Option<Setup3d>,
+    /// The graph the flight plans on (`Graph::of`); over terrain, its 3D set-up of the world's
+    /// radars, its start altitude the last commit point's.
+    graph: Graph,
     /// The route flown and to fly, start to target.
     track: Track,
     flown_km: f64,
@@ -171,11 +171,11 @@ impl Flight {
         let mut plain = scenario.clone();
         plain.events.clear();
         let world = World::try_new(plain)?;
-        let setup = Setup3d::from_scenario(world.scenario())?;
+        let graph = Graph::of(world.scenario())?;
         budget::check_estimate(
             &scenario,
             &world,
-            setup.as_ref(),
+            graph.setup(),
             &options.replanner,
             &scenario.events,
             options.sensor_range_km.is_some(),
@@ -184,7 +184,7 @@ impl Flight {
         let mut budget = Budget::new(options.flight_time_limit_s);
         let mut engine = Engine::new(options.replanner.clone());
         let left = budget.left_s() - started.elapsed().as_secs_f64();
-        let planned = engine.plan(&world, setup.as_ref(), options.seed, true, left.max(1e-6))?;
+        let planned = engine.plan(&world, &graph, options.seed, true, left.max(1e-6))?;
         let Some(route) = planned.route else {
             if planned.stopped {
                 return Err(Error::limit(
@@ -203,11 +203,11 @@ impl Flight {
                 "no feasible route from the start to the target before take-off: nothing to fly",
             ));
         };
-        if let (Some(setup), Some(z)) = (&setup, &planned.altitudes) {
+        if let (Some(setup), Some(z)) = (graph.setup(), &planned.altitudes) {
             terrain::verified(&world, setup, engine.replanner.name(), &route, z)?;
         }
         let track = Track::new(route, planned.altitudes, scenario.map.cell_km);
-        if setup.is_some() != track.alts.is_some() {
+        if graph.setup().is_some() != track.alts.is_some() {
             return Err(Error::Internal(
                 "a flight's plan has altitudes exactly when its scenario has [terrain]".into(),
             ));
@@ -226,7 +226,7 @@ impl Flight {
             options,
             engine,
             world,
-            setup,
+            graph,
             track,
             flown_km: 0.0,
             planned_km,
@@ -290,7 +290,7 @@ impl Flight {
         budget::check_estimate(
             &self.base,
             &self.world,
-            self.setup.as_ref(),
+            self.graph.setup(),
             &self.options.replanner,
             &check.events,
             self.options.sensor_range_km.is_some(),
@@ -374,7 +374,7 @@ impl Flight {
     }
 
     /// Length of the route from its point `c` to the target, km: ground length, or over terrain
-    /// the 3D length (the objective of the 3D lattice).
+    /// the 3D length (as the 3D checker measures it, `space3d::check`).
     fn remaining_km(&self, c: usize) -> f64 {
         let km = self.base.map.cell_km;
         let p = &self.track.points[c..];
@@ -388,21 +388,17 @@ impl Flight {
         }
     }
 
-    /// The optimum from the world's start (the commit state), km: ground length, over terrain
-    /// the 3D optimum's cost (its 3D length); None when there is none, or when the flight's
-    /// time limit stopped the search.
+    /// The optimum from the world's start (the commit state), km: the world's graph's
+    /// (`graph::optimum`) measured as `certify` measures it (`graph::Route::length_km`: ground
+    /// length, over terrain the 3D checker's 3D length), so that the gap to it compares the
+    /// length of the route after the commit point (`remaining_km`) with a length. None when
+    /// there is none, or when the flight's time limit stopped the search.
     fn optimum_km(&self) -> Result<Option<f64>> {
-        let km = self.base.map.cell_km;
         let deadline = self.budget.deadline(Instant::now());
-        Ok(match &self.setup {
-            None => shortest_route(&self.world, None).map(|(_, cells)| cells * km),
-            Some(setup) => {
-                match crate::space3d::optimal(&self.world, setup, || Instant::now() < deadline)? {
-                    crate::space3d::Planned3d::Found(r) => Some(r.cost),
-                    _ => None,
-                }
-            }
-        })
+        optimum(&self.world, &self.graph, replan::until(deadline))?
+            .route()
+            .map(|route| route.length_km(&self.world, &self.graph))
+            .transpose()
     }
 
     /// The continuation of least exposure from the route's point `c` (and the heading of the
@@ -411,7 +407,7 @@ impl Flight {
     /// since it is only asked for when no feasible route is left). None too when the search
     /// reaches `deadline` (the flight's time limit).
     fn least_exposure(&self, c: usize, deadline: Instant) -> Result<Option<Continuation>> {
-        if let Some(setup) = &self.setup {
+        if let Some(setup) = self.graph.setup() {
             return self.least_exposure_3d(setup, c, deadline);
         }
         let lattice = self.world.lattice();
@@ -447,8 +443,8 @@ impl Flight {
 
     /// Over terrain: the altitudes of `flown`, m AMSL (None on flat scenarios).
     pub fn flown_altitudes_m(&self) -> Option<Vec<f64>> {
-        self.setup
-            .as_ref()
+        self.graph
+            .setup()
             .map(|_| self.track.flown(self.flown_km).1)
     }
 
@@ -460,7 +456,7 @@ impl Flight {
 
     /// `check`, with the 3D checker's measures over terrain.
     fn checked(&self) -> (FlownCheck, Option<crate::space3d::Check3d>) {
-        let Some(setup) = &self.setup else {
+        let Some(setup) = self.graph.setup() else {
             let flown = self.flown();
             return (
                 check_flown(&self.base, &self.radars, &self.zones, &flown),
@@ -516,7 +512,7 @@ impl Flight {
             },
             flown_waypoints_km: flown.iter().map(|p| [p.x * km, p.y * km]).collect(),
             flown_waypoints: flown.iter().copied().map(xy).collect(),
-            flown_altitudes_m: self.setup.as_ref().map(|_| flown_alts),
+            flown_altitudes_m: self.graph.setup().map(|_| flown_alts),
             flown_agl_m: measured.as_ref().map(|m| m.agl_m.clone()),
             min_agl_m: measured.as_ref().map(|m| m.min_agl_m),
             flown_length_3d_km: measured.as_ref().map(|m| m.length_km),
@@ -541,7 +537,7 @@ impl Flight {
     /// Over terrain: the 3D set-up of the world now (its start altitude the last commit
     /// point's); None on flat scenarios.
     pub fn setup(&self) -> Option<&Setup3d> {
-        self.setup.as_ref()
+        self.graph.setup()
     }
 }
 

@@ -5,10 +5,8 @@
 use crate::error::Result;
 use crate::executor::{NoObserver, Termination};
 use crate::geom::Point;
-use crate::planner::aco::{AcoParams, ColonySpace, PheromoneOn, plan_warm};
-use crate::planner::colony3d::{self, Colony3d};
-use crate::planner::{self, Configured, Outcome};
-use crate::space3d::{self, Planned3d, Setup3d, Space3d};
+use crate::planner::aco::{AcoParams, PheromoneOn};
+use crate::planner::graph::{Graph, Optimum, optimum, plan_colony};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
@@ -106,37 +104,24 @@ pub(super) struct Planned {
 /// How often the exact search looks at the clock, expansions.
 const CLOCK_EVERY: u32 = 1024;
 
-/// The exact optimum from the world's start: over terrain (`setup`) the 3D lattice's
-/// (`space3d::optimal`, stopped at `deadline`; the flight has its route measured by the
-/// independent checkers), else the 2D lattice's (milliseconds on the largest map: not stopped).
-pub(super) fn optimal(
-    world: &World,
-    setup: Option<&Setup3d>,
-    seed: u64,
-    deadline: Instant,
-) -> Result<Planned> {
-    let mut stopped = false;
-    let (route, altitudes) = match setup {
-        Some(setup) => {
-            let mut count = 0u32;
-            let go_on = || {
-                count = count.wrapping_add(1);
-                !count.is_multiple_of(CLOCK_EVERY) || Instant::now() < deadline
-            };
-            match space3d::optimal(world, setup, go_on)? {
-                Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
-                Planned3d::NoPath => (None, None),
-                Planned3d::Stopped => {
-                    stopped = true;
-                    (None, None)
-                }
-            }
-        }
-        None => {
-            let optimal = planner::lattice::Optimal;
-            let outcome = optimal.plan(world, seed, &mut NoObserver, Instant::now())?;
-            (outcome.route, None)
-        }
+/// An `expanded` for the exact search (`graph::optimum`) that says stop once `deadline` has
+/// passed, looking at the clock every `CLOCK_EVERY` expansions.
+pub(super) fn until(deadline: Instant) -> impl FnMut() -> bool {
+    let mut count = 0u32;
+    move || {
+        count = count.wrapping_add(1);
+        !count.is_multiple_of(CLOCK_EVERY) || Instant::now() < deadline
+    }
+}
+
+/// The exact optimum of the world's graph from its start (`graph::optimum`, as `optimal` plans
+/// it), stopped at `deadline`; the flight has its route measured by the independent checkers.
+pub(super) fn optimal(world: &World, graph: &Graph, deadline: Instant) -> Result<Planned> {
+    let found = optimum(world, graph, until(deadline))?;
+    let stopped = found == Optimum::Stopped;
+    let (route, altitudes) = match found.route() {
+        Some(r) => (Some(r.waypoints), r.altitudes_m),
+        None => (None, None),
     };
     Ok(Planned {
         route,
@@ -157,13 +142,13 @@ impl Engine {
         }
     }
 
-    /// Plans from the world's start (over terrain, `setup`'s 3D lattice from its start
+    /// Plans from the world's start on `graph` (over terrain, from its set-up's start
     /// altitude): the full budget before take-off (`first`), the replanning budget after; in
     /// `left_s` seconds at most (the flight's time limit).
     pub(super) fn plan(
         &mut self,
         world: &World,
-        setup: Option<&Setup3d>,
+        graph: &Graph,
         seed: u64,
         first: bool,
         left_s: f64,
@@ -177,7 +162,7 @@ impl Engine {
             strategy,
         } = &self.replanner
         else {
-            return optimal(world, setup, seed, deadline);
+            return optimal(world, graph, deadline);
         };
         let mut p = params.clone();
         if !first {
@@ -193,33 +178,16 @@ impl Engine {
         // each plan has its own stream of seeds, so that a flight is deterministic
         let seed = seed.wrapping_add(self.plans - 1);
         let hand_back = *strategy != Strategy::Cold;
-        // the colony warm over any space: its outcome, its trail and its node count
-        fn run<S: ColonySpace<D>, const D: usize>(
-            space: &S,
-            p: AcoParams,
-            seed: u64,
-            started: Instant,
-            warm: Option<&[f64]>,
-            hand_back: bool,
-        ) -> Result<(Outcome, Option<Vec<f64>>, usize)> {
-            let (outcome, trail) =
-                plan_warm::<S, D>(space, p, seed, &mut NoObserver, started, warm, hand_back)?;
-            Ok((outcome, trail, space.node_count()))
-        }
-        let (outcome, trail, nodes) = match setup {
-            None => run::<World, 16>(world, p, seed, started, warm, hand_back)?,
-            Some(setup) => {
-                // the colony over the 3D lattice as `planner::aco` runs it (`plan_3d`), warm
-                colony3d::check_params(&p)?;
-                let space = Space3d::new(world, setup)?;
-                let delta = p.delta.unwrap_or(colony3d::DEFAULT_DELTA);
-                p.delta = Some(delta);
-                let colony = Colony3d::new(world, &space, setup.key(), delta);
-                run::<Colony3d<'_>, { colony3d::SLOTS_3D }>(
-                    &colony, p, seed, started, warm, hand_back,
-                )?
-            }
-        };
+        let (outcome, trail, nodes) = plan_colony(
+            world,
+            graph,
+            p,
+            seed,
+            &mut NoObserver,
+            started,
+            warm,
+            hand_back,
+        )?;
         if trail.is_some() {
             self.trail = trail;
             self.nodes = nodes;
@@ -251,7 +219,7 @@ impl Engine {
             return Ok(Planned {
                 iterations,
                 convergence,
-                ..optimal(world, setup, seed, deadline)?
+                ..optimal(world, graph, deadline)?
             });
         }
         Ok(Planned {

@@ -102,7 +102,7 @@ impl Flight {
         let cell = [commit.x.round() as i64, commit.y.round() as i64];
         // the start first: the changes may cover the start before
         let updated = self.world.set_start(cell, commit_heading).is_ok() && self.apply_deferred();
-        if let Some(setup) = self.setup.as_mut() {
+        if let Some(setup) = self.graph.setup_mut() {
             // the set-up of the world's radars now, from the commit altitude (what the world's
             // kept 3D set-ups are keyed by leaves the start out: `Setup3d::key`)
             setup.antenna_m = crate::space3d::Setup3d::antenna_heights(self.world.scenario());
@@ -116,10 +116,9 @@ impl Flight {
         let mut timed_out = self.budget.spent_out() || left <= 0.0;
         let mut planned = if updated && !timed_out {
             self.engine.changed(&self.world, &areas);
-            let setup = self.setup.as_ref();
             Some(
                 self.engine
-                    .plan(&self.world, setup, self.options.seed, false, left)?,
+                    .plan(&self.world, &self.graph, self.options.seed, false, left)?,
             )
         } else {
             None
@@ -151,7 +150,8 @@ impl Flight {
         };
         // from the events to the committed route, the search of least exposure included
         let replan_ms = started.elapsed().as_secs_f64() * 1e3;
-        if replanned && let (Some((route, alts)), Some(setup)) = (&continuation, &self.setup) {
+        if replanned && let (Some((route, alts)), Some(setup)) = (&continuation, self.graph.setup())
+        {
             // every route called feasible is the independent checkers' to judge
             let z = alts.as_deref().unwrap_or_default();
             terrain::verified(&self.world, setup, self.engine.replanner.name(), route, z)?;
@@ -202,7 +202,7 @@ impl Flight {
         let (points, alts, _) = self.track.part(s, self.track.cum(c));
         let legs = || points.windows(2).map(|w| (w[0], w[1]));
         match event.change() {
-            Change::Radar(r) => match &self.setup {
+            Change::Radar(r) => match self.graph.setup() {
                 Some(setup) => check::seen_by(&self.base, setup, r, &points, &alts) > 0,
                 None => {
                     let center = Point::new(r.center[0], r.center[1]);

@@ -7,13 +7,14 @@ use crate::error::Result;
 use crate::executor::{Observer, Rounds, Waypoints};
 use crate::geom::Point;
 use crate::motion::Lattice;
+use crate::planner::graph::{Graph, optimum};
 use crate::planner::search::Searched;
 use crate::planner::{
     Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
 };
 use crate::space::{Refinable, StateSpace, cheapest_route};
 use crate::space3d::lattice3d::estimated_bytes;
-use crate::space3d::{self, Layers, Planned3d, Setup3d};
+use crate::space3d::{Layers, Setup3d};
 use crate::world::World;
 use std::borrow::Cow;
 use std::time::Instant;
@@ -302,27 +303,15 @@ impl Configured for Optimal {
         _started: Instant,
     ) -> Result<Outcome> {
         let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
-        if let Some(setup) = Setup3d::from_scenario(world.scenario())? {
-            let (route, altitudes_m) =
-                match space3d::optimal(world, &setup, || rounds.tick(|| None))? {
-                    Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
-                    Planned3d::NoPath | Planned3d::Stopped => (None, None),
-                };
-            let mut outcome = Outcome::of_route(route, serde_json::json!({}), rounds.termination());
-            outcome.altitudes_m = altitudes_m;
-            return Ok(outcome);
-        }
-        let route = match shortest_route_observed(world, None, || rounds.tick(|| None)) {
-            Searched::Found(cells, _) => {
-                Some(cells.iter().map(|&c| world.lattice.point(c)).collect())
-            }
-            Searched::NoPath | Searched::Stopped => None,
+        let graph = Graph::of(world.scenario())?;
+        let found = optimum(world, &graph, || rounds.tick(|| None))?.route();
+        let (route, altitudes_m) = match found {
+            Some(r) => (Some(r.waypoints), r.altitudes_m),
+            None => (None, None),
         };
-        Ok(Outcome::of_route(
-            route,
-            serde_json::json!({}),
-            rounds.termination(),
-        ))
+        let mut outcome = Outcome::of_route(route, serde_json::json!({}), rounds.termination());
+        outcome.altitudes_m = altitudes_m;
+        Ok(outcome)
     }
 }
 

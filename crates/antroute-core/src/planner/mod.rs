@@ -4,6 +4,8 @@
 
 pub mod aco;
 pub mod colony3d;
+pub mod colony_planner;
+pub mod graph;
 pub mod grid;
 pub mod hybrid;
 pub mod lattice;
@@ -32,7 +34,7 @@ use std::time::Instant;
 /// planner is registered. The bindings (`_core.PLANNERS`, `_core.PLANNER_INFO`), the CLI and
 /// `plan` all read it.
 pub static PLANNERS: &[&dyn Planner] = &[
-    &aco::AntColony,
+    &colony_planner::AntColony,
     &lattice::Optimal,
     &grid::Astar,
     &grid::ThetaStar,
@@ -341,25 +343,14 @@ pub fn given_up(
 
 /// Adds the proven lattice optimum and the gap to it (`--certify`). With no lattice route the
 /// optimum stays empty and `optimal_status` says `no_path`: the exact search proves there is none.
-/// On a scenario with `[terrain]` the optimum is the 3D lattice's (`space3d::optimal`), its 3D
-/// length, and the gap that of the result's 3D length.
+/// The optimum is the world's graph's (`graph::optimum`, as `optimal` plans it), measured as a
+/// result is (`graph::Route::length_km`: over `[terrain]` the 3D checker's 3D length), so that the
+/// gap compares two lengths.
 pub fn certify(world: &World, result: &mut PlanResult) -> Result<()> {
-    if let Some(setup) = crate::space3d::Setup3d::from_scenario(&world.scenario)? {
-        match crate::space3d::optimal(world, &setup, || true)? {
-            crate::space3d::Planned3d::Found(route) => {
-                let v = crate::space3d::verify(world, &setup, &route)?;
-                let km = v.check.length_km;
-                result.optimal_length_km = Some(km);
-                result.optimal_status = Some(Status::Found);
-                result.optimality_gap = result.length_km.map(|l| l / km - 1.0);
-            }
-            _ => result.optimal_status = Some(Status::NoPath),
-        }
-        return Ok(());
-    }
-    match lattice::shortest_route(world, None) {
-        Some((_, cells)) => {
-            let km = cells * world.scenario.map.cell_km;
+    let graph = graph::Graph::of(&world.scenario)?;
+    match graph::optimum(world, &graph, || true)?.route() {
+        Some(route) => {
+            let km = route.length_km(world, &graph)?;
             result.optimal_length_km = Some(km);
             result.optimal_status = Some(Status::Found);
             result.optimality_gap = result.length_km.map(|l| l / km - 1.0);

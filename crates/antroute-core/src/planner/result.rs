@@ -2,12 +2,15 @@
 //! (`Outcome`), and the result a user reads (`PlanResult`), assembled from the outcome and the
 //! independent checker's measurements.
 
+use super::graph::Graph;
 use super::{Guarantee, iteration_stride, thin_iterations};
 use crate::error::{Error, Result};
 use crate::executor::{IterationStats, Termination};
 use crate::geom::Point;
 use crate::path::{self, RouteMetrics};
 use crate::scenario::Scenario;
+use crate::space3d::{self, Check3d, Verified3d};
+use crate::threat::ThreatField;
 use serde::Serialize;
 
 /// Whether a route was found.
@@ -206,180 +209,269 @@ impl PlanResult {
     }
 }
 
+/// The result of `outcome`, the plan of `planner` on `s` (its 2D threat field `threats`): its
+/// route measured by the independent checkers (`Measured`), refused as an internal error when it
+/// breaks the planner's `guarantee`.
 pub(super) fn assemble(
     s: &Scenario,
-    threats: &crate::threat::ThreatField,
+    threats: &ThreatField,
     planner: &str,
     guarantee: Guarantee,
     seed: u64,
     outcome: Outcome,
     elapsed_ms: f64,
 ) -> Result<PlanResult> {
-    // a route over terrain is measured by both checkers, 2D and 3D (`space3d::measure`)
-    let measured3d = match (&outcome.route, &outcome.altitudes_m) {
-        (Some(route), Some(altitudes)) => {
-            let Some(setup) = crate::space3d::Setup3d::from_scenario(s)? else {
-                return Err(Error::Internal(format!(
-                    "planner `{planner}` returned altitudes on a scenario without [terrain]"
-                )));
-            };
-            Some(crate::space3d::measure(
-                s, threats, &setup, route, altitudes,
-            )?)
+    let measured = match &outcome.route {
+        Some(route) => {
+            let m = Measured::of(s, threats, planner, route, outcome.altitudes_m.as_deref())?;
+            m.check_guarantee(planner, guarantee)?;
+            Some(m)
         }
-        (Some(_), None) if s.terrain.is_some() => {
-            return Err(Error::Internal(format!(
+        None => None,
+    };
+    let mut result = PlanResult::bare(s, planner, seed, outcome.parameters, elapsed_ms);
+    result.termination = outcome.termination;
+    if let (Some(route), Some(m)) = (&outcome.route, measured) {
+        result.add_route(route, m);
+    }
+    if let Some(colony) = outcome.colony {
+        result.add_colony(colony);
+    }
+    result.pheromone_max = outcome
+        .pheromone
+        .as_ref()
+        .map(|p| p.iter().copied().fold(0.0, f64::max));
+    result.pheromone = outcome.pheromone;
+    Ok(result)
+}
+
+/// A route as the independent checkers measure it: the 2D checker's metrics (`path::evaluate`)
+/// on the flat lattice; over `[terrain]` both checkers', 2D and 3D (`space3d::measure`), where
+/// the 2D radar circles are no constraint.
+enum Measured {
+    Flat(RouteMetrics),
+    Terrain(Verified3d),
+}
+
+impl Measured {
+    /// Measures `route` (with `altitudes`, m AMSL, exactly when the scenario's graph is the
+    /// terrain one: else the planner is at fault, an internal error).
+    fn of(
+        s: &Scenario,
+        threats: &ThreatField,
+        planner: &str,
+        route: &[Point],
+        altitudes: Option<&[f64]>,
+    ) -> Result<Measured> {
+        match (Graph::of(s)?, altitudes) {
+            (Graph::Flat, None) => Ok(Measured::Flat(path::evaluate(s, threats, route))),
+            (Graph::Terrain(setup), Some(z)) => Ok(Measured::Terrain(space3d::measure(
+                s, threats, &setup, route, z,
+            )?)),
+            (Graph::Flat, Some(_)) => Err(Error::Internal(format!(
+                "planner `{planner}` returned altitudes on a scenario without [terrain]"
+            ))),
+            (Graph::Terrain(_), None) => Err(Error::Internal(format!(
                 "planner `{planner}` returned a route without altitudes on a scenario with \
                  [terrain]"
-            )));
+            ))),
         }
-        _ => None,
-    };
-    let metrics = match &measured3d {
-        Some(v) => Some(v.metrics.clone()),
-        None => outcome
-            .route
-            .as_ref()
-            .map(|r| path::evaluate(s, threats, r)),
-    };
-    if let Some(v) = &measured3d {
-        let m = &v.metrics;
-        let kept = match guarantee {
-            Guarantee::Feasible => v.feasible(),
-            // a heading-free planner flying level over terrain: all but the turn limit
-            Guarantee::ClearOfThreats => {
-                m.endpoints_ok
-                    && m.no_fly_violations == 0
-                    && m.bounds_violations == 0
-                    && v.check.feasible()
-            }
+    }
+
+    /// The 2D checker's metrics (over terrain, its turns, zones, map and endpoints count).
+    fn metrics(&self) -> &RouteMetrics {
+        match self {
+            Measured::Flat(m) => m,
+            Measured::Terrain(v) => &v.metrics,
+        }
+    }
+
+    /// The 3D checker's measures, over terrain.
+    fn check3d(&self) -> Option<&Check3d> {
+        match self {
+            Measured::Flat(_) => None,
+            Measured::Terrain(v) => Some(&v.check),
+        }
+    }
+
+    /// Clear of every radar area (on the flat lattice its circle; over terrain where the radar
+    /// sees the route) and, over terrain, above the ground clearance, within the climb angle and
+    /// below the ceiling.
+    fn clear(&self) -> bool {
+        match self {
+            Measured::Flat(m) => m.threat_violations == 0,
+            Measured::Terrain(v) => v.check.feasible(),
+        }
+    }
+
+    /// Whether the route keeps what `guarantee` promises: the one test of a guarantee, in 2D and
+    /// in 3D. `Guarantee::Feasible` is the one definition of a feasible route: every constraint.
+    fn keeps(&self, guarantee: Guarantee) -> bool {
+        let m = self.metrics();
+        let clear =
+            m.endpoints_ok && m.no_fly_violations == 0 && m.bounds_violations == 0 && self.clear();
+        match guarantee {
+            Guarantee::Feasible => clear && m.turn_violations == 0,
+            // a heading-free planner (over terrain flying level): all but the turn limit
+            Guarantee::ClearOfThreats => clear,
             Guarantee::Nothing => true,
-        };
-        if !kept {
-            return Err(crate::space3d::rejected(planner, v));
         }
     }
-    let kept = |m: &RouteMetrics| match guarantee {
-        Guarantee::Feasible => m.feasible(),
-        Guarantee::ClearOfThreats => {
-            m.endpoints_ok
-                && m.threat_violations == 0
-                && m.no_fly_violations == 0
-                && m.bounds_violations == 0
-        }
-        Guarantee::Nothing => true,
-    };
-    if measured3d.is_none()
-        && let Some(m) = &metrics
-        && !kept(m)
-    {
-        return Err(Error::Internal(format!(
-            "planner `{planner}` returned a route that breaks its guarantee ({guarantee:?}): {m:?}"
-        )));
+
+    /// True if the route keeps every constraint.
+    fn feasible(&self) -> bool {
+        self.keeps(Guarantee::Feasible)
     }
-    let check3d = measured3d.as_ref().map(|v| &v.check);
-    let waypoints: Vec<[f64; 2]> = outcome
-        .route
-        .as_deref()
-        .unwrap_or_default()
-        .iter()
-        .map(|p| [p.x, p.y])
-        .collect();
-    let km = s.map.cell_km;
-    let colony = outcome.colony;
-    let stride = colony
-        .as_ref()
-        .map_or(1, |c| iteration_stride(c.iterations));
-    Ok(PlanResult {
-        scenario: s.name.clone(),
-        scenario_definition: s.clone(),
-        planner: planner.to_string(),
-        status: if metrics.is_some() {
-            Status::Found
-        } else {
-            Status::NoPath
-        },
-        feasible: match &measured3d {
-            Some(v) => v.feasible(),
-            None => metrics.as_ref().is_some_and(RouteMetrics::feasible),
-        },
-        length_km: match check3d {
-            Some(c) => Some(c.length_km),
-            None => metrics.as_ref().map(|m| m.length_km),
-        },
-        length_cells: match check3d {
-            Some(c) => Some(c.length_km / km),
-            None => metrics.as_ref().map(|m| m.length_cells),
-        },
-        waypoints_km: waypoints.iter().map(|w| [w[0] * km, w[1] * km]).collect(),
-        waypoints,
-        headings_deg: metrics
-            .as_ref()
-            .map(|m| m.headings_deg.clone())
-            .unwrap_or_default(),
-        max_turn_deg: metrics.as_ref().map(|m| m.max_turn_deg),
-        turn_violations: metrics.as_ref().map_or(0, |m| m.turn_violations),
-        threat_violations: match check3d {
-            Some(c) => c.threat_violations,
-            None => metrics.as_ref().map_or(0, |m| m.threat_violations),
-        },
-        no_fly_violations: metrics.as_ref().map_or(0, |m| m.no_fly_violations),
-        bounds_violations: metrics.as_ref().map_or(0, |m| m.bounds_violations),
-        min_clearance_km: metrics.as_ref().and_then(|m| m.min_clearance_km),
-        exposure: match check3d {
-            Some(c) => Some(c.exposure),
-            None => metrics.as_ref().map(|m| m.exposure),
-        },
-        path_source: colony.as_ref().and_then(|c| c.path_source),
-        colony_length_cells: colony.as_ref().and_then(|c| c.colony_length_cells),
-        refined_length_cells: colony.as_ref().and_then(|c| c.refined_length_cells),
-        restarts: colony.as_ref().map(|c| c.restarts),
-        steps_total: colony.as_ref().map(|c| c.steps_total),
-        steps_first_iteration: colony.as_ref().map(|c| c.steps_first_iteration),
-        iterations: colony.as_ref().map(|c| c.iterations),
-        ants: colony.as_ref().map(|c| c.ants),
-        termination: colony
-            .as_ref()
-            .map(|c| c.termination)
-            .or(outcome.termination),
-        threads: colony.as_ref().map_or(1, |c| c.threads),
-        seed,
-        parameters: outcome.parameters,
-        elapsed_ms,
-        r_min_km: s.uav.r_min_km(),
-        r_min_paper_km: s.uav.r_min_paper_km(),
-        r_min_level_km: s.uav.r_min_level_km(),
-        turn_model: s.uav.turn_model(),
-        cell_km: km,
-        turn_limit_deg: s.uav.turn_limit_deg,
-        warnings: {
-            let mut warnings = s.warnings();
-            warnings.extend(colony.iter().flat_map(|c| c.warnings.iter().cloned()));
-            warnings
-        },
-        per_iteration_every: stride,
-        per_iteration: colony
-            .map(|c| thin_iterations(c.per_iteration, stride))
-            .unwrap_or_default(),
-        pheromone_max: outcome
-            .pheromone
-            .as_ref()
-            .map(|p| p.iter().copied().fold(0.0, f64::max)),
-        optimal_length_km: None,
-        optimal_status: None,
-        optimality_gap: None,
-        trajectory: None,
-        trajectory_length_km: None,
-        bound_length_km: None,
-        altitudes_m: check3d.map(|c| c.altitudes_m.clone()),
-        agl_m: check3d.map(|c| c.agl_m.clone()),
-        min_agl_m: check3d.map(|c| c.min_agl_m),
-        mean_agl_m: check3d.map(|c| c.mean_agl_m),
-        masked_crossings: check3d.map(|c| c.masked_crossings),
-        clearance_violations: check3d.map(|c| c.clearance_violations),
-        climb_violations: check3d.map(|c| c.climb_violations),
-        ceiling_violations: check3d.map(|c| c.ceiling_violations),
-        pheromone: outcome.pheromone,
-        metrics,
-    })
+
+    /// Refuses, as an internal error naming what it breaks, a route of `planner` that breaks
+    /// its `guarantee`.
+    fn check_guarantee(&self, planner: &str, guarantee: Guarantee) -> Result<()> {
+        if self.keeps(guarantee) {
+            return Ok(());
+        }
+        Err(match self {
+            Measured::Terrain(v) => space3d::rejected(planner, v),
+            Measured::Flat(m) => Error::Internal(format!(
+                "planner `{planner}` returned a route that breaks its guarantee ({guarantee:?}): \
+                 {m:?}"
+            )),
+        })
+    }
+}
+
+impl PlanResult {
+    /// The result of a plan of `planner` on `s` that found no route and has no colony figures:
+    /// what every result starts from.
+    fn bare(
+        s: &Scenario,
+        planner: &str,
+        seed: u64,
+        parameters: serde_json::Value,
+        elapsed_ms: f64,
+    ) -> PlanResult {
+        PlanResult {
+            scenario: s.name.clone(),
+            scenario_definition: s.clone(),
+            planner: planner.to_string(),
+            status: Status::NoPath,
+            feasible: false,
+            length_km: None,
+            length_cells: None,
+            waypoints: Vec::new(),
+            waypoints_km: Vec::new(),
+            headings_deg: Vec::new(),
+            max_turn_deg: None,
+            turn_violations: 0,
+            threat_violations: 0,
+            no_fly_violations: 0,
+            bounds_violations: 0,
+            min_clearance_km: None,
+            exposure: None,
+            path_source: None,
+            colony_length_cells: None,
+            refined_length_cells: None,
+            restarts: None,
+            steps_total: None,
+            steps_first_iteration: None,
+            iterations: None,
+            ants: None,
+            termination: None,
+            threads: 1,
+            seed,
+            parameters,
+            elapsed_ms,
+            r_min_km: s.uav.r_min_km(),
+            r_min_paper_km: s.uav.r_min_paper_km(),
+            r_min_level_km: s.uav.r_min_level_km(),
+            turn_model: s.uav.turn_model(),
+            cell_km: s.map.cell_km,
+            turn_limit_deg: s.uav.turn_limit_deg,
+            warnings: s.warnings(),
+            per_iteration_every: 1,
+            per_iteration: Vec::new(),
+            pheromone_max: None,
+            optimal_length_km: None,
+            optimal_status: None,
+            optimality_gap: None,
+            trajectory: None,
+            trajectory_length_km: None,
+            bound_length_km: None,
+            altitudes_m: None,
+            agl_m: None,
+            min_agl_m: None,
+            mean_agl_m: None,
+            masked_crossings: None,
+            clearance_violations: None,
+            climb_violations: None,
+            ceiling_violations: None,
+            pheromone: None,
+            metrics: None,
+        }
+    }
+
+    /// Adds the found `route` and its measures: over terrain the length, the radar violations
+    /// and the exposure are the 3D checker's, with its 3D figures.
+    fn add_route(&mut self, route: &[Point], measured: Measured) {
+        let km = self.cell_km;
+        self.status = Status::Found;
+        self.feasible = measured.feasible();
+        self.waypoints = route.iter().map(|p| [p.x, p.y]).collect();
+        self.waypoints_km = self
+            .waypoints
+            .iter()
+            .map(|w| [w[0] * km, w[1] * km])
+            .collect();
+        let m = measured.metrics();
+        self.headings_deg = m.headings_deg.clone();
+        self.max_turn_deg = Some(m.max_turn_deg);
+        self.turn_violations = m.turn_violations;
+        self.no_fly_violations = m.no_fly_violations;
+        self.bounds_violations = m.bounds_violations;
+        self.min_clearance_km = m.min_clearance_km;
+        match measured.check3d() {
+            None => {
+                self.length_km = Some(m.length_km);
+                self.length_cells = Some(m.length_cells);
+                self.threat_violations = m.threat_violations;
+                self.exposure = Some(m.exposure);
+            }
+            Some(c) => {
+                self.length_km = Some(c.length_km);
+                self.length_cells = Some(c.length_km / km);
+                self.threat_violations = c.threat_violations;
+                self.exposure = Some(c.exposure);
+                self.altitudes_m = Some(c.altitudes_m.clone());
+                self.agl_m = Some(c.agl_m.clone());
+                self.min_agl_m = Some(c.min_agl_m);
+                self.mean_agl_m = Some(c.mean_agl_m);
+                self.masked_crossings = Some(c.masked_crossings);
+                self.clearance_violations = Some(c.clearance_violations);
+                self.climb_violations = Some(c.climb_violations);
+                self.ceiling_violations = Some(c.ceiling_violations);
+            }
+        }
+        self.metrics = Some(match measured {
+            Measured::Flat(m) => m,
+            Measured::Terrain(v) => v.metrics,
+        });
+    }
+
+    /// Adds the colony's figures (its termination over the planner's, its warnings after the
+    /// scenario's, its per-iteration rows thinned to `MAX_ITERATION_ROWS`).
+    fn add_colony(&mut self, colony: ColonyReport) {
+        let stride = iteration_stride(colony.iterations);
+        self.path_source = colony.path_source;
+        self.colony_length_cells = colony.colony_length_cells;
+        self.refined_length_cells = colony.refined_length_cells;
+        self.restarts = Some(colony.restarts);
+        self.steps_total = Some(colony.steps_total);
+        self.steps_first_iteration = Some(colony.steps_first_iteration);
+        self.iterations = Some(colony.iterations);
+        self.ants = Some(colony.ants);
+        self.termination = Some(colony.termination);
+        self.threads = colony.threads;
+        self.warnings.extend(colony.warnings);
+        self.per_iteration_every = stride;
+        self.per_iteration = thin_iterations(colony.per_iteration, stride);
+    }
 }

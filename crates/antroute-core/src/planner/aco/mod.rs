@@ -13,6 +13,8 @@
 //! pheromone and its update), `walk` (lanes, walkers, the first move), `step` (the hot loop: one
 //! move drawn by roulette wheel, with its proofs), `colony` (one iteration, restarts, the route
 //! read off the pheromone), `refine` (local improvement), `pool` (buffers kept between colonies).
+//! The colony as the planner `aco`, over the world's graph (flat, or the 3D `colony3d`), is
+//! `planner::colony_planner`, above both.
 
 mod colony;
 mod hops;
@@ -41,144 +43,10 @@ pub use weights::{Powers, static_weight};
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
 use crate::planner::team::{Team, cores, threads_pay, with_team};
-use crate::planner::{
-    ColonyReport, Configured, Guarantee, ITERATION_ROW_BYTES, MAX_THREAT_EVALUATIONS, Outcome,
-    Planner, check_memory,
-};
-use crate::world::World;
+use crate::planner::{ColonyReport, Outcome};
 use move_table::MoveTable;
 use std::time::{Duration, Instant};
 use step::check_space;
-
-/// The ant colony as a planner (`aco`).
-pub struct AntColony;
-
-impl Planner for AntColony {
-    fn name(&self) -> &'static str {
-        "aco"
-    }
-
-    fn summary(&self) -> &'static str {
-        "the ant colony: MAX-MIN with local improvement by default, the paper's with variant = paper"
-    }
-
-    fn seeded(&self) -> bool {
-        true
-    }
-
-    fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
-        Ok(Box::new(AcoParams::from_json(parameters)?))
-    }
-}
-
-impl Configured for AcoParams {
-    fn parameters(&self) -> serde_json::Value {
-        serde_json::to_value(self).expect("parameters serialise")
-    }
-
-    fn guarantee(&self) -> Guarantee {
-        match self.radar {
-            RadarMode::Forbid => Guarantee::Feasible,
-            RadarMode::Weigh => Guarantee::Nothing,
-        }
-    }
-
-    /// Weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha, and
-    /// for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
-    /// thread for `tabu`, for `wander` the path of `max_steps` moves (5 bytes each) of every lane
-    /// of every thread instead; the per-iteration rows.
-    fn estimated_bytes(&self, world: &World) -> u64 {
-        let cells = world.lattice.cell_count() as u64;
-        let states = cells * world.lattice.dirs.len() as u64;
-        let slots = match self.pheromone {
-            PheromoneOn::Cell => cells,
-            PheromoneOn::Move => states,
-        };
-        let threads = threads_for(world.lattice.cell_count(), self) as u64;
-        let per_slot = match self.variant {
-            Variant::Paper => 24,
-            Variant::Mmas => 16,
-        };
-        let lane_bytes = match self.walk {
-            AntWalk::Tabu => cells * 4,
-            AntWalk::Wander => {
-                let steps = self.max_steps_on(ColonySpace::<16>::default_max_steps(world));
-                (steps as u64 + 1) * 5
-            }
-        };
-        states * 5
-            + cells * 40
-            + slots * per_slot
-            + lane_bytes * LANES as u64 * threads
-            + self.iterations as u64 * ITERATION_ROW_BYTES
-    }
-
-    fn memory_advice(&self, _world: &World) -> (&'static str, String) {
-        (
-            "map.cells",
-            "use a coarser grid or pheromone = \"cell\"".to_string(),
-        )
-    }
-
-    /// The memory limit, and the set-up's threat field (every cell against every radar) within
-    /// `MAX_THREAT_EVALUATIONS`; over terrain, the 3D lattice's limits too (its tables, and the
-    /// exact search that proves the target reachable, as `optimal`'s), and its weights.
-    fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
-        if world.scenario.terrain.is_some() {
-            crate::planner::lattice::Optimal.check_limits(world, stage)?;
-        }
-        check_memory(
-            world,
-            self.estimated_bytes(world),
-            || self.memory_advice(world),
-            stage,
-        )?;
-        let evaluations = world.lattice.cell_count() as u64 * world.threats.radars.len() as u64;
-        if evaluations > MAX_THREAT_EVALUATIONS {
-            return Err(Error::limit(
-                &world.scenario.name,
-                "radar",
-                format!(
-                    "{stage}'s threat field (every cell against every radar) would take about \
-                     {:.1e} evaluations on this {} x {} map with {} radars (limit {:.0e}, about a \
-                     minute); use fewer radars or a coarser grid",
-                    evaluations as f64,
-                    world.lattice.cols,
-                    world.lattice.rows,
-                    world.threats.radars.len(),
-                    MAX_THREAT_EVALUATIONS as f64
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    fn rounds(&self) -> usize {
-        self.iterations
-    }
-
-    fn plans_in_3d(&self) -> bool {
-        true
-    }
-
-    fn time_limit_s(&self) -> Option<f64> {
-        self.time_limit_s
-    }
-
-    fn plan(
-        &self,
-        world: &World,
-        seed: u64,
-        observer: &mut dyn Observer,
-        started: Instant,
-    ) -> Result<Outcome> {
-        plan(world, self.clone(), seed, observer, started)
-    }
-
-    fn given_up(&self, termination: Termination) -> Outcome {
-        no_iterations(self, termination)
-    }
-}
 
 /// Smallest map on which `threads = 0` walks ants in parallel.
 pub const PARALLEL_MIN_CELLS: usize = 128 * 128;
@@ -221,41 +89,6 @@ fn fewer_threads(asked: usize, got: usize) -> Option<String> {
              is the same on any number of threads"
         )
     })
-}
-
-/// Runs the colony on `world`'s lattice and returns its route, or no route when the target is
-/// unreachable. `started` is when the plan began: a time limit counts from it, set-up included.
-pub fn plan(
-    world: &World,
-    params: AcoParams,
-    seed: u64,
-    observer: &mut dyn Observer,
-    started: Instant,
-) -> Result<Outcome> {
-    if let Some(setup) = crate::space3d::Setup3d::from_scenario(&world.scenario)? {
-        return plan_3d(world, &setup, params, seed, observer, started);
-    }
-    plan_over::<World, 16>(world, params, seed, observer, started)
-}
-
-/// The colony over the 3D lattice of a terrain scenario (`planner::colony3d`).
-fn plan_3d(
-    world: &World,
-    setup: &crate::space3d::Setup3d,
-    params: AcoParams,
-    seed: u64,
-    observer: &mut dyn Observer,
-    started: Instant,
-) -> Result<Outcome> {
-    use crate::planner::colony3d::{Colony3d, DEFAULT_DELTA, SLOTS_3D, check_params};
-    check_params(&params)?;
-    let space = crate::space3d::Space3d::new(world, setup)?;
-    let key = setup.key();
-    let delta = params.delta.unwrap_or(DEFAULT_DELTA);
-    let colony = Colony3d::new(world, &space, key, delta);
-    let mut params = params;
-    params.delta = Some(delta);
-    plan_over::<Colony3d<'_>, SLOTS_3D>(&colony, params, seed, observer, started)
 }
 
 /// Runs the colony over `space` (of slot width `D`) and returns its route as the space's
@@ -428,50 +261,5 @@ pub(crate) fn no_iterations(params: &AcoParams, termination: Termination) -> Out
         }),
         pheromone: None,
         altitudes_m: None,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn typed_parameters_are_validated_where_they_enter_the_colony() {
-        let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
-        for (params, message) in [
-            (
-                AcoParams {
-                    alpha: 1000.0,
-                    ..AcoParams::default()
-                },
-                "parameter `alpha`: must be in [0, 20], got 1000",
-            ),
-            (
-                AcoParams {
-                    max_steps: Some(0),
-                    ..AcoParams::default()
-                },
-                "parameter `max_steps`: must be a whole number from 1 to 4294967295 (empty = 4 x \
-                 (columns + rows), for walk = \"wander\" 64 x (columns + rows)), got 0",
-            ),
-            (
-                AcoParams {
-                    q: 1e308,
-                    ..AcoParams::default()
-                },
-                "parameter `q`: must be a positive finite number up to 1e100, got 1e308",
-            ),
-        ] {
-            let e = plan(
-                &world,
-                params,
-                0,
-                &mut crate::executor::NoObserver,
-                Instant::now(),
-            )
-            .map(|o| o.route)
-            .unwrap_err();
-            assert_eq!(e.to_string(), message);
-        }
     }
 }

@@ -667,7 +667,10 @@ mod tests {
                 // the true lattice plans first, and keeps its checked weights
                 let observer = &mut crate::executor::NoObserver;
                 let started = Instant::now();
-                assert!(crate::planner::aco::plan(&world, params(), 0, observer, started).is_ok());
+                assert!(
+                    crate::planner::colony_planner::plan(&world, params(), 0, observer, started)
+                        .is_ok()
+                );
             }
             match plan(&Lying(&world, lie)) {
                 Err(Error::Internal(m)) => assert_eq!(m, format!("the colony's space: {what}")),
