@@ -17,7 +17,7 @@ use crate::planner::colony3d::{self, Colony3d};
 use crate::planner::lattice::shortest_route_observed;
 use crate::planner::search::Searched;
 use crate::scenario::Scenario;
-use crate::space3d::{self, Planned3d, Setup3d, Space3d};
+use crate::space3d::{self, Layers, Planned3d, Setup3d, Space3d, lattice3d};
 use crate::world::World;
 use std::time::Instant;
 
@@ -39,6 +39,50 @@ impl Graph {
             Some(setup) => Graph::Terrain(Box::new(setup)),
             None => Graph::Flat,
         })
+    }
+
+    /// Refuses a graph whose set-up breaks a rule: over terrain, the 3D set-up's keys and its
+    /// layer count (`Setup3d::validate`, `Layers::of`); the flat lattice has none of its own.
+    pub fn check(&self, world: &World) -> Result<()> {
+        self.layer_count(world).map(|_| ())
+    }
+
+    /// The altitude layers of the graph's lattice: 1 flat, over terrain its set-up's (refused as
+    /// `check` refuses it).
+    fn layer_count(&self, world: &World) -> Result<usize> {
+        let Graph::Terrain(setup) = self else {
+            return Ok(1);
+        };
+        let s = world.scenario();
+        setup.validate(s)?;
+        Ok(Layers::of(&s.name, &setup.terrain, &setup.params)?.count)
+    }
+
+    /// Estimated peak working memory of the exact search (`optimum`) on this graph, bytes: on the
+    /// flat lattice cost (f64), parent (u32), closed (bool) per state, the open list, and the
+    /// distance to the target per cell; over terrain the 3D lattice's
+    /// (`space3d::lattice3d::estimated_bytes`; 0 when its layers are refused, which `check`
+    /// reports).
+    pub fn search_bytes(&self, world: &World) -> u64 {
+        if let Graph::Terrain(_) = self {
+            return self
+                .layer_count(world)
+                .map_or(0, |n| lattice3d::estimated_bytes(world, n));
+        }
+        let cells = world.lattice.cell_count() as u64;
+        let states = cells * world.lattice.dirs.len() as u64;
+        states * 13 + states * 8 + cells * 8
+    }
+
+    /// The parameter to name and what to change when `search_bytes` is over the limit.
+    pub fn memory_advice(&self) -> (&'static str, String) {
+        match self {
+            Graph::Flat => ("map.cells", "use a coarser grid".to_string()),
+            Graph::Terrain(_) => (
+                "uav.altitude_step_m",
+                "use a larger altitude_step_m, a lower ceiling_m or a coarser grid".to_string(),
+            ),
+        }
     }
 
     /// The 3D set-up of a terrain graph (None on the flat one).
@@ -185,5 +229,45 @@ pub fn plan_colony(
                 &colony, params, seed, observer, started, warm, hand_back,
             )
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_optimum_over_terrain_is_measured_by_the_3d_checker_not_by_its_cost() {
+        let s = crate::presets::preset("terrain-ridge").unwrap();
+        let world = World::new(s.clone());
+        // a cost weight makes the objective more than the 3D length
+        let Graph::Terrain(mut setup) = Graph::of(&s).unwrap() else {
+            panic!("terrain-ridge has [terrain]");
+        };
+        setup.params.altitude_weight = 0.001;
+        let graph = Graph::Terrain(setup);
+        let route = optimum(&world, &graph, || true).unwrap().route().unwrap();
+        let setup = graph.setup().unwrap();
+        let z = route.altitudes_m.as_deref().unwrap();
+        let checked = space3d::measure(&s, world.threats(), setup, &route.waypoints, z).unwrap();
+        let length = route.length_km(&world, &graph).unwrap();
+        assert_eq!(length, checked.check.length_km);
+        assert!(route.cost > length + 1e-6, "{} vs {length}", route.cost);
+    }
+
+    #[test]
+    fn the_flat_optimum_is_its_length_in_cells_times_the_cell_size() {
+        let s = crate::presets::preset("paper-four-threats").unwrap();
+        let world = World::new(s.clone());
+        let graph = Graph::of(&s).unwrap();
+        assert!(graph.setup().is_none());
+        let route = optimum(&world, &graph, || true).unwrap().route().unwrap();
+        let (_, cells) = crate::planner::lattice::shortest_route(&world, None).unwrap();
+        assert_eq!(route.cost, cells);
+        assert_eq!(
+            route.length_km(&world, &graph).unwrap(),
+            cells * s.map.cell_km
+        );
+        assert_eq!(route.altitudes_m, None);
     }
 }

@@ -13,8 +13,6 @@ use crate::planner::{
     Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
 };
 use crate::space::{Refinable, StateSpace, cheapest_route};
-use crate::space3d::lattice3d::estimated_bytes;
-use crate::space3d::{Layers, Setup3d};
 use crate::world::World;
 use std::borrow::Cow;
 use std::time::Instant;
@@ -255,38 +253,26 @@ impl Configured for Optimal {
         true
     }
 
-    /// Cost (f64), parent (u32), closed (bool) per state, the open list, and the distance to
-    /// the target per cell; over terrain, the 3D lattice's (`space3d::lattice3d::estimated_bytes`,
-    /// 0 when its layers are refused, which `check_limits` reports).
+    /// The exact search's on the world's graph (`Graph::search_bytes`; 0 when its set-up is
+    /// refused, which `check_limits` reports).
     fn estimated_bytes(&self, world: &World) -> u64 {
-        if world.scenario().terrain.is_some() {
-            return layer_count(world).map_or(0, |n| estimated_bytes(world, n));
-        }
-        let cells = world.lattice.cell_count() as u64;
-        let states = cells * world.lattice.dirs.len() as u64;
-        states * 13 + states * 8 + cells * 8
+        Graph::of(world.scenario()).map_or(0, |graph| graph.search_bytes(world))
     }
 
     fn memory_advice(&self, world: &World) -> (&'static str, String) {
-        if world.scenario().terrain.is_some() {
-            return (
-                "uav.altitude_step_m",
-                "use a larger altitude_step_m, a lower ceiling_m or a coarser grid".to_string(),
-            );
-        }
-        ("map.cells", "use a coarser grid".to_string())
+        Graph::of(world.scenario())
+            .map_or_else(|_| Graph::Flat.memory_advice(), |g| g.memory_advice())
     }
 
-    /// Over terrain, the 3D set-up's own refusals (its keys, its layer count) come first, then
-    /// the memory limit.
+    /// The graph's own refusals (over terrain, the 3D set-up's keys and layer count,
+    /// `Graph::check`) come first, then the memory limit.
     fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
-        if world.scenario().terrain.is_some() {
-            layer_count(world)?;
-        }
+        let graph = Graph::of(world.scenario())?;
+        graph.check(world)?;
         crate::planner::check_memory(
             world,
-            self.estimated_bytes(world),
-            || self.memory_advice(world),
+            graph.search_bytes(world),
+            || graph.memory_advice(),
             stage,
         )
     }
@@ -313,17 +299,6 @@ impl Configured for Optimal {
         outcome.altitudes_m = altitudes_m;
         Ok(outcome)
     }
-}
-
-/// The altitude layers of a terrain scenario's 3D lattice (its set-up refused as `Layers::of`
-/// and `Setup3d` refuse it).
-fn layer_count(world: &World) -> Result<usize> {
-    let s = world.scenario();
-    let Some(setup) = Setup3d::from_scenario(s)? else {
-        return Ok(1);
-    };
-    setup.validate(s)?;
-    Ok(Layers::of(&s.name, &setup.terrain, &setup.params)?.count)
 }
 
 /// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local
