@@ -259,6 +259,8 @@ impl Configured for Optimal {
         Graph::of(world.scenario()).map_or(0, |graph| graph.search_bytes(world))
     }
 
+    /// The graph's (`Graph::memory_advice`; a refused graph has no estimate, so is never over
+    /// the limit).
     fn memory_advice(&self, world: &World) -> (&'static str, String) {
         Graph::of(world.scenario())
             .map_or_else(|_| Graph::Flat.memory_advice(), |g| g.memory_advice())
