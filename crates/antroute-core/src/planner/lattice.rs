@@ -7,13 +7,12 @@ use crate::error::Result;
 use crate::executor::{Observer, Rounds, Waypoints};
 use crate::geom::Point;
 use crate::motion::Lattice;
+use crate::planner::graph::{Graph, optimum};
 use crate::planner::search::Searched;
 use crate::planner::{
     Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
 };
 use crate::space::{Refinable, StateSpace, cheapest_route};
-use crate::space3d::lattice3d::estimated_bytes;
-use crate::space3d::{self, Layers, Planned3d, Setup3d};
 use crate::world::World;
 use std::borrow::Cow;
 use std::time::Instant;
@@ -254,38 +253,28 @@ impl Configured for Optimal {
         true
     }
 
-    /// Cost (f64), parent (u32), closed (bool) per state, the open list, and the distance to
-    /// the target per cell; over terrain, the 3D lattice's (`space3d::lattice3d::estimated_bytes`,
-    /// 0 when its layers are refused, which `check_limits` reports).
+    /// The exact search's on the world's graph (`Graph::search_bytes`; 0 when its set-up is
+    /// refused, which `check_limits` reports).
     fn estimated_bytes(&self, world: &World) -> u64 {
-        if world.scenario().terrain.is_some() {
-            return layer_count(world).map_or(0, |n| estimated_bytes(world, n));
-        }
-        let cells = world.lattice.cell_count() as u64;
-        let states = cells * world.lattice.dirs.len() as u64;
-        states * 13 + states * 8 + cells * 8
+        Graph::of(world.scenario()).map_or(0, |graph| graph.search_bytes(world))
     }
 
+    /// The graph's (`Graph::memory_advice`; a refused graph has no estimate, so is never over
+    /// the limit).
     fn memory_advice(&self, world: &World) -> (&'static str, String) {
-        if world.scenario().terrain.is_some() {
-            return (
-                "uav.altitude_step_m",
-                "use a larger altitude_step_m, a lower ceiling_m or a coarser grid".to_string(),
-            );
-        }
-        ("map.cells", "use a coarser grid".to_string())
+        Graph::of(world.scenario())
+            .map_or_else(|_| Graph::Flat.memory_advice(), |g| g.memory_advice())
     }
 
-    /// Over terrain, the 3D set-up's own refusals (its keys, its layer count) come first, then
-    /// the memory limit.
+    /// The graph's own refusals (over terrain, the 3D set-up's keys and layer count,
+    /// `Graph::check`) come first, then the memory limit.
     fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
-        if world.scenario().terrain.is_some() {
-            layer_count(world)?;
-        }
+        let graph = Graph::of(world.scenario())?;
+        graph.check(world)?;
         crate::planner::check_memory(
             world,
-            self.estimated_bytes(world),
-            || self.memory_advice(world),
+            graph.search_bytes(world),
+            || graph.memory_advice(),
             stage,
         )
     }
@@ -302,39 +291,16 @@ impl Configured for Optimal {
         _started: Instant,
     ) -> Result<Outcome> {
         let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
-        if let Some(setup) = Setup3d::from_scenario(world.scenario())? {
-            let (route, altitudes_m) =
-                match space3d::optimal(world, &setup, || rounds.tick(|| None))? {
-                    Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
-                    Planned3d::NoPath | Planned3d::Stopped => (None, None),
-                };
-            let mut outcome = Outcome::of_route(route, serde_json::json!({}), rounds.termination());
-            outcome.altitudes_m = altitudes_m;
-            return Ok(outcome);
-        }
-        let route = match shortest_route_observed(world, None, || rounds.tick(|| None)) {
-            Searched::Found(cells, _) => {
-                Some(cells.iter().map(|&c| world.lattice.point(c)).collect())
-            }
-            Searched::NoPath | Searched::Stopped => None,
+        let graph = Graph::of(world.scenario())?;
+        let found = optimum(world, &graph, || rounds.tick(|| None))?.route();
+        let (route, altitudes_m) = match found {
+            Some(r) => (Some(r.waypoints), r.altitudes_m),
+            None => (None, None),
         };
-        Ok(Outcome::of_route(
-            route,
-            serde_json::json!({}),
-            rounds.termination(),
-        ))
+        let mut outcome = Outcome::of_route(route, serde_json::json!({}), rounds.termination());
+        outcome.altitudes_m = altitudes_m;
+        Ok(outcome)
     }
-}
-
-/// The altitude layers of a terrain scenario's 3D lattice (its set-up refused as `Layers::of`
-/// and `Setup3d` refuse it).
-fn layer_count(world: &World) -> Result<usize> {
-    let s = world.scenario();
-    let Some(setup) = Setup3d::from_scenario(s)? else {
-        return Ok(1);
-    };
-    setup.validate(s)?;
-    Ok(Layers::of(&s.name, &setup.terrain, &setup.params)?.count)
 }
 
 /// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local
