@@ -45,8 +45,9 @@ def _untimed(value):
     """``value`` without its timings (keys ending in ``_ms`` or ``_s``, ``elapsed``, and ``late``,
     a replan slower than the flight allows, which is the machine's load)."""
     if isinstance(value, dict):
+        timed = ("threads", "late")
         return {k: _untimed(v) for k, v in value.items()
-                if not (k.endswith(("_ms", "_s")) or "elapsed" in k or k in ("threads", "late"))}  # fmt: skip
+                if not (k.endswith(("_ms", "_s")) or "elapsed" in k or k in timed)}  # fmt: skip
     if isinstance(value, list):
         return [_untimed(v) for v in value]
     return value
