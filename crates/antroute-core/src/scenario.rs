@@ -2,9 +2,9 @@
 //! its validation. Everything a planner needs about the world is derived from this once (see `world`).
 //!
 //! The data lives here; `load` reads it from TOML, JSON or a file, `input` bounds the text before
-//! the parse, `pair` reads its `[x, y]` pairs, `validate` checks every value (`validate_3d` those
-//! of terrain and altitude), `heights` holds a DEM's heights, `obstacles` the obstacle rasters'
-//! blocked cells, `update` changes it.
+//! the parse, `pair` reads its `[x, y]` pairs, `rules` is the table of every key and its check
+//! (`validate` holds the 2D rules, `validate_3d` those of terrain and altitude), `heights` holds
+//! a DEM's heights, `obstacles` the obstacle rasters' blocked cells, `update` changes it.
 
 use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
@@ -17,6 +17,7 @@ mod load;
 mod margin;
 mod obstacles;
 mod pair;
+mod rules;
 mod turn;
 mod update;
 mod validate;
@@ -27,6 +28,7 @@ pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use margin::MAX_MARGIN_KM;
 pub use obstacles::{Bitmap, MAX_BLOCKED_VALUES, MAX_OBSTACLE_LAYERS, ObstacleSpec};
+pub use rules::{Rule, key_reference, rules};
 pub use turn::{DEFAULT_LOAD_FACTOR, MAX_BANK_DEG, PAPER_WARNING_BELOW_LOAD_FACTOR, TurnModel};
 pub use validate::{
     CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
