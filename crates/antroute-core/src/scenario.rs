@@ -3,7 +3,8 @@
 //!
 //! The data lives here; `load` reads it from TOML, JSON or a file, `input` bounds the text before
 //! the parse, `pair` reads its `[x, y]` pairs, `rules` is the table of every key and its check
-//! (`validate` holds the 2D rules, `validate_3d` those of terrain and altitude), `heights` holds
+//! (`validate` holds the 2D rules, `validate_places` their checks of radars, zones, start and
+//! target, `validate_3d` the rules of terrain and altitude), `heights` holds
 //! a DEM's heights, `obstacles` the obstacle rasters' blocked cells, `update` changes it.
 
 use crate::geom::{self, Point};
@@ -22,6 +23,7 @@ mod turn;
 mod update;
 mod validate;
 mod validate_3d;
+mod validate_places;
 
 pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};

@@ -284,6 +284,20 @@ fn run(s: &Scenario, rules: &[Rule], source: &str) -> Result<()> {
     Ok(())
 }
 
+/// `from lo to hi unit`, as the range messages say it.
+pub(super) fn range_text((lo, hi): (f64, f64), unit: &str) -> String {
+    format!(
+        "from {} to {} {unit}",
+        crate::error::num(lo),
+        crate::error::num(hi)
+    )
+}
+
+/// A coordinate within [-MAX_COORDINATE, MAX_COORDINATE] (false for NaN).
+pub(super) fn coordinate(v: f64) -> bool {
+    v.abs() <= super::MAX_COORDINATE as f64
+}
+
 /// An error of the scenario's `field`.
 pub(super) fn refuse(source: &str, field: &str, message: String) -> Result<()> {
     Err(Error::scenario(source, field, message))

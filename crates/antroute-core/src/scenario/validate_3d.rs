@@ -2,7 +2,7 @@
 //! the `[uav]` altitude keys and the radars' antenna heights, refused without `[terrain]` rather
 //! than silently ignored; and the check, before planning, that a DEM's heights were read.
 
-use super::rules::{Check, Items, Rule, refuse as err, within};
+use super::rules::{Check, Items, Rule, coordinate, range_text, refuse as err, within};
 use super::validate::{CELL_KM_RANGE, MAX_COORDINATE, RADIUS_RANGE};
 use super::{HEIGHT_RANGE_M, MAX_DEM_POINTS, Scenario, TerrainSpec};
 use crate::error::{Error, Result, num, pair};
@@ -167,11 +167,6 @@ pub(super) static RULES: &[Rule] = &[
     ),
 ];
 
-/// `from lo to hi unit`, as the range messages say it.
-fn range_text((lo, hi): (f64, f64), unit: &str) -> String {
-    format!("from {} to {} {unit}", num(lo), num(hi))
-}
-
 fn altitude_text() -> String {
     format!(
         "{}, not above ceiling_m",
@@ -182,11 +177,6 @@ fn altitude_text() -> String {
 /// The terrain, which every 3D rule but the first needs.
 fn terrain(s: &Scenario) -> Option<&TerrainSpec> {
     s.terrain.as_ref()
-}
-
-/// A coordinate within [-MAX_COORDINATE, MAX_COORDINATE] (false for NaN).
-fn coordinate(v: f64) -> bool {
-    v.abs() <= MAX_COORDINATE as f64
 }
 
 /// Without `[terrain]`, the keys that take effect only over it are refused, not ignored.
