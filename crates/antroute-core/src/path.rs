@@ -8,8 +8,8 @@ use crate::scenario::Scenario;
 use crate::threat::ThreatField;
 use serde::Serialize;
 
-/// Slack for comparing measured turn angles against the limit.
-const TURN_EPS_DEG: f64 = 1e-9;
+mod violations;
+
 /// Largest spacing, in cells, of the samples that integrate the exposure along a segment.
 const EXPOSURE_SAMPLE_CELLS: f64 = 0.1;
 /// Most samples on one segment (a leg across the largest map takes about 60,000).
@@ -107,303 +107,9 @@ fn shown(x: f64) -> String {
     }
 }
 
-fn legs_text(leg: usize) -> String {
-    format!("leg {leg} (waypoints {leg} to {})", leg + 1)
-}
-
-/// Length of the segment `a`-`b` inside the closed polygon, from the parameters where it meets the
-/// polygon's edges (a segment along an edge counts as inside).
-fn length_inside(a: Point, b: Point, polygon: &[Point]) -> f64 {
-    let (dx, dy) = (b.x - a.x, b.y - a.y);
-    let len2 = dx * dx + dy * dy;
-    if len2 == 0.0 {
-        return 0.0;
-    }
-    let mut ts = vec![0.0, 1.0];
-    let n = polygon.len();
-    for i in 0..n {
-        let (c, d) = (polygon[i], polygon[(i + 1) % n]);
-        let (ex, ey) = (d.x - c.x, d.y - c.y);
-        let den = dx * ey - dy * ex;
-        let (wx, wy) = (c.x - a.x, c.y - a.y);
-        if den != 0.0 {
-            let t = (wx * ey - wy * ex) / den;
-            let u = (wx * dy - wy * dx) / den;
-            if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
-                ts.push(t);
-            }
-        } else {
-            // parallel: the edge's ends projected onto the segment
-            for p in [c, d] {
-                let t = ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2;
-                if (0.0..=1.0).contains(&t) {
-                    ts.push(t);
-                }
-            }
-        }
-    }
-    ts.sort_by(f64::total_cmp);
-    let len = len2.sqrt();
-    ts.windows(2)
-        .filter(|w| {
-            let t = 0.5 * (w[0] + w[1]);
-            geom::point_in_polygon(Point::new(a.x + t * dx, a.y + t * dy), polygon)
-        })
-        .map(|w| (w[1] - w[0]) * len)
-        .sum()
-}
-
-/// Distance of a point outside the map's rectangle from it, cells (0 on or inside it).
-fn off_map(scenario: &Scenario, p: Point) -> f64 {
-    let o = scenario.map.origin();
-    let (x0, y0) = (o[0] as f64, o[1] as f64);
-    let (x1, y1) = (
-        x0 + f64::from(scenario.map.cells[0]) - 1.0,
-        y0 + f64::from(scenario.map.cells[1]) - 1.0,
-    );
-    let dx = (x0 - p.x).max(p.x - x1).max(0.0);
-    let dy = (y0 - p.y).max(p.y - y1).max(0.0);
-    dx.hypot(dy)
-}
-
-/// The start heading rule's violation of a first leg heading `h`: (degrees beyond, message).
-fn start_heading_violation(scenario: &Scenario, h: f64) -> Option<(f64, String)> {
-    let u = &scenario.uav;
-    if u.start_heading_allowed(h) {
-        return None;
-    }
-    if let Some(h0) = u.start_heading_deg {
-        let over = geom::turn_deg(h0, h) - u.turn_limit_deg;
-        let text = format!(
-            "{} heads {} deg, {} deg from start_heading_deg {} (turn limit {} deg)",
-            legs_text(0),
-            shown(h),
-            shown(geom::turn_deg(h0, h)),
-            shown(h0),
-            shown(u.turn_limit_deg)
-        );
-        return Some((over, text));
-    }
-    let [from, to] = u.start_heading_range_deg?;
-    let over = geom::turn_deg(from, h).min(geom::turn_deg(to, h));
-    let text = format!(
-        "{} heads {} deg, {} deg outside start_heading_range_deg [{}, {}]",
-        legs_text(0),
-        shown(h),
-        shown(over),
-        shown(from),
-        shown(to)
-    );
-    Some((over, text))
-}
-
-/// Measures a route (waypoints in cell units, start to target) against the scenario.
-pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point]) -> RouteMetrics {
-    let km = scenario.map.cell_km;
-    let segments: Vec<(Point, Point)> = waypoints.windows(2).map(|w| (w[0], w[1])).collect();
-    let headings_deg: Vec<f64> = segments
-        .iter()
-        .map(|(a, b)| geom::heading_deg(b.x - a.x, b.y - a.y))
-        .collect();
-    let limit_deg = scenario.uav.turn_limit_deg;
-    let limit = limit_deg + TURN_EPS_DEG;
-    let mut violations = Vec::new();
-    let mut push = |constraint, leg, waypoint, index, amount, message: String| {
-        violations.push(Violation {
-            constraint,
-            leg,
-            waypoint,
-            index,
-            amount,
-            message,
-        });
-    };
-    // endpoints and bounds
-    let endpoints_ok = waypoints.len() >= 2
-        && waypoints[0] == scenario.start_point()
-        && waypoints[waypoints.len() - 1] == scenario.target_point();
-    if waypoints.len() < 2 {
-        let message = format!(
-            "the route has {} waypoint(s); it needs at least 2",
-            waypoints.len()
-        );
-        push(Constraint::Endpoints, None, None, None, 0.0, message);
-    } else {
-        let last = waypoints.len() - 1;
-        for (i, end, what) in [
-            (0, scenario.start_point(), "start"),
-            (last, scenario.target_point(), "target"),
-        ] {
-            let p = waypoints[i];
-            if p != end {
-                let message = format!(
-                    "waypoint {i} ({}, {}) is not the {what} ({}, {}): {} km away",
-                    shown(p.x),
-                    shown(p.y),
-                    shown(end.x),
-                    shown(end.y),
-                    shown(p.dist(end) * km)
-                );
-                push(
-                    Constraint::Endpoints,
-                    None,
-                    Some(i),
-                    None,
-                    p.dist(end) * km,
-                    message,
-                );
-            }
-        }
-    }
-    let mut bounds_violations = 0;
-    for (i, p) in waypoints.iter().enumerate() {
-        if !scenario.map.contains_point(*p) {
-            bounds_violations += 1;
-            let off = off_map(scenario, *p) * km;
-            let message = format!(
-                "waypoint {i} ({}, {}) lies off the map by {} km",
-                shown(p.x),
-                shown(p.y),
-                shown(off)
-            );
-            push(Constraint::Bounds, None, Some(i), None, off, message);
-        }
-    }
-    // radar areas and no-fly zones, leg by leg
-    let zones: Vec<Vec<Point>> = scenario.no_fly.iter().map(|z| z.points()).collect();
-    let zone_margins: Vec<f64> = scenario
-        .no_fly
-        .iter()
-        .map(|z| scenario.zone_margin_cells(z))
-        .collect();
-    let (mut threat_violations, mut no_fly_violations) = (0, 0);
-    for (leg, &(a, b)) in segments.iter().enumerate() {
-        let mut entered = false;
-        for (k, r) in threats.radars.iter().enumerate() {
-            if geom::segment_enters_circle(a, b, r.center, r.radius) {
-                entered = true;
-                let d = geom::segment_point_dist2(a, b, r.center).sqrt();
-                let depth = (r.radius - d).max(0.0) * km;
-                let area = r.radius - r.margin;
-                let message = if r.margin > 0.0 && d >= area {
-                    format!(
-                        "{} passes {} km from radar {k} (radius {} km), inside its {} km margin",
-                        legs_text(leg),
-                        shown((d - area) * km),
-                        shown(area * km),
-                        shown(r.margin * km)
-                    )
-                } else {
-                    format!(
-                        "{} enters radar {k} (radius {} km) by {} km",
-                        legs_text(leg),
-                        shown(area * km),
-                        shown((area - d).max(0.0) * km)
-                    )
-                };
-                push(Constraint::Radar, Some(leg), None, Some(k), depth, message);
-            }
-        }
-        threat_violations += usize::from(entered);
-        let mut touched = false;
-        for (k, z) in zones.iter().enumerate() {
-            // a margin m keeps the leg at least m from the zone, decided exactly on the distance
-            // from the leg to the zone's edges (no buffered polygon)
-            let m = zone_margins[k];
-            if geom::segment_touches_polygon(a, b, z) {
-                touched = true;
-                let inside = length_inside(a, b, z) * km;
-                let message = if inside > 0.0 {
-                    format!(
-                        "{} crosses no-fly zone {k} for {} km",
-                        legs_text(leg),
-                        shown(inside)
-                    )
-                } else {
-                    format!("{} touches no-fly zone {k}", legs_text(leg))
-                };
-                push(Constraint::NoFly, Some(leg), None, Some(k), inside, message);
-            } else if m > 0.0 {
-                let d = geom::segment_polygon_dist(a, b, z);
-                if d < m {
-                    touched = true;
-                    let message = format!(
-                        "{} passes {} km from no-fly zone {k}, inside its {} km margin",
-                        legs_text(leg),
-                        shown(d * km),
-                        shown(m * km)
-                    );
-                    push(
-                        Constraint::NoFly,
-                        Some(leg),
-                        None,
-                        Some(k),
-                        (m - d) * km,
-                        message,
-                    );
-                }
-            }
-        }
-        // the closed square of every blocked cell, tested on the leg itself
-        let o = scenario.map.origin();
-        let (ox, oy) = (o[0] as f64, o[1] as f64);
-        for (k, layer) in scenario.obstacles.iter().enumerate() {
-            let Some(cells) = &layer.cells else { continue };
-            let (ra, rb) = (
-                Point::new(a.x - ox, a.y - oy),
-                Point::new(b.x - ox, b.y - oy),
-            );
-            if let Some((i, j)) = cells.touched_by(ra, rb) {
-                touched = true;
-                let message = format!(
-                    "{} touches blocked cell [{}, {}] of obstacles[{k}] ({})",
-                    legs_text(leg),
-                    o[0] + i as i64,
-                    o[1] + j as i64,
-                    layer.raster
-                );
-                push(Constraint::Obstacle, Some(leg), None, Some(k), 0.0, message);
-            }
-        }
-        no_fly_violations += usize::from(touched);
-    }
-    // turns, the start heading rule
-    let turns: Vec<f64> = headings_deg
-        .windows(2)
-        .map(|h| geom::turn_deg(h[0], h[1]))
-        .collect();
-    let start_turn = match (scenario.uav.start_heading_deg, headings_deg.first()) {
-        (Some(h0), Some(&first)) => Some(geom::turn_deg(h0, first)),
-        _ => None,
-    };
-    let mut turn_violations = 0;
-    if let Some(&first) = headings_deg.first()
-        && let Some((over, message)) = start_heading_violation(scenario, first)
-    {
-        turn_violations += 1;
-        push(Constraint::StartHeading, Some(0), None, None, over, message);
-    }
-    for (k, &t) in turns.iter().enumerate() {
-        if t > limit {
-            turn_violations += 1;
-            let message = format!(
-                "{} turns {} deg from leg {k} (turn limit {} deg)",
-                legs_text(k + 1),
-                shown(t),
-                shown(limit_deg)
-            );
-            push(
-                Constraint::Turn,
-                Some(k + 1),
-                None,
-                None,
-                t - limit_deg,
-                message,
-            );
-        }
-    }
-    let length_cells: f64 = segments.iter().map(|(a, b)| a.dist(*b)).sum();
-    let exposure_cells: f64 = segments
+/// The line integral of the threat degree along the route, in threat-cells.
+fn exposure_cells(threats: &ThreatField, segments: &[(Point, Point)]) -> f64 {
+    segments
         .iter()
         .map(|&(a, b)| {
             let len = a.dist(b);
@@ -419,24 +125,54 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
                 })
                 .sum::<f64>()
         })
-        .sum();
+        .sum()
+}
+
+/// Measures a route (waypoints in cell units, start to target) against the scenario.
+pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point]) -> RouteMetrics {
+    let km = scenario.map.cell_km;
+    let segments: Vec<(Point, Point)> = waypoints.windows(2).map(|w| (w[0], w[1])).collect();
+    let headings_deg: Vec<f64> = segments
+        .iter()
+        .map(|(a, b)| geom::heading_deg(b.x - a.x, b.y - a.y))
+        .collect();
+    let turns: Vec<f64> = headings_deg
+        .windows(2)
+        .map(|h| geom::turn_deg(h[0], h[1]))
+        .collect();
+    let start_turn = match (scenario.uav.start_heading_deg, headings_deg.first()) {
+        (Some(h0), Some(&first)) => Some(geom::turn_deg(h0, first)),
+        _ => None,
+    };
+    let v = violations::violations(
+        scenario,
+        threats,
+        waypoints,
+        &segments,
+        &headings_deg,
+        &turns,
+    );
+    let endpoints_ok = waypoints.len() >= 2
+        && waypoints[0] == scenario.start_point()
+        && waypoints[waypoints.len() - 1] == scenario.target_point();
+    let length_cells: f64 = segments.iter().map(|(a, b)| a.dist(*b)).sum();
     RouteMetrics {
         length_cells,
         length_km: length_cells * km,
         max_turn_deg: turns.iter().chain(&start_turn).copied().fold(0.0, f64::max),
         headings_deg,
-        turn_violations,
-        threat_violations,
-        no_fly_violations,
-        bounds_violations,
+        turn_violations: v.turn,
+        threat_violations: v.threat,
+        no_fly_violations: v.no_fly,
+        bounds_violations: v.bounds,
         endpoints_ok,
         min_clearance_km: segments
             .iter()
             .filter_map(|(a, b)| threats.clearance(*a, *b))
             .reduce(f64::min)
             .map(|c| c * km),
-        exposure: exposure_cells * km,
-        violations,
+        exposure: exposure_cells(threats, &segments) * km,
+        violations: v.list,
     }
 }
 
