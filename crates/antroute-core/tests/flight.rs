@@ -153,9 +153,13 @@ fn a_pop_up_on_the_route_is_flown_round() {
     let mut with = s.clone();
     with.events.push(Event::radar(40.0, [2.0, 3.0], 3.0));
     for replanner in [Replanner::Optimal, colony()] {
-        let mut flight = Flight::new(with.clone(), FlightOptions::new(replanner)).unwrap();
+        let options = FlightOptions::new(replanner);
+        let reaction_ms = options.reaction_s * 1e3;
+        let mut flight = Flight::new(with.clone(), options).unwrap();
         let before = flight.route().to_vec();
+        let clock = std::time::Instant::now();
         flight.fly_to_end().unwrap();
+        let flown_ms = clock.elapsed().as_secs_f64() * 1e3;
         let report = flight.report();
         assert_eq!(report.status, "arrived");
         assert!(report.feasible, "{:?}", report.violations);
@@ -178,7 +182,16 @@ fn a_pop_up_on_the_route_is_flown_round() {
         // the commit point is one lattice move past the first point beyond 40 km + 0.1 s
         let commit = e.commit_at_km.unwrap();
         assert!(commit > 40.1 && commit < 40.1 + 2.0 * 2.3 * 3.0, "{commit}");
-        assert!(e.replan_ms.unwrap() >= 0.0);
+        // the replan's time is measured within the flight's, and `late` says whether it took
+        // longer than the reaction time
+        let replan_ms = e
+            .replan_ms
+            .expect("a replanned event says how long the replan took");
+        assert!(
+            (0.0..=flown_ms).contains(&replan_ms),
+            "{replan_ms} of {flown_ms} ms"
+        );
+        assert_eq!(e.late, replan_ms > reaction_ms, "{replan_ms} ms");
     }
 }
 

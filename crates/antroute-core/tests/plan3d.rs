@@ -273,54 +273,122 @@ fn the_colony_plans_in_3d_over_terrain_and_its_routes_pass_the_3d_checker() {
     }
 }
 
-/// FNV-1a of everything a 3D colony plan gives back that its seed fixes: waypoints, altitudes,
-/// lengths, steps, the per-iteration record, the trail's peak and the pheromone map.
-fn colony_digest(r: &planner::PlanResult, digest: &mut u64) {
-    let text = format!(
-        "{:?}{:?}{:?}{:?}{:?}{:?}{:?}",
-        r.waypoints,
-        r.altitudes_m,
-        r.length_cells,
-        r.steps_total,
-        r.per_iteration,
-        r.pheromone_max,
-        r.pheromone
-    );
-    for b in text.bytes() {
-        *digest = (*digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+/// The golden file of the 3D colony's results for its seeds, one record per plan: what a plan
+/// gives back that its seed fixes (waypoints, altitudes, length, steps, the per-iteration record,
+/// the trail's peak, and the pheromone map as its size, sum and FNV-1a of its bits). After a
+/// change meant to change these routes (said in its commit), regenerate it with
+/// `ANTROUTE_BLESS=1 cargo test -p antroute-core --test plan3d the_3d_colony_gives` and review
+/// the diff.
+const GOLDEN: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/golden/plan3d_colony.json"
+);
+
+/// One record of the golden file, as `(key, value)` pairs in order.
+fn colony_record(
+    scenario: &str,
+    params: &serde_json::Value,
+    seed: u64,
+    r: &planner::PlanResult,
+) -> Vec<(&'static str, serde_json::Value)> {
+    let trail = r.pheromone.as_deref().unwrap_or_default();
+    let mut bits = 0xcbf2_9ce4_8422_2325u64;
+    for v in trail {
+        for b in v.to_bits().to_le_bytes() {
+            bits = (bits ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
     }
+    vec![
+        ("scenario", json!(scenario)),
+        ("params", params.clone()),
+        ("seed", json!(seed)),
+        ("waypoints", json!(r.waypoints)),
+        ("altitudes_m", json!(r.altitudes_m)),
+        ("length_cells", json!(r.length_cells)),
+        ("steps_total", json!(r.steps_total)),
+        ("per_iteration", json!(r.per_iteration)),
+        ("pheromone_max", json!(r.pheromone_max)),
+        (
+            "pheromone",
+            json!({"values": trail.len(), "sum": trail.iter().sum::<f64>(),
+                   "fnv1a_bits": format!("{bits:016x}")}),
+        ),
+    ]
+}
+
+/// The records as JSON text, one key of a record per line (the values compact), so that a
+/// changed route shows as the lines it changes.
+fn golden_text(records: &[Vec<(&'static str, serde_json::Value)>]) -> String {
+    let objects: Vec<String> = records
+        .iter()
+        .map(|record| {
+            let lines: Vec<String> = record
+                .iter()
+                .map(|(k, v)| format!("    \"{k}\": {v}"))
+                .collect();
+            format!("  {{\n{}\n  }}", lines.join(",\n"))
+        })
+        .collect();
+    format!("[\n{}\n]\n", objects.join(",\n"))
 }
 
 #[test]
-fn the_3d_colony_gives_the_same_routes_and_trail_for_a_seed_as_before_its_speed_work() {
+fn the_3d_colony_gives_the_golden_routes_and_trail_for_its_seeds_on_a_fresh_and_a_warm_world() {
     // pinned on main before the 3D colony's tables were kept between plans, its trail filled
-    // lazily and its step made to weigh only the open slots (issue 16's last speed target):
-    // every result of a seed stays the same bit for bit, on a fresh world and a warm one
-    let mut digest = 0xcbf2_9ce4_8422_2325u64;
+    // lazily and its step made to weigh only the open slots: every result of a seed stays the
+    // same bit for bit, on a fresh world and on a warm one that has planned before
     let scenarios = [
-        preset("terrain-ridge"),
-        antroute_core::generate::generate_terrain(48, (4, 8), 3).unwrap(),
+        ("terrain-ridge", preset("terrain-ridge")),
+        (
+            "generate_terrain(48, (4, 8), 3)",
+            antroute_core::generate::generate_terrain(48, (4, 8), 3).unwrap(),
+        ),
     ];
     let configs = [
         json!({"refine": false, "ants": 10, "iterations": 25}),
         json!({"variant": "paper", "refine": false, "ants": 10, "iterations": 15}),
         json!({"ants": 10, "iterations": 15}),
     ];
-    for scenario in scenarios {
+    let mut records = Vec::new();
+    for (name, scenario) in scenarios {
         let warm = World::new(scenario.clone());
         for params in &configs {
             for seed in 0..2 {
                 let fresh = World::new(scenario.clone());
                 let cold = planner::plan(&fresh, "aco", params, seed, &mut NoObserver).unwrap();
-                colony_digest(&cold, &mut digest);
                 let again = planner::plan(&warm, "aco", params, seed, &mut NoObserver).unwrap();
                 assert_eq!(again.waypoints, cold.waypoints, "{params} seed {seed}");
                 assert_eq!(again.pheromone, cold.pheromone, "{params} seed {seed}");
-                colony_digest(&again, &mut digest);
+                let record = colony_record(name, params, seed, &cold);
+                assert_eq!(
+                    colony_record(name, params, seed, &again),
+                    record,
+                    "{params} seed {seed}: the warm world's result"
+                );
+                records.push(record);
             }
         }
     }
-    assert_eq!(format!("{digest:016x}"), "e9779575a702d4f1");
+    let text = golden_text(&records);
+    if std::env::var_os("ANTROUTE_BLESS").is_some() {
+        std::fs::create_dir_all(std::path::Path::new(GOLDEN).parent().unwrap()).unwrap();
+        std::fs::write(GOLDEN, &text).unwrap();
+    }
+    let golden = std::fs::read_to_string(GOLDEN).unwrap();
+    // the golden file is JSON (any reader can take it), and the results are its text exactly
+    serde_json::from_str::<serde_json::Value>(&golden).unwrap();
+    if let Some((k, (want, got))) = golden
+        .lines()
+        .zip(text.lines())
+        .enumerate()
+        .find(|(_, (a, b))| a != b)
+    {
+        panic!(
+            "{GOLDEN}:{}: the results differ from the golden file\n  golden: {want}\n  now:    {got}",
+            k + 1
+        );
+    }
+    assert_eq!(golden.lines().count(), text.lines().count(), "{GOLDEN}");
 }
 
 #[test]

@@ -276,16 +276,26 @@ proptest! {
 }
 
 /// Plans the issue's parameters on `paper-four-threats` over 40 seeds: every plan returns a
-/// result (never an internal error, a crash or a non-lattice move) with a feasible route or none.
+/// result (never an internal error, a crash or a non-lattice move) with a feasible route, no
+/// shorter than the optimum: the exact search proves a route exists, so `no_path` is a failure.
 fn issue_command_holds(params: serde_json::Value) {
     let world = World::new(antroute_core::presets::preset("paper-four-threats").unwrap());
+    let optimum = planner::plan(&world, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
+    assert_eq!(
+        optimum.status,
+        Status::Found,
+        "the exact search finds a route"
+    );
+    let shortest = optimum.length_cells.unwrap();
     for seed in 0..40 {
         let r = planner::plan(&world, "aco", &params, seed, &mut NoObserver)
             .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert_eq!(r.status, Status::Found, "seed {seed}: no route");
+        assert!(r.feasible, "seed {seed}: {:?} infeasible", r.waypoints);
+        let length = r.length_cells.unwrap();
         assert!(
-            r.status == Status::NoPath || r.feasible,
-            "seed {seed}: {:?} infeasible",
-            r.waypoints
+            length >= shortest - 1e-9,
+            "seed {seed}: {length} < {shortest}"
         );
         assert!(r.pheromone_max.is_some_and(f64::is_finite), "seed {seed}");
     }
