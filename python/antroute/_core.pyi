@@ -35,6 +35,9 @@ MAX_RADARS: int
 """The most radars a scenario may have."""
 MAX_WALKS: int
 """The most ant walks a colony run may make (ants x iterations)."""
+SCENARIO_KEYS: list[tuple[str, str, str]]
+"""Every key of a scenario file as ``(key, allowed, checked_by)``, in the order of the checks
+(the core's rules table); ``radar[].center`` is the ``center`` of each ``[[radar]]``."""
 
 class _LocatedError:
     path: str | None

@@ -50,6 +50,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         antroute_core::scenario::MAX_NO_FLY_ZONES,
     )?;
     m.add("MAX_WALKS", aco::MAX_WALKS)?;
+    // every key of a scenario file: (key, what it allows, which check decides it)
+    m.add("SCENARIO_KEYS", antroute_core::scenario::key_reference())?;
     m.add(
         "RASTER_KINDS",
         antroute_core::generate::RASTER_KINDS.to_vec(),
