@@ -152,12 +152,12 @@ pub(super) static RULES: &[Rule] = &[
     ),
     Rule::new(
         "uav.start_alt_m",
-        || altitude_text(),
+        altitude_text,
         Check::Whole(|s, source| altitude(s, "uav.start_alt_m", s.uav.start_alt_m, source)),
     ),
     Rule::new(
         "uav.target_alt_m",
-        || altitude_text(),
+        altitude_text,
         Check::Whole(|s, source| altitude(s, "uav.target_alt_m", s.uav.target_alt_m, source)),
     ),
     Rule::new(
