@@ -1,11 +1,12 @@
 """The documentation's scenario key tables list exactly the keys of the core's rules table.
 
-The core validates a scenario with one table of rules, one per key (``antroute._core.SCENARIO_KEYS``:
-key, what it allows, which check decides it), which also lists the keys the Python package reads
-(GIS layers, places in degrees). The key tables of the scenario page (``docs/guide/scenarios.md``)
-and of the terrain page (``docs/guide/terrain.md``, the 3D keys) are checked against it here: a
-key the table has and the pages lack fails, and so does a key the pages list and the table does
-not know (a renamed or removed key). Print the table, to write a missing row from, with
+The core validates a scenario with one table of rules, one per key
+(``antroute._core.SCENARIO_KEYS``: key, what it allows, which check decides it), which also lists
+the keys the Python package reads (GIS layers, places in degrees). The key tables of the scenario
+page (``docs/guide/scenarios.md``) and of the terrain page (``docs/guide/terrain.md``, the 3D keys)
+are checked against it here: a key the table has and the pages lack fails, and so does a key the
+pages list and the table does not know (a renamed or removed key). Print the table, to write a
+missing row from, with
 ``python -c "from antroute import _core; [print(*row, sep=' | ') for row in _core.SCENARIO_KEYS]"``.
 
 In the pages' first column, ``[[radar]]`` `center`, `radius` documents ``radar``,
