@@ -165,6 +165,12 @@ def test_random_scenarios_keep_every_guarantee(scenario, seed, ants, alpha, plan
             assert optimum.length_cells <= r.length_cells + 1e-9
     else:
         assert r.waypoints == []
+    if planner == "aco":
+        # the colony proves the target unreachable before it runs exactly when the exact search
+        # finds no route: a colony that gave up on a reachable target cannot pass as a proof
+        assert (r.termination == "unreachable") == (optimum.status == "no_path")
+    if planner == "optimal":
+        assert r.status == optimum.status and r.waypoints == optimum.waypoints
     assert antroute.Scenario.from_toml(scenario.to_toml(), "again.toml") == scenario
 
 

@@ -1,6 +1,7 @@
 //! Property tests over random valid scenarios and parameters: every planner returns a route that
 //! passes the checker or `no_path`; `optimal` is never longer than the colony's lattice route and
-//! finds a route whenever the colony does; the same seed gives the same result; a scenario written
+//! finds a route whenever the colony does, and the colony proves the target unreachable exactly
+//! when `optimal` finds no route; the same seed gives the same result; a scenario written
 //! to TOML reads back as the same scenario; the colony keeps its guarantees with every parameter at
 //! the corners of its range (alpha, beta, gamma 0 to 20, rho 1 down to 5e-324, Q and tau0 5e-324
 //! to 1e100, p_best next to 0 and 1, rho x iterations from 5e-324 to 400, both variants and
@@ -11,7 +12,7 @@
 //! invariant turns a bad move into an internal error); `PROPTEST_CASES=n` runs n cases each
 //! instead of 48.
 
-use antroute_core::executor::NoObserver;
+use antroute_core::executor::{NoObserver, Termination};
 use antroute_core::planner::{self, Status};
 use antroute_core::{Scenario, World};
 use proptest::prelude::*;
@@ -177,6 +178,12 @@ proptest! {
         } else {
             prop_assert!(opt.feasible);
         }
+        // the colony proves the target unreachable before it runs exactly when the exact search
+        // finds no route: a colony that gave up on a reachable target cannot pass as the proof
+        prop_assert_eq!(
+            aco.termination == Some(Termination::Unreachable),
+            opt.status == Status::NoPath
+        );
         for (name, p) in [("astar", json!({})), ("theta-star", json!({})),
                           ("hybrid-astar", json!({"max_expansions": 20000})),
                           ("rrt", json!({"iterations": 400})), ("rrt-star", json!({"iterations": 300}))] {
