@@ -5,8 +5,9 @@ The core validates a scenario with one table of rules, one per key
 the keys the Python package reads (GIS layers, places in degrees). The key tables of the scenario
 page (``docs/guide/scenarios.md``) and of the terrain page (``docs/guide/terrain.md``, the 3D keys)
 are checked against it here: a key the table has and the pages lack fails, and so does a key the
-pages list and the table does not know (a renamed or removed key). Print the table, to write a
-missing row from, with
+pages list and the table does not know (a renamed or removed key), and so does a row that does
+not state every number of what its key allows (a range changed in one place). Print the table,
+to write a missing row from, with
 ``python -c "from antroute import _core; [print(*row, sep=' | ') for row in _core.SCENARIO_KEYS]"``.
 
 In the pages' first column, ``[[radar]]`` `center`, `radius` documents ``radar``,
@@ -26,6 +27,7 @@ from antroute import _core
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "docs" / "guide" / "scenarios.md", ROOT / "docs" / "guide" / "terrain.md"]
 HEADER = "| key | unit | default | meaning |"
+NUMBER = re.compile(r"\d+(?:\.\d+)?(?:e-?\d+)?")
 
 
 def row_keys(cell: str) -> list[str]:
@@ -50,9 +52,9 @@ def row_keys(cell: str) -> list[str]:
     return keys
 
 
-def documented_keys(page: Path) -> list[str]:
-    """Every key the key tables of a page document, in order."""
-    keys: list[str] = []
+def key_rows(page: Path) -> list[tuple[str, str]]:
+    """Every key the key tables of a page document, with the row that documents it, in order."""
+    rows: list[tuple[str, str]] = []
     in_table = False
     for line in page.read_text(encoding="utf-8").splitlines():
         if line.strip() == HEADER:
@@ -60,10 +62,20 @@ def documented_keys(page: Path) -> list[str]:
         elif in_table and line.startswith("|"):
             first = line.split("|")[1]
             if not set(first.strip()) <= {"-"}:
-                keys.extend(row_keys(first))
+                rows.extend((key, line) for key in row_keys(first))
         else:
             in_table = False
-    return keys
+    return rows
+
+
+def documented_keys(page: Path) -> list[str]:
+    """Every key the key tables of a page document, in order."""
+    return [key for key, _ in key_rows(page)]
+
+
+def numbers(text: str) -> set[str]:
+    """The numbers written in a text, thousands separators dropped (``100,000`` is ``100000``)."""
+    return set(NUMBER.findall(re.sub(r"(?<=\d),(?=\d{3})", "", text)))
 
 
 def test_row_keys_reads_lists_tables_and_pairs_of_lists():
@@ -111,6 +123,20 @@ def test_the_pages_document_every_key_of_the_rules_table():
     documented = {key for page in PAGES for key in documented_keys(page)}
     missing = [key for key, _, _ in _core.SCENARIO_KEYS if key not in documented]
     assert missing == [], f"keys of the rules table no key table documents: {missing}"
+
+
+def test_the_rows_state_every_number_the_rules_table_allows():
+    # a range changed in the core and not in the documentation fails here: each number of what
+    # a key allows (its bounds, its limits) is written in a row that documents the key
+    rows: dict[str, str] = {}
+    for page in PAGES:
+        for key, line in key_rows(page):
+            rows[key] = rows.get(key, "") + line
+    unstated = {
+        key: sorted(numbers(allowed) - numbers(rows.get(key, "")))
+        for key, allowed, _ in _core.SCENARIO_KEYS
+    }
+    assert {k: v for k, v in unstated.items() if v} == {}
 
 
 def test_a_key_the_page_lacks_or_invents_is_found(tmp_path: Path):
