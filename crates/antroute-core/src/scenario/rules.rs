@@ -3,7 +3,8 @@
 //! broken rule is the error; the same table is the key reference (`key_reference`), which the
 //! documentation's key tables are checked against (`tests/test_docs_scenario_keys.py`).
 //!
-//! The 2D rules are in `validate`, those of terrain and altitude in `validate_3d`; the keys whose
+//! The 2D rules are in `validate` (their checks of radars, zones, start and target in
+//! `validate_places`), those of terrain and altitude in `validate_3d`; the keys whose
 //! check lives in another module (margins, obstacle rasters, events) have a rule that calls it,
 //! and the keys the Python package reads before the core sees the scenario are listed as such.
 
