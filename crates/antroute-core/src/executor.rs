@@ -272,36 +272,53 @@ pub enum Termination {
 
 /// Reports the work of a planner that is not iterative (a search, a sampler) to an observer in
 /// rounds of `every` units (expansions, samples): round n is observed as iteration n, with the
-/// units done in it as its `steps`, and the best route found so far.
+/// units done in it as its `steps`, and the best route found so far. With a deadline (`until`),
+/// the run also ends at the first round's end past it, or at once when it passed before the
+/// first unit (in the world's set-up), as the executor ends an iterative run.
 pub struct Rounds<'o> {
     observer: &'o mut dyn Observer,
     every: u64,
     in_round: u64,
     round: usize,
-    stopped: bool,
+    deadline: Option<Instant>,
+    stopped: Option<Termination>,
 }
 
 impl<'o> Rounds<'o> {
+    /// Rounds without a deadline: the run ends by itself or when the observer says stop.
     pub fn new(observer: &'o mut dyn Observer, every: u64) -> Self {
+        Self::until(observer, every, None)
+    }
+
+    /// Rounds that also end the run at `deadline` (None: never).
+    pub fn until(observer: &'o mut dyn Observer, every: u64, deadline: Option<Instant>) -> Self {
+        let stopped = deadline
+            .is_some_and(|d| Instant::now() >= d)
+            .then_some(Termination::TimeLimit);
         Rounds {
             observer,
             every: every.max(1),
             in_round: 0,
             round: 0,
-            stopped: false,
+            deadline,
+            stopped,
         }
     }
 
     /// Counts one unit of work; at the end of a round shows the observer the round and the best
-    /// route so far (`best`: its length in cells and waypoints, asked only then). False once the
-    /// observer said stop: the planner then ends its run.
+    /// route so far (`best`: its length in cells and waypoints, asked only then), and checks the
+    /// deadline. False once the observer said stop or the deadline passed: the planner then ends
+    /// its run.
     #[inline]
     pub fn tick(&mut self, best: impl FnOnce() -> Option<(f64, Vec<Point>)>) -> bool {
+        if self.stopped.is_some() {
+            return false;
+        }
         self.in_round += 1;
         if self.in_round == self.every {
             self.report(best());
         }
-        !self.stopped
+        self.stopped.is_none()
     }
 
     #[cold]
@@ -319,14 +336,25 @@ impl<'o> Rounds<'o> {
         self.in_round = 0;
         let route = best.as_ref().map(|b| RouteView::points(&b.1));
         if self.observer.observe_iter(&stats, route) == Control::Stop {
-            self.stopped = true;
+            self.stopped = Some(Termination::Interrupted);
+        } else if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            self.stopped = Some(Termination::TimeLimit);
         }
     }
 
-    /// `Interrupted` when the observer stopped the run, else None (the run ended by itself).
+    /// Why the run was cut short: `Interrupted` when the observer stopped it, `TimeLimit` when
+    /// the deadline passed; None when it ended by itself.
     pub fn termination(&self) -> Option<Termination> {
-        self.stopped.then_some(Termination::Interrupted)
+        self.stopped
     }
+}
+
+/// The deadline of a run with a time limit of `time_limit_s` seconds (None: no limit) counted
+/// from `started`; a limit too large for the clock is no limit.
+pub fn deadline(started: Instant, time_limit_s: Option<f64>) -> Option<Instant> {
+    time_limit_s
+        .and_then(|t| Duration::try_from_secs_f64(t).ok())
+        .and_then(|t| started.checked_add(t))
 }
 
 /// Runs a solver for at most `max_iters` iterations and an optional wall-clock deadline.
@@ -520,6 +548,45 @@ mod tests {
                 (2, 10, Some(5.0), 2),
                 (3, 10, Some(5.0), 2)
             ]
+        );
+    }
+
+    #[test]
+    fn rounds_end_at_their_deadline_with_time_limit_and_a_stop_still_interrupts() {
+        // a deadline that passed before the first unit: no unit runs
+        let mut none = NoObserver;
+        let mut rounds = Rounds::until(&mut none, 10, Some(Instant::now()));
+        assert!(!rounds.tick(|| None));
+        assert_eq!(rounds.termination(), Some(Termination::TimeLimit));
+        // a deadline an hour away ends nothing; the observer's stop is still an interruption
+        let mut obs = StopAt(2, vec![]);
+        let far = Instant::now() + Duration::from_secs(3600);
+        let mut rounds = Rounds::until(&mut obs, 10, Some(far));
+        let mut units = 0;
+        while rounds.tick(|| None) {
+            units += 1;
+        }
+        assert_eq!(
+            (units, rounds.termination()),
+            (19, Some(Termination::Interrupted))
+        );
+        // a deadline that passes during the run ends it at the end of that round
+        let mut rounds = Rounds::until(&mut none, 10, Some(far));
+        let mut units: u64 = 0;
+        while rounds.tick(|| None) {
+            units += 1;
+            if units == 5 {
+                rounds.deadline = Some(Instant::now());
+            }
+        }
+        assert_eq!(
+            (units, rounds.termination()),
+            (9, Some(Termination::TimeLimit))
+        );
+        assert_eq!(
+            deadline(Instant::now(), Some(1e300)),
+            None,
+            "a limit too large for the clock is none"
         );
     }
 

@@ -109,11 +109,15 @@ fn optimal_is_never_longer_than_the_colony_on_any_preset() {
 }
 
 #[test]
-fn optimal_takes_no_parameters() {
+fn optimal_takes_only_the_time_limit() {
     let w = world(OPEN);
     let e = planner::plan(&w, "optimal", &json!({"ants": 3}), 0, &mut NoObserver).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "parameter `ants`: unknown key `ants`: this planner takes no parameters"
+        "parameter `ants`: unknown key `ants` (allowed: time_limit_s)"
     );
+    let r = planner::plan(&w, "optimal", &json!({"time_limit_s": 60}), 0, &mut NoObserver)
+        .unwrap();
+    assert!(r.feasible);
+    assert_eq!(r.parameters, json!({"time_limit_s": 60.0}));
 }

@@ -299,3 +299,67 @@ fn the_colony_shows_its_observer_the_pheromone_of_every_iteration_and_the_last_i
     assert_eq!(unwatched.waypoints, r.waypoints);
     assert_eq!(unwatched.per_iteration, r.per_iteration);
 }
+
+#[test]
+fn every_planner_takes_a_time_limit_and_a_generous_one_changes_nothing() {
+    let world = World::new(presets::preset("paper-four-threats").unwrap());
+    for p in PLANNERS {
+        let name = p.name();
+        let free = planner::plan(&world, name, &json!({}), 1, &mut NoObserver).unwrap();
+        let timed = planner::plan(
+            &world,
+            name,
+            &json!({"time_limit_s": 3600}),
+            1,
+            &mut NoObserver,
+        )
+        .unwrap();
+        assert_eq!(timed.waypoints, free.waypoints, "{name}");
+        assert_eq!(timed.status, Status::Found, "{name}");
+        assert_eq!(timed.termination, free.termination, "{name}");
+        assert_eq!(timed.parameters["time_limit_s"], json!(3600.0), "{name}");
+        assert_eq!(free.parameters["time_limit_s"], json!(null), "{name}");
+        let e = planner::plan(&world, name, &json!({"time_limit_s": 0}), 1, &mut NoObserver)
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "parameter `time_limit_s`: must be a positive number of seconds up to 1e6, got 0",
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn a_planner_past_its_time_limit_says_time_limit_and_keeps_its_guarantee_on_what_it_returns() {
+    // far more work than a millisecond on any machine; what is asserted holds however fast it is
+    let world = World::new(generate::generate(512, (60, 60), 3).unwrap());
+    for p in PLANNERS {
+        let name = p.name();
+        let params = match name {
+            "rrt" | "rrt-star" => json!({"time_limit_s": 1e-3, "iterations": 1_000_000}),
+            _ => json!({"time_limit_s": 1e-3}),
+        };
+        let r = planner::plan(&world, name, &params, 1, &mut NoObserver).unwrap();
+        let guarantee = planner::configure(name, &json!({})).unwrap().guarantee();
+        let kept = match guarantee {
+            Guarantee::Feasible => r.feasible,
+            Guarantee::ClearOfThreats => r.threat_violations == 0 && r.no_fly_violations == 0,
+            Guarantee::Nothing => true,
+        };
+        match r.termination {
+            Some(Termination::TimeLimit) => {
+                // a search's partial route is no route; an anytime sampler returns its best
+                if !matches!(name, "rrt-star" | "aco") {
+                    assert_eq!(r.status, Status::NoPath, "{name}");
+                }
+                assert!(r.status == Status::NoPath || kept, "{name}");
+                assert!(r.to_json().contains(r#""termination":"time_limit""#));
+            }
+            // it finished within the limit: a route that keeps its guarantee
+            other => {
+                assert_ne!(other, Some(Termination::Interrupted), "{name}");
+                assert!(r.status == Status::Found && kept, "{name}: {other:?}");
+            }
+        }
+    }
+}

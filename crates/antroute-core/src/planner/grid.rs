@@ -7,9 +7,8 @@ use crate::error::Result;
 use crate::executor::{Observer, Rounds};
 use crate::geom::Point;
 use crate::planner::search::{MinScored as Open, Searched, astar_observed};
-use crate::planner::{
-    Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
-};
+use crate::planner::time_limit::{PlansUntil, TimeLimit, Timed};
+use crate::planner::{Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner};
 use crate::world::World;
 use std::collections::BinaryHeap;
 use std::time::Instant;
@@ -36,8 +35,11 @@ macro_rules! grid_planner {
             }
 
             fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
-                no_parameters(parameters)?;
-                Ok(Box::new($planner))
+                let limit = TimeLimit::from_json(parameters)?;
+                Ok(Box::new(Timed {
+                    inner: $planner,
+                    limit,
+                }))
             }
         }
 
@@ -59,14 +61,27 @@ macro_rules! grid_planner {
                 0
             }
 
+            /// Without a time limit (the configured planner's is `Timed`'s).
             fn plan(
+                &self,
+                world: &World,
+                seed: u64,
+                observer: &mut dyn Observer,
+                _started: Instant,
+            ) -> Result<Outcome> {
+                self.plan_until(world, seed, observer, None)
+            }
+        }
+
+        impl PlansUntil for $planner {
+            fn plan_until(
                 &self,
                 world: &World,
                 _seed: u64,
                 observer: &mut dyn Observer,
-                _started: Instant,
+                deadline: Option<Instant>,
             ) -> Result<Outcome> {
-                let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
+                let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, deadline);
                 let cells = $run(world, &mut || rounds.tick(|| None));
                 let grid = world.grid8();
                 let route = cells.map(|c| c.iter().map(|&i| grid.point(i)).collect::<Vec<Point>>());

@@ -62,9 +62,14 @@ impl Configured for HybridParams {
         world: &World,
         _seed: u64,
         observer: &mut dyn Observer,
-        _started: Instant,
+        started: Instant,
     ) -> Result<Outcome> {
-        Ok(plan(world, self.clone(), observer))
+        let deadline = crate::executor::deadline(started, self.time_limit_s);
+        Ok(plan(world, self.clone(), observer, deadline))
+    }
+
+    fn time_limit_s(&self) -> Option<f64> {
+        self.time_limit_s
     }
 }
 
@@ -82,6 +87,9 @@ pub struct HybridParams {
     pub steer_levels: u32,
     /// Expansions before giving up with `no_path`.
     pub max_expansions: usize,
+    /// Wall-clock limit of the search, seconds (None: none); past it the search ends with
+    /// `no_path` and termination `time_limit`.
+    pub time_limit_s: Option<f64>,
 }
 
 impl Default for HybridParams {
@@ -92,6 +100,7 @@ impl Default for HybridParams {
             position_bin_cells: 0.5,
             steer_levels: 2,
             max_expansions: 2_000_000,
+            time_limit_s: None,
         }
     }
 }
@@ -144,6 +153,7 @@ const RULES: &[Rule<HybridParams>] = &[
         },
         get: |p| Some(p.max_expansions as f64),
     },
+    super::time_limit::rule(|p| p.time_limit_s),
 ];
 
 impl HybridParams {
@@ -211,9 +221,15 @@ fn turn_rad(a: f64, b: f64) -> f64 {
     geom::turn_deg(a.to_degrees(), b.to_degrees()).to_radians()
 }
 
-/// Runs Hybrid A* on `world`, reporting its expansions to `observer` in rounds.
-pub fn plan(world: &World, params: HybridParams, observer: &mut dyn Observer) -> Outcome {
-    let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
+/// Runs Hybrid A* on `world`, reporting its expansions to `observer` in rounds, until
+/// `deadline` (None: no time limit).
+pub fn plan(
+    world: &World,
+    params: HybridParams,
+    observer: &mut dyn Observer,
+    deadline: Option<Instant>,
+) -> Outcome {
+    let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, deadline);
     let s = &world.scenario;
     let step = params.step_cells;
     let limit = s.uav.turn_limit_deg.to_radians();

@@ -8,9 +8,7 @@ use crate::executor::{Observer, Rounds, Waypoints};
 use crate::geom::Point;
 use crate::motion::Lattice;
 use crate::planner::search::Searched;
-use crate::planner::{
-    Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
-};
+use crate::planner::{Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner};
 use crate::space::{Refinable, StateSpace, cheapest_route};
 use crate::space3d::lattice3d::estimated_bytes;
 use crate::space3d::{self, Layers, Planned3d, Setup3d};
@@ -236,8 +234,11 @@ impl Planner for Optimal {
     }
 
     fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
-        no_parameters(parameters)?;
-        Ok(Box::new(Optimal))
+        let limit = super::time_limit::TimeLimit::from_json(parameters)?;
+        Ok(Box::new(super::time_limit::Timed {
+            inner: Optimal,
+            limit,
+        }))
     }
 }
 
@@ -294,14 +295,27 @@ impl Configured for Optimal {
         0
     }
 
+    /// Without a time limit (the configured planner's is `Timed`'s).
     fn plan(
+        &self,
+        world: &World,
+        seed: u64,
+        observer: &mut dyn Observer,
+        _started: Instant,
+    ) -> Result<Outcome> {
+        super::time_limit::PlansUntil::plan_until(self, world, seed, observer, None)
+    }
+}
+
+impl super::time_limit::PlansUntil for Optimal {
+    fn plan_until(
         &self,
         world: &World,
         _seed: u64,
         observer: &mut dyn Observer,
-        _started: Instant,
+        deadline: Option<Instant>,
     ) -> Result<Outcome> {
-        let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
+        let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, deadline);
         if let Some(setup) = Setup3d::from_scenario(world.scenario())? {
             let (route, altitudes_m) =
                 match space3d::optimal(world, &setup, || rounds.tick(|| None))? {

@@ -15,6 +15,7 @@ pub mod rrt;
 mod rules;
 pub mod search;
 mod team;
+mod time_limit;
 
 use result::assemble;
 pub use result::{ColonyReport, Outcome, PathSource, PlanResult, Status};
@@ -250,20 +251,6 @@ pub fn resolve_parameters(
     parameters: &serde_json::Value,
 ) -> Result<serde_json::Value> {
     Ok(configure(planner, parameters)?.parameters())
-}
-
-/// Planners without parameters accept only an empty object.
-pub(crate) fn no_parameters(parameters: &serde_json::Value) -> Result<()> {
-    match parameters.as_object() {
-        Some(map) if !map.is_empty() => {
-            let key = map.keys().next().cloned().unwrap_or_default();
-            Err(Error::parameter(
-                key.clone(),
-                format!("unknown key `{key}`: this planner takes no parameters"),
-            ))
-        }
-        _ => Ok(()),
-    }
 }
 
 fn unknown_planner(name: &str) -> Error {

@@ -75,9 +75,21 @@ impl Configured for RrtRun {
         world: &World,
         seed: u64,
         observer: &mut dyn Observer,
-        _started: Instant,
+        started: Instant,
     ) -> Result<Outcome> {
-        Ok(plan(world, self.params.clone(), seed, self.star, observer))
+        let deadline = crate::executor::deadline(started, self.params.time_limit_s);
+        Ok(plan(
+            world,
+            self.params.clone(),
+            seed,
+            self.star,
+            observer,
+            deadline,
+        ))
+    }
+
+    fn time_limit_s(&self) -> Option<f64> {
+        self.params.time_limit_s
     }
 }
 
@@ -93,6 +105,9 @@ pub struct RrtParams {
     pub goal_bias: f64,
     /// RRT*: largest rewiring radius, cells (it also shrinks as sqrt(ln n / n)).
     pub rewire_radius_cells: f64,
+    /// Wall-clock limit of the sampling, seconds (None: none); past it RRT* returns its best
+    /// route so far, RRT its route if it reached the target, with termination `time_limit`.
+    pub time_limit_s: Option<f64>,
 }
 
 impl Default for RrtParams {
@@ -102,6 +117,7 @@ impl Default for RrtParams {
             step_cells: 1.5,
             goal_bias: 0.1,
             rewire_radius_cells: 4.0,
+            time_limit_s: None,
         }
     }
 }
@@ -146,6 +162,7 @@ const RULES: &[Rule<RrtParams>] = &[
         },
         get: |p| Some(p.rewire_radius_cells),
     },
+    super::time_limit::rule(|p| p.time_limit_s),
 ];
 
 impl RrtParams {
@@ -281,15 +298,17 @@ impl PointGrid {
 }
 
 /// Runs RRT (`star = false`) or RRT* (`star = true`), showing `observer` the best route so far
-/// every `SAMPLES_PER_ROUND` samples; a stop from it ends the sampling with that route.
+/// every `SAMPLES_PER_ROUND` samples; a stop from it, or `deadline` (None: none) passing, ends
+/// the sampling with that route.
 pub fn plan(
     world: &World,
     params: RrtParams,
     seed: u64,
     star: bool,
     observer: &mut dyn Observer,
+    deadline: Option<Instant>,
 ) -> Outcome {
-    let mut rounds = Rounds::new(observer, SAMPLES_PER_ROUND);
+    let mut rounds = Rounds::until(observer, SAMPLES_PER_ROUND, deadline);
     let s = &world.scenario;
     let (start, target) = (s.start_point(), s.target_point());
     let o = s.map.origin();

@@ -373,14 +373,7 @@ pub(super) const RULES: &[Rule<AcoParams>] = &[
         ),
         get: |p| p.max_steps.map(|m| m as f64),
     },
-    Rule {
-        field: "time_limit_s",
-        allowed: Allowed::Number {
-            ok: |v| v > 0.0 && v <= MAX_TIME_LIMIT_S,
-            shown: "a positive number of seconds up to 1e6",
-        },
-        get: |p| p.time_limit_s,
-    },
+    crate::planner::time_limit::rule(|p| p.time_limit_s),
     Rule {
         field: "threads",
         allowed: whole(0, MAX_THREADS as u64, false, " (0 = the engine's choice)"),
