@@ -28,6 +28,7 @@ from antroute.cli.common import (
     EXIT_INTERNAL,
     EXIT_NO_ROUTE,
     OutputError,
+    in_flags,
 )
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FEASIBLE", "EXIT_INTERNAL", "EXIT_NO_ROUTE", "main"]
@@ -58,7 +59,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"antroute {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
-        command.add_parser(sub)
+        own = command.add_parser(sub)
+        # the command's own parser, whose options name the parameters in its errors (`in_flags`)
+        own.set_defaults(command_parser=own)
     return p
 
 
@@ -73,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OutputError) as e:
         if getattr(args, "debug", False):
             raise
-        print(f"antroute: error: {e}", file=sys.stderr)
+        # an error about a parameter names the option that sets it
+        print(f"antroute: error: {in_flags(e, args.command_parser)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except InternalError as e:
         if getattr(args, "debug", False):

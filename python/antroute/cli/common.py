@@ -4,6 +4,7 @@ paths and options, writing a file, the progress bar and the route export options
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from typing import Any
 
@@ -12,6 +13,40 @@ EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
 class OutputError(Exception):
     """An output path or an option the CLI itself refuses; reported as bad input (exit code 2)."""
+
+
+#: How the engine's parameter errors begin: ``parameter `NAME`: `` (a ParameterError) or
+#: ``NAME: `` (a LimitError on a parameter, which has no file).
+_PARAMETER_PREFIX = re.compile(
+    r"^(?:parameter `(?P<quoted>[A-Za-z0-9_.]+)`|(?P<bare>[A-Za-z0-9_.]+)): "
+)
+
+
+def in_flags(error: Exception, parser: argparse.ArgumentParser) -> str:
+    """The message of `error` in the CLI's terms: an error about a parameter that one of
+    `parser`'s options sets (the option's ``dest`` is the parameter's name) names that option,
+    as the user typed it (``--time-limit: must be ...`` for ``parameter `time_limit_s`: must
+    be ...``); any other message as it is. The one place the CLI turns parameter names into
+    flags, for every command and parameter."""
+    from antroute import _core
+
+    text = str(error)
+    if not isinstance(error, _core.ParameterError | _core.LimitError):
+        return text
+    if isinstance(error, _core.LimitError) and getattr(error, "path", None):
+        return text  # a limit of a scenario file's key, not an option
+    match = _PARAMETER_PREFIX.match(text)
+    if match is None:
+        return text
+    name = match["quoted"] or match["bare"]
+    # the long form of each option (`--refine`, not `--no-refine`; `--help`, not `-h`)
+    flags = {
+        action.dest: min(action.option_strings, key=lambda o: (not o.startswith("--"), len(o)))
+        for action in parser._actions
+        if action.option_strings
+    }
+    flag = flags.get(name)
+    return text if flag is None else f"{flag}: {text[match.end() :]}"
 
 
 def write(path: str, text: str) -> None:

@@ -54,6 +54,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--time-limit",
+        dest="flight_time_limit_s",
         type=float,
         default=600.0,
         help="the most engine time the whole flight may take, s: its work is estimated before "
@@ -136,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         sensor_range_km=args.sensor_range_km,
         reaction_s=args.reaction_s,
         certify=args.certify,
-        flight_time_limit_s=args.time_limit,
+        flight_time_limit_s=args.flight_time_limit_s,
         **params,
     )
     report = out["flight"]

@@ -37,7 +37,13 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
         int,
         "moves an ant may make (default 4 x (columns + rows), with --walk wander 64 x)",
     ),
-    ("--time-limit", "time_limit_s", float, "stop after this many seconds, set-up included"),
+    (
+        "--time-limit",
+        "time_limit_s",
+        float,
+        "stop after this many seconds, set-up included (every planner: a search cut off finds "
+        "no route, rrt-star returns its best so far; default none, OMPL's 1)",
+    ),
     ("--threads", "threads", int, "threads the ants walk on; 0 lets the engine decide"),
 ]
 
@@ -60,9 +66,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
             return f"default {defaults[name]}"
         return f"default {defaults[name]}, with --variant paper {paper[name]}"
 
+    # each option's dest is its parameter's name, so that an error about the parameter names
+    # the option (`common.in_flags`)
     for flag, name, kind, text in PARAMETER_OPTIONS:
         suffix = "" if defaults[name] is None else f" ({shown(name)})"
-        pl.add_argument(flag, type=kind, help=text + suffix)
+        pl.add_argument(flag, dest=name, type=kind, help=text + suffix)
     pl.add_argument(
         "--variant",
         choices=_core.VARIANTS,
@@ -128,9 +136,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def _parameters(args: argparse.Namespace) -> dict[str, Any]:
     params = {
-        name: getattr(args, flag[2:].replace("-", "_"))
-        for flag, name, _, _ in PARAMETER_OPTIONS
-        if getattr(args, flag[2:].replace("-", "_")) is not None
+        name: getattr(args, name)
+        for _, name, _, _ in PARAMETER_OPTIONS
+        if getattr(args, name) is not None
     }
     if args.altitude_m is not None:
         params["altitude_m"] = args.altitude_m
@@ -208,6 +216,9 @@ def run(args: argparse.Namespace) -> int:
 def _no_route_line(result: Any) -> str:
     if result.unreachable:
         return "  no route: the target cannot be reached (proven on the lattice)"
+    if result.termination == "time_limit" and result.iterations is None:
+        # a search or a sampler (not iterative): cut off before it reached the target
+        return "  no route found within the time limit (--time-limit): the search was cut off"
     if result.termination == "time_limit" and not result.iterations:
         return "  no route: the time limit ran out before the first iteration"
     if result.status == "found":
@@ -299,10 +310,12 @@ def _summary(result: Any) -> str:
             f"(first iteration {result.steps_first_iteration:,})"
             + ("" if source is None else f", route from {source}")
         )
+    # a planner that is not iterative (a search, a sampler) has no iterations to count
+    after = "" if result.iterations is None else f" after {result.iterations} iterations"
     if result.termination == "time_limit":
-        lines.append(f"  stopped at the time limit after {result.iterations} iterations")
+        lines.append(f"  stopped at the time limit{after}")
     elif result.termination == "interrupted":
-        lines.append(f"  interrupted after {result.iterations} iterations")
+        lines.append(f"  interrupted{after}")
     optimum = result.optimal_length_km
     if optimum is not None:
         gap = result.optimality_gap
