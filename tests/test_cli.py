@@ -112,16 +112,16 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, edit, message):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--rho", "1.5"], "parameter `rho`: must be in (0, 1], got 1.5"),
-        (["--ants", "0"], "parameter `ants`: must be a whole number from 1 to 100000, got 0"),
-        (["--alpha", "-1"], "parameter `alpha`: must be in [0, 20], got -1"),
+        (["--rho", "1.5"], "--rho: must be in (0, 1], got 1.5"),
+        (["--ants", "0"], "--ants: must be a whole number from 1 to 100000, got 0"),
+        (["--alpha", "-1"], "--alpha: must be in [0, 20], got -1"),
         (
             ["--iterations", "0"],
-            "parameter `iterations`: must be a whole number from 1 to 1000000, got 0",
+            "--iterations: must be a whole number from 1 to 1000000, got 0",
         ),
     ],
 )
-def test_bad_parameters_exit_2(args, message):
+def test_bad_parameters_exit_2_naming_their_option(args, message):
     out = run("plan", "paper-four-threats", *args)
     assert out.returncode == 2
     assert out.stderr.strip() == f"antroute: error: {message}"

@@ -89,7 +89,7 @@ def test_a_maze_is_perfect_one_route_between_any_two_free_cells(tmp_path):
     [
         (
             ["--raster", "caves", "--out", "x.toml"],
-            "parameter `raster`: must be one of rooms, maze, blocks, got 'caves'",
+            "--raster: must be one of rooms, maze, blocks, got 'caves'",
         ),
         (["--raster", "maze"], "--raster: needs --out PATH (the raster is written beside it)"),
         (
@@ -102,7 +102,7 @@ def test_a_maze_is_perfect_one_route_between_any_two_free_cells(tmp_path):
         ),
         (
             ["--raster", "maze", "--size", "5000", "--out", "x.toml"],
-            "parameter `size`: must be a whole number from 8 to 4,096, got 5000",
+            "--size: must be a whole number from 8 to 4,096, got 5000",
         ),
     ],
 )

@@ -204,7 +204,7 @@ def test_cli_plans_in_3d_writes_the_json_and_prints_the_3d_summary(tmp_path):
     assert done.returncode == 1, done.stderr
     done = cli("plan", "terrain-ridge", "--planner", "astar", "--altitude-m", 2500)
     assert done.returncode == 2
-    assert "parameter `altitude_m`: 2500 m is above the ceiling" in done.stderr
+    assert "--altitude-m: 2500 m is above the ceiling" in done.stderr
 
 
 def test_the_colony_plans_in_3d_same_seed_same_route_and_the_checker_agrees():

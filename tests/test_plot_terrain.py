@@ -130,4 +130,4 @@ def test_generate_terrain_writes_a_3d_scenario_with_a_proven_route(tmp_path):
     assert antroute.generate_scenario(32, (2, 4), 5, terrain=True) == s
     bad = run("generate", "--terrain", "--size", "300")
     assert bad.returncode == 2
-    assert "parameter `size`: with terrain must be in [8, 256], got 300" in bad.stderr
+    assert "--size: with terrain must be in [8, 256], got 300" in bad.stderr

@@ -201,9 +201,9 @@ def test_snapped_places_are_warned_of_with_the_distance(tmp_path):
 def test_generate_refuses_negative_size_and_seed():
     out = run("generate", "--size", -3)
     assert out.returncode == 2
-    assert "parameter `size`: must be a whole number from 8 to 4,096, got -3" in out.stderr
+    assert "--size: must be a whole number from 8 to 4,096, got -3" in out.stderr
     out = run("generate", "--seed", -1)
-    assert out.returncode == 2 and "parameter `seed`" in out.stderr
+    assert out.returncode == 2 and "antroute: error: --seed: " in out.stderr
 
 
 def test_reproduce_refuses_zero_and_huge_seed_counts(tmp_path):

@@ -116,8 +116,14 @@ fn optimal_takes_only_the_time_limit() {
         e.to_string(),
         "parameter `ants`: unknown key `ants` (allowed: time_limit_s)"
     );
-    let r = planner::plan(&w, "optimal", &json!({"time_limit_s": 60}), 0, &mut NoObserver)
-        .unwrap();
+    let r = planner::plan(
+        &w,
+        "optimal",
+        &json!({"time_limit_s": 60}),
+        0,
+        &mut NoObserver,
+    )
+    .unwrap();
     assert!(r.feasible);
     assert_eq!(r.parameters, json!({"time_limit_s": 60.0}));
 }

@@ -319,8 +319,14 @@ fn every_planner_takes_a_time_limit_and_a_generous_one_changes_nothing() {
         assert_eq!(timed.termination, free.termination, "{name}");
         assert_eq!(timed.parameters["time_limit_s"], json!(3600.0), "{name}");
         assert_eq!(free.parameters["time_limit_s"], json!(null), "{name}");
-        let e = planner::plan(&world, name, &json!({"time_limit_s": 0}), 1, &mut NoObserver)
-            .unwrap_err();
+        let e = planner::plan(
+            &world,
+            name,
+            &json!({"time_limit_s": 0}),
+            1,
+            &mut NoObserver,
+        )
+        .unwrap_err();
         assert_eq!(
             e.to_string(),
             "parameter `time_limit_s`: must be a positive number of seconds up to 1e6, got 0",
