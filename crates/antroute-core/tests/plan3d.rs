@@ -220,7 +220,7 @@ fn altitude_m_is_refused_above_the_ceiling_without_terrain_and_for_the_3d_planne
     // without terrain and without altitude_m: the 2D planners plan as before, no 3D keys
     let r = planner::plan(&flat, "astar", &json!({}), 0, &mut NoObserver).unwrap();
     assert!(r.altitudes_m.is_none());
-    assert_eq!(r.parameters, json!({}));
+    assert_eq!(r.parameters, json!({"time_limit_s": null}));
 }
 
 #[test]
