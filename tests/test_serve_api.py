@@ -292,6 +292,19 @@ def test_the_servers_wall_clock_limit_ends_a_run_as_time_limit():
         assert r.json()["parameters"]["time_limit_s"] == 0.3
 
 
+def test_the_servers_wall_clock_limit_ends_a_run_of_every_planner_as_time_limit():
+    # before, only the colony was given the limit: RRT* was stopped as `interrupted`
+    with client(time_limit_s=0.3) as c:
+        body = {"scenario": FOUR, "planner": "rrt-star", "parameters": {"iterations": 1_000_000}}
+        r = c.post("/api/plan", json=body)
+        assert r.status_code == 200
+        assert r.json()["termination"] == "time_limit"
+        assert r.json()["parameters"]["time_limit_s"] == 0.3
+        # a planner's own shorter limit stands
+        body = {"scenario": FOUR, "planner": "astar", "parameters": {"time_limit_s": 0.1}}
+        assert c.post("/api/plan", json=body).json()["parameters"]["time_limit_s"] == 0.1
+
+
 def test_max_cells_and_max_walks_lower_the_cores_limits():
     with client(max_cells=100, max_walks=1000) as c:
         r = c.post("/api/plan", json={"scenario": FOUR})

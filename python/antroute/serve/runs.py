@@ -48,7 +48,7 @@ class Request:
     streamed: bool = False
 
 
-#: how much longer than the server's limit a colony may run before the observer stops it
+#: how much longer than the server's limit a run may last before the observer stops it
 BACKSTOP_GRACE_S = 2.0
 
 
@@ -260,10 +260,10 @@ class Runs:
         q = run.request
         started = time.monotonic()
         total = q.iterations
-        # The colony stops itself at the server's limit (termination `time_limit`, below); its
-        # clock starts after the set-up, later than this one, so the observer's backstop waits
-        # a grace period longer rather than racing it and ending the run as `interrupted`.
-        backstop_s = self.time_limit_s + (BACKSTOP_GRACE_S if q.planner == "aco" else 0.0)
+        # Every planner stops itself at the server's limit (termination `time_limit`, below);
+        # its clock starts later than this one, so the observer's backstop waits a grace period
+        # longer rather than racing it and ending the run as `interrupted`.
+        backstop_s = self.time_limit_s + BACKSTOP_GRACE_S
 
         def live(update: api.LiveUpdate) -> bool:
             if run.stop.is_set() or time.monotonic() - started > backstop_s:
@@ -276,12 +276,10 @@ class Runs:
             return True
 
         params = dict(q.parameters)
-        if q.planner == "aco":
-            # the colony ends at the server's limit as at its own: termination `time_limit`
-            own = params.get("time_limit_s")
-            params["time_limit_s"] = (
-                self.time_limit_s if own is None else min(own, self.time_limit_s)
-            )
+        # every planner ends at the server's limit as at its own: termination `time_limit`; a
+        # shorter limit of its own (given, or OMPL's default) stands
+        own = api.resolve_parameters(q.planner, **params).get("time_limit_s")
+        params["time_limit_s"] = self.time_limit_s if own is None else min(own, self.time_limit_s)
         try:
             result = api.plan(
                 q.scenario,
