@@ -134,3 +134,19 @@ def test_the_flight_time_limit_is_refused_naming_the_option():
     assert done.stderr.startswith("antroute: error: --time-limit: must be a positive number"), (
         done.stderr
     )
+
+
+def test_compare_gives_every_planner_the_same_time_limit_and_names_the_option_when_refused():
+    done = antroute(
+        "compare", PRESET, "--planners", "optimal,astar,rrt-star", "--seeds", 1,
+        "--time-limit", 60, "--json", "-",
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    rows = {s["planner"]: s for s in json.loads(done.stdout)["planners"]}
+    assert set(rows) == {"optimal", "astar", "rrt-star"}
+    assert all(row["found"] == row["runs"] == 1 for row in rows.values())
+    bad = antroute("compare", PRESET, "--planners", "optimal,astar", "--time-limit", -1)
+    assert bad.returncode == 2
+    assert bad.stderr == (
+        "antroute: error: --time-limit: must be a positive number of seconds up to 1e6, got -1\n"
+    )

@@ -27,6 +27,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         default=10,
         help=f"seeds per stochastic planner (default 10, at most {1_000_000:,} runs in all)",
     )
+    cp.add_argument(
+        "--time-limit",
+        dest="time_limit_s",
+        type=float,
+        metavar="S",
+        help="the same wall-clock budget for every planner's run, s, as OMPL's benchmarks give "
+        "(default: each planner's own, none but OMPL's 1 s)",
+    )
     cp.add_argument("--json", metavar="PATH", help="write the comparison as JSON ('-' for stdout)")
     cp.add_argument("--plot", metavar="PATH", help="draw every planner's route to a PNG file")
     add_debug_option(cp)
@@ -38,7 +46,9 @@ def run(args: argparse.Namespace) -> int:
     from antroute.tables import console
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
-    result = cmp.compare(args.scenario, planners, seeds=args.seeds)
+    budget = {} if args.time_limit_s is None else {"time_limit_s": args.time_limit_s}
+    parameters = {name: budget for name in planners}
+    result = cmp.compare(args.scenario, planners, seeds=args.seeds, parameters=parameters)
     if args.json == "-":
         sys.stdout.writelines(result.json_chunks())
     elif args.json:
