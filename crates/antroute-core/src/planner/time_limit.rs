@@ -6,12 +6,14 @@
 
 use crate::error::Result;
 use crate::executor::{Observer, Termination};
-use crate::planner::aco::MAX_TIME_LIMIT_S;
 use crate::planner::rules::{Allowed, Rule, check_typed};
 use crate::planner::{Configured, Guarantee, Outcome};
 use crate::world::World;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+/// Longest time limit accepted, seconds (11.6 days).
+pub const MAX_TIME_LIMIT_S: f64 = 1e6;
 
 /// The key of the time budget in every planner's parameters.
 pub(crate) const KEY: &str = "time_limit_s";

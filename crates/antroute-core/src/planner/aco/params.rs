@@ -270,8 +270,8 @@ impl AcoParams {
     }
 }
 
-/// Longest time limit accepted, seconds (11.6 days).
-pub const MAX_TIME_LIMIT_S: f64 = 1e6;
+/// Longest time limit accepted, seconds: every planner's (`planner::time_limit`).
+pub use crate::planner::time_limit::MAX_TIME_LIMIT_S;
 
 /// A whole-number parameter from `min` to `max`.
 pub(super) const fn whole(min: u64, max: u64, limit: bool, note: &'static str) -> Allowed {
