@@ -70,7 +70,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     # the option (`common.in_flags`)
     for flag, name, kind, text in PARAMETER_OPTIONS:
         suffix = "" if defaults[name] is None else f" ({shown(name)})"
-        pl.add_argument(flag, dest=name, type=kind, help=text + suffix)
+        metavar = flag[2:].replace("-", "_").upper()
+        pl.add_argument(flag, dest=name, metavar=metavar, type=kind, help=text + suffix)
     pl.add_argument(
         "--variant",
         choices=_core.VARIANTS,
