@@ -55,6 +55,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--time-limit",
         dest="flight_time_limit_s",
+        metavar="TIME_LIMIT",
         type=float,
         default=600.0,
         help="the most engine time the whole flight may take, s: its work is estimated before "
