@@ -9,9 +9,7 @@ use crate::geom::Point;
 use crate::motion::Lattice;
 use crate::planner::graph::{Graph, optimum};
 use crate::planner::search::Searched;
-use crate::planner::{
-    Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
-};
+use crate::planner::{Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner};
 use crate::space::{Refinable, StateSpace, cheapest_route};
 use crate::world::World;
 use std::borrow::Cow;
@@ -235,8 +233,11 @@ impl Planner for Optimal {
     }
 
     fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
-        no_parameters(parameters)?;
-        Ok(Box::new(Optimal))
+        let limit = super::time_limit::TimeLimit::from_json(parameters)?;
+        Ok(Box::new(super::time_limit::Timed {
+            inner: Optimal,
+            limit,
+        }))
     }
 }
 
@@ -283,14 +284,27 @@ impl Configured for Optimal {
         0
     }
 
+    /// Without a time limit (the configured planner's is `Timed`'s).
     fn plan(
+        &self,
+        world: &World,
+        seed: u64,
+        observer: &mut dyn Observer,
+        _started: Instant,
+    ) -> Result<Outcome> {
+        super::time_limit::PlansUntil::plan_until(self, world, seed, observer, None)
+    }
+}
+
+impl super::time_limit::PlansUntil for Optimal {
+    fn plan_until(
         &self,
         world: &World,
         _seed: u64,
         observer: &mut dyn Observer,
-        _started: Instant,
+        deadline: Option<Instant>,
     ) -> Result<Outcome> {
-        let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
+        let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, deadline);
         let graph = Graph::of(world.scenario())?;
         let found = optimum(world, &graph, || rounds.tick(|| None))?.route();
         let (route, altitudes_m) = match found {

@@ -270,8 +270,8 @@ impl AcoParams {
     }
 }
 
-/// Longest time limit accepted, seconds (11.6 days).
-pub const MAX_TIME_LIMIT_S: f64 = 1e6;
+/// Longest time limit accepted, seconds: every planner's (`planner::time_limit`).
+pub use crate::planner::time_limit::MAX_TIME_LIMIT_S;
 
 /// A whole-number parameter from `min` to `max`.
 pub(super) const fn whole(min: u64, max: u64, limit: bool, note: &'static str) -> Allowed {
@@ -373,14 +373,7 @@ pub(super) const RULES: &[Rule<AcoParams>] = &[
         ),
         get: |p| p.max_steps.map(|m| m as f64),
     },
-    Rule {
-        field: "time_limit_s",
-        allowed: Allowed::Number {
-            ok: |v| v > 0.0 && v <= MAX_TIME_LIMIT_S,
-            shown: "a positive number of seconds up to 1e6",
-        },
-        get: |p| p.time_limit_s,
-    },
+    crate::planner::time_limit::rule(|p| p.time_limit_s),
     Rule {
         field: "threads",
         allowed: whole(0, MAX_THREADS as u64, false, " (0 = the engine's choice)"),
