@@ -7,6 +7,8 @@
 //! ant colony's side of the seam, what it walks over, is `planner::aco::ColonySpace`, which asks
 //! for `Refinable` (its local improvement) beside it.
 
+pub mod moves;
+
 use crate::geom::Point;
 use crate::planner::search::{Searched, astar_observed};
 

@@ -1,61 +1,88 @@
-//! Searches over the (cell, heading) states of a lattice: which states can still reach the target,
-//! and whether the target is reachable from a start at all.
+//! The (cell, heading) lattice as a move graph (`space::moves::MoveGraph`): which states can
+//! still reach the target, and whether the target is reachable from a start at all, by the
+//! set-up services every lattice shares.
 
 use super::Lattice;
-use std::collections::VecDeque;
+use crate::space::moves::{self, MoveGraph, slot_mask};
+
+/// The lattice's moves, keeping out of radar areas or not: nodes are cells, slots headings.
+pub struct LatticeMoves<'a> {
+    lattice: &'a Lattice,
+    avoid_radar: bool,
+    /// Per heading, the headings a move may take after it; the first move's.
+    turns: Vec<u128>,
+    first: u128,
+}
+
+impl<'a> LatticeMoves<'a> {
+    pub fn new(lattice: &'a Lattice, avoid_radar: bool) -> Self {
+        LatticeMoves {
+            lattice,
+            avoid_radar,
+            turns: lattice.turns.iter().map(|t| slot_mask(t)).collect(),
+            first: slot_mask(&lattice.start_dirs),
+        }
+    }
+}
+
+impl MoveGraph for LatticeMoves<'_> {
+    #[inline]
+    fn node_count(&self) -> usize {
+        self.lattice.cell_count()
+    }
+    #[inline]
+    fn slot_count(&self) -> usize {
+        self.lattice.dirs.len()
+    }
+    #[inline]
+    fn slot_offset(&self, slot: usize) -> isize {
+        self.lattice.offsets[slot]
+    }
+    #[inline]
+    fn slot_length(&self, slot: usize) -> f64 {
+        self.lattice.dir_len[slot]
+    }
+    /// `Lattice::allowed`: on the map and clear of no-fly zones (and of radar areas).
+    #[inline]
+    fn open_slots(&self, node: usize) -> u128 {
+        u128::from(self.lattice.allowed(node, self.avoid_radar))
+    }
+    #[inline]
+    fn heading_count(&self) -> usize {
+        self.lattice.dirs.len()
+    }
+    #[inline]
+    fn slot_heading(&self, slot: usize) -> usize {
+        slot
+    }
+    #[inline]
+    fn turns_after(&self, heading: usize) -> u128 {
+        self.turns[heading]
+    }
+    #[inline]
+    fn first_slots(&self) -> u128 {
+        self.first
+    }
+}
 
 impl Lattice {
     /// Which (cell, heading) states can still reach `target` by allowed moves obeying the turn
-    /// limit: index `cell * headings + k` is the state after a move along direction k into `cell`.
-    /// A backward breadth-first search from the target; moves into other states lead only to dead
-    /// ends (a radar wall or map edge the UAV can no longer turn away from).
+    /// limit: index `cell * headings + k` is the state after a move along direction k into `cell`
+    /// (`moves::live_states`).
     pub fn live_states(&self, target: usize, avoid_radar: bool) -> Vec<bool> {
-        let d = self.dirs.len();
-        let mut reverse_turns: Vec<Vec<u8>> = vec![Vec::new(); d];
-        for (k1, next) in self.turns.iter().enumerate() {
-            for &k2 in next {
-                reverse_turns[k2 as usize].push(k1 as u8);
-            }
-        }
-        let mut live = vec![false; self.cell_count() * d];
-        let mut queue: VecDeque<usize> = (0..d).map(|k| target * d + k).collect();
-        for &s in &queue {
-            live[s] = true;
-        }
-        while let Some(s) = queue.pop_front() {
-            let (cell, k2) = (s / d, s % d);
-            let (dx, dy) = self.dirs[k2];
-            let (px, py) = (
-                (cell % self.cols) as i64 - i64::from(dx),
-                (cell / self.cols) as i64 - i64::from(dy),
-            );
-            if px < 0 || py < 0 || px as usize >= self.cols || py as usize >= self.rows {
-                continue;
-            }
-            let prev = py as usize * self.cols + px as usize;
-            if self.allowed(prev, avoid_radar) & (1 << k2) == 0 {
-                continue;
-            }
-            for &k1 in &reverse_turns[k2] {
-                let ps = prev * d + k1 as usize;
-                if !live[ps] {
-                    live[ps] = true;
-                    queue.push_back(ps);
-                }
-            }
-        }
-        live
+        moves::live_states(&LatticeMoves::new(self, avoid_radar), target)
     }
 
     /// True if some sequence of allowed moves obeying the turn limit leads from `start` to `target`
-    /// (breadth-first over the (cell, heading) states; cells may repeat, so this is a necessary
-    /// condition for a route and a proof of `no_path` when false).
+    /// (over the (cell, heading) states; cells may repeat, so this is a necessary condition for a
+    /// route and a proof of `no_path` when false).
     pub fn reachable(&self, start: usize, target: usize, avoid_radar: bool) -> bool {
         self.reachable_within(start, target, avoid_radar, &|| false)
             .unwrap_or(false)
     }
 
-    /// `reachable`, giving up (None) when `give_up` says so; it is asked every 4096 states.
+    /// `reachable`, giving up (None) when `give_up` says so; it is asked every 4096 states
+    /// (`moves::reach_with_turns`, unguided).
     pub fn reachable_within(
         &self,
         start: usize,
@@ -63,49 +90,16 @@ impl Lattice {
         avoid_radar: bool,
         give_up: &dyn Fn() -> bool,
     ) -> Option<bool> {
-        let d = self.dirs.len();
-        let mut seen = vec![false; self.cell_count() * d];
-        let mut queue = VecDeque::new();
-        let push = |idx: usize,
-                    prev: Option<u8>,
-                    seen: &mut Vec<bool>,
-                    queue: &mut VecDeque<(usize, u8)>| {
-            let mask = self.allowed(idx, avoid_radar);
-            for &k in self.next_dirs(prev) {
-                if mask & (1 << k) != 0 {
-                    let next = self.step(idx, k);
-                    let s = next * d + k as usize;
-                    if !seen[s] {
-                        seen[s] = true;
-                        queue.push_back((next, k));
-                    }
-                }
-            }
-        };
-        push(start, None, &mut seen, &mut queue);
-        let mut popped = 0u32;
-        while let Some((idx, k)) = queue.pop_front() {
-            if idx == target {
-                return Some(true);
-            }
-            popped = popped.wrapping_add(1);
-            if popped.is_multiple_of(4096) && give_up() {
-                return None;
-            }
-            push(idx, Some(k), &mut seen, &mut queue);
-        }
-        Some(false)
+        let graph = LatticeMoves::new(self, avoid_radar);
+        moves::reach_with_turns(&graph, start, target, None, false, give_up).map(|r| r.reachable)
     }
 
-    /// `reachable_within` (the same answer: whether some state at the target can be reached),
-    /// searched depth first with the moves towards the smaller `guide` first, `guide` being the
-    /// distance from every cell to the target keeping out of radar areas and ignoring the turn
-    /// limit (`reach::distances_to`). Where a route exists the search follows it down the
-    /// distance field and stops after about as many states as the route has moves, rather than
-    /// after most of the lattice, breadth first. Keeping out of radar areas (`avoid_radar`), a
-    /// cell of infinite distance cannot lead to the target with the turn limit either, and is
-    /// never entered. Where the target cannot be reached, every state that can is visited, as
-    /// breadth first.
+    /// `reachable_within` (the same answer), the moves towards the smaller `guide` first, `guide`
+    /// being the distance from every cell to the target keeping out of radar areas and ignoring
+    /// the turn limit (`reach::distances_to`): where a route exists the search follows it down
+    /// the distance field and stops after about as many states as the route has moves. Keeping
+    /// out of radar areas (`avoid_radar`), a cell of infinite distance cannot lead to the target
+    /// with the turn limit either, and is never entered.
     ///
     /// # Panics
     ///
@@ -118,43 +112,8 @@ impl Lattice {
         guide: &[f64],
         give_up: &dyn Fn() -> bool,
     ) -> Option<bool> {
-        assert_eq!(guide.len(), self.cell_count(), "one distance per cell");
-        let d = self.dirs.len();
-        let hopeless = |cell: usize| avoid_radar && guide[cell].is_infinite();
-        if hopeless(start) {
-            return Some(false);
-        }
-        let mut seen = vec![false; self.cell_count() * d];
-        let mut stack: Vec<(usize, u8)> = Vec::new();
-        // a state's successors, pushed farthest first so that the nearest is taken next
-        let push =
-            |idx: usize, prev: Option<u8>, seen: &mut [bool], stack: &mut Vec<(usize, u8)>| {
-                let mask = self.allowed(idx, avoid_radar);
-                let from = stack.len();
-                for &k in self.next_dirs(prev) {
-                    if mask & (1 << k) != 0 {
-                        let next = self.step(idx, k);
-                        let s = next * d + k as usize;
-                        if !seen[s] && !hopeless(next) {
-                            seen[s] = true;
-                            stack.push((next, k));
-                        }
-                    }
-                }
-                stack[from..].sort_by(|a, b| guide[b.0].total_cmp(&guide[a.0]));
-            };
-        push(start, None, &mut seen, &mut stack);
-        let mut popped = 0u32;
-        while let Some((idx, k)) = stack.pop() {
-            if idx == target {
-                return Some(true);
-            }
-            popped = popped.wrapping_add(1);
-            if popped.is_multiple_of(4096) && give_up() {
-                return None;
-            }
-            push(idx, Some(k), &mut seen, &mut stack);
-        }
-        Some(false)
+        let graph = LatticeMoves::new(self, avoid_radar);
+        moves::reach_with_turns(&graph, start, target, Some(guide), avoid_radar, give_up)
+            .map(|r| r.reachable)
     }
 }

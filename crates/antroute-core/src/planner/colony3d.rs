@@ -14,19 +14,20 @@
 //! searches the (node, heading) states under the turn limit (`reach`).
 
 mod reach;
-pub use reach::Reach3d;
+pub use crate::space::moves::Reach as Reach3d;
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Waypoints};
 use crate::geom::Point;
-use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode, static_weight};
-use crate::planner::search::MinScored;
+use crate::planner::aco::{
+    AcoParams, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, static_weight,
+};
+use crate::space::moves::{MoveGraph, distance_field, slot_mask};
 use crate::space::{Refinable, StateSpace};
 use crate::space3d::Space3d;
 use crate::world::{Footprint, World};
 use rayon::prelude::*;
 use std::any::Any;
-use std::collections::BinaryHeap;
 use std::sync::{Arc, OnceLock};
 
 /// The colony's slot width over the 3D lattice: headings x layer changes must fit.
@@ -204,13 +205,12 @@ impl Colony3d<'_> {
             .then_some(lb as usize)
     }
 
-    /// The 3D distance field: every node's allowed slots (`Space3d::allowed_move`), then a
-    /// backward Dijkstra from the target node over them. None when `give_up` says so (asked once
-    /// per layer of nodes and every 4096 settled nodes). `parallel`: each layer's masks on the
+    /// The 3D distance field: every node's allowed slots (`Space3d::allowed_move`), then the
+    /// distance field over them (`space::moves::distance_field`, as the 2D lattice's). None when
+    /// `give_up` says so (asked once per layer of nodes and every 4096 settled nodes). `parallel`: each layer's masks on the
     /// current rayon pool's threads (the move weights' set-up, which nothing beside it waits
     /// for: `proof_beside_weights`); the masks are the same either way.
     fn flood(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Flood3d> {
-        let slots = self.slot_count();
         let mut allowed = vec![0u128; self.node_count()];
         // one layer of nodes per parallel pass, asking `give_up` between them
         for (layer, masks) in allowed.chunks_mut(self.cells).enumerate() {
@@ -224,33 +224,7 @@ impl Colony3d<'_> {
                 masks.iter_mut().enumerate().for_each(fill);
             }
         }
-        let n = allowed.len() as isize;
-        let mut distances = vec![f64::INFINITY; allowed.len()];
-        let target = self.target_node();
-        distances[target] = 0.0;
-        let mut open = BinaryHeap::from([MinScored(0.0, target)]);
-        let mut settled = 0u64;
-        while let Some(MinScored(g, v)) = open.pop() {
-            if g > distances[v] {
-                continue;
-            }
-            settled += 1;
-            if settled.is_multiple_of(4096) && give_up() {
-                return None;
-            }
-            for slot in 0..slots {
-                let u = v as isize - self.offsets[slot];
-                // an allowed move from u along the slot lands exactly on v
-                if u < 0 || u >= n || allowed[u as usize] & (1 << slot) == 0 {
-                    continue;
-                }
-                let candidate = g + self.lengths[slot];
-                if candidate < distances[u as usize] {
-                    distances[u as usize] = candidate;
-                    open.push(MinScored(candidate, u as usize));
-                }
-            }
-        }
+        let distances = distance_field(&self.moves_over(&allowed), self.target_node(), give_up)?;
         Some(Flood3d {
             distances,
             allowed,
@@ -284,6 +258,67 @@ impl Colony3d<'_> {
         self.flood
             .get_or_init(|| self.cached("3D distance field", || self.flood(give_up, parallel)))
             .clone()
+    }
+}
+
+impl<'a> Colony3d<'a> {
+    /// The colony's moves as a move graph, open where `allowed` (one mask per node) says.
+    pub(crate) fn moves_over<'b>(&'b self, allowed: &'b [u128]) -> Moves3d<'b, 'a> {
+        Moves3d {
+            colony: self,
+            allowed,
+            // every slot of a heading has the same turn set (`Colony3d::new`): slot k's
+            turns: (0..self.d).map(|k| slot_mask(&self.next[k])).collect(),
+            first: slot_mask(&self.start_slots),
+        }
+    }
+}
+
+/// The colony's moves over the 3D lattice as a move graph (`space::moves`): nodes (layer, cell),
+/// slots (layer change, heading), open where the node's mask says.
+pub(crate) struct Moves3d<'b, 'a> {
+    colony: &'b Colony3d<'a>,
+    allowed: &'b [u128],
+    turns: Vec<u128>,
+    first: u128,
+}
+
+impl MoveGraph for Moves3d<'_, '_> {
+    #[inline]
+    fn node_count(&self) -> usize {
+        self.allowed.len()
+    }
+    #[inline]
+    fn slot_count(&self) -> usize {
+        self.colony.d * self.colony.width
+    }
+    #[inline]
+    fn slot_offset(&self, slot: usize) -> isize {
+        self.colony.offsets[slot]
+    }
+    #[inline]
+    fn slot_length(&self, slot: usize) -> f64 {
+        self.colony.lengths[slot]
+    }
+    #[inline]
+    fn open_slots(&self, node: usize) -> u128 {
+        self.allowed[node]
+    }
+    #[inline]
+    fn heading_count(&self) -> usize {
+        self.colony.d
+    }
+    #[inline]
+    fn slot_heading(&self, slot: usize) -> usize {
+        self.colony.moves[slot].0
+    }
+    #[inline]
+    fn turns_after(&self, heading: usize) -> u128 {
+        self.turns[heading]
+    }
+    #[inline]
+    fn first_slots(&self) -> u128 {
+        self.first
     }
 }
 
@@ -557,16 +592,12 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                     // no move leads from there to the target: no visibility
                     continue;
                 }
-                let eta = match params.heuristic {
-                    Heuristic::Original => 1.0 - g_j / d_max,
-                    Heuristic::Improved | Heuristic::Geodesic => 1.0 / (d_ij + g_j), // eq. (8)
-                    Heuristic::Progress => ((1.0 + (g_i - g_j) / d_ij).clamp(0.0, 2.0)) / 2.0,
-                };
-                // section 3 (2): lambda = 1 / (1 + T / P_r), T the masked threat on the move
+                let eta = eta(params.heuristic, d_ij, g_i, g_j, d_max);
+                // T the masked threat on the move
                 let lambda_term = if threat == 0.0 {
                     unseen
                 } else {
-                    powers.lambda_term(1.0 / (1.0 + threat / p_r))
+                    powers.lambda_term(lambda(threat, p_r))
                 };
                 let weight = f64::from(powers.weight(eta, lambda_term))
                     * height_factor[lb.saturating_sub(floors[next])];

@@ -5,7 +5,9 @@
 
 use crate::executor::{Budget, Waypoints};
 use crate::geom::Point;
-use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode};
+use crate::planner::aco::{
+    AcoParams, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda,
+};
 use crate::world::{Footprint, World};
 use rayon::prelude::*;
 use std::any::Any;
@@ -107,9 +109,7 @@ fn move_weights(
     // cell
     let landing_of = |i: usize| {
         let p = lattice.point(i);
-        // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
-        // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
-        let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
+        let lambda = lambda(world.threats.threat_at(p), p_r);
         (powers.lambda_term(lambda), p.dist(target_pt))
     };
     let give_up = || budget.spent().is_some();
@@ -158,15 +158,13 @@ fn move_weights(
                 continue;
             }
             let (lambda_term, d_jt) = landing[next];
-            let eta = match (&geodesic, params.heuristic) {
-                (Some(g), _) if g[next].is_infinite() => continue,
-                (Some(g), Heuristic::Progress) => {
-                    (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
-                }
-                (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
-                (None, Heuristic::Original) => 1.0 - d_jt / d_max,
-                (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
+            // the obstacle-aware heuristics read the distance field, the others the straight line
+            let (g_i, g_j) = match &geodesic {
+                Some(g) if g[next].is_infinite() => continue,
+                Some(g) => (g[cell], g[next]),
+                None => (f64::NAN, d_jt),
             };
+            let eta = eta(params.heuristic, lattice.dir_len[k], g_i, g_j, d_max);
             *w = powers.weight(eta, lambda_term);
         }
     };

@@ -36,7 +36,7 @@ pub use params::{
 };
 pub use space::ColonySpace;
 pub(crate) use walk::LANES;
-pub use weights::{Powers, static_weight};
+pub use weights::{Powers, eta, lambda, static_weight};
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};

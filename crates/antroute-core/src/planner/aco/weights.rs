@@ -1,7 +1,34 @@
-//! The exponent arithmetic of the static factor eta^beta lambda^gamma of a move (eqs. 4 and 5),
-//! which every colony space raises its moves' eta and lambda with (`ColonySpace::move_weights`).
+//! The static factor eta^beta lambda^gamma of a move (eqs. 4 and 5): the visibility eta and the
+//! threat factor lambda that every colony space computes its moves' with, and the exponent
+//! arithmetic that raises them (`ColonySpace::move_weights`).
 
-use super::params::AcoParams;
+use super::params::{AcoParams, Heuristic};
+
+/// The visibility eta of a move of length `d_ij` from a node at distance `g_i` from the target
+/// to one at `g_j`, in [0, 1]: the distances are the obstacle-aware distance field's for the
+/// `geodesic` and `progress` heuristics, the straight distance for the others (`g_i` is read by
+/// `progress` only, `d_max`, the farthest node's straight distance, by `original` only).
+#[inline]
+pub fn eta(heuristic: Heuristic, d_ij: f64, g_i: f64, g_j: f64, d_max: f64) -> f64 {
+    match heuristic {
+        // the paper's NetLogo setup: linear in the distance, 0 at the farthest node
+        Heuristic::Original => 1.0 - g_j / d_max,
+        // eq. (8)
+        Heuristic::Improved | Heuristic::Geodesic => 1.0 / (d_ij + g_j),
+        // the progress along the field per unit of length
+        Heuristic::Progress => ((1.0 + (g_i - g_j) / d_ij).clamp(0.0, 2.0)) / 2.0,
+    }
+}
+
+/// The threat factor lambda of a move whose threat is `threat` (eq. 2, of detection
+/// probabilities, masked by the terrain in 3D), `p_r` the detection probability at a radar's
+/// radius: lambda = 1 / (1 + T / P_r), the reciprocal of the threat cost 1 + T / P_r (1 in free
+/// air, 2 on a radar area's edge; section 3 (2)). In (0, 1], so its log is finite and never
+/// positive.
+#[inline]
+pub fn lambda(threat: f64, p_r: f64) -> f64 {
+    1.0 / (1.0 + threat / p_r)
+}
 
 /// An exponent of the transition rule, whole or not.
 #[derive(Clone, Copy)]

@@ -14,25 +14,14 @@
 //! has moves; where none does, it visits every state the start reaches (nodes of infinite
 //! distance, from which no move path leads to the target, are never entered).
 
-use super::{Colony3d, Flood3d};
+use super::{Colony3d, Flood3d, Reach3d};
+use crate::space::moves::reach_with_turns;
 use crate::planner::aco::ColonySpace;
 use std::sync::Mutex;
-
-/// How often (in states taken) the search asks whether to give up.
-const ASK_EVERY: u64 = 4096;
 
 /// Most proofs kept with one distance field (one per start the world was planned from; the
 /// oldest dropped first), so that replanning from many starts keeps a bounded list.
 const KEPT_PROOFS: usize = 8;
-
-/// What the turn-limited search found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Reach3d {
-    /// Whether a state at the target node is reached.
-    pub reachable: bool,
-    /// The (node, heading) states taken from the search's stack (each at most once).
-    pub states: u64,
-}
 
 /// The start a proof was made from: its node (cell and altitude layer) and the slots of its
 /// first move (its heading and the turn limit). The rest the proof depends on (the map, threats,
@@ -110,66 +99,11 @@ impl Colony3d<'_> {
             .kept(start, || self.search(&field, give_up).map(|r| r.reachable))
     }
 
-    /// The depth-first search over (node, heading) states, guided by `field`.
+    /// The depth-first search over (node, heading) states, guided by `field`, never entering a
+    /// node of infinite distance (`space::moves::reach_with_turns`, as the 2D lattice's).
     fn search(&self, field: &Flood3d, give_up: &dyn Fn() -> bool) -> Option<Reach3d> {
+        let graph = self.moves_over(&field.allowed);
         let (start, target) = (self.start_node(), self.target_node());
-        let distance = &field.distances;
-        if !distance[start].is_finite() {
-            return Some(Reach3d {
-                reachable: false,
-                states: 0,
-            });
-        }
-        let d = self.d;
-        let mask = |slots: &[u8]| slots.iter().fold(0u128, |m, &s| m | 1 << s);
-        // the slots allowed after a move along heading k: every slot of that heading has the
-        // same turn set (`Colony3d::new`), so slot k's
-        let turns: Vec<u128> = (0..d).map(|k| mask(&self.next[k])).collect();
-        // each slot's heading (`slot_move`), looked up rather than divided for
-        let heading: Vec<u8> = (0..self.slot_count())
-            .map(|slot| self.slot_move(slot).0 as u8)
-            .collect();
-        // per node, bit k: the state entered along heading k was pushed (8 or 16 headings)
-        let mut seen = vec![0u16; self.node_count()];
-        let mut stack: Vec<(u32, u8)> = Vec::new();
-        // one state's successors with their distances, before they are pushed
-        let mut found: Vec<(f64, u32, u8)> = Vec::with_capacity(self.slot_count());
-        // pushes the moves from `node` along the slots of `open`, the nearest to the target last
-        // (taken first; equal distances in slot order); true when one lands on the target
-        let mut push = |node: usize, open: u128, stack: &mut Vec<(u32, u8)>| {
-            found.clear();
-            let mut bits = field.allowed[node] & open;
-            while bits != 0 {
-                let slot = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                // an allowed move lands on a node (`Space3d::allowed_move`, as the field's)
-                let next = (node as isize + self.offsets[slot]) as usize;
-                if next == target {
-                    return true;
-                }
-                let k = heading[slot];
-                if seen[next] & 1 << k != 0 || !distance[next].is_finite() {
-                    continue;
-                }
-                seen[next] |= 1 << k;
-                found.push((distance[next], next as u32, k));
-            }
-            found.sort_by(|a, b| b.0.total_cmp(&a.0));
-            stack.extend(found.iter().map(|&(_, next, k)| (next, k)));
-            false
-        };
-        let mut states = 0u64;
-        let mut reached = push(start, mask(&self.start_slots), &mut stack);
-        while !reached && let Some((node, k)) = stack.pop() {
-            states += 1;
-            if states.is_multiple_of(ASK_EVERY) && give_up() {
-                return None;
-            }
-            reached = push(node as usize, turns[k as usize], &mut stack);
-        }
-        Some(Reach3d {
-            reachable: reached,
-            states,
-        })
+        reach_with_turns(&graph, start, target, Some(&field.distances), true, give_up)
     }
 }
