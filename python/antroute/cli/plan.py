@@ -35,7 +35,8 @@ PARAMETER_OPTIONS: list[tuple[str, str, type, str]] = [
         "--max-steps",
         "max_steps",
         int,
-        "moves an ant may make (default 4 x (columns + rows), with --walk wander 64 x)",
+        "moves an ant may make (default 4 x (columns + rows), or twice the shortest route where "
+        "that is longer; with --walk wander 16 x that)",
     ),
     ("--time-limit", "time_limit_s", float, "stop after this many seconds, set-up included"),
     ("--threads", "threads", int, "threads the ants walk on; 0 lets the engine decide"),

@@ -16,8 +16,8 @@ pub use crate::scenario::headings::{
     DIRS_8, DIRS_16, MIN_TURN_16_DEG, directions, start_directions,
 };
 pub use lattice::Lattice;
-pub use reachability::LatticeMoves;
 pub use marking::move_tests;
+pub use reachability::LatticeMoves;
 
 #[cfg(test)]
 mod tests;

@@ -11,7 +11,9 @@
 //! limit (`Flood3d`, a backward Dijkstra over (layer, cell) nodes). Over real terrain the straight
 //! 3D distance walls ants in at low layers that lead nowhere; the field gives such nodes no
 //! visibility. A target it finds no node path to is unreachable; else the reachability proof
-//! searches the (node, heading) states under the turn limit (`reach`).
+//! searches the (node, heading) states under the turn limit (`reach`). The field, the proof and
+//! the live states of dead-end pruning (`prune_dead_ends`) are the set-up services the 2D lattice
+//! shares (`space::moves`), over the colony's moves as a move graph (`Moves3d`).
 
 mod reach;
 pub use crate::space::moves::Reach as Reach3d;
@@ -22,7 +24,7 @@ use crate::geom::Point;
 use crate::planner::aco::{
     AcoParams, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, static_weight,
 };
-use crate::space::moves::{MoveGraph, distance_field, slot_mask};
+use crate::space::moves::{MoveGraph, distance_field, live_states, slot_mask};
 use crate::space::{Refinable, StateSpace};
 use crate::space3d::Space3d;
 use crate::world::{Footprint, World};
@@ -524,9 +526,20 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         self.space.target_layer * self.cells + self.space.end_cells().1
     }
 
+    /// `check_params`: radar areas are always forbidden in 3D.
+    fn check_params(&self, params: &AcoParams) -> Result<()> {
+        check_params(params)
+    }
+
     fn default_max_steps(&self) -> usize {
         let l = self.world.lattice();
         4 * (l.cols + l.rows)
+    }
+
+    /// The 3D distance field at the start node (`Flood3d`, made with the move weights).
+    fn distance_to_go(&self, give_up: &dyn Fn() -> bool) -> Option<f64> {
+        self.flood_kept(give_up, false)
+            .map(|field| field.distances[self.start_node()])
     }
 
     fn move_weights(
@@ -571,6 +584,11 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
             .collect();
         // lambda's term of a move no radar sees: lambda = 1 / (1 + 0) = 1
         let unseen = powers.lambda_term(1.0);
+        // the (node, heading) states from which the target can still be reached under the turn
+        // limit, when dead ends are pruned (`space::moves::live_states`, as in 2D)
+        let live = params
+            .prune_dead_ends
+            .then(|| live_states(&self.moves_over(&field.allowed), self.target_node()));
         let fill = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = self.cell_layer(node);
             let g_i = to_target(cell, la);
@@ -586,6 +604,12 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
                     continue;
                 };
+                if live
+                    .as_ref()
+                    .is_some_and(|l| !l[(lb * self.cells + next) * self.d + k])
+                {
+                    continue;
+                }
                 let d_ij = self.lengths[slot];
                 let g_j = to_target(next, lb);
                 if !g_j.is_finite() {
@@ -650,6 +674,39 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
     fn altitude_m(&self, node: usize) -> Option<f64> {
         Some(self.space.layers.z(node / self.cells))
     }
+}
+
+/// The bytes a colony with `params` takes over the 3D lattice of `world`'s terrain scenario: the
+/// lattice's tables (`lattice3d::table_bytes`); per node the distance field's distance (f64) and
+/// allowed slots (u128), the lowest layer allowed (per cell), the proof's seen headings (u16)
+/// and, pruning dead ends, the live states (a bool per heading); per move (node, slot) its
+/// weight (f32), the slots at most `SLOTS_3D`; and the colony's own (`AcoParams::colony_bytes`),
+/// a `wander` walk's path as long as today's default step limit when `max_steps` is empty (the
+/// 3D distance field that may lengthen it is made with the weights). A set-up the 3D lattice
+/// refuses counts one layer (its check refuses it first).
+pub(crate) fn estimated_bytes(world: &World, params: &AcoParams) -> u64 {
+    let scenario = world.scenario();
+    let layers = crate::space3d::Setup3d::from_scenario(scenario)
+        .ok()
+        .flatten()
+        .and_then(|setup| {
+            crate::space3d::Layers::of(&scenario.name, &setup.terrain, &setup.params).ok()
+        })
+        .map_or(1, |l| l.count);
+    let lattice = world.lattice();
+    let (cells, d) = (lattice.cell_count(), lattice.dirs.len() as u64);
+    let nodes = cells as u64 * layers as u64;
+    // the colony's slots: headings x layer changes, at most its slot width
+    let cap = (SLOTS_3D / d as usize).saturating_sub(1) / 2;
+    let slots = (d * (2 * cap as u64 + 1)).min(SLOTS_3D as u64);
+    let live = if params.prune_dead_ends { d } else { 0 };
+    let threads = crate::planner::aco::threads_for(nodes as usize, params) as u64;
+    let steps = params.max_steps_on(4 * (lattice.cols + lattice.rows));
+    crate::space3d::lattice3d::table_bytes(world, layers)
+        + nodes * (8 + 16 + 2 + live)
+        + cells as u64 * 8
+        + nodes * slots * 4
+        + params.colony_bytes(nodes, nodes * slots, threads, steps)
 }
 
 /// The colony over the 3D lattice of a terrain scenario: refused in `weigh` radar mode (the 3D

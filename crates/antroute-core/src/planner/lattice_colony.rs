@@ -3,10 +3,11 @@
 //! eta^beta lambda^gamma come from the threat field and the distance to the target (eqs. 4, 5
 //! and 8).
 
+use crate::error::{Error, Result};
 use crate::executor::{Budget, Waypoints};
 use crate::geom::Point;
 use crate::planner::aco::{
-    AcoParams, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda,
+    AcoParams, AntWalk, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, threads_for,
 };
 use crate::world::{Footprint, World};
 use rayon::prelude::*;
@@ -54,8 +55,26 @@ impl ColonySpace<16> for World {
         self.target_index()
     }
 
+    /// `delta`, the exponent of the 3D colony's height factor, has no altitudes to weigh here.
+    fn check_params(&self, params: &AcoParams) -> Result<()> {
+        match params.delta {
+            Some(_) => Err(Error::parameter(
+                "delta",
+                "the height factor's exponent weighs altitudes over the 3D lattice of a scenario \
+                 with [terrain]; this scenario plans in 2D (leave delta empty)",
+            )),
+            None => Ok(()),
+        }
+    }
+
     fn default_max_steps(&self) -> usize {
         4 * (self.lattice.cols + self.lattice.rows)
+    }
+
+    /// The world's distance field at the start (`World::distances_within`, kept with it).
+    fn distance_to_go(&self, give_up: &dyn Fn() -> bool) -> Option<f64> {
+        self.distances_within(give_up)
+            .map(|field| field[self.start_index()])
     }
 
     fn move_weights(
@@ -79,6 +98,26 @@ impl ColonySpace<16> for World {
         // the world's own keeper of set-ups, whose keys hold its identity
         World::cached(self, key, make)
     }
+}
+
+/// The bytes a colony with `params` takes over `world`'s 2D lattice: per (cell, heading) move its
+/// weight (f32) and reachability (bool), per cell about 40 bytes of scratch (the distance field,
+/// the landings' lambda and distance, the live states' share), and the colony's own
+/// (`AcoParams::colony_bytes`). A `wander` walk's path is as long as its step limit, derived
+/// from the distance field when `max_steps` is empty (`AcoParams::max_steps_over`).
+pub(crate) fn estimated_bytes(world: &World, params: &AcoParams) -> u64 {
+    let cells = world.lattice.cell_count();
+    let states = cells as u64 * world.lattice.dirs.len() as u64;
+    let threads = threads_for(cells, params) as u64;
+    let default = ColonySpace::<16>::default_max_steps(world);
+    let steps = match (params.walk, params.max_steps) {
+        (AntWalk::Wander, None) => {
+            let to_go = world.distances_to_target()[world.start_index()];
+            params.max_steps_over(default, to_go, cells)
+        }
+        _ => params.max_steps_on(default),
+    };
+    states * 5 + cells as u64 * 40 + params.colony_bytes(cells as u64, states, threads, steps)
 }
 
 /// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8) raised by `powers`,

@@ -189,7 +189,10 @@ pub fn reach_with_turns<G: MoveGraph>(
         }
         reached = push(node as usize, turns[h as usize], &mut stack);
     }
-    Some(Reach { reachable: reached, states })
+    Some(Reach {
+        reachable: reached,
+        states,
+    })
 }
 
 /// Which (node, heading) states can still reach `target` by open moves obeying the turn limit:
@@ -293,7 +296,11 @@ mod tests {
         let row = Row { n: 5, wall: 99 };
         let guide = distance_field(&row, 1, &|| false).unwrap();
         for g in [None, Some(&guide[..])] {
-            assert!(reach_with_turns(&row, 3, 1, g, g.is_some(), &|| false).unwrap().reachable);
+            assert!(
+                reach_with_turns(&row, 3, 1, g, g.is_some(), &|| false)
+                    .unwrap()
+                    .reachable
+            );
         }
         // a move right can never be followed by a move left: after it, node 1 is out of reach
         let live = live_states(&row, 1);
@@ -301,6 +308,10 @@ mod tests {
         assert!(live[2 * 2 + 1], "entered node 2 moving left");
         // the wall at node 2 closes off node 1 from node 3
         let walled = Row { n: 5, wall: 2 };
-        assert!(!reach_with_turns(&walled, 3, 1, None, false, &|| false).unwrap().reachable);
+        assert!(
+            !reach_with_turns(&walled, 3, 1, None, false, &|| false)
+                .unwrap()
+                .reachable
+        );
     }
 }

@@ -105,10 +105,16 @@ pub struct Space3d<'a> {
 /// one open-list entry (24 bytes) per state, and the tables.
 pub fn estimated_bytes(world: &World, layers: usize) -> u64 {
     let lattice = world.lattice();
+    let states = lattice.cell_count() as u64 * lattice.dirs.len() as u64 * layers as u64;
+    states * (13 + 24) + table_bytes(world, layers)
+}
+
+/// The bytes of the 3D lattice's own tables (`Space3d`), which any planner over it keeps.
+pub fn table_bytes(world: &World, layers: usize) -> u64 {
+    let lattice = world.lattice();
     let cells = lattice.cell_count() as u64;
     let d = lattice.dirs.len() as u64;
-    let states = cells * d * layers as u64;
-    states * (13 + 24) + cells * d * (layers as u64 + 16) + cells * 8
+    cells * d * (layers as u64 + 16) + cells * 8
 }
 
 impl<'a> Space3d<'a> {

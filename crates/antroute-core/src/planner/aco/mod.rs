@@ -42,8 +42,7 @@ use crate::error::{Error, Result};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
 use crate::planner::team::{Team, cores, threads_pay, with_team};
 use crate::planner::{
-    ColonyReport, Configured, Guarantee, ITERATION_ROW_BYTES, MAX_THREAT_EVALUATIONS, Outcome,
-    Planner, check_memory,
+    ColonyReport, Configured, Guarantee, MAX_THREAT_EVALUATIONS, Outcome, Planner, check_memory,
 };
 use crate::world::World;
 use move_table::MoveTable;
@@ -83,34 +82,15 @@ impl Configured for AcoParams {
         }
     }
 
-    /// Weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha, and
-    /// for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
-    /// thread for `tabu`, for `wander` the path of `max_steps` moves (5 bytes each) of every lane
-    /// of every thread instead; the per-iteration rows.
+    /// What the space the colony walks allocates, and the colony over it: 2D's lattice
+    /// (`lattice_colony::estimated_bytes`) or, over terrain, the 3D lattice's
+    /// (`colony3d::estimated_bytes`).
     fn estimated_bytes(&self, world: &World) -> u64 {
-        let cells = world.lattice.cell_count() as u64;
-        let states = cells * world.lattice.dirs.len() as u64;
-        let slots = match self.pheromone {
-            PheromoneOn::Cell => cells,
-            PheromoneOn::Move => states,
-        };
-        let threads = threads_for(world.lattice.cell_count(), self) as u64;
-        let per_slot = match self.variant {
-            Variant::Paper => 24,
-            Variant::Mmas => 16,
-        };
-        let lane_bytes = match self.walk {
-            AntWalk::Tabu => cells * 4,
-            AntWalk::Wander => {
-                let steps = self.max_steps_on(ColonySpace::<16>::default_max_steps(world));
-                (steps as u64 + 1) * 5
-            }
-        };
-        states * 5
-            + cells * 40
-            + slots * per_slot
-            + lane_bytes * LANES as u64 * threads
-            + self.iterations as u64 * ITERATION_ROW_BYTES
+        if world.scenario.terrain.is_some() {
+            crate::planner::colony3d::estimated_bytes(world, self)
+        } else {
+            crate::planner::lattice_colony::estimated_bytes(world, self)
+        }
     }
 
     fn memory_advice(&self, _world: &World) -> (&'static str, String) {
@@ -291,9 +271,12 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     // what the set-up and the walk's unchecked accesses rely on of the space's shape, checked
     // where it enters (and of its weights, once per table: `MoveTable`)
     check_space(space)?;
+    space.check_params(&params)?;
     let nodes = space.node_count();
     // the step limit that depends on the space is filled in, so that the result's parameters
     // say what ran
+    // as asked: the step limit is derived again after the set-up
+    let asked = params.clone();
     params.max_steps = Some(params.max_steps_on(space.default_max_steps()));
     let deadline = params
         .time_limit_s
@@ -364,6 +347,17 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     if !reachable {
         return Ok((no_iterations(&params, Termination::Unreachable), None));
     }
+    // the step limit covers the route where the space's default would not (a maze), and a given
+    // one too short for any route is said: both read the distance field the weights made
+    let Some(to_go) = space.distance_to_go(&give_up) else {
+        let termination = budget.spent().unwrap_or(Termination::TimeLimit);
+        return Ok((no_iterations(&params, termination), None));
+    };
+    params.max_steps = Some(asked.max_steps_over(space.default_max_steps(), to_go, nodes));
+    let longest_move = (0..space.slot_count())
+        .map(|slot| space.slot_length(slot))
+        .fold(1.0, f64::max);
+    let short_walk = asked.short_walk_warning(to_go, longest_move);
     // the table's check, and that it was checked for this space's shape
     weights.check_fits(space)?;
     let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
@@ -402,6 +396,7 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
         colony
             .warnings
             .extend(fewer_threads(asked_threads, colony.threads));
+        colony.warnings.extend(short_walk);
     }
     ran
 }
@@ -452,7 +447,8 @@ mod tests {
                     ..AcoParams::default()
                 },
                 "parameter `max_steps`: must be a whole number from 1 to 4294967295 (empty = 4 x \
-                 (columns + rows), for walk = \"wander\" 64 x (columns + rows)), got 0",
+                 (columns + rows), or twice the shortest route where that is longer; for walk = \
+                 \"wander\" 16 x that), got 0",
             ),
             (
                 AcoParams {

@@ -137,11 +137,13 @@ pub struct AcoParams {
     /// wall or map edge the UAV can no longer turn away from). Off by default: ants that would
     /// have died then wander on; with the `progress` visibility it made plans 1.6 times slower
     /// and the colony's own routes worse (worst gap over 36 scenarios x 20 seeds 87 % against
-    /// 7.4 % without), for no gain after the local improvement.
+    /// 7.4 % without), for no gain after the local improvement. In 2D and in 3D
+    /// (`space::moves::live_states` over either lattice).
     pub prune_dead_ends: bool,
     /// How ants walk: `tabu` (never revisit, die in dead ends) or `wander` (the paper's turtles).
     pub walk: AntWalk,
-    /// Moves an ant may make before it gives up; default 4 x (columns + rows), for `wander`
+    /// Moves an ant may make before it gives up; default 4 x (columns + rows), or twice the
+    /// shortest route's length where that is longer (`max_steps_over`), for `wander`
     /// `WANDER_STEPS_FACTOR` times that.
     pub max_steps: Option<usize>,
     /// Wall-clock limit of the run, seconds; the iterations done by then count (not reproducible).
@@ -157,7 +159,7 @@ pub struct AcoParams {
     pub threads: usize,
     /// Over terrain (3D): the exponent of the height factor mu = 1 / (1 + km above the lowest
     /// layer allowed where a move lands), the paper's "the lower, the better" (section 4.8.1);
-    /// empty = `colony3d::DEFAULT_DELTA` (1). Not used in 2D.
+    /// empty = `colony3d::DEFAULT_DELTA` (1). Refused in 2D (`ColonySpace::check_params`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delta: Option<f64>,
 }
@@ -232,6 +234,73 @@ impl AcoParams {
             AntWalk::Tabu => space_default,
             AntWalk::Wander => space_default.saturating_mul(WANDER_STEPS_FACTOR),
         })
+    }
+
+    /// The step limit of a walk when `max_steps` is empty, on a space of `nodes` nodes whose
+    /// default for `tabu` is `space_default` and whose start is `to_go` (in move lengths, each at
+    /// least 1, so at least as many as the moves) from the target by its distance field: the
+    /// default (`max_steps_on`), unless it is shorter than twice that distance (a maze, whose
+    /// route is longer than 4 x (columns + rows)), then twice the distance rounded up (for
+    /// `wander` `WANDER_STEPS_FACTOR` times that), at most the moves a `tabu` walk can make
+    /// (`nodes - 1`) or `MAX_WANDER_STEPS`. A given `max_steps` is kept.
+    pub fn max_steps_over(&self, space_default: usize, to_go: f64, nodes: usize) -> usize {
+        let default = self.max_steps_on(space_default);
+        if self.max_steps.is_some() || !to_go.is_finite() {
+            return default;
+        }
+        let (factor, cap) = match self.walk {
+            AntWalk::Tabu => (1.0, nodes.saturating_sub(1)),
+            AntWalk::Wander => (WANDER_STEPS_FACTOR as f64, MAX_WANDER_STEPS),
+        };
+        let needed = (2.0 * to_go).ceil() * factor;
+        if needed <= default as f64 {
+            return default;
+        }
+        // `as` saturates a float beyond usize
+        default.max((needed as usize).min(cap))
+    }
+
+    /// The warning of a given `max_steps` shorter than every route: the start is `to_go` (in
+    /// move lengths, the distance field's, which keeps out of radar areas) from the target, and
+    /// no move is longer than `longest_move`, so every route that keeps out of radar areas makes
+    /// at least `to_go / longest_move` moves. None when the step limit is the default (which
+    /// covers the distance, `max_steps_over`), radar areas are only weighed, or some route fits.
+    pub fn short_walk_warning(&self, to_go: f64, longest_move: f64) -> Option<String> {
+        let steps = self.max_steps?;
+        let fewest = (to_go / longest_move - 1e-9).ceil();
+        (self.radar == RadarMode::Forbid && to_go.is_finite() && fewest > steps as f64).then(|| {
+            format!(
+                "parameter `max_steps`: {steps} moves are too few to reach the target: the \
+                 shortest route that keeps out of radar areas is {to_go:.0} cells long, at least \
+                 {fewest:.0} moves (ignoring the turn limit), so every ant's walk ended at the \
+                 step limit or a dead end (leave max_steps empty for a limit that covers the \
+                 route)"
+            )
+        })
+    }
+
+    /// The bytes the colony itself takes over a space of `nodes` nodes and `moves` moves (node,
+    /// slot) on `threads` threads, its walks of at most `steps` moves: the pheromone (stored,
+    /// tau^alpha, and for the paper's rule the summed deposits) per node or per move; the visit
+    /// stamps (u32 per node) of every lane of every thread for `tabu`, for `wander` the path of
+    /// `steps` moves (5 bytes each) instead; the per-iteration rows. The space adds what it
+    /// allocates (`lattice_colony::estimated_bytes`, `colony3d::estimated_bytes`).
+    pub(crate) fn colony_bytes(&self, nodes: u64, moves: u64, threads: u64, steps: usize) -> u64 {
+        let slots = match self.pheromone {
+            PheromoneOn::Cell => nodes,
+            PheromoneOn::Move => moves,
+        };
+        let per_slot = match self.variant {
+            Variant::Paper => 24,
+            Variant::Mmas => 16,
+        };
+        let lane_bytes = match self.walk {
+            AntWalk::Tabu => nodes * 4,
+            AntWalk::Wander => (steps as u64 + 1) * 5,
+        };
+        slots * per_slot
+            + lane_bytes * super::LANES as u64 * threads
+            + self.iterations as u64 * crate::planner::ITERATION_ROW_BYTES
     }
 
     /// Checks every parameter against its range (`RULES`), a wander walk's step limit against
@@ -369,7 +438,8 @@ pub(super) const RULES: &[Rule<AcoParams>] = &[
             1,
             u32::MAX as u64,
             true,
-            " (empty = 4 x (columns + rows), for walk = \"wander\" 64 x (columns + rows))",
+            " (empty = 4 x (columns + rows), or twice the shortest route where that is longer; \
+             for walk = \"wander\" 16 x that)",
         ),
         get: |p| p.max_steps.map(|m| m as f64),
     },
@@ -466,8 +536,9 @@ mod tests {
             ),
             (
                 "max_steps",
-                "must be a whole number from 1 to 4294967295 (empty = 4 x (columns + rows), for \
-                 walk = \"wander\" 64 x (columns + rows)), got 2.5",
+                "must be a whole number from 1 to 4294967295 (empty = 4 x (columns + rows), or \
+                 twice the shortest route where that is longer; for walk = \"wander\" 16 x \
+                 that), got 2.5",
             ),
             (
                 "threads",

@@ -57,8 +57,24 @@ pub trait ColonySpace<const D: usize>: Refinable + Waypoints + Sync {
         slot
     }
 
-    /// The step limit of a walk when the parameters leave it empty.
+    /// Refuses, by name, a parameter this space does not read or a value it cannot plan with
+    /// (`delta` on a space without altitudes, say): the colony checks it where it enters.
+    fn check_params(&self, _params: &AcoParams) -> crate::error::Result<()> {
+        Ok(())
+    }
+
+    /// The step limit of a walk when the parameters leave it empty, unless the start is farther
+    /// from the target than it can cover (`distance_to_go`, `AcoParams::max_steps_over`).
     fn default_max_steps(&self) -> usize;
+
+    /// The length of the shortest sequence of moves from the start to the target that keeps out
+    /// of radar areas, ignoring the turn limit (the distance field's value at the start, in the
+    /// units of `slot_length`): infinite where none leads there or the space keeps no field.
+    /// Asked after the move weights, which may have made the field. None when `give_up` said so
+    /// first.
+    fn distance_to_go(&self, _give_up: &dyn Fn() -> bool) -> Option<f64> {
+        Some(f64::INFINITY)
+    }
 
     /// The static weight eta^beta lambda^gamma of every move (eqs. 4 and 5), entry
     /// `node * slot_count() + slot`: 0 where the move is not allowed under `params`, else in

@@ -12,11 +12,12 @@
 //! exists. Depth first, the successors nearest to the target by the field taken first: where a
 //! route exists the search follows the field and stops after about as many states as the route
 //! has moves; where none does, it visits every state the start reaches (nodes of infinite
-//! distance, from which no move path leads to the target, are never entered).
+//! distance, from which no move path leads to the target, are never entered). The search is the
+//! one every lattice shares (`space::moves::reach_with_turns`); this module keeps its answers.
 
 use super::{Colony3d, Flood3d, Reach3d};
-use crate::space::moves::reach_with_turns;
 use crate::planner::aco::ColonySpace;
+use crate::space::moves::reach_with_turns;
 use std::sync::Mutex;
 
 /// Most proofs kept with one distance field (one per start the world was planned from; the
