@@ -107,7 +107,12 @@ fn dead_end_pruning_plans_over_terrain_feasibly() {
     let mut pruned = params;
     pruned["prune_dead_ends"] = json!(true);
     let pruned = plan(&world, pruned);
-    assert!(plain.feasible && pruned.feasible, "{:?} {:?}", plain.status, pruned.status);
+    assert!(
+        plain.feasible && pruned.feasible,
+        "{:?} {:?}",
+        plain.status,
+        pruned.status
+    );
     assert_eq!(pruned.parameters["prune_dead_ends"], json!(true));
 }
 
@@ -120,13 +125,10 @@ fn the_memory_estimate_over_terrain_counts_the_3d_move_table() {
     let setup = antroute_core::space3d::Setup3d::from_scenario(world.scenario())
         .unwrap()
         .unwrap();
-    let layers = antroute_core::space3d::Layers::of(
-        &world.scenario().name,
-        &setup.terrain,
-        &setup.params,
-    )
-    .unwrap()
-    .count;
+    let layers =
+        antroute_core::space3d::Layers::of(&world.scenario().name, &setup.terrain, &setup.params)
+            .unwrap()
+            .count;
     let lattice = world.lattice();
     let nodes = (lattice.cell_count() * layers) as u64;
     let headings = lattice.dirs.len() as u64;

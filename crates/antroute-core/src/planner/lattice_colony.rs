@@ -117,7 +117,15 @@ pub(crate) fn estimated_bytes(world: &World, params: &AcoParams) -> u64 {
         }
         _ => params.max_steps_on(default),
     };
-    states * 5 + cells as u64 * 40 + params.colony_bytes(cells as u64, states, threads, steps)
+    states * 5
+        + cells as u64 * 40
+        + params.colony_bytes(
+            cells as u64,
+            world.lattice.dirs.len() as u64,
+            false,
+            threads,
+            steps,
+        )
 }
 
 /// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8) raised by `powers`,

@@ -279,16 +279,29 @@ impl AcoParams {
         })
     }
 
-    /// The bytes the colony itself takes over a space of `nodes` nodes and `moves` moves (node,
-    /// slot) on `threads` threads, its walks of at most `steps` moves: the pheromone (stored,
-    /// tau^alpha, and for the paper's rule the summed deposits) per node or per move; the visit
-    /// stamps (u32 per node) of every lane of every thread for `tabu`, for `wander` the path of
-    /// `steps` moves (5 bytes each) instead; the per-iteration rows. The space adds what it
-    /// allocates (`lattice_colony::estimated_bytes`, `colony3d::estimated_bytes`).
-    pub(crate) fn colony_bytes(&self, nodes: u64, moves: u64, threads: u64, steps: usize) -> u64 {
-        let slots = match self.pheromone {
-            PheromoneOn::Cell => nodes,
-            PheromoneOn::Move => moves,
+    /// The bytes the colony itself takes over a space of `nodes` nodes of `slots` move slots each
+    /// on `threads` threads, its walks of at most `steps` moves: the pheromone (stored,
+    /// tau^alpha, and for the paper's rule the summed deposits) per node or per move, per move
+    /// filled lazily by node on a space of more than 16 slots (`lazy`: rows for the first
+    /// `LAZY_FIRST_ROWS` nodes written and a row index per node, `Trail::new`); the visit stamps
+    /// (u32 per node) of every lane of every thread for `tabu`, for `wander` the path of `steps`
+    /// moves (5 bytes each) instead; the per-iteration rows. The space adds what it allocates
+    /// (`lattice_colony::estimated_bytes`, `colony3d::estimated_bytes`).
+    pub(crate) fn colony_bytes(
+        &self,
+        nodes: u64,
+        slots: u64,
+        lazy: bool,
+        threads: u64,
+        steps: usize,
+    ) -> u64 {
+        let (pheromone_slots, rows) = match self.pheromone {
+            PheromoneOn::Cell => (nodes, 0),
+            PheromoneOn::Move if lazy => (
+                nodes.min(super::trail::LAZY_FIRST_ROWS as u64) * slots,
+                nodes * 8,
+            ),
+            PheromoneOn::Move => (nodes * slots, 0),
         };
         let per_slot = match self.variant {
             Variant::Paper => 24,
@@ -298,7 +311,8 @@ impl AcoParams {
             AntWalk::Tabu => nodes * 4,
             AntWalk::Wander => (steps as u64 + 1) * 5,
         };
-        slots * per_slot
+        pheromone_slots * per_slot
+            + rows
             + lane_bytes * super::LANES as u64 * threads
             + self.iterations as u64 * crate::planner::ITERATION_ROW_BYTES
     }

@@ -12,7 +12,7 @@ use crate::planner::team::Team;
 
 /// Rows a lazily filled trail makes room for at first (`Trail::new`): about the blocks a paper
 /// budget's deposits write on the 3D presets, so that its arrays seldom grow.
-const LAZY_FIRST_ROWS: usize = 4096;
+pub(super) const LAZY_FIRST_ROWS: usize = 4096;
 
 /// Pheromone never evaporates below this, so it never becomes subnormal.
 pub(super) const TAU_FLOOR: f64 = 1e-300;
