@@ -17,6 +17,7 @@ pub use crate::scenario::headings::{
 };
 pub use lattice::Lattice;
 pub use marking::move_tests;
+pub use reachability::LatticeMoves;
 
 #[cfg(test)]
 mod tests;

@@ -11,22 +11,27 @@
 //! limit (`Flood3d`, a backward Dijkstra over (layer, cell) nodes). Over real terrain the straight
 //! 3D distance walls ants in at low layers that lead nowhere; the field gives such nodes no
 //! visibility. A target it finds no node path to is unreachable; else the reachability proof
-//! searches the (node, heading) states under the turn limit (`reach`).
+//! searches the (node, heading) states under the turn limit (`reach`). The field, the proof and
+//! the live states of dead-end pruning (`prune_dead_ends`) are the set-up services the 2D lattice
+//! shares (`space::moves`), over the colony's moves as a move graph (`Moves3d`).
 
+mod graph;
 mod reach;
-pub use reach::Reach3d;
+pub use crate::space::moves::Reach as Reach3d;
+pub(crate) use graph::estimated_bytes;
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Waypoints};
 use crate::geom::Point;
-use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode, static_weight};
-use crate::planner::search::MinScored;
+use crate::planner::aco::{
+    AcoParams, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, static_weight,
+};
+use crate::space::moves::{distance_field, live_states};
 use crate::space::{Refinable, StateSpace};
 use crate::space3d::Space3d;
 use crate::world::{Footprint, World};
 use rayon::prelude::*;
 use std::any::Any;
-use std::collections::BinaryHeap;
 use std::sync::{Arc, OnceLock};
 
 /// The colony's slot width over the 3D lattice: headings x layer changes must fit.
@@ -204,13 +209,12 @@ impl Colony3d<'_> {
             .then_some(lb as usize)
     }
 
-    /// The 3D distance field: every node's allowed slots (`Space3d::allowed_move`), then a
-    /// backward Dijkstra from the target node over them. None when `give_up` says so (asked once
-    /// per layer of nodes and every 4096 settled nodes). `parallel`: each layer's masks on the
+    /// The 3D distance field: every node's allowed slots (`Space3d::allowed_move`), then the
+    /// distance field over them (`space::moves::distance_field`, as the 2D lattice's). None when
+    /// `give_up` says so (asked once per layer of nodes and every 4096 settled nodes). `parallel`: each layer's masks on the
     /// current rayon pool's threads (the move weights' set-up, which nothing beside it waits
     /// for: `proof_beside_weights`); the masks are the same either way.
     fn flood(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Flood3d> {
-        let slots = self.slot_count();
         let mut allowed = vec![0u128; self.node_count()];
         // one layer of nodes per parallel pass, asking `give_up` between them
         for (layer, masks) in allowed.chunks_mut(self.cells).enumerate() {
@@ -224,33 +228,7 @@ impl Colony3d<'_> {
                 masks.iter_mut().enumerate().for_each(fill);
             }
         }
-        let n = allowed.len() as isize;
-        let mut distances = vec![f64::INFINITY; allowed.len()];
-        let target = self.target_node();
-        distances[target] = 0.0;
-        let mut open = BinaryHeap::from([MinScored(0.0, target)]);
-        let mut settled = 0u64;
-        while let Some(MinScored(g, v)) = open.pop() {
-            if g > distances[v] {
-                continue;
-            }
-            settled += 1;
-            if settled.is_multiple_of(4096) && give_up() {
-                return None;
-            }
-            for slot in 0..slots {
-                let u = v as isize - self.offsets[slot];
-                // an allowed move from u along the slot lands exactly on v
-                if u < 0 || u >= n || allowed[u as usize] & (1 << slot) == 0 {
-                    continue;
-                }
-                let candidate = g + self.lengths[slot];
-                if candidate < distances[u as usize] {
-                    distances[u as usize] = candidate;
-                    open.push(MinScored(candidate, u as usize));
-                }
-            }
-        }
+        let distances = distance_field(&self.moves_over(&allowed), self.target_node(), give_up)?;
         Some(Flood3d {
             distances,
             allowed,
@@ -489,9 +467,20 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         self.space.target_layer * self.cells + self.space.end_cells().1
     }
 
+    /// `check_params`: radar areas are always forbidden in 3D.
+    fn check_params(&self, params: &AcoParams) -> Result<()> {
+        check_params(params)
+    }
+
     fn default_max_steps(&self) -> usize {
         let l = self.world.lattice();
         4 * (l.cols + l.rows)
+    }
+
+    /// The 3D distance field at the start node (`Flood3d`, made with the move weights).
+    fn distance_to_go(&self, give_up: &dyn Fn() -> bool) -> Option<f64> {
+        self.flood_kept(give_up, false)
+            .map(|field| field.distances[self.start_node()])
     }
 
     fn move_weights(
@@ -536,6 +525,11 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
             .collect();
         // lambda's term of a move no radar sees: lambda = 1 / (1 + 0) = 1
         let unseen = powers.lambda_term(1.0);
+        // the (node, heading) states from which the target can still be reached under the turn
+        // limit, when dead ends are pruned (`space::moves::live_states`, as in 2D)
+        let live = params
+            .prune_dead_ends
+            .then(|| live_states(&self.moves_over(&field.allowed), self.target_node()));
         let fill = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = self.cell_layer(node);
             let g_i = to_target(cell, la);
@@ -551,22 +545,24 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
                     continue;
                 };
+                if live
+                    .as_ref()
+                    .is_some_and(|l| !l[(lb * self.cells + next) * self.d + k])
+                {
+                    continue;
+                }
                 let d_ij = self.lengths[slot];
                 let g_j = to_target(next, lb);
                 if !g_j.is_finite() {
                     // no move leads from there to the target: no visibility
                     continue;
                 }
-                let eta = match params.heuristic {
-                    Heuristic::Original => 1.0 - g_j / d_max,
-                    Heuristic::Improved | Heuristic::Geodesic => 1.0 / (d_ij + g_j), // eq. (8)
-                    Heuristic::Progress => ((1.0 + (g_i - g_j) / d_ij).clamp(0.0, 2.0)) / 2.0,
-                };
-                // section 3 (2): lambda = 1 / (1 + T / P_r), T the masked threat on the move
+                let eta = eta(params.heuristic, d_ij, g_i, g_j, d_max);
+                // T the masked threat on the move
                 let lambda_term = if threat == 0.0 {
                     unseen
                 } else {
-                    powers.lambda_term(1.0 / (1.0 + threat / p_r))
+                    powers.lambda_term(lambda(threat, p_r))
                 };
                 let weight = f64::from(powers.weight(eta, lambda_term))
                     * height_factor[lb.saturating_sub(floors[next])];

@@ -5,14 +5,10 @@
 
 use crate::error::{Error, Result};
 use crate::executor::{Observer, Termination};
-use crate::planner::aco::{
-    AcoParams, AntWalk, ColonySpace, LANES, PheromoneOn, RadarMode, Variant, no_iterations,
-    threads_for,
-};
+use crate::planner::aco::{AcoParams, RadarMode, no_iterations};
 use crate::planner::graph::{Graph, plan_colony};
 use crate::planner::{
-    Configured, Guarantee, ITERATION_ROW_BYTES, MAX_THREAT_EVALUATIONS, Outcome, Planner,
-    check_memory,
+    Configured, Guarantee, MAX_THREAT_EVALUATIONS, Outcome, Planner, check_memory,
 };
 use crate::world::World;
 use std::time::Instant;
@@ -50,34 +46,15 @@ impl Configured for AcoParams {
         }
     }
 
-    /// Weights (f32), reachability (bool), per-cell scratch; pheromone: stored, tau^alpha, and
-    /// for the paper's rule the summed deposits; visit stamps (u32) of every lane of every
-    /// thread for `tabu`, for `wander` the path of `max_steps` moves (5 bytes each) of every lane
-    /// of every thread instead; the per-iteration rows.
+    /// What the space the colony walks allocates, and the colony over it: 2D's lattice
+    /// (`lattice_colony::estimated_bytes`) or, over terrain, the 3D lattice's
+    /// (`colony3d::estimated_bytes`).
     fn estimated_bytes(&self, world: &World) -> u64 {
-        let cells = world.lattice.cell_count() as u64;
-        let states = cells * world.lattice.dirs.len() as u64;
-        let slots = match self.pheromone {
-            PheromoneOn::Cell => cells,
-            PheromoneOn::Move => states,
-        };
-        let threads = threads_for(world.lattice.cell_count(), self) as u64;
-        let per_slot = match self.variant {
-            Variant::Paper => 24,
-            Variant::Mmas => 16,
-        };
-        let lane_bytes = match self.walk {
-            AntWalk::Tabu => cells * 4,
-            AntWalk::Wander => {
-                let steps = self.max_steps_on(ColonySpace::<16>::default_max_steps(world));
-                (steps as u64 + 1) * 5
-            }
-        };
-        states * 5
-            + cells * 40
-            + slots * per_slot
-            + lane_bytes * LANES as u64 * threads
-            + self.iterations as u64 * ITERATION_ROW_BYTES
+        if world.scenario.terrain.is_some() {
+            crate::planner::colony3d::estimated_bytes(world, self)
+        } else {
+            crate::planner::lattice_colony::estimated_bytes(world, self)
+        }
     }
 
     fn memory_advice(&self, _world: &World) -> (&'static str, String) {
@@ -183,7 +160,8 @@ mod tests {
                     ..AcoParams::default()
                 },
                 "parameter `max_steps`: must be a whole number from 1 to 4294967295 (empty = 4 x \
-                 (columns + rows), for walk = \"wander\" 64 x (columns + rows)), got 0",
+                 (columns + rows), or twice the shortest route where that is longer; for walk = \
+                 \"wander\" 16 x that), got 0",
             ),
             (
                 AcoParams {

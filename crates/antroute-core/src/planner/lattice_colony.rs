@@ -3,9 +3,12 @@
 //! eta^beta lambda^gamma come from the threat field and the distance to the target (eqs. 4, 5
 //! and 8).
 
+use crate::error::{Error, Result};
 use crate::executor::{Budget, Waypoints};
 use crate::geom::Point;
-use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode};
+use crate::planner::aco::{
+    AcoParams, AntWalk, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, threads_for,
+};
 use crate::world::{Footprint, World};
 use rayon::prelude::*;
 use std::any::Any;
@@ -52,8 +55,26 @@ impl ColonySpace<16> for World {
         self.target_index()
     }
 
+    /// `delta`, the exponent of the 3D colony's height factor, has no altitudes to weigh here.
+    fn check_params(&self, params: &AcoParams) -> Result<()> {
+        match params.delta {
+            Some(_) => Err(Error::parameter(
+                "delta",
+                "the height factor's exponent weighs altitudes over the 3D lattice of a scenario \
+                 with [terrain]; this scenario plans in 2D (leave delta empty)",
+            )),
+            None => Ok(()),
+        }
+    }
+
     fn default_max_steps(&self) -> usize {
         4 * (self.lattice.cols + self.lattice.rows)
+    }
+
+    /// The world's distance field at the start (`World::distances_within`, kept with it).
+    fn distance_to_go(&self, give_up: &dyn Fn() -> bool) -> Option<f64> {
+        self.distances_within(give_up)
+            .map(|field| field[self.start_index()])
     }
 
     fn move_weights(
@@ -77,6 +98,34 @@ impl ColonySpace<16> for World {
         // the world's own keeper of set-ups, whose keys hold its identity
         World::cached(self, key, make)
     }
+}
+
+/// The bytes a colony with `params` takes over `world`'s 2D lattice: per (cell, heading) move its
+/// weight (f32) and reachability (bool), per cell about 40 bytes of scratch (the distance field,
+/// the landings' lambda and distance, the live states' share), and the colony's own
+/// (`AcoParams::colony_bytes`). A `wander` walk's path is as long as its step limit, derived
+/// from the distance field when `max_steps` is empty (`AcoParams::max_steps_over`).
+pub(crate) fn estimated_bytes(world: &World, params: &AcoParams) -> u64 {
+    let cells = world.lattice.cell_count();
+    let states = cells as u64 * world.lattice.dirs.len() as u64;
+    let threads = threads_for(cells, params) as u64;
+    let default = ColonySpace::<16>::default_max_steps(world);
+    let steps = match (params.walk, params.max_steps) {
+        (AntWalk::Wander, None) => {
+            let to_go = world.distances_to_target()[world.start_index()];
+            params.max_steps_over(default, to_go, cells)
+        }
+        _ => params.max_steps_on(default),
+    };
+    states * 5
+        + cells as u64 * 40
+        + params.colony_bytes(
+            cells as u64,
+            world.lattice.dirs.len() as u64,
+            false,
+            threads,
+            steps,
+        )
 }
 
 /// eta^beta * lambda^gamma of every (cell, direction) move (eqs. 4, 5 and 8) raised by `powers`,
@@ -107,9 +156,7 @@ fn move_weights(
     // cell
     let landing_of = |i: usize| {
         let p = lattice.point(i);
-        // Threat cost 1 + T / P_r: 1 in free air, 2 on a radar area's edge; lambda is its
-        // reciprocal (section 3 (2)), in (0, 1], so its log is finite and never positive.
-        let lambda = 1.0 / (1.0 + world.threats.threat_at(p) / p_r);
+        let lambda = lambda(world.threats.threat_at(p), p_r);
         (powers.lambda_term(lambda), p.dist(target_pt))
     };
     let give_up = || budget.spent().is_some();
@@ -158,15 +205,13 @@ fn move_weights(
                 continue;
             }
             let (lambda_term, d_jt) = landing[next];
-            let eta = match (&geodesic, params.heuristic) {
-                (Some(g), _) if g[next].is_infinite() => continue,
-                (Some(g), Heuristic::Progress) => {
-                    (1.0 + (g[cell] - g[next]) / lattice.dir_len[k]).clamp(0.0, 2.0) / 2.0
-                }
-                (Some(g), _) => 1.0 / (lattice.dir_len[k] + g[next]),
-                (None, Heuristic::Original) => 1.0 - d_jt / d_max,
-                (None, _) => 1.0 / (lattice.dir_len[k] + d_jt), // eq. (8)
+            // the obstacle-aware heuristics read the distance field, the others the straight line
+            let (g_i, g_j) = match &geodesic {
+                Some(g) if g[next].is_infinite() => continue,
+                Some(g) => (g[cell], g[next]),
+                None => (f64::NAN, d_jt),
             };
+            let eta = eta(params.heuristic, lattice.dir_len[k], g_i, g_j, d_max);
             *w = powers.weight(eta, lambda_term);
         }
     };

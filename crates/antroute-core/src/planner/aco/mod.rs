@@ -38,7 +38,7 @@ pub use params::{
 };
 pub use space::ColonySpace;
 pub(crate) use walk::LANES;
-pub use weights::{Powers, static_weight};
+pub use weights::{Powers, eta, lambda, static_weight};
 
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
@@ -124,9 +124,12 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     // what the set-up and the walk's unchecked accesses rely on of the space's shape, checked
     // where it enters (and of its weights, once per table: `MoveTable`)
     check_space(space)?;
+    space.check_params(&params)?;
     let nodes = space.node_count();
     // the step limit that depends on the space is filled in, so that the result's parameters
     // say what ran
+    // as asked: the step limit is derived again after the set-up
+    let asked = params.clone();
     params.max_steps = Some(params.max_steps_on(space.default_max_steps()));
     let deadline = params
         .time_limit_s
@@ -197,6 +200,17 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
     if !reachable {
         return Ok((no_iterations(&params, Termination::Unreachable), None));
     }
+    // the step limit covers the route where the space's default would not (a maze), and a given
+    // one too short for any route is said: both read the distance field the weights made
+    let Some(to_go) = space.distance_to_go(&give_up) else {
+        let termination = budget.spent().unwrap_or(Termination::TimeLimit);
+        return Ok((no_iterations(&params, termination), None));
+    };
+    params.max_steps = Some(asked.max_steps_over(space.default_max_steps(), to_go, nodes));
+    let longest_move = (0..space.slot_count())
+        .map(|slot| space.slot_length(slot))
+        .fold(1.0, f64::max);
+    let short_walk = asked.short_walk_warning(to_go, longest_move);
     // the table's check, and that it was checked for this space's shape
     weights.check_fits(space)?;
     let run = |threads: usize, team: Option<std::sync::Arc<Team>>| {
@@ -235,6 +249,7 @@ pub fn plan_warm<S: ColonySpace<D>, const D: usize>(
         colony
             .warnings
             .extend(fewer_threads(asked_threads, colony.threads));
+        colony.warnings.extend(short_walk);
     }
     ran
 }
