@@ -2,7 +2,7 @@
 //! no import circle can form: a new module, or an import from above, fails here until the table
 //! says where it belongs.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Each unit of the core and its layer, bottom first. A unit is a top-level module with its
@@ -54,51 +54,192 @@ fn unit(path: &[String]) -> String {
     path[0].clone()
 }
 
-/// The unit a file under `src` belongs to.
-fn unit_of(rel: &Path) -> String {
-    let parts: Vec<String> = rel
+/// The module a file under `src` is (`planner/aco/mod.rs` and `planner/aco.rs` are both
+/// `planner::aco`; `lib.rs` is the crate, the empty path).
+fn module_of(rel: &Path) -> Vec<String> {
+    let mut parts: Vec<String> = rel
         .components()
         .map(|c| {
-            let c = c.as_os_str().to_string_lossy();
-            c.trim_end_matches(".rs").to_string()
+            c.as_os_str()
+                .to_string_lossy()
+                .trim_end_matches(".rs")
+                .to_string()
         })
         .collect();
-    unit(&parts)
+    if parts.last().is_some_and(|p| p == "mod" || p == "lib") {
+        parts.pop();
+    }
+    parts
 }
 
-/// The units named by `crate::` paths in the code of `text` outside its test module (test code
-/// may use any layer, in the file or in a `tests.rs` of its own).
-fn imports(text: &str) -> Vec<String> {
-    let code = text.split("#[cfg(test)]\nmod tests").next().unwrap();
-    let mut out = Vec::new();
-    for line in code.lines() {
-        let line = line.trim_start();
-        if line.starts_with("//") {
-            continue;
-        }
-        let mut rest = line;
-        while let Some(at) = rest.find("crate::") {
-            rest = &rest[at + "crate::".len()..];
-            let path: Vec<String> = rest
-                .split("::")
-                .map(|seg| {
-                    seg.chars()
-                        .take_while(|c| c.is_alphanumeric() || *c == '_')
-                        .collect::<String>()
-                })
-                .take_while(|seg| !seg.is_empty())
+/// The code of a file without what cannot import: its inline test module (test code may use
+/// any layer, in the file or in a `tests.rs` of its own), comments, string and char literals.
+fn code_of(text: &str) -> String {
+    let text = text.split("#[cfg(test)]\nmod tests {").next().unwrap();
+    let chars: Vec<char> = text.chars().collect();
+    let at = |i: usize, s: &str| {
+        s.chars()
+            .enumerate()
+            .all(|(k, c)| chars.get(i + k) == Some(&c))
+    };
+    let find = |from: usize, s: &str| (from..chars.len()).find(|&i| at(i, s));
+    let word = |c: char| c.is_alphanumeric() || c == '_';
+    let mut out = String::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        if at(i, "//") {
+            i = find(i, "\n").unwrap_or(chars.len());
+        } else if at(i, "/*") {
+            i = find(i + 2, "*/").map_or(chars.len(), |j| j + 2);
+        } else if c == 'r' && (i == 0 || !word(chars[i - 1])) && {
+            let hashes = chars[i + 1..].iter().take_while(|&&h| h == '#').count();
+            chars.get(i + 1 + hashes) == Some(&'"')
+        } {
+            // a raw string: r"..." or r#"..."#
+            let hashes = chars[i + 1..].iter().take_while(|&&h| h == '#').count();
+            let close: String = std::iter::once('"')
+                .chain("#".repeat(hashes).chars())
                 .collect();
-            // the re-exports of lib.rs
-            let named = match path.first().map(String::as_str) {
-                Some("Scenario") => "scenario".to_string(),
-                Some("World") => "world".to_string(),
-                Some("Error" | "Result") => "error".to_string(),
-                _ => unit(&path),
-            };
-            out.push(named);
+            i = find(i + 2 + hashes, &close).map_or(chars.len(), |j| j + close.len());
+            out.push_str("\"\"");
+        } else if c == '"' {
+            i += 1;
+            while i < chars.len() && chars[i] != '"' {
+                i += if chars[i] == '\\' { 2 } else { 1 };
+            }
+            i += 1;
+            out.push_str("\"\"");
+        } else if c == '\'' && (at(i + 2, "'") || (chars.get(i + 1) == Some(&'\\'))) {
+            // a char literal ('x', '\n', '\u{..}'), not a lifetime ('a)
+            i = find(i + 2, "'").map_or(chars.len(), |j| j + 1);
+            out.push_str("' '");
+        } else {
+            out.push(c);
+            i += 1;
         }
     }
     out
+}
+
+/// The paths that start at `crate::`, `super::` or `self::` in `code`, each `use` tree's groups
+/// spread out (`use super::{a, b::c}` gives `super::a` and `super::b::c`).
+fn paths(code: &str) -> Vec<Vec<String>> {
+    let chars: Vec<char> = code.chars().collect();
+    let mut out = Vec::new();
+    for i in 0..chars.len() {
+        let boundary = i == 0 || !(chars[i - 1].is_alphanumeric() || "_:".contains(chars[i - 1]));
+        let starts = ["crate::", "super::", "self::"].iter().any(|s| {
+            s.chars()
+                .enumerate()
+                .all(|(k, c)| chars.get(i + k) == Some(&c))
+        });
+        if boundary && starts {
+            tree(&chars, &mut { i }, Vec::new(), &mut out);
+        }
+    }
+    out
+}
+
+/// Reads one use tree at `chars[*i]` below `prefix`, pushing each path it names to `out`.
+fn tree(chars: &[char], i: &mut usize, mut prefix: Vec<String>, out: &mut Vec<Vec<String>>) {
+    let skip = |i: &mut usize| {
+        while *i < chars.len() && chars[*i].is_whitespace() {
+            *i += 1;
+        }
+    };
+    loop {
+        skip(i);
+        if chars.get(*i) == Some(&'{') {
+            *i += 1;
+            loop {
+                skip(i);
+                match chars.get(*i) {
+                    None => return,
+                    Some('}') => {
+                        *i += 1;
+                        return;
+                    }
+                    Some(',') => *i += 1,
+                    Some(_) => tree(chars, i, prefix.clone(), out),
+                }
+            }
+        }
+        let start = *i;
+        while *i < chars.len() && (chars[*i].is_alphanumeric() || chars[*i] == '_') {
+            *i += 1;
+        }
+        let segment: String = chars[start..*i].iter().collect();
+        if segment.is_empty() {
+            break;
+        }
+        prefix.push(segment);
+        skip(i);
+        if chars.get(*i) == Some(&':') && chars.get(*i + 1) == Some(&':') {
+            *i += 2;
+        } else {
+            break;
+        }
+    }
+    if !prefix.is_empty() {
+        out.push(prefix);
+    }
+}
+
+/// The module that `path`, written in module `me`, names: its longest prefix that is a module
+/// of the crate (`crate::planner::aco::AcoParams` is `planner::aco`; `super::x` from
+/// `planner::aco` is `planner::x`).
+fn resolve(me: &[String], path: &[String], modules: &BTreeSet<Vec<String>>) -> Vec<String> {
+    let mut at: Vec<String> = me.to_vec();
+    let mut rest = path;
+    if rest.first().is_some_and(|s| s == "crate") {
+        at.clear();
+        rest = &rest[1..];
+    }
+    while let Some(first) = rest.first() {
+        match first.as_str() {
+            "super" => {
+                at.pop();
+            }
+            "self" => {}
+            _ => break,
+        }
+        rest = &rest[1..];
+    }
+    at.extend(rest.iter().cloned());
+    while !at.is_empty() && !modules.contains(&at) {
+        at.pop();
+    }
+    at
+}
+
+/// The re-exports of lib.rs, named by the module that defines them.
+fn reexported(module: &[String], path: &[String]) -> Option<&'static str> {
+    if !module.is_empty() {
+        return None;
+    }
+    let first = path.iter().find(|s| *s != "crate" && *s != "self")?;
+    match first.as_str() {
+        "Scenario" => Some("scenario"),
+        "World" => Some("world"),
+        "Error" | "Result" => Some("error"),
+        _ => None,
+    }
+}
+
+/// The modules that the code of module `me` (its text `text`) imports.
+fn imports(me: &[String], text: &str, modules: &BTreeSet<Vec<String>>) -> Vec<Vec<String>> {
+    paths(&code_of(text))
+        .iter()
+        .map(|p| {
+            let named = resolve(me, p, modules);
+            match reexported(&named, p) {
+                Some(m) => vec![m.to_string()],
+                None => named,
+            }
+        })
+        .filter(|m| !m.is_empty())
+        .collect()
 }
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -126,20 +267,94 @@ fn is_test_file(src: &Path, rel: &Path) -> bool {
     declares(folder.join("mod.rs")) || declares(folder.with_extension("rs"))
 }
 
+/// The crate's code files under `src` (test files left out), each with its module, and the set
+/// of all its modules.
+struct Crate {
+    files: Vec<(PathBuf, Vec<String>, String)>,
+    modules: BTreeSet<Vec<String>>,
+}
+
+fn the_crate() -> Crate {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut found = Vec::new();
+    sources(&src, &mut found);
+    found.sort();
+    let mut files = Vec::new();
+    let mut modules = BTreeSet::new();
+    for file in found {
+        let rel = file.strip_prefix(&src).unwrap().to_path_buf();
+        let module = module_of(&rel);
+        modules.insert(module.clone());
+        if !is_test_file(&src, &rel) {
+            let text = std::fs::read_to_string(&file).unwrap();
+            files.push((rel, module, text));
+        }
+    }
+    Crate { files, modules }
+}
+
+/// The first circle in `edges` (a module that, through the modules it imports, imports
+/// itself), as the modules along it, or None.
+fn circle(edges: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>) -> Option<Vec<Vec<String>>> {
+    fn visit(
+        at: &Vec<String>,
+        edges: &BTreeMap<Vec<String>, BTreeSet<Vec<String>>>,
+        done: &mut BTreeSet<Vec<String>>,
+        path: &mut Vec<Vec<String>>,
+    ) -> Option<Vec<Vec<String>>> {
+        if let Some(k) = path.iter().position(|p| p == at) {
+            let mut found = path[k..].to_vec();
+            found.push(at.clone());
+            return Some(found);
+        }
+        if done.contains(at) {
+            return None;
+        }
+        path.push(at.clone());
+        for next in edges.get(at).into_iter().flatten() {
+            if let Some(found) = visit(next, edges, done, path) {
+                return Some(found);
+            }
+        }
+        path.pop();
+        done.insert(at.clone());
+        None
+    }
+    let mut done = BTreeSet::new();
+    edges
+        .keys()
+        .find_map(|start| visit(start, edges, &mut done, &mut Vec::new()))
+}
+
+/// The import graph between the modules two levels down (`planner::aco`, `flight::replan`;
+/// the files of one such module, `planner/aco/*.rs`, are its own), without the imports between
+/// a module and those it contains (a parent declares its children; a child uses its parent's
+/// shared items).
+fn module_graph(krate: &Crate) -> BTreeMap<Vec<String>, BTreeSet<Vec<String>>> {
+    let mut edges: BTreeMap<Vec<String>, BTreeSet<Vec<String>>> = BTreeMap::new();
+    for (_, module, text) in &krate.files {
+        let from: Vec<String> = module.iter().take(2).cloned().collect();
+        for used in imports(module, text, &krate.modules) {
+            let to: Vec<String> = used.into_iter().take(2).collect();
+            let nested = from.starts_with(&to) || to.starts_with(&from);
+            if !nested {
+                edges.entry(from.clone()).or_default().insert(to);
+            }
+        }
+    }
+    edges
+}
+
 #[test]
 fn every_module_imports_only_from_below() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let krate = the_crate();
     let layer: BTreeMap<&str, u32> = LAYERS.iter().copied().collect();
-    let mut files = Vec::new();
-    sources(&src, &mut files);
-    files.sort();
     let mut broken = Vec::new();
-    for file in &files {
-        let rel = file.strip_prefix(&src).unwrap();
-        let unit = unit_of(rel);
-        if unit == "lib" || is_test_file(&src, rel) {
-            continue;
+    for (rel, module, text) in &krate.files {
+        if module.is_empty() {
+            continue; // lib.rs declares every module
         }
+        let unit = unit(module);
         let Some(&own) = layer.get(unit.as_str()) else {
             broken.push(format!(
                 "{}: the unit `{unit}` has no layer in tests/layers.rs",
@@ -147,8 +362,8 @@ fn every_module_imports_only_from_below() {
             ));
             continue;
         };
-        let text = std::fs::read_to_string(file).unwrap();
-        for used in imports(&text) {
+        for used in imports(module, text, &krate.modules) {
+            let used = self::unit(&used);
             if used == unit {
                 continue;
             }
@@ -169,16 +384,72 @@ fn every_module_imports_only_from_below() {
 }
 
 #[test]
-fn the_check_sees_an_import_from_above() {
-    let text = "use crate::geom::Point;\nuse crate::motion::Lattice;\n// crate::world\n\
-                fn f() -> crate::World { crate::planner::search::astar() }\n\
-                use crate::planner::lattice;\n#[cfg(test)]\nmod tests {\n use crate::generate;\n}\n";
-    assert_eq!(
-        imports(text),
-        ["geom", "motion", "world", "planner/search", "planner"]
+fn no_two_modules_import_each_other_through_any_path() {
+    let krate = the_crate();
+    let graph = module_graph(&krate);
+    assert!(
+        graph.values().map(BTreeSet::len).sum::<usize>() > 100,
+        "the graph was not read"
     );
-    assert_eq!(unit_of(Path::new("planner/aco/walk.rs")), "planner");
-    assert_eq!(unit_of(Path::new("scenario/headings.rs")), "scenario");
+    if let Some(found) = circle(&graph) {
+        let names: Vec<String> = found.iter().map(|m| m.join("::")).collect();
+        panic!("an import circle: {}", names.join(" -> "));
+    }
+}
+
+#[test]
+fn the_check_reads_every_path_form_and_skips_what_cannot_import() {
+    let modules: BTreeSet<Vec<String>> = [
+        "geom",
+        "motion",
+        "world",
+        "planner",
+        "planner/search",
+        "planner/aco",
+        "planner/aco/walk",
+        "planner/lattice",
+        "generate",
+        "flight",
+        "scenario",
+    ]
+    .iter()
+    .map(|m| m.split('/').map(String::from).collect())
+    .collect();
+    let me: Vec<String> = ["planner", "aco", "walk"].map(String::from).to_vec();
+    let text = "use crate::geom::Point;\nuse crate::{motion::Lattice, world::{self, X}};\n\
+                // crate::flight\n/* crate::flight */ let s = \"crate::flight\"; let c = '\"';\n\
+                fn f() -> crate::World { super::super::search::astar() }\n\
+                use super::super::lattice;\nuse self::inner::Y;\n\
+                #[cfg(test)]\nmod tests {\n use crate::generate;\n}\n";
+    let got: Vec<String> = imports(&me, text, &modules)
+        .iter()
+        .map(|m| m.join("/"))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            "geom",
+            "motion",
+            "world",
+            "world",
+            "world",
+            "planner/search",
+            "planner/lattice",
+            "planner/aco/walk"
+        ]
+    );
+    assert_eq!(
+        module_of(Path::new("planner/aco/mod.rs")),
+        ["planner", "aco"]
+    );
+    assert_eq!(
+        unit(&module_of(Path::new("planner/aco/walk.rs"))),
+        "planner"
+    );
+    assert_eq!(
+        unit(&module_of(Path::new("scenario/headings.rs"))),
+        "scenario"
+    );
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     // declared `#[cfg(test)] mod tests;` in scenario.rs and motion/mod.rs: test code
     assert!(is_test_file(&src, Path::new("scenario/tests.rs")));
@@ -186,4 +457,15 @@ fn the_check_sees_an_import_from_above() {
     // no such declaration beside it: checked as code
     assert!(!is_test_file(&src, Path::new("planner/tests.rs")));
     assert!(!is_test_file(&src, Path::new("motion/lattice.rs")));
+}
+
+#[test]
+fn the_check_finds_a_circle_of_three_and_none_in_a_chain() {
+    let m = |s: &str| vec![s.to_string()];
+    let mut edges: BTreeMap<Vec<String>, BTreeSet<Vec<String>>> = BTreeMap::new();
+    edges.entry(m("a")).or_default().insert(m("b"));
+    edges.entry(m("b")).or_default().insert(m("c"));
+    assert_eq!(circle(&edges), None);
+    edges.entry(m("c")).or_default().insert(m("a"));
+    assert_eq!(circle(&edges), Some(vec![m("a"), m("b"), m("c"), m("a")]));
 }
