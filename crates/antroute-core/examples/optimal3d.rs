@@ -5,7 +5,7 @@
 //!
 //! cargo run --release -p antroute-core --example optimal3d
 
-use antroute_core::planner::search::Searched;
+use antroute_core::search::Searched;
 use antroute_core::space::{StateSpace, cheapest_route};
 use antroute_core::space3d::{self, Planned3d, Setup3d, Space3d};
 use antroute_core::terrain::{GridFrame, Peak, Terrain};

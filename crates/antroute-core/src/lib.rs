@@ -29,6 +29,7 @@ pub mod presets;
 pub mod reach;
 pub mod ring;
 pub mod scenario;
+pub mod search;
 pub mod space;
 pub mod space3d;
 pub mod terrain;

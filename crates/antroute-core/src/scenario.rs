@@ -30,12 +30,12 @@ pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use margin::MAX_MARGIN_KM;
 pub use obstacles::{Bitmap, MAX_BLOCKED_VALUES, MAX_OBSTACLE_LAYERS, ObstacleSpec};
-pub use rules::{Rule, key_reference, rules};
-pub use turn::{DEFAULT_LOAD_FACTOR, MAX_BANK_DEG, PAPER_WARNING_BELOW_LOAD_FACTOR, TurnModel};
-pub use validate::{
+pub use rules::Rule;
+pub use rules::{
     CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
     RADIUS_RANGE, SPEED_KMH_RANGE,
 };
+pub use turn::{DEFAULT_LOAD_FACTOR, MAX_BANK_DEG, PAPER_WARNING_BELOW_LOAD_FACTOR, TurnModel};
 pub use validate_3d::{
     ALTITUDE_RANGE_M, ALTITUDE_STEP_RANGE_M, CLIMB_ANGLE_RANGE_DEG, MAX_PEAKS,
     MIN_CLEARANCE_RANGE_M, PEAK_HEIGHT_RANGE_M, RADAR_HEIGHT_RANGE_M,
@@ -555,5 +555,31 @@ impl Scenario {
 
 #[cfg(test)]
 mod terrain_tests;
+/// Every rule, in the order `validate` checks them.
+pub fn rules() -> impl Iterator<Item = &'static Rule> {
+    validate::RULES
+        .iter()
+        .chain(validate_3d::RULES)
+        .chain(rules::LATER)
+}
+
+/// The key reference: one row per key of a scenario file, `(key, allowed, checked by)`, in the
+/// order of the checks.
+pub fn key_reference() -> Vec<(String, String, String)> {
+    rules()
+        .map(|r| (r.key.to_string(), r.allowed(), r.checked_by()))
+        .collect()
+}
+
+impl Scenario {
+    /// Checks every value against its allowed range (the rules of [`rules`], in order); `source`
+    /// names the file in messages.
+    pub fn validate(&self, source: &str) -> crate::error::Result<()> {
+        rules::run(self, validate::RULES, source)?;
+        rules::run(self, validate_3d::RULES, source)?;
+        rules::run(self, rules::LATER, source)
+    }
+}
+
 #[cfg(test)]
 mod tests;

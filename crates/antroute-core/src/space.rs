@@ -10,7 +10,7 @@
 pub mod moves;
 
 use crate::geom::Point;
-use crate::planner::search::{Searched, astar_observed};
+use crate::search::{Searched, astar_observed};
 
 /// A space of states `0..state_count()` that a route is a sequence of, after a start point that
 /// is not itself a state (the first move out of it chooses the first state).

@@ -6,7 +6,7 @@
 use antroute_core::executor::{Budget, NoObserver, Waypoints};
 use antroute_core::geom::Point;
 use antroute_core::planner::aco::{AcoParams, ColonySpace, Powers, plan_over};
-use antroute_core::planner::search::Searched;
+use antroute_core::search::Searched;
 use antroute_core::space::{Refinable, StateSpace, cheapest_route};
 use antroute_core::world::Footprint;
 use std::any::Any;

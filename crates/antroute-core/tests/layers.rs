@@ -6,16 +6,18 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Each unit of the core and its layer, bottom first. A unit is a top-level module with its
-/// sub-modules (`scenario` holds `scenario/*.rs`), or a sub-module listed on its own (the generic
-/// A* of `planner/search`, which imports nothing of the core); the planners (`planner/**`) are one
-/// layer whose inner order is theirs, above the trajectory planner they end with.
+/// sub-modules (`scenario` holds `scenario/*.rs`), or a sub-module listed on its own; the
+/// planners (`planner/**`) are one layer whose inner order is theirs (no circle among them:
+/// `no_two_modules_import_each_other_through_any_path`), above the trajectory planner they end
+/// with.
 const LAYERS: &[(&str, u32)] = &[
     ("error", 0),
     ("geom", 0),
     // polygon rings as OGC simple features: exact orientation, crossings, holes
     ("ring", 1),
-    ("planner/search", 0),
-    // the iteration loop and its observers, which see routes as points
+    // the generic A* and its open list, which import nothing of the core
+    ("search", 0),
+    // the iteration loop and its observers, which see routes as points; the thread team
     ("executor", 2),
     // data and validation
     ("scenario", 2),

@@ -2,7 +2,7 @@
 //! space, written here against the public `StateSpace` trait, gets its known optimum.
 
 use antroute_core::geom::Point;
-use antroute_core::planner::search::Searched;
+use antroute_core::search::Searched;
 use antroute_core::space::{Refinable, StateSpace, cheapest_route};
 
 /// A 5 x 5 four-connected grid with a wall at x = 2 for y < 4; the route starts at (0, 0) and

@@ -3,7 +3,7 @@
 //! successor and heuristic closures.
 
 use antroute_core::World;
-use antroute_core::planner::search::astar;
+use antroute_core::search::astar;
 
 /// The grid search problem: successors of a cell on the 8-connected grid (radar areas and zones
 /// excluded) with move lengths, and the octile heuristic, in integer milli-cells so that

@@ -9,7 +9,7 @@ use crate::clearance;
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Termination};
 use crate::geom::{self, Point};
-use crate::planner::search::astar;
+use crate::search::astar;
 use crate::world::World;
 use serde::Serialize;
 use std::cell::RefCell;

@@ -6,7 +6,7 @@
 
 use crate::geom::Point;
 use crate::motion::Lattice;
-use crate::planner::search::Searched;
+use crate::search::Searched;
 use crate::space::{StateSpace, cheapest_route};
 use crate::threat::Radar;
 use std::time::Instant;

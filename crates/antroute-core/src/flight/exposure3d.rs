@@ -12,7 +12,7 @@
 //! what it chose with the independent checker, which decides whether the event was avoidable.
 
 use crate::geom::Point;
-use crate::planner::search::Searched;
+use crate::search::Searched;
 use crate::space::{StateSpace, cheapest_route};
 use crate::space3d::cost;
 use crate::space3d::lattice3d::RADIUS_SLACK_CELLS;

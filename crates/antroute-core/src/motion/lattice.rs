@@ -33,6 +33,34 @@ pub struct Lattice {
 }
 
 impl Lattice {
+    /// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local
+    /// improvement searches.
+    pub fn corridor(&self, route: &[usize], radius: f64) -> Vec<usize> {
+        let lattice = self;
+        let r = radius.ceil() as i64;
+        let r2 = radius * radius;
+        let mut cells = Vec::with_capacity(route.len() * (2 * r as usize + 1).pow(2));
+        for &c in route {
+            let (cx, cy) = ((c % lattice.cols) as i64, (c / lattice.cols) as i64);
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let (x, y) = (cx + dx, cy + dy);
+                    if x >= 0
+                        && y >= 0
+                        && (x as usize) < lattice.cols
+                        && (y as usize) < lattice.rows
+                        && ((dx * dx + dy * dy) as f64) <= r2
+                    {
+                        cells.push(y as usize * lattice.cols + x as usize);
+                    }
+                }
+            }
+        }
+        cells.sort_unstable();
+        cells.dedup();
+        cells
+    }
+
     /// The scenario's lattice: its headings, turn limit and start heading rule.
     pub fn new(scenario: &Scenario, threats: &ThreatField) -> Self {
         Lattice::new_within(scenario, threats, &|| false).expect("never given up")

@@ -384,7 +384,7 @@ impl Refinable for Colony3d<'_> {
     fn around(&self, route: &[usize], radius: f64) -> Option<Corridor3d<'_>> {
         let cells: Vec<usize> = route.iter().map(|&n| n % self.cells).collect();
         let mut inside = vec![false; self.cells];
-        for c in crate::planner::lattice::corridor(self.world, &cells, radius) {
+        for c in self.world.lattice.corridor(&cells, radius) {
             inside[c] = true;
         }
         let (start, target) = self.space.end_cells();

@@ -69,7 +69,7 @@ impl Configured for AcoParams {
     /// exact search that proves the target reachable, as `optimal`'s), and its weights.
     fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
         if world.scenario.terrain.is_some() {
-            crate::planner::lattice::Optimal.check_limits(world, stage)?;
+            crate::planner::optimal::Optimal.check_limits(world, stage)?;
         }
         check_memory(
             world,

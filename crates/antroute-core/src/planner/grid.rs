@@ -6,9 +6,9 @@
 use crate::error::Result;
 use crate::executor::{Observer, Rounds};
 use crate::geom::Point;
-use crate::planner::search::{MinScored as Open, Searched, astar_observed};
 use crate::planner::time_limit::{PlansUntil, TimeLimit, Timed};
 use crate::planner::{Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner};
+use crate::search::{MinScored as Open, Searched, astar_observed};
 use crate::world::World;
 use std::collections::BinaryHeap;
 use std::time::Instant;

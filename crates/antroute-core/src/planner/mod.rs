@@ -11,12 +11,10 @@ pub mod hybrid;
 pub mod lattice;
 mod lattice_colony;
 pub mod level;
-mod open_list;
+pub mod optimal;
 pub mod result;
 pub mod rrt;
 mod rules;
-pub mod search;
-mod team;
 mod time_limit;
 
 use result::assemble;
@@ -36,7 +34,7 @@ use std::time::Instant;
 /// `plan` all read it.
 pub static PLANNERS: &[&dyn Planner] = &[
     &colony_planner::AntColony,
-    &lattice::Optimal,
+    &optimal::Optimal,
     &grid::Astar,
     &grid::ThetaStar,
     &hybrid::HybridAstar,
@@ -219,7 +217,7 @@ pub(crate) fn check_memory(
 /// the limits `optimal` itself has, so that a plan with it is refused at once rather than after
 /// its own planner ran.
 pub fn check_certify(world: &World) -> Result<()> {
-    lattice::Optimal
+    optimal::Optimal
         .configure(&serde_json::json!({}))?
         .check_limits(world, "planner `optimal` (the certificate, --certify)")
 }

@@ -1,5 +1,7 @@
 //! The scenario's rules as one table: every key of a scenario file, what it allows, and the check
-//! that refuses anything else. `Scenario::validate` runs the checks in table order, so the first
+//! that refuses anything else (the table's vocabulary and its runner; the tables are in
+//! `validate`, `validate_3d` and here, gathered by `scenario::rules`). `Scenario::validate` runs
+//! the checks in table order, so the first
 //! broken rule is the error; the same table is the key reference (`key_reference`), which the
 //! documentation's key tables are checked against (`tests/test_docs_scenario_keys.py`).
 //!
@@ -8,8 +10,28 @@
 //! check lives in another module (margins, obstacle rasters, events) have a rule that calls it,
 //! and the keys the Python package reads before the core sees the scenario are listed as such.
 
-use super::{Scenario, validate, validate_3d};
+use super::Scenario;
 use crate::error::{Error, Result};
+
+/// Largest magnitude of any coordinate, in cells: start, target, every cell of the map, radar
+/// centres and polygon vertices. Differences of two coordinates then stay below 2^25 and their
+/// products (the planar predicates' cross products) below 2^53, so integer inputs are decided
+/// exactly in f64.
+pub const MAX_COORDINATE: i64 = 10_000_000;
+/// Allowed cell size, km (1 m to 1000 km).
+pub const CELL_KM_RANGE: (f64, f64) = (1e-3, 1e3);
+/// Allowed speed, km/h (walking pace to about Mach 80).
+pub const SPEED_KMH_RANGE: (f64, f64) = (1.0, 1e5);
+/// Allowed maximum load factor n, g: more than 1 (at n = 1 lift only balances weight and a level
+/// turn is impossible) and at most 100.
+pub const LOAD_FACTOR_RANGE: (f64, f64) = (1.0, 100.0);
+/// Allowed radar radius, cells: from a thousandth of a cell (smaller radii would be below what
+/// the geometry resolves, and their square underflows at 1e-162) to the largest coordinate.
+pub const RADIUS_RANGE: (f64, f64) = (1e-3, MAX_COORDINATE as f64);
+/// Smallest `detection_at_radius`; below it C = P_r radius^4 loses its meaning.
+pub const MIN_DETECTION_AT_RADIUS: f64 = 1e-6;
+/// Largest magnitude of a heading the user gives, degrees.
+pub const MAX_HEADING_DEG: f64 = 360.0;
 
 /// One key of a scenario file (`radar[].center` for the `center` of each `[[radar]]`), what it
 /// allows (one line of the key reference), and how it is checked.
@@ -82,7 +104,7 @@ impl Rule {
 
 /// Keys checked after the 2D and 3D rules: the obstacle rasters and the events, whose modules
 /// check them, and the keys only the Python package reads.
-static LATER: &[Rule] = &[
+pub(super) static LATER: &[Rule] = &[
     Rule::new(
         "obstacles",
         || format!("at most {} layers", super::MAX_OBSTACLE_LAYERS),
@@ -240,24 +262,8 @@ static LATER: &[Rule] = &[
     ),
 ];
 
-/// Every rule, in the order `validate` checks them.
-pub fn rules() -> impl Iterator<Item = &'static Rule> {
-    validate::RULES
-        .iter()
-        .chain(validate_3d::RULES)
-        .chain(LATER)
-}
-
-/// The key reference: one row per key of a scenario file, `(key, allowed, checked by)`, in the
-/// order of the checks.
-pub fn key_reference() -> Vec<(String, String, String)> {
-    rules()
-        .map(|r| (r.key.to_string(), r.allowed(), r.checked_by()))
-        .collect()
-}
-
 /// Runs `rules` in order: the first broken rule is the error.
-fn run(s: &Scenario, rules: &[Rule], source: &str) -> Result<()> {
+pub(super) fn run(s: &Scenario, rules: &[Rule], source: &str) -> Result<()> {
     let mut k = 0;
     while k < rules.len() {
         match rules[k].check {
@@ -296,7 +302,7 @@ pub(super) fn range_text((lo, hi): (f64, f64), unit: &str) -> String {
 
 /// A coordinate within [-MAX_COORDINATE, MAX_COORDINATE] (false for NaN).
 pub(super) fn coordinate(v: f64) -> bool {
-    v.abs() <= super::MAX_COORDINATE as f64
+    v.abs() <= MAX_COORDINATE as f64
 }
 
 /// An error of the scenario's `field`.
@@ -328,18 +334,42 @@ pub(super) fn within(
     }
 }
 
-impl Scenario {
-    /// Checks every value against its allowed range (the rules of [`rules`], in order); `source`
-    /// names the file in messages.
-    pub fn validate(&self, source: &str) -> Result<()> {
-        run(self, validate::RULES, source)?;
-        run(self, validate_3d::RULES, source)?;
-        run(self, LATER, source)
+/// A positive finite number, then within its range, saying which bound is broken.
+pub(super) fn in_range(
+    source: &str,
+    field: &str,
+    v: f64,
+    what: &str,
+    range: (f64, f64),
+    unit: &str,
+) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        refuse(
+            source,
+            field,
+            format!(
+                "must be a positive finite {what}, got {}",
+                crate::error::num(v)
+            ),
+        )
+    } else if !(range.0..=range.1).contains(&v) {
+        refuse(
+            source,
+            field,
+            format!(
+                "must be {}, got {}",
+                range_text(range, unit),
+                crate::error::num(v)
+            ),
+        )
+    } else {
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::rules;
     use super::*;
 
     #[test]

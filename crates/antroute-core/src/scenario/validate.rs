@@ -3,7 +3,11 @@
 //! (R_min, the map's extent in km, C = P_r radius^4, squared distances) finite and every
 //! coordinate exact.
 
-use super::rules::{Check, Items, Rule, TYPE, range_text, refuse as err};
+use super::rules::{
+    CELL_KM_RANGE, Check, Items, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG,
+    MIN_DETECTION_AT_RADIUS, RADIUS_RANGE, Rule, SPEED_KMH_RANGE, TYPE, in_range, range_text,
+    refuse as err,
+};
 use super::validate_places::{
     endpoint, radar_center, radar_count, radar_radius, target, zone_count, zone_polygon,
 };
@@ -12,26 +16,6 @@ use super::{
     MAX_POLYGON_VERTICES, MAX_RADARS, MAX_TOTAL_VERTICES, Scenario, TurnModel,
 };
 use crate::error::{Error, Result, num, pair};
-
-/// Largest magnitude of any coordinate, in cells: start, target, every cell of the map, radar
-/// centres and polygon vertices. Differences of two coordinates then stay below 2^25 and their
-/// products (the planar predicates' cross products) below 2^53, so integer inputs are decided
-/// exactly in f64.
-pub const MAX_COORDINATE: i64 = 10_000_000;
-/// Allowed cell size, km (1 m to 1000 km).
-pub const CELL_KM_RANGE: (f64, f64) = (1e-3, 1e3);
-/// Allowed speed, km/h (walking pace to about Mach 80).
-pub const SPEED_KMH_RANGE: (f64, f64) = (1.0, 1e5);
-/// Allowed maximum load factor n, g: more than 1 (at n = 1 lift only balances weight and a level
-/// turn is impossible) and at most 100.
-pub const LOAD_FACTOR_RANGE: (f64, f64) = (1.0, 100.0);
-/// Allowed radar radius, cells: from a thousandth of a cell (smaller radii would be below what
-/// the geometry resolves, and their square underflows at 1e-162) to the largest coordinate.
-pub const RADIUS_RANGE: (f64, f64) = (1e-3, MAX_COORDINATE as f64);
-/// Smallest `detection_at_radius`; below it C = P_r radius^4 loses its meaning.
-pub const MIN_DETECTION_AT_RADIUS: f64 = 1e-6;
-/// Largest magnitude of a heading the user gives, degrees.
-pub const MAX_HEADING_DEG: f64 = 360.0;
 
 /// The 2D rules, in the order they are checked; `validate_3d::RULES` follow.
 pub(super) static RULES: &[Rule] = &[
@@ -256,32 +240,6 @@ pub(super) static RULES: &[Rule] = &[
         Check::With("threat.margin_km"),
     ),
 ];
-
-/// A positive finite number, then within its range, saying which bound is broken.
-pub(super) fn in_range(
-    source: &str,
-    field: &str,
-    v: f64,
-    what: &str,
-    range: (f64, f64),
-    unit: &str,
-) -> Result<()> {
-    if !(v.is_finite() && v > 0.0) {
-        err(
-            source,
-            field,
-            format!("must be a positive finite {what}, got {}", num(v)),
-        )
-    } else if !(range.0..=range.1).contains(&v) {
-        err(
-            source,
-            field,
-            format!("must be {}, got {}", range_text(range, unit), num(v)),
-        )
-    } else {
-        Ok(())
-    }
-}
 
 fn notes(s: &Scenario, source: &str) -> Result<()> {
     if s.notes.len() > MAX_NOTES || s.notes.iter().any(|n| n.chars().count() > 500) {

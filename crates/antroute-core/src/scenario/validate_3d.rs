@@ -2,8 +2,8 @@
 //! the `[uav]` altitude keys and the radars' antenna heights, refused without `[terrain]` rather
 //! than silently ignored; and the check, before planning, that a DEM's heights were read.
 
+use super::rules::{CELL_KM_RANGE, MAX_COORDINATE, RADIUS_RANGE};
 use super::rules::{Check, Items, Rule, coordinate, range_text, refuse as err, within};
-use super::validate::{CELL_KM_RANGE, MAX_COORDINATE, RADIUS_RANGE};
 use super::{HEIGHT_RANGE_M, MAX_DEM_POINTS, Scenario, TerrainSpec};
 use crate::error::{Error, Result, num, pair};
 

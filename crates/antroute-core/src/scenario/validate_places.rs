@@ -1,8 +1,8 @@
 //! The 2D rules on the places of a scenario: its radars, its no-fly zones, the start and the
 //! target (the checks the table in `validate` names).
 
+use super::rules::{MAX_COORDINATE, RADIUS_RANGE, in_range};
 use super::rules::{coordinate, refuse as err};
-use super::validate::{MAX_COORDINATE, RADIUS_RANGE, in_range};
 use super::{
     MAX_NO_FLY_ZONES, MAX_POLYGON_VERTICES, MAX_RADARS, MAX_TOTAL_VERTICES, Scenario, cell_point,
 };

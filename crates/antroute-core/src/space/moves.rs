@@ -45,7 +45,7 @@ pub fn slot_mask(slots: &[u8]) -> u128 {
 const ASK_EVERY: u64 = 4096;
 
 /// A heap entry popped smallest distance first, ties by the larger node index first (the order
-/// of `planner::search::MinScored`, so that equal distances settle in the same order).
+/// of `search::MinScored`, so that equal distances settle in the same order).
 #[derive(PartialEq)]
 struct Nearest(f64, usize);
 

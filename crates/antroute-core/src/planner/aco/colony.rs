@@ -8,11 +8,11 @@ use super::refine::{refine, refine_each};
 use super::space::ColonySpace;
 use super::trail::Trail;
 use super::walk::{Dispenser, LANES, StartWheel, Tour, Walk, Walker};
+use crate::executor::team::Team;
 use crate::executor::{
     Budget, IterationStats, IterativeSolver, Observer, RouteView, Termination, beside,
 };
 use crate::geom::Point;
-use crate::planner::team::Team;
 use crate::planner::{ColonyReport, Outcome, PathSource};
 use std::time::{Duration, Instant};
 

@@ -41,8 +41,8 @@ pub(crate) use walk::LANES;
 pub use weights::{Powers, eta, lambda, static_weight};
 
 use crate::error::{Error, Result};
+use crate::executor::team::{Team, cores, threads_pay, with_team};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
-use crate::planner::team::{Team, cores, threads_pay, with_team};
 use crate::planner::{ColonyReport, Outcome};
 use move_table::MoveTable;
 use std::time::{Duration, Instant};

@@ -1,7 +1,7 @@
 //! Local improvement of the colony's route: the exact search in a corridor around it, repeated,
 //! over any state space that can be narrowed to a corridor (`space::Refinable`).
 
-use crate::planner::team::Team;
+use crate::executor::team::Team;
 use crate::space::Refinable;
 use std::sync::atomic::{AtomicUsize, Ordering};
 

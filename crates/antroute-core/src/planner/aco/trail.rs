@@ -8,7 +8,7 @@ use super::pool::{pooled, pooled_empty};
 use super::space::ColonySpace;
 use super::walk::Tour;
 use super::weights::{Exponent, powi};
-use crate::planner::team::Team;
+use crate::executor::team::Team;
 
 /// Rows a lazily filled trail makes room for at first (`Trail::new`): about the blocks a paper
 /// budget's deposits write on the 3D presets, so that its arrays seldom grow.

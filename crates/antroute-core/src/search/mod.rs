@@ -3,7 +3,9 @@
 //! (cell, heading) lattice of a 1024 x 1024 map. States are `0..n`, so costs and parents live in
 //! flat arrays instead of hash maps; the open list is a radix heap (`open_list`).
 
-use super::open_list::{Entry, OpenList};
+mod open_list;
+
+use open_list::{Entry, OpenList};
 use std::cmp::Ordering;
 
 /// A heap entry that pops the smallest score first, ties to the smallest index: the open list of
@@ -32,7 +34,7 @@ impl PartialOrd for MinScored {
 /// deterministic. (Hart, Nilsson and Raphael, 1968.)
 ///
 /// ```
-/// use antroute_core::planner::search::astar;
+/// use antroute_core::search::astar;
 /// // 0 -> 1 -> 3 costs 2, 0 -> 2 -> 3 costs 5
 /// let edges = [vec![(1, 1.0), (2, 1.0)], vec![(3, 1.0)], vec![(3, 4.0)], vec![]];
 /// let (path, cost) = astar(4, 0, |s, out| out.extend_from_slice(&edges[s]), |_| 0.0, |s| s == 3).unwrap();
