@@ -2,9 +2,10 @@
 //! its validation. Everything a planner needs about the world is derived from this once (see `world`).
 //!
 //! The data lives here; `load` reads it from TOML, JSON or a file, `input` bounds the text before
-//! the parse, `pair` reads its `[x, y]` pairs, `validate` checks every value (`validate_3d` those
-//! of terrain and altitude), `heights` holds a DEM's heights, `obstacles` the obstacle rasters'
-//! blocked cells, `update` changes it.
+//! the parse, `pair` reads its `[x, y]` pairs, `rules` is the table of every key and its check
+//! (`validate` holds the 2D rules, `validate_places` their checks of radars, zones, start and
+//! target, `validate_3d` the rules of terrain and altitude), `heights` holds
+//! a DEM's heights, `obstacles` the obstacle rasters' blocked cells, `update` changes it.
 
 use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
@@ -17,21 +18,24 @@ mod load;
 mod margin;
 mod obstacles;
 mod pair;
+mod rules;
 mod turn;
 mod update;
 mod validate;
 mod validate_3d;
+mod validate_places;
 
 pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use margin::MAX_MARGIN_KM;
 pub use obstacles::{Bitmap, MAX_BLOCKED_VALUES, MAX_OBSTACLE_LAYERS, ObstacleSpec};
-pub use turn::{DEFAULT_LOAD_FACTOR, MAX_BANK_DEG, PAPER_WARNING_BELOW_LOAD_FACTOR, TurnModel};
-pub use validate::{
+pub use rules::Rule;
+pub use rules::{
     CELL_KM_RANGE, LOAD_FACTOR_RANGE, MAX_COORDINATE, MAX_HEADING_DEG, MIN_DETECTION_AT_RADIUS,
     RADIUS_RANGE, SPEED_KMH_RANGE,
 };
+pub use turn::{DEFAULT_LOAD_FACTOR, MAX_BANK_DEG, PAPER_WARNING_BELOW_LOAD_FACTOR, TurnModel};
 pub use validate_3d::{
     ALTITUDE_RANGE_M, ALTITUDE_STEP_RANGE_M, CLIMB_ANGLE_RANGE_DEG, MAX_PEAKS,
     MIN_CLEARANCE_RANGE_M, PEAK_HEIGHT_RANGE_M, RADAR_HEIGHT_RANGE_M,
@@ -551,5 +555,31 @@ impl Scenario {
 
 #[cfg(test)]
 mod terrain_tests;
+/// Every rule, in the order `validate` checks them.
+pub fn rules() -> impl Iterator<Item = &'static Rule> {
+    validate::RULES
+        .iter()
+        .chain(validate_3d::RULES)
+        .chain(rules::LATER)
+}
+
+/// The key reference: one row per key of a scenario file, `(key, allowed, checked by)`, in the
+/// order of the checks.
+pub fn key_reference() -> Vec<(String, String, String)> {
+    rules()
+        .map(|r| (r.key.to_string(), r.allowed(), r.checked_by()))
+        .collect()
+}
+
+impl Scenario {
+    /// Checks every value against its allowed range (the rules of [`rules`], in order); `source`
+    /// names the file in messages.
+    pub fn validate(&self, source: &str) -> crate::error::Result<()> {
+        rules::run(self, validate::RULES, source)?;
+        rules::run(self, validate_3d::RULES, source)?;
+        rules::run(self, rules::LATER, source)
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -30,6 +30,7 @@ from antroute.cli.common import (
     EXIT_FEASIBLE,
     EXIT_INTERNAL,
     EXIT_NO_ROUTE,
+    in_flags,
 )
 from antroute.errors import USER_ERRORS, InternalError
 
@@ -61,7 +62,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"antroute {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
-        command.add_parser(sub)
+        own = command.add_parser(sub)
+        # the command's own parser, whose options name the parameters in its errors (`in_flags`)
+        own.set_defaults(command_parser=own)
     return p
 
 
@@ -75,7 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     except USER_ERRORS as e:
         if debug:
             raise
-        print(f"antroute: error: {e}", file=sys.stderr)
+        # an error about a parameter names the option that sets it
+        print(f"antroute: error: {in_flags(e, args.command_parser)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except InternalError as e:
         if debug:

@@ -1,22 +1,15 @@
 //! Exact search on the lattice motion model: the state is (cell, heading), a move obeys the same
-//! turn limit and swept-segment radar and no-fly checks as the ant colony. `optimal` is the
-//! certificate: no lattice route that obeys the constraints is shorter than what it returns, and
-//! `no_path` from it proves that none exists.
+//! turn limit and swept-segment radar and no-fly checks as the ant colony. The `optimal` planner
+//! (`planner::optimal`) runs it: no lattice route that obeys the constraints is shorter than what
+//! it returns, and `no_path` from it proves that none exists.
 
-use crate::error::Result;
-use crate::executor::{Observer, Rounds, Waypoints};
+use crate::executor::Waypoints;
 use crate::geom::Point;
 use crate::motion::Lattice;
-use crate::planner::search::Searched;
-use crate::planner::{
-    Configured, EXPANSIONS_PER_ROUND, Guarantee, Outcome, Planner, no_parameters,
-};
+use crate::search::Searched;
 use crate::space::{Refinable, StateSpace, cheapest_route};
-use crate::space3d::lattice3d::estimated_bytes;
-use crate::space3d::{self, Layers, Planned3d, Setup3d};
 use crate::world::World;
 use std::borrow::Cow;
-use std::time::Instant;
 
 impl Waypoints for crate::motion::Lattice {
     fn waypoint(&self, cell: usize) -> Point {
@@ -192,7 +185,7 @@ impl Refinable for World {
     }
 
     fn around(&self, route: &[usize], radius: f64) -> Option<LatticeSpace<'_>> {
-        LatticeSpace::new(self, Some(Cow::Owned(corridor(self, route, radius))))
+        LatticeSpace::new(self, Some(Cow::Owned(self.lattice.corridor(route, radius))))
     }
 
     fn route_of(narrow: &LatticeSpace<'_>, states: &[usize]) -> (Vec<usize>, f64) {
@@ -217,150 +210,4 @@ pub fn shortest_route_observed(
         }
         other => other,
     }
-}
-
-/// The `optimal` planner: A* over all (cell, heading) states, the certificate of the others.
-pub struct Optimal;
-
-impl Planner for Optimal {
-    fn name(&self) -> &'static str {
-        "optimal"
-    }
-
-    fn summary(&self) -> &'static str {
-        "the proven shortest lattice route under every constraint (A* over (cell, heading); over [terrain], (cell, heading, altitude layer))"
-    }
-
-    fn seeded(&self) -> bool {
-        false
-    }
-
-    fn configure(&self, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
-        no_parameters(parameters)?;
-        Ok(Box::new(Optimal))
-    }
-}
-
-impl Configured for Optimal {
-    fn parameters(&self) -> serde_json::Value {
-        serde_json::json!({})
-    }
-
-    fn guarantee(&self) -> Guarantee {
-        Guarantee::Feasible
-    }
-
-    fn plans_in_3d(&self) -> bool {
-        true
-    }
-
-    /// Cost (f64), parent (u32), closed (bool) per state, the open list, and the distance to
-    /// the target per cell; over terrain, the 3D lattice's (`space3d::lattice3d::estimated_bytes`,
-    /// 0 when its layers are refused, which `check_limits` reports).
-    fn estimated_bytes(&self, world: &World) -> u64 {
-        if world.scenario().terrain.is_some() {
-            return layer_count(world).map_or(0, |n| estimated_bytes(world, n));
-        }
-        let cells = world.lattice.cell_count() as u64;
-        let states = cells * world.lattice.dirs.len() as u64;
-        states * 13 + states * 8 + cells * 8
-    }
-
-    fn memory_advice(&self, world: &World) -> (&'static str, String) {
-        if world.scenario().terrain.is_some() {
-            return (
-                "uav.altitude_step_m",
-                "use a larger altitude_step_m, a lower ceiling_m or a coarser grid".to_string(),
-            );
-        }
-        ("map.cells", "use a coarser grid".to_string())
-    }
-
-    /// Over terrain, the 3D set-up's own refusals (its keys, its layer count) come first, then
-    /// the memory limit.
-    fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
-        if world.scenario().terrain.is_some() {
-            layer_count(world)?;
-        }
-        crate::planner::check_memory(
-            world,
-            self.estimated_bytes(world),
-            || self.memory_advice(world),
-            stage,
-        )
-    }
-
-    fn rounds(&self) -> usize {
-        0
-    }
-
-    fn plan(
-        &self,
-        world: &World,
-        _seed: u64,
-        observer: &mut dyn Observer,
-        _started: Instant,
-    ) -> Result<Outcome> {
-        let mut rounds = Rounds::new(observer, EXPANSIONS_PER_ROUND);
-        if let Some(setup) = Setup3d::from_scenario(world.scenario())? {
-            let (route, altitudes_m) =
-                match space3d::optimal(world, &setup, || rounds.tick(|| None))? {
-                    Planned3d::Found(r) => (Some(r.waypoints), Some(r.altitudes_m)),
-                    Planned3d::NoPath | Planned3d::Stopped => (None, None),
-                };
-            let mut outcome = Outcome::of_route(route, serde_json::json!({}), rounds.termination());
-            outcome.altitudes_m = altitudes_m;
-            return Ok(outcome);
-        }
-        let route = match shortest_route_observed(world, None, || rounds.tick(|| None)) {
-            Searched::Found(cells, _) => {
-                Some(cells.iter().map(|&c| world.lattice.point(c)).collect())
-            }
-            Searched::NoPath | Searched::Stopped => None,
-        };
-        Ok(Outcome::of_route(
-            route,
-            serde_json::json!({}),
-            rounds.termination(),
-        ))
-    }
-}
-
-/// The altitude layers of a terrain scenario's 3D lattice (its set-up refused as `Layers::of`
-/// and `Setup3d` refuse it).
-fn layer_count(world: &World) -> Result<usize> {
-    let s = world.scenario();
-    let Some(setup) = Setup3d::from_scenario(s)? else {
-        return Ok(1);
-    };
-    setup.validate(s)?;
-    Ok(Layers::of(&s.name, &setup.terrain, &setup.params)?.count)
-}
-
-/// Cells within `radius` cells of any cell of `route`, in increasing order: the corridor a local
-/// improvement searches.
-pub fn corridor(world: &World, route: &[usize], radius: f64) -> Vec<usize> {
-    let lattice = &world.lattice;
-    let r = radius.ceil() as i64;
-    let r2 = radius * radius;
-    let mut cells = Vec::with_capacity(route.len() * (2 * r as usize + 1).pow(2));
-    for &c in route {
-        let (cx, cy) = ((c % lattice.cols) as i64, (c / lattice.cols) as i64);
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let (x, y) = (cx + dx, cy + dy);
-                if x >= 0
-                    && y >= 0
-                    && (x as usize) < lattice.cols
-                    && (y as usize) < lattice.rows
-                    && ((dx * dx + dy * dy) as f64) <= r2
-                {
-                    cells.push(y as usize * lattice.cols + x as usize);
-                }
-            }
-        }
-    }
-    cells.sort_unstable();
-    cells.dedup();
-    cells
 }
