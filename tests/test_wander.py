@@ -71,7 +71,8 @@ def test_cli_walk_wander_exits_feasible_and_bad_values_exit_2():
     assert "tabu" in bad.stderr and "wander" in bad.stderr
     limit = cli("plan", "paper-four-threats", "--walk", "wander", "--max-steps", "2000000")
     assert limit.returncode == 2, limit.stderr
+    # the CLI names the option the user typed (cli.common.in_flags), the engine the parameter
     assert (
-        'max_steps: with walk = "wander" at most 1000000 are supported (every ant keeps its '
+        '--max-steps: with walk = "wander" at most 1000000 are supported (every ant keeps its '
         "path of max_steps moves), got 2000000" in limit.stderr
     )
