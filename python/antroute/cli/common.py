@@ -8,10 +8,12 @@ import re
 import sys
 from typing import Any
 
+from antroute.errors import LimitError, ParameterError
+
 EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
 
-class OutputError(Exception):
+class OutputError(ParameterError):
     """An output path or an option the CLI itself refuses; reported as bad input (exit code 2)."""
 
 
@@ -28,12 +30,10 @@ def in_flags(error: Exception, parser: argparse.ArgumentParser) -> str:
     as the user typed it (``--time-limit: must be ...`` for ``parameter `time_limit_s`: must
     be ...``); any other message as it is. The one place the CLI turns parameter names into
     flags, for every command and parameter."""
-    from antroute import _core
-
     text = str(error)
-    if not isinstance(error, _core.ParameterError | _core.LimitError):
+    if not isinstance(error, ParameterError | LimitError):
         return text
-    if isinstance(error, _core.LimitError) and getattr(error, "path", None):
+    if isinstance(error, LimitError) and getattr(error, "path", None):
         return text  # a limit of a scenario file's key, not an option
     match = _PARAMETER_PREFIX.match(text)
     if match is None:
@@ -51,7 +51,7 @@ def in_flags(error: Exception, parser: argparse.ArgumentParser) -> str:
 
 def write(path: str, text: str) -> None:
     """`text` as the whole of the file `path`, or the old file left as it was (atomic)."""
-    from antroute import atomic
+    from antroute.io import atomic
 
     try:
         atomic.write_text(path, text)
@@ -64,7 +64,7 @@ def add_debug_option(p: argparse.ArgumentParser) -> None:
 
 
 def progress_bar(total_hint: int):
-    from antroute.progress import progress_bar
+    from antroute.experiments.progress import progress_bar
 
     progress, task = progress_bar("planning", total_hint, "iterations", "best -")
 
@@ -76,7 +76,7 @@ def progress_bar(total_hint: int):
 
 
 def add_export_options(p: argparse.ArgumentParser) -> None:
-    from antroute.export import DEFAULT_MAX_DEVIATION_M
+    from antroute.io.export import DEFAULT_MAX_DEVIATION_M
 
     p.add_argument(
         "--path",
@@ -122,7 +122,7 @@ def export_route(
 ) -> None:
     """Export a result (or a result file's dict) as the options of `add_export_options` say;
     ``geo_origin`` places a scenario without ``map.geo_origin`` (``export --geo-origin``)."""
-    from antroute import export
+    from antroute.io import export
 
     try:
         mission = export.export(
@@ -146,7 +146,7 @@ def export_route(
 
 def export_targets(items: list[str]) -> list[tuple[str, str]]:
     """The (format, path) of every --export, checked before anything is planned."""
-    from antroute.export import FORMATS
+    from antroute.io.export import FORMATS
 
     out = []
     for item in items:

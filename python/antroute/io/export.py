@@ -1,0 +1,541 @@
+"""Exports of a planned route to the formats ground-control software loads: QGroundControl
+`.plan`, the `QGC WPL 110` text mission (Mission Planner, pymavlink), KML, GeoJSON (RFC 7946) and
+CSV.
+
+Nothing of a result is trusted as it is flown: its scenario is rebuilt from its own
+`scenario_definition` through the engine (validated as `plan` validates a scenario), its headings
+are recomputed from its waypoints, and the route and the path to export are re-checked by the
+engine's independent checker. An infeasible route is refused unless `allow_infeasible`, and then
+the mission says so. The path is the lattice route (its turn points, or every point) or the
+flyable trajectory, whose arcs become waypoints that keep an autopilot flying straight legs
+within `max_deviation_m` of the arcs."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+from collections.abc import Sequence
+from typing import Any
+
+from antroute.api import PLANNERS, Scenario, engine, ompl_planners
+from antroute.api.geo import GeoFrame
+from antroute.errors import LimitError, ParameterError, ScenarioError
+from antroute.io.writers import (  # noqa: F401 (the writers and their constants, re-exported)
+    CSV_COLUMNS,
+    FIXED_WING,
+    FRAME_GLOBAL,
+    FRAME_RELATIVE,
+    FRAME_TERRAIN,
+    MISSION_ENDS,
+    NAV_LAND,
+    NAV_LOITER_UNLIM,
+    NAV_RTL,
+    NAV_TAKEOFF,
+    NAV_WAYPOINT,
+    PX4,
+    WRITERS,
+    Mission,
+    escape_controls,
+    to_csv,
+    to_geojson,
+    to_kml,
+    to_qgc_plan,
+    to_wpl,
+)
+
+FORMATS = ("qgc-plan", "wpl", "kml", "geojson", "csv")
+PATHS = ("lattice", "trajectory")
+#: Farthest a trajectory waypoint may lie from its arc, metres (`--max-deviation-m`).
+DEFAULT_MAX_DEVIATION_M = 10.0
+#: The range `--max-deviation-m` accepts, metres.
+MAX_DEVIATION_RANGE_M = (0.1, 10_000.0)
+#: A heading in the file may differ from the one its waypoints give by this much, degrees.
+HEADING_TOLERANCE_DEG = 1e-6
+
+
+class ExportError(ScenarioError):
+    """The result cannot be exported: it is broken, tampered with, or its route is infeasible."""
+
+
+def _result_dict(result: Any) -> Any:
+    return result.to_dict() if hasattr(result, "to_dict") else result
+
+
+def _fail(source: str, fieldname: str, message: str) -> ExportError:
+    return ExportError(f"{source}: {fieldname}: {message}" if fieldname else f"{source}: {message}")
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _first_non_finite(value: Any, where: str) -> str | None:
+    """The key path of the first NaN or infinite number inside ``value`` (JSON allows neither,
+    Python's reader accepts both)."""
+    stack = [(value, where)]
+    while stack:
+        v, at = stack.pop()
+        if isinstance(v, float) and not math.isfinite(v):
+            return f"{at} = {v}"
+        if isinstance(v, dict):
+            stack.extend((x, f"{at}.{k}") for k, x in reversed(list(v.items())))
+        elif isinstance(v, list):
+            stack.extend((x, f"{at}[{i}]") for i, x in reversed(list(enumerate(v))))
+    return None
+
+
+def _shown(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _waypoints(
+    r: dict[str, Any], source: str, key: str = "waypoints", name: str | None = None
+) -> list[tuple[float, float]]:
+    """The points of ``r[key]``, checked; errors name the field ``name`` (default ``key``)."""
+    name = name or key
+    w = r.get(key)
+    if not isinstance(w, list):
+        got = "missing" if w is None else f"got {_shown(w)}"
+        raise _fail(source, name, f"must be a list of [x, y] in cells; {got}")
+    if len(w) < 2:
+        raise _fail(source, name, f"a route needs at least 2 waypoints, got {len(w)}")
+    out = []
+    for i, p in enumerate(w):
+        if not (isinstance(p, list) and len(p) == 2 and all(map(_is_number, p))):
+            raise _fail(source, f"{name}[{i}]", f"must be [x, y], two numbers; got {_shown(p)}")
+        x, y = float(p[0]), float(p[1])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise _fail(source, f"{name}[{i}]", f"must be finite, got {_shown(p)}")
+        out.append((x, y))
+    return out
+
+
+#: The keys of an event (`[[event]]`) and what each adds to or takes from the world.
+EVENT_CHANGES = ("radar", "remove_radar", "no_fly")
+
+
+def final_world(r: dict[str, Any], source: str) -> dict[str, Any]:
+    """The world at the end of a flight (a result of `antroute fly --json`): its scenario with
+    every event of the flight applied, whenever it happened (pop-up radars and no-fly zones
+    added, radars switched off removed) and no events left. The flown path is re-checked against
+    it: what a UAV flying that mission again would meet."""
+    f, sd = r["flight"], r.get("scenario_definition")
+    if not isinstance(sd, dict):
+        got = "missing" if sd is None else f"got {type(sd).__name__} {_shown(sd)}"
+        raise _fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
+    events = f.get("events")
+    if not isinstance(events, list):
+        raise _fail(source, "flight.events", f"must be the list of the flight's events; got "
+                    f"{_shown(events)}")  # fmt: skip
+    radars, zones = sd.get("radar", []), sd.get("no_fly", [])
+    for name, items in (("radar", radars), ("no_fly", zones), ("event", sd.get("event", []))):
+        if not isinstance(items, list):
+            raise _fail(source, f"scenario_definition.{name}", f"must be a list; got "
+                        f"{_shown(items)}")  # fmt: skip
+    taken = []
+    added_radars, added_zones, removed = [], [], set()
+    for i, record in enumerate(events):
+        event = record.get("event") if isinstance(record, dict) else None
+        at = f"flight.events[{i}].event"
+        changes = [k for k in EVENT_CHANGES if isinstance(event, dict) and k in event]
+        if len(changes) != 1:
+            raise _fail(source, at, "must be the event as a JSON object with one of radar, "
+                        f"remove_radar and no_fly; got {_shown(event)}")  # fmt: skip
+        taken.append(event)
+        change = changes[0]
+        if change == "radar":
+            added_radars.append(event["radar"])
+        elif change == "no_fly":
+            added_zones.append(event["no_fly"])
+        else:
+            k = event["remove_radar"]
+            if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < len(radars):
+                raise _fail(source, f"{at}.remove_radar", f"must name a radar of the scenario "
+                            f"(0 to {len(radars) - 1}), got {_shown(k)}")  # fmt: skip
+            removed.add(k)
+    # the scenario's own events happened in the flight too: a file without one was changed
+    for i, event in enumerate(sd.get("event", [])):
+        if event not in taken:
+            raise _fail(source, "flight.events", f"does not hold the scenario's event[{i}] "
+                        f"({_shown(event)}); the file was changed")  # fmt: skip
+    final = {k: v for k, v in sd.items() if k != "event"}
+    final["radar"] = [x for k, x in enumerate(radars) if k not in removed] + added_radars
+    final["no_fly"] = zones + added_zones
+    return final
+
+
+def _flight_result(r: dict[str, Any], source: str) -> dict[str, Any]:
+    """A result of `antroute fly --json` as the plan result `prepare` exports: the flown path in
+    the world at the end of the flight (`final_world`)."""
+    f = r["flight"]
+    if not isinstance(f, dict):
+        raise _fail(source, "flight", f"must be the flight's record as a JSON object; got "
+                    f"{_shown(f)}")  # fmt: skip
+    status = f.get("status")
+    if status not in ("arrived", "unavoidable"):
+        raise _fail(source, "flight.status", f"the flight did not reach its target "
+                    f"({_shown(status)}); only a flown mission is exported")  # fmt: skip
+    flown = _waypoints(f, source, "flown_waypoints", "flight.flown_waypoints")
+    # over terrain, the flown path's altitudes (checked with it, as a plan's)
+    z = f.get("flown_altitudes_m")
+    return {
+        "status": "found",
+        "planner": r.get("planner"),
+        "scenario": r.get("scenario"),
+        "scenario_definition": final_world(r, source),
+        "waypoints": [list(p) for p in flown],
+        "headings_deg": _headings(flown),
+        **({} if z is None else {"altitudes_m": z}),
+        "flown": True,
+    }
+
+
+def _check_headings(r: dict[str, Any], source: str, headings: list[float]) -> None:
+    """The file's `headings_deg` must be the headings of its own legs: a file whose headings were
+    changed is refused (headings chose the exported turn points; they are recomputed now)."""
+    h = r.get("headings_deg")
+    if not isinstance(h, list) or len(h) != len(headings):
+        got = "missing" if h is None else (f"{len(h)} values" if isinstance(h, list) else _shown(h))
+        raise _fail(source, "headings_deg", f"must list one heading per leg ({len(headings)}); "
+                    f"got {got}")  # fmt: skip
+    for k, (given, actual) in enumerate(zip(h, headings, strict=True)):
+        if not _is_number(given) or not math.isfinite(given):
+            raise _fail(
+                source, f"headings_deg[{k}]", f"must be a finite number, got {_shown(given)}"
+            )
+        off = abs((given - actual + 180.0) % 360.0 - 180.0)
+        if off > HEADING_TOLERANCE_DEG:
+            raise _fail(source, f"headings_deg[{k}]", f"{given:g} is not the heading of leg {k} "
+                        f"from its waypoints ({actual:g}); the file was changed")  # fmt: skip
+
+
+def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
+    """The result's scenario, rebuilt and validated by the engine, and its canonical JSON."""
+    sd = r.get("scenario_definition")
+    if not isinstance(sd, dict):
+        got = "missing" if sd is None else f"got {type(sd).__name__} {_shown(sd)}"
+        raise _fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
+    bad = _first_non_finite(sd, "scenario_definition")
+    if bad is not None:
+        raise _fail(
+            source, bad.split(" = ")[0], f"must be a finite number, got {bad.split(' = ')[1]}"
+        )
+    scenario = Scenario.from_json(json.dumps(sd), f"{source}: scenario_definition")
+    return scenario, json.loads(scenario.to_json())
+
+
+def _placed(r: dict[str, Any], source: str, geo_origin: Sequence[float]) -> dict[str, Any]:
+    """``r`` with its scenario placed at ``geo_origin``, validated as the scenario's own key."""
+    origin = list(geo_origin)
+    if len(origin) != 2 or not all(_is_number(v) and math.isfinite(v) for v in origin):
+        raise _fail(source, "--geo-origin", f"must be LAT,LON, two numbers, got {_shown(origin)}")
+    sd = r.get("scenario_definition")
+    if not isinstance(sd, dict) or not isinstance(sd.get("map"), dict):
+        return r  # _scenario names what is wrong with the definition
+    own = sd["map"].get("geo_origin")
+    if own is not None and [float(v) for v in own] != [float(v) for v in origin]:
+        raise _fail(source, "--geo-origin", f"the result's scenario is placed at map.geo_origin = "
+                    f"{_shown(own)} already; give none or the same")  # fmt: skip
+    placed = {**r, "scenario_definition": {**sd, "map": {**sd["map"], "geo_origin": origin}}}
+    try:
+        Scenario.from_json(json.dumps(placed["scenario_definition"]), "--geo-origin")
+    except ValueError as e:
+        raise _fail(source, "--geo-origin", str(e).removeprefix("--geo-origin: ")) from None
+    return placed
+
+
+def _headings(points: list[tuple[float, float]]) -> list[float]:
+    return [
+        math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) % 360.0
+        for a, b in itertools.pairwise(points)
+    ]
+
+
+def _check(
+    scenario: Any, points: list[tuple[float, float]], altitudes: list[float] | None = None
+) -> dict[str, Any]:
+    return engine.check_route(scenario, points, altitudes)
+
+
+def waypoint_indices(result: dict[str, Any], every_point: bool = False) -> list[int]:
+    """Indices of the exported lattice waypoints: start, every heading change (the headings
+    recomputed from the waypoints), target; or every point."""
+    pts = [tuple(p) for p in result["waypoints"]]
+    n = len(pts)
+    if every_point or n <= 2:
+        return list(range(n))
+    h = _headings(pts)
+    return [0] + [i for i in range(1, n - 1) if abs(h[i] - h[i - 1]) > 1e-9] + [n - 1]
+
+
+def waypoint_indices_3d(
+    route: list[tuple[float, float]], altitudes: list[float], cell_km: float
+) -> list[int]:
+    """Indices of the exported waypoints of a 3D route: start, every change of heading or of
+    climb rate (so that the straight 3D legs between them are the route's own), target."""
+
+    def leg(i: int) -> tuple[float, float, float]:
+        (x0, y0), (x1, y1) = route[i], route[i + 1]
+        dx, dy = (x1 - x0) * cell_km * 1e3, (y1 - y0) * cell_km * 1e3
+        dz = altitudes[i + 1] - altitudes[i]
+        n = math.sqrt(dx * dx + dy * dy + dz * dz) or 1.0
+        return dx / n, dy / n, dz / n
+
+    n = len(route)
+    if n <= 2:
+        return list(range(n))
+    keep = [0]
+    for i in range(1, n - 1):
+        a, b = leg(i - 1), leg(i)
+        if max(abs(u - v) for u, v in zip(a, b, strict=True)) > 1e-9:
+            keep.append(i)
+    keep.append(n - 1)
+    return keep
+
+
+def margin_text(definition: dict[str, Any]) -> str:
+    """The safety margin the route was checked with, as every exported mission states it:
+    ``threat.margin_km`` and each radar's or zone's own ``margin_km``."""
+    default = definition.get("threat", {}).get("margin_km", 0.0)
+    own = [
+        f"{kind}[{i}] {item['margin_km']:g} km"
+        for kind in ("radar", "no_fly")
+        for i, item in enumerate(definition.get(kind, []))
+        if item.get("margin_km") is not None
+    ]
+    text = f"safety margin {default:g} km outside every radar area and no-fly zone"
+    return text + (f" ({', '.join(own)})" if own else "")
+
+
+def _refuse(source: str, violations: list[str]) -> None:
+    more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
+    raise ExportError(
+        f"{source}: {violations[0]}{more}; refusing to export an infeasible route "
+        "(--allow-infeasible exports it, marked as infeasible in the mission)"
+    )
+
+
+def prepare(
+    result: Any,
+    *,
+    source: str | None = None,
+    path: str | None = None,
+    every_point: bool = False,
+    max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
+    allow_infeasible: bool = False,
+    geo_origin: Sequence[float] | None = None,
+) -> Mission:
+    """Validate and re-check ``result`` (a PlanResult or its JSON dict) and choose the points to
+    export; raises :class:`ExportError` naming ``source`` (the file) and the field.
+
+    ``geo_origin`` (latitude, longitude) places a scenario without ``map.geo_origin`` on the
+    earth for this export: the WGS-84 position of cell (0, 0)."""
+    r = _result_dict(result)
+    if not isinstance(r, dict):
+        raise _fail(
+            source or "<result>", "", "not a result of `antroute plan --json` (not an object)"
+        )
+    source = source or str(r.get("scenario", "<result>"))
+    if geo_origin is not None:
+        r = _placed(r, source, geo_origin)
+    if "flight" in r:
+        r = _flight_result(r, source)
+    flown = r.get("flown") is True
+    if path is None:
+        # the trajectory is the default only where it is the path to fly: clear (as the result
+        # says; the exported path is re-checked whatever it says) and in the plane (a 3D route
+        # exports its lattice path)
+        t = r.get("trajectory")
+        clear = isinstance(t, dict) and t.get("clear") is True
+        path = "trajectory" if clear and r.get("altitudes_m") is None else "lattice"
+    if path not in PATHS:
+        raise _fail(source, "--path", f"must be lattice or trajectory, got {path!r}")
+    lo, hi = MAX_DEVIATION_RANGE_M
+    if not (_is_number(max_deviation_m) and lo <= max_deviation_m <= hi):
+        raise _fail(source, "--max-deviation-m", f"must be in [{lo:g}, {hi:g}] metres, got "
+                    f"{max_deviation_m!r}")  # fmt: skip
+    status = r.get("status")
+    if status != "found":
+        shown = "no_path" if status == "no_path" else _shown(status)
+        raise _fail(source, "status", f"the result has no route to export ({shown})")
+    planner = r.get("planner")
+    known = [*PLANNERS, *ompl_planners.PLANNERS]
+    if planner not in known:
+        raise _fail(source, "planner", f"must be one of {', '.join(known)}, got "
+                    f"{_shown(planner)}")  # fmt: skip
+    try:
+        scenario, definition = _scenario(r, source)
+    except ExportError:
+        raise
+    except ValueError as e:
+        if not flown:
+            raise
+        raise _fail(
+            source,
+            "flight",
+            f"the world at the end of the flight is no valid scenario ({e}), so the flown path "
+            "cannot be re-checked against it; not exported",
+        ) from None
+    route = _waypoints(r, source)
+    _check_headings(r, source, _headings(route))
+    altitudes = r.get("altitudes_m")
+    try:
+        checked = _check(scenario, route, altitudes)
+    except ParameterError as e:
+        raise _fail(source, "altitudes_m", str(e)) from None
+    whose = "the flown path's" if flown else "the route's"
+    violations = [f"{whose} {v['message']}" for v in checked["violations"]]
+    if violations and not allow_infeasible:
+        _refuse(source, violations)
+    km = definition["map"]["cell_km"]
+    geo = definition["map"].get("geo_origin") is not None
+    frame = GeoFrame(definition) if geo else None
+    deviation = None
+    kept_altitudes = None
+    if path == "trajectory" and altitudes is not None:
+        raise _fail(source, "--path trajectory", "a 3D route (over [terrain]) exports its lattice "
+                    "path only: use --path lattice")  # fmt: skip
+    if path == "lattice":
+        if altitudes is not None and not every_point:
+            keep = waypoint_indices_3d(route, altitudes, km)
+        else:
+            keep = waypoint_indices({"waypoints": route}, every_point)
+        pts = [route[i] for i in keep]
+        if altitudes is not None:
+            kept_altitudes = [altitudes[i] for i in keep]
+        points = [
+            {"index": i, "x": route[i][0], "y": route[i][1], "turn_radius": None} for i in keep
+        ]
+        what = ("the flown path" if flown else "the lattice route") + (
+            ", every point" if every_point else ", its turn points"
+        )
+    else:
+        deviation = float(max_deviation_m)
+        try:
+            flyable = engine.trajectory_waypoints(scenario, route, deviation / (km * 1e3))
+        except LimitError as e:
+            raise _fail(source, "--max-deviation-m", f"{max_deviation_m:g} m: {e}") from None
+        except ParameterError as e:
+            raise _fail(source, "--path trajectory", str(e)) from None
+        t = flyable["trajectory"]
+        if every_point:
+            fps = [{"point": p, "turn_radius": None} for p in t["points"]]
+        else:
+            fps = flyable["waypoints"]
+        pts = [tuple(f["point"]) for f in fps]
+        points = [{"index": k, "x": x, "y": y, "turn_radius": f["turn_radius"]}
+                  for k, (f, (x, y)) in enumerate(zip(fps, pts, strict=True))]  # fmt: skip
+        r_min = scenario.r_min_km / km
+        violations += [
+            f"the trajectory's waypoint {p['index']} rounds an arc of radius "
+            f"{p['turn_radius'] * km:.3f} km, below R_min {scenario.r_min_km:.3f} km"
+            for p in points
+            if p["turn_radius"] is not None and p["turn_radius"] < r_min - 1e-9
+        ]
+        what = (f"the flyable trajectory ({t['source']}, arcs of at least R_min = "
+                f"{scenario.r_min_km:.2f} km), " + ("every sampled point" if every_point else
+                f"its arcs as waypoints at most {deviation:g} m outside them"))  # fmt: skip
+        if t["kept_vertices"]:
+            what += f"; lattice corners kept at waypoints {t['kept_vertices']}"
+    exported = checked if pts == route else _check(scenario, pts, kept_altitudes)
+    if path == "trajectory" or not violations:
+        label = "the exported trajectory's" if path == "trajectory" else "the exported"
+        violations += [f"{label} {v['message']}" for v in exported["violations"] if pts != route]
+    headings = _headings(pts)
+    for k, p in enumerate(points):
+        p["heading_deg"] = headings[min(k, len(headings) - 1)]
+    if kept_altitudes is not None:
+        # the independent checker's heights above ground of the exported points
+        for p, alt, agl in zip(points, kept_altitudes, exported["agl_m"], strict=True):
+            p["alt_m"], p["agl_m"] = float(alt), float(agl)
+    feasible = not violations
+    if not feasible and not allow_infeasible:
+        _refuse(source, violations)
+    if feasible:
+        verdict = "checked feasible against " + (
+            "the world at the end of the flight" if flown else "its scenario"
+        )
+    else:
+        more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
+        verdict = f"NOT FEASIBLE, exported with --allow-infeasible: {violations[0]}{more}"
+    margin = margin_text(definition)
+    note = f"antroute: {definition['name']} ({planner}), {what}; {margin}; {verdict}"
+    mission = Mission(
+        scenario=definition, planner=planner, path=path, points=points,
+        length_km=exported["length_km"], feasible=feasible, violations=violations,
+        line=route if path == "lattice" else pts, max_deviation_m=deviation, note=note,
+        frame=frame, line_alt_m=altitudes if path == "lattice" else None,
+        r_min_km=scenario.r_min_km,
+    )  # fmt: skip
+    if frame is not None:
+        for p in points:
+            p["lat"], p["lon"] = _latlon(frame, p["x"], p["y"], source)
+    return mission
+
+
+def _latlon(frame: GeoFrame, x: float, y: float, source: str) -> tuple[float, float]:
+    lat, lon = frame.to_latlon(x, y)
+    if not (math.isfinite(lat) and math.isfinite(lon) and -90 <= lat <= 90 and -180 <= lon <= 180):
+        raise _fail(source, "waypoints", f"({x}, {y}) has no latitude and longitude ({lat}, {lon})")
+    return lat, lon
+
+
+def export(
+    result: Any,
+    fmt: str,
+    out: str | os.PathLike[str],
+    every_point: bool = False,
+    *,
+    path: str | None = None,
+    max_deviation_m: float = DEFAULT_MAX_DEVIATION_M,
+    allow_infeasible: bool = False,
+    source: str | None = None,
+    geo_origin: Sequence[float] | None = None,
+    takeoff: bool = True,
+    mission_end: str = "land",
+) -> Mission:
+    """Write ``result`` (a PlanResult or its JSON dict) in format ``fmt`` to ``out``.
+
+    ``path`` is ``"lattice"`` or ``"trajectory"`` (default: the trajectory when the result has
+    one that is clear, on a 2D route; else the lattice route); ``max_deviation_m`` bounds how
+    far a trajectory waypoint lies outside its arc; ``allow_infeasible`` exports a route the
+    checker refuses, marked so. ``source`` names the result in messages; ``geo_origin``
+    (latitude, longitude) places a scenario that has no ``map.geo_origin`` for this export. The
+    mission formats (``qgc-plan``, ``wpl``) start with a take-off item unless ``takeoff`` is
+    false and end as ``mission_end`` says (one of :data:`MISSION_ENDS`: ``land`` at the target,
+    ``rtl``, ``loiter`` over it, ``none``). Returns the exported :class:`Mission`.
+
+    Examples
+    --------
+    >>> import antroute, tempfile, os
+    >>> s = antroute.Scenario.from_toml(antroute.preset_toml("paper-threat-free").replace(
+    ...     "[map]", "[map]\\ngeo_origin = [47.0, 8.0]"))
+    >>> r = antroute.plan(s, seed=1, iterations=20, trajectory=True)
+    >>> m = export(r, "wpl", os.path.join(tempfile.mkdtemp(), "m.waypoints"))
+    >>> m.path, m.feasible
+    ('trajectory', True)
+    """
+    if fmt not in WRITERS:
+        raise ExportError(f"--format: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}")
+    if mission_end not in MISSION_ENDS:
+        raise ExportError(
+            f"--mission-end: must be one of {', '.join(MISSION_ENDS)}, got {mission_end!r}"
+        )
+    mission = prepare(
+        result,
+        source=source,
+        path=path,
+        every_point=every_point,
+        max_deviation_m=max_deviation_m,
+        allow_infeasible=allow_infeasible,
+        geo_origin=geo_origin,
+    )
+    mission.takeoff, mission.end = bool(takeoff), mission_end
+    text = WRITERS[fmt](mission)
+    from antroute.io import atomic
+
+    atomic.write_text(out, text)  # whole or not at all: a failed write keeps the old file
+    return mission
