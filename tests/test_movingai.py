@@ -114,7 +114,8 @@ def test_astar_reproduces_every_optimal_length(tmp_path, name, rows):
     for p, (start, goal, best) in zip(report["problems"], expected, strict=True):
         assert (p["start"], p["goal"]) == ([*start], [*goal])
         assert abs(p["length"] - best) < 1e-4, (start, goal, p["length"], best)
-        assert abs(p["optimal"] - best) < 1e-7 and p["time_ms"] >= 0
+        # the time is the machine's: only that each problem reports one as a number
+        assert abs(p["optimal"] - best) < 1e-7 and math.isfinite(p["time_ms"])
     assert "12 problems, 0 mismatches (astar)" in out.stdout
 
 

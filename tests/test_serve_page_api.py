@@ -203,7 +203,7 @@ def test_fly_with_a_pop_up_is_antroute_fly(api):
     cli = cli_fly("paper-four-threats", "--seed", "2", "--pop-up", "at_km=40,center=2,3,radius=3")
     assert without_timings(served) == without_timings(cli)
     event = served["flight"]["events"][0]
-    assert event["status"] == "replanned" and event["replan_ms"] > 0
+    assert event["status"] == "replanned"
     assert event["route_before"] != event["route_after"]
     assert served["flight"]["feasible"] is True
 

@@ -360,6 +360,8 @@ proptest! {
         let s = with_dem((cols, rows, cell_km), heights, &radars, ends);
         let setup = setup_of(&s);
         let world = World::new(s.clone());
+        // the exact search's answer: a proof that no route exists, or the shortest length
+        let mut optimum: Option<Option<f64>> = None;
         for (name, params) in [
             ("optimal", json!({})),
             ("aco", json!({"ants": 6, "iterations": 8, "threads": 1})),
@@ -367,6 +369,13 @@ proptest! {
             ("theta-star", json!({})),
         ] {
             let r = planner::plan(&world, name, &params, 0, &mut NoObserver).unwrap();
+            let best = *optimum.get_or_insert(r.length_km.filter(|_| r.feasible));
+            if r.feasible && name == "aco" {
+                // the colony walks the exact search's 3D lattice: a feasible route where the
+                // search proved none, or shorter than its optimum, is a wrong proof or check
+                prop_assert!(best.is_some(), "{name} found a route where optimal proved none");
+                prop_assert!(r.length_km.unwrap() >= best.unwrap() * (1.0 - 1e-9), "{name}");
+            }
             if r.status != Status::Found {
                 continue;
             }
