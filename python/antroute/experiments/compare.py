@@ -8,7 +8,7 @@ import json
 import math
 import statistics
 from array import array
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Any, NamedTuple
@@ -260,17 +260,44 @@ class Comparison:
 MAX_RUNS = 1_000_000
 
 
+class PlannedRun(NamedTuple):
+    """One run a comparison asks for: the planner, its seed and its parameters."""
+
+    planner: str
+    seed: int
+    parameters: dict[str, Any]
+
+
+#: How a comparison plans its runs: given the scenario, its runs in order and their number, the
+#: result of each run in the same order (:func:`plan_in_turn`, or a server's run registry).
+Runner = Callable[[Any, Iterator[PlannedRun], int], Iterable[PlanResult]]
+
+
+def plan_in_turn(scenario: Any, runs: Iterator[PlannedRun], total: int) -> Iterator[PlanResult]:
+    """Plan the runs one after another in this process, each certified (the default runner of
+    :func:`compare`): each result is made only when the comparison asks for it."""
+    for r in runs:
+        yield plan(scenario, r.planner, seed=r.seed, certify=True, **r.parameters)
+
+
 def compare(
     scenario: Any,
     planners: list[str],
     seeds: int = 10,
     parameters: dict[str, dict[str, Any]] | None = None,
+    *,
+    check: Callable[[str, dict[str, Any]], None] | None = None,
+    runner: Runner = plan_in_turn,
+    keep_results: bool = False,
 ) -> Comparison:
     """Run each planner on ``scenario`` (stochastic ones with seeds 0 .. seeds-1).
 
-    Every planner name and its parameters are checked before the first run starts. Only each
-    run's figures are kept (:data:`RUN_BYTES` a run, :class:`RunTable`); a planner's
-    representative route is planned again from its seed when asked for.
+    Every planner name and its parameters are checked before the first run starts, and then
+    given to ``check`` (a caller's own limits: it raises to refuse them). ``runner`` plans the
+    runs (:func:`plan_in_turn`; ``antroute serve`` runs them at once on its threads). Only each
+    run's figures are kept (:data:`RUN_BYTES` a run, :class:`RunTable`), and a planner's
+    representative route is planned again from its seed when asked for; with
+    ``keep_results`` the whole results are kept instead.
 
     Examples
     --------
@@ -294,22 +321,34 @@ def compare(
             "(use antroute sweep for long experiments: it resumes)"
         )
     for name in planners:
-        resolve_parameters(name, **parameters.get(name, {}))
+        resolved = resolve_parameters(name, **parameters.get(name, {}))
+        if check is not None:
+            check(name, resolved)
     summaries = []
-    optimum = None
-    status = None
     for name in planners:
         run = partial(plan, scenario, name, certify=True, **parameters.get(name, {}))
-        # each run's figures are kept, its result let go: memory grows RUN_BYTES a run
-        summary = PlannerSummary(
-            name, keep_results=False, replan=lambda seed, run=run: run(seed=seed)
+        summaries.append(
+            PlannerSummary(
+                name, keep_results=keep_results, replan=lambda seed, run=run: run(seed=seed)
+            )
         )
-        for seed in range(seeds if name in STOCHASTIC else 1):
-            r = run(seed=seed)
+    # each summary once per run it asks for, in the order of the runs
+    owners = [(s, seeds if s.planner in STOCHASTIC else 1) for s in summaries]
+    runs = (
+        PlannedRun(s.planner, seed, parameters.get(s.planner, {}))
+        for s, count in owners
+        for seed in range(count)
+    )
+    optimum = None
+    status = None
+    # each run's figures are kept, its result let go: memory grows RUN_BYTES a run
+    results = iter(runner(scenario, runs, total))
+    for s, count in owners:
+        for _ in range(count):
+            r = next(results)
             optimum = r.optimal_length_km
             status = r.optimal_status or ("found" if optimum is not None else "no_path")
-            summary.runs.append(r)
-        summaries.append(summary)
+            s.runs.append(r)
     return Comparison(scenario, optimum, summaries, status)
 
 

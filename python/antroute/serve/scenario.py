@@ -8,6 +8,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
+from pydantic import BaseModel, Field
+
 from antroute import api
 from antroute.api import Scenario
 from antroute.errors import ScenarioError
@@ -22,6 +24,12 @@ FILE_REFUSED = (
     "obstacles' cells as GET /api/presets/NAME gives them, zones as polygon and radars as center "
     "and radius"
 )
+
+
+class ScenarioBody(BaseModel):
+    scenario: str | dict[str, Any] = Field(
+        description="the scenario: TOML text, GeoJSON, or the JSON object of the TOML's keys"
+    )
 
 
 def named_file(data: Any) -> str | None:
