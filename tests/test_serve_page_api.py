@@ -75,6 +75,46 @@ def test_compare_gives_the_table_of_antroute_compare_and_each_planners_route(api
     assert routes["aco"]["seed"] in (0, 1) and routes["optimal"]["seed"] == 0
 
 
+def test_compare_answers_the_json_of_antroute_compare_but_for_the_times(api):
+    body = {
+        "scenario": FOUR,
+        "planners": ["astar", "aco"],
+        "seeds": 2,
+        "parameters": {"aco": {"ants": 8, "iterations": 5}},
+    }
+    r = api.post("/api/compare", json=body)
+    assert r.status_code == 200, r.json()
+    served = r.json()
+    cli = compare(
+        antroute.load_scenario("paper-four-threats"), body["planners"], 2, body["parameters"]
+    ).to_dict()
+
+    def untimed(comparison):
+        out = {k: comparison[k] for k in cli}  # the served JSON adds heading, table, routes
+        out["planners"] = [{**p, "elapsed_ms": None} for p in out["planners"]]
+        out["runs"] = [{**run, "elapsed_ms": None} for run in out["runs"]]
+        return out
+
+    assert untimed(served) == untimed(json.loads(json.dumps(cli)))
+
+
+def test_a_compared_colonys_walks_count_against_max_walks():
+    with client(max_walks=1000) as c:
+        body = {
+            "scenario": FOUR,
+            "planners": ["optimal", "aco"],
+            "parameters": {"aco": {"ants": 50}},
+        }
+        r = c.post("/api/compare", json=body)
+    assert r.status_code == 400
+    assert r.json()["detail"] == {
+        "message": "parameter `ants x iterations`: 10,000 walks; this server runs at most 1,000 "
+        "(--max-walks)",
+        "field": "ants x iterations",
+        "line": None,
+    }
+
+
 def test_compare_refuses_an_unknown_planner_and_more_runs_than_the_server_takes():
     with client(max_runs=1, max_queued=2) as c:
         r = c.post("/api/compare", json={"scenario": FOUR, "planners": ["aco", "nope"]})

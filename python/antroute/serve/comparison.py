@@ -6,8 +6,11 @@ admitted or none, each within the wall-clock limit, all stopped when the client 
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Iterator
-from typing import Any
+import contextlib
+import threading
+from collections.abc import Callable, Iterator
+from functools import partial
+from typing import Any, TypeVar
 
 from fastapi import APIRouter, HTTPException, Request
 from pydantic import Field
@@ -21,6 +24,7 @@ from antroute.serve.scenario import ScenarioBody
 from antroute.serve.server import Server, ServerDep, abandon, bad
 
 router = APIRouter()
+T = TypeVar("T")
 
 
 class CompareBody(ScenarioBody):
@@ -46,6 +50,30 @@ async def run_all(
             abandon(server.runs, run)
         raise
     return await server.outcomes(started, request)
+
+
+async def in_own_thread(work: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """``work(*args, **kwargs)`` on a thread of its own (not the loop's default pool, which
+    the terrain shares: a comparison waits there for its runs as long as they take)."""
+    loop = asyncio.get_running_loop()
+    future: asyncio.Future[T] = loop.create_future()
+
+    def settle(outcome: Callable[[], None]) -> None:
+        if not future.done():  # not when the request was cancelled meanwhile
+            outcome()
+
+    def thread() -> None:
+        try:
+            value = work(*args, **kwargs)
+        except BaseException as e:  # the request is told, as by asyncio.to_thread
+            outcome = partial(future.set_exception, e)
+        else:
+            outcome = partial(future.set_result, value)
+        with contextlib.suppress(RuntimeError):  # the loop closed: the server has shut down
+            loop.call_soon_threadsafe(settle, outcome)
+
+    threading.Thread(target=thread, name="antroute-compare", daemon=True).start()
+    return await future
 
 
 @router.post(
@@ -76,7 +104,7 @@ async def compare(body: CompareBody, request: Request, server: ServerDep) -> dic
         server.check_walks(resolved)
 
     def runner(scenario: Any, runs: Iterator[PlannedRun], total: int) -> list[api.PlanResult]:
-        # called on a worker thread by compare: the runs start and are awaited on the loop
+        # called by compare on its thread: the runs start and are awaited on the loop
         most = server.config.max_runs + server.config.max_queued
         if total > most:
             raise HTTPException(
@@ -97,7 +125,7 @@ async def compare(body: CompareBody, request: Request, server: ServerDep) -> dic
         return [api.PlanResult(data, None, scenario) for _, data in done]
 
     try:
-        comparison = await asyncio.to_thread(
+        comparison = await in_own_thread(
             compare_runs,
             scenario,
             body.planners,
