@@ -302,7 +302,7 @@ def test_a_read_only_sweep_database_is_refused_before_any_run(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout == (
         f"{db}: the sweep database cannot be written (the file or its folder is read-only); "
-        "or give another --out\n"
+        "or give another parameter `db_path`\n"
     )
     assert db.read_bytes() == before
 

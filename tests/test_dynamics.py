@@ -232,7 +232,7 @@ def test_without_jsbsim_the_error_says_how_to_install_it(monkeypatch):
     with pytest.raises(ValueError) as e:
         dynamics.parse_dynamics("jsbsim:c172x")
     assert str(e.value) == (
-        "--dynamics jsbsim:...: JSBSim is not installed; install it with "
+        "parameter `dynamics`: JSBSim is not installed; install it with "
         "pip install 'antroute[flight]'"
     )
 

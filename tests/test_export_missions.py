@@ -77,7 +77,7 @@ def test_mission_end_and_takeoff_options_shape_the_mission(geo_result, tmp_path)
     export.export(geo_result, "qgc-plan", out, takeoff=False, mission_end="none")
     items = json.loads(out.read_text())["mission"]["items"]
     assert {i["command"] for i in items} == {16}
-    with pytest.raises(export.ExportError, match="--mission-end: must be one of land, rtl"):
+    with pytest.raises(export.ExportError, match="parameter `mission_end`: must be one of land"):
         export.export(geo_result, "qgc-plan", out, mission_end="crash")
 
 

@@ -52,8 +52,8 @@ def test_a_non_finite_pop_up_number_exits_2_naming_its_key_and_what_it_takes():
     with pytest.raises(ValueError) as e:
         parse_pop_up("at_km=4,center=2,inf,radius=3")
     assert str(e.value) == (
-        "--pop-up 'at_km=4,center=2,inf,radius=3': `center` must be two finite numbers (the "
-        "radar's place on the map, cells), got 2,inf"
+        "parameter `pop_up` 'at_km=4,center=2,inf,radius=3': `center` must be two finite numbers "
+        "(the radar's place on the map, cells), got 2,inf"
     )
 
 

@@ -8,7 +8,7 @@ import re
 import sys
 from typing import Any
 
-from antroute.errors import LimitError, ParameterError
+from antroute.errors import LimitError, ParameterError, ScenarioError
 
 EXIT_FEASIBLE, EXIT_NO_ROUTE, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -17,36 +17,35 @@ class OutputError(ParameterError):
     """An output path or an option the CLI itself refuses; reported as bad input (exit code 2)."""
 
 
-#: How the engine's parameter errors begin: ``parameter `NAME`: `` (a ParameterError) or
-#: ``NAME: `` (a LimitError on a parameter, which has no file).
-_PARAMETER_PREFIX = re.compile(
-    r"^(?:parameter `(?P<quoted>[A-Za-z0-9_.]+)`|(?P<bare>[A-Za-z0-9_.]+)): "
-)
+#: How a message about a parameter names it: ``parameter `NAME``` (anywhere in it, as in
+#: ``result.json: parameter `path` 'trajectory': ...``), or a LimitError on a parameter, which
+#: has no file, that begins ``NAME: ``.
+_QUOTED = re.compile(r"\bparameter `(?P<name>[A-Za-z0-9_.]+)`")
+_BARE = re.compile(r"^(?P<name>[A-Za-z0-9_.]+): ")
 
 
 def in_flags(error: Exception, parser: argparse.ArgumentParser) -> str:
-    """The message of `error` in the CLI's terms: an error about a parameter that one of
-    `parser`'s options sets (the option's ``dest`` is the parameter's name) names that option,
+    """The message of `error` in the CLI's terms: each ``parameter `NAME``` that one of
+    `parser`'s options sets (the option's ``dest`` is the parameter's name) becomes that option,
     as the user typed it (``--time-limit: must be ...`` for ``parameter `time_limit_s`: must
-    be ...``); any other message as it is. The one place the CLI turns parameter names into
-    flags, for every command and parameter."""
+    be ...``); a LimitError without a file that begins ``NAME: `` names the option too; any other
+    message is as it is. The one place the CLI turns parameter names into flags, for every
+    command and parameter: the library's messages name parameters, never options."""
     text = str(error)
-    if not isinstance(error, ParameterError | LimitError):
+    if not isinstance(error, ParameterError | LimitError | ScenarioError):
         return text
-    if isinstance(error, LimitError) and getattr(error, "path", None):
-        return text  # a limit of a scenario file's key, not an option
-    match = _PARAMETER_PREFIX.match(text)
-    if match is None:
-        return text
-    name = match["quoted"] or match["bare"]
     # the long form of each option (`--refine`, not `--no-refine`; `--help`, not `-h`)
     flags = {
         action.dest: min(action.option_strings, key=lambda o: (not o.startswith("--"), len(o)))
         for action in parser._actions
         if action.option_strings
     }
-    flag = flags.get(name)
-    return text if flag is None else f"{flag}: {text[match.end() :]}"
+    text = _QUOTED.sub(lambda m: flags.get(m["name"], m[0]), text)
+    if isinstance(error, LimitError) and not getattr(error, "path", None):
+        bare = _BARE.match(text)
+        if bare is not None and bare["name"] in flags:
+            text = f"{flags[bare['name']]}: {text[bare.end() :]}"
+    return text
 
 
 def write(path: str, text: str) -> None:

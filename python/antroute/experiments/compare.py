@@ -284,13 +284,15 @@ def compare(
     scenario = load_scenario(scenario)
     parameters = parameters or {}
     if not planners:
-        raise ParameterError("--planners: give at least one planner, e.g. aco,optimal")
+        raise ParameterError("parameter `planners`: give at least one planner, e.g. aco,optimal")
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise ParameterError(f"--seeds: must be a whole number of at least 1, got {seeds!r}")
+        raise ParameterError(
+            f"parameter `seeds`: must be a whole number of at least 1, got {seeds!r}"
+        )
     total = sum(seeds if name in STOCHASTIC else 1 for name in planners)
     if total > MAX_RUNS:
         raise LimitError(
-            f"--seeds: {total:,} runs requested; at most {MAX_RUNS:,} are supported "
+            f"parameter `seeds`: {total:,} runs requested; at most {MAX_RUNS:,} are supported "
             "(use antroute sweep for long experiments: it resumes)"
         )
     for name in planners:

@@ -33,12 +33,13 @@ _PR_SET_PDEATHSIG = 1
 
 
 class SchedulerError(ParameterError):
-    """``--scheduler`` names no Dask scheduler that can be used."""
+    """The parameter ``scheduler`` (the CLI's ``--scheduler``) names no Dask scheduler that can
+    be used."""
 
 
 def scheduler_address(address: str) -> str:
     """``address`` (``tcp://HOST:PORT``, ``tls://HOST:PORT`` or ``HOST:PORT``) as Dask takes it;
-    refused with a message naming ``--scheduler`` when it is not one.
+    refused with a message naming the parameter ``scheduler`` when it is not one.
 
     Examples
     --------
@@ -47,8 +48,9 @@ def scheduler_address(address: str) -> str:
     >>> try:
     ...     scheduler_address("127.0.0.1:notaport")
     ... except SchedulerError as e:
-    ...     print(e)
-    --scheduler: expected tcp://HOST:PORT with a port from 1 to 65535, got '127.0.0.1:notaport'
+    ...     print(e)  # doctest: +NORMALIZE_WHITESPACE
+    parameter `scheduler`: expected tcp://HOST:PORT with a port from 1 to 65535,
+    got '127.0.0.1:notaport'
     """
     text = address.strip()
     parts = urlsplit(text if "://" in text else f"tcp://{text}")
@@ -58,7 +60,8 @@ def scheduler_address(address: str) -> str:
         port = None
     if parts.scheme not in ("tcp", "tls") or not parts.hostname or port is None or port < 1:
         raise SchedulerError(
-            f"--scheduler: expected tcp://HOST:PORT with a port from 1 to 65535, got {address!r}"
+            "parameter `scheduler`: expected tcp://HOST:PORT with a port from 1 to 65535, "
+            f"got {address!r}"
         )
     return f"{parts.scheme}://{parts.netloc}"
 
@@ -138,15 +141,16 @@ def run_on_cluster(task: Callable[[Any], Any], items: Iterable[Any], address: st
         from distributed import Client, as_completed
     except ImportError:
         raise SchedulerError(
-            "--scheduler: needs Dask's `distributed` package, which is not installed "
-            "(pip install 'antroute[cluster]'), or leave --scheduler out to run on local processes"
+            "parameter `scheduler`: needs Dask's `distributed` package, which is not installed "
+            "(pip install 'antroute[cluster]'), or leave parameter `scheduler` out to run on "
+            "local processes"
         ) from None
     try:
         _answers(address)
         client = Client(address, timeout=CONNECT_TIMEOUT_S)
     except (OSError, TimeoutError):
         raise SchedulerError(
-            f"--scheduler: no Dask scheduler answered at {address} within "
+            f"parameter `scheduler`: no Dask scheduler answered at {address} within "
             f"{CONNECT_TIMEOUT_S:g} s; is it running?"
         ) from None
     with client:

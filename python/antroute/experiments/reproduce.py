@@ -596,7 +596,7 @@ def reproduce(
     """
     seeds = seeds or (3 if quick else 20)
     if seeds < 2:
-        raise ParameterError(f"--seeds: at least 2 are needed for a spread, got {seeds}")
+        raise ParameterError(f"parameter `seeds`: at least 2 are needed for a spread, got {seeds}")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     db = out_dir / "results.sqlite"

@@ -223,9 +223,10 @@ def database_problem(path: str, e: sqlite3.Error) -> DatabaseError:
         )
     else:
         return DatabaseError(
-            f"{path}: not a sweep database that can be written ({e}); give another --out"
+            f"{path}: not a sweep database that can be written ({e}); "
+            "give another parameter `db_path`"
         )
-    return DatabaseError(f"{path}: the sweep database {why}; or give another --out")
+    return DatabaseError(f"{path}: the sweep database {why}; or give another parameter `db_path`")
 
 
 def open_db(path: str | os.PathLike[str], *, write: bool = True) -> sqlite3.Connection:
@@ -245,7 +246,7 @@ def open_db(path: str | os.PathLike[str], *, write: bool = True) -> sqlite3.Conn
         db.close()
         raise DatabaseError(
             f"{path}: its table `runs` is not a sweep's (no {', '.join(sorted(missing))} column); "
-            "give another --out"
+            "give another parameter `db_path`"
         )
     if write:
         try:  # the journal and the file itself, as a run's row will need them
@@ -556,8 +557,9 @@ def load_rows(db_path: str | os.PathLike[str], experiment: str | None = None) ->
     return rows
 
 
-def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
-    """``["alpha=1,2,4", "heuristic=original,improved"]`` -> ``{"alpha": [1, 2, 4], ...}``.
+def parse_grid(items: Sequence[str], parameter: str = "grid") -> dict[str, list[Any]]:
+    """``["alpha=1,2,4", "heuristic=original,improved"]`` -> ``{"alpha": [1, 2, 4], ...}``;
+    its errors name ``parameter`` (the CLI's ``--grid``, or ``--set`` for ``set``).
 
     Examples
     --------
@@ -568,7 +570,7 @@ def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
     for item in items:
         name, eq, values = item.partition("=")
         if not eq or not name or not values:
-            raise ParameterError(f"--grid: expected NAME=V1,V2,..., got {item!r}")
+            raise ParameterError(f"parameter `{parameter}`: expected NAME=V1,V2,..., got {item!r}")
         parsed = []
         for v in values.split(","):
             try:

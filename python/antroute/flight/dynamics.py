@@ -61,7 +61,7 @@ def _jsbsim():
         import jsbsim
     except ImportError:
         raise DynamicsError(
-            "--dynamics jsbsim:...: JSBSim is not installed; install it with "
+            "parameter `dynamics`: JSBSim is not installed; install it with "
             "pip install 'antroute[flight]'"
         ) from None
     jsbsim.FGJSBBase().debug_lvl = 0  # no banner, no trim chatter on stdout
@@ -103,9 +103,9 @@ def parse_dynamics(text: str) -> str:
     kind, sep, aircraft = text.partition(":")
     if kind != "jsbsim" or not sep or not aircraft:
         raise DynamicsError(
-            f"--dynamics: expected jsbsim:AIRCRAFT (e.g. jsbsim:c172x), got {text!r}"
+            f"parameter `dynamics`: expected jsbsim:AIRCRAFT (e.g. jsbsim:c172x), got {text!r}"
         )
-    check_aircraft(aircraft, f"--dynamics {text}")
+    check_aircraft(aircraft, f"parameter `dynamics` {text}")
     return aircraft
 
 
@@ -123,7 +123,7 @@ def check_look_ahead(look_ahead_m: Any) -> None:
     if not (isinstance(look_ahead_m, int | float) and math.isfinite(look_ahead_m)
             and look_ahead_m > 0):  # fmt: skip
         raise DynamicsError(
-            f"--look-ahead-m: must be a positive number of metres, got {look_ahead_m}",
+            f"parameter `look_ahead_m`: must be a positive number of metres, got {look_ahead_m}",
             "look_ahead_m",
         )
 
@@ -197,7 +197,7 @@ class _Aircraft:
         jsbsim = _jsbsim()
         fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
         if not fdm.load_model(aircraft):
-            raise DynamicsError(f"--dynamics jsbsim:{aircraft}: JSBSim could not load it")
+            raise DynamicsError(f"parameter `aircraft`: JSBSim could not load `{aircraft}`")
         lat, lon = frame.latlon(*start_m)
         fdm["ic/lat-geod-deg"], fdm["ic/long-gc-deg"] = lat, lon
         fdm["ic/h-sl-ft"] = alt_m / _FT

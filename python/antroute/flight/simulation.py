@@ -3,7 +3,7 @@
 :class:`Flight` flies a scenario's route at the UAV's speed, takes in its events (``[[event]]``,
 or added with :meth:`Flight.add_radar`) and replans from the commit state; :func:`animate` draws
 a flight as a GIF or MP4 and :func:`plot_flight` as a still (both in :mod:`antroute.viz.flight`);
-:func:`parse_pop_up` reads the CLI's ``--pop-up`` text.
+:func:`parse_pop_up` reads a pop-up's text (the CLI's ``--pop-up``).
 
 >>> import antroute
 >>> flight = antroute.Flight("paper-four-threats", planner="optimal")
@@ -261,7 +261,7 @@ def fly(
     }
 
 
-#: What each ``--pop-up`` key takes, for its messages.
+#: What each key of a pop-up's text takes, for its messages.
 _POP_UP_MEANS = {
     "at_km": "a finite distance flown, km",
     "center": "two finite numbers (the radar's place on the map, cells)",
@@ -273,8 +273,9 @@ _POP_UP_MEANS = {
 
 
 def parse_pop_up(text: str) -> dict[str, Any]:
-    """An event from ``--pop-up`` text: ``at_km=40,center=2,3,radius=3``, over terrain
-    optionally with the antenna's ``height_m`` above the ground (refused on flat scenarios).
+    """An event from a pop-up's text (the CLI's ``--pop-up``): ``at_km=40,center=2,3,radius=3``,
+    over terrain optionally with the antenna's ``height_m`` above the ground (refused on flat
+    scenarios). Its errors name the parameter ``pop_up`` and the text.
 
     >>> parse_pop_up("at_km=40,center=2,3,radius=3")
     {'at_km': 40.0, 'radar': {'center': [2.0, 3.0], 'radius': 3.0}}
@@ -288,35 +289,38 @@ def parse_pop_up(text: str) -> dict[str, Any]:
         if sep:
             key = name.strip()
             if key in fields:
-                raise ParameterError(f"--pop-up {text!r}: `{key}` is given twice")
+                raise ParameterError(f"parameter `pop_up` {text!r}: `{key}` is given twice")
             fields[key] = [value.strip()]
         elif key is not None:
             fields[key].append(part.strip())
         else:
-            raise ParameterError(f"--pop-up {text!r}: expected at_km=KM,center=X,Y,radius=R")
+            raise ParameterError(
+                f"parameter `pop_up` {text!r}: expected at_km=KM,center=X,Y,radius=R"
+            )
     allowed = {"at_km": 1, "center": 2, "radius": 1, "height_m": 1}
     for name, values in fields.items():
         if name not in allowed:
             raise ParameterError(
-                f"--pop-up {text!r}: unknown key `{name}` (allowed: at_km, center, radius, "
-                "height_m)"
+                f"parameter `pop_up` {text!r}: unknown key `{name}` (allowed: at_km, center, "
+                "radius, height_m)"
             )
         if len(values) != allowed[name]:
             raise ParameterError(
-                f"--pop-up {text!r}: `{name}` takes {allowed[name]} number(s), got {len(values)}"
+                f"parameter `pop_up` {text!r}: `{name}` takes {allowed[name]} number(s), "
+                f"got {len(values)}"
             )
     missing = [name for name in allowed if name not in fields and name != "height_m"]
     if missing:
-        raise ParameterError(f"--pop-up {text!r}: missing {', '.join(missing)}")
+        raise ParameterError(f"parameter `pop_up` {text!r}: missing {', '.join(missing)}")
     try:
         numbers = {name: [float(v) for v in values] for name, values in fields.items()}
     except ValueError as e:
-        raise ParameterError(f"--pop-up {text!r}: {e}") from None
+        raise ParameterError(f"parameter `pop_up` {text!r}: {e}") from None
     for name, values in numbers.items():
         if not all(math.isfinite(v) for v in values):
             shown = ",".join(fields[name])
             raise ParameterError(
-                f"--pop-up {text!r}: `{name}` must be {_POP_UP_MEANS[name]}, got {shown}"
+                f"parameter `pop_up` {text!r}: `{name}` must be {_POP_UP_MEANS[name]}, got {shown}"
             )
     radar: dict[str, Any] = {"center": numbers["center"], "radius": numbers["radius"][0]}
     if "height_m" in numbers:

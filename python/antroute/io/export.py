@@ -231,19 +231,23 @@ def _placed(r: dict[str, Any], source: str, geo_origin: Sequence[float]) -> dict
     """``r`` with its scenario placed at ``geo_origin``, validated as the scenario's own key."""
     origin = list(geo_origin)
     if len(origin) != 2 or not all(_is_number(v) and math.isfinite(v) for v in origin):
-        raise _fail(source, "--geo-origin", f"must be LAT,LON, two numbers, got {_shown(origin)}")
+        raise _fail(
+            source, "parameter `geo_origin`", f"must be LAT,LON, two numbers, got {_shown(origin)}"
+        )
     sd = r.get("scenario_definition")
     if not isinstance(sd, dict) or not isinstance(sd.get("map"), dict):
         return r  # _scenario names what is wrong with the definition
     own = sd["map"].get("geo_origin")
     if own is not None and [float(v) for v in own] != [float(v) for v in origin]:
-        raise _fail(source, "--geo-origin", f"the result's scenario is placed at map.geo_origin = "
-                    f"{_shown(own)} already; give none or the same")  # fmt: skip
+        raise _fail(source, "parameter `geo_origin`", "the result's scenario is placed at "
+                    f"map.geo_origin = {_shown(own)} already; give none or the same")  # fmt: skip
     placed = {**r, "scenario_definition": {**sd, "map": {**sd["map"], "geo_origin": origin}}}
     try:
-        Scenario.from_json(json.dumps(placed["scenario_definition"]), "--geo-origin")
+        Scenario.from_json(json.dumps(placed["scenario_definition"]), "parameter `geo_origin`")
     except ValueError as e:
-        raise _fail(source, "--geo-origin", str(e).removeprefix("--geo-origin: ")) from None
+        raise _fail(
+            source, "parameter `geo_origin`", str(e).removeprefix("parameter `geo_origin`: ")
+        ) from None
     return placed
 
 
@@ -314,7 +318,7 @@ def _refuse(source: str, violations: list[str]) -> None:
     more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
     raise ExportError(
         f"{source}: {violations[0]}{more}; refusing to export an infeasible route "
-        "(--allow-infeasible exports it, marked as infeasible in the mission)"
+        "(parameter `allow_infeasible` exports it, marked as infeasible in the mission)"
     )
 
 
@@ -352,11 +356,11 @@ def prepare(
         clear = isinstance(t, dict) and t.get("clear") is True
         path = "trajectory" if clear and r.get("altitudes_m") is None else "lattice"
     if path not in PATHS:
-        raise _fail(source, "--path", f"must be lattice or trajectory, got {path!r}")
+        raise _fail(source, "parameter `path`", f"must be lattice or trajectory, got {path!r}")
     lo, hi = MAX_DEVIATION_RANGE_M
     if not (_is_number(max_deviation_m) and lo <= max_deviation_m <= hi):
-        raise _fail(source, "--max-deviation-m", f"must be in [{lo:g}, {hi:g}] metres, got "
-                    f"{max_deviation_m!r}")  # fmt: skip
+        raise _fail(source, "parameter `max_deviation_m`", f"must be in [{lo:g}, {hi:g}] metres, "
+                    f"got {max_deviation_m!r}")  # fmt: skip
     status = r.get("status")
     if status != "found":
         shown = "no_path" if status == "no_path" else _shown(status)
@@ -396,8 +400,8 @@ def prepare(
     deviation = None
     kept_altitudes = None
     if path == "trajectory" and altitudes is not None:
-        raise _fail(source, "--path trajectory", "a 3D route (over [terrain]) exports its lattice "
-                    "path only: use --path lattice")  # fmt: skip
+        raise _fail(source, "parameter `path` trajectory", "a 3D route (over [terrain]) exports "
+                    "its lattice path only: choose lattice")  # fmt: skip
     if path == "lattice":
         if altitudes is not None and not every_point:
             keep = waypoint_indices_3d(route, altitudes, km)
@@ -417,9 +421,11 @@ def prepare(
         try:
             flyable = engine.trajectory_waypoints(scenario, route, deviation / (km * 1e3))
         except LimitError as e:
-            raise _fail(source, "--max-deviation-m", f"{max_deviation_m:g} m: {e}") from None
+            raise _fail(
+                source, "parameter `max_deviation_m`", f"{max_deviation_m:g} m: {e}"
+            ) from None
         except ParameterError as e:
-            raise _fail(source, "--path trajectory", str(e)) from None
+            raise _fail(source, "parameter `path` trajectory", str(e)) from None
         t = flyable["trajectory"]
         if every_point:
             fps = [{"point": p, "turn_radius": None} for p in t["points"]]
@@ -519,10 +525,13 @@ def export(
     ('trajectory', True)
     """
     if fmt not in WRITERS:
-        raise ExportError(f"--format: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}")
+        raise ExportError(
+            f"parameter `fmt`: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}"
+        )
     if mission_end not in MISSION_ENDS:
         raise ExportError(
-            f"--mission-end: must be one of {', '.join(MISSION_ENDS)}, got {mission_end!r}"
+            f"parameter `mission_end`: must be one of {', '.join(MISSION_ENDS)}, "
+            f"got {mission_end!r}"
         )
     mission = prepare(
         result,

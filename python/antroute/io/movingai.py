@@ -147,7 +147,9 @@ def run(
     (1.414214, 0)
     """
     if planner not in PLANNERS:
-        raise ParameterError(f"--planner: must be one of {', '.join(PLANNERS)}, got {planner!r}")
+        raise ParameterError(
+            f"parameter `planner`: must be one of {', '.join(PLANNERS)}, got {planner!r}"
+        )
     from antroute.api import plan
 
     blocked = read_movingai_map(map_path)
