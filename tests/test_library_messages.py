@@ -230,3 +230,12 @@ def test_a_name_no_option_of_the_command_sets_is_left_as_the_library_says():
 
     error = ParameterError("parameter `fmt`: unknown format `x`")
     assert in_flags(error, _command("fly")) == "parameter `fmt`: unknown format `x`"
+
+
+def test_a_reproduction_database_error_names_out_and_reproduce_its_out_option(tmp_path):
+    from antroute.experiments.reproduce import reproduce
+
+    (tmp_path / "results.sqlite").write_text("not a database, but long enough to be one" * 100)
+    error = _error(lambda: reproduce(tmp_path, seeds=2, quick=True, workers=1))
+    assert str(error).endswith("); give another parameter `out`")
+    assert in_flags(error, _command("reproduce")).endswith("); give another --out")

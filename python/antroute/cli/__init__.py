@@ -4,6 +4,10 @@ Exit codes: 0 a feasible route was found; 1 the planner ran but found no feasibl
 input (scenario, parameters or output path: an error of :mod:`antroute.errors` other than
 ``InternalError``, or a file that cannot be written); 3 an internal error, of the engine or a bug
 of the package (one line asking to report it; ``--debug`` prints the traceback).
+
+The library's messages name parameters (``parameter `geo_origin`: ...``); the CLI names the option
+that sets each one instead, as the user typed it (``--geo-origin: ...``), for every command
+(:func:`antroute.cli.common.in_flags`, the option's ``dest`` being the parameter's name).
 """
 
 from __future__ import annotations

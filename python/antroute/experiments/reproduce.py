@@ -602,9 +602,15 @@ def reproduce(
     db = out_dir / "results.sqlite"
     experiments = _experiments(seeds, quick)
     specs = [s for group in experiments.values() for s in group]
-    counts = sweep.run_all(specs, db, scheduler=scheduler, workers=workers)
-    keys = {s.key for s in specs}
-    rows = [r for r in sweep.load_rows(db) if r["key"] in keys]
+    try:
+        counts = sweep.run_all(specs, db, scheduler=scheduler, workers=workers)
+        keys = {s.key for s in specs}
+        rows = [r for r in sweep.load_rows(db) if r["key"] in keys]
+    except sweep.DatabaseError as e:
+        # the database is `out`'s results.sqlite: the parameter to change is `out`
+        raise sweep.DatabaseError(
+            str(e).replace("parameter `db_path`", "parameter `out`")
+        ) from None
     report = Report(out_dir)
     from antroute.version import __version__
 
