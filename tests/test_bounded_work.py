@@ -41,9 +41,8 @@ def test_a_certify_run_that_optimal_would_refuse_is_refused_before_the_colony_ru
             progress=lambda *a: calls.append(a),
         )
     assert str(refused.value) == (
-        "generated.toml: map.cells: planner `optimal` (the certificate, --certify) would need "
-        "about "
-        "5.4 GiB on this 4096 x 4096 map (limit 4 GiB); use a coarser grid"
+        "generated.toml: map.cells: planner `optimal` (the certificate, parameter `certify`) "
+        "would need about 5.4 GiB on this 4096 x 4096 map (limit 4 GiB); use a coarser grid"
     )
     assert calls == [], "the colony did not run (its one iteration would have reported)"
     # the same plan without the certificate runs (the limit is the certificate's alone)

@@ -239,3 +239,32 @@ def test_a_reproduction_database_error_names_out_and_reproduce_its_out_option(tm
     error = _error(lambda: reproduce(tmp_path, seeds=2, quick=True, workers=1))
     assert str(error).endswith("); give another parameter `out`")
     assert in_flags(error, _command("reproduce")).endswith("); give another --out")
+
+
+#: A Rust string literal (escapes included), on a line that is not a comment.
+RUST_STRING = re.compile(r'"((?:[^"\\]|\\.)*)"')
+
+
+def test_no_engine_message_names_a_cli_option():
+    found = [
+        f"{path.relative_to(PACKAGE.parent.parent)}:{n}: {text!r}"
+        for path in sorted((PACKAGE.parent.parent / "crates").glob("*/src/**/*.rs"))
+        for n, line in enumerate(path.read_text().splitlines(), 1)
+        if not line.lstrip().startswith("//")
+        for text in RUST_STRING.findall(line.split(" // ")[0])
+        if OPTION.search(COMMAND_LINE.sub("", text))
+    ]
+    assert found == []
+
+
+def test_a_limit_of_the_certificate_names_certify_and_plan_its_option():
+    from antroute.errors import LimitError
+
+    error = LimitError(
+        "a.toml: map.cells: planner `optimal` (the certificate, parameter `certify`) would need "
+        "about 5.4 GiB"
+    )
+    error.path = "a.toml"
+    assert in_flags(error, _command("plan")) == (
+        "a.toml: map.cells: planner `optimal` (the certificate, --certify) would need about 5.4 GiB"
+    )

@@ -219,7 +219,10 @@ pub(crate) fn check_memory(
 pub fn check_certify(world: &World) -> Result<()> {
     optimal::Optimal
         .configure(&serde_json::json!({}))?
-        .check_limits(world, "planner `optimal` (the certificate, --certify)")
+        .check_limits(
+            world,
+            "planner `optimal` (the certificate, parameter `certify`)",
+        )
 }
 
 /// Most rows of the per-iteration table a result keeps: a longer run keeps the first iteration,
