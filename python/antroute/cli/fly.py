@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     out = fly(
         scenario,
         pop_ups,
-        names=[f"--pop-up {text!r}" for text in args.pop_up],
+        names=[f"parameter `pop_up` {text!r}" for text in args.pop_up],  # in_flags: --pop-up
         planner=args.planner,
         seed=args.seed,
         replan_iterations=args.replan_iterations,
