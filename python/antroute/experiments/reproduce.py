@@ -596,15 +596,21 @@ def reproduce(
     """
     seeds = seeds or (3 if quick else 20)
     if seeds < 2:
-        raise ParameterError(f"--seeds: at least 2 are needed for a spread, got {seeds}")
+        raise ParameterError(f"parameter `seeds`: at least 2 are needed for a spread, got {seeds}")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     db = out_dir / "results.sqlite"
     experiments = _experiments(seeds, quick)
     specs = [s for group in experiments.values() for s in group]
-    counts = sweep.run_all(specs, db, scheduler=scheduler, workers=workers)
-    keys = {s.key for s in specs}
-    rows = [r for r in sweep.load_rows(db) if r["key"] in keys]
+    try:
+        counts = sweep.run_all(specs, db, scheduler=scheduler, workers=workers)
+        keys = {s.key for s in specs}
+        rows = [r for r in sweep.load_rows(db) if r["key"] in keys]
+    except sweep.DatabaseError as e:
+        # the database is `out`'s results.sqlite: the parameter to change is `out`
+        raise sweep.DatabaseError(
+            str(e).replace("parameter `db_path`", "parameter `out`")
+        ) from None
     report = Report(out_dir)
     from antroute.version import __version__
 
