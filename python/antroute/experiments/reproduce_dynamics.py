@@ -1,8 +1,7 @@
-"""The reproduction's section for issue 21: the paper's scenarios scaled to real aircraft and
-flown on JSBSim (`antroute.flight.dynamics`), with the turn radius of eq. 3 and of a level
-turn, and a safety margin of 0, 50 and 100 m: how far the aircraft strays from the trajectory and
-how close
-it comes to every radar area."""
+"""The reproduction's section on aircraft (docs/flight-dynamics.md): the paper's scenarios scaled
+to real aircraft and flown on JSBSim (`antroute.flight.dynamics`), with the turn radius of eq. 3
+and of a level turn, and a safety margin of 0, 50 and 100 m: how far the aircraft strays from the
+trajectory and how close it comes to every radar area."""
 
 from __future__ import annotations
 

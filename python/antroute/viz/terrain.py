@@ -1,6 +1,6 @@
-"""Figures of routes over terrain (issue 16): the map with hillshade and contours, each radar's
-area at the route's altitude, the route coloured by its height above ground, and the vertical
-profile (terrain, route, each radar's masking altitude along the track); and a 3D view.
+"""Figures of routes over terrain (docs/guide/terrain.md): the map with hillshade and contours,
+each radar's area at the route's altitude, the route coloured by its height above ground, and the
+vertical profile (terrain, route, each radar's masking altitude along the track); and a 3D view.
 
 The terrain and the masking altitudes come from the core (`Scenario.ground_heights()`,
 `Scenario.masking_altitudes()`); everything here only draws them. matplotlib is imported only

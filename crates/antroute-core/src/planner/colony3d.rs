@@ -1,4 +1,4 @@
-//! The 3D lattice over terrain as the colony's space (issue 16): its nodes are (altitude layer,
+//! The 3D lattice over terrain as the colony's space (docs/guide/terrain.md): its nodes are (altitude layer,
 //! cell), its move slots (layer change, heading), and a move's static weight is eta^beta
 //! lambda^gamma (eqs. 4, 5 and 8, with the 3D distances and the terrain-masked threat) times the
 //! height factor mu^delta, mu = 1 / (1 + km above the lowest layer allowed where it lands): the

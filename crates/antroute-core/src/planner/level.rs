@@ -1,4 +1,4 @@
-//! The 2D planners over terrain (issue 16): the flat-world baseline that shows what terrain
+//! The 2D planners over terrain (docs/guide/terrain.md): the flat-world baseline that shows what terrain
 //! masking buys. A planner that does not plan over the 3D lattice flies level at `altitude_m`
 //! (default: the lowest altitude clear of all terrain) through the 2D world of that altitude,
 //! derived once per altitude and kept with the world's facts: the scenario without its terrain

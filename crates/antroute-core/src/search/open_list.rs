@@ -2,7 +2,7 @@
 //! Orlin and Tarjan, 1990) over the bits of the f-value, for keys that mostly never fall below
 //! the last one taken (A* with a consistent bound). It pops exactly what a binary heap of the
 //! same entries pops, in the same order: the smallest f, among equal f the larger g, then the
-//! smaller state. A binary heap over 25 M entries (the 3D lattice's 33.5 M states, issue 16)
+//! smaller state. A binary heap over 25 M entries (the 3D lattice's 33.5 M states, docs/performance.md)
 //! spends its time in cache misses while sifting; here an entry moves down a few buckets, each a
 //! vector appended to, and only the entries of exactly the smallest f sit in a (small) heap.
 

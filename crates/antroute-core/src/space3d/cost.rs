@@ -4,7 +4,7 @@
 //! the move's sample points, whose rule (at most 0.1 cell apart, both ends included) lives here
 //! too, so that both sides measure the same points.
 
-/// Largest spacing of the sample points along a move, in cells (issue 16).
+/// Largest spacing of the sample points along a move, in cells (docs/guide/terrain.md).
 pub const SAMPLE_SPACING_CELLS: f64 = 0.1;
 
 /// How many intervals a segment `length_cells` long is sampled in: its sample points are the

@@ -242,7 +242,7 @@ impl<'a> Space3d<'a> {
             per_km_floor: 1.0 + weights.altitude * clearance,
         };
         // a warm plan (the same world and set-up) reads the tables its first plan made: they
-        // were about 37 % of a warm 3D colony plan's time on terrain-ridge (issue 16). The
+        // were about 37 % of a warm 3D colony plan's time on terrain-ridge (docs/performance.md). The
         // ground tables' key names all they read besides the map, zones and target (which
         // `cached_across_radars` keys on): the layers, each direction's climb, the clearance,
         // whether the mean ground is wanted, and the ground

@@ -1,4 +1,4 @@
-//! Planning in 3D over terrain (issue 16): the (cell, heading, altitude layer) lattice as a second
+//! Planning in 3D over terrain (docs/guide/terrain.md): the (cell, heading, altitude layer) lattice as a second
 //! state space beside the 2D one, so that `optimal` (`space::cheapest_route`) runs over it
 //! unchanged, and the independent checker of 3D routes.
 //!

@@ -18,7 +18,7 @@ pub const DEFAULT_RADAR_HEIGHT_M: f64 = 10.0;
 /// Steepest climb or descent accepted, degrees.
 pub const MAX_CLIMB_ANGLE_DEG: f64 = 60.0;
 
-/// The UAV's altitude limits and the objective's weights (issue 16, "UAV in 3D" and "Cost").
+/// The UAV's altitude limits and the objective's weights (docs/guide/terrain.md).
 ///
 /// The objective of a route is the sum over its moves of
 /// `km x (1 + altitude_weight x mean height above ground in m + exposure_weight x mean masked

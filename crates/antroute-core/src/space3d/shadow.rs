@@ -1,4 +1,4 @@
-//! The planner's exact test of a move against a radar's area in 3D (issue 29): whether some point
+//! The planner's exact test of a move against a radar's area in 3D (docs/guide/terrain.md): whether some point
 //! of the move, not only of its samples, lies inside the radar's sphere where the radar sees it.
 //!
 //! - Inside: the slant distance from the antenna is quadratic in the fraction along the move (its

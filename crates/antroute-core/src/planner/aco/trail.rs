@@ -538,7 +538,8 @@ mod tests {
     #[test]
     fn the_trail_stays_finite_and_positive_at_every_corner() {
         // tau0 1e100 and alpha 20 overflowed tau^alpha at once; Q / L = 1e40 with alpha 10 did
-        // after the first deposits (issue 14)
+        // after the first deposits (docs/performance.md, "Bounds that hold for every accepted
+        // parameter")
         for alpha in [0.0, 5e-324, 0.5, 1.0, 2.0, 10.0, 19.5, 20.0] {
             for (tau0, amount) in [
                 (1e100, 1e100),

@@ -1,4 +1,4 @@
-//! The 3D colony's reachability proof that keeps the turn limit (issue 16, item 5).
+//! The 3D colony's reachability proof that keeps the turn limit (docs/guide/terrain.md).
 //!
 //! The distance field (`Flood3d`) ignores the turn limit: a target that only the turn limit
 //! closes off (a dead-end valley, a start heading walled in) has a finite distance at the start,

@@ -1,4 +1,4 @@
-//! The checker's test of one leg against one radar's area (issue 29): whether the radar sees a
+//! The checker's test of one leg against one radar's area (docs/guide/terrain.md): whether the radar sees a
 //! point of the leg, anywhere on it, where the slant distance to the antenna is below the area's
 //! radius.
 //!
