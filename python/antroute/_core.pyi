@@ -35,6 +35,11 @@ MAX_RADARS: int
 """The most radars a scenario may have."""
 MAX_WALKS: int
 """The most ant walks a colony run may make (ants x iterations)."""
+RESULT_FIELDS: list[tuple[str, bool]]
+"""Every field of a plan's result as ``(name, optional)``, in the order of its JSON, read off the
+core's result; ``optional`` when only some results have it."""
+ITERATION_FIELDS: list[tuple[str, bool]]
+"""Every field of a per-iteration row (``per_iteration``, a live viewer's rows), in order."""
 SCENARIO_KEYS: list[tuple[str, str, str]]
 """Every key of a scenario file as ``(key, allowed, checked_by)``, in the order of the checks
 (the core's rules table); ``radar[].center`` is the ``center`` of each ``[[radar]]``."""
@@ -61,6 +66,8 @@ class Scenario:
     def from_json(text: str, source: str = "<string>") -> Scenario: ...
     def to_toml(self) -> str: ...
     def to_json(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as ``json.loads(to_json())`` gives it, with no JSON text in between."""
     @property
     def name(self) -> str: ...
     @property

@@ -5,6 +5,7 @@ mod errors;
 mod flight;
 mod path;
 mod planner;
+mod pyobject;
 mod ring;
 mod scenario;
 
@@ -30,6 +31,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LimitError", py.get_type::<errors::LimitError>())?;
     m.add("InternalError", py.get_type::<errors::InternalError>())?;
     m.add("PLANNERS", antroute_core::planner::names())?;
+    // the result's schema, read off the core's structs: (field, only some results have it)
+    use antroute_core::planner::schema;
+    let fields = |fields: Vec<schema::Field>| -> Vec<(&str, bool)> {
+        fields.into_iter().map(|f| (f.name, f.optional)).collect()
+    };
+    m.add("RESULT_FIELDS", fields(schema::result_fields()))?;
+    m.add("ITERATION_FIELDS", fields(schema::iteration_fields()))?;
     m.add("PLANNER_INFO", planner::planner_info())?;
     use antroute_core::planner::aco;
     m.add("HEURISTICS", aco::HEURISTICS.to_vec())?;

@@ -30,7 +30,7 @@ struct PyObserver {
 
 /// A live viewer's callback (`plan(..., live=...)`): called at most every `every` (and after the
 /// last iteration) as `live(iterations, route, best_route, pheromone)` with the figures of every
-/// iteration since its last call, the last iteration's best route, the best route seen so far
+/// iteration since its last call (a dict each, the keys `_core.ITERATION_FIELDS`), the last iteration's best route, the best route seen so far
 /// and, when asked for, the pheromone map as float64 bytes. It returns False to stop the run,
 /// which then ends as `interrupted` with the best route found until then.
 struct Live {
@@ -68,19 +68,11 @@ impl Live {
         let pending = std::mem::take(&mut self.pending);
         Python::attach(|py| {
             py.check_signals()?;
-            let rows: Vec<_> = pending
+            // each row as the dict of its fields (`_core.ITERATION_FIELDS`)
+            let rows = pending
                 .iter()
-                .map(|s| {
-                    (
-                        s.iteration,
-                        s.steps,
-                        s.arrived,
-                        s.best_length_cells,
-                        s.mean_length_cells,
-                        s.best_so_far_cells,
-                    )
-                })
-                .collect();
+                .map(|s| crate::pyobject::to_object(py, s))
+                .collect::<PyResult<Vec<_>>>()?;
             let best = self.best.as_ref().map(|b| xy(&b.1));
             let tau = tau.map(|t| {
                 let bytes: Vec<u8> = t.iter().flat_map(|v| v.to_ne_bytes()).collect();

@@ -444,6 +444,13 @@ impl PyScenario {
         self.inner.to_json()
     }
 
+    /// The scenario as the dict `json.loads(to_json())` gives (the same keys in the same order,
+    /// the same values), made from the core's scenario with no JSON text in between; a new dict
+    /// at each call.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::pyobject::to_object(py, &self.inner)
+    }
+
     #[getter]
     fn name(&self) -> String {
         self.inner.name.clone()

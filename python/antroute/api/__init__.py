@@ -10,7 +10,13 @@ serve) import from here, never from the engine.
 """
 
 from antroute.api.planning import OMPL_PLANNERS, PLANNER_INFO, PLANNERS, plan, resolve_parameters
-from antroute.api.results import ITERATION_FIELDS, OPTIONAL_FIELDS, LiveUpdate, PlanResult
+from antroute.api.results import (
+    ITERATION_FIELDS,
+    OPTIONAL_FIELDS,
+    RESULT_FIELDS,
+    LiveUpdate,
+    PlanResult,
+)
 from antroute.api.scenario import (
     TEXT_FORMATS,
     Scenario,
@@ -27,6 +33,7 @@ __all__ = [
     "OPTIONAL_FIELDS",
     "PLANNERS",
     "PLANNER_INFO",
+    "RESULT_FIELDS",
     "TEXT_FORMATS",
     "LiveUpdate",
     "PlanResult",

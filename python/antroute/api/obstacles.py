@@ -45,9 +45,8 @@ IMAGE_SUFFIXES = (".png", ".bmp", ".gif", ".jpg", ".jpeg", ".pgm", ".ppm", ".pbm
 def load_layers(scenario: _core.Scenario, path: str) -> _core.Scenario:
     """The scenario with the cells of each of its `[[obstacles]]` read and attached (unchanged
     without any); `path` is the scenario file (relative rasters are relative to it)."""
-    import json
 
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     layers = definition.get("obstacles") or []
     if not layers:
         return scenario

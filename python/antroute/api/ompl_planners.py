@@ -195,7 +195,7 @@ def plan(
     from ompl import util as ou
 
     params = resolve_parameters(planner, parameters)
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     if definition.get("terrain") is not None:
         raise _core.ParameterError(
             f"parameter `planner`: {planner} plans in 2D; the scenario has [terrain] (use "

@@ -123,7 +123,7 @@ def plan(
         return result_of(data, None, scenario)
     watch = None
     if live is not None:
-        columns, rows = json.loads(scenario.to_json())["map"]["cells"]
+        columns, rows = scenario.to_dict()["map"]["cells"]
         shape = (rows, columns)
 
         def watch(rows, route, best_route, tau):

@@ -8,26 +8,18 @@ from typing import Any
 
 import numpy as np
 
+from antroute import _core
 from antroute._core import Scenario
+
+#: Every field of a result, in the order of its JSON: the core's schema (``_core.RESULT_FIELDS``,
+#: read off its result), and the waypoints' latitudes and longitudes this package adds where the
+#: scenario is geo-referenced (:func:`result_of`).
+RESULT_FIELDS = (*(name for name, _ in _core.RESULT_FIELDS), "waypoints_latlon")
 
 #: Result fields that only some results have: ``None`` when absent, never ``AttributeError``.
 OPTIONAL_FIELDS = (
     "waypoints_latlon",
-    "optimal_length_km",
-    "optimality_gap",
-    "optimal_status",
-    "trajectory",
-    "trajectory_length_km",
-    "bound_length_km",
-    # 3D results (a scenario with [terrain]); absent from 2D ones
-    "altitudes_m",
-    "agl_m",
-    "min_agl_m",
-    "mean_agl_m",
-    "masked_crossings",
-    "clearance_violations",
-    "climb_violations",
-    "ceiling_violations",
+    *(name for name, optional in _core.RESULT_FIELDS if optional),
 )
 
 
@@ -113,12 +105,7 @@ class PlanResult:
         """The per-iteration table as a numpy structured array, one record per iteration
         (missing lengths are NaN)."""
         fields = [
-            ("iteration", np.int64),
-            ("steps", np.int64),
-            ("arrived", np.int64),
-            ("best_length_cells", np.float64),
-            ("mean_length_cells", np.float64),
-            ("best_so_far_cells", np.float64),
+            (name, np.int64 if name in _COUNT_FIELDS else np.float64) for name in ITERATION_FIELDS
         ]
         rows = self._data.get("per_iteration") or []
         out = np.empty(len(rows), dtype=fields)
@@ -154,15 +141,13 @@ class PlanResult:
         )
 
 
-#: The figures of one iteration as a live observer sees them (the rows of ``per_iteration``).
-ITERATION_FIELDS = (
-    "iteration",
-    "steps",
-    "arrived",
-    "best_length_cells",
-    "mean_length_cells",
-    "best_so_far_cells",
-)
+#: The figures of one iteration as a live observer sees them (the rows of ``per_iteration``):
+#: the core's schema (``_core.ITERATION_FIELDS``), in order.
+ITERATION_FIELDS = tuple(name for name, _ in _core.ITERATION_FIELDS)
+
+#: The per-iteration figures that are counts (int64 in :attr:`PlanResult.per_iteration_array`);
+#: the others are lengths, float64 with NaN where a row has none.
+_COUNT_FIELDS = frozenset({"iteration", "steps", "arrived"})
 
 
 class LiveUpdate:
@@ -184,7 +169,7 @@ class LiveUpdate:
     __slots__ = ("best_route", "iterations", "pheromone", "route")
 
     def __init__(self, rows, route, best_route, pheromone, shape):
-        self.iterations = [dict(zip(ITERATION_FIELDS, row, strict=True)) for row in rows]
+        self.iterations = list(rows)  # the core's rows, a dict each
         self.route = None if route is None else [list(p) for p in route]
         self.best_route = None if best_route is None else [list(p) for p in best_route]
         self.pheromone = (

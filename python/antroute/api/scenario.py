@@ -65,7 +65,7 @@ def _with_maps(scenario: Scenario, path: str) -> Scenario:
 def _with_dem(scenario: Scenario, path: str) -> Scenario:
     """The scenario with the heights of its ``terrain.dem`` read onto its grid and attached
     (unchanged without one); errors are ScenarioErrors naming the file and the key."""
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     terrain = definition.get("terrain") or {}
     if terrain.get("dem") is None:
         return scenario

@@ -14,7 +14,6 @@ the track lies deeper by more than :data:`DEPTH_TOLERANCE_M`. Over terrain a rad
 from __future__ import annotations
 
 import itertools
-import json
 import math
 from typing import Any, NamedTuple
 
@@ -241,7 +240,7 @@ def masked_clearances(
     as seen: they are outside the area whatever the terrain."""
     from antroute.api.dem import bilinear
 
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     ox, oy = definition["map"]["origin"]
     masks = scenario.masking_altitudes()
     antennas = scenario.antenna_altitudes_m()

@@ -71,15 +71,13 @@ def run(args: argparse.Namespace) -> int:
 
 def _said(where: str, scenario) -> str:
     """The one line `generate` prints about what it wrote (to stderr, beside the TOML)."""
-    import json
 
-    d = json.loads(scenario.to_json())
+    d = scenario.to_dict()
     return f"{where}: {d['description']}, start {d['start']}, target {d['target']}"
 
 
 def _run_raster(args: argparse.Namespace) -> int:
     """`--raster KIND`: the scenario at --out, its raster as a MovingAI .map of the same stem."""
-    import json
     import os
 
     from antroute import api
@@ -97,7 +95,7 @@ def _run_raster(args: argparse.Namespace) -> int:
     scenario = api.generate_scenario(
         args.size, seed=args.seed, raster=args.raster, raster_file=raster
     )
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     folder = os.path.dirname(os.path.abspath(args.out))
     cells = obstacles.cells_of(definition)
     write(os.path.join(folder, raster), obstacles.movingai_text(cells))

@@ -4,7 +4,6 @@ Options map onto `antroute.api.plan`'s parameters; the summary only reads the re
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
@@ -199,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
         from antroute.viz.terrain import plot_3d
 
         source = result.source_scenario
-        if json.loads(source.to_json()).get("terrain") is None:
+        if source.to_dict().get("terrain") is None:
             raise OutputError(
                 f"{args.plot3d}: --plot3d draws routes over terrain; the scenario has no "
                 "[terrain] (use --plot)"

@@ -100,7 +100,7 @@ def fine_grid(scenario: Any, factor: int = 2) -> Any:
     """
     if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
         raise ParameterError(f"fine_grid: factor must be a whole number >= 1, got {factor!r}")
-    d = json.loads(scenario.to_json())
+    d = scenario.to_dict()
     m = d["map"]
     cols, rows = m["cells"]
     origin = m.get("origin") or [-(cols // 2), -(rows // 2)]
@@ -535,7 +535,7 @@ def _sections(report: Report, rows: list[dict], seeds: int, quick: bool = False)
     def draw_baselines(ax: Any) -> None:
         from antroute.viz.map import draw_map
 
-        draw_map(ax, json.loads(api.load_scenario("paper-four-threats").to_json()))
+        draw_map(ax, api.load_scenario("paper-four-threats").to_dict())
         for name, g in groups.items():
             found = sorted((r for r in g if r["status"] == "found"), key=lambda r: r["length_km"])
             if found:

@@ -29,7 +29,7 @@ def variant(name: str, turn_model: str, margin_m: float) -> Any:
     """The preset ``name`` with ``uav.turn_model`` and ``threat.margin_km`` set; with ``"paper"``
     a preset's ``max_bank_deg`` becomes the load factor of a level turn at that bank,
     1 / cos(bank), which is what eq. 3 takes."""
-    d = json.loads(api.load_scenario(name).to_json())
+    d = api.load_scenario(name).to_dict()
     uav = d["uav"]
     if turn_model == "paper" and uav.get("max_bank_deg") is not None:
         uav["max_load_factor"] = 1.0 / math.cos(math.radians(uav.pop("max_bank_deg")))

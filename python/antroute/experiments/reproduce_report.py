@@ -9,7 +9,6 @@ sections) so that each module stays readable; the sections of
 
 from __future__ import annotations
 
-import json
 import statistics
 from collections.abc import Callable
 from pathlib import Path
@@ -186,7 +185,7 @@ def draw_bars(ax: Any, labels: list[str], groups: list[list[float]], ylabel: str
 def routes_figure(ax: Any, scenario: Any, groups: dict[str, list[dict]], title: str) -> None:
     from antroute.viz.map import draw_map
 
-    draw_map(ax, json.loads(scenario.to_json()))
+    draw_map(ax, scenario.to_dict())
     colours = {"paper variant": "tab:orange", "antroute default (mmas)": "tab:blue"}
     for label, rs in groups.items():
         colour = colours.get(label, "tab:purple")

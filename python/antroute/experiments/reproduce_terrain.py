@@ -10,7 +10,6 @@ must. Its exposure is then measured in the terrain-masked 3D field by the indepe
 
 from __future__ import annotations
 
-import json
 import statistics
 from typing import Any
 
@@ -34,7 +33,7 @@ def shares(scenario: Any, waypoints: list, altitudes: list[float]) -> tuple[floa
     """(share of the route's length inside a radar circle of the 2D model, share of the route's
     length inside such a circle where the terrain hides it from that radar), sampled every 1/8
     cell along the route with the masking-altitude surfaces (bilinear between grid points)."""
-    d = json.loads(scenario.to_json())
+    d = scenario.to_dict()
     ox, oy = d["map"]["origin"]
     masks = scenario.masking_altitudes()
     samples = track(waypoints)
@@ -74,7 +73,7 @@ def terrain_rows(seeds: int) -> list[dict]:
     for name in TERRAIN_PRESETS:
         s = api.load_scenario(name)
         ground = s.ground_heights()
-        d = json.loads(s.to_json())
+        d = s.to_dict()
         clearance = d["uav"].get("min_clearance_m", 100.0)
         level = float(ground.max()) + clearance
         flat = api.plan(flat_model(s), planner="optimal")

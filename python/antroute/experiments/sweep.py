@@ -110,7 +110,7 @@ def pop_up_flight(scenario: Any, planner: str, parameters: dict, seed: int, at: 
     from antroute.flight import Flight
 
     flight = Flight(scenario, planner=planner, seed=seed, certify=True, **parameters)
-    definition = json.loads(flight.scenario.to_json())
+    definition = flight.scenario.to_dict()
     km = definition["map"]["cell_km"]
     route = flight.route
     legs = [

@@ -304,7 +304,7 @@ def fly(
     check_look_ahead(look_ahead_m)
     check_aircraft(aircraft)
     scenario = load_scenario(scenario)
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     source = source or definition["name"]
     frame = _Frame(definition)
     cells = np.asarray(waypoints, dtype=float).reshape(-1, 2)
@@ -463,7 +463,7 @@ def fly_flight(
     from antroute.api import engine, load_scenario
 
     scenario = load_scenario(scenario)
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     cell_km = definition["map"]["cell_km"]
     route = [tuple(p) for p in report["flown_waypoints"]]
     followed, points = "waypoints", route

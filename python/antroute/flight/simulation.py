@@ -251,7 +251,7 @@ def fly(
         flight.advance(step)
     return {
         "scenario": scenario.name,
-        "scenario_definition": json.loads(scenario.to_json()),
+        "scenario_definition": scenario.to_dict(),
         "planner": planner,
         "seed": seed,
         "planned_waypoints": planned.tolist(),

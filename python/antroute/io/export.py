@@ -224,7 +224,7 @@ def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
             source, bad.split(" = ")[0], f"must be a finite number, got {bad.split(' = ')[1]}"
         )
     scenario = Scenario.from_json(json.dumps(sd), f"{source}: scenario_definition")
-    return scenario, json.loads(scenario.to_json())
+    return scenario, scenario.to_dict()
 
 
 def _placed(r: dict[str, Any], source: str, geo_origin: Sequence[float]) -> dict[str, Any]:

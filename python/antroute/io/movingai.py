@@ -102,7 +102,7 @@ def _base_scenario(map_path: str, blocked: np.ndarray, planner: str) -> dict[str
         f"cell_km = 3.0\norigin = [0, 0]\n[uav]\nheadings = 8\nturn_limit_deg = 180\n"
         f"[[obstacles]]\nraster = {json.dumps(map_path)}\n"
     )
-    definition = json.loads(Scenario.from_toml(text, map_path).to_json())
+    definition = Scenario.from_toml(text, map_path).to_dict()
     # the placeholder start and target may be blocked: attach the cells through the JSON
     south_first = blocked[::-1]
     bits = np.packbits(south_first.ravel(), bitorder="little").tobytes()

@@ -6,7 +6,6 @@ titles of a result without a route. The map (:mod:`antroute.viz.map`), terrain
 
 from __future__ import annotations
 
-import json
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -21,7 +20,7 @@ LIMITS_TITLE = "no route found within the planner's limits"
 
 
 def scenario_dict(result: PlanResult) -> dict[str, Any]:
-    return json.loads(result.source_scenario.to_json())
+    return result.source_scenario.to_dict()
 
 
 def map_extent(scenario: dict[str, Any]) -> tuple[list[float], float, tuple[float, float]]:

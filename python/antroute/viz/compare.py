@@ -3,7 +3,6 @@ paper's Figures 14 and 15 draw them, from a :class:`antroute.experiments.compare
 
 from __future__ import annotations
 
-import json
 import os
 from typing import Any
 
@@ -16,7 +15,7 @@ def plot_comparison(comparison: Any, path: str | os.PathLike[str] | None = None)
     and 15 do; save to ``path`` if given. Returns the figure."""
     from matplotlib import colormaps
 
-    scenario = json.loads(comparison.scenario.to_json())
+    scenario = comparison.scenario.to_dict()
     fig, ax = new_figure(path, (8, 7))
     draw_map(ax, scenario)
     colours = colormaps["tab10"]

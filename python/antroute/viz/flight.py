@@ -8,7 +8,6 @@ matplotlib is imported only when a figure is drawn."""
 
 from __future__ import annotations
 
-import json
 import os
 import subprocess
 from typing import Any
@@ -41,7 +40,7 @@ def draw_flight_map(ax: Any, scenario: Any, report: dict[str, Any]) -> list[tupl
 
     from antroute.viz.map import draw_map
 
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     km = definition["map"]["cell_km"]
     ground = scenario.ground_heights()
     events = [e for e in _known_events(report) if e["kind"] in ("radar", "no_fly")]
@@ -100,7 +99,7 @@ def draw_flight_map(ax: Any, scenario: Any, report: dict[str, Any]) -> list[tupl
         else:
             from antroute.viz.terrain import draw_radar_areas
 
-            every = json.loads(world.to_json())
+            every = world.to_dict()
             k = base + radar_events.index(e)
             artists = draw_radar_areas(ax, every, ground, world.masking_altitudes(), level, "",
                                        radars=[k], label=False, colour="magenta")[0]  # fmt: skip
@@ -210,7 +209,7 @@ def flight_animation(
     from antroute.viz.common import map_extent
 
     scenario = load_scenario(scenario)
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     km = definition["map"]["cell_km"]
     # constrained layout fits the degree axes, the colour bar and the legend in the canvas; the
     # canvas is as wide as the map (of equal aspect), its axes and the legend need
@@ -358,7 +357,7 @@ def plot_flight(
     from antroute.viz.common import finish_figure, new_figure
 
     scenario = load_scenario(scenario)
-    km = json.loads(scenario.to_json())["map"]["cell_km"]
+    km = scenario.to_dict()["map"]["cell_km"]
     fig, ax = new_figure(path, (6.4, 6.4))
     draw_flight_map(ax, scenario, report)
     flown = np.array(report["flown_waypoints"], dtype=float).reshape(-1, 2) * km

@@ -15,6 +15,7 @@ pub mod optimal;
 pub mod result;
 pub mod rrt;
 mod rules;
+pub mod schema;
 mod time_limit;
 
 use result::assemble;

@@ -342,7 +342,7 @@ impl Measured {
 impl PlanResult {
     /// The result of a plan of `planner` on `s` that found no route and has no colony figures:
     /// what every result starts from.
-    fn bare(
+    pub(super) fn bare(
         s: &Scenario,
         planner: &str,
         seed: u64,
