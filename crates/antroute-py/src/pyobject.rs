@@ -3,6 +3,7 @@
 //! no JSON text in between. A non-finite float is None, as JSON's null; an `f32` is the float of
 //! the decimal serde_json writes for it.
 
+use pyo3::conversion::IntoPyObjectExt;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -56,9 +57,7 @@ struct Writer<'py> {
 
 impl<'py> Writer<'py> {
     fn object(self, value: impl IntoPyObject<'py>) -> Out<'py> {
-        Ok(value
-            .into_bound_py_any(self.py)
-            .map_err(Into::<PyErr>::into)?)
+        Ok(value.into_bound_py_any(self.py)?)
     }
 
     fn float(self, v: f64) -> Out<'py> {
@@ -76,8 +75,6 @@ impl<'py> Writer<'py> {
         Ok(dict.into_any())
     }
 }
-
-use pyo3::conversion::IntoPyObjectExt;
 
 /// A list being written, and the variant it is the data of (a tuple variant).
 struct Seq<'py> {
