@@ -10,7 +10,8 @@ import pytest
 import antroute
 from antroute.api.geo import GeoFrame
 from antroute.experiments import sweep
-from antroute.experiments.reproduce import fewer_or_more, fine_grid, reproduce
+from antroute.experiments.reproduce import fine_grid, reproduce
+from antroute.experiments.reproduce_paper import fewer_or_more
 
 FULL_TOML = """\
 name = "full"
