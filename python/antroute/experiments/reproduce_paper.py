@@ -64,6 +64,10 @@ WALKS_NOTE = (
     "until they reach the target or their step limit (64 x (columns + rows) = 4096 moves here), "
     "turning on the spot where no move within the turn limit is allowed."
 )
+#: Table 1's groups: (ants, iterations) -> the paper's verdict, in the paper's order.
+PAPER_TABLE1 = {(50, 200): "Good", (100, 200): "Good", (25, 200): "Good", (50, 100): "Good",
+                (100, 100): "Bad", (25, 100): "Good", (50, 50): "Bad", (100, 50): "Bad",
+                (25, 50): "Bad"}  # fmt: skip
 QUALITY = (
     "A configuration is **good** when its route is feasible for every seed and its median gap "
     "to the proven lattice optimum is at most 2 %, **bad** otherwise."
@@ -127,6 +131,27 @@ def first_iterations_section(report: Report, rs: list[dict]) -> None:
     report.add("**Paper:** in the first round, without pheromone information, the ants take 5.7 "
                "times as long to reach the target as in later rounds with it.", "")  # fmt: skip
     report.add(WALKS_NOTE, "")
+    table, curves, ratio, held = _first_iterations_rows(rs)
+    report.table(["run", "steps, iteration 1", "steps, iterations 2-6", "ratio 1 : later",
+                  "ants arrived, it. 1", "ants arrived, it. 2-6"], table)  # fmt: skip
+    report.add(
+        f"**Verdict:** {holds_on(held['tabu'], held['wander'])} (the claim counts as holding "
+        "when the whole 95 % interval of the ratio lies above 2). With pheromone the first "
+        f"iteration takes {ratio['wander']['mean']:.1f} times the steps of the next five on the "
+        f"paper's model (wander) and {ratio['tabu']['mean']:.1f} times on ours (tabu); paper: "
+        "5.7. A tabu ant that is lost dies in a dead end after a few moves, so it costs little "
+        "and pheromone has little to save; a wander ant keeps walking until it finds the target, "
+        "which is what pheromone shortens. The paper times the iteration until all ants arrive "
+        "(the longest walk); the table counts every ant's moves.",
+        "",
+    )
+    report.figure("fig-first-iterations.png", lambda ax: _draw_curves(ax, curves), size=(8, 5.5))
+
+
+def _first_iterations_rows(rs: list[dict]) -> tuple[list, dict, dict, dict]:
+    """Section 2's table rows, its curves (steps and arrivals per iteration, by run name), the
+    ratio of the first iteration's steps to the later ones' with pheromone and whether the claim
+    held, by walk."""
     table, curves, ratio, held = [], {}, {}, {}
     for walk in WALKS:
         by_alpha = group_by(
@@ -149,29 +174,17 @@ def first_iterations_section(report: Report, rs: list[dict]) -> None:
                           fmt(ratios),
                           fmt(nonneg(a[0] for a in arrived), 1),
                           fmt(nonneg(statistics.fmean(a[1:]) for a in arrived), 1)])  # fmt: skip
-    report.table(["run", "steps, iteration 1", "steps, iterations 2-6", "ratio 1 : later",
-                  "ants arrived, it. 1", "ants arrived, it. 2-6"], table)  # fmt: skip
-    report.add(
-        f"**Verdict:** {holds_on(held['tabu'], held['wander'])} (the claim counts as holding "
-        "when the whole 95 % interval of the ratio lies above 2). With pheromone the first "
-        f"iteration takes {ratio['wander']['mean']:.1f} times the steps of the next five on the "
-        f"paper's model (wander) and {ratio['tabu']['mean']:.1f} times on ours (tabu); paper: "
-        "5.7. A tabu ant that is lost dies in a dead end after a few moves, so it costs little "
-        "and pheromone has little to save; a wander ant keeps walking until it finds the target, "
-        "which is what pheromone shortens. The paper times the iteration until all ants arrive "
-        "(the longest walk); the table counts every ant's moves.",
-        "",
-    )
+    return table, curves, ratio, held
 
-    def draw_curves(ax: Any) -> None:
-        for name, (per, _) in curves.items():
-            xs, mean, sd = per_iteration(per)
-            ax.errorbar(xs, mean, yerr=sd, marker="o", capsize=3, label=name)
-        ax.set_xlabel("iteration")
-        ax.set_ylabel("ant steps (mean ± sd over seeds)")
-        ax.legend()
 
-    report.figure("fig-first-iterations.png", draw_curves, size=(8, 5.5))
+def _draw_curves(ax: Any, curves: dict) -> None:
+    """Figure 3: each run's steps per iteration, mean ± sd over seeds."""
+    for name, (per, _) in curves.items():
+        xs, mean, sd = per_iteration(per)
+        ax.errorbar(xs, mean, yerr=sd, marker="o", capsize=3, label=name)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("ant steps (mean ± sd over seeds)")
+    ax.legend()
 
 
 def table1_section(report: Report, rs: list[dict]) -> None:
@@ -184,33 +197,18 @@ def table1_section(report: Report, rs: list[dict]) -> None:
         QUALITY,
         "",
     )
-    paper_t1 = {(50, 200): "Good", (100, 200): "Good", (25, 200): "Good", (50, 100): "Good",
-                (100, 100): "Bad", (25, 100): "Good", (50, 50): "Bad", (100, 50): "Bad",
-                (25, 50): "Bad"}  # fmt: skip
     report.add(WALKS_NOTE, "")
-    table, agree = [], dict.fromkeys(WALKS, 0)
     groups = group_by(
         rs, lambda r: (walk_of(r), r["parameters"]["ants"], r["parameters"]["iterations"])
     )
-    for i, ((ants, its), paper) in enumerate(paper_t1.items(), 1):
-        row = [i, ants, its]
-        verdicts = []
-        for walk in WALKS:
-            g = groups[(walk, ants, its)]
-            good = all(r["feasible"] for r in g) and median_gap(g) <= 0.02
-            ours = "Good" if good else "Bad"
-            agree[walk] += ours == paper
-            verdicts.append(ours)
-            row += [fmt(nonneg(r["result"]["pheromone_max"] for r in g)),
-                    fmt(gap_stats(g), 2, 100.0)]  # fmt: skip
-        table.append([*row, paper, *verdicts])
+    table, agree = _table1_rows(groups)
     report.table(["group", "ants", "iterations", "max pheromone, tabu", "gap %, tabu",
                   "max pheromone, wander", "gap %, wander", "paper", "tabu", "wander"],
                  table)  # fmt: skip
     report.figure("fig-table1.png", lambda ax: draw_bars(
-        ax, [f"{w}: {a} ants x {i}" for w in WALKS for a, i in paper_t1],
+        ax, [f"{w}: {a} ants x {i}" for w in WALKS for a, i in PAPER_TABLE1],
         [[100 * (r["optimality_gap"] or 0) for r in groups[(w, *k)]] for w in WALKS
-         for k in paper_t1],
+         for k in PAPER_TABLE1],
         "gap to the lattice optimum, % (mean, 95 % CI, runs)"), size=(9, 5.5))  # fmt: skip
     grows = {
         walk: [statistics.fmean(r["result"]["pheromone_max"] for r in groups[(walk, n, 200)])
@@ -232,6 +230,25 @@ def table1_section(report: Report, rs: list[dict]) -> None:
         "detour; the threshold of 2 % is strict on purpose.",
         "",
     )
+
+
+def _table1_rows(groups: dict) -> tuple[list, dict]:
+    """Table 1's rows, ours beside the paper's verdict, and the number of groups whose verdict
+    agrees with the paper's, by walk."""
+    table, agree = [], dict.fromkeys(WALKS, 0)
+    for i, ((ants, its), paper) in enumerate(PAPER_TABLE1.items(), 1):
+        row = [i, ants, its]
+        verdicts = []
+        for walk in WALKS:
+            g = groups[(walk, ants, its)]
+            good = all(r["feasible"] for r in g) and median_gap(g) <= 0.02
+            ours = "Good" if good else "Bad"
+            agree[walk] += ours == paper
+            verdicts.append(ours)
+            row += [fmt(nonneg(r["result"]["pheromone_max"] for r in g)),
+                    fmt(gap_stats(g), 2, 100.0)]  # fmt: skip
+        table.append([*row, paper, *verdicts])
+    return table, agree
 
 
 def scenarios_section(report: Report, rs: list[dict]) -> None:
@@ -274,18 +291,7 @@ def table7_section(report: Report, rs: list[dict]) -> None:
     report.add(WALKS_NOTE, "")
     keys = ("alpha", "beta", "gamma", "rho")
     groups = group_by(rs, lambda r: (walk_of(r), *(r["parameters"][k] for k in keys)))
-    table, agree = [], dict.fromkeys(WALKS, 0)
-    for i, (a, b, g_, rho, steps, paper) in enumerate(TABLE7, 1):
-        row, verdicts = [(i + 2) // 3, a, b, g_, rho, f"{steps:,}"], []
-        for walk in WALKS:
-            g = groups[(walk, a, b, g_, rho)]
-            ours = table7_verdict(g)
-            agree[walk] += ours == paper
-            verdicts.append(ours)
-            breaks = sum((r["threat_violations"] or 0) > 0 for r in g)
-            row += [fmt(nonneg(r["steps_total"] for r in g), 0), f"{breaks}/{len(g)}",
-                    fmt(gap_stats(g), 1, 100.0)]  # fmt: skip
-        table.append([*row, paper, *verdicts])
+    table, agree = _table7_rows(groups)
     report.table(["group", "alpha", "beta", "gamma", "rho", "paper steps", "steps, tabu",
                   "breaks radar, tabu", "gap %, tabu", "steps, wander", "breaks radar, wander",
                   "gap %, wander", "paper", "tabu", "wander"], table)  # fmt: skip
@@ -312,6 +318,24 @@ def table7_section(report: Report, rs: list[dict]) -> None:
     )
 
 
+def _table7_rows(groups: dict) -> tuple[list, dict]:
+    """Table 7's rows, ours beside the paper's steps and verdict, and the number of rows whose
+    verdict agrees with the paper's, by walk."""
+    table, agree = [], dict.fromkeys(WALKS, 0)
+    for i, (a, b, g_, rho, steps, paper) in enumerate(TABLE7, 1):
+        row, verdicts = [(i + 2) // 3, a, b, g_, rho, f"{steps:,}"], []
+        for walk in WALKS:
+            g = groups[(walk, a, b, g_, rho)]
+            ours = table7_verdict(g)
+            agree[walk] += ours == paper
+            verdicts.append(ours)
+            breaks = sum((r["threat_violations"] or 0) > 0 for r in g)
+            row += [fmt(nonneg(r["steps_total"] for r in g), 0), f"{breaks}/{len(g)}",
+                    fmt(gap_stats(g), 1, 100.0)]  # fmt: skip
+        table.append([*row, paper, *verdicts])
+    return table, agree
+
+
 def table8_section(report: Report, rs: list[dict]) -> None:
     """Section 6: Table 8 / Figure 13, the original against the improved visibility."""
     report.add("## 6. Table 8 / Figure 13: the original against the improved visibility", "")
@@ -319,27 +343,7 @@ def table8_section(report: Report, rs: list[dict]) -> None:
                "fewer), first iteration 14,100 against 5,300 (62 % fewer).", "")  # fmt: skip
     report.add(WALKS_NOTE, "")
     groups = group_by(rs, lambda r: (walk_of(r), r["parameters"]["heuristic"]))
-    table, saving, held = [], {}, {}
-    for walk in WALKS:
-        tot = {h: nonneg(r["steps_total"] for r in groups[(walk, h)])
-               for h in ("original", "improved")}  # fmt: skip
-        first = {h: nonneg(r["steps_first_iteration"] for r in groups[(walk, h)])
-                 for h in ("original", "improved")}  # fmt: skip
-        arrived = {h: nonneg(arrived_share(r) for r in groups[(walk, h)])
-                   for h in ("original", "improved")}  # fmt: skip
-        table += [[walk, "original", fmt(tot["original"], 0), fmt(first["original"], 0),
-                   fmt(arrived["original"], 3), "467,409", "14,100"],
-                  [walk, "improved (eq. 8)", fmt(tot["improved"], 0), fmt(first["improved"], 0),
-                   fmt(arrived["improved"], 3), "204,573", "5,300"]]  # fmt: skip
-        saving[walk] = (1 - tot["improved"]["mean"] / tot["original"]["mean"],
-                        1 - first["improved"]["mean"] / first["original"]["mean"])  # fmt: skip
-        # the claim: the improved visibility needs fewer steps, in total and in the first
-        # iteration, beyond the noise (the 95 % intervals of the means do not overlap)
-        held[walk] = all(
-            m["improved"]["ci_high"] is not None
-            and m["improved"]["ci_high"] < m["original"]["ci_low"]
-            for m in (tot, first)
-        )  # fmt: skip
+    table, saving, held = _table8_rows(groups)
     wander_runs = [r for r in rs if walk_of(r) == "wander"]
     trapped = sum(arrived_share(r) < 0.5 for r in wander_runs)
     report.table(["walk", "visibility", "total steps", "first iteration steps",
@@ -363,20 +367,48 @@ def table8_section(report: Report, rs: list[dict]) -> None:
         "they die.",
         "",
     )
+    report.figure("fig-table8.png", lambda ax: _draw_steps(ax, groups))
 
-    def draw_steps(ax: Any) -> None:
-        for (w, h), g in groups.items():
-            per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
-            xs, mean, sd = per_iteration(per)
-            ax.plot(xs, mean, label=f"{w}, {h}")
-            ax.fill_between(xs, [m - s for m, s in zip(mean, sd, strict=True)],
-                            [m + s for m, s in zip(mean, sd, strict=True)], alpha=0.25)  # fmt: skip
-        ax.set_xlabel("iteration")
-        ax.set_ylabel("ant steps per iteration (mean ± sd)")
-        ax.set_yscale("log")
-        ax.legend()
 
-    report.figure("fig-table8.png", draw_steps)
+def _table8_rows(groups: dict) -> tuple[list, dict, dict]:
+    """Table 8's rows, the improved visibility's savings (in total, in the first iteration) and
+    whether the claim held, by walk."""
+    table, saving, held = [], {}, {}
+    for walk in WALKS:
+        tot = {h: nonneg(r["steps_total"] for r in groups[(walk, h)])
+               for h in ("original", "improved")}  # fmt: skip
+        first = {h: nonneg(r["steps_first_iteration"] for r in groups[(walk, h)])
+                 for h in ("original", "improved")}  # fmt: skip
+        arrived = {h: nonneg(arrived_share(r) for r in groups[(walk, h)])
+                   for h in ("original", "improved")}  # fmt: skip
+        table += [[walk, "original", fmt(tot["original"], 0), fmt(first["original"], 0),
+                   fmt(arrived["original"], 3), "467,409", "14,100"],
+                  [walk, "improved (eq. 8)", fmt(tot["improved"], 0), fmt(first["improved"], 0),
+                   fmt(arrived["improved"], 3), "204,573", "5,300"]]  # fmt: skip
+        saving[walk] = (1 - tot["improved"]["mean"] / tot["original"]["mean"],
+                        1 - first["improved"]["mean"] / first["original"]["mean"])  # fmt: skip
+        # the claim: the improved visibility needs fewer steps, in total and in the first
+        # iteration, beyond the noise (the 95 % intervals of the means do not overlap)
+        held[walk] = all(
+            m["improved"]["ci_high"] is not None
+            and m["improved"]["ci_high"] < m["original"]["ci_low"]
+            for m in (tot, first)
+        )  # fmt: skip
+    return table, saving, held
+
+
+def _draw_steps(ax: Any, groups: dict) -> None:
+    """Figure 13: ant steps per iteration by walk and visibility, mean ± sd over seeds."""
+    for (w, h), g in groups.items():
+        per = [[it["steps"] for it in r["result"]["per_iteration"]] for r in g]
+        xs, mean, sd = per_iteration(per)
+        ax.plot(xs, mean, label=f"{w}, {h}")
+        ax.fill_between(xs, [m - s for m, s in zip(mean, sd, strict=True)],
+                        [m + s for m, s in zip(mean, sd, strict=True)], alpha=0.25)  # fmt: skip
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("ant steps per iteration (mean ± sd)")
+    ax.set_yscale("log")
+    ax.legend()
 
 
 def fine_grid_section(report: Report, rs: list[dict]) -> None:
@@ -429,18 +461,19 @@ def baselines_section(report: Report, rs: list[dict]) -> None:
                "colony is not the shortest: antroute's default and the exact lattice optimum are, "
                "and continuous planners (Theta*, Hybrid A*, RRT*) that leave the lattice are "
                "shorter still by about 1 %.", "")  # fmt: skip
+    report.figure("fig-baselines.png", lambda ax: _draw_baselines(ax, groups), size=(8, 7))
 
-    def draw_baselines(ax: Any) -> None:
-        from antroute.viz.map import draw_map
 
-        draw_map(ax, json.loads(api.load_scenario("paper-four-threats").to_json()))
-        for name, g in groups.items():
-            found = sorted((r for r in g if r["status"] == "found"), key=lambda r: r["length_km"])
-            if found:
-                w = found[(len(found) - 1) // 2]["result"]["waypoints_km"]
-                ax.plot([p[0] for p in w], [p[1] for p in w], lw=1.6, label=name)
+def _draw_baselines(ax: Any, groups: dict) -> None:
+    """Figures 14 and 15: each planner's median found route over the four-threat map."""
+    from antroute.viz.map import draw_map
 
-    report.figure("fig-baselines.png", draw_baselines, size=(8, 7))
+    draw_map(ax, json.loads(api.load_scenario("paper-four-threats").to_json()))
+    for name, g in groups.items():
+        found = sorted((r for r in g if r["status"] == "found"), key=lambda r: r["length_km"])
+        if found:
+            w = found[(len(found) - 1) // 2]["result"]["waypoints_km"]
+            ax.plot([p[0] for p in w], [p[1] for p in w], lw=1.6, label=name)
 
 
 def stability_section(report: Report, rs: list[dict]) -> None:
