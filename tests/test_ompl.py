@@ -5,7 +5,6 @@ do not apply, and absent with one line saying why where OMPL's wheel is missing.
 from __future__ import annotations
 
 import builtins
-import json
 
 import pytest
 
@@ -28,7 +27,7 @@ def test_ompl_planner_route_is_feasible_and_no_shorter_than_the_continuous_bound
     assert r.termination == "max_iterations" and r.iterations == BUDGET[planner]
     assert r.status == "found" and r.feasible
     # the route is what the independent checker measured
-    again = json.loads(_core.check_route(r.source_scenario, [tuple(w) for w in r.waypoints]))
+    again = _core.check_route(r.source_scenario, [tuple(w) for w in r.waypoints])
     assert again["feasible"] and again["length_km"] == pytest.approx(r.length_km)
     bound = antroute.plan("paper-four-threats", "optimal", trajectory=True).bound_length_km
     assert r.length_km >= bound * (1 - 1e-9)

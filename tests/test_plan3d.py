@@ -73,7 +73,7 @@ def test_the_binding_checker_agrees_from_the_json_definition_alone(valley):
     data = json.loads(valley.to_json())
     scenario = _core.Scenario.from_json(json.dumps(data["scenario_definition"]))
     points = [tuple(p) for p in data["waypoints"]]
-    checked = json.loads(_core.check_route(scenario, points, data["altitudes_m"]))
+    checked = _core.check_route(scenario, points, data["altitudes_m"])
     assert checked["feasible"] is True
     assert checked["violations"] == []
     for key in ("masked_crossings", "min_agl_m", "mean_agl_m", "agl_m", "climb_violations"):
@@ -81,7 +81,7 @@ def test_the_binding_checker_agrees_from_the_json_definition_alone(valley):
     assert checked["length_km"] == pytest.approx(data["length_km"])
     # the same track 300 m lower breaks the clearance, and the checker says how often
     low = [z - 300.0 for z in data["altitudes_m"]]
-    checked = json.loads(_core.check_route(scenario, points, low))
+    checked = _core.check_route(scenario, points, low)
     assert checked["feasible"] is False
     assert checked["clearance_violations"] > 0
     assert any(v["constraint"] == "clearance" for v in checked["violations"])
@@ -131,7 +131,7 @@ def test_the_2d_planners_fly_level_over_every_terrain_preset_and_the_checker_agr
         data = json.loads(r.to_json())
         scenario = _core.Scenario.from_json(json.dumps(data["scenario_definition"]))
         points = [tuple(p) for p in data["waypoints"]]
-        checked = json.loads(_core.check_route(scenario, points, data["altitudes_m"]))
+        checked = _core.check_route(scenario, points, data["altitudes_m"])
         assert checked["clearance_violations"] == checked["ceiling_violations"] == 0
         assert not [v for v in checked["violations"] if v["constraint"] not in HEADING_FREE], name
     # the default: the lowest 50/100 m layer clear of all terrain plus the clearance
@@ -217,7 +217,7 @@ def test_the_colony_plans_in_3d_same_seed_same_route_and_the_checker_agrees():
     data = json.loads(r.to_json())
     scenario = _core.Scenario.from_json(json.dumps(data["scenario_definition"]))
     points = [tuple(p) for p in data["waypoints"]]
-    checked = json.loads(_core.check_route(scenario, points, data["altitudes_m"]))
+    checked = _core.check_route(scenario, points, data["altitudes_m"])
     assert checked["feasible"] is True
     assert checked["length_km"] == pytest.approx(r.length_km)
     with pytest.raises(antroute.ParameterError, match='use radar = "forbid"'):

@@ -11,12 +11,12 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 /// The trajectory of a route (waypoints in cell units) and its flight waypoints, none farther
 /// than `max_deviation_cells` outside an arc, as JSON `{"trajectory": ..., "waypoints": [...]}`.
 #[pyfunction]
-pub fn trajectory_waypoints(
-    py: Python<'_>,
+pub fn trajectory_waypoints<'py>(
+    py: Python<'py>,
     scenario: &PyScenario,
     waypoints: Vec<(f64, f64)>,
     max_deviation_cells: f64,
-) -> PyResult<String> {
+) -> PyResult<Bound<'py, PyAny>> {
     let route: Vec<Point> = waypoints.iter().map(|&(x, y)| Point::new(x, y)).collect();
     if route.len() < 2 || !route.iter().all(|p| p.x.is_finite() && p.y.is_finite()) {
         return Err(to_py(antroute_core::Error::Parameter {
@@ -44,8 +44,9 @@ pub fn trajectory_waypoints(
                 .expect("a set-up that never gives up returns a world");
             let t = continuous::trajectory(&world, &route);
             t.flight_points(&world, max_deviation_cells)
-                .map(|points| serde_json::json!({"trajectory": t, "waypoints": points}).to_string())
+                .map(|points| serde_json::json!({"trajectory": t, "waypoints": points}))
         }))
     });
-    outcome.map_err(from_panic)?.map_err(|e| scenario.told(e))
+    let json = outcome.map_err(from_panic)?.map_err(|e| scenario.told(e))?;
+    crate::pyobject::to_object(py, &json)
 }

@@ -170,11 +170,10 @@ impl PyFlight {
         self.read(py, Flight::arrived)
     }
 
-    /// The flight's record as JSON.
-    fn report_json(&self, py: Python<'_>) -> PyResult<String> {
-        self.guarded(py, |flight| {
-            serde_json::to_string(&flight.report())
-                .map_err(|e| antroute_core::Error::Internal(e.to_string()))
-        })
+    /// The flight's record, as the dict its JSON reads as (made from the core's struct with no
+    /// JSON text in between).
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let report = self.guarded(py, |flight| Ok(flight.report()))?;
+        crate::pyobject::to_object(py, &report)
     }
 }

@@ -28,16 +28,16 @@ fn parameter_error(message: String) -> Error {
 /// are the 3D ones, and the 2D radar circles are no constraint.
 #[pyfunction]
 #[pyo3(signature = (scenario, waypoints, altitudes_m = None))]
-pub fn check_route(
-    py: Python<'_>,
+pub fn check_route<'py>(
+    py: Python<'py>,
     scenario: &PyScenario,
     waypoints: Vec<(f64, f64)>,
     altitudes_m: Option<Vec<f64>>,
-) -> PyResult<String> {
+) -> PyResult<Bound<'py, PyAny>> {
     let route: Vec<Point> = waypoints.iter().map(|&(x, y)| Point::new(x, y)).collect();
     let inner = &scenario.inner;
-    py.detach(|| {
-        catch_unwind(AssertUnwindSafe(|| -> Result<String> {
+    let measured = py.detach(|| {
+        catch_unwind(AssertUnwindSafe(|| -> Result<serde_json::Value> {
             let threats = ThreatField::new(inner);
             let Some(setup) = Setup3d::from_scenario(inner)? else {
                 if altitudes_m.is_some() {
@@ -49,7 +49,7 @@ pub fn check_route(
                 let metrics = path::evaluate(inner, &threats, &route);
                 let mut json = serde_json::to_value(&metrics).expect("metrics serialise");
                 json["feasible"] = metrics.feasible().into();
-                return Ok(json.to_string());
+                return Ok(json);
             };
             let Some(altitudes) = altitudes_m else {
                 return Err(parameter_error(format!(
@@ -125,9 +125,11 @@ pub fn check_route(
                 json[key] = value;
             }
             json["feasible"] = v.feasible().into();
-            Ok(json.to_string())
+            Ok(json)
         }))
-    })
-    .map_err(from_panic)?
-    .map_err(|e| scenario.told(e))
+    });
+    let json = measured
+        .map_err(from_panic)?
+        .map_err(|e| scenario.told(e))?;
+    crate::pyobject::to_object(py, &json)
 }

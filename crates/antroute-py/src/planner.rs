@@ -242,10 +242,16 @@ pub fn planner_info() -> Vec<(&'static str, &'static str, bool, &'static str)> {
         .collect()
 }
 
-/// (result JSON, pheromone as float64 bytes or None, (rows, columns)).
-type PlanReturn<'py> = (String, Option<Bound<'py, PyBytes>>, (usize, usize));
+/// (the result as the dict its JSON reads as, pheromone as float64 bytes or None, (rows,
+/// columns)).
+type PlanReturn<'py> = (
+    Bound<'py, PyAny>,
+    Option<Bound<'py, PyBytes>>,
+    (usize, usize),
+);
 
-/// Plans a route. Returns (result JSON, pheromone as float64 bytes or None, (rows, columns)).
+/// Plans a route. Returns (the result as a dict, made from the core's struct with no JSON text
+/// in between; pheromone as float64 bytes or None; (rows, columns)).
 #[pyfunction]
 #[pyo3(signature = (scenario, planner, parameters_json, seed, progress = None, certify = false, trajectory = false, live = None, live_every_s = 0.05, live_pheromone = false))]
 // the arguments are the Python call's keywords, one to one
@@ -355,5 +361,5 @@ pub fn plan<'py>(
         let bytes: Vec<u8> = tau.iter().flat_map(|v| v.to_ne_bytes()).collect();
         PyBytes::new(py, &bytes)
     });
-    Ok((result.to_json(), pheromone, shape))
+    Ok((crate::pyobject::to_object(py, &result)?, pheromone, shape))
 }

@@ -10,7 +10,6 @@ True
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from antroute import _core
@@ -44,15 +43,15 @@ def check_route(
 ) -> dict[str, Any]:
     """The checker's metrics of a route over ``scenario`` (length, turns, clearance, exposure,
     violations), as the core's route checker reports them."""
-    return json.loads(_core.check_route(scenario, waypoints, altitudes_m))
+    return _core.check_route(scenario, waypoints, altitudes_m)
 
 
 def trajectory_waypoints(
     scenario: _core.Scenario, waypoints: list[tuple[float, float]], max_deviation_cells: float
 ) -> Any:
     """The core's trajectory through ``waypoints`` sampled so that it strays at most
-    ``max_deviation_cells`` from its arcs, read from its JSON."""
-    return json.loads(_core.trajectory_waypoints(scenario, waypoints, max_deviation_cells))
+    ``max_deviation_cells`` from its arcs (``{"trajectory": ..., "waypoints": [...]}``)."""
+    return _core.trajectory_waypoints(scenario, waypoints, max_deviation_cells)
 
 
 __all__ = [

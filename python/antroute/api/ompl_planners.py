@@ -26,7 +26,6 @@ not offered: their roadmap treats a Dubins edge as two-way, so their paths enter
 from __future__ import annotations
 
 import gc
-import json
 import math
 import time
 from typing import Any
@@ -318,7 +317,7 @@ def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, 
         "warnings": list(scenario.warnings),
     }
     if waypoints:
-        metrics = json.loads(_core.check_route(scenario, [tuple(w) for w in waypoints]))
+        metrics = _core.check_route(scenario, [tuple(w) for w in waypoints])
         metrics.pop("endpoints_ok", None)
         data.update(metrics)
     else:
@@ -327,8 +326,8 @@ def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, 
                     no_fly_violations=0, bounds_violations=0, min_clearance_km=None,
                     exposure=None, violations=[])  # fmt: skip
     if certify:
-        optimum = json.loads(_core.plan(scenario, "optimal", "{}", 0, None, False, False, None,
-                                        0.05, False)[0])  # fmt: skip
+        optimum = _core.plan(scenario, "optimal", "{}", 0, None, False, False, None, 0.05,
+                             False)[0]  # fmt: skip
         best = optimum["length_km"] if optimum["status"] == "found" else None
         data["optimal_length_km"] = best
         data["optimal_status"] = optimum["status"]

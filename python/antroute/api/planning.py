@@ -129,7 +129,7 @@ def plan(
         def watch(rows, route, best_route, tau):
             return live(LiveUpdate(rows, route, best_route, tau, shape))
 
-    text, pheromone, shape = _core.plan(
+    data, pheromone, shape = _core.plan(
         scenario,
         planner,
         json.dumps(parameters, default=_jsonable),
@@ -142,7 +142,7 @@ def plan(
         live_pheromone,
     )
     tau = None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
-    return result_of(json.loads(text), tau, scenario)
+    return result_of(data, tau, scenario)
 
 
 def resolve_parameters(planner: str = "aco", **parameters: Any) -> dict[str, Any]:

@@ -185,7 +185,7 @@ class Flight:
     def report(self) -> dict[str, Any]:
         """The flight's record (the JSON ``flight`` object): flown waypoints and length,
         ``feasible`` against every threat from the moment it was known, and every event."""
-        return json.loads(self._inner.report_json())
+        return self._inner.report()
 
 
 def _check_finite(value: Any, field: str) -> None:

@@ -3,7 +3,6 @@ limits, the presets, and a scenario's derived facts (or the core's error)."""
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from fastapi import APIRouter
@@ -62,7 +61,7 @@ async def preset(name: str) -> dict[str, Any]:
         scenario = api.load_scenario(name)
     except ValueError as e:
         raise bad(e, 404) from None
-    return {"name": name, "scenario": json.loads(scenario.to_json()), "toml": toml}
+    return {"name": name, "scenario": scenario.to_dict(), "toml": toml}
 
 
 @router.post("/api/validate", summary="A scenario's derived facts, or the core's error")
@@ -71,7 +70,7 @@ async def validate(body: ScenarioBody) -> dict[str, Any]:
         scenario = read_scenario(body.scenario)
     except ValueError as e:
         raise bad(e) from None
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     return {
         "name": scenario.name,
         "r_min_km": scenario.r_min_km,

@@ -4,7 +4,6 @@ page (drawn by :mod:`antroute.serve.terrain`, imported on the first request)."""
 from __future__ import annotations
 
 import asyncio
-import json
 from typing import Any
 
 from fastapi import APIRouter, HTTPException
@@ -40,7 +39,7 @@ async def terrain(body: TerrainBody, server: ServerDep) -> dict[str, Any]:
                 "field": "terrain",
             },
         )
-    columns, rows = json.loads(scenario.to_json())["map"]["cells"]
+    columns, rows = scenario.to_dict()["map"]["cells"]
     work = [lambda: hillshade(scenario) if body.hillshade else None]
     work.append(lambda: route_profile(scenario, body.result) if body.result else None)
     shade, profile = await asyncio.gather(*(asyncio.to_thread(w) for w in work))

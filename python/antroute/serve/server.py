@@ -5,7 +5,6 @@ walks, runs at once) and the waiting for runs answered whole."""
 from __future__ import annotations
 
 import asyncio
-import json
 from dataclasses import dataclass
 from typing import Annotated, Any
 
@@ -47,7 +46,7 @@ class Server:
             scenario = read_scenario(value)
         except ValueError as e:
             raise bad(e) from None
-        definition = json.loads(scenario.to_json())
+        definition = scenario.to_dict()
         columns, rows = definition["map"]["cells"]
         if columns * rows > self.config.max_cells:
             raise HTTPException(

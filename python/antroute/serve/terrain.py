@@ -8,7 +8,6 @@ from __future__ import annotations
 import base64
 import io
 import itertools
-import json
 import math
 from typing import Any
 
@@ -31,7 +30,7 @@ def hillshade(scenario: Scenario) -> dict[str, Any] | None:
     ground = scenario.ground_heights()
     if ground is None:
         return None
-    km = json.loads(scenario.to_json())["map"]["cell_km"]
+    km = scenario.to_dict()["map"]["cell_km"]
     rgb, _vmin, _vmax = shaded_relief(ground, km)
     # row 0 of the grid is the south edge; the image's first row is its top (north)
     pixels = np.clip(np.rint(rgb[::-1, :, :3] * 255), 0, 255).astype(np.uint8)
@@ -61,7 +60,7 @@ def route_profile(scenario: Scenario, result: dict[str, Any]) -> dict[str, Any] 
     waypoints = result.get("waypoints") or []
     if ground is None or not waypoints:
         return None
-    definition = json.loads(scenario.to_json())
+    definition = scenario.to_dict()
     cells = sum(math.dist(a, b) for a, b in itertools.pairwise(waypoints))
     per_cell = max(1, min(8, int(PROFILE_SAMPLES // max(cells, 1.0))))
     p = profile(
