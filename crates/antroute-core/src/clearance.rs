@@ -52,7 +52,7 @@ pub fn touches_blocked(blocked: &Bitmap, origin: [i64; 2], a: Point, b: Point) -
 }
 
 /// Obstacles of a world beyond its radar circles and no-fly zones, decided per straight segment:
-/// the terrain and the masked radar areas of a fixed altitude (`space3d::level`), for the 2D
+/// the terrain and the masked radar areas of a fixed altitude (`space3d::level_obstacles`), for the 2D
 /// planners flying level over terrain. Both the lattice's move marks and the any-angle planners'
 /// segment test ask it (`World::segment_clear`).
 pub trait SegmentObstacles: Send + Sync + std::fmt::Debug {

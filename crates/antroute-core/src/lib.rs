@@ -17,6 +17,7 @@
 
 pub mod clearance;
 pub mod continuous;
+pub mod distance_field;
 pub mod error;
 pub mod executor;
 pub mod flight;
@@ -26,7 +27,6 @@ pub mod motion;
 pub mod path;
 pub mod planner;
 pub mod presets;
-pub mod reach;
 pub mod ring;
 pub mod scenario;
 pub mod search;

@@ -1,7 +1,7 @@
 //! The state space seam: what a planner walks over (states numbered `0..n`, the moves out of the
 //! start, each state's successors with their costs, a lower bound on the cost still to go, the
 //! goal, and how a state sequence becomes waypoints), and the exact search over any such space.
-//! The (cell, heading) lattice is one implementation (`planner::lattice::LatticeSpace`); a space
+//! The (cell, heading) lattice is one implementation (`planner::lattice_search::LatticeSpace`); a space
 //! with altitude layers is meant to be another, with no change to the search. The search is
 //! generic over the space, so each space gets its own monomorphised copy of the hot loop. The
 //! ant colony's side of the seam, what it walks over, is `planner::aco::ColonySpace`, which asks

@@ -33,7 +33,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("clearance", 4),
     // the state spaces
     ("motion", 5),
-    ("reach", 6),
+    // the lattice's distances to the target
+    ("distance_field", 6),
     ("world", 7),
     ("continuous", 8),
     // the 3D lattice over terrain and its checker

@@ -103,7 +103,7 @@ fn the_2d_planners_fly_level_over_terrain_and_the_3d_checker_accepts_their_route
         let world = World::new(preset(preset_name));
         let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
         let ceiling = space3d::ceiling_m(&world, &setup).unwrap();
-        let default = planner::level::default_altitude_m(&setup, ceiling);
+        let default = planner::level_flight::default_altitude_m(&setup, ceiling);
         // the lowest layer clear of all terrain
         assert!(
             default >= setup.terrain.max_height() + 100.0 - 1e-6,

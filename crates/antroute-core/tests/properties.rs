@@ -256,7 +256,7 @@ proptest! {
         let world = World::new(s);
         let lattice = world.lattice();
         let target = world.target_index();
-        let guide = antroute_core::reach::distances_to(lattice, target);
+        let guide = antroute_core::distance_field::distances_to(lattice, target);
         let (mut reachable, mut unreachable) = (0, 0);
         for (fx, fy) in starts {
             let x = (fx * lattice.cols as f64) as usize;

@@ -3,7 +3,7 @@
 //! ground with one layer, and flies past a radar in the shadow of a ridge.
 
 use antroute_core::geom::Point;
-use antroute_core::planner::lattice::shortest_route;
+use antroute_core::planner::lattice_search::shortest_route;
 use antroute_core::space3d::{self, Planned3d, Route3d, Setup3d};
 use antroute_core::terrain::{GridFrame, Peak, Terrain};
 use antroute_core::{Scenario, World};

@@ -5,7 +5,7 @@
 //! ground, and a feasible route of the 3D lattice, proven the same way.
 
 use crate::error::{Error, Result};
-use crate::planner::lattice::shortest_route;
+use crate::planner::lattice_search::shortest_route;
 use crate::scenario::{MapSpec, PeakSpec, RadarSpec, Scenario, TerrainSpec, ThreatModel, UavSpec};
 use crate::world::World;
 

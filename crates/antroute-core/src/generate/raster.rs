@@ -370,7 +370,7 @@ mod tests {
                 let s = generate_raster(48, kind, seed, "m.map").unwrap();
                 let world = World::new(s.clone());
                 assert!(
-                    crate::planner::lattice::shortest_route(&world, None).is_some(),
+                    crate::planner::lattice_search::shortest_route(&world, None).is_some(),
                     "{kind:?} seed {seed}: no route from {:?} to {:?}",
                     s.start,
                     s.target

@@ -11,12 +11,12 @@
 //! limit (`Flood3d`, a backward Dijkstra over (layer, cell) nodes). Over real terrain the straight
 //! 3D distance walls ants in at low layers that lead nowhere; the field gives such nodes no
 //! visibility. A target it finds no node path to is unreachable; else the reachability proof
-//! searches the (node, heading) states under the turn limit (`reach`). The field, the proof and
+//! searches the (node, heading) states under the turn limit (`proof`). The field, the proof and
 //! the live states of dead-end pruning (`prune_dead_ends`) are the set-up services the 2D lattice
 //! shares (`space::moves`), over the colony's moves as a move graph (`Moves3d`).
 
 mod graph;
-mod reach;
+mod proof;
 pub use crate::space::moves::Reach as Reach3d;
 pub(crate) use graph::estimated_bytes;
 
@@ -176,7 +176,7 @@ pub struct Flood3d {
     /// Per node, bit `slot` set if the colony's move along it is allowed (`allowed_move`).
     pub allowed: Vec<u128>,
     /// The turn-limited reachability proofs made with this field, by start.
-    proofs: reach::Proofs,
+    proofs: proof::Proofs,
 }
 
 impl Footprint for Flood3d {
@@ -232,7 +232,7 @@ impl Colony3d<'_> {
         Some(Flood3d {
             distances,
             allowed,
-            proofs: reach::Proofs::default(),
+            proofs: proof::Proofs::default(),
         })
     }
 
@@ -579,7 +579,7 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
     }
 
     /// Whether a sequence of the colony's moves under the turn limit leads from the start to
-    /// the target (`reach`: the distance field first, then the (node, heading) search): false
+    /// the target (`proof`: the distance field first, then the (node, heading) search): false
     /// is a proof that no route exists.
     fn reachable(&self, _params: &AcoParams, give_up: &dyn Fn() -> bool) -> Option<bool> {
         self.reachable_with_turns(give_up)

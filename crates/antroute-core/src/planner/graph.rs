@@ -14,7 +14,7 @@ use crate::geom::Point;
 use crate::planner::Outcome;
 use crate::planner::aco::{AcoParams, ColonySpace, plan_warm};
 use crate::planner::colony3d::{self, Colony3d};
-use crate::planner::lattice::shortest_route_observed;
+use crate::planner::lattice_search::shortest_route_observed;
 use crate::scenario::Scenario;
 use crate::search::Searched;
 use crate::space3d::{self, Layers, Planned3d, Setup3d, Space3d, lattice3d};
@@ -24,7 +24,7 @@ use std::time::Instant;
 /// The motion graph a world plans on.
 #[derive(Debug, Clone)]
 pub enum Graph {
-    /// The (cell, heading) lattice of the map (`lattice::LatticeSpace`).
+    /// The (cell, heading) lattice of the map (`lattice_search::LatticeSpace`).
     Flat,
     /// Over `[terrain]`: the (cell, heading, altitude layer) lattice (`space3d::Space3d`) of this
     /// set-up (the ground, the antennas, the altitude limits).
@@ -262,7 +262,7 @@ mod tests {
         let graph = Graph::of(&s).unwrap();
         assert!(graph.setup().is_none());
         let route = optimum(&world, &graph, || true).unwrap().route().unwrap();
-        let (_, cells) = crate::planner::lattice::shortest_route(&world, None).unwrap();
+        let (_, cells) = crate::planner::lattice_search::shortest_route(&world, None).unwrap();
         assert_eq!(route.cost, cells);
         assert_eq!(
             route.length_km(&world, &graph).unwrap(),

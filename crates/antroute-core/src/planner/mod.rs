@@ -8,9 +8,9 @@ pub mod colony_planner;
 pub mod graph;
 pub mod grid;
 pub mod hybrid;
-pub mod lattice;
 mod lattice_colony;
-pub mod level;
+pub mod lattice_search;
+pub mod level_flight;
 pub mod optimal;
 pub mod result;
 pub mod rrt;
@@ -123,7 +123,7 @@ pub fn find(name: &str) -> Result<&'static dyn Planner> {
 
 /// The named planner with `parameters` read and validated.
 pub fn configure(name: &str, parameters: &serde_json::Value) -> Result<Box<dyn Configured>> {
-    level::configure(find(name)?, parameters)
+    level_flight::configure(find(name)?, parameters)
 }
 
 /// What a planner promises about the routes it returns; the checker verifies the promise, and a

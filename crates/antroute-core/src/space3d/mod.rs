@@ -15,7 +15,7 @@ pub mod check;
 pub mod cost;
 pub mod lattice3d;
 pub mod layers;
-pub mod level;
+pub mod level_obstacles;
 pub mod params;
 pub mod shadow;
 pub mod sight;

@@ -238,7 +238,7 @@ impl World {
     /// The world of `scenario` (validated as `try_new` does) with `obstacles` besides its radars
     /// and zones: every move of its lattice and of the 8-connected grid that they block is
     /// cleared, and `segment_clear` asks them too. The 2D world of a level flight over terrain
-    /// (`planner::level`).
+    /// (`planner::level_flight`).
     pub fn with_obstacles(
         scenario: Scenario,
         obstacles: Arc<dyn clearance::SegmentObstacles>,
@@ -297,7 +297,11 @@ impl World {
     pub fn distances_within(&self, give_up: &dyn Fn() -> bool) -> Option<&[f64]> {
         let kept = &self.derived.distances;
         if kept.get().is_none() {
-            let d = crate::reach::distances_within(&self.lattice, self.target_index(), give_up)?;
+            let d = crate::distance_field::distances_within(
+                &self.lattice,
+                self.target_index(),
+                give_up,
+            )?;
             // another thread may have kept an equal one meanwhile
             let _ = kept.set(d);
         }

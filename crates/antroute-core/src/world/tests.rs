@@ -119,7 +119,7 @@ fn a_scenario_that_breaks_a_rule_makes_no_world() {
 #[test]
 fn derived_facts_match_a_fresh_computation() {
     let world = World::new(crate::presets::preset("paper-four-threats").unwrap());
-    let fresh = crate::reach::distances_to(&world.lattice, world.target_index());
+    let fresh = crate::distance_field::distances_to(&world.lattice, world.target_index());
     assert_eq!(world.distances_to_target(), &fresh[..]);
     assert_eq!(world.distances_to_target(), &fresh[..]);
     for avoid in [false, true] {

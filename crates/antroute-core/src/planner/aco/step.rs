@@ -441,7 +441,7 @@ mod tests {
     use crate::planner::aco::move_table::MoveTable;
     use crate::planner::aco::walk::{Start, Walker};
     use crate::planner::aco::{AcoParams, Colony, Variant};
-    use crate::planner::lattice::LatticeSpace;
+    use crate::planner::lattice_search::LatticeSpace;
     use crate::space::Refinable;
     use crate::world::Footprint;
     use crate::world::World;

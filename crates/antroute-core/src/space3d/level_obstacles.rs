@@ -1,7 +1,7 @@
 //! The obstacles of a level flight over terrain (the flat-world baseline of docs/guide/terrain.md): at a fixed
 //! altitude, the ground closer than `min_clearance_m` below it, and each radar's area at that
 //! altitude, where the slant distance from the antenna is within the radius and the radar sees
-//! the point over the terrain. The 2D planners plan around them (`planner::level`); the 3D
+//! the point over the terrain. The 2D planners plan around them (`planner::level_flight`); the 3D
 //! checker (`check`) judges their routes on its own.
 
 use super::cost::SAMPLE_SPACING_CELLS;

@@ -3,7 +3,7 @@
 //! (default: the lowest altitude clear of all terrain) through the 2D world of that altitude,
 //! derived once per altitude and kept with the world's facts: the scenario without its terrain
 //! and radars, whose moves and segments keep out of the ground closer than `min_clearance_m`
-//! below the flight and of each radar's area at that altitude (`space3d::level`). Its route
+//! below the flight and of each radar's area at that altitude (`space3d::level_obstacles`). Its route
 //! carries the altitude at every waypoint, so the result is measured by the 3D checker.
 
 use crate::error::{Error, Result, num};
@@ -12,7 +12,7 @@ use crate::geom::Point;
 use crate::planner::{Configured, Guarantee, Outcome, Planner};
 use crate::scenario::ALTITUDE_RANGE_M;
 use crate::scenario::default_ceiling_m;
-use crate::space3d::{self, Setup3d, level::LevelObstacles};
+use crate::space3d::{self, Setup3d, level_obstacles::LevelObstacles};
 use crate::world::{Footprint, World};
 use std::sync::Arc;
 use std::time::Instant;
