@@ -105,3 +105,20 @@ def test_ompl_goes_round_a_no_fly_zone_and_the_checker_agrees():
     r = antroute.plan(antroute.Scenario.from_toml(toml), "ompl:bitstar", seed=1, iterations=300,
                       time_limit_s=600)  # fmt: skip
     assert r.status == "found" and r.feasible and r.no_fly_violations == 0
+
+
+@pytest.mark.parametrize("status", ["found", "no_path"])
+def test_an_ompl_result_has_exactly_the_fields_of_the_cores_results(status):
+    # the same keys as a core planner's result: every always-present field, no key of its own
+    names = {name for name, _ in _core.RESULT_FIELDS}
+    always = {name for name, optional in _core.RESULT_FIELDS if not optional}
+    scenario = "paper-four-threats"
+    if status == "no_path":  # a wall across the whole map between the start and the target
+        toml = antroute.preset_toml("paper-threat-free") + (
+            "\n[[no_fly]]\npolygon = [[-20, 0], [20, 0], [20, 2], [-20, 2]]\n"
+        )
+        scenario = antroute.Scenario.from_toml(toml)
+    r = antroute.plan(scenario, "ompl:bitstar", seed=1, iterations=300, time_limit_s=600)
+    keys = set(r.to_dict())
+    assert r.status == status
+    assert always <= keys and keys <= names

@@ -318,13 +318,16 @@ def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, 
     }
     if waypoints:
         metrics = _core.check_route(scenario, [tuple(w) for w in waypoints])
+        # the result has the core's fields (`_core.RESULT_FIELDS`): the checker's own keys that
+        # a plan's result does not carry are dropped (its violations are counted, not listed)
         metrics.pop("endpoints_ok", None)
+        metrics.pop("violations", None)
         data.update(metrics)
     else:
         data.update(feasible=False, length_km=None, length_cells=None, headings_deg=[],
                     max_turn_deg=None, turn_violations=0, threat_violations=0,
                     no_fly_violations=0, bounds_violations=0, min_clearance_km=None,
-                    exposure=None, violations=[])  # fmt: skip
+                    exposure=None)  # fmt: skip
     if certify:
         optimum = _core.plan(scenario, "optimal", "{}", 0, None, False, False, None, 0.05,
                              False)[0]  # fmt: skip
