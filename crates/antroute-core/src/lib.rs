@@ -20,6 +20,7 @@ pub mod continuous;
 pub mod distance_field;
 pub mod error;
 pub mod executor;
+pub mod fleet;
 pub mod flight;
 pub mod generate;
 pub mod geom;

@@ -11,6 +11,7 @@ use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 
 mod event;
+pub mod fleet;
 pub mod headings;
 mod heights;
 mod input;
@@ -95,6 +96,13 @@ pub struct Scenario {
     /// What happens in flight (`[[event]]`, see `event`); plans ignore them.
     #[serde(default, rename = "event", skip_serializing_if = "Vec::is_empty")]
     pub events: Vec<Event>,
+    /// How the members of a fleet cooperate (`[fleet]`, see `fleet`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<fleet::FleetSpec>,
+    /// The UAVs of a fleet (`[[member]]`, see `fleet`); none: one UAV, from `start`, `target`
+    /// and `[uav]`.
+    #[serde(default, rename = "member", skip_serializing_if = "Vec::is_empty")]
+    pub members: Vec<fleet::MemberSpec>,
 }
 
 fn default_name() -> String {

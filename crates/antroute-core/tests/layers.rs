@@ -29,6 +29,8 @@ const LAYERS: &[(&str, u32)] = &[
     // the ground under the map and what radars see over it (heights, line of sight, masking)
     ("terrain", 3),
     ("path", 4),
+    // the fleet's checker: separation and arrivals read off timed routes, apart from the planners
+    ("fleet/check", 4),
     // the motion validator the planners share (the checker `path` keeps its own)
     ("clearance", 4),
     // the state spaces
@@ -43,6 +45,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("generate", 10),
     // flying a plan: the world, its updates and the planners below it
     ("flight", 10),
+    // a fleet: members, time along their routes, the space-time search and the fleet planners
+    ("fleet", 11),
 ];
 
 /// The unit of a module path (`planner/search/x` or `scenario/input`): its first two components

@@ -154,6 +154,8 @@ fn generate_with(size: u32, threats: (usize, usize), seed: u64, terrain: bool) -
             obstacles: Vec::new(),
             terrain: ground,
             events: Vec::new(),
+            fleet: None,
+            members: Vec::new(),
         };
         if scenario.validate("generated").is_err() {
             continue;

@@ -210,6 +210,8 @@ fn scenario(
         }],
         terrain: None,
         events: Vec::new(),
+        fleet: None,
+        members: Vec::new(),
     }
 }
 
