@@ -282,6 +282,14 @@ def plan(
                    run)  # fmt: skip
 
 
+def _times_s(waypoints: list[list[float]], cell_km: float, speed_kmh: float) -> list[float]:
+    """Seconds from the start at every waypoint, flown at ``speed_kmh`` (a result's ``time_s``)."""
+    if not waypoints:
+        return []
+    legs = np.hypot(*np.diff(np.asarray(waypoints, dtype=np.float64), axis=0).T) * cell_km
+    return [0.0, *(np.cumsum(legs) / speed_kmh * 3600.0).tolist()]
+
+
 def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, certify, run):
     """The result dict of an OMPL path, measured by antroute's independent checker."""
     km = definition["map"]["cell_km"]
@@ -306,6 +314,7 @@ def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, 
         "pheromone_max": None,
         "waypoints": waypoints,
         "waypoints_km": [[x * km, y * km] for x, y in waypoints],
+        "time_s": _times_s(waypoints, km, definition["uav"]["speed_kmh"]),
         "elapsed_ms": elapsed_ms,
         "threads": 1,
         "cell_km": km,

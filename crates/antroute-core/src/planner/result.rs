@@ -103,6 +103,9 @@ pub struct PlanResult {
     pub waypoints: Vec<[f64; 2]>,
     /// The same waypoints in km from cell coordinate (0, 0).
     pub waypoints_km: Vec<[f64; 2]>,
+    /// Seconds from the start at every waypoint, flown at `uav.speed_kmh` along the route's
+    /// legs (3D legs over terrain); in a fleet, from the fleet's start at the member's speed.
+    pub time_s: Vec<f64>,
     pub headings_deg: Vec<f64>,
     pub max_turn_deg: Option<f64>,
     pub turn_violations: usize,
@@ -207,6 +210,27 @@ impl PlanResult {
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a plan result always serialises")
     }
+}
+
+/// The time at every waypoint of a route flown at `speed_kmh` from time 0, s: the distance flown
+/// so far (each leg straight, in 3D where `altitudes_m` are given) over the speed.
+pub fn times_along(
+    waypoints_km: &[[f64; 2]],
+    altitudes_m: Option<&[f64]>,
+    speed_kmh: f64,
+) -> Vec<f64> {
+    let z = |i: usize| altitudes_m.map_or(0.0, |a| a[i] / 1000.0);
+    let mut flown = 0.0;
+    let mut times = Vec::with_capacity(waypoints_km.len());
+    for (i, w) in waypoints_km.iter().enumerate() {
+        if i > 0 {
+            let p = waypoints_km[i - 1];
+            flown +=
+                ((w[0] - p[0]).powi(2) + (w[1] - p[1]).powi(2) + (z(i) - z(i - 1)).powi(2)).sqrt();
+        }
+        times.push(flown / speed_kmh * 3600.0);
+    }
+    times
 }
 
 /// The result of `outcome`, the plan of `planner` on `s` (its 2D threat field `threats`): its
@@ -359,6 +383,7 @@ impl PlanResult {
             length_cells: None,
             waypoints: Vec::new(),
             waypoints_km: Vec::new(),
+            time_s: Vec::new(),
             headings_deg: Vec::new(),
             max_turn_deg: None,
             turn_violations: 0,
@@ -454,6 +479,11 @@ impl PlanResult {
             Measured::Flat(m) => m,
             Measured::Terrain(v) => v.metrics,
         });
+        self.time_s = times_along(
+            &self.waypoints_km,
+            self.altitudes_m.as_deref(),
+            self.scenario_definition.uav.speed_kmh,
+        );
     }
 
     /// Adds the colony's figures (its termination over the planner's, its warnings after the
