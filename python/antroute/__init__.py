@@ -13,7 +13,9 @@ True
 """
 
 from antroute.api import (
+    FLEET_PLANNERS,
     PLANNERS,
+    FleetResult,
     PlanResult,
     Scenario,
     generate_scenario,
@@ -28,7 +30,9 @@ from antroute.flight import Flight
 from antroute.version import __version__
 
 __all__ = [
+    "FLEET_PLANNERS",
     "PLANNERS",
+    "FleetResult",
     "Flight",
     "InternalError",
     "LimitError",

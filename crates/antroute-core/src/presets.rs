@@ -67,6 +67,23 @@ pub const AIRCRAFT_PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
+/// The fleets (`[[member]]`, see `fleet`): several UAVs through the defence of a preset above.
+pub const FLEET_PRESETS: &[(&str, &str)] = &[
+    (
+        "fleet-four-threats",
+        include_str!("../presets/fleet-four-threats.toml"),
+    ),
+    (
+        "fleet-terrain-ridge",
+        include_str!("../presets/fleet-terrain-ridge.toml"),
+    ),
+];
+
+/// Names of the fleet presets.
+pub fn fleet_names() -> Vec<&'static str> {
+    FLEET_PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
 /// Names of the paper's (flat) presets, in the paper's order.
 pub fn names() -> Vec<&'static str> {
     PRESETS.iter().map(|(n, _)| *n).collect()
@@ -82,12 +99,13 @@ pub fn aircraft_names() -> Vec<&'static str> {
     AIRCRAFT_PRESETS.iter().map(|(n, _)| *n).collect()
 }
 
-/// Names of every preset: the paper's, the terrain ones, then the aircraft ones.
+/// Names of every preset: the paper's, the terrain ones, the aircraft ones, then the fleets.
 pub fn all_names() -> Vec<&'static str> {
     PRESETS
         .iter()
         .chain(TERRAIN_PRESETS)
         .chain(AIRCRAFT_PRESETS)
+        .chain(FLEET_PRESETS)
         .map(|(n, _)| *n)
         .collect()
 }
@@ -98,6 +116,7 @@ pub fn toml_text(name: &str) -> Option<&'static str> {
         .iter()
         .chain(TERRAIN_PRESETS)
         .chain(AIRCRAFT_PRESETS)
+        .chain(FLEET_PRESETS)
         .find(|(n, _)| *n == name)
         .map(|(_, t)| *t)
 }

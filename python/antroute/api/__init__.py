@@ -9,11 +9,19 @@ route checks and vocabularies (:mod:`~antroute.api.engine`) and a flown track's 
 serve) import from here, never from the engine.
 """
 
-from antroute.api.planning import OMPL_PLANNERS, PLANNER_INFO, PLANNERS, plan, resolve_parameters
+from antroute.api.planning import (
+    FLEET_PLANNERS,
+    OMPL_PLANNERS,
+    PLANNER_INFO,
+    PLANNERS,
+    plan,
+    resolve_parameters,
+)
 from antroute.api.results import (
     ITERATION_FIELDS,
     OPTIONAL_FIELDS,
     RESULT_FIELDS,
+    FleetResult,
     LiveUpdate,
     PlanResult,
 )
@@ -28,6 +36,8 @@ from antroute.api.scenario import (
 )
 
 __all__ = [
+    "FLEET_PLANNERS",
+    "FleetResult",
     "ITERATION_FIELDS",
     "OMPL_PLANNERS",
     "OPTIONAL_FIELDS",

@@ -16,7 +16,7 @@ import numpy as np
 from antroute import _core
 from antroute._core import Scenario
 from antroute.api import ompl_planners
-from antroute.api.results import LiveUpdate, PlanResult, result_of
+from antroute.api.results import FleetResult, LiveUpdate, PlanResult, result_of
 from antroute.api.scenario import load_scenario
 
 ProgressCallback = Callable[[int, int, "float | None"], Any]
@@ -24,6 +24,10 @@ LiveCallback = Callable[["LiveUpdate"], "bool | None"]
 
 #: The planners :func:`plan` accepts.
 PLANNERS: list[str] = list(_core.PLANNERS)
+#: The fleet's planners (a scenario with ``[[member]]``): ``prioritised`` (members one at a time,
+#: each clear of the earlier ones' timed routes) and ``cbs`` (conflict-based search, the fleet's
+#: optimum). Any of :data:`PLANNERS` plans a fleet's members each alone, uncoordinated.
+FLEET_PLANNERS: list[str] = list(_core.FLEET_PLANNERS)
 #: OMPL's planners, offered as baselines through OMPL's Python wheel (``antroute[ompl]``); each
 #: says why it cannot run where the wheel is missing
 #: (:func:`antroute.api.ompl_planners.unavailable`).
@@ -52,8 +56,8 @@ def plan(
     live_every_s: float = 0.05,
     live_pheromone: bool = False,
     **parameters: Any,
-) -> PlanResult:
-    """Plan a threat-avoiding route.
+) -> PlanResult | FleetResult:
+    """Plan a threat-avoiding route, or a fleet's routes.
 
     Parameters
     ----------
@@ -88,7 +92,9 @@ def plan(
 
     Returns
     -------
-    PlanResult
+    PlanResult or FleetResult
+        A :class:`FleetResult` for a scenario with ``[[member]]`` or a fleet planner
+        (:data:`FLEET_PLANNERS`; a scenario without members is then a fleet of one).
 
     Raises
     ------
@@ -113,6 +119,8 @@ def plan(
         raise _core.ParameterError(
             f"parameter `seed`: must be an integer in [0, 2^64), got {given!r}"
         )
+    if planner in FLEET_PLANNERS or scenario.member_names:
+        return _plan_fleet(scenario, planner, seed, progress, certify, trajectory, live, parameters)
     if planner in ompl_planners.PLANNERS:
         if trajectory:
             raise _core.ParameterError(
@@ -143,6 +151,25 @@ def plan(
     )
     tau = None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
     return result_of(data, tau, scenario)
+
+
+def _plan_fleet(scenario, planner, seed, progress, certify, trajectory, live, parameters):
+    """A fleet's plan (:func:`plan` with a fleet planner or a scenario of members)."""
+    if planner in ompl_planners.PLANNERS:
+        raise _core.ParameterError(
+            f"parameter `planner`: {planner} plans one UAV; a fleet plans with one of "
+            f"{', '.join(FLEET_PLANNERS + PLANNERS)}"
+        )
+    for name, given in (("trajectory", trajectory), ("live", live is not None)):
+        if given:
+            raise _core.ParameterError(
+                f"parameter `{name}`: not offered for a fleet yet; plan a member's scenario "
+                "alone for it"
+            )
+    data = _core.plan_fleet(
+        scenario, planner, json.dumps(parameters, default=_jsonable), seed, progress, certify
+    )
+    return FleetResult(data, scenario)
 
 
 def resolve_parameters(planner: str = "aco", **parameters: Any) -> dict[str, Any]:

@@ -186,3 +186,61 @@ def result_of(data: dict[str, Any], tau: np.ndarray | None, scenario: Scenario) 
         frame = GeoFrame(data["scenario_definition"])
         data["waypoints_latlon"] = [list(frame.to_latlon(x, y)) for x, y in data["waypoints"]]
     return PlanResult(data, tau, scenario)
+
+
+class FleetResult:
+    """A fleet's plan: the fleet's figures as attributes (``cost_km``, ``min_separation_km``,
+    ``closest``, ``separation_violations``, ``arrival_spread_s``, ``arrival_violations``,
+    ``feasible`` and the rest of ``antroute plan --json``'s ``fleet`` object) and ``members``,
+    one :class:`PlanResult` a member (today's result, with ``name``, ``departure_s``,
+    ``speed_kmh`` and ``time_s`` from the fleet's start).
+
+    Examples
+    --------
+    >>> from antroute.api import plan
+    >>> r = plan("fleet-four-threats", "prioritised")
+    >>> [m.name for m in r.members], r.separation_violations
+    (['lead', 'wing-1', 'wing-2', 'wing-3'], 0)
+    """
+
+    def __init__(self, data: dict[str, Any], scenario: Scenario):
+        self._fleet = {k: v for k, v in data.items() if k != "members"}
+        self.members = [result_of(m, None, scenario) for m in data["members"]]
+        self.source_scenario = scenario
+
+    def __getattr__(self, name: str) -> Any:
+        fleet = self.__dict__.get("_fleet")
+        if fleet is None:  # during unpickling
+            raise AttributeError(name)
+        if name in fleet:
+            return fleet[name]
+        raise AttributeError(f"FleetResult has no attribute {name!r}")
+
+    def __dir__(self) -> list[str]:
+        return sorted(set(super().__dir__()) | set(self._fleet))
+
+    def member(self, name: str) -> PlanResult:
+        """The result of the member called ``name``."""
+        for m in self.members:
+            if m.name == name:
+                return m
+        names = ", ".join(m.name for m in self.members)
+        raise KeyError(f"no member {name!r}; the members are {names}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as the JSON object ``antroute plan --json`` writes for a fleet: ``fleet``
+        (the fleet's figures) and ``members`` (each member's result)."""
+        return {"fleet": dict(self._fleet), "members": [m.to_dict() for m in self.members]}
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """The result as JSON text."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    def __repr__(self) -> str:
+        cost = self._fleet.get("cost_km")
+        shown = "none" if cost is None else f"{cost:.2f} km"
+        return (
+            f"FleetResult(scenario={self._fleet['scenario']!r}, "
+            f"planner={self._fleet['planner']!r}, members={len(self.members)}, "
+            f"feasible={self._fleet['feasible']}, cost={shown})"
+        )

@@ -179,6 +179,8 @@ def run(args: argparse.Namespace) -> int:
             trajectory=args.trajectory,
             **params,
         )
+    if isinstance(result, api.FleetResult):
+        return _fleet_outputs(result, args, exports, to_stdout)
     if args.json:
         text = result.to_json()
         if to_stdout:
@@ -211,6 +213,90 @@ def run(args: argparse.Namespace) -> int:
         # with the JSON on stdout, the summary goes to stderr
         print(_summary(result), file=sys.stderr if to_stdout else sys.stdout)
     return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
+
+
+def _fleet_outputs(result: Any, args: argparse.Namespace, exports, to_stdout: bool) -> int:
+    """A fleet's outputs: its JSON, plot and exports (a file or folder per member where the
+    format holds one route), then its summary."""
+    if args.plot3d:
+        raise OutputError(f"{args.plot3d}: --plot3d draws one route; use --plot for a fleet")
+    if args.json:
+        text = result.to_json()
+        if to_stdout:
+            sys.stdout.write(text + "\n")
+        else:
+            write(args.json, text + "\n")
+    for fmt, path in exports:
+        export_route(result, fmt, path, args)
+    if args.plot:
+        from antroute.viz.map import plot_fleet
+
+        try:
+            plot_fleet(result, args.plot)
+        except OSError as e:
+            raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
+    if not args.quiet:
+        print(fleet_summary(result), file=sys.stderr if to_stdout else sys.stdout)
+    return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
+
+
+def fleet_summary(result: Any) -> str:
+    """A fleet's summary: a line a member (its route, departure and arrival) and the fleet's
+    (its cost, least separation and where, arrival spread)."""
+    lines = [
+        f"{result.scenario}: a fleet of {len(result.members)}, planner {result.planner}, "
+        f"seed {result.seed}"
+    ]
+    for m in result.members:
+        if m.status == "found":
+            verdict = "feasible" if m.feasible else "NOT feasible"
+            lines.append(
+                f"  {m.name}: route {verdict}: {_num(m.length_km, '.2f')} km, "
+                f"{len(m.waypoints) - 1} moves; leaves at {m.departure_s:g} s, arrives at "
+                f"{m.time_s[-1]:.1f} s at {m.speed_kmh:g} km/h; violations: "
+                f"{m.threat_violations} radar, {m.turn_violations} turn, {m.no_fly_violations} "
+                "no-fly"
+            )
+        else:
+            lines.append(f"  {m.name}: no route")
+    cost = _num(result.cost_km, ".2f", " km")
+    line = f"  fleet: cost {cost} ({result.objective} of the lengths)"
+    closest = result.closest
+    if closest is not None:
+        a, b = closest["members"]
+        line += (
+            f"; least separation {closest['distance_km']:.2f} km ({a} and {b} at "
+            f"{closest['time_s']:.1f} s)"
+        )
+    if result.separation_km > 0:
+        line += f", asked {result.separation_km:g} km"
+    if result.arrival_spread_s is not None:
+        line += f"; arrivals within {result.arrival_spread_s:.1f} s"
+        if result.arrival_window_s is not None:
+            line += f" (window {result.arrival_window_s:g} s)"
+    lines.append(line)
+    verdict = "feasible" if result.feasible else "NOT feasible"
+    lines.append(
+        f"  fleet {verdict}: {result.separation_violations} separation, "
+        f"{result.arrival_violations} arrival violations"
+    )
+    if result.optimal_cost_km is not None:
+        gap = result.optimality_gap
+        lines.append(
+            f"  fleet optimum (cbs) {result.optimal_cost_km:.2f} km"
+            + ("" if gap is None else f"; gap {100 * gap:+.2f} %")
+        )
+    if result.termination is not None:
+        bound = result.lower_bound_km
+        lines.append(
+            f"  stopped: {result.termination}"
+            + ("" if bound is None else f"; the fleet's cost is at least {bound:.2f} km")
+        )
+    lines.append(f"  engine time {result.elapsed_ms:.2f} ms")
+    lines.extend(f"  warning: {w}" for w in result.warnings)
+    for m in result.members:
+        lines.extend(f"  warning ({m.name}): {w}" for w in m.warnings)
+    return "\n".join(lines)
 
 
 def _no_route_line(result: Any) -> str:

@@ -304,6 +304,28 @@ pub fn plan_since(
     )
 }
 
+/// The result of a route a planner outside this registry found on `world` (a fleet planner's
+/// member route): measured by the independent checkers as every plan's is, and refused as an
+/// internal error when it breaks `guarantee`.
+pub fn measured(
+    world: &World,
+    planner: &str,
+    guarantee: Guarantee,
+    seed: u64,
+    outcome: Outcome,
+    elapsed_ms: f64,
+) -> Result<PlanResult> {
+    assemble(
+        &world.scenario,
+        &world.threats,
+        planner,
+        guarantee,
+        seed,
+        outcome,
+        elapsed_ms,
+    )
+}
+
 /// The result of a plan whose world's set-up (`World::within`) was given up before the planner
 /// ran, for `termination` (the time limit, or a stop): no route and, for the colony, 0
 /// iterations, as when the colony's own set-up is given up.
