@@ -37,7 +37,6 @@ from antroute.api.scenario import (
 
 __all__ = [
     "FLEET_PLANNERS",
-    "FleetResult",
     "ITERATION_FIELDS",
     "OMPL_PLANNERS",
     "OPTIONAL_FIELDS",
@@ -45,6 +44,7 @@ __all__ = [
     "PLANNER_INFO",
     "RESULT_FIELDS",
     "TEXT_FORMATS",
+    "FleetResult",
     "LiveUpdate",
     "PlanResult",
     "Scenario",
