@@ -6,6 +6,8 @@ from typing import Any
 PLANNERS: list[str]
 """Every planner's name, in the order of the core's registry."""
 PLANNER_INFO: list[tuple[str, str, bool, str]]
+FLEET_PLANNERS: list[str]
+FLEET_PLANNER_INFO: list[tuple[str, str]]
 """Every planner as (name, summary, seeded, guarantee of its defaults), in `PLANNERS`' order;
 guarantee is ``"feasible"``, ``"clear_of_threats"`` or ``"nothing"``."""
 HEURISTICS: list[str]
@@ -145,11 +147,19 @@ class Scenario:
     @property
     def world_ready(self) -> bool:
         """True once the world is made (by a plan, or derived by an update); plans reuse it."""
+    @property
+    def member_names(self) -> list[str]:
+        """The names of the fleet's ``[[member]]``s, in order; empty for one UAV."""
 
 def presets_list() -> list[tuple[str, str]]: ...
 def preset_toml(name: str) -> str: ...
 def generate(
-    size: int, min_threats: int, max_threats: int, seed: int, terrain: bool = False
+    size: int,
+    min_threats: int,
+    max_threats: int,
+    seed: int,
+    terrain: bool = False,
+    members: int = 0,
 ) -> Scenario: ...
 def generate_raster(size: int, kind: str, seed: int, raster: str) -> Scenario:
     """A random obstacle map of ``kind`` (one of ``RASTER_KINDS``), its layer naming ``raster``."""
@@ -160,6 +170,14 @@ def resolve_parameters(planner: str, parameters_json: str) -> str:
     result has its value. Non-finite numbers may come bare (``NaN``), as ``json.dumps`` writes
     them, and are refused naming the parameter."""
 
+def plan_fleet(
+    scenario: Scenario,
+    planner: str,
+    parameters_json: str,
+    seed: int,
+    progress: Callable[[int, int, float | None], Any] | None = None,
+    certify: bool = False,
+) -> dict[str, Any]: ...
 def plan(
     scenario: Scenario,
     planner: str,

@@ -2,6 +2,7 @@
 
 mod continuous;
 mod errors;
+mod fleet;
 mod flight;
 mod path;
 mod planner;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::generate_raster, m)?)?;
     m.add_function(wrap_pyfunction!(planner::plan, m)?)?;
     m.add_function(wrap_pyfunction!(planner::resolve_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::plan_fleet, m)?)?;
     m.add_function(wrap_pyfunction!(path::check_route, m)?)?;
     m.add_function(wrap_pyfunction!(continuous::trajectory_waypoints, m)?)?;
     m.add_function(wrap_pyfunction!(ring::polygon_fault, m)?)?;
@@ -39,6 +41,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RESULT_FIELDS", fields(schema::result_fields()))?;
     m.add("ITERATION_FIELDS", fields(schema::iteration_fields()))?;
     m.add("PLANNER_INFO", planner::planner_info())?;
+    let fleet_planners = fleet::fleet_planners();
+    m.add(
+        "FLEET_PLANNERS",
+        fleet_planners.iter().map(|(n, _)| *n).collect::<Vec<_>>(),
+    )?;
+    m.add("FLEET_PLANNER_INFO", fleet_planners)?;
     use antroute_core::planner::aco;
     m.add("HEURISTICS", aco::HEURISTICS.to_vec())?;
     m.add("VARIANTS", aco::VARIANTS.to_vec())?;

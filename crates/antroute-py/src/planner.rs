@@ -20,7 +20,7 @@ const SETUP_BESIDE_CELLS: u32 = 128 * 128;
 /// How often the observer takes the GIL to report progress and check for Ctrl-C.
 const POLL: Duration = Duration::from_millis(50);
 
-struct PyObserver {
+pub(crate) struct PyObserver {
     progress: Option<Py<PyAny>>,
     live: Option<Live>,
     total: usize,
@@ -165,6 +165,25 @@ impl Observer for PyObserver {
             cb.call1(py, (stats.iteration, total, stats.best_so_far_cells))
                 .map(drop)
         })
+    }
+}
+
+impl PyObserver {
+    /// An observer that reports progress (`progress(iteration, total, best)`) and checks for
+    /// Ctrl-C, with no live viewer.
+    pub(crate) fn progress_only(progress: Option<Py<PyAny>>) -> Self {
+        PyObserver {
+            progress,
+            live: None,
+            total: 0,
+            last: Instant::now(),
+            error: None,
+        }
+    }
+
+    /// The Python exception a callback raised (or Ctrl-C), which stopped the plan.
+    pub(crate) fn take_error(&mut self) -> Option<PyErr> {
+        self.error.take()
     }
 }
 

@@ -456,6 +456,12 @@ impl PyScenario {
         self.inner.name.clone()
     }
 
+    /// The names of the fleet's `[[member]]`s, in order; empty for one UAV (a fleet of one).
+    #[getter]
+    fn member_names(&self) -> Vec<String> {
+        self.inner.members.iter().map(|m| m.name.clone()).collect()
+    }
+
     #[getter]
     fn r_min_km(&self) -> f64 {
         self.inner.uav.r_min_km()
@@ -530,9 +536,10 @@ fn relocated(err: Error, source: &str) -> Error {
     }
 }
 
-/// A random scenario with a feasible route (`antroute generate`).
+/// A random scenario with a feasible route (`antroute generate`); with `members`, a fleet of them
+/// (`fleet::generate::with_members`).
 #[pyfunction]
-#[pyo3(signature = (size, min_threats, max_threats, seed, terrain = false))]
+#[pyo3(signature = (size, min_threats, max_threats, seed, terrain = false, members = 0))]
 pub fn generate(
     py: Python<'_>,
     size: u32,
@@ -540,15 +547,20 @@ pub fn generate(
     max_threats: usize,
     seed: u64,
     terrain: bool,
+    members: usize,
 ) -> PyResult<PyScenario> {
     use antroute_core::generate::{generate, generate_terrain};
     let threats = (min_threats, max_threats);
     py.detach(|| {
-        if terrain {
+        let scenario = if terrain {
             generate_terrain(size, threats, seed)
         } else {
             generate(size, threats, seed)
+        }?;
+        if members == 0 {
+            return Ok(scenario);
         }
+        antroute_core::fleet::generate::with_members(&scenario, members, seed)
     })
     .map(|s| PyScenario::new(s, "<generated>"))
     .map_err(to_py)

@@ -197,6 +197,7 @@ def generate_scenario(
     terrain: bool = False,
     raster: str | None = None,
     raster_file: str = "raster.map",
+    members: int = 0,
 ) -> Scenario:
     """Generate a random scenario with a feasible route.
 
@@ -212,6 +213,11 @@ def generate_scenario(
     carries the cells (``antroute.api.obstacles.movingai_text`` writes them as that file), the UAV
     has 8 headings and no turn limit, and start and target near the south-west and north-east
     corners are connected.
+
+    With ``members`` (1 to 64), a fleet of that many UAVs: members ``uav-1``, ``uav-2``, ...
+    start near the scenario's start and end near its target, no two within two cells of each
+    other, each with a route of its own proven by the exact search; ``[fleet] separation_km`` is
+    one cell.
 
     Examples
     --------
@@ -231,7 +237,10 @@ def generate_scenario(
             )
         return int(value)
 
+    members = whole("members", members, 0, 64)
     if raster is not None:
+        if members:
+            raise _core.ParameterError("parameter `members`: a raster map plans one UAV")
         if terrain:
             raise _core.ParameterError("parameter `raster`: a raster map has no terrain")
         if not isinstance(raster, str) or raster not in _core.RASTER_KINDS:
@@ -251,4 +260,4 @@ def generate_scenario(
     seed = whole("seed", seed, 0, 2**64 - 1)
     if not isinstance(terrain, bool):
         raise _core.ParameterError(f"parameter `terrain`: must be true or false, got {terrain!r}")
-    return _core.generate(size, lo, hi, seed, terrain)
+    return _core.generate(size, lo, hi, seed, terrain, members)

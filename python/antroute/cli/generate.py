@@ -30,6 +30,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "and .map.scen (benchmark problems) are written beside --out (needed), the start and "
         "target connected",
     )
+    gp.add_argument(
+        "--members",
+        type=int,
+        default=0,
+        metavar="N",
+        help="a fleet of N UAVs (1 to 64): starts near the start, targets near the target, "
+        "each with a route of its own, one cell apart in flight",
+    )
     gp.add_argument("--out", metavar="PATH", help="write the TOML here (default stdout)")
     gp.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_debug_option(gp)
@@ -56,9 +64,13 @@ def run(args: argparse.Namespace) -> int:
         with Console(stderr=True).status(
             f"generating a {args.size} x {args.size} scenario and proving that it has a route"
         ):
-            scenario = api.generate_scenario(args.size, threats, args.seed, args.terrain)
+            scenario = api.generate_scenario(
+                args.size, threats, args.seed, args.terrain, members=args.members
+            )
     else:
-        scenario = api.generate_scenario(args.size, threats, args.seed, args.terrain)
+        scenario = api.generate_scenario(
+            args.size, threats, args.seed, args.terrain, members=args.members
+        )
 
     if args.out:
         write(args.out, scenario.to_toml())
@@ -86,6 +98,8 @@ def _run_raster(args: argparse.Namespace) -> int:
 
     if args.terrain:
         raise OutputError("--raster: a raster map has no terrain; drop --terrain")
+    if args.members:
+        raise OutputError("--raster: a raster map plans one UAV; drop --members")
     if args.threats is not None:
         raise OutputError("--raster: a raster map has no radars; drop --threats")
     if not args.out:

@@ -7,6 +7,9 @@
 //! shares no code with the planners.
 
 pub mod check;
+pub mod generate;
+pub mod plan;
+pub mod result;
 pub mod planners;
 pub mod search;
 pub mod timing;

@@ -1,0 +1,370 @@
+//! Planning a fleet: every member's world, the fleet planner (or a one-UAV planner for each
+//! member alone), the members' results as today's (`planner::measured`: each route through the
+//! independent checkers), their times from the fleet's start at the speeds the arrival window
+//! asks (`timing`), and the fleet checker's figures (`check`). A scenario without `[[member]]`
+//! is a fleet of one: its member is the scenario itself, so a one-UAV planner gives today's
+//! route.
+
+use super::result::{Closest, FleetResult, MemberResult};
+use super::{Member, check, planners, timing};
+use crate::error::{Error, Result};
+use crate::executor::{NoObserver, Observer};
+use crate::planner::{self, Guarantee, Outcome, PlanResult, Status, graph::Graph};
+use crate::scenario::Scenario;
+use crate::scenario::fleet::{FleetSpec, Objective};
+use crate::world::World;
+use std::time::Instant;
+
+/// The fleet planners, with a line on each: the one place they are listed (`_core.FLEET_PLANNERS`
+/// and the CLI read it). Any one-UAV planner (`planner::PLANNERS`) also plans a fleet, each
+/// member alone, uncoordinated: the fleet checker then says what that costs.
+pub static FLEET_PLANNERS: &[(&str, &str)] = &[
+    (
+        "prioritised",
+        "the members one at a time, each by the exact search over space and time, clear of the \
+         earlier members' timed routes (fast, not complete)",
+    ),
+    (
+        "cbs",
+        "conflict-based search over the exact space-time search: the fleet's optimum (the sum of \
+         the lengths), the certificate of the others",
+    ),
+];
+
+/// True if `name` is a fleet planner.
+pub fn is_fleet_planner(name: &str) -> bool {
+    FLEET_PLANNERS.iter().any(|(n, _)| *n == name)
+}
+
+/// The members of `scenario` as the planners see them: each member's own scenario made into its
+/// world (refused with the member's key when it breaks a rule), at its own speed.
+pub fn members(scenario: &Scenario) -> Result<Vec<Member>> {
+    scenario
+        .member_scenarios()
+        .into_iter()
+        .map(|(name, s, departure_s)| {
+            let speed_kmh = s.uav.speed_kmh;
+            Ok(Member {
+                name,
+                world: World::try_new(s)?,
+                departure_s,
+                speed_kmh,
+            })
+        })
+        .collect()
+}
+
+/// Plans the fleet of `scenario` with `planner` (a fleet planner, or a one-UAV planner for each
+/// member alone), with `parameters` (a JSON object; unknown keys refused), `seed`, reporting to
+/// `observer`; with `certify` also `cbs`'s optimum and the gap to it.
+pub fn plan(
+    scenario: &Scenario,
+    planner_name: &str,
+    parameters: &serde_json::Value,
+    seed: u64,
+    observer: &mut dyn Observer,
+    certify: bool,
+) -> Result<FleetResult> {
+    let started = Instant::now();
+    let spec = scenario.fleet.clone().unwrap_or_default();
+    let mut members = members(scenario)?;
+    let fleet_planner = is_fleet_planner(planner_name);
+    let (parameters, guarantee) = if fleet_planner {
+        let p = planners::FleetParams::from_json(planner_name, parameters)?;
+        (p.to_json(), Guarantee::Feasible)
+    } else {
+        let c = planner::configure(planner_name, parameters)?;
+        for m in &members {
+            c.check_limits(&m.world, &format!("planner `{planner_name}` for member `{}`", m.name))?;
+        }
+        (c.parameters(), c.guarantee())
+    };
+    check_fleet_memory(&members, &spec, scenario)?;
+    let mut warnings = Vec::new();
+    // the speeds the arrival window asks, found from the routes at full speed and, where they
+    // change, the fleet planned again at them (the timed routes depend on the speeds)
+    let mut run = plan_members(&members, &spec, planner_name, &parameters, guarantee, seed, observer)?;
+    if let Some(window) = spec.arrival_window_s
+        && run.all_found()
+    {
+        match retimed(&members, &run.results, &spec, window) {
+            Ok(speeds) => {
+                let changed = members
+                    .iter()
+                    .zip(&speeds)
+                    .any(|(m, &v)| (m.speed_kmh - v).abs() > 1e-12);
+                if changed {
+                    for (m, v) in members.iter_mut().zip(speeds) {
+                        m.speed_kmh = v;
+                    }
+                    if fleet_planner {
+                        run = plan_members(
+                            &members, &spec, planner_name, &parameters, guarantee, seed, observer,
+                        )?;
+                    }
+                }
+            }
+            Err(missed) => warnings.push(missed),
+        }
+    }
+    let mut result = assemble(scenario, planner_name, seed, parameters, &spec, &members, run, warnings)?;
+    if fleet_planner && result.status == Status::Found && result.separation_violations > 0 {
+        return Err(Error::Internal(format!(
+            "planner `{planner_name}` promised a separation of {} km but the fleet checker \
+             found {} pair(s) closer (least {:?} km)",
+            spec.separation_km, result.separation_violations, result.min_separation_km
+        )));
+    }
+    if certify {
+        add_certificate(scenario, &mut result, seed)?;
+    }
+    result.elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(result)
+}
+
+/// What planning the members gave: their results, and the fleet planner's own report.
+struct Run {
+    results: Vec<PlanResult>,
+    report: planners::Report,
+}
+
+impl Run {
+    fn all_found(&self) -> bool {
+        self.results.iter().all(|r| r.status == Status::Found)
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plan_members(
+    members: &[Member],
+    spec: &FleetSpec,
+    planner_name: &str,
+    parameters: &serde_json::Value,
+    guarantee: Guarantee,
+    seed: u64,
+    observer: &mut dyn Observer,
+) -> Result<Run> {
+    if !is_fleet_planner(planner_name) {
+        let mut results = Vec::with_capacity(members.len());
+        for m in members {
+            results.push(planner::plan(&m.world, planner_name, parameters, seed, observer)?);
+        }
+        return Ok(Run {
+            results,
+            report: planners::Report::default(),
+        });
+    }
+    let started = Instant::now();
+    let params = planners::FleetParams::from_json(planner_name, parameters)?;
+    let planned = planners::run(planner_name, members, spec, &params, seed, observer)?;
+    let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
+    let mut results = Vec::with_capacity(members.len());
+    for (m, route) in members.iter().zip(planned.routes) {
+        let (waypoints, altitudes_m) = match route {
+            Some(r) => (Some(r.waypoints), r.altitudes_m),
+            None => (None, None),
+        };
+        let mut outcome = Outcome::of_route(waypoints, parameters.clone(), None);
+        outcome.altitudes_m = altitudes_m;
+        results.push(planner::measured(
+            &m.world,
+            planner_name,
+            guarantee,
+            seed,
+            outcome,
+            elapsed_ms,
+        )?);
+    }
+    Ok(Run {
+        results,
+        report: planned.report,
+    })
+}
+
+/// The speeds that put every arrival within the window, from the routes' checked lengths; or
+/// the warning that says by how much no speed within `[min_speed_kmh, speed_kmh]` can.
+fn retimed(
+    members: &[Member],
+    results: &[PlanResult],
+    spec: &FleetSpec,
+    window: f64,
+) -> std::result::Result<Vec<f64>, String> {
+    let legs: Vec<timing::Leg> = members
+        .iter()
+        .zip(results)
+        .map(|(m, r)| timing::Leg {
+            departure_s: m.departure_s,
+            length_km: r.length_km.unwrap_or(0.0),
+            max_speed_kmh: m.world.scenario().uav.speed_kmh,
+            min_speed_kmh: spec
+                .min_speed_kmh
+                .unwrap_or(m.world.scenario().uav.speed_kmh),
+        })
+        .collect();
+    timing::retime(&legs, window)
+}
+
+/// Refuses a fleet whose members' searches together would need more than the plan's memory
+/// limit, naming `member` (before anything large is allocated).
+fn check_fleet_memory(members: &[Member], _spec: &FleetSpec, scenario: &Scenario) -> Result<()> {
+    let need: u64 = members
+        .iter()
+        .map(|m| {
+            Graph::of(m.world.scenario()).map_or(0, |g| g.search_bytes(&m.world))
+        })
+        .sum();
+    if need > crate::world::MAX_PLAN_BYTES {
+        let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
+        return Err(Error::limit(
+            &scenario.name,
+            "member",
+            format!(
+                "{} members' searches would need about {:.1} GiB together (limit {:.0} GiB); \
+                 use fewer members or a coarser grid",
+                members.len(),
+                gib(need),
+                gib(crate::world::MAX_PLAN_BYTES)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The fleet's result: every member's with its times from the fleet's start at its speed, and
+/// the fleet checker's figures of them.
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    scenario: &Scenario,
+    planner_name: &str,
+    seed: u64,
+    parameters: serde_json::Value,
+    spec: &FleetSpec,
+    members: &[Member],
+    run: Run,
+    warnings: Vec<String>,
+) -> Result<FleetResult> {
+    let found = run.all_found();
+    let mut out = Vec::with_capacity(members.len());
+    for (m, mut r) in members.iter().zip(run.results) {
+        let own = m.world.scenario().uav.speed_kmh;
+        for t in &mut r.time_s {
+            *t = m.departure_s + *t * own / m.speed_kmh;
+        }
+        out.push(MemberResult {
+            name: m.name.clone(),
+            departure_s: m.departure_s,
+            speed_kmh: m.speed_kmh,
+            result: r,
+        });
+    }
+    let figures = measure(&out, spec);
+    let lengths: Vec<f64> = out.iter().filter_map(|m| m.result.length_km).collect();
+    let cost_km = found.then(|| match spec.objective {
+        Objective::Sum => lengths.iter().sum(),
+        Objective::Max => lengths.iter().copied().fold(0.0, f64::max),
+    });
+    let feasible = found
+        && out.iter().all(|m| m.result.feasible)
+        && figures.separation_violations == 0
+        && figures.arrival_violations == 0;
+    Ok(FleetResult {
+        scenario: scenario.name.clone(),
+        planner: planner_name.to_string(),
+        seed,
+        parameters,
+        status: if found { Status::Found } else { Status::NoPath },
+        feasible,
+        objective: spec.objective,
+        cost_km,
+        separation_km: spec.separation_km,
+        arrival_window_s: spec.arrival_window_s,
+        min_separation_km: figures.min_separation_km,
+        closest: figures.closest,
+        separation_violations: figures.separation_violations,
+        arrival_spread_s: figures.arrival_spread_s,
+        arrival_violations: figures.arrival_violations,
+        termination: run.report.termination,
+        lower_bound_km: run.report.lower_bound_km,
+        nodes: run.report.nodes,
+        labels: run.report.labels,
+        optimal_cost_km: None,
+        optimal_status: None,
+        optimality_gap: None,
+        optimal_lower_bound_km: None,
+        elapsed_ms: 0.0,
+        warnings,
+        members: out,
+    })
+}
+
+/// The fleet checker's figures of the members' routes and times.
+struct Figures {
+    min_separation_km: Option<f64>,
+    closest: Option<Closest>,
+    separation_violations: usize,
+    arrival_spread_s: Option<f64>,
+    arrival_violations: usize,
+}
+
+/// Measures the members' timed routes with the fleet checker, which reads nothing but their
+/// points (km, 3D over terrain) and times.
+fn measure(members: &[MemberResult], spec: &FleetSpec) -> Figures {
+    let routes: Vec<check::TimedRoute> = members
+        .iter()
+        .filter(|m| m.result.status == Status::Found)
+        .map(|m| check::TimedRoute {
+            points_km: timing::positions_km(
+                &m.result.waypoints,
+                m.result.altitudes_m.as_deref(),
+                m.result.cell_km,
+            ),
+            times_s: m.result.time_s.clone(),
+        })
+        .collect();
+    let named: Vec<&MemberResult> = members
+        .iter()
+        .filter(|m| m.result.status == Status::Found)
+        .collect();
+    let c = check::check(&routes, spec.separation_km, spec.arrival_window_s);
+    let closest = c.at.map(|at| {
+        let [a, b] = at.members;
+        let km = |k: usize| named[at.members[k]].result.cell_km;
+        Closest {
+            members: [named[a].name.clone(), named[b].name.clone()],
+            time_s: at.time_s,
+            points: [0, 1].map(|k| [at.points_km[k][0] / km(k), at.points_km[k][1] / km(k)]),
+            altitudes_m: named[a]
+                .result
+                .altitudes_m
+                .as_ref()
+                .map(|_| [at.points_km[0][2] * 1e3, at.points_km[1][2] * 1e3]),
+            distance_km: c.min_separation_km.unwrap_or(f64::NAN),
+        }
+    });
+    Figures {
+        min_separation_km: c.min_separation_km,
+        closest,
+        separation_violations: c.separation_violations,
+        arrival_spread_s: c.arrival_spread_s,
+        arrival_violations: c.arrival_violations,
+    }
+}
+
+/// Adds `cbs`'s optimum of the fleet's cost and the gap to it (`--certify`): the fleet planned
+/// by `cbs` with its default limits, measured as every fleet result is.
+fn add_certificate(scenario: &Scenario, result: &mut FleetResult, seed: u64) -> Result<()> {
+    let optimum = plan(scenario, "cbs", &serde_json::json!({}), seed, &mut NoObserver, false)?;
+    match (optimum.termination, optimum.cost_km) {
+        (None, Some(cost)) => {
+            result.optimal_cost_km = Some(cost);
+            result.optimal_status = Some("found".into());
+            result.optimality_gap = result.cost_km.map(|c| c / cost - 1.0);
+        }
+        (None, None) => result.optimal_status = Some("no_path".into()),
+        (Some(stopped), _) => {
+            result.optimal_status = Some(format!("stopped ({stopped})"));
+            result.optimal_lower_bound_km = optimum.lower_bound_km;
+        }
+    }
+    Ok(())
+}
