@@ -1,0 +1,86 @@
+"""The fleet's planners against the certificate: ``cbs``'s proven optimum of the sum of lengths,
+``prioritised``'s gap to it and both planners' times, on the fleet presets and on generated
+fleets of 2 to 8 members (``antroute generate --members N``), and the memory of a member's
+search on 64 x 64 x 32. Prints a markdown table; docs/benchmarks.md records it.
+
+    python benches/fleet.py [--seeds 20] [--members 2,4,8] [--size 32]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import antroute
+from antroute.api import generate_scenario
+
+
+def timed(scenario, planner, **parameters):
+    t = time.perf_counter()
+    r = antroute.plan(scenario, planner, seed=0, **parameters)
+    return r, (time.perf_counter() - t) * 1e3
+
+
+def row(label, scenario):
+    cbs, cbs_ms = timed(scenario, "cbs")
+    pri, pri_ms = timed(scenario, "prioritised")
+    if cbs.cost_km is None or cbs.termination is not None:
+        gap = None
+    else:
+        gap = None if pri.cost_km is None else pri.cost_km / cbs.cost_km - 1.0
+    return {
+        "label": label,
+        "members": len(cbs.members),
+        "cbs_km": cbs.cost_km,
+        "cbs_status": cbs.termination or cbs.status,
+        "cbs_nodes": cbs.nodes,
+        "cbs_ms": cbs_ms,
+        "prioritised_km": pri.cost_km,
+        "prioritised_ms": pri_ms,
+        "gap": gap,
+        "feasible": (cbs.feasible, pri.feasible),
+    }
+
+
+def show(rows):
+    print("| fleet | members | cbs km | cbs | nodes | cbs ms | prioritised km | ms | gap |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        gap = "n/a" if r["gap"] is None else f"{100 * r['gap']:+.2f} %"
+        cost = "n/a" if r["cbs_km"] is None else f"{r['cbs_km']:.2f}"
+        pcost = "n/a" if r["prioritised_km"] is None else f"{r['prioritised_km']:.2f}"
+        print(
+            f"| {r['label']} | {r['members']} | {cost} | {r['cbs_status']} | {r['cbs_nodes']} "
+            f"| {r['cbs_ms']:.0f} | {pcost} | {r['prioritised_ms']:.0f} | {gap} |"
+        )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--members", default="2,4,8")
+    ap.add_argument("--size", type=int, default=32)
+    args = ap.parse_args()
+    rows = [row(name, name) for name in ("fleet-four-threats", "fleet-terrain-ridge")]
+    show(rows)
+    for n in (int(k) for k in args.members.split(",")):
+        generated = [
+            row(f"generated {args.size} x {args.size}, seed {seed}", s)
+            for seed in range(args.seeds)
+            for s in [generate_scenario(args.size, (4, 8), seed, members=n)]
+        ]
+        gaps = [r["gap"] for r in generated if r["gap"] is not None]
+        print(
+            f"\n{n} members, {len(generated)} generated fleets: prioritised's gap to cbs median "
+            f"{100 * statistics.median(gaps):+.2f} %, worst {100 * max(gaps):+.2f} % "
+            f"({len(gaps)} proven); cbs median "
+            f"{statistics.median(r['cbs_ms'] for r in generated):.0f} ms, prioritised median "
+            f"{statistics.median(r['prioritised_ms'] for r in generated):.0f} ms"
+            if gaps
+            else f"\n{n} members: no fleet proven by cbs"
+        )
+
+
+if __name__ == "__main__":
+    main()
