@@ -4,7 +4,8 @@
 //! The data lives here; `load` reads it from TOML, JSON or a file, `input` bounds the text before
 //! the parse, `pair` reads its `[x, y]` pairs, `rules` is the table of every key and its check
 //! (`validate` holds the 2D rules, `validate_places` their checks of radars, zones, start and
-//! target, `validate_3d` the rules of terrain and altitude), `heights` holds
+//! target, `validate_3d` the rules of terrain and altitude, `validate_fleet` those of a fleet's
+//! `[fleet]` and `[[member]]`, whose data and member scenarios are in `fleet`), `heights` holds
 //! a DEM's heights, `obstacles` the obstacle rasters' blocked cells, `update` changes it.
 
 use crate::geom::{self, Point};
@@ -24,9 +25,14 @@ mod turn;
 mod update;
 mod validate;
 mod validate_3d;
+mod validate_fleet;
 mod validate_places;
 
 pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
+pub use fleet::{
+    MAX_ARRIVAL_WINDOW_S, MAX_DEPARTURE_S, MAX_MEMBER_NAME_CHARS, MAX_MEMBERS, MAX_SEPARATION_KM,
+    SOLE_MEMBER_NAME,
+};
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use margin::MAX_MARGIN_KM;
@@ -562,6 +568,8 @@ impl Scenario {
 }
 
 #[cfg(test)]
+mod fleet_tests;
+#[cfg(test)]
 mod terrain_tests;
 /// Every rule, in the order `validate` checks them.
 pub fn rules() -> impl Iterator<Item = &'static Rule> {
@@ -569,6 +577,7 @@ pub fn rules() -> impl Iterator<Item = &'static Rule> {
         .iter()
         .chain(validate_3d::RULES)
         .chain(rules::LATER)
+        .chain(validate_fleet::RULES)
 }
 
 /// The key reference: one row per key of a scenario file, `(key, allowed, checked by)`, in the
@@ -581,11 +590,14 @@ pub fn key_reference() -> Vec<(String, String, String)> {
 
 impl Scenario {
     /// Checks every value against its allowed range (the rules of [`rules`], in order); `source`
-    /// names the file in messages.
+    /// names the file in messages. A fleet's members are checked last, each member's own
+    /// scenario (see [`Scenario::member_scenarios`]) by the same rules; the fleet's scenario
+    /// itself (its `start`, `target` and `[uav]`, the members' defaults) must be valid too.
     pub fn validate(&self, source: &str) -> crate::error::Result<()> {
         rules::run(self, validate::RULES, source)?;
         rules::run(self, validate_3d::RULES, source)?;
-        rules::run(self, rules::LATER, source)
+        rules::run(self, rules::LATER, source)?;
+        rules::run(self, validate_fleet::RULES, source)
     }
 }
 

@@ -61,6 +61,7 @@ pub(super) enum Items {
     Radars,
     Zones,
     Peaks,
+    Members,
 }
 
 impl Items {
@@ -69,6 +70,7 @@ impl Items {
             Items::Radars => s.radars.len(),
             Items::Zones => s.no_fly.len(),
             Items::Peaks => s.terrain.as_ref().map_or(0, |t| t.peaks.len()),
+            Items::Members => s.members.len(),
         }
     }
 }
@@ -484,6 +486,30 @@ mod tests {
             radar = { center = [1, 1], radius = 1 }
             remove_radar = 0
             no_fly = { polygon = [[1, 1], [2, 1], [2, 2]] }
+            [fleet]
+            separation_km = 1
+            arrival_window_s = 10
+            objective = "max"
+            min_speed_kmh = 300
+            [[member]]
+            name = "m"
+            start = [0, 1]
+            target = [5, 1]
+            departure_s = 5
+            speed_kmh = 600
+            max_load_factor = 4
+            max_bank_deg = 30
+            turn_model = "level"
+            turn_limit_deg = 30
+            headings = 16
+            start_heading_deg = 0
+            start_heading_range_deg = [0, 90]
+            min_clearance_m = 50
+            ceiling_m = 2000
+            climb_angle_deg = 10
+            altitude_step_m = 50
+            start_alt_m = 100
+            target_alt_m = 100
         "#;
         let mut s: Scenario = toml::from_str(text).unwrap();
         let t = s.terrain.as_mut().unwrap();
