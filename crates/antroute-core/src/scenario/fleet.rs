@@ -177,8 +177,8 @@ impl Scenario {
     /// use antroute_core::Scenario;
     /// let text = r#"
     ///     name = "f"
-    ///     start = [0, 0]
-    ///     target = [9, 0]
+    ///     start = [-5, 0]
+    ///     target = [5, 0]
     ///     [map]
     ///     cells = [12, 12]
     ///     cell_km = 1.0
@@ -186,7 +186,7 @@ impl Scenario {
     ///     name = "a"
     ///     [[member]]
     ///     name = "b"
-    ///     start = [0, 4]
+    ///     start = [-5, 4]
     ///     departure_s = 30
     ///     speed_kmh = 300
     /// "#;
@@ -194,7 +194,7 @@ impl Scenario {
     /// let members = s.member_scenarios();
     /// let (name, b, departure_s) = &members[1];
     /// assert_eq!((name.as_str(), b.name.as_str(), *departure_s), ("b", "f/b", 30.0));
-    /// assert_eq!((b.start, b.target, b.uav.speed_kmh), ([0, 4], [9, 0], 300.0));
+    /// assert_eq!((b.start, b.target, b.uav.speed_kmh), ([-5, 4], [5, 0], 300.0));
     /// assert!(b.members.is_empty() && b.fleet.is_none());
     /// ```
     pub fn member_scenarios(&self) -> Vec<(String, Scenario, f64)> {
