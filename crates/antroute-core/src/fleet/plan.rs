@@ -189,19 +189,31 @@ fn retimed(
     spec: &FleetSpec,
     window: f64,
 ) -> std::result::Result<Vec<f64>, String> {
-    let legs: Vec<timing::Leg> = members
+    let paces: Vec<timing::Pace> = members
         .iter()
         .zip(results)
-        .map(|(m, r)| timing::Leg {
-            departure_s: m.departure_s,
-            length_km: r.length_km.unwrap_or(0.0),
-            max_speed_kmh: m.world.scenario().uav.speed_kmh,
-            min_speed_kmh: spec
-                .min_speed_kmh
-                .unwrap_or(m.world.scenario().uav.speed_kmh),
+        .map(|(m, r)| {
+            let full = m.world.scenario().uav.speed_kmh;
+            timing::Pace {
+                departure_s: m.departure_s,
+                length_km: r.length_km.unwrap_or(0.0),
+                speed_kmh: full,
+                min_speed_kmh: spec.min_speed_kmh.unwrap_or(full),
+            }
         })
         .collect();
-    timing::retime(&legs, window)
+    timing::retime(&paces, window)
+        .map(|r| r.speeds_kmh)
+        .map_err(|missed| {
+            format!(
+                "the arrival window of {} s is missed by {:.1} s: no speed between \
+                 fleet.min_speed_kmh and each member's speed_kmh brings every member in within it \
+                 (give a lower min_speed_kmh, later departures for the shorter routes, or a wider \
+                 window)",
+                crate::error::num(window),
+                missed.by_s
+            )
+        })
 }
 
 /// Refuses a fleet whose members' searches together would need more than the plan's memory
@@ -257,7 +269,7 @@ fn assemble(
             result: r,
         });
     }
-    let figures = measure(&out, spec);
+    let figures = measure(&out, spec)?;
     let lengths: Vec<f64> = out.iter().filter_map(|m| m.result.length_km).collect();
     let cost_km = found.then(|| match spec.objective {
         Objective::Sum => lengths.iter().sum(),
@@ -308,46 +320,56 @@ struct Figures {
 
 /// Measures the members' timed routes with the fleet checker, which reads nothing but their
 /// points (km, 3D over terrain) and times.
-fn measure(members: &[MemberResult], spec: &FleetSpec) -> Figures {
-    let routes: Vec<check::TimedRoute> = members
+fn measure(members: &[MemberResult], spec: &FleetSpec) -> Result<Figures> {
+    let flown: Vec<&MemberResult> = members
         .iter()
         .filter(|m| m.result.status == Status::Found)
-        .map(|m| check::TimedRoute {
-            points_km: timing::positions_km(
-                &m.result.waypoints,
-                m.result.altitudes_m.as_deref(),
-                m.result.cell_km,
-            ),
-            times_s: m.result.time_s.clone(),
+        .collect();
+    let points: Vec<Vec<[f64; 3]>> = flown
+        .iter()
+        .map(|m| {
+            let waypoints: Vec<crate::geom::Point> = m
+                .result
+                .waypoints
+                .iter()
+                .map(|w| crate::geom::Point::new(w[0], w[1]))
+                .collect();
+            timing::positions_km(&waypoints, m.result.altitudes_m.as_deref(), m.result.cell_km)
         })
         .collect();
-    let named: Vec<&MemberResult> = members
+    let routes: Vec<check::TimedRoute> = flown
         .iter()
-        .filter(|m| m.result.status == Status::Found)
+        .zip(&points)
+        .map(|(m, p)| check::TimedRoute {
+            name: &m.name,
+            points_km: p,
+            times_s: &m.result.time_s,
+        })
         .collect();
-    let c = check::check(&routes, spec.separation_km, spec.arrival_window_s);
+    let c = check::check(&routes, spec.separation_km, spec.arrival_window_s)?;
     let closest = c.at.map(|at| {
         let [a, b] = at.members;
-        let km = |k: usize| named[at.members[k]].result.cell_km;
+        let cell = |k: usize| flown[at.members[k]].result.cell_km;
         Closest {
-            members: [named[a].name.clone(), named[b].name.clone()],
+            members: [flown[a].name.clone(), flown[b].name.clone()],
             time_s: at.time_s,
-            points: [0, 1].map(|k| [at.points_km[k][0] / km(k), at.points_km[k][1] / km(k)]),
-            altitudes_m: named[a]
+            points: [0, 1].map(|k| [at.points_km[k][0] / cell(k), at.points_km[k][1] / cell(k)]),
+            altitudes_m: flown[a]
                 .result
                 .altitudes_m
                 .as_ref()
                 .map(|_| [at.points_km[0][2] * 1e3, at.points_km[1][2] * 1e3]),
-            distance_km: c.min_separation_km.unwrap_or(f64::NAN),
+            distance_km: at.distance_km,
         }
     });
-    Figures {
+    Ok(Figures {
         min_separation_km: c.min_separation_km,
         closest,
         separation_violations: c.separation_violations,
-        arrival_spread_s: c.arrival_spread_s,
+        arrival_spread_s: (flown.len() == members.len() && !flown.is_empty())
+            .then_some(c.arrival_spread_s),
         arrival_violations: c.arrival_violations,
-    }
+    })
 }
 
 /// Adds `cbs`'s optimum of the fleet's cost and the gap to it (`--certify`): the fleet planned

@@ -107,6 +107,30 @@ pub struct MemberSpec {
 }
 
 impl MemberSpec {
+    /// A member called `name` that gives nothing else: the fleet's start, target and `[uav]`.
+    pub fn named(name: impl Into<String>) -> Self {
+        MemberSpec {
+            name: name.into(),
+            start: None,
+            target: None,
+            departure_s: 0.0,
+            speed_kmh: None,
+            max_load_factor: None,
+            max_bank_deg: None,
+            turn_model: None,
+            turn_limit_deg: None,
+            headings: None,
+            start_heading_deg: None,
+            start_heading_range_deg: None,
+            min_clearance_m: None,
+            ceiling_m: None,
+            climb_angle_deg: None,
+            altitude_step_m: None,
+            start_alt_m: None,
+            target_alt_m: None,
+        }
+    }
+
     /// Lays this member's `[uav]` keys over `uav` and returns the keys it gave, as `[uav]` names
     /// them. `max_load_factor` and `max_bank_deg` are two ways of giving one quantity, as are
     /// `start_heading_deg` and `start_heading_range_deg`: a member giving one of a pair replaces
