@@ -120,11 +120,15 @@ def export_route(
     result: Any, fmt: str, path: str, args: argparse.Namespace, source=None, geo_origin=None
 ) -> None:
     """Export a result (or a result file's dict) as the options of `add_export_options` say;
-    ``geo_origin`` places a scenario without ``map.geo_origin`` (``export --geo-origin``)."""
-    from antroute.io import export
+    ``geo_origin`` places a scenario without ``map.geo_origin`` (``export --geo-origin``). A
+    fleet's result is exported by `antroute.io.fleet_export` (a file per member in the folder
+    ``path`` for the mission formats)."""
+    from antroute.io import export, fleet_export
 
+    fleet = fleet_export.is_fleet(result)
+    write = fleet_export.export_fleet if fleet else export.export
     try:
-        mission = export.export(
+        written = write(
             result,
             fmt,
             path,
@@ -139,8 +143,11 @@ def export_route(
         )
     except OSError as e:
         raise OutputError(f"{path}: cannot write the export: {e.strerror or e}") from e
-    if not mission.feasible:
-        print(f"antroute: warning: {path}: {mission.note}", file=sys.stderr)
+    missions = written.items() if fleet else [(None, written)]
+    for name, mission in missions:
+        if not mission.feasible:
+            whose = f"{path}: {name}" if name else path
+            print(f"antroute: warning: {whose}: {mission.note}", file=sys.stderr)
 
 
 def export_targets(items: list[str]) -> list[tuple[str, str]]:

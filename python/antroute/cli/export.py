@@ -1,5 +1,5 @@
-"""``antroute export``: export a result file of `antroute plan --json` (the route) or of
-`antroute fly --json` (the flown mission) for ground-control software.
+"""``antroute export``: export a result file of `antroute plan --json` (the route, or a fleet's
+routes) or of `antroute fly --json` (the flown mission) for ground-control software.
 Reads the file defensively (size, encoding, shape); `antroute.io.export` re-checks the route."""
 
 from __future__ import annotations
@@ -27,7 +27,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "result", help="a result file written by `antroute plan --json` or `antroute fly --json`"
     )
     ep.add_argument("--format", required=True, choices=["qgc-plan", "wpl", "kml", "geojson", "csv"])
-    ep.add_argument("--out", required=True, metavar="PATH", help="the file to write")
+    ep.add_argument(
+        "--out",
+        required=True,
+        metavar="PATH",
+        help="the file to write (a fleet's qgc-plan and wpl: the folder of a file per member)",
+    )
     ep.add_argument(
         "--geo-origin",
         metavar="LAT,LON",
@@ -70,7 +75,9 @@ def run(args: argparse.Namespace) -> int:
         raise OutputError(f"{name}: not a result JSON file: not UTF-8 text ({e.reason})") from e
     except RecursionError:
         raise OutputError(f"{name}: not a result JSON file: nested too deeply") from None
-    if not isinstance(result, dict) or "scenario_definition" not in result:
+    from antroute.io.fleet_export import is_fleet
+
+    if not isinstance(result, dict) or not (is_fleet(result) or "scenario_definition" in result):
         raise OutputError(
             f"{name}: not a result of `antroute plan --json` or `antroute fly --json`"
         )

@@ -1,6 +1,6 @@
 """Exports of a planned route to the formats ground-control software loads: QGroundControl
 `.plan`, the `QGC WPL 110` text mission (Mission Planner, pymavlink), KML, GeoJSON (RFC 7946) and
-CSV.
+CSV (a fleet's: `antroute.io.fleet_export`).
 
 Nothing of a result is trusted as it is flown: its scenario is rebuilt from its own
 `scenario_definition` through the engine (validated as `plan` validates a scenario), its headings
@@ -19,7 +19,7 @@ import os
 from collections.abc import Sequence
 from typing import Any
 
-from antroute.api import PLANNERS, Scenario, engine, ompl_planners
+from antroute.api import FLEET_PLANNERS, PLANNERS, Scenario, engine, ompl_planners
 from antroute.api.geo import GeoFrame
 from antroute.errors import LimitError, ParameterError, ScenarioError
 from antroute.io.writers import (  # noqa: F401 (the writers and their constants, re-exported)
@@ -59,15 +59,18 @@ class ExportError(ScenarioError):
     """The result cannot be exported: it is broken, tampered with, or its route is infeasible."""
 
 
-def _result_dict(result: Any) -> Any:
+def result_dict(result: Any) -> Any:
+    """A result's JSON dict (a result object's ``to_dict()``; a dict as it is)."""
     return result.to_dict() if hasattr(result, "to_dict") else result
 
 
-def _fail(source: str, fieldname: str, message: str) -> ExportError:
+def fail(source: str, fieldname: str, message: str) -> ExportError:
+    """The ExportError naming the file (``source``), the field and what is wrong."""
     return ExportError(f"{source}: {fieldname}: {message}" if fieldname else f"{source}: {message}")
 
 
-def _is_number(v: Any) -> bool:
+def is_number(v: Any) -> bool:
+    """A JSON number (an int or a float, not a bool)."""
     return isinstance(v, int | float) and not isinstance(v, bool)
 
 
@@ -86,7 +89,8 @@ def _first_non_finite(value: Any, where: str) -> str | None:
     return None
 
 
-def _shown(v: Any) -> str:
+def shown(v: Any) -> str:
+    """A value as a message shows it: its repr, cut to 40 characters."""
     text = repr(v)
     return text if len(text) <= 40 else text[:37] + "..."
 
@@ -98,17 +102,17 @@ def _waypoints(
     name = name or key
     w = r.get(key)
     if not isinstance(w, list):
-        got = "missing" if w is None else f"got {_shown(w)}"
-        raise _fail(source, name, f"must be a list of [x, y] in cells; {got}")
+        got = "missing" if w is None else f"got {shown(w)}"
+        raise fail(source, name, f"must be a list of [x, y] in cells; {got}")
     if len(w) < 2:
-        raise _fail(source, name, f"a route needs at least 2 waypoints, got {len(w)}")
+        raise fail(source, name, f"a route needs at least 2 waypoints, got {len(w)}")
     out = []
     for i, p in enumerate(w):
-        if not (isinstance(p, list) and len(p) == 2 and all(map(_is_number, p))):
-            raise _fail(source, f"{name}[{i}]", f"must be [x, y], two numbers; got {_shown(p)}")
+        if not (isinstance(p, list) and len(p) == 2 and all(map(is_number, p))):
+            raise fail(source, f"{name}[{i}]", f"must be [x, y], two numbers; got {shown(p)}")
         x, y = float(p[0]), float(p[1])
         if not (math.isfinite(x) and math.isfinite(y)):
-            raise _fail(source, f"{name}[{i}]", f"must be finite, got {_shown(p)}")
+            raise fail(source, f"{name}[{i}]", f"must be finite, got {shown(p)}")
         out.append((x, y))
     return out
 
@@ -124,17 +128,17 @@ def final_world(r: dict[str, Any], source: str) -> dict[str, Any]:
     it: what a UAV flying that mission again would meet."""
     f, sd = r["flight"], r.get("scenario_definition")
     if not isinstance(sd, dict):
-        got = "missing" if sd is None else f"got {type(sd).__name__} {_shown(sd)}"
-        raise _fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
+        got = "missing" if sd is None else f"got {type(sd).__name__} {shown(sd)}"
+        raise fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
     events = f.get("events")
     if not isinstance(events, list):
-        raise _fail(source, "flight.events", f"must be the list of the flight's events; got "
-                    f"{_shown(events)}")  # fmt: skip
+        raise fail(source, "flight.events", f"must be the list of the flight's events; got "
+                    f"{shown(events)}")  # fmt: skip
     radars, zones = sd.get("radar", []), sd.get("no_fly", [])
     for name, items in (("radar", radars), ("no_fly", zones), ("event", sd.get("event", []))):
         if not isinstance(items, list):
-            raise _fail(source, f"scenario_definition.{name}", f"must be a list; got "
-                        f"{_shown(items)}")  # fmt: skip
+            raise fail(source, f"scenario_definition.{name}", f"must be a list; got "
+                        f"{shown(items)}")  # fmt: skip
     taken = []
     added_radars, added_zones, removed = [], [], set()
     for i, record in enumerate(events):
@@ -142,8 +146,8 @@ def final_world(r: dict[str, Any], source: str) -> dict[str, Any]:
         at = f"flight.events[{i}].event"
         changes = [k for k in EVENT_CHANGES if isinstance(event, dict) and k in event]
         if len(changes) != 1:
-            raise _fail(source, at, "must be the event as a JSON object with one of radar, "
-                        f"remove_radar and no_fly; got {_shown(event)}")  # fmt: skip
+            raise fail(source, at, "must be the event as a JSON object with one of radar, "
+                        f"remove_radar and no_fly; got {shown(event)}")  # fmt: skip
         taken.append(event)
         change = changes[0]
         if change == "radar":
@@ -153,14 +157,14 @@ def final_world(r: dict[str, Any], source: str) -> dict[str, Any]:
         else:
             k = event["remove_radar"]
             if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < len(radars):
-                raise _fail(source, f"{at}.remove_radar", f"must name a radar of the scenario "
-                            f"(0 to {len(radars) - 1}), got {_shown(k)}")  # fmt: skip
+                raise fail(source, f"{at}.remove_radar", f"must name a radar of the scenario "
+                            f"(0 to {len(radars) - 1}), got {shown(k)}")  # fmt: skip
             removed.add(k)
     # the scenario's own events happened in the flight too: a file without one was changed
     for i, event in enumerate(sd.get("event", [])):
         if event not in taken:
-            raise _fail(source, "flight.events", f"does not hold the scenario's event[{i}] "
-                        f"({_shown(event)}); the file was changed")  # fmt: skip
+            raise fail(source, "flight.events", f"does not hold the scenario's event[{i}] "
+                        f"({shown(event)}); the file was changed")  # fmt: skip
     final = {k: v for k, v in sd.items() if k != "event"}
     final["radar"] = [x for k, x in enumerate(radars) if k not in removed] + added_radars
     final["no_fly"] = zones + added_zones
@@ -172,12 +176,12 @@ def _flight_result(r: dict[str, Any], source: str) -> dict[str, Any]:
     the world at the end of the flight (`final_world`)."""
     f = r["flight"]
     if not isinstance(f, dict):
-        raise _fail(source, "flight", f"must be the flight's record as a JSON object; got "
-                    f"{_shown(f)}")  # fmt: skip
+        raise fail(source, "flight", f"must be the flight's record as a JSON object; got "
+                    f"{shown(f)}")  # fmt: skip
     status = f.get("status")
     if status not in ("arrived", "unavoidable"):
-        raise _fail(source, "flight.status", f"the flight did not reach its target "
-                    f"({_shown(status)}); only a flown mission is exported")  # fmt: skip
+        raise fail(source, "flight.status", f"the flight did not reach its target "
+                    f"({shown(status)}); only a flown mission is exported")  # fmt: skip
     flown = _waypoints(f, source, "flown_waypoints", "flight.flown_waypoints")
     # over terrain, the flown path's altitudes (checked with it, as a plan's)
     z = f.get("flown_altitudes_m")
@@ -198,17 +202,15 @@ def _check_headings(r: dict[str, Any], source: str, headings: list[float]) -> No
     changed is refused (headings chose the exported turn points; they are recomputed now)."""
     h = r.get("headings_deg")
     if not isinstance(h, list) or len(h) != len(headings):
-        got = "missing" if h is None else (f"{len(h)} values" if isinstance(h, list) else _shown(h))
-        raise _fail(source, "headings_deg", f"must list one heading per leg ({len(headings)}); "
+        got = "missing" if h is None else (f"{len(h)} values" if isinstance(h, list) else shown(h))
+        raise fail(source, "headings_deg", f"must list one heading per leg ({len(headings)}); "
                     f"got {got}")  # fmt: skip
     for k, (given, actual) in enumerate(zip(h, headings, strict=True)):
-        if not _is_number(given) or not math.isfinite(given):
-            raise _fail(
-                source, f"headings_deg[{k}]", f"must be a finite number, got {_shown(given)}"
-            )
+        if not is_number(given) or not math.isfinite(given):
+            raise fail(source, f"headings_deg[{k}]", f"must be a finite number, got {shown(given)}")
         off = abs((given - actual + 180.0) % 360.0 - 180.0)
         if off > HEADING_TOLERANCE_DEG:
-            raise _fail(source, f"headings_deg[{k}]", f"{given:g} is not the heading of leg {k} "
+            raise fail(source, f"headings_deg[{k}]", f"{given:g} is not the heading of leg {k} "
                         f"from its waypoints ({actual:g}); the file was changed")  # fmt: skip
 
 
@@ -216,11 +218,11 @@ def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
     """The result's scenario, rebuilt and validated by the engine, and its canonical JSON."""
     sd = r.get("scenario_definition")
     if not isinstance(sd, dict):
-        got = "missing" if sd is None else f"got {type(sd).__name__} {_shown(sd)}"
-        raise _fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
+        got = "missing" if sd is None else f"got {type(sd).__name__} {shown(sd)}"
+        raise fail(source, "scenario_definition", f"must be the scenario as a JSON object; {got}")
     bad = _first_non_finite(sd, "scenario_definition")
     if bad is not None:
-        raise _fail(
+        raise fail(
             source, bad.split(" = ")[0], f"must be a finite number, got {bad.split(' = ')[1]}"
         )
     scenario = Scenario.from_json(json.dumps(sd), f"{source}: scenario_definition")
@@ -230,22 +232,22 @@ def _scenario(r: dict[str, Any], source: str) -> tuple[Any, dict[str, Any]]:
 def _placed(r: dict[str, Any], source: str, geo_origin: Sequence[float]) -> dict[str, Any]:
     """``r`` with its scenario placed at ``geo_origin``, validated as the scenario's own key."""
     origin = list(geo_origin)
-    if len(origin) != 2 or not all(_is_number(v) and math.isfinite(v) for v in origin):
-        raise _fail(
-            source, "parameter `geo_origin`", f"must be LAT,LON, two numbers, got {_shown(origin)}"
+    if len(origin) != 2 or not all(is_number(v) and math.isfinite(v) for v in origin):
+        raise fail(
+            source, "parameter `geo_origin`", f"must be LAT,LON, two numbers, got {shown(origin)}"
         )
     sd = r.get("scenario_definition")
     if not isinstance(sd, dict) or not isinstance(sd.get("map"), dict):
         return r  # _scenario names what is wrong with the definition
     own = sd["map"].get("geo_origin")
     if own is not None and [float(v) for v in own] != [float(v) for v in origin]:
-        raise _fail(source, "parameter `geo_origin`", "the result's scenario is placed at "
-                    f"map.geo_origin = {_shown(own)} already; give none or the same")  # fmt: skip
+        raise fail(source, "parameter `geo_origin`", "the result's scenario is placed at "
+                    f"map.geo_origin = {shown(own)} already; give none or the same")  # fmt: skip
     placed = {**r, "scenario_definition": {**sd, "map": {**sd["map"], "geo_origin": origin}}}
     try:
         Scenario.from_json(json.dumps(placed["scenario_definition"]), "parameter `geo_origin`")
     except ValueError as e:
-        raise _fail(
+        raise fail(
             source, "parameter `geo_origin`", str(e).removeprefix("parameter `geo_origin`: ")
         ) from None
     return placed
@@ -337,9 +339,9 @@ def prepare(
 
     ``geo_origin`` (latitude, longitude) places a scenario without ``map.geo_origin`` on the
     earth for this export: the WGS-84 position of cell (0, 0)."""
-    r = _result_dict(result)
+    r = result_dict(result)
     if not isinstance(r, dict):
-        raise _fail(
+        raise fail(
             source or "<result>", "", "not a result of `antroute plan --json` (not an object)"
         )
     source = source or str(r.get("scenario", "<result>"))
@@ -356,20 +358,21 @@ def prepare(
         clear = isinstance(t, dict) and t.get("clear") is True
         path = "trajectory" if clear and r.get("altitudes_m") is None else "lattice"
     if path not in PATHS:
-        raise _fail(source, "parameter `path`", f"must be lattice or trajectory, got {path!r}")
+        raise fail(source, "parameter `path`", f"must be lattice or trajectory, got {path!r}")
     lo, hi = MAX_DEVIATION_RANGE_M
-    if not (_is_number(max_deviation_m) and lo <= max_deviation_m <= hi):
-        raise _fail(source, "parameter `max_deviation_m`", f"must be in [{lo:g}, {hi:g}] metres, "
+    if not (is_number(max_deviation_m) and lo <= max_deviation_m <= hi):
+        raise fail(source, "parameter `max_deviation_m`", f"must be in [{lo:g}, {hi:g}] metres, "
                     f"got {max_deviation_m!r}")  # fmt: skip
     status = r.get("status")
     if status != "found":
-        shown = "no_path" if status == "no_path" else _shown(status)
-        raise _fail(source, "status", f"the result has no route to export ({shown})")
+        got = "no_path" if status == "no_path" else shown(status)
+        raise fail(source, "status", f"the result has no route to export ({got})")
     planner = r.get("planner")
-    known = [*PLANNERS, *ompl_planners.PLANNERS]
+    # a fleet member's route is one route too, whichever planner coordinated it
+    known = [*PLANNERS, *FLEET_PLANNERS, *ompl_planners.PLANNERS]
     if planner not in known:
-        raise _fail(source, "planner", f"must be one of {', '.join(known)}, got "
-                    f"{_shown(planner)}")  # fmt: skip
+        raise fail(source, "planner", f"must be one of {', '.join(known)}, got "
+                    f"{shown(planner)}")  # fmt: skip
     try:
         scenario, definition = _scenario(r, source)
     except ExportError:
@@ -377,7 +380,7 @@ def prepare(
     except ValueError as e:
         if not flown:
             raise
-        raise _fail(
+        raise fail(
             source,
             "flight",
             f"the world at the end of the flight is no valid scenario ({e}), so the flown path "
@@ -389,7 +392,7 @@ def prepare(
     try:
         checked = _check(scenario, route, altitudes)
     except ParameterError as e:
-        raise _fail(source, "altitudes_m", str(e)) from None
+        raise fail(source, "altitudes_m", str(e)) from None
     whose = "the flown path's" if flown else "the route's"
     violations = [f"{whose} {v['message']}" for v in checked["violations"]]
     if violations and not allow_infeasible:
@@ -400,7 +403,7 @@ def prepare(
     deviation = None
     kept_altitudes = None
     if path == "trajectory" and altitudes is not None:
-        raise _fail(source, "parameter `path` trajectory", "a 3D route (over [terrain]) exports "
+        raise fail(source, "parameter `path` trajectory", "a 3D route (over [terrain]) exports "
                     "its lattice path only: choose lattice")  # fmt: skip
     if path == "lattice":
         if altitudes is not None and not every_point:
@@ -421,11 +424,11 @@ def prepare(
         try:
             flyable = engine.trajectory_waypoints(scenario, route, deviation / (km * 1e3))
         except LimitError as e:
-            raise _fail(
+            raise fail(
                 source, "parameter `max_deviation_m`", f"{max_deviation_m:g} m: {e}"
             ) from None
         except ParameterError as e:
-            raise _fail(source, "parameter `path` trajectory", str(e)) from None
+            raise fail(source, "parameter `path` trajectory", str(e)) from None
         t = flyable["trajectory"]
         if every_point:
             fps = [{"point": p, "turn_radius": None} for p in t["points"]]
@@ -485,7 +488,7 @@ def prepare(
 def _latlon(frame: GeoFrame, x: float, y: float, source: str) -> tuple[float, float]:
     lat, lon = frame.to_latlon(x, y)
     if not (math.isfinite(lat) and math.isfinite(lon) and -90 <= lat <= 90 and -180 <= lon <= 180):
-        raise _fail(source, "waypoints", f"({x}, {y}) has no latitude and longitude ({lat}, {lon})")
+        raise fail(source, "waypoints", f"({x}, {y}) has no latitude and longitude ({lat}, {lon})")
     return lat, lon
 
 
@@ -524,15 +527,7 @@ def export(
     >>> m.path, m.feasible
     ('trajectory', True)
     """
-    if fmt not in WRITERS:
-        raise ExportError(
-            f"parameter `fmt`: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}"
-        )
-    if mission_end not in MISSION_ENDS:
-        raise ExportError(
-            f"parameter `mission_end`: must be one of {', '.join(MISSION_ENDS)}, "
-            f"got {mission_end!r}"
-        )
+    check_options(fmt, mission_end)
     mission = prepare(
         result,
         source=source,
@@ -548,3 +543,16 @@ def export(
 
     atomic.write_text(out, text)  # whole or not at all: a failed write keeps the old file
     return mission
+
+
+def check_options(fmt: str, mission_end: str) -> None:
+    """Refuse an unknown format or mission end, naming the parameter."""
+    if fmt not in WRITERS:
+        raise ExportError(
+            f"parameter `fmt`: unknown format `{fmt}`; choose one of {', '.join(FORMATS)}"
+        )
+    if mission_end not in MISSION_ENDS:
+        raise ExportError(
+            f"parameter `mission_end`: must be one of {', '.join(MISSION_ENDS)}, "
+            f"got {mission_end!r}"
+        )

@@ -1,6 +1,7 @@
 """The writers of `antroute.io.export`: one function per format ground-control software loads
-(QGroundControl `.plan`, `QGC WPL 110`, KML, GeoJSON, CSV), each writing a checked `Mission`.
-What a mission holds, and how a result becomes one (re-checked, never trusted), is
+(QGroundControl `.plan`, `QGC WPL 110`, KML, GeoJSON, CSV), each writing a checked `Mission`,
+and a fleet's KML, GeoJSON and CSV (one file of every member's mission, built from the same
+pieces). What a mission holds, and how a result becomes one (re-checked, never trusted), is
 `antroute.io.export`'s; this module only writes."""
 
 from __future__ import annotations
@@ -22,11 +23,31 @@ FRAME_TERRAIN = 10
 #: MAVLink: MAV_CMD_NAV_TAKEOFF, MAV_CMD_NAV_LAND, MAV_CMD_NAV_RETURN_TO_LAUNCH,
 #: MAV_CMD_NAV_LOITER_UNLIM
 NAV_TAKEOFF, NAV_LAND, NAV_RTL, NAV_LOITER_UNLIM = 22, 21, 20, 17
+#: MAVLink: MAV_CMD_DO_CHANGE_SPEED, and its speed type airspeed (param 1)
+DO_CHANGE_SPEED, SPEED_AIRSPEED = 178, 0
 #: How a mission ends after its last waypoint (the target): land there, return to launch, loiter
 #: over it on the tightest circle, or nothing (the autopilot's own end-of-mission behaviour).
 MISSION_ENDS = ("land", "rtl", "loiter", "none")
 #: The least pitch of a fixed-wing take-off, deg (MAV_CMD_NAV_TAKEOFF param 1).
 TAKEOFF_PITCH_DEG = 15.0
+#: The colours a fleet's members are drawn in, member k in colour k modulo their number: by the
+#: map (`antroute.viz.map.plot_fleet`) and in KML alike. matplotlib's tab10 without its grey and
+#: red, which the maps give the radars and the targets.
+MEMBER_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#bcbd22",
+                  "#17becf")  # fmt: skip
+
+
+@dataclass
+class MemberClock:
+    """A fleet member's clock: its name, when it leaves its start (s from the fleet's start),
+    the speed it flies at (km/h, its `speed_kmh` or slower where the fleet retimed it) and the
+    time at every point of its mission's `line` (s from the fleet's start). The separation the
+    fleet was checked for holds only when every member keeps to its clock."""
+
+    name: str
+    departure_s: float
+    speed_kmh: float
+    line_time_s: list[float]
 
 
 @dataclass
@@ -57,6 +78,8 @@ class Mission:
     end: str = "land"
     #: the scenario's turning radius, km: a loiter's circle
     r_min_km: float | None = None
+    #: a fleet member's clock (each of `points` then also has `time_s`); None for one route
+    clock: MemberClock | None = None
 
     def ground_m(self, k: int) -> float:
         """The ground's altitude above sea level under point ``k`` (0 for a flat scenario, whose
@@ -109,14 +132,19 @@ def _altitude(m: Mission, frame: GeoFrame, p: dict[str, Any]) -> float:
 def mission_items(m: Mission, frame: GeoFrame) -> list[tuple[int, list[Any], float | None]]:
     """The MAVLink items of the whole mission, as (command, params 1-7, the altitude in the
     mission's frame or None): a take-off at the start climbing to the first waypoint's
-    altitude, every waypoint, then the end (`Mission.end`): a landing at the target, a return to
-    launch, an unlimited loiter over the target on the tightest circle (R_min), or none."""
+    altitude, a fleet member's speed (a change of airspeed to its clock's, which in still air is
+    the ground speed its times assume), every waypoint, then the end (`Mission.end`): a landing
+    at the target, a return to launch, an unlimited loiter over the target on the tightest
+    circle (R_min), or none."""
     first, last = m.points[0], m.points[-1]
     items = []
     if m.takeoff:
         alt = _altitude(m, frame, first)
         items.append((NAV_TAKEOFF, [TAKEOFF_PITCH_DEG, 0, 0, None, first["lat"], first["lon"],
                                     alt], alt))  # fmt: skip
+    if m.clock is not None:
+        speed_ms = m.clock.speed_kmh / 3.6
+        items.append((DO_CHANGE_SPEED, [SPEED_AIRSPEED, speed_ms, -1, 0, 0, 0, 0], None))
     for p in m.points:
         alt = _altitude(m, frame, p)
         items.append((NAV_WAYPOINT, [0, _acceptance_m(m), 0, None, p["lat"], p["lon"], alt], alt))
@@ -172,7 +200,8 @@ def to_qgc_plan(m: Mission) -> str:
     # QGroundControl's AltitudeMode: 1 relative, 2 AMSL, 4 terrain frame
     qgc_mode = {FRAME_RELATIVE: 1, FRAME_GLOBAL: 2, FRAME_TERRAIN: 4}[mav_frame]
     items = []
-    for k, (command, params, alt) in enumerate(mission_items(m, frame), 1):
+    listed = mission_items(m, frame)
+    for k, (command, params, alt) in enumerate(listed, 1):
         item = {"type": "SimpleItem", "command": command, "frame": mav_frame, "params": params,
                 "doJumpId": k, "autoContinue": True}  # fmt: skip
         if alt is not None:
@@ -191,7 +220,7 @@ def to_qgc_plan(m: Mission) -> str:
             "version": 2,
             "firmwareType": PX4,
             "vehicleType": FIXED_WING,
-            "cruiseSpeed": s["uav"]["speed_kmh"] / 3.6,
+            "cruiseSpeed": (s["uav"]["speed_kmh"] if m.clock is None else m.clock.speed_kmh) / 3.6,
             "hoverSpeed": 0,
             "plannedHomePosition": [m.points[0]["lat"], m.points[0]["lon"], m.ground_m(0)],
             "items": items,
@@ -205,12 +234,23 @@ def to_qgc_plan(m: Mission) -> str:
             "violations": m.violations,
             "max_deviation_m": m.max_deviation_m,
             # per mission item: a route waypoint's arc radius, None elsewhere
-            "turn_radius_km": ([None] if m.takeoff else [])
-            + [_radius_km(m, p) for p in m.points]
-            + ([None] if m.end != "none" else []),
+            "turn_radius_km": _per_waypoint_item(listed, [_radius_km(m, p) for p in m.points]),
         },
     }
+    if m.clock is not None:
+        c = m.clock
+        plan["antroute"].update(
+            member=c.name, departure_s=c.departure_s, speed_kmh=c.speed_kmh,
+            # per mission item: when a route waypoint is reached, s from the fleet's start
+            time_s=_per_waypoint_item(listed, [p["time_s"] for p in m.points]),
+        )  # fmt: skip
     return json.dumps(plan, indent=2, allow_nan=False) + "\n"
+
+
+def _per_waypoint_item(items: list[tuple[int, list[Any], float | None]], values: list) -> list:
+    """``values`` (one per route waypoint) laid out per mission item: None at the others."""
+    at = iter(values)
+    return [next(at) if command == NAV_WAYPOINT else None for command, _, _ in items]
 
 
 def to_wpl(m: Mission) -> str:
@@ -239,8 +279,10 @@ def _margin_km(s: dict[str, Any], item: dict[str, Any]) -> float:
     return float(own if own is not None else s.get("threat", {}).get("margin_km", 0.0))
 
 
-def _features(m: Mission, frame: GeoFrame) -> list[dict]:
-    s = m.scenario
+def route_features(m: Mission, frame: GeoFrame) -> list[dict]:
+    """The GeoJSON features of a mission's route (a LineString) and of its waypoints (Points);
+    a fleet member's each say which `member` and when (`time_s`: one per vertex of the route,
+    one at a waypoint)."""
     route = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in m.line)]
     if m.line_alt_m is not None:  # RFC 7946 positions with a third element: metres AMSL
         route = [[*pos, alt] for pos, alt in zip(route, m.line_alt_m, strict=True)]
@@ -249,14 +291,24 @@ def _features(m: Mission, frame: GeoFrame) -> list[dict]:
                              "length_km": m.length_km, "feasible": m.feasible, "note": m.note,
                              "violations": m.violations,
                              "max_deviation_m": m.max_deviation_m}}]  # fmt: skip
+    if m.clock is not None:
+        feats[0]["properties"].update(member=m.clock.name, time_s=m.clock.line_time_s)
     for p in m.points:
         position = [p["lon"], p["lat"]] + ([p["alt_m"]] if "alt_m" in p else [])
         props = {"kind": "waypoint", "index": p["index"], "heading_deg": p["heading_deg"],
                  "turn_radius_km": _radius_km(m, p)}  # fmt: skip
         if "agl_m" in p:
             props["agl_m"] = p["agl_m"]
+        if m.clock is not None:
+            props.update(member=m.clock.name, time_s=p["time_s"])
         feats.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": position},
                       "properties": props})  # fmt: skip
+    return feats
+
+
+def threat_features(s: dict[str, Any], frame: GeoFrame) -> list[dict]:
+    """The GeoJSON polygons of a scenario's radar areas, no-fly zones and obstacle layers."""
+    feats = []
     for i, rd in enumerate(s.get("radar", [])):
         ring = [[lon, lat] for lat, lon in frame.circle(*rd["center"], rd["radius"])]
         # RFC 7946: exterior rings counter-clockwise (the circle is drawn so)
@@ -293,7 +345,8 @@ def to_geojson(m: Mission) -> str:
     the route's properties (and a foreign member `antroute`) say which path it is and whether
     it is feasible, the waypoints' `turn_radius_km` the arc each rounds."""
     frame = _need_frame(m)
-    fc = {"type": "FeatureCollection", "features": _features(m, frame),
+    features = route_features(m, frame) + threat_features(m.scenario, frame)
+    fc = {"type": "FeatureCollection", "features": features,
           "antroute": {"path": m.path, "feasible": m.feasible, "note": m.note}}  # fmt: skip
     return json.dumps(fc, indent=1, allow_nan=False) + "\n"
 
@@ -302,43 +355,63 @@ def _xml(text: str) -> str:
     return escape(escape_controls(text))
 
 
-def to_kml(m: Mission) -> str:
-    """KML: the route as a LineString (lon,lat,alt), the waypoints (with `turn_radius_km` as
-    extended data), the radar areas and zones as polygons; the document's description is the
-    mission's note."""
-    frame = _need_frame(m)
-    alt = frame.cruise_alt_m
+def _kml_mode(m: Mission, frame: GeoFrame) -> str:
+    """KML's altitude mode of a mission: a 3D route's altitudes are above sea level (absolute),
+    as a 2D route's are with `map.alt_reference = "amsl"`; else relative to the ground."""
     three_d = m.line_alt_m is not None
-    # a 3D route's altitudes are above sea level: KML's absolute mode
-    mode = "absolute" if three_d or frame.alt_reference == "amsl" else "relativeToGround"
+    return "absolute" if three_d or frame.alt_reference == "amsl" else "relativeToGround"
 
-    def coords(points: list) -> str:
-        return " ".join(f"{lon:.8f},{lat:.8f},{a:g}" for lat, lon, a in points)
 
+def _kml_coords(points: list) -> str:
+    return " ".join(f"{lon:.8f},{lat:.8f},{a:g}" for lat, lon, a in points)
+
+
+def _kml_head(name: str, note: str) -> list[str]:
+    return [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        '<kml xmlns="http://www.opengis.net/kml/2.2"><Document>',
+        f"<name>{name}</name>",
+        f"<description>{_xml(note)}</description>",
+        '<Style id="threat"><LineStyle><color>ff555555</color></LineStyle>'
+        "<PolyStyle><color>80888888</color></PolyStyle></Style>",
+    ]
+
+
+def _kml_line_style(style: str, colour: str) -> str:
+    """A KML style of a route's line in ``colour`` (KML's aabbggrr)."""
+    line = f"<LineStyle><color>{colour}</color><width>3</width></LineStyle>"
+    return f'<Style id="{style}">{line}</Style>'
+
+
+def kml_route(m: Mission, frame: GeoFrame, style: str) -> list[str]:
+    """The KML placemarks of a mission's route (a LineString in style ``style``) and of its
+    waypoints (with `turn_radius_km`, and a fleet member's `time_s`, as extended data)."""
+    alt = frame.cruise_alt_m
+    mode = _kml_mode(m, frame)
     line_alt = m.line_alt_m if m.line_alt_m is not None else [alt] * len(m.line)
     route = [(*frame.to_latlon(x, y), a) for (x, y), a in zip(m.line, line_alt, strict=True)]
     name = m.path + ("" if m.feasible else " (NOT FEASIBLE)")
     parts = [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        '<kml xmlns="http://www.opengis.net/kml/2.2"><Document>',
-        f"<name>{_xml(m.scenario['name'])} ({_xml(m.planner)})</name>",
-        f"<description>{_xml(m.note)}</description>",
-        '<Style id="threat"><LineStyle><color>ff555555</color></LineStyle>'
-        "<PolyStyle><color>80888888</color></PolyStyle></Style>",
-        '<Style id="route"><LineStyle><color>ffff7f00</color><width>3</width></LineStyle></Style>',
-        f"<Placemark><name>{name}</name><styleUrl>#route</styleUrl><LineString>"
-        f"<altitudeMode>{mode}</altitudeMode><coordinates>{coords(route)}</coordinates>"
+        f"<Placemark><name>{name}</name><styleUrl>#{style}</styleUrl><LineString>"
+        f"<altitudeMode>{mode}</altitudeMode><coordinates>{_kml_coords(route)}</coordinates>"
         "</LineString></Placemark>",
     ]
     for p in m.points:
         radius = _radius_km(m, p)
-        data = ("" if radius is None else '<ExtendedData><Data name="turn_radius_km"><value>'
-                f"{radius:.6f}</value></Data></ExtendedData>")  # fmt: skip
-        parts.append(f"<Placemark><name>WP {p['index']}</name>{data}<Point><altitudeMode>{mode}"
-                     f"</altitudeMode><coordinates>{p['lon']:.8f},{p['lat']:.8f},"
+        data = [] if radius is None else [("turn_radius_km", f"{radius:.6f}")]
+        if m.clock is not None:
+            data.append(("time_s", f"{p['time_s']:.3f}"))
+        extended = "".join(f'<Data name="{k}"><value>{v}</value></Data>' for k, v in data)
+        extended = f"<ExtendedData>{extended}</ExtendedData>" if data else ""
+        parts.append(f"<Placemark><name>WP {p['index']}</name>{extended}<Point><altitudeMode>"
+                     f"{mode}</altitudeMode><coordinates>{p['lon']:.8f},{p['lat']:.8f},"
                      f"{p.get('alt_m', alt):g}"
                      "</coordinates></Point></Placemark>")  # fmt: skip
-    s = m.scenario
+    return parts
+
+
+def kml_threats(s: dict[str, Any], frame: GeoFrame) -> list[str]:
+    """The KML placemarks of a scenario's radar areas, no-fly zones and obstacle layers."""
     zones = [(f"radar {i}", frame.circle(*rd["center"], rd["radius"]))
              for i, rd in enumerate(s.get("radar", []))]  # fmt: skip
     zones += [
@@ -352,12 +425,24 @@ def to_kml(m: Mission) -> str:
         )
         for z in _raster_zones(s)
     ]
-    for zname, ring in zones:
-        parts.append(f"<Placemark><name>{zname}</name><styleUrl>#threat</styleUrl><Polygon>"
-                     f"<outerBoundaryIs><LinearRing><coordinates>"
-                     f"{coords([(lat, lon, 0) for lat, lon in ring])}</coordinates></LinearRing>"
-                     "</outerBoundaryIs></Polygon></Placemark>")  # fmt: skip
-    parts.append("</Document></kml>")
+    return [f"<Placemark><name>{zname}</name><styleUrl>#threat</styleUrl><Polygon>"
+            f"<outerBoundaryIs><LinearRing><coordinates>"
+            f"{_kml_coords([(lat, lon, 0) for lat, lon in ring])}</coordinates></LinearRing>"
+            "</outerBoundaryIs></Polygon></Placemark>" for zname, ring in zones]  # fmt: skip
+
+
+def to_kml(m: Mission) -> str:
+    """KML: the route as a LineString (lon,lat,alt), the waypoints (with `turn_radius_km` as
+    extended data), the radar areas and zones as polygons; the document's description is the
+    mission's note."""
+    frame = _need_frame(m)
+    parts = [
+        *_kml_head(f"{_xml(m.scenario['name'])} ({_xml(m.planner)})", m.note),
+        _kml_line_style("route", "ffff7f00"),
+        *kml_route(m, frame, "route"),
+        *kml_threats(m.scenario, frame),
+        "</Document></kml>",
+    ]
     return "\n".join(parts) + "\n"
 
 
@@ -365,25 +450,114 @@ CSV_COLUMNS = ["index", "x", "y", "x_km", "y_km", "lat", "lon", "alt_m", "agl_m"
                "turn_radius_km", "path", "feasible", "note"]  # fmt: skip
 
 
+def csv_rows(m: Mission) -> list[dict[str, Any]]:
+    """The rows of a mission's CSV (:data:`CSV_COLUMNS`), one per waypoint, None where empty."""
+    km = m.scenario["map"]["cell_km"]
+    return [{"index": p["index"], "x": p["x"], "y": p["y"], "x_km": p["x"] * km,
+             "y_km": p["y"] * km, "lat": p.get("lat"), "lon": p.get("lon"),
+             "alt_m": p.get("alt_m"), "agl_m": p.get("agl_m"),
+             "heading_deg": p["heading_deg"], "turn_radius_km": _radius_km(m, p),
+             "path": m.path, "feasible": str(m.feasible).lower(),
+             "note": escape_controls(m.note) if k == 0 else None}
+            for k, p in enumerate(m.points)]  # fmt: skip
+
+
+def _csv(columns: list[str], rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    w.writeheader()
+    for row in rows:
+        w.writerow({c: ("" if v is None else v) for c, v in row.items()})
+    return buf.getvalue()
+
+
 def to_csv(m: Mission) -> str:
     """One row per waypoint: index, x, y (cells), x_km, y_km, lat, lon, alt_m and agl_m (3D
     routes: above sea level and above the ground; empty in 2D), heading_deg, turn_radius_km
     (empty on straight segments), path, feasible; the first row's `note` is the mission's note.
     Latitude and longitude are empty for a scenario without `map.geo_origin`."""
-    km = m.scenario["map"]["cell_km"]
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for k, p in enumerate(m.points):
-        row = {"index": p["index"], "x": p["x"], "y": p["y"], "x_km": p["x"] * km,
-               "y_km": p["y"] * km, "lat": p.get("lat"), "lon": p.get("lon"),
-               "alt_m": p.get("alt_m"), "agl_m": p.get("agl_m"),
-               "heading_deg": p["heading_deg"], "turn_radius_km": _radius_km(m, p),
-               "path": m.path, "feasible": str(m.feasible).lower(),
-               "note": escape_controls(m.note) if k == 0 else None}  # fmt: skip
-        w.writerow({c: ("" if v is None else v) for c, v in row.items()})
-    return buf.getvalue()
+    return _csv(CSV_COLUMNS, csv_rows(m))
 
 
 WRITERS = {"qgc-plan": to_qgc_plan, "wpl": to_wpl, "kml": to_kml, "geojson": to_geojson,
            "csv": to_csv}  # fmt: skip
+
+# A fleet's files of one piece: every member's mission (each with its clock) in one file, the
+# threats once (the members share one world). Its mission formats (qgc-plan, wpl) are a file
+# per member, written by WRITERS (`antroute.io.export.export_fleet`).
+
+
+def _kml_colour(hex_rgb: str) -> str:
+    """``#rrggbb`` as KML's opaque aabbggrr."""
+    r, g, b = hex_rgb[1:3], hex_rgb[3:5], hex_rgb[5:7]
+    return f"ff{b}{g}{r}"
+
+
+def fleet_kml(missions: list[Mission], fleet: dict[str, Any]) -> str:
+    """KML of a fleet: a `<Folder>` per member, named by it and described by its mission's note,
+    holding its route (in the member's colour, :data:`MEMBER_COLOURS`) and waypoints (with
+    `time_s`), then the threats once; the document is named by the fleet's scenario."""
+    frame = _need_frame(missions[0])
+    parts = _kml_head(f"{_xml(fleet['scenario'])} ({_xml(fleet['planner'])})", _fleet_note(fleet))
+    parts += [_kml_line_style(f"member-{k}", _kml_colour(MEMBER_COLOURS[k % len(MEMBER_COLOURS)]))
+              for k in range(len(missions))]  # fmt: skip
+    for k, m in enumerate(missions):
+        assert m.clock is not None
+        parts += [f"<Folder><name>{_xml(m.clock.name)}</name>",
+                  f"<description>{_xml(m.note)}</description>",
+                  *kml_route(m, frame, f"member-{k}"), "</Folder>"]  # fmt: skip
+    parts += [*kml_threats(missions[0].scenario, frame), "</Document></kml>"]
+    return "\n".join(parts) + "\n"
+
+
+def _fleet_note(fleet: dict[str, Any]) -> str:
+    """One line of the fleet's figures: its cost, least separation and arrival spread."""
+    parts = [f"antroute: fleet {fleet['scenario']} ({fleet['planner']})"]
+    if fleet.get("cost_km") is not None:
+        parts.append(f"cost {fleet['cost_km']:.3f} km ({fleet.get('objective', 'sum')} of the "
+                     "lengths)")  # fmt: skip
+    closest = fleet.get("closest")
+    if closest is not None:
+        a, b = closest["members"]
+        parts.append(f"least separation {closest['distance_km']:.3f} km ({a} and {b} at "
+                     f"{closest['time_s']:.1f} s), asked {fleet['separation_km']:g} km"
+                     )  # fmt: skip
+    if fleet.get("arrival_spread_s") is not None:
+        parts.append(f"arrivals within {fleet['arrival_spread_s']:.1f} s")
+    parts.append(f"{fleet['separation_violations']} separation and "
+                 f"{fleet['arrival_violations']} arrival violations")  # fmt: skip
+    return "; ".join(parts)
+
+
+def fleet_geojson(missions: list[Mission], fleet: dict[str, Any]) -> str:
+    """An RFC 7946 FeatureCollection of a fleet: every member's route and waypoints (each with
+    `member` and `time_s`, :func:`route_features`), the threats once, and a foreign member
+    `antroute` with the fleet's figures (`fleet`) and each member's path, verdict and note."""
+    frame = _need_frame(missions[0])
+    features = [f for m in missions for f in route_features(m, frame)]
+    features += threat_features(missions[0].scenario, frame)
+    members = [{"member": m.clock.name, "path": m.path, "feasible": m.feasible, "note": m.note}
+               for m in missions if m.clock is not None]  # fmt: skip
+    fc = {"type": "FeatureCollection", "features": features,
+          "antroute": {"fleet": fleet, "note": _fleet_note(fleet), "members": members}}  # fmt: skip
+    return json.dumps(fc, indent=1, allow_nan=False) + "\n"
+
+
+#: A fleet's CSV: the single route's columns, with the member first and the time after the index.
+FLEET_CSV_COLUMNS = ["member", CSV_COLUMNS[0], "time_s", *CSV_COLUMNS[1:]]
+
+
+def fleet_csv(missions: list[Mission], fleet: dict[str, Any]) -> str:
+    """One row per waypoint of every member (:data:`FLEET_CSV_COLUMNS`): its `member`, the
+    single route's columns (:func:`csv_rows`; each member's first row holds its note) and
+    `time_s`, s from the fleet's start."""
+    rows = []
+    for m in missions:
+        assert m.clock is not None
+        rows += [{"member": m.clock.name, "time_s": p["time_s"], **row}
+                 for p, row in zip(m.points, csv_rows(m), strict=True)]  # fmt: skip
+    return _csv(FLEET_CSV_COLUMNS, rows)
+
+
+#: The formats a fleet writes as one file; the others are a file per member (:data:`WRITERS`).
+FLEET_WRITERS = {"kml": fleet_kml, "geojson": fleet_geojson, "csv": fleet_csv}
