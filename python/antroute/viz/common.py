@@ -41,6 +41,11 @@ def draw_ends(ax: Any, scenario: dict[str, Any], extent: list[float]) -> None:
     tx, ty = scenario["target"]
     ax.plot(sx * km, sy * km, "^", color="tab:green", markersize=11, label="start", zorder=5)
     ax.plot(tx * km, ty * km, "*", color="tab:red", markersize=15, label="target", zorder=5)
+    set_map_axes(ax, extent)
+
+
+def set_map_axes(ax: Any, extent: list[float]) -> None:
+    """Map axes' extent (km), equal aspect and labels."""
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_aspect("equal")

@@ -15,10 +15,11 @@ from antroute.viz.common import (
     map_extent,
     new_figure,
     scenario_dict,
+    set_map_axes,
 )
 
 if TYPE_CHECKING:
-    from antroute.api import PlanResult
+    from antroute.api import FleetResult, PlanResult
 
 
 def _informative(pheromone: Any) -> bool:
@@ -34,14 +35,21 @@ def _informative(pheromone: Any) -> bool:
     )
 
 
-def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None, radars: bool = True) -> None:
+def draw_map(
+    ax: Any,
+    scenario: dict[str, Any],
+    pheromone: Any = None,
+    radars: bool = True,
+    ends: bool = True,
+) -> None:
     """Draw the map of a scenario (as ``Scenario.to_json`` gives it) on matplotlib axes, in km.
 
     A pheromone map is drawn under the threats, with its colour bar, only when it
     carries information (not ``None``, not the same value everywhere). A scenario with
     ``map.geo_origin`` also gets longitude and latitude axes (see :func:`add_geo_axes`).
     ``radars`` false leaves out the radars' circles (over terrain a radar's area is not its
-    circle: :func:`antroute.viz.terrain.draw_radar_areas` draws it).
+    circle: :func:`antroute.viz.terrain.draw_radar_areas` draws it); ``ends`` false leaves out
+    the scenario's start and target (a fleet's members have their own).
     """
     from matplotlib.patches import Circle, Polygon
 
@@ -95,7 +103,10 @@ def draw_map(ax: Any, scenario: dict[str, Any], pheromone: Any = None, radars: b
                 label="no-fly zone" if i == 0 else None,
             )
         )
-    draw_ends(ax, scenario, extent)
+    if ends:
+        draw_ends(ax, scenario, extent)
+    else:
+        set_map_axes(ax, extent)
     if scenario["map"].get("geo_origin") is not None:
         add_geo_axes(ax, scenario)
 
@@ -202,4 +213,117 @@ def plot_result(result: PlanResult, path: str | os.PathLike[str] | None = None) 
     else:
         detail = LIMITS_TITLE
     ax.set_title(f"{result.scenario} ({result.planner}): {detail}", fontsize=10)
+    return finish_figure(fig, ax, path)
+
+
+#: Over terrain, the most members given a profile panel of their own (the figure grows with each).
+MAX_PROFILES = 8
+
+
+def member_style(k: int) -> tuple[str, str]:
+    """Member ``k``'s colour (:data:`antroute.io.writers.MEMBER_COLOURS`, as in KML) and line
+    style: solid for the first round of colours, then dashed, dotted and dash-dotted."""
+    from antroute.io.writers import MEMBER_COLOURS
+
+    n = len(MEMBER_COLOURS)
+    return MEMBER_COLOURS[k % n], ("-", "--", ":", "-.")[k // n % 4]
+
+
+def _member_label(m: PlanResult) -> str:
+    if m.status != "found":
+        return f"{m.name}: no route"
+    verdict = "" if m.feasible else ", NOT feasible"
+    return (f"{m.name}: {m.length_km:.1f} km, leaves {m.departure_s:g} s, arrives "
+            f"{m.time_s[-1]:.1f} s{verdict}")  # fmt: skip
+
+
+def _draw_members(ax: Any, result: FleetResult) -> None:
+    """Every member's route in its colour (its name in the legend), its start and target."""
+    for k, m in enumerate(result.members):
+        colour, style = member_style(k)
+        d = m.scenario_definition
+        km = d["map"]["cell_km"]
+        if m.waypoints:
+            xs, ys = zip(*((x * km, y * km) for x, y in m.waypoints), strict=True)
+            ax.plot(xs, ys, style, color=colour, linewidth=2, label=_member_label(m), zorder=4)
+        else:
+            ax.plot([], [], style, color=colour, linewidth=2, label=_member_label(m))
+        (sx, sy), (tx, ty) = d["start"], d["target"]
+        ax.plot(sx * km, sy * km, "^", color=colour, markeredgecolor="k", markersize=9, zorder=5)
+        ax.plot(tx * km, ty * km, "*", color=colour, markeredgecolor="k", markersize=13, zorder=5)
+    ax.plot([], [], "^", color="w", markeredgecolor="k", markersize=9, label="start")
+    ax.plot([], [], "*", color="w", markeredgecolor="k", markersize=13, label="target")
+
+
+def _draw_closest(ax: Any, result: FleetResult, km: float) -> None:
+    """Where two members came closest: both points joined, labelled with the distance and when."""
+    c = result.closest
+    if c is None:
+        return
+    (xa, ya), (xb, yb) = c["points"]
+    a, b = c["members"]
+    text = f"{c['distance_km']:.2f} km at {c['time_s']:.1f} s"
+    ax.plot([xa * km, xb * km], [ya * km, yb * km], "-", color="k", linewidth=1.5, marker="o",
+            markersize=5, markerfacecolor="w", zorder=6,
+            label=f"least separation: {a} and {b}, {text}")  # fmt: skip
+    ax.annotate(text, ((xa + xb) / 2 * km, (ya + yb) / 2 * km), xytext=(8, 8),
+                textcoords="offset points", fontsize=8, zorder=7,
+                bbox={"boxstyle": "round", "facecolor": "w", "alpha": 0.85})  # fmt: skip
+
+
+def plot_fleet(result: FleetResult, path: str | os.PathLike[str] | None = None) -> Any:
+    """Draw a fleet's routes over its threat map; save it to ``path`` if given.
+
+    The map as :func:`plot_result` draws it (over terrain: the hillshade and each radar's area
+    at the median of the members' altitudes), each member's route in its own colour
+    (:func:`member_style`) with its name, length, departure and arrival in the legend, its
+    start and target, and where two members came closest (``closest``: both points joined,
+    labelled with the distance and the time). Over terrain each member (up to
+    :data:`MAX_PROFILES`) gets its vertical profile below. Returns the matplotlib figure.
+    """
+    import numpy as np
+
+    source = result.source_scenario
+    scenario = source.to_dict()
+    extent, km, _ = map_extent(scenario)
+    profiled: list[tuple[int, Any]] = []
+    shown = profiled
+    if scenario.get("terrain") is None:
+        fig, ax = new_figure(path, (7.5, 6.5))
+        draw_map(ax, scenario, ends=False)
+    else:
+        from antroute.viz.terrain import draw_radar_areas, draw_terrain
+
+        profiled = [(k, m) for k, m in enumerate(result.members) if m.waypoints]
+        shown, profiled = profiled, profiled[:MAX_PROFILES]
+        fig, _ = new_figure(path, (8.0, 8.0 + 1.9 * len(profiled)))
+        fig.clf()
+        grid = fig.add_gridspec(1 + len(profiled), 1, height_ratios=[4.5] + [1.3] * len(profiled))
+        ax = fig.add_subplot(grid[0])
+        ground, masks = source.ground_heights(), source.masking_altitudes()
+        image = draw_terrain(ax, scenario, ground)
+        fig.colorbar(image, ax=ax, shrink=0.7, pad=0.02, label="terrain (m)")
+        alts = [a for m in result.members for a in (m.altitudes_m or [])]
+        level = float(np.median(alts)) if alts else float(np.max(ground))
+        draw_radar_areas(ax, scenario, ground, masks, level, "the members' median")
+        set_map_axes(ax, extent)
+    _draw_members(ax, result)
+    _draw_closest(ax, result, km)
+    verdict = "feasible" if result.feasible else "NOT feasible"
+    cost = "no cost" if result.cost_km is None else f"cost {result.cost_km:.1f} km"
+    spread = result.arrival_spread_s
+    arrivals = "" if spread is None else f", arrivals within {spread:.1f} s"
+    ax.set_title(f"{result.scenario} ({result.planner}): a fleet of {len(result.members)}, "
+                 f"{cost}, {verdict}\nseparation asked {result.separation_km:g} km, "
+                 f"{result.separation_violations} violations{arrivals}", fontsize=10)  # fmt: skip
+    if profiled:
+        from antroute.viz.terrain import draw_profile
+
+        for row, (k, m) in enumerate(profiled, 1):
+            prof = fig.add_subplot(grid[row])
+            draw_profile(prof, scenario, ground, masks, m.waypoints, m.altitudes_m or [],
+                         route_label=m.name, route_colour=member_style(k)[0])  # fmt: skip
+        if len(profiled) < len(shown):
+            prof.set_xlabel(f"distance flown (km); the profiles of the first {len(profiled)} of "
+                            f"{len(shown)} members with a route")  # fmt: skip
     return finish_figure(fig, ax, path)

@@ -228,9 +228,12 @@ def draw_profile(
     masks: np.ndarray,
     waypoints: list[list[float]],
     altitudes_m: list[float],
+    route_label: str = "route",
+    route_colour: str = "tab:blue",
 ) -> None:
     """The vertical profile along the route: terrain (filled), the route's altitude (straight
-    between waypoints, as flown), and each radar's masking altitude where it reaches."""
+    between waypoints, as flown; labelled ``route_label`` in ``route_colour``), and each
+    radar's masking altitude where it reaches."""
     ax.set_xlabel("distance flown (km)")
     ax.set_ylabel("altitude (m)")
     if not waypoints:
@@ -239,8 +242,8 @@ def draw_profile(
     s_km, terrain = p["distance_km"], p["terrain_m"]
     ax.fill_between(s_km, np.min(terrain) - 50, terrain, color="tan", alpha=0.8, label="terrain")
     if p["route_distance_km"] is not None:
-        ax.plot(p["route_distance_km"], p["route_altitude_m"], "-o", color="tab:blue",
-                markersize=2, linewidth=1.8, label="route")  # fmt: skip
+        ax.plot(p["route_distance_km"], p["route_altitude_m"], "-o", color=route_colour,
+                markersize=2, linewidth=1.8, label=route_label)  # fmt: skip
     colours = ["tab:red", "tab:purple", "tab:orange", "tab:brown", "tab:pink"]
     for r, mask in p["masks_m"].items():
         # a sample with no finite neighbour has no segment to draw: it gets a marker
