@@ -297,6 +297,34 @@ def test_a_changed_member_clock_is_refused(fleet_dict, tmp_path, change, message
     assert not (tmp_path / "f.csv").exists()
 
 
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda r: r.pop("members"), "fleet-geo: members: must be the list of the members' "
+         "results; got None"),
+        (lambda r: r["members"].__setitem__(1, []), "fleet-geo: members[1]: must be the "
+         "member's result as a JSON object; got []"),
+        (lambda r: r["members"][0].pop("name"), "fleet-geo: members[0].name: must be the "
+         "member's name, a non-empty text; got None"),
+        (lambda r: r["fleet"].update(separation_violations=-1), "fleet-geo: "
+         "fleet.separation_violations: must be a count, got -1"),
+        (lambda r: r["fleet"].update(cost_km="short"), "fleet-geo: fleet.cost_km: must be null "
+         "or a number, got 'short'"),
+        (lambda r: r["fleet"]["closest"].update(members=["lead", "nobody"]), "fleet-geo: "
+         "fleet.closest.members: must name two of the members; got ['lead', 'nobody']"),
+        (lambda r: r["fleet"].update(elapsed_ms=math.nan), "fleet-geo: fleet: must hold JSON "
+         "numbers only (no NaN, no infinity)"),
+    ],
+)  # fmt: skip
+def test_a_broken_fleet_result_gets_one_message_naming_the_field(fleet_dict, tmp_path, change,
+                                                                 message):  # fmt: skip
+    change(fleet_dict)
+    with pytest.raises(ExportError) as e:
+        fleet_export.export_fleet(fleet_dict, "geojson", tmp_path / "f.geojson")
+    assert str(e.value) == message
+    assert not (tmp_path / "f.geojson").exists()
+
+
 def test_members_of_another_world_are_refused(fleet_dict, tmp_path):
     fleet_dict["members"][1]["scenario_definition"]["radar"][0]["radius"] = 2.5
     with pytest.raises(ExportError) as e:

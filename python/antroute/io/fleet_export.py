@@ -5,6 +5,7 @@ each waypoint) re-derived; then a mission file per member in a folder (QGroundCo
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -56,30 +57,70 @@ def member_file_names(names: Sequence[str]) -> list[str]:
 
 def _fleet_parts(r: Any, source: str | None) -> tuple[str, dict[str, Any], list[dict[str, Any]]]:
     """The name of a fleet result's source, its ``fleet`` figures and its ``members``, checked
-    for their shape; every member has a name, unique."""
+    for their shape (what the exports write of them); every member has a name, unique."""
     fleet, members = r.get("fleet"), r.get("members")
-    source = source or (str(fleet.get("scenario")) if isinstance(fleet, dict) else "<result>")
+    named = isinstance(fleet, dict) and isinstance(fleet.get("scenario"), str)
+    source = source or (fleet["scenario"] if named else "<result>")
     if not isinstance(fleet, dict):
         raise fail(source, "fleet", f"must be the fleet's figures as a JSON object; got "
-                    f"{shown(fleet)}")  # fmt: skip
+                   f"{shown(fleet)}")  # fmt: skip
     if not isinstance(members, list) or not members:
         raise fail(source, "members", f"must be the list of the members' results; got "
-                    f"{shown(members)}")  # fmt: skip
+                   f"{shown(members)}")  # fmt: skip
     seen: dict[str, int] = {}
     for i, m in enumerate(members):
-        name = m.get("name") if isinstance(m, dict) else None
+        if not isinstance(m, dict):
+            raise fail(source, f"members[{i}]", f"must be the member's result as a JSON object; "
+                       f"got {shown(m)}")  # fmt: skip
+        name = m.get("name")
         if not isinstance(name, str) or not name:
             raise fail(source, f"members[{i}].name", f"must be the member's name, a non-empty "
-                        f"text; got {shown(name)}")  # fmt: skip
+                       f"text; got {shown(name)}")  # fmt: skip
         if name in seen:
             raise fail(source, f"members[{i}].name", f"{name!r} is members[{seen[name]}]'s "
-                        "name too; a fleet's members have names of their own")  # fmt: skip
+                       "name too; a fleet's members have names of their own")  # fmt: skip
         seen[name] = i
+    for key in ("scenario", "planner"):
+        if not isinstance(fleet.get(key), str):
+            raise fail(source, f"fleet.{key}", f"must be a text, got {shown(fleet.get(key))}")
     for key in ("separation_violations", "arrival_violations"):
         n = fleet.get(key)
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
             raise fail(source, f"fleet.{key}", f"must be a count, got {shown(n)}")
+    separation = fleet.get("separation_km")
+    if not (is_number(separation) and 0 <= separation < math.inf):
+        raise fail(source, "fleet.separation_km", f"must be a distance >= 0 km, got "
+                   f"{shown(separation)}")  # fmt: skip
+    for key in ("cost_km", "arrival_spread_s"):
+        if fleet.get(key) is not None and not is_number(fleet[key]):
+            raise fail(source, f"fleet.{key}", f"must be null or a number, got {shown(fleet[key])}")
+    _check_closest(fleet.get("closest"), seen, source)
+    try:
+        json.dumps(fleet, allow_nan=False)
+    except (TypeError, ValueError):
+        raise fail(source, "fleet", "must hold JSON numbers only (no NaN, no infinity)") from None
     return source, fleet, members
+
+
+def _check_closest(closest: Any, names: dict[str, int], source: str) -> None:
+    """``fleet.closest`` is None or where two of the members came closest: their names, the
+    time, the distance and their two points."""
+    if closest is None:
+        return
+    at = "fleet.closest"
+    if not isinstance(closest, dict):
+        raise fail(source, at, f"must be null or a JSON object; got {shown(closest)}")
+    pair = closest.get("members")
+    if not (isinstance(pair, list) and len(pair) == 2 and all(n in names for n in pair)):
+        raise fail(source, f"{at}.members", f"must name two of the members; got {shown(pair)}")
+    for key in ("time_s", "distance_km"):
+        if not is_number(closest.get(key)):
+            raise fail(source, f"{at}.{key}", f"must be a number, got {shown(closest.get(key))}")
+    points = closest.get("points")
+    pairs = isinstance(points, list) and len(points) == 2
+    if not (pairs and all(isinstance(p, list) and len(p) == 2 and all(map(is_number, p))
+                          for p in points)):  # fmt: skip
+        raise fail(source, f"{at}.points", f"must be two [x, y] in cells; got {shown(points)}")
 
 
 def _member_clock(m: dict[str, Any], mission: Mission, source: str) -> MemberClock:
@@ -89,11 +130,11 @@ def _member_clock(m: dict[str, Any], mission: Mission, source: str) -> MemberClo
     departure, speed = m.get("departure_s"), m.get("speed_kmh")
     if not (is_number(departure) and math.isfinite(departure) and departure >= 0):
         raise fail(source, "departure_s", f"must be the member's departure, a finite number of "
-                    f"seconds >= 0; got {shown(departure)}")  # fmt: skip
+                   f"seconds >= 0; got {shown(departure)}")  # fmt: skip
     top = mission.scenario["uav"]["speed_kmh"]
     if not (is_number(speed) and 0 < speed <= top):
         raise fail(source, "speed_kmh", f"must be the speed the member flies, in (0, {top:g}] "
-                    f"km/h (its uav.speed_kmh); got {shown(speed)}")  # fmt: skip
+                   f"km/h (its uav.speed_kmh); got {shown(speed)}")  # fmt: skip
     route, z = m["waypoints"], m.get("altitudes_m")
     km = mission.scenario["map"]["cell_km"]
     expected, flown = [float(departure)], 0.0
@@ -106,12 +147,12 @@ def _member_clock(m: dict[str, Any], mission: Mission, source: str) -> MemberClo
     if not isinstance(given, list) or len(given) != len(expected):
         got = f"{len(given)} values" if isinstance(given, list) else shown(given)
         raise fail(source, "time_s", f"must list the time at each waypoint ({len(expected)}), "
-                    f"s from the fleet's start; got {got}")  # fmt: skip
+                   f"s from the fleet's start; got {got}")  # fmt: skip
     for k, (t, want) in enumerate(zip(given, expected, strict=True)):
         if not (is_number(t) and abs(t - want) <= TIME_TOLERANCE_S + 1e-12 * abs(want)):
             raise fail(source, f"time_s[{k}]", f"{shown(t)} s is not when the member reaches "
-                        f"waypoint {k} leaving at {departure:g} s at {speed:g} km/h "
-                        f"({want:.6f} s); the file was changed")  # fmt: skip
+                       f"waypoint {k} leaving at {departure:g} s at {speed:g} km/h "
+                       f"({want:.6f} s); the file was changed")  # fmt: skip
     return MemberClock(m["name"], float(departure), float(speed), [float(t) for t in given])
 
 
@@ -124,8 +165,8 @@ def _same_world(missions: list[Mission], source: str) -> None:
         if own != world:
             keys = sorted(k for k in {*own, *world} if own.get(k) != world.get(k))
             raise fail(source, f"members[{i}].scenario_definition", f"its {', '.join(keys)} "
-                        "differ from members[0]'s; a fleet's members share one map and one "
-                        "defence")  # fmt: skip
+                       "differ from members[0]'s; a fleet's members share one map and one "
+                       "defence")  # fmt: skip
 
 
 def export_fleet(
@@ -186,7 +227,7 @@ def export_fleet(
         mission.clock = clock = _member_clock(m, mission, at)
         for p in mission.points:
             p["time_s"] = clock.line_time_s[p["index"]]
-        mission.note += (f"; member {clock.name} of the fleet {fleet.get('scenario')}: leaves at "
+        mission.note += (f"; member {clock.name} of the fleet {fleet['scenario']}: leaves at "
                          f"{clock.departure_s:g} s, flies at {clock.speed_kmh:g} km/h, arrives "
                          f"at {clock.line_time_s[-1]:.1f} s from the fleet's start")  # fmt: skip
         mission.takeoff, mission.end = bool(takeoff), mission_end
@@ -212,7 +253,7 @@ def export_fleet(
         return {m.clock.name: m for m in missions if m.clock is not None}
     if os.path.exists(out) and not os.path.isdir(out):
         raise fail(os.fspath(out), "", f"a fleet's {fmt} export is a folder of a file per "
-                    "member, and this is a file; give a folder (created if missing)")  # fmt: skip
+                   "member, and this is a file; give a folder (created if missing)")  # fmt: skip
     texts = [WRITERS[fmt](m) for m in missions]  # all of them before any file is written
     os.makedirs(out, exist_ok=True)
     names = member_file_names([m.clock.name for m in missions if m.clock is not None])
