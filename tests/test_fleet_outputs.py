@@ -184,6 +184,17 @@ def test_the_export_command_writes_a_fleet_result_folder_and_refuses_a_file_in_i
     assert (tmp_path / "taken").read_text() == "mine\n"
 
 
+def test_the_export_command_refuses_a_changed_member_with_one_line_naming_it(fleet_dict, tmp_path):
+    fleet_dict["members"][2]["time_s"][3] += 1.0
+    result = tmp_path / "fleet.json"
+    result.write_text(json.dumps(fleet_dict))
+    done = antroute("export", result, "--format", "kml", "--out", tmp_path / "f.kml")
+    assert done.returncode == 2
+    [line] = done.stderr.strip().splitlines()
+    assert line.startswith(f"antroute: error: {result}: members[2] (wing/1): time_s[3]: ")
+    assert not (tmp_path / "f.kml").exists()
+
+
 def test_kml_has_a_folder_per_member_in_its_colour_and_the_threats_once(fleet, tmp_path):
     out = tmp_path / "fleet.kml"
     fleet_export.export_fleet(fleet, "kml", out)
