@@ -218,7 +218,7 @@ def export_fleet(
             "a fleet exports its lattice routes, along which its separation was checked in "
             f"time; choose lattice, not {path!r}",
         )
-    missions = []
+    missions, names = [], [m["name"] for m in members]
     for i, m in enumerate(members):
         at = f"{source}: members[{i}] ({m['name']})"
         mission = prepare(m, source=at, path="lattice", every_point=every_point,
@@ -250,13 +250,12 @@ def export_fleet(
 
     if fmt in FLEET_WRITERS:
         atomic.write_text(out, FLEET_WRITERS[fmt](missions, dict(fleet)))
-        return {m.clock.name: m for m in missions if m.clock is not None}
+        return dict(zip(names, missions, strict=True))
     if os.path.exists(out) and not os.path.isdir(out):
         raise fail(os.fspath(out), "", f"a fleet's {fmt} export is a folder of a file per "
                    "member, and this is a file; give a folder (created if missing)")  # fmt: skip
     texts = [WRITERS[fmt](m) for m in missions]  # all of them before any file is written
     os.makedirs(out, exist_ok=True)
-    names = member_file_names([m.clock.name for m in missions if m.clock is not None])
-    for stem, text in zip(names, texts, strict=True):
+    for stem, text in zip(member_file_names(names), texts, strict=True):
         atomic.write_text(os.path.join(out, stem + MEMBER_FILE_EXTENSIONS[fmt]), text)
-    return {m.clock.name: m for m in missions if m.clock is not None}
+    return dict(zip(names, missions, strict=True))
