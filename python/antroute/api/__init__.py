@@ -15,6 +15,7 @@ from antroute.api.planning import (
     PLANNER_INFO,
     PLANNERS,
     plan,
+    plans_fleet,
     resolve_parameters,
 )
 from antroute.api.results import (
@@ -52,6 +53,7 @@ __all__ = [
     "list_presets",
     "load_scenario",
     "plan",
+    "plans_fleet",
     "preset_toml",
     "resolve_parameters",
     "scenario_from_text",

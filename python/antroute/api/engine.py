@@ -34,6 +34,8 @@ RADAR_HEIGHT_RANGE_M: tuple[float, float] = tuple(_core.RADAR_HEIGHT_RANGE_M)
 #: The core's planners only, as (name, summary, seeded, guarantee); OMPL's are
 #: :data:`antroute.api.PLANNER_INFO`'s.
 CORE_PLANNER_INFO: list[tuple[str, str, bool, str]] = list(_core.PLANNER_INFO)
+#: The fleet's planners as (name, summary), in :data:`antroute.api.FLEET_PLANNERS`' order.
+FLEET_PLANNER_INFO: list[tuple[str, str]] = list(_core.FLEET_PLANNER_INFO)
 
 
 def check_route(
@@ -56,6 +58,7 @@ def trajectory_waypoints(
 
 __all__ = [
     "CORE_PLANNER_INFO",
+    "FLEET_PLANNER_INFO",
     "HEIGHT_RANGE_M",
     "HEURISTICS",
     "MAX_MAP_CELLS",

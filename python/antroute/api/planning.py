@@ -119,7 +119,7 @@ def plan(
         raise _core.ParameterError(
             f"parameter `seed`: must be an integer in [0, 2^64), got {given!r}"
         )
-    if planner in FLEET_PLANNERS or scenario.member_names:
+    if plans_fleet(scenario, planner):
         return _plan_fleet(scenario, planner, seed, progress, certify, trajectory, live, parameters)
     if planner in ompl_planners.PLANNERS:
         if trajectory:
@@ -151,6 +151,12 @@ def plan(
     )
     tau = None if pheromone is None else np.frombuffer(pheromone, dtype=np.float64).reshape(shape)
     return result_of(data, tau, scenario)
+
+
+def plans_fleet(scenario: Scenario, planner: str) -> bool:
+    """True if :func:`plan` plans ``scenario`` as a fleet (a :class:`FleetResult`): a scenario
+    with ``[[member]]``, or a fleet planner (:data:`FLEET_PLANNERS`)."""
+    return planner in FLEET_PLANNERS or bool(scenario.member_names)
 
 
 def _plan_fleet(scenario, planner, seed, progress, certify, trajectory, live, parameters):

@@ -16,7 +16,10 @@ from antroute.serve.server import ServerDep, bad
 router = APIRouter()
 
 
-@router.get("/api/planners", summary="Planners, their parameters and defaults; the limits")
+@router.get(
+    "/api/planners",
+    summary="Planners (the fleet's marked `fleet`), their parameters and defaults; the limits",
+)
 async def planners(server: ServerDep) -> dict[str, Any]:
     config = server.config
     return {
@@ -27,8 +30,23 @@ async def planners(server: ServerDep) -> dict[str, Any]:
                 "seeded": seeded,
                 "guarantee": guarantee,
                 "defaults": api.resolve_parameters(name),
+                "fleet": False,
             }
             for name, summary, seeded, guarantee in engine.CORE_PLANNER_INFO
+        ]
+        # the fleet's planners: they plan a scenario's [[member]]s together (the one-UAV
+        # planners above plan each member alone); the core's list of them says no more than
+        # their names and summaries (seeded: null), and each promises feasible routes kept apart
+        + [
+            {
+                "name": name,
+                "summary": summary,
+                "seeded": None,
+                "guarantee": "feasible",
+                "defaults": api.resolve_parameters(name),
+                "fleet": True,
+            }
+            for name, summary in engine.FLEET_PLANNER_INFO
         ],
         "choices": {
             "heuristic": engine.HEURISTICS,

@@ -82,6 +82,26 @@ async def in_own_thread(work: Callable[..., T], *args: Any, **kwargs: Any) -> T:
 )
 async def compare(body: CompareBody, request: Request, server: ServerDep) -> dict[str, Any]:
     scenario = server.checked_scenario(body.scenario)
+    # a comparison's table and routes are one UAV's: a fleet is planned by Run (/api/runs)
+    if scenario.member_names:
+        raise HTTPException(
+            400,
+            {
+                "message": f"scenario: a fleet of {len(scenario.member_names)} members "
+                "([[member]]) is not compared; plan it with a planner (Run, /api/plan)",
+                "field": "member",
+            },
+        )
+    fleet = [name for name in body.planners if api.plans_fleet(scenario, name)]
+    if fleet:
+        raise HTTPException(
+            400,
+            {
+                "message": f"planners: {', '.join(fleet)}: a fleet's planner; compare plans "
+                "one UAV (give the scenario [[member]]s and Run it)",
+                "field": "planners",
+            },
+        )
     twice = sorted({name for name in body.planners if body.planners.count(name) > 1})
     if twice:
         raise HTTPException(

@@ -44,6 +44,15 @@ async def fly(body: FlyBody, request: Request, server: ServerDep) -> JSONRespons
     from antroute.flight import fly as fly_route
 
     scenario = server.checked_scenario(body.scenario)
+    if scenario.member_names:  # the flight flies one UAV: a fleet's would fly none of them
+        raise HTTPException(
+            400,
+            {
+                "message": f"scenario: a fleet of {len(scenario.member_names)} members "
+                "([[member]]) is not flown on the page yet; fly one member's scenario",
+                "field": "member",
+            },
+        )
     parameters = dict(body.parameters)
     if body.planner == "aco":
         try:

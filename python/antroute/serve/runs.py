@@ -29,6 +29,10 @@ PHEROMONE_SIDE = 128
 PHEROMONE_REDRAW_LEVELS = 8
 
 
+class Cancelled(Exception):
+    """Raised by a fleet's progress callback to stop its plan in the engine."""
+
+
 @dataclass
 class Request:
     """A checked plan request: the scenario, the planner, the seed and its parameters."""
@@ -257,8 +261,21 @@ class Runs:
         run.push(*outcome)
         run.finish(outcome)
 
+    def limited(self, planner: str, parameters: dict[str, Any]) -> dict[str, Any]:
+        """The parameters of a run, its time limit the server's (`time_limit_s`; a shorter one
+        of its own, given or OMPL's default, stands): every planner then ends at the server's
+        limit as at its own, termination `time_limit`."""
+        params = dict(parameters)
+        resolved = api.resolve_parameters(planner, **params)
+        if "time_limit_s" in resolved:
+            own, limit = resolved["time_limit_s"], self.time_limit_s
+            params["time_limit_s"] = limit if own is None else min(own, limit)
+        return params
+
     def _plan(self, run: Run) -> tuple[str, Any]:
         q = run.request
+        if api.plans_fleet(q.scenario, q.planner):
+            return self._plan_fleet(run)
         started = time.monotonic()
         total = q.iterations
         # Every planner stops itself at the server's limit (termination `time_limit`, below);
@@ -276,11 +293,6 @@ class Runs:
                 run.push("iteration", event)
             return True
 
-        params = dict(q.parameters)
-        # every planner ends at the server's limit as at its own: termination `time_limit`; a
-        # shorter limit of its own (given, or OMPL's default) stands
-        own = api.resolve_parameters(q.planner, **params).get("time_limit_s")
-        params["time_limit_s"] = self.time_limit_s if own is None else min(own, self.time_limit_s)
         try:
             result = api.plan(
                 q.scenario,
@@ -291,8 +303,43 @@ class Runs:
                 live=live,
                 live_every_s=EVENT_EVERY_S,
                 live_pheromone=q.planner == "aco" and q.streamed,
-                **params,
+                **self.limited(q.planner, q.parameters),
             )
+        except ValueError as e:  # the core's ScenarioError, ParameterError, LimitError
+            return "error", {"message": str(e), "field": getattr(e, "field", None)}
+        return "result", result.to_dict()
+
+    def _plan_fleet(self, run: Run) -> tuple[str, Any]:
+        """A fleet's plan (a scenario with ``[[member]]``, or a fleet planner): the fleet's
+        result JSON (``{"fleet", "members"}``, :meth:`antroute.api.FleetResult.to_dict`). A
+        fleet streams no iterations (its planners have none to show; one ``result`` event ends
+        its stream); it is stopped in the engine through the progress callback, which the core
+        calls a few times a second, and then ends with an error, not a partial fleet."""
+        q = run.request
+        started = time.monotonic()
+        backstop_s = self.time_limit_s + BACKSTOP_GRACE_S
+
+        def progress(_iteration: int, _total: int, _best: float | None) -> None:
+            if run.stop.is_set():
+                raise Cancelled("the fleet's plan was cancelled (stopped in the engine)")
+            if time.monotonic() - started > backstop_s:
+                raise Cancelled(
+                    "the fleet's plan was stopped at the server's limit of "
+                    f"{self.time_limit_s:g} s (--time-limit)"
+                )
+
+        try:
+            result = api.plan(
+                q.scenario,
+                q.planner,
+                seed=q.seed,
+                certify=q.certify,
+                trajectory=q.trajectory,
+                progress=progress,
+                **self.limited(q.planner, q.parameters),
+            )
+        except Cancelled as e:
+            return "error", {"message": str(e), "field": None}
         except ValueError as e:  # the core's ScenarioError, ParameterError, LimitError
             return "error", {"message": str(e), "field": getattr(e, "field", None)}
         return "result", result.to_dict()
