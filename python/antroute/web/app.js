@@ -17,9 +17,12 @@ const state = {
 };
 window.antroute = state; // for the browser tests and the curious
 
-// what terrain.js and fly.js add to the page: layers drawn under the threats and over the
-// routes, handlers of a changed scenario and of a result, and map modes of their own
-const hooks = { under: [], over: [], changed: [], result: [], modes: {} };
+// what terrain.js, fly.js and fleet.js add to the page: layers drawn under the threats and over
+// the routes, handlers of a changed scenario, of a result, of a display reset and of the core's
+// error, map modes of their own, and things on the map of their own to press (`hits`, each
+// giving a hit or null), drag (`drags`, by the hit's kind) and delete when selected (`remove`,
+// by the selection's kind)
+const hooks = { under: [], over: [], changed: [], result: [], reset: [], error: [], modes: {}, hits: [], drags: {}, remove: {} };
 
 // ---- the API -------------------------------------------------------------------------------
 async function call(method, path, body) {
@@ -46,10 +49,13 @@ function say(text) { $("message").textContent = text || ""; }
 const copy = (x) => JSON.parse(JSON.stringify(x));
 
 function edit(change) {
-  state.undo.push(copy(state.scenario));
+  const before = copy(state.scenario);
+  change(state.scenario);
+  // a change that changes nothing (a field's second change event, on its blur) is no step
+  if (JSON.stringify(before) === JSON.stringify(state.scenario)) return;
+  state.undo.push(before);
   if (state.undo.length > 200) state.undo.shift();
   state.redo = [];
-  change(state.scenario);
   changed();
 }
 
@@ -105,16 +111,25 @@ function showTurnModel(v) {
     bank != null ? `${(1 / Math.cos((bank * Math.PI) / 180)).toFixed(3)} (the bank's)` : "";
 }
 
+// the fields of the scenario's keys: the scenario's and the fleet's (fleet.js's panel)
+const FIELDS = "#scenario-fields [data-key], #fleet-fields [data-key]";
+
 function showScenarioError(e) {
-  const fields = document.querySelectorAll("#scenario-fields [data-key]"), message = $("scenario-error");
+  const fields = document.querySelectorAll(FIELDS), message = $("scenario-error");
   fields.forEach((i) => i.classList.remove("bad"));
   message.textContent = e ? e.message : "";
+  // the core names a member's key `member[2].speed_kmh`, its field's key is member.2.speed_kmh
+  const field = e && e.field ? e.field.replace(/\[(\d+)\]/g, ".$1") : null;
   // the message goes below the field it names (uav.turn_limit_deg, map.cells, ...), after the
-  // field's label, never inside it (where it would widen the input); else at the fieldset's end
-  const bad = e && e.field ? [...fields].filter((i) => i.dataset.key.startsWith(e.field)) : [];
+  // field's label, never inside it (where it would widen the input); a fleet's key's at the end
+  // of the fleet's panel; else at the scenario fieldset's end
+  const bad = field ? [...fields].filter((i) => i.dataset.key.startsWith(field)) : [];
   bad.forEach((i) => i.classList.add("bad"));
-  if (bad.length) bad[bad.length - 1].closest("label").after(message);
+  const label = bad.length ? bad[bad.length - 1].closest("#scenario-fields label") : null;
+  if (label) label.after(message);
+  else if (field && /^(member|fleet)\b/.test(field)) $("fleet-fields").append(message);
   else $("scenario-fields").append(message);
+  hooks.error.forEach((h) => h(field));
 }
 
 function getKey(obj, key) {
@@ -131,8 +146,16 @@ function setKey(obj, key, value) {
   o[parts[parts.length - 1]] = value;
 }
 
+// the keys whose blank field removes them
+const BLANK_DROPS = /^(uav\.max_bank_deg|fleet\.\w+|member\.\d+\.\w+)$/;
+
+function dropKey(obj, key) {
+  const parts = key.split("."), o = getKey(obj, parts.slice(0, -1).join("."));
+  if (o != null) delete o[parts[parts.length - 1]];
+}
+
 function fillFields() {
-  document.querySelectorAll("#scenario-fields input").forEach((input) => {
+  document.querySelectorAll("#scenario-fields input, #fleet-fields input[data-key]").forEach((input) => {
     if (document.activeElement === input) return;
     const v = getKey(state.scenario, input.dataset.key);
     input.value = v == null ? "" : v;
@@ -151,7 +174,9 @@ function fieldChanged(input) {
       return;
     }
     const value = input.type === "number" ? (raw === "" ? null : Number(raw)) : raw;
-    if (value === null && key === "uav.max_bank_deg") delete s.uav.max_bank_deg; // no bank: the load factor's turn
+    // a blank optional key is no key: no bank (the load factor's turn), a member's own value
+    // (the scenario's then), a fleet's (its default)
+    if (value === null && BLANK_DROPS.test(key)) dropKey(s, key);
     else setKey(s, key, value);
     // the steepest bank and the load factor are alternatives: giving one drops the other
     if (key === "uav.max_bank_deg" && value !== null) { delete s.uav.max_load_factor; delete s.uav.turn_model; }
@@ -295,6 +320,7 @@ const isSelected = (kind, i) => state.selected && state.selected.kind === kind &
 function hit(px, py) {
   const s = state.scenario, f = frame();
   const near = (p, tol = 9) => { const [x, y] = toCanvas(p[0], p[1]); return Math.hypot(x - px, y - py) <= tol; };
+  for (const h of hooks.hits) { const found = h(s, near); if (found) return found; }
   if (near(s.start)) return { kind: "start" };
   if (near(s.target)) return { kind: "target" };
   for (let i = (s.no_fly || []).length - 1; i >= 0; i--) {
@@ -353,7 +379,7 @@ canvas.addEventListener("mousedown", (e) => {
     return;
   }
   const h = hit(px, py);
-  state.selected = h && ["radar", "edge"].includes(h.kind) ? { kind: "radar", index: h.index }
+  state.selected = h && h.select ? h.select : h && ["radar", "edge"].includes(h.kind) ? { kind: "radar", index: h.index }
     : h && ["zone", "vertex", "midpoint"].includes(h.kind) ? { kind: "zone", index: h.index } : null;
   if (h && h.kind === "midpoint") {
     // the new vertex goes between the edge's ends and is dragged from there; pressing the
@@ -380,6 +406,7 @@ canvas.addEventListener("mousemove", (e) => {
     const c = s.radar[d.index].center;
     s.radar[d.index].radius = Math.max(0.1, round(Math.hypot(x - c[0], y - c[1])));
   } else if (d.kind === "vertex") s.no_fly[d.index].polygon[d.vertex] = [round(x), round(y)];
+  else if (hooks.drags[d.kind]) hooks.drags[d.kind](s, d, x, y);
   draw();
 });
 
@@ -407,7 +434,10 @@ function closeZone() {
 function deleteSelected() {
   const sel = state.selected;
   if (!sel) return;
-  edit((s) => { (sel.kind === "radar" ? s.radar : s.no_fly).splice(sel.index, 1); });
+  edit((s) => {
+    if (hooks.remove[sel.kind]) hooks.remove[sel.kind](s, sel.index);
+    else (sel.kind === "radar" ? s.radar : s.no_fly).splice(sel.index, 1);
+  });
   state.selected = null;
   draw();
 }
@@ -419,13 +449,17 @@ document.addEventListener("keydown", (e) => {
     e.shiftKey ? redo() : undo();
   } else if (e.key === "Enter" && !typing) closeZone();
   else if ((e.key === "Delete" || e.key === "Backspace") && !typing) deleteSelected();
-  else if (e.key === "Escape") { state.zone = null; draw(); }
+  else if (e.key === "Escape") { state.zone = null; state.memberDraft = null; draw(); }
 });
 
 // ---- planners and their parameters ------------------------------------------------------------
 function fillPlanners() {
-  $("planner").innerHTML = state.planners.map((p) => `<option value="${p.name}" title="${p.summary}">${p.name}</option>`).join("");
-  $("compare-planners").innerHTML = state.planners.map((p) =>
+  // the fleet's planners apart, after the one-UAV planners (which plan each member alone)
+  const option = (p) => `<option value="${p.name}" title="${p.summary}">${p.name}</option>`;
+  const one = state.planners.filter((p) => !p.fleet), fleet = state.planners.filter((p) => p.fleet);
+  $("planner").innerHTML = one.map(option).join("") +
+    (fleet.length ? `<optgroup label="fleet planners">${fleet.map(option).join("")}</optgroup>` : "");
+  $("compare-planners").innerHTML = one.map((p) =>
     `<label><span>${p.name}</span><input type="checkbox" value="${p.name}" ${["aco", "optimal", "theta-star"].includes(p.name) ? "checked" : ""}></label>`).join("");
   fillParameters();
 }
@@ -469,6 +503,7 @@ const EXPORT_NAMES = { "qgc-plan": "QGC .plan", wpl: "WPL", kml: "KML", geojson:
 // the world at the flight's end, as `antroute fly --export` writes it), with a line saying which
 function exportable() {
   const r = state.result, f = state.flight;
+  if (r && r.fleet) return { what: "a fleet: antroute plan --out writes its files (a plan per member); the page exports one UAV's" };
   if (r) {
     return r.status === "found" ? { data: r, what: `the plan: ${r.planner}, ${r.length_km.toFixed(2)} km` }
       : { what: `the plan found no route (${r.termination || r.status}): nothing to export` };
@@ -577,7 +612,7 @@ async function main() {
   document.querySelectorAll("#scenario-fields [data-key]").forEach((i) => { i.onchange = () => fieldChanged(i); });
   document.querySelectorAll("#tools [data-mode]").forEach((b) => {
     b.onclick = () => {
-      state.mode = b.dataset.mode; state.zone = null;
+      state.mode = b.dataset.mode; state.zone = null; state.memberDraft = null;
       document.querySelectorAll("#tools [data-mode]").forEach((o) => o.classList.toggle("on", o === b));
       draw();
     };

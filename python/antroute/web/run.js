@@ -26,6 +26,7 @@ function resetDisplay() {
     flight: null }); // a new run, comparison, flight or scenario replaces what was shown
   $("pause").textContent = "Pause";
   showLegend(null);
+  hooks.reset.forEach((h) => h());
   setStats({ iteration: "-", length: "-", turn: "-", steps: "-", time: "-", status: "-", trajectory: "-" });
   if (state.scenario) chart();
 }
@@ -152,6 +153,11 @@ function showFinal() {
   if (f.error) { $("parameter-error").textContent = f.error; setStats({ status: "error" }); return; }
   state.result = f.result;
   const r = f.result;
+  if (r.fleet) { // a fleet's result: fleet.js shows its figures
+    draw(); chart(); fillExports();
+    hooks.result.forEach((h) => h(r));
+    return;
+  }
   setStats({
     iteration: r.iterations == null ? "-" : r.iterations,
     length: r.length_km == null ? "no route" : r.length_km.toFixed(2) + " km",
