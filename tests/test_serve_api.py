@@ -379,7 +379,8 @@ def test_export_of_a_result_without_a_geo_origin_says_so(api):
 
 def test_planners_lists_the_clis_names_and_defaults(api):
     body = api.get("/api/planners").json()
-    assert [p["name"] for p in body["planners"]] == antroute.PLANNERS
+    # the one-UAV planners, then the fleet's (tests/test_serve_fleet_api.py)
+    assert [p["name"] for p in body["planners"] if not p["fleet"]] == antroute.PLANNERS
     aco = body["planners"][0]
     assert aco["defaults"] == antroute.api.resolve_parameters("aco")
     assert body["limits"]["max_cells"] == antroute._core.MAX_MAP_CELLS

@@ -1,0 +1,161 @@
+"""`antroute serve`'s API with a fleet (a scenario with `[[member]]`): the fleet planners in the
+catalogue, the members kept by validation, a bad member refused naming its key, a fleet's plan
+and run answering `FleetResult.to_dict()` (a run streams no iterations, one result), and the
+panels that plan one UAV (compare, fly) refusing a fleet with one message."""
+
+import json
+
+import pytest
+from fastapi.testclient import TestClient
+
+import antroute
+from antroute import _core
+from antroute.serve import ServeConfig, create_app
+
+needs_plan_fleet = pytest.mark.skipif(
+    not hasattr(_core, "plan_fleet"), reason="the core's fleet planner is not built in yet"
+)
+
+# two UAVs through the paper's defence, 3 km apart, the wing leaving 5 s after the lead
+FLEET = (
+    antroute.preset_toml("paper-four-threats")
+    + """
+[fleet]
+separation_km = 3.0
+
+[[member]]
+name = "lead"
+
+[[member]]
+name = "wing"
+start = [-8, -14]
+target = [8, 15]
+departure_s = 5
+"""
+)
+
+
+@pytest.fixture(scope="module")
+def api():
+    with TestClient(create_app(ServeConfig(allow_hosts=["testserver"]))) as c:
+        yield c
+
+
+def read_events(response) -> list[tuple[str, dict]]:
+    events, kind = [], None
+    for line in response.iter_lines():
+        if line.startswith("event: "):
+            kind = line[len("event: ") :]
+        elif line.startswith("data: "):
+            events.append((kind, json.loads(line[len("data: ") :])))
+    return events
+
+
+def python_plan(planner: str) -> dict:
+    """The fleet's result JSON from the Python API, at the server's time limit as the server
+    plans it."""
+    limit = {"time_limit_s": ServeConfig().time_limit_s}
+    if "time_limit_s" not in antroute.api.resolve_parameters(planner):
+        limit = {}
+    scenario = antroute.api.scenario_from_text(FLEET)
+    return antroute.plan(scenario, planner, seed=0, **limit).to_dict()
+
+
+def without_times(data: dict) -> dict:
+    """A fleet's result JSON without its clocks (elapsed_ms), which differ run to run."""
+    fleet = {k: v for k, v in data["fleet"].items() if k != "elapsed_ms"}
+    members = [{k: v for k, v in m.items() if k != "elapsed_ms"} for m in data["members"]]
+    return {"fleet": fleet, "members": members}
+
+
+def test_the_planner_catalogue_lists_the_fleet_planners_apart_with_their_defaults(api):
+    planners = api.get("/api/planners").json()["planners"]
+    fleet = [p for p in planners if p["fleet"]]
+    assert [p["name"] for p in fleet] == antroute.FLEET_PLANNERS == ["prioritised", "cbs"]
+    for p in fleet:
+        assert p["defaults"] == antroute.api.resolve_parameters(p["name"])
+        assert p["summary"]
+    assert [p["name"] for p in planners if not p["fleet"]][: len(_core.PLANNERS)] == list(
+        _core.PLANNERS
+    )
+
+
+def test_validate_keeps_the_members_and_the_fleet_as_the_core_reads_them(api):
+    body = api.post("/api/validate", json={"scenario": FLEET})
+    assert body.status_code == 200, body.text
+    scenario = body.json()["scenario"]
+    assert scenario["member"] == [
+        {"name": "lead"},
+        {"name": "wing", "start": [-8, -14], "target": [8, 15], "departure_s": 5.0},
+    ]
+    assert scenario["fleet"]["separation_km"] == 3.0
+    # the page sends the JSON back after an edit: it reads the same
+    again = api.post("/api/validate", json={"scenario": scenario}).json()["scenario"]
+    assert again == scenario
+
+
+def test_a_member_without_a_name_is_refused_naming_its_key(api):
+    bad = FLEET.replace('name = "wing"', 'name = ""')
+    r = api.post("/api/validate", json={"scenario": bad})
+    assert r.status_code == 400
+    detail = r.json()["detail"]
+    assert detail["message"].startswith("<scenario>")
+    assert "member[1].name" in detail["message"]
+
+
+@pytest.mark.parametrize("path", ["/api/compare", "/api/fly"])
+def test_compare_and_fly_refuse_a_fleet_with_one_message(api, path):
+    body = {"scenario": FLEET}
+    if path == "/api/compare":
+        body["planners"] = ["aco", "optimal"]
+    r = api.post(path, json=body)
+    assert r.status_code == 400
+    assert r.json()["detail"]["field"] == "member"
+    assert r.json()["detail"]["message"].startswith("scenario: a fleet of 2 members ([[member]])")
+
+
+def test_compare_refuses_a_fleet_planner(api):
+    r = api.post(
+        "/api/compare",
+        json={"scenario": antroute.preset_toml("paper-four-threats"), "planners": ["cbs"]},
+    )
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"].startswith("planners: cbs: a fleet's planner")
+
+
+@needs_plan_fleet
+@pytest.mark.parametrize("planner", ["prioritised", "cbs", "optimal"])
+def test_plan_answers_the_fleet_result_of_the_python_api(api, planner):
+    r = api.post("/api/plan", json={"scenario": FLEET, "planner": planner, "seed": 0})
+    assert r.status_code == 200, r.text
+    data = r.json()
+    expected = python_plan(planner)
+    assert without_times(data) == without_times(expected)
+    assert [m["name"] for m in data["members"]] == ["lead", "wing"]
+    assert data["fleet"]["planner"] == planner
+
+
+@needs_plan_fleet
+@pytest.mark.parametrize("planner", ["prioritised", "aco"])
+def test_a_fleet_run_streams_its_status_then_one_result_and_no_iterations(api, planner):
+    run = api.post("/api/runs", json={"scenario": FLEET, "planner": planner, "seed": 0}).json()
+    with api.stream("GET", f"/api/runs/{run['id']}/events") as response:
+        events = read_events(response)
+    kinds = [k for k, _ in events]
+    assert "iteration" not in kinds
+    assert kinds[-1] == "result" and set(kinds[:-1]) == {"status"}
+    result = events[-1][1]
+    assert set(result) == {"fleet", "members"}
+    expected = python_plan(planner)
+    assert [m["waypoints"] for m in result["members"]] == [
+        m["waypoints"] for m in expected["members"]
+    ]
+
+
+@needs_plan_fleet
+def test_a_fleet_planners_unknown_parameter_is_refused_naming_it(api):
+    r = api.post(
+        "/api/plan", json={"scenario": FLEET, "planner": "prioritised", "parameters": {"ants": 5}}
+    )
+    assert r.status_code == 400
+    assert "ants" in r.json()["detail"]["message"]
