@@ -159,3 +159,26 @@ def test_a_fleet_planners_unknown_parameter_is_refused_naming_it(api):
     )
     assert r.status_code == 400
     assert "ants" in r.json()["detail"]["message"]
+
+
+@needs_plan_fleet
+def test_delete_stops_a_fleets_run_in_the_engine_and_it_ends_with_one_error(api):
+    # each member planned alone by a long colony: the core reports its progress, which stops it
+    body = {"scenario": FLEET, "planner": "aco", "parameters": {"iterations": 1_000_000}}
+    run = api.post("/api/runs", json=body).json()["id"]
+    events, cancelled = [], False
+    with api.stream("GET", f"/api/runs/{run}/events") as s:
+        kind = None
+        for line in s.iter_lines():
+            if line.startswith("event: "):
+                kind = line[len("event: ") :]
+            elif line.startswith("data: "):
+                events.append((kind, json.loads(line[len("data: ") :])))
+                if kind == "status" and events[-1][1]["status"] == "running" and not cancelled:
+                    assert api.delete(f"/api/runs/{run}").status_code == 202
+                    cancelled = True
+    assert events[-1] == (
+        "error",
+        {"message": "the fleet's plan was cancelled (stopped in the engine)", "field": None},
+    )
+    assert "iteration" not in [k for k, _ in events]
