@@ -51,6 +51,63 @@ def set_field(page, key, value):
     page.dispatch_event(selector, "change")
 
 
+# a fleet file of three: the lead (the scenario's start and target), a faster wing of its own,
+# a third leaving 5 s later
+FLEET = (
+    antroute.preset_toml("paper-four-threats").replace(
+        'name = "paper-four-threats"', 'name = "three"'
+    )
+    + """
+[fleet]
+separation_km = 3.0
+arrival_window_s = 20
+
+[[member]]
+name = "lead"
+
+[[member]]
+name = "wing"
+start = [-8, -14]
+target = [8, 15]
+speed_kmh = 3000
+
+[[member]]
+name = "third"
+start = [-14, -11]
+target = [14, 12]
+departure_s = 5
+"""
+)
+
+
+def test_a_fleet_file_opened_shows_its_members_on_the_map_and_in_the_panel(page, tmp_path):
+    from PIL import Image
+
+    path = tmp_path / "three.toml"
+    path.write_text(FLEET)
+    page.set_input_files("#open", str(path))
+    page.wait_for_function("antroute.scenario.name === 'three' && antroute.valid")
+    assert [m["name"] for m in scenario(page)["member"]] == ["lead", "wing", "third"]
+    names = page.eval_on_selector_all(
+        "#members [data-key$='.name']", "xs => xs.map((x) => x.value)"
+    )
+    assert names == ["lead", "wing", "third"]
+    assert page.input_value("[data-key='member.1.speed_kmh']") == "3000"
+    assert page.input_value("[data-key='member.2.departure_s']") == "5"
+    assert page.input_value("[data-key='member.0.speed_kmh']") == ""  # the scenario's
+    assert page.input_value("[data-key='fleet.arrival_window_s']") == "20"
+    # each member's own start and target in its colour; the lead's ring around the scenario's
+    image = Image.open(io.BytesIO(page.locator("#map").screenshot())).convert("RGB")
+    scale = image.width / 640
+    colours = page.evaluate("[0, 1, 2].map((i) => antroute.memberColour(i))")
+    for i, point in [(1, [-8, -14]), (1, [8, 15]), (2, [-14, -11]), (2, [14, 12])]:
+        px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", point)
+        assert colour_near(image, scale, px - 4, py, hex_rgb(colours[i]), reach=1)
+    for point in (scenario(page)["start"], scenario(page)["target"]):
+        px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", point)
+        assert colour_near(image, scale, px + 10, py, hex_rgb(colours[0]))
+
+
 def test_adding_a_member_by_two_clicks_makes_the_uav_the_first_member_and_undoes_in_one_step(page):
     assert "member" not in scenario(page)
     assert page.is_visible("#fleet-one") and not page.is_visible("#members")
@@ -155,7 +212,7 @@ def test_each_member_is_drawn_in_its_colour_with_its_name(page):
             assert colour_near(image, scale, px - 4, py, hex_rgb(colours[i]), reach=1)
     # the first member is the scenario's start: a ring of its colour around it
     px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", scenario(page)["start"])
-    assert colour_near(image, scale, px + 10, py, hex_rgb(colours[0]), reach=1)
+    assert colour_near(image, scale, px + 10, py, hex_rgb(colours[0]))
 
 
 def test_the_fleet_planners_are_offered_apart_and_not_compared(page):
