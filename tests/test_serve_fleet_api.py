@@ -182,3 +182,15 @@ def test_delete_stops_a_fleets_run_in_the_engine_and_it_ends_with_one_error(api)
         {"message": "the fleet's plan was cancelled (stopped in the engine)", "field": None},
     )
     assert "iteration" not in [k for k, _ in events]
+
+
+def test_a_fleets_colony_walks_for_each_member_within_the_servers_max_walks():
+    config = ServeConfig(allow_hosts=["testserver"], max_walks=1_000)
+    with TestClient(create_app(config)) as c:
+        body = {"scenario": FLEET, "parameters": {"ants": 10, "iterations": 60}}
+        r = c.post("/api/plan", json={**body, "planner": "aco"})
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "parameter `ants x iterations`: 600 walks for each of 2 members, 1,200; this server "
+        "runs at most 1,000 (--max-walks)"
+    )

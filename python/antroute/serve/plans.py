@@ -33,7 +33,7 @@ def plan_request(server: Server, body: PlanBody, streamed: bool = False) -> Plan
         resolved = api.resolve_parameters(body.planner, **body.parameters)
     except ValueError as e:
         raise bad(e) from None
-    server.check_walks(resolved)
+    server.check_walks(resolved, max(1, len(scenario.member_names)))
     return PlanRequest(
         scenario,
         body.planner,

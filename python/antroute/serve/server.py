@@ -61,14 +61,16 @@ class Server:
             )
         return scenario
 
-    def check_walks(self, resolved: dict[str, Any]) -> None:
-        """Refuse parameters whose colony walks more ants than the server's --max-walks (400)."""
+    def check_walks(self, resolved: dict[str, Any], members: int = 1) -> None:
+        """Refuse parameters whose colony walks more ants than the server's --max-walks (400);
+        a fleet's ``members`` each walk them (a one-UAV planner plans each member alone)."""
         walks = resolved.get("ants", 1) * resolved.get("iterations", 1)
-        if "ants" in resolved and walks > self.config.max_walks:
+        if "ants" in resolved and walks * members > self.config.max_walks:
+            each = f" for each of {members} members, {walks * members:,}" if members > 1 else ""
             raise HTTPException(
                 400,
                 {
-                    "message": f"parameter `ants x iterations`: {walks:,} walks;"
+                    "message": f"parameter `ants x iterations`: {walks:,} walks{each};"
                     f" this server runs at most {self.config.max_walks:,} (--max-walks)",
                     "field": "ants x iterations",
                     "line": None,
