@@ -273,3 +273,27 @@ def test_running_a_fleet_draws_each_members_route_and_the_fleets_figures(page):
     page.click("#run")
     page.wait_for_function("antroute.result !== null && antroute.result.fleet", timeout=60_000)
     assert page.evaluate("antroute.result.fleet.planner") == "optimal"
+
+
+@needs_plan_fleet
+def test_a_fleet_over_terrain_shows_each_members_vertical_profile(page):
+    page.select_option("#preset", "fleet-terrain-ridge")
+    page.wait_for_function("antroute.terrain && antroute.terrain.loaded", timeout=30_000)
+    names = [m["name"] for m in scenario(page)["member"]]
+    page.select_option("#planner", "prioritised")
+    page.click("#run")
+    page.wait_for_function(
+        f"Object.keys(antroute.fleetProfiles).length === {len(names)}", timeout=60_000
+    )
+    result = page.evaluate("antroute.result")
+    profiles = page.evaluate("antroute.fleetProfiles")
+    for m in result["members"]:
+        assert profiles[m["name"]]["route_altitude_m"] == pytest.approx(m["altitudes_m"])
+    shown = page.eval_on_selector_all(
+        "#fleet-profiles .member-profile", "ps => ps.map((p) => p.dataset.member)"
+    )
+    assert shown == names
+    # a flat scenario again: no profile
+    page.select_option("#preset", "paper-four-threats")
+    page.wait_for_function("antroute.terrain === null")
+    assert page.locator("#fleet-profiles .member-profile").count() == 0

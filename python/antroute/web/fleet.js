@@ -3,7 +3,7 @@
 // target, rename, retype, remove it; [fleet]'s separation and arrival window): every edit goes
 // through app.js's edit(), its history and the server's validation, as a radar's does. After a
 // fleet's run, each member's route in its colour, the place of the least separation, and the
-// fleet's figures under the map. Loaded after app.js and run.js, whose helpers it uses.
+// fleet's figures under the map (over terrain, each member's vertical profile). Loaded after app.js and run.js, whose helpers it uses.
 "use strict";
 
 const MEMBER_COLOURS = ["#1565c0", "#c62828", "#2e7d32", "#6a1b9a", "#ef6c00", "#00838f", "#4e342e", "#ad1457"];
@@ -19,6 +19,7 @@ const MEMBER_FIELDS = [
 // the name of the member a scenario without [[member]] is (the scenario's own UAV)
 const FIRST_MEMBER = "uav";
 
+state.fleetProfiles = {}; // each member's vertical profile shown, by its name (over terrain)
 state.memberDraft = null; // the start clicked of a member being added, until its target is
 
 const membersOf = (s) => s.member || [];
@@ -177,13 +178,36 @@ hooks.result.push((r) => {
   showLegend([...r.members.map((m, i) => ({ name: m.name, colour: memberColour(i) })),
     { name: "least separation (dashed)", colour: "#000" }]);
   showFleetResult();
+  showFleetProfiles(r);
 });
+
+// over terrain, each member's vertical profile (terrain.js's, for the member's own scenario
+// and route), one panel a member under the fleet's figures
+async function showFleetProfiles(r) {
+  const box = $("fleet-profiles");
+  box.innerHTML = ""; state.fleetProfiles = {};
+  const flown = r.members.map((m, i) => [m, i]).filter(([m]) => m.status === "found" && m.scenario_definition && m.scenario_definition.terrain);
+  for (const [m, i] of flown) {
+    let t;
+    try {
+      t = await call("POST", "/api/terrain", { scenario: m.scenario_definition, hillshade: false, result: m });
+    } catch (e) { say(`${m.name}: ${e.message}`); continue; }
+    if (state.result !== r) return; // another result meanwhile
+    const panel = document.createElement("div");
+    panel.className = "member-profile";
+    panel.dataset.member = m.name;
+    panel.innerHTML = `<div style="color:${memberColour(i)}"><b>${esc(m.name)}</b>: its vertical profile</div><canvas width="640" height="150"></canvas>`;
+    box.append(panel);
+    state.fleetProfiles[m.name] = t.profile;
+    state.drawProfile(panel.querySelector("canvas"), t.profile);
+  }
+}
 
 // the fleet's figures under the map: a row per member, then the fleet's
 function showFleetResult() {
   const r = state.result, box = $("fleet-result");
   box.hidden = !(r && r.fleet);
-  if (box.hidden) return;
+  if (box.hidden) { $("fleet-profiles").innerHTML = ""; state.fleetProfiles = {}; return; }
   const f = r.fleet, c = f.closest;
   const rows = r.members.map((m, i) => {
     const t = m.time_s || [];
