@@ -71,6 +71,7 @@ hooks.drags["member-target"] = (s, d, x, y) => { s.member[d.index].target = [Mat
 hooks.remove.member = removeMember;
 
 function removeMember(s, i) {
+  if (i >= membersOf(s).length) return; // a selection an undo took away
   s.member.splice(i, 1);
   if (!s.member.length) delete s.member; // no member left: one UAV, the scenario's
 }
