@@ -75,9 +75,9 @@ def test_the_planner_catalogue_lists_the_fleet_planners_apart_with_their_default
     for p in fleet:
         assert p["defaults"] == antroute.api.resolve_parameters(p["name"])
         assert p["summary"]
-    assert [p["name"] for p in planners if not p["fleet"]][: len(_core.PLANNERS)] == list(
-        _core.PLANNERS
-    )
+    # the one-UAV planners before them
+    assert [p["name"] for p in planners if not p["fleet"]] == antroute.PLANNERS
+    assert planners[-len(fleet) :] == fleet
 
 
 def test_validate_keeps_the_members_and_the_fleet_as_the_core_reads_them(api):
