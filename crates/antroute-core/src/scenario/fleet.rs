@@ -163,6 +163,12 @@ pub(super) struct MemberScenario {
 }
 
 impl Scenario {
+    /// How the members cooperate: `[fleet]`, or without it no separation, no arrival window,
+    /// the sum of the members' costs and no member slowed.
+    pub fn fleet_spec(&self) -> FleetSpec {
+        self.fleet.clone().unwrap_or_default()
+    }
+
     /// The fleet's members, each as a one-UAV scenario of its own: `(name, scenario,
     /// departure_s)`. A member's scenario is this one with `[fleet]` and `[[member]]` removed,
     /// named `SCENARIO/MEMBER`, and the member's `start`, `target` and `[uav]` keys laid over

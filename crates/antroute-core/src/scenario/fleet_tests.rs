@@ -97,6 +97,16 @@ fn members_without_fleet_are_allowed_and_default_to_no_coordination() {
     );
     let s = Scenario::from_toml_str(&text, "f.toml").unwrap();
     assert_eq!((s.fleet.is_none(), s.members.len()), (true, 2));
+    let f = s.fleet_spec();
+    assert_eq!(
+        (
+            f.separation_km,
+            f.arrival_window_s,
+            f.objective,
+            f.min_speed_kmh
+        ),
+        (0.0, None, fleet::Objective::Sum, None)
+    );
 }
 
 #[test]
@@ -164,6 +174,16 @@ fn the_member_keys_are_refused_with_file_line_and_member() {
         message(&FLEET.replace("name = \"b\"", "name = \"a\"")),
         "f.toml:21: member[1].name: \"a\" is the name of member[0] already; each member needs its \
          own"
+    );
+    assert_eq!(
+        message(&FLEET.replace("name = \"b\"", "name = \"b/2\"")),
+        "f.toml:21: member[1].name: \"b/2\" holds '/': a name may not hold / or \\ or control \
+         characters"
+    );
+    assert_eq!(
+        message(&FLEET.replace("name = \"b\"", "name = \"b\\t\"")),
+        "f.toml:21: member[1].name: \"b\\t\" holds '\\t': a name may not hold / or \\ or \
+         control characters"
     );
     assert_eq!(
         message(&FLEET.replace("departure_s = 30", "departure_s = -1")),
@@ -253,4 +273,60 @@ fn more_members_than_allowed_are_refused_before_any_is_checked() {
         e.to_string(),
         "f.toml:18: member: at most 64 members are supported, got 65"
     );
+}
+
+const TERRAIN_FLEET: &str = r#"
+name = "t"
+start = [-11, -14]
+target = [11, 15]
+[map]
+cells = [32, 32]
+cell_km = 3.0
+[uav]
+min_clearance_m = 150
+ceiling_m = 2000
+[terrain]
+base_m = 200
+[[terrain.peak]]
+center = [0, 5]
+height_m = 800
+spread = [4, 6]
+[[member]]
+name = "low"
+[[member]]
+name = "high"
+min_clearance_m = 300
+start_alt_m = 900
+"#;
+
+#[test]
+fn members_over_terrain_take_their_own_altitude_keys() {
+    let s = Scenario::from_toml_str(TERRAIN_FLEET, "t.toml").unwrap();
+    let members = s.member_scenarios();
+    let (low, high) = (&members[0].1.uav, &members[1].1.uav);
+    assert_eq!((low.min_clearance_m, low.start_alt_m), (Some(150.0), None));
+    assert_eq!(
+        (high.min_clearance_m, high.start_alt_m),
+        (Some(300.0), Some(900.0))
+    );
+    assert_eq!(high.ceiling_m, Some(2000.0));
+    assert!(members[1].1.terrain.is_some());
+    // a member's altitude above the fleet's ceiling: the member's key is named
+    assert_eq!(
+        message_of(&TERRAIN_FLEET.replace("start_alt_m = 900", "start_alt_m = 2500")),
+        "t.toml:22: member[1].start_alt_m: 2500 m is above uav.ceiling_m = 2000 m (member high)"
+    );
+    // the fleet's ceiling leaving no room over the member's clearance: the fleet's key, for
+    // the member
+    assert_eq!(
+        message_of(&TERRAIN_FLEET.replace("min_clearance_m = 300", "min_clearance_m = 1900")),
+        "t.toml:10: uav.ceiling_m: member[1] (high): 2000 m leaves no room to fly: the lowest \
+         ground is 200 m and min_clearance_m is 1900 m"
+    );
+}
+
+fn message_of(text: &str) -> String {
+    Scenario::from_toml_str(text, "t.toml")
+        .unwrap_err()
+        .to_string()
 }

@@ -77,7 +77,8 @@ pub(super) static RULES: &[Rule] = &[
         "member[].name",
         || {
             format!(
-                "text of 1 to {MAX_MEMBER_NAME_CHARS} characters, no two members with the same name"
+                "text of 1 to {MAX_MEMBER_NAME_CHARS} characters, without / or \\ or control \
+                 characters (it names the member's files); no two members with the same name"
             )
         },
         Check::Each(Items::Members, name),
@@ -184,6 +185,17 @@ fn name(s: &Scenario, i: usize, source: &str) -> Result<()> {
                 "must be text of 1 to {MAX_MEMBER_NAME_CHARS} characters, not all blank, got \
                  {chars} characters"
             ),
+        );
+    }
+    // a member's scenario is named SCENARIO/MEMBER, and its exports are files named by it
+    if let Some(c) = name
+        .chars()
+        .find(|&c| c == '/' || c == '\\' || c.is_control())
+    {
+        return err(
+            source,
+            &field,
+            format!("{name:?} holds {c:?}: a name may not hold / or \\ or control characters"),
         );
     }
     if let Some(j) = s.members[..i].iter().position(|m| m.name == *name) {
