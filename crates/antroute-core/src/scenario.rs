@@ -526,7 +526,7 @@ fn cell_point(c: [i64; 2]) -> Point {
 
 impl Scenario {
     /// The same scenario on flat ground: without `[terrain]` and the keys that only mean
-    /// something over it (the `[uav]` altitude keys, each radar's `height_m`).
+    /// something over it (the `[uav]` altitude keys, each member's too, each radar's `height_m`).
     pub fn flat_twin(&self) -> Scenario {
         let mut flat = self.clone();
         flat.terrain = None;
@@ -539,6 +539,14 @@ impl Scenario {
         u.target_alt_m = None;
         for r in &mut flat.radars {
             r.height_m = None;
+        }
+        for m in &mut flat.members {
+            m.min_clearance_m = None;
+            m.ceiling_m = None;
+            m.climb_angle_deg = None;
+            m.altitude_step_m = None;
+            m.start_alt_m = None;
+            m.target_alt_m = None;
         }
         flat
     }
