@@ -1,7 +1,8 @@
-//! A fleet's keys (`[fleet]` and `[[member]]`, docs/design-multi-uav.md): the data as read. A
-//! scenario without `[[member]]` is a fleet of one, built from `start`, `target` and `[uav]`
-//! exactly as before; with them, every member is the scenario with the member's start, target,
-//! altitudes and `[uav]` keys laid over the fleet's.
+//! A fleet's keys (`[fleet]` and `[[member]]`, docs/design-multi-uav.md): the data as read, and
+//! each member's own scenario (`Scenario::member_scenarios`). A scenario without `[[member]]` is
+//! a fleet of one, built from `start`, `target` and `[uav]` exactly as before; with them, every
+//! member is the scenario with the member's start, target, altitudes and `[uav]` keys laid over
+//! the fleet's. Their rules are in `validate_fleet`.
 
 use super::{Scenario, UavSpec};
 use serde::{Deserialize, Serialize};
