@@ -1,7 +1,8 @@
-//! A fleet's keys (`[fleet]` and `[[member]]`, docs/design-multi-uav.md): the data as read. A
-//! scenario without `[[member]]` is a fleet of one, built from `start`, `target` and `[uav]`
-//! exactly as before; with them, every member is the scenario with the member's start, target,
-//! altitudes and `[uav]` keys laid over the fleet's.
+//! A fleet's keys (`[fleet]` and `[[member]]`, docs/design-multi-uav.md): the data as read, and
+//! each member's own scenario (`Scenario::member_scenarios`). A scenario without `[[member]]` is
+//! a fleet of one, built from `start`, `target` and `[uav]` exactly as before; with them, every
+//! member is the scenario with the member's start, target, altitudes and `[uav]` keys laid over
+//! the fleet's. Their rules are in `validate_fleet`.
 
 use super::{Scenario, UavSpec};
 use serde::{Deserialize, Serialize};
@@ -187,6 +188,12 @@ pub(super) struct MemberScenario {
 }
 
 impl Scenario {
+    /// How the members cooperate: `[fleet]`, or without it no separation, no arrival window,
+    /// the sum of the members' costs and no member slowed.
+    pub fn fleet_spec(&self) -> FleetSpec {
+        self.fleet.clone().unwrap_or_default()
+    }
+
     /// The fleet's members, each as a one-UAV scenario of its own: `(name, scenario,
     /// departure_s)`. A member's scenario is this one with `[fleet]` and `[[member]]` removed,
     /// named `SCENARIO/MEMBER`, and the member's `start`, `target` and `[uav]` keys laid over
