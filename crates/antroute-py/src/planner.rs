@@ -191,6 +191,11 @@ impl PyObserver {
 #[pyfunction]
 pub fn resolve_parameters(planner: &str, parameters_json: &str) -> PyResult<String> {
     let params = parse_parameters(parameters_json)?;
+    if antroute_core::fleet::plan::is_fleet_planner(planner) {
+        return antroute_core::fleet::run::FleetParams::from_json(planner, &params)
+            .map(|p| p.to_json().to_string())
+            .map_err(to_py);
+    }
     planner::resolve_parameters(planner, &params)
         .map(|v| v.to_string())
         .map_err(to_py)

@@ -6,7 +6,8 @@
 //! route.
 
 use super::result::{Closest, FleetResult, MemberResult};
-use super::{Member, check, planners, timing};
+use super::run::{self as planners};
+use super::{Member, check, timing};
 use crate::error::{Error, Result};
 use crate::executor::{NoObserver, Observer};
 use crate::planner::{self, Guarantee, Outcome, PlanResult, Status, graph::Graph};
