@@ -314,7 +314,10 @@ fn members_over_terrain_take_their_own_altitude_keys() {
     // its flat twin drops the members' altitude keys with the fleet's
     let flat = s.flat_twin();
     flat.validate("t.toml").unwrap();
-    assert_eq!((flat.members[1].start_alt_m, flat.members[1].min_clearance_m), (None, None));
+    assert_eq!(
+        (flat.members[1].start_alt_m, flat.members[1].min_clearance_m),
+        (None, None)
+    );
     // a member's altitude above the fleet's ceiling: the member's key is named
     assert_eq!(
         message_of(&TERRAIN_FLEET.replace("start_alt_m = 900", "start_alt_m = 2500")),
