@@ -10,6 +10,7 @@
 //! to its arrival at its target.
 
 use crate::geom::Point;
+use crate::planner::PlanResult;
 
 /// The waypoints (cells) of a route as points in km: `x * cell_km`, `y * cell_km`, and the
 /// altitude in km when the route has altitudes (over terrain), else 0.
@@ -35,6 +36,21 @@ pub fn positions_km(
             [p.x * cell_km, p.y * cell_km, z]
         })
         .collect()
+}
+
+/// A plan's route as points in km: its waypoints (cells) on its scenario's grid, with its
+/// altitudes when it was planned in 3D (see [`positions_km`]).
+pub fn result_positions_km(result: &PlanResult) -> Vec<[f64; 3]> {
+    let waypoints: Vec<Point> = result
+        .waypoints
+        .iter()
+        .map(|&[x, y]| Point::new(x, y))
+        .collect();
+    positions_km(
+        &waypoints,
+        result.altitudes_m.as_deref(),
+        result.scenario_definition.map.cell_km,
+    )
 }
 
 /// The straight-line distance between two points, km.
@@ -111,6 +127,18 @@ pub struct Retimed {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WindowMissed {
     pub by_s: f64,
+}
+
+impl std::fmt::Display for WindowMissed {
+    /// The warning a plan gives: the window is `by_s` too narrow for the members' speeds.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "fleet.arrival_window_s cannot be met by slowing members down to \
+             fleet.min_speed_kmh: the arrivals spread at least {} s more than the window",
+            crate::error::num(self.by_s)
+        )
+    }
 }
 
 /// The speeds, each within its member's `[min_speed_kmh, speed_kmh]`, that put every arrival
