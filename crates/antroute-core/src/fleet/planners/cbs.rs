@@ -1,0 +1,279 @@
+//! Conflict-based search (Sharon, Stern, Felner and Sturtevant, 2015) over the members' exact
+//! space-time searches. A high-level node holds a set of constraints and, for each member, the
+//! cheapest route that keeps its own; its cost is the sum of the members' costs. The cheapest
+//! node is taken (ties to the older); if its routes keep the separation it is the optimum for
+//! the sum of costs; else the earliest conflict between two members' timed routes splits it in
+//! two, each forbidding one of the two members the move it was making at the conflict over the
+//! start times at which it would conflict with the other's (`forbid`), and only that member is
+//! planned again. Every set of routes that keeps the separation keeps one of the two children's
+//! constraints, and a child never costs less than its parent, so the first conflict-free node
+//! is the cheapest. For `objective = "max"` it still minimises the sum (the fleet plan's `cost`
+//! is then the largest member cost of those routes, not the least such).
+
+use super::{FleetPlan, FleetRules, FleetStatus, graphs};
+use crate::error::{Error, Result};
+use crate::fleet::Member;
+use crate::fleet::search::{
+    self, Budget, Constraint, MemberSearch, Planned, Rules, SEPARATION_SLACK_KM, Stop,
+    TIME_TOLERANCE_S, TimedPath, approach,
+};
+use std::collections::BinaryHeap;
+use std::rc::Rc;
+
+/// The default bound on high-level nodes.
+pub const DEFAULT_MAX_NODES: usize = 2000;
+
+/// A high-level node: the constraint it adds to its parent's (on one member), and every
+/// member's route under its constraints (shared with the parent where not planned again).
+struct Node {
+    parent: Option<usize>,
+    added: Option<(usize, Constraint)>,
+    plans: Vec<Rc<Planned>>,
+    cost: f64,
+}
+
+/// The constraints on `member` at `node`: its own and its ancestors'.
+fn constraints_of(nodes: &[Node], mut node: usize, member: usize) -> Vec<Constraint> {
+    let mut out = Vec::new();
+    loop {
+        if let Some((m, c)) = nodes[node].added
+            && m == member
+        {
+            out.push(c);
+        }
+        match nodes[node].parent {
+            Some(p) => node = p,
+            None => return out,
+        }
+    }
+}
+
+/// How many pairs of members' routes come closer than `radius_km`.
+fn conflicting_pairs(plans: &[Rc<Planned>], radius_km: f64) -> usize {
+    let mut count = 0;
+    for i in 0..plans.len() {
+        for j in i + 1..plans.len() {
+            count += usize::from(
+                approach::first_conflict(&plans[i].path, &plans[j].path, radius_km).is_some(),
+            );
+        }
+    }
+    count
+}
+
+/// An open node: the cheapest first, among equal cost the fewer conflicting pairs (CBS's usual
+/// tie-break: a node nearer to conflict-free), then the older.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Open {
+    cost: f64,
+    conflicts: usize,
+    node: usize,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other
+            .cost
+            .total_cmp(&self.cost)
+            .then(other.conflicts.cmp(&self.conflicts))
+            .then(other.node.cmp(&self.node))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The earliest moment two members' routes are closer than `radius_km`: (member, its leg), the
+/// other (member, its leg); ties to the first pair in index order.
+fn earliest_conflict(plans: &[Rc<Planned>], radius_km: f64) -> Option<[(usize, usize); 2]> {
+    let mut best: Option<(f64, [(usize, usize); 2])> = None;
+    for i in 0..plans.len() {
+        for j in i + 1..plans.len() {
+            if let Some((t, li, lj)) =
+                approach::first_conflict(&plans[i].path, &plans[j].path, radius_km)
+                && best.is_none_or(|(b, _)| t < b)
+            {
+                best = Some((t, [(i, li), (j, lj)]));
+            }
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+/// The constraints of the two children of a conflict between member i's leg `li` and member
+/// j's leg `lj` (CCBS's unsafe intervals, Andreychuk et al. 2019): the conflict depends only on
+/// how long after j's move i's starts, and the offsets at which they conflict are an interval
+/// (L, U) around the conflict's d0 = t_i - t_j (`approach::conflicting_offsets`). Child i may not
+/// start its move in [t_i - e, t_j + U - e), child j may not start its in [t_j - e, t_i - L - e):
+/// routes that broke both would fly the two moves at an offset strictly within (L, U), which
+/// conflicts, so every set of routes that keeps the separation keeps one child's constraint. The
+/// margin e (`search::TIME_TOLERANCE_S`, less where the interval is that narrow) takes in the
+/// rounding of a start time re-found by a search, and both windows hold the move made.
+fn forbid(i: &Planned, li: usize, j: &Planned, lj: usize, radius_km: f64) -> [Constraint; 2] {
+    let (ti, tj) = (i.path.times_s[li], j.path.times_s[lj]);
+    let d0 = ti - tj;
+    let (mi, mj) = (
+        approach::Move::of(&i.path, li),
+        approach::Move::of(&j.path, lj),
+    );
+    let window = |plan: &Planned, leg: usize, t0: f64, t1: f64| Constraint {
+        from: plan.places[leg],
+        to: plan.places[leg + 1],
+        t0_s: t0,
+        t1_s: t1,
+    };
+    let e = TIME_TOLERANCE_S;
+    match approach::conflicting_offsets(&mi, &mj, d0, radius_km) {
+        Some((lower, upper)) if upper > d0 && lower < d0 => {
+            let e = e.min(0.5 * (upper - d0)).min(0.5 * (d0 - lower));
+            [
+                window(i, li, ti - e, tj + upper - e),
+                window(j, lj, tj - e, ti - lower - e),
+            ]
+        }
+        // the moves found conflicting at a piece's very end: forbid exactly the moves made
+        _ => [window(i, li, ti - e, ti + e), window(j, lj, tj - e, tj + e)],
+    }
+}
+
+/// Conflict-based search for the routes of least sum of costs that keep
+/// `rules.separation_km` (see the module's doc), with at most `max_nodes` high-level nodes:
+/// past it, `Stopped` with `Stop::MaxNodes` and the cheapest open node's cost as the lower
+/// bound. `NoPath { member: Some(k) }` when member k has no route even alone, `None` when every
+/// node was refused (no routes keep the separation). `budget` counts every expansion.
+pub fn cbs(
+    members: &[Member],
+    rules: &FleetRules,
+    max_nodes: usize,
+    budget: &mut Budget<'_>,
+) -> Result<FleetPlan> {
+    if max_nodes == 0 {
+        return Err(Error::parameter("max_nodes", "must be at least 1, got 0"));
+    }
+    let n = members.len();
+    let graphs = graphs(members)?;
+    let stopped = |stop: Stop, lower_bound: Option<f64>, nodes: usize, labels: u64| {
+        FleetPlan::ended(
+            FleetStatus::Stopped {
+                stop,
+                lower_bound,
+                nodes,
+            },
+            n,
+            nodes,
+            labels,
+        )
+    };
+    let mut root = Vec::with_capacity(n);
+    for (k, member) in members.iter().enumerate() {
+        match search::search(member, &graphs[k], &Rules::none(), budget)? {
+            MemberSearch::Found(p) => root.push(Rc::new(p)),
+            MemberSearch::NoPath => {
+                let status = FleetStatus::NoPath { member: Some(k) };
+                return Ok(FleetPlan::ended(status, n, 1, budget.expanded()));
+            }
+            MemberSearch::Stopped(stop) => return Ok(stopped(stop, None, 1, budget.expanded())),
+        }
+    }
+    let cost_of = |plans: &[Rc<Planned>]| plans.iter().map(|p| p.route.cost).sum::<f64>();
+    let mut nodes = vec![Node {
+        parent: None,
+        added: None,
+        cost: cost_of(&root),
+        plans: root,
+    }];
+    let radius_km = rules.separation_km + SEPARATION_SLACK_KM;
+    let pairs = |plans: &[Rc<Planned>]| {
+        if rules.separation_km > 0.0 {
+            conflicting_pairs(plans, radius_km)
+        } else {
+            0
+        }
+    };
+    let mut open = BinaryHeap::from([Open {
+        cost: nodes[0].cost,
+        conflicts: pairs(&nodes[0].plans),
+        node: 0,
+    }]);
+    while let Some(Open { cost, node: at, .. }) = open.pop() {
+        if !budget.in_time() {
+            let stop = budget.stopped().unwrap_or(Stop::Interrupted);
+            return Ok(stopped(stop, Some(cost), nodes.len(), budget.expanded()));
+        }
+        let conflict = if rules.separation_km > 0.0 {
+            earliest_conflict(&nodes[at].plans, radius_km)
+        } else {
+            None
+        };
+        let Some(conflict) = conflict else {
+            let plans = nodes[at].plans.iter().map(|p| (**p).clone()).collect();
+            let order = (0..n).collect();
+            return Ok(FleetPlan::found(
+                rules,
+                plans,
+                nodes.len(),
+                budget.expanded(),
+                order,
+            ));
+        };
+        let [(i, li), (j, lj)] = conflict;
+        let children = forbid(&nodes[at].plans[i], li, &nodes[at].plans[j], lj, radius_km);
+        if std::env::var("CBS_DEBUG").is_ok() && nodes.len() < 60 {
+            eprintln!("node {at} cost {cost} conflict {i}:{li} {j}:{lj} -> {:?}", children.map(|c| (c.from.cell, c.to.cell, c.t0_s, c.t1_s)));
+            for p in &nodes[at].plans { eprintln!("   {:?}", p.path.points_km.iter().map(|q| (q[0], q[1])).collect::<Vec<_>>()); }
+        }
+        for (member, added) in [(i, children[0]), (j, children[1])] {
+            if nodes.len() >= max_nodes {
+                return Ok(stopped(
+                    Stop::MaxNodes,
+                    Some(cost),
+                    nodes.len(),
+                    budget.expanded(),
+                ));
+            }
+            let mut constraints = constraints_of(&nodes, at, member);
+            constraints.push(added);
+            let others: Vec<TimedPath> = (0..n)
+                .filter(|&k| k != member)
+                .map(|k| nodes[at].plans[k].path.clone())
+                .collect();
+            let member_rules = Rules {
+                reservations: &[],
+                separation_km: rules.separation_km,
+                constraints: &constraints,
+                avoid: &others,
+                max_labels: rules.max_labels,
+            };
+            match search::search(&members[member], &graphs[member], &member_rules, budget)? {
+                MemberSearch::Found(p) => {
+                    let mut plans = nodes[at].plans.clone();
+                    plans[member] = Rc::new(p);
+                    let child_cost = cost_of(&plans);
+                    open.push(Open {
+                        cost: child_cost,
+                        conflicts: pairs(&plans),
+                        node: nodes.len(),
+                    });
+                    nodes.push(Node {
+                        parent: Some(at),
+                        added: Some((member, added)),
+                        plans,
+                        cost: child_cost,
+                    });
+                }
+                // no route keeps this child's constraints: the child is refused
+                MemberSearch::NoPath => {}
+                MemberSearch::Stopped(stop) => {
+                    return Ok(stopped(stop, Some(cost), nodes.len(), budget.expanded()));
+                }
+            }
+        }
+    }
+    let status = FleetStatus::NoPath { member: None };
+    Ok(FleetPlan::ended(status, n, nodes.len(), budget.expanded()))
+}

@@ -1,0 +1,516 @@
+//! The fleet's space-time search and planners (`fleet::search`, `fleet::planners`): routes that
+//! keep the separation (judged here by dense time sampling, independent of the planners' exact
+//! closest approach), `cbs` never dearer than `prioritised`, today's routes where nothing
+//! couples the members, and the limits that stop them.
+
+use antroute_core::executor::NoObserver;
+use antroute_core::fleet::Member;
+use antroute_core::fleet::planners::{self, FleetPlan, FleetRules, FleetStatus};
+use antroute_core::fleet::search::{self, Budget, MemberSearch, Rules, Stop, TimedPath, approach};
+use antroute_core::planner::graph::{Graph, optimum};
+use antroute_core::space::StateSpace;
+use antroute_core::{Scenario, World, planner, presets};
+use proptest::prelude::*;
+use std::time::Instant;
+
+/// A 16 x 16 open map of 1 km cells, 8 headings, 45 degree turns.
+const OPEN: &str = "start = [0, 8]\ntarget = [15, 8]\n[map]\ncells = [16, 16]\ncell_km = 1.0\norigin = [0, 0]\n\
+                    [uav]\nheadings = 8\nturn_limit_deg = 45\n";
+
+/// 360 km/h: 0.1 km/s, 10 s a cell.
+const SPEED: f64 = 360.0;
+
+fn member_of(
+    s: &Scenario,
+    name: &str,
+    start: [i64; 2],
+    target: [i64; 2],
+    departure_s: f64,
+) -> Member {
+    let mut s = s.clone();
+    s.start = start;
+    s.target = target;
+    Member {
+        name: name.to_string(),
+        world: World::new(s),
+        departure_s,
+        speed_kmh: SPEED,
+    }
+}
+
+fn open_member(name: &str, start: [i64; 2], target: [i64; 2], departure_s: f64) -> Member {
+    let s = Scenario::from_toml_str(OPEN, "open.toml").unwrap();
+    member_of(&s, name, start, target, departure_s)
+}
+
+fn go_on() -> impl FnMut() -> bool {
+    || true
+}
+
+fn plan_prioritised(members: &[Member], separation_km: f64) -> FleetPlan {
+    let mut go = go_on();
+    let mut budget = Budget::new(None, &mut go);
+    planners::prioritised(
+        members,
+        &FleetRules::new(separation_km),
+        None,
+        1,
+        0,
+        &mut budget,
+    )
+    .unwrap()
+}
+
+fn plan_cbs(members: &[Member], separation_km: f64) -> FleetPlan {
+    let mut go = go_on();
+    let mut budget = Budget::new(None, &mut go);
+    planners::cbs(members, &FleetRules::new(separation_km), 2000, &mut budget).unwrap()
+}
+
+/// Where a timed path is at `t` (None when not in the air), by its own linear interpolation.
+fn at(p: &TimedPath, t: f64) -> Option<[f64; 3]> {
+    let times = &p.times_s;
+    if t < times[0] || t > *times.last().unwrap() {
+        return None;
+    }
+    let i = (0..times.len() - 1).find(|&i| t <= times[i + 1]).unwrap();
+    let u = if times[i + 1] > times[i] {
+        (t - times[i]) / (times[i + 1] - times[i])
+    } else {
+        0.0
+    };
+    let (a, b) = (p.points_km[i], p.points_km[i + 1]);
+    Some([0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * u))
+}
+
+/// The least distance between any two of `paths` at the same moment, sampled every `dt` s and at
+/// every vertex time (an upper bound of the exact least distance).
+fn sampled_min_separation(paths: &[&TimedPath], dt: f64) -> f64 {
+    let mut least = f64::INFINITY;
+    for i in 0..paths.len() {
+        for j in i + 1..paths.len() {
+            let (p, q) = (paths[i], paths[j]);
+            let lo = p.times_s[0].max(q.times_s[0]);
+            let hi = p.times_s.last().unwrap().min(*q.times_s.last().unwrap());
+            let mut times: Vec<f64> = p.times_s.iter().chain(&q.times_s).copied().collect();
+            let steps = ((hi - lo) / dt).ceil().max(0.0) as usize;
+            times.extend((0..=steps).map(|k| lo + k as f64 * dt));
+            for t in times.into_iter().filter(|&t| t >= lo && t <= hi) {
+                let (a, b) = (at(p, t).unwrap(), at(q, t).unwrap());
+                let d =
+                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+                least = least.min(d);
+            }
+        }
+    }
+    least
+}
+
+fn assert_keeps_separation(plan: &FleetPlan, separation_km: f64) {
+    assert_eq!(plan.status, FleetStatus::Found);
+    let least = sampled_min_separation(&plan.paths(), 0.05);
+    assert!(
+        least >= separation_km,
+        "least separation {least} < {separation_km}"
+    );
+}
+
+fn todays_optimal_waypoints(world: &World) -> Vec<[f64; 2]> {
+    planner::plan(world, "optimal", &serde_json::json!({}), 0, &mut NoObserver)
+        .unwrap()
+        .waypoints
+}
+
+fn waypoints(plan: &FleetPlan, k: usize) -> Vec<[f64; 2]> {
+    let route = &plan.members[k].as_ref().unwrap().route;
+    route.waypoints.iter().map(|p| [p.x, p.y]).collect()
+}
+
+/// West to east and south to north through the middle of the open map at the same time.
+fn crossing() -> Vec<Member> {
+    vec![
+        open_member("west", [0, 8], [15, 8], 0.0),
+        open_member("south", [8, 0], [8, 15], 0.0),
+    ]
+}
+
+#[test]
+fn members_crossing_at_the_same_time_are_kept_apart_by_prioritised_and_cbs() {
+    let members = crossing();
+    let separation = 2.0;
+    // alone, they pass the middle together
+    let alone = plan_cbs(&members, 0.0);
+    assert!(sampled_min_separation(&alone.paths(), 0.05) < 0.5);
+    let prioritised = plan_prioritised(&members, separation);
+    let cbs = plan_cbs(&members, separation);
+    assert_keeps_separation(&prioritised, separation);
+    assert_keeps_separation(&cbs, separation);
+    assert!(cbs.sum_cost.unwrap() <= prioritised.sum_cost.unwrap() + 1e-9);
+    assert!(cbs.sum_cost.unwrap() > alone.sum_cost.unwrap());
+    // the first member of prioritised planning flies its own optimum
+    assert_eq!(
+        waypoints(&prioritised, 0),
+        todays_optimal_waypoints(&members[0].world)
+    );
+}
+
+#[test]
+fn with_separation_zero_each_member_gets_todays_optimal_route() {
+    let members = crossing();
+    for plan in [plan_prioritised(&members, 0.0), plan_cbs(&members, 0.0)] {
+        assert_eq!(plan.status, FleetStatus::Found);
+        for (k, m) in members.iter().enumerate() {
+            assert_eq!(waypoints(&plan, k), todays_optimal_waypoints(&m.world));
+        }
+    }
+}
+
+#[test]
+fn a_fleet_of_one_gets_todays_optimal_route_whatever_the_separation() {
+    let members = vec![open_member("solo", [1, 2], [14, 12], 0.0)];
+    let today = todays_optimal_waypoints(&members[0].world);
+    for plan in [plan_prioritised(&members, 5.0), plan_cbs(&members, 5.0)] {
+        assert_eq!(plan.status, FleetStatus::Found);
+        assert_eq!(waypoints(&plan, 0), today);
+        assert_eq!(plan.nodes, 1);
+    }
+}
+
+#[test]
+fn a_member_departing_after_the_other_has_passed_keeps_its_own_optimum() {
+    // south leaves 150 s after west: west is 15 km on (at its target) when south starts
+    let mut members = crossing();
+    members[1].departure_s = 150.0;
+    for plan in [plan_prioritised(&members, 2.0), plan_cbs(&members, 2.0)] {
+        assert_keeps_separation(&plan, 2.0);
+        for (k, m) in members.iter().enumerate() {
+            assert_eq!(waypoints(&plan, k), todays_optimal_waypoints(&m.world));
+        }
+    }
+}
+
+#[test]
+fn members_in_trail_on_one_route_keep_it_when_they_leave_far_enough_apart() {
+    // the same route, the second 30 s (3 km) behind: apart by 3 km all along
+    let members = vec![
+        open_member("lead", [0, 8], [15, 8], 0.0),
+        open_member("trail", [0, 8], [15, 8], 30.0),
+    ];
+    let today = todays_optimal_waypoints(&members[0].world);
+    let plan = plan_cbs(&members, 2.0);
+    assert_keeps_separation(&plan, 2.0);
+    assert_eq!(waypoints(&plan, 0), today);
+    assert_eq!(waypoints(&plan, 1), today);
+    assert_eq!(plan.nodes, 1);
+    // 10 s (1 km) behind is too close at the start itself, whatever either does
+    let mut close = members;
+    close[1].departure_s = 10.0;
+    let prioritised = plan_prioritised(&close, 2.0);
+    assert_eq!(prioritised.status, FleetStatus::Blocked { member: 1 });
+}
+
+#[test]
+fn a_member_that_would_meet_a_reservation_head_on_detours_around_it_in_time() {
+    // east flies west along y = 8 first; west, the other way, must step aside as they pass
+    let members = vec![
+        open_member("east", [15, 8], [0, 8], 0.0),
+        open_member("west", [0, 8], [15, 8], 0.0),
+    ];
+    let plan = plan_prioritised(&members, 1.5);
+    assert_keeps_separation(&plan, 1.5);
+    let detour = plan.members[1].as_ref().unwrap().route.cost;
+    assert!(detour > 15.0, "{detour}");
+    let cbs = plan_cbs(&members, 1.5);
+    assert_keeps_separation(&cbs, 1.5);
+    assert!(cbs.sum_cost.unwrap() <= plan.sum_cost.unwrap() + 1e-9);
+}
+
+/// The least cost of a route of `member` clear of `reserved` at `separation_km`, by exhaustive
+/// branch and bound over every state sequence of the flat lattice (no labels, no dominance).
+fn brute_force_least_cost(
+    member: &Member,
+    reserved: &[TimedPath],
+    separation_km: f64,
+) -> Option<f64> {
+    use antroute_core::planner::lattice_search::LatticeSpace;
+    let world = &member.world;
+    let space = LatticeSpace::new(world, None).unwrap();
+    let cell_km = world.scenario().map.cell_km;
+    let radius = separation_km + search::SEPARATION_SLACK_KM;
+    let pos = |cell: usize| {
+        let p = world.lattice().point(cell);
+        [p.x * cell_km, p.y * cell_km, 0.0]
+    };
+    #[allow(clippy::too_many_arguments)]
+    fn dfs(
+        space: &LatticeSpace<'_>,
+        member: &Member,
+        pos: &dyn Fn(usize) -> [f64; 3],
+        reserved: &[TimedPath],
+        radius: f64,
+        state: Option<usize>,
+        (g, flown, a): (f64, f64, [f64; 3]),
+        best: &mut f64,
+    ) {
+        if let Some(s) = state
+            && space.is_goal(s)
+        {
+            *best = best.min(g);
+            return;
+        }
+        let mut out = Vec::new();
+        match state {
+            None => space.start_states(&mut out),
+            Some(s) => space.successors(s, &mut out),
+        }
+        let ta = member.departure_s + flown / member.speed_kmh * 3600.0;
+        for (next, cost) in out {
+            let gb = g + cost;
+            if gb + space.lower_bound(next) >= *best - 1e-12 {
+                continue;
+            }
+            let b = pos(space.cell(next));
+            let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+            let tb = member.departure_s + (flown + d) / member.speed_kmh * 3600.0;
+            if reserved
+                .iter()
+                .any(|r| approach::leg_conflicts((a, ta), (b, tb), r, radius))
+            {
+                continue;
+            }
+            dfs(
+                space,
+                member,
+                pos,
+                reserved,
+                radius,
+                Some(next),
+                (gb, flown + d, b),
+                best,
+            );
+        }
+    }
+    let start = pos(world.start_index());
+    // routes at most 1.6 times the straight line: enough for the detours here
+    let mut best = space.start_lower_bound() * 1.6;
+    dfs(
+        &space,
+        member,
+        &pos,
+        reserved,
+        radius,
+        None,
+        (0.0, 0.0, start),
+        &mut best,
+    );
+    best.is_finite()
+        .then_some(best)
+        .filter(|&b| b < space.start_lower_bound() * 1.6)
+}
+
+#[test]
+fn the_label_search_finds_the_least_cost_that_exhaustive_search_finds() {
+    // an 8 x 8 map; a reservation crossing the member's straight route at several times
+    let text = "start = [0, 4]\ntarget = [7, 4]\n[map]\ncells = [8, 8]\ncell_km = 1.0\norigin = [0, 0]\n\
+                [uav]\nheadings = 8\nturn_limit_deg = 45\n";
+    let s = Scenario::from_toml_str(text, "small.toml").unwrap();
+    let member = member_of(&s, "m", [0, 4], [7, 4], 0.0);
+    let graph = Graph::of(member.world.scenario()).unwrap();
+    for (k, depart) in [0.0, 10.0, 25.0, 40.0, 60.0].into_iter().enumerate() {
+        // south to north along x = 3 or 4, at 0.1 km/s
+        let x = 3.0 + (k % 2) as f64;
+        let reserved = vec![TimedPath {
+            points_km: vec![[x, 0.0, 0.0], [x, 7.0, 0.0]],
+            times_s: vec![depart, depart + 70.0],
+        }];
+        let rules = Rules {
+            reservations: &reserved,
+            separation_km: 1.2,
+            ..Rules::none()
+        };
+        let mut go = go_on();
+        let mut budget = Budget::new(None, &mut go);
+        let found = search::search(&member, &graph, &rules, &mut budget).unwrap();
+        let expected = brute_force_least_cost(&member, &reserved, 1.2);
+        match found {
+            MemberSearch::Found(p) => {
+                let e = expected.unwrap_or_else(|| panic!("case {k}: brute force found none"));
+                assert!(
+                    (p.route.cost - e).abs() < 1e-9,
+                    "case {k}: {} vs {e}",
+                    p.route.cost
+                );
+                assert!(sampled_min_separation(&[&p.path, &reserved[0]], 0.05) >= 1.2);
+            }
+            other => assert_eq!(expected, None, "case {k}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn cbs_stops_at_max_nodes_with_the_cheapest_open_cost_as_its_lower_bound() {
+    let members = crossing();
+    let alone = plan_cbs(&members, 0.0).sum_cost.unwrap();
+    let mut go = go_on();
+    let mut budget = Budget::new(None, &mut go);
+    let plan = planners::cbs(&members, &FleetRules::new(2.0), 1, &mut budget).unwrap();
+    assert_eq!(
+        plan.status,
+        FleetStatus::Stopped {
+            stop: Stop::MaxNodes,
+            lower_bound: Some(alone),
+            nodes: 1
+        }
+    );
+    assert_eq!(Stop::MaxNodes.key(), "max_nodes");
+    assert!(plan.members.iter().all(Option::is_none));
+    let e = planners::cbs(&members, &FleetRules::new(2.0), 0, &mut budget).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "parameter `max_nodes`: must be at least 1, got 0"
+    );
+}
+
+#[test]
+fn the_label_limit_a_passed_deadline_and_a_stop_request_each_stop_the_planners() {
+    let members = crossing();
+    let rules = FleetRules {
+        max_labels: 50,
+        ..FleetRules::new(2.0)
+    };
+    let mut go = go_on();
+    let mut budget = Budget::new(None, &mut go);
+    let plan = planners::prioritised(&members, &rules, None, 1, 0, &mut budget).unwrap();
+    assert!(
+        matches!(
+            plan.status,
+            FleetStatus::Stopped {
+                stop: Stop::MaxLabels,
+                ..
+            }
+        ),
+        "{:?}",
+        plan.status
+    );
+    let mut budget = Budget::new(Some(Instant::now()), &mut go);
+    let plan = planners::cbs(&members, &FleetRules::new(2.0), 100, &mut budget).unwrap();
+    assert!(
+        matches!(
+            plan.status,
+            FleetStatus::Stopped {
+                stop: Stop::TimeLimit,
+                ..
+            }
+        ),
+        "{:?}",
+        plan.status
+    );
+    let mut never = || false;
+    let mut budget = Budget::new(None, &mut never);
+    let plan = planners::cbs(&members, &FleetRules::new(2.0), 100, &mut budget).unwrap();
+    assert!(
+        matches!(
+            plan.status,
+            FleetStatus::Stopped {
+                stop: Stop::Interrupted,
+                ..
+            }
+        ),
+        "{:?}",
+        plan.status
+    );
+}
+
+#[test]
+fn prioritised_refuses_an_order_that_is_not_a_permutation_and_tries_seeded_orders() {
+    let members = crossing();
+    let mut go = go_on();
+    let mut budget = Budget::new(None, &mut go);
+    let rules = FleetRules::new(2.0);
+    let e =
+        planners::prioritised(&members, &rules, Some(vec![0, 0]), 1, 0, &mut budget).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "parameter `order`: must list every member index 0..2 once, got [0, 0]"
+    );
+    let reversed =
+        planners::prioritised(&members, &rules, Some(vec![1, 0]), 1, 0, &mut budget).unwrap();
+    assert_eq!(reversed.order, vec![1, 0]);
+    assert_eq!(
+        waypoints(&reversed, 1),
+        todays_optimal_waypoints(&members[1].world)
+    );
+    let mut seeded = || {
+        let mut go = go_on();
+        let mut budget = Budget::new(None, &mut go);
+        planners::prioritised(&members, &rules, None, 4, 7, &mut budget).unwrap()
+    };
+    let both = seeded();
+    // two members have two orders: both tried, the cheaper kept
+    assert_eq!(both.nodes, 2);
+    let one = planners::prioritised(&members, &rules, None, 1, 0, &mut budget).unwrap();
+    assert!(both.cost.unwrap() <= one.cost.unwrap().min(reversed.cost.unwrap()));
+    assert_eq!(seeded(), both);
+}
+
+#[test]
+fn over_terrain_two_members_meeting_head_on_keep_the_separation_in_3d() {
+    let s = presets::preset("terrain-ridge").unwrap();
+    let members = vec![
+        member_of(&s, "east", s.start, s.target, 0.0),
+        member_of(&s, "west", s.target, s.start, 0.0),
+    ];
+    let separation = 1.0;
+    let alone = plan_cbs(&members, 0.0);
+    assert!(sampled_min_separation(&alone.paths(), 0.05) < separation);
+    let plan = plan_prioritised(&members, separation);
+    assert_keeps_separation(&plan, separation);
+    assert!(
+        plan.members[0]
+            .as_ref()
+            .unwrap()
+            .route
+            .altitudes_m
+            .is_some()
+    );
+    // the first member's route is its own optimum
+    let graph = Graph::of(members[0].world.scenario()).unwrap();
+    let own = optimum(&members[0].world, &graph, || true)
+        .unwrap()
+        .route()
+        .unwrap();
+    assert_eq!(plan.members[0].as_ref().unwrap().route, own);
+}
+
+fn open_cell() -> impl Strategy<Value = [i64; 2]> {
+    [1i64..15, 1i64..15]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    #[test]
+    fn cbs_is_never_dearer_than_prioritised_and_both_keep_the_separation(
+        ends in proptest::collection::vec((open_cell(), open_cell(), 0u32..4), 2..=3),
+        separation in 1.0f64..2.5,
+    ) {
+        let members: Vec<Member> = ends
+            .iter()
+            .enumerate()
+            .filter(|(_, (a, b, _))| (a[0] - b[0]).abs() + (a[1] - b[1]).abs() >= 4)
+            .map(|(k, &(a, b, d))| open_member(&format!("m{k}"), a, b, f64::from(d) * 20.0))
+            .collect();
+        prop_assume!(members.len() >= 2);
+        let prioritised = plan_prioritised(&members, separation);
+        let cbs = plan_cbs(&members, separation);
+        if prioritised.status == FleetStatus::Found {
+            prop_assert!(sampled_min_separation(&prioritised.paths(), 0.05) >= separation);
+            // cbs finds routes whenever prioritised does, never dearer for the sum
+            prop_assert_eq!(cbs.status, FleetStatus::Found);
+            prop_assert!(cbs.sum_cost.unwrap() <= prioritised.sum_cost.unwrap() + 1e-9);
+        }
+        if cbs.status == FleetStatus::Found {
+            prop_assert!(sampled_min_separation(&cbs.paths(), 0.05) >= separation);
+        }
+    }
+}
