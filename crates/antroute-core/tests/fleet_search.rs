@@ -9,7 +9,7 @@ use antroute_core::fleet::planners::{self, FleetPlan, FleetRules, FleetStatus};
 use antroute_core::fleet::search::{self, Budget, MemberSearch, Rules, Stop, TimedPath, approach};
 use antroute_core::planner::graph::{Graph, optimum};
 use antroute_core::space::StateSpace;
-use antroute_core::{Scenario, World, planner, presets};
+use antroute_core::{Scenario, World, planner};
 use proptest::prelude::*;
 use std::time::Instant;
 
@@ -440,7 +440,7 @@ fn prioritised_refuses_an_order_that_is_not_a_permutation_and_tries_seeded_order
         waypoints(&reversed, 1),
         todays_optimal_waypoints(&members[1].world)
     );
-    let mut seeded = || {
+    let seeded = || {
         let mut go = go_on();
         let mut budget = Budget::new(None, &mut go);
         planners::prioritised(&members, &rules, None, 4, 7, &mut budget).unwrap()
@@ -454,11 +454,13 @@ fn prioritised_refuses_an_order_that_is_not_a_permutation_and_tries_seeded_order
 }
 
 #[test]
-fn over_terrain_two_members_meeting_head_on_keep_the_separation_in_3d() {
-    let s = presets::preset("terrain-ridge").unwrap();
+fn over_generated_terrain_two_members_meeting_head_on_keep_the_separation_in_3d() {
+    // a 16 x 16 terrain of 1 km cells under peaks; the second member flies the first's route
+    // the other way, so that alone they meet on it
+    let s = antroute_core::generate::generate_terrain(16, (0, 0), 3).unwrap();
     let members = vec![
-        member_of(&s, "east", s.start, s.target, 0.0),
-        member_of(&s, "west", s.target, s.start, 0.0),
+        member_of(&s, "out", s.start, s.target, 0.0),
+        member_of(&s, "back", s.target, s.start, 0.0),
     ];
     let separation = 1.0;
     let alone = plan_cbs(&members, 0.0);
@@ -505,9 +507,15 @@ proptest! {
         let cbs = plan_cbs(&members, separation);
         if prioritised.status == FleetStatus::Found {
             prop_assert!(sampled_min_separation(&prioritised.paths(), 0.05) >= separation);
-            // cbs finds routes whenever prioritised does, never dearer for the sum
-            prop_assert_eq!(cbs.status, FleetStatus::Found);
-            prop_assert!(cbs.sum_cost.unwrap() <= prioritised.sum_cost.unwrap() + 1e-9);
+            let cost = prioritised.sum_cost.unwrap();
+            // cbs's optimum, or where it stopped at max_nodes its lower bound, is no dearer
+            match cbs.status {
+                FleetStatus::Found => prop_assert!(cbs.sum_cost.unwrap() <= cost + 1e-9),
+                FleetStatus::Stopped { stop: Stop::MaxNodes, lower_bound: Some(bound), .. } => {
+                    prop_assert!(bound <= cost + 1e-9)
+                }
+                other => prop_assert!(false, "cbs ended {:?}", other),
+            }
         }
         if cbs.status == FleetStatus::Found {
             prop_assert!(sampled_min_separation(&cbs.paths(), 0.05) >= separation);

@@ -75,11 +75,12 @@ impl Place {
     }
 }
 
-/// A constraint of conflict-based search: the member may not make the move from `from` to `to`
-/// starting at a time within `[t0_s, t1_s)`.
+/// A constraint of conflict-based search. With `from`: the member may not make the move from
+/// `from` to `to` starting at a time within `[t0_s, t1_s)`; without: it may not be at `to` at a
+/// time within `[t0_s, t1_s]` (arrive there by a move, or leave from there if it is its start).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Constraint {
-    pub from: Place,
+    pub from: Option<Place>,
     pub to: Place,
     pub t0_s: f64,
     pub t1_s: f64,
@@ -405,6 +406,8 @@ struct Refusals<'a> {
     radius_km: f64,
     /// Per (from, to) move, the start-time windows forbidden.
     constraints: HashMap<(Place, Place), Vec<(f64, f64)>, Fx>,
+    /// Per place, the time windows the member may not be there.
+    vertices: HashMap<Place, Vec<(f64, f64)>, Fx>,
     /// Where each constrained move starts, km, and the end of its window, s.
     constrained_at: Vec<([f64; 3], f64)>,
     /// The member's speed, km/s.
@@ -434,18 +437,21 @@ impl<'a> Refusals<'a> {
         }
         let mut constraints: HashMap<(Place, Place), Vec<(f64, f64)>, Fx> = HashMap::default();
         let mut constrained_at = Vec::new();
+        let mut vertices: HashMap<Place, Vec<(f64, f64)>, Fx> = HashMap::default();
         for c in rules.constraints {
             horizon_s = horizon_s.max(c.t1_s);
-            constrained_at.push((at(c.from), c.t1_s));
-            constraints
-                .entry((c.from, c.to))
-                .or_default()
-                .push((c.t0_s, c.t1_s));
+            constrained_at.push((at(c.from.unwrap_or(c.to)), c.t1_s));
+            match c.from {
+                Some(from) => constraints.entry((from, c.to)).or_default(),
+                None => vertices.entry(c.to).or_default(),
+            }
+            .push((c.t0_s, c.t1_s));
         }
         Refusals {
             reserved,
             radius_km,
             constraints,
+            vertices,
             constrained_at,
             speed_kms,
             horizon_s,
@@ -467,6 +473,13 @@ impl<'a> Refusals<'a> {
                 }))
     }
 
+    /// True if a constraint forbids the member to be at `place` at `t`.
+    fn forbids_at(&self, place: Place, t: f64) -> bool {
+        self.vertices
+            .get(&place)
+            .is_some_and(|w| w.iter().any(|&(t0, t1)| t0 <= t && t <= t1))
+    }
+
     /// True if the move from `a` (at `ta`, place `pa`) to `b` (at `tb`, place `pb`) is refused.
     fn refuses(
         &self,
@@ -476,6 +489,9 @@ impl<'a> Refusals<'a> {
         if let Some(windows) = self.constraints.get(&(pa, pb))
             && windows.iter().any(|&(t0, t1)| t0 <= ta && ta < t1)
         {
+            return true;
+        }
+        if self.forbids_at(pb, tb) {
             return true;
         }
         self.reserved.iter().any(|r| {
@@ -554,6 +570,9 @@ fn labels<S: Placed>(
     // in another order)
     let mut seen: HashMap<(u32, i64), f64, Fx> = HashMap::default();
     let quantum = |v: f64| (v / SAME).round() as i64;
+    if refusals.forbids_at(start_place, member.departure_s) {
+        return Labelled::NoPath;
+    }
     let mut labels = vec![Label {
         state: START,
         parent: START,

@@ -105,6 +105,64 @@ fn earliest_conflict(plans: &[Rc<Planned>], radius_km: f64) -> Option<[(usize, u
     best.map(|(_, c)| c)
 }
 
+/// The constraints of the two children of a conflict as places in time, when the conflict is
+/// near enough to a waypoint of each: i at waypoint v at t_i and j at u at t_j. If i is at v at
+/// a time t and j at u at s, then at the later of the two the earlier one is within
+/// `speed |t - s|` of its waypoint (still in the air, when that is less than its least time
+/// from the waypoint to its target), so they are closer than |v - u| + speed_max |t - s|. With
+/// windows [t_i - a, t_i + a] and [t_j - a, t_j + a] such that
+/// |v - u| + speed_max (|t_i - t_j| + 2a) is below the radius, no routes that keep the separation break both children's
+/// constraints, and each forbids every route through its waypoint near that time, whatever
+/// the move it arrives by (a far stronger split than a move's, on an open map). Of the two
+/// legs' ends, the pair with the widest windows; None when none has a > `TIME_TOLERANCE_S`.
+fn forbid_places(
+    i: &Planned,
+    li: usize,
+    j: &Planned,
+    lj: usize,
+    radius_km: f64,
+) -> Option<[Constraint; 2]> {
+    let speed = |p: &Planned| {
+        let (d, t) = (&p.path, p.path.arrival_s() - p.path.departure_s());
+        let length: f64 = d.points_km.windows(2).map(|w| distance(w[0], w[1])).sum();
+        if t > 0.0 { length / t } else { 0.0 }
+    };
+    let s_max = speed(i).max(speed(j));
+    if s_max <= 0.0 {
+        return None;
+    }
+    // the least time from a waypoint to the member's target
+    let to_target = |p: &Planned, k: usize, s: f64| {
+        distance(p.path.points_km[k], *p.path.points_km.last().unwrap()) / s
+    };
+    let mut best: Option<(f64, usize, usize)> = None;
+    for ki in [li, li + 1] {
+        for kj in [lj, lj + 1] {
+            let (v, u) = (i.path.points_km[ki], j.path.points_km[kj]);
+            let gap = (i.path.times_s[ki] - j.path.times_s[kj]).abs();
+            let room = (radius_km - distance(v, u)) / s_max - gap;
+            let reach = to_target(i, ki, speed(i)).min(to_target(j, kj, speed(j))) - gap;
+            // 2a < room (strictly) and 2a <= reach
+            let a = (0.499 * room).min(0.5 * reach);
+            if a > TIME_TOLERANCE_S && best.is_none_or(|(b, _, _)| a > b) {
+                best = Some((a, ki, kj));
+            }
+        }
+    }
+    let (a, ki, kj) = best?;
+    let at = |p: &Planned, k: usize| Constraint {
+        from: None,
+        to: p.places[k],
+        t0_s: p.path.times_s[k] - a,
+        t1_s: p.path.times_s[k] + a,
+    };
+    Some([at(i, ki), at(j, kj)])
+}
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
 /// The constraints of the two children of a conflict between member i's leg `li` and member
 /// j's leg `lj` (CCBS's unsafe intervals, Andreychuk et al. 2019): the conflict depends only on
 /// how long after j's move i's starts, and the offsets at which they conflict are an interval
@@ -121,8 +179,11 @@ fn forbid(i: &Planned, li: usize, j: &Planned, lj: usize, radius_km: f64) -> [Co
         approach::Move::of(&i.path, li),
         approach::Move::of(&j.path, lj),
     );
+    if let Some(at) = forbid_places(i, li, j, lj, radius_km) {
+        return at;
+    }
     let window = |plan: &Planned, leg: usize, t0: f64, t1: f64| Constraint {
-        from: plan.places[leg],
+        from: Some(plan.places[leg]),
         to: plan.places[leg + 1],
         t0_s: t0,
         t1_s: t1,
@@ -223,10 +284,6 @@ pub fn cbs(
         };
         let [(i, li), (j, lj)] = conflict;
         let children = forbid(&nodes[at].plans[i], li, &nodes[at].plans[j], lj, radius_km);
-        if std::env::var("CBS_DEBUG").is_ok() && nodes.len() < 60 {
-            eprintln!("node {at} cost {cost} conflict {i}:{li} {j}:{lj} -> {:?}", children.map(|c| (c.from.cell, c.to.cell, c.t0_s, c.t1_s)));
-            for p in &nodes[at].plans { eprintln!("   {:?}", p.path.points_km.iter().map(|q| (q[0], q[1])).collect::<Vec<_>>()); }
-        }
         for (member, added) in [(i, children[0]), (j, children[1])] {
             if nodes.len() >= max_nodes {
                 return Ok(stopped(

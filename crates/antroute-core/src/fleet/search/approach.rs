@@ -359,10 +359,11 @@ mod tests {
     fn a_point_is_out_of_reach_of_a_path_only_when_no_flight_from_it_can_meet_the_path() {
         // the path passes (0, 10) at t = 10 going east at 1 km/s
         let q = path(&[[-10.0, 10.0, 0.0], [10.0, 10.0, 0.0]], &[0.0, 20.0]);
-        // from the origin at t = 0 at 0.5 km/s: the path is never nearer than 10 - 0.5 t', which
-        // a cone of 0.5 t' meets at t' = 9 (radius 1 at t' = 8)
-        assert!(!out_of_reach([0.0; 3], 0.0, 0.5, &q, 1.0));
-        // at 0.1 km/s: reach 0.1 t' and the path's distance 10 or more: apart by 8 at t' = 10
+        // from the origin at t = 0 at 1 km/s: at t' = 10 the path is 10 km off, within the
+        // reach of 10 km plus the radius
+        assert!(!out_of_reach([0.0; 3], 0.0, 1.0, &q, 1.0));
+        // at 0.1 km/s: the path's distance sqrt((t' - 10)^2 + 100) less 0.1 t' is least at
+        // t' = 20 (14.1 - 2 = 12.1), far beyond the radius
         assert!(out_of_reach([0.0; 3], 0.0, 0.1, &q, 1.0));
         // the exact least of |a + w s| - v s, against dense sampling
         let v = 0.3f64;
