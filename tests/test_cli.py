@@ -22,9 +22,10 @@ def test_scenarios_lists_one_line_per_preset():
     out = run("scenarios")
     assert out.returncode == 0
     lines = out.stdout.strip().splitlines()
-    assert len(lines) == 12 and lines[5].startswith("paper-four-threats ")
+    assert len(lines) == 14 and lines[5].startswith("paper-four-threats ")
     assert lines[8].startswith("terrain-jacksboro ")
-    assert lines[-1].startswith("f16-four-threats ")
+    assert lines[11].startswith("f16-four-threats ")
+    assert lines[-1].startswith("fleet-terrain-ridge ")
 
 
 def test_scenarios_show_prints_editable_toml(tmp_path):

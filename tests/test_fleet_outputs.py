@@ -15,7 +15,6 @@ import pytest
 from cli_run import antroute
 from fleet_fixture import fleet_result
 
-from antroute import _core
 from antroute.io import fleet_export
 from antroute.io.export import ExportError, waypoint_indices
 from antroute.io.writers import DO_CHANGE_SPEED, NAV_WAYPOINT
@@ -23,7 +22,7 @@ from antroute.io.writers import DO_CHANGE_SPEED, NAV_WAYPOINT
 GEO = (47.0, 8.0)
 KML = "{http://www.opengis.net/kml/2.2}"
 #: A geo-referenced fleet of three through paper-four-threats' defence; two names that are one
-#: file name once made safe ("wing 1" and "wing/1"), one member leaving 5 s after the others.
+#: file name once made safe ("wing 1" and "wing:1"), one member leaving 5 s after the others.
 FLEET_TOML = """
 name = "fleet-geo"
 start = [-11, -14]
@@ -48,7 +47,7 @@ name = "wing 1"
 start = [-14, -11]
 target = [14, 12]
 [[member]]
-name = "wing/1"
+name = "wing:1"
 start = [-8, -14]
 target = [8, 15]
 departure_s = 5
@@ -65,13 +64,10 @@ radius = 3
 center = [-12, -8]
 radius = 3
 """
-FILES = {"lead": "lead", "wing 1": "wing_1", "wing/1": "wing_1-2"}
+FILES = {"lead": "lead", "wing 1": "wing_1", "wing:1": "wing_1-2"}
 QGC_KEYS = ["fileType", "version", "groundStation", "mission", "geoFence", "rallyPoints"]
 QGC_MISSION_KEYS = ["version", "firmwareType", "vehicleType", "cruiseSpeed", "hoverSpeed",
                     "plannedHomePosition", "items"]  # fmt: skip
-needs_fleet_core = pytest.mark.skipif(
-    not hasattr(_core, "plan_fleet"), reason="the core's fleet planner is not in this build yet"
-)
 
 
 @pytest.fixture(scope="module")
@@ -191,7 +187,7 @@ def test_the_export_command_refuses_a_changed_member_with_one_line_naming_it(fle
     done = antroute("export", result, "--format", "kml", "--out", tmp_path / "f.kml")
     assert done.returncode == 2
     [line] = done.stderr.strip().splitlines()
-    assert line.startswith(f"antroute: error: {result}: members[2] (wing/1): time_s[3]: ")
+    assert line.startswith(f"antroute: error: {result}: members[2] (wing:1): time_s[3]: ")
     assert not (tmp_path / "f.kml").exists()
 
 
@@ -289,15 +285,15 @@ def test_a_member_that_fails_the_recheck_is_refused_by_name_and_nothing_is_writt
     ("change", "message"),
     [
         (lambda m: m["time_s"].__setitem__(3, m["time_s"][3] + 1.0),
-         r"members\[2\] \(wing/1\): time_s\[3\]: [0-9.]+ s is not when the member reaches "
+         r"members\[2\] \(wing:1\): time_s\[3\]: [0-9.]+ s is not when the member reaches "
          r"waypoint 3 leaving at 5 s at 3600 km/h \([0-9.]+ s\); the file was changed"),
         (lambda m: m.update(speed_kmh=4000),
-         r"members\[2\] \(wing/1\): speed_kmh: must be the speed the member flies, in \(0, 3600\] "
+         r"members\[2\] \(wing:1\): speed_kmh: must be the speed the member flies, in \(0, 3600\] "
          r"km/h \(its uav.speed_kmh\); got 4000"),
         (lambda m: m.update(departure_s=-1),
-         r"members\[2\] \(wing/1\): departure_s: must be the member's departure, a finite "
+         r"members\[2\] \(wing:1\): departure_s: must be the member's departure, a finite "
          r"number of seconds >= 0; got -1"),
-        (lambda m: m["time_s"].pop(), r"members\[2\] \(wing/1\): time_s: must list the time"),
+        (lambda m: m["time_s"].pop(), r"members\[2\] \(wing:1\): time_s: must list the time"),
         (lambda m: m.update(name="lead"), r"members\[2\]\.name: 'lead' is members\[0\]'s name"),
     ],
 )  # fmt: skip
@@ -396,7 +392,6 @@ def test_the_plot_is_a_png_with_one_legend_entry_per_member(fleet, terrain_fleet
         assert len([ax for ax in fig.axes if ax.get_xlabel().startswith("distance flown")]) == 3
 
 
-@needs_fleet_core
 def test_plan_exports_a_fleet_into_a_folder_and_refuses_a_file_in_its_way(fleet_file, tmp_path):
     plans, plot = tmp_path / "p", tmp_path / "f.png"
     done = antroute("plan", fleet_file, "--planner", "prioritised", "--quiet",

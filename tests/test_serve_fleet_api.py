@@ -9,12 +9,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 import antroute
-from antroute import _core
 from antroute.serve import ServeConfig, create_app
-
-needs_plan_fleet = pytest.mark.skipif(
-    not hasattr(_core, "plan_fleet"), reason="the core's fleet planner is not built in yet"
-)
 
 # two UAVs through the paper's defence, 3 km apart, the wing leaving 5 s after the lead
 FLEET = (
@@ -123,7 +118,6 @@ def test_compare_refuses_a_fleet_planner(api):
     assert r.json()["detail"]["message"].startswith("planners: cbs: a fleet's planner")
 
 
-@needs_plan_fleet
 @pytest.mark.parametrize("planner", ["prioritised", "cbs", "optimal"])
 def test_plan_answers_the_fleet_result_of_the_python_api(api, planner):
     r = api.post("/api/plan", json={"scenario": FLEET, "planner": planner, "seed": 0})
@@ -135,7 +129,6 @@ def test_plan_answers_the_fleet_result_of_the_python_api(api, planner):
     assert data["fleet"]["planner"] == planner
 
 
-@needs_plan_fleet
 @pytest.mark.parametrize("planner", ["prioritised", "aco"])
 def test_a_fleet_run_streams_its_status_then_one_result_and_no_iterations(api, planner):
     run = api.post("/api/runs", json={"scenario": FLEET, "planner": planner, "seed": 0}).json()
@@ -152,7 +145,6 @@ def test_a_fleet_run_streams_its_status_then_one_result_and_no_iterations(api, p
     ]
 
 
-@needs_plan_fleet
 def test_a_fleet_planners_unknown_parameter_is_refused_naming_it(api):
     r = api.post(
         "/api/plan", json={"scenario": FLEET, "planner": "prioritised", "parameters": {"ants": 5}}
@@ -161,7 +153,6 @@ def test_a_fleet_planners_unknown_parameter_is_refused_naming_it(api):
     assert "ants" in r.json()["detail"]["message"]
 
 
-@needs_plan_fleet
 def test_delete_stops_a_fleets_run_in_the_engine_and_it_ends_with_one_error(api):
     # each member planned alone by a long colony: the core reports its progress, which stops it
     body = {"scenario": FLEET, "planner": "aco", "parameters": {"iterations": 1_000_000}}

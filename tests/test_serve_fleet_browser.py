@@ -13,16 +13,12 @@ import pytest
 import test_serve_browser as browser_tests
 
 import antroute
-from antroute import _core
 
 # the fixtures of test_serve_browser.py (a server, browser and page of this module's own)
 server, browser, page = browser_tests.server, browser_tests.browser, browser_tests.page
 at, scenario = browser_tests.at, browser_tests.scenario
 colour_near, hex_rgb = browser_tests.colour_near, browser_tests.hex_rgb
 
-needs_plan_fleet = pytest.mark.skipif(
-    not hasattr(_core, "plan_fleet"), reason="the core's fleet planner is not built in yet"
-)
 
 WING_START, WING_TARGET = [-8, -14], [8, 15]
 
@@ -201,12 +197,12 @@ def test_each_member_is_drawn_in_its_colour_with_its_name(page):
     from PIL import Image
 
     add_member(page, WING_START, WING_TARGET)
-    add_member(page, [-14, -8], [14, 9])
+    add_member(page, [-14, -14], [14, 9])
     colours = page.evaluate("[0, 1, 2].map((i) => antroute.memberColour(i))")
     assert len(set(colours)) == 3
     image = Image.open(io.BytesIO(page.locator("#map").screenshot())).convert("RGB")
     scale = image.width / 640
-    for i, (start, target) in enumerate([(WING_START, WING_TARGET), ([-14, -8], [14, 9])], 1):
+    for i, (start, target) in enumerate([(WING_START, WING_TARGET), ([-14, -14], [14, 9])], 1):
         for point in (start, target):
             px, py = page.evaluate("([x, y]) => antroute.toCanvas(x, y)", point)
             assert colour_near(image, scale, px - 4, py, hex_rgb(colours[i]), reach=1)
@@ -224,7 +220,6 @@ def test_the_fleet_planners_are_offered_apart_and_not_compared(page):
     assert not set(compared) & set(fleet)
 
 
-@needs_plan_fleet
 def test_running_a_fleet_draws_each_members_route_and_the_fleets_figures(page):
     from PIL import Image
 
@@ -275,7 +270,6 @@ def test_running_a_fleet_draws_each_members_route_and_the_fleets_figures(page):
     assert page.evaluate("antroute.result.fleet.planner") == "optimal"
 
 
-@needs_plan_fleet
 def test_a_fleet_over_terrain_shows_each_members_vertical_profile(page):
     page.select_option("#preset", "fleet-terrain-ridge")
     page.wait_for_function("antroute.terrain && antroute.terrain.loaded", timeout=30_000)

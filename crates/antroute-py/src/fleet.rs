@@ -1,7 +1,7 @@
 //! Bindings of `antroute_core::fleet`: a fleet's plan, released from the GIL, its result as
 //! Python objects.
 
-use crate::errors::{from_panic, to_py};
+use crate::errors::from_panic;
 use crate::planner::{PyObserver, parse_parameters};
 use crate::scenario::PyScenario;
 use antroute_core::fleet;
@@ -26,7 +26,14 @@ pub fn plan_fleet<'py>(
     let mut observer = PyObserver::progress_only(progress);
     let outcome = py.detach(|| {
         catch_unwind(AssertUnwindSafe(|| {
-            fleet::plan::plan(&scenario.inner, planner, &params, seed, &mut observer, certify)
+            fleet::plan::plan(
+                &scenario.inner,
+                planner,
+                &params,
+                seed,
+                &mut observer,
+                certify,
+            )
         }))
     });
     if let Some(err) = observer.take_error() {

@@ -25,7 +25,7 @@ pub fn with_members(base: &Scenario, members: usize, seed: u64) -> Result<Scenar
             format!("must be in [1, {most}], got {members}"),
         ));
     }
-    let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0x6d65_6d62_6572_73);
+    let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0x006d_656d_6265_7273);
     let near = |rng: &mut Pcg64Mcg, at: [i64; 2], placed: &[[i64; 2]]| -> Option<[i64; 2]> {
         // the first members at the given place, then within a square growing with the fleet
         let reach = 2 + 2 * (members as f64).sqrt().ceil() as i64;

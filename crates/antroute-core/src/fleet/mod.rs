@@ -9,9 +9,9 @@
 pub mod check;
 pub mod generate;
 pub mod plan;
+pub mod planners;
 pub mod result;
 pub mod run;
-pub mod planners;
 pub mod search;
 pub mod timing;
 

@@ -76,7 +76,10 @@ pub fn plan(
     } else {
         let c = planner::configure(planner_name, parameters)?;
         for m in &members {
-            c.check_limits(&m.world, &format!("planner `{planner_name}` for member `{}`", m.name))?;
+            c.check_limits(
+                &m.world,
+                &format!("planner `{planner_name}` for member `{}`", m.name),
+            )?;
         }
         (c.parameters(), c.guarantee())
     };
@@ -84,7 +87,15 @@ pub fn plan(
     let mut warnings = Vec::new();
     // the speeds the arrival window asks, found from the routes at full speed and, where they
     // change, the fleet planned again at them (the timed routes depend on the speeds)
-    let mut run = plan_members(&members, &spec, planner_name, &parameters, guarantee, seed, observer)?;
+    let mut run = plan_members(
+        &members,
+        &spec,
+        planner_name,
+        &parameters,
+        guarantee,
+        seed,
+        observer,
+    )?;
     if let Some(window) = spec.arrival_window_s
         && run.all_found()
     {
@@ -100,7 +111,13 @@ pub fn plan(
                     }
                     if fleet_planner {
                         run = plan_members(
-                            &members, &spec, planner_name, &parameters, guarantee, seed, observer,
+                            &members,
+                            &spec,
+                            planner_name,
+                            &parameters,
+                            guarantee,
+                            seed,
+                            observer,
                         )?;
                     }
                 }
@@ -108,7 +125,16 @@ pub fn plan(
             Err(missed) => warnings.push(missed),
         }
     }
-    let mut result = assemble(scenario, planner_name, seed, parameters, &spec, &members, run, warnings)?;
+    let mut result = assemble(
+        scenario,
+        planner_name,
+        seed,
+        parameters,
+        &spec,
+        &members,
+        run,
+        warnings,
+    )?;
     if fleet_planner && result.status == Status::Found && result.separation_violations > 0 {
         return Err(Error::Internal(format!(
             "planner `{planner_name}` promised a separation of {} km but the fleet checker \
@@ -148,7 +174,13 @@ fn plan_members(
     if !is_fleet_planner(planner_name) {
         let mut results = Vec::with_capacity(members.len());
         for m in members {
-            results.push(planner::plan(&m.world, planner_name, parameters, seed, observer)?);
+            results.push(planner::plan(
+                &m.world,
+                planner_name,
+                parameters,
+                seed,
+                observer,
+            )?);
         }
         return Ok(Run {
             results,
@@ -222,9 +254,7 @@ fn retimed(
 fn check_fleet_memory(members: &[Member], _spec: &FleetSpec, scenario: &Scenario) -> Result<()> {
     let need: u64 = members
         .iter()
-        .map(|m| {
-            Graph::of(m.world.scenario()).map_or(0, |g| g.search_bytes(&m.world))
-        })
+        .map(|m| Graph::of(m.world.scenario()).map_or(0, |g| g.search_bytes(&m.world)))
         .sum();
     if need > crate::world::MAX_PLAN_BYTES {
         let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
@@ -335,7 +365,11 @@ fn measure(members: &[MemberResult], spec: &FleetSpec) -> Result<Figures> {
                 .iter()
                 .map(|w| crate::geom::Point::new(w[0], w[1]))
                 .collect();
-            timing::positions_km(&waypoints, m.result.altitudes_m.as_deref(), m.result.cell_km)
+            timing::positions_km(
+                &waypoints,
+                m.result.altitudes_m.as_deref(),
+                m.result.cell_km,
+            )
         })
         .collect();
     let routes: Vec<check::TimedRoute> = flown
@@ -376,7 +410,14 @@ fn measure(members: &[MemberResult], spec: &FleetSpec) -> Result<Figures> {
 /// Adds `cbs`'s optimum of the fleet's cost and the gap to it (`--certify`): the fleet planned
 /// by `cbs` with its default limits, measured as every fleet result is.
 fn add_certificate(scenario: &Scenario, result: &mut FleetResult, seed: u64) -> Result<()> {
-    let optimum = plan(scenario, "cbs", &serde_json::json!({}), seed, &mut NoObserver, false)?;
+    let optimum = plan(
+        scenario,
+        "cbs",
+        &serde_json::json!({}),
+        seed,
+        &mut NoObserver,
+        false,
+    )?;
     match (optimum.termination, optimum.cost_km) {
         (None, Some(cost)) => {
             result.optimal_cost_km = Some(cost);

@@ -51,7 +51,6 @@ pub struct FleetResult {
     /// route for every member).
     pub cost_km: Option<f64>,
     pub separation_km: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub arrival_window_s: Option<f64>,
     /// The least distance between two members in the air at one moment, km (null with fewer
     /// than two members in the air together).
@@ -67,23 +66,16 @@ pub struct FleetResult {
     /// when it ran to its end.
     pub termination: Option<String>,
     /// With `cbs` stopped at its limit: the best lower bound on the fleet's cost it proved, km.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub lower_bound_km: Option<f64>,
     /// The fleet planner's work: `cbs`'s high-level nodes, labels the space-time searches
     /// expanded.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub nodes: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub labels: Option<u64>,
     /// With `--certify`: the cost `cbs` proves optimal, its status (`found`, `no_path`, or
     /// `stopped (why)` at its limits, with the lower bound it proved), and cost / optimum - 1.
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub optimal_cost_km: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub optimal_status: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub optimality_gap: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub optimal_lower_bound_km: Option<f64>,
     pub elapsed_ms: f64,
     /// The fleet's remarks (a window missed by how much, a member slowed); each member's own are

@@ -88,9 +88,7 @@ impl FleetParams {
                     .ok_or_else(|| {
                         Error::parameter(
                             "time_limit_s",
-                            format!(
-                                "must be a positive number of seconds up to 1e6, got {v}"
-                            ),
+                            format!("must be a positive number of seconds up to 1e6, got {v}"),
                         )
                     })?,
             ),
@@ -106,7 +104,10 @@ impl FleetParams {
                             .collect::<Option<Vec<_>>>()
                     })
                     .ok_or_else(|| {
-                        Error::parameter("order", format!("must be a list of member names, got {v}"))
+                        Error::parameter(
+                            "order",
+                            format!("must be a list of member names, got {v}"),
+                        )
                     })?,
             ),
         };
