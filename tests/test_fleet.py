@@ -168,7 +168,7 @@ def test_a_bad_member_is_refused_with_file_line_member_and_key(tmp_path):
 
 
 def test_an_unknown_fleet_planner_parameter_names_what_it_takes():
-    with pytest.raises(antroute.ParameterError, match="`ants`.*takes order, orders"):
+    with pytest.raises(antroute.ParameterError, match=r"`ants`.*takes order, orders"):
         antroute.plan("fleet-four-threats", "prioritised", ants=5)
 
 
