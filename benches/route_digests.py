@@ -78,6 +78,25 @@ def flight_digest(preset: str, planner: str, seed: int) -> dict:
     }  # fmt: skip
 
 
+def one_uav_presets() -> list[str]:
+    """The presets of one UAV (the fleets have digests of their own, `fleet_digest`)."""
+    return [p for p, _ in antroute.list_presets() if not antroute.load_scenario(p).member_names]
+
+
+def fleet_digest(preset: str, planner: str) -> dict:
+    """A fleet preset planned by ``planner``: every member's route and the fleet's figures."""
+    r = antroute.plan(preset, planner, seed=0)
+    kept = {"fleet": {k: getattr(r, k) for k in ("status", "cost_km", "min_separation_km",
+                                                   "separation_violations", "arrival_spread_s",
+                                                   "termination")},
+            "members": [{k: m.to_dict().get(k) for k in KEPT} for m in r.members]}  # fmt: skip
+    text = json.dumps(kept, sort_keys=True, default=repr)
+    return {
+        "preset": preset, "planner": planner, "fleet": True, "cost_km": r.cost_km,
+        "sha256": hashlib.sha256(text.encode()).hexdigest()[:16],
+    }  # fmt: skip
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=2, help="seeds 0 .. N-1 (default 2)")
@@ -87,16 +106,20 @@ def main() -> int:
     )
     args = ap.parse_args()
     if args.flights:
-        for preset, _ in antroute.list_presets():
+        for preset in one_uav_presets():
             for planner in ("aco", "optimal"):
                 for seed in range(args.seeds):
                     print(json.dumps(flight_digest(preset, planner, seed), sort_keys=True),
                           flush=True)  # fmt: skip
-    for preset, _ in antroute.list_presets():
+    for preset in one_uav_presets():
         for planner in antroute.PLANNERS:
             for seed in range(args.seeds):
                 line = digest(preset, planner, seed, args.certify)
                 print(json.dumps(line, sort_keys=True), flush=True)
+    for preset, _ in antroute.list_presets():
+        if antroute.load_scenario(preset).member_names:
+            for planner in (*antroute.FLEET_PLANNERS, "optimal"):
+                print(json.dumps(fleet_digest(preset, planner), sort_keys=True), flush=True)
     return 0
 
 

@@ -286,6 +286,12 @@ def fleet_summary(result: Any) -> str:
             f"  fleet optimum (cbs) {result.optimal_cost_km:.2f} km"
             + ("" if gap is None else f"; gap {100 * gap:+.2f} %")
         )
+    elif result.optimal_status is not None:
+        bound = result.optimal_lower_bound_km
+        lines.append(
+            f"  fleet optimum (cbs): {result.optimal_status}"
+            + ("" if bound is None else f"; the fleet's cost is at least {bound:.2f} km")
+        )
     if result.termination is not None:
         bound = result.lower_bound_km
         lines.append(
