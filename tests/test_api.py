@@ -34,6 +34,8 @@ def test_presets_are_listed_and_loadable():
         "c172x-four-threats",
         "c172x-slalom",
         "f16-four-threats",
+        "fleet-four-threats",
+        "fleet-terrain-ridge",
     ]
     for name in names:
         assert antroute.load_scenario(name).name == name
