@@ -323,26 +323,33 @@ fn the_label_search_finds_the_least_cost_that_exhaustive_search_finds() {
             points_km: vec![[x, 0.0, 0.0], [x, 7.0, 0.0]],
             times_s: vec![depart, depart + 70.0],
         }];
-        let rules = Rules {
-            reservations: &reserved,
-            separation_km: 1.2,
-            ..Rules::none()
-        };
         let mut go = go_on();
         let mut budget = Budget::new(None, &mut go);
-        let found = search::search(&member, &graph, &rules, &mut budget).unwrap();
+        let to_go = search::to_go(&member, &graph, &mut budget)
+            .unwrap()
+            .unwrap();
         let expected = brute_force_least_cost(&member, &reserved, 1.2);
-        match found {
-            MemberSearch::Found(p) => {
-                let e = expected.unwrap_or_else(|| panic!("case {k}: brute force found none"));
-                assert!(
-                    (p.route.cost - e).abs() < 1e-9,
-                    "case {k}: {} vs {e}",
-                    p.route.cost
-                );
-                assert!(sampled_min_separation(&[&p.path, &reserved[0]], 0.05) >= 1.2);
+        // bounded by the space's own bound, and by the exact cost to go
+        for to_go in [None, Some(&to_go)] {
+            let rules = Rules {
+                reservations: &reserved,
+                separation_km: 1.2,
+                to_go,
+                ..Rules::none()
+            };
+            let found = search::search(&member, &graph, &rules, &mut budget).unwrap();
+            match found {
+                MemberSearch::Found(p) => {
+                    let e = expected.unwrap_or_else(|| panic!("case {k}: brute force found none"));
+                    assert!(
+                        (p.route.cost - e).abs() < 1e-9,
+                        "case {k}: {} vs {e}",
+                        p.route.cost
+                    );
+                    assert!(sampled_min_separation(&[&p.path, &reserved[0]], 0.05) >= 1.2);
+                }
+                other => assert_eq!(expected, None, "case {k}: {other:?}"),
             }
-            other => assert_eq!(expected, None, "case {k}: {other:?}"),
         }
     }
 }

@@ -133,6 +133,39 @@ pub(crate) fn graphs(members: &[Member]) -> Result<Vec<Graph>> {
         .collect()
 }
 
+/// Each member's exact cost to go (`search::to_go`), found the first time a search that can be
+/// refused needs it (never with separation 0, where every search is the unconstrained one).
+pub(crate) struct ToGoCache {
+    costs: Vec<Option<Option<search::ToGo>>>,
+    needed: bool,
+}
+
+impl ToGoCache {
+    pub(crate) fn new(n: usize, separation_km: f64) -> ToGoCache {
+        ToGoCache {
+            costs: vec![None; n],
+            needed: separation_km > 0.0,
+        }
+    }
+
+    /// Member k's cost to go, found now if it was not yet (None when it cannot be).
+    pub(crate) fn get(
+        &mut self,
+        members: &[Member],
+        graphs: &[Graph],
+        k: usize,
+        budget: &mut Budget<'_>,
+    ) -> Result<Option<&search::ToGo>> {
+        if !self.needed {
+            return Ok(None);
+        }
+        if self.costs[k].is_none() {
+            self.costs[k] = Some(search::to_go(&members[k], &graphs[k], budget)?);
+        }
+        Ok(self.costs[k].as_ref().and_then(Option::as_ref))
+    }
+}
+
 /// Refuses an order that is not a permutation of the members.
 fn check_order(order: &[usize], n: usize) -> Result<()> {
     let mut seen = vec![false; n];
@@ -198,6 +231,7 @@ pub fn prioritised(
         return Err(Error::parameter("orders", "must be at least 1, got 0"));
     }
     let graphs = graphs(members)?;
+    let mut to_go = ToGoCache::new(n, rules.separation_km);
     let mut best: Option<FleetPlan> = None;
     let mut blocked = None;
     let mut tried = 0;
@@ -213,6 +247,11 @@ pub fn prioritised(
                 constraints: &[],
                 avoid: &[],
                 max_labels: rules.max_labels,
+                to_go: if reserved.is_empty() {
+                    None
+                } else {
+                    to_go.get(members, &graphs, k, budget)?
+                },
             };
             match search::search(&members[k], &graphs[k], &member_rules, budget)? {
                 MemberSearch::Found(p) => {

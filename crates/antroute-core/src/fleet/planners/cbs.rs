@@ -10,7 +10,7 @@
 //! is the cheapest. For `objective = "max"` it still minimises the sum (the fleet plan's `cost`
 //! is then the largest member cost of those routes, not the least such).
 
-use super::{FleetPlan, FleetRules, FleetStatus, graphs};
+use super::{FleetPlan, FleetRules, FleetStatus, ToGoCache, graphs};
 use crate::error::{Error, Result};
 use crate::fleet::Member;
 use crate::fleet::search::{
@@ -218,6 +218,7 @@ pub fn cbs(
     }
     let n = members.len();
     let graphs = graphs(members)?;
+    let mut to_go = ToGoCache::new(n, rules.separation_km);
     let stopped = |stop: Stop, lower_bound: Option<f64>, nodes: usize, labels: u64| {
         FleetPlan::ended(
             FleetStatus::Stopped {
@@ -305,6 +306,7 @@ pub fn cbs(
                 constraints: &constraints,
                 avoid: &others,
                 max_labels: rules.max_labels,
+                to_go: to_go.get(members, &graphs, member, budget)?,
             };
             match search::search(&members[member], &graphs[member], &member_rules, budget)? {
                 MemberSearch::Found(p) => {
