@@ -7,14 +7,24 @@
 //! flown to it over the speed: a label is (state, cost g, km flown, parent label). A move from a
 //! label at time t_a to a state reached at t_b is refused when, at some moment of [t_a, t_b]
 //! while the reserved member is in the air, the move is strictly closer than `separation_km`
-//! (+ `SEPARATION_SLACK_KM`) to a reservation, or when a constraint forbids that move starting
-//! at t_a. Before the horizon (the latest time a reservation or a constraint covers) a later
-//! label at a state is not dominated by an earlier one, since another time may pass where the
-//! earlier was refused; two labels of equal (state, g, km flown) are one. Past the horizon
-//! nothing refuses a move any more, so the first label expanded at a state dominates every later
-//! one there. The bound is the space's own (admissible), so the first goal label expanded is the
-//! cheapest route that keeps every reservation and constraint. Without any (or with separation 0
-//! and no constraint) the search is today's: `planner::graph::optimum`, bit for bit.
+//! (+ `SEPARATION_SLACK_KM`) to a reservation, or when a constraint forbids it (the move
+//! starting at t_a, or the member being at the state at t_b). Dominance, exact:
+//! - labels at one state at one time (km flown equal within 1e-9) have the same futures: the
+//!   cheaper is kept;
+//! - a label is free when nothing can refuse a move from it or after it: it is past the horizon
+//!   (the latest time a reservation or constraint covers), or every reservation is out of its
+//!   reach (`approach::out_of_reach`: no flight from it at its speed comes within the
+//!   separation of the reservation) and no constrained place can be reached within its window.
+//!   A free label completes as cheaply as the state allows, so it dominates every label at its
+//!   state of no less cost, whatever its time. Any other later label at a state is kept: another
+//!   time may pass where the earlier was refused.
+//!
+//! The bound is the space's own, or tighter the member's exact unconstrained cost to go
+//! (`to_go`, admissible since the rules only take routes away), so the first goal label
+//! expanded is the cheapest route that keeps every reservation and constraint. Ties go to fewer
+//! conflicts with `Rules::avoid`, then the deeper label, then the older: deterministic. Without
+//! reservations that can refuse and without constraints the search is today's,
+//! `planner::graph::optimum`, bit for bit.
 
 pub mod approach;
 
