@@ -27,6 +27,10 @@
 //! `planner::graph::optimum`, bit for bit.
 
 pub mod approach;
+mod refusals;
+mod to_go;
+
+pub use to_go::{ToGo, to_go};
 
 pub use approach::TimedPath;
 
@@ -38,6 +42,7 @@ use crate::planner::lattice_search::LatticeSpace;
 use crate::space::StateSpace;
 use crate::space3d::Space3d;
 use crate::world::{MAX_PLAN_BYTES, World};
+use refusals::{Fx, Refusals, SAME};
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::time::Instant;
@@ -114,96 +119,6 @@ pub struct Rules<'a> {
     /// The member's exact unconstrained cost to go (`to_go`), the search's bound when given
     /// (else the space's own): far tighter, so that far fewer labels are made.
     pub to_go: Option<&'a ToGo>,
-}
-
-/// The exact cost from every state of a member's graph to its target with nothing reserved
-/// (+inf where none reaches it), and from its start: an admissible and consistent bound of the
-/// space-time search, since reservations and constraints only take routes away. Found once per
-/// member (`to_go`) by a backward Dijkstra over the graph's moves reversed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ToGo {
-    costs: Vec<f64>,
-    start: f64,
-}
-
-/// Most bytes the reversed moves of `to_go` may take: a quarter of the plan's memory.
-const TO_GO_BYTES: u64 = MAX_PLAN_BYTES / 4;
-
-/// The exact unconstrained cost to go of `member` over `graph` (see `ToGo`), each state swept
-/// counted by `budget`; None when the budget stopped it or the graph's moves would take more
-/// than a quarter of the plan's memory (the search then bounds by the space's own bound).
-pub fn to_go(member: &Member, graph: &Graph, budget: &mut Budget<'_>) -> Result<Option<ToGo>> {
-    let world = &member.world;
-    Ok(match graph {
-        Graph::Flat => LatticeSpace::new(world, None).and_then(|space| exact_to_go(&space, budget)),
-        Graph::Terrain(setup) => exact_to_go(&Space3d::new(world, setup)?, budget),
-    })
-}
-
-fn exact_to_go<S: StateSpace>(space: &S, budget: &mut Budget<'_>) -> Option<ToGo> {
-    let n = space.state_count();
-    let mut out = Vec::with_capacity(32);
-    // the moves into each state, in compressed rows: counted, then filled
-    let mut first = vec![0u32; n + 1];
-    let mut edges = 0u64;
-    for s in 0..n {
-        out.clear();
-        space.successors(s, &mut out);
-        for &(next, _) in &out {
-            first[next + 1] += 1;
-        }
-        edges += out.len() as u64;
-        if !budget.tick() {
-            return None;
-        }
-    }
-    if edges * 12 > TO_GO_BYTES || edges >= u64::from(u32::MAX) {
-        return None;
-    }
-    for s in 0..n {
-        first[s + 1] += first[s];
-    }
-    let mut fill = first.clone();
-    let mut from = vec![(0u32, 0f64); edges as usize];
-    for s in 0..n {
-        out.clear();
-        space.successors(s, &mut out);
-        for &(next, cost) in &out {
-            from[fill[next] as usize] = (s as u32, cost);
-            fill[next] += 1;
-        }
-        if !budget.tick() {
-            return None;
-        }
-    }
-    drop(fill);
-    let mut costs = vec![f64::INFINITY; n];
-    let mut open = BinaryHeap::new();
-    for (s, c) in costs.iter_mut().enumerate() {
-        if space.is_goal(s) {
-            *c = 0.0;
-            open.push(crate::search::MinScored(0.0, s));
-        }
-    }
-    while let Some(crate::search::MinScored(d, s)) = open.pop() {
-        if d > costs[s] {
-            continue;
-        }
-        for &(p, c) in &from[first[s] as usize..first[s + 1] as usize] {
-            let p = p as usize;
-            if d + c < costs[p] {
-                costs[p] = d + c;
-                open.push(crate::search::MinScored(d + c, p));
-            }
-        }
-    }
-    out.clear();
-    space.start_states(&mut out);
-    let start = out
-        .iter()
-        .map(|&(next, c)| c + costs[next])
-        .fold(f64::INFINITY, f64::min);
-    Some(ToGo { costs, start })
 }
 
 impl Rules<'_> {
@@ -496,148 +411,6 @@ enum Labelled {
     /// The budget said stop.
     Stopped,
 }
-
-/// A reservation with the box it and its tube take, to pass over the far ones at once.
-struct Reserved<'a> {
-    path: &'a TimedPath,
-    lo: [f64; 3],
-    hi: [f64; 3],
-}
-
-/// The moves the rules refuse.
-struct Refusals<'a> {
-    reserved: Vec<Reserved<'a>>,
-    radius_km: f64,
-    /// Per (from, to) move, the start-time windows forbidden.
-    constraints: HashMap<(Place, Place), Vec<(f64, f64)>, Fx>,
-    /// Per place, the time windows the member may not be there.
-    vertices: HashMap<Place, Vec<(f64, f64)>, Fx>,
-    /// Where each constrained move starts, km, and the end of its window, s.
-    constrained_at: Vec<([f64; 3], f64)>,
-    /// The member's speed, km/s.
-    speed_kms: f64,
-    /// The latest time any reservation or constraint covers, s: a move starting after it is
-    /// refused by nothing.
-    horizon_s: f64,
-}
-
-impl<'a> Refusals<'a> {
-    fn of(rules: &Rules<'a>, speed_kms: f64, at: impl Fn(Place) -> [f64; 3]) -> Refusals<'a> {
-        let radius_km = rules.separation_km + SEPARATION_SLACK_KM;
-        let mut horizon_s = f64::NEG_INFINITY;
-        let mut reserved = Vec::new();
-        if rules.separation_km > 0.0 {
-            for path in rules.reservations.iter().filter(|p| p.times_s.len() >= 2) {
-                horizon_s = horizon_s.max(path.arrival_s());
-                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                for p in &path.points_km {
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(p[k] - radius_km);
-                        hi[k] = hi[k].max(p[k] + radius_km);
-                    }
-                }
-                reserved.push(Reserved { path, lo, hi });
-            }
-        }
-        let mut constraints: HashMap<(Place, Place), Vec<(f64, f64)>, Fx> = HashMap::default();
-        let mut constrained_at = Vec::new();
-        let mut vertices: HashMap<Place, Vec<(f64, f64)>, Fx> = HashMap::default();
-        for c in rules.constraints {
-            horizon_s = horizon_s.max(c.t1_s);
-            constrained_at.push((at(c.from.unwrap_or(c.to)), c.t1_s));
-            match c.from {
-                Some(from) => constraints.entry((from, c.to)).or_default(),
-                None => vertices.entry(c.to).or_default(),
-            }
-            .push((c.t0_s, c.t1_s));
-        }
-        Refusals {
-            reserved,
-            radius_km,
-            constraints,
-            vertices,
-            constrained_at,
-            speed_kms,
-            horizon_s,
-        }
-    }
-
-    /// True if no move from `p` at `t` or after can be refused: `t` is past the horizon, or every
-    /// reservation is out of the member's reach from there (`approach::out_of_reach`) and no
-    /// constrained move's start can be reached within its window.
-    fn free(&self, p: [f64; 3], t: f64) -> bool {
-        t > self.horizon_s
-            || (self
-                .reserved
-                .iter()
-                .all(|r| approach::out_of_reach(p, t, self.speed_kms, r.path, self.radius_km))
-                && self.constrained_at.iter().all(|&(q, t1)| {
-                    let d = distance_km(p, q);
-                    t1 < t || d > self.speed_kms * (t1 - t) + 1e-9
-                }))
-    }
-
-    /// True if a constraint forbids the member to be at `place` at `t`.
-    fn forbids_at(&self, place: Place, t: f64) -> bool {
-        self.vertices
-            .get(&place)
-            .is_some_and(|w| w.iter().any(|&(t0, t1)| t0 <= t && t <= t1))
-    }
-
-    /// True if the move from `a` (at `ta`, place `pa`) to `b` (at `tb`, place `pb`) is refused.
-    fn refuses(
-        &self,
-        (a, ta, pa): ([f64; 3], f64, Place),
-        (b, tb, pb): ([f64; 3], f64, Place),
-    ) -> bool {
-        if let Some(windows) = self.constraints.get(&(pa, pb))
-            && windows.iter().any(|&(t0, t1)| t0 <= ta && ta < t1)
-        {
-            return true;
-        }
-        if self.forbids_at(pb, tb) {
-            return true;
-        }
-        self.reserved.iter().any(|r| {
-            let apart = (0..3).any(|k| a[k].max(b[k]) < r.lo[k] || a[k].min(b[k]) > r.hi[k]);
-            !apart
-                && tb >= r.path.departure_s()
-                && ta <= r.path.arrival_s()
-                && approach::leg_conflicts((a, ta), (b, tb), r.path, self.radius_km)
-        })
-    }
-}
-
-/// The quantum two labels' cost and km flown are equal within to be one label (their sums of the
-/// same legs in another order differ by rounding only).
-const SAME: f64 = 1e-9;
-
-/// A fast hasher for the search's small integer keys (the std one is built against hostile
-/// keys, which these are not): multiply and rotate, as rustc's `FxHasher`.
-#[derive(Default, Clone, Copy)]
-struct FxHasher(u64);
-
-impl std::hash::Hasher for FxHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u32(&mut self, v: u32) {
-        self.write_u64(u64::from(v));
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-    fn write_i64(&mut self, v: i64) {
-        self.write_u64(v as u64);
-    }
-}
-
-type Fx = std::hash::BuildHasherDefault<FxHasher>;
 
 /// The label A* over `space` (see the module's doc).
 fn labels<S: Placed>(
