@@ -20,6 +20,9 @@ use crate::fleet::search::{
 use std::collections::BinaryHeap;
 use std::rc::Rc;
 
+/// Two fleet costs this close are equal (the same routes' costs summed in another order).
+const SAME_COST: f64 = 1e-9;
+
 /// The default bound on high-level nodes.
 pub const DEFAULT_MAX_NODES: usize = 2000;
 
@@ -113,8 +116,9 @@ fn earliest_conflict(plans: &[Rc<Planned>], radius_km: f64) -> Option<[(usize, u
 /// windows [t_i - a, t_i + a] and [t_j - a, t_j + a] such that
 /// |v - u| + speed_max (|t_i - t_j| + 2a) is below the radius, no routes that keep the separation break both children's
 /// constraints, and each forbids every route through its waypoint near that time, whatever
-/// the move it arrives by (a far stronger split than a move's, on an open map). Of the two
-/// legs' ends, the pair with the widest windows; None when none has a > `TIME_TOLERANCE_S`.
+/// the move it arrives by (a far stronger split than a move's, on an open map). Of the
+/// waypoints from one before each conflicting leg to one after it, the pair with the widest
+/// windows; None when none has a > `TIME_TOLERANCE_S`.
 fn forbid_places(
     i: &Planned,
     li: usize,
@@ -136,8 +140,9 @@ fn forbid_places(
         distance(p.path.points_km[k], *p.path.points_km.last().unwrap()) / s
     };
     let mut best: Option<(f64, usize, usize)> = None;
-    for ki in [li, li + 1] {
-        for kj in [lj, lj + 1] {
+    let near = |leg: usize, p: &Planned| leg.saturating_sub(1)..=(leg + 2).min(p.places.len() - 1);
+    for ki in near(li, i) {
+        for kj in near(lj, j) {
             let (v, u) = (i.path.points_km[ki], j.path.points_km[kj]);
             let gap = (i.path.times_s[ki] - j.path.times_s[kj]).abs();
             let room = (radius_km - distance(v, u)) / s_max - gap;
@@ -262,7 +267,12 @@ pub fn cbs(
         conflicts: pairs(&nodes[0].plans),
         node: 0,
     }]);
-    while let Some(Open { cost, node: at, .. }) = open.pop() {
+    'nodes: while let Some(Open {
+        cost,
+        conflicts: node_pairs,
+        node: at,
+    }) = open.pop()
+    {
         if !budget.in_time() {
             let stop = budget.stopped().unwrap_or(Stop::Interrupted);
             return Ok(stopped(stop, Some(cost), nodes.len(), budget.expanded()));
@@ -313,9 +323,23 @@ pub fn cbs(
                     let mut plans = nodes[at].plans.clone();
                     plans[member] = Rc::new(p);
                     let child_cost = cost_of(&plans);
+                    let child_pairs = pairs(&plans);
+                    // the bypass (Boyarski et al. 2015): a route as cheap with fewer conflicts
+                    // keeps the node's constraints too, so the node takes it instead of
+                    // splitting; the conflicts fall each time, so this ends
+                    if child_cost <= cost + SAME_COST && child_pairs < node_pairs {
+                        nodes[at].plans = plans;
+                        nodes[at].cost = child_cost;
+                        open.push(Open {
+                            cost: child_cost,
+                            conflicts: child_pairs,
+                            node: at,
+                        });
+                        continue 'nodes;
+                    }
                     open.push(Open {
                         cost: child_cost,
-                        conflicts: pairs(&plans),
+                        conflicts: child_pairs,
                         node: nodes.len(),
                     });
                     nodes.push(Node {
