@@ -354,6 +354,96 @@ fn the_label_search_finds_the_least_cost_that_exhaustive_search_finds() {
     }
 }
 
+/// Every route of `member` of cost below `bound`, timed (exhaustive, over the flat lattice).
+fn every_route_below(member: &Member, bound: f64) -> Vec<search::Planned> {
+    use antroute_core::geom::Point;
+    use antroute_core::planner::graph::Route;
+    use antroute_core::planner::lattice_search::LatticeSpace;
+    let space = LatticeSpace::new(&member.world, None).unwrap();
+    let mut out = Vec::new();
+    let mut stack: Vec<(Option<usize>, f64, Vec<usize>)> = vec![(None, 0.0, Vec::new())];
+    while let Some((state, g, states)) = stack.pop() {
+        if let Some(s) = state
+            && space.is_goal(s)
+        {
+            let waypoints: Vec<Point> = space.waypoints(&states);
+            let route = Route {
+                waypoints,
+                altitudes_m: None,
+                cost: g,
+            };
+            out.push(search::planned(member, route));
+            continue;
+        }
+        let mut next = Vec::new();
+        match state {
+            None => space.start_states(&mut next),
+            Some(s) => space.successors(s, &mut next),
+        }
+        for (b, c) in next {
+            if g + c + space.lower_bound(b) < bound {
+                let mut path = states.clone();
+                path.push(b);
+                stack.push((Some(b), g + c, path));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn cbs_finds_the_least_sum_of_costs_that_exhaustive_search_over_route_pairs_finds() {
+    let text = "start = [0, 3]\ntarget = [6, 3]\n[map]\ncells = [7, 7]\ncell_km = 1.0\norigin = [0, 0]\n\
+                [uav]\nheadings = 8\nturn_limit_deg = 45\n";
+    let s = Scenario::from_toml_str(text, "seven.toml").unwrap();
+    let cases = [
+        // crossing at the same time, head on, crossing with the second a little later
+        ([0, 3], [6, 3], 0.0, [3, 0], [3, 6], 0.0, 1.5),
+        ([0, 3], [6, 3], 0.0, [6, 3], [0, 3], 0.0, 1.2),
+        ([0, 3], [6, 3], 0.0, [3, 0], [3, 6], 5.0, 2.0),
+        ([0, 0], [6, 6], 0.0, [0, 6], [6, 0], 0.0, 1.5),
+    ];
+    for (k, &(a0, a1, da, b0, b1, db, separation)) in cases.iter().enumerate() {
+        let members = vec![
+            member_of(&s, "a", a0, a1, da),
+            member_of(&s, "b", b0, b1, db),
+        ];
+        let cbs = plan_cbs(&members, separation);
+        let bound = [0, 1].map(|m| todays_optimal_cost(&members[m]) + 3.0);
+        let (ra, rb) = (
+            every_route_below(&members[0], bound[0]),
+            every_route_below(&members[1], bound[1]),
+        );
+        let radius = separation + search::SEPARATION_SLACK_KM;
+        let mut best = f64::INFINITY;
+        for p in &ra {
+            for q in &rb {
+                let sum = p.route.cost + q.route.cost;
+                if sum < best && approach::first_conflict(&p.path, &q.path, radius).is_none() {
+                    best = sum;
+                }
+            }
+        }
+        assert!(best.is_finite(), "case {k}: no pair within the bound");
+        assert_eq!(cbs.status, FleetStatus::Found, "case {k}");
+        let found = cbs.sum_cost.unwrap();
+        assert!(
+            (found - best).abs() < 1e-9,
+            "case {k}: cbs {found} vs exhaustive {best}"
+        );
+        assert_keeps_separation(&cbs, separation);
+    }
+}
+
+fn todays_optimal_cost(member: &Member) -> f64 {
+    let graph = Graph::of(member.world.scenario()).unwrap();
+    optimum(&member.world, &graph, || true)
+        .unwrap()
+        .route()
+        .unwrap()
+        .cost
+}
+
 #[test]
 fn cbs_stops_at_max_nodes_with_the_cheapest_open_cost_as_its_lower_bound() {
     let members = crossing();
