@@ -325,9 +325,15 @@ fn the_label_search_finds_the_least_cost_that_exhaustive_search_finds() {
         }];
         let mut go = go_on();
         let mut budget = Budget::new(None, &mut go);
-        let to_go = search::to_go(&member, &graph, &mut budget)
+        let to_go = search::to_go(&member, &graph, search::TO_GO_BYTES, &mut budget)
             .unwrap()
             .unwrap();
+        // the cost to go from the start is the unconstrained optimum; none within 0 bytes
+        assert!((to_go.start_cost() - todays_optimal_cost(&member)).abs() < 1e-9);
+        assert_eq!(
+            search::to_go(&member, &graph, 0, &mut budget).unwrap(),
+            None
+        );
         let expected = brute_force_least_cost(&member, &reserved, 1.2);
         // bounded by the space's own bound, and by the exact cost to go
         for to_go in [None, Some(&to_go)] {

@@ -134,10 +134,13 @@ pub(crate) fn graphs(members: &[Member]) -> Result<Vec<Graph>> {
 }
 
 /// Each member's exact cost to go (`search::to_go`), found the first time a search that can be
-/// refused needs it (never with separation 0, where every search is the unconstrained one).
+/// refused needs it (never with separation 0, where every search is the unconstrained one),
+/// all of them within `search::TO_GO_BYTES` (a member past it is bounded by its space's own
+/// bound).
 pub(crate) struct ToGoCache {
     costs: Vec<Option<Option<search::ToGo>>>,
     needed: bool,
+    left_bytes: u64,
 }
 
 impl ToGoCache {
@@ -145,6 +148,7 @@ impl ToGoCache {
         ToGoCache {
             costs: vec![None; n],
             needed: separation_km > 0.0,
+            left_bytes: search::TO_GO_BYTES,
         }
     }
 
@@ -160,7 +164,9 @@ impl ToGoCache {
             return Ok(None);
         }
         if self.costs[k].is_none() {
-            self.costs[k] = Some(search::to_go(&members[k], &graphs[k], budget)?);
+            let found = search::to_go(&members[k], &graphs[k], self.left_bytes, budget)?;
+            self.left_bytes -= found.as_ref().map_or(0, search::ToGo::bytes);
+            self.costs[k] = Some(found);
         }
         Ok(self.costs[k].as_ref().and_then(Option::as_ref))
     }

@@ -30,7 +30,7 @@ pub mod approach;
 mod refusals;
 mod to_go;
 
-pub use to_go::{ToGo, to_go};
+pub use to_go::{TO_GO_BYTES, ToGo, to_go};
 
 pub use approach::TimedPath;
 

@@ -22,22 +22,46 @@ pub struct ToGo {
     pub(super) start: f64,
 }
 
-/// Most bytes the reversed moves of `to_go` may take: a quarter of the plan's memory.
-const TO_GO_BYTES: u64 = MAX_PLAN_BYTES / 4;
+/// Most bytes the costs to go of a fleet's members may take together: a quarter of the plan's
+/// memory (`planners`' cache hands each member what is left).
+pub const TO_GO_BYTES: u64 = MAX_PLAN_BYTES / 4;
+
+impl ToGo {
+    /// The least cost from the start: the member's unconstrained optimum.
+    pub fn start_cost(&self) -> f64 {
+        self.start
+    }
+
+    /// The bytes it keeps: a cost per state.
+    pub fn bytes(&self) -> u64 {
+        self.costs.len() as u64 * 8
+    }
+}
 
 /// The exact unconstrained cost to go of `member` over `graph` (see `ToGo`), each state swept
-/// counted by `budget`; None when the budget stopped it or the graph's moves would take more
-/// than a quarter of the plan's memory (the search then bounds by the space's own bound).
-pub fn to_go(member: &Member, graph: &Graph, budget: &mut Budget<'_>) -> Result<Option<ToGo>> {
+/// counted by `budget`; None when the budget stopped it or it would take more than `max_bytes`
+/// (12 bytes a state and 12 a move, counted before the moves are stored; the search then
+/// bounds by the space's own bound).
+pub fn to_go(
+    member: &Member,
+    graph: &Graph,
+    max_bytes: u64,
+    budget: &mut Budget<'_>,
+) -> Result<Option<ToGo>> {
     let world = &member.world;
     Ok(match graph {
-        Graph::Flat => LatticeSpace::new(world, None).and_then(|space| exact_to_go(&space, budget)),
-        Graph::Terrain(setup) => exact_to_go(&Space3d::new(world, setup)?, budget),
+        Graph::Flat => {
+            LatticeSpace::new(world, None).and_then(|space| exact_to_go(&space, max_bytes, budget))
+        }
+        Graph::Terrain(setup) => exact_to_go(&Space3d::new(world, setup)?, max_bytes, budget),
     })
 }
 
-fn exact_to_go<S: StateSpace>(space: &S, budget: &mut Budget<'_>) -> Option<ToGo> {
+fn exact_to_go<S: StateSpace>(space: &S, max_bytes: u64, budget: &mut Budget<'_>) -> Option<ToGo> {
     let n = space.state_count();
+    if n as u64 * 12 > max_bytes {
+        return None;
+    }
     let mut out = Vec::with_capacity(32);
     // the moves into each state, in compressed rows: counted, then filled
     let mut first = vec![0u32; n + 1];
@@ -53,7 +77,7 @@ fn exact_to_go<S: StateSpace>(space: &S, budget: &mut Budget<'_>) -> Option<ToGo
             return None;
         }
     }
-    if edges * 12 > TO_GO_BYTES || edges >= u64::from(u32::MAX) {
+    if (n as u64 + edges) * 12 > max_bytes || edges >= u64::from(u32::MAX) {
         return None;
     }
     for s in 0..n {
