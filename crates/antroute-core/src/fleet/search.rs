@@ -7,16 +7,30 @@
 //! flown to it over the speed: a label is (state, cost g, km flown, parent label). A move from a
 //! label at time t_a to a state reached at t_b is refused when, at some moment of [t_a, t_b]
 //! while the reserved member is in the air, the move is strictly closer than `separation_km`
-//! (+ `SEPARATION_SLACK_KM`) to a reservation, or when a constraint forbids that move starting
-//! at t_a. Before the horizon (the latest time a reservation or a constraint covers) a later
-//! label at a state is not dominated by an earlier one, since another time may pass where the
-//! earlier was refused; two labels of equal (state, g, km flown) are one. Past the horizon
-//! nothing refuses a move any more, so the first label expanded at a state dominates every later
-//! one there. The bound is the space's own (admissible), so the first goal label expanded is the
-//! cheapest route that keeps every reservation and constraint. Without any (or with separation 0
-//! and no constraint) the search is today's: `planner::graph::optimum`, bit for bit.
+//! (+ `SEPARATION_SLACK_KM`) to a reservation, or when a constraint forbids it (the move
+//! starting at t_a, or the member being at the state at t_b). Dominance, exact:
+//! - labels at one state at one time (km flown equal within 1e-9) have the same futures: the
+//!   cheaper is kept;
+//! - a label is free when nothing can refuse a move from it or after it: it is past the horizon
+//!   (the latest time a reservation or constraint covers), or every reservation is out of its
+//!   reach (`approach::out_of_reach`: no flight from it at its speed comes within the
+//!   separation of the reservation) and no constrained place can be reached within its window.
+//!   A free label completes as cheaply as the state allows, so it dominates every label at its
+//!   state of no less cost, whatever its time. Any other later label at a state is kept: another
+//!   time may pass where the earlier was refused.
+//!
+//! The bound is the space's own, or tighter the member's exact unconstrained cost to go
+//! (`to_go`, admissible since the rules only take routes away), so the first goal label
+//! expanded is the cheapest route that keeps every reservation and constraint. Ties go to fewer
+//! conflicts with `Rules::avoid`, then the deeper label, then the older: deterministic. Without
+//! reservations that can refuse and without constraints the search is today's,
+//! `planner::graph::optimum`, bit for bit.
 
 pub mod approach;
+mod refusals;
+mod to_go;
+
+pub use to_go::{TO_GO_BYTES, ToGo, to_go};
 
 pub use approach::TimedPath;
 
@@ -28,6 +42,7 @@ use crate::planner::lattice_search::LatticeSpace;
 use crate::space::StateSpace;
 use crate::space3d::Space3d;
 use crate::world::{MAX_PLAN_BYTES, World};
+use refusals::{Fx, Refusals, SAME};
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::time::Instant;
@@ -101,6 +116,9 @@ pub struct Rules<'a> {
     pub avoid: &'a [TimedPath],
     /// The most labels the search may make before it stops (`Stop::MaxLabels`).
     pub max_labels: u64,
+    /// The member's exact unconstrained cost to go (`to_go`), the search's bound when given
+    /// (else the space's own): far tighter, so that far fewer labels are made.
+    pub to_go: Option<&'a ToGo>,
 }
 
 impl Rules<'_> {
@@ -112,6 +130,7 @@ impl Rules<'_> {
             constraints: &[],
             avoid: &[],
             max_labels: DEFAULT_MAX_LABELS,
+            to_go: None,
         }
     }
 
@@ -393,148 +412,6 @@ enum Labelled {
     Stopped,
 }
 
-/// A reservation with the box it and its tube take, to pass over the far ones at once.
-struct Reserved<'a> {
-    path: &'a TimedPath,
-    lo: [f64; 3],
-    hi: [f64; 3],
-}
-
-/// The moves the rules refuse.
-struct Refusals<'a> {
-    reserved: Vec<Reserved<'a>>,
-    radius_km: f64,
-    /// Per (from, to) move, the start-time windows forbidden.
-    constraints: HashMap<(Place, Place), Vec<(f64, f64)>, Fx>,
-    /// Per place, the time windows the member may not be there.
-    vertices: HashMap<Place, Vec<(f64, f64)>, Fx>,
-    /// Where each constrained move starts, km, and the end of its window, s.
-    constrained_at: Vec<([f64; 3], f64)>,
-    /// The member's speed, km/s.
-    speed_kms: f64,
-    /// The latest time any reservation or constraint covers, s: a move starting after it is
-    /// refused by nothing.
-    horizon_s: f64,
-}
-
-impl<'a> Refusals<'a> {
-    fn of(rules: &Rules<'a>, speed_kms: f64, at: impl Fn(Place) -> [f64; 3]) -> Refusals<'a> {
-        let radius_km = rules.separation_km + SEPARATION_SLACK_KM;
-        let mut horizon_s = f64::NEG_INFINITY;
-        let mut reserved = Vec::new();
-        if rules.separation_km > 0.0 {
-            for path in rules.reservations.iter().filter(|p| p.times_s.len() >= 2) {
-                horizon_s = horizon_s.max(path.arrival_s());
-                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                for p in &path.points_km {
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(p[k] - radius_km);
-                        hi[k] = hi[k].max(p[k] + radius_km);
-                    }
-                }
-                reserved.push(Reserved { path, lo, hi });
-            }
-        }
-        let mut constraints: HashMap<(Place, Place), Vec<(f64, f64)>, Fx> = HashMap::default();
-        let mut constrained_at = Vec::new();
-        let mut vertices: HashMap<Place, Vec<(f64, f64)>, Fx> = HashMap::default();
-        for c in rules.constraints {
-            horizon_s = horizon_s.max(c.t1_s);
-            constrained_at.push((at(c.from.unwrap_or(c.to)), c.t1_s));
-            match c.from {
-                Some(from) => constraints.entry((from, c.to)).or_default(),
-                None => vertices.entry(c.to).or_default(),
-            }
-            .push((c.t0_s, c.t1_s));
-        }
-        Refusals {
-            reserved,
-            radius_km,
-            constraints,
-            vertices,
-            constrained_at,
-            speed_kms,
-            horizon_s,
-        }
-    }
-
-    /// True if no move from `p` at `t` or after can be refused: `t` is past the horizon, or every
-    /// reservation is out of the member's reach from there (`approach::out_of_reach`) and no
-    /// constrained move's start can be reached within its window.
-    fn free(&self, p: [f64; 3], t: f64) -> bool {
-        t > self.horizon_s
-            || (self
-                .reserved
-                .iter()
-                .all(|r| approach::out_of_reach(p, t, self.speed_kms, r.path, self.radius_km))
-                && self.constrained_at.iter().all(|&(q, t1)| {
-                    let d = distance_km(p, q);
-                    t1 < t || d > self.speed_kms * (t1 - t) + 1e-9
-                }))
-    }
-
-    /// True if a constraint forbids the member to be at `place` at `t`.
-    fn forbids_at(&self, place: Place, t: f64) -> bool {
-        self.vertices
-            .get(&place)
-            .is_some_and(|w| w.iter().any(|&(t0, t1)| t0 <= t && t <= t1))
-    }
-
-    /// True if the move from `a` (at `ta`, place `pa`) to `b` (at `tb`, place `pb`) is refused.
-    fn refuses(
-        &self,
-        (a, ta, pa): ([f64; 3], f64, Place),
-        (b, tb, pb): ([f64; 3], f64, Place),
-    ) -> bool {
-        if let Some(windows) = self.constraints.get(&(pa, pb))
-            && windows.iter().any(|&(t0, t1)| t0 <= ta && ta < t1)
-        {
-            return true;
-        }
-        if self.forbids_at(pb, tb) {
-            return true;
-        }
-        self.reserved.iter().any(|r| {
-            let apart = (0..3).any(|k| a[k].max(b[k]) < r.lo[k] || a[k].min(b[k]) > r.hi[k]);
-            !apart
-                && tb >= r.path.departure_s()
-                && ta <= r.path.arrival_s()
-                && approach::leg_conflicts((a, ta), (b, tb), r.path, self.radius_km)
-        })
-    }
-}
-
-/// The quantum two labels' cost and km flown are equal within to be one label (their sums of the
-/// same legs in another order differ by rounding only).
-const SAME: f64 = 1e-9;
-
-/// A fast hasher for the search's small integer keys (the std one is built against hostile
-/// keys, which these are not): multiply and rotate, as rustc's `FxHasher`.
-#[derive(Default, Clone, Copy)]
-struct FxHasher(u64);
-
-impl std::hash::Hasher for FxHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u32(&mut self, v: u32) {
-        self.write_u64(u64::from(v));
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-    fn write_i64(&mut self, v: i64) {
-        self.write_u64(v as u64);
-    }
-}
-
-type Fx = std::hash::BuildHasherDefault<FxHasher>;
-
 /// The label A* over `space` (see the module's doc).
 fn labels<S: Placed>(
     space: &S,
@@ -586,9 +463,20 @@ fn labels<S: Placed>(
     } else {
         &[]
     };
+    let bound = |s: usize| {
+        rules
+            .to_go
+            .map_or_else(|| space.lower_bound(s), |t| t.costs[s])
+    };
+    let start_bound = rules
+        .to_go
+        .map_or_else(|| space.start_lower_bound(), |t| t.start);
+    if start_bound == f64::INFINITY {
+        return Labelled::NoPath;
+    }
     let mut open = BinaryHeap::new();
     open.push(Open {
-        f: space.start_lower_bound(),
+        f: start_bound,
         conflicts: 0,
         g: 0.0,
         label: 0,
@@ -643,6 +531,10 @@ fn labels<S: Placed>(
             if !free && refusals.refuses((pa, ta, place_a), (pb, tb, place_of(next))) {
                 continue;
             }
+            let h = bound(next);
+            if h == f64::INFINITY {
+                continue;
+            }
             let key = (next as u32, quantum(flown_km));
             if seen.get(&key).is_some_and(|&least| g >= least - SAME) {
                 continue;
@@ -657,7 +549,7 @@ fn labels<S: Placed>(
                     .filter(|r| approach::leg_conflicts((pa, ta), (pb, tb), r, refusals.radius_km))
                     .count() as u32;
             open.push(Open {
-                f: g + space.lower_bound(next),
+                f: g + h,
                 conflicts,
                 g,
                 label: labels.len() as u32,
