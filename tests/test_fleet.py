@@ -180,3 +180,17 @@ def test_generate_members_writes_a_fleet_each_member_with_a_route(tmp_path):
     assert scenario.member_names == ["uav-1", "uav-2", "uav-3", "uav-4"]
     fleet = antroute.plan(scenario, "optimal")
     assert all(m.status == "found" and m.feasible for m in fleet.members)
+
+
+@pytest.mark.parametrize(
+    ("command", "said"),
+    [
+        (("fly", "fleet-four-threats"), "member: flying a fleet is not built yet"),
+        (("compare", "fleet-four-threats", "--seeds", "1"), "is a fleet ([[member]]); compare"),
+        (("sweep", "fleet-four-threats", "--seeds", "1", "--out", "x.db"), "a sweep plans one UAV"),
+    ],
+)
+def test_commands_of_one_uav_refuse_a_fleet_in_one_line(command, said, tmp_path):
+    done = run_cli(*command, cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and said in done.stderr

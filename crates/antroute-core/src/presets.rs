@@ -186,8 +186,23 @@ mod tests {
         }
         assert_eq!(
             all_names().len(),
-            names().len() + terrain_names().len() + aircraft_names().len()
+            names().len() + terrain_names().len() + aircraft_names().len() + fleet_names().len()
         );
+    }
+
+    #[test]
+    fn every_fleet_preset_is_a_valid_fleet_of_members_each_with_a_route() {
+        for name in fleet_names() {
+            let s = preset(name).unwrap();
+            assert_eq!(s.name, name);
+            assert!(s.members.len() >= 3, "{name}");
+            for (member, own, _) in s.member_scenarios() {
+                let world = crate::world::World::new(own);
+                let graph = crate::planner::graph::Graph::of(world.scenario()).unwrap();
+                let found = crate::planner::graph::optimum(&world, &graph, || true).unwrap();
+                assert!(found.route().is_some(), "{name}: {member}");
+            }
+        }
     }
 
     #[test]

@@ -309,6 +309,11 @@ def compare(
     from antroute.errors import LimitError, ParameterError
 
     scenario = load_scenario(scenario)
+    if scenario.member_names:
+        raise ParameterError(
+            f"parameter `scenario`: {scenario.name} is a fleet ([[member]]); compare plans one "
+            "UAV: plan the fleet with each planner (antroute plan --planner cbs, prioritised)"
+        )
     parameters = parameters or {}
     if not planners:
         raise ParameterError("parameter `planners`: give at least one planner, e.g. aco,optimal")

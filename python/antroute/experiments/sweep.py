@@ -391,6 +391,12 @@ def grid_specs(
 
     from antroute.api import PLANNERS, resolve_parameters
 
+    for s in scenarios:
+        if s.member_names:
+            raise ParameterError(
+                f"parameter `scenarios`: {s.name} is a fleet ([[member]]); a sweep plans one UAV"
+            )
+
     grid, base, planners, accepted = split_planners(grid, base, planner)
     for name in [*sorted(grid), *sorted(base)]:
         if not any(name in keys for keys in accepted.values()):

@@ -4,14 +4,14 @@
 //! members one cell apart in flight.
 
 use crate::error::{Error, Result};
-use crate::planner::graph::{Graph, optimum};
+use crate::planner::graph::{Graph, Optimum, optimum};
 use crate::scenario::Scenario;
 use crate::scenario::fleet::{FleetSpec, MemberSpec, Objective};
 use crate::world::World;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
-/// Attempts at placing a fleet before giving up.
+/// Attempts at placing a member before giving up.
 const ATTEMPTS: usize = 200;
 
 /// `base` (a scenario of one UAV) as a fleet of `members` UAVs, `seed` choosing their places:
@@ -26,39 +26,47 @@ pub fn with_members(base: &Scenario, members: usize, seed: u64) -> Result<Scenar
         ));
     }
     let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0x006d_656d_6265_7273);
-    let near = |rng: &mut Pcg64Mcg, at: [i64; 2], placed: &[[i64; 2]]| -> Option<[i64; 2]> {
-        // the first members at the given place, then within a square growing with the fleet
-        let reach = 2 + 2 * (members as f64).sqrt().ceil() as i64;
-        for _ in 0..100 {
-            let p = if placed.is_empty() {
-                at
-            } else {
-                [
-                    at[0] + rng.random_range(-reach..=reach),
-                    at[1] + rng.random_range(-reach..=reach),
-                ]
+    // the first member at the scenario's start and target, the others within a square growing
+    // with the fleet, two cells from every member placed, each with a route of its own
+    let reach = 2 + 2 * (members as f64).sqrt().ceil() as i64;
+    let apart = |p: [i64; 2], placed: &[[i64; 2]]| {
+        placed
+            .iter()
+            .all(|q| (q[0] - p[0]).abs().max((q[1] - p[1]).abs()) >= 2)
+    };
+    let (mut starts, mut targets): (Vec<[i64; 2]>, Vec<[i64; 2]>) = (Vec::new(), Vec::new());
+    for k in 0..members {
+        let mut placed = false;
+        for _ in 0..ATTEMPTS {
+            let mut jitter = |at: [i64; 2]| {
+                if k == 0 {
+                    at
+                } else {
+                    [
+                        at[0] + rng.random_range(-reach..=reach),
+                        at[1] + rng.random_range(-reach..=reach),
+                    ]
+                }
             };
-            let apart = placed
-                .iter()
-                .all(|q| (q[0] - p[0]).abs().max((q[1] - p[1]).abs()) >= 2);
-            if apart && base.map.contains(p) {
-                return Some(p);
+            let (s, t) = (jitter(base.start), jitter(base.target));
+            if !(apart(s, &starts) && apart(t, &targets)) {
+                continue;
+            }
+            if has_route(base, s, t) {
+                starts.push(s);
+                targets.push(t);
+                placed = true;
+                break;
+            }
+            if k == 0 {
+                break;
             }
         }
-        None
-    };
-    'attempt: for _ in 0..ATTEMPTS {
-        let (mut starts, mut targets) = (Vec::new(), Vec::new());
-        for _ in 0..members {
-            let (Some(s), Some(t)) = (
-                near(&mut rng, base.start, &starts),
-                near(&mut rng, base.target, &targets),
-            ) else {
-                continue 'attempt;
-            };
-            starts.push(s);
-            targets.push(t);
+        if !placed {
+            break;
         }
+    }
+    if starts.len() == members {
         let mut fleet = base.clone();
         fleet.name = format!("{}-fleet{members}", base.name);
         fleet.description = format!("{}; a fleet of {members}", base.description);
@@ -75,30 +83,31 @@ pub fn with_members(base: &Scenario, members: usize, seed: u64) -> Result<Scenar
                 ..MemberSpec::named(format!("uav-{}", k + 1))
             })
             .collect();
-        if fleet.validate("generated").is_err() {
-            continue;
-        }
-        // every member has a route of its own (the exact search proves it)
-        for (_, member, _) in fleet.member_scenarios() {
-            let world = World::new(member);
-            let Ok(graph) = Graph::of(world.scenario()) else {
-                continue 'attempt;
-            };
-            if !matches!(
-                optimum(&world, &graph, || true),
-                Ok(crate::planner::graph::Optimum::Found(_))
-            ) {
-                continue 'attempt;
-            }
-        }
+        fleet.validate("generated")?;
         return Ok(fleet);
     }
     Err(Error::parameter(
         "members",
         format!(
             "found no place for {members} members with a route each near the start and target \
-             of `{}` in {ATTEMPTS} attempts; ask for fewer members or a larger map",
+             of `{}` in {ATTEMPTS} attempts a member; ask for fewer members or a larger map",
             base.name
         ),
     ))
+}
+
+/// True if `base` with its start and target at `start` and `target` is a valid scenario with a
+/// route (the exact search proves it).
+fn has_route(base: &Scenario, start: [i64; 2], target: [i64; 2]) -> bool {
+    let mut one = base.clone();
+    one.start = start;
+    one.target = target;
+    if one.validate("generated").is_err() {
+        return false;
+    }
+    let world = World::new(one);
+    let Ok(graph) = Graph::of(world.scenario()) else {
+        return false;
+    };
+    matches!(optimum(&world, &graph, || true), Ok(Optimum::Found(_)))
 }

@@ -147,6 +147,14 @@ impl Flight {
     pub fn new(scenario: Scenario, options: FlightOptions) -> Result<Flight> {
         let started = Instant::now();
         scenario.validate(&scenario.name)?;
+        if !scenario.members.is_empty() {
+            return Err(Error::scenario(
+                &scenario.name,
+                "member",
+                "flying a fleet is not built yet (a flight flies one UAV): plan the fleet with \
+                 `antroute plan`, or fly one member's scenario alone",
+            ));
+        }
         budget::check_time_limit(options.flight_time_limit_s)?;
         if let Some(r) = options.sensor_range_km
             && !(r.is_finite() && r > 0.0)
