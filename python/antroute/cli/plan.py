@@ -179,21 +179,23 @@ def run(args: argparse.Namespace) -> int:
             trajectory=args.trajectory,
             **params,
         )
-    if isinstance(result, api.FleetResult):
-        return _fleet_outputs(result, args, exports, to_stdout)
+    fleet = isinstance(result, api.FleetResult)
+    if fleet and args.plot3d:
+        raise OutputError(f"{args.plot3d}: --plot3d draws one route; use --plot for a fleet")
     if args.json:
         text = result.to_json()
         if to_stdout:
             sys.stdout.write(text + "\n")
         else:
             write(args.json, text + "\n")
+    # a fleet's exports: a file per member in a folder, or one file of every member
     for fmt, path in exports:
         export_route(result, fmt, path, args)
     if args.plot:
-        from antroute.viz.map import plot_result
+        from antroute.viz.map import plot_fleet, plot_result
 
         try:
-            plot_result(result, args.plot)
+            (plot_fleet if fleet else plot_result)(result, args.plot)
         except OSError as e:
             raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
     if args.plot3d:
@@ -211,32 +213,8 @@ def run(args: argparse.Namespace) -> int:
             raise OutputError(f"{args.plot3d}: cannot write the plot: {e.strerror or e}") from e
     if not args.quiet:
         # with the JSON on stdout, the summary goes to stderr
-        print(_summary(result), file=sys.stderr if to_stdout else sys.stdout)
-    return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
-
-
-def _fleet_outputs(result: Any, args: argparse.Namespace, exports, to_stdout: bool) -> int:
-    """A fleet's outputs: its JSON, plot and exports (a file or folder per member where the
-    format holds one route), then its summary."""
-    if args.plot3d:
-        raise OutputError(f"{args.plot3d}: --plot3d draws one route; use --plot for a fleet")
-    if args.json:
-        text = result.to_json()
-        if to_stdout:
-            sys.stdout.write(text + "\n")
-        else:
-            write(args.json, text + "\n")
-    for fmt, path in exports:
-        export_route(result, fmt, path, args)
-    if args.plot:
-        from antroute.viz.map import plot_fleet
-
-        try:
-            plot_fleet(result, args.plot)
-        except OSError as e:
-            raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
-    if not args.quiet:
-        print(fleet_summary(result), file=sys.stderr if to_stdout else sys.stdout)
+        summary = fleet_summary(result) if fleet else _summary(result)
+        print(summary, file=sys.stderr if to_stdout else sys.stdout)
     return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
 
 
