@@ -67,6 +67,23 @@ pub const AIRCRAFT_PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
+/// The fleets (`[[member]]`, see `fleet`): several UAVs through the defence of a preset above.
+pub const FLEET_PRESETS: &[(&str, &str)] = &[
+    (
+        "fleet-four-threats",
+        include_str!("../presets/fleet-four-threats.toml"),
+    ),
+    (
+        "fleet-terrain-ridge",
+        include_str!("../presets/fleet-terrain-ridge.toml"),
+    ),
+];
+
+/// Names of the fleet presets.
+pub fn fleet_names() -> Vec<&'static str> {
+    FLEET_PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
 /// Names of the paper's (flat) presets, in the paper's order.
 pub fn names() -> Vec<&'static str> {
     PRESETS.iter().map(|(n, _)| *n).collect()
@@ -82,12 +99,13 @@ pub fn aircraft_names() -> Vec<&'static str> {
     AIRCRAFT_PRESETS.iter().map(|(n, _)| *n).collect()
 }
 
-/// Names of every preset: the paper's, the terrain ones, then the aircraft ones.
+/// Names of every preset: the paper's, the terrain ones, the aircraft ones, then the fleets.
 pub fn all_names() -> Vec<&'static str> {
     PRESETS
         .iter()
         .chain(TERRAIN_PRESETS)
         .chain(AIRCRAFT_PRESETS)
+        .chain(FLEET_PRESETS)
         .map(|(n, _)| *n)
         .collect()
 }
@@ -98,6 +116,7 @@ pub fn toml_text(name: &str) -> Option<&'static str> {
         .iter()
         .chain(TERRAIN_PRESETS)
         .chain(AIRCRAFT_PRESETS)
+        .chain(FLEET_PRESETS)
         .find(|(n, _)| *n == name)
         .map(|(_, t)| *t)
 }
@@ -167,8 +186,23 @@ mod tests {
         }
         assert_eq!(
             all_names().len(),
-            names().len() + terrain_names().len() + aircraft_names().len()
+            names().len() + terrain_names().len() + aircraft_names().len() + fleet_names().len()
         );
+    }
+
+    #[test]
+    fn every_fleet_preset_is_a_valid_fleet_of_members_each_with_a_route() {
+        for name in fleet_names() {
+            let s = preset(name).unwrap();
+            assert_eq!(s.name, name);
+            assert!(s.members.len() >= 3, "{name}");
+            for (member, own, _) in s.member_scenarios() {
+                let world = crate::world::World::new(own);
+                let graph = crate::planner::graph::Graph::of(world.scenario()).unwrap();
+                let found = crate::planner::graph::optimum(&world, &graph, || true).unwrap();
+                assert!(found.route().is_some(), "{name}: {member}");
+            }
+        }
     }
 
     #[test]

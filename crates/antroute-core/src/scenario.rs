@@ -4,13 +4,15 @@
 //! The data lives here; `load` reads it from TOML, JSON or a file, `input` bounds the text before
 //! the parse, `pair` reads its `[x, y]` pairs, `rules` is the table of every key and its check
 //! (`validate` holds the 2D rules, `validate_places` their checks of radars, zones, start and
-//! target, `validate_3d` the rules of terrain and altitude), `heights` holds
+//! target, `validate_3d` the rules of terrain and altitude, `validate_fleet` those of a fleet's
+//! `[fleet]` and `[[member]]`, whose data and member scenarios are in `fleet`), `heights` holds
 //! a DEM's heights, `obstacles` the obstacle rasters' blocked cells, `update` changes it.
 
 use crate::geom::{self, Point};
 use serde::{Deserialize, Serialize};
 
 mod event;
+pub mod fleet;
 pub mod headings;
 mod heights;
 mod input;
@@ -23,9 +25,14 @@ mod turn;
 mod update;
 mod validate;
 mod validate_3d;
+mod validate_fleet;
 mod validate_places;
 
 pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
+pub use fleet::{
+    MAX_ARRIVAL_WINDOW_S, MAX_DEPARTURE_S, MAX_MEMBER_NAME_CHARS, MAX_MEMBERS, MAX_SEPARATION_KM,
+    SOLE_MEMBER_NAME,
+};
 pub use heights::{HEIGHT_RANGE_M, Heights, MAX_DEM_POINTS};
 pub use input::{MAX_SCENARIO_BYTES, MAX_SCENARIO_VALUES, read_text};
 pub use margin::MAX_MARGIN_KM;
@@ -95,6 +102,13 @@ pub struct Scenario {
     /// What happens in flight (`[[event]]`, see `event`); plans ignore them.
     #[serde(default, rename = "event", skip_serializing_if = "Vec::is_empty")]
     pub events: Vec<Event>,
+    /// How the members of a fleet cooperate (`[fleet]`, see `fleet`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<fleet::FleetSpec>,
+    /// The UAVs of a fleet (`[[member]]`, see `fleet`); none: one UAV, from `start`, `target`
+    /// and `[uav]`.
+    #[serde(default, rename = "member", skip_serializing_if = "Vec::is_empty")]
+    pub members: Vec<fleet::MemberSpec>,
 }
 
 fn default_name() -> String {
@@ -512,7 +526,7 @@ fn cell_point(c: [i64; 2]) -> Point {
 
 impl Scenario {
     /// The same scenario on flat ground: without `[terrain]` and the keys that only mean
-    /// something over it (the `[uav]` altitude keys, each radar's `height_m`).
+    /// something over it (the `[uav]` altitude keys, each member's too, each radar's `height_m`).
     pub fn flat_twin(&self) -> Scenario {
         let mut flat = self.clone();
         flat.terrain = None;
@@ -525,6 +539,14 @@ impl Scenario {
         u.target_alt_m = None;
         for r in &mut flat.radars {
             r.height_m = None;
+        }
+        for m in &mut flat.members {
+            m.min_clearance_m = None;
+            m.ceiling_m = None;
+            m.climb_angle_deg = None;
+            m.altitude_step_m = None;
+            m.start_alt_m = None;
+            m.target_alt_m = None;
         }
         flat
     }
@@ -554,6 +576,8 @@ impl Scenario {
 }
 
 #[cfg(test)]
+mod fleet_tests;
+#[cfg(test)]
 mod terrain_tests;
 /// Every rule, in the order `validate` checks them.
 pub fn rules() -> impl Iterator<Item = &'static Rule> {
@@ -561,6 +585,7 @@ pub fn rules() -> impl Iterator<Item = &'static Rule> {
         .iter()
         .chain(validate_3d::RULES)
         .chain(rules::LATER)
+        .chain(validate_fleet::RULES)
 }
 
 /// The key reference: one row per key of a scenario file, `(key, allowed, checked by)`, in the
@@ -573,11 +598,14 @@ pub fn key_reference() -> Vec<(String, String, String)> {
 
 impl Scenario {
     /// Checks every value against its allowed range (the rules of [`rules`], in order); `source`
-    /// names the file in messages.
+    /// names the file in messages. A fleet's members are checked last, each member's own
+    /// scenario (see [`Scenario::member_scenarios`]) by the same rules; the fleet's scenario
+    /// itself (its `start`, `target` and `[uav]`, the members' defaults) must be valid too.
     pub fn validate(&self, source: &str) -> crate::error::Result<()> {
         rules::run(self, validate::RULES, source)?;
         rules::run(self, validate_3d::RULES, source)?;
-        rules::run(self, rules::LATER, source)
+        rules::run(self, rules::LATER, source)?;
+        rules::run(self, validate_fleet::RULES, source)
     }
 }
 

@@ -20,7 +20,7 @@ const SETUP_BESIDE_CELLS: u32 = 128 * 128;
 /// How often the observer takes the GIL to report progress and check for Ctrl-C.
 const POLL: Duration = Duration::from_millis(50);
 
-struct PyObserver {
+pub(crate) struct PyObserver {
     progress: Option<Py<PyAny>>,
     live: Option<Live>,
     total: usize,
@@ -168,10 +168,34 @@ impl Observer for PyObserver {
     }
 }
 
+impl PyObserver {
+    /// An observer that reports progress (`progress(iteration, total, best)`) and checks for
+    /// Ctrl-C, with no live viewer.
+    pub(crate) fn progress_only(progress: Option<Py<PyAny>>) -> Self {
+        PyObserver {
+            progress,
+            live: None,
+            total: 0,
+            last: Instant::now(),
+            error: None,
+        }
+    }
+
+    /// The Python exception a callback raised (or Ctrl-C), which stopped the plan.
+    pub(crate) fn take_error(&mut self) -> Option<PyErr> {
+        self.error.take()
+    }
+}
+
 /// The planner's parameters as JSON, defaults filled in and validated.
 #[pyfunction]
 pub fn resolve_parameters(planner: &str, parameters_json: &str) -> PyResult<String> {
     let params = parse_parameters(parameters_json)?;
+    if antroute_core::fleet::plan::is_fleet_planner(planner) {
+        return antroute_core::fleet::run::FleetParams::from_json(planner, &params)
+            .map(|p| p.to_json().to_string())
+            .map_err(to_py);
+    }
     planner::resolve_parameters(planner, &params)
         .map(|v| v.to_string())
         .map_err(to_py)

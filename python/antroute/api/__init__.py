@@ -9,11 +9,20 @@ route checks and vocabularies (:mod:`~antroute.api.engine`) and a flown track's 
 serve) import from here, never from the engine.
 """
 
-from antroute.api.planning import OMPL_PLANNERS, PLANNER_INFO, PLANNERS, plan, resolve_parameters
+from antroute.api.planning import (
+    FLEET_PLANNERS,
+    OMPL_PLANNERS,
+    PLANNER_INFO,
+    PLANNERS,
+    plan,
+    plans_fleet,
+    resolve_parameters,
+)
 from antroute.api.results import (
     ITERATION_FIELDS,
     OPTIONAL_FIELDS,
     RESULT_FIELDS,
+    FleetResult,
     LiveUpdate,
     PlanResult,
 )
@@ -28,6 +37,7 @@ from antroute.api.scenario import (
 )
 
 __all__ = [
+    "FLEET_PLANNERS",
     "ITERATION_FIELDS",
     "OMPL_PLANNERS",
     "OPTIONAL_FIELDS",
@@ -35,6 +45,7 @@ __all__ = [
     "PLANNER_INFO",
     "RESULT_FIELDS",
     "TEXT_FORMATS",
+    "FleetResult",
     "LiveUpdate",
     "PlanResult",
     "Scenario",
@@ -42,6 +53,7 @@ __all__ = [
     "list_presets",
     "load_scenario",
     "plan",
+    "plans_fleet",
     "preset_toml",
     "resolve_parameters",
     "scenario_from_text",
