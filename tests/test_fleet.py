@@ -194,3 +194,29 @@ def test_commands_of_one_uav_refuse_a_fleet_in_one_line(command, said, tmp_path)
     done = run_cli(*command, cwd=tmp_path)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and said in done.stderr
+
+
+def test_animate_draws_the_fleet_in_time_and_refuses_one_uav(tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "fleet.gif"
+    done = run_cli("plan", "fleet-four-threats", "--planner", "prioritised", "--quiet",
+                   "--animate", out)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert Image.open(out).n_frames == 60
+    one = run_cli("plan", "paper-four-threats", "--animate", tmp_path / "one.gif")
+    assert one.returncode == 2
+    assert "--animate draws a fleet in time" in one.stderr and not (tmp_path / "one.gif").exists()
+
+
+def test_a_member_is_where_its_times_put_it_and_nowhere_before_it_leaves():
+    from antroute.viz.flight import fleet_position_km
+
+    fleet = antroute.plan("fleet-four-threats", "prioritised")
+    wing = fleet.member("wing-2")
+    assert fleet_position_km(wing, wing.departure_s - 1.0) is None
+    km = wing.cell_km
+    for k in (0, len(wing.time_s) // 2, len(wing.time_s) - 1):
+        x, y = fleet_position_km(wing, wing.time_s[k])
+        assert (x, y) == pytest.approx((wing.waypoints[k][0] * km, wing.waypoints[k][1] * km))
+    assert fleet_position_km(wing, wing.time_s[-1] + 1.0) is None

@@ -128,6 +128,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     pl.add_argument(
         "--plot3d", metavar="PATH", help="draw a 3D view of a terrain route to a PNG file"
     )
+    pl.add_argument(
+        "--animate",
+        metavar="PATH",
+        help="a fleet: draw its members flying their routes in time (.gif, or .mp4 with "
+        "imageio-ffmpeg); one UAV's flight is animated by antroute fly --animate",
+    )
     add_export_option(pl, "the route")
     pl.add_argument("--quiet", action="store_true", help="print nothing but errors")
     add_debug_option(pl)
@@ -182,6 +188,11 @@ def run(args: argparse.Namespace) -> int:
     fleet = isinstance(result, api.FleetResult)
     if fleet and args.plot3d:
         raise OutputError(f"{args.plot3d}: --plot3d draws one route; use --plot for a fleet")
+    if args.animate and not fleet:
+        raise OutputError(
+            f"{args.animate}: --animate draws a fleet in time; one UAV's flight is animated by "
+            "antroute fly --animate"
+        )
     if args.json:
         text = result.to_json()
         if to_stdout:
@@ -198,6 +209,14 @@ def run(args: argparse.Namespace) -> int:
             (plot_fleet if fleet else plot_result)(result, args.plot)
         except OSError as e:
             raise OutputError(f"{args.plot}: cannot write the plot: {e.strerror or e}") from e
+    if args.animate:
+        from antroute.viz.flight import animate_fleet
+
+        try:
+            animate_fleet(result, args.animate)
+        except OSError as e:
+            why = e.strerror or e
+            raise OutputError(f"{args.animate}: cannot write the animation: {why}") from e
     if args.plot3d:
         from antroute.viz.terrain import plot_3d
 

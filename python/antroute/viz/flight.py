@@ -308,6 +308,24 @@ def animate(
     import matplotlib
 
     matplotlib.use("Agg")
+    _check_suffix(path)
+    fig, frame = flight_animation(report, scenario, frames, planned)
+    return write_animation(fig, frame, frames, path)
+
+
+def _check_suffix(path: str | os.PathLike[str]) -> None:
+    """Refuses an animation file that is neither a .gif nor an .mp4, before anything is drawn."""
+    if os.path.splitext(os.fspath(path))[1].lower() not in (".gif", ".mp4"):
+        raise ParameterError(f"{os.fspath(path)}: the animation must be a .gif or an .mp4 file")
+
+
+def write_animation(fig: Any, frame: Any, frames: int, path: str | os.PathLike[str]) -> int:
+    """Write the animation of ``frame(i)`` for ``i`` in ``range(frames)`` on ``fig`` to ``path``:
+    ``.gif`` through Pillow, ``.mp4`` through imageio-ffmpeg's ffmpeg, whole or not at all.
+    Gives the number of frames written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
@@ -319,15 +337,15 @@ def animate(
         try:
             import imageio_ffmpeg
         except ImportError:
+            plt.close(fig)
             raise ParameterError(
                 f"{path}: an MP4 needs imageio-ffmpeg (pip install imageio-ffmpeg); or write a .gif"
             ) from None
         matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
         writer = FFMpegWriter(fps=12)
     else:
+        plt.close(fig)
         raise ParameterError(f"{path}: the animation must be a .gif or an .mp4 file")
-    fig, frame = flight_animation(report, scenario, frames, planned)
-
     from antroute.io import atomic
 
     try:
@@ -341,6 +359,56 @@ def animate(
     finally:
         plt.close(fig)
     return frames
+
+
+def fleet_position_km(member: Any, t: float) -> tuple[float, float] | None:
+    """Where a fleet member is at time ``t`` (km, east and north), or None when it is not in
+    the air (before its departure, after its arrival): along its route at its constant speed."""
+    times = np.asarray(member.time_s, dtype=float)
+    if len(times) < 2 or not times[0] <= t <= times[-1]:
+        return None
+    points = np.asarray(member.waypoints, dtype=float) * member.cell_km
+    return (float(np.interp(t, times, points[:, 0])), float(np.interp(t, times, points[:, 1])))
+
+
+def animate_fleet(result: Any, path: str | os.PathLike[str], frames: int = 60) -> int:
+    """Draw a fleet's flight in time as an animation: the fleet's map as
+    :func:`antroute.viz.map.plot_fleet` draws it, each member a marker of its colour flying its
+    route from its departure to its arrival, and the clock. Gives the number of frames written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from antroute.viz.map import member_style, plot_fleet
+
+    _check_suffix(path)
+    fig = plot_fleet(result)
+    ax = fig.axes[0]
+    # the still's key stands outside the map, where a frame of fixed size would cut it: inside
+    key = ax.get_legend() or next((leg for leg in fig.legends), None)
+    if key is not None:
+        handles, labels = key.legend_handles, [t.get_text() for t in key.get_texts()]
+        key.remove()
+        ax.legend(handles, labels, loc="lower right", fontsize=6.5, framealpha=0.85)
+    fig.tight_layout()
+    flown = [m for m in result.members if m.time_s]
+    end = max((m.time_s[-1] for m in flown), default=0.0)
+    markers = []
+    for k, m in enumerate(result.members):
+        (dot,) = ax.plot([], [], "o", color=member_style(k)[0], markersize=8, zorder=9,
+                         markeredgecolor="black")  # fmt: skip
+        markers.append((m, dot))
+    clock = ax.text(0.02, 0.02, "", transform=ax.transAxes, fontsize=9,
+                    bbox={"boxstyle": "round", "fc": "white", "alpha": 0.8})  # fmt: skip
+
+    def frame(i: int) -> list[Any]:
+        t = end * i / max(frames - 1, 1)
+        for m, dot in markers:
+            at = fleet_position_km(m, t) if m.time_s else None
+            dot.set_data([] if at is None else [at[0]], [] if at is None else [at[1]])
+        clock.set_text(f"t = {t:.1f} s")
+        return [dot for _, dot in markers] + [clock]
+
+    return write_animation(fig, frame, frames, path)
 
 
 def plot_flight(
