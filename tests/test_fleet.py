@@ -220,3 +220,15 @@ def test_a_member_is_where_its_times_put_it_and_nowhere_before_it_leaves():
         x, y = fleet_position_km(wing, wing.time_s[k])
         assert (x, y) == pytest.approx((wing.waypoints[k][0] * km, wing.waypoints[k][1] * km))
     assert fleet_position_km(wing, wing.time_s[-1] + 1.0) is None
+
+
+def test_cbs_ends_at_its_time_limit_with_the_lower_bound_it_proved(tmp_path):
+    out = tmp_path / "cbs.json"
+    done = run_cli("plan", "fleet-four-threats", "--planner", "cbs", "--max-nodes", 1_000_000,
+                   "--time-limit", 0.5, "--json", out)  # fmt: skip
+    assert done.returncode == 1
+    fleet = json.loads(out.read_text())["fleet"]
+    assert fleet["termination"] == "time_limit" and fleet["cost_km"] is None
+    prioritised = antroute.plan("fleet-four-threats", "prioritised")
+    assert 0 < fleet["lower_bound_km"] <= prioritised.cost_km
+    assert "stopped: time_limit; the fleet's cost is at least" in done.stdout

@@ -71,6 +71,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         suffix = "" if defaults[name] is None else f" ({shown(name)})"
         metavar = flag[2:].replace("-", "_").upper()
         pl.add_argument(flag, dest=name, metavar=metavar, type=kind, help=text + suffix)
+    # the fleet planners' own parameters (each dest the parameter's name, as above)
+    pl.add_argument("--max-nodes", dest="max_nodes", metavar="MAX_NODES", type=int,
+                    help="cbs: the most high-level nodes (default 2000)")  # fmt: skip
+    pl.add_argument("--orders", dest="orders", metavar="ORDERS", type=int,
+                    help="prioritised: how many member orders to try, keeping the cheapest "
+                    "(default 1: the members as listed)")  # fmt: skip
     pl.add_argument(
         "--variant",
         choices=engine.VARIANTS,
@@ -148,6 +154,9 @@ def _parameters(args: argparse.Namespace) -> dict[str, Any]:
     }
     if args.altitude_m is not None:
         params["altitude_m"] = args.altitude_m
+    for name in ("max_nodes", "orders"):
+        if getattr(args, name) is not None:
+            params[name] = getattr(args, name)
     for name in ("variant", "pheromone", "refine", "heuristic", "radar", "walk"):
         if getattr(args, name) is not None:
             params[name] = getattr(args, name)

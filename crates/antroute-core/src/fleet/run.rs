@@ -255,7 +255,15 @@ fn planned(members: &[Member], plan: FleetPlan) -> Planned {
         FleetStatus::Stopped {
             stop, lower_bound, ..
         } => {
-            report.termination = Some(stop.key().to_string());
+            // as a one-UAV result says it: `time_limit`, `interrupted`, or the limit's parameter
+            report.termination = Some(
+                match stop {
+                    super::search::Stop::TimeLimit => "time_limit",
+                    super::search::Stop::Interrupted => "interrupted",
+                    other => other.key(),
+                }
+                .to_string(),
+            );
             // the flat lattice's costs are cells; over terrain the objective is in km
             report.lower_bound_km = lower_bound.map(|b| if flat { b * cell_km } else { b });
         }
