@@ -149,7 +149,8 @@ class Scenario:
         """True once the world is made (by a plan, or derived by an update); plans reuse it."""
     @property
     def member_names(self) -> list[str]:
-        """The names of the fleet's ``[[member]]``s, in order; empty for one UAV."""
+        """The names of the fleet's members (its ``[[member]]`` tables), in order; empty for one
+        UAV."""
 
 def presets_list() -> list[tuple[str, str]]: ...
 def preset_toml(name: str) -> str: ...

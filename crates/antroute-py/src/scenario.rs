@@ -456,7 +456,8 @@ impl PyScenario {
         self.inner.name.clone()
     }
 
-    /// The names of the fleet's `[[member]]`s, in order; empty for one UAV (a fleet of one).
+    /// The names of the fleet's members (its `[[member]]` tables), in order; empty for one UAV
+    /// (a fleet of one).
     #[getter]
     fn member_names(&self) -> Vec<String> {
         self.inner.members.iter().map(|m| m.name.clone()).collect()
