@@ -232,3 +232,23 @@ def test_cbs_ends_at_its_time_limit_with_the_lower_bound_it_proved(tmp_path):
     prioritised = antroute.plan("fleet-four-threats", "prioritised")
     assert 0 < fleet["lower_bound_km"] <= prioritised.cost_km
     assert "stopped: time_limit; the fleet's cost is at least" in done.stdout
+
+
+def test_export_measures_the_fleet_again_and_refuses_figures_that_were_changed(tmp_path):
+    alone = antroute.plan(antroute.Scenario.from_toml(TWO, "two.toml"), "optimal")
+    assert alone.separation_violations == 1
+    data = alone.to_dict()
+    data["fleet"]["separation_violations"] = 0  # a fleet in conflict made to look separated
+    changed = tmp_path / "changed.json"
+    changed.write_text(json.dumps(data))
+    done = run_cli("export", changed, "--format", "kml", "--out", tmp_path / "f.kml",
+                   "--geo-origin", "47.0,8.0")  # fmt: skip
+    assert done.returncode == 2 and not (tmp_path / "f.kml").exists()
+    assert "fleet.separation_violations: the file says 0, the fleet checker finds 1" in done.stderr
+    # the file as planned is refused for its conflict, and exported when allowed, marked
+    kept = tmp_path / "kept.json"
+    kept.write_text(alone.to_json())
+    refused = run_cli("export", kept, "--format", "kml", "--out", tmp_path / "k.kml",
+                      "--geo-origin", "47.0,8.0")  # fmt: skip
+    assert refused.returncode == 2
+    assert "1 pairs of members closer than the separation" in refused.stderr

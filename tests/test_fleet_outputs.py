@@ -342,12 +342,17 @@ def test_members_of_another_world_are_refused(fleet_dict, tmp_path):
     )
 
 
-def test_a_fleet_in_conflict_is_refused_unless_allowed_and_then_marked(fleet_dict, tmp_path):
-    fleet_dict["fleet"]["separation_violations"] = 1
+def test_a_fleet_in_conflict_is_refused_unless_allowed_and_then_marked(tmp_path):
+    # the members planned alone, 3 km apart asked: the fleet checker finds 3 pairs closer
+    text = FLEET_TOML.replace("[fleet]\n", "[fleet]\nseparation_km = 3.0\n")
+    from antroute.api import Scenario, plan
+
+    alone = plan(Scenario.from_toml(text, "fleet-geo.toml"), "optimal")
+    fleet_dict = alone.to_dict()
     with pytest.raises(ExportError) as e:
         fleet_export.export_fleet(fleet_dict, "qgc-plan", tmp_path / "p")
     assert str(e.value) == (
-        "fleet-geo: fleet: 1 pairs of members closer than the separation; refusing to export a "
+        "fleet-geo: fleet: 3 pairs of members closer than the separation; refusing to export a "
         "fleet in conflict (parameter `allow_infeasible` exports it, marked as infeasible in "
         "every member's mission)"
     )
@@ -358,9 +363,20 @@ def test_a_fleet_in_conflict_is_refused_unless_allowed_and_then_marked(fleet_dic
     plan = json.loads((tmp_path / "p" / "lead.plan").read_text())
     assert plan["antroute"]["feasible"] is False
     assert plan["antroute"]["note"].endswith(
-        "; FLEET NOT FEASIBLE, exported with --allow-infeasible: 1 pairs of members closer than "
+        "; FLEET NOT FEASIBLE, exported with --allow-infeasible: 3 pairs of members closer than "
         "the separation"
     )
+
+
+def test_figures_changed_in_the_file_are_refused_by_the_fleet_checker(fleet_dict, tmp_path):
+    fleet_dict["fleet"]["separation_violations"] = 1
+    with pytest.raises(ExportError) as e:
+        fleet_export.export_fleet(fleet_dict, "qgc-plan", tmp_path / "p")
+    assert str(e.value) == (
+        "fleet-geo: fleet.separation_violations: the file says 1, the fleet checker finds 0 in "
+        "its members' routes and times: the file was changed"
+    )
+    assert not (tmp_path / "p").exists()
 
 
 def test_a_fleet_exports_its_lattice_routes_only(fleet, tmp_path):

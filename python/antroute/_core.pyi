@@ -179,6 +179,11 @@ def plan_fleet(
     progress: Callable[[int, int, float | None], Any] | None = None,
     certify: bool = False,
 ) -> dict[str, Any]: ...
+def check_fleet(
+    routes: Sequence[tuple[str, Sequence[tuple[float, float, float]], Sequence[float]]],
+    separation_km: float,
+    arrival_window_s: float | None = None,
+) -> dict[str, Any]: ...
 def plan(
     scenario: Scenario,
     planner: str,

@@ -47,3 +47,33 @@ pub fn plan_fleet<'py>(
 pub fn fleet_planners() -> Vec<(&'static str, &'static str)> {
     fleet::plan::FLEET_PLANNERS.to_vec()
 }
+
+/// The fleet checker (`fleet::check::check`) on routes from outside the engine (a fleet's result
+/// file about to be exported): each route as (name, points in km [x, y, z], the time at each, s),
+/// the separation asked, km, and the arrival window, s. Its figures as a dict
+/// (`min_separation_km`, `at`, `separation_violations`, `arrival_spread_s`,
+/// `arrival_violations`).
+#[pyfunction]
+#[pyo3(signature = (routes, separation_km, arrival_window_s = None))]
+pub fn check_fleet<'py>(
+    py: Python<'py>,
+    routes: Vec<(String, Vec<[f64; 3]>, Vec<f64>)>,
+    separation_km: f64,
+    arrival_window_s: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let checked = py.detach(|| {
+        catch_unwind(AssertUnwindSafe(|| {
+            let timed: Vec<fleet::check::TimedRoute> = routes
+                .iter()
+                .map(|(name, points_km, times_s)| fleet::check::TimedRoute {
+                    name,
+                    points_km,
+                    times_s,
+                })
+                .collect();
+            fleet::check::check(&timed, separation_km, arrival_window_s)
+        }))
+    });
+    let figures = checked.map_err(from_panic)?.map_err(crate::errors::to_py)?;
+    crate::pyobject::to_object(py, &figures)
+}

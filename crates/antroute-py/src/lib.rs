@@ -25,6 +25,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planner::plan, m)?)?;
     m.add_function(wrap_pyfunction!(planner::resolve_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(fleet::plan_fleet, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet::check_fleet, m)?)?;
     m.add_function(wrap_pyfunction!(path::check_route, m)?)?;
     m.add_function(wrap_pyfunction!(continuous::trajectory_waypoints, m)?)?;
     m.add_function(wrap_pyfunction!(ring::polygon_fault, m)?)?;

@@ -48,6 +48,17 @@ def check_route(
     return _core.check_route(scenario, waypoints, altitudes_m)
 
 
+def check_fleet(
+    routes: list[tuple[str, list[tuple[float, float, float]], list[float]]],
+    separation_km: float,
+    arrival_window_s: float | None = None,
+) -> dict[str, Any]:
+    """The fleet checker's figures of timed routes (each its member's name, its points in km,
+    3D, and the time at each, s): the least separation and where, the pairs closer than
+    ``separation_km``, the arrival spread and the members outside ``arrival_window_s``."""
+    return _core.check_fleet(routes, separation_km, arrival_window_s)
+
+
 def trajectory_waypoints(
     scenario: _core.Scenario, waypoints: list[tuple[float, float]], max_deviation_cells: float
 ) -> Any:
@@ -72,6 +83,7 @@ __all__ = [
     "VARIANTS",
     "WALKS",
     "FlightEngine",
+    "check_fleet",
     "check_route",
     "trajectory_waypoints",
 ]

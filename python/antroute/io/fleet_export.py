@@ -169,6 +169,27 @@ def _same_world(missions: list[Mission], source: str) -> None:
                        "defence")  # fmt: skip
 
 
+def _remeasured(missions: list[Mission], fleet: dict[str, Any], source: str) -> dict[str, Any]:
+    """The fleet checker's figures of the members' re-checked routes at their re-derived times;
+    a file whose own figures say otherwise was changed and is refused, naming the figure."""
+    from antroute.api import engine
+
+    routes = []
+    for m in missions:
+        km = m.scenario["map"]["cell_km"]
+        z = m.line_alt_m or [0.0] * len(m.line)
+        points = [(x * km, y * km, a / 1000.0) for (x, y), a in zip(m.line, z, strict=True)]
+        routes.append((m.clock.name, points, list(m.clock.line_time_s)))
+    window = fleet.get("arrival_window_s")
+    measured = engine.check_fleet(routes, float(fleet["separation_km"]), window)
+    for key in ("separation_violations", "arrival_violations"):
+        if fleet[key] != measured[key]:
+            raise fail(source, f"fleet.{key}", f"the file says {fleet[key]}, the fleet checker "
+                       f"finds {measured[key]} in its members' routes and times: the file was "
+                       "changed")  # fmt: skip
+    return measured
+
+
 def export_fleet(
     result: Any,
     fmt: str,
@@ -190,8 +211,9 @@ def export_fleet(
     name and the time at every point (s from the fleet's start), and the threats once.
 
     Every member is re-checked as :func:`export` re-checks one route (errors name
-    ``members[i] (NAME)``), its times re-derived from its departure and speed; a fleet whose
-    figures count separation or arrival violations is refused unless ``allow_infeasible``
+    ``members[i] (NAME)``), its times re-derived from its departure and speed, and the fleet
+    checker measures the separation and arrivals again (a file whose figures say otherwise is
+    refused); a fleet in conflict is refused unless ``allow_infeasible``
     (then every mission says so). A fleet exports its lattice routes: its separation was
     checked along them in time. Nothing is written unless every member passes. The options
     are :func:`export`'s. Returns each member's :class:`Mission` by name.
@@ -233,9 +255,10 @@ def export_fleet(
         mission.takeoff, mission.end = bool(takeoff), mission_end
         missions.append(mission)
     _same_world(missions, source)
-    conflicts = [f"{fleet[k]} {what}" for k, what in (
+    measured = _remeasured(missions, fleet, source)
+    conflicts = [f"{measured[k]} {what}" for k, what in (
         ("separation_violations", "pairs of members closer than the separation"),
-        ("arrival_violations", "members arriving outside the window")) if fleet[k]]  # fmt: skip
+        ("arrival_violations", "members arriving outside the window")) if measured[k]]  # fmt: skip
     if conflicts and not allow_infeasible:
         raise ExportError(f"{source}: fleet: {' and '.join(conflicts)}; refusing to export a "
                           "fleet in conflict (parameter `allow_infeasible` exports it, marked as "
