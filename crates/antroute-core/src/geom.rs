@@ -231,6 +231,26 @@ pub fn turn_deg(from: f64, to: f64) -> f64 {
     if d > 180.0 { 360.0 - d } else { d }
 }
 
+/// The straight-line distance between two points in 3D (any one unit for all three axes).
+pub fn distance_3d(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    (dx * dx + dy * dy + dz * dz).sqrt()
+}
+
+/// The distance along a 3D polyline from its first point to each point (0 at the first), leg by
+/// leg as [`distance_3d`] measures them.
+pub fn flown_3d(points: &[[f64; 3]]) -> Vec<f64> {
+    let mut flown = 0.0;
+    let mut out = Vec::with_capacity(points.len());
+    for (k, &p) in points.iter().enumerate() {
+        if k > 0 {
+            flown += distance_3d(points[k - 1], p);
+        }
+        out.push(flown);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -358,19 +358,7 @@ fn measure(members: &[MemberResult], spec: &FleetSpec) -> Result<Figures> {
         .collect();
     let points: Vec<Vec<[f64; 3]>> = flown
         .iter()
-        .map(|m| {
-            let waypoints: Vec<crate::geom::Point> = m
-                .result
-                .waypoints
-                .iter()
-                .map(|w| crate::geom::Point::new(w[0], w[1]))
-                .collect();
-            timing::positions_km(
-                &waypoints,
-                m.result.altitudes_m.as_deref(),
-                m.result.cell_km,
-            )
-        })
+        .map(|m| timing::result_positions_km(&m.result))
         .collect();
     let routes: Vec<check::TimedRoute> = flown
         .iter()

@@ -285,10 +285,7 @@ pub fn position_km(waypoint: Point, altitude_m: f64, cell_km: f64) -> [f64; 3] {
     ]
 }
 
-fn distance_km(a: [f64; 3], b: [f64; 3]) -> f64 {
-    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-}
+use crate::geom::distance_3d as distance_km;
 
 /// The time at a point `flown_km` along the route of a member, s.
 fn time_at(member: &Member, flown_km: f64) -> f64 {

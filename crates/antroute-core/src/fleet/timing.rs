@@ -54,23 +54,10 @@ pub fn result_positions_km(result: &PlanResult) -> Vec<[f64; 3]> {
 }
 
 /// The straight-line distance between two points, km.
-pub fn distance_km(a: [f64; 3], b: [f64; 3]) -> f64 {
-    let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-    (dx * dx + dy * dy + dz * dz).sqrt()
-}
+pub use crate::geom::distance_3d as distance_km;
 
 /// The distance flown from the first point to each point, km (0 at the first).
-fn flown_km(points_km: &[[f64; 3]]) -> Vec<f64> {
-    let mut flown = 0.0;
-    let mut out = Vec::with_capacity(points_km.len());
-    for (k, &p) in points_km.iter().enumerate() {
-        if k > 0 {
-            flown += distance_km(points_km[k - 1], p);
-        }
-        out.push(flown);
-    }
-    out
-}
+use crate::geom::flown_3d as flown_km;
 
 /// The 3D length of a polyline, km: the distance [`times_s`] times.
 pub fn length_km(points_km: &[[f64; 3]]) -> f64 {

@@ -219,18 +219,15 @@ pub fn times_along(
     altitudes_m: Option<&[f64]>,
     speed_kmh: f64,
 ) -> Vec<f64> {
-    let z = |i: usize| altitudes_m.map_or(0.0, |a| a[i] / 1000.0);
-    let mut flown = 0.0;
-    let mut times = Vec::with_capacity(waypoints_km.len());
-    for (i, w) in waypoints_km.iter().enumerate() {
-        if i > 0 {
-            let p = waypoints_km[i - 1];
-            flown +=
-                ((w[0] - p[0]).powi(2) + (w[1] - p[1]).powi(2) + (z(i) - z(i - 1)).powi(2)).sqrt();
-        }
-        times.push(flown / speed_kmh * 3600.0);
-    }
-    times
+    let points: Vec<[f64; 3]> = waypoints_km
+        .iter()
+        .enumerate()
+        .map(|(i, w)| [w[0], w[1], altitudes_m.map_or(0.0, |a| a[i] / 1000.0)])
+        .collect();
+    crate::geom::flown_3d(&points)
+        .into_iter()
+        .map(|km| km * 3600.0 / speed_kmh)
+        .collect()
 }
 
 /// The result of `outcome`, the plan of `planner` on `s` (its 2D threat field `threats`): its

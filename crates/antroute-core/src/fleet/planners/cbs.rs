@@ -164,9 +164,7 @@ fn forbid_places(
     Some([at(i, ki), at(j, kj)])
 }
 
-fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
+use crate::geom::distance_3d as distance;
 
 /// The constraints of the two children of a conflict between member i's leg `li` and member
 /// j's leg `lj` (CCBS's unsafe intervals, Andreychuk et al. 2019): the conflict depends only on
