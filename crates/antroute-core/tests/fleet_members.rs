@@ -149,3 +149,66 @@ fn a_fleet_of_one_plans_today_route() {
     let c = checked(&fleet, &s);
     assert_eq!((c.min_separation_km, c.arrival_spread_s), (None, 0.0));
 }
+
+/// A fleet of `members` identical members on a `side` x `side` map with a `grid` x `grid` square
+/// of radars of radius `radius` cells in its middle, clear of the corners the members fly
+/// between.
+fn many_members(side: u32, members: usize, grid: i64, radius: f64) -> Scenario {
+    let h = i64::from(side / 2);
+    let mut text = format!(
+        "name = \"big\"\nstart = [{s}, {s}]\ntarget = [{t}, {t}]\n[map]\ncells = [{side}, {side}]\n\
+         cell_km = 1.0\n",
+        s = -h + 2,
+        t = h - 3
+    );
+    for i in 0..grid * grid {
+        let step = (i64::from(side) - 200) / grid.max(1);
+        let (x, y) = (-h + 100 + (i % grid) * step, -h + 100 + (i / grid) * step);
+        text += &format!("[[radar]]\ncenter = [{x}, {y}]\nradius = {radius}\n");
+    }
+    for i in 0..members {
+        text += &format!("[[member]]\nname = \"m{i}\"\n");
+    }
+    Scenario::from_toml_str(&text, "big.toml").unwrap()
+}
+
+#[test]
+fn a_fleet_whose_worlds_and_searches_exceed_the_memory_limit_is_refused_naming_member() {
+    // one member's exact search on 2048 x 2048 needs about 1.4 GiB: three pass the 4 GiB limit
+    let s = many_members(2048, 40, 0, 1.0);
+    let err = antroute_core::fleet::plan::members(&s)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.starts_with(
+            "big: member: the worlds and exact searches of the fleet's members would need more \
+             than "
+        ) && err.contains("GiB together (3 of its 40 members counted; limit 4 GiB)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_fleet_whose_set_ups_together_exceed_the_set_up_limit_is_refused_naming_member() {
+    let one = many_members(1024, 1, 64, 20.0);
+    let (_, member, _) = one.member_scenarios().remove(0);
+    let dirs = antroute_core::motion::directions(member.uav.headings).len();
+    let single = antroute_core::motion::move_tests(&member, dirs)
+        .max(antroute_core::motion::move_tests(&member, 8));
+    let limit = antroute_core::world::MAX_SETUP_TESTS;
+    // the premise: one member's set-up is within the limit, and 64 together are not
+    assert!(single <= limit && single * 64 > limit, "{single}");
+    let s = many_members(1024, 64, 64, 20.0);
+    let err = antroute_core::fleet::plan::members(&s)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.starts_with(
+            "big: member: the set-ups of 64 members (marking the moves near 4096 radars and 0 \
+             no-fly zones on this 1024 x 1024 map, once per member) would make about"
+        ),
+        "{err}"
+    );
+}

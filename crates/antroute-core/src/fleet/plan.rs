@@ -38,21 +38,69 @@ pub fn is_fleet_planner(name: &str) -> bool {
 }
 
 /// The members of `scenario` as the planners see them: each member's own scenario made into its
-/// world (refused with the member's key when it breaks a rule), at its own speed.
+/// world (refused with the member's key when it breaks a rule), at its own speed. Bounded before
+/// anything large is built: the members' set-ups together within `world::MAX_SETUP_TESTS` (each
+/// member's lattice is marked for its own turn limit and clearance), and their worlds and exact
+/// searches together within `world::MAX_PLAN_BYTES`, counted as each world is built, so that no
+/// more than one world is built past the limit.
 pub fn members(scenario: &Scenario) -> Result<Vec<Member>> {
-    scenario
-        .member_scenarios()
-        .into_iter()
-        .map(|(name, s, departure_s)| {
-            let speed_kmh = s.uav.speed_kmh;
-            Ok(Member {
-                name,
-                world: World::try_new(s)?,
-                departure_s,
-                speed_kmh,
-            })
+    let scenarios = scenario.member_scenarios();
+    check_setups(scenario, &scenarios)?;
+    let mut members = Vec::with_capacity(scenarios.len());
+    let mut bytes = 0u64;
+    for (name, s, departure_s) in scenarios {
+        let speed_kmh = s.uav.speed_kmh;
+        let world = World::try_new(s)?;
+        bytes += world_bytes(&world);
+        check_fleet_memory(bytes, members.len() + 1, scenario)?;
+        members.push(Member {
+            name,
+            world,
+            departure_s,
+            speed_kmh,
+        });
+    }
+    Ok(members)
+}
+
+/// Refuses a fleet whose members' set-ups together would make more than
+/// `world::MAX_SETUP_TESTS` exact tests (`world::check_setup`'s bound, summed over the members).
+fn check_setups(scenario: &Scenario, scenarios: &[(String, Scenario, f64)]) -> Result<()> {
+    let tests: u64 = scenarios
+        .iter()
+        .map(|(_, s, _)| {
+            let dirs = crate::motion::directions(s.uav.headings).len();
+            crate::motion::move_tests(s, dirs).max(crate::motion::move_tests(s, 8))
         })
-        .collect()
+        .fold(0u64, u64::saturating_add);
+    if tests <= crate::world::MAX_SETUP_TESTS {
+        return Ok(());
+    }
+    Err(Error::limit(
+        &scenario.name,
+        "member",
+        format!(
+            "the set-ups of {} members (marking the moves near {} radars and {} no-fly zones on \
+             this {} x {} map, once per member) would make about {:.1e} tests together (limit \
+             {:.0e}, about 10 s); use fewer members, fewer or smaller radars and zones, or a \
+             coarser grid",
+            scenarios.len(),
+            scenario.radars.len(),
+            scenario.no_fly.len(),
+            scenario.map.cells[0],
+            scenario.map.cells[1],
+            tests as f64,
+            crate::world::MAX_SETUP_TESTS as f64
+        ),
+    ))
+}
+
+/// What a member's world keeps (its lattice's two move masks per cell) and its exact search
+/// would take, bytes.
+fn world_bytes(world: &World) -> u64 {
+    let cells = world.lattice().cell_count() as u64;
+    let search = Graph::of(world.scenario()).map_or(0, |g| g.search_bytes(world));
+    cells * 4 + search
 }
 
 /// Plans the fleet of `scenario` with `planner` (a fleet planner, or a one-UAV planner for each
@@ -83,7 +131,6 @@ pub fn plan(
         }
         (c.parameters(), c.guarantee())
     };
-    check_fleet_memory(&members, &spec, scenario)?;
     let mut warnings = Vec::new();
     // the speeds the arrival window asks, found from the routes at full speed and, where they
     // change, the fleet planned again at them (the timed routes depend on the speeds)
@@ -249,23 +296,20 @@ fn retimed(
         })
 }
 
-/// Refuses a fleet whose members' searches together would need more than the plan's memory
-/// limit, naming `member` (before anything large is allocated).
-fn check_fleet_memory(members: &[Member], _spec: &FleetSpec, scenario: &Scenario) -> Result<()> {
-    let need: u64 = members
-        .iter()
-        .map(|m| Graph::of(m.world.scenario()).map_or(0, |g| g.search_bytes(&m.world)))
-        .sum();
+/// Refuses a fleet whose first `counted` members' worlds and searches need `need` bytes, over
+/// `world::MAX_PLAN_BYTES`.
+fn check_fleet_memory(need: u64, counted: usize, scenario: &Scenario) -> Result<()> {
     if need > crate::world::MAX_PLAN_BYTES {
         let gib = |b: u64| b as f64 / f64::from(1u32 << 30);
         return Err(Error::limit(
             &scenario.name,
             "member",
             format!(
-                "{} members' searches would need about {:.1} GiB together (limit {:.0} GiB); \
-                 use fewer members or a coarser grid",
-                members.len(),
+                "the worlds and exact searches of the fleet's members would need more than {:.1} \
+                 GiB together ({counted} of its {} members counted; limit {:.0} GiB); use fewer \
+                 members or a coarser grid",
                 gib(need),
+                scenario.members.len().max(1),
                 gib(crate::world::MAX_PLAN_BYTES)
             ),
         ));
