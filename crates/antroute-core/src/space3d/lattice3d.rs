@@ -32,7 +32,7 @@ pub(crate) const RADIUS_SLACK_CELLS: f64 = 1e-6;
 pub const MAX_STATES: u64 = 1 << 31;
 
 /// One radar as the 3D lattice sees it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Antenna {
     center: Point,
     /// Antenna altitude, m AMSL.
@@ -99,6 +99,17 @@ pub struct Space3d<'a> {
     to_target2: Vec<f64>,
     /// Lower-bound factor: every km costs at least this much.
     per_km_floor: f64,
+}
+
+/// A fingerprint of the antennas' exact values, in order (FNV-1a over their bits), for the key
+/// the radar tables are kept under; a kept table is also compared antenna by antenna.
+fn antennas_fingerprint(antennas: &[Antenna]) -> u64 {
+    antennas
+        .iter()
+        .flat_map(|a| [a.center.x, a.center.y, a.z, a.radius, a.c])
+        .fold(0xcbf2_9ce4_8422_2325, |h, w| {
+            (h ^ w.to_bits()).wrapping_mul(0x100_0000_01b3)
+        })
 }
 
 /// The bytes a 3D `optimal` search takes: per state its cost, parent and closed flag and about
@@ -259,10 +270,26 @@ impl<'a> Space3d<'a> {
         space.ground = world
             .cached_across_radars(&ground_key, || Some(space.make_ground_tables()))
             .unwrap_or_else(|| Arc::new(space.make_ground_tables()));
-        let key = format!("3D lattice radar tables: {}", setup.key());
+        // the radar tables are kept across radar updates under the antennas they were made for:
+        // after a pop-up, the tables of the radars before it are read from the kept ones and
+        // only the new radar's part is made (`make_radar_tables`); the same tables as made anew
+        let base = format!(
+            "3D lattice radar tables: {} antennas ",
+            setup.key_but_radars()
+        );
+        let key = format!(
+            "{base}{} {:016x}",
+            space.antennas.len(),
+            antennas_fingerprint(&space.antennas)
+        );
+        let from_kept = || {
+            let before = world.kept_across_radars_like::<RadarTables3d>(&base);
+            Some(space.make_radar_tables(before.as_deref()))
+        };
         space.tables = world
-            .cached(&key, || Some(space.make_radar_tables()))
-            .unwrap_or_else(|| Arc::new(space.make_radar_tables()));
+            .cached_across_radars(&key, from_kept)
+            .filter(|t| t.antennas == space.antennas)
+            .unwrap_or_else(|| Arc::new(space.make_radar_tables(None)));
         Ok(space)
     }
 

@@ -172,15 +172,17 @@ impl Setup3d {
     /// flight changes only the start (cell, heading, altitude). A fact that does depend on the
     /// start must add the start, altitude included, to its own key.
     pub fn key(&self) -> String {
+        format!("{} antennas {:?}", self.key_but_radars(), self.antenna_m)
+    }
+
+    /// `key` without the radars' antennas: what a set-up that reads the antennas on their own
+    /// (and keys on them itself, as the 3D radar tables do) depends on besides them.
+    pub fn key_but_radars(&self) -> String {
         let params = Params3d {
             start_alt_m: None,
             ..self.params.clone()
         };
-        format!(
-            "{params:?} {:?} ground {:016x}",
-            self.antenna_m,
-            self.terrain.fingerprint()
-        )
+        format!("{params:?} ground {:016x}", self.terrain.fingerprint())
     }
 
     /// Each radar's antenna height above its ground (with its default), in `scenario`'s order.

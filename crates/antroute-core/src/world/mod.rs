@@ -425,6 +425,27 @@ impl World {
         Some(value)
     }
 
+    /// The set-up of type `T` kept across radars (`cached_across_radars`) under a key that starts
+    /// with `prefix`, the most recently used first, if this world keeps one: what a set-up that
+    /// depends on the radars may be made from, for the radars it shares with the world's now
+    /// (the 3D lattice's radar tables after a pop-up: only the new radar's part is made).
+    pub fn kept_across_radars_like<T: Any + Send + Sync>(&self, prefix: &str) -> Option<Arc<T>> {
+        let kept = self
+            .derived
+            .setups
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        kept.iter()
+            .rev()
+            .find(|k| {
+                k.across_radars
+                    && k.version == self.ground_version
+                    && k.key.starts_with(prefix)
+                    && k.value.is::<T>()
+            })
+            .and_then(|k| k.value.clone().downcast::<T>().ok())
+    }
+
     /// How many set-ups this world keeps (`cached`).
     pub fn kept_setups(&self) -> usize {
         self.derived

@@ -38,14 +38,38 @@ impl Footprint for GroundTables3d {
     }
 }
 
-/// The radar tables of a 3D lattice (`Space3d::radar_tables`), kept as `GroundTables3d` are
-/// but made again when a radar is added or removed.
+/// The radar tables of a 3D lattice (`Space3d::radar_tables`), kept with the world under the
+/// antennas they were made for, across radar updates: a table for other antennas is made from
+/// them, each radar's part read again where its antenna is among them.
 #[derive(Default)]
 pub(super) struct RadarTables3d {
+    /// The antennas they were made for, in order (`Near::radar` indexes them).
+    pub(super) antennas: Vec<Antenna>,
     /// CSR over (cell, direction): `near[near_start[i]..near_start[i + 1]]`.
     pub(super) near_start: Vec<u32>,
     pub(super) near: Vec<Near>,
     pub(super) samples: Vec<Sample>,
+}
+
+/// One radar's part of the radar tables: each move near it (its index, cell * d + k) and its
+/// samples, in move order.
+type RadarPart = Vec<(u32, Vec<Sample>)>;
+
+impl RadarTables3d {
+    /// Each radar's part, by its index in `antennas`, read back from the CSR (`d` directions,
+    /// `intervals` per direction: a move along k has intervals[k] + 1 samples).
+    fn parts(&self, d: usize, intervals: &[usize]) -> Vec<RadarPart> {
+        let mut parts: Vec<RadarPart> = vec![Vec::new(); self.antennas.len()];
+        for m in 0..self.near_start.len().saturating_sub(1) {
+            let n = intervals[m % d] + 1;
+            let entries = self.near_start[m] as usize..self.near_start[m + 1] as usize;
+            for e in &self.near[entries] {
+                let first = e.first as usize;
+                parts[e.radar as usize].push((m as u32, self.samples[first..first + n].to_vec()));
+            }
+        }
+        parts
+    }
 }
 
 impl Footprint for RadarTables3d {
@@ -67,10 +91,23 @@ impl Space3d<'_> {
         }
     }
 
-    /// The radar tables (`RadarTables3d`).
-    pub(super) fn make_radar_tables(&self) -> RadarTables3d {
-        let (near_start, near, samples) = self.radar_tables();
+    /// The radar tables (`RadarTables3d`), the part of each radar whose antenna `before` has
+    /// read from it rather than made again (a radar's part depends on its antenna, the ground,
+    /// the layers and the allowed moves alone: `before` is kept under the same set-up and
+    /// ground, so the part is the one that would be made).
+    pub(super) fn make_radar_tables(&self, before: Option<&RadarTables3d>) -> RadarTables3d {
+        let mut kept: Vec<Option<RadarPart>> = vec![None; self.antennas.len()];
+        if let Some(before) = before {
+            let mut parts = before.parts(self.d, &self.intervals);
+            for (i, a) in self.antennas.iter().enumerate() {
+                if let Some(j) = before.antennas.iter().position(|b| b == a) {
+                    kept[i] = Some(std::mem::take(&mut parts[j]));
+                }
+            }
+        }
+        let (near_start, near, samples) = self.radar_tables(kept);
         RadarTables3d {
+            antennas: self.antennas.clone(),
             near_start,
             near,
             samples,
@@ -229,8 +266,9 @@ impl Space3d<'_> {
 
     /// The radar tables: every allowed move that comes within a radar's reach (its radius, or
     /// `EXPOSURE_REACH_RADII` radii with an exposure weight) and the sight at its samples.
-    /// They are the CSR `near_start`, `near` and `samples` of `RadarTables3d`.
-    fn radar_tables(&self) -> (Vec<u32>, Vec<Near>, Vec<Sample>) {
+    /// They are the CSR `near_start`, `near` and `samples` of `RadarTables3d`. A radar whose
+    /// part is in `kept` (by its index) takes it as it is.
+    fn radar_tables(&self, kept: Vec<Option<RadarPart>>) -> (Vec<u32>, Vec<Near>, Vec<Sample>) {
         let reach_radii = if self.weights.exposure > 0.0 {
             EXPOSURE_REACH_RADII
         } else {
@@ -239,10 +277,14 @@ impl Space3d<'_> {
         let (d, cols, rows) = (self.d, self.lattice.cols, self.lattice.rows);
         let origin = self.lattice.origin;
         // per radar: (move index, its samples), in move order
-        let per_radar: Vec<Vec<(u32, Vec<Sample>)>> = self
+        let per_radar: Vec<RadarPart> = self
             .antennas
             .par_iter()
-            .map(|r| {
+            .zip(kept)
+            .map(|(r, kept)| {
+                if let Some(part) = kept {
+                    return part;
+                }
                 let reach = r.radius * reach_radii;
                 let reach2 = reach * reach;
                 let box_of = |c: f64, o: i64, n: usize| {
@@ -308,5 +350,58 @@ impl Space3d<'_> {
             }
         }
         (count, near, samples)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::RadarSpec;
+    use crate::space3d::{Setup3d, Space3d};
+    use crate::world::World;
+
+    /// The radar tables of `world`'s 3D lattice, as text (exact: Debug prints each f64 so that
+    /// it reads back to the same bits).
+    fn tables(world: &World) -> String {
+        let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+        let space = Space3d::new(world, &setup).unwrap();
+        let t = &space.tables;
+        format!(
+            "{:?} {:?} {:?} {:?}",
+            t.antennas, t.near_start, t.near, t.samples
+        )
+    }
+
+    #[test]
+    fn radar_tables_made_from_the_kept_ones_after_an_update_are_those_made_anew() {
+        let scenario = crate::presets::preset("terrain-ridge").unwrap();
+        let mut world = World::new(scenario);
+        let first = tables(&world);
+        // a pop-up: the kept tables (kept across it) give every radar's part but the new one's
+        let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+        let base = format!(
+            "3D lattice radar tables: {} antennas ",
+            setup.key_but_radars()
+        );
+        world.add_radar(RadarSpec::new([2.0, 3.0], 3.0)).unwrap();
+        let kept = world.kept_across_radars_like::<super::RadarTables3d>(&base);
+        assert_eq!(
+            kept.unwrap().antennas.len(),
+            world.scenario().radars.len() - 1
+        );
+        let added = tables(&world);
+        assert_eq!(added, tables(&World::new(world.scenario().clone())));
+        assert_ne!(added, first);
+        // a radar removed: every part read from the tables before
+        world.remove_radar(0).unwrap();
+        let removed = tables(&world);
+        assert_eq!(removed, tables(&World::new(world.scenario().clone())));
+        // and added again as it was: the first radars' tables, in the new order
+        world
+            .add_radar(crate::presets::preset("terrain-ridge").unwrap().radars[0].clone())
+            .unwrap();
+        assert_eq!(
+            tables(&world),
+            tables(&World::new(world.scenario().clone()))
+        );
     }
 }
