@@ -28,7 +28,7 @@ mod validate_3d;
 mod validate_fleet;
 mod validate_places;
 
-pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENTS};
+pub use event::{Change, Event, MAX_EVENT_KM, MAX_EVENT_S, MAX_EVENTS};
 pub use fleet::{
     MAX_ARRIVAL_WINDOW_S, MAX_DEPARTURE_S, MAX_MEMBER_NAME_CHARS, MAX_MEMBERS, MAX_SEPARATION_KM,
     SOLE_MEMBER_NAME,

@@ -221,7 +221,8 @@ fn with_a_sensor_range_a_pop_up_is_known_once_within_range() {
 fn a_radar_switched_off_opens_a_shorter_way() {
     let mut s = presets::preset("paper-four-threats").unwrap();
     s.events.push(Event {
-        at_km: 5.0,
+        at_km: Some(5.0),
+        at_s: None,
         radar: None,
         remove_radar: Some(2),
         no_fly: None,

@@ -26,7 +26,8 @@ fn pop_up(flight: &Flight, place: f64, when: f64, radius: f64, height_m: f64) ->
     let route = flight.route();
     let i = ((route.len() - 1) as f64 * place) as usize;
     Event {
-        at_km: flight.route_km() * place * when,
+        at_km: Some(flight.route_km() * place * when),
+        at_s: None,
         radar: Some(RadarSpec {
             height_m: Some(height_m),
             ..RadarSpec::new([route[i].x + 0.3, route[i].y - 0.2], radius)
@@ -263,7 +264,8 @@ fn a_pop_up_hidden_by_the_terrain_is_not_avoided_and_one_that_sees_the_route_is(
     // as from the first, though the route crosses its 2D circle
     let r = &s.radars[0];
     let low = |height_m: f64| Event {
-        at_km: 1.0,
+        at_km: Some(1.0),
+        at_s: None,
         radar: Some(RadarSpec {
             height_m: Some(height_m),
             ..RadarSpec::new([r.center[0] + 0.5, r.center[1] + 0.5], r.radius)
@@ -314,7 +316,8 @@ fn a_pop_up_that_sees_the_uav_is_unavoidable_and_the_uav_leaves_its_area() {
     };
     flight
         .add_event(Event {
-            at_km: 0.0,
+            at_km: Some(0.0),
+            at_s: None,
             radar: Some(radar),
             remove_radar: None,
             no_fly: None,

@@ -129,7 +129,7 @@ fn an_event_added_in_flight_is_refused_when_the_flight_would_exceed_its_time_lim
     let mut added = 0;
     let e = loop {
         let mut e = pop_up.clone();
-        e.at_km = 0.04 * added as f64;
+        e.at_km = Some(0.04 * added as f64);
         match flight.add_event(e) {
             Ok(_) => added += 1,
             Err(e) => break e,
@@ -141,7 +141,7 @@ fn an_event_added_in_flight_is_refused_when_the_flight_would_exceed_its_time_lim
     assert_eq!(added, 712);
     // the same pop-up at a moment already counted adds no replan: accepted
     let mut again = pop_up.clone();
-    again.at_km = 0.04;
+    again.at_km = Some(0.04);
     assert_eq!(flight.add_event(again).unwrap(), 712);
     assert_eq!(
         e.to_string(),
@@ -190,7 +190,8 @@ fn removing_a_radar_already_removed_is_refused_with_file_line_and_field() {
     // and in flight: the second removal added is refused, the flight unchanged
     let mut s = presets::preset("paper-four-threats").unwrap();
     s.events.push(Event {
-        at_km: 4.0,
+        at_km: Some(4.0),
+        at_s: None,
         radar: None,
         remove_radar: Some(1),
         no_fly: None,
@@ -198,7 +199,8 @@ fn removing_a_radar_already_removed_is_refused_with_file_line_and_field() {
     let mut flight = Flight::new(s, FlightOptions::new(Replanner::Optimal)).unwrap();
     flight.advance(10.0).unwrap();
     let again = Event {
-        at_km: 10.0,
+        at_km: Some(10.0),
+        at_s: None,
         radar: None,
         remove_radar: Some(1),
         no_fly: None,

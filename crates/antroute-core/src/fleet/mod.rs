@@ -7,6 +7,7 @@
 //! shares no code with the planners.
 
 pub mod check;
+pub mod flight;
 pub mod generate;
 pub mod plan;
 pub mod planners;

@@ -50,19 +50,23 @@ pub(super) fn check_time_limit(t: f64) -> Result<()> {
 /// The most replans `events` may cause: one per distinct `at_km` (the events known at the same
 /// moment are one replan); with a sensor range, a pop-up radar is known when the UAV comes
 /// within range of it, so each counts as its own.
-pub(super) fn most_replans(events: &[Event], sensor_range: bool) -> usize {
+pub(crate) fn most_replans(events: &[Event], sensor_range: bool) -> usize {
+    // the moment, as given (`at_km` or `at_s`): events at the same one are one replan
     let (own, shared): (Vec<&Event>, Vec<&Event>) = events
         .iter()
         .partition(|e| sensor_range && e.radar.is_some());
-    let mut at: Vec<f64> = shared.iter().map(|e| e.at_km).collect();
-    at.sort_by(f64::total_cmp);
+    let mut at: Vec<(bool, f64)> = shared
+        .iter()
+        .map(|e| (e.at_km.is_some(), e.km_at(3600.0)))
+        .collect();
+    at.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
     at.dedup();
     at.len() + own.len()
 }
 
 /// The lattice states one plan of `replanner` may search on `world` (over terrain, `setup`'s
 /// 3D lattice): the plan before take-off (`first`, the colony's full iterations) or a replan.
-pub(super) fn plan_states(
+pub(crate) fn plan_states(
     world: &World,
     setup: Option<&Setup3d>,
     replanner: &Replanner,

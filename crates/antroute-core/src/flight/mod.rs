@@ -27,6 +27,7 @@ mod budget;
 pub mod check;
 pub mod exposure;
 mod exposure3d;
+pub mod hook;
 mod record;
 mod replan;
 mod take;
@@ -35,6 +36,8 @@ mod track;
 mod updates;
 
 pub use budget::{DEFAULT_TIME_LIMIT_S, MAX_TIME_LIMIT_S, STATES_PER_S};
+pub(crate) use budget::{most_replans, plan_states};
+pub use hook::{CommitState, Hooked, ReplanHook};
 pub use record::{EventRecord, EventStatus, FlightReport};
 pub use replan::{ChangedArea, Replanner, STRATEGIES, Strategy};
 
@@ -151,31 +154,11 @@ impl Flight {
             return Err(Error::scenario(
                 &scenario.name,
                 "member",
-                "flying a fleet is not built yet (a flight flies one UAV): plan the fleet with \
-                 `antroute plan`, or fly one member's scenario alone",
+                "a flight flies one UAV: fly a fleet as a fleet (`fleet::flight::FleetFlight`, \
+                 which `antroute fly` uses), or fly one member's scenario alone",
             ));
         }
-        budget::check_time_limit(options.flight_time_limit_s)?;
-        if let Some(r) = options.sensor_range_km
-            && !(r.is_finite() && r > 0.0)
-        {
-            return Err(Error::parameter(
-                "sensor_range_km",
-                format!(
-                    "must be a positive finite distance, got {}",
-                    crate::error::num(r)
-                ),
-            ));
-        }
-        if !(options.reaction_s.is_finite() && (0.0..=3600.0).contains(&options.reaction_s)) {
-            return Err(Error::parameter(
-                "reaction_s",
-                format!(
-                    "must be from 0 to 3600 s, got {}",
-                    crate::error::num(options.reaction_s)
-                ),
-            ));
-        }
+        check_options(&options)?;
         let mut plain = scenario.clone();
         plain.events.clear();
         let world = World::try_new(plain)?;
@@ -189,7 +172,7 @@ impl Flight {
             options.sensor_range_km.is_some(),
             options.flight_time_limit_s,
         )?;
-        let mut budget = Budget::new(options.flight_time_limit_s);
+        let budget = Budget::new(options.flight_time_limit_s);
         let mut engine = Engine::new(options.replanner.clone());
         let left = budget.left_s() - started.elapsed().as_secs_f64();
         let planned = engine.plan(&world, &graph, options.seed, true, left.max(1e-6))?;
@@ -214,22 +197,84 @@ impl Flight {
         if let (Some(setup), Some(z)) = (graph.setup(), &planned.altitudes) {
             terrain::verified(&world, setup, engine.replanner.name(), &route, z)?;
         }
-        let track = Track::new(route, planned.altitudes, scenario.map.cell_km);
+        let mut flight = Flight::flying(
+            scenario,
+            options,
+            engine,
+            world,
+            graph,
+            route,
+            planned.altitudes,
+        )?;
+        flight
+            .base
+            .check_event_distances(flight.planned_km, &flight.base.name)?;
+        flight.events = flight.base.events.clone();
+        flight.pending = (0..flight.events.len()).collect();
+        flight.budget = budget;
+        flight.budget.charge(started);
+        Ok(flight)
+    }
+
+    /// A flight of a route planned elsewhere (a fleet's member, `fleet::flight`): `route` (and
+    /// over terrain its altitudes) from the scenario's start to its target, checked as the plan
+    /// before take-off is; the scenario's events are left to the caller (`take_now`), and so is
+    /// the estimate of the work. Its replans are the caller's hook's, or `options.replanner`'s.
+    pub fn with_route(
+        scenario: Scenario,
+        options: FlightOptions,
+        route: Vec<Point>,
+        altitudes_m: Option<Vec<f64>>,
+    ) -> Result<Flight> {
+        scenario.validate(&scenario.name)?;
+        check_options(&options)?;
+        if route.first() != Some(&scenario.start_point()) || route.len() < 2 {
+            return Err(Error::Internal(format!(
+                "a flight's route must start at its start and have a move, got {:?}",
+                route.first()
+            )));
+        }
+        let mut plain = scenario.clone();
+        plain.events.clear();
+        let world = World::try_new(plain)?;
+        let graph = Graph::of(world.scenario())?;
+        if let (Some(setup), Some(z)) = (graph.setup(), &altitudes_m) {
+            terrain::verified(&world, setup, options.replanner.name(), &route, z)?;
+        }
+        let engine = Engine::new(options.replanner.clone());
+        Flight::flying(scenario, options, engine, world, graph, route, altitudes_m)
+    }
+
+    /// The flight at its start with `route` to fly, no event taken yet.
+    fn flying(
+        scenario: Scenario,
+        options: FlightOptions,
+        engine: Engine,
+        world: World,
+        graph: Graph,
+        route: Vec<Point>,
+        altitudes_m: Option<Vec<f64>>,
+    ) -> Result<Flight> {
+        if route.first() != Some(&scenario.start_point()) || route.len() < 2 {
+            return Err(Error::Internal(format!(
+                "a flight's route must start at its start and have a move, got {:?}",
+                route.first()
+            )));
+        }
+        let track = Track::new(route, altitudes_m, scenario.map.cell_km);
         if graph.setup().is_some() != track.alts.is_some() {
             return Err(Error::Internal(
                 "a flight's plan has altitudes exactly when its scenario has [terrain]".into(),
             ));
         }
         let planned_km = track.km();
-        scenario.check_event_distances(planned_km, &scenario.name)?;
-        let events = scenario.events.clone();
-        budget.charge(started);
         Ok(Flight {
             world_radars: (0..scenario.radars.len()).collect(),
-            pending: (0..events.len()).collect(),
-            events,
+            pending: Vec::new(),
+            events: Vec::new(),
             radars: known_from_start(&scenario.radars),
             zones: known_from_start(&scenario.no_fly),
+            budget: Budget::new(options.flight_time_limit_s),
             base: scenario,
             options,
             engine,
@@ -240,7 +285,6 @@ impl Flight {
             planned_km,
             records: Vec::new(),
             deferred: Vec::new(),
-            budget,
             updates: 0,
         })
     }
@@ -290,7 +334,12 @@ impl Flight {
     /// limit (`budget::check_estimate`, over all its events). Its index among the flight's
     /// events is given back.
     pub fn add_event(&mut self, mut event: Event) -> Result<usize> {
-        event.at_km = event.at_km.max(self.flown_km);
+        let speed = self.base.uav.speed_kmh;
+        if event.at_s.is_some() && event.at_km.is_none() {
+            event.at_s = event.at_s.map(|t| t.max(self.flown_km / speed * 3600.0));
+        } else {
+            event.at_km = event.at_km.map(|km| km.max(self.flown_km));
+        }
         let mut check = self.base.clone();
         check.events = self.events.clone();
         check.events.push(event.clone());
@@ -313,7 +362,7 @@ impl Flight {
     /// radar with a sensor range, once the UAV is within that range of its centre after that
     /// (horizontal distance, over terrain too).
     fn known_at(&self, e: &Event) -> Option<f64> {
-        let from = e.at_km.max(self.flown_km);
+        let from = self.event_km(e).max(self.flown_km);
         let (Some(range), Some(radar)) = (self.options.sensor_range_km, &e.radar) else {
             return Some(from);
         };
@@ -331,6 +380,11 @@ impl Flight {
             }
         }
         None
+    }
+
+    /// The distance flown when event `e` happens, km (`at_s` at the UAV's speed).
+    pub(super) fn event_km(&self, e: &Event) -> f64 {
+        e.km_at(self.base.uav.speed_kmh)
     }
 
     /// Flies `km` further (to the target at most), taking in every event learned of on the way.
@@ -363,14 +417,15 @@ impl Flight {
             batch.sort_unstable();
             self.pending.retain(|e| batch.binary_search(e).is_err());
             self.flown_km = self.flown_km.max(s);
-            self.take(&batch, s)?;
+            self.take(&batch, s, None)?;
         }
         self.flown_km = goal.min(self.route_km());
         if self.arrived() {
             // what the UAV never learned of
             for e in std::mem::take(&mut self.pending) {
                 let event = self.events[e].clone();
-                self.records.push(EventRecord::unknown(e, event));
+                let at_km = self.event_km(&event);
+                self.records.push(EventRecord::unknown(e, event, at_km));
             }
         }
         Ok(())
@@ -537,6 +592,23 @@ impl Flight {
         }
     }
 
+    /// The engine time the flight has spent so far, s (the plan before take-off, every update
+    /// and replan).
+    pub fn engine_time_s(&self) -> f64 {
+        self.budget.spent.as_secs_f64()
+    }
+
+    /// Sets the engine time spent, s: a fleet's members share one time limit
+    /// (`fleet::flight`), so each is handed the fleet's time spent before it replans.
+    pub fn set_engine_time_s(&mut self, spent_s: f64) {
+        self.budget.spent = std::time::Duration::from_secs_f64(spent_s.max(0.0));
+    }
+
+    /// The options it flies with.
+    pub fn options(&self) -> &FlightOptions {
+        &self.options
+    }
+
     /// The world as the UAV knows it now (its start the last commit point).
     pub fn world(&self) -> &World {
         &self.world
@@ -547,6 +619,32 @@ impl Flight {
     pub fn setup(&self) -> Option<&Setup3d> {
         self.graph.setup()
     }
+}
+
+/// Refuses a time limit, sensor range or reaction time out of range, naming it.
+fn check_options(options: &FlightOptions) -> Result<()> {
+    budget::check_time_limit(options.flight_time_limit_s)?;
+    if let Some(r) = options.sensor_range_km
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(Error::parameter(
+            "sensor_range_km",
+            format!(
+                "must be a positive finite distance, got {}",
+                crate::error::num(r)
+            ),
+        ));
+    }
+    if !(options.reaction_s.is_finite() && (0.0..=3600.0).contains(&options.reaction_s)) {
+        return Err(Error::parameter(
+            "reaction_s",
+            format!(
+                "must be from 0 to 3600 s, got {}",
+                crate::error::num(options.reaction_s)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The smallest t in [t0, 1] at which the point a + t (b - a) lies within `r` of `c`.

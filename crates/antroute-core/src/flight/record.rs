@@ -16,6 +16,9 @@ pub enum EventStatus {
     AtTarget,
     /// The UAV arrived before it learned of the event.
     NeverKnown,
+    /// A fleet's member: the change does not touch its remaining route (nor come within the
+    /// separation of it): its world took the change, its route is kept, not replanned.
+    Kept,
     /// The flight's time limit had passed (or ran out in this replan, with nothing found): not
     /// replanned, the UAV flew on along the route it had.
     TimeLimit,
@@ -72,6 +75,11 @@ pub struct EventRecord {
     /// local improvement); not in the JSON.
     #[serde(skip)]
     pub convergence: Vec<Option<f64>>,
+    /// A fleet's member: no route from the commit state keeps the separation from the others, so
+    /// it took its own best (the replanner's, or the one of least exposure); the fleet's
+    /// separation figures say by how much. Only in the JSON when true.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub unseparated: bool,
     /// The world update (and replan) that took it in, counted from 0: the events learned of at
     /// the same moment share it, and its commit point, routes and replan figures.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -123,11 +131,11 @@ pub struct FlightReport {
 
 impl EventRecord {
     /// The record of an event the UAV never learned of (it arrived first).
-    pub(super) fn unknown(index: usize, event: Event) -> Self {
+    pub(super) fn unknown(index: usize, event: Event, at_km: f64) -> Self {
         EventRecord {
             index,
             kind: kind_of(&event),
-            at_km: event.at_km,
+            at_km,
             known_at_km: None,
             status: EventStatus::NeverKnown,
             position: None,
@@ -149,6 +157,7 @@ impl EventRecord {
             optimal_km: None,
             gap_to_optimal: None,
             convergence: Vec::new(),
+            unseparated: false,
             update: None,
             event,
         }

@@ -2,7 +2,9 @@
 //! replan for them all (300 pop-ups at `at_km = 0` are one replan, not 300), and a record for
 //! each; and whether the old route crosses what an event adds.
 
+use super::hook::{CommitState, Hooked, ReplanHook};
 use super::record::{self, EventRecord, EventStatus};
+use super::replan::Planned;
 use super::{Flight, check, terrain, xy};
 use crate::error::{Error, Result};
 use crate::geom::{self, Point};
@@ -12,17 +14,43 @@ use std::time::Instant;
 impl Flight {
     /// Takes in the events `batch` (indices into `events`, in increasing order), all learned of
     /// at distance `s`.
-    pub(super) fn take(&mut self, batch: &[usize], s: f64) -> Result<()> {
+    pub(super) fn take(
+        &mut self,
+        batch: &[usize],
+        s: f64,
+        hook: Option<&mut dyn ReplanHook>,
+    ) -> Result<()> {
         let started = Instant::now();
         // when the flight's engine time reaches its limit
         let deadline = self.budget.deadline(started);
-        let out = self.take_all(batch, s, deadline);
+        let out = self.take_all(batch, s, deadline, hook);
         self.updates += 1;
         self.budget.charge(started);
         out
     }
 
-    fn take_all(&mut self, batch: &[usize], s: f64, deadline: Instant) -> Result<()> {
+    /// Takes in `events` now (at the distance flown), all at once, the replan planned by `hook`
+    /// (a fleet's member, `fleet::flight`): a record each, its `at_km` the distance flown.
+    pub fn take_now(&mut self, events: Vec<Event>, hook: &mut dyn ReplanHook) -> Result<()> {
+        let first = self.events.len();
+        self.events.extend(events);
+        let batch: Vec<usize> = (first..self.events.len()).collect();
+        let s = self.flown_km;
+        let before = self.records.len();
+        self.take(&batch, s, Some(hook))?;
+        for r in &mut self.records[before..] {
+            r.at_km = s;
+        }
+        Ok(())
+    }
+
+    fn take_all(
+        &mut self,
+        batch: &[usize],
+        s: f64,
+        deadline: Instant,
+        hook: Option<&mut dyn ReplanHook>,
+    ) -> Result<()> {
         let (position, heading) = self.state_at(s);
         let last = self.track.last();
         let reaction_km = self.base.uav.speed_kmh * self.options.reaction_s / 3600.0;
@@ -39,7 +67,7 @@ impl Flight {
             .map(|(&e, event)| EventRecord {
                 index: e,
                 kind: record::kind_of(event),
-                at_km: event.at_km,
+                at_km: self.event_km(event),
                 known_at_km: Some(s),
                 status: EventStatus::Replanned,
                 position: Some(xy(position)),
@@ -61,6 +89,7 @@ impl Flight {
                 optimal_km: None,
                 gap_to_optimal: None,
                 convergence: Vec::new(),
+                unseparated: false,
                 update: Some(self.updates),
                 event: event.clone(),
             })
@@ -114,12 +143,65 @@ impl Flight {
             .saturating_duration_since(Instant::now())
             .as_secs_f64();
         let mut timed_out = self.budget.spent_out() || left <= 0.0;
+        // a hook plans the replan (a fleet's member), or keeps the route; where it finds no
+        // route, the flight's own replanner does (`unseparated`)
+        let (mut kept, mut unseparated) = (false, false);
         let mut planned = if updated && !timed_out {
-            self.engine.changed(&self.world, &areas);
-            Some(
-                self.engine
-                    .plan(&self.world, &self.graph, self.options.seed, false, left)?,
-            )
+            let hooked = match hook {
+                Some(hook) => {
+                    let commit_3d_km = crate::geom::flown_3d(&self.track.positions_km()[..=c])
+                        .last()
+                        .copied()
+                        .unwrap_or(0.0);
+                    Some(hook.replan(CommitState {
+                        world: &mut self.world,
+                        graph: &self.graph,
+                        commit_km: self.track.cum(c),
+                        commit_3d_km,
+                        deadline,
+                    })?)
+                }
+                None => None,
+            };
+            match hooked {
+                Some(Hooked::Route(route, altitudes)) => Some(Planned {
+                    route: Some(route),
+                    altitudes,
+                    iterations: None,
+                    convergence: Vec::new(),
+                    stopped: false,
+                }),
+                Some(Hooked::Keep) => {
+                    kept = true;
+                    None
+                }
+                Some(Hooked::Stopped) => Some(Planned {
+                    route: None,
+                    altitudes: None,
+                    iterations: None,
+                    convergence: Vec::new(),
+                    stopped: true,
+                }),
+                Some(Hooked::NoRoute) | None => {
+                    unseparated = hooked.is_some();
+                    self.engine.changed(&self.world, &areas);
+                    // after a hook's search, what is left of the time limit then
+                    let left = if unseparated {
+                        deadline
+                            .saturating_duration_since(Instant::now())
+                            .as_secs_f64()
+                    } else {
+                        left
+                    };
+                    Some(self.engine.plan(
+                        &self.world,
+                        &self.graph,
+                        self.options.seed,
+                        false,
+                        left,
+                    )?)
+                }
+            }
         } else {
             None
         };
@@ -138,7 +220,7 @@ impl Flight {
         let replanned = feasible.is_some();
         let (continuation, exposed) = match feasible {
             Some((route, alts)) => (Some((route, alts)), false),
-            None if timed_out => (None, false),
+            None if timed_out || kept => (None, false),
             None => match self.least_exposure(c, deadline)? {
                 Some((route, alts, exposed)) => (Some((route, alts)), exposed),
                 None if Instant::now() >= deadline => {
@@ -181,10 +263,13 @@ impl Flight {
             record.late = replan_ms > self.options.reaction_s * 1e3;
             record.iterations = iterations;
             record.convergence = convergence.clone();
+            record.unseparated = unseparated;
             if timed_out {
                 record.status = EventStatus::TimeLimit;
             } else if crossed || exposed {
                 record.status = EventStatus::Unavoidable;
+            } else if kept {
+                record.status = EventStatus::Kept;
             }
             record.route_after = route_after.clone();
             record.route_after_altitudes_m = after_alts.clone();

@@ -39,6 +39,18 @@ impl Track {
             .collect();
     }
 
+    /// The points in km: `x * cell_km`, `y * cell_km`, and the altitude in km over terrain
+    /// (else 0), as a fleet's clock reads them (`fleet::timing::positions_km`).
+    pub(super) fn positions_km(&self) -> Vec<[f64; 3]> {
+        let km = self.cell_km;
+        (0..self.points.len())
+            .map(|i| {
+                let z = self.alts.as_ref().map_or(0.0, |a| a[i] / 1000.0);
+                [self.points[i].x * km, self.points[i].y * km, z]
+            })
+            .collect()
+    }
+
     /// Ground distance to point `i`, km.
     pub(super) fn cum(&self, i: usize) -> f64 {
         self.cum[i]

@@ -1,5 +1,6 @@
-//! Events of a flight (`[[event]]`): what changes in the world once the UAV has flown `at_km`
-//! (a pop-up radar, a radar switched off, a new no-fly zone), and their validation. The flight
+//! Events of a flight (`[[event]]`): what changes in the world once the UAV has flown `at_km`,
+//! or at `at_s` seconds from the start (a pop-up radar, a radar switched off, a new no-fly
+//! zone), and their validation. A fleet's events happen at a time (`at_s`); one UAV's at either. The flight
 //! simulation (`crate::flight`) takes them in; a plan ignores them.
 
 use super::{NoFlyZone, RadarSpec, Scenario};
@@ -13,14 +14,23 @@ pub const MAX_EVENTS: usize = 10_000;
 /// Farthest an event may happen, km (a flight across the largest map is far shorter).
 pub const MAX_EVENT_KM: f64 = 1e9;
 
-/// Something that happens once the UAV has flown `at_km`: exactly one of a pop-up radar
+/// Latest an event may happen, s from the start (of the flight, or of the fleet's).
+pub const MAX_EVENT_S: f64 = 1e6;
+
+/// Something that happens once the UAV has flown `at_km`, or at `at_s` seconds from the start
+/// (exactly one of the two; a fleet's at `at_s`): exactly one of a pop-up radar
 /// (`radar`), a radar of the scenario's `[[radar]]` list switched off (`remove_radar`, its index
 /// there) or a new no-fly zone (`no_fly`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Event {
     /// Distance flown when it happens, km.
-    pub at_km: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_km: Option<f64>,
+    /// When it happens, s from the start: of one UAV's flight (the distance `at_s` times its
+    /// speed), or of a fleet's (`fleet::flight`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radar: Option<RadarSpec>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -41,10 +51,39 @@ impl Event {
     /// A pop-up radar at `at_km`.
     pub fn radar(at_km: f64, center: [f64; 2], radius: f64) -> Self {
         Event {
-            at_km,
+            at_km: Some(at_km),
+            at_s: None,
             radar: Some(RadarSpec::new(center, radius)),
             remove_radar: None,
             no_fly: None,
+        }
+    }
+
+    /// A pop-up radar at `at_s` seconds from the start.
+    pub fn radar_at_s(at_s: f64, center: [f64; 2], radius: f64) -> Self {
+        Event {
+            at_km: None,
+            at_s: Some(at_s),
+            ..Event::radar(0.0, center, radius)
+        }
+    }
+
+    /// The distance flown when it happens for a UAV at `speed_kmh`, km: `at_km`, or `at_s`
+    /// times the speed (the event must have been validated: one of the two is given).
+    pub fn km_at(&self, speed_kmh: f64) -> f64 {
+        match (self.at_km, self.at_s) {
+            (Some(km), _) => km,
+            (None, Some(s)) => s * speed_kmh / 3600.0,
+            (None, None) => unreachable!("a validated event has at_km or at_s"),
+        }
+    }
+
+    /// The key that says when it happens, as given: `at_km` or `at_s`.
+    pub fn when_key(&self) -> &'static str {
+        if self.at_km.is_some() {
+            "at_km"
+        } else {
+            "at_s"
         }
     }
 
@@ -89,15 +128,44 @@ impl Scenario {
         let mut removed_by: Vec<Option<usize>> = vec![None; self.radars.len()];
         for (i, e) in self.events.iter().enumerate() {
             let at = &format!("event[{i}]");
-            if !(e.at_km.is_finite() && (0.0..=MAX_EVENT_KM).contains(&e.at_km)) {
-                return err(
-                    format!("{at}.at_km"),
-                    format!(
-                        "must be a distance flown from 0 to {} km, got {}",
-                        num(MAX_EVENT_KM),
-                        num(e.at_km)
-                    ),
-                );
+            match (e.at_km, e.at_s) {
+                (Some(_), Some(_)) | (None, None) => {
+                    return err(
+                        at.clone(),
+                        "give exactly one of at_km (distance flown, km) and at_s (seconds from \
+                         the start)"
+                            .to_string(),
+                    );
+                }
+                (Some(_), None) if !self.members.is_empty() => {
+                    return err(
+                        format!("{at}.at_km"),
+                        "in a fleet an event happens at a time: give at_s (seconds from the \
+                         fleet's start)"
+                            .to_string(),
+                    );
+                }
+                (Some(km), None) if !(km.is_finite() && (0.0..=MAX_EVENT_KM).contains(&km)) => {
+                    return err(
+                        format!("{at}.at_km"),
+                        format!(
+                            "must be a distance flown from 0 to {} km, got {}",
+                            num(MAX_EVENT_KM),
+                            num(km)
+                        ),
+                    );
+                }
+                (None, Some(t)) if !(t.is_finite() && (0.0..=MAX_EVENT_S).contains(&t)) => {
+                    return err(
+                        format!("{at}.at_s"),
+                        format!(
+                            "must be a time from 0 to {} s from the start, got {}",
+                            num(MAX_EVENT_S),
+                            num(t)
+                        ),
+                    );
+                }
+                _ => {}
             }
             let given = [
                 e.radar.is_some(),
@@ -227,18 +295,40 @@ impl Scenario {
     }
 
     /// Refuses an event that would happen after the flight ends: beyond `route_km`, the length
-    /// of the route planned before take-off.
+    /// of the route planned before take-off (an event at `at_s`, at the distance the UAV flies
+    /// by then at its speed).
     pub fn check_event_distances(&self, route_km: f64, source: &str) -> Result<()> {
-        match self.events.iter().position(|e| e.at_km > route_km) {
-            Some(i) => Err(Error::scenario(
-                source,
-                format!("event[{i}].at_km"),
-                format!(
-                    "must be within the route planned before take-off (0 to {:.3} km), got {}",
-                    route_km,
-                    num(self.events[i].at_km)
-                ),
-            )),
+        let speed = self.uav.speed_kmh;
+        match self.events.iter().position(|e| e.km_at(speed) > route_km) {
+            Some(i) => {
+                let e = &self.events[i];
+                let (key, message) = match e.at_s {
+                    Some(t) if e.at_km.is_none() => (
+                        "at_s",
+                        format!(
+                            "must be within the flight of the route planned before take-off (0 \
+                             to {:.3} s at {} km/h), got {}",
+                            route_km / speed * 3600.0,
+                            num(speed),
+                            num(t)
+                        ),
+                    ),
+                    _ => (
+                        "at_km",
+                        format!(
+                            "must be within the route planned before take-off (0 to {:.3} km), \
+                             got {}",
+                            route_km,
+                            num(e.km_at(speed))
+                        ),
+                    ),
+                };
+                Err(Error::scenario(
+                    source,
+                    format!("event[{i}].{key}"),
+                    message,
+                ))
+            }
             None => Ok(()),
         }
     }

@@ -173,6 +173,17 @@ pub(super) static LATER: &[Rule] = &[
         Check::With("event"),
     ),
     Rule::new(
+        "event[].at_s",
+        || {
+            format!(
+                "from 0 to {} s from the start (of the flight, or a fleet's); exactly one of at_km \
+                 and at_s, a fleet's at_s",
+                crate::error::num(super::MAX_EVENT_S)
+            )
+        },
+        Check::With("event"),
+    ),
+    Rule::new(
         "event[].radar",
         || "a pop-up radar, as a [[radar]]; exactly one of radar, remove_radar, no_fly".to_string(),
         Check::With("event"),
@@ -483,6 +494,7 @@ mod tests {
             spread = [1, 1]
             [[event]]
             at_km = 1
+            at_s = 1
             radar = { center = [1, 1], radius = 1 }
             remove_radar = 0
             no_fly = { polygon = [[1, 1], [2, 1], [2, 2]] }

@@ -11,6 +11,7 @@ use crate::space::StateSpace;
 use crate::space3d::Space3d;
 use crate::world::MAX_PLAN_BYTES;
 use std::collections::BinaryHeap;
+use std::sync::Arc;
 
 /// The exact cost from every state of a member's graph to its target with nothing reserved
 /// (+inf where none reaches it), and from its start: an admissible and consistent bound of the
@@ -18,7 +19,8 @@ use std::collections::BinaryHeap;
 /// member (`to_go`) by a backward Dijkstra over the graph's moves reversed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ToGo {
-    pub(super) costs: Vec<f64>,
+    /// Shared, so that a flight's replans from new starts share one sweep (`restarted`).
+    pub(super) costs: Arc<[f64]>,
     pub(super) start: f64,
 }
 
@@ -30,6 +32,42 @@ impl ToGo {
     /// The least cost from the start: the member's unconstrained optimum.
     pub fn start_cost(&self) -> f64 {
         self.start
+    }
+
+    /// The same costs from the start `member`'s world has now (a flight's commit state): the
+    /// cost of a state does not depend on the start, so only the start's is found again (the
+    /// costs shared, not copied). The graph must be the one the costs were found over, or one
+    /// whose moves are a subset of its (a threat added): the costs stay admissible and
+    /// consistent bounds there, since a threat only takes moves away.
+    pub fn restarted(&self, member: &Member, graph: &Graph) -> Result<ToGo> {
+        let world = &member.world;
+        let start = match graph {
+            Graph::Flat => match LatticeSpace::new(world, None) {
+                Some(space) => self.start_of(&space)?,
+                None => f64::INFINITY,
+            },
+            Graph::Terrain(setup) => self.start_of(&Space3d::new(world, setup)?)?,
+        };
+        Ok(ToGo {
+            costs: Arc::clone(&self.costs),
+            start,
+        })
+    }
+
+    fn start_of<S: StateSpace>(&self, space: &S) -> Result<f64> {
+        if space.state_count() != self.costs.len() {
+            return Err(crate::error::Error::Internal(format!(
+                "a cost to go of {} states restarted over a graph of {}",
+                self.costs.len(),
+                space.state_count()
+            )));
+        }
+        let mut out = Vec::with_capacity(32);
+        space.start_states(&mut out);
+        Ok(out
+            .iter()
+            .map(|&(next, c)| c + self.costs[next])
+            .fold(f64::INFINITY, f64::min))
     }
 
     /// The bytes it keeps: a cost per state.
@@ -123,5 +161,8 @@ fn exact_to_go<S: StateSpace>(space: &S, max_bytes: u64, budget: &mut Budget<'_>
         .iter()
         .map(|&(next, c)| c + costs[next])
         .fold(f64::INFINITY, f64::min);
-    Some(ToGo { costs, start })
+    Some(ToGo {
+        costs: costs.into(),
+        start,
+    })
 }

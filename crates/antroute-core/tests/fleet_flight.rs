@@ -1,0 +1,342 @@
+//! Flying a fleet (`fleet::flight::FleetFlight`): a pop-up on one member's route replans that
+//! member and keeps the others' routes; the flown paths keep the separation (judged here by
+//! dense sampling, apart from the fleet checker) and stay out of the pop-up's area from the
+//! moment it is known; a fleet of one is today's flight; the same seed flies the same flight;
+//! `at_s` and `at_km` are validated with file, line and field.
+
+use antroute_core::fleet::flight::{FleetFlight, FleetFlightReport};
+use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner};
+use antroute_core::geom::Point;
+use antroute_core::presets;
+use antroute_core::scenario::{Event, Scenario};
+use serde_json::json;
+
+fn options() -> FlightOptions {
+    FlightOptions::new(Replanner::Optimal)
+}
+
+fn fly(s: &Scenario, planner: &str) -> FleetFlightReport {
+    let mut f = FleetFlight::new(s.clone(), planner, &json!({}), options()).unwrap();
+    f.fly_to_end().unwrap();
+    f.report().unwrap()
+}
+
+/// Where a member is at time `t` along its flown path (km, 3D), None while on the ground.
+fn at_time(points: &[[f64; 3]], times: &[f64], t: f64) -> Option<[f64; 3]> {
+    if t < times[0] || t > *times.last().unwrap() {
+        return None;
+    }
+    let k = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1);
+    let (t0, t1) = (times[k - 1], times[k]);
+    let u = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+    let (a, b) = (points[k - 1], points[k]);
+    Some([0, 1, 2].map(|i| a[i] + u * (b[i] - a[i])))
+}
+
+fn flown_km(r: &FleetFlightReport, k: usize, cell_km: f64) -> Vec<[f64; 3]> {
+    let m = &r.members[k];
+    m.flight
+        .flown_waypoints
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let z = m
+                .flight
+                .flown_altitudes_m
+                .as_ref()
+                .map_or(0.0, |z| z[i] / 1e3);
+            [p[0] * cell_km, p[1] * cell_km, z]
+        })
+        .collect()
+}
+
+/// The least distance of any two members in the air at once, sampled every `step_s`.
+fn sampled_min_separation(r: &FleetFlightReport, cell_km: f64, step_s: f64) -> f64 {
+    let paths: Vec<Vec<[f64; 3]>> = (0..r.members.len())
+        .map(|k| flown_km(r, k, cell_km))
+        .collect();
+    let end = r
+        .members
+        .iter()
+        .map(|m| *m.time_s.last().unwrap())
+        .fold(0.0, f64::max);
+    let mut least = f64::INFINITY;
+    let mut t = 0.0;
+    while t <= end {
+        let here: Vec<Option<[f64; 3]>> = (0..paths.len())
+            .map(|k| at_time(&paths[k], &r.members[k].time_s, t))
+            .collect();
+        for i in 0..here.len() {
+            for j in i + 1..here.len() {
+                if let (Some(a), Some(b)) = (here[i], here[j]) {
+                    let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
+                        .sqrt();
+                    least = least.min(d);
+                }
+            }
+        }
+        t += step_s;
+    }
+    least
+}
+
+/// The least distance of `points` (cells) from `c` along every leg.
+fn leg_distance(a: Point, b: Point, c: Point) -> f64 {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let l2 = dx * dx + dy * dy;
+    let u = if l2 > 0.0 {
+        (((c.x - a.x) * dx + (c.y - a.y) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    Point::new(a.x + u * dx, a.y + u * dy).dist(c)
+}
+
+/// A pop-up on the lead's planned route of `fleet-four-threats`, two thirds along it, at a
+/// place at least `clear` cells from every other member's planned route; and when the lead is
+/// a third along.
+fn pop_up_on_lead(s: &Scenario, radius: f64, clear: f64) -> (Event, [f64; 2]) {
+    let planned = antroute_core::fleet::plan::plan(
+        s,
+        "prioritised",
+        &json!({}),
+        0,
+        &mut antroute_core::executor::NoObserver,
+        false,
+    )
+    .unwrap();
+    let route = |k: usize| -> Vec<Point> {
+        planned.members[k]
+            .result
+            .waypoints
+            .iter()
+            .map(|&[x, y]| Point::new(x, y))
+            .collect()
+    };
+    let lead = route(0);
+    let others: Vec<Vec<Point>> = (1..planned.members.len()).map(route).collect();
+    let n = lead.len();
+    let place = (n / 2..n - 3)
+        .map(|i| lead[i])
+        .find(|&c| {
+            others.iter().all(|o| {
+                o.windows(2)
+                    .all(|w| leg_distance(w[0], w[1], c) > radius + clear)
+            })
+        })
+        .expect("a place on the lead's route clear of the others");
+    let at_s = planned.members[0].result.time_s[n / 3];
+    (
+        Event::radar_at_s(at_s, [place.x, place.y], radius),
+        [place.x, place.y],
+    )
+}
+
+#[test]
+fn a_pop_up_on_the_leads_route_replans_the_lead_and_keeps_the_others() {
+    let mut s = presets::preset("fleet-four-threats").unwrap();
+    let (event, center) = pop_up_on_lead(&s, 1.0, 2.5);
+    s.events.push(event);
+    let r = fly(&s, "prioritised");
+    assert_eq!(r.fleet.status, "arrived");
+    assert!(r.fleet.feasible, "{:?}", r.fleet);
+    let record = &r.fleet.events[0];
+    assert_eq!(record.replanned, vec!["lead".to_string()]);
+    assert_eq!(record.kept, vec!["wing-1", "wing-2", "wing-3"]);
+    assert!(record.unseparated.is_empty());
+    let lead = &r.members[0].flight;
+    assert_eq!(lead.events[0].status, EventStatus::Replanned);
+    assert_ne!(lead.events[0].route_after, lead.events[0].route_before);
+    for m in &r.members[1..] {
+        assert_eq!(m.flight.events[0].status, EventStatus::Kept);
+        assert_eq!(
+            m.flight.events[0].route_after,
+            m.flight.events[0].route_before
+        );
+        assert!(m.replans_ms.is_empty());
+    }
+    assert_eq!(r.members[0].replans_ms.len(), 1);
+    assert_eq!(r.fleet.replans, 1);
+    // the flown lead stays out of the pop-up's area from the moment it is known
+    let known_km = lead.events[0].known_at_km.unwrap();
+    let c = Point::new(center[0], center[1]);
+    let area = s.radar_area_radius(&s.events[0].radar.clone().unwrap());
+    let flown: Vec<Point> = lead
+        .flown_waypoints
+        .iter()
+        .map(|&[x, y]| Point::new(x, y))
+        .collect();
+    let mut ground = 0.0;
+    for w in flown.windows(2) {
+        ground += w[0].dist(w[1]) * s.map.cell_km;
+        if ground > known_km {
+            assert!(leg_distance(w[0], w[1], c) >= area - 1e-9, "{w:?}");
+        }
+    }
+}
+
+#[test]
+fn the_flown_paths_keep_the_separation_by_dense_sampling_and_the_checker_agrees() {
+    let four = presets::preset("fleet-four-threats").unwrap();
+    // cbs proves two of them (it stops at its node limit on all four: nothing to fly then)
+    let mut two = four.clone();
+    two.members.truncate(2);
+    for (mut s, planner) in [(four, "prioritised"), (two, "cbs")] {
+        let (event, _) = pop_up_on_lead(&s, 1.0, 2.5);
+        s.events.push(event);
+        let r = fly(&s, planner);
+        let sampled = sampled_min_separation(&r, s.map.cell_km, 0.02);
+        let sep = s.fleet.as_ref().unwrap().separation_km;
+        assert!(sampled >= sep - 1e-9, "{planner}: sampled {sampled} km");
+        assert_eq!(r.fleet.separation_violations, 0);
+        let checker = r.fleet.min_separation_km.unwrap();
+        // the checker's exact minimum is no more than what sampling finds, and close to it (two
+        // members at 1 km/s move 0.02 km apart at most between samples)
+        assert!(
+            checker <= sampled + 1e-9 && sampled - checker < 0.05,
+            "{checker} {sampled}"
+        );
+        for m in &r.members {
+            assert!(m.flight.feasible, "{}: {:?}", m.name, m.flight.violations);
+            assert_eq!(m.time_s.len(), m.flight.flown_waypoints.len());
+        }
+    }
+}
+
+#[test]
+fn a_fleet_of_one_flies_exactly_todays_flight() {
+    let mut s = presets::preset("paper-four-threats").unwrap();
+    let plain = Flight::new(s.clone(), options()).unwrap();
+    let route = plain.route().to_vec();
+    let c = route[route.len() / 2];
+    s.events.push(Event::radar(10.0, [c.x, c.y], 1.0));
+    let mut today = Flight::new(s.clone(), options()).unwrap();
+    today.fly_to_end().unwrap();
+    let today = today.report();
+    let r = fly(&s, "prioritised");
+    assert_eq!(r.members.len(), 1);
+    let one = &r.members[0].flight;
+    assert_eq!(one.flown_waypoints, today.flown_waypoints);
+    assert_eq!(one.route, today.route);
+    assert_eq!(one.events.len(), today.events.len());
+    for (a, b) in one.events.iter().zip(&today.events) {
+        assert_eq!(
+            (a.status, &a.route_after, a.commit_at_km),
+            (b.status, &b.route_after, b.commit_at_km)
+        );
+    }
+    // at_s in a one-UAV scenario is the distance at_s * speed / 3600: 10 km at 3600 km/h
+    let mut by_time = s.clone();
+    by_time.events[0] = Event::radar_at_s(10.0, [c.x, c.y], 1.0);
+    let r = fly(&by_time, "prioritised");
+    assert_eq!(r.members[0].flight.flown_waypoints, today.flown_waypoints);
+    assert_eq!(r.members[0].flight.events[0].at_km, 10.0);
+}
+
+fn untimed(r: &FleetFlightReport) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(map) => {
+                map.retain(|k, _| !(k.ends_with("_ms") || k == "engine_time_s" || k == "late"));
+                map.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(items) => items.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut v = serde_json::to_value(r).unwrap();
+    strip(&mut v);
+    v
+}
+
+#[test]
+fn the_same_seed_flies_the_same_fleet_flight() {
+    let mut s = presets::preset("fleet-four-threats").unwrap();
+    let (event, _) = pop_up_on_lead(&s, 1.0, 2.5);
+    s.events.push(event);
+    assert_eq!(
+        untimed(&fly(&s, "prioritised")),
+        untimed(&fly(&s, "prioritised"))
+    );
+}
+
+#[test]
+fn a_one_uav_planner_is_refused_for_a_fleet_naming_the_option_and_the_fleet_planners() {
+    let s = presets::preset("fleet-four-threats").unwrap();
+    let e = FleetFlight::new(s, "aco", &json!({}), options())
+        .err()
+        .unwrap();
+    assert_eq!(
+        e.to_string(),
+        "parameter `planner`: `aco` plans one UAV; a fleet flies with a fleet planner: \
+         prioritised, cbs"
+    );
+}
+
+fn fleet_with(event: &str) -> (String, usize) {
+    let mut text = presets::preset("fleet-four-threats").unwrap().to_toml();
+    text.push_str("\n[[event]]\n");
+    text.push_str(event);
+    let line = text.lines().count() - event.lines().count() + 1;
+    (text, line)
+}
+
+#[test]
+fn event_times_are_validated_with_file_line_and_field() {
+    let err = |text: &str| {
+        Scenario::from_toml_str(text, "f.toml")
+            .unwrap_err()
+            .to_string()
+    };
+    let (text, line) = fleet_with("at_km = 4\nradar = { center = [0, 3], radius = 1 }\n");
+    assert_eq!(
+        err(&text),
+        format!(
+            "f.toml:{line}: event[0].at_km: in a fleet an event happens at a time: give at_s \
+             (seconds from the fleet's start)"
+        )
+    );
+    let (text, line) = fleet_with("at_s = -1\nradar = { center = [0, 3], radius = 1 }\n");
+    assert_eq!(
+        err(&text),
+        format!(
+            "f.toml:{line}: event[0].at_s: must be a time from 0 to 1000000 s from the start, \
+             got -1"
+        )
+    );
+    let (text, line) = fleet_with("at_s = 1e7\nremove_radar = 0\n");
+    assert_eq!(
+        err(&text),
+        format!(
+            "f.toml:{line}: event[0].at_s: must be a time from 0 to 1000000 s from the start, \
+             got 10000000"
+        )
+    );
+    let (text, _) = fleet_with("radar = { center = [0, 3], radius = 1 }\n");
+    let e = err(&text);
+    assert!(
+        e.ends_with(
+            "event[0]: give exactly one of at_km (distance flown, km) and at_s (seconds from the \
+             start)"
+        ),
+        "{e}"
+    );
+    let (text, _) = fleet_with("at_s = 3\nat_km = 3\nremove_radar = 0\n");
+    let e = err(&text);
+    assert!(e.ends_with("event[0]: give exactly one of at_km (distance flown, km) and at_s (seconds from the start)"), "{e}");
+    // a one-UAV flight takes at_s, refused beyond its route as at_km is
+    let mut one = presets::preset("paper-four-threats").unwrap();
+    one.events.push(Event {
+        remove_radar: Some(0),
+        radar: None,
+        ..Event::radar_at_s(1000.0, [0.0, 0.0], 1.0)
+    });
+    let e = Flight::new(one, options()).err().unwrap().to_string();
+    assert!(
+        e.starts_with(
+            "paper-four-threats: event[0].at_s: must be within the flight of the route planned \
+             before take-off (0 to "
+        ) && e.ends_with("s at 3600 km/h), got 1000"),
+        "{e}"
+    );
+}
