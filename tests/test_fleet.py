@@ -185,7 +185,7 @@ def test_generate_members_writes_a_fleet_each_member_with_a_route(tmp_path):
 @pytest.mark.parametrize(
     ("command", "said"),
     [
-        (("fly", "fleet-four-threats"), "member: flying a fleet is not built yet"),
+        (("fly", "fleet-four-threats", "--planner", "aco"), "`aco` plans one UAV; a fleet flies"),
         (("compare", "fleet-four-threats", "--seeds", "1"), "is a fleet ([[member]]); compare"),
         (("sweep", "fleet-four-threats", "--seeds", "1", "--out", "x.db"), "a sweep plans one UAV"),
     ],

@@ -3,6 +3,7 @@
 mod continuous;
 mod errors;
 mod fleet;
+mod fleet_flight;
 mod flight;
 mod path;
 mod planner;
@@ -17,6 +18,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<flight::PyFlight>()?;
+    m.add_class::<fleet_flight::PyFleetFlight>()?;
     m.add_function(wrap_pyfunction!(scenario::presets_list, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::read_scenario_text, m)?)?;

@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 from antroute import _core
+from antroute._core import FleetFlight as FleetFlightEngine
 from antroute._core import Flight as FlightEngine
 
 #: The colony's options, as the core names them (``--heuristic``, ``--pheromone``, ...).
@@ -82,6 +83,7 @@ __all__ = [
     "RADAR_MODES",
     "VARIANTS",
     "WALKS",
+    "FleetFlightEngine",
     "FlightEngine",
     "check_fleet",
     "check_route",

@@ -23,6 +23,7 @@ NAME = "fly"
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     from antroute.flight import PHEROMONE_STRATEGIES
+    from antroute.flight.fleet import FLEET_FLIGHT_PLANNERS
 
     p = subparsers.add_parser(NAME, help="fly a route and replan when threats pop up")
     p.add_argument("scenario", help="a scenario TOML file or a preset name")
@@ -30,15 +31,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--pop-up",
         action="append",
         default=[],
-        metavar="at_km=KM,center=X,Y,radius=R[,height_m=H]",
-        help="a radar that appears once KM are flown (cells; over terrain its antenna H m above "
-        "the ground, default 10); repeatable",
+        metavar="at_km=KM|at_s=S,center=X,Y,radius=R[,height_m=H]",
+        help="a radar that appears once KM are flown, or S seconds from the start (a fleet's: "
+        "at_s only) (cells; over terrain its antenna H m above the ground, default 10); "
+        "repeatable",
     )
     p.add_argument(
         "--planner",
-        choices=["aco", "optimal"],
-        default="aco",
-        help="replanner: the warm-started colony or the exact optimum (default aco)",
+        choices=["aco", "optimal", *FLEET_FLIGHT_PLANNERS],
+        help="replanner: the warm-started colony or the exact optimum (default aco); a fleet "
+        "flies with a fleet planner (default prioritised), replanning each member a pop-up "
+        "touches clear of the others",
     )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(
@@ -65,13 +68,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--replan-iterations",
         type=int,
-        default=40,
         help="the colony's iterations per replan (default 40)",
     )
     p.add_argument(
         "--pheromone-strategy",
         choices=PHEROMONE_STRATEGIES,
-        default="keep",
         help="what the colony does with its pheromone where the world changed (default keep)",
     )
     p.add_argument("--ants", type=int, help="the colony's ants (default 50)")
@@ -112,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
     from antroute.api import load_scenario
     from antroute.cli.plan import turn_radii
     from antroute.flight import fly, parse_pop_up
+    from antroute.flight.fleet import check_planner
     from antroute.viz.flight import animate, plot_flight
 
     exports = export_targets(args.export)
@@ -127,15 +129,18 @@ def run(args: argparse.Namespace) -> int:
     elif args.look_ahead_m != 250.0:
         raise OutputError("--look-ahead-m: steers --dynamics; give --dynamics jsbsim:AIRCRAFT")
     scenario = load_scenario(args.scenario)
+    planner = check_planner(args.planner, bool(scenario.member_names))
+    if scenario.member_names:
+        return run_fleet(args, scenario, planner, pop_ups)
     params = {k: v for k, v in (("ants", args.ants), ("iterations", args.iterations)) if v}
     out = fly(
         scenario,
         pop_ups,
         names=[f"parameter `pop_up` {text!r}" for text in args.pop_up],  # in_flags: --pop-up
-        planner=args.planner,
+        planner=planner,
         seed=args.seed,
-        replan_iterations=args.replan_iterations,
-        pheromone_strategy=args.pheromone_strategy,
+        replan_iterations=40 if args.replan_iterations is None else args.replan_iterations,
+        pheromone_strategy=args.pheromone_strategy or "keep",
         sensor_range_km=args.sensor_range_km,
         reaction_s=args.reaction_s,
         certify=args.certify,
@@ -204,6 +209,104 @@ def run(args: argparse.Namespace) -> int:
             for e in dynamics["entries"]:
                 print(f"  {entry_line(dynamics['aircraft'], e)}", file=stream)
     return EXIT_FEASIBLE if feasible else EXIT_NO_ROUTE
+
+
+#: The options of one UAV's flight that a fleet's does not take.
+_ONE_UAV_ONLY = (
+    ("dynamics", "--dynamics"),
+    ("animate", "--animate"),
+    ("plot", "--plot"),
+    ("export", "--export"),
+    ("ants", "--ants"),
+    ("iterations", "--iterations"),
+    ("replan_iterations", "--replan-iterations"),
+    ("pheromone_strategy", "--pheromone-strategy"),
+)
+
+
+def run_fleet(args: argparse.Namespace, scenario, planner: str, pop_ups: list[dict]) -> int:
+    """``antroute fly`` of a fleet: a line per member and the fleet's line; ``--json`` writes
+    ``{fleet, members}`` (see :func:`antroute.flight.fleet.fly_fleet`)."""
+    from antroute.flight.fleet import fly_fleet
+
+    for key, flag in _ONE_UAV_ONLY:
+        if getattr(args, key, None):
+            raise OutputError(
+                f"{flag}: not built for a fleet's flight (it flies one UAV); fly one member's "
+                "scenario alone for it"
+            )
+    out = fly_fleet(
+        scenario,
+        pop_ups,
+        names=[f"parameter `pop_up` {text!r}" for text in args.pop_up],  # in_flags: --pop-up
+        planner=planner,
+        seed=args.seed,
+        sensor_range_km=args.sensor_range_km,
+        reaction_s=args.reaction_s,
+        certify=args.certify,
+        flight_time_limit_s=args.flight_time_limit_s,
+    )
+    if args.json:
+        text = json.dumps(out, indent=2)
+        if args.json == "-":
+            sys.stdout.write(text + "\n")
+        else:
+            write(args.json, text + "\n")
+    fleet = out["fleet"]
+    if not args.quiet:
+        stream = sys.stderr if args.json == "-" else sys.stdout
+        for m in out["members"]:
+            replans = m["replans_ms"]
+            times = f" in {max(replans):.1f} ms at most" if replans else ""
+            print(
+                f"{m['name']}: flew {m['flown_length_km']:.2f} km (planned "
+                f"{m['planned_length_km']:.2f} km), {m['status']}, {verdict(m)}, "
+                f"{len(replans)} replan(s){times}, arrived at {m['time_s'][-1]:.1f} s",
+                file=stream,
+            )
+        print(fleet_line(fleet), file=stream)
+        for w in fleet["warnings"]:
+            print(f"  warning: {w}", file=stream)
+        for e in fleet["events"]:
+            if e["known_at_s"] is None:
+                print(f"  event {e['index']}: never known", file=stream)
+                continue
+            kept = ", ".join(e["kept"]) or "none"
+            line = (
+                f"  event {e['index']} (at {e['event']['at_s']:g} s): known at "
+                f"{e['known_at_s']:.2f} s, replanned {', '.join(e['replanned']) or 'none'}, "
+                f"kept {kept}"
+            )
+            if e["unseparated"]:
+                line += f", NOT separated: {', '.join(e['unseparated'])}"
+            print(line, file=stream)
+        for m in out["members"]:
+            for v in m["violations"]:
+                print(f"  violation ({m['name']}): {v}", file=stream)
+    return EXIT_FEASIBLE if fleet["feasible"] else EXIT_NO_ROUTE
+
+
+def fleet_line(fleet: dict) -> str:
+    """The fleet's summary line: status, the least separation flown and where, the arrival
+    spread, the replans."""
+    line = f"fleet {fleet['scenario']} ({fleet['planner']}): {fleet['status']}, "
+    line += "feasible" if fleet["feasible"] else "NOT feasible"
+    least, closest = fleet["min_separation_km"], fleet["closest"]
+    if least is not None and closest is not None:
+        a, b = closest["members"]
+        line += (
+            f"; least separation {least:.3f} km ({a} and {b} at {closest['time_s']:.1f} s; "
+            f"asked {fleet['separation_km']:g} km, {fleet['separation_violations']} pair(s) "
+            "closer)"
+        )
+    if fleet["arrival_spread_s"] is not None:
+        line += f"; arrivals within {fleet['arrival_spread_s']:.1f} s"
+    if fleet["replans"]:
+        line += (
+            f"; {fleet['replans']} replan(s), median {fleet['replan_median_ms']:.1f} ms, "
+            f"longest {fleet['replan_max_ms']:.1f} ms"
+        )
+    return line
 
 
 def verdict(report: dict) -> str:

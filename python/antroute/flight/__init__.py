@@ -1,5 +1,5 @@
 """Flying a plan: the simulation with threats that appear in flight
-(:mod:`~antroute.flight.simulation`) and a flight dynamics model's track
+(:mod:`~antroute.flight.simulation`; a fleet's, :mod:`~antroute.flight.fleet`) and a flight dynamics model's track
 (:mod:`~antroute.flight.dynamics`). The pictures of a flight are :mod:`antroute.viz.flight`'s."""
 
 from antroute.flight.simulation import (
@@ -10,12 +10,15 @@ from antroute.flight.simulation import (
     fly,
     parse_pop_up,
 )
+from antroute.flight.fleet import FleetFlight, fly_fleet
 
 __all__ = [
     "DEFAULT_REACTION_S",
     "DEFAULT_TIME_LIMIT_S",
     "PHEROMONE_STRATEGIES",
+    "FleetFlight",
     "Flight",
     "fly",
+    "fly_fleet",
     "parse_pop_up",
 ]

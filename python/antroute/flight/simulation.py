@@ -208,7 +208,7 @@ def fly(
     pop_ups: list[dict[str, Any]],
     *,
     names: list[str] | None = None,
-    planner: str = "aco",
+    planner: str | None = None,
     seed: int = 0,
     stop: Any = None,
     **options: Any,
@@ -219,20 +219,40 @@ def fly(
     flight's record (``flight``).
     ``options`` are :class:`Flight`'s; ``names[i]`` names pop-up i in messages (default
     ``pop_ups[i]``); ``stop()`` true between two steps of flight ends it where the UAV is
-    (``flight.status`` then says so).
+    (``flight.status`` then says so). ``planner`` defaults to ``aco``.
+
+    A fleet (a scenario with ``[[member]]``) is flown by :func:`antroute.flight.fleet.fly_fleet`
+    with a fleet planner (default ``prioritised``; a one-UAV planner's name is refused), its
+    pop-ups at ``at_s``: the JSON is then ``{"fleet": ..., "members": [...]}``.
 
     >>> out = fly("paper-four-threats", [parse_pop_up("at_km=40,center=2,3,radius=3")],
     ...           planner="optimal")
     >>> out["flight"]["events"][0]["status"], out["flight"]["feasible"]
     ('replanned', True)
     """
+    from antroute.flight.fleet import check_planner, fly_fleet
+
     scenario = load_scenario(scenario)
+    fleet = bool(scenario.member_names)
+    planner = check_planner(planner, fleet)
+    if fleet:
+        return fly_fleet(
+            scenario, pop_ups, names=names, planner=planner, seed=seed, stop=stop, **options
+        )
     names = names or [f"pop_ups[{i}]" for i in range(len(pop_ups))]
     flight = Flight(scenario, planner=planner, seed=seed, **options)
     planned, planned_z = flight.route, flight.route_altitudes_m
     length = float(flight.report["planned_length_km"])
+    speed = float(scenario.to_dict()["uav"]["speed_kmh"])
     for name, event in zip(names, pop_ups, strict=True):
-        if not 0 <= event["at_km"] <= length:
+        if "at_s" in event and "at_km" not in event:
+            if not 0 <= event["at_s"] * speed / 3600.0 <= length:
+                raise ParameterError(
+                    f"{name}: at_s must be within the flight of the route planned before "
+                    f"take-off (0 to {length / speed * 3600.0:.3f} s at {speed:g} km/h), got "
+                    f"{event['at_s']:g}"
+                )
+        elif not 0 <= event["at_km"] <= length:
             raise ParameterError(
                 f"{name}: at_km must be within the route planned before take-off (0 to "
                 f"{length:.3f} km), got {event['at_km']:g}"
@@ -264,6 +284,7 @@ def fly(
 #: What each key of a pop-up's text takes, for its messages.
 _POP_UP_MEANS = {
     "at_km": "a finite distance flown, km",
+    "at_s": "a finite time from the start, s",
     "center": "two finite numbers (the radar's place on the map, cells)",
     "radius": "a finite radius, cells",
     "height_m": "a finite height of the antenna above the ground, from {:g} to {:g} m".format(
@@ -274,6 +295,7 @@ _POP_UP_MEANS = {
 
 def parse_pop_up(text: str) -> dict[str, Any]:
     """An event from a pop-up's text (the CLI's ``--pop-up``): ``at_km=40,center=2,3,radius=3``,
+    or at a time, ``at_s=40,...`` (seconds from the start; a fleet's pop-ups take ``at_s``),
     over terrain optionally with the antenna's ``height_m`` above the ground (refused on flat
     scenarios). Its errors name the parameter ``pop_up`` and the text.
 
@@ -281,6 +303,8 @@ def parse_pop_up(text: str) -> dict[str, Any]:
     {'at_km': 40.0, 'radar': {'center': [2.0, 3.0], 'radius': 3.0}}
     >>> parse_pop_up("at_km=10,center=2,3,radius=3,height_m=20")["radar"]["height_m"]
     20.0
+    >>> parse_pop_up("at_s=12.5,center=2,3,radius=3")
+    {'at_s': 12.5, 'radar': {'center': [2.0, 3.0], 'radius': 3.0}}
     """
     fields: dict[str, list[str]] = {}
     key = None
@@ -297,19 +321,24 @@ def parse_pop_up(text: str) -> dict[str, Any]:
             raise ParameterError(
                 f"parameter `pop_up` {text!r}: expected at_km=KM,center=X,Y,radius=R"
             )
-    allowed = {"at_km": 1, "center": 2, "radius": 1, "height_m": 1}
+    allowed = {"at_km": 1, "at_s": 1, "center": 2, "radius": 1, "height_m": 1}
     for name, values in fields.items():
         if name not in allowed:
             raise ParameterError(
-                f"parameter `pop_up` {text!r}: unknown key `{name}` (allowed: at_km, center, "
-                "radius, height_m)"
+                f"parameter `pop_up` {text!r}: unknown key `{name}` (allowed: at_km, at_s, "
+                "center, radius, height_m)"
             )
         if len(values) != allowed[name]:
             raise ParameterError(
                 f"parameter `pop_up` {text!r}: `{name}` takes {allowed[name]} number(s), "
                 f"got {len(values)}"
             )
-    missing = [name for name in allowed if name not in fields and name != "height_m"]
+    if ("at_km" in fields) == ("at_s" in fields):
+        raise ParameterError(
+            f"parameter `pop_up` {text!r}: give exactly one of at_km (distance flown, km) and "
+            "at_s (seconds from the start)"
+        )
+    missing = [name for name in ("center", "radius") if name not in fields]
     if missing:
         raise ParameterError(f"parameter `pop_up` {text!r}: missing {', '.join(missing)}")
     try:
@@ -325,4 +354,5 @@ def parse_pop_up(text: str) -> dict[str, Any]:
     radar: dict[str, Any] = {"center": numbers["center"], "radius": numbers["radius"][0]}
     if "height_m" in numbers:
         radar["height_m"] = numbers["height_m"][0]
-    return {"at_km": numbers["at_km"][0], "radar": radar}
+    when = "at_km" if "at_km" in numbers else "at_s"
+    return {when: numbers[when][0], "radar": radar}

@@ -1,0 +1,127 @@
+//! Bindings of `antroute_core::fleet::flight`: a fleet's flight, driven in steps of time (so
+//! that Ctrl-C, seen between calls, ends a long one), its record as Python objects.
+
+use crate::errors::{InternalError, from_panic, to_py};
+use crate::planner::parse_parameters;
+use crate::scenario::PyScenario;
+use antroute_core::fleet::flight::FleetFlight;
+use antroute_core::flight::{FlightOptions, Replanner};
+use antroute_core::scenario::Event;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Mutex, MutexGuard};
+
+/// A fleet's flight. One call runs at a time; a call from another thread waits (without the
+/// GIL) until it ends.
+#[pyclass(module = "antroute._core", name = "FleetFlight", frozen)]
+pub struct PyFleetFlight {
+    inner: Mutex<FleetFlight>,
+}
+
+fn lock(inner: &Mutex<FleetFlight>) -> PyResult<MutexGuard<'_, FleetFlight>> {
+    inner.lock().map_err(|_| {
+        InternalError::new_err(
+            "internal error: an earlier call on this FleetFlight broke off in an internal \
+             error; the flight may be half changed: start a new FleetFlight",
+        )
+    })
+}
+
+impl PyFleetFlight {
+    fn guarded<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut FleetFlight) -> antroute_core::Result<T> + Send,
+    ) -> PyResult<T> {
+        py.detach(|| {
+            let mut flight = lock(&self.inner)?;
+            catch_unwind(AssertUnwindSafe(|| f(&mut flight)))
+                .map_err(from_panic)?
+                .map_err(to_py)
+        })
+    }
+}
+
+#[pymethods]
+impl PyFleetFlight {
+    /// Plans the fleet with fleet planner `planner` (`parameters_json` its parameters) and
+    /// makes every member's flight (a scenario without `[[member]]`: today's flight, replanned
+    /// by `optimal`).
+    #[new]
+    #[pyo3(signature = (scenario, planner, parameters_json, seed, sensor_range_km, reaction_s, certify, flight_time_limit_s = antroute_core::flight::DEFAULT_TIME_LIMIT_S))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        scenario: &PyScenario,
+        planner: &str,
+        parameters_json: &str,
+        seed: u64,
+        sensor_range_km: Option<f64>,
+        reaction_s: f64,
+        certify: bool,
+        flight_time_limit_s: f64,
+    ) -> PyResult<Self> {
+        let params = parse_parameters(parameters_json)?;
+        let options = FlightOptions {
+            replanner: Replanner::Optimal,
+            seed,
+            sensor_range_km,
+            reaction_s,
+            certify,
+            flight_time_limit_s,
+        };
+        let inner = scenario.inner.clone();
+        let planner = planner.to_string();
+        let inner = py
+            .detach(|| {
+                catch_unwind(AssertUnwindSafe(move || {
+                    FleetFlight::new(inner, &planner, &params, options)
+                }))
+            })
+            .map_err(from_panic)?
+            .map_err(|e| scenario.told(e))?;
+        Ok(PyFleetFlight {
+            inner: Mutex::new(inner),
+        })
+    }
+
+    /// Flies the fleet to `t_s` seconds from its start, taking in the events known on the way.
+    fn advance_to(&self, py: Python<'_>, t_s: f64) -> PyResult<()> {
+        self.guarded(py, move |f| f.advance_to(t_s))
+    }
+
+    /// Adds an event given as JSON with the `[[event]]` keys (a fleet's: `at_s`); its index.
+    fn add_event(&self, py: Python<'_>, event_json: &str) -> PyResult<usize> {
+        let event: Event = serde_json::from_str(event_json)
+            .map_err(|e| PyValueError::new_err(format!("event: {e}")))?;
+        self.guarded(py, move |f| f.add_event(event))
+    }
+
+    /// The members' names.
+    fn names(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        self.guarded(py, |f| {
+            Ok(f.names().into_iter().map(String::from).collect())
+        })
+    }
+
+    /// The fleet's clock, s from its start.
+    fn now_s(&self, py: Python<'_>) -> PyResult<f64> {
+        self.guarded(py, |f| Ok(f.now_s()))
+    }
+
+    /// The time the last member is due at its target on the routes it has now, s.
+    fn end_s(&self, py: Python<'_>) -> PyResult<f64> {
+        self.guarded(py, |f| Ok(f.end_s()))
+    }
+
+    fn arrived(&self, py: Python<'_>) -> PyResult<bool> {
+        self.guarded(py, |f| Ok(f.arrived()))
+    }
+
+    /// The fleet's flight record, `{fleet, members}` as its JSON reads.
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let report = self.guarded(py, |f| f.report())?;
+        crate::pyobject::to_object(py, &report)
+    }
+}
