@@ -604,6 +604,13 @@ impl Flight {
         self.budget.spent = std::time::Duration::from_secs_f64(spent_s.max(0.0));
     }
 
+    /// Lends `f` the world as the UAV knows it and the flight's graph, as a replan's hook has
+    /// them (`hook::CommitState`): `f` may swap the world into a search of its own (a fleet's
+    /// member, to find its cost to go before take-off) but must give it back as it was.
+    pub fn lend_world<R>(&mut self, f: impl FnOnce(&mut World, &Graph) -> R) -> R {
+        f(&mut self.world, &self.graph)
+    }
+
     /// The options it flies with.
     pub fn options(&self) -> &FlightOptions {
         &self.options

@@ -15,9 +15,19 @@ use crate::flight::{CommitState, Hooked, ReplanHook};
 /// (`FleetFlight::take_batch`). Swept once per member per such world, shared by its replans.
 #[derive(Default)]
 pub(super) struct Kept {
+    /// None before the sweep, or where it could not be made (too large, out of time: the
+    /// search then bounds by its space's own bound).
     pub(super) to_go: Option<ToGo>,
-    /// The sweeps made (for the figures of the replans).
-    pub(super) sweeps: usize,
+    /// Swept for the world as it is (not swept again until a radar is switched off).
+    pub(super) swept: bool,
+}
+
+impl Kept {
+    /// The costs no longer bound (a radar was switched off): swept again at the next replan.
+    pub(super) fn drop_costs(&mut self) {
+        self.to_go = None;
+        self.swept = false;
+    }
 }
 
 /// The replan of one member.
@@ -59,10 +69,11 @@ impl MemberHook<'_> {
         let mut budget = Budget::new(Some(state.deadline), &mut go_on);
         let refuses = self.separation_km > 0.0 && !self.reservations.is_empty();
         let to_go = if refuses {
-            if self.kept.to_go.is_none() {
+            if !self.kept.swept {
                 self.kept.to_go =
                     search::to_go(self.member, state.graph, self.max_to_go_bytes, &mut budget)?;
-                self.kept.sweeps += 1;
+                // out of time: not swept, and the search below stops at once
+                self.kept.swept = budget.stopped().is_none();
             }
             match &self.kept.to_go {
                 Some(t) => Some(t.restarted(self.member, state.graph)?),

@@ -29,13 +29,13 @@ pub use report::{FleetEventRecord, FleetFigures, FleetFlightReport, MemberFlight
 use crate::error::{Error, Result, num};
 use crate::executor::NoObserver;
 use crate::fleet::plan::{self, FLEET_PLANNERS, is_fleet_planner};
-use crate::fleet::search::{TO_GO_BYTES, TimedPath};
+use crate::fleet::search::{self, Budget, TO_GO_BYTES, TimedPath};
 use crate::fleet::{Member, timing};
 use crate::flight::{EventStatus, Flight, FlightOptions, Replanner};
 use crate::geom::Point;
 use crate::scenario::fleet::FleetSpec;
 use crate::scenario::{Change, Event, Scenario};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// A fleet in flight.
 pub struct FleetFlight {
@@ -186,6 +186,23 @@ impl FleetFlight {
             )?);
         }
         let n = members.len();
+        // each member's cost to go, found before take-off: it bounds every replan's search
+        // until a radar is switched off (`hook::Kept`)
+        let mut kept: Vec<hook::Kept> = (0..n).map(|_| hook::Kept::default()).collect();
+        if spec.separation_km > 0.0 && n > 1 {
+            let deadline = started + Duration::from_secs_f64(options.flight_time_limit_s);
+            for ((m, flight), kept) in members.iter_mut().zip(&mut flights).zip(&mut kept) {
+                kept.to_go = flight.lend_world(|world, graph| {
+                    std::mem::swap(world, &mut m.world);
+                    let mut go_on = || true;
+                    let mut budget = Budget::new(Some(deadline), &mut go_on);
+                    let found = search::to_go(m, graph, TO_GO_BYTES / n as u64, &mut budget);
+                    std::mem::swap(world, &mut m.world);
+                    found
+                })?;
+                kept.swept = true;
+            }
+        }
         let events = scenario.events.clone();
         Ok(FleetFlight {
             planner: planner.to_string(),
@@ -195,7 +212,7 @@ impl FleetFlight {
             events,
             departures,
             flights,
-            kept: (0..n).map(|_| hook::Kept::default()).collect(),
+            kept,
             records: Vec::new(),
             now_s: 0.0,
             sole: false,
@@ -378,9 +395,7 @@ impl FleetFlight {
             .any(|e| matches!(e.change(), Change::RemoveRadar(_)))
         {
             // a radar switched off makes routes cheaper: the kept costs to go bound no more
-            for kept in &mut self.kept {
-                kept.to_go = None;
-            }
+            self.kept.iter_mut().for_each(hook::Kept::drop_costs);
         }
         let n = self.flights.len();
         let margin = self.spec.separation_km / self.scenario.map.cell_km;
