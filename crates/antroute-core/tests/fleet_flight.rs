@@ -340,3 +340,71 @@ fn event_times_are_validated_with_file_line_and_field() {
         "{e}"
     );
 }
+
+#[test]
+fn a_radar_switched_off_replans_the_members_passing_near_it_and_keeps_them_separated() {
+    let mut s = presets::preset("fleet-four-threats").unwrap();
+    // radar 2 at [-3, -10], beside the members' way out
+    s.events.push(Event {
+        remove_radar: Some(2),
+        radar: None,
+        ..Event::radar_at_s(5.0, [0.0, 0.0], 1.0)
+    });
+    let r = fly(&s, "prioritised");
+    assert_eq!(r.fleet.status, "arrived");
+    assert!(r.fleet.feasible, "{:?}", r.fleet);
+    let record = &r.fleet.events[0];
+    assert!(!record.replanned.is_empty(), "{record:?}");
+    assert_eq!(record.replanned.len() + record.kept.len(), 4);
+    let sampled = sampled_min_separation(&r, s.map.cell_km, 0.02);
+    assert!(sampled >= 3.0 - 1e-9, "sampled {sampled} km");
+    // a replanned member's route is no longer than before: the switched-off radar only opens ways
+    for m in &r.members {
+        let e = &m.flight.events[0];
+        if record.replanned.contains(&m.name) {
+            assert!(
+                e.after_km.unwrap() <= e.before_km.unwrap() + 1e-9,
+                "{}: {e:?}",
+                m.name
+            );
+        }
+    }
+}
+
+#[test]
+fn with_a_sensor_range_the_fleet_knows_a_pop_up_once_any_member_in_the_air_is_within_it() {
+    let mut s = presets::preset("fleet-four-threats").unwrap();
+    let (event, center) = pop_up_on_lead(&s, 1.0, 2.5);
+    s.events.push(Event {
+        at_s: Some(0.0),
+        ..event
+    });
+    let range_km = 20.0;
+    let opts = FlightOptions {
+        sensor_range_km: Some(range_km),
+        ..options()
+    };
+    let mut f = FleetFlight::new(s.clone(), "prioritised", &json!({}), opts).unwrap();
+    f.fly_to_end().unwrap();
+    let r = f.report().unwrap();
+    let known = r.fleet.events[0].known_at_s.unwrap();
+    // before it, no member in the air was within range; at it, one is (sampled on the flown
+    // paths, which are the planned routes up to then)
+    let km = s.map.cell_km;
+    let c = [center[0] * km, center[1] * km];
+    let within = |t: f64| {
+        (0..r.members.len()).any(|k| {
+            at_time(&flown_km(&r, k, km), &r.members[k].time_s, t).is_some_and(|p| {
+                ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt() <= range_km + 1e-6
+            })
+        })
+    };
+    assert!(known > 0.0);
+    assert!(within(known));
+    let mut t = 0.0;
+    while t < known - 0.01 {
+        assert!(!within(t), "within range at {t} s, known at {known} s");
+        t += 0.01;
+    }
+    assert!(r.fleet.feasible, "{:?}", r.fleet);
+}

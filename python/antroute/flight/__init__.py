@@ -1,7 +1,9 @@
 """Flying a plan: the simulation with threats that appear in flight
-(:mod:`~antroute.flight.simulation`; a fleet's, :mod:`~antroute.flight.fleet`) and a flight dynamics model's track
-(:mod:`~antroute.flight.dynamics`). The pictures of a flight are :mod:`antroute.viz.flight`'s."""
+(:mod:`~antroute.flight.simulation`; a fleet's, :mod:`~antroute.flight.fleet`) and a flight
+dynamics model's track (:mod:`~antroute.flight.dynamics`). The pictures of a flight are
+:mod:`antroute.viz.flight`'s."""
 
+from antroute.flight.fleet import FleetFlight, fly_fleet
 from antroute.flight.simulation import (
     DEFAULT_REACTION_S,
     DEFAULT_TIME_LIMIT_S,
@@ -10,7 +12,6 @@ from antroute.flight.simulation import (
     fly,
     parse_pop_up,
 )
-from antroute.flight.fleet import FleetFlight, fly_fleet
 
 __all__ = [
     "DEFAULT_REACTION_S",
