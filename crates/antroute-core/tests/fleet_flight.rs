@@ -408,3 +408,16 @@ fn with_a_sensor_range_the_fleet_knows_a_pop_up_once_any_member_in_the_air_is_wi
     }
     assert!(r.fleet.feasible, "{:?}", r.fleet);
 }
+
+#[test]
+fn a_fleet_planner_stopped_at_its_limit_leaves_nothing_to_fly_and_says_which_limit() {
+    let s = presets::preset("fleet-four-threats").unwrap();
+    let e = FleetFlight::new(s, "cbs", &json!({"max_nodes": 5}), options())
+        .err()
+        .unwrap();
+    assert_eq!(
+        e.to_string(),
+        "fleet-four-threats: member: no fleet plan to fly: `cbs` stopped at its max_nodes before \
+         it had every member's route; give a larger max_nodes, or fly with another fleet planner"
+    );
+}

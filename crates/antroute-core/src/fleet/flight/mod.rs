@@ -150,11 +150,22 @@ impl FleetFlight {
                         num(options.flight_time_limit_s)
                     ),
                 )
-            } else {
+            } else if why.contains(' ') {
                 Error::scenario(
                     &scenario.name,
                     "member",
                     format!("no fleet plan to fly ({planner}: {why})"),
+                )
+            } else {
+                // a limit of the planner's (`max_nodes`, `max_labels`)
+                Error::limit(
+                    &scenario.name,
+                    "member",
+                    format!(
+                        "no fleet plan to fly: `{planner}` stopped at its {why} before it had \
+                         every member's route; give a larger {why}, or fly with another fleet \
+                         planner"
+                    ),
                 )
             });
         }
