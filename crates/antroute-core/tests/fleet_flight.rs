@@ -421,3 +421,71 @@ fn a_fleet_planner_stopped_at_its_limit_leaves_nothing_to_fly_and_says_which_lim
          it had every member's route; give a larger max_nodes, or fly with another fleet planner"
     );
 }
+
+/// A hook that answers every replan with `answer`, counting its calls.
+struct Answer(antroute_core::flight::Hooked, usize);
+
+impl antroute_core::flight::ReplanHook for Answer {
+    fn replan(
+        &mut self,
+        _: antroute_core::flight::CommitState<'_>,
+    ) -> antroute_core::Result<antroute_core::flight::Hooked> {
+        self.1 += 1;
+        Ok(self.0.clone())
+    }
+}
+
+/// Today's flight of `paper-four-threats` and, flown by `Flight::with_route` on the same route,
+/// a pop-up at 10 km on its route taken by `hook`: both flights' reports.
+fn hooked(answer: antroute_core::flight::Hooked) -> (Flight, Flight, usize) {
+    let s = presets::preset("paper-four-threats").unwrap();
+    let today = Flight::new(s.clone(), options()).unwrap();
+    let route = today.route().to_vec();
+    let c = route[route.len() / 2];
+    let event = Event::radar(10.0, [c.x, c.y], 1.0);
+    let mut plain = today;
+    plain.add_event(event.clone()).unwrap();
+    plain.fly_to_end().unwrap();
+    let mut flight = Flight::with_route(s, options(), route, None).unwrap();
+    flight.advance(10.0).unwrap();
+    let mut hook = Answer(answer, 0);
+    flight.take_now(vec![event], &mut hook).unwrap();
+    flight.fly_to_end().unwrap();
+    (plain, flight, hook.1)
+}
+
+#[test]
+fn a_hook_without_a_route_leaves_the_replan_to_the_flights_own_replanner_and_says_unseparated() {
+    let (plain, flight, calls) = hooked(antroute_core::flight::Hooked::NoRoute);
+    assert_eq!(calls, 1);
+    let (a, b) = (&plain.report().events[0], &flight.report().events[0]);
+    assert!(b.unseparated && !a.unseparated);
+    assert_eq!(b.status, EventStatus::Replanned);
+    // the flight's own `optimal` from the same commit state: today's replan
+    assert_eq!(
+        (&b.route_after, b.commit_at_km),
+        (&a.route_after, a.commit_at_km)
+    );
+    assert_eq!(flight.route(), plain.route());
+    assert!(flight.report().feasible);
+    let json = serde_json::to_value(b).unwrap();
+    assert_eq!(json["unseparated"], json!(true));
+    // a one-UAV record has no such key
+    assert!(
+        serde_json::to_value(a)
+            .unwrap()
+            .get("unseparated")
+            .is_none()
+    );
+}
+
+#[test]
+fn a_hook_that_keeps_the_route_is_flown_on_it_and_the_record_says_kept() {
+    let (_, flight, calls) = hooked(antroute_core::flight::Hooked::Keep);
+    assert_eq!(calls, 1);
+    let e = &flight.report().events[0];
+    assert_eq!(e.status, EventStatus::Kept);
+    assert_eq!(e.route_after, e.route_before);
+    // kept through the pop-up: the independent check of the flown path says so
+    assert!(!flight.report().feasible);
+}
