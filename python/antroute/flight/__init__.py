@@ -3,13 +3,12 @@
 dynamics model's track (:mod:`~antroute.flight.dynamics`). The pictures of a flight are
 :mod:`antroute.viz.flight`'s."""
 
-from antroute.flight.fleet import FleetFlight, fly_fleet
+from antroute.flight.fleet import FleetFlight, fly, fly_fleet
 from antroute.flight.simulation import (
     DEFAULT_REACTION_S,
     DEFAULT_TIME_LIMIT_S,
     PHEROMONE_STRATEGIES,
     Flight,
-    fly,
     parse_pop_up,
 )
 

@@ -16,7 +16,8 @@ from typing import Any
 
 from antroute.api import engine, load_scenario
 from antroute.errors import ParameterError
-from antroute.flight.simulation import DEFAULT_REACTION_S, DEFAULT_TIME_LIMIT_S, _check_finite
+from antroute.flight import simulation
+from antroute.flight.simulation import DEFAULT_REACTION_S, DEFAULT_TIME_LIMIT_S, check_finite
 
 #: The fleet planners a fleet flies with (the first is the default).
 FLEET_FLIGHT_PLANNERS = tuple(name for name, _ in engine.FLEET_PLANNER_INFO)
@@ -71,7 +72,7 @@ class FleetFlight:
 
     def add_event(self, event: dict[str, Any]) -> int:
         """Add an event with the ``[[event]]`` keys (a fleet's happen at ``at_s``); its index."""
-        _check_finite(event, "event")
+        check_finite(event, "event")
         return self._inner.add_event(json.dumps(event))
 
     @property
@@ -141,6 +142,26 @@ def fly_fleet(
     out = flight.report
     out["fleet"]["warnings"] = list(scenario.warnings) + out["fleet"]["warnings"]
     return out
+
+
+def fly(
+    scenario: Any,
+    pop_ups: list[dict[str, Any]],
+    *,
+    names: list[str] | None = None,
+    planner: str | None = None,
+    seed: int = 0,
+    stop: Any = None,
+    **options: Any,
+) -> dict[str, Any]:
+    """Fly ``scenario``: one UAV by :func:`antroute.flight.simulation.fly` (its JSON, planner
+    default ``aco``), a fleet (``[[member]]``) by :func:`fly_fleet` (``{fleet, members}``,
+    planner default ``prioritised``); the other kind of planner is refused naming ``planner``."""
+    scenario = load_scenario(scenario)
+    fleet = bool(scenario.member_names)
+    planner = check_planner(planner, fleet)
+    run = fly_fleet if fleet else simulation.fly
+    return run(scenario, pop_ups, names=names, planner=planner, seed=seed, stop=stop, **options)
 
 
 def check_planner(planner: str | None, fleet: bool) -> str:

@@ -138,7 +138,7 @@ class Flight:
         """An event with the ``[[event]]`` keys (``at_km`` and one of ``radar``,
         ``remove_radar``, ``no_fly``); one at or before the distance flown happens now. A
         number that is not finite is refused (ScenarioError naming its key)."""
-        _check_finite(event, "event")
+        check_finite(event, "event")
         return self._inner.add_event(json.dumps(event))
 
     @property
@@ -188,15 +188,15 @@ class Flight:
         return self._inner.report()
 
 
-def _check_finite(value: Any, field: str) -> None:
+def check_finite(value: Any, field: str) -> None:
     """Refuse a number in ``value`` (dicts and lists within) that is not finite, naming its key
     path from ``field`` (JSON, which carries the event to the engine, has no NaN)."""
     if isinstance(value, dict):
         for key, item in value.items():
-            _check_finite(item, f"{field}.{key}")
+            check_finite(item, f"{field}.{key}")
     elif isinstance(value, (list, tuple)):
         for i, item in enumerate(value):
-            _check_finite(item, f"{field}[{i}]")
+            check_finite(item, f"{field}[{i}]")
     elif isinstance(value, float) and not math.isfinite(value):
         error = ScenarioError(f"{field}: must be a finite number, got {value}")
         error.path, error.line, error.field = None, None, field
@@ -208,7 +208,7 @@ def fly(
     pop_ups: list[dict[str, Any]],
     *,
     names: list[str] | None = None,
-    planner: str | None = None,
+    planner: str = "aco",
     seed: int = 0,
     stop: Any = None,
     **options: Any,
@@ -219,26 +219,14 @@ def fly(
     flight's record (``flight``).
     ``options`` are :class:`Flight`'s; ``names[i]`` names pop-up i in messages (default
     ``pop_ups[i]``); ``stop()`` true between two steps of flight ends it where the UAV is
-    (``flight.status`` then says so). ``planner`` defaults to ``aco``.
-
-    A fleet (a scenario with ``[[member]]``) is flown by :func:`antroute.flight.fleet.fly_fleet`
-    with a fleet planner (default ``prioritised``; a one-UAV planner's name is refused), its
-    pop-ups at ``at_s``: the JSON is then ``{"fleet": ..., "members": [...]}``.
+    (``flight.status`` then says so). One UAV: :func:`antroute.flight.fly` flies a fleet too.
 
     >>> out = fly("paper-four-threats", [parse_pop_up("at_km=40,center=2,3,radius=3")],
     ...           planner="optimal")
     >>> out["flight"]["events"][0]["status"], out["flight"]["feasible"]
     ('replanned', True)
     """
-    from antroute.flight.fleet import check_planner, fly_fleet
-
     scenario = load_scenario(scenario)
-    fleet = bool(scenario.member_names)
-    planner = check_planner(planner, fleet)
-    if fleet:
-        return fly_fleet(
-            scenario, pop_ups, names=names, planner=planner, seed=seed, stop=stop, **options
-        )
     names = names or [f"pop_ups[{i}]" for i in range(len(pop_ups))]
     flight = Flight(scenario, planner=planner, seed=seed, **options)
     planned, planned_z = flight.route, flight.route_altitudes_m
