@@ -138,7 +138,7 @@ class Flight:
         """An event with the ``[[event]]`` keys (``at_km`` and one of ``radar``,
         ``remove_radar``, ``no_fly``); one at or before the distance flown happens now. A
         number that is not finite is refused (ScenarioError naming its key)."""
-        _check_finite(event, "event")
+        check_finite(event, "event")
         return self._inner.add_event(json.dumps(event))
 
     @property
@@ -188,15 +188,15 @@ class Flight:
         return self._inner.report()
 
 
-def _check_finite(value: Any, field: str) -> None:
+def check_finite(value: Any, field: str) -> None:
     """Refuse a number in ``value`` (dicts and lists within) that is not finite, naming its key
     path from ``field`` (JSON, which carries the event to the engine, has no NaN)."""
     if isinstance(value, dict):
         for key, item in value.items():
-            _check_finite(item, f"{field}.{key}")
+            check_finite(item, f"{field}.{key}")
     elif isinstance(value, (list, tuple)):
         for i, item in enumerate(value):
-            _check_finite(item, f"{field}[{i}]")
+            check_finite(item, f"{field}[{i}]")
     elif isinstance(value, float) and not math.isfinite(value):
         error = ScenarioError(f"{field}: must be a finite number, got {value}")
         error.path, error.line, error.field = None, None, field
@@ -219,7 +219,7 @@ def fly(
     flight's record (``flight``).
     ``options`` are :class:`Flight`'s; ``names[i]`` names pop-up i in messages (default
     ``pop_ups[i]``); ``stop()`` true between two steps of flight ends it where the UAV is
-    (``flight.status`` then says so).
+    (``flight.status`` then says so). One UAV: :func:`antroute.flight.fly` flies a fleet too.
 
     >>> out = fly("paper-four-threats", [parse_pop_up("at_km=40,center=2,3,radius=3")],
     ...           planner="optimal")
@@ -231,8 +231,16 @@ def fly(
     flight = Flight(scenario, planner=planner, seed=seed, **options)
     planned, planned_z = flight.route, flight.route_altitudes_m
     length = float(flight.report["planned_length_km"])
+    speed = float(scenario.to_dict()["uav"]["speed_kmh"])
     for name, event in zip(names, pop_ups, strict=True):
-        if not 0 <= event["at_km"] <= length:
+        if "at_s" in event and "at_km" not in event:
+            if not 0 <= event["at_s"] * speed / 3600.0 <= length:
+                raise ParameterError(
+                    f"{name}: at_s must be within the flight of the route planned before "
+                    f"take-off (0 to {length / speed * 3600.0:.3f} s at {speed:g} km/h), got "
+                    f"{event['at_s']:g}"
+                )
+        elif not 0 <= event["at_km"] <= length:
             raise ParameterError(
                 f"{name}: at_km must be within the route planned before take-off (0 to "
                 f"{length:.3f} km), got {event['at_km']:g}"
@@ -264,6 +272,7 @@ def fly(
 #: What each key of a pop-up's text takes, for its messages.
 _POP_UP_MEANS = {
     "at_km": "a finite distance flown, km",
+    "at_s": "a finite time from the start, s",
     "center": "two finite numbers (the radar's place on the map, cells)",
     "radius": "a finite radius, cells",
     "height_m": "a finite height of the antenna above the ground, from {:g} to {:g} m".format(
@@ -274,6 +283,7 @@ _POP_UP_MEANS = {
 
 def parse_pop_up(text: str) -> dict[str, Any]:
     """An event from a pop-up's text (the CLI's ``--pop-up``): ``at_km=40,center=2,3,radius=3``,
+    or at a time, ``at_s=40,...`` (seconds from the start; a fleet's pop-ups take ``at_s``),
     over terrain optionally with the antenna's ``height_m`` above the ground (refused on flat
     scenarios). Its errors name the parameter ``pop_up`` and the text.
 
@@ -281,6 +291,8 @@ def parse_pop_up(text: str) -> dict[str, Any]:
     {'at_km': 40.0, 'radar': {'center': [2.0, 3.0], 'radius': 3.0}}
     >>> parse_pop_up("at_km=10,center=2,3,radius=3,height_m=20")["radar"]["height_m"]
     20.0
+    >>> parse_pop_up("at_s=12.5,center=2,3,radius=3")
+    {'at_s': 12.5, 'radar': {'center': [2.0, 3.0], 'radius': 3.0}}
     """
     fields: dict[str, list[str]] = {}
     key = None
@@ -297,19 +309,24 @@ def parse_pop_up(text: str) -> dict[str, Any]:
             raise ParameterError(
                 f"parameter `pop_up` {text!r}: expected at_km=KM,center=X,Y,radius=R"
             )
-    allowed = {"at_km": 1, "center": 2, "radius": 1, "height_m": 1}
+    allowed = {"at_km": 1, "at_s": 1, "center": 2, "radius": 1, "height_m": 1}
     for name, values in fields.items():
         if name not in allowed:
             raise ParameterError(
-                f"parameter `pop_up` {text!r}: unknown key `{name}` (allowed: at_km, center, "
-                "radius, height_m)"
+                f"parameter `pop_up` {text!r}: unknown key `{name}` (allowed: at_km, at_s, "
+                "center, radius, height_m)"
             )
         if len(values) != allowed[name]:
             raise ParameterError(
                 f"parameter `pop_up` {text!r}: `{name}` takes {allowed[name]} number(s), "
                 f"got {len(values)}"
             )
-    missing = [name for name in allowed if name not in fields and name != "height_m"]
+    if ("at_km" in fields) == ("at_s" in fields):
+        raise ParameterError(
+            f"parameter `pop_up` {text!r}: give exactly one of at_km (distance flown, km) and "
+            "at_s (seconds from the start)"
+        )
+    missing = [name for name in ("center", "radius") if name not in fields]
     if missing:
         raise ParameterError(f"parameter `pop_up` {text!r}: missing {', '.join(missing)}")
     try:
@@ -325,4 +342,5 @@ def parse_pop_up(text: str) -> dict[str, Any]:
     radar: dict[str, Any] = {"center": numbers["center"], "radius": numbers["radius"][0]}
     if "height_m" in numbers:
         radar["height_m"] = numbers["height_m"][0]
-    return {"at_km": numbers["at_km"][0], "radar": radar}
+    when = "at_km" if "at_km" in numbers else "at_s"
+    return {when: numbers[when][0], "radar": radar}
