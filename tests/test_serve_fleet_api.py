@@ -1,7 +1,8 @@
 """`antroute serve`'s API with a fleet (a scenario with `[[member]]`): the fleet planners in the
 catalogue, the members kept by validation, a bad member refused naming its key, a fleet's plan
-and run answering `FleetResult.to_dict()` (a run streams no iterations, one result), and the
-panels that plan one UAV (compare, fly) refusing a fleet with one message."""
+and run answering `FleetResult.to_dict()` (a run streams no iterations, one result), a fleet's
+flight answering `antroute.flight.fly_fleet`'s record, and the comparison (one UAV's planners)
+refusing a fleet with one message."""
 
 import json
 
@@ -98,15 +99,65 @@ def test_a_member_without_a_name_is_refused_naming_its_key(api):
     assert "member[1].name" in detail["message"]
 
 
-@pytest.mark.parametrize("path", ["/api/compare", "/api/fly"])
-def test_compare_and_fly_refuse_a_fleet_with_one_message(api, path):
-    body = {"scenario": FLEET}
-    if path == "/api/compare":
-        body["planners"] = ["aco", "optimal"]
-    r = api.post(path, json=body)
+def test_compare_refuses_a_fleet_with_one_message(api):
+    r = api.post("/api/compare", json={"scenario": FLEET, "planners": ["aco", "optimal"]})
     assert r.status_code == 400
     assert r.json()["detail"]["field"] == "member"
     assert r.json()["detail"]["message"].startswith("scenario: a fleet of 2 members ([[member]])")
+
+
+def without_fleet_timings(out: dict) -> dict:
+    """A fleet flight's JSON without its clocks (engine and replan times), which differ run to
+    run."""
+    out = json.loads(json.dumps(out))
+    for key in ("engine_time_s", "replan_median_ms", "replan_max_ms"):
+        out["fleet"].pop(key)
+    for m in out["members"]:
+        m.pop("replans_ms")
+        for e in m["events"]:
+            e.pop("replan_ms"), e.pop("late")
+    return out
+
+
+@pytest.mark.parametrize("planner", [None, "prioritised"])
+def test_fly_of_a_fleet_with_a_pop_up_is_the_python_api_fleet_flight(api, planner):
+    pop_up = {"at_s": 20, "center": [0, -2], "radius": 2}
+    body = {"scenario": FLEET, "pop_ups": [pop_up]}
+    if planner:
+        body["planner"] = planner
+    r = api.post("/api/fly", json=body)
+    assert r.status_code == 200, r.text
+    served = r.json()
+    event = {"at_s": 20, "radar": {"center": [0, -2], "radius": 2}}
+    scenario = antroute.api.scenario_from_text(FLEET)
+    same = antroute.flight.fly_fleet(
+        scenario,
+        [event],
+        names=["pop_ups[0]"],
+        planner=planner or "prioritised",
+        flight_time_limit_s=ServeConfig().time_limit_s,
+    )
+    assert without_fleet_timings(served) == without_fleet_timings(same)
+    assert served["fleet"]["planner"] == (planner or "prioritised")
+    assert [m["name"] for m in served["members"]] == ["lead", "wing"]
+    assert served["fleet"]["events"][0]["known_at_s"] == 20
+    assert served["fleet"]["feasible"] is True
+
+
+def test_fly_of_a_fleet_refuses_a_one_uav_replanner_naming_planner(api):
+    r = api.post("/api/fly", json={"scenario": FLEET, "planner": "aco"})
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "parameter `planner`: `aco` plans one UAV; a fleet flies with a fleet planner: "
+        + ", ".join(antroute.flight.fleet.FLEET_FLIGHT_PLANNERS)
+    )
+
+
+def test_a_pop_up_gives_exactly_one_of_at_km_and_at_s(api):
+    both = {"at_s": 20, "at_km": 3, "center": [0, -2], "radius": 2}
+    r = api.post("/api/fly", json={"scenario": FLEET, "pop_ups": [both]})
+    assert r.status_code == 422
+    assert "give exactly one of at_km (one UAV) and at_s (a fleet)" in r.text
 
 
 def test_compare_refuses_a_fleet_planner(api):

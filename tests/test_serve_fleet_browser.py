@@ -291,3 +291,55 @@ def test_a_fleet_over_terrain_shows_each_members_vertical_profile(page):
     page.select_option("#preset", "paper-four-threats")
     page.wait_for_function("antroute.terrain === null")
     assert page.locator("#fleet-profiles .member-profile").count() == 0
+
+
+def test_flying_a_fleet_animates_each_member_in_time_and_a_click_replans_the_members_touched(
+    page, tmp_path
+):
+    from antroute.serve import ServeConfig
+
+    path = tmp_path / "three.toml"
+    path.write_text(FLEET)
+    page.set_input_files("#open", str(path))
+    page.wait_for_function("antroute.scenario.name === 'three' && antroute.valid")
+    # a fleet flies with the fleet planners
+    options = page.eval_on_selector_all("#fly-planner option", "xs => xs.map((x) => x.value)")
+    assert options == list(antroute.flight.fleet.FLEET_FLIGHT_PLANNERS)
+    assert page.text_content("#fly-at") == "at s"
+    page.select_option("#fly-planner", "prioritised")
+    page.click("#fly")
+    page.wait_for_function("antroute.flight && antroute.flight.fleet && antroute.flight.t > 3")
+    assert page.evaluate("antroute.mode") == "fly"
+    names = page.evaluate("antroute.flight.out.members.map((m) => m.name)")
+    assert names == ["lead", "wing", "third"]
+    # a radar pops up ahead of the members, at the moment shown
+    t = page.evaluate("antroute.flight.t")
+    browser_tests.click_map(page, 2, 3)
+    page.wait_for_function(
+        "antroute.flight.popUps.length === 1 && !antroute.flight.waiting", timeout=30_000
+    )
+    pop_up = page.evaluate("antroute.flight.popUps[0]")
+    assert pop_up["center"] == pytest.approx([2, 3], abs=0.15) and pop_up["radius"] == 3
+    assert pop_up["at_s"] >= t
+    event = page.evaluate("antroute.flight.out.fleet.events[0]")
+    assert event["known_at_s"] == pop_up["at_s"] and event["replanned"]
+    row = page.eval_on_selector_all("#fly-events tbody td", "e => e.map(x => x.textContent)")
+    assert row[:3] == ["0", f"{pop_up['at_s']:.1f}", "replanned " + ", ".join(event["replanned"])]
+    # the page's flight is the Python API's with that pop-up
+    same = antroute.flight.fly_fleet(
+        antroute.Scenario.from_json(json.dumps(scenario(page)), "<page>"),
+        [{"at_s": pop_up["at_s"], "radar": {"center": pop_up["center"], "radius": 3}}],
+        planner="prioritised",
+        flight_time_limit_s=ServeConfig().time_limit_s,
+    )
+    flown = page.evaluate("antroute.flight.out.members.map((m) => m.flown_waypoints)")
+    assert flown == [m["flown_waypoints"] for m in same["members"]]
+    # every member flies on to its target, and the status says how the fleet ended
+    page.wait_for_function("antroute.flight.t >= antroute.flight.end", timeout=30_000)
+    for name, path_flown in zip(names, flown, strict=True):
+        assert page.evaluate(f"antroute.memberAt({json.dumps(name)})") == pytest.approx(
+            path_flown[-1]
+        )
+    least = same["fleet"]["min_separation_km"]
+    status = page.text_content("#fly-status")
+    assert status.endswith(f"arrived, feasible, least separation {least:.2f} km"), status

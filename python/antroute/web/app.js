@@ -508,6 +508,7 @@ function exportable() {
     return r.status === "found" ? { data: r, what: `the plan: ${r.planner}, ${r.length_km.toFixed(2)} km` }
       : { what: `the plan found no route (${r.termination || r.status}): nothing to export` };
   }
+  if (f && f.fleet) return { what: "a fleet's flight: antroute fly --json writes it (a record per member); the page exports one UAV's" };
   if (f) {
     const flight = f.out.flight, n = f.popUps.length;
     const pops = n ? `, ${n} pop-up${n === 1 ? "" : "s"} replanned around` : "";
