@@ -1,7 +1,7 @@
 //! Bindings of `antroute_core::fleet::flight`: a fleet's flight, driven in steps of time (so
 //! that Ctrl-C, seen between calls, ends a long one), its record as Python objects.
 
-use crate::errors::{InternalError, from_panic, to_py};
+use crate::errors::from_panic;
 use crate::planner::parse_parameters;
 use crate::scenario::PyScenario;
 use antroute_core::fleet::flight::FleetFlight;
@@ -10,7 +10,7 @@ use antroute_core::scenario::Event;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::{Mutex, MutexGuard};
+use std::sync::Mutex;
 
 /// A fleet's flight. One call runs at a time; a call from another thread waits (without the
 /// GIL) until it ends.
@@ -19,27 +19,14 @@ pub struct PyFleetFlight {
     inner: Mutex<FleetFlight>,
 }
 
-fn lock(inner: &Mutex<FleetFlight>) -> PyResult<MutexGuard<'_, FleetFlight>> {
-    inner.lock().map_err(|_| {
-        InternalError::new_err(
-            "internal error: an earlier call on this FleetFlight broke off in an internal \
-             error; the flight may be half changed: start a new FleetFlight",
-        )
-    })
-}
-
 impl PyFleetFlight {
+    /// Runs `f` on the fleet's flight (`flight::guarded`).
     fn guarded<T: Send>(
         &self,
         py: Python<'_>,
         f: impl FnOnce(&mut FleetFlight) -> antroute_core::Result<T> + Send,
     ) -> PyResult<T> {
-        py.detach(|| {
-            let mut flight = lock(&self.inner)?;
-            catch_unwind(AssertUnwindSafe(|| f(&mut flight)))
-                .map_err(from_panic)?
-                .map_err(to_py)
-        })
+        crate::flight::guarded(py, &self.inner, "FleetFlight", f)
     }
 }
 

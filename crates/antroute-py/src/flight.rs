@@ -19,36 +19,47 @@ pub struct PyFlight {
     inner: Mutex<Flight>,
 }
 
-/// The flight, once the calls before have ended; refused (`InternalError`) after a call that
-/// broke off in an internal error, which may have left it half changed.
-fn lock(inner: &Mutex<Flight>) -> PyResult<MutexGuard<'_, Flight>> {
+/// The value behind `inner` (a flight: `what` names its class), once the calls before have
+/// ended; refused (`InternalError`) after a call that broke off in an internal error, which may
+/// have left it half changed.
+fn lock<'a, S>(inner: &'a Mutex<S>, what: &str) -> PyResult<MutexGuard<'a, S>> {
     inner.lock().map_err(|_| {
-        InternalError::new_err(
-            "internal error: an earlier call on this Flight broke off in an internal error; \
-             the flight may be half changed: start a new Flight",
-        )
+        InternalError::new_err(format!(
+            "internal error: an earlier call on this {what} broke off in an internal error; \
+             the flight may be half changed: start a new {what}"
+        ))
+    })
+}
+
+/// Runs `f` on the value behind `inner` without the GIL (waiting for another thread's call to
+/// end), a panic becoming `InternalError` and an engine error its Python exception.
+pub(crate) fn guarded<S: Send, T: Send>(
+    py: Python<'_>,
+    inner: &Mutex<S>,
+    what: &str,
+    f: impl FnOnce(&mut S) -> antroute_core::Result<T> + Send,
+) -> PyResult<T> {
+    py.detach(|| {
+        let mut value = lock(inner, what)?;
+        catch_unwind(AssertUnwindSafe(|| f(&mut value)))
+            .map_err(from_panic)?
+            .map_err(to_py)
     })
 }
 
 impl PyFlight {
-    /// Runs `f` on the flight without the GIL (waiting for another thread's call to end), a
-    /// panic becoming `InternalError`.
+    /// Runs `f` on the flight (`guarded`).
     fn guarded<T: Send>(
         &self,
         py: Python<'_>,
         f: impl FnOnce(&mut Flight) -> antroute_core::Result<T> + Send,
     ) -> PyResult<T> {
-        py.detach(|| {
-            let mut flight = lock(&self.inner)?;
-            catch_unwind(AssertUnwindSafe(|| f(&mut flight)))
-                .map_err(from_panic)?
-                .map_err(to_py)
-        })
+        guarded(py, &self.inner, "Flight", f)
     }
 
     /// Reads the flight (waiting, without the GIL, for another thread's call to end).
     fn read<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&Flight) -> T + Send) -> PyResult<T> {
-        py.detach(|| Ok(f(&*lock(&self.inner)?)))
+        py.detach(|| Ok(f(&*lock(&self.inner, "Flight")?)))
     }
 }
 
