@@ -170,6 +170,23 @@ impl ToGoCache {
         }
         Ok(self.costs[k].as_ref().and_then(Option::as_ref))
     }
+
+    /// The costs to go of members `ks` (`get`), together.
+    pub(crate) fn get_all(
+        &mut self,
+        members: &[Member],
+        graphs: &[Graph],
+        ks: &[usize],
+        budget: &mut Budget<'_>,
+    ) -> Result<Vec<Option<&search::ToGo>>> {
+        for &k in ks {
+            self.get(members, graphs, k, budget)?;
+        }
+        Ok(ks
+            .iter()
+            .map(|&k| self.costs[k].as_ref().and_then(Option::as_ref))
+            .collect())
+    }
 }
 
 /// Refuses an order that is not a permutation of the members.

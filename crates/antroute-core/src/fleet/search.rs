@@ -27,12 +27,14 @@
 //! `planner::graph::optimum`, bit for bit.
 
 pub mod approach;
+mod group;
 mod refusals;
 mod to_go;
 
 pub use to_go::{TO_GO_BYTES, ToGo, to_go};
 
 pub use approach::TimedPath;
+pub use group::{GroupSearch, group_search};
 
 use crate::error::Result;
 use crate::fleet::Member;
@@ -573,13 +575,18 @@ fn route_of<S: Placed>(space: &S, labels: &[Label], last: u32, cost: f64) -> Rou
         l = labels[l as usize].parent;
     }
     states.reverse();
+    route_of_states(space, &states, cost)
+}
+
+/// The route through `states` from the start, with its cost.
+fn route_of_states<S: Placed + ?Sized>(space: &S, states: &[usize], cost: f64) -> Route {
     let altitudes_m = space.start_altitude().map(|z0| {
         std::iter::once(z0)
             .chain(states.iter().map(|&s| space.altitude_of(s).unwrap_or(0.0)))
             .collect()
     });
     Route {
-        waypoints: space.waypoints(&states),
+        waypoints: space.waypoints(states),
         altitudes_m,
         cost,
     }

@@ -14,9 +14,10 @@ use super::{FleetPlan, FleetRules, FleetStatus, ToGoCache, graphs};
 use crate::error::{Error, Result};
 use crate::fleet::Member;
 use crate::fleet::search::{
-    self, Budget, Constraint, MemberSearch, Planned, Rules, SEPARATION_SLACK_KM, Stop,
+    self, Budget, Constraint, MemberSearch, GroupSearch, Planned, Rules, SEPARATION_SLACK_KM, Stop,
     TIME_TOLERANCE_S, TimedPath, approach,
 };
+use crate::planner::graph::Graph;
 use std::collections::BinaryHeap;
 use std::rc::Rc;
 
@@ -33,6 +34,9 @@ struct Node {
     added: Option<(usize, Constraint)>,
     plans: Vec<Rc<Planned>>,
     cost: f64,
+    /// Each member's meta-agent (the least member index in it): the members of one are planned
+    /// together by the joint search.
+    groups: Rc<Vec<usize>>,
 }
 
 /// The constraints on `member` at `node`: its own and its ancestors'.
@@ -205,11 +209,32 @@ fn forbid(i: &Planned, li: usize, j: &Planned, lj: usize, radius_km: f64) -> [Co
     }
 }
 
+/// After how many conflicts between two members (counted over the whole search) they are
+/// merged into a meta-agent, planned from then on by the joint search of the two
+/// (`search::pair_search`; Sharon et al. 2012, MA-CBS). Measured on `fleet-four-threats`
+/// (docs/benchmarks.md, "A fleet").
+pub const MERGE_AFTER: usize = 2;
+
+/// How a replan of a member (with its partner, if it has one) ended: the new routes (member,
+/// route), or none (no routes keep the constraints), or stopped.
+enum Replanned {
+    Found(Vec<(usize, Rc<Planned>)>),
+    NoPath,
+    Stopped(Stop),
+}
+
 /// Conflict-based search for the routes of least sum of costs that keep
 /// `rules.separation_km` (see the module's doc), with at most `max_nodes` high-level nodes:
 /// past it, `Stopped` with `Stop::MaxNodes` and the cheapest open node's cost as the lower
 /// bound. `NoPath { member: Some(k) }` when member k has no route even alone, `None` when every
 /// node was refused (no routes keep the separation). `budget` counts every expansion.
+///
+/// Two members that have conflicted `MERGE_AFTER` times become a meta-agent at the node where
+/// they conflict again: the node's routes of the two are replaced by the joint search's
+/// optimum of the pair under both members' constraints (never cheaper than before, and a lower
+/// bound of every separated route set that keeps them, so the node's cost stays a bound), and
+/// from then on a constraint on either replans both jointly. Pairs only: a member already in
+/// a meta-agent is split on as before.
 pub fn cbs(
     members: &[Member],
     rules: &FleetRules,
@@ -251,6 +276,7 @@ pub fn cbs(
         added: None,
         cost: cost_of(&root),
         plans: root,
+        groups: Rc::new((0..n).collect()),
     }];
     let radius_km = rules.separation_km + SEPARATION_SLACK_KM;
     let pairs = |plans: &[Rc<Planned>]| {
@@ -265,15 +291,17 @@ pub fn cbs(
         conflicts: pairs(&nodes[0].plans),
         node: 0,
     }]);
+    // conflicts split on per pair of members, over the whole search
+    let mut met = vec![0usize; n * n];
     'nodes: while let Some(Open {
-        cost,
+        cost: bound,
         conflicts: node_pairs,
         node: at,
     }) = open.pop()
     {
         if !budget.in_time() {
             let stop = budget.stopped().unwrap_or(Stop::Interrupted);
-            return Ok(stopped(stop, Some(cost), nodes.len(), budget.expanded()));
+            return Ok(stopped(stop, Some(bound), nodes.len(), budget.expanded()));
         }
         let conflict = if rules.separation_km > 0.0 {
             earliest_conflict(&nodes[at].plans, radius_km)
@@ -292,34 +320,68 @@ pub fn cbs(
             ));
         };
         let [(i, li), (j, lj)] = conflict;
+        let groups = Rc::clone(&nodes[at].groups);
+        met[i * n + j] += 1;
+        if met[i * n + j] > MERGE_AFTER && groups[i] != groups[j] {
+            // merge i's and j's meta-agents at this node: their joint optimum under the node's
+            // constraints
+            let (from, into) = (groups[i].max(groups[j]), groups[i].min(groups[j]));
+            let merged: Vec<usize> = groups
+                .iter()
+                .map(|&g| if g == from { into } else { g })
+                .collect();
+            match replan(
+                members, &graphs, &nodes, at, &merged, i, None, rules, &mut to_go, budget,
+            )? {
+                Replanned::Found(routes) => {
+                    let node = &mut nodes[at];
+                    for (k, p) in routes {
+                        node.plans[k] = p;
+                    }
+                    node.groups = Rc::new(merged);
+                    node.cost = cost_of(&node.plans);
+                    let conflicts = pairs(&node.plans);
+                    open.push(Open {
+                        cost: bound.max(node.cost),
+                        conflicts,
+                        node: at,
+                    });
+                }
+                Replanned::NoPath => {}
+                Replanned::Stopped(stop) => {
+                    return Ok(stopped(stop, Some(bound), nodes.len(), budget.expanded()));
+                }
+            }
+            continue 'nodes;
+        }
+        let cost = nodes[at].cost;
         let children = forbid(&nodes[at].plans[i], li, &nodes[at].plans[j], lj, radius_km);
         for (member, added) in [(i, children[0]), (j, children[1])] {
             if nodes.len() >= max_nodes {
                 return Ok(stopped(
                     Stop::MaxNodes,
-                    Some(cost),
+                    Some(bound),
                     nodes.len(),
                     budget.expanded(),
                 ));
             }
-            let mut constraints = constraints_of(&nodes, at, member);
-            constraints.push(added);
-            let others: Vec<TimedPath> = (0..n)
-                .filter(|&k| k != member)
-                .map(|k| nodes[at].plans[k].path.clone())
-                .collect();
-            let member_rules = Rules {
-                reservations: &[],
-                separation_km: rules.separation_km,
-                constraints: &constraints,
-                avoid: &others,
-                max_labels: rules.max_labels,
-                to_go: to_go.get(members, &graphs, member, budget)?,
-            };
-            match search::search(&members[member], &graphs[member], &member_rules, budget)? {
-                MemberSearch::Found(p) => {
+            match replan(
+                members,
+                &graphs,
+                &nodes,
+                at,
+                &groups,
+                member,
+                Some(added),
+                rules,
+                &mut to_go,
+                budget,
+            )? {
+                Replanned::Found(routes) => {
                     let mut plans = nodes[at].plans.clone();
-                    plans[member] = Rc::new(p);
+                    for (k, p) in routes {
+                        plans[k] = p;
+                    }
                     let child_cost = cost_of(&plans);
                     let child_pairs = pairs(&plans);
                     // the bypass (Boyarski et al. 2015): a route as cheap with fewer conflicts
@@ -329,14 +391,14 @@ pub fn cbs(
                         nodes[at].plans = plans;
                         nodes[at].cost = child_cost;
                         open.push(Open {
-                            cost: child_cost,
+                            cost: bound.max(child_cost),
                             conflicts: child_pairs,
                             node: at,
                         });
                         continue 'nodes;
                     }
                     open.push(Open {
-                        cost: child_cost,
+                        cost: bound.max(child_cost),
                         conflicts: child_pairs,
                         node: nodes.len(),
                     });
@@ -345,16 +407,100 @@ pub fn cbs(
                         added: Some((member, added)),
                         plans,
                         cost: child_cost,
+                        groups: Rc::clone(&groups),
                     });
                 }
                 // no route keeps this child's constraints: the child is refused
-                MemberSearch::NoPath => {}
-                MemberSearch::Stopped(stop) => {
-                    return Ok(stopped(stop, Some(cost), nodes.len(), budget.expanded()));
+                Replanned::NoPath => {}
+                Replanned::Stopped(stop) => {
+                    return Ok(stopped(stop, Some(bound), nodes.len(), budget.expanded()));
                 }
             }
         }
     }
     let status = FleetStatus::NoPath { member: None };
     Ok(FleetPlan::ended(status, n, nodes.len(), budget.expanded()))
+}
+
+/// Member `member`'s cheapest route under node `at`'s constraints and `added` (the other
+/// members' routes at the node to avoid where it costs nothing), or, when `groups` puts it in a
+/// meta-agent with others, the meta-agent's joint optimum under its members' constraints.
+#[allow(clippy::too_many_arguments)]
+fn replan(
+    members: &[Member],
+    graphs: &[Graph],
+    nodes: &[Node],
+    at: usize,
+    groups: &[usize],
+    member: usize,
+    added: Option<Constraint>,
+    rules: &FleetRules,
+    to_go: &mut ToGoCache,
+    budget: &mut Budget<'_>,
+) -> Result<Replanned> {
+    let n = members.len();
+    let constraints_with = |k: usize| {
+        let mut c = constraints_of(nodes, at, k);
+        if k == member {
+            c.extend(added);
+        }
+        c
+    };
+    let group: Vec<usize> = (0..n).filter(|&k| groups[k] == groups[member]).collect();
+    if group.len() > 1 {
+        let constraints: Vec<Vec<Constraint>> = group.iter().map(|&k| constraints_with(k)).collect();
+        let costs = to_go.get_all(members, graphs, &group, budget)?;
+        let group_rules: Vec<Rules<'_>> = (0..group.len())
+            .map(|m| Rules {
+                reservations: &[],
+                separation_km: rules.separation_km,
+                constraints: &constraints[m],
+                avoid: &[],
+                max_labels: rules.max_labels,
+                to_go: costs[m],
+            })
+            .collect();
+        let member_refs: Vec<&Member> = group.iter().map(|&k| &members[k]).collect();
+        let graph_refs: Vec<&Graph> = group.iter().map(|&k| &graphs[k]).collect();
+        let rule_refs: Vec<&Rules<'_>> = group_rules.iter().collect();
+        return Ok(
+            match search::group_search(
+                &member_refs,
+                &graph_refs,
+                &rule_refs,
+                rules.separation_km,
+                budget,
+            )? {
+                GroupSearch::Found(plans) => Replanned::Found(
+                    group
+                        .iter()
+                        .zip(plans)
+                        .map(|(&k, p)| (k, Rc::new(p)))
+                        .collect(),
+                ),
+                GroupSearch::NoPath => Replanned::NoPath,
+                GroupSearch::Stopped(stop) => Replanned::Stopped(stop),
+            },
+        );
+    }
+    let constraints = constraints_with(member);
+    let others: Vec<TimedPath> = (0..n)
+        .filter(|&k| k != member)
+        .map(|k| nodes[at].plans[k].path.clone())
+        .collect();
+    let member_rules = Rules {
+        reservations: &[],
+        separation_km: rules.separation_km,
+        constraints: &constraints,
+        avoid: &others,
+        max_labels: rules.max_labels,
+        to_go: to_go.get(members, graphs, member, budget)?,
+    };
+    Ok(
+        match search::search(&members[member], &graphs[member], &member_rules, budget)? {
+            MemberSearch::Found(p) => Replanned::Found(vec![(member, Rc::new(p))]),
+            MemberSearch::NoPath => Replanned::NoPath,
+            MemberSearch::Stopped(stop) => Replanned::Stopped(stop),
+        },
+    )
 }

@@ -288,13 +288,27 @@ pub fn conflicting_offsets(
 /// The first moment two timed paths are strictly closer than `radius_km` while both are in the
 /// air: (the time, the leg of `p` and the leg of `q` flown just after it), or None.
 pub fn first_conflict(p: &TimedPath, q: &TimedPath, radius_km: f64) -> Option<(f64, usize, usize)> {
-    if p.times_s.len() < 2 || q.times_s.len() < 2 {
-        return None;
+    conflicts(p, q, radius_km, 1).pop()
+}
+
+/// The moments two timed paths come strictly closer than `radius_km` while both are in the
+/// air, in time order, at most `limit`: on each common time piece (a pair of legs flown
+/// together) where they do, the first such moment, with the leg of `p` and of `q` flown just
+/// after it. The first is `first_conflict`'s.
+pub fn conflicts(
+    p: &TimedPath,
+    q: &TimedPath,
+    radius_km: f64,
+    limit: usize,
+) -> Vec<(f64, usize, usize)> {
+    let mut found = Vec::new();
+    if p.times_s.len() < 2 || q.times_s.len() < 2 || limit == 0 {
+        return found;
     }
     let lo = p.departure_s().max(q.departure_s());
     let hi = p.arrival_s().min(q.arrival_s());
     if lo > hi || radius_km <= 0.0 {
-        return None;
+        return found;
     }
     let radius2 = radius_km * radius_km;
     let (mut i, mut j) = (p.leg_at(lo), q.leg_at(lo));
@@ -308,11 +322,14 @@ pub fn first_conflict(p: &TimedPath, q: &TimedPath, radius_km: f64) -> Option<(f
             // a conflict that starts at a piece's end belongs to the legs flown after it
             let at = t + s;
             if at < end || end >= hi {
-                return Some((at, i, j));
+                found.push((at, i, j));
+                if found.len() >= limit {
+                    return found;
+                }
             }
         }
         if end >= hi {
-            return None;
+            return found;
         }
         if p.times_s[i + 1] <= end && i + 2 < p.times_s.len() {
             i += 1;
