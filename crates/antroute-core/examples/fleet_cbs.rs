@@ -21,6 +21,34 @@ fn main() {
         .get(3)
         .filter(|a| *a != "all")
         .map(|a| a.split(',').map(|k| k.parse().unwrap()).collect());
+    if let Ok(generated) = std::env::var("GEN") {
+        // GEN=members,seeds: generated 32 x 32 fleets, as benches/fleet.py makes them
+        let v: Vec<u64> = generated.split(',').map(|k| k.parse().unwrap()).collect();
+        let (mut proven, mut total_ms, mut worst_ms) = (0, 0.0, 0f64);
+        for seed in 0..v[1] {
+            let base = antroute_core::generate::generate(32, (4, 8), seed).unwrap();
+            let s =
+                antroute_core::fleet::generate::with_members(&base, v[0] as usize, seed).unwrap();
+            let members = plan::members(&s).unwrap();
+            let spec = s.fleet.clone().unwrap_or_default();
+            let rules = FleetRules::new(spec.separation_km);
+            let mut go = || true;
+            let deadline = Instant::now() + std::time::Duration::from_secs(60);
+            let mut budget = Budget::new(Some(deadline), &mut go);
+            let t = Instant::now();
+            let c = planners::cbs(&members, &rules, max_nodes, &mut budget).unwrap();
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            total_ms += ms;
+            worst_ms = worst_ms.max(ms);
+            proven += usize::from(c.status == FleetStatus::Found);
+            println!("seed {seed}: {:?} {} nodes {ms:.0} ms", c.status, c.nodes);
+        }
+        println!(
+            "{} members: {proven} of {} proven, {total_ms:.0} ms in all, worst {worst_ms:.0} ms",
+            v[0], v[1]
+        );
+        return;
+    }
     let scenario = presets::preset(name).unwrap();
     if std::env::var("PAIR").is_ok() {
         let only: Vec<usize> = args[3].split(',').map(|k| k.parse().unwrap()).collect();
@@ -34,7 +62,11 @@ fn main() {
         let t = Instant::now();
         let to_go: Vec<_> = only
             .iter()
-            .map(|&k| search::to_go(&all[k], &graphs[k], u64::MAX, &mut budget).unwrap().unwrap())
+            .map(|&k| {
+                search::to_go(&all[k], &graphs[k], u64::MAX, &mut budget)
+                    .unwrap()
+                    .unwrap()
+            })
             .collect();
         let rules: Vec<Rules> = (0..2)
             .map(|k| Rules {
@@ -43,7 +75,7 @@ fn main() {
                 ..Rules::none()
             })
             .collect();
-        let found = search::group_search(
+        let (found, _) = search::group_search(
             &[&all[only[0]], &all[only[1]]],
             &[&graphs[only[0]], &graphs[only[1]]],
             &[&rules[0], &rules[1]],
@@ -101,7 +133,10 @@ fn main() {
         let ended = match c.status {
             FleetStatus::Found => format!("proven {:.2} km", c.sum_cost.unwrap()),
             FleetStatus::Stopped { lower_bound, .. } => {
-                format!("stopped, at least {:.2} km", lower_bound.unwrap_or(f64::NAN))
+                format!(
+                    "stopped, at least {:.2} km",
+                    lower_bound.unwrap_or(f64::NAN)
+                )
             }
             other => format!("{other:?}"),
         };

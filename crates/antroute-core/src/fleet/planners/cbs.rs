@@ -14,7 +14,7 @@ use super::{FleetPlan, FleetRules, FleetStatus, ToGoCache, graphs};
 use crate::error::{Error, Result};
 use crate::fleet::Member;
 use crate::fleet::search::{
-    self, Budget, Constraint, MemberSearch, GroupSearch, Planned, Rules, SEPARATION_SLACK_KM, Stop,
+    self, Budget, Constraint, GroupSearch, MemberSearch, Planned, Rules, SEPARATION_SLACK_KM, Stop,
     TIME_TOLERANCE_S, TimedPath, approach,
 };
 use crate::planner::graph::Graph;
@@ -215,6 +215,16 @@ fn forbid(i: &Planned, li: usize, j: &Planned, lj: usize, radius_km: f64) -> [Co
 /// (docs/benchmarks.md, "A fleet").
 pub const MERGE_AFTER: usize = 2;
 
+/// The most members of one meta-agent: the joint search's labels grow as the product of its
+/// members', so larger groups are split on as before.
+pub const MAX_GROUP: usize = 3;
+
+/// The most joint labels the meta-agents' searches of one run may make together (about 200
+/// bytes each for three members; about 5 s of work in all), each within `max_labels`: they
+/// bound what merging adds to a run. Once spent, no more merges are made, and a replan of a
+/// meta-agent that needs more stops the search (`Stop::MaxLabels`, with the lower bound).
+pub const GROUP_LABELS: u64 = 1_000_000;
+
 /// How a replan of a member (with its partner, if it has one) ended: the new routes (member,
 /// route), or none (no routes keep the constraints), or stopped.
 enum Replanned {
@@ -293,6 +303,9 @@ pub fn cbs(
     }]);
     // conflicts split on per pair of members, over the whole search
     let mut met = vec![0usize; n * n];
+    // pairs whose merge outgrew the joint search's labels
+    let mut unmergeable = vec![false; n * n];
+    let mut joint_left = GROUP_LABELS;
     'nodes: while let Some(Open {
         cost: bound,
         conflicts: node_pairs,
@@ -322,7 +335,13 @@ pub fn cbs(
         let [(i, li), (j, lj)] = conflict;
         let groups = Rc::clone(&nodes[at].groups);
         met[i * n + j] += 1;
-        if met[i * n + j] > MERGE_AFTER && groups[i] != groups[j] {
+        let size = |g: usize| groups.iter().filter(|&&h| h == g).count();
+        if met[i * n + j] > MERGE_AFTER
+            && !unmergeable[i * n + j]
+            && joint_left > 0
+            && groups[i] != groups[j]
+            && size(groups[i]) + size(groups[j]) <= MAX_GROUP
+        {
             // merge i's and j's meta-agents at this node: their joint optimum under the node's
             // constraints
             let (from, into) = (groups[i].max(groups[j]), groups[i].min(groups[j]));
@@ -331,7 +350,17 @@ pub fn cbs(
                 .map(|&g| if g == from { into } else { g })
                 .collect();
             match replan(
-                members, &graphs, &nodes, at, &merged, i, None, rules, &mut to_go, budget,
+                members,
+                &graphs,
+                &nodes,
+                at,
+                &merged,
+                i,
+                None,
+                rules,
+                &mut to_go,
+                &mut joint_left,
+                budget,
             )? {
                 Replanned::Found(routes) => {
                     let node = &mut nodes[at];
@@ -348,11 +377,15 @@ pub fn cbs(
                     });
                 }
                 Replanned::NoPath => {}
+                // the joint search outgrew its labels: the two are split on instead
+                Replanned::Stopped(Stop::MaxLabels) => unmergeable[i * n + j] = true,
                 Replanned::Stopped(stop) => {
                     return Ok(stopped(stop, Some(bound), nodes.len(), budget.expanded()));
                 }
             }
-            continue 'nodes;
+            if !unmergeable[i * n + j] {
+                continue 'nodes;
+            }
         }
         let cost = nodes[at].cost;
         let children = forbid(&nodes[at].plans[i], li, &nodes[at].plans[j], lj, radius_km);
@@ -375,6 +408,7 @@ pub fn cbs(
                 Some(added),
                 rules,
                 &mut to_go,
+                &mut joint_left,
                 budget,
             )? {
                 Replanned::Found(routes) => {
@@ -436,6 +470,7 @@ fn replan(
     added: Option<Constraint>,
     rules: &FleetRules,
     to_go: &mut ToGoCache,
+    joint_left: &mut u64,
     budget: &mut Budget<'_>,
 ) -> Result<Replanned> {
     let n = members.len();
@@ -448,7 +483,8 @@ fn replan(
     };
     let group: Vec<usize> = (0..n).filter(|&k| groups[k] == groups[member]).collect();
     if group.len() > 1 {
-        let constraints: Vec<Vec<Constraint>> = group.iter().map(|&k| constraints_with(k)).collect();
+        let constraints: Vec<Vec<Constraint>> =
+            group.iter().map(|&k| constraints_with(k)).collect();
         let costs = to_go.get_all(members, graphs, &group, budget)?;
         let group_rules: Vec<Rules<'_>> = (0..group.len())
             .map(|m| Rules {
@@ -456,32 +492,32 @@ fn replan(
                 separation_km: rules.separation_km,
                 constraints: &constraints[m],
                 avoid: &[],
-                max_labels: rules.max_labels,
+                max_labels: rules.max_labels.min(*joint_left),
                 to_go: costs[m],
             })
             .collect();
         let member_refs: Vec<&Member> = group.iter().map(|&k| &members[k]).collect();
         let graph_refs: Vec<&Graph> = group.iter().map(|&k| &graphs[k]).collect();
         let rule_refs: Vec<&Rules<'_>> = group_rules.iter().collect();
-        return Ok(
-            match search::group_search(
-                &member_refs,
-                &graph_refs,
-                &rule_refs,
-                rules.separation_km,
-                budget,
-            )? {
-                GroupSearch::Found(plans) => Replanned::Found(
-                    group
-                        .iter()
-                        .zip(plans)
-                        .map(|(&k, p)| (k, Rc::new(p)))
-                        .collect(),
-                ),
-                GroupSearch::NoPath => Replanned::NoPath,
-                GroupSearch::Stopped(stop) => Replanned::Stopped(stop),
-            },
-        );
+        let (found, made) = search::group_search(
+            &member_refs,
+            &graph_refs,
+            &rule_refs,
+            rules.separation_km,
+            budget,
+        )?;
+        *joint_left = joint_left.saturating_sub(made);
+        return Ok(match found {
+            GroupSearch::Found(plans) => Replanned::Found(
+                group
+                    .iter()
+                    .zip(plans)
+                    .map(|(&k, p)| (k, Rc::new(p)))
+                    .collect(),
+            ),
+            GroupSearch::NoPath => Replanned::NoPath,
+            GroupSearch::Stopped(stop) => Replanned::Stopped(stop),
+        });
     }
     let constraints = constraints_with(member);
     let others: Vec<TimedPath> = (0..n)

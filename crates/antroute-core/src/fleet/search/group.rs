@@ -29,8 +29,14 @@ use crate::fleet::Member;
 use crate::planner::graph::Graph;
 use crate::planner::lattice_search::LatticeSpace;
 use crate::space3d::Space3d;
+use std::cell::RefCell;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
+use std::rc::Rc;
+
+/// A member's states after a label with the cost from the label's state and the km flown at
+/// each.
+type Continuation = Vec<(u32, f64, f64)>;
 
 /// How the joint search of a group of members ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,7 +63,6 @@ struct Side {
     prev_flown_km: f64,
     done: bool,
 }
-
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Open {
@@ -86,6 +91,8 @@ impl PartialOrd for Open {
 
 /// A member as the joint search reads it: its space, its refusals, its bound.
 struct Reader<'a> {
+    /// The continuations found (`continuation`), by state and km flown.
+    continuations: RefCell<HashMap<(u32, i64), Option<Rc<Continuation>>, Fx>>,
     space: &'a dyn Placed,
     member: &'a Member,
     refusals: Refusals<'a>,
@@ -153,14 +160,27 @@ impl Reader<'_> {
         })
     }
 
+    /// The cheapest unconstrained continuation from `side` (`continue_from`), found once per
+    /// state and km flown.
+    fn continuation(&self, side: &Side) -> Option<Rc<Continuation>> {
+        let key = (side.state, (side.flown_km / SAME).round() as i64);
+        if let Some(found) = self.continuations.borrow().get(&key) {
+            return found.clone();
+        }
+        let found = self.continue_from(side).map(Rc::new);
+        self.continuations.borrow_mut().insert(key, found.clone());
+        found
+    }
+
     /// The cheapest unconstrained continuation from `side` (its cost to go followed down, ties
     /// to the first successor), as states after it with their costs and km flown, when it keeps
-    /// the member's rules; None when a move of it is refused or there are no costs to go.
-    fn continuation(&self, side: &Side) -> Option<Vec<(u32, f64, f64)>> {
+    /// the member's rules; None when a move of it is refused or there are no costs to go. Its
+    /// costs are from the side's state on (labels at one state and time share the rest).
+    fn continue_from(&self, side: &Side) -> Option<Continuation> {
         let to_go = self.rules.to_go?;
         let mut out = Vec::with_capacity(32);
         let mut path = Vec::new();
-        let (mut state, mut g, mut flown) = (side.state, side.g, side.flown_km);
+        let (mut state, mut g, mut flown) = (side.state, 0.0, side.flown_km);
         let mut done = side.done;
         while !done {
             let here = self.bound(state);
@@ -193,14 +213,14 @@ impl Reader<'_> {
 /// The routes of least sum of costs of `members` over their `graphs`, each keeping its own
 /// `rules`, every two at least `separation_km` (+ the slack) apart whenever both are in the air
 /// (see the module's doc); every expansion counted by `budget`, at most the first rules'
-/// `max_labels` joint labels.
+/// `max_labels` joint labels. Also the joint labels it made.
 pub fn group_search(
     members: &[&Member],
     graphs: &[&Graph],
     rules: &[&Rules<'_>],
     separation_km: f64,
     budget: &mut Budget<'_>,
-) -> Result<GroupSearch> {
+) -> Result<(GroupSearch, u64)> {
     let n = members.len();
     let spaces: Vec<Box<dyn Placed + '_>> = (0..n)
         .map(|k| -> Result<Option<Box<dyn Placed + '_>>> {
@@ -213,7 +233,7 @@ pub fn group_search(
         .collect::<Result<Option<Vec<_>>>>()?
         .map_or_else(Vec::new, |v| v);
     if spaces.len() < n {
-        return Ok(GroupSearch::NoPath);
+        return Ok((GroupSearch::NoPath, 0));
     }
     let readers: Vec<Reader<'_>> = (0..n)
         .map(|k| {
@@ -237,6 +257,7 @@ pub fn group_search(
                 )
             });
             Reader {
+                continuations: RefCell::new(HashMap::default()),
                 space,
                 member: members[k],
                 refusals,
@@ -247,7 +268,9 @@ pub fn group_search(
         })
         .collect();
     let radius_km = separation_km + super::SEPARATION_SLACK_KM;
-    joint(&readers, radius_km, rules[0].max_labels, budget)
+    let mut made = 0;
+    let found = joint(&readers, radius_km, rules[0].max_labels, &mut made, budget)?;
+    Ok((found, made))
 }
 
 /// The joint labels: every member's side of each, in one arena.
@@ -272,13 +295,12 @@ fn joint(
     readers: &[Reader<'_>],
     radius_km: f64,
     max_labels: u64,
+    made: &mut u64,
     budget: &mut Budget<'_>,
 ) -> Result<GroupSearch> {
     let n = readers.len();
     for r in readers {
-        if r.refusals
-            .forbids_at(r.start_place, r.member.departure_s)
-        {
+        if r.refusals.forbids_at(r.start_place, r.member.departure_s) {
             return Ok(GroupSearch::NoPath);
         }
     }
@@ -304,16 +326,21 @@ fn joint(
         g: 0.0,
         label: 0,
     }]);
-    let mut seen: HashMap<Vec<i64>, f64, Fx> = HashMap::default();
+    let mut seen: HashMap<Vec<i64>, f64, Fx> =
+        HashMap::with_capacity_and_hasher(1 << 16, Fx::default());
     let mut out = Vec::with_capacity(32);
     let mut sides: Vec<Side> = Vec::with_capacity(n);
     while let Some(Open { label, g, .. }) = open.pop() {
         let here: Vec<Side> = labels.sides(label).to_vec();
-        if label > 0 && seen.get(&key_of(&here)).is_some_and(|&least| least < g - SAME) {
+        if label > 0
+            && seen
+                .get(&key_of(&here))
+                .is_some_and(|&least| least < g - SAME)
+        {
             continue;
         }
         if here.iter().all(|s| s.done) {
-            return Ok(found(readers, &labels, label, vec![Vec::new(); n]));
+            return Ok(found(readers, &labels, label, vec![Rc::default(); n]));
         }
         if let Some(rest) = completion(readers, &here, radius_km) {
             return Ok(found(readers, &labels, label, rest));
@@ -350,7 +377,9 @@ fn joint(
             let pb = r.position(next);
             let flown_km = side.flown_km + distance_km(pa, pb);
             let tb = r.time(flown_km);
-            if r.refusals.refuses((pa, ta, place_a), (pb, tb, r.place(next))) {
+            if r.refusals
+                .refuses((pa, ta, place_a), (pb, tb, r.place(next)))
+            {
                 continue;
             }
             if other_moves
@@ -380,7 +409,8 @@ fn joint(
                 continue;
             }
             seen.insert(key, g);
-            if labels.len() as u64 >= max_labels {
+            *made = labels.len() as u64;
+            if *made >= max_labels {
                 return Ok(GroupSearch::Stopped(Stop::MaxLabels));
             }
             open.push(Open {
@@ -412,8 +442,8 @@ fn completion(
     readers: &[Reader<'_>],
     here: &[Side],
     radius_km: f64,
-) -> Option<Vec<Vec<(u32, f64, f64)>>> {
-    let rest: Vec<Vec<(u32, f64, f64)>> = readers
+) -> Option<Vec<Rc<Continuation>>> {
+    let rest: Vec<Rc<Continuation>> = readers
         .iter()
         .zip(here)
         .map(|(r, side)| r.continuation(side))
@@ -428,7 +458,7 @@ fn completion(
         }
         points_km.push(r.position(side.state));
         times_s.push(r.time(side.flown_km));
-        for &(s, _, flown) in &rest[k] {
+        for &(s, _, flown) in rest[k].iter() {
             points_km.push(r.position(s));
             times_s.push(r.time(flown));
         }
@@ -452,7 +482,7 @@ fn found(
     readers: &[Reader<'_>],
     labels: &Labels,
     last: u32,
-    rest: Vec<Vec<(u32, f64, f64)>>,
+    rest: Vec<Rc<Continuation>>,
 ) -> GroupSearch {
     let n = readers.len();
     let mut states: Vec<Vec<usize>> = vec![Vec::new(); n];
@@ -472,9 +502,11 @@ fn found(
         .map(|k| {
             states[k].reverse();
             let mut cost = here[k].g;
-            for &(s, g, _) in &rest[k] {
+            if let Some(&(_, rest_cost, _)) = rest[k].last() {
+                cost += rest_cost;
+            }
+            for &(s, _, _) in rest[k].iter() {
                 states[k].push(s as usize);
-                cost = g;
             }
             let route = route_of_states(readers[k].space, &states[k], cost);
             planned(readers[k].member, route)
