@@ -98,6 +98,8 @@ fn main() {
     }
     let spec = scenario.fleet.clone().unwrap_or_default();
     let n = plan::members(&scenario).unwrap().len();
+    // costs are in cells: km at the map's cell size
+    let cell_km = scenario.map.cell_km;
     let rules = FleetRules {
         separation_km: spec.separation_km,
         objective: spec.objective,
@@ -131,18 +133,19 @@ fn main() {
         let mut budget = Budget::new(None, &mut go);
         let p = planners::prioritised(&members, &rules, None, 1, 0, &mut budget).unwrap();
         let ended = match c.status {
-            FleetStatus::Found => format!("proven {:.2} km", c.sum_cost.unwrap()),
+            FleetStatus::Found => format!("proven {:.2} km", c.sum_cost.unwrap() * cell_km),
             FleetStatus::Stopped { lower_bound, .. } => {
                 format!(
                     "stopped, at least {:.2} km",
-                    lower_bound.unwrap_or(f64::NAN)
+                    lower_bound.unwrap_or(f64::NAN) * cell_km
                 )
             }
             other => format!("{other:?}"),
         };
-        let pri = p
-            .sum_cost
-            .map_or_else(|| format!("{:?}", p.status), |c| format!("{c:.2}"));
+        let pri = p.sum_cost.map_or_else(
+            || format!("{:?}", p.status),
+            |c| format!("{:.2}", c * cell_km),
+        );
         println!(
             "| {} | {ended} | {} | {} | {ms:.0} | {pri} |",
             names.join(", "),

@@ -7,8 +7,11 @@
 //! start times at which it would conflict with the other's (`forbid`), and only that member is
 //! planned again. Every set of routes that keeps the separation keeps one of the two children's
 //! constraints, and a child never costs less than its parent, so the first conflict-free node
-//! is the cheapest. For `objective = "max"` it still minimises the sum (the fleet plan's `cost`
-//! is then the largest member cost of those routes, not the least such).
+//! is the cheapest. Members that keep conflicting become meta-agents (`MERGE_AFTER`), planned
+//! together by the joint search (`search::group_search`), which resolves at once the conflicts
+//! that would otherwise come back in equal-cost variants of their routes. For `objective =
+//! "max"` it still minimises the sum (the fleet plan's `cost` is then the largest member cost of
+//! those routes, not the least such).
 
 use super::{FleetPlan, FleetRules, FleetStatus, ToGoCache, graphs};
 use crate::error::{Error, Result};

@@ -34,6 +34,9 @@ use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::rc::Rc;
 
+/// The continuations found, by state and km flown (`Reader::continuation`).
+type Continuations = HashMap<(u32, i64), Option<Rc<Continuation>>, Fx>;
+
 /// A member's states after a label with the cost from the label's state and the km flown at
 /// each.
 type Continuation = Vec<(u32, f64, f64)>;
@@ -92,7 +95,7 @@ impl PartialOrd for Open {
 /// A member as the joint search reads it: its space, its refusals, its bound.
 struct Reader<'a> {
     /// The continuations found (`continuation`), by state and km flown.
-    continuations: RefCell<HashMap<(u32, i64), Option<Rc<Continuation>>, Fx>>,
+    continuations: RefCell<Continuations>,
     space: &'a dyn Placed,
     member: &'a Member,
     refusals: Refusals<'a>,
@@ -231,7 +234,7 @@ pub fn group_search(
             })
         })
         .collect::<Result<Option<Vec<_>>>>()?
-        .map_or_else(Vec::new, |v| v);
+        .unwrap_or_default();
     if spaces.len() < n {
         return Ok((GroupSearch::NoPath, 0));
     }
