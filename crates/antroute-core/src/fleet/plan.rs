@@ -30,6 +30,12 @@ pub static FLEET_PLANNERS: &[(&str, &str)] = &[
         "conflict-based search over the exact space-time search: the fleet's optimum (the sum of \
          the lengths), the certificate of the others",
     ),
+    (
+        "colony",
+        "one ant colony per member, coupled by the others' best timed routes as a reservation \
+         mask in the step, then repaired and improved by the exact space-time search (takes \
+         aco's parameters)",
+    ),
 ];
 
 /// True if `name` is a fleet planner.
@@ -72,6 +78,16 @@ pub fn plan(
     let fleet_planner = is_fleet_planner(planner_name);
     let (parameters, guarantee) = if fleet_planner {
         let p = planners::FleetParams::from_json(planner_name, parameters)?;
+        if let Some(colony) = &p.colony {
+            // every member's colony within the limits `aco`'s would be held to
+            for m in &members {
+                crate::planner::Configured::check_limits(
+                    colony,
+                    &m.world,
+                    &format!("planner `{planner_name}` for member `{}`", m.name),
+                )?;
+            }
+        }
         (p.to_json(), Guarantee::Feasible)
     } else {
         let c = planner::configure(planner_name, parameters)?;

@@ -6,8 +6,10 @@
 //! ended.
 
 mod cbs;
+mod colony;
 
 pub use cbs::{DEFAULT_MAX_NODES, cbs};
+pub use colony::{ColonyWork, ReservationMask, colony};
 
 use crate::error::{Error, Result};
 use crate::fleet::Member;

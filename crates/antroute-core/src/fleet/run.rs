@@ -8,6 +8,7 @@ use super::planners::{self, FleetPlan, FleetRules, FleetStatus};
 use super::search::{Budget, DEFAULT_MAX_LABELS};
 use crate::error::{Error, Result};
 use crate::executor::{Observer, Rounds};
+use crate::planner::aco::AcoParams;
 use crate::planner::graph::Route;
 use crate::scenario::fleet::FleetSpec;
 use serde::Serialize;
@@ -37,7 +38,14 @@ pub struct FleetParams {
     /// Stop after this many seconds (default none).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_limit_s: Option<f64>,
+    /// `colony`: the colonies' parameters, every key of `aco` but its `time_limit_s` (the
+    /// fleet's bounds the whole run).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub colony: Option<AcoParams>,
 }
+
+/// The keys of `colony` that are the fleet's, not its colonies'.
+const COLONY_FLEET_KEYS: &[&str] = &["max_labels", "time_limit_s"];
 
 impl FleetParams {
     /// The parameters of fleet planner `planner` from a JSON object over its defaults: unknown
@@ -49,6 +57,7 @@ impl FleetParams {
         let allowed: &[&str] = match planner {
             "prioritised" => &["order", "orders", "max_labels", "time_limit_s"],
             "cbs" => &["max_nodes", "max_labels", "time_limit_s"],
+            "colony" => COLONY_FLEET_KEYS,
             other => {
                 return Err(Error::parameter(
                     "planner",
@@ -56,7 +65,21 @@ impl FleetParams {
                 ));
             }
         };
-        if let Some(key) = map.keys().find(|k| !allowed.contains(&k.as_str())) {
+        // the colony's other keys are its colonies' (`aco`'s), refused by `aco`'s rules
+        let colony = if planner == "colony" {
+            let own: serde_json::Map<String, serde_json::Value> = map
+                .iter()
+                .filter(|(k, _)| !COLONY_FLEET_KEYS.contains(&k.as_str()))
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect();
+            Some(AcoParams::from_json(&serde_json::Value::Object(own))?)
+        } else {
+            None
+        };
+        if let Some(key) = map
+            .keys()
+            .find(|k| colony.is_none() && !allowed.contains(&k.as_str()))
+        {
             return Err(Error::parameter(
                 key.clone(),
                 format!(
@@ -118,12 +141,13 @@ impl FleetParams {
                 .then(|| whole("orders", 1, 1000))
                 .transpose()?
                 .map(|o| o.unwrap_or(1) as usize),
-            max_nodes: (!prioritised)
+            max_nodes: (planner == "cbs")
                 .then(|| whole("max_nodes", 1, 1_000_000))
                 .transpose()?
                 .map(|n| n.map_or(planners::DEFAULT_MAX_NODES, |n| n as usize)),
             max_labels: whole("max_labels", 1, DEFAULT_MAX_LABELS)?.unwrap_or(DEFAULT_MAX_LABELS),
             time_limit_s,
+            colony,
         })
     }
 
@@ -190,6 +214,24 @@ pub fn run(
                 seed,
                 &mut budget,
             )?
+        }
+        "colony" => {
+            let colony = params.colony.clone().unwrap_or_default();
+            // 0: every core the process may use (the plan is the same on any number)
+            let threads = match colony.threads {
+                0 => crate::executor::team::cores(),
+                n => n,
+            };
+            planners::colony(
+                members,
+                &rules,
+                &colony,
+                seed,
+                threads,
+                deadline,
+                &mut budget,
+            )?
+            .0
         }
         _ => planners::cbs(
             members,

@@ -66,6 +66,9 @@ pub struct Colony<'w, S: ColonySpace<D>, const D: usize> {
     /// Whether the trail was handed in (`warm_start`): the first best route then sets the
     /// MAX-MIN bounds without filling the trail with tau_max.
     pub(super) warm: bool,
+    /// What the walks must keep clear of besides the move weights (a fleet member's colony:
+    /// the other members' timed routes); None walks today's walk (`mask`).
+    pub(super) mask: Option<Box<dyn super::mask::StepMask + 'w>>,
 }
 
 impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
@@ -162,6 +165,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             broken: false,
             best_route: None,
             warm: false,
+            mask: None,
             params,
         }
     }

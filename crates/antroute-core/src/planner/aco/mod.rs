@@ -17,7 +17,9 @@
 //! `planner::colony_planner`, above both.
 
 mod colony;
+mod coupled;
 mod hops;
+mod mask;
 mod move_table;
 mod open_step;
 mod params;
@@ -31,12 +33,15 @@ mod walk;
 mod weights;
 
 pub use colony::Colony;
+pub use coupled::{Couple, CoupledRoute, plan_coupled};
+pub use mask::StepMask;
 pub use params::{
     AcoParams, AntWalk, HEURISTICS, Heuristic, MAX_ANTS, MAX_EXPONENT, MAX_ITERATIONS, MAX_THREADS,
     MAX_TIME_LIMIT_S, MAX_WALKS, MAX_WANDER_STEPS, PHEROMONES, PheromoneOn, RADAR_MODES, RadarMode,
     VARIANTS, Variant, WALKS, WANDER_STEPS_FACTOR,
 };
 pub use space::ColonySpace;
+pub use streams::member_seed;
 pub(crate) use walk::LANES;
 pub use weights::{Powers, eta, lambda, static_weight};
 

@@ -91,6 +91,9 @@ pub(super) struct Lane {
     pub(super) dirs: Vec<u8>,
     /// Set when a move failed `advance`'s check: never, by proof.
     pub(super) broken: bool,
+    /// The length the walk covered, in its mask's units (`mask::StepMask`): kept by the masked
+    /// walk only.
+    pub(super) walked: f64,
 }
 
 impl Lane {
@@ -116,6 +119,7 @@ impl Lane {
             path: vec![0; max_moves + 1],
             dirs: vec![0; max_moves],
             broken: false,
+            walked: 0.0,
         }
     }
 
@@ -370,6 +374,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     /// Walks the ants of `ants` on one walker, leaving the moves made and the routes of the
     /// ants that arrived in it.
     pub(super) fn walk_block(&self, walker: &mut Walker, ants: &mut Dispenser) {
+        if let Some(mask) = self.mask.as_deref() {
+            return self.walk_block_masked(mask, walker, ants);
+        }
         match self.params.walk {
             AntWalk::Tabu => self.walk_block_as::<false>(walker, ants),
             AntWalk::Wander => self.walk_block_as::<true>(walker, ants),
@@ -535,10 +542,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
     pub(super) fn uniform_start(&self, turns: &TurnSet<D>, rng: &mut Pcg64Mcg) -> Option<u8> {
         let open: Vec<usize> = (0..turns.len)
             .filter(|&i| {
-                self.walk
-                    .weights
-                    .weight(self.walk.start, turns.dirs[i] as usize)
-                    != 0.0
+                let start = self.walk.start;
+                self.walk.weights.weight(start, turns.dirs[i] as usize) != 0.0
+                    && !self.masked(start, (start as isize + turns.offsets[i]) as usize, 0.0)
             })
             .collect();
         (!open.is_empty()).then(|| open[rng.random_range(0..open.len())] as u8)
@@ -600,9 +606,10 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         for i in 0..turns.len {
             let k = turns.dirs[i] as usize;
             let w = self.walk.weights.weight(self.walk.start, k);
-            if w != 0.0 {
-                // on the nodes: a move of non-zero weight lands on them (`MoveTable`)
-                let next = (self.walk.start as isize + turns.offsets[i]) as usize;
+            // on the nodes: a move of non-zero weight lands on them (`MoveTable`); a mask
+            // (`mask`) may refuse it at the departure
+            let next = (self.walk.start as isize + turns.offsets[i]) as usize;
+            if w != 0.0 && !self.masked(self.walk.start, next, 0.0) {
                 let slot = self.slot(self.walk.start, k as u8, next);
                 wheel.total += f64::from(w) * self.trail.weight(slot);
             }
