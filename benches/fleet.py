@@ -1,5 +1,5 @@
 """The fleet's planners against the certificate: ``cbs``'s proven optimum of the sum of lengths,
-``prioritised``'s gap to it and both planners' times, on the fleet presets and on generated
+``prioritised``'s and the ``colony``'s gaps to it and the planners' times, on the fleet presets and on generated
 fleets of 2 to 8 members (``antroute generate --members N``), and the memory of a member's
 search on 64 x 64 x 32. Prints a markdown table; docs/benchmarks.md records it.
 
@@ -25,10 +25,13 @@ def timed(scenario, planner, **parameters):
 def row(label, scenario):
     cbs, cbs_ms = timed(scenario, "cbs")
     pri, pri_ms = timed(scenario, "prioritised")
-    if cbs.cost_km is None or cbs.termination is not None:
-        gap = None
-    else:
-        gap = None if pri.cost_km is None else pri.cost_km / cbs.cost_km - 1.0
+    col, col_ms = timed(scenario, "colony")
+    proven = cbs.cost_km is not None and cbs.termination is None
+
+    def gap_of(r):
+        return r.cost_km / cbs.cost_km - 1.0 if proven and r.cost_km is not None else None
+
+    gap = gap_of(pri)
     return {
         "label": label,
         "members": len(cbs.members),
@@ -39,20 +42,32 @@ def row(label, scenario):
         "prioritised_km": pri.cost_km,
         "prioritised_ms": pri_ms,
         "gap": gap,
-        "feasible": (cbs.feasible, pri.feasible),
+        "colony_km": col.cost_km,
+        "colony_ms": col_ms,
+        "colony_gap": gap_of(col),
+        "feasible": (cbs.feasible, pri.feasible, col.feasible),
     }
 
 
 def show(rows):
-    print("| fleet | members | cbs km | cbs | nodes | cbs ms | prioritised km | ms | gap |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(
+        "| fleet | members | cbs km | cbs | nodes | cbs ms | prioritised km | ms | gap "
+        "| colony km | ms | gap |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+
+    def km(v):
+        return "n/a" if v is None else f"{v:.2f}"
+
+    def pct(v):
+        return "n/a" if v is None else f"{100 * v:+.2f} %"
+
     for r in rows:
-        gap = "n/a" if r["gap"] is None else f"{100 * r['gap']:+.2f} %"
-        cost = "n/a" if r["cbs_km"] is None else f"{r['cbs_km']:.2f}"
-        pcost = "n/a" if r["prioritised_km"] is None else f"{r['prioritised_km']:.2f}"
         print(
-            f"| {r['label']} | {r['members']} | {cost} | {r['cbs_status']} | {r['cbs_nodes']} "
-            f"| {r['cbs_ms']:.0f} | {pcost} | {r['prioritised_ms']:.0f} | {gap} |"
+            f"| {r['label']} | {r['members']} | {km(r['cbs_km'])} | {r['cbs_status']} "
+            f"| {r['cbs_nodes']} | {r['cbs_ms']:.0f} | {km(r['prioritised_km'])} "
+            f"| {r['prioritised_ms']:.0f} | {pct(r['gap'])} | {km(r['colony_km'])} "
+            f"| {r['colony_ms']:.0f} | {pct(r['colony_gap'])} |"
         )
 
 
@@ -71,6 +86,16 @@ def main() -> None:
             for s in [generate_scenario(args.size, (4, 8), seed, members=n)]
         ]
         gaps = [r["gap"] for r in generated if r["gap"] is not None]
+        colony_gaps = [r["colony_gap"] for r in generated if r["colony_gap"] is not None]
+        infeasible = sum(1 for r in generated if not r["feasible"][2])
+        if colony_gaps:
+            print(
+                f"\n{n} members: the colony's gap to cbs median "
+                f"{100 * statistics.median(colony_gaps):+.2f} %, worst "
+                f"{100 * max(colony_gaps):+.2f} % ({len(colony_gaps)} proven); colony median "
+                f"{statistics.median(r['colony_ms'] for r in generated):.0f} ms; "
+                f"{infeasible} of {len(generated)} colony fleets not feasible"
+            )
         print(
             f"\n{n} members, {len(generated)} generated fleets: prioritised's gap to cbs median "
             f"{100 * statistics.median(gaps):+.2f} %, worst {100 * max(gaps):+.2f} % "

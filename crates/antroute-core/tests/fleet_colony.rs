@@ -6,7 +6,7 @@ use antroute_core::executor::NoObserver;
 use antroute_core::fleet::Member;
 use antroute_core::fleet::check::{TimedRoute, check};
 use antroute_core::fleet::planners::{
-    self, ColonyWork, FleetPlan, FleetRules, FleetStatus, ReservationMask,
+    self, ColonyBounds, ColonyWork, FleetPlan, FleetRules, FleetStatus, ReservationMask,
 };
 use antroute_core::fleet::search::{Budget, SEPARATION_SLACK_KM, Stop, TimedPath, approach};
 use antroute_core::planner::aco::{AcoParams, StepMask};
@@ -59,7 +59,18 @@ fn plan_colony(
     let mut go = || true;
     let mut budget = Budget::new(None, &mut go);
     let rules = FleetRules::new(separation_km);
-    planners::colony(members, &rules, &small(), seed, threads, None, &mut budget).unwrap()
+    planners::colony(
+        members,
+        &rules,
+        &small(),
+        seed,
+        ColonyBounds {
+            threads,
+            ..ColonyBounds::default()
+        },
+        &mut budget,
+    )
+    .unwrap()
 }
 
 fn plan_cbs(members: &[Member], separation_km: f64) -> FleetPlan {
@@ -238,6 +249,24 @@ fn the_mask_refuses_exactly_the_moves_that_come_within_the_separation_of_a_reser
     );
 }
 
+#[test]
+fn a_repair_stuck_between_two_members_falls_back_to_prioritised_over_several_orders() {
+    // b leaves at 60 s from a cell a passes at 42 s, within the separation of a at its
+    // departure whatever b does: only a can make room, and neither member's repair against
+    // the other's colony route finds one
+    let members = vec![
+        open_member("a", [4, 3], [13, 12], 0.0),
+        open_member("b", [7, 6], [13, 13], 60.0),
+    ];
+    let separation = 1.7665891714329858;
+    let (plan, work) = plan_colony(&members, separation, 1, 1);
+    assert!(work.fell_back, "{work:?}");
+    assert_eq!(plan.status, FleetStatus::Found);
+    assert!(sampled_min_separation(&plan.paths(), 0.05) >= separation);
+    let cbs = plan_cbs(&members, separation);
+    assert!(cbs.sum_cost.unwrap() <= plan.sum_cost.unwrap() + 1e-9);
+}
+
 fn open_cell() -> impl Strategy<Value = [i64; 2]> {
     [1i64..15, 1i64..15]
 }
@@ -270,8 +299,14 @@ proptest! {
                 other => prop_assert!(false, "cbs ended {:?}", other),
             }
         } else {
-            // the colony finds no separated fleet only where cbs proves there is none
-            prop_assert!(matches!(cbs.status, FleetStatus::NoPath { .. }), "{:?}", colony.status);
+            // never a fleet in conflict: where the colony has none, it says it was blocked
+            // (its fallback, prioritised planning, is incomplete) or that there is none
+            prop_assert!(
+                matches!(colony.status, FleetStatus::Blocked { .. } | FleetStatus::NoPath { .. }),
+                "{:?}",
+                colony.status
+            );
+            prop_assert!(colony.members.iter().all(Option::is_none));
         }
     }
 }

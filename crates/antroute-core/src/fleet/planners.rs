@@ -9,7 +9,7 @@ mod cbs;
 mod colony;
 
 pub use cbs::{DEFAULT_MAX_NODES, cbs};
-pub use colony::{ColonyWork, ReservationMask, colony};
+pub use colony::{ColonyBounds, ColonyWork, ReservationMask, colony};
 
 use crate::error::{Error, Result};
 use crate::fleet::Member;

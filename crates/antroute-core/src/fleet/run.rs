@@ -42,10 +42,14 @@ pub struct FleetParams {
     /// fleet's bounds the whole run).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub colony: Option<AcoParams>,
+    /// `colony`: whether the exact improvement runs after the colonies (default true; false
+    /// shows what the colonies and their repair find alone).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub improve: Option<bool>,
 }
 
 /// The keys of `colony` that are the fleet's, not its colonies'.
-const COLONY_FLEET_KEYS: &[&str] = &["max_labels", "time_limit_s"];
+const COLONY_FLEET_KEYS: &[&str] = &["improve", "max_labels", "time_limit_s"];
 
 impl FleetParams {
     /// The parameters of fleet planner `planner` from a JSON object over its defaults: unknown
@@ -147,6 +151,13 @@ impl FleetParams {
                 .map(|n| n.map_or(planners::DEFAULT_MAX_NODES, |n| n as usize)),
             max_labels: whole("max_labels", 1, DEFAULT_MAX_LABELS)?.unwrap_or(DEFAULT_MAX_LABELS),
             time_limit_s,
+            improve: match (planner, map.get("improve")) {
+                ("colony", None) => Some(true),
+                ("colony", Some(v)) => Some(v.as_bool().ok_or_else(|| {
+                    Error::parameter("improve", format!("must be true or false, got {v}"))
+                })?),
+                _ => None,
+            },
             colony,
         })
     }
@@ -222,16 +233,12 @@ pub fn run(
                 0 => crate::executor::team::cores(),
                 n => n,
             };
-            planners::colony(
-                members,
-                &rules,
-                &colony,
-                seed,
+            let bounds = planners::ColonyBounds {
                 threads,
                 deadline,
-                &mut budget,
-            )?
-            .0
+                improve: params.improve.unwrap_or(true),
+            };
+            planners::colony(members, &rules, &colony, seed, bounds, &mut budget)?.0
         }
         _ => planners::cbs(
             members,

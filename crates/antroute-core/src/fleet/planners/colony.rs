@@ -42,6 +42,9 @@ use std::time::Instant;
 /// when a round improves nothing).
 const IMPROVEMENT_ROUNDS: usize = 8;
 
+/// Orders prioritised planning tries where the repair of a conflicting pair is stuck.
+const FALLBACK_ORDERS: usize = 8;
+
 /// What the fleet's colony did, beside its plan: the members' colony routes and which the
 /// exact search planned again.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -52,21 +55,51 @@ pub struct ColonyWork {
     pub repaired: Vec<usize>,
     /// Members whose route the exact improvement made cheaper.
     pub improved: Vec<usize>,
+    /// The sum of the members' costs before the exact improvement (the colonies' routes,
+    /// refined and repaired), where every member had one.
+    pub colony_sum_cost: Option<f64>,
+    /// Whether the repair was stuck (neither member of a conflicting pair could be planned
+    /// clear of the others) and the fleet was planned by `prioritised` instead.
+    pub fell_back: bool,
+}
+
+/// How the fleet's colony runs besides the colonies' parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColonyBounds {
+    /// The threads the members' colonies run on (the plan is the same on any number).
+    pub threads: usize,
+    /// When the colonies stop (their best routes so far are then repaired and improved as the
+    /// search budget allows).
+    pub deadline: Option<Instant>,
+    /// Whether the exact improvement runs after the colonies.
+    pub improve: bool,
+}
+
+impl Default for ColonyBounds {
+    fn default() -> Self {
+        ColonyBounds {
+            threads: 1,
+            deadline: None,
+            improve: true,
+        }
+    }
 }
 
 /// The fleet's colony over `members` with `params` (the colony's, as `aco` takes them) and
-/// `seed`, on up to `threads` threads (the plan is the same on any number), its exact repair
-/// and improvement counted by `budget`; the colonies stop at `deadline` (their best routes so
-/// far are then repaired and improved as the budget allows).
+/// `seed`, run as `bounds` says, its exact repair and improvement counted by `budget`.
 pub fn colony(
     members: &[Member],
     rules: &FleetRules,
     params: &AcoParams,
     seed: u64,
-    threads: usize,
-    deadline: Option<Instant>,
+    bounds: ColonyBounds,
     budget: &mut Budget<'_>,
 ) -> Result<(FleetPlan, ColonyWork)> {
+    let ColonyBounds {
+        threads,
+        deadline,
+        improve,
+    } = bounds;
     let n = members.len();
     if n <= 1 || rules.separation_km <= 0.0 {
         return alone(members, rules, params, seed, budget);
@@ -102,7 +135,7 @@ pub fn colony(
             coupled(members, &spaces, &params, &seeds, threads, rules, &stop)?
         }
     };
-    finish(members, &graphs, rules, routes, budget)
+    finish(members, &graphs, rules, routes, improve, seed, budget)
 }
 
 /// Each member by today's colony, alone, with the fleet's seed (no coupling: nothing can
@@ -234,6 +267,8 @@ fn finish(
     graphs: &[Graph],
     rules: &FleetRules,
     (mut current, refined): Found,
+    improve: bool,
+    seed: u64,
     budget: &mut Budget<'_>,
 ) -> Result<(FleetPlan, ColonyWork)> {
     let n = members.len();
@@ -306,13 +341,16 @@ fn finish(
         }
         if !repaired {
             // neither can be planned clear of the others as they are: the whole fleet, one
-            // member after the other
-            let plan = prioritised(members, rules, None, 1, 0, budget)?;
+            // member after the other, in the members' order and up to `FALLBACK_ORDERS - 1`
+            // others drawn from the seed (prioritised planning, incomplete: it may be blocked)
+            let plan = prioritised(members, rules, None, FALLBACK_ORDERS, seed, budget)?;
+            work.fell_back = true;
             return Ok((plan, work));
         }
     }
+    work.colony_sum_cost = Some(current.iter().flatten().map(|p| p.route.cost).sum());
     // improvement: each member's exact best response to the others, where cheaper
-    for _ in 0..IMPROVEMENT_ROUNDS {
+    for _ in 0..if improve { IMPROVEMENT_ROUNDS } else { 0 } {
         let mut changed = false;
         for k in 0..n {
             let cost = current[k].as_ref().expect("repaired").route.cost;
@@ -362,7 +400,8 @@ pub struct ReservationMask {
     rows: usize,
     /// Per cell, its entries: `first[c] .. first[c + 1]` of `entries`.
     first: Vec<u32>,
-    /// (from, to, path): a leg of path `path` flown over [from, to] s passes near the cell.
+    /// (from, to, path): path `path`'s legs that pass near the cell are flown within [from, to] s
+    /// (one entry per path and cell: the paths are indexed one after the other).
     entries: Vec<(f64, f64, u32)>,
 }
 
@@ -389,8 +428,16 @@ impl ReservationMask {
                             (x + lattice.origin[0]) as f64 * cell_km,
                             (y + lattice.origin[1]) as f64 * cell_km,
                         ];
-                        if segment_distance(c, a, b) < reach {
-                            per_cell[y as usize * cols + x as usize].push((t0, t1, p as u32));
+                        if segment_distance2(c, a, b) < reach * reach {
+                            // one entry per reservation and cell, over every leg of it near
+                            let cell = &mut per_cell[y as usize * cols + x as usize];
+                            match cell.last_mut() {
+                                Some(e) if e.2 == p as u32 => {
+                                    e.0 = e.0.min(t0);
+                                    e.1 = e.1.max(t1);
+                                }
+                                _ => cell.push((t0, t1, p as u32)),
+                            }
                         }
                     }
                 }
@@ -429,8 +476,8 @@ impl ReservationMask {
     }
 }
 
-/// The horizontal distance from `c` to the segment from `a` to `b`.
-fn segment_distance(c: [f64; 2], a: [f64; 3], b: [f64; 3]) -> f64 {
+/// The square of the horizontal distance from `c` to the segment from `a` to `b`.
+fn segment_distance2(c: [f64; 2], a: [f64; 3], b: [f64; 3]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let u = if len2 > 0.0 {
@@ -438,7 +485,8 @@ fn segment_distance(c: [f64; 2], a: [f64; 3], b: [f64; 3]) -> f64 {
     } else {
         0.0
     };
-    (c[0] - a[0] - u * dx).hypot(c[1] - a[1] - u * dy)
+    let (ex, ey) = (c[0] - a[0] - u * dx, c[1] - a[1] - u * dy);
+    ex * ex + ey * ey
 }
 
 impl StepMask for ReservationMask {
@@ -456,15 +504,21 @@ impl StepMask for ReservationMask {
         }
         let c = y as usize * self.cols + x as usize;
         let (lo, hi) = (self.first[c] as usize, self.first[c + 1] as usize);
-        self.entries[lo..hi].iter().any(|&(t0, t1, p)| {
-            t0 <= tb
-                && ta <= t1
-                && approach::leg_conflicts(
-                    (from, ta),
-                    (to, tb),
-                    &self.paths[p as usize],
-                    self.radius_km,
-                )
-        })
+        // each reservation near in time tested once (a fleet has at most 64 members, so the
+        // others' routes fit the bits of a word)
+        let mut near = 0u64;
+        for &(t0, t1, p) in &self.entries[lo..hi] {
+            if t0 <= tb && ta <= t1 {
+                near |= 1 << p;
+            }
+        }
+        while near != 0 {
+            let p = near.trailing_zeros() as usize;
+            near &= near - 1;
+            if approach::leg_conflicts((from, ta), (to, tb), &self.paths[p], self.radius_km) {
+                return true;
+            }
+        }
+        false
     }
 }

@@ -33,7 +33,8 @@ pub type Couple<'a> = dyn Fn(usize, &[Option<Vec<usize>>]) -> Option<Box<dyn Ste
 
 /// Runs one colony per space of `spaces` with `params` (a tabu walk), member k's streams keyed
 /// by `seeds[k]`, for `params.iterations` iterations (fewer when `give_up` says so between
-/// them), each iteration's masks made by `couple` from the best routes of the iteration before;
+/// them), each iteration's masks made by `couple` from the best routes of the iteration before
+/// (a member's kept while no other member's best route changed: `couple` is a function of them);
 /// the members' iterations on up to `threads` threads. Each colony's weights are its space's
 /// (kept by the space, as `plan_over` keeps them).
 pub fn plan_coupled<S: ColonySpace<D>, const D: usize>(
@@ -75,15 +76,23 @@ pub fn plan_coupled<S: ColonySpace<D>, const D: usize>(
         }
         out
     };
+    let mut previous: Option<Vec<Option<Vec<usize>>>> = None;
     for _ in 0..params.iterations {
         if give_up() {
             break;
         }
         let bests = best(&colonies);
+        // a member's mask is made again only when another member's best route changed
+        let moved: Vec<bool> = (0..spaces.len())
+            .map(|j| previous.as_ref().is_none_or(|p| p[j] != bests[j]))
+            .collect();
         for (c, &k) in colonies.iter_mut().zip(&placed) {
-            c.mask = couple(k, &bests);
-            c.forget_masked_best();
+            if (0..spaces.len()).any(|j| j != k && moved[j]) {
+                c.mask = couple(k, &bests);
+                c.forget_masked_best();
+            }
         }
+        previous = Some(bests);
         let iterate = |c: &mut Colony<'_, S, D>| {
             c.next_iter();
         };

@@ -16,6 +16,34 @@ use super::step::{Spun, advance, wheel};
 use super::walk::{Dispenser, Lane, Starts, View, Walker};
 use crate::geom::{Point, distance_3d};
 use rand::RngExt;
+use std::collections::HashMap;
+
+/// The mask's answers within one block of walks, by (node, next node, length walked): the mask
+/// does not change during an iteration, and the ants of a converging colony walk the same
+/// moves at the same lengths again and again (each answer is the mask's own, so the walks are
+/// the same with or without this memory).
+type Answers = HashMap<(u32, u32, u64), bool, std::hash::BuildHasherDefault<MixHasher>>;
+
+/// A hasher for `Answers`' keys (not built against hostile keys, which these are not).
+#[derive(Default, Clone, Copy)]
+pub(super) struct MixHasher(u64);
+
+impl std::hash::Hasher for MixHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(u64::from(v));
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
 
 /// What a colony's moves must keep clear of besides its move weights: moves refused at a time.
 /// Positions are the mask's own (a fleet's: km, x and y on the map, z the altitude), and the
@@ -63,11 +91,12 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         log.steps = 0;
         log.n_tours = 0;
         let lane = &mut lanes[0];
+        let mut answers = Answers::default();
         while let Some(arrived) = self.launch_masked(mask, &view, lane, starts, ants) {
             let arrived = match arrived {
                 Some(end) => end,
                 None => loop {
-                    if let Some(end) = self.masked_step(mask, &view, lane) {
+                    if let Some(end) = self.masked_step(mask, &view, lane, &mut answers) {
                         break end;
                     }
                 },
@@ -122,6 +151,7 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         mask: &dyn StepMask,
         view: &View<'_, D>,
         lane: &mut Lane,
+        answers: &mut Answers,
     ) -> Option<bool> {
         let turns = &self.walk.hops.turns[lane.prev];
         let cell = lane.cell;
@@ -141,7 +171,13 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
                 // SAFETY: a tabu walk's lane of this colony, and `here + offset` is the visit
                 // place of that node (`step`)
                 let seen = unsafe { lane.visited_at::<D>((here as isize + offset) as usize) };
-                if !seen && !mask.refuses(from, self.node_position(mask, next), lane.walked) {
+                let refused = |answers: &mut Answers| {
+                    let key = (cell as u32, next as u32, lane.walked.to_bits());
+                    *answers.entry(key).or_insert_with(|| {
+                        mask.refuses(from, self.node_position(mask, next), lane.walked)
+                    })
+                };
+                if !seen && !refused(answers) {
                     total += f64::from(w) * self.trail.weight(self.slot(cell, k, next));
                     open[i] = true;
                 }
