@@ -1,7 +1,7 @@
 """The fleet's planners against the certificate: ``cbs``'s proven optimum of the sum of lengths,
-``prioritised``'s and the ``colony``'s gaps to it and the planners' times, on the fleet presets and on generated
-fleets of 2 to 8 members (``antroute generate --members N``), and the memory of a member's
-search on 64 x 64 x 32. Prints a markdown table; docs/benchmarks.md records it.
+``prioritised``'s and the ``colony``'s gaps to it and the planners' times, on the fleet presets
+and on generated fleets of 2 to 8 members (``antroute generate --members N``), and the memory
+of a member's search on 64 x 64 x 32. Prints a markdown table; docs/benchmarks.md records it.
 
     python benches/fleet.py [--seeds 20] [--members 2,4,8] [--size 32]
 """

@@ -60,10 +60,15 @@ def sampled_separation(result, step_s=0.05):
     return least
 
 
+# the one-UAV planner each fleet planner is for a fleet of one (or members nothing couples)
+ALONE = {"prioritised": "optimal", "cbs": "optimal", "colony": "aco"}
+
+
 def test_a_fleet_of_one_is_todays_plan_for_every_fleet_planner():
-    today = antroute.plan("paper-four-threats", "optimal")
+    assert set(ALONE) == set(antroute.FLEET_PLANNERS)
     for planner in antroute.FLEET_PLANNERS:
-        fleet = antroute.plan("paper-four-threats", planner)
+        today = antroute.plan("paper-four-threats", ALONE[planner], seed=0)
+        fleet = antroute.plan("paper-four-threats", planner, seed=0)
         assert isinstance(fleet, antroute.FleetResult)
         (one,) = fleet.members
         assert one.waypoints == today.waypoints
@@ -84,14 +89,14 @@ def test_two_identical_uavs_without_separation_each_get_todays_route():
     text = antroute.preset_toml("paper-four-threats") + (
         '\n[[member]]\nname = "a"\n\n[[member]]\nname = "b"\n'
     )
-    today = antroute.plan("paper-four-threats", "optimal")
     for planner in antroute.FLEET_PLANNERS:
-        fleet = antroute.plan(antroute.Scenario.from_toml(text, "twins.toml"), planner)
+        today = antroute.plan("paper-four-threats", ALONE[planner], seed=0)
+        fleet = antroute.plan(antroute.Scenario.from_toml(text, "twins.toml"), planner, seed=0)
         assert [m.waypoints for m in fleet.members] == [today.waypoints] * 2
         assert fleet.min_separation_km == 0.0 and fleet.feasible
 
 
-@pytest.mark.parametrize("planner", ["prioritised", "cbs"])
+@pytest.mark.parametrize("planner", ["prioritised", "cbs", "colony"])
 def test_the_fleet_planners_keep_the_separation_sampling_confirms(planner):
     fleet = antroute.plan(antroute.Scenario.from_toml(TWO, "two.toml"), planner)
     assert fleet.status == "found" and fleet.feasible

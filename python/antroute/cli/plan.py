@@ -54,7 +54,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     from antroute.api import PLANNER_INFO, engine, resolve_parameters
 
     planners = "; ".join(f"{name}: {summary}" for name, summary, _, _ in PLANNER_INFO)
-    pl.add_argument("--planner", default="aco", help=f"planner (default aco). {planners}")
+    fleet = "; ".join(f"{name}: {summary}" for name, summary in engine.FLEET_PLANNER_INFO)
+    pl.add_argument(
+        "--planner",
+        default="aco",
+        help=f"planner (default aco). {planners}. A fleet's planners: {fleet}",
+    )
     pl.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
 
     defaults = resolve_parameters("aco")

@@ -38,6 +38,10 @@ pub static FLEET_PLANNERS: &[(&str, &str)] = &[
     ),
 ];
 
+/// Rounds of retiming at most: the speeds found from the routes, and the fleet planned again at
+/// them, until they stay as they are.
+const RETIME_ROUNDS: usize = 4;
+
 /// True if `name` is a fleet planner.
 pub fn is_fleet_planner(name: &str) -> bool {
     FLEET_PLANNERS.iter().any(|(n, _)| *n == name)
@@ -112,33 +116,44 @@ pub fn plan(
         seed,
         observer,
     )?;
-    if let Some(window) = spec.arrival_window_s
-        && run.all_found()
-    {
-        match retimed(&members, &run.results, &spec, window) {
-            Ok(speeds) => {
-                let changed = members
-                    .iter()
-                    .zip(&speeds)
-                    .any(|(m, &v)| (m.speed_kmh - v).abs() > 1e-12);
-                if changed {
+    // A fleet planner's routes at the new speeds may differ from those the speeds were found
+    // from (the colony's do, its walks being timed): then the speeds are found again from
+    // them, up to `RETIME_ROUNDS` times, until they stay as they are.
+    if let Some(window) = spec.arrival_window_s {
+        for _ in 0..RETIME_ROUNDS {
+            if !run.all_found() {
+                break;
+            }
+            match retimed(&members, &run.results, &spec, window) {
+                Ok(speeds) => {
+                    let changed = members
+                        .iter()
+                        .zip(&speeds)
+                        .any(|(m, &v)| (m.speed_kmh - v).abs() > 1e-12);
+                    if !changed {
+                        break;
+                    }
                     for (m, v) in members.iter_mut().zip(speeds) {
                         m.speed_kmh = v;
                     }
-                    if fleet_planner {
-                        run = plan_members(
-                            &members,
-                            &spec,
-                            planner_name,
-                            &parameters,
-                            guarantee,
-                            seed,
-                            observer,
-                        )?;
+                    if !fleet_planner {
+                        break;
                     }
+                    run = plan_members(
+                        &members,
+                        &spec,
+                        planner_name,
+                        &parameters,
+                        guarantee,
+                        seed,
+                        observer,
+                    )?;
+                }
+                Err(missed) => {
+                    warnings.push(missed);
+                    break;
                 }
             }
-            Err(missed) => warnings.push(missed),
         }
     }
     let mut result = assemble(
@@ -151,6 +166,19 @@ pub fn plan(
         run,
         warnings,
     )?;
+    if let (Some(window), Some(spread)) = (spec.arrival_window_s, result.arrival_spread_s)
+        && result.arrival_violations > 0
+        && result.warnings.is_empty()
+    {
+        // the speeds met the window for routes that changed again with them (a colony's)
+        result.warnings.push(format!(
+            "the arrival window of {} s is missed by {:.1} s: planner `{planner_name}`'s routes \
+             changed with the speeds in each of {RETIME_ROUNDS} rounds of retiming (plan with \
+             more iterations, or with cbs or prioritised, whose routes do not change)",
+            crate::error::num(window),
+            spread - window
+        ));
+    }
     if fleet_planner && result.status == Status::Found && result.separation_violations > 0 {
         return Err(Error::Internal(format!(
             "planner `{planner_name}` promised a separation of {} km but the fleet checker \
