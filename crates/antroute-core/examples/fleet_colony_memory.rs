@@ -5,8 +5,9 @@
 //! planned with `colony` by another, which prints its peak resident memory (the kernel's
 //! `VmHWM`), so that the generator's own exact searches do not count.
 //! Run: `cargo run --release -p antroute-core --example fleet_colony_memory -- make N FILE`, then
-//! `... -- plan FILE [ITERATIONS]` for each N; the memory per member is the difference of two
-//! fleets' peaks over the difference of their members.
+//! `... -- plan FILE [ITERATIONS] [improve]` for each N (`improve`: `true` or `false`, the
+//! exact improvement after the colonies; default true); the memory per member is the
+//! difference of two fleets' peaks over the difference of their members.
 
 use antroute_core::executor::NoObserver;
 use antroute_core::fleet;
@@ -52,10 +53,11 @@ fn main() {
             let iterations: usize = args.get(2).map_or(200, |i| i.parse().unwrap());
             let before = peak_mib();
             let t = Instant::now();
-            let params = serde_json::json!({ "iterations": iterations });
+            let improve: bool = args.get(3).map_or(true, |i| i.parse().unwrap());
+            let params = serde_json::json!({ "iterations": iterations, "improve": improve });
             let r = fleet::plan::plan(&s, "colony", &params, 0, &mut NoObserver, false).unwrap();
             println!(
-                "{} members, {iterations} iterations: {:?} feasible {} cost {:?} km in {:.1} s; \
+                "{} members, {iterations} iterations, improve {improve}: {:?} feasible {} cost {:?} km in {:.1} s; \
                  peak resident {:.0} MiB (before planning {before:.0} MiB)",
                 r.members.len(),
                 r.status,
