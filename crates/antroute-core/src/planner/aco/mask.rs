@@ -91,7 +91,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
         log.steps = 0;
         log.n_tours = 0;
         let lane = &mut lanes[0];
-        let mut answers = Answers::default();
+        // room for a block's answers from the start (growing the map was 5 % of a 3D fleet's
+        // walk)
+        let mut answers = Answers::with_capacity_and_hasher(1 << 14, Default::default());
         while let Some(arrived) = self.launch_masked(mask, &view, lane, starts, ants) {
             let arrived = match arrived {
                 Some(end) => end,
