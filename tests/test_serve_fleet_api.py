@@ -66,7 +66,7 @@ def without_times(data: dict) -> dict:
 def test_the_planner_catalogue_lists_the_fleet_planners_apart_with_their_defaults(api):
     planners = api.get("/api/planners").json()["planners"]
     fleet = [p for p in planners if p["fleet"]]
-    assert [p["name"] for p in fleet] == antroute.FLEET_PLANNERS == ["prioritised", "cbs"]
+    assert [p["name"] for p in fleet] == antroute.FLEET_PLANNERS == ["prioritised", "cbs", "colony"]
     for p in fleet:
         assert p["defaults"] == antroute.api.resolve_parameters(p["name"])
         assert p["summary"]
