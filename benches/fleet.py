@@ -3,7 +3,10 @@
 and on generated fleets of 2 to 8 members (``antroute generate --members N``), and the memory
 of a member's search on 64 x 64 x 32. Prints a markdown table; docs/benchmarks.md records it.
 
-    python benches/fleet.py [--seeds 20] [--members 2,4,8] [--size 32]
+    python benches/fleet.py [--seeds 20] [--members 2,4,8] [--size 32] [--no-improve]
+
+``--no-improve`` plans the colony without its exact improvement (``improve = false``): what the
+coupled colonies and their repair find alone.
 """
 
 from __future__ import annotations
@@ -22,10 +25,10 @@ def timed(scenario, planner, **parameters):
     return r, (time.perf_counter() - t) * 1e3
 
 
-def row(label, scenario):
+def row(label, scenario, improve=True):
     cbs, cbs_ms = timed(scenario, "cbs")
     pri, pri_ms = timed(scenario, "prioritised")
-    col, col_ms = timed(scenario, "colony")
+    col, col_ms = timed(scenario, "colony", improve=improve)
     proven = cbs.cost_km is not None and cbs.termination is None
 
     def gap_of(r):
@@ -76,12 +79,14 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--members", default="2,4,8")
     ap.add_argument("--size", type=int, default=32)
+    ap.add_argument("--no-improve", action="store_true", help="the colony without improvement")
     args = ap.parse_args()
-    rows = [row(name, name) for name in ("fleet-four-threats", "fleet-terrain-ridge")]
+    improve = not args.no_improve
+    rows = [row(name, name, improve) for name in ("fleet-four-threats", "fleet-terrain-ridge")]
     show(rows)
     for n in (int(k) for k in args.members.split(",")):
         generated = [
-            row(f"generated {args.size} x {args.size}, seed {seed}", s)
+            row(f"generated {args.size} x {args.size}, seed {seed}", s, improve)
             for seed in range(args.seeds)
             for s in [generate_scenario(args.size, (4, 8), seed, members=n)]
         ]

@@ -53,7 +53,7 @@ fn main() {
             let iterations: usize = args.get(2).map_or(200, |i| i.parse().unwrap());
             let before = peak_mib();
             let t = Instant::now();
-            let improve: bool = args.get(3).map_or(true, |i| i.parse().unwrap());
+            let improve: bool = args.get(3).is_none_or(|i| i.parse().unwrap());
             let params = serde_json::json!({ "iterations": iterations, "improve": improve });
             let r = fleet::plan::plan(&s, "colony", &params, 0, &mut NoObserver, false).unwrap();
             println!(
