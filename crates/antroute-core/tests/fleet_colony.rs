@@ -267,6 +267,45 @@ fn a_repair_stuck_between_two_members_falls_back_to_prioritised_over_several_ord
     assert!(cbs.sum_cost.unwrap() <= plan.sum_cost.unwrap() + 1e-9);
 }
 
+#[test]
+fn a_passed_deadline_and_a_stop_request_each_stop_the_colony_without_routes() {
+    let members = crossing();
+    let rules = FleetRules::new(2.0);
+    let past = std::time::Instant::now();
+    let bounds = ColonyBounds {
+        deadline: Some(past),
+        ..ColonyBounds::default()
+    };
+    let mut go = || true;
+    let mut budget = Budget::new(Some(past), &mut go);
+    let (plan, _) = planners::colony(&members, &rules, &small(), 0, bounds, &mut budget).unwrap();
+    assert!(matches!(
+        plan.status,
+        FleetStatus::Stopped {
+            stop: Stop::TimeLimit,
+            ..
+        }
+    ));
+    assert!(plan.members.iter().all(Option::is_none));
+    // the observer says stop (Ctrl-C) on its first question, between the colonies' iterations:
+    // a million iterations are not walked
+    let mut stop = || false;
+    let mut budget = Budget::new(None, &mut stop);
+    let bounds = ColonyBounds::default();
+    let endless = AcoParams {
+        iterations: 1_000_000,
+        ..small()
+    };
+    let (plan, _) = planners::colony(&members, &rules, &endless, 0, bounds, &mut budget).unwrap();
+    assert!(matches!(
+        plan.status,
+        FleetStatus::Stopped {
+            stop: Stop::Interrupted,
+            ..
+        }
+    ));
+}
+
 fn open_cell() -> impl Strategy<Value = [i64; 2]> {
     [1i64..15, 1i64..15]
 }

@@ -106,11 +106,13 @@ pub fn colony(
     }
     let graphs = graphs(members)?;
     let seeds: Vec<u64> = (0..n).map(|k| aco::member_seed(seed, k)).collect();
-    let stop = || deadline.is_some_and(|d| Instant::now() >= d);
+    // the colonies stop at the deadline, or when the budget's observer says so (Ctrl-C): asked
+    // between their iterations (counted as one expansion each)
+    let mut stop = || deadline.is_some_and(|d| Instant::now() >= d) || !budget.tick();
     let routes = match &graphs[0] {
         Graph::Flat => {
             let spaces: Vec<&World> = members.iter().map(|m| &m.world).collect();
-            coupled(members, &spaces, params, &seeds, threads, rules, &stop)?
+            coupled(members, &spaces, params, &seeds, threads, rules, &mut stop)?
         }
         Graph::Terrain(_) => {
             colony3d::check_params(params)?;
@@ -132,7 +134,7 @@ pub fn colony(
                 })
                 .collect();
             let spaces: Vec<&Colony3d<'_>> = colonies.iter().collect();
-            coupled(members, &spaces, &params, &seeds, threads, rules, &stop)?
+            coupled(members, &spaces, &params, &seeds, threads, rules, &mut stop)?
         }
     };
     finish(members, &graphs, rules, routes, improve, seed, budget)
@@ -222,7 +224,7 @@ fn coupled<S: ColonySpace<D>, const D: usize>(
     seeds: &[u64],
     threads: usize,
     rules: &FleetRules,
-    stop: &(dyn Fn() -> bool + Sync),
+    stop: &mut dyn FnMut() -> bool,
 ) -> Result<Found> {
     let radius_km = rules.separation_km + SEPARATION_SLACK_KM;
     let as_planned = |k: usize, nodes: &[usize]| -> Planned {

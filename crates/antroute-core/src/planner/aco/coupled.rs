@@ -32,8 +32,8 @@ pub struct CoupledRoute {
 pub type Couple<'a> = dyn Fn(usize, &[Option<Vec<usize>>]) -> Option<Box<dyn StepMask>> + Sync + 'a;
 
 /// Runs one colony per space of `spaces` with `params` (a tabu walk), member k's streams keyed
-/// by `seeds[k]`, for `params.iterations` iterations (fewer when `give_up` says so between
-/// them), each iteration's masks made by `couple` from the best routes of the iteration before
+/// by `seeds[k]`, for `params.iterations` iterations (fewer when `give_up`, asked on this
+/// thread before each iteration, says so: a time limit, Ctrl-C through an observer), each iteration's masks made by `couple` from the best routes of the iteration before
 /// (a member's kept while no other member's best route changed: `couple` is a function of them);
 /// the members' iterations on up to `threads` threads. Each colony's weights are its space's
 /// (kept by the space, as `plan_over` keeps them).
@@ -43,7 +43,7 @@ pub fn plan_coupled<S: ColonySpace<D>, const D: usize>(
     seeds: &[u64],
     threads: usize,
     couple: &Couple<'_>,
-    give_up: &(dyn Fn() -> bool + Sync),
+    give_up: &mut dyn FnMut() -> bool,
 ) -> Result<Vec<CoupledRoute>> {
     params.validate()?;
     if params.walk == AntWalk::Wander {
@@ -53,10 +53,15 @@ pub fn plan_coupled<S: ColonySpace<D>, const D: usize>(
              until its loops are cut)",
         ));
     }
+    // once `give_up` said stop, every later step is told so too
+    let stopped = std::cell::Cell::new(false);
     let mut colonies = Vec::with_capacity(spaces.len());
     let mut reachable = Vec::with_capacity(spaces.len());
     for (&space, &seed) in spaces.iter().zip(seeds) {
-        match prepare(space, params, give_up)? {
+        if stopped.get() || give_up() {
+            stopped.set(true);
+        }
+        match prepare(space, params, &|| stopped.get())? {
             Some((p, weights)) => {
                 let mut own = p;
                 // the colony's own improvement runs here, at the end (`refine`), not at its
@@ -78,7 +83,8 @@ pub fn plan_coupled<S: ColonySpace<D>, const D: usize>(
     };
     let mut previous: Option<Vec<Option<Vec<usize>>>> = None;
     for _ in 0..params.iterations {
-        if give_up() {
+        if stopped.get() || give_up() {
+            stopped.set(true);
             break;
         }
         let bests = best(&colonies);
@@ -120,7 +126,7 @@ pub fn plan_coupled<S: ColonySpace<D>, const D: usize>(
         .map(|(k, walked)| {
             let refined = walked.as_ref().filter(|_| params.refine).map(|route| {
                 let mut route = route.clone();
-                refine(spaces[k], &mut route, &mut Vec::new(), give_up);
+                refine(spaces[k], &mut route, &mut Vec::new(), &|| stopped.get());
                 route
             });
             CoupledRoute { walked, refined }
