@@ -170,8 +170,9 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
                 let offset = turns.offsets[i];
                 // a move of non-zero weight lands on a node (`MoveTable::checked`)
                 let next = (cell as isize + offset) as usize;
-                // SAFETY: a tabu walk's lane of this colony, and `here + offset` is the visit
-                // place of that node (`step`)
+                // SAFETY: a tabu walk's lane of this colony (only `plan_coupled` gives a colony a
+                // mask, and it refuses the wander walk), and the move has a non-zero weight, so
+                // it lands on a node, whose visit place `here + offset` is (`step`)
                 let seen = unsafe { lane.visited_at::<D>((here as isize + offset) as usize) };
                 let refused = |answers: &mut Answers| {
                     let key = (cell as u32, next as u32, lane.walked.to_bits());
