@@ -68,7 +68,7 @@ def test_a_one_uav_planner_is_refused_for_a_fleet_in_one_line(planner):
     assert done.returncode == 2
     assert done.stderr == (
         f"antroute: error: --planner: `{planner}` plans one UAV; a fleet flies with a fleet "
-        "planner: prioritised, cbs\n"
+        "planner: prioritised, cbs, colony\n"
     )
     with pytest.raises(antroute.ParameterError, match=f"`{planner}` plans one UAV"):
         FleetFlight("fleet-four-threats", planner=planner)

@@ -269,7 +269,7 @@ fn a_one_uav_planner_is_refused_for_a_fleet_naming_the_option_and_the_fleet_plan
     assert_eq!(
         e.to_string(),
         "parameter `planner`: `aco` plans one UAV; a fleet flies with a fleet planner: \
-         prioritised, cbs"
+         prioritised, cbs, colony"
     );
 }
 
