@@ -9,6 +9,7 @@
 pub mod check;
 pub mod flight;
 pub mod generate;
+pub mod loiter;
 pub mod plan;
 pub mod planners;
 pub mod result;

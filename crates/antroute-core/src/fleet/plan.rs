@@ -7,7 +7,7 @@
 
 use super::result::{Closest, FleetResult, MemberResult};
 use super::run::{self as planners};
-use super::{Member, check, timing};
+use super::{Member, check, loiter, timing};
 use crate::error::{Error, Result};
 use crate::executor::{NoObserver, Observer};
 use crate::planner::{self, Guarantee, Outcome, PlanResult, Status, graph::Graph};
@@ -203,16 +203,87 @@ pub fn plan(
             }
         }
     }
+    // Where slowing cannot meet the window, the early members loiter (whole turns of their
+    // tightest circle) and the fleet is retimed with the longer routes. The fleet planners do
+    // not plan around the turns yet: where they would bring two members closer than the
+    // separation, the members do not loiter (the window stays missed, with a warning).
+    let mut loitered: loiter::Loitered = vec![(0, None); members.len()];
+    let mut unloitered = None;
+    if let Some(window) = spec.arrival_window_s
+        && !warnings.is_empty()
+        && run.all_found()
+    {
+        let saved = (
+            run.results.clone(),
+            members.iter().map(|m| m.speed_kmh).collect::<Vec<_>>(),
+            warnings.clone(),
+        );
+        let mut notes = Vec::new();
+        loitered = loiter::loiter_early(
+            &members,
+            &mut run.results,
+            &spec,
+            window,
+            guarantee,
+            &mut notes,
+        )?;
+        if loitered.iter().any(|&(turns, _)| turns > 0) {
+            let speeds = match retimed(&members, &run.results, &spec, window) {
+                Ok(speeds) => {
+                    warnings.clear();
+                    speeds
+                }
+                Err(missed) => {
+                    warnings = vec![missed];
+                    members.iter().map(|m| m.speed_kmh).collect()
+                }
+            };
+            for (m, v) in members.iter_mut().zip(speeds) {
+                m.speed_kmh = v;
+            }
+            unloitered = Some(saved);
+        }
+        warnings.extend(notes);
+    }
+    let report = run.report.clone();
     let mut result = assemble(
         scenario,
         planner_name,
         seed,
-        parameters,
+        parameters.clone(),
         &spec,
         &members,
         run,
         warnings,
+        &loitered,
     )?;
+    if let Some((results, speeds, mut warnings)) = unloitered
+        && fleet_planner
+        && result.separation_violations > 0
+    {
+        for (m, v) in members.iter_mut().zip(speeds) {
+            m.speed_kmh = v;
+        }
+        warnings.push(format!(
+            "the loiter turns that would meet the arrival window bring two members closer than \
+             fleet.separation_km ({} pair(s), least {:.2} km): planner `{planner_name}` does \
+             not plan around loiter turns yet, so no member loiters",
+            result.separation_violations,
+            result.min_separation_km.unwrap_or(0.0)
+        ));
+        let none: loiter::Loitered = vec![(0, None); members.len()];
+        result = assemble(
+            scenario,
+            planner_name,
+            seed,
+            parameters,
+            &spec,
+            &members,
+            Run { results, report },
+            warnings,
+            &none,
+        )?;
+    }
     if let (Some(window), Some(spread)) = (spec.arrival_window_s, result.arrival_spread_s)
         && result.arrival_violations > 0
         && result.warnings.is_empty()
@@ -373,10 +444,11 @@ fn assemble(
     members: &[Member],
     run: Run,
     warnings: Vec<String>,
+    loitered: &loiter::Loitered,
 ) -> Result<FleetResult> {
     let found = run.all_found();
     let mut out = Vec::with_capacity(members.len());
-    for (m, mut r) in members.iter().zip(run.results) {
+    for ((m, mut r), &(loiter_turns, loiter_at)) in members.iter().zip(run.results).zip(loitered) {
         let own = m.world.scenario().uav.speed_kmh;
         for t in &mut r.time_s {
             *t = m.departure_s + *t * own / m.speed_kmh;
@@ -385,6 +457,8 @@ fn assemble(
             name: m.name.clone(),
             departure_s: m.departure_s,
             speed_kmh: m.speed_kmh,
+            loiter_turns,
+            loiter_at,
             result: r,
         });
     }

@@ -15,6 +15,11 @@ pub struct MemberResult {
     /// The speed its `time_s` is flown at, km/h: its `uav.speed_kmh`, or less where the fleet
     /// slowed it to arrive within the window.
     pub speed_kmh: f64,
+    /// Whole turns of its tightest circle it flies to arrive within the window where slowing it
+    /// to `fleet.min_speed_kmh` cannot (0: none; `fleet::loiter`), and where: the cell (x, y)
+    /// it turns from, a point of its route (null without turns).
+    pub loiter_turns: usize,
+    pub loiter_at: Option<[f64; 2]>,
     /// Today's result of its route (its `time_s` from the fleet's start at `speed_kmh`).
     #[serde(flatten)]
     pub result: PlanResult,
