@@ -174,3 +174,45 @@ fn a_member_with_no_room_for_a_turn_does_not_loiter_and_says_so() {
     assert!(fleet.warnings[0].contains("is missed by 110.0 s"));
     assert!(!fleet.feasible);
 }
+
+#[test]
+fn loiter_turns_that_would_break_the_separation_are_not_flown_and_a_warning_says_so() {
+    // 16 headings and a 30 degree turn limit: the tightest circle is about 9 km across, off the
+    // map to the north of `short`, so it turns south, within 2 km of `long`
+    let text = r#"
+        name = "near"
+        start = [-15, 0]
+        target = [15, 0]
+        [map]
+        cells = [40, 40]
+        cell_km = 1.0
+        [uav]
+        speed_kmh = 360
+        [fleet]
+        separation_km = 2
+        arrival_window_s = 10
+        min_speed_kmh = 300
+        [[member]]
+        name = "long"
+        [[member]]
+        name = "short"
+        start = [-15, 12]
+        target = [0, 12]
+        "#;
+    let s = Scenario::from_toml_str(text, "near.toml").unwrap();
+    let fleet = planned(&s, "prioritised");
+    assert!(fleet.members.iter().all(|m| m.loiter_turns == 0));
+    assert_eq!(fleet.members[1].result.length_km, Some(15.0));
+    assert_eq!(fleet.separation_violations, 0);
+    assert_eq!(fleet.warnings.len(), 2, "{:?}", fleet.warnings);
+    assert!(fleet.warnings[0].contains("is missed by 110.0 s"));
+    assert!(
+        fleet.warnings[1].starts_with(
+            "the loiter turns that would meet the arrival window bring two members closer than \
+             fleet.separation_km (1 pair(s), least 0.73 km): planner `prioritised` does not plan \
+             around loiter turns yet, so no member loiters"
+        ),
+        "{:?}",
+        fleet.warnings
+    );
+}

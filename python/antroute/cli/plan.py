@@ -251,6 +251,15 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_FEASIBLE if result.feasible else EXIT_NO_ROUTE
 
 
+def _loiter(member: Any) -> str:
+    """A member's loiter turns for its summary line ("" without any)."""
+    turns = getattr(member, "loiter_turns", 0)
+    if not turns:
+        return ""
+    x, y = member.loiter_at
+    return f", after {turns} loiter turn{'s' if turns > 1 else ''} at ({x:g}, {y:g})"
+
+
 def fleet_summary(result: Any) -> str:
     """A fleet's summary: a line a member (its route, departure and arrival) and the fleet's
     (its cost, least separation and where, arrival spread)."""
@@ -264,7 +273,7 @@ def fleet_summary(result: Any) -> str:
             lines.append(
                 f"  {m.name}: route {verdict}: {_num(m.length_km, '.2f')} km, "
                 f"{len(m.waypoints) - 1} moves; leaves at {m.departure_s:g} s, arrives at "
-                f"{m.time_s[-1]:.1f} s at {m.speed_kmh:g} km/h; violations: "
+                f"{m.time_s[-1]:.1f} s at {m.speed_kmh:g} km/h{_loiter(m)}; violations: "
                 f"{m.threat_violations} radar, {m.turn_violations} turn, {m.no_fly_violations} "
                 "no-fly"
             )
