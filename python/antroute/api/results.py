@@ -193,7 +193,7 @@ class FleetResult:
     ``closest``, ``separation_violations``, ``arrival_spread_s``, ``arrival_violations``,
     ``feasible`` and the rest of ``antroute plan --json``'s ``fleet`` object) and ``members``,
     one :class:`PlanResult` a member (today's result, with ``name``, ``departure_s``,
-    ``speed_kmh`` and ``time_s`` from the fleet's start).
+    ``speed_kmh``, ``loiter_turns``, ``loiter_at`` and ``time_s`` from the fleet's start).
 
     Examples
     --------
