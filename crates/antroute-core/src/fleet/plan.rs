@@ -152,6 +152,7 @@ pub fn plan(
         (c.parameters(), c.guarantee())
     };
     let mut warnings = Vec::new();
+    let mut missed_window = false;
     // the speeds the arrival window asks, found from the routes at full speed and, where they
     // change, the fleet planned again at them (the timed routes depend on the speeds)
     let mut run = plan_members(
@@ -198,6 +199,7 @@ pub fn plan(
                 }
                 Err(missed) => {
                     warnings.push(missed);
+                    missed_window = true;
                     break;
                 }
             }
@@ -210,7 +212,7 @@ pub fn plan(
     let mut loitered: loiter::Loitered = vec![(0, None); members.len()];
     let mut unloitered = None;
     if let Some(window) = spec.arrival_window_s
-        && !warnings.is_empty()
+        && missed_window
         && run.all_found()
     {
         let saved = (
