@@ -82,12 +82,17 @@ fn a_member_too_early_at_the_least_speed_loiters_whole_turns_and_the_window_is_m
             panic!("two members")
         };
         assert_eq!((long.loiter_turns, long.loiter_at), (0, None), "{planner}");
-        assert!(short.loiter_turns >= 1, "{planner}");
+        // one octagon (4 + 4 sqrt 2 = 9.66 km) makes up the 9.17 km slowing cannot, flown from
+        // the route's first cell after its start
+        assert_eq!(short.loiter_turns, 1, "{planner}");
         let at = short.loiter_at.expect("where it loiters");
+        assert_eq!(at, [-14.0, 4.0], "{planner}");
         assert!(short.result.waypoints.contains(&at), "{planner}: {at:?}");
-        // the turns make up the 9.2 km slowing cannot, and no more than one turn more
         let km = short.result.length_km.unwrap();
-        assert!(km > 15.0 + 9.16, "{planner}: {km}");
+        assert!(
+            (km - (15.0 + 4.0 + 4.0 * 2f64.sqrt())).abs() < 1e-9,
+            "{planner}: {km}"
+        );
         todays_checker_passes(&s, &fleet);
         assert!(fleet.feasible, "{planner}");
         assert_eq!(fleet.arrival_violations, 0, "{planner}");
