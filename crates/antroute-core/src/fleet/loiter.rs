@@ -280,3 +280,48 @@ fn keep_planner_figures(new: &mut PlanResult, old: &PlanResult) {
     new.pheromone_max = old.pheromone_max;
     new.warnings = old.warnings.clone();
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Scenario, World};
+
+    fn world(headings: usize, turn_limit_deg: f64, rows: usize) -> World {
+        let text = format!(
+            "name = \"open\"\nstart = [-8, 0]\ntarget = [8, 0]\n[map]\ncells = [24, {rows}]\n\
+             cell_km = 1.0\n[uav]\nheadings = {headings}\nturn_limit_deg = {turn_limit_deg}\n"
+        );
+        World::new(Scenario::from_toml_str(&text, "open.toml").unwrap())
+    }
+
+    #[test]
+    fn the_tightest_circle_of_eight_headings_is_the_octagon_back_at_its_cell_and_heading() {
+        let w = world(8, 45.0, 24);
+        let lattice = w.lattice();
+        let east = lattice.dirs.iter().position(|&d| d == (1, 0)).unwrap() as u8;
+        let idx = lattice.index([0, 0]);
+        let moves = tightest_loop(lattice, idx, east).unwrap();
+        assert_eq!(moves.len(), 8);
+        assert_eq!(*moves.last().unwrap(), east);
+        let end = moves.iter().fold(idx, |c, &d| lattice.step(c, d));
+        assert_eq!(end, idx);
+        let place = first_clear_place(lattice, &[[-8.0, 0.0], [8.0, 0.0]]).unwrap();
+        assert_eq!((place.after, place.cell), (0, [-7.0, 0.0]));
+        assert!((place.turn_cells(lattice) - (4.0 + 4.0 * 2f64.sqrt())).abs() < 1e-12);
+        // two turns there: the route's start, the place, 16 moves back to it, then on
+        let route = place.route_with(lattice, &[[-8.0, 0.0], [8.0, 0.0]], 2);
+        assert_eq!(route.len(), 2 + 16 + 1);
+        assert_eq!(route[1], Point::new(-7.0, 0.0));
+        assert_eq!(route[9], Point::new(-7.0, 0.0));
+        assert_eq!(route[17], Point::new(-7.0, 0.0));
+        assert_eq!(route[18], Point::new(8.0, 0.0));
+    }
+
+    #[test]
+    fn a_route_whose_every_circle_leaves_the_map_has_no_clear_place() {
+        // three rows: the octagon rises and falls three cells from the middle row
+        let narrow = world(8, 45.0, 3);
+        let lattice = narrow.lattice();
+        assert_eq!(first_clear_place(lattice, &[[-8.0, 0.0], [8.0, 0.0]]), None);
+    }
+}
