@@ -221,3 +221,27 @@ fn loiter_turns_that_would_break_the_separation_are_not_flown_and_a_warning_says
         fleet.warnings
     );
 }
+
+#[test]
+fn a_member_over_terrain_does_not_loiter_and_a_warning_says_loitering_is_not_built_there() {
+    // fleet-terrain-ridge with no slowing and a window of 0 s: the early members would loiter
+    let mut s = antroute_core::presets::preset("fleet-terrain-ridge").unwrap();
+    let fleet = s.fleet.as_mut().unwrap();
+    fleet.arrival_window_s = Some(0.0);
+    fleet.min_speed_kmh = None;
+    let result = planned(&s, "optimal");
+    assert!(result.members.iter().all(|m| m.loiter_turns == 0));
+    assert!(result.warnings[0].contains("the arrival window of 0 s is missed by"));
+    let over_terrain: Vec<&String> = result
+        .warnings
+        .iter()
+        .filter(|w| w.contains("loitering over terrain is not built"))
+        .collect();
+    assert_eq!(
+        over_terrain.len(),
+        result.members.len() - 1,
+        "{:?}",
+        result.warnings
+    );
+    assert!(!result.feasible);
+}
