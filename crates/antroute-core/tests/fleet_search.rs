@@ -625,3 +625,19 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_stop_past_the_deadline_is_the_time_limit_and_one_before_it_an_interruption() {
+    use std::time::Duration;
+    // the closure stops the run (as `executor::Rounds` does at the deadline, or on Ctrl-C)
+    let mut stop = || false;
+    let past = Instant::now() - Duration::from_millis(5);
+    let mut budget = Budget::new(Some(past), &mut stop);
+    assert!(!budget.tick());
+    assert_eq!(budget.stopped(), Some(Stop::TimeLimit));
+    let mut stop = || false;
+    let later = Instant::now() + Duration::from_secs(3600);
+    let mut budget = Budget::new(Some(later), &mut stop);
+    assert!(!budget.tick());
+    assert_eq!(budget.stopped(), Some(Stop::Interrupted));
+}

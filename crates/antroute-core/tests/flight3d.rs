@@ -343,7 +343,7 @@ fn a_pop_up_that_sees_the_uav_is_unavoidable_and_the_uav_leaves_its_area() {
 }
 
 #[test]
-fn the_kept_3d_set_ups_survive_a_new_start_altitude_and_only_the_ground_tables_a_new_radar() {
+fn the_kept_3d_set_ups_survive_a_new_start_altitude_and_a_new_radar() {
     let s = preset("terrain-ridge");
     let mut world = World::new(s.clone());
     let mut setup = Setup3d::from_scenario(&s).unwrap().unwrap();
@@ -362,10 +362,15 @@ fn the_kept_3d_set_ups_survive_a_new_start_altitude_and_only_the_ground_tables_a
     other.params.start_alt_m = None;
     Space3d::new(&world, &other).unwrap();
     assert_eq!(world.kept_setups(), 4);
-    // a new radar is a new map: what depends on the radars is dropped, the two ground tables
-    // are kept (tests/space3d.rs: the plans are the fresh world's)
+    // a new radar is a new map, but both kinds of tables are kept across it: the ground tables
+    // depend on no radar, and the radar tables are kept under the antennas they were made for
+    // (tests/space3d.rs: the plans are the fresh world's)
     world.add_radar(RadarSpec::new([10.0, 5.0], 3.0)).unwrap();
-    assert_eq!(world.kept_setups(), 2);
+    assert_eq!(world.kept_setups(), 4);
+    // the radar tables for the new antennas, made from the kept ones, are kept beside them
+    let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+    Space3d::new(&world, &setup).unwrap();
+    assert_eq!(world.kept_setups(), 5);
 }
 
 fn toml_with(base: &str, event: &str) -> String {

@@ -230,8 +230,10 @@ fn the_terrain_presets_plan_in_3d_from_their_scenario_keys() {
 
 #[test]
 fn a_world_updated_by_radars_and_zones_plans_in_3d_as_a_new_world_would() {
-    // the ground tables are kept across a radar added or removed (`cached_across_radars`), the
-    // radar tables made again; a zone changes the moves, so both are made again
+    // the ground tables and the radar tables are kept across a radar added or removed
+    // (`cached_across_radars`; the radar tables under the antennas they were made for, and
+    // those for the new antennas made from them); a zone changes the moves, so both are made
+    // again
     use antroute_core::scenario::{NoFlyZone, RadarSpec};
     let plan = |w: &World| {
         let setup = Setup3d::from_scenario(w.scenario()).unwrap().unwrap();
@@ -246,7 +248,11 @@ fn a_world_updated_by_radars_and_zones_plans_in_3d_as_a_new_world_would() {
     let mut radar = RadarSpec::new([mid.x, mid.y], 3.0);
     radar.height_m = Some(600.0);
     world.add_radar(radar).unwrap();
-    assert_eq!(world.kept_setups(), 1, "the ground tables are kept");
+    assert_eq!(
+        world.kept_setups(),
+        2,
+        "the ground and radar tables are kept"
+    );
     let with_radar = plan(&world);
     assert_eq!(with_radar, fresh(&world));
     assert_ne!(with_radar.as_ref(), Some(&before));

@@ -195,7 +195,10 @@ impl<'a> Budget<'a> {
         }
         self.expanded += 1;
         if !(self.go_on)() {
-            self.stopped = Some(Stop::Interrupted);
+            // the closure also stops at the deadline (`executor::Rounds` checks it at the end of
+            // each round): past it, the stop is the time limit, not an interruption
+            self.check_deadline();
+            self.stopped.get_or_insert(Stop::Interrupted);
         } else if self.expanded.is_multiple_of(1024) {
             self.check_deadline();
         }
