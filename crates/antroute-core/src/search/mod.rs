@@ -3,7 +3,10 @@
 //! (cell, heading) lattice of a 1024 x 1024 map. States are `0..n`, so costs and parents live in
 //! flat arrays instead of hash maps; the open list is a radix heap (`open_list`).
 
+mod hash;
 mod open_list;
+
+pub use hash::{Fx, FxHasher};
 
 use open_list::{Entry, OpenList};
 use std::cmp::Ordering;

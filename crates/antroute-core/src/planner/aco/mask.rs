@@ -22,28 +22,7 @@ use std::collections::HashMap;
 /// does not change during an iteration, and the ants of a converging colony walk the same
 /// moves at the same lengths again and again (each answer is the mask's own, so the walks are
 /// the same with or without this memory).
-type Answers = HashMap<(u32, u32, u64), bool, std::hash::BuildHasherDefault<MixHasher>>;
-
-/// A hasher for `Answers`' keys (not built against hostile keys, which these are not).
-#[derive(Default, Clone, Copy)]
-pub(super) struct MixHasher(u64);
-
-impl std::hash::Hasher for MixHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u32(&mut self, v: u32) {
-        self.write_u64(u64::from(v));
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
+type Answers = HashMap<(u32, u32, u64), bool, crate::search::Fx>;
 
 /// What a colony's moves must keep clear of besides its move weights: moves refused at a time.
 /// Positions are the mask's own (a fleet's: km, x and y on the map, z the altitude), and the
