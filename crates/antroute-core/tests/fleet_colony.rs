@@ -1,18 +1,21 @@
 //! The fleet's colony (`fleet::planners::colony`): one ant colony per member coupled by a
-//! reservation mask, its repair and improvement. Separation is judged here by dense time
-//! sampling, independent of the planners' exact closest approach and of the fleet checker.
+//! reservation mask, its repair and improvement. Separation is judged here by the tests' own
+//! exact least distance (`separation`), independent of the planners' closest approach and of the
+//! fleet checker.
 
+mod separation;
 use antroute_core::executor::NoObserver;
 use antroute_core::fleet::Member;
 use antroute_core::fleet::check::{TimedRoute, check};
 use antroute_core::fleet::planners::{
     self, ColonyBounds, ColonyWork, FleetPlan, FleetRules, FleetStatus, ReservationMask,
 };
-use antroute_core::fleet::search::{Budget, SEPARATION_SLACK_KM, Stop, TimedPath, approach};
+use antroute_core::fleet::search::{Budget, SEPARATION_SLACK_KM, Stop, approach};
 use antroute_core::planner::aco::{AcoParams, StepMask};
 use antroute_core::{Scenario, World, planner, presets};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
+use separation::least_separation_km;
 
 /// A 16 x 16 open map of 1 km cells, 8 headings, 45 degree turns.
 const OPEN: &str = "start = [0, 8]\ntarget = [15, 8]\n[map]\ncells = [16, 16]\ncell_km = 1.0\norigin = [0, 0]\n\
@@ -79,45 +82,6 @@ fn plan_cbs(members: &[Member], separation_km: f64) -> FleetPlan {
     planners::cbs(members, &FleetRules::new(separation_km), 2000, &mut budget).unwrap()
 }
 
-/// Where a timed path is at `t` (None when not in the air), by its own linear interpolation.
-fn at(p: &TimedPath, t: f64) -> Option<[f64; 3]> {
-    let times = &p.times_s;
-    if t < times[0] || t > *times.last().unwrap() {
-        return None;
-    }
-    let i = (0..times.len() - 1).find(|&i| t <= times[i + 1]).unwrap();
-    let u = if times[i + 1] > times[i] {
-        (t - times[i]) / (times[i + 1] - times[i])
-    } else {
-        0.0
-    };
-    let (a, b) = (p.points_km[i], p.points_km[i + 1]);
-    Some([0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * u))
-}
-
-/// The least distance between any two of `paths` at the same moment, sampled every `dt` s and
-/// at every vertex time (an upper bound of the exact least distance).
-fn sampled_min_separation(paths: &[&TimedPath], dt: f64) -> f64 {
-    let mut least = f64::INFINITY;
-    for i in 0..paths.len() {
-        for j in i + 1..paths.len() {
-            let (p, q) = (paths[i], paths[j]);
-            let lo = p.times_s[0].max(q.times_s[0]);
-            let hi = p.times_s.last().unwrap().min(*q.times_s.last().unwrap());
-            let mut times: Vec<f64> = p.times_s.iter().chain(&q.times_s).copied().collect();
-            let steps = ((hi - lo) / dt).ceil().max(0.0) as usize;
-            times.extend((0..=steps).map(|k| lo + k as f64 * dt));
-            for t in times.into_iter().filter(|&t| t >= lo && t <= hi) {
-                let (a, b) = (at(p, t).unwrap(), at(q, t).unwrap());
-                let d =
-                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-                least = least.min(d);
-            }
-        }
-    }
-    least
-}
-
 fn waypoints(plan: &FleetPlan, k: usize) -> Vec<[f64; 2]> {
     let route = &plan.members[k].as_ref().unwrap().route;
     route.waypoints.iter().map(|p| [p.x, p.y]).collect()
@@ -169,13 +133,13 @@ fn two_identical_uavs_with_separation_zero_each_get_todays_aco_route() {
 }
 
 #[test]
-fn crossing_members_are_kept_apart_by_sampling_and_the_fleet_checker_agrees() {
+fn crossing_members_are_kept_apart_and_the_fleet_checker_finds_the_same_least_separation() {
     let members = crossing();
     let separation = 2.0;
     let (plan, _) = plan_colony(&members, separation, 0, 1);
     assert_eq!(plan.status, FleetStatus::Found);
     let paths = plan.paths();
-    let least = sampled_min_separation(&paths, 0.05);
+    let least = least_separation_km(&paths);
     assert!(least >= separation, "least separation {least}");
     let names = ["west", "south"];
     let routes: Vec<TimedRoute> = paths
@@ -189,7 +153,11 @@ fn crossing_members_are_kept_apart_by_sampling_and_the_fleet_checker_agrees() {
         .collect();
     let checked = check(&routes, separation, None).unwrap();
     assert_eq!(checked.separation_violations, 0);
-    assert!(checked.min_separation_km.unwrap() >= separation);
+    let by_checker = checked.min_separation_km.unwrap();
+    assert!(
+        (by_checker - least).abs() < 1e-9,
+        "{by_checker} against {least}"
+    );
     // never cheaper than the proven optimum
     let cbs = plan_cbs(&members, separation);
     assert!(cbs.sum_cost.unwrap() <= plan.sum_cost.unwrap() + 1e-9);
@@ -262,7 +230,7 @@ fn a_repair_stuck_between_two_members_falls_back_to_prioritised_over_several_ord
     let (plan, work) = plan_colony(&members, separation, 1, 1);
     assert!(work.fell_back, "{work:?}");
     assert_eq!(plan.status, FleetStatus::Found);
-    assert!(sampled_min_separation(&plan.paths(), 0.05) >= separation);
+    assert!(least_separation_km(&plan.paths()) >= separation);
     let cbs = plan_cbs(&members, separation);
     assert!(cbs.sum_cost.unwrap() <= plan.sum_cost.unwrap() + 1e-9);
 }
@@ -328,7 +296,7 @@ proptest! {
         let (colony, _) = plan_colony(&members, separation, 1, 1);
         let cbs = plan_cbs(&members, separation);
         if colony.status == FleetStatus::Found {
-            prop_assert!(sampled_min_separation(&colony.paths(), 0.05) >= separation);
+            prop_assert!(least_separation_km(&colony.paths()) >= separation);
             let cost = colony.sum_cost.unwrap();
             match cbs.status {
                 FleetStatus::Found => prop_assert!(cbs.sum_cost.unwrap() <= cost + 1e-9),

@@ -1,14 +1,17 @@
 //! Flying a fleet (`fleet::flight::FleetFlight`): a pop-up on one member's route replans that
 //! member and keeps the others' routes; the flown paths keep the separation (judged here by
-//! dense sampling, apart from the fleet checker) and stay out of the pop-up's area from the
+//! the tests' own exact least distance, apart from the fleet checker) and stay out of the pop-up's area from the
 //! moment it is known; a fleet of one is today's flight; the same seed flies the same flight;
 //! `at_s` and `at_km` are validated with file, line and field.
 
+mod separation;
 use antroute_core::fleet::flight::{FleetFlight, FleetFlightReport};
+use antroute_core::fleet::search::TimedPath;
 use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner};
 use antroute_core::geom::Point;
 use antroute_core::presets;
 use antroute_core::scenario::{Event, Scenario};
+use separation::least_separation_km;
 use serde_json::json;
 
 fn options() -> FlightOptions {
@@ -50,34 +53,16 @@ fn flown_km(r: &FleetFlightReport, k: usize, cell_km: f64) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// The least distance of any two members in the air at once, sampled every `step_s`.
-fn sampled_min_separation(r: &FleetFlightReport, cell_km: f64, step_s: f64) -> f64 {
-    let paths: Vec<Vec<[f64; 3]>> = (0..r.members.len())
-        .map(|k| flown_km(r, k, cell_km))
+/// The exact least distance of any two members in the air at once (the tests' own,
+/// `separation`), over their flown paths.
+fn least_flown_separation(r: &FleetFlightReport, cell_km: f64) -> f64 {
+    let paths: Vec<TimedPath> = (0..r.members.len())
+        .map(|k| TimedPath {
+            points_km: flown_km(r, k, cell_km),
+            times_s: r.members[k].time_s.clone(),
+        })
         .collect();
-    let end = r
-        .members
-        .iter()
-        .map(|m| *m.time_s.last().unwrap())
-        .fold(0.0, f64::max);
-    let mut least = f64::INFINITY;
-    let mut t = 0.0;
-    while t <= end {
-        let here: Vec<Option<[f64; 3]>> = (0..paths.len())
-            .map(|k| at_time(&paths[k], &r.members[k].time_s, t))
-            .collect();
-        for i in 0..here.len() {
-            for j in i + 1..here.len() {
-                if let (Some(a), Some(b)) = (here[i], here[j]) {
-                    let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
-                        .sqrt();
-                    least = least.min(d);
-                }
-            }
-        }
-        t += step_s;
-    }
-    least
+    least_separation_km(&paths.iter().collect::<Vec<_>>())
 }
 
 /// The least distance of `points` (cells) from `c` along every leg.
@@ -176,7 +161,7 @@ fn a_pop_up_on_the_leads_route_replans_the_lead_and_keeps_the_others() {
 }
 
 #[test]
-fn the_flown_paths_keep_the_separation_by_dense_sampling_and_the_checker_agrees() {
+fn the_flown_paths_keep_the_separation_and_the_checker_finds_the_same_least_distance() {
     let four = presets::preset("fleet-four-threats").unwrap();
     // cbs proves two of them (it stops at its node limit on all four: nothing to fly then)
     let mut two = four.clone();
@@ -185,17 +170,13 @@ fn the_flown_paths_keep_the_separation_by_dense_sampling_and_the_checker_agrees(
         let (event, _) = pop_up_on_lead(&s, 1.0, 2.5);
         s.events.push(event);
         let r = fly(&s, planner);
-        let sampled = sampled_min_separation(&r, s.map.cell_km, 0.02);
+        let least = least_flown_separation(&r, s.map.cell_km);
         let sep = s.fleet.as_ref().unwrap().separation_km;
-        assert!(sampled >= sep - 1e-9, "{planner}: sampled {sampled} km");
+        assert!(least >= sep - 1e-9, "{planner}: least {least} km");
         assert_eq!(r.fleet.separation_violations, 0);
+        // the checker's exact minimum is the tests' own
         let checker = r.fleet.min_separation_km.unwrap();
-        // the checker's exact minimum is no more than what sampling finds, and close to it (two
-        // members at 1 km/s move 0.02 km apart at most between samples)
-        assert!(
-            checker <= sampled + 1e-9 && sampled - checker < 0.05,
-            "{checker} {sampled}"
-        );
+        assert!((checker - least).abs() < 1e-9, "{checker} against {least}");
         for m in &r.members {
             assert!(m.flight.feasible, "{}: {:?}", m.name, m.flight.violations);
             assert_eq!(m.time_s.len(), m.flight.flown_waypoints.len());
@@ -356,8 +337,8 @@ fn a_radar_switched_off_replans_the_members_passing_near_it_and_keeps_them_separ
     let record = &r.fleet.events[0];
     assert!(!record.replanned.is_empty(), "{record:?}");
     assert_eq!(record.replanned.len() + record.kept.len(), 4);
-    let sampled = sampled_min_separation(&r, s.map.cell_km, 0.02);
-    assert!(sampled >= 3.0 - 1e-9, "sampled {sampled} km");
+    let least = least_flown_separation(&r, s.map.cell_km);
+    assert!(least >= 3.0 - 1e-9, "least {least} km");
     // a replanned member's route is no longer than before: the switched-off radar only opens ways
     for m in &r.members {
         let e = &m.flight.events[0];

@@ -1,8 +1,9 @@
 //! The joint search of a group of members (`fleet::search::group_search`, conflict-based
 //! search's meta-agents) against exhaustive search over route tuples, and `cbs` with meta-agents
-//! proving `fleet-four-threats` (separation judged here by dense time sampling, independent of
-//! the planners' exact closest approach).
+//! proving `fleet-four-threats` (separation judged here by the tests' own exact least distance,
+//! `separation`, independent of the planners' closest approach).
 
+mod separation;
 use antroute_core::fleet::planners::{self, FleetRules, FleetStatus};
 use antroute_core::fleet::search::{
     self, Budget, Constraint, GroupSearch, Place, Rules, TimedPath, ToGo, approach,
@@ -12,6 +13,7 @@ use antroute_core::planner::graph::{Graph, Route, optimum};
 use antroute_core::planner::lattice_search::LatticeSpace;
 use antroute_core::space::StateSpace;
 use antroute_core::{Scenario, World, presets};
+use separation::least_separation_km;
 
 /// A 7 x 7 open map of 1 km cells, 8 headings, 45 degree turns, at 360 km/h (10 s a cell).
 const SEVEN: &str = "start = [0, 3]\ntarget = [6, 3]\n[map]\ncells = [7, 7]\ncell_km = 1.0\n\
@@ -97,44 +99,6 @@ fn joint(members: &[&Member], separation: f64, constraints: &[Vec<Constraint>]) 
         .0
 }
 
-/// Where a timed path is at `t` (None when not in the air), by its own interpolation.
-fn at(p: &TimedPath, t: f64) -> Option<[f64; 3]> {
-    let times = &p.times_s;
-    if t < times[0] || t > *times.last().unwrap() {
-        return None;
-    }
-    let i = (0..times.len() - 1).find(|&i| t <= times[i + 1]).unwrap();
-    let u = if times[i + 1] > times[i] {
-        (t - times[i]) / (times[i + 1] - times[i])
-    } else {
-        0.0
-    };
-    let (a, b) = (p.points_km[i], p.points_km[i + 1]);
-    Some([0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * u))
-}
-
-/// The least distance of any two of `paths` at one moment, sampled every `dt` s and at every
-/// vertex time.
-fn sampled_min_separation(paths: &[&TimedPath], dt: f64) -> f64 {
-    let mut least = f64::INFINITY;
-    for i in 0..paths.len() {
-        for j in i + 1..paths.len() {
-            let (p, q) = (paths[i], paths[j]);
-            let lo = p.times_s[0].max(q.times_s[0]);
-            let hi = p.times_s.last().unwrap().min(*q.times_s.last().unwrap());
-            let mut times: Vec<f64> = p.times_s.iter().chain(&q.times_s).copied().collect();
-            let steps = ((hi - lo) / dt).ceil().max(0.0) as usize;
-            times.extend((0..=steps).map(|k| lo + k as f64 * dt));
-            for t in times.into_iter().filter(|&t| t >= lo && t <= hi) {
-                let (a, b) = (at(p, t).unwrap(), at(q, t).unwrap());
-                let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt();
-                least = least.min(d);
-            }
-        }
-    }
-    least
-}
-
 /// The least sum of costs over route tuples (each below its bound) that keep the separation.
 fn exhaustive(routes: &[Vec<search::Planned>], radius: f64) -> f64 {
     fn go(
@@ -198,10 +162,7 @@ fn the_joint_search_of_two_finds_the_least_sum_of_costs_that_exhaustive_search_f
             "case {k}: joint {sum} vs exhaustive {best}"
         );
         let paths: Vec<&TimedPath> = paths.iter().collect();
-        assert!(
-            sampled_min_separation(&paths, 0.05) >= separation,
-            "case {k}"
-        );
+        assert!(least_separation_km(&paths) >= separation, "case {k}");
     }
 }
 
@@ -226,7 +187,7 @@ fn the_joint_search_of_three_finds_the_least_sum_of_costs_that_exhaustive_search
         "joint {sum} vs exhaustive {best}"
     );
     let paths: Vec<&TimedPath> = paths.iter().collect();
-    assert!(sampled_min_separation(&paths, 0.05) >= separation);
+    assert!(least_separation_km(&paths) >= separation);
 }
 
 #[test]
@@ -286,5 +247,5 @@ fn cbs_proves_fleet_four_threats_at_the_cost_of_prioritised_best_order() {
         "cbs {sum} vs prioritised {prioritised}"
     );
     assert!((sum * 3.0 - 440.13).abs() < 0.005, "{}", sum * 3.0);
-    assert!(sampled_min_separation(&cbs.paths(), 0.05) >= separation);
+    assert!(least_separation_km(&cbs.paths()) >= separation);
 }

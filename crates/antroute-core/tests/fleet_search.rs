@@ -1,8 +1,9 @@
 //! The fleet's space-time search and planners (`fleet::search`, `fleet::planners`): routes that
-//! keep the separation (judged here by dense time sampling, independent of the planners' exact
-//! closest approach), `cbs` never dearer than `prioritised`, today's routes where nothing
+//! keep the separation (judged here by the tests' own exact least distance, `separation`,
+//! independent of the planners' closest approach), `cbs` never dearer than `prioritised`, today's routes where nothing
 //! couples the members, and the limits that stop them.
 
+mod separation;
 use antroute_core::executor::NoObserver;
 use antroute_core::fleet::Member;
 use antroute_core::fleet::planners::{self, FleetPlan, FleetRules, FleetStatus};
@@ -11,6 +12,7 @@ use antroute_core::planner::graph::{Graph, optimum};
 use antroute_core::space::StateSpace;
 use antroute_core::{Scenario, World, planner};
 use proptest::prelude::*;
+use separation::least_separation_km;
 use std::time::Instant;
 
 /// A 16 x 16 open map of 1 km cells, 8 headings, 45 degree turns.
@@ -67,48 +69,9 @@ fn plan_cbs(members: &[Member], separation_km: f64) -> FleetPlan {
     planners::cbs(members, &FleetRules::new(separation_km), 2000, &mut budget).unwrap()
 }
 
-/// Where a timed path is at `t` (None when not in the air), by its own linear interpolation.
-fn at(p: &TimedPath, t: f64) -> Option<[f64; 3]> {
-    let times = &p.times_s;
-    if t < times[0] || t > *times.last().unwrap() {
-        return None;
-    }
-    let i = (0..times.len() - 1).find(|&i| t <= times[i + 1]).unwrap();
-    let u = if times[i + 1] > times[i] {
-        (t - times[i]) / (times[i + 1] - times[i])
-    } else {
-        0.0
-    };
-    let (a, b) = (p.points_km[i], p.points_km[i + 1]);
-    Some([0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * u))
-}
-
-/// The least distance between any two of `paths` at the same moment, sampled every `dt` s and at
-/// every vertex time (an upper bound of the exact least distance).
-fn sampled_min_separation(paths: &[&TimedPath], dt: f64) -> f64 {
-    let mut least = f64::INFINITY;
-    for i in 0..paths.len() {
-        for j in i + 1..paths.len() {
-            let (p, q) = (paths[i], paths[j]);
-            let lo = p.times_s[0].max(q.times_s[0]);
-            let hi = p.times_s.last().unwrap().min(*q.times_s.last().unwrap());
-            let mut times: Vec<f64> = p.times_s.iter().chain(&q.times_s).copied().collect();
-            let steps = ((hi - lo) / dt).ceil().max(0.0) as usize;
-            times.extend((0..=steps).map(|k| lo + k as f64 * dt));
-            for t in times.into_iter().filter(|&t| t >= lo && t <= hi) {
-                let (a, b) = (at(p, t).unwrap(), at(q, t).unwrap());
-                let d =
-                    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-                least = least.min(d);
-            }
-        }
-    }
-    least
-}
-
 fn assert_keeps_separation(plan: &FleetPlan, separation_km: f64) {
     assert_eq!(plan.status, FleetStatus::Found);
-    let least = sampled_min_separation(&plan.paths(), 0.05);
+    let least = least_separation_km(&plan.paths());
     assert!(
         least >= separation_km,
         "least separation {least} < {separation_km}"
@@ -140,7 +103,7 @@ fn members_crossing_at_the_same_time_are_kept_apart_by_prioritised_and_cbs() {
     let separation = 2.0;
     // alone, they pass the middle together
     let alone = plan_cbs(&members, 0.0);
-    assert!(sampled_min_separation(&alone.paths(), 0.05) < 0.5);
+    assert!(least_separation_km(&alone.paths()) < 0.5);
     let prioritised = plan_prioritised(&members, separation);
     let cbs = plan_cbs(&members, separation);
     assert_keeps_separation(&prioritised, separation);
@@ -352,7 +315,7 @@ fn the_label_search_finds_the_least_cost_that_exhaustive_search_finds() {
                         "case {k}: {} vs {e}",
                         p.route.cost
                     );
-                    assert!(sampled_min_separation(&[&p.path, &reserved[0]], 0.05) >= 1.2);
+                    assert!(least_separation_km(&[&p.path, &reserved[0]]) >= 1.2);
                 }
                 other => assert_eq!(expected, None, "case {k}: {other:?}"),
             }
@@ -567,7 +530,7 @@ fn over_generated_terrain_two_members_meeting_head_on_keep_the_separation_in_3d(
     ];
     let separation = 1.0;
     let alone = plan_cbs(&members, 0.0);
-    assert!(sampled_min_separation(&alone.paths(), 0.05) < separation);
+    assert!(least_separation_km(&alone.paths()) < separation);
     let plan = plan_prioritised(&members, separation);
     assert_keeps_separation(&plan, separation);
     assert!(
@@ -609,7 +572,7 @@ proptest! {
         let prioritised = plan_prioritised(&members, separation);
         let cbs = plan_cbs(&members, separation);
         if prioritised.status == FleetStatus::Found {
-            prop_assert!(sampled_min_separation(&prioritised.paths(), 0.05) >= separation);
+            prop_assert!(least_separation_km(&prioritised.paths()) >= separation);
             let cost = prioritised.sum_cost.unwrap();
             // cbs's optimum, or where it stopped at max_nodes its lower bound, is no dearer
             match cbs.status {
@@ -621,7 +584,7 @@ proptest! {
             }
         }
         if cbs.status == FleetStatus::Found {
-            prop_assert!(sampled_min_separation(&cbs.paths(), 0.05) >= separation);
+            prop_assert!(least_separation_km(&cbs.paths()) >= separation);
         }
     }
 }
