@@ -1,15 +1,12 @@
 //! Bindings of `antroute_core::fleet::flight`: a fleet's flight, driven in steps of time (so
 //! that Ctrl-C, seen between calls, ends a long one), its record as Python objects.
 
-use crate::errors::from_panic;
+use crate::flight::{event_from_json, made};
 use crate::planner::parse_parameters;
 use crate::scenario::PyScenario;
 use antroute_core::fleet::flight::FleetFlight;
 use antroute_core::flight::{FlightOptions, Replanner};
-use antroute_core::scenario::Event;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Mutex;
 
 /// A fleet's flight. One call runs at a time; a call from another thread waits (without the
@@ -58,18 +55,10 @@ impl PyFleetFlight {
             certify,
             flight_time_limit_s,
         };
-        let inner = scenario.inner.clone();
-        let planner = planner.to_string();
-        let inner = py
-            .detach(|| {
-                catch_unwind(AssertUnwindSafe(move || {
-                    FleetFlight::new(inner, &planner, &params, options)
-                }))
-            })
-            .map_err(from_panic)?
-            .map_err(|e| scenario.told(e))?;
         Ok(PyFleetFlight {
-            inner: Mutex::new(inner),
+            inner: made(py, scenario, move |s| {
+                FleetFlight::new(s, planner, &params, options)
+            })?,
         })
     }
 
@@ -80,8 +69,7 @@ impl PyFleetFlight {
 
     /// Adds an event given as JSON with the `[[event]]` keys (a fleet's: `at_s`); its index.
     fn add_event(&self, py: Python<'_>, event_json: &str) -> PyResult<usize> {
-        let event: Event = serde_json::from_str(event_json)
-            .map_err(|e| PyValueError::new_err(format!("event: {e}")))?;
+        let event = event_from_json(event_json)?;
         self.guarded(py, move |f| f.add_event(event))
     }
 

@@ -47,6 +47,26 @@ pub(crate) fn guarded<S: Send, T: Send>(
     })
 }
 
+/// A flight made of `scenario` by `make`, without the GIL, ready to be guarded: a panic
+/// becomes `InternalError`, an engine error its Python exception told with the scenario's file.
+pub(crate) fn made<S: Send>(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    make: impl FnOnce(antroute_core::Scenario) -> antroute_core::Result<S> + Send,
+) -> PyResult<Mutex<S>> {
+    let inner = scenario.inner.clone();
+    let made = py
+        .detach(|| catch_unwind(AssertUnwindSafe(move || make(inner))))
+        .map_err(from_panic)?
+        .map_err(|e| scenario.told(e))?;
+    Ok(Mutex::new(made))
+}
+
+/// An event given as JSON with the `[[event]]` keys.
+pub(crate) fn event_from_json(event_json: &str) -> PyResult<Event> {
+    serde_json::from_str(event_json).map_err(|e| PyValueError::new_err(format!("event: {e}")))
+}
+
 impl PyFlight {
     /// Runs `f` on the flight (`guarded`).
     fn guarded<T: Send>(
@@ -128,13 +148,8 @@ impl PyFlight {
             certify,
             flight_time_limit_s,
         };
-        let inner = scenario.inner.clone();
-        let inner = py
-            .detach(|| catch_unwind(AssertUnwindSafe(move || Flight::new(inner, options))))
-            .map_err(from_panic)?
-            .map_err(|e| scenario.told(e))?;
         Ok(PyFlight {
-            inner: Mutex::new(inner),
+            inner: made(py, scenario, move |s| Flight::new(s, options))?,
         })
     }
 
@@ -145,8 +160,7 @@ impl PyFlight {
 
     /// Adds an event given as JSON with the `[[event]]` keys; gives its index.
     fn add_event(&self, py: Python<'_>, event_json: &str) -> PyResult<usize> {
-        let event: Event = serde_json::from_str(event_json)
-            .map_err(|e| PyValueError::new_err(format!("event: {e}")))?;
+        let event = event_from_json(event_json)?;
         self.guarded(py, move |flight| flight.add_event(event))
     }
 
