@@ -4,6 +4,9 @@
 use crate::geom::{self, Point};
 use crate::scenario::{Combine, RadarSpec, Scenario};
 
+pub mod near;
+pub use near::Cells;
+
 /// One radar with its eq. (1) constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Radar {

@@ -64,8 +64,8 @@ impl Configured for AcoParams {
         )
     }
 
-    /// The memory limit, and the set-up's threat field (every cell against every radar) within
-    /// `MAX_THREAT_EVALUATIONS`; over terrain, the 3D lattice's limits too (its tables, and the
+    /// The memory limit, and the set-up's threat field (every cell against the radars it sums,
+    /// `ThreatField::cell_evaluations`) within `MAX_THREAT_EVALUATIONS`; over terrain, the 3D lattice's limits too (its tables, and the
     /// exact search that proves the target reachable, as `optimal`'s), and its weights.
     fn check_limits(&self, world: &World, stage: &str) -> Result<()> {
         if world.scenario.terrain.is_some() {
@@ -77,13 +77,20 @@ impl Configured for AcoParams {
             || self.memory_advice(world),
             stage,
         )?;
-        let evaluations = world.lattice.cell_count() as u64 * world.threats.radars.len() as u64;
+        let cells = crate::threat::Cells {
+            cols: world.lattice.cols,
+            rows: world.lattice.rows,
+            origin: world.lattice.origin,
+        };
+        let tolerance =
+            world.scenario.threat.detection_at_radius * crate::threat::near::OMITTED_SHARE;
+        let evaluations = world.threats.cell_evaluations(cells, tolerance);
         if evaluations > MAX_THREAT_EVALUATIONS {
             return Err(Error::limit(
                 &world.scenario.name,
                 "radar",
                 format!(
-                    "{stage}'s threat field (every cell against every radar) would take about \
+                    "{stage}'s threat field (every cell against the radars near it) would take about \
                      {:.1e} evaluations on this {} x {} map with {} radars (limit {:.0e}, about a \
                      minute); use fewer radars or a coarser grid",
                     evaluations as f64,

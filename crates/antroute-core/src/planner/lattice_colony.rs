@@ -9,6 +9,7 @@ use crate::geom::Point;
 use crate::planner::aco::{
     AcoParams, AntWalk, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, threads_for,
 };
+use crate::threat::{Cells, near};
 use crate::world::{Footprint, World};
 use rayon::prelude::*;
 use std::any::Any;
@@ -154,9 +155,9 @@ fn move_weights(
         .then(|| lattice.live_states(world.target_index(), avoid));
     // lambda and the distance to the target depend on the cell a move lands on: found once per
     // cell
-    let landing_of = |i: usize| {
+    let landing_of = |i: usize, threat: f64| {
         let p = lattice.point(i);
-        let lambda = lambda(world.threats.threat_at(p), p_r);
+        let lambda = lambda(threat, p_r);
         (powers.lambda_term(lambda), p.dist(target_pt))
     };
     let give_up = || budget.spent().is_some();
@@ -169,28 +170,42 @@ fn move_weights(
         }
     };
     let cols = lattice.cols;
+    // the threat at every cell: with the cut-off for many radars (`threat::near`: within
+    // P_r / 1024 below the exact sum, the exact sum on small worlds)
+    let threats_of = || {
+        let at = Cells {
+            cols,
+            rows: lattice.rows,
+            origin: lattice.origin,
+        };
+        let tolerance = p_r * near::OMITTED_SHARE;
+        world
+            .threats
+            .cell_threats(at, tolerance, parallel, &give_up)
+    };
+    let (geodesic, threats) = if parallel {
+        rayon::join(geodesic_of, threats_of)
+    } else {
+        (geodesic_of(), threats_of())
+    };
+    let (geodesic, threats) = (geodesic?, threats?);
     let landing_row = |(row, chunk): (usize, &mut [(f64, f64)])| {
         if !give_up() {
             for (j, l) in chunk.iter_mut().enumerate() {
-                *l = landing_of(row * cols + j);
+                let i = row * cols + j;
+                *l = landing_of(i, threats[i]);
             }
         }
     };
     let mut landing = vec![(0.0, 0.0); cells];
-    let geodesic = if parallel {
-        rayon::join(geodesic_of, || {
-            landing
-                .par_chunks_mut(cols)
-                .enumerate()
-                .for_each(landing_row)
-        })
-        .0
+    if parallel {
+        landing
+            .par_chunks_mut(cols)
+            .enumerate()
+            .for_each(landing_row);
     } else {
-        let g = geodesic_of();
         landing.chunks_mut(cols).enumerate().for_each(landing_row);
-        g
-    };
-    let geodesic = geodesic?;
+    }
     if give_up() {
         return None;
     }

@@ -180,8 +180,9 @@ pub(crate) const EXPANSIONS_PER_ROUND: u64 = 1 << 12;
 pub use crate::world::MAX_PLAN_BYTES;
 
 /// Most cell-radar evaluations of the threat degree (eq. 1) the colony's set-up may make: it
-/// finds the threat at every cell from every radar, cells x radars of them, about 1.3 ns each
-/// (a 1024 x 1024 map with 10,000 radars: 1.0e10 of them, 13 s; the limit about a minute).
+/// finds the threat at every cell from the radars near it (`threat::near`: every radar on small
+/// worlds), about 1.3 ns each (a 1024 x 1024 map with 10,000 radars: 1.0e10 of them were 13 s
+/// before the cut-off; the limit about a minute).
 pub const MAX_THREAT_EVALUATIONS: u64 = 50_000_000_000;
 
 /// Bytes of one row of the colony's per-iteration figures, as the colony keeps it.
