@@ -213,7 +213,7 @@ impl<'a> RadarTiles<'a> {
     fn window_count(&self, [x0, x1, y0, y1]: [usize; 4]) -> u64 {
         let s = self.tiles[0] + 1;
         let p = &self.n_prefix;
-        p[y1 * s + x1] - p[y0 * s + x1] - p[y1 * s + x0] + p[y0 * s + x0]
+        (p[y1 * s + x1] + p[y0 * s + x0]) - (p[y0 * s + x1] + p[y1 * s + x0])
     }
 
     /// The farthest ring of tile (tx, ty): its window of that many tiles holds every tile.
