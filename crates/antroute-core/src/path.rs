@@ -5,7 +5,7 @@
 
 use crate::geom::{self, Point};
 use crate::scenario::Scenario;
-use crate::threat::ThreatField;
+use crate::threat::{LANES, ThreatField};
 use serde::Serialize;
 
 mod violations;
@@ -118,12 +118,22 @@ fn exposure_cells(threats: &ThreatField, segments: &[(Point, Point)]) -> f64 {
                 .ceil()
                 .clamp(1.0, MAX_EXPOSURE_SAMPLES);
             let ds = len / n;
-            (0..n as usize)
-                .map(|i| {
-                    let t = (i as f64 + 0.5) / n;
-                    threats.threat_at(Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y))) * ds
-                })
-                .sum::<f64>()
+            // the exact field (every radar): `threat_at`'s values, `LANES` samples at a time,
+            // added up in the samples' order
+            let mut sum = std::iter::empty::<f64>().sum::<f64>();
+            let (mut points, mut threat) = ([Point::new(0.0, 0.0); LANES], [0.0; LANES]);
+            for first in (0..n as usize).step_by(LANES) {
+                let m = LANES.min(n as usize - first);
+                for (j, p) in points[..m].iter_mut().enumerate() {
+                    let t = ((first + j) as f64 + 0.5) / n;
+                    *p = Point::new(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y));
+                }
+                threats.threats_at(&points[..m], &mut threat[..m]);
+                for t in &threat[..m] {
+                    sum += t * ds;
+                }
+            }
+            sum
         })
         .sum()
 }

@@ -44,6 +44,43 @@ impl Radar {
     }
 }
 
+/// Points a batch of `fold_lanes` takes.
+pub const LANES: usize = 16;
+
+/// At each point (xs[i], ys[i]), the fold `threat_at` makes over `radars` before its last step:
+/// the sum of their detection probabilities (`sum`) or the product of 1 - P (`union`), radar by
+/// radar in their order from `Iterator::sum`'s (or `product`'s) first value with the same
+/// arithmetic, so each point's value is the one `threat_at` folds, bit for bit; the points are
+/// the inner loop, so that their additions do not wait on each other.
+#[inline]
+pub(crate) fn fold_lanes(
+    combine: Combine,
+    radars: &[Radar],
+    xs: &[f64; LANES],
+    ys: &[f64; LANES],
+) -> [f64; LANES] {
+    match combine {
+        Combine::Sum => {
+            let mut acc = [std::iter::empty::<f64>().sum::<f64>(); LANES];
+            for r in radars {
+                for i in 0..LANES {
+                    acc[i] += r.detection_at(Point::new(xs[i], ys[i]));
+                }
+            }
+            acc
+        }
+        Combine::Union => {
+            let mut acc = [std::iter::empty::<f64>().product::<f64>(); LANES];
+            for r in radars {
+                for i in 0..LANES {
+                    acc[i] *= 1.0 - r.detection_at(Point::new(xs[i], ys[i]));
+                }
+            }
+            acc
+        }
+    }
+}
+
 /// All radars of a scenario and how their probabilities combine.
 #[derive(Debug, Clone)]
 pub struct ThreatField {
@@ -80,6 +117,26 @@ impl ThreatField {
                     .iter()
                     .map(|r| 1.0 - r.detection_at(p))
                     .product::<f64>()
+            }
+        }
+    }
+
+    /// `threat_at` at each of `points` into `out` (as many), the same values bit for bit, the
+    /// radars summed at `LANES` points at a time (`fold_lanes`): the exact field at many points
+    /// (a route's exposure samples) without a dependent chain of additions per point.
+    pub fn threats_at(&self, points: &[Point], out: &mut [f64]) {
+        assert_eq!(points.len(), out.len(), "a value per point");
+        for (chunk, out) in points.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            let (mut xs, mut ys) = ([0.0; LANES], [0.0; LANES]);
+            for (i, p) in chunk.iter().enumerate() {
+                (xs[i], ys[i]) = (p.x, p.y);
+            }
+            let folded = fold_lanes(self.combine, &self.radars, &xs, &ys);
+            for (t, s) in out.iter_mut().zip(folded) {
+                *t = match self.combine {
+                    Combine::Sum => s.min(1.0),
+                    Combine::Union => 1.0 - s,
+                };
             }
         }
     }

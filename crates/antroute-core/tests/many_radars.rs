@@ -252,6 +252,15 @@ fn radar(x: f64, y: f64, radius: f64) -> Radar {
     }
 }
 
+/// Points at and near the radars' centres (P = 1 and off the cells).
+fn radars_points(field: &ThreatField) -> Vec<Point> {
+    field
+        .radars
+        .iter()
+        .flat_map(|r| [r.center, Point::new(r.center.x + 0.37, r.center.y - 1.5)])
+        .collect()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -305,5 +314,15 @@ proptest! {
             combine: if union { Combine::Union } else { Combine::Sum },
         };
         compare(&field, cells, 10f64.powi(tolerance_exp));
+        // the exact field at many points (a route's exposure samples): threat_at's bits
+        let points: Vec<Point> = (0..cols * rows)
+            .map(|i| point(cells, i % cols, i / cols))
+            .chain(radars_points(&field))
+            .collect();
+        let mut batch = vec![0.0; points.len()];
+        field.threats_at(&points, &mut batch);
+        for (p, t) in points.iter().zip(&batch) {
+            prop_assert_eq!(t.to_bits(), field.threat_at(*p).to_bits(), "{:?}", p);
+        }
     }
 }

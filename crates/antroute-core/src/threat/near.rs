@@ -42,13 +42,14 @@
 //! evaluations every cell sums every radar, so the presets' and small worlds' fields, and their
 //! routes, are those of the exact sum bit for bit.
 
-use super::ThreatField;
+use super::{LANES, ThreatField, fold_lanes};
 use crate::geom::Point;
 use crate::scenario::Combine;
 use rayon::prelude::*;
 
 /// Side of a tile, cells.
 pub const TILE: usize = 16;
+const _: () = assert!(TILE <= LANES, "a tile's row is one batch of `fold_lanes`");
 
 /// Up to this many cell-radar evaluations every cell sums every radar (about 0.1 s).
 pub const EXACT_EVALUATIONS: u64 = 1 << 26;
@@ -382,10 +383,13 @@ impl ThreatField {
             match &tiles {
                 Some(tiles) => tiles.tile_row(ty, chunk),
                 None => {
-                    for (i, t) in chunk.iter_mut().enumerate() {
-                        let at = ty * band + i;
-                        *t = self.threat_at(cells.point(at % cells.cols, at / cells.cols));
-                    }
+                    let points: Vec<Point> = (0..chunk.len())
+                        .map(|i| {
+                            let at = ty * band + i;
+                            cells.point(at % cells.cols, at / cells.cols)
+                        })
+                        .collect();
+                    self.threats_at(&points, chunk);
                 }
             }
         };
@@ -424,52 +428,33 @@ impl ThreatField {
     /// The threat degree from the radars of `window` at the cells from `first` along its row
     /// (one per entry of `out`), and how many of them had their cap decided by the exact sum.
     /// Each cell sums the radars in the order `threat_at` does (the window's ascending
-    /// indices, the same arithmetic, radar by radar over the row's cells); where the window's
+    /// indices, the same arithmetic: `fold_lanes`); where the window's
     /// sum is within its bound (and a rounding slack) below the cap of 1, the cap is decided by
     /// the exact sum (`threat_at`).
     pub fn window_row(&self, window: &TileWindow, first: Point, out: &mut [f64]) -> usize {
         let n = out.len();
         assert!(n <= TILE, "a row of a tile");
-        let mut xs = [0.0; TILE];
+        let mut xs = [first.x; LANES];
         for (i, x) in xs.iter_mut().enumerate() {
-            *x = first.x + i as f64;
+            *x += i as f64;
         }
-        let y = first.y;
+        let ys = [first.y; LANES];
+        let folded = fold_lanes(self.combine, &window.near, &xs, &ys);
         let mut exact = 0;
-        match self.combine {
-            Combine::Sum => {
-                // `Iterator::sum`'s first value, so that each cell's sum is `threat_at`'s
-                let mut acc = [std::iter::empty::<f64>().sum::<f64>(); TILE];
-                for r in &window.near {
-                    for (a, &x) in acc.iter_mut().zip(&xs) {
-                        *a += r.detection_at(Point::new(x, y));
-                    }
+        for (i, t) in out.iter_mut().enumerate() {
+            let s = folded[i];
+            *t = match self.combine {
+                Combine::Sum if s >= 1.0 => 1.0,
+                Combine::Sum
+                    if window.omitted_bound > 0.0
+                        && s + window.omitted_bound + CAP_SLACK >= 1.0 =>
+                {
+                    exact += 1;
+                    self.threat_at(Point::new(xs[i], ys[i]))
                 }
-                for (i, t) in out.iter_mut().enumerate() {
-                    let s = acc[i];
-                    *t = if s >= 1.0 {
-                        1.0
-                    } else if window.omitted_bound > 0.0
-                        && s + window.omitted_bound + CAP_SLACK >= 1.0
-                    {
-                        exact += 1;
-                        self.threat_at(Point::new(xs[i], y))
-                    } else {
-                        s
-                    };
-                }
-            }
-            Combine::Union => {
-                let mut acc = [std::iter::empty::<f64>().product::<f64>(); TILE];
-                for r in &window.near {
-                    for (a, &x) in acc.iter_mut().zip(&xs) {
-                        *a *= 1.0 - r.detection_at(Point::new(x, y));
-                    }
-                }
-                for (t, a) in out.iter_mut().zip(acc) {
-                    *t = 1.0 - a;
-                }
-            }
+                Combine::Sum => s,
+                Combine::Union => 1.0 - s,
+            };
         }
         exact
     }
