@@ -103,14 +103,13 @@ fn main() {
         (cells.cols * cells.rows * field.radars.len()) as f64,
     );
     for name in ["aco", "optimal"] {
-        let (t, c) = (Instant::now(), cpu_ms());
+        let t = Instant::now();
         let fresh = World::new(scenario.clone());
         let r = planner::plan(&fresh, name, &json!({}), 0, &mut NoObserver).unwrap();
         println!(
-            "  {name:8} new world + plan {:.0} ms (CPU {:.0} ms; the plan's elapsed_ms {:.0}): \
-             {:?}, {} waypoints",
+            "  {name:8} new world + plan {:.0} ms (the plan's elapsed_ms {:.0}): {:?}, {} \
+             waypoints",
             ms(t),
-            cpu_ms() - c,
             r.elapsed_ms,
             r.status,
             r.waypoints.len()
