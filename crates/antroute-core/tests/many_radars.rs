@@ -164,7 +164,7 @@ fn small_worlds_and_the_presets_read_the_exact_field_bit_for_bit() {
             .cell_threats(cells, tolerance, true, &|| false)
             .unwrap();
         for (i, t) in got.iter().enumerate() {
-            let exact = field.threat_at(point(cells, i % cells.cols, i / cells.cols));
+            let exact = field.threat_at(world.lattice().point(i));
             assert_eq!(
                 t.to_bits(),
                 exact.to_bits(),
@@ -217,6 +217,23 @@ fn cut_off_field_is_the_same_on_one_thread_and_the_pool_and_within_its_evaluatio
             .cell_threats(cells, tolerance, true, &|| true)
             .is_none()
     );
+}
+
+#[test]
+fn colony_on_a_cut_off_world_plans_a_route_the_exact_checker_finds_feasible() {
+    let world = World::new(generate::generate(512, (300, 300), 3).unwrap());
+    assert!(!world.threats().exact_is_cheap(cells_of(&world)));
+    let params = serde_json::json!({"iterations": 40});
+    let r = antroute_core::planner::plan(
+        &world,
+        "aco",
+        &params,
+        0,
+        &mut antroute_core::executor::NoObserver,
+    )
+    .unwrap();
+    assert!(r.feasible, "{:?}", r.status);
+    assert_eq!(r.threat_violations, 0);
 }
 
 #[test]
