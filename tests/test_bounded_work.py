@@ -103,7 +103,9 @@ def test_a_set_up_of_trillions_of_move_tests_is_refused_at_once():
 
 def test_the_time_limit_reaches_the_set_up_of_ten_thousand_radars():
     many = _scenario(bounded_work.many_radars(1024, 10_000, 2.5))
-    r = antroute.plan(many, time_limit_s=0.2, seed=0)
+    # the set-up takes some 0.3 s of CPU since the threat field's cut-off (13 s before): a limit
+    # well inside it
+    r = antroute.plan(many, time_limit_s=0.02, seed=0)
     assert (r.termination, r.iterations, r.status) == ("time_limit", 0, "no_path")
 
 
