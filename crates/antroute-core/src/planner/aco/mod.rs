@@ -25,6 +25,7 @@ mod open_step;
 mod params;
 mod pool;
 mod refine;
+mod setup_times;
 mod space;
 mod step;
 mod streams;
@@ -40,6 +41,8 @@ pub use params::{
     MAX_TIME_LIMIT_S, MAX_WALKS, MAX_WANDER_STEPS, PHEROMONES, PheromoneOn, RADAR_MODES, RadarMode,
     VARIANTS, Variant, WALKS, WANDER_STEPS_FACTOR,
 };
+#[doc(hidden)]
+pub use setup_times::{PlanTimes, timed_plan};
 pub use space::ColonySpace;
 pub use streams::member_seed;
 pub(crate) use walk::LANES;
