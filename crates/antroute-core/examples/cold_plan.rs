@@ -1,8 +1,8 @@
 //! The 2D colony's cold plan on `paper-four-threats` (the paper budget, default configuration,
 //! one thread), taken apart: `cargo run --release -p antroute-core --example cold_plan [plans
 //! [rounds]]`. Per part of `World::new` and of the set-up before the first ant walks (in the
-//! plan's order), then the iterations and the end, the fastest of `rounds` rounds of `plans`
-//! fresh worlds (mean per plan within a round), in microseconds; the set-up's total, and the
+//! plan's order), then the iterations and the end, the median and the fastest over `rounds`
+//! rounds of `plans` fresh worlds, in microseconds; the set-up's total, and the
 //! whole cold plan's ant steps per second (steps_total over World::new and the plan). A round's
 //! time is also read as the thread's CPU time (Linux: /proc/thread-self/schedstat), which a
 //! busy machine inflates less than wall time.
@@ -27,12 +27,12 @@ fn main() {
     let rounds: usize = arg(2).map_or(5, |a| a.parse().expect("rounds: a whole number"));
     let scenario = presets::preset("paper-four-threats").unwrap();
     let params = AcoParams::default();
-    let mut best: Vec<(&'static str, f64)> = Vec::new();
+    // per part, its time in every plan of every round
+    let mut parts: Vec<(&'static str, Vec<f64>)> = Vec::new();
     let (mut best_wall, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
     let mut steps = 0;
     let mut digest = 0u64;
     for _ in 0..rounds {
-        let mut sums: Vec<(&'static str, f64)> = Vec::new();
         let (mut wall, mut cpu) = (0.0, 0.0);
         steps = 0;
         digest = 0;
@@ -54,52 +54,55 @@ fn main() {
             steps += times.steps_total;
             digest = (digest ^ times.steps_total ^ times.route_cells as u64)
                 .wrapping_mul(0x100_0000_01b3);
-            let parts = [
+            let these = [
                 ("World::new: threat field", t_threats),
                 ("World::new: lattice (marks)", t_lattice),
                 ("World::new", t_world),
             ]
             .into_iter()
             .chain(times.parts);
-            for (i, (name, s)) in parts.enumerate() {
-                match sums.get_mut(i) {
-                    Some(sum) => sum.1 += s,
-                    None => sums.push((name, s)),
+            for (i, (name, s)) in these.enumerate() {
+                match parts.get_mut(i) {
+                    Some(part) => part.1.push(s),
+                    None => parts.push((name, vec![s])),
                 }
             }
         }
         best_wall = best_wall.min(wall);
         best_cpu = best_cpu.min(cpu);
-        if best.is_empty() {
-            best = sums;
-        } else {
-            for (b, s) in best.iter_mut().zip(sums) {
-                b.1 = b.1.min(s.1);
-            }
-        }
     }
-    let per = |s: f64| s * 1e6 / plans as f64;
-    let mut setup = 0.0;
-    for (name, s) in &best {
+    let us = |s: f64| s * 1e6;
+    let (mut setup_median, mut setup_min) = (0.0, 0.0);
+    println!(
+        "{:34} {:>9} {:>9}",
+        "part (us per plan)", "median", "fastest"
+    );
+    for (name, times) in &mut parts {
+        times.sort_by(f64::total_cmp);
+        let (median, fastest) = (times[times.len() / 2], times[0]);
         // the world's parts are inside World::new; the set-up is World::new and what follows
         // it up to the iterations
         let inside = name.starts_with("World::new:");
         let before_ants = !inside && !matches!(*name, "iterations" | "end (route, refine, map)");
         if before_ants {
-            setup += s;
+            setup_median += median;
+            setup_min += fastest;
         }
         println!(
-            "{}{name:32} {:8.1} us{}",
+            "{}{name:32} {:9.1} {:9.1}{}",
             if inside { "  " } else { "" },
-            per(*s),
+            us(median),
+            us(fastest),
             if before_ants { "  (set-up)" } else { "" }
         );
     }
-    let steps_per_plan = steps as f64 / plans as f64;
     println!(
-        "set-up before the first ant walks: {:.1} us (target 300 us)",
-        per(setup)
+        "set-up before the first ant walks: {:.1} us (sum of the medians), {:.1} us (of the \
+         fastest); target 300 us",
+        us(setup_median),
+        us(setup_min)
     );
+    let steps_per_plan = steps as f64 / plans as f64;
     println!(
         "cold plan: {:.3} ms wall, {:.3} ms CPU; {steps_per_plan:.0} steps/plan; {:.1} M steps/s \
          (wall), {:.1} M steps/s (CPU); digest {digest:016x}",

@@ -142,9 +142,17 @@ fn move_weights(
     let cells = lattice.cell_count();
     let dirs = lattice.dirs.len();
     let target_pt = world.scenario.target_point();
-    let d_max = (0..cells)
-        .map(|i| lattice.point(i).dist(target_pt))
-        .fold(0.0, f64::max);
+    // the straight distances to the target: read by the heuristics that do not follow the
+    // distance field, the farthest one by `original` alone (a hypot per cell each, skipped
+    // where no heuristic reads them)
+    let obstacle_aware = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress);
+    let d_max = if params.heuristic == Heuristic::Original {
+        (0..cells)
+            .map(|i| lattice.point(i).dist(target_pt))
+            .fold(0.0, f64::max)
+    } else {
+        f64::NAN
+    };
     let p_r = world.scenario.threat.detection_at_radius;
 
     let avoid = params.radar == RadarMode::Forbid;
@@ -157,12 +165,17 @@ fn move_weights(
     let landing_of = |i: usize| {
         let p = lattice.point(i);
         let lambda = lambda(world.threats.threat_at(p), p_r);
-        (powers.lambda_term(lambda), p.dist(target_pt))
+        let d_jt = if obstacle_aware {
+            f64::NAN
+        } else {
+            p.dist(target_pt)
+        };
+        (powers.lambda_term(lambda), d_jt)
     };
     let give_up = || budget.spent().is_some();
     // the obstacle-aware distance field (a serial search) is found beside the landings
     let geodesic_of = || {
-        if matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress) {
+        if obstacle_aware {
             world.distances_within(&give_up).map(Some)
         } else {
             Some(None)
@@ -194,13 +207,19 @@ fn move_weights(
     if give_up() {
         return None;
     }
+    // the lattice's at most 16 directions in arrays of their own, read without bounds checks
+    let (mut offsets, mut lengths) = ([0isize; 16], [0f64; 16]);
+    for k in 0..dirs.min(16) {
+        (offsets[k], lengths[k]) = (lattice.offsets[k], lattice.dir_len[k]);
+    }
     let fill = |(cell, chunk): (usize, &mut [f32])| {
-        let mask = lattice.allowed(cell, avoid);
-        for (k, w) in chunk.iter_mut().enumerate() {
-            if mask & (1 << k) == 0 {
-                continue;
-            }
-            let next = lattice.step(cell, k as u8);
+        // the allowed moves, in direction order (a mask of at most 16 directions)
+        let mut mask = lattice.allowed(cell, avoid);
+        while mask != 0 {
+            let k = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let Some(w) = chunk.get_mut(k) else { break };
+            let next = (cell as isize + offsets[k]) as usize;
             if live.as_ref().is_some_and(|l| !l[next * dirs + k]) {
                 continue;
             }
@@ -211,7 +230,7 @@ fn move_weights(
                 Some(g) => (g[cell], g[next]),
                 None => (f64::NAN, d_jt),
             };
-            let eta = eta(params.heuristic, lattice.dir_len[k], g_i, g_j, d_max);
+            let eta = eta(params.heuristic, lengths[k], g_i, g_j, d_max);
             *w = powers.weight(eta, lambda_term);
         }
     };

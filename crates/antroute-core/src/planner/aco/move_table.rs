@@ -80,6 +80,9 @@ impl MoveTable {
             Err("the move weights are not one per (node, slot)")
         } else if !permutation {
             Err("the slots' places in a row are not a permutation of the slots")
+        } else if !masks && !permute && all_sound(&weights, &offsets, nodes) {
+            // nothing to mask or move, and no fault: the rows' pass below would find none
+            Ok(())
         } else {
             // the first faulty row's fault, in row order, whichever thread found it (the rows
             // after it are left as they are: the table is refused)
@@ -145,6 +148,26 @@ impl MoveTable {
     }
 }
 
+/// Whether every move of `weights` (rows of `offsets.len()` slots, one per node) is 0 or in
+/// [f32::MIN_POSITIVE, 1] and, where it is not 0, lands on one of the `nodes` nodes: `checked`'s
+/// test of a row without the detail of its verdict, branch-free over the whole table (a 2D
+/// lattice's 16,384 moves in a few microseconds, where the rows' pass takes about 30).
+fn all_sound(weights: &[f32], offsets: &[isize], nodes: usize) -> bool {
+    if offsets.is_empty() {
+        return weights.is_empty();
+    }
+    let mut bad = false;
+    for (node, moves) in weights.chunks_exact(offsets.len()).enumerate() {
+        for (&w, &offset) in moves.iter().zip(offsets) {
+            let off = !(0..nodes as isize).contains(&(node as isize + offset));
+            // a NaN is neither 0 nor in range
+            let out = !(f32::MIN_POSITIVE..=1.0).contains(&w);
+            bad |= (w != 0.0) & (out | off);
+        }
+    }
+    !bad
+}
+
 /// The place of each of `space`'s slots in a row of its move table: its own slot order but for
 /// the spaces of many slots (`open_step::uses_masks`), whose places the space chooses
 /// (`ColonySpace::slot_place`; 255 stands for a place past a byte, which the check refuses).
@@ -199,6 +222,41 @@ mod tests {
                 .zip(&two.weights)
                 .all(|(a, b)| a.to_bits() == b.to_bits())
         );
+    }
+
+    #[test]
+    fn a_flat_table_with_a_fault_gets_the_verdict_of_its_first_faulty_row() {
+        let flat = World::new(crate::presets::preset("paper-four-threats").unwrap());
+        let good = flat
+            .move_weights(&AcoParams::default(), false, &Budget::default())
+            .unwrap();
+        let slots = ColonySpace::<16>::slot_count(&flat);
+        // a weight over 1 late, a move off the map in an earlier row (cell 0 going down)
+        let mut weights = good.clone();
+        weights[900 * slots + 3] = 1.5;
+        let down = (0..slots)
+            .find(|&k| ColonySpace::<16>::slot_offset(&flat, k) < 0)
+            .unwrap();
+        weights[down] = 0.5;
+        for (weights, verdict) in [
+            (good, Ok(())),
+            (
+                weights.clone(),
+                Err("a move of non-zero weight leaves the nodes"),
+            ),
+            (
+                {
+                    let mut w = weights;
+                    w[down] = 0.0;
+                    w
+                },
+                Err("a move weight is neither 0 nor in [f32::MIN_POSITIVE, 1]"),
+            ),
+        ] {
+            for table in both(&flat, weights) {
+                assert_eq!(table.verdict, verdict);
+            }
+        }
     }
 
     #[test]

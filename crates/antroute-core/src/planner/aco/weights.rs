@@ -52,7 +52,22 @@ impl Exponent {
 /// same products in the same order, so the same value) but inlined, without the call: multiply
 /// in the squares of x for the set bits of |n|, low bit first.
 #[inline]
-pub(super) fn powi(mut x: f64, n: i32) -> f64 {
+pub(super) fn powi(x: f64, n: i32) -> f64 {
+    // the exponents of the defaults (alpha 1 or 2, beta 0.5 or 5, gamma 5) and their
+    // neighbours, each with the loop unrolled at compile time: the same products
+    match n {
+        1 => powi_by_squaring(x, 1),
+        2 => powi_by_squaring(x, 2),
+        3 => powi_by_squaring(x, 3),
+        4 => powi_by_squaring(x, 4),
+        5 => powi_by_squaring(x, 5),
+        _ => powi_by_squaring(x, n),
+    }
+}
+
+/// `powi`'s loop.
+#[inline(always)]
+fn powi_by_squaring(mut x: f64, n: i32) -> f64 {
     let mut bits = n.unsigned_abs();
     let mut p = 1.0;
     loop {
