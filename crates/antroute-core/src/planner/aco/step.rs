@@ -361,7 +361,10 @@ pub(super) fn advance_along<const WANDER: bool, const D: usize>(
         "the roulette drew a closed move"
     );
     let cell = (lane.cell as isize + offset) as usize;
-    if (cell >= view.cells) | (lane.steps >= view.max_moves) {
+    // read once: the stores through the lane's buffers below could, for all the compiler
+    // knows, write the lane itself, and it would read `steps` again after each
+    let steps = lane.steps;
+    if (cell >= view.cells) | (steps >= view.max_moves) {
         return closed_move(lane);
     }
     lane.cell = cell;
@@ -374,13 +377,14 @@ pub(super) fn advance_along<const WANDER: bool, const D: usize>(
     // SAFETY: `steps < max_moves` (checked above), and `Colony::new` gives every lane a `path` of
     // `max_moves + 1` cells and `dirs` of `max_moves` directions.
     unsafe {
-        write(&mut lane.dirs, lane.steps as usize, k);
-        write(&mut lane.path, lane.steps as usize + 1, cell as u32);
+        write(&mut lane.dirs, steps as usize, k);
+        write(&mut lane.path, steps as usize + 1, cell as u32);
     }
-    lane.steps += 1;
+    let steps = steps + 1;
+    lane.steps = steps;
     if cell == view.target {
         Some(true)
-    } else if lane.steps == view.max_steps {
+    } else if steps == view.max_steps {
         Some(false)
     } else {
         None
