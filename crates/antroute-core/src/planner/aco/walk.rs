@@ -439,18 +439,38 @@ impl<S: ColonySpace<D>, const D: usize> Colony<'_, S, D> {
                 active += 1;
             }
         }
+        // D is a constant: one of the two is compiled in
+        let step_lane = |lane: &mut Lane| {
+            if uses_masks(D) {
+                open_step::<WANDER, MOVE, SPECULATE, D>(&view, lane)
+            } else {
+                step::<WANDER, MOVE, SPECULATE, N, D>(&view, lane)
+            }
+        };
+        // While every lane holds a walk (all but the block's last few walks), the lanes step
+        // without asking whether they do; the first lane whose block has no ant left ends the
+        // round, and the rest step as below. Which lane walks an ant, and in what order the
+        // lanes step, changes nothing: an ant's walk depends on its stream and the trail alone,
+        // and its route is gathered by its ant number (`Colony::next_iter`).
+        'all: while active == L {
+            for (lane, live) in lanes.iter_mut().zip(&mut live) {
+                let Some(arrived) = step_lane(lane) else {
+                    continue;
+                };
+                log.end_walk(lane, arrived, &self.walk.hops.len);
+                if !self.launch::<WANDER>(lane, log, starts, ants) {
+                    *live = false;
+                    active -= 1;
+                    break 'all;
+                }
+            }
+        }
         while active > 0 {
             for (lane, live) in lanes.iter_mut().zip(&mut live) {
                 if !*live {
                     continue;
                 }
-                // D is a constant: one of the two is compiled in
-                let stepped = if uses_masks(D) {
-                    open_step::<WANDER, MOVE, SPECULATE, D>(&view, lane)
-                } else {
-                    step::<WANDER, MOVE, SPECULATE, N, D>(&view, lane)
-                };
-                let Some(arrived) = stepped else {
+                let Some(arrived) = step_lane(lane) else {
                     continue;
                 };
                 log.end_walk(lane, arrived, &self.walk.hops.len);
