@@ -150,19 +150,38 @@ impl MoveTable {
 
 /// Whether every move of `weights` (rows of `offsets.len()` slots, one per node) is 0 or in
 /// [f32::MIN_POSITIVE, 1] and, where it is not 0, lands on one of the `nodes` nodes: `checked`'s
-/// test of a row without the detail of its verdict, branch-free over the whole table (a 2D
-/// lattice's 16,384 moves in a few microseconds, where the rows' pass takes about 30).
+/// test of a row without the detail of its verdict. The weights' range in one branch-free pass
+/// over the table; the landings only in the rows near either end, from which a move can leave
+/// the nodes (a node at least the largest backward offset from the first, and the largest
+/// forward one from the last, lands on a node along every slot).
 fn all_sound(weights: &[f32], offsets: &[isize], nodes: usize) -> bool {
     if offsets.is_empty() {
         return weights.is_empty();
     }
     let mut bad = false;
-    for (node, moves) in weights.chunks_exact(offsets.len()).enumerate() {
-        for (&w, &offset) in moves.iter().zip(offsets) {
+    for &w in weights {
+        // a NaN is neither 0 nor in range
+        bad |= (w != 0.0) & !(f32::MIN_POSITIVE..=1.0).contains(&w);
+    }
+    let back = offsets
+        .iter()
+        .map(|&o| (-o).max(0) as usize)
+        .max()
+        .unwrap_or(0);
+    let ahead = offsets
+        .iter()
+        .map(|&o| o.max(0) as usize)
+        .max()
+        .unwrap_or(0);
+    let (first_inner, end_inner) = (
+        back.min(nodes),
+        nodes.saturating_sub(ahead).max(back.min(nodes)),
+    );
+    let rows = |node: usize| &weights[node * offsets.len()..(node + 1) * offsets.len()];
+    for node in (0..first_inner).chain(end_inner..nodes) {
+        for (&w, &offset) in rows(node).iter().zip(offsets) {
             let off = !(0..nodes as isize).contains(&(node as isize + offset));
-            // a NaN is neither 0 nor in range
-            let out = !(f32::MIN_POSITIVE..=1.0).contains(&w);
-            bad |= (w != 0.0) & (out | off);
+            bad |= (w != 0.0) & off;
         }
     }
     !bad
@@ -238,8 +257,18 @@ mod tests {
             .find(|&k| ColonySpace::<16>::slot_offset(&flat, k) < 0)
             .unwrap();
         weights[down] = 0.5;
+        // a move off the top from the last cell, in a table without other faults
+        let up = (0..slots)
+            .find(|&k| ColonySpace::<16>::slot_offset(&flat, k) > 0)
+            .unwrap();
+        let mut off_the_top = good.clone();
+        off_the_top[(ColonySpace::<16>::node_count(&flat) - 1) * slots + up] = 0.5;
         for (weights, verdict) in [
             (good, Ok(())),
+            (
+                off_the_top,
+                Err("a move of non-zero weight leaves the nodes"),
+            ),
             (
                 weights.clone(),
                 Err("a move of non-zero weight leaves the nodes"),
