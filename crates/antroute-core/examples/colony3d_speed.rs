@@ -154,8 +154,90 @@ fn budget_scenario() -> Scenario {
     s
 }
 
+/// The scenarios of the cold-plan target (issue 33): the terrain presets and a generated 48 x 48
+/// terrain scenario (`generate --terrain --size 48`, seed 3). `terrain-jacksboro` reads its DEM
+/// through the Python package: it is taken from the scenario JSON (heights included) named by
+/// `COLONY3D_JACKSBORO`, made with `python -c "import antroute; open('j.json', 'w').write(
+/// antroute.load_scenario('terrain-jacksboro').to_json())"`, and left out without it.
+fn cold_scenarios() -> Vec<Scenario> {
+    let jacksboro = std::env::var("COLONY3D_JACKSBORO").ok().map(|path| {
+        let text = std::fs::read_to_string(&path).expect("COLONY3D_JACKSBORO");
+        Scenario::from_json_str(&text, &path).unwrap()
+    });
+    if jacksboro.is_none() {
+        eprintln!("terrain-jacksboro left out: COLONY3D_JACKSBORO names no scenario JSON");
+    }
+    ["terrain-ridge", "terrain-valley-radar"]
+        .iter()
+        .map(|n| presets::preset(n).unwrap())
+        .chain(jacksboro)
+        .chain([generate::generate_terrain(48, (4, 8), 3).unwrap()])
+        .collect()
+}
+
+/// `colony3d_speed cold N [threads]` (issue 33's "cold 3D plan"): per scenario of
+/// `cold_scenarios` and the 64 x 64 x 32 paper budget, N cold plans (a new world each, the
+/// default colony with its local improvement, seed 0), on `threads` threads (default 1): the
+/// fastest and the median by the wall clock and by CPU time, and a digest of the routes, so that
+/// the same command run with the base tree's binary gives the figures before. A fourth argument
+/// names the one scenario to plan (for a profiler).
+fn cold_plans(plans: usize, threads: u64, only: Option<&str>) {
+    let params = json!({ "threads": threads });
+    println!(
+        "| scenario | cold plan ms, fastest / median (wall) | CPU ms, fastest / median | steps | \
+         route digest |"
+    );
+    println!("|---|---|---|---|---|");
+    let budget = budget_scenario();
+    for s in cold_scenarios().into_iter().chain([budget]) {
+        if only.is_some_and(|name| name != s.name) {
+            continue;
+        }
+        let mut digest = 0xcbf2_9ce4_8422_2325u64;
+        let mut steps = 0;
+        let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..plans)
+            .map(|_| {
+                let w = World::new(s.clone());
+                let (t, c) = (Instant::now(), cpu_ms());
+                let r = planner::plan(&w, "aco", &params, 0, &mut NoObserver).unwrap();
+                let wall = t.elapsed().as_secs_f64() * 1e3;
+                let used = c.zip(cpu_ms()).map_or(f64::NAN, |(a, b)| b - a);
+                steps = r.steps_total.unwrap_or(0);
+                let text = format!("{:?}{:?}{:?}", r.waypoints, r.altitudes_m, r.length_cells);
+                digest = 0xcbf2_9ce4_8422_2325u64;
+                for b in text.bytes() {
+                    digest = (digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+                }
+                drop(w);
+                (wall, used)
+            })
+            .unzip();
+        wall.sort_by(f64::total_cmp);
+        cpu.sort_by(f64::total_cmp);
+        println!(
+            "| {} | {:.1} / {:.1} | {:.1} / {:.1} | {steps} | {digest:016x} |",
+            s.name,
+            wall[0],
+            wall[plans / 2],
+            cpu[0],
+            cpu[plans / 2]
+        );
+    }
+}
+
 fn main() {
     let params = json!({"refine": false});
+    // `colony3d_speed cold N [threads [scenario]]`: N cold plans of each cold-target scenario
+    if std::env::args().nth(1).as_deref() == Some("cold") {
+        let plans: usize = std::env::args()
+            .nth(2)
+            .map_or(5, |n| n.parse().expect("plans"));
+        let threads: u64 = std::env::args()
+            .nth(3)
+            .map_or(1, |n| n.parse().expect("threads"));
+        cold_plans(plans.max(1), threads, std::env::args().nth(4).as_deref());
+        return;
+    }
     // `colony3d_speed warm N`: only N warm plans on terrain-ridge, for a profiler
     if std::env::args().nth(1).as_deref() == Some("warm") {
         let plans: u64 = std::env::args()

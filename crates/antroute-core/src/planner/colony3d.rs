@@ -175,6 +175,13 @@ pub struct Flood3d {
     pub distances: Vec<f64>,
     /// Per node, bit `slot` set if the colony's move along it is allowed (`allowed_move`).
     pub allowed: Vec<u128>,
+    /// The masked threats the masks' sight tests found (`allowed_move`'s mean detection
+    /// probability), so that the move weights read them rather than trace the sight again:
+    /// per node the allowed slots of a non-zero threat (`threatened`), their threats in slot
+    /// order in `threats[threat_start[node]..threat_start[node + 1]]`.
+    threatened: Vec<u128>,
+    threat_start: Vec<u32>,
+    threats: Vec<f64>,
     /// The turn-limited reachability proofs made with this field, by start.
     proofs: proof::Proofs,
 }
@@ -182,7 +189,9 @@ pub struct Flood3d {
 impl Footprint for Flood3d {
     fn footprint(&self) -> usize {
         self.distances.len() * std::mem::size_of::<f64>()
-            + self.allowed.len() * std::mem::size_of::<u128>()
+            + (self.allowed.len() + self.threatened.len()) * std::mem::size_of::<u128>()
+            + self.threat_start.len() * std::mem::size_of::<u32>()
+            + self.threats.len() * std::mem::size_of::<f64>()
             + self.proofs.footprint()
     }
 }
@@ -215,32 +224,63 @@ impl Colony3d<'_> {
     /// current rayon pool's threads (the move weights' set-up, which nothing beside it waits
     /// for: `proof_beside_weights`); the masks are the same either way.
     fn flood(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Flood3d> {
-        let mut allowed = vec![0u128; self.node_count()];
+        let nodes = self.node_count();
+        let mut allowed = vec![0u128; nodes];
+        let mut threatened = vec![0u128; nodes];
+        let mut threat_start = Vec::with_capacity(nodes + 1);
+        threat_start.push(0u32);
+        let mut threats = Vec::new();
+        let mut found: Vec<Vec<f64>> = vec![Vec::new(); self.cells];
         // one layer of nodes per parallel pass, asking `give_up` between them
-        for (layer, masks) in allowed.chunks_mut(self.cells).enumerate() {
+        for (layer, (masks, seen)) in allowed
+            .chunks_mut(self.cells)
+            .zip(threatened.chunks_mut(self.cells))
+            .enumerate()
+        {
             if give_up() {
                 return None;
             }
-            let fill = |(cell, mask): (usize, &mut u128)| *mask = self.allowed_slots(cell, layer);
+            let fill = |(cell, ((mask, seen), found)): (
+                usize,
+                ((&mut u128, &mut u128), &mut Vec<f64>),
+            )| {
+                (*mask, *seen) = self.allowed_slots(cell, layer, found);
+            };
             if parallel {
-                masks.par_iter_mut().enumerate().for_each(fill);
+                masks
+                    .par_iter_mut()
+                    .zip(seen.par_iter_mut())
+                    .zip(found.par_iter_mut())
+                    .enumerate()
+                    .for_each(fill);
             } else {
-                masks.iter_mut().enumerate().for_each(fill);
+                let at = masks.iter_mut().zip(seen.iter_mut()).zip(found.iter_mut());
+                at.enumerate().for_each(fill);
+            }
+            for list in &mut found {
+                threats.append(list);
+                threat_start.push(threats.len() as u32);
             }
         }
         let distances = distance_field(&self.moves_over(&allowed), self.target_node(), give_up)?;
         Some(Flood3d {
             distances,
             allowed,
+            threatened,
+            threat_start,
+            threats,
             proofs: proof::Proofs::default(),
         })
     }
 
     /// The node's allowed slots, bit `slot` set where the colony's move along it is one of the
     /// lattice's (`Space3d::allowed_move`): the landings the clearance and the climb allow, each
-    /// tested for the radars' sight only where a radar is near.
-    fn allowed_slots(&self, cell: usize, layer: usize) -> u128 {
-        let mut mask = 0u128;
+    /// tested for the radars' sight only where a radar is near; and the slots of those of a
+    /// non-zero masked threat, their threats pushed onto `threats` in slot order.
+    fn allowed_slots(&self, cell: usize, layer: usize, threats: &mut Vec<f64>) -> (u128, u128) {
+        let (mut mask, mut seen) = (0u128, 0u128);
+        let mut found = [(0u8, 0.0f64); SLOTS_3D];
+        let mut count = 0;
         for k in 0..self.d {
             let Some((range, near)) = self.space.landings(cell, layer, k) else {
                 continue;
@@ -249,12 +289,23 @@ impl Colony3d<'_> {
             let lowest = (*range.start()).max(layer.saturating_sub(c));
             let highest = (*range.end()).min(layer + c);
             for lb in lowest..=highest {
-                if !near || self.space.allowed_move(cell, layer, k, lb).is_some() {
-                    mask |= 1 << self.slot(k, lb as isize - layer as isize);
+                let slot = self.slot(k, lb as isize - layer as isize);
+                if !near {
+                    mask |= 1 << slot;
+                } else if let Some((_, threat)) = self.space.allowed_move(cell, layer, k, lb) {
+                    mask |= 1 << slot;
+                    if threat != 0.0 {
+                        seen |= 1 << slot;
+                        found[count] = (slot as u8, threat);
+                        count += 1;
+                    }
                 }
             }
         }
-        mask
+        // in slot order (the headings' loop visits them by heading)
+        found[..count].sort_unstable_by_key(|&(slot, _)| slot);
+        threats.extend(found[..count].iter().map(|&(_, t)| t));
+        (mask, seen)
     }
 
     /// The 3D distance field, kept with the world's set-ups and made once per plan.
@@ -530,21 +581,32 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         let live = params
             .prune_dead_ends
             .then(|| live_states(&self.moves_over(&field.allowed), self.target_node()));
+        let lattice = self.world.lattice();
         let fill = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = self.cell_layer(node);
             let g_i = to_target(cell, la);
             let mut allowed = field.allowed[node];
+            let seen = field.threatened[node];
+            // the threats of the node's threatened slots, in slot order (`Flood3d`)
+            let mut threats = field.threats
+                [field.threat_start[node] as usize..field.threat_start[node + 1] as usize]
+                .iter();
             while allowed != 0 {
                 let slot = allowed.trailing_zeros() as usize;
                 allowed &= allowed - 1;
+                // an allowed slot is one of `allowed_move`'s (the masks' test): its threat is
+                // the one the masks found
+                let threat = if seen & (1 << slot) != 0 {
+                    *threats.next().expect("a threat per threatened slot")
+                } else {
+                    0.0
+                };
                 let w = &mut out[slot];
                 let Some(lb) = self.landing_layer(la, slot) else {
                     continue;
                 };
                 let k = self.slot_move(slot).0;
-                let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
-                    continue;
-                };
+                let next = lattice.step(cell, k as u8);
                 if live
                     .as_ref()
                     .is_some_and(|l| !l[(lb * self.cells + next) * self.d + k])

@@ -22,21 +22,57 @@ use crate::terrain::{Terrain, curvature_drop};
 pub const SIGHT_MARGIN_M: f64 = 0.5;
 
 /// The parameters t in (0, 1) where the segment from `from` to `to` (one coordinate) crosses an
-/// integer (a grid line: the grid's points sit at integer cell coordinates), ascending.
-fn crossings(from: f64, to: f64, out: &mut Vec<f64>) {
-    if from == to {
-        return;
+/// integer (a grid line: the grid's points sit at integer cell coordinates), ascending, made one
+/// at a time (no list: `lowest_visible` runs for every sample of every move near a radar, and
+/// two lists allocated per call were 4 % of a cold 3D plan's instructions). The integers are
+/// those from `lo.floor() + 1` below `hi`, each t is `(k - from) / (to - from)` (the reciprocal
+/// taken once), in the order of ascending t: so the same values as a list made in ascending k
+/// and reversed where `to < from`.
+struct Crossings {
+    from: f64,
+    inv: f64,
+    /// The first integer crossed (the smallest).
+    first: f64,
+    count: usize,
+    /// How many have been given.
+    given: usize,
+    descending: bool,
+}
+
+impl Crossings {
+    fn new(from: f64, to: f64) -> Self {
+        let (lo, hi) = (from.min(to), from.max(to));
+        let first = lo.floor() + 1.0;
+        let mut count = 0;
+        if from != to {
+            let mut k = first;
+            while k < hi {
+                count += 1;
+                k += 1.0;
+            }
+        }
+        Crossings {
+            from,
+            inv: 1.0 / (to - from),
+            first,
+            count,
+            given: 0,
+            descending: to < from,
+        }
     }
-    let (lo, hi) = (from.min(to), from.max(to));
-    let mut k = lo.floor() + 1.0;
-    let inv = 1.0 / (to - from);
-    let start = out.len();
-    while k < hi {
-        out.push((k - from) * inv);
-        k += 1.0;
-    }
-    if to < from {
-        out[start..].reverse();
+
+    /// The next t without taking it.
+    #[inline]
+    fn peek(&self) -> Option<f64> {
+        (self.given < self.count).then(|| {
+            let j = if self.descending {
+                self.count - 1 - self.given
+            } else {
+                self.given
+            };
+            // integers below 2^53: the sum is exact, the k a running `k += 1.0` reaches
+            (self.first + j as f64 - self.from) * self.inv
+        })
     }
 }
 
@@ -75,19 +111,21 @@ pub fn lowest_visible(
     };
     buf.clear();
     buf.push(0.0);
-    let mut xs = Vec::new();
-    crossings(a.x, p.x, &mut xs);
-    let mut ys = Vec::new();
-    crossings(a.y, p.y, &mut ys);
-    // merge the two ascending lists
-    let (mut i, mut j) = (0, 0);
-    while i < xs.len() || j < ys.len() {
-        let next = if j >= ys.len() || (i < xs.len() && xs[i] <= ys[j]) {
-            i += 1;
-            xs[i - 1]
-        } else {
-            j += 1;
-            ys[j - 1]
+    let mut xs = Crossings::new(a.x, p.x);
+    let mut ys = Crossings::new(a.y, p.y);
+    // merge the two ascending sequences
+    loop {
+        let next = match (xs.peek(), ys.peek()) {
+            (None, None) => break,
+            (Some(x), y) if y.is_none_or(|y| x <= y) => {
+                xs.given += 1;
+                x
+            }
+            (_, Some(y)) => {
+                ys.given += 1;
+                y
+            }
+            (Some(_), None) => unreachable!("taken by the arm above"),
         };
         if next > *buf.last().expect("holds 0") {
             buf.push(next);
@@ -150,6 +188,40 @@ pub fn lowest_visible(
 mod tests {
     use super::*;
     use crate::terrain::{GridFrame, Peak, line_of_sight};
+
+    /// The crossings made one at a time are the list the sight was traced over before (made in
+    /// ascending integers, reversed for a falling coordinate), bit for bit.
+    #[test]
+    fn crossings_one_at_a_time_are_the_list_made_and_reversed() {
+        let listed = |from: f64, to: f64| -> Vec<u64> {
+            let mut out = Vec::new();
+            if from != to {
+                let (lo, hi) = (from.min(to), from.max(to));
+                let mut k = lo.floor() + 1.0;
+                let inv = 1.0 / (to - from);
+                while k < hi {
+                    out.push(((k - from) * inv).to_bits());
+                    k += 1.0;
+                }
+                if to < from {
+                    out.reverse();
+                }
+            }
+            out
+        };
+        let ends = [-7.3, -3.0, -0.5, 0.0, 0.1, 1.0, 2.75, 3.0, 12.9, 40.0, 47.0];
+        for &from in &ends {
+            for &to in &ends {
+                let mut c = Crossings::new(from, to);
+                let mut made = Vec::new();
+                while let Some(t) = c.peek() {
+                    made.push(t.to_bits());
+                    c.given += 1;
+                }
+                assert_eq!(made, listed(from, to), "{from} -> {to}");
+            }
+        }
+    }
 
     /// Against the terrain module's exact ray test: seen from the lowest visible altitude plus a
     /// millimetre (so the planner forbids no more than it must), and not seen from the margin

@@ -431,7 +431,10 @@ impl Terrain {
     fn axis(u: f64, n: usize) -> (usize, f64) {
         let last = (n - 1) as f64;
         let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, last) };
-        let i0 = (u.floor() as usize).min(n.saturating_sub(2));
+        // u >= 0 here, so the cast's truncation is its floor (`f64::floor` is a call into libm
+        // on the default x86-64 target, which has no rounding instruction: 8 % of a cold 3D
+        // plan's instructions went there)
+        let i0 = (u as usize).min(n.saturating_sub(2));
         (i0, u - i0 as f64)
     }
 }

@@ -4,11 +4,19 @@
 
 use super::{Antenna, NONE, Near, RADIUS_SLACK_CELLS, Sample, Space3d};
 use crate::geom::{self, Point};
+use crate::search::Fx;
 use crate::space3d::cost::EXPOSURE_REACH_RADII;
 use crate::space3d::shadow::{Floor, floor_between};
 use crate::space3d::sight::{SIGHT_MARGIN_M, Sighting, lowest_visible};
 use crate::world::Footprint;
 use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// One radar's exact sightings by sample point (its coordinates' bits): a cell's centre is the
+/// first or last sample of each of the 32 moves from and into it, and `lowest_visible` (a trace
+/// of the ray's every grid piece) was the larger part of a cold 3D plan's instructions; a point
+/// met again reads the sighting made for it, the same value the trace would give.
+type Sightings = HashMap<(u64, u64), Sighting, Fx>;
 
 /// The tables of a 3D lattice that take its set-up's time (the bilinear ground at every move's
 /// samples, and the exact radar sight at them, `RadarTables3d`): made once per world and set-up
@@ -206,7 +214,7 @@ impl Space3d<'_> {
         (a, b): (Point, Point),
         n: usize,
         reach2: f64,
-        buf: &mut Vec<f64>,
+        (buf, seen): (&mut Vec<f64>, &mut Sightings),
     ) -> Vec<Sample> {
         // a stretch that comes this close needs its floor
         let area2 = (r.radius + 2.0 * RADIUS_SLACK_CELLS).powi(2);
@@ -224,7 +232,12 @@ impl Space3d<'_> {
             .map(|i| {
                 let wanted =
                     point(i).dist2(r.center) < reach2 || stretch(i) || (i > 0 && stretch(i - 1));
-                wanted.then(|| lowest_visible(self.terrain, r.center, r.z, point(i), buf))
+                wanted.then(|| {
+                    let p = point(i);
+                    *seen
+                        .entry((p.x.to_bits(), p.y.to_bits()))
+                        .or_insert_with(|| lowest_visible(self.terrain, r.center, r.z, p, buf))
+                })
             })
             .collect();
         (0..=n)
@@ -294,6 +307,7 @@ impl Space3d<'_> {
                 };
                 let area = r.radius + 2.0 * RADIUS_SLACK_CELLS;
                 let mut buf = Vec::new();
+                let mut seen = Sightings::default();
                 let mut out = Vec::new();
                 for y in box_of(r.center.y, origin[1], rows) {
                     for x in box_of(r.center.x, origin[0], cols) {
@@ -308,7 +322,8 @@ impl Space3d<'_> {
                                 continue;
                             }
                             let n = self.intervals[k];
-                            let samples = self.move_samples(r, (a, b), n, reach2, &mut buf);
+                            let samples =
+                                self.move_samples(r, (a, b), n, reach2, (&mut buf, &mut seen));
                             out.push(((cell * d + k) as u32, samples));
                         }
                     }
