@@ -238,8 +238,9 @@ fn main() {
         cold_plans(plans.max(1), threads, std::env::args().nth(4).as_deref());
         return;
     }
-    // `colony3d_speed warm N`: only N warm plans on terrain-ridge, for a profiler
-    if std::env::args().nth(1).as_deref() == Some("warm") {
+    // `colony3d_speed warm N`: only N warm plans on terrain-ridge, for a profiler (`warm2d N`:
+    // on its 2D twin, so that a profiler counts both walks' work per step)
+    if let Some(mode @ ("warm" | "warm2d")) = std::env::args().nth(1).as_deref() {
         let plans: u64 = std::env::args()
             .nth(2)
             .map_or(30, |n| n.parse().expect("plans"));
@@ -247,12 +248,20 @@ fn main() {
             .nth(3)
             .map_or(0, |n| n.parse().expect("threads"));
         let params = json!({"refine": false, "threads": threads});
-        let world = World::new(presets::preset("terrain-ridge").unwrap());
+        let ridge = presets::preset("terrain-ridge").unwrap();
+        let world = World::new(if mode == "warm2d" {
+            Scenario::flat_twin(&ridge)
+        } else {
+            ridge
+        });
         planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
         let (t, cpu) = (Instant::now(), cpu_ms());
+        let mut steps = 0;
         for seed in 0..plans {
-            planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
+            let r = planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
+            steps += r.steps_total.unwrap_or(0);
         }
+        println!("{steps} ant steps in {plans} warm plans");
         let wall = t.elapsed().as_secs_f64() * 1e3 / plans as f64;
         match cpu.zip(cpu_ms()) {
             Some((a, b)) => println!(

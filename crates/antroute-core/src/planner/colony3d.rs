@@ -544,26 +544,33 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         let p_r = self.world.scenario().threat.detection_at_radius;
         let slots = self.slot_count();
         let floors = self.floors();
-        // the farthest node's straight distance, for the original heuristic only
-        let d_max = if params.heuristic == Heuristic::Original {
+        let step = self.space.layers.step;
+        // the obstacle-aware heuristics read the 3D distance field, the others the straight line,
+        // found once per node (not per move: its square root and `hypot` were most of the
+        // weights' time)
+        let field = self.flood_kept(&|| budget.spent().is_some(), parallel)?;
+        let obstacle_aware = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress);
+        let straight: Vec<f64> = if obstacle_aware {
+            Vec::new()
+        } else {
             (0..self.node_count())
                 .map(|n| {
                     let (c, l) = self.cell_layer(n);
                     self.to_target(c, l)
                 })
-                .fold(0.0, f64::max)
+                .collect()
+        };
+        // the farthest node's straight distance, for the original heuristic only
+        let d_max = if params.heuristic == Heuristic::Original {
+            straight.iter().copied().fold(0.0, f64::max)
         } else {
             f64::NAN
         };
-        let step = self.space.layers.step;
-        // the obstacle-aware heuristics read the 3D distance field, the others the straight line
-        let field = self.flood_kept(&|| budget.spent().is_some(), parallel)?;
-        let obstacle_aware = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress);
         let to_target = |cell: usize, layer: usize| {
             if obstacle_aware {
                 field.distances[layer * self.cells + cell]
             } else {
-                self.to_target(cell, layer)
+                straight[layer * self.cells + cell]
             }
         };
         // the height factor mu^delta by how many layers above the lowest allowed a move lands
