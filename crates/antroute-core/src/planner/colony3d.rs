@@ -192,7 +192,6 @@ impl Colony3d<'_> {
         (lb >= 0 && lb < self.space.layer_count() as isize && self.next_has(k, dl))
             .then_some(lb as usize)
     }
-
 }
 
 impl Waypoints for Colony3d<'_> {

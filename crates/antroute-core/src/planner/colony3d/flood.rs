@@ -127,9 +127,78 @@ impl Colony3d<'_> {
     }
 
     /// The 3D distance field, kept with the world's set-ups and made once per plan.
-    pub(super) fn flood_kept(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Arc<Flood3d>> {
+    pub(super) fn flood_kept(
+        &self,
+        give_up: &dyn Fn() -> bool,
+        parallel: bool,
+    ) -> Option<Arc<Flood3d>> {
         self.flood
             .get_or_init(|| self.cached("3D distance field", || self.flood(give_up, parallel)))
             .clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::planner::aco::ColonySpace;
+    use crate::planner::colony3d::Colony3d;
+    use crate::space3d::{Setup3d, Space3d};
+    use crate::world::World;
+
+    /// The threats the masks kept are, slot by slot, those `allowed_move` gives (which the move
+    /// weights called for every allowed slot before), and the masks are its verdicts: with the
+    /// set-up's exposure weight (0) and with one (the radars' reach then `EXPOSURE_REACH_RADII`
+    /// radii).
+    #[test]
+    fn the_threats_the_masks_keep_are_those_allowed_move_gives_for_every_move() {
+        let scenarios = [
+            crate::presets::preset("terrain-ridge").unwrap(),
+            crate::presets::preset("terrain-valley-radar").unwrap(),
+            crate::generate::generate_terrain(32, (4, 8), 5).unwrap(),
+        ];
+        let mut threatened = 0;
+        for (s, exposure) in scenarios.iter().flat_map(|s| [(s, 0.0), (s, 2.0)]) {
+            let world = World::new(s.clone());
+            let mut setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+            setup.params.exposure_weight = exposure;
+            let space = Space3d::new(&world, &setup).unwrap();
+            let colony = Colony3d::new(&world, &space, setup.key(), 1.0);
+            let field = colony.flood_kept(&|| false, false).unwrap();
+            let (mut seen, mut allowed) = (0, 0);
+            for node in 0..colony.node_count() {
+                let (cell, la) = colony.cell_layer(node);
+                let mut threats = field.threats
+                    [field.threat_start[node] as usize..field.threat_start[node + 1] as usize]
+                    .iter();
+                for slot in 0..colony.slot_count() {
+                    let exact = colony
+                        .landing_layer(la, slot)
+                        .and_then(|lb| space.allowed_move(cell, la, colony.slot_move(slot).0, lb));
+                    let bit = 1u128 << slot;
+                    assert_eq!(
+                        field.allowed[node] & bit != 0,
+                        exact.is_some(),
+                        "{node} {slot}"
+                    );
+                    let kept = if field.threatened[node] & bit != 0 {
+                        seen += 1;
+                        *threats.next().unwrap()
+                    } else {
+                        0.0
+                    };
+                    if let Some((_, threat)) = exact {
+                        allowed += 1;
+                        assert_eq!(kept.to_bits(), threat.to_bits(), "{node} {slot}");
+                    }
+                }
+                assert!(threats.next().is_none());
+            }
+            assert!(allowed > seen, "{seen} threatened of {allowed}");
+            if exposure > 0.0 {
+                threatened += seen;
+            }
+        }
+        // with an exposure weight the radars reach farther: threats on allowed moves
+        assert!(threatened > 0);
     }
 }

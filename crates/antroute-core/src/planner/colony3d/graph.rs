@@ -70,8 +70,10 @@ impl MoveGraph for Moves3d<'_, '_> {
 
 /// The bytes a colony with `params` takes over the 3D lattice of `world`'s terrain scenario: the
 /// lattice's tables (`lattice3d::table_bytes`); per node the distance field's distance (f64) and
-/// allowed slots (u128), the lowest layer allowed (per cell), the proof's seen headings (u16)
-/// and, pruning dead ends, the live states (a bool per heading); per move (node, slot) its
+/// allowed slots (u128), its threatened slots (u128) and where their threats start (u32; the
+/// threats themselves, a f64 per threatened move, are few without an exposure weight and not
+/// counted), the lowest layer allowed (per cell), the proof's seen headings (u16) and, pruning
+/// dead ends, the live states (a bool per heading); per move (node, slot) its
 /// weight (f32) and per node its open slots (u128), the slots at most `SLOTS_3D`; and the
 /// colony's own (`AcoParams::colony_bytes`, its trail per move filled lazily),
 /// a `wander` walk's path as long as today's default step limit when `max_steps` is empty (the
@@ -96,7 +98,7 @@ pub(crate) fn estimated_bytes(world: &World, params: &AcoParams) -> u64 {
     let threads = crate::planner::aco::threads_for(nodes as usize, params) as u64;
     let steps = params.max_steps_on(4 * (lattice.cols + lattice.rows));
     crate::space3d::lattice3d::table_bytes(world, layers)
-        + nodes * (8 + 16 + 2 + 16 + live)
+        + nodes * (8 + 16 + 16 + 4 + 2 + 16 + live)
         + cells as u64 * 8
         + nodes * slots * 4
         + params.colony_bytes(nodes, slots, true, threads, steps)

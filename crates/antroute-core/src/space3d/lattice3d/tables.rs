@@ -386,6 +386,46 @@ mod tests {
         )
     }
 
+    /// The radar tables read a sample point's sighting from the radar's kept ones
+    /// (`Sightings`): they are the tables traced afresh for every sample of every move.
+    #[test]
+    fn radar_tables_with_sightings_kept_by_point_are_those_traced_for_every_sample() {
+        let scenarios = [
+            crate::presets::preset("terrain-ridge").unwrap(),
+            crate::presets::preset("terrain-valley-radar").unwrap(),
+            crate::generate::generate_terrain(32, (4, 8), 5).unwrap(),
+        ];
+        for s in scenarios {
+            let world = World::new(s);
+            let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+            let space = Space3d::new(&world, &setup).unwrap();
+            let t = &space.tables;
+            let reach_radii = if space.weights.exposure > 0.0 {
+                crate::space3d::cost::EXPOSURE_REACH_RADII
+            } else {
+                1.0
+            };
+            let mut buf = Vec::new();
+            let mut moves = 0;
+            for m in 0..t.near_start.len() - 1 {
+                let (cell, k) = (m / space.d, m % space.d);
+                let n = space.intervals[k];
+                let ends = (space.lattice.point(cell), space.end_point(cell, k));
+                for e in &t.near[t.near_start[m] as usize..t.near_start[m + 1] as usize] {
+                    let r = &space.antennas[e.radar as usize];
+                    let reach2 = (r.radius * reach_radii).powi(2);
+                    // a fresh store of sightings: every sample traced
+                    let fresh = &mut super::Sightings::default();
+                    let traced = space.move_samples(r, ends, n, reach2, (&mut buf, fresh));
+                    let kept = &t.samples[e.first as usize..e.first as usize + n + 1];
+                    assert_eq!(format!("{kept:?}"), format!("{traced:?}"), "move {m}");
+                    moves += 1;
+                }
+            }
+            assert!(moves > 100, "{moves} moves near a radar");
+        }
+    }
+
     #[test]
     fn radar_tables_made_from_the_kept_ones_after_an_update_are_those_made_anew() {
         let scenario = crate::presets::preset("terrain-ridge").unwrap();
