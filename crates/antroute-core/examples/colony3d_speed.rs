@@ -65,6 +65,18 @@ fn cpu_ms() -> Option<f64> {
     Some(ns as f64 / 1e6)
 }
 
+/// CPU time of this process so far, ms, all its threads', those that have ended included (the
+/// set-up's pools end with it, and `cpu_ms` reads only the living): `utime + stime` of
+/// `/proc/self/stat`, in the kernel's ticks of 10 ms (USER_HZ 100); None where there is none.
+fn process_cpu_ms() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the fields after the command's closing parenthesis: state is the first, utime the 12th
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(ticks as f64 * 10.0)
+}
+
 /// Issue 16's target "the paper budget on a 64 x 64 x 32-layer preset under 50 ms": the default
 /// colony (50 ants x 200 iterations, `mmas` with its local improvement) on a 64 x 64 generated
 /// terrain scenario (seed 3) with 32 altitude layers of 50 m, cold (a new world) and warm.
@@ -184,10 +196,11 @@ fn cold_scenarios() -> Vec<Scenario> {
 fn cold_plans(plans: usize, threads: u64, only: Option<&str>) {
     let params = json!({ "threads": threads });
     println!(
-        "| scenario | cold plan ms, fastest / median (wall) | CPU ms, fastest / median | steps | \
-         route digest |"
+        "| scenario | cold plan ms, fastest / median (wall) | CPU ms of the living threads, \
+         fastest / median | CPU ms a plan, every thread (mean, 10 ms ticks) | steps | route digest \
+         |"
     );
-    println!("|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|");
     let budget = budget_scenario();
     for s in cold_scenarios().into_iter().chain([budget]) {
         if only.is_some_and(|name| name != s.name) {
@@ -195,6 +208,7 @@ fn cold_plans(plans: usize, threads: u64, only: Option<&str>) {
         }
         let mut digest = 0xcbf2_9ce4_8422_2325u64;
         let mut steps = 0;
+        let all = process_cpu_ms();
         let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..plans)
             .map(|_| {
                 let w = World::new(s.clone());
@@ -212,10 +226,13 @@ fn cold_plans(plans: usize, threads: u64, only: Option<&str>) {
                 (wall, used)
             })
             .unzip();
+        let all = all
+            .zip(process_cpu_ms())
+            .map_or(f64::NAN, |(a, b)| (b - a) / plans as f64);
         wall.sort_by(f64::total_cmp);
         cpu.sort_by(f64::total_cmp);
         println!(
-            "| {} | {:.1} / {:.1} | {:.1} / {:.1} | {steps} | {digest:016x} |",
+            "| {} | {:.1} / {:.1} | {:.1} / {:.1} | {all:.0} | {steps} | {digest:016x} |",
             s.name,
             wall[0],
             wall[plans / 2],
