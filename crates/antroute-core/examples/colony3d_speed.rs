@@ -65,6 +65,18 @@ fn cpu_ms() -> Option<f64> {
     Some(ns as f64 / 1e6)
 }
 
+/// CPU time of this process so far, ms, all its threads', those that have ended included (the
+/// set-up's pools end with it, and `cpu_ms` reads only the living): `utime + stime` of
+/// `/proc/self/stat`, in the kernel's ticks of 10 ms (USER_HZ 100); None where there is none.
+fn process_cpu_ms() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the fields after the command's closing parenthesis: state is the first, utime the 12th
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(ticks as f64 * 10.0)
+}
+
 /// Issue 16's target "the paper budget on a 64 x 64 x 32-layer preset under 50 ms": the default
 /// colony (50 ants x 200 iterations, `mmas` with its local improvement) on a 64 x 64 generated
 /// terrain scenario (seed 3) with 32 altitude layers of 50 m, cold (a new world) and warm.
@@ -154,10 +166,98 @@ fn budget_scenario() -> Scenario {
     s
 }
 
+/// The scenarios of the cold-plan target (issue 33): the terrain presets and a generated 48 x 48
+/// terrain scenario (`generate --terrain --size 48`, seed 3). `terrain-jacksboro` reads its DEM
+/// through the Python package: it is taken from the scenario JSON (heights included) named by
+/// `COLONY3D_JACKSBORO`, made with `python -c "import antroute; open('j.json', 'w').write(
+/// antroute.load_scenario('terrain-jacksboro').to_json())"`, and left out without it.
+fn cold_scenarios() -> Vec<Scenario> {
+    let jacksboro = std::env::var("COLONY3D_JACKSBORO").ok().map(|path| {
+        let text = std::fs::read_to_string(&path).expect("COLONY3D_JACKSBORO");
+        Scenario::from_json_str(&text, &path).unwrap()
+    });
+    if jacksboro.is_none() {
+        eprintln!("terrain-jacksboro left out: COLONY3D_JACKSBORO names no scenario JSON");
+    }
+    ["terrain-ridge", "terrain-valley-radar"]
+        .iter()
+        .map(|n| presets::preset(n).unwrap())
+        .chain(jacksboro)
+        .chain([generate::generate_terrain(48, (4, 8), 3).unwrap()])
+        .collect()
+}
+
+/// `colony3d_speed cold N [threads]` (issue 33's "cold 3D plan"): per scenario of
+/// `cold_scenarios` and the 64 x 64 x 32 paper budget, N cold plans (a new world each, the
+/// default colony with its local improvement, seed 0), on `threads` threads (default 1): the
+/// fastest and the median by the wall clock and by CPU time, and a digest of the routes, so that
+/// the same command run with the base tree's binary gives the figures before. A fourth argument
+/// names the one scenario to plan (for a profiler).
+fn cold_plans(plans: usize, threads: u64, only: Option<&str>) {
+    let params = json!({ "threads": threads });
+    println!(
+        "| scenario | cold plan ms, fastest / median (wall) | CPU ms of the living threads, \
+         fastest / median | CPU ms a plan, every thread (mean, 10 ms ticks) | steps | route digest \
+         |"
+    );
+    println!("|---|---|---|---|---|---|");
+    let budget = budget_scenario();
+    for s in cold_scenarios().into_iter().chain([budget]) {
+        if only.is_some_and(|name| name != s.name) {
+            continue;
+        }
+        let mut digest = 0xcbf2_9ce4_8422_2325u64;
+        let mut steps = 0;
+        let all = process_cpu_ms();
+        let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..plans)
+            .map(|_| {
+                let w = World::new(s.clone());
+                let (t, c) = (Instant::now(), cpu_ms());
+                let r = planner::plan(&w, "aco", &params, 0, &mut NoObserver).unwrap();
+                let wall = t.elapsed().as_secs_f64() * 1e3;
+                let used = c.zip(cpu_ms()).map_or(f64::NAN, |(a, b)| b - a);
+                steps = r.steps_total.unwrap_or(0);
+                let text = format!("{:?}{:?}{:?}", r.waypoints, r.altitudes_m, r.length_cells);
+                digest = 0xcbf2_9ce4_8422_2325u64;
+                for b in text.bytes() {
+                    digest = (digest ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+                }
+                drop(w);
+                (wall, used)
+            })
+            .unzip();
+        let all = all
+            .zip(process_cpu_ms())
+            .map_or(f64::NAN, |(a, b)| (b - a) / plans as f64);
+        wall.sort_by(f64::total_cmp);
+        cpu.sort_by(f64::total_cmp);
+        println!(
+            "| {} | {:.1} / {:.1} | {:.1} / {:.1} | {all:.0} | {steps} | {digest:016x} |",
+            s.name,
+            wall[0],
+            wall[plans / 2],
+            cpu[0],
+            cpu[plans / 2]
+        );
+    }
+}
+
 fn main() {
     let params = json!({"refine": false});
-    // `colony3d_speed warm N`: only N warm plans on terrain-ridge, for a profiler
-    if std::env::args().nth(1).as_deref() == Some("warm") {
+    // `colony3d_speed cold N [threads [scenario]]`: N cold plans of each cold-target scenario
+    if std::env::args().nth(1).as_deref() == Some("cold") {
+        let plans: usize = std::env::args()
+            .nth(2)
+            .map_or(5, |n| n.parse().expect("plans"));
+        let threads: u64 = std::env::args()
+            .nth(3)
+            .map_or(1, |n| n.parse().expect("threads"));
+        cold_plans(plans.max(1), threads, std::env::args().nth(4).as_deref());
+        return;
+    }
+    // `colony3d_speed warm N`: only N warm plans on terrain-ridge, for a profiler (`warm2d N`:
+    // on its 2D twin, so that a profiler counts both walks' work per step)
+    if let Some(mode @ ("warm" | "warm2d")) = std::env::args().nth(1).as_deref() {
         let plans: u64 = std::env::args()
             .nth(2)
             .map_or(30, |n| n.parse().expect("plans"));
@@ -165,12 +265,20 @@ fn main() {
             .nth(3)
             .map_or(0, |n| n.parse().expect("threads"));
         let params = json!({"refine": false, "threads": threads});
-        let world = World::new(presets::preset("terrain-ridge").unwrap());
+        let ridge = presets::preset("terrain-ridge").unwrap();
+        let world = World::new(if mode == "warm2d" {
+            Scenario::flat_twin(&ridge)
+        } else {
+            ridge
+        });
         planner::plan(&world, "aco", &params, 0, &mut NoObserver).unwrap();
         let (t, cpu) = (Instant::now(), cpu_ms());
+        let mut steps = 0;
         for seed in 0..plans {
-            planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
+            let r = planner::plan(&world, "aco", &params, seed, &mut NoObserver).unwrap();
+            steps += r.steps_total.unwrap_or(0);
         }
+        println!("{steps} ant steps in {plans} warm plans");
         let wall = t.elapsed().as_secs_f64() * 1e3 / plans as f64;
         match cpu.zip(cpu_ms()) {
             Some((a, b)) => println!(

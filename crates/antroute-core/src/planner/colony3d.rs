@@ -15,9 +15,11 @@
 //! the live states of dead-end pruning (`prune_dead_ends`) are the set-up services the 2D lattice
 //! shares (`space::moves`), over the colony's moves as a move graph (`Moves3d`).
 
+mod flood;
 mod graph;
 mod proof;
 pub use crate::space::moves::Reach as Reach3d;
+pub use flood::Flood3d;
 pub(crate) use graph::estimated_bytes;
 
 use crate::error::{Error, Result};
@@ -26,7 +28,7 @@ use crate::geom::Point;
 use crate::planner::aco::{
     AcoParams, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, static_weight,
 };
-use crate::space::moves::{distance_field, live_states};
+use crate::space::moves::live_states;
 use crate::space::{Refinable, StateSpace};
 use crate::space3d::Space3d;
 use crate::world::{Footprint, World};
@@ -169,24 +171,6 @@ impl<'a> Colony3d<'a> {
     }
 }
 
-/// The 3D distance field of the colony's moves (see the module comment): per node, the shortest
-/// 3D distance to the target node in cells, infinite where none leads there.
-pub struct Flood3d {
-    pub distances: Vec<f64>,
-    /// Per node, bit `slot` set if the colony's move along it is allowed (`allowed_move`).
-    pub allowed: Vec<u128>,
-    /// The turn-limited reachability proofs made with this field, by start.
-    proofs: proof::Proofs,
-}
-
-impl Footprint for Flood3d {
-    fn footprint(&self) -> usize {
-        self.distances.len() * std::mem::size_of::<f64>()
-            + self.allowed.len() * std::mem::size_of::<u128>()
-            + self.proofs.footprint()
-    }
-}
-
 impl Colony3d<'_> {
     /// The (heading, layer change) of a slot.
     #[inline]
@@ -207,61 +191,6 @@ impl Colony3d<'_> {
         let lb = la as isize + dl;
         (lb >= 0 && lb < self.space.layer_count() as isize && self.next_has(k, dl))
             .then_some(lb as usize)
-    }
-
-    /// The 3D distance field: every node's allowed slots (`Space3d::allowed_move`), then the
-    /// distance field over them (`space::moves::distance_field`, as the 2D lattice's). None when
-    /// `give_up` says so (asked once per layer of nodes and every 4096 settled nodes). `parallel`: each layer's masks on the
-    /// current rayon pool's threads (the move weights' set-up, which nothing beside it waits
-    /// for: `proof_beside_weights`); the masks are the same either way.
-    fn flood(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Flood3d> {
-        let mut allowed = vec![0u128; self.node_count()];
-        // one layer of nodes per parallel pass, asking `give_up` between them
-        for (layer, masks) in allowed.chunks_mut(self.cells).enumerate() {
-            if give_up() {
-                return None;
-            }
-            let fill = |(cell, mask): (usize, &mut u128)| *mask = self.allowed_slots(cell, layer);
-            if parallel {
-                masks.par_iter_mut().enumerate().for_each(fill);
-            } else {
-                masks.iter_mut().enumerate().for_each(fill);
-            }
-        }
-        let distances = distance_field(&self.moves_over(&allowed), self.target_node(), give_up)?;
-        Some(Flood3d {
-            distances,
-            allowed,
-            proofs: proof::Proofs::default(),
-        })
-    }
-
-    /// The node's allowed slots, bit `slot` set where the colony's move along it is one of the
-    /// lattice's (`Space3d::allowed_move`): the landings the clearance and the climb allow, each
-    /// tested for the radars' sight only where a radar is near.
-    fn allowed_slots(&self, cell: usize, layer: usize) -> u128 {
-        let mut mask = 0u128;
-        for k in 0..self.d {
-            let Some((range, near)) = self.space.landings(cell, layer, k) else {
-                continue;
-            };
-            let c = self.climb[k];
-            let lowest = (*range.start()).max(layer.saturating_sub(c));
-            let highest = (*range.end()).min(layer + c);
-            for lb in lowest..=highest {
-                if !near || self.space.allowed_move(cell, layer, k, lb).is_some() {
-                    mask |= 1 << self.slot(k, lb as isize - layer as isize);
-                }
-            }
-        }
-        mask
-    }
-
-    /// The 3D distance field, kept with the world's set-ups and made once per plan.
-    fn flood_kept(&self, give_up: &dyn Fn() -> bool, parallel: bool) -> Option<Arc<Flood3d>> {
-        self.flood
-            .get_or_init(|| self.cached("3D distance field", || self.flood(give_up, parallel)))
-            .clone()
     }
 }
 
@@ -493,26 +422,33 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         let p_r = self.world.scenario().threat.detection_at_radius;
         let slots = self.slot_count();
         let floors = self.floors();
-        // the farthest node's straight distance, for the original heuristic only
-        let d_max = if params.heuristic == Heuristic::Original {
+        let step = self.space.layers.step;
+        // the obstacle-aware heuristics read the 3D distance field, the others the straight line,
+        // found once per node (not per move: its square root and `hypot` were most of the
+        // weights' time)
+        let field = self.flood_kept(&|| budget.spent().is_some(), parallel)?;
+        let obstacle_aware = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress);
+        let straight: Vec<f64> = if obstacle_aware {
+            Vec::new()
+        } else {
             (0..self.node_count())
                 .map(|n| {
                     let (c, l) = self.cell_layer(n);
                     self.to_target(c, l)
                 })
-                .fold(0.0, f64::max)
+                .collect()
+        };
+        // the farthest node's straight distance, for the original heuristic only
+        let d_max = if params.heuristic == Heuristic::Original {
+            straight.iter().copied().fold(0.0, f64::max)
         } else {
             f64::NAN
         };
-        let step = self.space.layers.step;
-        // the obstacle-aware heuristics read the 3D distance field, the others the straight line
-        let field = self.flood_kept(&|| budget.spent().is_some(), parallel)?;
-        let obstacle_aware = matches!(params.heuristic, Heuristic::Geodesic | Heuristic::Progress);
         let to_target = |cell: usize, layer: usize| {
             if obstacle_aware {
                 field.distances[layer * self.cells + cell]
             } else {
-                self.to_target(cell, layer)
+                straight[layer * self.cells + cell]
             }
         };
         // the height factor mu^delta by how many layers above the lowest allowed a move lands
@@ -530,21 +466,32 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         let live = params
             .prune_dead_ends
             .then(|| live_states(&self.moves_over(&field.allowed), self.target_node()));
+        let lattice = self.world.lattice();
         let fill = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = self.cell_layer(node);
             let g_i = to_target(cell, la);
             let mut allowed = field.allowed[node];
+            let seen = field.threatened[node];
+            // the threats of the node's threatened slots, in slot order (`Flood3d`)
+            let mut threats = field.threats
+                [field.threat_start[node] as usize..field.threat_start[node + 1] as usize]
+                .iter();
             while allowed != 0 {
                 let slot = allowed.trailing_zeros() as usize;
                 allowed &= allowed - 1;
+                // an allowed slot is one of `allowed_move`'s (the masks' test): its threat is
+                // the one the masks found
+                let threat = if seen & (1 << slot) != 0 {
+                    *threats.next().expect("a threat per threatened slot")
+                } else {
+                    0.0
+                };
                 let w = &mut out[slot];
                 let Some(lb) = self.landing_layer(la, slot) else {
                     continue;
                 };
                 let k = self.slot_move(slot).0;
-                let Some((next, threat)) = self.space.allowed_move(cell, la, k, lb) else {
-                    continue;
-                };
+                let next = lattice.step(cell, k as u8);
                 if live
                     .as_ref()
                     .is_some_and(|l| !l[(lb * self.cells + next) * self.d + k])
