@@ -6,12 +6,20 @@
 //! every helper has reported the epoch done; only then does it return, so the data a job points
 //! to outlives every use of it.
 //!
+//! The main thread never waits for a helper that has not started its share: once its own share
+//! is done it claims every share no helper has claimed yet and runs it itself (`claims`), so a
+//! helper that is descheduled, asleep or not yet spawned costs nothing; one descheduled in the
+//! middle of its share must be waited for (its share is its own until it reports it done), and
+//! after such a wait the rounds run on the main thread alone for a while (`pace::Pace`), since
+//! the machine is then busier than the calibration saw.
+//!
 //! A waiting thread spins for `SPIN_FOR`, then sleeps on a condition variable until it is
 //! woken. Spinning alone (it once yielded after 16,384 spins) left a helper and the main thread
 //! on one core now and then, each spinning while the other waited for its time slice: plans on
 //! two threads took 10 times as long as on one in half the runs, and 50 times pinned to one
 //! core. A sleeping thread gives its core up, and is woken on an idle one.
 
+use super::pace::{LAG_FLOOR, Pace};
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
@@ -76,8 +84,9 @@ fn calibrate() -> (f64, f64) {
             .fold(f64::INFINITY, f64::min)
     };
     let one = best(&mut || (0..ROUNDS as u64).fold(0, |acc, r| acc ^ walk(STEPS_PER_ROUND, r)));
-    // no second thread to be had: two threads cannot pay
-    let two = with_team(1, |team| {
+    // no second thread to be had: two threads cannot pay; timed as the helper is, never alone
+    static FIXED: std::sync::OnceLock<Pace> = std::sync::OnceLock::new();
+    let two = with_team_of(1, None, FIXED.get_or_init(Pace::fixed), |team| {
         let Some(team) = team else {
             return f64::INFINITY;
         };
@@ -95,6 +104,7 @@ fn calibrate() -> (f64, f64) {
 }
 
 /// A share of work for a helper: the task of the current `run`, its lifetime erased.
+#[derive(Clone, Copy)]
 struct Job(*const (dyn Fn(usize) + Sync + 'static));
 
 // SAFETY: the task is `Sync`, so calling it from another thread is allowed; the pointer is only
@@ -104,7 +114,11 @@ unsafe impl Send for Job {}
 /// State shared by the main thread and the helpers.
 pub(crate) struct Team {
     epoch: AtomicU64,
-    jobs: Vec<Mutex<Option<Job>>>,
+    /// The task of the current epoch.
+    job: Mutex<Option<Job>>,
+    /// Per helper h, the last epoch whose share h + 1 was claimed, by the helper or by the main
+    /// thread (`fetch_max`: whoever raises it to the epoch runs the share).
+    claims: Vec<Claim>,
     done: Vec<AtomicU64>,
     failed: AtomicBool,
     /// Threads asleep, or about to sleep, in `wait_until`.
@@ -121,7 +135,27 @@ pub(crate) struct Team {
     /// Whether a `run` is under way: two at once would mix their jobs and epochs, and one could
     /// return while a helper still runs its task. `run` refuses a second.
     running: AtomicBool,
+    /// Whether the helpers keep up: when not, rounds run on the main thread alone.
+    pace: &'static Pace,
+    /// Shares the main thread ran for a helper that had not started them.
+    taken_over: AtomicUsize,
+    /// The last round (`judge`).
+    last: Mutex<Option<Round>>,
 }
+
+/// How a round went: alone or not, its time, the main thread's own share's time and how long
+/// it then waited for the helpers.
+#[derive(Clone, Copy)]
+struct Round {
+    solo: bool,
+    took: Duration,
+    own: Duration,
+    waited: Duration,
+}
+
+/// A claim counter on a cache line of its own (the helpers and the main thread race for it).
+#[repr(align(128))]
+struct Claim(AtomicU64);
 
 /// `*mut T` that may be shared with the helpers: each dereferences a different element.
 struct Shares<T>(*mut T);
@@ -140,10 +174,18 @@ impl<T> Shares<T> {
 }
 
 impl Team {
+    /// A team of `helpers` helper threads (to be served: `serve`) that shares the process's pace.
+    #[cfg(test)]
     pub(crate) fn new(helpers: usize) -> Self {
+        Team::with_pace(helpers, Pace::global())
+    }
+
+    /// A team of `helpers` helper threads whose rounds follow `pace`.
+    pub(crate) fn with_pace(helpers: usize, pace: &'static Pace) -> Self {
         Team {
             epoch: AtomicU64::new(0),
-            jobs: (0..helpers).map(|_| Mutex::new(None)).collect(),
+            job: Mutex::new(None),
+            claims: (0..helpers).map(|_| Claim(AtomicU64::new(0))).collect(),
             done: (0..helpers).map(|_| AtomicU64::new(0)).collect(),
             failed: AtomicBool::new(false),
             sleepers: AtomicUsize::new(0),
@@ -156,7 +198,39 @@ impl Team {
             },
             served: (0..helpers).map(|_| AtomicBool::new(false)).collect(),
             running: AtomicBool::new(false),
+            pace,
+            taken_over: AtomicUsize::new(0),
+            last: Mutex::new(None),
         }
+    }
+
+    /// Tells the pace how the last `run` went, a round of `units` units of work of which this
+    /// thread's own share did `own_units` (a round of dynamically shared work, as the colony's
+    /// ants are; rounds of other kinds are not comparable and are not told): true when the
+    /// next rounds run alone.
+    pub(crate) fn judge(&self, units: u64, own_units: u64) -> bool {
+        let Some(round) = self
+            .last
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take()
+        else {
+            return false;
+        };
+        let lagged = round.waited > round.own + LAG_FLOOR;
+        self.pace
+            .record(round.solo, round.took, units, round.own, own_units, lagged)
+    }
+
+    /// Shares the main thread ran for a helper that had not started them, so far.
+    #[cfg(test)]
+    pub(crate) fn taken_over(&self) -> usize {
+        self.taken_over.load(Ordering::Relaxed)
+    }
+
+    /// Whether share `h` + 1 of `epoch` is still to be run, claiming it if so.
+    fn claim(&self, h: usize, epoch: u64) -> bool {
+        self.claims[h].0.fetch_max(epoch, Ordering::AcqRel) < epoch
     }
 
     /// Returns once `ready` holds: spins for `spin_for`, then sleeps until `signal` wakes it.
@@ -197,7 +271,7 @@ impl Team {
     }
 
     pub(crate) fn helpers(&self) -> usize {
-        self.jobs.len()
+        self.done.len()
     }
 
     /// `data` cut into one share per thread of the team, in order (the last may be empty), and
@@ -231,10 +305,16 @@ impl Team {
                 return;
             }
             seen = epoch;
-            let job = self.jobs[h].lock().map_or(None, |mut j| j.take());
+            // the main thread ran the share itself (this helper came late): nothing to report,
+            // and the main thread does not wait for it
+            if !self.claim(h, epoch) {
+                continue;
+            }
+            let job = *self.job.lock().unwrap_or_else(PoisonError::into_inner);
             if let Some(Job(task)) = job {
-                // SAFETY: `run` posted this task for this epoch and waits for `done[h]` before it
-                // returns, so the task is alive
+                // SAFETY: `run` posted this task before this epoch and, since this helper
+                // claimed the share, waits for `done[h]` before it returns (and posts the
+                // next), so the task is alive
                 let task = unsafe { &*task };
                 if catch_unwind(AssertUnwindSafe(|| task(h + 1))).is_err() {
                     self.failed.store(true, Ordering::Release);
@@ -253,7 +333,9 @@ impl Team {
     }
 
     /// Calls `work(shared, &mut own[i], i)` for every i: share 0 on this thread, share h + 1 on
-    /// helper h. Returns when all are done; panics if a share panicked.
+    /// helper h, or on this thread when helper h has not started it by the time share 0 is done,
+    /// or all on this thread while the pace says the helpers lag (`pace::Pace::solo`). Returns
+    /// when all are done; panics if a share panicked.
     pub(crate) fn run<S: Sync, T: Send>(
         &self,
         shared: &S,
@@ -273,29 +355,66 @@ impl Team {
             }
         }
         let _running = Running(&self.running);
+        let shares = Shares(own.as_mut_ptr());
+        // SAFETY: index i is given to exactly one thread (the one that claims it: 0 is this
+        // one's, h + 1 helper h's or this one's) and `own` stays borrowed by this call until all
+        // are done, so the `&mut` are disjoint and live
+        let task = |i: usize| work(shared, unsafe { shares.get(i) }, i);
         // only this thread writes the epoch
         let epoch = self.epoch.load(Ordering::Relaxed);
         assert!(epoch < STOP - 1, "the team was stopped");
         let epoch = epoch + 1;
-        let shares = Shares(own.as_mut_ptr());
-        // SAFETY: index i is given to exactly one thread (0 here, h + 1 to helper h) and `own`
-        // stays borrowed by this call until all are done, so the `&mut` are disjoint and live
-        let task = |i: usize| work(shared, unsafe { shares.get(i) }, i);
-        let task: &(dyn Fn(usize) + Sync) = &task;
-        // SAFETY: only the lifetime is erased; the helpers use the task only before they report
-        // this epoch done, and this function does not return (nor unwind) before that
-        let task: *const (dyn Fn(usize) + Sync + 'static) = unsafe { std::mem::transmute(task) };
-        for job in &self.jobs {
-            *job.lock().unwrap_or_else(|e| e.into_inner()) = Some(Job(task));
+        let started = Instant::now();
+        if self.pace.solo() {
+            // the helpers lagged lately: all shares here, in order (each is a function of its
+            // index alone, so the result is the same); the helpers are not woken
+            for i in 0..=self.helpers() {
+                task(i);
+            }
+            let took = started.elapsed();
+            *self.last.lock().unwrap_or_else(PoisonError::into_inner) = Some(Round {
+                solo: true,
+                took,
+                own: took,
+                waited: Duration::ZERO,
+            });
+            return;
         }
+        let started = Instant::now();
+        let task: &(dyn Fn(usize) + Sync) = &task;
+        // SAFETY: only the lifetime is erased; a helper uses the task only after it claimed its
+        // share and before it reports this epoch done, and this function does not return (nor
+        // unwind) before every claimed share is reported done
+        let task: *const (dyn Fn(usize) + Sync + 'static) = unsafe { std::mem::transmute(task) };
+        *self.job.lock().unwrap_or_else(PoisonError::into_inner) = Some(Job(task));
         self.epoch.store(epoch, Ordering::SeqCst);
         self.signal();
         // SAFETY: as for the helpers' shares
-        let mine = catch_unwind(AssertUnwindSafe(|| unsafe { (*task)(0) }));
-        for done in &self.done {
-            self.wait_until(|| done.load(Ordering::SeqCst) == epoch);
+        let mut failure = catch_unwind(AssertUnwindSafe(|| unsafe { (*task)(0) })).err();
+        let own_took = started.elapsed();
+        let mut waited = Duration::ZERO;
+        for (h, done) in self.done.iter().enumerate() {
+            if self.claim(h, epoch) {
+                // not started: run here rather than wait for a helper that may be off its core
+                self.taken_over.fetch_add(1, Ordering::Relaxed);
+                // SAFETY: as for the helpers' shares (this thread claimed share h + 1)
+                let ran = catch_unwind(AssertUnwindSafe(|| unsafe { (*task)(h + 1) }));
+                if let Err(payload) = ran {
+                    failure.get_or_insert(payload);
+                }
+            } else {
+                let from = Instant::now();
+                self.wait_until(|| done.load(Ordering::SeqCst) == epoch);
+                waited += from.elapsed();
+            }
         }
-        if let Err(payload) = mine {
+        *self.last.lock().unwrap_or_else(PoisonError::into_inner) = Some(Round {
+            solo: false,
+            took: started.elapsed(),
+            own: own_took,
+            waited,
+        });
+        if let Some(payload) = failure {
             resume_unwind(payload);
         }
         assert!(
@@ -310,13 +429,15 @@ impl Team {
 /// started so far, and the team is formed again of as many as did start; `body` gets the team
 /// (None when not one helper could be had), which lives until it returns.
 pub(crate) fn with_team<R>(helpers: usize, body: impl FnOnce(Option<Arc<Team>>) -> R) -> R {
-    with_team_of(helpers, None, body)
+    with_team_of(helpers, None, Pace::global(), body)
 }
 
-/// `with_team`, the helpers' stacks of `stack` bytes (None: the default).
-fn with_team_of<R>(
+/// `with_team`, the helpers' stacks of `stack` bytes (None: the default), the team's rounds
+/// following `pace`.
+pub(crate) fn with_team_of<R>(
     helpers: usize,
     stack: Option<usize>,
+    pace: &'static Pace,
     body: impl FnOnce(Option<Arc<Team>>) -> R,
 ) -> R {
     let mut body = Some(body);
@@ -325,7 +446,7 @@ fn with_team_of<R>(
         if want == 0 {
             return body.take().expect("the body runs once")(None);
         }
-        let team = Arc::new(Team::new(want));
+        let team = Arc::new(Team::with_pace(want, pace));
         let ran = std::thread::scope(|scope| {
             // whatever ends this scope (a failed spawn, a panic), the helpers that started leave
             // and the scope can join them
@@ -377,10 +498,131 @@ mod tests {
         });
     }
 
+    /// A pace of this test's own (teams of other tests lag or not).
+    fn own_pace() -> &'static Pace {
+        Box::leak(Box::new(Pace::new(
+            Duration::from_secs(3600),
+            Duration::from_secs(3600),
+        )))
+    }
+
+    /// Items 0..n shared out dynamically, as the colony's ants are: each share takes the next
+    /// items in chunks of 4 and keeps (item, value) of each; share 1 stalls `stall` after its
+    /// first chunk when a helper runs it.
+    fn dynamic(
+        team: &Team,
+        n: usize,
+        stall: Duration,
+        main: std::thread::ThreadId,
+    ) -> Vec<Vec<(usize, u64)>> {
+        let next = AtomicUsize::new(0);
+        let mut kept: Vec<Vec<(usize, u64)>> = vec![Vec::new(); team.helpers() + 1];
+        team.run(&next, &mut kept, |next, kept, i| {
+            kept.clear();
+            loop {
+                let first = next.fetch_add(4, Ordering::Relaxed);
+                if first >= n {
+                    return;
+                }
+                for item in first..(first + 4).min(n) {
+                    kept.push((item, (item as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+                }
+                if i == 1 && std::thread::current().id() != main {
+                    std::thread::sleep(stall);
+                }
+            }
+        });
+        kept
+    }
+
+    /// The kept values in item order.
+    fn gathered(kept: &[Vec<(usize, u64)>]) -> Vec<(usize, u64)> {
+        let mut all: Vec<(usize, u64)> = kept.iter().flatten().copied().collect();
+        all.sort_unstable();
+        all
+    }
+
+    #[test]
+    fn a_share_no_helper_started_runs_on_the_main_thread_which_does_not_wait_for_it() {
+        let team = Team::with_pace(1, own_pace());
+        let main = std::thread::current().id();
+        let (release, gate) = std::sync::mpsc::channel::<()>();
+        std::thread::scope(|s| {
+            let t = &team;
+            // the helper is held back until the main thread's rounds are done
+            s.spawn(move || {
+                let _ = gate.recv();
+                t.serve(0);
+            });
+            let _stop = StopOnDrop(t);
+            let mut ran_on = vec![None; 2];
+            team.run(&(), &mut ran_on, |_, r, _| {
+                *r = Some(std::thread::current().id())
+            });
+            assert_eq!(ran_on, vec![Some(main), Some(main)]);
+            let alone = gathered(&dynamic(&team, 100, Duration::ZERO, main));
+            assert_eq!(team.taken_over(), 2);
+            release.send(()).expect("the helper waits");
+            // with the helper serving, the result is the same
+            let together = (0..20)
+                .map(|_| gathered(&dynamic(&team, 100, Duration::ZERO, main)))
+                .collect::<Vec<_>>();
+            assert!(together.iter().all(|t| *t == alone));
+            let expected: Vec<(usize, u64)> = (0..100)
+                .map(|i| (i, (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
+                .collect();
+            assert_eq!(alone, expected);
+        });
+    }
+
+    #[test]
+    fn a_helper_stalled_in_its_share_sends_the_next_rounds_to_the_main_thread_alone() {
+        let pace = own_pace();
+        let team = Team::with_pace(1, pace);
+        let main = std::thread::current().id();
+        std::thread::scope(|s| {
+            let t = &team;
+            s.spawn(move || t.serve(0));
+            let _stop = StopOnDrop(t);
+            let expected = gathered(&dynamic(&team, 400, Duration::ZERO, main));
+            // wait until the helper serves: the stalled round must have it take a chunk
+            let helped = loop {
+                let kept = dynamic(&team, 400, Duration::ZERO, main);
+                if !kept[1].is_empty() {
+                    break kept;
+                }
+                std::thread::yield_now();
+            };
+            assert_eq!(gathered(&helped), expected);
+            assert!(!pace.solo(), "no lag yet");
+            // the helper stalls for 200 ms after its first chunk while the main thread takes
+            // the rest in microseconds: a lag, whatever the machine's load
+            let stalled = loop {
+                let kept = dynamic(&team, 400, Duration::from_millis(200), main);
+                let lagged = team.judge(400, kept[0].len() as u64);
+                if !kept[1].is_empty() {
+                    assert!(lagged, "a helper that stalled 200 ms is a lag");
+                    break kept;
+                }
+            };
+            assert_eq!(gathered(&stalled), expected);
+            assert_eq!(pace.lags(), 1);
+            // the next rounds run on this thread alone, with the same result
+            for _ in 0..5 {
+                let kept = dynamic(&team, 400, Duration::from_millis(200), main);
+                assert_eq!(kept[1], vec![], "a round alone left items to share 1");
+                assert_eq!(gathered(&kept), expected);
+            }
+            assert!(pace.solo_rounds() >= 5);
+        });
+    }
+
     #[test]
     fn a_team_the_system_gives_no_thread_for_runs_its_body_alone_and_one_it_gives_runs_all() {
         // a stack larger than the address space: every spawn fails
-        let alone = with_team_of(3, Some(1 << 50), |team| team.map(|t| t.helpers()));
+        let alone = with_team_of(3, Some(1 << 50), Pace::global(), |team| {
+            team.map(|t| t.helpers())
+        });
         assert_eq!(alone, None);
         let mut v = vec![0u32; 4];
         let helpers = super::with_team(3, |team| {

@@ -448,6 +448,10 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
                     };
                     this.walk_block(walker, &mut dispenser)
                 });
+                // the pace of the team's walks against that of this thread's alone, in ant
+                // steps: while the helpers lag, the next rounds run alone
+                let all = walkers.iter().map(|w| w.log.steps).sum();
+                team.judge(all, walkers[0].log.steps);
             }
             None => {
                 let mut dispenser = Dispenser {
