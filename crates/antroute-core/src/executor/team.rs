@@ -380,7 +380,6 @@ impl Team {
             });
             return;
         }
-        let started = Instant::now();
         let task: &(dyn Fn(usize) + Sync) = &task;
         // SAFETY: only the lifetime is erased; a helper uses the task only after it claimed its
         // share and before it reports this epoch done, and this function does not return (nor
@@ -486,7 +485,7 @@ mod tests {
     use super::*;
 
     fn with_team(helpers: usize, f: impl FnOnce(&Team)) {
-        let team = Team::new(helpers);
+        let team = Team::with_pace(helpers, own_pace());
         std::thread::scope(|s| {
             for h in 0..helpers {
                 let team = &team;
