@@ -426,7 +426,7 @@ impl Team {
 /// Runs `body` on this thread beside a team of at most `helpers` helper threads: as many as
 /// the system gives. A spawn that fails (for want of memory or of threads) stops the helpers
 /// started so far, and the team is formed again of as many as did start; `body` gets the team
-/// (None when not one helper could be had), which lives until it returns.
+/// (None when not one helper could be had); its helpers are told to leave when it returns.
 pub(crate) fn with_team<R>(helpers: usize, body: impl FnOnce(Option<Arc<Team>>) -> R) -> R {
     with_team_of(helpers, None, Pace::global(), body)
 }
@@ -446,32 +446,36 @@ pub(crate) fn with_team_of<R>(
             return body.take().expect("the body runs once")(None);
         }
         let team = Arc::new(Team::with_pace(want, pace));
-        let ran = std::thread::scope(|scope| {
-            // whatever ends this scope (a failed spawn, a panic), the helpers that started leave
-            // and the scope can join them
-            let _stop = StopOnDrop(&team);
-            for h in 0..want {
-                let serving = &team;
-                let mut builder = std::thread::Builder::new().name(format!("antroute-helper-{h}"));
-                if let Some(bytes) = stack {
-                    builder = builder.stack_size(bytes);
-                }
-                let spawned = builder.spawn_scoped(scope, move || serving.serve(h));
-                if spawned.is_err() {
-                    return Err(h);
-                }
+        // whatever ends this (a failed spawn, a panic), the helpers that started leave. They are
+        // not joined: a helper asleep at the end is woken to leave, and on a busy machine may
+        // wait milliseconds for a core, which the plan need not wait for; once told to leave it
+        // touches no task again (a task is only run by a helper that claimed its share, for
+        // which `run` waited)
+        let stop = StopOnDrop(&team);
+        let mut started = want;
+        for h in 0..want {
+            let serving = Arc::clone(&team);
+            let mut builder = std::thread::Builder::new().name(format!("antroute-helper-{h}"));
+            if let Some(bytes) = stack {
+                builder = builder.stack_size(bytes);
             }
-            Ok(body.take().expect("the body runs once")(Some(team.clone())))
-        });
-        match ran {
-            Ok(out) => return out,
-            Err(started) => want = started,
+            if builder.spawn(move || serving.serve(h)).is_err() {
+                started = h;
+                break;
+            }
         }
+        if started == want {
+            let out = body.take().expect("the body runs once")(Some(team.clone()));
+            drop(stop);
+            return out;
+        }
+        drop(stop);
+        want = started;
     }
 }
 
 /// Tells a team's helpers to leave when dropped, however the scope that holds it ends (a panic
-/// included), so that the scope can join them.
+/// included).
 pub(crate) struct StopOnDrop<'a>(pub(crate) &'a Team);
 
 impl Drop for StopOnDrop<'_> {
