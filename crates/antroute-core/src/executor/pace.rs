@@ -157,6 +157,13 @@ impl Pace {
             // another team switched meanwhile
             return false;
         }
+        if !solo && own_units >= units && !lagged {
+            // the main thread walked every step (the helpers, woken for a try after a while
+            // alone, had not started when it took their shares over): the round says nothing
+            // of the helpers' pace and cost what a round alone costs; counted, it would end
+            // every try on a quiet machine before the helpers were awake
+            return false;
+        }
         state.ns += took.as_nanos() as f64;
         state.units += units as f64;
         let full = state.ns >= WINDOW.as_nanos() as f64;
@@ -265,6 +272,22 @@ mod tests {
             pace.record(false, MS, 1000, MS, 500, false);
         }
         assert_eq!(backoff(&pace), MS * 10);
+    }
+
+    #[test]
+    fn rounds_whose_main_thread_walked_every_step_neither_count_nor_send_the_team_alone() {
+        let pace = Pace::new(MS * 30, MS * 1000);
+        // helpers still asleep: the main thread took their shares over, at its own pace
+        for _ in 0..20 {
+            assert!(!pace.record(false, MS, 1000, MS, 1000, false));
+        }
+        assert!(!pace.solo());
+        assert_eq!(pace.state().ns, 0.0);
+        // awake, they pay: the team keeps its rounds
+        for _ in 0..10 {
+            assert!(!pace.record(false, MS, 1000, MS, 500, false));
+        }
+        assert!(!pace.solo());
     }
 
     #[test]
