@@ -9,7 +9,7 @@ plans: `World::new` and the first plan on it). Each figure is the best of its ro
 machine's noise only ever adds time); the ratio is the cold plan's ant steps per second over the
 kernel's (walks alone). The new tree's set-up is then taken apart (`cold_plan` example).
 
-    python benches/kernel.py [--base /work/wt/base] [--new .] [--rounds 5] [--plans 20]
+    python benches/kernel.py --base BASE_TREE [--new .] [--rounds 5] [--plans 20]
                              [--callgrind]
 
 `--callgrind` also counts instructions (valgrind) per step: the kernel's walk and the new
@@ -101,7 +101,9 @@ def inclusive(profile: Path, pattern: str) -> int:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--base", type=Path, default=Path("/work/wt/base"))
+    parser.add_argument(
+        "--base", type=Path, required=True, help="the tree to compare with (a checkout of main)"
+    )
     parser.add_argument("--new", type=Path, default=HERE.parent)
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--plans", type=int, default=20)

@@ -6,7 +6,7 @@ on both alike. Prints, per tree and planner, the median and best over the rounds
 system, which on a loaded machine leaves out the waits for a core), its peak memory, exit code
 and status.
 
-    .venv/bin/python benches/many_radars.py /work/wt/base /work/wt/radars [--rounds 3]
+    .venv/bin/python benches/many_radars.py BASE_TREE NEW_TREE [--rounds 3]
         [--size 1024] [--threats 10000] [--seed 1] [--planners aco optimal] [--threads N]
 
 Each tree is read through ``PYTHONPATH=TREE/python`` (its built extension); the scenario is

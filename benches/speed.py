@@ -1,8 +1,9 @@
 """Issue 33's figures A/B: two (or more) trees of antroute measured in one run, taking turns.
 
-Each tree is a checkout whose ``python/`` holds a built extension (``bash /work/wt/dev.sh TREE``
-or ``maturin develop``); every plan runs in a fresh process with ``PYTHONPATH=TREE/python``, so a
-cold plan is what ``antroute plan --json`` reports to a user (``elapsed_ms``, ``steps_total``):
+Each tree is a checkout whose ``python/`` holds a built extension (``maturin develop`` there,
+or the release build of ``crates/antroute-py`` copied into ``python/antroute``); every plan runs
+in a fresh process with ``PYTHONPATH=TREE/python``, so a cold plan is what
+``antroute plan --json`` reports to a user (``elapsed_ms``, ``steps_total``):
 
 - ``cold``: the issue's table, a cold plan on one thread of the 2D paper map and the 3D presets
   (48 x 48) and generated terrain (48 x 48 and the 64 x 64 x 32 paper budget);
@@ -15,7 +16,7 @@ cold plan is what ``antroute plan --json`` reports to a user (``elapsed_ms``, ``
 Every plan's route is digested (SHA-256 of its waypoints), and the table says whether the trees
 agree. Usage (the base first)::
 
-    python benches/speed.py --tree base=/work/wt/base --tree new=. [--rounds 5]
+    python benches/speed.py --tree base=BASE_TREE --tree new=. [--rounds 5]
         [--only cold,radars,threads] [--out speed.jsonl]
 """
 
