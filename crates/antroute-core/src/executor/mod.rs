@@ -2,6 +2,8 @@
 //! a solver only does one iteration at a time; the executor decides when to stop and who watches
 //! (progress bars, convergence recorders, a live viewer).
 
+pub(crate) mod calibrate;
+pub(crate) mod cores;
 pub(crate) mod pace;
 pub(crate) mod team;
 

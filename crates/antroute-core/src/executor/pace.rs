@@ -1,4 +1,4 @@
-//! Whether a team's helpers keep up now. The process's one calibration (`team::threads_pay`)
+//! Whether a team's helpers keep up now. The process's one calibration (`calibrate::threads_pay`)
 //! cannot see load that comes later: a helper that another process keeps off its core, or that
 //! shares the process's CPU time with it, makes two threads slower than one (issue 33: 34-90 ms
 //! a plan on 128 x 128 where one thread took 17-24 ms).

@@ -230,7 +230,7 @@ pub fn run(
             let colony = params.colony.clone().unwrap_or_default();
             // 0: every core the process may use (the plan is the same on any number)
             let threads = match colony.threads {
-                0 => crate::executor::team::cores(),
+                0 => crate::executor::cores::cores(),
                 n => n,
             };
             let bounds = planners::ColonyBounds {

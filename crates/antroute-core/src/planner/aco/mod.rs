@@ -49,7 +49,9 @@ pub(crate) use walk::LANES;
 pub use weights::{Powers, eta, lambda, static_weight};
 
 use crate::error::{Error, Result};
-use crate::executor::team::{Team, cores, threads_pay, with_team};
+use crate::executor::calibrate::threads_pay;
+use crate::executor::cores::cores;
+use crate::executor::team::{Team, with_team};
 use crate::executor::{Budget, Executor, Observer, Termination, beside};
 use crate::planner::{ColonyReport, Outcome};
 use move_table::MoveTable;
@@ -67,7 +69,7 @@ pub const THREADS_PER_CORE: usize = 4;
 /// The threads a colony with `params` walks on over `nodes` nodes: `params.threads`, at most
 /// `THREADS_PER_CORE` per core the process may use, or for 0 every core the process may use on
 /// spaces of at least `PARALLEL_MIN_CELLS` nodes when two threads prove faster than one on this
-/// machine (`team::threads_pay`), and one otherwise.
+/// machine (`calibrate::threads_pay`), and one otherwise.
 pub(crate) fn threads_for(nodes: usize, params: &AcoParams) -> usize {
     match params.threads {
         0 if nodes >= PARALLEL_MIN_CELLS && threads_pay() => {
