@@ -18,6 +18,7 @@ fn main() {
         name: None,
         height_m: None,
         margin_km: None,
+        scan_s: None,
     };
     let mut updated = scenario.clone();
     updated.add_radar(radar.clone()).expect("a valid radar");

@@ -5,6 +5,7 @@ use crate::geom::{self, Point};
 use crate::scenario::{Combine, RadarSpec, Scenario};
 
 pub mod near;
+pub mod risk;
 pub use near::Cells;
 
 /// One radar with its eq. (1) constant.

@@ -61,6 +61,7 @@ fn apply(world: &mut World, u: &Update) -> bool {
                 name: None,
                 height_m: None,
                 margin_km: None,
+                scan_s: None,
             })
             .is_ok(),
         Update::RemoveRadar(i) => world.remove_radar(i).is_ok(),
@@ -135,6 +136,7 @@ fn an_update_that_breaks_a_rule_is_refused_with_the_loaders_message() {
             name: None,
             height_m: None,
             margin_km: None,
+            scan_s: None,
         })
         .unwrap_err()
         .to_string();
@@ -193,6 +195,7 @@ fn removing_what_was_added_gives_back_the_first_world() {
             name: Some("new".into()),
             height_m: None,
             margin_km: None,
+            scan_s: None,
         })
         .unwrap();
     assert!(world.lattice().radar_free != free, "the radar blocks moves");

@@ -160,7 +160,8 @@ impl PyScenario {
 
     /// A new scenario with a radar added (as the last), validated as the loader validates a
     /// scenario; it shares this one's world, changed in the radar's region only.
-    #[pyo3(signature = (center, radius, name = None, height_m = None, margin_km = None))]
+    #[pyo3(signature = (center, radius, name = None, height_m = None, margin_km = None, scan_s = None))]
+    #[allow(clippy::too_many_arguments)]
     fn with_radar(
         &self,
         py: Python<'_>,
@@ -169,6 +170,7 @@ impl PyScenario {
         name: Option<String>,
         height_m: Option<f64>,
         margin_km: Option<f64>,
+        scan_s: Option<f64>,
     ) -> PyResult<Self> {
         let radar = RadarSpec {
             center,
@@ -176,6 +178,7 @@ impl PyScenario {
             name,
             height_m,
             margin_km,
+            scan_s,
         };
         let again = radar.clone();
         self.updated(py, |s| s.add_radar(radar), |w| w.add_radar(again))

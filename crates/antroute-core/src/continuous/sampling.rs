@@ -279,6 +279,7 @@ mod tests {
                 name: None,
                 height_m: None,
                 margin_km: None,
+                scan_s: None,
             })
             .collect();
         let world = World::new(s);

@@ -90,6 +90,7 @@ fn generate_with(size: u32, threats: (usize, usize), seed: u64, terrain: bool) -
                     name: None,
                     height_m: terrain.then(|| (10.0 + 20.0 * rng.random::<f64>()).round()),
                     margin_km: None,
+                    scan_s: None,
                 }
             })
             .collect();

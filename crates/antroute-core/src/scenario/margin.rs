@@ -85,7 +85,13 @@ impl Scenario {
         }
         for (field, cell) in [("start", self.start), ("target", self.target)] {
             let p = Point::new(cell[0] as f64, cell[1] as f64);
-            for (i, r) in self.radars.iter().enumerate() {
+            // in risk mode the radar areas, and so their margins, may be entered
+            for (i, r) in self
+                .radars
+                .iter()
+                .enumerate()
+                .filter(|_| !self.threat.risk())
+            {
                 let m = self.radar_margin_km(r);
                 let c = Point::new(r.center[0], r.center[1]);
                 if m > 0.0 && p.dist(c) < self.radar_area_radius(r) {

@@ -464,12 +464,18 @@ mod tests {
             combine = "union"
             detection_at_radius = 0.1
             margin_km = 0.1
+            mode = "risk"
+            scan_s = 10
+            max_length_km = 100
+            max_length_factor = 1.5
+            max_detection = 0.5
             [[radar]]
             center = [2, 4]
             radius = 1
             name = "r"
             height_m = 10
             margin_km = 0.2
+            scan_s = 5
             [[no_fly]]
             polygon = [[2, -4], [3, -4], [3, -3]]
             name = "z"

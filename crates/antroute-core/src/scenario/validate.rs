@@ -12,8 +12,8 @@ use super::validate_places::{
     endpoint, radar_center, radar_count, radar_radius, target, zone_count, zone_polygon,
 };
 use super::{
-    MAX_BANK_DEG, MAX_MAP_CELLS, MAX_MAP_SIDE, MAX_MARGIN_KM, MAX_NO_FLY_ZONES, MAX_NOTES,
-    MAX_POLYGON_VERTICES, MAX_RADARS, MAX_TOTAL_VERTICES, Scenario, TurnModel,
+    DEFAULT_SCAN_S, MAX_BANK_DEG, MAX_MAP_CELLS, MAX_MAP_SIDE, MAX_MARGIN_KM, MAX_NO_FLY_ZONES,
+    MAX_NOTES, MAX_POLYGON_VERTICES, MAX_RADARS, MAX_TOTAL_VERTICES, Scenario, TurnModel,
 };
 use crate::error::{Error, Result, num, pair};
 
@@ -167,6 +167,57 @@ pub(super) static RULES: &[Rule] = &[
         Check::With(TYPE),
     ),
     Rule::new(
+        "threat.mode",
+        || {
+            "\"forbid\" (the default: no route enters a radar area) or \"risk\" (routes, starts \
+             and targets may lie inside radar areas; the least detection probability is planned)"
+                .to_string()
+        },
+        Check::With(TYPE),
+    ),
+    Rule::new(
+        "threat.scan_s",
+        || {
+            format!(
+                "{} (default {})",
+                range_text(SCAN_S_RANGE, "s"),
+                num(DEFAULT_SCAN_S)
+            )
+        },
+        Check::Whole(scan_periods),
+    ),
+    Rule::new(
+        "radar[].scan_s",
+        || range_text(SCAN_S_RANGE, "s"),
+        Check::With("threat.scan_s"),
+    ),
+    Rule::new(
+        "threat.max_length_km",
+        || {
+            format!(
+                "{}; with mode = \"risk\" only, and at most one of max_length_km, \
+                 max_length_factor and max_detection",
+                range_text(BUDGET_KM_RANGE, "km")
+            )
+        },
+        Check::Whole(budget),
+    ),
+    Rule::new(
+        "threat.max_length_factor",
+        || {
+            range_text(
+                BUDGET_FACTOR_RANGE,
+                "times the shortest route ignoring radars",
+            )
+        },
+        Check::With("threat.max_length_km"),
+    ),
+    Rule::new(
+        "threat.max_detection",
+        || "a probability more than 0 and at most 1".to_string(),
+        Check::With("threat.max_length_km"),
+    ),
+    Rule::new(
         "radar",
         || format!("at most {MAX_RADARS} radars"),
         Check::Whole(radar_count),
@@ -208,13 +259,18 @@ pub(super) static RULES: &[Rule] = &[
     ),
     Rule::new(
         "start",
-        || "[x, y] cells on the map, outside every radar area and no-fly zone".to_string(),
+        || {
+            "[x, y] cells on the map, outside every radar area (but with mode = \"risk\") and \
+             no-fly zone"
+                .to_string()
+        },
         Check::Whole(|s, source| endpoint(s, "start", s.start, source)),
     ),
     Rule::new(
         "target",
         || {
-            "[x, y] cells on the map, outside every radar area and no-fly zone, not the start"
+            "[x, y] cells on the map, outside every radar area (but with mode = \"risk\") and \
+             no-fly zone, not the start"
                 .to_string()
         },
         Check::Whole(target),
@@ -529,6 +585,99 @@ fn start_heading_range(s: &Scenario, source: &str) -> Result<()> {
                 "contains no lattice heading: widen the range".to_string(),
             ),
         };
+    }
+    Ok(())
+}
+
+/// Scan periods, s: from a millisecond to a day.
+const SCAN_S_RANGE: (f64, f64) = (1e-3, 86_400.0);
+/// A length budget, km.
+const BUDGET_KM_RANGE: (f64, f64) = (1e-6, 1e9);
+/// A length budget as a multiple of the shortest route.
+const BUDGET_FACTOR_RANGE: (f64, f64) = (1.0, 1e6);
+
+fn scan_periods(s: &Scenario, source: &str) -> Result<()> {
+    if let Some(v) = s.threat.scan_s {
+        in_range(source, "threat.scan_s", v, "period in s", SCAN_S_RANGE, "s")?;
+    }
+    for (i, r) in s.radars.iter().enumerate() {
+        if let Some(v) = r.scan_s {
+            in_range(
+                source,
+                &format!("radar[{i}].scan_s"),
+                v,
+                "period in s",
+                SCAN_S_RANGE,
+                "s",
+            )?;
+        }
+    }
+    Ok(())
+}
+
+fn budget(s: &Scenario, source: &str) -> Result<()> {
+    let t = &s.threat;
+    let given: Vec<&str> = [
+        ("max_length_km", t.max_length_km.is_some()),
+        ("max_length_factor", t.max_length_factor.is_some()),
+        ("max_detection", t.max_detection.is_some()),
+    ]
+    .iter()
+    .filter(|(_, set)| *set)
+    .map(|(name, _)| *name)
+    .collect();
+    let Some(first) = given.first() else {
+        return Ok(());
+    };
+    let field = format!("threat.{first}");
+    if !t.risk() {
+        return err(
+            source,
+            &field,
+            "is a budget of risk mode: set threat.mode = \"risk\" with it".to_string(),
+        );
+    }
+    if given.len() > 1 {
+        return err(
+            source,
+            &field,
+            format!(
+                "give one budget, not {}",
+                given
+                    .iter()
+                    .map(|g| format!("threat.{g}"))
+                    .collect::<Vec<_>>()
+                    .join(" and ")
+            ),
+        );
+    }
+    if let Some(km) = t.max_length_km {
+        in_range(source, &field, km, "number of km", BUDGET_KM_RANGE, "km")?;
+    }
+    if let Some(f) = t.max_length_factor {
+        if !(f.is_finite() && (BUDGET_FACTOR_RANGE.0..=BUDGET_FACTOR_RANGE.1).contains(&f)) {
+            return err(
+                source,
+                &field,
+                format!(
+                    "must be {}, got {}",
+                    range_text(BUDGET_FACTOR_RANGE, "(times the shortest route)"),
+                    num(f)
+                ),
+            );
+        }
+    }
+    if let Some(p) = t.max_detection
+        && !(p.is_finite() && p > 0.0 && p <= 1.0)
+    {
+        return err(
+            source,
+            &field,
+            format!(
+                "must be a probability more than 0 and at most 1, got {}",
+                num(p)
+            ),
+        );
     }
     Ok(())
 }

@@ -153,8 +153,11 @@ pub(super) fn endpoint(s: &Scenario, field: &str, cell: [i64; 2], source: &str) 
     // 3D lattice refuses every move out of a start (into a target) that a radar sees inside its
     // area, so that a start in terrain shadow inside the 2D circle (a UAV replanning in flight
     // under a masked radar) is planned from, not refused
+    // in risk mode the radar areas may be entered, so a start or a target may lie in one
     if let Some(i) = s.radars.iter().position(|r| {
-        s.terrain.is_none() && pt.dist2(Point::new(r.center[0], r.center[1])) < r.radius * r.radius
+        s.terrain.is_none()
+            && !s.threat.risk()
+            && pt.dist2(Point::new(r.center[0], r.center[1])) < r.radius * r.radius
     }) {
         return err(
             source,

@@ -5,6 +5,7 @@
 
 mod hash;
 mod open_list;
+pub mod pareto;
 
 pub use hash::{Fx, FxHasher};
 
