@@ -5,9 +5,11 @@
 
 use crate::geom::{self, Point};
 use crate::scenario::Scenario;
+use crate::threat::risk::Risk;
 use crate::threat::{LANES, ThreatField};
 use serde::Serialize;
 
+mod detection;
 mod violations;
 
 /// Largest spacing, in cells, of the samples that integrate the exposure along a segment.
@@ -32,12 +34,27 @@ pub struct RouteMetrics {
     pub no_fly_violations: usize,
     /// Waypoints off the map.
     pub bounds_violations: usize,
+    /// In risk mode: 1 for each budget the route breaks (length, detection).
+    pub budget_violations: usize,
     /// True if the route starts at the start and ends at the target.
     pub endpoints_ok: bool,
     /// Smallest distance from the route to any radar area's edge, km (negative inside); None without radars.
     pub min_clearance_km: Option<f64>,
     /// Line integral of the threat degree along the route, in km (threat-km).
     pub exposure: f64,
+    /// The probability that some radar detects the UAV along the route (`threat::risk`, the
+    /// continuous form over every radar's scans), recomputed here by the checker's own
+    /// integration; 1 where a leg enters a radar's P = 1 disk.
+    pub detection: f64,
+    /// Each radar's own detection probability along the route, in radar order.
+    pub detection_by_radar: Vec<f64>,
+    /// The discrete form: over each radar's scans at 0, scan_s, 2 scan_s, ... s after the
+    /// start, 1 - prod(1 - P); None when the route crosses more than a million scans.
+    pub detection_scans: Option<f64>,
+    /// The route's hazard, -ln(1 - detection), every radar's summed (infinite at detection 1),
+    /// what the exact front compares.
+    #[serde(skip)]
+    pub hazard: f64,
     /// Every broken constraint (empty for a feasible route): the endpoints, waypoints off the map,
     /// radar areas and zones leg by leg, then the start heading rule and the turns.
     pub violations: Vec<Violation>,
@@ -61,6 +78,8 @@ pub enum Constraint {
     NoFly,
     /// A leg touches a blocked cell of an obstacle raster.
     Obstacle,
+    /// In risk mode: the route is longer, or more likely detected, than its budget allows.
+    Budget,
 }
 
 /// One broken constraint: where, against what, and by how much.
@@ -89,6 +108,7 @@ impl RouteMetrics {
             && self.threat_violations == 0
             && self.no_fly_violations == 0
             && self.bounds_violations == 0
+            && self.budget_violations == 0
     }
 }
 
@@ -166,6 +186,11 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
         && waypoints[0] == scenario.start_point()
         && waypoints[waypoints.len() - 1] == scenario.target_point();
     let length_cells: f64 = segments.iter().map(|(a, b)| a.dist(*b)).sum();
+    let seen = detection::measure(&Risk::new(scenario, &threats.radars), &segments);
+    let mut list = v.list;
+    let over = budget_violations(scenario, length_cells * km, seen.detection);
+    let budget = over.len();
+    list.extend(over);
     RouteMetrics {
         length_cells,
         length_km: length_cells * km,
@@ -182,8 +207,57 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
             .reduce(f64::min)
             .map(|c| c * km),
         exposure: exposure_cells(threats, &segments) * km,
-        violations: v.list,
+        detection: seen.detection,
+        detection_by_radar: seen.by_radar,
+        detection_scans: seen.scans,
+        hazard: seen.hazard,
+        budget_violations: budget,
+        violations: list,
     }
+}
+
+/// In risk mode, the route's length and detection against the budget (`threat.max_length_km`
+/// or `threat.max_detection`; a `max_length_factor` budget is a multiple of a route only a
+/// search finds, so the planner resolves it and reports it).
+fn budget_violations(scenario: &Scenario, length_km: f64, detection: f64) -> Vec<Violation> {
+    let t = &scenario.threat;
+    if !t.risk() {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    if let Some(max) = t.max_length_km
+        && length_km > max
+    {
+        out.push(Violation {
+            constraint: Constraint::Budget,
+            leg: None,
+            waypoint: None,
+            index: None,
+            amount: length_km - max,
+            message: format!(
+                "the route is {} km long, over the budget threat.max_length_km = {} km",
+                shown(length_km),
+                shown(max)
+            ),
+        });
+    }
+    if let Some(max) = t.max_detection
+        && detection > max
+    {
+        out.push(Violation {
+            constraint: Constraint::Budget,
+            leg: None,
+            waypoint: None,
+            index: None,
+            amount: detection - max,
+            message: format!(
+                "the route's detection probability is {}, over the budget threat.max_detection = {}",
+                shown(detection),
+                shown(max)
+            ),
+        });
+    }
+    out
 }
 
 #[cfg(test)]

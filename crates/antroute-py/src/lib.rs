@@ -5,6 +5,7 @@ mod errors;
 mod fleet;
 mod fleet_flight;
 mod flight;
+mod pareto;
 mod path;
 mod planner;
 mod pyobject;
@@ -29,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fleet::plan_fleet, m)?)?;
     m.add_function(wrap_pyfunction!(fleet::check_fleet, m)?)?;
     m.add_function(wrap_pyfunction!(path::check_route, m)?)?;
+    m.add_function(wrap_pyfunction!(pareto::pareto, m)?)?;
     m.add_function(wrap_pyfunction!(continuous::trajectory_waypoints, m)?)?;
     m.add_function(wrap_pyfunction!(ring::polygon_fault, m)?)?;
     m.add("ScenarioError", py.get_type::<errors::ScenarioError>())?;

@@ -3,12 +3,14 @@
 The scenario (:mod:`~antroute.api.scenario`) and its inputs (:mod:`~antroute.api.dem`,
 :mod:`~antroute.api.obstacles`, :mod:`~antroute.api.layers`, :mod:`~antroute.api.geo`,
 :mod:`~antroute.api.inputs`), planning (:mod:`~antroute.api.planning`, OMPL's baselines in
-:mod:`~antroute.api.ompl_planners`), the result (:mod:`~antroute.api.results`), the engine's
+:mod:`~antroute.api.ompl_planners`, the exact front of length and detection in
+:mod:`~antroute.api.front`), the result (:mod:`~antroute.api.results`), the engine's
 route checks and vocabularies (:mod:`~antroute.api.engine`) and a flown track's clearance
 (:mod:`~antroute.api.track_clearance`). The layers above (io, flight, viz, experiments, cli,
 serve) import from here, never from the engine.
 """
 
+from antroute.api.front import budget_point, pareto
 from antroute.api.planning import (
     FLEET_PLANNERS,
     OMPL_PLANNERS,
@@ -49,9 +51,11 @@ __all__ = [
     "LiveUpdate",
     "PlanResult",
     "Scenario",
+    "budget_point",
     "generate_scenario",
     "list_presets",
     "load_scenario",
+    "pareto",
     "plan",
     "plans_fleet",
     "preset_toml",

@@ -393,8 +393,11 @@ pub(super) fn violations(
         .map(|z| (z.points(), scenario.zone_margin_cells(z)))
         .collect();
     for (leg, &ab) in segments.iter().enumerate() {
-        let entered = v.add(radar_violations(threats, leg, ab, km));
-        v.threat += usize::from(entered);
+        // in risk mode a route may enter radar areas: its detection is measured instead
+        if !scenario.threat.risk() {
+            let entered = v.add(radar_violations(threats, leg, ab, km));
+            v.threat += usize::from(entered);
+        }
         let zone = v.add(zone_violations(&zones, leg, ab, km));
         let obstacle = v.add(obstacle_violations(scenario, leg, ab));
         v.no_fly += usize::from(zone || obstacle);

@@ -140,6 +140,18 @@ impl Optimum {
 /// before anything large is allocated when the set-up breaks a rule or a limit.
 pub fn optimum(world: &World, graph: &Graph, expanded: impl FnMut() -> bool) -> Result<Optimum> {
     Ok(match graph {
+        // risk mode: the route of the exact front its budget selects
+        Graph::Flat if world.scenario().threat.risk() => {
+            match crate::planner::pareto::budget_route(world, expanded)? {
+                Some(Some(p)) => Optimum::Found(Route {
+                    waypoints: p.waypoints,
+                    altitudes_m: None,
+                    cost: p.length_cells,
+                }),
+                Some(None) => Optimum::NoPath,
+                None => Optimum::Stopped,
+            }
+        }
         Graph::Flat => match shortest_route_observed(world, None, expanded) {
             Searched::Found(cells, length) => Optimum::Found(Route {
                 waypoints: cells.iter().map(|&c| world.lattice.point(c)).collect(),

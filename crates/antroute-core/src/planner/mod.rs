@@ -12,6 +12,8 @@ mod lattice_colony;
 pub mod lattice_search;
 pub mod level_flight;
 pub mod optimal;
+pub mod pareto;
+pub mod pareto_report;
 pub mod result;
 pub mod rrt;
 mod rules;
@@ -82,6 +84,11 @@ pub trait Configured {
     /// Whether it plans over the 3D lattice of a scenario with `[terrain]` (its routes then carry
     /// altitudes); a planner that does not flies level there (`level`: at `altitude_m`).
     fn plans_in_3d(&self) -> bool {
+        false
+    }
+    /// Whether it plans in risk mode (`[threat] mode = "risk"`: radar areas open, the least
+    /// detection within a budget); a planner that does not is refused there.
+    fn plans_risk(&self) -> bool {
         false
     }
     /// How many times at most the planner reports to the observer (iterations, or rounds of
@@ -215,6 +222,23 @@ pub(crate) fn check_memory(
     Ok(())
 }
 
+/// Refuses a planner that does not plan in risk mode (`Configured::plans_risk`) on a world in
+/// risk mode, naming the planners that do.
+pub fn refuse_risk(world: &World, planner: &str, configured: &dyn Configured) -> Result<()> {
+    if world.scenario.threat.risk() && !configured.plans_risk() {
+        return Err(Error::scenario(
+            &world.scenario.name,
+            "threat.mode",
+            format!(
+                "planner `{planner}` does not plan in risk mode (mode = \"risk\"); plan with \
+                 `optimal` (the route of the exact front the budget selects), or set mode = \
+                 \"forbid\""
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks, before anything runs, that the certificate (`certify`: the `optimal` search) fits
 /// the limits `optimal` itself has, so that a plan with it is refused at once rather than after
 /// its own planner ran.
@@ -291,6 +315,7 @@ pub fn plan_since(
     started: Instant,
 ) -> Result<PlanResult> {
     let configured = configure(planner, parameters)?;
+    refuse_risk(world, planner, configured.as_ref())?;
     configured.check_limits(world, &format!("planner `{planner}`"))?;
     let outcome = configured.plan(world, seed, observer, started)?;
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;

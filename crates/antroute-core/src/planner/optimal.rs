@@ -47,6 +47,11 @@ impl Configured for Optimal {
         true
     }
 
+    /// In risk mode its route is the exact front's that the budget selects (`pareto`).
+    fn plans_risk(&self) -> bool {
+        true
+    }
+
     /// The exact search's on the world's graph (`Graph::search_bytes`; 0 when its set-up is
     /// refused, which `check_limits` reports).
     fn estimated_bytes(&self, world: &World) -> u64 {

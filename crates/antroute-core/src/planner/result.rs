@@ -114,6 +114,16 @@ pub struct PlanResult {
     pub bounds_violations: usize,
     pub min_clearance_km: Option<f64>,
     pub exposure: Option<f64>,
+    /// The probability that some radar detects the UAV along the route (`threat::risk`:
+    /// each radar scans every `scan_s` seconds, a scan at d detects with P = C / d^4), the
+    /// checker's; None over terrain, where it is not measured yet.
+    pub detection: Option<f64>,
+    /// Each radar's own detection probability along the route.
+    pub detection_by_radar: Option<Vec<f64>>,
+    /// The discrete form over the radars' scans at 0, scan_s, 2 scan_s, ... s.
+    pub detection_scans: Option<f64>,
+    /// In risk mode: the budgets (length, detection) the route breaks.
+    pub budget_violations: usize,
     pub path_source: Option<PathSource>,
     pub colony_length_cells: Option<f64>,
     pub refined_length_cells: Option<f64>,
@@ -389,6 +399,10 @@ impl PlanResult {
             bounds_violations: 0,
             min_clearance_km: None,
             exposure: None,
+            detection: None,
+            detection_by_radar: None,
+            detection_scans: None,
+            budget_violations: 0,
             path_source: None,
             colony_length_cells: None,
             refined_length_cells: None,
@@ -456,6 +470,10 @@ impl PlanResult {
                 self.length_cells = Some(m.length_cells);
                 self.threat_violations = m.threat_violations;
                 self.exposure = Some(m.exposure);
+                self.detection = Some(m.detection);
+                self.detection_by_radar = Some(m.detection_by_radar.clone());
+                self.detection_scans = m.detection_scans;
+                self.budget_violations = m.budget_violations;
             }
             Some(c) => {
                 self.length_km = Some(c.length_km);

@@ -100,6 +100,10 @@ impl<C: Configured + PlansUntil> Configured for Timed<C> {
         self.inner.plans_in_3d()
     }
 
+    fn plans_risk(&self) -> bool {
+        self.inner.plans_risk()
+    }
+
     fn rounds(&self) -> usize {
         self.inner.rounds()
     }

@@ -170,10 +170,11 @@ pub(super) static RULES: &[Rule] = &[
         "threat.mode",
         || {
             "\"forbid\" (the default: no route enters a radar area) or \"risk\" (routes, starts \
-             and targets may lie inside radar areas; the least detection probability is planned)"
+             and targets may lie inside radar areas; the least detection probability is planned; \
+             flat maps only)"
                 .to_string()
         },
-        Check::With(TYPE),
+        Check::Whole(threat_mode),
     ),
     Rule::new(
         "threat.scan_s",
@@ -585,6 +586,20 @@ fn start_heading_range(s: &Scenario, source: &str) -> Result<()> {
                 "contains no lattice heading: widen the range".to_string(),
             ),
         };
+    }
+    Ok(())
+}
+
+/// Risk mode plans on flat maps only.
+fn threat_mode(s: &Scenario, source: &str) -> Result<()> {
+    if s.threat.risk() && s.terrain.is_some() {
+        return err(
+            source,
+            "threat.mode",
+            "\"risk\" plans on flat maps only for now: not with [terrain] (keep mode = \"forbid\" \
+             there, or plan the flat twin)"
+                .to_string(),
+        );
     }
     Ok(())
 }

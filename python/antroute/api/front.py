@@ -1,0 +1,58 @@
+"""The exact front of (length, detection) routes: :func:`pareto`, a thin layer over the core's
+``_core.pareto`` (``planner::pareto_report``). The radar areas are open, as in risk mode
+(``[threat] mode = "risk"``); every point is measured by the independent checker."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from antroute import _core
+from antroute._core import Scenario
+from antroute.api.scenario import load_scenario
+
+
+def pareto(
+    scenario: str | os.PathLike[str] | Scenario,
+    *,
+    max_length_km: float | None = None,
+    progress: Any = None,
+) -> dict[str, Any]:
+    """Every non-dominated (length, detection) route of the scenario's lattice.
+
+    The state space is ``optimal``'s ((cell, heading), the turn limit and the start heading
+    rule), with the radar areas open and the no-fly zones closed. Returns a dict: ``front``
+    (shortest first, each point ``length_km``, ``detection``, ``detection_by_radar``,
+    ``detection_scans``, ``exposure``, ``feasible``, ``waypoints``, all the checker's), ``knee``
+    (an index, or ``None``), ``labels`` (the search's work), ``forbid_route`` (the paper's
+    shortest route outside every radar area, measured the same way, or ``None``),
+    ``max_length_km``, ``complete``, ``elapsed_ms``, ``scenario`` (its name) and
+    ``scenario_definition`` (``Scenario.to_dict``), for plots and files.
+
+    >>> import antroute
+    >>> front = antroute.pareto("paper-four-threats")
+    >>> front["front"][0]["detection"] > front["front"][-1]["detection"]
+    True
+    """
+    s = load_scenario(scenario)
+    report = _core.pareto(s, max_length_km=max_length_km, progress=progress)
+    report["scenario_definition"] = s.to_dict()
+    return report
+
+
+def budget_point(
+    report: dict[str, Any],
+    *,
+    max_length_km: float | None = None,
+    max_detection: float | None = None,
+) -> dict[str, Any] | None:
+    """The front point a budget selects: the least detection within ``max_length_km``, or the
+    shortest within ``max_detection`` (one of them); None when no point keeps it."""
+    if (max_length_km is None) == (max_detection is None):
+        raise ValueError("give one of max_length_km and max_detection")
+    front = report["front"]
+    if max_length_km is not None:
+        within = [p for p in front if p["length_km"] <= max_length_km]
+        return within[-1] if within else None
+    within = [p for p in front if p["detection"] <= max_detection]
+    return within[0] if within else None
