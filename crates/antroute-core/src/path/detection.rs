@@ -115,7 +115,7 @@ fn scans(risk: &Risk, segments: &[(Point, Point)]) -> Option<f64> {
         .iter()
         .map(|r| (length * r.scans_per_cell).floor() + 1.0)
         .sum();
-    if !(count <= MAX_SCANS) {
+    if count.is_nan() || count > MAX_SCANS {
         return None;
     }
     let mut missed = 1.0f64;

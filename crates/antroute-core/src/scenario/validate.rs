@@ -669,18 +669,18 @@ fn budget(s: &Scenario, source: &str) -> Result<()> {
     if let Some(km) = t.max_length_km {
         in_range(source, &field, km, "number of km", BUDGET_KM_RANGE, "km")?;
     }
-    if let Some(f) = t.max_length_factor {
-        if !(f.is_finite() && (BUDGET_FACTOR_RANGE.0..=BUDGET_FACTOR_RANGE.1).contains(&f)) {
-            return err(
-                source,
-                &field,
-                format!(
-                    "must be {}, got {}",
-                    range_text(BUDGET_FACTOR_RANGE, "(times the shortest route)"),
-                    num(f)
-                ),
-            );
-        }
+    if let Some(f) = t.max_length_factor
+        && !(f.is_finite() && (BUDGET_FACTOR_RANGE.0..=BUDGET_FACTOR_RANGE.1).contains(&f))
+    {
+        return err(
+            source,
+            &field,
+            format!(
+                "must be {}, got {}",
+                range_text(BUDGET_FACTOR_RANGE, "(times the shortest route)"),
+                num(f)
+            ),
+        );
     }
     if let Some(p) = t.max_detection
         && !(p.is_finite() && p > 0.0 && p <= 1.0)

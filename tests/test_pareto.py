@@ -1,0 +1,104 @@
+"""Risk mode and ``antroute pareto`` as a user runs them: the front written as JSON and drawn,
+each point re-checked by the independent checker from the file alone, a budget's route the front
+point it selects, and the messages for what risk mode refuses."""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import pytest
+from cli_run import antroute as cli
+
+import antroute
+from antroute.api import budget_point
+from antroute.api.engine import check_route as check_route_metrics
+from antroute.api.scenario import Scenario
+
+RISK = 'detection_at_radius = 0.1\nmode = "risk"'
+
+
+def risk_scenario(extra: str = "", target: str | None = None) -> Scenario:
+    text = antroute.preset_toml("paper-four-threats").replace(
+        "detection_at_radius = 0.1", RISK + ("\n" + extra if extra else "")
+    )
+    if target is not None:
+        text = text.replace("target = [11, 15]", f"target = {target}")
+    return Scenario.from_toml(text, "risk.toml")
+
+
+def test_pareto_writes_a_front_whose_every_point_the_checker_confirms(tmp_path):
+    out, png = tmp_path / "front.json", tmp_path / "front.png"
+    r = cli("pareto", "paper-four-threats", "--json", out, "--plot", png)
+    assert r.returncode == 0, r.stderr
+    assert "routes on the exact front" in r.stdout and "<- knee" in r.stdout
+    report = json.loads(out.read_text())
+    front = report["front"]
+    assert len(front) > 100
+    assert png.stat().st_size > 10_000
+    scenario = risk_scenario()
+    for p in front[:: max(1, len(front) // 12)]:
+        again = check_route_metrics(scenario, [tuple(w) for w in p["waypoints"]])
+        assert again["feasible"]
+        assert again["length_km"] == pytest.approx(p["length_km"], rel=1e-12)
+        assert again["detection"] == pytest.approx(p["detection"], rel=1e-12)
+        assert again["exposure"] == pytest.approx(p["exposure"], rel=1e-12)
+    lengths = [p["length_km"] for p in front]
+    detections = [p["detection"] for p in front]
+    assert lengths == sorted(lengths) and len(set(lengths)) == len(lengths)
+    assert all(a > b for a, b in itertools.pairwise(detections))
+    knee = report["knee"]
+    assert 0 < knee < len(front) - 1
+    # the paper's route (kept out of every radar area) is dominated by the front's shortest
+    forbid = report["forbid_route"]
+    assert forbid["length_km"] >= front[0]["length_km"] - 1e-9
+    assert forbid["detection"] > front[0]["detection"]
+
+
+def test_a_budget_plans_the_front_point_it_selects():
+    report = antroute.pareto("paper-four-threats")
+    mid = report["front"][len(report["front"]) // 2]
+    budget = mid["length_km"] + 1e-6
+    chosen = budget_point(report, max_length_km=budget)
+    result = antroute.plan(risk_scenario(f"max_length_km = {budget}"), "optimal")
+    assert result.feasible
+    assert [list(w) for w in result.waypoints] == chosen["waypoints"]
+    assert result.to_dict()["detection"] == pytest.approx(chosen["detection"], rel=1e-12)
+
+
+def test_a_target_inside_a_radar_area_plans_in_risk_mode_and_is_refused_in_forbid_mode(tmp_path):
+    forbid = antroute.preset_toml("paper-four-threats").replace(
+        "target = [11, 15]", "target = [9, 7]"
+    )
+    path = tmp_path / "inside.toml"
+    path.write_text(forbid)
+    r = cli("plan", path, "--planner", "optimal")
+    assert r.returncode == 2
+    assert r.stderr.strip().endswith("target: [9, 7] is inside the radar area of radar[1]")
+    path.write_text(forbid.replace("detection_at_radius = 0.1", RISK))
+    out = tmp_path / "r.json"
+    r = cli("plan", path, "--planner", "optimal", "--json", out)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(out.read_text())
+    assert d["feasible"] and 0.1 < d["detection"] < 1.0
+
+
+def test_planners_that_do_not_plan_in_risk_mode_are_refused_by_name(tmp_path):
+    path = tmp_path / "risk.toml"
+    path.write_text(
+        antroute.preset_toml("paper-four-threats").replace("detection_at_radius = 0.1", RISK)
+    )
+    r = cli("plan", path, "--planner", "aco")
+    assert r.returncode == 2
+    assert "threat.mode: planner `aco` does not plan in risk mode" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_pareto_refuses_terrain_and_bad_options_with_one_line(tmp_path):
+    r = cli("pareto", "terrain-ridge")
+    assert r.returncode == 2
+    assert "risk mode and the front plan on flat maps only" in r.stderr
+    r = cli("pareto", "paper-four-threats", "--routes", "-1")
+    assert r.returncode == 2 and "--routes: must be 0 or more, got -1" in r.stderr
+    r = cli("pareto", "paper-four-threats", "--max-length-km", "0")
+    assert r.returncode == 2 and "must be a positive number of km, got 0" in r.stderr
