@@ -165,7 +165,7 @@ mod tests {
         };
         let legs = [
             (Point::new(-6.0, 2.5), Point::new(6.0, 2.5)),
-            (Point::new(-1.0, 3.0), Point::new(2.0, -4.0)),
+            (Point::new(-1.0, 5.0), Point::new(5.0, -3.0)),
             (Point::new(40.0, 2.0), Point::new(41.0, 3.0)),
             // grazing the P = 1 disk
             (
