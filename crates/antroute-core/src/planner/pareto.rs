@@ -70,19 +70,61 @@ impl RiskTable {
         let lattice = world.lattice();
         let risk = Risk::new(world.scenario(), &world.threats().radars);
         let d = lattice.dirs.len();
-        let hazard: Vec<f64> = (0..lattice.cell_count())
+        // a move and its reverse cover one segment: the moves of the headings pointing up (or
+        // east) are integrated, and a move the other way reads its reverse's where that is
+        // allowed (it is, but for a zone's edge that only one end touches)
+        let reverse: Vec<Option<usize>> = lattice
+            .dirs
+            .iter()
+            .map(|&(dx, dy)| {
+                lattice
+                    .dirs
+                    .iter()
+                    .position(|&(ex, ey)| (ex, ey) == (-dx, -dy))
+            })
+            .collect();
+        let upward = |k: usize| {
+            let (dx, dy) = lattice.dirs[k];
+            dy > 0 || (dy == 0 && dx > 0)
+        };
+        let integrate = |c: usize, k: usize| {
+            risk.hazard(lattice.point(c), lattice.point(lattice.step(c, k as u8)))
+        };
+        let mut hazard: Vec<f64> = (0..lattice.cell_count())
             .into_par_iter()
             .flat_map_iter(|c| {
                 let mask = lattice.allowed(c, false);
-                let risk = &risk;
                 (0..d).map(move |k| {
-                    if mask & (1 << k) == 0 {
-                        return 0.0;
+                    if mask & (1 << k) == 0 || !upward(k) {
+                        0.0
+                    } else {
+                        integrate(c, k)
                     }
-                    risk.hazard(lattice.point(c), lattice.point(lattice.step(c, k as u8)))
                 })
             })
             .collect();
+        let downward: Vec<(usize, f64)> = (0..lattice.cell_count())
+            .into_par_iter()
+            .flat_map_iter(|c| {
+                let mask = lattice.allowed(c, false);
+                let (hazard, reverse) = (&hazard, &reverse);
+                (0..d)
+                    .filter(move |&k| mask & (1 << k) != 0 && !upward(k))
+                    .map(move |k| {
+                        let v = lattice.step(c, k as u8);
+                        let h = match reverse[k] {
+                            Some(r) if lattice.allowed(v, false) & (1 << r) != 0 => {
+                                hazard[v * d + r]
+                            }
+                            _ => integrate(c, k),
+                        };
+                        (c * d + k, h)
+                    })
+            })
+            .collect();
+        for (i, h) in downward {
+            hazard[i] = h;
+        }
         let target = world.target_index();
         let to_length = backward(lattice, target, |_, k| lattice.dir_len[k]);
         let to_hazard = backward(lattice, target, |c, k| hazard[c * d + k]);

@@ -11,6 +11,7 @@ use crate::planner::EXPANSIONS_PER_ROUND;
 use crate::planner::lattice_search::shortest_route;
 use crate::planner::pareto::{Front, FrontPoint, front};
 use crate::world::World;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -88,7 +89,8 @@ pub fn report(
         Front::Found(points, labels) => (points, labels),
         Front::Stopped => (Vec::new(), 0),
     };
-    let entries: Vec<FrontEntry> = points.iter().map(|p| entry(world, p)).collect();
+    // each point measured by the checker on its own (in the front's order)
+    let entries: Vec<FrontEntry> = points.par_iter().map(|p| entry(world, p)).collect();
     let forbid_route = shortest_route(world, None).map(|(cells, length)| {
         entry(
             world,

@@ -54,6 +54,10 @@ const GAUSS7: [f64; 4] = [
     0.417_959_183_673_469_4,
 ];
 
+/// Below this scan probability -ln(1 - p) is summed as its series' first three terms, within
+/// 2.5e-13 of it (the far radars, most of a map's integrals, then need no logarithm).
+const SERIES_BELOW: f64 = 1e-4;
+
 /// One radar as the risk model sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RiskRadar {
@@ -73,7 +77,12 @@ impl RiskRadar {
     #[inline]
     pub fn rate_at_d2(&self, d2: f64) -> f64 {
         let p = (self.c / (d2 * d2)).min(1.0 - f64::EPSILON / 2.0);
-        -(-p).ln_1p()
+        if p < SERIES_BELOW {
+            // -ln(1 - p) = p + p^2 / 2 + p^3 / 3 + ...: what is left is below p^3 / 4 of it
+            p + p * p * (0.5 + p * (1.0 / 3.0))
+        } else {
+            -(-p).ln_1p()
+        }
     }
 
     /// The scan detection probability at `p`, capped at 1 (eq. 1).
