@@ -41,13 +41,20 @@ def digest(preset: str, planner: str, seed: int, certify: bool) -> dict:
     }  # fmt: skip
 
 
+#: keys left out of every digest (``--drop``): fields a change adds, so that a tree before it
+#: and one after give the same lines where nothing else changed
+DROPPED: set[str] = set()
+
+
 def _untimed(value):
     """``value`` without its timings (keys ending in ``_ms`` or ``_s``, ``elapsed``, and ``late``,
-    a replan slower than the flight allows, which is the machine's load)."""
+    a replan slower than the flight allows, which is the machine's load), nor the keys of
+    ``--drop``."""
     if isinstance(value, dict):
         timed = ("threads", "late")
         return {k: _untimed(v) for k, v in value.items()
-                if not (k.endswith(("_ms", "_s")) or "elapsed" in k or k in timed)}  # fmt: skip
+                if not (k.endswith(("_ms", "_s")) or "elapsed" in k or k in timed
+                        or k in DROPPED)}  # fmt: skip
     if isinstance(value, list):
         return [_untimed(v) for v in value]
     return value
@@ -104,7 +111,12 @@ def main() -> int:
     ap.add_argument(
         "--flights", action="store_true", help="also fly each preset with a pop-up (aco, optimal)"
     )
+    ap.add_argument(
+        "--drop", default="", metavar="KEYS",
+        help="comma-separated keys left out of every digest (fields a change adds)",
+    )  # fmt: skip
     args = ap.parse_args()
+    DROPPED.update(k for k in args.drop.split(",") if k)
     if args.flights:
         for preset in one_uav_presets():
             for planner in ("aco", "optimal"):
