@@ -427,13 +427,35 @@ impl Terrain {
 
     /// The lower grid index along one axis and the fraction towards the next, for a coordinate
     /// `u` relative to the grid's first point, clamped onto the `n` points.
+    ///
+    /// The conversions go through i64 (grids have far fewer than 2^53 points, and u lies in
+    /// [0, n - 1] where it is converted): the same values as through usize, but one instruction
+    /// each on x86-64, where a float to or from usize takes a branch and several (they were 40 %
+    /// of `height_at`'s instructions, which a cold 3D plan calls millions of times). The clamp is
+    /// `f64::clamp`'s two comparisons without its check of its bounds' order.
     #[inline]
     fn axis(u: f64, n: usize) -> (usize, f64) {
-        let last = (n - 1) as f64;
-        let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, last) };
+        let last = (n as i64 - 1) as f64;
+        let mut u = if u.is_nan() { 0.0 } else { u };
+        if u < 0.0 {
+            u = 0.0;
+        }
+        if u > last {
+            u = last;
+        }
         // u >= 0 here, so the cast's truncation is its floor (`f64::floor` is a call into libm
         // on the default x86-64 target, which has no rounding instruction: 8 % of a cold 3D
         // plan's instructions went there)
+        let i0 = (u as i64 as usize).min(n.saturating_sub(2));
+        (i0, u - i0 as i64 as f64)
+    }
+
+    /// `axis` as it was written before (through usize, with `f64::clamp`), for the test that
+    /// both give the same bits.
+    #[cfg(test)]
+    fn axis_by_usize(u: f64, n: usize) -> (usize, f64) {
+        let last = (n - 1) as f64;
+        let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, last) };
         let i0 = (u as usize).min(n.saturating_sub(2));
         (i0, u - i0 as f64)
     }
@@ -442,6 +464,45 @@ impl Terrain {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The grid index and fraction through i64 are those through usize, bit for bit, on every
+    /// kind of coordinate: inside, on grid points, beyond either edge, -0, infinities and NaN.
+    #[test]
+    fn axis_through_i64_gives_the_bits_of_axis_through_usize() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            0.5,
+            -1e-300,
+            1e-300,
+            46.999_999_999_999_99,
+            47.0,
+            47.000_000_000_000_01,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for n in [1, 2, 3, 48, 64, 1025] {
+            let random = (0..20_000).map(|_| {
+                let r = next();
+                (r >> 11) as f64 / (1u64 << 53) as f64 * (n as f64 + 4.0) - 2.0
+            });
+            for u in special.into_iter().chain(random) {
+                let (a, b) = (Terrain::axis(u, n), Terrain::axis_by_usize(u, n));
+                assert_eq!((a.0, a.1.to_bits()), (b.0, b.1.to_bits()), "{u} of {n}");
+            }
+        }
+    }
 
     fn frame(cols: usize, rows: usize) -> GridFrame {
         GridFrame {
