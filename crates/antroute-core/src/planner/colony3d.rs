@@ -18,6 +18,7 @@
 mod flood;
 mod graph;
 mod proof;
+mod weigh;
 pub use crate::space::moves::Reach as Reach3d;
 pub use flood::Flood3d;
 pub(crate) use graph::estimated_bytes;
@@ -25,14 +26,11 @@ pub(crate) use graph::estimated_bytes;
 use crate::error::{Error, Result};
 use crate::executor::{Budget, Waypoints};
 use crate::geom::Point;
-use crate::planner::aco::{
-    AcoParams, ColonySpace, Heuristic, Powers, RadarMode, eta, lambda, static_weight,
-};
+use crate::planner::aco::{AcoParams, ColonySpace, Heuristic, Powers, RadarMode};
 use crate::space::moves::live_states;
 use crate::space::{Refinable, StateSpace};
 use crate::space3d::Space3d;
 use crate::world::{Footprint, World};
-use rayon::prelude::*;
 use std::any::Any;
 use std::sync::{Arc, OnceLock};
 
@@ -184,8 +182,9 @@ impl Colony3d<'_> {
         (dl + self.max_climb as isize) as usize * self.d + k
     }
 
-    /// The layer a move along `slot` from layer `la` lands on, if the colony has that move there.
-    #[inline]
+    /// The layer a move along `slot` from layer `la` lands on, if the colony has that move there
+    /// (the tests' reference; the weights' fill reads `weigh::SlotFacts`).
+    #[cfg(test)]
     fn landing_layer(&self, la: usize, slot: usize) -> Option<usize> {
         let (k, dl) = self.slot_move(slot);
         let lb = la as isize + dl;
@@ -420,7 +419,6 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
     ) -> Option<Vec<f32>> {
         let powers = Powers::of(params);
         let p_r = self.world.scenario().threat.detection_at_radius;
-        let slots = self.slot_count();
         let floors = self.floors();
         let step = self.space.layers.step;
         // the obstacle-aware heuristics read the 3D distance field, the others the straight line,
@@ -444,13 +442,6 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
         } else {
             f64::NAN
         };
-        let to_target = |cell: usize, layer: usize| {
-            if obstacle_aware {
-                field.distances[layer * self.cells + cell]
-            } else {
-                straight[layer * self.cells + cell]
-            }
-        };
         // the height factor mu^delta by how many layers above the lowest allowed a move lands
         let height_factor: Vec<f64> = (0..self.space.layer_count())
             .map(|above| {
@@ -459,69 +450,28 @@ impl ColonySpace<SLOTS_3D> for Colony3d<'_> {
                 mu.powf(self.delta)
             })
             .collect();
-        // lambda's term of a move no radar sees: lambda = 1 / (1 + 0) = 1
-        let unseen = powers.lambda_term(1.0);
         // the (node, heading) states from which the target can still be reached under the turn
         // limit, when dead ends are pruned (`space::moves::live_states`, as in 2D)
         let live = params
             .prune_dead_ends
             .then(|| live_states(&self.moves_over(&field.allowed), self.target_node()));
-        let lattice = self.world.lattice();
-        let fill = |(node, out): (usize, &mut [f32])| {
-            let (cell, la) = self.cell_layer(node);
-            let g_i = to_target(cell, la);
-            let mut allowed = field.allowed[node];
-            let seen = field.threatened[node];
-            // the threats of the node's threatened slots, in slot order (`Flood3d`)
-            let mut threats = field.threats
-                [field.threat_start[node] as usize..field.threat_start[node + 1] as usize]
-                .iter();
-            while allowed != 0 {
-                let slot = allowed.trailing_zeros() as usize;
-                allowed &= allowed - 1;
-                // an allowed slot is one of `allowed_move`'s (the masks' test): its threat is
-                // the one the masks found
-                let threat = if seen & (1 << slot) != 0 {
-                    *threats.next().expect("a threat per threatened slot")
-                } else {
-                    0.0
-                };
-                let w = &mut out[slot];
-                let Some(lb) = self.landing_layer(la, slot) else {
-                    continue;
-                };
-                let k = self.slot_move(slot).0;
-                let next = lattice.step(cell, k as u8);
-                if live
-                    .as_ref()
-                    .is_some_and(|l| !l[(lb * self.cells + next) * self.d + k])
-                {
-                    continue;
-                }
-                let d_ij = self.lengths[slot];
-                let g_j = to_target(next, lb);
-                if !g_j.is_finite() {
-                    // no move leads from there to the target: no visibility
-                    continue;
-                }
-                let eta = eta(params.heuristic, d_ij, g_i, g_j, d_max);
-                // T the masked threat on the move
-                let lambda_term = if threat == 0.0 {
-                    unseen
-                } else {
-                    powers.lambda_term(lambda(threat, p_r))
-                };
-                let weight = f64::from(powers.weight(eta, lambda_term))
-                    * height_factor[lb.saturating_sub(floors[next])];
-                *w = static_weight(weight);
-            }
+        let fill = weigh::Fill {
+            field: &field,
+            to_target: if obstacle_aware {
+                &field.distances
+            } else {
+                &straight
+            },
+            live: live.as_deref(),
+            floors: &floors,
+            height_factor: &height_factor,
+            powers,
+            // lambda's term of a move no radar sees: lambda = 1 / (1 + 0) = 1
+            unseen: powers.lambda_term(1.0),
+            p_r,
+            d_max,
         };
-        let mut weights = vec![0f32; self.node_count() * slots];
-        if parallel {
-            weights.par_chunks_mut(slots).enumerate().for_each(fill);
-        } else {
-            weights.chunks_mut(slots).enumerate().for_each(fill);
-        }
+        let weights = self.fill_weights(params, &fill, parallel);
         (budget.spent().is_none()).then_some(weights)
     }
 
