@@ -36,6 +36,18 @@ impl MoveTable {
         weights: Vec<f32>,
         parallel: bool,
     ) -> Self {
+        Self::checked_as(space, weights, parallel, true)
+    }
+
+    /// `checked`, with the sound tables of a space of masks taken on the fast path (`sound`: the
+    /// masks and places without a verdict per row, once a branch-free pass found no fault) or,
+    /// without `sound`, row by row as any other table (for the test that both make the same).
+    fn checked_as<S: ColonySpace<D>, const D: usize>(
+        space: &S,
+        weights: Vec<f32>,
+        parallel: bool,
+        sound: bool,
+    ) -> Self {
         let (nodes, slots) = (space.node_count(), space.slot_count());
         let offsets: Vec<isize> = (0..slots).map(|k| space.slot_offset(k)).collect();
         let place = places(space);
@@ -82,6 +94,19 @@ impl MoveTable {
             Err("the slots' places in a row are not a permutation of the slots")
         } else if !masks && !permute && all_sound(&weights, &offsets, nodes) {
             // nothing to mask or move, and no fault: the rows' pass below would find none
+            Ok(())
+        } else if sound && masks && all_sound(&weights, &offsets, nodes) {
+            // no fault (the rows' pass would find none): only the masks and places, without a
+            // test per weight (a 3D table has 112 slots a node, most of them 0)
+            open = vec![0u128; nodes];
+            let fast = |(moves, mask): (&mut [f32], &mut u128)| {
+                *mask = open_and_placed(moves, &place, permute);
+            };
+            if parallel {
+                (weights.par_chunks_exact_mut(slots).zip(open.par_iter_mut())).for_each(fast);
+            } else {
+                (weights.chunks_exact_mut(slots).zip(open.iter_mut())).for_each(fast);
+            }
             Ok(())
         } else {
             // the first faulty row's fault, in row order, whichever thread found it (the rows
@@ -146,6 +171,29 @@ impl MoveTable {
     pub(super) fn weight(&self, node: usize, slot: usize) -> f32 {
         self.weights[node * self.place.len() + self.place[slot] as usize]
     }
+}
+
+/// A sound row's open mask (bit k set where slot k's weight is not 0), its weights moved to
+/// their places when `permute`: what `checked`'s pass over the rows makes of a row without a
+/// fault. The mask is made in two 64-bit halves (a shift of a u128 by a variable is several
+/// instructions); rows have at most 128 slots here (`open_step::uses_masks`).
+fn open_and_placed(moves: &mut [f32], place: &[u8], permute: bool) -> u128 {
+    let (mut low, mut high) = (0u64, 0u64);
+    for (k, &w) in moves.iter().enumerate().take(64) {
+        low |= u64::from(w != 0.0) << k;
+    }
+    for (k, &w) in moves.iter().enumerate().skip(64) {
+        high |= u64::from(w != 0.0) << (k - 64);
+    }
+    if permute {
+        let mut buf = [0f32; 256];
+        let copy = &mut buf[..moves.len()];
+        copy.copy_from_slice(moves);
+        for (&p, &w) in place.iter().zip(copy.iter()) {
+            moves[p as usize] = w;
+        }
+    }
+    u128::from(high) << 64 | u128::from(low)
 }
 
 /// Whether every move of `weights` (rows of `offsets.len()` slots, one per node) is 0 or in
@@ -241,6 +289,36 @@ mod tests {
                 .zip(&two.weights)
                 .all(|(a, b)| a.to_bits() == b.to_bits())
         );
+    }
+
+    /// A sound 3D table's masks and places made on the fast path are those the pass over the
+    /// rows makes, on one thread and on a pool of two; a faulty one takes the rows' pass.
+    #[test]
+    fn a_sound_table_of_masks_made_on_the_fast_path_is_the_one_the_rows_pass_makes() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for name in ["terrain-ridge", "terrain-valley-radar"] {
+            let world = World::new(crate::presets::preset(name).unwrap());
+            let setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+            let space = Space3d::new(&world, &setup).unwrap();
+            let colony = Colony3d::new(&world, &space, setup.key(), 1.0);
+            let weights = colony
+                .move_weights(&AcoParams::default(), false, &Budget::default())
+                .unwrap();
+            let rows = MoveTable::checked_as(&colony, weights.clone(), false, false);
+            assert_eq!(rows.verdict, Ok(()));
+            assert!(rows.open.iter().filter(|&&m| m >> 64 != 0).count() > 100);
+            let fast = MoveTable::checked(&colony, weights.clone(), false);
+            let fast_on_two = pool.install(|| MoveTable::checked(&colony, weights.clone(), true));
+            for table in [fast, fast_on_two] {
+                assert_same(&[
+                    table,
+                    MoveTable::checked_as(&colony, weights.clone(), false, false),
+                ]);
+            }
+        }
     }
 
     #[test]
