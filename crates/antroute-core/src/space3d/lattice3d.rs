@@ -409,8 +409,10 @@ impl<'a> Space3d<'a> {
         exposure: &mut f64,
     ) -> bool {
         let n = self.intervals[k];
-        let mut per_sample = [0.0f64; 64];
-        let per_sample = &mut per_sample[..(n + 1).min(64)];
+        let len = (n + 1).min(64);
+        // zeroed when a radar first sees a sample (most moves tested are seen nowhere: a memset
+        // for each was 1.4 % of a cold 3D plan); none seen, the mean is 0
+        let mut seen: Option<[f64; 64]> = None;
         for e in near {
             let r = &self.antennas[e.radar as usize];
             let inside2 = (r.radius + RADIUS_SLACK_CELLS).powi(2);
@@ -425,7 +427,8 @@ impl<'a> Space3d<'a> {
                 if d2 < inside2 {
                     return true;
                 }
-                if want_exposure && i < per_sample.len() {
+                if want_exposure && i < len {
+                    let per_sample = seen.get_or_insert([0.0; 64]);
                     let p = if d2 * d2 <= r.c { 1.0 } else { r.c / (d2 * d2) };
                     per_sample[i] = match self.combine {
                         Combine::Sum => (per_sample[i] + p).min(1.0),
@@ -435,7 +438,7 @@ impl<'a> Space3d<'a> {
             }
         }
         if want_exposure {
-            *exposure = per_sample.iter().sum::<f64>() / per_sample.len() as f64;
+            *exposure = seen.map_or(0.0, |p| p[..len].iter().sum::<f64>() / len as f64);
         }
         false
     }

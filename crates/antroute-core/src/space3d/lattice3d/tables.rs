@@ -370,7 +370,7 @@ impl Space3d<'_> {
 
 #[cfg(test)]
 mod tests {
-    use crate::scenario::RadarSpec;
+    use crate::scenario::{Combine, RadarSpec};
     use crate::space3d::{Setup3d, Space3d};
     use crate::world::World;
 
@@ -424,6 +424,107 @@ mod tests {
             }
             assert!(moves > 100, "{moves} moves near a radar");
         }
+    }
+
+    /// `Space3d::any_sample_seen_inside` as it was written before (its array of samples zeroed
+    /// for every move), for the test that both give the same answers and exposures.
+    fn any_sample_seen_inside_zeroed(
+        space: &Space3d,
+        near: &[super::Near],
+        k: usize,
+        (za, zb): (f64, f64),
+        exposure: &mut f64,
+    ) -> bool {
+        let n = space.intervals[k];
+        let mut per_sample = [0.0f64; 64];
+        let per_sample = &mut per_sample[..(n + 1).min(64)];
+        for e in near {
+            let r = &space.antennas[e.radar as usize];
+            let inside2 = (r.radius + super::RADIUS_SLACK_CELLS).powi(2);
+            let samples = &space.tables.samples[e.first as usize..e.first as usize + n + 1];
+            for (i, s) in samples.iter().enumerate() {
+                let z = za + (i as f64 / n as f64) * (zb - za);
+                if z < s.seen_from {
+                    continue;
+                }
+                let dz = (z - r.z) / space.m_per_cell;
+                let d2 = s.h2 + dz * dz;
+                if d2 < inside2 {
+                    return true;
+                }
+                if i < per_sample.len() {
+                    let p = if d2 * d2 <= r.c { 1.0 } else { r.c / (d2 * d2) };
+                    per_sample[i] = match space.combine {
+                        Combine::Sum => (per_sample[i] + p).min(1.0),
+                        Combine::Union => 1.0 - (1.0 - per_sample[i]) * (1.0 - p),
+                    };
+                }
+            }
+        }
+        *exposure = per_sample.iter().sum::<f64>() / per_sample.len() as f64;
+        false
+    }
+
+    /// The samples' test with its array zeroed only when a radar sees a sample gives the
+    /// answers and exposures (bit for bit) of the test zeroing it for every move, at every
+    /// move near a radar from every layer to every layer it may land on: with the set-up's exposure weight and
+    /// with one (the radars' reach then wider), summed and combined as a union.
+    #[test]
+    fn the_samples_test_zeroing_on_the_first_sighting_is_the_one_zeroing_every_move() {
+        let scenarios = [
+            crate::presets::preset("terrain-ridge").unwrap(),
+            crate::presets::preset("terrain-valley-radar").unwrap(),
+            crate::generate::generate_terrain(32, (4, 8), 5).unwrap(),
+        ];
+        let (mut tested, mut exposed) = (0, 0);
+        for s in &scenarios {
+            for (exposure_weight, combine) in [
+                (0.0, Combine::Sum),
+                (2.0, Combine::Sum),
+                (2.0, Combine::Union),
+            ] {
+                let mut s = s.clone();
+                s.threat.combine = combine;
+                let world = World::new(s);
+                let mut setup = Setup3d::from_scenario(world.scenario()).unwrap().unwrap();
+                setup.params.exposure_weight = exposure_weight;
+                let space = Space3d::new(&world, &setup).unwrap();
+                for m in 0..space.tables.near_start.len() - 1 {
+                    let (cell, k) = (m / space.d, m % space.d);
+                    let near = space.near(m);
+                    if near.is_empty() {
+                        continue;
+                    }
+                    for la in 0..space.nl {
+                        let Some((landings, _)) = space.landings(cell, la, k) else {
+                            continue;
+                        };
+                        for lb in landings {
+                            let (za, zb) = (space.layers.z(la), space.layers.z(lb));
+                            let (mut now, mut before) = (f64::NAN, f64::NAN);
+                            let a = space.any_sample_seen_inside(near, k, za, zb, true, &mut now);
+                            let b = any_sample_seen_inside_zeroed(
+                                &space,
+                                near,
+                                k,
+                                (za, zb),
+                                &mut before,
+                            );
+                            assert_eq!(a, b, "{cell} {k} {la} {lb}");
+                            if !a {
+                                assert_eq!(now.to_bits(), before.to_bits(), "{cell} {k} {la}");
+                                exposed += usize::from(now > 0.0);
+                            }
+                            tested += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            tested > 100_000 && exposed > 1000,
+            "{tested} tested, {exposed} exposed"
+        );
     }
 
     #[test]
