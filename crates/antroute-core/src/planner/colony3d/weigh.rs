@@ -7,8 +7,9 @@
 //! instructions each, most of them branches on the heuristic and reloads of the colony's
 //! tables. Here what a slot needs is found once per plan (`SlotFacts`), the distance the
 //! heuristic reads is one slice, a threat is read by its rank among the node's threatened
-//! slots, and the fill is monomorphised per heuristic (`eta` with a constant heuristic): the
-//! same terms in the same order, so the same weights bit for bit
+//! slots, the slots are scanned by 64-bit halves, and the fill is monomorphised per heuristic
+//! (`eta` with a constant heuristic): about 108 instructions a slot, the same terms in the
+//! same order, so the same weights bit for bit
 //! (`tests::the_weights_filled_row_by_row_are_those_of_the_closure_over_slots`).
 
 use super::{Colony3d, Flood3d};
@@ -103,48 +104,56 @@ impl Colony3d<'_> {
         let row = |(node, out): (usize, &mut [f32])| {
             let (cell, la) = (node % cells, node / cells);
             let g_i = fill.to_target[node];
-            let mut allowed = field.allowed[node];
-            let seen = field.threatened[node];
+            let (allowed, seen) = (field.allowed[node], field.threatened[node]);
             // the threats of the node's threatened slots, in slot order (`Flood3d`)
             let threats = &field.threats
                 [field.threat_start[node] as usize..field.threat_start[node + 1] as usize];
             let mut taken = 0;
-            while allowed != 0 {
-                let slot = allowed.trailing_zeros() as usize;
-                allowed &= allowed - 1;
-                // an allowed slot is one of `allowed_move`'s (the masks' test): its threat is
-                // the one the masks found
-                let threat = if (seen >> slot) & 1 != 0 {
-                    taken += 1;
-                    threats[taken - 1]
-                } else {
-                    0.0
-                };
-                let f = facts[slot];
-                let lb = la as isize + f.dl;
-                if !(f.has && lb >= 0 && lb < nl) {
-                    continue;
+            // the allowed slots in order, by 64-bit halves (a u128's bit scan and shifts are
+            // several instructions each)
+            let halves = [
+                (allowed as u64, seen as u64, 0),
+                ((allowed >> 64) as u64, (seen >> 64) as u64, 64),
+            ];
+            for (mut open, seen, base) in halves {
+                while open != 0 {
+                    let bit = open.trailing_zeros() as usize;
+                    open &= open - 1;
+                    let slot = base + bit;
+                    // an allowed slot is one of `allowed_move`'s (the masks' test): its threat is
+                    // the one the masks found
+                    let threat = if (seen >> bit) & 1 != 0 {
+                        taken += 1;
+                        threats[taken - 1]
+                    } else {
+                        0.0
+                    };
+                    let f = facts[slot];
+                    let lb = la as isize + f.dl;
+                    if !(f.has && lb >= 0 && lb < nl) {
+                        continue;
+                    }
+                    let lb = lb as usize;
+                    let next = (cell as isize + f.cell_step) as usize;
+                    if fill.live.is_some_and(|l| !l[(lb * cells + next) * d + f.k]) {
+                        continue;
+                    }
+                    let g_j = fill.to_target[lb * cells + next];
+                    if !g_j.is_finite() {
+                        // no move leads from there to the target: no visibility
+                        continue;
+                    }
+                    let eta = eta_of(f.length, g_i, g_j);
+                    // T the masked threat on the move
+                    let lambda_term = if threat == 0.0 {
+                        fill.unseen
+                    } else {
+                        fill.powers.lambda_term(lambda(threat, fill.p_r))
+                    };
+                    let weight = f64::from(fill.powers.weight(eta, lambda_term))
+                        * fill.height_factor[lb.saturating_sub(fill.floors[next])];
+                    out[slot] = static_weight(weight);
                 }
-                let lb = lb as usize;
-                let next = (cell as isize + f.cell_step) as usize;
-                if fill.live.is_some_and(|l| !l[(lb * cells + next) * d + f.k]) {
-                    continue;
-                }
-                let g_j = fill.to_target[lb * cells + next];
-                if !g_j.is_finite() {
-                    // no move leads from there to the target: no visibility
-                    continue;
-                }
-                let eta = eta_of(f.length, g_i, g_j);
-                // T the masked threat on the move
-                let lambda_term = if threat == 0.0 {
-                    fill.unseen
-                } else {
-                    fill.powers.lambda_term(lambda(threat, fill.p_r))
-                };
-                let weight = f64::from(fill.powers.weight(eta, lambda_term))
-                    * fill.height_factor[lb.saturating_sub(fill.floors[next])];
-                out[slot] = static_weight(weight);
             }
         };
         let mut weights = vec![0f32; self.node_count_3d() * slots];
