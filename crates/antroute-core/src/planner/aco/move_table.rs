@@ -78,13 +78,7 @@ impl MoveTable {
                 }
             }
             if permute {
-                // slots <= 256: the places, bytes, are a permutation of them
-                let mut buf = [0f32; 256];
-                let copy = &mut buf[..moves.len()];
-                copy.copy_from_slice(moves);
-                for (&p, &w) in place.iter().zip(copy.iter()) {
-                    moves[p as usize] = w;
-                }
+                to_places(moves, &place);
             }
             (verdict, mask)
         };
@@ -186,14 +180,20 @@ fn open_and_placed(moves: &mut [f32], place: &[u8], permute: bool) -> u128 {
         high |= u64::from(w != 0.0) << (k - 64);
     }
     if permute {
-        let mut buf = [0f32; 256];
-        let copy = &mut buf[..moves.len()];
-        copy.copy_from_slice(moves);
-        for (&p, &w) in place.iter().zip(copy.iter()) {
-            moves[p as usize] = w;
-        }
+        to_places(moves, place);
     }
     u128::from(high) << 64 | u128::from(low)
+}
+
+/// A row's weights moved to their places (slots <= 256: the places, bytes, are a permutation
+/// of them).
+fn to_places(moves: &mut [f32], place: &[u8]) {
+    let mut buf = [0f32; 256];
+    let copy = &mut buf[..moves.len()];
+    copy.copy_from_slice(moves);
+    for (&p, &w) in place.iter().zip(copy.iter()) {
+        moves[p as usize] = w;
+    }
 }
 
 /// Whether every move of `weights` (rows of `offsets.len()` slots, one per node) is 0 or in
