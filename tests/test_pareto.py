@@ -102,3 +102,19 @@ def test_pareto_refuses_terrain_and_bad_options_with_one_line(tmp_path):
     assert r.returncode == 2 and "--routes: must be 0 or more, got -1" in r.stderr
     r = cli("pareto", "paper-four-threats", "--max-length-km", "0")
     assert r.returncode == 2 and "must be a positive number of km, got 0" in r.stderr
+
+
+def test_a_flight_in_risk_mode_is_refused_with_a_replanner_that_does_not_plan_risk(tmp_path):
+    path = tmp_path / "risk.toml"
+    path.write_text(
+        antroute.preset_toml("paper-four-threats").replace("detection_at_radius = 0.1", RISK)
+    )
+    r = cli("fly", path, "--pop-up", "at_km=30,center=0,-5,radius=2")
+    assert r.returncode == 2
+    assert (
+        'threat.mode: the replanner `aco` does not plan in risk mode (mode = "risk"); fly '
+        'with the replanner `optimal`, or set mode = "forbid"'
+    ) in r.stderr
+    r = cli("fly", path, "--planner", "optimal", "--pop-up", "at_km=30,center=0,-5,radius=2")
+    assert r.returncode in (0, 1), r.stderr
+    assert "replanned" in r.stdout

@@ -125,6 +125,14 @@ pub fn plan(
     certify: bool,
 ) -> Result<FleetResult> {
     let started = Instant::now();
+    if scenario.threat.risk() && !scenario.members.is_empty() {
+        return Err(crate::error::Error::scenario(
+            &scenario.name,
+            "threat.mode",
+            "a fleet does not plan in risk mode (mode = \"risk\") yet: set mode = \"forbid\", \
+             or plan each member's scenario alone with `optimal`",
+        ));
+    }
     let spec = scenario.fleet.clone().unwrap_or_default();
     let mut members = members(scenario)?;
     let fleet_planner = is_fleet_planner(planner_name);
