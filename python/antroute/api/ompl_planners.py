@@ -204,6 +204,11 @@ def plan(
         raise _core.ParameterError(
             f"parameter `planner`: {planner} does not take obstacle rasters yet"
         )
+    if definition.get("threat", {}).get("mode") == "risk":
+        raise _core.ParameterError(
+            f'parameter `planner`: {planner} does not plan in risk mode (mode = "risk"); '
+            "plan with optimal (the route of the exact front the budget selects)"
+        )
     km = definition["map"]["cell_km"]
     r_min = scenario.r_min_km
     h = params["resolution_km"] or min(0.2, km / 10.0)
@@ -336,7 +341,8 @@ def _result(scenario, definition, planner, seed, params, waypoints, elapsed_ms, 
         data.update(feasible=False, length_km=None, length_cells=None, headings_deg=[],
                     max_turn_deg=None, turn_violations=0, threat_violations=0,
                     no_fly_violations=0, bounds_violations=0, min_clearance_km=None,
-                    exposure=None)  # fmt: skip
+                    exposure=None, detection=None, detection_by_radar=None,
+                    detection_scans=None, budget_violations=0)  # fmt: skip
     if certify:
         optimum = _core.plan(scenario, "optimal", "{}", 0, None, False, False, None, 0.05,
                              False)[0]  # fmt: skip
