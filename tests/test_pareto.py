@@ -27,6 +27,15 @@ def risk_scenario(extra: str = "", target: str | None = None) -> Scenario:
     return Scenario.from_toml(text, "risk.toml")
 
 
+def risk_file(tmp_path):
+    """The paper's four-threat map in risk mode, as a file."""
+    path = tmp_path / "risk.toml"
+    path.write_text(
+        antroute.preset_toml("paper-four-threats").replace("detection_at_radius = 0.1", RISK)
+    )
+    return path
+
+
 def test_pareto_writes_a_front_whose_every_point_the_checker_confirms(tmp_path):
     out, png = tmp_path / "front.json", tmp_path / "front.png"
     r = cli("pareto", "paper-four-threats", "--json", out, "--plot", png)
@@ -84,10 +93,7 @@ def test_a_target_inside_a_radar_area_plans_in_risk_mode_and_is_refused_in_forbi
 
 
 def test_planners_that_do_not_plan_in_risk_mode_are_refused_by_name(tmp_path):
-    path = tmp_path / "risk.toml"
-    path.write_text(
-        antroute.preset_toml("paper-four-threats").replace("detection_at_radius = 0.1", RISK)
-    )
+    path = risk_file(tmp_path)
     r = cli("plan", path, "--planner", "aco")
     assert r.returncode == 2
     assert "threat.mode: planner `aco` does not plan in risk mode" in r.stderr
@@ -105,10 +111,7 @@ def test_pareto_refuses_terrain_and_bad_options_with_one_line(tmp_path):
 
 
 def test_a_flight_in_risk_mode_is_refused_with_a_replanner_that_does_not_plan_risk(tmp_path):
-    path = tmp_path / "risk.toml"
-    path.write_text(
-        antroute.preset_toml("paper-four-threats").replace("detection_at_radius = 0.1", RISK)
-    )
+    path = risk_file(tmp_path)
     r = cli("fly", path, "--pop-up", "at_km=30,center=0,-5,radius=2")
     assert r.returncode == 2
     assert (
