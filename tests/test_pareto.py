@@ -94,9 +94,9 @@ def test_a_target_inside_a_radar_area_plans_in_risk_mode_and_is_refused_in_forbi
 
 def test_planners_that_do_not_plan_in_risk_mode_are_refused_by_name(tmp_path):
     path = risk_file(tmp_path)
-    r = cli("plan", path, "--planner", "aco")
+    r = cli("plan", path, "--planner", "astar")
     assert r.returncode == 2
-    assert "threat.mode: planner `aco` does not plan in risk mode" in r.stderr
+    assert "threat.mode: planner `astar` does not plan in risk mode" in r.stderr
     assert "Traceback" not in r.stderr
 
 
@@ -121,3 +121,38 @@ def test_a_flight_in_risk_mode_is_refused_with_a_replanner_that_does_not_plan_ri
     r = cli("fly", path, "--planner", "optimal", "--pop-up", "at_km=30,center=0,-5,radius=2")
     assert r.returncode in (0, 1), r.stderr
     assert "replanned" in r.stdout
+
+
+def test_the_colonies_front_from_the_cli_lies_on_or_behind_the_exact_front(tmp_path):
+    out, path = tmp_path / "colony.json", risk_file(tmp_path)
+    r = cli("pareto", path, "--planner", "aco", "--seed", "2", "--json", out)
+    assert r.returncode == 0, r.stderr
+    assert "routes on the colonies' front (34 colonies, seed 2," in r.stdout
+    assert "% of the exact front's" in r.stdout
+    colony = json.loads(out.read_text())
+    exact = antroute.pareto(path)
+    assert colony["planner"] == "aco" and colony["seed"] == 2
+    assert colony["exact_hypervolume"] == pytest.approx(exact["hypervolume"], rel=1e-12)
+    assert 0.99 <= colony["hypervolume_ratio"] <= 1.0 + 1e-12
+    for p in colony["front"]:
+        assert p["feasible"]
+        assert any(
+            e["length_km"] <= p["length_km"] + 1e-9 and e["detection"] <= p["detection"] + 1e-12
+            for e in exact["front"]
+        )
+    # the same seed, the same front
+    again = antroute.pareto(path, planner="aco", seed=2)
+    assert [p["waypoints"] for p in again["front"]] == [p["waypoints"] for p in colony["front"]]
+
+
+def test_a_risk_mode_plan_with_the_colony_keeps_its_length_budget():
+    exact = antroute.pareto("paper-four-threats")
+    budget = exact["front"][len(exact["front"]) // 2]["length_km"] + 1e-6
+    s = risk_scenario(f"max_length_km = {budget}")
+    colony = antroute.plan(s, "aco", seed=0)
+    best = antroute.plan(s, "optimal")
+    assert colony.feasible and colony.budget_violations == 0
+    assert colony.length_km <= budget
+    assert colony.detection >= best.detection - 1e-12
+    with pytest.raises(ValueError, match="only the colony's front"):
+        antroute.pareto("paper-four-threats", ants=10)

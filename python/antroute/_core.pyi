@@ -217,6 +217,10 @@ def pareto(
     scenario: Scenario,
     max_length_km: float | None = None,
     progress: Callable[[int, int, float | None], Any] | None = None,
+    planner: str = "optimal",
+    parameters_json: str = "{}",
+    seed: int = 0,
+    exact: bool = True,
 ) -> dict[str, Any]: ...
 def polygon_fault(
     shell: list[tuple[float, float]], holes: list[list[tuple[float, float]]] = ...

@@ -198,15 +198,20 @@ fn a_target_inside_a_radar_area_plans_in_risk_mode_and_is_refused_in_forbid_mode
     );
     let detection = r.detection.unwrap();
     assert!(detection > 0.1 && detection < 1.0, "{detection}");
-    // the colony does not plan in risk mode (yet): refused, naming the planners that do
-    let e = planner::plan(&world, "aco", &json!({}), 0, &mut NoObserver)
+    // the colony plans it too (the budget's point of its front: here the least risk)
+    let r = planner::plan(&world, "aco", &json!({}), 0, &mut NoObserver).unwrap();
+    assert_eq!(r.status, Status::Found);
+    assert!(r.feasible && r.threat_violations == 0);
+    assert!(r.detection.unwrap() >= detection - 1e-12);
+    // a planner that does not plan risk is refused, naming those that do
+    let e = planner::plan(&world, "astar", &json!({}), 0, &mut NoObserver)
         .unwrap_err()
         .to_string();
     assert_eq!(
         e,
-        "paper-four-threats: threat.mode: planner `aco` does not plan in risk mode (mode = \
-         \"risk\"); plan with `optimal` (the route of the exact front the budget selects), or \
-         set mode = \"forbid\""
+        "paper-four-threats: threat.mode: planner `astar` does not plan in risk mode (mode = \
+         \"risk\"); plan with `optimal` (the route of the exact front the budget selects) or \
+         `aco` (that of the colonies' front), or set mode = \"forbid\""
     );
 }
 

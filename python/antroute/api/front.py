@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 from typing import Any
 
@@ -17,15 +18,24 @@ def pareto(
     *,
     max_length_km: float | None = None,
     progress: Any = None,
+    planner: str = "optimal",
+    seed: int = 0,
+    exact: bool = True,
+    **parameters: Any,
 ) -> dict[str, Any]:
     """Every non-dominated (length, detection) route of the scenario's lattice.
 
     The state space is ``optimal``'s ((cell, heading), the turn limit and the start heading
-    rule), with the radar areas open and the no-fly zones closed. Returns a dict: ``front``
+    rule), with the radar areas open and the no-fly zones closed. ``planner="optimal"`` (the
+    default) gives the exact front; ``planner="aco"`` the colonies' front (colonies spread over
+    the weight of risk, each with ``parameters`` and a seed of its own drawn from ``seed``),
+    with the exact front's hypervolume beside it when ``exact``. Returns a dict: ``front``
     (shortest first, each point ``length_km``, ``detection``, ``detection_by_radar``,
     ``detection_scans``, ``exposure``, ``feasible``, ``waypoints``, all the checker's), ``knee``
     (an index, or ``None``), ``labels`` (the search's work), ``forbid_route`` (the paper's
     shortest route outside every radar area, measured the same way, or ``None``),
+    ``hypervolume`` and ``hypervolume_reference`` (and for a colony ``exact_hypervolume``,
+    ``hypervolume_ratio``, ``colonies``, ``steps_total``, ``seed``), ``planner``,
     ``max_length_km``, ``complete``, ``elapsed_ms``, ``scenario`` (its name) and
     ``scenario_definition`` (``Scenario.to_dict``), for plots and files.
 
@@ -35,7 +45,19 @@ def pareto(
     True
     """
     s = load_scenario(scenario)
-    report = _core.pareto(s, max_length_km=max_length_km, progress=progress)
+    if parameters and planner != "aco":
+        raise ValueError(
+            f"parameters {sorted(parameters)}: only the colony's front (planner='aco') reads them"
+        )
+    report = _core.pareto(
+        s,
+        max_length_km=max_length_km,
+        progress=progress,
+        planner=planner,
+        parameters_json=json.dumps(parameters),
+        seed=seed,
+        exact=exact,
+    )
     report["scenario_definition"] = s.to_dict()
     return report
 

@@ -207,7 +207,8 @@ def plan(
     if definition.get("threat", {}).get("mode") == "risk":
         raise _core.ParameterError(
             f'parameter `planner`: {planner} does not plan in risk mode (mode = "risk"); '
-            "plan with optimal (the route of the exact front the budget selects)"
+            "plan with optimal (the route of the exact front the budget selects) or aco (that "
+            "of the colonies' front)"
         )
     km = definition["map"]["cell_km"]
     r_min = scenario.r_min_km

@@ -112,6 +112,12 @@ impl Configured for AcoParams {
         true
     }
 
+    /// In risk mode its route is the budget's point of the colonies' front
+    /// (`risk_colony::plan`).
+    fn plans_risk(&self) -> bool {
+        true
+    }
+
     fn time_limit_s(&self) -> Option<f64> {
         self.time_limit_s
     }
@@ -141,6 +147,9 @@ pub fn plan(
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<Outcome> {
+    if world.scenario.threat.risk() {
+        return crate::planner::risk_colony::plan(world, &params, seed, observer, started);
+    }
     let graph = Graph::of(&world.scenario)?;
     plan_colony(world, &graph, params, seed, observer, started, None, false)
         .map(|(outcome, _, _)| outcome)

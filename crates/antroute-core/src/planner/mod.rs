@@ -15,6 +15,7 @@ pub mod optimal;
 pub mod pareto;
 pub mod pareto_report;
 pub mod result;
+pub mod risk_colony;
 pub mod rrt;
 mod rules;
 pub mod schema;
@@ -231,8 +232,8 @@ pub fn refuse_risk(world: &World, planner: &str, configured: &dyn Configured) ->
             "threat.mode",
             format!(
                 "planner `{planner}` does not plan in risk mode (mode = \"risk\"); plan with \
-                 `optimal` (the route of the exact front the budget selects), or set mode = \
-                 \"forbid\""
+                 `optimal` (the route of the exact front the budget selects) or `aco` (that of \
+                 the colonies' front), or set mode = \"forbid\""
             ),
         ));
     }

@@ -28,11 +28,11 @@ const LENGTH_QUANTUM: f64 = 1.0 / 4_294_967_296.0;
 pub struct RiskTable {
     /// Per (cell, heading): the hazard of the move from the cell along the heading (0 where the
     /// move is not allowed).
-    hazard: Vec<f64>,
+    pub(crate) hazard: Vec<f64>,
     /// Per cell: the shortest length (cells) and the least hazard to the target over the
     /// allowed moves, turn limit ignored (infinite where the target cannot be reached).
-    to_length: Vec<f64>,
-    to_hazard: Vec<f64>,
+    pub(crate) to_length: Vec<f64>,
+    pub(crate) to_hazard: Vec<f64>,
 }
 
 impl Footprint for RiskTable {
@@ -182,6 +182,8 @@ pub struct RiskLattice<'a> {
     target: usize,
     d: usize,
     swap: bool,
+    /// The cells a route may use (None: all): a corridor.
+    inside: Option<&'a [bool]>,
 }
 
 impl<'a> RiskLattice<'a> {
@@ -199,7 +201,14 @@ impl<'a> RiskLattice<'a> {
             target: world.target_index(),
             d: lattice.dirs.len(),
             swap,
+            inside: None,
         }
+    }
+
+    /// The space narrowed to the cells of `inside` (a route may use no other).
+    pub fn within(mut self, inside: &'a [bool]) -> Self {
+        self.inside = Some(inside);
+        self
     }
 
     #[inline]
@@ -207,7 +216,11 @@ impl<'a> RiskLattice<'a> {
         let mask = self.lattice.allowed(cell, false);
         for &k in self.lattice.next_dirs(prev) {
             if mask & (1 << k) != 0 {
-                let next = self.lattice.step(cell, k) * self.d + k as usize;
+                let to = self.lattice.step(cell, k);
+                if self.inside.is_some_and(|inside| !inside[to]) {
+                    continue;
+                }
+                let next = to * self.d + k as usize;
                 let (len, h) = (
                     self.lengths[k as usize],
                     self.table.hazard[cell * self.d + k as usize],
@@ -293,7 +306,23 @@ fn search(
     caps: Caps,
     expanded: impl FnMut() -> bool,
 ) -> Result<Front> {
+    search_within(world, table, swap, None, caps, expanded)
+}
+
+/// `search`, over the cells of `inside` only when given.
+fn search_within(
+    world: &World,
+    table: &RiskTable,
+    swap: bool,
+    inside: Option<&[bool]>,
+    caps: Caps,
+    expanded: impl FnMut() -> bool,
+) -> Result<Front> {
     let space = RiskLattice::new(world, table, swap);
+    let space = match inside {
+        Some(inside) => space.within(inside),
+        None => space,
+    };
     match pareto_front(&space, caps, expanded) {
         FrontSearch::Found(routes, labels) => Ok(Front::Found(
             routes
@@ -339,6 +368,24 @@ pub fn front(
     search(world, &table, false, caps, expanded)
 }
 
+/// The exact front of `world` over the cells of `inside` only (a corridor: the colony's local
+/// improvement in risk mode), every route at most `max_length_cells` long.
+pub fn front_within(
+    world: &World,
+    inside: &[bool],
+    max_length_cells: f64,
+    expanded: impl FnMut() -> bool,
+) -> Result<Front> {
+    refuse_terrain(world)?;
+    let table = RiskTable::of(world)?;
+    let caps = Caps {
+        max_first: max_length_cells,
+        max_labels: max_labels(),
+        ..Caps::default()
+    };
+    search_within(world, &table, false, Some(inside), caps, expanded)
+}
+
 /// The route of the front the budget of `world`'s risk mode selects (`Budget`): the least
 /// hazard within the length budget (ties: the shortest), or the shortest within the detection
 /// budget (ties: the least hazard); None when no route keeps the budget.
@@ -377,25 +424,17 @@ pub fn budget_route(
             capped(max_km / km, f64::NEG_INFINITY),
             &mut expanded,
         )?),
-        Budget::LengthFactor(factor) => {
-            let shortest = first_of(search(
+        Budget::LengthFactor(factor) => match shortest_of(world, &table, &mut expanded)? {
+            Some(Some(length_cells)) => last_of(search(
                 world,
                 &table,
                 false,
-                capped(f64::INFINITY, f64::INFINITY),
+                capped(factor * length_cells, f64::NEG_INFINITY),
                 &mut expanded,
-            )?);
-            match shortest {
-                Some(Some(p)) => last_of(search(
-                    world,
-                    &table,
-                    false,
-                    capped(factor * p.length_cells, f64::NEG_INFINITY),
-                    &mut expanded,
-                )?),
-                other => other,
-            }
-        }
+            )?),
+            Some(None) => Some(None),
+            None => None,
+        },
         Budget::Detection(max) => {
             let limit = hazard_of(max);
             match search(
@@ -412,6 +451,31 @@ pub fn budget_route(
             }
         }
     })
+}
+
+/// The length (cells) of the shortest route of `world`'s lattice with the radar areas open
+/// (the turn limit kept): what `max_length_factor` multiplies. `Some(None)`: no route; None:
+/// `expanded` said stop.
+fn shortest_of(
+    world: &World,
+    table: &RiskTable,
+    expanded: impl FnMut() -> bool,
+) -> Result<Option<Option<f64>>> {
+    let caps = Caps {
+        max_first: f64::INFINITY,
+        stop_at_second: f64::INFINITY,
+        max_labels: max_labels(),
+    };
+    Ok(match search(world, table, false, caps, expanded)? {
+        Front::Found(points, _) => Some(points.first().map(|p| p.length_cells)),
+        Front::Stopped => None,
+    })
+}
+
+/// `shortest_of` `world` (None: no route, or `expanded` said stop).
+pub fn shortest_cells(world: &World, expanded: impl FnMut() -> bool) -> Result<Option<f64>> {
+    let table = RiskTable::of(world)?;
+    Ok(shortest_of(world, &table, expanded)?.flatten())
 }
 
 /// The front is the flat lattice's, for now: over `[terrain]` it is refused (and risk mode

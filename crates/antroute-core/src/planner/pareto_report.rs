@@ -8,8 +8,10 @@ use crate::executor::{Observer, Rounds, Termination};
 use crate::geom::Point;
 use crate::path::{self, RouteMetrics};
 use crate::planner::EXPANSIONS_PER_ROUND;
+use crate::planner::aco::AcoParams;
 use crate::planner::lattice_search::shortest_route;
 use crate::planner::pareto::{Front, FrontPoint, front};
+use crate::planner::risk_colony::front_colony;
 use crate::world::World;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -58,6 +60,26 @@ pub struct FrontReport {
     /// follow.
     pub complete: bool,
     pub elapsed_ms: f64,
+    /// Who made the front: `optimal` (the exact search) or `aco` (the colonies' front).
+    pub planner: String,
+    /// The colony's seed and the colonies it ran, and their ant steps (None for `optimal`).
+    pub seed: Option<u64>,
+    pub colonies: Option<usize>,
+    pub steps_total: Option<u64>,
+    /// The front's hypervolume (km x probability) against `hypervolume_reference`.
+    pub hypervolume: f64,
+    /// The point the hypervolume is measured against: the exact front's worst length and
+    /// detection, each a tenth of the front's range beyond (`reference_of`).
+    pub hypervolume_reference: [f64; 2],
+    /// For a colony's front: the exact front's hypervolume against the same point, and the
+    /// colony's share of it (None for `optimal`, or when the exact front was not asked for).
+    pub exact_hypervolume: Option<f64>,
+    pub hypervolume_ratio: Option<f64>,
+    /// For a colony's front: the hypervolume and points of the colonies' own routes, before
+    /// the local improvement (the exact front over the corridor around them; None when it did
+    /// not run).
+    pub unrefined_hypervolume: Option<f64>,
+    pub unrefined_points: Option<usize>,
 }
 
 /// The front of `world` with routes at most `max_length_km` long (None: any), reported to
@@ -68,14 +90,7 @@ pub fn report(
     observer: &mut dyn Observer,
 ) -> Result<FrontReport> {
     let started = Instant::now();
-    if let Some(km) = max_length_km
-        && !(km.is_finite() && km > 0.0)
-    {
-        return Err(Error::parameter(
-            "max_length_km",
-            format!("must be a positive number of km, got {km}"),
-        ));
-    }
+    check_max_length(max_length_km)?;
     let scenario = world.scenario();
     let cell_km = scenario.map.cell_km;
     let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, None);
@@ -91,6 +106,33 @@ pub fn report(
     };
     // each point measured by the checker on its own (in the front's order)
     let entries: Vec<FrontEntry> = points.par_iter().map(|p| entry(world, p)).collect();
+    let reference = reference_of(&entries);
+    Ok(FrontReport {
+        hypervolume: hypervolume(&entries, reference),
+        hypervolume_reference: reference,
+        ..reported(
+            world,
+            entries,
+            labels,
+            max_length_km,
+            complete,
+            started,
+            "optimal",
+        )
+    })
+}
+
+/// The report of a front's checked `entries`, its hypervolume still to fill in.
+fn reported(
+    world: &World,
+    entries: Vec<FrontEntry>,
+    labels: usize,
+    max_length_km: Option<f64>,
+    complete: bool,
+    started: Instant,
+    planner: &str,
+) -> FrontReport {
+    let scenario = world.scenario();
     let forbid_route = shortest_route(world, None).map(|(cells, length)| {
         entry(
             world,
@@ -101,7 +143,7 @@ pub fn report(
             },
         )
     });
-    Ok(FrontReport {
+    FrontReport {
         scenario: scenario.name.clone(),
         knee: knee(&entries),
         front: entries,
@@ -110,7 +152,141 @@ pub fn report(
         forbid_route,
         complete,
         elapsed_ms: started.elapsed().as_secs_f64() * 1e3,
+        planner: planner.to_string(),
+        seed: None,
+        colonies: None,
+        steps_total: None,
+        hypervolume: f64::NAN,
+        hypervolume_reference: [f64::NAN; 2],
+        exact_hypervolume: None,
+        hypervolume_ratio: None,
+        unrefined_hypervolume: None,
+        unrefined_points: None,
+    }
+}
+
+/// The front of the colonies spread over the weight of risk (`risk_colony::front_colony`) on
+/// `world`, with `params` and `seed`, routes at most `max_length_km` long; each point measured
+/// by the checker, and the front kept to the points no other measured point dominates. With
+/// `exact`, also the exact front (`report`), whose reference point both hypervolumes share,
+/// and the colony's share of its hypervolume.
+pub fn colony_report(
+    world: &World,
+    params: &AcoParams,
+    seed: u64,
+    max_length_km: Option<f64>,
+    exact: bool,
+    observer: &mut dyn Observer,
+) -> Result<FrontReport> {
+    let started = Instant::now();
+    check_max_length(max_length_km)?;
+    let found = front_colony(world, params, seed, observer, started)?;
+    let complete = !matches!(
+        found.termination,
+        Termination::Interrupted | Termination::TimeLimit
+    );
+    let steps: u64 = found
+        .colonies
+        .iter()
+        .filter_map(|(_, o)| o.colony.as_ref().map(|c| c.steps_total))
+        .sum();
+    let within = |e: &FrontEntry| max_length_km.is_none_or(|km| e.length_km <= km);
+    let measured: Vec<FrontEntry> = found.points.par_iter().map(|p| entry(world, p)).collect();
+    let entries = non_dominated(measured.into_iter().filter(within).collect());
+    let unrefined = found.unrefined.as_ref().map(|points| {
+        let measured: Vec<FrontEntry> = points.par_iter().map(|p| entry(world, p)).collect();
+        non_dominated(measured.into_iter().filter(within).collect())
+    });
+    let exact = if exact {
+        Some(report(world, max_length_km, observer)?)
+    } else {
+        None
+    };
+    let reference = match &exact {
+        Some(e) => e.hypervolume_reference,
+        None => reference_of(&entries),
+    };
+    let volume = hypervolume(&entries, reference);
+    let unrefined_volume = unrefined.as_ref().map(|u| hypervolume(u, reference));
+    let exact_volume = exact.as_ref().map(|e| e.hypervolume);
+    Ok(FrontReport {
+        seed: Some(seed),
+        colonies: Some(found.colonies.len()),
+        steps_total: Some(steps),
+        hypervolume: volume,
+        hypervolume_reference: reference,
+        exact_hypervolume: exact_volume,
+        hypervolume_ratio: exact_volume.map(|v| if v > 0.0 { volume / v } else { 1.0 }),
+        unrefined_hypervolume: unrefined_volume,
+        unrefined_points: unrefined.as_ref().map(Vec::len),
+        ..reported(world, entries, 0, max_length_km, complete, started, "aco")
     })
+}
+
+/// Refuses a `max_length_km` that is not a positive number.
+fn check_max_length(max_length_km: Option<f64>) -> Result<()> {
+    match max_length_km {
+        Some(km) if !(km.is_finite() && km > 0.0) => Err(Error::parameter(
+            "max_length_km",
+            format!("must be a positive number of km, got {km}"),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// The measured points no other is at least as short and as safe as, in increasing length
+/// (the checker's figures of two routes may order them otherwise than the search's did).
+fn non_dominated(mut entries: Vec<FrontEntry>) -> Vec<FrontEntry> {
+    entries.sort_by(|a, b| {
+        a.length_km
+            .total_cmp(&b.length_km)
+            .then(a.detection.total_cmp(&b.detection))
+    });
+    let mut front: Vec<FrontEntry> = Vec::new();
+    for e in entries {
+        if front.last().is_some_and(|l| e.detection >= l.detection) {
+            continue;
+        }
+        front.push(e);
+    }
+    front
+}
+
+/// The reference point of a front's hypervolume: its longest length and highest detection,
+/// each a tenth of the front's range beyond (of at least 1 % of the length, and 0.01 of
+/// detection, for a front of one point).
+pub fn reference_of(front: &[FrontEntry]) -> [f64; 2] {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for e in front {
+        for (i, v) in [e.length_km, e.detection].into_iter().enumerate() {
+            lo[i] = lo[i].min(v);
+            hi[i] = hi[i].max(v);
+        }
+    }
+    if front.is_empty() {
+        return [f64::NAN; 2];
+    }
+    let span = [(hi[0] - lo[0]).max(0.01 * hi[0]), (hi[1] - lo[1]).max(0.01)];
+    [hi[0] + 0.1 * span[0], hi[1] + 0.1 * span[1]]
+}
+
+/// The area (km x probability) the points of `front` dominate below `reference`: both
+/// objectives minimised, points beyond the reference counting nothing.
+pub fn hypervolume(front: &[FrontEntry], reference: [f64; 2]) -> f64 {
+    let mut points: Vec<(f64, f64)> = front
+        .iter()
+        .map(|e| (e.length_km, e.detection))
+        .filter(|&(l, d)| l < reference[0] && d < reference[1])
+        .collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut area = 0.0;
+    let mut best = reference[1];
+    for (i, &(l, d)) in points.iter().enumerate() {
+        best = best.min(d);
+        let next = points.get(i + 1).map_or(reference[0], |p| p.0);
+        area += (next - l) * (reference[1] - best);
+    }
+    area
 }
 
 /// A front point measured by the checker.
@@ -158,4 +334,46 @@ pub fn knee(front: &[FrontEntry]) -> Option<usize> {
                 .then(b.0.cmp(&a.0))
         })
         .map(|(i, _)| i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(length_km: f64, detection: f64) -> FrontEntry {
+        FrontEntry {
+            length_km,
+            detection,
+            detection_by_radar: Vec::new(),
+            detection_scans: None,
+            exposure: 0.0,
+            feasible: true,
+            waypoints: Vec::new(),
+            search: (0.0, 0.0),
+            hazard: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_hypervolume_of_a_staircase_is_its_area() {
+        let front = [at(1.0, 0.5), at(2.0, 0.2), at(4.0, 0.1)];
+        // against (5, 1): 1 x 0.5 + 2 x 0.8 + 1 x 0.9
+        let v = hypervolume(&front, [5.0, 1.0]);
+        assert!((v - 3.0).abs() < 1e-12, "{v}");
+        // a dominated point adds nothing, a point beyond the reference counts nothing
+        let more = [
+            at(1.0, 0.5),
+            at(3.0, 0.3),
+            at(2.0, 0.2),
+            at(4.0, 0.1),
+            at(6.0, 0.0),
+        ];
+        assert_eq!(hypervolume(&more, [5.0, 1.0]).to_bits(), v.to_bits());
+        // the reference: a tenth of the range beyond the worst of each
+        let r = reference_of(&front);
+        assert!(
+            (r[0] - 4.3).abs() < 1e-12 && (r[1] - 0.54).abs() < 1e-12,
+            "{r:?}"
+        );
+    }
 }

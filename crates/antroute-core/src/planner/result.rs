@@ -349,9 +349,10 @@ impl Measured {
         }
     }
 
-    /// True if the route keeps every constraint.
+    /// True if the route keeps every constraint, and in risk mode its budget (which no
+    /// planner's guarantee covers: a colony's front may not reach it).
     fn feasible(&self) -> bool {
-        self.keeps(Guarantee::Feasible)
+        self.keeps(Guarantee::Feasible) && self.metrics().budget_violations == 0
     }
 
     /// Refuses, as an internal error naming what it breaks, a route of `planner` that breaks

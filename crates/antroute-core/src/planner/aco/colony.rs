@@ -240,7 +240,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
     /// loop cut out (each node, from the start on, is followed by what followed its last visit),
     /// None when the cut walk turns beyond the turn limit somewhere (where a loop was cut, or
     /// where the ant turned on the spot): a route never revisits a node and keeps the turn limit.
-    /// With its length (the sum of its moves').
+    /// With its length (the sum of its moves'; a space that `costs_by_node` gives its cost).
     pub(super) fn simple_route(&self, tour: &Tour) -> Option<(Vec<u32>, f64)> {
         if self.params.walk == AntWalk::Tabu {
             return Some((tour.cells.clone(), tour.length));
@@ -252,6 +252,7 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
         let hops = &self.walk.hops;
         let (mut cells, mut i) = (vec![tour.cells[0]], last[&tour.cells[0]]);
         let (mut allowed, mut length) = (&hops.first, 0.0);
+        let mut dirs = Vec::new();
         while i + 1 < tour.cells.len() {
             let k = tour.dirs[i];
             if !allowed.dirs[..allowed.len].contains(&k) {
@@ -259,8 +260,12 @@ impl<'w, S: ColonySpace<D>, const D: usize> Colony<'w, S, D> {
             }
             allowed = &hops.turns[k as usize];
             length += hops.len[k as usize];
+            dirs.push(k);
             i = last[&tour.cells[i + 1]];
             cells.push(tour.cells[i]);
+        }
+        if self.space.costs_by_node() {
+            length = self.space.tour_cost(&cells, &dirs);
         }
         Some((cells, length))
     }
@@ -470,6 +475,16 @@ impl<S: ColonySpace<D>, const D: usize> IterativeSolver for Colony<'_, S, D> {
             steps += walker.log.steps;
             self.arrived
                 .extend((0..walker.log.n_tours as u32).map(|t| (w as u32, t)));
+        }
+        if self.space.costs_by_node() {
+            // a space whose moves cost more than their length (risk mode) ranks its walks by
+            // that cost, and the deposit follows it
+            for walker in &mut walkers {
+                let log = &mut walker.log;
+                for tour in &mut log.tours[..log.n_tours] {
+                    tour.length = self.space.tour_cost(&tour.cells, &tour.dirs);
+                }
+            }
         }
         self.arrived
             .sort_unstable_by_key(|&(w, t)| walkers[w as usize].log.tours[t as usize].ant);

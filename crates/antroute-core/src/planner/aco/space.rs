@@ -42,6 +42,20 @@ pub trait ColonySpace<const D: usize>: Refinable + Waypoints + Sync {
     /// The slots the first move may take, at most `D` of them.
     fn start_slots(&self) -> &[u8];
 
+    /// Whether a walk costs more than its moves' lengths (`tour_cost`): false for a space whose
+    /// moves cost their length (`slot_length`), which the colony then adds up itself.
+    fn costs_by_node(&self) -> bool {
+        false
+    }
+
+    /// The cost of a walk through `nodes` (the start first) along `slots` (the slot of each
+    /// move, `slots[i]` leaving `nodes[i]`), read by a colony over a space that `costs_by_node`:
+    /// the L of its deposit (eqs. 6 and 7) and of its ranking of walks, in the units of
+    /// `Refinable::route_length`, which must give the same for the same route.
+    fn tour_cost(&self, _nodes: &[u32], slots: &[u8]) -> f64 {
+        slots.iter().map(|&k| self.slot_length(k as usize)).sum()
+    }
+
     /// The node every walk starts on.
     fn start_node(&self) -> usize;
 
