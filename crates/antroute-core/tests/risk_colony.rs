@@ -138,6 +138,13 @@ fn the_colony_keeps_a_length_budget_and_is_no_safer_than_the_exact_budget_point(
         "{:?}",
         colony.warnings
     );
+    // the certificate: the exact budget point's detection, and the colony's risk gap to it
+    let mut certified = colony.clone();
+    planner::certify(&w, &mut certified).unwrap();
+    assert_eq!(certified.optimal_detection, exact.detection);
+    let gap = certified.detection_gap.unwrap();
+    assert_eq!(gap, colony.detection.unwrap() - exact.detection.unwrap());
+    assert!(gap >= -1e-12, "{gap}");
     // a budget no route keeps: the nearest point, said in a warning and counted as broken
     let w = World::new(paper_risk("max_detection = 0.001"));
     let colony = planner::plan(&w, "aco", &json!({}), 0, &mut NoObserver).unwrap();

@@ -30,6 +30,7 @@ mod exposure3d;
 pub mod hook;
 mod record;
 mod replan;
+mod risk_budget;
 mod take;
 mod terrain;
 mod track;
@@ -116,6 +117,8 @@ pub struct Flight {
     budget: Budget,
     /// The world updates so far (one per moment events were learned of).
     updates: usize,
+    /// In risk mode, the length budget at take-off, km (`risk_budget`).
+    length_budget_km: Option<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -279,6 +282,7 @@ impl Flight {
             ));
         }
         let planned_km = track.km();
+        let length_budget_km = risk_budget::length_budget_km(&world)?;
         Ok(Flight {
             world_radars: (0..scenario.radars.len()).collect(),
             pending: Vec::new(),
@@ -297,6 +301,7 @@ impl Flight {
             records: Vec::new(),
             deferred: Vec::new(),
             updates: 0,
+            length_budget_km,
         })
     }
 

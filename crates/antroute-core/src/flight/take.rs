@@ -130,7 +130,9 @@ impl Flight {
         }
         let cell = [commit.x.round() as i64, commit.y.round() as i64];
         // the start first: the changes may cover the start before
-        let updated = self.world.set_start(cell, commit_heading).is_ok() && self.apply_deferred();
+        let updated = self.world.set_start(cell, commit_heading).is_ok()
+            && self.apply_deferred()
+            && self.keep_risk_budget(c).is_ok();
         if let Some(setup) = self.graph.setup_mut() {
             // the set-up of the world's radars now, from the commit altitude (what the world's
             // kept 3D set-ups are keyed by leaves the start out: `Setup3d::key`)
@@ -287,6 +289,9 @@ impl Flight {
         let (points, alts, _) = self.track.part(s, self.track.cum(c));
         let legs = || points.windows(2).map(|w| (w[0], w[1]));
         match event.change() {
+            // in risk mode a radar's area is no constraint: what a pop-up adds is risk, which
+            // the replan's budget counts (`risk_budget`)
+            Change::Radar(_) if self.base.threat.risk() => false,
             Change::Radar(r) => match self.graph.setup() {
                 Some(setup) => check::seen_by(&self.base, setup, r, &points, &alts) > 0,
                 None => {

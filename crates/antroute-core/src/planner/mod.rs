@@ -28,6 +28,7 @@ pub use rules::NON_FINITE;
 use crate::error::{Error, Result};
 use crate::executor::{IterationStats, Observer, Termination};
 use crate::geom::Point;
+use crate::path;
 use crate::scenario::Scenario;
 use crate::world::World;
 use serde::Serialize;
@@ -379,7 +380,9 @@ pub fn given_up(
     )
 }
 
-/// Adds the proven lattice optimum and the gap to it (`--certify`). With no lattice route the
+/// Adds the proven lattice optimum and the gap to it (`--certify`); in risk mode the optimum
+/// is the exact front's point the budget selects, and the risk gap is added beside the length
+/// gap (`optimal_detection`, `detection_gap`). With no lattice route the
 /// optimum stays empty and `optimal_status` says `no_path`: the exact search proves there is none.
 /// The optimum is the world's graph's (`graph::optimum`, as `optimal` plans it), measured as a
 /// result is (`graph::Route::length_km`: over `[terrain]` the 3D checker's 3D length), so that the
@@ -392,6 +395,12 @@ pub fn certify(world: &World, result: &mut PlanResult) -> Result<()> {
             result.optimal_length_km = Some(km);
             result.optimal_status = Some(Status::Found);
             result.optimality_gap = result.length_km.map(|l| l / km - 1.0);
+            if world.scenario.threat.risk() && world.scenario.terrain.is_none() {
+                // the optimum's detection as the checker measures it, as the route's is
+                let best = path::evaluate(&world.scenario, &world.threats, &route.waypoints);
+                result.optimal_detection = Some(best.detection);
+                result.detection_gap = result.detection.map(|d| d - best.detection);
+            }
         }
         None => result.optimal_status = Some(Status::NoPath),
     }

@@ -170,6 +170,14 @@ pub struct PlanResult {
     /// With `certify`: length / optimum - 1 (negative for continuous planners that leave the lattice).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimality_gap: Option<f64>,
+    /// With `certify` in risk mode: the detection probability of the optimum (the exact
+    /// front's point the budget selects), and the route's detection less it (the risk gap at
+    /// the budget: positive when the route is more likely seen; `optimality_gap` is then the
+    /// length gap).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimal_detection: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detection_gap: Option<f64>,
     /// With `trajectory`: the flyable trajectory of the route.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<crate::continuous::Trajectory>,
@@ -430,6 +438,8 @@ impl PlanResult {
             optimal_length_km: None,
             optimal_status: None,
             optimality_gap: None,
+            optimal_detection: None,
+            detection_gap: None,
             trajectory: None,
             trajectory_length_km: None,
             bound_length_km: None,

@@ -545,6 +545,23 @@ impl World {
         Ok(())
     }
 
+    /// Sets the budget of risk mode (`threat.max_length_km`, `threat.max_detection`; the factor
+    /// of the shortest route is then resolved, as a flight does at take-off): what a replan
+    /// keeps. The move hazards and bounds do not depend on it, and stay kept.
+    pub fn set_risk_budget(
+        &mut self,
+        max_length_km: Option<f64>,
+        max_detection: Option<f64>,
+    ) -> Result<()> {
+        let mut next = self.scenario.clone();
+        next.threat.max_length_km = max_length_km;
+        next.threat.max_length_factor = None;
+        next.threat.max_detection = max_detection;
+        next.validate(&next.name)?;
+        self.changed(next, Touched::Start);
+        Ok(())
+    }
+
     /// Takes the updated scenario, drops the facts that depend on what changed (`Derived`), and
     /// takes a new identity (and a new map identity unless only the start changed), so that
     /// nothing kept under the old one is read again.
