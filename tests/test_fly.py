@@ -171,10 +171,12 @@ def test_fly_exports_the_flown_mission_checked_against_the_final_world(tmp_path)
     assert out.returncode == 0, out.stderr
     flight = json.loads(path.read_text())["flight"]
     rows = (tmp_path / "m.csv").read_text().splitlines()
+    # the checker's detection of the flown path in the final world, as the GeoJSON states it
+    seen = json.loads((tmp_path / "m.geojson").read_text())["antroute"]["detection"]
     assert rows[1].endswith(
         '"antroute: paper-four-threats (optimal), the flown path, its turn points; safety '
-        "margin 0 km outside every radar area and no-fly zone; checked feasible against the "
-        'world at the end of the flight"'
+        "margin 0 km outside every radar area and no-fly zone; detection probability "
+        f'{seen:.6g}; checked feasible against the world at the end of the flight"'
     )
     points = [[float(v) for v in row.split(",")[1:3]] for row in rows[1:]]
     assert points[0] == flight["flown_waypoints"][0] == [-11.0, -14.0]

@@ -302,18 +302,57 @@ def waypoint_indices_3d(
     return keep
 
 
+def is_risk_mode(definition: dict[str, Any]) -> bool:
+    """Whether the scenario is in risk mode (``[threat] mode = "risk"``): its radar areas are
+    open, and the route is the least risk within a budget."""
+    return definition.get("threat", {}).get("mode") == "risk"
+
+
 def margin_text(definition: dict[str, Any]) -> str:
     """The safety margin the route was checked with, as every exported mission states it:
-    ``threat.margin_km`` and each radar's or zone's own ``margin_km``."""
+    ``threat.margin_km`` and each radar's or zone's own ``margin_km``. In risk mode the radar
+    areas are no constraint, so the margin is kept outside the no-fly zones only."""
+    risk = is_risk_mode(definition)
     default = definition.get("threat", {}).get("margin_km", 0.0)
     own = [
         f"{kind}[{i}] {item['margin_km']:g} km"
-        for kind in ("radar", "no_fly")
+        for kind in (("no_fly",) if risk else ("radar", "no_fly"))
         for i, item in enumerate(definition.get(kind, []))
         if item.get("margin_km") is not None
     ]
-    text = f"safety margin {default:g} km outside every radar area and no-fly zone"
+    if risk:
+        where = "no-fly zone (risk mode: the radar areas are open)"
+    else:
+        where = "radar area and no-fly zone"
+    text = f"safety margin {default:g} km outside every {where}"
     return text + (f" ({', '.join(own)})" if own else "")
+
+
+#: The budget keys of risk mode (`[threat]`), one at most.
+BUDGET_KEYS = ("max_length_km", "max_length_factor", "max_detection")
+
+
+def risk_budget(definition: dict[str, Any]) -> dict[str, float]:
+    """The risk-mode budget the scenario sets (one of :data:`BUDGET_KEYS` and its value), or
+    an empty dict: no budget (the least-risk route of any length)."""
+    threat = definition.get("threat", {})
+    return {k: threat[k] for k in BUDGET_KEYS if threat.get(k) is not None}
+
+
+def detection_text(m: Mission) -> str:
+    """What a mission's note says of its risk: the checker's detection probability of the
+    mission's line, and in risk mode the budget and how many times the line breaks it. Nothing
+    where the detection is not computed (over terrain: the masking by the ground is not in the
+    integral, and no figure is better than a wrong one)."""
+    parts = []
+    if m.detection is not None:
+        parts.append(f"detection probability {m.detection:.6g}")
+    if m.risk is not None:
+        budget = m.risk["budget"]
+        said = ", ".join(f"{k} = {v:g}" for k, v in budget.items()) or "none (the least risk)"
+        parts.append(f"risk mode, budget {said}, {m.risk['budget_violations']} budget "
+                     "violations")  # fmt: skip
+    return "; ".join(parts)
 
 
 def _refuse(source: str, violations: list[str]) -> None:
@@ -471,14 +510,24 @@ def prepare(
         more = f" (and {len(violations) - 1} more)" if len(violations) > 1 else ""
         verdict = f"NOT FEASIBLE, exported with --allow-infeasible: {violations[0]}{more}"
     margin = margin_text(definition)
-    note = f"antroute: {definition['name']} ({planner}), {what}; {margin}; {verdict}"
+    # the risk of the mission's line: the lattice route itself (its turn points lie on it), or
+    # the exported trajectory
+    measured = checked if path == "lattice" else exported
+    risk = None
+    if is_risk_mode(definition):
+        risk = {"budget": risk_budget(definition),
+                "budget_violations": measured["budget_violations"]}  # fmt: skip
     mission = Mission(
         scenario=definition, planner=planner, path=path, points=points,
         length_km=exported["length_km"], feasible=feasible, violations=violations,
-        line=route if path == "lattice" else pts, max_deviation_m=deviation, note=note,
+        line=route if path == "lattice" else pts, max_deviation_m=deviation, note="",
         frame=frame, line_alt_m=altitudes if path == "lattice" else None,
-        r_min_km=scenario.r_min_km,
+        r_min_km=scenario.r_min_km, detection=measured["detection"],
+        detection_by_radar=measured["detection_by_radar"], risk=risk,
     )  # fmt: skip
+    said = detection_text(mission)
+    mission.note = (f"antroute: {definition['name']} ({planner}), {what}; {margin}; "
+                    + (f"{said}; " if said else "") + verdict)  # fmt: skip
     if frame is not None:
         for p in points:
             p["lat"], p["lon"] = _latlon(frame, p["x"], p["y"], source)

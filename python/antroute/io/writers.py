@@ -80,6 +80,25 @@ class Mission:
     r_min_km: float | None = None
     #: a fleet member's clock (each of `points` then also has `time_s`); None for one route
     clock: MemberClock | None = None
+    #: the probability that `line` is detected, all radars and each (in radar order), by the
+    #: independent checker; None where it is not computed (over terrain)
+    detection: float | None = None
+    detection_by_radar: list[float] | None = None
+    #: risk mode (`[threat] mode = "risk"`): `budget` (the budget key the scenario sets and
+    #: its value; empty for none) and `budget_violations` (the checker's, of `line`); None in
+    #: forbid mode
+    risk: dict[str, Any] | None = None
+
+    def risk_properties(self) -> dict[str, Any]:
+        """The mission's risk as properties of a file: `detection` and `detection_by_radar`
+        (null where not computed), and in risk mode `mode`, `budget`, `budget_violations`."""
+        props: dict[str, Any] = {
+            "detection": self.detection,
+            "detection_by_radar": self.detection_by_radar,
+        }
+        if self.risk is not None:
+            props.update(mode="risk", **self.risk)
+        return props
 
     def ground_m(self, k: int) -> float:
         """The ground's altitude above sea level under point ``k`` (0 for a flat scenario, whose
@@ -164,8 +183,11 @@ def mission_items(m: Mission, frame: GeoFrame) -> list[tuple[int, list[Any], flo
 
 def fence_circles(m: Mission, frame: GeoFrame) -> list[tuple[tuple[float, float], float]]:
     """The radar areas as geofence circles ((lat, lon), radius m), each grown by its safety
-    margin: the route keeps out of radius + margin, and so must the aircraft."""
+    margin: the route keeps out of radius + margin, and so must the aircraft. None in risk mode,
+    whose route may fly through the radar areas (a fence there would stop the mission)."""
     s = m.scenario
+    if m.risk is not None:
+        return []
     return [(frame.to_latlon(*rd["center"]),
              (rd["radius"] * frame.cell_km + _margin_km(s, rd)) * 1e3)
             for rd in s.get("radar", [])]  # fmt: skip
@@ -192,8 +214,9 @@ def fence_polygons(m: Mission, frame: GeoFrame) -> list[list[tuple[float, float]
 def to_qgc_plan(m: Mission) -> str:
     """A QGroundControl `.plan` file: the whole mission (a take-off, the waypoints, the end:
     `mission_items`), radar areas as exclusion circles and no-fly zones as exclusion polygons of
-    its geofence, each grown by its margin; an `antroute` member says which path it is, whether
-    it is feasible, and the turn radius at each route waypoint."""
+    its geofence, each grown by its margin (in risk mode no radar circle: the route may enter
+    them); an `antroute` member says which path it is, whether it is feasible, the turn radius
+    at each route waypoint, and its risk (:meth:`Mission.risk_properties`)."""
     frame = _need_frame(m)
     s = m.scenario
     mav_frame = _mav_frame(m, frame)
@@ -235,6 +258,7 @@ def to_qgc_plan(m: Mission) -> str:
             "max_deviation_m": m.max_deviation_m,
             # per mission item: a route waypoint's arc radius, None elsewhere
             "turn_radius_km": _per_waypoint_item(listed, [_radius_km(m, p) for p in m.points]),
+            **m.risk_properties(),
         },
     }
     if m.clock is not None:
@@ -290,7 +314,8 @@ def route_features(m: Mission, frame: GeoFrame) -> list[dict]:
               "properties": {"kind": "route", "path": m.path, "planner": m.planner,
                              "length_km": m.length_km, "feasible": m.feasible, "note": m.note,
                              "violations": m.violations,
-                             "max_deviation_m": m.max_deviation_m}}]  # fmt: skip
+                             "max_deviation_m": m.max_deviation_m,
+                             **m.risk_properties()}}]  # fmt: skip
     if m.clock is not None:
         feats[0]["properties"].update(member=m.clock.name, time_s=m.clock.line_time_s)
     for p in m.points:
@@ -306,8 +331,11 @@ def route_features(m: Mission, frame: GeoFrame) -> list[dict]:
     return feats
 
 
-def threat_features(s: dict[str, Any], frame: GeoFrame) -> list[dict]:
-    """The GeoJSON polygons of a scenario's radar areas, no-fly zones and obstacle layers."""
+def threat_features(
+    s: dict[str, Any], frame: GeoFrame, detection_by_radar: list[float] | None = None
+) -> list[dict]:
+    """The GeoJSON polygons of a scenario's radar areas, no-fly zones and obstacle layers; with
+    ``detection_by_radar`` (one route's), each radar's `detection` of the route."""
     feats = []
     for i, rd in enumerate(s.get("radar", [])):
         ring = [[lon, lat] for lat, lon in frame.circle(*rd["center"], rd["radius"])]
@@ -316,6 +344,8 @@ def threat_features(s: dict[str, Any], frame: GeoFrame) -> list[dict]:
                       "properties": {"kind": "radar", "index": i,
                                      "radius_km": rd["radius"] * frame.cell_km,
                                      "margin_km": _margin_km(s, rd)}})  # fmt: skip
+        if detection_by_radar is not None:
+            feats[-1]["properties"]["detection"] = detection_by_radar[i]
     for i, z in enumerate(s.get("no_fly", [])):
         ring = [[lon, lat] for lat, lon in (frame.to_latlon(x, y) for x, y in z["polygon"])]
         ring.append(ring[0])
@@ -342,12 +372,14 @@ def _raster_zones(s: dict[str, Any]) -> list[dict[str, Any]]:
 
 def to_geojson(m: Mission) -> str:
     """An RFC 7946 FeatureCollection ([longitude, latitude]) of the route, waypoints and threats;
-    the route's properties (and a foreign member `antroute`) say which path it is and whether
-    it is feasible, the waypoints' `turn_radius_km` the arc each rounds."""
+    the route's properties (and a foreign member `antroute`) say which path it is, whether it
+    is feasible and its risk (:meth:`Mission.risk_properties`), each radar's `detection` its
+    own, and the waypoints' `turn_radius_km` the arc each rounds."""
     frame = _need_frame(m)
-    features = route_features(m, frame) + threat_features(m.scenario, frame)
+    features = route_features(m, frame) + threat_features(m.scenario, frame, m.detection_by_radar)
     fc = {"type": "FeatureCollection", "features": features,
-          "antroute": {"path": m.path, "feasible": m.feasible, "note": m.note}}  # fmt: skip
+          "antroute": {"path": m.path, "feasible": m.feasible, "note": m.note,
+                       **m.risk_properties()}}  # fmt: skip
     return json.dumps(fc, indent=1, allow_nan=False) + "\n"
 
 
@@ -392,7 +424,7 @@ def kml_route(m: Mission, frame: GeoFrame, style: str) -> list[str]:
     route = [(*frame.to_latlon(x, y), a) for (x, y), a in zip(m.line, line_alt, strict=True)]
     name = m.path + ("" if m.feasible else " (NOT FEASIBLE)")
     parts = [
-        f"<Placemark><name>{name}</name><styleUrl>#{style}</styleUrl><LineString>"
+        f"<Placemark><name>{name}</name><styleUrl>#{style}</styleUrl>{_kml_risk(m)}<LineString>"
         f"<altitudeMode>{mode}</altitudeMode><coordinates>{_kml_coords(route)}</coordinates>"
         "</LineString></Placemark>",
     ]
@@ -401,13 +433,33 @@ def kml_route(m: Mission, frame: GeoFrame, style: str) -> list[str]:
         data = [] if radius is None else [("turn_radius_km", f"{radius:.6f}")]
         if m.clock is not None:
             data.append(("time_s", f"{p['time_s']:.3f}"))
-        extended = "".join(f'<Data name="{k}"><value>{v}</value></Data>' for k, v in data)
-        extended = f"<ExtendedData>{extended}</ExtendedData>" if data else ""
+        extended = _kml_data(data)
         parts.append(f"<Placemark><name>WP {p['index']}</name>{extended}<Point><altitudeMode>"
                      f"{mode}</altitudeMode><coordinates>{p['lon']:.8f},{p['lat']:.8f},"
                      f"{p.get('alt_m', alt):g}"
                      "</coordinates></Point></Placemark>")  # fmt: skip
     return parts
+
+
+def _kml_data(data: list[tuple[str, str]]) -> str:
+    """KML extended data: a `<Data>` per (name, value), or nothing."""
+    if not data:
+        return ""
+    inner = "".join(f'<Data name="{k}"><value>{_xml(v)}</value></Data>' for k, v in data)
+    return f"<ExtendedData>{inner}</ExtendedData>"
+
+
+def _kml_risk(m: Mission) -> str:
+    """A route's risk as KML extended data (:meth:`Mission.risk_properties`): `detection`
+    ("not computed" where it is not), `detection_radar_K` per radar, and in risk mode `mode`,
+    the budget key and `budget_violations`."""
+    data = [("detection", "not computed" if m.detection is None else repr(m.detection))]
+    data += [(f"detection_radar_{k}", repr(v)) for k, v in enumerate(m.detection_by_radar or [])]
+    if m.risk is not None:
+        data.append(("mode", "risk"))
+        data += [(k, repr(v)) for k, v in m.risk["budget"].items()]
+        data.append(("budget_violations", str(m.risk["budget_violations"])))
+    return _kml_data(data)
 
 
 def kml_threats(s: dict[str, Any], frame: GeoFrame) -> list[str]:
@@ -432,9 +484,9 @@ def kml_threats(s: dict[str, Any], frame: GeoFrame) -> list[str]:
 
 
 def to_kml(m: Mission) -> str:
-    """KML: the route as a LineString (lon,lat,alt), the waypoints (with `turn_radius_km` as
-    extended data), the radar areas and zones as polygons; the document's description is the
-    mission's note."""
+    """KML: the route as a LineString (lon,lat,alt, with its risk as extended data), the
+    waypoints (with `turn_radius_km` as extended data), the radar areas and zones as polygons;
+    the document's description is the mission's note."""
     frame = _need_frame(m)
     parts = [
         *_kml_head(f"{_xml(m.scenario['name'])} ({_xml(m.planner)})", m.note),
