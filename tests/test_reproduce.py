@@ -137,6 +137,8 @@ def test_quick_report_words_and_intervals(tmp_path):
     assert "(n = 2: too few runs for an interval)" in report
     assert "[95 % CI" not in report
     assert not re.search(r"\[-\d", report)
+    # the exact fronts' section closes it (its figures: test_reproduce_front.py)
+    assert "## 13. Beyond the paper: the exact front of length against detection" in report
 
 
 def test_a_pop_up_flight_is_set_against_the_optimum_known_in_hindsight():

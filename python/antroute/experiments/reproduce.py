@@ -134,17 +134,19 @@ def _experiments(seeds: int, quick: bool) -> dict[str, list[sweep.RunSpec]]:
 def _sections(report: Report, rows: list[dict], seeds: int, quick: bool = False) -> None:
     """The report's body, section by section: 1 to 9 the paper's tables and figures
     (:data:`antroute.experiments.reproduce_paper.SECTIONS`), then the replanning (10), the terrain
-    (11) and the flight dynamics (12)."""
+    (11), the flight dynamics (12) and the exact fronts of length against detection (13)."""
     by_exp = group_by(rows, lambda r: r["experiment"])
     for experiment, section in SECTIONS:
         section(report, by_exp[experiment])
     from antroute.experiments.reproduce_dynamics import dynamics_section
     from antroute.experiments.reproduce_flight import replanning_section
+    from antroute.experiments.reproduce_front import front_section
     from antroute.experiments.reproduce_terrain import terrain_section
 
     replanning_section(report, by_exp["replanning"])
     terrain_section(report, seeds)
     dynamics_section(report, quick)
+    front_section(report)
 
 
 def reproduce(
