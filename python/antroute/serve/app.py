@@ -6,8 +6,9 @@ lower the core's.
 The routers: :mod:`~antroute.serve.page` (the page and its static files),
 :mod:`~antroute.serve.catalogue` (planners, limits, presets, validation),
 :mod:`~antroute.serve.plans` (a plan and its event stream), :mod:`~antroute.serve.comparison`,
-:mod:`~antroute.serve.relief` (terrain), :mod:`~antroute.serve.flying` and
-:mod:`~antroute.serve.downloads` (exports); what they share is :mod:`~antroute.serve.server`."""
+:mod:`~antroute.serve.front` (the exact front), :mod:`~antroute.serve.relief` (terrain),
+:mod:`~antroute.serve.flying` and :mod:`~antroute.serve.downloads` (exports); what they share
+is :mod:`~antroute.serve.server`."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import time
 
 from fastapi import FastAPI
 
-from antroute.serve import catalogue, comparison, downloads, flying, page, plans, relief
+from antroute.serve import catalogue, comparison, downloads, flying, front, page, plans, relief
 from antroute.serve.config import ServeConfig
 from antroute.serve.guard import Guard, host_names
 from antroute.serve.runs import Runs
@@ -56,7 +57,7 @@ def create_app(config: ServeConfig | None = None) -> Guard:
     app.state.server = Server(config, runs)
     app.include_router(page.router)
     app.mount("/static", page.static_files(), name="static")
-    for concern in (catalogue, plans, comparison, relief, flying, downloads):
+    for concern in (catalogue, plans, comparison, front, relief, flying, downloads):
         app.include_router(concern.router)
     allowed = host_names(config.host, config.allow_hosts)
     return Guard(app, allowed, config.max_body_bytes, config.request_timeout_s)

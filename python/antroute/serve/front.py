@@ -1,0 +1,71 @@
+"""``POST /api/pareto``: the exact front of (length, detection) routes of a flat scenario, as
+``antroute pareto --json`` writes it (:func:`antroute.api.front.pareto`: the radar areas open,
+as in risk mode), computed on one of the server's runs: its admission (``--max-runs``,
+``--max-queued``), its wall-clock limit, and stopped in the engine when its client goes away."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from fastapi import APIRouter, HTTPException, Request
+from fastapi.responses import JSONResponse
+from pydantic import Field
+
+from antroute.api.front import pareto
+from antroute.serve.runs import Cancelled, Run
+from antroute.serve.runs import Request as PlanRequest
+from antroute.serve.scenario import ScenarioBody
+from antroute.serve.server import ServerDep
+
+router = APIRouter()
+
+
+class FrontBody(ScenarioBody):
+    max_length_km: float | None = Field(
+        None, gt=0, description="seek routes at most this long, km (default: any length)"
+    )
+
+
+@router.post(
+    "/api/pareto",
+    summary="The exact front of route length against detection (as `antroute pareto --json`)",
+)
+async def front(body: FrontBody, request: Request, server: ServerDep) -> JSONResponse:
+    scenario = server.checked_scenario(body.scenario)
+    # the front is one UAV's routes, from the scenario's start to its target
+    if scenario.member_names:
+        raise HTTPException(
+            400,
+            {
+                "message": f"scenario: a fleet of {len(scenario.member_names)} members "
+                "([[member]]) has no one front; the front is one UAV's (remove the members)",
+                "field": "member",
+            },
+        )
+    limit = server.config.time_limit_s
+
+    def job(run: Run, deadline: float) -> tuple[str, Any]:
+        # the core calls this between rounds of the search's expansions: raising stops it there
+        def progress(_done: int, _total: int, _best: float | None) -> None:
+            if run.stop.is_set():
+                raise Cancelled("the front's search was cancelled (stopped in the engine)")
+            if time.monotonic() > deadline:
+                raise Cancelled(
+                    f"the front's search was stopped at the server's limit of {limit:g} s "
+                    "(--time-limit)"
+                )
+
+        try:
+            report = pareto(scenario, max_length_km=body.max_length_km, progress=progress)
+        except Cancelled as e:
+            return "error", {"message": str(e), "field": None}
+        except ValueError as e:  # the core's ScenarioError, ParameterError, LimitError
+            return "error", {"message": str(e), "field": getattr(e, "field", None)}
+        return "result", report
+
+    q = PlanRequest(scenario, "pareto", 0, {}, job=job)
+    [(kind, data)] = await server.outcomes([server.admit(q)], request)
+    if kind == "error":
+        raise HTTPException(400, data)
+    return JSONResponse(data)
