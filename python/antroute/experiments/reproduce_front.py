@@ -1,5 +1,5 @@
 """The reproduction's section on risk (issue 34): the paper forbids the radar areas and stops
-there; on each of its threat scenarios, the exact front of (length, detection) routes with the
+there; on each of its scenarios, the exact front of (length, detection) routes with the
 radar areas open (:func:`antroute.api.front.pareto`), and where the paper's forbid-mode route
 lies against it: how much less detected the front's route of the same length is, and how much
 longer the least-risk route is."""
@@ -34,9 +34,14 @@ def front_row(name: str, table: str) -> dict[str, Any]:
             "same_length": same}  # fmt: skip
 
 
+#: The paper's scenarios and the section or table each is: the threat-free map (no radar: its
+#: front is its shortest route, never detected) and the five threat presets.
+FRONT_PRESETS = [("paper-threat-free", "Section 4.1 / Figure 2"), *THREAT_PRESETS]
+
+
 def front_rows() -> list[dict[str, Any]]:
-    """:func:`front_row` of every threat preset of the paper's tables 2 to 6."""
-    return [front_row(name, table) for name, table in THREAT_PRESETS]
+    """:func:`front_row` of every scenario of :data:`FRONT_PRESETS`."""
+    return [front_row(name, table) for name, table in FRONT_PRESETS]
 
 
 def where_the_paper_route_lies(row: dict[str, Any]) -> str:
@@ -56,6 +61,8 @@ def where_the_paper_route_lies(row: dict[str, Any]) -> str:
         text += (f"the front's least-detected route of at most that length "
                  f"({same['length_km']:.2f} km) is detected with {_p(same['detection'])}, "
                  f"{100 * saved:.1f} % less at no extra length")  # fmt: skip
+    if same is least:
+        return head + text + "; it is also the front's least-risk route."
     added = least["length_km"] - forbid["length_km"]
     text += (f". The least-risk route ({_p(least['detection'])}) is {least['length_km']:.2f} km "
              f"long: {added:+.2f} km ({100 * added / forbid['length_km']:+.1f} %) on the paper's "
@@ -87,21 +94,21 @@ def draw_fronts(ax: Any, rows: list[dict[str, Any]]) -> None:
             label="the paper's route (radar areas forbidden)")  # fmt: skip
     ax.set_xlabel("route length (km)")
     ax.set_ylabel("detection probability")
-    ax.set_title("the exact fronts of the paper's threat scenarios", fontsize=10)
+    ax.set_title("the exact fronts of the paper's scenarios", fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
 
 
 def front_section(report: Any) -> list[dict[str, Any]]:
-    """Section 13 of the reproduction: the exact fronts of the paper's threat scenarios, and
-    where the paper's forbid-mode route lies on them. Returns the rows it reports."""
+    """Section 13 of the reproduction: the exact fronts of the paper's scenarios, and where the
+    paper's forbid-mode route lies on them. Returns the rows it reports."""
     rows = front_rows()
     report.add("## 13. Beyond the paper: the exact front of length against detection", "")
     report.add(
         "**Paper:** the radar areas (P > 10 %) are forbidden; inside the rest, the route is the "
         "shortest. How much longer a UAV must fly to be detected less is not asked.",
         "",
-        "Each threat scenario of the paper's tables, with its radar areas open "
+        "Each scenario of the paper's tables, with its radar areas open "
         '(`[threat] mode = "risk"`, docs/guide/risk.md): its exact front '
         "(`antroute.api.front.pareto`, every non-dominated (length, detection) route of "
         "`optimal`'s 16-heading lattice, turn limit included), each route's detection "
