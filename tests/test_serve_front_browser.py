@@ -129,6 +129,28 @@ def test_in_risk_mode_the_front_follows_every_edit(page):
     assert page.text_content("#front-error") == ""
 
 
+def test_the_budget_chosen_planned_by_optimal_is_the_route_the_slider_shows(page):
+    page.click("#front")
+    page.wait_for_function("antroute.front !== null && antroute.front.index !== null")
+    page.focus("#front-budget")
+    page.keyboard.press("PageDown")
+    budget, shown = page.evaluate("antroute.front.budget"), selected(page)
+    page.click("#front-use")
+    threat = scenario(page)["threat"]
+    assert threat["mode"] == "risk" and threat["max_length_km"] == budget
+    assert page.input_value("#planner") == "optimal"
+    # the edit asks for the front again: the budget chosen stays
+    page.wait_for_function(
+        "antroute.front && antroute.front.report.scenario_definition.threat.mode === 'risk'"
+    )
+    assert page.evaluate("antroute.front.budget") == budget
+    page.click("#run")
+    page.wait_for_function("antroute.result !== null", timeout=60_000)
+    result = page.evaluate("antroute.result")
+    assert result["feasible"] and result["waypoints"] == shown["waypoints"]
+    assert result["detection"] == shown["detection"]
+
+
 def test_a_front_the_server_refuses_shows_its_message(page):
     page.select_option("#preset", "terrain-ridge")
     page.wait_for_function("antroute.scenario.name === 'terrain-ridge' && antroute.valid")

@@ -33,8 +33,9 @@ async function computeFront() {
   }
 }
 
+// a front again after an edit keeps the budget chosen (the knee's, on a first front)
 function showFront(report) {
-  const front = report.front, n = front.length;
+  const front = report.front, n = front.length, kept = state.front;
   state.front = { report, index: null };
   $("front-status").textContent = `${n} route${n === 1 ? "" : "s"} on the exact front, ${report.labels} labels, ${report.elapsed_ms.toFixed(0)} ms`;
   const f = report.forbid_route;
@@ -42,8 +43,10 @@ function showFront(report) {
     : "no route keeps out of every radar area";
   $("front-chart").hidden = n === 0;
   $("front-budget").disabled = n === 0;
+  $("front-use").disabled = n === 0;
   if (n === 0) { $("front-point").textContent = "no route"; draw(); return; }
-  setSlider(report.knee != null ? report.knee : 0);
+  if (kept && kept.budget != null && kept.by === $("front-by").value) placeAt(kept.budget);
+  else setSlider(report.knee != null ? report.knee : 0);
 }
 
 function clearFront() {
@@ -54,6 +57,7 @@ function clearFront() {
   $("front-budget-shown").textContent = "-";
   $("front-chart").hidden = true;
   $("front-budget").disabled = true;
+  $("front-use").disabled = true;
   draw();
 }
 
@@ -69,9 +73,14 @@ function sliderRange() {
 
 // the slider placed at route k's figure, the budget that figure
 function setSlider(k) {
-  const p = state.front.report.front[k], [lo, hi] = sliderRange();
-  const budget = $("front-by").value === "length" ? p.length_km : p.detection;
-  $("front-budget").value = String(hi > lo ? Math.round(((budget - lo) / (hi - lo)) * SLIDER_STEPS) : 0);
+  const p = state.front.report.front[k];
+  placeAt($("front-by").value === "length" ? p.length_km : p.detection);
+}
+
+function placeAt(budget) {
+  const [lo, hi] = sliderRange();
+  const at = hi > lo ? Math.round(((budget - lo) / (hi - lo)) * SLIDER_STEPS) : 0;
+  $("front-budget").value = String(Math.min(SLIDER_STEPS, Math.max(0, at)));
   select(budget);
 }
 
@@ -155,6 +164,21 @@ function chartFront() {
   }
 }
 
+// the budget as the scenario's (risk mode, threat.max_length_km or threat.max_detection), with
+// `optimal` chosen to plan it: Run then plans the route the slider shows (the core's own rule)
+function useBudget() {
+  const f = state.front;
+  if (!f || f.budget == null) return;
+  edit((s) => {
+    s.threat = s.threat || {};
+    ["max_length_km", "max_length_factor", "max_detection"].forEach((k) => delete s.threat[k]);
+    s.threat.mode = "risk";
+    s.threat[f.by === "length" ? "max_length_km" : "max_detection"] = f.budget;
+  });
+  $("planner").value = "optimal";
+  fillParameters();
+}
+
 // ---- the page's hooks --------------------------------------------------------------------------
 // the route selected, drawn over the map's routes
 hooks.over.push(() => {
@@ -170,8 +194,9 @@ hooks.changed.push((s) => {
   frontTimer = setTimeout(computeFront, 250);
 });
 // a new scenario, run, comparison or flight replaces what was shown
-hooks.reset.push(() => { frontAsked++; clearFront(); });
+hooks.reset.push(() => { frontAsked++; clearTimeout(frontTimer); clearFront(); });
 
 $("front").onclick = computeFront;
+$("front-use").onclick = useBudget;
 $("front-budget").oninput = sliderMoved;
 $("front-by").onchange = () => state.front && state.front.report.front.length && setSlider(state.front.index || 0);
