@@ -183,8 +183,8 @@ def mission_items(m: Mission, frame: GeoFrame) -> list[tuple[int, list[Any], flo
 
 def fence_circles(m: Mission, frame: GeoFrame) -> list[tuple[tuple[float, float], float]]:
     """The radar areas as geofence circles ((lat, lon), radius m), each grown by its safety
-    margin: the route keeps out of radius + margin, and so must the aircraft. None in risk mode,
-    whose route may fly through the radar areas (a fence there would stop the mission)."""
+    margin: the route keeps out of radius + margin, and so must the aircraft. No circle in risk
+    mode, whose route may fly through the radar areas (a fence there would stop the mission)."""
     s = m.scenario
     if m.risk is not None:
         return []

@@ -122,9 +122,11 @@ function chartFront() {
   if (!report || !report.front.length) return;
   const front = report.front, forbid = report.forbid_route;
   const L = 46, R = 10, T = 10, B = 30, w = c.width - L - R, h = c.height - T - B;
-  const lengths = front.map((p) => p.length_km).concat(forbid ? [forbid.length_km] : []);
-  const x0 = Math.min(...lengths), x1 = Math.max(...lengths);
-  const top = Math.max(...front.map((p) => p.detection), forbid ? forbid.detection : 0) * 1.05 || 1;
+  // loops, not Math.min(...xs): a front of many routes would overflow the call's arguments
+  let x0 = forbid ? forbid.length_km : Infinity, x1 = forbid ? forbid.length_km : -Infinity;
+  let top = forbid ? forbid.detection : 0;
+  front.forEach((p) => { x0 = Math.min(x0, p.length_km); x1 = Math.max(x1, p.length_km); top = Math.max(top, p.detection); });
+  top = top * 1.05 || 1;
   const span = x1 - x0 || 1;
   const X = (km) => L + ((km - x0) / span) * w, Y = (d) => T + h - (d / top) * h;
   g.strokeStyle = "#999"; g.lineWidth = 1; g.strokeRect(L, T, w, h);
