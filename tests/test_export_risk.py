@@ -134,3 +134,17 @@ def test_over_terrain_the_missions_state_no_detection_figure(tmp_path):
     assert "detection" not in mission.note
     _, text = written(r, "kml", tmp_path)
     assert kml_route_data(text) == {"detection": "not computed"}
+
+
+def test_a_fleets_geojson_states_each_members_detection(tmp_path):
+    from antroute.io.fleet_export import export_fleet
+
+    fleet = antroute.plan(antroute.load_scenario("fleet-four-threats"), "prioritised").to_dict()
+    export_fleet(fleet, "geojson", tmp_path / "f.geojson")
+    features = json.loads((tmp_path / "f.geojson").read_text())["features"]
+    routes = {f["properties"]["member"]: f["properties"] for f in features
+              if f["properties"]["kind"] == "route"}  # fmt: skip
+    assert len(routes) == len(fleet["members"]) == 4
+    for member in fleet["members"]:
+        assert routes[member["name"]]["detection"] == member["detection"]
+        assert routes[member["name"]]["detection_by_radar"] == member["detection_by_radar"]
