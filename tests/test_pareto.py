@@ -156,3 +156,22 @@ def test_a_risk_mode_plan_with_the_colony_keeps_its_length_budget():
     assert colony.detection >= best.detection - 1e-12
     with pytest.raises(ValueError, match="only the colony's front"):
         antroute.pareto("paper-four-threats", ants=10)
+
+
+def test_compare_in_risk_mode_runs_the_planners_that_plan_it_and_shows_the_risk_gap(tmp_path):
+    path = risk_file(tmp_path)
+    text = path.read_text().replace(RISK, RISK + "\nmax_length_km = 130")
+    path.write_text(text)
+    out = tmp_path / "cmp.json"
+    r = cli("compare", path, "--seeds", "2", "--json", out)
+    assert r.returncode == 0, r.stderr
+    assert "detection" in r.stdout and "risk gap" in r.stdout
+    d = json.loads(out.read_text())
+    assert [p["planner"] for p in d["planners"]] == ["aco", "optimal"]
+    best = antroute.plan(risk_scenario("max_length_km = 130"), "optimal")
+    optimal = next(p for p in d["planners"] if p["planner"] == "optimal")
+    assert optimal["detection"]["median"] == pytest.approx(best.detection, rel=1e-12)
+    assert optimal["detection_gap"]["median"] == 0.0
+    for run in d["runs"]:
+        assert run["detection_gap"] >= -1e-12
+        assert run["detection"] == pytest.approx(best.detection + run["detection_gap"], abs=1e-12)

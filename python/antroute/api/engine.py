@@ -48,12 +48,7 @@ def check_route(
     violations), as the core's route checker reports them. Over ``[terrain]`` the detection
     fields are None, as in a plan's result: the masking by the ground is not in their integral,
     so the core's flat figure would overstate what the radars see."""
-    metrics = _core.check_route(scenario, waypoints, altitudes_m)
-    if altitudes_m is not None:
-        # the core's 3D check still carries the flat detection figures (its results null them)
-        for key in ("detection", "detection_by_radar", "detection_scans"):
-            metrics[key] = None
-    return metrics
+    return _core.check_route(scenario, waypoints, altitudes_m)
 
 
 def check_fleet(

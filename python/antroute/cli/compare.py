@@ -18,8 +18,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     cp.add_argument("scenario", help="a scenario TOML file or a preset name")
     cp.add_argument(
         "--planners",
-        default=",".join(PLANNERS),
-        help=f"comma-separated planners (default all: {','.join(PLANNERS)})",
+        default=None,
+        help=f"comma-separated planners (default all: {','.join(PLANNERS)}; in risk mode "
+        "those that plan it: aco,optimal)",
     )
     cp.add_argument(
         "--seeds",
@@ -46,6 +47,11 @@ def run(args: argparse.Namespace) -> int:
     from antroute.experiments.tables import console
     from antroute.viz.compare import plot_comparison
 
+    if args.planners is None:
+        from antroute.api import PLANNERS, load_scenario
+
+        risk = load_scenario(args.scenario).to_dict().get("threat", {}).get("mode") == "risk"
+        args.planners = "aco,optimal" if risk else ",".join(PLANNERS)
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     budget = {} if args.time_limit_s is None else {"time_limit_s": args.time_limit_s}
     parameters = {name: budget for name in planners}

@@ -23,7 +23,7 @@ STOCHASTIC = {name for name, _, seeded, _ in PLANNER_INFO if seeded}
 #: ``PlanResult`` fields of the same names; a run kept by a comparison keeps nothing else.
 FIGURES = (
     "length_km", "optimality_gap", "max_turn_deg", "min_clearance_km", "exposure",
-    "elapsed_ms", "optimal_length_km",
+    "elapsed_ms", "optimal_length_km", "detection", "detection_gap",
 )  # fmt: skip
 #: The figures that are counts (kept as whole numbers).
 COUNTS = ("turn_violations", "threat_violations")
@@ -46,6 +46,8 @@ class RunFigures(NamedTuple):
     exposure: float | None
     elapsed_ms: float | None
     optimal_length_km: float | None
+    detection: float | None
+    detection_gap: float | None
     turn_violations: int | None
     threat_violations: int | None
 
@@ -58,7 +60,7 @@ class RunFigures(NamedTuple):
 #: Bytes a comparison keeps per run (its columns of figures, with the arrays' spare room):
 #: at :data:`MAX_RUNS` runs about 100 MB, whatever the map (a plan's own result, route and
 #: pheromone map are let go as soon as its figures are taken).
-RUN_BYTES = 100
+RUN_BYTES = 120
 
 
 class RunTable:
@@ -179,7 +181,8 @@ class PlannerSummary:
     def to_dict(self) -> dict[str, Any]:
         keys = [
             "length_km", "optimality_gap", "max_turn_deg", "turn_violations",
-            "threat_violations", "min_clearance_km", "exposure", "elapsed_ms",
+            "threat_violations", "min_clearance_km", "exposure", "elapsed_ms", "detection",
+            "detection_gap",
         ]  # fmt: skip
         return {
             "planner": self.planner,
@@ -368,6 +371,21 @@ TABLE_COLUMNS = [
 ]  # fmt: skip
 
 
+#: The columns in risk mode (``[threat] mode = "risk"``): the detection probability and the risk
+#: gap to the exact front's budget point (``detection_gap``) in place of the radar violations,
+#: which risk mode does not count.
+RISK_COLUMNS = [
+    ("planner", 0), ("runs", 3), ("found", 0), ("feasible", 0), ("length km", 0), ("gap %", 2),
+    ("detection", 0), ("risk gap", 1), ("max turn deg", 2), ("turn viol.", 2),
+    ("clearance km", 3), ("exposure", 4), ("time ms", 3),
+]  # fmt: skip
+
+
+def risk_mode(comparison: Comparison) -> bool:
+    """Whether the comparison's scenario is in risk mode."""
+    return comparison.scenario.to_dict().get("threat", {}).get("mode") == "risk"
+
+
 def time_format(stats: dict[str, float] | None) -> str:
     """The format of a time in ms: two significant digits of the least (0.071, 2.9), at least one
     decimal (25.1), at most four; a planner that takes microseconds does not read ``0.0``."""
@@ -390,10 +408,16 @@ def table_rows(comparison: Comparison) -> tuple[list[str], list[list[str]]]:
             return format(med, fmt)
         return f"{format(med, fmt)} [{format(lo, fmt)}, {format(hi, fmt)}]"
 
+    risk = risk_mode(comparison)
     rows = []
     for s in comparison.summaries:
         d = s.to_dict()
         found = d["found"]
+        threat = (
+            [cell(d["detection"], ".4f"), cell(d["detection_gap"], ".4f")]
+            if risk
+            else [cell(d["threat_violations"], ".0f") if found else "-"]
+        )
         rows.append(
             [
                 s.planner,
@@ -402,15 +426,16 @@ def table_rows(comparison: Comparison) -> tuple[list[str], list[list[str]]]:
                 f"{d['feasible']}/{d['runs']}",
                 cell(d["length_km"], ".2f"),
                 cell(d["optimality_gap"], ".2f", 100.0),
+                *(threat if risk else []),
                 cell(d["max_turn_deg"], ".1f"),
                 cell(d["turn_violations"], ".0f") if found else "-",
-                cell(d["threat_violations"], ".0f") if found else "-",
+                *([] if risk else threat),
                 cell(d["min_clearance_km"], ".2f"),
                 cell(d["exposure"], ".2f"),
                 cell(d["elapsed_ms"], time_format(d["elapsed_ms"])),
             ]
         )
-    return [name for name, _ in TABLE_COLUMNS], rows
+    return [name for name, _ in (RISK_COLUMNS if risk else TABLE_COLUMNS)], rows
 
 
 def format_table(comparison: Comparison, width: int = 220) -> Any:
@@ -420,7 +445,7 @@ def format_table(comparison: Comparison, width: int = 220) -> Any:
 
     columns = [
         Column(name, priority, "left" if name == "planner" else "right")
-        for name, priority in TABLE_COLUMNS
+        for name, priority in (RISK_COLUMNS if risk_mode(comparison) else TABLE_COLUMNS)
     ]
     _, rows = table_rows(comparison)
     return fit_table(None, columns, rows, width)
