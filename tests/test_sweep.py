@@ -129,3 +129,41 @@ def test_reproduce_is_deterministic_apart_from_timing(tmp_path):
     data = json.loads(sqlite3.connect(tmp_path / "a.sqlite").execute(
         "SELECT result FROM runs").fetchone()[0])  # fmt: skip
     assert "per_iteration" not in data
+
+
+def test_a_risk_mode_sweep_stores_and_summarises_the_detection_and_its_gap(tmp_path):
+    from antroute import api
+    from antroute.experiments.sweep_summary import summary_rows
+
+    text = api.preset_toml("paper-four-threats").replace(
+        "detection_at_radius = 0.1",
+        'detection_at_radius = 0.1\nmode = "risk"\nmax_length_km = 130',
+    )
+    scenario = tmp_path / "risk.toml"
+    scenario.write_text(text)
+    db = tmp_path / "s.sqlite"
+    # a database of an older sweep, without the detection columns: they are added to it
+    old = sqlite3.connect(db)
+    old.execute(
+        "CREATE TABLE runs (key TEXT PRIMARY KEY, experiment TEXT, scenario TEXT, planner TEXT, "
+        "parameters TEXT, seed INTEGER, version TEXT, status TEXT, feasible INTEGER, "
+        "length_km REAL, length_cells REAL, colony_length_cells REAL, optimal_length_km REAL, "
+        "optimality_gap REAL, max_turn_deg REAL, turn_violations INTEGER, "
+        "threat_violations INTEGER, min_clearance_km REAL, exposure REAL, path_source TEXT, "
+        "steps_total INTEGER, steps_first_iteration INTEGER, iterations INTEGER, ants INTEGER, "
+        "elapsed_ms REAL, result TEXT)"
+    )
+    old.commit()
+    old.close()
+    out = run("sweep", scenario, "--set", "iterations=20", "--seeds", 2, "--out", db,
+              "--workers", 1)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    rows = sweep.load_rows(db)
+    best = api.plan(api.Scenario.from_toml(text, "risk.toml"), "optimal")
+    assert len(rows) == 2
+    for r in rows:
+        assert r["detection"] == r["result"]["detection"]
+        assert r["detection_gap"] == pytest.approx(r["detection"] - best.detection, abs=1e-12)
+        assert r["detection_gap"] >= -1e-12
+    (line,) = summary_rows(rows)
+    assert line["detection"]["n"] == 2 and line["detection_gap"]["n"] == 2

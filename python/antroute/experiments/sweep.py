@@ -45,6 +45,8 @@ METRICS = [
     ("iterations", "INTEGER"),
     ("ants", "INTEGER"),
     ("elapsed_ms", "REAL"),
+    ("detection", "REAL"),
+    ("detection_gap", "REAL"),
 ]
 
 SCHEMA = (
@@ -248,6 +250,17 @@ def open_db(path: str | os.PathLike[str], *, write: bool = True) -> sqlite3.Conn
             f"{path}: its table `runs` is not a sweep's (no {', '.join(sorted(missing))} column); "
             "give another parameter `db_path`"
         )
+    # a sweep's database from before a figure had its column (the detection, issue 34): the
+    # column is added, empty for the rows it already holds (their results keep the figure)
+    added = [(name, kind) for name, kind in METRICS if name not in columns]
+    if added and write:
+        try:
+            for name, kind in added:
+                db.execute(f"ALTER TABLE runs ADD COLUMN {name} {kind}")
+            db.commit()
+        except sqlite3.Error as e:
+            db.close()
+            raise database_problem(path, e) from None
     if write:
         try:  # the journal and the file itself, as a run's row will need them
             db.execute("INSERT INTO runs (key) VALUES (?)", (_TRIAL_KEY,))

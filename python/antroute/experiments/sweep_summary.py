@@ -22,7 +22,7 @@ from antroute.experiments.sweep import (
 )
 
 #: The figures summarised, each kept as 8 bytes a run.
-_FIGURES = ("length", "gap", "steps")
+_FIGURES = ("length", "gap", "steps", "detection", "detection_gap")
 
 
 class _Groups:
@@ -39,7 +39,7 @@ class _Groups:
             group = {
                 "runs": 0,
                 "feasible": 0,
-                **{k: array("d") for k in ("length", "gap", "steps")},
+                **{k: array("d") for k in _FIGURES},
             }
             self._groups[(scenario, planner, parameters)] = group
         group["runs"] += 1
@@ -61,6 +61,8 @@ class _Groups:
                 "length_km": summarize(g["length"], lower=0.0),
                 "gap": summarize(g["gap"]),
                 "steps": summarize(g["steps"], lower=0.0),
+                "detection": summarize(g["detection"], lower=0.0),
+                "detection_gap": summarize(g["detection_gap"]),
             }
             for (scenario, planner, params), g in self._groups.items()
         ]
@@ -72,7 +74,8 @@ def summary_rows(rows: list[dict]) -> list[dict[str, Any]]:
     for r in rows:
         groups.add(
             r["scenario"], r["planner"], json.dumps(r["parameters"]), r["feasible"],
-            r["length_km"], r["optimality_gap"], r["steps_total"],
+            r["length_km"], r["optimality_gap"], r["steps_total"], r.get("detection"),
+            r.get("detection_gap"),
         )  # fmt: skip
     return groups.lines()
 
@@ -88,7 +91,8 @@ def summary_of(db_path: str | os.PathLike[str], specs: Iterable[RunSpec]) -> lis
         while chunk := [s.key for s in itertools.islice(it, LOOKUP_KEYS)]:
             query = (
                 "SELECT scenario, planner, parameters, feasible, length_km, optimality_gap, "
-                f"steps_total FROM runs WHERE key IN ({', '.join('?' * len(chunk))})"
+                "steps_total, detection, detection_gap FROM runs "
+                f"WHERE key IN ({', '.join('?' * len(chunk))})"
             )
             for row in db.execute(query, chunk):
                 groups.add(*row)
@@ -122,6 +126,8 @@ def summary_table(
         for line in lines
     }
     names = sorted(grid)
+    # risk mode certified: the detection and its gap to the exact budget point beside the length
+    risk = any(line["detection_gap"].get("n") for line in lines.values())
 
     def shown(params: dict[str, Any]) -> str:
         return " ".join(f"{k}={v}" for k, v in sorted(params.items())) or "defaults"
@@ -154,9 +160,14 @@ def summary_table(
                         f"{line['feasible']}/{line['runs']}",
                         fmt(line["length_km"], why=False),
                         fmt(line["gap"], 2, 100.0, why=False),
+                        *(
+                            [fmt(line["detection"], 4, why=False),
+                             fmt(line["detection_gap"], 4, why=False)]
+                            if risk else []
+                        ),
                         fmt(line["steps"], 0, why=False),
                     ]
-                )
+                )  # fmt: skip
                 few |= 0 < line["length_km"].get("n", 0) < MIN_RUNS_FOR_INTERVAL
             else:
                 cells = []
@@ -172,6 +183,9 @@ def summary_table(
                         text += f"\n{fmt(line['length_km'], unit=' km', why=False)}"
                     if line["gap"].get("n"):
                         text += f"\ngap {fmt(line['gap'], 2, 100.0, unit=' %', why=False)}"
+                    if risk and line["detection_gap"].get("n"):
+                        text += f"\ndetection {fmt(line['detection'], 4, why=False)}"
+                        text += f"\nrisk gap {fmt(line['detection_gap'], 4, why=False)}"
                     few |= 0 < line["length_km"].get("n", 0) < MIN_RUNS_FOR_INTERVAL
                     cells.append(text)
                 table_rows.append([scenario.name, shown(params), *cells])
@@ -179,6 +193,7 @@ def summary_table(
         columns = [
             Column("scenario", 0, "left"), Column("parameters", 0, "left"), Column("runs", 2),
             Column("feasible", 0), Column("length km", 0), Column("gap %", 1),
+            *([Column("detection", 0), Column("risk gap", 1)] if risk else []),
             Column("steps", 3),
         ]  # fmt: skip
         title = f"planner {planners[0]}" if title is None else f"{title} (planner {planners[0]})"
