@@ -110,17 +110,12 @@ def test_pareto_refuses_terrain_and_bad_options_with_one_line(tmp_path):
     assert r.returncode == 2 and "must be a positive number of km, got 0" in r.stderr
 
 
-def test_a_flight_in_risk_mode_is_refused_with_a_replanner_that_does_not_plan_risk(tmp_path):
+def test_a_flight_in_risk_mode_replans_with_the_colony_and_with_optimal(tmp_path):
     path = risk_file(tmp_path)
-    r = cli("fly", path, "--pop-up", "at_km=30,center=0,-5,radius=2")
-    assert r.returncode == 2
-    assert (
-        'threat.mode: the replanner `aco` does not plan in risk mode (mode = "risk"); fly '
-        'with the replanner `optimal`, or set mode = "forbid"'
-    ) in r.stderr
-    r = cli("fly", path, "--planner", "optimal", "--pop-up", "at_km=30,center=0,-5,radius=2")
-    assert r.returncode in (0, 1), r.stderr
-    assert "replanned" in r.stdout
+    for planner in ("aco", "optimal"):
+        r = cli("fly", path, "--planner", planner, "--pop-up", "at_km=30,center=0,-5,radius=2")
+        assert r.returncode in (0, 1), r.stderr
+        assert "replanned" in r.stdout
 
 
 def test_the_colonies_front_from_the_cli_lies_on_or_behind_the_exact_front(tmp_path):

@@ -162,17 +162,6 @@ impl Flight {
             ));
         }
         check_options(&options)?;
-        if scenario.threat.risk() && !matches!(options.replanner, Replanner::Optimal) {
-            return Err(Error::scenario(
-                &scenario.name,
-                "threat.mode",
-                format!(
-                    "the replanner `{}` does not plan in risk mode (mode = \"risk\"); fly with \
-                     the replanner `optimal`, or set mode = \"forbid\"",
-                    options.replanner.name()
-                ),
-            ));
-        }
         let mut plain = scenario.clone();
         plain.events.clear();
         let world = World::try_new(plain)?;

@@ -178,16 +178,24 @@ impl Engine {
         // each plan has its own stream of seeds, so that a flight is deterministic
         let seed = seed.wrapping_add(self.plans - 1);
         let hand_back = *strategy != Strategy::Cold;
-        let (outcome, trail, nodes) = plan_colony(
-            world,
-            graph,
-            p,
-            seed,
-            &mut NoObserver,
-            started,
-            warm,
-            hand_back,
-        )?;
+        let (outcome, trail, nodes) = if world.scenario().threat.risk() {
+            // risk mode: the budget's point of the colonies' front, planned cold (its colonies
+            // have a pheromone each, which no strategy carries over)
+            let outcome =
+                crate::planner::risk_colony::plan(world, &p, seed, &mut NoObserver, started)?;
+            (outcome, None, 0)
+        } else {
+            plan_colony(
+                world,
+                graph,
+                p,
+                seed,
+                &mut NoObserver,
+                started,
+                warm,
+                hand_back,
+            )?
+        };
         if trail.is_some() {
             self.trail = trail;
             self.nodes = nodes;
