@@ -2,8 +2,8 @@
 //! length, its detection probability), counting what the route up to the commit point spent.
 
 use antroute_core::flight::{EventStatus, Flight, FlightOptions, Replanner, Strategy};
-use antroute_core::planner::aco::AcoParams;
 use antroute_core::geom::Point;
+use antroute_core::planner::aco::AcoParams;
 use antroute_core::planner::pareto::{Front, front};
 use antroute_core::scenario::Event;
 use antroute_core::threat::ThreatField;
