@@ -211,6 +211,8 @@ mod tests {
                 "optimal_length_km",
                 "optimal_status",
                 "optimality_gap",
+                "optimal_detection",
+                "detection_gap",
                 "trajectory",
                 "trajectory_length_km",
                 "bound_length_km",
