@@ -34,6 +34,19 @@ def test_the_served_front_is_the_one_antroute_pareto_computes(api):
     assert served["scenario_definition"]["name"] == "paper-four-threats"
 
 
+def test_the_served_colony_front_is_the_one_antroute_pareto_computes_for_its_seed(api):
+    r = api.post("/api/pareto", json={"scenario": RISK, "planner": "aco", "seed": 3})
+    assert r.status_code == 200, r.text
+    served = r.json()
+    direct = antroute.pareto(antroute.Scenario.from_toml(RISK, "<scenario>"), planner="aco", seed=3)
+    for key in ("front", "knee", "hypervolume", "hypervolume_ratio", "colonies", "seed"):
+        assert served[key] == direct[key], key
+    assert served["planner"] == "aco" and 0.99 <= served["hypervolume_ratio"] <= 1.0 + 1e-12
+    r = api.post("/api/pareto", json={"scenario": RISK, "planner": "rrt"})
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "planner"]
+
+
 def test_a_risk_mode_scenario_has_the_same_front(api):
     risk = api.post("/api/pareto", json={"scenario": RISK}).json()
     forbid = api.post("/api/pareto", json={"scenario": FOUR}).json()

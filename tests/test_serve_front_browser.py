@@ -159,3 +159,21 @@ def test_a_front_the_server_refuses_shows_its_message(page):
     assert "risk mode and the front plan on flat maps only" in page.text_content("#front-error")
     assert not page.is_visible("#front-chart")
     assert page.evaluate("antroute.front") is None
+
+
+def test_the_colony_front_is_asked_for_by_the_front_select_and_charted(page):
+    page.select_option("#front-planner", "aco")
+    page.click("#front")
+    page.wait_for_function(
+        "antroute.front !== null && antroute.front.report.planner === 'aco'", timeout=60_000
+    )
+    report = page.evaluate("antroute.front.report")
+    s = scenario(page)
+    direct = antroute.pareto(
+        antroute.Scenario.from_json(json.dumps(s), "<page>"), planner="aco", seed=0
+    )
+    assert [p["waypoints"] for p in report["front"]] == [p["waypoints"] for p in direct["front"]]
+    status = page.text_content("#front-status")
+    assert f"{len(direct['front'])} routes on the colonies' front (34 colonies)" in status
+    assert f"hypervolume {100 * direct['hypervolume_ratio']:.2f} %" in status
+    assert page.is_visible("#front-chart")

@@ -1,4 +1,5 @@
-"""``POST /api/pareto``: the exact front of (length, detection) routes of a flat scenario, as
+"""``POST /api/pareto``: the exact front (or with ``planner`` ``aco`` the colonies' front) of
+(length, detection) routes of a flat scenario, as
 ``antroute pareto --json`` writes it (:func:`antroute.api.front.pareto`: the radar areas open,
 as in risk mode), computed on one of the server's runs: its admission (``--max-runs``,
 ``--max-queued``), its wall-clock limit, and stopped in the engine when its client goes away."""
@@ -6,7 +7,7 @@ as in risk mode), computed on one of the server's runs: its admission (``--max-r
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import Any, Literal
 
 from fastapi import APIRouter, HTTPException, Request
 from fastapi.responses import JSONResponse
@@ -25,6 +26,12 @@ class FrontBody(ScenarioBody):
     max_length_km: float | None = Field(
         None, gt=0, description="seek routes at most this long, km (default: any length)"
     )
+    planner: Literal["optimal", "aco"] = Field(
+        "optimal",
+        description="optimal: the exact front; aco: the colonies' front, with its hypervolume "
+        "against the exact front's",
+    )
+    seed: int = Field(0, ge=0, le=2**63 - 1, description="the colonies' seed (planner aco)")
 
 
 @router.post(
@@ -57,14 +64,20 @@ async def front(body: FrontBody, request: Request, server: ServerDep) -> JSONRes
                 )
 
         try:
-            report = pareto(scenario, max_length_km=body.max_length_km, progress=progress)
+            report = pareto(
+                scenario,
+                max_length_km=body.max_length_km,
+                progress=progress,
+                planner=body.planner,
+                seed=body.seed,
+            )
         except Cancelled as e:
             return "error", {"message": str(e), "field": None}
         except ValueError as e:  # the core's ScenarioError, ParameterError, LimitError
             return "error", {"message": str(e), "field": getattr(e, "field", None)}
         return "result", report
 
-    q = PlanRequest(scenario, "pareto", 0, {}, job=job)
+    q = PlanRequest(scenario, "pareto", body.seed, {}, job=job)
     [(kind, data)] = await server.outcomes([server.admit(q)], request)
     if kind == "error":
         raise HTTPException(400, data)

@@ -21,7 +21,9 @@ async function computeFront() {
   $("front-status").textContent = "computing the front";
   $("front").disabled = true;
   try {
-    const report = await call("POST", "/api/pareto", { scenario: state.scenario });
+    const report = await call("POST", "/api/pareto", {
+      scenario: state.scenario, planner: $("front-planner").value, seed: 0,
+    });
     if (mine !== frontAsked) return;
     showFront(report);
   } catch (e) {
@@ -37,7 +39,9 @@ async function computeFront() {
 function showFront(report) {
   const front = report.front, n = front.length, kept = state.front;
   state.front = { report, index: null };
-  $("front-status").textContent = `${n} route${n === 1 ? "" : "s"} on the exact front, ${report.labels} labels, ${report.elapsed_ms.toFixed(0)} ms`;
+  $("front-status").textContent = report.planner === "aco"
+    ? `${n} route${n === 1 ? "" : "s"} on the colonies' front (${report.colonies} colonies), hypervolume ${(100 * report.hypervolume_ratio).toFixed(2)} % of the exact front's, ${report.elapsed_ms.toFixed(0)} ms`
+    : `${n} route${n === 1 ? "" : "s"} on the exact front, ${report.labels} labels, ${report.elapsed_ms.toFixed(0)} ms`;
   const f = report.forbid_route;
   $("front-forbid").textContent = f ? `the paper's route (radar areas forbidden): ${f.length_km.toFixed(2)} km, detection ${f.detection.toFixed(4)}`
     : "no route keeps out of every radar area";
@@ -199,6 +203,7 @@ hooks.changed.push((s) => {
 hooks.reset.push(() => { frontAsked++; clearTimeout(frontTimer); clearFront(); });
 
 $("front").onclick = computeFront;
+$("front-planner").onchange = () => state.front && computeFront();
 $("front-use").onclick = useBudget;
 $("front-budget").oninput = sliderMoved;
 $("front-by").onchange = () => state.front && state.front.report.front.length && setSlider(state.front.index || 0);
