@@ -380,6 +380,22 @@ def turn_radii(result: Any) -> str:
     return f"R_min = {level} km (level turn, turn_model = level; eq. 3: {paper} km)"
 
 
+def _detection_line(result: Any) -> str:
+    """The route's detection probability, and in risk mode its budget and whether it keeps it."""
+    from antroute.io.export import is_risk_mode, risk_budget
+
+    line = f"  detection probability {result.detection + 0.0:.6f}"
+    source = getattr(result, "source_scenario", None)
+    definition = source.to_dict() if source is not None else {}
+    if is_risk_mode(definition):
+        budget = ", ".join(f"{k} = {v:g}" for k, v in risk_budget(definition).items())
+        line += (
+            f"; risk mode, budget {budget or 'none (the least risk)'}: "
+            f"{result.budget_violations} budget violations"
+        )
+    return line
+
+
 def _summary(result: Any) -> str:
     lines = [f"{result.scenario}: planner {result.planner}, seed {result.seed}"]
     lines.append(f"  {turn_radii(result)}, turn limit {_num(result.turn_limit_deg, 'g')} deg")
@@ -401,6 +417,8 @@ def _summary(result: Any) -> str:
             + (_inside_circle_why(result) if in_3d else "")
             + ("" if in_3d else f"; exposure {_num(result.exposure, '.3f', ' threat-km')}")
         )
+        if result.detection is not None:
+            lines.append(_detection_line(result))
         if in_3d:
             level = result.parameters.get("altitude_m")
             if level is not None:
@@ -434,6 +452,12 @@ def _summary(result: Any) -> str:
         lines.append(
             f"  lattice optimum {optimum:.2f} km"
             + ("" if gap is None else f"; gap {100 * gap:+.2f} %")
+            + (
+                ""
+                if result.detection_gap is None
+                else f"; its detection {result.optimal_detection:.6f}, risk gap "
+                f"{result.detection_gap:+.6f}"
+            )
         )
     elif result.optimal_status == "no_path" and result.termination != "unreachable":
         lines.append("  lattice optimum: none (proven: no lattice route exists)")
