@@ -218,7 +218,8 @@ pub fn evaluate(scenario: &Scenario, threats: &ThreatField, waypoints: &[Point])
 
 /// In risk mode, the route's length and detection against the budget (`threat.max_length_km`
 /// or `threat.max_detection`; a `max_length_factor` budget is a multiple of a route only a
-/// search finds, so the planner resolves it and reports it).
+/// search finds: a plan resolves it into `max_length_km`, keeping the factor for the message,
+/// `planner::resolved_budget`).
 fn budget_violations(scenario: &Scenario, length_km: f64, detection: f64) -> Vec<Violation> {
     let t = &scenario.threat;
     if !t.risk() {
@@ -234,11 +235,22 @@ fn budget_violations(scenario: &Scenario, length_km: f64, detection: f64) -> Vec
             waypoint: None,
             index: None,
             amount: length_km - max,
-            message: format!(
-                "the route is {} km long, over the budget threat.max_length_km = {} km",
-                shown(length_km),
-                shown(max)
-            ),
+            message: match t.max_length_factor {
+                // a factor the plan resolved (`planner::resolved_budget`)
+                Some(f) => format!(
+                    "the route is {} km long, over the budget threat.max_length_factor = {} \
+                     ({} x the shortest route that ignores the radars: {} km)",
+                    shown(length_km),
+                    shown(f),
+                    shown(f),
+                    shown(max)
+                ),
+                None => format!(
+                    "the route is {} km long, over the budget threat.max_length_km = {} km",
+                    shown(length_km),
+                    shown(max)
+                ),
+            },
         });
     }
     if let Some(max) = t.max_detection

@@ -4,13 +4,14 @@
 //! route's; and `aco` in risk mode keeps a length budget.
 
 use antroute_core::executor::NoObserver;
+use antroute_core::geom::Point;
 use antroute_core::planner::aco::{AcoParams, ColonySpace};
 use antroute_core::planner::pareto::{Front, RiskTable, front};
 use antroute_core::planner::pareto_report::{colony_report, report};
 use antroute_core::planner::risk_colony::{RiskColony, front_colony};
 use antroute_core::planner::{self, Status};
 use antroute_core::space::Refinable;
-use antroute_core::{Scenario, World, presets};
+use antroute_core::{Scenario, World, path, presets};
 use serde_json::json;
 use std::time::Instant;
 
@@ -158,4 +159,25 @@ fn the_colony_keeps_a_length_budget_and_is_no_safer_than_the_exact_budget_point(
         "{:?}",
         colony.warnings
     );
+}
+
+#[test]
+fn a_route_over_a_length_factor_budget_is_a_budget_violation_naming_the_factor() {
+    // the paper's colony finds no route of the shortest length: over a factor of 1
+    let w = World::new(paper_risk("max_length_factor = 1.0"));
+    let params = json!({"variant": "paper"});
+    let r = planner::plan(&w, "aco", &params, 1, &mut NoObserver).unwrap();
+    let shortest = planner::plan(&w, "optimal", &json!({}), 0, &mut NoObserver).unwrap();
+    assert!(r.length_km.unwrap() > shortest.length_km.unwrap() + 1e-9);
+    assert!(!r.feasible);
+    assert_eq!(r.budget_violations, 1);
+    let route: Vec<Point> = r.waypoints.iter().map(|p| Point::new(p[0], p[1])).collect();
+    let m = path::evaluate(&planner::resolved_budget(&w).unwrap(), w.threats(), &route);
+    let message = &m.violations.last().unwrap().message;
+    assert!(
+        message.contains("over the budget threat.max_length_factor = 1 (1 x the shortest route"),
+        "{message}"
+    );
+    // the exact search keeps it
+    assert!(shortest.feasible && shortest.budget_violations == 0);
 }

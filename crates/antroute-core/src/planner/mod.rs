@@ -322,7 +322,7 @@ pub fn plan_since(
     let outcome = configured.plan(world, seed, observer, started)?;
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
     assemble(
-        &world.scenario,
+        &*resolved_budget(world)?,
         &world.threats,
         planner,
         configured.guarantee(),
@@ -330,6 +330,23 @@ pub fn plan_since(
         outcome,
         elapsed_ms,
     )
+}
+
+/// The scenario the checker measures a plan of `world` against: in risk mode a
+/// `max_length_factor` budget resolved into `max_length_km` (the factor times the shortest
+/// route that ignores the radars, found by the exact search), the factor kept for the
+/// checker's message, so that a route over it is a budget violation like any other.
+pub fn resolved_budget(world: &World) -> Result<std::borrow::Cow<'_, Scenario>> {
+    let t = &world.scenario.threat;
+    match (t.risk(), t.max_length_factor) {
+        (true, Some(factor)) => {
+            let mut s = world.scenario.clone();
+            s.threat.max_length_km = pareto::shortest_cells(world, || true)?
+                .map(|cells| factor * cells * world.scenario.map.cell_km);
+            Ok(std::borrow::Cow::Owned(s))
+        }
+        _ => Ok(std::borrow::Cow::Borrowed(&world.scenario)),
+    }
 }
 
 /// The result of a route a planner outside this registry found on `world` (a fleet planner's
