@@ -12,15 +12,10 @@ import statistics
 
 from antroute.api.front import pareto
 from antroute.api.scenario import generate_scenario
+from antroute.experiments.reproduce_report import FLAT_PRESETS
 
-PAPER = [
-    "paper-threat-free",
-    "paper-two-transverse",
-    "paper-two-longitudinal",
-    "paper-two-adjusted",
-    "paper-three-threats",
-    "paper-four-threats",
-]
+#: The paper's six flat maps, as the reproduction report lists them.
+PAPER = FLAT_PRESETS
 
 
 def row(name: str, scenario) -> tuple[float, float]:

@@ -358,21 +358,14 @@ pub fn front(
     max_length_cells: f64,
     expanded: impl FnMut() -> bool,
 ) -> Result<Front> {
-    refuse_terrain(world)?;
-    let table = RiskTable::of(world)?;
-    let caps = Caps {
-        max_first: max_length_cells,
-        max_labels: max_labels(),
-        ..Caps::default()
-    };
-    search(world, &table, false, caps, expanded)
+    front_within(world, None, max_length_cells, expanded)
 }
 
-/// The exact front of `world` over the cells of `inside` only (a corridor: the colony's local
-/// improvement in risk mode), every route at most `max_length_cells` long.
+/// `front`, over the cells of `inside` only when given (a corridor: the colony's local
+/// improvement in risk mode).
 pub fn front_within(
     world: &World,
-    inside: &[bool],
+    inside: Option<&[bool]>,
     max_length_cells: f64,
     expanded: impl FnMut() -> bool,
 ) -> Result<Front> {
@@ -383,7 +376,7 @@ pub fn front_within(
         max_labels: max_labels(),
         ..Caps::default()
     };
-    search_within(world, &table, false, Some(inside), caps, expanded)
+    search_within(world, &table, false, inside, caps, expanded)
 }
 
 /// The route of the front the budget of `world`'s risk mode selects (`Budget`): the least

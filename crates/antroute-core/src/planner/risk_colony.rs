@@ -507,7 +507,7 @@ fn improved(
         .time_limit_s
         .map(|t| started + std::time::Duration::from_secs_f64(t));
     let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, deadline);
-    let found = front_within(world, &inside, f64::INFINITY, || rounds.tick(|| None));
+    let found = front_within(world, Some(&inside), f64::INFINITY, || rounds.tick(|| None));
     Ok(match found {
         Ok(Front::Found(points, _)) if !points.is_empty() => Some(points),
         Ok(_) => None,
