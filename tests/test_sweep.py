@@ -104,10 +104,12 @@ def test_reproduce_quick_writes_every_section_with_numbers(tmp_path):
     assert out.returncode == 0, out.stderr
     report = (tmp_path / "rep" / "report.md").read_text()
     sections = re.split(r"^## ", report, flags=re.M)[1:]
-    assert [s.split(".")[0] for s in sections] == [str(i) for i in range(1, 13)]
+    assert [s.split(".")[0] for s in sections] == [str(i) for i in range(1, 14)]
     for s in sections:
-        assert re.search(r"\d+(\.\d+)? ± \d+", s), s[:80]
         assert "**Verdict:**" in s
+    # the paper's experiments have statistics over seeds; the exact fronts (13) have none
+    for s in sections[:12]:
+        assert re.search(r"\d+(\.\d+)? ± \d+", s), s[:80]
     for figure in re.findall(r"\((fig-[^)]+\.png)\)", report):
         assert (tmp_path / "rep" / figure).stat().st_size > 10_000
     db = sqlite3.connect(tmp_path / "rep" / "results.sqlite")

@@ -141,4 +141,24 @@ def front_section(report: Any) -> list[dict[str, Any]]:
     report.figure("fig-fronts.png", lambda ax: draw_fronts(ax, rows), size=(8, 5.5))
     report.add("**Where the paper's route lies:** "
                + " ".join(where_the_paper_route_lies(row) for row in rows), "")  # fmt: skip
+    report.add(verdict(rows), "")
     return rows
+
+
+def verdict(rows: list[dict[str, Any]]) -> str:
+    """The section's verdict: on how many of the maps with radars the paper's route is off the
+    front, by how much a route of its length is detected less, and how much longer the
+    least-risk route is."""
+    threat = [r for r in rows if r["forbid"] is not None and r["report"]["front"][0]["detection"]]
+    off = [r for r in threat if r["same_length"]["detection"] < r["forbid"]["detection"]]
+    saved = [1 - r["same_length"]["detection"] / r["forbid"]["detection"] for r in off]
+    longer = [r["report"]["front"][-1]["length_km"] / r["forbid"]["length_km"] - 1 for r in threat]
+    text = (f"**Verdict:** beyond the paper (it makes no claim here): on {len(off)} of the "
+            f"{len(threat)} maps with radars the paper's route is off the front")  # fmt: skip
+    if saved:
+        text += (f", a front route of at most its length being detected "
+                 f"{100 * min(saved):.1f} to {100 * max(saved):.1f} % less")  # fmt: skip
+    if longer:
+        text += (f"; the least-risk routes are {100 * min(longer):.0f} to "
+                 f"{100 * max(longer):.0f} % longer than the paper's")  # fmt: skip
+    return text + "."
