@@ -10,6 +10,7 @@ use crate::threat::{LANES, ThreatField};
 use serde::Serialize;
 
 mod detection;
+pub(crate) use detection::{MAX_SCANS, rate_integral};
 mod violations;
 
 /// Largest spacing, in cells, of the samples that integrate the exposure along a segment.

@@ -112,12 +112,13 @@ pub fn check_route<'py>(
             json["length_km"] = c.length_km.into();
             json["threat_violations"] = c.threat_violations.into();
             json["exposure"] = c.exposure.into();
-            // the detection is not measured over terrain (the masking by the ground is not in
-            // its integral): null, as in a plan's result, never the flat figure
-            for key in ["detection", "detection_by_radar", "detection_scans"] {
-                json[key] = serde_json::Value::Null;
-            }
             for (key, value) in [
+                ("detection", c.detection.into()),
+                (
+                    "detection_by_radar",
+                    serde_json::json!(c.detection_by_radar),
+                ),
+                ("detection_scans", serde_json::json!(c.detection_scans)),
                 ("altitudes_m", serde_json::json!(c.altitudes_m)),
                 ("agl_m", serde_json::json!(c.agl_m)),
                 ("min_agl_m", c.min_agl_m.into()),

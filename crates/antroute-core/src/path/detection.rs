@@ -6,7 +6,7 @@
 //! scan_s, ... seconds after the start, 1 - prod(1 - P) over them.
 
 use crate::geom::{self, Point};
-use crate::threat::risk::{Risk, detection};
+use crate::threat::risk::{Risk, RiskRadar, detection};
 
 /// The relative error each leg's hazard is integrated to.
 const REL_TOL: f64 = 1e-10;
@@ -14,7 +14,7 @@ const REL_TOL: f64 = 1e-10;
 const MAX_LEVEL: u32 = 40;
 /// The most scans the discrete form counts (a route of the largest map at the slowest speed
 /// and shortest scan period takes far more; it is then not given).
-const MAX_SCANS: f64 = 1e6;
+pub(crate) const MAX_SCANS: f64 = 1e6;
 
 /// The detection probability of a route, as the checker measures it.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,6 +81,40 @@ fn leg(risk: &Risk, r: usize, a: Point, b: Point) -> f64 {
         })
         .sum();
     radar.scans_per_cell * integral
+}
+
+/// The integral of -ln(1 - P) over the fraction f from `lo` to `hi` of a leg whose squared
+/// distance to the radar is q0 + q1 f + q2 f^2 (cells^2, q2 > 0: a 3D leg's slant distance),
+/// per unit of f, by the same adaptive Simpson on the two sides of its nearest point. The caller
+/// decides the P = 1 sphere and multiplies by the leg's length.
+pub(crate) fn rate_integral(radar: &RiskRadar, [q0, q1, q2]: [f64; 3], lo: f64, hi: f64) -> f64 {
+    if hi <= lo {
+        return 0.0;
+    }
+    let rate = |f: f64| radar.rate_at_d2((q0 + f * (q1 + f * q2)).max(0.0));
+    let nearest = -q1 / (2.0 * q2);
+    let cuts: &[f64] = if nearest > lo && nearest < hi {
+        &[lo, nearest, hi]
+    } else {
+        &[lo, hi]
+    };
+    cuts.windows(2)
+        .map(|w| {
+            let (lo, hi) = (w[0], w[1]);
+            let mid = 0.5 * (lo + hi);
+            let (flo, fmid, fhi) = (rate(lo), rate(mid), rate(hi));
+            let whole = (hi - lo) / 6.0 * (flo + 4.0 * fmid + fhi);
+            simpson(
+                &rate,
+                (lo, flo),
+                (mid, fmid),
+                (hi, fhi),
+                whole,
+                REL_TOL * whole.abs(),
+                MAX_LEVEL,
+            )
+        })
+        .sum()
 }
 
 /// Adaptive Simpson on [a, b] (its ends and middle given with their values), to `tol`.
@@ -150,7 +184,6 @@ fn scans(risk: &Risk, segments: &[(Point, Point)]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::threat::risk::RiskRadar;
 
     #[test]
     fn the_checkers_simpson_agrees_with_the_searchs_kronrod_on_near_and_grazing_legs() {

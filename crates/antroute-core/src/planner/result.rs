@@ -116,7 +116,8 @@ pub struct PlanResult {
     pub exposure: Option<f64>,
     /// The probability that some radar detects the UAV along the route (`threat::risk`:
     /// each radar scans every `scan_s` seconds, a scan at d detects with P = C / d^4), the
-    /// checker's; None over terrain, where it is not measured yet.
+    /// checker's; over terrain the 3D checker's, where the terrain lets the radar see the UAV,
+    /// at the slant distance from its antenna (`space3d::Check3d::detection`).
     pub detection: Option<f64>,
     /// Each radar's own detection probability along the route.
     pub detection_by_radar: Option<Vec<f64>>,
@@ -491,6 +492,9 @@ impl PlanResult {
                 self.length_cells = Some(c.length_km / km);
                 self.threat_violations = c.threat_violations;
                 self.exposure = Some(c.exposure);
+                self.detection = Some(c.detection);
+                self.detection_by_radar = Some(c.detection_by_radar.clone());
+                self.detection_scans = c.detection_scans;
                 self.altitudes_m = Some(c.altitudes_m.clone());
                 self.agl_m = Some(c.agl_m.clone());
                 self.min_agl_m = Some(c.min_agl_m);

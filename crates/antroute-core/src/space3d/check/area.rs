@@ -151,7 +151,7 @@ pub(super) fn seen_inside(
 /// Whether a wall of ground hides every point of the stretch of a leg from `p0` at `z0` to `p1`
 /// at `z1` from the radar, `t0` and `t1` the fractions where the rays to its ends meet the ground
 /// hardest (module comment).
-fn hidden(
+pub(super) fn hidden(
     ground: &Ground,
     radar: &Radar,
     (p0, z0, t0): (Point, f64, f64),

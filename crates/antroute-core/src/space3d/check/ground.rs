@@ -60,13 +60,66 @@ impl Ground<'_> {
     /// q2 t^2 (m), and a t where it is: for each piece between grid lines the ground is a
     /// quadratic in t whose coefficients come from the cell's four heights, so its least is
     /// exact (at an end of the piece or its vertex).
-    pub(super) fn least(
+    pub(super) fn least(&self, a: Point, b: Point, q: [f64; 3], sign: f64) -> (f64, f64) {
+        let mut lowest = (f64::INFINITY, 0.0);
+        self.each_piece(a, b, q, sign, |t0, t1, [c0, c1, c2]| {
+            let gap = |t: f64| c0 + t * (c1 + t * c2);
+            for t in [t0, t1] {
+                if gap(t) < lowest.0 {
+                    lowest = (gap(t), t);
+                }
+            }
+            if c2 > 0.0 {
+                let tv = -c1 / (2.0 * c2);
+                if tv > t0 && tv < t1 && gap(tv) < lowest.0 {
+                    lowest = (gap(tv), tv);
+                }
+            }
+        });
+        lowest
+    }
+
+    /// The least over t in (0, 1] of `(q(t) - ground(a + t (b - a))) / t` and a t where it is:
+    /// on each piece c0 / t + c1 + c2 t, least at an end or at t = sqrt(c0 / c2) (exact). At t = 0
+    /// its limit: +inf above the ground, c1 on it, -inf below it.
+    fn least_per_t(&self, a: Point, b: Point, q: [f64; 3]) -> (f64, f64) {
+        let mut lowest = (f64::INFINITY, 1.0);
+        self.each_piece(a, b, q, 1.0, |t0, t1, [c0, c1, c2]| {
+            let ratio = |t: f64| c0 / t + c1 + c2 * t;
+            let mut keep = |v: f64, t: f64| {
+                if v < lowest.0 {
+                    lowest = (v, t);
+                }
+            };
+            keep(ratio(t1), t1);
+            if t0 > 0.0 {
+                keep(ratio(t0), t0);
+            } else if c0 < 0.0 {
+                keep(f64::NEG_INFINITY, 0.0);
+            } else if c0 == 0.0 {
+                keep(c1, 0.0);
+            }
+            if c0 > 0.0 && c2 > 0.0 {
+                let tv = (c0 / c2).sqrt();
+                if tv > t0 && tv < t1 {
+                    keep(ratio(tv), tv);
+                }
+            }
+        });
+        lowest
+    }
+
+    /// Calls `piece(t0, t1, [c0, c1, c2])` for each piece [t0, t1] of [0, 1] between the grid
+    /// lines that the segment from `a` to `b` crosses, with `sign x (q(t) - ground(a + t (b -
+    /// a)))` = c0 + c1 t + c2 t^2 on it, in order along the segment.
+    fn each_piece(
         &self,
         a: Point,
         b: Point,
         [q0, q1, q2]: [f64; 3],
         sign: f64,
-    ) -> (f64, f64) {
+        mut piece: impl FnMut(f64, f64, [f64; 3]),
+    ) {
         let (dx, dy) = (b.x - a.x, b.y - a.y);
         let mut cuts = vec![0.0, 1.0];
         for (from, delta, origin) in [(a.x, dx, self.ox), (a.y, dy, self.oy)] {
@@ -81,7 +134,6 @@ impl Ground<'_> {
             }
         }
         cuts.sort_by(f64::total_cmp);
-        let mut lowest = (f64::INFINITY, 0.0);
         for w in cuts.windows(2) {
             let (t0, t1) = (w[0], w[1]);
             if t1 <= t0 {
@@ -114,21 +166,31 @@ impl Ground<'_> {
             let g0 = p + q * u0 + r * v0 + s * u0 * v0;
             let g1 = q * du + r * dv + s * (u0 * dv + v0 * du);
             let g2 = s * du * dv;
-            let (c0, c1, c2) = (sign * (q0 - g0), sign * (q1 - g1), sign * (q2 - g2));
-            let gap = |t: f64| c0 + t * (c1 + t * c2);
-            for t in [t0, t1] {
-                if gap(t) < lowest.0 {
-                    lowest = (gap(t), t);
-                }
-            }
-            if c2 > 0.0 {
-                let tv = -c1 / (2.0 * c2);
-                if tv > t0 && tv < t1 && gap(tv) < lowest.0 {
-                    lowest = (gap(tv), tv);
-                }
+            piece(
+                t0,
+                t1,
+                [sign * (q0 - g0), sign * (q1 - g1), sign * (q2 - g2)],
+            );
+        }
+    }
+
+    /// A bound on the ground's slope anywhere (m of height per m horizontally): in each cell
+    /// the bilinear ground's gradient is at most the largest height step of the cell's edges
+    /// along x and along y, so the ground is Lipschitz with the largest of their norms.
+    pub(super) fn slope_bound(&self) -> f64 {
+        let mut most = 0.0f64;
+        for j in 0..self.rows.saturating_sub(1).max(1) as i64 {
+            for i in 0..self.cols.saturating_sub(1).max(1) as i64 {
+                let sx = (self.at(i + 1, j) - self.at(i, j))
+                    .abs()
+                    .max((self.at(i + 1, j + 1) - self.at(i, j + 1)).abs());
+                let sy = (self.at(i, j + 1) - self.at(i, j))
+                    .abs()
+                    .max((self.at(i + 1, j + 1) - self.at(i + 1, j)).abs());
+                most = most.max(sx.hypot(sy));
             }
         }
-        lowest
+        most / (self.cell_km * 1000.0)
     }
 
     /// The least height above the ground of the straight leg from `a` at `za` to `b` at `zb`
@@ -145,6 +207,16 @@ impl Ground<'_> {
         let bulge = d_km * d_km * 1000.0 / (2.0 * EFFECTIVE_EARTH_FACTOR * EARTH_RADIUS_KM);
         // ray(t) = zc + (z - zc - bulge) t + bulge t^2
         self.least(c, p, [zc, z - zc - bulge, bulge], 1.0)
+    }
+
+    /// How far `p` at `z` flies above the lowest altitude at which the antenna at `c`, `zc` sees
+    /// it, m (negative where it is hidden): the least over the fraction t of the ray of its gap
+    /// above the ground over t, so that its gap at t is at least t times this; and that t, the
+    /// ground that decides it.
+    pub(super) fn headroom(&self, c: Point, zc: f64, p: Point, z: f64) -> (f64, f64) {
+        let d_km = c.dist(p) * self.cell_km;
+        let bulge = d_km * d_km * 1000.0 / (2.0 * EFFECTIVE_EARTH_FACTOR * EARTH_RADIUS_KM);
+        self.least_per_t(c, p, [zc, z - zc - bulge, bulge])
     }
 
     /// Whether the antenna at `c`, `zc` sees `p` at `z` (m AMSL) over the ground.

@@ -5,15 +5,20 @@
 //! area (`area`: the part of the leg inside the sphere, and exact rays over the 4/3 earth traced
 //! along it until each stretch is seen or proved hidden, to `area::TOLERANCE_M`). The objective
 //! and the exposure are means over the leg's samples as the problem defines them
-//! (`cost::sample_intervals`).
+//! (`cost::sample_intervals`). The detection probability is integrated over the parts of each
+//! leg each radar sees (`seen`, `detection`), at the slant distance from its antenna.
 
 mod area;
+mod detection;
 mod ground;
+mod seen;
 
 use super::cost::{self, EXPOSURE_REACH_RADII, MoveProfile, Weights};
 use super::params::Setup3d;
 use crate::geom::Point;
 use crate::scenario::{Combine, Scenario};
+use crate::threat::Radar as ThreatRadar;
+use crate::threat::risk::Risk;
 use area::Radar;
 use ground::Ground;
 use serde::Serialize;
@@ -52,6 +57,19 @@ pub struct Check3d {
     pub length_km: f64,
     /// The objective (`cost::move_cost` summed over the legs).
     pub cost: f64,
+    /// The probability that some radar detects the UAV along the route (`threat::risk`'s
+    /// continuous form) where the terrain lets it see the UAV, at the slant distance from its
+    /// antenna: an upper bound, exact but for undecided stretches under `area::TOLERANCE_M`
+    /// (`seen`); 1 where a seen part of a leg enters a radar's P = 1 sphere.
+    pub detection: f64,
+    /// Each radar's own, in radar order.
+    pub detection_by_radar: Vec<f64>,
+    /// The discrete form over each radar's scans (0 where the terrain hides the UAV then); None
+    /// beyond a million scans.
+    pub detection_scans: Option<f64>,
+    /// The route's hazard, -ln(1 - detection), every radar's summed.
+    #[serde(skip)]
+    pub hazard: f64,
 }
 
 impl Check3d {
@@ -126,6 +144,10 @@ pub fn check(
         exposure: 0.0,
         length_km: 0.0,
         cost: 0.0,
+        detection: 0.0,
+        detection_by_radar: Vec::new(),
+        detection_scans: None,
+        hazard: 0.0,
     };
     let mut masked = vec![false; radars.len()];
     let (mut agl_sum, mut agl_count) = (0.0, 0usize);
@@ -188,6 +210,22 @@ pub fn check(
         out.cost += cost::move_cost(&profile, &weights);
     }
     out.masked_crossings = masked.iter().filter(|&&m| m).count();
+    let threat_radars: Vec<ThreatRadar> = scenario
+        .radars
+        .iter()
+        .map(|r| ThreatRadar::of(scenario, r))
+        .collect();
+    let antennas: Vec<detection::Antenna> = Risk::new(scenario, &threat_radars)
+        .radars
+        .into_iter()
+        .zip(&radars)
+        .map(|(r, &(_, z, _, _))| (r, z))
+        .collect();
+    let seen = detection::measure(&ground, &antennas, waypoints, altitudes_m);
+    out.detection = seen.detection;
+    out.detection_by_radar = seen.by_radar;
+    out.detection_scans = seen.scans;
+    out.hazard = seen.hazard;
     out.mean_agl_m = if agl_count > 0 {
         agl_sum / agl_count as f64
     } else {
