@@ -124,16 +124,18 @@ def test_a_forbid_mode_mission_states_its_detection_and_fences_the_radars(tmp_pa
     assert f"; detection probability {d['detection']:.6g}; checked feasible" in mission.note
 
 
-def test_over_terrain_the_missions_state_no_detection_figure(tmp_path):
+def test_over_terrain_the_missions_state_the_masked_detection_of_the_3d_checker(tmp_path):
     text = antroute.preset_toml("terrain-valley-radar").replace("[map]", GEO)
     r = antroute.plan(antroute.Scenario.from_toml(text, "valley.toml"), planner="optimal")
-    assert r.to_dict()["detection"] is None
+    d = r.to_dict()
+    assert 0.0 <= d["detection"] < 1.0 and len(d["detection_by_radar"]) >= 1
     mission, text = written(r, "geojson", tmp_path)
     route = json.loads(text)["features"][0]["properties"]
-    assert route["detection"] is None and route["detection_by_radar"] is None
-    assert "detection" not in mission.note
+    assert route["detection"] == d["detection"]
+    assert route["detection_by_radar"] == d["detection_by_radar"]
+    assert f"detection probability {d['detection']:.6g}" in mission.note
     _, text = written(r, "kml", tmp_path)
-    assert kml_route_data(text) == {"detection": "not computed"}
+    assert kml_route_data(text)["detection"] == repr(d["detection"])
 
 
 def test_a_fleets_geojson_states_each_members_detection(tmp_path):

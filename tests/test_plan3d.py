@@ -79,6 +79,8 @@ def test_the_binding_checker_agrees_from_the_json_definition_alone(valley):
     for key in ("masked_crossings", "min_agl_m", "mean_agl_m", "agl_m", "climb_violations"):
         assert checked[key] == pytest.approx(data[key]), key
     assert checked["length_km"] == pytest.approx(data["length_km"])
+    for key in ("detection", "detection_by_radar", "detection_scans"):
+        assert checked[key] == data[key], key
     # the same track 300 m lower breaks the clearance, and the checker says how often
     low = [z - 300.0 for z in data["altitudes_m"]]
     checked = _core.check_route(scenario, points, low)
@@ -233,3 +235,14 @@ def test_the_colony_reaches_the_target_over_real_terrain_along_the_3d_distance_f
     assert r.length_km <= best * 1.03
     # and the colony's own route (before the local improvement) arrived too
     assert r.colony_length_cells is not None
+
+
+def test_over_terrain_the_detection_is_masked_the_valley_route_is_not_detected():
+    """The valley route is hidden from its radar by the valley's rim: the 3D checker's
+    detection is 0, where the same route over the same ground without the rim is detected."""
+    r = antroute.plan("terrain-valley-radar", planner="optimal")
+    assert r.detection == 0.0 and r.detection_by_radar == [0.0] and r.detection_scans == 0.0
+    no_rim = antroute.preset_toml("terrain-valley-radar").split("[[terrain.peak]]")[0]
+    scenario = _core.Scenario.from_toml(no_rim, "no-rim.toml")
+    checked = _core.check_route(scenario, [tuple(w) for w in r.waypoints], r.altitudes_m)
+    assert checked["detection"] > 0.01

@@ -342,8 +342,7 @@ def risk_budget(definition: dict[str, Any]) -> dict[str, float]:
 def detection_text(m: Mission) -> str:
     """What a mission's note says of its risk: the checker's detection probability of the
     mission's line, and in risk mode the budget and how many times the line breaks it. Nothing
-    where the detection is not computed (over terrain: the masking by the ground is not in the
-    integral, and no figure is better than a wrong one)."""
+    where the detection is not computed (no figure is better than a wrong one)."""
     parts = []
     if m.detection is not None:
         parts.append(f"detection probability {m.detection:.6g}")

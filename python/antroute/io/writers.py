@@ -81,7 +81,8 @@ class Mission:
     #: a fleet member's clock (each of `points` then also has `time_s`); None for one route
     clock: MemberClock | None = None
     #: the probability that `line` is detected, all radars and each (in radar order), by the
-    #: independent checker; None where it is not computed (over terrain)
+    #: independent checker (over terrain the 3D checker's, where the terrain lets a radar see
+    #: the line); None where it is not computed
     detection: float | None = None
     detection_by_radar: list[float] | None = None
     #: risk mode (`[threat] mode = "risk"`): `budget` (the budget key the scenario sets and
