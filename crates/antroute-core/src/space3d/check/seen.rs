@@ -84,3 +84,79 @@ pub(super) fn seen_parts(
     }
     parts
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::terrain::{GridFrame, Peak, Terrain, line_of_sight};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(40))]
+
+        /// Against the terrain module's exact ray test at dense points: every point it finds seen
+        /// lies in a seen part, and every point of a seen part is seen or within a metre (the
+        /// tolerance) of a point that is, the figure an upper bound within the tolerance.
+        #[test]
+        fn the_seen_parts_hold_every_seen_point_and_no_hidden_stretch_over_a_metre(
+            px in -6.0f64..6.0, py in -6.0f64..6.0, h in 100.0f64..1500.0, s in 0.5f64..4.0,
+            cx in -10.0f64..10.0, cy in -10.0f64..10.0, antenna in 0.0f64..60.0,
+            ax in -11.0f64..11.0, ay in -11.0f64..11.0, dx in -6.0f64..6.0, dy in -6.0f64..6.0,
+            agl in 20.0f64..800.0, dz in -300.0f64..300.0,
+        ) {
+            let frame = GridFrame { cols: 25, rows: 25, origin: [-12, -12], cell_km: 0.5 };
+            let peaks = [
+                Peak { center: [px, py], height_m: h, spread: [s, s * 0.6] },
+                Peak { center: [-px * 0.7, py + 3.0], height_m: h * 0.8, spread: [s * 0.4, s * 1.5] },
+            ];
+            let t = Terrain::from_peaks("t", frame, 0.0, &peaks).unwrap();
+            let ground = Ground {
+                h: t.heights(),
+                cols: frame.cols,
+                rows: frame.rows,
+                ox: frame.origin[0] as f64,
+                oy: frame.origin[1] as f64,
+                cell_km: frame.cell_km,
+            };
+            let c = Point::new(cx, cy);
+            let zc = t.height_at(cx, cy) + antenna;
+            let (a, b) = (Point::new(ax, ay), Point::new(ax + dx, ay + dy));
+            let za = t.height_at(a.x, a.y).max(t.height_at(b.x, b.y)) + agl;
+            let zb = za + dz;
+            let parts = seen_parts(&ground, ground.slope_bound(), (c, zc), (a, za), (b, zb));
+            for w in parts.windows(2) {
+                prop_assert!(w[0].1 < w[1].0, "ascending, disjoint, merged: {parts:?}");
+            }
+            let inside = |f: f64| parts.iter().any(|&(lo, hi)| lo <= f && f <= hi);
+            let length_m = a.dist(b) * 500.0;
+            let n = 2000;
+            let seen: Vec<bool> = (0..=n)
+                .map(|i| {
+                    let f = i as f64 / n as f64;
+                    let p = Point::new(a.x + f * dx, a.y + f * dy);
+                    line_of_sight(&t, c, zc, p, za + f * dz)
+                })
+                .collect();
+            for (i, &s) in seen.iter().enumerate() {
+                let f = i as f64 / n as f64;
+                prop_assert!(!s || inside(f), "a seen point at {f} is outside {parts:?}");
+            }
+            // a part's dense points that are hidden lie within a metre (and a sample spacing) of
+            // a seen one or of the part's edge
+            let near = 1.0 / length_m.max(1e-9) + 1.5 / n as f64;
+            for &(lo, hi) in &parts {
+                for (i, &s) in seen.iter().enumerate() {
+                    let f = i as f64 / n as f64;
+                    if s || f < lo || f > hi {
+                        continue;
+                    }
+                    let by_seen = seen.iter().enumerate().any(|(j, &o)| {
+                        o && (j as f64 / n as f64 - f).abs() <= near
+                    });
+                    let by_edge = f - lo <= near || hi - f <= near;
+                    prop_assert!(by_seen || by_edge, "hidden {f} inside the part ({lo}, {hi})");
+                }
+            }
+        }
+    }
+}
