@@ -172,3 +172,58 @@ fn a_half_hidden_leg_gets_the_integral_over_its_seen_part() {
     assert!(ours >= seen * (1.0 - 1e-9), "{ours} below {seen}");
     assert!(ours <= seen + 1.01 * metre, "{ours} above {seen} + {metre}");
 }
+
+/// The planner's masked hazard of each leg (`space3d::masked`, its own sight and Gauss-Kronrod),
+/// radar 0's, summed.
+fn planners_hazard(s: &Scenario, setup: &Setup3d, points: &[Point], alts: &[f64]) -> f64 {
+    use antroute_core::space3d::masked::{masked_hazard, slope_bound};
+    use antroute_core::threat::risk::Risk;
+    let threats = ThreatField::new(s);
+    let risk = Risk::new(s, &threats.radars);
+    let t = &setup.terrain;
+    let c = risk.radars[0].center;
+    let zc = t.height_at(c.x, c.y) + setup.antenna_m[0];
+    let slope = slope_bound(t);
+    points
+        .windows(2)
+        .zip(alts.windows(2))
+        .map(|(p, z)| masked_hazard(t, slope, &risk.radars[0], zc, (p[0], z[0]), (p[1], z[1])))
+        .sum()
+}
+
+#[test]
+fn the_planners_masked_hazard_is_the_checkers_in_sight_and_behind_a_ridge_and_near_it_at_an_edge() {
+    let hazard = |v: &Verified3d| -(-v.check.detection).ln_1p();
+    // in plain sight, climbing over flat ground: the same integral by two methods
+    let s = scenario("");
+    let points = [
+        Point::new(8.0, 1.0),
+        Point::new(7.0, 9.0),
+        Point::new(9.0, 20.0),
+    ];
+    let alts = [1500.0, 1800.0, 2000.0];
+    let (v, setup) = measured(&s, &points, &alts);
+    let (ours, theirs) = (planners_hazard(&s, &setup, &points, &alts), hazard(&v));
+    assert!(
+        theirs > 0.05 && ((ours - theirs) / theirs).abs() < 1e-8,
+        "{ours} {theirs}"
+    );
+    // behind the ridge: none
+    let s =
+        scenario("[[terrain.peak]]\ncenter = [6.0, 10.0]\nheight_m = 1500\nspread = [1.0, 40.0]\n");
+    let points = [Point::new(12.0, 2.0), Point::new(12.0, 18.0)];
+    let (_, setup) = measured(&s, &points, &[300.0, 300.0]);
+    assert_eq!(planners_hazard(&s, &setup, &points, &[300.0, 300.0]), 0.0);
+    // half hidden: the planner counts a point seen from half a metre below the lowest altitude
+    // the radar sees, which moves the shadow's edge a little its way, never the other
+    let s =
+        scenario("[[terrain.peak]]\ncenter = [6.0, 5.0]\nheight_m = 1200\nspread = [1.5, 3.0]\n");
+    let points = [Point::new(12.0, 0.5), Point::new(12.0, 20.0)];
+    let (v, setup) = measured(&s, &points, &[300.0, 300.0]);
+    let (ours, theirs) = (
+        planners_hazard(&s, &setup, &points, &[300.0, 300.0]),
+        hazard(&v),
+    );
+    assert!(ours >= theirs * (1.0 - 1e-8), "{ours} {theirs}");
+    assert!(ours <= theirs * 1.001, "{ours} {theirs}");
+}

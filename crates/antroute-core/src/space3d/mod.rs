@@ -10,12 +10,15 @@
 //! - `sight`: the planner's exact radar sight at a point (why not the masking surface: there);
 //!   `shadow`: from it, the planner's exact test of a whole move against a radar's area.
 //!   `lattice3d`: the state space and its move tables. `check`: the checker.
+//! - `masked`: the planner's hazard of a 3D segment over the parts of it a radar sees (risk
+//!   mode), from the same sight.
 
 pub mod check;
 pub mod cost;
 pub mod lattice3d;
 pub mod layers;
 pub mod level_obstacles;
+pub mod masked;
 pub mod params;
 pub mod shadow;
 pub mod sight;

@@ -132,6 +132,32 @@ impl Risk {
     }
 }
 
+/// The integral of -ln(1 - P) over the fraction f from `lo` to `hi` of a 3D leg whose squared
+/// slant distance to `radar` is q0 + q1 f + q2 f^2 (cells^2, q2 > 0), per unit of f: adaptive
+/// Gauss-Kronrod on the two sides of its nearest point, as `Risk::leg_hazard`. The caller
+/// decides the P = 1 sphere and multiplies by the leg's length and scans per cell.
+pub fn slant_integral(radar: &RiskRadar, [q0, q1, q2]: [f64; 3], lo: f64, hi: f64) -> f64 {
+    if hi <= lo {
+        return 0.0;
+    }
+    let rate = |f: f64| radar.rate_at_d2((q0 + f * (q1 + f * q2)).max(0.0));
+    let nearest = -q1 / (2.0 * q2);
+    let mut pieces = [(lo, hi); 2];
+    let n = if nearest > lo && nearest < hi {
+        pieces = [(lo, nearest), (nearest, hi)];
+        2
+    } else {
+        1
+    };
+    pieces[..n]
+        .iter()
+        .map(|&(lo, hi)| {
+            let (whole, err) = kronrod(&rate, lo, hi);
+            adaptive(&rate, lo, hi, whole, err, REL_TOL * whole)
+        })
+        .sum()
+}
+
 /// The detection probability of a hazard: 1 - exp(-h), exact for small h.
 pub fn detection(hazard: f64) -> f64 {
     -(-hazard).exp_m1()
