@@ -13,6 +13,7 @@ pub mod lattice_search;
 pub mod level_flight;
 pub mod optimal;
 pub mod pareto;
+pub mod pareto3d;
 pub mod pareto_report;
 pub mod result;
 pub mod risk_colony;
