@@ -45,9 +45,9 @@ def check_route(
     altitudes_m: list[float] | None = None,
 ) -> dict[str, Any]:
     """The checker's metrics of a route over ``scenario`` (length, turns, clearance, exposure,
-    violations), as the core's route checker reports them. Over ``[terrain]`` the detection
-    fields are None, as in a plan's result: the masking by the ground is not in their integral,
-    so the core's flat figure would overstate what the radars see."""
+    violations), as the core's route checker reports them. Over ``[terrain]`` they are the 3D
+    checker's (with ``altitudes_m``), the detection too: integrated where the terrain lets each
+    radar see the route, at the slant distance from its antenna, as in a plan's result."""
     return _core.check_route(scenario, waypoints, altitudes_m)
 
 
