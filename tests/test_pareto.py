@@ -101,9 +101,9 @@ def test_planners_that_do_not_plan_in_risk_mode_are_refused_by_name(tmp_path):
 
 
 def test_pareto_refuses_terrain_and_bad_options_with_one_line(tmp_path):
-    r = cli("pareto", "terrain-ridge")
+    r = cli("pareto", "terrain-ridge", "--planner", "aco")
     assert r.returncode == 2
-    assert "risk mode and the front plan on flat maps only" in r.stderr
+    assert "terrain: the colonies' front plans on flat maps only" in r.stderr
     r = cli("pareto", "paper-four-threats", "--routes", "-1")
     assert r.returncode == 2 and "--routes: must be 0 or more, got -1" in r.stderr
     r = cli("pareto", "paper-four-threats", "--max-length-km", "0")
@@ -170,3 +170,56 @@ def test_compare_in_risk_mode_runs_the_planners_that_plan_it_and_shows_the_risk_
     for run in d["runs"]:
         assert run["detection_gap"] >= -1e-12
         assert run["detection"] == pytest.approx(best.detection + run["detection_gap"], abs=1e-12)
+
+
+TERRAIN = """name = "front3d"
+start = [1, 6]
+target = [18, 6]
+[map]
+cells = [20, 12]
+cell_km = 1.0
+origin = [0, 0]
+[uav]
+speed_kmh = 540
+max_load_factor = 4
+turn_limit_deg = 45
+headings = 8
+min_clearance_m = 100
+climb_angle_deg = 10
+altitude_step_m = 200
+ceiling_m = 1400
+[threat]
+detection_at_radius = 0.1
+[[radar]]
+center = [13, 8]
+radius = 4
+height_m = 20
+[terrain]
+base_m = 50
+[[terrain.peak]]
+center = [9, 2]
+height_m = 900
+spread = [1.2, 3.0]
+[[terrain.peak]]
+center = [9, 10]
+height_m = 900
+spread = [1.2, 3.0]
+"""
+
+
+def test_the_front_over_terrain_is_measured_by_the_3d_checker(tmp_path):
+    path, out = tmp_path / "ridge.toml", tmp_path / "front.json"
+    path.write_text(TERRAIN)
+    r = cli("pareto", path, "--json", out)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(out.read_text())
+    front = report["front"]
+    assert len(front) >= 2
+    s = Scenario.from_toml(TERRAIN, "ridge.toml")
+    for p in front:
+        assert p["feasible"] and len(p["altitudes_m"]) == len(p["waypoints"])
+        m = check_route_metrics(s, [tuple(w) for w in p["waypoints"]], p["altitudes_m"])
+        assert m["detection"] == pytest.approx(p["detection"], rel=1e-12, abs=1e-15)
+        assert m["length_km"] == pytest.approx(p["length_km"], rel=1e-12)
+    for a, b in itertools.pairwise(front):
+        assert b["length_km"] > a["length_km"] and b["detection"] < a["detection"]

@@ -64,11 +64,12 @@ def test_a_length_bound_keeps_the_front_within_it(api):
 
 
 def test_the_front_refuses_terrain_a_fleet_and_a_bad_bound_naming_the_field(api):
-    r = api.post("/api/pareto", json={"scenario": antroute.preset_toml("terrain-ridge")})
+    ridge = antroute.preset_toml("terrain-ridge")
+    r = api.post("/api/pareto", json={"scenario": ridge, "planner": "aco"})
     assert r.status_code == 400
     detail = r.json()["detail"]
-    assert "risk mode and the front plan on flat maps only" in detail["message"]
-    assert detail["field"] == "threat.mode"
+    assert "the colonies' front plans on flat maps only" in detail["message"]
+    assert detail["field"] == "terrain"
     r = api.post("/api/pareto", json={"scenario": antroute.preset_toml("fleet-four-threats")})
     assert r.status_code == 400
     assert r.json()["detail"]["field"] == "member"

@@ -154,9 +154,10 @@ def test_the_budget_chosen_planned_by_optimal_is_the_route_the_slider_shows(page
 def test_a_front_the_server_refuses_shows_its_message(page):
     page.select_option("#preset", "terrain-ridge")
     page.wait_for_function("antroute.scenario.name === 'terrain-ridge' && antroute.valid")
+    page.select_option("#front-planner", "aco")
     page.click("#front")
     page.wait_for_function("document.getElementById('front-error').textContent !== ''")
-    assert "risk mode and the front plan on flat maps only" in page.text_content("#front-error")
+    assert "the colonies' front plans on flat maps only" in page.text_content("#front-error")
     assert not page.is_visible("#front-chart")
     assert page.evaluate("antroute.front") is None
 

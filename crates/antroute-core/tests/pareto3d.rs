@@ -112,3 +112,49 @@ fn the_3d_fronts_least_risk_point_is_the_least_risk_route() {
     );
     assert!((a.cost - b.cost).abs() < 1e-9);
 }
+
+#[test]
+fn the_report_over_terrain_is_the_3d_front_measured_by_the_3d_checker() {
+    let (points, s, setup) = front(false);
+    let world = World::new(s.clone());
+    let r = antroute_core::planner::pareto_report::report(
+        &world,
+        None,
+        &mut antroute_core::executor::NoObserver,
+    )
+    .unwrap();
+    assert_eq!(r.front.len(), points.len());
+    let threats = ThreatField::new(&s);
+    for (e, p) in r.front.iter().zip(&points) {
+        let v = space3d::measure(&s, &threats, &setup, &p.waypoints, &p.altitudes_m).unwrap();
+        assert_eq!(e.detection, v.check.detection);
+        assert_eq!(e.length_km, v.check.length_km);
+        assert_eq!(e.altitudes_m.as_deref(), Some(&p.altitudes_m[..]));
+        assert!(e.feasible);
+    }
+    // the paper's route: optimal's forbid-mode route over the terrain, as the 3D checker sees it
+    let Planned3d::Found(forbid) = space3d::optimal(&world, &setup, || true).unwrap() else {
+        panic!("no forbid-mode route");
+    };
+    let f = r.forbid_route.unwrap();
+    let measured =
+        space3d::measure(&s, &threats, &setup, &forbid.waypoints, &forbid.altitudes_m).unwrap();
+    assert_eq!(f.length_km, measured.check.length_km);
+    assert_eq!(f.detection, measured.check.detection);
+    // a length bound keeps the points at most that long
+    let bound = r.front[r.front.len() / 2].length_km;
+    let within = antroute_core::planner::pareto_report::report(
+        &world,
+        Some(bound),
+        &mut antroute_core::executor::NoObserver,
+    )
+    .unwrap();
+    assert_eq!(
+        within.front,
+        r.front
+            .iter()
+            .filter(|e| e.length_km <= bound)
+            .cloned()
+            .collect::<Vec<_>>()
+    );
+}

@@ -9,9 +9,12 @@ use crate::geom::Point;
 use crate::path::{self, RouteMetrics};
 use crate::planner::EXPANSIONS_PER_ROUND;
 use crate::planner::aco::AcoParams;
+use crate::planner::graph::{Graph, optimum};
 use crate::planner::lattice_search::shortest_route;
 use crate::planner::pareto::{Front, FrontPoint, front};
+use crate::planner::pareto3d::front3d;
 use crate::planner::risk_colony::front_colony;
+use crate::space3d::Setup3d;
 use crate::world::World;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -32,7 +35,11 @@ pub struct FrontEntry {
     /// limit, the no-fly zones, the map).
     pub feasible: bool,
     pub waypoints: Vec<[f64; 2]>,
-    /// What the search measured (cells, and the hazard), for the gap to the checker's.
+    /// Over terrain: the altitude of every waypoint, m AMSL.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub altitudes_m: Option<Vec<f64>>,
+    /// What the search measured (cells, and the hazard; over terrain `optimal`'s objective in
+    /// km), for the gap to the checker's.
     #[serde(skip)]
     pub search: (f64, f64),
     /// The checker's hazard.
@@ -92,6 +99,10 @@ pub fn report(
     let started = Instant::now();
     check_max_length(max_length_km)?;
     let scenario = world.scenario();
+    let graph = Graph::of(scenario)?;
+    if let Graph::Terrain(setup) = &graph {
+        return report3d(world, &graph, setup, max_length_km, observer, started);
+    }
     let cell_km = scenario.map.cell_km;
     let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, None);
     let found = front(
@@ -289,6 +300,106 @@ pub fn hypervolume(front: &[FrontEntry], reference: [f64; 2]) -> f64 {
     area
 }
 
+/// `report` over terrain: the exact front over the 3D lattice of `optimal`
+/// (`pareto3d::front3d`: its first cost `optimal`'s objective, the 3D length while the cost
+/// weights are 0, the default), every point measured again by the 3D checker (its masked
+/// detection), and the paper's route: `optimal`'s forbid-mode route over the terrain.
+/// `max_length_km` keeps the points the checker finds at most that long.
+fn report3d(
+    world: &World,
+    graph: &Graph,
+    setup: &Setup3d,
+    max_length_km: Option<f64>,
+    observer: &mut dyn Observer,
+    started: Instant,
+) -> Result<FrontReport> {
+    let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, None);
+    let found = front3d(world, setup, f64::INFINITY, false, || rounds.tick(|| None))?;
+    let complete = rounds.termination() != Some(Termination::Interrupted);
+    let (points, labels) = found.unwrap_or_default();
+    let entries: Vec<FrontEntry> = points
+        .par_iter()
+        .map(|p| {
+            entry3d(
+                world,
+                setup,
+                &p.waypoints,
+                &p.altitudes_m,
+                (p.cost, p.hazard),
+            )
+        })
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .filter(|e| max_length_km.is_none_or(|km| e.length_km <= km))
+        .collect();
+    let forbid_route = match optimum(world, graph, || true)?.route() {
+        Some(r) => {
+            let z = r.altitudes_m.unwrap_or_default();
+            Some(entry3d(world, setup, &r.waypoints, &z, (r.cost, f64::NAN))?)
+        }
+        None => None,
+    };
+    let reference = reference_of(&entries);
+    Ok(FrontReport {
+        scenario: world.scenario().name.clone(),
+        knee: knee(&entries),
+        hypervolume: hypervolume(&entries, reference),
+        hypervolume_reference: reference,
+        front: entries,
+        labels,
+        max_length_km,
+        forbid_route,
+        complete,
+        elapsed_ms: started.elapsed().as_secs_f64() * 1e3,
+        planner: "optimal".to_string(),
+        seed: None,
+        colonies: None,
+        steps_total: None,
+        exact_hypervolume: None,
+        hypervolume_ratio: None,
+        unrefined_hypervolume: None,
+        unrefined_points: None,
+    })
+}
+
+/// A 3D route measured by the 3D checker (`space3d::measure`): its 3D length, masked detection
+/// and exposure, and whether it keeps every constraint of risk mode (the turn limit, the
+/// no-fly zones, the map, the ground clearance, the climb angle and the ceiling).
+fn entry3d(
+    world: &World,
+    setup: &Setup3d,
+    waypoints: &[Point],
+    altitudes_m: &[f64],
+    search: (f64, f64),
+) -> Result<FrontEntry> {
+    let v = crate::space3d::measure(
+        world.scenario(),
+        world.threats(),
+        setup,
+        waypoints,
+        altitudes_m,
+    )?;
+    let (m, c) = (&v.metrics, &v.check);
+    Ok(FrontEntry {
+        length_km: c.length_km,
+        detection: c.detection,
+        detection_by_radar: c.detection_by_radar.clone(),
+        detection_scans: c.detection_scans,
+        exposure: c.exposure,
+        feasible: m.endpoints_ok
+            && m.turn_violations == 0
+            && m.no_fly_violations == 0
+            && m.bounds_violations == 0
+            && c.clearance_violations == 0
+            && c.climb_violations == 0
+            && c.ceiling_violations == 0,
+        waypoints: waypoints.iter().map(|q| [q.x, q.y]).collect(),
+        altitudes_m: Some(altitudes_m.to_vec()),
+        search,
+        hazard: c.hazard,
+    })
+}
+
 /// A front point measured by the checker.
 fn entry(world: &World, p: &FrontPoint) -> FrontEntry {
     let m: RouteMetrics = path::evaluate(world.scenario(), world.threats(), &p.waypoints);
@@ -299,6 +410,7 @@ fn entry(world: &World, p: &FrontPoint) -> FrontEntry {
         exposure: m.exposure,
         feasible: m.feasible(),
         waypoints: p.waypoints.iter().map(|q| [q.x, q.y]).collect(),
+        altitudes_m: None,
         search: (p.length_cells, p.hazard),
         hazard: m.hazard,
         detection_by_radar: m.detection_by_radar,
@@ -349,6 +461,7 @@ mod tests {
             exposure: 0.0,
             feasible: true,
             waypoints: Vec::new(),
+            altitudes_m: None,
             search: (0.0, 0.0),
             hazard: 0.0,
         }

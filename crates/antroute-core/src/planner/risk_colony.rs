@@ -390,6 +390,14 @@ pub fn front_colony(
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<ColonyFront> {
+    if world.scenario().terrain.is_some() {
+        return Err(Error::scenario(
+            &world.scenario().name,
+            "terrain",
+            "the colonies' front plans on flat maps only: over [terrain] the exact front \
+             (planner optimal) has it",
+        ));
+    }
     let table = RiskTable::of(world)?;
     let lattice = world.lattice();
     let start = world.start_index();
