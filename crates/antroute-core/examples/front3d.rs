@@ -16,7 +16,7 @@ fn main() {
         .expect("a terrain preset");
     let world = World::new(s);
     let t = Instant::now();
-    let front = front3d(&world, &setup, f64::INFINITY, false, || true);
+    let front = front3d(&world, &setup, f64::INFINITY, false, || true, &|| false);
     let secs = t.elapsed().as_secs_f64();
     let peak_kb = std::fs::read_to_string("/proc/self/status")
         .ok()

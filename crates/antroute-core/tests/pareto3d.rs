@@ -25,7 +25,7 @@ fn front(swap: bool) -> (Vec<Front3dPoint>, Scenario, Setup3d) {
     let s = scenario();
     let setup = Setup3d::from_scenario(&s).unwrap().unwrap();
     let world = World::new(s.clone());
-    let (points, _) = front3d(&world, &setup, f64::INFINITY, swap, || true)
+    let (points, _) = front3d(&world, &setup, f64::INFINITY, swap, || true, &|| false)
         .unwrap()
         .unwrap();
     (points, s, setup)
@@ -157,4 +157,28 @@ fn the_report_over_terrain_is_the_3d_front_measured_by_the_3d_checker() {
             .cloned()
             .collect::<Vec<_>>()
     );
+}
+
+/// Stops as soon as it is asked (Ctrl-C at once).
+struct StopAtOnce;
+
+impl antroute_core::executor::Observer for StopAtOnce {
+    fn observe_iter(
+        &mut self,
+        _: &antroute_core::executor::IterationStats,
+        _: Option<antroute_core::executor::RouteView<'_>>,
+    ) -> antroute_core::executor::Control {
+        antroute_core::executor::Control::Stop
+    }
+    fn observe_setup(&mut self) -> antroute_core::executor::Control {
+        antroute_core::executor::Control::Stop
+    }
+}
+
+#[test]
+fn a_stop_during_the_3d_fronts_set_up_ends_the_report_incomplete() {
+    let world = World::new(scenario());
+    let r = antroute_core::planner::pareto_report::report(&world, None, &mut StopAtOnce).unwrap();
+    assert!(!r.complete);
+    assert!(r.front.is_empty());
 }

@@ -125,6 +125,7 @@ pub fn front3d(
     max_cost: f64,
     swap: bool,
     expanded: impl FnMut() -> bool,
+    give_up: &(dyn Fn() -> bool + Sync),
 ) -> Result<Front3d> {
     let scenario = world.scenario();
     let risk = Risk::new(scenario, &world.threats().radars);
@@ -142,7 +143,9 @@ pub fn front3d(
     let mut open_setup = setup.clone();
     open_setup.antenna_m.clear();
     let space = Space3d::new(&open_world, &open_setup)?;
-    let rs = tables(world, &setup.terrain, space, &antennas, swap)?;
+    let Some(rs) = tables(world, &setup.terrain, space, &antennas, swap, give_up)? else {
+        return Ok(None);
+    };
     let caps = Caps {
         max_first: if swap { f64::INFINITY } else { max_cost },
         stop_at_second: if swap {
@@ -191,7 +194,8 @@ fn tables<'a>(
     space: Space3d<'a>,
     antennas: &[(RiskRadar, f64)],
     swap: bool,
-) -> Result<RiskSpace3d<'a>> {
+    give_up: &(dyn Fn() -> bool + Sync),
+) -> Result<Option<RiskSpace3d<'a>>> {
     let lattice = world.lattice();
     let (cells, d, nl) = (
         lattice.cell_count(),
@@ -220,6 +224,9 @@ fn tables<'a>(
         .into_par_iter()
         .map(|node| {
             let (cell, la) = (node / nl, node % nl);
+            if give_up() {
+                return Vec::new();
+            }
             let mut seen = vec![false; d * width];
             let mut out = Vec::new();
             let mut moves = Vec::new();
@@ -247,6 +254,10 @@ fn tables<'a>(
             out
         })
         .collect();
+    // a node skipped above is caught here: the stop, once said, stays said
+    if give_up() {
+        return Ok(None);
+    }
     let mut hazard = vec![f64::NAN; cells * nl * d * width];
     let mut into: Vec<Vec<(usize, f64, f64)>> = vec![Vec::new(); cells * nl];
     for (node, list) in per_node.iter().enumerate() {
@@ -260,7 +271,7 @@ fn tables<'a>(
     let goal = target * nl + space.target_layer;
     let to_cost = backward(&into, goal, |e| e.1);
     let to_hazard = backward(&into, goal, |e| e.2);
-    Ok(RiskSpace3d {
+    Ok(Some(RiskSpace3d {
         space,
         d,
         nl,
@@ -270,7 +281,7 @@ fn tables<'a>(
         to_cost,
         to_hazard,
         swap,
-    })
+    }))
 }
 
 /// The least cost from every node to `goal` over the reversed edges `into` (per node: the

@@ -4,7 +4,7 @@
 //! route (the shortest route that keeps out of every radar area) lies beside it.
 
 use crate::error::{Error, Result};
-use crate::executor::{Observer, Rounds, Termination};
+use crate::executor::{Budget, Observer, Rounds, Termination, beside};
 use crate::geom::Point;
 use crate::path::{self, RouteMetrics};
 use crate::planner::EXPANSIONS_PER_ROUND;
@@ -313,9 +313,18 @@ fn report3d(
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<FrontReport> {
-    let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, None);
-    let found = front3d(world, setup, f64::INFINITY, false, || rounds.tick(|| None))?;
-    let complete = rounds.termination() != Some(Termination::Interrupted);
+    // the hazard table (one masked integral per move and radar: seconds to a minute) and the
+    // search run beside this thread, which keeps asking the observer whether to stop (Ctrl-C)
+    let budget = Budget::new(None);
+    let found = beside(
+        || {
+            let give_up = || budget.spent().is_some();
+            front3d(world, setup, f64::INFINITY, false, || !give_up(), &give_up)
+        },
+        observer,
+        &budget,
+    )?;
+    let complete = budget.spent() != Some(Termination::Interrupted);
     let (points, labels) = found.unwrap_or_default();
     let entries: Vec<FrontEntry> = points
         .par_iter()
