@@ -223,3 +223,13 @@ def test_the_front_over_terrain_is_measured_by_the_3d_checker(tmp_path):
         assert m["length_km"] == pytest.approx(p["length_km"], rel=1e-12)
     for a, b in itertools.pairwise(front):
         assert b["length_km"] > a["length_km"] and b["detection"] < a["detection"]
+
+
+def test_a_time_limit_ends_the_front_over_terrain_in_its_set_up():
+    s = Scenario.from_toml(TERRAIN, "ridge.toml")
+    report = antroute.pareto(s, time_limit_s=1e-6)
+    assert report["complete"] is False and report["front"] == []
+    whole = antroute.pareto(s)
+    assert whole["complete"] is True and len(whole["front"]) >= 2
+    with pytest.raises(ValueError, match="parameter `time_limit_s`: must be a positive number"):
+        antroute.pareto(s, time_limit_s=0.0)

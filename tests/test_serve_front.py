@@ -90,3 +90,14 @@ def test_a_front_search_over_the_servers_time_limit_is_stopped_in_the_engine():
     assert r.json()["detail"]["message"] == (
         "the front's search was stopped at the server's limit of 0.001 s (--time-limit)"
     )
+
+
+def test_a_front_over_terrain_is_stopped_at_the_servers_time_limit():
+    # the hazard table of a front over terrain calls no progress: the engine stops itself
+    ridge = antroute.preset_toml("terrain-ridge")
+    with client(time_limit_s=0.001) as c:
+        r = c.post("/api/pareto", json={"scenario": ridge})
+    assert r.status_code == 400
+    assert r.json()["detail"]["message"] == (
+        "the front's search was stopped at the server's limit of 0.001 s (--time-limit)"
+    )

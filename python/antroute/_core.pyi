@@ -221,6 +221,7 @@ def pareto(
     parameters_json: str = "{}",
     seed: int = 0,
     exact: bool = True,
+    time_limit_s: float | None = None,
 ) -> dict[str, Any]: ...
 def polygon_fault(
     shell: list[tuple[float, float]], holes: list[list[tuple[float, float]]] = ...

@@ -21,6 +21,7 @@ def pareto(
     planner: str = "optimal",
     seed: int = 0,
     exact: bool = True,
+    time_limit_s: float | None = None,
     **parameters: Any,
 ) -> dict[str, Any]:
     """Every non-dominated (length, detection) route of the scenario's lattice.
@@ -36,7 +37,8 @@ def pareto(
     shortest route outside every radar area, measured the same way, or ``None``),
     ``hypervolume`` and ``hypervolume_reference`` (and for a colony ``exact_hypervolume``,
     ``hypervolume_ratio``, ``colonies``, ``steps_total``, ``seed``), ``planner``,
-    ``max_length_km``, ``complete``, ``elapsed_ms``, ``scenario`` (its name) and
+    ``max_length_km``, ``complete`` (False when stopped: Ctrl-C, or the exact front's
+    ``time_limit_s``), ``elapsed_ms``, ``scenario`` (its name) and
     ``scenario_definition`` (``Scenario.to_dict``), for plots and files.
 
     >>> import antroute
@@ -57,6 +59,7 @@ def pareto(
         parameters_json=json.dumps(parameters),
         seed=seed,
         exact=exact,
+        time_limit_s=time_limit_s,
     )
     report["scenario_definition"] = s.to_dict()
     return report

@@ -70,11 +70,21 @@ async def front(body: FrontBody, request: Request, server: ServerDep) -> JSONRes
                 progress=progress,
                 planner=body.planner,
                 seed=body.seed,
+                # the engine's own stop at the limit: the hazard table of a front over
+                # terrain calls no progress while it is made
+                time_limit_s=limit,
             )
         except Cancelled as e:
             return "error", {"message": str(e), "field": None}
         except ValueError as e:  # the core's ScenarioError, ParameterError, LimitError
             return "error", {"message": str(e), "field": getattr(e, "field", None)}
+        if not report["complete"]:
+            # the engine stopped itself at the limit
+            return "error", {
+                "message": f"the front's search was stopped at the server's limit of {limit:g} s "
+                "(--time-limit)",
+                "field": None,
+            }
         return "result", report
 
     q = PlanRequest(scenario, "pareto", body.seed, {}, job=job)

@@ -96,21 +96,40 @@ pub fn report(
     max_length_km: Option<f64>,
     observer: &mut dyn Observer,
 ) -> Result<FrontReport> {
+    report_within(world, max_length_km, None, observer)
+}
+
+/// `report`, ended at `deadline` when given (the report then says `complete: false`): a
+/// server's time limit, which its client's front, flat or over terrain, cannot outlast.
+pub fn report_within(
+    world: &World,
+    max_length_km: Option<f64>,
+    deadline: Option<Instant>,
+    observer: &mut dyn Observer,
+) -> Result<FrontReport> {
     let started = Instant::now();
     check_max_length(max_length_km)?;
     let scenario = world.scenario();
     let graph = Graph::of(scenario)?;
     if let Graph::Terrain(setup) = &graph {
-        return report3d(world, &graph, setup, max_length_km, observer, started);
+        return report3d(
+            world,
+            &graph,
+            setup,
+            max_length_km,
+            deadline,
+            observer,
+            started,
+        );
     }
     let cell_km = scenario.map.cell_km;
-    let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, None);
+    let mut rounds = Rounds::until(observer, EXPANSIONS_PER_ROUND, deadline);
     let found = front(
         world,
         max_length_km.map_or(f64::INFINITY, |km| km / cell_km),
         || rounds.tick(|| None),
     )?;
-    let complete = rounds.termination() != Some(Termination::Interrupted);
+    let complete = rounds.termination().is_none();
     let (points, labels) = match found {
         Front::Found(points, labels) => (points, labels),
         Front::Stopped => (Vec::new(), 0),
@@ -310,12 +329,13 @@ fn report3d(
     graph: &Graph,
     setup: &Setup3d,
     max_length_km: Option<f64>,
+    deadline: Option<Instant>,
     observer: &mut dyn Observer,
     started: Instant,
 ) -> Result<FrontReport> {
     // the hazard table (one masked integral per move and radar: seconds to a minute) and the
     // search run beside this thread, which keeps asking the observer whether to stop (Ctrl-C)
-    let budget = Budget::new(None);
+    let budget = Budget::new(deadline);
     let found = beside(
         || {
             let give_up = || budget.spent().is_some();
@@ -324,7 +344,7 @@ fn report3d(
         observer,
         &budget,
     )?;
-    let complete = budget.spent() != Some(Termination::Interrupted);
+    let complete = budget.spent().is_none();
     let (points, labels) = found.unwrap_or_default();
     let entries: Vec<FrontEntry> = points
         .par_iter()
