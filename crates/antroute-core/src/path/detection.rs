@@ -57,30 +57,7 @@ fn leg(risk: &Risk, r: usize, a: Point, b: Point) -> f64 {
     let at = |s: f64| Point::new(a.x + (b.x - a.x) * s / len, a.y + (b.y - a.y) * s / len);
     let foot = ((radar.center.x - a.x) * (b.x - a.x) + (radar.center.y - a.y) * (b.y - a.y)) / len;
     let rate = |s: f64| radar.rate_at_d2(at(s).dist2(radar.center));
-    let cuts: Vec<f64> = if foot > 0.0 && foot < len {
-        vec![0.0, foot, len]
-    } else {
-        vec![0.0, len]
-    };
-    let integral: f64 = cuts
-        .windows(2)
-        .map(|w| {
-            let (lo, hi) = (w[0], w[1]);
-            let mid = 0.5 * (lo + hi);
-            let (flo, fmid, fhi) = (rate(lo), rate(mid), rate(hi));
-            let whole = (hi - lo) / 6.0 * (flo + 4.0 * fmid + fhi);
-            simpson(
-                &rate,
-                (lo, flo),
-                (mid, fmid),
-                (hi, fhi),
-                whole,
-                REL_TOL * whole.abs(),
-                MAX_LEVEL,
-            )
-        })
-        .sum();
-    radar.scans_per_cell * integral
+    radar.scans_per_cell * split_at(&rate, 0.0, len, foot)
 }
 
 /// The integral of -ln(1 - P) over the fraction f from `lo` to `hi` of a leg whose squared
@@ -92,7 +69,12 @@ pub(crate) fn rate_integral(radar: &RiskRadar, [q0, q1, q2]: [f64; 3], lo: f64, 
         return 0.0;
     }
     let rate = |f: f64| radar.rate_at_d2((q0 + f * (q1 + f * q2)).max(0.0));
-    let nearest = -q1 / (2.0 * q2);
+    split_at(&rate, lo, hi, -q1 / (2.0 * q2))
+}
+
+/// The integral of `rate` over [lo, hi], split at `nearest` (where the rate peaks) when it lies
+/// inside, each side by adaptive Simpson.
+fn split_at(rate: &impl Fn(f64) -> f64, lo: f64, hi: f64, nearest: f64) -> f64 {
     let cuts: &[f64] = if nearest > lo && nearest < hi {
         &[lo, nearest, hi]
     } else {
@@ -105,7 +87,7 @@ pub(crate) fn rate_integral(radar: &RiskRadar, [q0, q1, q2]: [f64; 3], lo: f64, 
             let (flo, fmid, fhi) = (rate(lo), rate(mid), rate(hi));
             let whole = (hi - lo) / 6.0 * (flo + 4.0 * fmid + fhi);
             simpson(
-                &rate,
+                rate,
                 (lo, flo),
                 (mid, fmid),
                 (hi, fhi),

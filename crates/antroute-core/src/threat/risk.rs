@@ -142,6 +142,12 @@ pub fn slant_integral(radar: &RiskRadar, [q0, q1, q2]: [f64; 3], lo: f64, hi: f6
     }
     let rate = |f: f64| radar.rate_at_d2((q0 + f * (q1 + f * q2)).max(0.0));
     let nearest = -q1 / (2.0 * q2);
+    split_at(&rate, lo, hi, nearest)
+}
+
+/// The integral of `rate` over [lo, hi], split at `nearest` (the leg's nearest point to the
+/// radar, where the rate peaks) when it lies inside, each side by adaptive Gauss-Kronrod.
+fn split_at(rate: &impl Fn(f64) -> f64, lo: f64, hi: f64, nearest: f64) -> f64 {
     let mut pieces = [(lo, hi); 2];
     let n = if nearest > lo && nearest < hi {
         pieces = [(lo, nearest), (nearest, hi)];
@@ -152,8 +158,8 @@ pub fn slant_integral(radar: &RiskRadar, [q0, q1, q2]: [f64; 3], lo: f64, hi: f6
     pieces[..n]
         .iter()
         .map(|&(lo, hi)| {
-            let (whole, err) = kronrod(&rate, lo, hi);
-            adaptive(&rate, lo, hi, whole, err, REL_TOL * whole)
+            let (whole, err) = kronrod(rate, lo, hi);
+            adaptive(rate, lo, hi, whole, err, REL_TOL * whole)
         })
         .sum()
 }
@@ -183,20 +189,7 @@ fn integral_along(radar: &RiskRadar, a: Point, b: Point) -> f64 {
     let h = wx * dy - wy * dx;
     let h2 = h * h;
     let rate = |s: f64| radar.rate_at_d2(h2 + (s - s0) * (s - s0));
-    let mut pieces = [(0.0, len); 2];
-    let n = if s0 > 0.0 && s0 < len {
-        pieces = [(0.0, s0), (s0, len)];
-        2
-    } else {
-        1
-    };
-    pieces[..n]
-        .iter()
-        .map(|&(lo, hi)| {
-            let (whole, err) = kronrod(&rate, lo, hi);
-            adaptive(&rate, lo, hi, whole, err, REL_TOL * whole)
-        })
-        .sum()
+    split_at(&rate, 0.0, len, s0)
 }
 
 /// The 15-point Kronrod estimate on [lo, hi] and its difference from the 7-point Gauss one.
